@@ -1,0 +1,11 @@
+/* cvr.h — umbrella header for the cvr library (Van Gelder & Wilhelms 1993, in software). */
+#ifndef CVR_H
+#define CVR_H
+#include "cvr/status.h"
+#include "cvr/grid.h"
+#include "cvr/plot3d.h"
+#include "cvr/synthetic.h"
+#include "cvr/image.h"
+#include "cvr/metrics.h"
+#include "cvr/raster.h"
+#endif

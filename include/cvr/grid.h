@@ -1,0 +1,95 @@
+/* cvr/grid.h — curvilinear hexahedral grids: ni×nj×nk points with coordinates, one
+ * active scalar per point, optional IBLANK; cells are the (ni-1)(nj-1)(nk-1) hexahedra
+ * between neighbouring points. Neighbour relations are index arithmetic, never tables.
+ *
+ * Conventions (used by every module):
+ *   point index  p = i + ni*(j + nj*k)                       (i fastest, as PLOT3D stores)
+ *   cell index   c = i + (ni-1)*(j + (nj-1)*k)               for cell (i,j,k), 0 <= i < ni-1 ...
+ *   cell corner  n = 0..7 is point (i + (n&1), j + ((n>>1)&1), k + ((n>>2)&1))   (binary order)
+ *   cell face    f = 0..5: 0 = -i, 1 = +i, 2 = -j, 3 = +j, 4 = -k, 5 = +k
+ *   face f's neighbour is the cell one step along that axis, or none on the grid boundary. */
+#ifndef CVR_GRID_H
+#define CVR_GRID_H
+
+#include "cvr/status.h"
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Largest number of points a grid may have (absurd headers are rejected with CVR_ERR_DIMS). */
+#define CVR_GRID_MAX_POINTS ((size_t)1 << 28)
+
+typedef struct cvr_grid cvr_grid;
+
+/* A grid of ni*nj*nk points (each >= 2), coordinates and scalar zeroed, no IBLANK. */
+cvr_status cvr_grid_create(cvr_ctx *ctx, int ni, int nj, int nk, cvr_grid **out);
+void cvr_grid_destroy(cvr_grid *g); /* accepts NULL */
+
+void cvr_grid_dims(const cvr_grid *g, int *ni, int *nj, int *nk);
+size_t cvr_grid_num_points(const cvr_grid *g);
+size_t cvr_grid_num_cells(const cvr_grid *g);
+
+/* Coordinates, 3 doubles per point (x, y, z), in point-index order. */
+double *cvr_grid_xyz(cvr_grid *g);
+const double *cvr_grid_xyz_const(const cvr_grid *g);
+
+/* The active scalar, one double per point. */
+double *cvr_grid_scalar(cvr_grid *g);
+const double *cvr_grid_scalar_const(const cvr_grid *g);
+/* Name of the active scalar ("density", "x", ...); set by readers and generators. */
+const char *cvr_grid_scalar_name(const cvr_grid *g);
+void cvr_grid_set_scalar_name(cvr_grid *g, const char *name);
+
+/* Free-form description of where the grid came from (file name or synthetic spec). */
+const char *cvr_grid_source(const cvr_grid *g);
+void cvr_grid_set_source(cvr_grid *g, const char *source);
+
+/* IBLANK, one int32 per point, or NULL when the grid has none. */
+const int32_t *cvr_grid_iblank(const cvr_grid *g);
+/* Allocate IBLANK (all 1) if absent and return it for writing. */
+cvr_status cvr_grid_enable_iblank(cvr_ctx *ctx, cvr_grid *g, int32_t **out);
+
+/* Recompute derived per-cell data (blanking mask, scalar min/max) after coordinates,
+ * scalar or IBLANK were changed by hand. Readers and generators call it themselves.
+ * Fails with CVR_ERR_NONFINITE on NaN/inf coordinates or scalars. */
+cvr_status cvr_grid_finalize(cvr_ctx *ctx, cvr_grid *g);
+
+/* Cell helpers (valid after cvr_grid_finalize). */
+size_t cvr_grid_cell_index(const cvr_grid *g, int i, int j, int k);
+void cvr_grid_cell_ijk(const cvr_grid *g, size_t cell, int *i, int *j, int *k);
+/* The 8 point indices of a cell, corner order as above. */
+void cvr_grid_cell_points(const cvr_grid *g, size_t cell, size_t pts[8]);
+/* Neighbour across face f, or -1 (as ptrdiff_t) on the boundary. */
+ptrdiff_t cvr_grid_cell_neighbor(const cvr_grid *g, size_t cell, int face);
+/* The 4 corner numbers (0..7) of face f, counter-clockwise seen from outside the cell
+ * for a right-handed (positive-volume) cell. */
+void cvr_grid_face_corners(int face, int corners[4]);
+/* 1 when a cell touches an IBLANK-0 point (a hole: not drawn), else 0. */
+int cvr_grid_cell_blanked(const cvr_grid *g, size_t cell);
+/* Scalar min and max over a cell's 8 corners. */
+void cvr_grid_cell_range(const cvr_grid *g, size_t cell, double *smin, double *smax);
+/* Scalar range over all points of unblanked cells. */
+void cvr_grid_scalar_range(const cvr_grid *g, double *smin, double *smax);
+void cvr_grid_bounds(const cvr_grid *g, double lo[3], double hi[3]);
+
+/* Signed volume of a cell (sum of a conforming tetrahedral split; positive for
+ * right-handed cells), in world units cubed. */
+double cvr_grid_cell_volume(const cvr_grid *g, size_t cell);
+
+/* Degeneracy of a cell: counts of zero-length edges and zero-area faces (exactly
+ * coincident points), and whether it violates the paper's assumptions (section 2.4:
+ * no two adjacent edges of zero length, no two adjacent faces of zero area). */
+typedef struct cvr_cell_degeneracy {
+    int zero_edges;      /* of the 12 edges */
+    int zero_faces;      /* of the 6 faces (area 0 up to coincident points/collinearity) */
+    int violates;        /* 1 when outside the paper's two assumptions */
+} cvr_cell_degeneracy;
+void cvr_grid_cell_degeneracy(const cvr_grid *g, size_t cell, cvr_cell_degeneracy *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

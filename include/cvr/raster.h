@@ -1,0 +1,93 @@
+/* cvr/raster.h — the SGI VGX polygon pipeline in software: an RGBA framebuffer with
+ * 8-bit channels and a float32 "shadow" framebuffer beside it, Gouraud scan conversion on
+ * a fixed sub-pixel grid with a fill rule, IRIS GL blendfunction factors, precision counters.
+ * Window coordinates: origin at the lower left, pixel (i, j) centred at (i+0.5, j+0.5).
+ * Framebuffer rows are stored bottom row first (row 0 is y in [0,1)). */
+#ifndef CVR_RASTER_H
+#define CVR_RASTER_H
+
+#include "cvr/status.h"
+#include "cvr/image.h"
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum cvr_fb_mode {
+    CVR_FB_U8 = 1,   /* 8-bit RGBA, the VGX mode */
+    CVR_FB_F32 = 2,  /* float32 RGBA shadow buffer */
+    CVR_FB_BOTH = 3  /* both at once, same fragments */
+} cvr_fb_mode;
+
+/* IRIS GL blendfunction factors. */
+typedef enum cvr_blend_factor {
+    CVR_BF_ZERO = 0, CVR_BF_ONE,
+    CVR_BF_SC, CVR_BF_MSC,   /* source colour, 1 - source colour */
+    CVR_BF_DC, CVR_BF_MDC,   /* destination colour, 1 - destination colour */
+    CVR_BF_SA, CVR_BF_MSA,   /* source alpha, 1 - source alpha */
+    CVR_BF_DA, CVR_BF_MDA,   /* destination alpha, 1 - destination alpha */
+    CVR_BF_COUNT
+} cvr_blend_factor;
+
+/* Rule for the product of two 8-bit values in the blender. */
+typedef enum cvr_product_rule {
+    CVR_PRODUCT_ROUND = 0, /* exact round-to-nearest of a*b/255 (default) */
+    CVR_PRODUCT_TRUNC = 1  /* hardware-style truncation (a*b) >> 8 style; see raster.c */
+} cvr_product_rule;
+
+typedef struct cvr_vertex {
+    float x, y, z;       /* window coordinates */
+    float r, g, b, a;    /* colour in [0, 1] (clamped) */
+} cvr_vertex;
+
+typedef struct cvr_fb cvr_fb;
+cvr_status cvr_fb_create(cvr_ctx *ctx, int width, int height, cvr_fb_mode mode, cvr_fb **out);
+void cvr_fb_destroy(cvr_fb *fb);
+void cvr_fb_size(const cvr_fb *fb, int *width, int *height);
+cvr_fb_mode cvr_fb_get_mode(const cvr_fb *fb);
+/* Clear to a colour (8-bit buffer: round-to-nearest of c*255). */
+void cvr_fb_clear(cvr_fb *fb, float r, float g, float b, float a);
+/* Pixel data, bottom row first, 4 channels; NULL when that buffer is absent. */
+const uint8_t *cvr_fb_u8(const cvr_fb *fb);
+const float *cvr_fb_f32(const cvr_fb *fb);
+/* Copy a buffer out as a top-row-first image (allocates img). */
+cvr_status cvr_fb_to_image(cvr_ctx *ctx, const cvr_fb *fb, cvr_pixel_type which, cvr_image *img);
+
+/* Precision accounting. */
+typedef struct cvr_raster_stats {
+    uint64_t primitives;   /* primitives submitted */
+    uint64_t fragments;    /* fragments generated (pixels covered) */
+    uint64_t lost;         /* fragments that left the 8-bit pixel unchanged while the float one changed */
+    uint64_t saturated;    /* fragments where the 8-bit blend clamped at 255 */
+} cvr_raster_stats;
+
+typedef struct cvr_raster cvr_raster;
+/* A pipeline drawing into fb (fb must outlive it). Threads: 0 = all cores. */
+cvr_status cvr_raster_create(cvr_ctx *ctx, cvr_fb *fb, cvr_raster **out);
+void cvr_raster_destroy(cvr_raster *r);
+
+/* State; recorded in order with primitives, so it may change between primitives. */
+cvr_status cvr_raster_blend(cvr_raster *r, cvr_blend_factor src, cvr_blend_factor dst);
+cvr_status cvr_raster_dither(cvr_raster *r, int on);
+cvr_status cvr_raster_product_rule(cvr_raster *r, cvr_product_rule rule);
+cvr_status cvr_raster_threads(cvr_raster *r, int threads);
+
+/* Primitives, queued in submission order and drawn by cvr_raster_flush. */
+cvr_status cvr_raster_triangle(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex *v1, const cvr_vertex *v2);
+cvr_status cvr_raster_polygon(cvr_raster *r, int n, const cvr_vertex *v); /* convex, drawn as a fan */
+cvr_status cvr_raster_quad(cvr_raster *r, const cvr_vertex v[4]);
+cvr_status cvr_raster_point(cvr_raster *r, const cvr_vertex *v);
+cvr_status cvr_raster_line(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex *v1);
+
+/* Draw everything queued (with the configured threads), then empty the queue. */
+cvr_status cvr_raster_flush(cvr_raster *r);
+
+/* Counters of the last flush and totals since creation. */
+void cvr_raster_get_stats(const cvr_raster *r, cvr_raster_stats *last, cvr_raster_stats *total);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,24 @@
+/* testutil.h — small helpers shared by the cmocka tests: where the real data lives,
+ * where the CLI is, running the CLI and capturing its output, temp files. */
+#ifndef CVR_TESTUTIL_H
+#define CVR_TESTUTIL_H
+#include <stddef.h>
+
+/* Directory of the NASA PLOT3D files: $CVR_DATA or ../shared/data. */
+const char *tu_data_dir(void);
+/* Full path of a data file in a static buffer per call slot (slot 0..3). */
+const char *tu_data_path(int slot, const char *name);
+/* 1 when the file exists and is readable. */
+int tu_file_exists(const char *path);
+/* Path of the CLI binary: $CVR_BUILD/cvr (CVR_BUILD defaults to "build"). */
+const char *tu_cli(void);
+/* Run a shell command; capture up to outsz-1 bytes of stdout+stderr into out (may be NULL).
+ * Returns the exit status, or 128+signal when killed by a signal, or -1 on failure. */
+int tu_run(const char *cmd, char *out, size_t outsz);
+/* A fresh temporary directory for this process (created once), e.g. /tmp/cvrtest.XXXXXX. */
+const char *tu_tmpdir(void);
+/* Read a whole file into a malloc'd buffer; returns NULL on failure. */
+unsigned char *tu_read_file(const char *path, size_t *len);
+/* Write a buffer to a file; returns 0 on success. */
+int tu_write_file(const char *path, const void *data, size_t len);
+#endif

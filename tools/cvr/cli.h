@@ -1,0 +1,32 @@
+/* cli.h — the cvr command-line front end: one function per subcommand, shared helpers. */
+#ifndef CVR_CLI_H
+#define CVR_CLI_H
+#include "cvr.h"
+#include <stdio.h>
+
+/* Each subcommand gets argv starting at the subcommand name and returns the exit status:
+ * 0 success, 1 failure of the thing checked (e.g. diff over threshold), 2 usage or input error. */
+typedef struct cli_command {
+    const char *name;
+    const char *summary;
+    int (*run)(int argc, char **argv);
+    void (*help)(FILE *out);
+} cli_command;
+
+int cmd_info(int argc, char **argv);
+void help_info(FILE *out);
+int cmd_raster(int argc, char **argv);
+void help_raster(FILE *out);
+int cmd_diff(int argc, char **argv);
+void help_diff(FILE *out);
+
+/* Print "cvr SUB: message" to stderr (printf-style). */
+void cli_error(const char *sub, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+/* Parse helpers: return 0 on success, print an error and return -1 otherwise. */
+int cli_parse_int(const char *sub, const char *opt, const char *s, int lo, int hi, int *out);
+int cli_parse_double(const char *sub, const char *opt, const char *s, double *out);
+#endif
