@@ -19,6 +19,10 @@ int cmd_raster(int argc, char **argv);
 void help_raster(FILE *out);
 int cmd_diff(int argc, char **argv);
 void help_diff(FILE *out);
+int cmd_order(int argc, char **argv);
+void help_order(FILE *out);
+int cmd_render(int argc, char **argv);
+void help_render(FILE *out);
 
 /* Print "cvr SUB: message" to stderr (printf-style). */
 void cli_error(const char *sub, const char *fmt, ...)
