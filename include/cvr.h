@@ -8,4 +8,8 @@
 #include "cvr/image.h"
 #include "cvr/metrics.h"
 #include "cvr/raster.h"
+#include "cvr/view.h"
+#include "cvr/transfer.h"
+#include "cvr/order.h"
+#include "cvr/method.h"
 #endif

@@ -23,6 +23,8 @@ int cmd_order(int argc, char **argv);
 void help_order(FILE *out);
 int cmd_render(int argc, char **argv);
 void help_render(FILE *out);
+int cmd_raycast(int argc, char **argv);
+void help_raycast(FILE *out);
 
 /* Print "cvr SUB: message" to stderr (printf-style). */
 void cli_error(const char *sub, const char *fmt, ...)

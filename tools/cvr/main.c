@@ -10,6 +10,7 @@ static const cli_command commands[] = {
     {"info", "describe a grid: dimensions, ranges, IBLANK, cell volumes, degeneracies", cmd_info, help_info},
     {"raster", "draw a text list of primitives through the emulated VGX pipeline", cmd_raster, help_raster},
     {"render", "volume-render a grid with one of the paper's methods", cmd_render, help_render},
+    {"raycast", "the reference oracle: exact ray integration in double precision", cmd_raycast, help_raycast},
     {"order", "visibility order of a grid's cells for a view; --verify counts violations", cmd_order, help_order},
     {"diff", "compare two images (PNG or EXR): RMSE, PSNR, SSIM, heatmap", cmd_diff, help_diff},
 };

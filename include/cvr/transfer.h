@@ -1,0 +1,46 @@
+/* cvr/transfer.h — transfer functions: scalar → colour (r, g, b) and opacity through
+ * piecewise-linear maps, loaded from a small text file (format in README and transfer.c).
+ * Opacity is an extinction coefficient per unit distance u (VTK's ScalarOpacityUnitDistance):
+ * over a thickness d the opacity is 1 − exp(−τ·d/u). Points sorted by scalar, linear between
+ * them, clamped outside; "space normalized" maps 0..1 onto the grid's scalar range. */
+#ifndef CVR_TRANSFER_H
+#define CVR_TRANSFER_H
+
+#include "cvr/status.h"
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct cvr_tf cvr_tf;
+
+typedef struct cvr_tf_point {
+    double s;          /* scalar (absolute, or 0..1 when normalized) */
+    double r, g, b;    /* colour in [0, 1] */
+    double opacity;    /* >= 0: extinction per unit distance (depth methods) / alpha (depthless) */
+} cvr_tf_point;
+
+/* The default: blue → green → red with opacity rising 0 → 1, normalized space. */
+cvr_status cvr_tf_create_default(cvr_ctx *ctx, cvr_tf **out);
+/* From explicit points (copied; sorted by s; at least 1). */
+cvr_status cvr_tf_create(cvr_ctx *ctx, const cvr_tf_point *pts, size_t n, int normalized, cvr_tf **out);
+/* Parse text; `name` is used in messages ("tf.txt:7: expected 5 numbers"). */
+cvr_status cvr_tf_parse(cvr_ctx *ctx, const char *text, const char *name, cvr_tf **out);
+cvr_status cvr_tf_load(cvr_ctx *ctx, const char *path, cvr_tf **out);
+void cvr_tf_destroy(cvr_tf *tf);
+
+/* Bind a normalized function to a scalar range (no effect on absolute ones). smin == smax ok. */
+void cvr_tf_set_range(cvr_tf *tf, double smin, double smax);
+int cvr_tf_is_normalized(const cvr_tf *tf);
+size_t cvr_tf_num_points(const cvr_tf *tf);
+/* Points with s mapped to absolute scalar values (after cvr_tf_set_range). */
+const cvr_tf_point *cvr_tf_points_abs(const cvr_tf *tf);
+
+/* Evaluate at absolute scalar s: rgb in [0,1], opacity as in the file. */
+void cvr_tf_eval(const cvr_tf *tf, double s, double rgba[4]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

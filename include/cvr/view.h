@@ -1,0 +1,60 @@
+/* cvr/view.h — the camera: azimuth / elevation / roll / zoom, orthographic or perspective,
+ * auto-fit of a bounding box to the viewport; world → eye → window.
+ *
+ * Eye space is right-handed: the camera looks down −z_eye, +y_eye is up on screen.
+ * Window coordinates: x, y in pixels with the origin at the lower left (pixel (i, j) centred
+ * at (i+0.5, j+0.5)); the third component returned by cvr_camera_project is z_win = z_eye
+ * (linear eye-space depth, larger = nearer the viewer; the farthest point has minimum z, as in
+ * the paper's section 3.1). Distances along a viewing ray (cell thickness) are world units. */
+#ifndef CVR_VIEW_H
+#define CVR_VIEW_H
+
+#include "cvr/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct cvr_view_params {
+    int width, height;   /* viewport in pixels */
+    double azimuth;      /* degrees, rotation about the world +z axis */
+    double elevation;    /* degrees, rotation up from the x-y plane */
+    double roll;         /* degrees, rotation about the viewing axis */
+    double zoom;         /* 1 = the bounding sphere fits the viewport */
+    double fov;          /* 0 = orthographic; else perspective vertical field of view, degrees */
+} cvr_view_params;
+#define CVR_VIEW_PARAMS_INIT {512, 512, 30.0, 20.0, 0.0, 1.0, 0.0}
+
+typedef struct cvr_camera {
+    int width, height;
+    int perspective;           /* 0 orthographic, 1 perspective */
+    double right[3], up[3], back[3]; /* eye axes in world space (back = +z_eye, toward the viewer) */
+    double eye[3];             /* eye position (perspective) or a point on the near side (ortho) */
+    double center[3];          /* look-at point (bounding-box centre) */
+    double scale;              /* orthographic: pixels per world unit */
+    double focal;              /* perspective: pixels per unit of x_eye/(-z_eye) */
+    double cx, cy;             /* window position of the viewing axis (width/2, height/2) */
+} cvr_camera;
+
+/* Build a camera that fits the box [lo, hi] (world) into the viewport as params say.
+ * CVR_ERR_ARG for bad params (size < 1 or > 16384, zoom <= 0, fov outside [0, 170), non-finite). */
+cvr_status cvr_camera_fit(cvr_ctx *ctx, const cvr_view_params *params, const double lo[3],
+                          const double hi[3], cvr_camera *out);
+
+/* World point → eye coordinates. */
+void cvr_camera_to_eye(const cvr_camera *cam, const double world[3], double eye[3]);
+/* World point → window (x, y, z_win = z_eye). Perspective points behind the eye get
+ * z_win >= 0 and x, y are not meaningful; callers test z. */
+void cvr_camera_project(const cvr_camera *cam, const double world[3], double win[3]);
+/* The viewing ray through window point (x, y): origin and unit direction in world space
+ * (for orthographic, the origin lies on a plane in front of the whole scene). */
+void cvr_camera_ray(const cvr_camera *cam, double x, double y, double origin[3], double dir[3]);
+/* 1 when the eye sees the plane through p from the side its normal n points to:
+ * orthographic dot(n, back) > 0, perspective dot(n, eye - p) > 0. The test behind the
+ * "immediately occludes" relation of the visibility order. */
+int cvr_camera_faces_viewer(const cvr_camera *cam, const double p[3], const double n[3]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
