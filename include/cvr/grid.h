@@ -71,12 +71,14 @@ void cvr_grid_face_corners(int face, int corners[4]);
 int cvr_grid_cell_blanked(const cvr_grid *g, size_t cell);
 /* Scalar min and max over a cell's 8 corners. */
 void cvr_grid_cell_range(const cvr_grid *g, size_t cell, double *smin, double *smax);
-/* Scalar range over all points of unblanked cells. */
+/* Scalar range over all points of unblanked cells (0 .. 0 when every cell is blanked). */
 void cvr_grid_scalar_range(const cvr_grid *g, double *smin, double *smax);
+/* Bounding box of all points, blanked or not. */
 void cvr_grid_bounds(const cvr_grid *g, double lo[3], double hi[3]);
 
 /* Signed volume of a cell (sum of a conforming tetrahedral split; positive for
- * right-handed cells), in world units cubed. */
+ * right-handed cells), in world units cubed. The split is the six tetrahedra around the
+ * corner 0-7 diagonal (rule V1 in src/grid.c): exact for planar-faced cells. */
 double cvr_grid_cell_volume(const cvr_grid *g, size_t cell);
 
 /* Degeneracy of a cell: counts of zero-length edges and zero-area faces (exactly
@@ -88,6 +90,52 @@ typedef struct cvr_cell_degeneracy {
     int violates;        /* 1 when outside the paper's two assumptions */
 } cvr_cell_degeneracy;
 void cvr_grid_cell_degeneracy(const cvr_grid *g, size_t cell, cvr_cell_degeneracy *out);
+
+
+/* ---- Additions (grid layer): PLOT3D Q data and derived scalar functions ---- */
+
+/* Default ratio of specific heats and gas constant for the Q functions. */
+#define CVR_GAMMA_DEFAULT 1.4
+#define CVR_GAS_R_DEFAULT 1.0
+
+/* 1 after cvr_grid_finalize succeeded (and nothing failed since), else 0. */
+int cvr_grid_is_finalized(const cvr_grid *g);
+
+/* Replace the active scalar by a copy of `values` (num_points doubles), name it and
+ * finalize. The grid's function number becomes 0 (not derived from Q). */
+cvr_status cvr_grid_set_scalar(cvr_ctx *ctx, cvr_grid *g, const double *values, const char *name);
+
+/* 1 when PLOT3D Q data is attached. */
+int cvr_grid_has_q(const cvr_grid *g);
+/* Attach (a copy of) Q data: q holds 5*num_points doubles, component-major
+ * rho, rho*u, rho*v, rho*w, e0; fs = free-stream Mach, alpha, Re, time (NULL = zeros).
+ * Fails with CVR_ERR_NONFINITE on NaN/inf. Does not change the active scalar. */
+cvr_status cvr_grid_set_q(cvr_ctx *ctx, cvr_grid *g, const double *q, const double fs[4]);
+/* Q component c (0 rho, 1 rho*u, 2 rho*v, 3 rho*w, 4 e0), or NULL without Q or bad c. */
+const double *cvr_grid_q(const cvr_grid *g, int c);
+/* Free-stream Mach, alpha, Re, time (zeros without Q). */
+void cvr_grid_q_freestream(const cvr_grid *g, double fs[4]);
+
+/* Make PLOT3D scalar function `function` (VTK vtkMultiBlockPLOT3DReader numbering) the
+ * active scalar, computed from Q with ratio of specific heats `gamma` and gas constant
+ * `gas_r`, then finalize. Numbers: 100 density, 110 pressure, 111 pressure coefficient,
+ * 112 Mach number, 113 sound speed, 120 temperature, 130 enthalpy, 140 internal energy,
+ * 144 kinetic energy, 153 velocity magnitude, 163 stagnation energy, 170 entropy
+ * (formulas in src/q_functions.c). Errors: CVR_ERR_STATE without Q, CVR_ERR_ARG for an unknown number (the
+ * message lists the valid ones) or gamma <= 1 / gas_r <= 0, CVR_ERR_NONFINITE when the
+ * result is not finite (e.g. zero density). */
+cvr_status cvr_grid_select_function(cvr_ctx *ctx, cvr_grid *g, int function, double gamma, double gas_r);
+/* Function number of the active scalar (0 when not derived from Q). */
+int cvr_grid_function(const cvr_grid *g);
+/* Name of a function number ("density", "velocity magnitude", ...) or NULL when unknown. */
+const char *cvr_q_function_name(int function);
+/* The valid function numbers with names, e.g. "100 density, 110 pressure, ...". */
+const char *cvr_q_function_list(void);
+
+/* Read a raw scalar file (num_points values, no header) as the active scalar and finalize:
+ * real_size 4 or 8, big_endian 0/1. Wrong size -> CVR_ERR_MISMATCH; NaN/inf -> NONFINITE. */
+cvr_status cvr_grid_load_scalar_raw(cvr_ctx *ctx, cvr_grid *g, const char *path, int real_size,
+                                    int big_endian, const char *name);
 
 #ifdef __cplusplus
 }
