@@ -8,8 +8,13 @@
 #include "cvr/image.h"
 #include "cvr/metrics.h"
 #include "cvr/raster.h"
+#include "cvr/raster_script.h"
 #include "cvr/view.h"
 #include "cvr/transfer.h"
 #include "cvr/order.h"
 #include "cvr/method.h"
+#include "cvr/raycast.h"
+#include "cvr/multipass.h"
+#include "cvr/arrangement.h"
+#include "cvr/tet_projection.h"
 #endif

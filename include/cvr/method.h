@@ -1,5 +1,137 @@
-/* cvr/method.h — placeholder, filled in by the methods module. */
+/* cvr/method.h — the renderer: one of the paper's projection methods (section 2) drawing a
+ * grid's cells in visibility order (section 3.1) into the emulated VGX pipeline (cvr/raster.h).
+ *
+ * Usage:
+ *   cvr_renderer *r; cvr_renderer_create(ctx, grid, CVR_METHOD_FACES_DEPTH, &r);  // load time
+ *   cvr_renderer_set_view(r, &camera, CVR_ORDER_BFSDFS);   // new view: sort + per-view structures
+ *   cvr_fb_clear(fb, bg...);                               // the caller owns fb and raster
+ *   cvr_renderer_draw(r, tf, &opts, raster, NULL);         // render (queues + flushes raster)
+ *   ... change tf / intensity / opacity / selection: cvr_renderer_draw again (no rebuild) ...
+ *   cvr_renderer_timings(r, &t);  cvr_renderer_destroy(r);
+ *
+ * Methods (each its own source file behind one internal interface, src/method_internal.h):
+ *   depthless   (2.1) each cell face once, Gouraud-shaded with the transfer function of the
+ *                     vertex scalars; no per-view structures. Variants:
+ *                     additive  emission only (the paper's "zero opacity"): blend ONE, ONE; the
+ *                               source colour is rgb·intensity·a with a = clamp(τ·opacity, 0, 1)
+ *                               (colour premultiplied by the TF opacity, so a TF can hide values)
+ *                               and alpha 0 (it emits only; the framebuffer alpha stays the
+ *                               background's); saturating adds commute: order-independent.
+ *                     opacity   blend SA, MSA, colour rgb·intensity, alpha a as above, back to front.
+ *   faces-depth (2.2) per view: thickness and averaged scalar at each cell vertex (convex hull of
+ *                     the projected corners, coalesced vertices, ray to the opposite side); draws
+ *                     each of a cell's 6 faces with colour TF(avg)·intensity and alpha
+ *                     (1 − exp(−τ(avg)·d/u))·opacity, blend SA, MSA, back to front. Every interior
+ *                     face is drawn twice (once per cell), so each pixel of a cell gets two layers:
+ *                     intensity (and opacity) scaling is how the user compensates, as the paper says.
+ *
+ * Cells drawn: those in the visibility order (IBLANKed cells are left out by cvr/order.h), for
+ * which select[c] != 0 (select NULL = all), and — in perspective — with all 8 corners at least
+ * the near distance (1e-3 of the eye–centre distance) in front of the eye; others are skipped.
+ * The transfer function is evaluated at absolute scalars: bind a normalized one to the grid's
+ * range first (cvr_tf_set_range with cvr_grid_scalar_range). Timings are wall-clock seconds
+ * (CLOCK_MONOTONIC), not the paper's CPU seconds. */
 #ifndef CVR_METHOD_H
 #define CVR_METHOD_H
+
 #include "cvr/status.h"
+#include "cvr/grid.h"
+#include "cvr/view.h"
+#include "cvr/order.h"
+#include "cvr/transfer.h"
+#include "cvr/raster.h"
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Methods. New ones are appended (splat, incoherent, tetra, raycast); CVR_METHOD_COUNT grows. */
+typedef enum cvr_method_id {
+    CVR_METHOD_DEPTHLESS = 0,   /* section 2.1 */
+    CVR_METHOD_FACES_DEPTH = 1, /* section 2.2 */
+    CVR_METHOD_COUNT
+} cvr_method_id;
+
+/* Short name ("depthless", "faces-depth"); NULL for an unknown id. */
+const char *cvr_method_name(cvr_method_id m);
+/* Id from a short name; CVR_ERR_ARG (message lists the names) when unknown. */
+cvr_status cvr_method_from_name(cvr_ctx *ctx, const char *name, cvr_method_id *out);
+
+typedef enum cvr_depthless_variant {
+    CVR_DEPTHLESS_ADDITIVE = 0, /* zero opacity: ONE, ONE with premultiplied colour */
+    CVR_DEPTHLESS_OPACITY = 1   /* SA, MSA back to front */
+} cvr_depthless_variant;
+
+/* A whole render configuration. cvr_renderer_draw reads intensity, opacity, unit_distance and
+ * variant; method and order are for callers that build the renderer from the same struct
+ * (cvr_renderer_create, cvr_renderer_set_view take them explicitly); background is what the
+ * caller clears the framebuffer to (the renderer never clears). */
+typedef struct cvr_render_opts {
+    cvr_method_id method;
+    double intensity;      /* colour scale, >= 0 (default 1) */
+    double opacity;        /* opacity scale, >= 0 (default 1) */
+    double unit_distance;  /* u of 1 − exp(−τ·d/u), world units; <= 0: the grid's default
+                            * (cvr_renderer_default_unit_distance) */
+    cvr_depthless_variant variant;
+    cvr_order_method order;
+    float background[4];   /* RGBA in [0, 1] (default opaque black) */
+} cvr_render_opts;
+#define CVR_RENDER_OPTS_INIT \
+    {CVR_METHOD_DEPTHLESS, 1.0, 1.0, 0.0, CVR_DEPTHLESS_ADDITIVE, CVR_ORDER_BFSDFS, {0.0f, 0.0f, 0.0f, 1.0f}}
+
+/* Default unit distance of a grid: its bounding-box diagonal / 8 (so that, at the default TF's
+ * opacity 1 per unit, a ray across the whole grid sees an optical depth of about 8);
+ * 1 for a grid with an empty box. */
+double cvr_renderer_default_unit_distance(const cvr_grid *g);
+
+typedef struct cvr_renderer cvr_renderer;
+
+/* Load-time structures for method m over g (g must outlive the renderer and keep its geometry
+ * and scalar unchanged; call create again after changing them). CVR_ERR_ARG for NULL or an
+ * unknown method, CVR_ERR_STATE for a grid not finalized, CVR_ERR_NOMEM. */
+cvr_status cvr_renderer_create(cvr_ctx *ctx, const cvr_grid *g, cvr_method_id m, cvr_renderer **out);
+void cvr_renderer_destroy(cvr_renderer *r); /* accepts NULL */
+cvr_method_id cvr_renderer_method(const cvr_renderer *r);
+
+/* New view: the visibility sort (timed as sort_s) and the method's per-view structures (timed
+ * as structures_s; none for depthless). The camera is copied. Errors leave the renderer without
+ * a view (draw then fails with CVR_ERR_STATE until a set_view succeeds). */
+cvr_status cvr_renderer_set_view(cvr_renderer *r, const cvr_camera *cam, cvr_order_method order);
+
+/* Render the current view: queue the selected cells' primitives, back to front, into raster
+ * (whose framebuffer should be the camera's size) and flush it (timed as render_s). select is
+ * one byte per cell (nonzero = draw) or NULL for all. Sets the raster's blend function.
+ * CVR_ERR_ARG for NULL tf/opts/raster or bad option values (negative or non-finite scales),
+ * CVR_ERR_STATE before a successful set_view; raster errors are passed on. */
+cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render_opts *opts,
+                             cvr_raster *raster, const uint8_t *select);
+
+/* Seconds taken by the last set_view (sort, structures) and the last draw (render). */
+typedef struct cvr_render_timings {
+    double sort_s;        /* visibility sort (Table 1: "Visibility Sort") */
+    double structures_s;  /* per-view structures ("Making Data Structures"); 0 for depthless */
+    double render_s;      /* drawing incl. the raster flush ("Single-Pass Rendering") */
+    double load_s;        /* load-time structures built by cvr_renderer_create */
+} cvr_render_timings;
+void cvr_renderer_timings(const cvr_renderer *r, cvr_render_timings *t);
+
+/* Counts since creation, and what the last draw did. */
+typedef struct cvr_render_counters {
+    uint64_t views;            /* successful set_view calls */
+    uint64_t structure_builds; /* per-view structure builds (0 forever for depthless) */
+    uint64_t draws;            /* successful draw calls */
+    uint64_t cells_drawn;      /* last draw: cells that emitted primitives */
+    uint64_t cells_skipped;    /* last draw: ordered cells left out (unselected, behind the eye) */
+    uint64_t primitives;       /* last draw: primitives queued */
+} cvr_render_counters;
+void cvr_renderer_counters(const cvr_renderer *r, cvr_render_counters *c);
+
+/* The last visibility order (back to front) and its cycle count; NULL/0 before a view. */
+const uint32_t *cvr_renderer_order(const cvr_renderer *r, size_t *count, size_t *cycles);
+
+#ifdef __cplusplus
+}
+#endif
 #endif

@@ -1,5 +1,64 @@
-/* cvr/metrics.h — placeholder, filled in by its module. */
+/* cvr/metrics.h — comparing two images of the same size (u8 or f32, mixed allowed):
+ * RMSE, PSNR, max / mean absolute error, threshold counts per channel and overall, SSIM on
+ * luminance, and an error heatmap. Rules (numbered as in src/metrics.c, src/heatmap.c):
+ *   M1  Values compare in [0,1] units as doubles: f32 v is (double)v; u8 v is v/255.0 when both
+ *       images are u8, and (double)((float)v / 255.0f) (rule I2) when the other image is f32, so
+ *       a u8 image equals its float EXR exactly. Two u8 samples differ by |ua - ub| / 255.0, so
+ *       k levels give exactly fl(k/255) (and --threshold 1/255 admits 1-level errors). Non-finite f32 values -> CVR_ERR_NONFINITE.
+ *       Sizes that differ -> CVR_ERR_MISMATCH.
+ *   M2  Index 0..3 = R,G,B,A; 4 = overall over all four channels (N = 4 * pixels samples).
+ *       rmse = sqrt(sum d^2 / N); psnr = 10 log10(1 / mse) (peak 1), +inf when mse == 0;
+ *       max_abs = max |d|; mean_abs = sum |d| / N. Sums run in row-major order, in double.
+ *   M3  over_count[c] counts PIXELS whose channel c differs by more than threshold (|d| > t);
+ *       over_count[4] counts pixels where ANY channel does. over_fraction = count / pixels.
+ *   S1  SSIM (Wang, Bovik, Sheikh, Simoncelli 2004) on luminance Y = 0.2126 R + 0.7152 G +
+ *       0.0722 B (Rec. 709 weights on the stored values, premultiplied as stored, alpha not used).
+ *       11x11 Gaussian window, sigma 1.5, K1 = 0.01, K2 = 0.03, L = 1. The window is centred on
+ *       every pixel; near the border it is cut to the image and renormalised (weights of the
+ *       in-image taps sum to 1), so any size >= 1x1 works. Local statistics
+ *       mu = sum w x, sigma^2 = sum w x^2 - mu^2, sigma_xy = sum w x y - mu_x mu_y (separable,
+ *       rows then columns). SSIM = mean of the map. Identical images give exactly 1; the
+ *       result is exactly symmetric in (a, b).
+ *   H1  Heatmap: e = max over the 4 channels of |d| per pixel; t = clamp(e / max, 0, 1) with
+ *       max = scale_max, or (scale_max <= 0) the largest e in the image (if that is 0, every
+ *       pixel is t = 0). Colour: piecewise linear through black (t=0), blue (0.25), green (0.5),
+ *       yellow (0.75), red (1); each 8-bit channel = floor(value * 255 + 0.5) of the
+ *       interpolated [0,1] value; alpha 255. Output is u8 RGBA, top row first.
+ */
 #ifndef CVR_METRICS_H
 #define CVR_METRICS_H
 #include "cvr/status.h"
+#include "cvr/image.h"
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct cvr_metrics {
+    int width, height;
+    double rmse[5], psnr[5], max_abs[5], mean_abs[5];
+    uint64_t over_count[5];
+    double over_fraction[5];
+    double threshold;
+    double ssim;
+} cvr_metrics;
+
+/* All metrics of rules M1-M3 and S1 between a and b. threshold must be finite and >= 0. */
+cvr_status cvr_image_metrics(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double threshold, cvr_metrics *out);
+
+/* Mean SSIM on luminance (rule S1) into *out. */
+cvr_status cvr_image_ssim(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double *out);
+
+/* Error heatmap (rule H1) into a newly allocated u8 image *out_u8; *used_max (may be NULL)
+ * receives the scale maximum actually used. */
+cvr_status cvr_image_heatmap(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double scale_max,
+                             cvr_image *out_u8, double *used_max);
+
+/* The heatmap colour of t in [0,1] (rule H1), as 8-bit RGB into rgb[3]; t is clamped. */
+void cvr_heatmap_colour(double t, uint8_t rgb[3]);
+
+#ifdef __cplusplus
+}
+#endif
 #endif

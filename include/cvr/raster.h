@@ -61,6 +61,7 @@ typedef struct cvr_raster_stats {
     uint64_t fragments;    /* fragments generated (pixels covered) */
     uint64_t lost;         /* fragments that left the 8-bit pixel unchanged while the float one changed */
     uint64_t saturated;    /* fragments where the 8-bit blend clamped at 255 */
+    uint64_t dropped;      /* primitives dropped: a non-finite value or |x|,|y| > 2^20 */
 } cvr_raster_stats;
 
 typedef struct cvr_raster cvr_raster;

@@ -5,7 +5,24 @@
  * Window coordinates: x, y in pixels with the origin at the lower left (pixel (i, j) centred
  * at (i+0.5, j+0.5)); the third component returned by cvr_camera_project is z_win = z_eye
  * (linear eye-space depth, larger = nearer the viewer; the farthest point has minimum z, as in
- * the paper's section 3.1). Distances along a viewing ray (cell thickness) are world units. */
+ * the paper's section 3.1). Distances along a viewing ray (cell thickness) are world units.
+ *
+ * Angles (camera.c, rules V1-V6):
+ *   V1 the viewer sits in direction back = (cos el cos az, cos el sin az, sin el) from the box
+ *      centre: azimuth 0, elevation 0 looks along -x with +y to the right and +z up; azimuth
+ *      turns the viewer counter-clockwise about +z (seen from above); elevation 90 looks down -z.
+ *   V2 up = (-sin el cos az, -sin el sin az, cos el) (world +z tilted with the elevation, so no
+ *      singularity at +-90), right = up x back.
+ *   V3 roll r turns right/up counter-clockwise about back: right' = cos r right + sin r up,
+ *      up' = -sin r right + cos r up (the image turns clockwise).
+ *   V4 fit: bounding sphere centre (lo+hi)/2, radius R = |hi-lo|/2 (R = 1 when the box is a
+ *      point). Orthographic: scale = zoom * min(width, height) / (2R) pixels per unit, eye at
+ *      centre + 2R back. Perspective: focal f0 = (height/2) / tan(fov/2); the sphere fits the
+ *      half-angle a = atan(min(width, height) / (2 f0)) from distance d = R / sin a; zoom
+ *      multiplies the focal length (a zoom lens; the eye does not move), focal = zoom * f0.
+ *   V5 window: x = cx + scale * x_eye, y = cy + scale * y_eye (orthographic) or
+ *      x = cx + focal * x_eye / (-z_eye), ... (perspective); cx = width/2, cy = height/2.
+ *   V6 a perspective point with z_eye >= 0 (at or behind the eye) projects to (cx, cy, z_eye). */
 #ifndef CVR_VIEW_H
 #define CVR_VIEW_H
 
@@ -53,6 +70,9 @@ void cvr_camera_ray(const cvr_camera *cam, double x, double y, double origin[3],
  * orthographic dot(n, back) > 0, perspective dot(n, eye - p) > 0. The test behind the
  * "immediately occludes" relation of the visibility order. */
 int cvr_camera_faces_viewer(const cvr_camera *cam, const double p[3], const double n[3]);
+/* The signed quantity behind cvr_camera_faces_viewer: dot(n, back) (orthographic) or
+ * dot(n, eye - p) (perspective). > 0 faces the viewer, < 0 faces away, 0 edge-on. */
+double cvr_camera_facing(const cvr_camera *cam, const double p[3], const double n[3]);
 
 #ifdef __cplusplus
 }

@@ -1,4 +1,175 @@
-/* cmd_diff.c — `cvr diff` (being written). */
+/* cmd_diff.c — `cvr diff A B`: compare two images (PNG or EXR, mixed allowed) with the metrics
+ * of cvr/metrics.h, optionally writing an error heatmap. Exit 0 when the overall maximum absolute
+ * error is <= the threshold (default 0: identical), 1 when above, 2 on usage or input errors.
+ * Used to check golden images of the emulated VGX pipeline (paper sec. 5). */
+#define _GNU_SOURCE
 #include "cli.h"
-int cmd_diff(int argc, char **argv) { (void)argc; (void)argv; cli_error("diff", "not yet implemented"); return 2; }
-void help_diff(FILE *out) { fprintf(out, "cvr diff: not yet implemented\n"); }
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+void help_diff(FILE *out)
+{
+    fprintf(out,
+            "usage: cvr diff A B [--threshold T] [--heatmap OUT.png] [--heatmap-max M] [--json]\n\n"
+            "Compare two images of the same size (PNG or EXR; mixed allowed). Values compare in\n"
+            "[0,1]: an 8-bit value v counts as v/255. Prints RMSE, PSNR (peak 1), maximum and mean\n"
+            "absolute error per channel (R, G, B, A) and overall, the count and fraction of pixels\n"
+            "differing by more than T, and SSIM on Rec. 709 luminance (11x11 Gaussian, sigma 1.5).\n\n"
+            "  --threshold T     allowed absolute error in [0,1] units (default 0: identical)\n"
+            "  --heatmap OUT     write the per-pixel max channel error as a colour image\n"
+            "                    (black 0, blue 1/4, green 1/2, yellow 3/4, red = the scale maximum)\n"
+            "  --heatmap-max M   the heatmap's scale maximum (default: the largest error)\n"
+            "  --json            print the metrics as one JSON object\n\n"
+            "exit status: 0 when the overall max absolute error <= T, 1 when it is above,\n"
+            "2 on errors (missing or unreadable file, size mismatch, bad option).\n");
+}
+
+static void json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+        if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
+        else if (*p < 0x20) fprintf(f, "\\u%04x", *p);
+        else fputc(*p, f);
+    }
+    fputc('"', f);
+}
+
+static void json_num(FILE *f, double v)
+{
+    if (isfinite(v)) fprintf(f, "%.17g", v);
+    else fputs("null", f); /* PSNR of identical channels: JSON has no infinity */
+}
+
+static const char *const chan_names[5] = {"R", "G", "B", "A", "overall"};
+
+static void print_json(FILE *f, const char *pa, const char *pb, const cvr_metrics *m, int within,
+                       const char *heatmap, double heat_max)
+{
+    fputs("{\"a\": ", f);
+    json_str(f, pa);
+    fputs(", \"b\": ", f);
+    json_str(f, pb);
+    fprintf(f, ", \"width\": %d, \"height\": %d, \"threshold\": ", m->width, m->height);
+    json_num(f, m->threshold);
+    fputs(", \"channels\": {", f);
+    for (int c = 0; c < 5; c++) {
+        fprintf(f, "%s\"%s\": {\"rmse\": ", c ? ", " : "", chan_names[c]);
+        json_num(f, m->rmse[c]);
+        fputs(", \"psnr\": ", f);
+        json_num(f, m->psnr[c]);
+        fputs(", \"max_abs\": ", f);
+        json_num(f, m->max_abs[c]);
+        fputs(", \"mean_abs\": ", f);
+        json_num(f, m->mean_abs[c]);
+        fprintf(f, ", \"over_count\": %llu, \"over_fraction\": ", (unsigned long long)m->over_count[c]);
+        json_num(f, m->over_fraction[c]);
+        fputc('}', f);
+    }
+    fputs("}, \"ssim\": ", f);
+    json_num(f, m->ssim);
+    fprintf(f, ", \"identical\": %s", m->max_abs[4] == 0.0 ? "true" : "false");
+    if (heatmap) {
+        fputs(", \"heatmap\": ", f);
+        json_str(f, heatmap);
+        fputs(", \"heatmap_max\": ", f);
+        json_num(f, heat_max);
+    }
+    fprintf(f, ", \"within_threshold\": %s}\n", within ? "true" : "false");
+}
+
+static void print_text(FILE *f, const char *pa, const char *pb, const cvr_metrics *m, int within,
+                       const char *heatmap, double heat_max)
+{
+    fprintf(f, "a: %s\nb: %s\nsize: %d x %d (%llu pixels)\n", pa, pb, m->width, m->height,
+            (unsigned long long)m->width * (unsigned long long)m->height);
+    fprintf(f, "%-8s %14s %10s %14s %14s %10s %12s\n", "channel", "rmse", "psnr_dB", "max_abs", "mean_abs", "over_T",
+            "over_frac");
+    for (int c = 0; c < 5; c++) {
+        char psnr[32];
+        if (isfinite(m->psnr[c])) snprintf(psnr, sizeof psnr, "%.4f", m->psnr[c]);
+        else snprintf(psnr, sizeof psnr, "inf");
+        fprintf(f, "%-8s %14.8g %10s %14.8g %14.8g %10llu %12.6g\n", chan_names[c], m->rmse[c], psnr, m->max_abs[c],
+                m->mean_abs[c], (unsigned long long)m->over_count[c], m->over_fraction[c]);
+    }
+    fprintf(f, "ssim: %.10f\n", m->ssim);
+    fprintf(f, "threshold: %g; %llu pixels (%.6g) have a channel differing by more\n", m->threshold,
+            (unsigned long long)m->over_count[4], m->over_fraction[4]);
+    if (heatmap) fprintf(f, "heatmap: %s (scale max %.8g)\n", heatmap, heat_max);
+    fprintf(f, "result: %s (max abs error %.8g %s threshold %g)\n", within ? "PASS" : "FAIL", m->max_abs[4],
+            within ? "<=" : ">", m->threshold);
+}
+
+int cmd_diff(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"threshold", required_argument, 0, 't'},
+        {"heatmap", required_argument, 0, 'm'},
+        {"heatmap-max", required_argument, 0, 'M'},
+        {"json", no_argument, 0, 'j'},
+        {"help", no_argument, 0, 'h'},
+        {0, 0, 0, 0},
+    };
+    double threshold = 0.0, heat_max = 0.0;
+    const char *heatmap = NULL;
+    int json = 0, c;
+    optind = 1;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "t:jh", opts, NULL)) != -1) {
+        switch (c) {
+        case 't':
+            if (cli_parse_double("diff", "--threshold", optarg, &threshold) != 0) return 2;
+            if (threshold < 0.0) { cli_error("diff", "--threshold must be >= 0, got %s", optarg); return 2; }
+            break;
+        case 'm': heatmap = optarg; break;
+        case 'M':
+            if (cli_parse_double("diff", "--heatmap-max", optarg, &heat_max) != 0) return 2;
+            if (heat_max <= 0.0) { cli_error("diff", "--heatmap-max must be > 0, got %s", optarg); return 2; }
+            break;
+        case 'j': json = 1; break;
+        case 'h': help_diff(stdout); return 0;
+        default:
+            cli_error("diff", "unknown or incomplete option '%s' (try cvr help diff)", argv[optind - 1]);
+            return 2;
+        }
+    }
+    if (argc - optind != 2) {
+        cli_error("diff", "expected two image files, got %d (try cvr help diff)", argc - optind);
+        return 2;
+    }
+    const char *pa = argv[optind], *pb = argv[optind + 1];
+    cvr_ctx *ctx = NULL;
+    if (cvr_ctx_create(&ctx) != CVR_OK) { cli_error("diff", "out of memory"); return 2; }
+    cvr_image a = {0}, b = {0}, heat = {0};
+    cvr_metrics m;
+    int rc = 2;
+    double used = 0.0;
+    if (cvr_image_read(ctx, pa, &a) != CVR_OK || cvr_image_read(ctx, pb, &b) != CVR_OK) {
+        cli_error("diff", "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    if (cvr_image_metrics(ctx, &a, &b, threshold, &m) != CVR_OK) {
+        cli_error("diff", "%s vs %s: %s", pa, pb, cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    if (heatmap) {
+        if (cvr_image_heatmap(ctx, &a, &b, heat_max, &heat, &used) != CVR_OK ||
+            cvr_image_write(ctx, heatmap, &heat) != CVR_OK) {
+            cli_error("diff", "%s", cvr_ctx_errmsg(ctx));
+            goto done;
+        }
+    }
+    /* The pass rule: overall max absolute error (all channels, [0,1] units) <= threshold. */
+    int within = m.max_abs[4] <= threshold;
+    if (json) print_json(stdout, pa, pb, &m, within, heatmap, used);
+    else print_text(stdout, pa, pb, &m, within, heatmap, used);
+    rc = within ? 0 : 1;
+done:
+    cvr_image_free(&a);
+    cvr_image_free(&b);
+    cvr_image_free(&heat);
+    cvr_ctx_destroy(ctx);
+    return rc;
+}

@@ -1,4 +1,287 @@
-/* cmd_render.c — `cvr render` (being written). */
-#include "cli.h"
-int cmd_render(int argc, char **argv) { (void)argc; (void)argv; cli_error("render", "not yet implemented"); return 2; }
-void help_render(FILE *out) { fprintf(out, "cvr render: not yet implemented\n"); }
+/* cmd_render.c — `cvr render`: volume-render a grid with one of the paper's projection methods
+ * (depthless faces §2.1, faces with depth §2.2) in visibility order (§3.1) through the emulated
+ * VGX pipeline, to PNG or EXR; --timings prints Table 1's columns (§6), --stats the pipeline's
+ * precision counters. Omits multi-pass blending (§3.2) and banding/box selection (§4, §5). */
+#define _GNU_SOURCE
+#include "cli_view.h"
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+void help_render(FILE *out)
+{
+    fprintf(out,
+            "usage: cvr render (--xyz FILE [--q FILE] [--function N] | --grid NAME[:NIxNJxNK])\n"
+            "                  --method depthless|faces-depth [view options] -o OUT.png|OUT.exr\n"
+            "                  [--tf FILE] [--unit-distance U] [--intensity S] [--opacity S]\n"
+            "                  [--variant additive|opacity] [--framebuffer u8|f32|both]\n"
+            "                  [--order bfsdfs|centroid] [--threads N] [--background R,G,B,A]\n"
+            "                  [--timings] [--stats]\n\n"
+            "Draws the grid's cells back to front in visibility order as Gouraud-shaded faces,\n"
+            "blended by the emulated SGI VGX pipeline.\n"
+            "  depthless    each cell face once, vertex colours from the transfer function (section\n"
+            "               2.1); --variant additive (default: zero opacity, blend ONE,ONE, colour\n"
+            "               premultiplied by the TF opacity) or opacity (blend SA,MSA).\n"
+            "  faces-depth  per view, thickness and averaged value at each cell vertex (section 2.2);\n"
+            "               each cell's 6 faces with alpha (1 - exp(-tau d/U)) * opacity, SA,MSA.\n"
+            "               Interior faces are drawn twice (once per cell): scale --intensity and\n"
+            "               --opacity to compensate.\n\n" CLI_GRID_HELP CLI_VIEW_HELP
+            "rendering:\n"
+            "  --method M          depthless or faces-depth (required)\n"
+            "  --tf FILE           transfer function file (default: blue-green-red, opacity 0..1,\n"
+            "                      normalized to the grid's scalar range)\n"
+            "  --unit-distance U   U in 1 - exp(-tau d/U), world units (default: the grid's\n"
+            "                      bounding-box diagonal / 8)\n"
+            "  --intensity S       colour scale (default 1)\n"
+            "  --opacity S         opacity scale (default 1)\n"
+            "  --variant V         depthless only: additive (default) or opacity\n"
+            "  --order M           visibility order: bfsdfs (default) or centroid\n"
+            "  --framebuffer F     u8 (the VGX's 8 bits), f32 (float shadow buffer) or both; default\n"
+            "                      u8 for .png, f32 for .exr. A .png is written from the u8 buffer and\n"
+            "                      an .exr from the f32 buffer when present, else from the other one.\n"
+            "                      PNGs are RGB (under SA,MSA the alpha channel is not coverage);\n"
+            "                      EXRs are float RGBA.\n"
+            "  --threads N         raster threads, 0 = all cores (default 0); output is identical\n"
+            "  --background R,G,B,A  clear colour, each in [0, 1] (default 0,0,0,1)\n"
+            "  -o, --output FILE   output image, .png or .exr\n"
+            "  --timings           print 'timings: sort S s  structures S s  render S s' (Table 1:\n"
+            "                      visibility sort, making data structures, single-pass rendering;\n"
+            "                      wall-clock seconds)\n"
+            "  --stats             print the pipeline's primitive, fragment and precision counters\n\n"
+            "exit status: 0 ok, 2 usage or input error\n");
+}
+
+enum {
+    OPT_METHOD = 0x2000,
+    OPT_TF,
+    OPT_UNIT,
+    OPT_INTENSITY,
+    OPT_OPACITY,
+    OPT_VARIANT,
+    OPT_FB,
+    OPT_ORDER,
+    OPT_THREADS,
+    OPT_BACKGROUND,
+    OPT_TIMINGS,
+    OPT_STATS,
+    OPT_HELP
+};
+
+static int ends_with(const char *s, const char *suf)
+{
+    size_t n = strlen(s), m = strlen(suf);
+    return n >= m && strcasecmp(s + n - m, suf) == 0;
+}
+
+static int parse_background(const char *s, float bg[4])
+{
+    char buf[256];
+    if (!s || strlen(s) >= sizeof buf) goto bad;
+    strcpy(buf, s);
+    char *save = NULL, *tok = strtok_r(buf, ",", &save);
+    for (int i = 0; i < 4; i++) {
+        double v;
+        if (!tok || cli_parse_double("render", "--background", tok, &v)) goto bad;
+        if (v < 0.0 || v > 1.0) goto bad;
+        bg[i] = (float)v;
+        tok = strtok_r(NULL, ",", &save);
+    }
+    if (tok) goto bad;
+    return 0;
+bad:
+    cli_error("render", "--background: expected R,G,B,A with each in [0, 1], got '%s'", s ? s : "");
+    return -1;
+}
+
+static int parse_scale(const char *opt, const char *arg, int strictly_positive, double *out)
+{
+    double v;
+    if (cli_parse_double("render", opt, arg, &v)) return -1;
+    if (strictly_positive ? !(v > 0.0) : v < 0.0) {
+        cli_error("render", "%s: must be %s, got '%s'", opt, strictly_positive ? "> 0" : ">= 0", arg);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int cmd_render(int argc, char **argv)
+{
+    static const struct option longopts[] = {CLI_GRID_LONGOPTS,
+                                             CLI_VIEW_LONGOPTS,
+                                             {"method", required_argument, 0, OPT_METHOD},
+                                             {"tf", required_argument, 0, OPT_TF},
+                                             {"unit-distance", required_argument, 0, OPT_UNIT},
+                                             {"intensity", required_argument, 0, OPT_INTENSITY},
+                                             {"opacity", required_argument, 0, OPT_OPACITY},
+                                             {"variant", required_argument, 0, OPT_VARIANT},
+                                             {"framebuffer", required_argument, 0, OPT_FB},
+                                             {"order", required_argument, 0, OPT_ORDER},
+                                             {"threads", required_argument, 0, OPT_THREADS},
+                                             {"background", required_argument, 0, OPT_BACKGROUND},
+                                             {"output", required_argument, 0, 'o'},
+                                             {"timings", no_argument, 0, OPT_TIMINGS},
+                                             {"stats", no_argument, 0, OPT_STATS},
+                                             {"help", no_argument, 0, OPT_HELP},
+                                             {0, 0, 0, 0}};
+    cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
+    cli_grid_args ga = CLI_GRID_ARGS_INIT;
+    cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
+    const char *method = NULL, *tfpath = NULL, *outpath = NULL;
+    int fbmode = 0, threads = 0, timings = 0, stats = 0, c;
+    optind = 1;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "o:", longopts, NULL)) != -1) {
+        int r = cli_view_option("render", c, optarg, &vp);
+        if (!r) r = cli_grid_option("render", c, optarg, &ga);
+        if (r < 0) return 2;
+        if (r > 0) continue;
+        switch (c) {
+        case OPT_METHOD: method = optarg; break;
+        case OPT_TF: tfpath = optarg; break;
+        case OPT_UNIT:
+            if (parse_scale("--unit-distance", optarg, 1, &ro.unit_distance)) return 2;
+            break;
+        case OPT_INTENSITY:
+            if (parse_scale("--intensity", optarg, 0, &ro.intensity)) return 2;
+            break;
+        case OPT_OPACITY:
+            if (parse_scale("--opacity", optarg, 0, &ro.opacity)) return 2;
+            break;
+        case OPT_VARIANT:
+            if (!strcmp(optarg, "additive")) ro.variant = CVR_DEPTHLESS_ADDITIVE;
+            else if (!strcmp(optarg, "opacity")) ro.variant = CVR_DEPTHLESS_OPACITY;
+            else {
+                cli_error("render", "--variant: expected additive or opacity, got '%s'", optarg);
+                return 2;
+            }
+            break;
+        case OPT_FB:
+            if (!strcmp(optarg, "u8")) fbmode = CVR_FB_U8;
+            else if (!strcmp(optarg, "f32")) fbmode = CVR_FB_F32;
+            else if (!strcmp(optarg, "both")) fbmode = CVR_FB_BOTH;
+            else {
+                cli_error("render", "--framebuffer: expected u8, f32 or both, got '%s'", optarg);
+                return 2;
+            }
+            break;
+        case OPT_ORDER:
+            if (!strcmp(optarg, "bfsdfs")) ro.order = CVR_ORDER_BFSDFS;
+            else if (!strcmp(optarg, "centroid")) ro.order = CVR_ORDER_CENTROID;
+            else {
+                cli_error("render", "--order: expected bfsdfs or centroid, got '%s'", optarg);
+                return 2;
+            }
+            break;
+        case OPT_THREADS:
+            if (cli_parse_int("render", "--threads", optarg, 0, 256, &threads)) return 2;
+            break;
+        case OPT_BACKGROUND:
+            if (parse_background(optarg, ro.background)) return 2;
+            break;
+        case 'o': outpath = optarg; break;
+        case OPT_TIMINGS: timings = 1; break;
+        case OPT_STATS: stats = 1; break;
+        case OPT_HELP: help_render(stdout); return 0;
+        default:
+            cli_error("render", "unknown or incomplete option '%s' (see cvr help render)", argv[optind - 1]);
+            return 2;
+        }
+    }
+    if (optind < argc) {
+        cli_error("render", "unexpected argument '%s'", argv[optind]);
+        return 2;
+    }
+    if (!method) {
+        cli_error("render", "--method depthless|faces-depth is required");
+        return 2;
+    }
+    if (!outpath) {
+        cli_error("render", "-o OUT.png|OUT.exr is required");
+        return 2;
+    }
+    int is_png = ends_with(outpath, ".png"), is_exr = ends_with(outpath, ".exr");
+    if (!is_png && !is_exr) {
+        cli_error("render", "-o %s: the output must end in .png or .exr", outpath);
+        return 2;
+    }
+    if (!fbmode) fbmode = is_png ? CVR_FB_U8 : CVR_FB_F32;
+
+    cvr_ctx *ctx = NULL;
+    if (cvr_ctx_create(&ctx)) {
+        cli_error("render", "out of memory");
+        return 2;
+    }
+    int rc = 2;
+    cvr_grid *g = NULL;
+    cvr_tf *tf = NULL;
+    cvr_fb *fb = NULL;
+    cvr_raster *ra = NULL;
+    cvr_renderer *r = NULL;
+    cvr_image img = {0, 0, CVR_PIXEL_U8, NULL, NULL};
+    cvr_camera cam;
+    if (cvr_method_from_name(ctx, method, &ro.method)) {
+        cli_error("render", "--method: %s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    if (cli_load_grid("render", ga.xyz, ga.q, ga.function, ga.grid, &g)) goto done;
+    if (cli_fit_camera("render", g, &vp, &cam)) goto done;
+    if (tfpath ? cvr_tf_load(ctx, tfpath, &tf) : cvr_tf_create_default(ctx, &tf)) {
+        cli_error("render", "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    double smin, smax;
+    cvr_grid_scalar_range(g, &smin, &smax);
+    cvr_tf_set_range(tf, smin, smax);
+    if (cvr_fb_create(ctx, vp.width, vp.height, (cvr_fb_mode)fbmode, &fb) || cvr_raster_create(ctx, fb, &ra) ||
+        cvr_raster_threads(ra, threads) || cvr_renderer_create(ctx, g, ro.method, &r)) {
+        cli_error("render", "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    cvr_fb_clear(fb, ro.background[0], ro.background[1], ro.background[2], ro.background[3]);
+    if (cvr_renderer_set_view(r, &cam, ro.order) || cvr_renderer_draw(r, tf, &ro, ra, NULL)) {
+        cli_error("render", "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    /* O1: .png from the u8 buffer, .exr from the f32 buffer, else from the buffer there is. */
+    cvr_pixel_type which = is_png ? CVR_PIXEL_U8 : CVR_PIXEL_F32;
+    if (which == CVR_PIXEL_U8 && !cvr_fb_u8(fb)) which = CVR_PIXEL_F32;
+    if (which == CVR_PIXEL_F32 && !cvr_fb_f32(fb)) which = CVR_PIXEL_U8;
+    cvr_status st = cvr_fb_to_image(ctx, fb, which, &img);
+    if (st == CVR_OK) st = is_png ? cvr_image_write_png(ctx, outpath, &img, 3) : cvr_image_write_exr(ctx, outpath, &img, 0);
+    if (st) {
+        cli_error("render", "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    if (timings) {
+        cvr_render_timings t;
+        cvr_renderer_timings(r, &t);
+        printf("timings: sort %.4f s  structures %.4f s  render %.4f s\n", t.sort_s, t.structures_s, t.render_s);
+    }
+    if (stats) {
+        cvr_raster_stats last, total;
+        cvr_render_counters cn;
+        size_t cycles = 0;
+        cvr_raster_get_stats(ra, &last, &total);
+        cvr_renderer_counters(r, &cn);
+        cvr_renderer_order(r, NULL, &cycles);
+        printf("cells: drawn %llu  skipped %llu  cycles %zu\n", (unsigned long long)cn.cells_drawn,
+               (unsigned long long)cn.cells_skipped, cycles);
+        printf("stats: primitives %llu  fragments %llu  lost %llu  saturated %llu\n", (unsigned long long)last.primitives,
+               (unsigned long long)last.fragments, (unsigned long long)last.lost, (unsigned long long)last.saturated);
+    }
+    printf("wrote: %s (%dx%d, %s, %s buffer)\n", outpath, vp.width, vp.height, cvr_method_name(ro.method),
+           which == CVR_PIXEL_U8 ? "u8" : "f32");
+    rc = 0;
+done:
+    cvr_image_free(&img);
+    cvr_renderer_destroy(r);
+    cvr_raster_destroy(ra);
+    cvr_fb_destroy(fb);
+    cvr_tf_destroy(tf);
+    cvr_grid_destroy(g);
+    cvr_ctx_destroy(ctx);
+    return rc;
+}

@@ -1,0 +1,35 @@
+/* cvr/raster_script.h — the plain-text primitive list of `cvr raster`: one command per line
+ * (size, clear, blend, dither, product, tri, quad, poly, point, line), drawn through the
+ * emulated VGX pipeline of cvr/raster.h. The grammar is at the top of src/raster_script.c
+ * and in README. */
+#ifndef CVR_RASTER_SCRIPT_H
+#define CVR_RASTER_SCRIPT_H
+
+#include "cvr/raster.h"
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Largest framebuffer side and polygon vertex count a script may ask for. */
+#define CVR_SCRIPT_MAX_SIZE 16384
+#define CVR_SCRIPT_MAX_POLY 1024
+
+/* Run a script held in `text` (NUL-terminated). source_name names it in messages
+ * ("NAME:LINE: message"; NULL -> "<script>"). A framebuffer of the script's size (256 x 256
+ * when it has no `size` line) in `mode` is created, cleared to 0 and drawn with `threads`
+ * threads (0 = all cores); *out_fb receives it (free with cvr_fb_destroy) and *stats, when
+ * not NULL, the totals of the whole script. On error *out_fb is NULL. Errors: CVR_ERR_PARSE
+ * for malformed lines, CVR_ERR_ARG, CVR_ERR_NOMEM. */
+cvr_status cvr_raster_script_run(cvr_ctx *ctx, const char *text, const char *source_name, cvr_fb_mode mode,
+                                 int threads, cvr_fb **out_fb, cvr_raster_stats *stats);
+
+/* The same for a file (read whole; CVR_ERR_IO when it cannot be read). */
+cvr_status cvr_raster_script_file(cvr_ctx *ctx, const char *path, cvr_fb_mode mode, int threads, cvr_fb **out_fb,
+                                  cvr_raster_stats *stats);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

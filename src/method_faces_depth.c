@@ -1,0 +1,363 @@
+/* method_faces_depth.c — cell face projection with depth (paper section 2.2). Per view: project
+ * every point once; per cell find the convex hull of its 8 projected corners, give coalesced
+ * corners their depth separation and averaged scalar, and give each interior corner the
+ * thickness to the opposite side of the cell along its viewing ray and the average of its scalar
+ * and the one interpolated there. Draw: each of the cell's 6 faces with colour TF(avg)·intensity
+ * and alpha (1 − exp(−τ·d/u))·opacity, SA/MSA back to front. Omits multi-pass blending (3.2). */
+#include "method_internal.h"
+#include "ctx_internal.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* F1: two corners are coalesced when their window positions differ by at most this many pixels
+ * in both x and y; a corner is a hull vertex when it is more than this far outside the line
+ * through its hull neighbours (corners within it of a hull edge count as interior). */
+#define FD_TOL_PX (1.0 / 256.0)
+/* F2: barycentric slack of the ray–triangle test (so rays through an edge still hit). */
+#define FD_BARY_EPS 1e-9
+
+typedef struct faces_depth {
+    const cvr_grid *g;
+    cvr__cell_table ct;
+    double *wd;      /* per point: window x, y, z (double) */
+    float *wf;       /* per point: window x, y, z (float, for the raster) */
+    uint8_t *front;  /* per point */
+    float *thick;    /* per cell, 8: thickness (world units) */
+    float *value;    /* per cell, 8: averaged scalar */
+    uint8_t *kind;   /* per cell, 8: CVR__VK_* */
+    uint8_t *facing; /* per cell: bit f set = face f front-facing; bit 7 = prepared */
+} faces_depth;
+
+#define FD_PREPARED 0x80u
+
+static void fd_destroy(void *mv)
+{
+    faces_depth *m = mv;
+    if (!m) return;
+    cvr__cell_table_free(&m->ct);
+    free(m->wd);
+    free(m->wf);
+    free(m->front);
+    free(m->thick);
+    free(m->value);
+    free(m->kind);
+    free(m->facing);
+    free(m);
+}
+
+static cvr_status fd_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
+{
+    faces_depth *m = calloc(1, sizeof *m);
+    if (!m) return cvr__error(ctx, CVR_ERR_NOMEM, "faces-depth: out of memory");
+    m->g = g;
+    cvr_status s = cvr__cell_table_build(ctx, g, &m->ct);
+    if (s != CVR_OK) { fd_destroy(m); return s; }
+    size_t nc = g->ncells ? g->ncells : 1, n8;
+    if (!cvr__mul_size(nc, 8, &n8)) { fd_destroy(m); return cvr__error(ctx, CVR_ERR_DIMS, "faces-depth: too many cells"); }
+    m->wd = malloc(g->npts * 3 * sizeof *m->wd);
+    m->wf = malloc(g->npts * 3 * sizeof *m->wf);
+    m->front = malloc(g->npts);
+    m->thick = malloc(n8 * sizeof *m->thick);
+    m->value = malloc(n8 * sizeof *m->value);
+    m->kind = malloc(n8);
+    m->facing = calloc(nc, 1);
+    if (!m->wd || !m->wf || !m->front || !m->thick || !m->value || !m->kind || !m->facing) {
+        fd_destroy(m);
+        return cvr__error(ctx, CVR_ERR_NOMEM, "faces-depth: out of memory for %zu cells", g->ncells);
+    }
+    *out = m;
+    return CVR_OK;
+}
+
+static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static void sub3(const double *a, const double *b, double o[3]) { o[0] = a[0] - b[0]; o[1] = a[1] - b[1]; o[2] = a[2] - b[2]; }
+static void cross3(const double a[3], const double b[3], double o[3])
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+static double dist3(const double *a, const double *b)
+{
+    double d[3];
+    sub3(a, b, d);
+    return sqrt(dot3(d, d));
+}
+
+/* (b - o) x (c - o) in the window plane. */
+static double cross2(const double *o, const double *b, const double *c)
+{
+    return (b[0] - o[0]) * (c[1] - o[1]) - (b[1] - o[1]) * (c[0] - o[0]);
+}
+
+/* F3: convex hull of the n (<= 8) window points w[idx[..]] by Andrew's monotone chain: points
+ * sorted by (x, y, corner number); a middle point is dropped when it lies to the right of, or
+ * within FD_TOL_PX of, the line from the previous hull point to the next. Sets on[idx] = 1. */
+static void hull2(const double *const w[8], const int *idx, int n, uint8_t on[8])
+{
+    int s[8];
+    for (int i = 0; i < n; i++) s[i] = idx[i];
+    for (int i = 1; i < n; i++) { /* insertion sort: deterministic, n <= 8 */
+        int v = s[i], j = i - 1;
+        while (j >= 0) {
+            const double *a = w[s[j]], *b = w[v];
+            int gt = a[0] > b[0] || (a[0] == b[0] && (a[1] > b[1] || (a[1] == b[1] && s[j] > v)));
+            if (!gt) break;
+            s[j + 1] = s[j];
+            j--;
+        }
+        s[j + 1] = v;
+    }
+    if (n < 3) {
+        for (int i = 0; i < n; i++) on[s[i]] = 1;
+        return;
+    }
+    int h[17], k = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        int start = k;
+        for (int ii = 0; ii < n; ii++) {
+            int i = pass == 0 ? ii : n - 1 - ii;
+            while (k >= start + 2) {
+                const double *o = w[h[k - 2]], *a = w[h[k - 1]], *b = w[s[i]];
+                double ex = b[0] - o[0], ey = b[1] - o[1];
+                double len = sqrt(ex * ex + ey * ey);
+                /* left turn by more than the tolerance keeps a */
+                if (cross2(o, a, b) > FD_TOL_PX * len) break;
+                k--;
+            }
+            h[k++] = s[i];
+        }
+        k--; /* last point of each chain is the first of the other */
+    }
+    for (int i = 0; i < k; i++) on[h[i]] = 1;
+}
+
+/* Ray o + t·d against triangle (A, B, C), Möller–Trumbore. Returns 1 with t and the
+ * barycentrics (u on B, v on C) when it hits within FD_BARY_EPS. */
+static int ray_tri(const double o[3], const double d[3], const double *A, const double *B, const double *C,
+                   double *t, double *u, double *v)
+{
+    double e1[3], e2[3], pv[3], tv[3], qv[3];
+    sub3(B, A, e1);
+    sub3(C, A, e2);
+    cross3(d, e2, pv);
+    double det = dot3(e1, pv);
+    /* F4: a triangle is parallel to the ray when |det| <= 1e-12 · |e1| |e2| (d is a unit vector). */
+    if (!(fabs(det) > 1e-12 * sqrt(dot3(e1, e1) * dot3(e2, e2)))) return 0;
+    sub3(o, A, tv);
+    double uu = dot3(tv, pv) / det;
+    if (uu < -FD_BARY_EPS || uu > 1.0 + FD_BARY_EPS) return 0;
+    cross3(tv, e1, qv);
+    double vv = dot3(d, qv) / det;
+    if (vv < -FD_BARY_EPS || uu + vv > 1.0 + FD_BARY_EPS) return 0;
+    *t = dot3(e2, qv) / det;
+    *u = uu;
+    *v = vv;
+    return 1;
+}
+
+/* Per-view structures of one cell (all 8 corners in front of the eye). */
+static void prepare_cell(faces_depth *m, const cvr_camera *cam, size_t c)
+{
+    const cvr_grid *g = m->g;
+    const size_t *off = m->ct.corner_off;
+    size_t base = m->ct.base[c];
+    const double *P[8], *W[8];
+    double S[8];
+    for (int n = 0; n < 8; n++) {
+        size_t p = base + off[n];
+        P[n] = g->xyz + 3 * p;
+        W[n] = m->wd + 3 * p;
+        S[n] = g->scalar[p];
+    }
+    float *th = m->thick + 8 * c, *va = m->value + 8 * c;
+    uint8_t *kd = m->kind + 8 * c;
+
+    /* F5: clusters — corner n joins the cluster of the first earlier corner within FD_TOL_PX. */
+    int rep[8], size[8] = {0};
+    for (int n = 0; n < 8; n++) {
+        rep[n] = n;
+        for (int q = 0; q < n; q++)
+            if (fabs(W[q][0] - W[n][0]) <= FD_TOL_PX && fabs(W[q][1] - W[n][1]) <= FD_TOL_PX) {
+                rep[n] = rep[q];
+                break;
+            }
+        size[rep[n]]++;
+    }
+    int reps[8], nr = 0;
+    for (int n = 0; n < 8; n++)
+        if (rep[n] == n) reps[nr++] = n;
+    uint8_t on[8] = {0};
+    hull2(W, reps, nr, on);
+
+    for (int n = 0; n < 8; n++) {
+        int r = rep[n];
+        if (size[r] > 1) {
+            /* F6: a coalesced cluster: thickness = the largest 3D distance between two members
+             * (the depth separation along the shared ray), value = the average of that pair's
+             * scalars (the lower-numbered pair on ties); every member gets the same. */
+            double best = -1.0;
+            int ba = r, bb = r;
+            for (int i = 0; i < 8; i++) {
+                if (rep[i] != r) continue;
+                for (int j = i + 1; j < 8; j++) {
+                    if (rep[j] != r) continue;
+                    double d = dist3(P[i], P[j]);
+                    if (d > best) { best = d; ba = i; bb = j; }
+                }
+            }
+            th[n] = (float)best;
+            va[n] = (float)(0.5 * (S[ba] + S[bb]));
+            kd[n] = CVR__VK_COALESCED;
+        } else if (on[n]) {
+            /* F7: a lone hull corner: zero thickness, its own scalar. */
+            th[n] = 0.0f;
+            va[n] = (float)S[n];
+            kd[n] = CVR__VK_HULL;
+        } else {
+            /* F8: an interior corner: the viewing ray through it (orthographic −back, perspective
+             * from the eye through the corner) against the 12 triangles of the cell's faces (each
+             * face c0c1c2c3 split along c0–c2 as (c0,c1,c2), (c0,c2,c3), the split the raster's
+             * fan uses), skipping triangles that contain the corner; the hit farthest from the
+             * corner (largest |t|) is the opposite side. Thickness = |t|, value = the average of
+             * the corner's scalar and the barycentric interpolation there. No hit: thickness 0. */
+            double d[3];
+            if (!cam->perspective) {
+                for (int a = 0; a < 3; a++) d[a] = -cam->back[a];
+            } else {
+                sub3(P[n], cam->eye, d);
+                double len = sqrt(dot3(d, d));
+                for (int a = 0; a < 3; a++) d[a] /= len;
+            }
+            double bt = -1.0, bs = 0.0;
+            for (int f = 0; f < 6; f++) {
+                const int *fc = cvr__face_corner[f];
+                for (int tr = 0; tr < 2; tr++) {
+                    int A = fc[0], B = fc[1 + tr], C = fc[2 + tr];
+                    if (A == n || B == n || C == n) continue;
+                    double t, u, v;
+                    if (!ray_tri(P[n], d, P[A], P[B], P[C], &t, &u, &v)) continue;
+                    if (fabs(t) > bt) {
+                        bt = fabs(t);
+                        bs = (1.0 - u - v) * S[A] + u * S[B] + v * S[C];
+                    }
+                }
+            }
+            if (bt >= 0.0) {
+                th[n] = (float)bt;
+                va[n] = (float)(0.5 * (S[n] + bs));
+                kd[n] = CVR__VK_INTERIOR;
+            } else {
+                th[n] = 0.0f;
+                va[n] = (float)S[n];
+                kd[n] = CVR__VK_MISSED;
+            }
+        }
+    }
+
+    /* F9: a face is front-facing when its projected corner loop is counter-clockwise (positive
+     * twice-area from the diagonals), the sign flipped for left-handed cells. */
+    uint8_t mask = FD_PREPARED;
+    for (int f = 0; f < 6; f++) {
+        const int *fc = cvr__face_corner[f];
+        double a0[2] = {W[fc[2]][0] - W[fc[0]][0], W[fc[2]][1] - W[fc[0]][1]};
+        double a1[2] = {W[fc[3]][0] - W[fc[1]][0], W[fc[3]][1] - W[fc[1]][1]};
+        double ar = a0[0] * a1[1] - a0[1] * a1[0];
+        if (m->ct.flags[c] & CVR__CF_LEFT) ar = -ar;
+        if (ar > 0.0) mask |= (uint8_t)(1u << f);
+    }
+    m->facing[c] = mask;
+}
+
+static cvr_status fd_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, const uint32_t *cells,
+                             size_t count, int *built)
+{
+    faces_depth *m = mv;
+    const cvr_grid *g = m->g;
+    (void)ctx;
+    cvr__project_points(cam, g->xyz, g->npts, m->wd, m->wf, m->front);
+    memset(m->facing, 0, g->ncells);
+    const size_t *off = m->ct.corner_off;
+    for (size_t q = 0; q < count; q++) {
+        uint32_t c = cells[q];
+        if (cam->perspective) {
+            /* F10: perspective cells with a corner nearer than the near distance (or behind the
+             * eye) are skipped: not prepared, never drawn. */
+            const uint8_t *fr = m->front + m->ct.base[c];
+            int ok = 1;
+            for (int n = 0; n < 8; n++) ok &= fr[off[n]];
+            if (!ok) continue;
+        }
+        prepare_cell(m, cam, c);
+    }
+    *built = 1;
+    return CVR_OK;
+}
+
+static double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
+
+static cvr_status fd_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
+{
+    faces_depth *m = mv;
+    (void)ctx;
+    cvr_status s = cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
+    if (s != CVR_OK) return s;
+    const size_t *off = m->ct.corner_off;
+    const double inv_u = 1.0 / a->unit_distance;
+    uint64_t drawn = 0, prims = 0;
+    for (size_t q = 0; q < a->count; q++) {
+        uint32_t c = a->cells[q];
+        uint8_t mask = m->facing[c];
+        if (!(mask & FD_PREPARED) || (a->select && !a->select[c])) continue;
+        drawn++;
+        cvr_vertex v[8];
+        const float *th = m->thick + 8 * c, *va = m->value + 8 * c;
+        size_t base = m->ct.base[c];
+        for (int n = 0; n < 8; n++) {
+            const float *w = m->wf + 3 * (base + off[n]);
+            double rgba[4];
+            cvr_tf_eval(a->tf, (double)va[n], rgba);
+            /* F11: colour = TF rgb(avg) · intensity; alpha = (1 − exp(−τ(avg)·d/u)) · opacity,
+             * clamped to [0, 1]. */
+            double al = clamp01((1.0 - exp(-rgba[3] * (double)th[n] * inv_u)) * a->opacity);
+            v[n].x = w[0];
+            v[n].y = w[1];
+            v[n].z = w[2];
+            v[n].r = (float)(rgba[0] * a->intensity);
+            v[n].g = (float)(rgba[1] * a->intensity);
+            v[n].b = (float)(rgba[2] * a->intensity);
+            v[n].a = (float)al;
+        }
+        /* F12: back-facing faces first, then front-facing, each in face-number order. */
+        for (int pass = 0; pass < 2; pass++)
+            for (int f = 0; f < 6; f++) {
+                if (((mask >> f) & 1u) != (unsigned)pass) continue;
+                const int *fc = cvr__face_corner[f];
+                cvr_vertex qv[4] = {v[fc[0]], v[fc[1]], v[fc[2]], v[fc[3]]};
+                s = cvr_raster_quad(a->raster, qv);
+                if (s != CVR_OK) return s;
+                prims++;
+            }
+    }
+    a->cells_drawn = drawn;
+    a->cells_skipped = a->count - drawn;
+    a->primitives = prims;
+    return CVR_OK;
+}
+
+static cvr_status fd_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner, double *thickness,
+                           double *value, int *kind)
+{
+    const faces_depth *m = mv;
+    (void)ctx;
+    int prepared = (m->facing[cell] & FD_PREPARED) != 0;
+    if (thickness) *thickness = prepared ? m->thick[8 * cell + (size_t)corner] : 0.0;
+    if (value) *value = prepared ? m->value[8 * cell + (size_t)corner] : 0.0;
+    if (kind) *kind = prepared ? m->kind[8 * cell + (size_t)corner] : CVR__VK_SKIPPED;
+    return CVR_OK;
+}
+
+const cvr__method_vtable cvr__method_faces_depth = {
+    CVR_METHOD_FACES_DEPTH, "faces-depth", fd_create, fd_destroy, fd_prepare, fd_draw, fd_query,
+};

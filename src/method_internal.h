@@ -1,0 +1,90 @@
+/* method_internal.h — the one interface every projection method implements (paper section 2),
+ * and helpers shared by the methods (load-time cell table, per-view point projection).
+ * The renderer (renderer.c) owns the method instance, the visibility order and the timings;
+ * a method only builds its structures and turns ordered cells into raster primitives. */
+#ifndef CVR_METHOD_INTERNAL_H
+#define CVR_METHOD_INTERNAL_H
+
+#include "cvr/method.h"
+#include "grid_internal.h"
+#include <stddef.h>
+#include <stdint.h>
+
+/* What draw gets: everything is read-only except the raster and the out-counters. */
+typedef struct cvr__draw_args {
+    const cvr_camera *cam;        /* the view of the last prepare_view */
+    const uint32_t *cells;        /* visibility order, back to front (blanked cells absent) */
+    size_t count;
+    const cvr_tf *tf;             /* evaluated at absolute scalars */
+    double intensity, opacity;    /* validated scales >= 0 */
+    double unit_distance;         /* resolved, > 0 */
+    cvr_depthless_variant variant;
+    const uint8_t *select;        /* per cell, nonzero = draw; NULL = all */
+    cvr_raster *raster;
+    /* out */
+    uint64_t cells_drawn, cells_skipped, primitives;
+} cvr__draw_args;
+
+/* A method. create builds load-time structures for g (g outlives the instance); prepare_view
+ * builds per-view structures for the ordered cells (may be NULL: none) and sets *built to 1
+ * when it built something; draw queues primitives (the renderer flushes). query_vertex is an
+ * optional window into per-view vertex data for tests (NULL when the method has none). */
+typedef struct cvr__method_vtable {
+    cvr_method_id id;
+    const char *name;
+    cvr_status (*create)(cvr_ctx *ctx, const cvr_grid *g, void **out);
+    void (*destroy)(void *m);
+    cvr_status (*prepare_view)(void *m, cvr_ctx *ctx, const cvr_camera *cam, const uint32_t *cells,
+                               size_t count, int *built);
+    cvr_status (*draw)(void *m, cvr_ctx *ctx, cvr__draw_args *a);
+    cvr_status (*query_vertex)(const void *m, cvr_ctx *ctx, size_t cell, int corner, double *thickness,
+                               double *value, int *kind);
+} cvr__method_vtable;
+
+extern const cvr__method_vtable cvr__method_depthless;
+extern const cvr__method_vtable cvr__method_faces_depth;
+
+/* Kinds reported by query_vertex for faces-depth. */
+enum {
+    CVR__VK_SKIPPED = 0,   /* cell not prepared (not ordered, or behind the eye) */
+    CVR__VK_HULL = 1,      /* on the projected hull, alone: thickness 0, own value */
+    CVR__VK_COALESCED = 2, /* shares its projected position with another corner */
+    CVR__VK_INTERIOR = 3,  /* inside the projection: ray to the opposite side */
+    CVR__VK_MISSED = 4     /* inside, but the ray found no opposite face (thickness 0) */
+};
+
+/* Load-time cell table shared by the methods: per cell its first point (corner 0) and flags. */
+enum {
+    CVR__CF_LAST_I = 1,   /* +i face on the grid boundary */
+    CVR__CF_LAST_J = 2,
+    CVR__CF_LAST_K = 4,
+    CVR__CF_LEFT = 8      /* negative signed volume: faces_corners order is clockwise outside */
+};
+typedef struct cvr__cell_table {
+    size_t ncells;
+    uint32_t *base;   /* point index of corner 0 */
+    uint8_t *flags;
+    size_t corner_off[8]; /* point-index offset of corner n from corner 0 */
+} cvr__cell_table;
+cvr_status cvr__cell_table_build(cvr_ctx *ctx, const cvr_grid *g, cvr__cell_table *t);
+void cvr__cell_table_free(cvr__cell_table *t);
+
+/* Face corners (cvr_grid_face_corners), as a constant table. */
+extern const int cvr__face_corner[6][4];
+
+/* Per-view window positions of every point (cvr_camera_project), in floats for the raster
+ * and doubles for geometry; front[p] = 1 when the point is at least `near` in front of the
+ * eye (always 1 for orthographic). Arrays are sized npts by the caller. */
+double cvr__camera_near(const cvr_camera *cam);
+void cvr__project_points(const cvr_camera *cam, const double *xyz, size_t npts, double *win_d,
+                         float *win_f, uint8_t *front);
+
+/* Tests' window into a renderer's per-view vertex data (query_vertex of its method):
+ * CVR_ERR_UNSUPPORTED for methods without any, CVR_ERR_STATE before a view, CVR_ERR_ARG. */
+cvr_status cvr__renderer_query_vertex(const cvr_renderer *r, size_t cell, int corner, double *thickness,
+                                      double *value, int *kind);
+
+/* Seconds on CLOCK_MONOTONIC. */
+double cvr__now(void);
+
+#endif

@@ -1,0 +1,433 @@
+/* raster.c — the emulated VGX pipeline front end (paper §2, §4: Gouraud polygons blended into
+ * the framebuffer): blend state, the compact primitive queue (triangles stored after setup),
+ * primitive setup (snapping, guard band, orientation, fill-rule flags), threaded flush and
+ * the precision counters. Omits: depth test, culling, clipping planes other than the viewport. */
+#include "raster_internal.h"
+#include "ctx_internal.h"
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define MAX_THREADS 256
+
+struct cvr_raster {
+    cvr_ctx *ctx;
+    cvr_fb *fb;
+    cvr__op *ops;
+    float *fcol; /* 12 per op when fb has a float buffer */
+    size_t n, cap;
+    cvr__state st_start; /* state in force at the first queued op */
+    cvr__state st_cur;   /* state after the last queued op */
+    int threads;         /* 0 = all cores */
+    int broken;          /* sticky after an allocation failure */
+    unsigned debug;
+    cvr_raster_stats pending, last, total;
+};
+
+cvr_status cvr_raster_create(cvr_ctx *ctx, cvr_fb *fb, cvr_raster **out)
+{
+    if (!out) return cvr__error(ctx, CVR_ERR_ARG, "raster: NULL output pointer");
+    *out = NULL;
+    if (!fb) return cvr__error(ctx, CVR_ERR_ARG, "raster: NULL framebuffer");
+    cvr_raster *r = calloc(1, sizeof *r);
+    if (!r) return cvr__error(ctx, CVR_ERR_NOMEM, "raster: out of memory");
+    r->ctx = ctx;
+    r->fb = fb;
+    /* R9: initial state is IRIS GL's: blendfunction(BF_ONE, BF_ZERO), dither off, ROUND. */
+    r->st_cur.sf = CVR_BF_ONE;
+    r->st_cur.df = CVR_BF_ZERO;
+    r->st_cur.dither = 0;
+    r->st_cur.product = CVR_PRODUCT_ROUND;
+    r->st_start = r->st_cur;
+    *out = r;
+    return CVR_OK;
+}
+
+void cvr_raster_destroy(cvr_raster *r)
+{
+    if (!r) return;
+    free(r->ops);
+    free(r->fcol);
+    free(r);
+}
+
+void cvr__raster_debug(cvr_raster *r, unsigned flags)
+{
+    if (r) r->debug = flags;
+}
+
+static cvr_status check(cvr_raster *r)
+{
+    if (!r) return CVR_ERR_ARG;
+    if (r->broken) return cvr__error(r->ctx, CVR_ERR_STATE, "raster: unusable after an earlier allocation failure");
+    return CVR_OK;
+}
+
+static cvr_status render_queue(cvr_raster *r);
+
+/* Reserve one queue slot; renders the queue first when it holds CVR__QUEUE_MAX ops. */
+static cvr_status reserve(cvr_raster *r, cvr__op **op, float **fc)
+{
+    if (r->n == CVR__QUEUE_MAX) {
+        cvr_status s = render_queue(r);
+        if (s != CVR_OK) return s;
+    }
+    if (r->n == r->cap || (r->debug & CVR__DBG_FAIL_ALLOC)) {
+        size_t nc = r->cap ? r->cap * 2 : 1024;
+        if (nc > CVR__QUEUE_MAX) nc = CVR__QUEUE_MAX;
+        cvr__op *no = (r->debug & CVR__DBG_FAIL_ALLOC) ? NULL : realloc(r->ops, nc * sizeof *no);
+        if (!no) {
+            r->broken = 1;
+            return cvr__error(r->ctx, CVR_ERR_NOMEM, "raster: out of memory growing the queue to %zu primitives", nc);
+        }
+        r->ops = no;
+        if (r->fb->f32) {
+            float *nf = realloc(r->fcol, nc * 12 * sizeof *nf);
+            if (!nf) {
+                r->broken = 1;
+                return cvr__error(r->ctx, CVR_ERR_NOMEM, "raster: out of memory growing the queue to %zu primitives", nc);
+            }
+            r->fcol = nf;
+        }
+        r->cap = nc;
+    }
+    *op = &r->ops[r->n];
+    *fc = r->fcol ? r->fcol + 12 * r->n : NULL;
+    r->n++;
+    memset(*op, 0, offsetof(cvr__op, a0f));
+    return CVR_OK;
+}
+
+static cvr_status push_state(cvr_raster *r, cvr__state st)
+{
+    if (memcmp(&st, &r->st_cur, sizeof st) == 0) return CVR_OK;
+    cvr__op *op;
+    float *fc;
+    cvr_status s = reserve(r, &op, &fc);
+    if (s != CVR_OK) return s;
+    op->kind = CVR__OP_STATE;
+    op->st = st;
+    r->st_cur = st;
+    return CVR_OK;
+}
+
+cvr_status cvr_raster_blend(cvr_raster *r, cvr_blend_factor src, cvr_blend_factor dst)
+{
+    cvr_status s = check(r);
+    if (s != CVR_OK) return s;
+    if ((int)src < 0 || src >= CVR_BF_COUNT || (int)dst < 0 || dst >= CVR_BF_COUNT)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "raster: blend factors %d, %d outside 0..%d", (int)src, (int)dst,
+                          CVR_BF_COUNT - 1);
+    cvr__state st = r->st_cur;
+    st.sf = (uint8_t)src;
+    st.df = (uint8_t)dst;
+    return push_state(r, st);
+}
+
+cvr_status cvr_raster_dither(cvr_raster *r, int on)
+{
+    cvr_status s = check(r);
+    if (s != CVR_OK) return s;
+    cvr__state st = r->st_cur;
+    st.dither = on ? 1 : 0;
+    return push_state(r, st);
+}
+
+cvr_status cvr_raster_product_rule(cvr_raster *r, cvr_product_rule rule)
+{
+    cvr_status s = check(r);
+    if (s != CVR_OK) return s;
+    if (rule != CVR_PRODUCT_ROUND && rule != CVR_PRODUCT_TRUNC)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "raster: unknown product rule %d", (int)rule);
+    cvr__state st = r->st_cur;
+    st.product = (uint8_t)rule;
+    return push_state(r, st);
+}
+
+cvr_status cvr_raster_threads(cvr_raster *r, int threads)
+{
+    cvr_status s = check(r);
+    if (s != CVR_OK) return s;
+    if (threads < 0 || threads > MAX_THREADS)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "raster: thread count %d outside 0..%d", threads, MAX_THREADS);
+    r->threads = threads;
+    return CVR_OK;
+}
+
+/* R3: finite coordinates and colours, |x|,|y| <= 2^20. */
+static int vertex_ok(const cvr_vertex *v)
+{
+    if (!isfinite(v->x) || !isfinite(v->y)) return 0;
+    if (!isfinite(v->r) || !isfinite(v->g) || !isfinite(v->b) || !isfinite(v->a)) return 0;
+    return fabs((double)v->x) <= CVR__COORD_MAX && fabs((double)v->y) <= CVR__COORD_MAX;
+}
+
+/* R2 */
+static int32_t snap(float v) { return (int32_t)cvr__floor_i64((double)v * CVR__SUBPIX + 0.5); }
+
+static float clamp01(float c) { return c < 0.0f ? 0.0f : (c > 1.0f ? 1.0f : c); }
+
+static void vertex_colour(const cvr_vertex *v, uint8_t c8[4], float *cf)
+{
+    c8[0] = cvr__quant8(v->r);
+    c8[1] = cvr__quant8(v->g);
+    c8[2] = cvr__quant8(v->b);
+    c8[3] = cvr__quant8(v->a);
+    if (cf) {
+        cf[0] = clamp01(v->r);
+        cf[1] = clamp01(v->g);
+        cf[2] = clamp01(v->b);
+        cf[3] = clamp01(v->a);
+    }
+}
+
+/* floor(a / 256) and ceil(a / 256) for any sign, without relying on signed shifts. */
+static int64_t floor256(int64_t a) { return a >= 0 ? a / 256 : -((-a + 255) / 256); }
+static int64_t ceil256(int64_t a) { return -floor256(-a); }
+
+/* Triangle setup into the queue; v already validated. */
+static cvr_status setup_triangle(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex *v1, const cvr_vertex *v2)
+{
+    const cvr_vertex *v[3] = {v0, v1, v2};
+    int64_t X[3], Y[3];
+    for (int i = 0; i < 3; i++) {
+        X[i] = snap(v[i]->x);
+        Y[i] = snap(v[i]->y);
+    }
+    /* A2 = twice the signed area in sub-pixel units^2 (= E_01(v2)). */
+    int64_t a2 = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
+    if (a2 == 0) return CVR_OK; /* R10: zero area -> no fragments */
+    if (a2 < 0) {               /* R10: both windings drawn: reorder to counter-clockwise */
+        const cvr_vertex *t = v[1]; v[1] = v[2]; v[2] = t;
+        int64_t tx = X[1]; X[1] = X[2]; X[2] = tx;
+        int64_t ty = Y[1]; Y[1] = Y[2]; Y[2] = ty;
+    }
+    /* R7: pixel (i, j) is sampled at its centre (256i + 128, 256j + 128); the candidate
+     * pixels are those whose centre lies in the vertices' bounding box, clipped to the viewport. */
+    int64_t minx = X[0], maxx = X[0], miny = Y[0], maxy = Y[0];
+    for (int i = 1; i < 3; i++) {
+        if (X[i] < minx) minx = X[i];
+        if (X[i] > maxx) maxx = X[i];
+        if (Y[i] < miny) miny = Y[i];
+        if (Y[i] > maxy) maxy = Y[i];
+    }
+    int64_t i0 = ceil256(minx - CVR__HALF), i1 = floor256(maxx - CVR__HALF);
+    int64_t j0 = ceil256(miny - CVR__HALF), j1 = floor256(maxy - CVR__HALF);
+    if (i0 < 0) i0 = 0;
+    if (j0 < 0) j0 = 0;
+    if (i1 > r->fb->w - 1) i1 = r->fb->w - 1;
+    if (j1 > r->fb->h - 1) j1 = r->fb->h - 1;
+    if (i0 > i1 || j0 > j1) return CVR_OK;
+    cvr__op *op;
+    float *fc;
+    cvr_status s = reserve(r, &op, &fc);
+    if (s != CVR_OK) return s;
+    op->kind = CVR__OP_TRI;
+    for (int i = 0; i < 3; i++) {
+        op->x[i] = (int32_t)X[i];
+        op->y[i] = (int32_t)Y[i];
+        vertex_colour(v[i], op->c[i], fc ? fc + 4 * i : NULL);
+    }
+    op->bx0 = (uint16_t)i0;
+    op->bx1 = (uint16_t)i1;
+    op->by0 = (uint16_t)j0;
+    op->by1 = (uint16_t)j1;
+    /* R8: top-left rule. Edge k runs from vertex k+1 to vertex k+2 (counter-clockwise, y up,
+     * interior on its left). It is "top-left" when it goes down (dy < 0: a left edge) or is
+     * horizontal going left (dy == 0, dx < 0: a top edge). Pixel centres exactly on a
+     * top-left edge are inside; on any other edge, outside. */
+    for (int k = 0; k < 3; k++) {
+        int a = (k + 1) % 3, b = (k + 2) % 3;
+        int64_t dx = X[b] - X[a], dy = Y[b] - Y[a];
+        if (dy < 0 || (dy == 0 && dx < 0)) op->tl |= (uint8_t)(1u << k);
+    }
+    if (r->fb->u8) cvr__tri_planes(op);
+    else {
+        memset(op->a0f, 0, sizeof op->a0f);
+        memset(op->gxf, 0, sizeof op->gxf);
+        memset(op->gyf, 0, sizeof op->gyf);
+    }
+    return CVR_OK;
+}
+
+cvr_status cvr_raster_triangle(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex *v1, const cvr_vertex *v2)
+{
+    cvr_status s = check(r);
+    if (s != CVR_OK) return s;
+    if (!v0 || !v1 || !v2) return cvr__error(r->ctx, CVR_ERR_ARG, "raster: NULL vertex");
+    r->pending.primitives++;
+    if (!vertex_ok(v0) || !vertex_ok(v1) || !vertex_ok(v2)) {
+        r->pending.dropped++;
+        return CVR_OK;
+    }
+    return setup_triangle(r, v0, v1, v2);
+}
+
+/* Convex polygon as the fan (v0, v_i, v_i+1); shared fan edges are covered once (R8). */
+cvr_status cvr_raster_polygon(cvr_raster *r, int n, const cvr_vertex *v)
+{
+    cvr_status s = check(r);
+    if (s != CVR_OK) return s;
+    if (!v) return cvr__error(r->ctx, CVR_ERR_ARG, "raster: NULL vertex array");
+    if (n < 3) return cvr__error(r->ctx, CVR_ERR_ARG, "raster: polygon with %d vertices (need at least 3)", n);
+    r->pending.primitives++;
+    for (int i = 0; i < n; i++)
+        if (!vertex_ok(&v[i])) {
+            r->pending.dropped++;
+            return CVR_OK;
+        }
+    for (int i = 1; i + 1 < n; i++) {
+        s = setup_triangle(r, &v[0], &v[i], &v[i + 1]);
+        if (s != CVR_OK) return s;
+    }
+    return CVR_OK;
+}
+
+cvr_status cvr_raster_quad(cvr_raster *r, const cvr_vertex v[4]) { return cvr_raster_polygon(r, 4, v); }
+
+cvr_status cvr_raster_point(cvr_raster *r, const cvr_vertex *v)
+{
+    cvr_status s = check(r);
+    if (s != CVR_OK) return s;
+    if (!v) return cvr__error(r->ctx, CVR_ERR_ARG, "raster: NULL vertex");
+    r->pending.primitives++;
+    if (!vertex_ok(v)) {
+        r->pending.dropped++;
+        return CVR_OK;
+    }
+    cvr__op *op;
+    float *fc;
+    s = reserve(r, &op, &fc);
+    if (s != CVR_OK) return s;
+    op->kind = CVR__OP_POINT;
+    op->x[0] = snap(v->x);
+    op->y[0] = snap(v->y);
+    vertex_colour(v, op->c[0], fc);
+    return CVR_OK;
+}
+
+cvr_status cvr_raster_line(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex *v1)
+{
+    cvr_status s = check(r);
+    if (s != CVR_OK) return s;
+    if (!v0 || !v1) return cvr__error(r->ctx, CVR_ERR_ARG, "raster: NULL vertex");
+    r->pending.primitives++;
+    if (!vertex_ok(v0) || !vertex_ok(v1)) {
+        r->pending.dropped++;
+        return CVR_OK;
+    }
+    cvr__op *op;
+    float *fc;
+    s = reserve(r, &op, &fc);
+    if (s != CVR_OK) return s;
+    op->kind = CVR__OP_LINE;
+    op->x[0] = snap(v0->x);
+    op->y[0] = snap(v0->y);
+    op->x[1] = snap(v1->x);
+    op->y[1] = snap(v1->y);
+    vertex_colour(v0, op->c[0], fc);
+    vertex_colour(v1, op->c[1], fc ? fc + 4 : NULL);
+    return CVR_OK;
+}
+
+/* One thread's walk over the whole queue in submission order (R4: it touches only its rows). */
+static void run_job(cvr__job *job)
+{
+    for (size_t i = 0; i < job->nops; i++) {
+        const cvr__op *op = &job->ops[i];
+        const float *fc = job->fcol ? job->fcol + 12 * i : NULL;
+        switch (op->kind) {
+        case CVR__OP_STATE: job->st = op->st; break;
+        case CVR__OP_TRI: cvr__draw_triangle(job, op, fc); break;
+        case CVR__OP_LINE: cvr__draw_line(job, op, fc); break;
+        case CVR__OP_POINT: cvr__draw_point(job, op, fc); break;
+        default: break;
+        }
+    }
+}
+
+static void *thread_main(void *arg)
+{
+    run_job((cvr__job *)arg);
+    return NULL;
+}
+
+static int default_threads(void)
+{
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    if (n < 1) n = 1;
+    if (n > MAX_THREADS) n = MAX_THREADS;
+    return (int)n;
+}
+
+/* Draw the queue and empty it; counters go to r->pending. R4: the image and the counters do
+ * not depend on the thread count: each pixel is written by exactly one thread, in queue order,
+ * and the counters are integer sums. A thread that cannot be started runs on the caller. */
+static cvr_status render_queue(cvr_raster *r)
+{
+    if (r->n == 0) return CVR_OK;
+    int nt = r->threads ? r->threads : default_threads();
+    int nbands = (r->fb->h + (1 << CVR__BAND_SHIFT) - 1) >> CVR__BAND_SHIFT;
+    if (nt > nbands) nt = nbands;
+    if (r->n < 16) nt = 1;
+    cvr__job jobs_local[8];
+    cvr__job *jobs = nt <= 8 ? jobs_local : aligned_alloc(_Alignof(cvr__job), (size_t)nt * sizeof *jobs);
+    if (!jobs) { /* fall back to one thread: same image */
+        jobs = jobs_local;
+        nt = 1;
+    }
+    for (int t = 0; t < nt; t++) {
+        cvr__job *j = &jobs[t];
+        memset(j, 0, sizeof *j);
+        j->fb = r->fb;
+        j->ops = r->ops;
+        j->fcol = r->fcol;
+        j->nops = r->n;
+        j->t = t;
+        j->nthreads = nt;
+        j->debug = r->debug;
+        j->st = r->st_start;
+    }
+    pthread_t tid[MAX_THREADS];
+    int started[MAX_THREADS];
+    for (int t = 1; t < nt; t++) started[t] = pthread_create(&tid[t], NULL, thread_main, &jobs[t]) == 0;
+    run_job(&jobs[0]);
+    for (int t = 1; t < nt; t++) {
+        if (started[t]) pthread_join(tid[t], NULL);
+        else run_job(&jobs[t]);
+    }
+    for (int t = 0; t < nt; t++) {
+        r->pending.fragments += jobs[t].fragments;
+        r->pending.lost += jobs[t].lost;
+        r->pending.saturated += jobs[t].saturated;
+    }
+    if (jobs != jobs_local) free(jobs);
+    r->n = 0;
+    r->st_start = r->st_cur;
+    return CVR_OK;
+}
+
+cvr_status cvr_raster_flush(cvr_raster *r)
+{
+    cvr_status s = check(r);
+    if (s != CVR_OK) return s;
+    s = render_queue(r);
+    if (s != CVR_OK) return s;
+    r->last = r->pending;
+    r->total.primitives += r->pending.primitives;
+    r->total.fragments += r->pending.fragments;
+    r->total.lost += r->pending.lost;
+    r->total.saturated += r->pending.saturated;
+    r->total.dropped += r->pending.dropped;
+    memset(&r->pending, 0, sizeof r->pending);
+    return CVR_OK;
+}
+
+void cvr_raster_get_stats(const cvr_raster *r, cvr_raster_stats *last, cvr_raster_stats *total)
+{
+    static const cvr_raster_stats zero;
+    if (last) *last = r ? r->last : zero;
+    if (total) *total = r ? r->total : zero;
+}

@@ -1,0 +1,197 @@
+/* raster_internal.h — private structures of the emulated SGI VGX pipeline (issue 3), shared by
+ * framebuffer.c, raster.c, raster_triangle.c and blend.c: the framebuffer layout, the compact
+ * primitive queue (triangles stored after setup), per-thread jobs and the 8-bit blend kernels.
+ * Rules R1..R20 are numbered at their code; README and raster.h summarise them. */
+#ifndef CVR_RASTER_INTERNAL_H
+#define CVR_RASTER_INTERNAL_H
+
+#include "cvr/raster.h"
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+/* R1: framebuffer sizes are 1..16384 in each direction. */
+#define CVR__FB_MAX 16384
+
+/* R2: vertices snap to a grid of 1/256 pixel (8 fractional bits): X = floor(x*256 + 0.5),
+ * computed in double (exact for float x). */
+#define CVR__SUBPIX_BITS 8
+#define CVR__SUBPIX 256
+#define CVR__HALF 128
+
+/* R3: guard band. A primitive with any |x| or |y| > 2^20 pixels, or any non-finite
+ * coordinate or colour, is dropped whole and counted in cvr_raster_stats.dropped.
+ * With |X|,|Y| <= 2^28 sub-pixel units the edge functions stay below 2^60 in int64. */
+#define CVR__COORD_MAX 1048576.0
+
+/* R4: thread t of N owns the rows j with (j / 16) mod N == t. */
+#define CVR__BAND_SHIFT 4
+
+/* Queue auto-flush threshold (bounded memory; the image is unchanged by it). */
+#define CVR__QUEUE_MAX ((size_t)1 << 20)
+
+struct cvr_fb {
+    int w, h;
+    cvr_fb_mode mode;
+    uint8_t *u8; /* w*h*4, bottom row first, RGBA */
+    float *f32;  /* w*h*4, bottom row first, RGBA */
+};
+
+enum { CVR__OP_TRI = 1, CVR__OP_POINT = 2, CVR__OP_LINE = 3, CVR__OP_STATE = 4 };
+
+/* Blend state: recorded in the queue in order with primitives. */
+typedef struct cvr__state {
+    uint8_t sf, df;    /* cvr_blend_factor */
+    uint8_t dither;    /* 0/1 */
+    uint8_t product;   /* cvr_product_rule */
+} cvr__state;
+
+/* One queued command, 152 bytes. Triangles are stored after setup: snapped vertices in
+ * counter-clockwise order (positive area, y up), the clipped pixel bounding box, 8-bit
+ * vertex colours, the fill-rule flag of each edge and (with an 8-bit buffer) the fixed-point
+ * colour planes (R6), so that drawing is traversal only. Float colours live in a parallel
+ * array (12 floats per command) only when the framebuffer has a float buffer. */
+typedef struct cvr__op {
+    int32_t x[3], y[3];          /* sub-pixel units; line: 2 used; point: 1 used */
+    uint16_t bx0, by0, bx1, by1; /* triangle: inclusive pixel bbox clipped to the viewport */
+    uint8_t c[3][4];             /* 8-bit vertex colours (R5) */
+    uint8_t kind;                /* CVR__OP_* */
+    uint8_t tl;                  /* triangle: bit k set when edge k is top-left (R8) */
+    uint8_t conditioned;         /* triangle: planes usable incrementally over the bbox (R6) */
+    uint8_t pad_;
+    cvr__state st;               /* CVR__OP_STATE only */
+    int64_t a0f[4];              /* 32.32 colour value (+1/2) at the centre of pixel (bx0, by0) */
+    int64_t gxf[4], gyf[4];      /* 32.32 colour change per pixel in x and in y */
+} cvr__op;
+
+/* raster_triangle.c: fill a0f/gxf/gyf/conditioned of a set-up triangle (R6). */
+void cvr__tri_planes(cvr__op *op);
+
+/* Debug / test switches (cvr__raster_debug). */
+#define CVR__DBG_REF_BLEND 1u  /* never use the specialised blend fast paths */
+#define CVR__DBG_SPAN_EVAL 2u  /* evaluate colour planes per span from barycentrics always */
+#define CVR__DBG_FAIL_ALLOC 4u /* make the next queue growth fail (tests CVR_ERR_NOMEM) */
+
+/* Per-thread work for one flush. */
+typedef struct cvr__job {
+    _Alignas(128) int pad_; /* one cache-line pair per job: no false sharing between threads */
+    cvr_fb *fb;
+    const cvr__op *ops;
+    const float *fcol; /* 12 floats per op, or NULL */
+    size_t nops;
+    int t, nthreads;
+    unsigned debug;
+    cvr__state st;
+    uint64_t fragments, lost, saturated;
+} cvr__job;
+
+/* floor(t) as int64 for |t| < 2^62, without a libm call (exact: the conversion truncates). */
+static inline int64_t cvr__floor_i64(double t)
+{
+    int64_t i = (int64_t)t;
+    return i - (int64_t)((double)i > t); /* branch-free: the correction is data-dependent */
+}
+
+/* R5: colours are clamped to [0,1] (NaN -> 0); the 8-bit value is floor(c*255 + 0.5). */
+static inline uint8_t cvr__quant8(float c)
+{
+    double d = c;
+    d = d > 0.0 ? d : 0.0; /* NaN -> 0 */
+    d = d < 1.0 ? d : 1.0;
+    return (uint8_t)(int)(d * 255.0 + 0.5); /* non-negative: truncation is floor */
+}
+
+/* raster_triangle.c */
+void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol);
+void cvr__draw_line(cvr__job *job, const cvr__op *op, const float *fcol);
+void cvr__draw_point(cvr__job *job, const cvr__op *op, const float *fcol);
+/* 1 when thread job->t owns row j (R4). */
+static inline int cvr__owns_row(const cvr__job *job, int j)
+{
+    return job->nthreads == 1 || ((j >> CVR__BAND_SHIFT) % job->nthreads) == job->t;
+}
+
+/* raster.c: test hook. */
+void cvr__raster_debug(cvr_raster *r, unsigned flags);
+
+/* ---- blend.c: the reference blend (any factors, either product rule) ---- */
+
+/* R12/R13: 8-bit products. ROUND: round-to-nearest of a*b/255 = (t + (t >> 8)) >> 8 with
+ * t = a*b + 128 (exact; a*b/255 is never a half-integer). TRUNC: (c * (f + 1)) >> 8 with c the
+ * colour and f the factor: exact for factors 0 and 255 ("one"), truncating otherwise. */
+static inline unsigned cvr__prod8(unsigned c, unsigned f, int rule)
+{
+    if (rule == CVR_PRODUCT_TRUNC) return (c * (f + 1u)) >> 8;
+    unsigned t = c * f + 128u;
+    return (t + (t >> 8)) >> 8;
+}
+
+/* Outcome flags of one 8-bit blend. */
+#define CVR__B_SAT 1      /* a channel sum exceeded 255 and was clamped */
+#define CVR__B_EXACTCHG 2 /* the exact real-valued blend differs from dst in some channel */
+
+/* Reference 8-bit blend of one fragment: out = sat(P(s,sf) + P(d,df)) per channel (R11).
+ * Returns CVR__B_* flags. */
+unsigned cvr__blend8_ref(const uint8_t s[4], const uint8_t d[4], int sf, int df, int rule, uint8_t out[4]);
+/* Float blend (R15): out = clamp(s*sf + d*df, 0, 1) in float. Returns 1 when a channel sum > 1. */
+int cvr__blendf_ref(const float s[4], const float d[4], int sf, int df, float out[4]);
+
+/* ---- SWAR fast paths: 4 channels in 16-bit lanes of a uint64 (lane k = channel k) ---- */
+#define CVR__LANES_LO 0x00FF00FF00FF00FFull
+
+/* memory bytes R,G,B,A -> lanes (one 32-bit access where the byte order is known) */
+static inline uint64_t cvr__spread(const uint8_t *p)
+{
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    uint32_t u;
+    memcpy(&u, p, 4);
+    uint64_t x = u;
+    x = (x | (x << 16)) & 0x0000FFFF0000FFFFull;
+    return (x | (x << 8)) & CVR__LANES_LO;
+#else
+    return (uint64_t)p[0] | ((uint64_t)p[1] << 16) | ((uint64_t)p[2] << 32) | ((uint64_t)p[3] << 48);
+#endif
+}
+static inline void cvr__unspread(uint8_t *p, uint64_t v)
+{
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    v = (v | (v >> 8)) & 0x0000FFFF0000FFFFull;
+    uint32_t u = (uint32_t)(v | (v >> 16));
+    memcpy(p, &u, 4);
+#else
+    p[0] = (uint8_t)v;
+    p[1] = (uint8_t)(v >> 16);
+    p[2] = (uint8_t)(v >> 32);
+    p[3] = (uint8_t)(v >> 48);
+#endif
+}
+/* per lane: round(x * f / 255) (R12), x lanes and f in 0..255 */
+static inline uint64_t cvr__lanes_mul_round(uint64_t x, unsigned f)
+{
+    uint64_t t = x * f + 0x0080008000800080ull;
+    return ((t + ((t >> 8) & CVR__LANES_LO)) >> 8) & CVR__LANES_LO;
+}
+/* per lane: (x * (f + 1)) >> 8 (R13) */
+static inline uint64_t cvr__lanes_mul_trunc(uint64_t x, unsigned f)
+{
+    return ((x * (f + 1u)) >> 8) & CVR__LANES_LO;
+}
+
+/* Fast (SA, MSA): out = P(s, sa) + P(d, 255 - sa); never saturates (proof in blend.c, R14). */
+static inline uint64_t cvr__blend_sa_msa(uint64_t s, uint64_t d, int rule)
+{
+    unsigned a = (unsigned)(s >> 48);
+    if (rule == CVR_PRODUCT_TRUNC) return cvr__lanes_mul_trunc(s, a) + cvr__lanes_mul_trunc(d, 255u - a);
+    return cvr__lanes_mul_round(s, a) + cvr__lanes_mul_round(d, 255u - a);
+}
+/* Fast (ONE, ONE): out = sat(s + d); *sat set when a lane clamped. Both product rules are
+ * exact for the factor one. */
+static inline uint64_t cvr__blend_one_one(uint64_t s, uint64_t d, int *sat)
+{
+    uint64_t v = s + d;
+    uint64_t over = v & 0x0100010001000100ull;
+    *sat = over != 0;
+    return (v | ((over >> 8) * 0xFFu)) & CVR__LANES_LO;
+}
+
+#endif

@@ -1,0 +1,529 @@
+/* raster_triangle.c — scan conversion and Gouraud shading of the emulated VGX (paper §2, §4:
+ * Gouraud-shaded polygons, colours linear in screen space): integer edge functions with the
+ * top-left fill rule (Giesen, "Triangle rasterization in practice"), fixed-point colour planes,
+ * ordered dithering, the fragment loop with specialised blend kernels, lines and points.
+ * Omits: depth, texture, perspective-correct interpolation, wide lines, antialiasing. */
+#include "raster_internal.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#if defined(__GNUC__)
+#define ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define ALWAYS_INLINE inline
+#endif
+
+#define FIX_ONE 4294967296.0         /* 2^32 */
+#define FIX_HALF ((int64_t)1 << 31)  /* 1/2 in 32.32 */
+#define FIX_LIM 1152921504606846976.0 /* 2^60: clamp for fixed-point conversions */
+
+/* R17: 4x4 ordered dithering (Bayer). With dithering on, the 8-bit fragment value is
+ * floor(v + (2*B[j&3][i&3] + 1)/32) instead of floor(v + 1/2) (R6), for all four channels;
+ * j is the framebuffer row (0 = bottom), i the column. The float buffer is never dithered.
+ * Integer vertex values stay exact since (2B+1)/32 < 1. */
+static const int bayer4[4][4] = {{0, 8, 2, 10}, {12, 4, 14, 6}, {3, 11, 1, 9}, {15, 7, 13, 5}};
+/* the dither offset minus the 1/2 already in the accumulators, in 32.32 and in 10.22 */
+static int64_t dither_adj(int i, int j) { return ((int64_t)(2 * bayer4[j & 3][i & 3] + 1) << 27) - FIX_HALF; }
+static int64_t dither_adj22(int i, int j) { return ((int64_t)(2 * bayer4[j & 3][i & 3] + 1) << 17) - ((int64_t)1 << 21); }
+
+/* double -> 32.32 fixed, round to nearest, clamped to +-2^60 (no overflow for any input). */
+static int64_t fix32(double v)
+{
+    double t = v * FIX_ONE;
+    if (t > FIX_LIM) t = FIX_LIM;
+    if (t < -FIX_LIM) t = -FIX_LIM;
+    return cvr__floor_i64(t + 0.5);
+}
+
+/* floor(a / 2^n) for -2^62 <= a < 2^62, 0 < n < 62, without signed shifts:
+ * floor((a + 2^62) / 2^n) - 2^(62-n), the shifted operand being non-negative. */
+static ALWAYS_INLINE int64_t floor_shift(int64_t a, int n)
+{
+    return (int64_t)(((uint64_t)a + ((uint64_t)1 << 62)) >> n) - ((int64_t)1 << (62 - n));
+}
+
+/* R6: Gouraud interpolation of the 8-bit path. Vertex colours are first quantised to 8 bits
+ * (R5), so vertex values V_k are integers 0..255. The plane V(p) = sum_k V_k E_k(p) / A2
+ * (E_k the exact integer edge functions of the snapped vertices, A2 twice the area) is set
+ * up once per triangle in 32.32 fixed point (int64): value A0 at the centre of the bounding
+ * box's first pixel and gradients Gx, Gy per pixel, computed in double from the integer
+ * edge functions and rounded to 2^-32 (cvr__tri_planes). The value at the first pixel x of
+ * a span in row j is exactly A0 + (x-bx0) Gx + (j-by0) Gy (integer arithmetic: independent
+ * of traversal order and thread); error against the exact plane below 2^-16.
+ * R6b: a plane too steep for that (|A0| + |Gx| w + |Gy| h > 2^27 in pixel units, e.g. a
+ * sliver with a large colour change) gets its span start values from the convex
+ * combination sum_k V_k E_k/A2 in double, clamped to [0, 255], rounded to 2^-32.
+ * R6c: along a span the four values are stepped in 10.22 fixed point, two channels to a
+ * 64-bit word (R,B and G,A; each lane holds (v + 256) * 2^22): start = floor(start32 / 2^10),
+ * step = round(Gx / 2^10). After n steps the error is below 2^-16 + (n+1) 2^-22, under 2^-8
+ * for any span (n < 16384).
+ * R6d: the fragment value is floor(v + 1/2) (round half up; the 1/2 is in the start value),
+ * taken modulo 256 of the lane's integer part (exact since 0 <= v+1/2 < 256). At a pixel
+ * whose centre is exactly a vertex the fragment equals that vertex's 8-bit colour, since the
+ * vertex value is an integer and the error is far below 1/2. */
+typedef struct tri_setup {
+    int bx0, bx1, by0, by1;
+    int64_t e0[3];   /* biased edge functions at the centre of pixel (bx0, by0) */
+    int64_t ex[3], ey[3];
+    int64_t bias[3]; /* 0 (top-left) or -1 (R8): covered iff every biased E >= 0 */
+    double inv_a2;
+    int conditioned;
+    const int64_t *a0f, *gxf, *gyf;
+    uint64_t step_rb, step_ga; /* R6c packed x steps */
+    double v[3][4];
+} tri_setup;
+
+#define FIX_COND 576460752303423488.0 /* 2^59 = 2^27 pixel units in 32.32 */
+#define LANE_OFF ((uint64_t)256 << 22)
+
+/* Queue-time plane setup (R6). With E_k the edge function opposite vertex k, dE_k/dx = ex_k
+ * per pixel, so Gx = sum_k V_k ex_k / A2 (numerator exact in int64, < 2^47), likewise Gy;
+ * A0 = V_0 + Gx (px0 - x0) + Gy (py0 - y0) at the centre (px0, py0) of pixel (bx0, by0).
+ * Conditioned when, in 32.32 units, |A0| + |Gx| w + |Gy| h <= 2^59 (no int64 overflow
+ * anywhere in the box) and |Gx (px0 - x0)| + |Gy (py0 - y0)| <= 2^59 (A0 rounding error
+ * below 2^-26). */
+void cvr__tri_planes(cvr__op *op)
+{
+    int64_t X[3] = {op->x[0], op->x[1], op->x[2]}, Y[3] = {op->y[0], op->y[1], op->y[2]};
+    int64_t a2 = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
+    /* ex_k / 256 = -(y_b - y_a), ey_k / 256 = x_b - x_a (edge k from vertex k+1 to k+2) */
+    int64_t ex0 = -(Y[2] - Y[1]), ex1 = -(Y[0] - Y[2]), ex2 = -(Y[1] - Y[0]);
+    int64_t ey0 = X[2] - X[1], ey1 = X[0] - X[2], ey2 = X[1] - X[0];
+    double s = FIX_ONE * CVR__SUBPIX / (double)a2;
+    double dxp = (double)((int64_t)op->bx0 * CVR__SUBPIX + CVR__HALF - X[0]) * (1.0 / CVR__SUBPIX);
+    double dyp = (double)((int64_t)op->by0 * CVR__SUBPIX + CVR__HALF - Y[0]) * (1.0 / CVR__SUBPIX);
+    double w = op->bx1 - op->bx0, h = op->by1 - op->by0;
+    double a0[4], gx[4], gy[4];
+    int cond = 1;
+    for (int c = 0; c < 4; c++) {
+        int64_t v0 = op->c[0][c], v1 = op->c[1][c], v2 = op->c[2][c];
+        gx[c] = (double)(v0 * ex0 + v1 * ex1 + v2 * ex2) * s;
+        gy[c] = (double)(v0 * ey0 + v1 * ey1 + v2 * ey2) * s;
+        double tx = gx[c] * dxp, ty = gy[c] * dyp;
+        a0[c] = (double)v0 * FIX_ONE + tx + ty;
+        cond &= fabs(a0[c]) + fabs(gx[c]) * w + fabs(gy[c]) * h <= FIX_COND;
+        cond &= fabs(tx) + fabs(ty) <= FIX_COND;
+    }
+    if (cond) { /* all values well inside int64 */
+        for (int c = 0; c < 4; c++) {
+            op->a0f[c] = cvr__floor_i64(a0[c] + 0.5) + FIX_HALF;
+            op->gxf[c] = cvr__floor_i64(gx[c] + 0.5);
+            op->gyf[c] = cvr__floor_i64(gy[c] + 0.5);
+        }
+    } else {
+        for (int c = 0; c < 4; c++) {
+            op->a0f[c] = fix32(a0[c] * (1.0 / FIX_ONE)) + FIX_HALF;
+            op->gxf[c] = fix32(gx[c] * (1.0 / FIX_ONE));
+            op->gyf[c] = fix32(gy[c] * (1.0 / FIX_ONE));
+        }
+    }
+    op->conditioned = (uint8_t)cond;
+}
+
+/* R6c: a 32.32 step -> 10.22 (rounded), as a lane addend (two's complement, mod 2^64). */
+static uint64_t step22(int64_t g)
+{
+    if (g > ((int64_t)1 << 50)) g = (int64_t)1 << 50; /* only single-pixel spans see such steps */
+    if (g < -((int64_t)1 << 50)) g = -((int64_t)1 << 50);
+    return (uint64_t)floor_shift(g + 512, 10);
+}
+
+static void setup(const cvr__op *op, tri_setup *S, int need_bary)
+{
+    S->bx0 = op->bx0;
+    S->bx1 = op->bx1;
+    S->by0 = op->by0;
+    S->by1 = op->by1;
+    int64_t px = (int64_t)S->bx0 * CVR__SUBPIX + CVR__HALF, py = (int64_t)S->by0 * CVR__SUBPIX + CVR__HALF;
+    int64_t X[3] = {op->x[0], op->x[1], op->x[2]}, Y[3] = {op->y[0], op->y[1], op->y[2]};
+    for (int k = 0; k < 3; k++) {
+        int a = (k + 1) % 3, b = (k + 2) % 3;
+        /* R7: E_ab(p) = (xb - xa)(py - ya) - (yb - ya)(px - xa), > 0 left of a->b. */
+        S->bias[k] = (op->tl >> k & 1) ? 0 : -1;
+        S->e0[k] = (X[b] - X[a]) * (py - Y[a]) - (Y[b] - Y[a]) * (px - X[a]) + S->bias[k];
+        S->ex[k] = -(Y[b] - Y[a]) * CVR__SUBPIX;
+        S->ey[k] = (X[b] - X[a]) * CVR__SUBPIX;
+    }
+    S->a0f = op->a0f;
+    S->gxf = op->gxf;
+    S->gyf = op->gyf;
+    S->step_rb = step22(op->gxf[0]) + (step22(op->gxf[2]) << 32);
+    S->step_ga = step22(op->gxf[1]) + (step22(op->gxf[3]) << 32);
+    S->conditioned = op->conditioned;
+    S->inv_a2 = 0.0;
+    if (!need_bary && S->conditioned) return;
+    int64_t a2 = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
+    S->inv_a2 = 1.0 / (double)a2;
+    for (int k = 0; k < 3; k++)
+        for (int c = 0; c < 4; c++) S->v[k][c] = op->c[k][c];
+}
+
+/* Packed 10.22 accumulators at the first pixel x of a span in row j (R6, R6b, R6c). */
+static ALWAYS_INLINE void span_start(const tri_setup *S, int x, int j, const int64_t e[3], uint64_t *rb, uint64_t *ga)
+{
+    int64_t acc[4];
+    if (S->conditioned) {
+        int64_t di = x - S->bx0, dj = j - S->by0;
+        acc[0] = S->a0f[0] + di * S->gxf[0] + dj * S->gyf[0];
+        acc[1] = S->a0f[1] + di * S->gxf[1] + dj * S->gyf[1];
+        acc[2] = S->a0f[2] + di * S->gxf[2] + dj * S->gyf[2];
+        acc[3] = S->a0f[3] + di * S->gxf[3] + dj * S->gyf[3];
+    } else {
+        double w[3];
+        for (int k = 0; k < 3; k++) w[k] = (double)(e[k] - S->bias[k]) * S->inv_a2;
+        for (int c = 0; c < 4; c++) {
+            double v = S->v[0][c] * w[0] + S->v[1][c] * w[1] + S->v[2][c] * w[2];
+            v = v > 0.0 ? v : 0.0;
+            v = v < 255.0 ? v : 255.0;
+            acc[c] = fix32(v) + FIX_HALF;
+        }
+    }
+    /* 32.32 -> 10.22 lanes with the +256 offset; a value outside [-256, 768) can only come
+     * from rounding noise on an extrapolated corner and is clamped (it is never displayed). */
+    uint64_t l[4];
+    for (int c = 0; c < 4; c++) {
+        int64_t v = floor_shift(acc[c], 10);
+        if (v < -((int64_t)256 << 22)) v = -((int64_t)256 << 22);
+        if (v > ((int64_t)767 << 22)) v = (int64_t)767 << 22;
+        l[c] = (uint64_t)v + LANE_OFF;
+    }
+    *rb = l[0] | (l[2] << 32);
+    *ga = l[1] | (l[3] << 32);
+}
+
+/* The four 8-bit fragment values in 16-bit lanes from the packed accumulators (R6d). */
+static ALWAYS_INLINE uint64_t acc_lanes(uint64_t rb, uint64_t ga)
+{
+    const uint64_t m = 0x000000FF000000FFull;
+    return ((rb >> 22) & m) | (((ga >> 22) & m) << 16);
+}
+
+/* One general fragment: any blend, dithered or not, u8 and/or f32 buffers (reference path).
+ * R16: lost = the 8-bit result equals the previous 8-bit pixel in all four channels while the
+ * blend changed the pixel in exact arithmetic: with a float buffer, while the float result
+ * differs from the previous float pixel in some channel; without one, while the real-valued
+ * blend of the same 8-bit inputs differs from the previous value. Float-only: never lost.
+ * saturated = an 8-bit channel sum was clamped at 255 (float-only: a float sum above 1). */
+static void frag_general(cvr__job *job, size_t pix, const uint8_t s8[4], const float *sf)
+{
+    cvr_fb *fb = job->fb;
+    int sfac = job->st.sf, dfac = job->st.df;
+    unsigned fl = 0;
+    int unchanged8 = 0;
+    job->fragments++;
+    if (fb->u8) {
+        uint8_t *p = fb->u8 + 4 * pix, n8[4];
+        fl = cvr__blend8_ref(s8, p, sfac, dfac, job->st.product, n8);
+        unchanged8 = memcmp(n8, p, 4) == 0;
+        memcpy(p, n8, 4);
+        if (fl & CVR__B_SAT) job->saturated++;
+    }
+    if (fb->f32) {
+        float *q = fb->f32 + 4 * pix, nf[4];
+        int sat = cvr__blendf_ref(sf, q, sfac, dfac, nf);
+        int chg = nf[0] != q[0] || nf[1] != q[1] || nf[2] != q[2] || nf[3] != q[3];
+        memcpy(q, nf, sizeof nf);
+        if (fb->u8) {
+            if (unchanged8 && chg) job->lost++;
+        } else if (sat) {
+            job->saturated++;
+        }
+    } else if (unchanged8 && (fl & CVR__B_EXACTCHG)) {
+        job->lost++;
+    }
+}
+
+/* Float fragment colour (R6f): sum_k c_k w_k in double with w_k = E_k/A2 from the exact
+ * integer edge functions, clamped to [0,1], rounded to float. */
+static void frag_float(const tri_setup *S, const float *fcol, const int64_t e[3], float out[4])
+{
+    double w[3];
+    for (int k = 0; k < 3; k++) w[k] = (double)(e[k] - S->bias[k]) * S->inv_a2;
+    for (int c = 0; c < 4; c++) {
+        double v = (double)fcol[c] * w[0] + (double)fcol[4 + c] * w[1] + (double)fcol[8 + c] * w[2];
+        v = v > 0.0 ? v : 0.0;
+        v = v < 1.0 ? v : 1.0;
+        out[c] = (float)v;
+    }
+}
+
+enum { K_GENERAL = 0, K_SA_MSA_ROUND, K_SA_MSA_TRUNC, K_ONE_ONE };
+
+static ALWAYS_INLINE int ctz64(uint64_t m) /* m != 0 */
+{
+#if defined(__GNUC__)
+    return __builtin_ctzll(m);
+#else
+    int n = 0;
+    while (!(m & 1)) {
+        m >>= 1;
+        n++;
+    }
+    return n;
+#endif
+}
+
+/* R7b: the covered span of a row (convex: one run). e[] are the biased edge functions at
+ * column bx0; a pixel is covered iff all three are >= 0 (R7, R8). Boxes up to 64 pixels
+ * wide test every pixel branch-free into a bit mask (one loop whose count is fixed per
+ * triangle, so no data-dependent exits); wider boxes scan from the left. Returns the count
+ * and sets *xs to the first covered column. */
+static ALWAYS_INLINE int row_span(const tri_setup *S, const int64_t e[3], int *xs)
+{
+    int64_t e0 = e[0], e1 = e[1], e2 = e[2];
+    const int64_t ex0 = S->ex[0], ex1 = S->ex[1], ex2 = S->ex[2];
+    const int w = S->bx1 - S->bx0 + 1;
+    if (w <= 64) {
+        uint64_t m = 0;
+        for (int i = 0; i < w; i++) {
+            m |= (~(uint64_t)(e0 | e1 | e2) >> 63) << i;
+            e0 += ex0;
+            e1 += ex1;
+            e2 += ex2;
+        }
+        if (!m) return 0;
+        int first = ctz64(m);
+        uint64_t rest = ~(m >> first);
+        *xs = S->bx0 + first;
+        return rest ? ctz64(rest) : 64;
+    }
+    int x = S->bx0;
+    while ((e0 | e1 | e2) < 0) {
+        if (++x > S->bx1) return 0;
+        e0 += ex0;
+        e1 += ex1;
+        e2 += ex2;
+    }
+    int x0 = x;
+    do {
+        x++;
+        e0 += ex0;
+        e1 += ex1;
+        e2 += ex2;
+    } while (x <= S->bx1 && (e0 | e1 | e2) >= 0);
+    *xs = x0;
+    return x - x0;
+}
+
+/* One row of a triangle. e[] are the biased edge functions at (bx0, j). */
+static ALWAYS_INLINE void tri_row(cvr__job *job, const tri_setup *S, const float *fcol, const int kernel, int j,
+                                  const int64_t e[3], uint64_t *frags, uint64_t *lost, uint64_t *sat)
+{
+    cvr_fb *fb = job->fb;
+    int x;
+    int len = row_span(S, e, &x);
+    if (len == 0) return;
+    int64_t dx = x - S->bx0;
+    int64_t es[3] = {e[0] + dx * S->ex[0], e[1] + dx * S->ex[1], e[2] + dx * S->ex[2]};
+    uint64_t rb = 0, ga = 0;
+    if (fb->u8) span_start(S, x, j, es, &rb, &ga);
+    const uint64_t srb = S->step_rb, sga = S->step_ga;
+    size_t pix = (size_t)j * (size_t)fb->w + (size_t)x;
+    if (kernel == K_GENERAL) { /* frag_general counts its fragments */
+        int dith = job->st.dither;
+        for (int k = 0; k < len; k++) {
+            uint64_t r = rb, g = ga;
+            if (dith) {
+                uint64_t adj = (uint64_t)dither_adj22(x + k, j);
+                adj += adj << 32;
+                r += adj;
+                g += adj;
+            }
+            uint64_t s4 = acc_lanes(r, g);
+            uint8_t s8[4] = {(uint8_t)s4, (uint8_t)(s4 >> 16), (uint8_t)(s4 >> 32), (uint8_t)(s4 >> 48)};
+            float sf[4] = {0, 0, 0, 0};
+            if (fb->f32) {
+                int64_t ee[3] = {es[0] + k * S->ex[0], es[1] + k * S->ex[1], es[2] + k * S->ex[2]};
+                frag_float(S, fcol, ee, sf);
+            }
+            frag_general(job, pix + (size_t)k, s8, sf);
+            rb += srb;
+            ga += sga;
+        }
+        return;
+    }
+    uint8_t *p = fb->u8 + 4 * pix;
+    uint64_t ls = 0, ss = 0;
+    *frags += (uint64_t)len;
+    for (int k = 0; k < len; k++) {
+        uint64_t s4 = acc_lanes(rb, ga);
+        uint64_t d4 = cvr__spread(p);
+        uint64_t n4;
+        if (kernel == K_ONE_ONE) {
+            int st;
+            n4 = cvr__blend_one_one(s4, d4, &st);
+            ss += (uint64_t)st;
+            /* R16 for (ONE, ONE): both product rules are exact for factor one: never lost. */
+        } else {
+            n4 = cvr__blend_sa_msa(s4, d4, kernel == K_SA_MSA_TRUNC ? CVR_PRODUCT_TRUNC : CVR_PRODUCT_ROUND);
+            /* R16 for (SA, MSA): the exact result differs from d iff a != 0 and s != d in
+             * some channel. */
+            ls += (uint64_t)((n4 == d4) & ((s4 >> 48) != 0) & (s4 != d4));
+        }
+        cvr__unspread(p, n4);
+        p += 4;
+        rb += srb;
+        ga += sga;
+    }
+    *lost += ls;
+    *sat += ss;
+}
+
+/* Walk the rows of the bounding box that this thread owns (R4), band by band. */
+static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const float *fcol, const int kernel)
+{
+    uint64_t frags = 0, lost = 0, sat = 0;
+    const int n = job->nthreads;
+    for (int jb = S->by0; jb <= S->by1;) {
+        int band = jb >> CVR__BAND_SHIFT;
+        int bend = ((band + 1) << CVR__BAND_SHIFT) - 1;
+        if (bend > S->by1) bend = S->by1;
+        if (n == 1 || band % n == job->t) {
+            int64_t dj = jb - S->by0;
+            int64_t e[3] = {S->e0[0] + dj * S->ey[0], S->e0[1] + dj * S->ey[1], S->e0[2] + dj * S->ey[2]};
+            for (int j = jb; j <= bend; j++) {
+                tri_row(job, S, fcol, kernel, j, e, &frags, &lost, &sat);
+                e[0] += S->ey[0];
+                e[1] += S->ey[1];
+                e[2] += S->ey[2];
+            }
+        }
+        jb = bend + 1;
+    }
+    job->fragments += frags;
+    job->lost += lost;
+    job->saturated += sat;
+}
+
+/* 1 when this thread owns a row in [y0, y1]. */
+static int owns_any(const cvr__job *job, int y0, int y1)
+{
+    int n = job->nthreads;
+    if (n == 1) return 1;
+    int b0 = y0 >> CVR__BAND_SHIFT, b1 = y1 >> CVR__BAND_SHIFT;
+    if (b1 - b0 + 1 >= n) return 1;
+    for (int b = b0; b <= b1; b++)
+        if (b % n == job->t) return 1;
+    return 0;
+}
+
+void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
+{
+    if (!owns_any(job, op->by0, op->by1)) return;
+    tri_setup S;
+    cvr_fb *fb = job->fb;
+    setup(op, &S, fb->f32 != NULL || (job->debug & CVR__DBG_SPAN_EVAL));
+    if (job->debug & CVR__DBG_SPAN_EVAL) S.conditioned = 0;
+    int kernel = K_GENERAL;
+    /* R18: the specialised kernels are used only where they are bit-equal to the reference
+     * (8-bit buffer only, no dithering): (SA, MSA) with either product rule, (ONE, ONE). */
+    if (fb->mode == CVR_FB_U8 && !job->st.dither && !(job->debug & CVR__DBG_REF_BLEND)) {
+        if (job->st.sf == CVR_BF_SA && job->st.df == CVR_BF_MSA)
+            kernel = job->st.product == CVR_PRODUCT_TRUNC ? K_SA_MSA_TRUNC : K_SA_MSA_ROUND;
+        else if (job->st.sf == CVR_BF_ONE && job->st.df == CVR_BF_ONE)
+            kernel = K_ONE_ONE;
+    }
+    switch (kernel) {
+    case K_SA_MSA_ROUND: tri_rows(job, &S, fcol, K_SA_MSA_ROUND); break;
+    case K_SA_MSA_TRUNC: tri_rows(job, &S, fcol, K_SA_MSA_TRUNC); break;
+    case K_ONE_ONE: tri_rows(job, &S, fcol, K_ONE_ONE); break;
+    default: tri_rows(job, &S, fcol, K_GENERAL); break;
+    }
+}
+
+/* Colour of one line or point fragment and the general fragment path. */
+static void frag_at(cvr__job *job, int i, int j, int64_t acc[4], const float *cf)
+{
+    cvr_fb *fb = job->fb;
+    if (i < 0 || j < 0 || i >= fb->w || j >= fb->h || !cvr__owns_row(job, j)) return;
+    uint8_t s8[4];
+    int64_t adj = job->st.dither ? dither_adj(i, j) : 0;
+    for (int c = 0; c < 4; c++) s8[c] = (uint8_t)(((uint64_t)(acc[c] + adj) >> 32) & 0xFFu);
+    frag_general(job, (size_t)j * (size_t)fb->w + (size_t)i, s8, cf);
+}
+
+/* R19: a point covers the pixel (floor(X/256), floor(Y/256)) of its snapped position, with the
+ * vertex colour (8-bit: R5, dithered when on; float: clamped). */
+void cvr__draw_point(cvr__job *job, const cvr__op *op, const float *fcol)
+{
+    int64_t X = op->x[0], Y = op->y[0];
+    int64_t i = X >= 0 ? X / 256 : -((-X + 255) / 256), j = Y >= 0 ? Y / 256 : -((-Y + 255) / 256);
+    if (i < 0 || j < 0 || i >= job->fb->w || j >= job->fb->h) return;
+    int64_t acc[4];
+    for (int c = 0; c < 4; c++) acc[c] = ((int64_t)op->c[0][c] << 32) + FIX_HALF;
+    frag_at(job, (int)i, (int)j, acc, fcol);
+}
+
+static int64_t floor_div(int64_t a, int64_t d) /* d > 0 */
+{
+    int64_t q = a / d;
+    return (a % d != 0 && a < 0) ? q - 1 : q;
+}
+
+/* R20: lines, one pixel wide, by an exact integer DDA along the major axis (x-major when
+ * |dx| >= |dy|). For x-major, endpoints ordered so x0 <= x1: every column i whose centre
+ * cx = i + 1/2 satisfies x0 <= cx < x1 (half-open, independent of the direction the line was
+ * given in) gets the pixel (i, floor(y(cx))), y(cx) the exact line through the snapped
+ * endpoints; y-major likewise with the roles of x and y swapped. Consecutive segments of a
+ * monotone polyline therefore share no pixel at the joint. A zero-length line draws nothing.
+ * Colour: linear in the major-axis parameter t = (cx - x0)/(x1 - x0); 8-bit in 32.32 fixed
+ * point from the 8-bit endpoint values (R6 rounding), float in double. */
+void cvr__draw_line(cvr__job *job, const cvr__op *op, const float *fcol)
+{
+    int64_t X0 = op->x[0], Y0 = op->y[0], X1 = op->x[1], Y1 = op->y[1];
+    int ymajor = llabs(Y1 - Y0) > llabs(X1 - X0);
+    int k0 = 0, k1 = 1;
+    if (ymajor) { /* swap axes: work in (u = y, v = x) */
+        int64_t t = X0; X0 = Y0; Y0 = t;
+        t = X1; X1 = Y1; Y1 = t;
+    }
+    if (X1 < X0) {
+        int64_t t = X0; X0 = X1; X1 = t;
+        t = Y0; Y0 = Y1; Y1 = t;
+        k0 = 1;
+        k1 = 0;
+    }
+    int64_t dx = X1 - X0, dy = Y1 - Y0;
+    if (dx == 0) return;
+    int umax = ymajor ? job->fb->h : job->fb->w;
+    int64_t i0 = -floor_div(-(X0 - CVR__HALF), 256); /* ceil((X0 - 128)/256) */
+    int64_t i1 = -floor_div(-(X1 - CVR__HALF), 256) - 1;
+    if (i0 < 0) i0 = 0;
+    if (i1 > umax - 1) i1 = umax - 1;
+    if (i0 > i1) return;
+    /* v(cu) * dx = Y0*dx + (cu - X0)*dy; v pixel = floor(that / (256 dx)), tracked as an exact
+     * quotient and remainder. */
+    int64_t D = 256 * dx;
+    int64_t cu = i0 * 256 + CVR__HALF;
+    int64_t num = Y0 * dx + (cu - X0) * dy;
+    int64_t q = floor_div(num, D), rem = num - q * D;
+    int64_t step = 256 * dy, sq = floor_div(step, D), sr = step - sq * D;
+    int64_t acc[4], g[4];
+    double t0 = (double)(cu - X0) / (double)dx, dt = 256.0 / (double)dx;
+    for (int c = 0; c < 4; c++) {
+        double va = op->c[k0][c], vb = op->c[k1][c];
+        acc[c] = fix32(va + (vb - va) * t0) + FIX_HALF;
+        g[c] = fix32((vb - va) * dt);
+    }
+    for (int64_t i = i0; i <= i1; i++) {
+        float cf[4];
+        if (fcol) {
+            double t = (double)(i * 256 + CVR__HALF - X0) / (double)dx;
+            for (int c = 0; c < 4; c++) {
+                double a = fcol[4 * k0 + c], b = fcol[4 * k1 + c];
+                double v = a + (b - a) * t;
+                cf[c] = (float)(v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v));
+            }
+        }
+        if (ymajor) frag_at(job, (int)q, (int)i, acc, fcol ? cf : NULL);
+        else frag_at(job, (int)i, (int)q, acc, fcol ? cf : NULL);
+        q += sq;
+        rem += sr;
+        if (rem >= D) {
+            rem -= D;
+            q++;
+        }
+        for (int c = 0; c < 4; c++) acc[c] += g[c];
+    }
+}

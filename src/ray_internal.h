@@ -1,0 +1,39 @@
+/* ray_internal.h — private pieces of the reference ray caster (raycast.c, ray_tet.c,
+ * ray_integrate.c): special functions, exact 2-D orientation with symbolic perturbation,
+ * the conforming 6-tetrahedron split of a hexahedron and its adjacency tables. */
+#ifndef CVR_RAY_INTERNAL_H
+#define CVR_RAY_INTERNAL_H
+#include <stddef.h>
+#include <stdint.h>
+
+/* Scaled complementary error function e^{x^2} erfc(x), x >= 0, relative error ~1e-15. */
+double cvr__erfcx(double x);
+/* Dawson's function F(x) = e^{-x^2} ∫0^x e^{t^2} dt, x >= 0, relative error ~1e-15. */
+double cvr__dawson(double x);
+
+/* ---- ray_tet.c ---------------------------------------------------------------------- */
+
+/* The six tetrahedra of a hexahedron (corner numbers 0..7, binary order of grid.h). */
+extern const uint8_t cvr__kuhn_tets[6][4];
+
+/* Where the face of tet t opposite its vertex slot f leads (see ray_tet.c, K2). */
+typedef struct cvr__tet_adj {
+    int8_t cell_face; /* -1: another tet of the same cell; 0..5: across that cell face */
+    int8_t tet;       /* the tet on the other side (in this cell or the neighbour) */
+    int8_t face;      /* its face slot (the slot of its vertex not on the shared face) */
+} cvr__tet_adj;
+
+typedef struct cvr__tet_tables {
+    cvr__tet_adj adj[6][4];
+    int8_t slot[6][8]; /* slot of corner c in tet t, or -1 */
+} cvr__tet_tables;
+
+/* Fill the tables by matching corner sets (deterministic, no globals). */
+void cvr__tet_tables_init(cvr__tet_tables *tb);
+
+/* Exact sign of ax*by - ay*bx, with ties broken by the symbolic perturbation of the ray
+ * point (0,0) -> (eps, eps^2) (ray_tet.c, P1..P3): returns -1, 0 or +1; 0 only when a == b.
+ * *value receives the rounded determinant (used for barycentric weights). */
+int cvr__orient2(double ax, double ay, double bx, double by, double *value);
+
+#endif

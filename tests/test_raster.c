@@ -1,0 +1,858 @@
+/* test_raster.c — the emulated VGX pipeline (src/raster.c, raster_triangle.c, framebuffer.c):
+ * framebuffer, fill rule and exact-once tiling, clipping and the guard band, degenerate
+ * primitives, Gouraud values at vertices and against an exact oracle, dithering, points and
+ * lines, the precision counters on constructed cases, thread-count invariance, the fast
+ * blend kernels against the reference path, and every error code the module returns. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "cvr.h"
+#include "raster_internal.h"
+
+static uint64_t rng;
+static uint32_t next(void)
+{
+    rng ^= rng << 13;
+    rng ^= rng >> 7;
+    rng ^= rng << 17;
+    return (uint32_t)(rng >> 16);
+}
+static double unit(void) { return (next() & 0xFFFFFF) / 16777216.0; }
+
+static cvr_vertex V(double x, double y, double r, double g, double b, double a)
+{
+    cvr_vertex v = {(float)x, (float)y, 0.0f, (float)r, (float)g, (float)b, (float)a};
+    return v;
+}
+
+typedef struct rig {
+    cvr_ctx *ctx;
+    cvr_fb *fb;
+    cvr_raster *r;
+} rig;
+
+static void rig_open(rig *g, int w, int h, cvr_fb_mode mode, int threads)
+{
+    assert_int_equal(cvr_ctx_create(&g->ctx), CVR_OK);
+    assert_int_equal(cvr_fb_create(g->ctx, w, h, mode, &g->fb), CVR_OK);
+    assert_int_equal(cvr_raster_create(g->ctx, g->fb, &g->r), CVR_OK);
+    assert_int_equal(cvr_raster_threads(g->r, threads), CVR_OK);
+}
+static void rig_close(rig *g)
+{
+    cvr_raster_destroy(g->r);
+    cvr_fb_destroy(g->fb);
+    cvr_ctx_destroy(g->ctx);
+}
+static void tri(rig *g, cvr_vertex a, cvr_vertex b, cvr_vertex c)
+{
+    assert_int_equal(cvr_raster_triangle(g->r, &a, &b, &c), CVR_OK);
+}
+static const uint8_t *px(const rig *g, int i, int j)
+{
+    int w, h;
+    cvr_fb_size(g->fb, &w, &h);
+    return cvr_fb_u8(g->fb) + 4 * ((size_t)j * (size_t)w + (size_t)i);
+}
+
+/* ---- independent coverage oracle (R2, R7, R8 written again) ---- */
+static int64_t osnap(float v) { return (int64_t)floor((double)v * 256.0 + 0.5); }
+static int oracle_covers(const cvr_vertex *v0, const cvr_vertex *v1, const cvr_vertex *v2, int i, int j)
+{
+    int64_t X[3] = {osnap(v0->x), osnap(v1->x), osnap(v2->x)}, Y[3] = {osnap(v0->y), osnap(v1->y), osnap(v2->y)};
+    int64_t area = (X[1] - X[0]) * (Y[2] - Y[0]) - (X[2] - X[0]) * (Y[1] - Y[0]);
+    if (area == 0) return 0;
+    if (area < 0) {
+        int64_t t = X[1]; X[1] = X[2]; X[2] = t;
+        t = Y[1]; Y[1] = Y[2]; Y[2] = t;
+    }
+    int64_t px = 256 * (int64_t)i + 128, py = 256 * (int64_t)j + 128;
+    for (int k = 0; k < 3; k++) {
+        int64_t ax = X[k], ay = Y[k], bx = X[(k + 1) % 3], by = Y[(k + 1) % 3];
+        int64_t e = (bx - ax) * (py - ay) - (by - ay) * (px - ax);
+        int top_left = (by < ay) || (by == ay && bx < ax);
+        if (e < 0 || (e == 0 && !top_left)) return 0;
+    }
+    return 1;
+}
+
+/* ---- framebuffer ---- */
+static void test_framebuffer(void **state)
+{
+    (void)state;
+    cvr_ctx *ctx;
+    cvr_fb *fb = NULL;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    assert_int_equal(cvr_fb_create(ctx, 0, 10, CVR_FB_U8, &fb), CVR_ERR_DIMS);
+    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "0x10"));
+    assert_int_equal(cvr_fb_create(ctx, 16385, 10, CVR_FB_U8, &fb), CVR_ERR_DIMS);
+    assert_int_equal(cvr_fb_create(ctx, 10, 10, (cvr_fb_mode)7, &fb), CVR_ERR_ARG);
+    assert_int_equal(cvr_fb_create(ctx, 10, 10, CVR_FB_U8, NULL), CVR_ERR_ARG);
+    assert_null(fb);
+
+    assert_int_equal(cvr_fb_create(ctx, 3, 2, CVR_FB_BOTH, &fb), CVR_OK);
+    int w, h;
+    cvr_fb_size(fb, &w, &h);
+    assert_int_equal(w, 3);
+    assert_int_equal(h, 2);
+    assert_int_equal(cvr_fb_get_mode(fb), CVR_FB_BOTH);
+    /* R5: 0.5 -> floor(127.5 + 0.5) = 128; out of range and NaN clamp */
+    cvr_fb_clear(fb, 0.5f, 2.0f, -1.0f, NAN);
+    const uint8_t *p = cvr_fb_u8(fb);
+    assert_int_equal(p[0], 128);
+    assert_int_equal(p[1], 255);
+    assert_int_equal(p[2], 0);
+    assert_int_equal(p[3], 0);
+    assert_true(cvr_fb_f32(fb)[0] == 0.5f && cvr_fb_f32(fb)[1] == 1.0f && cvr_fb_f32(fb)[3] == 0.0f);
+    cvr_fb_clear(fb, 1.0f / 255 * 2.49f, 0, 0, 1); /* 2.49 -> 2 */
+    assert_int_equal(p[0], 2);
+
+    /* to_image flips: framebuffer row 0 (bottom) becomes image row 1 */
+    cvr_fb_clear(fb, 0, 0, 0, 0);
+    rig g = {ctx, fb, NULL};
+    assert_int_equal(cvr_raster_create(ctx, fb, &g.r), CVR_OK);
+    cvr_vertex a = V(0.5, 0.5, 1, 0, 0, 1);
+    assert_int_equal(cvr_raster_point(g.r, &a), CVR_OK);
+    assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+    cvr_image img;
+    assert_int_equal(cvr_fb_to_image(ctx, fb, CVR_PIXEL_U8, &img), CVR_OK);
+    assert_int_equal(img.u8[4 * 3 + 0], 255); /* image (0, 1) */
+    assert_int_equal(img.u8[0], 0);
+    cvr_image_free(&img);
+    assert_int_equal(cvr_fb_to_image(ctx, fb, CVR_PIXEL_F32, &img), CVR_OK);
+    assert_true(img.f32[4 * 3 + 0] == 1.0f && img.f32[0] == 0.0f);
+    cvr_image_free(&img);
+    assert_int_equal(cvr_fb_to_image(ctx, fb, (cvr_pixel_type)9, &img), CVR_ERR_ARG);
+    assert_int_equal(cvr_fb_to_image(ctx, NULL, CVR_PIXEL_U8, &img), CVR_ERR_ARG);
+    cvr_raster_destroy(g.r);
+    cvr_fb_destroy(fb);
+
+    assert_int_equal(cvr_fb_create(ctx, 3, 2, CVR_FB_U8, &fb), CVR_OK);
+    assert_null(cvr_fb_f32(fb));
+    assert_int_equal(cvr_fb_to_image(ctx, fb, CVR_PIXEL_F32, &img), CVR_ERR_MISMATCH);
+    cvr_fb_destroy(fb);
+    cvr_fb_destroy(NULL);
+    cvr_raster_destroy(NULL);
+    cvr_ctx_destroy(ctx);
+}
+
+/* ---- errors of the raster handle ---- */
+static void test_errors(void **state)
+{
+    (void)state;
+    rig g;
+    rig_open(&g, 8, 8, CVR_FB_U8, 1);
+    cvr_raster *r2 = NULL;
+    assert_int_equal(cvr_raster_create(g.ctx, NULL, &r2), CVR_ERR_ARG);
+    assert_int_equal(cvr_raster_create(g.ctx, g.fb, NULL), CVR_ERR_ARG);
+    assert_int_equal(cvr_raster_blend(g.r, CVR_BF_COUNT, CVR_BF_ONE), CVR_ERR_ARG);
+    assert_int_equal(cvr_raster_blend(g.r, CVR_BF_ONE, (cvr_blend_factor)-1), CVR_ERR_ARG);
+    assert_int_equal(cvr_raster_product_rule(g.r, (cvr_product_rule)5), CVR_ERR_ARG);
+    assert_int_equal(cvr_raster_threads(g.r, -1), CVR_ERR_ARG);
+    assert_int_equal(cvr_raster_threads(g.r, 100000), CVR_ERR_ARG);
+    cvr_vertex v[3] = {V(0, 0, 1, 1, 1, 1), V(4, 0, 1, 1, 1, 1), V(0, 4, 1, 1, 1, 1)};
+    assert_int_equal(cvr_raster_triangle(g.r, &v[0], NULL, &v[2]), CVR_ERR_ARG);
+    assert_int_equal(cvr_raster_polygon(g.r, 2, v), CVR_ERR_ARG);
+    assert_non_null(strstr(cvr_ctx_errmsg(g.ctx), "2 vertices"));
+    assert_int_equal(cvr_raster_polygon(g.r, 3, NULL), CVR_ERR_ARG);
+    assert_int_equal(cvr_raster_point(g.r, NULL), CVR_ERR_ARG);
+    assert_int_equal(cvr_raster_line(g.r, &v[0], NULL), CVR_ERR_ARG);
+    assert_int_equal(cvr_raster_blend(NULL, CVR_BF_ONE, CVR_BF_ONE), CVR_ERR_ARG);
+    assert_int_equal(cvr_raster_flush(NULL), CVR_ERR_ARG);
+    /* NOMEM on queue growth (simulated), then the handle is sticky-broken (CVR_ERR_STATE) */
+    cvr__raster_debug(g.r, CVR__DBG_FAIL_ALLOC);
+    assert_int_equal(cvr_raster_triangle(g.r, &v[0], &v[1], &v[2]), CVR_ERR_NOMEM);
+    assert_non_null(strstr(cvr_ctx_errmsg(g.ctx), "out of memory"));
+    cvr__raster_debug(g.r, 0);
+    assert_int_equal(cvr_raster_triangle(g.r, &v[0], &v[1], &v[2]), CVR_ERR_STATE);
+    assert_int_equal(cvr_raster_flush(g.r), CVR_ERR_STATE);
+    assert_int_equal(cvr_raster_dither(g.r, 1), CVR_ERR_STATE);
+    cvr_raster_stats last, total;
+    cvr_raster_get_stats(NULL, &last, &total);
+    assert_int_equal(last.fragments, 0);
+    rig_close(&g);
+}
+
+/* Draw triangles additively with 1/255 and return the per-pixel counts (u8 and f32 agree). */
+static void count_check_all_ones(rig *g, int w, int h)
+{
+    const float *f = cvr_fb_f32(g->fb);
+    for (int j = 0; j < h; j++)
+        for (int i = 0; i < w; i++) {
+            if (px(g, i, j)[0] != 1) fail_msg("pixel (%d,%d) covered %d times", i, j, px(g, i, j)[0]);
+            if (f) {
+                float v = f[4 * ((size_t)j * w + i)];
+                if (!(v > 0.5f / 255 && v < 1.5f / 255)) fail_msg("float pixel (%d,%d) = %g", i, j, v);
+            }
+        }
+}
+
+/* A jittered grid over and beyond the viewport, each cell split along a random diagonal with
+ * random windings: every pixel covered exactly once (shared edges, all orientations). */
+static void tiling_grid(cvr_fb_mode mode, int threads, int cell, double jitter, unsigned seed)
+{
+    const int W = 61, H = 47;
+    rng = 0x9E3779B97F4A7C15ull ^ seed;
+    rig g;
+    rig_open(&g, W, H, mode, threads);
+    assert_int_equal(cvr_raster_blend(g.r, CVR_BF_ONE, CVR_BF_ONE), CVR_OK);
+    int nx = W / cell + 3, ny = H / cell + 3;
+    double *gx = malloc(sizeof(double) * (size_t)nx * (size_t)ny), *gy = malloc(sizeof(double) * (size_t)nx * (size_t)ny);
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++) {
+            gx[j * nx + i] = (i - 1) * cell + (unit() - 0.5) * jitter;
+            gy[j * nx + i] = (j - 1) * cell + (unit() - 0.5) * jitter;
+        }
+    const double c = 1.0 / 255;
+    for (int j = 0; j + 1 < ny; j++)
+        for (int i = 0; i + 1 < nx; i++) {
+            cvr_vertex a = V(gx[j * nx + i], gy[j * nx + i], c, c, c, c);
+            cvr_vertex b = V(gx[j * nx + i + 1], gy[j * nx + i + 1], c, c, c, c);
+            cvr_vertex d = V(gx[(j + 1) * nx + i], gy[(j + 1) * nx + i], c, c, c, c);
+            cvr_vertex e = V(gx[(j + 1) * nx + i + 1], gy[(j + 1) * nx + i + 1], c, c, c, c);
+            int diag = next() & 1, wind = next() & 3;
+            if (diag) {
+                if (wind & 1) tri(&g, a, b, e); else tri(&g, e, b, a);
+                if (wind & 2) tri(&g, a, e, d); else tri(&g, d, e, a);
+            } else {
+                if (wind & 1) tri(&g, a, b, d); else tri(&g, b, a, d);
+                if (wind & 2) tri(&g, b, e, d); else tri(&g, d, e, b);
+            }
+        }
+    assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+    count_check_all_ones(&g, W, H);
+    cvr_raster_stats last;
+    cvr_raster_get_stats(g.r, &last, NULL);
+    assert_int_equal(last.fragments, (uint64_t)W * H);
+    free(gx);
+    free(gy);
+    rig_close(&g);
+}
+
+static void test_tiling_grids(void **state)
+{
+    (void)state;
+    tiling_grid(CVR_FB_U8, 1, 5, 0.0, 1);     /* vertices on pixel corners */
+    tiling_grid(CVR_FB_U8, 1, 4, 3.9, 2);     /* heavy jitter: slivers and steep edges */
+    tiling_grid(CVR_FB_BOTH, 2, 7, 2.5, 3);   /* float buffer, two threads */
+    tiling_grid(CVR_FB_U8, 3, 1, 0.9, 4);     /* cells of one pixel: tiny triangles */
+    tiling_grid(CVR_FB_U8, 1, 3, 1.0 / 64, 5);/* near-aligned: pixel centres on edges */
+    tiling_grid(CVR_FB_U8, 1, 2, 0.0, 6);     /* every pixel centre is a vertex or on an edge */
+}
+
+/* Pixel-centre-aligned grid: vertices exactly on pixel centres, where the fill rule decides. */
+static void test_tiling_on_centres(void **state)
+{
+    (void)state;
+    const int W = 40, H = 33;
+    rig g;
+    rig_open(&g, W, H, CVR_FB_U8, 1);
+    cvr_raster_blend(g.r, CVR_BF_ONE, CVR_BF_ONE);
+    const double c = 1.0 / 255;
+    for (int j = -1; j < H + 1; j += 3)
+        for (int i = -1; i < W + 1; i += 2) {
+            double x0 = i + 0.5, y0 = j + 0.5, x1 = x0 + 2, y1 = y0 + 3;
+            cvr_vertex a = V(x0, y0, c, c, c, c), b = V(x1, y0, c, c, c, c), d = V(x0, y1, c, c, c, c), e = V(x1, y1, c, c, c, c);
+            tri(&g, a, b, e);
+            tri(&g, a, e, d);
+        }
+    cvr_raster_flush(g.r);
+    count_check_all_ones(&g, W, H);
+    rig_close(&g);
+}
+
+/* Fans: many slivers around one interior vertex; the union equals the polygon drawn as one
+ * fan from its first vertex, and no pixel is hit twice. */
+static void test_fan_around_vertex(void **state)
+{
+    (void)state;
+    const int W = 64, H = 64, N = 181;
+    cvr_vertex ring[N];
+    for (int k = 0; k < N; k++) {
+        double t = 2 * 3.14159265358979 * k / N;
+        ring[k] = V(31.3 + 27.1 * cos(t), 30.8 + 25.3 * sin(t), 1.0 / 255, 1.0 / 255, 1.0 / 255, 1.0 / 255);
+    }
+    cvr_vertex ctr = V(29.77, 33.1, 1.0 / 255, 1.0 / 255, 1.0 / 255, 1.0 / 255);
+    rig g, h;
+    rig_open(&g, W, H, CVR_FB_U8, 1);
+    rig_open(&h, W, H, CVR_FB_U8, 1);
+    cvr_raster_blend(g.r, CVR_BF_ONE, CVR_BF_ONE);
+    cvr_raster_blend(h.r, CVR_BF_ONE, CVR_BF_ONE);
+    for (int k = 0; k < N; k++) {
+        if (k & 1) tri(&g, ctr, ring[k], ring[(k + 1) % N]);
+        else tri(&g, ring[(k + 1) % N], ring[k], ctr);
+    }
+    assert_int_equal(cvr_raster_polygon(h.r, N, ring), CVR_OK);
+    cvr_raster_flush(g.r);
+    cvr_raster_flush(h.r);
+    int covered = 0;
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++) {
+            assert_true(px(&g, i, j)[0] <= 1);
+            assert_true(px(&h, i, j)[0] <= 1);
+            assert_int_equal(px(&g, i, j)[0], px(&h, i, j)[0]);
+            covered += px(&g, i, j)[0];
+        }
+    assert_true(covered > 2000);
+    rig_close(&g);
+    rig_close(&h);
+}
+
+/* Random triangles (including clipped and huge ones) against the oracle. */
+static void test_coverage_oracle(void **state)
+{
+    (void)state;
+    const int W = 37, H = 29;
+    rng = 77;
+    for (int n = 0; n < 400; n++) {
+        rig g;
+        rig_open(&g, W, H, CVR_FB_U8, 1 + (n % 3));
+        cvr_raster_blend(g.r, CVR_BF_ONE, CVR_BF_ONE);
+        double span = (n % 4 == 0) ? 200 : (n % 4 == 1 ? 8 : 45);
+        cvr_vertex v[3];
+        for (int k = 0; k < 3; k++) {
+            double x = (unit() * 1.6 - 0.3) * W, y = (unit() * 1.6 - 0.3) * H;
+            if (k) { x = v[0].x + (unit() - 0.5) * span; y = v[0].y + (unit() - 0.5) * span; }
+            if (n % 5 == 0) { x = floor(x) + 0.5; y = floor(y * 2) * 0.5; } /* on centres / half pixels */
+            v[k] = V(x, y, 1.0 / 255, 0, 0, 0);
+        }
+        tri(&g, v[0], v[1], v[2]);
+        cvr_raster_flush(g.r);
+        for (int j = 0; j < H; j++)
+            for (int i = 0; i < W; i++)
+                if (px(&g, i, j)[0] != oracle_covers(&v[0], &v[1], &v[2], i, j))
+                    fail_msg("triangle %d pixel (%d,%d): %d vs oracle", n, i, j, px(&g, i, j)[0]);
+        rig_close(&g);
+    }
+}
+
+/* R8 worked by hand: the square with corners on pixel centres (0.5,0.5)-(3.5,3.5) covers the
+ * centres on its left and top edges, not those on its right and bottom edges. */
+static void test_fill_rule_cases(void **state)
+{
+    (void)state;
+    rig g;
+    rig_open(&g, 6, 6, CVR_FB_U8, 1);
+    cvr_raster_blend(g.r, CVR_BF_ONE, CVR_BF_ONE);
+    const double c = 1.0 / 255;
+    tri(&g, V(0.5, 0.5, c, c, c, c), V(3.5, 0.5, c, c, c, c), V(3.5, 3.5, c, c, c, c));
+    tri(&g, V(0.5, 0.5, c, c, c, c), V(3.5, 3.5, c, c, c, c), V(0.5, 3.5, c, c, c, c));
+    cvr_raster_flush(g.r);
+    for (int j = 0; j < 6; j++)
+        for (int i = 0; i < 6; i++) {
+            int want = (i >= 0 && i <= 2 && j >= 1 && j <= 3);
+            assert_int_equal(px(&g, i, j)[0], want);
+        }
+    /* right triangle (0,0) (4,0) (0,4): hypotenuse centres (i + j = 3) belong to the other half */
+    cvr_fb_clear(g.fb, 0, 0, 0, 0);
+    tri(&g, V(0, 0, c, c, c, c), V(4, 0, c, c, c, c), V(0, 4, c, c, c, c));
+    cvr_raster_flush(g.r);
+    int n = 0;
+    for (int j = 0; j < 6; j++)
+        for (int i = 0; i < 6; i++) {
+            assert_int_equal(px(&g, i, j)[0], i + j <= 2);
+            n += px(&g, i, j)[0];
+        }
+    assert_int_equal(n, 6);
+    cvr_raster_stats last;
+    cvr_raster_get_stats(g.r, &last, NULL);
+    assert_int_equal(last.fragments, 6);
+    rig_close(&g);
+}
+
+static void test_degenerate_and_guard_band(void **state)
+{
+    (void)state;
+    rig g;
+    rig_open(&g, 16, 16, CVR_FB_BOTH, 1);
+    cvr_raster_blend(g.r, CVR_BF_ONE, CVR_BF_ONE);
+    /* collinear, repeated, snapping to one point: no fragments */
+    tri(&g, V(1, 1, 1, 1, 1, 1), V(5, 5, 1, 1, 1, 1), V(9, 9, 1, 1, 1, 1));
+    tri(&g, V(3, 3, 1, 1, 1, 1), V(3, 3, 1, 1, 1, 1), V(8, 1, 1, 1, 1, 1));
+    tri(&g, V(4.5, 4.5, 1, 1, 1, 1), V(4.5001, 4.5, 1, 1, 1, 1), V(4.5, 4.5001, 1, 1, 1, 1));
+    cvr_vertex q[4] = {V(2, 2, 1, 1, 1, 1), V(2, 2, 1, 1, 1, 1), V(2, 2, 1, 1, 1, 1), V(2, 2, 1, 1, 1, 1)};
+    assert_int_equal(cvr_raster_quad(g.r, q), CVR_OK);
+    /* entirely outside the viewport */
+    tri(&g, V(-10, -10, 1, 1, 1, 1), V(-2, -10, 1, 1, 1, 1), V(-5, -3, 1, 1, 1, 1));
+    tri(&g, V(20, 1, 1, 1, 1, 1), V(30, 1, 1, 1, 1, 1), V(25, 9, 1, 1, 1, 1));
+    assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+    cvr_raster_stats last;
+    cvr_raster_get_stats(g.r, &last, NULL);
+    assert_int_equal(last.fragments, 0);
+    assert_int_equal(last.primitives, 6);
+    assert_int_equal(last.dropped, 0);
+    /* non-finite and beyond the guard band (R3): dropped, counted, nothing drawn */
+    double bad[] = {NAN, INFINITY, -INFINITY, 1048577.0, -3e9, 1e30};
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        tri(&g, V(bad[k], 1, 1, 1, 1, 1), V(5, 5, 1, 1, 1, 1), V(1, 9, 1, 1, 1, 1));
+        cvr_vertex p = V(2, bad[k], 1, 1, 1, 1);
+        assert_int_equal(cvr_raster_point(g.r, &p), CVR_OK);
+        cvr_vertex l0 = V(1, 1, 1, 1, 1, 1), l1 = V(bad[k], bad[k], 1, 1, 1, 1);
+        assert_int_equal(cvr_raster_line(g.r, &l0, &l1), CVR_OK);
+    }
+    cvr_vertex pc[3] = {V(1, 1, NAN, 1, 1, 1), V(9, 1, 1, 1, 1, 1), V(1, 9, 1, 1, 1, 1)};
+    assert_int_equal(cvr_raster_polygon(g.r, 3, pc), CVR_OK);
+    assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+    cvr_raster_get_stats(g.r, &last, NULL);
+    assert_int_equal(last.fragments, 0);
+    assert_int_equal(last.dropped, 6 * 3 + 1);
+    /* the largest allowed coordinates: two triangles tiling a square of side 2^21 */
+    const double M = 1048576.0, c = 1.0 / 255;
+    tri(&g, V(-M, -M, c, c, c, c), V(M, -M, c, c, c, c), V(M, M, c, c, c, c));
+    tri(&g, V(-M, -M, c, c, c, c), V(M, M, c, c, c, c), V(-M, M, c, c, c, c));
+    assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+    count_check_all_ones(&g, 16, 16);
+    cvr_raster_stats total;
+    cvr_raster_get_stats(g.r, &last, &total);
+    assert_int_equal(last.fragments, 256);
+    assert_int_equal(total.dropped, 19);
+    assert_int_equal(total.primitives, 6 + 19 + 2);
+    rig_close(&g);
+}
+
+/* Gouraud (R6): a mesh whose vertices sit on pixel centres, random 8-bit colours per vertex,
+ * blend (ONE, ZERO): each vertex pixel shows exactly its vertex colour; every fragment is
+ * within 1 of the exact plane value of its triangle, and equal to round-half-up of it unless
+ * that is within 1/64 of a tie. */
+static void test_gouraud_vertices_and_oracle(void **state)
+{
+    (void)state;
+    const int W = 50, H = 41, S = 5;
+    rng = 1234;
+    int nx = W / S + 2, ny = H / S + 2;
+    double cols[20][20][4];
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++)
+            for (int c = 0; c < 4; c++) cols[j][i][c] = (next() % 256) / 255.0;
+    for (int pass = 0; pass < 2; pass++) {
+        rig g;
+        rig_open(&g, W, H, CVR_FB_U8, 1);
+        if (pass) cvr__raster_debug(g.r, CVR__DBG_SPAN_EVAL); /* R6b path for every triangle */
+        double cx[20], cy[20];
+        for (int i = 0; i < nx; i++) cx[i] = i * S + 0.5 - (i % 3);
+        for (int j = 0; j < ny; j++) cy[j] = j * S + 0.5 - (j % 2) * 2;
+        int *owner = calloc((size_t)W * H, sizeof *owner);
+        cvr_vertex tris[1000][3];
+        int nt = 0;
+        for (int j = 0; j + 1 < ny; j++)
+            for (int i = 0; i + 1 < nx; i++) {
+                double *c00 = cols[j][i], *c10 = cols[j][i + 1], *c01 = cols[j + 1][i], *c11 = cols[j + 1][i + 1];
+                cvr_vertex a = V(cx[i], cy[j], c00[0], c00[1], c00[2], c00[3]);
+                cvr_vertex b = V(cx[i + 1], cy[j], c10[0], c10[1], c10[2], c10[3]);
+                cvr_vertex d = V(cx[i], cy[j + 1], c01[0], c01[1], c01[2], c01[3]);
+                cvr_vertex e = V(cx[i + 1], cy[j + 1], c11[0], c11[1], c11[2], c11[3]);
+                tris[nt][0] = a; tris[nt][1] = b; tris[nt][2] = e; nt++;
+                tris[nt][0] = a; tris[nt][1] = e; tris[nt][2] = d; nt++;
+            }
+        for (int t = 0; t < nt; t++) tri(&g, tris[t][0], tris[t][1], tris[t][2]);
+        cvr_raster_flush(g.r);
+        /* vertex pixels */
+        for (int j = 0; j < ny; j++)
+            for (int i = 0; i < nx; i++) {
+                int pi = (int)floor(cx[i]), pj = (int)floor(cy[j]);
+                if (pi < 0 || pj < 0 || pi >= W || pj >= H || i == nx - 1 || j == ny - 1) continue;
+                for (int c = 0; c < 4; c++)
+                    if (px(&g, pi, pj)[c] != (int)floor(cols[j][i][c] * 255 + 0.5))
+                        fail_msg("pass %d vertex (%d,%d) channel %d: %d vs %d", pass, i, j, c, px(&g, pi, pj)[c],
+                                 (int)floor(cols[j][i][c] * 255 + 0.5));
+            }
+        /* oracle */
+        int exact = 0, total = 0;
+        for (int t = 0; t < nt; t++)
+            for (int pj = 0; pj < H; pj++)
+                for (int pi = 0; pi < W; pi++) {
+                    const cvr_vertex *v = tris[t];
+                    if (!oracle_covers(&v[0], &v[1], &v[2], pi, pj)) continue;
+                    owner[pj * W + pi]++;
+                    double x = pi + 0.5, y = pj + 0.5;
+                    double X0 = osnap(v[0].x) / 256.0, Y0 = osnap(v[0].y) / 256.0, X1 = osnap(v[1].x) / 256.0,
+                           Y1 = osnap(v[1].y) / 256.0, X2 = osnap(v[2].x) / 256.0, Y2 = osnap(v[2].y) / 256.0;
+                    double A = (X1 - X0) * (Y2 - Y0) - (X2 - X0) * (Y1 - Y0);
+                    double w1 = ((x - X0) * (Y2 - Y0) - (X2 - X0) * (y - Y0)) / A;
+                    double w2 = ((X1 - X0) * (y - Y0) - (x - X0) * (Y1 - Y0)) / A;
+                    double w0 = 1 - w1 - w2;
+                    const float *cv[3] = {&v[0].r, &v[1].r, &v[2].r};
+                    for (int c = 0; c < 4; c++) {
+                        double q0 = floor(cv[0][c] * 255.0 + 0.5), q1 = floor(cv[1][c] * 255.0 + 0.5),
+                               q2 = floor(cv[2][c] * 255.0 + 0.5);
+                        double val = q0 * w0 + q1 * w1 + q2 * w2;
+                        int got = px(&g, pi, pj)[c];
+                        assert_true(fabs(got - val) <= 0.5 + 1.0 / 256);
+                        double frac = val + 0.5 - floor(val + 0.5);
+                        if (frac > 1.0 / 64 && frac < 1 - 1.0 / 64) {
+                            assert_int_equal(got, (int)floor(val + 0.5));
+                            exact++;
+                        }
+                        total++;
+                    }
+                }
+        for (int k = 0; k < W * H; k++) assert_int_equal(owner[k], 1);
+        assert_true(exact > total * 9 / 10);
+        free(owner);
+        rig_close(&g);
+    }
+}
+
+/* A steep sliver (R6b): values stay within the vertex range, vertices exact. */
+static void test_steep_sliver(void **state)
+{
+    (void)state;
+    rig g;
+    rig_open(&g, 64, 8, CVR_FB_U8, 1);
+    /* 60 px long, 1/128 px tall at its thick end, colour 0 -> 255 across the thin side */
+    tri(&g, V(2.5, 3.5, 0, 0, 0, 1), V(62.5, 3.5, 1, 1, 1, 1), V(2.5, 3.5 + 1.0 / 128, 1, 0, 1, 1));
+    cvr_raster_flush(g.r);
+    const uint8_t *p = px(&g, 2, 3);
+    assert_int_equal(p[0], 0); /* vertex 0's pixel: top-left edges meet there */
+    cvr_raster_stats last;
+    cvr_raster_get_stats(g.r, &last, NULL);
+    assert_true(last.fragments >= 1 && last.fragments <= 60);
+    rig_close(&g);
+}
+
+/* R6d + R17 on an exactly representable ramp: red = i + 1/2 at pixel i. Without dithering
+ * floor(i + 1/2 + 1/2) = i + 1; with it floor(i + 1/2 + (2B+1)/32) = i + (B >= 8). */
+static void test_rounding_and_dither(void **state)
+{
+    (void)state;
+    for (int dith = 0; dith < 2; dith++) {
+        rig g;
+        rig_open(&g, 64, 8, CVR_FB_U8, 1);
+        assert_int_equal(cvr_raster_dither(g.r, dith), CVR_OK);
+        cvr_vertex q[4] = {V(0, -1, 0, 0.5, 0, 1), V(64, -1, 64.0 / 255, 0.5, 0, 1), V(64, 9, 64.0 / 255, 0.5, 0, 1),
+                           V(0, 9, 0, 0.5, 0, 1)};
+        assert_int_equal(cvr_raster_quad(g.r, q), CVR_OK);
+        cvr_raster_flush(g.r);
+        static const int B[4][4] = {{0, 8, 2, 10}, {12, 4, 14, 6}, {3, 11, 1, 9}, {15, 7, 13, 5}};
+        for (int j = 0; j < 8; j++)
+            for (int i = 0; i < 63; i++) {
+                int want = dith ? i + (B[j & 3][i & 3] >= 8) : i + 1;
+                if (i == 63) want = dith ? 63 : 64;
+                assert_int_equal(px(&g, i, j)[0], want);
+                assert_int_equal(px(&g, i, j)[1], 128); /* flat integer values are never dithered away */
+                assert_int_equal(px(&g, i, j)[3], 255);
+            }
+        rig_close(&g);
+    }
+}
+
+static void test_points_and_lines(void **state)
+{
+    (void)state;
+    rig g;
+    rig_open(&g, 12, 10, CVR_FB_BOTH, 1);
+    cvr_raster_blend(g.r, CVR_BF_ONE, CVR_BF_ONE);
+    const double c = 1.0 / 255;
+    /* R19: floor of the snapped position; off-screen points are clipped */
+    cvr_vertex p[] = {V(3.99, 2.0, 1, 0, 0, 1), V(3.999999, 5.0, 1, 0, 0, 1), V(-0.2, 1, 1, 0, 0, 1), V(12.0, 1, 1, 0, 0, 1)};
+    for (int k = 0; k < 4; k++) assert_int_equal(cvr_raster_point(g.r, &p[k]), CVR_OK);
+    cvr_raster_flush(g.r);
+    assert_int_equal(px(&g, 3, 2)[0], 255);
+    assert_int_equal(px(&g, 4, 5)[0], 255); /* 3.999999 snaps to 4 */
+    cvr_raster_stats last;
+    cvr_raster_get_stats(g.r, &last, NULL);
+    assert_int_equal(last.fragments, 2);
+    cvr_fb_clear(g.fb, 0, 0, 0, 0);
+    /* R20: x-major, half-open [x0, x1): centres 0.5 .. 4.5 */
+    cvr_vertex a = V(0.5, 2.2, c, c, c, c), b = V(5.5, 2.2, c, c, c, c);
+    assert_int_equal(cvr_raster_line(g.r, &a, &b), CVR_OK);
+    cvr_raster_flush(g.r);
+    for (int i = 0; i < 12; i++) assert_int_equal(px(&g, i, 2)[0], i <= 4);
+    /* reversed direction: the same pixels */
+    cvr_fb_clear(g.fb, 0, 0, 0, 0);
+    assert_int_equal(cvr_raster_line(g.r, &b, &a), CVR_OK);
+    cvr_raster_flush(g.r);
+    for (int i = 0; i < 12; i++) assert_int_equal(px(&g, i, 2)[0], i <= 4);
+    /* a monotone polyline: no pixel twice at the joints; x-major then y-major */
+    cvr_fb_clear(g.fb, 0, 0, 0, 0);
+    cvr_vertex l[4] = {V(0.5, 0.5, c, c, c, c), V(6.5, 3.2, c, c, c, c), V(7.1, 9.5, c, c, c, c), V(11.9, 9.9, c, c, c, c)};
+    for (int k = 0; k < 3; k++) assert_int_equal(cvr_raster_line(g.r, &l[k], &l[k + 1]), CVR_OK);
+    cvr_raster_flush(g.r);
+    int n = 0;
+    for (int j = 0; j < 10; j++)
+        for (int i = 0; i < 12; i++) {
+            assert_true(px(&g, i, j)[0] <= 1);
+            n += px(&g, i, j)[0];
+        }
+    cvr_raster_get_stats(g.r, &last, NULL);
+    assert_int_equal((uint64_t)n, last.fragments);
+    assert_int_equal(n, 6 + 6 + 4); /* columns 0..5, rows 3..8, columns 7..10 (row 9 is off) */
+    /* y-major pixel choice: x = floor(x(cy)) */
+    cvr_fb_clear(g.fb, 0, 0, 0, 0);
+    cvr_vertex y0 = V(2.0, 0.5, 1, 1, 1, 1), y1 = V(4.0, 8.5, 1, 1, 1, 1);
+    assert_int_equal(cvr_raster_line(g.r, &y0, &y1), CVR_OK);
+    cvr_raster_flush(g.r);
+    for (int j = 0; j < 8; j++) {
+        int want = (int)floor(2.0 + 2.0 * (j + 0.5 - 0.5) / 8.0);
+        assert_int_equal(px(&g, want, j)[0], 255);
+    }
+    /* colour along the line: endpoints' colours interpolated, exact at the start */
+    cvr_fb_clear(g.fb, 0, 0, 0, 0);
+    cvr_raster_blend(g.r, CVR_BF_ONE, CVR_BF_ZERO);
+    cvr_vertex c0 = V(0.5, 7.5, 0, 1, 0, 1), c1 = V(10.5, 7.5, 100.0 / 255, 0, 0, 1);
+    assert_int_equal(cvr_raster_line(g.r, &c0, &c1), CVR_OK);
+    cvr_raster_flush(g.r);
+    for (int i = 0; i < 10; i++) {
+        assert_int_equal(px(&g, i, 7)[0], 10 * i);
+        assert_int_equal(px(&g, i, 7)[1], (int)floor(255 - 25.5 * i + 0.5));
+    }
+    assert_int_equal(px(&g, 10, 7)[3], 0);
+    /* zero-length line: nothing */
+    cvr_raster_line(g.r, &c0, &c0);
+    cvr_raster_flush(g.r);
+    cvr_raster_get_stats(g.r, &last, NULL);
+    assert_int_equal(last.fragments, 0);
+    rig_close(&g);
+}
+
+/* Precision counters on constructed cases (R16). */
+static void test_lost_counter(void **state)
+{
+    (void)state;
+    /* (a) both buffers: 1000 layers of white at alpha 1/1024 over black on one pixel. The 8-bit
+     * alpha is round(255/1024) = 0, so the 8-bit pixel never changes, while the float pixel
+     * grows by a(1 - d) >= 3.6e-4 per layer (far above its ulp): all 1000 are lost. */
+    for (int t = 1; t <= 2; t++) {
+        rig g;
+        rig_open(&g, 8, 8, CVR_FB_BOTH, t);
+        cvr_raster_blend(g.r, CVR_BF_SA, CVR_BF_MSA);
+        cvr_vertex p = V(3.5, 3.5, 1, 1, 1, 1.0 / 1024);
+        for (int k = 0; k < 1000; k++) assert_int_equal(cvr_raster_point(g.r, &p), CVR_OK);
+        cvr_raster_flush(g.r);
+        cvr_raster_stats last;
+        cvr_raster_get_stats(g.r, &last, NULL);
+        assert_int_equal(last.fragments, 1000);
+        assert_int_equal(last.lost, 1000);
+        assert_int_equal(last.saturated, 0);
+        assert_int_equal(px(&g, 3, 3)[0], 0);
+        double want = 1 - pow(1 - 1.0 / 1024, 1000); /* 0.6233 */
+        assert_true(fabs(cvr_fb_f32(g.fb)[4 * (3 * 8 + 3)] - want) < 1e-4);
+        rig_close(&g);
+    }
+    /* (b) 8-bit only, ROUND: white at alpha 1/255 (8-bit 1) over black. Colour: P(255,1) = 1
+     * and P(d,254) = round(d - d/255) = d for d <= 127, so the first 128 layers add 1 each;
+     * at d = 128, P(128,254) = round(127.498) = 127 and the pixel stays at 128 while the exact
+     * result 128.498 differs: the remaining 872 layers are lost. Drawn as tiny triangles
+     * (fast kernel) and as points (reference path), and with the fast path disabled. */
+    for (int mode = 0; mode < 3; mode++) {
+        rig g;
+        rig_open(&g, 8, 8, CVR_FB_U8, 1);
+        if (mode == 2) cvr__raster_debug(g.r, CVR__DBG_REF_BLEND);
+        cvr_raster_blend(g.r, CVR_BF_SA, CVR_BF_MSA);
+        double a = 1.0 / 255;
+        for (int k = 0; k < 1000; k++) {
+            if (mode == 1) {
+                cvr_vertex p = V(3.5, 3.5, 1, 1, 1, a);
+                assert_int_equal(cvr_raster_point(g.r, &p), CVR_OK);
+            } else {
+                tri(&g, V(3.0, 3.0, 1, 1, 1, a), V(4.0, 3.0, 1, 1, 1, a), V(3.5, 4.0, 1, 1, 1, a));
+            }
+        }
+        cvr_raster_flush(g.r);
+        cvr_raster_stats last, total;
+        cvr_raster_get_stats(g.r, &last, &total);
+        assert_int_equal(last.fragments, 1000);
+        assert_int_equal(px(&g, 3, 3)[0], 128);
+        assert_int_equal(px(&g, 3, 3)[3], 0);
+        assert_int_equal(last.lost, 872);
+        assert_int_equal(total.lost, 872);
+        rig_close(&g);
+    }
+}
+
+static void test_saturated_counter(void **state)
+{
+    (void)state;
+    rig g;
+    rig_open(&g, 10, 10, CVR_FB_U8, 2);
+    cvr_raster_blend(g.r, CVR_BF_ONE, CVR_BF_ONE);
+    cvr_vertex q[4] = {V(0, 0, 0.6, 0, 0, 0), V(10, 0, 0.6, 0, 0, 0), V(10, 10, 0.6, 0, 0, 0), V(0, 10, 0.6, 0, 0, 0)};
+    assert_int_equal(cvr_raster_quad(g.r, q), CVR_OK);
+    cvr_raster_flush(g.r);
+    cvr_raster_stats last;
+    cvr_raster_get_stats(g.r, &last, NULL);
+    assert_int_equal(last.fragments, 100);
+    assert_int_equal(last.saturated, 0);
+    assert_int_equal(cvr_raster_quad(g.r, q), CVR_OK); /* 153 + 153 > 255 */
+    cvr_raster_flush(g.r);
+    cvr_raster_get_stats(g.r, &last, NULL);
+    assert_int_equal(last.saturated, 100);
+    assert_int_equal(px(&g, 5, 5)[0], 255);
+    /* SA/MSA never saturates */
+    cvr_raster_blend(g.r, CVR_BF_SA, CVR_BF_MSA);
+    cvr_vertex w[4] = {V(0, 0, 1, 1, 1, 0.7), V(10, 0, 1, 1, 1, 0.9), V(10, 10, 1, 1, 1, 1), V(0, 10, 1, 1, 1, 0.3)};
+    for (int k = 0; k < 10; k++) assert_int_equal(cvr_raster_quad(g.r, w), CVR_OK);
+    cvr_raster_flush(g.r);
+    cvr_raster_get_stats(g.r, &last, NULL);
+    assert_int_equal(last.saturated, 0);
+    assert_int_equal(last.fragments, 1000);
+    rig_close(&g);
+}
+
+/* A mixed scene: random triangles of all sizes, quads, lines, points, state changes. */
+static void draw_scene(rig *g, unsigned seed, int fast_modes_only)
+{
+    rng = 0xABCDEF12345ull + seed;
+    static const int pairs[][2] = {{CVR_BF_SA, CVR_BF_MSA}, {CVR_BF_ONE, CVR_BF_ONE}, {CVR_BF_SC, CVR_BF_MDA},
+                                   {CVR_BF_DA, CVR_BF_ONE}, {CVR_BF_MDC, CVR_BF_SA}, {CVR_BF_ONE, CVR_BF_ZERO}};
+    for (int n = 0; n < 1500; n++) {
+        if (n % 97 == 0) {
+            int k = (int)(next() % (fast_modes_only ? 2 : 6));
+            cvr_raster_blend(g->r, (cvr_blend_factor)pairs[k][0], (cvr_blend_factor)pairs[k][1]);
+            cvr_raster_product_rule(g->r, (next() & 1) ? CVR_PRODUCT_TRUNC : CVR_PRODUCT_ROUND);
+            if (!fast_modes_only) cvr_raster_dither(g->r, (int)(next() & 1));
+        }
+        double s = (n % 50 == 0) ? 300 : ((n % 7 == 0) ? 40 : 6);
+        double x = unit() * 220 - 10, y = unit() * 170 - 10;
+        cvr_vertex v[4];
+        for (int k = 0; k < 4; k++)
+            v[k] = V(x + (unit() - 0.5) * s, y + (unit() - 0.5) * s, unit(), unit(), unit(), unit());
+        int kind = (int)(next() % 10);
+        if (kind < 7) tri(g, v[0], v[1], v[2]);
+        else if (kind == 7) cvr_raster_polygon(g->r, 3, v);
+        else if (kind == 8 && !fast_modes_only) cvr_raster_line(g->r, &v[0], &v[1]);
+        else if (!fast_modes_only) cvr_raster_point(g->r, &v[0]);
+    }
+}
+
+static uint64_t fnv(const void *p, size_t n)
+{
+    const uint8_t *b = p;
+    uint64_t h = 1469598103934665603ull;
+    for (size_t i = 0; i < n; i++) h = (h ^ b[i]) * 1099511628211ull;
+    return h;
+}
+
+static void test_thread_invariance(void **state)
+{
+    (void)state;
+    const int W = 203, H = 151;
+    for (int m = 0; m < 2; m++) {
+        cvr_fb_mode mode = m ? CVR_FB_BOTH : CVR_FB_U8;
+        uint64_t h8 = 0, hf = 0;
+        cvr_raster_stats s0;
+        static const int th[] = {1, 2, 3, 7};
+        for (int k = 0; k < 4; k++) {
+            rig g;
+            rig_open(&g, W, H, mode, th[k]);
+            cvr_fb_clear(g.fb, 0.1f, 0.2f, 0.3f, 0.4f);
+            draw_scene(&g, 5, 0);
+            assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+            draw_scene(&g, 6, 0); /* a second draw on top */
+            assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+            cvr_raster_stats tot;
+            cvr_raster_get_stats(g.r, NULL, &tot);
+            uint64_t a = fnv(cvr_fb_u8(g.fb), (size_t)W * H * 4);
+            uint64_t b = m ? fnv(cvr_fb_f32(g.fb), (size_t)W * H * 16) : 0;
+            if (k == 0) {
+                h8 = a;
+                hf = b;
+                s0 = tot;
+                assert_true(tot.fragments > 100000);
+                assert_true(tot.saturated > 0);
+            } else {
+                assert_true(a == h8);
+                assert_true(b == hf);
+                assert_memory_equal(&tot, &s0, sizeof tot);
+            }
+            rig_close(&g);
+        }
+    }
+}
+
+/* R18: the specialised kernels against the reference path, bytes and counters. */
+static void test_fast_paths_equal_reference(void **state)
+{
+    (void)state;
+    const int W = 190, H = 140;
+    for (unsigned seed = 0; seed < 4; seed++) {
+        uint64_t h[2];
+        cvr_raster_stats st[2];
+        for (int ref = 0; ref < 2; ref++) {
+            rig g;
+            rig_open(&g, W, H, CVR_FB_U8, 1);
+            if (ref) cvr__raster_debug(g.r, CVR__DBG_REF_BLEND);
+            cvr_fb_clear(g.fb, 0.3f, 0.0f, 0.9f, 0.5f);
+            draw_scene(&g, 100 + seed, 1);
+            assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+            cvr_raster_get_stats(g.r, &st[ref], NULL);
+            h[ref] = fnv(cvr_fb_u8(g.fb), (size_t)W * H * 4);
+            rig_close(&g);
+        }
+        assert_true(h[0] == h[1]);
+        assert_memory_equal(&st[0], &st[1], sizeof st[0]);
+        assert_true(st[0].lost > 0);
+    }
+}
+
+/* State is recorded in order with primitives: a blend change between two triangles of one
+ * flush applies to the second only. */
+static void test_state_in_order(void **state)
+{
+    (void)state;
+    rig g;
+    rig_open(&g, 8, 8, CVR_FB_U8, 1);
+    cvr_fb_clear(g.fb, 0, 0, 0, 0);
+    cvr_vertex q1[4] = {V(0, 0, 0.2, 0, 0, 1), V(8, 0, 0.2, 0, 0, 1), V(8, 8, 0.2, 0, 0, 1), V(0, 8, 0.2, 0, 0, 1)};
+    cvr_raster_blend(g.r, CVR_BF_ONE, CVR_BF_ONE);
+    cvr_raster_quad(g.r, q1);
+    cvr_raster_blend(g.r, CVR_BF_ZERO, CVR_BF_ONE); /* keep destination */
+    cvr_raster_quad(g.r, q1);
+    cvr_raster_blend(g.r, CVR_BF_ONE, CVR_BF_ONE);
+    cvr_raster_quad(g.r, q1);
+    cvr_raster_flush(g.r);
+    assert_int_equal(px(&g, 4, 4)[0], 102);
+    assert_int_equal(px(&g, 4, 4)[3], 255);
+    rig_close(&g);
+}
+
+/* Auto-flush of a full queue does not change the image. */
+static void test_large_queue(void **state)
+{
+    (void)state;
+    rig g;
+    rig_open(&g, 64, 64, CVR_FB_U8, 2);
+    cvr_raster_blend(g.r, CVR_BF_ONE, CVR_BF_ONE);
+    const double c = 1.0 / 255;
+    cvr_vertex a = V(10.2, 10.2, c, 0, 0, 0), b = V(10.9, 10.3, c, 0, 0, 0), d = V(10.4, 10.95, c, 0, 0, 0);
+    size_t n = CVR__QUEUE_MAX + 1000;
+    for (size_t k = 0; k < n; k++) tri(&g, a, b, d); /* covers centre (10.5, 10.5) */
+    assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+    cvr_raster_stats last;
+    cvr_raster_get_stats(g.r, &last, NULL);
+    assert_int_equal(last.fragments, n);
+    assert_int_equal(last.primitives, n);
+    assert_int_equal(last.saturated, n - 255);
+    assert_int_equal(px(&g, 10, 10)[0], 255);
+    rig_close(&g);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_framebuffer),
+        cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_tiling_grids),
+        cmocka_unit_test(test_tiling_on_centres),
+        cmocka_unit_test(test_fan_around_vertex),
+        cmocka_unit_test(test_coverage_oracle),
+        cmocka_unit_test(test_fill_rule_cases),
+        cmocka_unit_test(test_degenerate_and_guard_band),
+        cmocka_unit_test(test_gouraud_vertices_and_oracle),
+        cmocka_unit_test(test_steep_sliver),
+        cmocka_unit_test(test_rounding_and_dither),
+        cmocka_unit_test(test_points_and_lines),
+        cmocka_unit_test(test_lost_counter),
+        cmocka_unit_test(test_saturated_counter),
+        cmocka_unit_test(test_thread_invariance),
+        cmocka_unit_test(test_fast_paths_equal_reference),
+        cmocka_unit_test(test_state_in_order),
+        cmocka_unit_test(test_large_queue),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,123 @@
+/* bench_raster.c — throughput of the emulated VGX pipeline (issue 3): 1,000,000 Gouraud-shaded
+ * (SA, MSA)-blended triangles of about 20 px each into a 512 x 512 8-bit framebuffer, from a
+ * fixed xorshift stream; 1 thread and 2 threads, against the reference blend path in the same run.
+ * Times include queueing and setup (cvr_raster_triangle) and drawing (cvr_raster_flush). */
+#include "cvr.h"
+#include "raster_internal.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+#define NTRI 1000000
+#define SIZE 512
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static uint64_t xs_next(uint64_t *s)
+{
+    uint64_t x = *s;
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    return *s = x;
+}
+static float unit(uint64_t *s) { return (float)((double)(xs_next(s) >> 11) * (1.0 / 9007199254740992.0)); }
+
+/* Triangles of circumradius 3.92 px (area 20 px^2), random centre, rotation, colours, alpha. */
+static void make_stream(cvr_vertex *v)
+{
+    uint64_t s = 0x9E3779B97F4A7C15ull;
+    const double R = 3.92, PI = 3.14159265358979323846;
+    for (int t = 0; t < NTRI; t++) {
+        double cx = unit(&s) * SIZE, cy = unit(&s) * SIZE, th = unit(&s) * 2 * PI;
+        for (int k = 0; k < 3; k++) {
+            cvr_vertex *p = &v[3 * t + k];
+            p->x = (float)(cx + R * cos(th + 2 * PI * k / 3));
+            p->y = (float)(cy + R * sin(th + 2 * PI * k / 3));
+            p->z = 0;
+            p->r = unit(&s);
+            p->g = unit(&s);
+            p->b = unit(&s);
+            p->a = 0.1f + 0.8f * unit(&s);
+        }
+    }
+}
+
+/* One configuration: the same raster handle draws the stream `reps` times (as a renderer
+ * drawing frames would, so the queue's memory is reused); best time of the reps. */
+static int run(const cvr_vertex *v, int threads, unsigned debug, int reps, double *secs, double *qsecs,
+               double *cpu, uint64_t *frags, uint64_t *hash)
+{
+    cvr_fb *fb = NULL;
+    cvr_raster *r = NULL;
+    if (cvr_fb_create(NULL, SIZE, SIZE, CVR_FB_U8, &fb) != CVR_OK) return -1;
+    if (cvr_raster_create(NULL, fb, &r) != CVR_OK) return -1;
+    cvr__raster_debug(r, debug);
+    cvr_raster_threads(r, threads);
+    cvr_raster_blend(r, CVR_BF_SA, CVR_BF_MSA);
+    *secs = *qsecs = *cpu = 1e30;
+    for (int rep = 0; rep < reps; rep++) {
+        cvr_fb_clear(fb, 0.1f, 0.2f, 0.3f, 0.0f);
+        double t0 = now(), c0 = cpu_now();
+        for (int t = 0; t < NTRI; t++)
+            if (cvr_raster_triangle(r, &v[3 * t], &v[3 * t + 1], &v[3 * t + 2]) != CVR_OK) return -1;
+        double t1 = now();
+        if (cvr_raster_flush(r) != CVR_OK) return -1;
+        double t2 = now(), c2 = cpu_now();
+        if (t2 - t0 < *secs) { *secs = t2 - t0; *qsecs = t1 - t0; *cpu = c2 - c0; }
+    }
+    cvr_raster_stats last;
+    cvr_raster_get_stats(r, &last, NULL);
+    *frags = last.fragments;
+    const uint8_t *p = cvr_fb_u8(fb);
+    uint64_t h = 1469598103934665603ull;
+    for (size_t i = 0; i < (size_t)SIZE * SIZE * 4; i++) h = (h ^ p[i]) * 1099511628211ull;
+    *hash = h;
+    cvr_raster_destroy(r);
+    cvr_fb_destroy(fb);
+    return 0;
+}
+
+int main(void)
+{
+    cvr_vertex *v = malloc(sizeof *v * 3 * NTRI);
+    if (!v) return 1;
+    make_stream(v);
+    struct { const char *name; int threads; unsigned debug; } cfg[] = {
+        {"reference blend path, 1 thread", 1, CVR__DBG_REF_BLEND},
+        {"fast path, 1 thread", 1, 0},
+        {"fast path, 2 threads", 2, 0},
+
+    };
+    uint64_t h0 = 0;
+    double base = 0;
+    printf("times: best of 3, queue+setup and flush; x = speed-up over the reference blend path\n");
+    printf("stream: %d Gouraud (SA, MSA) triangles, ~20 px each, into %dx%d RGBA8\n", NTRI, SIZE, SIZE);
+    for (int i = 0; i < 3; i++) {
+        double best = 0, q = 0, cpu = 0;
+        uint64_t frags = 0, h = 0;
+        if (run(v, cfg[i].threads, cfg[i].debug, 3, &best, &q, &cpu, &frags, &h) != 0) {
+            fprintf(stderr, "bench_raster: run failed\n");
+            return 1;
+        }
+        if (i == 0) { h0 = h; base = best; }
+        printf("%-31s %6.3f s (queue %5.3f, cpu %5.3f) %5.2f M tri/s %6.1f M frag/s  x%.2f  image %s\n", cfg[i].name,
+               best, q, cpu,
+               NTRI / best / 1e6, (double)frags / best / 1e6, base / best, h == h0 ? "identical" : "DIFFERS");
+        if (h != h0) return 1;
+    }
+    free(v);
+    return 0;
+}

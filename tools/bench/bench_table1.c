@@ -1,0 +1,179 @@
+/* bench_table1.c — the paper's Table 1 (section 6) for the depthless (2.1) and faces-with-depth
+ * (2.2) methods: visibility sort, making data structures, single-pass rendering, on the blunt fin
+ * (density) and LOx post (velocity magnitude) at 512 × 512, median over several views, with 1 and
+ * 2 raster threads, beside the paper's SGI VGX seconds. Synthetic grids of the same cell counts
+ * stand in when the NASA files are absent. Omits the multi-pass column (section 3.2). */
+#include "cvr.h"
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/utsname.h>
+
+#define W 512
+#define H 512
+#define NVIEWS 7
+
+static const double views[NVIEWS][2] = {{30, 20}, {-60, 35}, {120, 10}, {200, -25}, {75, 60}, {-150, 5}, {10, -50}};
+
+typedef struct paper_row { double sort, structures, render; } paper_row;
+/* Table 1, CPU seconds on a uniprocessor SGI VGX: [grid][method]; structures < 0 means "—". */
+static const paper_row paper[2][2] = {
+    {{0.64, -1.0, 1.14}, {0.64, 6.63, 2.94}},  /* blunt fin */
+    {{1.65, -1.0, 3.02}, {1.65, 21.76, 10.99}}, /* post */
+};
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+static double median(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_d);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+static void machine(void)
+{
+    struct utsname u;
+    char model[256] = "unknown CPU";
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    if (f) {
+        char line[512];
+        while (fgets(line, sizeof line, f))
+            if (strncmp(line, "model name", 10) == 0) {
+                char *c = strchr(line, ':');
+                if (c) {
+                    c++;
+                    while (*c == ' ') c++;
+                    snprintf(model, sizeof model, "%s", c);
+                    model[strcspn(model, "\n")] = '\0';
+                }
+                break;
+            }
+        fclose(f);
+    }
+    if (uname(&u) == 0) printf("machine: %s %s, %s\n", u.sysname, u.machine, model);
+    else printf("machine: %s\n", model);
+}
+
+static cvr_grid *load(cvr_ctx *ctx, int which, char *label, size_t lsz)
+{
+    const char *dir = getenv("CVR_DATA");
+    if (!dir || !*dir) dir = "../shared/data";
+    const char *base = which == 0 ? "bluntfin" : "post";
+    int fn = which == 0 ? 100 : 153;
+    char xyz[1024], q[1024];
+    snprintf(xyz, sizeof xyz, "%s/%sxyz.bin", dir, base);
+    snprintf(q, sizeof q, "%s/%sq.bin", dir, base);
+    cvr_plot3d_opts po = CVR_PLOT3D_OPTS_INIT;
+    po.function = fn;
+    cvr_grid *g = NULL;
+    if (cvr_plot3d_load(ctx, xyz, q, &po, &g) == CVR_OK) {
+        snprintf(label, lsz, "%s (function %d)", which == 0 ? "blunt fin" : "LOx post", fn);
+        return g;
+    }
+    const char *spec = which == 0 ? "warped:40x32x32" : "ogrid:38x76x38";
+    printf("note: %s absent or unreadable (%s); using synthetic %s (same cell count)\n", xyz,
+           cvr_ctx_errmsg(ctx), spec);
+    if (cvr_grid_synthetic(ctx, spec, &g) != CVR_OK) return NULL;
+    snprintf(label, lsz, "%s [synthetic stand-in]", spec);
+    return g;
+}
+
+int main(void)
+{
+    printf("Table 1 (Van Gelder & Wilhelms 1993): %dx%d, 8-bit framebuffer, default TF, median of %d views;\n"
+           "wall-clock seconds here vs CPU seconds on the SGI VGX; 'x' = VGX time / ours.\n", W, H, NVIEWS);
+    machine();
+    cvr_ctx *ctx = NULL;
+    if (cvr_ctx_create(&ctx) != CVR_OK) return 2;
+    int fails = 0;
+    for (int which = 0; which < 2; which++) {
+        char label[256];
+        cvr_grid *g = load(ctx, which, label, sizeof label);
+        if (!g) {
+            printf("skip: %s\n", cvr_ctx_errmsg(ctx));
+            continue;
+        }
+        double lo[3], hi[3], smin, smax;
+        cvr_grid_bounds(g, lo, hi);
+        cvr_grid_scalar_range(g, &smin, &smax);
+        cvr_tf *tf = NULL;
+        cvr_fb *fb = NULL;
+        cvr_raster *ra = NULL;
+        if (cvr_tf_create_default(ctx, &tf) != CVR_OK || cvr_fb_create(ctx, W, H, CVR_FB_U8, &fb) != CVR_OK ||
+            cvr_raster_create(ctx, fb, &ra) != CVR_OK) {
+            printf("error: %s\n", cvr_ctx_errmsg(ctx));
+            return 2;
+        }
+        cvr_tf_set_range(tf, smin, smax);
+        printf("\n%s: %zu cells\n", label, cvr_grid_num_cells(g));
+        printf("  %-12s %3s  %9s %9s %9s %9s   %-26s %s\n", "method", "thr", "sort", "structs", "render",
+               "new view", "VGX sort/structs/render", "x (sort, structs, render)");
+        for (int m = 0; m < 2; m++) {
+            cvr_renderer *r = NULL;
+            if (cvr_renderer_create(ctx, g, (cvr_method_id)m, &r) != CVR_OK) {
+                printf("error: %s\n", cvr_ctx_errmsg(ctx));
+                return 2;
+            }
+            for (int thr = 1; thr <= 2; thr++) {
+                cvr_raster_threads(ra, thr);
+                double ts[NVIEWS], tb[NVIEWS], tr[NVIEWS], tn[NVIEWS];
+                for (int v = 0; v < NVIEWS; v++) {
+                    cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
+                    vp.width = W;
+                    vp.height = H;
+                    vp.azimuth = views[v][0];
+                    vp.elevation = views[v][1];
+                    cvr_camera cam;
+                    cvr_camera_fit(ctx, &vp, lo, hi, &cam);
+                    cvr_render_opts o = CVR_RENDER_OPTS_INIT;
+                    o.method = (cvr_method_id)m;
+                    o.variant = CVR_DEPTHLESS_ADDITIVE;
+                    cvr_fb_clear(fb, 0, 0, 0, 1);
+                    if (cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS) != CVR_OK ||
+                        cvr_renderer_draw(r, tf, &o, ra, NULL) != CVR_OK) {
+                        printf("error: %s\n", cvr_ctx_errmsg(ctx));
+                        return 2;
+                    }
+                    cvr_render_timings t;
+                    cvr_renderer_timings(r, &t);
+                    ts[v] = t.sort_s;
+                    tb[v] = t.structures_s;
+                    tr[v] = t.render_s;
+                    tn[v] = t.sort_s + t.structures_s + t.render_s;
+                }
+                double ms = median(ts, NVIEWS), mb = median(tb, NVIEWS), mr = median(tr, NVIEWS), mn = median(tn, NVIEWS);
+                const paper_row *p = &paper[which][m];
+                char vgx[64], ratio[96];
+                if (p->structures < 0) {
+                    snprintf(vgx, sizeof vgx, "%.2f / - / %.2f", p->sort, p->render);
+                    snprintf(ratio, sizeof ratio, "%.0fx, -, %.0fx", p->sort / ms, p->render / mr);
+                } else {
+                    snprintf(vgx, sizeof vgx, "%.2f / %.2f / %.2f", p->sort, p->structures, p->render);
+                    snprintf(ratio, sizeof ratio, "%.0fx, %.0fx, %.0fx", p->sort / ms, p->structures / mb, p->render / mr);
+                }
+                printf("  %-12s %3d  %9.4f %9.4f %9.4f %9.4f   %-26s %s\n", cvr_method_name((cvr_method_id)m), thr,
+                       ms, mb, mr, mn, vgx, ratio);
+                /* The targets, blunt fin, single-threaded. */
+                if (which == 0 && thr == 1 && strstr(label, "synthetic") == NULL) {
+                    double lim = m == 0 ? 0.033 : 0.150;
+                    int ok = mn < lim;
+                    fails += !ok;
+                    printf("  target: %s new view (sort%s + render) %.4f s < %.3f s: %s\n",
+                           cvr_method_name((cvr_method_id)m), m ? " + structures" : "", mn, lim, ok ? "met" : "NOT MET");
+                    if (m == 0) printf("  target: visibility sort %.4f s < 0.005 s: %s\n", ms, ms < 0.005 ? "met" : "NOT MET");
+                }
+            }
+            cvr_renderer_destroy(r);
+        }
+        cvr_raster_destroy(ra);
+        cvr_fb_destroy(fb);
+        cvr_tf_destroy(tf);
+        cvr_grid_destroy(g);
+    }
+    if (fails) printf("\n%d target(s) not met (reported, not a failure of the benchmark)\n", fails);
+    cvr_ctx_destroy(ctx);
+    return 0;
+}

@@ -1,0 +1,113 @@
+/* cli_view.c — view and grid options shared by `cvr order` and `cvr render` (cli_view.h). */
+#include "cli_view.h"
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int parse_size(const char *sub, const char *s, int *w, int *h)
+{
+    const char *x = s ? strchr(s, 'x') : NULL;
+    if (!x) {
+        cli_error(sub, "--size: expected WxH (e.g. 512x512), got '%s'", s ? s : "");
+        return -1;
+    }
+    char buf[32];
+    size_t n = (size_t)(x - s);
+    if (n == 0 || n >= sizeof buf) {
+        cli_error(sub, "--size: expected WxH (e.g. 512x512), got '%s'", s);
+        return -1;
+    }
+    memcpy(buf, s, n);
+    buf[n] = '\0';
+    if (cli_parse_int(sub, "--size width", buf, 1, 16384, w)) return -1;
+    if (cli_parse_int(sub, "--size height", x + 1, 1, 16384, h)) return -1;
+    return 0;
+}
+
+int cli_view_option(const char *sub, int opt_code, const char *arg, cvr_view_params *vp)
+{
+    double v;
+    switch (opt_code) {
+    case CLI_OPT_AZIMUTH: return cli_parse_double(sub, "--azimuth", arg, &vp->azimuth) ? -1 : 1;
+    case CLI_OPT_ELEVATION: return cli_parse_double(sub, "--elevation", arg, &vp->elevation) ? -1 : 1;
+    case CLI_OPT_ROLL: return cli_parse_double(sub, "--roll", arg, &vp->roll) ? -1 : 1;
+    case CLI_OPT_ZOOM:
+        if (cli_parse_double(sub, "--zoom", arg, &v)) return -1;
+        if (!(v > 0.0)) {
+            cli_error(sub, "--zoom: must be > 0, got '%s'", arg);
+            return -1;
+        }
+        vp->zoom = v;
+        return 1;
+    case CLI_OPT_PERSPECTIVE:
+        if (cli_parse_double(sub, "--perspective", arg, &v)) return -1;
+        if (v < 0.0 || v >= 170.0) {
+            cli_error(sub, "--perspective: field of view must be in [0, 170) degrees, got '%s'", arg);
+            return -1;
+        }
+        vp->fov = v;
+        return 1;
+    case CLI_OPT_SIZE: return parse_size(sub, arg, &vp->width, &vp->height) ? -1 : 1;
+    default: return 0;
+    }
+}
+
+int cli_grid_option(const char *sub, int opt_code, const char *arg, cli_grid_args *ga)
+{
+    switch (opt_code) {
+    case CLI_OPT_XYZ: ga->xyz = arg; return 1;
+    case CLI_OPT_Q: ga->q = arg; return 1;
+    case CLI_OPT_GRID: ga->grid = arg; return 1;
+    case CLI_OPT_FUNCTION: return cli_parse_int(sub, "--function", arg, 0, 100000, &ga->function) ? -1 : 1;
+    default: return 0;
+    }
+}
+
+int cli_load_grid(const char *sub, const char *xyz, const char *q, int function, const char *gridspec,
+                  cvr_grid **out)
+{
+    *out = NULL;
+    if ((xyz != NULL) == (gridspec != NULL)) {
+        cli_error(sub, "give exactly one of --xyz FILE or --grid NAME[:NIxNJxNK]");
+        return -1;
+    }
+    if (gridspec && (q || function >= 0)) {
+        cli_error(sub, "--q and --function apply to --xyz files only");
+        return -1;
+    }
+    if (function >= 0 && !q) {
+        cli_error(sub, "--function needs --q FILE");
+        return -1;
+    }
+    cvr_ctx *ctx = NULL;
+    if (cvr_ctx_create(&ctx)) {
+        cli_error(sub, "out of memory");
+        return -1;
+    }
+    cvr_status st;
+    if (gridspec) {
+        st = cvr_grid_synthetic(ctx, gridspec, out);
+    } else {
+        cvr_plot3d_opts o = CVR_PLOT3D_OPTS_INIT;
+        if (function >= 0) o.function = function;
+        st = cvr_plot3d_load(ctx, xyz, q, &o, out);
+    }
+    if (st) cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+    cvr_ctx_destroy(ctx);
+    return st ? -1 : 0;
+}
+
+int cli_fit_camera(const char *sub, const cvr_grid *g, const cvr_view_params *vp, cvr_camera *cam)
+{
+    cvr_ctx *ctx = NULL;
+    if (cvr_ctx_create(&ctx)) {
+        cli_error(sub, "out of memory");
+        return -1;
+    }
+    double lo[3], hi[3];
+    cvr_grid_bounds(g, lo, hi);
+    cvr_status st = cvr_camera_fit(ctx, vp, lo, hi, cam);
+    if (st) cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+    cvr_ctx_destroy(ctx);
+    return st ? -1 : 0;
+}

@@ -1,0 +1,77 @@
+/* cli_view.h — view and grid options shared by `cvr order` and `cvr render`.
+ *
+ * Usage in a subcommand (getopt_long with long options only):
+ *   static const struct option longopts[] = { CLI_GRID_LONGOPTS, CLI_VIEW_LONGOPTS,
+ *                                             {"json", no_argument, 0, 'j'}, {0, 0, 0, 0} };
+ *   cvr_view_params vp = CVR_VIEW_PARAMS_INIT;   cli_grid_args ga = CLI_GRID_ARGS_INIT;
+ *   while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+ *       int r = cli_view_option("order", c, optarg, &vp);        // 1 handled, 0 not mine, -1 error
+ *       if (!r) r = cli_grid_option("order", c, optarg, &ga);
+ *       if (r < 0) return 2;
+ *       if (r > 0) continue;
+ *       switch (c) { ... the command's own options ... }
+ *   }
+ *   cvr_grid *g; if (cli_load_grid("order", ga.xyz, ga.q, ga.function, ga.grid, &g)) return 2;
+ *   cvr_camera cam; if (cli_fit_camera("order", g, &vp, &cam)) return 2;
+ * Option codes are CLI_OPT_* (>= 0x1000, so they never clash with a command's letters).
+ * View options: --azimuth DEG --elevation DEG --roll DEG --zoom F --perspective FOVDEG
+ * (0 = orthographic) --size WxH. Grid options: --xyz FILE [--q FILE] [--function N] or
+ * --grid NAME[:NIxNJxNK]. Errors are printed as "cvr SUB: message". */
+#ifndef CVR_CLI_VIEW_H
+#define CVR_CLI_VIEW_H
+#include "cli.h"
+
+enum {
+    CLI_OPT_AZIMUTH = 0x1000,
+    CLI_OPT_ELEVATION,
+    CLI_OPT_ROLL,
+    CLI_OPT_ZOOM,
+    CLI_OPT_PERSPECTIVE,
+    CLI_OPT_SIZE,
+    CLI_OPT_XYZ,
+    CLI_OPT_Q,
+    CLI_OPT_FUNCTION,
+    CLI_OPT_GRID
+};
+
+/* struct option entries (needs <getopt.h> and _GNU_SOURCE before it in the including file). */
+#define CLI_VIEW_LONGOPTS                                                                                   \
+    {"azimuth", required_argument, 0, CLI_OPT_AZIMUTH}, {"elevation", required_argument, 0, CLI_OPT_ELEVATION}, \
+        {"roll", required_argument, 0, CLI_OPT_ROLL}, {"zoom", required_argument, 0, CLI_OPT_ZOOM},           \
+        {"perspective", required_argument, 0, CLI_OPT_PERSPECTIVE}, {"size", required_argument, 0, CLI_OPT_SIZE}
+#define CLI_GRID_LONGOPTS                                                                                    \
+    {"xyz", required_argument, 0, CLI_OPT_XYZ}, {"q", required_argument, 0, CLI_OPT_Q},                      \
+        {"function", required_argument, 0, CLI_OPT_FUNCTION}, {"grid", required_argument, 0, CLI_OPT_GRID}
+
+/* Usage text for the options above, for help_X(). */
+#define CLI_VIEW_HELP                                                                                  \
+    "view:\n"                                                                                          \
+    "  --azimuth DEG      rotation of the viewer about world +z (default 30; 0 = looking along -x)\n" \
+    "  --elevation DEG    viewer above the x-y plane (default 20; 90 = looking down -z)\n"             \
+    "  --roll DEG         camera rotation about the viewing axis (default 0)\n"                        \
+    "  --zoom F           1 = the bounding sphere fits the viewport (default 1)\n"                     \
+    "  --perspective FOV  perspective with vertical field of view FOV degrees (default orthographic)\n" \
+    "  --size WxH         viewport in pixels (default 512x512)\n"
+#define CLI_GRID_HELP                                                                       \
+    "grid (one of):\n"                                                                      \
+    "  --xyz FILE [--q FILE] [--function N]   a PLOT3D grid; scalar function N of the Q file\n" \
+    "                                         (default 100 density)\n"                       \
+    "  --grid NAME[:NIxNJxNK]                 a synthetic grid (box warped ogrid graded ...)\n"
+
+typedef struct cli_grid_args {
+    const char *xyz, *q, *grid;
+    int function; /* -1 = not given */
+} cli_grid_args;
+#define CLI_GRID_ARGS_INIT {NULL, NULL, NULL, -1}
+
+/* Handle a view option: 1 handled, 0 not a view option, -1 bad value (printed). */
+int cli_view_option(const char *sub, int opt_code, const char *arg, cvr_view_params *vp);
+/* Handle a grid option: 1 handled, 0 not a grid option, -1 bad value (printed). */
+int cli_grid_option(const char *sub, int opt_code, const char *arg, cli_grid_args *ga);
+/* Load the grid: exactly one of xyz / gridspec; q and function (-1 = default) only with xyz.
+ * Returns 0, or prints the ctx's message and returns -1. */
+int cli_load_grid(const char *sub, const char *xyz, const char *q, int function, const char *gridspec,
+                  cvr_grid **out);
+/* Fit a camera to the grid's bounding box. Returns 0, or prints and returns -1. */
+int cli_fit_camera(const char *sub, const cvr_grid *g, const cvr_view_params *vp, cvr_camera *cam);
+#endif
