@@ -245,7 +245,7 @@ cvr_status cvr_image_read_mem(cvr_ctx *ctx, const void *data, size_t size, const
     const unsigned char *d = data;
     if (cvr__is_png(d, size)) return cvr__png_decode(ctx, d, size, name, out);
     if (cvr__is_exr(d, size)) return cvr__exr_decode(ctx, d, size, name, out);
-    if (size < 8) return cvr__error(ctx, CVR_ERR_TRUNCATED, "%s: %zu bytes, too short for a PNG or EXR signature", name, size);
+    if (size == 0) return cvr__error(ctx, CVR_ERR_TRUNCATED, "%s: empty file (0 bytes)", name);
     return cvr__error(ctx, CVR_ERR_FORMAT, "%s: not a PNG or OpenEXR file (unrecognised signature)", name);
 }
 

@@ -432,9 +432,11 @@ static void test_png_errors(void **state)
     bad[16] = 0; bad[17] = 1; bad[18] = 0x11; bad[19] = 0x70; /* width 70000 */
     fix_crc(bad, 8);
     assert_int_equal(cvr_image_read_mem(ctx, bad, n, "big.png", &b), CVR_ERR_DIMS);
-    /* bad signature -> CVR_ERR_FORMAT; short non-image -> TRUNCATED? no: FORMAT when not a prefix */
+    /* bad signature -> CVR_ERR_FORMAT (also when short); a signature prefix -> TRUNCATED */
     assert_int_equal(cvr_image_read_mem(ctx, "GIF89a__garbage", 15, "x.gif", &b), CVR_ERR_FORMAT);
-    assert_int_equal(cvr_image_read_mem(ctx, "GIF", 3, "x.gif", &b), CVR_ERR_TRUNCATED);
+    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "x.gif: not a PNG or OpenEXR file"));
+    assert_int_equal(cvr_image_read_mem(ctx, "GIF", 3, "x.gif", &b), CVR_ERR_FORMAT);
+    assert_int_equal(cvr_image_read_mem(ctx, "\x89PN", 3, "p.png", &b), CVR_ERR_TRUNCATED);
     assert_int_equal(cvr_image_read_mem(ctx, buf, 0, "empty", &b), CVR_ERR_TRUNCATED);
     assert_int_equal(cvr_image_read_mem(ctx, NULL, 5, "null", &b), CVR_ERR_ARG);
     /* files: missing -> IO, truncated file -> TRUNCATED, bad extension / dir -> ARG / IO */
@@ -596,6 +598,17 @@ static void test_exr_channels_and_errors(void **state)
     bad[g + 2 + 8] = 2;
     assert_int_not_equal(cvr_image_read_mem(ctx, bad, n, "sub.exr", &b), CVR_OK);
     assert_null(b.f32);
+
+    /* a data window beyond the L1 limits (x max = 100000: 100001 wide) -> CVR_ERR_DIMS before any allocation */
+    memcpy(bad, buf, n);
+    static const char dwkey[] = "dataWindow\0box2i";
+    size_t dwpos = 0;
+    for (size_t i = 0; i + sizeof dwkey < n && !dwpos; i++)
+        if (memcmp(bad + i, dwkey, sizeof dwkey) == 0) dwpos = i + sizeof dwkey + 4;
+    assert_true(dwpos > 0);
+    bad[dwpos + 8] = 0xa0; bad[dwpos + 9] = 0x86; bad[dwpos + 10] = 0x01; bad[dwpos + 11] = 0x00;
+    assert_int_equal(cvr_image_read_mem(ctx, bad, n, "wide.exr", &b), CVR_ERR_DIMS);
+    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "100001x20"));
 
     char errpath[512];
     int saved = capture_stderr(errpath, sizeof errpath);

@@ -23,6 +23,8 @@
  *                    of type HALF, FLOAT or UINT (converted to float by OpenEXR). Missing A -> 1.
  *                    Missing any of R,G,B: if a Y channel exists, R=G=B=Y, else CVR_ERR_UNSUPPORTED.
  *                    Subsampled channels -> CVR_ERR_UNSUPPORTED. Other channels are ignored.
+ *                    A short file is CVR_ERR_TRUNCATED, found by walking the header, the offset
+ *                    table and each chunk leader before OpenEXR parses the data.
  *   L1  Limits:      width, height <= CVR_IMAGE_MAX_DIM and width*height <= CVR_IMAGE_MAX_PIXELS,
  *                    else CVR_ERR_DIMS (checked before any pixel allocation when reading).
  */
