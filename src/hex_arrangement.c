@@ -1,7 +1,7 @@
 /* hex_arrangement.c — the projection of one hexahedron as an arrangement of convex polygons by
  * the sweep line of paper section 2.4 (event queue of vertices by y, x-ordered active edges,
  * intersection vertices, current-boundary update splicing out counterclockwise polygons, Fig. 2).
- * Rules A1, D1-D5 are stated in include/cvr/arrangement.h and numbered again at their code.
+ * Rules A1, A2, D1-D6 and R1 are stated in include/cvr/arrangement.h and numbered at their code.
  * Omits: drawing (the incoherent-projection method wires this in), perspective (inputs are in
  * screen space already), non-convex cells (reported as CVR_ERR_DEGENERATE). */
 #include "cvr/arrangement.h"
@@ -30,6 +30,10 @@ static const unsigned char hex_faces[6][4] = {
     {0, 2, 4, 6}, {1, 3, 5, 7}, {0, 1, 4, 5}, {2, 3, 6, 7}, {0, 1, 2, 3}, {4, 5, 6, 7},
 };
 static const char *const face_names[6] = {"-i", "+i", "-j", "+j", "-k", "+k"};
+
+/* Plain min/max (inputs are finite; libm's fmin/fmax are calls). */
+static double dmin(double a, double b) { return a < b ? a : b; }
+static double dmax(double a, double b) { return a > b ? a : b; }
 
 /* Per-call state of the sweep (on the stack; the big arrays live in out->work). */
 typedef struct sweep {
@@ -117,16 +121,23 @@ static void acc_opposite(const sweep *S, depth_acc *d, unsigned mask, double x, 
     int have_near = 0;
     for (int t = 0; t < 12; t++) {
         int a = cvr_hex_triangles[t][0], b = cvr_hex_triangles[t][1], c = cvr_hex_triangles[t][2];
+        /* (a triangle touching v is on v's own surface; the other triangle of v's face is not
+         * skipped: a bent face can fold over its diagonal onto the opposite surface) */
         if (mask & ((1u << a) | (1u << b) | (1u << c))) continue;
+        /* quick reject: (x, y) outside the triangle's box by more than the triangle's size */
+        double bx0 = dmin(p[a][0], dmin(p[b][0], p[c][0])), bx1 = dmax(p[a][0], dmax(p[b][0], p[c][0]));
+        double by0 = dmin(p[a][1], dmin(p[b][1], p[c][1])), by1 = dmax(p[a][1], dmax(p[b][1], p[c][1]));
+        double slack = 1e-9 * ((bx1 - bx0) + (by1 - by0));
+        if (x < bx0 - slack || x > bx1 + slack || y < by0 - slack || y > by1 + slack) continue;
         double det = orient(p[a][0], p[a][1], p[b][0], p[b][1], p[c][0], p[c][1]);
         if (fabs(det) <= S->area_tol) continue; /* edge-on triangle */
         double lb = orient(p[a][0], p[a][1], x, y, p[c][0], p[c][1]) / det;
         double lc = orient(p[a][0], p[a][1], p[b][0], p[b][1], x, y) / det;
         double la = 1.0 - lb - lc;
-        double m = fmin(la, fmin(lb, lc));
+        double m = dmin(la, dmin(lb, lc));
         if (m < 0.0) {
             if (m >= near_m) { /* D2: within rounding of the triangle */
-                la = fmax(la, 0.0); lb = fmax(lb, 0.0); lc = fmax(lc, 0.0);
+                la = dmax(la, 0.0); lb = dmax(lb, 0.0); lc = dmax(lc, 0.0);
                 double sum = la + lb + lc;
                 near_m = m;
                 have_near = 1;
@@ -427,8 +438,8 @@ static int do_vertex(sweep *S, int v)
             side[k] = o > 0.0 ? 1 : (o < 0.0 ? -1 : 0);
             /* D2: v lies on this edge when within tol of the line AND of the segment's box
              * (a nearly horizontal edge can be near v's line but far from v) */
-            if (fabs(o) <= t && x >= fmin(lx, hx) - S->tol && x <= fmax(lx, hx) + S->tol &&
-                y >= fmin(ly, hy) - S->tol && y <= fmax(ly, hy) + S->tol)
+            if (fabs(o) <= t && x >= dmin(lx, hx) - S->tol && x <= dmax(lx, hx) + S->tol &&
+                y >= dmin(ly, hy) - S->tol && y <= dmax(ly, hy) + S->tol)
                 side[k] = 0;
             if (side[k] == 0) split[nsplit++] = W->active[k];
         }
@@ -593,9 +604,9 @@ cvr_status cvr_hex_check_assumptions(const double *xyz, cvr_ctx *ctx)
             if (p[n][c] < lo[c]) lo[c] = p[n][c];
             if (p[n][c] > hi[c]) hi[c] = p[n][c];
         }
-    double ext = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
+    double ext = dmax(hi[0] - lo[0], dmax(hi[1] - lo[1], hi[2] - lo[2]));
     /* D5: zero length / zero area within 2^-40 of the cell's extent. */
-    double t = ldexp(ext, -40);
+    double t = ext * 0x1p-40;
     int zero_at[8][3], nz[8] = {0};
     for (int e = 0; e < 12; e++) {
         int a = hex_edges[e][0], b = hex_edges[e][1];
@@ -642,19 +653,19 @@ static double coalesce(sweep *S)
     const double (*p)[3] = S->p;
     double xl = p[0][0], xh = xl, yl = p[0][1], yh = yl, zl = p[0][2], zh = zl;
     for (int n = 1; n < 8; n++) {
-        xl = fmin(xl, p[n][0]); xh = fmax(xh, p[n][0]);
-        yl = fmin(yl, p[n][1]); yh = fmax(yh, p[n][1]);
-        zl = fmin(zl, p[n][2]); zh = fmax(zh, p[n][2]);
+        xl = dmin(xl, p[n][0]); xh = dmax(xh, p[n][0]);
+        yl = dmin(yl, p[n][1]); yh = dmax(yh, p[n][1]);
+        zl = dmin(zl, p[n][2]); zh = dmax(zh, p[n][2]);
     }
-    double L = fmax(xh - xl, yh - yl);
-    double M = fmax(fmax(fabs(xl), fabs(xh)), fmax(fabs(yl), fabs(yh)));
+    double L = dmax(xh - xl, yh - yl);
+    double M = dmax(dmax(fabs(xl), fabs(xh)), dmax(fabs(yl), fabs(yh)));
     /* D2: tol = 2^-36 L + 2^-42 M (M: the largest |x| or |y|, for the rounding of screen
      * coordinates far from the origin); D4: area_tol = 2^-44 L^2; D6: sliver_tol = 2^-32 L^2;
      * opposite-surface search when the known depths differ by <= 2^-36 max(L, z extent). */
-    S->tol = ldexp(L, -36) + ldexp(M, -42);
-    S->area_tol = ldexp(L * L, -44);
-    S->sliver_tol = ldexp(L * L, -32);
-    S->ztol = ldexp(fmax(L, zh - zl), -36);
+    S->tol = L * 0x1p-36 + M * 0x1p-42;
+    S->area_tol = L * L * 0x1p-44;
+    S->sliver_tol = L * L * 0x1p-32;
+    S->ztol = dmax(L, zh - zl) * 0x1p-36;
     int root[8];
     for (int n = 0; n < 8; n++) {
         root[n] = n;
@@ -742,8 +753,8 @@ static cvr_status build(const double (*p)[3], const double *s, unsigned flags,
     {
         double ext = 0.0;
         for (int n = 1; n < 8; n++)
-            for (int c = 0; c < 3; c++) ext = fmax(ext, fabs(p[n][c] - p[0][c]));
-        double vt = ldexp(ext * ext * ext, -40); /* A1: planar when |det| <= 2^-40 ext^3 */
+            for (int c = 0; c < 3; c++) ext = dmax(ext, fabs(p[n][c] - p[0][c]));
+        double vt = ext * ext * ext * 0x1p-40; /* A1: planar when |det| <= 2^-40 ext^3 */
         for (int f = 0; f < 6; f++) {
             const unsigned char *F = hex_faces[f];
             const double *a = p[F[0]], *b = p[F[1]], *c = p[F[2]], *d = p[F[3]];
@@ -794,7 +805,7 @@ cvr_status cvr_hex_arrangement_build(const double *xyz, const double *s, unsigne
 /* Fallback (2): depths along the view ray at (x, y) from every A1 triangle over it. */
 static void ray_depth(const double (*p)[3], const double *s, double x, double y, double L, depth_acc *d)
 {
-    double atol = ldexp(L * L, -44);
+    double atol = L * L * 0x1p-44;
     for (int t = 0; t < 12; t++) {
         int a = cvr_hex_triangles[t][0], b = cvr_hex_triangles[t][1], c = cvr_hex_triangles[t][2];
         double det = orient(p[a][0], p[a][1], p[b][0], p[b][1], p[c][0], p[c][1]);
@@ -839,10 +850,10 @@ cvr_status cvr_hex_arrangement_fallback(const double *xyz, const double *s, unsi
     nh--; /* the first point repeats */
     double xl = p[0][0], xh = xl, yl = p[0][1], yh = yl;
     for (int n = 1; n < 8; n++) {
-        xl = fmin(xl, p[n][0]); xh = fmax(xh, p[n][0]);
-        yl = fmin(yl, p[n][1]); yh = fmax(yh, p[n][1]);
+        xl = dmin(xl, p[n][0]); xh = dmax(xh, p[n][0]);
+        yl = dmin(yl, p[n][1]); yh = dmax(yh, p[n][1]);
     }
-    double L = fmax(xh - xl, yh - yl);
+    double L = dmax(xh - xl, yh - yl);
     double cx = 0.0, cy = 0.0;
     for (int i = 0; i < nh; i++) {
         depth_acc d;

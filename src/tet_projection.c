@@ -22,6 +22,9 @@ void cvr_hex_to_5tets(int parity, int tets[5][4])
         for (int i = 0; i < 4; i++) tets[t][i] = tets5[q][t][i];
 }
 
+static double dmin(double a, double b) { return a < b ? a : b; }
+static double dmax(double a, double b) { return a > b ? a : b; }
+
 static double orient(const double *a, const double *b, const double *c)
 {
     return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
@@ -52,12 +55,12 @@ cvr_status cvr_tet_project(const double *xyz, const double *s, cvr_tet_proj *out
         v->y = p[n][1];
         v->z_front = v->z_back = p[n][2];
         v->s_front = v->s_back = s[n];
-        xl = fmin(xl, p[n][0]); xh = fmax(xh, p[n][0]);
-        yl = fmin(yl, p[n][1]); yh = fmax(yh, p[n][1]);
+        xl = dmin(xl, p[n][0]); xh = dmax(xh, p[n][0]);
+        yl = dmin(yl, p[n][1]); yh = dmax(yh, p[n][1]);
     }
-    double L = fmax(xh - xl, yh - yl);
+    double L = dmax(xh - xl, yh - yl);
     /* T1: triangles with twice-area <= 2^-44 L^2 are treated as degenerate (never divided by). */
-    double atol = ldexp(L * L, -44);
+    double atol = L * L * 0x1p-44;
     out->cls = 0;
     out->n_tris = 0;
     out->thick_of = -1;
@@ -74,7 +77,7 @@ cvr_status cvr_tet_project(const double *xyz, const double *s, cvr_tet_proj *out
         double det = orient(a, b, c);
         if (fabs(det) <= atol) continue;
         double lb = orient(a, p[i], c) / det, lc = orient(a, b, p[i]) / det, la = 1.0 - lb - lc;
-        double m = fmin(la, fmin(lb, lc));
+        double m = dmin(la, dmin(lb, lc));
         if (m > bmin) {
             bmin = m;
             best = i;
@@ -114,7 +117,7 @@ cvr_status cvr_tet_project(const double *xyz, const double *s, cvr_tet_proj *out
     if (best < 0) return CVR_OK; /* class 0: every triangle degenerate, no crossing */
     /* Class 1 (also the numerical fallback when no crossing was found: clamped coordinates). */
     int a = others[best][0], b = others[best][1], c = others[best][2];
-    double la = fmax(bl[0], 0.0), lb = fmax(bl[1], 0.0), lc = fmax(bl[2], 0.0), sum = la + lb + lc;
+    double la = dmax(bl[0], 0.0), lb = dmax(bl[1], 0.0), lc = dmax(bl[2], 0.0), sum = la + lb + lc;
     la /= sum; lb /= sum; lc /= sum;
     set_thick(&out->vert[4], p[best][0], p[best][1], p[best][2], s[best],
               la * p[a][2] + lb * p[b][2] + lc * p[c][2], la * s[a] + lb * s[b] + lc * s[c]);

@@ -122,7 +122,7 @@ static double ray_thickness(double p[8][3], double x, double y, int *hits)
 /* Check: polygons convex & ccw, areas sum to the hull area, sample points in exactly one
  * polygon inside the hull and none outside; thickness integral = volume (tolerance vtol);
  * with exact_thick, interpolated thickness at samples matches the ray-cast oracle. */
-static void check_tiling(double p[8][3], const cvr_hex_arrangement *A, double vtol, int exact_thick, rng *r)
+static void check_tiling_n(double p[8][3], const cvr_hex_arrangement *A, double vtol, int exact_thick, rng *r, int nsamples)
 {
     double area = 0.0;
     for (int q = 0; q < A->n_polys; q++) {
@@ -158,7 +158,7 @@ static void check_tiling(double p[8][3], const cvr_hex_arrangement *A, double vt
         yl = fmin(yl, p[n][1]); yh = fmax(yh, p[n][1]);
     }
     double L = fmax(xh - xl, yh - yl);
-    for (int k = 0; k < 300; k++) {
+    for (int k = 0; k < nsamples; k++) {
         double x = xl + (xh - xl) * urand(r), y = yl + (yh - yl) * urand(r);
         int count = 0, near = 0, which = -1;
         for (int q = 0; q < A->n_polys && !near; q++) {
@@ -199,6 +199,11 @@ static void check_tiling(double p[8][3], const cvr_hex_arrangement *A, double vt
             }
         }
     }
+}
+
+static void check_tiling(double p[8][3], const cvr_hex_arrangement *A, double vtol, int exact_thick, rng *r)
+{
+    check_tiling_n(p, A, vtol, exact_thick, r, 300);
 }
 
 static void transform(double M[3][3], const double t[3], double c[8][3], double p[8][3])
@@ -405,6 +410,59 @@ static void test_random_convex(void **state)
     assert_true(maxp >= 7);
 }
 
+/* Views within 1e-1 .. 1e-17 radians of the exact face-on, edge-on and corner-on views of the
+ * cube, a prism and a tetrahedron (some also turned by quarter turns in the screen): the
+ * coalescing tolerance (D2), outer-face slivers (D6) and crossing-order repair (R1) are all
+ * met here (the stream was kept from the stress run that found them); every cell must build,
+ * tile its hull and integrate to its volume. */
+static void rot3(double ax, double ay, double az, double R[3][3])
+{
+    double cx = cos(ax), sx = sin(ax), cy = cos(ay), sy = sin(ay), cz = cos(az), sz = sin(az);
+    double X[3][3] = {{1, 0, 0}, {0, cx, -sx}, {0, sx, cx}}, Y[3][3] = {{cy, 0, sy}, {0, 1, 0}, {-sy, 0, cy}};
+    double Z[3][3] = {{cz, -sz, 0}, {sz, cz, 0}, {0, 0, 1}}, T[3][3];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            T[i][j] = 0;
+            for (int k = 0; k < 3; k++) T[i][j] += Y[i][k] * X[k][j];
+        }
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            R[i][j] = 0;
+            for (int k = 0; k < 3; k++) R[i][j] += Z[i][k] * T[k][j];
+        }
+}
+
+static void test_near_degenerate_views(void **state)
+{
+    (void)state;
+    static cvr_hex_arrangement A;
+    rng r = {88172645463325252ull}, rs = {2024};
+    double s[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+    const double base[3][2] = {{0, 0}, {PI_4, 0}, {0.61547970867038734, PI_4}}; /* atan(1/sqrt 2) */
+    for (int it = 0; it < 3000; it++) {
+        double R[3][3], p[8][3];
+        int b = it % 3;
+        double e = pow(10, -1 - 16 * urand(&r));
+        double ax = base[b][0] + e * (2 * urand(&r) - 1), ay = base[b][1] + e * (2 * urand(&r) - 1), az = e * (2 * urand(&r) - 1);
+        if (it % 7 == 0) az = (int)(urand(&r) * 4) * 2 * PI_4;
+        rot3(ax, ay, az, R);
+        int deg = (int)(urand(&r) * 3);
+        for (int n = 0; n < 8; n++) {
+            int m = n;
+            if (deg == 1 && (n == 3 || n == 7)) m = n - 1;                    /* prism */
+            if (deg == 2) m = n == 1 ? 0 : n == 3 ? 2 : n == 6 ? 4 : n == 7 ? 5 : n; /* tetrahedron */
+            double q[3];
+            cube_corner(m, q);
+            for (int i = 0; i < 3; i++) p[n][i] = R[i][0] * q[0] + R[i][1] * q[1] + R[i][2] * q[2];
+        }
+        for (unsigned fl = 0; fl <= CVR_ARR_DIAGONALS; fl++) {
+            cvr_status st = cvr_hex_arrangement_build(&p[0][0], s, fl, &A, NULL);
+            if (st != CVR_OK) fail_msg("view %d (e = %g) flags %u: %s", it, e, fl, cvr_status_str(st));
+            check_tiling_n(p, &A, 1e-9, 0, &rs, 20);
+        }
+    }
+}
+
 /* Random boxes seen at exact 90-degree views (the paper's problem case): coalesced corners. */
 static void test_random_axis_views(void **state)
 {
@@ -597,6 +655,7 @@ int main(void)
         cmocka_unit_test(test_corner_on),
         cmocka_unit_test(test_random_convex),
         cmocka_unit_test(test_random_axis_views),
+        cmocka_unit_test(test_near_degenerate_views),
         cmocka_unit_test(test_degenerate),
         cmocka_unit_test(test_assumptions),
         cmocka_unit_test(test_nonconvex_fallback),

@@ -19,8 +19,8 @@
  * Output: the polygons of the planar subdivision of the projected cell induced by the projected
  * edges (with intersection vertices where projected edges cross). Each vertex carries the front
  * and back depth (z_front >= z_back; thickness = z_front - z_back, 0 on the silhouette) and the
- * scalar where the view ray enters (front) and leaves (back). Polygons are convex and
- * counterclockwise (x right, y up). Thickness is linear over each polygon whenever the faces it
+ * scalar where the view ray enters (front) and leaves (back). Polygons are convex (up to the D2
+ * tolerance) and counterclockwise (x right, y up). Thickness is linear over each polygon whenever the faces it
  * lies under are planar; with CVR_ARR_DIAGONALS the diagonals of non-planar faces are edges of
  * the arrangement too, so thickness is exactly linear over every polygon (the integral of the
  * thickness over the polygons equals the volume of rule A1's cell to rounding).

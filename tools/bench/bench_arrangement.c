@@ -2,7 +2,9 @@
  * arrangement of a projected hexahedron (paper mode and with diagonals) against Shirley–Tuchman
  * projection of its five tetrahedra, on 300,000 calls over 65,536 random convex hexahedra
  * (affine images of the unit cube, half of them with faces bent by up to 0.05, in pixel-sized
- * screen coordinates), fixed xorshift stream, one thread. The blunt fin has 37,479 cells. */
+ * screen coordinates), fixed xorshift stream, one thread; each figure is the best of 5 runs
+ * (CPU time of the process, so that other load on the machine counts less). The blunt fin has
+ * 37,479 cells. */
 #include "cvr.h"
 #include <math.h>
 #include <stdint.h>
@@ -13,12 +15,13 @@
 
 #define NCELL 65536
 #define NCALL 300000
+#define REPS 5
 #define BLUNT_FIN_CELLS 37479
 
 static double now(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -66,6 +69,9 @@ int main(void)
     double per_hex[2];
     for (int m = 0; m < 2; m++) {
         long polys = 0, degen = 0;
+        double best = INFINITY;
+        for (int rep = 0; rep < REPS; rep++) {
+        polys = degen = 0;
         double t0 = now();
         for (int k = 0; k < NCALL; k++) {
             int c = k & (NCELL - 1);
@@ -81,7 +87,9 @@ int main(void)
             polys += A->n_polys;
         }
         double dt = now() - t0;
-        per_hex[m] = dt / NCALL;
+        if (dt < best) best = dt;
+        }
+        per_hex[m] = best / NCALL;
         printf("arrangement, %-22s %7.3f us/cell  %5.2f polygons/cell  %ld degenerate  "
                "-> %.1f ms per %d cells\n",
                names[m], 1e6 * per_hex[m], (double)polys / NCALL, degen, 1e3 * per_hex[m] * BLUNT_FIN_CELLS,
@@ -89,6 +97,9 @@ int main(void)
     }
     cvr_tet_proj T;
     long tris = 0;
+    double tbest = INFINITY;
+    for (int rep = 0; rep < REPS; rep++) {
+    tris = 0;
     double t0 = now();
     for (int k = 0; k < NCALL; k++) {
         int c = k & (NCELL - 1);
@@ -104,7 +115,10 @@ int main(void)
             tris += T.n_tris;
         }
     }
-    double tet = (now() - t0) / NCALL;
+    double dt = now() - t0;
+    if (dt < tbest) tbest = dt;
+    }
+    double tet = tbest / NCALL;
     printf("tetrahedra, 5 per hexahedron       %7.3f us/cell  %5.2f triangles/cell          "
            "-> %.1f ms per %d cells\n",
            1e6 * tet, (double)tris / NCALL, 1e3 * tet * BLUNT_FIN_CELLS, BLUNT_FIN_CELLS);
