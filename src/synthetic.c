@@ -11,7 +11,7 @@
 #include <string.h>
 
 #define PI 3.14159265358979323846
-#define WARP_A 0.05
+#define WARP_A 0.1
 #define OGRID_R0 0.5
 #define OGRID_R1 1.0
 #define GRADED_RATIO 100.0
@@ -129,6 +129,9 @@ static double geometric(int m, int n, double ratio)
     return expm1(lq * (double)m) / expm1(lq * (double)n);
 }
 
+/* sin(pi m/n), exactly 0 at both ends (sin(PI) is 1.2e-16, not 0). */
+static double sin_pi(int m, int n) { return m == 0 || m == n ? 0.0 : sin(PI * even(m, n)); }
+
 static void build(cvr_grid *g, gen_kind kind)
 {
     const int ni = g->ni, nj = g->nj, nk = g->nk;
@@ -139,10 +142,14 @@ static void build(cvr_grid *g, gen_kind kind)
                 double x = u, y = v, z = w;
                 switch (kind) {
                 case GEN_WARPED: {
-                    double si = sin(PI * u), sj = sin(PI * v), sk = sin(PI * w);
-                    x = u + WARP_A * si * sin(2.0 * PI * v) * sk;
-                    y = v + WARP_A * si * sj * sin(2.0 * PI * w);
-                    z = w + WARP_A * sin(2.0 * PI * u) * sj * sk;
+                    /* S5: gradient warp d = -(A/pi) grad(cos(pi x) cos(pi y) cos(pi z)); the
+                     * sines are exactly 0 on the cube's faces (sin_pi), so boundary points
+                     * slide within their face planes. */
+                    double si = sin_pi(i, ni - 1), sj = sin_pi(j, nj - 1), sk = sin_pi(k, nk - 1);
+                    double ci = cos(PI * u), cj = cos(PI * v), ck = cos(PI * w);
+                    x = u + WARP_A * si * cj * ck;
+                    y = v + WARP_A * ci * sj * ck;
+                    z = w + WARP_A * ci * cj * sk;
                     break;
                 }
                 case GEN_OGRID: {

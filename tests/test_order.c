@@ -116,33 +116,10 @@ static int relation_acyclic(const cvr_grid *g, const cvr_camera *cam)
     return t == nc;
 }
 
-/* A warp whose displacement is a gradient, d = A grad(sin(pi x) sin(pi y) sin(pi z)) / pi:
- * the lean of every grid line is then curl-free, so no vortex of leaning columns (a ring
- * of cells overlapping like a camera iris, which the synthetic "warped" grid has near its
- * top and bottom from views along its columns) can make the occlusion cyclic. */
-static cvr_grid *gradient_warp(int n, double A)
-{
-    cvr_grid *g = NULL;
-    assert_int_equal(cvr_grid_create(NULL, n, n + 1, n - 1, &g), CVR_OK);
-    double *x = cvr_grid_xyz(g);
-    const double pi = 3.14159265358979323846;
-    size_t p = 0;
-    for (int k = 0; k < n - 1; k++)
-        for (int j = 0; j < n + 1; j++)
-            for (int i = 0; i < n; i++, p++) {
-                double u = (double)i / (n - 1), v = (double)j / n, w = (double)k / (n - 2);
-                x[3 * p + 0] = u + A * cos(pi * u) * sin(pi * v) * sin(pi * w);
-                x[3 * p + 1] = v + A * sin(pi * u) * cos(pi * v) * sin(pi * w);
-                x[3 * p + 2] = w + A * sin(pi * u) * sin(pi * v) * cos(pi * w);
-            }
-    assert_int_equal(cvr_grid_finalize(NULL, g), CVR_OK);
-    return g;
-}
-
-/* Order g from `nviews` random views. cyclic_views NULL: BFS+DFS must give 0 cycles and 0
- * violations; else views with (verified real) cycles are counted there. Returns the summed
- * centroid violations. */
-static size_t views_on(const char *spec, cvr_grid *g, int perspective, int nviews, uint64_t seed, size_t *cyclic_views)
+/* Order g from `nviews` random views: BFS+DFS must give 0 cycles and 0 violated faces. With
+ * `kahn`, also check independently (Kahn's algorithm, not the DFS) that the view's
+ * shared-face relation is acyclic. Returns the summed centroid violations. */
+static size_t views_on(const char *spec, cvr_grid *g, int perspective, int nviews, uint64_t seed, int kahn)
 {
     cvr_order *o = NULL;
     assert_int_equal(cvr_order_create(NULL, g, &o), CVR_OK);
@@ -159,19 +136,14 @@ static size_t views_on(const char *spec, cvr_grid *g, int perspective, int nview
         check_permutation(g, cells, n, NULL);
         size_t cyc = cvr_order_cycles(o, NULL, 0);
         assert_int_equal(cvr_order_verify(NULL, g, &cam, cells, n, &viol, &faces), CVR_OK);
-        if (cyc) {
-            /* O7: a reported cycle must be real (no order satisfies every face), and only the
-             * dropped edges may be violated */
-            if (relation_acyclic(g, &cam))
-                print_message("%s %s view %d (az %.3f el %.3f roll %.3f fov %.3f): %zu cycles reported, none exists\n",
-                              spec, perspective ? "persp" : "ortho", v, vp.azimuth, vp.elevation, vp.roll, vp.fov, cyc);
-            assert_false(relation_acyclic(g, &cam));
-            assert_true(viol <= cyc);
-            if (cyclic_views) (*cyclic_views)++;
-        } else {
-            assert_int_equal(viol, 0);
-        }
-        if (!cyclic_views) assert_int_equal(cyc, 0);
+        int acyclic = kahn ? relation_acyclic(g, &cam) : 1;
+        if (cyc || viol || !acyclic)
+            print_message("%s %s view %d (az %.3f el %.3f roll %.3f fov %.3f): %zu cycles, %zu violations%s\n", spec,
+                          perspective ? "persp" : "ortho", v, vp.azimuth, vp.elevation, vp.roll, vp.fov, cyc, viol,
+                          acyclic ? "" : ", relation cyclic");
+        assert_int_equal(cyc, 0);
+        assert_int_equal(viol, 0);
+        assert_true(acyclic);
         if (cvr_grid_num_cells(g) > 1) assert_true(faces > 0);
         assert_int_equal(cvr_order_compute(o, &cam, CVR_ORDER_CENTROID, NULL), CVR_OK);
         cells = cvr_order_cells(o, &n);
@@ -189,7 +161,7 @@ static size_t views_on(const char *spec, cvr_grid *g, int perspective, int nview
 static size_t many_views(const char *spec, int perspective, int nviews, uint64_t seed)
 {
     cvr_grid *g = make_grid(spec);
-    size_t r = views_on(spec, g, perspective, nviews, seed, NULL);
+    size_t r = views_on(spec, g, perspective, nviews, seed, 0);
     cvr_grid_destroy(g);
     return r;
 }
@@ -206,33 +178,19 @@ static void test_box_views(void **state)
     }
 }
 
-/* The synthetic "warped" grid: its columns lean in a vortex pattern near the top and bottom,
- * so from views along them rings of cells overlap like a camera iris, a real cycle. BFS+DFS
- * must have no violations on every view without one, and report only real cycles. The
- * gradient warp has no vortices: zero cycles and zero violations from every view. */
+/* Issue 4's criterion on the synthetic "warped" grid (a gradient warp, curl-free leans, S5):
+ * BFS+DFS has zero cycles and zero violated faces from many pseudo-random views, orthographic
+ * and perspective, at several sizes; Kahn's algorithm confirms each view's relation is acyclic. */
 static void test_warped_views(void **state)
 {
     (void)state;
-    const char *specs[] = {"warped:9x9x9", "warped:13x11x7", "warped"};
-    for (int i = 0; i < 3; i++) {
+    const char *specs[] = {"warped:5x5x5", "warped:9x9x9", "warped:9x7x6", "warped:13x11x7", "warped"};
+    const int nviews[] = {150, 120, 120, 60, 20};
+    for (int i = 0; i < 5; i++) {
         cvr_grid *g = make_grid(specs[i]);
-        size_t cyc_o = 0, cyc_p = 0;
-        int nv = i == 2 ? 25 : 60;
-        size_t co = views_on(specs[i], g, 0, nv, 21u + (unsigned)i, &cyc_o);
-        size_t cp = views_on(specs[i], g, 1, nv, 201u + (unsigned)i, &cyc_p);
-        print_message("%-14s views with a (real) cycle of %d: ortho %zu, persp %zu; centroid violations: ortho %zu, "
-                      "persp %zu\n", specs[i], nv, cyc_o, cyc_p, co, cp);
-        cvr_grid_destroy(g);
-    }
-    int sizes[] = {6, 10, 15}, nviews[] = {100, 80, 30};
-    for (int i = 0; i < 3; i++) {
-        cvr_grid *g = gradient_warp(sizes[i], 0.08);
-        size_t nc = cvr_grid_num_cells(g);
-        for (size_t c = 0; c < nc; c++) assert_true(cvr_grid_cell_volume(g, c) > 0.0);
-        size_t co = views_on("gradient-warp", g, 0, nviews[i], 61u + (unsigned)i, NULL);
-        size_t cp = views_on("gradient-warp", g, 1, nviews[i], 601u + (unsigned)i, NULL);
-        print_message("gradient warp %dx%dx%d: centroid violations over %d views: ortho %zu, persp %zu\n", sizes[i],
-                      sizes[i] + 1, sizes[i] - 1, nviews[i], co, cp);
+        size_t co = views_on(specs[i], g, 0, nviews[i], 21u + (unsigned)i, 1);
+        size_t cp = views_on(specs[i], g, 1, nviews[i], 201u + (unsigned)i, 1);
+        print_message("%-14s centroid violations over %d views: ortho %zu, persp %zu\n", specs[i], nviews[i], co, cp);
         cvr_grid_destroy(g);
     }
 }
@@ -358,7 +316,7 @@ static void test_verifier_counts(void **state)
 static void test_blanking(void **state)
 {
     (void)state;
-    cvr_grid *g = gradient_warp(9, 0.08); /* 9 x 10 x 8 points */
+    cvr_grid *g = make_grid("warped:9x10x8");
     int32_t *ib = NULL;
     assert_int_equal(cvr_grid_enable_iblank(NULL, g, &ib), CVR_OK);
     ib[3 + 9 * (4 + 10 * 3)] = 0; /* interior point: its 8 cells become a hole */

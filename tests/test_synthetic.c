@@ -1,6 +1,7 @@
 /* test_synthetic.c — the named synthetic grids: sizes, analytic scalars, summed cell volumes
  * against the exact volumes (box, warped, graded: 1; ogrid: polygonal annulus and pi(r1^2-r0^2)h),
- * the ogrid seam (S2), graded spacing (S1) and the designed degeneracy counts (S3, S4). */
+ * the warp's boundary sliding within the cube faces (S5), the ogrid seam (S2), graded spacing
+ * (S1) and the designed degeneracy counts (S3, S4). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -92,31 +93,90 @@ static void test_box(void **state)
     cvr_grid_destroy(g);
 }
 
+/* Every corner of every cell sees its three edge neighbours right-handed (corner
+ * tetrahedra of positive volume): the cell is untangled and locally convex. */
+static size_t bad_corners(const cvr_grid *g)
+{
+    int ni, nj, nk;
+    cvr_grid_dims(g, &ni, &nj, &nk);
+    const double *x = cvr_grid_xyz_const(g);
+    size_t bad = 0;
+    for (int k = 0; k < nk - 1; k++)
+        for (int j = 0; j < nj - 1; j++)
+            for (int i = 0; i < ni - 1; i++)
+                for (int c = 0; c < 8; c++) {
+                    int d[3] = {c & 1, (c >> 1) & 1, (c >> 2) & 1};
+                    const double *p = x + 3 * ((size_t)(i + d[0]) + (size_t)ni * ((size_t)(j + d[1]) + (size_t)nj * (size_t)(k + d[2])));
+                    double e[3][3];
+                    for (int a = 0; a < 3; a++) {
+                        int q[3] = {d[0], d[1], d[2]};
+                        q[a] ^= 1;
+                        const double *r = x + 3 * ((size_t)(i + q[0]) + (size_t)ni * ((size_t)(j + q[1]) + (size_t)nj * (size_t)(k + q[2])));
+                        for (int b = 0; b < 3; b++) e[a][b] = r[b] - p[b];
+                    }
+                    double det = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1]) -
+                                 e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0]) +
+                                 e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
+                    if ((d[0] + d[1] + d[2]) & 1) det = -det;
+                    bad += !(det > 0);
+                }
+    return bad;
+}
+
+/* S5: the gradient warp keeps every boundary point in its face plane (corners fixed), so
+ * the cells tile the unit cube exactly; cells stay right-handed; interior points move. */
 static void test_warped(void **state)
 {
     (void)state;
-    cvr_grid *g = gen("warped");
-    vstats s = stats(g);
-    assert_true(fabs(s.sum - 1.0) < 1e-12);
-    assert_int_equal(s.nonpos, 0); /* right-handed everywhere */
-    assert_true(s.max / s.min > 1.2); /* really warped */
-    check_scalar(g, "warped");
-    /* boundary points stay on the cube's faces, interior points move */
-    int ni, nj, nk, moved = 0;
-    cvr_grid_dims(g, &ni, &nj, &nk);
-    const double *x = cvr_grid_xyz_const(g);
-    for (int k = 0; k < nk; k++)
-        for (int j = 0; j < nj; j++)
-            for (int i = 0; i < ni; i++) {
-                const double *p = x + 3 * ((size_t)i + 17 * ((size_t)j + 17 * (size_t)k));
-                if (i == 0) assert_true(p[0] == 0.0);
-                if (i == ni - 1) assert_true(p[0] == 1.0);
-                if (j == 0) assert_true(p[1] == 0.0);
-                if (k == nk - 1) assert_true(p[2] == 1.0);
-                if (p[0] != i / 16.0) moved++;
-            }
-    assert_true(moved > 100);
-    cvr_grid_destroy(g);
+    const char *specs[] = {"warped", "warped:5x5x5", "warped:9x7x6", "warped:2x3x2"};
+    for (int t = 0; t < 4; t++) {
+        cvr_grid *g = gen(specs[t]);
+        vstats s = stats(g);
+        assert_true(fabs(s.sum - 1.0) < 1e-12);
+        assert_true(cvr_synthetic_volume(specs[t]) == 1.0);
+        assert_int_equal(s.nonpos + s.zedge + s.zface + s.viol, 0); /* right-handed, no degeneracy */
+        assert_int_equal(bad_corners(g), 0);
+        if (t == 0) {
+            check_dims(g, 17, 17, 17);
+            assert_string_equal(cvr_grid_scalar_name(g), "(x+y+z)/3");
+            assert_true(s.max / s.min > 3.0); /* really warped */
+        }
+        check_scalar(g, "warped");
+        int ni, nj, nk, n[3];
+        size_t moved = 0, interior = 0;
+        cvr_grid_dims(g, &ni, &nj, &nk);
+        n[0] = ni;
+        n[1] = nj;
+        n[2] = nk;
+        const double *x = cvr_grid_xyz_const(g);
+        for (int k = 0; k < nk; k++)
+            for (int j = 0; j < nj; j++)
+                for (int i = 0; i < ni; i++) {
+                    const double *p = x + 3 * ((size_t)i + (size_t)ni * ((size_t)j + (size_t)nj * (size_t)k));
+                    int m[3] = {i, j, k}, on = 0;
+                    for (int a = 0; a < 3; a++) {
+                        assert_true(p[a] >= 0.0 && p[a] <= 1.0);
+                        if (m[a] == 0) assert_true(p[a] == 0.0);
+                        if (m[a] == n[a] - 1) assert_true(p[a] == 1.0);
+                        on += m[a] == 0 || m[a] == n[a] - 1;
+                    }
+                    if (on == 3) /* corners stay fixed */
+                        for (int a = 0; a < 3; a++) assert_true(p[a] == (m[a] ? 1.0 : 0.0));
+                    if (!on) {
+                        interior++;
+                        for (int a = 0; a < 3; a++) {
+                            double u = (double)m[a] / (double)(n[a] - 1);
+                            if (fabs(p[a] - u) > 1e-9) {
+                                moved++;
+                                break;
+                            }
+                        }
+                    }
+                }
+        /* all interior points move, except those on a mid-plane where every cosine product vanishes */
+        if (t == 0) assert_true(moved > interior / 2);
+        cvr_grid_destroy(g);
+    }
 }
 
 static void test_ogrid(void **state)

@@ -5,11 +5,19 @@
  *
  *   box        unit cube [0,1]^3, evenly spaced: x = i/(ni-1), y = j/(nj-1), z = k/(nk-1).
  *              scalar "x" = x. Default 17x17x17. Volume 1.
- *   warped     the box with interior points moved by a smooth sinusoidal warp that vanishes on
- *              the cube's boundary (so the domain stays the unit cube and cells stay right-handed):
- *                x' = x + A sin(pi x) sin(2 pi y) sin(pi z)
- *                y' = y + A sin(pi x) sin(pi y) sin(2 pi z)
- *                z' = z + A sin(2 pi x) sin(pi y) sin(pi z),   A = 0.05.
+ *   warped     the box with its points moved by a gradient warp, d = -(A/pi) grad(phi) with
+ *              phi = cos(pi x) cos(pi y) cos(pi z), A = 0.1 (S5):
+ *                x' = x + A sin(pi x) cos(pi y) cos(pi z)
+ *                y' = y + A cos(pi x) sin(pi y) cos(pi z)
+ *                z' = z + A cos(pi x) cos(pi y) sin(pi z).
+ *              The displacement normal to each cube face vanishes on it (sin = 0 exactly there),
+ *              so boundary points slide within their face planes (corners stay fixed) and the
+ *              domain stays exactly the unit cube. The Jacobian I - (A/pi) Hess(phi) is
+ *              symmetric with eigenvalues in [1 - A pi, 1 + A pi] = [0.69, 1.31] (checked
+ *              numerically), so the map is one-to-one and the cells stay right-handed, their
+ *              volumes varying by up to ((1 + A pi)/(1 - A pi))^3 = 7. The leans are curl-free
+ *              (no vortex of leaning columns, which made rings of cells occlude cyclically), so
+ *              BFS+DFS finds no cycle and no violated face from any view (tests/test_order.c).
  *              scalar "(x+y+z)/3" evaluated at the warped point. Default 17x17x17. Volume 1
  *              (the summed 6-tet cell volumes equal the unit cube up to rounding).
  *   ogrid      an annulus/cylinder O-grid that wraps around: i = radius r in [0.5, 1] evenly,
