@@ -197,8 +197,8 @@ static void walk(const rbuf *b, const hdr *h, int rs, int ib, int is_q, int stop
     memset(pi, 0, sizeof *pi);
     for (int g = 0; g < h->ngrids; g++) {
         if (g == stop_grid && grid_off) *grid_off = off;
-        size_t sizes[2][5];
-        int counts[2];
+        size_t sizes[2][5] = {{0}};
+        int counts[2] = {0, 0};
         const char *const *names[2];
         int nrec = grid_records(grid_points(h->dims[g]), rs, ib, is_q, sizes, counts, names);
         for (int r = 0; r < nrec; r++) {
