@@ -103,8 +103,8 @@ static cvr_status reserve(cvr_raster *r, cvr__op **op, float **fc)
 static cvr_status push_state(cvr_raster *r, cvr__state st)
 {
     if (memcmp(&st, &r->st_cur, sizeof st) == 0) return CVR_OK;
-    cvr__op *op;
-    float *fc;
+    cvr__op *op = NULL;
+    float *fc = NULL;
     cvr_status s = reserve(r, &op, &fc);
     if (s != CVR_OK) return s;
     op->kind = CVR__OP_STATE;
@@ -220,8 +220,8 @@ static cvr_status setup_triangle(cvr_raster *r, const cvr_vertex *v0, const cvr_
     if (i1 > r->fb->w - 1) i1 = r->fb->w - 1;
     if (j1 > r->fb->h - 1) j1 = r->fb->h - 1;
     if (i0 > i1 || j0 > j1) return CVR_OK;
-    cvr__op *op;
-    float *fc;
+    cvr__op *op = NULL;
+    float *fc = NULL;
     cvr_status s = reserve(r, &op, &fc);
     if (s != CVR_OK) return s;
     op->kind = CVR__OP_TRI;
@@ -297,8 +297,8 @@ cvr_status cvr_raster_point(cvr_raster *r, const cvr_vertex *v)
         r->pending.dropped++;
         return CVR_OK;
     }
-    cvr__op *op;
-    float *fc;
+    cvr__op *op = NULL;
+    float *fc = NULL;
     s = reserve(r, &op, &fc);
     if (s != CVR_OK) return s;
     op->kind = CVR__OP_POINT;
@@ -318,8 +318,8 @@ cvr_status cvr_raster_line(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex
         r->pending.dropped++;
         return CVR_OK;
     }
-    cvr__op *op;
-    float *fc;
+    cvr__op *op = NULL;
+    float *fc = NULL;
     s = reserve(r, &op, &fc);
     if (s != CVR_OK) return s;
     op->kind = CVR__OP_LINE;

@@ -27,8 +27,9 @@
 /* R4: thread t of N owns the rows j with (j / 16) mod N == t. */
 #define CVR__BAND_SHIFT 4
 
-/* Queue auto-flush threshold (bounded memory; the image is unchanged by it). */
-#define CVR__QUEUE_MAX ((size_t)1 << 20)
+/* Queue auto-flush threshold: 2^18 commands of 152 bytes (+48 with a float buffer), about
+ * 40 MB; a full queue is drawn and emptied before the next command (same image and counters). */
+#define CVR__QUEUE_MAX ((size_t)1 << 18)
 
 struct cvr_fb {
     int w, h;

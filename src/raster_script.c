@@ -1,9 +1,9 @@
 /* raster_script.c — the plain-text primitive list of `cvr raster` (issue 3): parses a script
  * line by line and draws it through the emulated VGX pipeline (paper §2), so users can write
  * golden tests of the pipeline alone and compare it with other rasterizers.
- * Omits: includes, variables, loops; one primitive per line.
- *
- * Grammar (S1). A script is a sequence of lines separated by '\n' ("\r\n" accepted).
+ * Omits: includes, variables, loops; one primitive per line. */
+
+/* Grammar (S1). A script is a sequence of lines separated by '\n' ("\r\n" accepted).
  * '#' starts a comment that runs to the end of the line. Tokens are separated by spaces or
  * tabs. Keywords are lower case. Empty lines are ignored.
  *

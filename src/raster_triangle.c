@@ -75,7 +75,6 @@ typedef struct tri_setup {
 } tri_setup;
 
 #define FIX_COND 576460752303423488.0 /* 2^59 = 2^27 pixel units in 32.32 */
-#define LANE_OFF ((uint64_t)256 << 22)
 
 /* Queue-time plane setup (R6). With E_k the edge function opposite vertex k, dE_k/dx = ex_k
  * per pixel, so Gx = sum_k V_k ex_k / A2 (numerator exact in int64, < 2^47), likewise Gy;
@@ -162,13 +161,13 @@ static void setup(const cvr__op *op, tri_setup *S, int need_bary)
 /* Packed 10.22 accumulators at the first pixel x of a span in row j (R6, R6b, R6c). */
 static ALWAYS_INLINE void span_start(const tri_setup *S, int x, int j, const int64_t e[3], uint64_t *rb, uint64_t *ga)
 {
-    int64_t acc[4];
+    uint64_t l[4];
     if (S->conditioned) {
+        /* the value at a covered pixel is in [0, 255.5] up to 2^-16, so v + 256 > 0 and the
+         * conversion is a plain shift */
         int64_t di = x - S->bx0, dj = j - S->by0;
-        acc[0] = S->a0f[0] + di * S->gxf[0] + dj * S->gyf[0];
-        acc[1] = S->a0f[1] + di * S->gxf[1] + dj * S->gyf[1];
-        acc[2] = S->a0f[2] + di * S->gxf[2] + dj * S->gyf[2];
-        acc[3] = S->a0f[3] + di * S->gxf[3] + dj * S->gyf[3];
+        for (int c = 0; c < 4; c++)
+            l[c] = (uint64_t)(S->a0f[c] + di * S->gxf[c] + dj * S->gyf[c] + ((int64_t)256 << 32)) >> 10;
     } else {
         double w[3];
         for (int k = 0; k < 3; k++) w[k] = (double)(e[k] - S->bias[k]) * S->inv_a2;
@@ -176,17 +175,8 @@ static ALWAYS_INLINE void span_start(const tri_setup *S, int x, int j, const int
             double v = S->v[0][c] * w[0] + S->v[1][c] * w[1] + S->v[2][c] * w[2];
             v = v > 0.0 ? v : 0.0;
             v = v < 255.0 ? v : 255.0;
-            acc[c] = fix32(v) + FIX_HALF;
+            l[c] = (uint64_t)(fix32(v) + FIX_HALF + ((int64_t)256 << 32)) >> 10;
         }
-    }
-    /* 32.32 -> 10.22 lanes with the +256 offset; a value outside [-256, 768) can only come
-     * from rounding noise on an extrapolated corner and is clamped (it is never displayed). */
-    uint64_t l[4];
-    for (int c = 0; c < 4; c++) {
-        int64_t v = floor_shift(acc[c], 10);
-        if (v < -((int64_t)256 << 22)) v = -((int64_t)256 << 22);
-        if (v > ((int64_t)767 << 22)) v = (int64_t)767 << 22;
-        l[c] = (uint64_t)v + LANE_OFF;
     }
     *rb = l[0] | (l[2] << 32);
     *ga = l[1] | (l[3] << 32);

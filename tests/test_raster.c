@@ -193,7 +193,8 @@ static void count_check_all_ones(rig *g, int w, int h)
 }
 
 /* A jittered grid over and beyond the viewport, each cell split along a random diagonal with
- * random windings: every pixel covered exactly once (shared edges, all orientations). */
+ * random windings: every pixel covered exactly once (shared edges, all orientations). The
+ * jitter (total, per coordinate) stays below 0.45 cell so every cell remains convex. */
 static void tiling_grid(cvr_fb_mode mode, int threads, int cell, double jitter, unsigned seed)
 {
     const int W = 61, H = 47;
@@ -238,9 +239,9 @@ static void test_tiling_grids(void **state)
 {
     (void)state;
     tiling_grid(CVR_FB_U8, 1, 5, 0.0, 1);     /* vertices on pixel corners */
-    tiling_grid(CVR_FB_U8, 1, 4, 3.9, 2);     /* heavy jitter: slivers and steep edges */
-    tiling_grid(CVR_FB_BOTH, 2, 7, 2.5, 3);   /* float buffer, two threads */
-    tiling_grid(CVR_FB_U8, 3, 1, 0.9, 4);     /* cells of one pixel: tiny triangles */
+    tiling_grid(CVR_FB_U8, 1, 4, 1.8, 2);     /* heavy jitter: slivers and steep edges */
+    tiling_grid(CVR_FB_BOTH, 2, 7, 3.1, 3);   /* float buffer, two threads */
+    tiling_grid(CVR_FB_U8, 3, 1, 0.45, 4);    /* cells of one pixel: tiny triangles */
     tiling_grid(CVR_FB_U8, 1, 3, 1.0 / 64, 5);/* near-aligned: pixel centres on edges */
     tiling_grid(CVR_FB_U8, 1, 2, 0.0, 6);     /* every pixel centre is a vertex or on an edge */
 }
@@ -424,7 +425,7 @@ static void test_gouraud_vertices_and_oracle(void **state)
     (void)state;
     const int W = 50, H = 41, S = 5;
     rng = 1234;
-    int nx = W / S + 2, ny = H / S + 2;
+    int nx = W / S + 3, ny = H / S + 3;
     double cols[20][20][4];
     for (int j = 0; j < ny; j++)
         for (int i = 0; i < nx; i++)
@@ -433,9 +434,9 @@ static void test_gouraud_vertices_and_oracle(void **state)
         rig g;
         rig_open(&g, W, H, CVR_FB_U8, 1);
         if (pass) cvr__raster_debug(g.r, CVR__DBG_SPAN_EVAL); /* R6b path for every triangle */
-        double cx[20], cy[20];
-        for (int i = 0; i < nx; i++) cx[i] = i * S + 0.5 - (i % 3);
-        for (int j = 0; j < ny; j++) cy[j] = j * S + 0.5 - (j % 2) * 2;
+        double cx[20], cy[20]; /* the mesh extends beyond the viewport on every side */
+        for (int i = 0; i < nx; i++) cx[i] = (i - 1) * S + 0.5 - (i % 3);
+        for (int j = 0; j < ny; j++) cy[j] = (j - 1) * S + 0.5 - (j % 2) * 2;
         int *owner = calloc((size_t)W * H, sizeof *owner);
         cvr_vertex tris[1000][3];
         int nt = 0;
@@ -455,7 +456,8 @@ static void test_gouraud_vertices_and_oracle(void **state)
         for (int j = 0; j < ny; j++)
             for (int i = 0; i < nx; i++) {
                 int pi = (int)floor(cx[i]), pj = (int)floor(cy[j]);
-                if (pi < 0 || pj < 0 || pi >= W || pj >= H || i == nx - 1 || j == ny - 1) continue;
+                /* interior vertices only: a mesh-boundary vertex's centre may lie on an excluded edge */
+                if (pi < 0 || pj < 0 || pi >= W || pj >= H || i == 0 || j == 0 || i == nx - 1 || j == ny - 1) continue;
                 for (int c = 0; c < 4; c++)
                     if (px(&g, pi, pj)[c] != (int)floor(cols[j][i][c] * 255 + 0.5))
                         fail_msg("pass %d vertex (%d,%d) channel %d: %d vs %d", pass, i, j, c, px(&g, pi, pj)[c],
@@ -498,21 +500,54 @@ static void test_gouraud_vertices_and_oracle(void **state)
     }
 }
 
-/* A steep sliver (R6b): values stay within the vertex range, vertices exact. */
-static void test_steep_sliver(void **state)
+/* Exact plane value of channel c (8-bit vertex values) at the centre of pixel (i, j). */
+static double oracle_value(const cvr_vertex *v, int i, int j, int c)
+{
+    double X0 = osnap(v[0].x) / 256.0, Y0 = osnap(v[0].y) / 256.0, X1 = osnap(v[1].x) / 256.0,
+           Y1 = osnap(v[1].y) / 256.0, X2 = osnap(v[2].x) / 256.0, Y2 = osnap(v[2].y) / 256.0;
+    double x = i + 0.5, y = j + 0.5;
+    double A = (X1 - X0) * (Y2 - Y0) - (X2 - X0) * (Y1 - Y0);
+    double w1 = ((x - X0) * (Y2 - Y0) - (X2 - X0) * (y - Y0)) / A;
+    double w2 = ((X1 - X0) * (y - Y0) - (x - X0) * (Y1 - Y0)) / A;
+    const float *cv[3] = {&v[0].r, &v[1].r, &v[2].r};
+    double q[3];
+    for (int k = 0; k < 3; k++) q[k] = floor(cv[k][c] * 255.0 + 0.5);
+    return q[0] * (1 - w1 - w2) + q[1] * w1 + q[2] * w2;
+}
+
+/* Slivers with a full colour change across a width of a few 1/256 pixel. The long diagonal
+ * one is too steep for incremental planes (R6b: per-span convex combinations). Every
+ * fragment is within 1/2 (+ rounding) of the exact plane, never outside the vertex range. */
+static void test_steep_slivers(void **state)
 {
     (void)state;
-    rig g;
-    rig_open(&g, 64, 8, CVR_FB_U8, 1);
-    /* 60 px long, 1/128 px tall at its thick end, colour 0 -> 255 across the thin side */
-    tri(&g, V(2.5, 3.5, 0, 0, 0, 1), V(62.5, 3.5, 1, 1, 1, 1), V(2.5, 3.5 + 1.0 / 128, 1, 0, 1, 1));
-    cvr_raster_flush(g.r);
-    const uint8_t *p = px(&g, 2, 3);
-    assert_int_equal(p[0], 0); /* vertex 0's pixel: top-left edges meet there */
-    cvr_raster_stats last;
-    cvr_raster_get_stats(g.r, &last, NULL);
-    assert_true(last.fragments >= 1 && last.fragments <= 60);
-    rig_close(&g);
+    struct { int w, h; cvr_vertex v[3]; int min_frags; } cs[] = {
+        {64, 8, {V(2.0, 3.5 - 1.0 / 256, 0, 0.2, 1, 1), V(62.0, 3.5 - 1.0 / 256, 0, 0.4, 1, 1), V(2.0, 3.5 + 1.0 / 256, 1, 0.6, 0, 1)}, 29},
+        {1500, 1500, {V(0.3, 0.3, 0, 0, 1, 1), V(1400.6, 1399.9, 0, 1, 1, 0), V(0.3, 0.3 + 1.0 / 256, 1, 0, 0, 0.5)}, 3},
+    };
+    for (size_t n = 0; n < sizeof cs / sizeof cs[0]; n++) {
+        rig g;
+        rig_open(&g, cs[n].w, cs[n].h, CVR_FB_U8, 2);
+        cvr_fb_clear(g.fb, 0.5f, 0.5f, 0.5f, 0.5f);
+        tri(&g, cs[n].v[0], cs[n].v[1], cs[n].v[2]);
+        cvr_raster_flush(g.r);
+        cvr_raster_stats last;
+        cvr_raster_get_stats(g.r, &last, NULL);
+        if (last.fragments < (uint64_t)cs[n].min_frags) fail_msg("case %zu: %llu fragments", n, (unsigned long long)last.fragments);
+        uint64_t seen = 0;
+        for (int j = 0; j < cs[n].h; j++)
+            for (int i = 0; i < cs[n].w; i++) {
+                if (!oracle_covers(&cs[n].v[0], &cs[n].v[1], &cs[n].v[2], i, j)) continue;
+                seen++;
+                for (int c = 0; c < 4; c++) {
+                    double val = oracle_value(cs[n].v, i, j, c);
+                    if (!(fabs(px(&g, i, j)[c] - val) <= 0.5 + 1.0 / 256))
+                        fail_msg("case %zu pixel (%d,%d) channel %d: %d vs exact %.4f", n, i, j, c, px(&g, i, j)[c], val);
+                }
+            }
+        assert_int_equal(seen, last.fragments);
+        rig_close(&g);
+    }
 }
 
 /* R6d + R17 on an exactly representable ramp: red = i + 1/2 at pixel i. Without dithering
@@ -581,7 +616,7 @@ static void test_points_and_lines(void **state)
         }
     cvr_raster_get_stats(g.r, &last, NULL);
     assert_int_equal((uint64_t)n, last.fragments);
-    assert_int_equal(n, 6 + 6 + 4); /* columns 0..5, rows 3..8, columns 7..10 (row 9 is off) */
+    assert_int_equal(n, 6 + 6 + 5); /* columns 0..5, rows 3..8, columns 7..11 of row 9 */
     /* y-major pixel choice: x = floor(x(cy)) */
     cvr_fb_clear(g.fb, 0, 0, 0, 0);
     cvr_vertex y0 = V(2.0, 0.5, 1, 1, 1, 1), y1 = V(4.0, 8.5, 1, 1, 1, 1);
@@ -710,8 +745,9 @@ static void draw_scene(rig *g, unsigned seed, int fast_modes_only)
         double s = (n % 50 == 0) ? 300 : ((n % 7 == 0) ? 40 : 6);
         double x = unit() * 220 - 10, y = unit() * 170 - 10;
         cvr_vertex v[4];
+        double amax = (n % 3 == 0) ? 0.03 : 1.0; /* faint layers: lost fragments */
         for (int k = 0; k < 4; k++)
-            v[k] = V(x + (unit() - 0.5) * s, y + (unit() - 0.5) * s, unit(), unit(), unit(), unit());
+            v[k] = V(x + (unit() - 0.5) * s, y + (unit() - 0.5) * s, unit(), unit(), unit(), unit() * amax);
         int kind = (int)(next() % 10);
         if (kind < 7) tri(g, v[0], v[1], v[2]);
         else if (kind == 7) cvr_raster_polygon(g->r, 3, v);
@@ -777,13 +813,15 @@ static void test_fast_paths_equal_reference(void **state)
             rig g;
             rig_open(&g, W, H, CVR_FB_U8, 1);
             if (ref) cvr__raster_debug(g.r, CVR__DBG_REF_BLEND);
-            cvr_fb_clear(g.fb, 0.3f, 0.0f, 0.9f, 0.5f);
+            cvr_fb_clear(g.fb, 0.3f, 0.0f, 0.9f, 0.0f); /* destination alpha 0: faint layers can be lost */
             draw_scene(&g, 100 + seed, 1);
             assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
             cvr_raster_get_stats(g.r, &st[ref], NULL);
             h[ref] = fnv(cvr_fb_u8(g.fb), (size_t)W * H * 4);
             rig_close(&g);
         }
+        print_message("seed %u: fragments %llu lost %llu saturated %llu\n", seed, (unsigned long long)st[0].fragments,
+                      (unsigned long long)st[0].lost, (unsigned long long)st[0].saturated);
         assert_true(h[0] == h[1]);
         assert_memory_equal(&st[0], &st[1], sizeof st[0]);
         assert_true(st[0].lost > 0);
@@ -844,7 +882,7 @@ int main(void)
         cmocka_unit_test(test_fill_rule_cases),
         cmocka_unit_test(test_degenerate_and_guard_band),
         cmocka_unit_test(test_gouraud_vertices_and_oracle),
-        cmocka_unit_test(test_steep_sliver),
+        cmocka_unit_test(test_steep_slivers),
         cmocka_unit_test(test_rounding_and_dither),
         cmocka_unit_test(test_points_and_lines),
         cmocka_unit_test(test_lost_counter),

@@ -34,7 +34,8 @@ typedef enum cvr_blend_factor {
 /* Rule for the product of two 8-bit values in the blender. */
 typedef enum cvr_product_rule {
     CVR_PRODUCT_ROUND = 0, /* exact round-to-nearest of a*b/255 (default) */
-    CVR_PRODUCT_TRUNC = 1  /* hardware-style truncation (a*b) >> 8 style; see raster.c */
+    CVR_PRODUCT_TRUNC = 1  /* hardware-style truncation (c*(f+1)) >> 8, c colour, f factor: exact for
+                              factors zero and one (src/raster_internal.h R13) */
 } cvr_product_rule;
 
 typedef struct cvr_vertex {

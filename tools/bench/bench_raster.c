@@ -103,7 +103,8 @@ int main(void)
     };
     uint64_t h0 = 0;
     double base = 0;
-    printf("times: best of 3, queue+setup and flush; x = speed-up over the reference blend path\n");
+    printf("times: best of 3 wall-clock (queueing + setup + drawing; process CPU time beside it);\n"
+           "x = speed-up over the reference (unspecialised) blend path measured in this run\n");
     printf("stream: %d Gouraud (SA, MSA) triangles, ~20 px each, into %dx%d RGBA8\n", NTRI, SIZE, SIZE);
     for (int i = 0; i < 3; i++) {
         double best = 0, q = 0, cpu = 0;
@@ -113,8 +114,8 @@ int main(void)
             return 1;
         }
         if (i == 0) { h0 = h; base = best; }
-        printf("%-31s %6.3f s (queue %5.3f, cpu %5.3f) %5.2f M tri/s %6.1f M frag/s  x%.2f  image %s\n", cfg[i].name,
-               best, q, cpu,
+        (void)q;
+        printf("%-31s %6.3f s (cpu %5.3f s)  %5.2f M tri/s  %6.1f M frag/s  x%.2f  image %s\n", cfg[i].name, best, cpu,
                NTRI / best / 1e6, (double)frags / best / 1e6, base / best, h == h0 ? "identical" : "DIFFERS");
         if (h != h0) return 1;
     }
