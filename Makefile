@@ -39,7 +39,7 @@ CVR_DATA ?= $(CURDIR)/../shared/data
 export CVR_DATA
 
 .SECONDARY:
-.PHONY: all test sanitize bench demo deps clean check-deps
+.PHONY: all test sanitize bench demo deps clean check-deps determinism
 all: $(BUILD)/libcvr.a $(BUILD)/libcvr.so $(BUILD)/cvr
 
 $(BUILD)/obj/%.o: %.c
@@ -103,3 +103,7 @@ clean:
 	rm -rf build build-* out
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
+
+# Same bytes at -O0 and -O3, with gcc and clang, on 1 and 2 threads (tools/determinism.sh).
+determinism: check-deps
+	@sh tools/determinism.sh

@@ -10,12 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* F1: two corners are coalesced when their window positions differ by at most this many pixels
- * in both x and y; a corner is a hull vertex when it is more than this far outside the line
- * through its hull neighbours (corners within it of a hull edge count as interior). */
-#define FD_TOL_PX (1.0 / 256.0)
-/* F2: barycentric slack of the ray–triangle test (so rays through an edge still hit). */
-#define FD_BARY_EPS 1e-9
+/* Rules F1-F6 (coalescing tolerance, ray slack, hull, parallel test, clusters, cluster depth)
+ * live in method_common.c, shared with silhouette splatting. */
 
 typedef struct faces_depth {
     const cvr_grid *g;
@@ -70,91 +66,12 @@ static cvr_status fd_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
     return CVR_OK;
 }
 
-static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-static void sub3(const double *a, const double *b, double o[3]) { o[0] = a[0] - b[0]; o[1] = a[1] - b[1]; o[2] = a[2] - b[2]; }
-static void cross3(const double a[3], const double b[3], double o[3])
-{
-    o[0] = a[1] * b[2] - a[2] * b[1];
-    o[1] = a[2] * b[0] - a[0] * b[2];
-    o[2] = a[0] * b[1] - a[1] * b[0];
-}
-static double dist3(const double *a, const double *b)
-{
-    double d[3];
-    sub3(a, b, d);
-    return sqrt(dot3(d, d));
-}
-
-/* (b - o) x (c - o) in the window plane. */
-static double cross2(const double *o, const double *b, const double *c)
-{
-    return (b[0] - o[0]) * (c[1] - o[1]) - (b[1] - o[1]) * (c[0] - o[0]);
-}
-
-/* F3: convex hull of the n (<= 8) window points w[idx[..]] by Andrew's monotone chain: points
- * sorted by (x, y, corner number); a middle point is dropped when it lies to the right of, or
- * within FD_TOL_PX of, the line from the previous hull point to the next. Sets on[idx] = 1. */
+/* F3 via cvr__hull2: on[idx] = 1 for the hull points. */
 static void hull2(const double *const w[8], const int *idx, int n, uint8_t on[8])
 {
-    int s[8];
-    for (int i = 0; i < n; i++) s[i] = idx[i];
-    for (int i = 1; i < n; i++) { /* insertion sort: deterministic, n <= 8 */
-        int v = s[i], j = i - 1;
-        while (j >= 0) {
-            const double *a = w[s[j]], *b = w[v];
-            int gt = a[0] > b[0] || (a[0] == b[0] && (a[1] > b[1] || (a[1] == b[1] && s[j] > v)));
-            if (!gt) break;
-            s[j + 1] = s[j];
-            j--;
-        }
-        s[j + 1] = v;
-    }
-    if (n < 3) {
-        for (int i = 0; i < n; i++) on[s[i]] = 1;
-        return;
-    }
-    int h[17], k = 0;
-    for (int pass = 0; pass < 2; pass++) {
-        int start = k;
-        for (int ii = 0; ii < n; ii++) {
-            int i = pass == 0 ? ii : n - 1 - ii;
-            while (k >= start + 2) {
-                const double *o = w[h[k - 2]], *a = w[h[k - 1]], *b = w[s[i]];
-                double ex = b[0] - o[0], ey = b[1] - o[1];
-                double len = sqrt(ex * ex + ey * ey);
-                /* left turn by more than the tolerance keeps a */
-                if (cross2(o, a, b) > FD_TOL_PX * len) break;
-                k--;
-            }
-            h[k++] = s[i];
-        }
-        k--; /* last point of each chain is the first of the other */
-    }
+    int h[17];
+    int k = cvr__hull2(w, idx, n, h);
     for (int i = 0; i < k; i++) on[h[i]] = 1;
-}
-
-/* Ray o + t·d against triangle (A, B, C), Möller–Trumbore. Returns 1 with t and the
- * barycentrics (u on B, v on C) when it hits within FD_BARY_EPS. */
-static int ray_tri(const double o[3], const double d[3], const double *A, const double *B, const double *C,
-                   double *t, double *u, double *v)
-{
-    double e1[3], e2[3], pv[3], tv[3], qv[3];
-    sub3(B, A, e1);
-    sub3(C, A, e2);
-    cross3(d, e2, pv);
-    double det = dot3(e1, pv);
-    /* F4: a triangle is parallel to the ray when |det| <= 1e-12 · |e1| |e2| (d is a unit vector). */
-    if (!(fabs(det) > 1e-12 * sqrt(dot3(e1, e1) * dot3(e2, e2)))) return 0;
-    sub3(o, A, tv);
-    double uu = dot3(tv, pv) / det;
-    if (uu < -FD_BARY_EPS || uu > 1.0 + FD_BARY_EPS) return 0;
-    cross3(tv, e1, qv);
-    double vv = dot3(d, qv) / det;
-    if (vv < -FD_BARY_EPS || uu + vv > 1.0 + FD_BARY_EPS) return 0;
-    *t = dot3(e2, qv) / det;
-    *u = uu;
-    *v = vv;
-    return 1;
 }
 
 /* Per-view structures of one cell (all 8 corners in front of the eye). */
@@ -174,17 +91,8 @@ static void prepare_cell(faces_depth *m, const cvr_camera *cam, size_t c)
     float *th = m->thick + 8 * c, *va = m->value + 8 * c;
     uint8_t *kd = m->kind + 8 * c;
 
-    /* F5: clusters — corner n joins the cluster of the first earlier corner within FD_TOL_PX. */
-    int rep[8], size[8] = {0};
-    for (int n = 0; n < 8; n++) {
-        rep[n] = n;
-        for (int q = 0; q < n; q++)
-            if (fabs(W[q][0] - W[n][0]) <= FD_TOL_PX && fabs(W[q][1] - W[n][1]) <= FD_TOL_PX) {
-                rep[n] = rep[q];
-                break;
-            }
-        size[rep[n]]++;
-    }
+    int rep[8], size[8];
+    cvr__corner_clusters(W, rep, size); /* F5 */
     int reps[8], nr = 0;
     for (int n = 0; n < 8; n++)
         if (rep[n] == n) reps[nr++] = n;
@@ -194,21 +102,10 @@ static void prepare_cell(faces_depth *m, const cvr_camera *cam, size_t c)
     for (int n = 0; n < 8; n++) {
         int r = rep[n];
         if (size[r] > 1) {
-            /* F6: a coalesced cluster: thickness = the largest 3D distance between two members
-             * (the depth separation along the shared ray), value = the average of that pair's
-             * scalars (the lower-numbered pair on ties); every member gets the same. */
-            double best = -1.0;
-            int ba = r, bb = r;
-            for (int i = 0; i < 8; i++) {
-                if (rep[i] != r) continue;
-                for (int j = i + 1; j < 8; j++) {
-                    if (rep[j] != r) continue;
-                    double d = dist3(P[i], P[j]);
-                    if (d > best) { best = d; ba = i; bb = j; }
-                }
-            }
+            double best, val;
+            cvr__cluster_depth(P, S, rep, r, &best, &val); /* F6 */
             th[n] = (float)best;
-            va[n] = (float)(0.5 * (S[ba] + S[bb]));
+            va[n] = (float)val;
             kd[n] = CVR__VK_COALESCED;
         } else if (on[n]) {
             /* F7: a lone hull corner: zero thickness, its own scalar. */
@@ -226,8 +123,8 @@ static void prepare_cell(faces_depth *m, const cvr_camera *cam, size_t c)
             if (!cam->perspective) {
                 for (int a = 0; a < 3; a++) d[a] = -cam->back[a];
             } else {
-                sub3(P[n], cam->eye, d);
-                double len = sqrt(dot3(d, d));
+                cvr__sub3(P[n], cam->eye, d);
+                double len = sqrt(cvr__dot3(d, d));
                 for (int a = 0; a < 3; a++) d[a] /= len;
             }
             double bt = -1.0, bs = 0.0;
@@ -237,7 +134,7 @@ static void prepare_cell(faces_depth *m, const cvr_camera *cam, size_t c)
                     int A = fc[0], B = fc[1 + tr], C = fc[2 + tr];
                     if (A == n || B == n || C == n) continue;
                     double t, u, v;
-                    if (!ray_tri(P[n], d, P[A], P[B], P[C], &t, &u, &v)) continue;
+                    if (!cvr__ray_tri(P[n], d, P[A], P[B], P[C], &t, &u, &v)) continue;
                     if (fabs(t) > bt) {
                         bt = fabs(t);
                         bs = (1.0 - u - v) * S[A] + u * S[B] + v * S[C];

@@ -19,6 +19,7 @@ typedef struct cvr__draw_args {
     double intensity, opacity;    /* validated scales >= 0 */
     double unit_distance;         /* resolved, > 0 */
     cvr_depthless_variant variant;
+    double splat_overlap;         /* validated, 0 <= F <= 10 */
     const uint8_t *select;        /* per cell, nonzero = draw; NULL = all */
     cvr_raster *raster;
     /* out */
@@ -43,14 +44,17 @@ typedef struct cvr__method_vtable {
 
 extern const cvr__method_vtable cvr__method_depthless;
 extern const cvr__method_vtable cvr__method_faces_depth;
+extern const cvr__method_vtable cvr__method_splat;
 
-/* Kinds reported by query_vertex for faces-depth. */
+/* Kinds reported by query_vertex (faces-depth; splat reports HULL, COALESCED, UNUSED, SKIPPED). */
 enum {
     CVR__VK_SKIPPED = 0,   /* cell not prepared (not ordered, or behind the eye) */
     CVR__VK_HULL = 1,      /* on the projected hull, alone: thickness 0, own value */
     CVR__VK_COALESCED = 2, /* shares its projected position with another corner */
     CVR__VK_INTERIOR = 3,  /* inside the projection: ray to the opposite side */
-    CVR__VK_MISSED = 4     /* inside, but the ray found no opposite face (thickness 0) */
+    CVR__VK_MISSED = 4,    /* inside, but the ray found no opposite face (thickness 0) */
+    CVR__VK_UNUSED = 5     /* splat: inside the silhouette, not a vertex of the splat (thickness 0,
+                            * own value) */
 };
 
 /* Load-time cell table shared by the methods: per cell its first point (corner 0) and flags. */
@@ -79,10 +83,65 @@ double cvr__camera_near(const cvr_camera *cam);
 void cvr__project_points(const cvr_camera *cam, const double *xyz, size_t npts, double *win_d,
                          float *win_f, uint8_t *front);
 
+/* ---- per-cell silhouette geometry (method_common.c; faces-depth and splat) ---- */
+
+/* F1: two corners are coalesced when their window positions differ by at most this many pixels
+ * in both x and y; a corner is a hull vertex when it is more than this far outside the line
+ * through its hull neighbours (corners within it of a hull edge count as interior). */
+#define CVR__TOL_PX (1.0 / 256.0)
+/* F2: barycentric slack of the ray–triangle test (so rays through an edge still hit). */
+#define CVR__BARY_EPS 1e-9
+
+static inline double cvr__dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static inline void cvr__sub3(const double *a, const double *b, double o[3])
+{
+    o[0] = a[0] - b[0];
+    o[1] = a[1] - b[1];
+    o[2] = a[2] - b[2];
+}
+static inline void cvr__cross3(const double a[3], const double b[3], double o[3])
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+double cvr__dist3(const double *a, const double *b);
+/* Convex hull (F3) of the window points w[idx[0..n-1]] (n <= 8): writes the hull's point
+ * numbers counter-clockwise into hull and returns their count (n itself when n < 3). */
+int cvr__hull2(const double *const w[8], const int *idx, int n, int hull[17]);
+/* Ray o + t·d (d unit) against triangle ABC (F2, F4): 1 and t, barycentrics u (B), v (C) on a hit. */
+int cvr__ray_tri(const double o[3], const double d[3], const double *A, const double *B, const double *C,
+                 double *t, double *u, double *v);
+/* Coalesced-corner clusters of a cell's 8 window positions (F5): rep[n] = the cluster's first
+ * corner, size[rep] = its member count. */
+void cvr__corner_clusters(const double *const W[8], int rep[8], int size[8]);
+/* Depth separation and value of the cluster with representative r (F6). */
+void cvr__cluster_depth(const double *const P[8], const double S[8], const int rep[8], int r, double *thickness,
+                        double *value);
+
 /* Tests' window into a renderer's per-view vertex data (query_vertex of its method):
  * CVR_ERR_UNSUPPORTED for methods without any, CVR_ERR_STATE before a view, CVR_ERR_ARG. */
 cvr_status cvr__renderer_query_vertex(const cvr_renderer *r, size_t cell, int corner, double *thickness,
                                       double *value, int *kind);
+
+/* The method instance of a renderer that has a view (NULL before one). */
+const void *cvr__renderer_method_state(const cvr_renderer *r);
+
+/* Tests' window into a splat renderer's per-view data for one cell (method_splat.c). */
+typedef struct cvr__splat_cell {
+    int prepared;          /* 0: not prepared (not ordered, or behind the eye); rest zero */
+    int nhull;             /* hull vertices, counter-clockwise */
+    int corner[8];         /* the cell corner of each hull vertex (its cluster's first corner) */
+    double win[8][3];      /* its window position (not pushed by the overlap) */
+    double thickness[8];   /* 0, or the depth separation when coalesced */
+    double value[8];
+    int coalesced[8];
+    double cwin[3];        /* the centroid's window position */
+    double cthickness;     /* the chord through the centroid */
+    double cvalue;
+} cvr__splat_cell;
+/* CVR_ERR_UNSUPPORTED for another method, CVR_ERR_STATE before a view, CVR_ERR_ARG. */
+cvr_status cvr__renderer_splat_cell(const cvr_renderer *r, size_t cell, cvr__splat_cell *out);
 
 /* Seconds on CLOCK_MONOTONIC. */
 double cvr__now(void);

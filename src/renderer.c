@@ -14,6 +14,7 @@
 static const cvr__method_vtable *const methods[CVR_METHOD_COUNT] = {
     &cvr__method_depthless,
     &cvr__method_faces_depth,
+    &cvr__method_splat,
 };
 
 const int cvr__face_corner[6][4] = {
@@ -219,6 +220,8 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
         return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: unit distance must be finite");
     if (opts->variant != CVR_DEPTHLESS_ADDITIVE && opts->variant != CVR_DEPTHLESS_OPACITY)
         return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: unknown depthless variant %d", (int)opts->variant);
+    if (!(opts->splat_overlap >= 0.0 && opts->splat_overlap <= 10.0))
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: splat overlap must be in [0, 10], got %g", opts->splat_overlap);
     if (!r->have_view) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: draw before a successful set_view");
     cvr__draw_args a;
     memset(&a, 0, sizeof a);
@@ -230,6 +233,7 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     a.opacity = opts->opacity;
     a.unit_distance = opts->unit_distance > 0.0 ? opts->unit_distance : cvr_renderer_default_unit_distance(r->grid);
     a.variant = opts->variant;
+    a.splat_overlap = opts->splat_overlap;
     a.select = select;
     a.raster = raster;
     double t0 = cvr__now();
@@ -264,6 +268,8 @@ const uint32_t *cvr_renderer_order(const cvr_renderer *r, size_t *count, size_t 
     if (cycles) *cycles = (r && r->have_view) ? r->cycles : 0;
     return (r && r->have_view) ? r->cells : NULL;
 }
+
+const void *cvr__renderer_method_state(const cvr_renderer *r) { return (r && r->have_view) ? r->m : NULL; }
 
 cvr_status cvr__renderer_query_vertex(const cvr_renderer *r, size_t cell, int corner, double *thickness,
                                       double *value, int *kind)

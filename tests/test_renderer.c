@@ -229,7 +229,7 @@ static void test_all_synthetic(void **state)
                 assert_int_equal(c.cells_drawn, cvr_grid_num_cells(g));
                 assert_int_equal(c.views, 1);
                 assert_int_equal(c.draws, 1);
-                assert_int_equal(c.structure_builds, m == CVR_METHOD_FACES_DEPTH ? 1 : 0);
+                assert_int_equal(c.structure_builds, m == CVR_METHOD_DEPTHLESS ? 0 : 1);
                 assert_true(t.sort_s >= 0.0 && t.structures_s >= 0.0 && t.render_s > 0.0 && t.load_s >= 0.0);
                 cvr_grid_destroy(g);
             }

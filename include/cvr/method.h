@@ -24,6 +24,14 @@
  *                     (1 − exp(−τ(avg)·d/u))·opacity, blend SA, MSA, back to front. Every interior
  *                     face is drawn twice (once per cell), so each pixel of a cell gets two layers:
  *                     intensity (and opacity) scaling is how the user compensates, as the paper says.
+ *   splat       (2.3) per view: each cell's projected convex hull (thickness 0, own value; coalesced
+ *                     corners their depth separation and averaged value, as faces-depth) and its
+ *                     centroid (average of the 8 corners) projected, with the length of the
+ *                     viewing ray's chord through the cell there and the mean of the scalars at
+ *                     the chord's ends; drawn as a fan from the centroid, colour TF(value)·intensity,
+ *                     alpha (1 − exp(−τ·d/u))·opacity, SA, MSA, back to front, one layer per
+ *                     cell. splat_overlap F > 0 (the variant the paper suggests) pushes each hull
+ *                     vertex to centroid + (1 + F)(vertex − centroid) so neighbouring splats overlap.
  *
  * Cells drawn: those in the visibility order (IBLANKed cells are left out by cvr/order.h), for
  * which select[c] != 0 (select NULL = all), and — in perspective — with all 8 corners at least
@@ -51,6 +59,7 @@ extern "C" {
 typedef enum cvr_method_id {
     CVR_METHOD_DEPTHLESS = 0,   /* section 2.1 */
     CVR_METHOD_FACES_DEPTH = 1, /* section 2.2 */
+    CVR_METHOD_SPLAT = 2,       /* section 2.3 */
     CVR_METHOD_COUNT
 } cvr_method_id;
 
@@ -77,9 +86,11 @@ typedef struct cvr_render_opts {
     cvr_depthless_variant variant;
     cvr_order_method order;
     float background[4];   /* RGBA in [0, 1] (default opaque black) */
+    double splat_overlap;  /* splat only: hull pushed out from the centroid by this factor,
+                            * 0 <= F <= 10 (default 0: the plain silhouette) */
 } cvr_render_opts;
 #define CVR_RENDER_OPTS_INIT \
-    {CVR_METHOD_DEPTHLESS, 1.0, 1.0, 0.0, CVR_DEPTHLESS_ADDITIVE, CVR_ORDER_BFSDFS, {0.0f, 0.0f, 0.0f, 1.0f}}
+    {CVR_METHOD_DEPTHLESS, 1.0, 1.0, 0.0, CVR_DEPTHLESS_ADDITIVE, CVR_ORDER_BFSDFS, {0.0f, 0.0f, 0.0f, 1.0f}, 0.0}
 
 /* Default unit distance of a grid: its bounding-box diagonal / 8 (so that, at the default TF's
  * opacity 1 per unit, a ray across the whole grid sees an optical depth of about 8);

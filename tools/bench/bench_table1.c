@@ -1,5 +1,5 @@
-/* bench_table1.c — the paper's Table 1 (section 6) for the depthless (2.1) and faces-with-depth
- * (2.2) methods: visibility sort, making data structures, single-pass rendering, on the blunt fin
+/* bench_table1.c — the paper's Table 1 (section 6) for the depthless (2.1), faces-with-depth
+ * (2.2) and silhouette-splat (2.3) methods: visibility sort, making data structures, single-pass rendering, on the blunt fin
  * (density) and LOx post (velocity magnitude) at 512 × 512, median over several views, with 1 and
  * 2 raster threads, beside the paper's SGI VGX seconds. Synthetic grids of the same cell counts
  * stand in when the NASA files are absent. Omits the multi-pass column (section 3.2). */
@@ -16,10 +16,13 @@
 static const double views[NVIEWS][2] = {{30, 20}, {-60, 35}, {120, 10}, {200, -25}, {75, 60}, {-150, 5}, {10, -50}};
 
 typedef struct paper_row { double sort, structures, render; } paper_row;
-/* Table 1, CPU seconds on a uniprocessor SGI VGX: [grid][method]; structures < 0 means "—". */
-static const paper_row paper[2][2] = {
-    {{0.64, -1.0, 1.14}, {0.64, 6.63, 2.94}},  /* blunt fin */
-    {{1.65, -1.0, 3.02}, {1.65, 21.76, 10.99}}, /* post */
+/* Table 1, CPU seconds on a uniprocessor SGI VGX: [grid][method]; structures < 0 means "—".
+ * The paper never split splatting's structures from its rendering: its render column is both,
+ * so our splat ratio for render divides by structures + render. */
+#define NMETHODS 3
+static const paper_row paper[2][NMETHODS] = {
+    {{0.64, -1.0, 1.14}, {0.64, 6.63, 2.94}, {0.64, -1.0, 7.74}},   /* blunt fin */
+    {{1.65, -1.0, 3.02}, {1.65, 21.76, 10.99}, {1.65, -1.0, 22.98}}, /* post */
 };
 
 static int cmp_d(const void *a, const void *b)
@@ -84,7 +87,8 @@ static cvr_grid *load(cvr_ctx *ctx, int which, char *label, size_t lsz)
 int main(void)
 {
     printf("Table 1 (Van Gelder & Wilhelms 1993): %dx%d, 8-bit framebuffer, default TF, median of %d views;\n"
-           "wall-clock seconds here vs CPU seconds on the SGI VGX; 'x' = VGX time / ours.\n", W, H, NVIEWS);
+           "wall-clock seconds here vs CPU seconds on the SGI VGX; 'x' = VGX time / ours (splat: the VGX\n"
+           "render column is structures + render, so its render x divides by our structs + render).\n", W, H, NVIEWS);
     machine();
     cvr_ctx *ctx = NULL;
     if (cvr_ctx_create(&ctx) != CVR_OK) return 2;
@@ -111,7 +115,7 @@ int main(void)
         printf("\n%s: %zu cells\n", label, cvr_grid_num_cells(g));
         printf("  %-12s %3s  %9s %9s %9s %9s   %-26s %s\n", "method", "thr", "sort", "structs", "render",
                "new view", "VGX sort/structs/render", "x (sort, structs, render)");
-        for (int m = 0; m < 2; m++) {
+        for (int m = 0; m < NMETHODS; m++) {
             cvr_renderer *r = NULL;
             if (cvr_renderer_create(ctx, g, (cvr_method_id)m, &r) != CVR_OK) {
                 printf("error: %s\n", cvr_ctx_errmsg(ctx));
@@ -148,8 +152,10 @@ int main(void)
                 const paper_row *p = &paper[which][m];
                 char vgx[64], ratio[96];
                 if (p->structures < 0) {
+                    /* splat: the paper's render includes its structures */
+                    double ours = m == CVR_METHOD_SPLAT ? mb + mr : mr;
                     snprintf(vgx, sizeof vgx, "%.2f / - / %.2f", p->sort, p->render);
-                    snprintf(ratio, sizeof ratio, "%.0fx, -, %.0fx", p->sort / ms, p->render / mr);
+                    snprintf(ratio, sizeof ratio, "%.0fx, -, %.0fx", p->sort / ms, p->render / ours);
                 } else {
                     snprintf(vgx, sizeof vgx, "%.2f / %.2f / %.2f", p->sort, p->structures, p->render);
                     snprintf(ratio, sizeof ratio, "%.0fx, %.0fx, %.0fx", p->sort / ms, p->structures / mb, p->render / mr);
@@ -157,7 +163,7 @@ int main(void)
                 printf("  %-12s %3d  %9.4f %9.4f %9.4f %9.4f   %-26s %s\n", cvr_method_name((cvr_method_id)m), thr,
                        ms, mb, mr, mn, vgx, ratio);
                 /* The targets, blunt fin, single-threaded. */
-                if (which == 0 && thr == 1 && strstr(label, "synthetic") == NULL) {
+                if (which == 0 && thr == 1 && m != CVR_METHOD_SPLAT && strstr(label, "synthetic") == NULL) {
                     double lim = m == 0 ? 0.033 : 0.150;
                     int ok = mn < lim;
                     fails += !ok;

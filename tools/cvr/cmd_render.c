@@ -1,5 +1,5 @@
 /* cmd_render.c — `cvr render`: volume-render a grid with one of the paper's projection methods
- * (depthless faces §2.1, faces with depth §2.2) in visibility order (§3.1) through the emulated
+ * (depthless faces §2.1, faces with depth §2.2, silhouette splatting §2.3) in visibility order (§3.1) through the emulated
  * VGX pipeline, to PNG or EXR; --timings prints Table 1's columns (§6), --stats the pipeline's
  * precision counters. Omits multi-pass blending (§3.2) and banding/box selection (§4, §5). */
 #define _GNU_SOURCE
@@ -14,9 +14,9 @@ void help_render(FILE *out)
 {
     fprintf(out,
             "usage: cvr render (--xyz FILE [--q FILE] [--function N] | --grid NAME[:NIxNJxNK])\n"
-            "                  --method depthless|faces-depth [view options] -o OUT.png|OUT.exr\n"
+            "                  --method depthless|faces-depth|splat [view options] -o OUT.png|OUT.exr\n"
             "                  [--tf FILE] [--unit-distance U] [--intensity S] [--opacity S]\n"
-            "                  [--variant additive|opacity] [--framebuffer u8|f32|both]\n"
+            "                  [--variant additive|opacity] [--splat-overlap F] [--framebuffer u8|f32|both]\n"
             "                  [--order bfsdfs|centroid] [--threads N] [--background R,G,B,A]\n"
             "                  [--timings] [--stats]\n\n"
             "Draws the grid's cells back to front in visibility order as Gouraud-shaded faces,\n"
@@ -27,9 +27,13 @@ void help_render(FILE *out)
             "  faces-depth  per view, thickness and averaged value at each cell vertex (section 2.2);\n"
             "               each cell's 6 faces with alpha (1 - exp(-tau d/U)) * opacity, SA,MSA.\n"
             "               Interior faces are drawn twice (once per cell): scale --intensity and\n"
-            "               --opacity to compensate.\n\n" CLI_GRID_HELP CLI_VIEW_HELP
+            "               --opacity to compensate.\n"
+            "  splat        per view, each cell's projected silhouette (convex hull, thickness 0)\n"
+            "               and its centroid with the thickness and average value along the ray\n"
+            "               through it (section 2.3), drawn as a fan, SA,MSA, one layer per cell;\n"
+            "               --splat-overlap F pushes the hull out from the centroid by (1 + F).\n\n" CLI_GRID_HELP CLI_VIEW_HELP
             "rendering:\n"
-            "  --method M          depthless or faces-depth (required)\n"
+            "  --method M          depthless, faces-depth or splat (required)\n"
             "  --tf FILE           transfer function file (default: blue-green-red, opacity 0..1,\n"
             "                      normalized to the grid's scalar range)\n"
             "  --unit-distance U   U in 1 - exp(-tau d/U), world units (default: the grid's\n"
@@ -37,6 +41,8 @@ void help_render(FILE *out)
             "  --intensity S       colour scale (default 1)\n"
             "  --opacity S         opacity scale (default 1)\n"
             "  --variant V         depthless only: additive (default) or opacity\n"
+            "  --splat-overlap F   splat only: hull vertex' = centroid + (1 + F)(vertex - centroid),\n"
+            "                      0 <= F <= 10 (default 0: the plain silhouette)\n"
             "  --order M           visibility order: bfsdfs (default) or centroid\n"
             "  --framebuffer F     u8 (the VGX's 8 bits), f32 (float shadow buffer) or both; default\n"
             "                      u8 for .png, f32 for .exr. A .png is written from the u8 buffer and\n"
@@ -60,6 +66,7 @@ enum {
     OPT_INTENSITY,
     OPT_OPACITY,
     OPT_VARIANT,
+    OPT_SPLAT_OVERLAP,
     OPT_FB,
     OPT_ORDER,
     OPT_THREADS,
@@ -117,6 +124,7 @@ int cmd_render(int argc, char **argv)
                                              {"intensity", required_argument, 0, OPT_INTENSITY},
                                              {"opacity", required_argument, 0, OPT_OPACITY},
                                              {"variant", required_argument, 0, OPT_VARIANT},
+                                             {"splat-overlap", required_argument, 0, OPT_SPLAT_OVERLAP},
                                              {"framebuffer", required_argument, 0, OPT_FB},
                                              {"order", required_argument, 0, OPT_ORDER},
                                              {"threads", required_argument, 0, OPT_THREADS},
@@ -158,6 +166,13 @@ int cmd_render(int argc, char **argv)
                 return 2;
             }
             break;
+        case OPT_SPLAT_OVERLAP:
+            if (cli_parse_double("render", "--splat-overlap", optarg, &ro.splat_overlap)) return 2;
+            if (!(ro.splat_overlap >= 0.0 && ro.splat_overlap <= 10.0)) {
+                cli_error("render", "--splat-overlap: must be in [0, 10], got '%s'", optarg);
+                return 2;
+            }
+            break;
         case OPT_FB:
             if (!strcmp(optarg, "u8")) fbmode = CVR_FB_U8;
             else if (!strcmp(optarg, "f32")) fbmode = CVR_FB_F32;
@@ -195,7 +210,7 @@ int cmd_render(int argc, char **argv)
         return 2;
     }
     if (!method) {
-        cli_error("render", "--method depthless|faces-depth is required");
+        cli_error("render", "--method depthless|faces-depth|splat is required");
         return 2;
     }
     if (!outpath) {

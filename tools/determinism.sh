@@ -1,0 +1,49 @@
+#!/bin/sh
+# determinism.sh — builds cvr with gcc and clang at -O0 and -O3 side by side and checks that
+# the same inputs give the same bytes: a raster scene (data/scenes/pipeline.txt), renders of
+# synthetic grids with every method, and the blunt fin when the NASA files are present.
+# Also compares 1 thread against 2. Exit status 0 when all outputs are identical.
+set -eu
+cd "$(dirname "$0")/.."
+OUT=build-determinism/out
+rm -rf "$OUT"; mkdir -p "$OUT"
+configs="gcc:-O0 gcc:-O3 clang:-O0 clang:-O3"
+for c in $configs; do
+    cc=${c%%:*}; opt=${c#*:}
+    make -s CC="$cc" OPT="$opt" BUILD="build-determinism/$cc$opt" build-determinism/$cc$opt/cvr >/dev/null
+done
+DATA=${CVR_DATA:-../shared/data}
+methods=$(build-determinism/gcc-O0/cvr help render | sed -n 's/.*--method \([a-z|-]*\).*/\1/p' | head -1 | tr '|' ' ')
+[ -n "$methods" ] || methods="depthless faces-depth"
+jobs=""
+add() { jobs="$jobs
+$1"; }
+add "raster data/scenes/pipeline.txt --framebuffer both -o @.png"
+add "raster data/scenes/pipeline.txt --framebuffer f32 -o @.exr"
+for m in $methods; do
+    case $m in raycast) size=48x40 ;; *) size=96x80 ;; esac
+    add "render --grid ogrid:7x17x4 --method $m --size $size --azimuth 25 --elevation 35 -o @.png"
+    add "render --grid warped:6x5x4 --method $m --size $size --perspective 40 --azimuth 200 -o @.png"
+done
+if [ -r "$DATA/bluntfinxyz.bin" ]; then
+    add "render --xyz $DATA/bluntfinxyz.bin --q $DATA/bluntfinq.bin --method faces-depth --size 256x256 -o @.png"
+fi
+fail=0; n=0
+echo "$jobs" | while IFS= read -r job; do
+    [ -n "$job" ] || continue
+    n=$((n + 1)); ref=""
+    for c in $configs; do
+        for t in 1 2; do
+            cc=${c%%:*}; opt=${c#*:}
+            ext=$(echo "$job" | sed -n 's/.*@\(\.[a-z]*\).*/\1/p')
+            f="$OUT/job$n-$cc$opt-t$t$ext"
+            cmd=$(echo "$job" | sed "s|@\.[a-z]*|$f|")
+            # shellcheck disable=SC2086
+            build-determinism/$cc$opt/cvr $cmd --threads $t >/dev/null
+            if [ -z "$ref" ]; then ref=$f; elif ! cmp -s "$ref" "$f"; then
+                echo "DIFFERENT: $f vs $ref  ($job)"; exit 1
+            fi
+        done
+    done
+    echo "identical x8 (gcc/clang, -O0/-O3, 1/2 threads): $job"
+done
