@@ -87,7 +87,8 @@ static inline void xform(const ray *r, size_t p, double out[3])
 typedef struct tfc {
     int n;
     const cvr_tf_point *p;
-    double inv_u;
+    double inv_u; /* opacity scale / unit distance */
+    double gain;  /* intensity */
 } tfc;
 
 /* Colour and extinction at scalar s, using interval j (T4 of transfer.c: clamped outside). */
@@ -96,21 +97,22 @@ static void tf_at(const tfc *tf, int j, double s, double c[4])
     const cvr_tf_point *p = tf->p;
     if (j < 0 || j >= tf->n - 1) {
         const cvr_tf_point *q = j < 0 ? &p[0] : &p[tf->n - 1];
-        c[0] = q->r, c[1] = q->g, c[2] = q->b, c[3] = q->opacity * tf->inv_u;
+        c[0] = q->r * tf->gain, c[1] = q->g * tf->gain, c[2] = q->b * tf->gain, c[3] = q->opacity * tf->inv_u;
         return;
     }
     double w = (s - p[j].s) / (p[j + 1].s - p[j].s);
     if (w < 0.0) w = 0.0;
     if (w > 1.0) w = 1.0;
-    c[0] = p[j].r + w * (p[j + 1].r - p[j].r);
-    c[1] = p[j].g + w * (p[j + 1].g - p[j].g);
-    c[2] = p[j].b + w * (p[j + 1].b - p[j].b);
+    c[0] = (p[j].r + w * (p[j + 1].r - p[j].r)) * tf->gain;
+    c[1] = (p[j].g + w * (p[j + 1].g - p[j].g)) * tf->gain;
+    c[2] = (p[j].b + w * (p[j + 1].b - p[j].b)) * tf->gain;
     c[3] = (p[j].opacity + w * (p[j + 1].opacity - p[j].opacity)) * tf->inv_u;
 }
 
 typedef struct acc {
     double rgb[3], T;
     double tmin;
+    double tpos; /* distance reached so far (R9) */
     int done;
     uint64_t pieces, tets, entries, lost;
 } acc;
@@ -241,6 +243,7 @@ static void walk(const cvr_raycaster *rc, const ray *r, const tfc *tf, const btr
     int t = b->tet, fin = b->face;
     double t_in, s_in;
     face_point(f, &t_in, &s_in);
+    if (t_in < a->tpos) t_in = a->tpos;
     size_t guard = 6 * rc->ncells + 8;
     a->entries++;
     while (!a->done) {
@@ -287,6 +290,16 @@ static void walk(const cvr_raycaster *rc, const ray *r, const tfc *tf, const btr
         *f = nf;
         double t_out, s_out;
         face_point(f, &t_out, &s_out);
+        /* R9: distance never runs backwards along a ray. A face (nearly) containing the ray has
+         * an ill-conditioned crossing point: it may land anywhere on the overlap, and out of
+         * order. Each computed point (t, s) is still a point of the ray with its field value, so
+         * a point behind the current one is dropped (the walk keeps (t_in, s_in)): lengths
+         * telescope to the exact path and a linear field stays exact. */
+        if (t_out < t_in) {
+            t_out = t_in;
+            s_out = s_in;
+        }
+        a->tpos = t_out;
         a->tets++;
         segment(a, tf, t_in, s_in, t_out, s_out);
         t_in = t_out, s_in = s_out;
@@ -381,6 +394,7 @@ static void acc_init(acc *a, double tmin)
     memset(a, 0, sizeof *a);
     a->T = 1.0;
     a->tmin = tmin;
+    a->tpos = -INFINITY;
 }
 
 /* R7: premultiplied result over the straight background: rgb = I + T bg.rgb bg.a,
@@ -504,8 +518,12 @@ size_t cvr_raycaster_num_boundary_tris(const cvr_raycaster *rc) { return rc ? rc
 
 static cvr_status check_opts(cvr_ctx *ctx, const char *fn, const cvr_raycast_opts *o)
 {
-    if (!(o->unit_distance > 0.0) || !isfinite(o->unit_distance))
-        return cvr__error(ctx, CVR_ERR_ARG, "%s: unit distance must be a finite number > 0, got %g", fn, o->unit_distance);
+    if (!isfinite(o->unit_distance))
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: unit distance must be finite (<= 0 for the default), got %g", fn,
+                          o->unit_distance);
+    if (!(o->intensity >= 0.0) || !isfinite(o->intensity) || !(o->opacity >= 0.0) || !isfinite(o->opacity))
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: intensity and opacity scales must be finite and >= 0, got %g, %g", fn,
+                          o->intensity, o->opacity);
     if (o->supersample < 1 || o->supersample > 16)
         return cvr__error(ctx, CVR_ERR_ARG, "%s: supersample must be in 1..16, got %d", fn, o->supersample);
     if (o->threads < 0 || o->threads > 256)
@@ -517,6 +535,16 @@ static cvr_status check_opts(cvr_ctx *ctx, const char *fn, const cvr_raycast_opt
     if (!(o->min_transmittance >= 0.0 && o->min_transmittance < 1.0))
         return cvr__error(ctx, CVR_ERR_ARG, "%s: min_transmittance must be in [0, 1), got %g", fn, o->min_transmittance);
     return CVR_OK;
+}
+
+/* R10: unit distance <= 0 means the grid's bounding-box diagonal / 8 (1 for an empty box). */
+static double unit_distance(const cvr_raycaster *rc, double u)
+{
+    if (u > 0.0) return u;
+    double lo[3], hi[3];
+    cvr_grid_bounds(rc->g, lo, hi);
+    double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    return d > 0.0 ? d / 8.0 : 1.0;
 }
 
 static void stats_add(cvr_raycast_stats *s, const acc *a)
@@ -547,7 +575,7 @@ cvr_status cvr_raycaster_trace(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_
     r.base = rc->xyz;
     shear_setup(&r, d);
     memcpy(r.o, origin, sizeof r.o);
-    tfc t = {(int)cvr_tf_num_points(tf), cvr_tf_points_abs(tf), 1.0 / o.unit_distance};
+    tfc t = {(int)cvr_tf_num_points(tf), cvr_tf_points_abs(tf), o.opacity / unit_distance(rc, o.unit_distance), o.intensity};
     hit *hits = malloc((rc->nbt ? rc->nbt : 1) * sizeof *hits);
     if (!hits) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", fn);
     acc a;
@@ -738,10 +766,11 @@ cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr
     double t0 = now_s();
     job jb;
     memset(&jb, 0, sizeof jb);
-    jb.rc = rc, jb.cam = cam, jb.o = &o;
+    jb.rc = rc, jb.cam = cam, jb.o = &o, jb.img = out;
     jb.tf.n = (int)cvr_tf_num_points(tf);
     jb.tf.p = cvr_tf_points_abs(tf);
-    jb.tf.inv_u = 1.0 / o.unit_distance;
+    jb.tf.inv_u = o.opacity / unit_distance(rc, o.unit_distance);
+    jb.tf.gain = o.intensity;
     jb.ntx = (cam->width + TILE - 1) / TILE;
     jb.nty = (cam->height + TILE - 1) / TILE;
     double *sheared = NULL;

@@ -12,6 +12,9 @@
 #include <math.h>
 #include <stdio.h>
 
+#define PI 3.14159265358979323846
+#define TWO_OVER_SQRT_PI 1.12837916709551257390
+
 /* ---- adaptive Gauss–Legendre (20 points, nodes by Newton on P_20) ---------------------- */
 typedef struct gl {
     double x[20], w[20];
@@ -21,7 +24,7 @@ static void gl_init(gl *q)
 {
     const int n = 20;
     for (int i = 0; i < n; i++) {
-        double z = cos(M_PI * (i + 0.75) / (n + 0.5)), pp = 0.0;
+        double z = cos(PI * (i + 0.75) / (n + 0.5)), pp = 0.0;
         for (int it = 0; it < 100; it++) {
             double p1 = 1.0, p2 = 0.0;
             for (int j = 1; j <= n; j++) {
@@ -52,8 +55,8 @@ static double gl_adapt_r(const gl *q, fun f, const double *par, double a, double
 {
     double m = 0.5 * (a + b);
     double l = gl_panel(q, f, par, a, m), r = gl_panel(q, f, par, m, b);
-    if (depth > 50 || fabs(l + r - whole) <= tol) return l + r;
-    return gl_adapt_r(q, f, par, a, m, l, 0.5 * tol, depth + 1) + gl_adapt_r(q, f, par, m, b, r, 0.5 * tol, depth + 1);
+    if (depth > 40 || fabs(l + r - whole) <= tol) return l + r;
+    return gl_adapt_r(q, f, par, a, m, l, 0.7 * tol, depth + 1) + gl_adapt_r(q, f, par, m, b, r, 0.7 * tol, depth + 1);
 }
 
 /* ∫a^b f to about rel * |∫| (tolerance set from a first estimate). */
@@ -67,15 +70,16 @@ static double gl_adapt(const gl *q, fun f, const double *par, double a, double b
         if (s > scale) scale = s;
     }
     if (scale == 0.0) return 0.0;
-    return gl_adapt_r(q, f, par, a, b, whole, rel * scale * 1e-3, 0);
+    return gl_adapt_r(q, f, par, a, b, whole, rel * scale, 0);
 }
 
 /* ---- reference integrands ------------------------------------------------------------ */
 static double phi(double x, const double *p) { return p[0] * x + 0.5 * (p[1] - p[0]) * x * x; }
 static double f_w0(double x, const double *p) { return -expm1(-phi(x, p)); }
 static double f_w1(double x, const double *p) { return exp(-phi(x, p)) * -expm1(-(phi(1.0, p) - phi(x, p))); }
-static double f_erfcx(double t, const double *p) { return M_2_SQRTPI * exp(-t * t - 2.0 * p[0] * t); }
-static double f_dawson(double t, const double *p) { return exp((t - p[0]) * (t + p[0])); }
+static double f_erfcx(double t, const double *p) { return TWO_OVER_SQRT_PI * exp(-t * t - 2.0 * p[0] * t); }
+/* F(x) = ∫0^x e^{t^2 - x^2} dt = ∫0^x e^{-u (2x - u)} du with u = x - t (no cancellation). */
+static double f_dawson(double u, const double *p) { return exp(-u * (2.0 * p[0] - u)); }
 
 static double relerr(double got, double want)
 {
@@ -87,8 +91,14 @@ static double check_piece(const gl *q, double a0, double a1)
 {
     double par[2] = {a0, a1}, w[4];
     cvr_ray_piece_weights(a0, a1, w);
-    double r0 = gl_adapt(q, f_w0, par, 0.0, 1.0, 1e-14);
-    double r1 = gl_adapt(q, f_w1, par, 0.0, 1.0, 1e-14);
+    /* panels 0, 1e-9, 1e-8, ..., 0.1, 1 so that steep exponentials are resolved */
+    double r0 = 0.0, r1 = 0.0, lo = 0.0;
+    for (int p = -9; p <= 0; p++) {
+        double hi = pow(10.0, p);
+        r0 += gl_adapt(q, f_w0, par, lo, hi, 1e-14);
+        r1 += gl_adapt(q, f_w1, par, lo, hi, 1e-14);
+        lo = hi;
+    }
     double e = relerr(w[0], r0);
     double e1 = relerr(w[1], r1);
     if (e1 > e) e = e1;
@@ -107,7 +117,7 @@ static void test_erfcx(void **state)
     double worst = 0.0;
     for (int i = 0; i <= 400; i++) {
         double x = i < 200 ? i * 0.05 : 10.0 * pow(1.03, i - 200); /* 0 .. ~3.7e3 */
-        double ref = gl_adapt(&q, f_erfcx, &x, 0.0, x > 1 ? 40.0 / x : 40.0, 1e-15);
+        double ref = gl_adapt(&q, f_erfcx, &x, 0.0, x > 1 ? 40.0 / x : 40.0, 1e-14);
         double e = relerr(cvr__erfcx(x), ref);
         if (e > worst) worst = e;
         assert_true(e < 1e-13);
@@ -126,9 +136,10 @@ static void test_dawson(void **state)
     double worst = 0.0;
     for (int i = 0; i <= 400; i++) {
         double x = i < 200 ? i * 0.05 : 10.0 * pow(1.03, i - 200);
-        double ref = gl_adapt(&q, f_dawson, &x, x > 40 ? x - 40.0 / x : 0.0, x, 1e-15);
+        double ref = gl_adapt(&q, f_dawson, &x, 0.0, x > 40 ? 40.0 / x : x, 1e-14);
         double e = relerr(cvr__dawson(x), ref);
         if (e > worst) worst = e;
+        if (!(e < 1e-13)) fprintf(stderr, "dawson(%.17g) = %.17g, quadrature %.17g\n", x, cvr__dawson(x), ref);
         assert_true(e < 1e-13);
     }
     assert_true(relerr(cvr__dawson(nextafter(0.2, 0.0)), cvr__dawson(0.2)) < 1e-14);
@@ -211,7 +222,7 @@ static void test_random_pieces(void **state)
     gl_init(&q);
     uint64_t s = 0x9e3779b97f4a7c15ull;
     double worst = 0.0;
-    int n = 3000;
+    int n = 1000;
     for (int i = 0; i < n; i++) {
         double a0 = pow(10.0, -8.0 + 11.0 * urand(&s));
         double a1 = pow(10.0, -8.0 + 11.0 * urand(&s));

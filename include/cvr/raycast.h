@@ -43,7 +43,8 @@ extern "C" {
 #endif
 
 typedef struct cvr_raycast_opts {
-    double unit_distance;     /* u > 0: tau = opacity / u per world unit */
+    double unit_distance;     /* u: tau = opacity / u per world unit; <= 0: the grid's default,
+                               * bounding-box diagonal / 8 (as cvr_renderer_default_unit_distance) */
     int supersample;          /* 1..16: n x n rays per pixel, box filter */
     int threads;              /* 0 = all online cores, else 1..256 (rows are shared out) */
     double background[4];     /* straight (not premultiplied) RGBA, each in [0, 1] */
@@ -52,8 +53,10 @@ typedef struct cvr_raycast_opts {
      * thread): rows_done of rows_total. The library itself never prints. */
     void (*progress)(void *user, int rows_done, int rows_total);
     void *progress_user;
+    double intensity; /* >= 0: scale of the TF colour (render's intensity), not clamped */
+    double opacity;   /* >= 0: scale of the TF extinction (render's opacity) */
 } cvr_raycast_opts;
-#define CVR_RAYCAST_OPTS_INIT {1.0, 1, 0, {0.0, 0.0, 0.0, 0.0}, 1e-12, NULL, NULL}
+#define CVR_RAYCAST_OPTS_INIT {1.0, 1, 0, {0.0, 0.0, 0.0, 0.0}, 1e-12, NULL, NULL, 1.0, 1.0}
 
 typedef struct cvr_raycast_stats {
     uint64_t rays;     /* rays cast */
@@ -77,9 +80,9 @@ size_t cvr_raycaster_num_boundary_tris(const cvr_raycaster *rc);
 /* Render the view into *out (allocated here as CVR_PIXEL_F32, cam->width x cam->height; free
  * with cvr_image_free). A normalized tf must be bound with cvr_tf_set_range first. opts NULL =
  * CVR_RAYCAST_OPTS_INIT; stats may be NULL. Errors: CVR_ERR_ARG (NULL, bad option: unit
- * distance <= 0 or not finite, supersample outside 1..16, threads outside 0..256, background or
- * min_transmittance out of range, camera size outside 1..16384), CVR_ERR_NOMEM, CVR_ERR_STATE
- * (a worker thread could not be started). */
+ * distance not finite, supersample outside 1..16, threads outside 0..256, background,
+ * min_transmittance, intensity or opacity out of range, camera size outside 1..16384),
+ * CVR_ERR_NOMEM. (Threads that cannot be started leave their rows to the others.) */
 cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_tf *tf, const cvr_camera *cam,
                                 const cvr_raycast_opts *opts, cvr_image *out, cvr_raycast_stats *stats);
 
