@@ -78,56 +78,88 @@ double cvr__dawson(double x)
     return INV_SQRT_PI * exp(-xp * xp) * sum;
 }
 
+/* Reciprocals 1/n, n = 0..159 (entry 0 unused): loops multiply instead of divide. */
+static const double inv_n[160] = {
+    0.0,
+    1.0 / 1, 1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5, 1.0 / 6, 1.0 / 7, 1.0 / 8,
+    1.0 / 9, 1.0 / 10, 1.0 / 11, 1.0 / 12, 1.0 / 13, 1.0 / 14, 1.0 / 15, 1.0 / 16,
+    1.0 / 17, 1.0 / 18, 1.0 / 19, 1.0 / 20, 1.0 / 21, 1.0 / 22, 1.0 / 23, 1.0 / 24,
+    1.0 / 25, 1.0 / 26, 1.0 / 27, 1.0 / 28, 1.0 / 29, 1.0 / 30, 1.0 / 31, 1.0 / 32,
+    1.0 / 33, 1.0 / 34, 1.0 / 35, 1.0 / 36, 1.0 / 37, 1.0 / 38, 1.0 / 39, 1.0 / 40,
+    1.0 / 41, 1.0 / 42, 1.0 / 43, 1.0 / 44, 1.0 / 45, 1.0 / 46, 1.0 / 47, 1.0 / 48,
+    1.0 / 49, 1.0 / 50, 1.0 / 51, 1.0 / 52, 1.0 / 53, 1.0 / 54, 1.0 / 55, 1.0 / 56,
+    1.0 / 57, 1.0 / 58, 1.0 / 59, 1.0 / 60, 1.0 / 61, 1.0 / 62, 1.0 / 63, 1.0 / 64,
+    1.0 / 65, 1.0 / 66, 1.0 / 67, 1.0 / 68, 1.0 / 69, 1.0 / 70, 1.0 / 71, 1.0 / 72,
+    1.0 / 73, 1.0 / 74, 1.0 / 75, 1.0 / 76, 1.0 / 77, 1.0 / 78, 1.0 / 79, 1.0 / 80,
+    1.0 / 81, 1.0 / 82, 1.0 / 83, 1.0 / 84, 1.0 / 85, 1.0 / 86, 1.0 / 87, 1.0 / 88,
+    1.0 / 89, 1.0 / 90, 1.0 / 91, 1.0 / 92, 1.0 / 93, 1.0 / 94, 1.0 / 95, 1.0 / 96,
+    1.0 / 97, 1.0 / 98, 1.0 / 99, 1.0 / 100, 1.0 / 101, 1.0 / 102, 1.0 / 103, 1.0 / 104,
+    1.0 / 105, 1.0 / 106, 1.0 / 107, 1.0 / 108, 1.0 / 109, 1.0 / 110, 1.0 / 111, 1.0 / 112,
+    1.0 / 113, 1.0 / 114, 1.0 / 115, 1.0 / 116, 1.0 / 117, 1.0 / 118, 1.0 / 119, 1.0 / 120,
+    1.0 / 121, 1.0 / 122, 1.0 / 123, 1.0 / 124, 1.0 / 125, 1.0 / 126, 1.0 / 127, 1.0 / 128,
+    1.0 / 129, 1.0 / 130, 1.0 / 131, 1.0 / 132, 1.0 / 133, 1.0 / 134, 1.0 / 135, 1.0 / 136,
+    1.0 / 137, 1.0 / 138, 1.0 / 139, 1.0 / 140, 1.0 / 141, 1.0 / 142, 1.0 / 143, 1.0 / 144,
+    1.0 / 145, 1.0 / 146, 1.0 / 147, 1.0 / 148, 1.0 / 149, 1.0 / 150, 1.0 / 151, 1.0 / 152,
+    1.0 / 153, 1.0 / 154, 1.0 / 155, 1.0 / 156, 1.0 / 157, 1.0 / 158, 1.0 / 159,
+};
+
+static inline double inv(int n) { return n < 160 ? inv_n[n] : 1.0 / n; }
+
 /* Moments M_m(a) = ∫0^1 x^m e^{-a x} dx for m = 0..mmax (mmax <= 40), a >= 0.
  * S3: M_m = (m M_{m-1} - e^{-a}) / a is stable upward while m <= a and downward
  * (M_{m-1} = (a M_m + e^{-a}) / m) while m > a; the downward start comes from the positive
  * series M_top = e^{-a} sum_j a^j top!/(top+j+1)!, top >= 2a + 8 so its ratio is below 1/2. */
-static void moments(double a, int mmax, double *M)
+static void moments(double a, double m0, double ea, int mmax, double *M)
 {
     if (a == 0.0) {
-        for (int m = 0; m <= mmax; m++) M[m] = 1.0 / (m + 1);
+        for (int m = 0; m <= mmax; m++) M[m] = inv(m + 1);
         return;
     }
-    double ea = exp(-a);
     int mf = a < (double)mmax ? (int)a : mmax;
-    M[0] = -expm1(-a) / a;
-    for (int m = 1; m <= mf; m++) M[m] = ((double)m * M[m - 1] - ea) / a;
+    M[0] = m0;
+    double ia = 1.0 / a;
+    for (int m = 1; m <= mf; m++) M[m] = ((double)m * M[m - 1] - ea) * ia;
     if (mf >= mmax) return;
     int top = 2 * (int)a + 8;
     if (top < mmax) top = mmax;
-    double term = 1.0 / (top + 1), sum = term;
+    double term = inv(top + 1), sum = term;
     for (int j = 1; j < 200; j++) {
-        term *= a / (double)(top + j + 1);
+        term *= a * inv(top + j + 1);
         sum += term;
         if (term < 1e-18 * sum) break;
     }
     double cur = ea * sum;
     if (top == mmax) M[top] = cur;
     for (int m = top; m >= mf + 2; m--) {
-        cur = (a * cur + ea) / (double)m;
+        cur = (a * cur + ea) * inv(m);
         if (m - 1 <= mmax) M[m - 1] = cur;
     }
 }
 
 /* g1 = 1 - M_0(a) and g2 = M_0(a) - e^{-a}, both ~a/2 for small a (S4: series below 0.5:
- * g1 = sum_{i>=1} (-1)^{i+1} a^i/(i+1)!, g2 = sum_{i>=1} (-1)^{i+1} i a^i/(i+1)!). */
-static void g12(double a, double *g1, double *g2)
+ * g1 = sum_{i>=1} (-1)^{i+1} a^i/(i+1)!, g2 = sum_{i>=1} (-1)^{i+1} i a^i/(i+1)!); also
+ * M_0 and e^{-a} (below 0.5 as 1 - g1 and M_0 - g2: no cancellation, no libm call). */
+static void g12(double a, double *g1, double *g2, double *m0, double *ea)
 {
     if (a < 0.5) {
-        double u = a / 2.0, s1 = 0.0, s2 = 0.0;
+        double u = 0.5 * a, s1 = 0.0, s2 = 0.0;
         for (int i = 1; i < 40; i++) {
             s1 += u;
             s2 += i * u;
             if (fabs(u) * i < 1e-18 * s2) break;
-            u *= -a / (double)(i + 2);
+            u *= -a * inv(i + 2);
         }
         *g1 = s1;
         *g2 = s2;
+        *m0 = 1.0 - s1;
+        *ea = *m0 - s2;
         return;
     }
-    double m0 = -expm1(-a) / a;
-    *g1 = (a + expm1(-a)) / a;
-    *g2 = m0 - exp(-a);
+    double em = expm1(-a);
+    *m0 = -em / a;
+    *ea = 1.0 + em;
+    *g1 = (a + em) / a;
+    *g2 = *m0 - *ea;
 }
 
 /* I1: with x = s/D in [0,1], optical depth phi(x) = a0 x + k x^2/2 (k = a1 - a0) and colour
@@ -146,7 +178,8 @@ void cvr_ray_piece_weights(double a0, double a1, double w[4])
     if (!(a0 > 0.0)) a0 = 0.0;
     if (!(a1 > 0.0)) a1 = 0.0;
     double phi1 = 0.5 * (a0 + a1);
-    double T = exp(-phi1);
+    double alpha = -expm1(-phi1);
+    double T = phi1 < 0.5 ? 1.0 - alpha : exp(-phi1); /* T >= 0.6: 1 - alpha is exact enough */
     double k = a1 - a0;
     double w0, w1;
     if (fabs(k) >= 1.0) {
@@ -161,8 +194,8 @@ void cvr_ray_piece_weights(double a0, double a1, double w[4])
         w0 = 1.0 - A;
         w1 = A - T;
     } else {
-        double g1, g2;
-        g12(a0, &g1, &g2);
+        double g1, g2, m0, ea;
+        g12(a0, &g1, &g2, &m0, &ea);
         w0 = g1;
         w1 = g2;
         if (k != 0.0) {
@@ -171,15 +204,14 @@ void cvr_ray_piece_weights(double a0, double a1, double w[4])
             int n = 0;
             while (n < 18) {
                 n++;
-                c *= hk / n;
+                c *= hk * inv(n);
                 if (fabs(c) < 1e-18 * scale) break;
             }
             double M[40];
-            moments(a0, 2 * n, M);
-            double ea = exp(-a0);
+            moments(a0, m0, ea, 2 * n, M);
             c = 1.0;
             for (int i = 1; i <= n; i++) {
-                c *= hk / i;
+                c *= hk * inv(i);
                 w0 -= c * M[2 * i];
                 w1 += c * (M[2 * i] - ea);
             }
@@ -189,6 +221,6 @@ void cvr_ray_piece_weights(double a0, double a1, double w[4])
     if (w1 < 0.0) w1 = 0.0;
     w[0] = w0;
     w[1] = w1;
-    w[2] = -expm1(-phi1);
+    w[2] = alpha;
     w[3] = T;
 }

@@ -1,4 +1,206 @@
-/* cmd_raycast.c — `cvr raycast` (being written). */
+/* cmd_raycast.c — `cvr raycast`: the reference oracle (exact ray integration in double
+ * precision, include/cvr/raycast.h) written as a float EXR or an 8-bit PNG, with a progress
+ * line on stderr when it runs longer than a second and stderr is a terminal. */
+#define _GNU_SOURCE
 #include "cli.h"
-int cmd_raycast(int argc, char **argv) { (void)argc; (void)argv; cli_error("raycast", "not yet implemented"); return 2; }
-void help_raycast(FILE *out) { fprintf(out, "cvr raycast: not yet implemented\n"); }
+#include "cli_view.h"
+#include <getopt.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <time.h>
+#include <unistd.h>
+
+void help_raycast(FILE *out)
+{
+    fprintf(out,
+            "usage: cvr raycast (--xyz FILE [--q FILE] [--function N] | --grid SPEC) [view options]\n"
+            "                   [--tf FILE] [--unit-distance U] [--intensity S] [--opacity S]\n"
+            "                   [--supersample N] [--threads N] [--background R,G,B,A]\n"
+            "                   [--min-transmittance T] [--stats] -o OUT.exr|OUT.png\n\n"
+            "The reference oracle: emission-absorption integrated exactly along each pixel's ray\n"
+            "(I = ∫ C tau exp(-∫ tau) ds, C and tau from the TF of the scalar; tau = opacity/U per\n"
+            "world unit) through the grid split into 6 tetrahedra per cell (scalar linear in each),\n"
+            "in double precision, composited over the background. Output: premultiplied RGBA, top\n"
+            "row first; .exr keeps 32-bit floats, .png rounds to 8 bits.\n\n" CLI_GRID_HELP CLI_VIEW_HELP
+            "oracle:\n"
+            "  --tf FILE            transfer function (default blue-green-red, opacity 0..1, normalized)\n"
+            "  --unit-distance U    world units per unit of opacity (default: bounding-box diagonal / 8)\n"
+            "  --intensity S        colour scale (default 1)\n"
+            "  --opacity S          extinction scale (default 1)\n"
+            "  --supersample N      N x N rays per pixel, box filter (1..16, default 1)\n"
+            "  --threads N          worker threads, 0 = all cores (default 0); the image does not\n"
+            "                       depend on it\n"
+            "  --background R,G,B,A straight RGBA in [0,1] (default 0,0,0,1 as cvr render)\n"
+            "  --min-transmittance T  stop a ray below transmittance T (default 1e-12; 0 = never)\n"
+            "  --stats              print rays, entries, tetrahedra, pieces and time to stdout\n"
+            "  -o FILE              output image (.exr or .png)\n");
+}
+
+enum { OPT_TF = 1, OPT_UNIT, OPT_SS, OPT_THREADS, OPT_BG, OPT_MINT, OPT_STATS, OPT_INTENSITY, OPT_OPACITY, OPT_HELP };
+
+typedef struct progress_state {
+    double start;
+    int shown, tty;
+} progress_state;
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void on_progress(void *user, int done, int total)
+{
+    progress_state *p = user;
+    if (!p->tty) return;
+    if (!p->shown && now_s() - p->start < 1.0) return;
+    p->shown = 1;
+    fprintf(stderr, "\rcvr raycast: %3d%% (%d/%d rows)", (int)(100.0 * done / total), done, total);
+    if (done == total) fputc('\n', stderr);
+    fflush(stderr);
+}
+
+static int parse_bg(const char *s, double bg[4])
+{
+    char *end;
+    const char *p = s;
+    for (int i = 0; i < 4; i++) {
+        bg[i] = strtod(p, &end);
+        if (end == p || !(bg[i] >= 0.0 && bg[i] <= 1.0)) return -1;
+        p = end;
+        if (i < 3) {
+            if (*p != ',') return -1;
+            p++;
+        }
+    }
+    return *p ? -1 : 0;
+}
+
+int cmd_raycast(int argc, char **argv)
+{
+    static const struct option longopts[] = {CLI_GRID_LONGOPTS,
+                                             CLI_VIEW_LONGOPTS,
+                                             {"tf", required_argument, 0, OPT_TF},
+                                             {"unit-distance", required_argument, 0, OPT_UNIT},
+                                             {"intensity", required_argument, 0, OPT_INTENSITY},
+                                             {"opacity", required_argument, 0, OPT_OPACITY},
+                                             {"supersample", required_argument, 0, OPT_SS},
+                                             {"threads", required_argument, 0, OPT_THREADS},
+                                             {"background", required_argument, 0, OPT_BG},
+                                             {"min-transmittance", required_argument, 0, OPT_MINT},
+                                             {"stats", no_argument, 0, OPT_STATS},
+                                             {"help", no_argument, 0, OPT_HELP},
+                                             {"output", required_argument, 0, 'o'},
+                                             {0, 0, 0, 0}};
+    cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
+    cli_grid_args ga = CLI_GRID_ARGS_INIT;
+    cvr_raycast_opts ro = CVR_RAYCAST_OPTS_INIT;
+    ro.unit_distance = 0.0;
+    ro.background[3] = 1.0;
+    const char *tfpath = NULL, *outpath = NULL;
+    int stats = 0, c;
+    optind = 1;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
+        int r = cli_view_option("raycast", c, optarg, &vp);
+        if (!r) r = cli_grid_option("raycast", c, optarg, &ga);
+        if (r < 0) return 2;
+        if (r > 0) continue;
+        switch (c) {
+        case OPT_TF: tfpath = optarg; break;
+        case OPT_UNIT:
+            if (cli_parse_double("raycast", "--unit-distance", optarg, &ro.unit_distance)) return 2;
+            if (!(ro.unit_distance > 0.0)) {
+                cli_error("raycast", "--unit-distance: expected a number > 0, got '%s'", optarg);
+                return 2;
+            }
+            break;
+        case OPT_INTENSITY:
+            if (cli_parse_double("raycast", "--intensity", optarg, &ro.intensity)) return 2;
+            break;
+        case OPT_OPACITY:
+            if (cli_parse_double("raycast", "--opacity", optarg, &ro.opacity)) return 2;
+            break;
+        case OPT_SS:
+            if (cli_parse_int("raycast", "--supersample", optarg, 1, 16, &ro.supersample)) return 2;
+            break;
+        case OPT_THREADS:
+            if (cli_parse_int("raycast", "--threads", optarg, 0, 256, &ro.threads)) return 2;
+            break;
+        case OPT_BG:
+            if (parse_bg(optarg, ro.background)) {
+                cli_error("raycast", "--background: expected R,G,B,A with each in [0, 1], got '%s'", optarg);
+                return 2;
+            }
+            break;
+        case OPT_MINT:
+            if (cli_parse_double("raycast", "--min-transmittance", optarg, &ro.min_transmittance)) return 2;
+            break;
+        case OPT_STATS: stats = 1; break;
+        case 'o': outpath = optarg; break;
+        case 'h':
+        case OPT_HELP: help_raycast(stdout); return 0;
+        default:
+            cli_error("raycast", "unknown or incomplete option '%s' (try cvr help raycast)", argv[optind - 1]);
+            return 2;
+        }
+    }
+    if (optind < argc) {
+        cli_error("raycast", "unexpected argument '%s'", argv[optind]);
+        return 2;
+    }
+    if (!outpath) {
+        cli_error("raycast", "missing -o OUT.exr|OUT.png");
+        return 2;
+    }
+    size_t len = strlen(outpath);
+    if (len < 4 || (strcasecmp(outpath + len - 4, ".exr") && strcasecmp(outpath + len - 4, ".png"))) {
+        cli_error("raycast", "-o %s: the output must end in .exr or .png", outpath);
+        return 2;
+    }
+    cvr_ctx *ctx = NULL;
+    if (cvr_ctx_create(&ctx)) {
+        cli_error("raycast", "out of memory");
+        return 2;
+    }
+    int rc = 2;
+    cvr_grid *g = NULL;
+    cvr_tf *tf = NULL;
+    cvr_image img = {0, 0, CVR_PIXEL_F32, NULL, NULL};
+    cvr_camera cam;
+    if (cli_load_grid("raycast", ga.xyz, ga.q, ga.function, ga.grid, &g)) goto done;
+    if (cli_fit_camera("raycast", g, &vp, &cam)) goto done;
+    if (tfpath ? cvr_tf_load(ctx, tfpath, &tf) : cvr_tf_create_default(ctx, &tf)) {
+        cli_error("raycast", "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    double smin, smax;
+    cvr_grid_scalar_range(g, &smin, &smax);
+    cvr_tf_set_range(tf, smin, smax);
+    progress_state ps = {now_s(), 0, isatty(2)};
+    ro.progress = on_progress;
+    ro.progress_user = &ps;
+    cvr_raycast_stats st;
+    if (cvr_raycast_render(ctx, g, tf, &cam, &ro, &img, &st)) {
+        cli_error("raycast", "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    if (cvr_image_write(ctx, outpath, &img)) {
+        cli_error("raycast", "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    if (stats)
+        printf("rays %llu  hit %llu  entries %llu  tets %llu  pieces %llu  lost %llu  time %.3f s\n",
+               (unsigned long long)st.rays, (unsigned long long)st.rays_hit, (unsigned long long)st.entries,
+               (unsigned long long)st.tets, (unsigned long long)st.pieces, (unsigned long long)st.lost, st.seconds);
+    rc = st.lost ? 1 : 0;
+    if (st.lost) cli_error("raycast", "%llu ray walks were lost (a bug: please report)", (unsigned long long)st.lost);
+done:
+    cvr_image_free(&img);
+    cvr_tf_destroy(tf);
+    cvr_grid_destroy(g);
+    cvr_ctx_destroy(ctx);
+    return rc;
+}
