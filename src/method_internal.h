@@ -7,6 +7,7 @@
 
 #include "cvr/method.h"
 #include "grid_internal.h"
+#include "cvr/arrangement.h"
 #include <stddef.h>
 #include <stdint.h>
 
@@ -45,6 +46,12 @@ typedef struct cvr__method_vtable {
 extern const cvr__method_vtable cvr__method_depthless;
 extern const cvr__method_vtable cvr__method_faces_depth;
 extern const cvr__method_vtable cvr__method_splat;
+extern const cvr__method_vtable cvr__method_incoherent;
+extern const cvr__method_vtable cvr__method_tetra;
+/* Per-view structure threads of the methods that use them (cvr_renderer_set_threads). */
+void cvr__incoherent_set_threads(void *m, int threads);
+void cvr__tetra_set_threads(void *m, int threads);
+int cvr__resolve_threads(int threads); /* 0 = online cores, clamped to 1..256 */
 
 /* Kinds reported by query_vertex (faces-depth; splat reports HULL, COALESCED, UNUSED, SKIPPED). */
 enum {
@@ -142,6 +149,43 @@ typedef struct cvr__splat_cell {
 } cvr__splat_cell;
 /* CVR_ERR_UNSUPPORTED for another method, CVR_ERR_STATE before a view, CVR_ERR_ARG. */
 cvr_status cvr__renderer_splat_cell(const cvr_renderer *r, size_t cell, cvr__splat_cell *out);
+
+/* ---- screen space of the section 2.4 geometry (method_incoherent.c, rules I1-I3; incoherent
+ * and tetra): z' larger nearer the viewer, orthographic z' = z_eye·scale, perspective
+ * z' = f·D/(−z_eye) (a projective image of eye space: planes stay planes). ---- */
+typedef struct cvr__screen {
+    int perspective;
+    double scale;      /* orthographic: pixels per world unit */
+    double focal, fd;  /* perspective: focal length (pixels) and focal · eye–centre distance */
+    double cx, cy;
+} cvr__screen;
+void cvr__screen_init(const cvr_camera *cam, cvr__screen *sc);
+double cvr__screen_depth(const cvr__screen *sc, double z_eye); /* z_eye -> z' */
+double cvr__screen_zeye(const cvr__screen *sc, double zp);     /* z' -> z_eye */
+/* World-space length of the viewing ray through window (x, y) between depths zf >= zb (z'). */
+double cvr__screen_chord(const cvr__screen *sc, double x, double y, double zf, double zb);
+
+/* Tests' window into an incoherent renderer's per-view data for one cell. */
+typedef struct cvr__incoherent_cell {
+    int prepared, degenerate, hull_fan;
+    int nverts, npolys;
+    double x[CVR_ARR_MAX_VERTS], y[CVR_ARR_MAX_VERTS];
+    double thickness[CVR_ARR_MAX_VERTS], value[CVR_ARR_MAX_VERTS];
+    int poly_start[CVR_ARR_MAX_POLYS + 1];
+    int poly_idx[CVR_ARR_MAX_IDX];
+} cvr__incoherent_cell;
+/* CVR_ERR_UNSUPPORTED for another method, CVR_ERR_STATE before a view, CVR_ERR_ARG. */
+cvr_status cvr__renderer_incoherent_cell(const cvr_renderer *r, size_t cell, cvr__incoherent_cell *out);
+
+/* Tests' window into a tetra renderer's per-view data for one cell: its 5 tetrahedra in drawing
+ * order (tet[i] = index into cvr_hex_to_5tets, 4 = the centre one), their classes and triangle
+ * counts, and the thick vertex's thickness and value. */
+typedef struct cvr__tetra_cell {
+    int prepared;
+    int tet[5], cls[5], ntri[5];
+    double thick_x[5], thick_y[5], thickness[5], value[5];
+} cvr__tetra_cell;
+cvr_status cvr__renderer_tetra_cell(const cvr_renderer *r, size_t cell, cvr__tetra_cell *out);
 
 /* Seconds on CLOCK_MONOTONIC. */
 double cvr__now(void);

@@ -15,6 +15,8 @@ static const cvr__method_vtable *const methods[CVR_METHOD_COUNT] = {
     &cvr__method_depthless,
     &cvr__method_faces_depth,
     &cvr__method_splat,
+    &cvr__method_incoherent,
+    &cvr__method_tetra,
 };
 
 const int cvr__face_corner[6][4] = {
@@ -267,6 +269,16 @@ const uint32_t *cvr_renderer_order(const cvr_renderer *r, size_t *count, size_t 
     if (count) *count = (r && r->have_view) ? r->count : 0;
     if (cycles) *cycles = (r && r->have_view) ? r->cycles : 0;
     return (r && r->have_view) ? r->cells : NULL;
+}
+
+cvr_status cvr_renderer_set_threads(cvr_renderer *r, int threads)
+{
+    if (!r) return CVR_ERR_ARG;
+    if (threads < 0 || threads > 256)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: thread count %d outside 0..256", threads);
+    if (r->vt->id == CVR_METHOD_INCOHERENT) cvr__incoherent_set_threads(r->m, threads);
+    else if (r->vt->id == CVR_METHOD_TETRA) cvr__tetra_set_threads(r->m, threads);
+    return CVR_OK;
 }
 
 const void *cvr__renderer_method_state(const cvr_renderer *r) { return (r && r->have_view) ? r->m : NULL; }

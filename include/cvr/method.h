@@ -32,6 +32,18 @@
  *                     alpha (1 − exp(−τ·d/u))·opacity, SA, MSA, back to front, one layer per
  *                     cell. splat_overlap F > 0 (the variant the paper suggests) pushes each hull
  *                     vertex to centroid + (1 + F)(vertex − centroid) so neighbouring splats overlap.
+ *   incoherent  (2.4) per view: each cell's projection as the arrangement of convex polygons of
+ *                     the paper's sweep line (cvr/arrangement.h), every polygon vertex with the
+ *                     chord of the viewing ray through the cell and the mean of the entry and exit
+ *                     scalars; each polygon a fan, colour TF(mean)·intensity, alpha
+ *                     (1 − exp(−τ·d/u))·opacity, SA, MSA, back to front, one layer per cell.
+ *                     Cells outside the paper's assumptions use the arrangement's fallback and
+ *                     are reported (cvr_renderer_degenerate).
+ *   tetra       (Shirley–Tuchman, the method the paper compares against) each cell split into
+ *                     5 tetrahedra alternating with (i+j+k) parity, each projected as 3 or 4
+ *                     triangles around its thick vertex (cvr/tet_projection.h), drawn like
+ *                     incoherent's polygons; tetrahedra in cell order, within a cell back to front.
+ * incoherent and tetra build their per-view structures with cvr_renderer_set_threads threads.
  *
  * Cells drawn: those in the visibility order (IBLANKed cells are left out by cvr/order.h), for
  * which select[c] != 0 (select NULL = all), and — in perspective — with all 8 corners at least
@@ -60,6 +72,8 @@ typedef enum cvr_method_id {
     CVR_METHOD_DEPTHLESS = 0,   /* section 2.1 */
     CVR_METHOD_FACES_DEPTH = 1, /* section 2.2 */
     CVR_METHOD_SPLAT = 2,       /* section 2.3 */
+    CVR_METHOD_INCOHERENT = 3,  /* section 2.4 */
+    CVR_METHOD_TETRA = 4,       /* projected tetrahedra (Shirley & Tuchman), for comparison */
     CVR_METHOD_COUNT
 } cvr_method_id;
 
@@ -141,6 +155,27 @@ void cvr_renderer_counters(const cvr_renderer *r, cvr_render_counters *c);
 
 /* The last visibility order (back to front) and its cycle count; NULL/0 before a view. */
 const uint32_t *cvr_renderer_order(const cvr_renderer *r, size_t *count, size_t *cycles);
+
+/* Threads for building per-view structures (incoherent, tetra; other methods ignore it):
+ * 0 = all online cores (the default), else 1..256. Structures and images are the same bytes for
+ * any count. CVR_ERR_ARG outside 0..256. */
+cvr_status cvr_renderer_set_threads(cvr_renderer *r, int threads);
+
+/* Cells of the last view that the incoherent method's sweep rejected (outside the paper's
+ * assumptions of section 2.4, or an inconsistent sweep) and drew by the arrangement's fallback,
+ * and the size of the view's structures. */
+#define CVR_DEGENERATE_LIST 32
+typedef struct cvr_degenerate_report {
+    uint64_t degenerate;   /* cells rejected by the sweep */
+    uint64_t hull_fan;     /* of those, drawn as the hull fanned around its centroid (approximate
+                            * thickness); the others by the sweep without the assumption checks */
+    size_t listed;         /* cell[0..listed): the first rejected cells in visibility order,
+                            * then sorted ascending */
+    uint32_t cell[CVR_DEGENERATE_LIST];
+    uint64_t polygons, vertices; /* per-view structures: polygons and polygon vertices */
+} cvr_degenerate_report;
+/* CVR_ERR_UNSUPPORTED for a method other than incoherent, CVR_ERR_STATE before a view. */
+cvr_status cvr_renderer_degenerate(const cvr_renderer *r, cvr_degenerate_report *out);
 
 #ifdef __cplusplus
 }

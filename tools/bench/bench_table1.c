@@ -1,5 +1,6 @@
 /* bench_table1.c — the paper's Table 1 (section 6) for the depthless (2.1), faces-with-depth
- * (2.2) and silhouette-splat (2.3) methods: visibility sort, making data structures, single-pass rendering, on the blunt fin
+ * (2.2), silhouette-splat (2.3) and incoherent-projection (2.4) methods, plus projected tetrahedra
+ * (Shirley-Tuchman, no row in the paper; Williams reports about 15 s for a blunt-fin-sized grid): visibility sort, making data structures, single-pass rendering, on the blunt fin
  * (density) and LOx post (velocity magnitude) at 512 × 512, median over several views, with 1 and
  * 2 raster threads, beside the paper's SGI VGX seconds. Synthetic grids of the same cell counts
  * stand in when the NASA files are absent. Omits the multi-pass column (section 3.2). */
@@ -19,10 +20,10 @@ typedef struct paper_row { double sort, structures, render; } paper_row;
 /* Table 1, CPU seconds on a uniprocessor SGI VGX: [grid][method]; structures < 0 means "—".
  * The paper never split splatting's structures from its rendering: its render column is both,
  * so our splat ratio for render divides by structures + render. */
-#define NMETHODS 3
+#define NMETHODS 5
 static const paper_row paper[2][NMETHODS] = {
-    {{0.64, -1.0, 1.14}, {0.64, 6.63, 2.94}, {0.64, -1.0, 7.74}},   /* blunt fin */
-    {{1.65, -1.0, 3.02}, {1.65, 21.76, 10.99}, {1.65, -1.0, 22.98}}, /* post */
+    {{0.64, -1.0, 1.14}, {0.64, 6.63, 2.94}, {0.64, -1.0, 7.74}, {0.64, 37.56, 3.52}, {-1.0, -1.0, -1.0}},     /* blunt fin */
+    {{1.65, -1.0, 3.02}, {1.65, 21.76, 10.99}, {1.65, -1.0, 22.98}, {1.65, 104.48, 13.70}, {-1.0, -1.0, -1.0}}, /* post */
 };
 
 static int cmp_d(const void *a, const void *b)
@@ -103,10 +104,13 @@ int main(void)
         double lo[3], hi[3], smin, smax;
         cvr_grid_bounds(g, lo, hi);
         cvr_grid_scalar_range(g, &smin, &smax);
-        cvr_tf *tf = NULL;
+        cvr_tf *tf = NULL, *tf2 = NULL;
+        /* the second transfer function of the re-render row: another ramp, normalized */
+        const cvr_tf_point pts2[3] = {{0, 1, 0.5, 0, 0.2}, {0.5, 0.2, 0.2, 1, 1.5}, {1, 0, 1, 0.3, 0.6}};
         cvr_fb *fb = NULL;
         cvr_raster *ra = NULL;
-        if (cvr_tf_create_default(ctx, &tf) != CVR_OK || cvr_fb_create(ctx, W, H, CVR_FB_U8, &fb) != CVR_OK ||
+        if (cvr_tf_create_default(ctx, &tf) != CVR_OK || cvr_tf_create(ctx, pts2, 3, 1, &tf2) != CVR_OK ||
+            cvr_fb_create(ctx, W, H, CVR_FB_U8, &fb) != CVR_OK ||
             cvr_raster_create(ctx, fb, &ra) != CVR_OK) {
             printf("error: %s\n", cvr_ctx_errmsg(ctx));
             return 2;
@@ -123,7 +127,8 @@ int main(void)
             }
             for (int thr = 1; thr <= 2; thr++) {
                 cvr_raster_threads(ra, thr);
-                double ts[NVIEWS], tb[NVIEWS], tr[NVIEWS], tn[NVIEWS];
+                cvr_renderer_set_threads(r, thr); /* incoherent, tetra: per-view structure threads */
+                double ts[NVIEWS], tb[NVIEWS], tr[NVIEWS], tn[NVIEWS], tt[NVIEWS];
                 for (int v = 0; v < NVIEWS; v++) {
                     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
                     vp.width = W;
@@ -147,11 +152,25 @@ int main(void)
                     tb[v] = t.structures_s;
                     tr[v] = t.render_s;
                     tn[v] = t.sort_s + t.structures_s + t.render_s;
+                    /* a transfer-function change: redraw without a new view (incoherent row) */
+                    if (m == CVR_METHOD_INCOHERENT) {
+                        cvr_tf_set_range(tf2, smin, smax);
+                        cvr_fb_clear(fb, 0, 0, 0, 1);
+                        if (cvr_renderer_draw(r, tf2, &o, ra, NULL) != CVR_OK) {
+                            printf("error: %s\n", cvr_ctx_errmsg(ctx));
+                            return 2;
+                        }
+                        cvr_renderer_timings(r, &t);
+                        tt[v] = t.render_s;
+                    }
                 }
                 double ms = median(ts, NVIEWS), mb = median(tb, NVIEWS), mr = median(tr, NVIEWS), mn = median(tn, NVIEWS);
                 const paper_row *p = &paper[which][m];
                 char vgx[64], ratio[96];
-                if (p->structures < 0) {
+                if (p->sort < 0) {
+                    snprintf(vgx, sizeof vgx, "-");
+                    snprintf(ratio, sizeof ratio, "-");
+                } else if (p->structures < 0) {
                     /* splat: the paper's render includes its structures */
                     double ours = m == CVR_METHOD_SPLAT ? mb + mr : mr;
                     snprintf(vgx, sizeof vgx, "%.2f / - / %.2f", p->sort, p->render);
@@ -163,7 +182,20 @@ int main(void)
                 printf("  %-12s %3d  %9.4f %9.4f %9.4f %9.4f   %-26s %s\n", cvr_method_name((cvr_method_id)m), thr,
                        ms, mb, mr, mn, vgx, ratio);
                 /* The targets, blunt fin, single-threaded. */
-                if (which == 0 && thr == 1 && m != CVR_METHOD_SPLAT && strstr(label, "synthetic") == NULL) {
+                if (m == CVR_METHOD_INCOHERENT) {
+                    double mt = median(tt, NVIEWS);
+                    printf("  %-12s %3d  re-render after a transfer-function change %.4f s\n", "incoherent", thr, mt);
+                    /* The targets, blunt fin, both cores. */
+                    if (which == 0 && thr == 2 && strstr(label, "synthetic") == NULL) {
+                        int ok1 = mn < 0.090, ok2 = mt < 0.040;
+                        fails += !ok1 + !ok2;
+                        printf("  target: incoherent new view (sort + structures + render) %.4f s < 0.090 s: %s\n", mn,
+                               ok1 ? "met" : "NOT MET");
+                        printf("  target: incoherent re-render after a TF change %.4f s < 0.040 s: %s\n", mt,
+                               ok2 ? "met" : "NOT MET");
+                    }
+                }
+                if (which == 0 && thr == 1 && m <= CVR_METHOD_FACES_DEPTH && strstr(label, "synthetic") == NULL) {
                     double lim = m == 0 ? 0.033 : 0.150;
                     int ok = mn < lim;
                     fails += !ok;
@@ -177,6 +209,7 @@ int main(void)
         cvr_raster_destroy(ra);
         cvr_fb_destroy(fb);
         cvr_tf_destroy(tf);
+        cvr_tf_destroy(tf2);
         cvr_grid_destroy(g);
     }
     if (fails) printf("\n%d target(s) not met (reported, not a failure of the benchmark)\n", fails);

@@ -1,5 +1,6 @@
 /* cmd_render.c — `cvr render`: volume-render a grid with one of the paper's projection methods
- * (depthless faces §2.1, faces with depth §2.2, silhouette splatting §2.3) in visibility order (§3.1) through the emulated
+ * (depthless faces §2.1, faces with depth §2.2, silhouette splatting §2.3, incoherent projection
+ * §2.4, projected tetrahedra for comparison) in visibility order (§3.1) through the emulated
  * VGX pipeline, to PNG or EXR; --timings prints Table 1's columns (§6), --stats the pipeline's
  * precision counters. Omits multi-pass blending (§3.2) and banding/box selection (§4, §5). */
 #define _GNU_SOURCE
@@ -14,7 +15,8 @@ void help_render(FILE *out)
 {
     fprintf(out,
             "usage: cvr render (--xyz FILE [--q FILE] [--function N] | --grid NAME[:NIxNJxNK])\n"
-            "                  --method depthless|faces-depth|splat [view options] -o OUT.png|OUT.exr\n"
+            "                  --method depthless|faces-depth|splat|incoherent|tetra [view options]\n"
+            "                  -o OUT.png|OUT.exr\n"
             "                  [--tf FILE] [--unit-distance U] [--intensity S] [--opacity S]\n"
             "                  [--variant additive|opacity] [--splat-overlap F] [--framebuffer u8|f32|both]\n"
             "                  [--order bfsdfs|centroid] [--threads N] [--background R,G,B,A]\n"
@@ -31,9 +33,17 @@ void help_render(FILE *out)
             "  splat        per view, each cell's projected silhouette (convex hull, thickness 0)\n"
             "               and its centroid with the thickness and average value along the ray\n"
             "               through it (section 2.3), drawn as a fan, SA,MSA, one layer per cell;\n"
-            "               --splat-overlap F pushes the hull out from the centroid by (1 + F).\n\n" CLI_GRID_HELP CLI_VIEW_HELP
+            "               --splat-overlap F pushes the hull out from the centroid by (1 + F).\n"
+            "  incoherent   per view, each cell's projection as the arrangement of convex polygons\n"
+            "               of the paper's sweep line (section 2.4), every vertex with the cell's\n"
+            "               thickness along its ray and the mean of the entry and exit values; fans,\n"
+            "               SA,MSA, one layer per cell. --stats lists cells outside the paper's\n"
+            "               assumptions (drawn by a fallback).\n"
+            "  tetra        projected tetrahedra (Shirley-Tuchman, what the paper compares against):\n"
+            "               5 tetrahedra per cell, each 3 or 4 triangles around its thick vertex.\n\n" CLI_GRID_HELP CLI_VIEW_HELP);
+    fprintf(out,
             "rendering:\n"
-            "  --method M          depthless, faces-depth or splat (required)\n"
+            "  --method M          depthless, faces-depth, splat, incoherent or tetra (required)\n"
             "  --tf FILE           transfer function file (default: blue-green-red, opacity 0..1,\n"
             "                      normalized to the grid's scalar range)\n"
             "  --unit-distance U   U in 1 - exp(-tau d/U), world units (default: the grid's\n"
@@ -49,7 +59,8 @@ void help_render(FILE *out)
             "                      an .exr from the f32 buffer when present, else from the other one.\n"
             "                      PNGs are RGB (under SA,MSA the alpha channel is not coverage);\n"
             "                      EXRs are float RGBA.\n"
-            "  --threads N         raster threads, 0 = all cores (default 0); output is identical\n"
+            "  --threads N         raster threads (and incoherent/tetra structure threads), 0 = all\n"
+            "                      cores (default 0); output is identical\n"
             "  --background R,G,B,A  clear colour, each in [0, 1] (default 0,0,0,1)\n"
             "  -o, --output FILE   output image, .png or .exr\n"
             "  --timings           print 'timings: sort S s  structures S s  render S s' (Table 1:\n"
@@ -210,7 +221,7 @@ int cmd_render(int argc, char **argv)
         return 2;
     }
     if (!method) {
-        cli_error("render", "--method depthless|faces-depth|splat is required");
+        cli_error("render", "--method depthless|faces-depth|splat|incoherent|tetra is required");
         return 2;
     }
     if (!outpath) {
@@ -251,7 +262,8 @@ int cmd_render(int argc, char **argv)
     cvr_grid_scalar_range(g, &smin, &smax);
     cvr_tf_set_range(tf, smin, smax);
     if (cvr_fb_create(ctx, vp.width, vp.height, (cvr_fb_mode)fbmode, &fb) || cvr_raster_create(ctx, fb, &ra) ||
-        cvr_raster_threads(ra, threads) || cvr_renderer_create(ctx, g, ro.method, &r)) {
+        cvr_raster_threads(ra, threads) || cvr_renderer_create(ctx, g, ro.method, &r) ||
+        cvr_renderer_set_threads(r, threads)) {
         cli_error("render", "%s", cvr_ctx_errmsg(ctx));
         goto done;
     }
@@ -286,6 +298,14 @@ int cmd_render(int argc, char **argv)
                (unsigned long long)cn.cells_skipped, cycles);
         printf("stats: primitives %llu  fragments %llu  lost %llu  saturated %llu\n", (unsigned long long)last.primitives,
                (unsigned long long)last.fragments, (unsigned long long)last.lost, (unsigned long long)last.saturated);
+        cvr_degenerate_report dr;
+        if (cvr_renderer_degenerate(r, &dr) == CVR_OK) {
+            printf("arrangement: polygons %llu  vertices %llu  degenerate cells %llu (hull fan %llu)",
+                   (unsigned long long)dr.polygons, (unsigned long long)dr.vertices, (unsigned long long)dr.degenerate,
+                   (unsigned long long)dr.hull_fan);
+            for (size_t i = 0; i < dr.listed; i++) printf("%s%u", i ? "," : ": ", (unsigned)dr.cell[i]);
+            printf("%s\n", dr.degenerate > dr.listed ? ",..." : "");
+        }
     }
     printf("wrote: %s (%dx%d, %s, %s buffer)\n", outpath, vp.width, vp.height, cvr_method_name(ro.method),
            which == CVR_PIXEL_U8 ? "u8" : "f32");
