@@ -21,10 +21,13 @@ struct cvr_raster {
     cvr__state st_start; /* state in force at the first queued op */
     cvr__state st_cur;   /* state after the last queued op */
     int threads;         /* 0 = all cores */
+    size_t qmax;         /* auto-flush threshold for that thread count */
     int broken;          /* sticky after an allocation failure */
     unsigned debug;
     cvr_raster_stats pending, last, total;
 };
+
+static size_t queue_limit(int threads);
 
 cvr_status cvr_raster_create(cvr_ctx *ctx, cvr_fb *fb, cvr_raster **out)
 {
@@ -41,6 +44,7 @@ cvr_status cvr_raster_create(cvr_ctx *ctx, cvr_fb *fb, cvr_raster **out)
     r->st_cur.dither = 0;
     r->st_cur.product = CVR_PRODUCT_ROUND;
     r->st_start = r->st_cur;
+    r->qmax = queue_limit(0);
     *out = r;
     return CVR_OK;
 }
@@ -66,17 +70,22 @@ static cvr_status check(cvr_raster *r)
 }
 
 static cvr_status render_queue(cvr_raster *r);
+static int default_threads(void);
+static size_t queue_limit(int threads)
+{
+    return (threads ? threads : default_threads()) == 1 ? CVR__QUEUE_ONE : CVR__QUEUE_MAX;
+}
 
-/* Reserve one queue slot; renders the queue first when it holds CVR__QUEUE_MAX ops. */
+/* Reserve one queue slot; renders the queue first when it holds r->qmax ops. */
 static cvr_status reserve(cvr_raster *r, cvr__op **op, float **fc)
 {
-    if (r->n == CVR__QUEUE_MAX) {
+    if (r->n >= r->qmax) {
         cvr_status s = render_queue(r);
         if (s != CVR_OK) return s;
     }
     if (r->n == r->cap || (r->debug & CVR__DBG_FAIL_ALLOC)) {
         size_t nc = r->cap ? r->cap * 2 : 1024;
-        if (nc > CVR__QUEUE_MAX) nc = CVR__QUEUE_MAX;
+        if (nc > r->qmax) nc = r->qmax;
         cvr__op *no = (r->debug & CVR__DBG_FAIL_ALLOC) ? NULL : realloc(r->ops, nc * sizeof *no);
         if (!no) {
             r->broken = 1;
@@ -153,15 +162,16 @@ cvr_status cvr_raster_threads(cvr_raster *r, int threads)
     if (threads < 0 || threads > MAX_THREADS)
         return cvr__error(r->ctx, CVR_ERR_ARG, "raster: thread count %d outside 0..%d", threads, MAX_THREADS);
     r->threads = threads;
+    r->qmax = queue_limit(threads);
     return CVR_OK;
 }
 
-/* R3: finite coordinates and colours, |x|,|y| <= 2^20. */
+/* R3: finite coordinates and colours, |x|,|y| <= 2^20. A comparison with NaN is false, so
+ * the coordinate test also rejects NaN and infinities; a colour is finite iff c - c == 0. */
 static int vertex_ok(const cvr_vertex *v)
 {
-    if (!isfinite(v->x) || !isfinite(v->y)) return 0;
-    if (!isfinite(v->r) || !isfinite(v->g) || !isfinite(v->b) || !isfinite(v->a)) return 0;
-    return fabs((double)v->x) <= CVR__COORD_MAX && fabs((double)v->y) <= CVR__COORD_MAX;
+    float cz = (v->r - v->r) + (v->g - v->g) + (v->b - v->b) + (v->a - v->a); /* NaN unless all finite */
+    return fabs((double)v->x) <= CVR__COORD_MAX && fabs((double)v->y) <= CVR__COORD_MAX && cz == 0.0f;
 }
 
 /* R2 */
@@ -183,24 +193,47 @@ static void vertex_colour(const cvr_vertex *v, uint8_t c8[4], float *cf)
     }
 }
 
-/* floor(a / 256) and ceil(a / 256) for any sign, without relying on signed shifts. */
-static int64_t floor256(int64_t a) { return a >= 0 ? a / 256 : -((-a + 255) / 256); }
+/* A validated vertex after snapping (R2) and colour quantisation (R5): polygons and quads
+ * prepare each vertex once for all the triangles of their fan. */
+typedef struct pvert {
+    int32_t x, y;
+    uint8_t c[4];
+    float cf[4]; /* clamped float colour (used with a float buffer) */
+} pvert;
+
+static void prepare(const cvr_raster *r, const cvr_vertex *v, pvert *p)
+{
+    p->x = snap(v->x);
+    p->y = snap(v->y);
+    vertex_colour(v, p->c, r->fb->f32 ? p->cf : NULL);
+}
+
+/* floor(a / 256) and ceil(a / 256) for |a| < 2^61, without relying on signed shifts: the
+ * shifted operand a + 2^61 is non-negative. */
+static int64_t floor256(int64_t a) { return (int64_t)(((uint64_t)a + ((uint64_t)1 << 61)) >> 8) - ((int64_t)1 << 53); }
 static int64_t ceil256(int64_t a) { return -floor256(-a); }
 
-/* Triangle setup into the queue; v already validated. */
-static cvr_status setup_triangle(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex *v1, const cvr_vertex *v2)
+/* 1 when the triangle (counter-clockwise X, Y; top-left flags tl) covers the centre of pixel
+ * (i, j): every biased edge function >= 0 (R7, R8), as the traversal tests it. */
+static int covers(const int64_t X[3], const int64_t Y[3], unsigned tl, int64_t i, int64_t j)
 {
-    const cvr_vertex *v[3] = {v0, v1, v2};
-    int64_t X[3], Y[3];
-    for (int i = 0; i < 3; i++) {
-        X[i] = snap(v[i]->x);
-        Y[i] = snap(v[i]->y);
-    }
+    int64_t px = i * CVR__SUBPIX + CVR__HALF, py = j * CVR__SUBPIX + CVR__HALF;
+    int64_t e0 = (X[2] - X[1]) * (py - Y[1]) - (Y[2] - Y[1]) * (px - X[1]) - (int64_t)(~tl & 1u);
+    int64_t e1 = (X[0] - X[2]) * (py - Y[2]) - (Y[0] - Y[2]) * (px - X[2]) - (int64_t)(~tl >> 1 & 1u);
+    int64_t e2 = (X[1] - X[0]) * (py - Y[0]) - (Y[1] - Y[0]) * (px - X[0]) - (int64_t)(~tl >> 2 & 1u);
+    return (e0 | e1 | e2) >= 0;
+}
+
+/* Triangle setup into the queue from prepared vertices. */
+static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1, const pvert *p2)
+{
+    const pvert *v[3] = {p0, p1, p2};
+    int64_t X[3] = {p0->x, p1->x, p2->x}, Y[3] = {p0->y, p1->y, p2->y};
     /* A2 = twice the signed area in sub-pixel units^2 (= E_01(v2)). */
     int64_t a2 = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
     if (a2 == 0) return CVR_OK; /* R10: zero area -> no fragments */
     if (a2 < 0) {               /* R10: both windings drawn: reorder to counter-clockwise */
-        const cvr_vertex *t = v[1]; v[1] = v[2]; v[2] = t;
+        const pvert *t = v[1]; v[1] = v[2]; v[2] = t;
         int64_t tx = X[1]; X[1] = X[2]; X[2] = tx;
         int64_t ty = Y[1]; Y[1] = Y[2]; Y[2] = ty;
     }
@@ -208,10 +241,10 @@ static cvr_status setup_triangle(cvr_raster *r, const cvr_vertex *v0, const cvr_
      * pixels are those whose centre lies in the vertices' bounding box, clipped to the viewport. */
     int64_t minx = X[0], maxx = X[0], miny = Y[0], maxy = Y[0];
     for (int i = 1; i < 3; i++) {
-        if (X[i] < minx) minx = X[i];
-        if (X[i] > maxx) maxx = X[i];
-        if (Y[i] < miny) miny = Y[i];
-        if (Y[i] > maxy) maxy = Y[i];
+        minx = X[i] < minx ? X[i] : minx;
+        maxx = X[i] > maxx ? X[i] : maxx;
+        miny = Y[i] < miny ? Y[i] : miny;
+        maxy = Y[i] > maxy ? Y[i] : maxy;
     }
     int64_t i0 = ceil256(minx - CVR__HALF), i1 = floor256(maxx - CVR__HALF);
     int64_t j0 = ceil256(miny - CVR__HALF), j1 = floor256(maxy - CVR__HALF);
@@ -220,6 +253,21 @@ static cvr_status setup_triangle(cvr_raster *r, const cvr_vertex *v0, const cvr_
     if (i1 > r->fb->w - 1) i1 = r->fb->w - 1;
     if (j1 > r->fb->h - 1) j1 = r->fb->h - 1;
     if (i0 > i1 || j0 > j1) return CVR_OK;
+    /* R8: top-left rule. Edge k runs from vertex k+1 to vertex k+2 (counter-clockwise, y up,
+     * interior on its left). It is "top-left" when it goes down (dy < 0: a left edge) or is
+     * horizontal going left (dy == 0, dx < 0: a top edge). Pixel centres exactly on a
+     * top-left edge are inside; on any other edge, outside. */
+    unsigned tl = 0;
+    for (int k = 0; k < 3; k++) {
+        int a = k == 2 ? 0 : k + 1, b = k == 0 ? 2 : k - 1; /* (k + 1) % 3, (k + 2) % 3 */
+        int64_t dx = X[b] - X[a], dy = Y[b] - Y[a];
+        tl |= (unsigned)((dy < 0) | ((dy == 0) & (dx < 0))) << k;
+    }
+    /* A triangle with one or two candidate pixels is tested here, and not queued when it
+     * covers none (it would produce no fragments). */
+    if (i1 - i0 + j1 - j0 <= 1 && !(r->debug & CVR__DBG_REF_SETUP) && !covers(X, Y, tl, i0, j0) &&
+        !covers(X, Y, tl, i1, j1))
+        return CVR_OK;
     cvr__op *op = NULL;
     float *fc = NULL;
     cvr_status s = reserve(r, &op, &fc);
@@ -228,23 +276,18 @@ static cvr_status setup_triangle(cvr_raster *r, const cvr_vertex *v0, const cvr_
     for (int i = 0; i < 3; i++) {
         op->x[i] = (int32_t)X[i];
         op->y[i] = (int32_t)Y[i];
-        vertex_colour(v[i], op->c[i], fc ? fc + 4 * i : NULL);
+        memcpy(op->c[i], v[i]->c, 4);
+        if (fc) memcpy(fc + 4 * i, v[i]->cf, 4 * sizeof *fc);
     }
     op->bx0 = (uint16_t)i0;
     op->bx1 = (uint16_t)i1;
     op->by0 = (uint16_t)j0;
     op->by1 = (uint16_t)j1;
-    /* R8: top-left rule. Edge k runs from vertex k+1 to vertex k+2 (counter-clockwise, y up,
-     * interior on its left). It is "top-left" when it goes down (dy < 0: a left edge) or is
-     * horizontal going left (dy == 0, dx < 0: a top edge). Pixel centres exactly on a
-     * top-left edge are inside; on any other edge, outside. */
-    for (int k = 0; k < 3; k++) {
-        int a = (k + 1) % 3, b = (k + 2) % 3;
-        int64_t dx = X[b] - X[a], dy = Y[b] - Y[a];
-        if (dy < 0 || (dy == 0 && dx < 0)) op->tl |= (uint8_t)(1u << k);
-    }
-    if (r->fb->u8) cvr__tri_planes(op);
-    else {
+    op->tl = (uint8_t)tl;
+    if (r->fb->u8) {
+        if (r->debug & CVR__DBG_REF_SETUP) cvr__tri_planes_ref(op);
+        else cvr__tri_planes(op);
+    } else {
         memset(op->a0f, 0, sizeof op->a0f);
         memset(op->gxf, 0, sizeof op->gxf);
         memset(op->gyf, 0, sizeof op->gyf);
@@ -262,10 +305,15 @@ cvr_status cvr_raster_triangle(cvr_raster *r, const cvr_vertex *v0, const cvr_ve
         r->pending.dropped++;
         return CVR_OK;
     }
-    return setup_triangle(r, v0, v1, v2);
+    pvert p[3];
+    prepare(r, v0, &p[0]);
+    prepare(r, v1, &p[1]);
+    prepare(r, v2, &p[2]);
+    return setup_triangle(r, &p[0], &p[1], &p[2]);
 }
 
-/* Convex polygon as the fan (v0, v_i, v_i+1); shared fan edges are covered once (R8). */
+/* Convex polygon as the fan (v0, v_i, v_i+1); shared fan edges are covered once (R8). Each
+ * vertex is snapped and quantised once. */
 cvr_status cvr_raster_polygon(cvr_raster *r, int n, const cvr_vertex *v)
 {
     cvr_status s = check(r);
@@ -273,13 +321,19 @@ cvr_status cvr_raster_polygon(cvr_raster *r, int n, const cvr_vertex *v)
     if (!v) return cvr__error(r->ctx, CVR_ERR_ARG, "raster: NULL vertex array");
     if (n < 3) return cvr__error(r->ctx, CVR_ERR_ARG, "raster: polygon with %d vertices (need at least 3)", n);
     r->pending.primitives++;
-    for (int i = 0; i < n; i++)
-        if (!vertex_ok(&v[i])) {
-            r->pending.dropped++;
-            return CVR_OK;
-        }
+    int ok = 1;
+    for (int i = 0; i < n; i++) ok &= vertex_ok(&v[i]);
+    if (!ok) {
+        r->pending.dropped++;
+        return CVR_OK;
+    }
+    pvert p[3];
+    prepare(r, &v[0], &p[0]);
+    prepare(r, &v[1], &p[1]);
     for (int i = 1; i + 1 < n; i++) {
-        s = setup_triangle(r, &v[0], &v[i], &v[i + 1]);
+        pvert *pa = &p[1 + ((i - 1) & 1)], *pb = &p[1 + (i & 1)];
+        prepare(r, &v[i + 1], pb);
+        s = setup_triangle(r, &p[0], pa, pb);
         if (s != CVR_OK) return s;
     }
     return CVR_OK;

@@ -27,9 +27,13 @@
 /* R4: thread t of N owns the rows j with (j / 16) mod N == t. */
 #define CVR__BAND_SHIFT 4
 
-/* Queue auto-flush threshold: 2^18 commands of 152 bytes (+48 with a float buffer), about
- * 40 MB; a full queue is drawn and emptied before the next command (same image and counters). */
-#define CVR__QUEUE_MAX ((size_t)1 << 18)
+/* Queue auto-flush threshold: a full queue is drawn and emptied before the next command (same
+ * image and counters: the queue is drawn in submission order either way). One thread: 2^13
+ * commands of 152 bytes (+48 with a float buffer), about 1.2 MB, so that the queue stays in
+ * cache and its memory is reused (no page faults on first touch of a large fresh queue); with
+ * more threads 2^16 (10 MB), to start the threads less often. */
+#define CVR__QUEUE_ONE ((size_t)1 << 13)
+#define CVR__QUEUE_MAX ((size_t)1 << 16)
 
 struct cvr_fb {
     int w, h;
@@ -65,13 +69,17 @@ typedef struct cvr__op {
     int64_t gxf[4], gyf[4];      /* 32.32 colour change per pixel in x and in y */
 } cvr__op;
 
-/* raster_triangle.c: fill a0f/gxf/gyf/conditioned of a set-up triangle (R6). */
+/* raster_triangle.c: fill a0f/gxf/gyf/conditioned of a set-up triangle (R6); _ref is the plain
+ * reference formulation, bit-equal (tests/test_raster.c). */
 void cvr__tri_planes(cvr__op *op);
+void cvr__tri_planes_ref(cvr__op *op);
 
 /* Debug / test switches (cvr__raster_debug). */
 #define CVR__DBG_REF_BLEND 1u  /* never use the specialised blend fast paths */
 #define CVR__DBG_SPAN_EVAL 2u  /* evaluate colour planes per span from barycentrics always */
 #define CVR__DBG_FAIL_ALLOC 4u /* make the next queue growth fail (tests CVR_ERR_NOMEM) */
+#define CVR__DBG_REF_SPAN 8u   /* reference traversal: test every pixel of the bounding box (R7b) */
+#define CVR__DBG_REF_SETUP 16u  /* reference queue-time setup: cvr__tri_planes_ref, no tiny-triangle test */
 
 /* Per-thread work for one flush. */
 typedef struct cvr__job {

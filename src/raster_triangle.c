@@ -64,13 +64,19 @@ static ALWAYS_INLINE int64_t floor_shift(int64_t a, int n)
  * vertex value is an integer and the error is far below 1/2. */
 typedef struct tri_setup {
     int bx0, bx1, by0, by1;
+    int jlo, jhi;    /* R7c: rows left after the horizontal edge (if any), within by0..by1 */
     int64_t e0[3];   /* biased edge functions at the centre of pixel (bx0, by0) */
     int64_t ex[3], ey[3];
     int64_t bias[3]; /* 0 (top-left) or -1 (R8): covered iff every biased E >= 0 */
     double inv_a2;
     int conditioned;
-    const int64_t *a0f, *gxf, *gyf;
+    const int64_t *gxf, *gyf;
+    int64_t a0b[4];            /* A0 + 256 (32.32), conditioned planes only */
     uint64_t step_rb, step_ga; /* R6c packed x steps */
+    /* R7c span walker: slot s holds floor(T_s(j) / d_s), T_s linear in the row (t0 at row by0,
+     * + tstep per row; tstep = sq d + sr, 0 <= sr < d). Slots 0-1 are lower bounds of the
+     * covered column offset x - bx0, slots 2-3 upper bounds; unused slots are constants. */
+    int64_t t0[4], tstep[4], d[4], sq[4], sr[4];
     double v[3][4];
 } tri_setup;
 
@@ -82,7 +88,7 @@ typedef struct tri_setup {
  * Conditioned when, in 32.32 units, |A0| + |Gx| w + |Gy| h <= 2^59 (no int64 overflow
  * anywhere in the box) and |Gx (px0 - x0)| + |Gy (py0 - y0)| <= 2^59 (A0 rounding error
  * below 2^-26). */
-void cvr__tri_planes(cvr__op *op)
+void cvr__tri_planes_ref(cvr__op *op)
 {
     int64_t X[3] = {op->x[0], op->x[1], op->x[2]}, Y[3] = {op->y[0], op->y[1], op->y[2]};
     int64_t a2 = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
@@ -120,12 +126,118 @@ void cvr__tri_planes(cvr__op *op)
     op->conditioned = (uint8_t)cond;
 }
 
+/* The same planes as cvr__tri_planes_ref, bit for bit: every double operation is the same
+ * (same operands, same order); only the integer numerators are formed with fewer products
+ * (ex_0 = -(ex_1 + ex_2), so sum_k V_k ex_k = (V_1 - V_0) ex_1 + (V_2 - V_0) ex_2, exact). */
+void cvr__tri_planes(cvr__op *op)
+{
+    const int64_t X0 = op->x[0], X1 = op->x[1], X2 = op->x[2], Y0 = op->y[0], Y1 = op->y[1], Y2 = op->y[2];
+    const int64_t a2 = (X1 - X0) * (Y2 - Y0) - (Y1 - Y0) * (X2 - X0);
+    const int64_t ex1 = Y2 - Y0, ex2 = Y0 - Y1; /* -(Y0 - Y2), -(Y1 - Y0) */
+    const int64_t ey1 = X0 - X2, ey2 = X1 - X0;
+    const double s = FIX_ONE * CVR__SUBPIX / (double)a2;
+    const double dxp = (double)((int64_t)op->bx0 * CVR__SUBPIX + CVR__HALF - X0) * (1.0 / CVR__SUBPIX);
+    const double dyp = (double)((int64_t)op->by0 * CVR__SUBPIX + CVR__HALF - Y0) * (1.0 / CVR__SUBPIX);
+    const double w = op->bx1 - op->bx0, h = op->by1 - op->by0;
+    double a0[4], gx[4], gy[4];
+    int cond = 1;
+    for (int c = 0; c < 4; c++) {
+        const int64_t v0 = op->c[0][c], d1 = (int64_t)op->c[1][c] - v0, d2 = (int64_t)op->c[2][c] - v0;
+        gx[c] = (double)(d1 * ex1 + d2 * ex2) * s;
+        gy[c] = (double)(d1 * ey1 + d2 * ey2) * s;
+        double tx = gx[c] * dxp, ty = gy[c] * dyp;
+        a0[c] = (double)v0 * FIX_ONE + tx + ty;
+        cond &= (fabs(a0[c]) + fabs(gx[c]) * w + fabs(gy[c]) * h <= FIX_COND) & (fabs(tx) + fabs(ty) <= FIX_COND);
+    }
+    if (cond) { /* all values well inside int64 */
+        for (int c = 0; c < 4; c++) {
+            op->a0f[c] = cvr__floor_i64(a0[c] + 0.5) + FIX_HALF;
+            op->gxf[c] = cvr__floor_i64(gx[c] + 0.5);
+            op->gyf[c] = cvr__floor_i64(gy[c] + 0.5);
+        }
+    } else {
+        for (int c = 0; c < 4; c++) {
+            op->a0f[c] = fix32(a0[c] * (1.0 / FIX_ONE)) + FIX_HALF;
+            op->gxf[c] = fix32(gx[c] * (1.0 / FIX_ONE));
+            op->gyf[c] = fix32(gy[c] * (1.0 / FIX_ONE));
+        }
+    }
+    op->conditioned = (uint8_t)cond;
+}
+
 /* R6c: a 32.32 step -> 10.22 (rounded), as a lane addend (two's complement, mod 2^64). */
 static uint64_t step22(int64_t g)
 {
     if (g > ((int64_t)1 << 50)) g = (int64_t)1 << 50; /* only single-pixel spans see such steps */
     if (g < -((int64_t)1 << 50)) g = -((int64_t)1 << 50);
     return (uint64_t)floor_shift(g + 512, 10);
+}
+
+/* floor(a / d) for d > 0, and the remainder a - d floor(a / d) in [0, d). */
+static ALWAYS_INLINE int64_t floor_divr(int64_t a, int64_t d, int64_t *rem)
+{
+    int64_t q = a / d, r = a % d;
+    int64_t neg = -(int64_t)(r < 0); /* C division truncates: step down for a negative remainder */
+    *rem = r + (d & neg);
+    return q + neg;
+}
+
+#define SLOT_FAR ((int64_t)1 << 60) /* an unused slot's bound: beyond any column offset */
+
+/* R7c: the covered pixels of a row are found from the edge equations directly, not by testing
+ * pixels. With i = x - bx0 and E_k(i) = E_k(row) + i ex_k (biased, R7/R8), pixel i is covered iff
+ * every E_k(i) >= 0. An edge with ex_k > 0 allows i >= ceil(-E_k / ex_k) = floor((ex_k - 1 -
+ * E_k) / ex_k); one with ex_k < 0 allows i <= floor(E_k / -ex_k); a horizontal edge (ex_k = 0)
+ * allows a whole row or none, so it narrows the range of rows instead. Each bound is floor(T / d)
+ * for T linear in the row and is stepped from row to row as an exact quotient and remainder. The
+ * span is the intersection of these bounds with the bounding box: exactly the pixels that the
+ * per-pixel test of R7b accepts (a convex set meets a row in one run). */
+static void span_walker(tri_setup *S)
+{
+    int nlo = 0, nhi = 2;
+    S->jlo = S->by0;
+    S->jhi = S->by1;
+    for (int k = 0; k < 3; k++) {
+        int64_t ex = S->ex[k], ey = S->ey[k], e0 = S->e0[k];
+        int s;
+        if (ex > 0 && nlo < 2) {
+            s = nlo++;
+            S->d[s] = ex;
+            S->t0[s] = ex - 1 - e0;
+            S->tstep[s] = -ey;
+        } else if (ex < 0 && nhi < 4) {
+            s = nhi++;
+            S->d[s] = -ex;
+            S->t0[s] = e0;
+            S->tstep[s] = ey;
+        } else {
+            /* horizontal: rows by0 + dj with e0 + dj ey >= 0 (ey != 0: the area is not zero) */
+            int64_t r;
+            if (ey > 0) {
+                int64_t lo = floor_divr(ey - 1 - e0, ey, &r);
+                if (lo > S->jhi - S->by0 + 1) lo = S->jhi - S->by0 + 1;
+                if (S->by0 + lo > S->jlo) S->jlo = (int)(S->by0 + lo);
+            } else if (ey < 0) {
+                int64_t hi = floor_divr(e0, -ey, &r);
+                if (hi < S->jlo - S->by0 - 1) hi = S->jlo - S->by0 - 1;
+                if (S->by0 + hi < S->jhi) S->jhi = (int)(S->by0 + hi);
+            } else {
+                S->jhi = S->jlo - 1; /* cannot happen for a set-up triangle */
+            }
+            continue;
+        }
+        S->sq[s] = floor_divr(S->tstep[s], S->d[s], &S->sr[s]);
+    }
+    for (int s = nlo; s < 2; s++) {
+        S->d[s] = 1;
+        S->t0[s] = -SLOT_FAR;
+        S->tstep[s] = S->sq[s] = S->sr[s] = 0;
+    }
+    for (int s = nhi; s < 4; s++) {
+        S->d[s] = 1;
+        S->t0[s] = SLOT_FAR;
+        S->tstep[s] = S->sq[s] = S->sr[s] = 0;
+    }
 }
 
 static void setup(const cvr__op *op, tri_setup *S, int need_bary)
@@ -136,15 +248,21 @@ static void setup(const cvr__op *op, tri_setup *S, int need_bary)
     S->by1 = op->by1;
     int64_t px = (int64_t)S->bx0 * CVR__SUBPIX + CVR__HALF, py = (int64_t)S->by0 * CVR__SUBPIX + CVR__HALF;
     int64_t X[3] = {op->x[0], op->x[1], op->x[2]}, Y[3] = {op->y[0], op->y[1], op->y[2]};
-    for (int k = 0; k < 3; k++) {
-        int a = (k + 1) % 3, b = (k + 2) % 3;
-        /* R7: E_ab(p) = (xb - xa)(py - ya) - (yb - ya)(px - xa), > 0 left of a->b. */
-        S->bias[k] = (op->tl >> k & 1) ? 0 : -1;
-        S->e0[k] = (X[b] - X[a]) * (py - Y[a]) - (Y[b] - Y[a]) * (px - X[a]) + S->bias[k];
-        S->ex[k] = -(Y[b] - Y[a]) * CVR__SUBPIX;
-        S->ey[k] = (X[b] - X[a]) * CVR__SUBPIX;
-    }
-    S->a0f = op->a0f;
+    /* R7: E_ab(p) = (xb - xa)(py - ya) - (yb - ya)(px - xa), > 0 left of a->b; edge k runs from
+     * vertex a = (k + 1) mod 3 to b = (k + 2) mod 3. */
+#define EDGE(k, a, b)                                                                                                  \
+    do {                                                                                                               \
+        S->bias[k] = (op->tl >> (k) & 1) ? 0 : -1;                                                                     \
+        S->e0[k] = (X[b] - X[a]) * (py - Y[a]) - (Y[b] - Y[a]) * (px - X[a]) + S->bias[k];                             \
+        S->ex[k] = -(Y[b] - Y[a]) * CVR__SUBPIX;                                                                       \
+        S->ey[k] = (X[b] - X[a]) * CVR__SUBPIX;                                                                        \
+    } while (0)
+    EDGE(0, 1, 2);
+    EDGE(1, 2, 0);
+    EDGE(2, 0, 1);
+#undef EDGE
+    const int64_t add = op->conditioned ? (int64_t)256 << 32 : 0;
+    for (int c = 0; c < 4; c++) S->a0b[c] = op->a0f[c] + add; /* used only when conditioned */
     S->gxf = op->gxf;
     S->gyf = op->gyf;
     S->step_rb = step22(op->gxf[0]) + (step22(op->gxf[2]) << 32);
@@ -158,16 +276,16 @@ static void setup(const cvr__op *op, tri_setup *S, int need_bary)
         for (int c = 0; c < 4; c++) S->v[k][c] = op->c[k][c];
 }
 
-/* Packed 10.22 accumulators at the first pixel x of a span in row j (R6, R6b, R6c). */
+/* Packed 10.22 accumulators at the first pixel x of a span in row j (R6, R6b, R6c). e[] are the
+ * biased edge functions at (x, j). */
 static ALWAYS_INLINE void span_start(const tri_setup *S, int x, int j, const int64_t e[3], uint64_t *rb, uint64_t *ga)
 {
     uint64_t l[4];
     if (S->conditioned) {
         /* the value at a covered pixel is in [0, 255.5] up to 2^-16, so v + 256 > 0 and the
-         * conversion is a plain shift */
+         * conversion is a plain shift (a0b = A0 + 256 in 32.32; no overflow when conditioned) */
         int64_t di = x - S->bx0, dj = j - S->by0;
-        for (int c = 0; c < 4; c++)
-            l[c] = (uint64_t)(S->a0f[c] + di * S->gxf[c] + dj * S->gyf[c] + ((int64_t)256 << 32)) >> 10;
+        for (int c = 0; c < 4; c++) l[c] = (uint64_t)(S->a0b[c] + di * S->gxf[c] + dj * S->gyf[c]) >> 10;
     } else {
         double w[3];
         for (int k = 0; k < 3; k++) w[k] = (double)(e[k] - S->bias[k]) * S->inv_a2;
@@ -296,16 +414,16 @@ static ALWAYS_INLINE int row_span(const tri_setup *S, const int64_t e[3], int *x
     return x - x0;
 }
 
-/* One row of a triangle. e[] are the biased edge functions at (bx0, j). */
-static ALWAYS_INLINE void tri_row(cvr__job *job, const tri_setup *S, const float *fcol, const int kernel, int j,
-                                  const int64_t e[3], uint64_t *frags, uint64_t *lost, uint64_t *sat)
+/* The covered span [x, x + len) of row j of a triangle (len > 0). */
+static ALWAYS_INLINE void tri_span(cvr__job *job, const tri_setup *S, const float *fcol, const int kernel, int j,
+                                   int x, int len, uint64_t *frags, uint64_t *lost, uint64_t *sat)
 {
     cvr_fb *fb = job->fb;
-    int x;
-    int len = row_span(S, e, &x);
-    if (len == 0) return;
-    int64_t dx = x - S->bx0;
-    int64_t es[3] = {e[0] + dx * S->ex[0], e[1] + dx * S->ex[1], e[2] + dx * S->ex[2]};
+    int64_t es[3] = {0, 0, 0};
+    if (fb->f32 || !S->conditioned) { /* the edge functions at (x, j), exact integers */
+        int64_t di = x - S->bx0, dj = j - S->by0;
+        for (int k = 0; k < 3; k++) es[k] = S->e0[k] + dj * S->ey[k] + di * S->ex[k];
+    }
     uint64_t rb = 0, ga = 0;
     if (fb->u8) span_start(S, x, j, es, &rb, &ga);
     const uint64_t srb = S->step_rb, sga = S->step_ga;
@@ -360,8 +478,9 @@ static ALWAYS_INLINE void tri_row(cvr__job *job, const tri_setup *S, const float
     *sat += ss;
 }
 
-/* Walk the rows of the bounding box that this thread owns (R4), band by band. */
-static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const float *fcol, const int kernel)
+/* Reference traversal (R7b, CVR__DBG_REF_SPAN): the rows of the bounding box that this thread
+ * owns (R4), band by band, each pixel tested against the edge functions. */
+static ALWAYS_INLINE void tri_rows_ref(cvr__job *job, const tri_setup *S, const float *fcol, const int kernel)
 {
     uint64_t frags = 0, lost = 0, sat = 0;
     const int n = job->nthreads;
@@ -373,11 +492,62 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
             int64_t dj = jb - S->by0;
             int64_t e[3] = {S->e0[0] + dj * S->ey[0], S->e0[1] + dj * S->ey[1], S->e0[2] + dj * S->ey[2]};
             for (int j = jb; j <= bend; j++) {
-                tri_row(job, S, fcol, kernel, j, e, &frags, &lost, &sat);
+                int x = 0;
+                int len = row_span(S, e, &x);
+                if (len > 0) tri_span(job, S, fcol, kernel, j, x, len, &frags, &lost, &sat);
                 e[0] += S->ey[0];
                 e[1] += S->ey[1];
                 e[2] += S->ey[2];
             }
+        }
+        jb = bend + 1;
+    }
+    job->fragments += frags;
+    job->lost += lost;
+    job->saturated += sat;
+}
+
+/* The rows jlo..jhi that this thread owns (R4), spans from the span walker (R7c). One thread
+ * walks them in one run; with several, the walker restarts (exact divisions) at each owned band.
+ * cfg names the slots in use: SLOTS_LLH (two lower bounds, one upper), SLOTS_LHH, SLOTS_LH. */
+enum { SLOTS_LLH = 0, SLOTS_LHH = 1, SLOTS_LH = 2 };
+static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const float *fcol, const int kernel,
+                                   const int cfg)
+{
+    uint64_t frags = 0, lost = 0, sat = 0;
+    const int n = job->nthreads;
+    const int64_t wmax = S->bx1 - S->bx0;
+    const int use1 = cfg == SLOTS_LLH, use3 = cfg == SLOTS_LHH;
+    for (int jb = S->jlo; jb <= S->jhi;) {
+        int band = jb >> CVR__BAND_SHIFT;
+        int bend = n == 1 ? S->jhi : ((band + 1) << CVR__BAND_SHIFT) - 1;
+        if (bend > S->jhi) bend = S->jhi;
+        if (n == 1 || band % n == job->t) {
+            int64_t dj = jb - S->by0;
+            int64_t q0, q1 = 0, q2, q3 = 0, r0, r1 = 0, r2, r3 = 0;
+            q0 = floor_divr(S->t0[0] + dj * S->tstep[0], S->d[0], &r0);
+            q2 = floor_divr(S->t0[2] + dj * S->tstep[2], S->d[2], &r2);
+            if (use1) q1 = floor_divr(S->t0[1] + dj * S->tstep[1], S->d[1], &r1);
+            if (use3) q3 = floor_divr(S->t0[3] + dj * S->tstep[3], S->d[3], &r3);
+#define SLOT_STEP(s)                                                                                                   \
+    do {                                                                                                               \
+        r##s += S->sr[s];                                                                                              \
+        int64_t c_ = r##s >= S->d[s];                                                                                  \
+        q##s += S->sq[s] + c_;                                                                                         \
+        r##s -= S->d[s] & -c_;                                                                                         \
+    } while (0)
+            for (int j = jb; j <= bend; j++) {
+                int64_t lo = use1 && q1 > q0 ? q1 : q0, hi = use3 && q3 < q2 ? q3 : q2;
+                lo = lo > 0 ? lo : 0;
+                hi = hi < wmax ? hi : wmax;
+                if (lo <= hi)
+                    tri_span(job, S, fcol, kernel, j, S->bx0 + (int)lo, (int)(hi - lo + 1), &frags, &lost, &sat);
+                SLOT_STEP(0);
+                SLOT_STEP(2);
+                if (use1) SLOT_STEP(1);
+                if (use3) SLOT_STEP(3);
+            }
+#undef SLOT_STEP
         }
         jb = bend + 1;
     }
@@ -414,12 +584,31 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
         else if (job->st.sf == CVR_BF_ONE && job->st.df == CVR_BF_ONE)
             kernel = K_ONE_ONE;
     }
-    switch (kernel) {
-    case K_SA_MSA_ROUND: tri_rows(job, &S, fcol, K_SA_MSA_ROUND); break;
-    case K_SA_MSA_TRUNC: tri_rows(job, &S, fcol, K_SA_MSA_TRUNC); break;
-    case K_ONE_ONE: tri_rows(job, &S, fcol, K_ONE_ONE); break;
-    default: tri_rows(job, &S, fcol, K_GENERAL); break;
+    /* R7c: boxes up to 4 pixels wide are traversed by testing their pixels (R7b: no divisions
+     * to set up); wider ones by the span walker. Both give the same pixels. */
+    if ((job->debug & CVR__DBG_REF_SPAN) || S.bx1 - S.bx0 < 4) {
+        switch (kernel) {
+        case K_SA_MSA_ROUND: tri_rows_ref(job, &S, fcol, K_SA_MSA_ROUND); break;
+        case K_SA_MSA_TRUNC: tri_rows_ref(job, &S, fcol, K_SA_MSA_TRUNC); break;
+        case K_ONE_ONE: tri_rows_ref(job, &S, fcol, K_ONE_ONE); break;
+        default: tri_rows_ref(job, &S, fcol, K_GENERAL); break;
+        }
+        return;
     }
+    span_walker(&S);
+    int cfg = S.d[1] != 1 ? SLOTS_LLH : (S.d[3] != 1 ? SLOTS_LHH : SLOTS_LH);
+#define ROWS(k)                                                                                                        \
+    case 3 * (k) + SLOTS_LLH: tri_rows(job, &S, fcol, k, SLOTS_LLH); break;                                          \
+    case 3 * (k) + SLOTS_LHH: tri_rows(job, &S, fcol, k, SLOTS_LHH); break;                                          \
+    case 3 * (k) + SLOTS_LH: tri_rows(job, &S, fcol, k, SLOTS_LH); break;
+    switch (3 * kernel + cfg) {
+        ROWS(K_GENERAL)
+        ROWS(K_SA_MSA_ROUND)
+        ROWS(K_SA_MSA_TRUNC)
+        ROWS(K_ONE_ONE)
+    default: break;
+    }
+#undef ROWS
 }
 
 /* Colour of one line or point fragment and the general fragment path. */

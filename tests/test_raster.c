@@ -828,6 +828,138 @@ static void test_fast_paths_equal_reference(void **state)
     }
 }
 
+/* A scene like the methods draw: a warped quad mesh of small cells (many slivers, shared edges,
+ * horizontal and vertical edges on the sub-pixel grid), some cells seen edge-on, blended. */
+static void draw_mesh(rig *g, unsigned seed, double cell)
+{
+    rng = 0x5DEECE66Dull + seed;
+    cvr_raster_blend(g->r, (seed & 1) ? CVR_BF_ONE : CVR_BF_SA, (seed & 1) ? CVR_BF_ONE : CVR_BF_MSA);
+    const int n = 40;
+    static cvr_vertex grid[41][41];
+    for (int a = 0; a <= n; a++)
+        for (int b = 0; b <= n; b++) {
+            double x = 5 + a * cell + 0.3 * cell * sin(0.7 * b + seed), y = 3 + b * cell * (0.2 + 0.8 * (a % 7) / 6.0);
+            if (a % 5 == 0) x = floor(x * 2) / 2; /* on the half grid: edges through pixel centres */
+            grid[a][b] = V(x, y, unit(), unit(), unit(), 0.02 + 0.5 * unit());
+        }
+    for (int a = 0; a < n; a++)
+        for (int b = 0; b < n; b++) {
+            cvr_vertex q[4] = {grid[a][b], grid[a + 1][b], grid[a + 1][b + 1], grid[a][b + 1]};
+            assert_int_equal(cvr_raster_quad(g->r, q), CVR_OK);
+        }
+}
+
+/* R7c, R6, R8: the span walker, the queue-time plane setup (cvr__tri_planes) and the test that
+ * skips tiny triangles covering no pixel centre give the same bytes and counters as the
+ * reference (every pixel of the box tested, cvr__tri_planes_ref, every triangle queued), for
+ * both buffers, every blend path and several thread counts. */
+static void test_fast_traversal_equals_reference(void **state)
+{
+    (void)state;
+    static const cvr_fb_mode modes[] = {CVR_FB_U8, CVR_FB_F32, CVR_FB_BOTH};
+    static const int th[] = {1, 2, 3};
+    for (int m = 0; m < 3; m++)
+        for (int t = 0; t < 3; t++)
+            for (unsigned seed = 0; seed < 3; seed++) {
+                const int W = 97 + 31 * (int)seed, H = 83 + 17 * t;
+                uint64_t h8[2] = {0, 0}, hf[2] = {0, 0};
+                cvr_raster_stats st[2];
+                for (int ref = 0; ref < 2; ref++) {
+                    rig g;
+                    rig_open(&g, W, H, modes[m], th[t]);
+                    if (ref) cvr__raster_debug(g.r, CVR__DBG_REF_SPAN | CVR__DBG_REF_SETUP);
+                    cvr_fb_clear(g.fb, 0.2f, 0.1f, 0.7f, 0.0f);
+                    draw_scene(&g, 300 + seed + 7u * (unsigned)m, seed == 2);
+                    assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+                    draw_mesh(&g, seed, 0.35 + 0.9 * seed);
+                    assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+                    cvr_raster_get_stats(g.r, NULL, &st[ref]);
+                    if (cvr_fb_u8(g.fb)) h8[ref] = fnv(cvr_fb_u8(g.fb), (size_t)W * H * 4);
+                    if (cvr_fb_f32(g.fb)) hf[ref] = fnv(cvr_fb_f32(g.fb), (size_t)W * H * 16);
+                    rig_close(&g);
+                }
+                assert_true(st[0].fragments > 1000);
+                assert_true(h8[0] == h8[1]);
+                assert_true(hf[0] == hf[1]);
+                assert_memory_equal(&st[0], &st[1], sizeof st[0]);
+            }
+}
+
+/* R6: cvr__tri_planes equals cvr__tri_planes_ref field for field on random set-up triangles:
+ * small and huge, conditioned and not (steep slivers), boxes at any place. */
+static void test_planes_equal_reference(void **state)
+{
+    (void)state;
+    rng = 0xC0FFEE1234ull;
+    int uncond = 0;
+    for (int n = 0; n < 200000; n++) {
+        cvr__op a, b;
+        memset(&a, 0, sizeof a);
+        int64_t span = (n % 4 == 0) ? ((int64_t)1 << 28) : ((n % 4 == 1) ? 20000 : 2000);
+        int64_t cx = (int64_t)(next() % 4096) * 256, cy = (int64_t)(next() % 4096) * 256;
+        int64_t X[3], Y[3];
+        for (int k = 0; k < 3; k++) {
+            X[k] = cx + (int64_t)(unit() * 2 * (double)span) - span;
+            Y[k] = cy + (int64_t)(unit() * 2 * (double)span) - span;
+        }
+        if (n % 5 == 0) { /* sliver */
+            X[2] = (X[0] + X[1]) / 2 + (int64_t)(next() % 3) - 1;
+            Y[2] = (Y[0] + Y[1]) / 2 + (int64_t)(next() % 3) - 1;
+        }
+        int64_t a2 = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
+        if (a2 == 0) continue;
+        if (a2 < 0) {
+            int64_t t = X[1]; X[1] = X[2]; X[2] = t;
+            t = Y[1]; Y[1] = Y[2]; Y[2] = t;
+        }
+        for (int k = 0; k < 3; k++) {
+            a.x[k] = (int32_t)X[k];
+            a.y[k] = (int32_t)Y[k];
+            for (int c = 0; c < 4; c++) a.c[k][c] = (uint8_t)(next() & 255);
+        }
+        a.bx0 = (uint16_t)(next() % 8000);
+        a.by0 = (uint16_t)(next() % 8000);
+        a.bx1 = (uint16_t)(a.bx0 + next() % 300);
+        a.by1 = (uint16_t)(a.by0 + next() % 300);
+        a.kind = CVR__OP_TRI;
+        b = a;
+        cvr__tri_planes(&a);
+        cvr__tri_planes_ref(&b);
+        uncond += !a.conditioned;
+        assert_memory_equal(&a, &b, sizeof a);
+    }
+    assert_true(uncond > 100);
+}
+
+/* A triangle whose one or two candidate pixels have no covered centre is not queued; one that
+ * covers its single candidate is drawn (R7, R8, fragments counted as before). */
+static void test_tiny_triangles(void **state)
+{
+    (void)state;
+    rig g;
+    rig_open(&g, 16, 16, CVR_FB_U8, 1);
+    cvr_fb_clear(g.fb, 0, 0, 0, 0);
+    cvr_raster_blend(g.r, CVR_BF_ONE, CVR_BF_ONE);
+    tri(&g, V(3.1, 3.1, 1, 0, 0, 0), V(3.9, 3.2, 1, 0, 0, 0), V(3.2, 3.4, 1, 0, 0, 0)); /* misses (3.5, 3.5) */
+    tri(&g, V(5.1, 5.1, 0, 1, 0, 0), V(5.95, 5.1, 0, 1, 0, 0), V(5.1, 5.95, 0, 1, 0, 0)); /* covers (5.5, 5.5) */
+    /* centre on a vertex whose edges are bottom and left: outside (R8) */
+    tri(&g, V(7.5, 7.5, 0, 0, 1, 0), V(8, 7.5, 0, 0, 1, 0), V(7.5, 8, 0, 0, 1, 0));
+    /* two candidates, both centres on vertices: (9.5, 9.5) joins the top and left edges (inside),
+     * (10.5, 9.5) a right edge (outside) */
+    tri(&g, V(9.5, 9.0, 1, 1, 1, 0), V(10.5, 9.5, 1, 1, 1, 0), V(9.5, 9.5, 1, 1, 1, 0));
+    assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+    cvr_raster_stats last;
+    cvr_raster_get_stats(g.r, &last, NULL);
+    assert_int_equal(last.primitives, 4);
+    assert_int_equal(last.fragments, 2);
+    assert_int_equal(px(&g, 3, 3)[0], 0);
+    assert_int_equal(px(&g, 5, 5)[1], 255);
+    assert_int_equal(px(&g, 7, 7)[2], 0);
+    assert_int_equal(px(&g, 9, 9)[0], 255);
+    assert_int_equal(px(&g, 10, 9)[0], 0);
+    rig_close(&g);
+}
+
 /* State is recorded in order with primitives: a blend change between two triangles of one
  * flush applies to the second only. */
 static void test_state_in_order(void **state)
@@ -889,6 +1021,9 @@ int main(void)
         cmocka_unit_test(test_saturated_counter),
         cmocka_unit_test(test_thread_invariance),
         cmocka_unit_test(test_fast_paths_equal_reference),
+        cmocka_unit_test(test_fast_traversal_equals_reference),
+        cmocka_unit_test(test_planes_equal_reference),
+        cmocka_unit_test(test_tiny_triangles),
         cmocka_unit_test(test_state_in_order),
         cmocka_unit_test(test_large_queue),
     };

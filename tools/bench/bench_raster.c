@@ -1,13 +1,17 @@
 /* bench_raster.c — throughput of the emulated VGX pipeline (issue 3): 1,000,000 Gouraud-shaded
  * (SA, MSA)-blended triangles of about 20 px each into a 512 x 512 8-bit framebuffer, from a
- * fixed xorshift stream; 1 thread and 2 threads, against the reference blend path in the same run.
- * Times include queueing and setup (cvr_raster_triangle) and drawing (cvr_raster_flush). */
+ * fixed xorshift stream, and 1,000,000 of about 8 px (the size the methods' cell faces have);
+ * 1 thread and 2 threads, as ratios against the reference paths (blend, traversal and setup)
+ * measured in the same run. Times include queueing and setup (cvr_raster_triangle) and drawing
+ * (cvr_raster_flush). */
 #include "cvr.h"
 #include "raster_internal.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #define NTRI 1000000
 #define SIZE 512
@@ -35,11 +39,12 @@ static uint64_t xs_next(uint64_t *s)
 }
 static float unit(uint64_t *s) { return (float)((double)(xs_next(s) >> 11) * (1.0 / 9007199254740992.0)); }
 
-/* Triangles of circumradius 3.92 px (area 20 px^2), random centre, rotation, colours, alpha. */
-static void make_stream(cvr_vertex *v)
+/* Triangles of circumradius R px (3.92: area 20 px^2; 2.48: 8 px^2), random centre, rotation,
+ * colours, alpha. */
+static void make_stream(cvr_vertex *v, double R)
 {
     uint64_t s = 0x9E3779B97F4A7C15ull;
-    const double R = 3.92, PI = 3.14159265358979323846;
+    const double PI = 3.14159265358979323846;
     for (int t = 0; t < NTRI; t++) {
         double cx = unit(&s) * SIZE, cy = unit(&s) * SIZE, th = unit(&s) * 2 * PI;
         for (int k = 0; k < 3; k++) {
@@ -90,34 +95,60 @@ static int run(const cvr_vertex *v, int threads, unsigned debug, int reps, doubl
     return 0;
 }
 
+/* The machine, for the record: CPU model and online cores. */
+static void print_machine(void)
+{
+    char line[256], model[256] = "unknown CPU";
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    if (f) {
+        while (fgets(line, sizeof line, f))
+            if (strncmp(line, "model name", 10) == 0) {
+                const char *c = strchr(line, ':');
+                if (c) {
+                    snprintf(model, sizeof model, "%s", c + 2);
+                    model[strcspn(model, "\n")] = 0;
+                }
+                break;
+            }
+        fclose(f);
+    }
+    printf("machine: %s, %ld cores online (figures vary with load: compare the ratios)\n", model,
+           sysconf(_SC_NPROCESSORS_ONLN));
+}
+
 int main(void)
 {
     cvr_vertex *v = malloc(sizeof *v * 3 * NTRI);
     if (!v) return 1;
-    make_stream(v);
     struct { const char *name; int threads; unsigned debug; } cfg[] = {
-        {"reference blend path, 1 thread", 1, CVR__DBG_REF_BLEND},
+        {"reference paths, 1 thread", 1, CVR__DBG_REF_BLEND | CVR__DBG_REF_SPAN | CVR__DBG_REF_SETUP},
         {"fast path, 1 thread", 1, 0},
         {"fast path, 2 threads", 2, 0},
-
     };
-    uint64_t h0 = 0;
-    double base = 0;
+    print_machine();
     printf("times: best of 3 wall-clock (queueing + setup + drawing; process CPU time beside it);\n"
-           "x = speed-up over the reference (unspecialised) blend path measured in this run\n");
-    printf("stream: %d Gouraud (SA, MSA) triangles, ~20 px each, into %dx%d RGBA8\n", NTRI, SIZE, SIZE);
-    for (int i = 0; i < 3; i++) {
-        double best = 0, q = 0, cpu = 0;
-        uint64_t frags = 0, h = 0;
-        if (run(v, cfg[i].threads, cfg[i].debug, 3, &best, &q, &cpu, &frags, &h) != 0) {
-            fprintf(stderr, "bench_raster: run failed\n");
-            return 1;
+           "x = speed-up over the reference paths (unspecialised blend, every box pixel tested,\n"
+           "reference plane setup) measured in this run\n");
+    static const struct { double R; int px; } streams[] = {{3.92, 20}, {2.48, 8}};
+    for (int st = 0; st < 2; st++) {
+        make_stream(v, streams[st].R);
+        uint64_t h0 = 0;
+        double base = 0;
+        printf("stream: %d Gouraud (SA, MSA) triangles, ~%d px each, into %dx%d RGBA8\n", NTRI, streams[st].px, SIZE,
+               SIZE);
+        for (int i = 0; i < 3; i++) {
+            double best = 0, q = 0, cpu = 0;
+            uint64_t frags = 0, h = 0;
+            if (run(v, cfg[i].threads, cfg[i].debug, 3, &best, &q, &cpu, &frags, &h) != 0) {
+                fprintf(stderr, "bench_raster: run failed\n");
+                return 1;
+            }
+            if (i == 0) { h0 = h; base = best; }
+            printf("  %-27s %6.3f s (cpu %5.3f s)  %5.2f M tri/s  %6.1f M frag/s  x%.2f  image %s\n", cfg[i].name,
+                   best, cpu, NTRI / best / 1e6, (double)frags / best / 1e6, base / best,
+                   h == h0 ? "identical" : "DIFFERS");
+            if (h != h0) return 1;
         }
-        if (i == 0) { h0 = h; base = best; }
-        (void)q;
-        printf("%-31s %6.3f s (cpu %5.3f s)  %5.2f M tri/s  %6.1f M frag/s  x%.2f  image %s\n", cfg[i].name, best, cpu,
-               NTRI / best / 1e6, (double)frags / best / 1e6, base / best, h == h0 ? "identical" : "DIFFERS");
-        if (h != h0) return 1;
     }
     free(v);
     return 0;
