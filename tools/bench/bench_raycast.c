@@ -1,7 +1,9 @@
 /* bench_raycast.c — the reference oracle's speed: rays per second on the blunt fin (density)
  * and the LOx post (velocity magnitude) at 512 x 512, default TF, default unit distance, with 1
  * and 2 threads, median over 3 views. Synthetic grids of the same size stand in when the NASA
- * files are absent. Target (issue 5): blunt fin on 2 cores under 1 s. */
+ * files are absent. Target (issue 5): blunt fin on 2 cores under 1 s. Then each projection
+ * method's new-view time (sort + structures + render, 1 thread, same view, same TF) against the
+ * oracle's 1-thread time: the paper's "a few hundred times faster than the ray-caster". */
 #include "cvr.h"
 #include <stdio.h>
 #include <stdlib.h>
@@ -43,6 +45,43 @@ static cvr_grid *load(cvr_ctx *ctx, int which, char *label, size_t lsz)
     return g;
 }
 
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Median new-view seconds of method m over the views, single-threaded. */
+static double method_new_view(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, cvr_method_id m)
+{
+    double lo[3], hi[3], secs[NVIEWS];
+    cvr_grid_bounds(g, lo, hi);
+    for (int v = 0; v < NVIEWS; v++) {
+        cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
+        vp.width = W, vp.height = H, vp.azimuth = views[v][0], vp.elevation = views[v][1];
+        cvr_camera cam;
+        cvr_fb *fb = NULL;
+        cvr_raster *ra = NULL;
+        cvr_renderer *r = NULL;
+        cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
+        ro.method = m;
+        secs[v] = -1.0;
+        if (cvr_camera_fit(ctx, &vp, lo, hi, &cam) == CVR_OK && cvr_fb_create(ctx, W, H, CVR_FB_U8, &fb) == CVR_OK &&
+            cvr_raster_create(ctx, fb, &ra) == CVR_OK && cvr_raster_threads(ra, 1) == CVR_OK &&
+            cvr_renderer_create(ctx, g, m, &r) == CVR_OK && cvr_renderer_set_threads(r, 1) == CVR_OK) {
+            double t0 = now_s();
+            if (cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS) == CVR_OK && cvr_renderer_draw(r, tf, &ro, ra, NULL) == CVR_OK)
+                secs[v] = now_s() - t0;
+        }
+        cvr_renderer_destroy(r);
+        cvr_raster_destroy(ra);
+        cvr_fb_destroy(fb);
+    }
+    qsort(secs, NVIEWS, sizeof secs[0], cmp_d);
+    return secs[NVIEWS / 2];
+}
+
 int main(void)
 {
     cvr_ctx *ctx = NULL;
@@ -67,6 +106,7 @@ int main(void)
             return 1;
         }
         printf("%s: %zu cells, %zu boundary triangles\n", label, cvr_grid_num_cells(g), cvr_raycaster_num_boundary_tris(rc));
+        double oracle1 = 0.0;
         for (int th = 1; th <= 2; th++) {
             double secs[NVIEWS];
             cvr_raycast_stats st = {0};
@@ -88,6 +128,7 @@ int main(void)
             }
             qsort(secs, NVIEWS, sizeof secs[0], cmp_d);
             double med = secs[NVIEWS / 2];
+            if (th == 1) oracle1 = med;
             printf("  %d thread%s: median %.3f s (min %.3f, max %.3f), %.2f M rays/s, last view: %.0f%% rays hit, "
                    "%.1f tets/ray hit, lost %llu\n",
                    th, th > 1 ? "s" : " ", med, secs[0], secs[NVIEWS - 1], (double)W * H / med * 1e-6,
@@ -95,6 +136,14 @@ int main(void)
                    st.rays_hit ? (double)st.tets / (double)st.rays_hit : 0.0, (unsigned long long)st.lost);
             if (which == 0 && th == 2)
                 printf("  target: blunt fin on 2 threads under 1 s: %s\n", med < 1.0 ? "met" : "NOT met");
+        }
+        printf("  projection methods vs the oracle (new view: sort + structures + render, 1 thread, median):\n");
+        for (int m = 0; m < CVR_METHOD_COUNT; m++) {
+            double t = method_new_view(ctx, g, tf, (cvr_method_id)m);
+            if (t < 0) printf("    %-12s failed: %s\n", cvr_method_name((cvr_method_id)m), cvr_ctx_errmsg(ctx));
+            else
+                printf("    %-12s %.4f s   oracle / method = %.0fx faster\n", cvr_method_name((cvr_method_id)m), t,
+                       oracle1 / t);
         }
         cvr_raycaster_destroy(rc);
         cvr_tf_destroy(tf);

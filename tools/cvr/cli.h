@@ -26,6 +26,16 @@ void help_render(FILE *out);
 int cmd_raycast(int argc, char **argv);
 void help_raycast(FILE *out);
 
+/* The metrics table of `cvr diff` (also printed by `cvr render --compare`); within < 0
+ * prints no PASS/FAIL verdict. */
+void cli_print_metrics(FILE *f, const char *pa, const char *pb, const cvr_metrics *m, int within,
+                       const char *heatmap, double heat_max);
+/* `cvr render --method raycast` and `--compare` (render_compare.c). */
+int cli_render_raycast(const char *sub, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
+                       const cvr_render_opts *ro, int threads, int supersample, cvr_image *out,
+                       double *seconds);
+int cli_render_compare(const char *sub, const cvr_image *img, const char *truth_path, const char *heatmap_path);
+
 /* Print "cvr SUB: message" to stderr (printf-style). */
 void cli_error(const char *sub, const char *fmt, ...)
 #if defined(__GNUC__)

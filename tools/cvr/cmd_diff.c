@@ -80,7 +80,7 @@ static void print_json(FILE *f, const char *pa, const char *pb, const cvr_metric
     fprintf(f, ", \"within_threshold\": %s}\n", within ? "true" : "false");
 }
 
-static void print_text(FILE *f, const char *pa, const char *pb, const cvr_metrics *m, int within,
+void cli_print_metrics(FILE *f, const char *pa, const char *pb, const cvr_metrics *m, int within,
                        const char *heatmap, double heat_max)
 {
     fprintf(f, "a: %s\nb: %s\nsize: %d x %d (%llu pixels)\n", pa, pb, m->width, m->height,
@@ -98,8 +98,9 @@ static void print_text(FILE *f, const char *pa, const char *pb, const cvr_metric
     fprintf(f, "threshold: %g; %llu pixels (%.6g) have a channel differing by more\n", m->threshold,
             (unsigned long long)m->over_count[4], m->over_fraction[4]);
     if (heatmap) fprintf(f, "heatmap: %s (scale max %.8g)\n", heatmap, heat_max);
-    fprintf(f, "result: %s (max abs error %.8g %s threshold %g)\n", within ? "PASS" : "FAIL", m->max_abs[4],
-            within ? "<=" : ">", m->threshold);
+    if (within >= 0) /* within < 0: no verdict (cvr render --compare) */
+        fprintf(f, "result: %s (max abs error %.8g %s threshold %g)\n", within ? "PASS" : "FAIL", m->max_abs[4],
+                within ? "<=" : ">", m->threshold);
 }
 
 int cmd_diff(int argc, char **argv)
@@ -164,7 +165,7 @@ int cmd_diff(int argc, char **argv)
     /* The pass rule: overall max absolute error (all channels, [0,1] units) <= threshold. */
     int within = m.max_abs[4] <= threshold;
     if (json) print_json(stdout, pa, pb, &m, within, heatmap, used);
-    else print_text(stdout, pa, pb, &m, within, heatmap, used);
+    else cli_print_metrics(stdout, pa, pb, &m, within, heatmap, used);
     rc = within ? 0 : 1;
 done:
     cvr_image_free(&a);

@@ -15,8 +15,8 @@ void help_render(FILE *out)
 {
     fprintf(out,
             "usage: cvr render (--xyz FILE [--q FILE] [--function N] | --grid NAME[:NIxNJxNK])\n"
-            "                  --method depthless|faces-depth|splat|incoherent|tetra [view options]\n"
-            "                  -o OUT.png|OUT.exr\n"
+            "                  --method depthless|faces-depth|splat|incoherent|tetra|raycast\n"
+            "                  [view options] -o OUT.png|OUT.exr [--compare TRUTH.exr [--heatmap ERR.png]]\n"
             "                  [--tf FILE] [--unit-distance U] [--intensity S] [--opacity S]\n"
             "                  [--variant additive|opacity] [--splat-overlap F] [--framebuffer u8|f32|both]\n"
             "                  [--order bfsdfs|centroid] [--threads N] [--background R,G,B,A]\n"
@@ -40,10 +40,12 @@ void help_render(FILE *out)
             "               SA,MSA, one layer per cell. --stats lists cells outside the paper's\n"
             "               assumptions (drawn by a fallback).\n"
             "  tetra        projected tetrahedra (Shirley-Tuchman, what the paper compares against):\n"
-            "               5 tetrahedra per cell, each 3 or 4 triangles around its thick vertex.\n\n" CLI_GRID_HELP CLI_VIEW_HELP);
+            "               5 tetrahedra per cell, each 3 or 4 triangles around its thick vertex.\n"
+            "  raycast      the reference oracle (not a projection method): exact emission-absorption\n"
+            "               ray integration in double precision (see cvr help raycast); float image.\n\n" CLI_GRID_HELP CLI_VIEW_HELP);
     fprintf(out,
             "rendering:\n"
-            "  --method M          depthless, faces-depth, splat, incoherent or tetra (required)\n"
+            "  --method M          depthless, faces-depth, splat, incoherent, tetra or raycast (required)\n"
             "  --tf FILE           transfer function file (default: blue-green-red, opacity 0..1,\n"
             "                      normalized to the grid's scalar range)\n"
             "  --unit-distance U   U in 1 - exp(-tau d/U), world units (default: the grid's\n"
@@ -66,7 +68,11 @@ void help_render(FILE *out)
             "  --timings           print 'timings: sort S s  structures S s  render S s' (Table 1:\n"
             "                      visibility sort, making data structures, single-pass rendering;\n"
             "                      wall-clock seconds)\n"
-            "  --stats             print the pipeline's primitive, fragment and precision counters\n\n"
+            "  --stats             print the pipeline's primitive, fragment and precision counters\n"
+            "  --compare TRUTH     print the image metrics of this render against TRUTH (an oracle\n"
+            "                      image from --method raycast, or any PNG/EXR of the same size)\n"
+            "  --heatmap ERR.png   with --compare: write the error map (see cvr help diff)\n"
+            "  --supersample N     raycast only: N x N rays per pixel (default 1)\n\n"
             "exit status: 0 ok, 2 usage or input error\n");
 }
 
@@ -84,7 +90,10 @@ enum {
     OPT_BACKGROUND,
     OPT_TIMINGS,
     OPT_STATS,
-    OPT_HELP
+    OPT_HELP,
+    OPT_COMPARE,
+    OPT_HEATMAP,
+    OPT_SUPERSAMPLE
 };
 
 static int ends_with(const char *s, const char *suf)
@@ -144,12 +153,15 @@ int cmd_render(int argc, char **argv)
                                              {"timings", no_argument, 0, OPT_TIMINGS},
                                              {"stats", no_argument, 0, OPT_STATS},
                                              {"help", no_argument, 0, OPT_HELP},
+                                             {"compare", required_argument, 0, OPT_COMPARE},
+                                             {"heatmap", required_argument, 0, OPT_HEATMAP},
+                                             {"supersample", required_argument, 0, OPT_SUPERSAMPLE},
                                              {0, 0, 0, 0}};
     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
     cli_grid_args ga = CLI_GRID_ARGS_INIT;
     cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
-    const char *method = NULL, *tfpath = NULL, *outpath = NULL;
-    int fbmode = 0, threads = 0, timings = 0, stats = 0, c;
+    const char *method = NULL, *tfpath = NULL, *outpath = NULL, *compare = NULL, *heatmap = NULL;
+    int fbmode = 0, threads = 0, timings = 0, stats = 0, supersample = 1, c;
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, "o:", longopts, NULL)) != -1) {
@@ -211,6 +223,11 @@ int cmd_render(int argc, char **argv)
         case OPT_TIMINGS: timings = 1; break;
         case OPT_STATS: stats = 1; break;
         case OPT_HELP: help_render(stdout); return 0;
+        case OPT_COMPARE: compare = optarg; break;
+        case OPT_HEATMAP: heatmap = optarg; break;
+        case OPT_SUPERSAMPLE:
+            if (cli_parse_int("render", "--supersample", optarg, 1, 16, &supersample)) return 2;
+            break;
         default:
             cli_error("render", "unknown or incomplete option '%s' (see cvr help render)", argv[optind - 1]);
             return 2;
@@ -234,6 +251,11 @@ int cmd_render(int argc, char **argv)
         return 2;
     }
     if (!fbmode) fbmode = is_png ? CVR_FB_U8 : CVR_FB_F32;
+    if (heatmap && !compare) {
+        cli_error("render", "--heatmap needs --compare TRUTH");
+        return 2;
+    }
+    int raycast = !strcmp(method, "raycast");
 
     cvr_ctx *ctx = NULL;
     if (cvr_ctx_create(&ctx)) {
@@ -248,7 +270,7 @@ int cmd_render(int argc, char **argv)
     cvr_renderer *r = NULL;
     cvr_image img = {0, 0, CVR_PIXEL_U8, NULL, NULL};
     cvr_camera cam;
-    if (cvr_method_from_name(ctx, method, &ro.method)) {
+    if (!raycast && cvr_method_from_name(ctx, method, &ro.method)) {
         cli_error("render", "--method: %s", cvr_ctx_errmsg(ctx));
         goto done;
     }
@@ -261,6 +283,19 @@ int cmd_render(int argc, char **argv)
     double smin, smax;
     cvr_grid_scalar_range(g, &smin, &smax);
     cvr_tf_set_range(tf, smin, smax);
+    if (raycast) { /* the oracle: no pipeline, a float image (render_compare.c) */
+        double secs = 0.0;
+        if (cli_render_raycast("render", g, tf, &cam, &ro, threads, supersample, &img, &secs)) goto done;
+        if (cvr_image_write(ctx, outpath, &img)) {
+            cli_error("render", "%s", cvr_ctx_errmsg(ctx));
+            goto done;
+        }
+        if (timings) printf("timings: raycast %.4f s\n", secs);
+        if (compare && cli_render_compare("render", &img, compare, heatmap)) goto done;
+        printf("wrote: %s (%dx%d, raycast, f32 image)\n", outpath, vp.width, vp.height);
+        rc = 0;
+        goto done;
+    }
     if (cvr_fb_create(ctx, vp.width, vp.height, (cvr_fb_mode)fbmode, &fb) || cvr_raster_create(ctx, fb, &ra) ||
         cvr_raster_threads(ra, threads) || cvr_renderer_create(ctx, g, ro.method, &r) ||
         cvr_renderer_set_threads(r, threads)) {
@@ -307,6 +342,7 @@ int cmd_render(int argc, char **argv)
             printf("%s\n", dr.degenerate > dr.listed ? ",..." : "");
         }
     }
+    if (compare && cli_render_compare("render", &img, compare, heatmap)) goto done;
     printf("wrote: %s (%dx%d, %s, %s buffer)\n", outpath, vp.width, vp.height, cvr_method_name(ro.method),
            which == CVR_PIXEL_U8 ? "u8" : "f32");
     rc = 0;

@@ -1,0 +1,97 @@
+/* test_cli_compare.c — `cvr render --method raycast` (the oracle through the render command)
+ * and `--compare TRUTH [--heatmap ERR.png]`: metrics of a method against the oracle. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "cvr.h"
+#include "support/testutil.h"
+
+static char out[16384];
+
+/* Overall RMSE on the "overall" row of the metrics table, or -1. */
+static double overall_rmse(const char *text)
+{
+    const char *p = strstr(text, "\noverall");
+    double v = -1.0;
+    if (p && sscanf(p + 8, "%lf", &v) != 1) v = -1.0;
+    return v;
+}
+
+static void test_raycast_then_compare(void **state)
+{
+    (void)state;
+    char cmd[4096], truth[1024], heat[1024];
+    snprintf(truth, sizeof truth, "%s/truth.exr", tu_tmpdir());
+    snprintf(heat, sizeof heat, "%s/err.png", tu_tmpdir());
+    snprintf(cmd, sizeof cmd, "%s render --grid warped:6x6x6 --method raycast --size 48x40 -o %s", tu_cli(), truth);
+    assert_int_equal(tu_run(cmd, out, sizeof out), 0);
+    assert_non_null(strstr(out, "raycast"));
+    cvr_image img = {0, 0, CVR_PIXEL_U8, NULL, NULL};
+    assert_int_equal(cvr_image_read(NULL, truth, &img), CVR_OK);
+    assert_int_equal(img.width, 48);
+    assert_int_equal(img.height, 40);
+    assert_int_equal(img.type, CVR_PIXEL_F32);
+    cvr_image_free(&img);
+
+    /* The oracle against itself: zero error. */
+    snprintf(cmd, sizeof cmd, "%s render --grid warped:6x6x6 --method raycast --size 48x40 -o %s/t2.exr --compare %s",
+             tu_cli(), tu_tmpdir(), truth);
+    assert_int_equal(tu_run(cmd, out, sizeof out), 0);
+    assert_true(overall_rmse(out) == 0.0);
+
+    /* Incoherent projection is closer to the oracle than faces-depth (paper 2.2 vs 2.4). */
+    double e_inc, e_fd;
+    snprintf(cmd, sizeof cmd,
+             "%s render --grid warped:6x6x6 --method incoherent --size 48x40 --framebuffer f32 -o %s/i.exr "
+             "--compare %s --heatmap %s",
+             tu_cli(), tu_tmpdir(), truth, heat);
+    assert_int_equal(tu_run(cmd, out, sizeof out), 0);
+    e_inc = overall_rmse(out);
+    assert_true(tu_file_exists(heat));
+    assert_non_null(strstr(out, "heatmap:"));
+    snprintf(cmd, sizeof cmd,
+             "%s render --grid warped:6x6x6 --method faces-depth --size 48x40 --framebuffer f32 -o %s/f.exr "
+             "--compare %s",
+             tu_cli(), tu_tmpdir(), truth);
+    assert_int_equal(tu_run(cmd, out, sizeof out), 0);
+    e_fd = overall_rmse(out);
+    assert_true(e_inc > 0.0);
+    assert_true(e_inc < e_fd);
+}
+
+static void test_compare_errors(void **state)
+{
+    (void)state;
+    char cmd[4096];
+    snprintf(cmd, sizeof cmd, "%s render --grid box:4x4x4 --method incoherent --size 16x16 -o %s/a.png --compare %s/none.exr",
+             tu_cli(), tu_tmpdir(), tu_tmpdir());
+    int rc = tu_run(cmd, out, sizeof out);
+    assert_int_equal(rc, 2);
+    assert_non_null(strstr(out, "--compare"));
+    /* size mismatch */
+    snprintf(cmd, sizeof cmd, "%s render --grid box:4x4x4 --method raycast --size 16x16 -o %s/b.exr", tu_cli(), tu_tmpdir());
+    assert_int_equal(tu_run(cmd, out, sizeof out), 0);
+    snprintf(cmd, sizeof cmd, "%s render --grid box:4x4x4 --method incoherent --size 17x16 -o %s/c.png --compare %s/b.exr",
+             tu_cli(), tu_tmpdir(), tu_tmpdir());
+    assert_int_equal(tu_run(cmd, out, sizeof out), 2);
+    /* heatmap without compare, bad supersample */
+    snprintf(cmd, sizeof cmd, "%s render --grid box:4x4x4 --method incoherent -o %s/d.png --heatmap %s/h.png", tu_cli(),
+             tu_tmpdir(), tu_tmpdir());
+    assert_int_equal(tu_run(cmd, out, sizeof out), 2);
+    snprintf(cmd, sizeof cmd, "%s render --grid box:4x4x4 --method raycast --supersample 0 -o %s/e.exr", tu_cli(), tu_tmpdir());
+    assert_int_equal(tu_run(cmd, out, sizeof out), 2);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_raycast_then_compare),
+        cmocka_unit_test(test_compare_errors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

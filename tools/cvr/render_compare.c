@@ -1,0 +1,98 @@
+/* render_compare.c — the oracle side of `cvr render`: `--method raycast` (exact ray
+ * integration, issue 5) and `--compare truth.exr [--heatmap err.png]`, which prints the image
+ * metrics of a method's render against the oracle so that a study is one command per method. */
+#include "cli.h"
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void progress(void *user, int done, int total)
+{
+    double *t0 = user;
+    if (now_s() - *t0 > 1.0) fprintf(stderr, "\rraycast: %d/%d rows", done, total);
+    if (done == total && now_s() - *t0 > 1.0) fputc('\n', stderr);
+}
+
+int cli_render_raycast(const char *sub, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
+                       const cvr_render_opts *ro, int threads, int supersample, cvr_image *out,
+                       double *seconds)
+{
+    cvr_ctx *ctx = NULL;
+    if (cvr_ctx_create(&ctx)) {
+        cli_error(sub, "out of memory");
+        return -1;
+    }
+    cvr_raycast_opts o = CVR_RAYCAST_OPTS_INIT;
+    o.unit_distance = ro->unit_distance > 0 ? ro->unit_distance : cvr_renderer_default_unit_distance(g);
+    o.intensity = ro->intensity;
+    o.opacity = ro->opacity;
+    o.threads = threads;
+    o.supersample = supersample;
+    for (int c = 0; c < 4; c++) o.background[c] = ro->background[c];
+    double t0 = now_s();
+    if (isatty(2)) {
+        o.progress = progress;
+        o.progress_user = &t0;
+    }
+    cvr_raycast_stats st;
+    int rc = 0;
+    if (cvr_raycast_render(ctx, g, tf, cam, &o, out, &st)) {
+        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+        rc = -1;
+    }
+    if (seconds) *seconds = now_s() - t0;
+    cvr_ctx_destroy(ctx);
+    return rc;
+}
+
+int cli_render_compare(const char *sub, const cvr_image *img, const char *truth_path, const char *heatmap_path)
+{
+    cvr_ctx *ctx = NULL;
+    if (cvr_ctx_create(&ctx)) {
+        cli_error(sub, "out of memory");
+        return -1;
+    }
+    cvr_image truth = {0, 0, CVR_PIXEL_U8, NULL, NULL}, heat = {0, 0, CVR_PIXEL_U8, NULL, NULL};
+    cvr_image t32 = {0, 0, CVR_PIXEL_U8, NULL, NULL}, a32 = {0, 0, CVR_PIXEL_U8, NULL, NULL};
+    cvr_metrics m;
+    double used = 0.0;
+    int rc = -1;
+    if (cvr_image_read(ctx, truth_path, &truth) || cvr_image_convert(ctx, &truth, CVR_PIXEL_F32, &t32) ||
+        cvr_image_convert(ctx, img, CVR_PIXEL_F32, &a32))
+        goto fail;
+    if (a32.width != t32.width || a32.height != t32.height) {
+        cli_error(sub, "--compare: %s is %dx%d, this render is %dx%d", truth_path, t32.width, t32.height,
+                  a32.width, a32.height);
+        goto done;
+    }
+    /* C1: colour only. Under SA,MSA the framebuffer's alpha channel is alpha blended with
+     * itself (a_s^2 + a_d (1 - a_s)), not coverage, so it is not compared: the render's alpha
+     * is set to the truth's before the metrics and the heatmap. */
+    for (size_t i = 0, n = (size_t)a32.width * (size_t)a32.height; i < n; i++) a32.f32[4 * i + 3] = t32.f32[4 * i + 3];
+    if (cvr_image_metrics(ctx, &a32, &t32, 0.0, &m)) goto fail;
+    if (heatmap_path) {
+        if (cvr_image_heatmap(ctx, &a32, &t32, 0.0, &heat, &used) || cvr_image_write(ctx, heatmap_path, &heat))
+            goto fail;
+    }
+    printf("compare: against %s (colour channels; alpha is not compared)\n", truth_path);
+    cli_print_metrics(stdout, "(this render)", truth_path, &m, -1, heatmap_path, used);
+    rc = 0;
+    goto done;
+fail:
+    cli_error(sub, "--compare: %s", cvr_ctx_errmsg(ctx));
+done:
+    cvr_image_free(&truth);
+    cvr_image_free(&heat);
+    cvr_image_free(&t32);
+    cvr_image_free(&a32);
+    cvr_ctx_destroy(ctx);
+    return rc;
+}
