@@ -10,11 +10,12 @@ if [ -r "$DATA/bluntfinxyz.bin" ] && [ -r "$DATA/bluntfinq.bin" ]; then
     echo "demo: grid = NASA blunt fin ($DATA/bluntfinxyz.bin, bluntfinq.bin), density"
     "$B/cvr" info --xyz "$DATA/bluntfinxyz.bin" --q "$DATA/bluntfinq.bin"
     "$B/cvr" render --xyz "$DATA/bluntfinxyz.bin" --q "$DATA/bluntfinq.bin" --function 100 \
-        --method faces-depth --size 512x512 --timings -o out/bluntfin.png
+        --method incoherent --size 512x512 --azimuth 210 --elevation 30 --unit-distance 0.4 \
+        --timings -o out/bluntfin.png
     echo "demo: wrote out/bluntfin.png"
 else
     echo "demo: NASA files not found in $DATA (set CVR_DATA; see README) — using synthetic grid ogrid:33x65x17"
     "$B/cvr" info --grid ogrid:33x65x17
-    "$B/cvr" render --grid ogrid:33x65x17 --method faces-depth --size 512x512 --timings -o out/ogrid.png
+    "$B/cvr" render --grid ogrid:33x65x17 --method incoherent --size 512x512 --elevation 35 --timings -o out/ogrid.png
     echo "demo: wrote out/ogrid.png"
 fi
