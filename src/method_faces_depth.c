@@ -3,7 +3,8 @@
  * corners their depth separation and averaged scalar, and give each interior corner the
  * thickness to the opposite side of the cell along its viewing ray and the average of its scalar
  * and the one interpolated there. Draw: each of the cell's 6 faces with colour TF(avg)·intensity
- * and alpha (1 − exp(−τ·d/u))·opacity, SA/MSA back to front. Omits multi-pass blending (3.2). */
+ * and alpha (1 − exp(−τ·d/u))·opacity, SA/MSA back to front; in the multipass and exact blend
+ * modes (3.2, method_blend.c) only the front-facing faces (F13). */
 #include "method_internal.h"
 #include "ctx_internal.h"
 #include <math.h>
@@ -197,7 +198,6 @@ static double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
 static cvr_status fd_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
 {
     faces_depth *m = mv;
-    (void)ctx;
     cvr_status s = cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
     if (s != CVR_OK) return s;
     const size_t *off = m->ct.corner_off;
@@ -211,6 +211,32 @@ static cvr_status fd_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
         cvr_vertex v[8];
         const float *th = m->thick + 8 * c, *va = m->value + 8 * c;
         size_t base = m->ct.base[c];
+        if (a->blend != CVR_BLEND_LINEAR) {
+            /* F13: multipass / exact draw only the front-facing faces, in face-number order: they
+             * tile the cell's projection once (a convex cell), and their corners carry the
+             * thickness to the back (0 on the silhouette). Drawing all 6 as linear does would put
+             * two layers, each with the whole thickness, on every pixel: the medium twice. */
+            double dv[8], dt[8];
+            uint8_t pn[6], idx[24];
+            int np = 0;
+            for (int n = 0; n < 8; n++) {
+                const float *w = m->wf + 3 * (base + off[n]);
+                v[n].x = w[0];
+                v[n].y = w[1];
+                v[n].z = w[2];
+                v[n].r = v[n].g = v[n].b = v[n].a = 0.0f;
+                dv[n] = (double)va[n];
+                dt[n] = (double)th[n];
+            }
+            for (int f = 0; f < 6; f++) {
+                if (!((mask >> f) & 1u)) continue;
+                for (int i = 0; i < 4; i++) idx[4 * np + i] = (uint8_t)cvr__face_corner[f][i];
+                pn[np++] = 4;
+            }
+            s = cvr__blend_cell(ctx, a, 8, v, dv, dt, np, pn, idx, &prims);
+            if (s != CVR_OK) return s;
+            continue;
+        }
         for (int n = 0; n < 8; n++) {
             const float *w = m->wf + 3 * (base + off[n]);
             double rgba[4];

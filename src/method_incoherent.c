@@ -372,7 +372,6 @@ static double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
 static cvr_status inc_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
 {
     incoherent *m = mv;
-    (void)ctx;
     cvr_status s = cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
     if (s != CVR_OK) return s;
     const double inv_u = 1.0 / a->unit_distance;
@@ -389,6 +388,22 @@ static cvr_status inc_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
         if (np == 0) continue;
         drawn++;
         const inc_vert *V = A->v + R->v0;
+        if (a->blend != CVR_BLEND_LINEAR) {
+            /* I10: multipass / exact: the same polygons (they tile the projection once, I7) through
+             * method_blend.c, with each vertex's chord and mean value. */
+            double dv[CVR_ARR_MAX_VERTS], dt[CVR_ARR_MAX_VERTS];
+            for (int v = 0; v < nv; v++) {
+                cv[v].x = V[v].x;
+                cv[v].y = V[v].y;
+                cv[v].z = V[v].z;
+                cv[v].r = cv[v].g = cv[v].b = cv[v].a = 0.0f;
+                dv[v] = (double)V[v].s;
+                dt[v] = (double)V[v].d;
+            }
+            s = cvr__blend_cell(ctx, a, nv, cv, dv, dt, np, A->pn + R->p0, A->pi + R->i0, &prims);
+            if (s != CVR_OK) return s;
+            continue;
+        }
         for (int v = 0; v < nv; v++) {
             double rgba[4];
             cvr_tf_eval(a->tf, (double)V[v].s, rgba);

@@ -21,6 +21,7 @@ typedef struct cvr__draw_args {
     double unit_distance;         /* resolved, > 0 */
     cvr_depthless_variant variant;
     double splat_overlap;         /* validated, 0 <= F <= 10 */
+    cvr_blend_mode blend;         /* validated; EXACT only with a float buffer */
     const uint8_t *select;        /* per cell, nonzero = draw; NULL = all */
     cvr_raster *raster;
     /* out */
@@ -186,6 +187,17 @@ typedef struct cvr__tetra_cell {
     double thick_x[5], thick_y[5], thickness[5], value[5];
 } cvr__tetra_cell;
 cvr_status cvr__renderer_tetra_cell(const cvr_renderer *r, size_t cell, cvr__tetra_cell *out);
+
+/* ---- non-linear blend modes (method_blend.c, rules B1-B5; faces-depth, splat, incoherent,
+ * tetra) ---- */
+#define CVR__BLEND_MAX_VERTS 96 /* = CVR_ARR_MAX_VERTS */
+/* Draw one cell (tetra: one tetrahedron) in a->blend (MULTIPASS or EXACT): nv vertices (window
+ * x, y, z of pos[] read; nv <= CVR__BLEND_MAX_VERTS) with scalar value[] and thickness thick[]
+ * (world units), and np convex polygons (pn[p] vertex indices each, concatenated in idx) that
+ * tile the cell's projection once. Polygons with fewer than 3 vertices are skipped. Adds the
+ * primitives queued to *prims. Sets the raster's blend function. */
+cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_vertex *pos, const double *value,
+                           const double *thick, int np, const uint8_t *pn, const uint8_t *idx, uint64_t *prims);
 
 /* Seconds on CLOCK_MONOTONIC. */
 double cvr__now(void);

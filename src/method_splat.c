@@ -216,7 +216,6 @@ static cvr_vertex shade(const cvr__draw_args *a, double inv_u, double x, double 
 static cvr_status sp_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
 {
     splat *m = mv;
-    (void)ctx;
     cvr_status s = cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
     if (s != CVR_OK) return s;
     const size_t *off = m->ct.corner_off;
@@ -255,6 +254,28 @@ static cvr_status sp_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
                 hv[i] = shade(a, inv_u, cw[0] + grow * (w[0] - cw[0]), cw[1] + grow * (w[1] - cw[1]), w[2], hth[i],
                               hva[i]);
             }
+        }
+        if (a->blend != CVR_BLEND_LINEAR) {
+            /* S10: multipass / exact: the same fan (one layer per cell) through method_blend.c,
+             * vertex 0 the centroid with its chord and value, 1..k the hull vertices. */
+            cvr_vertex bv[9];
+            double dv[9], dt[9];
+            uint8_t pn[8], idx[24];
+            bv[0] = ctr;
+            dv[0] = m->cva[c];
+            dt[0] = m->cth[c];
+            for (int i = 0; i < k; i++) {
+                bv[1 + i] = hv[i];
+                dv[1 + i] = hva[i];
+                dt[1 + i] = hth[i];
+                pn[i] = 3;
+                idx[3 * i] = 0;
+                idx[3 * i + 1] = (uint8_t)(1 + i);
+                idx[3 * i + 2] = (uint8_t)(1 + (i + 1) % k);
+            }
+            s = cvr__blend_cell(ctx, a, 1 + k, bv, dv, dt, k, pn, idx, &prims);
+            if (s != CVR_OK) return s;
+            continue;
         }
         /* S9: the fan: triangles (centroid, hull[i], hull[i+1 mod k]) in counter-clockwise hull
          * order from the hull's smallest (x, y) vertex. */

@@ -2,7 +2,7 @@
  * its own against (sections 2.4 and 4, Williams; VTK's projected-tetrahedra mapper): per view,
  * each cell split into 5 tetrahedra alternating with (i+j+k) parity, each projected in screen
  * space as 3 or 4 triangles around its thick vertex; drawn in visibility order of tetrahedra,
- * SA/MSA, like incoherent projection's polygons. Omits multi-pass blending (3.2) and any
+ * SA/MSA, like incoherent projection's polygons (multipass / exact per tetrahedron, T8). Omits any
  * global sort of tetrahedra (the order is the cells' order refined within each cell, rule T4). */
 #include "method_internal.h"
 #include "ctx_internal.h"
@@ -237,7 +237,6 @@ static void shade(const cvr__draw_args *a, double inv_u, float x, float y, float
 static cvr_status tt_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
 {
     tetra *m = mv;
-    (void)ctx;
     cvr_status s = cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
     if (s != CVR_OK) return s;
     const size_t *off = m->ct.corner_off;
@@ -254,6 +253,27 @@ static cvr_status tt_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
             size_t p = base + off[n];
             const float *w = m->wf + 3 * p;
             shade(a, inv_u, w[0], w[1], w[2], 0.0, m->g->scalar[p], &v[n]);
+        }
+        if (a->blend != CVR_BLEND_LINEAR) {
+            /* T8: multipass / exact: each tetrahedron is the unit of the fit (it is the cell of the
+             * tetrahedral mesh; its 3 or 4 triangles tile its projection once): corners thickness 0
+             * with their scalar, the thick vertex its chord and value; method_blend.c. */
+            double dv[9], dt[9];
+            for (int n = 0; n < 8; n++) {
+                dv[n] = m->g->scalar[base + off[n]];
+                dt[n] = 0.0;
+            }
+            for (int o = 0; o < 5; o++) {
+                if (!rc->ntri[o]) continue;
+                const float *t = rc->tv[o];
+                shade(a, inv_u, t[0], t[1], t[2], (double)t[3], (double)t[4], &v[TT_THICK]);
+                dv[TT_THICK] = (double)t[4];
+                dt[TT_THICK] = (double)t[3];
+                uint8_t pn[4] = {3, 3, 3, 3};
+                s = cvr__blend_cell(ctx, a, 9, v, dv, dt, rc->ntri[o], pn, &rc->tri[o][0][0], &prims);
+                if (s != CVR_OK) return s;
+            }
+            continue;
         }
         for (int o = 0; o < 5; o++) {
             if (!rc->ntri[o]) continue;

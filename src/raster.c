@@ -12,6 +12,36 @@
 
 #define MAX_THREADS 256
 
+/* P1: with more than one row owner (R4) the queue is a ring of POOL_RING chunks of
+ * CVR__CHUNK commands drawn by a persistent pool of threads owned by the handle (started at
+ * the first full chunk, stopped by cvr_raster_destroy or a change of thread count): the
+ * submitting thread fills chunk k+1 while the pool draws chunk k. Every owner draws every
+ * chunk, strictly in submission order, on its own rows only, and counts into its own job;
+ * the counters are summed when the flush has waited for all owners. So the image and the
+ * counters depend neither on timing nor on the thread count. */
+#define POOL_RING 4
+
+/* One chunk handed to the pool: its commands, the state in force at its first command. */
+typedef struct chunk {
+    cvr__op *ops;
+    float *fcol;
+    size_t n, cap;
+    cvr__state st;
+    unsigned debug;
+} chunk;
+
+/* A row owner run by a pool thread (or, owner 0, by the caller: P2). */
+typedef struct worker {
+    cvr__job job;  /* first: aligned to 128, counters for this owner */
+    cvr_raster *r;
+    uint64_t done; /* chunks this owner has drawn (under r->mu) */
+} worker;
+
+/* P2: owner 0 is drawn by the submitting thread right after it hands a chunk over, and the
+ * pool runs owners 1..N-1 (N threads busy with N owners: no oversubscription); with
+ * CVR__DBG_POOL_ALL set when the pool starts, the pool runs all N owners and the caller only
+ * queues. */
+
 struct cvr_raster {
     cvr_ctx *ctx;
     cvr_fb *fb;
@@ -25,9 +55,20 @@ struct cvr_raster {
     int broken;          /* sticky after an allocation failure */
     unsigned debug;
     cvr_raster_stats pending, last, total;
+    /* P1: the pool (pool_nt owners; none started while pool_nt == 0) */
+    int pool_nt;
+    int pool_first;      /* first owner run by a pool thread: 1 when the caller draws owner 0 (P2) */
+    int pool_failed;     /* a thread could not be started: draw on the caller */
+    int quit;
+    pthread_mutex_t mu;
+    pthread_cond_t cv_work, cv_done;
+    pthread_t tid[MAX_THREADS];
+    worker *wk;
+    uint64_t published;  /* chunks handed over; chunk k lives in ring[k % POOL_RING] */
+    chunk ring[POOL_RING];
 };
 
-static size_t queue_limit(int threads);
+static size_t queue_limit(const cvr_raster *r);
 
 cvr_status cvr_raster_create(cvr_ctx *ctx, cvr_fb *fb, cvr_raster **out)
 {
@@ -43,17 +84,28 @@ cvr_status cvr_raster_create(cvr_ctx *ctx, cvr_fb *fb, cvr_raster **out)
     r->st_cur.df = CVR_BF_ZERO;
     r->st_cur.dither = 0;
     r->st_cur.product = CVR_PRODUCT_ROUND;
+    r->st_cur.exact = 0; /* R21: exact alpha off, scale 1 */
+    r->st_cur.escale = 1.0f;
     r->st_start = r->st_cur;
-    r->qmax = queue_limit(0);
+    r->qmax = queue_limit(r);
     *out = r;
     return CVR_OK;
 }
 
+static void pool_stop(cvr_raster *r);
+
+/* Chunks already handed to the pool are drawn before the threads are joined; commands still
+ * queued (not flushed) are discarded. */
 void cvr_raster_destroy(cvr_raster *r)
 {
     if (!r) return;
+    pool_stop(r);
     free(r->ops);
     free(r->fcol);
+    for (int k = 0; k < POOL_RING; k++) {
+        free(r->ring[k].ops);
+        free(r->ring[k].fcol);
+    }
     free(r);
 }
 
@@ -71,9 +123,16 @@ static cvr_status check(cvr_raster *r)
 
 static cvr_status render_queue(cvr_raster *r);
 static int default_threads(void);
-static size_t queue_limit(int threads)
+/* R4: the number of row owners: the thread count (0: all cores), at most one per band. */
+static int owners(const cvr_raster *r)
 {
-    return (threads ? threads : default_threads()) == 1 ? CVR__QUEUE_ONE : CVR__QUEUE_MAX;
+    int nt = r->threads ? r->threads : default_threads();
+    int nbands = (r->fb->h + (1 << CVR__BAND_SHIFT) - 1) >> CVR__BAND_SHIFT;
+    return nt < nbands ? nt : nbands;
+}
+static size_t queue_limit(const cvr_raster *r)
+{
+    return owners(r) == 1 ? CVR__QUEUE_ONE : CVR__CHUNK;
 }
 
 /* Reserve one queue slot; renders the queue first when it holds r->qmax ops. */
@@ -155,14 +214,37 @@ cvr_status cvr_raster_product_rule(cvr_raster *r, cvr_product_rule rule)
     return push_state(r, st);
 }
 
+/* R21: exact-alpha state. Needs a float buffer (CVR_ERR_UNSUPPORTED without one when turned
+ * on); the scale must be finite and >= 0. */
+cvr_status cvr_raster_exact_alpha(cvr_raster *r, int on, float opacity_scale)
+{
+    cvr_status s = check(r);
+    if (s != CVR_OK) return s;
+    if (!(opacity_scale >= 0.0f) || !isfinite(opacity_scale))
+        return cvr__error(r->ctx, CVR_ERR_ARG, "raster: exact-alpha opacity scale must be finite and >= 0, got %g",
+                          (double)opacity_scale);
+    if (on && !r->fb->f32)
+        return cvr__error(r->ctx, CVR_ERR_UNSUPPORTED,
+                          "raster: exact alpha (1 - exp(-optical depth) per fragment) needs a float framebuffer "
+                          "(CVR_FB_F32 or CVR_FB_BOTH); the 8-bit VGX buffer cannot evaluate it");
+    cvr__state st = r->st_cur;
+    st.exact = on ? 1 : 0;
+    st.escale = on ? opacity_scale : 1.0f;
+    return push_state(r, st);
+}
+
 cvr_status cvr_raster_threads(cvr_raster *r, int threads)
 {
     cvr_status s = check(r);
     if (s != CVR_OK) return s;
     if (threads < 0 || threads > MAX_THREADS)
         return cvr__error(r->ctx, CVR_ERR_ARG, "raster: thread count %d outside 0..%d", threads, MAX_THREADS);
+    if (threads != r->threads) {
+        pool_stop(r); /* P1: drawn chunks keep their owners; the next ones use the new count */
+        r->pool_failed = 0;
+    }
     r->threads = threads;
-    r->qmax = queue_limit(threads);
+    r->qmax = queue_limit(r);
     return CVR_OK;
 }
 
@@ -225,7 +307,7 @@ static int covers(const int64_t X[3], const int64_t Y[3], unsigned tl, int64_t i
 }
 
 /* Triangle setup into the queue from prepared vertices. */
-static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1, const pvert *p2)
+static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1, const pvert *p2, int exact)
 {
     const pvert *v[3] = {p0, p1, p2};
     int64_t X[3] = {p0->x, p1->x, p2->x}, Y[3] = {p0->y, p1->y, p2->y};
@@ -273,6 +355,7 @@ static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1
     cvr_status s = reserve(r, &op, &fc);
     if (s != CVR_OK) return s;
     op->kind = CVR__OP_TRI;
+    op->exact = (uint8_t)(exact != 0);
     for (int i = 0; i < 3; i++) {
         op->x[i] = (int32_t)X[i];
         op->y[i] = (int32_t)Y[i];
@@ -284,10 +367,7 @@ static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1
     op->by0 = (uint16_t)j0;
     op->by1 = (uint16_t)j1;
     op->tl = (uint8_t)tl;
-    if (r->fb->u8) {
-        if (r->debug & CVR__DBG_REF_SETUP) cvr__tri_planes_ref(op);
-        else cvr__tri_planes(op);
-    } else {
+    if (!r->fb->u8) { /* with an 8-bit buffer the planes are computed at drawing time (P3) */
         memset(op->a0f, 0, sizeof op->a0f);
         memset(op->gxf, 0, sizeof op->gxf);
         memset(op->gyf, 0, sizeof op->gyf);
@@ -309,12 +389,12 @@ cvr_status cvr_raster_triangle(cvr_raster *r, const cvr_vertex *v0, const cvr_ve
     prepare(r, v0, &p[0]);
     prepare(r, v1, &p[1]);
     prepare(r, v2, &p[2]);
-    return setup_triangle(r, &p[0], &p[1], &p[2]);
+    return setup_triangle(r, &p[0], &p[1], &p[2], 0);
 }
 
 /* Convex polygon as the fan (v0, v_i, v_i+1); shared fan edges are covered once (R8). Each
- * vertex is snapped and quantised once. */
-cvr_status cvr_raster_polygon(cvr_raster *r, int n, const cvr_vertex *v)
+ * vertex is snapped and quantised once. depth: NULL, or per-vertex optical depths (R21). */
+static cvr_status polygon(cvr_raster *r, int n, const cvr_vertex *v, const float *depth)
 {
     cvr_status s = check(r);
     if (s != CVR_OK) return s;
@@ -323,6 +403,11 @@ cvr_status cvr_raster_polygon(cvr_raster *r, int n, const cvr_vertex *v)
     r->pending.primitives++;
     int ok = 1;
     for (int i = 0; i < n; i++) ok &= vertex_ok(&v[i]);
+    /* R21: the depths only matter (and are only checked: finite, else dropped as R3) when they
+     * are used: exact-alpha state on and a float buffer. Negative depths count as 0. */
+    int exact = depth && r->st_cur.exact && r->fb->f32;
+    if (exact)
+        for (int i = 0; i < n; i++) ok &= (depth[i] - depth[i]) == 0.0f;
     if (!ok) {
         r->pending.dropped++;
         return CVR_OK;
@@ -330,13 +415,26 @@ cvr_status cvr_raster_polygon(cvr_raster *r, int n, const cvr_vertex *v)
     pvert p[3];
     prepare(r, &v[0], &p[0]);
     prepare(r, &v[1], &p[1]);
+    if (exact) {
+        p[0].cf[3] = depth[0] > 0.0f ? depth[0] : 0.0f;
+        p[1].cf[3] = depth[1] > 0.0f ? depth[1] : 0.0f;
+    }
     for (int i = 1; i + 1 < n; i++) {
         pvert *pa = &p[1 + ((i - 1) & 1)], *pb = &p[1 + (i & 1)];
         prepare(r, &v[i + 1], pb);
-        s = setup_triangle(r, &p[0], pa, pb);
+        if (exact) pb->cf[3] = depth[i + 1] > 0.0f ? depth[i + 1] : 0.0f;
+        s = setup_triangle(r, &p[0], pa, pb, exact);
         if (s != CVR_OK) return s;
     }
     return CVR_OK;
+}
+
+cvr_status cvr_raster_polygon(cvr_raster *r, int n, const cvr_vertex *v) { return polygon(r, n, v, NULL); }
+
+cvr_status cvr_raster_polygon_depth(cvr_raster *r, int n, const cvr_vertex *v, const float *depth)
+{
+    if (r && !depth) return cvr__error(r->ctx, CVR_ERR_ARG, "raster: NULL optical-depth array");
+    return polygon(r, n, v, depth);
 }
 
 cvr_status cvr_raster_quad(cvr_raster *r, const cvr_vertex v[4]) { return cvr_raster_polygon(r, 4, v); }
@@ -386,7 +484,23 @@ cvr_status cvr_raster_line(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex
     return CVR_OK;
 }
 
-/* One thread's walk over the whole queue in submission order (R4: it touches only its rows). */
+/* 1 when owner job->t has a row in [y0, y1] (R4). */
+static int owns_rows(const cvr__job *job, int y0, int y1)
+{
+    int n = job->nthreads;
+    if (n == 1) return 1;
+    int b0 = y0 >> CVR__BAND_SHIFT, b1 = y1 >> CVR__BAND_SHIFT;
+    if (b1 - b0 + 1 >= n) return 1;
+    for (int b = b0; b <= b1; b++)
+        if (b % n == job->t) return 1;
+    return 0;
+}
+
+/* One owner's walk over a chunk in submission order (R4: it touches only its rows).
+ * P3: the colour planes of a triangle (R6, a pure function of the queued setup) are computed
+ * here, by each owner that draws some of its rows, into a private copy: that work is spread
+ * over the threads, the queue is not written after submission, and the result is the same
+ * bits whichever thread computes it. */
 static void run_job(cvr__job *job)
 {
     for (size_t i = 0; i < job->nops; i++) {
@@ -394,7 +508,18 @@ static void run_job(cvr__job *job)
         const float *fc = job->fcol ? job->fcol + 12 * i : NULL;
         switch (op->kind) {
         case CVR__OP_STATE: job->st = op->st; break;
-        case CVR__OP_TRI: cvr__draw_triangle(job, op, fc); break;
+        case CVR__OP_TRI:
+            if (job->fb->u8) {
+                if (!owns_rows(job, op->by0, op->by1)) break;
+                cvr__op t;
+                memcpy(&t, op, offsetof(cvr__op, a0f));
+                if (job->debug & CVR__DBG_REF_SETUP) cvr__tri_planes_ref(&t);
+                else cvr__tri_planes(&t);
+                cvr__draw_triangle(job, &t, fc);
+            } else {
+                cvr__draw_triangle(job, op, fc);
+            }
+            break;
         case CVR__OP_LINE: cvr__draw_line(job, op, fc); break;
         case CVR__OP_POINT: cvr__draw_point(job, op, fc); break;
         default: break;
@@ -402,10 +527,14 @@ static void run_job(cvr__job *job)
     }
 }
 
-static void *thread_main(void *arg)
+static void run_chunk(cvr__job *job, const chunk *c)
 {
-    run_job((cvr__job *)arg);
-    return NULL;
+    job->ops = c->ops;
+    job->fcol = c->fcol;
+    job->nops = c->n;
+    job->debug = c->debug;
+    job->st = c->st;
+    run_job(job);
 }
 
 static int default_threads(void)
@@ -416,59 +545,204 @@ static int default_threads(void)
     return (int)n;
 }
 
-/* Draw the queue and empty it; counters go to r->pending. R4: the image and the counters do
- * not depend on the thread count: each pixel is written by exactly one thread, in queue order,
- * and the counters are integer sums. A thread that cannot be started runs on the caller. */
+/* Draw the queue on the calling thread alone (owner 0 of 1) and empty it. */
+static void draw_here(cvr_raster *r)
+{
+    if (r->n == 0) return;
+    cvr__job job;
+    memset(&job, 0, sizeof job);
+    job.fb = r->fb;
+    job.t = 0;
+    job.nthreads = 1;
+    chunk c = {r->ops, r->fcol, r->n, r->cap, r->st_start, r->debug};
+    run_chunk(&job, &c);
+    r->pending.fragments += job.fragments;
+    r->pending.lost += job.lost;
+    r->pending.saturated += job.saturated;
+    r->n = 0;
+    r->st_start = r->st_cur;
+}
+
+/* P1: a pool thread: draws every chunk handed over, in order, until told to quit with none left. */
+static void *pool_main(void *arg)
+{
+    worker *w = arg;
+    cvr_raster *r = w->r;
+    pthread_mutex_lock(&r->mu);
+    for (;;) {
+        while (!r->quit && r->published == w->done) pthread_cond_wait(&r->cv_work, &r->mu);
+        if (r->published == w->done) break;
+        const chunk *c = &r->ring[w->done % POOL_RING];
+        pthread_mutex_unlock(&r->mu);
+        run_chunk(&w->job, c);
+        pthread_mutex_lock(&r->mu);
+        w->done++;
+        pthread_cond_signal(&r->cv_done);
+    }
+    pthread_mutex_unlock(&r->mu);
+    return NULL;
+}
+
+/* Smallest chunk count drawn by all owners (under r->mu). */
+static uint64_t min_done(const cvr_raster *r)
+{
+    uint64_t m = r->wk[0].done;
+    for (int t = 1; t < r->pool_nt; t++) m = r->wk[t].done < m ? r->wk[t].done : m;
+    return m;
+}
+
+/* Wait (under r->mu) until every owner has drawn `target` chunks. */
+static void wait_done(cvr_raster *r, uint64_t target)
+{
+    while (min_done(r) < target) pthread_cond_wait(&r->cv_done, &r->mu);
+}
+
+/* Start the pool with owners(r) owners; 0 when it could not be started (the caller then draws
+ * alone: the same image). Called with no chunk in flight. */
+static int pool_start(cvr_raster *r)
+{
+    if (r->pool_nt) return 1;
+    if (r->pool_failed) return 0;
+    int nt = owners(r);
+    r->pool_failed = 1;
+    r->wk = aligned_alloc(_Alignof(worker), (size_t)nt * sizeof *r->wk);
+    if (!r->wk) return 0;
+    if (pthread_mutex_init(&r->mu, NULL) != 0) goto fail_wk;
+    if (pthread_cond_init(&r->cv_work, NULL) != 0) goto fail_mu;
+    if (pthread_cond_init(&r->cv_done, NULL) != 0) goto fail_cw;
+    for (int t = 0; t < nt; t++) {
+        worker *w = &r->wk[t];
+        memset(w, 0, sizeof *w);
+        w->job.fb = r->fb;
+        w->job.t = t;
+        w->job.nthreads = nt;
+        w->r = r;
+        w->done = r->published;
+    }
+    r->quit = 0;
+    r->pool_nt = nt;
+    int first = (r->debug & CVR__DBG_POOL_ALL) ? 0 : 1, t = first;
+    r->pool_first = first;
+    for (; t < nt; t++)
+        if (pthread_create(&r->tid[t], NULL, pool_main, &r->wk[t]) != 0) break;
+    if (t < nt) { /* stop the threads started */
+        pthread_mutex_lock(&r->mu);
+        r->quit = 1;
+        pthread_cond_broadcast(&r->cv_work);
+        pthread_mutex_unlock(&r->mu);
+        for (int k = first; k < t; k++) pthread_join(r->tid[k], NULL);
+        r->pool_nt = 0;
+        pthread_cond_destroy(&r->cv_done);
+        goto fail_cw;
+    }
+    r->pool_failed = 0;
+    return 1;
+fail_cw:
+    pthread_cond_destroy(&r->cv_work);
+fail_mu:
+    pthread_mutex_destroy(&r->mu);
+fail_wk:
+    free(r->wk);
+    r->wk = NULL;
+    return 0;
+}
+
+/* Add the owners' counters to r->pending and zero them (no chunk in flight). */
+static void pool_collect(cvr_raster *r)
+{
+    for (int t = 0; t < r->pool_nt; t++) {
+        cvr__job *j = &r->wk[t].job;
+        r->pending.fragments += j->fragments;
+        r->pending.lost += j->lost;
+        r->pending.saturated += j->saturated;
+        j->fragments = j->lost = j->saturated = 0;
+    }
+}
+
+/* Wait for every chunk handed over, collect the counters, join the threads. */
+static void pool_stop(cvr_raster *r)
+{
+    if (!r->pool_nt) return;
+    pthread_mutex_lock(&r->mu);
+    wait_done(r, r->published);
+    r->quit = 1;
+    pthread_cond_broadcast(&r->cv_work);
+    pthread_mutex_unlock(&r->mu);
+    for (int t = r->pool_first; t < r->pool_nt; t++) pthread_join(r->tid[t], NULL);
+    pool_collect(r);
+    pthread_cond_destroy(&r->cv_done);
+    pthread_cond_destroy(&r->cv_work);
+    pthread_mutex_destroy(&r->mu);
+    free(r->wk);
+    r->wk = NULL;
+    r->pool_nt = 0;
+}
+
+/* P1: hand the queue over as the next chunk, draw owner 0's rows of it here (P2), then take
+ * the next ring slot once every owner has drawn the chunk that used it. */
+static void publish(cvr_raster *r)
+{
+    chunk *c = &r->ring[r->published % POOL_RING];
+    c->ops = r->ops;
+    c->fcol = r->fcol;
+    c->n = r->n;
+    c->cap = r->cap;
+    c->st = r->st_start;
+    c->debug = r->debug;
+    pthread_mutex_lock(&r->mu);
+    r->published++;
+    pthread_cond_broadcast(&r->cv_work);
+    pthread_mutex_unlock(&r->mu);
+    if (r->pool_first) {
+        run_chunk(&r->wk[0].job, c);
+        pthread_mutex_lock(&r->mu);
+        r->wk[0].done++;
+        pthread_mutex_unlock(&r->mu);
+    }
+    chunk *nx = &r->ring[r->published % POOL_RING];
+    pthread_mutex_lock(&r->mu);
+    wait_done(r, r->published >= POOL_RING - 1 ? r->published + 1 - POOL_RING : 0);
+    pthread_mutex_unlock(&r->mu);
+    r->ops = nx->ops;
+    r->fcol = nx->fcol;
+    r->cap = nx->cap;
+    nx->ops = NULL;
+    nx->fcol = NULL;
+    nx->cap = 0;
+    r->n = 0;
+    r->st_start = r->st_cur;
+}
+
+/* Auto-flush of a full queue (same image and counters as one flush at the end). */
 static cvr_status render_queue(cvr_raster *r)
 {
     if (r->n == 0) return CVR_OK;
-    int nt = r->threads ? r->threads : default_threads();
-    int nbands = (r->fb->h + (1 << CVR__BAND_SHIFT) - 1) >> CVR__BAND_SHIFT;
-    if (nt > nbands) nt = nbands;
-    if (r->n < 16) nt = 1;
-    cvr__job jobs_local[8];
-    cvr__job *jobs = nt <= 8 ? jobs_local : aligned_alloc(_Alignof(cvr__job), (size_t)nt * sizeof *jobs);
-    if (!jobs) { /* fall back to one thread: same image */
-        jobs = jobs_local;
-        nt = 1;
-    }
-    for (int t = 0; t < nt; t++) {
-        cvr__job *j = &jobs[t];
-        memset(j, 0, sizeof *j);
-        j->fb = r->fb;
-        j->ops = r->ops;
-        j->fcol = r->fcol;
-        j->nops = r->n;
-        j->t = t;
-        j->nthreads = nt;
-        j->debug = r->debug;
-        j->st = r->st_start;
-    }
-    pthread_t tid[MAX_THREADS];
-    int started[MAX_THREADS];
-    for (int t = 1; t < nt; t++) started[t] = pthread_create(&tid[t], NULL, thread_main, &jobs[t]) == 0;
-    run_job(&jobs[0]);
-    for (int t = 1; t < nt; t++) {
-        if (started[t]) pthread_join(tid[t], NULL);
-        else run_job(&jobs[t]);
-    }
-    for (int t = 0; t < nt; t++) {
-        r->pending.fragments += jobs[t].fragments;
-        r->pending.lost += jobs[t].lost;
-        r->pending.saturated += jobs[t].saturated;
-    }
-    if (jobs != jobs_local) free(jobs);
-    r->n = 0;
-    r->st_start = r->st_cur;
+    if (owners(r) > 1 && pool_start(r)) publish(r);
+    else draw_here(r);
     return CVR_OK;
+}
+
+/* Draw everything queued and wait for it; counters go to r->pending. R4: the image and the
+ * counters do not depend on the thread count: each pixel is written by exactly one owner, in
+ * queue order, and the counters are integer sums. A small queue with nothing in flight is
+ * drawn on the caller. */
+static void finish_queue(cvr_raster *r)
+{
+    if (r->n >= 16 && owners(r) > 1 && pool_start(r)) publish(r);
+    if (r->pool_nt) {
+        pthread_mutex_lock(&r->mu);
+        wait_done(r, r->published);
+        pthread_mutex_unlock(&r->mu);
+        pool_collect(r);
+    }
+    draw_here(r);
 }
 
 cvr_status cvr_raster_flush(cvr_raster *r)
 {
     cvr_status s = check(r);
     if (s != CVR_OK) return s;
-    s = render_queue(r);
-    if (s != CVR_OK) return s;
+    finish_queue(r);
     r->last = r->pending;
     r->total.primitives += r->pending.primitives;
     r->total.fragments += r->pending.fragments;

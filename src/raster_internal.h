@@ -29,10 +29,13 @@
 
 /* Queue auto-flush threshold: a full queue is drawn and emptied before the next command (same
  * image and counters: the queue is drawn in submission order either way). One thread: 2^13
- * commands of 152 bytes (+48 with a float buffer), about 1.2 MB, so that the queue stays in
- * cache and its memory is reused (no page faults on first touch of a large fresh queue); with
- * more threads 2^16 (10 MB), to start the threads less often. */
+ * commands of 160 bytes (+48 with a float buffer), about 1.3 MB, so that the queue stays in
+ * cache and its memory is reused (no page faults on first touch of a large fresh queue). With
+ * more threads the queue is handed to the persistent pool in chunks of 2^12 commands (raster.c
+ * P1) while the next chunk is filled. CVR__QUEUE_MAX: a queue length beyond every threshold
+ * (tests). */
 #define CVR__QUEUE_ONE ((size_t)1 << 13)
+#define CVR__CHUNK ((size_t)1 << 12)
 #define CVR__QUEUE_MAX ((size_t)1 << 16)
 
 struct cvr_fb {
@@ -49,9 +52,12 @@ typedef struct cvr__state {
     uint8_t sf, df;    /* cvr_blend_factor */
     uint8_t dither;    /* 0/1 */
     uint8_t product;   /* cvr_product_rule */
+    uint8_t exact;     /* R21: exact-alpha submissions on (cvr_raster_exact_alpha) */
+    uint8_t pad_[3];   /* always 0 (states are compared with memcmp) */
+    float escale;      /* R21: opacity scale of exact-alpha fragments */
 } cvr__state;
 
-/* One queued command, 152 bytes. Triangles are stored after setup: snapped vertices in
+/* One queued command, 160 bytes. Triangles are stored after setup: snapped vertices in
  * counter-clockwise order (positive area, y up), the clipped pixel bounding box, 8-bit
  * vertex colours, the fill-rule flag of each edge and (with an 8-bit buffer) the fixed-point
  * colour planes (R6), so that drawing is traversal only. Float colours live in a parallel
@@ -63,7 +69,7 @@ typedef struct cvr__op {
     uint8_t kind;                /* CVR__OP_* */
     uint8_t tl;                  /* triangle: bit k set when edge k is top-left (R8) */
     uint8_t conditioned;         /* triangle: planes usable incrementally over the bbox (R6) */
-    uint8_t pad_;
+    uint8_t exact;               /* triangle: R21, its float alpha slots hold optical depths */
     cvr__state st;               /* CVR__OP_STATE only */
     int64_t a0f[4];              /* 32.32 colour value (+1/2) at the centre of pixel (bx0, by0) */
     int64_t gxf[4], gyf[4];      /* 32.32 colour change per pixel in x and in y */
@@ -80,6 +86,7 @@ void cvr__tri_planes_ref(cvr__op *op);
 #define CVR__DBG_FAIL_ALLOC 4u /* make the next queue growth fail (tests CVR_ERR_NOMEM) */
 #define CVR__DBG_REF_SPAN 8u   /* reference traversal: test every pixel of the bounding box (R7b) */
 #define CVR__DBG_REF_SETUP 16u  /* reference queue-time setup: cvr__tri_planes_ref, no tiny-triangle test */
+#define CVR__DBG_POOL_ALL 32u   /* raster.c P2: the pool draws all owners, the caller only queues */
 
 /* Per-thread work for one flush. */
 typedef struct cvr__job {

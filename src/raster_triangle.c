@@ -70,6 +70,8 @@ typedef struct tri_setup {
     int64_t bias[3]; /* 0 (top-left) or -1 (R8): covered iff every biased E >= 0 */
     double inv_a2;
     int conditioned;
+    int exact;       /* R21: float alpha from the interpolated optical depth */
+    double escale;   /* R21: its opacity scale */
     const int64_t *gxf, *gyf;
     int64_t a0b[4];            /* A0 + 256 (32.32), conditioned planes only */
     uint64_t step_rb, step_ga; /* R6c packed x steps */
@@ -350,6 +352,14 @@ static void frag_float(const tri_setup *S, const float *fcol, const int64_t e[3]
     for (int k = 0; k < 3; k++) w[k] = (double)(e[k] - S->bias[k]) * S->inv_a2;
     for (int c = 0; c < 4; c++) {
         double v = (double)fcol[c] * w[0] + (double)fcol[4 + c] * w[1] + (double)fcol[8 + c] * w[2];
+        if (c == 3 && S->exact) {
+            /* R21: exact alpha (float buffer only, beyond the VGX). The alpha slots hold optical
+             * depths t_k >= 0; the fragment's depth t = sum_k t_k w_k (the same barycentrics as
+             * R6f: linear in screen space) and alpha = scale * (1 - exp(-t)), as -expm1(-t) in
+             * double, clamped to [0,1], rounded to float. The colour channels stay R6f. */
+            v = v > 0.0 ? v : 0.0;
+            v = -expm1(-v) * S->escale;
+        }
         v = v > 0.0 ? v : 0.0;
         v = v < 1.0 ? v : 1.0;
         out[c] = (float)v;
@@ -575,6 +585,8 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
     cvr_fb *fb = job->fb;
     setup(op, &S, fb->f32 != NULL || (job->debug & CVR__DBG_SPAN_EVAL));
     if (job->debug & CVR__DBG_SPAN_EVAL) S.conditioned = 0;
+    S.exact = op->exact && fb->f32 && fcol; /* R21 */
+    S.escale = (double)job->st.escale;
     int kernel = K_GENERAL;
     /* R18: the specialised kernels are used only where they are bit-equal to the reference
      * (8-bit buffer only, no dithering): (SA, MSA) with either product rule, (ONE, ONE). */

@@ -2,7 +2,8 @@
  * and a visibility order; set_view = sort (section 3.1) + per-view structures, draw = rendering,
  * each timed separately as Table 1 of the paper splits them (section 6). Also the method name
  * table and helpers shared by the methods (cell table, point projection).
- * Omits: multi-pass blending (section 3.2) and the banded/box selections that feed `select`. */
+ * Validates the blend mode (section 3.2; the passes are in method_blend.c). Omits the banded/box
+ * selections that feed `select`. */
 #include "method_internal.h"
 #include "ctx_internal.h"
 #include <math.h>
@@ -42,6 +43,25 @@ double cvr__now(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static const char *const blend_names[3] = {"linear", "multipass", "exact"};
+
+const char *cvr_blend_name(cvr_blend_mode b)
+{
+    if ((int)b < 0 || (int)b > 2) return NULL;
+    return blend_names[b];
+}
+
+cvr_status cvr_blend_from_name(cvr_ctx *ctx, const char *name, cvr_blend_mode *out)
+{
+    if (!name || !out) return cvr__error(ctx, CVR_ERR_ARG, "blend: NULL argument");
+    for (int i = 0; i < 3; i++)
+        if (strcmp(blend_names[i], name) == 0) {
+            *out = (cvr_blend_mode)i;
+            return CVR_OK;
+        }
+    return cvr__error(ctx, CVR_ERR_ARG, "blend: unknown mode '%s' (known: linear, multipass, exact)", name);
 }
 
 const char *cvr_method_name(cvr_method_id m)
@@ -224,7 +244,21 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
         return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: unknown depthless variant %d", (int)opts->variant);
     if (!(opts->splat_overlap >= 0.0 && opts->splat_overlap <= 10.0))
         return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: splat overlap must be in [0, 10], got %g", opts->splat_overlap);
+    if ((int)opts->blend < 0 || (int)opts->blend > 2)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: unknown blend mode %d", (int)opts->blend);
+    if (opts->blend != CVR_BLEND_LINEAR && r->vt->id == CVR_METHOD_DEPTHLESS)
+        return cvr__error(r->ctx, CVR_ERR_UNSUPPORTED,
+                          "renderer: blend %s needs cell thickness; depthless has none (use linear)",
+                          cvr_blend_name(opts->blend));
     if (!r->have_view) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: draw before a successful set_view");
+    /* B0: exact alpha (raster R21) is on exactly while an exact draw queues its primitives; for
+     * linear and multipass the call changes no state (it was off), so nothing is queued. */
+    cvr_status es = cvr_raster_exact_alpha(raster, opts->blend == CVR_BLEND_EXACT, 1.0f);
+    if (es == CVR_ERR_UNSUPPORTED)
+        return cvr__error(r->ctx, CVR_ERR_UNSUPPORTED,
+                          "renderer: blend exact (1 - exp(-tau d/u) per fragment, beyond the VGX) needs a float "
+                          "framebuffer (CVR_FB_F32 or CVR_FB_BOTH), the raster draws into 8-bit only");
+    if (es != CVR_OK) return es;
     cvr__draw_args a;
     memset(&a, 0, sizeof a);
     a.cam = &r->cam;
@@ -236,10 +270,12 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     a.unit_distance = opts->unit_distance > 0.0 ? opts->unit_distance : cvr_renderer_default_unit_distance(r->grid);
     a.variant = opts->variant;
     a.splat_overlap = opts->splat_overlap;
+    a.blend = opts->blend;
     a.select = select;
     a.raster = raster;
     double t0 = cvr__now();
     cvr_status s = r->vt->draw(r->m, r->ctx, &a);
+    if (s == CVR_OK && opts->blend == CVR_BLEND_EXACT) s = cvr_raster_exact_alpha(raster, 0, 1.0f);
     if (s == CVR_OK) s = cvr_raster_flush(raster);
     r->t.render_s = cvr__now() - t0;
     r->c.cells_drawn = a.cells_drawn;

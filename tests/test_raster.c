@@ -801,6 +801,69 @@ static void test_thread_invariance(void **state)
     }
 }
 
+/* P1-P3 (raster.c): the persistent pool. Many flushes (tiny ones drawn on the caller, large
+ * ones whose chunks go round the ring several times), a thread-count change with chunks in
+ * flight and both pool modes give the image and counters of one thread, bit for bit; destroy
+ * with chunks in flight and commands queued is clean (sanitizers). */
+static void pool_sequence(rig *g, int t2)
+{
+    draw_scene(g, 11, 0);
+    assert_int_equal(cvr_raster_flush(g->r), CVR_OK);
+    for (int k = 0; k < 3; k++) { /* tiny flushes */
+        tri(g, V(3 + k, 3, 0.5, 0.5, 0.5, 0.5), V(40, 5, 0.2, 0.9, 0.1, 0.7), V(9, 30 + k, 1, 0, 0.3, 0.4));
+        assert_int_equal(cvr_raster_flush(g->r), CVR_OK);
+    }
+    for (unsigned k = 0; k < 12; k++) draw_scene(g, 20 + k, 0); /* 18000 commands, no flush */
+    assert_int_equal(cvr_raster_threads(g->r, t2), CVR_OK);    /* with chunks in flight */
+    for (unsigned k = 0; k < 2; k++) draw_scene(g, 40 + k, 0);
+    assert_int_equal(cvr_raster_flush(g->r), CVR_OK);
+}
+
+static void test_pool_flushes(void **state)
+{
+    (void)state;
+    const int W = 203, H = 151;
+    for (int m = 0; m < 2; m++) {
+        cvr_fb_mode mode = m ? CVR_FB_BOTH : CVR_FB_U8;
+        uint64_t h8 = 0, hf = 0;
+        cvr_raster_stats s0;
+        static const struct { int t, t2; unsigned dbg; } cf[] = {
+            {1, 1, 0}, {2, 2, 0}, {2, 3, CVR__DBG_POOL_ALL}, {3, 1, 0}, {4, 2, 0}, {1, 4, CVR__DBG_POOL_ALL}};
+        for (int k = 0; k < 6; k++) {
+            rig g;
+            rig_open(&g, W, H, mode, cf[k].t);
+            cvr__raster_debug(g.r, cf[k].dbg);
+            cvr_fb_clear(g.fb, 0.1f, 0.2f, 0.3f, 0.4f);
+            pool_sequence(&g, cf[k].t2);
+            cvr_raster_stats tot;
+            cvr_raster_get_stats(g.r, NULL, &tot);
+            uint64_t a = fnv(cvr_fb_u8(g.fb), (size_t)W * H * 4);
+            uint64_t b = m ? fnv(cvr_fb_f32(g.fb), (size_t)W * H * 16) : 0;
+            if (k == 0) {
+                h8 = a;
+                hf = b;
+                s0 = tot;
+                assert_true(tot.fragments > 500000);
+                assert_int_equal(tot.primitives, 15 * 1500 + 3);
+            } else {
+                assert_true(a == h8);
+                assert_true(b == hf);
+                assert_memory_equal(&tot, &s0, sizeof tot);
+            }
+            rig_close(&g);
+        }
+    }
+    /* destroy with work pending: chunks in flight and queued commands */
+    for (int t = 1; t <= 4; t++) {
+        rig g;
+        rig_open(&g, W, H, CVR_FB_U8, t);
+        cvr__raster_debug(g.r, t == 3 ? CVR__DBG_POOL_ALL : 0);
+        for (unsigned k = 0; k < 7; k++) draw_scene(&g, 50 + k, 0);
+        if (t == 4) assert_int_equal(cvr_raster_threads(g.r, 2), CVR_OK);
+        rig_close(&g);
+    }
+}
+
 /* R18: the specialised kernels against the reference path, bytes and counters. */
 static void test_fast_paths_equal_reference(void **state)
 {
@@ -1002,6 +1065,88 @@ static void test_large_queue(void **state)
     rig_close(&g);
 }
 
+/* R21: exact alpha. A triangle with optical depths (0, 1, 3) at its vertices: each float
+ * fragment's alpha = scale·(1 − exp(−t)) with t the plane through the three depths at the pixel
+ * centre (snapped vertices), colour Gouraud; the 8-bit buffer (BOTH) gets the vertex alpha, as
+ * cvr_raster_polygon gives it; exact off = cvr_raster_polygon bit for bit; errors. */
+static void test_exact_alpha(void **state)
+{
+    (void)state;
+    const int N = 32;
+    cvr_vertex v[3] = {{2.0f, 2.0f, 0, 0.5f, 0.25f, 0.125f, 0.4f}, {30.0f, 4.0f, 0, 0.5f, 0.25f, 0.125f, 0.4f},
+                       {10.0f, 29.0f, 0, 0.5f, 0.25f, 0.125f, 0.4f}};
+    const float dep[3] = {0.0f, 1.0f, 3.0f};
+    cvr_fb *fe = NULL, *fp = NULL;
+    cvr_raster *re = NULL, *rp = NULL;
+    assert_int_equal(cvr_fb_create(NULL, N, N, CVR_FB_BOTH, &fe), CVR_OK);
+    assert_int_equal(cvr_fb_create(NULL, N, N, CVR_FB_BOTH, &fp), CVR_OK);
+    assert_int_equal(cvr_raster_create(NULL, fe, &re), CVR_OK);
+    assert_int_equal(cvr_raster_create(NULL, fp, &rp), CVR_OK);
+    cvr_fb_clear(fe, 0, 0, 0, 0);
+    cvr_fb_clear(fp, 0, 0, 0, 0);
+    assert_int_equal(cvr_raster_exact_alpha(re, 1, 0.75f), CVR_OK);
+    assert_int_equal(cvr_raster_polygon_depth(re, 3, v, dep), CVR_OK); /* blend ONE, ZERO: src written */
+    assert_int_equal(cvr_raster_polygon(rp, 3, v), CVR_OK);
+    assert_int_equal(cvr_raster_flush(re), CVR_OK);
+    assert_int_equal(cvr_raster_flush(rp), CVR_OK);
+    assert_memory_equal(cvr_fb_u8(fe), cvr_fb_u8(fp), (size_t)N * N * 4);
+    const float *fa = cvr_fb_f32(fe), *fb = cvr_fb_f32(fp);
+    double X[3], Y[3];
+    for (int k = 0; k < 3; k++) {
+        X[k] = floor((double)v[k].x * 256.0 + 0.5) / 256.0;
+        Y[k] = floor((double)v[k].y * 256.0 + 0.5) / 256.0;
+    }
+    double a2 = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
+    int covered = 0;
+    for (int j = 0; j < N; j++)
+        for (int i = 0; i < N; i++) {
+            size_t p = 4 * ((size_t)j * N + (size_t)i);
+            if (fb[p + 3] == 0.0f) {
+                assert_true(fa[p + 3] == 0.0f);
+                continue;
+            }
+            covered++;
+            double px = i + 0.5, py = j + 0.5;
+            double w1 = ((px - X[0]) * (Y[2] - Y[0]) - (py - Y[0]) * (X[2] - X[0])) / a2;
+            double w2 = ((X[1] - X[0]) * (py - Y[0]) - (Y[1] - Y[0]) * (px - X[0])) / a2;
+            double t = 1.0 * w1 + 3.0 * w2;
+            double want = 0.75 * (1.0 - exp(-t));
+            assert_true(fabs((double)fa[p + 3] - want) < 1e-6);
+            for (int c = 0; c < 3; c++) assert_true(fa[p + (size_t)c] == fb[p + (size_t)c]);
+        }
+    assert_true(covered > 200);
+    /* off again: the depth call is exactly cvr_raster_polygon */
+    cvr_fb_clear(fe, 0, 0, 0, 0);
+    assert_int_equal(cvr_raster_exact_alpha(re, 0, 1.0f), CVR_OK);
+    assert_int_equal(cvr_raster_polygon_depth(re, 3, v, dep), CVR_OK);
+    assert_int_equal(cvr_raster_flush(re), CVR_OK);
+    assert_memory_equal(cvr_fb_f32(fe), cvr_fb_f32(fp), (size_t)N * N * 4 * sizeof(float));
+    /* a non-finite depth drops the primitive while exact is on */
+    const float bad[3] = {0.0f, NAN, 1.0f};
+    assert_int_equal(cvr_raster_exact_alpha(re, 1, 1.0f), CVR_OK);
+    assert_int_equal(cvr_raster_polygon_depth(re, 3, v, bad), CVR_OK);
+    assert_int_equal(cvr_raster_flush(re), CVR_OK);
+    cvr_raster_stats last;
+    cvr_raster_get_stats(re, &last, NULL);
+    assert_int_equal(last.dropped, 1);
+    /* errors */
+    assert_int_equal(cvr_raster_polygon_depth(re, 3, v, NULL), CVR_ERR_ARG);
+    assert_int_equal(cvr_raster_exact_alpha(re, 1, -1.0f), CVR_ERR_ARG);
+    assert_int_equal(cvr_raster_exact_alpha(re, 1, INFINITY), CVR_ERR_ARG);
+    cvr_fb *f8 = NULL;
+    cvr_raster *r8 = NULL;
+    assert_int_equal(cvr_fb_create(NULL, N, N, CVR_FB_U8, &f8), CVR_OK);
+    assert_int_equal(cvr_raster_create(NULL, f8, &r8), CVR_OK);
+    assert_int_equal(cvr_raster_exact_alpha(r8, 1, 1.0f), CVR_ERR_UNSUPPORTED);
+    assert_int_equal(cvr_raster_exact_alpha(r8, 0, 1.0f), CVR_OK);
+    cvr_raster_destroy(r8);
+    cvr_fb_destroy(f8);
+    cvr_raster_destroy(re);
+    cvr_raster_destroy(rp);
+    cvr_fb_destroy(fe);
+    cvr_fb_destroy(fp);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1020,12 +1165,14 @@ int main(void)
         cmocka_unit_test(test_lost_counter),
         cmocka_unit_test(test_saturated_counter),
         cmocka_unit_test(test_thread_invariance),
+        cmocka_unit_test(test_pool_flushes),
         cmocka_unit_test(test_fast_paths_equal_reference),
         cmocka_unit_test(test_fast_traversal_equals_reference),
         cmocka_unit_test(test_planes_equal_reference),
         cmocka_unit_test(test_tiny_triangles),
         cmocka_unit_test(test_state_in_order),
         cmocka_unit_test(test_large_queue),
+        cmocka_unit_test(test_exact_alpha),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

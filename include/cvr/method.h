@@ -87,8 +87,39 @@ typedef enum cvr_depthless_variant {
     CVR_DEPTHLESS_OPACITY = 1   /* SA, MSA back to front */
 } cvr_depthless_variant;
 
-/* A whole render configuration. cvr_renderer_draw reads intensity, opacity, unit_distance and
- * variant; method and order are for callers that build the renderer from the same struct
+/* How a cell's thickness becomes colour and opacity (paper section 3.2; cvr/multipass.h).
+ *   linear     the hardware default: one pass, vertex alpha 1 − exp(−τ·d/u) (times the opacity
+ *              scale) Gouraud-interpolated; exactly the methods' single-pass output.
+ *   multipass  the paper's three passes per cell (per tetrahedron for tetra): two (ZERO, MSA)
+ *              passes with alpha s·x multiply what is behind by (1 − s·x)², one (SA, ONE) pass
+ *              adds C·q(x), x = d/d_max (cvr_mp_cell_setup, cvr_mp_vertex). The fit is per cell:
+ *              τ and colour C from the transfer function at the cell's value (the thickness-
+ *              weighted mean of its drawn vertices' values; the plain mean when all are 0),
+ *              d_max the thickest drawn vertex. Works in either framebuffer (8-bit rules).
+ *   exact      1 − exp(−t) per fragment from the per-vertex optical depth t = τ(vertex)·d/u
+ *              interpolated in screen space (cvr_raster_exact_alpha, rule R21): beyond what the
+ *              VGX could do, float framebuffer only. With CVR_FB_BOTH the 8-bit buffer gets the
+ *              linear vertex alpha of the same polygons; with CVR_FB_U8 draw fails with
+ *              CVR_ERR_UNSUPPORTED.
+ * In multipass and exact the opacity scale multiplies the extinction τ (as the oracle's opacity
+ * does, cvr/raycast.h), not the alpha after the exponential; at scale 1 the conventions agree.
+ * Per method: faces-depth draws only its front-facing faces in these modes (they tile the cell's
+ * projection once and carry the thickness; linear draws all 6, two layers per pixel); splat,
+ * incoherent and tetra draw their usual polygons. depthless has no thickness: these modes give
+ * CVR_ERR_UNSUPPORTED there. */
+typedef enum cvr_blend_mode {
+    CVR_BLEND_LINEAR = 0,
+    CVR_BLEND_MULTIPASS = 1,
+    CVR_BLEND_EXACT = 2
+} cvr_blend_mode;
+
+/* "linear", "multipass", "exact"; NULL for an unknown mode. */
+const char *cvr_blend_name(cvr_blend_mode b);
+/* Mode from a name; CVR_ERR_ARG (message lists the names) when unknown. */
+cvr_status cvr_blend_from_name(cvr_ctx *ctx, const char *name, cvr_blend_mode *out);
+
+/* A whole render configuration. cvr_renderer_draw reads intensity, opacity, unit_distance,
+ * variant, splat_overlap and blend; method and order are for callers that build the renderer from the same struct
  * (cvr_renderer_create, cvr_renderer_set_view take them explicitly); background is what the
  * caller clears the framebuffer to (the renderer never clears). */
 typedef struct cvr_render_opts {
@@ -102,9 +133,11 @@ typedef struct cvr_render_opts {
     float background[4];   /* RGBA in [0, 1] (default opaque black) */
     double splat_overlap;  /* splat only: hull pushed out from the centroid by this factor,
                             * 0 <= F <= 10 (default 0: the plain silhouette) */
+    cvr_blend_mode blend;  /* default CVR_BLEND_LINEAR */
 } cvr_render_opts;
 #define CVR_RENDER_OPTS_INIT \
-    {CVR_METHOD_DEPTHLESS, 1.0, 1.0, 0.0, CVR_DEPTHLESS_ADDITIVE, CVR_ORDER_BFSDFS, {0.0f, 0.0f, 0.0f, 1.0f}, 0.0}
+    {CVR_METHOD_DEPTHLESS, 1.0, 1.0, 0.0, CVR_DEPTHLESS_ADDITIVE, CVR_ORDER_BFSDFS, {0.0f, 0.0f, 0.0f, 1.0f}, 0.0, \
+     CVR_BLEND_LINEAR}
 
 /* Default unit distance of a grid: its bounding-box diagonal / 8 (so that, at the default TF's
  * opacity 1 per unit, a ray across the whole grid sees an optical depth of about 8);
@@ -128,8 +161,10 @@ cvr_status cvr_renderer_set_view(cvr_renderer *r, const cvr_camera *cam, cvr_ord
 /* Render the current view: queue the selected cells' primitives, back to front, into raster
  * (whose framebuffer should be the camera's size) and flush it (timed as render_s). select is
  * one byte per cell (nonzero = draw) or NULL for all. Sets the raster's blend function.
- * CVR_ERR_ARG for NULL tf/opts/raster or bad option values (negative or non-finite scales),
- * CVR_ERR_STATE before a successful set_view; raster errors are passed on. */
+ * CVR_ERR_ARG for NULL tf/opts/raster or bad option values (negative or non-finite scales, an
+ * unknown blend mode), CVR_ERR_UNSUPPORTED for blend exact without a float framebuffer or a
+ * non-linear blend with depthless, CVR_ERR_STATE before a successful set_view; raster errors
+ * are passed on. Counters' primitives count every pass (multipass: 3 per polygon). */
 cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render_opts *opts,
                              cvr_raster *raster, const uint8_t *select);
 

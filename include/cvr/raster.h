@@ -75,11 +75,24 @@ cvr_status cvr_raster_blend(cvr_raster *r, cvr_blend_factor src, cvr_blend_facto
 cvr_status cvr_raster_dither(cvr_raster *r, int on);
 cvr_status cvr_raster_product_rule(cvr_raster *r, cvr_product_rule rule);
 cvr_status cvr_raster_threads(cvr_raster *r, int threads);
+/* R21, exact alpha (float buffer only: beyond what the VGX could do). While on, polygons submitted
+ * with cvr_raster_polygon_depth give their float-buffer fragments the alpha
+ *     opacity_scale · (1 − exp(−t)),   t = the per-vertex optical depths interpolated linearly in
+ * screen space (the barycentrics of the float colours), clamped to [0, 1]; colours stay Gouraud.
+ * The 8-bit buffer (CVR_FB_BOTH) still gets the vertex alpha (the linear, hardware result), and
+ * every other primitive is unaffected. Default off, scale 1. CVR_ERR_UNSUPPORTED when turned on
+ * for a framebuffer without a float buffer (CVR_FB_U8); CVR_ERR_ARG for a negative or non-finite
+ * scale. */
+cvr_status cvr_raster_exact_alpha(cvr_raster *r, int on, float opacity_scale);
 
 /* Primitives, queued in submission order and drawn by cvr_raster_flush. */
 cvr_status cvr_raster_triangle(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex *v1, const cvr_vertex *v2);
 cvr_status cvr_raster_polygon(cvr_raster *r, int n, const cvr_vertex *v); /* convex, drawn as a fan */
 cvr_status cvr_raster_quad(cvr_raster *r, const cvr_vertex v[4]);
+/* cvr_raster_polygon with an optical depth per vertex (depth[0..n-1], negative counts as 0),
+ * used only while exact alpha is on and there is a float buffer (R21; a non-finite depth then
+ * drops the primitive as R3); otherwise exactly cvr_raster_polygon. CVR_ERR_ARG for NULL depth. */
+cvr_status cvr_raster_polygon_depth(cvr_raster *r, int n, const cvr_vertex *v, const float *depth);
 cvr_status cvr_raster_point(cvr_raster *r, const cvr_vertex *v);
 cvr_status cvr_raster_line(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex *v1);
 

@@ -1,8 +1,8 @@
 /* bench_raster.c — throughput of the emulated VGX pipeline (issue 3): 1,000,000 Gouraud-shaded
  * (SA, MSA)-blended triangles of about 20 px each into a 512 x 512 8-bit framebuffer, from a
  * fixed xorshift stream, and 1,000,000 of about 8 px (the size the methods' cell faces have);
- * 1 thread and 2 threads, as ratios against the reference paths (blend, traversal and setup)
- * measured in the same run. Times include queueing and setup (cvr_raster_triangle) and drawing
+ * 1 thread and 2 threads (the caller drawing one owner's rows, or only queueing: raster.c P2),
+ * as ratios against the reference paths (blend, traversal and setup) measured in the same run. Times include queueing and setup (cvr_raster_triangle) and drawing
  * (cvr_raster_flush). */
 #include "cvr.h"
 #include "raster_internal.h"
@@ -124,6 +124,7 @@ int main(void)
         {"reference paths, 1 thread", 1, CVR__DBG_REF_BLEND | CVR__DBG_REF_SPAN | CVR__DBG_REF_SETUP},
         {"fast path, 1 thread", 1, 0},
         {"fast path, 2 threads", 2, 0},
+        {"2 threads, pool draws all", 2, CVR__DBG_POOL_ALL},
     };
     print_machine();
     printf("times: best of 3 wall-clock (queueing + setup + drawing; process CPU time beside it);\n"
@@ -136,7 +137,7 @@ int main(void)
         double base = 0;
         printf("stream: %d Gouraud (SA, MSA) triangles, ~%d px each, into %dx%d RGBA8\n", NTRI, streams[st].px, SIZE,
                SIZE);
-        for (int i = 0; i < 3; i++) {
+        for (int i = 0; i < 4; i++) {
             double best = 0, q = 0, cpu = 0;
             uint64_t frags = 0, h = 0;
             if (run(v, cfg[i].threads, cfg[i].debug, 3, &best, &q, &cpu, &frags, &h) != 0) {

@@ -3,7 +3,9 @@
  * (Shirley-Tuchman, no row in the paper; Williams reports about 15 s for a blunt-fin-sized grid): visibility sort, making data structures, single-pass rendering, on the blunt fin
  * (density) and LOx post (velocity magnitude) at 512 × 512, median over several views, with 1 and
  * 2 raster threads, beside the paper's SGI VGX seconds. Synthetic grids of the same cell counts
- * stand in when the NASA files are absent. Omits the multi-pass column (section 3.2). */
+ * stand in when the NASA files are absent. The multi-pass column (section 3.2, --blend multipass:
+ * three passes per cell) for faces-depth and incoherent projection, with its ratio to the
+ * single pass (the paper: three to four times). */
 #include "cvr.h"
 #include <stdio.h>
 #include <stdlib.h>
@@ -25,6 +27,9 @@ static const paper_row paper[2][NMETHODS] = {
     {{0.64, -1.0, 1.14}, {0.64, 6.63, 2.94}, {0.64, -1.0, 7.74}, {0.64, 37.56, 3.52}, {-1.0, -1.0, -1.0}},     /* blunt fin */
     {{1.65, -1.0, 3.02}, {1.65, 21.76, 10.99}, {1.65, -1.0, 22.98}, {1.65, 104.48, 13.70}, {-1.0, -1.0, -1.0}}, /* post */
 };
+
+/* Table 1's multi-pass rendering column: [grid][faces-depth, incoherent]. */
+static const double paper_mp[2][2] = {{11.72, 12.05}, {39.76, 37.38}};
 
 static int cmp_d(const void *a, const void *b)
 {
@@ -128,7 +133,8 @@ int main(void)
             for (int thr = 1; thr <= 2; thr++) {
                 cvr_raster_threads(ra, thr);
                 cvr_renderer_set_threads(r, thr); /* incoherent, tetra: per-view structure threads */
-                double ts[NVIEWS], tb[NVIEWS], tr[NVIEWS], tn[NVIEWS], tt[NVIEWS];
+                double ts[NVIEWS], tb[NVIEWS], tr[NVIEWS], tn[NVIEWS], tt[NVIEWS], tm[NVIEWS];
+                const int mp = m == CVR_METHOD_FACES_DEPTH || m == CVR_METHOD_INCOHERENT;
                 for (int v = 0; v < NVIEWS; v++) {
                     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
                     vp.width = W;
@@ -152,6 +158,18 @@ int main(void)
                     tb[v] = t.structures_s;
                     tr[v] = t.render_s;
                     tn[v] = t.sort_s + t.structures_s + t.render_s;
+                    /* the multi-pass column: the same view redrawn with three passes per cell */
+                    if (mp) {
+                        cvr_render_opts om = o;
+                        om.blend = CVR_BLEND_MULTIPASS;
+                        cvr_fb_clear(fb, 0, 0, 0, 1);
+                        if (cvr_renderer_draw(r, tf, &om, ra, NULL) != CVR_OK) {
+                            printf("error: %s\n", cvr_ctx_errmsg(ctx));
+                            return 2;
+                        }
+                        cvr_renderer_timings(r, &t);
+                        tm[v] = t.render_s;
+                    }
                     /* a transfer-function change: redraw without a new view (incoherent row) */
                     if (m == CVR_METHOD_INCOHERENT) {
                         cvr_tf_set_range(tf2, smin, smax);
@@ -181,6 +199,11 @@ int main(void)
                 }
                 printf("  %-12s %3d  %9.4f %9.4f %9.4f %9.4f   %-26s %s\n", cvr_method_name((cvr_method_id)m), thr,
                        ms, mb, mr, mn, vgx, ratio);
+                if (mp) {
+                    double mm = median(tm, NVIEWS), vgx_mp = paper_mp[which][m == CVR_METHOD_INCOHERENT];
+                    printf("  %-12s %3d  multi-pass render %9.4f s  multi/single %.2f   VGX %.2f s, multi/single %.2f\n",
+                           cvr_method_name((cvr_method_id)m), thr, mm, mm / mr, vgx_mp, vgx_mp / p->render);
+                }
                 /* The targets, blunt fin, single-threaded. */
                 if (m == CVR_METHOD_INCOHERENT) {
                     double mt = median(tt, NVIEWS);

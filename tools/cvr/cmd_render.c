@@ -19,6 +19,7 @@ void help_render(FILE *out)
             "                  [view options] -o OUT.png|OUT.exr [--compare TRUTH.exr [--heatmap ERR.png]]\n"
             "                  [--tf FILE] [--unit-distance U] [--intensity S] [--opacity S]\n"
             "                  [--variant additive|opacity] [--splat-overlap F] [--framebuffer u8|f32|both]\n"
+            "                  [--blend linear|multipass|exact]\n"
             "                  [--order bfsdfs|centroid] [--threads N] [--background R,G,B,A]\n"
             "                  [--timings] [--stats]\n\n"
             "Draws the grid's cells back to front in visibility order as Gouraud-shaded faces,\n"
@@ -55,6 +56,18 @@ void help_render(FILE *out)
             "  --variant V         depthless only: additive (default) or opacity\n"
             "  --splat-overlap F   splat only: hull vertex' = centroid + (1 + F)(vertex - centroid),\n"
             "                      0 <= F <= 10 (default 0: the plain silhouette)\n"
+            "  --blend B           how thickness becomes opacity (section 3.2; not depthless):\n"
+            "                      linear     one pass, vertex alpha 1 - exp(-tau d/U) Gouraud-\n"
+            "                                 interpolated (the hardware default)\n"
+            "                      multipass  the paper's three passes per cell: twice (ZERO,MSA)\n"
+            "                                 with alpha s*x, then (SA,ONE) adding C*q(x), x = d/dmax,\n"
+            "                                 q the least-squares quadratic (about 3x the primitives)\n"
+            "                      exact      1 - exp(-tau d/U) per fragment from the interpolated\n"
+            "                                 thickness: beyond what the VGX could do, float buffer\n"
+            "                                 only (default framebuffer f32; u8 is an error; with\n"
+            "                                 both, the u8 buffer gets the linear alpha)\n"
+            "                      multipass and exact scale the extinction by --opacity (as raycast\n"
+            "                      does); faces-depth then draws only its front-facing faces.\n"
             "  --order M           visibility order: bfsdfs (default) or centroid\n"
             "  --framebuffer F     u8 (the VGX's 8 bits), f32 (float shadow buffer) or both; default\n"
             "                      u8 for .png, f32 for .exr. A .png is written from the u8 buffer and\n"
@@ -93,7 +106,8 @@ enum {
     OPT_HELP,
     OPT_COMPARE,
     OPT_HEATMAP,
-    OPT_SUPERSAMPLE
+    OPT_SUPERSAMPLE,
+    OPT_BLEND
 };
 
 static int ends_with(const char *s, const char *suf)
@@ -156,6 +170,7 @@ int cmd_render(int argc, char **argv)
                                              {"compare", required_argument, 0, OPT_COMPARE},
                                              {"heatmap", required_argument, 0, OPT_HEATMAP},
                                              {"supersample", required_argument, 0, OPT_SUPERSAMPLE},
+                                             {"blend", required_argument, 0, OPT_BLEND},
                                              {0, 0, 0, 0}};
     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
     cli_grid_args ga = CLI_GRID_ARGS_INIT;
@@ -228,6 +243,12 @@ int cmd_render(int argc, char **argv)
         case OPT_SUPERSAMPLE:
             if (cli_parse_int("render", "--supersample", optarg, 1, 16, &supersample)) return 2;
             break;
+        case OPT_BLEND:
+            if (cvr_blend_from_name(NULL, optarg, &ro.blend)) {
+                cli_error("render", "--blend: expected linear, multipass or exact, got '%s'", optarg);
+                return 2;
+            }
+            break;
         default:
             cli_error("render", "unknown or incomplete option '%s' (see cvr help render)", argv[optind - 1]);
             return 2;
@@ -250,7 +271,7 @@ int cmd_render(int argc, char **argv)
         cli_error("render", "-o %s: the output must end in .png or .exr", outpath);
         return 2;
     }
-    if (!fbmode) fbmode = is_png ? CVR_FB_U8 : CVR_FB_F32;
+    if (!fbmode) fbmode = (is_png && ro.blend != CVR_BLEND_EXACT) ? CVR_FB_U8 : CVR_FB_F32;
     if (heatmap && !compare) {
         cli_error("render", "--heatmap needs --compare TRUTH");
         return 2;
