@@ -85,7 +85,8 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
     /* B3: the cell's fit (paper: per cell). d_max = the thickest used vertex; the cell value =
      * the thickness-weighted mean of the used vertices' values (thickness-0 silhouette vertices
      * hold no medium; the plain mean when all are 0); τ = TF opacity(value)·opacity/u, colour
-     * C = clamp(TF rgb(value)·intensity, 0, 1); the LSQ attenuation rule. */
+     * C = clamp(TF rgb(value)·intensity, 0, 1); with the paper's fit the LSQ attenuation rule,
+     * with the consistent one (default) the END rule and B6. */
     double dmax = 0.0, sw = 0.0, swv = 0.0, sv = 0.0;
     int nu = 0;
     for (int v = 0; v < nv; v++) {
@@ -105,8 +106,27 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
     double C[3] = {clamp01(rgba[0] * a->intensity), clamp01(rgba[1] * a->intensity), clamp01(rgba[2] * a->intensity)};
     double tau = rgba[3] * a->opacity * inv_u;
     cvr_mp_cell cell;
-    s = cvr_mp_cell_setup(ctx, tau, dmax, C, CVR_MP_ATTEN_LSQ, &cell);
+    const int paper = a->multipass_fit == CVR_MULTIPASS_PAPER;
+    s = cvr_mp_cell_setup(ctx, tau, dmax, C, paper ? CVR_MP_ATTEN_LSQ : CVR_MP_ATTEN_END, &cell);
     if (s != CVR_OK) return s;
+    if (!paper) {
+        /* B6: the consistent fit (default). Emission = 1 − (1 − s·x)² = x·(2s − s²·x), the
+         * complement of the attenuation the two passes apply: pass 3's ramps are A_hw = 2s,
+         * c_hw = −s² (the end value 1 − (1 − s)² = 1 − exp(−k) = E with the END rule), under the
+         * same 8-bit bound as R4 of multipass_fit.c (max(C)·A_hw <= 1, else A_hw = 1/max(C) with
+         * the end kept) and λ = sqrt(max(C)·A_hw) (R5). */
+        double sl = cell.fit.s, cmax = C[0] > C[1] ? (C[0] > C[2] ? C[0] : C[2]) : (C[1] > C[2] ? C[1] : C[2]);
+        double A = 2.0 * sl, E = sl * (2.0 - sl);
+        cell.A_hw = A;
+        cell.c_hw = -sl * sl;
+        if (cmax * A > 1.0) {
+            cell.A_hw = 1.0 / cmax;
+            cell.c_hw = E - cell.A_hw;
+        }
+        double pp = cmax * cell.A_hw;
+        cell.lambda = pp > 0.0 ? sqrt(pp) : 1.0;
+        if (cell.lambda > 1.0) cell.lambda = 1.0;
+    }
     /* B5: three passes over the same polygons: (ZERO, MSA) with CVR_MP_PASS_ATTEN twice, then
      * (SA, ONE) with CVR_MP_PASS_EMIT; the state changes are queued in order with them. */
     cvr_vertex ev[CVR__BLEND_MAX_VERTS];
@@ -120,6 +140,14 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
         vv[v].r = q[0], vv[v].g = q[1], vv[v].b = q[2], vv[v].a = q[3];
         s = cvr_mp_vertex(ctx, &cell, CVR_MP_PASS_EMIT, thick[v] > 0.0 ? thick[v] : 0.0, q);
         if (s != CVR_OK) return s;
+        if (!paper) { /* B6: colour per vertex, C_v·(A_hw + c_hw·x)/λ, clamped to [0, 1] */
+            double vr[4], x = thick[v] > 0.0 ? (thick[v] / dmax > 1.0 ? 1.0 : thick[v] / dmax) : 0.0;
+            cvr_tf_eval(a->tf, value[v], vr);
+            double ramp = (cell.A_hw + cell.c_hw * x) / cell.lambda;
+            q[0] = (float)clamp01(clamp01(vr[0] * a->intensity) * ramp);
+            q[1] = (float)clamp01(clamp01(vr[1] * a->intensity) * ramp);
+            q[2] = (float)clamp01(clamp01(vr[2] * a->intensity) * ramp);
+        }
         ev[v].r = q[0], ev[v].g = q[1], ev[v].b = q[2], ev[v].a = q[3];
     }
     s = cvr_raster_blend(ra, CVR_BF_ZERO, CVR_BF_MSA);

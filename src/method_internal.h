@@ -22,6 +22,7 @@ typedef struct cvr__draw_args {
     cvr_depthless_variant variant;
     double splat_overlap;         /* validated, 0 <= F <= 10 */
     cvr_blend_mode blend;         /* validated; EXACT only with a float buffer */
+    cvr_multipass_fit multipass_fit; /* validated */
     const uint8_t *select;        /* per cell, nonzero = draw; NULL = all */
     cvr_raster *raster;
     /* out */

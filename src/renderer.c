@@ -244,6 +244,8 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
         return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: unknown depthless variant %d", (int)opts->variant);
     if (!(opts->splat_overlap >= 0.0 && opts->splat_overlap <= 10.0))
         return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: splat overlap must be in [0, 10], got %g", opts->splat_overlap);
+    if ((int)opts->multipass_fit < 0 || (int)opts->multipass_fit > 1)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: unknown multipass fit %d", (int)opts->multipass_fit);
     if ((int)opts->blend < 0 || (int)opts->blend > 2)
         return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: unknown blend mode %d", (int)opts->blend);
     if (opts->blend != CVR_BLEND_LINEAR && r->vt->id == CVR_METHOD_DEPTHLESS)
@@ -271,6 +273,7 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     a.variant = opts->variant;
     a.splat_overlap = opts->splat_overlap;
     a.blend = opts->blend;
+    a.multipass_fit = opts->multipass_fit;
     a.select = select;
     a.raster = raster;
     double t0 = cvr__now();

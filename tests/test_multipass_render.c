@@ -367,11 +367,14 @@ static void test_oracle_bluntfin(void **state)
     cvr_tf *tf = NULL;
     assert_int_equal(cvr_tf_create(ctx, p, 3, 1, &tf), CVR_OK);
     cvr_tf_set_range(tf, smin, smax);
-    /* KNOWN: on the blunt fin multipass is WORSE than linear (about 2-4x the RMSE, also with a
-     * constant transfer function), while exact is far better than both; the synthetic box and
-     * warped grids show the expected order. Not yet explained (see the issue's closing note), so
-     * the multipass/linear order is reported here, not asserted. */
-    oracle_table("bluntfin opaque", g, tf, cvr_renderer_default_unit_distance(g) * 0.5, 96, 3, 0u, 0);
+    /* With the paper's separately fitted quadratics (CVR_MULTIPASS_PAPER) multipass is WORSE
+     * than linear here (RMSE 0.0063/0.0034/0.0012 against linear 0.0015/0.0013/0.0030 at these
+     * views, incoherent): emission and attenuation do not add up to one, and the error builds
+     * up through the many optically thick cells of a pixel. The default consistent fit (emission
+     * = 1 − attenuation, method.h) restores the order, asserted here for incoherent, tetra and
+     * splat at 64 x 64. Faces-depth's multipass and exact draw only the front faces and are not
+     * asserted (see README). */
+    oracle_table("bluntfin opaque", g, tf, cvr_renderer_default_unit_distance(g) * 0.5, 64, 3, 1u | 4u | 8u, 1);
     cvr_tf_destroy(tf);
     cvr_grid_destroy(g);
     cvr_ctx_destroy(ctx);

@@ -113,6 +113,22 @@ typedef enum cvr_blend_mode {
     CVR_BLEND_EXACT = 2
 } cvr_blend_mode;
 
+/* Which quadratics multipass blending uses (section 3.2; derivations in src/multipass_fit.c and
+ * README). Both are three passes of products of linear ramps through the 8-bit blender. */
+typedef enum cvr_multipass_fit {
+    /* default: attenuation (1 − s·x)² with the end matched, s = 1 − exp(−k/2) (pointwise
+     * between the exact exp(−k·x) and the linear ramp), and emission 1 − (1 − s·x)² — the
+     * complement of the same attenuation, so a cell acts as an "over" of opacity
+     * 1 − (1 − s·x)² and a constant thick medium saturates to its colour as exact compositing
+     * does; colour per vertex (Gouraud) in the emission pass. */
+    CVR_MULTIPASS_CONSISTENT = 0,
+    /* the paper as written: emission the closed-form least-squares quadratic fitted to
+     * 1 − exp(−k·x), attenuation the least-squares square of a linear ramp fitted to exp(−k·x),
+     * fitted separately, one colour per cell. Emission and attenuation do not add up to one, so
+     * errors accumulate through optically thick regions of many cells (the blunt fin). */
+    CVR_MULTIPASS_PAPER = 1
+} cvr_multipass_fit;
+
 /* "linear", "multipass", "exact"; NULL for an unknown mode. */
 const char *cvr_blend_name(cvr_blend_mode b);
 /* Mode from a name; CVR_ERR_ARG (message lists the names) when unknown. */
@@ -134,10 +150,11 @@ typedef struct cvr_render_opts {
     double splat_overlap;  /* splat only: hull pushed out from the centroid by this factor,
                             * 0 <= F <= 10 (default 0: the plain silhouette) */
     cvr_blend_mode blend;  /* default CVR_BLEND_LINEAR */
+    cvr_multipass_fit multipass_fit; /* with CVR_BLEND_MULTIPASS (default CONSISTENT) */
 } cvr_render_opts;
 #define CVR_RENDER_OPTS_INIT \
     {CVR_METHOD_DEPTHLESS, 1.0, 1.0, 0.0, CVR_DEPTHLESS_ADDITIVE, CVR_ORDER_BFSDFS, {0.0f, 0.0f, 0.0f, 1.0f}, 0.0, \
-     CVR_BLEND_LINEAR}
+     CVR_BLEND_LINEAR, CVR_MULTIPASS_CONSISTENT}
 
 /* Default unit distance of a grid: its bounding-box diagonal / 8 (so that, at the default TF's
  * opacity 1 per unit, a ray across the whole grid sees an optical depth of about 8);

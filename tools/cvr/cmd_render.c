@@ -85,7 +85,10 @@ void help_render(FILE *out)
             "  --compare TRUTH     print the image metrics of this render against TRUTH (an oracle\n"
             "                      image from --method raycast, or any PNG/EXR of the same size)\n"
             "  --heatmap ERR.png   with --compare: write the error map (see cvr help diff)\n"
-            "  --supersample N     raycast only: N x N rays per pixel (default 1)\n\n"
+            "  --supersample N     raycast only: N x N rays per pixel (default 1)\n"
+            "  --multipass-fit F   with --blend multipass: consistent (default: emission 1 - (1 - s x)^2,\n"
+            "                      the complement of the end-matched attenuation (1 - s x)^2) or paper\n"
+            "                      (the paper's separately fitted least-squares quadratics)\n\n"
             "exit status: 0 ok, 2 usage or input error\n");
 }
 
@@ -107,7 +110,8 @@ enum {
     OPT_COMPARE,
     OPT_HEATMAP,
     OPT_SUPERSAMPLE,
-    OPT_BLEND
+    OPT_BLEND,
+    OPT_MPFIT
 };
 
 static int ends_with(const char *s, const char *suf)
@@ -170,6 +174,7 @@ int cmd_render(int argc, char **argv)
                                              {"compare", required_argument, 0, OPT_COMPARE},
                                              {"heatmap", required_argument, 0, OPT_HEATMAP},
                                              {"supersample", required_argument, 0, OPT_SUPERSAMPLE},
+                                             {"multipass-fit", required_argument, 0, OPT_MPFIT},
                                              {"blend", required_argument, 0, OPT_BLEND},
                                              {0, 0, 0, 0}};
     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
@@ -239,6 +244,14 @@ int cmd_render(int argc, char **argv)
         case OPT_STATS: stats = 1; break;
         case OPT_HELP: help_render(stdout); return 0;
         case OPT_COMPARE: compare = optarg; break;
+        case OPT_MPFIT:
+            if (!strcmp(optarg, "consistent")) ro.multipass_fit = CVR_MULTIPASS_CONSISTENT;
+            else if (!strcmp(optarg, "paper")) ro.multipass_fit = CVR_MULTIPASS_PAPER;
+            else {
+                cli_error("render", "--multipass-fit: expected consistent or paper, got '%s'", optarg);
+                return 2;
+            }
+            break;
         case OPT_HEATMAP: heatmap = optarg; break;
         case OPT_SUPERSAMPLE:
             if (cli_parse_int("render", "--supersample", optarg, 1, 16, &supersample)) return 2;
