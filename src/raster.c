@@ -1,7 +1,8 @@
 /* raster.c — the emulated VGX pipeline front end (paper §2, §4: Gouraud polygons blended into
  * the framebuffer): blend state, the compact primitive queue (triangles stored after setup),
- * primitive setup (snapping, guard band, orientation, fill-rule flags), threaded flush and
- * the precision counters. Omits: depth test, culling, clipping planes other than the viewport. */
+ * primitive setup (snapping, guard band, orientation, fill-rule flags), drawing by a persistent
+ * per-handle thread pool overlapped with queueing (P1-P3) and the precision counters.
+ * Omits: depth test, culling, clipping planes other than the viewport. */
 #include "raster_internal.h"
 #include "ctx_internal.h"
 #include <math.h>
@@ -51,6 +52,7 @@ struct cvr_raster {
     cvr__state st_start; /* state in force at the first queued op */
     cvr__state st_cur;   /* state after the last queued op */
     int threads;         /* 0 = all cores */
+    int ncpu;            /* cores online when created (threads 0) */
     size_t qmax;         /* auto-flush threshold for that thread count */
     int broken;          /* sticky after an allocation failure */
     unsigned debug;
@@ -69,6 +71,7 @@ struct cvr_raster {
 };
 
 static size_t queue_limit(const cvr_raster *r);
+static int default_threads(void);
 
 cvr_status cvr_raster_create(cvr_ctx *ctx, cvr_fb *fb, cvr_raster **out)
 {
@@ -87,6 +90,7 @@ cvr_status cvr_raster_create(cvr_ctx *ctx, cvr_fb *fb, cvr_raster **out)
     r->st_cur.exact = 0; /* R21: exact alpha off, scale 1 */
     r->st_cur.escale = 1.0f;
     r->st_start = r->st_cur;
+    r->ncpu = default_threads();
     r->qmax = queue_limit(r);
     *out = r;
     return CVR_OK;
@@ -122,11 +126,10 @@ static cvr_status check(cvr_raster *r)
 }
 
 static cvr_status render_queue(cvr_raster *r);
-static int default_threads(void);
 /* R4: the number of row owners: the thread count (0: all cores), at most one per band. */
 static int owners(const cvr_raster *r)
 {
-    int nt = r->threads ? r->threads : default_threads();
+    int nt = r->threads ? r->threads : r->ncpu;
     int nbands = (r->fb->h + (1 << CVR__BAND_SHIFT) - 1) >> CVR__BAND_SHIFT;
     return nt < nbands ? nt : nbands;
 }
@@ -717,7 +720,7 @@ static void publish(cvr_raster *r)
 static cvr_status render_queue(cvr_raster *r)
 {
     if (r->n == 0) return CVR_OK;
-    if (owners(r) > 1 && pool_start(r)) publish(r);
+    if (r->pool_nt || (owners(r) > 1 && pool_start(r))) publish(r);
     else draw_here(r);
     return CVR_OK;
 }
@@ -728,7 +731,7 @@ static cvr_status render_queue(cvr_raster *r)
  * drawn on the caller. */
 static void finish_queue(cvr_raster *r)
 {
-    if (r->n >= 16 && owners(r) > 1 && pool_start(r)) publish(r);
+    if (r->n >= 16 && (r->pool_nt || (owners(r) > 1 && pool_start(r)))) publish(r);
     if (r->pool_nt) {
         pthread_mutex_lock(&r->mu);
         wait_done(r, r->published);

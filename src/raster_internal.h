@@ -59,9 +59,10 @@ typedef struct cvr__state {
 
 /* One queued command, 160 bytes. Triangles are stored after setup: snapped vertices in
  * counter-clockwise order (positive area, y up), the clipped pixel bounding box, 8-bit
- * vertex colours, the fill-rule flag of each edge and (with an 8-bit buffer) the fixed-point
- * colour planes (R6), so that drawing is traversal only. Float colours live in a parallel
- * array (12 floats per command) only when the framebuffer has a float buffer. */
+ * vertex colours and the fill-rule flag of each edge; the fixed-point colour planes (R6) are
+ * filled in a private copy by each drawing thread that needs them (raster.c P3). Float
+ * colours live in a parallel array (12 floats per command) only when the framebuffer has a
+ * float buffer. */
 typedef struct cvr__op {
     int32_t x[3], y[3];          /* sub-pixel units; line: 2 used; point: 1 used */
     uint16_t bx0, by0, bx1, by1; /* triangle: inclusive pixel bbox clipped to the viewport */

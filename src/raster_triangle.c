@@ -84,7 +84,7 @@ typedef struct tri_setup {
 
 #define FIX_COND 576460752303423488.0 /* 2^59 = 2^27 pixel units in 32.32 */
 
-/* Queue-time plane setup (R6). With E_k the edge function opposite vertex k, dE_k/dx = ex_k
+/* Plane setup (R6), done at draw time by each owner that draws part of the triangle (P1-P3 in raster.c). With E_k the edge function opposite vertex k, dE_k/dx = ex_k
  * per pixel, so Gx = sum_k V_k ex_k / A2 (numerator exact in int64, < 2^47), likewise Gy;
  * A0 = V_0 + Gx (px0 - x0) + Gy (py0 - y0) at the centre (px0, py0) of pixel (bx0, by0).
  * Conditioned when, in 32.32 units, |A0| + |Gx| w + |Gy| h <= 2^59 (no int64 overflow

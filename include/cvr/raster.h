@@ -96,7 +96,9 @@ cvr_status cvr_raster_polygon_depth(cvr_raster *r, int n, const cvr_vertex *v, c
 cvr_status cvr_raster_point(cvr_raster *r, const cvr_vertex *v);
 cvr_status cvr_raster_line(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex *v1);
 
-/* Draw everything queued (with the configured threads), then empty the queue. */
+/* Draw everything queued (with the configured threads), then empty the queue. With 2 or more
+ * threads, full chunks of the queue are drawn by a worker pool while more is queued: read or
+ * clear the framebuffer only after cvr_raster_flush has returned. */
 cvr_status cvr_raster_flush(cvr_raster *r);
 
 /* Counters of the last flush and totals since creation. */
