@@ -25,6 +25,8 @@ for m in $methods; do
     add "render --grid ogrid:7x17x4 --method $m --size $size --azimuth 25 --elevation 35 -o @.png"
     add "render --grid warped:6x5x4 --method $m --size $size --perspective 40 --azimuth 200 -o @.png"
 done
+add "render --grid warped:6x5x4 --method incoherent --blend multipass --size 96x80 -o @.png"
+add "render --grid ogrid:7x17x4 --method tetra --blend exact --size 96x80 -o @.exr"
 if [ -r "$DATA/bluntfinxyz.bin" ]; then
     add "render --xyz $DATA/bluntfinxyz.bin --q $DATA/bluntfinq.bin --method faces-depth --size 256x256 -o @.png"
 fi
