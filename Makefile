@@ -28,12 +28,14 @@ CLI_SRC   := $(wildcard tools/cvr/*.c)
 TEST_SRC  := $(wildcard tests/test_*.c)
 TSUP_SRC  := $(wildcard tests/support/*.c)
 BENCH_SRC := $(wildcard tools/bench/*.c)
+EX_SRC    := $(wildcard data/examples/*.c)
 
 LIB_OBJ   := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
 CLI_OBJ   := $(CLI_SRC:%.c=$(BUILD)/obj/%.o)
 TSUP_OBJ  := $(TSUP_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_BIN  := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 BENCH_BIN := $(BENCH_SRC:tools/bench/%.c=$(BUILD)/bench/%)
+EX_BIN    := $(EX_SRC:data/examples/%.c=$(BUILD)/examples/%)
 
 CVR_DATA ?= $(CURDIR)/../shared/data
 export CVR_DATA
@@ -64,12 +66,17 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TSUP_OBJ) $(BUILD)/libcvr.a
 	@mkdir -p $(dir $@)
 	$(CC) $(OPT) -o $@ $< $(TSUP_OBJ) $(BUILD)/libcvr.a $(CMOCKA_LIBS) $(LDLIBS_ALL) $(EXTRA_LD)
 
+# README's library examples, built against the public headers only (tests/test_examples.c runs them).
+$(BUILD)/examples/%: data/examples/%.c $(BUILD)/libcvr.a
+	@mkdir -p $(dir $@)
+	$(CC) -std=c11 $(WARN) -ffp-contract=off $(OPT) -Iinclude -o $@ $< $(BUILD)/libcvr.a $(LDLIBS_ALL) $(EXTRA_LD)
+
 $(BUILD)/bench/%: tools/bench/%.c $(BUILD)/libcvr.a
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -o $@ $< $(BUILD)/libcvr.a $(LDLIBS_ALL) $(EXTRA_LD)
 
 # Tests run from the project root; CVR_BUILD tells them where the CLI is.
-test: check-deps all $(TEST_BIN)
+test: check-deps all $(TEST_BIN) $(EX_BIN)
 	@fail=0; for t in $(TEST_BIN); do \
 	  echo "== $$t"; CVR_BUILD=$(BUILD) $(TEST_WRAP) $$t || { echo "FAILED: $$t"; fail=1; }; \
 	done; \

@@ -1,0 +1,39 @@
+/* test_examples.c — the README's library examples (the .c files in data/examples, built by make test
+ * against the public headers only) run and produce what they say. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "cvr.h"
+#include "support/testutil.h"
+
+static void test_oracle_example(void **state)
+{
+    (void)state;
+    const char *b = getenv("CVR_BUILD");
+    char exe[1024], cmd[4096], path[2048], out[4096];
+    snprintf(exe, sizeof exe, "%s/examples/oracle", (b && *b) ? b : "build");
+    assert_true(tu_file_exists(exe));
+    /* run it in the temporary directory; a relative build path is relative to the project root */
+    if (exe[0] == '/') snprintf(cmd, sizeof cmd, "cd %s && %s", tu_tmpdir(), exe);
+    else snprintf(cmd, sizeof cmd, "cd %s && \"$OLDPWD/%s\"", tu_tmpdir(), exe);
+    assert_int_equal(tu_run(cmd, out, sizeof out), 0);
+    snprintf(path, sizeof path, "%s/truth.exr", tu_tmpdir());
+    cvr_image img = {0, 0, CVR_PIXEL_U8, NULL, NULL};
+    assert_int_equal(cvr_image_read(NULL, path, &img), CVR_OK);
+    assert_int_equal(img.width, 512);
+    assert_int_equal(img.height, 512);
+    /* the centre pixel looks through the grid: some opacity */
+    assert_true(img.f32[4 * (256 * 512 + 256) + 3] > 0.01f);
+    cvr_image_free(&img);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {cmocka_unit_test(test_oracle_example)};
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
