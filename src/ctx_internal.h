@@ -16,6 +16,9 @@ __attribute__((format(printf, 3, 4)))
 #endif
 cvr_status cvr__error(cvr_ctx *ctx, cvr_status code, const char *fmt, ...);
 
+/* Thread-safe text of an errno value (strerror is not), in buf. */
+const char *cvr__strerror(int err, char *buf, size_t size);
+
 /* Overflow-checked size arithmetic: return 0 on overflow, 1 on success. */
 int cvr__mul_size(size_t a, size_t b, size_t *out);
 int cvr__add_size(size_t a, size_t b, size_t *out);

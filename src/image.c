@@ -161,7 +161,7 @@ static int ext_is(const char *e, const char *want)
 static cvr_status write_file(cvr_ctx *ctx, const char *path, const cvr__buf *b)
 {
     FILE *f = fopen(path, "wb");
-    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open for writing: %s", path, strerror(errno));
+    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open for writing: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
     size_t w = fwrite(b->data, 1, b->len, f);
     int bad = (w != b->len);
     if (fclose(f) != 0) bad = 1;
@@ -254,7 +254,7 @@ cvr_status cvr_image_read(cvr_ctx *ctx, const char *path, cvr_image *out)
     if (out) memset(out, 0, sizeof *out);
     if (!path || !out) return cvr__error(ctx, CVR_ERR_ARG, "image read: NULL argument");
     FILE *f = fopen(path, "rb");
-    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
     cvr__buf b = {0};
     unsigned char tmp[65536];
     size_t got;

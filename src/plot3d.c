@@ -620,12 +620,12 @@ static cvr_status read_file(cvr_ctx *ctx, const char *path, unsigned char **data
     *data = NULL;
     *len = 0;
     FILE *f = fopen(path, "rb");
-    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
     int c0 = getc(f); /* a directory opens but cannot be read */
     if (c0 == EOF && ferror(f)) {
         int e = errno;
         fclose(f);
-        return cvr__error(ctx, CVR_ERR_IO, "%s: cannot read: %s", path, strerror(e));
+        return cvr__error(ctx, CVR_ERR_IO, "%s: cannot read: %s", path, cvr__strerror(e, (char[128]){0}, 128));
     }
     if (fseek(f, 0, SEEK_END) != 0) {
         fclose(f);
@@ -788,7 +788,7 @@ static cvr_status write_one(cvr_ctx *ctx, const char *path, const cvr_grid *cons
                             const cvr_plot3d_layout *l, int is_q)
 {
     FILE *f = fopen(path, "wb");
-    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot create: %s", path, strerror(errno));
+    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot create: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
     wbuf w = {f, l->big_endian != 0, 0};
     const int rs = l->real_size;
     put_header(&w, grids, ngrids, l);

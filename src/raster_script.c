@@ -301,7 +301,7 @@ cvr_status cvr_raster_script_file(cvr_ctx *ctx, const char *path, cvr_fb_mode mo
     if (out_fb) *out_fb = NULL;
     if (!path || !out_fb) return cvr__error(ctx, CVR_ERR_ARG, "raster script: NULL argument");
     FILE *f = fopen(path, "rb");
-    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
     size_t cap = 1 << 16, n = 0;
     char *buf = malloc(cap);
     cvr_status s = CVR_OK;

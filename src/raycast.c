@@ -516,6 +516,25 @@ void cvr_raycaster_destroy(cvr_raycaster *rc)
 
 size_t cvr_raycaster_num_boundary_tris(const cvr_raycaster *rc) { return rc ? rc->nbt : 0; }
 
+/* O1: extinction and colour after scaling must stay far from overflow, so that differences and
+ * sums of them along a ray are finite: |opacity·scale/u| and |colour·intensity| <= 1e150. */
+static cvr_status check_tf_scale(cvr_ctx *ctx, const char *fn, const tfc *t)
+{
+    const double lim = 1e150;
+    if (!(fabs(t->inv_u) <= lim) || !(fabs(t->gain) <= lim))
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: opacity / unit distance (%g) or intensity (%g) too large", fn, t->inv_u,
+                          t->gain);
+    for (int i = 0; i < t->n; i++) {
+        const cvr_tf_point *q = &t->p[i];
+        double cmax = fmax(fmax(q->r, q->g), q->b);
+        if (!(q->opacity * t->inv_u <= lim) || !(cmax * t->gain <= lim))
+            return cvr__error(ctx, CVR_ERR_ARG,
+                              "%s: transfer function point %d scaled out of range (opacity %g x %g, colour %g x %g)", fn,
+                              i, q->opacity, t->inv_u, cmax, t->gain);
+    }
+    return CVR_OK;
+}
+
 static cvr_status check_opts(cvr_ctx *ctx, const char *fn, const cvr_raycast_opts *o)
 {
     if (!isfinite(o->unit_distance))
@@ -576,6 +595,8 @@ cvr_status cvr_raycaster_trace(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_
     shear_setup(&r, d);
     memcpy(r.o, origin, sizeof r.o);
     tfc t = {(int)cvr_tf_num_points(tf), cvr_tf_points_abs(tf), o.opacity / unit_distance(rc, o.unit_distance), o.intensity};
+    cvr_status ts = check_tf_scale(ctx, fn, &t);
+    if (ts != CVR_OK) return ts;
     hit *hits = malloc((rc->nbt ? rc->nbt : 1) * sizeof *hits);
     if (!hits) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", fn);
     acc a;
@@ -771,6 +792,8 @@ cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr
     jb.tf.p = cvr_tf_points_abs(tf);
     jb.tf.inv_u = o.opacity / unit_distance(rc, o.unit_distance);
     jb.tf.gain = o.intensity;
+    cvr_status ts = check_tf_scale(ctx, fn, &jb.tf);
+    if (ts != CVR_OK) return ts;
     jb.ntx = (cam->width + TILE - 1) / TILE;
     jb.nty = (cam->height + TILE - 1) / TILE;
     double *sheared = NULL;
@@ -801,7 +824,13 @@ cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr
         nth = c < 1 ? 1 : c > 256 ? 256 : (int)c;
     }
     if (nth > cam->height) nth = cam->height;
-    pthread_mutex_init(&jb.mu, NULL);
+    if (pthread_mutex_init(&jb.mu, NULL) != 0) {
+        free(sheared);
+        free(jb.tile_start);
+        free(jb.tile_tris);
+        cvr_image_free(out);
+        return cvr__error(ctx, CVR_ERR_NOMEM, "%s: cannot create a mutex", fn);
+    }
     pthread_t th[256];
     int started = 0;
     for (int i = 1; i < nth; i++) {

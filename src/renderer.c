@@ -234,10 +234,11 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
 {
     if (!r) return CVR_ERR_ARG;
     if (!tf || !opts || !raster) return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: NULL transfer function, options or raster");
-    if (!isfinite(opts->intensity) || opts->intensity < 0.0)
-        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: intensity scale must be finite and >= 0, got %g", opts->intensity);
-    if (!isfinite(opts->opacity) || opts->opacity < 0.0)
-        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: opacity scale must be finite and >= 0, got %g", opts->opacity);
+    /* Scales are bounded by 1e30 so that vertex values (floats, max 3.4e38) stay finite. */
+    if (!(opts->intensity >= 0.0 && opts->intensity <= 1e30))
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: intensity scale must be in [0, 1e30], got %g", opts->intensity);
+    if (!(opts->opacity >= 0.0 && opts->opacity <= 1e30))
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: opacity scale must be in [0, 1e30], got %g", opts->opacity);
     if (!isfinite(opts->unit_distance))
         return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: unit distance must be finite");
     if (opts->variant != CVR_DEPTHLESS_ADDITIVE && opts->variant != CVR_DEPTHLESS_OPACITY)

@@ -51,6 +51,13 @@ cvr_status cvr__error(cvr_ctx *ctx, cvr_status code, const char *fmt, ...)
     return code;
 }
 
+const char *cvr__strerror(int err, char *buf, size_t size)
+{
+    /* the XSI strerror_r of _POSIX_C_SOURCE 200809L: fills buf, returns 0 on success */
+    if (strerror_r(err, buf, size) != 0) snprintf(buf, size, "error %d", err);
+    return buf;
+}
+
 int cvr__mul_size(size_t a, size_t b, size_t *out)
 {
     if (a != 0 && b > SIZE_MAX / a) return 0;

@@ -240,7 +240,7 @@ cvr_status cvr_tf_load(cvr_ctx *ctx, const char *path, cvr_tf **out)
     *out = NULL;
     if (!path) return cvr__error(ctx, CVR_ERR_ARG, "transfer function: NULL path");
     FILE *f = fopen(path, "rb");
-    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
     size_t cap = 4096, len = 0;
     char *buf = malloc(cap);
     cvr_status st = CVR_OK;

@@ -87,11 +87,35 @@ static void test_compare_errors(void **state)
     assert_int_equal(tu_run(cmd, out, sizeof out), 2);
 }
 
+/* Review findings: overflowing scales are errors, never NaN pixels or a blank image; output that
+ * cannot be written is an error. */
+static void test_overflow_and_output_errors(void **state)
+{
+    (void)state;
+    char cmd[4096];
+    snprintf(cmd, sizeof cmd, "%s raycast --grid warped:5x5x5 --opacity 1e308 --size 16x16 -o %s/o.exr", tu_cli(),
+             tu_tmpdir());
+    assert_int_equal(tu_run(cmd, out, sizeof out), 2);
+    assert_non_null(strstr(out, "too large"));
+    snprintf(cmd, sizeof cmd, "%s render --grid warped:5x5x5 --method raycast --intensity 1e200 --size 16x16 -o %s/o.exr",
+             tu_cli(), tu_tmpdir());
+    assert_int_equal(tu_run(cmd, out, sizeof out), 2);
+    snprintf(cmd, sizeof cmd, "%s render --grid warped:5x5x5 --method faces-depth --intensity 1e39 --size 16x16 -o %s/i.png",
+             tu_cli(), tu_tmpdir());
+    assert_int_equal(tu_run(cmd, out, sizeof out), 2);
+    assert_non_null(strstr(out, "intensity"));
+    if (tu_file_exists("/dev/full")) {
+        snprintf(cmd, sizeof cmd, "%s info --grid box:3x3x3 > /dev/full", tu_cli());
+        assert_int_equal(tu_run(cmd, out, sizeof out), 2);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_raycast_then_compare),
         cmocka_unit_test(test_compare_errors),
+        cmocka_unit_test(test_overflow_and_output_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -272,7 +272,7 @@ int cmd_render(int argc, char **argv)
         return 2;
     }
     if (!method) {
-        cli_error("render", "--method depthless|faces-depth|splat|incoherent|tetra is required");
+        cli_error("render", "--method depthless|faces-depth|splat|incoherent|tetra|raycast is required");
         return 2;
     }
     if (!outpath) {

@@ -83,5 +83,11 @@ int main(int argc, char **argv)
     }
     const cli_command *c = find(a);
     if (!c) { cli_error(NULL, "unknown command '%s' (try cvr --help)", a); return 2; }
-    return c->run(argc - 1, argv + 1);
+    int rc = c->run(argc - 1, argv + 1);
+    /* Output that could not be written (a full disk, a closed pipe) is an error too. */
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        cli_error(a, "cannot write the output to stdout");
+        return 2;
+    }
+    return rc;
 }
