@@ -25,8 +25,9 @@
  *
  * S2: "size" may appear once, before any other command; without it the framebuffer is
  * 256 x 256. The framebuffer starts cleared to (0, 0, 0, 0). Initial state: blend one zero,
- * dither off, product round. Colours outside [0, 1] are clamped (R5); vertices beyond the
- * guard band are dropped and counted (R3). Commands are drawn in file order; "clear" applies
+ * dither off, product round. Colours outside [0, 1] are clamped (R5), except values beyond
+ * float range, which make the primitive dropped (R3) like vertices beyond the guard band
+ * (dropped and counted). Commands are drawn in file order; "clear" applies
  * after everything before it has been drawn. Any malformed line stops the script with
  * CVR_ERR_PARSE and the message "NAME:LINE: what is wrong". */
 #include "cvr/raster_script.h"

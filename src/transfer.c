@@ -228,7 +228,7 @@ cvr_status cvr_tf_parse(cvr_ctx *ctx, const char *text, const char *name, cvr_tf
         }
         pts[n++] = pt;
     }
-    if (!st && n == 0) st = cvr__error(ctx, CVR_ERR_PARSE, "%s:%d: no control points (need 'scalar r g b opacity' lines)", name, line);
+    if (!st && n == 0) st = cvr__error(ctx, CVR_ERR_PARSE, "%s: no control points (need 'scalar r g b opacity' lines; %d lines read)", name, line);
     if (!st) st = cvr_tf_create(ctx, pts, n, normalized, out);
     free(pts);
     return st;
