@@ -13,6 +13,12 @@
 
 #define MAX_THREADS 256
 
+#if defined(__GNUC__)
+#define ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define ALWAYS_INLINE inline
+#endif
+
 /* P1: with more than one row owner (R4) the queue is a ring of POOL_RING chunks of
  * CVR__CHUNK commands drawn by a persistent pool of threads owned by the handle (started at
  * the first full chunk, stopped by cvr_raster_destroy or a change of thread count): the
@@ -253,18 +259,18 @@ cvr_status cvr_raster_threads(cvr_raster *r, int threads)
 
 /* R3: finite coordinates and colours, |x|,|y| <= 2^20. A comparison with NaN is false, so
  * the coordinate test also rejects NaN and infinities; a colour is finite iff c - c == 0. */
-static int vertex_ok(const cvr_vertex *v)
+static ALWAYS_INLINE int vertex_ok(const cvr_vertex *v)
 {
     float cz = (v->r - v->r) + (v->g - v->g) + (v->b - v->b) + (v->a - v->a); /* NaN unless all finite */
     return fabs((double)v->x) <= CVR__COORD_MAX && fabs((double)v->y) <= CVR__COORD_MAX && cz == 0.0f;
 }
 
 /* R2 */
-static int32_t snap(float v) { return (int32_t)cvr__floor_i64((double)v * CVR__SUBPIX + 0.5); }
+static ALWAYS_INLINE int32_t snap(float v) { return (int32_t)cvr__floor_i64((double)v * CVR__SUBPIX + 0.5); }
 
 static float clamp01(float c) { return c < 0.0f ? 0.0f : (c > 1.0f ? 1.0f : c); }
 
-static void vertex_colour(const cvr_vertex *v, uint8_t c8[4], float *cf)
+static ALWAYS_INLINE void vertex_colour(const cvr_vertex *v, uint8_t c8[4], float *cf)
 {
     c8[0] = cvr__quant8(v->r);
     c8[1] = cvr__quant8(v->g);
@@ -286,7 +292,7 @@ typedef struct pvert {
     float cf[4]; /* clamped float colour (used with a float buffer) */
 } pvert;
 
-static void prepare(const cvr_raster *r, const cvr_vertex *v, pvert *p)
+static ALWAYS_INLINE void prepare(const cvr_raster *r, const cvr_vertex *v, pvert *p)
 {
     p->x = snap(v->x);
     p->y = snap(v->y);

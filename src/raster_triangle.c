@@ -130,9 +130,26 @@ void cvr__tri_planes_ref(cvr__op *op)
 
 /* The same planes as cvr__tri_planes_ref, bit for bit: every double operation is the same
  * (same operands, same order); only the integer numerators are formed with fewer products
- * (ex_0 = -(ex_1 + ex_2), so sum_k V_k ex_k = (V_1 - V_0) ex_1 + (V_2 - V_0) ex_2, exact). */
+ * (ex_0 = -(ex_1 + ex_2), so sum_k V_k ex_k = (V_1 - V_0) ex_1 + (V_2 - V_0) ex_2, exact).
+ * R6e: a flat channel (V_0 = V_1 = V_2) is written without double work: its numerators are 0,
+ * so the reference gets Gx = Gy = +-0 and A0 = V_0 2^32 (+ +-0) exactly, which passes both
+ * conditioning tests and rounds (either way) to A0 = V_0 2^32 + 1/2, Gx = Gy = 0. The other
+ * channels' conditioning decides alone (a flat channel never fails it). */
 void cvr__tri_planes(cvr__op *op)
 {
+    int64_t d1[4], d2[4];
+    unsigned live = 0;
+    for (int c = 0; c < 4; c++) {
+        const int64_t v0 = op->c[0][c];
+        d1[c] = (int64_t)op->c[1][c] - v0;
+        d2[c] = (int64_t)op->c[2][c] - v0;
+        live |= (unsigned)((d1[c] | d2[c]) != 0) << c;
+        op->a0f[c] = (v0 << 32) + FIX_HALF; /* R6e; overwritten below for a live channel */
+        op->gxf[c] = 0;
+        op->gyf[c] = 0;
+    }
+    op->conditioned = 1;
+    if (!live) return;
     const int64_t X0 = op->x[0], X1 = op->x[1], X2 = op->x[2], Y0 = op->y[0], Y1 = op->y[1], Y2 = op->y[2];
     const int64_t a2 = (X1 - X0) * (Y2 - Y0) - (Y1 - Y0) * (X2 - X0);
     const int64_t ex1 = Y2 - Y0, ex2 = Y0 - Y1; /* -(Y0 - Y2), -(Y1 - Y0) */
@@ -144,21 +161,21 @@ void cvr__tri_planes(cvr__op *op)
     double a0[4], gx[4], gy[4];
     int cond = 1;
     for (int c = 0; c < 4; c++) {
-        const int64_t v0 = op->c[0][c], d1 = (int64_t)op->c[1][c] - v0, d2 = (int64_t)op->c[2][c] - v0;
-        gx[c] = (double)(d1 * ex1 + d2 * ex2) * s;
-        gy[c] = (double)(d1 * ey1 + d2 * ey2) * s;
+        if (!(live >> c & 1u)) continue;
+        const double v0 = op->c[0][c];
+        gx[c] = (double)(d1[c] * ex1 + d2[c] * ex2) * s;
+        gy[c] = (double)(d1[c] * ey1 + d2[c] * ey2) * s;
         double tx = gx[c] * dxp, ty = gy[c] * dyp;
-        a0[c] = (double)v0 * FIX_ONE + tx + ty;
+        a0[c] = v0 * FIX_ONE + tx + ty;
         cond &= (fabs(a0[c]) + fabs(gx[c]) * w + fabs(gy[c]) * h <= FIX_COND) & (fabs(tx) + fabs(ty) <= FIX_COND);
     }
-    if (cond) { /* all values well inside int64 */
-        for (int c = 0; c < 4; c++) {
+    for (int c = 0; c < 4; c++) {
+        if (!(live >> c & 1u)) continue;
+        if (cond) { /* all values well inside int64 */
             op->a0f[c] = cvr__floor_i64(a0[c] + 0.5) + FIX_HALF;
             op->gxf[c] = cvr__floor_i64(gx[c] + 0.5);
             op->gyf[c] = cvr__floor_i64(gy[c] + 0.5);
-        }
-    } else {
-        for (int c = 0; c < 4; c++) {
+        } else {
             op->a0f[c] = fix32(a0[c] * (1.0 / FIX_ONE)) + FIX_HALF;
             op->gxf[c] = fix32(gx[c] * (1.0 / FIX_ONE));
             op->gyf[c] = fix32(gy[c] * (1.0 / FIX_ONE));
@@ -279,15 +296,20 @@ static void setup(const cvr__op *op, tri_setup *S, int need_bary)
 }
 
 /* Packed 10.22 accumulators at the first pixel x of a span in row j (R6, R6b, R6c). e[] are the
- * biased edge functions at (x, j). */
-static ALWAYS_INLINE void span_start(const tri_setup *S, int x, int j, const int64_t e[3], uint64_t *rb, uint64_t *ga)
+ * biased edge functions at (x, j). rowv: NULL, or A0 + 256 + (j - by0) Gy per channel (mod 2^64,
+ * kept by the row walker); the sum below is the same integer either way (R6: exact). */
+static ALWAYS_INLINE void span_start(const tri_setup *S, int x, int j, const int64_t e[3], const uint64_t *rowv,
+                                     uint64_t *rb, uint64_t *ga)
 {
     uint64_t l[4];
     if (S->conditioned) {
         /* the value at a covered pixel is in [0, 255.5] up to 2^-16, so v + 256 > 0 and the
          * conversion is a plain shift (a0b = A0 + 256 in 32.32; no overflow when conditioned) */
         int64_t di = x - S->bx0, dj = j - S->by0;
-        for (int c = 0; c < 4; c++) l[c] = (uint64_t)(S->a0b[c] + di * S->gxf[c] + dj * S->gyf[c]) >> 10;
+        if (rowv)
+            for (int c = 0; c < 4; c++) l[c] = (rowv[c] + (uint64_t)di * (uint64_t)S->gxf[c]) >> 10;
+        else
+            for (int c = 0; c < 4; c++) l[c] = (uint64_t)(S->a0b[c] + di * S->gxf[c] + dj * S->gyf[c]) >> 10;
     } else {
         double w[3];
         for (int k = 0; k < 3; k++) w[k] = (double)(e[k] - S->bias[k]) * S->inv_a2;
@@ -426,16 +448,18 @@ static ALWAYS_INLINE int row_span(const tri_setup *S, const int64_t e[3], int *x
 
 /* The covered span [x, x + len) of row j of a triangle (len > 0). */
 static ALWAYS_INLINE void tri_span(cvr__job *job, const tri_setup *S, const float *fcol, const int kernel, int j,
-                                   int x, int len, uint64_t *frags, uint64_t *lost, uint64_t *sat)
+                                   int x, int len, const uint64_t *rowv, uint64_t *frags, uint64_t *lost,
+                                   uint64_t *sat)
 {
     cvr_fb *fb = job->fb;
+    const int fast = kernel != K_GENERAL; /* R18: a fast kernel implies an 8-bit buffer alone */
     int64_t es[3] = {0, 0, 0};
-    if (fb->f32 || !S->conditioned) { /* the edge functions at (x, j), exact integers */
+    if ((!fast && fb->f32) || !S->conditioned) { /* the edge functions at (x, j), exact integers */
         int64_t di = x - S->bx0, dj = j - S->by0;
         for (int k = 0; k < 3; k++) es[k] = S->e0[k] + dj * S->ey[k] + di * S->ex[k];
     }
     uint64_t rb = 0, ga = 0;
-    if (fb->u8) span_start(S, x, j, es, &rb, &ga);
+    if (fast || fb->u8) span_start(S, x, j, es, rowv, &rb, &ga);
     const uint64_t srb = S->step_rb, sga = S->step_ga;
     size_t pix = (size_t)j * (size_t)fb->w + (size_t)x;
     if (kernel == K_GENERAL) { /* frag_general counts its fragments */
@@ -501,10 +525,16 @@ static ALWAYS_INLINE void tri_rows_ref(cvr__job *job, const tri_setup *S, const 
         if (n == 1 || band % n == job->t) {
             int64_t dj = jb - S->by0;
             int64_t e[3] = {S->e0[0] + dj * S->ey[0], S->e0[1] + dj * S->ey[1], S->e0[2] + dj * S->ey[2]};
+            uint64_t rv[4], gy[4]; /* R6 row values, as in tri_rows */
+            for (int c = 0; c < 4; c++) {
+                gy[c] = (uint64_t)S->gyf[c];
+                rv[c] = (uint64_t)S->a0b[c] + (uint64_t)dj * gy[c];
+            }
             for (int j = jb; j <= bend; j++) {
                 int x = 0;
                 int len = row_span(S, e, &x);
-                if (len > 0) tri_span(job, S, fcol, kernel, j, x, len, &frags, &lost, &sat);
+                if (len > 0) tri_span(job, S, fcol, kernel, j, x, len, rv, &frags, &lost, &sat);
+                for (int c = 0; c < 4; c++) rv[c] += gy[c];
                 e[0] += S->ey[0];
                 e[1] += S->ey[1];
                 e[2] += S->ey[2];
@@ -539,6 +569,13 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
             q2 = floor_divr(S->t0[2] + dj * S->tstep[2], S->d[2], &r2);
             if (use1) q1 = floor_divr(S->t0[1] + dj * S->tstep[1], S->d[1], &r1);
             if (use3) q3 = floor_divr(S->t0[3] + dj * S->tstep[3], S->d[3], &r3);
+            /* R6: the planes' row values A0 + 256 + dj Gy, stepped by Gy (unsigned: wraps only
+             * for an unconditioned plane, whose row values are not used) */
+            uint64_t rv[4], gy[4];
+            for (int c = 0; c < 4; c++) {
+                gy[c] = (uint64_t)S->gyf[c];
+                rv[c] = (uint64_t)S->a0b[c] + (uint64_t)dj * gy[c];
+            }
 #define SLOT_STEP(s)                                                                                                   \
     do {                                                                                                               \
         r##s += S->sr[s];                                                                                              \
@@ -551,7 +588,9 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
                 lo = lo > 0 ? lo : 0;
                 hi = hi < wmax ? hi : wmax;
                 if (lo <= hi)
-                    tri_span(job, S, fcol, kernel, j, S->bx0 + (int)lo, (int)(hi - lo + 1), &frags, &lost, &sat);
+                    tri_span(job, S, fcol, kernel, j, S->bx0 + (int)lo, (int)(hi - lo + 1), rv, &frags, &lost,
+                             &sat);
+                for (int c = 0; c < 4; c++) rv[c] += gy[c];
                 SLOT_STEP(0);
                 SLOT_STEP(2);
                 if (use1) SLOT_STEP(1);

@@ -980,6 +980,10 @@ static void test_planes_equal_reference(void **state)
             a.y[k] = (int32_t)Y[k];
             for (int c = 0; c < 4; c++) a.c[k][c] = (uint8_t)(next() & 255);
         }
+        /* R6e: flat channels (some or all) take the shortcut in cvr__tri_planes */
+        unsigned flat = (n % 3 == 0) ? (unsigned)(next() & 15) : 0;
+        for (int c = 0; c < 4; c++)
+            if (flat >> c & 1) a.c[1][c] = a.c[2][c] = a.c[0][c];
         a.bx0 = (uint16_t)(next() % 8000);
         a.by0 = (uint16_t)(next() % 8000);
         a.bx1 = (uint16_t)(a.bx0 + next() % 300);
