@@ -92,8 +92,9 @@ cvr_status cvr_grid_select_function(cvr_ctx *ctx, cvr_grid *g, int function, dou
         if (!isfinite(s)) {
             int i = (int)(p % (size_t)g->ni), j = (int)(p / (size_t)g->ni % (size_t)g->nj),
                 k = (int)(p / ((size_t)g->ni * (size_t)g->nj));
-            return cvr__error(ctx, CVR_ERR_NONFINITE, "%s: %s (%d) is not finite at point (%d,%d,%d)", src, name,
-                              function, i, j, k);
+            return cvr__error(ctx, CVR_ERR_NONFINITE,
+                              "%s: %s (%d) of the Q data is not finite at point (%d,%d,%d)", src, name, function, i, j,
+                              k);
         }
     }
     for (size_t p = 0; p < g->npts; p++) g->scalar[p] = qeval(g, &qc, function, p);

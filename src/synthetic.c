@@ -84,7 +84,9 @@ static cvr_status parse_spec(cvr_ctx *ctx, const char *spec, const gen_info **gi
                 return cvr__error(ctx, CVR_ERR_ARG, "synthetic grid '%s': size must be NIxNJxNK", spec);
             errno = 0;
             long v = strtol(s, &end, 10);
-            if (errno || v > 1000000000L) v = 1000000000L;
+            if (errno || v > 1000000000L)
+                return cvr__error(ctx, CVR_ERR_DIMS, "synthetic grid '%s': dimension %.*s is too large", spec,
+                                  (int)(end - s > 40 ? 40 : end - s), s);
             dims[a] = (int)v;
             s = end;
             if (a < 2) {

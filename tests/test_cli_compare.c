@@ -104,6 +104,15 @@ static void test_overflow_and_output_errors(void **state)
              tu_cli(), tu_tmpdir());
     assert_int_equal(tu_run(cmd, out, sizeof out), 2);
     assert_non_null(strstr(out, "intensity"));
+    /* a dimension beyond range is an error quoting it, not a silently different size */
+    snprintf(cmd, sizeof cmd, "%s info --grid box:99999999999999999999x2x2", tu_cli());
+    assert_int_equal(tu_run(cmd, out, sizeof out), 2);
+    assert_non_null(strstr(out, "99999999999999999999"));
+    assert_non_null(strstr(out, "CVR_ERR_DIMS"));
+    /* a tiny number that underflows (ERANGE) is still a number */
+    snprintf(cmd, sizeof cmd, "%s raycast --grid box:3x3x3 --size 8x8 --min-transmittance 1e-320 -o %s/m.exr", tu_cli(),
+             tu_tmpdir());
+    assert_int_equal(tu_run(cmd, out, sizeof out), 0);
     if (tu_file_exists("/dev/full")) {
         snprintf(cmd, sizeof cmd, "%s info --grid box:3x3x3 > /dev/full", tu_cli());
         assert_int_equal(tu_run(cmd, out, sizeof out), 2);

@@ -44,6 +44,8 @@ int cli_parse_double(const char *sub, const char *opt, const char *s, double *ou
     char *end;
     errno = 0;
     double v = strtod(s ? s : "", &end);
+    /* ERANGE on underflow (|v| tiny, e.g. 1e-320) is a valid number; only overflow is refused. */
+    if (errno == ERANGE && fabs(v) <= 1.0) errno = 0;
     if (!s || !*s || *end || errno || !isfinite(v)) {
         cli_error(sub, "%s: expected a finite number, got '%s'", opt, s ? s : "");
         return -1;
