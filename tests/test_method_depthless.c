@@ -11,80 +11,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cvr.h"
-#include "support/testutil.h"
+#include "support/method_fixture.h"
 
-typedef struct scene {
-    cvr_grid *g;
-    cvr_camera cam;
-    cvr_tf *tf;
-    cvr_fb *fb;
-    cvr_raster *ra;
-    cvr_renderer *r;
-} scene;
+static cvr_view_params view(double az, double el, double fov) { return mf_view(61, 47, az, el, fov); }
 
-static cvr_view_params view(double az, double el, double fov)
-{
-    cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
-    vp.width = 61;
-    vp.height = 47;
-    vp.azimuth = az;
-    vp.elevation = el;
-    vp.fov = fov;
-    return vp;
-}
-
-static cvr_grid *synth(const char *spec)
-{
-    cvr_grid *g = NULL;
-    assert_int_equal(cvr_grid_synthetic(NULL, spec, &g), CVR_OK);
-    return g;
-}
-
-static void scene_open(scene *s, cvr_grid *g, const cvr_view_params *vp, cvr_fb_mode mode, int threads,
+static void scene_open(mf_scene *s, cvr_grid *g, const cvr_view_params *vp, cvr_fb_mode mode, int threads,
                        cvr_order_method order)
 {
-    memset(s, 0, sizeof *s);
-    s->g = g;
-    double lo[3], hi[3], smin, smax;
-    cvr_grid_bounds(g, lo, hi);
-    assert_int_equal(cvr_camera_fit(NULL, vp, lo, hi, &s->cam), CVR_OK);
-    assert_int_equal(cvr_tf_create_default(NULL, &s->tf), CVR_OK);
-    cvr_grid_scalar_range(g, &smin, &smax);
-    cvr_tf_set_range(s->tf, smin, smax);
-    assert_int_equal(cvr_fb_create(NULL, vp->width, vp->height, mode, &s->fb), CVR_OK);
-    assert_int_equal(cvr_raster_create(NULL, s->fb, &s->ra), CVR_OK);
-    assert_int_equal(cvr_raster_threads(s->ra, threads), CVR_OK);
-    assert_int_equal(cvr_renderer_create(NULL, g, CVR_METHOD_DEPTHLESS, &s->r), CVR_OK);
-    assert_int_equal(cvr_renderer_set_view(s->r, &s->cam, order), CVR_OK);
-}
-
-static uint64_t fnv_fb(const cvr_fb *fb)
-{
-    int w, h;
-    cvr_fb_size(fb, &w, &h);
-    const uint8_t *p = cvr_fb_u8(fb);
-    uint64_t hsh = 1469598103934665603ull; /* FNV-1a/64 */
-    for (size_t i = 0; i < (size_t)w * (size_t)h * 4; i++) { hsh ^= p[i]; hsh *= 1099511628211ull; }
-    return hsh;
-}
-
-static uint64_t scene_draw(scene *s, const cvr_tf *tf, const cvr_render_opts *o, const uint8_t *sel, uint64_t *frags)
-{
-    cvr_fb_clear(s->fb, 0, 0, 0, 1);
-    assert_int_equal(cvr_renderer_draw(s->r, tf ? tf : s->tf, o, s->ra, sel), CVR_OK);
-    cvr_raster_stats last, total;
-    cvr_raster_get_stats(s->ra, &last, &total);
-    if (frags) *frags = last.fragments;
-    return fnv_fb(s->fb);
-}
-
-static void scene_close(scene *s)
-{
-    cvr_renderer_destroy(s->r);
-    cvr_raster_destroy(s->ra);
-    cvr_fb_destroy(s->fb);
-    cvr_tf_destroy(s->tf);
-    cvr_grid_destroy(s->g);
+    mf_scene_open(s, g, vp, mode, CVR_METHOD_DEPTHLESS, threads, -1, order);
 }
 
 /* D3: with every cell drawn, each face of the grid is drawn exactly once. */
@@ -96,12 +30,12 @@ static void test_each_face_once(void **state)
         char spec[64];
         snprintf(spec, sizeof spec, "box:%dx%dx%d", dims[d][0], dims[d][1], dims[d][2]);
         cvr_view_params vp = view(30, 20, 0);
-        scene s;
-        scene_open(&s, synth(spec), &vp, CVR_FB_U8, 1, CVR_ORDER_BFSDFS);
+        mf_scene s;
+        scene_open(&s, mf_synth(spec), &vp, CVR_FB_U8, 1, CVR_ORDER_BFSDFS);
         for (int var = 0; var < 2; var++) {
             cvr_render_opts o = CVR_RENDER_OPTS_INIT;
             o.variant = (cvr_depthless_variant)var;
-            scene_draw(&s, NULL, &o, NULL, NULL);
+            mf_scene_draw(&s, NULL, &o, NULL, NULL);
             cvr_render_counters c;
             cvr_renderer_counters(s.r, &c);
             uint64_t ni = (uint64_t)dims[d][0], nj = (uint64_t)dims[d][1], nk = (uint64_t)dims[d][2];
@@ -109,7 +43,7 @@ static void test_each_face_once(void **state)
             assert_int_equal(c.primitives, faces);
             assert_int_equal(c.cells_drawn, (ni - 1) * (nj - 1) * (nk - 1));
         }
-        scene_close(&s);
+        mf_scene_close(&s);
     }
 }
 
@@ -118,14 +52,14 @@ static void test_selection_faces(void **state)
 {
     (void)state;
     cvr_view_params vp = view(30, 20, 0);
-    scene s;
-    scene_open(&s, synth("box:5x4x3"), &vp, CVR_FB_U8, 1, CVR_ORDER_BFSDFS);
+    mf_scene s;
+    scene_open(&s, mf_synth("box:5x4x3"), &vp, CVR_FB_U8, 1, CVR_ORDER_BFSDFS);
     size_t nc = cvr_grid_num_cells(s.g);
     uint8_t *sel = calloc(nc, 1);
     cvr_render_opts o = CVR_RENDER_OPTS_INIT;
     uint64_t f0, f1, f2, fall;
-    scene_draw(&s, NULL, &o, NULL, &fall);
-    scene_draw(&s, NULL, &o, sel, &f0);
+    mf_scene_draw(&s, NULL, &o, NULL, &fall);
+    mf_scene_draw(&s, NULL, &o, sel, &f0);
     cvr_render_counters c;
     cvr_renderer_counters(s.r, &c);
     assert_int_equal(f0, 0);
@@ -133,16 +67,16 @@ static void test_selection_faces(void **state)
     assert_int_equal(c.cells_drawn, 0);
     size_t mid = cvr_grid_cell_index(s.g, 1, 1, 1);
     sel[mid] = 1;
-    scene_draw(&s, NULL, &o, sel, &f1);
+    mf_scene_draw(&s, NULL, &o, sel, &f1);
     cvr_renderer_counters(s.r, &c);
     assert_int_equal(c.primitives, 6);
     sel[cvr_grid_cell_index(s.g, 2, 1, 1)] = 1;
-    scene_draw(&s, NULL, &o, sel, &f2);
+    mf_scene_draw(&s, NULL, &o, sel, &f2);
     cvr_renderer_counters(s.r, &c);
     assert_int_equal(c.primitives, 11);
     assert_true(f1 > 0 && f1 < f2 && f2 < fall);
     free(sel);
-    scene_close(&s);
+    mf_scene_close(&s);
 }
 
 /* Blanked cells are not drawn: blanking a point gives the same image as deselecting the cells
@@ -153,7 +87,7 @@ static void test_blanked_like_unselected(void **state)
     cvr_view_params vp = view(-25, 30, 0);
     cvr_tf_point pts[2] = {{0, 0, 0.2, 1, 0.1}, {1, 1, 0.5, 0, 0.6}};
     for (int var = 0; var < 2; var++) {
-        cvr_grid *gb = synth("box:5x5x4");
+        cvr_grid *gb = mf_synth("box:5x5x4");
         int32_t *ib = NULL;
         assert_int_equal(cvr_grid_enable_iblank(NULL, gb, &ib), CVR_OK);
         size_t hole = 2 + 5 * (2 + 5 * 1); /* point (2,2,1): 8 cells touch it */
@@ -163,27 +97,27 @@ static void test_blanked_like_unselected(void **state)
         assert_int_equal(cvr_tf_create(NULL, pts, 2, 0, &tf), CVR_OK);
         cvr_render_opts o = CVR_RENDER_OPTS_INIT;
         o.variant = (cvr_depthless_variant)var;
-        scene a, b;
+        mf_scene a, b;
         scene_open(&a, gb, &vp, CVR_FB_U8, 1, CVR_ORDER_BFSDFS);
         uint64_t fa, fb;
-        uint64_t ha = scene_draw(&a, tf, &o, NULL, &fa);
+        uint64_t ha = mf_scene_draw(&a, tf, &o, NULL, &fa);
         cvr_render_counters c;
         cvr_renderer_counters(a.r, &c);
         assert_int_equal(c.cells_drawn, 4 * 4 * 3 - 8);
-        scene_open(&b, synth("box:5x5x4"), &vp, CVR_FB_U8, 1, CVR_ORDER_BFSDFS);
+        scene_open(&b, mf_synth("box:5x5x4"), &vp, CVR_FB_U8, 1, CVR_ORDER_BFSDFS);
         size_t nc = cvr_grid_num_cells(b.g);
         uint8_t *sel = malloc(nc);
         for (size_t i = 0; i < nc; i++) sel[i] = (uint8_t)!cvr_grid_cell_blanked(a.g, i);
-        uint64_t hb = scene_draw(&b, tf, &o, sel, &fb);
+        uint64_t hb = mf_scene_draw(&b, tf, &o, sel, &fb);
         assert_true(ha == hb);
         assert_int_equal(fa, fb);
         uint64_t fall;
-        scene_draw(&b, tf, &o, NULL, &fall);
+        mf_scene_draw(&b, tf, &o, NULL, &fall);
         assert_true(fa < fall);
         free(sel);
         cvr_tf_destroy(tf);
-        scene_close(&a);
-        scene_close(&b);
+        mf_scene_close(&a);
+        mf_scene_close(&b);
     }
 }
 
@@ -192,13 +126,13 @@ static void test_blanked_like_unselected(void **state)
 static void test_pixel_colour(void **state)
 {
     (void)state;
-    cvr_grid *g = synth("box:2x2x2");
+    cvr_grid *g = mf_synth("box:2x2x2");
     double *sc = cvr_grid_scalar(g);
     for (int n = 0; n < 8; n++) sc[n] = 0.25;
     assert_int_equal(cvr_grid_finalize(NULL, g), CVR_OK);
     cvr_view_params vp = view(0, 0, 0);
     vp.width = vp.height = 32;
-    scene s;
+    mf_scene s;
     scene_open(&s, g, &vp, CVR_FB_BOTH, 1, CVR_ORDER_BFSDFS);
     cvr_tf_point pts[1] = {{0, 0.6, 0.3, 0.9, 0.4}};
     cvr_tf *tf = NULL;
@@ -209,7 +143,7 @@ static void test_pixel_colour(void **state)
         o.variant = (cvr_depthless_variant)var;
         o.intensity = 0.5;
         o.opacity = 1.5; /* α = 0.6 */
-        scene_draw(&s, tf, &o, NULL, NULL);
+        mf_scene_draw(&s, tf, &o, NULL, NULL);
         const float *f = cvr_fb_f32(s.fb);
         const uint8_t *u = cvr_fb_u8(s.fb);
         size_t px = (16 * 32 + 16) * 4;
@@ -221,7 +155,7 @@ static void test_pixel_colour(void **state)
         }
     }
     cvr_tf_destroy(tf);
-    scene_close(&s);
+    mf_scene_close(&s);
 }
 
 /* The additive variant's saturating adds commute: any order gives the same 8-bit image. */
@@ -229,36 +163,35 @@ static void test_additive_order_free(void **state)
 {
     (void)state;
     cvr_view_params vp = view(50, -20, 0);
-    scene a, b;
-    scene_open(&a, synth("ogrid:5x13x4"), &vp, CVR_FB_U8, 1, CVR_ORDER_BFSDFS);
-    scene_open(&b, synth("ogrid:5x13x4"), &vp, CVR_FB_U8, 1, CVR_ORDER_CENTROID);
+    mf_scene a, b;
+    scene_open(&a, mf_synth("ogrid:5x13x4"), &vp, CVR_FB_U8, 1, CVR_ORDER_BFSDFS);
+    scene_open(&b, mf_synth("ogrid:5x13x4"), &vp, CVR_FB_U8, 1, CVR_ORDER_CENTROID);
     cvr_render_opts o = CVR_RENDER_OPTS_INIT;
     o.intensity = 0.7;
-    assert_true(scene_draw(&a, NULL, &o, NULL, NULL) == scene_draw(&b, NULL, &o, NULL, NULL));
-    scene_close(&a);
-    scene_close(&b);
+    assert_true(mf_scene_draw(&a, NULL, &o, NULL, NULL) == mf_scene_draw(&b, NULL, &o, NULL, NULL));
+    mf_scene_close(&a);
+    mf_scene_close(&b);
+}
+
+static uint64_t threads_case(const char *spec, int var, int t, void *ud)
+{
+    (void)ud;
+    cvr_view_params vp = view(40, 30, var ? 35 : 0);
+    mf_scene s;
+    scene_open(&s, mf_synth(spec), &vp, CVR_FB_BOTH, t, CVR_ORDER_BFSDFS);
+    cvr_render_opts o = CVR_RENDER_OPTS_INIT;
+    o.variant = (cvr_depthless_variant)var;
+    o.opacity = 0.5;
+    uint64_t hsh = mf_scene_draw(&s, NULL, &o, NULL, NULL);
+    mf_scene_close(&s);
+    return hsh;
 }
 
 static void test_threads_invariant(void **state)
 {
     (void)state;
-    const char *specs[] = {"warped:9x8x7", "ogrid:5x13x4"};
-    for (int k = 0; k < 2; k++)
-        for (int var = 0; var < 2; var++) {
-            cvr_view_params vp = view(40, 30, var ? 35 : 0);
-            uint64_t ref = 0;
-            for (int t = 1; t <= 4; t++) {
-                scene s;
-                scene_open(&s, synth(specs[k]), &vp, CVR_FB_BOTH, t, CVR_ORDER_BFSDFS);
-                cvr_render_opts o = CVR_RENDER_OPTS_INIT;
-                o.variant = (cvr_depthless_variant)var;
-                o.opacity = 0.5;
-                uint64_t hsh = scene_draw(&s, NULL, &o, NULL, NULL);
-                if (t == 1) ref = hsh;
-                else assert_true(hsh == ref);
-                scene_close(&s);
-            }
-        }
+    const char *const specs[] = {"warped:9x8x7", "ogrid:5x13x4"};
+    mf_threads_invariant(specs, 2, threads_case, NULL);
 }
 
 /* No per-view structures: set_view never counts a build, structures_s stays 0. */
@@ -266,8 +199,8 @@ static void test_no_structures(void **state)
 {
     (void)state;
     cvr_view_params vp = view(10, 10, 0);
-    scene s;
-    scene_open(&s, synth("warped:6x6x6"), &vp, CVR_FB_U8, 1, CVR_ORDER_BFSDFS);
+    mf_scene s;
+    scene_open(&s, mf_synth("warped:6x6x6"), &vp, CVR_FB_U8, 1, CVR_ORDER_BFSDFS);
     assert_int_equal(cvr_renderer_set_view(s.r, &s.cam, CVR_ORDER_CENTROID), CVR_OK);
     cvr_render_counters c;
     cvr_renderer_counters(s.r, &c);
@@ -277,7 +210,7 @@ static void test_no_structures(void **state)
     cvr_renderer_timings(s.r, &t);
     assert_true(t.structures_s == 0.0);
     assert_true(t.sort_s >= 0.0);
-    scene_close(&s);
+    mf_scene_close(&s);
 }
 
 /* ---- goldens: FNV-1a/64 of the 8-bit framebuffer, in tests/golden/depthless.txt ---- */
@@ -296,39 +229,21 @@ static const gcase gcases[] = {
     {"degenerate-additive", "degenerate:5x5x4", 65, 15, 30, 0.4, 1.0, 0},
 };
 
+static uint64_t golden_case(size_t i, const char **name)
+{
+    const gcase *gc = &gcases[i];
+    cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
+    ro.opacity = gc->opacity;
+    ro.intensity = gc->intensity;
+    ro.variant = (cvr_depthless_variant)gc->variant;
+    *name = gc->name;
+    return mf_golden_hash(gc->spec, gc->az, gc->el, gc->fov, &ro, CVR_METHOD_DEPTHLESS, 2, -1);
+}
+
 static void test_goldens(void **state)
 {
     (void)state;
-    const char *path = "tests/golden/depthless.txt";
-    int regen = getenv("CVR_REGEN_GOLDEN") && *getenv("CVR_REGEN_GOLDEN") == '1';
-    size_t len = 0;
-    unsigned char *text = regen ? NULL : tu_read_file(path, &len);
-    if (!regen && !text) fail_msg("%s missing (regenerate: CVR_REGEN_GOLDEN=1 from the project root)", path);
-    if (text) text[len] = '\0'; /* tu_read_file allocates len + 1 bytes */
-    char out[4096];
-    size_t o = (size_t)snprintf(out, sizeof out,
-                                "# FNV-1a/64 of the 8-bit RGBA framebuffer (bottom row first), 61x47, depthless.\n"
-                                "# Regenerate: CVR_REGEN_GOLDEN=1 build/tests/test_method_depthless (from the project root).\n");
-    for (size_t i = 0; i < sizeof gcases / sizeof gcases[0]; i++) {
-        const gcase *gc = &gcases[i];
-        cvr_view_params vp = view(gc->az, gc->el, gc->fov);
-        scene s;
-        scene_open(&s, synth(gc->spec), &vp, CVR_FB_U8, 2, CVR_ORDER_BFSDFS);
-        cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
-        ro.opacity = gc->opacity;
-        ro.intensity = gc->intensity;
-        ro.variant = (cvr_depthless_variant)gc->variant;
-        uint64_t h = scene_draw(&s, NULL, &ro, NULL, NULL);
-        o += (size_t)snprintf(out + o, sizeof out - o, "%s %016llx\n", gc->name, (unsigned long long)h);
-        if (!regen) {
-            char key[128];
-            snprintf(key, sizeof key, "%s %016llx\n", gc->name, (unsigned long long)h);
-            if (!strstr((const char *)text, key)) fail_msg("golden %s: got %016llx, not in %s", gc->name, (unsigned long long)h, path);
-        }
-        scene_close(&s);
-    }
-    if (regen) assert_int_equal(tu_write_file(path, out, o), 0);
-    free(text);
+    mf_goldens("depthless", "depthless", sizeof gcases / sizeof gcases[0], golden_case);
 }
 
 int main(void)

@@ -13,54 +13,9 @@
 #include <string.h>
 #include "cvr.h"
 #include "method_internal.h"
-#include "support/testutil.h"
+#include "support/method_fixture.h"
 
 /* ---- helpers ---- */
-
-static double lin_scalar(const double p[3]) { return 1.0 + 2.0 * p[0] + 3.0 * p[1] - p[2]; }
-
-/* A 2x2x2-point grid (one cell) with corners c[n] (binary corner order), scalar linear in x. */
-static cvr_grid *one_cell(double c[8][3])
-{
-    cvr_grid *g = NULL;
-    assert_int_equal(cvr_grid_create(NULL, 2, 2, 2, &g), CVR_OK);
-    double *xyz = cvr_grid_xyz(g), *s = cvr_grid_scalar(g);
-    for (int n = 0; n < 8; n++) {
-        for (int a = 0; a < 3; a++) xyz[3 * n + a] = c[n][a];
-        s[n] = lin_scalar(c[n]);
-    }
-    assert_int_equal(cvr_grid_finalize(NULL, g), CVR_OK);
-    return g;
-}
-
-static void affine(double c[8][3], const double m[3][3], const double t[3])
-{
-    for (int n = 0; n < 8; n++) {
-        double p[3] = {c[n][0], c[n][1], c[n][2]};
-        for (int a = 0; a < 3; a++) c[n][a] = m[a][0] * p[0] + m[a][1] * p[1] + m[a][2] * p[2] + t[a];
-    }
-}
-
-static void unit_cube(double c[8][3])
-{
-    for (int n = 0; n < 8; n++) {
-        c[n][0] = n & 1;
-        c[n][1] = (n >> 1) & 1;
-        c[n][2] = (n >> 2) & 1;
-    }
-}
-
-/* A frustum: bottom square [0,2]^2 at z = 0, top square [0.6,1.4]x[0.3,1.1] at z = 1.3 — a
- * scaled copy about a point above, so every face is planar but no two faces are parallel
- * except top and bottom. */
-static void frustum(double c[8][3])
-{
-    for (int n = 0; n < 8; n++) {
-        int i = n & 1, j = (n >> 1) & 1, k = (n >> 2) & 1;
-        if (!k) { c[n][0] = 2.0 * i; c[n][1] = 2.0 * j; c[n][2] = 0.0; }
-        else { c[n][0] = 0.6 + 0.8 * i; c[n][1] = 0.3 + 0.8 * j; c[n][2] = 1.3; }
-    }
-}
 
 /* Independent thickness: clip the ray o + t d against the six face planes of the planar-faced
  * convex cell (outward normals from the cell's centroid), returning [t_in, t_out]. */
@@ -94,15 +49,10 @@ typedef struct { int hull, coalesced, interior, missed; } kinds;
 /* Check every corner's thickness and value against the clip; returns counts of kinds. */
 static kinds check_cell(double c[8][3], const cvr_view_params *vp)
 {
-    cvr_grid *g = one_cell(c);
-    double lo[3], hi[3];
-    cvr_grid_bounds(g, lo, hi);
+    cvr_grid *g = mf_one_cell(c, mf_lin_scalar, 0.0);
     cvr_camera cam;
-    assert_int_equal(cvr_camera_fit(NULL, vp, lo, hi, &cam), CVR_OK);
-    cvr_renderer *r = NULL;
-    assert_int_equal(cvr_renderer_create(NULL, g, CVR_METHOD_FACES_DEPTH, &r), CVR_OK);
-    assert_int_equal(cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS), CVR_OK);
-    double diag = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    double diag = mf_camera_fit(g, vp, &cam);
+    cvr_renderer *r = mf_renderer(NULL, g, CVR_METHOD_FACES_DEPTH, &cam);
     kinds k = {0, 0, 0, 0};
     for (int n = 0; n < 8; n++) {
         double th, val;
@@ -118,12 +68,12 @@ static kinds check_cell(double c[8][3], const cvr_view_params *vp)
         double tc = (c[n][0] - o[0]) * d[0] + (c[n][1] - o[1]) * d[1] + (c[n][2] - o[2]) * d[2];
         double tf = fabs(tc - tin) < fabs(tc - tout) ? tout : tin;
         double opp[3] = {o[0] + tf * d[0], o[1] + tf * d[1], o[2] + tf * d[2]};
-        double expect_val = 0.5 * (lin_scalar(c[n]) + lin_scalar(opp));
+        double expect_val = 0.5 * (mf_lin_scalar(c[n]) + mf_lin_scalar(opp));
         if (kind == CVR__VK_HULL) {
             k.hull++;
             assert_true(expect < 1e-7 * diag);
             assert_true(th == 0.0);
-            assert_true(fabs(val - lin_scalar(c[n])) < 1e-5);
+            assert_true(fabs(val - mf_lin_scalar(c[n])) < 1e-5);
         } else {
             if (kind == CVR__VK_COALESCED) k.coalesced++;
             else if (kind == CVR__VK_INTERIOR) k.interior++;
@@ -139,16 +89,7 @@ static kinds check_cell(double c[8][3], const cvr_view_params *vp)
     return k;
 }
 
-static cvr_view_params view(double az, double el, double fov)
-{
-    cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
-    vp.width = 97;
-    vp.height = 83;
-    vp.azimuth = az;
-    vp.elevation = el;
-    vp.fov = fov;
-    return vp;
-}
+static cvr_view_params view(double az, double el, double fov) { return mf_view(97, 83, az, el, fov); }
 
 /* ---- single-cell thickness ---- */
 
@@ -156,7 +97,7 @@ static void test_cube_generic_ortho(void **state)
 {
     (void)state;
     double c[8][3];
-    unit_cube(c);
+    mf_unit_cube(c);
     cvr_view_params vp = view(30, 20, 0);
     kinds k = check_cell(c, &vp);
     /* a cube seen from a generic direction: a hexagonal silhouette, two corners inside */
@@ -169,7 +110,7 @@ static void test_cube_views(void **state)
 {
     (void)state;
     double c[8][3];
-    unit_cube(c);
+    mf_unit_cube(c);
     const double views[][3] = {{0.5, 0.25, 0}, {111, -37, 0}, {-70, 64, 0}, {30, 20, 35}, {200, -15, 60}, {47, 80, 20}};
     for (size_t v = 0; v < sizeof views / sizeof views[0]; v++) {
         cvr_view_params vp = view(views[v][0], views[v][1], views[v][2]);
@@ -187,9 +128,9 @@ static void test_sheared_cells(void **state)
     const double views[][3] = {{30, 20, 0}, {-140, 35, 0}, {75, -50, 0}, {30, 20, 45}, {-140, 35, 70}, {10, 5, 30}};
     for (int shape = 0; shape < 2; shape++) {
         double c[8][3];
-        if (shape == 0) unit_cube(c);
-        else frustum(c);
-        affine(c, m, t);
+        if (shape == 0) mf_unit_cube(c);
+        else mf_frustum(c);
+        mf_affine(c, m, t);
         for (size_t v = 0; v < sizeof views / sizeof views[0]; v++) {
             cvr_view_params vp = view(views[v][0], views[v][1], views[v][2]);
             kinds k = check_cell(c, &vp);
@@ -205,17 +146,13 @@ static void test_cube_face_on(void **state)
 {
     (void)state;
     double c[8][3];
-    unit_cube(c);
+    mf_unit_cube(c);
     for (int persp = 0; persp < 2; persp++) {
         cvr_view_params vp = view(0, 0, 0); /* looking down -x */
-        cvr_grid *g = one_cell(c);
-        double lo[3], hi[3];
-        cvr_grid_bounds(g, lo, hi);
+        cvr_grid *g = mf_one_cell(c, mf_lin_scalar, 0.0);
         cvr_camera cam;
-        assert_int_equal(cvr_camera_fit(NULL, &vp, lo, hi, &cam), CVR_OK);
-        cvr_renderer *r = NULL;
-        assert_int_equal(cvr_renderer_create(NULL, g, CVR_METHOD_FACES_DEPTH, &r), CVR_OK);
-        assert_int_equal(cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS), CVR_OK);
+        mf_camera_fit(g, &vp, &cam);
+        cvr_renderer *r = mf_renderer(NULL, g, CVR_METHOD_FACES_DEPTH, &cam);
         if (!persp) {
             for (int n = 0; n < 8; n++) {
                 double th, val;
@@ -224,7 +161,7 @@ static void test_cube_face_on(void **state)
                 assert_int_equal(kind, CVR__VK_COALESCED);
                 assert_true(fabs(th - 1.0) < 1e-6);
                 double pa[3] = {0, c[n][1], c[n][2]}, pb[3] = {1, c[n][1], c[n][2]};
-                assert_true(fabs(val - 0.5 * (lin_scalar(pa) + lin_scalar(pb))) < 1e-5);
+                assert_true(fabs(val - 0.5 * (mf_lin_scalar(pa) + mf_lin_scalar(pb))) < 1e-5);
             }
         } else {
             /* in perspective the far face projects smaller: its 4 corners are interior, each with
@@ -244,61 +181,9 @@ static void test_cube_face_on(void **state)
 
 /* ---- rendering ---- */
 
-typedef struct scene {
-    cvr_grid *g;
-    cvr_camera cam;
-    cvr_tf *tf;
-    cvr_fb *fb;
-    cvr_raster *ra;
-    cvr_renderer *r;
-} scene;
-
-static void scene_open(scene *s, cvr_grid *g, const cvr_view_params *vp, cvr_fb_mode mode, int threads)
+static void scene_open(mf_scene *s, cvr_grid *g, const cvr_view_params *vp, cvr_fb_mode mode, int threads)
 {
-    memset(s, 0, sizeof *s);
-    s->g = g;
-    double lo[3], hi[3], smin, smax;
-    cvr_grid_bounds(g, lo, hi);
-    assert_int_equal(cvr_camera_fit(NULL, vp, lo, hi, &s->cam), CVR_OK);
-    assert_int_equal(cvr_tf_create_default(NULL, &s->tf), CVR_OK);
-    cvr_grid_scalar_range(g, &smin, &smax);
-    cvr_tf_set_range(s->tf, smin, smax);
-    assert_int_equal(cvr_fb_create(NULL, vp->width, vp->height, mode, &s->fb), CVR_OK);
-    assert_int_equal(cvr_raster_create(NULL, s->fb, &s->ra), CVR_OK);
-    assert_int_equal(cvr_raster_threads(s->ra, threads), CVR_OK);
-    assert_int_equal(cvr_renderer_create(NULL, g, CVR_METHOD_FACES_DEPTH, &s->r), CVR_OK);
-    assert_int_equal(cvr_renderer_set_view(s->r, &s->cam, CVR_ORDER_BFSDFS), CVR_OK);
-}
-
-static uint64_t scene_draw(scene *s, const cvr_tf *tf, const cvr_render_opts *o, const uint8_t *sel, uint64_t *frags)
-{
-    cvr_fb_clear(s->fb, 0, 0, 0, 1);
-    assert_int_equal(cvr_renderer_draw(s->r, tf ? tf : s->tf, o, s->ra, sel), CVR_OK);
-    cvr_raster_stats last, total;
-    cvr_raster_get_stats(s->ra, &last, &total);
-    if (frags) *frags = last.fragments;
-    int w, h;
-    cvr_fb_size(s->fb, &w, &h);
-    const uint8_t *p = cvr_fb_u8(s->fb);
-    uint64_t hsh = 1469598103934665603ull; /* FNV-1a/64 */
-    for (size_t i = 0; i < (size_t)w * (size_t)h * 4; i++) { hsh ^= p[i]; hsh *= 1099511628211ull; }
-    return hsh;
-}
-
-static void scene_close(scene *s)
-{
-    cvr_renderer_destroy(s->r);
-    cvr_raster_destroy(s->ra);
-    cvr_fb_destroy(s->fb);
-    cvr_tf_destroy(s->tf);
-    cvr_grid_destroy(s->g);
-}
-
-static cvr_grid *synth(const char *spec)
-{
-    cvr_grid *g = NULL;
-    assert_int_equal(cvr_grid_synthetic(NULL, spec, &g), CVR_OK);
-    return g;
+    mf_scene_open(s, g, vp, mode, CVR_METHOD_FACES_DEPTH, threads, -1, CVR_ORDER_BFSDFS);
 }
 
 /* The cube face-on, constant scalar: each pixel inside gets the back face then the front face,
@@ -307,27 +192,25 @@ static void test_pixel_opacity(void **state)
 {
     (void)state;
     double c[8][3];
-    unit_cube(c);
-    cvr_grid *g = one_cell(c);
+    mf_unit_cube(c);
+    cvr_grid *g = mf_one_cell(c, mf_lin_scalar, 0.0);
     double *sc = cvr_grid_scalar(g);
     for (int n = 0; n < 8; n++) sc[n] = 0.5;
     assert_int_equal(cvr_grid_finalize(NULL, g), CVR_OK);
     cvr_view_params vp = view(0, 0, 0);
     vp.width = vp.height = 64;
-    scene s;
+    mf_scene s;
     scene_open(&s, g, &vp, CVR_FB_BOTH, 1);
-    cvr_tf_point pts[2] = {{0, 0.8, 0.4, 0.2, 0.7}, {1, 0.8, 0.4, 0.2, 0.7}};
-    cvr_tf *tf = NULL;
-    assert_int_equal(cvr_tf_create(NULL, pts, 2, 0, &tf), CVR_OK);
+    const double rgb[3] = {0.8, 0.4, 0.2};
+    cvr_tf *tf = mf_tf_constant(rgb, 0.7);
     cvr_render_opts o = CVR_RENDER_OPTS_INIT;
     o.method = CVR_METHOD_FACES_DEPTH;
     o.unit_distance = 1.0;
-    scene_draw(&s, tf, &o, NULL, NULL);
+    mf_scene_draw(&s, tf, &o, NULL, NULL);
     double al = 1.0 - exp(-0.7);
     const float *f = cvr_fb_f32(s.fb);
     const uint8_t *u = cvr_fb_u8(s.fb);
     size_t px = (32 * 64 + 32) * 4;
-    double rgb[3] = {0.8, 0.4, 0.2};
     for (int ch = 0; ch < 3; ch++) {
         double e = rgb[ch] * al + rgb[ch] * al * (1.0 - al);
         assert_true(fabs(f[px + ch] - e) < 1e-4);
@@ -336,7 +219,7 @@ static void test_pixel_opacity(void **state)
     /* a corner pixel outside the cube's projection stays background */
     assert_int_equal(u[0], 0);
     cvr_tf_destroy(tf);
-    scene_close(&s);
+    mf_scene_close(&s);
 }
 
 /* A transfer-function, intensity or opacity change re-renders without rebuilding (counted). */
@@ -344,23 +227,18 @@ static void test_tf_change_no_rebuild(void **state)
 {
     (void)state;
     cvr_view_params vp = view(30, 20, 0);
-    scene s;
-    scene_open(&s, synth("warped:7x6x5"), &vp, CVR_FB_U8, 1);
+    mf_scene s;
+    scene_open(&s, mf_synth("warped:7x6x5"), &vp, CVR_FB_U8, 1);
     cvr_render_counters c;
     cvr_renderer_counters(s.r, &c);
     assert_int_equal(c.structure_builds, 1);
     cvr_render_opts o = CVR_RENDER_OPTS_INIT;
-    uint64_t h1 = scene_draw(&s, NULL, &o, NULL, NULL);
-    cvr_tf_point pts[3] = {{0, 1, 0, 0, 2}, {0.5, 0, 0, 1, 0}, {1, 0, 1, 0, 3}};
-    cvr_tf *tf2 = NULL;
-    assert_int_equal(cvr_tf_create(NULL, pts, 3, 1, &tf2), CVR_OK);
-    double smin, smax;
-    cvr_grid_scalar_range(s.g, &smin, &smax);
-    cvr_tf_set_range(tf2, smin, smax);
-    uint64_t h2 = scene_draw(&s, tf2, &o, NULL, NULL);
+    uint64_t h1 = mf_scene_draw(&s, NULL, &o, NULL, NULL);
+    cvr_tf *tf2 = mf_tf_three(s.g);
+    uint64_t h2 = mf_scene_draw(&s, tf2, &o, NULL, NULL);
     o.intensity = 0.5;
     o.opacity = 0.7;
-    uint64_t h3 = scene_draw(&s, tf2, &o, NULL, NULL);
+    uint64_t h3 = mf_scene_draw(&s, tf2, &o, NULL, NULL);
     assert_true(h1 != h2);
     assert_true(h2 != h3);
     cvr_renderer_counters(s.r, &c);
@@ -374,27 +252,27 @@ static void test_tf_change_no_rebuild(void **state)
     /* drawing the first TF again gives the first image again */
     o.intensity = 1.0;
     o.opacity = 1.0;
-    assert_true(scene_draw(&s, NULL, &o, NULL, NULL) == h1);
+    assert_true(mf_scene_draw(&s, NULL, &o, NULL, NULL) == h1);
     cvr_tf_destroy(tf2);
-    scene_close(&s);
+    mf_scene_close(&s);
 }
 
 static void test_selection(void **state)
 {
     (void)state;
     cvr_view_params vp = view(-35, 25, 0);
-    scene s;
-    scene_open(&s, synth("box:6x5x4"), &vp, CVR_FB_U8, 1);
+    mf_scene s;
+    scene_open(&s, mf_synth("box:6x5x4"), &vp, CVR_FB_U8, 1);
     size_t nc = cvr_grid_num_cells(s.g);
     uint8_t *sel = calloc(nc, 1);
     cvr_render_opts o = CVR_RENDER_OPTS_INIT;
     uint64_t fa, fh, fn;
-    scene_draw(&s, NULL, &o, NULL, &fa);
+    mf_scene_draw(&s, NULL, &o, NULL, &fa);
     cvr_render_counters c;
     cvr_renderer_counters(s.r, &c);
     assert_int_equal(c.cells_drawn, nc);
     assert_int_equal(c.primitives, 6 * nc); /* F12: every face of every cell */
-    uint64_t hnone = scene_draw(&s, NULL, &o, sel, &fn);
+    uint64_t hnone = mf_scene_draw(&s, NULL, &o, sel, &fn);
     assert_int_equal(fn, 0);
     cvr_renderer_counters(s.r, &c);
     assert_int_equal(c.cells_drawn, 0);
@@ -403,33 +281,32 @@ static void test_selection(void **state)
     cvr_fb_clear(s.fb, 0, 0, 0, 1);
     (void)hnone;
     for (size_t i = 0; i < nc; i++) sel[i] = (uint8_t)(i % 2);
-    scene_draw(&s, NULL, &o, sel, &fh);
+    mf_scene_draw(&s, NULL, &o, sel, &fh);
     assert_true(fh > 0 && fh < fa);
     cvr_renderer_counters(s.r, &c);
     assert_int_equal(c.cells_drawn, nc / 2);
     free(sel);
-    scene_close(&s);
+    mf_scene_close(&s);
+}
+
+static uint64_t threads_case(const char *spec, int persp, int t, void *ud)
+{
+    (void)ud;
+    cvr_view_params vp = view(40, 30, persp ? 35 : 0);
+    mf_scene s;
+    scene_open(&s, mf_synth(spec), &vp, CVR_FB_BOTH, t);
+    cvr_render_opts o = CVR_RENDER_OPTS_INIT;
+    o.opacity = 0.6;
+    uint64_t hsh = mf_scene_draw(&s, NULL, &o, NULL, NULL);
+    mf_scene_close(&s);
+    return hsh;
 }
 
 static void test_threads_invariant(void **state)
 {
     (void)state;
-    const char *specs[] = {"warped:9x8x7", "ogrid:5x13x4"};
-    for (int k = 0; k < 2; k++)
-        for (int persp = 0; persp < 2; persp++) {
-            cvr_view_params vp = view(40, 30, persp ? 35 : 0);
-            uint64_t ref = 0;
-            for (int t = 1; t <= 4; t++) {
-                scene s;
-                scene_open(&s, synth(specs[k]), &vp, CVR_FB_BOTH, t);
-                cvr_render_opts o = CVR_RENDER_OPTS_INIT;
-                o.opacity = 0.6;
-                uint64_t hsh = scene_draw(&s, NULL, &o, NULL, NULL);
-                if (t == 1) ref = hsh;
-                else assert_true(hsh == ref);
-                scene_close(&s);
-            }
-        }
+    const char *const specs[] = {"warped:9x8x7", "ogrid:5x13x4"};
+    mf_threads_invariant(specs, 2, threads_case, NULL);
 }
 
 /* Perspective from inside the grid: cells behind the eye are skipped (F10), no crash. */
@@ -438,18 +315,18 @@ static void test_eye_inside(void **state)
     (void)state;
     cvr_view_params vp = view(30, 10, 60);
     vp.zoom = 1.0;
-    scene s;
-    scene_open(&s, synth("box:6x6x6"), &vp, CVR_FB_U8, 1);
+    mf_scene s;
+    scene_open(&s, mf_synth("box:6x6x6"), &vp, CVR_FB_U8, 1);
     /* move the eye into the box's middle */
     for (int a = 0; a < 3; a++) s.cam.eye[a] = 0.5 + 0.05 * s.cam.back[a];
     assert_int_equal(cvr_renderer_set_view(s.r, &s.cam, CVR_ORDER_BFSDFS), CVR_OK);
     cvr_render_opts o = CVR_RENDER_OPTS_INIT;
-    scene_draw(&s, NULL, &o, NULL, NULL);
+    mf_scene_draw(&s, NULL, &o, NULL, NULL);
     cvr_render_counters c;
     cvr_renderer_counters(s.r, &c);
     assert_true(c.cells_skipped > 0);
     assert_true(c.cells_drawn > 0);
-    scene_close(&s);
+    mf_scene_close(&s);
 }
 
 /* ---- goldens: FNV-1a/64 of the 8-bit framebuffer, in tests/golden/faces_depth.txt ---- */
@@ -463,40 +340,20 @@ static const gcase gcases[] = {
     {"degenerate-persp", "degenerate:5x5x4", 65, 15, 30, 1.0, 1.0},
 };
 
+static uint64_t golden_case(size_t i, const char **name)
+{
+    const gcase *gc = &gcases[i];
+    cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
+    ro.opacity = gc->opacity;
+    ro.intensity = gc->intensity;
+    *name = gc->name;
+    return mf_golden_hash(gc->spec, gc->az, gc->el, gc->fov, &ro, CVR_METHOD_FACES_DEPTH, 2, -1);
+}
+
 static void test_goldens(void **state)
 {
     (void)state;
-    const char *path = "tests/golden/faces_depth.txt";
-    int regen = getenv("CVR_REGEN_GOLDEN") && *getenv("CVR_REGEN_GOLDEN") == '1';
-    size_t len = 0;
-    unsigned char *text = regen ? NULL : tu_read_file(path, &len);
-    if (!regen && !text) fail_msg("%s missing (regenerate: CVR_REGEN_GOLDEN=1 from the project root)", path);
-    if (text) text[len] = '\0'; /* tu_read_file allocates len + 1 bytes */
-    char out[4096];
-    size_t o = (size_t)snprintf(out, sizeof out,
-                                "# FNV-1a/64 of the 8-bit RGBA framebuffer (bottom row first), 61x47, faces-depth.\n"
-                                "# Regenerate: CVR_REGEN_GOLDEN=1 build/tests/test_method_faces_depth (from the project root).\n");
-    for (size_t i = 0; i < sizeof gcases / sizeof gcases[0]; i++) {
-        const gcase *gc = &gcases[i];
-        cvr_view_params vp = view(gc->az, gc->el, gc->fov);
-        vp.width = 61;
-        vp.height = 47;
-        scene s;
-        scene_open(&s, synth(gc->spec), &vp, CVR_FB_U8, 2);
-        cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
-        ro.opacity = gc->opacity;
-        ro.intensity = gc->intensity;
-        uint64_t h = scene_draw(&s, NULL, &ro, NULL, NULL);
-        o += (size_t)snprintf(out + o, sizeof out - o, "%s %016llx\n", gc->name, (unsigned long long)h);
-        if (!regen) {
-            char key[128];
-            snprintf(key, sizeof key, "%s %016llx\n", gc->name, (unsigned long long)h);
-            if (!strstr((const char *)text, key)) fail_msg("golden %s: got %016llx, not in %s", gc->name, (unsigned long long)h, path);
-        }
-        scene_close(&s);
-    }
-    if (regen) assert_int_equal(tu_write_file(path, out, o), 0);
-    free(text);
+    mf_goldens("faces_depth", "faces-depth", sizeof gcases / sizeof gcases[0], golden_case);
 }
 
 int main(void)

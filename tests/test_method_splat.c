@@ -14,50 +14,10 @@
 #include <string.h>
 #include "cvr.h"
 #include "method_internal.h"
+#include "support/method_fixture.h"
 #include "support/testutil.h"
 
 /* ---- helpers ---- */
-
-static double lin_scalar(const double p[3]) { return 1.0 + 2.0 * p[0] + 3.0 * p[1] - p[2]; }
-
-static cvr_grid *one_cell(double c[8][3])
-{
-    cvr_grid *g = NULL;
-    assert_int_equal(cvr_grid_create(NULL, 2, 2, 2, &g), CVR_OK);
-    double *xyz = cvr_grid_xyz(g), *s = cvr_grid_scalar(g);
-    for (int n = 0; n < 8; n++) {
-        for (int a = 0; a < 3; a++) xyz[3 * n + a] = c[n][a];
-        s[n] = lin_scalar(c[n]);
-    }
-    assert_int_equal(cvr_grid_finalize(NULL, g), CVR_OK);
-    return g;
-}
-
-static void unit_cube(double c[8][3])
-{
-    for (int n = 0; n < 8; n++) {
-        c[n][0] = n & 1;
-        c[n][1] = (n >> 1) & 1;
-        c[n][2] = (n >> 2) & 1;
-    }
-}
-
-static void frustum(double c[8][3])
-{
-    for (int n = 0; n < 8; n++) {
-        int i = n & 1, j = (n >> 1) & 1, k = (n >> 2) & 1;
-        if (!k) { c[n][0] = 2.0 * i; c[n][1] = 2.0 * j; c[n][2] = 0.0; }
-        else { c[n][0] = 0.6 + 0.8 * i; c[n][1] = 0.3 + 0.8 * j; c[n][2] = 1.3; }
-    }
-}
-
-static void affine(double c[8][3], const double m[3][3], const double t[3])
-{
-    for (int n = 0; n < 8; n++) {
-        double p[3] = {c[n][0], c[n][1], c[n][2]};
-        for (int a = 0; a < 3; a++) c[n][a] = m[a][0] * p[0] + m[a][1] * p[1] + m[a][2] * p[2] + t[a];
-    }
-}
 
 /* Independent chord: clip o + t d against the six face planes of a planar-faced convex cell. */
 static void clip_ray(double c[8][3], const double o[3], const double d[3], double *tin, double *tout)
@@ -84,27 +44,14 @@ static void clip_ray(double c[8][3], const double o[3], const double d[3], doubl
     *tout = hi;
 }
 
-static cvr_view_params view(double az, double el, double fov)
-{
-    cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
-    vp.width = 97;
-    vp.height = 83;
-    vp.azimuth = az;
-    vp.elevation = el;
-    vp.fov = fov;
-    return vp;
-}
+static cvr_view_params view(double az, double el, double fov) { return mf_view(97, 83, az, el, fov); }
 
 /* One cell's splat data under view vp (camera returned in cam). */
 static void cell_splat(double c[8][3], const cvr_view_params *vp, cvr_camera *cam, cvr__splat_cell *sc)
 {
-    cvr_grid *g = one_cell(c);
-    double lo[3], hi[3];
-    cvr_grid_bounds(g, lo, hi);
-    assert_int_equal(cvr_camera_fit(NULL, vp, lo, hi, cam), CVR_OK);
-    cvr_renderer *r = NULL;
-    assert_int_equal(cvr_renderer_create(NULL, g, CVR_METHOD_SPLAT, &r), CVR_OK);
-    assert_int_equal(cvr_renderer_set_view(r, cam, CVR_ORDER_BFSDFS), CVR_OK);
+    cvr_grid *g = mf_one_cell(c, mf_lin_scalar, 0.0);
+    mf_camera_fit(g, vp, cam);
+    cvr_renderer *r = mf_renderer(NULL, g, CVR_METHOD_SPLAT, cam);
     assert_int_equal(cvr__renderer_splat_cell(r, 0, sc), CVR_OK);
     assert_int_equal(sc->prepared, 1);
     cvr_renderer_destroy(r);
@@ -114,19 +61,16 @@ static void cell_splat(double c[8][3], const cvr_view_params *vp, cvr_camera *ca
 /* query_vertex kinds of the 8 corners of a one-cell grid under vp. */
 static void corner_kinds(double c[8][3], const cvr_view_params *vp, int kinds[8], double th[8])
 {
-    cvr_grid *g = one_cell(c);
-    double lo[3], hi[3];
-    cvr_grid_bounds(g, lo, hi);
+    cvr_grid *g = mf_one_cell(c, mf_lin_scalar, 0.0);
     cvr_camera cam;
-    assert_int_equal(cvr_camera_fit(NULL, vp, lo, hi, &cam), CVR_OK);
-    cvr_renderer *r = NULL;
-    assert_int_equal(cvr_renderer_create(NULL, g, CVR_METHOD_SPLAT, &r), CVR_OK);
+    mf_camera_fit(g, vp, &cam);
+    cvr_renderer *r = mf_renderer(NULL, g, CVR_METHOD_SPLAT, NULL);
     assert_int_equal(cvr__renderer_query_vertex(r, 0, 0, NULL, NULL, NULL), CVR_ERR_STATE);
     assert_int_equal(cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS), CVR_OK);
     for (int n = 0; n < 8; n++) {
         double v;
         assert_int_equal(cvr__renderer_query_vertex(r, 0, n, &th[n], &v, &kinds[n]), CVR_OK);
-        if (kinds[n] != CVR__VK_COALESCED) assert_true(fabs(v - lin_scalar(c[n])) < 1e-5);
+        if (kinds[n] != CVR__VK_COALESCED) assert_true(fabs(v - mf_lin_scalar(c[n])) < 1e-5);
     }
     cvr_renderer_destroy(r);
     cvr_grid_destroy(g);
@@ -169,7 +113,7 @@ static double check_cell(double c[8][3], const cvr_view_params *vp)
         fail_msg("centroid thickness %.9g, clip gives %.9g", sc.cthickness, tout - tin);
     double pin[3], pout[3];
     for (int a = 0; a < 3; a++) { pin[a] = o[a] + tin * d[a]; pout[a] = o[a] + tout * d[a]; }
-    double ev = 0.5 * (lin_scalar(pin) + lin_scalar(pout));
+    double ev = 0.5 * (mf_lin_scalar(pin) + mf_lin_scalar(pout));
     if (fabs(sc.cvalue - ev) > 1e-5 * (1.0 + fabs(ev))) fail_msg("centroid value %.9g, expected %.9g", sc.cvalue, ev);
     assert_true(sc.nhull >= 3 && sc.nhull <= 8);
     double area;
@@ -178,7 +122,7 @@ static double check_cell(double c[8][3], const cvr_view_params *vp)
     for (int i = 0; i < sc.nhull; i++) {
         if (!sc.coalesced[i]) {
             assert_true(sc.thickness[i] == 0.0);
-            assert_true(fabs(sc.value[i] - lin_scalar(c[sc.corner[i]])) < 1e-5);
+            assert_true(fabs(sc.value[i] - mf_lin_scalar(c[sc.corner[i]])) < 1e-5);
         }
     }
     return cam.perspective ? -1.0 : vol / (cam.scale * cam.scale);
@@ -193,7 +137,7 @@ static void test_cube_corner_on(void **state)
 {
     (void)state;
     double c[8][3];
-    unit_cube(c);
+    mf_unit_cube(c);
     cvr_view_params vp = view(45.0, atan(1.0 / sqrt(2.0)) * 180.0 / 3.14159265358979323846, 0.0);
     cvr_camera cam;
     cvr__splat_cell sc;
@@ -209,7 +153,7 @@ static void test_cube_corner_on(void **state)
     assert_int_equal(seen, 0x7e);
     if (fabs(sc.cthickness - sqrt(3.0)) > 1e-6) fail_msg("corner-on chord %.9g, expected sqrt(3)", sc.cthickness);
     double ctr[3] = {0.5, 0.5, 0.5};
-    assert_true(fabs(sc.cvalue - lin_scalar(ctr)) < 1e-5); /* (S0 + S7)/2 for a linear scalar */
+    assert_true(fabs(sc.cvalue - mf_lin_scalar(ctr)) < 1e-5); /* (S0 + S7)/2 for a linear scalar */
     double area, vol = fan_integral(&sc, &area) / (cam.scale * cam.scale);
     print_message("splat corner-on cube: chord %.9f (sqrt 3 = %.9f), fan integral %.9f (volume 1)\n", sc.cthickness,
                   sqrt(3.0), vol);
@@ -230,7 +174,7 @@ static void test_cube_face_on(void **state)
 {
     (void)state;
     double c[8][3];
-    unit_cube(c);
+    mf_unit_cube(c);
     cvr_view_params vp = view(0, 0, 0); /* looking down -x */
     cvr_camera cam;
     cvr__splat_cell sc;
@@ -241,11 +185,11 @@ static void test_cube_face_on(void **state)
         assert_true(fabs(sc.thickness[i] - 1.0) < 1e-6);
         int n = sc.corner[i];
         double pa[3] = {0, c[n][1], c[n][2]}, pb[3] = {1, c[n][1], c[n][2]};
-        assert_true(fabs(sc.value[i] - 0.5 * (lin_scalar(pa) + lin_scalar(pb))) < 1e-5);
+        assert_true(fabs(sc.value[i] - 0.5 * (mf_lin_scalar(pa) + mf_lin_scalar(pb))) < 1e-5);
     }
     assert_true(fabs(sc.cthickness - 1.0) < 1e-6);
     double ctr[3] = {0.5, 0.5, 0.5};
-    assert_true(fabs(sc.cvalue - lin_scalar(ctr)) < 1e-5);
+    assert_true(fabs(sc.cvalue - mf_lin_scalar(ctr)) < 1e-5);
     double area, vol = fan_integral(&sc, &area) / (cam.scale * cam.scale);
     assert_true(fabs(vol - 1.0) < 1e-5);
     int kinds[8];
@@ -269,12 +213,12 @@ static void test_cells_views(void **state)
     double worst = 0.0;
     for (int shape = 0; shape < 3; shape++) {
         double c[8][3];
-        if (shape == 1) frustum(c);
-        else unit_cube(c);
-        if (shape) affine(c, m, t);
+        if (shape == 1) mf_frustum(c);
+        else mf_unit_cube(c);
+        if (shape) mf_affine(c, m, t);
         double vol = 0.0;
         {
-            cvr_grid *g = one_cell(c);
+            cvr_grid *g = mf_one_cell(c, mf_lin_scalar, 0.0);
             vol = fabs(cvr_grid_cell_volume(g, 0));
             cvr_grid_destroy(g);
         }
@@ -295,67 +239,24 @@ static void test_cells_views(void **state)
 
 /* ---- rendering ---- */
 
-typedef struct scene {
-    cvr_grid *g;
-    cvr_camera cam;
-    cvr_tf *tf;
-    cvr_fb *fb;
-    cvr_raster *ra;
-    cvr_renderer *r;
-} scene;
-
-static void scene_open(scene *s, cvr_grid *g, const cvr_view_params *vp, cvr_fb_mode mode, int threads)
+static void scene_open(mf_scene *s, cvr_grid *g, const cvr_view_params *vp, cvr_fb_mode mode, int threads)
 {
-    memset(s, 0, sizeof *s);
-    s->g = g;
-    double lo[3], hi[3], smin, smax;
-    cvr_grid_bounds(g, lo, hi);
-    assert_int_equal(cvr_camera_fit(NULL, vp, lo, hi, &s->cam), CVR_OK);
-    assert_int_equal(cvr_tf_create_default(NULL, &s->tf), CVR_OK);
-    cvr_grid_scalar_range(g, &smin, &smax);
-    cvr_tf_set_range(s->tf, smin, smax);
-    assert_int_equal(cvr_fb_create(NULL, vp->width, vp->height, mode, &s->fb), CVR_OK);
-    assert_int_equal(cvr_raster_create(NULL, s->fb, &s->ra), CVR_OK);
-    assert_int_equal(cvr_raster_threads(s->ra, threads), CVR_OK);
-    assert_int_equal(cvr_renderer_create(NULL, g, CVR_METHOD_SPLAT, &s->r), CVR_OK);
-    assert_int_equal(cvr_renderer_set_view(s->r, &s->cam, CVR_ORDER_BFSDFS), CVR_OK);
+    mf_scene_open(s, g, vp, mode, CVR_METHOD_SPLAT, threads, -1, CVR_ORDER_BFSDFS);
 }
 
-static uint64_t scene_draw(scene *s, const cvr_tf *tf, const cvr_render_opts *o, const uint8_t *sel, uint64_t *frags,
+/* mf_scene_draw, and the number of lit pixels (any of R, G, B non-zero) in *lit. */
+static uint64_t scene_draw(mf_scene *s, const cvr_tf *tf, const cvr_render_opts *o, const uint8_t *sel, uint64_t *frags,
                            size_t *lit)
 {
-    cvr_fb_clear(s->fb, 0, 0, 0, 1);
-    assert_int_equal(cvr_renderer_draw(s->r, tf ? tf : s->tf, o, s->ra, sel), CVR_OK);
-    cvr_raster_stats last, total;
-    cvr_raster_get_stats(s->ra, &last, &total);
-    if (frags) *frags = last.fragments;
+    uint64_t hsh = mf_scene_draw(s, tf, o, sel, frags);
     int w, h;
     cvr_fb_size(s->fb, &w, &h);
     const uint8_t *p = cvr_fb_u8(s->fb);
-    uint64_t hsh = 1469598103934665603ull; /* FNV-1a/64 */
     size_t nl = 0;
-    for (size_t i = 0; i < (size_t)w * (size_t)h; i++) {
+    for (size_t i = 0; i < (size_t)w * (size_t)h; i++)
         if (p && (p[4 * i] | p[4 * i + 1] | p[4 * i + 2])) nl++;
-        for (int ch = 0; ch < 4 && p; ch++) { hsh ^= p[4 * i + (size_t)ch]; hsh *= 1099511628211ull; }
-    }
     if (lit) *lit = nl;
     return hsh;
-}
-
-static void scene_close(scene *s)
-{
-    cvr_renderer_destroy(s->r);
-    cvr_raster_destroy(s->ra);
-    cvr_fb_destroy(s->fb);
-    cvr_tf_destroy(s->tf);
-    cvr_grid_destroy(s->g);
-}
-
-static cvr_grid *synth(const char *spec)
-{
-    cvr_grid *g = NULL;
-    assert_int_equal(cvr_grid_synthetic(NULL, spec, &g), CVR_OK);
-    return g;
 }
 
 /* Face-on cube, constant scalar: one layer (S9), alpha 1 - exp(-tau·1/u) everywhere inside. */
@@ -363,25 +264,23 @@ static void test_pixel_opacity(void **state)
 {
     (void)state;
     double c[8][3];
-    unit_cube(c);
-    cvr_grid *g = one_cell(c);
+    mf_unit_cube(c);
+    cvr_grid *g = mf_one_cell(c, mf_lin_scalar, 0.0);
     double *sc = cvr_grid_scalar(g);
     for (int n = 0; n < 8; n++) sc[n] = 0.5;
     assert_int_equal(cvr_grid_finalize(NULL, g), CVR_OK);
     cvr_view_params vp = view(0, 0, 0);
     vp.width = vp.height = 64;
-    scene s;
+    mf_scene s;
     scene_open(&s, g, &vp, CVR_FB_BOTH, 1);
-    cvr_tf_point pts[2] = {{0, 0.8, 0.4, 0.2, 0.7}, {1, 0.8, 0.4, 0.2, 0.7}};
-    cvr_tf *tf = NULL;
-    assert_int_equal(cvr_tf_create(NULL, pts, 2, 0, &tf), CVR_OK);
+    const double rgb[3] = {0.8, 0.4, 0.2};
+    cvr_tf *tf = mf_tf_constant(rgb, 0.7);
     cvr_render_opts o = CVR_RENDER_OPTS_INIT;
     o.method = CVR_METHOD_SPLAT;
     o.unit_distance = 1.0;
     scene_draw(&s, tf, &o, NULL, NULL, NULL);
     double al = 1.0 - exp(-0.7);
     const float *f = cvr_fb_f32(s.fb);
-    double rgb[3] = {0.8, 0.4, 0.2};
     const size_t pxs[3] = {(32 * 64 + 32) * 4, (20 * 64 + 40) * 4, (40 * 64 + 25) * 4};
     for (int k = 0; k < 3; k++)
         for (int ch = 0; ch < 3; ch++) assert_true(fabs(f[pxs[k] + (size_t)ch] - rgb[ch] * al) < 1e-4);
@@ -390,7 +289,7 @@ static void test_pixel_opacity(void **state)
     cvr_renderer_counters(s.r, &cn);
     assert_int_equal(cn.primitives, 4); /* the square's fan */
     cvr_tf_destroy(tf);
-    scene_close(&s);
+    mf_scene_close(&s);
 }
 
 /* S8: the overlap pushes the hull out: more pixels covered, more fragments; F = 0 is the
@@ -401,8 +300,8 @@ static void test_overlap_grows(void **state)
     const char *specs[] = {"warped:7x6x5", "box:4x4x4"};
     for (int k = 0; k < 2; k++) {
         cvr_view_params vp = view(30, 20, k ? 35 : 0);
-        scene s;
-        scene_open(&s, synth(specs[k]), &vp, CVR_FB_U8, 1);
+        mf_scene s;
+        scene_open(&s, mf_synth(specs[k]), &vp, CVR_FB_U8, 1);
         cvr_render_opts o = CVR_RENDER_OPTS_INIT;
         uint64_t f0, f1, f2;
         size_t l0, l1, l2;
@@ -421,7 +320,7 @@ static void test_overlap_grows(void **state)
         assert_true(f1 > f0 && f2 > f1);
         assert_int_equal(c0.primitives, c1.primitives);
         assert_int_equal(c1.structure_builds, 1); /* the overlap is a draw option */
-        scene_close(&s);
+        mf_scene_close(&s);
     }
 }
 
@@ -429,19 +328,14 @@ static void test_tf_change_no_rebuild(void **state)
 {
     (void)state;
     cvr_view_params vp = view(30, 20, 0);
-    scene s;
-    scene_open(&s, synth("warped:7x6x5"), &vp, CVR_FB_U8, 1);
+    mf_scene s;
+    scene_open(&s, mf_synth("warped:7x6x5"), &vp, CVR_FB_U8, 1);
     cvr_render_counters c;
     cvr_renderer_counters(s.r, &c);
     assert_int_equal(c.structure_builds, 1);
     cvr_render_opts o = CVR_RENDER_OPTS_INIT;
     uint64_t h1 = scene_draw(&s, NULL, &o, NULL, NULL, NULL);
-    cvr_tf_point pts[3] = {{0, 1, 0, 0, 2}, {0.5, 0, 0, 1, 0}, {1, 0, 1, 0, 3}};
-    cvr_tf *tf2 = NULL;
-    assert_int_equal(cvr_tf_create(NULL, pts, 3, 1, &tf2), CVR_OK);
-    double smin, smax;
-    cvr_grid_scalar_range(s.g, &smin, &smax);
-    cvr_tf_set_range(tf2, smin, smax);
+    cvr_tf *tf2 = mf_tf_three(s.g);
     uint64_t h2 = scene_draw(&s, tf2, &o, NULL, NULL, NULL);
     o.intensity = 0.5;
     o.opacity = 0.7;
@@ -462,7 +356,7 @@ static void test_tf_change_no_rebuild(void **state)
     o.opacity = 1.0;
     assert_true(scene_draw(&s, NULL, &o, NULL, NULL, NULL) == h1);
     cvr_tf_destroy(tf2);
-    scene_close(&s);
+    mf_scene_close(&s);
 }
 
 /* Counters: primitives = the hull sizes summed (S9); selection; perspective from inside (S4). */
@@ -470,8 +364,8 @@ static void test_counts_selection(void **state)
 {
     (void)state;
     cvr_view_params vp = view(-35, 25, 0);
-    scene s;
-    scene_open(&s, synth("box:6x5x4"), &vp, CVR_FB_U8, 1);
+    mf_scene s;
+    scene_open(&s, mf_synth("box:6x5x4"), &vp, CVR_FB_U8, 1);
     size_t nc = cvr_grid_num_cells(s.g);
     cvr_render_opts o = CVR_RENDER_OPTS_INIT;
     uint64_t fa, fh, fn;
@@ -498,10 +392,10 @@ static void test_counts_selection(void **state)
     assert_int_equal(c.cells_drawn, nc / 2);
     assert_int_equal(c.cells_skipped, nc - nc / 2);
     free(sel);
-    scene_close(&s);
+    mf_scene_close(&s);
 
     vp = view(30, 10, 60);
-    scene_open(&s, synth("box:6x6x6"), &vp, CVR_FB_U8, 1);
+    scene_open(&s, mf_synth("box:6x6x6"), &vp, CVR_FB_U8, 1);
     for (int a = 0; a < 3; a++) s.cam.eye[a] = 0.5 + 0.05 * s.cam.back[a];
     assert_int_equal(cvr_renderer_set_view(s.r, &s.cam, CVR_ORDER_BFSDFS), CVR_OK);
     scene_draw(&s, NULL, &o, NULL, NULL, NULL);
@@ -515,29 +409,28 @@ static void test_counts_selection(void **state)
         unprepared += !sc.prepared;
     }
     assert_true(unprepared > 0);
-    scene_close(&s);
+    mf_scene_close(&s);
+}
+
+static uint64_t threads_case(const char *spec, int persp, int t, void *ud)
+{
+    (void)ud;
+    cvr_view_params vp = view(40, 30, persp ? 35 : 0);
+    mf_scene s;
+    scene_open(&s, mf_synth(spec), &vp, CVR_FB_BOTH, t);
+    cvr_render_opts o = CVR_RENDER_OPTS_INIT;
+    o.opacity = 0.6;
+    o.splat_overlap = 0.25 * persp;
+    uint64_t hsh = scene_draw(&s, NULL, &o, NULL, NULL, NULL);
+    mf_scene_close(&s);
+    return hsh;
 }
 
 static void test_threads_invariant(void **state)
 {
     (void)state;
-    const char *specs[] = {"warped:9x8x7", "ogrid:5x13x4"};
-    for (int k = 0; k < 2; k++)
-        for (int persp = 0; persp < 2; persp++) {
-            cvr_view_params vp = view(40, 30, persp ? 35 : 0);
-            uint64_t ref = 0;
-            for (int t = 1; t <= 4; t++) {
-                scene s;
-                scene_open(&s, synth(specs[k]), &vp, CVR_FB_BOTH, t);
-                cvr_render_opts o = CVR_RENDER_OPTS_INIT;
-                o.opacity = 0.6;
-                o.splat_overlap = 0.25 * persp;
-                uint64_t hsh = scene_draw(&s, NULL, &o, NULL, NULL, NULL);
-                if (t == 1) ref = hsh;
-                else assert_true(hsh == ref);
-                scene_close(&s);
-            }
-        }
+    const char *const specs[] = {"warped:9x8x7", "ogrid:5x13x4"};
+    mf_threads_invariant(specs, 2, threads_case, NULL);
 }
 
 /* Degenerate grids (collapsed edges, flat cells) render without error; every cell is counted. */
@@ -548,8 +441,8 @@ static void test_degenerate(void **state)
     for (int k = 0; k < 2; k++)
         for (int persp = 0; persp < 2; persp++) {
             cvr_view_params vp = view(35, 25, persp ? 40 : 0);
-            scene s;
-            scene_open(&s, synth(specs[k]), &vp, CVR_FB_U8, 1);
+            mf_scene s;
+            scene_open(&s, mf_synth(specs[k]), &vp, CVR_FB_U8, 1);
             cvr_render_opts o = CVR_RENDER_OPTS_INIT;
             size_t lit;
             scene_draw(&s, NULL, &o, NULL, NULL, &lit);
@@ -557,7 +450,7 @@ static void test_degenerate(void **state)
             cvr_renderer_counters(s.r, &c);
             assert_int_equal(c.cells_drawn, cvr_grid_num_cells(s.g));
             assert_true(lit > 100);
-            scene_close(&s);
+            mf_scene_close(&s);
         }
 }
 
@@ -568,12 +461,10 @@ static void test_errors(void **state)
     (void)state;
     cvr_ctx *ctx = NULL;
     assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
-    cvr_grid *g = synth("box:3x3x3");
+    cvr_grid *g = mf_synth("box:3x3x3");
     cvr_view_params vp = view(30, 20, 0);
-    double lo[3], hi[3];
-    cvr_grid_bounds(g, lo, hi);
     cvr_camera cam;
-    assert_int_equal(cvr_camera_fit(NULL, &vp, lo, hi, &cam), CVR_OK);
+    mf_camera_fit(g, &vp, &cam);
     cvr_tf *tf = NULL;
     assert_int_equal(cvr_tf_create_default(NULL, &tf), CVR_OK);
     cvr_fb *fb = NULL;
@@ -629,42 +520,22 @@ static const gcase gcases[] = {
     {"warped-overlap", "warped:7x6x5", -50, 35, 0, 0.8, 1.5, 0.3},
 };
 
+static uint64_t golden_case(size_t i, const char **name)
+{
+    const gcase *gc = &gcases[i];
+    cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
+    ro.method = CVR_METHOD_SPLAT;
+    ro.opacity = gc->opacity;
+    ro.intensity = gc->intensity;
+    ro.splat_overlap = gc->overlap;
+    *name = gc->name;
+    return mf_golden_hash(gc->spec, gc->az, gc->el, gc->fov, &ro, CVR_METHOD_SPLAT, 2, -1);
+}
+
 static void test_goldens(void **state)
 {
     (void)state;
-    const char *path = "tests/golden/splat.txt";
-    int regen = getenv("CVR_REGEN_GOLDEN") && *getenv("CVR_REGEN_GOLDEN") == '1';
-    size_t len = 0;
-    unsigned char *text = regen ? NULL : tu_read_file(path, &len);
-    if (!regen && !text) fail_msg("%s missing (regenerate: CVR_REGEN_GOLDEN=1 from the project root)", path);
-    if (text) text[len] = '\0';
-    char out[4096];
-    size_t o = (size_t)snprintf(out, sizeof out,
-                                "# FNV-1a/64 of the 8-bit RGBA framebuffer (bottom row first), 61x47, splat.\n"
-                                "# Regenerate: CVR_REGEN_GOLDEN=1 build/tests/test_method_splat (from the project root).\n");
-    for (size_t i = 0; i < sizeof gcases / sizeof gcases[0]; i++) {
-        const gcase *gc = &gcases[i];
-        cvr_view_params vp = view(gc->az, gc->el, gc->fov);
-        vp.width = 61;
-        vp.height = 47;
-        scene s;
-        scene_open(&s, synth(gc->spec), &vp, CVR_FB_U8, 2);
-        cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
-        ro.method = CVR_METHOD_SPLAT;
-        ro.opacity = gc->opacity;
-        ro.intensity = gc->intensity;
-        ro.splat_overlap = gc->overlap;
-        uint64_t h = scene_draw(&s, NULL, &ro, NULL, NULL, NULL);
-        o += (size_t)snprintf(out + o, sizeof out - o, "%s %016llx\n", gc->name, (unsigned long long)h);
-        if (!regen) {
-            char key[128];
-            snprintf(key, sizeof key, "%s %016llx\n", gc->name, (unsigned long long)h);
-            if (!strstr((const char *)text, key)) fail_msg("golden %s: got %016llx, not in %s", gc->name, (unsigned long long)h, path);
-        }
-        scene_close(&s);
-    }
-    if (regen) assert_int_equal(tu_write_file(path, out, o), 0);
-    free(text);
+    mf_goldens("splat", "splat", sizeof gcases / sizeof gcases[0], golden_case);
 }
 
 /* ---- CLI ---- */

@@ -15,57 +15,13 @@
 #include "cvr.h"
 #include "cvr/tet_projection.h"
 #include "method_internal.h"
-#include "support/testutil.h"
+#include "support/method_fixture.h"
 
 /* ---- helpers ---- */
 
-static cvr_grid *one_cell(double c[8][3], double k)
-{
-    cvr_grid *g = NULL;
-    assert_int_equal(cvr_grid_create(NULL, 2, 2, 2, &g), CVR_OK);
-    double *xyz = cvr_grid_xyz(g), *s = cvr_grid_scalar(g);
-    for (int n = 0; n < 8; n++) {
-        for (int a = 0; a < 3; a++) xyz[3 * n + a] = c[n][a];
-        s[n] = k < 0.0 ? c[n][0] + 2.0 * c[n][1] : k;
-    }
-    assert_int_equal(cvr_grid_finalize(NULL, g), CVR_OK);
-    return g;
-}
+static double xy_scalar(const double p[3]) { return p[0] + 2.0 * p[1]; }
 
-static void unit_cube(double c[8][3])
-{
-    for (int n = 0; n < 8; n++) {
-        c[n][0] = n & 1;
-        c[n][1] = (n >> 1) & 1;
-        c[n][2] = (n >> 2) & 1;
-    }
-}
-
-static void affine(double c[8][3], const double m[3][3], const double t[3])
-{
-    for (int n = 0; n < 8; n++) {
-        double p[3] = {c[n][0], c[n][1], c[n][2]};
-        for (int a = 0; a < 3; a++) c[n][a] = m[a][0] * p[0] + m[a][1] * p[1] + m[a][2] * p[2] + t[a];
-    }
-}
-
-static cvr_view_params view(double az, double el, double fov)
-{
-    cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
-    vp.width = 97;
-    vp.height = 83;
-    vp.azimuth = az;
-    vp.elevation = el;
-    vp.fov = fov;
-    return vp;
-}
-
-static cvr_grid *synth(const char *spec)
-{
-    cvr_grid *g = NULL;
-    assert_int_equal(cvr_grid_synthetic(NULL, spec, &g), CVR_OK);
-    return g;
-}
+static cvr_view_params view(double az, double el, double fov) { return mf_view(97, 83, az, el, fov); }
 
 /* Ray o + t d against the tetrahedron p[4] (its 4 face planes): 1 with [tin, tout] when hit. */
 static int clip_tet(const double *p[4], const double o[3], const double d[3], double *tin, double *tout)
@@ -138,14 +94,10 @@ static double tet_volume(cvr_renderer *r, const cvr_grid *g, const cvr_camera *c
 
 static void check_order(double c[8][3], const cvr_view_params *vp)
 {
-    cvr_grid *g = one_cell(c, -1.0);
-    double lo[3], hi[3];
-    cvr_grid_bounds(g, lo, hi);
+    cvr_grid *g = mf_one_cell(c, xy_scalar, 0.0);
     cvr_camera cam;
-    assert_int_equal(cvr_camera_fit(NULL, vp, lo, hi, &cam), CVR_OK);
-    cvr_renderer *r = NULL;
-    assert_int_equal(cvr_renderer_create(NULL, g, CVR_METHOD_TETRA, &r), CVR_OK);
-    assert_int_equal(cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS), CVR_OK);
+    double diag = mf_camera_fit(g, vp, &cam);
+    cvr_renderer *r = mf_renderer(NULL, g, CVR_METHOD_TETRA, &cam);
     cvr__tetra_cell tc;
     assert_int_equal(cvr__renderer_tetra_cell(r, 0, &tc), CVR_OK);
     assert_true(tc.prepared);
@@ -154,7 +106,6 @@ static void check_order(double c[8][3], const cvr_view_params *vp)
     for (int t = 0; t < 5; t++) assert_int_equal(seen[t], 1);
     int T[5][4];
     cvr_hex_to_5tets(0, T);
-    double diag = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
     int overlaps = 0;
     for (int py = 0; py < vp->height; py += 3)
         for (int px = 0; px < vp->width; px += 3) {
@@ -190,8 +141,8 @@ static void test_tet_order(void **state)
                                {30, 20, 45}, {-140, 35, 70}, {10, 5, 30}, {135, -30, 50}};
     for (int shape = 0; shape < 2; shape++) {
         double c[8][3];
-        unit_cube(c);
-        if (shape) affine(c, m, t);
+        mf_unit_cube(c);
+        if (shape) mf_affine(c, m, t);
         for (size_t v = 0; v < sizeof views / sizeof views[0]; v++) {
             cvr_view_params vp = view(views[v][0], views[v][1], views[v][2]);
             check_order(c, &vp);
@@ -208,15 +159,11 @@ static void test_volume(void **state)
     const double views[][2] = {{30, 20}, {-110, 45}, {0.3, 0.2}};
     for (int k = 0; k < 2; k++)
         for (size_t v = 0; v < sizeof views / sizeof views[0]; v++) {
-            cvr_grid *g = synth(specs[k]);
+            cvr_grid *g = mf_synth(specs[k]);
             cvr_view_params vp = view(views[v][0], views[v][1], 0);
-            double lo[3], hi[3];
-            cvr_grid_bounds(g, lo, hi);
             cvr_camera cam;
-            assert_int_equal(cvr_camera_fit(NULL, &vp, lo, hi, &cam), CVR_OK);
-            cvr_renderer *r = NULL;
-            assert_int_equal(cvr_renderer_create(NULL, g, CVR_METHOD_TETRA, &r), CVR_OK);
-            assert_int_equal(cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS), CVR_OK);
+            mf_camera_fit(g, &vp, &cam);
+            cvr_renderer *r = mf_renderer(NULL, g, CVR_METHOD_TETRA, &cam);
             double vol = tet_volume(r, g, &cam);
             /* the 5-tetrahedra split conforms, and the boundary points of both grids lie on the
              * unit cube's faces: the tetrahedra fill the unit cube exactly */
@@ -228,52 +175,9 @@ static void test_volume(void **state)
 
 /* ---- pixels of a constant cube ---- */
 
-typedef struct scene {
-    cvr_grid *g;
-    cvr_camera cam;
-    cvr_tf *tf;
-    cvr_fb *fb;
-    cvr_raster *ra;
-    cvr_renderer *r;
-} scene;
-
-static void scene_open(scene *s, cvr_grid *g, const cvr_view_params *vp, cvr_fb_mode mode, int raster_threads, int threads)
+static void scene_open(mf_scene *s, cvr_grid *g, const cvr_view_params *vp, cvr_fb_mode mode, int raster_threads, int threads)
 {
-    memset(s, 0, sizeof *s);
-    s->g = g;
-    double lo[3], hi[3], smin, smax;
-    cvr_grid_bounds(g, lo, hi);
-    assert_int_equal(cvr_camera_fit(NULL, vp, lo, hi, &s->cam), CVR_OK);
-    assert_int_equal(cvr_tf_create_default(NULL, &s->tf), CVR_OK);
-    cvr_grid_scalar_range(g, &smin, &smax);
-    cvr_tf_set_range(s->tf, smin, smax);
-    assert_int_equal(cvr_fb_create(NULL, vp->width, vp->height, mode, &s->fb), CVR_OK);
-    assert_int_equal(cvr_raster_create(NULL, s->fb, &s->ra), CVR_OK);
-    assert_int_equal(cvr_raster_threads(s->ra, raster_threads), CVR_OK);
-    assert_int_equal(cvr_renderer_create(NULL, g, CVR_METHOD_TETRA, &s->r), CVR_OK);
-    assert_int_equal(cvr_renderer_set_threads(s->r, threads), CVR_OK);
-    assert_int_equal(cvr_renderer_set_view(s->r, &s->cam, CVR_ORDER_BFSDFS), CVR_OK);
-}
-
-static uint64_t scene_draw(scene *s, const cvr_tf *tf, const cvr_render_opts *o, const uint8_t *sel)
-{
-    cvr_fb_clear(s->fb, 0, 0, 0, 1);
-    assert_int_equal(cvr_renderer_draw(s->r, tf ? tf : s->tf, o, s->ra, sel), CVR_OK);
-    int w, h;
-    cvr_fb_size(s->fb, &w, &h);
-    const uint8_t *p = cvr_fb_u8(s->fb);
-    uint64_t hsh = 1469598103934665603ull; /* FNV-1a/64 */
-    for (size_t i = 0; i < (size_t)w * (size_t)h * 4; i++) { hsh ^= p[i]; hsh *= 1099511628211ull; }
-    return hsh;
-}
-
-static void scene_close(scene *s)
-{
-    cvr_renderer_destroy(s->r);
-    cvr_raster_destroy(s->ra);
-    cvr_fb_destroy(s->fb);
-    cvr_tf_destroy(s->tf);
-    cvr_grid_destroy(s->g);
+    mf_scene_open(s, g, vp, mode, CVR_METHOD_TETRA, raster_threads, threads, CVR_ORDER_BFSDFS);
 }
 
 /* The constant cube seen face-on, edge-on and corner-on: the layers of the tetrahedra along
@@ -289,17 +193,15 @@ static void test_cube_pixels(void **state)
     const double tau = 0.2, rgb[3] = {0.8, 0.4, 0.2};
     for (int k = 0; k < 3; k++) {
         double c[8][3];
-        unit_cube(c);
+        mf_unit_cube(c);
         cvr_view_params vp = view(cases[k][0], cases[k][1], 0);
         vp.width = vp.height = 65;
-        scene s;
-        scene_open(&s, one_cell(c, 0.5), &vp, CVR_FB_BOTH, 1, 1);
-        cvr_tf_point pts[2] = {{0, rgb[0], rgb[1], rgb[2], tau}, {1, rgb[0], rgb[1], rgb[2], tau}};
-        cvr_tf *tf = NULL;
-        assert_int_equal(cvr_tf_create(NULL, pts, 2, 0, &tf), CVR_OK);
+        mf_scene s;
+        scene_open(&s, mf_one_cell(c, NULL, 0.5), &vp, CVR_FB_BOTH, 1, 1);
+        cvr_tf *tf = mf_tf_constant(rgb, tau);
         cvr_render_opts o = CVR_RENDER_OPTS_INIT;
         o.unit_distance = 1.0;
-        scene_draw(&s, tf, &o, NULL);
+        mf_scene_draw(&s, tf, &o, NULL, NULL);
         double al = 1.0 - exp(-tau * cases[k][2]);
         const float *f = cvr_fb_f32(s.fb);
         size_t px = (32 * 65 + 32) * 4;
@@ -329,7 +231,7 @@ static void test_cube_pixels(void **state)
             assert_true(th < 1e-6);
         }
         cvr_tf_destroy(tf);
-        scene_close(&s);
+        mf_scene_close(&s);
     }
 }
 
@@ -339,17 +241,12 @@ static void test_tf_change_no_rebuild(void **state)
 {
     (void)state;
     cvr_view_params vp = view(30, 20, 0);
-    scene s;
-    scene_open(&s, synth("warped:7x6x5"), &vp, CVR_FB_U8, 1, 1);
+    mf_scene s;
+    scene_open(&s, mf_synth("warped:7x6x5"), &vp, CVR_FB_U8, 1, 1);
     cvr_render_opts o = CVR_RENDER_OPTS_INIT;
-    uint64_t h1 = scene_draw(&s, NULL, &o, NULL);
-    cvr_tf_point pts[3] = {{0, 1, 0, 0, 2}, {0.5, 0, 0, 1, 0}, {1, 0, 1, 0, 3}};
-    cvr_tf *tf2 = NULL;
-    assert_int_equal(cvr_tf_create(NULL, pts, 3, 1, &tf2), CVR_OK);
-    double smin, smax;
-    cvr_grid_scalar_range(s.g, &smin, &smax);
-    cvr_tf_set_range(tf2, smin, smax);
-    uint64_t h2 = scene_draw(&s, tf2, &o, NULL);
+    uint64_t h1 = mf_scene_draw(&s, NULL, &o, NULL, NULL);
+    cvr_tf *tf2 = mf_tf_three(s.g);
+    uint64_t h2 = mf_scene_draw(&s, tf2, &o, NULL, NULL);
     assert_true(h1 != h2);
     cvr_render_counters c;
     cvr_renderer_counters(s.r, &c);
@@ -361,30 +258,29 @@ static void test_tf_change_no_rebuild(void **state)
     assert_int_equal(cvr_renderer_set_view(s.r, &s.cam, CVR_ORDER_BFSDFS), CVR_OK);
     cvr_renderer_counters(s.r, &c);
     assert_int_equal(c.structure_builds, 2);
-    assert_true(scene_draw(&s, NULL, &o, NULL) == h1);
+    assert_true(mf_scene_draw(&s, NULL, &o, NULL, NULL) == h1);
     cvr_tf_destroy(tf2);
-    scene_close(&s);
+    mf_scene_close(&s);
+}
+
+static uint64_t threads_case(const char *spec, int persp, int t, void *ud)
+{
+    (void)ud;
+    cvr_view_params vp = view(40, 30, persp ? 35 : 0);
+    mf_scene s;
+    scene_open(&s, mf_synth(spec), &vp, CVR_FB_U8, t == 4 ? 2 : 1, t);
+    cvr_render_opts o = CVR_RENDER_OPTS_INIT;
+    o.opacity = 0.6;
+    uint64_t hsh = mf_scene_draw(&s, NULL, &o, NULL, NULL);
+    mf_scene_close(&s);
+    return hsh;
 }
 
 static void test_threads_invariant(void **state)
 {
     (void)state;
-    const char *specs[] = {"warped:18x18x18", "ogrid:9x40x9"};
-    for (int k = 0; k < 2; k++)
-        for (int persp = 0; persp < 2; persp++) {
-            cvr_view_params vp = view(40, 30, persp ? 35 : 0);
-            uint64_t ref = 0;
-            for (int t = 1; t <= 4; t++) {
-                scene s;
-                scene_open(&s, synth(specs[k]), &vp, CVR_FB_U8, t == 4 ? 2 : 1, t);
-                cvr_render_opts o = CVR_RENDER_OPTS_INIT;
-                o.opacity = 0.6;
-                uint64_t hsh = scene_draw(&s, NULL, &o, NULL);
-                if (t == 1) ref = hsh;
-                else assert_true(hsh == ref);
-                scene_close(&s);
-            }
-        }
+    const char *const specs[] = {"warped:18x18x18", "ogrid:9x40x9"};
+    mf_threads_invariant(specs, 2, threads_case, NULL);
 }
 
 /* Degenerate cells (prisms, a tetrahedron, a flattened cell, a pyramid) give flat tetrahedra
@@ -396,10 +292,10 @@ static void test_degenerate_grids(void **state)
     for (int k = 0; k < 2; k++)
         for (int persp = 0; persp < 2; persp++) {
             cvr_view_params vp = view(65, 15, persp ? 30 : 0);
-            scene s;
-            scene_open(&s, synth(specs[k]), &vp, CVR_FB_U8, 1, 2);
+            mf_scene s;
+            scene_open(&s, mf_synth(specs[k]), &vp, CVR_FB_U8, 1, 2);
             cvr_render_opts o = CVR_RENDER_OPTS_INIT;
-            scene_draw(&s, NULL, &o, NULL);
+            mf_scene_draw(&s, NULL, &o, NULL, NULL);
             cvr_render_counters c;
             cvr_renderer_counters(s.r, &c);
             assert_int_equal(c.cells_drawn, cvr_grid_num_cells(s.g));
@@ -413,14 +309,14 @@ static void test_degenerate_grids(void **state)
                 }
             }
             assert_true(zero > 0); /* the zero-volume tetrahedra of the degenerate cells */
-            scene_close(&s);
+            mf_scene_close(&s);
         }
 }
 
 static void test_errors(void **state)
 {
     (void)state;
-    cvr_grid *g = synth("box:3x3x3");
+    cvr_grid *g = mf_synth("box:3x3x3");
     cvr_renderer *r = NULL;
     cvr__tetra_cell tc;
     assert_int_equal(cvr_renderer_create(NULL, g, CVR_METHOD_TETRA, &r), CVR_OK);
@@ -428,10 +324,8 @@ static void test_errors(void **state)
     cvr_degenerate_report rep;
     assert_int_equal(cvr_renderer_degenerate(r, &rep), CVR_ERR_UNSUPPORTED);
     cvr_view_params vp = view(30, 20, 0);
-    double lo[3], hi[3];
-    cvr_grid_bounds(g, lo, hi);
     cvr_camera cam;
-    assert_int_equal(cvr_camera_fit(NULL, &vp, lo, hi, &cam), CVR_OK);
+    mf_camera_fit(g, &vp, &cam);
     assert_int_equal(cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS), CVR_OK);
     assert_int_equal(cvr__renderer_tetra_cell(r, 8, &tc), CVR_ERR_ARG);
     assert_int_equal(cvr__renderer_tetra_cell(NULL, 0, &tc), CVR_ERR_ARG);
@@ -449,30 +343,22 @@ static void test_errors(void **state)
 static void test_nasa(void **state)
 {
     (void)state;
-    const char *names[2][2] = {{"bluntfinxyz.bin", "bluntfinq.bin"}, {"postxyz.bin", "postq.bin"}};
     int any = 0;
     for (int k = 0; k < 2; k++) {
-        const char *xyz = tu_data_path(0, names[k][0]), *q = tu_data_path(1, names[k][1]);
-        if (!tu_file_exists(xyz) || !tu_file_exists(q)) continue;
+        cvr_grid *g = mf_nasa_grid(k, NULL);
+        if (!g) continue;
         any = 1;
-        cvr_plot3d_opts po = CVR_PLOT3D_OPTS_INIT;
-        po.function = 100;
-        cvr_grid *g = NULL;
-        assert_int_equal(cvr_plot3d_load(NULL, xyz, q, &po, &g), CVR_OK);
         cvr_view_params vp = view(30, 20, k ? 30 : 0);
         vp.width = vp.height = 128;
-        scene s;
+        mf_scene s;
         scene_open(&s, g, &vp, CVR_FB_U8, 0, 0);
         cvr_render_opts o = CVR_RENDER_OPTS_INIT;
-        scene_draw(&s, NULL, &o, NULL);
+        mf_scene_draw(&s, NULL, &o, NULL, NULL);
         cvr_render_counters cn;
         cvr_renderer_counters(s.r, &cn);
         assert_true(cn.cells_drawn > cvr_grid_num_cells(g) / 2);
-        const uint8_t *u = cvr_fb_u8(s.fb);
-        uint64_t sum = 0;
-        for (size_t i = 0; i < 128 * 128 * 4; i += 4) sum += u[i] + u[i + 1] + u[i + 2];
-        assert_true(sum > 0);
-        scene_close(&s);
+        assert_true(mf_fb_rgb_sum(s.fb) > 0);
+        mf_scene_close(&s);
     }
     if (!any) skip();
 }
@@ -488,40 +374,20 @@ static const gcase gcases[] = {
     {"degenerate-bad-ortho", "degenerate-bad:5x5x5", 30, 20, 0, 1.0, 1.0},
 };
 
+static uint64_t golden_case(size_t i, const char **name)
+{
+    const gcase *gc = &gcases[i];
+    cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
+    ro.opacity = gc->opacity;
+    ro.intensity = gc->intensity;
+    *name = gc->name;
+    return mf_golden_hash(gc->spec, gc->az, gc->el, gc->fov, &ro, CVR_METHOD_TETRA, 2, 2);
+}
+
 static void test_goldens(void **state)
 {
     (void)state;
-    const char *path = "tests/golden/tetra.txt";
-    int regen = getenv("CVR_REGEN_GOLDEN") && *getenv("CVR_REGEN_GOLDEN") == '1';
-    size_t len = 0;
-    unsigned char *text = regen ? NULL : tu_read_file(path, &len);
-    if (!regen && !text) fail_msg("%s missing (regenerate: CVR_REGEN_GOLDEN=1 from the project root)", path);
-    if (text) text[len] = '\0';
-    char out[4096];
-    size_t o = (size_t)snprintf(out, sizeof out,
-                                "# FNV-1a/64 of the 8-bit RGBA framebuffer (bottom row first), 61x47, tetra.\n"
-                                "# Regenerate: CVR_REGEN_GOLDEN=1 build/tests/test_method_tetra (from the project root).\n");
-    for (size_t i = 0; i < sizeof gcases / sizeof gcases[0]; i++) {
-        const gcase *gc = &gcases[i];
-        cvr_view_params vp = view(gc->az, gc->el, gc->fov);
-        vp.width = 61;
-        vp.height = 47;
-        scene s;
-        scene_open(&s, synth(gc->spec), &vp, CVR_FB_U8, 2, 2);
-        cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
-        ro.opacity = gc->opacity;
-        ro.intensity = gc->intensity;
-        uint64_t h = scene_draw(&s, NULL, &ro, NULL);
-        o += (size_t)snprintf(out + o, sizeof out - o, "%s %016llx\n", gc->name, (unsigned long long)h);
-        if (!regen) {
-            char key[128];
-            snprintf(key, sizeof key, "%s %016llx\n", gc->name, (unsigned long long)h);
-            if (!strstr((const char *)text, key)) fail_msg("golden %s: got %016llx, not in %s", gc->name, (unsigned long long)h, path);
-        }
-        scene_close(&s);
-    }
-    if (regen) assert_int_equal(tu_write_file(path, out, o), 0);
-    free(text);
+    mf_goldens("tetra", "tetra", sizeof gcases / sizeof gcases[0], golden_case);
 }
 
 int main(void)
