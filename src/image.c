@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 cvr_status cvr_image_alloc(cvr_ctx *ctx, cvr_image *img, int width, int height, cvr_pixel_type type)
 {
@@ -163,11 +164,15 @@ static cvr_status write_file(cvr_ctx *ctx, const char *path, const cvr__buf *b)
     FILE *f = fopen(path, "wb");
     if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open for writing: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
     size_t w = fwrite(b->data, 1, b->len, f);
-    int bad = (w != b->len);
-    if (fclose(f) != 0) bad = 1;
-    if (bad) {
-        remove(path);
-        return cvr__error(ctx, CVR_ERR_IO, "%s: write failed after %zu of %zu bytes", path, w, b->len);
+    int err = (w != b->len) ? errno : 0;
+    struct stat sb;
+    int regular = fstat(fileno(f), &sb) == 0 && S_ISREG(sb.st_mode);
+    if (fclose(f) != 0 && !err) err = errno ? errno : EIO;
+    if (w != b->len || err) {
+        /* a truncated image is not left behind; devices and pipes are not touched */
+        if (regular) remove(path);
+        return cvr__error(ctx, CVR_ERR_IO, "%s: write failed after %zu of %zu bytes: %s", path, w, b->len,
+                          cvr__strerror(err ? err : EIO, (char[128]){0}, 128));
     }
     return CVR_OK;
 }
