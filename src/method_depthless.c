@@ -94,12 +94,7 @@ static cvr_status dl_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
     for (size_t q = 0; q < a->count; q++) {
         uint32_t c = a->cells[q];
         if (a->select && !a->select[c]) continue;
-        if (a->cam->perspective) {
-            const uint8_t *fr = m->front + m->ct.base[c];
-            int ok = 1;
-            for (int n = 0; n < 8; n++) ok &= fr[off[n]];
-            if (!ok) continue;
-        }
+        if (a->cam->perspective && !cvr__cell_in_front(&m->ct, m->front, c)) continue;
         m->drawn[c] = 1;
     }
 

@@ -176,17 +176,10 @@ static cvr_status fd_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, cons
     (void)ctx;
     cvr__project_points(cam, g->xyz, g->npts, m->wd, m->wf, m->front);
     memset(m->facing, 0, g->ncells);
-    const size_t *off = m->ct.corner_off;
     for (size_t q = 0; q < count; q++) {
         uint32_t c = cells[q];
-        if (cam->perspective) {
-            /* F10: perspective cells with a corner nearer than the near distance (or behind the
-             * eye) are skipped: not prepared, never drawn. */
-            const uint8_t *fr = m->front + m->ct.base[c];
-            int ok = 1;
-            for (int n = 0; n < 8; n++) ok &= fr[off[n]];
-            if (!ok) continue;
-        }
+        /* F10: perspective cells too near or behind the eye are skipped (cvr__cell_in_front). */
+        if (cam->perspective && !cvr__cell_in_front(&m->ct, m->front, c)) continue;
         prepare_cell(m, cam, c);
     }
     *built = 1;

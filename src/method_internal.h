@@ -81,6 +81,16 @@ typedef struct cvr__cell_table {
 } cvr__cell_table;
 cvr_status cvr__cell_table_build(cvr_ctx *ctx, const cvr_grid *g, cvr__cell_table *t);
 void cvr__cell_table_free(cvr__cell_table *t);
+/* 1 when all 8 corners of cell c are marked in front (front[] from cvr__project_points): the
+ * perspective rule F10 shared by the methods — cells with a corner nearer than the near
+ * distance, or behind the eye, are not prepared and never drawn. */
+static inline int cvr__cell_in_front(const cvr__cell_table *t, const uint8_t *front, uint32_t c)
+{
+    const uint8_t *fr = front + t->base[c];
+    int ok = 1;
+    for (int n = 0; n < 8; n++) ok &= fr[t->corner_off[n]];
+    return ok;
+}
 
 /* Face corners (cvr_grid_face_corners), as a constant table. */
 extern const int cvr__face_corner[6][4];

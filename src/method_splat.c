@@ -176,17 +176,10 @@ static cvr_status sp_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, cons
     (void)ctx;
     cvr__project_points(cam, g->xyz, g->npts, m->wd, m->wf, m->front);
     memset(m->nh, 0, g->ncells);
-    const size_t *off = m->ct.corner_off;
     for (size_t q = 0; q < count; q++) {
         uint32_t c = cells[q];
-        if (cam->perspective) {
-            /* S4: as F10, perspective cells with a corner nearer than the near distance (or
-             * behind the eye) are skipped: not prepared, never drawn. */
-            const uint8_t *fr = m->front + m->ct.base[c];
-            int ok = 1;
-            for (int n = 0; n < 8; n++) ok &= fr[off[n]];
-            if (!ok) continue;
-        }
+        /* S4: as F10, perspective cells too near or behind the eye are skipped. */
+        if (cam->perspective && !cvr__cell_in_front(&m->ct, m->front, c)) continue;
         prepare_cell(m, cam, c);
     }
     *built = 1;

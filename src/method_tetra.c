@@ -169,15 +169,11 @@ static void *tt_worker(void *p)
 {
     tt_job *j = p;
     tetra *m = j->m;
-    const size_t *off = m->ct.corner_off;
     for (size_t q = j->q0; q < j->q1; q++) {
         uint32_t c = j->cells[q];
-        const uint8_t *fr = m->front + m->ct.base[c];
-        int ok = 1;
-        for (int n = 0; n < 8; n++) ok &= fr[off[n]];
         /* F10 (as faces-depth): perspective cells too near or behind the eye are skipped. */
         m->cell[c].flags = 0;
-        if (ok) prepare_cell(m, c);
+        if (cvr__cell_in_front(&m->ct, m->front, c)) prepare_cell(m, c);
     }
     return NULL;
 }
