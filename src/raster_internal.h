@@ -28,13 +28,14 @@
 #define CVR__BAND_SHIFT 4
 
 /* Queue auto-flush threshold: a full queue is drawn and emptied before the next command (same
- * image and counters: the queue is drawn in submission order either way). One thread: 2^13
- * commands of 160 bytes (+48 with a float buffer), about 1.3 MB, so that the queue stays in
- * cache and its memory is reused (no page faults on first touch of a large fresh queue). With
+ * image and counters: the queue is drawn in submission order either way). One thread: 2^10
+ * commands of 160 bytes (+48 with a float buffer), 160 KB, so that the queue stays in cache
+ * beside a framebuffer (512 x 512 RGBA8 is 1 MB) and its memory is reused (no page faults on
+ * first touch of a large fresh queue). With
  * more threads the queue is handed to the persistent pool in chunks of 2^12 commands (raster.c
  * P1) while the next chunk is filled. CVR__QUEUE_MAX: a queue length beyond every threshold
  * (tests). */
-#define CVR__QUEUE_ONE ((size_t)1 << 13)
+#define CVR__QUEUE_ONE ((size_t)1 << 10)
 #define CVR__CHUNK ((size_t)1 << 12)
 #define CVR__QUEUE_MAX ((size_t)1 << 16)
 
@@ -80,6 +81,8 @@ typedef struct cvr__op {
  * reference formulation, bit-equal (tests/test_raster.c). */
 void cvr__tri_planes(cvr__op *op);
 void cvr__tri_planes_ref(cvr__op *op);
+/* cvr__tri_planes without its SSE2 path (R6 on SSE2): the code used where SSE2 is absent. */
+void cvr__tri_planes_scalar(cvr__op *op);
 
 /* Debug / test switches (cvr__raster_debug). */
 #define CVR__DBG_REF_BLEND 1u  /* never use the specialised blend fast paths */
@@ -88,6 +91,7 @@ void cvr__tri_planes_ref(cvr__op *op);
 #define CVR__DBG_REF_SPAN 8u   /* reference traversal: test every pixel of the bounding box (R7b) */
 #define CVR__DBG_REF_SETUP 16u  /* reference queue-time setup: cvr__tri_planes_ref, no tiny-triangle test */
 #define CVR__DBG_POOL_ALL 32u   /* raster.c P2: the pool draws all owners, the caller only queues */
+#define CVR__DBG_SCALAR_KERNEL 64u /* the scalar fast kernels instead of the SSE2 ones (R22) */
 
 /* Per-thread work for one flush. */
 typedef struct cvr__job {

@@ -7,6 +7,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__SSE2__) && defined(__x86_64__)
+#include <emmintrin.h>
+#endif
 
 #if defined(__GNUC__)
 #define ALWAYS_INLINE __attribute__((always_inline)) inline
@@ -75,6 +78,7 @@ typedef struct tri_setup {
     const int64_t *gxf, *gyf;
     int64_t a0b[4];            /* A0 + 256 (32.32), conditioned planes only */
     uint64_t step_rb, step_ga; /* R6c packed x steps */
+    uint32_t step4[4];         /* R22: the same steps, one per channel (mod 2^32) */
     /* R7c span walker: slot s holds floor(T_s(j) / d_s), T_s linear in the row (t0 at row by0,
      * + tstep per row; tstep = sq d + sr, 0 <= sr < d). Slots 0-1 are lower bounds of the
      * covered column offset x - bx0, slots 2-3 upper bounds; unused slots are constants. */
@@ -128,28 +132,53 @@ void cvr__tri_planes_ref(cvr__op *op)
     op->conditioned = (uint8_t)cond;
 }
 
-/* The same planes as cvr__tri_planes_ref, bit for bit: every double operation is the same
- * (same operands, same order); only the integer numerators are formed with fewer products
- * (ex_0 = -(ex_1 + ex_2), so sum_k V_k ex_k = (V_1 - V_0) ex_1 + (V_2 - V_0) ex_2, exact).
- * R6e: a flat channel (V_0 = V_1 = V_2) is written without double work: its numerators are 0,
- * so the reference gets Gx = Gy = +-0 and A0 = V_0 2^32 (+ +-0) exactly, which passes both
- * conditioning tests and rounds (either way) to A0 = V_0 2^32 + 1/2, Gx = Gy = 0. The other
- * channels' conditioning decides alone (a flat channel never fails it). */
-void cvr__tri_planes(cvr__op *op)
+#if defined(__SSE2__) && defined(__x86_64__)
+/* R6 on SSE2: the same double operations as cvr__tri_planes_ref, lane by lane (channels 0-1 and
+ * 2-3 in two registers; IEEE double arithmetic is the same in a vector lane, and the build never
+ * contracts a*b+c), so the same bits. A flat channel (R6e) goes through the same arithmetic:
+ * its numerators are 0, so Gx = Gy = +0 (s > 0) and A0 = V_0 2^32 exactly. */
+static int tri_planes_sse2(cvr__op *op, const int64_t d1[4], const int64_t d2[4])
 {
-    int64_t d1[4], d2[4];
-    unsigned live = 0;
-    for (int c = 0; c < 4; c++) {
-        const int64_t v0 = op->c[0][c];
-        d1[c] = (int64_t)op->c[1][c] - v0;
-        d2[c] = (int64_t)op->c[2][c] - v0;
-        live |= (unsigned)((d1[c] | d2[c]) != 0) << c;
-        op->a0f[c] = (v0 << 32) + FIX_HALF; /* R6e; overwritten below for a live channel */
-        op->gxf[c] = 0;
-        op->gyf[c] = 0;
+    const int64_t X0 = op->x[0], X1 = op->x[1], X2 = op->x[2], Y0 = op->y[0], Y1 = op->y[1], Y2 = op->y[2];
+    const int64_t a2 = (X1 - X0) * (Y2 - Y0) - (Y1 - Y0) * (X2 - X0);
+    const int64_t ex1 = Y2 - Y0, ex2 = Y0 - Y1, ey1 = X0 - X2, ey2 = X1 - X0;
+    const __m128d s = _mm_set1_pd(FIX_ONE * CVR__SUBPIX / (double)a2);
+    const __m128d dxp = _mm_set1_pd((double)((int64_t)op->bx0 * CVR__SUBPIX + CVR__HALF - X0) * (1.0 / CVR__SUBPIX));
+    const __m128d dyp = _mm_set1_pd((double)((int64_t)op->by0 * CVR__SUBPIX + CVR__HALF - Y0) * (1.0 / CVR__SUBPIX));
+    const __m128d w = _mm_set1_pd((double)(op->bx1 - op->bx0)), h = _mm_set1_pd((double)(op->by1 - op->by0));
+    const __m128d lim = _mm_set1_pd(FIX_COND), absm = _mm_castsi128_pd(_mm_set1_epi64x(INT64_MAX));
+    __m128d gx[2], gy[2], a0[2], ok = _mm_castsi128_pd(_mm_set1_epi32(-1));
+    for (int h2 = 0; h2 < 2; h2++) {
+        const int c = 2 * h2;
+        gx[h2] = _mm_mul_pd(_mm_set_pd((double)(d1[c + 1] * ex1 + d2[c + 1] * ex2), (double)(d1[c] * ex1 + d2[c] * ex2)), s);
+        gy[h2] = _mm_mul_pd(_mm_set_pd((double)(d1[c + 1] * ey1 + d2[c + 1] * ey2), (double)(d1[c] * ey1 + d2[c] * ey2)), s);
+        __m128d tx = _mm_mul_pd(gx[h2], dxp), ty = _mm_mul_pd(gy[h2], dyp);
+        __m128d v0 = _mm_set_pd((double)op->c[0][c + 1], (double)op->c[0][c]);
+        a0[h2] = _mm_add_pd(_mm_add_pd(_mm_mul_pd(v0, _mm_set1_pd(FIX_ONE)), tx), ty);
+        __m128d m1 = _mm_add_pd(_mm_add_pd(_mm_and_pd(a0[h2], absm), _mm_mul_pd(_mm_and_pd(gx[h2], absm), w)),
+                                _mm_mul_pd(_mm_and_pd(gy[h2], absm), h));
+        __m128d m2 = _mm_add_pd(_mm_and_pd(tx, absm), _mm_and_pd(ty, absm));
+        ok = _mm_and_pd(ok, _mm_and_pd(_mm_cmple_pd(m1, lim), _mm_cmple_pd(m2, lim)));
+    }
+    if (_mm_movemask_pd(ok) != 3) return 0; /* rare: the scalar code's unconditioned branch */
+    const __m128d half = _mm_set1_pd(0.5);
+    for (int h2 = 0; h2 < 2; h2++) {
+        const __m128d v[3] = {_mm_add_pd(a0[h2], half), _mm_add_pd(gx[h2], half), _mm_add_pd(gy[h2], half)};
+        int64_t *dst[3] = {op->a0f, op->gxf, op->gyf};
+        for (int q = 0; q < 3; q++) {
+            double lo = _mm_cvtsd_f64(v[q]), hi = _mm_cvtsd_f64(_mm_unpackhi_pd(v[q], v[q]));
+            dst[q][2 * h2] = cvr__floor_i64(lo) + (q == 0 ? FIX_HALF : 0);
+            dst[q][2 * h2 + 1] = cvr__floor_i64(hi) + (q == 0 ? FIX_HALF : 0);
+        }
     }
     op->conditioned = 1;
-    if (!live) return;
+    return 1;
+}
+#endif
+
+/* The live channels' planes in scalar double arithmetic (conditioned or not). */
+static void tri_planes_scalar(cvr__op *op, const int64_t d1[4], const int64_t d2[4], unsigned live)
+{
     const int64_t X0 = op->x[0], X1 = op->x[1], X2 = op->x[2], Y0 = op->y[0], Y1 = op->y[1], Y2 = op->y[2];
     const int64_t a2 = (X1 - X0) * (Y2 - Y0) - (Y1 - Y0) * (X2 - X0);
     const int64_t ex1 = Y2 - Y0, ex2 = Y0 - Y1; /* -(Y0 - Y2), -(Y1 - Y0) */
@@ -183,6 +212,38 @@ void cvr__tri_planes(cvr__op *op)
     }
     op->conditioned = (uint8_t)cond;
 }
+
+/* The same planes as cvr__tri_planes_ref, bit for bit: every double operation is the same
+ * (same operands, same order); only the integer numerators are formed with fewer products
+ * (ex_0 = -(ex_1 + ex_2), so sum_k V_k ex_k = (V_1 - V_0) ex_1 + (V_2 - V_0) ex_2, exact).
+ * R6e: a flat channel (V_0 = V_1 = V_2) is written without double work: its numerators are 0,
+ * so the reference gets Gx = Gy = +-0 and A0 = V_0 2^32 (+ +-0) exactly, which passes both
+ * conditioning tests and rounds (either way) to A0 = V_0 2^32 + 1/2, Gx = Gy = 0. The other
+ * channels' conditioning decides alone (a flat channel never fails it). */
+static void tri_planes(cvr__op *op, int simd)
+{
+    int64_t d1[4], d2[4];
+    unsigned live = 0;
+    for (int c = 0; c < 4; c++) {
+        const int64_t v0 = op->c[0][c];
+        d1[c] = (int64_t)op->c[1][c] - v0;
+        d2[c] = (int64_t)op->c[2][c] - v0;
+        live |= (unsigned)((d1[c] | d2[c]) != 0) << c;
+        op->a0f[c] = (v0 << 32) + FIX_HALF; /* R6e; overwritten below for a live channel */
+        op->gxf[c] = 0;
+        op->gyf[c] = 0;
+    }
+    op->conditioned = 1;
+    if (!live) return;
+#if defined(__SSE2__) && defined(__x86_64__)
+    if (simd && tri_planes_sse2(op, d1, d2)) return;
+#endif
+    (void)simd;
+    tri_planes_scalar(op, d1, d2, live);
+}
+
+void cvr__tri_planes(cvr__op *op) { tri_planes(op, 1); }
+void cvr__tri_planes_scalar(cvr__op *op) { tri_planes(op, 0); }
 
 /* R6c: a 32.32 step -> 10.22 (rounded), as a lane addend (two's complement, mod 2^64). */
 static uint64_t step22(int64_t g)
@@ -286,6 +347,7 @@ static void setup(const cvr__op *op, tri_setup *S, int need_bary)
     S->gyf = op->gyf;
     S->step_rb = step22(op->gxf[0]) + (step22(op->gxf[2]) << 32);
     S->step_ga = step22(op->gxf[1]) + (step22(op->gxf[3]) << 32);
+    for (int c = 0; c < 4; c++) S->step4[c] = (uint32_t)step22(op->gxf[c]);
     S->conditioned = op->conditioned;
     S->inv_a2 = 0.0;
     if (!need_bary && S->conditioned) return;
@@ -446,6 +508,93 @@ static ALWAYS_INLINE int row_span(const tri_setup *S, const int64_t e[3], int *x
     return x - x0;
 }
 
+#if defined(__SSE2__) && defined(__x86_64__)
+/* R22: the fast kernels (R18) on SSE2, two pixels per step, bit-equal to the scalar kernels
+ * below (integer arithmetic only; tests/test_raster.c compares them byte for byte and counter
+ * for counter, CVR__DBG_SCALAR_KERNEL). The accumulators are the same 10.22 lanes (R6c) in the
+ * order R, G, B, A, one 32-bit lane per channel, stepped modulo 2^32 exactly as the packed
+ * 64-bit words are; the fragment value is (lane >> 22) & 255 (R6d). In 16-bit lanes:
+ * (SA, MSA) ROUND: round(x f / 255) = (t + (t >> 8)) >> 8, t = x f + 128 <= 65153 (R12);
+ * TRUNC: (x (f + 1)) >> 8 <= 255 (R13); the two products sum to at most 255 (R14).
+ * (ONE, ONE): s + d <= 510, clamped to 255 by the unsigned saturating pack (R11).
+ * R16 lost: n == d in all four channels while a != 0 and s != d somewhere; a pixel counts as
+ * not lost when every lane has s == d or a == 0 (a is the same in all of a pixel's lanes). */
+static ALWAYS_INLINE __m128i sse2_blend(__m128i s, __m128i d, const int kernel)
+{
+    if (kernel == K_ONE_ONE) return _mm_add_epi16(s, d);
+    const __m128i a = _mm_shufflehi_epi16(_mm_shufflelo_epi16(s, 0xFF), 0xFF);
+    const __m128i c255 = _mm_set1_epi16(255);
+    if (kernel == K_SA_MSA_TRUNC) {
+        const __m128i one = _mm_set1_epi16(1);
+        __m128i u1 = _mm_srli_epi16(_mm_mullo_epi16(s, _mm_add_epi16(a, one)), 8);
+        __m128i u2 = _mm_srli_epi16(_mm_mullo_epi16(d, _mm_sub_epi16(_mm_set1_epi16(256), a)), 8);
+        return _mm_add_epi16(u1, u2);
+    }
+    const __m128i c128 = _mm_set1_epi16(128);
+    __m128i t1 = _mm_add_epi16(_mm_mullo_epi16(s, a), c128);
+    __m128i t2 = _mm_add_epi16(_mm_mullo_epi16(d, _mm_sub_epi16(c255, a)), c128);
+    t1 = _mm_srli_epi16(_mm_add_epi16(t1, _mm_srli_epi16(t1, 8)), 8);
+    t2 = _mm_srli_epi16(_mm_add_epi16(t2, _mm_srli_epi16(t2, 8)), 8);
+    return _mm_add_epi16(t1, t2);
+}
+
+/* Per-pixel outcome masks of a pixel pair in 32-bit lanes 0 and 1: lost (SA, MSA) or
+ * saturated (ONE, ONE), all-ones for a counted pixel. s, d, n: 16-bit lanes; n unclamped. */
+static ALWAYS_INLINE __m128i sse2_count(__m128i s, __m128i d, __m128i n, const int kernel)
+{
+    const __m128i z = _mm_setzero_si128(), ones = _mm_set1_epi32(-1);
+    if (kernel == K_ONE_ONE) { /* saturated: some lane above 255 */
+        __m128i over = _mm_cmpgt_epi16(n, _mm_set1_epi16(255));
+        __m128i none = _mm_cmpeq_epi32(_mm_packs_epi16(over, z), z);
+        return _mm_andnot_si128(none, ones);
+    }
+    const __m128i a = _mm_shufflehi_epi16(_mm_shufflelo_epi16(s, 0xFF), 0xFF);
+    __m128i t = _mm_cmpeq_epi16(n, d);
+    __m128i u = _mm_or_si128(_mm_cmpeq_epi16(s, d), _mm_cmpeq_epi16(a, z));
+    __m128i all = _mm_cmpeq_epi32(_mm_packs_epi16(t, u), ones); /* [T0, T1, U0, U1] */
+    return _mm_andnot_si128(_mm_srli_si128(all, 8), all);        /* [T0 & !U0, T1 & !U1, ..] */
+}
+
+static ALWAYS_INLINE void cvr__span_sse2(uint8_t *p, int len, uint64_t rb, uint64_t ga, const uint32_t step4[4],
+                                         const int kernel, uint64_t *lost, uint64_t *sat)
+{
+    const __m128i m8 = _mm_set1_epi32(0xFF), z = _mm_setzero_si128();
+    /* [R, B, 0, 0] and [G, A, 0, 0] interleaved: [R, G, B, A] */
+    __m128i acc0 = _mm_unpacklo_epi32(_mm_cvtsi64_si128((long long)rb), _mm_cvtsi64_si128((long long)ga));
+    /* the true per-channel steps: the packed words' upper halves carry a borrow from the lower
+     * lane when its step is negative, which the 64-bit addition gives back as a carry */
+    const __m128i st = _mm_loadu_si128((const __m128i *)(const void *)step4);
+    __m128i acc1 = _mm_add_epi32(acc0, st);
+    const __m128i st2 = _mm_add_epi32(st, st);
+    __m128i cnt = z; /* 32-bit lanes 0, 1: minus the counted pixels */
+    int k = 0;
+    for (; k + 2 <= len; k += 2, p += 8) {
+        __m128i s = _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(acc0, 22), m8),
+                                    _mm_and_si128(_mm_srli_epi32(acc1, 22), m8));
+        acc0 = _mm_add_epi32(acc0, st2);
+        acc1 = _mm_add_epi32(acc1, st2);
+        __m128i d = _mm_unpacklo_epi8(_mm_loadl_epi64((const __m128i *)(const void *)p), z);
+        __m128i n = sse2_blend(s, d, kernel);
+        _mm_storel_epi64((__m128i *)(void *)p, _mm_packus_epi16(n, n));
+        cnt = _mm_add_epi32(cnt, sse2_count(s, d, n, kernel));
+    }
+    if (k < len) { /* the last pixel; pixel 1 of the pair is s = d = 0, never counted */
+        __m128i s = _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(acc0, 22), m8), z);
+        uint32_t u;
+        memcpy(&u, p, 4);
+        __m128i d = _mm_unpacklo_epi8(_mm_cvtsi32_si128((int)u), z);
+        __m128i n = sse2_blend(s, d, kernel);
+        u = (uint32_t)_mm_cvtsi128_si32(_mm_packus_epi16(n, n));
+        memcpy(p, &u, 4);
+        cnt = _mm_add_epi32(cnt, sse2_count(s, d, n, kernel));
+    }
+    uint64_t c = (uint64_t)(-(int64_t)(int32_t)_mm_cvtsi128_si32(cnt)) +
+                 (uint64_t)(-(int64_t)(int32_t)_mm_cvtsi128_si32(_mm_srli_si128(cnt, 4)));
+    if (kernel == K_ONE_ONE) *sat += c;
+    else *lost += c;
+}
+#endif
+
 /* The covered span [x, x + len) of row j of a triangle (len > 0). */
 static ALWAYS_INLINE void tri_span(cvr__job *job, const tri_setup *S, const float *fcol, const int kernel, int j,
                                    int x, int len, const uint64_t *rowv, uint64_t *frags, uint64_t *lost,
@@ -488,6 +637,12 @@ static ALWAYS_INLINE void tri_span(cvr__job *job, const tri_setup *S, const floa
     uint8_t *p = fb->u8 + 4 * pix;
     uint64_t ls = 0, ss = 0;
     *frags += (uint64_t)len;
+#if defined(__SSE2__) && defined(__x86_64__)
+    if (!(job->debug & CVR__DBG_SCALAR_KERNEL)) {
+        cvr__span_sse2(p, len, rb, ga, S->step4, kernel, lost, sat);
+        return;
+    }
+#endif
     for (int k = 0; k < len; k++) {
         uint64_t s4 = acc_lanes(rb, ga);
         uint64_t d4 = cvr__spread(p);
@@ -546,6 +701,79 @@ static ALWAYS_INLINE void tri_rows_ref(cvr__job *job, const tri_setup *S, const 
     job->lost += lost;
     job->saturated += sat;
 }
+
+#if defined(__SSE2__) && defined(__x86_64__)
+/* R7d: boxes up to 4 NV pixels wide (NV = 1, 2, 4) whose biased edge functions stay below 2^31
+ * in magnitude over the box (mask_ok) test their pixels four at a time in 32-bit lanes: the
+ * same exact integers and the same test as R7b (covered iff every biased E >= 0), so the same
+ * pixels; a row's covered pixels are one run (convexity), found from the mask. Lanes beyond
+ * the box are computed modulo 2^32 (SIMD adds wrap) and masked off. Rows of other owners are
+ * skipped band by band (R4). */
+static int mask_ok(const tri_setup *S)
+{
+    const int64_t w = S->bx1 - S->bx0 + 1, h = S->by1 - S->by0 + 1;
+    if (w > 16) return 0;
+    for (int k = 0; k < 3; k++) { /* |e0| < 2^61, |ex| w < 2^42, |ey| (h + 1) < 2^52: no overflow */
+        int64_t e0 = S->e0[k] < 0 ? -S->e0[k] : S->e0[k], ex = S->ex[k] < 0 ? -S->ex[k] : S->ex[k];
+        int64_t ey = S->ey[k] < 0 ? -S->ey[k] : S->ey[k];
+        if (e0 + ex * w + ey * (h + 1) >= ((int64_t)1 << 31)) return 0;
+    }
+    return 1;
+}
+
+static ALWAYS_INLINE void tri_rows_mask(cvr__job *job, const tri_setup *S, const float *fcol, const int kernel,
+                                        const int NV)
+{
+    uint64_t frags = 0, lost = 0, sat = 0;
+    const int n = job->nthreads, w = S->bx1 - S->bx0 + 1;
+    const unsigned wmask = (1u << w) - 1u; /* w <= 16 */
+    __m128i ey[3], ramp[3], ex4[3];
+    for (int k = 0; k < 3; k++) {
+        const __m128i x1 = _mm_set1_epi32((int)S->ex[k]); /* |ex| < 2^31 (mask_ok) */
+        ey[k] = _mm_set1_epi32((int)S->ey[k]);
+        ramp[k] = _mm_add_epi32(_mm_add_epi32(_mm_slli_si128(x1, 4), _mm_slli_si128(x1, 8)), _mm_slli_si128(x1, 12));
+        ex4[k] = _mm_slli_epi32(x1, 2); /* [0, ex, 2ex, 3ex] and 4 ex */
+    }
+    for (int jb = S->by0; jb <= S->by1;) {
+        int band = jb >> CVR__BAND_SHIFT;
+        int bend = n == 1 ? S->by1 : ((band + 1) << CVR__BAND_SHIFT) - 1;
+        if (bend > S->by1) bend = S->by1;
+        if (n == 1 || band % n == job->t) {
+            const int64_t dj = jb - S->by0;
+            __m128i e[3][4];
+            for (int k = 0; k < 3; k++) {
+                e[k][0] = _mm_add_epi32(_mm_set1_epi32((int)(S->e0[k] + dj * S->ey[k])), ramp[k]);
+                for (int v = 1; v < NV; v++) e[k][v] = _mm_add_epi32(e[k][v - 1], ex4[k]);
+            }
+            uint64_t rv[4], gy[4]; /* R6 row values, as in tri_rows */
+            for (int c = 0; c < 4; c++) {
+                gy[c] = (uint64_t)S->gyf[c];
+                rv[c] = (uint64_t)S->a0b[c] + (uint64_t)dj * gy[c];
+            }
+            for (int j = jb; j <= bend; j++) {
+                unsigned m = 0;
+                for (int v = 0; v < NV; v++) {
+                    __m128i o = _mm_or_si128(_mm_or_si128(e[0][v], e[1][v]), e[2][v]);
+                    m |= (unsigned)_mm_movemask_ps(_mm_castsi128_ps(o)) << (4 * v);
+                    for (int k = 0; k < 3; k++) e[k][v] = _mm_add_epi32(e[k][v], ey[k]);
+                }
+                const unsigned cov = ~m & wmask;
+                if (cov) {
+                    const int first = ctz64(cov);
+                    tri_span(job, S, fcol, kernel, j, S->bx0 + first, ctz64(~(uint64_t)(cov >> first)), rv, &frags,
+                             &lost, &sat);
+                }
+                for (int c = 0; c < 4; c++) rv[c] += gy[c];
+            }
+        }
+        jb = bend + 1;
+    }
+    job->fragments += frags;
+    job->lost += lost;
+    job->saturated += sat;
+}
+#endif
+
 
 /* The rows jlo..jhi that this thread owns (R4), spans from the span walker (R7c). One thread
  * walks them in one run; with several, the walker restarts (exact divisions) at each owned band.
@@ -637,6 +865,24 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
     }
     /* R7c: boxes up to 4 pixels wide are traversed by testing their pixels (R7b: no divisions
      * to set up); wider ones by the span walker. Both give the same pixels. */
+#if defined(__SSE2__) && defined(__x86_64__)
+    if (!(job->debug & (CVR__DBG_REF_SPAN | CVR__DBG_SCALAR_KERNEL)) && mask_ok(&S)) {
+        const int nv = S.bx1 - S.bx0 < 4 ? 1 : (S.bx1 - S.bx0 < 8 ? 2 : 4);
+#define MASKROWS(k)                                                                                                    \
+    case 3 * (k) + 0: tri_rows_mask(job, &S, fcol, k, 1); break;                                                      \
+    case 3 * (k) + 1: tri_rows_mask(job, &S, fcol, k, 2); break;                                                      \
+    case 3 * (k) + 2: tri_rows_mask(job, &S, fcol, k, 4); break;
+        switch (3 * kernel + (nv == 1 ? 0 : (nv == 2 ? 1 : 2))) {
+            MASKROWS(K_GENERAL)
+            MASKROWS(K_SA_MSA_ROUND)
+            MASKROWS(K_SA_MSA_TRUNC)
+            MASKROWS(K_ONE_ONE)
+        default: break;
+        }
+#undef MASKROWS
+        return;
+    }
+#endif
     if ((job->debug & CVR__DBG_REF_SPAN) || S.bx1 - S.bx0 < 4) {
         switch (kernel) {
         case K_SA_MSA_ROUND: tri_rows_ref(job, &S, fcol, K_SA_MSA_ROUND); break;

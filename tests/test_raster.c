@@ -870,12 +870,12 @@ static void test_fast_paths_equal_reference(void **state)
     (void)state;
     const int W = 190, H = 140;
     for (unsigned seed = 0; seed < 4; seed++) {
-        uint64_t h[2];
-        cvr_raster_stats st[2];
-        for (int ref = 0; ref < 2; ref++) {
+        uint64_t h[3];
+        cvr_raster_stats st[3];
+        for (int ref = 0; ref < 3; ref++) { /* SSE2 kernels (where built), reference, scalar kernels */
             rig g;
             rig_open(&g, W, H, CVR_FB_U8, 1);
-            if (ref) cvr__raster_debug(g.r, CVR__DBG_REF_BLEND);
+            if (ref) cvr__raster_debug(g.r, ref == 1 ? CVR__DBG_REF_BLEND : CVR__DBG_SCALAR_KERNEL);
             cvr_fb_clear(g.fb, 0.3f, 0.0f, 0.9f, 0.0f); /* destination alpha 0: faint layers can be lost */
             draw_scene(&g, 100 + seed, 1);
             assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
@@ -886,8 +886,59 @@ static void test_fast_paths_equal_reference(void **state)
         print_message("seed %u: fragments %llu lost %llu saturated %llu\n", seed, (unsigned long long)st[0].fragments,
                       (unsigned long long)st[0].lost, (unsigned long long)st[0].saturated);
         assert_true(h[0] == h[1]);
+        assert_true(h[2] == h[1]);
         assert_memory_equal(&st[0], &st[1], sizeof st[0]);
+        assert_memory_equal(&st[2], &st[1], sizeof st[0]);
         assert_true(st[0].lost > 0);
+    }
+}
+
+/* R22, R7d: the SSE2 kernels and the SIMD coverage test against the scalar code and the
+ * reference blend, per blend path, on triangles from 1 to 200 pixels across with steep colour
+ * ramps in both directions (lane steps of either sign, values crossing every 8-bit boundary),
+ * many spans of odd and even length. */
+static void test_simd_kernels_equal_scalar(void **state)
+{
+    (void)state;
+    const int W = 233, H = 181;
+    static const int modes[][3] = {{CVR_BF_SA, CVR_BF_MSA, CVR_PRODUCT_ROUND},
+                                   {CVR_BF_SA, CVR_BF_MSA, CVR_PRODUCT_TRUNC},
+                                   {CVR_BF_ONE, CVR_BF_ONE, CVR_PRODUCT_ROUND}};
+    for (int m = 0; m < 3; m++) {
+        uint64_t h[3];
+        cvr_raster_stats st[3];
+        for (int ref = 0; ref < 3; ref++) {
+            rig g;
+            rig_open(&g, W, H, CVR_FB_U8, 1);
+            if (ref) cvr__raster_debug(g.r, ref == 1 ? CVR__DBG_SCALAR_KERNEL : CVR__DBG_REF_BLEND | CVR__DBG_REF_SPAN);
+            cvr_fb_clear(g.fb, 0.5f, 0.25f, 0.75f, 0.0f);
+            cvr_raster_blend(g.r, (cvr_blend_factor)modes[m][0], (cvr_blend_factor)modes[m][1]);
+            cvr_raster_product_rule(g.r, (cvr_product_rule)modes[m][2]);
+            rng = 0x51D0ull + (uint64_t)m;
+            for (int n = 0; n < 6000; n++) {
+                double s = n % 13 == 0 ? 200 : (n % 3 == 0 ? 30 : 1 + 9 * unit());
+                double x = unit() * W, y = unit() * H;
+                cvr_vertex v[3];
+                for (int k = 0; k < 3; k++) {
+                    double a = m == 2 ? 0.2 * unit() : (n % 4 == 0 ? 0.02 * unit() : unit());
+                    v[k] = V(x + (unit() - 0.5) * s, y + (unit() - 0.5) * s * (n % 5 == 0 ? 0.05 : 1), k == 0,
+                             unit(), k == 2, a);
+                }
+                tri(&g, v[0], v[1], v[2]);
+            }
+            assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+            cvr_raster_get_stats(g.r, &st[ref], NULL);
+            h[ref] = fnv(cvr_fb_u8(g.fb), (size_t)W * H * 4);
+            rig_close(&g);
+        }
+        print_message("mode %d: fragments %llu lost %llu saturated %llu\n", m, (unsigned long long)st[0].fragments, (unsigned long long)st[0].lost, (unsigned long long)st[0].saturated);
+        assert_true(st[0].fragments > 100000);
+        if (m == 0) assert_true(st[0].lost > 100); /* (truncation always moves a non-zero pixel) */
+        if (m == 2) assert_true(st[0].saturated > 1000);
+        for (int ref = 1; ref < 3; ref++) {
+            assert_true(h[0] == h[ref]);
+            assert_memory_equal(&st[0], &st[ref], sizeof st[0]);
+        }
     }
 }
 
@@ -925,12 +976,12 @@ static void test_fast_traversal_equals_reference(void **state)
         for (int t = 0; t < 3; t++)
             for (unsigned seed = 0; seed < 3; seed++) {
                 const int W = 97 + 31 * (int)seed, H = 83 + 17 * t;
-                uint64_t h8[2] = {0, 0}, hf[2] = {0, 0};
-                cvr_raster_stats st[2];
-                for (int ref = 0; ref < 2; ref++) {
+                uint64_t h8[3] = {0, 0, 0}, hf[3] = {0, 0, 0};
+                cvr_raster_stats st[3];
+                for (int ref = 0; ref < 3; ref++) { /* fast, reference, the non-SSE2 paths (R7c, R22) */
                     rig g;
                     rig_open(&g, W, H, modes[m], th[t]);
-                    if (ref) cvr__raster_debug(g.r, CVR__DBG_REF_SPAN | CVR__DBG_REF_SETUP);
+                    if (ref) cvr__raster_debug(g.r, ref == 1 ? CVR__DBG_REF_SPAN | CVR__DBG_REF_SETUP : CVR__DBG_SCALAR_KERNEL);
                     cvr_fb_clear(g.fb, 0.2f, 0.1f, 0.7f, 0.0f);
                     draw_scene(&g, 300 + seed + 7u * (unsigned)m, seed == 2);
                     assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
@@ -942,9 +993,10 @@ static void test_fast_traversal_equals_reference(void **state)
                     rig_close(&g);
                 }
                 assert_true(st[0].fragments > 1000);
-                assert_true(h8[0] == h8[1]);
-                assert_true(hf[0] == hf[1]);
+                assert_true(h8[0] == h8[1] && h8[2] == h8[1]);
+                assert_true(hf[0] == hf[1] && hf[2] == hf[1]);
                 assert_memory_equal(&st[0], &st[1], sizeof st[0]);
+                assert_memory_equal(&st[2], &st[1], sizeof st[0]);
             }
 }
 
@@ -989,11 +1041,14 @@ static void test_planes_equal_reference(void **state)
         a.bx1 = (uint16_t)(a.bx0 + next() % 300);
         a.by1 = (uint16_t)(a.by0 + next() % 300);
         a.kind = CVR__OP_TRI;
+        cvr__op c = a;
         b = a;
         cvr__tri_planes(&a);
         cvr__tri_planes_ref(&b);
+        cvr__tri_planes_scalar(&c); /* the path of builds without SSE2 */
         uncond += !a.conditioned;
         assert_memory_equal(&a, &b, sizeof a);
+        assert_memory_equal(&c, &b, sizeof c);
     }
     assert_true(uncond > 100);
 }
@@ -1173,6 +1228,7 @@ int main(void)
         cmocka_unit_test(test_fast_paths_equal_reference),
         cmocka_unit_test(test_fast_traversal_equals_reference),
         cmocka_unit_test(test_planes_equal_reference),
+        cmocka_unit_test(test_simd_kernels_equal_scalar),
         cmocka_unit_test(test_tiny_triangles),
         cmocka_unit_test(test_state_in_order),
         cmocka_unit_test(test_large_queue),
