@@ -62,6 +62,8 @@ struct cvr_raster {
     size_t qmax;         /* auto-flush threshold for that thread count */
     int broken;          /* sticky after an allocation failure */
     unsigned debug;
+    int one_owner;       /* owners(r) == 1 for the current thread count (P4) */
+    cvr__job *now;       /* P4: the caller's job for triangles drawn as submitted */
     cvr_raster_stats pending, last, total;
     /* P1: the pool (pool_nt owners; none started while pool_nt == 0) */
     int pool_nt;
@@ -78,6 +80,9 @@ struct cvr_raster {
 
 static size_t queue_limit(const cvr_raster *r);
 static int default_threads(void);
+static int owners(const cvr_raster *r);
+static void draw_here(cvr_raster *r);
+static void draw_tri_planes(cvr__job *job, cvr__op *op, const float *fc);
 
 cvr_status cvr_raster_create(cvr_ctx *ctx, cvr_fb *fb, cvr_raster **out)
 {
@@ -98,6 +103,16 @@ cvr_status cvr_raster_create(cvr_ctx *ctx, cvr_fb *fb, cvr_raster **out)
     r->st_start = r->st_cur;
     r->ncpu = default_threads();
     r->qmax = queue_limit(r);
+    r->one_owner = owners(r) == 1;
+    r->now = aligned_alloc(_Alignof(cvr__job), sizeof *r->now);
+    if (!r->now) {
+        free(r);
+        return cvr__error(ctx, CVR_ERR_NOMEM, "raster: out of memory");
+    }
+    memset(r->now, 0, sizeof *r->now);
+    r->now->fb = fb;
+    r->now->t = 0;
+    r->now->nthreads = 1;
     *out = r;
     return CVR_OK;
 }
@@ -116,6 +131,7 @@ void cvr_raster_destroy(cvr_raster *r)
         free(r->ring[k].ops);
         free(r->ring[k].fcol);
     }
+    free(r->now);
     free(r);
 }
 
@@ -177,9 +193,24 @@ static cvr_status reserve(cvr_raster *r, cvr__op **op, float **fc)
     return CVR_OK;
 }
 
+/* P4: with one row owner (R4) and no pool threads running, triangles are drawn as they are
+ * submitted, by the caller, instead of being queued: the same setup, planes and drawing code
+ * in the same order (anything still queued, such as lines and points, is drawn first), so the
+ * same bytes and counters, without writing and reading each command through the queue. The
+ * counters of these draws are added at the next flush. Test switches that exercise the queue
+ * turn it off. */
+static int immediate(const cvr_raster *r)
+{
+    return r->one_owner && !r->pool_nt && !(r->debug & (CVR__DBG_FAIL_ALLOC | CVR__DBG_QUEUE_ALL));
+}
+
 static cvr_status push_state(cvr_raster *r, cvr__state st)
 {
     if (memcmp(&st, &r->st_cur, sizeof st) == 0) return CVR_OK;
+    if (r->n == 0 && immediate(r)) { /* P4: nothing queued: the state applies from here on */
+        r->st_cur = r->st_start = st;
+        return CVR_OK;
+    }
     cvr__op *op = NULL;
     float *fc = NULL;
     cvr_status s = reserve(r, &op, &fc);
@@ -254,6 +285,7 @@ cvr_status cvr_raster_threads(cvr_raster *r, int threads)
     }
     r->threads = threads;
     r->qmax = queue_limit(r);
+    r->one_owner = owners(r) == 1;
     return CVR_OK;
 }
 
@@ -359,10 +391,18 @@ static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1
     if (i1 - i0 + j1 - j0 <= 1 && !(r->debug & CVR__DBG_REF_SETUP) && !covers(X, Y, tl, i0, j0) &&
         !covers(X, Y, tl, i1, j1))
         return CVR_OK;
-    cvr__op *op = NULL;
-    float *fc = NULL;
-    cvr_status s = reserve(r, &op, &fc);
-    if (s != CVR_OK) return s;
+    cvr__op *op = NULL, local;
+    float *fc = NULL, lfc[12];
+    const int now = immediate(r);
+    if (now) { /* P4 */
+        if (r->n) draw_here(r);
+        memset(&local, 0, offsetof(cvr__op, a0f));
+        op = &local;
+        fc = r->fb->f32 ? lfc : NULL;
+    } else {
+        cvr_status s = reserve(r, &op, &fc);
+        if (s != CVR_OK) return s;
+    }
     op->kind = CVR__OP_TRI;
     op->exact = (uint8_t)(exact != 0);
     for (int i = 0; i < 3; i++) {
@@ -380,6 +420,13 @@ static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1
         memset(op->a0f, 0, sizeof op->a0f);
         memset(op->gxf, 0, sizeof op->gxf);
         memset(op->gyf, 0, sizeof op->gyf);
+    }
+    if (now) {
+        cvr__job *job = r->now;
+        job->debug = r->debug;
+        job->st = r->st_cur;
+        if (r->fb->u8) draw_tri_planes(job, op, fc); /* one owner: all rows are its own */
+        else cvr__draw_triangle(job, op, fc);
     }
     return CVR_OK;
 }
@@ -505,6 +552,14 @@ static int owns_rows(const cvr__job *job, int y0, int y1)
     return 0;
 }
 
+/* P3: the colour planes of a set-up triangle computed in place, then the triangle drawn. */
+static void draw_tri_planes(cvr__job *job, cvr__op *op, const float *fc)
+{
+    if (job->debug & CVR__DBG_REF_SETUP) cvr__tri_planes_ref(op);
+    else cvr__tri_planes(op);
+    cvr__draw_triangle(job, op, fc);
+}
+
 /* One owner's walk over a chunk in submission order (R4: it touches only its rows).
  * P3: the colour planes of a triangle (R6, a pure function of the queued setup) are computed
  * here, by each owner that draws some of its rows, into a private copy: that work is spread
@@ -522,9 +577,7 @@ static void run_job(cvr__job *job)
                 if (!owns_rows(job, op->by0, op->by1)) break;
                 cvr__op t;
                 memcpy(&t, op, offsetof(cvr__op, a0f));
-                if (job->debug & CVR__DBG_REF_SETUP) cvr__tri_planes_ref(&t);
-                else cvr__tri_planes(&t);
-                cvr__draw_triangle(job, &t, fc);
+                draw_tri_planes(job, &t, fc);
             } else {
                 cvr__draw_triangle(job, op, fc);
             }
@@ -745,6 +798,11 @@ static void finish_queue(cvr_raster *r)
         pool_collect(r);
     }
     draw_here(r);
+    cvr__job *job = r->now; /* P4 */
+    r->pending.fragments += job->fragments;
+    r->pending.lost += job->lost;
+    r->pending.saturated += job->saturated;
+    job->fragments = job->lost = job->saturated = 0;
 }
 
 cvr_status cvr_raster_flush(cvr_raster *r)

@@ -92,6 +92,7 @@ void cvr__tri_planes_scalar(cvr__op *op);
 #define CVR__DBG_REF_SETUP 16u  /* reference queue-time setup: cvr__tri_planes_ref, no tiny-triangle test */
 #define CVR__DBG_POOL_ALL 32u   /* raster.c P2: the pool draws all owners, the caller only queues */
 #define CVR__DBG_SCALAR_KERNEL 64u /* the scalar fast kernels instead of the SSE2 ones (R22) */
+#define CVR__DBG_QUEUE_ALL 128u    /* raster.c P4 off: one owner queues its triangles too */
 
 /* Per-thread work for one flush. */
 typedef struct cvr__job {

@@ -910,7 +910,7 @@ static void test_simd_kernels_equal_scalar(void **state)
         for (int ref = 0; ref < 3; ref++) {
             rig g;
             rig_open(&g, W, H, CVR_FB_U8, 1);
-            if (ref) cvr__raster_debug(g.r, ref == 1 ? CVR__DBG_SCALAR_KERNEL : CVR__DBG_REF_BLEND | CVR__DBG_REF_SPAN);
+            if (ref) cvr__raster_debug(g.r, ref == 1 ? CVR__DBG_SCALAR_KERNEL : CVR__DBG_REF_BLEND | CVR__DBG_REF_SPAN | CVR__DBG_QUEUE_ALL);
             cvr_fb_clear(g.fb, 0.5f, 0.25f, 0.75f, 0.0f);
             cvr_raster_blend(g.r, (cvr_blend_factor)modes[m][0], (cvr_blend_factor)modes[m][1]);
             cvr_raster_product_rule(g.r, (cvr_product_rule)modes[m][2]);
@@ -981,7 +981,7 @@ static void test_fast_traversal_equals_reference(void **state)
                 for (int ref = 0; ref < 3; ref++) { /* fast, reference, the non-SSE2 paths (R7c, R22) */
                     rig g;
                     rig_open(&g, W, H, modes[m], th[t]);
-                    if (ref) cvr__raster_debug(g.r, ref == 1 ? CVR__DBG_REF_SPAN | CVR__DBG_REF_SETUP : CVR__DBG_SCALAR_KERNEL);
+                    if (ref) cvr__raster_debug(g.r, ref == 1 ? CVR__DBG_REF_SPAN | CVR__DBG_REF_SETUP | CVR__DBG_QUEUE_ALL : CVR__DBG_SCALAR_KERNEL);
                     cvr_fb_clear(g.fb, 0.2f, 0.1f, 0.7f, 0.0f);
                     draw_scene(&g, 300 + seed + 7u * (unsigned)m, seed == 2);
                     assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
