@@ -10,6 +10,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#if defined(__SSE2__) && defined(__x86_64__)
+#include <emmintrin.h>
+#endif
 
 #define MAX_THREADS 256
 
@@ -304,10 +307,24 @@ static float clamp01(float c) { return c < 0.0f ? 0.0f : (c > 1.0f ? 1.0f : c); 
 
 static ALWAYS_INLINE void vertex_colour(const cvr_vertex *v, uint8_t c8[4], float *cf)
 {
+#if defined(__SSE2__) && defined(__x86_64__)
+    /* R5 on SSE2, the same double operations per channel: clamp (max(c, 0) gives 0 for NaN, as
+     * cvr__quant8), times 255, plus 1/2 (both exact), truncated (non-negative: floor) */
+    const __m128 c4 = _mm_set_ps(v->a, v->b, v->g, v->r);
+    const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0), k255 = _mm_set1_pd(255.0), half = _mm_set1_pd(0.5);
+    __m128d lo = _mm_min_pd(_mm_max_pd(_mm_cvtps_pd(c4), zero), one);
+    __m128d hi = _mm_min_pd(_mm_max_pd(_mm_cvtps_pd(_mm_movehl_ps(c4, c4)), zero), one);
+    __m128i q = _mm_unpacklo_epi64(_mm_cvttpd_epi32(_mm_add_pd(_mm_mul_pd(lo, k255), half)),
+                                   _mm_cvttpd_epi32(_mm_add_pd(_mm_mul_pd(hi, k255), half)));
+    q = _mm_packus_epi16(_mm_packs_epi32(q, q), q);
+    uint32_t u = (uint32_t)_mm_cvtsi128_si32(q);
+    memcpy(c8, &u, 4);
+#else
     c8[0] = cvr__quant8(v->r);
     c8[1] = cvr__quant8(v->g);
     c8[2] = cvr__quant8(v->b);
     c8[3] = cvr__quant8(v->a);
+#endif
     if (cf) {
         cf[0] = clamp01(v->r);
         cf[1] = clamp01(v->g);
