@@ -555,18 +555,14 @@ static ALWAYS_INLINE __m128i sse2_count(__m128i s, __m128i d, __m128i n, const i
     return _mm_andnot_si128(_mm_srli_si128(all, 8), all);        /* [T0 & !U0, T1 & !U1, ..] */
 }
 
-static ALWAYS_INLINE void cvr__span_sse2(uint8_t *p, int len, uint64_t rb, uint64_t ga, const uint32_t step4[4],
-                                         const int kernel, uint64_t *lost, uint64_t *sat)
+/* The span's pixel pairs and its last odd pixel from the accumulators acc0 at its first pixel;
+ * returns the counted pixels (minus, 32-bit lanes 0 and 1). */
+static ALWAYS_INLINE __m128i span_pairs(uint8_t *p, int len, __m128i acc0, const __m128i st, const __m128i st2,
+                                        const int kernel)
 {
     const __m128i m8 = _mm_set1_epi32(0xFF), z = _mm_setzero_si128();
-    /* [R, B, 0, 0] and [G, A, 0, 0] interleaved: [R, G, B, A] */
-    __m128i acc0 = _mm_unpacklo_epi32(_mm_cvtsi64_si128((long long)rb), _mm_cvtsi64_si128((long long)ga));
-    /* the true per-channel steps: the packed words' upper halves carry a borrow from the lower
-     * lane when its step is negative, which the 64-bit addition gives back as a carry */
-    const __m128i st = _mm_loadu_si128((const __m128i *)(const void *)step4);
     __m128i acc1 = _mm_add_epi32(acc0, st);
-    const __m128i st2 = _mm_add_epi32(st, st);
-    __m128i cnt = z; /* 32-bit lanes 0, 1: minus the counted pixels */
+    __m128i cnt = z;
     int k = 0;
     for (; k + 2 <= len; k += 2, p += 8) {
         __m128i s = _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(acc0, 22), m8),
@@ -588,8 +584,25 @@ static ALWAYS_INLINE void cvr__span_sse2(uint8_t *p, int len, uint64_t rb, uint6
         memcpy(p, &u, 4);
         cnt = _mm_add_epi32(cnt, sse2_count(s, d, n, kernel));
     }
-    uint64_t c = (uint64_t)(-(int64_t)(int32_t)_mm_cvtsi128_si32(cnt)) +
-                 (uint64_t)(-(int64_t)(int32_t)_mm_cvtsi128_si32(_mm_srli_si128(cnt, 4)));
+    return cnt;
+}
+
+/* minus the sum of 32-bit lanes 0 and 1 */
+static ALWAYS_INLINE uint64_t count01(__m128i cnt)
+{
+    return (uint64_t)(-(int64_t)(int32_t)_mm_cvtsi128_si32(cnt)) +
+           (uint64_t)(-(int64_t)(int32_t)_mm_cvtsi128_si32(_mm_srli_si128(cnt, 4)));
+}
+
+static ALWAYS_INLINE void cvr__span_sse2(uint8_t *p, int len, uint64_t rb, uint64_t ga, const uint32_t step4[4],
+                                         const int kernel, uint64_t *lost, uint64_t *sat)
+{
+    /* [R, B, 0, 0] and [G, A, 0, 0] interleaved: [R, G, B, A] */
+    __m128i acc0 = _mm_unpacklo_epi32(_mm_cvtsi64_si128((long long)rb), _mm_cvtsi64_si128((long long)ga));
+    /* the true per-channel steps: the packed words' upper halves carry a borrow from the lower
+     * lane when its step is negative, which the 64-bit addition gives back as a carry */
+    const __m128i st = _mm_loadu_si128((const __m128i *)(const void *)step4);
+    uint64_t c = count01(span_pairs(p, len, acc0, st, _mm_add_epi32(st, st), kernel));
     if (kernel == K_ONE_ONE) *sat += c;
     else *lost += c;
 }
@@ -772,6 +785,78 @@ static ALWAYS_INLINE void tri_rows_mask(cvr__job *job, const tri_setup *S, const
     job->lost += lost;
     job->saturated += sat;
 }
+
+/* R7d with a fast kernel (R18) and conditioned planes: the same rows, spans, start values
+ * (R6: A0 + 256 + i Gx + dj Gy in 32.32, exact mod 2^64, shifted to 10.22) and kernels, with
+ * the row values and counters kept in vector registers across the rows. */
+static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const tri_setup *S, const int kernel, const int NV)
+{
+    cvr_fb *fb = job->fb;
+    const int n = job->nthreads, w = S->bx1 - S->bx0 + 1;
+    const unsigned wmask = (1u << w) - 1u; /* w <= 16 */
+    __m128i ey[3], ramp[3], ex4[3];
+    for (int k = 0; k < 3; k++) {
+        const __m128i x1 = _mm_set1_epi32((int)S->ex[k]); /* |ex| < 2^31 (mask_ok) */
+        ey[k] = _mm_set1_epi32((int)S->ey[k]);
+        ramp[k] = _mm_add_epi32(_mm_add_epi32(_mm_slli_si128(x1, 4), _mm_slli_si128(x1, 8)), _mm_slli_si128(x1, 12));
+        ex4[k] = _mm_slli_epi32(x1, 2);
+    }
+    const __m128i gx01 = _mm_set_epi64x(S->gxf[1], S->gxf[0]), gx23 = _mm_set_epi64x(S->gxf[3], S->gxf[2]);
+    const __m128i gx01h = _mm_srli_epi64(gx01, 32), gx23h = _mm_srli_epi64(gx23, 32);
+    const __m128i gy01 = _mm_set_epi64x(S->gyf[1], S->gyf[0]), gy23 = _mm_set_epi64x(S->gyf[3], S->gyf[2]);
+    const __m128i st = _mm_loadu_si128((const __m128i *)(const void *)S->step4), st2 = _mm_add_epi32(st, st);
+    const size_t pitch = 4 * (size_t)fb->w;
+    uint64_t frags = 0;
+    __m128i cnt = _mm_setzero_si128();
+    for (int jb = S->by0; jb <= S->by1;) {
+        int band = jb >> CVR__BAND_SHIFT;
+        int bend = n == 1 ? S->by1 : ((band + 1) << CVR__BAND_SHIFT) - 1;
+        if (bend > S->by1) bend = S->by1;
+        if (n == 1 || band % n == job->t) {
+            const int64_t dj = jb - S->by0;
+            __m128i e[3][4];
+            for (int k = 0; k < 3; k++) {
+                e[k][0] = _mm_add_epi32(_mm_set1_epi32((int)(S->e0[k] + dj * S->ey[k])), ramp[k]);
+                for (int v = 1; v < NV; v++) e[k][v] = _mm_add_epi32(e[k][v - 1], ex4[k]);
+            }
+            const uint64_t udj = (uint64_t)dj;
+            __m128i rv01 = _mm_set_epi64x((long long)((uint64_t)S->a0b[1] + udj * (uint64_t)S->gyf[1]),
+                                          (long long)((uint64_t)S->a0b[0] + udj * (uint64_t)S->gyf[0]));
+            __m128i rv23 = _mm_set_epi64x((long long)((uint64_t)S->a0b[3] + udj * (uint64_t)S->gyf[3]),
+                                          (long long)((uint64_t)S->a0b[2] + udj * (uint64_t)S->gyf[2]));
+            uint8_t *row = fb->u8 + (size_t)jb * pitch + 4 * (size_t)S->bx0;
+            for (int j = jb; j <= bend; j++, row += pitch) {
+                unsigned m = 0;
+                for (int v = 0; v < NV; v++) {
+                    __m128i o = _mm_or_si128(_mm_or_si128(e[0][v], e[1][v]), e[2][v]);
+                    m |= (unsigned)_mm_movemask_ps(_mm_castsi128_ps(o)) << (4 * v);
+                    for (int k = 0; k < 3; k++) e[k][v] = _mm_add_epi32(e[k][v], ey[k]);
+                }
+                const unsigned cov = ~m & wmask;
+                if (cov) {
+                    const int first = ctz64(cov), len = ctz64(~(uint64_t)(cov >> first));
+                    /* R6: (row value + first Gx) >> 10 per channel, Gx = hi 2^32 + lo (mod 2^64) */
+                    const __m128i di = _mm_set1_epi64x(first);
+                    __m128i t01 = _mm_add_epi64(_mm_add_epi64(rv01, _mm_mul_epu32(gx01, di)),
+                                                _mm_slli_epi64(_mm_mul_epu32(gx01h, di), 32));
+                    __m128i t23 = _mm_add_epi64(_mm_add_epi64(rv23, _mm_mul_epu32(gx23, di)),
+                                                _mm_slli_epi64(_mm_mul_epu32(gx23h, di), 32));
+                    t01 = _mm_shuffle_epi32(_mm_srli_epi64(t01, 10), 0x08); /* [l0, l1, ., .] */
+                    t23 = _mm_shuffle_epi32(_mm_srli_epi64(t23, 10), 0x08); /* [l2, l3, ., .] */
+                    frags += (uint64_t)len;
+                    cnt = _mm_add_epi32(cnt, span_pairs(row + 4 * first, len, _mm_unpacklo_epi64(t01, t23), st, st2,
+                                                        kernel));
+                }
+                rv01 = _mm_add_epi64(rv01, gy01);
+                rv23 = _mm_add_epi64(rv23, gy23);
+            }
+        }
+        jb = bend + 1;
+    }
+    job->fragments += frags;
+    if (kernel == K_ONE_ONE) job->saturated += count01(cnt);
+    else job->lost += count01(cnt);
+}
 #endif
 
 
@@ -866,6 +951,22 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
     /* R7c: boxes up to 4 pixels wide are traversed by testing their pixels (R7b: no divisions
      * to set up); wider ones by the span walker. Both give the same pixels. */
 #if defined(__SSE2__) && defined(__x86_64__)
+    if (!(job->debug & (CVR__DBG_REF_SPAN | CVR__DBG_SCALAR_KERNEL)) && kernel != K_GENERAL && S.conditioned &&
+        mask_ok(&S)) {
+        const int nv = S.bx1 - S.bx0 < 4 ? 1 : (S.bx1 - S.bx0 < 8 ? 2 : 4);
+#define FASTROWS(k)                                                                                                    \
+    case 3 * (k) + 0: tri_rows_fast(job, &S, k, 1); break;                                                            \
+    case 3 * (k) + 1: tri_rows_fast(job, &S, k, 2); break;                                                            \
+    case 3 * (k) + 2: tri_rows_fast(job, &S, k, 4); break;
+        switch (3 * kernel + (nv == 1 ? 0 : (nv == 2 ? 1 : 2))) {
+            FASTROWS(K_SA_MSA_ROUND)
+            FASTROWS(K_SA_MSA_TRUNC)
+            FASTROWS(K_ONE_ONE)
+        default: break;
+        }
+#undef FASTROWS
+        return;
+    }
     if (!(job->debug & (CVR__DBG_REF_SPAN | CVR__DBG_SCALAR_KERNEL)) && mask_ok(&S)) {
         const int nv = S.bx1 - S.bx0 < 4 ? 1 : (S.bx1 - S.bx0 < 8 ? 2 : 4);
 #define MASKROWS(k)                                                                                                    \
