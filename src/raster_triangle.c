@@ -137,39 +137,61 @@ void cvr__tri_planes_ref(cvr__op *op)
  * 2-3 in two registers; IEEE double arithmetic is the same in a vector lane, and the build never
  * contracts a*b+c), so the same bits. A flat channel (R6e) goes through the same arithmetic:
  * its numerators are 0, so Gx = Gy = +0 (s > 0) and A0 = V_0 2^32 exactly. */
-static int tri_planes_sse2(cvr__op *op, const int64_t d1[4], const int64_t d2[4])
+static ALWAYS_INLINE __m128i u8x4_epi32(const uint8_t c[4])
+{
+    uint32_t u;
+    memcpy(&u, c, 4);
+    const __m128i z = _mm_setzero_si128();
+    return _mm_unpacklo_epi16(_mm_unpacklo_epi8(_mm_cvtsi32_si128((int)u), z), z);
+}
+
+/* floor(a + 1/2) of both lanes, as cvr__floor_i64 (|a| <= 2^59 + 1/2 when conditioned) */
+static ALWAYS_INLINE void round2(__m128d a, int64_t *lo, int64_t *hi, int64_t add)
+{
+    const __m128d t = _mm_add_pd(a, _mm_set1_pd(0.5));
+    *lo = cvr__floor_i64(_mm_cvtsd_f64(t)) + add;
+    *hi = cvr__floor_i64(_mm_cvtsd_f64(_mm_unpackhi_pd(t, t))) + add;
+}
+
+/* All four channels in two registers of two doubles. The numerators are formed in double:
+ * (V_1 - V_0) ex_1 + (V_2 - V_0) ex_2 with |V_k - V_0| <= 255 and |ex_k| < 2^30 (R3) is exact
+ * in double (products below 2^38), so it equals the reference's converted int64 sum (up to
+ * the sign of a zero, which no later operation turns into a different integer). A flat
+ * channel gets Gx = Gy = +-0 and A0 = V_0 2^32, as R6e writes it. Returns 0, writing nothing,
+ * when some channel is not conditioned. */
+static int tri_planes_sse2(cvr__op *op)
 {
     const int64_t X0 = op->x[0], X1 = op->x[1], X2 = op->x[2], Y0 = op->y[0], Y1 = op->y[1], Y2 = op->y[2];
     const int64_t a2 = (X1 - X0) * (Y2 - Y0) - (Y1 - Y0) * (X2 - X0);
-    const int64_t ex1 = Y2 - Y0, ex2 = Y0 - Y1, ey1 = X0 - X2, ey2 = X1 - X0;
+    const __m128d ex1 = _mm_set1_pd((double)(Y2 - Y0)), ex2 = _mm_set1_pd((double)(Y0 - Y1));
+    const __m128d ey1 = _mm_set1_pd((double)(X0 - X2)), ey2 = _mm_set1_pd((double)(X1 - X0));
     const __m128d s = _mm_set1_pd(FIX_ONE * CVR__SUBPIX / (double)a2);
     const __m128d dxp = _mm_set1_pd((double)((int64_t)op->bx0 * CVR__SUBPIX + CVR__HALF - X0) * (1.0 / CVR__SUBPIX));
     const __m128d dyp = _mm_set1_pd((double)((int64_t)op->by0 * CVR__SUBPIX + CVR__HALF - Y0) * (1.0 / CVR__SUBPIX));
     const __m128d w = _mm_set1_pd((double)(op->bx1 - op->bx0)), h = _mm_set1_pd((double)(op->by1 - op->by0));
     const __m128d lim = _mm_set1_pd(FIX_COND), absm = _mm_castsi128_pd(_mm_set1_epi64x(INT64_MAX));
+    const __m128d one32 = _mm_set1_pd(FIX_ONE);
+    const __m128i c0 = u8x4_epi32(op->c[0]), d1 = _mm_sub_epi32(u8x4_epi32(op->c[1]), c0);
+    const __m128i d2 = _mm_sub_epi32(u8x4_epi32(op->c[2]), c0);
     __m128d gx[2], gy[2], a0[2], ok = _mm_castsi128_pd(_mm_set1_epi32(-1));
-    for (int h2 = 0; h2 < 2; h2++) {
-        const int c = 2 * h2;
-        gx[h2] = _mm_mul_pd(_mm_set_pd((double)(d1[c + 1] * ex1 + d2[c + 1] * ex2), (double)(d1[c] * ex1 + d2[c] * ex2)), s);
-        gy[h2] = _mm_mul_pd(_mm_set_pd((double)(d1[c + 1] * ey1 + d2[c + 1] * ey2), (double)(d1[c] * ey1 + d2[c] * ey2)), s);
-        __m128d tx = _mm_mul_pd(gx[h2], dxp), ty = _mm_mul_pd(gy[h2], dyp);
-        __m128d v0 = _mm_set_pd((double)op->c[0][c + 1], (double)op->c[0][c]);
-        a0[h2] = _mm_add_pd(_mm_add_pd(_mm_mul_pd(v0, _mm_set1_pd(FIX_ONE)), tx), ty);
-        __m128d m1 = _mm_add_pd(_mm_add_pd(_mm_and_pd(a0[h2], absm), _mm_mul_pd(_mm_and_pd(gx[h2], absm), w)),
-                                _mm_mul_pd(_mm_and_pd(gy[h2], absm), h));
-        __m128d m2 = _mm_add_pd(_mm_and_pd(tx, absm), _mm_and_pd(ty, absm));
+    for (int q = 0; q < 2; q++) { /* channels 2q, 2q + 1 */
+        const __m128d e1 = _mm_cvtepi32_pd(q ? _mm_srli_si128(d1, 8) : d1);
+        const __m128d e2 = _mm_cvtepi32_pd(q ? _mm_srli_si128(d2, 8) : d2);
+        const __m128d v0 = _mm_cvtepi32_pd(q ? _mm_srli_si128(c0, 8) : c0);
+        gx[q] = _mm_mul_pd(_mm_add_pd(_mm_mul_pd(e1, ex1), _mm_mul_pd(e2, ex2)), s);
+        gy[q] = _mm_mul_pd(_mm_add_pd(_mm_mul_pd(e1, ey1), _mm_mul_pd(e2, ey2)), s);
+        const __m128d tx = _mm_mul_pd(gx[q], dxp), ty = _mm_mul_pd(gy[q], dyp);
+        a0[q] = _mm_add_pd(_mm_add_pd(_mm_mul_pd(v0, one32), tx), ty);
+        const __m128d m1 = _mm_add_pd(_mm_add_pd(_mm_and_pd(a0[q], absm), _mm_mul_pd(_mm_and_pd(gx[q], absm), w)),
+                                      _mm_mul_pd(_mm_and_pd(gy[q], absm), h));
+        const __m128d m2 = _mm_add_pd(_mm_and_pd(tx, absm), _mm_and_pd(ty, absm));
         ok = _mm_and_pd(ok, _mm_and_pd(_mm_cmple_pd(m1, lim), _mm_cmple_pd(m2, lim)));
     }
     if (_mm_movemask_pd(ok) != 3) return 0; /* rare: the scalar code's unconditioned branch */
-    const __m128d half = _mm_set1_pd(0.5);
-    for (int h2 = 0; h2 < 2; h2++) {
-        const __m128d v[3] = {_mm_add_pd(a0[h2], half), _mm_add_pd(gx[h2], half), _mm_add_pd(gy[h2], half)};
-        int64_t *dst[3] = {op->a0f, op->gxf, op->gyf};
-        for (int q = 0; q < 3; q++) {
-            double lo = _mm_cvtsd_f64(v[q]), hi = _mm_cvtsd_f64(_mm_unpackhi_pd(v[q], v[q]));
-            dst[q][2 * h2] = cvr__floor_i64(lo) + (q == 0 ? FIX_HALF : 0);
-            dst[q][2 * h2 + 1] = cvr__floor_i64(hi) + (q == 0 ? FIX_HALF : 0);
-        }
+    for (int q = 0; q < 2; q++) {
+        round2(a0[q], &op->a0f[2 * q], &op->a0f[2 * q + 1], FIX_HALF);
+        round2(gx[q], &op->gxf[2 * q], &op->gxf[2 * q + 1], 0);
+        round2(gy[q], &op->gyf[2 * q], &op->gyf[2 * q + 1], 0);
     }
     op->conditioned = 1;
     return 1;
@@ -222,6 +244,9 @@ static void tri_planes_scalar(cvr__op *op, const int64_t d1[4], const int64_t d2
  * channels' conditioning decides alone (a flat channel never fails it). */
 static void tri_planes(cvr__op *op, int simd)
 {
+#if defined(__SSE2__) && defined(__x86_64__)
+    if (simd && tri_planes_sse2(op)) return;
+#endif
     int64_t d1[4], d2[4];
     unsigned live = 0;
     for (int c = 0; c < 4; c++) {
@@ -235,9 +260,6 @@ static void tri_planes(cvr__op *op, int simd)
     }
     op->conditioned = 1;
     if (!live) return;
-#if defined(__SSE2__) && defined(__x86_64__)
-    if (simd && tri_planes_sse2(op, d1, d2)) return;
-#endif
     (void)simd;
     tri_planes_scalar(op, d1, d2, live);
 }
