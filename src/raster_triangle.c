@@ -342,7 +342,8 @@ static void span_walker(tri_setup *S)
     }
 }
 
-static void setup(const cvr__op *op, tri_setup *S, int need_bary)
+/* The box and the edge functions (R7, R8). */
+static ALWAYS_INLINE void setup_edges(const cvr__op *op, tri_setup *S)
 {
     S->bx0 = op->bx0;
     S->bx1 = op->bx1;
@@ -363,14 +364,26 @@ static void setup(const cvr__op *op, tri_setup *S, int need_bary)
     EDGE(1, 2, 0);
     EDGE(2, 0, 1);
 #undef EDGE
+}
+
+/* The colour planes' start values and steps (R6, R6c). */
+static ALWAYS_INLINE void setup_planes(const cvr__op *op, tri_setup *S)
+{
     const int64_t add = op->conditioned ? (int64_t)256 << 32 : 0;
     for (int c = 0; c < 4; c++) S->a0b[c] = op->a0f[c] + add; /* used only when conditioned */
     S->gxf = op->gxf;
     S->gyf = op->gyf;
-    S->step_rb = step22(op->gxf[0]) + (step22(op->gxf[2]) << 32);
-    S->step_ga = step22(op->gxf[1]) + (step22(op->gxf[3]) << 32);
     for (int c = 0; c < 4; c++) S->step4[c] = (uint32_t)step22(op->gxf[c]);
     S->conditioned = op->conditioned;
+}
+
+/* The rest of the setup for the general traversals and kernels. */
+static void setup(const cvr__op *op, tri_setup *S, int need_bary)
+{
+    const int64_t X[3] = {op->x[0], op->x[1], op->x[2]}, Y[3] = {op->y[0], op->y[1], op->y[2]};
+    setup_planes(op, S);
+    S->step_rb = step22(op->gxf[0]) + (step22(op->gxf[2]) << 32);
+    S->step_ga = step22(op->gxf[1]) + (step22(op->gxf[3]) << 32);
     S->inv_a2 = 0.0;
     if (!need_bary && S->conditioned) return;
     int64_t a2 = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
@@ -957,10 +970,7 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
     if (!owns_any(job, op->by0, op->by1)) return;
     tri_setup S;
     cvr_fb *fb = job->fb;
-    setup(op, &S, fb->f32 != NULL || (job->debug & CVR__DBG_SPAN_EVAL));
-    if (job->debug & CVR__DBG_SPAN_EVAL) S.conditioned = 0;
-    S.exact = op->exact && fb->f32 && fcol; /* R21 */
-    S.escale = (double)job->st.escale;
+    setup_edges(op, &S);
     int kernel = K_GENERAL;
     /* R18: the specialised kernels are used only where they are bit-equal to the reference
      * (8-bit buffer only, no dithering): (SA, MSA) with either product rule, (ONE, ONE). */
@@ -973,8 +983,9 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
     /* R7c: boxes up to 4 pixels wide are traversed by testing their pixels (R7b: no divisions
      * to set up); wider ones by the span walker. Both give the same pixels. */
 #if defined(__SSE2__) && defined(__x86_64__)
-    if (!(job->debug & (CVR__DBG_REF_SPAN | CVR__DBG_SCALAR_KERNEL)) && kernel != K_GENERAL && S.conditioned &&
-        mask_ok(&S)) {
+    if (!(job->debug & (CVR__DBG_REF_SPAN | CVR__DBG_SCALAR_KERNEL | CVR__DBG_SPAN_EVAL)) && kernel != K_GENERAL &&
+        op->conditioned && mask_ok(&S)) {
+        setup_planes(op, &S);
         const int nv = S.bx1 - S.bx0 < 4 ? 1 : (S.bx1 - S.bx0 < 8 ? 2 : 4);
 #define FASTROWS(k)                                                                                                    \
     case 3 * (k) + 0: tri_rows_fast(job, &S, k, 1); break;                                                            \
@@ -989,6 +1000,12 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
 #undef FASTROWS
         return;
     }
+#endif
+    setup(op, &S, fb->f32 != NULL || (job->debug & CVR__DBG_SPAN_EVAL));
+    if (job->debug & CVR__DBG_SPAN_EVAL) S.conditioned = 0;
+    S.exact = op->exact && fb->f32 && fcol; /* R21 */
+    S.escale = (double)job->st.escale;
+#if defined(__SSE2__) && defined(__x86_64__)
     if (!(job->debug & (CVR__DBG_REF_SPAN | CVR__DBG_SCALAR_KERNEL)) && mask_ok(&S)) {
         const int nv = S.bx1 - S.bx0 < 4 ? 1 : (S.bx1 - S.bx0 < 8 ? 2 : 4);
 #define MASKROWS(k)                                                                                                    \
