@@ -2,15 +2,17 @@
 # determinism.sh — builds cvr with gcc and clang at -O0 and -O3 side by side and checks that
 # the same inputs give the same bytes: a raster scene (data/scenes/pipeline.txt), renders of
 # synthetic grids with every method, and the blunt fin when the NASA files are present.
-# Also compares 1 thread against 2. Exit status 0 when all outputs are identical.
+# Also compares 1 thread against 2, and the SSE2 kernels against the portable C paths (a gcc
+# build with __SSE2__ undefined). Exit status 0 when all outputs are identical.
 set -eu
 cd "$(dirname "$0")/.."
 OUT=build-determinism/out
 rm -rf "$OUT"; mkdir -p "$OUT"
-configs="gcc:-O0 gcc:-O3 clang:-O0 clang:-O3"
+# '+' separates options within one configuration
+configs="gcc:-O0 gcc:-O3 clang:-O0 clang:-O3 gcc:-O2+-U__SSE2__"
 for c in $configs; do
     cc=${c%%:*}; opt=${c#*:}
-    make -s CC="$cc" OPT="$opt" BUILD="build-determinism/$cc$opt" build-determinism/$cc$opt/cvr >/dev/null
+    make -s CC="$cc" OPT="$(echo "$opt" | tr '+' ' ')" BUILD="build-determinism/$cc$opt" build-determinism/$cc$opt/cvr >/dev/null
 done
 DATA=${CVR_DATA:-../shared/data}
 methods=$(build-determinism/gcc-O0/cvr help render | sed -n 's/.*--method \([a-z|-]*\).*/\1/p' | head -1 | tr '|' ' ')
@@ -47,5 +49,5 @@ echo "$jobs" | while IFS= read -r job; do
             fi
         done
     done
-    echo "identical x8 (gcc/clang, -O0/-O3, 1/2 threads): $job"
+    echo "identical x10 (gcc/clang, -O0/-O3, SSE2/portable, 1/2 threads): $job"
 done
