@@ -296,6 +296,14 @@ cvr_status cvr_raster_threads(cvr_raster *r, int threads)
  * the coordinate test also rejects NaN and infinities; a colour is finite iff c - c == 0. */
 static ALWAYS_INLINE int vertex_ok(const cvr_vertex *v)
 {
+#if defined(__SSE2__) && defined(__x86_64__)
+    /* the same tests in float lanes (2^20 is a float; a float compares with it as its double) */
+    const __m128 c = _mm_loadu_ps(&v->r), xy = _mm_castsi128_ps(_mm_loadl_epi64((const __m128i *)(const void *)v));
+    const int fin = _mm_movemask_ps(_mm_cmpeq_ps(_mm_sub_ps(c, c), _mm_setzero_ps()));
+    const __m128 axy = _mm_andnot_ps(_mm_set1_ps(-0.0f), xy);
+    const int in = _mm_movemask_ps(_mm_cmple_ps(axy, _mm_set1_ps((float)CVR__COORD_MAX)));
+    return fin == 0xF && (in & 3) == 3;
+#endif
     float cz = (v->r - v->r) + (v->g - v->g) + (v->b - v->b) + (v->a - v->a); /* NaN unless all finite */
     return fabs((double)v->x) <= CVR__COORD_MAX && fabs((double)v->y) <= CVR__COORD_MAX && cz == 0.0f;
 }
@@ -343,8 +351,21 @@ typedef struct pvert {
 
 static ALWAYS_INLINE void prepare(const cvr_raster *r, const cvr_vertex *v, pvert *p)
 {
+#if defined(__SSE2__) && defined(__x86_64__)
+    /* R2 for x and y in two double lanes: t = v 256 + 1/2, floor(t) = trunc(t) - (trunc(t) > t)
+     * (|t| < 2^29: int32) */
+    const __m128d t = _mm_add_pd(_mm_mul_pd(_mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64((const __m128i *)(const void *)v))),
+                                            _mm_set1_pd(CVR__SUBPIX)),
+                                 _mm_set1_pd(0.5));
+    const __m128i i = _mm_cvttpd_epi32(t);
+    const __m128i over = _mm_shuffle_epi32(_mm_castpd_si128(_mm_cmpgt_pd(_mm_cvtepi32_pd(i), t)), 0x08);
+    const __m128i xy = _mm_add_epi32(i, over); /* adds -1 where trunc(t) > t */
+    p->x = _mm_cvtsi128_si32(xy);
+    p->y = _mm_cvtsi128_si32(_mm_srli_si128(xy, 4));
+#else
     p->x = snap(v->x);
     p->y = snap(v->y);
+#endif
     vertex_colour(v, p->c, r->fb->f32 ? p->cf : NULL);
 }
 
