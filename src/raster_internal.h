@@ -216,4 +216,59 @@ static inline uint64_t cvr__blend_one_one(uint64_t s, uint64_t d, int *sat)
     return (v | ((over >> 8) * 0xFFu)) & CVR__LANES_LO;
 }
 
+/* The fragment kernels of the triangle traversal (raster_triangle.c, R18). */
+enum { CVR__K_GENERAL = 0, CVR__K_SA_MSA_ROUND, CVR__K_SA_MSA_TRUNC, CVR__K_ONE_ONE };
+
+#if defined(__SSE2__) && defined(__x86_64__)
+#include <emmintrin.h>
+/* R22: the fast kernels (R18) on SSE2, two pixels per step, bit-equal to the scalar kernels
+ * (integer arithmetic only; tests/test_blend.c checks these two primitives exhaustively,
+ * tests/test_raster.c the spans byte for byte and counter for counter, CVR__DBG_SCALAR_KERNEL). The accumulators are the same 10.22 lanes (R6c) in the
+ * order R, G, B, A, one 32-bit lane per channel, stepped modulo 2^32 exactly as the packed
+ * 64-bit words are; the fragment value is (lane >> 22) & 255 (R6d). In 16-bit lanes:
+ * (SA, MSA) ROUND: round(x f / 255) = (t + (t >> 8)) >> 8 = (257 t) >> 16, t = x f + 128 <= 65153
+ * (R12);
+ * TRUNC: (x (f + 1)) >> 8 <= 255 (R13); the two products sum to at most 255 (R14).
+ * (ONE, ONE): s + d <= 510, clamped to 255 by the unsigned saturating pack (R11).
+ * R16 lost: n == d in all four channels while a != 0 and s != d somewhere; a pixel counts as
+ * not lost when every lane has s == d or a == 0 (a is the same in all of a pixel's lanes). */
+static inline __m128i cvr__sse2_blend(__m128i s, __m128i d, const int kernel)
+{
+    if (kernel == CVR__K_ONE_ONE) return _mm_add_epi16(s, d);
+    const __m128i a = _mm_shufflehi_epi16(_mm_shufflelo_epi16(s, 0xFF), 0xFF);
+    const __m128i c255 = _mm_set1_epi16(255);
+    if (kernel == CVR__K_SA_MSA_TRUNC) {
+        const __m128i one = _mm_set1_epi16(1);
+        __m128i u1 = _mm_srli_epi16(_mm_mullo_epi16(s, _mm_add_epi16(a, one)), 8);
+        __m128i u2 = _mm_srli_epi16(_mm_mullo_epi16(d, _mm_sub_epi16(_mm_set1_epi16(256), a)), 8);
+        return _mm_add_epi16(u1, u2);
+    }
+    /* (t + (t >> 8)) >> 8 = (257 t) >> 16 for 0 <= t < 65536: with t = 256 q + r, both are
+     * floor(q + (q + r) / 256 + e) with e = 0 or r / 65536 < 1/256, and 256 (q + r) + r never
+     * reaches the next multiple of 65536 */
+    const __m128i c128 = _mm_set1_epi16(128), c257 = _mm_set1_epi16(257);
+    __m128i t1 = _mm_mulhi_epu16(_mm_add_epi16(_mm_mullo_epi16(s, a), c128), c257);
+    __m128i t2 = _mm_mulhi_epu16(_mm_add_epi16(_mm_mullo_epi16(d, _mm_sub_epi16(c255, a)), c128), c257);
+    return _mm_add_epi16(t1, t2);
+}
+
+/* Per-pixel outcome masks of a pixel pair in 32-bit lanes 0 and 1: lost (SA, MSA) or
+ * saturated (ONE, ONE), all-ones for a counted pixel. s, d, n: 16-bit lanes; n unclamped. */
+static inline __m128i cvr__sse2_count(__m128i s, __m128i d, __m128i n, const int kernel)
+{
+    const __m128i z = _mm_setzero_si128(), ones = _mm_set1_epi32(-1);
+    if (kernel == CVR__K_ONE_ONE) { /* saturated: some lane above 255 */
+        __m128i over = _mm_cmpgt_epi16(n, _mm_set1_epi16(255));
+        __m128i none = _mm_cmpeq_epi32(_mm_packs_epi16(over, z), z);
+        return _mm_andnot_si128(none, ones);
+    }
+    const __m128i a = _mm_shufflehi_epi16(_mm_shufflelo_epi16(s, 0xFF), 0xFF);
+    __m128i t = _mm_cmpeq_epi16(n, d);
+    __m128i u = _mm_or_si128(_mm_cmpeq_epi16(s, d), _mm_cmpeq_epi16(a, z));
+    __m128i all = _mm_cmpeq_epi32(_mm_packs_epi16(t, u), ones); /* [T0, T1, U0, U1] */
+    return _mm_andnot_si128(_mm_srli_si128(all, 8), all);        /* [T0 & !U0, T1 & !U1, ..] */
+}
+
+#endif
+
 #endif

@@ -7,9 +7,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#if defined(__SSE2__) && defined(__x86_64__)
-#include <emmintrin.h>
-#endif
 
 #if defined(__GNUC__)
 #define ALWAYS_INLINE __attribute__((always_inline)) inline
@@ -485,7 +482,6 @@ static void frag_float(const tri_setup *S, const float *fcol, const int64_t e[3]
     }
 }
 
-enum { K_GENERAL = 0, K_SA_MSA_ROUND, K_SA_MSA_TRUNC, K_ONE_ONE };
 
 static ALWAYS_INLINE int ctz64(uint64_t m) /* m != 0 */
 {
@@ -544,52 +540,6 @@ static ALWAYS_INLINE int row_span(const tri_setup *S, const int64_t e[3], int *x
 }
 
 #if defined(__SSE2__) && defined(__x86_64__)
-/* R22: the fast kernels (R18) on SSE2, two pixels per step, bit-equal to the scalar kernels
- * below (integer arithmetic only; tests/test_raster.c compares them byte for byte and counter
- * for counter, CVR__DBG_SCALAR_KERNEL). The accumulators are the same 10.22 lanes (R6c) in the
- * order R, G, B, A, one 32-bit lane per channel, stepped modulo 2^32 exactly as the packed
- * 64-bit words are; the fragment value is (lane >> 22) & 255 (R6d). In 16-bit lanes:
- * (SA, MSA) ROUND: round(x f / 255) = (t + (t >> 8)) >> 8, t = x f + 128 <= 65153 (R12);
- * TRUNC: (x (f + 1)) >> 8 <= 255 (R13); the two products sum to at most 255 (R14).
- * (ONE, ONE): s + d <= 510, clamped to 255 by the unsigned saturating pack (R11).
- * R16 lost: n == d in all four channels while a != 0 and s != d somewhere; a pixel counts as
- * not lost when every lane has s == d or a == 0 (a is the same in all of a pixel's lanes). */
-static ALWAYS_INLINE __m128i sse2_blend(__m128i s, __m128i d, const int kernel)
-{
-    if (kernel == K_ONE_ONE) return _mm_add_epi16(s, d);
-    const __m128i a = _mm_shufflehi_epi16(_mm_shufflelo_epi16(s, 0xFF), 0xFF);
-    const __m128i c255 = _mm_set1_epi16(255);
-    if (kernel == K_SA_MSA_TRUNC) {
-        const __m128i one = _mm_set1_epi16(1);
-        __m128i u1 = _mm_srli_epi16(_mm_mullo_epi16(s, _mm_add_epi16(a, one)), 8);
-        __m128i u2 = _mm_srli_epi16(_mm_mullo_epi16(d, _mm_sub_epi16(_mm_set1_epi16(256), a)), 8);
-        return _mm_add_epi16(u1, u2);
-    }
-    const __m128i c128 = _mm_set1_epi16(128);
-    __m128i t1 = _mm_add_epi16(_mm_mullo_epi16(s, a), c128);
-    __m128i t2 = _mm_add_epi16(_mm_mullo_epi16(d, _mm_sub_epi16(c255, a)), c128);
-    t1 = _mm_srli_epi16(_mm_add_epi16(t1, _mm_srli_epi16(t1, 8)), 8);
-    t2 = _mm_srli_epi16(_mm_add_epi16(t2, _mm_srli_epi16(t2, 8)), 8);
-    return _mm_add_epi16(t1, t2);
-}
-
-/* Per-pixel outcome masks of a pixel pair in 32-bit lanes 0 and 1: lost (SA, MSA) or
- * saturated (ONE, ONE), all-ones for a counted pixel. s, d, n: 16-bit lanes; n unclamped. */
-static ALWAYS_INLINE __m128i sse2_count(__m128i s, __m128i d, __m128i n, const int kernel)
-{
-    const __m128i z = _mm_setzero_si128(), ones = _mm_set1_epi32(-1);
-    if (kernel == K_ONE_ONE) { /* saturated: some lane above 255 */
-        __m128i over = _mm_cmpgt_epi16(n, _mm_set1_epi16(255));
-        __m128i none = _mm_cmpeq_epi32(_mm_packs_epi16(over, z), z);
-        return _mm_andnot_si128(none, ones);
-    }
-    const __m128i a = _mm_shufflehi_epi16(_mm_shufflelo_epi16(s, 0xFF), 0xFF);
-    __m128i t = _mm_cmpeq_epi16(n, d);
-    __m128i u = _mm_or_si128(_mm_cmpeq_epi16(s, d), _mm_cmpeq_epi16(a, z));
-    __m128i all = _mm_cmpeq_epi32(_mm_packs_epi16(t, u), ones); /* [T0, T1, U0, U1] */
-    return _mm_andnot_si128(_mm_srli_si128(all, 8), all);        /* [T0 & !U0, T1 & !U1, ..] */
-}
-
 /* The span's pixel pairs and its last odd pixel from the accumulators acc0 at its first pixel;
  * returns the counted pixels (minus, 32-bit lanes 0 and 1). */
 static ALWAYS_INLINE __m128i span_pairs(uint8_t *p, int len, __m128i acc0, const __m128i st, const __m128i st2,
@@ -605,19 +555,19 @@ static ALWAYS_INLINE __m128i span_pairs(uint8_t *p, int len, __m128i acc0, const
         acc0 = _mm_add_epi32(acc0, st2);
         acc1 = _mm_add_epi32(acc1, st2);
         __m128i d = _mm_unpacklo_epi8(_mm_loadl_epi64((const __m128i *)(const void *)p), z);
-        __m128i n = sse2_blend(s, d, kernel);
+        __m128i n = cvr__sse2_blend(s, d, kernel);
         _mm_storel_epi64((__m128i *)(void *)p, _mm_packus_epi16(n, n));
-        cnt = _mm_add_epi32(cnt, sse2_count(s, d, n, kernel));
+        cnt = _mm_add_epi32(cnt, cvr__sse2_count(s, d, n, kernel));
     }
     if (k < len) { /* the last pixel; pixel 1 of the pair is s = d = 0, never counted */
         __m128i s = _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(acc0, 22), m8), z);
         uint32_t u;
         memcpy(&u, p, 4);
         __m128i d = _mm_unpacklo_epi8(_mm_cvtsi32_si128((int)u), z);
-        __m128i n = sse2_blend(s, d, kernel);
+        __m128i n = cvr__sse2_blend(s, d, kernel);
         u = (uint32_t)_mm_cvtsi128_si32(_mm_packus_epi16(n, n));
         memcpy(p, &u, 4);
-        cnt = _mm_add_epi32(cnt, sse2_count(s, d, n, kernel));
+        cnt = _mm_add_epi32(cnt, cvr__sse2_count(s, d, n, kernel));
     }
     return cnt;
 }
@@ -638,7 +588,7 @@ static ALWAYS_INLINE void cvr__span_sse2(uint8_t *p, int len, uint64_t rb, uint6
      * lane when its step is negative, which the 64-bit addition gives back as a carry */
     const __m128i st = _mm_loadu_si128((const __m128i *)(const void *)step4);
     uint64_t c = count01(span_pairs(p, len, acc0, st, _mm_add_epi32(st, st), kernel));
-    if (kernel == K_ONE_ONE) *sat += c;
+    if (kernel == CVR__K_ONE_ONE) *sat += c;
     else *lost += c;
 }
 #endif
@@ -649,7 +599,7 @@ static ALWAYS_INLINE void tri_span(cvr__job *job, const tri_setup *S, const floa
                                    uint64_t *sat)
 {
     cvr_fb *fb = job->fb;
-    const int fast = kernel != K_GENERAL; /* R18: a fast kernel implies an 8-bit buffer alone */
+    const int fast = kernel != CVR__K_GENERAL; /* R18: a fast kernel implies an 8-bit buffer alone */
     int64_t es[3] = {0, 0, 0};
     if ((!fast && fb->f32) || !S->conditioned) { /* the edge functions at (x, j), exact integers */
         int64_t di = x - S->bx0, dj = j - S->by0;
@@ -659,7 +609,7 @@ static ALWAYS_INLINE void tri_span(cvr__job *job, const tri_setup *S, const floa
     if (fast || fb->u8) span_start(S, x, j, es, rowv, &rb, &ga);
     const uint64_t srb = S->step_rb, sga = S->step_ga;
     size_t pix = (size_t)j * (size_t)fb->w + (size_t)x;
-    if (kernel == K_GENERAL) { /* frag_general counts its fragments */
+    if (kernel == CVR__K_GENERAL) { /* frag_general counts its fragments */
         int dith = job->st.dither;
         for (int k = 0; k < len; k++) {
             uint64_t r = rb, g = ga;
@@ -695,13 +645,13 @@ static ALWAYS_INLINE void tri_span(cvr__job *job, const tri_setup *S, const floa
         uint64_t s4 = acc_lanes(rb, ga);
         uint64_t d4 = cvr__spread(p);
         uint64_t n4;
-        if (kernel == K_ONE_ONE) {
+        if (kernel == CVR__K_ONE_ONE) {
             int st;
             n4 = cvr__blend_one_one(s4, d4, &st);
             ss += (uint64_t)st;
             /* R16 for (ONE, ONE): both product rules are exact for factor one: never lost. */
         } else {
-            n4 = cvr__blend_sa_msa(s4, d4, kernel == K_SA_MSA_TRUNC ? CVR_PRODUCT_TRUNC : CVR_PRODUCT_ROUND);
+            n4 = cvr__blend_sa_msa(s4, d4, kernel == CVR__K_SA_MSA_TRUNC ? CVR_PRODUCT_TRUNC : CVR_PRODUCT_ROUND);
             /* R16 for (SA, MSA): the exact result differs from d iff a != 0 and s != d in
              * some channel. */
             ls += (uint64_t)((n4 == d4) & ((s4 >> 48) != 0) & (s4 != d4));
@@ -889,7 +839,7 @@ static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const tri_setup *S, const
         jb = bend + 1;
     }
     job->fragments += frags;
-    if (kernel == K_ONE_ONE) job->saturated += count01(cnt);
+    if (kernel == CVR__K_ONE_ONE) job->saturated += count01(cnt);
     else job->lost += count01(cnt);
 }
 #endif
@@ -971,19 +921,19 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
     tri_setup S;
     cvr_fb *fb = job->fb;
     setup_edges(op, &S);
-    int kernel = K_GENERAL;
+    int kernel = CVR__K_GENERAL;
     /* R18: the specialised kernels are used only where they are bit-equal to the reference
      * (8-bit buffer only, no dithering): (SA, MSA) with either product rule, (ONE, ONE). */
     if (fb->mode == CVR_FB_U8 && !job->st.dither && !(job->debug & CVR__DBG_REF_BLEND)) {
         if (job->st.sf == CVR_BF_SA && job->st.df == CVR_BF_MSA)
-            kernel = job->st.product == CVR_PRODUCT_TRUNC ? K_SA_MSA_TRUNC : K_SA_MSA_ROUND;
+            kernel = job->st.product == CVR_PRODUCT_TRUNC ? CVR__K_SA_MSA_TRUNC : CVR__K_SA_MSA_ROUND;
         else if (job->st.sf == CVR_BF_ONE && job->st.df == CVR_BF_ONE)
-            kernel = K_ONE_ONE;
+            kernel = CVR__K_ONE_ONE;
     }
     /* R7c: boxes up to 4 pixels wide are traversed by testing their pixels (R7b: no divisions
      * to set up); wider ones by the span walker. Both give the same pixels. */
 #if defined(__SSE2__) && defined(__x86_64__)
-    if (!(job->debug & (CVR__DBG_REF_SPAN | CVR__DBG_SCALAR_KERNEL | CVR__DBG_SPAN_EVAL)) && kernel != K_GENERAL &&
+    if (!(job->debug & (CVR__DBG_REF_SPAN | CVR__DBG_SCALAR_KERNEL | CVR__DBG_SPAN_EVAL)) && kernel != CVR__K_GENERAL &&
         op->conditioned && mask_ok(&S)) {
         setup_planes(op, &S);
         const int nv = S.bx1 - S.bx0 < 4 ? 1 : (S.bx1 - S.bx0 < 8 ? 2 : 4);
@@ -992,9 +942,9 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
     case 3 * (k) + 1: tri_rows_fast(job, &S, k, 2); break;                                                            \
     case 3 * (k) + 2: tri_rows_fast(job, &S, k, 4); break;
         switch (3 * kernel + (nv == 1 ? 0 : (nv == 2 ? 1 : 2))) {
-            FASTROWS(K_SA_MSA_ROUND)
-            FASTROWS(K_SA_MSA_TRUNC)
-            FASTROWS(K_ONE_ONE)
+            FASTROWS(CVR__K_SA_MSA_ROUND)
+            FASTROWS(CVR__K_SA_MSA_TRUNC)
+            FASTROWS(CVR__K_ONE_ONE)
         default: break;
         }
 #undef FASTROWS
@@ -1013,10 +963,10 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
     case 3 * (k) + 1: tri_rows_mask(job, &S, fcol, k, 2); break;                                                      \
     case 3 * (k) + 2: tri_rows_mask(job, &S, fcol, k, 4); break;
         switch (3 * kernel + (nv == 1 ? 0 : (nv == 2 ? 1 : 2))) {
-            MASKROWS(K_GENERAL)
-            MASKROWS(K_SA_MSA_ROUND)
-            MASKROWS(K_SA_MSA_TRUNC)
-            MASKROWS(K_ONE_ONE)
+            MASKROWS(CVR__K_GENERAL)
+            MASKROWS(CVR__K_SA_MSA_ROUND)
+            MASKROWS(CVR__K_SA_MSA_TRUNC)
+            MASKROWS(CVR__K_ONE_ONE)
         default: break;
         }
 #undef MASKROWS
@@ -1025,10 +975,10 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
 #endif
     if ((job->debug & CVR__DBG_REF_SPAN) || S.bx1 - S.bx0 < 4) {
         switch (kernel) {
-        case K_SA_MSA_ROUND: tri_rows_ref(job, &S, fcol, K_SA_MSA_ROUND); break;
-        case K_SA_MSA_TRUNC: tri_rows_ref(job, &S, fcol, K_SA_MSA_TRUNC); break;
-        case K_ONE_ONE: tri_rows_ref(job, &S, fcol, K_ONE_ONE); break;
-        default: tri_rows_ref(job, &S, fcol, K_GENERAL); break;
+        case CVR__K_SA_MSA_ROUND: tri_rows_ref(job, &S, fcol, CVR__K_SA_MSA_ROUND); break;
+        case CVR__K_SA_MSA_TRUNC: tri_rows_ref(job, &S, fcol, CVR__K_SA_MSA_TRUNC); break;
+        case CVR__K_ONE_ONE: tri_rows_ref(job, &S, fcol, CVR__K_ONE_ONE); break;
+        default: tri_rows_ref(job, &S, fcol, CVR__K_GENERAL); break;
         }
         return;
     }
@@ -1039,10 +989,10 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
     case 3 * (k) + SLOTS_LHH: tri_rows(job, &S, fcol, k, SLOTS_LHH); break;                                          \
     case 3 * (k) + SLOTS_LH: tri_rows(job, &S, fcol, k, SLOTS_LH); break;
     switch (3 * kernel + cfg) {
-        ROWS(K_GENERAL)
-        ROWS(K_SA_MSA_ROUND)
-        ROWS(K_SA_MSA_TRUNC)
-        ROWS(K_ONE_ONE)
+        ROWS(CVR__K_GENERAL)
+        ROWS(CVR__K_SA_MSA_ROUND)
+        ROWS(CVR__K_SA_MSA_TRUNC)
+        ROWS(CVR__K_ONE_ONE)
     default: break;
     }
 #undef ROWS

@@ -175,6 +175,62 @@ static void test_one_one_fast(void **state)
     assert_int_equal(sat, 1);
 }
 
+#if defined(__SSE2__) && defined(__x86_64__)
+/* R22: the SSE2 blend and counting primitives against the reference blend, exhaustively over
+ * source value x source alpha x destination (channel 0 of pixel 0; pixel 1 and the other
+ * channels carry other values), for (SA, MSA) with both rules and for (ONE, ONE). */
+static void test_sse2_primitives_exhaustive(void **state)
+{
+    (void)state;
+    static const int kernels[3] = {CVR__K_SA_MSA_ROUND, CVR__K_SA_MSA_TRUNC, CVR__K_ONE_ONE};
+    uint64_t counted = 0;
+    for (int kk = 0; kk < 3; kk++) {
+        const int kernel = kernels[kk];
+        const int rule = kernel == CVR__K_SA_MSA_TRUNC ? CVR_PRODUCT_TRUNC : CVR_PRODUCT_ROUND;
+        const int sf = kernel == CVR__K_ONE_ONE ? CVR_BF_ONE : CVR_BF_SA;
+        const int df = kernel == CVR__K_ONE_ONE ? CVR_BF_ONE : CVR_BF_MSA;
+        for (unsigned a = 0; a < 256; a++)
+            for (unsigned sv0 = 0; sv0 < 256; sv0++)
+                for (unsigned d0 = 0; d0 < 256; d0++) {
+                    const unsigned a1 = (a * 37u + sv0) & 255u;
+                    uint8_t sp[2][4] = {{(uint8_t)sv0, (uint8_t)(255 - sv0), (uint8_t)(d0 ^ 0x5A), (uint8_t)a},
+                                        {(uint8_t)(sv0 ^ d0), (uint8_t)d0, (uint8_t)sv0, (uint8_t)a1}};
+                    uint8_t dp[2][4] = {{(uint8_t)d0, (uint8_t)(d0 * 7), (uint8_t)(255 - d0), (uint8_t)(d0 ^ a)},
+                                        {(uint8_t)(d0 + sv0), (uint8_t)a, (uint8_t)(255 - a), (uint8_t)(sv0 * 3)}};
+                    if (d0 & 1) memcpy(dp[1], sp[1], 4); /* s == d: never lost */
+                    uint16_t s16[8], d16[8], n16[8];
+                    for (int k = 0; k < 8; k++) {
+                        s16[k] = sp[k / 4][k % 4];
+                        d16[k] = dp[k / 4][k % 4];
+                    }
+                    __m128i s = _mm_loadu_si128((const __m128i *)(const void *)s16);
+                    __m128i d = _mm_loadu_si128((const __m128i *)(const void *)d16);
+                    __m128i n = cvr__sse2_blend(s, d, kernel);
+                    __m128i c = cvr__sse2_count(s, d, n, kernel);
+                    _mm_storeu_si128((__m128i *)(void *)n16, n);
+                    int32_t cm[4];
+                    _mm_storeu_si128((__m128i *)(void *)cm, c);
+                    for (int px = 0; px < 2; px++) {
+                        uint8_t ref[4];
+                        unsigned fl = cvr__blend8_ref(sp[px], dp[px], sf, df, rule, ref);
+                        for (int ch = 0; ch < 4; ch++) {
+                            unsigned got = n16[4 * px + ch] > 255 ? 255 : n16[4 * px + ch];
+                            if (got != ref[ch])
+                                fail_msg("kernel %d a=%u s=%u d=%u px %d ch %d: %u != %u", kernel, a, sv0, d0, px, ch,
+                                         got, ref[ch]);
+                        }
+                        int want = kernel == CVR__K_ONE_ONE ? (fl & CVR__B_SAT) != 0
+                                                            : memcmp(ref, dp[px], 4) == 0 && (fl & CVR__B_EXACTCHG);
+                        if ((cm[px] != 0) != want) fail_msg("kernel %d count differs at a=%u s=%u d=%u px %d", kernel, a, sv0, d0, px);
+                        counted += (uint64_t)want;
+                    }
+                    if (kernel == CVR__K_ONE_ONE && a > 0) break; /* (ONE, ONE) has no alpha factor */
+                }
+    }
+    assert_true(counted > 100000);
+}
+#endif
+
 static void test_lanes_helpers(void **state)
 {
     (void)state;
@@ -227,6 +283,9 @@ int main(void)
         cmocka_unit_test(test_products_exhaustive), cmocka_unit_test(test_all_factor_pairs),
         cmocka_unit_test(test_sa_msa_exhaustive),   cmocka_unit_test(test_one_one_fast),
         cmocka_unit_test(test_lanes_helpers),       cmocka_unit_test(test_float_blend),
+#if defined(__SSE2__) && defined(__x86_64__)
+        cmocka_unit_test(test_sse2_primitives_exhaustive),
+#endif
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
