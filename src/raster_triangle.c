@@ -771,6 +771,44 @@ static ALWAYS_INLINE void tri_rows_mask(cvr__job *job, const tri_setup *S, const
     job->saturated += sat;
 }
 
+/* R6 in 64-bit lanes: the 10.22 start values (row value + di Gx) >> 10 per channel, row values
+ * rv01 = [R, G], rv23 = [B, A] (32.32 + 256, mod 2^64), Gx = hi 2^32 + lo; returns [R, G, B, A]. */
+typedef struct lean_planes {
+    __m128i gx01, gx01h, gx23, gx23h, gy01, gy23, st, st2;
+} lean_planes;
+
+static ALWAYS_INLINE lean_planes lean_setup(const tri_setup *S)
+{
+    lean_planes L;
+    L.gx01 = _mm_set_epi64x(S->gxf[1], S->gxf[0]);
+    L.gx23 = _mm_set_epi64x(S->gxf[3], S->gxf[2]);
+    L.gx01h = _mm_srli_epi64(L.gx01, 32);
+    L.gx23h = _mm_srli_epi64(L.gx23, 32);
+    L.gy01 = _mm_set_epi64x(S->gyf[1], S->gyf[0]);
+    L.gy23 = _mm_set_epi64x(S->gyf[3], S->gyf[2]);
+    L.st = _mm_loadu_si128((const __m128i *)(const void *)S->step4);
+    L.st2 = _mm_add_epi32(L.st, L.st);
+    return L;
+}
+
+/* the row values A0 + 256 + dj Gy of channels 2h, 2h + 1 */
+static ALWAYS_INLINE __m128i lean_row(const tri_setup *S, int64_t dj, int h)
+{
+    const uint64_t u = (uint64_t)dj;
+    return _mm_set_epi64x((long long)((uint64_t)S->a0b[2 * h + 1] + u * (uint64_t)S->gyf[2 * h + 1]),
+                          (long long)((uint64_t)S->a0b[2 * h] + u * (uint64_t)S->gyf[2 * h]));
+}
+
+static ALWAYS_INLINE __m128i lean_start(const lean_planes *L, __m128i rv01, __m128i rv23, int di)
+{
+    const __m128i d = _mm_set1_epi64x(di);
+    __m128i t01 = _mm_add_epi64(_mm_add_epi64(rv01, _mm_mul_epu32(L->gx01, d)), _mm_slli_epi64(_mm_mul_epu32(L->gx01h, d), 32));
+    __m128i t23 = _mm_add_epi64(_mm_add_epi64(rv23, _mm_mul_epu32(L->gx23, d)), _mm_slli_epi64(_mm_mul_epu32(L->gx23h, d), 32));
+    t01 = _mm_shuffle_epi32(_mm_srli_epi64(t01, 10), 0x08); /* [l0, l1, ., .] */
+    t23 = _mm_shuffle_epi32(_mm_srli_epi64(t23, 10), 0x08); /* [l2, l3, ., .] */
+    return _mm_unpacklo_epi64(t01, t23);
+}
+
 /* R7d with a fast kernel (R18) and conditioned planes: the same rows, spans, start values
  * (R6: A0 + 256 + i Gx + dj Gy in 32.32, exact mod 2^64, shifted to 10.22) and kernels, with
  * the row values and counters kept in vector registers across the rows. */
@@ -786,10 +824,7 @@ static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const tri_setup *S, const
         ramp[k] = _mm_add_epi32(_mm_add_epi32(_mm_slli_si128(x1, 4), _mm_slli_si128(x1, 8)), _mm_slli_si128(x1, 12));
         ex4[k] = _mm_slli_epi32(x1, 2);
     }
-    const __m128i gx01 = _mm_set_epi64x(S->gxf[1], S->gxf[0]), gx23 = _mm_set_epi64x(S->gxf[3], S->gxf[2]);
-    const __m128i gx01h = _mm_srli_epi64(gx01, 32), gx23h = _mm_srli_epi64(gx23, 32);
-    const __m128i gy01 = _mm_set_epi64x(S->gyf[1], S->gyf[0]), gy23 = _mm_set_epi64x(S->gyf[3], S->gyf[2]);
-    const __m128i st = _mm_loadu_si128((const __m128i *)(const void *)S->step4), st2 = _mm_add_epi32(st, st);
+    const lean_planes L = lean_setup(S);
     const size_t pitch = 4 * (size_t)fb->w;
     uint64_t frags = 0;
     __m128i cnt = _mm_setzero_si128();
@@ -804,11 +839,7 @@ static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const tri_setup *S, const
                 e[k][0] = _mm_add_epi32(_mm_set1_epi32((int)(S->e0[k] + dj * S->ey[k])), ramp[k]);
                 for (int v = 1; v < NV; v++) e[k][v] = _mm_add_epi32(e[k][v - 1], ex4[k]);
             }
-            const uint64_t udj = (uint64_t)dj;
-            __m128i rv01 = _mm_set_epi64x((long long)((uint64_t)S->a0b[1] + udj * (uint64_t)S->gyf[1]),
-                                          (long long)((uint64_t)S->a0b[0] + udj * (uint64_t)S->gyf[0]));
-            __m128i rv23 = _mm_set_epi64x((long long)((uint64_t)S->a0b[3] + udj * (uint64_t)S->gyf[3]),
-                                          (long long)((uint64_t)S->a0b[2] + udj * (uint64_t)S->gyf[2]));
+            __m128i rv01 = lean_row(S, dj, 0), rv23 = lean_row(S, dj, 1);
             uint8_t *row = fb->u8 + (size_t)jb * pitch + 4 * (size_t)S->bx0;
             for (int j = jb; j <= bend; j++, row += pitch) {
                 unsigned m = 0;
@@ -820,20 +851,12 @@ static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const tri_setup *S, const
                 const unsigned cov = ~m & wmask;
                 if (cov) {
                     const int first = ctz64(cov), len = ctz64(~(uint64_t)(cov >> first));
-                    /* R6: (row value + first Gx) >> 10 per channel, Gx = hi 2^32 + lo (mod 2^64) */
-                    const __m128i di = _mm_set1_epi64x(first);
-                    __m128i t01 = _mm_add_epi64(_mm_add_epi64(rv01, _mm_mul_epu32(gx01, di)),
-                                                _mm_slli_epi64(_mm_mul_epu32(gx01h, di), 32));
-                    __m128i t23 = _mm_add_epi64(_mm_add_epi64(rv23, _mm_mul_epu32(gx23, di)),
-                                                _mm_slli_epi64(_mm_mul_epu32(gx23h, di), 32));
-                    t01 = _mm_shuffle_epi32(_mm_srli_epi64(t01, 10), 0x08); /* [l0, l1, ., .] */
-                    t23 = _mm_shuffle_epi32(_mm_srli_epi64(t23, 10), 0x08); /* [l2, l3, ., .] */
                     frags += (uint64_t)len;
-                    cnt = _mm_add_epi32(cnt, span_pairs(row + 4 * first, len, _mm_unpacklo_epi64(t01, t23), st, st2,
-                                                        kernel));
+                    cnt = _mm_add_epi32(cnt, span_pairs(row + 4 * first, len, lean_start(&L, rv01, rv23, first), L.st,
+                                                        L.st2, kernel));
                 }
-                rv01 = _mm_add_epi64(rv01, gy01);
-                rv23 = _mm_add_epi64(rv23, gy23);
+                rv01 = _mm_add_epi64(rv01, L.gy01);
+                rv23 = _mm_add_epi64(rv23, L.gy23);
             }
         }
         jb = bend + 1;
@@ -850,10 +873,19 @@ static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const tri_setup *S, const
  * cfg names the slots in use: SLOTS_LLH (two lower bounds, one upper), SLOTS_LHH, SLOTS_LH. */
 enum { SLOTS_LLH = 0, SLOTS_LHH = 1, SLOTS_LH = 2 };
 static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const float *fcol, const int kernel,
-                                   const int cfg)
+                                   const int cfg, const int lean)
 {
     uint64_t frags = 0, lost = 0, sat = 0;
     const int n = job->nthreads;
+#if defined(__SSE2__) && defined(__x86_64__)
+    /* lean: a fast kernel with conditioned planes, row values and counters in vector registers
+     * (as tri_rows_fast) */
+    const lean_planes L = lean_setup(S);
+    const size_t pitch = 4 * (size_t)job->fb->w;
+    __m128i cnt = _mm_setzero_si128();
+#else
+    (void)lean;
+#endif
     const int64_t wmax = S->bx1 - S->bx0;
     const int use1 = cfg == SLOTS_LLH, use3 = cfg == SLOTS_LHH;
     for (int jb = S->jlo; jb <= S->jhi;) {
@@ -874,6 +906,10 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
                 gy[c] = (uint64_t)S->gyf[c];
                 rv[c] = (uint64_t)S->a0b[c] + (uint64_t)dj * gy[c];
             }
+#if defined(__SSE2__) && defined(__x86_64__)
+            __m128i rv01 = lean_row(S, dj, 0), rv23 = lean_row(S, dj, 1);
+            uint8_t *row = job->fb->u8 + (size_t)jb * pitch + 4 * (size_t)S->bx0;
+#endif
 #define SLOT_STEP(s)                                                                                                   \
     do {                                                                                                               \
         r##s += S->sr[s];                                                                                              \
@@ -885,10 +921,24 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
                 int64_t lo = use1 && q1 > q0 ? q1 : q0, hi = use3 && q3 < q2 ? q3 : q2;
                 lo = lo > 0 ? lo : 0;
                 hi = hi < wmax ? hi : wmax;
-                if (lo <= hi)
-                    tri_span(job, S, fcol, kernel, j, S->bx0 + (int)lo, (int)(hi - lo + 1), rv, &frags, &lost,
-                             &sat);
-                for (int c = 0; c < 4; c++) rv[c] += gy[c];
+#if defined(__SSE2__) && defined(__x86_64__)
+                if (lean) {
+                    if (lo <= hi) {
+                        frags += (uint64_t)(hi - lo + 1);
+                        cnt = _mm_add_epi32(cnt, span_pairs(row + 4 * lo, (int)(hi - lo + 1),
+                                                            lean_start(&L, rv01, rv23, (int)lo), L.st, L.st2, kernel));
+                    }
+                    rv01 = _mm_add_epi64(rv01, L.gy01);
+                    rv23 = _mm_add_epi64(rv23, L.gy23);
+                    row += pitch;
+                } else
+#endif
+                {
+                    if (lo <= hi)
+                        tri_span(job, S, fcol, kernel, j, S->bx0 + (int)lo, (int)(hi - lo + 1), rv, &frags, &lost,
+                                 &sat);
+                    for (int c = 0; c < 4; c++) rv[c] += gy[c];
+                }
                 SLOT_STEP(0);
                 SLOT_STEP(2);
                 if (use1) SLOT_STEP(1);
@@ -898,6 +948,12 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
         }
         jb = bend + 1;
     }
+#if defined(__SSE2__) && defined(__x86_64__)
+    if (lean) {
+        if (kernel == CVR__K_ONE_ONE) sat += count01(cnt);
+        else lost += count01(cnt);
+    }
+#endif
     job->fragments += frags;
     job->lost += lost;
     job->saturated += sat;
@@ -984,16 +1040,30 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
     }
     span_walker(&S);
     int cfg = S.d[1] != 1 ? SLOTS_LLH : (S.d[3] != 1 ? SLOTS_LHH : SLOTS_LH);
-#define ROWS(k)                                                                                                        \
-    case 3 * (k) + SLOTS_LLH: tri_rows(job, &S, fcol, k, SLOTS_LLH); break;                                          \
-    case 3 * (k) + SLOTS_LHH: tri_rows(job, &S, fcol, k, SLOTS_LHH); break;                                          \
-    case 3 * (k) + SLOTS_LH: tri_rows(job, &S, fcol, k, SLOTS_LH); break;
-    switch (3 * kernel + cfg) {
-        ROWS(CVR__K_GENERAL)
-        ROWS(CVR__K_SA_MSA_ROUND)
-        ROWS(CVR__K_SA_MSA_TRUNC)
-        ROWS(CVR__K_ONE_ONE)
-    default: break;
+#define ROWS(k, lean)                                                                                                  \
+    case 3 * (k) + SLOTS_LLH: tri_rows(job, &S, fcol, k, SLOTS_LLH, lean); break;                                    \
+    case 3 * (k) + SLOTS_LHH: tri_rows(job, &S, fcol, k, SLOTS_LHH, lean); break;                                    \
+    case 3 * (k) + SLOTS_LH: tri_rows(job, &S, fcol, k, SLOTS_LH, lean); break;
+#if defined(__SSE2__) && defined(__x86_64__)
+    const int lean = kernel != CVR__K_GENERAL && S.conditioned && !(job->debug & CVR__DBG_SCALAR_KERNEL);
+#else
+    const int lean = 0;
+#endif
+    if (lean) {
+        switch (3 * kernel + cfg) {
+            ROWS(CVR__K_SA_MSA_ROUND, 1)
+            ROWS(CVR__K_SA_MSA_TRUNC, 1)
+            ROWS(CVR__K_ONE_ONE, 1)
+        default: break;
+        }
+    } else {
+        switch (3 * kernel + cfg) {
+            ROWS(CVR__K_GENERAL, 0)
+            ROWS(CVR__K_SA_MSA_ROUND, 0)
+            ROWS(CVR__K_SA_MSA_TRUNC, 0)
+            ROWS(CVR__K_ONE_ONE, 0)
+        default: break;
+        }
     }
 #undef ROWS
 }
