@@ -405,13 +405,21 @@ static cvr_status inc_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
             continue;
         }
         for (int v = 0; v < nv; v++) {
+            cv[v].x = V[v].x;
+            cv[v].y = V[v].y;
+            cv[v].z = V[v].z;
+        }
+        /* I11: a cell whose snapped vertices' box holds no pixel centre gives no fragment (raster
+         * R10b): its polygons are not submitted, and it counts as skipped */
+        if (cvr_raster_covers_none(a->raster, nv, cv)) {
+            drawn--;
+            continue;
+        }
+        for (int v = 0; v < nv; v++) {
             double rgba[4];
             cvr_tf_eval(a->tf, (double)V[v].s, rgba);
             /* I6 (F11 of faces-depth): colour = TF rgb(avg) · intensity; alpha =
              * (1 − exp(−τ(avg)·d/u)) · opacity, clamped to [0, 1]. */
-            cv[v].x = V[v].x;
-            cv[v].y = V[v].y;
-            cv[v].z = V[v].z;
             cv[v].r = (float)(rgba[0] * a->intensity);
             cv[v].g = (float)(rgba[1] * a->intensity);
             cv[v].b = (float)(rgba[2] * a->intensity);

@@ -533,6 +533,28 @@ cvr_status cvr_raster_polygon_depth(cvr_raster *r, int n, const cvr_vertex *v, c
 
 cvr_status cvr_raster_quad(cvr_raster *r, const cvr_vertex v[4]) { return cvr_raster_polygon(r, 4, v); }
 
+int cvr_raster_covers_none(const cvr_raster *r, int n, const cvr_vertex *v)
+{
+    if (!r || !v || n < 1) return 0;
+    int64_t minx = INT64_MAX, maxx = INT64_MIN, miny = INT64_MAX, maxy = INT64_MIN;
+    for (int i = 0; i < n; i++) {
+        if (!vertex_ok(&v[i])) return 0;
+        const int64_t X = snap(v[i].x), Y = snap(v[i].y);
+        minx = X < minx ? X : minx;
+        maxx = X > maxx ? X : maxx;
+        miny = Y < miny ? Y : miny;
+        maxy = Y > maxy ? Y : maxy;
+    }
+    /* the candidate pixels of setup_triangle (R7), for the whole box */
+    int64_t i0 = ceil256(minx - CVR__HALF), i1 = floor256(maxx - CVR__HALF);
+    int64_t j0 = ceil256(miny - CVR__HALF), j1 = floor256(maxy - CVR__HALF);
+    if (i0 < 0) i0 = 0;
+    if (j0 < 0) j0 = 0;
+    if (i1 > r->fb->w - 1) i1 = r->fb->w - 1;
+    if (j1 > r->fb->h - 1) j1 = r->fb->h - 1;
+    return i0 > i1 || j0 > j1;
+}
+
 cvr_status cvr_raster_point(cvr_raster *r, const cvr_vertex *v)
 {
     cvr_status s = check(r);

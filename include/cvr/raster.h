@@ -94,6 +94,13 @@ cvr_status cvr_raster_quad(cvr_raster *r, const cvr_vertex v[4]);
  * drops the primitive as R3); otherwise exactly cvr_raster_polygon. CVR_ERR_ARG for NULL depth. */
 cvr_status cvr_raster_polygon_depth(cvr_raster *r, int n, const cvr_vertex *v, const float *depth);
 cvr_status cvr_raster_point(cvr_raster *r, const cvr_vertex *v);
+/* R10b: 1 when the bounding box of the n vertices as snapped (R2) holds no pixel centre of the
+ * framebuffer, so that no triangle or polygon with vertices among them can give a fragment
+ * (R7: a covered pixel's centre lies in its triangle, which lies in that box): a caller may
+ * skip such primitives, which changes only the count of primitives submitted. 0 otherwise,
+ * and 0 when a vertex is not finite or outside the guard band (R3: such primitives are
+ * dropped and counted, not culled), for n < 1, or for a NULL argument. */
+int cvr_raster_covers_none(const cvr_raster *r, int n, const cvr_vertex *v);
 cvr_status cvr_raster_line(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex *v1);
 
 /* Draw everything queued (with the configured threads), then empty the queue. With 2 or more

@@ -1,8 +1,8 @@
 /* bench_table1.c — the paper's Table 1 (section 6) for the depthless (2.1), faces-with-depth
  * (2.2), silhouette-splat (2.3) and incoherent-projection (2.4) methods, plus projected tetrahedra
  * (Shirley-Tuchman, no row in the paper; Williams reports about 15 s for a blunt-fin-sized grid): visibility sort, making data structures, single-pass rendering, on the blunt fin
- * (density) and LOx post (velocity magnitude) at 512 × 512, median over several views, with 1 and
- * 2 raster threads, beside the paper's SGI VGX seconds. Synthetic grids of the same cell counts
+ * (density) and LOx post (velocity magnitude) at 512 × 512, median over several views (each the
+ * best of 3), with 1 and 2 raster threads, beside the paper's SGI VGX seconds. Synthetic grids of the same cell counts
  * stand in when the NASA files are absent. The multi-pass column (section 3.2, --blend multipass:
  * three passes per cell) for faces-depth and incoherent projection, with its ratio to the
  * single pass (the paper: three to four times). */
@@ -36,6 +36,9 @@ static int cmp_d(const void *a, const void *b)
     double x = *(const double *)a, y = *(const double *)b;
     return x < y ? -1 : x > y;
 }
+#define REPS 3 /* each view measured REPS times, the best kept, then the median over views */
+#define MIN(a, b) ((a) < (b) ? (a) : (b))
+
 static double median(double *v, int n)
 {
     qsort(v, (size_t)n, sizeof *v, cmp_d);
@@ -92,7 +95,7 @@ static cvr_grid *load(cvr_ctx *ctx, int which, char *label, size_t lsz)
 
 int main(void)
 {
-    printf("Table 1 (Van Gelder & Wilhelms 1993): %dx%d, 8-bit framebuffer, default TF, median of %d views;\n"
+    printf("Table 1 (Van Gelder & Wilhelms 1993): %dx%d, 8-bit framebuffer, default TF, median over %d views of the best of 3;\n"
            "wall-clock seconds here vs CPU seconds on the SGI VGX; 'x' = VGX time / ours (splat: the VGX\n"
            "render column is structures + render, so its render x divides by our structs + render).\n", W, H, NVIEWS);
     machine();
@@ -136,50 +139,53 @@ int main(void)
                 double ts[NVIEWS], tb[NVIEWS], tr[NVIEWS], tn[NVIEWS], tt[NVIEWS], tm[NVIEWS];
                 const int mp = m == CVR_METHOD_FACES_DEPTH || m == CVR_METHOD_INCOHERENT;
                 for (int v = 0; v < NVIEWS; v++) {
-                    cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
-                    vp.width = W;
-                    vp.height = H;
-                    vp.azimuth = views[v][0];
-                    vp.elevation = views[v][1];
-                    cvr_camera cam;
-                    cvr_camera_fit(ctx, &vp, lo, hi, &cam);
-                    cvr_render_opts o = CVR_RENDER_OPTS_INIT;
-                    o.method = (cvr_method_id)m;
-                    o.variant = CVR_DEPTHLESS_ADDITIVE;
-                    cvr_fb_clear(fb, 0, 0, 0, 1);
-                    if (cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS) != CVR_OK ||
-                        cvr_renderer_draw(r, tf, &o, ra, NULL) != CVR_OK) {
-                        printf("error: %s\n", cvr_ctx_errmsg(ctx));
-                        return 2;
-                    }
-                    cvr_render_timings t;
-                    cvr_renderer_timings(r, &t);
-                    ts[v] = t.sort_s;
-                    tb[v] = t.structures_s;
-                    tr[v] = t.render_s;
-                    tn[v] = t.sort_s + t.structures_s + t.render_s;
-                    /* the multi-pass column: the same view redrawn with three passes per cell */
-                    if (mp) {
-                        cvr_render_opts om = o;
-                        om.blend = CVR_BLEND_MULTIPASS;
+                    ts[v] = tb[v] = tr[v] = tn[v] = tt[v] = tm[v] = 1e30;
+                    for (int rep = 0; rep < REPS; rep++) { /* best of REPS per view (a noisy machine) */
+                        cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
+                        vp.width = W;
+                        vp.height = H;
+                        vp.azimuth = views[v][0];
+                        vp.elevation = views[v][1];
+                        cvr_camera cam;
+                        cvr_camera_fit(ctx, &vp, lo, hi, &cam);
+                        cvr_render_opts o = CVR_RENDER_OPTS_INIT;
+                        o.method = (cvr_method_id)m;
+                        o.variant = CVR_DEPTHLESS_ADDITIVE;
                         cvr_fb_clear(fb, 0, 0, 0, 1);
-                        if (cvr_renderer_draw(r, tf, &om, ra, NULL) != CVR_OK) {
+                        if (cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS) != CVR_OK ||
+                            cvr_renderer_draw(r, tf, &o, ra, NULL) != CVR_OK) {
                             printf("error: %s\n", cvr_ctx_errmsg(ctx));
                             return 2;
                         }
+                        cvr_render_timings t;
                         cvr_renderer_timings(r, &t);
-                        tm[v] = t.render_s;
-                    }
-                    /* a transfer-function change: redraw without a new view (incoherent row) */
-                    if (m == CVR_METHOD_INCOHERENT) {
-                        cvr_tf_set_range(tf2, smin, smax);
-                        cvr_fb_clear(fb, 0, 0, 0, 1);
-                        if (cvr_renderer_draw(r, tf2, &o, ra, NULL) != CVR_OK) {
-                            printf("error: %s\n", cvr_ctx_errmsg(ctx));
-                            return 2;
+                        ts[v] = MIN(ts[v], t.sort_s);
+                        tb[v] = MIN(tb[v], t.structures_s);
+                        tr[v] = MIN(tr[v], t.render_s);
+                        tn[v] = MIN(tn[v], t.sort_s + t.structures_s + t.render_s);
+                        /* the multi-pass column: the same view redrawn with three passes per cell */
+                        if (mp) {
+                            cvr_render_opts om = o;
+                            om.blend = CVR_BLEND_MULTIPASS;
+                            cvr_fb_clear(fb, 0, 0, 0, 1);
+                            if (cvr_renderer_draw(r, tf, &om, ra, NULL) != CVR_OK) {
+                                printf("error: %s\n", cvr_ctx_errmsg(ctx));
+                                return 2;
+                            }
+                            cvr_renderer_timings(r, &t);
+                            tm[v] = MIN(tm[v], t.render_s);
                         }
-                        cvr_renderer_timings(r, &t);
-                        tt[v] = t.render_s;
+                        /* a transfer-function change: redraw without a new view (incoherent row) */
+                        if (m == CVR_METHOD_INCOHERENT) {
+                            cvr_tf_set_range(tf2, smin, smax);
+                            cvr_fb_clear(fb, 0, 0, 0, 1);
+                            if (cvr_renderer_draw(r, tf2, &o, ra, NULL) != CVR_OK) {
+                                printf("error: %s\n", cvr_ctx_errmsg(ctx));
+                                return 2;
+                            }
+                            cvr_renderer_timings(r, &t);
+                            tt[v] = MIN(tt[v], t.render_s);
+                        }
                     }
                 }
                 double ms = median(ts, NVIEWS), mb = median(tb, NVIEWS), mr = median(tr, NVIEWS), mn = median(tn, NVIEWS);
