@@ -375,7 +375,7 @@ static cvr_status inc_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
     cvr_status s = cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
     if (s != CVR_OK) return s;
     const double inv_u = 1.0 / a->unit_distance;
-    uint64_t drawn = 0, prims = 0;
+    uint64_t drawn = 0, prims = 0, culled = 0;
     cvr_vertex cv[CVR_ARR_MAX_VERTS], pv[CVR_ARR_MAX_VERTS];
     for (size_t q = 0; q < a->count; q++) {
         uint32_t c = a->cells[q];
@@ -410,9 +410,9 @@ static cvr_status inc_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
             cv[v].z = V[v].z;
         }
         /* I11: a cell whose snapped vertices' box holds no pixel centre gives no fragment (raster
-         * R10b): its polygons are not submitted, and it counts as skipped */
+         * R10b): its polygons are not submitted (counted as drawn and culled) */
         if (cvr_raster_covers_none(a->raster, nv, cv)) {
-            drawn--;
+            culled++;
             continue;
         }
         for (int v = 0; v < nv; v++) {
@@ -441,6 +441,7 @@ static cvr_status inc_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
     }
     a->cells_drawn = drawn;
     a->cells_skipped = a->count - drawn;
+    a->cells_culled = culled;
     a->primitives = prims;
     return CVR_OK;
 }

@@ -1053,6 +1053,43 @@ static void test_planes_equal_reference(void **state)
     assert_true(uncond > 100);
 }
 
+/* R10b: cvr_raster_covers_none is 1 only for vertex sets whose primitives give no fragment:
+ * random small polygons (many between pixel centres, some off the framebuffer, some crossing
+ * its edges) drawn one by one, and bad input. */
+static void test_covers_none(void **state)
+{
+    (void)state;
+    rig g;
+    rig_open(&g, 40, 30, CVR_FB_U8, 1);
+    cvr_raster_blend(g.r, CVR_BF_ONE, CVR_BF_ONE);
+    rng = 0xB0B0ull;
+    int none = 0, some = 0;
+    for (int n = 0; n < 20000; n++) {
+        const double s = n % 3 == 0 ? 0.6 : (n % 3 == 1 ? 1.5 : 4.0);
+        const double x = unit() * 50 - 5, y = unit() * 40 - 5;
+        cvr_vertex v[4];
+        for (int k = 0; k < 4; k++) v[k] = V(x + unit() * s, y + unit() * s, 1, 1, 1, 1);
+        const int cn = cvr_raster_covers_none(g.r, 4, v);
+        cvr_raster_stats st;
+        assert_int_equal(cvr_raster_triangle(g.r, &v[0], &v[1], &v[2]), CVR_OK);
+        assert_int_equal(cvr_raster_triangle(g.r, &v[1], &v[2], &v[3]), CVR_OK);
+        assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+        cvr_raster_get_stats(g.r, &st, NULL);
+        if (cn) assert_int_equal(st.fragments, 0);
+        none += cn;
+        some += st.fragments > 0;
+    }
+    assert_true(none > 2000 && some > 2000);
+    cvr_vertex bad[2] = {V(1, 1, 1, 1, 1, 1), V(NAN, 1, 1, 1, 1, 1)};
+    assert_int_equal(cvr_raster_covers_none(g.r, 2, bad), 0); /* dropped and counted, not culled */
+    bad[1] = V(1.1, 1.1, 1, 1, 1, 1);
+    assert_int_equal(cvr_raster_covers_none(g.r, 2, bad), 1); /* between the centres (0.5, 0.5), (1.5, 1.5) */
+    assert_int_equal(cvr_raster_covers_none(g.r, 0, bad), 0);
+    assert_int_equal(cvr_raster_covers_none(NULL, 2, bad), 0);
+    assert_int_equal(cvr_raster_covers_none(g.r, 2, NULL), 0);
+    rig_close(&g);
+}
+
 /* A triangle whose one or two candidate pixels have no covered centre is not queued; one that
  * covers its single candidate is drawn (R7, R8, fragments counted as before). */
 static void test_tiny_triangles(void **state)
@@ -1229,6 +1266,7 @@ int main(void)
         cmocka_unit_test(test_fast_traversal_equals_reference),
         cmocka_unit_test(test_planes_equal_reference),
         cmocka_unit_test(test_simd_kernels_equal_scalar),
+        cmocka_unit_test(test_covers_none),
         cmocka_unit_test(test_tiny_triangles),
         cmocka_unit_test(test_state_in_order),
         cmocka_unit_test(test_large_queue),
