@@ -486,6 +486,35 @@ cvr_status cvr_raster_triangle(cvr_raster *r, const cvr_vertex *v0, const cvr_ve
     return setup_triangle(r, &p[0], &p[1], &p[2], 0);
 }
 
+/* R10b: 1 when the box of the snapped vertices v[0..n) (all valid, R3) holds no pixel centre
+ * of the framebuffer: the candidate pixels of setup_triangle (R7), for the whole box. */
+static int box_empty(const cvr_raster *r, int n, const cvr_vertex *v)
+{
+    int64_t minx = INT64_MAX, maxx = INT64_MIN, miny = INT64_MAX, maxy = INT64_MIN;
+    for (int i = 0; i < n; i++) {
+        const int64_t X = snap(v[i].x), Y = snap(v[i].y);
+        minx = X < minx ? X : minx;
+        maxx = X > maxx ? X : maxx;
+        miny = Y < miny ? Y : miny;
+        maxy = Y > maxy ? Y : maxy;
+    }
+    int64_t i0 = ceil256(minx - CVR__HALF), i1 = floor256(maxx - CVR__HALF);
+    int64_t j0 = ceil256(miny - CVR__HALF), j1 = floor256(maxy - CVR__HALF);
+    if (i0 < 0) i0 = 0;
+    if (j0 < 0) j0 = 0;
+    if (i1 > r->fb->w - 1) i1 = r->fb->w - 1;
+    if (j1 > r->fb->h - 1) j1 = r->fb->h - 1;
+    return i0 > i1 || j0 > j1;
+}
+
+int cvr_raster_covers_none(const cvr_raster *r, int n, const cvr_vertex *v)
+{
+    if (!r || !v || n < 1) return 0;
+    for (int i = 0; i < n; i++)
+        if (!vertex_ok(&v[i])) return 0;
+    return box_empty(r, n, v);
+}
+
 /* Convex polygon as the fan (v0, v_i, v_i+1); shared fan edges are covered once (R8). Each
  * vertex is snapped and quantised once. depth: NULL, or per-vertex optical depths (R21). */
 static cvr_status polygon(cvr_raster *r, int n, const cvr_vertex *v, const float *depth)
@@ -506,6 +535,7 @@ static cvr_status polygon(cvr_raster *r, int n, const cvr_vertex *v, const float
         r->pending.dropped++;
         return CVR_OK;
     }
+    if (n > 3 && !(r->debug & CVR__DBG_REF_SETUP) && box_empty(r, n, v)) return CVR_OK; /* R10b: no fragment */
     pvert p[3];
     prepare(r, &v[0], &p[0]);
     prepare(r, &v[1], &p[1]);
@@ -533,27 +563,6 @@ cvr_status cvr_raster_polygon_depth(cvr_raster *r, int n, const cvr_vertex *v, c
 
 cvr_status cvr_raster_quad(cvr_raster *r, const cvr_vertex v[4]) { return cvr_raster_polygon(r, 4, v); }
 
-int cvr_raster_covers_none(const cvr_raster *r, int n, const cvr_vertex *v)
-{
-    if (!r || !v || n < 1) return 0;
-    int64_t minx = INT64_MAX, maxx = INT64_MIN, miny = INT64_MAX, maxy = INT64_MIN;
-    for (int i = 0; i < n; i++) {
-        if (!vertex_ok(&v[i])) return 0;
-        const int64_t X = snap(v[i].x), Y = snap(v[i].y);
-        minx = X < minx ? X : minx;
-        maxx = X > maxx ? X : maxx;
-        miny = Y < miny ? Y : miny;
-        maxy = Y > maxy ? Y : maxy;
-    }
-    /* the candidate pixels of setup_triangle (R7), for the whole box */
-    int64_t i0 = ceil256(minx - CVR__HALF), i1 = floor256(maxx - CVR__HALF);
-    int64_t j0 = ceil256(miny - CVR__HALF), j1 = floor256(maxy - CVR__HALF);
-    if (i0 < 0) i0 = 0;
-    if (j0 < 0) j0 = 0;
-    if (i1 > r->fb->w - 1) i1 = r->fb->w - 1;
-    if (j1 > r->fb->h - 1) j1 = r->fb->h - 1;
-    return i0 > i1 || j0 > j1;
-}
 
 cvr_status cvr_raster_point(cvr_raster *r, const cvr_vertex *v)
 {
