@@ -490,14 +490,15 @@ cvr_status cvr_raster_triangle(cvr_raster *r, const cvr_vertex *v0, const cvr_ve
  * of the framebuffer: the candidate pixels of setup_triangle (R7), for the whole box. */
 static int box_empty(const cvr_raster *r, int n, const cvr_vertex *v)
 {
-    int64_t minx = INT64_MAX, maxx = INT64_MIN, miny = INT64_MAX, maxy = INT64_MIN;
-    for (int i = 0; i < n; i++) {
-        const int64_t X = snap(v[i].x), Y = snap(v[i].y);
-        minx = X < minx ? X : minx;
-        maxx = X > maxx ? X : maxx;
-        miny = Y < miny ? Y : miny;
-        maxy = Y > maxy ? Y : maxy;
+    /* snapping is monotone: the snapped box is the box of the snapped extremes */
+    float fx0 = v[0].x, fx1 = v[0].x, fy0 = v[0].y, fy1 = v[0].y;
+    for (int i = 1; i < n; i++) {
+        fx0 = v[i].x < fx0 ? v[i].x : fx0;
+        fx1 = v[i].x > fx1 ? v[i].x : fx1;
+        fy0 = v[i].y < fy0 ? v[i].y : fy0;
+        fy1 = v[i].y > fy1 ? v[i].y : fy1;
     }
+    const int64_t minx = snap(fx0), maxx = snap(fx1), miny = snap(fy0), maxy = snap(fy1);
     int64_t i0 = ceil256(minx - CVR__HALF), i1 = floor256(maxx - CVR__HALF);
     int64_t j0 = ceil256(miny - CVR__HALF), j1 = floor256(maxy - CVR__HALF);
     if (i0 < 0) i0 = 0;
