@@ -375,8 +375,8 @@ static cvr_status inc_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
     cvr_status s = cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
     if (s != CVR_OK) return s;
     const double inv_u = 1.0 / a->unit_distance;
-    uint64_t drawn = 0, prims = 0, culled = 0;
-    cvr_vertex cv[CVR_ARR_MAX_VERTS], pv[CVR_ARR_MAX_VERTS];
+    uint64_t drawn = 0, prims = 0;
+    cvr_vertex cv[CVR_ARR_MAX_VERTS];
     for (size_t q = 0; q < a->count; q++) {
         uint32_t c = a->cells[q];
         uint32_t at = c < m->g->ncells ? m->pos[c] : INC_NONE;
@@ -405,21 +405,13 @@ static cvr_status inc_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
             continue;
         }
         for (int v = 0; v < nv; v++) {
-            cv[v].x = V[v].x;
-            cv[v].y = V[v].y;
-            cv[v].z = V[v].z;
-        }
-        /* I11: a cell whose snapped vertices' box holds no pixel centre gives no fragment (raster
-         * R10b): its polygons are not submitted (counted as drawn and culled) */
-        if (cvr_raster_covers_none(a->raster, nv, cv)) {
-            culled++;
-            continue;
-        }
-        for (int v = 0; v < nv; v++) {
             double rgba[4];
             cvr_tf_eval(a->tf, (double)V[v].s, rgba);
             /* I6 (F11 of faces-depth): colour = TF rgb(avg) · intensity; alpha =
              * (1 − exp(−τ(avg)·d/u)) · opacity, clamped to [0, 1]. */
+            cv[v].x = V[v].x;
+            cv[v].y = V[v].y;
+            cv[v].z = V[v].z;
             cv[v].r = (float)(rgba[0] * a->intensity);
             cv[v].g = (float)(rgba[1] * a->intensity);
             cv[v].b = (float)(rgba[2] * a->intensity);
@@ -428,20 +420,13 @@ static cvr_status inc_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
         const uint8_t *pn = A->pn + R->p0, *pi = A->pi + R->i0;
         /* I7: the polygons of a cell tile its projection without overlap, so their order within
          * the cell does not matter; they go in the sweep's order, each as a fan from its first
-         * vertex (the raster's polygon). */
-        for (int p = 0; p < np; p++) {
-            int n = pn[p];
-            for (int i = 0; i < n; i++) pv[i] = cv[pi[i]];
-            pi += n;
-            if (n < 3) continue;
-            s = cvr_raster_polygon(a->raster, n, pv);
-            if (s != CVR_OK) return s;
-            prims++;
-        }
+         * vertex: the cell as one indexed mesh (the raster's polygons, each vertex snapped once). */
+        s = cvr_raster_mesh(a->raster, nv, cv, np, pn, pi);
+        if (s != CVR_OK) return s;
+        for (int p = 0; p < np; p++) prims += pn[p] >= 3;
     }
     a->cells_drawn = drawn;
     a->cells_skipped = a->count - drawn;
-    a->cells_culled = culled;
     a->primitives = prims;
     return CVR_OK;
 }

@@ -486,6 +486,8 @@ cvr_status cvr_raster_triangle(cvr_raster *r, const cvr_vertex *v0, const cvr_ve
     return setup_triangle(r, &p[0], &p[1], &p[2], 0);
 }
 
+static int snapped_box_empty(const cvr_raster *r, int64_t minx, int64_t maxx, int64_t miny, int64_t maxy);
+
 /* R10b: 1 when the box of the snapped vertices v[0..n) (all valid, R3) holds no pixel centre
  * of the framebuffer: the candidate pixels of setup_triangle (R7), for the whole box. */
 static int box_empty(const cvr_raster *r, int n, const cvr_vertex *v)
@@ -498,7 +500,11 @@ static int box_empty(const cvr_raster *r, int n, const cvr_vertex *v)
         fy0 = v[i].y < fy0 ? v[i].y : fy0;
         fy1 = v[i].y > fy1 ? v[i].y : fy1;
     }
-    const int64_t minx = snap(fx0), maxx = snap(fx1), miny = snap(fy0), maxy = snap(fy1);
+    return snapped_box_empty(r, snap(fx0), snap(fx1), snap(fy0), snap(fy1));
+}
+
+static int snapped_box_empty(const cvr_raster *r, int64_t minx, int64_t maxx, int64_t miny, int64_t maxy)
+{
     int64_t i0 = ceil256(minx - CVR__HALF), i1 = floor256(maxx - CVR__HALF);
     int64_t j0 = ceil256(miny - CVR__HALF), j1 = floor256(maxy - CVR__HALF);
     if (i0 < 0) i0 = 0;
@@ -555,6 +561,59 @@ static cvr_status polygon(cvr_raster *r, int n, const cvr_vertex *v, const float
 }
 
 cvr_status cvr_raster_polygon(cvr_raster *r, int n, const cvr_vertex *v) { return polygon(r, n, v, NULL); }
+
+cvr_status cvr_raster_mesh(cvr_raster *r, int nv, const cvr_vertex *v, int np, const uint8_t *count,
+                           const uint8_t *index)
+{
+    cvr_status s = check(r);
+    if (s != CVR_OK) return s;
+    if (!v || (np > 0 && (!count || !index))) return cvr__error(r->ctx, CVR_ERR_ARG, "raster: NULL mesh array");
+    if (nv < 1 || nv > CVR_MESH_MAX_VERTS || np < 0)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "raster: mesh of %d vertices, %d polygons (need 1..%d vertices)", nv,
+                          np, CVR_MESH_MAX_VERTS);
+    pvert pv[CVR_MESH_MAX_VERTS];
+    uint8_t ok[CVR_MESH_MAX_VERTS];
+    for (int i = 0; i < nv; i++) {
+        ok[i] = (uint8_t)vertex_ok(&v[i]);
+        if (ok[i]) prepare(r, &v[i], &pv[i]);
+    }
+    const uint8_t *ix = index;
+    for (int p = 0; p < np; p++) {
+        const int n = count[p];
+        const uint8_t *I = ix;
+        ix += n;
+        if (n < 3) continue;
+        int good = 1;
+        for (int k = 0; k < n; k++) {
+            if (I[k] >= nv)
+                return cvr__error(r->ctx, CVR_ERR_ARG, "raster: mesh polygon %d uses vertex %d of %d", p, I[k], nv);
+            good &= ok[I[k]];
+        }
+        r->pending.primitives++;
+        if (!good) { /* R3, as cvr_raster_polygon */
+            r->pending.dropped++;
+            continue;
+        }
+        if (n > 3 && !(r->debug & CVR__DBG_REF_SETUP)) { /* R10b on the snapped vertices */
+            int64_t x0 = pv[I[0]].x, x1 = x0, y0 = pv[I[0]].y, y1 = y0;
+            for (int k = 1; k < n; k++) {
+                const int64_t X = pv[I[k]].x, Y = pv[I[k]].y;
+                x0 = X < x0 ? X : x0;
+                x1 = X > x1 ? X : x1;
+                y0 = Y < y0 ? Y : y0;
+                y1 = Y > y1 ? Y : y1;
+            }
+            if (snapped_box_empty(r, x0, x1, y0, y1)) continue;
+        }
+        for (int i = 1; i + 1 < n; i++) {
+            s = setup_triangle(r, &pv[I[0]], &pv[I[i]], &pv[I[i + 1]], 0);
+            if (s != CVR_OK) return s;
+        }
+    }
+    return CVR_OK;
+}
+
+
 
 cvr_status cvr_raster_polygon_depth(cvr_raster *r, int n, const cvr_vertex *v, const float *depth)
 {

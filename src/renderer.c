@@ -284,7 +284,6 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     r->t.render_s = cvr__now() - t0;
     r->c.cells_drawn = a.cells_drawn;
     r->c.cells_skipped = a.cells_skipped;
-    r->c.cells_culled = a.cells_culled;
     r->c.primitives = a.primitives;
     if (s != CVR_OK) return s;
     r->c.draws++;

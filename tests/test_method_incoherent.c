@@ -400,7 +400,6 @@ static void test_nasa(void **state)
             cvr_render_counters cn;
             cvr_renderer_counters(s.r, &cn);
             assert_true(cn.cells_drawn > cvr_grid_num_cells(g) / 2);
-            assert_true(cn.cells_culled > 0 && cn.cells_culled < cn.cells_drawn); /* I11: sub-pixel cells at 128^2 */
             cvr_degenerate_report rep;
             assert_int_equal(cvr_renderer_degenerate(s.r, &rep), CVR_OK);
             print_message("%s %s: %llu polygons, %llu degenerate (%llu hull fan)\n", name, persp ? "persp" : "ortho",

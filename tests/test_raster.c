@@ -1090,6 +1090,67 @@ static void test_covers_none(void **state)
     rig_close(&g);
 }
 
+/* cvr_raster_mesh draws what cvr_raster_polygon draws for each of its polygons, in order: same
+ * bytes and counters on random small meshes (fans of 3 to 6 vertices sharing vertices, some
+ * with a non-finite vertex, some tiny); polygons of fewer than 3 vertices are skipped; errors. */
+static void test_mesh_equals_polygons(void **state)
+{
+    (void)state;
+    const int W = 61, H = 47;
+    uint64_t h[2];
+    cvr_raster_stats st[2];
+    for (int way = 0; way < 2; way++) {
+        rig g;
+        rig_open(&g, W, H, CVR_FB_BOTH, 1);
+        cvr_fb_clear(g.fb, 0.1f, 0.2f, 0.3f, 0.0f);
+        cvr_raster_blend(g.r, CVR_BF_SA, CVR_BF_MSA);
+        rng = 0x3E51ull;
+        for (int m = 0; m < 3000; m++) {
+            cvr_vertex v[12];
+            const int nv = 4 + (int)(next() % 9);
+            const double s = m % 4 == 0 ? 0.8 : 9.0, x = unit() * W, y = unit() * H;
+            for (int k = 0; k < nv; k++) v[k] = V(x + unit() * s, y + unit() * s, unit(), unit(), unit(), unit());
+            if (m % 17 == 0) v[next() % (unsigned)nv].x = NAN;
+            uint8_t count[6], index[36];
+            int np = 1 + (int)(next() % 6), ni = 0;
+            for (int p = 0; p < np; p++) {
+                count[p] = (uint8_t)(p == 2 ? 2 : 3 + next() % 4); /* one polygon too small to draw */
+                for (int k = 0; k < count[p]; k++) index[ni++] = (uint8_t)(next() % (unsigned)nv);
+            }
+            if (way == 0) {
+                assert_int_equal(cvr_raster_mesh(g.r, nv, v, np, count, index), CVR_OK);
+            } else {
+                const uint8_t *ix = index;
+                for (int p = 0; p < np; p++) {
+                    cvr_vertex pv[6];
+                    for (int k = 0; k < count[p]; k++) pv[k] = v[ix[k]];
+                    if (count[p] >= 3) assert_int_equal(cvr_raster_polygon(g.r, count[p], pv), CVR_OK);
+                    ix += count[p];
+                }
+            }
+        }
+        assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+        cvr_raster_get_stats(g.r, &st[way], NULL);
+        h[way] = fnv(cvr_fb_u8(g.fb), (size_t)W * H * 4) ^ fnv(cvr_fb_f32(g.fb), (size_t)W * H * 16);
+        if (way == 0) {
+            cvr_vertex v[3] = {V(1, 1, 1, 1, 1, 1), V(5, 1, 1, 1, 1, 1), V(1, 5, 1, 1, 1, 1)};
+            uint8_t c3 = 3, bad[3] = {0, 1, 3};
+            assert_int_equal(cvr_raster_mesh(g.r, 3, v, 1, &c3, bad), CVR_ERR_ARG);
+            assert_non_null(strstr(cvr_ctx_errmsg(g.ctx), "vertex 3 of 3"));
+            assert_int_equal(cvr_raster_mesh(g.r, 0, v, 1, &c3, bad), CVR_ERR_ARG);
+            assert_int_equal(cvr_raster_mesh(g.r, CVR_MESH_MAX_VERTS + 1, v, 1, &c3, bad), CVR_ERR_ARG);
+            assert_int_equal(cvr_raster_mesh(g.r, 3, NULL, 1, &c3, bad), CVR_ERR_ARG);
+            assert_int_equal(cvr_raster_mesh(g.r, 3, v, 1, NULL, bad), CVR_ERR_ARG);
+            assert_int_equal(cvr_raster_mesh(g.r, 3, v, 0, NULL, NULL), CVR_OK);
+            assert_int_equal(cvr_raster_mesh(NULL, 3, v, 0, NULL, NULL), CVR_ERR_ARG);
+        }
+        rig_close(&g);
+    }
+    assert_true(st[0].fragments > 10000 && st[0].dropped > 50);
+    assert_true(h[0] == h[1]);
+    assert_memory_equal(&st[0], &st[1], sizeof st[0]);
+}
+
 /* A triangle whose one or two candidate pixels have no covered centre is not queued; one that
  * covers its single candidate is drawn (R7, R8, fragments counted as before). */
 static void test_tiny_triangles(void **state)
@@ -1267,6 +1328,7 @@ int main(void)
         cmocka_unit_test(test_planes_equal_reference),
         cmocka_unit_test(test_simd_kernels_equal_scalar),
         cmocka_unit_test(test_covers_none),
+        cmocka_unit_test(test_mesh_equals_polygons),
         cmocka_unit_test(test_tiny_triangles),
         cmocka_unit_test(test_state_in_order),
         cmocka_unit_test(test_large_queue),

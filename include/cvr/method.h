@@ -199,9 +199,7 @@ typedef struct cvr_render_counters {
     uint64_t views;            /* successful set_view calls */
     uint64_t structure_builds; /* per-view structure builds (0 forever for depthless) */
     uint64_t draws;            /* successful draw calls */
-    uint64_t cells_drawn;      /* last draw: cells drawn (primitives emitted, or culled) */
-    uint64_t cells_culled;     /* last draw: of those, cells whose projection holds no pixel centre,
-                                  so that none of their primitives was queued (raster R10b) */
+    uint64_t cells_drawn;      /* last draw: cells that emitted primitives */
     uint64_t cells_skipped;    /* last draw: ordered cells left out (unselected, behind the eye) */
     uint64_t primitives;       /* last draw: primitives queued */
 } cvr_render_counters;

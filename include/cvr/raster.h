@@ -93,6 +93,15 @@ cvr_status cvr_raster_quad(cvr_raster *r, const cvr_vertex v[4]);
  * used only while exact alpha is on and there is a float buffer (R21; a non-finite depth then
  * drops the primitive as R3); otherwise exactly cvr_raster_polygon. CVR_ERR_ARG for NULL depth. */
 cvr_status cvr_raster_polygon_depth(cvr_raster *r, int n, const cvr_vertex *v, const float *depth);
+/* A small indexed mesh: np convex polygons, polygon p having count[p] vertices whose indices
+ * into v[0..nv) follow in index[] (polygon after polygon). The same as cvr_raster_polygon for
+ * each polygon in order, with the polygon's vertices gathered, except that a polygon of fewer
+ * than 3 vertices is skipped (not counted) instead of an error, and each vertex is snapped and
+ * quantised once for all the polygons that use it. 1 <= nv <= CVR_MESH_MAX_VERTS; an index
+ * >= nv is CVR_ERR_ARG (polygons before it were drawn). */
+#define CVR_MESH_MAX_VERTS 256
+cvr_status cvr_raster_mesh(cvr_raster *r, int nv, const cvr_vertex *v, int np, const uint8_t *count,
+                           const uint8_t *index);
 cvr_status cvr_raster_point(cvr_raster *r, const cvr_vertex *v);
 /* R10b: 1 when the bounding box of the n vertices as snapped (R2) holds no pixel centre of the
  * framebuffer, so that no triangle or polygon with vertices among them can give a fragment

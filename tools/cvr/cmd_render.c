@@ -363,8 +363,8 @@ int cmd_render(int argc, char **argv)
         cvr_raster_get_stats(ra, &last, &total);
         cvr_renderer_counters(r, &cn);
         cvr_renderer_order(r, NULL, &cycles);
-        printf("cells: drawn %llu  culled %llu  skipped %llu  cycles %zu\n", (unsigned long long)cn.cells_drawn,
-               (unsigned long long)cn.cells_culled, (unsigned long long)cn.cells_skipped, cycles);
+        printf("cells: drawn %llu  skipped %llu  cycles %zu\n", (unsigned long long)cn.cells_drawn,
+               (unsigned long long)cn.cells_skipped, cycles);
         printf("stats: primitives %llu  fragments %llu  lost %llu  saturated %llu\n", (unsigned long long)last.primitives,
                (unsigned long long)last.fragments, (unsigned long long)last.lost, (unsigned long long)last.saturated);
         cvr_degenerate_report dr;
