@@ -133,13 +133,18 @@ static cvr_status dl_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
             }
             for (int i = 0; i < nfr; i++) order[no++] = frontf[i];
         }
+        /* the faces, in that order, as one mesh of the cell's 8 corners (each snapped once) */
+        cvr_vertex v8[8];
+        uint8_t cnt[6], idx[24];
+        for (int n = 0; n < 8; n++) v8[n] = pv[off[n]];
         for (int i = 0; i < no; i++) {
             const int *fc = cvr__face_corner[order[i]];
-            cvr_vertex v[4] = {pv[off[fc[0]]], pv[off[fc[1]]], pv[off[fc[2]]], pv[off[fc[3]]]};
-            s = cvr_raster_quad(a->raster, v);
-            if (s != CVR_OK) return s;
-            prims++;
+            cnt[i] = 4;
+            for (int k = 0; k < 4; k++) idx[4 * i + k] = (uint8_t)fc[k];
         }
+        s = cvr_raster_mesh(a->raster, 8, v8, no, cnt, idx);
+        if (s != CVR_OK) return s;
+        prims += (uint64_t)no;
     }
     a->cells_drawn = drawn;
     a->cells_skipped = a->count - drawn;
