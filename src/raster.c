@@ -669,17 +669,6 @@ cvr_status cvr_raster_line(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex
     return CVR_OK;
 }
 
-/* 1 when owner job->t has a row in [y0, y1] (R4). */
-static int owns_rows(const cvr__job *job, int y0, int y1)
-{
-    int n = job->nthreads;
-    if (n == 1) return 1;
-    int b0 = y0 >> CVR__BAND_SHIFT, b1 = y1 >> CVR__BAND_SHIFT;
-    if (b1 - b0 + 1 >= n) return 1;
-    for (int b = b0; b <= b1; b++)
-        if (b % n == job->t) return 1;
-    return 0;
-}
 
 /* P3: the colour planes of a set-up triangle computed in place, then the triangle drawn. */
 static void draw_tri_planes(cvr__job *job, cvr__op *op, const float *fc)
@@ -703,7 +692,7 @@ static void run_job(cvr__job *job)
         case CVR__OP_STATE: job->st = op->st; break;
         case CVR__OP_TRI:
             if (job->fb->u8) {
-                if (!owns_rows(job, op->by0, op->by1)) break;
+                if (!cvr__owns_any(job, op->by0, op->by1)) break;
                 cvr__op t;
                 memcpy(&t, op, offsetof(cvr__op, a0f));
                 draw_tri_planes(job, &t, fc);
@@ -807,6 +796,7 @@ static int pool_start(cvr_raster *r)
         w->job.fb = r->fb;
         w->job.t = t;
         w->job.nthreads = nt;
+        w->job.light0 = !(r->debug & CVR__DBG_POOL_ALL); /* P2: the caller draws owner 0 */
         w->r = r;
         w->done = r->published;
     }

@@ -24,7 +24,7 @@
  * With |X|,|Y| <= 2^28 sub-pixel units the edge functions stay below 2^60 in int64. */
 #define CVR__COORD_MAX 1048576.0
 
-/* R4: thread t of N owns the rows j with (j / 16) mod N == t. */
+/* R4: rows are owned by threads in bands of 16 (cvr__band_owner). */
 #define CVR__BAND_SHIFT 4
 
 /* Queue auto-flush threshold: a full queue is drawn and emptied before the next command (same
@@ -102,6 +102,7 @@ typedef struct cvr__job {
     const float *fcol; /* 12 floats per op, or NULL */
     size_t nops;
     int t, nthreads;
+    int light0; /* R4: owner 0 (the submitting thread) owns fewer bands */
     unsigned debug;
     cvr__state st;
     uint64_t fragments, lost, saturated;
@@ -127,10 +128,30 @@ static inline uint8_t cvr__quant8(float c)
 void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol);
 void cvr__draw_line(cvr__job *job, const cvr__op *op, const float *fcol);
 void cvr__draw_point(cvr__job *job, const cvr__op *op, const float *fcol);
+/* R4: the owner of band b (rows 16 b .. 16 b + 15) among N: b mod N; or, when owner 0 is the
+ * submitting thread (raster.c P2, job->light0), which also runs the caller's method and
+ * queues, slot s = b mod (2N - 1) goes to owner (s + 1) / 2: one band in 2N - 1 to owner 0,
+ * two to each other owner. Either way every row has exactly one owner. */
+static inline int cvr__band_owner(const cvr__job *job, int band)
+{
+    const int n = job->nthreads;
+    return job->light0 ? (band % (2 * n - 1) + 1) / 2 : band % n;
+}
 /* 1 when thread job->t owns row j (R4). */
 static inline int cvr__owns_row(const cvr__job *job, int j)
 {
-    return job->nthreads == 1 || ((j >> CVR__BAND_SHIFT) % job->nthreads) == job->t;
+    return job->nthreads == 1 || cvr__band_owner(job, j >> CVR__BAND_SHIFT) == job->t;
+}
+/* 1 when thread job->t owns a row in [y0, y1]. */
+static inline int cvr__owns_any(const cvr__job *job, int y0, int y1)
+{
+    const int n = job->nthreads;
+    if (n == 1) return 1;
+    const int b0 = y0 >> CVR__BAND_SHIFT, b1 = y1 >> CVR__BAND_SHIFT;
+    if (b1 - b0 + 1 >= (job->light0 ? 2 * n - 1 : n)) return 1; /* a whole period of bands */
+    for (int b = b0; b <= b1; b++)
+        if (cvr__band_owner(job, b) == job->t) return 1;
+    return 0;
 }
 
 /* raster.c: test hook. */

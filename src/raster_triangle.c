@@ -675,7 +675,7 @@ static ALWAYS_INLINE void tri_rows_ref(cvr__job *job, const tri_setup *S, const 
         int band = jb >> CVR__BAND_SHIFT;
         int bend = ((band + 1) << CVR__BAND_SHIFT) - 1;
         if (bend > S->by1) bend = S->by1;
-        if (n == 1 || band % n == job->t) {
+        if (n == 1 || cvr__band_owner(job, band) == job->t) {
             int64_t dj = jb - S->by0;
             int64_t e[3] = {S->e0[0] + dj * S->ey[0], S->e0[1] + dj * S->ey[1], S->e0[2] + dj * S->ey[2]};
             uint64_t rv[4], gy[4]; /* R6 row values, as in tri_rows */
@@ -736,7 +736,7 @@ static ALWAYS_INLINE void tri_rows_mask(cvr__job *job, const tri_setup *S, const
         int band = jb >> CVR__BAND_SHIFT;
         int bend = n == 1 ? S->by1 : ((band + 1) << CVR__BAND_SHIFT) - 1;
         if (bend > S->by1) bend = S->by1;
-        if (n == 1 || band % n == job->t) {
+        if (n == 1 || cvr__band_owner(job, band) == job->t) {
             const int64_t dj = jb - S->by0;
             __m128i e[3][4];
             for (int k = 0; k < 3; k++) {
@@ -832,7 +832,7 @@ static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const tri_setup *S, const
         int band = jb >> CVR__BAND_SHIFT;
         int bend = n == 1 ? S->by1 : ((band + 1) << CVR__BAND_SHIFT) - 1;
         if (bend > S->by1) bend = S->by1;
-        if (n == 1 || band % n == job->t) {
+        if (n == 1 || cvr__band_owner(job, band) == job->t) {
             const int64_t dj = jb - S->by0;
             __m128i e[3][4];
             for (int k = 0; k < 3; k++) {
@@ -892,7 +892,7 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
         int band = jb >> CVR__BAND_SHIFT;
         int bend = n == 1 ? S->jhi : ((band + 1) << CVR__BAND_SHIFT) - 1;
         if (bend > S->jhi) bend = S->jhi;
-        if (n == 1 || band % n == job->t) {
+        if (n == 1 || cvr__band_owner(job, band) == job->t) {
             int64_t dj = jb - S->by0;
             int64_t q0, q1 = 0, q2, q3 = 0, r0, r1 = 0, r2, r3 = 0;
             q0 = floor_divr(S->t0[0] + dj * S->tstep[0], S->d[0], &r0);
@@ -959,21 +959,10 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
     job->saturated += sat;
 }
 
-/* 1 when this thread owns a row in [y0, y1]. */
-static int owns_any(const cvr__job *job, int y0, int y1)
-{
-    int n = job->nthreads;
-    if (n == 1) return 1;
-    int b0 = y0 >> CVR__BAND_SHIFT, b1 = y1 >> CVR__BAND_SHIFT;
-    if (b1 - b0 + 1 >= n) return 1;
-    for (int b = b0; b <= b1; b++)
-        if (b % n == job->t) return 1;
-    return 0;
-}
 
 void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
 {
-    if (!owns_any(job, op->by0, op->by1)) return;
+    if (!cvr__owns_any(job, op->by0, op->by1)) return;
     tri_setup S;
     cvr_fb *fb = job->fb;
     setup_edges(op, &S);
