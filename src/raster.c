@@ -7,6 +7,7 @@
 #include "ctx_internal.h"
 #include <math.h>
 #include <pthread.h>
+#include <sched.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -744,12 +745,32 @@ static void draw_here(cvr_raster *r)
 }
 
 /* P1: a pool thread: draws every chunk handed over, in order, until told to quit with none left. */
+/* P5: a wait (under r->mu) first polls for up to SPIN_ROUNDS rounds, the mutex released for a
+ * short pause in each, before it sleeps on the condition: waking a sleeping thread costs tens
+ * of microseconds on a virtual machine, and that cost lands on the critical path whenever the
+ * submitting thread and the pool run at about the same pace. Every access to the shared
+ * counters stays under the mutex. */
+#define SPIN_ROUNDS 200
+static void spin_pause(cvr_raster *r)
+{
+    pthread_mutex_unlock(&r->mu);
+    for (int k = 0; k < 8; k++) {
+#if defined(__SSE2__) && defined(__x86_64__)
+        _mm_pause();
+#else
+        sched_yield();
+#endif
+    }
+    pthread_mutex_lock(&r->mu);
+}
+
 static void *pool_main(void *arg)
 {
     worker *w = arg;
     cvr_raster *r = w->r;
     pthread_mutex_lock(&r->mu);
     for (;;) {
+        for (int k = 0; k < SPIN_ROUNDS && !r->quit && r->published == w->done; k++) spin_pause(r);
         while (!r->quit && r->published == w->done) pthread_cond_wait(&r->cv_work, &r->mu);
         if (r->published == w->done) break;
         const chunk *c = &r->ring[w->done % POOL_RING];
@@ -774,6 +795,7 @@ static uint64_t min_done(const cvr_raster *r)
 /* Wait (under r->mu) until every owner has drawn `target` chunks. */
 static void wait_done(cvr_raster *r, uint64_t target)
 {
+    for (int k = 0; k < SPIN_ROUNDS && min_done(r) < target; k++) spin_pause(r); /* P5 */
     while (min_done(r) < target) pthread_cond_wait(&r->cv_done, &r->mu);
 }
 
