@@ -130,12 +130,16 @@ void cvr__draw_line(cvr__job *job, const cvr__op *op, const float *fcol);
 void cvr__draw_point(cvr__job *job, const cvr__op *op, const float *fcol);
 /* R4: the owner of band b (rows 16 b .. 16 b + 15) among N: b mod N; or, when owner 0 is the
  * submitting thread (raster.c P2, job->light0), which also runs the caller's method and
- * queues, slot s = b mod (2N - 1) goes to owner (s + 1) / 2: one band in 2N - 1 to owner 0,
- * two to each other owner. Either way every row has exactly one owner. */
+ * queues, slot s = b mod (3N - 2) goes to owner 0 when s = 0, else to owner 1 + (s - 1) / 3:
+ * one band in 3N - 2 to owner 0, three to each other owner. Either way every row has exactly
+ * one owner. */
+#define CVR__BAND_PERIOD(n, light0) ((light0) ? 3 * (n) - 2 : (n))
 static inline int cvr__band_owner(const cvr__job *job, int band)
 {
     const int n = job->nthreads;
-    return job->light0 ? (band % (2 * n - 1) + 1) / 2 : band % n;
+    if (!job->light0) return band % n;
+    const int s = band % (3 * n - 2);
+    return s == 0 ? 0 : 1 + (s - 1) / 3;
 }
 /* 1 when thread job->t owns row j (R4). */
 static inline int cvr__owns_row(const cvr__job *job, int j)
@@ -148,7 +152,7 @@ static inline int cvr__owns_any(const cvr__job *job, int y0, int y1)
     const int n = job->nthreads;
     if (n == 1) return 1;
     const int b0 = y0 >> CVR__BAND_SHIFT, b1 = y1 >> CVR__BAND_SHIFT;
-    if (b1 - b0 + 1 >= (job->light0 ? 2 * n - 1 : n)) return 1; /* a whole period of bands */
+    if (b1 - b0 + 1 >= CVR__BAND_PERIOD(n, job->light0)) return 1; /* a whole period of bands */
     for (int b = b0; b <= b1; b++)
         if (cvr__band_owner(job, b) == job->t) return 1;
     return 0;
