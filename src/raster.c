@@ -375,6 +375,22 @@ static ALWAYS_INLINE void prepare(const cvr_raster *r, const cvr_vertex *v, pver
 static int64_t floor256(int64_t a) { return (int64_t)(((uint64_t)a + ((uint64_t)1 << 61)) >> 8) - ((int64_t)1 << 53); }
 static int64_t ceil256(int64_t a) { return -floor256(-a); }
 
+/* R7: the pixels whose centre (256 i + 128, 256 j + 128) lies in the box [minx, maxx] x
+ * [miny, maxy] of snapped coordinates, clipped to the viewport, as b = {i0, i1, j0, j1};
+ * 0 when there is none. */
+static int pixel_box(const cvr_raster *r, int64_t minx, int64_t maxx, int64_t miny, int64_t maxy, int64_t b[4])
+{
+    b[0] = ceil256(minx - CVR__HALF);
+    b[1] = floor256(maxx - CVR__HALF);
+    b[2] = ceil256(miny - CVR__HALF);
+    b[3] = floor256(maxy - CVR__HALF);
+    if (b[0] < 0) b[0] = 0;
+    if (b[2] < 0) b[2] = 0;
+    if (b[1] > r->fb->w - 1) b[1] = r->fb->w - 1;
+    if (b[3] > r->fb->h - 1) b[3] = r->fb->h - 1;
+    return b[0] <= b[1] && b[2] <= b[3];
+}
+
 /* 1 when the triangle (counter-clockwise X, Y; top-left flags tl) covers the centre of pixel
  * (i, j): every biased edge function >= 0 (R7, R8), as the traversal tests it. */
 static int covers(const int64_t X[3], const int64_t Y[3], unsigned tl, int64_t i, int64_t j)
@@ -408,13 +424,9 @@ static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1
         miny = Y[i] < miny ? Y[i] : miny;
         maxy = Y[i] > maxy ? Y[i] : maxy;
     }
-    int64_t i0 = ceil256(minx - CVR__HALF), i1 = floor256(maxx - CVR__HALF);
-    int64_t j0 = ceil256(miny - CVR__HALF), j1 = floor256(maxy - CVR__HALF);
-    if (i0 < 0) i0 = 0;
-    if (j0 < 0) j0 = 0;
-    if (i1 > r->fb->w - 1) i1 = r->fb->w - 1;
-    if (j1 > r->fb->h - 1) j1 = r->fb->h - 1;
-    if (i0 > i1 || j0 > j1) return CVR_OK;
+    int64_t box[4];
+    if (!pixel_box(r, minx, maxx, miny, maxy, box)) return CVR_OK;
+    const int64_t i0 = box[0], i1 = box[1], j0 = box[2], j1 = box[3];
     /* R8: top-left rule. Edge k runs from vertex k+1 to vertex k+2 (counter-clockwise, y up,
      * interior on its left). It is "top-left" when it goes down (dy < 0: a left edge) or is
      * horizontal going left (dy == 0, dx < 0: a top edge). Pixel centres exactly on a
@@ -506,13 +518,8 @@ static int box_empty(const cvr_raster *r, int n, const cvr_vertex *v)
 
 static int snapped_box_empty(const cvr_raster *r, int64_t minx, int64_t maxx, int64_t miny, int64_t maxy)
 {
-    int64_t i0 = ceil256(minx - CVR__HALF), i1 = floor256(maxx - CVR__HALF);
-    int64_t j0 = ceil256(miny - CVR__HALF), j1 = floor256(maxy - CVR__HALF);
-    if (i0 < 0) i0 = 0;
-    if (j0 < 0) j0 = 0;
-    if (i1 > r->fb->w - 1) i1 = r->fb->w - 1;
-    if (j1 > r->fb->h - 1) j1 = r->fb->h - 1;
-    return i0 > i1 || j0 > j1;
+    int64_t b[4];
+    return !pixel_box(r, minx, maxx, miny, maxy, b);
 }
 
 int cvr_raster_covers_none(const cvr_raster *r, int n, const cvr_vertex *v)

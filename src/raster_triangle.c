@@ -665,6 +665,16 @@ static ALWAYS_INLINE void tri_span(cvr__job *job, const tri_setup *S, const floa
     *sat += ss;
 }
 
+/* R4: the run of rows from jb to at most last that lies in jb's band (all of them when one
+ * thread owns every row): its last row in *bend, and 1 when this thread owns it. */
+static ALWAYS_INLINE int band_run(const cvr__job *job, int jb, int last, int *bend)
+{
+    const int band = jb >> CVR__BAND_SHIFT;
+    const int e = job->nthreads == 1 ? last : ((band + 1) << CVR__BAND_SHIFT) - 1;
+    *bend = e > last ? last : e;
+    return job->nthreads == 1 || cvr__band_owner(job, band) == job->t;
+}
+
 /* Reference traversal (R7b, CVR__DBG_REF_SPAN): the rows of the bounding box that this thread
  * owns (R4), band by band, each pixel tested against the edge functions. */
 static ALWAYS_INLINE void tri_rows_ref(cvr__job *job, const tri_setup *S, const float *fcol, const int kernel)
@@ -719,43 +729,64 @@ static int mask_ok(const tri_setup *S)
     return 1;
 }
 
+/* R7d helpers: the per-triangle vectors (ey; [0, ex, 2ex, 3ex]; 4 ex), the edge functions of
+ * the first four NV columns of row by0 + dj, and one row's coverage bits (bit i: column bx0 + i
+ * covered), stepping the edge functions to the next row. */
+typedef struct mask_edges {
+    __m128i ey[3], ramp[3], ex4[3];
+} mask_edges;
+
+static ALWAYS_INLINE mask_edges mask_setup(const tri_setup *S)
+{
+    mask_edges M;
+    for (int k = 0; k < 3; k++) {
+        const __m128i x1 = _mm_set1_epi32((int)S->ex[k]); /* |ex| < 2^31 (mask_ok) */
+        M.ey[k] = _mm_set1_epi32((int)S->ey[k]);
+        M.ramp[k] = _mm_add_epi32(_mm_add_epi32(_mm_slli_si128(x1, 4), _mm_slli_si128(x1, 8)), _mm_slli_si128(x1, 12));
+        M.ex4[k] = _mm_slli_epi32(x1, 2);
+    }
+    return M;
+}
+
+static ALWAYS_INLINE void mask_row_start(const tri_setup *S, const mask_edges *M, int64_t dj, const int NV,
+                                         __m128i e[3][4])
+{
+    for (int k = 0; k < 3; k++) {
+        e[k][0] = _mm_add_epi32(_mm_set1_epi32((int)(S->e0[k] + dj * S->ey[k])), M->ramp[k]);
+        for (int v = 1; v < NV; v++) e[k][v] = _mm_add_epi32(e[k][v - 1], M->ex4[k]);
+    }
+}
+
+static ALWAYS_INLINE unsigned mask_row(const mask_edges *M, const int NV, __m128i e[3][4])
+{
+    unsigned m = 0;
+    for (int v = 0; v < NV; v++) {
+        __m128i o = _mm_or_si128(_mm_or_si128(e[0][v], e[1][v]), e[2][v]);
+        m |= (unsigned)_mm_movemask_ps(_mm_castsi128_ps(o)) << (4 * v);
+        for (int k = 0; k < 3; k++) e[k][v] = _mm_add_epi32(e[k][v], M->ey[k]);
+    }
+    return ~m;
+}
+
 static ALWAYS_INLINE void tri_rows_mask(cvr__job *job, const tri_setup *S, const float *fcol, const int kernel,
                                         const int NV)
 {
     uint64_t frags = 0, lost = 0, sat = 0;
-    const int n = job->nthreads, w = S->bx1 - S->bx0 + 1;
+    const int w = S->bx1 - S->bx0 + 1;
     const unsigned wmask = (1u << w) - 1u; /* w <= 16 */
-    __m128i ey[3], ramp[3], ex4[3];
-    for (int k = 0; k < 3; k++) {
-        const __m128i x1 = _mm_set1_epi32((int)S->ex[k]); /* |ex| < 2^31 (mask_ok) */
-        ey[k] = _mm_set1_epi32((int)S->ey[k]);
-        ramp[k] = _mm_add_epi32(_mm_add_epi32(_mm_slli_si128(x1, 4), _mm_slli_si128(x1, 8)), _mm_slli_si128(x1, 12));
-        ex4[k] = _mm_slli_epi32(x1, 2); /* [0, ex, 2ex, 3ex] and 4 ex */
-    }
-    for (int jb = S->by0; jb <= S->by1;) {
-        int band = jb >> CVR__BAND_SHIFT;
-        int bend = n == 1 ? S->by1 : ((band + 1) << CVR__BAND_SHIFT) - 1;
-        if (bend > S->by1) bend = S->by1;
-        if (n == 1 || cvr__band_owner(job, band) == job->t) {
+    const mask_edges M = mask_setup(S);
+    for (int jb = S->by0, bend = 0; jb <= S->by1; jb = bend + 1) {
+        if (band_run(job, jb, S->by1, &bend)) {
             const int64_t dj = jb - S->by0;
             __m128i e[3][4];
-            for (int k = 0; k < 3; k++) {
-                e[k][0] = _mm_add_epi32(_mm_set1_epi32((int)(S->e0[k] + dj * S->ey[k])), ramp[k]);
-                for (int v = 1; v < NV; v++) e[k][v] = _mm_add_epi32(e[k][v - 1], ex4[k]);
-            }
+            mask_row_start(S, &M, dj, NV, e);
             uint64_t rv[4], gy[4]; /* R6 row values, as in tri_rows */
             for (int c = 0; c < 4; c++) {
                 gy[c] = (uint64_t)S->gyf[c];
                 rv[c] = (uint64_t)S->a0b[c] + (uint64_t)dj * gy[c];
             }
             for (int j = jb; j <= bend; j++) {
-                unsigned m = 0;
-                for (int v = 0; v < NV; v++) {
-                    __m128i o = _mm_or_si128(_mm_or_si128(e[0][v], e[1][v]), e[2][v]);
-                    m |= (unsigned)_mm_movemask_ps(_mm_castsi128_ps(o)) << (4 * v);
-                    for (int k = 0; k < 3; k++) e[k][v] = _mm_add_epi32(e[k][v], ey[k]);
-                }
-                const unsigned cov = ~m & wmask;
+                const unsigned cov = mask_row(&M, NV, e) & wmask;
                 if (cov) {
                     const int first = ctz64(cov);
                     tri_span(job, S, fcol, kernel, j, S->bx0 + first, ctz64(~(uint64_t)(cov >> first)), rv, &frags,
@@ -764,7 +795,6 @@ static ALWAYS_INLINE void tri_rows_mask(cvr__job *job, const tri_setup *S, const
                 for (int c = 0; c < 4; c++) rv[c] += gy[c];
             }
         }
-        jb = bend + 1;
     }
     job->fragments += frags;
     job->lost += lost;
@@ -815,40 +845,22 @@ static ALWAYS_INLINE __m128i lean_start(const lean_planes *L, __m128i rv01, __m1
 static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const tri_setup *S, const int kernel, const int NV)
 {
     cvr_fb *fb = job->fb;
-    const int n = job->nthreads, w = S->bx1 - S->bx0 + 1;
+    const int w = S->bx1 - S->bx0 + 1;
     const unsigned wmask = (1u << w) - 1u; /* w <= 16 */
-    __m128i ey[3], ramp[3], ex4[3];
-    for (int k = 0; k < 3; k++) {
-        const __m128i x1 = _mm_set1_epi32((int)S->ex[k]); /* |ex| < 2^31 (mask_ok) */
-        ey[k] = _mm_set1_epi32((int)S->ey[k]);
-        ramp[k] = _mm_add_epi32(_mm_add_epi32(_mm_slli_si128(x1, 4), _mm_slli_si128(x1, 8)), _mm_slli_si128(x1, 12));
-        ex4[k] = _mm_slli_epi32(x1, 2);
-    }
+    const mask_edges M = mask_setup(S);
     const lean_planes L = lean_setup(S);
     const size_t pitch = 4 * (size_t)fb->w;
     uint64_t frags = 0;
     __m128i cnt = _mm_setzero_si128();
-    for (int jb = S->by0; jb <= S->by1;) {
-        int band = jb >> CVR__BAND_SHIFT;
-        int bend = n == 1 ? S->by1 : ((band + 1) << CVR__BAND_SHIFT) - 1;
-        if (bend > S->by1) bend = S->by1;
-        if (n == 1 || cvr__band_owner(job, band) == job->t) {
+    for (int jb = S->by0, bend = 0; jb <= S->by1; jb = bend + 1) {
+        if (band_run(job, jb, S->by1, &bend)) {
             const int64_t dj = jb - S->by0;
             __m128i e[3][4];
-            for (int k = 0; k < 3; k++) {
-                e[k][0] = _mm_add_epi32(_mm_set1_epi32((int)(S->e0[k] + dj * S->ey[k])), ramp[k]);
-                for (int v = 1; v < NV; v++) e[k][v] = _mm_add_epi32(e[k][v - 1], ex4[k]);
-            }
+            mask_row_start(S, &M, dj, NV, e);
             __m128i rv01 = lean_row(S, dj, 0), rv23 = lean_row(S, dj, 1);
             uint8_t *row = fb->u8 + (size_t)jb * pitch + 4 * (size_t)S->bx0;
             for (int j = jb; j <= bend; j++, row += pitch) {
-                unsigned m = 0;
-                for (int v = 0; v < NV; v++) {
-                    __m128i o = _mm_or_si128(_mm_or_si128(e[0][v], e[1][v]), e[2][v]);
-                    m |= (unsigned)_mm_movemask_ps(_mm_castsi128_ps(o)) << (4 * v);
-                    for (int k = 0; k < 3; k++) e[k][v] = _mm_add_epi32(e[k][v], ey[k]);
-                }
-                const unsigned cov = ~m & wmask;
+                const unsigned cov = mask_row(&M, NV, e) & wmask;
                 if (cov) {
                     const int first = ctz64(cov), len = ctz64(~(uint64_t)(cov >> first));
                     frags += (uint64_t)len;
@@ -859,7 +871,6 @@ static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const tri_setup *S, const
                 rv23 = _mm_add_epi64(rv23, L.gy23);
             }
         }
-        jb = bend + 1;
     }
     job->fragments += frags;
     if (kernel == CVR__K_ONE_ONE) job->saturated += count01(cnt);
@@ -876,7 +887,6 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
                                    const int cfg, const int lean)
 {
     uint64_t frags = 0, lost = 0, sat = 0;
-    const int n = job->nthreads;
 #if defined(__SSE2__) && defined(__x86_64__)
     /* lean: a fast kernel with conditioned planes, row values and counters in vector registers
      * (as tri_rows_fast) */
@@ -888,11 +898,8 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
 #endif
     const int64_t wmax = S->bx1 - S->bx0;
     const int use1 = cfg == SLOTS_LLH, use3 = cfg == SLOTS_LHH;
-    for (int jb = S->jlo; jb <= S->jhi;) {
-        int band = jb >> CVR__BAND_SHIFT;
-        int bend = n == 1 ? S->jhi : ((band + 1) << CVR__BAND_SHIFT) - 1;
-        if (bend > S->jhi) bend = S->jhi;
-        if (n == 1 || cvr__band_owner(job, band) == job->t) {
+    for (int jb = S->jlo, bend = 0; jb <= S->jhi; jb = bend + 1) {
+        if (band_run(job, jb, S->jhi, &bend)) {
             int64_t dj = jb - S->by0;
             int64_t q0, q1 = 0, q2, q3 = 0, r0, r1 = 0, r2, r3 = 0;
             q0 = floor_divr(S->t0[0] + dj * S->tstep[0], S->d[0], &r0);
@@ -946,7 +953,6 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
             }
 #undef SLOT_STEP
         }
-        jb = bend + 1;
     }
 #if defined(__SSE2__) && defined(__x86_64__)
     if (lean) {
