@@ -162,6 +162,10 @@ static void test_bad_options(void **state)
     expect_usage("--grid box:3x3x3 --method depthless", "-o");
     snprintf(a, sizeof a, "--grid box:3x3x3 --method depthless --variant sideways -o %s", o);
     expect_usage(a, "variant");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method incoherent --variant opacity -o %s", o);
+    expect_usage(a, "--variant applies to --method depthless only");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method faces-depth --splat-overlap 0.5 -o %s", o);
+    expect_usage(a, "--splat-overlap applies to --method splat only");
     snprintf(a, sizeof a, "--grid box:3x3x3 --method depthless --framebuffer u16 -o %s", o);
     expect_usage(a, "framebuffer");
     snprintf(a, sizeof a, "--grid box:3x3x3 --method depthless --intensity -2 -o %s", o);

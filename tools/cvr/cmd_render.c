@@ -182,6 +182,7 @@ int cmd_render(int argc, char **argv)
     cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
     const char *method = NULL, *tfpath = NULL, *outpath = NULL, *compare = NULL, *heatmap = NULL;
     int fbmode = 0, threads = 0, timings = 0, stats = 0, supersample = 1, c;
+    int set_variant = 0, set_overlap = 0; /* given on the command line */
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, "o:", longopts, NULL)) != -1) {
@@ -202,6 +203,7 @@ int cmd_render(int argc, char **argv)
             if (parse_scale("--opacity", optarg, 0, &ro.opacity)) return 2;
             break;
         case OPT_VARIANT:
+            set_variant = 1;
             if (!strcmp(optarg, "additive")) ro.variant = CVR_DEPTHLESS_ADDITIVE;
             else if (!strcmp(optarg, "opacity")) ro.variant = CVR_DEPTHLESS_OPACITY;
             else {
@@ -210,6 +212,7 @@ int cmd_render(int argc, char **argv)
             }
             break;
         case OPT_SPLAT_OVERLAP:
+            set_overlap = 1;
             if (cli_parse_double("render", "--splat-overlap", optarg, &ro.splat_overlap)) return 2;
             if (!(ro.splat_overlap >= 0.0 && ro.splat_overlap <= 10.0)) {
                 cli_error("render", "--splat-overlap: must be in [0, 10], got '%s'", optarg);
@@ -290,6 +293,15 @@ int cmd_render(int argc, char **argv)
         return 2;
     }
     int raycast = !strcmp(method, "raycast");
+    /* options of one method only are an error with another (never silently ignored) */
+    if (set_variant && strcmp(method, "depthless") != 0) {
+        cli_error("render", "--variant applies to --method depthless only (got --method %s)", method);
+        return 2;
+    }
+    if (set_overlap && strcmp(method, "splat") != 0) {
+        cli_error("render", "--splat-overlap applies to --method splat only (got --method %s)", method);
+        return 2;
+    }
 
     cvr_ctx *ctx = NULL;
     if (cvr_ctx_create(&ctx)) {
