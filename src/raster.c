@@ -1,8 +1,10 @@
 /* raster.c — the emulated VGX pipeline front end (paper §2, §4: Gouraud polygons blended into
  * the framebuffer): blend state, the compact primitive queue (triangles stored after setup),
- * primitive setup (snapping, guard band, orientation, fill-rule flags), drawing by a persistent
- * per-handle thread pool overlapped with queueing (P1-P3) and the precision counters.
- * Omits: depth test, culling, clipping planes other than the viewport. */
+ * primitive setup (snapping, guard band, orientation, fill-rule flags, culling of primitives
+ * with no pixel centre), polygons and indexed meshes, drawing as submitted with one thread (P4)
+ * or by a persistent per-handle thread pool overlapped with queueing (P1-P3, P5), and the
+ * precision counters. Omits: depth test, back-face culling, clipping planes other than the
+ * viewport. */
 #include "raster_internal.h"
 #include "ctx_internal.h"
 #include <math.h>

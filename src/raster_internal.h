@@ -28,13 +28,13 @@
 #define CVR__BAND_SHIFT 4
 
 /* Queue auto-flush threshold: a full queue is drawn and emptied before the next command (same
- * image and counters: the queue is drawn in submission order either way). One thread: 2^10
- * commands of 160 bytes (+48 with a float buffer), 160 KB, so that the queue stays in cache
- * beside a framebuffer (512 x 512 RGBA8 is 1 MB) and its memory is reused (no page faults on
- * first touch of a large fresh queue). With
- * more threads the queue is handed to the persistent pool in chunks of 2^12 commands (raster.c
- * P1) while the next chunk is filled. CVR__QUEUE_MAX: a queue length beyond every threshold
- * (tests). */
+ * image and counters: the queue is drawn in submission order either way). One thread draws
+ * triangles as they come (raster.c P4) and queues only lines, points and states (or, under
+ * CVR__DBG_QUEUE_ALL, everything): 2^10 commands of 160 bytes (+48 with a float buffer), 160 KB,
+ * so that the queue stays in cache beside a framebuffer (512 x 512 RGBA8 is 1 MB) and its memory
+ * is reused. With more threads the queue is handed to the persistent pool in chunks of 2^12
+ * commands (raster.c P1) while the next chunk is filled. CVR__QUEUE_MAX: a queue length beyond
+ * every threshold (tests). */
 #define CVR__QUEUE_ONE ((size_t)1 << 10)
 #define CVR__CHUNK ((size_t)1 << 12)
 #define CVR__QUEUE_MAX ((size_t)1 << 16)

@@ -1,7 +1,8 @@
 /* raster_triangle.c — scan conversion and Gouraud shading of the emulated VGX (paper §2, §4:
  * Gouraud-shaded polygons, colours linear in screen space): integer edge functions with the
  * top-left fill rule (Giesen, "Triangle rasterization in practice"), fixed-point colour planes,
- * ordered dithering, the fragment loop with specialised blend kernels, lines and points.
+ * ordered dithering, the fragment loop with specialised blend kernels (SSE2 on x86-64, with
+ * portable C twins), lines and points.
  * Omits: depth, texture, perspective-correct interpolation, wide lines, antialiasing. */
 #include "raster_internal.h"
 #include <math.h>
@@ -981,8 +982,10 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
         else if (job->st.sf == CVR_BF_ONE && job->st.df == CVR_BF_ONE)
             kernel = CVR__K_ONE_ONE;
     }
-    /* R7c: boxes up to 4 pixels wide are traversed by testing their pixels (R7b: no divisions
-     * to set up); wider ones by the span walker. Both give the same pixels. */
+    /* Traversal, all giving the same pixels: boxes up to 16 pixels wide whose edge functions fit
+     * 32-bit lanes test four pixels at a time (R7d; with a fast kernel and conditioned planes the
+     * lean row walk, otherwise tri_rows_mask); without SSE2, boxes up to 4 pixels wide test
+     * their pixels (R7b: no divisions to set up); wider ones take the span walker (R7c). */
 #if defined(__SSE2__) && defined(__x86_64__)
     if (!(job->debug & (CVR__DBG_REF_SPAN | CVR__DBG_SCALAR_KERNEL | CVR__DBG_SPAN_EVAL)) && kernel != CVR__K_GENERAL &&
         op->conditioned && mask_ok(&S)) {
