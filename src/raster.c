@@ -380,7 +380,8 @@ static int64_t ceil256(int64_t a) { return -floor256(-a); }
 /* R7: the pixels whose centre (256 i + 128, 256 j + 128) lies in the box [minx, maxx] x
  * [miny, maxy] of snapped coordinates, clipped to the viewport, as b = {i0, i1, j0, j1};
  * 0 when there is none. */
-static ALWAYS_INLINE int pixel_box(const cvr_raster *r, int64_t minx, int64_t maxx, int64_t miny, int64_t maxy, int64_t b[4])
+static ALWAYS_INLINE int pixel_box(const cvr_raster *r, int64_t minx, int64_t maxx, int64_t miny, int64_t maxy,
+                                   int64_t b[4])
 {
     b[0] = ceil256(minx - CVR__HALF);
     b[1] = floor256(maxx - CVR__HALF);
