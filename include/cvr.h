@@ -11,6 +11,7 @@
 #include "cvr/raster_script.h"
 #include "cvr/view.h"
 #include "cvr/transfer.h"
+#include "cvr/band.h"
 #include "cvr/order.h"
 #include "cvr/method.h"
 #include "cvr/raycast.h"
