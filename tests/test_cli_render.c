@@ -196,6 +196,54 @@ static void test_bad_options(void **state)
     assert_non_null(strstr(out, "--unit-distance"));
 }
 
+/* §4 from the CLI: a banded render writes one image, --band-cycle N writes N, with the band's
+ * cell counts; a band drawn through the index equals the same band TF over all cells (the
+ * library test proves that per method; here the files exist, differ per frame and are lit). */
+static void test_band(void **state)
+{
+    (void)state;
+    char a[2048];
+    const char *png = tmp("band.png");
+    snprintf(a, sizeof a, "--grid warped:9x8x7 --method incoherent --size 64x48 --band 0.5,0.1,1,0.5,0.2,8 --timings -o %s", png);
+    int rc = run(a);
+    if (rc != 0) fail_msg("exit %d: %s", rc, out);
+    assert_non_null(strstr(out, "band index: 336 cells"));
+    assert_non_null(strstr(out, "band 0: centre 0.5000 half width 0.1000"));
+    assert_non_null(strstr(out, " of 336 cells, select "));
+    cvr_image img;
+    read_image(png, &img);
+    assert_true(lit_pixels(&img) > 50);
+    cvr_image_free(&img);
+    const char *cyc = tmp("cycle.png");
+    snprintf(a, sizeof a, "--grid warped:9x8x7 --method depthless --size 64x48 --band 0.1,0.08 --band-cycle 3 -o %s", cyc);
+    rc = run(a);
+    if (rc != 0) fail_msg("exit %d: %s", rc, out);
+    assert_non_null(strstr(out, "band 2: centre 0.7667"));
+    size_t lit[3];
+    for (int k = 0; k < 3; k++) {
+        char f[1100];
+        snprintf(f, sizeof f, "%s/cycle-%03d.png", tu_tmpdir(), k);
+        assert_non_null(strstr(out, f));
+        read_image(f, &img);
+        lit[k] = lit_pixels(&img);
+        cvr_image_free(&img);
+    }
+    assert_true(lit[0] != lit[1] || lit[1] != lit[2]);
+    const char *o = tmp("bad.png");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method depthless --band 0.5 -o %s", o);
+    expect_usage(a, "--band: expected C,W");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method depthless --band 1.5,0.1 -o %s", o);
+    expect_usage(a, "centre in [0, 1]");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method depthless --band 0.5,0.1,2,0,0,1 -o %s", o);
+    expect_usage(a, "colour in [0, 1]");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method depthless --band-cycle 4 -o %s", o);
+    expect_usage(a, "--band-cycle needs --band");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method depthless --band 0.5,0.1 --band-cycle 0 -o %s", o);
+    expect_usage(a, "--band-cycle");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method raycast --band 0.5,0.1 -o %s", o);
+    expect_usage(a, "--band needs a projection method");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -204,6 +252,7 @@ int main(void)
         cmocka_unit_test(test_exr_and_tf),
         cmocka_unit_test(test_bluntfin),
         cmocka_unit_test(test_bad_options),
+        cmocka_unit_test(test_band),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

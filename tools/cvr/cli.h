@@ -36,6 +36,18 @@ int cli_render_raycast(const char *sub, const cvr_grid *g, const cvr_tf *tf, con
                        double *seconds);
 int cli_render_compare(const char *sub, const cvr_image *img, const char *truth_path, const char *heatmap_path);
 
+/* `cvr render --band C,W[,R,G,B,A] [--band-cycle N]` (render_band.c): the centre and half width
+ * as fractions of the grid's scalar range, the colour and opacity (default: the transfer
+ * function's at the centre), N frames. */
+typedef struct cli_band {
+    int on, has_colour, frames;
+    double centre, half_width, rgba[4];
+} cli_band;
+int cli_parse_band(const char *sub, const char *arg, cli_band *b);
+int cli_render_band(const char *sub, cvr_ctx *ctx, const cvr_grid *g, cvr_renderer *r, cvr_raster *ra, cvr_fb *fb,
+                    const cvr_tf *tf, const cvr_render_opts *ro, const cli_band *b, const char *outpath, int is_png,
+                    int timings);
+
 /* Print "cvr SUB: message" to stderr (printf-style). */
 void cli_error(const char *sub, const char *fmt, ...)
 #if defined(__GNUC__)

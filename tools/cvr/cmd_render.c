@@ -21,7 +21,7 @@ void help_render(FILE *out)
             "                  [--variant additive|opacity] [--splat-overlap F] [--framebuffer u8|f32|both]\n"
             "                  [--blend linear|multipass|exact]\n"
             "                  [--order bfsdfs|centroid] [--threads N] [--background R,G,B,A]\n"
-            "                  [--timings] [--stats]\n\n"
+            "                  [--band C,W[,R,G,B,A] [--band-cycle N]] [--timings] [--stats]\n\n"
             "Draws the grid's cells back to front in visibility order as Gouraud-shaded faces,\n"
             "blended by the emulated SGI VGX pipeline.\n"
             "  depthless    each cell face once, vertex colours from the transfer function (section\n"
@@ -56,6 +56,13 @@ void help_render(FILE *out)
             "  --variant V         depthless only: additive (default) or opacity\n"
             "  --splat-overlap F   splat only: hull vertex' = centroid + (1 + F)(vertex - centroid),\n"
             "                      0 <= F <= 10 (default 0: the plain silhouette)\n"
+            "  --band C,W[,R,G,B,A] the banded transfer function of section 4: opacity A (default:\n"
+            "                      the transfer function's at the centre) at the centre C, falling\n"
+            "                      linearly to 0 at C - W and C + W (fractions of the grid's scalar\n"
+            "                      range), colour R,G,B (default: the TF's); only the cells the band can\n"
+            "                      reach are drawn, found by the 256 x 256 min/max cell index\n"
+            "  --band-cycle N      N frames with the centre moved by 1/N of the range each (wrapping),\n"
+            "                      written as OUT-000.png ... (1 <= N <= 1000)\n"
             "  --blend B           how thickness becomes opacity (section 3.2; not depthless):\n"
             "                      linear     one pass, vertex alpha 1 - exp(-tau d/U) Gouraud-\n"
             "                                 interpolated (the hardware default)\n"
@@ -111,6 +118,8 @@ enum {
     OPT_HEATMAP,
     OPT_SUPERSAMPLE,
     OPT_BLEND,
+    OPT_BAND,
+    OPT_BAND_CYCLE,
     OPT_MPFIT
 };
 
@@ -176,6 +185,8 @@ int cmd_render(int argc, char **argv)
                                              {"supersample", required_argument, 0, OPT_SUPERSAMPLE},
                                              {"multipass-fit", required_argument, 0, OPT_MPFIT},
                                              {"blend", required_argument, 0, OPT_BLEND},
+                                             {"band", required_argument, 0, OPT_BAND},
+                                             {"band-cycle", required_argument, 0, OPT_BAND_CYCLE},
                                              {0, 0, 0, 0}};
     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
     cli_grid_args ga = CLI_GRID_ARGS_INIT;
@@ -183,6 +194,8 @@ int cmd_render(int argc, char **argv)
     const char *method = NULL, *tfpath = NULL, *outpath = NULL, *compare = NULL, *heatmap = NULL;
     int fbmode = 0, threads = 0, timings = 0, stats = 0, supersample = 1, c;
     int set_variant = 0, set_overlap = 0; /* given on the command line */
+    cli_band band = {0, 0, 1, 0.0, 0.0, {0.0, 0.0, 0.0, 0.0}};
+    int set_cycle = 0;
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, "o:", longopts, NULL)) != -1) {
@@ -259,6 +272,13 @@ int cmd_render(int argc, char **argv)
         case OPT_SUPERSAMPLE:
             if (cli_parse_int("render", "--supersample", optarg, 1, 16, &supersample)) return 2;
             break;
+        case OPT_BAND:
+            if (cli_parse_band("render", optarg, &band)) return 2;
+            break;
+        case OPT_BAND_CYCLE:
+            if (cli_parse_int("render", "--band-cycle", optarg, 1, 1000, &band.frames)) return 2;
+            set_cycle = 1;
+            break;
         case OPT_BLEND:
             if (cvr_blend_from_name(NULL, optarg, &ro.blend)) {
                 cli_error("render", "--blend: expected linear, multipass or exact, got '%s'", optarg);
@@ -300,6 +320,14 @@ int cmd_render(int argc, char **argv)
     }
     if (set_overlap && strcmp(method, "splat") != 0) {
         cli_error("render", "--splat-overlap applies to --method splat only (got --method %s)", method);
+        return 2;
+    }
+    if (set_cycle && !band.on) {
+        cli_error("render", "--band-cycle needs --band C,W");
+        return 2;
+    }
+    if (band.on && (raycast || compare)) {
+        cli_error("render", "--band needs a projection method and no --compare (got --method %s)", method);
         return 2;
     }
 
@@ -349,7 +377,15 @@ int cmd_render(int argc, char **argv)
         goto done;
     }
     cvr_fb_clear(fb, ro.background[0], ro.background[1], ro.background[2], ro.background[3]);
-    if (cvr_renderer_set_view(r, &cam, ro.order) || cvr_renderer_draw(r, tf, &ro, ra, NULL)) {
+    if (cvr_renderer_set_view(r, &cam, ro.order)) {
+        cli_error("render", "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    if (band.on) { /* §4: the banded transfer function through the min/max cell index */
+        rc = cli_render_band("render", ctx, g, r, ra, fb, tf, &ro, &band, outpath, is_png, timings);
+        goto done;
+    }
+    if (cvr_renderer_draw(r, tf, &ro, ra, NULL)) {
         cli_error("render", "%s", cvr_ctx_errmsg(ctx));
         goto done;
     }

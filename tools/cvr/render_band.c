@@ -1,0 +1,135 @@
+/* render_band.c — `cvr render --band C,W[,R,G,B,A] [--band-cycle N]`: the paper's §4 banded
+ * transfer function through the 256 × 256 min/max cell index (include/cvr/band.h): only the
+ * cells the band can reach are drawn, and cycling moves the band's centre through the scalar
+ * range frame by frame (a "moving fuzzy isosurface"). */
+#include "cli.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int cli_parse_band(const char *sub, const char *arg, cli_band *b)
+{
+    double v[6];
+    int n = 0;
+    const char *p = arg;
+    char *end = NULL;
+    while (n < 6) {
+        v[n] = strtod(p, &end);
+        if (end == p) break;
+        n++;
+        if (*end != ',') break;
+        p = end + 1;
+    }
+    if (!end || *end != '\0' || (n != 2 && n != 6)) {
+        cli_error(sub, "--band: expected C,W or C,W,R,G,B,A (numbers), got '%s'", arg);
+        return -1;
+    }
+    int ok = v[0] >= 0.0 && v[0] <= 1.0 && v[1] > 0.0 && v[1] <= 1.0;
+    if (n == 6) ok &= v[2] >= 0.0 && v[2] <= 1.0 && v[3] >= 0.0 && v[3] <= 1.0 && v[4] >= 0.0 && v[4] <= 1.0 &&
+                      v[5] >= 0.0 && isfinite(v[5]);
+    if (!ok) {
+        cli_error(sub, "--band: centre in [0, 1], half width in (0, 1], colour in [0, 1] and opacity >= 0 "
+                       "expected, got '%s'", arg);
+        return -1;
+    }
+    b->on = 1;
+    b->centre = v[0];
+    b->half_width = v[1];
+    b->has_colour = n == 6;
+    for (int k = 0; k < 4; k++) b->rgba[k] = n == 6 ? v[2 + k] : 0.0;
+    return 0;
+}
+
+/* OUT.png -> OUT-007.png (frame k of several), else the path itself. */
+static void frame_path(const char *out, int k, int frames, char *buf, size_t n)
+{
+    if (frames <= 1) {
+        snprintf(buf, n, "%s", out);
+        return;
+    }
+    const char *dot = strrchr(out, '.');
+    int stem = dot ? (int)(dot - out) : (int)strlen(out);
+    snprintf(buf, n, "%.*s-%03d%s", stem, out, k, dot ? dot : "");
+}
+
+int cli_render_band(const char *sub, cvr_ctx *ctx, const cvr_grid *g, cvr_renderer *r, cvr_raster *ra, cvr_fb *fb,
+                    const cvr_tf *tf, const cvr_render_opts *ro, const cli_band *b, const char *outpath, int is_png,
+                    int timings)
+{
+    int rc = 2;
+    cvr_band_index *idx = NULL;
+    cvr_tf *btf = NULL;
+    cvr_image img = {0, 0, CVR_PIXEL_U8, NULL, NULL};
+    const size_t nc = cvr_grid_num_cells(g);
+    uint8_t *sel = malloc(nc ? nc : 1);
+    char path[4096];
+    double t0 = now_s();
+    if (!sel || cvr_band_index_create(ctx, g, &idx)) {
+        cli_error(sub, "%s", sel ? cvr_ctx_errmsg(ctx) : "out of memory");
+        goto done;
+    }
+    const double t_index = now_s() - t0;
+    if (timings) printf("band index: %zu cells in 256 x 256 buckets, %.4f s\n", nc, t_index);
+    double smin, smax;
+    cvr_grid_scalar_range(g, &smin, &smax);
+    const double span = smax > smin ? smax - smin : 1.0;
+    for (int k = 0; k < b->frames; k++) {
+        /* B4: frame k of N has its centre at C + k/N of the range, wrapped into [0, 1) */
+        double c = b->centre + (double)k / (double)b->frames;
+        if (b->frames > 1) c -= floor(c);
+        const double ca = smin + c * span, wa = b->half_width * span;
+        double rgba[4];
+        if (b->has_colour) memcpy(rgba, b->rgba, sizeof rgba);
+        else cvr_tf_eval(tf, ca, rgba); /* the transfer function's colour and opacity at the centre */
+        for (int q = 0; q < 3; q++) rgba[q] = rgba[q] < 0.0 ? 0.0 : (rgba[q] > 1.0 ? 1.0 : rgba[q]);
+        cvr_tf_destroy(btf);
+        btf = NULL;
+        size_t count = 0;
+        t0 = now_s();
+        if (cvr_tf_create_band(ctx, ca, wa, rgba, rgba[3], &btf) ||
+            cvr_band_index_select(ctx, idx, ca - wa, ca + wa, sel, &count)) {
+            cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+            goto done;
+        }
+        const double t_sel = now_s() - t0;
+        cvr_fb_clear(fb, ro->background[0], ro->background[1], ro->background[2], ro->background[3]);
+        if (cvr_renderer_draw(r, btf, ro, ra, sel)) {
+            cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+            goto done;
+        }
+        cvr_pixel_type which = is_png ? CVR_PIXEL_U8 : CVR_PIXEL_F32;
+        if (which == CVR_PIXEL_U8 && !cvr_fb_u8(fb)) which = CVR_PIXEL_F32;
+        if (which == CVR_PIXEL_F32 && !cvr_fb_f32(fb)) which = CVR_PIXEL_U8;
+        frame_path(outpath, k, b->frames, path, sizeof path);
+        cvr_image_free(&img);
+        cvr_status st = cvr_fb_to_image(ctx, fb, which, &img);
+        if (st == CVR_OK) st = is_png ? cvr_image_write_png(ctx, path, &img, 3) : cvr_image_write_exr(ctx, path, &img, 0);
+        if (st) {
+            cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+            goto done;
+        }
+        printf("band %d: centre %.4f half width %.4f (scalar %g +- %g): %zu of %zu cells", k, c, b->half_width, ca, wa,
+               count, nc);
+        if (timings) {
+            cvr_render_timings t;
+            cvr_renderer_timings(r, &t);
+            printf(", select %.4f s, render %.4f s", t_sel, t.render_s);
+        }
+        printf("\nwrote: %s\n", path);
+    }
+    rc = 0;
+done:
+    cvr_image_free(&img);
+    cvr_tf_destroy(btf);
+    cvr_band_index_destroy(idx);
+    free(sel);
+    return rc;
+}
