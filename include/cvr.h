@@ -12,6 +12,7 @@
 #include "cvr/view.h"
 #include "cvr/transfer.h"
 #include "cvr/band.h"
+#include "cvr/restrict.h"
 #include "cvr/order.h"
 #include "cvr/method.h"
 #include "cvr/raycast.h"
