@@ -244,6 +244,45 @@ static void test_band(void **state)
     expect_usage(a, "--band needs a projection method");
 }
 
+/* §5 from the CLI: --box restricts (its count printed), --list-cells prints the inverse map,
+ * --origins adds the points (more lit pixels), with --band the cells of both. */
+static void test_box(void **state)
+{
+    (void)state;
+    char a[2048];
+    const char *png = tmp("box.png"), *png2 = tmp("box2.png");
+    snprintf(a, sizeof a, "--grid warped:9x8x7 --method incoherent --size 64x48 --box 0,0,0,0.5,1,1 --list-cells 2 -o %s", png);
+    int rc = run(a);
+    if (rc != 0) fail_msg("exit %d: %s", rc, out);
+    assert_non_null(strstr(out, "restrict: box ["));
+    assert_non_null(strstr(out, " of 336 cells"));
+    assert_non_null(strstr(out, "cell 0 0 0  origin "));
+    assert_non_null(strstr(out, "more)"));
+    snprintf(a, sizeof a, "--grid warped:9x8x7 --method incoherent --size 64x48 --box 0,0,0,0.5,1,1 --origins -o %s", png2);
+    rc = run(a);
+    if (rc != 0) fail_msg("exit %d: %s", rc, out);
+    cvr_image i1, i2;
+    read_image(png, &i1);
+    read_image(png2, &i2);
+    assert_true(lit_pixels(&i2) >= lit_pixels(&i1));
+    assert_true(memcmp(i1.u8, i2.u8, (size_t)64 * 48 * 4) != 0);
+    cvr_image_free(&i1);
+    cvr_image_free(&i2);
+    snprintf(a, sizeof a, "--grid warped:9x8x7 --method depthless --size 64x48 --box 0,0,0,0.5,1,1 --band 0.5,0.2 -o %s", png);
+    rc = run(a);
+    if (rc != 0) fail_msg("exit %d: %s", rc, out);
+    assert_non_null(strstr(out, "band 0: centre 0.5000"));
+    const char *o = tmp("bad.png");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method depthless --box 0,0,0,1,1 -o %s", o);
+    expect_usage(a, "--box: expected");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method depthless --box 0.6,0,0,0.5,1,1 -o %s", o);
+    expect_usage(a, "0 <= low <= high <= 1");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method depthless --list-cells 3 -o %s", o);
+    expect_usage(a, "--list-cells needs --box");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method raycast --origins -o %s", o);
+    expect_usage(a, "need a projection method");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -253,6 +292,7 @@ int main(void)
         cmocka_unit_test(test_bluntfin),
         cmocka_unit_test(test_bad_options),
         cmocka_unit_test(test_band),
+        cmocka_unit_test(test_box),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

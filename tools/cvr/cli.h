@@ -44,9 +44,15 @@ typedef struct cli_band {
     double centre, half_width, rgba[4];
 } cli_band;
 int cli_parse_band(const char *sub, const char *arg, cli_band *b);
+/* mask: NULL, or a cell selection the band's is intersected with (--box); origins: draw the
+ * drawn cells' origins as points (--origins, camera cam). */
 int cli_render_band(const char *sub, cvr_ctx *ctx, const cvr_grid *g, cvr_renderer *r, cvr_raster *ra, cvr_fb *fb,
                     const cvr_tf *tf, const cvr_render_opts *ro, const cli_band *b, const char *outpath, int is_png,
-                    int timings);
+                    int timings, const uint8_t *mask, int origins, const cvr_camera *cam);
+/* `--box FX0,FY0,FZ0,FX1,FY1,FZ1 [--list-cells N]` (render_restrict.c): parse the box (fractions of
+ * the bounding box); select its cells (select[ncells]), print the count and up to `list` cells. */
+int cli_parse_box(const char *sub, const char *arg, double f[6]);
+int cli_restrict(const char *sub, cvr_ctx *ctx, const cvr_grid *g, const double f[6], int list, uint8_t *select);
 
 /* Print "cvr SUB: message" to stderr (printf-style). */
 void cli_error(const char *sub, const char *fmt, ...)

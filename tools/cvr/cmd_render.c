@@ -21,7 +21,8 @@ void help_render(FILE *out)
             "                  [--variant additive|opacity] [--splat-overlap F] [--framebuffer u8|f32|both]\n"
             "                  [--blend linear|multipass|exact]\n"
             "                  [--order bfsdfs|centroid] [--threads N] [--background R,G,B,A]\n"
-            "                  [--band C,W[,R,G,B,A] [--band-cycle N]] [--timings] [--stats]\n\n"
+            "                  [--band C,W[,R,G,B,A] [--band-cycle N]]\n"
+            "                  [--box FX0,FY0,FZ0,FX1,FY1,FZ1 [--list-cells N]] [--origins] [--timings] [--stats]\n\n"
             "Draws the grid's cells back to front in visibility order as Gouraud-shaded faces,\n"
             "blended by the emulated SGI VGX pipeline.\n"
             "  depthless    each cell face once, vertex colours from the transfer function (section\n"
@@ -56,6 +57,8 @@ void help_render(FILE *out)
             "  --variant V         depthless only: additive (default) or opacity\n"
             "  --splat-overlap F   splat only: hull vertex' = centroid + (1 + F)(vertex - centroid),\n"
             "                      0 <= F <= 10 (default 0: the plain silhouette)\n"
+            );
+    fprintf(out,
             "  --band C,W[,R,G,B,A] the banded transfer function of section 4: opacity A (default:\n"
             "                      the transfer function's at the centre) at the centre C, falling\n"
             "                      linearly to 0 at C - W and C + W (fractions of the grid's scalar\n"
@@ -63,6 +66,12 @@ void help_render(FILE *out)
             "                      reach are drawn, found by the 256 x 256 min/max cell index\n"
             "  --band-cycle N      N frames with the centre moved by 1/N of the range each (wrapping),\n"
             "                      written as OUT-000.png ... (1 <= N <= 1000)\n"
+            "  --box F6            section 5: draw only the cells whose origin (grid point i,j,k of\n"
+            "                      cell i,j,k) lies in the box FX0,FY0,FZ0,FX1,FY1,FZ1, given as\n"
+            "                      fractions of the grid's bounding box; with --band, the cells of both\n"
+            "  --list-cells N      with --box: print up to N of its cells (computational indices,\n"
+            "                      origin, value, range): the inverse map\n"
+            "  --origins           draw the drawn cells' origins as points over the image\n"
             "  --blend B           how thickness becomes opacity (section 3.2; not depthless):\n"
             "                      linear     one pass, vertex alpha 1 - exp(-tau d/U) Gouraud-\n"
             "                                 interpolated (the hardware default)\n"
@@ -120,6 +129,9 @@ enum {
     OPT_BLEND,
     OPT_BAND,
     OPT_BAND_CYCLE,
+    OPT_BOX,
+    OPT_LIST_CELLS,
+    OPT_ORIGINS,
     OPT_MPFIT
 };
 
@@ -187,6 +199,9 @@ int cmd_render(int argc, char **argv)
                                              {"blend", required_argument, 0, OPT_BLEND},
                                              {"band", required_argument, 0, OPT_BAND},
                                              {"band-cycle", required_argument, 0, OPT_BAND_CYCLE},
+                                             {"box", required_argument, 0, OPT_BOX},
+                                             {"list-cells", required_argument, 0, OPT_LIST_CELLS},
+                                             {"origins", no_argument, 0, OPT_ORIGINS},
                                              {0, 0, 0, 0}};
     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
     cli_grid_args ga = CLI_GRID_ARGS_INIT;
@@ -195,7 +210,9 @@ int cmd_render(int argc, char **argv)
     int fbmode = 0, threads = 0, timings = 0, stats = 0, supersample = 1, c;
     int set_variant = 0, set_overlap = 0; /* given on the command line */
     cli_band band = {0, 0, 1, 0.0, 0.0, {0.0, 0.0, 0.0, 0.0}};
-    int set_cycle = 0;
+    int set_cycle = 0, use_box = 0, list_cells = 0, set_list = 0, origins = 0;
+    double boxf[6] = {0, 0, 0, 1, 1, 1};
+    uint8_t *sel = NULL;
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, "o:", longopts, NULL)) != -1) {
@@ -275,6 +292,17 @@ int cmd_render(int argc, char **argv)
         case OPT_BAND:
             if (cli_parse_band("render", optarg, &band)) return 2;
             break;
+        case OPT_BOX:
+            if (cli_parse_box("render", optarg, boxf)) return 2;
+            use_box = 1;
+            break;
+        case OPT_LIST_CELLS:
+            if (cli_parse_int("render", "--list-cells", optarg, 0, 1000000, &list_cells)) return 2;
+            set_list = 1;
+            break;
+        case OPT_ORIGINS:
+            origins = 1;
+            break;
         case OPT_BAND_CYCLE:
             if (cli_parse_int("render", "--band-cycle", optarg, 1, 1000, &band.frames)) return 2;
             set_cycle = 1;
@@ -324,6 +352,14 @@ int cmd_render(int argc, char **argv)
     }
     if (set_cycle && !band.on) {
         cli_error("render", "--band-cycle needs --band C,W");
+        return 2;
+    }
+    if (set_list && !use_box) {
+        cli_error("render", "--list-cells needs --box");
+        return 2;
+    }
+    if ((use_box || origins) && raycast) {
+        cli_error("render", "--box and --origins need a projection method (got --method raycast)");
         return 2;
     }
     if (band.on && (raycast || compare)) {
@@ -381,11 +417,20 @@ int cmd_render(int argc, char **argv)
         cli_error("render", "%s", cvr_ctx_errmsg(ctx));
         goto done;
     }
+    if (use_box) { /* §5: restriction to the cells whose origins lie in the box */
+        sel = malloc(cvr_grid_num_cells(g));
+        if (!sel) {
+            cli_error("render", "out of memory");
+            goto done;
+        }
+        if (cli_restrict("render", ctx, g, boxf, list_cells, sel)) goto done;
+    }
     if (band.on) { /* §4: the banded transfer function through the min/max cell index */
-        rc = cli_render_band("render", ctx, g, r, ra, fb, tf, &ro, &band, outpath, is_png, timings);
+        rc = cli_render_band("render", ctx, g, r, ra, fb, tf, &ro, &band, outpath, is_png, timings, sel, origins, &cam);
         goto done;
     }
-    if (cvr_renderer_draw(r, tf, &ro, ra, NULL)) {
+    if (cvr_renderer_draw(r, tf, &ro, ra, sel) ||
+        (origins && (cvr_draw_cell_origins(ctx, g, &cam, tf, sel, ra, NULL) || cvr_raster_flush(ra)))) {
         cli_error("render", "%s", cvr_ctx_errmsg(ctx));
         goto done;
     }
@@ -429,6 +474,7 @@ int cmd_render(int argc, char **argv)
            which == CVR_PIXEL_U8 ? "u8" : "f32");
     rc = 0;
 done:
+    free(sel);
     cvr_image_free(&img);
     cvr_renderer_destroy(r);
     cvr_raster_destroy(ra);

@@ -62,7 +62,7 @@ static void frame_path(const char *out, int k, int frames, char *buf, size_t n)
 
 int cli_render_band(const char *sub, cvr_ctx *ctx, const cvr_grid *g, cvr_renderer *r, cvr_raster *ra, cvr_fb *fb,
                     const cvr_tf *tf, const cvr_render_opts *ro, const cli_band *b, const char *outpath, int is_png,
-                    int timings)
+                    int timings, const uint8_t *mask, int origins, const cvr_camera *cam)
 {
     int rc = 2;
     cvr_band_index *idx = NULL;
@@ -99,9 +99,14 @@ int cli_render_band(const char *sub, cvr_ctx *ctx, const cvr_grid *g, cvr_render
             cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
             goto done;
         }
+        if (mask) { /* with --box: the cells of both */
+            count = 0;
+            for (size_t c = 0; c < nc; c++) count += (sel[c] &= mask[c]);
+        }
         const double t_sel = now_s() - t0;
         cvr_fb_clear(fb, ro->background[0], ro->background[1], ro->background[2], ro->background[3]);
-        if (cvr_renderer_draw(r, btf, ro, ra, sel)) {
+        if (cvr_renderer_draw(r, btf, ro, ra, sel) ||
+            (origins && (cvr_draw_cell_origins(ctx, g, cam, tf, sel, ra, NULL) || cvr_raster_flush(ra)))) {
             cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
             goto done;
         }
