@@ -63,4 +63,7 @@ void cli_error(const char *sub, const char *fmt, ...)
 /* Parse helpers: return 0 on success, print an error and return -1 otherwise. */
 int cli_parse_int(const char *sub, const char *opt, const char *s, int lo, int hi, int *out);
 int cli_parse_double(const char *sub, const char *opt, const char *s, double *out);
+/* Comma-separated finite numbers: their count (1..max), or -1 (nothing printed) when s is not
+ * such a list or has more than max. */
+int cli_parse_list(const char *s, double *v, int max);
 #endif

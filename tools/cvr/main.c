@@ -54,6 +54,23 @@ int cli_parse_double(const char *sub, const char *opt, const char *s, double *ou
     return 0;
 }
 
+int cli_parse_list(const char *s, double *v, int max)
+{
+    int n = 0;
+    const char *p = s ? s : "";
+    for (;;) {
+        char *end;
+        errno = 0;
+        double x = strtod(p, &end);
+        if (errno == ERANGE && fabs(x) <= 1.0) errno = 0; /* underflow is a number */
+        if (end == p || errno || !isfinite(x) || n == max) return -1;
+        v[n++] = x;
+        if (*end == '\0') return n;
+        if (*end != ',') return -1;
+        p = end + 1;
+    }
+}
+
 static void usage(FILE *out)
 {
     fprintf(out, "usage: cvr [--help] [--version] COMMAND [OPTIONS]\n\n"

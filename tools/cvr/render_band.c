@@ -18,23 +18,14 @@ static double now_s(void)
 int cli_parse_band(const char *sub, const char *arg, cli_band *b)
 {
     double v[6];
-    int n = 0;
-    const char *p = arg;
-    char *end = NULL;
-    while (n < 6) {
-        v[n] = strtod(p, &end);
-        if (end == p) break;
-        n++;
-        if (*end != ',') break;
-        p = end + 1;
-    }
-    if (!end || *end != '\0' || (n != 2 && n != 6)) {
+    const int n = cli_parse_list(arg, v, 6);
+    if (n != 2 && n != 6) {
         cli_error(sub, "--band: expected C,W or C,W,R,G,B,A (numbers), got '%s'", arg);
         return -1;
     }
     int ok = v[0] >= 0.0 && v[0] <= 1.0 && v[1] > 0.0 && v[1] <= 1.0;
     if (n == 6) ok &= v[2] >= 0.0 && v[2] <= 1.0 && v[3] >= 0.0 && v[3] <= 1.0 && v[4] >= 0.0 && v[4] <= 1.0 &&
-                      v[5] >= 0.0 && isfinite(v[5]);
+                      v[5] >= 0.0;
     if (!ok) {
         cli_error(sub, "--band: centre in [0, 1], half width in (0, 1], colour in [0, 1] and opacity >= 0 "
                        "expected, got '%s'", arg);

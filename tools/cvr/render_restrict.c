@@ -3,22 +3,10 @@
  * fractions of the grid's bounding box, as the paper's sliders) and inverse mapping (the
  * computational-space locations and values of the cells in the box, printed). */
 #include "cli.h"
-#include <stdlib.h>
-#include <string.h>
 
 int cli_parse_box(const char *sub, const char *arg, double f[6])
 {
-    int n = 0;
-    const char *p = arg;
-    char *end = NULL;
-    while (n < 6) {
-        f[n] = strtod(p, &end);
-        if (end == p) break;
-        n++;
-        if (*end != ',') break;
-        p = end + 1;
-    }
-    if (!end || *end != '\0' || n != 6) {
+    if (cli_parse_list(arg, f, 6) != 6) {
         cli_error(sub, "--box: expected FX0,FY0,FZ0,FX1,FY1,FZ1 (6 numbers), got '%s'", arg);
         return -1;
     }
