@@ -124,7 +124,9 @@ static void test_select(void **state)
     assert_int_equal(cvr_band_index_select(ctx, idx, NAN, 1.0, sel, NULL), CVR_ERR_ARG);
     assert_int_equal(cvr_band_index_select(ctx, idx, 0.0, 1.0, NULL, NULL), CVR_ERR_ARG);
     assert_int_equal(cvr_band_index_select(ctx, NULL, 0.0, 1.0, sel, NULL), CVR_ERR_ARG);
-    assert_int_equal(cvr_band_index_create(ctx, NULL, &idx), CVR_ERR_ARG);
+    cvr_band_index *none = idx;
+    assert_int_equal(cvr_band_index_create(ctx, NULL, &none), CVR_ERR_ARG);
+    assert_null(none);
     assert_int_equal(cvr_band_index_create(ctx, g, NULL), CVR_ERR_ARG);
     cvr_band_index_destroy(NULL);
     free(sel);
