@@ -2,6 +2,7 @@
 #   make                 build/libcvr.a, build/libcvr.so, build/cvr
 #   make test            build and run every cmocka test (tests/test_*.c)
 #   make sanitize        the whole test suite under ASan + UBSan (in build-sanitize/)
+#   make tsan            the whole test suite under ThreadSanitizer (in build-tsan/)
 #   make bench           benchmarks (tools/bench/*.c)
 #   make demo            install packages, build, render a real grid to out/*.png
 #   make deps            install missing Debian packages
@@ -41,7 +42,7 @@ CVR_DATA ?= $(CURDIR)/../shared/data
 export CVR_DATA
 
 .SECONDARY:
-.PHONY: all test sanitize bench demo deps clean check-deps determinism
+.PHONY: all test sanitize tsan bench demo deps clean check-deps determinism
 all: $(BUILD)/libcvr.a $(BUILD)/libcvr.so $(BUILD)/cvr
 
 $(BUILD)/obj/%.o: %.c
@@ -86,6 +87,12 @@ SAN_FLAGS := -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit
 sanitize:
 	$(MAKE) BUILD=build-sanitize OPT="-O1 $(SAN_FLAGS)" EXTRA_LD="$(SAN_FLAGS)" test \
 	  TEST_WRAP="env ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1"
+
+# ThreadSanitizer over the whole suite (the raster pool, the per-view structure threads)
+TSAN_FLAGS := -g -fsanitize=thread
+tsan:
+	$(MAKE) BUILD=build-tsan OPT="-O1 $(TSAN_FLAGS)" EXTRA_LD="$(TSAN_FLAGS)" test \
+	  TEST_WRAP="env TSAN_OPTIONS=halt_on_error=1"
 
 bench: check-deps all $(BENCH_BIN)
 	@echo "machine: $$(uname -m), $$(nproc) cores, $$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
