@@ -147,7 +147,6 @@ static cvr_status dl_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
         prims += (uint64_t)no;
     }
     a->cells_drawn = drawn;
-    a->cells_skipped = a->count - drawn;
     a->primitives = prims;
     return CVR_OK;
 }

@@ -257,7 +257,6 @@ static cvr_status fd_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
             }
     }
     a->cells_drawn = drawn;
-    a->cells_skipped = a->count - drawn;
     a->primitives = prims;
     return CVR_OK;
 }

@@ -426,7 +426,6 @@ static cvr_status inc_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
         for (int p = 0; p < np; p++) prims += pn[p] >= 3;
     }
     a->cells_drawn = drawn;
-    a->cells_skipped = a->count - drawn;
     a->primitives = prims;
     return CVR_OK;
 }

@@ -26,7 +26,7 @@ typedef struct cvr__draw_args {
     const uint8_t *select;        /* per cell, nonzero = draw; NULL = all */
     cvr_raster *raster;
     /* out */
-    uint64_t cells_drawn, cells_skipped, primitives;
+    uint64_t cells_drawn, primitives;
 } cvr__draw_args;
 
 /* A method. create builds load-time structures for g (g outlives the instance); prepare_view

@@ -283,7 +283,7 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     if (s == CVR_OK) s = cvr_raster_flush(raster);
     r->t.render_s = cvr__now() - t0;
     r->c.cells_drawn = a.cells_drawn;
-    r->c.cells_skipped = a.cells_skipped;
+    r->c.cells_skipped = a.count - a.cells_drawn; /* the ordered cells a method left out */
     r->c.primitives = a.primitives;
     if (s != CVR_OK) return s;
     r->c.draws++;
