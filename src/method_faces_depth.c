@@ -17,9 +17,7 @@
 typedef struct faces_depth {
     const cvr_grid *g;
     cvr__cell_table ct;
-    double *wd;      /* per point: window x, y, z (double) */
-    float *wf;       /* per point: window x, y, z (float, for the raster) */
-    uint8_t *front;  /* per point */
+    cvr__view_points vp; /* window x, y, z per point, double and float; front flags */
     float *thick;    /* per cell, 8: thickness (world units) */
     float *value;    /* per cell, 8: averaged scalar */
     uint8_t *kind;   /* per cell, 8: CVR__VK_* */
@@ -33,9 +31,7 @@ static void fd_destroy(void *mv)
     faces_depth *m = mv;
     if (!m) return;
     cvr__cell_table_free(&m->ct);
-    free(m->wd);
-    free(m->wf);
-    free(m->front);
+    cvr__view_points_free(&m->vp);
     free(m->thick);
     free(m->value);
     free(m->kind);
@@ -52,14 +48,12 @@ static cvr_status fd_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
     if (s != CVR_OK) { fd_destroy(m); return s; }
     size_t nc = g->ncells ? g->ncells : 1, n8;
     if (!cvr__mul_size(nc, 8, &n8)) { fd_destroy(m); return cvr__error(ctx, CVR_ERR_DIMS, "faces-depth: too many cells"); }
-    m->wd = malloc(g->npts * 3 * sizeof *m->wd);
-    m->wf = malloc(g->npts * 3 * sizeof *m->wf);
-    m->front = malloc(g->npts);
+    const int pts_ok = cvr__view_points_alloc(&m->vp, g->npts, 1);
     m->thick = malloc(n8 * sizeof *m->thick);
     m->value = malloc(n8 * sizeof *m->value);
     m->kind = malloc(n8);
     m->facing = calloc(nc, 1);
-    if (!m->wd || !m->wf || !m->front || !m->thick || !m->value || !m->kind || !m->facing) {
+    if (!pts_ok || !m->thick || !m->value || !m->kind || !m->facing) {
         fd_destroy(m);
         return cvr__error(ctx, CVR_ERR_NOMEM, "faces-depth: out of memory for %zu cells", g->ncells);
     }
@@ -86,7 +80,7 @@ static void prepare_cell(faces_depth *m, const cvr_camera *cam, size_t c)
     for (int n = 0; n < 8; n++) {
         size_t p = base + off[n];
         P[n] = g->xyz + 3 * p;
-        W[n] = m->wd + 3 * p;
+        W[n] = m->vp.wd + 3 * p;
         S[n] = g->scalar[p];
     }
     float *th = m->thick + 8 * c, *va = m->value + 8 * c;
@@ -174,12 +168,12 @@ static cvr_status fd_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, cons
     faces_depth *m = mv;
     const cvr_grid *g = m->g;
     (void)ctx;
-    cvr__project_points(cam, g->xyz, g->npts, m->wd, m->wf, m->front);
+    cvr__project_points(cam, g->xyz, g->npts, m->vp.wd, m->vp.wf, m->vp.front);
     memset(m->facing, 0, g->ncells);
     for (size_t q = 0; q < count; q++) {
         uint32_t c = cells[q];
         /* F10: perspective cells too near or behind the eye are skipped (cvr__cell_in_front). */
-        if (cam->perspective && !cvr__cell_in_front(&m->ct, m->front, c)) continue;
+        if (cam->perspective && !cvr__cell_in_front(&m->ct, m->vp.front, c)) continue;
         prepare_cell(m, cam, c);
     }
     *built = 1;
@@ -213,7 +207,7 @@ static cvr_status fd_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
             uint8_t pn[6], idx[24];
             int np = 0;
             for (int n = 0; n < 8; n++) {
-                const float *w = m->wf + 3 * (base + off[n]);
+                const float *w = m->vp.wf + 3 * (base + off[n]);
                 v[n].x = w[0];
                 v[n].y = w[1];
                 v[n].z = w[2];
@@ -231,7 +225,7 @@ static cvr_status fd_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
             continue;
         }
         for (int n = 0; n < 8; n++) {
-            const float *w = m->wf + 3 * (base + off[n]);
+            const float *w = m->vp.wf + 3 * (base + off[n]);
             double rgba[4];
             cvr_tf_eval(a->tf, (double)va[n], rgba);
             /* F11: colour = TF rgb(avg) · intensity; alpha = (1 − exp(−τ(avg)·d/u)) · opacity,

@@ -123,8 +123,7 @@ typedef struct incoherent {
     const cvr_grid *g;
     cvr__cell_table ct;
     int threads;
-    double *wd;       /* per point: x_win, y_win, z' (I1) */
-    uint8_t *front;   /* per point */
+    cvr__view_points vp; /* per point: x_win, y_win, z' (I1), front flags; no float copy */
     inc_rec *rec;     /* per position in the visibility order (slices write disjoint runs) */
     uint32_t *pos;    /* per cell: its position in the order, INC_NONE when not ordered */
     inc_arena ar[INC_MAX_PARTS];
@@ -138,8 +137,7 @@ static void inc_destroy(void *mv)
     incoherent *m = mv;
     if (!m) return;
     cvr__cell_table_free(&m->ct);
-    free(m->wd);
-    free(m->front);
+    cvr__view_points_free(&m->vp);
     free(m->rec);
     free(m->pos);
     for (int p = 0; p < INC_MAX_PARTS; p++) {
@@ -159,11 +157,10 @@ static cvr_status inc_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
     cvr_status s = cvr__cell_table_build(ctx, g, &m->ct);
     if (s != CVR_OK) { inc_destroy(m); return s; }
     size_t nc = g->ncells ? g->ncells : 1, np = g->npts ? g->npts : 1;
-    m->wd = malloc(np * 3 * sizeof *m->wd);
-    m->front = malloc(np);
+    const int pts_ok = cvr__view_points_alloc(&m->vp, np, 0);
     m->rec = malloc(nc * sizeof *m->rec);
     m->pos = malloc(nc * sizeof *m->pos);
-    if (!m->wd || !m->front || !m->rec || !m->pos) {
+    if (!pts_ok || !m->rec || !m->pos) {
         inc_destroy(m);
         return cvr__error(ctx, CVR_ERR_NOMEM, "incoherent: out of memory for %zu cells", g->ncells);
     }
@@ -208,8 +205,8 @@ typedef struct inc_job {
  * end, so two threads never write the cache lines the other reads per cell. */
 static cvr_status build_slice(incoherent *m, int part, const uint32_t *cells, size_t q0, size_t q1)
 {
-    const double *scal = m->g->scalar, *wd = m->wd;
-    const uint8_t *front = m->front;
+    const double *scal = m->g->scalar, *wd = m->vp.wd;
+    const uint8_t *front = m->vp.front;
     const uint32_t *cbase = m->ct.base;
     size_t off[8];
     for (int n = 0; n < 8; n++) off[n] = m->ct.corner_off[n];
@@ -298,8 +295,8 @@ static cvr_status inc_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, con
     incoherent *m = mv;
     const cvr_grid *g = m->g;
     cvr__screen_init(cam, &m->sc);
-    cvr__project_points(cam, g->xyz, g->npts, m->wd, NULL, m->front);
-    for (size_t p = 0; p < g->npts; p++) m->wd[3 * p + 2] = cvr__screen_depth(&m->sc, m->wd[3 * p + 2]);
+    cvr__project_points(cam, g->xyz, g->npts, m->vp.wd, NULL, m->vp.front);
+    for (size_t p = 0; p < g->npts; p++) m->vp.wd[3 * p + 2] = cvr__screen_depth(&m->sc, m->vp.wd[3 * p + 2]);
     m->count = 0; /* no view until the build succeeds */
     memset(&m->rep, 0, sizeof m->rep);
 

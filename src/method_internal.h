@@ -81,6 +81,17 @@ typedef struct cvr__cell_table {
 } cvr__cell_table;
 cvr_status cvr__cell_table_build(cvr_ctx *ctx, const cvr_grid *g, cvr__cell_table *t);
 void cvr__cell_table_free(cvr__cell_table *t);
+/* The per-view projected points of a method, npts each: window coordinates in double (wd, 3 per
+ * point), in float (wf, 3 per point, for the raster; NULL when the method keeps none) and the
+ * perspective front flags (cvr__project_points fills all three). */
+typedef struct cvr__view_points {
+    double *wd;
+    float *wf;
+    uint8_t *front;
+} cvr__view_points;
+/* 1 when allocated (wf only with with_float), 0 when out of memory (then all NULL). */
+int cvr__view_points_alloc(cvr__view_points *p, size_t npts, int with_float);
+void cvr__view_points_free(cvr__view_points *p);
 /* 1 when all 8 corners of cell c are marked in front (front[] from cvr__project_points): the
  * perspective rule F10 shared by the methods — cells with a corner nearer than the near
  * distance, or behind the eye, are not prepared and never drawn. */

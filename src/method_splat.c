@@ -17,9 +17,7 @@
 typedef struct splat {
     const cvr_grid *g;
     cvr__cell_table ct;
-    double *wd;      /* per point: window x, y, z (double) */
-    float *wf;       /* per point: window x, y, z (float, for the raster) */
-    uint8_t *front;  /* per point */
+    cvr__view_points vp; /* window x, y, z per point, double and float; front flags */
     double *cw;      /* per cell, 3: the centroid's window position */
     float *cth;      /* per cell: centroid thickness (world units) */
     float *cva;      /* per cell: centroid value */
@@ -35,9 +33,7 @@ static void sp_destroy(void *mv)
     splat *m = mv;
     if (!m) return;
     cvr__cell_table_free(&m->ct);
-    free(m->wd);
-    free(m->wf);
-    free(m->front);
+    cvr__view_points_free(&m->vp);
     free(m->cw);
     free(m->cth);
     free(m->cva);
@@ -58,9 +54,7 @@ static cvr_status sp_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
     if (s != CVR_OK) { sp_destroy(m); return s; }
     size_t nc = g->ncells ? g->ncells : 1, n8;
     if (!cvr__mul_size(nc, 8, &n8)) { sp_destroy(m); return cvr__error(ctx, CVR_ERR_DIMS, "splat: too many cells"); }
-    m->wd = malloc(g->npts * 3 * sizeof *m->wd);
-    m->wf = malloc(g->npts * 3 * sizeof *m->wf);
-    m->front = malloc(g->npts);
+    const int pts_ok = cvr__view_points_alloc(&m->vp, g->npts, 1);
     m->cw = malloc(nc * 3 * sizeof *m->cw);
     m->cth = malloc(nc * sizeof *m->cth);
     m->cva = malloc(nc * sizeof *m->cva);
@@ -69,7 +63,7 @@ static cvr_status sp_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
     m->hth = malloc(n8 * sizeof *m->hth);
     m->hva = malloc(n8 * sizeof *m->hva);
     m->hco = malloc(n8);
-    if (!m->wd || !m->wf || !m->front || !m->cw || !m->cth || !m->cva || !m->nh || !m->hc || !m->hth || !m->hva ||
+    if (!pts_ok || !m->cw || !m->cth || !m->cva || !m->nh || !m->hc || !m->hth || !m->hva ||
         !m->hco) {
         sp_destroy(m);
         return cvr__error(ctx, CVR_ERR_NOMEM, "splat: out of memory for %zu cells", g->ncells);
@@ -89,7 +83,7 @@ static void prepare_cell(splat *m, const cvr_camera *cam, size_t c)
     for (int n = 0; n < 8; n++) {
         size_t p = base + off[n];
         P[n] = g->xyz + 3 * p;
-        W[n] = m->wd + 3 * p;
+        W[n] = m->vp.wd + 3 * p;
         S[n] = g->scalar[p];
     }
 
@@ -174,12 +168,12 @@ static cvr_status sp_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, cons
     splat *m = mv;
     const cvr_grid *g = m->g;
     (void)ctx;
-    cvr__project_points(cam, g->xyz, g->npts, m->wd, m->wf, m->front);
+    cvr__project_points(cam, g->xyz, g->npts, m->vp.wd, m->vp.wf, m->vp.front);
     memset(m->nh, 0, g->ncells);
     for (size_t q = 0; q < count; q++) {
         uint32_t c = cells[q];
         /* S4: as F10, perspective cells too near or behind the eye are skipped. */
-        if (cam->perspective && !cvr__cell_in_front(&m->ct, m->front, c)) continue;
+        if (cam->perspective && !cvr__cell_in_front(&m->ct, m->vp.front, c)) continue;
         prepare_cell(m, cam, c);
     }
     *built = 1;
@@ -235,7 +229,7 @@ static cvr_status sp_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
             if (a->splat_overlap == 0.0) {
                 /* S7: no overlap: the hull corners' own window positions (the floats every
                  * method gives the raster). */
-                const float *w = m->wf + 3 * p;
+                const float *w = m->vp.wf + 3 * p;
                 hv[i] = shade(a, inv_u, 0.0, 0.0, 0.0, hth[i], hva[i]);
                 hv[i].x = w[0];
                 hv[i].y = w[1];
@@ -243,7 +237,7 @@ static cvr_status sp_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
             } else {
                 /* S8: overlap F: x' = cx + (1 + F)(x − cx), likewise y, in double from the double
                  * window positions; z (depth) is the corner's; thickness and value are kept. */
-                const double *w = m->wd + 3 * p;
+                const double *w = m->vp.wd + 3 * p;
                 hv[i] = shade(a, inv_u, cw[0] + grow * (w[0] - cw[0]), cw[1] + grow * (w[1] - cw[1]), w[2], hth[i],
                               hva[i]);
             }
@@ -296,7 +290,7 @@ static cvr_status sp_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner
     if (st & SP_PREPARED) {
         size_t base = m->ct.base[cell];
         const double *W[8];
-        for (int n = 0; n < 8; n++) W[n] = m->wd + 3 * (base + m->ct.corner_off[n]);
+        for (int n = 0; n < 8; n++) W[n] = m->vp.wd + 3 * (base + m->ct.corner_off[n]);
         int rep[8], size[8];
         cvr__corner_clusters(W, rep, size);
         kd = CVR__VK_UNUSED;
@@ -337,7 +331,7 @@ cvr_status cvr__renderer_splat_cell(const cvr_renderer *r, size_t cell, cvr__spl
     size_t base = m->ct.base[cell];
     for (int i = 0; i < out->nhull; i++) {
         int n = m->hc[8 * cell + (size_t)i];
-        const double *w = m->wd + 3 * (base + m->ct.corner_off[n]);
+        const double *w = m->vp.wd + 3 * (base + m->ct.corner_off[n]);
         out->corner[i] = n;
         for (int a = 0; a < 3; a++) out->win[i][a] = w[a];
         out->thickness[i] = m->hth[8 * cell + (size_t)i];

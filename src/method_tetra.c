@@ -31,9 +31,7 @@ typedef struct tetra {
     const cvr_grid *g;
     cvr__cell_table ct;
     int threads;
-    double *wd;      /* per point: x_win, y_win, z' (I1) */
-    float *wf;       /* per point: x_win, y_win, z_eye (for the raster) */
-    uint8_t *front;  /* per point */
+    cvr__view_points vp; /* per point: wd x_win, y_win, z' (I1); wf x_win, y_win, z_eye (raster) */
     tt_cell *cell;   /* per cell */
     cvr__screen sc;
     const cvr_camera *cam;
@@ -44,9 +42,7 @@ static void tt_destroy(void *mv)
     tetra *m = mv;
     if (!m) return;
     cvr__cell_table_free(&m->ct);
-    free(m->wd);
-    free(m->wf);
-    free(m->front);
+    cvr__view_points_free(&m->vp);
     free(m->cell);
     free(m);
 }
@@ -59,11 +55,9 @@ static cvr_status tt_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
     cvr_status s = cvr__cell_table_build(ctx, g, &m->ct);
     if (s != CVR_OK) { tt_destroy(m); return s; }
     size_t nc = g->ncells ? g->ncells : 1, np = g->npts ? g->npts : 1;
-    m->wd = malloc(np * 3 * sizeof *m->wd);
-    m->wf = malloc(np * 3 * sizeof *m->wf);
-    m->front = malloc(np);
+    const int pts_ok = cvr__view_points_alloc(&m->vp, np, 1);
     m->cell = calloc(nc, sizeof *m->cell);
-    if (!m->wd || !m->wf || !m->front || !m->cell) {
+    if (!pts_ok || !m->cell) {
         tt_destroy(m);
         return cvr__error(ctx, CVR_ERR_NOMEM, "tetra: out of memory for %zu cells", g->ncells);
     }
@@ -84,7 +78,7 @@ static void prepare_cell(tetra *m, size_t c)
     for (int n = 0; n < 8; n++) {
         size_t p = base + off[n];
         P[n] = g->xyz + 3 * p;
-        W[n] = m->wd + 3 * p;
+        W[n] = m->vp.wd + 3 * p;
         S[n] = g->scalar[p];
     }
     size_t ci = (size_t)(g->ni - 1), cj = (size_t)(g->nj - 1);
@@ -173,7 +167,7 @@ static void *tt_worker(void *p)
         uint32_t c = j->cells[q];
         /* F10 (as faces-depth): perspective cells too near or behind the eye are skipped. */
         m->cell[c].flags = 0;
-        if (cvr__cell_in_front(&m->ct, m->front, c)) prepare_cell(m, c);
+        if (cvr__cell_in_front(&m->ct, m->vp.front, c)) prepare_cell(m, c);
     }
     return NULL;
 }
@@ -186,8 +180,8 @@ static cvr_status tt_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, cons
     (void)ctx;
     m->cam = cam;
     cvr__screen_init(cam, &m->sc);
-    cvr__project_points(cam, g->xyz, g->npts, m->wd, m->wf, m->front);
-    for (size_t p = 0; p < g->npts; p++) m->wd[3 * p + 2] = cvr__screen_depth(&m->sc, m->wd[3 * p + 2]);
+    cvr__project_points(cam, g->xyz, g->npts, m->vp.wd, m->vp.wf, m->vp.front);
+    for (size_t p = 0; p < g->npts; p++) m->vp.wd[3 * p + 2] = cvr__screen_depth(&m->sc, m->vp.wd[3 * p + 2]);
     for (size_t c = 0; c < g->ncells; c++) m->cell[c].flags = 0;
     int nt = cvr__resolve_threads(m->threads);
     size_t maxp = count / TT_MIN_SLICE;
@@ -247,7 +241,7 @@ static cvr_status tt_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
         size_t base = m->ct.base[c];
         for (int n = 0; n < 8; n++) {
             size_t p = base + off[n];
-            const float *w = m->wf + 3 * p;
+            const float *w = m->vp.wf + 3 * p;
             shade(a, inv_u, w[0], w[1], w[2], 0.0, m->g->scalar[p], &v[n]);
         }
         if (a->blend != CVR_BLEND_LINEAR) {
@@ -302,7 +296,7 @@ static cvr_status tt_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner
     int kd = CVR__VK_SKIPPED;
     if (rc->flags & TT_PREPARED) {
         size_t base = m->ct.base[cell];
-        const double *P = m->wd + 3 * (base + m->ct.corner_off[corner]);
+        const double *P = m->vp.wd + 3 * (base + m->ct.corner_off[corner]);
         for (int o = 0; o < 5; o++) {
             for (int k = 0; k < rc->ntri[o]; k++) {
                 double x[3], y[3];
@@ -314,7 +308,7 @@ static cvr_status tt_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner
                         y[v] = rc->tv[o][1];
                         ti = v;
                     } else {
-                        const double *w = m->wd + 3 * (base + m->ct.corner_off[id]);
+                        const double *w = m->vp.wd + 3 * (base + m->ct.corner_off[id]);
                         x[v] = w[0];
                         y[v] = w[1];
                     }
