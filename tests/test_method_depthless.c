@@ -215,35 +215,19 @@ static void test_no_structures(void **state)
 
 /* ---- goldens: FNV-1a/64 of the 8-bit framebuffer, in tests/golden/depthless.txt ---- */
 
-typedef struct gcase {
-    const char *name, *spec;
-    double az, el, fov, opacity, intensity;
-    int variant;
-} gcase;
-static const gcase gcases[] = {
-    {"box-additive", "box:5x4x3", 30, 20, 0, 0.5, 1.0, 0},
-    {"box-opacity", "box:5x4x3", 30, 20, 0, 0.5, 1.0, 1},
-    {"warped-additive", "warped:7x6x5", -50, 35, 0, 0.3, 0.8, 0},
-    {"warped-opacity-persp", "warped:7x6x5", -50, 35, 40, 0.7, 1.2, 1},
-    {"ogrid-opacity", "ogrid:5x13x4", 20, 40, 0, 0.6, 1.0, 1},
-    {"degenerate-additive", "degenerate:5x5x4", 65, 15, 30, 0.4, 1.0, 0},
+static const mf_gcase gcases[] = {
+    {"box-additive", "box:5x4x3", 30, 20, 0, 0.5, 1.0, 0, 0.0},
+    {"box-opacity", "box:5x4x3", 30, 20, 0, 0.5, 1.0, 1, 0.0},
+    {"warped-additive", "warped:7x6x5", -50, 35, 0, 0.3, 0.8, 0, 0.0},
+    {"warped-opacity-persp", "warped:7x6x5", -50, 35, 40, 0.7, 1.2, 1, 0.0},
+    {"ogrid-opacity", "ogrid:5x13x4", 20, 40, 0, 0.6, 1.0, 1, 0.0},
+    {"degenerate-additive", "degenerate:5x5x4", 65, 15, 30, 0.4, 1.0, 0, 0.0},
 };
-
-static uint64_t golden_case(size_t i, const char **name)
-{
-    const gcase *gc = &gcases[i];
-    cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
-    ro.opacity = gc->opacity;
-    ro.intensity = gc->intensity;
-    ro.variant = (cvr_depthless_variant)gc->variant;
-    *name = gc->name;
-    return mf_golden_hash(gc->spec, gc->az, gc->el, gc->fov, &ro, CVR_METHOD_DEPTHLESS, 2, -1);
-}
 
 static void test_goldens(void **state)
 {
     (void)state;
-    mf_goldens("depthless", "depthless", sizeof gcases / sizeof gcases[0], golden_case);
+    mf_goldens("depthless", "depthless", gcases, sizeof gcases / sizeof gcases[0], CVR_METHOD_DEPTHLESS, 2, -1);
 }
 
 int main(void)

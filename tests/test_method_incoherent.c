@@ -416,31 +416,20 @@ static void test_nasa(void **state)
 
 /* ---- goldens: FNV-1a/64 of the 8-bit framebuffer, in tests/golden/incoherent.txt ---- */
 
-typedef struct gcase { const char *name, *spec; double az, el, fov, opacity, intensity; } gcase;
-static const gcase gcases[] = {
-    {"box-ortho", "box:5x4x3", 30, 20, 0, 1.0, 1.0},
-    {"box-axis", "box:5x5x5", 0, 0, 0, 1.0, 1.0},
-    {"warped-ortho", "warped:7x6x5", -50, 35, 0, 0.8, 1.5},
-    {"ogrid-persp", "ogrid:5x13x4", 20, 40, 40, 1.0, 0.8},
-    {"graded-ortho", "graded:6x6x5", 120, -25, 0, 1.0, 1.0},
-    {"degenerate-persp", "degenerate:5x5x4", 65, 15, 30, 1.0, 1.0},
-    {"degenerate-bad-ortho", "degenerate-bad:5x5x5", 30, 20, 0, 1.0, 1.0},
+static const mf_gcase gcases[] = {
+    {"box-ortho", "box:5x4x3", 30, 20, 0, 1.0, 1.0, 0, 0.0},
+    {"box-axis", "box:5x5x5", 0, 0, 0, 1.0, 1.0, 0, 0.0},
+    {"warped-ortho", "warped:7x6x5", -50, 35, 0, 0.8, 1.5, 0, 0.0},
+    {"ogrid-persp", "ogrid:5x13x4", 20, 40, 40, 1.0, 0.8, 0, 0.0},
+    {"graded-ortho", "graded:6x6x5", 120, -25, 0, 1.0, 1.0, 0, 0.0},
+    {"degenerate-persp", "degenerate:5x5x4", 65, 15, 30, 1.0, 1.0, 0, 0.0},
+    {"degenerate-bad-ortho", "degenerate-bad:5x5x5", 30, 20, 0, 1.0, 1.0, 0, 0.0},
 };
-
-static uint64_t golden_case(size_t i, const char **name)
-{
-    const gcase *gc = &gcases[i];
-    cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
-    ro.opacity = gc->opacity;
-    ro.intensity = gc->intensity;
-    *name = gc->name;
-    return mf_golden_hash(gc->spec, gc->az, gc->el, gc->fov, &ro, CVR_METHOD_INCOHERENT, 2, 2);
-}
 
 static void test_goldens(void **state)
 {
     (void)state;
-    mf_goldens("incoherent", "incoherent", sizeof gcases / sizeof gcases[0], golden_case);
+    mf_goldens("incoherent", "incoherent", gcases, sizeof gcases / sizeof gcases[0], CVR_METHOD_INCOHERENT, 2, 2);
 }
 
 int main(void)

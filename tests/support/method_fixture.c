@@ -172,7 +172,8 @@ cvr_grid *mf_one_cell(double c[8][3], double (*scalar)(const double p[3]), doubl
     return g;
 }
 
-void mf_goldens(const char *stem, const char *label, size_t ncases, mf_golden_fn fn)
+void mf_goldens(const char *stem, const char *label, const mf_gcase *cases, size_t ncases, cvr_method_id m,
+                int raster_threads, int threads)
 {
     char path[256];
     snprintf(path, sizeof path, "tests/golden/%s.txt", stem);
@@ -187,8 +188,15 @@ void mf_goldens(const char *stem, const char *label, size_t ncases, mf_golden_fn
                                 "# Regenerate: CVR_REGEN_GOLDEN=1 build/tests/test_method_%s (from the project root).\n",
                                 label, stem);
     for (size_t i = 0; i < ncases; i++) {
-        const char *name = "";
-        uint64_t h = fn(i, &name);
+        const mf_gcase *gc = &cases[i];
+        cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
+        ro.method = m;
+        ro.opacity = gc->opacity;
+        ro.intensity = gc->intensity;
+        ro.variant = (cvr_depthless_variant)gc->variant;
+        ro.splat_overlap = gc->overlap;
+        const char *name = gc->name;
+        uint64_t h = mf_golden_hash(gc->spec, gc->az, gc->el, gc->fov, &ro, m, raster_threads, threads);
         o += (size_t)snprintf(out + o, sizeof out - o, "%s %016llx\n", name, (unsigned long long)h);
         if (!regen) {
             char key[128];

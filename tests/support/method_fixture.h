@@ -61,11 +61,19 @@ double mf_lin_scalar(const double p[3]);
 cvr_grid *mf_one_cell(double c[8][3], double (*scalar)(const double p[3]), double k);
 
 /* ---- goldens ---- */
-/* Hash of golden case i; sets *name. */
-typedef uint64_t (*mf_golden_fn)(size_t i, const char **name);
-/* Checks every case's "NAME HASH" line against tests/golden/<stem>.txt (run from the project
- * root), or with CVR_REGEN_GOLDEN=1 rewrites the file; label names the method in its header. */
-void mf_goldens(const char *stem, const char *label, size_t ncases, mf_golden_fn fn);
+/* One golden scene: spec seen from (az, el, fov), drawn with these options (variant: depthless
+ * only; overlap: splat only; 0 elsewhere). */
+typedef struct mf_gcase {
+    const char *name, *spec;
+    double az, el, fov, opacity, intensity;
+    int variant;
+    double overlap;
+} mf_gcase;
+/* Renders every case with method m (raster_threads / threads as mf_scene_open) and checks its
+ * "NAME HASH" line against tests/golden/<stem>.txt (run from the project root), or with
+ * CVR_REGEN_GOLDEN=1 rewrites the file; label names the method in its header. */
+void mf_goldens(const char *stem, const char *label, const mf_gcase *cases, size_t ncases, cvr_method_id m,
+                int raster_threads, int threads);
 
 /* Hash of one golden scene: spec seen from (az, el, fov) in a 61x47 8-bit framebuffer,
  * method m, raster_threads / threads as mf_scene_open, BFS-DFS order, drawn with ro. */
