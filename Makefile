@@ -1,28 +1,51 @@
-# cvr — build, test, sanitize, bench, demo.  See README.md.
-#   make                 build/libcvr.a, build/libcvr.so, build/cvr
-#   make test            build and run every cmocka test (tests/test_*.c)
+# cvr — build, test, sanitize, bench, demo, install.  See README.md ("Build targets").
+#   make                 build/libcvr.a, build/libcvr.so, build/cvr, build/cvr.1 (man page)
+#   make test            install missing packages, build and run every cmocka test (tests/test_*.c)
 #   make sanitize        the whole test suite under ASan + UBSan (in build-sanitize/)
 #   make tsan            the whole test suite under ThreadSanitizer (in build-tsan/)
 #   make bench           benchmarks (tools/bench/*.c)
-#   make demo            install packages, build, render a real grid to out/*.png
+#   make demo            install missing packages, build, render a real grid to out/*.png
 #   make deps            install missing Debian packages
+#   make install         PREFIX (/usr/local), DESTDIR; make uninstall removes the same files
 # Variables: CC (gcc, clang), OPT (default -O2), BUILD (default build), THREADS.
+#
+# D1: nothing here runs pkg-config while the Makefile is parsed. The flags below are "lazy":
+# each is computed by its first use inside a recipe and kept (the $(eval ...) idiom), and every
+# compile waits (order-only) for deps-ready, which installs the packages first for the goals that
+# promise to (demo, test, bench, ...) and otherwise checks for them and names what is missing.
+# So `make demo` or `make test` works as the very first command on a fresh Debian machine.
 
 CC     ?= cc
+CXX    ?= c++
 OPT    ?= -O2
 BUILD  ?= build
-PKGS   := libpng OpenEXR cmocka
 DEB_PKGS := libpng-dev libopenexr-dev libcmocka-dev pkg-config clang
 
-PKG_CFLAGS := $(shell pkg-config --cflags libpng OpenEXR 2>/dev/null)
-PKG_LIBS   := $(shell pkg-config --libs-only-L libpng OpenEXR 2>/dev/null) -lpng16 -lOpenEXRCore-3_1
-CMOCKA_CFLAGS := $(shell pkg-config --cflags cmocka 2>/dev/null)
-CMOCKA_LIBS   := $(shell pkg-config --libs cmocka 2>/dev/null)
+# ---- version (read from the public header, no tools needed) ----
+version_part = $(shell sed -n 's/^\#define CVR_VERSION_$1 \([0-9][0-9]*\)$$/\1/p' include/cvr/version.h)
+VER_MAJOR := $(call version_part,MAJOR)
+VER_MINOR := $(call version_part,MINOR)
+VER_PATCH := $(call version_part,PATCH)
+VERSION   := $(VER_MAJOR).$(VER_MINOR).$(VER_PATCH)
+SONAME    := libcvr.so.$(VER_MAJOR)
+
+# ---- lazy package flags (D1) ----
+# D2: no library version is spelled here. OpenEXR's C API is libOpenEXRCore-X_Y; where the only
+# pkg-config file is the C++ bundle (OpenEXR.pc of 3.1 to 3.3), its Core library is picked out
+# of the list it gives (-lOpenEXRCore-3_1, -3_2, ...); the -L paths come along.
+lazy = $(eval $1 := $$(shell $2))$($1)
+PKG_CFLAGS    = $(call lazy,PKG_CFLAGS,pkg-config --cflags libpng OpenEXR 2>/dev/null)
+PNG_LIBS      = $(call lazy,PNG_LIBS,pkg-config --libs libpng 2>/dev/null)
+EXR_ALL_LIBS  = $(call lazy,EXR_ALL_LIBS,pkg-config --libs OpenEXR 2>/dev/null)
+EXR_LIBS      = $(or $(filter -L% -lOpenEXRCore%,$(EXR_ALL_LIBS)),$(EXR_ALL_LIBS))
+PKG_LIBS      = $(PNG_LIBS) $(EXR_LIBS)
+CMOCKA_CFLAGS = $(call lazy,CMOCKA_CFLAGS,pkg-config --cflags cmocka 2>/dev/null)
+CMOCKA_LIBS   = $(call lazy,CMOCKA_LIBS,pkg-config --libs cmocka 2>/dev/null)
 
 WARN   := -Wall -Wextra -Wpedantic -Werror
-CFLAGS_ALL := -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -fPIC \
-              -D_POSIX_C_SOURCE=200809L -Iinclude -Isrc $(PKG_CFLAGS) $(CFLAGS) -MMD -MP
-LDLIBS_ALL := $(PKG_LIBS) -lm -pthread $(LDFLAGS)
+CFLAGS_ALL = -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -fPIC \
+             -D_POSIX_C_SOURCE=200809L -Iinclude -Isrc $(PKG_CFLAGS) $(CFLAGS) -MMD -MP
+LDLIBS_ALL = $(PKG_LIBS) -lm -pthread $(LDFLAGS)
 
 LIB_SRC   := $(wildcard src/*.c)
 CLI_SRC   := $(wildcard tools/cvr/*.c)
@@ -30,6 +53,7 @@ TEST_SRC  := $(wildcard tests/test_*.c)
 TSUP_SRC  := $(wildcard tests/support/*.c)
 BENCH_SRC := $(wildcard tools/bench/*.c)
 EX_SRC    := $(wildcard data/examples/*.c)
+PUB_HDR   := $(wildcard include/cvr/*.h)
 
 LIB_OBJ   := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
 CLI_OBJ   := $(CLI_SRC:%.c=$(BUILD)/obj/%.o)
@@ -42,14 +66,40 @@ CVR_DATA ?= $(CURDIR)/../shared/data
 export CVR_DATA
 
 .SECONDARY:
-.PHONY: all test sanitize tsan bench demo deps clean check-deps determinism
-all: $(BUILD)/libcvr.a $(BUILD)/libcvr.so $(BUILD)/cvr
+.PHONY: all test sanitize tsan bench demo deps deps-ready clean determinism install uninstall
+all: $(BUILD)/libcvr.a $(BUILD)/libcvr.so $(BUILD)/cvr $(BUILD)/cvr.1
 
-$(BUILD)/obj/%.o: %.c
+# ---- packages (D1) ----
+# Goals that install what is missing before building; any other goal (plain `make`, install)
+# only checks, and names the missing packages and `make deps`.
+INSTALLING_GOALS := demo test sanitize tsan bench determinism deps
+NEED_CMOCKA := $(filter test sanitize tsan,$(MAKECMDGOALS))
+
+# Install the Debian packages the build needs, only when one is missing (sudo when not root).
+deps:
+	@if ! command -v dpkg >/dev/null 2>&1 || ! command -v apt-get >/dev/null 2>&1; then \
+	  echo "deps: not a Debian system (no dpkg/apt-get); install libpng, OpenEXR (3.x, with OpenEXRCore), cmocka and pkg-config yourself"; \
+	  exit 0; \
+	fi; \
+	missing=""; for p in $(DEB_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing:$$missing"; \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
+	fi
+
+# Every compile waits for this (order-only): install when the goal says so, then check.
+deps-ready:
+ifneq ($(filter $(INSTALLING_GOALS),$(MAKECMDGOALS)),)
+	@$(MAKE) --no-print-directory deps
+endif
+	@sh tools/check_deps.sh $(if $(NEED_CMOCKA),cmocka)
+
+$(BUILD)/obj/%.o: %.c | deps-ready
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -c $< -o $@
 
-$(BUILD)/obj/tests/%.o: tests/%.c
+$(BUILD)/obj/tests/%.o: tests/%.c | deps-ready
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) $(CMOCKA_CFLAGS) -Itests -c $< -o $@
 
@@ -57,8 +107,12 @@ $(BUILD)/libcvr.a: $(LIB_OBJ)
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
 
-$(BUILD)/libcvr.so: $(LIB_OBJ)
-	$(CC) -shared $(OPT) -o $@ $^ $(LDLIBS_ALL) $(EXTRA_LD)
+# D3: the shared library exports only the public API: the version script keeps the symbols
+# named cvr_ followed by a letter or digit (never the internal cvr__ ones) and hides the rest;
+# tests/test_abi.c checks the list against the declarations in include/.
+$(BUILD)/libcvr.so: $(LIB_OBJ) tools/libcvr.map
+	$(CC) -shared $(OPT) -Wl,-soname,$(SONAME) -Wl,--version-script=tools/libcvr.map -Wl,--no-undefined \
+	  -o $@ $(LIB_OBJ) $(LDLIBS_ALL) $(EXTRA_LD)
 
 $(BUILD)/cvr: $(CLI_OBJ) $(BUILD)/libcvr.a
 	$(CC) $(OPT) -o $@ $(CLI_OBJ) $(BUILD)/libcvr.a $(LDLIBS_ALL) $(EXTRA_LD)
@@ -67,7 +121,8 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TSUP_OBJ) $(BUILD)/libcvr.a
 	@mkdir -p $(dir $@)
 	$(CC) $(OPT) -o $@ $< $(TSUP_OBJ) $(BUILD)/libcvr.a $(CMOCKA_LIBS) $(LDLIBS_ALL) $(EXTRA_LD)
 
-# README's library examples, built against the public headers only (tests/test_examples.c runs them).
+# README's library examples, built against the public headers only (tests/test_examples.c runs
+# them; tests/test_install.c builds them again against an installed copy).
 $(BUILD)/examples/%: data/examples/%.c $(BUILD)/libcvr.a
 	@mkdir -p $(dir $@)
 	$(CC) -std=c11 $(WARN) -ffp-contract=off $(OPT) -Iinclude -o $@ $< $(BUILD)/libcvr.a $(LDLIBS_ALL) $(EXTRA_LD)
@@ -76,42 +131,74 @@ $(BUILD)/bench/%: tools/bench/%.c $(BUILD)/libcvr.a
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -o $@ $< $(BUILD)/libcvr.a $(LDLIBS_ALL) $(EXTRA_LD)
 
+# ---- man page ----
+# The man page is written from `cvr help` itself (tools/man.sh), so the two cannot drift.
+$(BUILD)/cvr.1: $(BUILD)/cvr tools/man.sh
+	sh tools/man.sh $(BUILD)/cvr $(VERSION) > $@.tmp && mv $@.tmp $@
+
 # Tests run from the project root; CVR_BUILD tells them where the CLI is.
-test: check-deps all $(TEST_BIN) $(EX_BIN)
+test: deps-ready all $(TEST_BIN) $(EX_BIN)
 	@fail=0; for t in $(TEST_BIN); do \
-	  echo "== $$t"; CVR_BUILD=$(BUILD) $(TEST_WRAP) $$t || { echo "FAILED: $$t"; fail=1; }; \
+	  echo "== $$t"; CVR_BUILD=$(BUILD) CC="$(CC)" CXX="$(CXX)" $(TEST_WRAP) $$t || { echo "FAILED: $$t"; fail=1; }; \
 	done; \
 	if [ $$fail -ne 0 ]; then echo "make test: FAILURES"; exit 1; fi; echo "make test: all passed"
 
 SAN_FLAGS := -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-sanitize:
+sanitize: deps-ready
 	$(MAKE) BUILD=build-sanitize OPT="-O1 $(SAN_FLAGS)" EXTRA_LD="$(SAN_FLAGS)" test \
 	  TEST_WRAP="env ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1"
 
 # ThreadSanitizer over the whole suite (the raster pool, the per-view structure threads)
 TSAN_FLAGS := -g -fsanitize=thread
-tsan:
+tsan: deps-ready
 	$(MAKE) BUILD=build-tsan OPT="-O1 $(TSAN_FLAGS)" EXTRA_LD="$(TSAN_FLAGS)" test \
 	  TEST_WRAP="env TSAN_OPTIONS=halt_on_error=1"
 
-bench: check-deps all $(BENCH_BIN)
+bench: deps-ready all $(BENCH_BIN)
 	@echo "machine: $$(uname -m), $$(nproc) cores, $$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
 	@for b in $(BENCH_BIN); do echo "== $$b"; CVR_BUILD=$(BUILD) $$b || exit 1; done
 
-demo: check-deps all
+demo: deps-ready all
 	@sh tools/demo.sh $(BUILD)
 
-# Install the Debian packages the build needs, only when one is missing.
-deps:
-	@missing=""; for p in $(DEB_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
-	if [ -n "$$missing" ]; then \
-	  echo "installing:$$missing"; \
-	  if [ "$$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi; \
-	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
-	fi
+# ---- install (GNU conventions: PREFIX, DESTDIR) ----
+PREFIX     ?= /usr/local
+BINDIR     ?= $(PREFIX)/bin
+INCLUDEDIR ?= $(PREFIX)/include
+LIBDIR     ?= $(PREFIX)/lib
+MANDIR     ?= $(PREFIX)/share/man
+PCDIR      ?= $(LIBDIR)/pkgconfig
+INSTALL    ?= install
+# The .pc file is written at install time (from tools/cvr.pc.in) so that it holds the PREFIX
+# given to `make install`; it names libpng and OpenEXR as Requires.private, so a static link
+# takes their flags from their own .pc files.
+# D4: every installed path, so that uninstall removes exactly these even after a failed install.
+INST_FILES = $(BINDIR)/cvr $(INCLUDEDIR)/cvr.h $(PUB_HDR:include/%=$(INCLUDEDIR)/%) \
+             $(LIBDIR)/libcvr.a $(LIBDIR)/libcvr.so.$(VERSION) $(LIBDIR)/$(SONAME) $(LIBDIR)/libcvr.so \
+             $(PCDIR)/cvr.pc $(MANDIR)/man1/cvr.1
+# D5: the prefix is written into cvr.pc, which cannot hold a space; refuse one with a message.
+check-prefix = @case "$(PREFIX)$(BINDIR)$(INCLUDEDIR)$(LIBDIR)$(MANDIR)$(PCDIR)" in \
+	  *' '*|*'	'*) echo "install: PREFIX and the install directories must not contain spaces (cvr.pc cannot hold them): '$(PREFIX)'" >&2; exit 1;; esac
 
-check-deps:
-	@command -v dpkg >/dev/null 2>&1 && $(MAKE) --no-print-directory deps || true
+install: all
+	$(check-prefix)
+	$(INSTALL) -d "$(DESTDIR)$(BINDIR)" "$(DESTDIR)$(INCLUDEDIR)/cvr" "$(DESTDIR)$(LIBDIR)" \
+	  "$(DESTDIR)$(PCDIR)" "$(DESTDIR)$(MANDIR)/man1"
+	$(INSTALL) -m 755 $(BUILD)/cvr "$(DESTDIR)$(BINDIR)/cvr"
+	$(INSTALL) -m 644 include/cvr.h "$(DESTDIR)$(INCLUDEDIR)/cvr.h"
+	$(INSTALL) -m 644 $(PUB_HDR) "$(DESTDIR)$(INCLUDEDIR)/cvr/"
+	$(INSTALL) -m 644 $(BUILD)/libcvr.a "$(DESTDIR)$(LIBDIR)/libcvr.a"
+	$(INSTALL) -m 755 $(BUILD)/libcvr.so "$(DESTDIR)$(LIBDIR)/libcvr.so.$(VERSION)"
+	ln -sf libcvr.so.$(VERSION) "$(DESTDIR)$(LIBDIR)/$(SONAME)"
+	ln -sf $(SONAME) "$(DESTDIR)$(LIBDIR)/libcvr.so"
+	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@LIBDIR@|$(LIBDIR)|g' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|g' \
+	    -e 's|@VERSION@|$(VERSION)|g' tools/cvr.pc.in > "$(DESTDIR)$(PCDIR)/cvr.pc"
+	$(INSTALL) -m 644 $(BUILD)/cvr.1 "$(DESTDIR)$(MANDIR)/man1/cvr.1"
+
+uninstall:
+	$(check-prefix)
+	rm -f $(foreach f,$(INST_FILES),"$(DESTDIR)$(f)")
+	-rmdir "$(DESTDIR)$(INCLUDEDIR)/cvr" 2>/dev/null || true
 
 clean:
 	rm -rf build build-* out
@@ -119,5 +206,5 @@ clean:
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
 
 # Same bytes at -O0 and -O3, with gcc and clang, on 1 and 2 threads (tools/determinism.sh).
-determinism: check-deps
+determinism: deps-ready
 	@sh tools/determinism.sh

@@ -1,6 +1,7 @@
 /* cvr.h — umbrella header for the cvr library (Van Gelder & Wilhelms 1993, in software). */
 #ifndef CVR_H
 #define CVR_H
+#include "cvr/version.h"
 #include "cvr/status.h"
 #include "cvr/grid.h"
 #include "cvr/plot3d.h"

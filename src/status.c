@@ -72,9 +72,12 @@ int cvr__add_size(size_t a, size_t b, size_t *out)
     return 1;
 }
 
-#define CVR__STR2(x) #x
-#define CVR__STR(x) CVR__STR2(x)
+unsigned long cvr_version(void)
+{
+    return CVR_VERSION_NUMBER;
+}
+
 const char *cvr_version_string(void)
 {
-    return CVR__STR(CVR_VERSION_MAJOR) "." CVR__STR(CVR_VERSION_MINOR) "." CVR__STR(CVR_VERSION_PATCH);
+    return CVR_VERSION_STRING;
 }

@@ -4,6 +4,7 @@
 #include <setjmp.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <stdio.h>
 #include <string.h>
 #include "cvr.h"
 #include "ctx_internal.h"
@@ -50,7 +51,26 @@ static void test_size_overflow(void **state)
 static void test_version(void **state)
 {
     (void)state;
-    assert_string_equal(cvr_version_string(), "0.1.0");
+    char want[32];
+    /* the string macro, the numbers and the run-time answers all say the same */
+    snprintf(want, sizeof want, "%d.%d.%d", CVR_VERSION_MAJOR, CVR_VERSION_MINOR, CVR_VERSION_PATCH);
+    assert_string_equal(CVR_VERSION_STRING, want);
+    assert_string_equal(cvr_version_string(), want);
+    assert_int_equal(cvr_version(), (unsigned long)CVR_VERSION_NUMBER);
+    assert_int_equal(cvr_version(), CVR_VERSION_MAJOR * 10000ul + CVR_VERSION_MINOR * 100ul + CVR_VERSION_PATCH);
+    /* the Makefile reads the soname and the .pc version from version.h: keep its shape */
+    FILE *f = fopen("include/cvr/version.h", "r");
+    assert_non_null(f);
+    char line[256];
+    int seen = 0;
+    while (fgets(line, sizeof line, f)) {
+        int v;
+        if (sscanf(line, "#define CVR_VERSION_MAJOR %d", &v) == 1 && v == CVR_VERSION_MAJOR) seen |= 1;
+        if (sscanf(line, "#define CVR_VERSION_MINOR %d", &v) == 1 && v == CVR_VERSION_MINOR) seen |= 2;
+        if (sscanf(line, "#define CVR_VERSION_PATCH %d", &v) == 1 && v == CVR_VERSION_PATCH) seen |= 4;
+    }
+    fclose(f);
+    assert_int_equal(seen, 7);
 }
 
 int main(void)

@@ -4,6 +4,7 @@
  * The library never prints, exits or aborts. */
 #ifndef CVR_STATUS_H
 #define CVR_STATUS_H
+#include "version.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -40,11 +41,6 @@ void cvr_ctx_destroy(cvr_ctx *ctx);             /* accepts NULL */
 const char *cvr_ctx_errmsg(const cvr_ctx *ctx);
 cvr_status cvr_ctx_last_status(const cvr_ctx *ctx);
 void cvr_ctx_clear(cvr_ctx *ctx);
-
-#define CVR_VERSION_MAJOR 0
-#define CVR_VERSION_MINOR 1
-#define CVR_VERSION_PATCH 0
-const char *cvr_version_string(void);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,22 @@
+#!/bin/sh
+# check_deps.sh [cmocka] — run before every compile (the Makefile's deps-ready): are the
+# packages the build needs present? Says which Debian packages are missing and how to get them
+# (`make deps`), and fails, instead of letting the compiler fail on a missing header.
+# pkg-config answers for the libraries; without pkg-config every one counts as missing.
+mods="libpng:libpng-dev OpenEXR:libopenexr-dev"
+[ "${1:-}" = cmocka ] && mods="$mods cmocka:libcmocka-dev"
+missing=""
+if ! command -v pkg-config >/dev/null 2>&1; then
+    missing="pkg-config"
+    for m in $mods; do missing="$missing ${m#*:}"; done
+else
+    for m in $mods; do
+        pkg-config --exists "${m%%:*}" 2>/dev/null || missing="$missing ${m#*:}"
+    done
+fi
+[ -z "$missing" ] && exit 0
+missing=$(echo $missing)
+echo "cvr: the build needs packages that are missing: $missing" >&2
+echo "cvr: run 'make deps' to install them (Debian: apt-get, with sudo when not root)," >&2
+echo "cvr: or 'make demo' / 'make test', which install them first." >&2
+exit 1
