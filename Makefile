@@ -139,7 +139,7 @@ $(BUILD)/cvr.1: $(BUILD)/cvr tools/man.sh
 # Tests run from the project root; CVR_BUILD tells them where the CLI is.
 test: deps-ready all $(TEST_BIN) $(EX_BIN)
 	@fail=0; for t in $(TEST_BIN); do \
-	  echo "== $$t"; CVR_BUILD=$(BUILD) CC="$(CC)" CXX="$(CXX)" $(TEST_WRAP) $$t || { echo "FAILED: $$t"; fail=1; }; \
+	  echo "== $$t"; CVR_BUILD=$(BUILD) CC="$(CC)" CXX="$(CXX)" CVR_EXTRA_LD="$(EXTRA_LD)" $(TEST_WRAP) $$t || { echo "FAILED: $$t"; fail=1; }; \
 	done; \
 	if [ $$fail -ne 0 ]; then echo "make test: FAILURES"; exit 1; fi; echo "make test: all passed"
 
@@ -172,6 +172,13 @@ INSTALL    ?= install
 # The .pc file is written at install time (from tools/cvr.pc.in) so that it holds the PREFIX
 # given to `make install`; it names libpng and OpenEXR as Requires.private, so a static link
 # takes their flags from their own .pc files.
+# D6: cvr.pc is relocatable: prefix is written relative to the .pc file's own folder
+# (${pcfiledir}/../.. for PREFIX/lib/pkgconfig) and the directories under it as ${prefix}/...,
+# so a tree staged in DESTDIR, or a copied prefix, works with PKG_CONFIG_PATH alone. A PCDIR
+# outside PREFIX gets the absolute prefix.
+under_prefix = $(patsubst $(PREFIX)/%,$${prefix}/%,$1)
+pc_prefix = $(if $(filter $(PREFIX)/%,$(PCDIR)),$${pcfiledir}$(subst $(space),,$(foreach d,$(subst /, ,$(patsubst $(PREFIX)/%,%,$(PCDIR))),/..)),$(PREFIX))
+space := $(subst ,, )
 # D4: every installed path, so that uninstall removes exactly these even after a failed install.
 INST_FILES = $(BINDIR)/cvr $(INCLUDEDIR)/cvr.h $(PUB_HDR:include/%=$(INCLUDEDIR)/%) \
              $(LIBDIR)/libcvr.a $(LIBDIR)/libcvr.so.$(VERSION) $(LIBDIR)/$(SONAME) $(LIBDIR)/libcvr.so \
@@ -191,8 +198,9 @@ install: all
 	$(INSTALL) -m 755 $(BUILD)/libcvr.so "$(DESTDIR)$(LIBDIR)/libcvr.so.$(VERSION)"
 	ln -sf libcvr.so.$(VERSION) "$(DESTDIR)$(LIBDIR)/$(SONAME)"
 	ln -sf $(SONAME) "$(DESTDIR)$(LIBDIR)/libcvr.so"
-	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@LIBDIR@|$(LIBDIR)|g' -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|g' \
-	    -e 's|@VERSION@|$(VERSION)|g' tools/cvr.pc.in > "$(DESTDIR)$(PCDIR)/cvr.pc"
+	sed -e 's|@PREFIX@|$(pc_prefix)|g' -e 's|@LIBDIR@|$(call under_prefix,$(LIBDIR))|g' \
+	    -e 's|@INCLUDEDIR@|$(call under_prefix,$(INCLUDEDIR))|g' -e 's|@VERSION@|$(VERSION)|g' \
+	    tools/cvr.pc.in > "$(DESTDIR)$(PCDIR)/cvr.pc"
 	$(INSTALL) -m 644 $(BUILD)/cvr.1 "$(DESTDIR)$(MANDIR)/man1/cvr.1"
 
 uninstall:

@@ -2,11 +2,11 @@
 # check_deps.sh [cmocka] — run before every compile (the Makefile's deps-ready): are the
 # packages the build needs present? Says which Debian packages are missing and how to get them
 # (`make deps`), and fails, instead of letting the compiler fail on a missing header.
-# pkg-config answers for the libraries; without pkg-config every one counts as missing.
+# pkg-config answers for the libraries; without a working pkg-config every one counts as missing.
 mods="libpng:libpng-dev OpenEXR:libopenexr-dev"
 [ "${1:-}" = cmocka ] && mods="$mods cmocka:libcmocka-dev"
 missing=""
-if ! command -v pkg-config >/dev/null 2>&1; then
+if ! pkg-config --version >/dev/null 2>&1; then
     missing="pkg-config"
     for m in $mods; do missing="$missing ${m#*:}"; done
 else
