@@ -7,8 +7,9 @@
 #
 # Help text conventions it relies on (tests/test_man.c checks the result):
 #   usage:        a line "usage: cvr ..." and the indented lines after it, up to a blank or
-#                 unindented line, are the usage block: no-fill, lines too long for the page
-#                 broken between top-level [..] or (..) groups, aligned under the first argument.
+#                 unindented line, are the usage block: "usage: " dropped, no-fill, the command
+#                 bold; a line too long for the page is broken before a top-level [..], (..),
+#                 option or "| ALT", aligned under the first argument (as the help aligns them).
 #   heading:      a short unindented line of words ending in ':' ("view:", "grid (one of):").
 #   option:       an indented line starting with '-': the option and its arguments, two or more
 #                 spaces, its text ("  --zoom F   1 = ..."); where the option is too long for the
@@ -20,9 +21,11 @@
 #   indented:     other indented lines: a filled, indented block (no-fill where the lines have
 #                 columns, two or more spaces inside).
 #   prose:        other unindented lines: paragraphs, blank lines between them.
-# A list whose items are all one line, with tags that fit the help's column, is typeset compactly
-# at that column; other option lists as .TP entries with the text under the tag. Long options are
-# bold and never hyphenated; the roff is ASCII only (other characters as \[uXXXX]).
+# A list whose items are all one line, with tags that fit the help's column (and, for options,
+# texts that fit one line of the page), is typeset compactly at that column; other word lists as
+# .TP entries at the help's column, other option lists as .TP entries with the text under the tag.
+# Options and item words are bold, options never hyphenated; the roff is ASCII only (other
+# characters as \[uXXXX]), and the date is SOURCE_DATE_EPOCH's (default 1970-01-01), never today.
 set -eu
 CVR=$1
 VERSION=$2
@@ -68,8 +71,9 @@ conv() {
         }
         return out
     }
-    # escape a string and mark its option words ("-o", "--band-cycle" at a word start): bold
-    # (bold = 1: tags and usage) or only never hyphenated (prose: long options only)
+    # escape a string and mark its option words ("-o", "--band-cycle" at a word start): bold and
+    # never hyphenated (bold = 1: tags), bold (bold = 2: usage, no-fill) or only never hyphenated
+    # (bold = 0: prose; long options only)
     function fmt(s, bold,   out, plain, i, j, c, p, w) {
         out = ""; plain = ""
         for (i = 1; i <= length(s); i++) {
@@ -79,7 +83,7 @@ conv() {
                 for (j = i + 1; j <= length(s) && substr(s, j, 1) ~ /[-A-Za-z0-9]/; j++) ;
                 w = substr(s, i, j - i)
                 if (w ~ /[A-Za-z0-9]/) {
-                    out = out esc(plain) (bold ? "\\fB\\%" esc(w) "\\fR" : "\\%" esc(w))
+                    out = out esc(plain) (bold ? "\\fB" (bold == 1 ? "\\%" : "") esc(w) "\\fR" : "\\%" esc(w))
                     plain = ""; i = j - 1; continue
                 }
             }
@@ -152,7 +156,7 @@ conv() {
             tag = TAG; txt = TXT; col = COL; e = body_end(m, k); if (e > last) e = last
             if (compact) print ".TP " nw "n"; else if (kind == 2) print ".TP " (col - k) "n"
             else print ".TP"
-            put(fmt(tag, 1))
+            put(kind == 2 ? "\\fB" esc(tag) "\\fR" : fmt(tag, 1))
             itembody(m + 1, e, txt)
             m = e + 1
         }
@@ -231,9 +235,9 @@ conv() {
     }
     function uline(s, cmd,   k) {
         sub(/ +$/, "", s)
-        if (cmd == "") { put(fmt(s, 1)); return }
+        if (cmd == "") { put(fmt(s, 2)); return }
         k = ind(s)
-        put(spaces(k) "\\fB" esc(cmd) "\\fR" fmt(substr(s, k + length(cmd) + 1), 1))
+        put(spaces(k) "\\fB" esc(cmd) "\\fR" fmt(substr(s, k + length(cmd) + 1), 2))
     }
 
     END {
