@@ -47,7 +47,7 @@ CFLAGS_ALL = -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -fPIC \
              -D_POSIX_C_SOURCE=200809L -Iinclude -Isrc $(PKG_CFLAGS) $(CFLAGS) -MMD -MP
 LDLIBS_ALL = $(PKG_LIBS) -lm -pthread $(LDFLAGS)
 
-LIB_SRC   := $(wildcard src/*.c)
+LIB_SRC   := $(wildcard src/*/*.c)
 CLI_SRC   := $(wildcard tools/cvr/*.c)
 TEST_SRC  := $(wildcard tests/test_*.c)
 TSUP_SRC  := $(wildcard tests/support/*.c)

@@ -10,7 +10,7 @@
 #include <math.h>
 #include <string.h>
 #include "cvr.h"
-#include "raster_internal.h"
+#include "raster/raster_internal.h"
 
 static uint64_t rng = 0x243F6A8885A308D3ull;
 static uint32_t next(void)

@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cvr.h"
-#include "method_internal.h"
+#include "methods/method_internal.h"
 #include "support/method_fixture.h"
 
 /* ---- helpers ---- */

@@ -14,7 +14,7 @@
 #include <string.h>
 #include "cvr.h"
 #include "cvr/tet_projection.h"
-#include "method_internal.h"
+#include "methods/method_internal.h"
 #include "support/method_fixture.h"
 
 /* ---- helpers ---- */

@@ -13,7 +13,7 @@
 #include <string.h>
 #include "cvr.h"
 #include "support/testutil.h"
-#include "order_internal.h"
+#include "order/order_internal.h"
 
 /* xorshift64*, fixed seed: deterministic pseudo-random views. */
 static uint64_t rng_next(uint64_t *s)

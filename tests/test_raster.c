@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cvr.h"
-#include "raster_internal.h"
+#include "raster/raster_internal.h"
 
 static uint64_t rng;
 static uint32_t next(void)

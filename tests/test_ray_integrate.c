@@ -8,7 +8,7 @@
 #include <cmocka.h>
 
 #include "cvr/raycast.h"
-#include "ray_internal.h"
+#include "oracle/ray_internal.h"
 #include <math.h>
 #include <stdio.h>
 

@@ -9,7 +9,7 @@
 #include <cmocka.h>
 
 #include "cvr.h"
-#include "ray_internal.h"
+#include "oracle/ray_internal.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cvr.h"
-#include "method_internal.h"
+#include "methods/method_internal.h"
 #include "support/testutil.h"
 
 static cvr_grid *synth(const char *spec)

@@ -7,7 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 #include "cvr.h"
-#include "ctx_internal.h"
+#include "core/ctx_internal.h"
 
 static void test_names(void **state)
 {

@@ -6,7 +6,7 @@
  * traversal and setup) measured in the same run. Times include queueing and setup
  * (cvr_raster_triangle) and drawing (cvr_raster_flush). */
 #include "cvr.h"
-#include "raster_internal.h"
+#include "raster/raster_internal.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -1,0 +1,158 @@
+/* method_blend.c — the non-linear blend modes of the projection methods (paper section 3.2):
+ * multi-pass blending (three passes per cell through the emulated 8-bit blender, values from
+ * cvr/multipass.h) and the float-only exact mode (per-fragment 1 − exp(−t), raster rule R21).
+ * Shared by faces-depth, splat, incoherent and tetra; the linear mode stays in each method.
+ * Omits colour varying inside a cell in multipass (the fit is per cell). */
+#include "method_internal.h"
+#include "core/ctx_internal.h"
+#include "cvr/multipass.h"
+#include <math.h>
+#include <string.h>
+
+static double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
+
+static cvr_status emit(cvr_raster *ra, int n, const cvr_vertex *v, const float *depth, uint64_t *prims)
+{
+    cvr_status s = depth ? cvr_raster_polygon_depth(ra, n, v, depth) : cvr_raster_polygon(ra, n, v);
+    if (s == CVR_OK) (*prims)++;
+    return s;
+}
+
+/* The polygons once, vertex values from vals (and depths from dep, exact mode). */
+static cvr_status draw_polys(cvr_ctx *ctx, cvr_raster *ra, const cvr_vertex *vals, const float *dep, int np,
+                             const uint8_t *pn, const uint8_t *idx, uint64_t *prims)
+{
+    cvr_vertex pv[CVR__BLEND_MAX_VERTS];
+    float pd[CVR__BLEND_MAX_VERTS];
+    const uint8_t *pi = idx;
+    for (int p = 0; p < np; p++) {
+        int n = pn[p];
+        if (n > CVR__BLEND_MAX_VERTS)
+            return cvr__error(ctx, CVR_ERR_ARG, "renderer: blend: polygon with %d vertices (at most %d)", n,
+                              CVR__BLEND_MAX_VERTS);
+        for (int i = 0; i < n; i++) {
+            pv[i] = vals[pi[i]];
+            if (dep) pd[i] = dep[pi[i]];
+        }
+        pi += n;
+        if (n < 3) continue;
+        cvr_status s = emit(ra, n, pv, dep ? pd : NULL, prims);
+        if (s != CVR_OK) return s;
+    }
+    return CVR_OK;
+}
+
+cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_vertex *pos, const double *value,
+                           const double *thick, int np, const uint8_t *pn, const uint8_t *idx, uint64_t *prims)
+{
+    if (nv < 0 || nv > CVR__BLEND_MAX_VERTS)
+        return cvr__error(ctx, CVR_ERR_ARG, "renderer: blend: cell with %d vertices (at most %d)", nv,
+                          CVR__BLEND_MAX_VERTS);
+    const double inv_u = 1.0 / a->unit_distance;
+    cvr_raster *ra = a->raster;
+    cvr_vertex vv[CVR__BLEND_MAX_VERTS];
+    cvr_status s;
+    if (a->blend == CVR_BLEND_EXACT) {
+        /* B1: exact. Per vertex: colour = TF rgb(value)·intensity, optical depth t =
+         * τ(value)·opacity·d/u (opacity scales the extinction, as the oracle's); the float
+         * fragment alpha is 1 − exp(−t) of the interpolated t (R21, scale 1); the vertex alpha
+         * (what an 8-bit buffer beside it gets) is linear's (1 − exp(−τ·d/u))·opacity. Blend SA, MSA. */
+        float dep[CVR__BLEND_MAX_VERTS];
+        for (int v = 0; v < nv; v++) {
+            double rgba[4];
+            cvr_tf_eval(a->tf, value[v], rgba);
+            vv[v] = pos[v];
+            vv[v].r = (float)(rgba[0] * a->intensity);
+            vv[v].g = (float)(rgba[1] * a->intensity);
+            vv[v].b = (float)(rgba[2] * a->intensity);
+            vv[v].a = (float)clamp01((1.0 - exp(-rgba[3] * thick[v] * inv_u)) * a->opacity);
+            dep[v] = (float)(rgba[3] * a->opacity * thick[v] * inv_u);
+        }
+        s = cvr_raster_blend(ra, CVR_BF_SA, CVR_BF_MSA);
+        if (s != CVR_OK) return s;
+        return draw_polys(ctx, ra, vv, dep, np, pn, idx, prims);
+    }
+    /* B2: the vertices the polygons use (the fit looks at those only). */
+    uint8_t used[CVR__BLEND_MAX_VERTS];
+    memset(used, 0, sizeof used);
+    const uint8_t *pi = idx;
+    for (int p = 0; p < np; p++) {
+        for (int i = 0; i < pn[p]; i++)
+            if (pi[i] < nv) used[pi[i]] = 1;
+            else return cvr__error(ctx, CVR_ERR_ARG, "renderer: blend: vertex index %d of %d", pi[i], nv);
+        pi += pn[p];
+    }
+    /* B3: the cell's fit (paper: per cell). d_max = the thickest used vertex; the cell value =
+     * the thickness-weighted mean of the used vertices' values (thickness-0 silhouette vertices
+     * hold no medium; the plain mean when all are 0); τ = TF opacity(value)·opacity/u, colour
+     * C = clamp(TF rgb(value)·intensity, 0, 1); with the paper's fit the LSQ attenuation rule,
+     * with the consistent one (default) the END rule and B6. */
+    double dmax = 0.0, sw = 0.0, swv = 0.0, sv = 0.0;
+    int nu = 0;
+    for (int v = 0; v < nv; v++) {
+        if (!used[v]) continue;
+        double d = thick[v] > 0.0 ? thick[v] : 0.0;
+        dmax = d > dmax ? d : dmax;
+        sw += d;
+        swv += d * value[v];
+        sv += value[v];
+        nu++;
+    }
+    /* B4: a cell with no thickness (or no vertices) adds nothing and attenuates nothing: not drawn. */
+    if (!(dmax > 0.0) || nu == 0) return CVR_OK;
+    double cval = sw > 0.0 ? swv / sw : sv / nu;
+    double rgba[4];
+    cvr_tf_eval(a->tf, cval, rgba);
+    double C[3] = {clamp01(rgba[0] * a->intensity), clamp01(rgba[1] * a->intensity), clamp01(rgba[2] * a->intensity)};
+    double tau = rgba[3] * a->opacity * inv_u;
+    cvr_mp_cell cell;
+    const int paper = a->multipass_fit == CVR_MULTIPASS_PAPER;
+    s = cvr_mp_cell_setup(ctx, tau, dmax, C, paper ? CVR_MP_ATTEN_LSQ : CVR_MP_ATTEN_END, &cell);
+    if (s != CVR_OK) return s;
+    if (!paper) {
+        /* B6: the consistent fit (default). Emission = 1 − (1 − s·x)² = x·(2s − s²·x), the
+         * complement of the attenuation the two passes apply: pass 3's ramps are A_hw = 2s,
+         * c_hw = −s² (the end value 1 − (1 − s)² = 1 − exp(−k) = E with the END rule), under the
+         * same 8-bit bound as R4 of multipass_fit.c (max(C)·A_hw <= 1, else A_hw = 1/max(C) with
+         * the end kept) and λ = sqrt(max(C)·A_hw) (R5). */
+        double sl = cell.fit.s, cmax = C[0] > C[1] ? (C[0] > C[2] ? C[0] : C[2]) : (C[1] > C[2] ? C[1] : C[2]);
+        double A = 2.0 * sl, E = sl * (2.0 - sl);
+        cell.A_hw = A;
+        cell.c_hw = -sl * sl;
+        if (cmax * A > 1.0) {
+            cell.A_hw = 1.0 / cmax;
+            cell.c_hw = E - cell.A_hw;
+        }
+        double pp = cmax * cell.A_hw;
+        cell.lambda = pp > 0.0 ? sqrt(pp) : 1.0;
+        if (cell.lambda > 1.0) cell.lambda = 1.0;
+    }
+    /* B5: three passes over the same polygons: (ZERO, MSA) with CVR_MP_PASS_ATTEN twice, then
+     * (SA, ONE) with CVR_MP_PASS_EMIT; the state changes are queued in order with them. */
+    cvr_vertex ev[CVR__BLEND_MAX_VERTS];
+    for (int v = 0; v < nv; v++) {
+        vv[v] = pos[v];
+        ev[v] = pos[v];
+        if (!used[v]) continue;
+        float q[4];
+        s = cvr_mp_vertex(ctx, &cell, CVR_MP_PASS_ATTEN, thick[v] > 0.0 ? thick[v] : 0.0, q);
+        if (s != CVR_OK) return s;
+        vv[v].r = q[0], vv[v].g = q[1], vv[v].b = q[2], vv[v].a = q[3];
+        s = cvr_mp_vertex(ctx, &cell, CVR_MP_PASS_EMIT, thick[v] > 0.0 ? thick[v] : 0.0, q);
+        if (s != CVR_OK) return s;
+        if (!paper) { /* B6: colour per vertex, C_v·(A_hw + c_hw·x)/λ, clamped to [0, 1] */
+            double vr[4], x = thick[v] > 0.0 ? (thick[v] / dmax > 1.0 ? 1.0 : thick[v] / dmax) : 0.0;
+            cvr_tf_eval(a->tf, value[v], vr);
+            double ramp = (cell.A_hw + cell.c_hw * x) / cell.lambda;
+            q[0] = (float)clamp01(clamp01(vr[0] * a->intensity) * ramp);
+            q[1] = (float)clamp01(clamp01(vr[1] * a->intensity) * ramp);
+            q[2] = (float)clamp01(clamp01(vr[2] * a->intensity) * ramp);
+        }
+        ev[v].r = q[0], ev[v].g = q[1], ev[v].b = q[2], ev[v].a = q[3];
+    }
+    s = cvr_raster_blend(ra, CVR_BF_ZERO, CVR_BF_MSA);
+    for (int pass = 0; pass < 2 && s == CVR_OK; pass++) s = draw_polys(ctx, ra, vv, NULL, np, pn, idx, prims);
+    if (s == CVR_OK) s = cvr_raster_blend(ra, CVR_BF_SA, CVR_BF_ONE);
+    if (s == CVR_OK) s = draw_polys(ctx, ra, ev, NULL, np, pn, idx, prims);
+    return s;
+}

@@ -1,0 +1,156 @@
+/* method_depthless.c — depthless cell face projection (paper section 2.1): every cell face
+ * drawn once as a Gouraud-shaded quad whose vertex colours are the transfer function of the
+ * vertex scalars; load-time structures only (the cell table), nothing per view — the points are
+ * projected while drawing, as the VGX's geometry engine did. Variants: additive (zero opacity,
+ * ONE/ONE) and with opacity (SA/MSA, back to front). Omits cell depth, by design. */
+#include "method_internal.h"
+#include "core/ctx_internal.h"
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct depthless {
+    const cvr_grid *g;
+    cvr__cell_table ct;
+    cvr_vertex *pv;   /* per point: window position and colour (rebuilt each draw) */
+    uint8_t *front;   /* per point: in front of the near distance */
+    uint8_t *drawn;   /* per cell: drawn by this draw */
+} depthless;
+
+static void dl_destroy(void *mv)
+{
+    depthless *m = mv;
+    if (!m) return;
+    cvr__cell_table_free(&m->ct);
+    free(m->pv);
+    free(m->front);
+    free(m->drawn);
+    free(m);
+}
+
+static cvr_status dl_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
+{
+    depthless *m = calloc(1, sizeof *m);
+    if (!m) return cvr__error(ctx, CVR_ERR_NOMEM, "depthless: out of memory");
+    m->g = g;
+    cvr_status s = cvr__cell_table_build(ctx, g, &m->ct);
+    if (s != CVR_OK) { dl_destroy(m); return s; }
+    m->pv = malloc(g->npts * sizeof *m->pv);
+    m->front = malloc(g->npts);
+    m->drawn = malloc(g->ncells ? g->ncells : 1);
+    if (!m->pv || !m->front || !m->drawn) {
+        dl_destroy(m);
+        return cvr__error(ctx, CVR_ERR_NOMEM, "depthless: out of memory for %zu points", g->npts);
+    }
+    *out = m;
+    return CVR_OK;
+}
+
+static double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
+
+/* Twice the signed area of the projected quad (c0..c3), from its diagonals. */
+static float quad_area2(const cvr_vertex *a, const cvr_vertex *b, const cvr_vertex *c, const cvr_vertex *d)
+{
+    return (c->x - a->x) * (d->y - b->y) - (c->y - a->y) * (d->x - b->x);
+}
+
+static cvr_status dl_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
+{
+    depthless *m = mv;
+    const cvr_grid *g = m->g;
+    (void)ctx;
+    const int additive = a->variant == CVR_DEPTHLESS_ADDITIVE;
+    cvr_status s = additive ? cvr_raster_blend(a->raster, CVR_BF_ONE, CVR_BF_ONE)
+                            : cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
+    if (s != CVR_OK) return s;
+
+    /* Per point: window position and colour. */
+    for (size_t p = 0; p < g->npts; p++) {
+        double w[3], rgba[4];
+        cvr_camera_project(a->cam, g->xyz + 3 * p, w);
+        cvr_vertex *v = &m->pv[p];
+        v->x = (float)w[0];
+        v->y = (float)w[1];
+        v->z = (float)w[2];
+        cvr_tf_eval(a->tf, g->scalar[p], rgba);
+        /* D1: a = clamp(τ · opacity scale, 0, 1); colour = rgb · intensity (the raster clamps
+         * to [0, 1]), alpha a. The additive variant ("zero opacity") premultiplies the colour by
+         * a and sends alpha 0: it only emits, so the framebuffer's alpha stays the background's. */
+        double al = clamp01(rgba[3] * a->opacity);
+        double k = additive ? a->intensity * al : a->intensity;
+        v->r = (float)(rgba[0] * k);
+        v->g = (float)(rgba[1] * k);
+        v->b = (float)(rgba[2] * k);
+        v->a = additive ? 0.0f : (float)al;
+    }
+    {
+        double nearz = -cvr__camera_near(a->cam);
+        for (size_t p = 0; p < g->npts; p++) m->front[p] = (uint8_t)(!a->cam->perspective || m->pv[p].z <= nearz);
+    }
+
+    /* D2: a cell is drawn when it is in the order, selected, and (perspective) has all 8
+     * corners in front of the near distance. */
+    memset(m->drawn, 0, g->ncells);
+    const size_t *off = m->ct.corner_off;
+    for (size_t q = 0; q < a->count; q++) {
+        uint32_t c = a->cells[q];
+        if (a->select && !a->select[c]) continue;
+        if (a->cam->perspective && !cvr__cell_in_front(&m->ct, m->front, c)) continue;
+        m->drawn[c] = 1;
+    }
+
+    const size_t step[3] = {1, (size_t)(g->ni - 1), (size_t)(g->ni - 1) * (size_t)(g->nj - 1)};
+    uint64_t drawn = 0, prims = 0;
+    for (size_t q = 0; q < a->count; q++) {
+        uint32_t c = a->cells[q];
+        if (!m->drawn[c]) continue;
+        drawn++;
+        const cvr_vertex *pv = m->pv + m->ct.base[c];
+        uint8_t fl = m->ct.flags[c];
+        /* D3: face ownership — a cell draws its -i, -j, -k faces, and a +i/+j/+k face when the
+         * cell beyond it is absent (grid boundary) or not drawn (blanked, unselected, behind the
+         * eye); so each face between two drawn cells is drawn exactly once (by the cell on its
+         * + side) and every face bounding the drawn region once, by the drawn cell. */
+        int faces[6], nf = 0;
+        for (int ax = 0; ax < 3; ax++) {
+            faces[nf++] = 2 * ax;
+            if ((fl & (1 << ax)) || !m->drawn[c + step[ax]]) faces[nf++] = 2 * ax + 1;
+        }
+        /* D4: with opacity, the cell's back-facing faces are drawn first, then its front-facing
+         * ones (each group in face-number order); a face is front-facing when its projected
+         * corner loop is counter-clockwise (positive twice-area; sign flipped for left-handed
+         * cells). The additive variant draws in face-number order (its adds commute). */
+        int order[6], no = 0;
+        if (additive) {
+            for (int i = 0; i < nf; i++) order[no++] = faces[i];
+        } else {
+            int frontf[6], nfr = 0;
+            for (int i = 0; i < nf; i++) {
+                const int *fc = cvr__face_corner[faces[i]];
+                float ar = quad_area2(pv + off[fc[0]], pv + off[fc[1]], pv + off[fc[2]], pv + off[fc[3]]);
+                if (fl & CVR__CF_LEFT) ar = -ar;
+                if (ar > 0.0f) frontf[nfr++] = faces[i];
+                else order[no++] = faces[i];
+            }
+            for (int i = 0; i < nfr; i++) order[no++] = frontf[i];
+        }
+        /* the faces, in that order, as one mesh of the cell's 8 corners (each snapped once) */
+        cvr_vertex v8[8];
+        uint8_t cnt[6], idx[24];
+        for (int n = 0; n < 8; n++) v8[n] = pv[off[n]];
+        for (int i = 0; i < no; i++) {
+            const int *fc = cvr__face_corner[order[i]];
+            cnt[i] = 4;
+            for (int k = 0; k < 4; k++) idx[4 * i + k] = (uint8_t)fc[k];
+        }
+        s = cvr_raster_mesh(a->raster, 8, v8, no, cnt, idx);
+        if (s != CVR_OK) return s;
+        prims += (uint64_t)no;
+    }
+    a->cells_drawn = drawn;
+    a->primitives = prims;
+    return CVR_OK;
+}
+
+const cvr__method_vtable cvr__method_depthless = {
+    CVR_METHOD_DEPTHLESS, "depthless", dl_create, dl_destroy, NULL, dl_draw, NULL,
+};

@@ -1,0 +1,227 @@
+/* method_internal.h — the one interface every projection method implements (paper section 2),
+ * and helpers shared by the methods (load-time cell table, per-view point projection).
+ * The renderer (renderer.c) owns the method instance, the visibility order and the timings;
+ * a method only builds its structures and turns ordered cells into raster primitives. */
+#ifndef CVR_METHOD_INTERNAL_H
+#define CVR_METHOD_INTERNAL_H
+
+#include "cvr/method.h"
+#include "grid/grid_internal.h"
+#include "cvr/arrangement.h"
+#include <stddef.h>
+#include <stdint.h>
+
+/* What draw gets: everything is read-only except the raster and the out-counters. */
+typedef struct cvr__draw_args {
+    const cvr_camera *cam;        /* the view of the last prepare_view */
+    const uint32_t *cells;        /* visibility order, back to front (blanked cells absent) */
+    size_t count;
+    const cvr_tf *tf;             /* evaluated at absolute scalars */
+    double intensity, opacity;    /* validated scales >= 0 */
+    double unit_distance;         /* resolved, > 0 */
+    cvr_depthless_variant variant;
+    double splat_overlap;         /* validated, 0 <= F <= 10 */
+    cvr_blend_mode blend;         /* validated; EXACT only with a float buffer */
+    cvr_multipass_fit multipass_fit; /* validated */
+    const uint8_t *select;        /* per cell, nonzero = draw; NULL = all */
+    cvr_raster *raster;
+    /* out */
+    uint64_t cells_drawn, primitives;
+} cvr__draw_args;
+
+/* A method. create builds load-time structures for g (g outlives the instance); prepare_view
+ * builds per-view structures for the ordered cells (may be NULL: none) and sets *built to 1
+ * when it built something; draw queues primitives (the renderer flushes). query_vertex is an
+ * optional window into per-view vertex data for tests (NULL when the method has none). */
+typedef struct cvr__method_vtable {
+    cvr_method_id id;
+    const char *name;
+    cvr_status (*create)(cvr_ctx *ctx, const cvr_grid *g, void **out);
+    void (*destroy)(void *m);
+    cvr_status (*prepare_view)(void *m, cvr_ctx *ctx, const cvr_camera *cam, const uint32_t *cells,
+                               size_t count, int *built);
+    cvr_status (*draw)(void *m, cvr_ctx *ctx, cvr__draw_args *a);
+    cvr_status (*query_vertex)(const void *m, cvr_ctx *ctx, size_t cell, int corner, double *thickness,
+                               double *value, int *kind);
+} cvr__method_vtable;
+
+extern const cvr__method_vtable cvr__method_depthless;
+extern const cvr__method_vtable cvr__method_faces_depth;
+extern const cvr__method_vtable cvr__method_splat;
+extern const cvr__method_vtable cvr__method_incoherent;
+extern const cvr__method_vtable cvr__method_tetra;
+/* Per-view structure threads of the methods that use them (cvr_renderer_set_threads). */
+void cvr__incoherent_set_threads(void *m, int threads);
+void cvr__tetra_set_threads(void *m, int threads);
+int cvr__resolve_threads(int threads); /* 0 = online cores, clamped to 1..256 */
+
+/* Kinds reported by query_vertex (faces-depth; splat reports HULL, COALESCED, UNUSED, SKIPPED). */
+enum {
+    CVR__VK_SKIPPED = 0,   /* cell not prepared (not ordered, or behind the eye) */
+    CVR__VK_HULL = 1,      /* on the projected hull, alone: thickness 0, own value */
+    CVR__VK_COALESCED = 2, /* shares its projected position with another corner */
+    CVR__VK_INTERIOR = 3,  /* inside the projection: ray to the opposite side */
+    CVR__VK_MISSED = 4,    /* inside, but the ray found no opposite face (thickness 0) */
+    CVR__VK_UNUSED = 5     /* splat: inside the silhouette, not a vertex of the splat (thickness 0,
+                            * own value) */
+};
+
+/* Load-time cell table shared by the methods: per cell its first point (corner 0) and flags. */
+enum {
+    CVR__CF_LAST_I = 1,   /* +i face on the grid boundary */
+    CVR__CF_LAST_J = 2,
+    CVR__CF_LAST_K = 4,
+    CVR__CF_LEFT = 8      /* negative signed volume: faces_corners order is clockwise outside */
+};
+typedef struct cvr__cell_table {
+    size_t ncells;
+    uint32_t *base;   /* point index of corner 0 */
+    uint8_t *flags;
+    size_t corner_off[8]; /* point-index offset of corner n from corner 0 */
+} cvr__cell_table;
+cvr_status cvr__cell_table_build(cvr_ctx *ctx, const cvr_grid *g, cvr__cell_table *t);
+void cvr__cell_table_free(cvr__cell_table *t);
+/* The per-view projected points of a method, npts each: window coordinates in double (wd, 3 per
+ * point), in float (wf, 3 per point, for the raster; NULL when the method keeps none) and the
+ * perspective front flags (cvr__project_points fills all three). */
+typedef struct cvr__view_points {
+    double *wd;
+    float *wf;
+    uint8_t *front;
+} cvr__view_points;
+/* 1 when allocated (wf only with with_float), 0 when out of memory (then all NULL). */
+int cvr__view_points_alloc(cvr__view_points *p, size_t npts, int with_float);
+void cvr__view_points_free(cvr__view_points *p);
+/* 1 when all 8 corners of cell c are marked in front (front[] from cvr__project_points): the
+ * perspective rule F10 shared by the methods — cells with a corner nearer than the near
+ * distance, or behind the eye, are not prepared and never drawn. */
+static inline int cvr__cell_in_front(const cvr__cell_table *t, const uint8_t *front, uint32_t c)
+{
+    const uint8_t *fr = front + t->base[c];
+    int ok = 1;
+    for (int n = 0; n < 8; n++) ok &= fr[t->corner_off[n]];
+    return ok;
+}
+
+/* Face corners (cvr_grid_face_corners), as a constant table. */
+extern const int cvr__face_corner[6][4];
+
+/* Per-view window positions of every point (cvr_camera_project), in floats for the raster
+ * and doubles for geometry; front[p] = 1 when the point is at least `near` in front of the
+ * eye (always 1 for orthographic). Arrays are sized npts by the caller. */
+double cvr__camera_near(const cvr_camera *cam);
+void cvr__project_points(const cvr_camera *cam, const double *xyz, size_t npts, double *win_d,
+                         float *win_f, uint8_t *front);
+
+/* ---- per-cell silhouette geometry (method_common.c; faces-depth and splat) ---- */
+
+/* F1: two corners are coalesced when their window positions differ by at most this many pixels
+ * in both x and y; a corner is a hull vertex when it is more than this far outside the line
+ * through its hull neighbours (corners within it of a hull edge count as interior). */
+#define CVR__TOL_PX (1.0 / 256.0)
+/* F2: barycentric slack of the ray–triangle test (so rays through an edge still hit). */
+#define CVR__BARY_EPS 1e-9
+
+static inline double cvr__dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static inline void cvr__sub3(const double *a, const double *b, double o[3])
+{
+    o[0] = a[0] - b[0];
+    o[1] = a[1] - b[1];
+    o[2] = a[2] - b[2];
+}
+static inline void cvr__cross3(const double a[3], const double b[3], double o[3])
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+double cvr__dist3(const double *a, const double *b);
+/* Convex hull (F3) of the window points w[idx[0..n-1]] (n <= 8): writes the hull's point
+ * numbers counter-clockwise into hull and returns their count (n itself when n < 3). */
+int cvr__hull2(const double *const w[8], const int *idx, int n, int hull[17]);
+/* Ray o + t·d (d unit) against triangle ABC (F2, F4): 1 and t, barycentrics u (B), v (C) on a hit. */
+int cvr__ray_tri(const double o[3], const double d[3], const double *A, const double *B, const double *C,
+                 double *t, double *u, double *v);
+/* Coalesced-corner clusters of a cell's 8 window positions (F5): rep[n] = the cluster's first
+ * corner, size[rep] = its member count. */
+void cvr__corner_clusters(const double *const W[8], int rep[8], int size[8]);
+/* Depth separation and value of the cluster with representative r (F6). */
+void cvr__cluster_depth(const double *const P[8], const double S[8], const int rep[8], int r, double *thickness,
+                        double *value);
+
+/* Tests' window into a renderer's per-view vertex data (query_vertex of its method):
+ * CVR_ERR_UNSUPPORTED for methods without any, CVR_ERR_STATE before a view, CVR_ERR_ARG. */
+cvr_status cvr__renderer_query_vertex(const cvr_renderer *r, size_t cell, int corner, double *thickness,
+                                      double *value, int *kind);
+
+/* The method instance of a renderer that has a view (NULL before one). */
+const void *cvr__renderer_method_state(const cvr_renderer *r);
+
+/* Tests' window into a splat renderer's per-view data for one cell (method_splat.c). */
+typedef struct cvr__splat_cell {
+    int prepared;          /* 0: not prepared (not ordered, or behind the eye); rest zero */
+    int nhull;             /* hull vertices, counter-clockwise */
+    int corner[8];         /* the cell corner of each hull vertex (its cluster's first corner) */
+    double win[8][3];      /* its window position (not pushed by the overlap) */
+    double thickness[8];   /* 0, or the depth separation when coalesced */
+    double value[8];
+    int coalesced[8];
+    double cwin[3];        /* the centroid's window position */
+    double cthickness;     /* the chord through the centroid */
+    double cvalue;
+} cvr__splat_cell;
+/* CVR_ERR_UNSUPPORTED for another method, CVR_ERR_STATE before a view, CVR_ERR_ARG. */
+cvr_status cvr__renderer_splat_cell(const cvr_renderer *r, size_t cell, cvr__splat_cell *out);
+
+/* ---- screen space of the section 2.4 geometry (method_incoherent.c, rules I1-I3; incoherent
+ * and tetra): z' larger nearer the viewer, orthographic z' = z_eye·scale, perspective
+ * z' = f·D/(−z_eye) (a projective image of eye space: planes stay planes). ---- */
+typedef struct cvr__screen {
+    int perspective;
+    double scale;      /* orthographic: pixels per world unit */
+    double focal, fd;  /* perspective: focal length (pixels) and focal · eye–centre distance */
+    double cx, cy;
+} cvr__screen;
+void cvr__screen_init(const cvr_camera *cam, cvr__screen *sc);
+double cvr__screen_depth(const cvr__screen *sc, double z_eye); /* z_eye -> z' */
+double cvr__screen_zeye(const cvr__screen *sc, double zp);     /* z' -> z_eye */
+/* World-space length of the viewing ray through window (x, y) between depths zf >= zb (z'). */
+double cvr__screen_chord(const cvr__screen *sc, double x, double y, double zf, double zb);
+
+/* Tests' window into an incoherent renderer's per-view data for one cell. */
+typedef struct cvr__incoherent_cell {
+    int prepared, degenerate, hull_fan;
+    int nverts, npolys;
+    double x[CVR_ARR_MAX_VERTS], y[CVR_ARR_MAX_VERTS];
+    double thickness[CVR_ARR_MAX_VERTS], value[CVR_ARR_MAX_VERTS];
+    int poly_start[CVR_ARR_MAX_POLYS + 1];
+    int poly_idx[CVR_ARR_MAX_IDX];
+} cvr__incoherent_cell;
+/* CVR_ERR_UNSUPPORTED for another method, CVR_ERR_STATE before a view, CVR_ERR_ARG. */
+cvr_status cvr__renderer_incoherent_cell(const cvr_renderer *r, size_t cell, cvr__incoherent_cell *out);
+
+/* Tests' window into a tetra renderer's per-view data for one cell: its 5 tetrahedra in drawing
+ * order (tet[i] = index into cvr_hex_to_5tets, 4 = the centre one), their classes and triangle
+ * counts, and the thick vertex's thickness and value. */
+typedef struct cvr__tetra_cell {
+    int prepared;
+    int tet[5], cls[5], ntri[5];
+    double thick_x[5], thick_y[5], thickness[5], value[5];
+} cvr__tetra_cell;
+cvr_status cvr__renderer_tetra_cell(const cvr_renderer *r, size_t cell, cvr__tetra_cell *out);
+
+/* ---- non-linear blend modes (method_blend.c, rules B1-B5; faces-depth, splat, incoherent,
+ * tetra) ---- */
+#define CVR__BLEND_MAX_VERTS 96 /* = CVR_ARR_MAX_VERTS */
+/* Draw one cell (tetra: one tetrahedron) in a->blend (MULTIPASS or EXACT): nv vertices (window
+ * x, y, z of pos[] read; nv <= CVR__BLEND_MAX_VERTS) with scalar value[] and thickness thick[]
+ * (world units), and np convex polygons (pn[p] vertex indices each, concatenated in idx) that
+ * tile the cell's projection once. Polygons with fewer than 3 vertices are skipped. Adds the
+ * primitives queued to *prims. Sets the raster's blend function. */
+cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_vertex *pos, const double *value,
+                           const double *thick, int np, const uint8_t *pn, const uint8_t *idx, uint64_t *prims);
+
+/* Seconds on CLOCK_MONOTONIC. */
+double cvr__now(void);
+
+#endif

@@ -1,0 +1,342 @@
+/* method_splat.c — silhouette splatting (paper section 2.3). Per view: per cell the convex hull
+ * of its 8 projected corners (thickness 0 and own value, coalesced corners their depth separation
+ * and averaged value, rules F3-F6 shared with faces-depth) and the projected centroid with the
+ * thickness of the cell along the viewing ray through it and the scalar averaged along that
+ * chord. Draw: a triangle fan from the centroid, SA/MSA back to front; optionally the hull pushed
+ * out from the centroid so neighbouring splats overlap (the variant the paper suggests). Omits
+ * multi-pass blending (3.2) and any correction of the splat's thickness profile. */
+#include "method_internal.h"
+#include "core/ctx_internal.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define SP_PREPARED 0x80u
+#define SP_COUNT 0x1fu
+
+typedef struct splat {
+    const cvr_grid *g;
+    cvr__cell_table ct;
+    cvr__view_points vp; /* window x, y, z per point, double and float; front flags */
+    double *cw;      /* per cell, 3: the centroid's window position */
+    float *cth;      /* per cell: centroid thickness (world units) */
+    float *cva;      /* per cell: centroid value */
+    uint8_t *nh;     /* per cell: SP_PREPARED | hull vertex count */
+    uint8_t *hc;     /* per cell, 8: hull corners, counter-clockwise */
+    float *hth;      /* per cell, 8: hull vertex thickness */
+    float *hva;      /* per cell, 8: hull vertex value */
+    uint8_t *hco;    /* per cell, 8: 1 = coalesced hull vertex */
+} splat;
+
+static void sp_destroy(void *mv)
+{
+    splat *m = mv;
+    if (!m) return;
+    cvr__cell_table_free(&m->ct);
+    cvr__view_points_free(&m->vp);
+    free(m->cw);
+    free(m->cth);
+    free(m->cva);
+    free(m->nh);
+    free(m->hc);
+    free(m->hth);
+    free(m->hva);
+    free(m->hco);
+    free(m);
+}
+
+static cvr_status sp_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
+{
+    splat *m = calloc(1, sizeof *m);
+    if (!m) return cvr__error(ctx, CVR_ERR_NOMEM, "splat: out of memory");
+    m->g = g;
+    cvr_status s = cvr__cell_table_build(ctx, g, &m->ct);
+    if (s != CVR_OK) { sp_destroy(m); return s; }
+    size_t nc = g->ncells ? g->ncells : 1, n8;
+    if (!cvr__mul_size(nc, 8, &n8)) { sp_destroy(m); return cvr__error(ctx, CVR_ERR_DIMS, "splat: too many cells"); }
+    const int pts_ok = cvr__view_points_alloc(&m->vp, g->npts, 1);
+    m->cw = malloc(nc * 3 * sizeof *m->cw);
+    m->cth = malloc(nc * sizeof *m->cth);
+    m->cva = malloc(nc * sizeof *m->cva);
+    m->nh = calloc(nc, 1);
+    m->hc = malloc(n8);
+    m->hth = malloc(n8 * sizeof *m->hth);
+    m->hva = malloc(n8 * sizeof *m->hva);
+    m->hco = malloc(n8);
+    if (!pts_ok || !m->cw || !m->cth || !m->cva || !m->nh || !m->hc || !m->hth || !m->hva ||
+        !m->hco) {
+        sp_destroy(m);
+        return cvr__error(ctx, CVR_ERR_NOMEM, "splat: out of memory for %zu cells", g->ncells);
+    }
+    *out = m;
+    return CVR_OK;
+}
+
+/* Per-view structures of one cell (all 8 corners in front of the eye). */
+static void prepare_cell(splat *m, const cvr_camera *cam, size_t c)
+{
+    const cvr_grid *g = m->g;
+    const size_t *off = m->ct.corner_off;
+    size_t base = m->ct.base[c];
+    const double *P[8], *W[8];
+    double S[8];
+    for (int n = 0; n < 8; n++) {
+        size_t p = base + off[n];
+        P[n] = g->xyz + 3 * p;
+        W[n] = m->vp.wd + 3 * p;
+        S[n] = g->scalar[p];
+    }
+
+    /* S1: the hull — clusters (F5), the convex hull of the cluster representatives (F3),
+     * counter-clockwise; a lone hull corner gets thickness 0 and its own scalar, a coalesced one
+     * its cluster's depth separation and averaged value (F6). */
+    int rep[8], size[8], reps[8], nr = 0, h[17];
+    cvr__corner_clusters(W, rep, size);
+    for (int n = 0; n < 8; n++)
+        if (rep[n] == n) reps[nr++] = n;
+    int k = cvr__hull2(W, reps, nr, h);
+    if (k > 8) k = 8; /* the hull holds each representative at most once */
+    uint8_t *hc = m->hc + 8 * c, *hco = m->hco + 8 * c;
+    float *hth = m->hth + 8 * c, *hva = m->hva + 8 * c;
+    for (int i = 0; i < k; i++) {
+        int n = h[i];
+        hc[i] = (uint8_t)n;
+        if (size[n] > 1) {
+            double th, va;
+            cvr__cluster_depth(P, S, rep, n, &th, &va);
+            hth[i] = (float)th;
+            hva[i] = (float)va;
+            hco[i] = 1;
+        } else {
+            hth[i] = 0.0f;
+            hva[i] = (float)S[n];
+            hco[i] = 0;
+        }
+    }
+
+    /* S2: the centroid C = the average of the 8 corners (world), projected. */
+    double C[3] = {0.0, 0.0, 0.0}, savg = 0.0;
+    for (int n = 0; n < 8; n++) {
+        for (int a = 0; a < 3; a++) C[a] += P[n][a];
+        savg += S[n];
+    }
+    for (int a = 0; a < 3; a++) C[a] *= 0.125;
+    savg *= 0.125;
+    cvr_camera_project(cam, C, m->cw + 3 * c);
+
+    /* S3: the chord through the centroid: the viewing ray through C (orthographic −back,
+     * perspective from the eye through C; it projects to C's window position) against the 12
+     * face triangles (the F8 split); with t_min, t_max the extreme hits, thickness =
+     * t_max − t_min and value = the mean of the scalars interpolated at the two ends (the chord's
+     * trapezoid average; the first triangle in face order wins ties). No hit: thickness 0,
+     * value = the cell average of the 8 corner scalars. */
+    double d[3];
+    if (!cam->perspective) {
+        for (int a = 0; a < 3; a++) d[a] = -cam->back[a];
+    } else {
+        cvr__sub3(C, cam->eye, d);
+        double len = sqrt(cvr__dot3(d, d));
+        for (int a = 0; a < 3; a++) d[a] /= len;
+    }
+    double tmin = 0.0, tmax = 0.0, smin = 0.0, smax = 0.0;
+    int hits = 0;
+    for (int f = 0; f < 6; f++) {
+        const int *fc = cvr__face_corner[f];
+        for (int tr = 0; tr < 2; tr++) {
+            int A = fc[0], B = fc[1 + tr], Cc = fc[2 + tr];
+            double t, u, v;
+            if (!cvr__ray_tri(C, d, P[A], P[B], P[Cc], &t, &u, &v)) continue;
+            double s = (1.0 - u - v) * S[A] + u * S[B] + v * S[Cc];
+            if (!hits || t < tmin) { tmin = t; smin = s; }
+            if (!hits || t > tmax) { tmax = t; smax = s; }
+            hits++;
+        }
+    }
+    if (hits) {
+        m->cth[c] = (float)(tmax - tmin);
+        m->cva[c] = (float)(0.5 * (smin + smax));
+    } else {
+        m->cth[c] = 0.0f;
+        m->cva[c] = (float)savg;
+    }
+    m->nh[c] = (uint8_t)(SP_PREPARED | (unsigned)k);
+}
+
+static cvr_status sp_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, const uint32_t *cells, size_t count,
+                             int *built)
+{
+    splat *m = mv;
+    const cvr_grid *g = m->g;
+    (void)ctx;
+    cvr__project_points(cam, g->xyz, g->npts, m->vp.wd, m->vp.wf, m->vp.front);
+    memset(m->nh, 0, g->ncells);
+    for (size_t q = 0; q < count; q++) {
+        uint32_t c = cells[q];
+        /* S4: as F10, perspective cells too near or behind the eye are skipped. */
+        if (cam->perspective && !cvr__cell_in_front(&m->ct, m->vp.front, c)) continue;
+        prepare_cell(m, cam, c);
+    }
+    *built = 1;
+    return CVR_OK;
+}
+
+static double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
+
+static cvr_vertex shade(const cvr__draw_args *a, double inv_u, double x, double y, double z, float th, float va)
+{
+    double rgba[4];
+    cvr_tf_eval(a->tf, (double)va, rgba);
+    /* S5: as F11, colour = TF rgb(value) · intensity; alpha = (1 − exp(−τ(value)·d/u)) ·
+     * opacity, clamped to [0, 1]. */
+    double al = clamp01((1.0 - exp(-rgba[3] * (double)th * inv_u)) * a->opacity);
+    cvr_vertex v;
+    v.x = (float)x;
+    v.y = (float)y;
+    v.z = (float)z;
+    v.r = (float)(rgba[0] * a->intensity);
+    v.g = (float)(rgba[1] * a->intensity);
+    v.b = (float)(rgba[2] * a->intensity);
+    v.a = (float)al;
+    return v;
+}
+
+static cvr_status sp_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
+{
+    splat *m = mv;
+    cvr_status s = cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
+    if (s != CVR_OK) return s;
+    const size_t *off = m->ct.corner_off;
+    const double inv_u = 1.0 / a->unit_distance;
+    const double grow = 1.0 + a->splat_overlap;
+    uint64_t drawn = 0, prims = 0;
+    for (size_t q = 0; q < a->count; q++) {
+        uint32_t c = a->cells[q];
+        uint8_t st = m->nh[c];
+        if (!(st & SP_PREPARED) || (a->select && !a->select[c])) continue;
+        /* S6: a prepared, selected cell counts as drawn; one whose hull has fewer than 3
+         * vertices (zero projected area) emits no triangle. */
+        drawn++;
+        int k = st & SP_COUNT;
+        if (k < 3) continue;
+        const double *cw = m->cw + 3 * c;
+        const uint8_t *hc = m->hc + 8 * c;
+        const float *hth = m->hth + 8 * c, *hva = m->hva + 8 * c;
+        size_t base = m->ct.base[c];
+        cvr_vertex ctr = shade(a, inv_u, cw[0], cw[1], cw[2], m->cth[c], m->cva[c]);
+        cvr_vertex hv[8];
+        for (int i = 0; i < k; i++) {
+            size_t p = base + off[hc[i]];
+            if (a->splat_overlap == 0.0) {
+                /* S7: no overlap: the hull corners' own window positions (the floats every
+                 * method gives the raster). */
+                const float *w = m->vp.wf + 3 * p;
+                hv[i] = shade(a, inv_u, 0.0, 0.0, 0.0, hth[i], hva[i]);
+                hv[i].x = w[0];
+                hv[i].y = w[1];
+                hv[i].z = w[2];
+            } else {
+                /* S8: overlap F: x' = cx + (1 + F)(x − cx), likewise y, in double from the double
+                 * window positions; z (depth) is the corner's; thickness and value are kept. */
+                const double *w = m->vp.wd + 3 * p;
+                hv[i] = shade(a, inv_u, cw[0] + grow * (w[0] - cw[0]), cw[1] + grow * (w[1] - cw[1]), w[2], hth[i],
+                              hva[i]);
+            }
+        }
+        if (a->blend != CVR_BLEND_LINEAR) {
+            /* S10: multipass / exact: the same fan (one layer per cell) through method_blend.c,
+             * vertex 0 the centroid with its chord and value, 1..k the hull vertices. */
+            cvr_vertex bv[9];
+            double dv[9], dt[9];
+            uint8_t pn[8], idx[24];
+            bv[0] = ctr;
+            dv[0] = m->cva[c];
+            dt[0] = m->cth[c];
+            for (int i = 0; i < k; i++) {
+                bv[1 + i] = hv[i];
+                dv[1 + i] = hva[i];
+                dt[1 + i] = hth[i];
+                pn[i] = 3;
+                idx[3 * i] = 0;
+                idx[3 * i + 1] = (uint8_t)(1 + i);
+                idx[3 * i + 2] = (uint8_t)(1 + (i + 1) % k);
+            }
+            s = cvr__blend_cell(ctx, a, 1 + k, bv, dv, dt, k, pn, idx, &prims);
+            if (s != CVR_OK) return s;
+            continue;
+        }
+        /* S9: the fan: triangles (centroid, hull[i], hull[i+1 mod k]) in counter-clockwise hull
+         * order from the hull's smallest (x, y) vertex. */
+        for (int i = 0; i < k; i++) {
+            s = cvr_raster_triangle(a->raster, &ctr, &hv[i], &hv[(i + 1) % k]);
+            if (s != CVR_OK) return s;
+            prims++;
+        }
+    }
+    a->cells_drawn = drawn;
+    a->primitives = prims;
+    return CVR_OK;
+}
+
+/* Per corner: a hull vertex's data for the corners of its cluster (HULL or COALESCED), else
+ * UNUSED with thickness 0 and the corner's own scalar; the clusters are recomputed (F5). */
+static cvr_status sp_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner, double *thickness, double *value,
+                           int *kind)
+{
+    const splat *m = mv;
+    (void)ctx;
+    double th = 0.0, va = 0.0;
+    int kd = CVR__VK_SKIPPED;
+    uint8_t st = m->nh[cell];
+    if (st & SP_PREPARED) {
+        size_t base = m->ct.base[cell];
+        const double *W[8];
+        for (int n = 0; n < 8; n++) W[n] = m->vp.wd + 3 * (base + m->ct.corner_off[n]);
+        int rep[8], size[8];
+        cvr__corner_clusters(W, rep, size);
+        kd = CVR__VK_UNUSED;
+        va = m->g->scalar[base + m->ct.corner_off[corner]];
+        for (int i = 0; i < (int)(st & SP_COUNT); i++)
+            if (m->hc[8 * cell + (size_t)i] == rep[corner]) {
+                th = m->hth[8 * cell + (size_t)i];
+                va = m->hva[8 * cell + (size_t)i];
+                kd = m->hco[8 * cell + (size_t)i] ? CVR__VK_COALESCED : CVR__VK_HULL;
+            }
+    }
+    if (thickness) *thickness = th;
+    if (value) *value = va;
+    if (kind) *kind = kd;
+    return CVR_OK;
+}
+
+const cvr__method_vtable cvr__method_splat = {
+    CVR_METHOD_SPLAT, "splat", sp_create, sp_destroy, sp_prepare, sp_draw, sp_query,
+};
+
+cvr_status cvr__renderer_splat_cell(const cvr_renderer *r, size_t cell, cvr__splat_cell *out)
+{
+    if (!r || !out) return CVR_ERR_ARG;
+    memset(out, 0, sizeof *out);
+    if (cvr_renderer_method(r) != CVR_METHOD_SPLAT)
+        return cvr__error(NULL, CVR_ERR_UNSUPPORTED, "splat: renderer is not a splat renderer");
+    const splat *m = cvr__renderer_method_state(r);
+    if (!m) return cvr__error(NULL, CVR_ERR_STATE, "splat: no view");
+    if (cell >= m->g->ncells) return cvr__error(NULL, CVR_ERR_ARG, "splat: cell %zu out of range", cell);
+    uint8_t st = m->nh[cell];
+    if (!(st & SP_PREPARED)) return CVR_OK;
+    out->prepared = 1;
+    out->nhull = st & SP_COUNT;
+    for (int a = 0; a < 3; a++) out->cwin[a] = m->cw[3 * cell + (size_t)a];
+    out->cthickness = m->cth[cell];
+    out->cvalue = m->cva[cell];
+    size_t base = m->ct.base[cell];
+    for (int i = 0; i < out->nhull; i++) {
+        int n = m->hc[8 * cell + (size_t)i];
+        const double *w = m->vp.wd + 3 * (base + m->ct.corner_off[n]);
+        out->corner[i] = n;
+        for (int a = 0; a < 3; a++) out->win[i][a] = w[a];
+        out->thickness[i] = m->hth[8 * cell + (size_t)i];
+        out->value[i] = m->hva[8 * cell + (size_t)i];
+        out->coalesced[i] = m->hco[8 * cell + (size_t)i];
+    }
+    return CVR_OK;
+}

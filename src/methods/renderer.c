@@ -1,0 +1,336 @@
+/* renderer.c — the public renderer handle (cvr/method.h): owns one projection method instance
+ * and a visibility order; set_view = sort (section 3.1) + per-view structures, draw = rendering,
+ * each timed separately as Table 1 of the paper splits them (section 6). Also the method name
+ * table and helpers shared by the methods (cell table, point projection).
+ * Validates the blend mode (section 3.2; the passes are in method_blend.c). Omits the banded/box
+ * selections that feed `select`. */
+#include "method_internal.h"
+#include "core/ctx_internal.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+/* The method table: index = cvr_method_id. Later methods are appended here. */
+static const cvr__method_vtable *const methods[CVR_METHOD_COUNT] = {
+    &cvr__method_depthless,
+    &cvr__method_faces_depth,
+    &cvr__method_splat,
+    &cvr__method_incoherent,
+    &cvr__method_tetra,
+};
+
+const int cvr__face_corner[6][4] = {
+    {0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6},
+};
+
+struct cvr_renderer {
+    cvr_ctx *ctx;
+    const cvr_grid *grid;
+    const cvr__method_vtable *vt;
+    void *m;
+    cvr_order *order;
+    cvr_camera cam;
+    int have_view;
+    const uint32_t *cells;
+    size_t count, cycles;
+    cvr_render_timings t;
+    cvr_render_counters c;
+};
+
+double cvr__now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static const char *const blend_names[3] = {"linear", "multipass", "exact"};
+
+const char *cvr_blend_name(cvr_blend_mode b)
+{
+    if ((int)b < 0 || (int)b > 2) return NULL;
+    return blend_names[b];
+}
+
+cvr_status cvr_blend_from_name(cvr_ctx *ctx, const char *name, cvr_blend_mode *out)
+{
+    if (!name || !out) return cvr__error(ctx, CVR_ERR_ARG, "blend: NULL argument");
+    for (int i = 0; i < 3; i++)
+        if (strcmp(blend_names[i], name) == 0) {
+            *out = (cvr_blend_mode)i;
+            return CVR_OK;
+        }
+    return cvr__error(ctx, CVR_ERR_ARG, "blend: unknown mode '%s' (known: linear, multipass, exact)", name);
+}
+
+const char *cvr_method_name(cvr_method_id m)
+{
+    if ((int)m < 0 || m >= CVR_METHOD_COUNT) return NULL;
+    return methods[m]->name;
+}
+
+cvr_status cvr_method_from_name(cvr_ctx *ctx, const char *name, cvr_method_id *out)
+{
+    if (!name || !out) return cvr__error(ctx, CVR_ERR_ARG, "method: NULL argument");
+    char list[256] = "";
+    size_t len = 0;
+    for (int i = 0; i < CVR_METHOD_COUNT; i++) {
+        if (strcmp(methods[i]->name, name) == 0) {
+            *out = (cvr_method_id)i;
+            return CVR_OK;
+        }
+        size_t n = strlen(methods[i]->name);
+        if (len + n + 3 < sizeof list) {
+            if (len) { memcpy(list + len, ", ", 2); len += 2; }
+            memcpy(list + len, methods[i]->name, n);
+            len += n;
+            list[len] = '\0';
+        }
+    }
+    return cvr__error(ctx, CVR_ERR_ARG, "unknown method '%s' (known: %s)", name, list);
+}
+
+double cvr_renderer_default_unit_distance(const cvr_grid *g)
+{
+    if (!g) return 1.0;
+    double lo[3], hi[3], d2 = 0.0;
+    cvr_grid_bounds(g, lo, hi);
+    for (int a = 0; a < 3; a++) d2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);
+    double d = sqrt(d2) / 8.0;
+    return (d > 0.0 && isfinite(d)) ? d : 1.0;
+}
+
+/* ---- shared helpers ---- */
+
+cvr_status cvr__cell_table_build(cvr_ctx *ctx, const cvr_grid *g, cvr__cell_table *t)
+{
+    memset(t, 0, sizeof *t);
+    size_t nc = g->ncells;
+    if (g->npts > UINT32_MAX) return cvr__error(ctx, CVR_ERR_DIMS, "renderer: %zu points exceed 2^32", g->npts);
+    t->ncells = nc;
+    t->base = malloc((nc ? nc : 1) * sizeof *t->base);
+    t->flags = malloc(nc ? nc : 1);
+    if (!t->base || !t->flags) {
+        cvr__cell_table_free(t);
+        return cvr__error(ctx, CVR_ERR_NOMEM, "renderer: out of memory for the cell table (%zu cells)", nc);
+    }
+    size_t ni = (size_t)g->ni, nij = (size_t)g->ni * (size_t)g->nj;
+    for (int n = 0; n < 8; n++)
+        t->corner_off[n] = (size_t)(n & 1) + ni * (size_t)((n >> 1) & 1) + nij * (size_t)((n >> 2) & 1);
+    size_t c = 0;
+    for (int k = 0; k < g->nk - 1; k++)
+        for (int j = 0; j < g->nj - 1; j++)
+            for (int i = 0; i < g->ni - 1; i++, c++) {
+                t->base[c] = (uint32_t)cvr__grid_pt(g, i, j, k);
+                uint8_t f = 0;
+                if (i == g->ni - 2) f |= CVR__CF_LAST_I;
+                if (j == g->nj - 2) f |= CVR__CF_LAST_J;
+                if (k == g->nk - 2) f |= CVR__CF_LAST_K;
+                /* H1: handedness from the signed volume; zero-volume cells count as right-handed. */
+                if (cvr_grid_cell_volume(g, c) < 0.0) f |= CVR__CF_LEFT;
+                t->flags[c] = f;
+            }
+    return CVR_OK;
+}
+
+void cvr__cell_table_free(cvr__cell_table *t)
+{
+    if (!t) return;
+    free(t->base);
+    free(t->flags);
+    memset(t, 0, sizeof *t);
+}
+
+double cvr__camera_near(const cvr_camera *cam)
+{
+    if (!cam->perspective) return 0.0;
+    double d2 = 0.0;
+    for (int a = 0; a < 3; a++) d2 += (cam->eye[a] - cam->center[a]) * (cam->eye[a] - cam->center[a]);
+    /* P1: perspective near distance = 1e-3 of the eye–centre distance. */
+    return 1e-3 * sqrt(d2);
+}
+
+void cvr__project_points(const cvr_camera *cam, const double *xyz, size_t npts, double *win_d,
+                         float *win_f, uint8_t *front)
+{
+    double nearz = -cvr__camera_near(cam);
+    for (size_t p = 0; p < npts; p++) {
+        double w[3];
+        cvr_camera_project(cam, xyz + 3 * p, w);
+        if (win_d) { win_d[3 * p] = w[0]; win_d[3 * p + 1] = w[1]; win_d[3 * p + 2] = w[2]; }
+        if (win_f) { win_f[3 * p] = (float)w[0]; win_f[3 * p + 1] = (float)w[1]; win_f[3 * p + 2] = (float)w[2]; }
+        if (front) front[p] = (uint8_t)(!cam->perspective || w[2] <= nearz);
+    }
+}
+
+/* ---- the handle ---- */
+
+cvr_status cvr_renderer_create(cvr_ctx *ctx, const cvr_grid *g, cvr_method_id m, cvr_renderer **out)
+{
+    if (!out) return cvr__error(ctx, CVR_ERR_ARG, "renderer: NULL output");
+    *out = NULL;
+    if (!g) return cvr__error(ctx, CVR_ERR_ARG, "renderer: NULL grid");
+    if ((int)m < 0 || m >= CVR_METHOD_COUNT)
+        return cvr__error(ctx, CVR_ERR_ARG, "renderer: unknown method id %d", (int)m);
+    if (!g->finalized) return cvr__error(ctx, CVR_ERR_STATE, "renderer: grid is not finalized");
+    cvr_renderer *r = calloc(1, sizeof *r);
+    if (!r) return cvr__error(ctx, CVR_ERR_NOMEM, "renderer: out of memory");
+    r->ctx = ctx;
+    r->grid = g;
+    r->vt = methods[m];
+    double t0 = cvr__now();
+    cvr_status s = r->vt->create(ctx, g, &r->m);
+    if (s == CVR_OK) s = cvr_order_create(ctx, g, &r->order);
+    if (s != CVR_OK) {
+        cvr_renderer_destroy(r);
+        return s;
+    }
+    r->t.load_s = cvr__now() - t0;
+    *out = r;
+    return CVR_OK;
+}
+
+void cvr_renderer_destroy(cvr_renderer *r)
+{
+    if (!r) return;
+    if (r->m) r->vt->destroy(r->m);
+    cvr_order_destroy(r->order);
+    free(r);
+}
+
+cvr_method_id cvr_renderer_method(const cvr_renderer *r) { return r ? r->vt->id : CVR_METHOD_COUNT; }
+
+cvr_status cvr_renderer_set_view(cvr_renderer *r, const cvr_camera *cam, cvr_order_method order)
+{
+    if (!r) return CVR_ERR_ARG;
+    if (!cam) return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: NULL camera");
+    r->have_view = 0;
+    r->cells = NULL;
+    r->count = 0;
+    r->cam = *cam;
+    double t0 = cvr__now();
+    cvr_status s = cvr_order_compute(r->order, &r->cam, order, NULL);
+    if (s != CVR_OK) return s;
+    r->cells = cvr_order_cells(r->order, &r->count);
+    r->cycles = cvr_order_cycles(r->order, NULL, 0);
+    double t1 = cvr__now();
+    int built = 0;
+    if (r->vt->prepare_view) {
+        s = r->vt->prepare_view(r->m, r->ctx, &r->cam, r->cells, r->count, &built);
+        if (s != CVR_OK) return s;
+    }
+    double t2 = cvr__now();
+    r->t.sort_s = t1 - t0;
+    r->t.structures_s = built ? t2 - t1 : 0.0;
+    if (built) r->c.structure_builds++;
+    r->c.views++;
+    r->have_view = 1;
+    return CVR_OK;
+}
+
+cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render_opts *opts,
+                             cvr_raster *raster, const uint8_t *select)
+{
+    if (!r) return CVR_ERR_ARG;
+    if (!tf || !opts || !raster) return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: NULL transfer function, options or raster");
+    /* Scales are bounded by 1e30 so that vertex values (floats, max 3.4e38) stay finite. */
+    if (!(opts->intensity >= 0.0 && opts->intensity <= 1e30))
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: intensity scale must be in [0, 1e30], got %g", opts->intensity);
+    if (!(opts->opacity >= 0.0 && opts->opacity <= 1e30))
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: opacity scale must be in [0, 1e30], got %g", opts->opacity);
+    if (!isfinite(opts->unit_distance))
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: unit distance must be finite");
+    if (opts->variant != CVR_DEPTHLESS_ADDITIVE && opts->variant != CVR_DEPTHLESS_OPACITY)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: unknown depthless variant %d", (int)opts->variant);
+    if (!(opts->splat_overlap >= 0.0 && opts->splat_overlap <= 10.0))
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: splat overlap must be in [0, 10], got %g", opts->splat_overlap);
+    if ((int)opts->multipass_fit < 0 || (int)opts->multipass_fit > 1)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: unknown multipass fit %d", (int)opts->multipass_fit);
+    if ((int)opts->blend < 0 || (int)opts->blend > 2)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: unknown blend mode %d", (int)opts->blend);
+    if (opts->blend != CVR_BLEND_LINEAR && r->vt->id == CVR_METHOD_DEPTHLESS)
+        return cvr__error(r->ctx, CVR_ERR_UNSUPPORTED,
+                          "renderer: blend %s needs cell thickness; depthless has none (use linear)",
+                          cvr_blend_name(opts->blend));
+    if (!r->have_view) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: draw before a successful set_view");
+    /* B0: exact alpha (raster R21) is on exactly while an exact draw queues its primitives; for
+     * linear and multipass the call changes no state (it was off), so nothing is queued. */
+    cvr_status es = cvr_raster_exact_alpha(raster, opts->blend == CVR_BLEND_EXACT, 1.0f);
+    if (es == CVR_ERR_UNSUPPORTED)
+        return cvr__error(r->ctx, CVR_ERR_UNSUPPORTED,
+                          "renderer: blend exact (1 - exp(-tau d/u) per fragment, beyond the VGX) needs a float "
+                          "framebuffer (CVR_FB_F32 or CVR_FB_BOTH), the raster draws into 8-bit only");
+    if (es != CVR_OK) return es;
+    cvr__draw_args a;
+    memset(&a, 0, sizeof a);
+    a.cam = &r->cam;
+    a.cells = r->cells;
+    a.count = r->count;
+    a.tf = tf;
+    a.intensity = opts->intensity;
+    a.opacity = opts->opacity;
+    a.unit_distance = opts->unit_distance > 0.0 ? opts->unit_distance : cvr_renderer_default_unit_distance(r->grid);
+    a.variant = opts->variant;
+    a.splat_overlap = opts->splat_overlap;
+    a.blend = opts->blend;
+    a.multipass_fit = opts->multipass_fit;
+    a.select = select;
+    a.raster = raster;
+    double t0 = cvr__now();
+    cvr_status s = r->vt->draw(r->m, r->ctx, &a);
+    if (s == CVR_OK && opts->blend == CVR_BLEND_EXACT) s = cvr_raster_exact_alpha(raster, 0, 1.0f);
+    if (s == CVR_OK) s = cvr_raster_flush(raster);
+    r->t.render_s = cvr__now() - t0;
+    r->c.cells_drawn = a.cells_drawn;
+    r->c.cells_skipped = a.count - a.cells_drawn; /* the ordered cells a method left out */
+    r->c.primitives = a.primitives;
+    if (s != CVR_OK) return s;
+    r->c.draws++;
+    return CVR_OK;
+}
+
+void cvr_renderer_timings(const cvr_renderer *r, cvr_render_timings *t)
+{
+    if (!t) return;
+    if (!r) { memset(t, 0, sizeof *t); return; }
+    *t = r->t;
+}
+
+void cvr_renderer_counters(const cvr_renderer *r, cvr_render_counters *c)
+{
+    if (!c) return;
+    if (!r) { memset(c, 0, sizeof *c); return; }
+    *c = r->c;
+}
+
+const uint32_t *cvr_renderer_order(const cvr_renderer *r, size_t *count, size_t *cycles)
+{
+    if (count) *count = (r && r->have_view) ? r->count : 0;
+    if (cycles) *cycles = (r && r->have_view) ? r->cycles : 0;
+    return (r && r->have_view) ? r->cells : NULL;
+}
+
+cvr_status cvr_renderer_set_threads(cvr_renderer *r, int threads)
+{
+    if (!r) return CVR_ERR_ARG;
+    if (threads < 0 || threads > 256)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: thread count %d outside 0..256", threads);
+    if (r->vt->id == CVR_METHOD_INCOHERENT) cvr__incoherent_set_threads(r->m, threads);
+    else if (r->vt->id == CVR_METHOD_TETRA) cvr__tetra_set_threads(r->m, threads);
+    return CVR_OK;
+}
+
+const void *cvr__renderer_method_state(const cvr_renderer *r) { return (r && r->have_view) ? r->m : NULL; }
+
+cvr_status cvr__renderer_query_vertex(const cvr_renderer *r, size_t cell, int corner, double *thickness,
+                                      double *value, int *kind)
+{
+    if (!r) return CVR_ERR_ARG;
+    if (!r->vt->query_vertex)
+        return cvr__error(r->ctx, CVR_ERR_UNSUPPORTED, "renderer: method %s has no per-view vertex data", r->vt->name);
+    if (!r->have_view) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: no view");
+    if (cell >= r->grid->ncells || corner < 0 || corner > 7)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: cell %zu corner %d out of range", cell, corner);
+    return r->vt->query_vertex(r->m, r->ctx, cell, corner, thickness, value, kind);
+}

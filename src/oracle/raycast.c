@@ -1,0 +1,866 @@
+/* raycast.c — the reference oracle's ray caster: boundary triangles binned per view, exact
+ * entry tests, tet-to-tet walking through the conforming 6-tet split, TF-breakpoint splitting
+ * and closed-form compositing (ray_integrate.c), threads by image rows. Ground truth for the
+ * paper's methods (§3-§4); omits trilinear cells and eyes inside the grid (perspective). */
+#include "cvr/raycast.h"
+#include "core/ctx_internal.h"
+#include "ray_internal.h"
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+/* A boundary triangle: the face of tet `tet` (opposite slot `face`) of cell `cell`, vertices
+ * ordered counter-clockwise seen from outside the grid (R4). */
+typedef struct btri {
+    size_t cell;
+    size_t pt[3];
+    uint8_t corner[3];
+    uint8_t tet, face;
+} btri;
+
+struct cvr_raycaster {
+    const cvr_grid *g;
+    int ni, nj, nk;
+    size_t ncells, npts;
+    const double *xyz, *scalar;
+    uint8_t *blank; /* per cell, NULL when the grid has no IBLANK */
+    size_t off[8];  /* point offset of corner n from corner 0 */
+    cvr__tet_tables tb;
+    size_t nbt;
+    btri *bt;
+};
+
+/* ---- the per-ray frame ---------------------------------------------------------------
+ * R1 (Woop, Benthin & Wald 2013): kz = the axis of the largest |dir| (lowest on ties),
+ * (kx, ky) = the next two cyclically, Sx = d[kx]/d[kz], Sy = d[ky]/d[kz], Sz = 1/d[kz]. A point
+ * v maps to A = v - o, (A[kx] - Sx A[kz], A[ky] - Sy A[kz], Sz A[kz]); the ray becomes the z axis
+ * and z is the distance along it. Each point's image is computed the same way wherever it is
+ * used, so all predicates of one ray see one fixed planar point set. Orthographic views share
+ * the shear: points are sheared once per view and the ray's sheared origin subtracted. */
+typedef struct ray {
+    int mode; /* 0: base is pre-sheared, subtract o; 1: base is world xyz, shear per ray */
+    int kx, ky, kz;
+    double Sx, Sy, Sz;
+    double o[3];
+    const double *base;
+} ray;
+
+static void shear_setup(ray *r, const double d[3])
+{
+    int kz = 0;
+    if (fabs(d[1]) > fabs(d[kz])) kz = 1;
+    if (fabs(d[2]) > fabs(d[kz])) kz = 2;
+    r->kz = kz;
+    r->kx = (kz + 1) % 3;
+    r->ky = (kz + 2) % 3;
+    r->Sx = d[r->kx] / d[kz];
+    r->Sy = d[r->ky] / d[kz];
+    r->Sz = 1.0 / d[kz];
+}
+
+static void shear_point(const ray *r, const double v[3], double out[3])
+{
+    out[0] = v[r->kx] - r->Sx * v[r->kz];
+    out[1] = v[r->ky] - r->Sy * v[r->kz];
+    out[2] = r->Sz * v[r->kz];
+}
+
+static inline void xform(const ray *r, size_t p, double out[3])
+{
+    const double *v = r->base + 3 * p;
+    if (r->mode == 0) {
+        out[0] = v[0] - r->o[0];
+        out[1] = v[1] - r->o[1];
+        out[2] = v[2] - r->o[2];
+    } else {
+        double a = v[r->kx] - r->o[r->kx], b = v[r->ky] - r->o[r->ky], c = v[r->kz] - r->o[r->kz];
+        out[0] = a - r->Sx * c;
+        out[1] = b - r->Sy * c;
+        out[2] = r->Sz * c;
+    }
+}
+
+/* ---- transfer function, pre-scaled ----------------------------------------------------- */
+typedef struct tfc {
+    int n;
+    const cvr_tf_point *p;
+    double inv_u; /* opacity scale / unit distance */
+    double gain;  /* intensity */
+} tfc;
+
+/* Colour and extinction at scalar s, using interval j (T4 of transfer.c: clamped outside). */
+static void tf_at(const tfc *tf, int j, double s, double c[4])
+{
+    const cvr_tf_point *p = tf->p;
+    if (j < 0 || j >= tf->n - 1) {
+        const cvr_tf_point *q = j < 0 ? &p[0] : &p[tf->n - 1];
+        c[0] = q->r * tf->gain, c[1] = q->g * tf->gain, c[2] = q->b * tf->gain, c[3] = q->opacity * tf->inv_u;
+        return;
+    }
+    double w = (s - p[j].s) / (p[j + 1].s - p[j].s);
+    if (w < 0.0) w = 0.0;
+    if (w > 1.0) w = 1.0;
+    c[0] = (p[j].r + w * (p[j + 1].r - p[j].r)) * tf->gain;
+    c[1] = (p[j].g + w * (p[j + 1].g - p[j].g)) * tf->gain;
+    c[2] = (p[j].b + w * (p[j + 1].b - p[j].b)) * tf->gain;
+    c[3] = (p[j].opacity + w * (p[j + 1].opacity - p[j].opacity)) * tf->inv_u;
+}
+
+typedef struct acc {
+    double rgb[3], T;
+    double tmin;
+    double tpos; /* distance reached so far (R9) */
+    int done;
+    uint64_t pieces, tets, entries, lost;
+} acc;
+
+static void piece(acc *a, const double ca[4], const double cb[4], double len)
+{
+    double a0 = ca[3] * len, a1 = cb[3] * len;
+    if (!(a0 > 0.0) && !(a1 > 0.0)) return;
+    double w[4];
+    if (ca[3] == cb[3] && ca[0] == cb[0] && ca[1] == cb[1] && ca[2] == cb[2]) {
+        /* I5: homogeneous piece: E = C (1 - e^{-tau D}). */
+        w[2] = -expm1(-a0);
+        w[3] = exp(-a0);
+        for (int c = 0; c < 3; c++) a->rgb[c] += a->T * ca[c] * w[2];
+    } else {
+        cvr_ray_piece_weights(a0, a1, w);
+        for (int c = 0; c < 3; c++) a->rgb[c] += a->T * (ca[c] * w[0] + cb[c] * w[1]);
+    }
+    a->T *= w[3];
+    a->pieces++;
+    if (a->T < a->tmin) a->done = 1;
+}
+
+/* R2: a tet segment from (t0, s0) to (t1, s1): the scalar is linear in distance; the segment
+ * is cut where it crosses a TF point's scalar, each piece integrated with the interval's own
+ * linear pieces (so steps, two points at one scalar, are honoured). Non-positive lengths
+ * (inverted or flat tets) contribute nothing. */
+static void segment(acc *a, const tfc *tf, double t0, double s0, double t1, double s1)
+{
+    double D = t1 - t0;
+    if (!(D > 0.0)) return;
+    const cvr_tf_point *p = tf->p;
+    int n = tf->n;
+    double ca[4], cb[4];
+    if (s0 == s1) {
+        int j = -1;
+        while (j + 1 < n && p[j + 1].s <= s0) j++;
+        tf_at(tf, j, s0, ca);
+        piece(a, ca, ca, D);
+        return;
+    }
+    double ds = s1 - s0;
+    if (s1 > s0) {
+        int j = -1; /* interval: p[j].s <= s < p[j+1].s */
+        while (j + 1 < n && p[j + 1].s <= s0) j++;
+        double sa = s0, fa = 0.0;
+        while (!a->done) {
+            double sb = s1, fb = 1.0;
+            if (j + 1 < n && p[j + 1].s < s1) {
+                sb = p[j + 1].s;
+                fb = (sb - s0) / ds;
+            }
+            if (fb > fa) {
+                tf_at(tf, j, sa, ca);
+                tf_at(tf, j, sb, cb);
+                piece(a, ca, cb, (fb - fa) * D);
+            }
+            if (fb >= 1.0) break;
+            sa = sb, fa = fb;
+            j++;
+        }
+    } else {
+        int j = -1; /* interval: p[j].s < s <= p[j+1].s */
+        while (j + 1 < n && p[j + 1].s < s0) j++;
+        double sa = s0, fa = 0.0;
+        while (!a->done) {
+            double sb = s1, fb = 1.0;
+            if (j >= 0 && p[j].s > s1) {
+                sb = p[j].s;
+                fb = (sb - s0) / ds;
+            }
+            if (fb > fa) {
+                tf_at(tf, j, sa, ca);
+                tf_at(tf, j, sb, cb);
+                piece(a, ca, cb, (fb - fa) * D);
+            }
+            if (fb >= 1.0) break;
+            sa = sb, fa = fb;
+            j--;
+        }
+    }
+}
+
+/* ---- walking ---------------------------------------------------------------------------- */
+
+/* The face the ray is crossing: three vertices (corner numbers in the current cell, sheared
+ * coordinates, scalars) and the edge determinants e[i] = orient(P[i], P[i+1]) that all have the
+ * sign sg (the ray point lies inside). */
+typedef struct face {
+    uint8_t c[3];
+    double P[3][3];
+    double s[3];
+    double e[3];
+    int sg;
+} face;
+
+/* R3: the point where the ray crosses the face: barycentric weights w_i = orient of the
+ * opposite edge (sign-corrected, negatives from rounding clamped to 0); t and the scalar are the
+ * weighted means, so a face shared by two tets gives both the same values. */
+static void face_point(const face *f, double *t, double *s)
+{
+    double w0 = f->sg * f->e[1], w1 = f->sg * f->e[2], w2 = f->sg * f->e[0];
+    if (!(w0 > 0.0)) w0 = 0.0;
+    if (!(w1 > 0.0)) w1 = 0.0;
+    if (!(w2 > 0.0)) w2 = 0.0;
+    double sum = w0 + w1 + w2;
+    if (!(sum > 0.0) || !isfinite(sum)) {
+        w0 = w1 = w2 = 1.0;
+        sum = 3.0;
+    }
+    *t = (w0 * f->P[0][2] + w1 * f->P[1][2] + w2 * f->P[2][2]) / sum;
+    *s = (w0 * f->s[0] + w1 * f->s[1] + w2 * f->s[2]) / sum;
+}
+
+/* Walk from boundary triangle b, crossed with the edge determinants in f, until the ray leaves
+ * the grid through a boundary face. */
+static void walk(const cvr_raycaster *rc, const ray *r, const tfc *tf, const btri *b, face *f, acc *a)
+{
+    int ijk[3];
+    size_t cell = b->cell;
+    ijk[0] = (int)(cell % (size_t)(rc->ni - 1));
+    ijk[1] = (int)((cell / (size_t)(rc->ni - 1)) % (size_t)(rc->nj - 1));
+    ijk[2] = (int)(cell / ((size_t)(rc->ni - 1) * (size_t)(rc->nj - 1)));
+    const int dims[3] = {rc->ni - 1, rc->nj - 1, rc->nk - 1};
+    const size_t cstride[3] = {1, (size_t)(rc->ni - 1), (size_t)(rc->ni - 1) * (size_t)(rc->nj - 1)};
+    const size_t pstride[3] = {1, (size_t)rc->ni, (size_t)rc->ni * (size_t)rc->nj};
+    size_t base = (size_t)ijk[0] + pstride[1] * (size_t)ijk[1] + pstride[2] * (size_t)ijk[2];
+    int t = b->tet, fin = b->face;
+    double t_in, s_in;
+    face_point(f, &t_in, &s_in);
+    if (t_in < a->tpos) t_in = a->tpos;
+    size_t guard = 6 * rc->ncells + 8;
+    a->entries++;
+    while (!a->done) {
+        if (guard-- == 0) {
+            a->lost++;
+            return;
+        }
+        int apex = cvr__kuhn_tets[t][fin];
+        size_t gid = base + rc->off[apex];
+        double D[3];
+        xform(r, gid, D);
+        double sD = rc->scalar[gid];
+        double gv[3];
+        int g[3];
+        for (int i = 0; i < 3; i++) g[i] = cvr__orient2(f->P[i][0], f->P[i][1], D[0], D[1], &gv[i]);
+        int sg = f->sg, keep0, keep1;
+        double ne0, ne1, ne2;
+        /* R5: the exit face is the one of (P0 P1 D), (P1 P2 D), (P2 P0 D) whose edges all have the
+         * entry face's sign; with exact predicates exactly one qualifies (4 points in the plane:
+         * the perturbed ray point lies in exactly two of their 4 triangles, or none). */
+        if (g[1] == sg && g[0] == -sg) {
+            keep0 = 0, keep1 = 1;
+            ne0 = f->e[0], ne1 = gv[1], ne2 = -gv[0];
+        } else if (g[2] == sg && g[1] == -sg) {
+            keep0 = 1, keep1 = 2;
+            ne0 = f->e[1], ne1 = gv[2], ne2 = -gv[1];
+        } else if (g[0] == sg && g[2] == -sg) {
+            keep0 = 2, keep1 = 0;
+            ne0 = f->e[2], ne1 = gv[0], ne2 = -gv[2];
+        } else {
+            a->lost++;
+            return;
+        }
+        int dropped = 3 - keep0 - keep1;
+        int fout = rc->tb.slot[t][f->c[dropped]];
+        face nf;
+        nf.c[0] = f->c[keep0], nf.c[1] = f->c[keep1], nf.c[2] = (uint8_t)apex;
+        memcpy(nf.P[0], f->P[keep0], sizeof nf.P[0]);
+        memcpy(nf.P[1], f->P[keep1], sizeof nf.P[1]);
+        memcpy(nf.P[2], D, sizeof D);
+        nf.s[0] = f->s[keep0], nf.s[1] = f->s[keep1], nf.s[2] = sD;
+        nf.e[0] = ne0, nf.e[1] = ne1, nf.e[2] = ne2;
+        nf.sg = sg;
+        *f = nf;
+        double t_out, s_out;
+        face_point(f, &t_out, &s_out);
+        /* R9: distance never runs backwards along a ray. A face (nearly) containing the ray has
+         * an ill-conditioned crossing point: it may land anywhere on the overlap, and out of
+         * order. Each computed point (t, s) is still a point of the ray with its field value, so
+         * a point behind the current one is dropped (the walk keeps (t_in, s_in)): lengths
+         * telescope to the exact path and a linear field stays exact. */
+        if (t_out < t_in) {
+            t_out = t_in;
+            s_out = s_in;
+        }
+        a->tpos = t_out;
+        a->tets++;
+        segment(a, tf, t_in, s_in, t_out, s_out);
+        t_in = t_out, s_in = s_out;
+        cvr__tet_adj adj = rc->tb.adj[t][fout];
+        if (adj.cell_face >= 0) {
+            int ax = adj.cell_face >> 1, up = adj.cell_face & 1;
+            if (up ? ijk[ax] + 1 >= dims[ax] : ijk[ax] == 0) return; /* left the grid */
+            size_t nc = up ? cell + cstride[ax] : cell - cstride[ax];
+            if (rc->blank && rc->blank[nc]) return;
+            cell = nc;
+            ijk[ax] += up ? 1 : -1;
+            base = up ? base + pstride[ax] : base - pstride[ax];
+            for (int i = 0; i < 3; i++) f->c[i] ^= (uint8_t)(1 << ax);
+        }
+        t = adj.tet;
+        fin = adj.face;
+    }
+}
+
+/* ---- boundary hits ---------------------------------------------------------------------- */
+typedef struct hit {
+    double t;
+    size_t tri;
+} hit;
+
+/* Test boundary triangle b against the ray; on a hit fill f and return +1 entering, -1 leaving. */
+static int tri_test(const cvr_raycaster *rc, const ray *r, const btri *b, face *f)
+{
+    for (int i = 0; i < 3; i++) xform(r, b->pt[i], f->P[i]);
+    int s0 = cvr__orient2(f->P[0][0], f->P[0][1], f->P[1][0], f->P[1][1], &f->e[0]);
+    if (s0 == 0) return 0;
+    int s1 = cvr__orient2(f->P[1][0], f->P[1][1], f->P[2][0], f->P[2][1], &f->e[1]);
+    if (s1 != s0) return 0;
+    int s2 = cvr__orient2(f->P[2][0], f->P[2][1], f->P[0][0], f->P[0][1], &f->e[2]);
+    if (s2 != s0) return 0;
+    f->sg = s0;
+    for (int i = 0; i < 3; i++) {
+        f->c[i] = b->corner[i];
+        f->s[i] = rc->scalar[b->pt[i]];
+    }
+    /* R6: the transformed normal's z is the sign of the 2-D area (s0); the shear has
+     * determinant Sz, so the ray enters (normal against +z) when s0 * sign(Sz) < 0. */
+    return (s0 > 0) == (r->Sz > 0) ? -1 : 1;
+}
+
+static int hit_cmp(const void *pa, const void *pb)
+{
+    const hit *a = pa, *b = pb;
+    if (a->t < b->t) return -1;
+    if (a->t > b->t) return 1;
+    return a->tri < b->tri ? -1 : a->tri > b->tri;
+}
+
+/* Cast one ray: gather entering boundary hits from the candidate list (NULL = all), sort them
+ * by t (then by triangle index: deterministic) and walk each in order. */
+static void cast(const cvr_raycaster *rc, const ray *r, const tfc *tf, const uint32_t *cand, size_t ncand,
+                 int positive_only, hit *hits, acc *a)
+{
+    size_t nh = 0;
+    face f;
+    for (size_t q = 0; q < ncand; q++) {
+        size_t ti = cand ? cand[q] : q;
+        if (tri_test(rc, r, &rc->bt[ti], &f) != 1) continue;
+        double t, s;
+        face_point(&f, &t, &s);
+        if (positive_only && !(t > 0.0)) continue;
+        hits[nh].t = t;
+        hits[nh].tri = ti;
+        nh++;
+    }
+    if (nh > 1) {
+        /* insertion sort (lists are short) — same order as hit_cmp */
+        for (size_t i = 1; i < nh; i++) {
+            hit h = hits[i];
+            size_t j = i;
+            while (j > 0 && hit_cmp(&hits[j - 1], &h) > 0) {
+                hits[j] = hits[j - 1];
+                j--;
+            }
+            hits[j] = h;
+        }
+    }
+    for (size_t i = 0; i < nh && !a->done; i++) {
+        const btri *b = &rc->bt[hits[i].tri];
+        tri_test(rc, r, b, &f);
+        walk(rc, r, tf, b, &f, a);
+    }
+}
+
+static void acc_init(acc *a, double tmin)
+{
+    memset(a, 0, sizeof *a);
+    a->T = 1.0;
+    a->tmin = tmin;
+    a->tpos = -INFINITY;
+}
+
+/* R7: premultiplied result over the straight background: rgb = I + T bg.rgb bg.a,
+ * alpha = (1 - T) + T bg.a. */
+static void acc_finish(const acc *a, const double bg[4], double rgba[4])
+{
+    for (int c = 0; c < 3; c++) rgba[c] = a->rgb[c] + a->T * bg[c] * bg[3];
+    rgba[3] = (1.0 - a->T) + a->T * bg[3];
+}
+
+/* ---- creation --------------------------------------------------------------------------- */
+
+static void sub3(const double *a, const double *b, double *o)
+{
+    o[0] = a[0] - b[0], o[1] = a[1] - b[1], o[2] = a[2] - b[2];
+}
+
+cvr_status cvr_raycaster_create(cvr_ctx *ctx, const cvr_grid *g, cvr_raycaster **out)
+{
+    if (!out) return cvr__error(ctx, CVR_ERR_ARG, "cvr_raycaster_create: out is NULL");
+    *out = NULL;
+    if (!g) return cvr__error(ctx, CVR_ERR_ARG, "cvr_raycaster_create: grid is NULL");
+    cvr_raycaster *rc = calloc(1, sizeof *rc);
+    if (!rc) return cvr__error(ctx, CVR_ERR_NOMEM, "cvr_raycaster_create: out of memory");
+    rc->g = g;
+    cvr_grid_dims(g, &rc->ni, &rc->nj, &rc->nk);
+    rc->ncells = cvr_grid_num_cells(g);
+    rc->npts = cvr_grid_num_points(g);
+    rc->xyz = cvr_grid_xyz_const(g);
+    rc->scalar = cvr_grid_scalar_const(g);
+    for (size_t p = 0; p < 3 * rc->npts; p++)
+        if (!(fabs(rc->xyz[p]) <= 1e100)) {
+            double v = rc->xyz[p];
+            free(rc);
+            return cvr__error(ctx, CVR_ERR_UNSUPPORTED,
+                              "%s: point %zu has coordinate %g, beyond the 1e100 the exact ray predicates allow",
+                              cvr_grid_source(g), p / 3, v);
+        }
+    for (int n = 0; n < 8; n++)
+        rc->off[n] = (size_t)(n & 1) + (size_t)rc->ni * ((size_t)((n >> 1) & 1) + (size_t)rc->nj * (size_t)((n >> 2) & 1));
+    cvr__tet_tables_init(&rc->tb);
+    if (cvr_grid_iblank(g)) {
+        rc->blank = malloc(rc->ncells);
+        if (!rc->blank) {
+            free(rc);
+            return cvr__error(ctx, CVR_ERR_NOMEM, "cvr_raycaster_create: out of memory");
+        }
+        for (size_t c = 0; c < rc->ncells; c++) rc->blank[c] = (uint8_t)cvr_grid_cell_blanked(g, c);
+    }
+    /* Boundary triangles: tet faces on a cell face with no (unblanked) neighbour. */
+    for (int pass = 0; pass < 2; pass++) {
+        size_t nb = 0;
+        for (size_t c = 0; c < rc->ncells; c++) {
+            if (rc->blank && rc->blank[c]) continue;
+            size_t pts[8];
+            cvr_grid_cell_points(g, c, pts);
+            for (int cf = 0; cf < 6; cf++) {
+                ptrdiff_t nc = cvr_grid_cell_neighbor(g, c, cf);
+                if (nc >= 0 && !(rc->blank && rc->blank[nc])) continue;
+                for (int t = 0; t < 6; t++)
+                    for (int fs = 0; fs < 4; fs++) {
+                        if (rc->tb.adj[t][fs].cell_face != cf) continue;
+                        if (pass == 1) {
+                            btri *b = &rc->bt[nb];
+                            b->cell = c;
+                            b->tet = (uint8_t)t;
+                            b->face = (uint8_t)fs;
+                            int m = 0;
+                            for (int s = 0; s < 4; s++)
+                                if (s != fs) b->corner[m++] = cvr__kuhn_tets[t][s];
+                            /* R4: order the vertices counter-clockwise from outside: the normal
+                             * must point along the cell's outward axis (face centroid minus the
+                             * opposite face's centroid). */
+                            int ax = cf >> 1, B = 1 << ax;
+                            double ref[3] = {0, 0, 0};
+                            for (int q = 0; q < 8; q++) {
+                                const double *v = rc->xyz + 3 * pts[q];
+                                double sgn = ((q & B) != 0) == ((cf & 1) != 0) ? 1.0 : -1.0;
+                                for (int d = 0; d < 3; d++) ref[d] += sgn * v[d];
+                            }
+                            const double *p0 = rc->xyz + 3 * pts[b->corner[0]];
+                            const double *p1 = rc->xyz + 3 * pts[b->corner[1]];
+                            const double *p2 = rc->xyz + 3 * pts[b->corner[2]];
+                            double u[3], v[3];
+                            sub3(p1, p0, u);
+                            sub3(p2, p0, v);
+                            double nrm[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+                            if (nrm[0] * ref[0] + nrm[1] * ref[1] + nrm[2] * ref[2] < 0.0) {
+                                uint8_t tmp = b->corner[1];
+                                b->corner[1] = b->corner[2];
+                                b->corner[2] = tmp;
+                            }
+                            for (int i = 0; i < 3; i++) b->pt[i] = pts[b->corner[i]];
+                        }
+                        nb++;
+                    }
+            }
+        }
+        if (pass == 0) {
+            rc->nbt = nb;
+            rc->bt = malloc((nb ? nb : 1) * sizeof *rc->bt);
+            if (!rc->bt) {
+                cvr_raycaster_destroy(rc);
+                return cvr__error(ctx, CVR_ERR_NOMEM, "cvr_raycaster_create: out of memory for %zu boundary triangles", nb);
+            }
+        }
+    }
+    *out = rc;
+    return CVR_OK;
+}
+
+void cvr_raycaster_destroy(cvr_raycaster *rc)
+{
+    if (!rc) return;
+    free(rc->blank);
+    free(rc->bt);
+    free(rc);
+}
+
+size_t cvr_raycaster_num_boundary_tris(const cvr_raycaster *rc) { return rc ? rc->nbt : 0; }
+
+/* O1: extinction and colour after scaling must stay far from overflow, so that differences and
+ * sums of them along a ray are finite: |opacity·scale/u| and |colour·intensity| <= 1e150. */
+static cvr_status check_tf_scale(cvr_ctx *ctx, const char *fn, const tfc *t)
+{
+    const double lim = 1e150;
+    if (!(fabs(t->inv_u) <= lim) || !(fabs(t->gain) <= lim))
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: opacity / unit distance (%g) or intensity (%g) too large", fn, t->inv_u,
+                          t->gain);
+    for (int i = 0; i < t->n; i++) {
+        const cvr_tf_point *q = &t->p[i];
+        double cmax = fmax(fmax(q->r, q->g), q->b);
+        if (!(q->opacity * t->inv_u <= lim) || !(cmax * t->gain <= lim))
+            return cvr__error(ctx, CVR_ERR_ARG,
+                              "%s: transfer function point %d scaled out of range (opacity %g x %g, colour %g x %g)", fn,
+                              i, q->opacity, t->inv_u, cmax, t->gain);
+    }
+    return CVR_OK;
+}
+
+static cvr_status check_opts(cvr_ctx *ctx, const char *fn, const cvr_raycast_opts *o)
+{
+    if (!isfinite(o->unit_distance))
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: unit distance must be finite (<= 0 for the default), got %g", fn,
+                          o->unit_distance);
+    if (!(o->intensity >= 0.0) || !isfinite(o->intensity) || !(o->opacity >= 0.0) || !isfinite(o->opacity))
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: intensity and opacity scales must be finite and >= 0, got %g, %g", fn,
+                          o->intensity, o->opacity);
+    if (o->supersample < 1 || o->supersample > 16)
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: supersample must be in 1..16, got %d", fn, o->supersample);
+    if (o->threads < 0 || o->threads > 256)
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: threads must be in 0..256, got %d", fn, o->threads);
+    for (int c = 0; c < 4; c++)
+        if (!(o->background[c] >= 0.0 && o->background[c] <= 1.0))
+            return cvr__error(ctx, CVR_ERR_ARG, "%s: background component %d must be in [0, 1], got %g", fn, c,
+                              o->background[c]);
+    if (!(o->min_transmittance >= 0.0 && o->min_transmittance < 1.0))
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: min_transmittance must be in [0, 1), got %g", fn, o->min_transmittance);
+    return CVR_OK;
+}
+
+/* R10: unit distance <= 0 means the grid's bounding-box diagonal / 8 (1 for an empty box). */
+static double unit_distance(const cvr_raycaster *rc, double u)
+{
+    if (u > 0.0) return u;
+    double lo[3], hi[3];
+    cvr_grid_bounds(rc->g, lo, hi);
+    double d = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    return d > 0.0 ? d / 8.0 : 1.0;
+}
+
+static void stats_add(cvr_raycast_stats *s, const acc *a)
+{
+    s->rays++;
+    if (a->entries) s->rays_hit++;
+    s->entries += a->entries;
+    s->tets += a->tets;
+    s->pieces += a->pieces;
+    s->lost += a->lost;
+}
+
+cvr_status cvr_raycaster_trace(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_tf *tf, const cvr_raycast_opts *opts,
+                               const double origin[3], const double dir[3], double rgba[4], cvr_raycast_stats *stats)
+{
+    static const char fn[] = "cvr_raycaster_trace";
+    if (!rc || !tf || !origin || !dir || !rgba) return cvr__error(ctx, CVR_ERR_ARG, "%s: NULL argument", fn);
+    cvr_raycast_opts o = CVR_RAYCAST_OPTS_INIT;
+    if (opts) o = *opts;
+    cvr_status st = check_opts(ctx, fn, &o);
+    if (st) return st;
+    double len = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+    if (!(len > 0.0) || !isfinite(len) || !isfinite(origin[0]) || !isfinite(origin[1]) || !isfinite(origin[2]))
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: the ray needs a finite origin and a nonzero finite direction", fn);
+    double d[3] = {dir[0] / len, dir[1] / len, dir[2] / len};
+    ray r;
+    r.mode = 1;
+    r.base = rc->xyz;
+    shear_setup(&r, d);
+    memcpy(r.o, origin, sizeof r.o);
+    tfc t = {(int)cvr_tf_num_points(tf), cvr_tf_points_abs(tf), o.opacity / unit_distance(rc, o.unit_distance), o.intensity};
+    cvr_status ts = check_tf_scale(ctx, fn, &t);
+    if (ts != CVR_OK) return ts;
+    hit *hits = malloc((rc->nbt ? rc->nbt : 1) * sizeof *hits);
+    if (!hits) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", fn);
+    acc a;
+    acc_init(&a, o.min_transmittance);
+    cast(rc, &r, &t, NULL, rc->nbt, 1, hits, &a);
+    free(hits);
+    acc_finish(&a, o.background, rgba);
+    if (stats) {
+        memset(stats, 0, sizeof *stats);
+        stats_add(stats, &a);
+    }
+    return CVR_OK;
+}
+
+/* ---- rendering: per-view binning and threads ---------------------------------------------- */
+#define TILE 8
+
+typedef struct job {
+    const cvr_raycaster *rc;
+    const cvr_camera *cam;
+    const cvr_raycast_opts *o;
+    tfc tf;
+    ray view; /* mode 0: the shared shear and base; mode 1: base only */
+    int ntx, nty;
+    size_t *tile_start; /* ntx*nty + 1 */
+    uint32_t *tile_tris;
+    size_t max_tile;
+    cvr_image *img;
+    pthread_mutex_t mu;
+    int next_row, rows_done;
+    cvr_raycast_stats stats;
+    int nomem;
+} job;
+
+static void render_row(job *jb, int jw, hit *hits, cvr_raycast_stats *st)
+{
+    const cvr_camera *cam = jb->cam;
+    int n = jb->o->supersample, W = cam->width, H = cam->height;
+    float *row = jb->img->f32 + (size_t)(H - 1 - jw) * (size_t)W * 4;
+    double inv = 1.0 / ((double)n * n);
+    for (int i = 0; i < W; i++) {
+        double sum[4] = {0, 0, 0, 0};
+        for (int sy = 0; sy < n; sy++)
+            for (int sx = 0; sx < n; sx++) {
+                double x = i + (sx + 0.5) / n, y = jw + (sy + 0.5) / n;
+                double o[3], d[3];
+                cvr_camera_ray(cam, x, y, o, d);
+                ray r = jb->view;
+                if (r.mode == 0) shear_point(&r, o, r.o);
+                else {
+                    shear_setup(&r, d);
+                    memcpy(r.o, o, sizeof r.o);
+                }
+                int tx = i / TILE, ty = jw / TILE;
+                size_t tidx = (size_t)ty * (size_t)jb->ntx + (size_t)tx;
+                acc a;
+                acc_init(&a, jb->o->min_transmittance);
+                cast(jb->rc, &r, &jb->tf, jb->tile_tris + jb->tile_start[tidx],
+                     jb->tile_start[tidx + 1] - jb->tile_start[tidx], r.mode == 1, hits, &a);
+                double px[4];
+                acc_finish(&a, jb->o->background, px);
+                for (int c = 0; c < 4; c++) sum[c] += px[c];
+                stats_add(st, &a);
+            }
+        for (int c = 0; c < 4; c++) row[4 * i + c] = (float)(sum[c] * inv);
+    }
+}
+
+static void *worker(void *arg)
+{
+    job *jb = arg;
+    cvr_raycast_stats st;
+    memset(&st, 0, sizeof st);
+    hit *hits = malloc((jb->max_tile ? jb->max_tile : 1) * sizeof *hits);
+    if (!hits) {
+        pthread_mutex_lock(&jb->mu);
+        jb->nomem = 1;
+        pthread_mutex_unlock(&jb->mu);
+        return NULL;
+    }
+    for (;;) {
+        pthread_mutex_lock(&jb->mu);
+        int row = jb->nomem ? jb->cam->height : jb->next_row++;
+        pthread_mutex_unlock(&jb->mu);
+        if (row >= jb->cam->height) break;
+        render_row(jb, row, hits, &st);
+        pthread_mutex_lock(&jb->mu);
+        jb->rows_done++;
+        if (jb->o->progress) jb->o->progress(jb->o->progress_user, jb->rows_done, jb->cam->height);
+        pthread_mutex_unlock(&jb->mu);
+    }
+    free(hits);
+    pthread_mutex_lock(&jb->mu);
+    jb->stats.rays += st.rays;
+    jb->stats.rays_hit += st.rays_hit;
+    jb->stats.entries += st.entries;
+    jb->stats.tets += st.tets;
+    jb->stats.pieces += st.pieces;
+    jb->stats.lost += st.lost;
+    pthread_mutex_unlock(&jb->mu);
+    return NULL;
+}
+
+/* R8: boundary triangles are binned into TILE x TILE pixel tiles by the bounding box of their
+ * projected vertices grown by one pixel (conservative: the exact test decides); a triangle
+ * with a vertex at or behind the eye plane (perspective) goes into every tile. */
+static cvr_status bin_tris(cvr_ctx *ctx, job *jb)
+{
+    const cvr_raycaster *rc = jb->rc;
+    const cvr_camera *cam = jb->cam;
+    size_t nt = (size_t)jb->ntx * (size_t)jb->nty;
+    jb->tile_start = calloc(nt + 1, sizeof *jb->tile_start);
+    if (!jb->tile_start) return cvr__error(ctx, CVR_ERR_NOMEM, "cvr_raycaster_render: out of memory for tiles");
+    int *box = malloc((rc->nbt ? rc->nbt : 1) * 4 * sizeof *box);
+    if (!box) return cvr__error(ctx, CVR_ERR_NOMEM, "cvr_raycaster_render: out of memory for tiles");
+    for (size_t b = 0; b < rc->nbt; b++) {
+        double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+        int all = 0;
+        for (int i = 0; i < 3; i++) {
+            double w[3];
+            cvr_camera_project(cam, rc->xyz + 3 * rc->bt[b].pt[i], w);
+            if (cam->perspective && !(w[2] < 0.0)) all = 1;
+            for (int a = 0; a < 2; a++) {
+                if (w[a] < lo[a]) lo[a] = w[a];
+                if (w[a] > hi[a]) hi[a] = w[a];
+            }
+        }
+        int *bx = box + 4 * b;
+        if (all || !isfinite(lo[0]) || !isfinite(lo[1]) || !isfinite(hi[0]) || !isfinite(hi[1])) {
+            bx[0] = 0, bx[1] = 0, bx[2] = jb->ntx - 1, bx[3] = jb->nty - 1;
+        } else {
+            double x0 = floor(lo[0] - 1.0), y0 = floor(lo[1] - 1.0), x1 = floor(hi[0] + 1.0), y1 = floor(hi[1] + 1.0);
+            if (x1 < 0 || y1 < 0 || x0 >= cam->width || y0 >= cam->height) {
+                bx[0] = 1, bx[2] = 0; /* empty */
+                bx[1] = 1, bx[3] = 0;
+                continue;
+            }
+            if (x0 < 0) x0 = 0;
+            if (y0 < 0) y0 = 0;
+            if (x1 > cam->width - 1) x1 = cam->width - 1;
+            if (y1 > cam->height - 1) y1 = cam->height - 1;
+            bx[0] = (int)x0 / TILE, bx[1] = (int)y0 / TILE, bx[2] = (int)x1 / TILE, bx[3] = (int)y1 / TILE;
+        }
+        for (int ty = bx[1]; ty <= bx[3]; ty++)
+            for (int tx = bx[0]; tx <= bx[2]; tx++) jb->tile_start[(size_t)ty * jb->ntx + tx + 1]++;
+    }
+    for (size_t t = 0; t < nt; t++) {
+        if (jb->tile_start[t + 1] > jb->max_tile) jb->max_tile = jb->tile_start[t + 1];
+        jb->tile_start[t + 1] += jb->tile_start[t];
+    }
+    jb->tile_tris = malloc((jb->tile_start[nt] ? jb->tile_start[nt] : 1) * sizeof *jb->tile_tris);
+    size_t *fill = malloc(nt * sizeof *fill);
+    if (!jb->tile_tris || !fill) {
+        free(box);
+        free(fill);
+        return cvr__error(ctx, CVR_ERR_NOMEM, "cvr_raycaster_render: out of memory for tile lists");
+    }
+    memcpy(fill, jb->tile_start, nt * sizeof *fill);
+    for (size_t b = 0; b < rc->nbt; b++) {
+        const int *bx = box + 4 * b;
+        for (int ty = bx[1]; ty <= bx[3]; ty++)
+            for (int tx = bx[0]; tx <= bx[2]; tx++) jb->tile_tris[fill[(size_t)ty * jb->ntx + tx]++] = (uint32_t)b;
+    }
+    free(fill);
+    free(box);
+    return CVR_OK;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_tf *tf, const cvr_camera *cam,
+                                const cvr_raycast_opts *opts, cvr_image *out, cvr_raycast_stats *stats)
+{
+    static const char fn[] = "cvr_raycaster_render";
+    if (!rc || !tf || !cam || !out) return cvr__error(ctx, CVR_ERR_ARG, "%s: NULL argument", fn);
+    cvr_raycast_opts o = CVR_RAYCAST_OPTS_INIT;
+    if (opts) o = *opts;
+    cvr_status st = check_opts(ctx, fn, &o);
+    if (st) return st;
+    if (cam->width < 1 || cam->height < 1 || cam->width > 16384 || cam->height > 16384)
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: camera size %dx%d outside 1..16384", fn, cam->width, cam->height);
+    if (rc->nbt > UINT32_MAX) return cvr__error(ctx, CVR_ERR_UNSUPPORTED, "%s: more than 2^32 boundary triangles", fn);
+    double t0 = now_s();
+    job jb;
+    memset(&jb, 0, sizeof jb);
+    jb.rc = rc, jb.cam = cam, jb.o = &o, jb.img = out;
+    jb.tf.n = (int)cvr_tf_num_points(tf);
+    jb.tf.p = cvr_tf_points_abs(tf);
+    jb.tf.inv_u = o.opacity / unit_distance(rc, o.unit_distance);
+    jb.tf.gain = o.intensity;
+    cvr_status ts = check_tf_scale(ctx, fn, &jb.tf);
+    if (ts != CVR_OK) return ts;
+    jb.ntx = (cam->width + TILE - 1) / TILE;
+    jb.nty = (cam->height + TILE - 1) / TILE;
+    double *sheared = NULL;
+    if (!cam->perspective) {
+        double o0[3], d0[3];
+        cvr_camera_ray(cam, 0.5, 0.5, o0, d0);
+        jb.view.mode = 0;
+        shear_setup(&jb.view, d0);
+        sheared = malloc((rc->npts ? rc->npts : 1) * 3 * sizeof *sheared);
+        if (!sheared) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", fn);
+        for (size_t p = 0; p < rc->npts; p++) shear_point(&jb.view, rc->xyz + 3 * p, sheared + 3 * p);
+        jb.view.base = sheared;
+    } else {
+        jb.view.mode = 1;
+        jb.view.base = rc->xyz;
+    }
+    st = bin_tris(ctx, &jb);
+    if (!st) st = cvr_image_alloc(ctx, out, cam->width, cam->height, CVR_PIXEL_F32);
+    if (st) {
+        free(sheared);
+        free(jb.tile_start);
+        free(jb.tile_tris);
+        return st;
+    }
+    int nth = o.threads;
+    if (nth == 0) {
+        long c = sysconf(_SC_NPROCESSORS_ONLN);
+        nth = c < 1 ? 1 : c > 256 ? 256 : (int)c;
+    }
+    if (nth > cam->height) nth = cam->height;
+    if (pthread_mutex_init(&jb.mu, NULL) != 0) {
+        free(sheared);
+        free(jb.tile_start);
+        free(jb.tile_tris);
+        cvr_image_free(out);
+        return cvr__error(ctx, CVR_ERR_NOMEM, "%s: cannot create a mutex", fn);
+    }
+    pthread_t th[256];
+    int started = 0;
+    for (int i = 1; i < nth; i++) {
+        if (pthread_create(&th[started], NULL, worker, &jb) != 0) break;
+        started++;
+    }
+    worker(&jb);
+    for (int i = 0; i < started; i++) pthread_join(th[i], NULL);
+    pthread_mutex_destroy(&jb.mu);
+    free(sheared);
+    free(jb.tile_start);
+    free(jb.tile_tris);
+    if (jb.nomem || jb.rows_done != cam->height) {
+        cvr_image_free(out);
+        return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory in a worker thread", fn);
+    }
+    if (stats) {
+        *stats = jb.stats;
+        stats->seconds = now_s() - t0;
+    }
+    return CVR_OK;
+}
+
+cvr_status cvr_raycast_render(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
+                              const cvr_raycast_opts *opts, cvr_image *out, cvr_raycast_stats *stats)
+{
+    cvr_raycaster *rc = NULL;
+    cvr_status st = cvr_raycaster_create(ctx, g, &rc);
+    if (st) return st;
+    st = cvr_raycaster_render(ctx, rc, tf, cam, opts, out, stats);
+    cvr_raycaster_destroy(rc);
+    return st;
+}
