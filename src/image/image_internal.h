@@ -1,5 +1,6 @@
-/* image_internal.h — private glue between image.c (dispatch, conversions) and the
- * PNG / EXR codecs (png_io.c, exr_io.c). Not installed. */
+/* image_internal.h — private glue of the image stage: the buffer helpers of image_buffer.c that
+ * the PNG / EXR codecs (png_io.c, exr_io.c) use, and the codecs' entry points that the file
+ * functions (image_io.c) call. Calls go one way: image_io -> codecs -> image_buffer. Not installed. */
 #ifndef CVR_IMAGE_INTERNAL_H
 #define CVR_IMAGE_INTERNAL_H
 #include "cvr/image.h"
@@ -16,6 +17,8 @@ int cvr__buf_put(cvr__buf *b, size_t off, const void *src, size_t n);
 
 /* L1: 1 when w x h is within CVR_IMAGE_MAX_DIM / CVR_IMAGE_MAX_PIXELS. */
 int cvr__image_dims_ok(long long w, long long h);
+/* 1 when img is a usable image: positive size and the buffer of its type present. */
+int cvr__image_valid(const cvr_image *img);
 
 /* Codecs. `name` labels error messages (never NULL here). */
 int cvr__is_png(const unsigned char *d, size_t n);

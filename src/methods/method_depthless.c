@@ -152,5 +152,5 @@ static cvr_status dl_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
 }
 
 const cvr__method_vtable cvr__method_depthless = {
-    CVR_METHOD_DEPTHLESS, "depthless", dl_create, dl_destroy, NULL, dl_draw, NULL,
+    CVR_METHOD_DEPTHLESS, "depthless", dl_create, dl_destroy, NULL, dl_draw, NULL, NULL, NULL, NULL,
 };

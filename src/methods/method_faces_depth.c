@@ -12,7 +12,7 @@
 #include <string.h>
 
 /* Rules F1-F6 (coalescing tolerance, ray slack, hull, parallel test, clusters, cluster depth)
- * live in method_common.c, shared with silhouette splatting. */
+ * live in silhouette.c, shared with silhouette splatting. */
 
 typedef struct faces_depth {
     const cvr_grid *g;
@@ -268,5 +268,5 @@ static cvr_status fd_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner
 }
 
 const cvr__method_vtable cvr__method_faces_depth = {
-    CVR_METHOD_FACES_DEPTH, "faces-depth", fd_create, fd_destroy, fd_prepare, fd_draw, fd_query,
+    CVR_METHOD_FACES_DEPTH, "faces-depth", fd_create, fd_destroy, fd_prepare, fd_draw, fd_query, NULL, NULL, NULL,
 };

@@ -13,71 +13,6 @@
 #include <string.h>
 #include <unistd.h>
 
-/* ---- screen space shared with the tetra method (rules I1-I3) ---- */
-
-/* I1: the arrangement and the tetrahedron projection take (x, y, z) with z larger nearer the
- * viewer. Orthographic: z' = z_eye · scale, so window space is a similarity image of world
- * space (x, y and z in pixels) and thickness = (z'_front − z'_back) / scale, exact.
- * Perspective: z' = f·D / (−z_eye) (f the focal length in pixels, D the eye–centre distance).
- * (x_win, y_win, z') is a projective image of eye space (homogeneous coordinates linear in
- * x_eye, y_eye, z_eye, 1) that keeps orientation in front of the eye, so planes stay planes,
- * convex cells stay convex, edges stay straight and their crossings are the true ones: the
- * arrangement's polygons and its front/back depths at every polygon vertex are exact. */
-void cvr__screen_init(const cvr_camera *cam, cvr__screen *sc)
-{
-    memset(sc, 0, sizeof *sc);
-    sc->perspective = cam->perspective;
-    sc->cx = cam->cx;
-    sc->cy = cam->cy;
-    if (!cam->perspective) {
-        sc->scale = cam->scale;
-    } else {
-        double d2 = 0.0;
-        for (int a = 0; a < 3; a++) d2 += (cam->eye[a] - cam->center[a]) * (cam->eye[a] - cam->center[a]);
-        sc->focal = cam->focal;
-        sc->fd = cam->focal * (d2 > 0.0 ? sqrt(d2) : 1.0);
-    }
-}
-
-double cvr__screen_depth(const cvr__screen *sc, double z_eye)
-{
-    if (!sc->perspective) return z_eye * sc->scale;
-    return z_eye < 0.0 ? sc->fd / -z_eye : 0.0;
-}
-
-double cvr__screen_zeye(const cvr__screen *sc, double zp)
-{
-    if (!sc->perspective) return zp / sc->scale;
-    return zp > 0.0 ? -sc->fd / zp : 0.0;
-}
-
-/* I2: perspective thickness at window point (x, y): the eye-space points on its ray are
- * t·(xn, yn, −1), xn = (x − cx)/f, yn = (y − cy)/f, t = −z_eye, so the chord between the front
- * and back depths is |z_eye,front − z_eye,back| · sqrt(1 + xn² + yn²): exact at the vertex. */
-double cvr__screen_chord(const cvr__screen *sc, double x, double y, double zf, double zb)
-{
-    if (!(zf > zb)) return 0.0;
-    if (!sc->perspective) return (zf - zb) / sc->scale;
-    if (!(zb > 0.0)) return 0.0;
-    double xn = (x - sc->cx) / sc->focal, yn = (y - sc->cy) / sc->focal;
-    double dz = sc->fd / zb - sc->fd / zf;
-    return dz * sqrt(1.0 + xn * xn + yn * yn);
-}
-
-/* I3: what perspective approximates. The raster interpolates thickness and scalar linearly in
- * window space between the polygon vertices, while the true chord length is not linear there
- * (1/z_eye is, the ray-length factor is not); and the arrangement interpolates the entry/exit
- * scalars linearly in (x_win, y_win, z'), which differs from world-linear interpolation
- * (perspective-correct) at the crossing vertices inside a cell face. Both errors shrink with
- * the cell's angular size; at cell corners the scalars are exact. */
-
-int cvr__resolve_threads(int threads)
-{
-    if (threads > 0) return threads;
-    long n = sysconf(_SC_NPROCESSORS_ONLN);
-    return n < 1 ? 1 : (n > 256 ? 256 : (int)n);
-}
-
 /* ---- the method ---- */
 
 #define INC_PREPARED 1u
@@ -168,7 +103,7 @@ static cvr_status inc_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
     return CVR_OK;
 }
 
-void cvr__incoherent_set_threads(void *mv, int threads) { ((incoherent *)mv)->threads = threads; }
+static void inc_set_threads(void *mv, int threads) { ((incoherent *)mv)->threads = threads; }
 
 /* Grow an array to hold at least `need` elements (doubling); 0 on failure. */
 static int grow(void **p, size_t *cap, size_t need, size_t elem)
@@ -452,33 +387,16 @@ static cvr_status inc_query(const void *mv, cvr_ctx *ctx, size_t cell, int corne
     return CVR_OK;
 }
 
-const cvr__method_vtable cvr__method_incoherent = {
-    CVR_METHOD_INCOHERENT, "incoherent", inc_create, inc_destroy, inc_prepare, inc_draw, inc_query,
-};
-
 /* ---- windows for tests and reports ---- */
 
-cvr_status cvr_renderer_degenerate(const cvr_renderer *r, cvr_degenerate_report *out)
-{
-    if (!r || !out) return CVR_ERR_ARG;
-    memset(out, 0, sizeof *out);
-    if (cvr_renderer_method(r) != CVR_METHOD_INCOHERENT)
-        return cvr__error(NULL, CVR_ERR_UNSUPPORTED, "renderer: only the incoherent method reports degenerate cells");
-    const incoherent *m = cvr__renderer_method_state(r);
-    if (!m) return cvr__error(NULL, CVR_ERR_STATE, "renderer: no view");
-    *out = m->rep;
-    return CVR_OK;
-}
+/* degenerate: cvr_renderer_degenerate (renderer.c checks the arguments and the view). */
+static void inc_degenerate(const void *mv, cvr_degenerate_report *out) { *out = ((const incoherent *)mv)->rep; }
 
-cvr_status cvr__renderer_incoherent_cell(const cvr_renderer *r, size_t cell, cvr__incoherent_cell *out)
+/* cell_window: the test window cvr__renderer_incoherent_cell (renderer.c checks the arguments). */
+static cvr_status inc_window(const void *mv, size_t cell, void *outv)
 {
-    if (!r || !out) return CVR_ERR_ARG;
-    memset(out, 0, sizeof *out);
-    if (cvr_renderer_method(r) != CVR_METHOD_INCOHERENT)
-        return cvr__error(NULL, CVR_ERR_UNSUPPORTED, "incoherent: renderer is not an incoherent renderer");
-    const incoherent *m = cvr__renderer_method_state(r);
-    if (!m) return cvr__error(NULL, CVR_ERR_STATE, "incoherent: no view");
-    if (cell >= m->g->ncells) return cvr__error(NULL, CVR_ERR_ARG, "incoherent: cell %zu out of range", cell);
+    const incoherent *m = mv;
+    cvr__incoherent_cell *out = outv;
     const inc_rec *R = m->count && m->pos[cell] != INC_NONE ? &m->rec[m->pos[cell]] : NULL;
     uint8_t fl = R ? R->flag : 0;
     if (!(fl & INC_PREPARED)) return CVR_OK;
@@ -505,3 +423,7 @@ cvr_status cvr__renderer_incoherent_cell(const cvr_renderer *r, size_t cell, cvr
     out->poly_start[out->npolys] = k;
     return CVR_OK;
 }
+
+const cvr__method_vtable cvr__method_incoherent = {
+    CVR_METHOD_INCOHERENT, "incoherent", inc_create, inc_destroy, inc_prepare, inc_draw, inc_query, inc_set_threads, inc_window, inc_degenerate,
+};

@@ -43,6 +43,13 @@ typedef struct cvr__method_vtable {
     cvr_status (*draw)(void *m, cvr_ctx *ctx, cvr__draw_args *a);
     cvr_status (*query_vertex)(const void *m, cvr_ctx *ctx, size_t cell, int corner, double *thickness,
                                double *value, int *kind);
+    /* Optional (NULL: none). set_threads: the per-view structure threads (cvr_renderer_set_threads,
+     * 0 = online cores). cell_window: the method's per-view data of one prepared cell (cell in
+     * range, out zeroed, a view present: the renderer checks) into its cvr__*_cell struct.
+     * degenerate: the report of cells outside the paper's assumptions (cvr_renderer_degenerate). */
+    void (*set_threads)(void *m, int threads);
+    cvr_status (*cell_window)(const void *m, size_t cell, void *out);
+    void (*degenerate)(const void *m, cvr_degenerate_report *out);
 } cvr__method_vtable;
 
 extern const cvr__method_vtable cvr__method_depthless;
@@ -50,10 +57,8 @@ extern const cvr__method_vtable cvr__method_faces_depth;
 extern const cvr__method_vtable cvr__method_splat;
 extern const cvr__method_vtable cvr__method_incoherent;
 extern const cvr__method_vtable cvr__method_tetra;
-/* Per-view structure threads of the methods that use them (cvr_renderer_set_threads). */
-void cvr__incoherent_set_threads(void *m, int threads);
-void cvr__tetra_set_threads(void *m, int threads);
-int cvr__resolve_threads(int threads); /* 0 = online cores, clamped to 1..256 */
+/* Per-view structure threads (method_shared.c): 0 = online cores, clamped to 1..256. */
+int cvr__resolve_threads(int threads);
 
 /* Kinds reported by query_vertex (faces-depth; splat reports HULL, COALESCED, UNUSED, SKIPPED). */
 enum {
@@ -66,7 +71,8 @@ enum {
                             * own value) */
 };
 
-/* Load-time cell table shared by the methods: per cell its first point (corner 0) and flags. */
+/* Load-time cell table shared by the methods (method_shared.c): per cell its first point
+ * (corner 0) and flags. */
 enum {
     CVR__CF_LAST_I = 1,   /* +i face on the grid boundary */
     CVR__CF_LAST_J = 2,
@@ -113,7 +119,7 @@ double cvr__camera_near(const cvr_camera *cam);
 void cvr__project_points(const cvr_camera *cam, const double *xyz, size_t npts, double *win_d,
                          float *win_f, uint8_t *front);
 
-/* ---- per-cell silhouette geometry (method_common.c; faces-depth and splat) ---- */
+/* ---- per-cell silhouette geometry (silhouette.c; faces-depth and splat) ---- */
 
 /* F1: two corners are coalesced when their window positions differ by at most this many pixels
  * in both x and y; a corner is a hull vertex when it is more than this far outside the line
@@ -154,9 +160,6 @@ void cvr__cluster_depth(const double *const P[8], const double S[8], const int r
 cvr_status cvr__renderer_query_vertex(const cvr_renderer *r, size_t cell, int corner, double *thickness,
                                       double *value, int *kind);
 
-/* The method instance of a renderer that has a view (NULL before one). */
-const void *cvr__renderer_method_state(const cvr_renderer *r);
-
 /* Tests' window into a splat renderer's per-view data for one cell (method_splat.c). */
 typedef struct cvr__splat_cell {
     int prepared;          /* 0: not prepared (not ordered, or behind the eye); rest zero */
@@ -173,7 +176,7 @@ typedef struct cvr__splat_cell {
 /* CVR_ERR_UNSUPPORTED for another method, CVR_ERR_STATE before a view, CVR_ERR_ARG. */
 cvr_status cvr__renderer_splat_cell(const cvr_renderer *r, size_t cell, cvr__splat_cell *out);
 
-/* ---- screen space of the section 2.4 geometry (method_incoherent.c, rules I1-I3; incoherent
+/* ---- screen space of the section 2.4 geometry (method_shared.c, rules I1-I3; incoherent
  * and tetra): z' larger nearer the viewer, orthographic z' = z_eye·scale, perspective
  * z' = f·D/(−z_eye) (a projective image of eye space: planes stay planes). ---- */
 typedef struct cvr__screen {
@@ -220,8 +223,5 @@ cvr_status cvr__renderer_tetra_cell(const cvr_renderer *r, size_t cell, cvr__tet
  * primitives queued to *prims. Sets the raster's blend function. */
 cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_vertex *pos, const double *value,
                            const double *thick, int np, const uint8_t *pn, const uint8_t *idx, uint64_t *prims);
-
-/* Seconds on CLOCK_MONOTONIC. */
-double cvr__now(void);
 
 #endif

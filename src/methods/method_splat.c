@@ -308,19 +308,11 @@ static cvr_status sp_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner
     return CVR_OK;
 }
 
-const cvr__method_vtable cvr__method_splat = {
-    CVR_METHOD_SPLAT, "splat", sp_create, sp_destroy, sp_prepare, sp_draw, sp_query,
-};
-
-cvr_status cvr__renderer_splat_cell(const cvr_renderer *r, size_t cell, cvr__splat_cell *out)
+/* cell_window: the test window cvr__renderer_splat_cell (renderer.c checks the arguments). */
+static cvr_status sp_window(const void *mv, size_t cell, void *outv)
 {
-    if (!r || !out) return CVR_ERR_ARG;
-    memset(out, 0, sizeof *out);
-    if (cvr_renderer_method(r) != CVR_METHOD_SPLAT)
-        return cvr__error(NULL, CVR_ERR_UNSUPPORTED, "splat: renderer is not a splat renderer");
-    const splat *m = cvr__renderer_method_state(r);
-    if (!m) return cvr__error(NULL, CVR_ERR_STATE, "splat: no view");
-    if (cell >= m->g->ncells) return cvr__error(NULL, CVR_ERR_ARG, "splat: cell %zu out of range", cell);
+    const splat *m = mv;
+    cvr__splat_cell *out = outv;
     uint8_t st = m->nh[cell];
     if (!(st & SP_PREPARED)) return CVR_OK;
     out->prepared = 1;
@@ -340,3 +332,7 @@ cvr_status cvr__renderer_splat_cell(const cvr_renderer *r, size_t cell, cvr__spl
     }
     return CVR_OK;
 }
+
+const cvr__method_vtable cvr__method_splat = {
+    CVR_METHOD_SPLAT, "splat", sp_create, sp_destroy, sp_prepare, sp_draw, sp_query, NULL, sp_window, NULL,
+};

@@ -65,7 +65,7 @@ static cvr_status tt_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
     return CVR_OK;
 }
 
-void cvr__tetra_set_threads(void *mv, int threads) { ((tetra *)mv)->threads = threads; }
+static void tt_set_threads(void *mv, int threads) { ((tetra *)mv)->threads = threads; }
 
 /* Per-view record of cell c (all 8 corners in front of the eye). */
 static void prepare_cell(tetra *m, size_t c)
@@ -334,19 +334,11 @@ static cvr_status tt_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner
     return CVR_OK;
 }
 
-const cvr__method_vtable cvr__method_tetra = {
-    CVR_METHOD_TETRA, "tetra", tt_create, tt_destroy, tt_prepare, tt_draw, tt_query,
-};
-
-cvr_status cvr__renderer_tetra_cell(const cvr_renderer *r, size_t cell, cvr__tetra_cell *out)
+/* cell_window: the test window cvr__renderer_tetra_cell (renderer.c checks the arguments). */
+static cvr_status tt_window(const void *mv, size_t cell, void *outv)
 {
-    if (!r || !out) return CVR_ERR_ARG;
-    memset(out, 0, sizeof *out);
-    if (cvr_renderer_method(r) != CVR_METHOD_TETRA)
-        return cvr__error(NULL, CVR_ERR_UNSUPPORTED, "tetra: renderer is not a tetra renderer");
-    const tetra *m = cvr__renderer_method_state(r);
-    if (!m) return cvr__error(NULL, CVR_ERR_STATE, "tetra: no view");
-    if (cell >= m->g->ncells) return cvr__error(NULL, CVR_ERR_ARG, "tetra: cell %zu out of range", cell);
+    const tetra *m = mv;
+    cvr__tetra_cell *out = outv;
     const tt_cell *rc = &m->cell[cell];
     if (!(rc->flags & TT_PREPARED)) return CVR_OK;
     out->prepared = 1;
@@ -361,3 +353,7 @@ cvr_status cvr__renderer_tetra_cell(const cvr_renderer *r, size_t cell, cvr__tet
     }
     return CVR_OK;
 }
+
+const cvr__method_vtable cvr__method_tetra = {
+    CVR_METHOD_TETRA, "tetra", tt_create, tt_destroy, tt_prepare, tt_draw, tt_query, tt_set_threads, tt_window, NULL,
+};

@@ -1,7 +1,8 @@
 /* renderer.c — the public renderer handle (cvr/method.h): owns one projection method instance
  * and a visibility order; set_view = sort (section 3.1) + per-view structures, draw = rendering,
  * each timed separately as Table 1 of the paper splits them (section 6). Also the method name
- * table and helpers shared by the methods (cell table, point projection).
+ * table and the tests' windows into a method's per-view data. The top of the methods stage: it
+ * calls the methods through their vtables; no method calls back.
  * Validates the blend mode (section 3.2; the passes are in method_blend.c). Omits the banded/box
  * selections that feed `select`. */
 #include "method_internal.h"
@@ -20,9 +21,6 @@ static const cvr__method_vtable *const methods[CVR_METHOD_COUNT] = {
     &cvr__method_tetra,
 };
 
-const int cvr__face_corner[6][4] = {
-    {0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6},
-};
 
 struct cvr_renderer {
     cvr_ctx *ctx;
@@ -38,7 +36,7 @@ struct cvr_renderer {
     cvr_render_counters c;
 };
 
-double cvr__now(void)
+static double now_s(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -101,69 +99,6 @@ double cvr_renderer_default_unit_distance(const cvr_grid *g)
     return (d > 0.0 && isfinite(d)) ? d : 1.0;
 }
 
-/* ---- shared helpers ---- */
-
-cvr_status cvr__cell_table_build(cvr_ctx *ctx, const cvr_grid *g, cvr__cell_table *t)
-{
-    memset(t, 0, sizeof *t);
-    size_t nc = g->ncells;
-    if (g->npts > UINT32_MAX) return cvr__error(ctx, CVR_ERR_DIMS, "renderer: %zu points exceed 2^32", g->npts);
-    t->ncells = nc;
-    t->base = malloc((nc ? nc : 1) * sizeof *t->base);
-    t->flags = malloc(nc ? nc : 1);
-    if (!t->base || !t->flags) {
-        cvr__cell_table_free(t);
-        return cvr__error(ctx, CVR_ERR_NOMEM, "renderer: out of memory for the cell table (%zu cells)", nc);
-    }
-    size_t ni = (size_t)g->ni, nij = (size_t)g->ni * (size_t)g->nj;
-    for (int n = 0; n < 8; n++)
-        t->corner_off[n] = (size_t)(n & 1) + ni * (size_t)((n >> 1) & 1) + nij * (size_t)((n >> 2) & 1);
-    size_t c = 0;
-    for (int k = 0; k < g->nk - 1; k++)
-        for (int j = 0; j < g->nj - 1; j++)
-            for (int i = 0; i < g->ni - 1; i++, c++) {
-                t->base[c] = (uint32_t)cvr__grid_pt(g, i, j, k);
-                uint8_t f = 0;
-                if (i == g->ni - 2) f |= CVR__CF_LAST_I;
-                if (j == g->nj - 2) f |= CVR__CF_LAST_J;
-                if (k == g->nk - 2) f |= CVR__CF_LAST_K;
-                /* H1: handedness from the signed volume; zero-volume cells count as right-handed. */
-                if (cvr_grid_cell_volume(g, c) < 0.0) f |= CVR__CF_LEFT;
-                t->flags[c] = f;
-            }
-    return CVR_OK;
-}
-
-void cvr__cell_table_free(cvr__cell_table *t)
-{
-    if (!t) return;
-    free(t->base);
-    free(t->flags);
-    memset(t, 0, sizeof *t);
-}
-
-double cvr__camera_near(const cvr_camera *cam)
-{
-    if (!cam->perspective) return 0.0;
-    double d2 = 0.0;
-    for (int a = 0; a < 3; a++) d2 += (cam->eye[a] - cam->center[a]) * (cam->eye[a] - cam->center[a]);
-    /* P1: perspective near distance = 1e-3 of the eye–centre distance. */
-    return 1e-3 * sqrt(d2);
-}
-
-void cvr__project_points(const cvr_camera *cam, const double *xyz, size_t npts, double *win_d,
-                         float *win_f, uint8_t *front)
-{
-    double nearz = -cvr__camera_near(cam);
-    for (size_t p = 0; p < npts; p++) {
-        double w[3];
-        cvr_camera_project(cam, xyz + 3 * p, w);
-        if (win_d) { win_d[3 * p] = w[0]; win_d[3 * p + 1] = w[1]; win_d[3 * p + 2] = w[2]; }
-        if (win_f) { win_f[3 * p] = (float)w[0]; win_f[3 * p + 1] = (float)w[1]; win_f[3 * p + 2] = (float)w[2]; }
-        if (front) front[p] = (uint8_t)(!cam->perspective || w[2] <= nearz);
-    }
-}
-
 /* ---- the handle ---- */
 
 cvr_status cvr_renderer_create(cvr_ctx *ctx, const cvr_grid *g, cvr_method_id m, cvr_renderer **out)
@@ -179,14 +114,14 @@ cvr_status cvr_renderer_create(cvr_ctx *ctx, const cvr_grid *g, cvr_method_id m,
     r->ctx = ctx;
     r->grid = g;
     r->vt = methods[m];
-    double t0 = cvr__now();
+    double t0 = now_s();
     cvr_status s = r->vt->create(ctx, g, &r->m);
     if (s == CVR_OK) s = cvr_order_create(ctx, g, &r->order);
     if (s != CVR_OK) {
         cvr_renderer_destroy(r);
         return s;
     }
-    r->t.load_s = cvr__now() - t0;
+    r->t.load_s = now_s() - t0;
     *out = r;
     return CVR_OK;
 }
@@ -209,18 +144,18 @@ cvr_status cvr_renderer_set_view(cvr_renderer *r, const cvr_camera *cam, cvr_ord
     r->cells = NULL;
     r->count = 0;
     r->cam = *cam;
-    double t0 = cvr__now();
+    double t0 = now_s();
     cvr_status s = cvr_order_compute(r->order, &r->cam, order, NULL);
     if (s != CVR_OK) return s;
     r->cells = cvr_order_cells(r->order, &r->count);
     r->cycles = cvr_order_cycles(r->order, NULL, 0);
-    double t1 = cvr__now();
+    double t1 = now_s();
     int built = 0;
     if (r->vt->prepare_view) {
         s = r->vt->prepare_view(r->m, r->ctx, &r->cam, r->cells, r->count, &built);
         if (s != CVR_OK) return s;
     }
-    double t2 = cvr__now();
+    double t2 = now_s();
     r->t.sort_s = t1 - t0;
     r->t.structures_s = built ? t2 - t1 : 0.0;
     if (built) r->c.structure_builds++;
@@ -277,11 +212,11 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     a.multipass_fit = opts->multipass_fit;
     a.select = select;
     a.raster = raster;
-    double t0 = cvr__now();
+    double t0 = now_s();
     cvr_status s = r->vt->draw(r->m, r->ctx, &a);
     if (s == CVR_OK && opts->blend == CVR_BLEND_EXACT) s = cvr_raster_exact_alpha(raster, 0, 1.0f);
     if (s == CVR_OK) s = cvr_raster_flush(raster);
-    r->t.render_s = cvr__now() - t0;
+    r->t.render_s = now_s() - t0;
     r->c.cells_drawn = a.cells_drawn;
     r->c.cells_skipped = a.count - a.cells_drawn; /* the ordered cells a method left out */
     r->c.primitives = a.primitives;
@@ -316,12 +251,48 @@ cvr_status cvr_renderer_set_threads(cvr_renderer *r, int threads)
     if (!r) return CVR_ERR_ARG;
     if (threads < 0 || threads > 256)
         return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: thread count %d outside 0..256", threads);
-    if (r->vt->id == CVR_METHOD_INCOHERENT) cvr__incoherent_set_threads(r->m, threads);
-    else if (r->vt->id == CVR_METHOD_TETRA) cvr__tetra_set_threads(r->m, threads);
+    if (r->vt->set_threads) r->vt->set_threads(r->m, threads);
     return CVR_OK;
 }
 
-const void *cvr__renderer_method_state(const cvr_renderer *r) { return (r && r->have_view) ? r->m : NULL; }
+cvr_status cvr_renderer_degenerate(const cvr_renderer *r, cvr_degenerate_report *out)
+{
+    if (!r || !out) return CVR_ERR_ARG;
+    memset(out, 0, sizeof *out);
+    if (!r->vt->degenerate)
+        return cvr__error(NULL, CVR_ERR_UNSUPPORTED, "renderer: only the incoherent method reports degenerate cells");
+    if (!r->have_view) return cvr__error(NULL, CVR_ERR_STATE, "renderer: no view");
+    r->vt->degenerate(r->m, out);
+    return CVR_OK;
+}
+
+/* The tests' per-cell windows: the checks here, the data from the method's cell_window. */
+static cvr_status cell_window(const cvr_renderer *r, cvr_method_id want, size_t cell, void *out, size_t size)
+{
+    if (!r || !out) return CVR_ERR_ARG;
+    memset(out, 0, size);
+    const char *name = methods[want]->name;
+    if (r->vt->id != want || !r->vt->cell_window)
+        return cvr__error(NULL, CVR_ERR_UNSUPPORTED, "%s: the renderer's method is %s", name, r->vt->name);
+    if (!r->have_view) return cvr__error(NULL, CVR_ERR_STATE, "%s: no view", name);
+    if (cell >= r->grid->ncells) return cvr__error(NULL, CVR_ERR_ARG, "%s: cell %zu out of range", name, cell);
+    return r->vt->cell_window(r->m, cell, out);
+}
+
+cvr_status cvr__renderer_splat_cell(const cvr_renderer *r, size_t cell, cvr__splat_cell *out)
+{
+    return cell_window(r, CVR_METHOD_SPLAT, cell, out, sizeof *out);
+}
+
+cvr_status cvr__renderer_incoherent_cell(const cvr_renderer *r, size_t cell, cvr__incoherent_cell *out)
+{
+    return cell_window(r, CVR_METHOD_INCOHERENT, cell, out, sizeof *out);
+}
+
+cvr_status cvr__renderer_tetra_cell(const cvr_renderer *r, size_t cell, cvr__tetra_cell *out)
+{
+    return cell_window(r, CVR_METHOD_TETRA, cell, out, sizeof *out);
+}
 
 cvr_status cvr__renderer_query_vertex(const cvr_renderer *r, size_t cell, int corner, double *thickness,
                                       double *value, int *kind)

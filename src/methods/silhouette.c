@@ -1,4 +1,4 @@
-/* method_common.c — per-cell projection geometry shared by the projection methods that need a
+/* silhouette.c — per-cell projection geometry shared by the projection methods that need a
  * cell's silhouette (faces with depth, paper section 2.2; silhouette splatting, section 2.3):
  * coalescing of projected corners, the convex hull of the projected corners, the depth
  * separation of coalesced corners, and the ray–triangle test behind thickness. Rules F1-F6 are

@@ -1,0 +1,141 @@
+/* method_shared.c — what every projection method shares, below the methods and above the
+ * raster: the load-time cell table and face corners, the per-view projection of the grid's points
+ * with the perspective near plane (P1, F10), the screen space of the section 2.4 geometry (rules
+ * I1-I3; incoherent and tetra), and the thread count of per-view structure building. The
+ * renderer (renderer.c) drives the methods; nothing here calls a method or the renderer. */
+#include "method_internal.h"
+#include "core/ctx_internal.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+const int cvr__face_corner[6][4] = {
+    {0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6},
+};
+
+cvr_status cvr__cell_table_build(cvr_ctx *ctx, const cvr_grid *g, cvr__cell_table *t)
+{
+    memset(t, 0, sizeof *t);
+    size_t nc = g->ncells;
+    if (g->npts > UINT32_MAX) return cvr__error(ctx, CVR_ERR_DIMS, "renderer: %zu points exceed 2^32", g->npts);
+    t->ncells = nc;
+    t->base = malloc((nc ? nc : 1) * sizeof *t->base);
+    t->flags = malloc(nc ? nc : 1);
+    if (!t->base || !t->flags) {
+        cvr__cell_table_free(t);
+        return cvr__error(ctx, CVR_ERR_NOMEM, "renderer: out of memory for the cell table (%zu cells)", nc);
+    }
+    size_t ni = (size_t)g->ni, nij = (size_t)g->ni * (size_t)g->nj;
+    for (int n = 0; n < 8; n++)
+        t->corner_off[n] = (size_t)(n & 1) + ni * (size_t)((n >> 1) & 1) + nij * (size_t)((n >> 2) & 1);
+    size_t c = 0;
+    for (int k = 0; k < g->nk - 1; k++)
+        for (int j = 0; j < g->nj - 1; j++)
+            for (int i = 0; i < g->ni - 1; i++, c++) {
+                t->base[c] = (uint32_t)cvr__grid_pt(g, i, j, k);
+                uint8_t f = 0;
+                if (i == g->ni - 2) f |= CVR__CF_LAST_I;
+                if (j == g->nj - 2) f |= CVR__CF_LAST_J;
+                if (k == g->nk - 2) f |= CVR__CF_LAST_K;
+                /* H1: handedness from the signed volume; zero-volume cells count as right-handed. */
+                if (cvr_grid_cell_volume(g, c) < 0.0) f |= CVR__CF_LEFT;
+                t->flags[c] = f;
+            }
+    return CVR_OK;
+}
+
+void cvr__cell_table_free(cvr__cell_table *t)
+{
+    if (!t) return;
+    free(t->base);
+    free(t->flags);
+    memset(t, 0, sizeof *t);
+}
+
+double cvr__camera_near(const cvr_camera *cam)
+{
+    if (!cam->perspective) return 0.0;
+    double d2 = 0.0;
+    for (int a = 0; a < 3; a++) d2 += (cam->eye[a] - cam->center[a]) * (cam->eye[a] - cam->center[a]);
+    /* P1: perspective near distance = 1e-3 of the eye–centre distance. */
+    return 1e-3 * sqrt(d2);
+}
+
+void cvr__project_points(const cvr_camera *cam, const double *xyz, size_t npts, double *win_d,
+                         float *win_f, uint8_t *front)
+{
+    double nearz = -cvr__camera_near(cam);
+    for (size_t p = 0; p < npts; p++) {
+        double w[3];
+        cvr_camera_project(cam, xyz + 3 * p, w);
+        if (win_d) { win_d[3 * p] = w[0]; win_d[3 * p + 1] = w[1]; win_d[3 * p + 2] = w[2]; }
+        if (win_f) { win_f[3 * p] = (float)w[0]; win_f[3 * p + 1] = (float)w[1]; win_f[3 * p + 2] = (float)w[2]; }
+        if (front) front[p] = (uint8_t)(!cam->perspective || w[2] <= nearz);
+    }
+}
+
+/* ---- screen space of the section 2.4 geometry (rules I1-I3; incoherent and tetra) ---- */
+
+/* I1: the arrangement and the tetrahedron projection take (x, y, z) with z larger nearer the
+ * viewer. Orthographic: z' = z_eye · scale, so window space is a similarity image of world
+ * space (x, y and z in pixels) and thickness = (z'_front − z'_back) / scale, exact.
+ * Perspective: z' = f·D / (−z_eye) (f the focal length in pixels, D the eye–centre distance).
+ * (x_win, y_win, z') is a projective image of eye space (homogeneous coordinates linear in
+ * x_eye, y_eye, z_eye, 1) that keeps orientation in front of the eye, so planes stay planes,
+ * convex cells stay convex, edges stay straight and their crossings are the true ones: the
+ * arrangement's polygons and its front/back depths at every polygon vertex are exact. */
+void cvr__screen_init(const cvr_camera *cam, cvr__screen *sc)
+{
+    memset(sc, 0, sizeof *sc);
+    sc->perspective = cam->perspective;
+    sc->cx = cam->cx;
+    sc->cy = cam->cy;
+    if (!cam->perspective) {
+        sc->scale = cam->scale;
+    } else {
+        double d2 = 0.0;
+        for (int a = 0; a < 3; a++) d2 += (cam->eye[a] - cam->center[a]) * (cam->eye[a] - cam->center[a]);
+        sc->focal = cam->focal;
+        sc->fd = cam->focal * (d2 > 0.0 ? sqrt(d2) : 1.0);
+    }
+}
+
+double cvr__screen_depth(const cvr__screen *sc, double z_eye)
+{
+    if (!sc->perspective) return z_eye * sc->scale;
+    return z_eye < 0.0 ? sc->fd / -z_eye : 0.0;
+}
+
+double cvr__screen_zeye(const cvr__screen *sc, double zp)
+{
+    if (!sc->perspective) return zp / sc->scale;
+    return zp > 0.0 ? -sc->fd / zp : 0.0;
+}
+
+/* I2: perspective thickness at window point (x, y): the eye-space points on its ray are
+ * t·(xn, yn, −1), xn = (x − cx)/f, yn = (y − cy)/f, t = −z_eye, so the chord between the front
+ * and back depths is |z_eye,front − z_eye,back| · sqrt(1 + xn² + yn²): exact at the vertex. */
+double cvr__screen_chord(const cvr__screen *sc, double x, double y, double zf, double zb)
+{
+    if (!(zf > zb)) return 0.0;
+    if (!sc->perspective) return (zf - zb) / sc->scale;
+    if (!(zb > 0.0)) return 0.0;
+    double xn = (x - sc->cx) / sc->focal, yn = (y - sc->cy) / sc->focal;
+    double dz = sc->fd / zb - sc->fd / zf;
+    return dz * sqrt(1.0 + xn * xn + yn * yn);
+}
+
+/* I3: what perspective approximates. The raster interpolates thickness and scalar linearly in
+ * window space between the polygon vertices, while the true chord length is not linear there
+ * (1/z_eye is, the ray-length factor is not); and the arrangement interpolates the entry/exit
+ * scalars linearly in (x_win, y_win, z'), which differs from world-linear interpolation
+ * (perspective-correct) at the crossing vertices inside a cell face. Both errors shrink with
+ * the cell's angular size; at cell corners the scalars are exact. */
+
+int cvr__resolve_threads(int threads)
+{
+    if (threads > 0) return threads;
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n < 1 ? 1 : (n > 256 ? 256 : (int)n);
+}
