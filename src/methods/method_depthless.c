@@ -9,40 +9,20 @@
 #include <string.h>
 
 typedef struct depthless {
-    const cvr_grid *g;
-    cvr__cell_table ct;
+    cvr__method_base b; /* M1; no per-view points: they are projected while drawing */
+    int additive;     /* this draw's variant */
     cvr_vertex *pv;   /* per point: window position and colour (rebuilt each draw) */
     uint8_t *front;   /* per point: in front of the near distance */
     uint8_t *drawn;   /* per cell: drawn by this draw */
 } depthless;
 
-static void dl_destroy(void *mv)
+/* M1: the per-point and per-cell arrays */
+static void dl_layout(void *mv, cvr__layout *l)
 {
     depthless *m = mv;
-    if (!m) return;
-    cvr__cell_table_free(&m->ct);
-    free(m->pv);
-    free(m->front);
-    free(m->drawn);
-    free(m);
-}
-
-static cvr_status dl_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
-{
-    depthless *m = calloc(1, sizeof *m);
-    if (!m) return cvr__error(ctx, CVR_ERR_NOMEM, "depthless: out of memory");
-    m->g = g;
-    cvr_status s = cvr__cell_table_build(ctx, g, &m->ct);
-    if (s != CVR_OK) { dl_destroy(m); return s; }
-    m->pv = malloc(g->npts * sizeof *m->pv);
-    m->front = malloc(g->npts);
-    m->drawn = malloc(g->ncells ? g->ncells : 1);
-    if (!m->pv || !m->front || !m->drawn) {
-        dl_destroy(m);
-        return cvr__error(ctx, CVR_ERR_NOMEM, "depthless: out of memory for %zu points", g->npts);
-    }
-    *out = m;
-    return CVR_OK;
+    m->pv = cvr__layout_points(l, 1, sizeof *m->pv);
+    m->front = cvr__layout_points(l, 1, 1);
+    m->drawn = cvr__layout_cells(l, 1, 1);
 }
 
 static double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
@@ -53,12 +33,13 @@ static float quad_area2(const cvr_vertex *a, const cvr_vertex *b, const cvr_vert
     return (c->x - a->x) * (d->y - b->y) - (c->y - a->y) * (d->x - b->x);
 }
 
-static cvr_status dl_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
+/* The draw's points and the cells it draws; the faces per cell in dl_draw_cell. */
+static cvr_status dl_begin_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
 {
     depthless *m = mv;
-    const cvr_grid *g = m->g;
+    const cvr_grid *g = m->b.g;
     (void)ctx;
-    const int additive = a->variant == CVR_DEPTHLESS_ADDITIVE;
+    const int additive = m->additive = a->variant == CVR_DEPTHLESS_ADDITIVE;
     cvr_status s = additive ? cvr_raster_blend(a->raster, CVR_BF_ONE, CVR_BF_ONE)
                             : cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
     if (s != CVR_OK) return s;
@@ -90,67 +71,70 @@ static cvr_status dl_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
     /* D2: a cell is drawn when it is in the order, selected, and (perspective) has all 8
      * corners in front of the near distance. */
     memset(m->drawn, 0, g->ncells);
-    const size_t *off = m->ct.corner_off;
     for (size_t q = 0; q < a->count; q++) {
         uint32_t c = a->cells[q];
         if (a->select && !a->select[c]) continue;
-        if (a->cam->perspective && !cvr__cell_in_front(&m->ct, m->front, c)) continue;
+        if (a->cam->perspective && !cvr__cell_in_front(&m->b.ct, m->front, c)) continue;
         m->drawn[c] = 1;
     }
+    return CVR_OK;
+}
 
+static int dl_ready(const void *mv, uint32_t c) { return ((const depthless *)mv)->drawn[c]; }
+
+static cvr_status dl_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32_t c)
+{
+    depthless *m = mv;
+    const cvr_grid *g = m->b.g;
+    const int additive = m->additive;
+    const size_t *off = m->b.ct.corner_off;
     const size_t step[3] = {1, (size_t)(g->ni - 1), (size_t)(g->ni - 1) * (size_t)(g->nj - 1)};
-    uint64_t drawn = 0, prims = 0;
-    for (size_t q = 0; q < a->count; q++) {
-        uint32_t c = a->cells[q];
-        if (!m->drawn[c]) continue;
-        drawn++;
-        const cvr_vertex *pv = m->pv + m->ct.base[c];
-        uint8_t fl = m->ct.flags[c];
-        /* D3: face ownership — a cell draws its -i, -j, -k faces, and a +i/+j/+k face when the
-         * cell beyond it is absent (grid boundary) or not drawn (blanked, unselected, behind the
-         * eye); so each face between two drawn cells is drawn exactly once (by the cell on its
-         * + side) and every face bounding the drawn region once, by the drawn cell. */
-        int faces[6], nf = 0;
-        for (int ax = 0; ax < 3; ax++) {
-            faces[nf++] = 2 * ax;
-            if ((fl & (1 << ax)) || !m->drawn[c + step[ax]]) faces[nf++] = 2 * ax + 1;
-        }
-        /* D4: with opacity, the cell's back-facing faces are drawn first, then its front-facing
-         * ones (each group in face-number order); a face is front-facing when its projected
-         * corner loop is counter-clockwise (positive twice-area; sign flipped for left-handed
-         * cells). The additive variant draws in face-number order (its adds commute). */
-        int order[6], no = 0;
-        if (additive) {
-            for (int i = 0; i < nf; i++) order[no++] = faces[i];
-        } else {
-            int frontf[6], nfr = 0;
-            for (int i = 0; i < nf; i++) {
-                const int *fc = cvr__face_corner[faces[i]];
-                float ar = quad_area2(pv + off[fc[0]], pv + off[fc[1]], pv + off[fc[2]], pv + off[fc[3]]);
-                if (fl & CVR__CF_LEFT) ar = -ar;
-                if (ar > 0.0f) frontf[nfr++] = faces[i];
-                else order[no++] = faces[i];
-            }
-            for (int i = 0; i < nfr; i++) order[no++] = frontf[i];
-        }
-        /* the faces, in that order, as one mesh of the cell's 8 corners (each snapped once) */
-        cvr_vertex v8[8];
-        uint8_t cnt[6], idx[24];
-        for (int n = 0; n < 8; n++) v8[n] = pv[off[n]];
-        for (int i = 0; i < no; i++) {
-            const int *fc = cvr__face_corner[order[i]];
-            cnt[i] = 4;
-            for (int k = 0; k < 4; k++) idx[4 * i + k] = (uint8_t)fc[k];
-        }
-        s = cvr_raster_mesh(a->raster, 8, v8, no, cnt, idx);
-        if (s != CVR_OK) return s;
-        prims += (uint64_t)no;
+    (void)ctx;
+    const cvr_vertex *pv = m->pv + m->b.ct.base[c];
+    uint8_t fl = m->b.ct.flags[c];
+    /* D3: face ownership — a cell draws its -i, -j, -k faces, and a +i/+j/+k face when the
+     * cell beyond it is absent (grid boundary) or not drawn (blanked, unselected, behind the
+     * eye); so each face between two drawn cells is drawn exactly once (by the cell on its
+     * + side) and every face bounding the drawn region once, by the drawn cell. */
+    int faces[6], nf = 0;
+    for (int ax = 0; ax < 3; ax++) {
+        faces[nf++] = 2 * ax;
+        if ((fl & (1 << ax)) || !m->drawn[c + step[ax]]) faces[nf++] = 2 * ax + 1;
     }
-    a->cells_drawn = drawn;
-    a->primitives = prims;
+    /* D4: with opacity, the cell's back-facing faces are drawn first, then its front-facing
+     * ones (each group in face-number order); a face is front-facing when its projected
+     * corner loop is counter-clockwise (positive twice-area; sign flipped for left-handed
+     * cells). The additive variant draws in face-number order (its adds commute). */
+    int order[6], no = 0;
+    if (additive) {
+        for (int i = 0; i < nf; i++) order[no++] = faces[i];
+    } else {
+        int frontf[6], nfr = 0;
+        for (int i = 0; i < nf; i++) {
+            const int *fc = cvr__face_corner[faces[i]];
+            float ar = quad_area2(pv + off[fc[0]], pv + off[fc[1]], pv + off[fc[2]], pv + off[fc[3]]);
+            if (fl & CVR__CF_LEFT) ar = -ar;
+            if (ar > 0.0f) frontf[nfr++] = faces[i];
+            else order[no++] = faces[i];
+        }
+        for (int i = 0; i < nfr; i++) order[no++] = frontf[i];
+    }
+    /* the faces, in that order, as one mesh of the cell's 8 corners (each snapped once) */
+    cvr_vertex v8[8];
+    uint8_t cnt[6], idx[24];
+    for (int n = 0; n < 8; n++) v8[n] = pv[off[n]];
+    for (int i = 0; i < no; i++) {
+        const int *fc = cvr__face_corner[order[i]];
+        cnt[i] = 4;
+        for (int k = 0; k < 4; k++) idx[4 * i + k] = (uint8_t)fc[k];
+    }
+    cvr_status s = cvr_raster_mesh(a->raster, 8, v8, no, cnt, idx);
+    if (s != CVR_OK) return s;
+    a->primitives += (uint64_t)no;
     return CVR_OK;
 }
 
 const cvr__method_vtable cvr__method_depthless = {
-    CVR_METHOD_DEPTHLESS, "depthless", dl_create, dl_destroy, NULL, dl_draw, NULL, NULL, NULL, NULL,
+    CVR_METHOD_DEPTHLESS, "depthless", sizeof(depthless), CVR__VP_NONE, dl_layout, NULL, NULL,
+    dl_begin_draw, dl_ready, dl_draw_cell, NULL, NULL, NULL,
 };

@@ -8,10 +8,8 @@
 #include "core/ctx_internal.h"
 #include "cvr/arrangement.h"
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 /* ---- the method ---- */
 
@@ -55,10 +53,8 @@ typedef struct inc_arena {
 } inc_arena;
 
 typedef struct incoherent {
-    const cvr_grid *g;
-    cvr__cell_table ct;
-    int threads;
-    cvr__view_points vp; /* per point: x_win, y_win, z' (I1), front flags; no float copy */
+    cvr__method_base b; /* M1; vp: per point x_win, y_win, z' (I1), front flags; no float copy */
+    const uint32_t *order; /* the visibility order, while prepare_view builds */
     inc_rec *rec;     /* per position in the visibility order (slices write disjoint runs) */
     uint32_t *pos;    /* per cell: its position in the order, INC_NONE when not ordered */
     inc_arena ar[INC_MAX_PARTS];
@@ -67,43 +63,24 @@ typedef struct incoherent {
     cvr_degenerate_report rep;
 } incoherent;
 
+/* M1: the per-cell arrays; the slices' arenas grow by themselves and are freed here */
+static void inc_layout(void *mv, cvr__layout *l)
+{
+    incoherent *m = mv;
+    m->rec = cvr__layout_cells(l, 1, sizeof *m->rec);
+    m->pos = cvr__layout_cells(l, 1, sizeof *m->pos);
+}
+
 static void inc_destroy(void *mv)
 {
     incoherent *m = mv;
-    if (!m) return;
-    cvr__cell_table_free(&m->ct);
-    cvr__view_points_free(&m->vp);
-    free(m->rec);
-    free(m->pos);
     for (int p = 0; p < INC_MAX_PARTS; p++) {
         free(m->ar[p].v);
         free(m->ar[p].pn);
         free(m->ar[p].pi);
         free(m->ar[p].arr);
     }
-    free(m);
 }
-
-static cvr_status inc_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
-{
-    incoherent *m = calloc(1, sizeof *m);
-    if (!m) return cvr__error(ctx, CVR_ERR_NOMEM, "incoherent: out of memory");
-    m->g = g;
-    cvr_status s = cvr__cell_table_build(ctx, g, &m->ct);
-    if (s != CVR_OK) { inc_destroy(m); return s; }
-    size_t nc = g->ncells ? g->ncells : 1, np = g->npts ? g->npts : 1;
-    const int pts_ok = cvr__view_points_alloc(&m->vp, np, 0);
-    m->rec = malloc(nc * sizeof *m->rec);
-    m->pos = malloc(nc * sizeof *m->pos);
-    if (!pts_ok || !m->rec || !m->pos) {
-        inc_destroy(m);
-        return cvr__error(ctx, CVR_ERR_NOMEM, "incoherent: out of memory for %zu cells", g->ncells);
-    }
-    *out = m;
-    return CVR_OK;
-}
-
-static void inc_set_threads(void *mv, int threads) { ((incoherent *)mv)->threads = threads; }
 
 /* Grow an array to hold at least `need` elements (doubling); 0 on failure. */
 static int grow(void **p, size_t *cap, size_t need, size_t elem)
@@ -127,24 +104,18 @@ static int arena_reserve(inc_arena *a, size_t nv, size_t np, size_t ni)
            grow((void **)&a->pn, &a->cap_p, a->np + np, 1) && grow((void **)&a->pi, &a->cap_i, a->ni + ni, 1);
 }
 
-typedef struct inc_job {
-    incoherent *m;
-    int part;
-    const uint32_t *cells;
-    size_t q0, q1;
-    cvr_status st;
-} inc_job;
-
 /* Structures of the cells cells[q0..q1) into arena a (offsets relative to a). I10: the loop
  * works on local copies of the arena and of the method's fields, writing the arena back at the
  * end, so two threads never write the cache lines the other reads per cell. */
-static cvr_status build_slice(incoherent *m, int part, const uint32_t *cells, size_t q0, size_t q1)
+static cvr_status build_slice(void *mv, int part, size_t q0, size_t q1)
 {
-    const double *scal = m->g->scalar, *wd = m->vp.wd;
-    const uint8_t *front = m->vp.front;
-    const uint32_t *cbase = m->ct.base;
+    incoherent *m = mv;
+    const uint32_t *cells = m->order;
+    const double *scal = m->b.g->scalar, *wd = m->b.vp.wd;
+    const uint8_t *front = m->b.vp.front;
+    const uint32_t *cbase = m->b.ct.base;
     size_t off[8];
-    for (int n = 0; n < 8; n++) off[n] = m->ct.corner_off[n];
+    for (int n = 0; n < 8; n++) off[n] = m->b.ct.corner_off[n];
     const cvr__screen sc = m->sc;
     inc_rec *rec = m->rec;
     inc_arena *a = &m->ar[part];
@@ -217,30 +188,16 @@ static cvr_status build_slice(incoherent *m, int part, const uint32_t *cells, si
     return ret;
 }
 
-static void *inc_worker(void *p)
-{
-    inc_job *j = p;
-    j->st = build_slice(j->m, j->part, j->cells, j->q0, j->q1);
-    return NULL;
-}
-
-static cvr_status inc_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, const uint32_t *cells, size_t count,
-                              int *built)
+static cvr_status inc_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, const uint32_t *cells, size_t count)
 {
     incoherent *m = mv;
-    const cvr_grid *g = m->g;
+    const cvr_grid *g = m->b.g;
     cvr__screen_init(cam, &m->sc);
-    cvr__project_points(cam, g->xyz, g->npts, m->vp.wd, NULL, m->vp.front);
-    for (size_t p = 0; p < g->npts; p++) m->vp.wd[3 * p + 2] = cvr__screen_depth(&m->sc, m->vp.wd[3 * p + 2]);
+    for (size_t p = 0; p < g->npts; p++) m->b.vp.wd[3 * p + 2] = cvr__screen_depth(&m->sc, m->b.vp.wd[3 * p + 2]);
     m->count = 0; /* no view until the build succeeds */
     memset(&m->rep, 0, sizeof m->rep);
 
-    int nt = cvr__resolve_threads(m->threads);
-    size_t maxp = count / INC_MIN_SLICE;
-    if (maxp < 1) maxp = 1;
-    int np = nt < INC_MAX_PARTS ? nt : INC_MAX_PARTS;
-    if ((size_t)np > maxp) np = (int)maxp;
-    inc_job job[INC_MAX_PARTS];
+    int np = cvr__slice_count(m->b.threads, count, INC_MIN_SLICE, INC_MAX_PARTS);
     for (int p = 0; p < np; p++) {
         inc_arena *a = &m->ar[p];
         a->nv = a->np = a->ni = 0;
@@ -248,30 +205,22 @@ static cvr_status inc_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, con
         a->nlist = 0;
         if (!a->arr && !(a->arr = malloc(sizeof *a->arr)))
             return cvr__error(ctx, CVR_ERR_NOMEM, "incoherent: out of memory for the sweep workspace");
-        job[p].m = m;
-        job[p].part = p;
-        job[p].cells = cells;
-        job[p].q0 = count * (size_t)p / (size_t)np;
-        job[p].q1 = count * (size_t)(p + 1) / (size_t)np;
-        job[p].st = CVR_OK;
         /* I8: a fresh arena is sized for typical cells (the blunt fin averages 10 vertices,
          * 7 polygons and 26 polygon indices per cell); later views reuse what it grew to. */
-        size_t want = job[p].q1 - job[p].q0;
+        size_t q0, q1;
+        cvr__slice_range(count, np, p, &q0, &q1);
+        size_t want = q1 - q0;
         if (!a->cap_v && want && !arena_reserve(a, want * 12, want * 8, want * 30))
             return cvr__error(ctx, CVR_ERR_NOMEM, "incoherent: out of memory for the polygon arena");
     }
-    pthread_t th[INC_MAX_PARTS];
-    int started[INC_MAX_PARTS] = {0};
-    for (int p = 1; p < np; p++) started[p] = pthread_create(&th[p], NULL, inc_worker, &job[p]) == 0;
-    inc_worker(&job[0]);
-    for (int p = 1; p < np; p++) {
-        if (started[p]) pthread_join(th[p], NULL);
-        else inc_worker(&job[p]); /* no thread: the same slice inline, same result */
-    }
+    cvr_status st[INC_MAX_PARTS];
+    m->order = cells;
+    cvr__run_slices(np, count, build_slice, m, st);
+    m->order = NULL;
     for (int p = 0; p < np; p++)
-        if (job[p].st != CVR_OK) {
-            if (job[p].st == CVR_ERR_NOMEM) return cvr__error(ctx, CVR_ERR_NOMEM, "incoherent: out of memory for the polygon arena");
-            return cvr__error(ctx, job[p].st, "incoherent: polygon arena exceeds 2^32 entries");
+        if (st[p] != CVR_OK) {
+            if (st[p] == CVR_ERR_NOMEM) return cvr__error(ctx, CVR_ERR_NOMEM, "incoherent: out of memory for the polygon arena");
+            return cvr__error(ctx, st[p], "incoherent: polygon arena exceeds 2^32 entries");
         }
     /* the degenerate report, merged in slice order (the same for any thread count) */
     for (int p = 0; p < np; p++) {
@@ -295,70 +244,53 @@ static cvr_status inc_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, con
     for (size_t c = 0; c < g->ncells; c++) m->pos[c] = INC_NONE;
     for (size_t q = 0; q < count; q++) m->pos[cells[q]] = (uint32_t)q;
     m->count = count;
-    *built = 1;
     return CVR_OK;
 }
 
-static double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
+/* A cell is ready when it is prepared and its arrangement has a polygon. */
+static int inc_ready(const void *mv, uint32_t c)
+{
+    const incoherent *m = mv;
+    uint32_t at = c < m->b.g->ncells ? m->pos[c] : INC_NONE;
+    if (at == INC_NONE) return 0;
+    const inc_rec *R = &m->rec[at];
+    return (R->flag & INC_PREPARED) && R->np != 0;
+}
 
-static cvr_status inc_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
+static cvr_status inc_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32_t c)
 {
     incoherent *m = mv;
-    cvr_status s = cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
-    if (s != CVR_OK) return s;
-    const double inv_u = 1.0 / a->unit_distance;
-    uint64_t drawn = 0, prims = 0;
+    const inc_rec *R = &m->rec[m->pos[c]];
+    int np = R->np, nv = R->nv;
+    const inc_arena *A = &m->ar[R->part];
+    const inc_vert *V = A->v + R->v0;
     cvr_vertex cv[CVR_ARR_MAX_VERTS];
-    for (size_t q = 0; q < a->count; q++) {
-        uint32_t c = a->cells[q];
-        uint32_t at = c < m->g->ncells ? m->pos[c] : INC_NONE;
-        if (at == INC_NONE) continue;
-        const inc_rec *R = &m->rec[at];
-        if (!(R->flag & INC_PREPARED) || (a->select && !a->select[c])) continue;
-        int np = R->np, nv = R->nv;
-        const inc_arena *A = &m->ar[R->part];
-        if (np == 0) continue;
-        drawn++;
-        const inc_vert *V = A->v + R->v0;
-        if (a->blend != CVR_BLEND_LINEAR) {
-            /* I10: multipass / exact: the same polygons (they tile the projection once, I7) through
-             * method_blend.c, with each vertex's chord and mean value. */
-            double dv[CVR_ARR_MAX_VERTS], dt[CVR_ARR_MAX_VERTS];
-            for (int v = 0; v < nv; v++) {
-                cv[v].x = V[v].x;
-                cv[v].y = V[v].y;
-                cv[v].z = V[v].z;
-                cv[v].r = cv[v].g = cv[v].b = cv[v].a = 0.0f;
-                dv[v] = (double)V[v].s;
-                dt[v] = (double)V[v].d;
-            }
-            s = cvr__blend_cell(ctx, a, nv, cv, dv, dt, np, A->pn + R->p0, A->pi + R->i0, &prims);
-            if (s != CVR_OK) return s;
-            continue;
-        }
-        for (int v = 0; v < nv; v++) {
-            double rgba[4];
-            cvr_tf_eval(a->tf, (double)V[v].s, rgba);
-            /* I6 (F11 of faces-depth): colour = TF rgb(avg) · intensity; alpha =
-             * (1 − exp(−τ(avg)·d/u)) · opacity, clamped to [0, 1]. */
-            cv[v].x = V[v].x;
-            cv[v].y = V[v].y;
-            cv[v].z = V[v].z;
-            cv[v].r = (float)(rgba[0] * a->intensity);
-            cv[v].g = (float)(rgba[1] * a->intensity);
-            cv[v].b = (float)(rgba[2] * a->intensity);
-            cv[v].a = (float)clamp01((1.0 - exp(-rgba[3] * (double)V[v].d * inv_u)) * a->opacity);
-        }
-        const uint8_t *pn = A->pn + R->p0, *pi = A->pi + R->i0;
-        /* I7: the polygons of a cell tile its projection without overlap, so their order within
-         * the cell does not matter; they go in the sweep's order, each as a fan from its first
-         * vertex: the cell as one indexed mesh (the raster's polygons, each vertex snapped once). */
-        s = cvr_raster_mesh(a->raster, nv, cv, np, pn, pi);
-        if (s != CVR_OK) return s;
-        for (int p = 0; p < np; p++) prims += pn[p] >= 3;
+    for (int v = 0; v < nv; v++) {
+        cv[v].x = V[v].x;
+        cv[v].y = V[v].y;
+        cv[v].z = V[v].z;
     }
-    a->cells_drawn = drawn;
-    a->primitives = prims;
+    if (a->blend != CVR_BLEND_LINEAR) {
+        /* I10: multipass / exact: the same polygons (they tile the projection once, I7) through
+         * method_blend.c, with each vertex's chord and mean value. */
+        double dv[CVR_ARR_MAX_VERTS], dt[CVR_ARR_MAX_VERTS];
+        for (int v = 0; v < nv; v++) {
+            cv[v].r = cv[v].g = cv[v].b = cv[v].a = 0.0f;
+            dv[v] = (double)V[v].s;
+            dt[v] = (double)V[v].d;
+        }
+        return cvr__blend_cell(ctx, a, nv, cv, dv, dt, np, A->pn + R->p0, A->pi + R->i0, &a->primitives);
+    }
+    /* I6 (M5, F11 of faces-depth): colour TF rgb(avg) · intensity, alpha (1 − exp(−τ(avg)·d/u)) ·
+     * opacity. */
+    for (int v = 0; v < nv; v++) cvr__shade(a, (double)V[v].s, (double)V[v].d, &cv[v]);
+    const uint8_t *pn = A->pn + R->p0, *pi = A->pi + R->i0;
+    /* I7: the polygons of a cell tile its projection without overlap, so their order within
+     * the cell does not matter; they go in the sweep's order, each as a fan from its first
+     * vertex: the cell as one indexed mesh (the raster's polygons, each vertex snapped once). */
+    cvr_status s = cvr_raster_mesh(a->raster, nv, cv, np, pn, pi);
+    if (s != CVR_OK) return s;
+    for (int p = 0; p < np; p++) a->primitives += pn[p] >= 3;
     return CVR_OK;
 }
 
@@ -425,5 +357,6 @@ static cvr_status inc_window(const void *mv, size_t cell, void *outv)
 }
 
 const cvr__method_vtable cvr__method_incoherent = {
-    CVR_METHOD_INCOHERENT, "incoherent", inc_create, inc_destroy, inc_prepare, inc_draw, inc_query, inc_set_threads, inc_window, inc_degenerate,
+    CVR_METHOD_INCOHERENT, "incoherent", sizeof(incoherent), CVR__VP_DOUBLE, inc_layout, inc_destroy, inc_prepare,
+    cvr__begin_draw_sa_msa, inc_ready, inc_draw_cell, inc_query, inc_window, inc_degenerate,
 };

@@ -8,68 +8,9 @@
 #include "cvr/method.h"
 #include "grid/grid_internal.h"
 #include "cvr/arrangement.h"
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
-
-/* What draw gets: everything is read-only except the raster and the out-counters. */
-typedef struct cvr__draw_args {
-    const cvr_camera *cam;        /* the view of the last prepare_view */
-    const uint32_t *cells;        /* visibility order, back to front (blanked cells absent) */
-    size_t count;
-    const cvr_tf *tf;             /* evaluated at absolute scalars */
-    double intensity, opacity;    /* validated scales >= 0 */
-    double unit_distance;         /* resolved, > 0 */
-    cvr_depthless_variant variant;
-    double splat_overlap;         /* validated, 0 <= F <= 10 */
-    cvr_blend_mode blend;         /* validated; EXACT only with a float buffer */
-    cvr_multipass_fit multipass_fit; /* validated */
-    const uint8_t *select;        /* per cell, nonzero = draw; NULL = all */
-    cvr_raster *raster;
-    /* out */
-    uint64_t cells_drawn, primitives;
-} cvr__draw_args;
-
-/* A method. create builds load-time structures for g (g outlives the instance); prepare_view
- * builds per-view structures for the ordered cells (may be NULL: none) and sets *built to 1
- * when it built something; draw queues primitives (the renderer flushes). query_vertex is an
- * optional window into per-view vertex data for tests (NULL when the method has none). */
-typedef struct cvr__method_vtable {
-    cvr_method_id id;
-    const char *name;
-    cvr_status (*create)(cvr_ctx *ctx, const cvr_grid *g, void **out);
-    void (*destroy)(void *m);
-    cvr_status (*prepare_view)(void *m, cvr_ctx *ctx, const cvr_camera *cam, const uint32_t *cells,
-                               size_t count, int *built);
-    cvr_status (*draw)(void *m, cvr_ctx *ctx, cvr__draw_args *a);
-    cvr_status (*query_vertex)(const void *m, cvr_ctx *ctx, size_t cell, int corner, double *thickness,
-                               double *value, int *kind);
-    /* Optional (NULL: none). set_threads: the per-view structure threads (cvr_renderer_set_threads,
-     * 0 = online cores). cell_window: the method's per-view data of one prepared cell (cell in
-     * range, out zeroed, a view present: the renderer checks) into its cvr__*_cell struct.
-     * degenerate: the report of cells outside the paper's assumptions (cvr_renderer_degenerate). */
-    void (*set_threads)(void *m, int threads);
-    cvr_status (*cell_window)(const void *m, size_t cell, void *out);
-    void (*degenerate)(const void *m, cvr_degenerate_report *out);
-} cvr__method_vtable;
-
-extern const cvr__method_vtable cvr__method_depthless;
-extern const cvr__method_vtable cvr__method_faces_depth;
-extern const cvr__method_vtable cvr__method_splat;
-extern const cvr__method_vtable cvr__method_incoherent;
-extern const cvr__method_vtable cvr__method_tetra;
-/* Per-view structure threads (method_shared.c): 0 = online cores, clamped to 1..256. */
-int cvr__resolve_threads(int threads);
-
-/* Kinds reported by query_vertex (faces-depth; splat reports HULL, COALESCED, UNUSED, SKIPPED). */
-enum {
-    CVR__VK_SKIPPED = 0,   /* cell not prepared (not ordered, or behind the eye) */
-    CVR__VK_HULL = 1,      /* on the projected hull, alone: thickness 0, own value */
-    CVR__VK_COALESCED = 2, /* shares its projected position with another corner */
-    CVR__VK_INTERIOR = 3,  /* inside the projection: ray to the opposite side */
-    CVR__VK_MISSED = 4,    /* inside, but the ray found no opposite face (thickness 0) */
-    CVR__VK_UNUSED = 5     /* splat: inside the silhouette, not a vertex of the splat (thickness 0,
-                            * own value) */
-};
 
 /* Load-time cell table shared by the methods (method_shared.c): per cell its first point
  * (corner 0) and flags. */
@@ -95,9 +36,130 @@ typedef struct cvr__view_points {
     float *wf;
     uint8_t *front;
 } cvr__view_points;
-/* 1 when allocated (wf only with with_float), 0 when out of memory (then all NULL). */
-int cvr__view_points_alloc(cvr__view_points *p, size_t npts, int with_float);
-void cvr__view_points_free(cvr__view_points *p);
+/* What a draw gets: everything is read-only except the raster and the out-counter. */
+typedef struct cvr__draw_args {
+    const cvr_camera *cam;        /* the view of the last prepare_view */
+    const uint32_t *cells;        /* visibility order, back to front (blanked cells absent) */
+    size_t count;
+    const cvr_tf *tf;             /* evaluated at absolute scalars */
+    double intensity, opacity;    /* validated scales >= 0 */
+    double unit_distance;         /* resolved, > 0 */
+    double inv_u;                 /* 1 / unit_distance */
+    cvr_depthless_variant variant;
+    double splat_overlap;         /* validated, 0 <= F <= 10 */
+    cvr_blend_mode blend;         /* validated; EXACT only with a float buffer */
+    cvr_multipass_fit multipass_fit; /* validated */
+    const uint8_t *select;        /* per cell, nonzero = draw; NULL = all */
+    cvr_raster *raster;
+    uint64_t primitives;          /* out: primitives queued, added to by draw_cell */
+} cvr__draw_args;
+
+/* ---- the shape every method shares (method_shared.c and renderer.c, rules M1-M5) ----
+ * M1: a method instance is a struct that begins with cvr__method_base: the grid, the load-time
+ * cell table, the per-view projected points (which ones: the vtable's `points`), the per-view
+ * structure threads, and one zeroed block that holds the base's point arrays and the method's
+ * own per-cell and per-point arrays, laid out by the method's `layout` (cvr__layout_*). The
+ * renderer creates and destroys it; a method lists its arrays once, in layout. */
+enum { CVR__VP_NONE = 0, CVR__VP_DOUBLE = 1, CVR__VP_FLOAT = 2 };
+typedef struct cvr__method_base {
+    const cvr_grid *g;
+    cvr__cell_table ct;
+    cvr__view_points vp; /* CVR__VP_DOUBLE: wd and front; CVR__VP_FLOAT: also wf */
+    int threads;         /* per-view structure threads, 0 = online cores (cvr_renderer_set_threads) */
+    void *block;         /* the arrays of layout */
+} cvr__method_base;
+
+/* The layout of a block: a sizing pass (base NULL: every take returns NULL) then a placing pass
+ * over the same calls. Each array starts on a 64-byte boundary; counts are max(ncells, 1) or
+ * max(npts, 1) times mult, checked for overflow. */
+typedef struct cvr__layout {
+    unsigned char *base;
+    size_t used;
+    int overflow;
+    size_t ncells, npts;
+} cvr__layout;
+void *cvr__layout_cells(cvr__layout *l, size_t mult, size_t size);
+void *cvr__layout_points(cvr__layout *l, size_t mult, size_t size);
+
+/* M2-M4: a method. The renderer runs, for a new view: the base's point projection (points
+ * != NONE), then prepare_view (NULL: no per-view structures); for a draw: begin_draw, then for
+ * each ordered cell that is selected and ready(cell), draw_cell, counting the cells drawn (M4).
+ * query_vertex, cell_window and degenerate are optional windows for tests and reports (NULL:
+ * none): cell_window fills the method's cvr__*_cell struct for a cell in range (out zeroed, a
+ * view present: the renderer checks); degenerate the report of cvr_renderer_degenerate. */
+typedef struct cvr__method_vtable {
+    cvr_method_id id;
+    const char *name;
+    size_t size;                                 /* bytes of the instance (cvr__method_base first) */
+    int points;                                  /* CVR__VP_* */
+    void (*layout)(void *m, cvr__layout *l);     /* the method's arrays in the block (NULL: none) */
+    void (*destroy)(void *m);                    /* what the block does not hold (NULL: nothing) */
+    cvr_status (*prepare_view)(void *m, cvr_ctx *ctx, const cvr_camera *cam, const uint32_t *cells,
+                               size_t count);
+    cvr_status (*begin_draw)(void *m, cvr_ctx *ctx, cvr__draw_args *a);
+    int (*ready)(const void *m, uint32_t cell);
+    cvr_status (*draw_cell)(void *m, cvr_ctx *ctx, cvr__draw_args *a, uint32_t cell);
+    cvr_status (*query_vertex)(const void *m, cvr_ctx *ctx, size_t cell, int corner, double *thickness,
+                               double *value, int *kind);
+    cvr_status (*cell_window)(const void *m, size_t cell, void *out);
+    void (*degenerate)(const void *m, cvr_degenerate_report *out);
+} cvr__method_vtable;
+
+/* M1: an instance of vt for g (*out NULL on failure), and its end (accepts NULL). */
+cvr_status cvr__method_create(cvr_ctx *ctx, const cvr__method_vtable *vt, const cvr_grid *g, void **out);
+void cvr__method_destroy(const cvr__method_vtable *vt, void *m);
+
+/* begin_draw of the methods that blend SRC_ALPHA, ONE_MINUS_SRC_ALPHA (all but depthless). */
+cvr_status cvr__begin_draw_sa_msa(void *m, cvr_ctx *ctx, cvr__draw_args *a);
+
+/* M2: the per-view loop of the methods built cell by cell on the calling thread: cell(m, cam, c)
+ * for each ordered cell, except (perspective) those with a corner not in front (F10). */
+void cvr__prepare_cells(void *m, const cvr_camera *cam, const uint32_t *cells, size_t count,
+                        void (*cell)(void *m, const cvr_camera *cam, uint32_t c));
+
+/* M3: per-view structures in contiguous slices of the order, one thread each (incoherent,
+ * tetra): the number of slices for `count` cells — at most max_parts and the resolved thread
+ * count, each at least min_slice cells — slice p's range, and running work(arg, p, q0, q1) for
+ * every slice, slice 0 on the calling thread (a slice whose thread cannot start runs inline;
+ * the work is the same either way). status[p] gets each slice's result. */
+int cvr__slice_count(int threads, size_t count, size_t min_slice, int max_parts);
+void cvr__slice_range(size_t count, int parts, int p, size_t *q0, size_t *q1);
+void cvr__run_slices(int parts, size_t count, cvr_status (*work)(void *arg, int p, size_t q0, size_t q1),
+                     void *arg, cvr_status *status);
+
+/* M5: the vertex colour of the depth-aware methods (F11, S5, I6, T5): colour = TF rgb(value) ·
+ * intensity; alpha = (1 − exp(−τ(value)·d/u)) · opacity, clamped to [0, 1]. Position untouched. */
+static inline void cvr__shade(const cvr__draw_args *a, double value, double thickness, cvr_vertex *v)
+{
+    double rgba[4];
+    cvr_tf_eval(a->tf, value, rgba);
+    double al = (1.0 - exp(-rgba[3] * thickness * a->inv_u)) * a->opacity;
+    al = al < 0.0 ? 0.0 : (al > 1.0 ? 1.0 : al);
+    v->r = (float)(rgba[0] * a->intensity);
+    v->g = (float)(rgba[1] * a->intensity);
+    v->b = (float)(rgba[2] * a->intensity);
+    v->a = (float)al;
+}
+
+extern const cvr__method_vtable cvr__method_depthless;
+extern const cvr__method_vtable cvr__method_faces_depth;
+extern const cvr__method_vtable cvr__method_splat;
+extern const cvr__method_vtable cvr__method_incoherent;
+extern const cvr__method_vtable cvr__method_tetra;
+/* Threads (method_shared.c): 0 = online cores, clamped to 1..256. */
+int cvr__resolve_threads(int threads);
+
+/* Kinds reported by query_vertex (faces-depth; splat reports HULL, COALESCED, UNUSED, SKIPPED). */
+enum {
+    CVR__VK_SKIPPED = 0,   /* cell not prepared (not ordered, or behind the eye) */
+    CVR__VK_HULL = 1,      /* on the projected hull, alone: thickness 0, own value */
+    CVR__VK_COALESCED = 2, /* shares its projected position with another corner */
+    CVR__VK_INTERIOR = 3,  /* inside the projection: ray to the opposite side */
+    CVR__VK_MISSED = 4,    /* inside, but the ray found no opposite face (thickness 0) */
+    CVR__VK_UNUSED = 5     /* splat: inside the silhouette, not a vertex of the splat (thickness 0,
+                            * own value) */
+};
+
 /* 1 when all 8 corners of cell c are marked in front (front[] from cvr__project_points): the
  * perspective rule F10 shared by the methods — cells with a corner nearer than the near
  * distance, or behind the eye, are not prepared and never drawn. */

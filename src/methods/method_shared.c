@@ -8,6 +8,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <pthread.h>
 #include <unistd.h>
 
 const int cvr__face_corner[6][4] = {
@@ -138,4 +139,156 @@ int cvr__resolve_threads(int threads)
     if (threads > 0) return threads;
     long n = sysconf(_SC_NPROCESSORS_ONLN);
     return n < 1 ? 1 : (n > 256 ? 256 : (int)n);
+}
+
+/* ---- the method instance (M1) ---- */
+
+#define LAYOUT_ALIGN 64u
+
+static void *layout_take(cvr__layout *l, size_t n, size_t mult, size_t size)
+{
+    size_t count, bytes, at;
+    if (!cvr__mul_size(n ? n : 1, mult, &count) || !cvr__mul_size(count, size, &bytes) ||
+        !cvr__add_size(l->used, LAYOUT_ALIGN - 1, &at)) {
+        l->overflow = 1;
+        return NULL;
+    }
+    at &= ~(size_t)(LAYOUT_ALIGN - 1);
+    if (!cvr__add_size(at, bytes, &l->used)) {
+        l->overflow = 1;
+        return NULL;
+    }
+    return l->base ? l->base + at : NULL;
+}
+
+void *cvr__layout_cells(cvr__layout *l, size_t mult, size_t size) { return layout_take(l, l->ncells, mult, size); }
+void *cvr__layout_points(cvr__layout *l, size_t mult, size_t size) { return layout_take(l, l->npts, mult, size); }
+
+/* The base's point arrays, then the method's (the same calls in both passes). */
+static void layout_all(const cvr__method_vtable *vt, void *m, cvr__layout *l)
+{
+    cvr__method_base *b = m;
+    if (vt->points != CVR__VP_NONE) {
+        b->vp.wd = cvr__layout_points(l, 3, sizeof *b->vp.wd);
+        b->vp.front = cvr__layout_points(l, 1, 1);
+        if (vt->points == CVR__VP_FLOAT) b->vp.wf = cvr__layout_points(l, 3, sizeof *b->vp.wf);
+    }
+    if (vt->layout) vt->layout(m, l);
+}
+
+cvr_status cvr__method_create(cvr_ctx *ctx, const cvr__method_vtable *vt, const cvr_grid *g, void **out)
+{
+    *out = NULL;
+    cvr__method_base *b = calloc(1, vt->size);
+    if (!b) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", vt->name);
+    b->g = g;
+    cvr_status s = cvr__cell_table_build(ctx, g, &b->ct);
+    if (s != CVR_OK) {
+        cvr__method_destroy(vt, b);
+        return s;
+    }
+    cvr__layout l = {NULL, 0, 0, g->ncells, g->npts};
+    layout_all(vt, b, &l);
+    if (l.overflow) {
+        cvr__method_destroy(vt, b);
+        return cvr__error(ctx, CVR_ERR_DIMS, "%s: too many cells", vt->name);
+    }
+    /* aligned_alloc needs a multiple of the alignment */
+    size_t bytes = (l.used + LAYOUT_ALIGN - 1) & ~(size_t)(LAYOUT_ALIGN - 1);
+    b->block = bytes ? aligned_alloc(LAYOUT_ALIGN, bytes) : NULL;
+    if (bytes && !b->block) {
+        cvr__method_destroy(vt, b);
+        return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory for %zu cells", vt->name, g->ncells);
+    }
+    if (bytes) memset(b->block, 0, bytes);
+    cvr__layout place = {b->block, 0, 0, g->ncells, g->npts};
+    layout_all(vt, b, &place);
+    *out = b;
+    return CVR_OK;
+}
+
+void cvr__method_destroy(const cvr__method_vtable *vt, void *m)
+{
+    cvr__method_base *b = m;
+    if (!b) return;
+    if (vt->destroy) vt->destroy(m);
+    cvr__cell_table_free(&b->ct);
+    free(b->block);
+    free(b);
+}
+
+cvr_status cvr__begin_draw_sa_msa(void *m, cvr_ctx *ctx, cvr__draw_args *a)
+{
+    (void)m;
+    (void)ctx;
+    return cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
+}
+
+/* ---- per-view loops (M2, M3) ---- */
+
+void cvr__prepare_cells(void *m, const cvr_camera *cam, const uint32_t *cells, size_t count,
+                        void (*cell)(void *m, const cvr_camera *cam, uint32_t c))
+{
+    const cvr__method_base *b = m;
+    for (size_t q = 0; q < count; q++) {
+        uint32_t c = cells[q];
+        /* F10: perspective cells too near or behind the eye are skipped (cvr__cell_in_front). */
+        if (cam->perspective && !cvr__cell_in_front(&b->ct, b->vp.front, c)) continue;
+        cell(m, cam, c);
+    }
+}
+
+int cvr__slice_count(int threads, size_t count, size_t min_slice, int max_parts)
+{
+    int nt = cvr__resolve_threads(threads);
+    size_t maxp = count / min_slice;
+    if (maxp < 1) maxp = 1;
+    int np = nt < max_parts ? nt : max_parts;
+    if ((size_t)np > maxp) np = (int)maxp;
+    return np;
+}
+
+void cvr__slice_range(size_t count, int parts, int p, size_t *q0, size_t *q1)
+{
+    *q0 = count * (size_t)p / (size_t)parts;
+    *q1 = count * (size_t)(p + 1) / (size_t)parts;
+}
+
+#define MAX_SLICES 256
+typedef struct slice_job {
+    cvr_status (*work)(void *arg, int p, size_t q0, size_t q1);
+    void *arg;
+    int p;
+    size_t q0, q1;
+    cvr_status st;
+} slice_job;
+
+static void *slice_worker(void *v)
+{
+    slice_job *j = v;
+    j->st = j->work(j->arg, j->p, j->q0, j->q1);
+    return NULL;
+}
+
+void cvr__run_slices(int parts, size_t count, cvr_status (*work)(void *arg, int p, size_t q0, size_t q1),
+                     void *arg, cvr_status *status)
+{
+    slice_job job[MAX_SLICES];
+    pthread_t th[MAX_SLICES];
+    int started[MAX_SLICES] = {0};
+    if (parts > MAX_SLICES) parts = MAX_SLICES;
+    for (int p = 0; p < parts; p++) {
+        job[p].work = work;
+        job[p].arg = arg;
+        job[p].p = p;
+        cvr__slice_range(count, parts, p, &job[p].q0, &job[p].q1);
+        job[p].st = CVR_OK;
+    }
+    for (int p = 1; p < parts; p++) started[p] = pthread_create(&th[p], NULL, slice_worker, &job[p]) == 0;
+    slice_worker(&job[0]);
+    for (int p = 1; p < parts; p++) {
+        if (started[p]) pthread_join(th[p], NULL);
+        else slice_worker(&job[p]); /* no thread: the same slice inline, same result */
+    }
+    for (int p = 0; p < parts; p++) status[p] = job[p].st;
 }

@@ -15,9 +15,7 @@
 #define SP_COUNT 0x1fu
 
 typedef struct splat {
-    const cvr_grid *g;
-    cvr__cell_table ct;
-    cvr__view_points vp; /* window x, y, z per point, double and float; front flags */
+    cvr__method_base b;  /* M1; vp: window x, y, z per point, double and float; front flags */
     double *cw;      /* per cell, 3: the centroid's window position */
     float *cth;      /* per cell: centroid thickness (world units) */
     float *cva;      /* per cell: centroid value */
@@ -28,62 +26,33 @@ typedef struct splat {
     uint8_t *hco;    /* per cell, 8: 1 = coalesced hull vertex */
 } splat;
 
-static void sp_destroy(void *mv)
+/* M1: the per-cell arrays */
+static void sp_layout(void *mv, cvr__layout *l)
 {
     splat *m = mv;
-    if (!m) return;
-    cvr__cell_table_free(&m->ct);
-    cvr__view_points_free(&m->vp);
-    free(m->cw);
-    free(m->cth);
-    free(m->cva);
-    free(m->nh);
-    free(m->hc);
-    free(m->hth);
-    free(m->hva);
-    free(m->hco);
-    free(m);
-}
-
-static cvr_status sp_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
-{
-    splat *m = calloc(1, sizeof *m);
-    if (!m) return cvr__error(ctx, CVR_ERR_NOMEM, "splat: out of memory");
-    m->g = g;
-    cvr_status s = cvr__cell_table_build(ctx, g, &m->ct);
-    if (s != CVR_OK) { sp_destroy(m); return s; }
-    size_t nc = g->ncells ? g->ncells : 1, n8;
-    if (!cvr__mul_size(nc, 8, &n8)) { sp_destroy(m); return cvr__error(ctx, CVR_ERR_DIMS, "splat: too many cells"); }
-    const int pts_ok = cvr__view_points_alloc(&m->vp, g->npts, 1);
-    m->cw = malloc(nc * 3 * sizeof *m->cw);
-    m->cth = malloc(nc * sizeof *m->cth);
-    m->cva = malloc(nc * sizeof *m->cva);
-    m->nh = calloc(nc, 1);
-    m->hc = malloc(n8);
-    m->hth = malloc(n8 * sizeof *m->hth);
-    m->hva = malloc(n8 * sizeof *m->hva);
-    m->hco = malloc(n8);
-    if (!pts_ok || !m->cw || !m->cth || !m->cva || !m->nh || !m->hc || !m->hth || !m->hva ||
-        !m->hco) {
-        sp_destroy(m);
-        return cvr__error(ctx, CVR_ERR_NOMEM, "splat: out of memory for %zu cells", g->ncells);
-    }
-    *out = m;
-    return CVR_OK;
+    m->cw = cvr__layout_cells(l, 3, sizeof *m->cw);
+    m->cth = cvr__layout_cells(l, 1, sizeof *m->cth);
+    m->cva = cvr__layout_cells(l, 1, sizeof *m->cva);
+    m->nh = cvr__layout_cells(l, 1, 1);
+    m->hc = cvr__layout_cells(l, 8, 1);
+    m->hth = cvr__layout_cells(l, 8, sizeof *m->hth);
+    m->hva = cvr__layout_cells(l, 8, sizeof *m->hva);
+    m->hco = cvr__layout_cells(l, 8, 1);
 }
 
 /* Per-view structures of one cell (all 8 corners in front of the eye). */
-static void prepare_cell(splat *m, const cvr_camera *cam, size_t c)
+static void prepare_cell(void *mv, const cvr_camera *cam, uint32_t c)
 {
-    const cvr_grid *g = m->g;
-    const size_t *off = m->ct.corner_off;
-    size_t base = m->ct.base[c];
+    splat *m = mv;
+    const cvr_grid *g = m->b.g;
+    const size_t *off = m->b.ct.corner_off;
+    size_t base = m->b.ct.base[c];
     const double *P[8], *W[8];
     double S[8];
     for (int n = 0; n < 8; n++) {
         size_t p = base + off[n];
         P[n] = g->xyz + 3 * p;
-        W[n] = m->vp.wd + 3 * p;
+        W[n] = m->b.vp.wd + 3 * p;
         S[n] = g->scalar[p];
     }
 
@@ -162,118 +131,88 @@ static void prepare_cell(splat *m, const cvr_camera *cam, size_t c)
     m->nh[c] = (uint8_t)(SP_PREPARED | (unsigned)k);
 }
 
-static cvr_status sp_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, const uint32_t *cells, size_t count,
-                             int *built)
+static cvr_status sp_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, const uint32_t *cells, size_t count)
 {
     splat *m = mv;
-    const cvr_grid *g = m->g;
     (void)ctx;
-    cvr__project_points(cam, g->xyz, g->npts, m->vp.wd, m->vp.wf, m->vp.front);
-    memset(m->nh, 0, g->ncells);
-    for (size_t q = 0; q < count; q++) {
-        uint32_t c = cells[q];
-        /* S4: as F10, perspective cells too near or behind the eye are skipped. */
-        if (cam->perspective && !cvr__cell_in_front(&m->ct, m->vp.front, c)) continue;
-        prepare_cell(m, cam, c);
-    }
-    *built = 1;
+    memset(m->nh, 0, m->b.g->ncells);
+    /* S4: as F10, perspective cells too near or behind the eye are skipped. */
+    cvr__prepare_cells(m, cam, cells, count, prepare_cell);
     return CVR_OK;
 }
 
-static double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
-
-static cvr_vertex shade(const cvr__draw_args *a, double inv_u, double x, double y, double z, float th, float va)
+/* S5 (M5, as F11): the colour and alpha of a vertex of value va and thickness th at (x, y, z). */
+static cvr_vertex shade(const cvr__draw_args *a, double x, double y, double z, float th, float va)
 {
-    double rgba[4];
-    cvr_tf_eval(a->tf, (double)va, rgba);
-    /* S5: as F11, colour = TF rgb(value) · intensity; alpha = (1 − exp(−τ(value)·d/u)) ·
-     * opacity, clamped to [0, 1]. */
-    double al = clamp01((1.0 - exp(-rgba[3] * (double)th * inv_u)) * a->opacity);
     cvr_vertex v;
     v.x = (float)x;
     v.y = (float)y;
     v.z = (float)z;
-    v.r = (float)(rgba[0] * a->intensity);
-    v.g = (float)(rgba[1] * a->intensity);
-    v.b = (float)(rgba[2] * a->intensity);
-    v.a = (float)al;
+    cvr__shade(a, (double)va, (double)th, &v);
     return v;
 }
 
-static cvr_status sp_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
+/* S6: a prepared, selected cell counts as drawn; one whose hull has fewer than 3 vertices (zero
+ * projected area) emits no triangle. */
+static int sp_ready(const void *mv, uint32_t c) { return (((const splat *)mv)->nh[c] & SP_PREPARED) != 0; }
+
+static cvr_status sp_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32_t c)
 {
     splat *m = mv;
-    cvr_status s = cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
-    if (s != CVR_OK) return s;
-    const size_t *off = m->ct.corner_off;
-    const double inv_u = 1.0 / a->unit_distance;
+    const size_t *off = m->b.ct.corner_off;
     const double grow = 1.0 + a->splat_overlap;
-    uint64_t drawn = 0, prims = 0;
-    for (size_t q = 0; q < a->count; q++) {
-        uint32_t c = a->cells[q];
-        uint8_t st = m->nh[c];
-        if (!(st & SP_PREPARED) || (a->select && !a->select[c])) continue;
-        /* S6: a prepared, selected cell counts as drawn; one whose hull has fewer than 3
-         * vertices (zero projected area) emits no triangle. */
-        drawn++;
-        int k = st & SP_COUNT;
-        if (k < 3) continue;
-        const double *cw = m->cw + 3 * c;
-        const uint8_t *hc = m->hc + 8 * c;
-        const float *hth = m->hth + 8 * c, *hva = m->hva + 8 * c;
-        size_t base = m->ct.base[c];
-        cvr_vertex ctr = shade(a, inv_u, cw[0], cw[1], cw[2], m->cth[c], m->cva[c]);
-        cvr_vertex hv[8];
-        for (int i = 0; i < k; i++) {
-            size_t p = base + off[hc[i]];
-            if (a->splat_overlap == 0.0) {
-                /* S7: no overlap: the hull corners' own window positions (the floats every
-                 * method gives the raster). */
-                const float *w = m->vp.wf + 3 * p;
-                hv[i] = shade(a, inv_u, 0.0, 0.0, 0.0, hth[i], hva[i]);
-                hv[i].x = w[0];
-                hv[i].y = w[1];
-                hv[i].z = w[2];
-            } else {
-                /* S8: overlap F: x' = cx + (1 + F)(x − cx), likewise y, in double from the double
-                 * window positions; z (depth) is the corner's; thickness and value are kept. */
-                const double *w = m->vp.wd + 3 * p;
-                hv[i] = shade(a, inv_u, cw[0] + grow * (w[0] - cw[0]), cw[1] + grow * (w[1] - cw[1]), w[2], hth[i],
-                              hva[i]);
-            }
-        }
-        if (a->blend != CVR_BLEND_LINEAR) {
-            /* S10: multipass / exact: the same fan (one layer per cell) through method_blend.c,
-             * vertex 0 the centroid with its chord and value, 1..k the hull vertices. */
-            cvr_vertex bv[9];
-            double dv[9], dt[9];
-            uint8_t pn[8], idx[24];
-            bv[0] = ctr;
-            dv[0] = m->cva[c];
-            dt[0] = m->cth[c];
-            for (int i = 0; i < k; i++) {
-                bv[1 + i] = hv[i];
-                dv[1 + i] = hva[i];
-                dt[1 + i] = hth[i];
-                pn[i] = 3;
-                idx[3 * i] = 0;
-                idx[3 * i + 1] = (uint8_t)(1 + i);
-                idx[3 * i + 2] = (uint8_t)(1 + (i + 1) % k);
-            }
-            s = cvr__blend_cell(ctx, a, 1 + k, bv, dv, dt, k, pn, idx, &prims);
-            if (s != CVR_OK) return s;
-            continue;
-        }
-        /* S9: the fan: triangles (centroid, hull[i], hull[i+1 mod k]) in counter-clockwise hull
-         * order from the hull's smallest (x, y) vertex. */
-        for (int i = 0; i < k; i++) {
-            s = cvr_raster_triangle(a->raster, &ctr, &hv[i], &hv[(i + 1) % k]);
-            if (s != CVR_OK) return s;
-            prims++;
+    int k = m->nh[c] & SP_COUNT;
+    if (k < 3) return CVR_OK;
+    const double *cw = m->cw + 3 * c;
+    const uint8_t *hc = m->hc + 8 * c;
+    const float *hth = m->hth + 8 * c, *hva = m->hva + 8 * c;
+    size_t base = m->b.ct.base[c];
+    cvr_vertex ctr = shade(a, cw[0], cw[1], cw[2], m->cth[c], m->cva[c]);
+    cvr_vertex hv[8];
+    for (int i = 0; i < k; i++) {
+        size_t p = base + off[hc[i]];
+        if (a->splat_overlap == 0.0) {
+            /* S7: no overlap: the hull corners' own window positions (the floats every method
+             * gives the raster). */
+            const float *w = m->b.vp.wf + 3 * p;
+            hv[i] = shade(a, 0.0, 0.0, 0.0, hth[i], hva[i]);
+            hv[i].x = w[0];
+            hv[i].y = w[1];
+            hv[i].z = w[2];
+        } else {
+            /* S8: overlap F: x' = cx + (1 + F)(x − cx), likewise y, in double from the double
+             * window positions; z (depth) is the corner's; thickness and value are kept. */
+            const double *w = m->b.vp.wd + 3 * p;
+            hv[i] = shade(a, cw[0] + grow * (w[0] - cw[0]), cw[1] + grow * (w[1] - cw[1]), w[2], hth[i], hva[i]);
         }
     }
-    a->cells_drawn = drawn;
-    a->primitives = prims;
+    if (a->blend != CVR_BLEND_LINEAR) {
+        /* S10: multipass / exact: the same fan (one layer per cell) through method_blend.c,
+         * vertex 0 the centroid with its chord and value, 1..k the hull vertices. */
+        cvr_vertex bv[9];
+        double dv[9], dt[9];
+        uint8_t pn[8], idx[24];
+        bv[0] = ctr;
+        dv[0] = m->cva[c];
+        dt[0] = m->cth[c];
+        for (int i = 0; i < k; i++) {
+            bv[1 + i] = hv[i];
+            dv[1 + i] = hva[i];
+            dt[1 + i] = hth[i];
+            pn[i] = 3;
+            idx[3 * i] = 0;
+            idx[3 * i + 1] = (uint8_t)(1 + i);
+            idx[3 * i + 2] = (uint8_t)(1 + (i + 1) % k);
+        }
+        return cvr__blend_cell(ctx, a, 1 + k, bv, dv, dt, k, pn, idx, &a->primitives);
+    }
+    /* S9: the fan: triangles (centroid, hull[i], hull[i+1 mod k]) in counter-clockwise hull
+     * order from the hull's smallest (x, y) vertex. */
+    for (int i = 0; i < k; i++) {
+        cvr_status s = cvr_raster_triangle(a->raster, &ctr, &hv[i], &hv[(i + 1) % k]);
+        if (s != CVR_OK) return s;
+        a->primitives++;
+    }
     return CVR_OK;
 }
 
@@ -288,13 +227,13 @@ static cvr_status sp_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner
     int kd = CVR__VK_SKIPPED;
     uint8_t st = m->nh[cell];
     if (st & SP_PREPARED) {
-        size_t base = m->ct.base[cell];
+        size_t base = m->b.ct.base[cell];
         const double *W[8];
-        for (int n = 0; n < 8; n++) W[n] = m->vp.wd + 3 * (base + m->ct.corner_off[n]);
+        for (int n = 0; n < 8; n++) W[n] = m->b.vp.wd + 3 * (base + m->b.ct.corner_off[n]);
         int rep[8], size[8];
         cvr__corner_clusters(W, rep, size);
         kd = CVR__VK_UNUSED;
-        va = m->g->scalar[base + m->ct.corner_off[corner]];
+        va = m->b.g->scalar[base + m->b.ct.corner_off[corner]];
         for (int i = 0; i < (int)(st & SP_COUNT); i++)
             if (m->hc[8 * cell + (size_t)i] == rep[corner]) {
                 th = m->hth[8 * cell + (size_t)i];
@@ -320,10 +259,10 @@ static cvr_status sp_window(const void *mv, size_t cell, void *outv)
     for (int a = 0; a < 3; a++) out->cwin[a] = m->cw[3 * cell + (size_t)a];
     out->cthickness = m->cth[cell];
     out->cvalue = m->cva[cell];
-    size_t base = m->ct.base[cell];
+    size_t base = m->b.ct.base[cell];
     for (int i = 0; i < out->nhull; i++) {
         int n = m->hc[8 * cell + (size_t)i];
-        const double *w = m->vp.wd + 3 * (base + m->ct.corner_off[n]);
+        const double *w = m->b.vp.wd + 3 * (base + m->b.ct.corner_off[n]);
         out->corner[i] = n;
         for (int a = 0; a < 3; a++) out->win[i][a] = w[a];
         out->thickness[i] = m->hth[8 * cell + (size_t)i];
@@ -334,5 +273,6 @@ static cvr_status sp_window(const void *mv, size_t cell, void *outv)
 }
 
 const cvr__method_vtable cvr__method_splat = {
-    CVR_METHOD_SPLAT, "splat", sp_create, sp_destroy, sp_prepare, sp_draw, sp_query, NULL, sp_window, NULL,
+    CVR_METHOD_SPLAT, "splat", sizeof(splat), CVR__VP_FLOAT, sp_layout, NULL, sp_prepare,
+    cvr__begin_draw_sa_msa, sp_ready, sp_draw_cell, sp_query, sp_window, NULL,
 };

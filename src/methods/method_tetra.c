@@ -8,7 +8,6 @@
 #include "core/ctx_internal.h"
 #include "cvr/tet_projection.h"
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -28,57 +27,32 @@ typedef struct tt_cell {
 } tt_cell;
 
 typedef struct tetra {
-    const cvr_grid *g;
-    cvr__cell_table ct;
-    int threads;
-    cvr__view_points vp; /* per point: wd x_win, y_win, z' (I1); wf x_win, y_win, z_eye (raster) */
+    cvr__method_base b; /* M1; vp: per point wd x_win, y_win, z' (I1); wf x_win, y_win, z_eye (raster) */
+    const uint32_t *order; /* the visibility order, while prepare_view builds */
     tt_cell *cell;   /* per cell */
     cvr__screen sc;
     const cvr_camera *cam;
 } tetra;
 
-static void tt_destroy(void *mv)
+/* M1: the per-cell records */
+static void tt_layout(void *mv, cvr__layout *l)
 {
     tetra *m = mv;
-    if (!m) return;
-    cvr__cell_table_free(&m->ct);
-    cvr__view_points_free(&m->vp);
-    free(m->cell);
-    free(m);
+    m->cell = cvr__layout_cells(l, 1, sizeof *m->cell);
 }
-
-static cvr_status tt_create(cvr_ctx *ctx, const cvr_grid *g, void **out)
-{
-    tetra *m = calloc(1, sizeof *m);
-    if (!m) return cvr__error(ctx, CVR_ERR_NOMEM, "tetra: out of memory");
-    m->g = g;
-    cvr_status s = cvr__cell_table_build(ctx, g, &m->ct);
-    if (s != CVR_OK) { tt_destroy(m); return s; }
-    size_t nc = g->ncells ? g->ncells : 1, np = g->npts ? g->npts : 1;
-    const int pts_ok = cvr__view_points_alloc(&m->vp, np, 1);
-    m->cell = calloc(nc, sizeof *m->cell);
-    if (!pts_ok || !m->cell) {
-        tt_destroy(m);
-        return cvr__error(ctx, CVR_ERR_NOMEM, "tetra: out of memory for %zu cells", g->ncells);
-    }
-    *out = m;
-    return CVR_OK;
-}
-
-static void tt_set_threads(void *mv, int threads) { ((tetra *)mv)->threads = threads; }
 
 /* Per-view record of cell c (all 8 corners in front of the eye). */
 static void prepare_cell(tetra *m, size_t c)
 {
-    const cvr_grid *g = m->g;
-    const size_t *off = m->ct.corner_off;
-    size_t base = m->ct.base[c];
+    const cvr_grid *g = m->b.g;
+    const size_t *off = m->b.ct.corner_off;
+    size_t base = m->b.ct.base[c];
     const double *P[8], *W[8];
     double S[8];
     for (int n = 0; n < 8; n++) {
         size_t p = base + off[n];
         P[n] = g->xyz + 3 * p;
-        W[n] = m->vp.wd + 3 * p;
+        W[n] = m->b.vp.wd + 3 * p;
         S[n] = g->scalar[p];
     }
     size_t ci = (size_t)(g->ni - 1), cj = (size_t)(g->nj - 1);
@@ -153,132 +127,93 @@ static void prepare_cell(tetra *m, size_t c)
     rc->flags = TT_PREPARED;
 }
 
-typedef struct tt_job {
-    tetra *m;
-    const uint32_t *cells;
-    size_t q0, q1;
-} tt_job;
-
-static void *tt_worker(void *p)
-{
-    tt_job *j = p;
-    tetra *m = j->m;
-    for (size_t q = j->q0; q < j->q1; q++) {
-        uint32_t c = j->cells[q];
-        /* F10 (as faces-depth): perspective cells too near or behind the eye are skipped. */
-        m->cell[c].flags = 0;
-        if (cvr__cell_in_front(&m->ct, m->vp.front, c)) prepare_cell(m, c);
-    }
-    return NULL;
-}
-
-static cvr_status tt_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, const uint32_t *cells, size_t count,
-                             int *built)
+static cvr_status tt_slice(void *mv, int part, size_t q0, size_t q1)
 {
     tetra *m = mv;
-    const cvr_grid *g = m->g;
-    (void)ctx;
-    m->cam = cam;
-    cvr__screen_init(cam, &m->sc);
-    cvr__project_points(cam, g->xyz, g->npts, m->vp.wd, m->vp.wf, m->vp.front);
-    for (size_t p = 0; p < g->npts; p++) m->vp.wd[3 * p + 2] = cvr__screen_depth(&m->sc, m->vp.wd[3 * p + 2]);
-    for (size_t c = 0; c < g->ncells; c++) m->cell[c].flags = 0;
-    int nt = cvr__resolve_threads(m->threads);
-    size_t maxp = count / TT_MIN_SLICE;
-    if (maxp < 1) maxp = 1;
-    int np = nt < TT_MAX_PARTS ? nt : TT_MAX_PARTS;
-    if ((size_t)np > maxp) np = (int)maxp;
-    tt_job job[TT_MAX_PARTS];
-    pthread_t th[TT_MAX_PARTS];
-    int started[TT_MAX_PARTS] = {0};
-    for (int p = 0; p < np; p++) {
-        job[p].m = m;
-        job[p].cells = cells;
-        job[p].q0 = count * (size_t)p / (size_t)np;
-        job[p].q1 = count * (size_t)(p + 1) / (size_t)np;
+    (void)part;
+    for (size_t q = q0; q < q1; q++) {
+        uint32_t c = m->order[q];
+        /* F10 (as faces-depth): perspective cells too near or behind the eye are skipped. */
+        m->cell[c].flags = 0;
+        if (cvr__cell_in_front(&m->b.ct, m->b.vp.front, c)) prepare_cell(m, c);
     }
-    for (int p = 1; p < np; p++) started[p] = pthread_create(&th[p], NULL, tt_worker, &job[p]) == 0;
-    tt_worker(&job[0]);
-    for (int p = 1; p < np; p++) {
-        if (started[p]) pthread_join(th[p], NULL);
-        else tt_worker(&job[p]);
-    }
-    m->cam = NULL;
-    *built = 1;
     return CVR_OK;
 }
 
-static double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
-
-/* I6 of method_incoherent.c: colour TF rgb · intensity, alpha (1 − exp(−τ·d/u)) · opacity. */
-static void shade(const cvr__draw_args *a, double inv_u, float x, float y, float z, double d, double s, cvr_vertex *v)
+static cvr_status tt_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, const uint32_t *cells, size_t count)
 {
-    double rgba[4];
-    cvr_tf_eval(a->tf, s, rgba);
+    tetra *m = mv;
+    const cvr_grid *g = m->b.g;
+    (void)ctx;
+    m->cam = cam;
+    cvr__screen_init(cam, &m->sc);
+    for (size_t p = 0; p < g->npts; p++) m->b.vp.wd[3 * p + 2] = cvr__screen_depth(&m->sc, m->b.vp.wd[3 * p + 2]);
+    for (size_t c = 0; c < g->ncells; c++) m->cell[c].flags = 0;
+    int np = cvr__slice_count(m->b.threads, count, TT_MIN_SLICE, TT_MAX_PARTS);
+    cvr_status st[TT_MAX_PARTS];
+    m->order = cells;
+    cvr__run_slices(np, count, tt_slice, m, st);
+    m->order = NULL;
+    m->cam = NULL;
+    return CVR_OK;
+}
+
+/* M5 (I6 of method_incoherent.c): a vertex at (x, y, z) of thickness d and value s. */
+static void shade(const cvr__draw_args *a, float x, float y, float z, double d, double s, cvr_vertex *v)
+{
     v->x = x;
     v->y = y;
     v->z = z;
-    v->r = (float)(rgba[0] * a->intensity);
-    v->g = (float)(rgba[1] * a->intensity);
-    v->b = (float)(rgba[2] * a->intensity);
-    v->a = (float)clamp01((1.0 - exp(-rgba[3] * d * inv_u)) * a->opacity);
+    cvr__shade(a, s, d, v);
 }
 
-static cvr_status tt_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
+static int tt_ready(const void *mv, uint32_t c) { return (((const tetra *)mv)->cell[c].flags & TT_PREPARED) != 0; }
+
+static cvr_status tt_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32_t c)
 {
     tetra *m = mv;
-    cvr_status s = cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
-    if (s != CVR_OK) return s;
-    const size_t *off = m->ct.corner_off;
-    const double inv_u = 1.0 / a->unit_distance;
-    uint64_t drawn = 0, prims = 0;
-    for (size_t q = 0; q < a->count; q++) {
-        uint32_t c = a->cells[q];
-        const tt_cell *rc = &m->cell[c];
-        if (!(rc->flags & TT_PREPARED) || (a->select && !a->select[c])) continue;
-        drawn++;
-        cvr_vertex v[9];
-        size_t base = m->ct.base[c];
+    const size_t *off = m->b.ct.corner_off;
+    const tt_cell *rc = &m->cell[c];
+    cvr_status s;
+    cvr_vertex v[9];
+    size_t base = m->b.ct.base[c];
+    for (int n = 0; n < 8; n++) {
+        size_t p = base + off[n];
+        const float *w = m->b.vp.wf + 3 * p;
+        shade(a, w[0], w[1], w[2], 0.0, m->b.g->scalar[p], &v[n]);
+    }
+    if (a->blend != CVR_BLEND_LINEAR) {
+        /* T8: multipass / exact: each tetrahedron is the unit of the fit (it is the cell of the
+         * tetrahedral mesh; its 3 or 4 triangles tile its projection once): corners thickness 0
+         * with their scalar, the thick vertex its chord and value; method_blend.c. */
+        double dv[9], dt[9];
         for (int n = 0; n < 8; n++) {
-            size_t p = base + off[n];
-            const float *w = m->vp.wf + 3 * p;
-            shade(a, inv_u, w[0], w[1], w[2], 0.0, m->g->scalar[p], &v[n]);
-        }
-        if (a->blend != CVR_BLEND_LINEAR) {
-            /* T8: multipass / exact: each tetrahedron is the unit of the fit (it is the cell of the
-             * tetrahedral mesh; its 3 or 4 triangles tile its projection once): corners thickness 0
-             * with their scalar, the thick vertex its chord and value; method_blend.c. */
-            double dv[9], dt[9];
-            for (int n = 0; n < 8; n++) {
-                dv[n] = m->g->scalar[base + off[n]];
-                dt[n] = 0.0;
-            }
-            for (int o = 0; o < 5; o++) {
-                if (!rc->ntri[o]) continue;
-                const float *t = rc->tv[o];
-                shade(a, inv_u, t[0], t[1], t[2], (double)t[3], (double)t[4], &v[TT_THICK]);
-                dv[TT_THICK] = (double)t[4];
-                dt[TT_THICK] = (double)t[3];
-                uint8_t pn[4] = {3, 3, 3, 3};
-                s = cvr__blend_cell(ctx, a, 9, v, dv, dt, rc->ntri[o], pn, &rc->tri[o][0][0], &prims);
-                if (s != CVR_OK) return s;
-            }
-            continue;
+            dv[n] = m->b.g->scalar[base + off[n]];
+            dt[n] = 0.0;
         }
         for (int o = 0; o < 5; o++) {
             if (!rc->ntri[o]) continue;
             const float *t = rc->tv[o];
-            shade(a, inv_u, t[0], t[1], t[2], (double)t[3], (double)t[4], &v[TT_THICK]);
-            for (int k = 0; k < rc->ntri[o]; k++) {
-                const uint8_t *tr = rc->tri[o][k];
-                s = cvr_raster_triangle(a->raster, &v[tr[0]], &v[tr[1]], &v[tr[2]]);
-                if (s != CVR_OK) return s;
-                prims++;
-            }
+            shade(a, t[0], t[1], t[2], (double)t[3], (double)t[4], &v[TT_THICK]);
+            dv[TT_THICK] = (double)t[4];
+            dt[TT_THICK] = (double)t[3];
+            uint8_t pn[4] = {3, 3, 3, 3};
+            s = cvr__blend_cell(ctx, a, 9, v, dv, dt, rc->ntri[o], pn, &rc->tri[o][0][0], &a->primitives);
+            if (s != CVR_OK) return s;
+        }
+        return CVR_OK;
+    }
+    for (int o = 0; o < 5; o++) {
+        if (!rc->ntri[o]) continue;
+        const float *t = rc->tv[o];
+        shade(a, t[0], t[1], t[2], (double)t[3], (double)t[4], &v[TT_THICK]);
+        for (int k = 0; k < rc->ntri[o]; k++) {
+            const uint8_t *tr = rc->tri[o][k];
+            s = cvr_raster_triangle(a->raster, &v[tr[0]], &v[tr[1]], &v[tr[2]]);
+            if (s != CVR_OK) return s;
+            a->primitives++;
         }
     }
-    a->cells_drawn = drawn;
-    a->primitives = prims;
     return CVR_OK;
 }
 
@@ -295,8 +230,8 @@ static cvr_status tt_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner
     double th = 0.0, wv = 0.0;
     int kd = CVR__VK_SKIPPED;
     if (rc->flags & TT_PREPARED) {
-        size_t base = m->ct.base[cell];
-        const double *P = m->vp.wd + 3 * (base + m->ct.corner_off[corner]);
+        size_t base = m->b.ct.base[cell];
+        const double *P = m->b.vp.wd + 3 * (base + m->b.ct.corner_off[corner]);
         for (int o = 0; o < 5; o++) {
             for (int k = 0; k < rc->ntri[o]; k++) {
                 double x[3], y[3];
@@ -308,7 +243,7 @@ static cvr_status tt_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner
                         y[v] = rc->tv[o][1];
                         ti = v;
                     } else {
-                        const double *w = m->vp.wd + 3 * (base + m->ct.corner_off[id]);
+                        const double *w = m->b.vp.wd + 3 * (base + m->b.ct.corner_off[id]);
                         x[v] = w[0];
                         y[v] = w[1];
                     }
@@ -329,7 +264,7 @@ static cvr_status tt_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner
         kd = th > 0.0 ? CVR__VK_INTERIOR : CVR__VK_HULL;
     }
     if (thickness) *thickness = th;
-    if (value) *value = th > 0.0 ? wv / th : (rc->flags & TT_PREPARED ? m->g->scalar[m->ct.base[cell] + m->ct.corner_off[corner]] : 0.0);
+    if (value) *value = th > 0.0 ? wv / th : (rc->flags & TT_PREPARED ? m->b.g->scalar[m->b.ct.base[cell] + m->b.ct.corner_off[corner]] : 0.0);
     if (kind) *kind = kd;
     return CVR_OK;
 }
@@ -355,5 +290,6 @@ static cvr_status tt_window(const void *mv, size_t cell, void *outv)
 }
 
 const cvr__method_vtable cvr__method_tetra = {
-    CVR_METHOD_TETRA, "tetra", tt_create, tt_destroy, tt_prepare, tt_draw, tt_query, tt_set_threads, tt_window, NULL,
+    CVR_METHOD_TETRA, "tetra", sizeof(tetra), CVR__VP_FLOAT, tt_layout, NULL, tt_prepare,
+    cvr__begin_draw_sa_msa, tt_ready, tt_draw_cell, tt_query, tt_window, NULL,
 };

@@ -115,7 +115,7 @@ cvr_status cvr_renderer_create(cvr_ctx *ctx, const cvr_grid *g, cvr_method_id m,
     r->grid = g;
     r->vt = methods[m];
     double t0 = now_s();
-    cvr_status s = r->vt->create(ctx, g, &r->m);
+    cvr_status s = cvr__method_create(ctx, r->vt, g, &r->m);
     if (s == CVR_OK) s = cvr_order_create(ctx, g, &r->order);
     if (s != CVR_OK) {
         cvr_renderer_destroy(r);
@@ -129,7 +129,7 @@ cvr_status cvr_renderer_create(cvr_ctx *ctx, const cvr_grid *g, cvr_method_id m,
 void cvr_renderer_destroy(cvr_renderer *r)
 {
     if (!r) return;
-    if (r->m) r->vt->destroy(r->m);
+    cvr__method_destroy(r->vt, r->m);
     cvr_order_destroy(r->order);
     free(r);
 }
@@ -150,9 +150,12 @@ cvr_status cvr_renderer_set_view(cvr_renderer *r, const cvr_camera *cam, cvr_ord
     r->cells = cvr_order_cells(r->order, &r->count);
     r->cycles = cvr_order_cycles(r->order, NULL, 0);
     double t1 = now_s();
-    int built = 0;
-    if (r->vt->prepare_view) {
-        s = r->vt->prepare_view(r->m, r->ctx, &r->cam, r->cells, r->count, &built);
+    /* M2: the base projects the grid's points, then the method builds its per-view structures */
+    int built = r->vt->prepare_view != NULL;
+    if (built) {
+        cvr__method_base *b = r->m;
+        cvr__project_points(&r->cam, r->grid->xyz, r->grid->npts, b->vp.wd, b->vp.wf, b->vp.front);
+        s = r->vt->prepare_view(r->m, r->ctx, &r->cam, r->cells, r->count);
         if (s != CVR_OK) return s;
     }
     double t2 = now_s();
@@ -206,6 +209,7 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     a.intensity = opts->intensity;
     a.opacity = opts->opacity;
     a.unit_distance = opts->unit_distance > 0.0 ? opts->unit_distance : cvr_renderer_default_unit_distance(r->grid);
+    a.inv_u = 1.0 / a.unit_distance;
     a.variant = opts->variant;
     a.splat_overlap = opts->splat_overlap;
     a.blend = opts->blend;
@@ -213,12 +217,22 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     a.select = select;
     a.raster = raster;
     double t0 = now_s();
-    cvr_status s = r->vt->draw(r->m, r->ctx, &a);
+    /* M4: the loop over the ordered cells is the same for every method: a cell is drawn when it
+     * is selected and the method has it ready (prepared, in front, with something to draw); the
+     * method emits its primitives and counts them. */
+    uint64_t drawn = 0;
+    cvr_status s = r->vt->begin_draw ? r->vt->begin_draw(r->m, r->ctx, &a) : CVR_OK;
+    for (size_t q = 0; q < a.count && s == CVR_OK; q++) {
+        uint32_t c = a.cells[q];
+        if ((select && !select[c]) || !r->vt->ready(r->m, c)) continue;
+        drawn++;
+        s = r->vt->draw_cell(r->m, r->ctx, &a, c);
+    }
     if (s == CVR_OK && opts->blend == CVR_BLEND_EXACT) s = cvr_raster_exact_alpha(raster, 0, 1.0f);
     if (s == CVR_OK) s = cvr_raster_flush(raster);
     r->t.render_s = now_s() - t0;
-    r->c.cells_drawn = a.cells_drawn;
-    r->c.cells_skipped = a.count - a.cells_drawn; /* the ordered cells a method left out */
+    r->c.cells_drawn = drawn;
+    r->c.cells_skipped = a.count - drawn; /* the ordered cells a method left out */
     r->c.primitives = a.primitives;
     if (s != CVR_OK) return s;
     r->c.draws++;
@@ -251,7 +265,7 @@ cvr_status cvr_renderer_set_threads(cvr_renderer *r, int threads)
     if (!r) return CVR_ERR_ARG;
     if (threads < 0 || threads > 256)
         return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: thread count %d outside 0..256", threads);
-    if (r->vt->set_threads) r->vt->set_threads(r->m, threads);
+    ((cvr__method_base *)r->m)->threads = threads;
     return CVR_OK;
 }
 

@@ -123,24 +123,3 @@ void cvr__cluster_depth(const double *const P[8], const double S[8], const int r
     *thickness = best;
     *value = 0.5 * (S[ba] + S[bb]);
 }
-
-int cvr__view_points_alloc(cvr__view_points *p, size_t npts, int with_float)
-{
-    const size_t n = npts ? npts : 1;
-    p->wd = malloc(n * 3 * sizeof *p->wd);
-    p->wf = with_float ? malloc(n * 3 * sizeof *p->wf) : NULL;
-    p->front = malloc(n);
-    if (p->wd && p->front && (p->wf || !with_float)) return 1;
-    cvr__view_points_free(p);
-    return 0;
-}
-
-void cvr__view_points_free(cvr__view_points *p)
-{
-    free(p->wd);
-    free(p->wf);
-    free(p->front);
-    p->wd = NULL;
-    p->wf = NULL;
-    p->front = NULL;
-}
