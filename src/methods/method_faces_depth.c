@@ -46,17 +46,9 @@ static void hull2(const double *const w[8], const int *idx, int n, uint8_t on[8]
 static void prepare_cell(void *mv, const cvr_camera *cam, uint32_t c)
 {
     faces_depth *m = mv;
-    const cvr_grid *g = m->b.g;
-    const size_t *off = m->b.ct.corner_off;
-    size_t base = m->b.ct.base[c];
     const double *P[8], *W[8];
     double S[8];
-    for (int n = 0; n < 8; n++) {
-        size_t p = base + off[n];
-        P[n] = g->xyz + 3 * p;
-        W[n] = m->b.vp.wd + 3 * p;
-        S[n] = g->scalar[p];
-    }
+    cvr__cell_corners(&m->b, c, P, W, S);
     float *th = m->thick + 8 * c, *va = m->value + 8 * c;
     uint8_t *kd = m->kind + 8 * c;
 
@@ -138,11 +130,8 @@ static void prepare_cell(void *mv, const cvr_camera *cam, uint32_t c)
 
 static cvr_status fd_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, const uint32_t *cells, size_t count)
 {
-    faces_depth *m = mv;
     (void)ctx;
-    memset(m->facing, 0, m->b.g->ncells);
-    cvr__prepare_cells(m, cam, cells, count, prepare_cell);
-    return CVR_OK;
+    return cvr__prepare_cells(mv, cam, cells, count, ((faces_depth *)mv)->facing, prepare_cell);
 }
 
 static int fd_ready(const void *mv, uint32_t c) { return (((const faces_depth *)mv)->facing[c] & FD_PREPARED) != 0; }
@@ -196,16 +185,13 @@ static cvr_status fd_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
     return CVR_OK;
 }
 
-static cvr_status fd_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner, double *thickness,
-                           double *value, int *kind)
+static void fd_query(const void *mv, size_t cell, int corner, double *thickness, double *value, int *kind)
 {
     const faces_depth *m = mv;
-    (void)ctx;
-    int prepared = (m->facing[cell] & FD_PREPARED) != 0;
-    if (thickness) *thickness = prepared ? m->thick[8 * cell + (size_t)corner] : 0.0;
-    if (value) *value = prepared ? m->value[8 * cell + (size_t)corner] : 0.0;
-    if (kind) *kind = prepared ? m->kind[8 * cell + (size_t)corner] : CVR__VK_SKIPPED;
-    return CVR_OK;
+    if (!(m->facing[cell] & FD_PREPARED)) return;
+    *thickness = m->thick[8 * cell + (size_t)corner];
+    *value = m->value[8 * cell + (size_t)corner];
+    *kind = m->kind[8 * cell + (size_t)corner];
 }
 
 const cvr__method_vtable cvr__method_faces_depth = {

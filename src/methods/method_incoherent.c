@@ -296,27 +296,19 @@ static cvr_status inc_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint3
 
 /* query_vertex: corner n's arrangement vertex: its thickness and mean value; kind COALESCED
  * when another corner shares the vertex, else HULL (thickness 0) or INTERIOR. */
-static cvr_status inc_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner, double *thickness, double *value,
-                            int *kind)
+static void inc_query(const void *mv, size_t cell, int corner, double *thickness, double *value, int *kind)
 {
     const incoherent *m = mv;
-    (void)ctx;
-    double th = 0.0, va = 0.0;
-    int kd = CVR__VK_SKIPPED;
     const inc_rec *R = m->count && m->pos[cell] != INC_NONE ? &m->rec[m->pos[cell]] : NULL;
     if (R && (R->flag & INC_PREPARED) && R->np) {
         const uint8_t *cv = R->cv;
         const inc_vert *V = m->ar[R->part].v + R->v0 + cv[corner];
         int shared = 0;
         for (int n = 0; n < 8; n++) shared += n != corner && cv[n] == cv[corner];
-        th = V->d;
-        va = V->s;
-        kd = shared ? CVR__VK_COALESCED : th > 0.0 ? CVR__VK_INTERIOR : CVR__VK_HULL;
+        *thickness = V->d;
+        *value = V->s;
+        *kind = shared ? CVR__VK_COALESCED : V->d > 0.0 ? CVR__VK_INTERIOR : CVR__VK_HULL;
     }
-    if (thickness) *thickness = th;
-    if (value) *value = va;
-    if (kind) *kind = kd;
-    return CVR_OK;
 }
 
 /* ---- windows for tests and reports ---- */

@@ -85,7 +85,8 @@ void *cvr__layout_points(cvr__layout *l, size_t mult, size_t size);
  * != NONE), then prepare_view (NULL: no per-view structures); for a draw: begin_draw, then for
  * each ordered cell that is selected and ready(cell), draw_cell, counting the cells drawn (M4).
  * query_vertex, cell_window and degenerate are optional windows for tests and reports (NULL:
- * none): cell_window fills the method's cvr__*_cell struct for a cell in range (out zeroed, a
+ * none): query_vertex overwrites what it knows of corner `corner` of a cell in range (the
+ * renderer passes thickness 0, value 0, CVR__VK_SKIPPED); cell_window fills the method's cvr__*_cell struct for a cell in range (out zeroed, a
  * view present: the renderer checks); degenerate the report of cvr_renderer_degenerate. */
 typedef struct cvr__method_vtable {
     cvr_method_id id;
@@ -99,8 +100,7 @@ typedef struct cvr__method_vtable {
     cvr_status (*begin_draw)(void *m, cvr_ctx *ctx, cvr__draw_args *a);
     int (*ready)(const void *m, uint32_t cell);
     cvr_status (*draw_cell)(void *m, cvr_ctx *ctx, cvr__draw_args *a, uint32_t cell);
-    cvr_status (*query_vertex)(const void *m, cvr_ctx *ctx, size_t cell, int corner, double *thickness,
-                               double *value, int *kind);
+    void (*query_vertex)(const void *m, size_t cell, int corner, double *thickness, double *value, int *kind);
     cvr_status (*cell_window)(const void *m, size_t cell, void *out);
     void (*degenerate)(const void *m, cvr_degenerate_report *out);
 } cvr__method_vtable;
@@ -109,13 +109,37 @@ typedef struct cvr__method_vtable {
 cvr_status cvr__method_create(cvr_ctx *ctx, const cvr__method_vtable *vt, const cvr_grid *g, void **out);
 void cvr__method_destroy(const cvr__method_vtable *vt, void *m);
 
+/* M6: the 8 corners of cell c: world positions P, per-view window positions W (vp.wd) and
+ * scalars S. */
+static inline void cvr__cell_corners(const cvr__method_base *b, uint32_t c, const double *P[8], const double *W[8],
+                                     double S[8])
+{
+    size_t base = b->ct.base[c];
+    for (int n = 0; n < 8; n++) {
+        size_t p = base + b->ct.corner_off[n];
+        P[n] = b->g->xyz + 3 * p;
+        W[n] = b->vp.wd + 3 * p;
+        S[n] = b->g->scalar[p];
+    }
+}
+
+/* A triangle queued and counted (a->primitives). */
+static inline cvr_status cvr__emit_triangle(cvr__draw_args *a, const cvr_vertex *v0, const cvr_vertex *v1,
+                                            const cvr_vertex *v2)
+{
+    cvr_status s = cvr_raster_triangle(a->raster, v0, v1, v2);
+    if (s == CVR_OK) a->primitives++;
+    return s;
+}
+
 /* begin_draw of the methods that blend SRC_ALPHA, ONE_MINUS_SRC_ALPHA (all but depthless). */
 cvr_status cvr__begin_draw_sa_msa(void *m, cvr_ctx *ctx, cvr__draw_args *a);
 
-/* M2: the per-view loop of the methods built cell by cell on the calling thread: cell(m, cam, c)
- * for each ordered cell, except (perspective) those with a corner not in front (F10). */
-void cvr__prepare_cells(void *m, const cvr_camera *cam, const uint32_t *cells, size_t count,
-                        void (*cell)(void *m, const cvr_camera *cam, uint32_t c));
+/* M2: the per-view loop of the methods built cell by cell on the calling thread: the per-cell
+ * state bytes `state` (ncells) cleared, then cell(m, cam, c) for each ordered cell, except
+ * (perspective) those with a corner not in front (F10). Returns CVR_OK. */
+cvr_status cvr__prepare_cells(void *m, const cvr_camera *cam, const uint32_t *cells, size_t count, uint8_t *state,
+                              void (*cell)(void *m, const cvr_camera *cam, uint32_t c));
 
 /* M3: per-view structures in contiguous slices of the order, one thread each (incoherent,
  * tetra): the number of slices for `count` cells — at most max_parts and the resolved thread

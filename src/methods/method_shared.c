@@ -226,16 +226,18 @@ cvr_status cvr__begin_draw_sa_msa(void *m, cvr_ctx *ctx, cvr__draw_args *a)
 
 /* ---- per-view loops (M2, M3) ---- */
 
-void cvr__prepare_cells(void *m, const cvr_camera *cam, const uint32_t *cells, size_t count,
-                        void (*cell)(void *m, const cvr_camera *cam, uint32_t c))
+cvr_status cvr__prepare_cells(void *m, const cvr_camera *cam, const uint32_t *cells, size_t count, uint8_t *state,
+                              void (*cell)(void *m, const cvr_camera *cam, uint32_t c))
 {
     const cvr__method_base *b = m;
+    memset(state, 0, b->g->ncells);
     for (size_t q = 0; q < count; q++) {
         uint32_t c = cells[q];
         /* F10: perspective cells too near or behind the eye are skipped (cvr__cell_in_front). */
         if (cam->perspective && !cvr__cell_in_front(&b->ct, b->vp.front, c)) continue;
         cell(m, cam, c);
     }
+    return CVR_OK;
 }
 
 int cvr__slice_count(int threads, size_t count, size_t min_slice, int max_parts)

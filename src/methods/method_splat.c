@@ -44,17 +44,9 @@ static void sp_layout(void *mv, cvr__layout *l)
 static void prepare_cell(void *mv, const cvr_camera *cam, uint32_t c)
 {
     splat *m = mv;
-    const cvr_grid *g = m->b.g;
-    const size_t *off = m->b.ct.corner_off;
-    size_t base = m->b.ct.base[c];
     const double *P[8], *W[8];
     double S[8];
-    for (int n = 0; n < 8; n++) {
-        size_t p = base + off[n];
-        P[n] = g->xyz + 3 * p;
-        W[n] = m->b.vp.wd + 3 * p;
-        S[n] = g->scalar[p];
-    }
+    cvr__cell_corners(&m->b, c, P, W, S);
 
     /* S1: the hull — clusters (F5), the convex hull of the cluster representatives (F3),
      * counter-clockwise; a lone hull corner gets thickness 0 and its own scalar, a coalesced one
@@ -131,14 +123,11 @@ static void prepare_cell(void *mv, const cvr_camera *cam, uint32_t c)
     m->nh[c] = (uint8_t)(SP_PREPARED | (unsigned)k);
 }
 
+/* S4: as F10, perspective cells too near or behind the eye are skipped. */
 static cvr_status sp_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, const uint32_t *cells, size_t count)
 {
-    splat *m = mv;
     (void)ctx;
-    memset(m->nh, 0, m->b.g->ncells);
-    /* S4: as F10, perspective cells too near or behind the eye are skipped. */
-    cvr__prepare_cells(m, cam, cells, count, prepare_cell);
-    return CVR_OK;
+    return cvr__prepare_cells(mv, cam, cells, count, ((splat *)mv)->nh, prepare_cell);
 }
 
 /* S5 (M5, as F11): the colour and alpha of a vertex of value va and thickness th at (x, y, z). */
@@ -208,43 +197,31 @@ static cvr_status sp_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
     }
     /* S9: the fan: triangles (centroid, hull[i], hull[i+1 mod k]) in counter-clockwise hull
      * order from the hull's smallest (x, y) vertex. */
-    for (int i = 0; i < k; i++) {
-        cvr_status s = cvr_raster_triangle(a->raster, &ctr, &hv[i], &hv[(i + 1) % k]);
-        if (s != CVR_OK) return s;
-        a->primitives++;
-    }
-    return CVR_OK;
+    cvr_status s = CVR_OK;
+    for (int i = 0; i < k && s == CVR_OK; i++) s = cvr__emit_triangle(a, &ctr, &hv[i], &hv[(i + 1) % k]);
+    return s;
 }
 
 /* Per corner: a hull vertex's data for the corners of its cluster (HULL or COALESCED), else
  * UNUSED with thickness 0 and the corner's own scalar; the clusters are recomputed (F5). */
-static cvr_status sp_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner, double *thickness, double *value,
-                           int *kind)
+static void sp_query(const void *mv, size_t cell, int corner, double *thickness, double *value, int *kind)
 {
     const splat *m = mv;
-    (void)ctx;
-    double th = 0.0, va = 0.0;
-    int kd = CVR__VK_SKIPPED;
     uint8_t st = m->nh[cell];
-    if (st & SP_PREPARED) {
-        size_t base = m->b.ct.base[cell];
-        const double *W[8];
-        for (int n = 0; n < 8; n++) W[n] = m->b.vp.wd + 3 * (base + m->b.ct.corner_off[n]);
-        int rep[8], size[8];
-        cvr__corner_clusters(W, rep, size);
-        kd = CVR__VK_UNUSED;
-        va = m->b.g->scalar[base + m->b.ct.corner_off[corner]];
-        for (int i = 0; i < (int)(st & SP_COUNT); i++)
-            if (m->hc[8 * cell + (size_t)i] == rep[corner]) {
-                th = m->hth[8 * cell + (size_t)i];
-                va = m->hva[8 * cell + (size_t)i];
-                kd = m->hco[8 * cell + (size_t)i] ? CVR__VK_COALESCED : CVR__VK_HULL;
-            }
-    }
-    if (thickness) *thickness = th;
-    if (value) *value = va;
-    if (kind) *kind = kd;
-    return CVR_OK;
+    if (!(st & SP_PREPARED)) return;
+    const double *P[8], *W[8];
+    double S[8];
+    cvr__cell_corners(&m->b, (uint32_t)cell, P, W, S);
+    int rep[8], size[8];
+    cvr__corner_clusters(W, rep, size);
+    *kind = CVR__VK_UNUSED;
+    *value = S[corner];
+    for (int i = 0; i < (int)(st & SP_COUNT); i++)
+        if (m->hc[8 * cell + (size_t)i] == rep[corner]) {
+            *thickness = m->hth[8 * cell + (size_t)i];
+            *value = m->hva[8 * cell + (size_t)i];
+            *kind = m->hco[8 * cell + (size_t)i] ? CVR__VK_COALESCED : CVR__VK_HULL;
+        }
 }
 
 /* cell_window: the test window cvr__renderer_splat_cell (renderer.c checks the arguments). */

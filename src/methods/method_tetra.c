@@ -42,19 +42,12 @@ static void tt_layout(void *mv, cvr__layout *l)
 }
 
 /* Per-view record of cell c (all 8 corners in front of the eye). */
-static void prepare_cell(tetra *m, size_t c)
+static void prepare_cell(tetra *m, uint32_t c)
 {
     const cvr_grid *g = m->b.g;
-    const size_t *off = m->b.ct.corner_off;
-    size_t base = m->b.ct.base[c];
     const double *P[8], *W[8];
     double S[8];
-    for (int n = 0; n < 8; n++) {
-        size_t p = base + off[n];
-        P[n] = g->xyz + 3 * p;
-        W[n] = m->b.vp.wd + 3 * p;
-        S[n] = g->scalar[p];
-    }
+    cvr__cell_corners(&m->b, c, P, W, S);
     size_t ci = (size_t)(g->ni - 1), cj = (size_t)(g->nj - 1);
     size_t i = c % ci, j = (c / ci) % cj, k = c / (ci * cj);
     int T[5][4];
@@ -209,9 +202,7 @@ static cvr_status tt_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
         shade(a, t[0], t[1], t[2], (double)t[3], (double)t[4], &v[TT_THICK]);
         for (int k = 0; k < rc->ntri[o]; k++) {
             const uint8_t *tr = rc->tri[o][k];
-            s = cvr_raster_triangle(a->raster, &v[tr[0]], &v[tr[1]], &v[tr[2]]);
-            if (s != CVR_OK) return s;
-            a->primitives++;
+            if ((s = cvr__emit_triangle(a, &v[tr[0]], &v[tr[1]], &v[tr[2]])) != CVR_OK) return s;
         }
     }
     return CVR_OK;
@@ -221,14 +212,11 @@ static cvr_status tt_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
  * summed over the 5 tetrahedra (each's thickness there, interpolated on the triangle that holds
  * it), and the thickness-weighted mean of their thick vertices' values (the corners' own values
  * are left out: a test window, not used for drawing); kind INTERIOR (> 0) or HULL. */
-static cvr_status tt_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner, double *thickness, double *value,
-                           int *kind)
+static void tt_query(const void *mv, size_t cell, int corner, double *thickness, double *value, int *kind)
 {
     const tetra *m = mv;
-    (void)ctx;
     const tt_cell *rc = &m->cell[cell];
     double th = 0.0, wv = 0.0;
-    int kd = CVR__VK_SKIPPED;
     if (rc->flags & TT_PREPARED) {
         size_t base = m->b.ct.base[cell];
         const double *P = m->b.vp.wd + 3 * (base + m->b.ct.corner_off[corner]);
@@ -261,12 +249,10 @@ static cvr_status tt_query(const void *mv, cvr_ctx *ctx, size_t cell, int corner
                 break;
             }
         }
-        kd = th > 0.0 ? CVR__VK_INTERIOR : CVR__VK_HULL;
+        *kind = th > 0.0 ? CVR__VK_INTERIOR : CVR__VK_HULL;
+        *thickness = th;
+        *value = th > 0.0 ? wv / th : m->b.g->scalar[base + m->b.ct.corner_off[corner]];
     }
-    if (thickness) *thickness = th;
-    if (value) *value = th > 0.0 ? wv / th : (rc->flags & TT_PREPARED ? m->b.g->scalar[m->b.ct.base[cell] + m->b.ct.corner_off[corner]] : 0.0);
-    if (kind) *kind = kd;
-    return CVR_OK;
 }
 
 /* cell_window: the test window cvr__renderer_tetra_cell (renderer.c checks the arguments). */

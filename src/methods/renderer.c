@@ -317,5 +317,11 @@ cvr_status cvr__renderer_query_vertex(const cvr_renderer *r, size_t cell, int co
     if (!r->have_view) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: no view");
     if (cell >= r->grid->ncells || corner < 0 || corner > 7)
         return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: cell %zu corner %d out of range", cell, corner);
-    return r->vt->query_vertex(r->m, r->ctx, cell, corner, thickness, value, kind);
+    double th = 0.0, va = 0.0;
+    int kd = CVR__VK_SKIPPED;
+    r->vt->query_vertex(r->m, cell, corner, &th, &va, &kd);
+    if (thickness) *thickness = th;
+    if (value) *value = va;
+    if (kind) *kind = kd;
+    return CVR_OK;
 }
