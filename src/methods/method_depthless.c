@@ -9,14 +9,14 @@
 #include <string.h>
 
 typedef struct depthless {
-    cvr__method_base b; /* M1; no per-view points: they are projected while drawing */
+    cvr__method_base b; /* MS1; no per-view points: they are projected while drawing */
     int additive;     /* this draw's variant */
     cvr_vertex *pv;   /* per point: window position and colour (rebuilt each draw) */
     uint8_t *front;   /* per point: in front of the near distance */
     uint8_t *drawn;   /* per cell: drawn by this draw */
 } depthless;
 
-/* M1: the per-point and per-cell arrays */
+/* MS1: the per-point and per-cell arrays */
 static void dl_layout(void *mv, cvr__layout *l)
 {
     depthless *m = mv;

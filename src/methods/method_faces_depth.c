@@ -15,7 +15,7 @@
  * live in silhouette.c, shared with silhouette splatting. */
 
 typedef struct faces_depth {
-    cvr__method_base b;  /* M1; vp: window x, y, z per point, double and float; front flags */
+    cvr__method_base b;  /* MS1; vp: window x, y, z per point, double and float; front flags */
     float *thick;    /* per cell, 8: thickness (world units) */
     float *value;    /* per cell, 8: averaged scalar */
     uint8_t *kind;   /* per cell, 8: CVR__VK_* */
@@ -24,7 +24,7 @@ typedef struct faces_depth {
 
 #define FD_PREPARED 0x80u
 
-/* M1: the per-cell arrays */
+/* MS1: the per-cell arrays */
 static void fd_layout(void *mv, cvr__layout *l)
 {
     faces_depth *m = mv;
@@ -170,7 +170,7 @@ static cvr_status fd_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
         }
         return cvr__blend_cell(ctx, a, 8, v, dv, dt, np, pn, idx, &a->primitives);
     }
-    /* F11 (M5): colour TF rgb(avg) · intensity, alpha (1 − exp(−τ(avg)·d/u)) · opacity. */
+    /* F11 (MS5): colour TF rgb(avg) · intensity, alpha (1 − exp(−τ(avg)·d/u)) · opacity. */
     for (int n = 0; n < 8; n++) cvr__shade(a, (double)va[n], (double)th[n], &v[n]);
     /* F12: back-facing faces first, then front-facing, each in face-number order. */
     for (int pass = 0; pass < 2; pass++)

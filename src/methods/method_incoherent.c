@@ -53,7 +53,7 @@ typedef struct inc_arena {
 } inc_arena;
 
 typedef struct incoherent {
-    cvr__method_base b; /* M1; vp: per point x_win, y_win, z' (I1), front flags; no float copy */
+    cvr__method_base b; /* MS1; vp: per point x_win, y_win, z' (I1), front flags; no float copy */
     const uint32_t *order; /* the visibility order, while prepare_view builds */
     inc_rec *rec;     /* per position in the visibility order (slices write disjoint runs) */
     uint32_t *pos;    /* per cell: its position in the order, INC_NONE when not ordered */
@@ -63,7 +63,7 @@ typedef struct incoherent {
     cvr_degenerate_report rep;
 } incoherent;
 
-/* M1: the per-cell arrays; the slices' arenas grow by themselves and are freed here */
+/* MS1: the per-cell arrays; the slices' arenas grow by themselves and are freed here */
 static void inc_layout(void *mv, cvr__layout *l)
 {
     incoherent *m = mv;
@@ -281,7 +281,7 @@ static cvr_status inc_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint3
         }
         return cvr__blend_cell(ctx, a, nv, cv, dv, dt, np, A->pn + R->p0, A->pi + R->i0, &a->primitives);
     }
-    /* I6 (M5, F11 of faces-depth): colour TF rgb(avg) · intensity, alpha (1 − exp(−τ(avg)·d/u)) ·
+    /* I6 (MS5, F11 of faces-depth): colour TF rgb(avg) · intensity, alpha (1 − exp(−τ(avg)·d/u)) ·
      * opacity. */
     for (int v = 0; v < nv; v++) cvr__shade(a, (double)V[v].s, (double)V[v].d, &cv[v]);
     const uint8_t *pn = A->pn + R->p0, *pi = A->pi + R->i0;

@@ -1,7 +1,9 @@
 /* method_internal.h — the one interface every projection method implements (paper section 2),
- * and helpers shared by the methods (load-time cell table, per-view point projection).
- * The renderer (renderer.c) owns the method instance, the visibility order and the timings;
- * a method only builds its structures and turns ordered cells into raster primitives. */
+ * and what the methods share (method_shared.c: the instance's base and arrays, the cell table,
+ * point projection, per-view loops, shading; silhouette.c: the silhouette geometry of faces-depth
+ * and splat; method_blend.c: the non-linear blend modes). The renderer (renderer.c) owns the
+ * instance, the visibility order, the loop over ordered cells, the counters and the timings; a
+ * method holds only what makes it different: its per-view geometry and what it emits per cell. */
 #ifndef CVR_METHOD_INTERNAL_H
 #define CVR_METHOD_INTERNAL_H
 
@@ -54,8 +56,8 @@ typedef struct cvr__draw_args {
     uint64_t primitives;          /* out: primitives queued, added to by draw_cell */
 } cvr__draw_args;
 
-/* ---- the shape every method shares (method_shared.c and renderer.c, rules M1-M5) ----
- * M1: a method instance is a struct that begins with cvr__method_base: the grid, the load-time
+/* ---- the shape every method shares (method_shared.c and renderer.c, rules MS1-MS6) ----
+ * MS1: a method instance is a struct that begins with cvr__method_base: the grid, the load-time
  * cell table, the per-view projected points (which ones: the vtable's `points`), the per-view
  * structure threads, and one zeroed block that holds the base's point arrays and the method's
  * own per-cell and per-point arrays, laid out by the method's `layout` (cvr__layout_*). The
@@ -81,9 +83,9 @@ typedef struct cvr__layout {
 void *cvr__layout_cells(cvr__layout *l, size_t mult, size_t size);
 void *cvr__layout_points(cvr__layout *l, size_t mult, size_t size);
 
-/* M2-M4: a method. The renderer runs, for a new view: the base's point projection (points
+/* MS2-MS4: a method. The renderer runs, for a new view: the base's point projection (points
  * != NONE), then prepare_view (NULL: no per-view structures); for a draw: begin_draw, then for
- * each ordered cell that is selected and ready(cell), draw_cell, counting the cells drawn (M4).
+ * each ordered cell that is selected and ready(cell), draw_cell, counting the cells drawn (MS4).
  * query_vertex, cell_window and degenerate are optional windows for tests and reports (NULL:
  * none): query_vertex overwrites what it knows of corner `corner` of a cell in range (the
  * renderer passes thickness 0, value 0, CVR__VK_SKIPPED); cell_window fills the method's cvr__*_cell struct for a cell in range (out zeroed, a
@@ -105,11 +107,11 @@ typedef struct cvr__method_vtable {
     void (*degenerate)(const void *m, cvr_degenerate_report *out);
 } cvr__method_vtable;
 
-/* M1: an instance of vt for g (*out NULL on failure), and its end (accepts NULL). */
+/* MS1: an instance of vt for g (*out NULL on failure), and its end (accepts NULL). */
 cvr_status cvr__method_create(cvr_ctx *ctx, const cvr__method_vtable *vt, const cvr_grid *g, void **out);
 void cvr__method_destroy(const cvr__method_vtable *vt, void *m);
 
-/* M6: the 8 corners of cell c: world positions P, per-view window positions W (vp.wd) and
+/* MS6: the 8 corners of cell c: world positions P, per-view window positions W (vp.wd) and
  * scalars S. */
 static inline void cvr__cell_corners(const cvr__method_base *b, uint32_t c, const double *P[8], const double *W[8],
                                      double S[8])
@@ -135,13 +137,13 @@ static inline cvr_status cvr__emit_triangle(cvr__draw_args *a, const cvr_vertex 
 /* begin_draw of the methods that blend SRC_ALPHA, ONE_MINUS_SRC_ALPHA (all but depthless). */
 cvr_status cvr__begin_draw_sa_msa(void *m, cvr_ctx *ctx, cvr__draw_args *a);
 
-/* M2: the per-view loop of the methods built cell by cell on the calling thread: the per-cell
+/* MS2: the per-view loop of the methods built cell by cell on the calling thread: the per-cell
  * state bytes `state` (ncells) cleared, then cell(m, cam, c) for each ordered cell, except
  * (perspective) those with a corner not in front (F10). Returns CVR_OK. */
 cvr_status cvr__prepare_cells(void *m, const cvr_camera *cam, const uint32_t *cells, size_t count, uint8_t *state,
                               void (*cell)(void *m, const cvr_camera *cam, uint32_t c));
 
-/* M3: per-view structures in contiguous slices of the order, one thread each (incoherent,
+/* MS3: per-view structures in contiguous slices of the order, one thread each (incoherent,
  * tetra): the number of slices for `count` cells — at most max_parts and the resolved thread
  * count, each at least min_slice cells — slice p's range, and running work(arg, p, q0, q1) for
  * every slice, slice 0 on the calling thread (a slice whose thread cannot start runs inline;
@@ -151,7 +153,7 @@ void cvr__slice_range(size_t count, int parts, int p, size_t *q0, size_t *q1);
 void cvr__run_slices(int parts, size_t count, cvr_status (*work)(void *arg, int p, size_t q0, size_t q1),
                      void *arg, cvr_status *status);
 
-/* M5: the vertex colour of the depth-aware methods (F11, S5, I6, T5): colour = TF rgb(value) ·
+/* MS5: the vertex colour of the depth-aware methods (F11, S5, I6, T5): colour = TF rgb(value) ·
  * intensity; alpha = (1 − exp(−τ(value)·d/u)) · opacity, clamped to [0, 1]. Position untouched. */
 static inline void cvr__shade(const cvr__draw_args *a, double value, double thickness, cvr_vertex *v)
 {

@@ -1,8 +1,9 @@
 /* method_shared.c — what every projection method shares, below the methods and above the
  * raster: the load-time cell table and face corners, the per-view projection of the grid's points
  * with the perspective near plane (P1, F10), the screen space of the section 2.4 geometry (rules
- * I1-I3; incoherent and tetra), and the thread count of per-view structure building. The
- * renderer (renderer.c) drives the methods; nothing here calls a method or the renderer. */
+ * I1-I3; incoherent and tetra), the method instance and its one block of arrays (MS1), the
+ * per-view loops, serial and in threaded slices (MS2, MS3). The renderer (renderer.c) drives the
+ * methods; nothing here calls a method or the renderer (except the per-cell callback it is given). */
 #include "method_internal.h"
 #include "core/ctx_internal.h"
 #include <math.h>
@@ -141,7 +142,7 @@ int cvr__resolve_threads(int threads)
     return n < 1 ? 1 : (n > 256 ? 256 : (int)n);
 }
 
-/* ---- the method instance (M1) ---- */
+/* ---- the method instance (MS1) ---- */
 
 #define LAYOUT_ALIGN 64u
 
@@ -224,7 +225,7 @@ cvr_status cvr__begin_draw_sa_msa(void *m, cvr_ctx *ctx, cvr__draw_args *a)
     return cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
 }
 
-/* ---- per-view loops (M2, M3) ---- */
+/* ---- per-view loops (MS2, MS3) ---- */
 
 cvr_status cvr__prepare_cells(void *m, const cvr_camera *cam, const uint32_t *cells, size_t count, uint8_t *state,
                               void (*cell)(void *m, const cvr_camera *cam, uint32_t c))

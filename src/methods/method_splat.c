@@ -15,7 +15,7 @@
 #define SP_COUNT 0x1fu
 
 typedef struct splat {
-    cvr__method_base b;  /* M1; vp: window x, y, z per point, double and float; front flags */
+    cvr__method_base b;  /* MS1; vp: window x, y, z per point, double and float; front flags */
     double *cw;      /* per cell, 3: the centroid's window position */
     float *cth;      /* per cell: centroid thickness (world units) */
     float *cva;      /* per cell: centroid value */
@@ -26,7 +26,7 @@ typedef struct splat {
     uint8_t *hco;    /* per cell, 8: 1 = coalesced hull vertex */
 } splat;
 
-/* M1: the per-cell arrays */
+/* MS1: the per-cell arrays */
 static void sp_layout(void *mv, cvr__layout *l)
 {
     splat *m = mv;
@@ -130,7 +130,7 @@ static cvr_status sp_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, cons
     return cvr__prepare_cells(mv, cam, cells, count, ((splat *)mv)->nh, prepare_cell);
 }
 
-/* S5 (M5, as F11): the colour and alpha of a vertex of value va and thickness th at (x, y, z). */
+/* S5 (MS5, as F11): the colour and alpha of a vertex of value va and thickness th at (x, y, z). */
 static cvr_vertex shade(const cvr__draw_args *a, double x, double y, double z, float th, float va)
 {
     cvr_vertex v;

@@ -27,14 +27,14 @@ typedef struct tt_cell {
 } tt_cell;
 
 typedef struct tetra {
-    cvr__method_base b; /* M1; vp: per point wd x_win, y_win, z' (I1); wf x_win, y_win, z_eye (raster) */
+    cvr__method_base b; /* MS1; vp: per point wd x_win, y_win, z' (I1); wf x_win, y_win, z_eye (raster) */
     const uint32_t *order; /* the visibility order, while prepare_view builds */
     tt_cell *cell;   /* per cell */
     cvr__screen sc;
     const cvr_camera *cam;
 } tetra;
 
-/* M1: the per-cell records */
+/* MS1: the per-cell records */
 static void tt_layout(void *mv, cvr__layout *l)
 {
     tetra *m = mv;
@@ -151,7 +151,7 @@ static cvr_status tt_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, cons
     return CVR_OK;
 }
 
-/* M5 (I6 of method_incoherent.c): a vertex at (x, y, z) of thickness d and value s. */
+/* MS5 (I6 of method_incoherent.c): a vertex at (x, y, z) of thickness d and value s. */
 static void shade(const cvr__draw_args *a, float x, float y, float z, double d, double s, cvr_vertex *v)
 {
     v->x = x;

@@ -150,7 +150,7 @@ cvr_status cvr_renderer_set_view(cvr_renderer *r, const cvr_camera *cam, cvr_ord
     r->cells = cvr_order_cells(r->order, &r->count);
     r->cycles = cvr_order_cycles(r->order, NULL, 0);
     double t1 = now_s();
-    /* M2: the base projects the grid's points, then the method builds its per-view structures */
+    /* MS2: the base projects the grid's points, then the method builds its per-view structures */
     int built = r->vt->prepare_view != NULL;
     if (built) {
         cvr__method_base *b = r->m;
@@ -217,7 +217,7 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     a.select = select;
     a.raster = raster;
     double t0 = now_s();
-    /* M4: the loop over the ordered cells is the same for every method: a cell is drawn when it
+    /* MS4: the loop over the ordered cells is the same for every method: a cell is drawn when it
      * is selected and the method has it ready (prepared, in front, with something to draw); the
      * method emits its primitives and counts them. */
     uint64_t drawn = 0;
