@@ -1,4 +1,4 @@
-/* test_band.c — banded transfer functions (paper §4, src/band_index.c): the 256 × 256 min/max
+/* test_band.c — banded transfer functions (paper §4, src/explore/band_index.c): the 256 × 256 min/max
  * index against a brute-force scan, the band selection keeps every cell the band can reach,
  * the single-band transfer function, and renders of the selection equal to renders of all cells
  * byte for byte (the cells left out contribute nothing), for several methods. */

@@ -1,4 +1,4 @@
-/* test_blend.c — the blend equation of the emulated VGX (src/blend.c, raster_internal.h):
+/* test_blend.c — the blend equation of the emulated VGX (src/raster/blend.c, raster_internal.h):
  * both 8-bit product rules exhaustively, all 10 x 10 factor pairs against the stated formula
  * on sampled inputs, the (SA, MSA) case exhaustively over source colour x source alpha x
  * destination, the SWAR fast paths bit-equal to the reference, the float equation. */

@@ -1,4 +1,4 @@
-/* test_raster.c — the emulated VGX pipeline (src/raster.c, raster_triangle.c, framebuffer.c):
+/* test_raster.c — the emulated VGX pipeline (src/raster/raster.c, raster_triangle.c, framebuffer.c):
  * framebuffer, fill rule and exact-once tiling, clipping and the guard band, degenerate
  * primitives, Gouraud values at vertices and against an exact oracle, dithering, points and
  * lines, the precision counters on constructed cases, thread-count invariance, the fast

@@ -1,4 +1,4 @@
-/* test_raster_script.c — the text primitive list (src/raster_script.c) and `cvr raster`:
+/* test_raster_script.c — the text primitive list (src/raster/raster_script.c) and `cvr raster`:
  * every command, the golden image of a small script (FNV-1a of the raw framebuffer bytes),
  * parse errors naming the line, file reading, and the CLI writing PNG and EXR.
  * Golden update: when a pipeline rule changes on purpose, run this test with

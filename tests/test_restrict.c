@@ -1,4 +1,4 @@
-/* test_restrict.c — restriction and inverse mapping (paper §5, src/restrict.c): the box
+/* test_restrict.c — restriction and inverse mapping (paper §5, src/explore/restrict.c): the box
  * selection against a brute-force test of the cell origins, blanked cells left out, the inverse
  * map of a cell, renders of a restriction drawing fewer cells, cell origins drawn as points. */
 #include <stdarg.h>

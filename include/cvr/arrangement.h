@@ -32,7 +32,7 @@
  * corner, at most 87 crossings: 8 + 87 = 95 vertices. The capacities below hold that worst case;
  * a convex cell never comes near it (its front and back surfaces each project without crossings).
  *
- * Degeneracies (numbered rules, src/hex_arrangement.c):
+ * Degeneracies (numbered rules, src/methods/hex_arrangement.c):
  *   D1 ties in y (and x) are broken as if the screen were rotated by an infinitesimal angle:
  *      events are ordered by (y, x) lexicographically, a horizontal edge counts as rising to +x;
  *   D2 projected corners within tol = 2^-36·L + 2^-42·M of each other (L: the largest x or y

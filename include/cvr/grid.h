@@ -78,7 +78,7 @@ void cvr_grid_bounds(const cvr_grid *g, double lo[3], double hi[3]);
 
 /* Signed volume of a cell (sum of a conforming tetrahedral split; positive for
  * right-handed cells), in world units cubed. The split is the six tetrahedra around the
- * corner 0-7 diagonal (rule V1 in src/grid.c): exact for planar-faced cells. */
+ * corner 0-7 diagonal (rule V1 in src/grid/grid.c): exact for planar-faced cells. */
 double cvr_grid_cell_volume(const cvr_grid *g, size_t cell);
 
 /* Degeneracy of a cell: counts of zero-length edges and zero-area faces (exactly
@@ -121,7 +121,7 @@ void cvr_grid_q_freestream(const cvr_grid *g, double fs[4]);
  * `gas_r`, then finalize. Numbers: 100 density, 110 pressure, 111 pressure coefficient,
  * 112 Mach number, 113 sound speed, 120 temperature, 130 enthalpy, 140 internal energy,
  * 144 kinetic energy, 153 velocity magnitude, 163 stagnation energy, 170 entropy
- * (formulas in src/q_functions.c). Errors: CVR_ERR_STATE without Q, CVR_ERR_ARG for an unknown number (the
+ * (formulas in src/grid/q_functions.c). Errors: CVR_ERR_STATE without Q, CVR_ERR_ARG for an unknown number (the
  * message lists the valid ones) or gamma <= 1 / gas_r <= 0, CVR_ERR_NONFINITE when the
  * result is not finite (e.g. zero density). */
 cvr_status cvr_grid_select_function(cvr_ctx *ctx, cvr_grid *g, int function, double gamma, double gas_r);

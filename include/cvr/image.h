@@ -2,7 +2,7 @@
  * and conversions between 8-bit and float pixels. Metrics, SSIM and heatmaps: cvr/metrics.h.
  * Images are stored top row first (as files are); 4 channels RGBA, interleaved, no row padding.
  *
- * Conversion rules (numbered as in src/image.c, src/png_io.c, src/exr_io.c):
+ * Conversion rules (numbered as in src/image/image_buffer.c, src/image/png_io.c, src/image/exr_io.c):
  *   I1  f32 -> u8:   u = floor(clamp(v, 0, 1) * 255 + 0.5), computed exactly in double
  *                    (round to nearest, ties up); NaN -> 0.
  *   I2  u8 -> f32:   v = (float)u / 255.0f (correctly rounded float division).

@@ -9,7 +9,7 @@
  *   ... change tf / intensity / opacity / selection: cvr_renderer_draw again (no rebuild) ...
  *   cvr_renderer_timings(r, &t);  cvr_renderer_destroy(r);
  *
- * Methods (each its own source file behind one internal interface, src/method_internal.h):
+ * Methods (each its own source file behind one internal interface, src/methods/method_internal.h):
  *   depthless   (2.1) each cell face once, Gouraud-shaded with the transfer function of the
  *                     vertex scalars; no per-view structures. Variants:
  *                     additive  emission only (the paper's "zero opacity"): blend ONE, ONE; the
@@ -113,7 +113,7 @@ typedef enum cvr_blend_mode {
     CVR_BLEND_EXACT = 2
 } cvr_blend_mode;
 
-/* Which quadratics multipass blending uses (section 3.2; derivations in src/multipass_fit.c and
+/* Which quadratics multipass blending uses (section 3.2; derivations in src/methods/multipass_fit.c and
  * README). Both are three passes of products of linear ramps through the 8-bit blender. */
 typedef enum cvr_multipass_fit {
     /* default: attenuation (1 − s·x)² with the end matched, s = 1 − exp(−k/2) (pointwise

@@ -1,6 +1,6 @@
 /* cvr/metrics.h — comparing two images of the same size (u8 or f32, mixed allowed):
  * RMSE, PSNR, max / mean absolute error, threshold counts per channel and overall, SSIM on
- * luminance, and an error heatmap. Rules (numbered as in src/metrics.c, src/heatmap.c):
+ * luminance, and an error heatmap. Rules (numbered as in src/image/metrics.c, src/image/heatmap.c):
  *   M1  Values compare in [0,1] units as doubles: f32 v is (double)v; u8 v is v/255.0 when both
  *       images are u8, and (double)((float)v / 255.0f) (rule I2) when the other image is f32, so
  *       a u8 image equals its float EXR exactly. Two u8 samples differ by |ua - ub| / 255.0, so

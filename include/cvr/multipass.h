@@ -2,7 +2,7 @@
  * closed-form least-squares quadratic for a cell's emission 1 − e^(−τd), the squared linear
  * ramp for the background's attenuation e^(−τd), and the per-vertex colour/alpha values that
  * make the 8-bit blender's products of two Gouraud ramps reproduce them. Derivation, error
- * bounds and rounding rules: the comment at the top of src/multipass_fit.c.
+ * bounds and rounding rules: the comment at the top of src/methods/multipass_fit.c.
  *
  * Notation. A cell projection's thickest vertex has thickness d_max; the cell's extinction
  * is τ per unit length (τ = transfer opacity / unit distance). k = τ·d_max, x = d/d_max ∈ [0,1],

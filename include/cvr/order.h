@@ -28,7 +28,7 @@ void cvr_order_destroy(cvr_order *o);
 
 /* Order the selected cells (select[c] != 0; NULL = all) for the camera. Blanked cells are
  * left out. Cycles do not fail the call: they are counted and a documented fallback keeps
- * going (rules O7, O8 in src/visibility_order.c); CVR_OK is returned. */
+ * going (rules O7, O8 in src/order/visibility_order.c); CVR_OK is returned. */
 cvr_status cvr_order_compute(cvr_order *o, const cvr_camera *cam, cvr_order_method method,
                              const uint8_t *select);
 

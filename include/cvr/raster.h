@@ -35,7 +35,7 @@ typedef enum cvr_blend_factor {
 typedef enum cvr_product_rule {
     CVR_PRODUCT_ROUND = 0, /* exact round-to-nearest of a*b/255 (default) */
     CVR_PRODUCT_TRUNC = 1  /* hardware-style truncation (c*(f+1)) >> 8, c colour, f factor: exact for
-                              factors zero and one (src/raster_internal.h R13) */
+                              factors zero and one (src/raster/raster_internal.h R13) */
 } cvr_product_rule;
 
 typedef struct cvr_vertex {

@@ -1,6 +1,6 @@
 /* cvr/raster_script.h — the plain-text primitive list of `cvr raster`: one command per line
  * (size, clear, blend, dither, product, tri, quad, poly, point, line), drawn through the
- * emulated VGX pipeline of cvr/raster.h. The grammar is at the top of src/raster_script.c
+ * emulated VGX pipeline of cvr/raster.h. The grammar is at the top of src/raster/raster_script.c
  * and in README. */
 #ifndef CVR_RASTER_SCRIPT_H
 #define CVR_RASTER_SCRIPT_H

@@ -2,7 +2,7 @@
  * compares against (section 2.4 / 4, Williams), and the five-tetrahedra split of a hexahedron.
  * Pure geometry in screen space (z larger nearer the viewer, as in cvr/arrangement.h).
  *
- * Classes of a projected tetrahedron (rule T1, src/tet_projection.c):
+ * Classes of a projected tetrahedron (rule T1, src/methods/tet_projection.c):
  *   1  one vertex projects inside (or on) the triangle of the other three: 3 triangles around
  *      the thick vertex, placed at that vertex;
  *   2  the projections of two opposite edges cross: 4 triangles around the crossing point;

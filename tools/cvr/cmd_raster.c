@@ -1,5 +1,5 @@
 /* cmd_raster.c — `cvr raster FILE -o OUT.png|OUT.exr`: draw a plain-text primitive list
- * (src/raster_script.c) through the emulated VGX pipeline and write the image. */
+ * (src/raster/raster_script.c) through the emulated VGX pipeline and write the image. */
 #define _GNU_SOURCE
 #include "cli.h"
 #include <getopt.h>
