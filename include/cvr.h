@@ -3,6 +3,7 @@
 #define CVR_H
 #include "cvr/version.h"
 #include "cvr/status.h"
+#include "cvr/limits.h"
 #include "cvr/grid.h"
 #include "cvr/plot3d.h"
 #include "cvr/synthetic.h"

@@ -26,6 +26,7 @@ typedef enum cvr_status {
     CVR_ERR_DEGENERATE,  /* geometry outside the assumptions a method needs */
     CVR_ERR_LIB,         /* an error reported by libpng or OpenEXR */
     CVR_ERR_STATE,       /* the handle is unusable after an earlier failure */
+    CVR_ERR_LIMIT,       /* a resource limit of the context exceeded (cvr/limits.h) */
     CVR_STATUS_COUNT
 } cvr_status;
 

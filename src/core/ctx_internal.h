@@ -2,13 +2,29 @@
 #ifndef CVR_CTX_INTERNAL_H
 #define CVR_CTX_INTERNAL_H
 #include "cvr/status.h"
+#include "cvr/limits.h"
 #include <stddef.h>
+#include <stdint.h>
 
 #define CVR__MSG_MAX 1024
 struct cvr_ctx {
     cvr_status last;
     char msg[CVR__MSG_MAX];
+    cvr_limits limits; /* never 0: cvr_ctx_create and cvr_ctx_set_limits fill the defaults */
 };
+
+/* The limits of cvr/limits.h by field. */
+typedef enum cvr__limit_id {
+    CVR__LIM_PIXELS,
+    CVR__LIM_POINTS,
+    CVR__LIM_FILE_BYTES,
+    CVR__LIM_PRIMITIVES,
+    CVR__LIM_VIEW_BYTES
+} cvr__limit_id;
+/* CVR_OK when `asked` is within ctx's limit `id` (a NULL ctx has the defaults); else
+ * CVR_ERR_LIMIT with the message "WHERE: limit max_NAME: ASKED asked, ALLOWED allowed
+ * (cvr_ctx_set_limits)". `where` names the file or call (e.g. "blunt.xyz" or "framebuffer"). */
+cvr_status cvr__limit(cvr_ctx *ctx, cvr__limit_id id, uint64_t asked, const char *where);
 
 /* Record `code` with a printf-style message in ctx (ctx may be NULL) and return code. */
 #if defined(__GNUC__)

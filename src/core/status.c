@@ -10,7 +10,7 @@ static const char *const status_names[CVR_STATUS_COUNT] = {
     "CVR_OK",          "CVR_ERR_ARG",      "CVR_ERR_NOMEM",    "CVR_ERR_IO",
     "CVR_ERR_TRUNCATED", "CVR_ERR_FORMAT", "CVR_ERR_DIMS",     "CVR_ERR_NONFINITE",
     "CVR_ERR_MISMATCH", "CVR_ERR_UNSUPPORTED", "CVR_ERR_PARSE", "CVR_ERR_CYCLE",
-    "CVR_ERR_DEGENERATE", "CVR_ERR_LIB",   "CVR_ERR_STATE",
+    "CVR_ERR_DEGENERATE", "CVR_ERR_LIB",   "CVR_ERR_STATE",    "CVR_ERR_LIMIT",
 };
 
 const char *cvr_status_str(cvr_status s)
@@ -23,7 +23,48 @@ cvr_status cvr_ctx_create(cvr_ctx **out)
 {
     if (!out) return CVR_ERR_ARG;
     *out = calloc(1, sizeof **out);
-    return *out ? CVR_OK : CVR_ERR_NOMEM;
+    if (!*out) return CVR_ERR_NOMEM;
+    cvr_limits d = CVR_LIMITS_INIT;
+    (*out)->limits = d;
+    return CVR_OK;
+}
+
+/* ---- limits (cvr/limits.h) ---- */
+
+static uint64_t or_default(uint64_t v, uint64_t d) { return v ? v : d; }
+
+cvr_status cvr_ctx_set_limits(cvr_ctx *ctx, const cvr_limits *limits)
+{
+    if (!ctx || !limits) return cvr__error(ctx, CVR_ERR_ARG, "limits: NULL context or limits");
+    ctx->limits.max_pixels = or_default(limits->max_pixels, CVR_LIMIT_DEFAULT_PIXELS);
+    ctx->limits.max_points = or_default(limits->max_points, CVR_LIMIT_DEFAULT_POINTS);
+    ctx->limits.max_file_bytes = or_default(limits->max_file_bytes, CVR_LIMIT_DEFAULT_FILE_BYTES);
+    ctx->limits.max_primitives = or_default(limits->max_primitives, CVR_LIMIT_DEFAULT_PRIMITIVES);
+    ctx->limits.max_view_bytes = or_default(limits->max_view_bytes, CVR_LIMIT_DEFAULT_VIEW_BYTES);
+    return CVR_OK;
+}
+
+void cvr_ctx_get_limits(const cvr_ctx *ctx, cvr_limits *out)
+{
+    if (!out) return;
+    if (ctx) {
+        *out = ctx->limits;
+    } else {
+        cvr_limits d = CVR_LIMITS_INIT;
+        *out = d;
+    }
+}
+
+cvr_status cvr__limit(cvr_ctx *ctx, cvr__limit_id id, uint64_t asked, const char *where)
+{
+    static const char *const names[] = {"max_pixels", "max_points", "max_file_bytes", "max_primitives",
+                                        "max_view_bytes"};
+    cvr_limits l;
+    cvr_ctx_get_limits(ctx, &l);
+    const uint64_t allowed[] = {l.max_pixels, l.max_points, l.max_file_bytes, l.max_primitives, l.max_view_bytes};
+    if (asked <= allowed[id]) return CVR_OK;
+    return cvr__error(ctx, CVR_ERR_LIMIT, "%s: limit %s: %llu asked, %llu allowed (cvr_ctx_set_limits)",
+                      where ? where : "cvr", names[id], (unsigned long long)asked, (unsigned long long)allowed[id]);
 }
 
 void cvr_ctx_destroy(cvr_ctx *ctx) { free(ctx); }
