@@ -198,6 +198,30 @@ static void test_script_file(void **state)
     cvr_ctx_destroy(ctx);
 }
 
+/* The float-only buffer takes the same paths as the float half of a u8+f32 buffer, with one
+ * thread and with two: the pipeline scene (every primitive kind and blend) gives the same floats.
+ * Under clang's UBSan this once caught pointer arithmetic on the NULL 8-bit buffer of a float-only
+ * framebuffer in the lean row walk (make sanitize with CC=clang, run by .ci/run). */
+static void test_float_only_framebuffer(void **state)
+{
+    (void)state;
+    cvr_ctx *ctx;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    cvr_fb *both = NULL;
+    assert_int_equal(cvr_raster_script_file(ctx, "data/scenes/pipeline.txt", CVR_FB_BOTH, 1, &both, NULL), CVR_OK);
+    int w, h;
+    cvr_fb_size(both, &w, &h);
+    for (int threads = 1; threads <= 2; threads++) {
+        cvr_fb *f = NULL;
+        assert_int_equal(cvr_raster_script_file(ctx, "data/scenes/pipeline.txt", CVR_FB_F32, threads, &f, NULL), CVR_OK);
+        assert_null(cvr_fb_u8(f));
+        assert_memory_equal(cvr_fb_f32(f), cvr_fb_f32(both), (size_t)w * (size_t)h * 4 * sizeof(float));
+        cvr_fb_destroy(f);
+    }
+    cvr_fb_destroy(both);
+    cvr_ctx_destroy(ctx);
+}
+
 static void test_cli(void **state)
 {
     (void)state;
@@ -258,7 +282,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_golden),      cmocka_unit_test(test_defaults_and_commands),
         cmocka_unit_test(test_parse_errors), cmocka_unit_test(test_script_file),
-        cmocka_unit_test(test_cli),
+        cmocka_unit_test(test_cli),         cmocka_unit_test(test_float_only_framebuffer),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

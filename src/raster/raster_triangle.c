@@ -916,7 +916,9 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
             }
 #if defined(__SSE2__) && defined(__x86_64__)
             __m128i rv01 = lean_row(S, dj, 0), rv23 = lean_row(S, dj, 1);
-            uint8_t *row = job->fb->u8 + (size_t)jb * pitch + 4 * (size_t)S->bx0;
+            /* only a lean walk has an 8-bit buffer to point into (a float-only framebuffer has
+             * u8 == NULL, and an offset from NULL is undefined even when unused) */
+            uint8_t *row = lean ? job->fb->u8 + (size_t)jb * pitch + 4 * (size_t)S->bx0 : NULL;
 #endif
 #define SLOT_STEP(s)                                                                                                   \
     do {                                                                                                               \
