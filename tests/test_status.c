@@ -15,6 +15,9 @@ static void test_names(void **state)
     assert_string_equal(cvr_status_str(CVR_OK), "CVR_OK");
     assert_string_equal(cvr_status_str(CVR_ERR_TRUNCATED), "CVR_ERR_TRUNCATED");
     assert_string_equal(cvr_status_str(CVR_ERR_STATE), "CVR_ERR_STATE");
+    assert_string_equal(cvr_status_str(CVR_ERR_LIMIT), "CVR_ERR_LIMIT");
+    assert_int_equal(CVR_ERR_LIMIT, CVR_ERR_STATE + 1);
+    assert_int_equal(CVR_STATUS_COUNT, CVR_ERR_LIMIT + 1);
     assert_string_equal(cvr_status_str((cvr_status)999), "CVR_ERR_UNKNOWN");
     for (int s = 0; s < CVR_STATUS_COUNT; s++) assert_non_null(strstr(cvr_status_str((cvr_status)s), "CVR_"));
 }

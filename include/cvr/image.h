@@ -84,7 +84,9 @@ cvr_status cvr_image_encode_exr(cvr_ctx *ctx, const cvr_image *img, int half, un
  * bytes. `out` is overwritten (not freed first); on failure it is zeroed.
  * Errors: CVR_ERR_IO (cannot open/read), CVR_ERR_FORMAT (neither PNG nor EXR magic, bad layout),
  * CVR_ERR_TRUNCATED (the data ends early), CVR_ERR_LIB (libpng/OpenEXR rejected the data, e.g.
- * a CRC or decompression error), CVR_ERR_UNSUPPORTED, CVR_ERR_DIMS, CVR_ERR_NOMEM. */
+ * a CRC or decompression error), CVR_ERR_UNSUPPORTED, CVR_ERR_DIMS, CVR_ERR_NOMEM, CVR_ERR_LIMIT
+ * (the file or buffer over max_file_bytes, the header's width x height over max_pixels, checked
+ * before decoding; cvr/limits.h). cvr_image_alloc checks max_pixels too. */
 cvr_status cvr_image_read(cvr_ctx *ctx, const char *path, cvr_image *out);
 /* The same from memory; `name` (may be NULL) is used in error messages. */
 cvr_status cvr_image_read_mem(cvr_ctx *ctx, const void *data, size_t size, const char *name, cvr_image *out);

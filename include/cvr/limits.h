@@ -23,7 +23,7 @@ typedef struct cvr_limits {
     uint64_t max_points;     /* grid points (PLOT3D headers, synthetic sizes, cvr_grid_create) */
     uint64_t max_file_bytes; /* bytes read from one file (PLOT3D, transfer functions, scenes, images) */
     uint64_t max_primitives; /* primitives drawn by one raster scene (cvr_raster_script_run) */
-    uint64_t max_view_bytes; /* memory of a renderer's per-cell and per-view structures */
+    uint64_t max_view_bytes; /* memory of a renderer's per-cell and per-view structures (and the oracle's) */
 } cvr_limits;
 
 #define CVR_LIMIT_DEFAULT_PIXELS ((uint64_t)1 << 26)      /* 8192 x 8192 */

@@ -165,14 +165,17 @@ typedef struct cvr_renderer cvr_renderer;
 
 /* Load-time structures for method m over g (g must outlive the renderer and keep its geometry
  * and scalar unchanged; call create again after changing them). CVR_ERR_ARG for NULL or an
- * unknown method, CVR_ERR_STATE for a grid not finalized, CVR_ERR_NOMEM. */
+ * unknown method, CVR_ERR_STATE for a grid not finalized, CVR_ERR_NOMEM, CVR_ERR_LIMIT when the
+ * instance is over the context's max_view_bytes (cvr/limits.h). */
 cvr_status cvr_renderer_create(cvr_ctx *ctx, const cvr_grid *g, cvr_method_id m, cvr_renderer **out);
 void cvr_renderer_destroy(cvr_renderer *r); /* accepts NULL */
 cvr_method_id cvr_renderer_method(const cvr_renderer *r);
 
 /* New view: the visibility sort (timed as sort_s) and the method's per-view structures (timed
  * as structures_s; none for depthless). The camera is copied. Errors leave the renderer without
- * a view (draw then fails with CVR_ERR_STATE until a set_view succeeds). */
+ * a view (draw then fails with CVR_ERR_STATE until a set_view succeeds). CVR_ERR_LIMIT when the
+ * per-view structures (incoherent: its polygon arenas) would pass max_view_bytes of the context
+ * given to cvr_renderer_create. */
 cvr_status cvr_renderer_set_view(cvr_renderer *r, const cvr_camera *cam, cvr_order_method order);
 
 /* Render the current view: queue the selected cells' primitives, back to front, into raster

@@ -62,7 +62,8 @@ typedef struct cvr_plot3d_layout {
  * Errors name the file, the byte offset and the problem: CVR_ERR_IO, CVR_ERR_TRUNCATED,
  * CVR_ERR_FORMAT (no layout fits, bad marker), CVR_ERR_DIMS (zero, negative, absurd dims, or
  * fewer than 2 points on an axis), CVR_ERR_NONFINITE, CVR_ERR_MISMATCH (Q dims != XYZ dims),
- * CVR_ERR_ARG (block out of range, bad option). */
+ * CVR_ERR_ARG (block out of range, bad option), CVR_ERR_LIMIT (a file over max_file_bytes, a
+ * grid of the header or all of them together over max_points; cvr/limits.h). */
 cvr_status cvr_plot3d_load(cvr_ctx *ctx, const char *xyz_path, const char *q_path, const cvr_plot3d_opts *opts,
                            cvr_grid **out);
 /* The same, also reporting the detected layouts (either pointer may be NULL). */

@@ -44,6 +44,8 @@ typedef struct cvr_vertex {
 } cvr_vertex;
 
 typedef struct cvr_fb cvr_fb;
+/* CVR_ERR_DIMS outside 1..16384 per side, CVR_ERR_LIMIT over the context's max_pixels
+ * (cvr/limits.h). */
 cvr_status cvr_fb_create(cvr_ctx *ctx, int width, int height, cvr_fb_mode mode, cvr_fb **out);
 void cvr_fb_destroy(cvr_fb *fb);
 void cvr_fb_size(const cvr_fb *fb, int *width, int *height);

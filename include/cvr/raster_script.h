@@ -21,7 +21,8 @@ extern "C" {
  * when it has no `size` line) in `mode` is created, cleared to 0 and drawn with `threads`
  * threads (0 = all cores); *out_fb receives it (free with cvr_fb_destroy) and *stats, when
  * not NULL, the totals of the whole script. On error *out_fb is NULL. Errors: CVR_ERR_PARSE
- * for malformed lines, CVR_ERR_ARG, CVR_ERR_NOMEM. */
+ * for malformed lines, CVR_ERR_ARG, CVR_ERR_NOMEM, CVR_ERR_LIMIT when the text, the "size" or
+ * the number of primitives is over the context's limits (cvr/limits.h). */
 cvr_status cvr_raster_script_run(cvr_ctx *ctx, const char *text, const char *source_name, cvr_fb_mode mode,
                                  int threads, cvr_fb **out_fb, cvr_raster_stats *stats);
 

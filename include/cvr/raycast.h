@@ -70,7 +70,8 @@ typedef struct cvr_raycast_stats {
 
 /* A ray caster bound to a finalized grid (which must outlive it): the boundary triangles and
  * split tables. Errors: CVR_ERR_ARG (NULL), CVR_ERR_NOMEM, CVR_ERR_UNSUPPORTED (a coordinate
- * beyond 1e100 in magnitude, outside the range of the exact predicates). */
+ * beyond 1e100 in magnitude, outside the range of the exact predicates), CVR_ERR_LIMIT (the
+ * boundary triangles over max_view_bytes, cvr/limits.h). */
 typedef struct cvr_raycaster cvr_raycaster;
 cvr_status cvr_raycaster_create(cvr_ctx *ctx, const cvr_grid *g, cvr_raycaster **out);
 void cvr_raycaster_destroy(cvr_raycaster *rc); /* accepts NULL */
@@ -82,7 +83,8 @@ size_t cvr_raycaster_num_boundary_tris(const cvr_raycaster *rc);
  * CVR_RAYCAST_OPTS_INIT; stats may be NULL. Errors: CVR_ERR_ARG (NULL, bad option: unit
  * distance not finite, supersample outside 1..16, threads outside 0..256, background,
  * min_transmittance, intensity or opacity out of range, camera size outside 1..16384),
- * CVR_ERR_NOMEM. (Threads that cannot be started leave their rows to the others.) */
+ * CVR_ERR_NOMEM, CVR_ERR_LIMIT (the image over max_pixels, the per-view arrays over
+ * max_view_bytes; cvr/limits.h). (Threads that cannot be started leave their rows to the others.) */
 cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_tf *tf, const cvr_camera *cam,
                                 const cvr_raycast_opts *opts, cvr_image *out, cvr_raycast_stats *stats);
 

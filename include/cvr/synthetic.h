@@ -61,7 +61,8 @@ extern "C" {
 
 /* Build the synthetic grid named by spec ("box", "ogrid:9x33x5", ...), finalized, with its
  * source set to the spec. Errors: CVR_ERR_ARG for an unknown name or malformed size (the
- * message lists the names), CVR_ERR_DIMS for sizes below a generator's minimum or too large. */
+ * message lists the names), CVR_ERR_DIMS for sizes below a generator's minimum or too large,
+ * CVR_ERR_LIMIT for more points than the context's max_points (cvr/limits.h). */
 cvr_status cvr_grid_synthetic(cvr_ctx *ctx, const char *spec, cvr_grid **out);
 
 /* Space-separated list of the generator names: "box warped ogrid graded degenerate degenerate-bad". */

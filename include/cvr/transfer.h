@@ -25,7 +25,8 @@ typedef struct cvr_tf_point {
 cvr_status cvr_tf_create_default(cvr_ctx *ctx, cvr_tf **out);
 /* From explicit points (copied; sorted by s; at least 1). */
 cvr_status cvr_tf_create(cvr_ctx *ctx, const cvr_tf_point *pts, size_t n, int normalized, cvr_tf **out);
-/* Parse text; `name` is used in messages ("tf.txt:7: expected 5 numbers"). */
+/* Parse text; `name` is used in messages ("tf.txt:7: expected 5 numbers"). The text, or the
+ * file of cvr_tf_load, over the context's max_file_bytes is CVR_ERR_LIMIT (cvr/limits.h). */
 cvr_status cvr_tf_parse(cvr_ctx *ctx, const char *text, const char *name, cvr_tf **out);
 cvr_status cvr_tf_load(cvr_ctx *ctx, const char *path, cvr_tf **out);
 void cvr_tf_destroy(cvr_tf *tf);

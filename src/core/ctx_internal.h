@@ -25,6 +25,12 @@ typedef enum cvr__limit_id {
  * CVR_ERR_LIMIT with the message "WHERE: limit max_NAME: ASKED asked, ALLOWED allowed
  * (cvr_ctx_set_limits)". `where` names the file or call (e.g. "blunt.xyz" or "framebuffer"). */
 cvr_status cvr__limit(cvr_ctx *ctx, cvr__limit_id id, uint64_t asked, const char *where);
+/* max_file_bytes for the open file descriptor fd of `path`, before it is read: the size of a
+ * regular file (fstat) against the limit. Other files (pipes, devices) pass here; their readers
+ * count the bytes as they come (cvr__limit with the count so far). */
+cvr_status cvr__limit_fd(cvr_ctx *ctx, int fd, const char *path);
+/* a * b saturated at UINT64_MAX, for the `asked` of a limit */
+uint64_t cvr__mul_sat(uint64_t a, uint64_t b);
 
 /* Record `code` with a printf-style message in ctx (ctx may be NULL) and return code. */
 #if defined(__GNUC__)

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 static const char *const status_names[CVR_STATUS_COUNT] = {
     "CVR_OK",          "CVR_ERR_ARG",      "CVR_ERR_NOMEM",    "CVR_ERR_IO",
@@ -65,6 +66,19 @@ cvr_status cvr__limit(cvr_ctx *ctx, cvr__limit_id id, uint64_t asked, const char
     if (asked <= allowed[id]) return CVR_OK;
     return cvr__error(ctx, CVR_ERR_LIMIT, "%s: limit %s: %llu asked, %llu allowed (cvr_ctx_set_limits)",
                       where ? where : "cvr", names[id], (unsigned long long)asked, (unsigned long long)allowed[id]);
+}
+
+cvr_status cvr__limit_fd(cvr_ctx *ctx, int fd, const char *path)
+{
+    struct stat sb;
+    if (fd < 0 || fstat(fd, &sb) != 0 || !S_ISREG(sb.st_mode) || sb.st_size < 0) return CVR_OK;
+    return cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)sb.st_size, path);
+}
+
+uint64_t cvr__mul_sat(uint64_t a, uint64_t b)
+{
+    if (a != 0 && b > UINT64_MAX / a) return UINT64_MAX;
+    return a * b;
 }
 
 void cvr_ctx_destroy(cvr_ctx *ctx) { free(ctx); }

@@ -21,6 +21,10 @@ cvr_status cvr_grid_create(cvr_ctx *ctx, int ni, int nj, int nk, cvr_grid **out)
     if (!cvr__mul_size((size_t)ni, (size_t)nj, &n) || !cvr__mul_size(n, (size_t)nk, &n) || n > CVR_GRID_MAX_POINTS)
         return cvr__error(ctx, CVR_ERR_DIMS, "grid dimensions %d x %d x %d: more than %zu points", ni, nj, nk,
                           (size_t)CVR_GRID_MAX_POINTS);
+    char where[64];
+    snprintf(where, sizeof where, "grid %d x %d x %d", ni, nj, nk);
+    cvr_status ls = cvr__limit(ctx, CVR__LIM_POINTS, (uint64_t)n, where);
+    if (ls != CVR_OK) return ls;
     n3 = n * 3; /* cannot overflow: n <= 2^28 */
     nc = (size_t)(ni - 1) * (size_t)(nj - 1) * (size_t)(nk - 1);
     cvr_grid *g = calloc(1, sizeof *g);

@@ -387,10 +387,32 @@ static cvr_status load_xyz_cand(cvr_ctx *ctx, const rbuf *b, const cand *c, int 
         hdr_free(&h);
         return cvr__error(ctx, CVR_ERR_FORMAT, "%s: header changed while reading", b->name);
     }
-    cvr_status st;
+    cvr_status st = CVR_OK;
     if (block < 0 || block >= h.ngrids) {
         st = cvr__error(ctx, CVR_ERR_ARG, "%s: block %d requested, the file has %d grid(s) (0-based)", b->name, block,
                         h.ngrids);
+        hdr_free(&h);
+        return st;
+    }
+    /* max_points: each grid of the header, then the file's total, before any allocation */
+    uint64_t total = 0;
+    for (int k = 0; k < h.ngrids && st == CVR_OK; k++) {
+        uint64_t n = (uint64_t)grid_points(h.dims[k]);
+        total += n; /* <= 65536 grids of <= 2^28 points: no overflow */
+        if (h.ngrids == 1) {
+            st = cvr__limit(ctx, CVR__LIM_POINTS, n, b->name);
+        } else {
+            char where[300];
+            snprintf(where, sizeof where, "%.256s grid %d", b->name, k + 1);
+            st = cvr__limit(ctx, CVR__LIM_POINTS, n, where);
+        }
+    }
+    if (st == CVR_OK && h.ngrids > 1) {
+        char where[300];
+        snprintf(where, sizeof where, "%.256s (all %d grids)", b->name, h.ngrids);
+        st = cvr__limit(ctx, CVR__LIM_POINTS, total, where);
+    }
+    if (st != CVR_OK) {
         hdr_free(&h);
         return st;
     }
@@ -538,6 +560,9 @@ cvr_status cvr_plot3d_load_mem(cvr_ctx *ctx, const char *xyz_name, const void *x
     cvr_status st = check_opts(ctx, o);
     if (st) return st;
     rbuf bx = {xyz, xyz_len, xyz_name ? xyz_name : "xyz"};
+    if ((st = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)xyz_len, bx.name)) != CVR_OK) return st;
+    if ((qbuf || q_name) && (st = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)q_len, q_name ? q_name : "q")) != CVR_OK)
+        return st;
     detect *d = malloc(sizeof *d);
     if (!d) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", bx.name);
     if ((st = run_detect(ctx, &bx, o, 0, d)) != CVR_OK) {
@@ -554,7 +579,7 @@ cvr_status cvr_plot3d_load_mem(cvr_ctx *ctx, const char *xyz_name, const void *x
         st = load_xyz_cand(ctx, &bx, &d->c[i], o->block, &g, &xl);
         if (st) {
             remember(&fe, ctx, st);
-            if (st == CVR_ERR_NOMEM || st == CVR_ERR_ARG) break;
+            if (st == CVR_ERR_NOMEM || st == CVR_ERR_ARG || st == CVR_ERR_LIMIT) break;
         } else {
             hdr h;
             parse_header(&bx, d->c[i].big, d->c[i].markers, d->c[i].multi, &h);
@@ -639,6 +664,11 @@ static cvr_status read_file(cvr_ctx *ctx, const char *path, unsigned char **data
     if ((unsigned long)sz > MAX_FILE_BYTES) {
         fclose(f);
         return cvr__error(ctx, CVR_ERR_DIMS, "%s: %ld bytes is larger than any grid this library reads", path, sz);
+    }
+    cvr_status ls = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)sz, path);
+    if (ls != CVR_OK) {
+        fclose(f);
+        return ls;
     }
     size_t n = (size_t)sz;
     unsigned char *p = malloc(n ? n : 1);

@@ -208,6 +208,9 @@ cvr_status cvr_grid_synthetic(cvr_ctx *ctx, const char *spec, cvr_grid **out)
     int d[3];
     cvr_status st = parse_spec(ctx, spec, &gi, d);
     if (st) return st;
+    /* max_points named by the spec; beyond CVR_GRID_MAX_POINTS cvr_grid_create says DIMS */
+    uint64_t pts = cvr__mul_sat(cvr__mul_sat((uint64_t)d[0], (uint64_t)d[1]), (uint64_t)d[2]);
+    if (pts <= CVR_GRID_MAX_POINTS && (st = cvr__limit(ctx, CVR__LIM_POINTS, pts, spec)) != CVR_OK) return st;
     cvr_grid *g;
     st = cvr_grid_create(ctx, d[0], d[1], d[2], &g);
     if (st) return st;

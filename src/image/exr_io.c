@@ -199,6 +199,8 @@ static cvr_status decode_part(cvr_ctx *ctx, exr_context_t f, exr_stream *st, con
     if (!cvr__image_dims_ok(w, h))
         return cvr__error(ctx, CVR_ERR_DIMS, "%s: EXR data window %lldx%lld is outside the limits (%d per side, %zu pixels)",
                           name, w, h, CVR_IMAGE_MAX_DIM, (size_t)CVR_IMAGE_MAX_PIXELS);
+    cvr_status ls = cvr__limit(ctx, CVR__LIM_PIXELS, (uint64_t)w * (uint64_t)h, name);
+    if (ls != CVR_OK) return ls;
     const exr_attr_chlist_t *chl = NULL;
     rv = exr_get_channels(f, 0, &chl);
     if (rv != EXR_ERR_SUCCESS || !chl) return exr_fail(ctx, name, st, rv, "reading the channel list");

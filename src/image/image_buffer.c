@@ -13,6 +13,8 @@ cvr_status cvr_image_alloc(cvr_ctx *ctx, cvr_image *img, int width, int height, 
 {
     if (!img || width <= 0 || height <= 0) return cvr__error(ctx, CVR_ERR_ARG, "image: bad size %dx%d", width, height);
     memset(img, 0, sizeof *img);
+    cvr_status s = cvr__limit(ctx, CVR__LIM_PIXELS, (uint64_t)width * (uint64_t)height, "image");
+    if (s != CVR_OK) return s;
     size_t n = (size_t)width * (size_t)height * 4;
     if (type == CVR_PIXEL_U8) img->u8 = calloc(n, 1); else img->f32 = calloc(n, sizeof(float));
     if (!img->u8 && !img->f32) return cvr__error(ctx, CVR_ERR_NOMEM, "image: out of memory");

@@ -136,6 +136,8 @@ static cvr_status decode_run(cvr_ctx *ctx, png_io *io, const char *name, cvr_ima
         return cvr__error(ctx, CVR_ERR_DIMS, "%s: PNG size %lux%lu is outside the limits (%d per side, %zu pixels)",
                           name, (unsigned long)j->w, (unsigned long)j->h, CVR_IMAGE_MAX_DIM, (size_t)CVR_IMAGE_MAX_PIXELS);
     if (r == -2) return cvr__error(ctx, CVR_ERR_UNSUPPORTED, "%s: PNG layout cannot be converted to RGBA", name);
+    cvr_status ls = cvr__limit(ctx, CVR__LIM_PIXELS, (uint64_t)j->w * (uint64_t)j->h, name);
+    if (ls != CVR_OK) return ls;
     size_t bpp = (size_t)(j->depth / 8) * 4, rowbytes = (size_t)j->w * bpp;
     j->pix = malloc(rowbytes * j->h);
     j->rows = malloc(sizeof *j->rows * j->h);

@@ -8,6 +8,7 @@
 #include "core/ctx_internal.h"
 #include "cvr/arrangement.h"
 #include <math.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -49,6 +50,7 @@ typedef struct inc_arena {
     cvr_hex_arrangement *arr; /* this slice's sweep workspace (33.5 KB) */
     uint64_t ndeg, nfan;
     size_t nlist;
+    uint64_t asked; /* CVR_ERR_LIMIT: the total bytes this slice's growth would have made */
     uint32_t list[CVR_DEGENERATE_LIST];
 } inc_arena;
 
@@ -61,6 +63,12 @@ typedef struct incoherent {
     size_t count;     /* cells in the last successful view's order (0: none) */
     cvr__screen sc;
     cvr_degenerate_report rep;
+    /* I11: max_view_bytes across the instance and every arena. The slices add their growth to
+     * `bytes` before they realloc; one that would pass `limit` takes it back and stops with
+     * CVR_ERR_LIMIT (inc_prepare writes the message: no worker writes the context). The total
+     * only grows, so whether a view fits depends on the slicing alone, never on timing. */
+    atomic_uint_least64_t bytes;
+    uint64_t limit;
 } incoherent;
 
 /* MS1: the per-cell arrays; the slices' arenas grow by themselves and are freed here */
@@ -82,15 +90,22 @@ static void inc_destroy(void *mv)
     }
 }
 
-/* Grow an array to hold at least `need` elements (doubling); 0 on failure. */
-static int grow(void **p, size_t *cap, size_t need, size_t elem)
+/* The capacity an array of `cap` elements grows to for `need` (doubling from 1024); 0 when
+ * it would overflow. */
+static size_t grown(size_t cap, size_t need, size_t elem)
 {
-    if (need <= *cap) return 1;
-    size_t nc = *cap ? *cap : 1024;
+    if (need <= cap) return cap;
+    size_t nc = cap ? cap : 1024;
     while (nc < need) {
         if (nc > ((size_t)-1) / 2 / elem) return 0;
         nc *= 2;
     }
+    return nc;
+}
+
+static int grow(void **p, size_t *cap, size_t nc, size_t elem)
+{
+    if (nc <= *cap) return 1;
     void *q = realloc(*p, nc * elem);
     if (!q) return 0;
     *p = q;
@@ -98,10 +113,32 @@ static int grow(void **p, size_t *cap, size_t need, size_t elem)
     return 1;
 }
 
-static int arena_reserve(inc_arena *a, size_t nv, size_t np, size_t ni)
+/* Bytes of an arena's arrays at their capacities. */
+static uint64_t arena_bytes(const inc_arena *a)
 {
-    return grow((void **)&a->v, &a->cap_v, a->nv + nv, sizeof *a->v) &&
-           grow((void **)&a->pn, &a->cap_p, a->np + np, 1) && grow((void **)&a->pi, &a->cap_i, a->ni + ni, 1);
+    return (uint64_t)a->cap_v * sizeof *a->v + (uint64_t)a->cap_p + (uint64_t)a->cap_i;
+}
+
+/* Room in arena a for nv more vertices, np polygons, ni indices: CVR_ERR_NOMEM, or
+ * CVR_ERR_LIMIT (I11, a->asked set) when the growth would pass m's max_view_bytes. */
+static cvr_status arena_reserve(incoherent *m, inc_arena *a, size_t nv, size_t np, size_t ni)
+{
+    size_t cv = grown(a->cap_v, a->nv + nv, sizeof *a->v), cp = grown(a->cap_p, a->np + np, 1),
+           ci = grown(a->cap_i, a->ni + ni, 1);
+    if (!cv || !cp || !ci) return CVR_ERR_NOMEM;
+    uint64_t add = (uint64_t)(cv - a->cap_v) * sizeof *a->v + (uint64_t)(cp - a->cap_p) + (uint64_t)(ci - a->cap_i);
+    if (add) {
+        uint64_t before = atomic_fetch_add(&m->bytes, add);
+        if (before + add > m->limit) {
+            atomic_fetch_sub(&m->bytes, add);
+            a->asked = before + add;
+            return CVR_ERR_LIMIT;
+        }
+    }
+    if (!grow((void **)&a->v, &a->cap_v, cv, sizeof *a->v) || !grow((void **)&a->pn, &a->cap_p, cp, 1) ||
+        !grow((void **)&a->pi, &a->cap_i, ci, 1))
+        return CVR_ERR_NOMEM;
+    return CVR_OK;
 }
 
 /* Structures of the cells cells[q0..q1) into arena a (offsets relative to a). I10: the loop
@@ -160,7 +197,7 @@ static cvr_status build_slice(void *mv, int part, size_t q0, size_t q1)
         if (st != CVR_OK) continue; /* non-finite window coordinates: not drawn */
         int nv = A->n_verts, np = A->n_polys, ni = A->poly_start[np];
         if (w.nv + (size_t)nv > w.cap_v || w.np + (size_t)np > w.cap_p || w.ni + (size_t)ni > w.cap_i) {
-            if (!arena_reserve(&w, (size_t)nv, (size_t)np, (size_t)ni)) { ret = CVR_ERR_NOMEM; break; }
+            if ((ret = arena_reserve(m, &w, (size_t)nv, (size_t)np, (size_t)ni)) != CVR_OK) break;
         }
         if (w.nv + (size_t)nv > UINT32_MAX || w.ni + (size_t)ni > UINT32_MAX) { ret = CVR_ERR_DIMS; break; }
         inc_vert *ov = w.v + w.nv;
@@ -198,20 +235,34 @@ static cvr_status inc_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, con
     memset(&m->rep, 0, sizeof m->rep);
 
     int np = cvr__slice_count(m->b.threads, count, INC_MIN_SLICE, INC_MAX_PARTS);
+    /* I11: the instance and what every arena holds (kept across views) count from the start */
+    cvr_limits lim;
+    cvr_ctx_get_limits(ctx, &lim);
+    m->limit = lim.max_view_bytes;
+    uint64_t held = (uint64_t)m->b.bytes;
+    for (int p = 0; p < INC_MAX_PARTS; p++) held += arena_bytes(&m->ar[p]) + (m->ar[p].arr ? sizeof *m->ar[p].arr : 0);
+    atomic_store(&m->bytes, held);
     for (int p = 0; p < np; p++) {
         inc_arena *a = &m->ar[p];
         a->nv = a->np = a->ni = 0;
         a->ndeg = a->nfan = 0;
         a->nlist = 0;
-        if (!a->arr && !(a->arr = malloc(sizeof *a->arr)))
-            return cvr__error(ctx, CVR_ERR_NOMEM, "incoherent: out of memory for the sweep workspace");
+        a->asked = 0;
+        if (!a->arr) {
+            cvr_status ls = cvr__limit(ctx, CVR__LIM_VIEW_BYTES, atomic_load(&m->bytes) + sizeof *a->arr, "incoherent");
+            if (ls != CVR_OK) return ls;
+            if (!(a->arr = malloc(sizeof *a->arr)))
+                return cvr__error(ctx, CVR_ERR_NOMEM, "incoherent: out of memory for the sweep workspace");
+            atomic_fetch_add(&m->bytes, sizeof *a->arr);
+        }
         /* I8: a fresh arena is sized for typical cells (the blunt fin averages 10 vertices,
          * 7 polygons and 26 polygon indices per cell); later views reuse what it grew to. */
         size_t q0, q1;
         cvr__slice_range(count, np, p, &q0, &q1);
         size_t want = q1 - q0;
-        if (!a->cap_v && want && !arena_reserve(a, want * 12, want * 8, want * 30))
-            return cvr__error(ctx, CVR_ERR_NOMEM, "incoherent: out of memory for the polygon arena");
+        cvr_status rs = !a->cap_v && want ? arena_reserve(m, a, want * 12, want * 8, want * 30) : CVR_OK;
+        if (rs == CVR_ERR_LIMIT) return cvr__limit(ctx, CVR__LIM_VIEW_BYTES, a->asked, "incoherent");
+        if (rs != CVR_OK) return cvr__error(ctx, CVR_ERR_NOMEM, "incoherent: out of memory for the polygon arena");
     }
     cvr_status st[INC_MAX_PARTS];
     m->order = cells;
@@ -220,6 +271,7 @@ static cvr_status inc_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, con
     for (int p = 0; p < np; p++)
         if (st[p] != CVR_OK) {
             if (st[p] == CVR_ERR_NOMEM) return cvr__error(ctx, CVR_ERR_NOMEM, "incoherent: out of memory for the polygon arena");
+            if (st[p] == CVR_ERR_LIMIT) return cvr__limit(ctx, CVR__LIM_VIEW_BYTES, m->ar[p].asked, "incoherent");
             return cvr__error(ctx, st[p], "incoherent: polygon arena exceeds 2^32 entries");
         }
     /* the degenerate report, merged in slice order (the same for any thread count) */

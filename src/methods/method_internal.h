@@ -61,7 +61,9 @@ typedef struct cvr__draw_args {
  * cell table, the per-view projected points (which ones: the vtable's `points`), the per-view
  * structure threads, and one zeroed block that holds the base's point arrays and the method's
  * own per-cell and per-point arrays, laid out by the method's `layout` (cvr__layout_*). The
- * renderer creates and destroys it; a method lists its arrays once, in layout. */
+ * renderer creates and destroys it; a method lists its arrays once, in layout. The block and the
+ * cell table together are checked against the context's max_view_bytes (cvr/limits.h) before
+ * either is allocated; a method that grows more per-view memory counts it on top (incoherent). */
 enum { CVR__VP_NONE = 0, CVR__VP_DOUBLE = 1, CVR__VP_FLOAT = 2 };
 typedef struct cvr__method_base {
     const cvr_grid *g;
@@ -69,6 +71,7 @@ typedef struct cvr__method_base {
     cvr__view_points vp; /* CVR__VP_DOUBLE: wd and front; CVR__VP_FLOAT: also wf */
     int threads;         /* per-view structure threads, 0 = online cores (cvr_renderer_set_threads) */
     void *block;         /* the arrays of layout */
+    size_t bytes;        /* the block and the cell table, as checked against max_view_bytes */
 } cvr__method_base;
 
 /* The layout of a block: a sizing pass (base NULL: every take returns NULL) then a placing pass

@@ -183,11 +183,6 @@ cvr_status cvr__method_create(cvr_ctx *ctx, const cvr__method_vtable *vt, const 
     cvr__method_base *b = calloc(1, vt->size);
     if (!b) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", vt->name);
     b->g = g;
-    cvr_status s = cvr__cell_table_build(ctx, g, &b->ct);
-    if (s != CVR_OK) {
-        cvr__method_destroy(vt, b);
-        return s;
-    }
     cvr__layout l = {NULL, 0, 0, g->ncells, g->npts};
     layout_all(vt, b, &l);
     if (l.overflow) {
@@ -196,6 +191,15 @@ cvr_status cvr__method_create(cvr_ctx *ctx, const cvr__method_vtable *vt, const 
     }
     /* aligned_alloc needs a multiple of the alignment */
     size_t bytes = (l.used + LAYOUT_ALIGN - 1) & ~(size_t)(LAYOUT_ALIGN - 1);
+    /* max_view_bytes: the block and the cell table (base + flags per cell), before either exists */
+    size_t nc1 = g->ncells ? g->ncells : 1;
+    b->bytes = bytes + nc1 * (sizeof *b->ct.base + sizeof *b->ct.flags);
+    cvr_status s = cvr__limit(ctx, CVR__LIM_VIEW_BYTES, (uint64_t)b->bytes, vt->name);
+    if (s == CVR_OK) s = cvr__cell_table_build(ctx, g, &b->ct);
+    if (s != CVR_OK) {
+        cvr__method_destroy(vt, b);
+        return s;
+    }
     b->block = bytes ? aligned_alloc(LAYOUT_ALIGN, bytes) : NULL;
     if (bytes && !b->block) {
         cvr__method_destroy(vt, b);

@@ -494,6 +494,14 @@ cvr_status cvr_raycaster_create(cvr_ctx *ctx, const cvr_grid *g, cvr_raycaster *
             }
         }
         if (pass == 0) {
+            /* max_view_bytes: the boundary triangles and the blank flags */
+            cvr_status ls = cvr__limit(ctx, CVR__LIM_VIEW_BYTES,
+                                       cvr__mul_sat(nb, sizeof *rc->bt) + (rc->blank ? rc->ncells : 0),
+                                       "cvr_raycaster_create");
+            if (ls != CVR_OK) {
+                cvr_raycaster_destroy(rc);
+                return ls;
+            }
             rc->nbt = nb;
             rc->bt = malloc((nb ? nb : 1) * sizeof *rc->bt);
             if (!rc->bt) {
@@ -629,6 +637,7 @@ typedef struct job {
     int next_row, rows_done;
     cvr_raycast_stats stats;
     int nomem;
+    uint64_t view_bytes; /* the per-view arrays before the tile lists (max_view_bytes) */
 } job;
 
 static void render_row(job *jb, int jw, hit *hits, cvr_raycast_stats *st)
@@ -747,6 +756,14 @@ static cvr_status bin_tris(cvr_ctx *ctx, job *jb)
         if (jb->tile_start[t + 1] > jb->max_tile) jb->max_tile = jb->tile_start[t + 1];
         jb->tile_start[t + 1] += jb->tile_start[t];
     }
+    cvr_status ls = cvr__limit(ctx, CVR__LIM_VIEW_BYTES,
+                               jb->view_bytes + cvr__mul_sat(jb->tile_start[nt], sizeof *jb->tile_tris) +
+                                   cvr__mul_sat(nt, sizeof(size_t)),
+                               "cvr_raycaster_render");
+    if (ls != CVR_OK) {
+        free(box);
+        return ls;
+    }
     jb->tile_tris = malloc((jb->tile_start[nt] ? jb->tile_start[nt] : 1) * sizeof *jb->tile_tris);
     size_t *fill = malloc(nt * sizeof *fill);
     if (!jb->tile_tris || !fill) {
@@ -784,6 +801,7 @@ cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr
     if (cam->width < 1 || cam->height < 1 || cam->width > 16384 || cam->height > 16384)
         return cvr__error(ctx, CVR_ERR_ARG, "%s: camera size %dx%d outside 1..16384", fn, cam->width, cam->height);
     if (rc->nbt > UINT32_MAX) return cvr__error(ctx, CVR_ERR_UNSUPPORTED, "%s: more than 2^32 boundary triangles", fn);
+    if ((st = cvr__limit(ctx, CVR__LIM_PIXELS, (uint64_t)cam->width * (uint64_t)cam->height, fn)) != CVR_OK) return st;
     double t0 = now_s();
     job jb;
     memset(&jb, 0, sizeof jb);
@@ -796,6 +814,11 @@ cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr
     if (ts != CVR_OK) return ts;
     jb.ntx = (cam->width + TILE - 1) / TILE;
     jb.nty = (cam->height + TILE - 1) / TILE;
+    /* max_view_bytes: the sheared points (orthographic), the tiles' starts, the triangles' boxes */
+    jb.view_bytes = (cam->perspective ? 0 : cvr__mul_sat(rc->npts, 3 * sizeof(double))) +
+                    cvr__mul_sat((uint64_t)jb.ntx * (uint64_t)jb.nty + 1, sizeof *jb.tile_start) +
+                    cvr__mul_sat(rc->nbt, 4 * sizeof(int));
+    if ((st = cvr__limit(ctx, CVR__LIM_VIEW_BYTES, jb.view_bytes, fn)) != CVR_OK) return st;
     double *sheared = NULL;
     if (!cam->perspective) {
         double o0[3], d0[3];

@@ -15,6 +15,8 @@ cvr_status cvr_fb_create(cvr_ctx *ctx, int width, int height, cvr_fb_mode mode, 
         return cvr__error(ctx, CVR_ERR_ARG, "framebuffer: unknown mode %d", (int)mode);
     if (width < 1 || height < 1 || width > CVR__FB_MAX || height > CVR__FB_MAX)
         return cvr__error(ctx, CVR_ERR_DIMS, "framebuffer: size %dx%d outside 1..%d", width, height, CVR__FB_MAX);
+    cvr_status s = cvr__limit(ctx, CVR__LIM_PIXELS, (uint64_t)width * (uint64_t)height, "framebuffer");
+    if (s != CVR_OK) return s;
     cvr_fb *fb = calloc(1, sizeof *fb);
     if (!fb) return cvr__error(ctx, CVR_ERR_NOMEM, "framebuffer: out of memory");
     size_t n = (size_t)width * (size_t)height * 4;

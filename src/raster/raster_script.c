@@ -29,7 +29,12 @@
  * float range, which make the primitive dropped (R3) like vertices beyond the guard band
  * (dropped and counted). Commands are drawn in file order; "clear" applies
  * after everything before it has been drawn. Any malformed line stops the script with
- * CVR_ERR_PARSE and the message "NAME:LINE: what is wrong". */
+ * CVR_ERR_PARSE and the message "NAME:LINE: what is wrong".
+ *
+ * S3: the context's limits (cvr/limits.h): max_file_bytes for the script's text, max_pixels for
+ * "size" (before the framebuffer is allocated), max_primitives for the primitive commands (tri,
+ * quad, poly, point, line: one each), counted as they are read; the first over the limit stops
+ * the script with CVR_ERR_LIMIT, "NAME:LINE: limit max_...". */
 #include "cvr/raster_script.h"
 #include "core/ctx_internal.h"
 #include <errno.h>
@@ -54,6 +59,7 @@ typedef struct script {
     cvr_fb *fb;
     cvr_raster *r;
     int seen_command;
+    uint64_t prims; /* primitive commands so far (max_primitives) */
     tok *t;
     size_t nt, cap;
     cvr_vertex *v;
@@ -64,6 +70,14 @@ static cvr_status perr(script *sc, const char *fmt, const char *a, const char *b
     char msg[512];
     snprintf(msg, sizeof msg, fmt, a ? a : "", b ? b : "");
     return cvr__error(sc->ctx, CVR_ERR_PARSE, "%s:%ld: %s", sc->name, sc->line, msg);
+}
+
+/* A limit of the context (cvr/limits.h), the message naming the script's line. */
+static cvr_status line_limit(script *sc, cvr__limit_id id, uint64_t asked)
+{
+    char where[300];
+    snprintf(where, sizeof where, "%.256s:%ld", sc->name, sc->line);
+    return cvr__limit(sc->ctx, id, asked, where);
 }
 
 static int tok_is(const tok *t, const char *w) { return strlen(w) == t->n && memcmp(t->s, w, t->n) == 0; }
@@ -172,6 +186,7 @@ static cvr_status run_line(script *sc)
         long w, h;
         if ((s = parse_int(sc, &a[0], "width", 1, CVR_SCRIPT_MAX_SIZE, &w)) != CVR_OK) return s;
         if ((s = parse_int(sc, &a[1], "height", 1, CVR_SCRIPT_MAX_SIZE, &h)) != CVR_OK) return s;
+        if ((s = line_limit(sc, CVR__LIM_PIXELS, (uint64_t)w * (uint64_t)h)) != CVR_OK) return s;
         sc->seen_command = 1;
         return ensure_fb(sc, (int)w, (int)h);
     }
@@ -219,6 +234,7 @@ static cvr_status run_line(script *sc)
             nvt = na - 1;
         }
         if ((s = need_args(sc, prims[p].name, nvt, (size_t)nv * 6)) != CVR_OK) return s;
+        if ((s = line_limit(sc, CVR__LIM_PRIMITIVES, ++sc->prims)) != CVR_OK) return s;
         for (long i = 0; i < nv; i++)
             if ((s = parse_vertex(sc, &vt[6 * i], &sc->v[i])) != CVR_OK) return s;
         switch (prims[p].nv) {
@@ -265,6 +281,8 @@ cvr_status cvr_raster_script_run(cvr_ctx *ctx, const char *text, const char *sou
     if (mode != CVR_FB_U8 && mode != CVR_FB_F32 && mode != CVR_FB_BOTH)
         return cvr__error(ctx, CVR_ERR_ARG, "raster script: unknown framebuffer mode %d", (int)mode);
     if (threads < 0) return cvr__error(ctx, CVR_ERR_ARG, "raster script: negative thread count %d", threads);
+    cvr_status s = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)strlen(text), source_name ? source_name : "<script>");
+    if (s != CVR_OK) return s;
     script sc;
     memset(&sc, 0, sizeof sc);
     sc.ctx = ctx;
@@ -272,7 +290,7 @@ cvr_status cvr_raster_script_run(cvr_ctx *ctx, const char *text, const char *sou
     sc.mode = mode;
     sc.threads = threads;
     sc.v = malloc(sizeof *sc.v * CVR_SCRIPT_MAX_POLY);
-    cvr_status s = sc.v ? CVR_OK : cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", sc.name);
+    s = sc.v ? CVR_OK : cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", sc.name);
     const char *p = text;
     while (s == CVR_OK && *p) {
         sc.line++;
@@ -303,9 +321,13 @@ cvr_status cvr_raster_script_file(cvr_ctx *ctx, const char *path, cvr_fb_mode mo
     if (!path || !out_fb) return cvr__error(ctx, CVR_ERR_ARG, "raster script: NULL argument");
     FILE *f = fopen(path, "rb");
     if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
+    cvr_status s = cvr__limit_fd(ctx, fileno(f), path);
+    if (s != CVR_OK) {
+        fclose(f);
+        return s;
+    }
     size_t cap = 1 << 16, n = 0;
     char *buf = malloc(cap);
-    cvr_status s = CVR_OK;
     int oom = !buf;
     while (!oom) {
         if (n + 1 >= cap) {
@@ -320,9 +342,11 @@ cvr_status cvr_raster_script_file(cvr_ctx *ctx, const char *path, cvr_fb_mode mo
         size_t got = fread(buf + n, 1, cap - 1 - n, f);
         n += got;
         if (got == 0) break;
+        /* a pipe has no size to check first: its bytes are counted as they come */
+        if ((s = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)n, path)) != CVR_OK) break;
     }
-    if (oom) s = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory reading the script", path);
-    else if (ferror(f)) s = cvr__error(ctx, CVR_ERR_IO, "%s: read error", path);
+    if (s == CVR_OK && oom) s = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory reading the script", path);
+    else if (s == CVR_OK && ferror(f)) s = cvr__error(ctx, CVR_ERR_IO, "%s: read error", path);
     fclose(f);
     if (s != CVR_OK) {
         free(buf);

@@ -157,6 +157,8 @@ cvr_status cvr_tf_parse(cvr_ctx *ctx, const char *text, const char *name, cvr_tf
     *out = NULL;
     if (!text) return cvr__error(ctx, CVR_ERR_ARG, "transfer function: NULL text");
     if (!name) name = "transfer function";
+    cvr_status ls = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)strlen(text), name);
+    if (ls != CVR_OK) return ls;
     size_t cap = 16, n = 0;
     cvr_tf_point *pts = malloc(cap * sizeof *pts);
     if (!pts) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", name);
@@ -241,9 +243,13 @@ cvr_status cvr_tf_load(cvr_ctx *ctx, const char *path, cvr_tf **out)
     if (!path) return cvr__error(ctx, CVR_ERR_ARG, "transfer function: NULL path");
     FILE *f = fopen(path, "rb");
     if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
+    cvr_status st = cvr__limit_fd(ctx, fileno(f), path);
+    if (st != CVR_OK) {
+        fclose(f);
+        return st;
+    }
     size_t cap = 4096, len = 0;
     char *buf = malloc(cap);
-    cvr_status st = CVR_OK;
     if (!buf) st = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", path);
     while (!st) {
         if (len + 1 >= cap) {
@@ -265,6 +271,8 @@ cvr_status cvr_tf_load(cvr_ctx *ctx, const char *path, cvr_tf **out)
             if (ferror(f)) st = cvr__error(ctx, CVR_ERR_IO, "%s: read error", path);
             break;
         }
+        /* a pipe has no size to check first: its bytes are counted as they come */
+        st = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)len, path);
     }
     fclose(f);
     if (!st) {

@@ -54,6 +54,35 @@ int cli_render_band(const char *sub, cvr_ctx *ctx, const cvr_grid *g, cvr_render
 int cli_parse_box(const char *sub, const char *arg, double f[6]);
 int cli_restrict(const char *sub, cvr_ctx *ctx, const cvr_grid *g, const double f[6], int list, uint8_t *select);
 
+/* Limits for untrusted input (cli_limits.c, cvr/limits.h), for every subcommand that reads
+ * input: add CLI_LIMITS_LONGOPTS to its options (needs <getopt.h>), hand every option code to
+ * cli_limits_option (1 handled, 0 not a limit option, -1 bad value, printed), put CLI_LIMITS_HELP
+ * in its help, and create every context with cli_ctx_create, which applies them. N = 0 means
+ * the library's default; input over a limit fails with the library's message (exit status 2). */
+enum {
+    CLI_OPT_MAX_PIXELS = 0x1800,
+    CLI_OPT_MAX_POINTS,
+    CLI_OPT_MAX_FILE_BYTES,
+    CLI_OPT_MAX_PRIMITIVES,
+    CLI_OPT_MAX_VIEW_BYTES
+};
+#define CLI_LIMITS_LONGOPTS                                                                                  \
+    {"max-pixels", required_argument, 0, CLI_OPT_MAX_PIXELS},                                                \
+        {"max-points", required_argument, 0, CLI_OPT_MAX_POINTS},                                            \
+        {"max-file-bytes", required_argument, 0, CLI_OPT_MAX_FILE_BYTES},                                    \
+        {"max-primitives", required_argument, 0, CLI_OPT_MAX_PRIMITIVES},                                    \
+        {"max-view-bytes", required_argument, 0, CLI_OPT_MAX_VIEW_BYTES}
+#define CLI_LIMITS_HELP                                                                     \
+    "limits (for untrusted input):\n"                                                   \
+    "  --max-pixels N      framebuffer or image width x height (default 67108864)\n"     \
+    "  --max-points N      points of a grid (default 67108864)\n"                         \
+    "  --max-file-bytes N  bytes read from one input file (default 4294967296)\n"         \
+    "  --max-primitives N  primitives drawn by one raster scene (default 67108864)\n"     \
+    "  --max-view-bytes N  renderer memory per cell and view (default 4294967296)\n"
+int cli_limits_option(const char *sub, int opt_code, const char *arg);
+/* cvr_ctx_create with the limits given on the command line. */
+cvr_status cli_ctx_create(cvr_ctx **out);
+
 /* Print "cvr SUB: message" to stderr (printf-style). */
 void cli_error(const char *sub, const char *fmt, ...)
 #if defined(__GNUC__)

@@ -80,7 +80,7 @@ int cli_load_grid(const char *sub, const char *xyz, const char *q, int function,
         return -1;
     }
     cvr_ctx *ctx = NULL;
-    if (cvr_ctx_create(&ctx)) {
+    if (cli_ctx_create(&ctx)) {
         cli_error(sub, "out of memory");
         return -1;
     }
@@ -100,7 +100,7 @@ int cli_load_grid(const char *sub, const char *xyz, const char *q, int function,
 int cli_fit_camera(const char *sub, const cvr_grid *g, const cvr_view_params *vp, cvr_camera *cam)
 {
     cvr_ctx *ctx = NULL;
-    if (cvr_ctx_create(&ctx)) {
+    if (cli_ctx_create(&ctx)) {
         cli_error(sub, "out of memory");
         return -1;
     }

@@ -21,7 +21,7 @@ void help_diff(FILE *out)
             "  --heatmap OUT     write the per-pixel max channel error as a colour image\n"
             "                    (black 0, blue 1/4, green 1/2, yellow 3/4, red = the scale maximum)\n"
             "  --heatmap-max M   the heatmap's scale maximum (default: the largest error)\n"
-            "  --json            print the metrics as one JSON object\n\n"
+            "  --json            print the metrics as one JSON object\n" CLI_LIMITS_HELP "\n"
             "exit status: 0 when the overall max absolute error <= T, 1 when it is above,\n"
             "2 on errors (missing or unreadable file, size mismatch, bad option).\n");
 }
@@ -111,6 +111,7 @@ int cmd_diff(int argc, char **argv)
         {"heatmap-max", required_argument, 0, 'M'},
         {"json", no_argument, 0, 'j'},
         {"help", no_argument, 0, 'h'},
+        CLI_LIMITS_LONGOPTS,
         {0, 0, 0, 0},
     };
     double threshold = 0.0, heat_max = 0.0;
@@ -119,6 +120,9 @@ int cmd_diff(int argc, char **argv)
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, "t:jh", opts, NULL)) != -1) {
+        int r = cli_limits_option("diff", c, optarg);
+        if (r < 0) return 2;
+        if (r > 0) continue;
         switch (c) {
         case 't':
             if (cli_parse_double("diff", "--threshold", optarg, &threshold) != 0) return 2;
@@ -142,7 +146,7 @@ int cmd_diff(int argc, char **argv)
     }
     const char *pa = argv[optind], *pb = argv[optind + 1];
     cvr_ctx *ctx = NULL;
-    if (cvr_ctx_create(&ctx) != CVR_OK) { cli_error("diff", "out of memory"); return 2; }
+    if (cli_ctx_create(&ctx) != CVR_OK) { cli_error("diff", "out of memory"); return 2; }
     cvr_image a = {0}, b = {0}, heat = {0};
     cvr_metrics m;
     int rc = 2;

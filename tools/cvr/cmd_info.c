@@ -23,6 +23,7 @@ void help_info(FILE *out)
             "  bounds: x LO .. HI, y LO .. HI, z LO .. HI, iblank: none | VALUE: COUNT, ...,\n"
             "  blanked cells, scalar: NAME MIN .. MAX, cell volume: min V max V ratio R,\n"
             "  nonpositive-volume cells, degenerate cells: zero-edge N, zero-face N, violating N\n"
+            CLI_LIMITS_HELP
             "Exit status: 0 ok, 2 usage or input error.\n",
             cvr_synthetic_names(), cvr_q_function_list());
 }
@@ -82,7 +83,7 @@ int cmd_info(int argc, char **argv)
         {"record-markers", required_argument, 0, 'M'}, {"iblank", required_argument, 0, 'I'},
         {"multi-grid", required_argument, 0, 'G'},   {"grid", required_argument, 0, 'n'},
         {"json", no_argument, 0, 'j'},               {"help", no_argument, 0, 'h'},
-        {0, 0, 0, 0},
+        CLI_LIMITS_LONGOPTS,                         {0, 0, 0, 0},
     };
     const char *xyz = NULL, *qf = NULL, *spec = NULL;
     int json = 0, function_set = 0;
@@ -91,6 +92,9 @@ int cmd_info(int argc, char **argv)
     opterr = 0;
     int c;
     while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+        int r = cli_limits_option("info", c, optarg);
+        if (r < 0) return 2;
+        if (r > 0) continue;
         switch (c) {
         case 'x': xyz = optarg; break;
         case 'q': qf = optarg; break;
@@ -157,7 +161,7 @@ int cmd_info(int argc, char **argv)
     }
 
     cvr_ctx *ctx = NULL;
-    if (cvr_ctx_create(&ctx) != CVR_OK) {
+    if (cli_ctx_create(&ctx) != CVR_OK) {
         cli_error("info", "out of memory");
         return 2;
     }

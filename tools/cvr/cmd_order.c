@@ -23,7 +23,7 @@ void help_order(FILE *out)
             "other:\n"
             "  --order M   bfsdfs (default) or centroid\n"
             "  --verify    check the order against every shared face\n"
-            "  --json      one JSON object instead of lines\n\n"
+            "  --json      one JSON object instead of lines\n" CLI_LIMITS_HELP "\n"
             "exit status: 0 ok, 1 --verify found violations, 2 usage or input error\n");
 }
 
@@ -42,6 +42,7 @@ int cmd_order(int argc, char **argv)
                                              {"verify", no_argument, 0, 'v'},
                                              {"json", no_argument, 0, 'j'},
                                              {"help", no_argument, 0, 'h'},
+                                             CLI_LIMITS_LONGOPTS,
                                              {0, 0, 0, 0}};
     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
     cli_grid_args ga = CLI_GRID_ARGS_INIT;
@@ -52,6 +53,7 @@ int cmd_order(int argc, char **argv)
     while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
         int r = cli_view_option("order", c, optarg, &vp);
         if (!r) r = cli_grid_option("order", c, optarg, &ga);
+        if (!r) r = cli_limits_option("order", c, optarg);
         if (r < 0) return 2;
         if (r > 0) continue;
         switch (c) {
@@ -85,7 +87,7 @@ int cmd_order(int argc, char **argv)
     cvr_ctx *ctx = NULL;
     cvr_order *o = NULL;
     int rc = 2;
-    if (cvr_ctx_create(&ctx)) {
+    if (cli_ctx_create(&ctx)) {
         cli_error("order", "out of memory");
         goto done;
     }

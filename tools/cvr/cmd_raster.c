@@ -18,6 +18,7 @@ void help_raster(FILE *out)
             "                        f32: round(v*255)); an .exr the float buffer (from u8: v/255)\n"
             "  --threads N           drawing threads, 0 = all cores (default 0); same image for any N\n"
             "  --stats               print primitives, fragments, lost, saturated, dropped counts\n"
+            CLI_LIMITS_HELP
             "FILE may be '-' for standard input. Exit status: 0 ok, 2 usage or input error.\n");
 }
 
@@ -27,11 +28,13 @@ static int ends_with(const char *s, const char *suf)
     return n >= m && strcmp(s + n - m, suf) == 0;
 }
 
-static char *read_stdin(void)
+/* Standard input whole, or its first max + 1 bytes (cvr_raster_script_run then says
+ * max_file_bytes). */
+static char *read_stdin(uint64_t max)
 {
     size_t cap = 1 << 16, n = 0;
     char *buf = malloc(cap);
-    while (buf) {
+    while (buf && n <= max) {
         if (n + 1 >= cap) {
             char *nb = realloc(buf, cap * 2);
             if (!nb) { free(buf); return NULL; }
@@ -51,13 +54,17 @@ int cmd_raster(int argc, char **argv)
     static const struct option opts[] = {
         {"output", required_argument, NULL, 'o'}, {"framebuffer", required_argument, NULL, 'f'},
         {"threads", required_argument, NULL, 't'}, {"stats", no_argument, NULL, 's'},
-        {"help", no_argument, NULL, 'h'},         {NULL, 0, NULL, 0},
+        {"help", no_argument, NULL, 'h'},         CLI_LIMITS_LONGOPTS,
+        {NULL, 0, NULL, 0},
     };
     const char *out = NULL;
     cvr_fb_mode mode = CVR_FB_U8;
     int threads = 0, stats = 0, c;
     optind = 1;
     while ((c = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
+        int r = cli_limits_option("raster", c, optarg);
+        if (r < 0) return 2;
+        if (r > 0) continue;
         switch (c) {
         case 'o': out = optarg; break;
         case 'f':
@@ -81,12 +88,14 @@ int cmd_raster(int argc, char **argv)
     const char *in = argv[optind];
 
     cvr_ctx *ctx = NULL;
-    if (cvr_ctx_create(&ctx) != CVR_OK) { cli_error("raster", "out of memory"); return 2; }
+    if (cli_ctx_create(&ctx) != CVR_OK) { cli_error("raster", "out of memory"); return 2; }
     cvr_fb *fb = NULL;
     cvr_raster_stats st;
     cvr_status s;
     if (!strcmp(in, "-")) {
-        char *text = read_stdin();
+        cvr_limits lim;
+        cvr_ctx_get_limits(ctx, &lim);
+        char *text = read_stdin(lim.max_file_bytes);
         s = text ? cvr_raster_script_run(ctx, text, "<stdin>", mode, threads, &fb, &st) : CVR_ERR_NOMEM;
         free(text);
     } else {

@@ -34,7 +34,7 @@ void help_raycast(FILE *out)
             "  --background R,G,B,A straight RGBA in [0,1] (default 0,0,0,1 as cvr render)\n"
             "  --min-transmittance T  stop a ray below transmittance T (default 1e-12; 0 = never)\n"
             "  --stats              print rays, entries, tetrahedra, pieces and time to stdout\n"
-            "  -o FILE              output image (.exr or .png)\n");
+            "  -o FILE              output image (.exr or .png)\n" CLI_LIMITS_HELP);
 }
 
 enum { OPT_TF = 1, OPT_UNIT, OPT_SS, OPT_THREADS, OPT_BG, OPT_MINT, OPT_STATS, OPT_INTENSITY, OPT_OPACITY, OPT_HELP };
@@ -92,6 +92,7 @@ int cmd_raycast(int argc, char **argv)
                                              {"min-transmittance", required_argument, 0, OPT_MINT},
                                              {"stats", no_argument, 0, OPT_STATS},
                                              {"help", no_argument, 0, OPT_HELP},
+                                             CLI_LIMITS_LONGOPTS,
                                              {"output", required_argument, 0, 'o'},
                                              {0, 0, 0, 0}};
     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
@@ -106,6 +107,7 @@ int cmd_raycast(int argc, char **argv)
     while ((c = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
         int r = cli_view_option("raycast", c, optarg, &vp);
         if (!r) r = cli_grid_option("raycast", c, optarg, &ga);
+        if (!r) r = cli_limits_option("raycast", c, optarg);
         if (r < 0) return 2;
         if (r > 0) continue;
         switch (c) {
@@ -161,7 +163,7 @@ int cmd_raycast(int argc, char **argv)
         return 2;
     }
     cvr_ctx *ctx = NULL;
-    if (cvr_ctx_create(&ctx)) {
+    if (cli_ctx_create(&ctx)) {
         cli_error("raycast", "out of memory");
         return 2;
     }

@@ -104,8 +104,8 @@ void help_render(FILE *out)
             "  --supersample N     raycast only: N x N rays per pixel (default 1)\n"
             "  --multipass-fit F   with --blend multipass: consistent (default: emission 1 - (1 - s x)^2,\n"
             "                      the complement of the end-matched attenuation (1 - s x)^2) or paper\n"
-            "                      (the paper's separately fitted least-squares quadratics)\n\n"
-            "exit status: 0 ok, 2 usage or input error\n");
+            "                      (the paper's separately fitted least-squares quadratics)\n");
+    fputs(CLI_LIMITS_HELP "\nexit status: 0 ok, 2 usage or input error\n", out);
 }
 
 enum {
@@ -202,6 +202,7 @@ int cmd_render(int argc, char **argv)
                                              {"box", required_argument, 0, OPT_BOX},
                                              {"list-cells", required_argument, 0, OPT_LIST_CELLS},
                                              {"origins", no_argument, 0, OPT_ORIGINS},
+                                             CLI_LIMITS_LONGOPTS,
                                              {0, 0, 0, 0}};
     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
     cli_grid_args ga = CLI_GRID_ARGS_INIT;
@@ -218,6 +219,7 @@ int cmd_render(int argc, char **argv)
     while ((c = getopt_long(argc, argv, "o:", longopts, NULL)) != -1) {
         int r = cli_view_option("render", c, optarg, &vp);
         if (!r) r = cli_grid_option("render", c, optarg, &ga);
+        if (!r) r = cli_limits_option("render", c, optarg);
         if (r < 0) return 2;
         if (r > 0) continue;
         switch (c) {
@@ -368,7 +370,7 @@ int cmd_render(int argc, char **argv)
     }
 
     cvr_ctx *ctx = NULL;
-    if (cvr_ctx_create(&ctx)) {
+    if (cli_ctx_create(&ctx)) {
         cli_error("render", "out of memory");
         return 2;
     }

@@ -26,7 +26,7 @@ int cli_render_raycast(const char *sub, const cvr_grid *g, const cvr_tf *tf, con
                        double *seconds)
 {
     cvr_ctx *ctx = NULL;
-    if (cvr_ctx_create(&ctx)) {
+    if (cli_ctx_create(&ctx)) {
         cli_error(sub, "out of memory");
         return -1;
     }
@@ -56,7 +56,7 @@ int cli_render_raycast(const char *sub, const cvr_grid *g, const cvr_tf *tf, con
 int cli_render_compare(const char *sub, const cvr_image *img, const char *truth_path, const char *heatmap_path)
 {
     cvr_ctx *ctx = NULL;
-    if (cvr_ctx_create(&ctx)) {
+    if (cli_ctx_create(&ctx)) {
         cli_error(sub, "out of memory");
         return -1;
     }
