@@ -5,6 +5,7 @@
 #include <setjmp.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -234,12 +235,45 @@ static void test_load(void **state)
     cvr_ctx_destroy(ctx);
 }
 
+/* T2b, T5b: positions and ranges near the doubles' limits stay finite and in order (fuzzing found
+ * a normalized point at -1e308 mapped to -inf, and NaN colours from it). */
+static void test_extreme_positions(void **state)
+{
+    (void)state;
+    cvr_ctx *ctx;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    cvr_tf *tf = NULL;
+    assert_int_equal(cvr_tf_parse(ctx, "-1e308 1 0 0 1\n0.5 0 1 0 1\n1e308 0 0 1 2\n", "x.tf", &tf), CVR_OK);
+    const double ranges[3][2] = {{-3.0, 7.0}, {-1e308, 1e308}, {-DBL_MAX, DBL_MAX}};
+    const double probes[] = {-DBL_MAX, -1e300, -1.0, 0.0, 2.0, 1e300, DBL_MAX, INFINITY, -INFINITY};
+    for (int r = 0; r < 3; r++) {
+        cvr_tf_set_range(tf, ranges[r][0], ranges[r][1]);
+        const cvr_tf_point *p = cvr_tf_points_abs(tf);
+        for (size_t i = 0; i < cvr_tf_num_points(tf); i++) {
+            assert_true(isfinite(p[i].s));
+            if (i) assert_true(p[i].s >= p[i - 1].s);
+        }
+        for (size_t k = 0; k < sizeof probes / sizeof probes[0]; k++) {
+            double rgba[4];
+            cvr_tf_eval(tf, probes[k], rgba);
+            for (int c = 0; c < 3; c++) assert_true(rgba[c] >= 0.0 && rgba[c] <= 1.0);
+            assert_true(rgba[3] >= 1.0 && rgba[3] <= 2.0);
+        }
+    }
+    /* an ordinary range keeps the ordinary arithmetic: 0.5 maps to 2 exactly */
+    cvr_tf_set_range(tf, -3.0, 7.0);
+    assert_true(cvr_tf_points_abs(tf)[1].s == 2.0);
+    cvr_tf_destroy(tf);
+    cvr_ctx_destroy(ctx);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_parse_example), cmocka_unit_test(test_absolute_and_steps),
         cmocka_unit_test(test_many_points),   cmocka_unit_test(test_parse_errors),
         cmocka_unit_test(test_create_errors), cmocka_unit_test(test_load),
+        cmocka_unit_test(test_extreme_positions),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -79,6 +79,27 @@ static cvr_status exr_fail(cvr_ctx *ctx, const char *name, const exr_stream *st,
 static const char *const file_channels[4] = {"A", "B", "G", "R"}; /* E1: alphabetical file order */
 static const int file_to_rgba[4] = {3, 2, 1, 0};
 
+/* E3: a chunk whose compressed form is not smaller than its raw (packed) bytes is written raw.
+ * Every reader, OpenEXR's own included, takes a chunk whose stored size equals its unpacked size
+ * as uncompressed; OpenEXRCore 3.1 writes the zlib output even when it is exactly as long, which
+ * then reads back as garbage. The library's compressor runs first (it is kept in `hook`). */
+typedef struct compress_hook {
+    exr_result_t (*compress)(exr_encode_pipeline_t *enc);
+} compress_hook;
+
+static exr_result_t compress_or_store(exr_encode_pipeline_t *enc)
+{
+    const compress_hook *h = enc->encoding_user_data;
+    exr_result_t rv = h->compress ? h->compress(enc) : EXR_ERR_SUCCESS;
+    if (rv != EXR_ERR_SUCCESS) return rv;
+    if (enc->compressed_buffer && enc->compressed_buffer != enc->packed_buffer &&
+        enc->compressed_bytes >= enc->packed_bytes && enc->compressed_alloc_size >= enc->packed_bytes) {
+        memcpy(enc->compressed_buffer, enc->packed_buffer, (size_t)enc->packed_bytes);
+        enc->compressed_bytes = (size_t)enc->packed_bytes;
+    }
+    return EXR_ERR_SUCCESS;
+}
+
 static cvr_status encode_part(cvr_ctx *ctx, exr_context_t f, exr_stream *st, const cvr_image *img, int half,
                               unsigned char *planes[4], const char *name)
 {
@@ -96,6 +117,7 @@ static cvr_status encode_part(cvr_ctx *ctx, exr_context_t f, exr_stream *st, con
     if (rv != EXR_ERR_SUCCESS || spc <= 0) return exr_fail(ctx, name, st, rv, "querying scanlines per chunk");
     size_t esz = half ? 2 : 4;
     exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
+    compress_hook hook = {NULL};
     int have_enc = 0;
     cvr_status s = CVR_OK;
     for (int y = 0; y < h && s == CVR_OK; y += spc) {
@@ -124,6 +146,11 @@ static cvr_status encode_part(cvr_ctx *ctx, exr_context_t f, exr_stream *st, con
             }
         }
         if (rv == EXR_ERR_SUCCESS) rv = exr_encoding_choose_default_routines(f, part, &enc);
+        if (rv == EXR_ERR_SUCCESS && enc.compress_fn && enc.compress_fn != compress_or_store) {
+            hook.compress = enc.compress_fn; /* the routine chosen for this chunk (E3) */
+            enc.encoding_user_data = &hook;
+            enc.compress_fn = compress_or_store;
+        }
         if (rv == EXR_ERR_SUCCESS) rv = exr_encoding_run(f, part, &enc);
         if (rv != EXR_ERR_SUCCESS) s = exr_fail(ctx, name, st, rv, "encoding pixels");
     }

@@ -128,6 +128,17 @@ static cvr_status decode_run(cvr_ctx *ctx, png_io *io, const char *name, cvr_ima
     j->info = png_create_info_struct(j->png);
     if (!j->info) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: cannot create libpng info", name);
     png_set_read_fn(j->png, st, read_cb);
+    /* P4: libpng's own limits: no chunk may make it allocate more than the context's
+     * max_file_bytes, nor more than the input holds plus 8 MiB (a compressed text or ICC chunk may
+     * inflate; a chunk that claims more than that is refused before libpng allocates it). The image
+ * size is checked by L1 and max_pixels after the header, so libpng's user limits stay off. */
+    {
+        cvr_limits lim;
+        cvr_ctx_get_limits(ctx, &lim);
+        uint64_t cap = (uint64_t)st->size + ((uint64_t)8 << 20);
+        if (cap > lim.max_file_bytes) cap = lim.max_file_bytes;
+        png_set_chunk_malloc_max(j->png, (png_alloc_size_t)cap);
+    }
 
     /* Stage 1: header and transforms. */
     if (setjmp(png_jmpbuf(j->png))) return lib_error(ctx, name, st, "reading the header");

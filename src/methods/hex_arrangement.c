@@ -586,10 +586,17 @@ static int run_sweep(sweep *S)
     return 0;
 }
 
+/* A2: corners within +-2^100 and scalars within +-2^1000, so that the sweep's products of up to
+ * four coordinate differences and its interpolations stay finite (window coordinates are pixels:
+ * a real view is many orders of magnitude inside). */
+#define ARR_MAX_COORD 0x1p100
+#define ARR_MAX_SCALAR 0x1p1000
 static int all_finite(const double (*p)[3], const double *s)
 {
     for (int n = 0; n < 8; n++)
-        if (!isfinite(p[n][0]) || !isfinite(p[n][1]) || !isfinite(p[n][2]) || !isfinite(s[n])) return 0;
+        if (!(fabs(p[n][0]) <= ARR_MAX_COORD) || !(fabs(p[n][1]) <= ARR_MAX_COORD) ||
+            !(fabs(p[n][2]) <= ARR_MAX_COORD) || !(fabs(s[n]) <= ARR_MAX_SCALAR))
+            return 0;
     return 1;
 }
 
@@ -721,7 +728,9 @@ static cvr_status build(const double (*p)[3], const double *s, unsigned flags,
 {
     if (!p || !s || !out) return cvr__error(ctx, CVR_ERR_ARG, "hex arrangement: NULL argument");
     clear_out(out);
-    if (!all_finite(p, s)) return cvr__error(ctx, CVR_ERR_NONFINITE, "hex arrangement: non-finite corner or scalar");
+    if (!all_finite(p, s))
+        return cvr__error(ctx, CVR_ERR_NONFINITE,
+                          "hex arrangement: a corner or scalar is not finite or beyond the A2 range (2^100, 2^1000)");
     if (!(flags & CVR_ARR_NO_CHECKS)) {
         cvr_status st = cvr_hex_check_assumptions(&p[0][0], ctx);
         if (st != CVR_OK) return st;

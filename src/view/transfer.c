@@ -9,6 +9,7 @@
 #include "cvr/transfer.h"
 #include "core/ctx_internal.h"
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -40,12 +41,23 @@ static void sort_points(cvr_tf_point *p, cvr_tf_point *tmp, size_t n)
 }
 
 /* T2: a normalized function maps file s in [0,1] to smin + s*(smax - smin) (smin and smax
- * swapped when given reversed); an absolute one uses s as given. */
+ * swapped when given reversed); an absolute one uses s as given. T2b: where that overflows (a
+ * range or a position near the doubles' limits) the position is smin (1 - s) + smax s, finite for
+ * s in [0, 1], and beyond [0, 1] it is clamped to -DBL_MAX or DBL_MAX: positions stay finite and
+ * in order. */
+static double map_s(double s, double smin, double smax)
+{
+    double m = smin + s * (smax - smin);
+    if (isfinite(m)) return m;
+    if (s >= 0.0 && s <= 1.0) return smin * (1.0 - s) + smax * s;
+    return s < 0.0 ? -DBL_MAX : DBL_MAX;
+}
+
 static void map_points(cvr_tf *tf)
 {
     for (size_t i = 0; i < tf->n; i++) {
         tf->abs[i] = tf->pts[i];
-        if (tf->normalized) tf->abs[i].s = tf->smin + tf->pts[i].s * (tf->smax - tf->smin);
+        if (tf->normalized) tf->abs[i].s = map_s(tf->pts[i].s, tf->smin, tf->smax);
     }
 }
 
@@ -324,6 +336,11 @@ void cvr_tf_eval(const cvr_tf *tf, double s, double rgba[4])
     const cvr_tf_point *a = &p[lo], *b = &p[hi];
     /* T5: t = (s - s0) / (s1 - s0) with s1 > s0; each channel a + t (b - a). */
     double t = (s - a->s) / (b->s - a->s);
+    /* T5b: when s1 - s0 (or s - s0) overflows, the same ratio of halved operands, within [0, 1] */
+    if (!isfinite(t)) {
+        t = (s / 2 - a->s / 2) / (b->s / 2 - a->s / 2);
+        t = t > 0.0 ? (t < 1.0 ? t : 1.0) : 0.0;
+    }
     rgba[0] = a->r + t * (b->r - a->r);
     rgba[1] = a->g + t * (b->g - a->g);
     rgba[2] = a->b + t * (b->b - a->b);
