@@ -143,15 +143,18 @@ test: deps-ready all $(TEST_BIN) $(EX_BIN)
 	done; \
 	if [ $$fail -ne 0 ]; then echo "make test: FAILURES"; exit 1; fi; echo "make test: all passed"
 
+# With CC=clang the sanitizer builds sit in their own folders (build-sanitize-clang/, ...): clang's
+# UBSan also checks pointer arithmetic on NULL, which gcc's does not.
+SAN_SUFFIX := $(if $(findstring clang,$(CC)),-clang,)
 SAN_FLAGS := -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 sanitize: deps-ready
-	$(MAKE) BUILD=build-sanitize OPT="-O1 $(SAN_FLAGS)" EXTRA_LD="$(SAN_FLAGS)" test \
+	$(MAKE) BUILD=build-sanitize$(SAN_SUFFIX) OPT="-O1 $(SAN_FLAGS)" EXTRA_LD="$(SAN_FLAGS)" test \
 	  TEST_WRAP="env ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1"
 
 # ThreadSanitizer over the whole suite (the raster pool, the per-view structure threads)
 TSAN_FLAGS := -g -fsanitize=thread
 tsan: deps-ready
-	$(MAKE) BUILD=build-tsan OPT="-O1 $(TSAN_FLAGS)" EXTRA_LD="$(TSAN_FLAGS)" test \
+	$(MAKE) BUILD=build-tsan$(SAN_SUFFIX) OPT="-O1 $(TSAN_FLAGS)" EXTRA_LD="$(TSAN_FLAGS)" test \
 	  TEST_WRAP="env TSAN_OPTIONS=halt_on_error=1"
 
 bench: deps-ready all $(BENCH_BIN)
@@ -216,3 +219,39 @@ clean:
 # Same bytes at -O0 and -O3, with gcc and clang, on 1 and 2 threads (tools/determinism.sh).
 determinism: deps-ready
 	@sh tools/determinism.sh
+
+# ---- fuzzing (issue 13): libFuzzer harnesses tests/fuzz/fuzz_NAME.c, run by tools/fuzz.sh ----
+# make fuzz       builds every harness with clang (libFuzzer + ASan + UBSan) against a library
+#                 built the same way in build-fuzz/, and runs each FUZZ_SECONDS (default 60) over
+#                 its seed corpus tests/fuzz/corpus/NAME/ (new inputs go to a scratch corpus in
+#                 build-fuzz/fuzz-run/, not into the repo); a crash, leak, timeout or out-of-memory
+#                 fails the target and its input is copied to tests/fuzz/crashers/NAME/.
+# make fuzz-long  the same, FUZZ_LONG_SECONDS (default 600) each.
+# Both write build-fuzz/fuzz-summary.txt (executions, exec/s, coverage, findings per harness).
+# FUZZ_ONLY="tf scene" runs some harnesses only; FUZZ_CRASHERS=DIR puts findings elsewhere;
+# CVR_FUZZ_KNOWN="id,..." lets the checks of open findings pass (tests/fuzz/harness.h).
+# tests/test_crashers.c replays the corpora and crashers through the same harness code in
+# `make test` (gcc, no libFuzzer). fuzz-build is internal (the sub-make's flags).
+FUZZ_SECONDS      ?= 60
+FUZZ_LONG_SECONDS ?= 600
+FUZZ_CC           ?= clang
+FUZZ_SAN          := -fsanitize=address,undefined -fno-sanitize-recover=all
+FUZZ_SRC          := $(wildcard tests/fuzz/fuzz_*.c)
+FUZZ_BIN          := $(FUZZ_SRC:tests/fuzz/%.c=$(BUILD)/fuzz/%)
+.PHONY: fuzz fuzz-long fuzz-build
+fuzz fuzz-long: deps-ready
+	@$(MAKE) --no-print-directory BUILD=build-fuzz CC="$(FUZZ_CC)" EXTRA_LD="$(FUZZ_SAN)" \
+	  OPT="-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link $(FUZZ_SAN)" fuzz-build
+	@FUZZ_CRASHERS="$(FUZZ_CRASHERS)" CVR_FUZZ_KNOWN="$(CVR_FUZZ_KNOWN)" \
+	  sh tools/fuzz.sh run build-fuzz $(if $(filter fuzz-long,$@),$(FUZZ_LONG_SECONDS),$(FUZZ_SECONDS)) $(FUZZ_ONLY)
+
+# (inside the sub-make above: BUILD=build-fuzz, CC=clang, OPT with the sanitizers)
+fuzz-build: $(FUZZ_BIN) $(BUILD)/fuzz/gen_corpus
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/harness.h $(BUILD)/libcvr.a | deps-ready
+	@mkdir -p $(dir $@)
+	$(CC) -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -fsanitize=fuzzer -D_POSIX_C_SOURCE=200809L \
+	  -Iinclude -o $@ $< $(BUILD)/libcvr.a $(LDLIBS_ALL) $(EXTRA_LD)
+$(BUILD)/fuzz/gen_corpus: tests/fuzz/gen_corpus.c $(BUILD)/libcvr.a | deps-ready
+	@mkdir -p $(dir $@)
+	$(CC) -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -D_POSIX_C_SOURCE=200809L \
+	  -Iinclude $(PKG_CFLAGS) -o $@ $< $(BUILD)/libcvr.a $(LDLIBS_ALL) $(EXTRA_LD)

@@ -567,7 +567,7 @@ static void test_assumptions(void **state)
     assert_int_equal(cvr_hex_arrangement_build(&p[0][0], s, 0, &A, ctx), CVR_ERR_NONFINITE);
     assert_int_equal(cvr_hex_arrangement_fallback(&p[0][0], s, 0, &A), CVR_ERR_NONFINITE);
     assert_int_equal(cvr_hex_arrangement_fallback(&p[0][0], s, 0, NULL), CVR_ERR_ARG);
-    /* A2: coordinates whose products overflow (fuzzing found NaN vertices near 1e156 and 11
+    /* A3: coordinates whose products overflow (fuzzing found NaN vertices near 1e156 and 11
      * corner vertices near 1e298) are refused; just inside the range still builds */
     const double scales[3] = {1.8e156, 7.8e298, 0x1p101};
     for (int k = 0; k < 3; k++) {
@@ -575,7 +575,7 @@ static void test_assumptions(void **state)
         for (int n = 0; n < 8; n++)
             for (int a = 0; a < 3; a++) h[n][a] = ((n >> a) & 1) * scales[k] + 0.25 * n;
         assert_int_equal(cvr_hex_arrangement_build(&h[0][0], s, 0, &A, ctx), CVR_ERR_NONFINITE);
-        assert_non_null(strstr(cvr_ctx_errmsg(ctx), "A2"));
+        assert_non_null(strstr(cvr_ctx_errmsg(ctx), "A3"));
         assert_int_equal(cvr_hex_arrangement_fallback(&h[0][0], s, 0, &A), CVR_ERR_NONFINITE);
     }
     {

@@ -116,7 +116,9 @@ typedef struct cvr_hex_arrangement {
 } cvr_hex_arrangement;
 
 /* Sweep-line arrangement of one hexahedron (section 2.4). flags: CVR_ARR_DIAGONALS,
- * CVR_ARR_NO_CHECKS. Returns CVR_OK; CVR_ERR_ARG (NULL pointer); CVR_ERR_NONFINITE;
+ * CVR_ARR_NO_CHECKS. Returns CVR_OK; CVR_ERR_ARG (NULL pointer); CVR_ERR_NONFINITE (a coordinate or
+ * scalar not finite, or, rule A3, a coordinate beyond +-2^100 or a scalar beyond +-2^1000, where
+ * the sweep's products would overflow);
  * CVR_ERR_DEGENERATE (D5 violated or the sweep found the geometry inconsistent — use
  * cvr_hex_arrangement_fallback). ctx may be NULL; a message is written only on failure.
  * A cell whose projection has zero area gives CVR_OK with no polygons. */
@@ -131,7 +133,8 @@ cvr_status cvr_hex_check_assumptions(const double *xyz, cvr_ctx *ctx);
  * succeeds: D2/D3 do not need the assumptions); if that fails too, (2) the convex hull of the
  * projected corners fanned around the centroid of the hull, each vertex's depths found by
  * intersecting its view ray with the 12 A1 triangles (approximate: thickness is not linear over
- * the fan triangles). Sets out->used_fallback = 1 in case (2). Returns CVR_OK, or CVR_ERR_ARG /
+ * the fan triangles). Sets out->used_fallback = 1 in case (2); then corner_vertex[n] is -1 for a
+ * corner inside the hull. Returns CVR_OK, or CVR_ERR_ARG /
  * CVR_ERR_NONFINITE for bad input. */
 cvr_status cvr_hex_arrangement_fallback(const double *xyz, const double *s, unsigned flags,
                                         cvr_hex_arrangement *out);

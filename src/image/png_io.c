@@ -138,6 +138,13 @@ static cvr_status decode_run(cvr_ctx *ctx, png_io *io, const char *name, cvr_ima
         uint64_t cap = (uint64_t)st->size + ((uint64_t)8 << 20);
         if (cap > lim.max_file_bytes) cap = lim.max_file_bytes;
         png_set_chunk_malloc_max(j->png, (png_alloc_size_t)cap);
+        /* P5: cvr reads pixels only (no colour management, no metadata): every ancillary chunk
+         * but tRNS, and every unknown chunk, is skipped unread (libpng skips without allocating;
+         * libpng 1.6 allocates a text chunk's claimed length before reading it otherwise). */
+        static const png_byte skip[] = "tEXt\0zTXt\0iTXt\0iCCP\0sPLT\0eXIf\0tIME\0pHYs\0sBIT\0sCAL\0"
+                                       "pCAL\0oFFs\0hIST\0bKGD\0cHRM\0gAMA\0sRGB";
+        png_set_keep_unknown_chunks(j->png, PNG_HANDLE_CHUNK_NEVER, NULL, 0);
+        png_set_keep_unknown_chunks(j->png, PNG_HANDLE_CHUNK_NEVER, skip, (int)(sizeof skip / 5));
     }
 
     /* Stage 1: header and transforms. */

@@ -1,7 +1,7 @@
 /* hex_arrangement.c — the projection of one hexahedron as an arrangement of convex polygons by
  * the sweep line of paper section 2.4 (event queue of vertices by y, x-ordered active edges,
  * intersection vertices, current-boundary update splicing out counterclockwise polygons, Fig. 2).
- * Rules A1, A2, D1-D6 and R1 are stated in include/cvr/arrangement.h and numbered at their code.
+ * Rules A1-A3, D1-D6 and R1 are stated in include/cvr/arrangement.h and numbered at their code.
  * Omits: drawing (the incoherent-projection method wires this in), perspective (inputs are in
  * screen space already), non-convex cells (reported as CVR_ERR_DEGENERATE). */
 #include "cvr/arrangement.h"
@@ -580,13 +580,23 @@ static int run_sweep(sweep *S)
         for (int i = 0; i < S->nhr; i++) A->hull[n++] = W->hull_r[i];
         for (int i = S->nhl - 2; i >= 0; i--) A->hull[n++] = W->hull_l[i];
         A->n_hull = n;
+        /* a side that came back to a vertex (coincident corners, unchecked sweep): a spike, not a
+         * simple hull; the monotone chain gives the simple one */
+        unsigned char seen[CVR_ARR_MAX_VERTS] = {0};
+        for (int i = 0; i < n; i++) {
+            if (seen[A->hull[i]]) {
+                A->n_hull = chain_hull(A->vert, S->order, S->nclu, A->hull);
+                break;
+            }
+            seen[A->hull[i]] = 1;
+        }
     } else {
         A->n_hull = chain_hull(A->vert, S->order, S->nclu, A->hull);
     }
     return 0;
 }
 
-/* A2: corners within +-2^100 and scalars within +-2^1000, so that the sweep's products of up to
+/* A3: corners within +-2^100 and scalars within +-2^1000, so that the sweep's products of up to
  * four coordinate differences and its interpolations stay finite (window coordinates are pixels:
  * a real view is many orders of magnitude inside). */
 #define ARR_MAX_COORD 0x1p100
@@ -730,7 +740,7 @@ static cvr_status build(const double (*p)[3], const double *s, unsigned flags,
     clear_out(out);
     if (!all_finite(p, s))
         return cvr__error(ctx, CVR_ERR_NONFINITE,
-                          "hex arrangement: a corner or scalar is not finite or beyond the A2 range (2^100, 2^1000)");
+                          "hex arrangement: a corner or scalar is not finite or beyond the A3 range (2^100, 2^1000)");
     if (!(flags & CVR_ARR_NO_CHECKS)) {
         cvr_status st = cvr_hex_check_assumptions(&p[0][0], ctx);
         if (st != CVR_OK) return st;
