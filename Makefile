@@ -243,7 +243,7 @@ fuzz fuzz-long: deps-ready
 	@$(MAKE) --no-print-directory BUILD=build-fuzz CC="$(FUZZ_CC)" EXTRA_LD="$(FUZZ_SAN)" \
 	  OPT="-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link $(FUZZ_SAN)" fuzz-build
 	@FUZZ_CRASHERS="$(FUZZ_CRASHERS)" CVR_FUZZ_KNOWN="$(CVR_FUZZ_KNOWN)" \
-	  sh tools/fuzz.sh run build-fuzz $(if $(filter fuzz-long,$@),$(FUZZ_LONG_SECONDS),$(FUZZ_SECONDS)) $(FUZZ_ONLY)
+	  FUZZ_SEED="$(FUZZ_SEED)" sh tools/fuzz.sh run build-fuzz $(if $(filter fuzz-long,$@),$(FUZZ_LONG_SECONDS),$(FUZZ_SECONDS)) $(FUZZ_ONLY)
 
 # (inside the sub-make above: BUILD=build-fuzz, CC=clang, OPT with the sanitizers)
 fuzz-build: $(FUZZ_BIN) $(BUILD)/fuzz/gen_corpus

@@ -14,7 +14,8 @@
 # when there is one, and the libFuzzer options -max_total_time=SECONDS -rss_limit_mb=2048
 # -malloc_limit_mb=512 (under the harnesses' small limits no single allocation comes near it, so
 # one that does is caught where it is made, not blamed on a later input by the RSS check)
-# -timeout=10 -detect_leaks=1 -print_final_stats=1. A crash (sanitizer report, abort on a
+# -timeout=10 -detect_leaks=1 -print_final_stats=1, and -seed=$FUZZ_SEED when it is set (CI's
+# smoke run fixes the seed, so it retraces the same mutations rather than new ones each time). A crash (sanitizer report, abort on a
 # contract violation), leak, timeout or out-of-memory is a finding: its input is copied to
 # $FUZZ_CRASHERS/NAME/ (default tests/fuzz/crashers), the report's top is printed, and the
 # script exits 1 after running the other harnesses. The summary gives per harness the seconds,
@@ -91,7 +92,7 @@ for n in $names; do
     t0=$(date +%s)
     # shellcheck disable=SC2086
     "$bin" -max_total_time="$secs" -rss_limit_mb=2048 -malloc_limit_mb=512 -timeout=10 -detect_leaks=1 -print_final_stats=1 \
-        -artifact_prefix="$work/artifacts/" $dict "$@" > "$work/log" 2>&1
+        ${FUZZ_SEED:+-seed=$FUZZ_SEED} -artifact_prefix="$work/artifacts/" $dict "$@" > "$work/log" 2>&1
     rc=$?
     t1=$(date +%s)
     execs=$(stat number_of_executed_units "$work/log")
