@@ -29,6 +29,13 @@ cvr_status cvr__limit(cvr_ctx *ctx, cvr__limit_id id, uint64_t asked, const char
  * regular file (fstat) against the limit. Other files (pipes, devices) pass here; their readers
  * count the bytes as they come (cvr__limit with the count so far). */
 cvr_status cvr__limit_fd(cvr_ctx *ctx, int fd, const char *path);
+
+/* The whole of file `path` in a malloc'd buffer (*data, *len; a NUL follows the data), regular
+ * file or pipe, within ctx's max_file_bytes (file_read.c). format_max > 0: a file larger than
+ * that is CVR_ERR_FORMAT "PATH: larger than N MiB, not FORMAT_WHAT". Errors: CVR_ERR_IO ("PATH:
+ * cannot open: ...", "PATH: read error"), CVR_ERR_NOMEM, CVR_ERR_LIMIT; then *data is NULL. */
+cvr_status cvr__read_file(cvr_ctx *ctx, const char *path, size_t format_max, const char *format_what,
+                          unsigned char **data, size_t *len);
 /* a * b saturated at UINT64_MAX, for the `asked` of a limit */
 uint64_t cvr__mul_sat(uint64_t a, uint64_t b);
 

@@ -129,27 +129,11 @@ cvr_status cvr_image_read(cvr_ctx *ctx, const char *path, cvr_image *out)
 {
     if (out) memset(out, 0, sizeof *out);
     if (!path || !out) return cvr__error(ctx, CVR_ERR_ARG, "image read: NULL argument");
-    FILE *f = fopen(path, "rb");
-    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
-    cvr_status s = cvr__limit_fd(ctx, fileno(f), path);
-    if (s != CVR_OK) {
-        fclose(f);
-        return s;
-    }
-    cvr__buf b = {0};
-    unsigned char tmp[65536];
-    size_t got;
-    while ((got = fread(tmp, 1, sizeof tmp, f)) > 0) {
-        /* a pipe has no size to check first: its bytes are counted as they come */
-        if ((s = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)b.len + got, path)) != CVR_OK) break;
-        if (cvr__buf_put(&b, b.len, tmp, got) != 0) break;
-    }
-    int rerr = ferror(f);
-    fclose(f);
-    if (s != CVR_OK) { free(b.data); return s; }
-    if (b.failed) { free(b.data); return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory reading the file", path); }
-    if (rerr) { free(b.data); return cvr__error(ctx, CVR_ERR_IO, "%s: read error", path); }
-    s = cvr_image_read_mem(ctx, b.data, b.len, path, out);
-    free(b.data);
+    unsigned char *data;
+    size_t len;
+    cvr_status s = cvr__read_file(ctx, path, 0, NULL, &data, &len);
+    if (s != CVR_OK) return s;
+    s = cvr_image_read_mem(ctx, data, len, path, out);
+    free(data);
     return s;
 }

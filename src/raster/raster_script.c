@@ -319,40 +319,11 @@ cvr_status cvr_raster_script_file(cvr_ctx *ctx, const char *path, cvr_fb_mode mo
 {
     if (out_fb) *out_fb = NULL;
     if (!path || !out_fb) return cvr__error(ctx, CVR_ERR_ARG, "raster script: NULL argument");
-    FILE *f = fopen(path, "rb");
-    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
-    cvr_status s = cvr__limit_fd(ctx, fileno(f), path);
-    if (s != CVR_OK) {
-        fclose(f);
-        return s;
-    }
-    size_t cap = 1 << 16, n = 0;
-    char *buf = malloc(cap);
-    int oom = !buf;
-    while (!oom) {
-        if (n + 1 >= cap) {
-            char *nb = cap < ((size_t)1 << 40) ? realloc(buf, cap * 2) : NULL;
-            if (!nb) {
-                oom = 1;
-                break;
-            }
-            buf = nb;
-            cap *= 2;
-        }
-        size_t got = fread(buf + n, 1, cap - 1 - n, f);
-        n += got;
-        if (got == 0) break;
-        /* a pipe has no size to check first: its bytes are counted as they come */
-        if ((s = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)n, path)) != CVR_OK) break;
-    }
-    if (s == CVR_OK && oom) s = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory reading the script", path);
-    else if (s == CVR_OK && ferror(f)) s = cvr__error(ctx, CVR_ERR_IO, "%s: read error", path);
-    fclose(f);
-    if (s != CVR_OK) {
-        free(buf);
-        return s;
-    }
-    buf[n] = '\0';
+    unsigned char *data;
+    size_t n;
+    cvr_status s = cvr__read_file(ctx, path, 0, NULL, &data, &n);
+    if (s != CVR_OK) return s;
+    char *buf = (char *)data;
     if (memchr(buf, '\0', n)) {
         free(buf);
         return cvr__error(ctx, CVR_ERR_PARSE, "%s: contains a NUL byte (not a text file)", path);

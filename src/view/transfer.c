@@ -253,42 +253,12 @@ cvr_status cvr_tf_load(cvr_ctx *ctx, const char *path, cvr_tf **out)
     if (!out) return cvr__error(ctx, CVR_ERR_ARG, "transfer function: NULL output");
     *out = NULL;
     if (!path) return cvr__error(ctx, CVR_ERR_ARG, "transfer function: NULL path");
-    FILE *f = fopen(path, "rb");
-    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
-    cvr_status st = cvr__limit_fd(ctx, fileno(f), path);
-    if (st != CVR_OK) {
-        fclose(f);
-        return st;
-    }
-    size_t cap = 4096, len = 0;
-    char *buf = malloc(cap);
-    if (!buf) st = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", path);
-    while (!st) {
-        if (len + 1 >= cap) {
-            if (cap >= ((size_t)64 << 20)) {
-                st = cvr__error(ctx, CVR_ERR_FORMAT, "%s: larger than 64 MiB, not a transfer function", path);
-                break;
-            }
-            char *nb = realloc(buf, 2 * cap);
-            if (!nb) {
-                st = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", path);
-                break;
-            }
-            buf = nb;
-            cap *= 2;
-        }
-        size_t got = fread(buf + len, 1, cap - 1 - len, f);
-        len += got;
-        if (got == 0) {
-            if (ferror(f)) st = cvr__error(ctx, CVR_ERR_IO, "%s: read error", path);
-            break;
-        }
-        /* a pipe has no size to check first: its bytes are counted as they come */
-        st = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)len, path);
-    }
-    fclose(f);
+    unsigned char *data;
+    size_t len;
+    /* a transfer function is a few lines: a file over 64 MiB is something else */
+    cvr_status st = cvr__read_file(ctx, path, (size_t)64 << 20, "a transfer function", &data, &len);
+    char *buf = (char *)data;
     if (!st) {
-        buf[len] = '\0';
         if (memchr(buf, '\0', len)) st = cvr__error(ctx, CVR_ERR_PARSE, "%s: contains a NUL byte, not text", path);
         else st = cvr_tf_parse(ctx, buf, path, out);
     }
