@@ -110,8 +110,11 @@ $(BUILD)/libcvr.a: $(LIB_OBJ)
 # D3: the shared library exports only the public API: the version script keeps the symbols
 # named cvr_ followed by a letter or digit (never the internal cvr__ ones) and hides the rest;
 # tests/test_abi.c checks the list against the declarations in include/.
+# --no-undefined: every symbol resolved at link time (off in the sanitizer builds: clang keeps its
+# ASan runtime in the executable, so a sanitized libcvr.so leaves those symbols to it).
+NO_UNDEFINED ?= -Wl,--no-undefined
 $(BUILD)/libcvr.so: $(LIB_OBJ) tools/libcvr.map
-	$(CC) -shared $(OPT) -Wl,-soname,$(SONAME) -Wl,--version-script=tools/libcvr.map -Wl,--no-undefined \
+	$(CC) -shared $(OPT) -Wl,-soname,$(SONAME) -Wl,--version-script=tools/libcvr.map $(NO_UNDEFINED) \
 	  -o $@ $(LIB_OBJ) $(LDLIBS_ALL) $(EXTRA_LD)
 
 $(BUILD)/cvr: $(CLI_OBJ) $(BUILD)/libcvr.a
@@ -148,13 +151,13 @@ test: deps-ready all $(TEST_BIN) $(EX_BIN)
 SAN_SUFFIX := $(if $(findstring clang,$(CC)),-clang,)
 SAN_FLAGS := -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 sanitize: deps-ready
-	$(MAKE) BUILD=build-sanitize$(SAN_SUFFIX) OPT="-O1 $(SAN_FLAGS)" EXTRA_LD="$(SAN_FLAGS)" test \
+	$(MAKE) BUILD=build-sanitize$(SAN_SUFFIX) OPT="-O1 $(SAN_FLAGS)" EXTRA_LD="$(SAN_FLAGS)" NO_UNDEFINED= test \
 	  TEST_WRAP="env ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1"
 
 # ThreadSanitizer over the whole suite (the raster pool, the per-view structure threads)
 TSAN_FLAGS := -g -fsanitize=thread
 tsan: deps-ready
-	$(MAKE) BUILD=build-tsan$(SAN_SUFFIX) OPT="-O1 $(TSAN_FLAGS)" EXTRA_LD="$(TSAN_FLAGS)" test \
+	$(MAKE) BUILD=build-tsan$(SAN_SUFFIX) OPT="-O1 $(TSAN_FLAGS)" EXTRA_LD="$(TSAN_FLAGS)" NO_UNDEFINED= test \
 	  TEST_WRAP="env TSAN_OPTIONS=halt_on_error=1"
 
 bench: deps-ready all $(BENCH_BIN)
