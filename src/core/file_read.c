@@ -21,11 +21,6 @@ cvr_status cvr__read_file(cvr_ctx *ctx, const char *path, size_t format_max, con
     if (s == CVR_OK && !buf) s = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory reading the file", path);
     while (s == CVR_OK) {
         if (n + 1 >= cap) {
-            if (format_max && cap >= format_max) {
-                s = cvr__error(ctx, CVR_ERR_FORMAT, "%s: larger than %zu MiB, not %s", path, format_max >> 20,
-                               format_what ? format_what : "a file this reader takes");
-                break;
-            }
             unsigned char *nb = cap < ((size_t)1 << 40) ? realloc(buf, cap * 2) : NULL;
             if (!nb) {
                 s = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory reading the file", path);
@@ -42,11 +37,11 @@ cvr_status cvr__read_file(cvr_ctx *ctx, const char *path, size_t format_max, con
         }
         /* a pipe has no size to check first: its bytes are counted as they come */
         s = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)n, path);
+        if (s == CVR_OK && format_max && n > format_max)
+            s = cvr__error(ctx, CVR_ERR_FORMAT, "%s: larger than %zu MiB, not %s", path, format_max >> 20,
+                           format_what ? format_what : "a file this reader takes");
     }
     fclose(f);
-    if (s == CVR_OK && format_max && n > format_max)
-        s = cvr__error(ctx, CVR_ERR_FORMAT, "%s: larger than %zu MiB, not %s", path, format_max >> 20,
-                       format_what ? format_what : "a file this reader takes");
     if (s != CVR_OK) {
         free(buf);
         return s;

@@ -128,24 +128,15 @@ static cvr_status decode_run(cvr_ctx *ctx, png_io *io, const char *name, cvr_ima
     j->info = png_create_info_struct(j->png);
     if (!j->info) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: cannot create libpng info", name);
     png_set_read_fn(j->png, st, read_cb);
-    /* P4: libpng's own limits: no chunk may make it allocate more than the context's
-     * max_file_bytes, nor more than the input holds plus 8 MiB (a compressed text or ICC chunk may
-     * inflate; a chunk that claims more than that is refused before libpng allocates it). The image
- * size is checked by L1 and max_pixels after the header, so libpng's user limits stay off. */
-    {
-        cvr_limits lim;
-        cvr_ctx_get_limits(ctx, &lim);
-        uint64_t cap = (uint64_t)st->size + ((uint64_t)8 << 20);
-        if (cap > lim.max_file_bytes) cap = lim.max_file_bytes;
-        png_set_chunk_malloc_max(j->png, (png_alloc_size_t)cap);
-        /* P5: cvr reads pixels only (no colour management, no metadata): every ancillary chunk
-         * but tRNS, and every unknown chunk, is skipped unread (libpng skips without allocating;
-         * libpng 1.6 allocates a text chunk's claimed length before reading it otherwise). */
-        static const png_byte skip[] = "tEXt\0zTXt\0iTXt\0iCCP\0sPLT\0eXIf\0tIME\0pHYs\0sBIT\0sCAL\0"
-                                       "pCAL\0oFFs\0hIST\0bKGD\0cHRM\0gAMA\0sRGB";
-        png_set_keep_unknown_chunks(j->png, PNG_HANDLE_CHUNK_NEVER, NULL, 0);
-        png_set_keep_unknown_chunks(j->png, PNG_HANDLE_CHUNK_NEVER, skip, (int)(sizeof skip / 5));
-    }
+    /* P4: cvr reads pixels only (no colour management, no metadata): every ancillary chunk but
+     * tRNS, and every unknown chunk, is skipped unread, in pieces, without allocating (libpng 1.6
+     * otherwise allocates a text chunk's claimed length, up to 4 GB, before reading it; its
+     * png_set_chunk_malloc_max does not reach text chunks). The critical chunks are bounded by
+     * the image size, checked by L1 and max_pixels after the header. */
+    static const png_byte skip[] = "tEXt\0zTXt\0iTXt\0iCCP\0sPLT\0eXIf\0tIME\0pHYs\0sBIT\0sCAL\0"
+                                   "pCAL\0oFFs\0hIST\0bKGD\0cHRM\0gAMA\0sRGB";
+    png_set_keep_unknown_chunks(j->png, PNG_HANDLE_CHUNK_NEVER, NULL, 0);
+    png_set_keep_unknown_chunks(j->png, PNG_HANDLE_CHUNK_NEVER, skip, (int)(sizeof skip / 5));
 
     /* Stage 1: header and transforms. */
     if (setjmp(png_jmpbuf(j->png))) return lib_error(ctx, name, st, "reading the header");

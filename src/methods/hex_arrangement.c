@@ -601,7 +601,7 @@ static int run_sweep(sweep *S)
  * a real view is many orders of magnitude inside). */
 #define ARR_MAX_COORD 0x1p100
 #define ARR_MAX_SCALAR 0x1p1000
-static int all_finite(const double (*p)[3], const double *s)
+static int in_range(const double (*p)[3], const double *s)
 {
     for (int n = 0; n < 8; n++)
         if (!(fabs(p[n][0]) <= ARR_MAX_COORD) || !(fabs(p[n][1]) <= ARR_MAX_COORD) ||
@@ -738,7 +738,7 @@ static cvr_status build(const double (*p)[3], const double *s, unsigned flags,
 {
     if (!p || !s || !out) return cvr__error(ctx, CVR_ERR_ARG, "hex arrangement: NULL argument");
     clear_out(out);
-    if (!all_finite(p, s))
+    if (!in_range(p, s))
         return cvr__error(ctx, CVR_ERR_NONFINITE,
                           "hex arrangement: a corner or scalar is not finite or beyond the A3 range (2^100, 2^1000)");
     if (!(flags & CVR_ARR_NO_CHECKS)) {
