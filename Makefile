@@ -19,7 +19,7 @@ CC     ?= cc
 CXX    ?= c++
 OPT    ?= -O2
 BUILD  ?= build
-DEB_PKGS := libpng-dev libopenexr-dev libcmocka-dev pkg-config clang
+DEB_PKGS := libpng-dev libopenexr-dev libcmocka-dev libexpat1-dev pkg-config clang
 
 # ---- version (read from the public header, no tools needed) ----
 version_part = $(shell sed -n 's/^\#define CVR_VERSION_$1 \([0-9][0-9]*\)$$/\1/p' include/cvr/version.h)
@@ -41,6 +41,9 @@ EXR_LIBS      = $(or $(filter -L% -lOpenEXRCore%,$(EXR_ALL_LIBS)),$(EXR_ALL_LIBS
 PKG_LIBS      = $(PNG_LIBS) $(EXR_LIBS)
 CMOCKA_CFLAGS = $(call lazy,CMOCKA_CFLAGS,pkg-config --cflags cmocka 2>/dev/null)
 CMOCKA_LIBS   = $(call lazy,CMOCKA_LIBS,pkg-config --libs cmocka 2>/dev/null)
+# expat: the tests parse XML (the study SVG plots) with it; issue 17 reads XML input with it.
+EXPAT_CFLAGS  = $(call lazy,EXPAT_CFLAGS,pkg-config --cflags expat 2>/dev/null)
+EXPAT_LIBS    = $(call lazy,EXPAT_LIBS,pkg-config --libs expat 2>/dev/null)
 
 WARN   := -Wall -Wextra -Wpedantic -Werror
 CFLAGS_ALL = -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -fPIC \
@@ -78,7 +81,7 @@ NEED_CMOCKA := $(filter test sanitize tsan,$(MAKECMDGOALS))
 # Install the Debian packages the build needs, only when one is missing (sudo when not root).
 deps:
 	@if ! command -v dpkg >/dev/null 2>&1 || ! command -v apt-get >/dev/null 2>&1; then \
-	  echo "deps: not a Debian system (no dpkg/apt-get); install libpng, OpenEXR (3.x, with OpenEXRCore), cmocka and pkg-config yourself"; \
+	  echo "deps: not a Debian system (no dpkg/apt-get); install libpng, OpenEXR (3.x, with OpenEXRCore), cmocka, expat and pkg-config yourself"; \
 	  exit 0; \
 	fi; \
 	missing=""; for p in $(DEB_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
@@ -101,7 +104,7 @@ $(BUILD)/obj/%.o: %.c | deps-ready
 
 $(BUILD)/obj/tests/%.o: tests/%.c | deps-ready
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS_ALL) $(CMOCKA_CFLAGS) -Itests -c $< -o $@
+	$(CC) $(CFLAGS_ALL) $(CMOCKA_CFLAGS) $(EXPAT_CFLAGS) -Itests -c $< -o $@
 
 $(BUILD)/libcvr.a: $(LIB_OBJ)
 	@mkdir -p $(dir $@)
@@ -122,7 +125,7 @@ $(BUILD)/cvr: $(CLI_OBJ) $(BUILD)/libcvr.a
 
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TSUP_OBJ) $(BUILD)/libcvr.a
 	@mkdir -p $(dir $@)
-	$(CC) $(OPT) -o $@ $< $(TSUP_OBJ) $(BUILD)/libcvr.a $(CMOCKA_LIBS) $(LDLIBS_ALL) $(EXTRA_LD)
+	$(CC) $(OPT) -o $@ $< $(TSUP_OBJ) $(BUILD)/libcvr.a $(CMOCKA_LIBS) $(EXPAT_LIBS) $(LDLIBS_ALL) $(EXTRA_LD)
 
 # README's library examples, built against the public headers only (tests/test_examples.c runs
 # them; tests/test_install.c builds them again against an installed copy).

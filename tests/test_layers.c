@@ -1,6 +1,6 @@
 /* test_layers.c — the library's architecture as a rule (README "Architecture"): src/ has one
  * folder per stage, and a stage uses only the stages below it — core < image < raster < grid <
- * view < order < methods, oracle (beside each other, neither uses the other) < explore. Checked
+ * view < order < methods, oracle (beside each other, neither uses the other) < explore < study. Checked
  * twice: every #include in src/ (internal headers by folder, public headers by the stage that
  * implements them), and every call between the built objects (nm on $CVR_BUILD/obj/src). Within
  * a stage the calls between files form no cycle. */
@@ -20,7 +20,7 @@ typedef struct stage {
 } stage;
 static const stage stages[] = {
     {"core", 0}, {"image", 1}, {"raster", 2}, {"grid", 3}, {"view", 4},
-    {"order", 5}, {"methods", 6}, {"oracle", 6}, {"explore", 7},
+    {"order", 5}, {"methods", 6}, {"oracle", 6}, {"explore", 7}, {"study", 8},
 };
 #define NSTAGES (int)(sizeof stages / sizeof stages[0])
 
@@ -31,6 +31,7 @@ static const char *const public_home[][2] = {
     {"synthetic.h", "grid"},  {"view.h", "view"},         {"transfer.h", "view"},       {"order.h", "order"},
     {"method.h", "methods"},  {"multipass.h", "methods"}, {"arrangement.h", "methods"}, {"tet_projection.h", "methods"},
     {"raycast.h", "oracle"},  {"band.h", "explore"},      {"restrict.h", "explore"},
+    {"study.h", "study"},
 };
 
 static int stage_of(const char *name, size_t len)

@@ -4,7 +4,8 @@
 # (`make deps`), and fails, instead of letting the compiler fail on a missing header.
 # pkg-config answers for the libraries; without a working pkg-config every one counts as missing.
 mods="libpng:libpng-dev OpenEXR:libopenexr-dev"
-[ "${1:-}" = cmocka ] && mods="$mods cmocka:libcmocka-dev"
+# the tests also need expat (tests/support/xmlcheck.c parses the study plots' SVG)
+[ "${1:-}" = cmocka ] && mods="$mods cmocka:libcmocka-dev expat:libexpat1-dev"
 missing=""
 if ! pkg-config --version >/dev/null 2>&1; then
     missing="pkg-config"

@@ -66,6 +66,7 @@ if [ "$what" = all ] || [ "$what" = test ]; then
     echo "ci_fresh: make test as the first command"
     (cd "$t/c2" && make test) > "$t/test.log" 2>&1 || { tail -60 "$t/test.log"; fail "make test"; }
     grep -q "apt-get install" "$t/apt.log" || fail "make test did not install the packages"
+    grep -q "libexpat1-dev" "$t/apt.log" || fail "make test did not install libexpat1-dev"
     tail -1 "$t/test.log" | sed 's/^/  | /'
 fi
 echo "ci_fresh: ok"
