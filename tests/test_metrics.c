@@ -303,6 +303,71 @@ static void test_heatmap(void **state)
     cvr_image_free(&b);
 }
 
+/* M4/H2: a pair that differs only in A; rgb (3) sees no difference overall, rgba (4) does; a
+ * pair that differs in G and A gives overall over exactly the compared channels. */
+static void test_channels(void **state)
+{
+    cvr_ctx *ctx = *state;
+    cvr_image a, b, hm;
+    make_ramp(ctx, &a, 5, 3);
+    make_ramp(ctx, &b, 5, 3);
+    b.u8[(1 * 5 + 2) * 4 + 3] = 250; /* A differs by 5 levels at one pixel */
+    cvr_metrics m3, m4, m;
+    assert_int_equal(cvr_image_metrics_channels(ctx, &a, &b, 0.0, 3, &m3), CVR_OK);
+    assert_int_equal(cvr_image_metrics_channels(ctx, &a, &b, 0.0, 4, &m4), CVR_OK);
+    assert_int_equal(cvr_image_metrics(ctx, &a, &b, 0.0, &m), CVR_OK);
+    assert_memory_equal(&m, &m4, sizeof m); /* cvr_image_metrics is channels = 4 */
+    const double d = 5.0 / 255.0;
+    assert_true(m3.rmse[4] == 0.0 && isinf(m3.psnr[4]) && m3.max_abs[4] == 0.0 && m3.mean_abs[4] == 0.0);
+    assert_int_equal(m3.over_count[4], 0);
+    assert_true(m3.over_fraction[4] == 0.0);
+    /* A still reported at index 3 (informational) */
+    assert_true(m3.max_abs[3] == d);
+    assert_int_equal(m3.over_count[3], 1);
+    assert_close(m3.rmse[3], d / sqrt(15.0), 1e-14);
+    assert_close(m4.rmse[4], d / sqrt(60.0), 1e-14);
+    assert_true(m4.max_abs[4] == d);
+    assert_int_equal(m4.over_count[4], 1);
+    /* G +1 at another pixel: rgb overall over 45 samples, rgba over 60 */
+    b.u8[(0 * 5 + 1) * 4 + 1] += 1;
+    const double g = 1.0 / 255.0;
+    assert_int_equal(cvr_image_metrics_channels(ctx, &a, &b, 0.0, 3, &m3), CVR_OK);
+    assert_int_equal(cvr_image_metrics_channels(ctx, &a, &b, 0.0, 4, &m4), CVR_OK);
+    assert_close(m3.rmse[4], g / sqrt(45.0), 1e-14);
+    assert_close(m3.mean_abs[4], g / 45.0, 1e-14);
+    assert_close(m3.psnr[4], 10.0 * log10(45.0 * 255.0 * 255.0), 1e-14);
+    assert_true(m3.max_abs[4] == g);
+    assert_int_equal(m3.over_count[4], 1);
+    assert_close(m4.rmse[4], sqrt((1.0 + 25.0) / (255.0 * 255.0) / 60.0), 1e-14);
+    assert_close(m4.mean_abs[4], (1.0 + 5.0) / 255.0 / 60.0, 1e-14);
+    assert_true(m4.max_abs[4] == d);
+    assert_int_equal(m4.over_count[4], 2);
+    assert_true(m3.ssim == m4.ssim); /* S1 never uses alpha */
+    /* bad channel counts */
+    assert_int_equal(cvr_image_metrics_channels(ctx, &a, &b, 0.0, 2, &m), CVR_ERR_ARG);
+    assert_int_equal(cvr_image_metrics_channels(ctx, &a, &b, 0.0, 5, &m), CVR_ERR_ARG);
+    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "channels"));
+    /* H2: heatmap over RGB ignores A; over RGBA sees it */
+    double used = -1;
+    assert_int_equal(cvr_image_heatmap_channels(ctx, &a, &b, 0.0, 3, &hm, &used), CVR_OK);
+    assert_true(used == g);
+    const uint8_t red[4] = {255, 0, 0, 255}, black[4] = {0, 0, 0, 255};
+    assert_memory_equal(hm.u8 + (0 * 5 + 1) * 4, red, 4);
+    assert_memory_equal(hm.u8 + (1 * 5 + 2) * 4, black, 4);
+    cvr_image_free(&hm);
+    assert_int_equal(cvr_image_heatmap_channels(ctx, &a, &b, 0.0, 4, &hm, &used), CVR_OK);
+    assert_true(used == d);
+    assert_memory_equal(hm.u8 + (1 * 5 + 2) * 4, red, 4);
+    cvr_image h4;
+    assert_int_equal(cvr_image_heatmap(ctx, &a, &b, 0.0, &h4, NULL), CVR_OK);
+    assert_memory_equal(hm.u8, h4.u8, 5 * 3 * 4);
+    cvr_image_free(&h4);
+    cvr_image_free(&hm);
+    assert_int_equal(cvr_image_heatmap_channels(ctx, &a, &b, 0.0, 0, &hm, NULL), CVR_ERR_ARG);
+    cvr_image_free(&a);
+    cvr_image_free(&b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -312,6 +377,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_mixed_types_and_files, fctx_setup, fctx_teardown),
         cmocka_unit_test_setup_teardown(test_metric_errors, fctx_setup, fctx_teardown),
         cmocka_unit_test_setup_teardown(test_heatmap, fctx_setup, fctx_teardown),
+        cmocka_unit_test_setup_teardown(test_channels, fctx_setup, fctx_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

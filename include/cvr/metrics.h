@@ -6,7 +6,8 @@
  *       a u8 image equals its float EXR exactly. Two u8 samples differ by |ua - ub| / 255.0, so
  *       k levels give exactly fl(k/255) (and --threshold 1/255 admits 1-level errors). Non-finite f32 values -> CVR_ERR_NONFINITE.
  *       Sizes that differ -> CVR_ERR_MISMATCH.
- *   M2  Index 0..3 = R,G,B,A; 4 = overall over all four channels (N = 4 * pixels samples).
+ *   M2  Index 0..3 = R,G,B,A; 4 = overall over all four channels (N = 4 * pixels samples)
+ *       in cvr_image_metrics; over the compared channels in cvr_image_metrics_channels (M4).
  *       rmse = sqrt(sum d^2 / N); psnr = 10 log10(1 / mse) (peak 1), +inf when mse == 0;
  *       max_abs = max |d|; mean_abs = sum |d| / N. Sums run in row-major order, in double.
  *   M3  over_count[c] counts PIXELS whose channel c differs by more than threshold (|d| > t);
@@ -24,6 +25,13 @@
  *       pixel is t = 0). Colour: piecewise linear through black (t=0), blue (0.25), green (0.5),
  *       yellow (0.75), red (1); each 8-bit channel = floor(value * 255 + 0.5) of the
  *       interpolated [0,1] value; alpha 255. Output is u8 RGBA, top row first.
+ *   M4  cvr_image_metrics_channels: channels = 3 (R,G,B) or 4 (R,G,B,A), else CVR_ERR_ARG. Index 4
+ *       ("overall": rmse, psnr, max_abs, mean_abs over N = channels * pixels samples) and
+ *       over_count[4] (pixels where any COMPARED channel exceeds the threshold) cover exactly the
+ *       compared channels. With 3, the A entries (index 3) are still filled, for information,
+ *       but take no part in index 4. cvr_image_metrics is channels = 4. A must still be finite.
+ *   H2  cvr_image_heatmap_channels: as H1 with e = max over the compared channels (3: R,G,B;
+ *       4: R,G,B,A; else CVR_ERR_ARG). cvr_image_heatmap is channels = 4.
  */
 #ifndef CVR_METRICS_H
 #define CVR_METRICS_H
@@ -47,6 +55,11 @@ typedef struct cvr_metrics {
 /* All metrics of rules M1-M3 and S1 between a and b. threshold must be finite and >= 0. */
 cvr_status cvr_image_metrics(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double threshold, cvr_metrics *out);
 
+/* As cvr_image_metrics, with index 4 ("overall") over exactly `channels` channels (rule M4):
+ * 3 = R,G,B (A still reported at index 3, not in overall), 4 = R,G,B,A. */
+cvr_status cvr_image_metrics_channels(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double threshold,
+                                      int channels, cvr_metrics *out);
+
 /* Mean SSIM on luminance (rule S1) into *out. */
 cvr_status cvr_image_ssim(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double *out);
 
@@ -54,6 +67,10 @@ cvr_status cvr_image_ssim(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, 
  * receives the scale maximum actually used. */
 cvr_status cvr_image_heatmap(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double scale_max,
                              cvr_image *out_u8, double *used_max);
+
+/* As cvr_image_heatmap, with the per-pixel error over the compared channels only (rule H2). */
+cvr_status cvr_image_heatmap_channels(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double scale_max,
+                                      int channels, cvr_image *out_u8, double *used_max);
 
 /* The heatmap colour of t in [0,1] (rule H1), as 8-bit RGB into rgb[3]; t is clamped. */
 void cvr_heatmap_colour(double t, uint8_t rgb[3]);

@@ -51,12 +51,15 @@ static double absdiff(const cvr_image *a, const cvr_image *b, size_t i, int mixe
     return fabs(sample(a, i, mixed) - sample(b, i, mixed));
 }
 
-cvr_status cvr_image_heatmap(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double scale_max,
-                             cvr_image *out_u8, double *used_max)
+/* H2: channels 3 (R,G,B) or 4 (R,G,B,A): e is the maximum over the compared channels only. */
+cvr_status cvr_image_heatmap_channels(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double scale_max,
+                                      int channels, cvr_image *out_u8, double *used_max)
 {
     if (used_max) *used_max = 0.0;
     if (!out_u8) return cvr__error(ctx, CVR_ERR_ARG, "heatmap: NULL output");
     memset(out_u8, 0, sizeof *out_u8);
+    if (channels != 3 && channels != 4)
+        return cvr__error(ctx, CVR_ERR_ARG, "heatmap: channels must be 3 (RGB) or 4 (RGBA), got %d", channels);
     if (!image_ok(a) || !image_ok(b) || isnan(scale_max))
         return cvr__error(ctx, CVR_ERR_ARG, "heatmap: invalid image or scale argument");
     if (a->width != b->width || a->height != b->height)
@@ -70,14 +73,14 @@ cvr_status cvr_image_heatmap(cvr_ctx *ctx, const cvr_image *a, const cvr_image *
         if (!isfinite(d))
             return cvr__error(ctx, CVR_ERR_NONFINITE, "heatmap: pixel (%zu, %zu) channel %c is not finite",
                               (i / 4) % (size_t)a->width, (i / 4) / (size_t)a->width, "RGBA"[i % 4]);
-        if (d > emax) emax = d;
+        if ((int)(i % 4) < channels && d > emax) emax = d; /* H2; every channel must still be finite */
     }
     double m = scale_max > 0.0 ? scale_max : emax;
     cvr_status s = cvr_image_alloc(ctx, out_u8, a->width, a->height, CVR_PIXEL_U8);
     if (s != CVR_OK) return s;
     for (size_t p = 0; p < npix; p++) {
         double e = 0.0;
-        for (int c = 0; c < 4; c++) {
+        for (int c = 0; c < channels; c++) { /* H2 */
             double d = absdiff(a, b, p * 4 + (size_t)c, mixed);
             if (d > e) e = d;
         }
@@ -87,4 +90,11 @@ cvr_status cvr_image_heatmap(cvr_ctx *ctx, const cvr_image *a, const cvr_image *
     }
     if (used_max) *used_max = m;
     return CVR_OK;
+}
+
+/* H1: all four channels. */
+cvr_status cvr_image_heatmap(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double scale_max,
+                             cvr_image *out_u8, double *used_max)
+{
+    return cvr_image_heatmap_channels(ctx, a, b, scale_max, 4, out_u8, used_max);
 }

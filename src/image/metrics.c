@@ -144,13 +144,19 @@ cvr_status cvr_image_ssim(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, 
     return s;
 }
 
-cvr_status cvr_image_metrics(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double threshold, cvr_metrics *out)
+/* M4: channels is 3 (R,G,B) or 4 (R,G,B,A); index 4 ("overall") and over_count[4] cover exactly
+ * those channels. With 3 the A entries are still computed (informational) but excluded. */
+cvr_status cvr_image_metrics_channels(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double threshold,
+                                      int channels, cvr_metrics *out)
 {
     if (!out) return cvr__error(ctx, CVR_ERR_ARG, "metrics: NULL output");
     memset(out, 0, sizeof *out);
+    if (channels != 3 && channels != 4)
+        return cvr__error(ctx, CVR_ERR_ARG, "metrics: channels must be 3 (RGB) or 4 (RGBA), got %d", channels);
     if (!isfinite(threshold) || threshold < 0.0)
         return cvr__error(ctx, CVR_ERR_ARG, "metrics: threshold must be finite and >= 0, got %g", threshold);
     cvr_status s = check_pair(ctx, a, b, "metrics");
+    /* M1: every channel (A too, even when not compared) must be finite. */
     if (s == CVR_OK) s = check_finite(ctx, a, "a", "metrics");
     if (s == CVR_OK) s = check_finite(ctx, b, "b", "metrics");
     if (s != CVR_OK) return s;
@@ -165,16 +171,24 @@ cvr_status cvr_image_metrics(cvr_ctx *ctx, const cvr_image *a, const cvr_image *
             sq[c] += d * d;
             ab[c] += d;
             if (d > mx[c]) mx[c] = d;
-            if (d > threshold) { over[c]++; any = 1; } /* M3 */
+            if (d > threshold) { /* M3 */
+                over[c]++;
+                if (c < channels) any = 1; /* M4: overall counts compared channels only */
+            }
         }
         if (any) over[4]++;
     }
-    /* M2: overall from the per-channel sums, added in channel order. */
-    sq[4] = ((sq[0] + sq[1]) + sq[2]) + sq[3];
-    ab[4] = ((ab[0] + ab[1]) + ab[2]) + ab[3];
-    mx[4] = fmax(fmax(mx[0], mx[1]), fmax(mx[2], mx[3]));
+    /* M2/M4: overall from the per-channel sums of the compared channels, added in channel order. */
+    sq[4] = (sq[0] + sq[1]) + sq[2];
+    ab[4] = (ab[0] + ab[1]) + ab[2];
+    mx[4] = fmax(fmax(mx[0], mx[1]), mx[2]);
+    if (channels == 4) {
+        sq[4] += sq[3];
+        ab[4] += ab[3];
+        mx[4] = fmax(mx[4], mx[3]);
+    }
     for (int c = 0; c < 5; c++) {
-        double cnt = (double)npix * (c == 4 ? 4.0 : 1.0);
+        double cnt = (double)npix * (c == 4 ? (double)channels : 1.0);
         double mse = sq[c] / cnt;
         out->rmse[c] = sqrt(mse);
         out->psnr[c] = mse > 0.0 ? -10.0 * log10(mse) : INFINITY;
@@ -187,4 +201,10 @@ cvr_status cvr_image_metrics(cvr_ctx *ctx, const cvr_image *a, const cvr_image *
     out->height = a->height;
     out->threshold = threshold;
     return ssim_core(ctx, a, b, &out->ssim);
+}
+
+/* M2: the four-channel overall (unchanged behaviour). */
+cvr_status cvr_image_metrics(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double threshold, cvr_metrics *out)
+{
+    return cvr_image_metrics_channels(ctx, a, b, threshold, 4, out);
 }
