@@ -5,6 +5,7 @@
 #include <setjmp.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,6 +21,52 @@ static double overall_rmse(const char *text)
     double v = -1.0;
     if (p && sscanf(p + 8, "%lf", &v) != 1) v = -1.0;
     return v;
+}
+
+/* Column col (0 = rmse, 2 = max_abs) of the table row named `row` ("\nR", "\noverall"), or -1. */
+static double row_value(const char *text, const char *row, int col)
+{
+    const char *p = strstr(text, row);
+    char cols[5][64];
+    if (!p || sscanf(p + strlen(row), "%63s %63s %63s %63s %63s", cols[0], cols[1], cols[2], cols[3], cols[4]) != 5)
+        return -1.0;
+    return strtod(cols[col], NULL);
+}
+
+/* C1 / M4: --compare's overall row covers exactly R, G, B (and says so): on an f32 render against
+ * the oracle, overall rmse^2 * 3 == R^2 + G^2 + B^2 and the A row, printed for information, is
+ * left out; cvr diff --channels rgb of the same two files prints the same overall row. */
+static void test_compare_overall_is_rgb(void **state)
+{
+    (void)state;
+    char cmd[4096], truth[1024], img[1024];
+    snprintf(truth, sizeof truth, "%s/t_rgb.exr", tu_tmpdir());
+    snprintf(img, sizeof img, "%s/i_rgb.exr", tu_tmpdir());
+    snprintf(cmd, sizeof cmd, "%s render --grid graded:6x6x6 --method raycast --size 40x32 -o %s", tu_cli(), truth);
+    assert_int_equal(tu_run(cmd, out, sizeof out), 0);
+    snprintf(cmd, sizeof cmd, "%s render --grid graded:6x6x6 --method incoherent --framebuffer f32 --size 40x32 -o %s --compare %s",
+             tu_cli(), img, truth);
+    assert_int_equal(tu_run(cmd, out, sizeof out), 0);
+    assert_non_null(strstr(out, "(R, G, B)"));
+    assert_non_null(strstr(out, "(not compared)"));
+    double r = row_value(out, "\nR", 0), g = row_value(out, "\nG", 0), b = row_value(out, "\nB", 0);
+    double a = row_value(out, "\nA", 0), o = row_value(out, "\noverall", 0);
+    double rgb = r * r + g * g + b * b;
+    assert_true(o > 0.0 && a > 0.0);
+    assert_true(fabs(o * o * 3.0 - rgb) <= 1e-6 * rgb); /* the table prints 8 digits */
+    assert_true(fabs(o * o * 4.0 - (rgb + a * a)) > 1e-3 * (rgb + a * a)); /* not the 4-channel mean */
+    char compare_overall[256];
+    const char *p = strstr(out, "\noverall");
+    assert_non_null(p);
+    snprintf(compare_overall, sizeof compare_overall, "%.*s", (int)strcspn(p + 1, "\n"), p + 1);
+    snprintf(cmd, sizeof cmd, "%s diff %s %s --channels rgb", tu_cli(), img, truth);
+    assert_int_equal(tu_run(cmd, out, sizeof out), 1);
+    assert_non_null(strstr(out, compare_overall));
+    /* rgba (cvr diff's default) includes the alpha difference */
+    snprintf(cmd, sizeof cmd, "%s diff %s %s", tu_cli(), img, truth);
+    assert_int_equal(tu_run(cmd, out, sizeof out), 1);
+    double o4 = row_value(out, "\noverall", 0);
+    assert_true(fabs(o4 * o4 * 4.0 - (rgb + a * a)) <= 1e-6 * (rgb + a * a));
 }
 
 static void test_raycast_then_compare(void **state)
@@ -124,6 +171,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_raycast_then_compare),
         cmocka_unit_test(test_compare_errors),
+        cmocka_unit_test(test_compare_overall_is_rgb),
         cmocka_unit_test(test_overflow_and_output_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -5,6 +5,7 @@
 #include <setjmp.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -64,6 +65,12 @@ static int setup(void **state)
     bad |= cvr_image_write(ctx, path(0, "b.png"), &b) != CVR_OK;
     bad |= cvr_image_write_exr(ctx, path(0, "bh.exr"), &b, 1) != CVR_OK;
     bad |= cvr_image_write(ctx, path(0, "c.png"), &c) != CVR_OK;
+    /* D1: a pair differing only in A (pixel (1,2), 7 levels) and one differing in G and A */
+    b.u8[(4 * 12 + 5) * 4 + 2] -= 1;
+    b.u8[(2 * 12 + 1) * 4 + 3] = (uint8_t)(b.u8[(2 * 12 + 1) * 4 + 3] + 7);
+    bad |= cvr_image_write_exr(ctx, path(0, "alpha.exr"), &b, 0) != CVR_OK;
+    b.u8[(0 * 12 + 3) * 4 + 1] = (uint8_t)(b.u8[(0 * 12 + 3) * 4 + 1] + 2);
+    bad |= cvr_image_write_exr(ctx, path(0, "galpha.exr"), &b, 0) != CVR_OK;
     bad |= tu_write_file(path(0, "junk.png"), "this is not an image at all", 27) != 0;
     unsigned char *d;
     size_t n;
@@ -161,12 +168,80 @@ static void test_heatmap(void **state)
     cvr_ctx_destroy(ctx);
 }
 
+/* The value on the row named `row` (e.g. "\noverall") in column col (0 = rmse, 2 = max_abs). */
+static double row_value(const char *text, const char *row, int col)
+{
+    const char *p = strstr(text, row);
+    if (!p) return -1.0;
+    p += strlen(row);
+    char cols[5][64];
+    if (sscanf(p, "%63s %63s %63s %63s %63s", cols[0], cols[1], cols[2], cols[3], cols[4]) != 5) return -1.0;
+    return strtod(cols[col], NULL);
+}
+
+/* D1 / M4: --channels rgb|rgba: the overall row, the verdict, the heatmap and the JSON cover
+ * exactly the compared channels; the A row is shown either way. */
+static void test_channels(void **state)
+{
+    (void)state;
+    /* differs only in A: rgba (the default) fails, rgb passes */
+    assert_int_equal(diff("a.exr alpha.exr"), 1);
+    assert_non_null(strstr(out, "(R, G, B, A)"));
+    assert_true(row_value(out, "\noverall", 2) > 0.027 && row_value(out, "\noverall", 2) < 0.0275); /* 7/255 */
+    assert_int_equal(diff("a.exr alpha.exr --channels rgba"), 1);
+    assert_int_equal(diff("a.exr alpha.exr --channels rgb"), 0);
+    assert_non_null(strstr(out, "result: PASS"));
+    assert_non_null(strstr(out, "(R, G, B)"));
+    assert_non_null(strstr(out, "(not compared)"));
+    assert_true(row_value(out, "\noverall", 0) == 0.0);
+    assert_true(row_value(out, "\nA", 2) > 0.027); /* the A row is still reported */
+    assert_non_null(strstr(out, "0 pixels"));
+    /* G (2 levels) and A (7 levels): overall max is G's under rgb, A's under rgba; rmse over
+     * 3 or 4 channels: rgb overall^2 * 3 == G^2, rgba overall^2 * 4 == G^2 + A^2 */
+    assert_int_equal(diff("a.exr galpha.exr --channels rgb"), 1);
+    double g = row_value(out, "\nG", 0), av = row_value(out, "\nA", 0), o3 = row_value(out, "\noverall", 0);
+    assert_true(fabs(o3 * o3 * 3.0 - g * g) < 1e-6 * g * g); /* the table prints 8 digits */
+    assert_true(fabs(row_value(out, "\noverall", 2) - 2.0 / 255.0) < 1e-7);
+    assert_int_equal(diff("a.exr galpha.exr --channels rgb --threshold 0.008"), 0);
+    assert_int_equal(diff("a.exr galpha.exr --threshold 0.008"), 1);
+    double o4 = row_value(out, "\noverall", 0);
+    assert_true(fabs(o4 * o4 * 4.0 - (g * g + av * av)) < 1e-6 * (g * g + av * av));
+    /* JSON names the channels */
+    assert_int_equal(diff("a.exr alpha.exr --channels rgb --json"), 0);
+    assert_non_null(strstr(out, "\"compared\": \"rgb\", \"compared_channels\": [\"R\", \"G\", \"B\"]"));
+    assert_non_null(strstr(out, "\"identical\": true"));
+    assert_int_equal(diff("a.exr alpha.exr --json"), 1);
+    assert_non_null(strstr(out, "\"compared\": \"rgba\", \"compared_channels\": [\"R\", \"G\", \"B\", \"A\"]"));
+    /* heatmap: rgb ignores the A difference (all black), rgba shows it red */
+    cvr_ctx *ctx = NULL;
+    cvr_image h;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    assert_int_equal(diff("a.exr alpha.exr --channels rgb --heatmap ha3.png"), 0);
+    assert_int_equal(cvr_image_read(ctx, path(0, "ha3.png"), &h), CVR_OK);
+    const uint8_t red[4] = {255, 0, 0, 255}, black[4] = {0, 0, 0, 255};
+    for (int p = 0; p < 12 * 9; p++) assert_memory_equal(h.u8 + p * 4, black, 4);
+    cvr_image_free(&h);
+    assert_int_equal(diff("a.exr alpha.exr --heatmap ha4.png"), 1);
+    assert_int_equal(cvr_image_read(ctx, path(0, "ha4.png"), &h), CVR_OK);
+    assert_memory_equal(h.u8 + (2 * 12 + 1) * 4, red, 4);
+    cvr_image_free(&h);
+    cvr_ctx_destroy(ctx);
+    /* bad values exit 2 */
+    assert_int_equal(diff("a.exr alpha.exr --channels rg"), 2);
+    assert_non_null(strstr(out, "--channels"));
+    assert_int_equal(diff("a.exr alpha.exr --channels RGB"), 2);
+    assert_int_equal(diff("a.exr alpha.exr --channels"), 2);
+    assert_int_equal(diff("--help"), 0);
+    assert_non_null(strstr(out, "  --channels SET"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exit_status),
         cmocka_unit_test(test_json),
         cmocka_unit_test(test_heatmap),
+        cmocka_unit_test(test_channels),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

@@ -26,9 +26,10 @@ void help_render(FILE *out);
 int cmd_raycast(int argc, char **argv);
 void help_raycast(FILE *out);
 
-/* The metrics table of `cvr diff` (also printed by `cvr render --compare`); within < 0
- * prints no PASS/FAIL verdict. */
-void cli_print_metrics(FILE *f, const char *pa, const char *pb, const cvr_metrics *m, int within,
+/* The metrics table of `cvr diff` (also printed by `cvr render --compare`); channels (3 or 4)
+ * is what m's overall row covers (rule M4) and is named on it; within < 0 prints no PASS/FAIL
+ * verdict. */
+void cli_print_metrics(FILE *f, const char *pa, const char *pb, const cvr_metrics *m, int channels, int within,
                        const char *heatmap, double heat_max);
 /* `cvr render --method raycast` and `--compare` (render_compare.c). */
 int cli_render_raycast(const char *sub, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,

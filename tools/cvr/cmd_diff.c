@@ -1,6 +1,8 @@
 /* cmd_diff.c — `cvr diff A B`: compare two images (PNG or EXR, mixed allowed) with the metrics
  * of cvr/metrics.h, optionally writing an error heatmap. Exit 0 when the overall maximum absolute
  * error is <= the threshold (default 0: identical), 1 when above, 2 on usage or input errors.
+ * D1: --channels rgb|rgba (default rgba) picks the channels the overall row, the verdict, the
+ * heatmap and JSON's "identical" cover (rule M4 of cvr/metrics.h); the A row is always shown.
  * Used to check golden images of the emulated VGX pipeline (paper sec. 5). */
 #define _GNU_SOURCE
 #include "cli.h"
@@ -12,18 +14,26 @@
 void help_diff(FILE *out)
 {
     fprintf(out,
-            "usage: cvr diff A B [--threshold T] [--heatmap OUT.png] [--heatmap-max M] [--json]\n\n"
+            "usage: cvr diff A B [--threshold T] [--channels rgb|rgba] [--heatmap OUT.png]\n"
+            "                [--heatmap-max M] [--json]\n\n"
             "Compare two images of the same size (PNG or EXR; mixed allowed). Values compare in\n"
             "[0,1]: an 8-bit value v counts as v/255. Prints RMSE, PSNR (peak 1), maximum and mean\n"
-            "absolute error per channel (R, G, B, A) and overall, the count and fraction of pixels\n"
-            "differing by more than T, and SSIM on Rec. 709 luminance (11x11 Gaussian, sigma 1.5).\n\n"
+            "absolute error per channel (R, G, B, A) and overall over the compared channels, the\n"
+            "count and fraction of pixels differing by more than T, and SSIM on Rec. 709 luminance\n"
+            "(11x11 Gaussian, sigma 1.5).\n\n"
             "  --threshold T     allowed absolute error in [0,1] units (default 0: identical)\n"
-            "  --heatmap OUT     write the per-pixel max channel error as a colour image\n"
-            "                    (black 0, blue 1/4, green 1/2, yellow 3/4, red = the scale maximum)\n"
+            "  --channels SET    rgb or rgba (default rgba): the channels the overall row, the\n"
+            "                    pass rule and the heatmap cover. rgba by default so that a pass\n"
+            "                    means every stored channel agrees; use rgb when the alphas mean\n"
+            "                    different things (a render's framebuffer alpha against the\n"
+            "                    oracle's 1 - T); the A row is printed either way\n"
+            "  --heatmap OUT     write the per-pixel max error of the compared channels as a\n"
+            "                    colour image (black 0, blue 1/4, green 1/2, yellow 3/4, red =\n"
+            "                    the scale maximum)\n"
             "  --heatmap-max M   the heatmap's scale maximum (default: the largest error)\n"
             "  --json            print the metrics as one JSON object\n" CLI_LIMITS_HELP "\n"
-            "exit status: 0 when the overall max absolute error <= T, 1 when it is above,\n"
-            "2 on errors (missing or unreadable file, size mismatch, bad option).\n");
+            "exit status: 0 when the overall max absolute error (compared channels) <= T, 1 when\n"
+            "it is above, 2 on errors (missing or unreadable file, size mismatch, bad option).\n");
 }
 
 static void json_str(FILE *f, const char *s)
@@ -45,7 +55,11 @@ static void json_num(FILE *f, double v)
 
 static const char *const chan_names[5] = {"R", "G", "B", "A", "overall"};
 
-static void print_json(FILE *f, const char *pa, const char *pb, const cvr_metrics *m, int within,
+/* D1: the compared channels as the option names them and as a list of channel names. */
+static const char *chan_set(int channels) { return channels == 3 ? "rgb" : "rgba"; }
+static const char *chan_list(int channels) { return channels == 3 ? "R, G, B" : "R, G, B, A"; }
+
+static void print_json(FILE *f, const char *pa, const char *pb, const cvr_metrics *m, int channels, int within,
                        const char *heatmap, double heat_max)
 {
     fputs("{\"a\": ", f);
@@ -54,6 +68,9 @@ static void print_json(FILE *f, const char *pa, const char *pb, const cvr_metric
     json_str(f, pb);
     fprintf(f, ", \"width\": %d, \"height\": %d, \"threshold\": ", m->width, m->height);
     json_num(f, m->threshold);
+    /* D1: "compared" names the channels that "overall", the verdict and the heatmap cover. */
+    fprintf(f, ", \"compared\": \"%s\", \"compared_channels\": [%s]", chan_set(channels),
+            channels == 3 ? "\"R\", \"G\", \"B\"" : "\"R\", \"G\", \"B\", \"A\"");
     fputs(", \"channels\": {", f);
     for (int c = 0; c < 5; c++) {
         fprintf(f, "%s\"%s\": {\"rmse\": ", c ? ", " : "", chan_names[c]);
@@ -80,7 +97,7 @@ static void print_json(FILE *f, const char *pa, const char *pb, const cvr_metric
     fprintf(f, ", \"within_threshold\": %s}\n", within ? "true" : "false");
 }
 
-void cli_print_metrics(FILE *f, const char *pa, const char *pb, const cvr_metrics *m, int within,
+void cli_print_metrics(FILE *f, const char *pa, const char *pb, const cvr_metrics *m, int channels, int within,
                        const char *heatmap, double heat_max)
 {
     fprintf(f, "a: %s\nb: %s\nsize: %d x %d (%llu pixels)\n", pa, pb, m->width, m->height,
@@ -91,16 +108,20 @@ void cli_print_metrics(FILE *f, const char *pa, const char *pb, const cvr_metric
         char psnr[32];
         if (isfinite(m->psnr[c])) snprintf(psnr, sizeof psnr, "%.4f", m->psnr[c]);
         else snprintf(psnr, sizeof psnr, "inf");
-        fprintf(f, "%-8s %14.8g %10s %14.8g %14.8g %10llu %12.6g\n", chan_names[c], m->rmse[c], psnr, m->max_abs[c],
-                m->mean_abs[c], (unsigned long long)m->over_count[c], m->over_fraction[c]);
+        /* D1: the overall row names the channels it covers; an uncompared A row says so. */
+        char note[40] = "";
+        if (c == 4) snprintf(note, sizeof note, "  (%s)", chan_list(channels));
+        else if (c == 3 && channels == 3) snprintf(note, sizeof note, "  (not compared)");
+        fprintf(f, "%-8s %14.8g %10s %14.8g %14.8g %10llu %12.6g%s\n", chan_names[c], m->rmse[c], psnr, m->max_abs[c],
+                m->mean_abs[c], (unsigned long long)m->over_count[c], m->over_fraction[c], note);
     }
     fprintf(f, "ssim: %.10f\n", m->ssim);
-    fprintf(f, "threshold: %g; %llu pixels (%.6g) have a channel differing by more\n", m->threshold,
-            (unsigned long long)m->over_count[4], m->over_fraction[4]);
+    fprintf(f, "threshold: %g; %llu pixels (%.6g) have a compared channel (%s) differing by more\n", m->threshold,
+            (unsigned long long)m->over_count[4], m->over_fraction[4], chan_list(channels));
     if (heatmap) fprintf(f, "heatmap: %s (scale max %.8g)\n", heatmap, heat_max);
     if (within >= 0) /* within < 0: no verdict (cvr render --compare) */
-        fprintf(f, "result: %s (max abs error %.8g %s threshold %g)\n", within ? "PASS" : "FAIL", m->max_abs[4],
-                within ? "<=" : ">", m->threshold);
+        fprintf(f, "result: %s (max abs error over %s %.8g %s threshold %g)\n", within ? "PASS" : "FAIL",
+                chan_list(channels), m->max_abs[4], within ? "<=" : ">", m->threshold);
 }
 
 int cmd_diff(int argc, char **argv)
@@ -110,6 +131,7 @@ int cmd_diff(int argc, char **argv)
         {"heatmap", required_argument, 0, 'm'},
         {"heatmap-max", required_argument, 0, 'M'},
         {"json", no_argument, 0, 'j'},
+        {"channels", required_argument, 0, 'c'},
         {"help", no_argument, 0, 'h'},
         CLI_LIMITS_LONGOPTS,
         {0, 0, 0, 0},
@@ -117,6 +139,7 @@ int cmd_diff(int argc, char **argv)
     double threshold = 0.0, heat_max = 0.0;
     const char *heatmap = NULL;
     int json = 0, c;
+    int channels = 4; /* D1: default rgba — a pass means every stored channel agrees (see help) */
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, "t:jh", opts, NULL)) != -1) {
@@ -134,6 +157,11 @@ int cmd_diff(int argc, char **argv)
             if (heat_max <= 0.0) { cli_error("diff", "--heatmap-max must be > 0, got %s", optarg); return 2; }
             break;
         case 'j': json = 1; break;
+        case 'c':
+            if (!strcmp(optarg, "rgb")) channels = 3;
+            else if (!strcmp(optarg, "rgba")) channels = 4;
+            else { cli_error("diff", "--channels must be rgb or rgba, got '%s'", optarg); return 2; }
+            break;
         case 'h': help_diff(stdout); return 0;
         default:
             cli_error("diff", "unknown or incomplete option '%s' (try cvr help diff)", argv[optind - 1]);
@@ -155,21 +183,21 @@ int cmd_diff(int argc, char **argv)
         cli_error("diff", "%s", cvr_ctx_errmsg(ctx));
         goto done;
     }
-    if (cvr_image_metrics(ctx, &a, &b, threshold, &m) != CVR_OK) {
+    if (cvr_image_metrics_channels(ctx, &a, &b, threshold, channels, &m) != CVR_OK) {
         cli_error("diff", "%s vs %s: %s", pa, pb, cvr_ctx_errmsg(ctx));
         goto done;
     }
     if (heatmap) {
-        if (cvr_image_heatmap(ctx, &a, &b, heat_max, &heat, &used) != CVR_OK ||
+        if (cvr_image_heatmap_channels(ctx, &a, &b, heat_max, channels, &heat, &used) != CVR_OK ||
             cvr_image_write(ctx, heatmap, &heat) != CVR_OK) {
             cli_error("diff", "%s", cvr_ctx_errmsg(ctx));
             goto done;
         }
     }
-    /* The pass rule: overall max absolute error (all channels, [0,1] units) <= threshold. */
+    /* D1: the pass rule: overall max absolute error over the compared channels ([0,1] units) <= threshold. */
     int within = m.max_abs[4] <= threshold;
-    if (json) print_json(stdout, pa, pb, &m, within, heatmap, used);
-    else cli_print_metrics(stdout, pa, pb, &m, within, heatmap, used);
+    if (json) print_json(stdout, pa, pb, &m, channels, within, heatmap, used);
+    else cli_print_metrics(stdout, pa, pb, &m, channels, within, heatmap, used);
     rc = within ? 0 : 1;
 done:
     cvr_image_free(&a);

@@ -73,17 +73,19 @@ int cli_render_compare(const char *sub, const cvr_image *img, const char *truth_
                   a32.width, a32.height);
         goto done;
     }
-    /* C1: colour only. Under SA,MSA the framebuffer's alpha channel is alpha blended with
-     * itself (a_s^2 + a_d (1 - a_s)), not coverage, so it is not compared: the render's alpha
-     * is set to the truth's before the metrics and the heatmap. */
-    for (size_t i = 0, n = (size_t)a32.width * (size_t)a32.height; i < n; i++) a32.f32[4 * i + 3] = t32.f32[4 * i + 3];
-    if (cvr_image_metrics(ctx, &a32, &t32, 0.0, &m)) goto fail;
+    /* C1: colour only (rule M4 with channels = 3). Under SA,MSA the framebuffer's alpha channel
+     * is alpha blended with itself (a_s^2 + a_d (1 - a_s)), not coverage, while the oracle's is
+     * 1 - T over the background, so A is not compared: the overall row, the over-threshold count
+     * and the heatmap cover R, G, B; the A row is printed for information only. */
+    if (cvr_image_metrics_channels(ctx, &a32, &t32, 0.0, 3, &m)) goto fail;
     if (heatmap_path) {
-        if (cvr_image_heatmap(ctx, &a32, &t32, 0.0, &heat, &used) || cvr_image_write(ctx, heatmap_path, &heat))
+        if (cvr_image_heatmap_channels(ctx, &a32, &t32, 0.0, 3, &heat, &used) ||
+            cvr_image_write(ctx, heatmap_path, &heat))
             goto fail;
     }
-    printf("compare: against %s (colour channels; alpha is not compared)\n", truth_path);
-    cli_print_metrics(stdout, "(this render)", truth_path, &m, -1, heatmap_path, used);
+    printf("compare: against %s (overall = R, G, B; alpha is not compared: the A row is informational)\n",
+           truth_path);
+    cli_print_metrics(stdout, "(this render)", truth_path, &m, 3, -1, heatmap_path, used);
     rc = 0;
     goto done;
 fail:
