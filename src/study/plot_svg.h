@@ -26,13 +26,17 @@
  *     </g>                                              (one such <g> per series, in order)
  *     <text class="no-data">no data</text>              only when no point is drawable
  *     <g class="legend"> <rect class="legend-box"/>, per series
- *        <g class="legend-entry" data-series="NAME"> swatch line, marker, <text>NAME</text> </g>
+ *        <g class="legend-entry" data-legend="NAME"> swatch line, marker, <text>NAME</text> </g>
  *     </g>
  *     <text class="caption">CAPTION</text>              one or more lines, ellipsised to fit
  *   </svg>
  * All text is escaped (& < > " '). A point is drawable when x and y are finite (and > 0 on a
  * log axis); an undrawable point breaks the polyline (a gap). data-points counts drawable
- * points, which equals the number of class="marker" elements of the series.
+ * points, which equals the number of class="marker" elements of the series. data-series appears
+ * on the series' <g> only (the legend uses data-legend), so it finds each series exactly once.
+ * A NULL name is written "series N" (N from 1). Major ticks' data-value is their label text:
+ * linear ticks are 1, 2 or 5 x 10^n apart; log ticks are decades ("0.01", "1", "1000", "1e-7",
+ * "1e9": plain from 1e-4 to 1e5), thinned to at most about 9 labelled decades.
  */
 #ifndef CVR_STUDY_PLOT_SVG_H
 #define CVR_STUDY_PLOT_SVG_H

@@ -1,0 +1,28 @@
+/* xmlcheck.h — XML checks for the tests, by expat (the study plots' SVG, later XML input).
+ * Every function parses the whole NUL-terminated document; element and attribute names are
+ * compared exactly as written (no namespace processing: <svg xmlns="..."> is element "svg"). */
+#ifndef CVR_XMLCHECK_H
+#define CVR_XMLCHECK_H
+#include <stddef.h>
+
+/* 1 when doc is well-formed XML; else 0 with "line L, column C: expat's message" in err
+ * (err may be NULL; errlen its size). */
+int xml_wellformed(const char *doc, char *err, size_t errlen);
+/* How many elements named `element` (NULL: any) have attribute `attr` equal to `value`
+ * (attr NULL: every such element counts; value NULL: the attribute present with any value).
+ * -1 when doc is not well-formed. */
+int xml_count(const char *doc, const char *element, const char *attr, const char *value);
+/* The same count, only among the descendants of elements named `outer` (NULL: any) whose
+ * attribute outer_attr equals outer_value, e.g. the markers of one plot series:
+ * xml_count_in(doc, "g", "data-series", "raycast", NULL, "class", "marker"). -1: not well-formed. */
+int xml_count_in(const char *doc, const char *outer, const char *outer_attr, const char *outer_value,
+                 const char *element, const char *attr, const char *value);
+/* Attribute `want` of the n-th (from 0) element named `element` that has attr == value (attr
+ * NULL: any such element), copied into out (outlen bytes, truncated, NUL-terminated). Returns 1
+ * when found, 0 when not (or the element lacks `want`), -1 when doc is not well-formed. */
+int xml_attr(const char *doc, const char *element, const char *attr, const char *value, int n,
+             const char *want, char *out, size_t outlen);
+/* The character data (entities decoded, UTF-8) of the n-th (from 0) element named `element`,
+ * its descendants' text included, into out as xml_attr does. 1 found, 0 not, -1 not well-formed. */
+int xml_text(const char *doc, const char *element, int n, char *out, size_t outlen);
+#endif
