@@ -4,6 +4,7 @@
  * paper's methods (§3-§4); omits trilinear cells and eyes inside the grid (perspective). */
 #include "cvr/raycast.h"
 #include "core/ctx_internal.h"
+#include "view/view_internal.h"
 #include "ray_internal.h"
 #include <math.h>
 #include <pthread.h>
@@ -798,6 +799,8 @@ cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr
     if (opts) o = *opts;
     cvr_status st = check_opts(ctx, fn, &o);
     if (st) return st;
+    /* V1-V2 (src/view/scalar_check.c): no scalar, or a normalized TF over a constant scalar. */
+    if ((st = cvr__check_scalar_tf(ctx, rc->g, tf, fn)) != CVR_OK) return st;
     if (cam->width < 1 || cam->height < 1 || cam->width > 16384 || cam->height > 16384)
         return cvr__error(ctx, CVR_ERR_ARG, "%s: camera size %dx%d outside 1..16384", fn, cam->width, cam->height);
     if (rc->nbt > UINT32_MAX) return cvr__error(ctx, CVR_ERR_UNSUPPORTED, "%s: more than 2^32 boundary triangles", fn);

@@ -111,3 +111,28 @@ int cli_fit_camera(const char *sub, const cvr_grid *g, const cvr_view_params *vp
     cvr_ctx_destroy(ctx);
     return st ? -1 : 0;
 }
+
+int cli_check_scalar(const char *sub, const cvr_grid *g, const cvr_tf *tf)
+{
+    /* V3: the CLI's words for the library's rules V1 (no scalar) and V2 (normalized TF over a
+     * zero-width range); checked here first so that the message names the options. */
+    if (!strcmp(cvr_grid_scalar_name(g), "none")) {
+        cli_error(sub, "%s has no scalar field (a PLOT3D XYZ file without a Q file): give --q FILE (and "
+                       "--function N to pick the PLOT3D function, default density), or use a synthetic grid "
+                       "(--grid NAME), which has its own scalar",
+                  cvr_grid_source(g)[0] ? cvr_grid_source(g) : "the grid");
+        return -1;
+    }
+    double smin = 0.0, smax = 0.0;
+    cvr_grid_scalar_range(g, &smin, &smax);
+    size_t n = cvr_tf_num_points(tf);
+    const cvr_tf_point *p = cvr_tf_points_abs(tf);
+    if (smin == smax && cvr_tf_is_normalized(tf) && n >= 2 && p && p[0].s == p[n - 1].s) {
+        cli_error(sub, "the scalar '%s' is constant (%.17g) over the grid: a normalized transfer function "
+                       "(the default, or 'space normalized') has no range to map onto; give --tf FILE with "
+                       "'space absolute', another --function N, or a grid whose scalar varies",
+                  cvr_grid_scalar_name(g), smin);
+        return -1;
+    }
+    return 0;
+}

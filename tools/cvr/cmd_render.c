@@ -19,7 +19,8 @@ void help_render(FILE *out)
             "                  [view options] -o OUT.png|OUT.exr [--compare TRUTH.exr [--heatmap ERR.png]]\n"
             "                  [--tf FILE] [--unit-distance U] [--intensity S] [--opacity S]\n"
             "                  [--variant additive|opacity] [--splat-overlap F] [--framebuffer u8|f32|both]\n"
-            "                  [--blend linear|multipass|exact]\n"
+            "                  [--blend linear|multipass|exact] [--dither on|off] [--product round|trunc]\n"
+            "                  [--float-out F.exr]\n"
             "                  [--order bfsdfs|centroid] [--threads N] [--background R,G,B,A]\n"
             "                  [--band C,W[,R,G,B,A] [--band-cycle N]]\n"
             "                  [--box FX0,FY0,FZ0,FX1,FY1,FZ1 [--list-cells N]] [--origins] [--timings] [--stats]\n\n"
@@ -90,6 +91,16 @@ void help_render(FILE *out)
             "                      an .exr from the f32 buffer when present, else from the other one.\n"
             "                      PNGs are RGB (under SA,MSA the alpha channel is not coverage);\n"
             "                      EXRs are float RGBA.\n"
+            );
+    fprintf(out,
+            "  --float-out F.exr   also write the f32 buffer to F.exr (float RGBA), so one run gives\n"
+            "                      the u8 (-o) and f32 images of the same primitives; implies\n"
+            "                      --framebuffer both when --framebuffer is not given (u8 is an error)\n"
+            "  --dither D          on or off (default off): the pipeline's ordered dither of the 8-bit\n"
+            "                      colour (as cvr raster's 'dither'); the f32 buffer is not dithered\n"
+            "  --product P         round (default: exact round-to-nearest of a*b/255) or trunc (the\n"
+            "                      hardware's (c*(f+1)) >> 8): the 8-bit blender's product rule (as\n"
+            "                      cvr raster's 'product'); the f32 buffer is not affected\n"
             "  --threads N         raster threads (and incoherent/tetra structure threads), 0 = all\n"
             "                      cores (default 0); output is identical\n"
             "  --background R,G,B,A  clear colour, each in [0, 1] (default 0,0,0,1)\n"
@@ -132,7 +143,10 @@ enum {
     OPT_BOX,
     OPT_LIST_CELLS,
     OPT_ORIGINS,
-    OPT_MPFIT
+    OPT_MPFIT,
+    OPT_DITHER,
+    OPT_PRODUCT,
+    OPT_FLOAT_OUT
 };
 
 static int ends_with(const char *s, const char *suf)
@@ -202,6 +216,9 @@ int cmd_render(int argc, char **argv)
                                              {"box", required_argument, 0, OPT_BOX},
                                              {"list-cells", required_argument, 0, OPT_LIST_CELLS},
                                              {"origins", no_argument, 0, OPT_ORIGINS},
+                                             {"dither", required_argument, 0, OPT_DITHER},
+                                             {"product", required_argument, 0, OPT_PRODUCT},
+                                             {"float-out", required_argument, 0, OPT_FLOAT_OUT},
                                              CLI_LIMITS_LONGOPTS,
                                              {0, 0, 0, 0}};
     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
@@ -214,6 +231,10 @@ int cmd_render(int argc, char **argv)
     int set_cycle = 0, use_box = 0, list_cells = 0, set_list = 0, origins = 0;
     double boxf[6] = {0, 0, 0, 1, 1, 1};
     uint8_t *sel = NULL;
+    /* P1: the pipeline's 8-bit state, named as cvr raster's script names it (dither on|off,
+     * product round|trunc); -1 = not given (the pipeline's defaults: dither off, round). */
+    int dither = -1, product = -1;
+    const char *float_out = NULL;
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, "o:", longopts, NULL)) != -1) {
@@ -309,6 +330,23 @@ int cmd_render(int argc, char **argv)
             if (cli_parse_int("render", "--band-cycle", optarg, 1, 1000, &band.frames)) return 2;
             set_cycle = 1;
             break;
+        case OPT_DITHER:
+            if (!strcmp(optarg, "on")) dither = 1;
+            else if (!strcmp(optarg, "off")) dither = 0;
+            else {
+                cli_error("render", "--dither: expected on or off, got '%s'", optarg);
+                return 2;
+            }
+            break;
+        case OPT_PRODUCT:
+            if (!strcmp(optarg, "round")) product = CVR_PRODUCT_ROUND;
+            else if (!strcmp(optarg, "trunc")) product = CVR_PRODUCT_TRUNC;
+            else {
+                cli_error("render", "--product: expected round or trunc, got '%s'", optarg);
+                return 2;
+            }
+            break;
+        case OPT_FLOAT_OUT: float_out = optarg; break;
         case OPT_BLEND:
             if (cvr_blend_from_name(NULL, optarg, &ro.blend)) {
                 cli_error("render", "--blend: expected linear, multipass or exact, got '%s'", optarg);
@@ -337,6 +375,19 @@ int cmd_render(int argc, char **argv)
         cli_error("render", "-o %s: the output must end in .png or .exr", outpath);
         return 2;
     }
+    /* O2: --float-out F.exr writes the f32 buffer too; it implies --framebuffer both when none
+     * is given, needs a buffer with f32 (not u8), a projection method and no --band. */
+    if (float_out) {
+        if (!ends_with(float_out, ".exr")) {
+            cli_error("render", "--float-out %s: the float output must end in .exr", float_out);
+            return 2;
+        }
+        if (fbmode == CVR_FB_U8) {
+            cli_error("render", "--float-out needs an f32 buffer: --framebuffer both or f32 (got u8)");
+            return 2;
+        }
+        if (!fbmode) fbmode = CVR_FB_BOTH;
+    }
     if (!fbmode) fbmode = (is_png && ro.blend != CVR_BLEND_EXACT) ? CVR_FB_U8 : CVR_FB_F32;
     if (heatmap && !compare) {
         cli_error("render", "--heatmap needs --compare TRUTH");
@@ -362,6 +413,14 @@ int cmd_render(int argc, char **argv)
     }
     if ((use_box || origins) && raycast) {
         cli_error("render", "--box and --origins need a projection method (got --method raycast)");
+        return 2;
+    }
+    if ((dither >= 0 || product >= 0 || float_out) && raycast) {
+        cli_error("render", "--dither, --product and --float-out need a projection method (got --method raycast)");
+        return 2;
+    }
+    if (float_out && band.on) {
+        cli_error("render", "--float-out is not available with --band (each frame is one file)");
         return 2;
     }
     if (band.on && (raycast || compare)) {
@@ -395,6 +454,7 @@ int cmd_render(int argc, char **argv)
     double smin, smax;
     cvr_grid_scalar_range(g, &smin, &smax);
     cvr_tf_set_range(tf, smin, smax);
+    if (cli_check_scalar("render", g, tf)) goto done; /* V3 */
     if (raycast) { /* the oracle: no pipeline, a float image (render_compare.c) */
         double secs = 0.0;
         if (cli_render_raycast("render", g, tf, &cam, &ro, threads, supersample, &img, &secs)) goto done;
@@ -409,7 +469,9 @@ int cmd_render(int argc, char **argv)
         goto done;
     }
     if (cvr_fb_create(ctx, vp.width, vp.height, (cvr_fb_mode)fbmode, &fb) || cvr_raster_create(ctx, fb, &ra) ||
-        cvr_raster_threads(ra, threads) || cvr_renderer_create(ctx, g, ro.method, &r) ||
+        cvr_raster_threads(ra, threads) || (dither >= 0 && cvr_raster_dither(ra, dither)) ||
+        (product >= 0 && cvr_raster_product_rule(ra, (cvr_product_rule)product)) ||
+        cvr_renderer_create(ctx, g, ro.method, &r) ||
         cvr_renderer_set_threads(r, threads)) {
         cli_error("render", "%s", cvr_ctx_errmsg(ctx));
         goto done;
@@ -442,6 +504,12 @@ int cmd_render(int argc, char **argv)
     if (which == CVR_PIXEL_F32 && !cvr_fb_f32(fb)) which = CVR_PIXEL_U8;
     cvr_status st = cvr_fb_to_image(ctx, fb, which, &img);
     if (st == CVR_OK) st = is_png ? cvr_image_write_png(ctx, outpath, &img, 3) : cvr_image_write_exr(ctx, outpath, &img, 0);
+    if (st == CVR_OK && float_out) { /* O2: the f32 buffer of the same primitives */
+        cvr_image fimg = {0, 0, CVR_PIXEL_U8, NULL, NULL};
+        st = cvr_fb_to_image(ctx, fb, CVR_PIXEL_F32, &fimg);
+        if (st == CVR_OK) st = cvr_image_write_exr(ctx, float_out, &fimg, 0);
+        cvr_image_free(&fimg);
+    }
     if (st) {
         cli_error("render", "%s", cvr_ctx_errmsg(ctx));
         goto done;
@@ -474,6 +542,7 @@ int cmd_render(int argc, char **argv)
     if (compare && cli_render_compare("render", &img, compare, heatmap)) goto done;
     printf("wrote: %s (%dx%d, %s, %s buffer)\n", outpath, vp.width, vp.height, cvr_method_name(ro.method),
            which == CVR_PIXEL_U8 ? "u8" : "f32");
+    if (float_out) printf("wrote: %s (%dx%d, %s, f32 buffer)\n", float_out, vp.width, vp.height, cvr_method_name(ro.method));
     rc = 0;
 done:
     free(sel);
