@@ -122,6 +122,82 @@ cvr_status cvr_raster_flush(cvr_raster *r);
 /* Counters of the last flush and totals since creation. */
 void cvr_raster_get_stats(const cvr_raster *r, cvr_raster_stats *last, cvr_raster_stats *total);
 
+/* R24: primitives submitted since creation, flushed or not: the number the next primitive will
+ * get. Every call of cvr_raster_triangle, _polygon, _polygon_depth, _quad, _point, _line counts
+ * one, and cvr_raster_mesh one per polygon of 3 or more vertices, dropped (R3) and culled
+ * (R10b) ones included (the stats' primitives). 0 for NULL. */
+uint64_t cvr_raster_primitive_count(const cvr_raster *r);
+
+/* ---- Precision tracing (src/raster/raster_trace.c, R23-R26) ----
+ * A trace, attached to a raster, records where precision goes: (a) a lost-fragment map, the
+ * number of lost fragments (R16, the stats' lost counter) at each pixel, and (b) a probe of one
+ * pixel, every fragment that reaches it in drawing order with the values the blender saw and
+ * wrote. R23: while a trace is attached every fragment takes the reference fragment path (the
+ * general blend of R11-R16, which the fast kernels of R18/R22 are bit-equal to), so the image
+ * bytes and the counters are the same as without a trace, for any thread count; only slower.
+ * Each pixel is written by one thread (R4), so the map and the records are the same for any
+ * thread count. */
+typedef struct cvr_trace cvr_trace;
+
+typedef struct cvr_trace_opts {
+    int lost_map;         /* 1: keep the lost-fragment map */
+    int probe;            /* 1: record the fragments of pixel (probe_x, probe_y) */
+    int probe_x, probe_y; /* column from the left; window row from the bottom (framebuffer
+                           * order), or image row from the top with probe_from_top */
+    int probe_from_top;   /* 1: probe_y counts from the top row, as a written image does */
+    size_t probe_cap;     /* records kept, 1..CVR_TRACE_MAX_RECORDS; 0: CVR_TRACE_DEFAULT_RECORDS */
+} cvr_trace_opts;
+#define CVR_TRACE_OPTS_INIT {0, 0, 0, 0, 0, 0}
+#define CVR_TRACE_DEFAULT_RECORDS 65536
+#define CVR_TRACE_MAX_RECORDS ((size_t)1 << 24)
+
+/* One fragment of the probed pixel (R26). Without an 8-bit buffer its u8 fields are 0, without
+ * a float buffer its float fields. */
+typedef struct cvr_trace_frag {
+    uint64_t primitive;        /* R24: the primitive's number (cvr_raster_primitive_count before it) */
+    uint8_t src_factor;        /* blend factors in force (cvr_blend_factor) */
+    uint8_t dst_factor;
+    uint8_t lost;              /* R16: counted as lost */
+    uint8_t saturated;         /* counted as saturated (an 8-bit channel, or float-only a sum > 1) */
+    uint8_t src8[4];           /* the 8-bit fragment RGBA as blended (dithered when on, R17) */
+    uint8_t before8[4];        /* the 8-bit pixel before and after the fragment */
+    uint8_t after8[4];
+    float srcf[4];             /* the float fragment RGBA (R6f; R21 alpha when exact) */
+    float beforef[4];          /* the float pixel before and after */
+    float afterf[4];
+} cvr_trace_frag;
+
+/* What the probe holds: the pixel in window coordinates (x, y bottom row 0), the fragments that
+ * reached it while attached, and the first `kept` of them (kept < fragments: truncated at the
+ * cap, or an allocation failed: nomem 1). frag stays valid until the trace is attached again
+ * or destroyed. */
+typedef struct cvr_trace_probe {
+    int x, y;
+    uint64_t fragments;
+    size_t kept;
+    int nomem;
+    const cvr_trace_frag *frag;
+} cvr_trace_probe;
+
+/* A trace with nothing recorded; it takes its size from the first framebuffer it is attached
+ * to. CVR_ERR_ARG for NULL, a negative probe coordinate or a cap over CVR_TRACE_MAX_RECORDS. */
+cvr_status cvr_trace_create(cvr_ctx *ctx, const cvr_trace_opts *opts, cvr_trace **out);
+void cvr_trace_destroy(cvr_trace *t); /* accepts NULL */
+/* Attach t (NULL: detach). Everything queued before is drawn first, so the trace sees exactly
+ * the primitives submitted while it is attached; it stays attached across flushes and keeps
+ * what it recorded across detach and attach (one raster at a time; t must outlive the
+ * attachment). The first attachment allocates the map (4 bytes per pixel); CVR_ERR_DIMS when
+ * the framebuffer's size differs from the trace's, CVR_ERR_ARG when the probed pixel is outside
+ * it, CVR_ERR_NOMEM. */
+cvr_status cvr_raster_set_trace(cvr_raster *r, cvr_trace *t);
+/* R25: the map, width x height counts, bottom row first like the framebuffer (each count
+ * saturates at UINT32_MAX); NULL without lost_map or before the first attachment. Read it
+ * after cvr_raster_flush. */
+const uint32_t *cvr_trace_lost_map(const cvr_trace *t, int *width, int *height);
+/* The probe; CVR_ERR_ARG for NULL, CVR_ERR_STATE when the trace has no probe or was never
+ * attached. Read it after cvr_raster_flush. */
+cvr_status cvr_trace_get_probe(const cvr_trace *t, cvr_trace_probe *out);
+
 #ifdef __cplusplus
 }
 #endif

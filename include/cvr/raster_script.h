@@ -26,6 +26,14 @@ extern "C" {
 cvr_status cvr_raster_script_run(cvr_ctx *ctx, const char *text, const char *source_name, cvr_fb_mode mode,
                                  int threads, cvr_fb **out_fb, cvr_raster_stats *stats);
 
+/* cvr_raster_script_run with a precision trace (cvr/raster.h, R23-R26) attached to the
+ * script's raster from its creation: the trace's primitive numbers (R24) are then the script's
+ * primitive commands (tri, quad, poly, point, line) counted from 0 in file order. The trace
+ * takes the script's framebuffer size (CVR_ERR_ARG, naming the line of the first command, when
+ * its probed pixel is outside it). trace NULL: exactly cvr_raster_script_run. */
+cvr_status cvr_raster_script_run_traced(cvr_ctx *ctx, const char *text, const char *source_name, cvr_fb_mode mode,
+                                        int threads, cvr_trace *trace, cvr_fb **out_fb, cvr_raster_stats *stats);
+
 /* The same for a file (read whole; CVR_ERR_IO when it cannot be read). */
 cvr_status cvr_raster_script_file(cvr_ctx *ctx, const char *path, cvr_fb_mode mode, int threads, cvr_fb **out_fb,
                                   cvr_raster_stats *stats);

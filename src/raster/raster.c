@@ -41,6 +41,8 @@ typedef struct chunk {
     size_t n, cap;
     cvr__state st;
     unsigned debug;
+    cvr_trace *trace; /* R23: attached while these commands were queued */
+    uint64_t seq_end; /* R24: primitives submitted when the chunk was handed over */
 } chunk;
 
 /* A row owner run by a pool thread (or, owner 0, by the caller: P2). */
@@ -70,6 +72,7 @@ struct cvr_raster {
     unsigned debug;
     int one_owner;       /* owners(r) == 1 for the current thread count (P4) */
     cvr__job *now;       /* P4: the caller's job for triangles drawn as submitted */
+    cvr_trace *trace;    /* R23: the attached trace, or NULL */
     cvr_raster_stats pending, last, total;
     /* P1: the pool (pool_nt owners; none started while pool_nt == 0) */
     int pool_nt;
@@ -459,6 +462,7 @@ static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1
     }
     op->kind = CVR__OP_TRI;
     op->exact = (uint8_t)(exact != 0);
+    if (r->trace) op->seq = (uint32_t)(cvr_raster_primitive_count(r) - 1); /* R24: counted before setup */
     for (int i = 0; i < 3; i++) {
         op->x[i] = (int32_t)X[i];
         op->y[i] = (int32_t)Y[i];
@@ -479,6 +483,8 @@ static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1
         cvr__job *job = r->now;
         job->debug = r->debug;
         job->st = r->st_cur;
+        job->trace = r->trace;
+        job->prim = cvr_raster_primitive_count(r) - 1; /* R24 */
         if (r->fb->u8) draw_tri_planes(job, op, fc); /* one owner: all rows are its own */
         else cvr__draw_triangle(job, op, fc);
     }
@@ -650,6 +656,7 @@ cvr_status cvr_raster_point(cvr_raster *r, const cvr_vertex *v)
     s = reserve(r, &op, &fc);
     if (s != CVR_OK) return s;
     op->kind = CVR__OP_POINT;
+    if (r->trace) op->seq = (uint32_t)(cvr_raster_primitive_count(r) - 1); /* R24 */
     op->x[0] = snap(v->x);
     op->y[0] = snap(v->y);
     vertex_colour(v, op->c[0], fc);
@@ -671,6 +678,7 @@ cvr_status cvr_raster_line(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex
     s = reserve(r, &op, &fc);
     if (s != CVR_OK) return s;
     op->kind = CVR__OP_LINE;
+    if (r->trace) op->seq = (uint32_t)(cvr_raster_primitive_count(r) - 1); /* R24 */
     op->x[0] = snap(v0->x);
     op->y[0] = snap(v0->y);
     op->x[1] = snap(v1->x);
@@ -699,6 +707,7 @@ static void run_job(cvr__job *job)
     for (size_t i = 0; i < job->nops; i++) {
         const cvr__op *op = &job->ops[i];
         const float *fc = job->fcol ? job->fcol + 12 * i : NULL;
+        if (job->trace) job->prim = cvr__seq_full(job->seq_end, op->seq); /* R24 */
         switch (op->kind) {
         case CVR__OP_STATE: job->st = op->st; break;
         case CVR__OP_TRI:
@@ -725,6 +734,8 @@ static void run_chunk(cvr__job *job, const chunk *c)
     job->nops = c->n;
     job->debug = c->debug;
     job->st = c->st;
+    job->trace = c->trace;
+    job->seq_end = c->seq_end;
     run_job(job);
 }
 
@@ -745,7 +756,7 @@ static void draw_here(cvr_raster *r)
     job.fb = r->fb;
     job.t = 0;
     job.nthreads = 1;
-    chunk c = {r->ops, r->fcol, r->n, r->cap, r->st_start, r->debug};
+    chunk c = {r->ops, r->fcol, r->n, r->cap, r->st_start, r->debug, r->trace, cvr_raster_primitive_count(r)};
     run_chunk(&job, &c);
     r->pending.fragments += job.fragments;
     r->pending.lost += job.lost;
@@ -902,6 +913,8 @@ static void publish(cvr_raster *r)
     c->cap = r->cap;
     c->st = r->st_start;
     c->debug = r->debug;
+    c->trace = r->trace;
+    c->seq_end = cvr_raster_primitive_count(r);
     pthread_mutex_lock(&r->mu);
     r->published++;
     pthread_cond_broadcast(&r->cv_work);
@@ -976,4 +989,25 @@ void cvr_raster_get_stats(const cvr_raster *r, cvr_raster_stats *last, cvr_raste
     static const cvr_raster_stats zero;
     if (last) *last = r ? r->last : zero;
     if (total) *total = r ? r->total : zero;
+}
+
+uint64_t cvr_raster_primitive_count(const cvr_raster *r)
+{
+    return r ? r->total.primitives + r->pending.primitives : 0; /* R24 */
+}
+
+/* R23: the queue is drawn before the trace changes (draw order is unchanged by it: the image
+ * and counters are those of one flush at the end), so a trace sees exactly the primitives
+ * submitted while it is attached; with no chunk in flight, the next chunks carry it. */
+cvr_status cvr_raster_set_trace(cvr_raster *r, cvr_trace *t)
+{
+    cvr_status s = check(r);
+    if (s != CVR_OK) return s;
+    if (t) {
+        s = cvr__trace_bind(t, r->ctx, r->fb->w, r->fb->h);
+        if (s != CVR_OK) return s;
+    }
+    finish_queue(r);
+    r->trace = t;
+    return CVR_OK;
 }

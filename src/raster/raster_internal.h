@@ -73,9 +73,12 @@ typedef struct cvr__op {
     uint8_t conditioned;         /* triangle: planes usable incrementally over the bbox (R6) */
     uint8_t exact;               /* triangle: R21, its float alpha slots hold optical depths */
     cvr__state st;               /* CVR__OP_STATE only */
+    uint32_t seq;                /* R24: low 32 bits of the primitive's number, set while a trace
+                                  * is attached (fills the padding before a0f: still 160 bytes) */
     int64_t a0f[4];              /* 32.32 colour value (+1/2) at the centre of pixel (bx0, by0) */
     int64_t gxf[4], gyf[4];      /* 32.32 colour change per pixel in x and in y */
 } cvr__op;
+_Static_assert(sizeof(cvr__op) == 160, "cvr__op: 160 bytes (the queue's cache budget)");
 
 /* raster_triangle.c: fill a0f/gxf/gyf/conditioned of a set-up triangle (R6); _ref is the plain
  * reference formulation, bit-equal (tests/test_raster.c). */
@@ -106,7 +109,37 @@ typedef struct cvr__job {
     unsigned debug;
     cvr__state st;
     uint64_t fragments, lost, saturated;
+    cvr_trace *trace;  /* R23: attached trace, or NULL */
+    uint64_t seq_end;  /* R24: primitives submitted when these commands were handed over */
+    uint64_t prim;     /* R24: number of the primitive being drawn (while tracing) */
 } cvr__job;
+
+/* ---- raster_trace.c (R23-R26) ---- */
+struct cvr_trace {
+    cvr_ctx *ctx;
+    cvr_trace_opts opts;
+    int w, h;           /* 0 until the first attachment */
+    uint32_t *map;      /* R25: w*h lost counts, bottom row first, or NULL */
+    size_t probe_pix;   /* R26: j*w + i of the probed pixel, SIZE_MAX for none */
+    int px, py;         /* the probed pixel in window coordinates */
+    cvr_trace_frag *rec;
+    size_t nrec, arec, cap;
+    uint64_t seen;      /* fragments that reached the probed pixel */
+    int nomem;
+};
+/* Size the trace for a w x h framebuffer at its first attachment (checks the size after). */
+cvr_status cvr__trace_bind(cvr_trace *t, cvr_ctx *ctx, int w, int h);
+/* R24: the full number of a queued command's primitive from its low 32 bits, given the count
+ * of primitives submitted when the command was handed over (seq_end > the number). */
+static inline uint64_t cvr__seq_full(uint64_t seq_end, uint32_t seq)
+{
+    return seq_end - (uint64_t)(uint32_t)((uint32_t)seq_end - seq);
+}
+/* One fragment seen by the general path (frag_general) while tracing: the pixel's index, the
+ * fragment and the pixel before (either buffer absent: ignored), the outcome. The pixel after
+ * is read from the framebuffer. */
+void cvr__trace_fragment(const cvr__job *job, size_t pix, const uint8_t s8[4], const float *sf, const uint8_t b8[4],
+                         const float bf[4], int lost, int sat);
 
 /* floor(t) as int64 for |t| < 2^62, without a libm call (exact: the conversion truncates). */
 static inline int64_t cvr__floor_i64(double t)

@@ -58,6 +58,7 @@ typedef struct script {
     int threads;
     cvr_fb *fb;
     cvr_raster *r;
+    cvr_trace *trace; /* S4: attached from the first command, or NULL */
     int seen_command;
     uint64_t prims; /* primitive commands so far (max_primitives) */
     tok *t;
@@ -160,6 +161,11 @@ static cvr_status ensure_fb(script *sc, int w, int h)
     cvr_fb_clear(sc->fb, 0, 0, 0, 0);
     s = cvr_raster_create(sc->ctx, sc->fb, &sc->r);
     if (s == CVR_OK) s = cvr_raster_threads(sc->r, sc->threads);
+    if (s == CVR_OK && sc->trace && (s = cvr_raster_set_trace(sc->r, sc->trace)) != CVR_OK) {
+        char m[CVR__MSG_MAX];
+        snprintf(m, sizeof m, "%s", cvr_ctx_errmsg(sc->ctx));
+        return cvr__error(sc->ctx, s, "%s:%ld: %s", sc->name, sc->line, m);
+    }
     return s;
 }
 
@@ -272,8 +278,11 @@ static cvr_status tokenize(script *sc, const char *p, const char *end)
     return CVR_OK;
 }
 
-cvr_status cvr_raster_script_run(cvr_ctx *ctx, const char *text, const char *source_name, cvr_fb_mode mode,
-                                 int threads, cvr_fb **out_fb, cvr_raster_stats *stats)
+/* S4: with a trace, the script's raster has it attached from its creation, so its primitive
+ * numbers (R24) are the script's primitive commands counted from 0 in file order (each command
+ * submits exactly one primitive, S3); it is detached before the raster is destroyed. */
+cvr_status cvr_raster_script_run_traced(cvr_ctx *ctx, const char *text, const char *source_name, cvr_fb_mode mode,
+                                        int threads, cvr_trace *trace, cvr_fb **out_fb, cvr_raster_stats *stats)
 {
     if (out_fb) *out_fb = NULL;
     if (stats) memset(stats, 0, sizeof *stats);
@@ -289,6 +298,7 @@ cvr_status cvr_raster_script_run(cvr_ctx *ctx, const char *text, const char *sou
     sc.name = source_name ? source_name : "<script>";
     sc.mode = mode;
     sc.threads = threads;
+    sc.trace = trace;
     sc.v = malloc(sizeof *sc.v * CVR_SCRIPT_MAX_POLY);
     s = sc.v ? CVR_OK : cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", sc.name);
     const char *p = text;
@@ -303,6 +313,7 @@ cvr_status cvr_raster_script_run(cvr_ctx *ctx, const char *text, const char *sou
     if (s == CVR_OK) s = ensure_fb(&sc, DEFAULT_SIZE, DEFAULT_SIZE);
     if (s == CVR_OK) s = cvr_raster_flush(sc.r);
     if (s == CVR_OK && stats) cvr_raster_get_stats(sc.r, NULL, stats);
+    if (sc.r && trace) cvr_raster_set_trace(sc.r, NULL);
     cvr_raster_destroy(sc.r);
     free(sc.t);
     free(sc.v);
@@ -312,6 +323,12 @@ cvr_status cvr_raster_script_run(cvr_ctx *ctx, const char *text, const char *sou
     }
     *out_fb = sc.fb;
     return CVR_OK;
+}
+
+cvr_status cvr_raster_script_run(cvr_ctx *ctx, const char *text, const char *source_name, cvr_fb_mode mode,
+                                 int threads, cvr_fb **out_fb, cvr_raster_stats *stats)
+{
+    return cvr_raster_script_run_traced(ctx, text, source_name, mode, threads, NULL, out_fb, stats);
 }
 
 cvr_status cvr_raster_script_file(cvr_ctx *ctx, const char *path, cvr_fb_mode mode, int threads, cvr_fb **out_fb,

@@ -437,28 +437,33 @@ static void frag_general(cvr__job *job, size_t pix, const uint8_t s8[4], const f
     cvr_fb *fb = job->fb;
     int sfac = job->st.sf, dfac = job->st.df;
     unsigned fl = 0;
-    int unchanged8 = 0;
+    int unchanged8 = 0, lost = 0, sat = 0;
+    cvr_trace *const tr = job->trace; /* R23: the pixel before is kept only while tracing */
+    uint8_t b8[4] = {0, 0, 0, 0};
+    float bf[4] = {0, 0, 0, 0};
     job->fragments++;
     if (fb->u8) {
         uint8_t *p = fb->u8 + 4 * pix, n8[4];
+        if (tr) memcpy(b8, p, 4);
         fl = cvr__blend8_ref(s8, p, sfac, dfac, job->st.product, n8);
         unchanged8 = memcmp(n8, p, 4) == 0;
         memcpy(p, n8, 4);
-        if (fl & CVR__B_SAT) job->saturated++;
+        sat = (fl & CVR__B_SAT) != 0;
     }
     if (fb->f32) {
         float *q = fb->f32 + 4 * pix, nf[4];
-        int sat = cvr__blendf_ref(sf, q, sfac, dfac, nf);
+        if (tr) memcpy(bf, q, sizeof bf);
+        int fsat = cvr__blendf_ref(sf, q, sfac, dfac, nf);
         int chg = nf[0] != q[0] || nf[1] != q[1] || nf[2] != q[2] || nf[3] != q[3];
         memcpy(q, nf, sizeof nf);
-        if (fb->u8) {
-            if (unchanged8 && chg) job->lost++;
-        } else if (sat) {
-            job->saturated++;
-        }
-    } else if (unchanged8 && (fl & CVR__B_EXACTCHG)) {
-        job->lost++;
+        if (fb->u8) lost = unchanged8 && chg;
+        else sat = fsat;
+    } else {
+        lost = unchanged8 && (fl & CVR__B_EXACTCHG);
     }
+    job->lost += (uint64_t)lost;
+    job->saturated += (uint64_t)sat;
+    if (tr) cvr__trace_fragment(job, pix, s8, sf, b8, bf, lost, sat);
 }
 
 /* Float fragment colour (R6f): sum_k c_k w_k in double with w_k = E_k/A2 from the exact
@@ -978,7 +983,9 @@ void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
     int kernel = CVR__K_GENERAL;
     /* R18: the specialised kernels are used only where they are bit-equal to the reference
      * (8-bit buffer only, no dithering): (SA, MSA) with either product rule, (ONE, ONE). */
-    if (fb->mode == CVR_FB_U8 && !job->st.dither && !(job->debug & CVR__DBG_REF_BLEND)) {
+    /* R23: and none while a trace is attached: every fragment then takes frag_general, which
+     * records it (the same bytes and counters: R18's kernels are bit-equal to it). */
+    if (fb->mode == CVR_FB_U8 && !job->st.dither && !(job->debug & CVR__DBG_REF_BLEND) && !job->trace) {
         if (job->st.sf == CVR_BF_SA && job->st.df == CVR_BF_MSA)
             kernel = job->st.product == CVR_PRODUCT_TRUNC ? CVR__K_SA_MSA_TRUNC : CVR__K_SA_MSA_ROUND;
         else if (job->st.sf == CVR_BF_ONE && job->st.df == CVR_BF_ONE)
