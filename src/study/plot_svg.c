@@ -510,6 +510,24 @@ static void put_series_name(sbuf *b, const cvr__plot_series *s, size_t i, size_t
     }
 }
 
+/* Faint lines across the plot area at the major ticks, drawn under the frame and the data. */
+static void put_grid(sbuf *b, const layout *L, const axis *a, int is_y)
+{
+    for (int i = 0; i < a->nt; i++) {
+        double f = tick_frac(a, a->tv[i]);
+        double x = L->px0 + f * (L->px1 - L->px0), y = L->py1 - f * (L->py1 - L->py0);
+        sb_put(b, "<line");
+        if (is_y) {
+            put_attr_num(b, "x1", L->px0); put_attr_num(b, "y1", y);
+            put_attr_num(b, "x2", L->px1); put_attr_num(b, "y2", y);
+        } else {
+            put_attr_num(b, "x1", x); put_attr_num(b, "y1", L->py0);
+            put_attr_num(b, "x2", x); put_attr_num(b, "y2", L->py1);
+        }
+        sb_put(b, "/>\n");
+    }
+}
+
 static void put_axis(sbuf *b, const layout *L, const axis *a, int is_y, const char *label)
 {
     char t[32];
@@ -532,16 +550,7 @@ static void put_axis(sbuf *b, const layout *L, const axis *a, int is_y, const ch
     for (int i = 0; i < a->nt; i++) {
         double f = tick_frac(a, a->tv[i]);
         double x = L->px0 + f * (L->px1 - L->px0), y = L->py1 - f * (L->py1 - L->py0);
-        /* a faint grid line across the plot, then the tick itself */
-        sb_put(b, "<line class=\"grid\" stroke=\"#e5e5e5\"");
-        if (is_y) {
-            put_attr_num(b, "x1", L->px0); put_attr_num(b, "y1", y);
-            put_attr_num(b, "x2", L->px1); put_attr_num(b, "y2", y);
-        } else {
-            put_attr_num(b, "x1", x); put_attr_num(b, "y1", L->py0);
-            put_attr_num(b, "x2", x); put_attr_num(b, "y2", L->py1);
-        }
-        sb_put(b, "/>\n<line class=\"tick\" data-value=\"");
+        sb_put(b, "<line class=\"tick\" data-value=\"");
         sb_put(b, a->tl[i]);
         sb_put(b, "\"");
         if (is_y) {
@@ -740,7 +749,10 @@ static void build(sbuf *b, const cvr__plot *p, const cvr__plot_series *s, size_t
         put_text(b, p->title, (size_t)((L.w - 20) / 9));
         sb_put(b, "</text>\n");
     }
-    sb_put(b, "<g class=\"axes\" stroke=\"#333333\" fill=\"#333333\">\n<rect class=\"frame\" fill=\"none\"");
+    sb_put(b, "<g class=\"grid\" stroke=\"#e5e5e5\">\n");
+    put_grid(b, &L, ax, 0);
+    put_grid(b, &L, ay, 1);
+    sb_put(b, "</g>\n<g class=\"axes\" stroke=\"#333333\" fill=\"#333333\">\n<rect class=\"frame\" fill=\"none\"");
     put_attr_num(b, "x", L.px0); put_attr_num(b, "y", L.py0);
     put_attr_num(b, "width", L.px1 - L.px0); put_attr_num(b, "height", L.py1 - L.py0);
     sb_put(b, "/>\n");

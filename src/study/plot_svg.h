@@ -12,6 +12,7 @@
  *     <defs><clipPath id="cvr-plot-area"><rect .../></clipPath></defs>
  *     <rect class="background" .../>
  *     <text class="title" ...>TITLE</text>
+ *     <g class="grid"> faint <line>s at the major ticks </g>
  *     <g class="axes"> <rect class="frame"/>, then per axis
  *        <g class="x-axis" data-scale="linear|log"> / <g class="y-axis" data-scale="...">
  *          <line class="tick" data-value="V"/> <text class="tick-label">V</text> (major ticks),
