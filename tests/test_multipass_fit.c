@@ -1,7 +1,10 @@
 /* test_multipass_fit.c — multi-pass blending's fits (paper section 3.2) against independent
  * numerical least squares: 200-point Gauss–Legendre quadrature in long double, normal equations
  * for the emission, bisection on the stationarity condition for the attenuation. Prints the
- * error table of linear vs multipass. Does not draw (the methods' tests do). */
+ * error table of linear vs multipass. Issue 14: one cell's composited value in every blend mode
+ * against the closed form (cvr_mp_cell_error, R6–R8): the default two-pass consistent fit is
+ * never worse than linear; where the three-pass forms lose. Does not draw (the methods' tests
+ * do). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -504,6 +507,249 @@ static void test_errors(void **state)
     cvr_ctx_destroy(ctx);
 }
 
+/* ---- issue 14: one cell against the closed form, every blend mode (R6–R8) ---- */
+
+/* R6: (1 − β)² = e^(−t) for the over alpha; edge values. */
+static void test_over_alpha(void **state)
+{
+    (void)state;
+    const double ts[] = {1e-300, 1e-12, 1e-4, 0.1, 1.0, 1.3862943611198906, 5.0, 50.0, 700.0};
+    for (size_t i = 0; i < sizeof ts / sizeof ts[0]; i++) {
+        double b = cvr_mp_over_alpha(ts[i]);
+        assert_true(b > 0.0 && b <= 1.0);
+        double T = (1.0 - b) * (1.0 - b), ex = exp(-ts[i]);
+        assert_true(fabs(T - ex) <= 4e-16 * (ex > 1e-300 ? 1.0 : 0.0) + 1e-300);
+        /* small t: relative accuracy of β itself (β ≈ t/2) */
+        if (ts[i] < 1e-3) assert_true(fabs(b / (0.5 * ts[i]) - 1.0) < 1e-3);
+    }
+    assert_true(cvr_mp_over_alpha(0.0) == 0.0);
+    assert_true(cvr_mp_over_alpha(-3.0) == 0.0);
+    assert_true(cvr_mp_over_alpha(INFINITY) == 1.0);
+    assert_true(isnan(cvr_mp_over_alpha(NAN)));
+    assert_true(fabs(cvr_mp_over_alpha(1.3862943611198906) - 0.5) < 1e-15);
+}
+
+/* The closed form of each mode at a few points, and R8's quadrature against 200-point GL in
+ * long double on the same integrand (split where the exponential's layer ends). */
+static long double mode_ld(cvr_mp_mode m, long double k, long double c, long double b, long double x,
+                           const cvr_mp_cell *paper, const cvr_mp_cell *c3)
+{
+    long double E = -expm1l(-k), send = -expm1l(-0.5L * k);
+    switch (m) {
+    case CVR_MP_MODE_EXACT: return c + expl(-k * x) * (b - c);
+    case CVR_MP_MODE_LINEAR: return c * E * x + (1.0L - E * x) * b;
+    case CVR_MP_MODE_CONSISTENT: return c + (1.0L - send * x) * (1.0L - send * x) * (b - c);
+    case CVR_MP_MODE_PAPER: {
+        long double t = 1.0L - (long double)paper->fit.s_lsq * x;
+        return b * t * t + c * x * ((long double)paper->A_hw + (long double)paper->c_hw * x);
+    }
+    case CVR_MP_MODE_CONSISTENT_3PASS: {
+        long double t = 1.0L - send * x;
+        return b * t * t + c * x * ((long double)c3->A_hw + (long double)c3->c_hw * x);
+    }
+    }
+    return 0.0L;
+}
+
+static void test_cell_error_quadrature(void **state)
+{
+    (void)state;
+    gl_rule g;
+    gl_init(&g);
+    const double ks[] = {1e-3, 0.1, 1.0, 1.5, 3.0, 10.0, 40.0, 100.0, 1e4};
+    const double cb[][3] = {{1.0, 1.0, 0.0}, {1.0, 1.0, 1.0}, {0.6, 0.9, 0.3}, {2.0 / 7.0, 2.0 / 7.0, 0.8}};
+    double worst = 0.0;
+    for (size_t i = 0; i < sizeof ks / sizeof ks[0]; i++)
+        for (size_t j = 0; j < sizeof cb / sizeof cb[0]; j++) {
+            double k = ks[i], c = cb[j][0], cmax = cb[j][1], b = cb[j][2];
+            /* the pass-3 coefficients the modes use, from the public setup (R4 with cmax) */
+            const double rgb[3] = {cmax, 0.0, 0.0};
+            cvr_mp_cell paper, c3;
+            assert_int_equal(cvr_mp_cell_setup(NULL, k, 1.0, rgb, CVR_MP_ATTEN_LSQ, &paper), CVR_OK);
+            c3 = paper;
+            double s = cvr_mp_atten_slope_end(k), A = 2.0 * s;
+            c3.A_hw = cmax * A > 1.0 ? 1.0 / cmax : A;
+            c3.c_hw = s * (2.0 - s) - c3.A_hw;
+            for (int m = 0; m <= CVR_MP_MODE_CONSISTENT_3PASS; m++) {
+                /* composite at sample points */
+                const double xs[] = {-1.0, 0.0, 0.25, 0.5, 1.0, 2.0};
+                for (size_t q = 0; q < sizeof xs / sizeof xs[0]; q++) {
+                    double v;
+                    assert_int_equal(cvr_mp_cell_composite(NULL, (cvr_mp_mode)m, k, c, cmax, b, xs[q], &v), CVR_OK);
+                    double xc = xs[q] < 0.0 ? 0.0 : xs[q] > 1.0 ? 1.0 : xs[q];
+                    long double r = mode_ld((cvr_mp_mode)m, k, c, b, xc, &paper, &c3);
+                    assert_true(fabsl((long double)v - r) < 1e-14L);
+                }
+                /* rms by GL on [0, x1] and [x1, 1] */
+                long double x1 = k > 32.0 ? 32.0L / k : 1.0L, acc = 0.0L;
+                for (int piece = 0; piece < 2; piece++) {
+                    long double lo = piece ? x1 : 0.0L, w = piece ? 1.0L - x1 : x1;
+                    if (w <= 0.0L) continue;
+                    for (int n = 0; n < GL_N; n++) {
+                        long double x = lo + w * g.x[n];
+                        long double e = mode_ld((cvr_mp_mode)m, k, c, b, x, &paper, &c3) -
+                                        mode_ld(CVR_MP_MODE_EXACT, k, c, b, x, &paper, &c3);
+                        acc += w * g.w[n] * e * e;
+                    }
+                }
+                cvr_mp_cell_err ce;
+                assert_int_equal(cvr_mp_cell_error(NULL, (cvr_mp_mode)m, k, c, cmax, b, &ce), CVR_OK);
+                double ref = (double)sqrtl(acc);
+                double d = fabs(ce.rms - ref) / (ref > 1e-6 ? ref : 1e-6);
+                worst = d > worst ? d : worst;
+                assert_true(d < 1e-6);
+                assert_true(ce.max_abs >= ce.rms * (1.0 - 1e-9) && ce.max_abs >= fabs(ce.mean));
+                if (m == CVR_MP_MODE_EXACT) assert_true(ce.rms == 0.0 && ce.max_abs == 0.0);
+            }
+        }
+    printf("   cvr_mp_cell_error (R8) against 200-point GL in long double: worst relative rms difference %.2e\n",
+           worst);
+}
+
+static double cell_rms(cvr_mp_mode m, double k, double c, double cmax, double b)
+{
+    cvr_mp_cell_err e;
+    assert_int_equal(cvr_mp_cell_error(NULL, m, k, c, cmax, b, &e), CVR_OK);
+    return e.rms;
+}
+
+/* The issue's requirement on a single cell: the default multipass (consistent, two passes)
+ * is never further from the closed form than linear, at every x, for k = 1e-3 … 1e2 (and far
+ * beyond), every colour and background; the three-pass form of the same fit was not (R4). */
+static void test_consistent_never_worse_than_linear(void **state)
+{
+    (void)state;
+    const int nk = 61;
+    const double cs[] = {0.0, 0.1, 2.0 / 7.0, 0.5, 0.75, 0.9, 1.0};
+    const double bs[] = {0.0, 0.1, 0.25, 0.5, 0.75, 1.0};
+    int n = 0, strict = 0;
+    for (int i = 0; i < nk + 3; i++) {
+        double k = i < nk ? logspace(1e-3, 1e2, i, nk) : (i == nk ? 0.0 : i == nk + 1 ? 1e4 : 1e300);
+        for (size_t ci = 0; ci < sizeof cs / sizeof cs[0]; ci++)
+            for (size_t bi = 0; bi < sizeof bs / sizeof bs[0] + 1; bi++) {
+                double c = cs[ci], b = bi < sizeof bs / sizeof bs[0] ? bs[bi] : c; /* last: b = c */
+                for (int q = 0; q <= 64; q++) {
+                    double x = q / 64.0, vl, vc, ve;
+                    assert_int_equal(cvr_mp_cell_composite(NULL, CVR_MP_MODE_LINEAR, k, c, c, b, x, &vl), CVR_OK);
+                    assert_int_equal(cvr_mp_cell_composite(NULL, CVR_MP_MODE_CONSISTENT, k, c, c, b, x, &vc), CVR_OK);
+                    assert_int_equal(cvr_mp_cell_composite(NULL, CVR_MP_MODE_EXACT, k, c, c, b, x, &ve), CVR_OK);
+                    /* pointwise (rounding of three double operations allowed) */
+                    if (!(fabs(vc - ve) <= fabs(vl - ve) + 4e-16)) fail_msg("k %g c %g b %g x %g: consistent %.17g linear %.17g exact %.17g", k, c, b, x, vc, vl, ve);
+                    n++;
+                }
+                if (k > 1e4) continue; /* the rms of a layer of width 1e-300 is 0 to double */
+                double el = cell_rms(CVR_MP_MODE_LINEAR, k, c, c, b), ec = cell_rms(CVR_MP_MODE_CONSISTENT, k, c, c, b);
+                assert_true(ec <= el + 1e-15);
+                strict += ec < 0.75 * el; /* half of linear's error up to k ~ 1, 0.76 at k = 100 */
+            }
+    }
+    printf("   consistent (two passes) <= linear at %d (k, colour, background, x) points; rms < 0.75 x linear in %d "
+           "cases with colour != background\n", n, strict);
+    assert_true(strict > 0);
+}
+
+/* Where the other fits lose to linear on a single cell (README, "Multi-pass blending"):
+ * - the consistent fit drawn as three passes (before issue 14) exactly where R4 binds,
+ *   max(C) > 1/2 and k > −2 ln(1 − 1/(2 max C)) (2 ln 2 = 1.386 for a saturated channel), over
+ *   a background near its colour: for colour 1 at k = 2 over b >= 0.34, for k >= 10 over any
+ *   b >= 0.001; below the bound it is the two-pass form's curve;
+ * - the paper's fit, whose emission is not 1 − its attenuation, over a background near the
+ *   cell's colour at every k (for colour 2/7: b in [0.22, 0.41] at k <= 0.3 and [0.18, 0.71]
+ *   at k >= 30; saturated: b >= 0.77 at k <= 0.3, any b >= 0.001 once k >= 10), and never over
+ *   a black background. */
+static int loses(cvr_mp_mode m, double k, double c, double b)
+{
+    return cell_rms(m, k, c, c, b) > cell_rms(CVR_MP_MODE_LINEAR, k, c, c, b) * (1.0 + 1e-12) + 1e-15;
+}
+
+static void test_where_other_fits_lose(void **state)
+{
+    (void)state;
+    /* R4's threshold for the three-pass consistent form */
+    const double cs[] = {0.55, 0.75, 1.0};
+    for (size_t i = 0; i < sizeof cs / sizeof cs[0]; i++) {
+        double kb = -2.0 * log(1.0 - 1.0 / (2.0 * cs[i]));
+        for (int q = 0; q <= 10; q++) {
+            double b = q / 10.0;
+            /* below: the same curves as the two-pass form */
+            assert_true(fabs(cell_rms(CVR_MP_MODE_CONSISTENT_3PASS, 0.98 * kb, cs[i], cs[i], b) -
+                             cell_rms(CVR_MP_MODE_CONSISTENT, 0.98 * kb, cs[i], cs[i], b)) < 1e-12);
+        }
+        assert_true(loses(CVR_MP_MODE_CONSISTENT_3PASS, 1.5 * kb, cs[i], cs[i]));
+    }
+    assert_true(fabs(-2.0 * log(0.5) - 1.386294) < 1e-6);
+    for (int q = 0; q <= 20; q++) {
+        double k = logspace(1e-3, 1e2, q, 21);
+        for (int j = 0; j <= 10; j++) {
+            double c = j / 20.0; /* <= 1/2: R4 never binds for 2s < 2 */
+            for (int bq = 0; bq <= 10; bq++) assert_false(loses(CVR_MP_MODE_CONSISTENT_3PASS, k, c, bq / 10.0));
+        }
+    }
+    assert_false(loses(CVR_MP_MODE_CONSISTENT_3PASS, 2.0, 1.0, 0.33));
+    assert_true(loses(CVR_MP_MODE_CONSISTENT_3PASS, 2.0, 1.0, 0.35));
+    assert_true(loses(CVR_MP_MODE_CONSISTENT_3PASS, 10.0, 1.0, 0.002));
+    double e3 = cell_rms(CVR_MP_MODE_CONSISTENT_3PASS, 100.0, 1.0, 1.0, 1.0);
+    assert_true(fabs(e3 - sqrt(1.0 / 30.0)) < 1e-3); /* −x(1 − x) at k → ∞ over b = c = 1 */
+    assert_true(cell_rms(CVR_MP_MODE_LINEAR, 100.0, 1.0, 1.0, 1.0) < 1e-15);
+    /* the paper's fit */
+    const double k2[] = {1e-3, 0.3, 1.0, 3.0, 30.0, 100.0};
+    for (size_t i = 0; i < sizeof k2 / sizeof k2[0]; i++) {
+        for (int j = 0; j <= 4; j++) assert_false(loses(CVR_MP_MODE_PAPER, k2[i], j / 4.0, 0.0));
+        assert_true(loses(CVR_MP_MODE_PAPER, k2[i], 2.0 / 7.0, 0.3));
+        assert_true(loses(CVR_MP_MODE_PAPER, k2[i], 1.0, 1.0));
+    }
+    assert_true(loses(CVR_MP_MODE_PAPER, 0.3, 2.0 / 7.0, 0.23) && loses(CVR_MP_MODE_PAPER, 0.3, 2.0 / 7.0, 0.40));
+    assert_false(loses(CVR_MP_MODE_PAPER, 0.3, 2.0 / 7.0, 0.21) || loses(CVR_MP_MODE_PAPER, 0.3, 2.0 / 7.0, 0.42));
+    assert_true(loses(CVR_MP_MODE_PAPER, 30.0, 2.0 / 7.0, 0.19) && loses(CVR_MP_MODE_PAPER, 30.0, 2.0 / 7.0, 0.70));
+    assert_false(loses(CVR_MP_MODE_PAPER, 30.0, 2.0 / 7.0, 0.17) || loses(CVR_MP_MODE_PAPER, 30.0, 2.0 / 7.0, 0.72));
+    assert_true(loses(CVR_MP_MODE_PAPER, 0.3, 1.0, 0.78) && !loses(CVR_MP_MODE_PAPER, 0.3, 1.0, 0.76));
+    assert_true(loses(CVR_MP_MODE_PAPER, 10.0, 1.0, 0.002));
+    /* the table README quotes (colour = max channel = 1, background 0 and 1) */
+    printf("   one cell, colour 1, rms error over x against the closed form\n"
+           "   %8s | %9s %9s %9s %9s | %9s %9s %9s %9s\n", "k", "lin b=0", "cons", "3pass", "paper", "lin b=1",
+           "cons", "3pass", "paper");
+    const double kt[] = {1e-3, 0.01, 0.1, 1.0, 2.0, 3.0, 10.0, 100.0};
+    for (size_t i = 0; i < sizeof kt / sizeof kt[0]; i++) {
+        double r[8];
+        for (int bq = 0; bq < 2; bq++) {
+            r[4 * bq + 0] = cell_rms(CVR_MP_MODE_LINEAR, kt[i], 1.0, 1.0, bq);
+            r[4 * bq + 1] = cell_rms(CVR_MP_MODE_CONSISTENT, kt[i], 1.0, 1.0, bq);
+            r[4 * bq + 2] = cell_rms(CVR_MP_MODE_CONSISTENT_3PASS, kt[i], 1.0, 1.0, bq);
+            r[4 * bq + 3] = cell_rms(CVR_MP_MODE_PAPER, kt[i], 1.0, 1.0, bq);
+        }
+        printf("   %8.3g | %9.2e %9.2e %9.2e %9.2e | %9.2e %9.2e %9.2e %9.2e\n", kt[i], r[0], r[1], r[2], r[3],
+               r[4], r[5], r[6], r[7]);
+    }
+}
+
+static void test_cell_eval_errors(void **state)
+{
+    (void)state;
+    cvr_ctx *ctx = NULL;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    double v;
+    cvr_mp_cell_err e;
+    assert_int_equal(cvr_mp_cell_composite(ctx, CVR_MP_MODE_LINEAR, 1.0, 0.5, 0.5, 0.0, 0.5, NULL), CVR_ERR_ARG);
+    assert_int_equal(cvr_mp_cell_error(ctx, CVR_MP_MODE_LINEAR, 1.0, 0.5, 0.5, 0.0, NULL), CVR_ERR_ARG);
+    assert_int_equal(cvr_mp_cell_composite(ctx, (cvr_mp_mode)9, 1.0, 0.5, 0.5, 0.0, 0.5, &v), CVR_ERR_ARG);
+    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "mode 9"));
+    assert_int_equal(cvr_mp_cell_error(ctx, CVR_MP_MODE_LINEAR, -1.0, 0.5, 0.5, 0.0, &e), CVR_ERR_ARG);
+    assert_int_equal(cvr_mp_cell_error(ctx, CVR_MP_MODE_LINEAR, INFINITY, 0.5, 0.5, 0.0, &e), CVR_ERR_ARG);
+    assert_int_equal(cvr_mp_cell_error(ctx, CVR_MP_MODE_LINEAR, NAN, 0.5, 0.5, 0.0, &e), CVR_ERR_NONFINITE);
+    assert_int_equal(cvr_mp_cell_error(ctx, CVR_MP_MODE_LINEAR, 1.0, 0.6, 0.5, 0.0, &e), CVR_ERR_ARG);
+    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "colour <= cmax"));
+    assert_int_equal(cvr_mp_cell_error(ctx, CVR_MP_MODE_LINEAR, 1.0, 0.5, 1.5, 0.0, &e), CVR_ERR_ARG);
+    assert_int_equal(cvr_mp_cell_error(ctx, CVR_MP_MODE_LINEAR, 1.0, 0.5, 0.5, 1.5, &e), CVR_ERR_ARG);
+    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "background"));
+    assert_int_equal(cvr_mp_cell_composite(ctx, CVR_MP_MODE_LINEAR, 1.0, 0.5, 0.5, 0.0, NAN, &v), CVR_ERR_NONFINITE);
+    assert_int_equal(cvr_mp_cell_composite(ctx, CVR_MP_MODE_LINEAR, 1.0, 0.5, 0.5, 0.0, INFINITY, &v), CVR_OK);
+    assert_true(fabs(v - 0.5 * cvr_mp_one_minus_exp(1.0)) < 1e-15);
+    const char *nm[] = {"exact", "linear", "consistent", "paper", "consistent-3pass"};
+    for (int m = 0; m < 5; m++) assert_string_equal(cvr_mp_mode_name((cvr_mp_mode)m), nm[m]);
+    assert_null(cvr_mp_mode_name((cvr_mp_mode)5));
+    cvr_ctx_destroy(ctx);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -518,6 +764,11 @@ int main(void)
         cmocka_unit_test(test_error_table),
         cmocka_unit_test(test_vertex_values),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_over_alpha),
+        cmocka_unit_test(test_cell_error_quadrature),
+        cmocka_unit_test(test_consistent_never_worse_than_linear),
+        cmocka_unit_test(test_where_other_fits_lose),
+        cmocka_unit_test(test_cell_eval_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,8 +1,11 @@
-/* test_multipass_render.c — the blend modes of the renderer (paper section 3.2, issue 7): linear
- * (single pass), multipass (three passes per cell, cvr/multipass.h) and exact (per-fragment
- * 1 − exp(−t), raster R21) on one cube cell against the closed form, their structure (3x the
- * primitives, errors), and against the ray-casting oracle on opaque transfer functions over the
- * box and the blunt fin: RMSE(exact) < RMSE(multipass) < RMSE(linear) for incoherent projection. */
+/* test_multipass_render.c — the blend modes of the renderer (paper section 3.2, issues 7 and
+ * 14): linear (single pass), multipass (cvr/multipass.h: the consistent fit's two (SA, MSA)
+ * passes per cell, the paper's three) and exact (per-fragment 1 − exp(−t), raster R21) on one
+ * cube cell against the closed form over k = 1e-3 … 1e2 and bright colours (multipass never
+ * worse than linear, f32 and u8), their structure (2x / 3x the primitives, errors), and against
+ * the ray-casting oracle on opaque transfer functions over the box and the blunt fin:
+ * RMSE(exact) < RMSE(multipass) < RMSE(linear) for incoherent projection, and issue 14's case
+ * (bright colours, where the three-pass form lost to linear). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -28,7 +31,8 @@ static cvr_tf *tf_const(cvr_ctx *ctx, const double c[3], double tau)
     return tf;
 }
 
-static void fit_cam(cvr_ctx *ctx, const cvr_grid *g, int w, int h, double az, double el, cvr_camera *cam)
+static void fit_cam_zoom(cvr_ctx *ctx, const cvr_grid *g, int w, int h, double az, double el, double zoom,
+                         cvr_camera *cam)
 {
     double lo[3], hi[3];
     cvr_grid_bounds(g, lo, hi);
@@ -37,24 +41,32 @@ static void fit_cam(cvr_ctx *ctx, const cvr_grid *g, int w, int h, double az, do
     vp.height = h;
     vp.azimuth = az;
     vp.elevation = el;
-    vp.zoom = 0.9;
+    vp.zoom = zoom;
     assert_int_equal(cvr_camera_fit(ctx, &vp, lo, hi, cam), CVR_OK);
 }
 
-/* Render with a fresh f32 (or given mode) framebuffer; img (top row first, f32) and the raster's
- * primitive count out. Returns the draw status. */
-static cvr_status render(cvr_ctx *ctx, cvr_renderer *r, const cvr_tf *tf, const cvr_camera *cam, double u,
-                         cvr_blend_mode b, cvr_fb_mode mode, cvr_image *img, cvr_image *img8, uint64_t *prims)
+static void fit_cam(cvr_ctx *ctx, const cvr_grid *g, int w, int h, double az, double el, cvr_camera *cam)
+{
+    fit_cam_zoom(ctx, g, w, h, az, el, 0.9, cam);
+}
+
+/* Render with a fresh framebuffer of the given mode cleared to grey bg (alpha 1), multipass with
+ * the given fit; img (top row first, f32 or u8 as the buffer) and the raster's primitive count
+ * out. Returns the draw status. */
+static cvr_status render_fit(cvr_ctx *ctx, cvr_renderer *r, const cvr_tf *tf, const cvr_camera *cam, double u,
+                             cvr_blend_mode b, cvr_multipass_fit fit, float bg, cvr_fb_mode mode, cvr_image *img,
+                             cvr_image *img8, uint64_t *prims)
 {
     cvr_fb *fb = NULL;
     cvr_raster *ra = NULL;
     assert_int_equal(cvr_fb_create(ctx, cam->width, cam->height, mode, &fb), CVR_OK);
     assert_int_equal(cvr_raster_create(ctx, fb, &ra), CVR_OK);
     assert_int_equal(cvr_raster_threads(ra, 1), CVR_OK);
-    cvr_fb_clear(fb, 0, 0, 0, 1);
+    cvr_fb_clear(fb, bg, bg, bg, 1);
     cvr_render_opts o = CVR_RENDER_OPTS_INIT;
     o.unit_distance = u;
     o.blend = b;
+    o.multipass_fit = fit;
     assert_int_equal(cvr_renderer_set_view(r, cam, CVR_ORDER_BFSDFS), CVR_OK);
     cvr_status s = cvr_renderer_draw(r, tf, &o, ra, NULL);
     if (s == CVR_OK) {
@@ -69,15 +81,34 @@ static cvr_status render(cvr_ctx *ctx, cvr_renderer *r, const cvr_tf *tf, const 
     return s;
 }
 
-static cvr_image oracle(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam, double u)
+static cvr_status render(cvr_ctx *ctx, cvr_renderer *r, const cvr_tf *tf, const cvr_camera *cam, double u,
+                         cvr_blend_mode b, cvr_fb_mode mode, cvr_image *img, cvr_image *img8, uint64_t *prims)
+{
+    return render_fit(ctx, r, tf, cam, u, b, CVR_MULTIPASS_CONSISTENT, 0.0f, mode, img, img8, prims);
+}
+
+/* channel value of an f32 or u8 image as a double */
+static double px(const cvr_image *im, size_t i)
+{
+    return im->type == CVR_PIXEL_F32 ? (double)im->f32[i] : (double)im->u8[i] / 255.0;
+}
+
+static cvr_image oracle_bg(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam, double u,
+                           double bg)
 {
     cvr_raycast_opts ro = CVR_RAYCAST_OPTS_INIT;
     ro.unit_distance = u;
+    ro.background[0] = ro.background[1] = ro.background[2] = bg;
     ro.background[3] = 1.0;
     ro.threads = 0;
     cvr_image ref = {0, 0, CVR_PIXEL_F32, NULL, NULL};
     assert_int_equal(cvr_raycast_render(ctx, g, tf, cam, &ro, &ref, NULL), CVR_OK);
     return ref;
+}
+
+static cvr_image oracle(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam, double u)
+{
+    return oracle_bg(ctx, g, tf, cam, u, 0.0);
 }
 
 static double rmse(const cvr_image *a, const cvr_image *b)
@@ -86,7 +117,7 @@ static double rmse(const cvr_image *a, const cvr_image *b)
     double s = 0.0;
     for (size_t i = 0; i < n; i++)
         for (int c = 0; c < 3; c++) {
-            double d = (double)a->f32[4 * i + (size_t)c] - (double)b->f32[4 * i + (size_t)c];
+            double d = px(a, 4 * i + (size_t)c) - px(b, 4 * i + (size_t)c);
             s += d * d;
         }
     return sqrt(s / (3.0 * (double)n));
@@ -167,8 +198,100 @@ static void test_single_cube(void **state)
     cvr_ctx_destroy(ctx);
 }
 
-/* Structure: multipass queues 3x the primitives of linear (incoherent, tetra, splat: the same
- * polygons three times); faces-depth 3x its front faces (as exact draws them); exact needs a
+/* Issue 14 on one cell through the renderer: bright colours (a saturated channel: where the
+ * three-pass form's pass-3 bound R4 bound) over k = 1e-3 … 1e2 and black and grey backgrounds.
+ * f32: at every pixel multipass (default fit) is no further from the exact mode than linear
+ * (the per-fragment guarantee of multipass_fit.c section 4, up to float rounding), and its mean
+ * error against the oracle over the interior is no larger than linear's; u8: the same mean
+ * comparison (the 8-bit rounding of two passes against one allowed for: 0.5/255). */
+static void test_single_cube_bright(void **state)
+{
+    (void)state;
+    cvr_ctx *ctx = NULL;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    cvr_grid *g = NULL;
+    assert_int_equal(cvr_grid_synthetic(ctx, "box:2x2x2", &g), CVR_OK);
+    cvr_camera cam;
+    const int W = 48;
+    fit_cam(ctx, g, W, W, 30, 20, &cam);
+    const double cols[2][3] = {{1.0, 0.6, 0.2}, {0.9, 0.9, 0.9}};
+    const double ks[] = {1e-3, 1e-2, 0.1, 0.5, 1.0, 2.0, 3.0, 10.0, 30.0, 100.0};
+    const float bgs[] = {0.0f, 0.5f};
+    cvr_renderer *r = NULL;
+    assert_int_equal(cvr_renderer_create(ctx, g, CVR_METHOD_INCOHERENT, &r), CVR_OK);
+    print_message("single cube, bright colours: mean |error| against the oracle over interior pixels "
+                  "(f32 linear / multipass / paper, u8 linear / multipass)\n");
+    for (int ci = 0; ci < 2; ci++) {
+        cvr_tf *tf = tf_const(ctx, cols[ci], 1.0);
+        cvr_image thin = oracle(ctx, g, tf, &cam, 1000.0);
+        double dmax = 0.0;
+        for (size_t i = 0; i < (size_t)W * W; i++) {
+            double d = -1000.0 * log1p(-(double)thin.f32[4 * i] / cols[ci][0]);
+            dmax = d > dmax ? d : dmax;
+        }
+        assert_true(dmax > 1.0 && dmax < 1.8);
+        for (size_t bi = 0; bi < 2; bi++)
+            for (size_t t = 0; t < sizeof ks / sizeof ks[0]; t++) {
+                double u = dmax / ks[t];
+                cvr_image ref = oracle_bg(ctx, g, tf, &cam, u, bgs[bi]);
+                /* 0 linear, 1 multipass, 2 exact, 3 paper (f32); 4 linear, 5 multipass (u8) */
+                cvr_image im[6];
+                const cvr_blend_mode bm[6] = {CVR_BLEND_LINEAR, CVR_BLEND_MULTIPASS, CVR_BLEND_EXACT,
+                                              CVR_BLEND_MULTIPASS, CVR_BLEND_LINEAR, CVR_BLEND_MULTIPASS};
+                for (int b = 0; b < 6; b++) {
+                    memset(&im[b], 0, sizeof im[b]);
+                    assert_int_equal(render_fit(ctx, r, tf, &cam, u, bm[b],
+                                                b == 3 ? CVR_MULTIPASS_PAPER : CVR_MULTIPASS_CONSISTENT, bgs[bi],
+                                                b < 4 ? CVR_FB_F32 : CVR_FB_U8, &im[b], NULL, NULL),
+                                     CVR_OK);
+                }
+                double err[6] = {0}, worst = -1.0;
+                int n = 0;
+                for (int y = 2; y < W - 2; y++)
+                    for (int x = 2; x < W - 2; x++) {
+                        size_t p = 4 * ((size_t)y * W + (size_t)x);
+                        for (int c = 0; c < 3; c++) {
+                            /* per pixel, f32, against the exact mode (every covered pixel) */
+                            double ex = px(&im[2], p + (size_t)c);
+                            double dl = fabs(px(&im[0], p + (size_t)c) - ex), dm = fabs(px(&im[1], p + (size_t)c) - ex);
+                            worst = dm - dl > worst ? dm - dl : worst;
+                        }
+                        int inside = 1;
+                        for (int dy = -2; dy <= 2; dy++)
+                            for (int dx = -2; dx <= 2; dx++)
+                                inside &= thin.f32[4 * ((size_t)(y + dy) * W + (size_t)(x + dx))] > 0.0f;
+                        if (!inside) continue;
+                        n++;
+                        for (int b = 0; b < 6; b++)
+                            for (int c = 0; c < 3; c++)
+                                err[b] += fabs(px(&im[b], p + (size_t)c) - (double)ref.f32[p + (size_t)c]) / 3.0;
+                    }
+                assert_true(n > 200);
+                for (int b = 0; b < 6; b++) err[b] /= n;
+                print_message("  C %.1f,%.1f,%.1f bg %.1f k %-6g: f32 %.2e / %.2e / %.2e   u8 %.2e / %.2e   "
+                              "(mp - lin vs exact mode, worst pixel %+.1e)\n",
+                              cols[ci][0], cols[ci][1], cols[ci][2], (double)bgs[bi], ks[t], err[0], err[1], err[3],
+                              err[4], err[5], worst);
+                if (!(worst <= 2e-6))
+                    fail_msg("k %g bg %g: a pixel where multipass is %.3g further from exact than linear", ks[t],
+                             (double)bgs[bi], worst);
+                if (!(err[1] <= err[0] + 1e-6)) fail_msg("k %g bg %g: f32 multipass %.4g > linear %.4g", ks[t], (double)bgs[bi], err[1], err[0]);
+                if (!(err[5] <= err[4] + 0.5 / 255.0)) fail_msg("k %g bg %g: u8 multipass %.4g > linear %.4g", ks[t], (double)bgs[bi], err[5], err[4]);
+                if (ks[t] >= 0.5 && ks[t] <= 30.0 && bgs[bi] == 0.0f) assert_true(err[1] < 0.8 * err[0]);
+                for (int b = 0; b < 6; b++) cvr_image_free(&im[b]);
+                cvr_image_free(&ref);
+            }
+        cvr_image_free(&thin);
+        cvr_tf_destroy(tf);
+    }
+    cvr_renderer_destroy(r);
+    cvr_grid_destroy(g);
+    cvr_ctx_destroy(ctx);
+}
+
+/* Structure: multipass queues 2x the primitives of linear with the consistent fit, 3x with the
+ * paper's (incoherent, tetra, splat: the same polygons two or three times); faces-depth 2x / 3x
+ * its front faces (as exact draws them); exact needs a
  * float buffer; depthless has no thickness; the BOTH-mode 8-bit buffer of exact is linear's
  * (incoherent: the same polygons with the same vertex alpha). */
 static void test_structure_and_errors(void **state)
@@ -186,17 +309,22 @@ static void test_structure_and_errors(void **state)
     for (int m = 0; m < 4; m++) {
         cvr_renderer *r = NULL;
         assert_int_equal(cvr_renderer_create(ctx, g, ms[m], &r), CVR_OK);
-        uint64_t p[3] = {0, 0, 0};
+        uint64_t p[3] = {0, 0, 0}, pp = 0;
+        assert_int_equal(render_fit(ctx, r, tf, &cam, 1.0, CVR_BLEND_MULTIPASS, CVR_MULTIPASS_PAPER, 0.0f, CVR_FB_F32,
+                                    NULL, NULL, &pp),
+                         CVR_OK);
         for (int b = 0; b < 3; b++)
             assert_int_equal(render(ctx, r, tf, &cam, 1.0, (cvr_blend_mode)b, CVR_FB_F32, NULL, NULL, &p[b]), CVR_OK);
         cvr_render_counters cn;
         cvr_renderer_counters(r, &cn);
         assert_int_equal(cn.primitives, p[2]); /* the last draw: exact */
-        print_message("  %-12s primitives: linear %llu multipass %llu exact %llu\n", cvr_method_name(ms[m]),
-                      (unsigned long long)p[0], (unsigned long long)p[1], (unsigned long long)p[2]);
+        print_message("  %-12s primitives: linear %llu multipass %llu (paper %llu) exact %llu\n", cvr_method_name(ms[m]),
+                      (unsigned long long)p[0], (unsigned long long)p[1], (unsigned long long)pp,
+                      (unsigned long long)p[2]);
         assert_true(p[0] > 0);
-        assert_int_equal(p[1], 3 * p[2]);
-        if (ms[m] != CVR_METHOD_FACES_DEPTH) assert_int_equal(p[1], 3 * p[0]);
+        assert_int_equal(p[1], 2 * p[2]);
+        assert_int_equal(pp, 3 * p[2]);
+        if (ms[m] != CVR_METHOD_FACES_DEPTH) assert_int_equal(p[1], 2 * p[0]);
         else assert_true(p[2] < p[0]); /* front faces only */
         /* exact with an 8-bit-only framebuffer */
         assert_int_equal(render(ctx, r, tf, &cam, 1.0, CVR_BLEND_EXACT, CVR_FB_U8, NULL, NULL, NULL), CVR_ERR_UNSUPPORTED);
@@ -380,10 +508,61 @@ static void test_oracle_bluntfin(void **state)
     cvr_ctx_destroy(ctx);
 }
 
+/* Issue 14's case: box:4x4x4, incoherent, 128 x 128 at azimuth 80, elevation 10 (zoom 1, the
+ * grid's default unit distance, as `cvr render` draws it), TF normalized 0.0 (0.2 0.3 1.0, 2.5),
+ * 0.5 (0.1 1.0 0.3, 4.0), 1.0 (1.0 0.2 0.1, 6.0): bright colours and k of a few per cell. The
+ * three-pass form of the consistent fit lost to linear here (RGB RMSE 0.0795 against 0.0703,
+ * README); the two-pass form must not, in f32 and in u8. */
+static void test_issue14_case(void **state)
+{
+    (void)state;
+    cvr_ctx *ctx = NULL;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    cvr_grid *g = NULL;
+    assert_int_equal(cvr_grid_synthetic(ctx, "box:4x4x4", &g), CVR_OK);
+    double smin, smax;
+    cvr_grid_scalar_range(g, &smin, &smax);
+    cvr_tf_point p[3] = {{0.0, 0.2, 0.3, 1.0, 2.5}, {0.5, 0.1, 1.0, 0.3, 4.0}, {1.0, 1.0, 0.2, 0.1, 6.0}};
+    cvr_tf *tf = NULL;
+    assert_int_equal(cvr_tf_create(ctx, p, 3, 1, &tf), CVR_OK);
+    cvr_tf_set_range(tf, smin, smax);
+    cvr_camera cam;
+    fit_cam_zoom(ctx, g, 128, 128, 80, 10, 1.0, &cam);
+    double u = cvr_renderer_default_unit_distance(g);
+    cvr_image ref = oracle(ctx, g, tf, &cam, u);
+    cvr_renderer *r = NULL;
+    assert_int_equal(cvr_renderer_create(ctx, g, CVR_METHOD_INCOHERENT, &r), CVR_OK);
+    double e[7];
+    const char *nm[7] = {"f32 linear", "f32 multipass", "f32 exact", "f32 paper", "u8 linear", "u8 multipass", "u8 paper"};
+    for (int i = 0; i < 7; i++) {
+        cvr_blend_mode b = (i == 0 || i == 4) ? CVR_BLEND_LINEAR : (i == 2) ? CVR_BLEND_EXACT : CVR_BLEND_MULTIPASS;
+        cvr_multipass_fit f = (i == 3 || i == 6) ? CVR_MULTIPASS_PAPER : CVR_MULTIPASS_CONSISTENT;
+        cvr_image im = {0, 0, CVR_PIXEL_F32, NULL, NULL};
+        assert_int_equal(render_fit(ctx, r, tf, &cam, u, b, f, 0.0f, i < 4 ? CVR_FB_F32 : CVR_FB_U8, &im, NULL, NULL),
+                         CVR_OK);
+        e[i] = rmse(&im, &ref);
+        cvr_image_free(&im);
+    }
+    print_message("issue 14 case: RGB RMSE against the oracle:");
+    for (int i = 0; i < 7; i++) print_message(" %s %.4f%s", nm[i], e[i], i == 6 ? "\n" : ",");
+    assert_true(e[1] <= e[0] && e[5] <= e[4]); /* the issue's requirement */
+    assert_true(e[2] < e[1]);
+    assert_true(e[1] < 0.75 * e[0] && e[5] < 0.75 * e[4]); /* measured 0.70 */
+    assert_true(fabs(e[0] - 0.0703) < 0.0005 && fabs(e[1] - 0.0495) < 0.0005 && fabs(e[2] - 0.0303) < 0.0005);
+    assert_true(e[3] > e[0]); /* the paper's fit loses to linear here (README) */
+    cvr_image_free(&ref);
+    cvr_renderer_destroy(r);
+    cvr_tf_destroy(tf);
+    cvr_grid_destroy(g);
+    cvr_ctx_destroy(ctx);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_single_cube),
+        cmocka_unit_test(test_single_cube_bright),
+        cmocka_unit_test(test_issue14_case),
         cmocka_unit_test(test_structure_and_errors),
         cmocka_unit_test(test_oracle_box),
         cmocka_unit_test(test_oracle_bluntfin),

@@ -16,6 +16,11 @@
  *   pass 1: blend (CVR_BF_ZERO, CVR_BF_MSA), vertices from CVR_MP_PASS_ATTEN   dst *= 1 − s·x
  *   pass 2: the same again                                                      dst *= 1 − s·x
  *   pass 3: blend (CVR_BF_SA,   CVR_BF_ONE), vertices from CVR_MP_PASS_EMIT    dst += C·q_hw(x)
+ * That is the paper's fit (CVR_MULTIPASS_PAPER). The default consistent fit draws the same
+ * curves for attenuation (1 − s·x)² and emission 1 − (1 − s·x)² as two passes of blend
+ * (CVR_BF_SA, CVR_BF_MSA), colour C and alpha β = cvr_mp_over_alpha(t) per vertex (s·x on a
+ * constant cell): dst'' = C·(1 − (1 − β)²) + (1 − β)²·dst, no 8-bit bound on C (issue 14;
+ * derivation section 4 of multipass_fit.c, rule R6).
  * The single-pass hardware default is blend (CVR_BF_SA, CVR_BF_MSA) with CVR_MP_PASS_LINEAR.
  * (The destination alpha channel follows the same factors and carries no meaning here.) */
 #ifndef CVR_MULTIPASS_H
@@ -104,6 +109,49 @@ double cvr_mp_emission_quad(double E, double c, double x); /* E·x + c·(x² −
 double cvr_mp_atten_exact(double k, double x);             /* e^(−kx) */
 double cvr_mp_atten_linear(double k, double x);            /* 1 − E·x */
 double cvr_mp_atten_quad(double s, double x);              /* (1 − s·x)² */
+
+/* R6: alpha of the consistent fit's two (SA, MSA) passes for a vertex of optical depth t:
+ * 1 − e^(−t/2) (so that (1 − β)² = e^(−t) there); t <= 0 gives 0, +inf 1, NaN NaN. */
+double cvr_mp_over_alpha(double t);
+
+/* ---- one cell against the closed form, for every blend mode (the blend study) ----
+ * A cell of constant extinction and colour seen so that the thickness goes linearly from 0 to
+ * d_max across its projection (x = d/d_max), optical depth k = τ·d_max, over a background of
+ * one value: each mode's composited value of one colour channel, in real arithmetic (no 8-bit
+ * rounding), against the exact c + e^(−kx)·(b − c). */
+typedef enum cvr_mp_mode {
+    CVR_MP_MODE_EXACT = 0,      /* c + e^(−kx)·(b − c) (also what --blend exact draws) */
+    CVR_MP_MODE_LINEAR = 1,     /* one (SA, MSA) pass, alpha E·x: c·E·x + (1 − E·x)·b */
+    CVR_MP_MODE_CONSISTENT = 2, /* --multipass-fit consistent: two (SA, MSA) passes, alpha s·x
+                                 * (END slope): c + (1 − s·x)²·(b − c); never further from exact
+                                 * than LINEAR, for any x, k, c, b */
+    CVR_MP_MODE_PAPER = 3,      /* --multipass-fit paper: (1 − s·x)²·b + c·q_hw(x), LSQ slope,
+                                 * pass 3 bounded by R4 with max channel cmax */
+    CVR_MP_MODE_CONSISTENT_3PASS = 4 /* the consistent fit drawn as the paper's three passes
+                                 * (what --multipass-fit consistent did before issue 14): R4
+                                 * bounds 1 − (1 − s·x)² by cmax, which loses to LINEAR for
+                                 * bright colours and thick cells; for the study of the cause */
+} cvr_mp_mode;
+
+/* "exact", "linear", "consistent", "paper", "consistent-3pass"; NULL for an unknown mode. */
+const char *cvr_mp_mode_name(cvr_mp_mode m);
+
+/* The composited value at x (clamped to [0,1]) of a channel of colour `colour` in a cell whose
+ * largest channel is cmax (R4 looks at it; pass colour itself for a grey cell) over
+ * `background`. Needs 0 <= k <= 1e300, 0 <= colour <= cmax <= 1, 0 <= background <= 1.
+ * Errors: CVR_ERR_ARG (out NULL, unknown mode, out of range), CVR_ERR_NONFINITE (NaN). */
+cvr_status cvr_mp_cell_composite(cvr_ctx *ctx, cvr_mp_mode mode, double k, double colour, double cmax,
+                                 double background, double x, double *out);
+
+/* A mode's error against the exact value over x ∈ [0,1] (uniform in x, as the fits measure it):
+ * rms = sqrt(∫ e² dx), mean = ∫ e dx (signed: < 0 darker than exact), max_abs = max |e| over
+ * the quadrature nodes (rule R8: composite Simpson, 2 × 2048 panels). */
+typedef struct cvr_mp_cell_err {
+    double rms, mean, max_abs;
+} cvr_mp_cell_err;
+/* Arguments and errors as cvr_mp_cell_composite (without x). Deterministic. */
+cvr_status cvr_mp_cell_error(cvr_ctx *ctx, cvr_mp_mode mode, double k, double colour, double cmax,
+                             double background, cvr_mp_cell_err *out);
 
 #ifdef __cplusplus
 }

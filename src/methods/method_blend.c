@@ -1,8 +1,9 @@
 /* method_blend.c — the non-linear blend modes of the projection methods (paper section 3.2):
- * multi-pass blending (three passes per cell through the emulated 8-bit blender, values from
- * cvr/multipass.h) and the float-only exact mode (per-fragment 1 − exp(−t), raster rule R21).
+ * multi-pass blending through the emulated 8-bit blender, values from cvr/multipass.h (the
+ * consistent fit: two (SA, MSA) passes per cell; the paper's fit: three passes) and the
+ * float-only exact mode (per-fragment 1 − exp(−t), raster rule R21).
  * Shared by faces-depth, splat, incoherent and tetra; the linear mode stays in each method.
- * Omits colour varying inside a cell in multipass (the fit is per cell). */
+ * Omits colour varying inside a cell in the paper's fit (one colour per cell). */
 #include "method_internal.h"
 #include "core/ctx_internal.h"
 #include "cvr/multipass.h"
@@ -82,11 +83,11 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
             else return cvr__error(ctx, CVR_ERR_ARG, "renderer: blend: vertex index %d of %d", pi[i], nv);
         pi += pn[p];
     }
-    /* B3: the cell's fit (paper: per cell). d_max = the thickest used vertex; the cell value =
+    /* B3: the paper's fit is per cell. d_max = the thickest used vertex; the cell value =
      * the thickness-weighted mean of the used vertices' values (thickness-0 silhouette vertices
      * hold no medium; the plain mean when all are 0); τ = TF opacity(value)·opacity/u, colour
-     * C = clamp(TF rgb(value)·intensity, 0, 1); with the paper's fit the LSQ attenuation rule,
-     * with the consistent one (default) the END rule and B6. */
+     * C = clamp(TF rgb(value)·intensity, 0, 1), the LSQ attenuation rule. (The consistent fit,
+     * B6, is per vertex and needs only d_max for B4.) */
     double dmax = 0.0, sw = 0.0, swv = 0.0, sv = 0.0;
     int nu = 0;
     for (int v = 0; v < nv; v++) {
@@ -100,34 +101,39 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
     }
     /* B4: a cell with no thickness (or no vertices) adds nothing and attenuates nothing: not drawn. */
     if (!(dmax > 0.0) || nu == 0) return CVR_OK;
+    if (a->multipass_fit != CVR_MULTIPASS_PAPER) {
+        /* B6: the consistent fit (default; issue 14, rule R6 and section 4 of multipass_fit.c):
+         * attenuation (1 − β)², emission 1 − (1 − β)², drawn as two passes of blend (SA, MSA)
+         * with, per vertex, colour C_v = clamp(TF rgb(value_v)·intensity, 0, 1) and alpha
+         * β_v = 1 − exp(−t_v/2), t_v = TF opacity(value_v)·opacity·d_v/u (the vertex values of
+         * linear, I6/MS5, at half the optical depth; s·x on a constant cell, the END slope).
+         * Colour and alpha are each in [0,1], so no 8-bit bound applies (R4 is not needed), and
+         * per fragment the transmittance lies between the exact mode's and linear's: never
+         * worse than linear. The passes are queued in order with the state change. */
+        for (int v = 0; v < nv; v++) {
+            vv[v] = pos[v];
+            if (!used[v]) continue;
+            double vr[4];
+            cvr_tf_eval(a->tf, value[v], vr);
+            double t = vr[3] * a->opacity * (thick[v] > 0.0 ? thick[v] : 0.0) * inv_u;
+            vv[v].r = (float)clamp01(vr[0] * a->intensity);
+            vv[v].g = (float)clamp01(vr[1] * a->intensity);
+            vv[v].b = (float)clamp01(vr[2] * a->intensity);
+            vv[v].a = (float)clamp01(cvr_mp_over_alpha(t));
+        }
+        s = cvr_raster_blend(ra, CVR_BF_SA, CVR_BF_MSA);
+        for (int pass = 0; pass < 2 && s == CVR_OK; pass++) s = draw_polys(ctx, ra, vv, NULL, np, pn, idx, prims);
+        return s;
+    }
     double cval = sw > 0.0 ? swv / sw : sv / nu;
     double rgba[4];
     cvr_tf_eval(a->tf, cval, rgba);
     double C[3] = {clamp01(rgba[0] * a->intensity), clamp01(rgba[1] * a->intensity), clamp01(rgba[2] * a->intensity)};
     double tau = rgba[3] * a->opacity * inv_u;
     cvr_mp_cell cell;
-    const int paper = a->multipass_fit == CVR_MULTIPASS_PAPER;
-    s = cvr_mp_cell_setup(ctx, tau, dmax, C, paper ? CVR_MP_ATTEN_LSQ : CVR_MP_ATTEN_END, &cell);
+    s = cvr_mp_cell_setup(ctx, tau, dmax, C, CVR_MP_ATTEN_LSQ, &cell);
     if (s != CVR_OK) return s;
-    if (!paper) {
-        /* B6: the consistent fit (default). Emission = 1 − (1 − s·x)² = x·(2s − s²·x), the
-         * complement of the attenuation the two passes apply: pass 3's ramps are A_hw = 2s,
-         * c_hw = −s² (the end value 1 − (1 − s)² = 1 − exp(−k) = E with the END rule), under the
-         * same 8-bit bound as R4 of multipass_fit.c (max(C)·A_hw <= 1, else A_hw = 1/max(C) with
-         * the end kept) and λ = sqrt(max(C)·A_hw) (R5). */
-        double sl = cell.fit.s, cmax = C[0] > C[1] ? (C[0] > C[2] ? C[0] : C[2]) : (C[1] > C[2] ? C[1] : C[2]);
-        double A = 2.0 * sl, E = sl * (2.0 - sl);
-        cell.A_hw = A;
-        cell.c_hw = -sl * sl;
-        if (cmax * A > 1.0) {
-            cell.A_hw = 1.0 / cmax;
-            cell.c_hw = E - cell.A_hw;
-        }
-        double pp = cmax * cell.A_hw;
-        cell.lambda = pp > 0.0 ? sqrt(pp) : 1.0;
-        if (cell.lambda > 1.0) cell.lambda = 1.0;
-    }
-    /* B5: three passes over the same polygons: (ZERO, MSA) with CVR_MP_PASS_ATTEN twice, then
+    /* B5: the paper's fit: three passes over the same polygons: (ZERO, MSA) with CVR_MP_PASS_ATTEN twice, then
      * (SA, ONE) with CVR_MP_PASS_EMIT; the state changes are queued in order with them. */
     cvr_vertex ev[CVR__BLEND_MAX_VERTS];
     for (int v = 0; v < nv; v++) {
@@ -140,14 +146,6 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
         vv[v].r = q[0], vv[v].g = q[1], vv[v].b = q[2], vv[v].a = q[3];
         s = cvr_mp_vertex(ctx, &cell, CVR_MP_PASS_EMIT, thick[v] > 0.0 ? thick[v] : 0.0, q);
         if (s != CVR_OK) return s;
-        if (!paper) { /* B6: colour per vertex, C_v·(A_hw + c_hw·x)/λ, clamped to [0, 1] */
-            double vr[4], x = thick[v] > 0.0 ? (thick[v] / dmax > 1.0 ? 1.0 : thick[v] / dmax) : 0.0;
-            cvr_tf_eval(a->tf, value[v], vr);
-            double ramp = (cell.A_hw + cell.c_hw * x) / cell.lambda;
-            q[0] = (float)clamp01(clamp01(vr[0] * a->intensity) * ramp);
-            q[1] = (float)clamp01(clamp01(vr[1] * a->intensity) * ramp);
-            q[2] = (float)clamp01(clamp01(vr[2] * a->intensity) * ramp);
-        }
         ev[v].r = q[0], ev[v].g = q[1], ev[v].b = q[2], ev[v].a = q[3];
     }
     s = cvr_raster_blend(ra, CVR_BF_ZERO, CVR_BF_MSA);

@@ -91,11 +91,50 @@
  *    0): the 8-bit multipass emission of a thick, saturated cell is barely better than linear
  *    (the integrated-error table in the test shows it). The float buffer could hold more, but
  *    vertex colours are clamped to [0,1] by the pipeline, so the same bound applies there.
+ *
+ * 4. Why the three-pass consistent fit lost to linear, and the two-pass form (issue 14).
+ *    One cell of constant extinction and colour c (one channel) over a background b: every mode
+ *    composites to b·T(x) + c·Q(x), and the exact value is c + e^(−kx)·(b − c). When Q = 1 − T
+ *    (linear: T = 1 − E·x; consistent: T = (1 − s·x)², END slope) the error is
+ *        (T(x) − e^(−kx))·(b − c),
+ *    and e^(−kx) <= (1 − s·x)² <= 1 − E·x (END, section 2) makes the consistent error pointwise
+ *    no larger than linear's, for every x, b, c. Drawn as passes 1–3 of section 3, though, the
+ *    emission 1 − (1 − s·x)² = x·(2s − s²·x) has A = 2s, and R4's bound max(C)·A <= 1 binds as
+ *    soon as max(C) > 1/2 and k > −2·ln(1 − 1/(2·max C)) (k > 2 ln 2 = 1.386 for a saturated
+ *    channel). Clamped, A_hw = 1/max(C) and Q_hw + T != 1: for max(C) = 1 and k → ∞,
+ *    Q_hw → x, T → (1 − x)², so over a background of its own colour (b = c: the inside of a
+ *    thick bright volume, where linear is exact) the cell darkens the pixel by
+ *    c·x·(1 − x) (0.25·c at x = 1/2), and that builds up over the cells of a ray. That was the
+ *    loss of the issue's case (box:4x4x4 with TF colours of channel 1.0, k of a few per cell),
+ *    measured with cvr_mp_cell_error (R8): CVR_MP_MODE_CONSISTENT_3PASS against LINEAR.
+ *    The two-pass form removes the bound instead of working around it: blend (SA, MSA) applied
+ *    twice with colour C and alpha β gives
+ *        dst'' = C·β + (1 − β)·(C·β + (1 − β)·dst) = C·(1 − (1 − β)²) + (1 − β)²·dst,
+ *    exactly the consistent emission and attenuation for β = s·x, and colour C ∈ [0,1] and
+ *    alpha β ∈ [0,1] are each a vertex value the 8-bit blender carries as it is: no product of
+ *    maxima to bound, for any k and any colour (R6). Two passes instead of three. A fourth pass
+ *    splitting the emission would also fit (max(C)·A < 2 always), but it keeps the pass-3
+ *    product and needs three passes where two suffice.
+ *    Per vertex (R6, method_blend.c B6): β_v = 1 − e^(−t_v/2) = cvr_mp_over_alpha(t_v) with
+ *    t_v the vertex's optical depth, the same t_v and colour C_v as linear's vertex values
+ *    (alpha_v = 1 − e^(−t_v)); at a vertex of thickness 0 or d_max of a cell of constant τ it is
+ *    s·x. With Gouraud weights w_v ≥ 0 (Σ w_v = 1) at a fragment, the transmittances are
+ *        linear  1 − Σ w_v α_v,   two-pass  (1 − Σ w_v β_v)²,   exact mode  e^(−Σ w_v t_v),
+ *    and  e^(−Σw t) <= (Σ w e^(−t_v/2))² = (1 − Σ w β)²  (convexity of exp) and
+ *    (1 − Σwβ)² = 1 − 2Σwβ + (Σwβ)² <= 1 − 2Σwβ + Σwβ² = 1 − Σ w α  (Jensen; α = 2β − β²).
+ *    Both modes composite C(p) + T(p)·(dst − C(p)) with the same interpolated colour C(p), so
+ *    the two-pass fragment is never further from the exact mode's than linear's, whatever τ
+ *    and colour do across the cell, in real arithmetic; the float and 8-bit blenders round
+ *    each pass (float: ~1e-7; 8-bit: each pass to 1/255 under raster rules R1–R22).
+ *    The paper's fit (CVR_MULTIPASS_PAPER) keeps its three passes and R4: its emission is not
+ *    the complement of its attenuation, so it has no such form; where R4 binds it can lose to
+ *    linear (README, Multi-pass blending, gives the regime).
  * ============================================================================================ */
 #include "cvr/multipass.h"
 #include "core/ctx_internal.h"
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 #define SERIES_K_MAX 1.0 /* S1, S2: series for k <= 1, closed forms above */
 #define SERIES_TERMS 21  /* S1: n = 2..21 for c; S2: j = 1..21 for m_n */
@@ -251,6 +290,25 @@ cvr_status cvr_mp_fit_cell(cvr_ctx *ctx, double tau, double dmax, cvr_mp_atten_r
     return CVR_OK;
 }
 
+/* R4, R5 for an emission q = E·x + c·(x² − x) (A = E − c) and the largest channel cmax. */
+static void emission_bound(cvr_mp_cell *cell, double cmax, double E, double c)
+{
+    /* R4: 8-bit representability of pass 3: max(C)·A_hw <= 1, by clamping c (constrained LSQ). */
+    double A = E - c;
+    cell->c_hw = c;
+    cell->A_hw = A;
+    cell->constrained = 0;
+    if (cmax * A > 1.0) {
+        cell->A_hw = 1.0 / cmax;
+        cell->c_hw = E - cell->A_hw;
+        cell->constrained = 1;
+    }
+    /* R5: λ = sqrt(max(C)·A_hw) balances alpha and colour ramps; 1 when that product is 0. */
+    double p = cmax * cell->A_hw;
+    cell->lambda = (p > 0.0) ? sqrt(p) : 1.0;
+    if (cell->lambda > 1.0) cell->lambda = 1.0; /* R5: rounding of the product only */
+}
+
 cvr_status cvr_mp_cell_setup(cvr_ctx *ctx, double tau, double dmax, const double rgb[3],
                              cvr_mp_atten_rule atten, cvr_mp_cell *out)
 {
@@ -269,20 +327,7 @@ cvr_status cvr_mp_cell_setup(cvr_ctx *ctx, double tau, double dmax, const double
     cvr_status st = cvr_mp_fit_cell(ctx, tau, dmax, atten, &cell.fit);
     if (st != CVR_OK) return st;
     for (int i = 0; i < 3; i++) cell.rgb[i] = rgb[i];
-    /* R4: 8-bit representability of pass 3: max(C)·A_hw <= 1, by clamping c (constrained LSQ). */
-    double A = cell.fit.E - cell.fit.c;
-    cell.c_hw = cell.fit.c;
-    cell.A_hw = A;
-    cell.constrained = 0;
-    if (cmax * A > 1.0) {
-        cell.A_hw = 1.0 / cmax;
-        cell.c_hw = cell.fit.E - cell.A_hw;
-        cell.constrained = 1;
-    }
-    /* R5: λ = sqrt(max(C)·A_hw) balances alpha and colour ramps; 1 when that product is 0. */
-    double p = cmax * cell.A_hw;
-    cell.lambda = (p > 0.0) ? sqrt(p) : 1.0;
-    if (cell.lambda > 1.0) cell.lambda = 1.0; /* R5: rounding of the product only */
+    emission_bound(&cell, cmax, cell.fit.E, cell.fit.c);
     *out = cell;
     return CVR_OK;
 }
@@ -325,5 +370,141 @@ cvr_status cvr_mp_vertex(cvr_ctx *ctx, const cvr_mp_cell *cell, cvr_mp_pass pass
         break;
     }
     }
+    return CVR_OK;
+}
+
+/* R6: the per-vertex alpha of the two (SA, MSA) passes of the consistent fit: 1 − e^(−t/2),
+ * so that (1 − β)² = e^(−t) at the vertex (derivation, section 4). t < 0 counts as 0, +inf
+ * gives 1, NaN gives NaN. */
+double cvr_mp_over_alpha(double t)
+{
+    if (isnan(t)) return NAN;
+    if (!(t > 0.0)) return 0.0;
+    return -expm1(-0.5 * t);
+}
+
+const char *cvr_mp_mode_name(cvr_mp_mode m)
+{
+    switch (m) {
+    case CVR_MP_MODE_EXACT: return "exact";
+    case CVR_MP_MODE_LINEAR: return "linear";
+    case CVR_MP_MODE_CONSISTENT: return "consistent";
+    case CVR_MP_MODE_PAPER: return "paper";
+    case CVR_MP_MODE_CONSISTENT_3PASS: return "consistent-3pass";
+    }
+    return NULL;
+}
+
+/* One cell's curves T (background factor) and Q (colour factor) of a mode at k, cmax. */
+typedef struct cell_model {
+    cvr_mp_mode mode;
+    double k, E, s;   /* s: the attenuation slope of the mode (END or LSQ) */
+    cvr_mp_cell hw;   /* PAPER, CONSISTENT_3PASS: pass 3 after R4 */
+} cell_model;
+
+static cvr_status cell_model_init(cvr_ctx *ctx, const char *fn, cvr_mp_mode mode, double k, double colour,
+                                  double cmax, double background, cell_model *m)
+{
+    if (!cvr_mp_mode_name(mode)) return cvr__error(ctx, CVR_ERR_ARG, "%s: unknown mode %d", fn, (int)mode);
+    if (isnan(k) || isnan(colour) || isnan(cmax) || isnan(background))
+        return cvr__error(ctx, CVR_ERR_NONFINITE, "%s: k, colour, cmax or background is NaN", fn);
+    if (!(k >= 0.0 && k <= 1e300))
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: k = %g: must be in [0, 1e300]", fn, k);
+    if (!(colour >= 0.0 && colour <= cmax && cmax <= 1.0))
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: colour %g, cmax %g: need 0 <= colour <= cmax <= 1", fn, colour,
+                          cmax);
+    if (!(background >= 0.0 && background <= 1.0))
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: background %g outside [0,1]", fn, background);
+    memset(m, 0, sizeof *m);
+    m->mode = mode;
+    m->k = k;
+    m->E = -expm1(-k);
+    cvr_mp_fit f;
+    cvr_status st = cvr_mp_fit_cell(ctx, k, 1.0, mode == CVR_MP_MODE_PAPER ? CVR_MP_ATTEN_LSQ : CVR_MP_ATTEN_END, &f);
+    if (st != CVR_OK) return st;
+    m->s = f.s;
+    m->hw.fit = f;
+    if (mode == CVR_MP_MODE_PAPER) emission_bound(&m->hw, cmax, f.E, f.c);
+    if (mode == CVR_MP_MODE_CONSISTENT_3PASS) emission_bound(&m->hw, cmax, f.s * (2.0 - f.s), -f.s * f.s);
+    return CVR_OK;
+}
+
+/* R7: the composited value b·T(x) + c·Q(x) of each mode, x clamped to [0,1] (R1). */
+static double cell_model_eval(const cell_model *m, double c, double b, double x)
+{
+    if (!(x > 0.0)) x = 0.0;
+    if (x > 1.0) x = 1.0;
+    switch (m->mode) {
+    case CVR_MP_MODE_EXACT: {
+        double T = exp(-m->k * x);
+        return c + T * (b - c);
+    }
+    case CVR_MP_MODE_LINEAR: {
+        double a = m->E * x;
+        return c * a + (1.0 - a) * b;
+    }
+    case CVR_MP_MODE_CONSISTENT: {
+        double be = m->s * x; /* R6: two (SA, MSA) passes, real arithmetic */
+        double d1 = c * be + (1.0 - be) * b;
+        return c * be + (1.0 - be) * d1;
+    }
+    case CVR_MP_MODE_PAPER:
+    case CVR_MP_MODE_CONSISTENT_3PASS: {
+        double t = 1.0 - m->s * x;
+        return b * (t * t) + c * x * (m->hw.A_hw + m->hw.c_hw * x);
+    }
+    }
+    return NAN;
+}
+
+cvr_status cvr_mp_cell_composite(cvr_ctx *ctx, cvr_mp_mode mode, double k, double colour, double cmax,
+                                 double background, double x, double *out)
+{
+    if (!out) return cvr__error(ctx, CVR_ERR_ARG, "cvr_mp_cell_composite: output is NULL");
+    if (isnan(x)) return cvr__error(ctx, CVR_ERR_NONFINITE, "cvr_mp_cell_composite: x is NaN");
+    cell_model m;
+    cvr_status st = cell_model_init(ctx, "cvr_mp_cell_composite", mode, k, colour, cmax, background, &m);
+    if (st != CVR_OK) return st;
+    *out = cell_model_eval(&m, colour, background, x);
+    return CVR_OK;
+}
+
+#define CELL_ERR_PANELS 2048 /* R8: Simpson panels on each of the two pieces */
+
+cvr_status cvr_mp_cell_error(cvr_ctx *ctx, cvr_mp_mode mode, double k, double colour, double cmax,
+                             double background, cvr_mp_cell_err *out)
+{
+    if (!out) return cvr__error(ctx, CVR_ERR_ARG, "cvr_mp_cell_error: output is NULL");
+    cell_model m, ex;
+    cvr_status st = cell_model_init(ctx, "cvr_mp_cell_error", mode, k, colour, cmax, background, &m);
+    if (st != CVR_OK) return st;
+    st = cell_model_init(ctx, "cvr_mp_cell_error", CVR_MP_MODE_EXACT, k, colour, cmax, background, &ex);
+    if (st != CVR_OK) return st;
+    /* R8: composite Simpson on [0, x1] and [x1, 1], x1 = min(1, 32/k) (e^(−kx) falls to e^(−32)
+     * inside the first piece: its layer gets 2048 panels for any k), the same nodes for every
+     * mode so that the modes' integrals compare node by node; the max is over the nodes. The
+     * integrand is the squared difference from the exact closed form c + e^(−kx)(b − c). */
+    double x1 = (k > 32.0) ? 32.0 / k : 1.0;
+    double sq = 0.0, sg = 0.0, mx = 0.0;
+    const double lo[2] = {0.0, x1}, hi[2] = {x1, 1.0};
+    for (int piece = 0; piece < 2; piece++) {
+        double w = hi[piece] - lo[piece];
+        if (!(w > 0.0)) continue;
+        double h = w / (double)CELL_ERR_PANELS, ps = 0.0, pg = 0.0;
+        for (int i = 0; i <= 2 * CELL_ERR_PANELS; i++) {
+            double x = (i == 2 * CELL_ERR_PANELS) ? hi[piece] : lo[piece] + 0.5 * h * (double)i;
+            double e = cell_model_eval(&m, colour, background, x) - cell_model_eval(&ex, colour, background, x);
+            double wt = (i == 0 || i == 2 * CELL_ERR_PANELS) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+            ps += wt * e * e;
+            pg += wt * e;
+            double ae = fabs(e);
+            if (ae > mx) mx = ae;
+        }
+        sq += ps * h / 6.0;
+        sg += pg * h / 6.0;
+    }
+    out->rms = sqrt(sq > 0.0 ? sq : 0.0);
+    out->mean = sg;
+    out->max_abs = mx;
     return CVR_OK;
 }
