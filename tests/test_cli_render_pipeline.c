@@ -1,6 +1,6 @@
 /* test_cli_render_pipeline.c — issue 14's defects of `cvr render`: the pipeline's 8-bit state
  * (--dither on|off, --product round|trunc, rule P1), both buffers from one run (--float-out,
- * rule O2), and renders without a meaningful scalar refused (rules V1-V3: no scalar field, a
+ * rule O2), and renders without a meaningful scalar refused (rules SC1-SC3: no scalar field, a
  * normalized transfer function over a constant scalar) by the CLI and by the library. */
 #include <stdarg.h>
 #include <stddef.h>
@@ -185,7 +185,7 @@ static void test_float_out(void **state)
     assert_non_null(strstr(out, "--band"));
 }
 
-/* V1/V3: the NASA blunt fin's XYZ file without its Q file has no scalar: every rendering
+/* SC1/SC3: the NASA blunt fin's XYZ file without its Q file has no scalar: every rendering
  * subcommand exits 2 with a message naming --q FILE (it used to write a solid red image). */
 static void test_no_scalar_cli(void **state)
 {
@@ -228,7 +228,7 @@ static cvr_grid *constant_grid(cvr_ctx *ctx)
     return g;
 }
 
-/* V2/V3: a constant scalar under the (normalized) default transfer function is an error naming
+/* SC2/SC3: a constant scalar under the (normalized) default transfer function is an error naming
  * 'space absolute'; with an absolute transfer function it renders. The PLOT3D files carry a
  * constant density. */
 static void test_constant_scalar_cli(void **state)
@@ -273,7 +273,7 @@ static void test_constant_scalar_cli(void **state)
     }
 }
 
-/* V1/V2 in the library: cvr_renderer_draw and cvr_raycast_render refuse a grid without a scalar
+/* SC1/SC2 in the library: cvr_renderer_draw and cvr_raycast_render refuse a grid without a scalar
  * and a normalized TF bound to a constant scalar's range; an absolute TF, or a normalized one
  * bound to a range of nonzero width, renders the constant field. */
 static void test_library_checks(void **state)

@@ -193,7 +193,7 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
                           "renderer: blend %s needs cell thickness; depthless has none (use linear)",
                           cvr_blend_name(opts->blend));
     if (!r->have_view) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: draw before a successful set_view");
-    /* V1-V2 (src/view/scalar_check.c): no scalar, or a normalized TF over a constant scalar. */
+    /* SC1-SC2 (src/view/scalar_check.c): no scalar, or a normalized TF over a constant scalar. */
     cvr_status vs = cvr__check_scalar_tf(r->ctx, r->grid, tf, "renderer");
     if (vs != CVR_OK) return vs;
     /* B0: exact alpha (raster R21) is on exactly while an exact draw queues its primitives; for

@@ -799,7 +799,7 @@ cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr
     if (opts) o = *opts;
     cvr_status st = check_opts(ctx, fn, &o);
     if (st) return st;
-    /* V1-V2 (src/view/scalar_check.c): no scalar, or a normalized TF over a constant scalar. */
+    /* SC1-SC2 (src/view/scalar_check.c): no scalar, or a normalized TF over a constant scalar. */
     if ((st = cvr__check_scalar_tf(ctx, rc->g, tf, fn)) != CVR_OK) return st;
     if (cam->width < 1 || cam->height < 1 || cam->width > 16384 || cam->height > 16384)
         return cvr__error(ctx, CVR_ERR_ARG, "%s: camera size %dx%d outside 1..16384", fn, cam->width, cam->height);

@@ -4,7 +4,7 @@
 #include "cvr/grid.h"
 #include "cvr/transfer.h"
 
-/* Rules V1-V2 (scalar_check.c): CVR_OK when g's scalar and tf together give a meaningful image;
+/* Rules SC1-SC2 (scalar_check.c): CVR_OK when g's scalar and tf together give a meaningful image;
  * otherwise CVR_ERR_ARG with a message naming `what` (the calling function) and the remedy. */
 cvr_status cvr__check_scalar_tf(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const char *what);
 

@@ -114,7 +114,7 @@ int cli_fit_camera(const char *sub, const cvr_grid *g, const cvr_view_params *vp
 
 int cli_check_scalar(const char *sub, const cvr_grid *g, const cvr_tf *tf)
 {
-    /* V3: the CLI's words for the library's rules V1 (no scalar) and V2 (normalized TF over a
+    /* SC3: the CLI's words for the library's rules SC1 (no scalar) and SC2 (normalized TF over a
      * zero-width range); checked here first so that the message names the options. */
     if (!strcmp(cvr_grid_scalar_name(g), "none")) {
         cli_error(sub, "%s has no scalar field (a PLOT3D XYZ file without a Q file): give --q FILE (and "

@@ -74,9 +74,9 @@ int cli_load_grid(const char *sub, const char *xyz, const char *q, int function,
                   cvr_grid **out);
 /* Fit a camera to the grid's bounding box. Returns 0, or prints and returns -1. */
 int cli_fit_camera(const char *sub, const cvr_grid *g, const cvr_view_params *vp, cvr_camera *cam);
-/* V3: before rendering with tf (bound to g's scalar range): exit-2 message naming what to give
+/* SC3: before rendering with tf (bound to g's scalar range): exit-2 message naming what to give
  * when g has no scalar (--q FILE, --function N, a synthetic grid) or a normalized tf meets a
- * constant scalar (--tf with 'space absolute'); the library refuses both too (rules V1-V2 of
+ * constant scalar (--tf with 'space absolute'); the library refuses both too (rules SC1-SC2 of
  * src/view/scalar_check.c). 0 ok, -1 printed. */
 int cli_check_scalar(const char *sub, const cvr_grid *g, const cvr_tf *tf);
 #endif

@@ -181,7 +181,7 @@ int cmd_raycast(int argc, char **argv)
     double smin, smax;
     cvr_grid_scalar_range(g, &smin, &smax);
     cvr_tf_set_range(tf, smin, smax);
-    if (cli_check_scalar("raycast", g, tf)) goto done; /* V3 */
+    if (cli_check_scalar("raycast", g, tf)) goto done; /* SC3 */
     progress_state ps = {now_s(), 0, isatty(2)};
     ro.progress = on_progress;
     ro.progress_user = &ps;

@@ -454,7 +454,7 @@ int cmd_render(int argc, char **argv)
     double smin, smax;
     cvr_grid_scalar_range(g, &smin, &smax);
     cvr_tf_set_range(tf, smin, smax);
-    if (cli_check_scalar("render", g, tf)) goto done; /* V3 */
+    if (cli_check_scalar("render", g, tf)) goto done; /* SC3 */
     if (raycast) { /* the oracle: no pipeline, a float image (render_compare.c) */
         double secs = 0.0;
         if (cli_render_raycast("render", g, tf, &cam, &ro, threads, supersample, &img, &secs)) goto done;
