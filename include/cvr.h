@@ -21,4 +21,5 @@
 #include "cvr/multipass.h"
 #include "cvr/arrangement.h"
 #include "cvr/tet_projection.h"
+#include "cvr/study.h"
 #endif

@@ -1,0 +1,163 @@
+/* study_internal.h — what the study kinds (study_methods.c, study_precision.c, study_blend.c)
+ * share with the driver (study.c: options, cases, threads, shards, rows, CSV, merge) and the
+ * rendering helpers (study_render.c). */
+#ifndef CVR_STUDY_INTERNAL_H
+#define CVR_STUDY_INTERNAL_H
+#include "cvr/study.h"
+#include "cvr/grid.h"
+#include "cvr/method.h"
+#include "cvr/metrics.h"
+#include "cvr/raster.h"
+#include "cvr/transfer.h"
+#include "cvr/view.h"
+#include <stddef.h>
+#include <stdint.h>
+
+/* An option key: its name, its type, its default text and its help line. */
+typedef enum cvr__key_type {
+    CVR__KEY_TEXT,    /* any text (a path, a grid spec, a caption) */
+    CVR__KEY_INT,     /* an integer in [lo, hi] */
+    CVR__KEY_DOUBLE,  /* a finite number > 0 */
+    CVR__KEY_DOUBLES, /* a comma list of finite numbers > 0 */
+    CVR__KEY_INTS,    /* a comma list of integers in [lo, hi] */
+    CVR__KEY_NAMES,   /* a comma list of names from `names` (comma separated) */
+    CVR__KEY_RANGE,   /* A or A0:A1:STEP (degrees), STEP > 0, at most 10000 values */
+    CVR__KEY_SIZE,    /* WxH, each 1..16384 */
+    CVR__KEY_SHARD,   /* K/N, 1 <= K <= N <= 100000 */
+    CVR__KEY_NUMBER   /* any finite number (an angle) */
+} cvr__key_type;
+
+typedef struct cvr__key {
+    const char *name;
+    cvr__key_type type;
+    const char *def;   /* default text (NULL: unset) */
+    long lo, hi;       /* INT, INTS bounds */
+    const char *names; /* NAMES: the allowed names, comma separated */
+    const char *help;  /* help text after the option */
+} cvr__key;
+
+typedef struct cvr__study_worker {
+    cvr_ctx *ctx; /* the worker's own context (the study's limits) */
+} cvr__study_worker;
+
+struct cvr_study;
+typedef struct cvr__study_kind {
+    const char *name;
+    const char *about;               /* one paragraph for the help */
+    const cvr__key *keys;            /* kind's own keys, ending with {NULL} */
+    const char *const *columns;      /* NULL-terminated; "case" first, then parameters, "status" */
+    /* Enumerate the cases from the options: set s->ncases and s->nunits (each unit a contiguous
+     * range of cases sharing work, such as one oracle image); errors are option errors. */
+    cvr_status (*plan)(struct cvr_study *s);
+    /* Run unit u: fill the rows of its cases that the shard wants (cvr__study_wanted). Returns
+     * non-OK only for what stops the study (no memory); per-case failures are row statuses. */
+    cvr_status (*run_unit)(struct cvr_study *s, cvr__study_worker *w, size_t u);
+    /* First case of unit u and its count. */
+    void (*unit_cases)(const struct cvr_study *s, size_t u, size_t *first, size_t *count);
+    /* Write the plots of the table into dir. */
+    cvr_status (*plots)(struct cvr_study *s, const char *dir);
+    const char *const *group;        /* summary: the columns that name a series (NULL-terminated) */
+    const char *const *measures;     /* summary: the columns averaged per series */
+} cvr__study_kind;
+
+/* A loaded grid with its own transfer function bound to its scalar range. */
+typedef struct cvr__study_grid {
+    char *label;   /* the spec as given or refined ("box:9x9x9"), or the XYZ file name */
+    int refine;    /* 1 as given */
+    cvr_grid *g;   /* NULL when it could not be loaded: *error says why */
+    cvr_tf *tf;
+    char *error;
+} cvr__study_grid;
+
+#define CVR__STUDY_MAX_KEYS 40
+struct cvr_study {
+    cvr_ctx *ctx;
+    const cvr__study_kind *kind;
+    const cvr__key *keyv[CVR__STUDY_MAX_KEYS]; /* common keys then the kind's */
+    char *val[CVR__STUDY_MAX_KEYS];            /* current text of each key (NULL unset) */
+    int set_by_user[CVR__STUDY_MAX_KEYS];
+    size_t nkeys;
+    size_t ncols;
+    size_t ncases, nunits;
+    int shard_k, shard_n, jobs, threads;
+    char **cell;         /* ncases * ncols values (NULL = not run) */
+    unsigned char *have; /* ncases: 1 when the row was run */
+    int ran;
+    /* per kind */
+    cvr__study_grid *grids;
+    size_t ngrids;
+    void *plan_data;     /* the kind's plan: one block without pointers (freed with free()) */
+};
+
+/* Options (study_table.c) */
+extern const cvr__key cvr__study_common_keys[]; /* the keys every kind has, ending with {NULL} */
+char *cvr__study_dup(const char *s);             /* malloc'd copy, NULL without memory */
+long cvr__study_key_index(const cvr_study *s, const char *key); /* -1 when the kind has no such key */
+/* CVR_OK when v is a value key k can take, else CVR_ERR_ARG with the reason */
+cvr_status cvr__study_check_value(cvr_ctx *ctx, const char *kind, const cvr__key *k, const char *v);
+const char *cvr__study_opt(const cvr_study *s, const char *key);      /* NULL when unset */
+int cvr__study_opt_set(const cvr_study *s, const char *key);          /* given by the user */
+long cvr__study_opt_int(const cvr_study *s, const char *key);
+double cvr__study_opt_double(const cvr_study *s, const char *key);    /* 0 when unset */
+/* Parsed lists into malloc'd arrays (*out freed by the caller); 0 items for an unset key. */
+cvr_status cvr__study_opt_doubles(cvr_study *s, const char *key, double **out, size_t *n);
+cvr_status cvr__study_opt_range(cvr_study *s, const char *key, double **out, size_t *n);
+/* NAMES: the chosen names as indices into the kind's `names` list. */
+cvr_status cvr__study_opt_names(cvr_study *s, const char *key, int **out, size_t *n);
+void cvr__study_opt_size(const cvr_study *s, int *w, int *h);
+
+/* Grids: load the options' grid (refined by each factor of `refine`, NULL = as given) with their
+ * transfer functions into s->grids. A grid that cannot be refined or loaded gets an error text
+ * (its cases become rows with that status); the TF failing stops the study. */
+cvr_status cvr__study_load_grids(cvr_study *s, const int *refine, size_t nrefine, int add_single_cell);
+
+/* Rows */
+int cvr__study_wanted(const cvr_study *s, size_t c); /* in this shard */
+void cvr__study_text(cvr_study *s, size_t c, const char *col, const char *text);
+void cvr__study_num(cvr_study *s, size_t c, const char *col, double v);  /* T2: %.9g */
+void cvr__study_int(cvr_study *s, size_t c, const char *col, uint64_t v);
+void cvr__study_fail(cvr_study *s, size_t c, const char *status); /* status column */
+/* A column of the table as doubles (non-numbers NaN), rows in order; malloc'd. */
+double *cvr__study_column_values(const cvr_study *s, const char *col, size_t *n);
+long cvr__study_col_index(const cvr_study *s, const char *col);
+
+/* Plots: one series per distinct value of the `series` columns (joined by " "), points (xcol,
+ * ycol) of the rows whose status is "ok", sorted by x when sort_x; written to dir/file. */
+cvr_status cvr__study_plot(cvr_study *s, const char *dir, const char *file, const char *title,
+                           const char *xcol, const char *xlabel, const char *ycol, const char *ylabel,
+                           const char *const *series, int xlog, int ylog, int markers_only, int sort_x,
+                           const char *only_col, const char *only_val);
+
+/* Rendering (study_render.c) */
+typedef struct cvr__render_spec {
+    cvr_method_id method;
+    cvr_blend_mode blend;
+    cvr_multipass_fit fit;
+    cvr_fb_mode fb;
+    int dither;
+    cvr_product_rule product;
+    double opacity, unit_distance; /* unit <= 0: the grid's default */
+    cvr_order_method order;
+    int threads;
+} cvr__render_spec;
+typedef struct cvr__render_out {
+    cvr_image u8, f32;           /* the buffers there are (zeroed otherwise) */
+    cvr_raster_stats stats;      /* of the draw */
+    cvr_render_counters counters;
+    cvr_render_timings timings;
+} cvr__render_out;
+/* Render one case with the paper's pipeline; on error the ctx's message says why. */
+cvr_status cvr__study_render(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
+                             const cvr__render_spec *spec, cvr__render_out *out);
+void cvr__render_out_free(cvr__render_out *o);
+/* The oracle image (cvr_raycast_render) with the same opacity and unit distance. */
+cvr_status cvr__study_oracle(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
+                             double opacity, double unit_distance, int threads, cvr_image *out);
+/* Camera of the options' size at (azimuth, elevation). */
+cvr_status cvr__study_camera(cvr_ctx *ctx, const cvr_grid *g, int w, int h, double az, double el, cvr_camera *cam);
+
+extern const cvr__study_kind cvr__study_methods;
+extern const cvr__study_kind cvr__study_precision;
+extern const cvr__study_kind cvr__study_blend;
+
+#endif

@@ -1,0 +1,80 @@
+/* study_render.c — one case of a study: a render through the emulated VGX pipeline with the
+ * case's method, blend, framebuffer, dither and product rule, and the oracle image beside it.
+ * The same calls as `cvr render` and `cvr render --method raycast`, so a study row is what
+ * those commands give for the same options. */
+#include "study/study_internal.h"
+#include "cvr/raycast.h"
+#include "core/ctx_internal.h"
+#include <string.h>
+
+cvr_status cvr__study_camera(cvr_ctx *ctx, const cvr_grid *g, int w, int h, double az, double el, cvr_camera *cam)
+{
+    cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
+    vp.width = w;
+    vp.height = h;
+    vp.azimuth = az;
+    vp.elevation = el;
+    double lo[3], hi[3];
+    cvr_grid_bounds(g, lo, hi);
+    return cvr_camera_fit(ctx, &vp, lo, hi, cam);
+}
+
+void cvr__render_out_free(cvr__render_out *o)
+{
+    cvr_image_free(&o->u8);
+    cvr_image_free(&o->f32);
+}
+
+cvr_status cvr__study_render(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
+                             const cvr__render_spec *spec, cvr__render_out *out)
+{
+    memset(out, 0, sizeof *out);
+    cvr_fb *fb = NULL;
+    cvr_raster *ra = NULL;
+    cvr_renderer *r = NULL;
+    cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
+    ro.method = spec->method;
+    ro.opacity = spec->opacity;
+    ro.unit_distance = spec->unit_distance;
+    ro.blend = spec->blend;
+    ro.multipass_fit = spec->fit;
+    ro.order = spec->order;
+    cvr_status st = cvr_fb_create(ctx, cam->width, cam->height, spec->fb, &fb);
+    if (!st) st = cvr_raster_create(ctx, fb, &ra);
+    if (!st) st = cvr_raster_threads(ra, spec->threads);
+    if (!st) st = cvr_raster_dither(ra, spec->dither);
+    if (!st) st = cvr_raster_product_rule(ra, spec->product);
+    if (!st) st = cvr_renderer_create(ctx, g, spec->method, &r);
+    if (!st) st = cvr_renderer_set_threads(r, spec->threads);
+    if (!st) {
+        cvr_fb_clear(fb, ro.background[0], ro.background[1], ro.background[2], ro.background[3]);
+        st = cvr_renderer_set_view(r, cam, spec->order);
+    }
+    if (!st) st = cvr_renderer_draw(r, tf, &ro, ra, NULL);
+    if (!st) {
+        cvr_raster_stats total;
+        cvr_raster_get_stats(ra, &out->stats, &total);
+        cvr_renderer_counters(r, &out->counters);
+        cvr_renderer_timings(r, &out->timings);
+        if (cvr_fb_u8(fb)) st = cvr_fb_to_image(ctx, fb, CVR_PIXEL_U8, &out->u8);
+        if (!st && cvr_fb_f32(fb)) st = cvr_fb_to_image(ctx, fb, CVR_PIXEL_F32, &out->f32);
+    }
+    if (st) cvr__render_out_free(out);
+    cvr_renderer_destroy(r);
+    cvr_raster_destroy(ra);
+    cvr_fb_destroy(fb);
+    return st;
+}
+
+cvr_status cvr__study_oracle(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam, double opacity,
+                             double unit_distance, int threads, cvr_image *out)
+{
+    cvr_raycast_opts o = CVR_RAYCAST_OPTS_INIT;
+    cvr_render_opts ro = CVR_RENDER_OPTS_INIT; /* the background render uses */
+    o.unit_distance = unit_distance > 0 ? unit_distance : cvr_renderer_default_unit_distance(g);
+    o.opacity = opacity;
+    o.threads = threads;
+    for (int c = 0; c < 4; c++) o.background[c] = ro.background[c];
+    cvr_raycast_stats rs;
+    return cvr_raycast_render(ctx, g, tf, cam, &o, out, &rs);
+}
