@@ -240,7 +240,9 @@ cvr_grid *mf_nasa_grid(int k, const char **name)
     if (name) *name = names[k][0];
     if (!tu_file_exists(xyz) || !tu_file_exists(q)) return NULL;
     cvr_plot3d_opts po = CVR_PLOT3D_OPTS_INIT;
-    po.function = 100;
+    /* The post's density is constant (1 .. 1), refused under the normalized default transfer
+     * function (rule SC2 of src/view/scalar_check.c): the post uses velocity magnitude. */
+    po.function = k ? 153 : 100;
     cvr_grid *g = NULL;
     assert_int_equal(cvr_plot3d_load(NULL, xyz, q, &po, &g), CVR_OK);
     return g;
