@@ -7,6 +7,7 @@
 #include <setjmp.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <float.h>
 #include <locale.h>
 #include <math.h>
 #include <stdio.h>
@@ -342,7 +343,7 @@ static void test_caption_and_many_series(void **state)
     for (int i = 0; n < sizeof cap - 40; i++) n += (size_t)snprintf(cap + n, sizeof cap - n, "--opt%d value%d ", i, i);
     double x[2] = {1, 2}, y[2] = {1, 2};
     cvr__plot_series s[12];
-    char names[12][16];
+    char names[12][24];
     for (int i = 0; i < 12; i++) {
         snprintf(names[i], sizeof names[i], "method %d", i);
         s[i] = (cvr__plot_series){names[i], 2, x, y};
@@ -489,6 +490,47 @@ static void test_errors(void **state)
     cvr_ctx_destroy(ctx);
 }
 
+/* Odd data of every kind: always a well-formed document with >= 2 ticks per axis, and every
+ * drawable point drawn. */
+static void test_random_data(void **state)
+{
+    (void)state;
+    static const double odd[] = {0, -0.0, 1, -1, 1e-310, -1e-310, 5e-324, 1e308, -1e308, DBL_MAX, -DBL_MAX,
+                                 DBL_MIN, NAN, INFINITY, -INFINITY, 0.1, 3, 1e-5, 123456789, 1 + 1e-15};
+    const size_t nodd = sizeof odd / sizeof odd[0];
+    uint64_t r = 12345;
+    for (int iter = 0; iter < 300; iter++) {
+        double x[3][9], y[3][9];
+        cvr__plot_series s[3];
+        size_t ns = (size_t)(iter % 4);
+        for (size_t k = 0; k < ns; k++) {
+            size_t n = (size_t)(iter / 4 % 10);
+            for (size_t j = 0; j < n && j < 9; j++) {
+                r = r * 6364136223846793005u + 1442695040888963407u;
+                x[k][j] = (r >> 60) < 12 ? odd[(r >> 33) % nodd] : (double)(int64_t)(r >> 20) * 1e-9;
+                r = r * 6364136223846793005u + 1442695040888963407u;
+                y[k][j] = (r >> 60) < 12 ? odd[(r >> 33) % nodd] : exp((double)((r >> 20) % 4000) / 100.0 - 20);
+            }
+            s[k] = (cvr__plot_series){k == 1 ? NULL : "r&d", n > 9 ? 9 : n, x[k], y[k]};
+        }
+        cvr__plot p = {"random", "x", "y", "a caption long enough to wrap at the smallest size: cvr study", iter % 3 - 1,
+                       (iter / 3) % 3 - 1, iter % 7 == 0 ? 120 : 0, iter % 11 == 0 ? 120 : 0, iter % 5 == 0};
+        char *doc = plot(&p, s, ns);
+        assert_true(xml_count_in(doc, "g", "class", "x-axis", "line", "class", "tick") >= 2);
+        assert_true(xml_count_in(doc, "g", "class", "y-axis", "line", "class", "tick") >= 2);
+        assert_null(strstr(doc, "nan"));
+        assert_null(strstr(doc, "inf"));
+        char b[32];
+        int markers = 0;
+        for (size_t k = 0; k < ns; k++) {
+            assert_int_equal(xml_attr(doc, "g", "class", "series", (int)k, "data-points", b, sizeof b), 1);
+            markers += atoi(b);
+        }
+        assert_int_equal(xml_count_in(doc, "g", "class", "series", NULL, "class", "marker"), markers);
+        free(doc);
+    }
+}
+
 /* The checker itself can fail. */
 static void test_xmlcheck(void **state)
 {
@@ -531,6 +573,7 @@ int main(void)
         cmocka_unit_test(test_caption_and_many_series),
         cmocka_unit_test(test_deterministic),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_random_data),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -17,6 +17,8 @@
 #define MIN_SIDE 120
 #define MAX_SIDE 20000
 #define MAX_TICKS 64
+#define LIN_MAX 1e300 /* linear axes end within +-LIN_MAX */
+#define LIN_MIN 1e-290 /* and tick at least LIN_MIN apart */
 
 /* ---- a growing string ---- */
 typedef struct sbuf {
@@ -209,7 +211,7 @@ static void linear_label(char *out, double v, int e, double maxabs)
 {
     if (v == 0) { strcpy(out, "0"); return; }
     if (maxabs >= 1e7 || e < -5) {
-        int digits = (int)floor(log10(maxabs)) - e; /* significant digits a step needs */
+        int digits = maxabs > 0 ? (int)floor(log10(maxabs)) - e : 0; /* significant digits a step needs */
         if (digits < 0) digits = 0;
         if (digits > 15) digits = 15;
         snprintf(out, 32, "%.*e", digits, v);
@@ -247,14 +249,23 @@ static int decade_floor(double v)
 static void linear_ticks(axis *a, double lo, double hi, int have)
 {
     if (!have) { lo = 0; hi = 1; }
+    /* the axis spans at most +-LIN_MAX (values beyond are drawn outside, clipped), so that no
+     * tick overflows */
+    if (lo < -LIN_MAX) lo = -LIN_MAX;
+    if (hi > LIN_MAX) hi = LIN_MAX;
+    if (lo > LIN_MAX) lo = LIN_MAX;
+    if (hi < -LIN_MAX) hi = -LIN_MAX;
     double mag = fabs(lo) > fabs(hi) ? fabs(lo) : fabs(hi);
-    if (!(hi - lo > mag * 1e-12)) { /* all equal (or nearly): widen around the value */
+    double raw = hi / 6 - lo / 6; /* aim at about 6 intervals */
+    if (!(hi - lo > mag * 1e-12) || !(raw >= LIN_MIN)) {
+        /* all equal, nearly, or a range too small to tick: widen around the value */
         double mid = lo / 2 + hi / 2;
-        double half = mid == 0 ? 1 : fabs(mid) * 0.1;
+        double half = fabs(mid) < LIN_MIN * 100 ? 1 : fabs(mid) * 0.1;
+        if (fabs(mid) < LIN_MIN * 100) mid = 0;
         lo = mid - half;
         hi = mid + half;
+        raw = hi / 6 - lo / 6;
     }
-    double raw = (hi / 6 - lo / 6); /* aim at about 6 intervals; no overflow for huge values */
     int e = (int)floor(log10(raw));
     double p = pow(10.0, e), step = p;
     static const double ms[4] = {1, 2, 5, 10};
@@ -465,8 +476,8 @@ static void make_layout(layout *L, const cvr__plot *p, const cvr__plot_series *s
             size_t c = s[i].name ? utf8_count(s[i].name, strlen(s[i].name)) : 9;
             if (c > maxc) maxc = c;
         }
-        size_t cap = (size_t)((L->w / 3.0 - 44) / 6.2);
-        if (cap < 4) cap = 4;
+        double capd = (L->w / 3.0 - 44) / 6.2; /* the legend takes at most a third of the width */
+        size_t cap = capd < 4 ? 4 : (size_t)capd;
         if (maxc > cap) maxc = cap;
         L->legend_chars = maxc;
         L->lw = 44 + 6.2 * (double)maxc;

@@ -37,7 +37,9 @@
  * on the series' <g> only (the legend uses data-legend), so it finds each series exactly once.
  * A NULL name is written "series N" (N from 1). Major ticks' data-value is their label text:
  * linear ticks are 1, 2 or 5 x 10^n apart; log ticks are decades ("0.01", "1", "1000", "1e-7",
- * "1e9": plain from 1e-4 to 1e5), thinned to at most about 9 labelled decades.
+ * "1e9": plain from 1e-4 to 1e5), thinned to at most about 9 labelled decades. Degenerate data
+ * (one value, all equal, nothing drawable) get a widened range; a linear axis ends within
+ * +-1e300 (a point beyond is drawn outside the area and clipped).
  */
 #ifndef CVR_STUDY_PLOT_SVG_H
 #define CVR_STUDY_PLOT_SVG_H
