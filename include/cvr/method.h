@@ -208,6 +208,23 @@ typedef struct cvr_render_counters {
 } cvr_render_counters;
 void cvr_renderer_counters(const cvr_renderer *r, cvr_render_counters *c);
 
+/* MS7: which cell drew a primitive (for `cvr pick`). While recording is on (default off), each
+ * draw notes, for every cell that submitted primitives, the raster's numbers of them
+ * (cvr_raster_primitive_count, R24: first .. first + count - 1, contiguous, in drawing order),
+ * at most 32 bytes per ordered cell; turning it off frees that. cvr_renderer_draw then fails
+ * with CVR_ERR_NOMEM when that memory is not available. */
+typedef struct cvr_cell_primitives {
+    uint32_t cell;     /* the cell (cvr/grid.h numbering) */
+    uint64_t position; /* its place in the view's visibility order (cvr_renderer_order) */
+    uint64_t first;    /* its primitives' numbers: first .. first + count - 1 */
+    uint64_t count;
+} cvr_cell_primitives;
+cvr_status cvr_renderer_record_cells(cvr_renderer *r, int on); /* CVR_ERR_ARG for NULL */
+/* 1 and *out (when not NULL) the cell whose primitives include `primitive` in the last draw;
+ * 0 when no cell of it drew that primitive (drawn by someone else, before or after), when
+ * recording was off or the draw failed, or for NULL. */
+int cvr_renderer_cell_of_primitive(const cvr_renderer *r, uint64_t primitive, cvr_cell_primitives *out);
+
 /* The last visibility order (back to front) and its cycle count; NULL/0 before a view. */
 const uint32_t *cvr_renderer_order(const cvr_renderer *r, size_t *count, size_t *cycles);
 

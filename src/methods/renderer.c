@@ -35,6 +35,10 @@ struct cvr_renderer {
     size_t count, cycles;
     cvr_render_timings t;
     cvr_render_counters c;
+    /* MS7: which cell drew which primitives in the last draw (cvr_renderer_record_cells) */
+    int rec_on, rec_valid;
+    cvr_cell_primitives *spans; /* cells that submitted primitives, in drawing order */
+    size_t nspans, aspans;
 };
 
 static double now_s(void)
@@ -132,6 +136,7 @@ void cvr_renderer_destroy(cvr_renderer *r)
     if (!r) return;
     cvr__method_destroy(r->vt, r->m);
     cvr_order_destroy(r->order);
+    free(r->spans);
     free(r);
 }
 
@@ -225,13 +230,30 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
      * is selected and the method has it ready (prepared, in front, with something to draw); the
      * method emits its primitives and counts them. */
     uint64_t drawn = 0;
+    r->rec_valid = 0;
+    r->nspans = 0;
+    if (r->rec_on && r->aspans < a.count) { /* MS7: at most one span per ordered cell */
+        free(r->spans);
+        r->aspans = 0;
+        r->spans = malloc((a.count ? a.count : 1) * sizeof *r->spans);
+        if (!r->spans)
+            return cvr__error(r->ctx, CVR_ERR_NOMEM, "renderer: out of memory for the cell record of %zu cells",
+                              a.count);
+        r->aspans = a.count;
+    }
     cvr_status s = r->vt->begin_draw ? r->vt->begin_draw(r->m, r->ctx, &a) : CVR_OK;
     for (size_t q = 0; q < a.count && s == CVR_OK; q++) {
         uint32_t c = a.cells[q];
         if ((select && !select[c]) || !r->vt->ready(r->m, c)) continue;
         drawn++;
+        const uint64_t first = r->rec_on ? cvr_raster_primitive_count(raster) : 0;
         s = r->vt->draw_cell(r->m, r->ctx, &a, c);
+        if (r->rec_on) { /* MS7: the raster's numbers (R24) of the cell's primitives, if any */
+            const uint64_t end = cvr_raster_primitive_count(raster);
+            if (end > first) r->spans[r->nspans++] = (cvr_cell_primitives){c, (uint64_t)q, first, end - first};
+        }
     }
+    r->rec_valid = r->rec_on && s == CVR_OK;
     if (s == CVR_OK && opts->blend == CVR_BLEND_EXACT) s = cvr_raster_exact_alpha(raster, 0, 1.0f);
     if (s == CVR_OK) s = cvr_raster_flush(raster);
     r->t.render_s = now_s() - t0;
@@ -328,4 +350,36 @@ cvr_status cvr__renderer_query_vertex(const cvr_renderer *r, size_t cell, int co
     if (value) *value = va;
     if (kind) *kind = kd;
     return CVR_OK;
+}
+
+cvr_status cvr_renderer_record_cells(cvr_renderer *r, int on)
+{
+    if (!r) return CVR_ERR_ARG;
+    r->rec_on = on != 0;
+    if (!r->rec_on) {
+        free(r->spans);
+        r->spans = NULL;
+        r->nspans = r->aspans = 0;
+        r->rec_valid = 0;
+    }
+    return CVR_OK;
+}
+
+/* MS7: the spans are in drawing order with increasing, disjoint primitive ranges: the one
+ * holding `primitive` is found by bisection on first. */
+int cvr_renderer_cell_of_primitive(const cvr_renderer *r, uint64_t primitive, cvr_cell_primitives *out)
+{
+    if (out) memset(out, 0, sizeof *out);
+    if (!r || !r->rec_valid || r->nspans == 0) return 0;
+    size_t lo = 0, hi = r->nspans; /* the last span with first <= primitive is lo - 1 after the loop */
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (r->spans[mid].first <= primitive) lo = mid + 1;
+        else hi = mid;
+    }
+    if (lo == 0) return 0;
+    const cvr_cell_primitives *sp = &r->spans[lo - 1];
+    if (primitive - sp->first >= sp->count) return 0;
+    if (out) *out = *sp;
+    return 1;
 }

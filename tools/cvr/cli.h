@@ -25,6 +25,39 @@ int cmd_render(int argc, char **argv);
 void help_render(FILE *out);
 int cmd_raycast(int argc, char **argv);
 void help_raycast(FILE *out);
+int cmd_pick(int argc, char **argv);
+void help_pick(FILE *out);
+
+/* `cvr render`'s whole run (cmd_render.c) for subcommands that render a grid exactly as it does
+ * and then look at the result (`cvr pick`): the same options, parser and messages (named `sub`).
+ * With a hook: -o is optional (the image is written when given, silently), the options that
+ * print (--stats, --timings, --compare, --heatmap, --band, --band-cycle, --box, --list-cells)
+ * and --method raycast are refused, the renderer records its cells (MS7), a trace with the hook's
+ * probe (and --lost-map's map) is attached before the draw, and after the draw (and --origins)
+ * `after` gets everything; its return value is the exit status. */
+struct option;
+typedef struct cli_render_done {
+    cvr_ctx *ctx;
+    const cvr_grid *grid;
+    const cvr_fb *fb;
+    const cvr_raster *raster;
+    const cvr_renderer *renderer;
+    const cvr_trace *trace;
+    cvr_method_id method;
+    cvr_blend_mode blend;
+} cli_render_done;
+typedef struct cli_render_hook {
+    const struct option *longopts;                       /* extra options, a zero entry last */
+    int (*option)(void *user, int code, const char *arg); /* 1 taken, -1 bad (printed), 0 unknown */
+    const cvr_trace_opts *probe;                          /* the pixel to trace (read after the options) */
+    int (*after)(void *user, const cli_render_done *d);
+    void *user;
+} cli_render_hook;
+int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook *hook);
+/* R25 / L1: write a lost-fragment map as a PNG (heatmap colours, log scale; see cmd_render.c);
+ * *total and *max receive the sum and the largest count. 0 ok, -1 error (printed). */
+int cli_write_lost_map(const char *sub, cvr_ctx *ctx, const cvr_trace *t, const char *path, uint64_t *total,
+                       uint32_t *max);
 
 /* The metrics table of `cvr diff` (also printed by `cvr render --compare`); channels (3 or 4)
  * is what m's overall row covers (rule M4) and is named on it; within < 0 prints no PASS/FAIL

@@ -6,6 +6,7 @@
 #define _GNU_SOURCE
 #include "cli_view.h"
 #include <getopt.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -23,7 +24,8 @@ void help_render(FILE *out)
             "                  [--float-out F.exr]\n"
             "                  [--order bfsdfs|centroid] [--threads N] [--background R,G,B,A]\n"
             "                  [--band C,W[,R,G,B,A] [--band-cycle N]]\n"
-            "                  [--box FX0,FY0,FZ0,FX1,FY1,FZ1 [--list-cells N]] [--origins] [--timings] [--stats]\n\n"
+            "                  [--box FX0,FY0,FZ0,FX1,FY1,FZ1 [--list-cells N]] [--origins] [--timings] [--stats]\n"
+            "                  [--lost-map F.png]\n\n"
             "Draws the grid's cells back to front in visibility order as Gouraud-shaded faces,\n"
             "blended by the emulated SGI VGX pipeline.\n"
             "  depthless    each cell face once, vertex colours from the transfer function (section\n"
@@ -109,6 +111,11 @@ void help_render(FILE *out)
             "                      visibility sort, making data structures, single-pass rendering;\n"
             "                      wall-clock seconds)\n"
             "  --stats             print the pipeline's primitive, fragment and precision counters\n"
+            "  --lost-map F.png    write where precision goes: per pixel the number n of fragments the\n"
+            "                      8-bit blend lost (as --stats' lost), colour = heatmap (black, blue,\n"
+            "                      green, yellow, red) of log(1 + n) / log(1 + max); the total and max\n"
+            "                      are printed (exact but slower: every fragment takes the reference\n"
+            "                      path; image and counters unchanged)\n"
             "  --compare TRUTH     print the image metrics of this render against TRUTH (an oracle\n"
             "                      image from --method raycast, or any PNG/EXR of the same size)\n"
             "  --heatmap ERR.png   with --compare: write the error map (see cvr help diff)\n"
@@ -146,7 +153,8 @@ enum {
     OPT_MPFIT,
     OPT_DITHER,
     OPT_PRODUCT,
-    OPT_FLOAT_OUT
+    OPT_FLOAT_OUT,
+    OPT_LOST_MAP
 };
 
 static int ends_with(const char *s, const char *suf)
@@ -155,7 +163,7 @@ static int ends_with(const char *s, const char *suf)
     return n >= m && strcasecmp(s + n - m, suf) == 0;
 }
 
-static int parse_background(const char *s, float bg[4])
+static int parse_background(const char *sub, const char *s, float bg[4])
 {
     char buf[256];
     if (!s || strlen(s) >= sizeof buf) goto bad;
@@ -163,7 +171,7 @@ static int parse_background(const char *s, float bg[4])
     char *save = NULL, *tok = strtok_r(buf, ",", &save);
     for (int i = 0; i < 4; i++) {
         double v;
-        if (!tok || cli_parse_double("render", "--background", tok, &v)) goto bad;
+        if (!tok || cli_parse_double(sub, "--background", tok, &v)) goto bad;
         if (v < 0.0 || v > 1.0) goto bad;
         bg[i] = (float)v;
         tok = strtok_r(NULL, ",", &save);
@@ -171,23 +179,25 @@ static int parse_background(const char *s, float bg[4])
     if (tok) goto bad;
     return 0;
 bad:
-    cli_error("render", "--background: expected R,G,B,A with each in [0, 1], got '%s'", s ? s : "");
+    cli_error(sub, "--background: expected R,G,B,A with each in [0, 1], got '%s'", s ? s : "");
     return -1;
 }
 
-static int parse_scale(const char *opt, const char *arg, int strictly_positive, double *out)
+static int parse_scale(const char *sub, const char *opt, const char *arg, int strictly_positive, double *out)
 {
     double v;
-    if (cli_parse_double("render", opt, arg, &v)) return -1;
+    if (cli_parse_double(sub, opt, arg, &v)) return -1;
     if (strictly_positive ? !(v > 0.0) : v < 0.0) {
-        cli_error("render", "%s: must be %s, got '%s'", opt, strictly_positive ? "> 0" : ">= 0", arg);
+        cli_error(sub, "%s: must be %s, got '%s'", opt, strictly_positive ? "> 0" : ">= 0", arg);
         return -1;
     }
     *out = v;
     return 0;
 }
 
-int cmd_render(int argc, char **argv)
+int cmd_render(int argc, char **argv) { return cli_render_run("render", argc, argv, NULL); }
+
+int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook *hook)
 {
     static const struct option longopts[] = {CLI_GRID_LONGOPTS,
                                              CLI_VIEW_LONGOPTS,
@@ -219,6 +229,7 @@ int cmd_render(int argc, char **argv)
                                              {"dither", required_argument, 0, OPT_DITHER},
                                              {"product", required_argument, 0, OPT_PRODUCT},
                                              {"float-out", required_argument, 0, OPT_FLOAT_OUT},
+                                             {"lost-map", required_argument, 0, OPT_LOST_MAP},
                                              CLI_LIMITS_LONGOPTS,
                                              {0, 0, 0, 0}};
     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
@@ -235,40 +246,49 @@ int cmd_render(int argc, char **argv)
      * product round|trunc); -1 = not given (the pipeline's defaults: dither off, round). */
     int dither = -1, product = -1;
     const char *float_out = NULL;
+    const char *lost_map = NULL; /* L1: --lost-map F.png */
+    /* a hook's options after render's own (cli.h) */
+    enum { NOPTS = sizeof longopts / sizeof longopts[0] - 1, MAX_HOOK_OPTS = 16 };
+    struct option allopts[NOPTS + MAX_HOOK_OPTS + 1];
+    memcpy(allopts, longopts, sizeof longopts);
+    for (int k = 0; hook && hook->longopts && hook->longopts[k].name && k < MAX_HOOK_OPTS; k++) {
+        allopts[NOPTS + k] = hook->longopts[k];
+        allopts[NOPTS + k + 1] = longopts[NOPTS];
+    }
     optind = 1;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, "o:", longopts, NULL)) != -1) {
-        int r = cli_view_option("render", c, optarg, &vp);
-        if (!r) r = cli_grid_option("render", c, optarg, &ga);
-        if (!r) r = cli_limits_option("render", c, optarg);
+    while ((c = getopt_long(argc, argv, "o:", allopts, NULL)) != -1) {
+        int r = cli_view_option(sub, c, optarg, &vp);
+        if (!r) r = cli_grid_option(sub, c, optarg, &ga);
+        if (!r) r = cli_limits_option(sub, c, optarg);
         if (r < 0) return 2;
         if (r > 0) continue;
         switch (c) {
         case OPT_METHOD: method = optarg; break;
         case OPT_TF: tfpath = optarg; break;
         case OPT_UNIT:
-            if (parse_scale("--unit-distance", optarg, 1, &ro.unit_distance)) return 2;
+            if (parse_scale(sub, "--unit-distance", optarg, 1, &ro.unit_distance)) return 2;
             break;
         case OPT_INTENSITY:
-            if (parse_scale("--intensity", optarg, 0, &ro.intensity)) return 2;
+            if (parse_scale(sub, "--intensity", optarg, 0, &ro.intensity)) return 2;
             break;
         case OPT_OPACITY:
-            if (parse_scale("--opacity", optarg, 0, &ro.opacity)) return 2;
+            if (parse_scale(sub, "--opacity", optarg, 0, &ro.opacity)) return 2;
             break;
         case OPT_VARIANT:
             set_variant = 1;
             if (!strcmp(optarg, "additive")) ro.variant = CVR_DEPTHLESS_ADDITIVE;
             else if (!strcmp(optarg, "opacity")) ro.variant = CVR_DEPTHLESS_OPACITY;
             else {
-                cli_error("render", "--variant: expected additive or opacity, got '%s'", optarg);
+                cli_error(sub, "--variant: expected additive or opacity, got '%s'", optarg);
                 return 2;
             }
             break;
         case OPT_SPLAT_OVERLAP:
             set_overlap = 1;
-            if (cli_parse_double("render", "--splat-overlap", optarg, &ro.splat_overlap)) return 2;
+            if (cli_parse_double(sub, "--splat-overlap", optarg, &ro.splat_overlap)) return 2;
             if (!(ro.splat_overlap >= 0.0 && ro.splat_overlap <= 10.0)) {
-                cli_error("render", "--splat-overlap: must be in [0, 10], got '%s'", optarg);
+                cli_error(sub, "--splat-overlap: must be in [0, 10], got '%s'", optarg);
                 return 2;
             }
             break;
@@ -277,7 +297,7 @@ int cmd_render(int argc, char **argv)
             else if (!strcmp(optarg, "f32")) fbmode = CVR_FB_F32;
             else if (!strcmp(optarg, "both")) fbmode = CVR_FB_BOTH;
             else {
-                cli_error("render", "--framebuffer: expected u8, f32 or both, got '%s'", optarg);
+                cli_error(sub, "--framebuffer: expected u8, f32 or both, got '%s'", optarg);
                 return 2;
             }
             break;
@@ -285,15 +305,15 @@ int cmd_render(int argc, char **argv)
             if (!strcmp(optarg, "bfsdfs")) ro.order = CVR_ORDER_BFSDFS;
             else if (!strcmp(optarg, "centroid")) ro.order = CVR_ORDER_CENTROID;
             else {
-                cli_error("render", "--order: expected bfsdfs or centroid, got '%s'", optarg);
+                cli_error(sub, "--order: expected bfsdfs or centroid, got '%s'", optarg);
                 return 2;
             }
             break;
         case OPT_THREADS:
-            if (cli_parse_int("render", "--threads", optarg, 0, 256, &threads)) return 2;
+            if (cli_parse_int(sub, "--threads", optarg, 0, 256, &threads)) return 2;
             break;
         case OPT_BACKGROUND:
-            if (parse_background(optarg, ro.background)) return 2;
+            if (parse_background(sub, optarg, ro.background)) return 2;
             break;
         case 'o': outpath = optarg; break;
         case OPT_TIMINGS: timings = 1; break;
@@ -304,37 +324,37 @@ int cmd_render(int argc, char **argv)
             if (!strcmp(optarg, "consistent")) ro.multipass_fit = CVR_MULTIPASS_CONSISTENT;
             else if (!strcmp(optarg, "paper")) ro.multipass_fit = CVR_MULTIPASS_PAPER;
             else {
-                cli_error("render", "--multipass-fit: expected consistent or paper, got '%s'", optarg);
+                cli_error(sub, "--multipass-fit: expected consistent or paper, got '%s'", optarg);
                 return 2;
             }
             break;
         case OPT_HEATMAP: heatmap = optarg; break;
         case OPT_SUPERSAMPLE:
-            if (cli_parse_int("render", "--supersample", optarg, 1, 16, &supersample)) return 2;
+            if (cli_parse_int(sub, "--supersample", optarg, 1, 16, &supersample)) return 2;
             break;
         case OPT_BAND:
-            if (cli_parse_band("render", optarg, &band)) return 2;
+            if (cli_parse_band(sub, optarg, &band)) return 2;
             break;
         case OPT_BOX:
-            if (cli_parse_box("render", optarg, boxf)) return 2;
+            if (cli_parse_box(sub, optarg, boxf)) return 2;
             use_box = 1;
             break;
         case OPT_LIST_CELLS:
-            if (cli_parse_int("render", "--list-cells", optarg, 0, 1000000, &list_cells)) return 2;
+            if (cli_parse_int(sub, "--list-cells", optarg, 0, 1000000, &list_cells)) return 2;
             set_list = 1;
             break;
         case OPT_ORIGINS:
             origins = 1;
             break;
         case OPT_BAND_CYCLE:
-            if (cli_parse_int("render", "--band-cycle", optarg, 1, 1000, &band.frames)) return 2;
+            if (cli_parse_int(sub, "--band-cycle", optarg, 1, 1000, &band.frames)) return 2;
             set_cycle = 1;
             break;
         case OPT_DITHER:
             if (!strcmp(optarg, "on")) dither = 1;
             else if (!strcmp(optarg, "off")) dither = 0;
             else {
-                cli_error("render", "--dither: expected on or off, got '%s'", optarg);
+                cli_error(sub, "--dither: expected on or off, got '%s'", optarg);
                 return 2;
             }
             break;
@@ -342,95 +362,114 @@ int cmd_render(int argc, char **argv)
             if (!strcmp(optarg, "round")) product = CVR_PRODUCT_ROUND;
             else if (!strcmp(optarg, "trunc")) product = CVR_PRODUCT_TRUNC;
             else {
-                cli_error("render", "--product: expected round or trunc, got '%s'", optarg);
+                cli_error(sub, "--product: expected round or trunc, got '%s'", optarg);
                 return 2;
             }
             break;
         case OPT_FLOAT_OUT: float_out = optarg; break;
+        case OPT_LOST_MAP: lost_map = optarg; break;
         case OPT_BLEND:
             if (cvr_blend_from_name(NULL, optarg, &ro.blend)) {
-                cli_error("render", "--blend: expected linear, multipass or exact, got '%s'", optarg);
+                cli_error(sub, "--blend: expected linear, multipass or exact, got '%s'", optarg);
                 return 2;
             }
             break;
-        default:
-            cli_error("render", "unknown or incomplete option '%s' (see cvr help render)", argv[optind - 1]);
+        default: {
+            int h = hook && hook->option ? hook->option(hook->user, c, optarg) : 0;
+            if (h < 0) return 2;
+            if (h > 0) break;
+            cli_error(sub, "unknown or incomplete option '%s' (see cvr help %s)", argv[optind - 1], sub);
             return 2;
+        }
         }
     }
     if (optind < argc) {
-        cli_error("render", "unexpected argument '%s'", argv[optind]);
+        cli_error(sub, "unexpected argument '%s'", argv[optind]);
         return 2;
     }
     if (!method) {
-        cli_error("render", "--method depthless|faces-depth|splat|incoherent|tetra|raycast is required");
+        cli_error(sub, "--method depthless|faces-depth|splat|incoherent|tetra|raycast is required");
         return 2;
     }
-    if (!outpath) {
-        cli_error("render", "-o OUT.png|OUT.exr is required");
+    if (!outpath && !hook) {
+        cli_error(sub, "-o OUT.png|OUT.exr is required");
         return 2;
     }
-    int is_png = ends_with(outpath, ".png"), is_exr = ends_with(outpath, ".exr");
+    int is_png = !outpath || ends_with(outpath, ".png"), is_exr = outpath && ends_with(outpath, ".exr");
     if (!is_png && !is_exr) {
-        cli_error("render", "-o %s: the output must end in .png or .exr", outpath);
+        cli_error(sub, "-o %s: the output must end in .png or .exr", outpath);
         return 2;
     }
     /* O2: --float-out F.exr writes the f32 buffer too; it implies --framebuffer both when none
      * is given, needs a buffer with f32 (not u8), a projection method and no --band. */
     if (float_out) {
         if (!ends_with(float_out, ".exr")) {
-            cli_error("render", "--float-out %s: the float output must end in .exr", float_out);
+            cli_error(sub, "--float-out %s: the float output must end in .exr", float_out);
             return 2;
         }
         if (fbmode == CVR_FB_U8) {
-            cli_error("render", "--float-out needs an f32 buffer: --framebuffer both or f32 (got u8)");
+            cli_error(sub, "--float-out needs an f32 buffer: --framebuffer both or f32 (got u8)");
             return 2;
         }
         if (!fbmode) fbmode = CVR_FB_BOTH;
     }
     if (!fbmode) fbmode = (is_png && ro.blend != CVR_BLEND_EXACT) ? CVR_FB_U8 : CVR_FB_F32;
     if (heatmap && !compare) {
-        cli_error("render", "--heatmap needs --compare TRUTH");
+        cli_error(sub, "--heatmap needs --compare TRUTH");
         return 2;
     }
     int raycast = !strcmp(method, "raycast");
     /* options of one method only are an error with another (never silently ignored) */
     if (set_variant && strcmp(method, "depthless") != 0) {
-        cli_error("render", "--variant applies to --method depthless only (got --method %s)", method);
+        cli_error(sub, "--variant applies to --method depthless only (got --method %s)", method);
         return 2;
     }
     if (set_overlap && strcmp(method, "splat") != 0) {
-        cli_error("render", "--splat-overlap applies to --method splat only (got --method %s)", method);
+        cli_error(sub, "--splat-overlap applies to --method splat only (got --method %s)", method);
         return 2;
     }
     if (set_cycle && !band.on) {
-        cli_error("render", "--band-cycle needs --band C,W");
+        cli_error(sub, "--band-cycle needs --band C,W");
         return 2;
     }
     if (set_list && !use_box) {
-        cli_error("render", "--list-cells needs --box");
+        cli_error(sub, "--list-cells needs --box");
         return 2;
     }
     if ((use_box || origins) && raycast) {
-        cli_error("render", "--box and --origins need a projection method (got --method raycast)");
+        cli_error(sub, "--box and --origins need a projection method (got --method raycast)");
         return 2;
     }
     if ((dither >= 0 || product >= 0 || float_out) && raycast) {
-        cli_error("render", "--dither, --product and --float-out need a projection method (got --method raycast)");
+        cli_error(sub, "--dither, --product and --float-out need a projection method (got --method raycast)");
         return 2;
     }
     if (float_out && band.on) {
-        cli_error("render", "--float-out is not available with --band (each frame is one file)");
+        cli_error(sub, "--float-out is not available with --band (each frame is one file)");
+        return 2;
+    }
+    if (lost_map && (!ends_with(lost_map, ".png") || raycast || band.on)) {
+        cli_error(sub, "--lost-map F.png needs a .png name, a projection method and no --band (got %s, --method %s)",
+                  lost_map, method);
+        return 2;
+    }
+    if (hook && raycast) {
+        cli_error(sub, "needs a projection method (--method raycast, the oracle, draws no fragments)");
+        return 2;
+    }
+    if (hook && (band.on || set_cycle || compare || heatmap || timings || stats || use_box || set_list)) {
+        cli_error(sub, "--band, --band-cycle, --box, --list-cells, --compare, --heatmap, --timings and --stats are "
+                       "cvr render's only");
         return 2;
     }
     if (band.on && (raycast || compare)) {
-        cli_error("render", "--band needs a projection method and no --compare (got --method %s)", method);
+        cli_error(sub, "--band needs a projection method and no --compare (got --method %s)", method);
         return 2;
     }
 
     cvr_ctx *ctx = NULL;
     if (cli_ctx_create(&ctx)) {
-        cli_error("render", "out of memory");
+        cli_error(sub, "out of memory");
         return 2;
     }
     int rc = 2;
@@ -439,31 +478,32 @@ int cmd_render(int argc, char **argv)
     cvr_fb *fb = NULL;
     cvr_raster *ra = NULL;
     cvr_renderer *r = NULL;
+    cvr_trace *trace = NULL;
     cvr_image img = {0, 0, CVR_PIXEL_U8, NULL, NULL};
     cvr_camera cam;
     if (!raycast && cvr_method_from_name(ctx, method, &ro.method)) {
-        cli_error("render", "--method: %s", cvr_ctx_errmsg(ctx));
+        cli_error(sub, "--method: %s", cvr_ctx_errmsg(ctx));
         goto done;
     }
-    if (cli_load_grid("render", ga.xyz, ga.q, ga.function, ga.grid, &g)) goto done;
-    if (cli_fit_camera("render", g, &vp, &cam)) goto done;
+    if (cli_load_grid(sub, ga.xyz, ga.q, ga.function, ga.grid, &g)) goto done;
+    if (cli_fit_camera(sub, g, &vp, &cam)) goto done;
     if (tfpath ? cvr_tf_load(ctx, tfpath, &tf) : cvr_tf_create_default(ctx, &tf)) {
-        cli_error("render", "%s", cvr_ctx_errmsg(ctx));
+        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
         goto done;
     }
     double smin, smax;
     cvr_grid_scalar_range(g, &smin, &smax);
     cvr_tf_set_range(tf, smin, smax);
-    if (cli_check_scalar("render", g, tf)) goto done; /* SC3 */
+    if (cli_check_scalar(sub, g, tf)) goto done; /* SC3 */
     if (raycast) { /* the oracle: no pipeline, a float image (render_compare.c) */
         double secs = 0.0;
-        if (cli_render_raycast("render", g, tf, &cam, &ro, threads, supersample, &img, &secs)) goto done;
+        if (cli_render_raycast(sub, g, tf, &cam, &ro, threads, supersample, &img, &secs)) goto done;
         if (cvr_image_write(ctx, outpath, &img)) {
-            cli_error("render", "%s", cvr_ctx_errmsg(ctx));
+            cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
             goto done;
         }
         if (timings) printf("timings: raycast %.4f s\n", secs);
-        if (compare && cli_render_compare("render", &img, compare, heatmap)) goto done;
+        if (compare && cli_render_compare(sub, &img, compare, heatmap)) goto done;
         printf("wrote: %s (%dx%d, raycast, f32 image)\n", outpath, vp.width, vp.height);
         rc = 0;
         goto done;
@@ -473,29 +513,46 @@ int cmd_render(int argc, char **argv)
         (product >= 0 && cvr_raster_product_rule(ra, (cvr_product_rule)product)) ||
         cvr_renderer_create(ctx, g, ro.method, &r) ||
         cvr_renderer_set_threads(r, threads)) {
-        cli_error("render", "%s", cvr_ctx_errmsg(ctx));
+        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
         goto done;
     }
     cvr_fb_clear(fb, ro.background[0], ro.background[1], ro.background[2], ro.background[3]);
     if (cvr_renderer_set_view(r, &cam, ro.order)) {
-        cli_error("render", "%s", cvr_ctx_errmsg(ctx));
+        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
         goto done;
     }
     if (use_box) { /* §5: restriction to the cells whose origins lie in the box */
         sel = malloc(cvr_grid_num_cells(g));
         if (!sel) {
-            cli_error("render", "out of memory");
+            cli_error(sub, "out of memory");
             goto done;
         }
-        if (cli_restrict("render", ctx, g, boxf, list_cells, sel)) goto done;
+        if (cli_restrict(sub, ctx, g, boxf, list_cells, sel)) goto done;
     }
     if (band.on) { /* §4: the banded transfer function through the min/max cell index */
-        rc = cli_render_band("render", ctx, g, r, ra, fb, tf, &ro, &band, outpath, is_png, timings, sel, origins, &cam);
+        rc = cli_render_band(sub, ctx, g, r, ra, fb, tf, &ro, &band, outpath, is_png, timings, sel, origins, &cam);
+        goto done;
+    }
+    /* R23: the lost-fragment map (--lost-map) and a hook's probe trace the draw (and --origins) */
+    cvr_trace_opts to = CVR_TRACE_OPTS_INIT;
+    if (hook && hook->probe) to = *hook->probe;
+    to.lost_map = to.lost_map || lost_map != NULL;
+    if ((to.lost_map || to.probe) &&
+        (cvr_trace_create(ctx, &to, &trace) || cvr_raster_set_trace(ra, trace) || (hook && cvr_renderer_record_cells(r, 1)))) {
+        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
         goto done;
     }
     if (cvr_renderer_draw(r, tf, &ro, ra, sel) ||
         (origins && (cvr_draw_cell_origins(ctx, g, &cam, tf, sel, ra, NULL) || cvr_raster_flush(ra)))) {
-        cli_error("render", "%s", cvr_ctx_errmsg(ctx));
+        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    uint64_t lost_total = 0;
+    uint32_t lost_max = 0;
+    if (lost_map && cli_write_lost_map(sub, ctx, trace, lost_map, &lost_total, &lost_max)) goto done;
+    if (hook && !outpath) { /* cvr pick without an image */
+        cli_render_done d = {ctx, g, fb, ra, r, trace, ro.method, ro.blend};
+        rc = hook->after(hook->user, &d);
         goto done;
     }
     /* O1: .png from the u8 buffer, .exr from the f32 buffer, else from the buffer there is. */
@@ -511,7 +568,12 @@ int cmd_render(int argc, char **argv)
         cvr_image_free(&fimg);
     }
     if (st) {
-        cli_error("render", "%s", cvr_ctx_errmsg(ctx));
+        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    if (hook) {
+        cli_render_done d = {ctx, g, fb, ra, r, trace, ro.method, ro.blend};
+        rc = hook->after(hook->user, &d);
         goto done;
     }
     if (timings) {
@@ -539,19 +601,67 @@ int cmd_render(int argc, char **argv)
             printf("%s\n", dr.degenerate > dr.listed ? ",..." : "");
         }
     }
-    if (compare && cli_render_compare("render", &img, compare, heatmap)) goto done;
+    if (compare && cli_render_compare(sub, &img, compare, heatmap)) goto done;
     printf("wrote: %s (%dx%d, %s, %s buffer)\n", outpath, vp.width, vp.height, cvr_method_name(ro.method),
            which == CVR_PIXEL_U8 ? "u8" : "f32");
     if (float_out) printf("wrote: %s (%dx%d, %s, f32 buffer)\n", float_out, vp.width, vp.height, cvr_method_name(ro.method));
+    if (lost_map) /* L1 */
+        printf("wrote: %s (%dx%d, lost-fragment map: %llu lost in all, at most %lu at one pixel; colour = heatmap of "
+               "log(1 + n) / log(1 + %lu))\n",
+               lost_map, vp.width, vp.height, (unsigned long long)lost_total, (unsigned long)lost_max,
+               (unsigned long)(lost_max ? lost_max : 1));
     rc = 0;
 done:
     free(sel);
     cvr_image_free(&img);
     cvr_renderer_destroy(r);
     cvr_raster_destroy(ra);
+    cvr_trace_destroy(trace);
     cvr_fb_destroy(fb);
     cvr_tf_destroy(tf);
     cvr_grid_destroy(g);
     cvr_ctx_destroy(ctx);
     return rc;
+}
+
+/* L1: the lost-fragment map (R25) as an RGB PNG, image row 0 at the top (like every image the
+ * CLI writes): pixel colour = cvr_heatmap_colour(log(1 + n) / log(1 + max)), n the pixel's lost
+ * fragments, max the largest n (1 when none is lost): black where nothing was lost, red at the
+ * maximum; the log scale keeps single losses visible beside pixels that lose thousands. */
+int cli_write_lost_map(const char *sub, cvr_ctx *ctx, const cvr_trace *t, const char *path, uint64_t *total,
+                       uint32_t *max)
+{
+    int w = 0, h = 0;
+    const uint32_t *m = cvr_trace_lost_map(t, &w, &h);
+    if (!m) {
+        cli_error(sub, "--lost-map: no map was recorded");
+        return -1;
+    }
+    uint64_t sum = 0;
+    uint32_t mx = 0;
+    for (size_t i = 0; i < (size_t)w * (size_t)h; i++) {
+        sum += m[i];
+        mx = m[i] > mx ? m[i] : mx;
+    }
+    cvr_image img = {0, 0, CVR_PIXEL_U8, NULL, NULL};
+    if (cvr_image_alloc(ctx, &img, w, h, CVR_PIXEL_U8)) {
+        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+        return -1;
+    }
+    const double scale = 1.0 / log1p((double)(mx ? mx : 1));
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            uint8_t *p = img.u8 + 4 * ((size_t)y * (size_t)w + (size_t)x);
+            cvr_heatmap_colour(log1p((double)m[(size_t)(h - 1 - y) * (size_t)w + (size_t)x]) * scale, p);
+            p[3] = 255;
+        }
+    cvr_status st = cvr_image_write_png(ctx, path, &img, 3);
+    cvr_image_free(&img);
+    if (st) {
+        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+        return -1;
+    }
+    *total = sum;
+    *max = mx;
+    return 0;
 }

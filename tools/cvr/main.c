@@ -13,6 +13,7 @@ static const cli_command commands[] = {
     {"raycast", "the reference oracle: exact ray integration in double precision", cmd_raycast, help_raycast},
     {"order", "visibility order of a grid's cells for a view; --verify counts violations", cmd_order, help_order},
     {"diff", "compare two images (PNG or EXR): RMSE, PSNR, SSIM, heatmap", cmd_diff, help_diff},
+    {"pick", "why one pixel looks like that: every fragment drawn there, its cell, the 8-bit loss", cmd_pick, help_pick},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 
