@@ -14,7 +14,8 @@
 void help_pick(FILE *out)
 {
     fprintf(out,
-            "usage: cvr pick X Y GRID-AND-RENDER-OPTIONS [--json] [--max-records N] [-o OUT.png|OUT.exr]\n"
+            "usage: cvr pick X Y GRID-AND-RENDER-OPTIONS [--json] [--max-records N]\n"
+            "                [-o OUT.png|OUT.exr]\n"
             "       cvr pick X Y --scene FILE [--framebuffer u8|f32|both] [--threads N] [--json]\n"
             "                [--max-records N]\n\n"
             "Explains one pixel: renders exactly as cvr render (or cvr raster for --scene) and lists\n"
