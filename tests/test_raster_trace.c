@@ -3,7 +3,8 @@
  * primitives, the lost flags on a case known to lose, the lost-fragment map against the lost
  * counter, image bytes and counters identical with the trace on and off for every blend the
  * methods use (and points, lines, meshes, dithering, exact alpha) in every framebuffer mode,
- * the same map and records for 1 and 2 threads, truncation, scripts, errors. */
+ * the same map and records for 1 and 2 threads, truncation, scripts, errors; and the renderer's
+ * cell record (MS7) that names the cell of each primitive. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -14,6 +15,7 @@
 #include <string.h>
 #include "cvr.h"
 #include "raster/raster_internal.h"
+#include "support/method_fixture.h"
 
 static uint64_t rng;
 static uint32_t next(void)
@@ -520,6 +522,61 @@ static void test_errors(void **state)
     cvr_ctx_destroy(ctx);
 }
 
+
+/* MS7: with recording on, each drawn cell's primitives are one contiguous range, the ranges
+ * follow the visibility order and add up to the draw's primitives; lookups at every range's
+ * ends; recording changes no byte; off (or before a draw) nothing is found. */
+static void test_renderer_cells(void **state)
+{
+    (void)state;
+    static const cvr_method_id ms[3] = {CVR_METHOD_INCOHERENT, CVR_METHOD_FACES_DEPTH, CVR_METHOD_TETRA};
+    for (int m = 0; m < 3; m++) {
+        for (int blend = 0; blend < 2; blend++) {
+            cvr_view_params vp = mf_view(48, 40, 35, 25, 0);
+            mf_scene s;
+            mf_scene_open(&s, mf_synth("warped:4x4x3"), &vp, CVR_FB_U8, ms[m], 1, 1, CVR_ORDER_BFSDFS);
+            cvr_render_opts o = CVR_RENDER_OPTS_INIT;
+            o.method = ms[m];
+            o.blend = blend ? CVR_BLEND_MULTIPASS : CVR_BLEND_LINEAR;
+            const uint64_t h0 = mf_scene_draw(&s, NULL, &o, NULL, NULL);
+            assert_int_equal(cvr_renderer_cell_of_primitive(s.r, 0, NULL), 0); /* recording off */
+            assert_int_equal(cvr_renderer_record_cells(s.r, 1), CVR_OK);
+            const uint64_t base = cvr_raster_primitive_count(s.ra);
+            assert_true(mf_scene_draw(&s, NULL, &o, NULL, NULL) == h0);
+            cvr_render_counters cn;
+            cvr_renderer_counters(s.r, &cn);
+            size_t count = 0;
+            const uint32_t *order = cvr_renderer_order(s.r, &count, NULL);
+            uint64_t next = base, cells = 0, lastpos = 0;
+            cvr_cell_primitives c;
+            while (next < cvr_raster_primitive_count(s.ra)) {
+                assert_int_equal(cvr_renderer_cell_of_primitive(s.r, next, &c), 1);
+                assert_int_equal(c.first, next);
+                assert_true(c.count >= 1);
+                assert_true(c.position < count);
+                assert_int_equal(order[c.position], c.cell);
+                if (cells) assert_true(c.position > lastpos);
+                cvr_cell_primitives d;
+                assert_int_equal(cvr_renderer_cell_of_primitive(s.r, c.first + c.count - 1, &d), 1);
+                assert_memory_equal(&c, &d, sizeof c);
+                lastpos = c.position;
+                next = c.first + c.count;
+                cells++;
+            }
+            assert_int_equal(next - base, cn.primitives);
+            assert_true(cells >= 1 && cells <= cn.cells_drawn);
+            assert_int_equal(cvr_renderer_cell_of_primitive(s.r, base - 1, &c), 0); /* the draw before */
+            assert_int_equal(c.count, 0);
+            assert_int_equal(cvr_renderer_cell_of_primitive(s.r, next, NULL), 0);
+            assert_int_equal(cvr_renderer_cell_of_primitive(NULL, next, NULL), 0);
+            assert_int_equal(cvr_renderer_record_cells(s.r, 0), CVR_OK);
+            assert_int_equal(cvr_renderer_cell_of_primitive(s.r, base, NULL), 0);
+            assert_int_equal(cvr_renderer_record_cells(NULL, 1), CVR_ERR_ARG);
+            mf_scene_close(&s);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -532,6 +589,7 @@ int main(void)
         cmocka_unit_test(test_seq_full),
         cmocka_unit_test(test_script),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_renderer_cells),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
