@@ -3,7 +3,8 @@
 # the same inputs give the same bytes: a raster scene (data/scenes/pipeline.txt), renders of
 # synthetic grids with every method, and the blunt fin when the NASA files are present.
 # Also compares 1 thread against 2, and the SSE2 kernels against the portable C paths (a gcc
-# build with __SSE2__ undefined). Exit status 0 when all outputs are identical.
+# build with __SSE2__ undefined), and a study's table for --jobs 1 and 2 (timing columns cut).
+# Exit status 0 when all outputs are identical.
 set -eu
 cd "$(dirname "$0")/.."
 OUT=build-determinism/out
@@ -51,3 +52,23 @@ echo "$jobs" | while IFS= read -r job; do
     done
     echo "identical x10 (gcc/clang, -O0/-O3, SSE2/portable, 1/2 threads): $job"
 done
+# A study's table: the same bytes for every build and --jobs 1/2, once the timing columns (names
+# ending in _s, rule T4 of src/study/study.c) are cut.
+strip_timings() {
+    awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) keep[i] = ($i !~ /_s$/) }
+             { out = ""; for (i = 1; i <= NF; i++) if (keep[i]) out = out (out == "" ? "" : ",") $i; print out }' "$1"
+}
+ref=""
+for c in $configs; do
+    for j in 1 2; do
+        cc=${c%%:*}; opt=${c#*:}
+        d="$OUT/study-$cc$opt-j$j"
+        build-determinism/$cc$opt/cvr study methods --grid warped:5x4x4 --azimuth 0:90:45 --elevation 20 --size 32x32 \
+            --methods incoherent,tetra,splat --jobs $j -o "$d" >/dev/null
+        strip_timings "$d/results.csv" > "$d/results-untimed.csv"
+        if [ -z "$ref" ]; then ref="$d/results-untimed.csv"; elif ! cmp -s "$ref" "$d/results-untimed.csv"; then
+            echo "DIFFERENT: $d/results.csv vs $ref (timing columns excluded)"; exit 1
+        fi
+    done
+done
+echo "identical x10 (gcc/clang, -O0/-O3, SSE2/portable, --jobs 1/2): cvr study methods (timing columns excluded)"

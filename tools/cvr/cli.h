@@ -58,6 +58,8 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
  * *total and *max receive the sum and the largest count. 0 ok, -1 error (printed). */
 int cli_write_lost_map(const char *sub, cvr_ctx *ctx, const cvr_trace *t, const char *path, uint64_t *total,
                        uint32_t *max);
+int cmd_study(int argc, char **argv);
+void help_study(FILE *out);
 
 /* The metrics table of `cvr diff` (also printed by `cvr render --compare`); channels (3 or 4)
  * is what m's overall row covers (rule M4) and is named on it; within < 0 prints no PASS/FAIL
