@@ -557,12 +557,69 @@ static void test_issue14_case(void **state)
     cvr_ctx_destroy(ctx);
 }
 
+/* B7 (issue 14): with an 8-bit buffer, cells whose largest vertex β is below 0.125 are drawn as
+ * one linear pass. A grid of thin cells (box:13x13x13, default TF, 4x the default unit
+ * distance): every cell is thin, so the 8-bit multipass render is linear's primitive for primitive and byte for byte, and
+ * never further from the oracle; the float buffer alone still draws both passes (2x the
+ * primitives, closer to the oracle than linear). Thick cells (the unit distance / 120) keep both passes in 8 bits and beat linear there. */
+static void test_thin_cells_u8(void **state)
+{
+    (void)state;
+    cvr_ctx *ctx = NULL;
+    cvr_grid *g = NULL;
+    cvr_tf *tf = NULL;
+    cvr_renderer *r = NULL;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    assert_int_equal(cvr_grid_synthetic(ctx, "box:13x13x13", &g), CVR_OK);
+    assert_int_equal(cvr_tf_create_default(ctx, &tf), CVR_OK);
+    double lo, hi;
+    cvr_grid_scalar_range(g, &lo, &hi);
+    cvr_tf_set_range(tf, lo, hi);
+    assert_int_equal(cvr_renderer_create(ctx, g, CVR_METHOD_INCOHERENT, &r), CVR_OK);
+    cvr_camera cam;
+    fit_cam(ctx, g, 96, 96, 30, 20, &cam);
+    double u = 4.0 * cvr_renderer_default_unit_distance(g); /* every cell thin: t <= 0.17 */
+    cvr_image lin = {0}, mp = {0}, mpf = {0}, linf = {0};
+    uint64_t pl = 0, pm = 0, pmf = 0;
+    assert_int_equal(render(ctx, r, tf, &cam, u, CVR_BLEND_LINEAR, CVR_FB_U8, &lin, NULL, &pl), CVR_OK);
+    assert_int_equal(render(ctx, r, tf, &cam, u, CVR_BLEND_MULTIPASS, CVR_FB_U8, &mp, NULL, &pm), CVR_OK);
+    assert_int_equal(pm, pl);
+    assert_memory_equal(lin.u8, mp.u8, (size_t)96 * 96 * 4);
+    assert_int_equal(render(ctx, r, tf, &cam, u, CVR_BLEND_MULTIPASS, CVR_FB_F32, &mpf, NULL, &pmf), CVR_OK);
+    assert_int_equal(pmf, 2 * pl);
+    assert_int_equal(render(ctx, r, tf, &cam, u, CVR_BLEND_LINEAR, CVR_FB_F32, &linf, NULL, NULL), CVR_OK);
+    cvr_image ref = oracle(ctx, g, tf, &cam, u);
+    assert_true(rmse(&mpf, &ref) < rmse(&linf, &ref));
+    cvr_image_free(&lin);
+    cvr_image_free(&mp);
+    cvr_image_free(&mpf);
+    cvr_image_free(&linf);
+    cvr_image_free(&ref);
+    /* thick cells: both passes in 8 bits, better than linear */
+    double ut = u / 120.0;
+    assert_int_equal(render(ctx, r, tf, &cam, ut, CVR_BLEND_LINEAR, CVR_FB_U8, &lin, NULL, &pl), CVR_OK);
+    assert_int_equal(render(ctx, r, tf, &cam, ut, CVR_BLEND_MULTIPASS, CVR_FB_U8, &mp, NULL, &pm), CVR_OK);
+    assert_true(pm > pl);
+    ref = oracle(ctx, g, tf, &cam, ut);
+    double el = rmse(&lin, &ref), em = rmse(&mp, &ref);
+    print_message("thin-cell rule: thick cells u8 linear %.5f multipass %.5f\n", el, em);
+    assert_true(em < el);
+    cvr_image_free(&lin);
+    cvr_image_free(&mp);
+    cvr_image_free(&ref);
+    cvr_renderer_destroy(r);
+    cvr_tf_destroy(tf);
+    cvr_grid_destroy(g);
+    cvr_ctx_destroy(ctx);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_single_cube),
         cmocka_unit_test(test_single_cube_bright),
         cmocka_unit_test(test_issue14_case),
+        cmocka_unit_test(test_thin_cells_u8),
         cmocka_unit_test(test_structure_and_errors),
         cmocka_unit_test(test_oracle_box),
         cmocka_unit_test(test_oracle_bluntfin),

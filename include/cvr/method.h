@@ -90,12 +90,17 @@ typedef enum cvr_depthless_variant {
 /* How a cell's thickness becomes colour and opacity (paper section 3.2; cvr/multipass.h).
  *   linear     the hardware default: one pass, vertex alpha 1 − exp(−τ·d/u) (times the opacity
  *              scale) Gouraud-interpolated; exactly the methods' single-pass output.
- *   multipass  the paper's three passes per cell (per tetrahedron for tetra): two (ZERO, MSA)
- *              passes with alpha s·x multiply what is behind by (1 − s·x)², one (SA, ONE) pass
- *              adds C·q(x), x = d/d_max (cvr_mp_cell_setup, cvr_mp_vertex). The fit is per cell:
- *              τ and colour C from the transfer function at the cell's value (the thickness-
- *              weighted mean of its drawn vertices' values; the plain mean when all are 0),
- *              d_max the thickest drawn vertex. Works in either framebuffer (8-bit rules).
+ *   multipass  quadratics in x = d/d_max through the 8-bit blender (per tetrahedron for tetra).
+ *              Default fit (consistent): two (SA, MSA) passes per cell with the vertex colour and
+ *              alpha β = 1 − exp(−t/2), which leave C·(1 − (1 − β)²) + (1 − β)²·behind; with an
+ *              8-bit buffer a cell whose largest β is below 0.125 is drawn as one linear pass
+ *              (rule B7 of src/methods/method_blend.c: the second pass would change it by less
+ *              than an 8-bit step). Paper's fit: three passes — two (ZERO, MSA) with alpha s·x
+ *              multiply what is behind by (1 − s·x)², one (SA, ONE) adds C·q(x)
+ *              (cvr_mp_cell_setup, cvr_mp_vertex), per cell: τ and colour C from the transfer
+ *              function at the cell's value (the thickness-weighted mean of its drawn vertices'
+ *              values; the plain mean when all are 0), d_max the thickest drawn vertex. Works in
+ *              either framebuffer (8-bit rules).
  *   exact      1 − exp(−t) per fragment from the per-vertex optical depth t = τ(vertex)·d/u
  *              interpolated in screen space (cvr_raster_exact_alpha, rule R21): beyond what the
  *              VGX could do, float framebuffer only. With CVR_FB_BOTH the 8-bit buffer gets the
@@ -114,7 +119,8 @@ typedef enum cvr_blend_mode {
 } cvr_blend_mode;
 
 /* Which quadratics multipass blending uses (section 3.2; derivations in src/methods/multipass_fit.c and
- * README). Both are three passes of products of linear ramps through the 8-bit blender. */
+ * README). Consistent: two (SA, MSA) passes (rule B6; one for thin cells in 8 bits, B7); paper:
+ * three passes of products of linear ramps through the 8-bit blender (B5). */
 typedef enum cvr_multipass_fit {
     /* default: attenuation (1 − s·x)² with the end matched, s = 1 − exp(−k/2) (pointwise
      * between the exact exp(−k·x) and the linear ramp), and emission 1 − (1 − s·x)² — the

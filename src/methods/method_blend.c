@@ -12,6 +12,13 @@
 
 static double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
 
+/* B7: below this largest vertex β a cell's two consistent passes differ from one linear pass by
+ * less than one 8-bit step (β²/4 < 1/255, β < 0.1252): a correction each pass's rounding (half a
+ * step each) can as well undo as keep. Measured on the blunt fin (8-bit, opacity 1, k_max 1.25):
+ * 0.0886 (half a step) left the two-pass image 1% further from the oracle than linear's, 0.125
+ * equal, 0.177 equal. */
+#define CVR__MP_THIN_BETA 0.125
+
 static cvr_status emit(cvr_raster *ra, int n, const cvr_vertex *v, const float *depth, uint64_t *prims)
 {
     cvr_status s = depth ? cvr_raster_polygon_depth(ra, n, v, depth) : cvr_raster_polygon(ra, n, v);
@@ -110,6 +117,7 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
          * Colour and alpha are each in [0,1], so no 8-bit bound applies (R4 is not needed), and
          * per fragment the transmittance lies between the exact mode's and linear's: never
          * worse than linear. The passes are queued in order with the state change. */
+        double bmax = 0.0;
         for (int v = 0; v < nv; v++) {
             vv[v] = pos[v];
             if (!used[v]) continue;
@@ -120,6 +128,24 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
             vv[v].g = (float)clamp01(vr[1] * a->intensity);
             vv[v].b = (float)clamp01(vr[2] * a->intensity);
             vv[v].a = (float)clamp01(cvr_mp_over_alpha(t));
+            bmax = vv[v].a > bmax ? vv[v].a : bmax;
+        }
+        /* B7 (8-bit thin cells, issue 14): with an 8-bit buffer (CVR_FB_U8 or CVR_FB_BOTH), a
+         * cell whose largest vertex β is below CVR__MP_THIN_BETA is drawn as ONE (SA, MSA) pass
+         * with alpha 1 − (1 − β_v)² = 1 − exp(−t_v) per vertex (linear's vertex alpha at opacity
+         * scale 1). On a constant cell the two passes give 1 − (1 − βx)² against the single
+         * pass's x(1 − (1 − β)²): they differ by β²·x(1 − x) ≤ β²/4, under one 8-bit step when
+         * β < 0.125, so the second pass cannot reliably move a pixel by a correct level, only add
+         * its own rounding (measured: the blunt fin's 8-bit multipass image was up to 2.2x further
+         * from the oracle than linear's before this rule, equal or better after). Float-only
+         * rasters always draw both passes; with CVR_FB_BOTH the float buffer gets the same
+         * primitives as the 8-bit one. */
+        if (a->has_u8 && bmax < CVR__MP_THIN_BETA) {
+            for (int v = 0; v < nv; v++)
+                if (used[v]) vv[v].a = (float)clamp01(1.0 - (1.0 - (double)vv[v].a) * (1.0 - (double)vv[v].a));
+            s = cvr_raster_blend(ra, CVR_BF_SA, CVR_BF_MSA);
+            if (s == CVR_OK) s = draw_polys(ctx, ra, vv, NULL, np, pn, idx, prims);
+            return s;
         }
         s = cvr_raster_blend(ra, CVR_BF_SA, CVR_BF_MSA);
         for (int pass = 0; pass < 2 && s == CVR_OK; pass++) s = draw_polys(ctx, ra, vv, NULL, np, pn, idx, prims);

@@ -53,6 +53,7 @@ typedef struct cvr__draw_args {
     cvr_multipass_fit multipass_fit; /* validated */
     const uint8_t *select;        /* per cell, nonzero = draw; NULL = all */
     cvr_raster *raster;
+    int has_u8;                   /* the raster draws into an 8-bit buffer (multipass rule B7) */
     uint64_t primitives;          /* out: primitives queued, added to by draw_cell */
 } cvr__draw_args;
 

@@ -7,6 +7,7 @@
  * selections that feed `select`. */
 #include "method_internal.h"
 #include "core/ctx_internal.h"
+#include "raster/raster_internal.h"
 #include "view/view_internal.h"
 #include <math.h>
 #include <stdlib.h>
@@ -225,6 +226,7 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     a.multipass_fit = opts->multipass_fit;
     a.select = select;
     a.raster = raster;
+    a.has_u8 = cvr__raster_has_u8(raster);
     double t0 = now_s();
     /* MS4: the loop over the ordered cells is the same for every method: a cell is drawn when it
      * is selected and the method has it ready (prepared, in front, with something to draw); the

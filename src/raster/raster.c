@@ -149,6 +149,8 @@ void cvr__raster_debug(cvr_raster *r, unsigned flags)
     if (r) r->debug = flags;
 }
 
+int cvr__raster_has_u8(const cvr_raster *r) { return r && r->fb && r->fb->u8 != NULL; }
+
 static cvr_status check(cvr_raster *r)
 {
     if (!r) return CVR_ERR_ARG;

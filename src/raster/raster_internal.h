@@ -193,6 +193,8 @@ static inline int cvr__owns_any(const cvr__job *job, int y0, int y1)
 
 /* raster.c: test hook. */
 void cvr__raster_debug(cvr_raster *r, unsigned flags);
+/* raster.c: 1 when the raster draws into an 8-bit buffer (CVR_FB_U8 or CVR_FB_BOTH). */
+int cvr__raster_has_u8(const cvr_raster *r);
 
 /* ---- blend.c: the reference blend (any factors, either product rule) ---- */
 
