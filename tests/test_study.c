@@ -225,7 +225,7 @@ static void test_jobs_and_shards(void **state)
         const char *o3[16];
         size_t m = 0;
         for (; methods_opts[m]; m++) o3[m] = methods_opts[m];
-        char sh[16];
+        char sh[32];
         snprintf(sh, sizeof sh, "shard=%d/3", k + 1);
         o3[m] = sh;
         o3[m + 1] = NULL;
