@@ -19,7 +19,7 @@ CC     ?= cc
 CXX    ?= c++
 OPT    ?= -O2
 BUILD  ?= build
-DEB_PKGS := libpng-dev libopenexr-dev libcmocka-dev libexpat1-dev pkg-config clang
+DEB_PKGS := libpng-dev libopenexr-dev libcmocka-dev libexpat1-dev zlib1g-dev libcjson-dev pkg-config clang
 
 # ---- version (read from the public header, no tools needed) ----
 version_part = $(shell sed -n 's/^\#define CVR_VERSION_$1 \([0-9][0-9]*\)$$/\1/p' include/cvr/version.h)
@@ -44,11 +44,15 @@ CMOCKA_LIBS   = $(call lazy,CMOCKA_LIBS,pkg-config --libs cmocka 2>/dev/null)
 # expat: the tests parse XML (the study SVG plots) with it; issue 17 reads XML input with it.
 EXPAT_CFLAGS  = $(call lazy,EXPAT_CFLAGS,pkg-config --cflags expat 2>/dev/null)
 EXPAT_LIBS    = $(call lazy,EXPAT_LIBS,pkg-config --libs expat 2>/dev/null)
+# The library itself (issue 17): expat parses VTK XML (.vts), zlib inflates/deflates its
+# vtkZLibDataCompressor blocks, cJSON reads ParaView colour-map presets. Lazy like the rest (D1).
+LIBDEP_CFLAGS = $(call lazy,LIBDEP_CFLAGS,pkg-config --cflags expat zlib libcjson 2>/dev/null)
+LIBDEP_LIBS   = $(call lazy,LIBDEP_LIBS,pkg-config --libs expat zlib libcjson 2>/dev/null)
 
 WARN   := -Wall -Wextra -Wpedantic -Werror
 CFLAGS_ALL = -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -fPIC \
-             -D_POSIX_C_SOURCE=200809L -Iinclude -Isrc $(PKG_CFLAGS) $(CFLAGS) -MMD -MP
-LDLIBS_ALL = $(PKG_LIBS) -lm -pthread $(LDFLAGS)
+             -D_POSIX_C_SOURCE=200809L -Iinclude -Isrc $(PKG_CFLAGS) $(LIBDEP_CFLAGS) $(CFLAGS) -MMD -MP
+LDLIBS_ALL = $(PKG_LIBS) $(LIBDEP_LIBS) -lm -pthread $(LDFLAGS)
 
 LIB_SRC   := $(wildcard src/*/*.c)
 CLI_SRC   := $(wildcard tools/cvr/*.c)
@@ -81,7 +85,7 @@ NEED_CMOCKA := $(filter test sanitize tsan,$(MAKECMDGOALS))
 # Install the Debian packages the build needs, only when one is missing (sudo when not root).
 deps:
 	@if ! command -v dpkg >/dev/null 2>&1 || ! command -v apt-get >/dev/null 2>&1; then \
-	  echo "deps: not a Debian system (no dpkg/apt-get); install libpng, OpenEXR (3.x, with OpenEXRCore), cmocka, expat and pkg-config yourself"; \
+	  echo "deps: not a Debian system (no dpkg/apt-get); install libpng, OpenEXR (3.x, with OpenEXRCore), cmocka, expat, zlib, cJSON and pkg-config yourself"; \
 	  exit 0; \
 	fi; \
 	missing=""; for p in $(DEB_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
@@ -179,7 +183,7 @@ MANDIR     ?= $(PREFIX)/share/man
 PCDIR      ?= $(LIBDIR)/pkgconfig
 INSTALL    ?= install
 # The .pc file is written at install time (from tools/cvr.pc.in) so that it holds the PREFIX
-# given to `make install`; it names libpng and OpenEXR as Requires.private, so a static link
+# given to `make install`; it names libpng, OpenEXR, expat, zlib and libcjson as Requires.private, so a static link
 # takes their flags from their own .pc files.
 # D6: cvr.pc is relocatable: prefix is written relative to the .pc file's own folder
 # (${pcfiledir}/../.. for PREFIX/lib/pkgconfig) and the directories under it as ${prefix}/...,

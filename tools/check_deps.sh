@@ -3,9 +3,10 @@
 # packages the build needs present? Says which Debian packages are missing and how to get them
 # (`make deps`), and fails, instead of letting the compiler fail on a missing header.
 # pkg-config answers for the libraries; without a working pkg-config every one counts as missing.
-mods="libpng:libpng-dev OpenEXR:libopenexr-dev"
-# the tests also need expat (tests/support/xmlcheck.c parses the study plots' SVG)
-[ "${1:-}" = cmocka ] && mods="$mods cmocka:libcmocka-dev expat:libexpat1-dev"
+# the library: libpng, OpenEXR, expat (VTK XML), zlib (its compressed blocks), cJSON (ParaView
+# colour-map presets); the tests also need cmocka
+mods="libpng:libpng-dev OpenEXR:libopenexr-dev expat:libexpat1-dev zlib:zlib1g-dev libcjson:libcjson-dev"
+[ "${1:-}" = cmocka ] && mods="$mods cmocka:libcmocka-dev"
 missing=""
 if ! pkg-config --version >/dev/null 2>&1; then
     missing="pkg-config"
