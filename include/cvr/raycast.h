@@ -88,6 +88,16 @@ size_t cvr_raycaster_num_boundary_tris(const cvr_raycaster *rc);
 cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_tf *tf, const cvr_camera *cam,
                                 const cvr_raycast_opts *opts, cvr_image *out, cvr_raycast_stats *stats);
 
+/* The same render in double precision, the oracle's own numbers before they are stored as float
+ * (rule R11 of src/oracle/raycast.c): into the caller's out[0 .. out_len) of doubles, which must
+ * hold cam->width * cam->height * 4 (RGBA interleaved, top row first, premultiplied as above).
+ * Each value rounded to float is exactly the value cvr_raycaster_render stores. Errors as
+ * cvr_raycaster_render, and CVR_ERR_ARG for a NULL out or out_len too small (then nothing is
+ * written); after another failure out's contents are unspecified. */
+cvr_status cvr_raycaster_render_f64(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_tf *tf, const cvr_camera *cam,
+                                    const cvr_raycast_opts *opts, double *out, size_t out_len,
+                                    cvr_raycast_stats *stats);
+
 /* One ray from origin along dir (normalised here; distances are world units), entries at
  * t > 0 only; every boundary triangle is tested (no binning). rgba receives the premultiplied
  * result over opts->background. CVR_ERR_ARG for NULLs, bad options or a zero / non-finite ray. */
@@ -97,6 +107,9 @@ cvr_status cvr_raycaster_trace(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_
 /* Convenience: create, render, destroy. */
 cvr_status cvr_raycast_render(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
                               const cvr_raycast_opts *opts, cvr_image *out, cvr_raycast_stats *stats);
+/* Convenience: create, render in double precision (cvr_raycaster_render_f64), destroy. */
+cvr_status cvr_raycast_render_f64(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
+                                  const cvr_raycast_opts *opts, double *out, size_t out_len, cvr_raycast_stats *stats);
 
 /* The closed-form piece integral (ray_integrate.c). For a piece of length D whose extinction
  * goes linearly from tau0 to tau1 and colour from C0 to C1, with a0 = tau0 D, a1 = tau1 D

@@ -634,6 +634,7 @@ typedef struct job {
     uint32_t *tile_tris;
     size_t max_tile;
     cvr_image *img;
+    double *f64; /* R11: the double image (cvr_raycaster_render_f64) instead of img's floats */
     pthread_mutex_t mu;
     int next_row, rows_done;
     cvr_raycast_stats stats;
@@ -645,7 +646,7 @@ static void render_row(job *jb, int jw, hit *hits, cvr_raycast_stats *st)
 {
     const cvr_camera *cam = jb->cam;
     int n = jb->o->supersample, W = cam->width, H = cam->height;
-    float *row = jb->img->f32 + (size_t)(H - 1 - jw) * (size_t)W * 4;
+    size_t row0 = (size_t)(H - 1 - jw) * (size_t)W * 4;
     double inv = 1.0 / ((double)n * n);
     for (int i = 0; i < W; i++) {
         double sum[4] = {0, 0, 0, 0};
@@ -671,7 +672,11 @@ static void render_row(job *jb, int jw, hit *hits, cvr_raycast_stats *st)
                 for (int c = 0; c < 4; c++) sum[c] += px[c];
                 stats_add(st, &a);
             }
-        for (int c = 0; c < 4; c++) row[4 * i + c] = (float)(sum[c] * inv);
+        /* R11: the float image is the double one rounded once, so the two agree exactly */
+        for (int c = 0; c < 4; c++) {
+            if (jb->f64) jb->f64[row0 + 4 * (size_t)i + (size_t)c] = sum[c] * inv;
+            else jb->img->f32[row0 + 4 * (size_t)i + (size_t)c] = (float)(sum[c] * inv);
+        }
     }
 }
 
@@ -790,11 +795,13 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_tf *tf, const cvr_camera *cam,
-                                const cvr_raycast_opts *opts, cvr_image *out, cvr_raycast_stats *stats)
+/* R11: one renderer for both outputs: `out` allocated as an f32 image, or (out NULL) the caller's
+ * f64[0 .. f64_len) of doubles, width*height*4, top row first. */
+static cvr_status render_any(cvr_ctx *ctx, const char *fn, const cvr_raycaster *rc, const cvr_tf *tf,
+                             const cvr_camera *cam, const cvr_raycast_opts *opts, cvr_image *out, double *f64,
+                             size_t f64_len, cvr_raycast_stats *stats)
 {
-    static const char fn[] = "cvr_raycaster_render";
-    if (!rc || !tf || !cam || !out) return cvr__error(ctx, CVR_ERR_ARG, "%s: NULL argument", fn);
+    if (!rc || !tf || !cam || (!out && !f64)) return cvr__error(ctx, CVR_ERR_ARG, "%s: NULL argument", fn);
     cvr_raycast_opts o = CVR_RAYCAST_OPTS_INIT;
     if (opts) o = *opts;
     cvr_status st = check_opts(ctx, fn, &o);
@@ -805,10 +812,13 @@ cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr
         return cvr__error(ctx, CVR_ERR_ARG, "%s: camera size %dx%d outside 1..16384", fn, cam->width, cam->height);
     if (rc->nbt > UINT32_MAX) return cvr__error(ctx, CVR_ERR_UNSUPPORTED, "%s: more than 2^32 boundary triangles", fn);
     if ((st = cvr__limit(ctx, CVR__LIM_PIXELS, (uint64_t)cam->width * (uint64_t)cam->height, fn)) != CVR_OK) return st;
+    if (!out && f64_len / 4 < (size_t)cam->width * (size_t)cam->height)
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: the buffer holds %zu doubles, a %dx%d RGBA image needs %zu", fn, f64_len,
+                          cam->width, cam->height, (size_t)cam->width * (size_t)cam->height * 4);
     double t0 = now_s();
     job jb;
     memset(&jb, 0, sizeof jb);
-    jb.rc = rc, jb.cam = cam, jb.o = &o, jb.img = out;
+    jb.rc = rc, jb.cam = cam, jb.o = &o, jb.img = out, jb.f64 = out ? NULL : f64;
     jb.tf.n = (int)cvr_tf_num_points(tf);
     jb.tf.p = cvr_tf_points_abs(tf);
     jb.tf.inv_u = o.opacity / unit_distance(rc, o.unit_distance);
@@ -837,7 +847,7 @@ cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr
         jb.view.base = rc->xyz;
     }
     st = bin_tris(ctx, &jb);
-    if (!st) st = cvr_image_alloc(ctx, out, cam->width, cam->height, CVR_PIXEL_F32);
+    if (!st && out) st = cvr_image_alloc(ctx, out, cam->width, cam->height, CVR_PIXEL_F32);
     if (st) {
         free(sheared);
         free(jb.tile_start);
@@ -854,7 +864,7 @@ cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr
         free(sheared);
         free(jb.tile_start);
         free(jb.tile_tris);
-        cvr_image_free(out);
+        if (out) cvr_image_free(out);
         return cvr__error(ctx, CVR_ERR_NOMEM, "%s: cannot create a mutex", fn);
     }
     pthread_t th[256];
@@ -870,7 +880,7 @@ cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr
     free(jb.tile_start);
     free(jb.tile_tris);
     if (jb.nomem || jb.rows_done != cam->height) {
-        cvr_image_free(out);
+        if (out) cvr_image_free(out);
         return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory in a worker thread", fn);
     }
     if (stats) {
@@ -878,6 +888,32 @@ cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr
         stats->seconds = now_s() - t0;
     }
     return CVR_OK;
+}
+
+cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_tf *tf, const cvr_camera *cam,
+                                const cvr_raycast_opts *opts, cvr_image *out, cvr_raycast_stats *stats)
+{
+    if (!out) return cvr__error(ctx, CVR_ERR_ARG, "cvr_raycaster_render: NULL argument");
+    return render_any(ctx, "cvr_raycaster_render", rc, tf, cam, opts, out, NULL, 0, stats);
+}
+
+cvr_status cvr_raycaster_render_f64(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_tf *tf, const cvr_camera *cam,
+                                    const cvr_raycast_opts *opts, double *out, size_t out_len,
+                                    cvr_raycast_stats *stats)
+{
+    if (!out) return cvr__error(ctx, CVR_ERR_ARG, "cvr_raycaster_render_f64: NULL argument");
+    return render_any(ctx, "cvr_raycaster_render_f64", rc, tf, cam, opts, NULL, out, out_len, stats);
+}
+
+cvr_status cvr_raycast_render_f64(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
+                                  const cvr_raycast_opts *opts, double *out, size_t out_len, cvr_raycast_stats *stats)
+{
+    cvr_raycaster *rc = NULL;
+    cvr_status st = cvr_raycaster_create(ctx, g, &rc);
+    if (st) return st;
+    st = cvr_raycaster_render_f64(ctx, rc, tf, cam, opts, out, out_len, stats);
+    cvr_raycaster_destroy(rc);
+    return st;
 }
 
 cvr_status cvr_raycast_render(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
