@@ -1,0 +1,475 @@
+"""The ctypes layer over libcvr.so: finding the library, the mirrored structs, the prototypes,
+errors and handle bookkeeping. Nothing here is compiled; every call goes through ctypes.CDLL,
+which releases the GIL for the duration of each foreign call.
+
+Rules of this file (numbered so the tests can cite them):
+  L1  The library is found, in order: $CVR_LIBRARY (a path to the .so, used as given); the
+      repository's build/libcvr.so when this package sits in a checkout of cvr (python/cvr/ next
+      to include/cvr.h); `pkg-config --variable=libdir cvr` (an installed cvr, libcvr.so.MAJOR
+      there); the dynamic loader's own search for libcvr.so.0.
+  L2  Every struct mirrored here is copied field by field from include/cvr/*.h (same order, same
+      C types); python/tests/test_structs.py compiles a small C program against the headers and
+      checks sizeof and every field's offset. Fields appended in a later MINOR release are
+      mirrored when the library exports the function that came with them (feature tests, not
+      version numbers), and every struct handed to the library is followed by PAD zero bytes, so
+      a newer library reading or writing fields this package does not know stays inside memory
+      that belongs to the struct's owner here.
+  L3  Each handle (cvr_ctx, cvr_grid, cvr_tf, cvr_fb, cvr_raster, cvr_renderer, cvr_study) is
+      counted when created and when destroyed (live_handles()); the leak test checks the count
+      returns to its start.
+  L4  Integers passed to int parameters are range-checked in Python first (ctypes would wrap
+      them silently), strings must not hold NUL (ctypes would cut them).
+"""
+
+import ctypes
+import ctypes.util
+import os
+import subprocess
+import threading
+
+__all__ = ["lib", "library_path", "CvrError", "live_handles"]
+
+PAD = 256  # L2: zero bytes after every struct given to the library
+
+
+# ---- L1: finding the library ------------------------------------------------------------------
+
+def _candidates():
+    env = os.environ.get("CVR_LIBRARY")
+    if env:
+        yield env, "CVR_LIBRARY"
+        return
+    here = os.path.dirname(os.path.abspath(__file__))
+    repo = os.path.dirname(os.path.dirname(here))
+    if os.path.isfile(os.path.join(repo, "include", "cvr.h")):
+        so = os.path.join(repo, "build", "libcvr.so")
+        if os.path.exists(so):
+            yield so, "the repository's build/"
+    try:
+        out = subprocess.run(["pkg-config", "--variable=libdir", "cvr"], capture_output=True, text=True,
+                             timeout=10)
+        libdir = out.stdout.strip() if out.returncode == 0 else ""
+    except (OSError, subprocess.SubprocessError):
+        libdir = ""
+    if libdir:
+        for name in ("libcvr.so.0", "libcvr.so"):
+            p = os.path.join(libdir, name)
+            if os.path.exists(p):
+                yield p, "pkg-config"
+                break
+    yield "libcvr.so.0", "the dynamic loader"
+
+
+def _load():
+    tried = []
+    for path, how in _candidates():
+        try:
+            return ctypes.CDLL(path), path
+        except OSError as e:
+            tried.append("%s (%s): %s" % (path, how, e))
+    raise ImportError("cvr: cannot load libcvr.so; tried " + "; ".join(tried) +
+                      ". Build it (make) or set CVR_LIBRARY=/path/to/libcvr.so")
+
+
+lib, _path = _load()
+
+
+def library_path():
+    """The path of the libcvr.so this package loaded."""
+    return _path
+
+
+# ---- errors -----------------------------------------------------------------------------------
+
+class CvrError(Exception):
+    """A cvr call failed. `status` is the library's status name ("CVR_ERR_TRUNCATED"), `code`
+    its number, `message` the library's message (file, offset, what was expected)."""
+
+    def __init__(self, status, code, message):
+        self.status = status
+        self.code = code
+        self.message = message
+        super().__init__("%s: %s" % (status, message) if message else status)
+
+
+# ---- L2: mirrored structs -------------------------------------------------------------------
+
+c_int, c_double, c_float, c_size_t = ctypes.c_int, ctypes.c_double, ctypes.c_float, ctypes.c_size_t
+c_u8, c_u32, c_u64, c_void_p, c_char_p = ctypes.c_uint8, ctypes.c_uint32, ctypes.c_uint64, ctypes.c_void_p, ctypes.c_char_p
+c_enum = ctypes.c_int  # C enums whose values fit int are int-sized on every ABI cvr supports
+
+
+def _has(name):
+    return hasattr(lib, name)
+
+
+class Limits(ctypes.Structure):  # cvr/limits.h
+    _fields_ = [("max_pixels", c_u64), ("max_points", c_u64), ("max_file_bytes", c_u64),
+                ("max_primitives", c_u64), ("max_view_bytes", c_u64)]
+
+
+class Plot3dOpts(ctypes.Structure):  # cvr/plot3d.h
+    _fields_ = [("big_endian", c_int), ("real_size", c_int), ("record_markers", c_int), ("iblank", c_int),
+                ("multi_grid", c_int), ("block", c_int), ("function", c_int), ("gamma", c_double),
+                ("gas_r", c_double)]
+
+
+class Image(ctypes.Structure):  # cvr/image.h
+    _fields_ = [("width", c_int), ("height", c_int), ("type", c_enum), ("u8", ctypes.POINTER(c_u8)),
+                ("f32", ctypes.POINTER(c_float))]
+
+
+class Metrics(ctypes.Structure):  # cvr/metrics.h
+    _fields_ = [("width", c_int), ("height", c_int), ("rmse", c_double * 5), ("psnr", c_double * 5),
+                ("max_abs", c_double * 5), ("mean_abs", c_double * 5), ("over_count", c_u64 * 5),
+                ("over_fraction", c_double * 5), ("threshold", c_double), ("ssim", c_double)]
+
+
+class RasterStats(ctypes.Structure):  # cvr/raster.h
+    _fields_ = [("primitives", c_u64), ("fragments", c_u64), ("lost", c_u64), ("saturated", c_u64),
+                ("dropped", c_u64)]
+
+
+class ViewParams(ctypes.Structure):  # cvr/view.h
+    _fields_ = [("width", c_int), ("height", c_int), ("azimuth", c_double), ("elevation", c_double),
+                ("roll", c_double), ("zoom", c_double), ("fov", c_double)]
+
+
+class Camera(ctypes.Structure):  # cvr/view.h
+    _fields_ = [("width", c_int), ("height", c_int), ("perspective", c_int), ("right", c_double * 3),
+                ("up", c_double * 3), ("back", c_double * 3), ("eye", c_double * 3), ("center", c_double * 3),
+                ("scale", c_double), ("focal", c_double), ("cx", c_double), ("cy", c_double)]
+
+
+class TfPoint(ctypes.Structure):  # cvr/transfer.h
+    _fields_ = [("s", c_double), ("r", c_double), ("g", c_double), ("b", c_double), ("opacity", c_double)]
+
+
+_render_fields = [("method", c_enum), ("intensity", c_double), ("opacity", c_double), ("unit_distance", c_double),
+                  ("variant", c_enum), ("order", c_enum), ("background", c_float * 4), ("splat_overlap", c_double),
+                  ("blend", c_enum), ("multipass_fit", c_enum)]
+if _has("cvr_vertex_colour_from_name"):  # appended in 0.3 with the vertex colour rule (issue 15)
+    _render_fields.append(("vertex_colour", c_enum))
+
+
+class RenderOpts(ctypes.Structure):  # cvr/method.h
+    _fields_ = _render_fields
+
+
+class RenderTimings(ctypes.Structure):  # cvr/method.h
+    _fields_ = [("sort_s", c_double), ("structures_s", c_double), ("render_s", c_double), ("load_s", c_double)]
+
+
+class RenderCounters(ctypes.Structure):  # cvr/method.h
+    _fields_ = [("views", c_u64), ("structure_builds", c_u64), ("draws", c_u64), ("cells_drawn", c_u64),
+                ("cells_skipped", c_u64), ("primitives", c_u64)]
+
+
+DEGENERATE_LIST = 32  # CVR_DEGENERATE_LIST
+
+
+class DegenerateReport(ctypes.Structure):  # cvr/method.h
+    _fields_ = [("degenerate", c_u64), ("hull_fan", c_u64), ("listed", c_size_t), ("cell", c_u32 * DEGENERATE_LIST),
+                ("polygons", c_u64), ("vertices", c_u64)]
+
+
+class RaycastOpts(ctypes.Structure):  # cvr/raycast.h
+    _fields_ = [("unit_distance", c_double), ("supersample", c_int), ("threads", c_int),
+                ("background", c_double * 4), ("min_transmittance", c_double), ("progress", c_void_p),
+                ("progress_user", c_void_p), ("intensity", c_double), ("opacity", c_double)]
+
+
+class RaycastStats(ctypes.Structure):  # cvr/raycast.h
+    _fields_ = [("rays", c_u64), ("rays_hit", c_u64), ("entries", c_u64), ("tets", c_u64), ("pieces", c_u64),
+                ("lost", c_u64), ("seconds", c_double)]
+
+
+MIRRORED = {  # C name -> ctypes mirror (python/tests/test_structs.py checks each)
+    "cvr_limits": Limits, "cvr_plot3d_opts": Plot3dOpts, "cvr_image": Image, "cvr_metrics": Metrics,
+    "cvr_raster_stats": RasterStats, "cvr_view_params": ViewParams, "cvr_camera": Camera, "cvr_tf_point": TfPoint,
+    "cvr_render_opts": RenderOpts, "cvr_render_timings": RenderTimings, "cvr_render_counters": RenderCounters,
+    "cvr_degenerate_report": DegenerateReport, "cvr_raycast_opts": RaycastOpts, "cvr_raycast_stats": RaycastStats,
+}
+
+_padded_types = {}
+
+
+def padded(struct_type):
+    """A zeroed instance of struct_type followed by PAD zero bytes (L2); use .s for the struct and
+    pass ctypes.byref(instance) (its address is the struct's)."""
+    t = _padded_types.get(struct_type)
+    if t is None:
+        t = type("Padded" + struct_type.__name__, (ctypes.Structure,),
+                 {"_fields_": [("s", struct_type), ("_tail", ctypes.c_ubyte * PAD)]})
+        _padded_types[struct_type] = t
+    return t()
+
+
+# ---- prototypes ---------------------------------------------------------------------------------
+
+P = ctypes.POINTER
+pp = P(c_void_p)  # an out-parameter for a handle
+st = c_int        # cvr_status
+
+
+def _proto(name, restype, *argtypes, optional=False):
+    if not _has(name):
+        if optional:
+            return
+        raise ImportError("cvr: %s does not export %s (too old a library?)" % (_path, name))
+    f = getattr(lib, name)
+    f.restype = restype
+    f.argtypes = list(argtypes)
+
+
+_proto("cvr_status_str", c_char_p, c_int)
+_proto("cvr_ctx_create", st, pp)
+_proto("cvr_ctx_destroy", None, c_void_p)
+_proto("cvr_ctx_errmsg", c_char_p, c_void_p)
+_proto("cvr_ctx_last_status", st, c_void_p)
+_proto("cvr_ctx_set_limits", st, c_void_p, c_void_p)
+_proto("cvr_ctx_get_limits", None, c_void_p, c_void_p)
+_proto("cvr_version", ctypes.c_ulong)
+_proto("cvr_version_string", c_char_p)
+
+_proto("cvr_grid_create", st, c_void_p, c_int, c_int, c_int, pp)
+_proto("cvr_grid_destroy", None, c_void_p)
+_proto("cvr_grid_dims", None, c_void_p, P(c_int), P(c_int), P(c_int))
+_proto("cvr_grid_num_points", c_size_t, c_void_p)
+_proto("cvr_grid_num_cells", c_size_t, c_void_p)
+_proto("cvr_grid_xyz", P(c_double), c_void_p)
+_proto("cvr_grid_xyz_const", P(c_double), c_void_p)
+_proto("cvr_grid_scalar", P(c_double), c_void_p)
+_proto("cvr_grid_scalar_const", P(c_double), c_void_p)
+_proto("cvr_grid_scalar_name", c_char_p, c_void_p)
+_proto("cvr_grid_set_scalar_name", None, c_void_p, c_char_p)
+_proto("cvr_grid_source", c_char_p, c_void_p)
+_proto("cvr_grid_set_source", None, c_void_p, c_char_p)
+_proto("cvr_grid_iblank", P(ctypes.c_int32), c_void_p)
+_proto("cvr_grid_enable_iblank", st, c_void_p, c_void_p, P(P(ctypes.c_int32)))
+_proto("cvr_grid_finalize", st, c_void_p, c_void_p)
+_proto("cvr_grid_is_finalized", c_int, c_void_p)
+_proto("cvr_grid_scalar_range", None, c_void_p, P(c_double), P(c_double))
+_proto("cvr_grid_bounds", None, c_void_p, P(c_double), P(c_double))
+_proto("cvr_grid_function", c_int, c_void_p)
+_proto("cvr_grid_has_q", c_int, c_void_p)
+_proto("cvr_q_function_name", c_char_p, c_int)
+_proto("cvr_plot3d_load", st, c_void_p, c_char_p, c_char_p, c_void_p, pp)
+_proto("cvr_grid_synthetic", st, c_void_p, c_char_p, pp)
+_proto("cvr_synthetic_names", c_char_p)
+_proto("cvr_synthetic_volume", c_double, c_char_p)
+
+_proto("cvr_image_free", None, c_void_p)
+_proto("cvr_image_read", st, c_void_p, c_char_p, c_void_p)
+_proto("cvr_image_write", st, c_void_p, c_char_p, c_void_p)
+_proto("cvr_image_write_png", st, c_void_p, c_char_p, c_void_p, c_int)
+_proto("cvr_image_write_exr", st, c_void_p, c_char_p, c_void_p, c_int)
+_proto("cvr_image_metrics_channels", st, c_void_p, c_void_p, c_void_p, c_double, c_int, c_void_p)
+
+_proto("cvr_fb_create", st, c_void_p, c_int, c_int, c_int, pp)
+_proto("cvr_fb_destroy", None, c_void_p)
+_proto("cvr_fb_size", None, c_void_p, P(c_int), P(c_int))
+_proto("cvr_fb_clear", None, c_void_p, c_float, c_float, c_float, c_float)
+_proto("cvr_fb_u8", c_void_p, c_void_p)
+_proto("cvr_fb_f32", c_void_p, c_void_p)
+_proto("cvr_fb_to_image", st, c_void_p, c_void_p, c_int, c_void_p)
+_proto("cvr_raster_create", st, c_void_p, c_void_p, pp)
+_proto("cvr_raster_destroy", None, c_void_p)
+_proto("cvr_raster_threads", st, c_void_p, c_int)
+_proto("cvr_raster_dither", st, c_void_p, c_int)
+_proto("cvr_raster_product_rule", st, c_void_p, c_int)
+_proto("cvr_raster_get_stats", None, c_void_p, c_void_p, c_void_p)
+_proto("cvr_raster_script_run", st, c_void_p, c_char_p, c_char_p, c_int, c_int, pp, c_void_p)
+
+_proto("cvr_camera_fit", st, c_void_p, c_void_p, P(c_double), P(c_double), c_void_p)
+_proto("cvr_tf_create_default", st, c_void_p, pp)
+_proto("cvr_tf_create", st, c_void_p, c_void_p, c_size_t, c_int, pp)
+_proto("cvr_tf_parse", st, c_void_p, c_char_p, c_char_p, pp)
+_proto("cvr_tf_load", st, c_void_p, c_char_p, pp)
+_proto("cvr_tf_destroy", None, c_void_p)
+_proto("cvr_tf_set_range", None, c_void_p, c_double, c_double)
+_proto("cvr_tf_is_normalized", c_int, c_void_p)
+_proto("cvr_tf_num_points", c_size_t, c_void_p)
+_proto("cvr_tf_points_abs", P(TfPoint), c_void_p)
+
+_proto("cvr_method_name", c_char_p, c_int)
+_proto("cvr_method_from_name", st, c_void_p, c_char_p, P(c_int))
+_proto("cvr_blend_from_name", st, c_void_p, c_char_p, P(c_int))
+_proto("cvr_vertex_colour_from_name", st, c_void_p, c_char_p, P(c_int), optional=True)
+_proto("cvr_renderer_default_unit_distance", c_double, c_void_p)
+_proto("cvr_renderer_create", st, c_void_p, c_void_p, c_int, pp)
+_proto("cvr_renderer_destroy", None, c_void_p)
+_proto("cvr_renderer_set_view", st, c_void_p, c_void_p, c_int)
+_proto("cvr_renderer_draw", st, c_void_p, c_void_p, c_void_p, c_void_p, c_void_p)
+_proto("cvr_renderer_timings", None, c_void_p, c_void_p)
+_proto("cvr_renderer_counters", None, c_void_p, c_void_p)
+_proto("cvr_renderer_order", c_void_p, c_void_p, P(c_size_t), P(c_size_t))
+_proto("cvr_renderer_set_threads", st, c_void_p, c_int)
+_proto("cvr_renderer_degenerate", st, c_void_p, c_void_p)
+
+_proto("cvr_raycast_render", st, c_void_p, c_void_p, c_void_p, c_void_p, c_void_p, c_void_p, c_void_p)
+_proto("cvr_raycast_render_f64", st, c_void_p, c_void_p, c_void_p, c_void_p, c_void_p, c_void_p, c_size_t,
+       c_void_p, optional=True)
+HAVE_F64 = _has("cvr_raycast_render_f64")
+
+_proto("cvr_study_create", st, c_void_p, c_char_p, pp, optional=True)
+HAVE_STUDY = _has("cvr_study_create")
+if HAVE_STUDY:
+    _proto("cvr_study_destroy", None, c_void_p)
+    _proto("cvr_study_set", st, c_void_p, c_char_p, c_char_p)
+    _proto("cvr_study_run", st, c_void_p, c_void_p, c_void_p)
+    _proto("cvr_study_num_rows", c_size_t, c_void_p)
+    _proto("cvr_study_num_columns", c_size_t, c_void_p)
+    _proto("cvr_study_column", c_char_p, c_void_p, c_size_t)
+    _proto("cvr_study_value", c_char_p, c_void_p, c_size_t, c_size_t)
+    _proto("cvr_study_num_cases", c_size_t, c_void_p)
+    _proto("cvr_study_write", st, c_void_p, c_char_p)
+    _proto("cvr_study_help", c_char_p, c_char_p)
+    _proto("cvr_study_key", c_char_p, c_char_p, c_size_t)
+
+def status_name(code):
+    return lib.cvr_status_str(code).decode()
+
+
+# ---- L3: handles --------------------------------------------------------------------------------
+
+_live = {}
+_live_lock = threading.Lock()
+
+
+def _count(kind, delta):
+    with _live_lock:
+        _live[kind] = _live.get(kind, 0) + delta
+
+
+def live_handles():
+    """Library handles created by this package and not yet destroyed, by kind (L3)."""
+    with _live_lock:
+        return {k: v for k, v in _live.items() if v}
+
+
+_destroyers = {"ctx": lib.cvr_ctx_destroy, "grid": lib.cvr_grid_destroy, "tf": lib.cvr_tf_destroy,
+               "fb": lib.cvr_fb_destroy, "raster": lib.cvr_raster_destroy, "renderer": lib.cvr_renderer_destroy}
+if HAVE_STUDY:
+    _destroyers["study"] = lib.cvr_study_destroy
+
+
+class Handle:
+    """Owns one library handle; destroy() (or garbage collection) releases it exactly once."""
+    __slots__ = ("kind", "ptr", "__weakref__")
+
+    def __init__(self, kind, ptr):
+        self.kind = kind
+        self.ptr = ptr
+        _count(kind, 1)
+
+    def destroy(self):
+        p, self.ptr = self.ptr, None
+        if p:
+            _destroyers[self.kind](p)
+            _count(self.kind, -1)
+
+    def __del__(self):
+        try:
+            self.destroy()
+        except Exception:  # interpreter shutdown
+            pass
+
+
+class Context:
+    """A cvr_ctx for one call (one thread of use); raises CvrError on a failed status.
+    Use as `with Context() as ctx: ctx.check(lib.f(ctx.ptr, ...))`."""
+
+    def __init__(self, limits=None):
+        p = c_void_p()
+        if lib.cvr_ctx_create(ctypes.byref(p)) != 0 or not p:
+            raise MemoryError("cvr: cannot create a context")
+        self.h = Handle("ctx", p.value)
+        self.ptr = p.value
+        if limits:
+            set_limits(self, limits)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self):
+        self.h.destroy()
+        self.ptr = None
+
+    def error(self, code):
+        msg = lib.cvr_ctx_errmsg(self.ptr)
+        return CvrError(status_name(code), code, msg.decode("utf-8", "replace") if msg else "")
+
+    def check(self, code):
+        if code != 0:
+            raise self.error(code)
+
+
+LIMIT_NAMES = ("max_pixels", "max_points", "max_file_bytes", "max_primitives", "max_view_bytes")
+
+
+def set_limits(ctx, limits):
+    lim = padded(Limits)
+    for k, v in dict(limits).items():
+        if k not in LIMIT_NAMES:
+            raise ValueError("cvr: unknown limit %r (known: %s)" % (k, ", ".join(LIMIT_NAMES)))
+        v = int(v)
+        if not 0 <= v < 2 ** 64:
+            raise ValueError("cvr: limit %s must be in 0 .. 2^64-1, got %d" % (k, v))
+        setattr(lim.s, k, v)
+    ctx.check(lib.cvr_ctx_set_limits(ctx.ptr, ctypes.byref(lim)))
+
+
+def new_handle(ctx, kind, fn, *args):
+    """Call fn(*args, &out) and wrap *out as a Handle of `kind` (raising on failure)."""
+    out = c_void_p()
+    ctx.check(fn(*args, ctypes.byref(out)))
+    if not out:
+        raise CvrError("CVR_ERR_NOMEM", 2, "no handle returned")
+    return Handle(kind, out.value)
+
+
+# ---- L4: argument checks ----------------------------------------------------------------------
+
+def cint(value, name, lo=-2 ** 31, hi=2 ** 31 - 1):
+    try:
+        v = int(value)
+    except (TypeError, ValueError):
+        raise TypeError("cvr: %s must be an integer, got %r" % (name, value)) from None
+    if isinstance(value, float) and value != v:
+        raise ValueError("cvr: %s must be a whole number, got %r" % (name, value))
+    if not lo <= v <= hi:
+        raise ValueError("cvr: %s must be in %d .. %d, got %d" % (name, lo, hi, v))
+    return v
+
+
+def cstr(value, name):
+    if isinstance(value, bytes):
+        b = value
+    elif isinstance(value, str):
+        b = value.encode("utf-8")
+    else:
+        raise TypeError("cvr: %s must be a string, got %r" % (name, type(value).__name__))
+    if b"\0" in b:
+        raise ValueError("cvr: %s must not contain NUL characters" % name)
+    return b
+
+
+def cpath(value, name="path"):
+    try:
+        b = os.fsencode(value)
+    except TypeError:
+        raise TypeError("cvr: %s must be a path, got %r" % (name, type(value).__name__)) from None
+    if b"\0" in b:
+        raise ValueError("cvr: %s must not contain NUL characters" % name)
+    return b
+
+
+def cdouble(value, name):
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise TypeError("cvr: %s must be a number, got %r" % (name, value)) from None
