@@ -41,6 +41,31 @@ const cvr_tf_point *cvr_tf_points_abs(const cvr_tf *tf);
 /* Evaluate at absolute scalar s: rgb in [0,1], opacity as in the file. */
 void cvr_tf_eval(const cvr_tf *tf, double s, double rgba[4]);
 
+/* ParaView colour-map presets: the JSON ParaView exports, a list of objects with Name,
+ * ColorSpace, RGBPoints, optional Points (opacity) and NanColor (rules PV1-PV7 of
+ * src/view/tf_paraview.c, README "ParaView colour maps"). cvr_tf_load reads a file whose name
+ * ends in .json, or whose first non-blank byte is '[' or '{', as a preset file that must hold
+ * one preset; these pick one of several by its Name (preset NULL: the file's only one). RGB,
+ * Lab and Diverging colour spaces (the latter two as piecewise-linear RGB within 1/512 of
+ * ParaView's colours); opacity o per ParaView's scalar opacity unit distance becomes the
+ * extinction tau = -ln(1 - o) per cvr's unit distance. The result is normalized (ParaView's
+ * "rescale to data range"), or absolute for a preset with "cvrSpace": "absolute". */
+cvr_status cvr_tf_load_preset(cvr_ctx *ctx, const char *path, const char *preset, cvr_tf **out);
+cvr_status cvr_tf_parse_preset(cvr_ctx *ctx, const char *text, size_t len, const char *name, const char *preset,
+                               cvr_tf **out);
+/* A preset's NanColor: 1 with rgb filled when the function has one, else 0. cvr's grids hold no
+ * NaN scalars; the colour is kept so that cvr_tf_export_paraview writes it back. */
+int cvr_tf_nan_color(const cvr_tf *tf, double rgb[3]);
+/* tf as a ParaView preset named `name` (NULL: "cvr") in a list of one (rules PW1-PW5 of
+ * src/view/tf_paraview_write.c): ColorSpace RGB, RGBPoints, Points with opacity
+ * o = 1 - exp(-tau) per unit distance (cut where ParaView's linear o would differ from cvr's by
+ * more than 1/4096), NanColor when tf has one, "cvrSpace". *text is a NUL-terminated malloc'd
+ * string of *len bytes (len may be NULL), freed with free(); the bytes do not depend on the
+ * locale. */
+cvr_status cvr_tf_export_paraview(cvr_ctx *ctx, const cvr_tf *tf, const char *name, char **text, size_t *len);
+/* The same written to a file (CVR_ERR_IO naming it when it cannot be written). */
+cvr_status cvr_tf_write_paraview(cvr_ctx *ctx, const cvr_tf *tf, const char *name, const char *path);
+
 #ifdef __cplusplus
 }
 #endif

@@ -8,6 +8,7 @@
  * At least one point. Points may come in any order (rules T1-T5 below). */
 #include "cvr/transfer.h"
 #include "core/ctx_internal.h"
+#include "view/view_internal.h"
 #include <errno.h>
 #include <float.h>
 #include <math.h>
@@ -21,6 +22,8 @@ struct cvr_tf {
     cvr_tf_point *pts; /* as given (sorted), s in file space */
     cvr_tf_point *abs; /* s mapped to absolute scalar values */
     double smin, smax;
+    int has_nan;       /* a ParaView preset's NanColor (tf_paraview.c), kept for export */
+    double nan_rgb[3];
 };
 
 /* T1: points are sorted by s with a stable merge sort, so points with equal s keep their file
@@ -248,7 +251,23 @@ cvr_status cvr_tf_parse(cvr_ctx *ctx, const char *text, const char *name, cvr_tf
     return st;
 }
 
-cvr_status cvr_tf_load(cvr_ctx *ctx, const char *path, cvr_tf **out)
+/* A preset (tf_paraview.c) made into a function, its NanColor kept. */
+static cvr_status from_preset(cvr_ctx *ctx, const char *text, size_t len, const char *name, const char *preset,
+                              cvr_tf **out)
+{
+    cvr__tf_preset pr;
+    cvr_status st = cvr__tf_paraview_parse(ctx, text, len, name, preset, &pr);
+    if (!st) st = cvr_tf_create(ctx, pr.pts, pr.n, pr.normalized, out);
+    if (!st && pr.has_nan) {
+        (*out)->has_nan = 1;
+        memcpy((*out)->nan_rgb, pr.nan_rgb, sizeof pr.nan_rgb);
+    }
+    free(pr.pts);
+    return st;
+}
+
+/* preset_mode: 0 the text format or a preset by PV1, 1 a preset named `preset` (or the only one) */
+static cvr_status load(cvr_ctx *ctx, const char *path, int preset_mode, const char *preset, cvr_tf **out)
 {
     if (!out) return cvr__error(ctx, CVR_ERR_ARG, "transfer function: NULL output");
     *out = NULL;
@@ -259,12 +278,38 @@ cvr_status cvr_tf_load(cvr_ctx *ctx, const char *path, cvr_tf **out)
     cvr_status st = cvr__read_file(ctx, path, (size_t)64 << 20, "a transfer function", &data, &len);
     char *buf = (char *)data;
     if (!st) {
-        if (memchr(buf, '\0', len)) st = cvr__error(ctx, CVR_ERR_PARSE, "%s: contains a NUL byte, not text", path);
+        if (preset_mode || cvr__tf_is_preset(path, buf, len)) st = from_preset(ctx, buf, len, path, preset, out);
+        else if (memchr(buf, '\0', len)) st = cvr__error(ctx, CVR_ERR_PARSE, "%s: contains a NUL byte, not text", path);
         else st = cvr_tf_parse(ctx, buf, path, out);
     }
     free(buf);
     return st;
 }
+
+cvr_status cvr_tf_load(cvr_ctx *ctx, const char *path, cvr_tf **out) { return load(ctx, path, 0, NULL, out); }
+
+cvr_status cvr_tf_load_preset(cvr_ctx *ctx, const char *path, const char *preset, cvr_tf **out)
+{
+    return load(ctx, path, 1, preset, out);
+}
+
+cvr_status cvr_tf_parse_preset(cvr_ctx *ctx, const char *text, size_t len, const char *name, const char *preset,
+                               cvr_tf **out)
+{
+    if (!out) return cvr__error(ctx, CVR_ERR_ARG, "transfer function: NULL output");
+    *out = NULL;
+    if (!text) return cvr__error(ctx, CVR_ERR_ARG, "transfer function: NULL text");
+    return from_preset(ctx, text, len, name, preset, out);
+}
+
+int cvr_tf_nan_color(const cvr_tf *tf, double rgb[3])
+{
+    if (!tf || !tf->has_nan) return 0;
+    if (rgb) memcpy(rgb, tf->nan_rgb, sizeof tf->nan_rgb);
+    return 1;
+}
+
+const cvr_tf_point *cvr__tf_points_file(const cvr_tf *tf) { return tf ? tf->pts : NULL; }
 
 void cvr_tf_set_range(cvr_tf *tf, double smin, double smax)
 {

@@ -8,4 +8,25 @@
  * otherwise CVR_ERR_ARG with a message naming `what` (the calling function) and the remedy. */
 cvr_status cvr__check_scalar_tf(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const char *what);
 
+/* ParaView colour-map presets (tf_paraview.c, rules PV1-PV7): the control points of one preset
+ * of a JSON text (preset NULL: the file's only one), for cvr_tf_create; pts is malloc'd (free it). */
+typedef struct cvr__tf_preset {
+    cvr_tf_point *pts;
+    size_t n;
+    int normalized;
+    int has_nan;
+    double nan_rgb[3];
+} cvr__tf_preset;
+cvr_status cvr__tf_paraview_parse(cvr_ctx *ctx, const char *text, size_t len, const char *file, const char *preset,
+                                  cvr__tf_preset *out);
+/* PV1: 1 when path ends in ".json" or the text's first non-blank byte is '[' or '{'. */
+int cvr__tf_is_preset(const char *path, const char *text, size_t len);
+/* PV5: ParaView's opacity per unit distance o and cvr's extinction tau: tau = -ln(1 - o),
+ * o = 1 - exp(-tau), o capped at 1 - 2^-20; the gap between the two interpolations of a segment. */
+double cvr__pv_tau_of_opacity(double o);
+double cvr__pv_opacity_of_tau(double tau);
+double cvr__pv_opacity_gap(double tau_a, double tau_b);
+/* transfer.c: the points as given (file space: 0..1 for a normalized function), sorted. */
+const cvr_tf_point *cvr__tf_points_file(const cvr_tf *tf);
+
 #endif

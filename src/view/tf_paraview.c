@@ -1,0 +1,713 @@
+/* tf_paraview.c — reading ParaView colour-map presets (the JSON ParaView's "Export" writes: a
+ * list of objects with Name, ColorSpace, RGBPoints, optional Points for opacity, NanColor) into
+ * the control points of a cvr transfer function. JSON is parsed by cJSON (Debian libcjson-dev),
+ * never by hand. The writer is tf_paraview_write.c; transfer.c calls this file (cvr_tf_load of a
+ * .json file, cvr_tf_load_preset, cvr_tf_parse_preset) and makes the cvr_tf.
+ *
+ * Rules:
+ *  PV1  a file is a preset when its name ends in ".json" or its first non-blank byte is '[' or
+ *       '{'; the top level is a list of preset objects (or one object). Without a preset name a
+ *       file must hold exactly one preset; with one, the first object whose Name equals it.
+ *  PV2  RGBPoints: x r g b quadruples (a multiple of 4, at least one), finite, r g b in [0, 1];
+ *       Points: x opacity midpoint sharpness quadruples, opacity in [0, 1], 0 < midpoint < 1,
+ *       0 <= sharpness <= 1; NanColor: 3 (or 4, the 4th ignored) numbers in [0, 1]. Points are
+ *       sorted by x stably (equal x make a step, as ParaView's AllowDuplicateScalars).
+ *  PV3  positions: like ParaView's default when a preset is applied ("rescale to the data
+ *       range"), each list is rescaled from its own [first x, last x] onto the grid's scalar
+ *       range: the cvr function is normalized, x -> (x - x0) / (x1 - x0) (all 0 when x1 = x0).
+ *       A preset carrying "cvrSpace": "absolute" (cvr tf export of an absolute function) keeps
+ *       its x as absolute scalar values; ParaView ignores the key (load it with "use preset
+ *       range" for the same meaning there).
+ *  PV4  colour spaces: RGB is used as is. Lab and Diverging (Moreland 2009, in Msh space, as
+ *       vtkColorTransferFunction) are converted to piecewise-linear RGB: each segment is cut into
+ *       n = 1, 2, 4, ... 4096 equal pieces (Diverging from 2, so its white midpoint is a node)
+ *       until, at 15 check points inside every piece, each channel of the linear interpolation
+ *       is within 1/2048 of ParaView's colour (the promise is 1/512; tests/test_tf_paraview.c
+ *       checks it against its own implementation). HSV, Step, Lab/CIEDE2000 and categorical
+ *       (IndexedColors) presets are refused with a message.
+ *  PV5  opacity: ParaView's Points are an opacity o per "scalar opacity unit distance" U_pv
+ *       (vtkVolumeProperty's ScalarOpacityUnitDistance): over a thickness d the opacity is
+ *       1 - (1 - o)^(d / U_pv). cvr's is 1 - exp(-tau d / U). With U = U_pv the two agree
+ *       exactly when tau = -ln(1 - o), o = 1 - exp(-tau). o is capped at 1 - 2^-20 (tau <= 20 ln 2,
+ *       13.86). ParaView interpolates o (linear, or vtkPiecewiseFunction's midpoint/sharpness
+ *       curve), cvr interpolates tau linearly: each segment (split at its midpoint) is cut into
+ *       n = 1, 2, 4, ... 4096 pieces until 1 - exp(-tau) is within 1/2048 of ParaView's o at the
+ *       check points; sharpness > 0.99 is ParaView's step at the midpoint. Without Points the
+ *       opacity is cvr's default ramp: tau 0 at the first RGBPoint to 1 at the last.
+ *  PV6  the colour and opacity lists are merged at the union of their positions, each evaluated
+ *       there as cvr_tf_eval would (clamped outside its own range); where either has a step, two
+ *       points (the value just below, then at and above).
+ *  PV7  every error names the file, the preset and what is wrong; a JSON syntax error gives the
+ *       byte offset and line where cJSON stopped. cJSON keeps its last error position in a global
+ *       (cJSON_GetErrorPtr), which cvr never reads; it is written by every parse, so presets are
+ *       best loaded from one thread at a time (a write of the same values, but a data race). */
+#include "view/view_internal.h"
+#include "core/ctx_internal.h"
+#include <cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define PV_TOL (1.0 / 2048.0)
+#define PV_MAX_PIECES 4096
+#define PV_MAX_POINTS ((size_t)1 << 22)
+#define PV_CHECKS 15
+
+/* ---- sRGB, XYZ, Lab, Msh (vtkMath / vtkColorTransferFunction) ---- */
+
+static void rgb_to_lab(const double rgb[3], double lab[3])
+{
+    double c[3];
+    for (int i = 0; i < 3; i++) c[i] = rgb[i] > 0.04045 ? pow((rgb[i] + 0.055) / 1.055, 2.4) : rgb[i] / 12.92;
+    double x = c[0] * 0.4124 + c[1] * 0.3576 + c[2] * 0.1805;
+    double y = c[0] * 0.2126 + c[1] * 0.7152 + c[2] * 0.0722;
+    double z = c[0] * 0.0193 + c[1] * 0.1192 + c[2] * 0.9505;
+    double v[3] = {x / 0.9505, y / 1.0, z / 1.089};
+    for (int i = 0; i < 3; i++) v[i] = v[i] > 0.008856 ? cbrt(v[i]) : 7.787 * v[i] + 16.0 / 116.0;
+    lab[0] = 116.0 * v[1] - 16.0;
+    lab[1] = 500.0 * (v[0] - v[1]);
+    lab[2] = 200.0 * (v[1] - v[2]);
+}
+
+static void lab_to_rgb(const double lab[3], double rgb[3])
+{
+    double vy = (lab[0] + 16.0) / 116.0, vx = lab[1] / 500.0 + vy, vz = vy - lab[2] / 200.0;
+    double v[3] = {vx, vy, vz};
+    for (int i = 0; i < 3; i++) {
+        double c3 = v[i] * v[i] * v[i];
+        v[i] = c3 > 0.008856 ? c3 : (v[i] - 16.0 / 116.0) / 7.787;
+    }
+    double x = 0.9505 * v[0], y = 1.0 * v[1], z = 1.089 * v[2];
+    double c[3] = {x * 3.2406 + y * -1.5372 + z * -0.4986, x * -0.9689 + y * 1.8758 + z * 0.0415,
+                   x * 0.0557 + y * -0.2040 + z * 1.0570};
+    for (int i = 0; i < 3; i++) c[i] = c[i] > 0.0031308 ? 1.055 * pow(c[i], 1.0 / 2.4) - 0.055 : 12.92 * c[i];
+    /* vtkMath::XYZToRGB: scaled down by the largest channel when over 1, negatives to 0 */
+    double m = c[0] > c[1] ? c[0] : c[1];
+    if (c[2] > m) m = c[2];
+    if (m > 1.0)
+        for (int i = 0; i < 3; i++) c[i] /= m;
+    for (int i = 0; i < 3; i++) rgb[i] = c[i] < 0.0 ? 0.0 : (c[i] > 1.0 ? 1.0 : c[i]);
+}
+
+static void lab_to_msh(const double lab[3], double msh[3])
+{
+    msh[0] = sqrt(lab[0] * lab[0] + lab[1] * lab[1] + lab[2] * lab[2]);
+    msh[1] = msh[0] > 0.001 ? acos(lab[0] / msh[0]) : 0.0;
+    msh[2] = msh[1] > 0.001 ? atan2(lab[2], lab[1]) : 0.0;
+}
+
+static void msh_to_lab(const double msh[3], double lab[3])
+{
+    lab[0] = msh[0] * cos(msh[1]);
+    lab[1] = msh[0] * sin(msh[1]) * cos(msh[2]);
+    lab[2] = msh[0] * sin(msh[1]) * sin(msh[2]);
+}
+
+static const double PV_PI = 3.14159265358979323846;
+
+static double angle_diff(double a1, double a2)
+{
+    double d = fabs(a1 - a2);
+    while (d >= 2.0 * PV_PI) d -= 2.0 * PV_PI;
+    if (d > PV_PI) d = 2.0 * PV_PI - d;
+    return d;
+}
+
+static double adjust_hue(const double msh[3], double unsat_m)
+{
+    if (msh[0] >= unsat_m - 0.1) return msh[2];
+    double spin = msh[1] * sqrt(unsat_m * unsat_m - msh[0] * msh[0]) / (msh[0] * sin(msh[1]));
+    return msh[2] > -0.3 * PV_PI ? msh[2] + spin : msh[2] - spin;
+}
+
+enum { CS_RGB, CS_LAB, CS_DIVERGING };
+
+/* ParaView's colour at fraction s of the segment from c1 to c2. */
+static void pv_colour(int space, double s, const double c1[3], const double c2[3], double out[3])
+{
+    if (space == CS_RGB) {
+        for (int i = 0; i < 3; i++) out[i] = (1.0 - s) * c1[i] + s * c2[i];
+        return;
+    }
+    double l1[3], l2[3], l[3];
+    rgb_to_lab(c1, l1);
+    rgb_to_lab(c2, l2);
+    if (space == CS_LAB) {
+        for (int i = 0; i < 3; i++) l[i] = (1.0 - s) * l1[i] + s * l2[i];
+        lab_to_rgb(l, out);
+        return;
+    }
+    double m1[3], m2[3], m[3];
+    lab_to_msh(l1, m1);
+    lab_to_msh(l2, m2);
+    if (m1[1] > 0.05 && m2[1] > 0.05 && angle_diff(m1[2], m2[2]) > 0.33 * PV_PI) {
+        double mid = m1[0] > m2[0] ? m1[0] : m2[0];
+        if (mid < 88.0) mid = 88.0;
+        if (s < 0.5) {
+            m2[0] = mid, m2[1] = 0.0, m2[2] = 0.0;
+            s = 2.0 * s;
+        } else {
+            m1[0] = mid, m1[1] = 0.0, m1[2] = 0.0;
+            s = 2.0 * s - 1.0;
+        }
+    }
+    if (m1[1] < 0.05 && m2[1] > 0.05) m1[2] = adjust_hue(m2, m1[0]);
+    else if (m2[1] < 0.05 && m1[1] > 0.05) m2[2] = adjust_hue(m1, m2[0]);
+    for (int i = 0; i < 3; i++) m[i] = (1.0 - s) * m1[i] + s * m2[i];
+    msh_to_lab(m, l);
+    lab_to_rgb(l, out);
+}
+
+/* ---- opacity (PV5) ---- */
+
+#define PV_OPACITY_MAX (1.0 - 1.0 / 1048576.0)
+
+double cvr__pv_tau_of_opacity(double o)
+{
+    if (!(o > 0.0)) return 0.0;
+    if (o > PV_OPACITY_MAX) o = PV_OPACITY_MAX;
+    return -log1p(-o);
+}
+
+double cvr__pv_opacity_of_tau(double tau)
+{
+    if (!(tau > 0.0)) return 0.0;
+    double o = -expm1(-tau);
+    return o > PV_OPACITY_MAX ? PV_OPACITY_MAX : o;
+}
+
+/* vtkPiecewiseFunction between (y1, midpoint, sharpness of the left node) and y2 at fraction x. */
+static double pv_opacity(double x, double y1, double y2, double mid, double sharp)
+{
+    x = x < mid ? 0.5 * x / mid : 0.5 + 0.5 * (x - mid) / (1.0 - mid);
+    if (sharp > 0.99) return x < 0.5 ? y1 : y2;
+    if (sharp < 0.01) return (1.0 - x) * y1 + x * y2;
+    if (x < 0.5) x = 0.5 * pow(x * 2.0, 1.0 + 10.0 * sharp);
+    else if (x > 0.5) x = 1.0 - 0.5 * pow((1.0 - x) * 2.0, 1.0 + 10.0 * sharp);
+    double ss = x * x, sss = ss * x;
+    double h1 = 2.0 * sss - 3.0 * ss + 1.0, h2 = -2.0 * sss + 3.0 * ss, h3 = sss - 2.0 * ss + x, h4 = sss - ss;
+    double t = (1.0 - sharp) * (y2 - y1);
+    double v = h1 * y1 + h2 * y2 + h3 * t + h4 * t;
+    double lo = y1 < y2 ? y1 : y2, hi = y1 < y2 ? y2 : y1;
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+
+/* ---- node lists: x and 3 values (rgb) or 1 value (tau) ---- */
+
+typedef struct node {
+    double x, v[3];
+} node;
+
+typedef struct nodes {
+    node *p;
+    size_t n, cap;
+} nodes;
+
+static int push(nodes *l, double x, const double *v, int nv)
+{
+    if (l->n == l->cap) {
+        size_t cap = l->cap ? 2 * l->cap : 64;
+        if (cap > PV_MAX_POINTS) return -1;
+        node *q = realloc(l->p, cap * sizeof *q);
+        if (!q) return -2;
+        l->p = q;
+        l->cap = cap;
+    }
+    node *d = &l->p[l->n++];
+    d->x = x;
+    d->v[0] = d->v[1] = d->v[2] = 0.0;
+    for (int i = 0; i < nv; i++) d->v[i] = v[i];
+    return 0;
+}
+
+/* The value just below x (left = 1) or at and above x (left = 0), clamped outside (PV6). */
+static void eval_nodes(const nodes *l, double x, int left, double *v, int nv)
+{
+    const node *p = l->p;
+    size_t n = l->n, k;
+    const node *q = NULL;
+    if (left) {
+        for (k = 0; k < n && p[k].x < x; k++) {}
+        if (k == n) q = &p[n - 1];
+        else if (k == 0 || p[k].x == x) q = &p[k]; /* a node at x: its own value, not a rounded lerp */
+        else {
+            double t = (x - p[k - 1].x) / (p[k].x - p[k - 1].x);
+            for (int i = 0; i < nv; i++) v[i] = p[k - 1].v[i] + t * (p[k].v[i] - p[k - 1].v[i]);
+            return;
+        }
+    } else {
+        if (x < p[0].x) q = &p[0];
+        else {
+            for (k = 0; k + 1 < n && p[k + 1].x <= x; k++) {}
+            if (k + 1 == n) q = &p[n - 1];
+            else {
+                double t = (x - p[k].x) / (p[k + 1].x - p[k].x);
+                for (int i = 0; i < nv; i++) v[i] = p[k].v[i] + t * (p[k + 1].v[i] - p[k].v[i]);
+                return;
+            }
+        }
+    }
+    for (int i = 0; i < nv; i++) v[i] = q->v[i];
+}
+
+/* ---- JSON helpers ---- */
+
+typedef struct pv_src {
+    cvr_ctx *ctx;
+    const char *file, *preset;
+} pv_src;
+
+/* An array of finite numbers: its values (malloc'd) and count, or an error. */
+static cvr_status get_numbers(const pv_src *s, const cJSON *arr, const char *key, double **out, size_t *n)
+{
+    *out = NULL;
+    *n = 0;
+    if (!cJSON_IsArray(arr))
+        return cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': %s is not a list of numbers", s->file, s->preset, key);
+    size_t cnt = (size_t)cJSON_GetArraySize(arr);
+    if (cnt > PV_MAX_POINTS * 4)
+        return cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': %s has %zu numbers, too many", s->file, s->preset, key, cnt);
+    double *v = malloc((cnt ? cnt : 1) * sizeof *v);
+    if (!v) return cvr__error(s->ctx, CVR_ERR_NOMEM, "%s: out of memory", s->file);
+    size_t i = 0;
+    const cJSON *e;
+    cJSON_ArrayForEach(e, arr)
+    {
+        if (!cJSON_IsNumber(e) || !isfinite(e->valuedouble)) {
+            free(v);
+            return cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': %s[%zu] is not a finite number", s->file, s->preset,
+                              key, i);
+        }
+        v[i++] = e->valuedouble;
+    }
+    *out = v;
+    *n = i;
+    return CVR_OK;
+}
+
+/* PV2: stable sort of quadruples by x (insertion into a copy: lists are short, and a merge sort
+ * of the index keeps it O(n log n) for long ones). */
+static void sort_quads(double *v, size_t nq, double *tmp)
+{
+    for (size_t w = 1; w < nq; w *= 2) {
+        for (size_t lo = 0; lo < nq; lo += 2 * w) {
+            size_t mid = lo + w < nq ? lo + w : nq, hi = lo + 2 * w < nq ? lo + 2 * w : nq;
+            size_t a = lo, b = mid, o = lo;
+            while (a < mid && b < hi) {
+                size_t src = (v[4 * b] < v[4 * a]) ? b++ : a++;
+                memcpy(&tmp[4 * o++], &v[4 * src], 4 * sizeof *v);
+            }
+            while (a < mid) memcpy(&tmp[4 * o++], &v[4 * a++], 4 * sizeof *v);
+            while (b < hi) memcpy(&tmp[4 * o++], &v[4 * b++], 4 * sizeof *v);
+        }
+        memcpy(v, tmp, 4 * nq * sizeof *v);
+    }
+}
+
+static cvr_status nomem_or_many(const pv_src *s, int r)
+{
+    if (r == -2) return cvr__error(s->ctx, CVR_ERR_NOMEM, "%s: out of memory", s->file);
+    return cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': more than %zu points after conversion", s->file, s->preset,
+                      PV_MAX_POINTS);
+}
+
+/* PV4: the colour nodes of sorted quadruples q (x r g b), positions mapped by (x - x0) * scale. */
+static cvr_status colour_nodes(const pv_src *s, int space, const double *q, size_t nq, double x0, double scale,
+                               nodes *out)
+{
+    for (size_t k = 0; k < nq; k++) {
+        const double *a = &q[4 * k];
+        double xa = (a[0] - x0) * scale;
+        int r = push(out, xa, a + 1, 3);
+        if (r) return nomem_or_many(s, r);
+        if (k + 1 == nq || space == CS_RGB) continue;
+        const double *b = &q[4 * (k + 1)];
+        double xb = (b[0] - x0) * scale;
+        if (!(xb > xa)) continue; /* a step */
+        size_t n = space == CS_DIVERGING ? 2 : 1;
+        for (; n < PV_MAX_PIECES; n *= 2) {
+            double worst = 0.0;
+            for (size_t j = 0; j < n && worst <= PV_TOL; j++) {
+                double ca[3], cb[3];
+                pv_colour(space, (double)j / (double)n, a + 1, b + 1, ca);
+                pv_colour(space, (double)(j + 1) / (double)n, a + 1, b + 1, cb);
+                for (int c = 1; c <= PV_CHECKS; c++) {
+                    double u = (double)c / (PV_CHECKS + 1), exact[3];
+                    pv_colour(space, ((double)j + u) / (double)n, a + 1, b + 1, exact);
+                    for (int i = 0; i < 3; i++) {
+                        double e = fabs(ca[i] + u * (cb[i] - ca[i]) - exact[i]);
+                        if (e > worst) worst = e;
+                    }
+                }
+            }
+            if (worst <= PV_TOL) break;
+        }
+        for (size_t j = 1; j < n; j++) {
+            double t = (double)j / (double)n, c[3];
+            pv_colour(space, t, a + 1, b + 1, c);
+            r = push(out, xa + t * (xb - xa), c, 3);
+            if (r) return nomem_or_many(s, r);
+        }
+        /* the segment's end is pushed as the next node; ParaView's colour there is b's own */
+    }
+    return CVR_OK;
+}
+
+/* The largest gap, at the check points, between 1 - exp(-tau) with tau linear from ta to tb and
+ * ParaView's opacity linear from 1 - exp(-ta) to 1 - exp(-tb) (PV5; tf_paraview_write.c cuts
+ * exported segments until it is within half the reader's tolerance, so a preset cvr wrote reads
+ * back without new points). */
+double cvr__pv_opacity_gap(double ta, double tb)
+{
+    double oa = cvr__pv_opacity_of_tau(ta), ob = cvr__pv_opacity_of_tau(tb), worst = 0.0;
+    for (int c = 1; c <= PV_CHECKS; c++) {
+        double u = (double)c / (PV_CHECKS + 1);
+        double e = fabs(cvr__pv_opacity_of_tau(ta + u * (tb - ta)) - ((1.0 - u) * oa + u * ob));
+        if (e > worst) worst = e;
+    }
+    return worst;
+}
+
+/* PV5 for one smooth part of a Points segment: fractions [f0, f1] of the segment from node a to
+ * b (the whole segment when it is linear, else one side of its midpoint). */
+static cvr_status opacity_part(const pv_src *s, const double *a, const double *b, double xa, double xb, double f0,
+                               double f1, nodes *out)
+{
+    size_t n = 1;
+    for (; n < PV_MAX_PIECES; n *= 2) {
+        double worst = 0.0;
+        for (size_t j = 0; j < n && worst <= PV_TOL; j++) {
+            double g0 = f0 + (f1 - f0) * (double)j / (double)n, g1 = f0 + (f1 - f0) * (double)(j + 1) / (double)n;
+            double ta = cvr__pv_tau_of_opacity(pv_opacity(g0, a[1], b[1], a[2], a[3]));
+            double tb = cvr__pv_tau_of_opacity(pv_opacity(g1, a[1], b[1], a[2], a[3]));
+            for (int c = 1; c <= PV_CHECKS; c++) {
+                double u = (double)c / (PV_CHECKS + 1);
+                double exact = pv_opacity(g0 + u * (g1 - g0), a[1], b[1], a[2], a[3]);
+                double e = fabs(cvr__pv_opacity_of_tau(ta + u * (tb - ta)) - exact);
+                if (e > worst) worst = e;
+            }
+        }
+        if (worst <= PV_TOL) break;
+    }
+    for (size_t j = 1; j < n; j++) {
+        double g = f0 + (f1 - f0) * (double)j / (double)n;
+        double tau = cvr__pv_tau_of_opacity(pv_opacity(g, a[1], b[1], a[2], a[3]));
+        int r = push(out, xa + g * (xb - xa), &tau, 1);
+        if (r) return nomem_or_many(s, r);
+    }
+    return CVR_OK;
+}
+
+static cvr_status opacity_nodes(const pv_src *s, const double *q, size_t nq, double x0, double scale, nodes *out)
+{
+    for (size_t k = 0; k < nq; k++) {
+        const double *a = &q[4 * k];
+        double xa = (a[0] - x0) * scale;
+        double tau = cvr__pv_tau_of_opacity(a[1]);
+        int r = push(out, xa, &tau, 1);
+        if (r) return nomem_or_many(s, r);
+        if (k + 1 == nq) continue;
+        const double *b = &q[4 * (k + 1)];
+        double xb = (b[0] - x0) * scale;
+        if (!(xb > xa)) continue; /* a step */
+        double mid = a[2], sharp = a[3];
+        cvr_status st;
+        if (sharp < 0.01 && mid == 0.5) { /* linear: the usual case */
+            st = opacity_part(s, a, b, xa, xb, 0.0, 1.0, out);
+            if (st) return st;
+            continue;
+        }
+        double xm = xa + mid * (xb - xa);
+        if (sharp > 0.99) { /* ParaView's step at the midpoint: constant on both sides */
+            double lo = cvr__pv_tau_of_opacity(a[1]), hi = cvr__pv_tau_of_opacity(b[1]);
+            r = push(out, xm, &lo, 1);
+            if (!r) r = push(out, xm, &hi, 1);
+            if (r) return nomem_or_many(s, r);
+            continue;
+        }
+        st = opacity_part(s, a, b, xa, xb, 0.0, mid, out);
+        if (st) return st;
+        double tm = cvr__pv_tau_of_opacity(pv_opacity(mid, a[1], b[1], mid, sharp));
+        r = push(out, xm, &tm, 1);
+        if (r) return nomem_or_many(s, r);
+        st = opacity_part(s, a, b, xa, xb, mid, 1.0, out);
+        if (st) return st;
+    }
+    return CVR_OK;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static cvr_status colour_space_of(const pv_src *s, const cJSON *obj, int *space)
+{
+    const cJSON *cs = cJSON_GetObjectItemCaseSensitive(obj, "ColorSpace");
+    *space = CS_RGB;
+    if (!cs) return CVR_OK;
+    if (!cJSON_IsString(cs))
+        return cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': ColorSpace is not a string", s->file, s->preset);
+    const char *v = cs->valuestring;
+    if (!strcmp(v, "RGB")) *space = CS_RGB;
+    else if (!strcmp(v, "Lab")) *space = CS_LAB;
+    else if (!strcmp(v, "Diverging")) *space = CS_DIVERGING;
+    else
+        return cvr__error(s->ctx, CVR_ERR_UNSUPPORTED,
+                          "%s: preset '%s': ColorSpace '%.40s' is not supported (RGB, Lab and Diverging are; "
+                          "re-export it from ParaView in one of those)",
+                          s->file, s->preset, v);
+    return CVR_OK;
+}
+
+/* One preset object to points. */
+static cvr_status read_preset(const pv_src *s, const cJSON *obj, cvr__tf_preset *out)
+{
+    int space;
+    cvr_status st = colour_space_of(s, obj, &space);
+    if (st) return st;
+    const cJSON *rgbp = cJSON_GetObjectItemCaseSensitive(obj, "RGBPoints");
+    if (!rgbp) {
+        if (cJSON_GetObjectItemCaseSensitive(obj, "IndexedColors"))
+            return cvr__error(s->ctx, CVR_ERR_UNSUPPORTED,
+                              "%s: preset '%s': a categorical colour map (IndexedColors) is not supported; cvr needs "
+                              "RGBPoints",
+                              s->file, s->preset);
+        return cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': no RGBPoints", s->file, s->preset);
+    }
+    const cJSON *sp = cJSON_GetObjectItemCaseSensitive(obj, "cvrSpace");
+    int absolute = 0;
+    if (sp) {
+        if (cJSON_IsString(sp) && !strcmp(sp->valuestring, "absolute")) absolute = 1;
+        else if (!(cJSON_IsString(sp) && !strcmp(sp->valuestring, "normalized")))
+            return cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': cvrSpace must be \"normalized\" or \"absolute\"",
+                              s->file, s->preset);
+    }
+    /* NanColor (PV2) */
+    const cJSON *nan = cJSON_GetObjectItemCaseSensitive(obj, "NanColor");
+    out->has_nan = 0;
+    if (nan) {
+        double *v;
+        size_t n;
+        st = get_numbers(s, nan, "NanColor", &v, &n);
+        if (st) return st;
+        int ok = n == 3 || n == 4;
+        for (size_t i = 0; ok && i < 3; i++) ok = v[i] >= 0.0 && v[i] <= 1.0;
+        if (ok) {
+            out->has_nan = 1;
+            memcpy(out->nan_rgb, v, sizeof out->nan_rgb);
+        }
+        free(v);
+        if (!ok)
+            return cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': NanColor must be 3 numbers in [0, 1] (r, g, b)",
+                              s->file, s->preset);
+    }
+    double *c = NULL, *o = NULL, *tmp = NULL;
+    size_t nc = 0, no = 0;
+    nodes cn = {NULL, 0, 0}, on = {NULL, 0, 0};
+    double *xs = NULL;
+    cvr_tf_point *pts = NULL;
+    st = get_numbers(s, rgbp, "RGBPoints", &c, &nc);
+    if (!st && (nc == 0 || nc % 4))
+        st = cvr__error(s->ctx, CVR_ERR_PARSE,
+                        "%s: preset '%s': RGBPoints has %zu numbers, not a positive multiple of 4 (x, r, g, b per point)",
+                        s->file, s->preset, nc);
+    for (size_t k = 0; !st && k < nc / 4; k++)
+        for (int i = 1; i < 4 && !st; i++)
+            if (!(c[4 * k + i] >= 0.0 && c[4 * k + i] <= 1.0))
+                st = cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': RGBPoints point %zu: colour %.17g not in [0, 1]",
+                                s->file, s->preset, k, c[4 * k + i]);
+    const cJSON *op = cJSON_GetObjectItemCaseSensitive(obj, "Points");
+    if (!st && op) {
+        st = get_numbers(s, op, "Points", &o, &no);
+        if (!st && (no == 0 || no % 4))
+            st = cvr__error(s->ctx, CVR_ERR_PARSE,
+                            "%s: preset '%s': Points has %zu numbers, not a positive multiple of 4 (x, opacity, midpoint, "
+                            "sharpness per point)",
+                            s->file, s->preset, no);
+        for (size_t k = 0; !st && k < no / 4; k++) {
+            const double *p = &o[4 * k];
+            if (!(p[1] >= 0.0 && p[1] <= 1.0))
+                st = cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': Points point %zu: opacity %.17g not in [0, 1]",
+                                s->file, s->preset, k, p[1]);
+            else if (!(p[2] > 0.0 && p[2] < 1.0) || !(p[3] >= 0.0 && p[3] <= 1.0))
+                st = cvr__error(s->ctx, CVR_ERR_PARSE,
+                                "%s: preset '%s': Points point %zu: midpoint %.17g must be in (0, 1) and sharpness %.17g "
+                                "in [0, 1]",
+                                s->file, s->preset, k, p[2], p[3]);
+        }
+    }
+    size_t most = nc > no ? nc : no;
+    if (!st && !(tmp = malloc((most ? most : 1) * sizeof *tmp))) st = cvr__error(s->ctx, CVR_ERR_NOMEM, "%s: out of memory", s->file);
+    if (!st) {
+        sort_quads(c, nc / 4, tmp);
+        if (o) sort_quads(o, no / 4, tmp);
+    }
+    /* PV3: each list from its own range onto [0, 1], or as given */
+    if (!st) {
+        double x0 = 0.0, scale = 1.0;
+        if (!absolute) {
+            x0 = c[0];
+            double w = c[nc - 4] - c[0];
+            scale = w > 0.0 && isfinite(w) ? 1.0 / w : 0.0;
+            if (!isfinite(w)) st = cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': RGBPoints range too wide", s->file, s->preset);
+        }
+        if (!st) st = colour_nodes(s, space, c, nc / 4, x0, scale, &cn);
+        if (!st && o) {
+            if (!absolute) {
+                x0 = o[0];
+                double w = o[no - 4] - o[0];
+                scale = w > 0.0 && isfinite(w) ? 1.0 / w : 0.0;
+                if (!isfinite(w)) st = cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': Points range too wide", s->file, s->preset);
+            }
+            if (!st) st = opacity_nodes(s, o, no / 4, x0, scale, &on);
+        } else if (!st) {
+            /* PV5: cvr's default ramp over the colour range */
+            double z = 0.0, one = 1.0;
+            int r = push(&on, cn.p[0].x, &z, 1);
+            if (!r) r = push(&on, cn.p[cn.n - 1].x, &one, 1);
+            if (r) st = nomem_or_many(s, r);
+        }
+    }
+    /* PV6: merge at the union of positions */
+    size_t nx = 0, np = 0;
+    if (!st) {
+        xs = malloc((cn.n + on.n) * sizeof *xs);
+        pts = xs ? malloc(2 * (cn.n + on.n) * sizeof *pts) : NULL;
+        if (!pts) st = cvr__error(s->ctx, CVR_ERR_NOMEM, "%s: out of memory", s->file);
+    }
+    if (!st) {
+        for (size_t i = 0; i < cn.n; i++) xs[nx++] = cn.p[i].x;
+        for (size_t i = 0; i < on.n; i++) xs[nx++] = on.p[i].x;
+        qsort(xs, nx, sizeof *xs, cmp_double);
+        size_t u = 0;
+        for (size_t i = 0; i < nx; i++)
+            if (u == 0 || xs[i] != xs[u - 1]) xs[u++] = xs[i];
+        nx = u;
+        for (size_t i = 0; i < nx; i++) {
+            double cl[3], cr[3], tl, tr;
+            eval_nodes(&cn, xs[i], 1, cl, 3);
+            eval_nodes(&cn, xs[i], 0, cr, 3);
+            eval_nodes(&on, xs[i], 1, &tl, 1);
+            eval_nodes(&on, xs[i], 0, &tr, 1);
+            int step = memcmp(cl, cr, sizeof cl) != 0 || tl != tr;
+            if (step) {
+                cvr_tf_point p = {xs[i], cl[0], cl[1], cl[2], tl};
+                pts[np++] = p;
+            }
+            cvr_tf_point p = {xs[i], cr[0], cr[1], cr[2], tr};
+            pts[np++] = p;
+        }
+    }
+    free(c);
+    free(o);
+    free(tmp);
+    free(cn.p);
+    free(on.p);
+    free(xs);
+    if (st) {
+        free(pts);
+        return st;
+    }
+    out->pts = pts;
+    out->n = np;
+    out->normalized = !absolute;
+    return CVR_OK;
+}
+
+int cvr__tf_is_preset(const char *path, const char *text, size_t len)
+{
+    if (path) {
+        size_t n = strlen(path);
+        if (n >= 5 && !strcmp(path + n - 5, ".json")) return 1;
+    }
+    for (size_t i = 0; i < len; i++) {
+        char ch = text[i];
+        if (ch == ' ' || ch == '\t' || ch == '\r' || ch == '\n') continue;
+        return ch == '[' || ch == '{';
+    }
+    return 0;
+}
+
+cvr_status cvr__tf_paraview_parse(cvr_ctx *ctx, const char *text, size_t len, const char *file, const char *preset,
+                                  cvr__tf_preset *out)
+{
+    memset(out, 0, sizeof *out);
+    if (!file) file = "preset";
+    cvr_status st = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)len, file);
+    if (st) return st;
+    if (memchr(text, '\0', len)) return cvr__error(ctx, CVR_ERR_PARSE, "%s: contains a NUL byte, not JSON", file);
+    const char *end = NULL;
+    cJSON *root = cJSON_ParseWithLengthOpts(text, len, &end, 0);
+    if (!root) {
+        size_t off = end && end >= text && end <= text + len ? (size_t)(end - text) : 0, line = 1;
+        for (size_t i = 0; i < off; i++) line += text[i] == '\n';
+        return cvr__error(ctx, CVR_ERR_PARSE, "%s: byte %zu (line %zu): not valid JSON", file, off, line);
+    }
+    /* trailing non-blank bytes after the value are an error too */
+    for (const char *p = end; p && p < text + len && !st; p++)
+        if (*p != ' ' && *p != '\t' && *p != '\r' && *p != '\n') {
+            size_t off = (size_t)(p - text), line = 1;
+            for (size_t i = 0; i < off; i++) line += text[i] == '\n';
+            st = cvr__error(ctx, CVR_ERR_PARSE, "%s: byte %zu (line %zu): text after the JSON value", file, off, line);
+        }
+    const cJSON *list = root, *one = NULL;
+    int count = 0;
+    if (!st && cJSON_IsObject(root)) {
+        one = root;
+        count = 1;
+    } else if (!st && !cJSON_IsArray(root)) {
+        st = cvr__error(ctx, CVR_ERR_PARSE, "%s: not a ParaView colour-map preset (a list of objects with Name, RGBPoints)",
+                        file);
+    }
+    if (!st && !one) {
+        const cJSON *e;
+        int idx = 0;
+        cJSON_ArrayForEach(e, list)
+        {
+            if (!cJSON_IsObject(e)) {
+                st = cvr__error(ctx, CVR_ERR_PARSE, "%s: entry %d of the list is not a preset object", file, idx);
+                break;
+            }
+            idx++;
+            const cJSON *nm = cJSON_GetObjectItemCaseSensitive(e, "Name");
+            if (preset) {
+                if (cJSON_IsString(nm) && !strcmp(nm->valuestring, preset) && !one) one = e;
+            } else if (!one) {
+                one = e;
+            }
+        }
+        count = idx;
+        if (!st && count == 0) st = cvr__error(ctx, CVR_ERR_PARSE, "%s: an empty list, no preset", file);
+    }
+    if (!st && preset && !one) {
+        char names[256];
+        size_t w = 0;
+        const cJSON *e;
+        names[0] = '\0';
+        cJSON_ArrayForEach(e, list)
+        {
+            const cJSON *nm = cJSON_GetObjectItemCaseSensitive(e, "Name");
+            if (!cJSON_IsString(nm) || w >= sizeof names - 8) continue;
+            int k = snprintf(names + w, sizeof names - w, "%s'%.60s'", w ? ", " : "", nm->valuestring);
+            w = k < 0 ? w : (w + (size_t)k < sizeof names ? w + (size_t)k : sizeof names - 1);
+        }
+        st = cvr__error(ctx, CVR_ERR_ARG, "%s: no preset named '%.100s' (%d in the file: %s)", file, preset, count, names);
+    }
+    if (!st && !preset && count > 1) {
+        st = cvr__error(ctx, CVR_ERR_ARG, "%s: %d presets in the file; pick one by name (--preset NAME, cvr_tf_load_preset)",
+                        file, count);
+    }
+    if (!st) {
+        const cJSON *nm = cJSON_GetObjectItemCaseSensitive(one, "Name");
+        char pname[128];
+        snprintf(pname, sizeof pname, "%.100s", cJSON_IsString(nm) ? nm->valuestring : "(no Name)");
+        pv_src s = {ctx, file, pname};
+        if (nm && !cJSON_IsString(nm)) st = cvr__error(ctx, CVR_ERR_PARSE, "%s: a preset's Name is not a string", file);
+        else st = read_preset(&s, one, out);
+    }
+    cJSON_Delete(root);
+    return st;
+}
