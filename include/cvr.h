@@ -7,6 +7,7 @@
 #include "cvr/grid.h"
 #include "cvr/plot3d.h"
 #include "cvr/synthetic.h"
+#include "cvr/vtk.h"
 #include "cvr/image.h"
 #include "cvr/metrics.h"
 #include "cvr/raster.h"

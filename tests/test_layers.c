@@ -28,7 +28,7 @@ static const stage stages[] = {
 static const char *const public_home[][2] = {
     {"status.h", "core"},     {"version.h", "core"},      {"limits.h", "core"},      {"image.h", "image"},         {"metrics.h", "image"},
     {"raster.h", "raster"},   {"raster_script.h", "raster"}, {"grid.h", "grid"},        {"plot3d.h", "grid"},
-    {"synthetic.h", "grid"},  {"view.h", "view"},         {"transfer.h", "view"},       {"order.h", "order"},
+    {"synthetic.h", "grid"},  {"vtk.h", "grid"},          {"view.h", "view"},         {"transfer.h", "view"},       {"order.h", "order"},
     {"method.h", "methods"},  {"multipass.h", "methods"}, {"arrangement.h", "methods"}, {"tet_projection.h", "methods"},
     {"raycast.h", "oracle"},  {"band.h", "explore"},      {"restrict.h", "explore"},
     {"study.h", "study"},

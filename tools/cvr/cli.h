@@ -60,6 +60,8 @@ int cli_write_lost_map(const char *sub, cvr_ctx *ctx, const cvr_trace *t, const 
                        uint32_t *max);
 int cmd_study(int argc, char **argv);
 void help_study(FILE *out);
+int cmd_convert(int argc, char **argv);
+void help_convert(FILE *out);
 
 /* The metrics table of `cvr diff` (also printed by `cvr render --compare`); channels (3 or 4)
  * is what m's overall row covers (rule M4) and is named on it; within < 0 prints no PASS/FAIL

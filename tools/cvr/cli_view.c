@@ -58,6 +58,8 @@ int cli_grid_option(const char *sub, int opt_code, const char *arg, cli_grid_arg
     case CLI_OPT_XYZ: ga->xyz = arg; return 1;
     case CLI_OPT_Q: ga->q = arg; return 1;
     case CLI_OPT_GRID: ga->grid = arg; return 1;
+    case CLI_OPT_GRID_FILE: ga->grid_file = arg; return 1;
+    case CLI_OPT_ARRAY: ga->array = arg; return 1;
     case CLI_OPT_FUNCTION: return cli_parse_int(sub, "--function", arg, 0, 100000, &ga->function) ? -1 : 1;
     default: return 0;
     }
@@ -92,6 +94,54 @@ int cli_load_grid(const char *sub, const char *xyz, const char *q, int function,
         if (function >= 0) o.function = function;
         st = cvr_plot3d_load(ctx, xyz, q, &o, out);
     }
+    if (st) cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+    cvr_ctx_destroy(ctx);
+    return st ? -1 : 0;
+}
+
+int cli_is_vtk_file(const char *path)
+{
+    unsigned char head[64];
+    FILE *f = fopen(path, "rb");
+    if (!f) return 0;
+    size_t n = fread(head, 1, sizeof head, f);
+    fclose(f);
+    return cvr_vtk_detect(head, n) != CVR_VTK_NONE;
+}
+
+int cli_load_grid_args(const char *sub, const cli_grid_args *ga, cvr_grid **out)
+{
+    *out = NULL;
+    if (!ga->grid_file) {
+        if (ga->array) {
+            cli_error(sub, "--array applies to --grid-file VTK files only");
+            return -1;
+        }
+        return cli_load_grid(sub, ga->xyz, ga->q, ga->function, ga->grid, out);
+    }
+    if (ga->xyz || ga->grid) {
+        cli_error(sub, "give exactly one of --xyz FILE, --grid NAME[:NIxNJxNK] or --grid-file FILE");
+        return -1;
+    }
+    if (!cli_is_vtk_file(ga->grid_file)) {
+        if (ga->array) {
+            cli_error(sub, "--array: %s is not a VTK file (read as PLOT3D XYZ: use --q FILE and --function N)",
+                      ga->grid_file);
+            return -1;
+        }
+        return cli_load_grid(sub, ga->grid_file, ga->q, ga->function, NULL, out);
+    }
+    if (ga->q || ga->function >= 0) {
+        cli_error(sub, "--q and --function apply to PLOT3D files; %s is a VTK file: pick its array with --array NAME",
+                  ga->grid_file);
+        return -1;
+    }
+    cvr_ctx *ctx = NULL;
+    if (cli_ctx_create(&ctx)) {
+        cli_error(sub, "out of memory");
+        return -1;
+    }
+    cvr_status st = cvr_vtk_load(ctx, ga->grid_file, ga->array, out);
     if (st) cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
     cvr_ctx_destroy(ctx);
     return st ? -1 : 0;

@@ -16,7 +16,7 @@
  * Option codes are CLI_OPT_* (>= 0x1000, so they never clash with a command's letters).
  * View options: --azimuth DEG --elevation DEG --roll DEG --zoom F --perspective FOVDEG
  * (0 = orthographic) --size WxH. Grid options: --xyz FILE [--q FILE] [--function N] or
- * --grid NAME[:NIxNJxNK]. Errors are printed as "cvr SUB: message". */
+ * --grid NAME[:NIxNJxNK] or --grid-file FILE [--array NAME]. Errors are printed as "cvr SUB: message". */
 #ifndef CVR_CLI_VIEW_H
 #define CVR_CLI_VIEW_H
 #include "cli.h"
@@ -31,7 +31,9 @@ enum {
     CLI_OPT_XYZ,
     CLI_OPT_Q,
     CLI_OPT_FUNCTION,
-    CLI_OPT_GRID
+    CLI_OPT_GRID,
+    CLI_OPT_GRID_FILE,
+    CLI_OPT_ARRAY
 };
 
 /* struct option entries (needs <getopt.h> and _GNU_SOURCE before it in the including file). */
@@ -41,7 +43,8 @@ enum {
         {"perspective", required_argument, 0, CLI_OPT_PERSPECTIVE}, {"size", required_argument, 0, CLI_OPT_SIZE}
 #define CLI_GRID_LONGOPTS                                                                                    \
     {"xyz", required_argument, 0, CLI_OPT_XYZ}, {"q", required_argument, 0, CLI_OPT_Q},                      \
-        {"function", required_argument, 0, CLI_OPT_FUNCTION}, {"grid", required_argument, 0, CLI_OPT_GRID}
+        {"function", required_argument, 0, CLI_OPT_FUNCTION}, {"grid", required_argument, 0, CLI_OPT_GRID},   \
+        {"grid-file", required_argument, 0, CLI_OPT_GRID_FILE}, {"array", required_argument, 0, CLI_OPT_ARRAY}
 
 /* Usage text for the options above, for help_X(). */
 #define CLI_VIEW_HELP                                                                                  \
@@ -56,13 +59,18 @@ enum {
     "grid (one of):\n"                                                                      \
     "  --xyz FILE [--q FILE] [--function N]   a PLOT3D grid; scalar function N of the Q file\n" \
     "                                         (default 100 density)\n"                       \
-    "  --grid NAME[:NIxNJxNK]                 a synthetic grid (box warped ogrid graded ...)\n"
+    "  --grid NAME[:NIxNJxNK]                 a synthetic grid (box warped ogrid graded ...)\n" \
+    "  --grid-file FILE [--array NAME]        a grid file, format told by its content: VTK\n"  \
+    "                                         .vtk or .vts (point array NAME, NAME:magnitude,\n" \
+    "                                         NAME:0..2; default the first scalar), else\n"     \
+    "                                         PLOT3D XYZ (with --q FILE, --function N)\n"
 
 typedef struct cli_grid_args {
     const char *xyz, *q, *grid;
     int function; /* -1 = not given */
+    const char *grid_file, *array; /* --grid-file FILE (VTK or PLOT3D, by content), --array NAME */
 } cli_grid_args;
-#define CLI_GRID_ARGS_INIT {NULL, NULL, NULL, -1}
+#define CLI_GRID_ARGS_INIT {NULL, NULL, NULL, -1, NULL, NULL}
 
 /* Handle a view option: 1 handled, 0 not a view option, -1 bad value (printed). */
 int cli_view_option(const char *sub, int opt_code, const char *arg, cvr_view_params *vp);
@@ -72,6 +80,12 @@ int cli_grid_option(const char *sub, int opt_code, const char *arg, cli_grid_arg
  * Returns 0, or prints the ctx's message and returns -1. */
 int cli_load_grid(const char *sub, const char *xyz, const char *q, int function, const char *gridspec,
                   cvr_grid **out);
+/* The same from the parsed options, --grid-file and --array included: exactly one of --xyz,
+ * --grid, --grid-file; a --grid-file whose content starts like VTK (cvr_vtk_detect) is read as
+ * VTK with --array (no --q / --function), any other as a PLOT3D XYZ file (no --array). */
+int cli_load_grid_args(const char *sub, const cli_grid_args *ga, cvr_grid **out);
+/* Is FILE a VTK file (legacy or XML)? 1 yes, 0 no (also when unreadable: the loader says why). */
+int cli_is_vtk_file(const char *path);
 /* Fit a camera to the grid's bounding box. Returns 0, or prints and returns -1. */
 int cli_fit_camera(const char *sub, const cvr_grid *g, const cvr_view_params *vp, cvr_camera *cam);
 /* SC3: before rendering with tf (bound to g's scalar range): exit-2 message naming what to give

@@ -3,6 +3,7 @@
  * (paper §2.4), and the detected file layout. Text (one "key: value" line each) or --json. */
 #define _GNU_SOURCE
 #include "cli.h"
+#include "cli_view.h"
 #include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
@@ -14,12 +15,18 @@ void help_info(FILE *out)
             "usage: cvr info --xyz FILE [--q FILE] [--function N] [--gamma G] [--gas-constant R]\n"
             "                [--block B] [--byte-order big|little] [--real-size 4|8]\n"
             "                [--record-markers yes|no] [--iblank yes|no] [--multi-grid yes|no] [--json]\n"
-            "       cvr info --grid NAME[:NIxNJxNK] [--json]\n\n"
+            "       cvr info --grid NAME[:NIxNJxNK] [--json]\n"
+            "       cvr info --grid-file FILE [--array NAME] [--json]\n\n"
+            "  --grid-file FILE  a grid file, format told by its content: VTK .vtk or .vts\n"
+            "                    (every point array is listed), else PLOT3D XYZ (--q, ...)\n"
+            "  --array NAME      the VTK point array to describe: NAME, NAME:magnitude or\n"
+            "                    NAME:0..2 (default the first scalar array)\n\n"
             "Describe a grid. PLOT3D layout is detected unless overridden. Synthetic names:\n"
             "  %s\n"
             "Scalar functions (with --q; default 100): %s\n\n"
             "Text output, one line each (ranges with 5 significant digits, --json gives full precision):\n"
-            "  source, layout (files only), dimensions: NI x NJ x NK, points, cells,\n"
+            "  source, layout (files only), VTK files: format, extent, arrays (name, type,\n"
+            "  components), dimensions: NI x NJ x NK, points, cells,\n"
             "  bounds: x LO .. HI, y LO .. HI, z LO .. HI, iblank: none | VALUE: COUNT, ...,\n"
             "  blanked cells, scalar: NAME MIN .. MAX, cell volume: min V max V ratio R,\n"
             "  nonpositive-volume cells, degenerate cells: zero-edge N, zero-face N, violating N\n"
@@ -82,10 +89,11 @@ int cmd_info(int argc, char **argv)
         {"byte-order", required_argument, 0, 'E'},   {"real-size", required_argument, 0, 'S'},
         {"record-markers", required_argument, 0, 'M'}, {"iblank", required_argument, 0, 'I'},
         {"multi-grid", required_argument, 0, 'G'},   {"grid", required_argument, 0, 'n'},
+        {"grid-file", required_argument, 0, 'F'},    {"array", required_argument, 0, 'A'},
         {"json", no_argument, 0, 'j'},               {"help", no_argument, 0, 'h'},
         CLI_LIMITS_LONGOPTS,                         {0, 0, 0, 0},
     };
-    const char *xyz = NULL, *qf = NULL, *spec = NULL;
+    const char *xyz = NULL, *qf = NULL, *spec = NULL, *gfile = NULL, *array = NULL;
     int json = 0, function_set = 0;
     cvr_plot3d_opts o = CVR_PLOT3D_OPTS_INIT;
     optind = 1;
@@ -99,6 +107,8 @@ int cmd_info(int argc, char **argv)
         case 'x': xyz = optarg; break;
         case 'q': qf = optarg; break;
         case 'n': spec = optarg; break;
+        case 'F': gfile = optarg; break;
+        case 'A': array = optarg; break;
         case 'j': json = 1; break;
         case 'f':
             if (cli_parse_int("info", "--function", optarg, 0, 100000, &o.function)) return 2;
@@ -147,8 +157,18 @@ int cmd_info(int argc, char **argv)
         cli_error("info", "unexpected argument '%s'", argv[optind]);
         return 2;
     }
-    if ((xyz != NULL) == (spec != NULL)) {
-        cli_error("info", "give exactly one of --xyz FILE or --grid NAME (see cvr help info)");
+    if ((xyz != NULL) + (spec != NULL) + (gfile != NULL) != 1) {
+        cli_error("info", "give exactly one of --xyz FILE, --grid NAME or --grid-file FILE (see cvr help info)");
+        return 2;
+    }
+    int is_vtk = gfile && cli_is_vtk_file(gfile);
+    if (gfile && !is_vtk) xyz = gfile; /* no VTK header: a PLOT3D XYZ file */
+    if (array && !is_vtk) {
+        cli_error("info", "--array applies to VTK files (--grid-file) only");
+        return 2;
+    }
+    if (is_vtk && (qf || function_set)) {
+        cli_error("info", "--q and --function apply to PLOT3D files; %s is a VTK file: use --array NAME", gfile);
         return 2;
     }
     if (spec && (qf || function_set)) {
@@ -169,9 +189,14 @@ int cmd_info(int argc, char **argv)
     cvr_plot3d_layout xl, ql;
     memset(&xl, 0, sizeof xl);
     memset(&ql, 0, sizeof ql);
-    cvr_status st = spec ? cvr_grid_synthetic(ctx, spec, &g) : cvr_plot3d_load_ex(ctx, xyz, qf, &o, &g, &xl, &ql);
+    cvr_vtk *vtk = NULL;
+    cvr_status st = spec     ? cvr_grid_synthetic(ctx, spec, &g)
+                    : is_vtk ? cvr_vtk_read(ctx, gfile, &vtk)
+                             : cvr_plot3d_load_ex(ctx, xyz, qf, &o, &g, &xl, &ql);
+    if (st == CVR_OK && is_vtk) st = cvr_vtk_to_grid(ctx, vtk, array, &g);
     if (st != CVR_OK) {
         cli_error("info", "%s (%s)", cvr_ctx_errmsg(ctx), cvr_status_str(st));
+        cvr_vtk_destroy(vtk);
         cvr_ctx_destroy(ctx);
         return 2;
     }
@@ -212,6 +237,7 @@ int cmd_info(int argc, char **argv)
             free(vals);
             free(counts);
             cvr_grid_destroy(g);
+            cvr_vtk_destroy(vtk);
             cvr_ctx_destroy(ctx);
             cli_error("info", "out of memory");
             return 2;
@@ -224,13 +250,31 @@ int cmd_info(int argc, char **argv)
         }
         free(sorted);
     }
-    const char *src = spec ? spec : xyz;
+    const char *src = spec ? spec : is_vtk ? gfile : xyz;
+    int ext[6] = {0, 0, 0, 0, 0, 0}, narr = vtk ? cvr_vtk_num_arrays(vtk) : 0;
+    if (vtk) cvr_vtk_extent(vtk, ext);
+    const char *vfmt = vtk && cvr_vtk_file_format(vtk) == CVR_VTK_XML ? "VTK XML StructuredGrid (.vts)"
+                                                                         : "VTK legacy STRUCTURED_GRID (.vtk)";
 
     if (json) {
         printf("{\n  \"source\": ");
         json_string(src);
         printf(",\n");
-        if (!spec) {
+        if (vtk) {
+            printf("  \"format\": ");
+            json_string(vfmt);
+            printf(",\n  \"extent\": [%d, %d, %d, %d, %d, %d],\n  \"points_type\": \"%s\",\n  \"arrays\": [", ext[0],
+                   ext[1], ext[2], ext[3], ext[4], ext[5], cvr_vtk_type_name(cvr_vtk_points_type(vtk)));
+            for (int a = 0; a < narr; a++) {
+                cvr_vtk_array_info ai;
+                cvr_vtk_array(vtk, a, &ai);
+                printf("%s{\"name\": ", a ? ", " : "");
+                json_string(ai.name);
+                printf(", \"type\": \"%s\", \"components\": %d, \"blanking\": %s}", cvr_vtk_type_name(ai.type),
+                       ai.components, ai.blanking ? "true" : "false");
+            }
+            printf("],\n");
+        } else if (!spec) {
             printf("  \"layout\": {\"xyz\": ");
             json_layout(&xl, 0);
             if (qf) {
@@ -261,7 +305,18 @@ int cmd_info(int argc, char **argv)
     } else {
         char lay[200];
         printf("source: %s\n", src);
-        if (!spec) {
+        if (vtk) {
+            printf("format: %s, points %s\nextent: %d %d %d %d %d %d\narrays: %s", vfmt,
+                   cvr_vtk_type_name(cvr_vtk_points_type(vtk)), ext[0], ext[1], ext[2], ext[3], ext[4], ext[5],
+                   narr ? "" : "none");
+            for (int a = 0; a < narr; a++) {
+                cvr_vtk_array_info ai;
+                cvr_vtk_array(vtk, a, &ai);
+                printf("%s%s (%s, %d component%s%s)", a ? ", " : "", ai.name, cvr_vtk_type_name(ai.type),
+                       ai.components, ai.components == 1 ? "" : "s", ai.blanking ? ", blanking" : "");
+            }
+            printf("\n");
+        } else if (!spec) {
             layout_text(lay, sizeof lay, &xl, 0);
             printf("layout: %s; %d grid(s), block %d\n", lay, xl.ngrids, o.block);
             if (qf) {
@@ -284,6 +339,7 @@ int cmd_info(int argc, char **argv)
     }
     free(vals);
     free(counts);
+    cvr_vtk_destroy(vtk);
     cvr_grid_destroy(g);
     cvr_ctx_destroy(ctx);
     return 0;

@@ -78,7 +78,7 @@ int cmd_order(int argc, char **argv)
         return 2;
     }
     cvr_grid *g = NULL;
-    if (cli_load_grid("order", ga.xyz, ga.q, ga.function, ga.grid, &g)) return 2;
+    if (cli_load_grid_args("order", &ga, &g)) return 2;
     cvr_camera cam;
     if (cli_fit_camera("order", g, &vp, &cam)) {
         cvr_grid_destroy(g);

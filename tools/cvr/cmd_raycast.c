@@ -172,7 +172,7 @@ int cmd_raycast(int argc, char **argv)
     cvr_tf *tf = NULL;
     cvr_image img = {0, 0, CVR_PIXEL_F32, NULL, NULL};
     cvr_camera cam;
-    if (cli_load_grid("raycast", ga.xyz, ga.q, ga.function, ga.grid, &g)) goto done;
+    if (cli_load_grid_args("raycast", &ga, &g)) goto done;
     if (cli_fit_camera("raycast", g, &vp, &cam)) goto done;
     if (tfpath ? cvr_tf_load(ctx, tfpath, &tf) : cvr_tf_create_default(ctx, &tf)) {
         cli_error("raycast", "%s", cvr_ctx_errmsg(ctx));

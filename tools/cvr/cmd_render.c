@@ -489,7 +489,7 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
         cli_error(sub, "--method: %s", cvr_ctx_errmsg(ctx));
         goto done;
     }
-    if (cli_load_grid(sub, ga.xyz, ga.q, ga.function, ga.grid, &g)) goto done;
+    if (cli_load_grid_args(sub, &ga, &g)) goto done;
     if (cli_fit_camera(sub, g, &vp, &cam)) goto done;
     if (tfpath ? cvr_tf_load(ctx, tfpath, &tf) : cvr_tf_create_default(ctx, &tf)) {
         cli_error(sub, "%s", cvr_ctx_errmsg(ctx));

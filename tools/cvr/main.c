@@ -14,6 +14,7 @@ static const cli_command commands[] = {
     {"order", "visibility order of a grid's cells for a view; --verify counts violations", cmd_order, help_order},
     {"diff", "compare two images (PNG or EXR): RMSE, PSNR, SSIM, heatmap", cmd_diff, help_diff},
     {"pick", "why one pixel looks like that: every fragment drawn there, its cell, the 8-bit loss", cmd_pick, help_pick},
+    {"convert", "write a grid as VTK .vts (for ParaView) or as PLOT3D", cmd_convert, help_convert},
     {"study", "the paper's trade-offs measured: methods, precision, blend -> CSV and SVG plots", cmd_study, help_study},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])

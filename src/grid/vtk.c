@@ -1,0 +1,262 @@
+/* vtk.c — VTK structured grids (cvr/vtk.h): format detection by content, the cvr_vtk handle,
+ * array selection and the grid made of it. The formats themselves: vtk_legacy.c, vtk_xml.c;
+ * the writer: vtk_write.c. */
+#include "vtk_internal.h"
+#include "core/ctx_internal.h"
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+cvr_vtk_format cvr_vtk_detect(const void *head, size_t len)
+{
+    const unsigned char *p = head;
+    size_t i = 0;
+    if (!p) return CVR_VTK_NONE;
+    if (len >= 3 && p[0] == 0xEF && p[1] == 0xBB && p[2] == 0xBF) i = 3; /* UTF-8 BOM */
+    while (i < len && (p[i] == ' ' || p[i] == '\t' || p[i] == '\r' || p[i] == '\n')) i++;
+    static const char legacy[] = "# vtk DataFile", xml[] = "<?xml", vtkfile[] = "<VTKFile";
+    if (len - i >= sizeof legacy - 1 && !memcmp(p + i, legacy, sizeof legacy - 1)) return CVR_VTK_LEGACY;
+    if (len - i >= sizeof xml - 1 && !memcmp(p + i, xml, sizeof xml - 1)) return CVR_VTK_XML;
+    if (len - i >= sizeof vtkfile - 1 && !memcmp(p + i, vtkfile, sizeof vtkfile - 1)) return CVR_VTK_XML;
+    return CVR_VTK_NONE;
+}
+
+static void copy_name(char *dst, size_t cap, const char *s)
+{
+    size_t n = strlen(s);
+    if (n >= cap) n = cap - 1;
+    memcpy(dst, s, n);
+    dst[n] = '\0';
+}
+
+cvr_status cvr_vtk_read_mem(cvr_ctx *ctx, const char *name, const void *data, size_t len, cvr_vtk **out)
+{
+    if (!out) return cvr__error(ctx, CVR_ERR_ARG, "cvr_vtk_read_mem: out is NULL");
+    *out = NULL;
+    if (!data && len) return cvr__error(ctx, CVR_ERR_ARG, "cvr_vtk_read_mem: data is NULL");
+    if (!name) name = "vtk";
+    cvr_status s = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)len, name);
+    if (s != CVR_OK) return s;
+    cvr_vtk *v = calloc(1, sizeof *v);
+    if (!v) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", name);
+    copy_name(v->source, sizeof v->source, name);
+    v->format = cvr_vtk_detect(data, len);
+    if (v->format == CVR_VTK_LEGACY) s = cvr__vtk_legacy_parse(ctx, v, data, len);
+    else if (v->format == CVR_VTK_XML) s = cvr__vtk_xml_parse(ctx, v, data, len);
+    else
+        s = cvr__error(ctx, CVR_ERR_FORMAT,
+                       "%s: byte 0: not a VTK file (neither '# vtk DataFile' nor '<?xml' / '<VTKFile')", name);
+    if (s == CVR_OK && !v->points.v) s = cvr__error(ctx, CVR_ERR_FORMAT, "%s: no points in the file", name);
+    /* every coordinate finite, named by point and by where the points start */
+    for (size_t p = 0; s == CVR_OK && p < v->npts; p++) {
+        for (int c = 0; c < 3; c++) {
+            if (!isfinite(v->points.v[3 * p + c])) {
+                size_t ni = (size_t)v->dims[0], nj = (size_t)v->dims[1];
+                s = cvr__error(ctx, CVR_ERR_NONFINITE,
+                               "%s: %s: point %zu (i,j,k = %zu,%zu,%zu) has a non-finite %c coordinate", name,
+                               v->points.where, p, p % ni, p / ni % nj, p / (ni * nj), "xyz"[c]);
+                break;
+            }
+        }
+    }
+    if (s != CVR_OK) {
+        cvr_vtk_destroy(v);
+        return s;
+    }
+    *out = v;
+    return CVR_OK;
+}
+
+cvr_status cvr_vtk_read(cvr_ctx *ctx, const char *path, cvr_vtk **out)
+{
+    if (!out) return cvr__error(ctx, CVR_ERR_ARG, "cvr_vtk_read: out is NULL");
+    *out = NULL;
+    if (!path) return cvr__error(ctx, CVR_ERR_ARG, "cvr_vtk_read: path is NULL");
+    unsigned char *data = NULL;
+    size_t len = 0;
+    cvr_status s = cvr__read_file(ctx, path, 0, NULL, &data, &len);
+    if (s != CVR_OK) return s;
+    s = cvr_vtk_read_mem(ctx, path, data, len, out);
+    free(data);
+    return s;
+}
+
+void cvr_vtk_destroy(cvr_vtk *v)
+{
+    if (!v) return;
+    cvr__vtk_clear(v);
+    free(v);
+}
+
+cvr_vtk_format cvr_vtk_file_format(const cvr_vtk *v) { return v->format; }
+void cvr_vtk_extent(const cvr_vtk *v, int extent[6]) { memcpy(extent, v->ext, sizeof v->ext); }
+void cvr_vtk_dims(const cvr_vtk *v, int *ni, int *nj, int *nk)
+{
+    if (ni) *ni = v->dims[0];
+    if (nj) *nj = v->dims[1];
+    if (nk) *nk = v->dims[2];
+}
+const double *cvr_vtk_points(const cvr_vtk *v) { return v->points.v; }
+cvr_vtk_type cvr_vtk_points_type(const cvr_vtk *v) { return v->points.type; }
+int cvr_vtk_num_arrays(const cvr_vtk *v) { return v->narrays; }
+
+/* K1: the blanking arrays, in order of precedence. */
+static const char *const blank_names[3] = {"IBLANK", "vtkGhostType", "vtkValidPointMask"};
+
+static int blank_rank(const char *name)
+{
+    for (int r = 0; r < 3; r++)
+        if (!strcmp(name, blank_names[r])) return r;
+    return -1;
+}
+
+cvr_status cvr_vtk_array(const cvr_vtk *v, int index, cvr_vtk_array_info *out)
+{
+    if (!v || !out || index < 0 || index >= v->narrays)
+        return cvr__error(NULL, CVR_ERR_ARG, "cvr_vtk_array: index %d out of range", index);
+    const cvr__vtk_array *a = &v->arrays[index];
+    out->name = a->name;
+    out->components = a->ncomp;
+    out->type = a->type;
+    out->blanking = a->ncomp == 1 && blank_rank(a->name) >= 0;
+    out->values = a->v;
+    return CVR_OK;
+}
+
+/* The list of selectable names for a message: "density, Momentum:magnitude|0|1|2, ..." */
+static void list_arrays(const cvr_vtk *v, char *buf, size_t cap)
+{
+    size_t n = 0;
+    buf[0] = '\0';
+    for (int a = 0; a < v->narrays && n + 1 < cap; a++) {
+        const cvr__vtk_array *x = &v->arrays[a];
+        int w = x->ncomp == 1 ? snprintf(buf + n, cap - n, "%s%s", a ? ", " : "", x->name)
+                              : snprintf(buf + n, cap - n, "%s%s:magnitude|0..%d", a ? ", " : "", x->name, x->ncomp - 1);
+        if (w < 0 || (size_t)w >= cap - n) {
+            n = cap - 1;
+            break;
+        }
+        n += (size_t)w;
+    }
+    if (v->narrays == 0) snprintf(buf, cap, "none");
+}
+
+cvr_status cvr_vtk_to_grid(cvr_ctx *ctx, const cvr_vtk *v, const char *array, cvr_grid **out)
+{
+    if (!out) return cvr__error(ctx, CVR_ERR_ARG, "cvr_vtk_to_grid: out is NULL");
+    *out = NULL;
+    if (!v) return cvr__error(ctx, CVR_ERR_ARG, "cvr_vtk_to_grid: v is NULL");
+    const cvr__vtk_array *sel = NULL;
+    int comp = 0; /* -1 magnitude */
+    char scalar_name[CVR__VTK_NAME_MAX + 16];
+    if (array && *array) {
+        char name[CVR__VTK_NAME_MAX];
+        copy_name(name, sizeof name, array);
+        const char *suffix = NULL;
+        /* an exact name first (a name may hold ':'), then NAME:SUFFIX */
+        for (int a = 0; a < v->narrays && !sel; a++)
+            if (!strcmp(v->arrays[a].name, name)) sel = &v->arrays[a];
+        if (!sel) {
+            char *colon = strrchr(name, ':');
+            if (colon) {
+                *colon = '\0';
+                suffix = colon + 1;
+                for (int a = 0; a < v->narrays && !sel; a++)
+                    if (!strcmp(v->arrays[a].name, name)) sel = &v->arrays[a];
+            }
+        }
+        char list[768];
+        if (!sel) {
+            list_arrays(v, list, sizeof list);
+            return cvr__error(ctx, CVR_ERR_ARG, "%s: no point array '%s' (the file has: %s)", v->source, array, list);
+        }
+        if (suffix) {
+            char *end = NULL;
+            long c = -2;
+            if (!strcmp(suffix, "magnitude")) c = -1;
+            else if (*suffix) {
+                errno = 0;
+                c = strtol(suffix, &end, 10);
+                if (*end || errno || c < 0) c = -2;
+            }
+            if (c < -1 || c >= sel->ncomp)
+                return cvr__error(ctx, CVR_ERR_ARG, "%s: array '%s' has %d component(s): '%s' is not :magnitude or :0..%d",
+                                  v->source, sel->name, sel->ncomp, array, sel->ncomp - 1);
+            comp = (int)c;
+        } else if (sel->ncomp != 1) {
+            return cvr__error(ctx, CVR_ERR_ARG, "%s: array '%s' has %d components: give '%s:magnitude' or '%s:0'..'%s:%d'",
+                              v->source, sel->name, sel->ncomp, sel->name, sel->name, sel->name, sel->ncomp - 1);
+        }
+    } else {
+        for (int a = 0; a < v->narrays && !sel; a++)
+            if (v->arrays[a].ncomp == 1 && blank_rank(v->arrays[a].name) < 0) sel = &v->arrays[a];
+    }
+    if (sel && comp == -1) snprintf(scalar_name, sizeof scalar_name, "%s:magnitude", sel->name);
+    else if (sel && sel->ncomp > 1) snprintf(scalar_name, sizeof scalar_name, "%s:%d", sel->name, comp);
+    else snprintf(scalar_name, sizeof scalar_name, "%s", sel ? sel->name : "none");
+
+    cvr_grid *g = NULL;
+    cvr_status s = cvr_grid_create(ctx, v->dims[0], v->dims[1], v->dims[2], &g);
+    if (s != CVR_OK) return s;
+    cvr_grid_set_source(g, v->source);
+    memcpy(cvr_grid_xyz(g), v->points.v, 3 * v->npts * sizeof(double));
+    double *scalar = cvr_grid_scalar(g);
+    if (sel) {
+        const int nc = sel->ncomp;
+        for (size_t p = 0; p < v->npts; p++) {
+            const double *t = sel->v + (size_t)nc * p;
+            if (comp >= 0) scalar[p] = t[comp];
+            else {
+                double sum = 0.0;
+                for (int c = 0; c < nc; c++) sum += t[c] * t[c];
+                scalar[p] = sqrt(sum);
+            }
+        }
+    }
+    cvr_grid_set_scalar_name(g, scalar_name);
+    /* K1: IBLANK from the blanking array of highest precedence */
+    const cvr__vtk_array *blank = NULL;
+    int rank = 3;
+    for (int a = 0; a < v->narrays; a++) {
+        int r = v->arrays[a].ncomp == 1 ? blank_rank(v->arrays[a].name) : -1;
+        if (r >= 0 && r < rank) blank = &v->arrays[a], rank = r;
+    }
+    if (blank) {
+        int32_t *ib = NULL;
+        s = cvr_grid_enable_iblank(ctx, g, &ib);
+        for (size_t p = 0; s == CVR_OK && p < v->npts; p++) {
+            double x = blank->v[p];
+            if (rank == 0) {
+                if (!(x >= -2147483648.0 && x <= 2147483647.0) || x != floor(x)) {
+                    s = cvr__error(ctx, CVR_ERR_FORMAT, "%s: %s: IBLANK of point %zu is %.17g, not an int32", v->source,
+                                   blank->where, p, x);
+                    break;
+                }
+                ib[p] = (int32_t)x;
+            } else if (rank == 1) {
+                ib[p] = (x >= 0.0 && x < 256.0 && ((unsigned)x & 2u)) ? 0 : 1; /* HIDDENPOINT */
+            } else {
+                ib[p] = x == 0.0 ? 0 : 1;
+            }
+        }
+    }
+    if (s == CVR_OK) s = cvr_grid_finalize(ctx, g);
+    if (s != CVR_OK) {
+        cvr_grid_destroy(g);
+        return s;
+    }
+    *out = g;
+    return CVR_OK;
+}
+
+cvr_status cvr_vtk_load(cvr_ctx *ctx, const char *path, const char *array, cvr_grid **out)
+{
+    if (out) *out = NULL;
+    cvr_vtk *v = NULL;
+    cvr_status s = cvr_vtk_read(ctx, path, &v);
+    if (s == CVR_OK) s = cvr_vtk_to_grid(ctx, v, array, out);
+    cvr_vtk_destroy(v);
+    return s;
+}

@@ -1,0 +1,289 @@
+/* vtk_write.c — the .vts writer (cvr_vts_write, cvr/vtk.h).
+ *
+ * W1: one piece, version 1.0, byte_order LittleEndian, header_type UInt64, every DataArray
+ *     appended raw (<AppendedData encoding="raw">, then '_' and the blocks in the order the arrays
+ *     are listed: point arrays, then Points); each block is [UInt64 bytes][data], or with
+ *     compress vtkZLibDataCompressor's [nblocks][32768][last block size, 0 when full][compressed
+ *     sizes][zlib streams] (compress2, level 6: the same bytes for the same input and zlib).
+ * W2: CVR_VTK_AUTO is Float32 when every value converts to float32 and back unchanged, else
+ *     Float64 — so a file read from Float32 data is written as Float32 again and a round trip
+ *     keeps every bit; integer types must hold every value exactly.
+ * W3: names are XML-escaped (& < > " '), so any name read back is the name written. */
+#include "vtk_internal.h"
+#include "core/ctx_internal.h"
+#include <zlib.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct wbuf {
+    unsigned char *p;
+    size_t n, cap;
+    int oom;
+} wbuf;
+
+static void put(wbuf *b, const void *s, size_t n)
+{
+    if (b->oom) return;
+    if (b->n + n > b->cap) {
+        size_t nc = b->cap ? b->cap : 4096;
+        while (nc < b->n + n) {
+            if (nc > SIZE_MAX / 2) {
+                b->oom = 1;
+                return;
+            }
+            nc *= 2;
+        }
+        unsigned char *np = realloc(b->p, nc);
+        if (!np) {
+            b->oom = 1;
+            return;
+        }
+        b->p = np;
+        b->cap = nc;
+    }
+    memcpy(b->p + b->n, s, n);
+    b->n += n;
+}
+
+static void puts_(wbuf *b, const char *s) { put(b, s, strlen(s)); }
+
+static void put_u64(wbuf *b, uint64_t v)
+{
+    unsigned char c[8];
+    for (int k = 0; k < 8; k++) c[k] = (unsigned char)(v >> (8 * k));
+    put(b, c, 8);
+}
+
+static void put_escaped(wbuf *b, const char *s)
+{
+    for (; *s; s++) {
+        switch (*s) {
+        case '&': puts_(b, "&amp;"); break;
+        case '<': puts_(b, "&lt;"); break;
+        case '>': puts_(b, "&gt;"); break;
+        case '"': puts_(b, "&quot;"); break;
+        case '\'': puts_(b, "&apos;"); break;
+        default: put(b, s, 1);
+        }
+    }
+}
+
+/* W2 */
+static cvr_vtk_type pick_type(cvr_vtk_type t, const double *v, size_t n)
+{
+    if (t != CVR_VTK_AUTO) return t;
+    for (size_t k = 0; k < n; k++)
+        if ((double)(float)v[k] != v[k]) return CVR_VTK_FLOAT64;
+    return CVR_VTK_FLOAT32;
+}
+
+static const double type_lo[] = {0, -128.0, 0, -32768.0, 0, -2147483648.0, 0, -9223372036854775808.0, 0};
+static const double type_hi[] = {0, 127.0, 255.0, 32767.0, 65535.0, 2147483647.0, 4294967295.0,
+                                 9223372036854775807.0, 18446744073709551615.0};
+
+/* Encode n values little-endian as type t into out (n * size bytes). -1 (with *bad) when a
+ * value does not fit. */
+static int encode(const double *v, size_t n, cvr_vtk_type t, unsigned char *out, size_t *bad)
+{
+    size_t ts = cvr__vtk_type_size(t);
+    for (size_t k = 0; k < n; k++) {
+        uint64_t u;
+        double x = v[k];
+        if (!isfinite(x)) {
+            *bad = k;
+            return -1;
+        }
+        if (t == CVR_VTK_FLOAT64) memcpy(&u, &x, 8);
+        else if (t == CVR_VTK_FLOAT32) {
+            float f = (float)x;
+            uint32_t w;
+            if (!isfinite(f)) {
+                *bad = k;
+                return -1;
+            }
+            memcpy(&w, &f, 4);
+            u = w;
+        } else {
+            /* the upper bounds of 64-bit types are 2^63 and 2^64 as doubles: excluded */
+            int t64 = t == CVR_VTK_INT64 || t == CVR_VTK_UINT64;
+            if (x != floor(x) || x < type_lo[t] || (t64 ? x >= type_hi[t] : x > type_hi[t])) {
+                *bad = k;
+                return -1;
+            }
+            u = x < 0 ? (uint64_t)(int64_t)x : (uint64_t)x;
+        }
+        for (size_t b = 0; b < ts; b++) out[k * ts + b] = (unsigned char)(u >> (8 * b));
+    }
+    return 0;
+}
+
+/* One appended block (W1) of raw bytes. */
+static cvr_status put_block(cvr_ctx *ctx, wbuf *app, const unsigned char *raw, size_t n, int compress, const char *path)
+{
+    if (!compress) {
+        put_u64(app, (uint64_t)n);
+        put(app, raw, n);
+        return CVR_OK;
+    }
+    const size_t bs = 32768;
+    size_t nb = n ? (n + bs - 1) / bs : 0;
+    put_u64(app, (uint64_t)nb);
+    put_u64(app, (uint64_t)bs);
+    put_u64(app, (uint64_t)(n % bs));
+    size_t sizes_at = app->n;
+    for (size_t b = 0; b < nb; b++) put_u64(app, 0);
+    uLong cap = compressBound((uLong)bs);
+    unsigned char *z = malloc(cap);
+    if (!z) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", path);
+    for (size_t b = 0; b < nb; b++) {
+        size_t len = b + 1 == nb ? n - b * bs : bs;
+        uLongf zl = cap;
+        if (compress2(z, &zl, raw + b * bs, (uLong)len, 6) != Z_OK) {
+            free(z);
+            return cvr__error(ctx, CVR_ERR_NOMEM, "%s: zlib could not compress block %zu", path, b);
+        }
+        if (!app->oom)
+            for (int k = 0; k < 8; k++) app->p[sizes_at + 8 * b + (size_t)k] = (unsigned char)((uint64_t)zl >> (8 * k));
+        put(app, z, (size_t)zl);
+    }
+    free(z);
+    return CVR_OK;
+}
+
+static cvr_status add_array(cvr_ctx *ctx, wbuf *xml, wbuf *app, const char *name, int ncomp, cvr_vtk_type type,
+                            const double *v, size_t npts, int compress, const char *path, const char *indent)
+{
+    size_t n = (size_t)ncomp * npts, ts = cvr__vtk_type_size(type), bad = 0;
+    size_t nbytes = n * ts; /* n <= 9 * 2^28, ts <= 8 */
+    unsigned char *raw = malloc(nbytes > 0 ? nbytes : 1);
+    if (!raw) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", path);
+    if (encode(v, n, type, raw, &bad)) {
+        free(raw);
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: array '%s': value %zu (%.17g) cannot be written as %s", path, name, bad,
+                          v[bad], cvr_vtk_type_name(type));
+    }
+    char head[160];
+    size_t off = app->n;
+    puts_(xml, indent);
+    snprintf(head, sizeof head, "<DataArray type=\"%s\" Name=\"", cvr_vtk_type_name(type));
+    puts_(xml, head);
+    put_escaped(xml, name);
+    snprintf(head, sizeof head, "\" NumberOfComponents=\"%d\" format=\"appended\" offset=\"%zu\"/>\n", ncomp, off);
+    puts_(xml, head);
+    cvr_status s = put_block(ctx, app, raw, n * ts, compress, path);
+    free(raw);
+    return s;
+}
+
+cvr_status cvr_vts_write(cvr_ctx *ctx, const char *path, const cvr_grid *g, const cvr_vts_write_opts *opts)
+{
+    cvr_vts_write_opts o = CVR_VTS_WRITE_OPTS_INIT;
+    if (opts) o = *opts;
+    if (!path || !g) return cvr__error(ctx, CVR_ERR_ARG, "cvr_vts_write: NULL path or grid");
+    if (o.points_type != CVR_VTK_AUTO && o.points_type != CVR_VTK_FLOAT32 && o.points_type != CVR_VTK_FLOAT64)
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: points must be Float32 or Float64", path);
+    if (o.narrays < 0 || (o.narrays > 0 && !o.arrays)) return cvr__error(ctx, CVR_ERR_ARG, "%s: bad array list", path);
+    for (int k = 0; k < o.narrays; k++)
+        if (!o.arrays[k].name || !o.arrays[k].values || o.arrays[k].components < 1 || o.arrays[k].components > 9 ||
+            (int)o.arrays[k].type < 0 || o.arrays[k].type > CVR_VTK_FLOAT64)
+            return cvr__error(ctx, CVR_ERR_ARG, "%s: array %d: bad name, values, components or type", path, k);
+    int ni, nj, nk;
+    cvr_grid_dims(g, &ni, &nj, &nk);
+    size_t npts = cvr_grid_num_points(g);
+    int ext[6];
+    for (int a = 0; a < 3; a++) {
+        int d = a == 0 ? ni : a == 1 ? nj : nk;
+        if (o.extent_origin[a] < -1000000000 || o.extent_origin[a] > 1000000000)
+            return cvr__error(ctx, CVR_ERR_ARG, "%s: extent origin %d out of range", path, o.extent_origin[a]);
+        ext[2 * a] = o.extent_origin[a];
+        ext[2 * a + 1] = o.extent_origin[a] + d - 1;
+    }
+    /* the default arrays: the scalar, IBLANK and vtkGhostType */
+    cvr_vts_array def[3];
+    int ndef = 0;
+    double *iblank_d = NULL, *ghost = NULL;
+    const cvr_vts_array *arrays = o.arrays;
+    int narrays = o.narrays;
+    if (!o.arrays) {
+        const char *sn = cvr_grid_scalar_name(g);
+        if (strcmp(sn, "none")) {
+            def[ndef].name = sn[0] ? sn : "scalar";
+            def[ndef].components = 1;
+            def[ndef].type = CVR_VTK_AUTO;
+            def[ndef].values = cvr_grid_scalar_const(g);
+            ndef++;
+        }
+        const int32_t *ib = cvr_grid_iblank(g);
+        if (ib) {
+            iblank_d = malloc(npts * sizeof *iblank_d);
+            ghost = malloc(npts * sizeof *ghost);
+            if (!iblank_d || !ghost) {
+                free(iblank_d);
+                free(ghost);
+                return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", path);
+            }
+            for (size_t p = 0; p < npts; p++) {
+                iblank_d[p] = ib[p];
+                ghost[p] = ib[p] == 0 ? 2.0 : 0.0; /* HIDDENPOINT */
+            }
+            def[ndef++] = (cvr_vts_array){"IBLANK", 1, CVR_VTK_INT32, iblank_d};
+            def[ndef++] = (cvr_vts_array){"vtkGhostType", 1, CVR_VTK_UINT8, ghost};
+        }
+        arrays = def;
+        narrays = ndef;
+    }
+    wbuf xml = {0}, app = {0}, body = {0};
+    cvr_status s = CVR_OK;
+    char line[256];
+    puts_(&xml, "      <PointData");
+    if (narrays > 0 && arrays[0].components == 1) {
+        puts_(&xml, " Scalars=\"");
+        put_escaped(&xml, arrays[0].name);
+        puts_(&xml, "\"");
+    }
+    puts_(&xml, ">\n");
+    for (int k = 0; s == CVR_OK && k < narrays; k++) {
+        const cvr_vts_array *a = &arrays[k];
+        cvr_vtk_type t = pick_type(a->type, a->values, (size_t)a->components * npts);
+        s = add_array(ctx, &xml, &app, a->name, a->components, t, a->values, npts, o.compress, path, "        ");
+    }
+    puts_(&xml, "      </PointData>\n      <CellData>\n      </CellData>\n      <Points>\n");
+    if (s == CVR_OK) {
+        const double *xyz = cvr_grid_xyz_const(g);
+        s = add_array(ctx, &xml, &app, "Points", 3, pick_type(o.points_type, xyz, 3 * npts), xyz, npts, o.compress, path,
+                      "        ");
+    }
+    puts_(&xml, "      </Points>\n    </Piece>\n  </StructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _");
+    free(iblank_d);
+    free(ghost);
+    if (s == CVR_OK) {
+        snprintf(line, sizeof line,
+                 "<?xml version=\"1.0\"?>\n<VTKFile type=\"StructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+                 "header_type=\"UInt64\"%s>\n",
+                 o.compress ? " compressor=\"vtkZLibDataCompressor\"" : "");
+        puts_(&body, line);
+        snprintf(line, sizeof line, "  <StructuredGrid WholeExtent=\"%d %d %d %d %d %d\">\n    <Piece Extent=\"%d %d %d %d %d %d\">\n",
+                 ext[0], ext[1], ext[2], ext[3], ext[4], ext[5], ext[0], ext[1], ext[2], ext[3], ext[4], ext[5]);
+        puts_(&body, line);
+        put(&body, xml.p, xml.n);
+        put(&body, app.p, app.n);
+        puts_(&body, "\n  </AppendedData>\n</VTKFile>\n");
+        if (xml.oom || app.oom || body.oom) s = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", path);
+    }
+    if (s == CVR_OK) {
+        FILE *f = fopen(path, "wb");
+        if (!f) s = cvr__error(ctx, CVR_ERR_IO, "%s: cannot create: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
+        else {
+            int bad = fwrite(body.p, 1, body.n, f) != body.n;
+            bad |= fclose(f) != 0;
+            if (bad) s = cvr__error(ctx, CVR_ERR_IO, "%s: write error", path);
+        }
+    }
+    free(xml.p);
+    free(app.p);
+    free(body.p);
+    return s;
+}

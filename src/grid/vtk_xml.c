@@ -1,0 +1,595 @@
+/* vtk_xml.c — the XML VTK StructuredGrid reader (.vts): the XML is parsed by expat, compressed
+ * blocks are inflated by zlib; only base64 is decoded here (rule X4: a dozen lines, and no
+ * small, maintained Debian library offers it).
+ *
+ * X1: the appended data section is not XML (raw bytes may hold anything), so expat sees the file
+ *     up to the end of the <AppendedData ...> start tag, then "</AppendedData></VTKFile>"; the
+ *     data starts after the '_' that follows the tag, and each array's offset counts from there
+ *     (in bytes for raw, in base64 characters for base64 encoding).
+ * X2: a binary payload is a header of UInt32 or UInt64 words (header_type; the file's
+ *     byte_order), then the data. Uncompressed: [bytes]. vtkZLibDataCompressor:
+ *     [nblocks][block size][last block size (0 = a full block)][compressed size]*nblocks, then
+ *     the blocks, each one zlib stream. The sizes are checked against the extent before anything
+ *     is allocated or inflated; a block must inflate to exactly its stated size.
+ * X3: base64 decodes quartet by quartet and '=' padding may end any quartet: VTK encodes the
+ *     header and the data as two separate base64 runs, so decoding the concatenation gives the
+ *     header bytes followed by the data bytes.
+ * X4: base64 (RFC 4648 alphabet), white space skipped; a character outside the alphabet or an
+ *     incomplete last quartet is CVR_ERR_FORMAT ("truncated base64").
+ * X5: ascii data are numbers separated by white space (strtod), exactly components x points.
+ * Omits: several pieces, compressors other than zlib (LZ4, LZMA), the Bit type, cell data
+ * (skipped), field data (skipped). */
+#include "vtk_internal.h"
+#include "core/ctx_internal.h"
+#include <expat.h>
+#include <zlib.h>
+#include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { SEC_NONE, SEC_POINTS, SEC_POINTDATA, SEC_OTHER };
+enum { FMT_ASCII, FMT_BINARY, FMT_APPENDED };
+
+typedef struct xda {
+    int section;
+    char name[CVR__VTK_NAME_MAX];
+    cvr_vtk_type type;
+    int ncomp;
+    int format;
+    uint64_t offset;
+    unsigned long line;
+    int depth;
+    char *text;
+    size_t tlen, tcap;
+} xda;
+
+typedef struct xstate {
+    cvr_ctx *ctx;
+    cvr_vtk *v;
+    XML_Parser parser;
+    cvr_status st;
+    int depth, section, section_depth;
+    int seen_vtkfile, seen_grid, pieces, seen_appended;
+    int big_endian, header_size, compressed, app_base64;
+    int whole[6], has_whole, piece[6];
+    unsigned long piece_line;
+    xda *arrays;
+    int narrays, cap;
+    xda *cur; /* the DataArray whose text is being collected */
+} xstate;
+
+static unsigned long xline(const xstate *x) { return (unsigned long)XML_GetCurrentLineNumber(x->parser); }
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static void fail(xstate *x, cvr_status code, const char *fmt, ...);
+
+static void fail(xstate *x, cvr_status code, const char *fmt, ...)
+{
+    if (x->st != CVR_OK) return;
+    char msg[768];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    x->st = cvr__error(x->ctx, code, "%s: line %lu: %s", x->v->source, xline(x), msg);
+    XML_StopParser(x->parser, XML_FALSE);
+}
+
+static const char *attr(const XML_Char **a, const char *name)
+{
+    for (; a && a[0]; a += 2)
+        if (!strcmp(a[0], name)) return a[1];
+    return NULL;
+}
+
+static int parse_ints(const char *s, int *out, int n)
+{
+    for (int k = 0; k < n; k++) {
+        char *end;
+        errno = 0;
+        long v = strtol(s, &end, 10);
+        if (end == s || errno || v < -1000000000L || v > 1000000000L) return -1;
+        out[k] = (int)v;
+        s = end;
+    }
+    while (*s == ' ' || *s == '\t' || *s == '\n' || *s == '\r') s++;
+    return *s ? -1 : 0;
+}
+
+static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **a)
+{
+    xstate *x = ud;
+    if (x->st != CVR_OK) return;
+    x->depth++;
+    if (!strcmp(el, "VTKFile")) {
+        const char *t = attr(a, "type"), *bo = attr(a, "byte_order"), *ht = attr(a, "header_type"),
+                   *cz = attr(a, "compressor");
+        x->seen_vtkfile = 1;
+        if (!t || strcmp(t, "StructuredGrid")) {
+            fail(x, CVR_ERR_FORMAT, "VTKFile type '%s': only StructuredGrid (.vts) is read", t ? t : "(none)");
+            return;
+        }
+        if (bo && !strcmp(bo, "BigEndian")) x->big_endian = 1;
+        else if (bo && strcmp(bo, "LittleEndian")) {
+            fail(x, CVR_ERR_FORMAT, "byte_order '%s': expected LittleEndian or BigEndian", bo);
+            return;
+        }
+        if (ht && !strcmp(ht, "UInt64")) x->header_size = 8;
+        else if (ht && strcmp(ht, "UInt32")) {
+            fail(x, CVR_ERR_FORMAT, "header_type '%s': expected UInt32 or UInt64", ht);
+            return;
+        }
+        if (cz && !strcmp(cz, "vtkZLibDataCompressor")) x->compressed = 1;
+        else if (cz && *cz) {
+            fail(x, CVR_ERR_FORMAT, "compressor '%s' is not supported (only vtkZLibDataCompressor)", cz);
+            return;
+        }
+        return;
+    }
+    if (!x->seen_vtkfile) {
+        fail(x, CVR_ERR_FORMAT, "element <%s> before <VTKFile>", el);
+        return;
+    }
+    if (!strcmp(el, "StructuredGrid")) {
+        const char *we = attr(a, "WholeExtent");
+        x->seen_grid = 1;
+        if (we) {
+            if (parse_ints(we, x->whole, 6)) {
+                fail(x, CVR_ERR_FORMAT, "WholeExtent '%s': expected 6 integers", we);
+                return;
+            }
+            x->has_whole = 1;
+        }
+    } else if (!strcmp(el, "Piece")) {
+        const char *e = attr(a, "Extent");
+        if (++x->pieces > 1) {
+            fail(x, CVR_ERR_FORMAT, "a second <Piece>: files of several pieces are not read (merge them first)");
+            return;
+        }
+        if (!e || parse_ints(e, x->piece, 6)) {
+            fail(x, CVR_ERR_FORMAT, "Piece Extent '%s': expected 6 integers", e ? e : "(none)");
+            return;
+        }
+        x->piece_line = xline(x);
+    } else if (!strcmp(el, "Points") || !strcmp(el, "PointData") || !strcmp(el, "CellData") ||
+               !strcmp(el, "FieldData")) {
+        if (x->section == SEC_NONE) {
+            x->section = !strcmp(el, "Points") ? SEC_POINTS : !strcmp(el, "PointData") ? SEC_POINTDATA : SEC_OTHER;
+            x->section_depth = x->depth;
+        }
+    } else if (!strcmp(el, "DataArray")) {
+        if (x->section != SEC_POINTS && x->section != SEC_POINTDATA) return; /* cell or field data: skipped */
+        if (x->depth != x->section_depth + 1) return;
+        if (x->narrays == x->cap) {
+            int nc = x->cap ? 2 * x->cap : 8;
+            xda *na = nc < 65536 ? realloc(x->arrays, (size_t)nc * sizeof *na) : NULL;
+            if (!na) {
+                fail(x, CVR_ERR_NOMEM, "out of memory");
+                return;
+            }
+            x->arrays = na;
+            x->cap = nc;
+        }
+        xda *d = &x->arrays[x->narrays++];
+        memset(d, 0, sizeof *d);
+        d->section = x->section;
+        d->line = xline(x);
+        d->depth = x->depth;
+        const char *name = attr(a, "Name"), *type = attr(a, "type"), *nc = attr(a, "NumberOfComponents"),
+                   *fmt = attr(a, "format"), *off = attr(a, "offset");
+        snprintf(d->name, sizeof d->name, "%s", name ? name : (x->section == SEC_POINTS ? "Points" : ""));
+        if (!d->name[0]) {
+            fail(x, CVR_ERR_FORMAT, "a PointData DataArray without a Name");
+            return;
+        }
+        d->type = type ? cvr__vtk_type_from_name(type) : CVR_VTK_AUTO;
+        if (d->type == CVR_VTK_AUTO) {
+            fail(x, CVR_ERR_FORMAT, "DataArray '%s': type '%s' is not one of Int8..UInt64, Float32, Float64", d->name,
+                 type ? type : "(none)");
+            return;
+        }
+        d->ncomp = 1;
+        if (nc) {
+            char *end;
+            errno = 0;
+            long c = strtol(nc, &end, 10);
+            if (end == nc || *end || errno || c < 1 || c > 64) {
+                fail(x, CVR_ERR_FORMAT, "DataArray '%s': NumberOfComponents '%s' is not 1..64", d->name, nc);
+                return;
+            }
+            d->ncomp = (int)c;
+        }
+        if (!fmt || !strcmp(fmt, "ascii")) d->format = FMT_ASCII;
+        else if (!strcmp(fmt, "binary")) d->format = FMT_BINARY;
+        else if (!strcmp(fmt, "appended")) d->format = FMT_APPENDED;
+        else {
+            fail(x, CVR_ERR_FORMAT, "DataArray '%s': format '%s' is not ascii, binary or appended", d->name, fmt);
+            return;
+        }
+        if (d->format == FMT_APPENDED) {
+            char *end;
+            errno = 0;
+            unsigned long long o = off ? strtoull(off, &end, 10) : 0;
+            if (!off || end == off || *end || errno || off[0] == '-') {
+                fail(x, CVR_ERR_FORMAT, "DataArray '%s': appended without a valid offset ('%s')", d->name,
+                     off ? off : "(none)");
+                return;
+            }
+            d->offset = (uint64_t)o;
+        } else {
+            x->cur = d;
+        }
+    } else if (!strcmp(el, "AppendedData")) {
+        const char *enc = attr(a, "encoding");
+        x->seen_appended = 1;
+        if (enc && !strcmp(enc, "base64")) x->app_base64 = 1;
+        else if (enc && strcmp(enc, "raw")) {
+            fail(x, CVR_ERR_FORMAT, "AppendedData encoding '%s': expected raw or base64", enc);
+            return;
+        }
+    }
+}
+
+static void XMLCALL on_end(void *ud, const XML_Char *el)
+{
+    xstate *x = ud;
+    if (x->cur && x->depth == x->cur->depth && !strcmp(el, "DataArray")) x->cur = NULL;
+    if (x->section != SEC_NONE && x->depth == x->section_depth) x->section = SEC_NONE;
+    x->depth--;
+}
+
+static void XMLCALL on_text(void *ud, const XML_Char *s, int len)
+{
+    xstate *x = ud;
+    xda *d = x->cur;
+    if (!d || x->st != CVR_OK || x->depth != d->depth || len <= 0) return;
+    if (d->tlen + (size_t)len + 1 > d->tcap) {
+        size_t nc = d->tcap ? d->tcap : 256;
+        while (nc < d->tlen + (size_t)len + 1) nc *= 2;
+        char *nt = realloc(d->text, nc);
+        if (!nt) {
+            fail(x, CVR_ERR_NOMEM, "out of memory for DataArray '%s'", d->name);
+            return;
+        }
+        d->text = nt;
+        d->tcap = nc;
+    }
+    memcpy(d->text + d->tlen, s, (size_t)len);
+    d->tlen += (size_t)len;
+    d->text[d->tlen] = '\0';
+}
+
+/* ---- base64 (X3, X4) ---- */
+
+static int b64_value(unsigned char c)
+{
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+}
+
+/* Decode s[0..n) into out (capacity cap) until `want` bytes are out or the text ends (a '<' or the
+ * end of s); *used = characters consumed. Returns the bytes written, or -1 with *bad the index of
+ * a bad character (or n for an incomplete last quartet). */
+static long long b64_decode(const unsigned char *s, size_t n, unsigned char *out, size_t want, size_t *used,
+                            size_t *bad)
+{
+    size_t i = 0, o = 0;
+    int q[4], nq = 0, pad = 0;
+    size_t qstart = 0;
+    while (o < want) {
+        while (i < n && (s[i] == ' ' || s[i] == '\t' || s[i] == '\n' || s[i] == '\r')) i++;
+        if (i >= n || s[i] == '<') break;
+        if (nq == 0) qstart = i;
+        unsigned char c = s[i];
+        if (c == '=') {
+            if (nq < 2) {
+                *bad = i;
+                return -1;
+            }
+            q[nq++] = 0;
+            pad++;
+        } else {
+            int v = b64_value(c);
+            if (v < 0 || pad) {
+                *bad = i;
+                return -1;
+            }
+            q[nq++] = v;
+        }
+        i++;
+        if (nq == 4) {
+            uint32_t w = (uint32_t)q[0] << 18 | (uint32_t)q[1] << 12 | (uint32_t)q[2] << 6 | (uint32_t)q[3];
+            unsigned char b[3] = {(unsigned char)(w >> 16), (unsigned char)(w >> 8), (unsigned char)w};
+            for (int k = 0; k < 3 - pad && o < want; k++) out[o++] = b[k];
+            nq = 0;
+            pad = 0;
+        }
+    }
+    if (nq != 0) {
+        *bad = qstart;
+        return -1;
+    }
+    *used = i;
+    return (long long)o;
+}
+
+/* ---- payloads (X2) ---- */
+
+/* The decoded byte stream of one array: raw appended bytes as they are, base64 decoded on demand. */
+typedef struct stream {
+    int b64;
+    const unsigned char *src;
+    size_t srclen;
+    const unsigned char *p;
+    size_t have;
+    unsigned char *buf;
+} stream;
+
+static uint64_t read_word(const unsigned char *p, int size, int big)
+{
+    uint64_t u = 0;
+    for (int b = 0; b < size; b++) u |= (uint64_t)p[big ? b : size - 1 - b] << (8 * (size - 1 - b));
+    return u;
+}
+
+/* Where an array is, for messages: "line L: DataArray 'NAME'" or "byte B: DataArray 'NAME' (line L)". */
+static void where_text(const xda *d, const stream *s, size_t file_off, char *buf, size_t cap)
+{
+    (void)s;
+    if (d->format == FMT_APPENDED)
+        snprintf(buf, cap, "byte %zu: DataArray '%s' (line %lu, appended offset %llu)", file_off, d->name, d->line,
+                 (unsigned long long)d->offset);
+    else snprintf(buf, cap, "line %lu: DataArray '%s'", d->line, d->name);
+}
+
+/* Make at least `need` bytes of the stream available. */
+static cvr_status ensure(xstate *x, stream *s, size_t need, const char *where, const char *what)
+{
+    if (s->have >= need) return CVR_OK;
+    if (s->b64) {
+        unsigned char *nb = realloc(s->buf, need ? need : 1);
+        if (!nb) return cvr__error(x->ctx, CVR_ERR_NOMEM, "%s: out of memory", x->v->source);
+        s->buf = nb;
+        size_t used = 0, bad = 0;
+        long long got = b64_decode(s->src, s->srclen, s->buf, need, &used, &bad);
+        if (got < 0) {
+            if (bad >= s->srclen || s->src[bad] == '<' || s->src[bad] == ' ' || s->src[bad] == '\n' ||
+                s->src[bad] == '\r' || s->src[bad] == '\t')
+                return cvr__error(x->ctx, CVR_ERR_FORMAT, "%s: %s: truncated base64 (an incomplete quartet at character %zu)",
+                                  x->v->source, where, bad);
+            return cvr__error(x->ctx, CVR_ERR_FORMAT, "%s: %s: bad base64 character 0x%02x at character %zu",
+                              x->v->source, where, s->src[bad], bad);
+        }
+        s->p = s->buf;
+        s->have = (size_t)got;
+    }
+    if (s->have < need)
+        return cvr__error(x->ctx, CVR_ERR_TRUNCATED, "%s: %s: the data ends after %zu bytes, %s needs %zu",
+                          x->v->source, where, s->have, what, need);
+    return CVR_OK;
+}
+
+static cvr_status decode_binary(xstate *x, xda *d, stream *s, size_t file_off, size_t expected, unsigned char **out)
+{
+    char where[CVR__VTK_NAME_MAX + 96];
+    where_text(d, s, file_off, where, sizeof where);
+    const int hs = x->header_size, big = x->big_endian;
+    *out = NULL;
+    cvr_status st;
+    if (!x->compressed) {
+        if ((st = ensure(x, s, (size_t)hs, where, "the header"))) return st;
+        uint64_t n = read_word(s->p, hs, big);
+        if (n != (uint64_t)expected)
+            return cvr__error(x->ctx, CVR_ERR_MISMATCH,
+                              "%s: %s: the header gives %llu bytes, the extent needs %zu (%d component(s) x %zu points x %zu bytes)",
+                              x->v->source, where, (unsigned long long)n, expected, d->ncomp, x->v->npts,
+                              cvr__vtk_type_size(d->type));
+        if ((st = ensure(x, s, (size_t)hs + expected, where, "the header"))) return st;
+        unsigned char *o = malloc(expected ? expected : 1);
+        if (!o) return cvr__error(x->ctx, CVR_ERR_NOMEM, "%s: out of memory", x->v->source);
+        memcpy(o, s->p + hs, expected);
+        *out = o;
+        return CVR_OK;
+    }
+    if ((st = ensure(x, s, 3 * (size_t)hs, where, "the compression header"))) return st;
+    uint64_t nb = read_word(s->p, hs, big), bs = read_word(s->p + hs, hs, big), last = read_word(s->p + 2 * hs, hs, big);
+    if (last == 0) last = bs;
+    int ok = nb > 0 && bs > 0 && last <= bs && last <= (uint64_t)expected && nb <= (uint64_t)expected + 1;
+    /* (nb - 1) * bs + last without overflow: the product is checked by division first */
+    if (ok && nb > 1 && bs > ((uint64_t)expected - last) / (nb - 1)) ok = 0;
+    uint64_t total = ok ? (nb - 1) * bs + last : 0;
+    if (!ok || total != (uint64_t)expected)
+        return cvr__error(x->ctx, CVR_ERR_MISMATCH,
+                          "%s: %s: the compression header (%llu blocks of %llu bytes, last %llu) does not give the %zu bytes "
+                          "the extent needs (%d component(s) x %zu points)",
+                          x->v->source, where, (unsigned long long)nb, (unsigned long long)bs, (unsigned long long)last, expected,
+                          d->ncomp, x->v->npts);
+    size_t hdr = (size_t)(3 + nb) * (size_t)hs;
+    if ((st = ensure(x, s, hdr, where, "the compression header"))) return st;
+    size_t sum = hdr;
+    for (uint64_t b = 0; b < nb; b++) {
+        uint64_t c = read_word(s->p + (3 + b) * (size_t)hs, hs, big);
+        if (c > SIZE_MAX - sum || c > (uint64_t)0x7fffffff)
+            return cvr__error(x->ctx, CVR_ERR_FORMAT, "%s: %s: compressed block %llu has an absurd size %llu",
+                              x->v->source, where, (unsigned long long)b, (unsigned long long)c);
+        sum += (size_t)c;
+    }
+    if ((st = ensure(x, s, sum, where, "the compressed blocks"))) return st;
+    unsigned char *o = malloc(expected ? expected : 1);
+    if (!o) return cvr__error(x->ctx, CVR_ERR_NOMEM, "%s: out of memory", x->v->source);
+    size_t in = hdr;
+    for (uint64_t b = 0; b < nb; b++) {
+        size_t c = (size_t)read_word(s->p + (3 + b) * (size_t)hs, hs, big);
+        size_t want = (size_t)(b + 1 == nb ? last : bs);
+        uLongf dl = (uLongf)want;
+        int zr = uncompress(o + (size_t)b * (size_t)bs, &dl, s->p + in, (uLong)c);
+        if (zr != Z_OK || dl != (uLongf)want) {
+            free(o);
+            return cvr__error(x->ctx, CVR_ERR_FORMAT,
+                              "%s: %s: zlib block %llu of %llu (%zu compressed bytes) does not inflate to its stated %zu bytes (%s)",
+                              x->v->source, where, (unsigned long long)b, (unsigned long long)nb, c, want,
+                              zr == Z_OK ? "it inflates to fewer" : zr == Z_BUF_ERROR ? "it is cut short or inflates to more" : "corrupt data");
+        }
+        in += c;
+    }
+    *out = o;
+    return CVR_OK;
+}
+
+static cvr_status decode_ascii(xstate *x, xda *d, cvr__vtk_array *a)
+{
+    size_t want = (size_t)d->ncomp * x->v->npts, n = 0;
+    const char *p = d->text ? d->text : "";
+    for (;;) {
+        while (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r') p++;
+        if (!*p) break;
+        char *end;
+        double val = strtod(p, &end);
+        if (end == p) {
+            return cvr__error(x->ctx, CVR_ERR_FORMAT, "%s: line %lu: DataArray '%s': value %zu is not a number ('%.20s')",
+                              x->v->source, d->line, d->name, n, p);
+        }
+        if (n < want) a->v[n] = val;
+        n++;
+        p = end;
+    }
+    if (n != want)
+        return cvr__error(x->ctx, CVR_ERR_MISMATCH,
+                          "%s: line %lu: DataArray '%s': %zu values, the extent needs %zu (%d component(s) x %zu points)",
+                          x->v->source, d->line, d->name, n, want, d->ncomp, x->v->npts);
+    return CVR_OK;
+}
+
+static cvr_status decode_array(xstate *x, const unsigned char *app, size_t app_len, size_t app_file_off, xda *d,
+                               cvr__vtk_array *a)
+{
+    snprintf(a->name, sizeof a->name, "%s", d->name);
+    a->ncomp = d->ncomp;
+    a->type = d->type;
+    a->ntuples = x->v->npts;
+    size_t file_off = 0;
+    if (d->format == FMT_APPENDED) {
+        file_off = app_file_off + (size_t)(d->offset < app_len ? d->offset : app_len);
+        snprintf(a->where, sizeof a->where, "byte %zu", file_off);
+    } else {
+        snprintf(a->where, sizeof a->where, "line %lu", d->line);
+    }
+    cvr_status st = cvr__vtk_alloc_values(x->ctx, x->v, a);
+    if (st) return st;
+    if (d->format == FMT_ASCII) return decode_ascii(x, d, a);
+    size_t ts = cvr__vtk_type_size(d->type), expected;
+    if (!cvr__mul_size(ts, (size_t)d->ncomp * a->ntuples, &expected))
+        return cvr__error(x->ctx, CVR_ERR_DIMS, "%s: DataArray '%s' too large", x->v->source, d->name);
+    stream s;
+    memset(&s, 0, sizeof s);
+    if (d->format == FMT_BINARY) {
+        s.b64 = 1;
+        s.src = (const unsigned char *)(d->text ? d->text : "");
+        s.srclen = d->tlen;
+    } else {
+        if (!app)
+            return cvr__error(x->ctx, CVR_ERR_FORMAT, "%s: line %lu: DataArray '%s' is appended but the file has no <AppendedData>",
+                              x->v->source, d->line, d->name);
+        if (d->offset > app_len)
+            return cvr__error(x->ctx, CVR_ERR_TRUNCATED,
+                              "%s: line %lu: DataArray '%s': appended offset %llu is past the end of the data (%zu bytes)",
+                              x->v->source, d->line, d->name, (unsigned long long)d->offset, app_len);
+        s.b64 = x->app_base64;
+        s.src = app + d->offset;
+        s.srclen = app_len - (size_t)d->offset;
+        if (!s.b64) s.p = s.src, s.have = s.srclen;
+    }
+    unsigned char *bytes = NULL;
+    st = decode_binary(x, d, &s, file_off, expected, &bytes);
+    free(s.buf);
+    if (st) return st;
+    size_t nv = (size_t)d->ncomp * a->ntuples;
+    for (size_t k = 0; k < nv; k++) a->v[k] = cvr__vtk_decode(bytes + k * ts, d->type, x->big_endian);
+    free(bytes);
+    return CVR_OK;
+}
+
+static const unsigned char *find_str(const unsigned char *s, size_t n, const char *pat)
+{
+    size_t m = strlen(pat);
+    for (size_t i = 0; i + m <= n; i++)
+        if (s[i] == (unsigned char)pat[0] && !memcmp(s + i, pat, m)) return s + i;
+    return NULL;
+}
+
+cvr_status cvr__vtk_xml_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *data, size_t len)
+{
+    xstate x;
+    memset(&x, 0, sizeof x);
+    x.ctx = ctx;
+    x.v = v;
+    x.header_size = 4;
+    /* X1: the XML part ends with the <AppendedData ...> start tag */
+    size_t xml_len = len, app_off = 0;
+    const unsigned char *app = NULL;
+    const unsigned char *tag = find_str(data, len, "<AppendedData");
+    if (tag) {
+        const unsigned char *gt = memchr(tag, '>', len - (size_t)(tag - data));
+        if (!gt || gt[-1] == '/')
+            return cvr__error(ctx, CVR_ERR_FORMAT, "%s: byte %zu: <AppendedData> start tag not closed", v->source,
+                              (size_t)(tag - data));
+        xml_len = (size_t)(gt - data) + 1;
+        size_t i = xml_len;
+        while (i < len && (data[i] == ' ' || data[i] == '\n' || data[i] == '\r' || data[i] == '\t')) i++;
+        if (i >= len || data[i] != '_')
+            return cvr__error(ctx, CVR_ERR_FORMAT, "%s: byte %zu: the appended data does not start with '_'", v->source, i);
+        app_off = i + 1;
+        app = data + app_off;
+    }
+    x.parser = XML_ParserCreate(NULL);
+    if (!x.parser) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory for the XML parser", v->source);
+    XML_SetUserData(x.parser, &x);
+    XML_SetElementHandler(x.parser, on_start, on_end);
+    XML_SetCharacterDataHandler(x.parser, on_text);
+    static const char closing[] = "</AppendedData></VTKFile>";
+    int ok = 1;
+    for (size_t done = 0; ok && done < xml_len;) {
+        size_t chunk = xml_len - done > (1u << 30) ? (1u << 30) : xml_len - done;
+        ok = XML_Parse(x.parser, (const char *)data + done, (int)chunk, 0) == XML_STATUS_OK;
+        done += chunk;
+    }
+    if (ok) ok = XML_Parse(x.parser, tag ? closing : "", tag ? (int)(sizeof closing - 1) : 0, 1) == XML_STATUS_OK;
+    if (!ok && x.st == CVR_OK)
+        x.st = cvr__error(ctx, CVR_ERR_FORMAT, "%s: line %lu: XML: %s", v->source,
+                          (unsigned long)XML_GetCurrentLineNumber(x.parser), XML_ErrorString(XML_GetErrorCode(x.parser)));
+    XML_ParserFree(x.parser);
+    x.parser = NULL;
+    cvr_status st = x.st;
+    if (st == CVR_OK && !x.seen_grid) st = cvr__error(ctx, CVR_ERR_FORMAT, "%s: no <StructuredGrid> element", v->source);
+    if (st == CVR_OK && x.pieces != 1) st = cvr__error(ctx, CVR_ERR_FORMAT, "%s: no <Piece> element", v->source);
+    if (st == CVR_OK) {
+        char where[64];
+        snprintf(where, sizeof where, "line %lu: Piece Extent", x.piece_line);
+        st = cvr__vtk_set_extent(ctx, v, x.piece, where);
+    }
+    int npoints = 0;
+    for (int k = 0; st == CVR_OK && k < x.narrays; k++) {
+        if (x.arrays[k].section != SEC_POINTS) continue;
+        if (++npoints > 1 || x.arrays[k].ncomp != 3)
+            st = cvr__error(ctx, CVR_ERR_FORMAT, "%s: line %lu: <Points> needs one DataArray of 3 components", v->source,
+                            x.arrays[k].line);
+        else st = decode_array(&x, app, app ? len - app_off : 0, app_off, &x.arrays[k], &v->points);
+    }
+    if (st == CVR_OK && npoints == 0) st = cvr__error(ctx, CVR_ERR_FORMAT, "%s: no <Points> DataArray", v->source);
+    for (int k = 0; st == CVR_OK && k < x.narrays; k++) {
+        if (x.arrays[k].section != SEC_POINTDATA) continue;
+        cvr__vtk_array *a = cvr__vtk_add_array(ctx, v);
+        st = a ? decode_array(&x, app, app ? len - app_off : 0, app_off, &x.arrays[k], a) : CVR_ERR_NOMEM;
+    }
+    for (int k = 0; k < x.narrays; k++) free(x.arrays[k].text);
+    free(x.arrays);
+    return st;
+}
