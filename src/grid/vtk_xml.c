@@ -275,9 +275,9 @@ static int b64_value(unsigned char c)
     return -1;
 }
 
-/* Decode s[0..n) into out (capacity cap) until `want` bytes are out or the text ends (a '<' or the
- * end of s); *used = characters consumed. Returns the bytes written, or -1 with *bad the index of
- * a bad character (or n for an incomplete last quartet). */
+/* Decode s[0..n) into out until `want` bytes are out or the text ends (a '<' or the end of s);
+ * *used = characters consumed. Returns the bytes written, or -1 with *bad the index of a bad
+ * character, or -2 with *bad the start of an incomplete last quartet. */
 static long long b64_decode(const unsigned char *s, size_t n, unsigned char *out, size_t want, size_t *used,
                             size_t *bad)
 {
@@ -315,7 +315,7 @@ static long long b64_decode(const unsigned char *s, size_t n, unsigned char *out
     }
     if (nq != 0) {
         *bad = qstart;
-        return -1;
+        return -2;
     }
     *used = i;
     return (long long)o;
@@ -361,8 +361,7 @@ static cvr_status ensure(xstate *x, stream *s, size_t need, const char *where, c
         size_t used = 0, bad = 0;
         long long got = b64_decode(s->src, s->srclen, s->buf, need, &used, &bad);
         if (got < 0) {
-            if (bad >= s->srclen || s->src[bad] == '<' || s->src[bad] == ' ' || s->src[bad] == '\n' ||
-                s->src[bad] == '\r' || s->src[bad] == '\t')
+            if (got == -2)
                 return cvr__error(x->ctx, CVR_ERR_FORMAT, "%s: %s: truncated base64 (an incomplete quartet at character %zu)",
                                   x->v->source, where, bad);
             return cvr__error(x->ctx, CVR_ERR_FORMAT, "%s: %s: bad base64 character 0x%02x at character %zu",
@@ -454,8 +453,10 @@ static cvr_status decode_ascii(xstate *x, xda *d, cvr__vtk_array *a)
         char *end;
         double val = strtod(p, &end);
         if (end == p) {
-            return cvr__error(x->ctx, CVR_ERR_FORMAT, "%s: line %lu: DataArray '%s': value %zu is not a number ('%.20s')",
-                              x->v->source, d->line, d->name, n, p);
+            int w = 0;
+            while (w < 20 && p[w] && p[w] != ' ' && p[w] != '\t' && p[w] != '\n' && p[w] != '\r') w++;
+            return cvr__error(x->ctx, CVR_ERR_FORMAT, "%s: line %lu: DataArray '%s': value %zu is not a number ('%.*s')",
+                              x->v->source, d->line, d->name, n, w, p);
         }
         if (n < want) a->v[n] = val;
         n++;
