@@ -140,8 +140,35 @@ const char *cvr_blend_name(cvr_blend_mode b);
 /* Mode from a name; CVR_ERR_ARG (message lists the names) when unknown. */
 cvr_status cvr_blend_from_name(cvr_ctx *ctx, const char *name, cvr_blend_mode *out);
 
+/* What each polygon vertex of the depth methods (faces-depth, splat, incoherent, tetra) carries
+ * (issue 15; derivation at cvr__vertex_integral in src/methods/method_shared.c, rules MS8-MS9):
+ *   mean      the paper's rule (default): colour TF rgb(mean of the entry and exit scalars) ·
+ *             intensity and alpha 1 − exp(−τ(mean)·d/u) of the vertex's thickness d, blend SA, MSA.
+ *   integral  emission E and transmittance T integrated exactly along the vertex's ray segment
+ *             through the cell (scalar linear from entry to exit, the transfer function piecewise
+ *             linear; the oracle's closed forms, view stage), sent as the straight colour
+ *             E/(1 − T) and alpha 1 − T, blend SA, MSA: at a vertex the cell's contribution is
+ *             the oracle's for that segment (rule MS8a). The opacity scale multiplies the
+ *             extinction (as the oracle's). With blend exact: the same colour and the optical
+ *             depth −ln T per vertex (they compose to E, MS9); with multipass (consistent fit
+ *             only): the same colour and alpha 1 − √T per pass. CVR_ERR_UNSUPPORTED with
+ *             depthless (no thickness) and with the paper's fit (one colour per cell).
+ *   integral-premul  the same integral sent premultiplied, colour E and alpha 1 − T with blend
+ *             ONE, MSA (MS8b); it differs from integral only between vertices in the linear blend
+ *             (silhouette vertices, E = 0, carry no colour: measured less accurate) and equals it
+ *             in exact and multipass. */
+typedef enum cvr_vertex_colour {
+    CVR_VERTEX_MEAN = 0,
+    CVR_VERTEX_INTEGRAL = 1,
+    CVR_VERTEX_INTEGRAL_PREMUL = 2
+} cvr_vertex_colour;
+/* "mean", "integral", "integral-premul"; NULL for an unknown value. */
+const char *cvr_vertex_colour_name(cvr_vertex_colour v);
+/* Value from a name; CVR_ERR_ARG (message lists the names) when unknown. */
+cvr_status cvr_vertex_colour_from_name(cvr_ctx *ctx, const char *name, cvr_vertex_colour *out);
+
 /* A whole render configuration. cvr_renderer_draw reads intensity, opacity, unit_distance,
- * variant, splat_overlap and blend; method and order are for callers that build the renderer from the same struct
+ * variant, splat_overlap, blend, multipass_fit and vertex_colour; method and order are for callers that build the renderer from the same struct
  * (cvr_renderer_create, cvr_renderer_set_view take them explicitly); background is what the
  * caller clears the framebuffer to (the renderer never clears). */
 typedef struct cvr_render_opts {
@@ -157,10 +184,11 @@ typedef struct cvr_render_opts {
                             * 0 <= F <= 10 (default 0: the plain silhouette) */
     cvr_blend_mode blend;  /* default CVR_BLEND_LINEAR */
     cvr_multipass_fit multipass_fit; /* with CVR_BLEND_MULTIPASS (default CONSISTENT) */
+    cvr_vertex_colour vertex_colour; /* default CVR_VERTEX_MEAN (the paper's rule); since 0.3 */
 } cvr_render_opts;
 #define CVR_RENDER_OPTS_INIT \
     {CVR_METHOD_DEPTHLESS, 1.0, 1.0, 0.0, CVR_DEPTHLESS_ADDITIVE, CVR_ORDER_BFSDFS, {0.0f, 0.0f, 0.0f, 1.0f}, 0.0, \
-     CVR_BLEND_LINEAR, CVR_MULTIPASS_CONSISTENT}
+     CVR_BLEND_LINEAR, CVR_MULTIPASS_CONSISTENT, CVR_VERTEX_MEAN}
 
 /* Default unit distance of a grid: its bounding-box diagonal / 8 (so that, at the default TF's
  * opacity 1 per unit, a ray across the whole grid sees an optical depth of about 8);

@@ -11,9 +11,9 @@ extern "C" {
 #endif
 
 #define CVR_VERSION_MAJOR 0
-#define CVR_VERSION_MINOR 2
+#define CVR_VERSION_MINOR 3
 #define CVR_VERSION_PATCH 0
-#define CVR_VERSION_STRING "0.2.0"
+#define CVR_VERSION_STRING "0.3.0"
 /* One number, MAJOR * 10000 + MINOR * 100 + PATCH, for #if tests. */
 #define CVR_VERSION_NUMBER (CVR_VERSION_MAJOR * 10000 + CVR_VERSION_MINOR * 100 + CVR_VERSION_PATCH)
 

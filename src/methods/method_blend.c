@@ -51,8 +51,10 @@ static cvr_status draw_polys(cvr_ctx *ctx, cvr_raster *ra, const cvr_vertex *val
 }
 
 cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_vertex *pos, const double *value,
-                           const double *thick, int np, const uint8_t *pn, const uint8_t *idx, uint64_t *prims)
+                           const double *front, const double *back, const double *thick, int np, const uint8_t *pn,
+                           const uint8_t *idx, uint64_t *prims)
 {
+    const int integral = a->integral && front && back; /* MS9 (method_shared.c) */
     if (nv < 0 || nv > CVR__BLEND_MAX_VERTS)
         return cvr__error(ctx, CVR_ERR_ARG, "renderer: blend: cell with %d vertices (at most %d)", nv,
                           CVR__BLEND_MAX_VERTS);
@@ -66,7 +68,20 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
          * fragment alpha is 1 − exp(−t) of the interpolated t (R21, scale 1); the vertex alpha
          * (what an 8-bit buffer beside it gets) is linear's (1 − exp(−τ·d/u))·opacity. Blend SA, MSA. */
         float dep[CVR__BLEND_MAX_VERTS];
-        for (int v = 0; v < nv; v++) {
+        for (int v = 0; v < nv && integral; v++) {
+            /* B1i (MS9): the integral rule: straight colour E/(1 − T) and optical depth −ln T, so
+             * colour and 1 − exp(−t) compose to the vertex's integral E; the vertex alpha (an
+             * 8-bit buffer beside) is 1 − T. */
+            double rgb[3], t;
+            cvr__vertex_integral_straight(a, front[v], back[v], thick[v] > 0.0 ? thick[v] : 0.0, rgb, &t);
+            vv[v] = pos[v];
+            vv[v].r = (float)rgb[0];
+            vv[v].g = (float)rgb[1];
+            vv[v].b = (float)rgb[2];
+            vv[v].a = (float)clamp01(-expm1(-t));
+            dep[v] = (float)t;
+        }
+        for (int v = 0; v < nv && !integral; v++) {
             double rgba[4];
             cvr_tf_eval(a->tf, value[v], rgba);
             vv[v] = pos[v];
@@ -121,9 +136,15 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
         for (int v = 0; v < nv; v++) {
             vv[v] = pos[v];
             if (!used[v]) continue;
-            double vr[4];
-            cvr_tf_eval(a->tf, value[v], vr);
-            double t = vr[3] * a->opacity * (thick[v] > 0.0 ? thick[v] : 0.0) * inv_u;
+            double vr[4], t;
+            if (integral) {
+                /* B6i (MS9): the integral rule: colour E/(1 − T), t = −ln T (the two passes
+                 * leave E at the vertex). */
+                cvr__vertex_integral_straight(a, front[v], back[v], thick[v] > 0.0 ? thick[v] : 0.0, vr, &t);
+            } else {
+                cvr_tf_eval(a->tf, value[v], vr);
+                t = vr[3] * a->opacity * (thick[v] > 0.0 ? thick[v] : 0.0) * inv_u;
+            }
             vv[v].r = (float)clamp01(vr[0] * a->intensity);
             vv[v].g = (float)clamp01(vr[1] * a->intensity);
             vv[v].b = (float)clamp01(vr[2] * a->intensity);

@@ -18,6 +18,7 @@ typedef struct faces_depth {
     cvr__method_base b;  /* MS1; vp: window x, y, z per point, double and float; front flags */
     float *thick;    /* per cell, 8: thickness (world units) */
     float *value;    /* per cell, 8: averaged scalar */
+    float *sf, *sb;  /* per cell, 8: the scalars at the ray's entry and exit (MS8) */
     uint8_t *kind;   /* per cell, 8: CVR__VK_* */
     uint8_t *facing; /* per cell: bit f set = face f front-facing; bit 7 = prepared */
 } faces_depth;
@@ -30,6 +31,8 @@ static void fd_layout(void *mv, cvr__layout *l)
     faces_depth *m = mv;
     m->thick = cvr__layout_cells(l, 8, sizeof *m->thick);
     m->value = cvr__layout_cells(l, 8, sizeof *m->value);
+    m->sf = cvr__layout_cells(l, 8, sizeof *m->sf);
+    m->sb = cvr__layout_cells(l, 8, sizeof *m->sb);
     m->kind = cvr__layout_cells(l, 8, 1);
     m->facing = cvr__layout_cells(l, 1, 1);
 }
@@ -49,7 +52,7 @@ static void prepare_cell(void *mv, const cvr_camera *cam, uint32_t c)
     const double *P[8], *W[8];
     double S[8];
     cvr__cell_corners(&m->b, c, P, W, S);
-    float *th = m->thick + 8 * c, *va = m->value + 8 * c;
+    float *th = m->thick + 8 * c, *va = m->value + 8 * c, *sf = m->sf + 8 * c, *sb = m->sb + 8 * c;
     uint8_t *kd = m->kind + 8 * c;
 
     int rep[8], size[8];
@@ -63,15 +66,19 @@ static void prepare_cell(void *mv, const cvr_camera *cam, uint32_t c)
     for (int n = 0; n < 8; n++) {
         int r = rep[n];
         if (size[r] > 1) {
-            double best, val;
-            cvr__cluster_depth(P, S, rep, r, &best, &val); /* F6 */
+            double best, val, f, b;
+            int pair[2];
+            cvr__cluster_depth(P, S, rep, r, &best, &val, pair); /* F6 */
+            cvr__pair_ends(W, S, pair, &f, &b);
             th[n] = (float)best;
             va[n] = (float)val;
+            sf[n] = (float)f;
+            sb[n] = (float)b;
             kd[n] = CVR__VK_COALESCED;
         } else if (on[n]) {
             /* F7: a lone hull corner: zero thickness, its own scalar. */
             th[n] = 0.0f;
-            va[n] = (float)S[n];
+            va[n] = sf[n] = sb[n] = (float)S[n];
             kd[n] = CVR__VK_HULL;
         } else {
             /* F8: an interior corner: the viewing ray through it (orthographic −back, perspective
@@ -88,7 +95,7 @@ static void prepare_cell(void *mv, const cvr_camera *cam, uint32_t c)
                 double len = sqrt(cvr__dot3(d, d));
                 for (int a = 0; a < 3; a++) d[a] /= len;
             }
-            double bt = -1.0, bs = 0.0;
+            double bt = -1.0, bs = 0.0, tsign = 1.0;
             for (int f = 0; f < 6; f++) {
                 const int *fc = cvr__face_corner[f];
                 for (int tr = 0; tr < 2; tr++) {
@@ -99,16 +106,20 @@ static void prepare_cell(void *mv, const cvr_camera *cam, uint32_t c)
                     if (fabs(t) > bt) {
                         bt = fabs(t);
                         bs = (1.0 - u - v) * S[A] + u * S[B] + v * S[C];
+                        tsign = t;
                     }
                 }
             }
             if (bt >= 0.0) {
                 th[n] = (float)bt;
                 va[n] = (float)(0.5 * (S[n] + bs));
+                /* MS8: the ray runs away from the eye: a hit ahead (t > 0) is the exit */
+                sf[n] = (float)(tsign > 0.0 ? S[n] : bs);
+                sb[n] = (float)(tsign > 0.0 ? bs : S[n]);
                 kd[n] = CVR__VK_INTERIOR;
             } else {
                 th[n] = 0.0f;
-                va[n] = (float)S[n];
+                va[n] = sf[n] = sb[n] = (float)S[n];
                 kd[n] = CVR__VK_MISSED;
             }
         }
@@ -142,7 +153,7 @@ static cvr_status fd_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
     const size_t *off = m->b.ct.corner_off;
     uint8_t mask = m->facing[c];
     cvr_vertex v[8];
-    const float *th = m->thick + 8 * c, *va = m->value + 8 * c;
+    const float *th = m->thick + 8 * c, *va = m->value + 8 * c, *sf = m->sf + 8 * c, *sb = m->sb + 8 * c;
     size_t base = m->b.ct.base[c];
     for (int n = 0; n < 8; n++) {
         const float *w = m->b.vp.wf + 3 * (base + off[n]);
@@ -155,23 +166,26 @@ static cvr_status fd_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
          * tile the cell's projection once (a convex cell), and their corners carry the
          * thickness to the back (0 on the silhouette). Drawing all 6 as linear does would put
          * two layers, each with the whole thickness, on every pixel: the medium twice. */
-        double dv[8], dt[8];
+        double dv[8], dt[8], df[8], db[8];
         uint8_t pn[6], idx[24];
         int np = 0;
         for (int n = 0; n < 8; n++) {
             v[n].r = v[n].g = v[n].b = v[n].a = 0.0f;
             dv[n] = (double)va[n];
             dt[n] = (double)th[n];
+            df[n] = (double)sf[n];
+            db[n] = (double)sb[n];
         }
         for (int f = 0; f < 6; f++) {
             if (!((mask >> f) & 1u)) continue;
             for (int i = 0; i < 4; i++) idx[4 * np + i] = (uint8_t)cvr__face_corner[f][i];
             pn[np++] = 4;
         }
-        return cvr__blend_cell(ctx, a, 8, v, dv, dt, np, pn, idx, &a->primitives);
+        return cvr__blend_cell(ctx, a, 8, v, dv, df, db, dt, np, pn, idx, &a->primitives);
     }
-    /* F11 (MS5): colour TF rgb(avg) · intensity, alpha (1 − exp(−τ(avg)·d/u)) · opacity. */
-    for (int n = 0; n < 8; n++) cvr__shade(a, (double)va[n], (double)th[n], &v[n]);
+    /* F11 (MS5): colour TF rgb(avg) · intensity, alpha (1 − exp(−τ(avg)·d/u)) · opacity; the
+     * integral rule (MS8): the premultiplied integral of the corner's segment. */
+    for (int n = 0; n < 8; n++) cvr__shade_vertex(a, (double)va[n], (double)sf[n], (double)sb[n], (double)th[n], &v[n]);
     /* F12: back-facing faces first, then front-facing, each in face-number order. */
     for (int pass = 0; pass < 2; pass++)
         for (int f = 0; f < 6; f++) {

@@ -39,6 +39,7 @@ typedef struct inc_vert {
     float x, y, z; /* window position; z = eye depth of the front surface */
     float d;       /* thickness along the viewing ray, world units */
     float s;       /* (s_front + s_back) / 2 */
+    float sf, sb;  /* s_front, s_back: the segment's ends (MS8, the integral vertex rule) */
 } inc_vert;
 
 /* A growing arena of one slice: vertices, polygon sizes, polygon vertex indices (local to the
@@ -208,6 +209,8 @@ static cvr_status build_slice(void *mv, int part, size_t q0, size_t q1)
             ov[v].z = (float)cvr__screen_zeye(&sc, pv->z_front);
             ov[v].d = (float)cvr__screen_chord(&sc, pv->x, pv->y, pv->z_front, pv->z_back);
             ov[v].s = (float)(0.5 * (pv->s_front + pv->s_back));
+            ov[v].sf = (float)pv->s_front;
+            ov[v].sb = (float)pv->s_back;
         }
         uint8_t *opn = w.pn + w.np, *opi = w.pi + w.ni;
         for (int p = 0; p < np; p++) opn[p] = (uint8_t)(A->poly_start[p + 1] - A->poly_start[p]);
@@ -324,18 +327,22 @@ static cvr_status inc_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint3
     }
     if (a->blend != CVR_BLEND_LINEAR) {
         /* I10: multipass / exact: the same polygons (they tile the projection once, I7) through
-         * method_blend.c, with each vertex's chord and mean value. */
-        double dv[CVR_ARR_MAX_VERTS], dt[CVR_ARR_MAX_VERTS];
+         * method_blend.c, with each vertex's chord and mean value (and its ends, MS9). */
+        double dv[CVR_ARR_MAX_VERTS], dt[CVR_ARR_MAX_VERTS], df[CVR_ARR_MAX_VERTS], db[CVR_ARR_MAX_VERTS];
         for (int v = 0; v < nv; v++) {
             cv[v].r = cv[v].g = cv[v].b = cv[v].a = 0.0f;
             dv[v] = (double)V[v].s;
             dt[v] = (double)V[v].d;
+            df[v] = (double)V[v].sf;
+            db[v] = (double)V[v].sb;
         }
-        return cvr__blend_cell(ctx, a, nv, cv, dv, dt, np, A->pn + R->p0, A->pi + R->i0, &a->primitives);
+        return cvr__blend_cell(ctx, a, nv, cv, dv, df, db, dt, np, A->pn + R->p0, A->pi + R->i0, &a->primitives);
     }
     /* I6 (MS5, F11 of faces-depth): colour TF rgb(avg) · intensity, alpha (1 − exp(−τ(avg)·d/u)) ·
-     * opacity. */
-    for (int v = 0; v < nv; v++) cvr__shade(a, (double)V[v].s, (double)V[v].d, &cv[v]);
+     * opacity; with the integral rule (MS8) the exact integral of the vertex's segment from its
+     * front to its back scalar, premultiplied. */
+    for (int v = 0; v < nv; v++)
+        cvr__shade_vertex(a, (double)V[v].s, (double)V[v].sf, (double)V[v].sb, (double)V[v].d, &cv[v]);
     const uint8_t *pn = A->pn + R->p0, *pi = A->pi + R->i0;
     /* I7: the polygons of a cell tile its projection without overlap, so their order within
      * the cell does not matter; they go in the sweep's order, each as a fan from its first

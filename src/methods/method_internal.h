@@ -10,6 +10,7 @@
 #include "cvr/method.h"
 #include "grid/grid_internal.h"
 #include "cvr/arrangement.h"
+#include "view/segment_internal.h"
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -54,6 +55,8 @@ typedef struct cvr__draw_args {
     const uint8_t *select;        /* per cell, nonzero = draw; NULL = all */
     cvr_raster *raster;
     int has_u8;                   /* the raster draws into an 8-bit buffer (multipass rule B7) */
+    int integral;                 /* MS8: 0 mean rule, 1 CVR_VERTEX_INTEGRAL, 2 CVR_VERTEX_INTEGRAL_PREMUL */
+    cvr__seg_tf seg;              /* MS8: the TF as the segment integral reads it */
     uint64_t primitives;          /* out: primitives queued, added to by draw_cell */
 } cvr__draw_args;
 
@@ -171,6 +174,29 @@ static inline void cvr__shade(const cvr__draw_args *a, double value, double thic
     v->a = (float)al;
 }
 
+/* MS8 (issue 15; derivation in method_shared.c): the vertex rule CVR_VERTEX_INTEGRAL. The
+ * emission and absorption of the vertex's ray segment through its cell — length d (world units),
+ * scalar linear from s_front (the end nearer the eye) to s_back — integrated exactly
+ * (view/segment_integral.c, the oracle's code): premultiplied emitted light rgb (times the
+ * intensity) and transmittance *T (extinction times the opacity scale). */
+void cvr__vertex_integral(const cvr__draw_args *a, double s_front, double s_back, double d, double rgb[3], double *T);
+/* MS8, linear blend: alpha = 1 − T and colour E/(1 − T) for blend SA, MSA (MS8a), or colour E
+ * for blend ONE, MSA (MS8b, premultiplied; set by cvr__begin_draw_sa_msa). Position untouched. */
+void cvr__shade_integral(const cvr__draw_args *a, double s_front, double s_back, double d, cvr_vertex *v);
+/* MS9, exact and multipass: the same integral as a straight colour rgb = E/(1 − T) (the TF colour
+ * at s_front when 1 − T is 0) and an optical depth *t = −ln T (at most 745), which compose back to
+ * E = rgb·(1 − e^(−t)). */
+void cvr__vertex_integral_straight(const cvr__draw_args *a, double s_front, double s_back, double d, double rgb[3],
+                                   double *t);
+/* The vertex values of either rule in the linear blend: the paper's (MS5, from the mean value) or
+ * MS8's (from the segment's two ends). */
+static inline void cvr__shade_vertex(const cvr__draw_args *a, double mean, double s_front, double s_back,
+                                     double thickness, cvr_vertex *v)
+{
+    if (a->integral) cvr__shade_integral(a, s_front, s_back, thickness, v);
+    else cvr__shade(a, mean, thickness, v);
+}
+
 extern const cvr__method_vtable cvr__method_depthless;
 extern const cvr__method_vtable cvr__method_faces_depth;
 extern const cvr__method_vtable cvr__method_splat;
@@ -243,9 +269,18 @@ int cvr__ray_tri(const double o[3], const double d[3], const double *A, const do
 /* Coalesced-corner clusters of a cell's 8 window positions (F5): rep[n] = the cluster's first
  * corner, size[rep] = its member count. */
 void cvr__corner_clusters(const double *const W[8], int rep[8], int size[8]);
-/* Depth separation and value of the cluster with representative r (F6). */
+/* Depth separation and value of the cluster with representative r (F6); pair (NULL: not asked)
+ * gets the two corners they come from. */
 void cvr__cluster_depth(const double *const P[8], const double S[8], const int rep[8], int r, double *thickness,
-                        double *value);
+                        double *value, int pair[2]);
+/* MS8: the scalars at the near and far end of a coalesced pair (window z larger = nearer). */
+static inline void cvr__pair_ends(const double *const W[8], const double S[8], const int pair[2], double *s_front,
+                                  double *s_back)
+{
+    int f = W[pair[0]][2] >= W[pair[1]][2] ? pair[0] : pair[1];
+    *s_front = S[f];
+    *s_back = S[pair[0] + pair[1] - f];
+}
 
 /* Tests' window into a renderer's per-view vertex data (query_vertex of its method):
  * CVR_ERR_UNSUPPORTED for methods without any, CVR_ERR_STATE before a view, CVR_ERR_ARG. */
@@ -309,11 +344,13 @@ cvr_status cvr__renderer_tetra_cell(const cvr_renderer *r, size_t cell, cvr__tet
  * tetra) ---- */
 #define CVR__BLEND_MAX_VERTS 96 /* = CVR_ARR_MAX_VERTS */
 /* Draw one cell (tetra: one tetrahedron) in a->blend (MULTIPASS or EXACT): nv vertices (window
- * x, y, z of pos[] read; nv <= CVR__BLEND_MAX_VERTS) with scalar value[] and thickness thick[]
- * (world units), and np convex polygons (pn[p] vertex indices each, concatenated in idx) that
+ * x, y, z of pos[] read; nv <= CVR__BLEND_MAX_VERTS) with scalar value[] (the mean rule), entry and
+ * exit scalars front[] and back[] (read only by the integral rule, MS9; NULL otherwise) and
+ * thickness thick[] (world units), and np convex polygons (pn[p] vertex indices each, concatenated in idx) that
  * tile the cell's projection once. Polygons with fewer than 3 vertices are skipped. Adds the
  * primitives queued to *prims. Sets the raster's blend function. */
 cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_vertex *pos, const double *value,
-                           const double *thick, int np, const uint8_t *pn, const uint8_t *idx, uint64_t *prims);
+                           const double *front, const double *back, const double *thick, int np, const uint8_t *pn,
+                           const uint8_t *idx, uint64_t *prims);
 
 #endif

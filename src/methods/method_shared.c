@@ -226,7 +226,92 @@ cvr_status cvr__begin_draw_sa_msa(void *m, cvr_ctx *ctx, cvr__draw_args *a)
 {
     (void)m;
     (void)ctx;
+    /* MS8: the premultiplied integral rule's linear blend: ONE, MSA. */
+    if (a->integral == 2 && a->blend == CVR_BLEND_LINEAR) return cvr_raster_blend(a->raster, CVR_BF_ONE, CVR_BF_MSA);
     return cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
+}
+
+/* ---- the integral vertex rule (MS8, MS9; issue 15) ----
+ * MS8, derivation. Along the viewing ray through a polygon vertex the methods know where the ray
+ * enters the cell and where it leaves it: the thickness d between the two and the scalars s_f
+ * (entry, nearer the eye) and s_b (exit). The paper's rule colours the vertex with the transfer
+ * function of the mean (s_f + s_b)/2 and gives it the alpha 1 − exp(−τ·d/u) of that colour's
+ * extinction: exact only when colour and extinction are constant along the segment. Taking the
+ * scalar linear in distance between the two ends (the model the methods' thickness already
+ * assumes; exactly the oracle's inside one tetrahedron), colour C(s) and extinction τ(s)/u are
+ * piecewise linear in distance with breakpoints where s crosses a TF point, and the segment's
+ * light and transmittance are
+ *     E = ∫0^d C(x) τ(x) exp(−∫0^x τ) dx,   T = exp(−∫0^d τ),
+ * which segment_integral.c computes in closed form per piece (erfcx / Dawson; the oracle's own
+ * code, so a vertex and the oracle's ray through the same segment agree to rounding). E is light
+ * already attenuated inside the cell — it is premultiplied: the cell adds E over what lies behind
+ * it, which it dims by T. Two ways to send it, both exact at a vertex (the pixel there receives
+ * exactly the segment's contribution) and both one pass at the mean rule's per-fragment cost (the
+ * 8-bit pipeline quantises them as any vertex colour); they differ only between vertices:
+ *   MS8a (CVR_VERTEX_INTEGRAL): straight colour C̄ = E/(1 − T) and alpha α = 1 − T, blend SA, MSA
+ *     (the fragment is C̄·α, each Gouraud-interpolated; C̄ as in MS9). A silhouette vertex (d = 0)
+ *     keeps the TF colour of its scalar, so near the silhouette the colour is the local one.
+ *   MS8b (CVR_VERTEX_INTEGRAL_PREMUL): colour E and alpha α, blend ONE, MSA (dst = E + (1 − α)·dst;
+ *     the VGX had it): E and α are interpolated; a silhouette vertex has E = 0 and so no colour,
+ *     and the whole polygon takes the colour of its thick vertices.
+ * Measured (box:5x5x5 of issue 15, f32, linear): incoherent 0.0081 straight, 0.0124 premultiplied
+ * against the mean rule's 0.0106; tetra 0.0104, 0.0146, 0.0114 — hence MS8a is the default form.
+ * The opacity scale multiplies the extinction (the oracle's convention; the mean rule's linear
+ * mode scales alpha instead — equal at scale 1). Zero thickness gives E = 0, α = 0. */
+void cvr__vertex_integral(const cvr__draw_args *a, double s_front, double s_back, double d, double rgb[3], double *T)
+{
+    cvr__seg_acc g;
+    cvr__seg_acc_init(&g, 0.0);
+    cvr__seg_integrate(&g, &a->seg, d, s_front, s_back);
+    for (int c = 0; c < 3; c++) rgb[c] = g.rgb[c];
+    *T = g.T;
+}
+
+static double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
+
+void cvr__shade_integral(const cvr__draw_args *a, double s_front, double s_back, double d, cvr_vertex *v)
+{
+    double e[3], T;
+    if (a->integral == 2) { /* MS8b: premultiplied: E, 1 − T for ONE, MSA */
+        cvr__vertex_integral(a, s_front, s_back, d, e, &T);
+        v->a = (float)clamp01(1.0 - T);
+    } else { /* MS8a: straight: E/(1 − T), 1 − T for SA, MSA (MS9's colour) */
+        double t;
+        cvr__vertex_integral_straight(a, s_front, s_back, d, e, &t);
+        v->a = (float)clamp01(-expm1(-t));
+    }
+    v->r = (float)clamp01(e[0]);
+    v->g = (float)clamp01(e[1]);
+    v->b = (float)clamp01(e[2]);
+}
+
+/* MS9: the integral in the non-linear blends. Exact mode interpolates a per-vertex optical depth
+ * t and forms the fragment alpha 1 − exp(−t) (raster R21), then blends SA, MSA with the
+ * interpolated straight colour. For the two to compose to the vertex's integral the vertex sends
+ * t = −ln T and the straight colour C̄ = E/(1 − T) — the segment's mean emitted colour per unit
+ * opacity, which lies within the TF colours the segment crosses — so at a vertex the fragment is
+ * C̄·(1 − e^(−t)) = E, and in between colour and optical depth are interpolated with the
+ * exponential applied per fragment, as the mean rule's exact mode does with TF(mean) and
+ * τ(mean)·d/u. At zero opacity (d = 0 or no extinction) C̄ is the limit, the TF colour at s_front
+ * (times the intensity), so silhouette vertices carry the colour they have under the mean rule.
+ * Multipass (the consistent fit) uses the same C̄ and t: its two (SA, MSA) passes of alpha
+ * β = 1 − e^(−t/2) = 1 − √T leave C̄·(1 − (1 − β)²) = E at the vertex as well. */
+void cvr__vertex_integral_straight(const cvr__draw_args *a, double s_front, double s_back, double d, double rgb[3],
+                                   double *t)
+{
+    double e[3], T;
+    cvr__vertex_integral(a, s_front, s_back, d, e, &T);
+    double al = 1.0 - T;
+    if (al > 0.0) {
+        for (int c = 0; c < 3; c++) rgb[c] = e[c] / al;
+    } else {
+        double q[4];
+        cvr_tf_eval(a->tf, s_front, q);
+        for (int c = 0; c < 3; c++) rgb[c] = q[c] * a->intensity;
+    }
+    *t = T > 0.0 ? -log(T) : 745.0;
+    if (!(*t >= 0.0)) *t = 0.0;
+    if (*t > 745.0) *t = 745.0;
 }
 
 /* ---- per-view loops (MS2, MS3) ---- */

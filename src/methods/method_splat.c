@@ -19,10 +19,12 @@ typedef struct splat {
     double *cw;      /* per cell, 3: the centroid's window position */
     float *cth;      /* per cell: centroid thickness (world units) */
     float *cva;      /* per cell: centroid value */
+    float *cse;      /* per cell, 2: the centroid chord's entry and exit scalars (MS8) */
     uint8_t *nh;     /* per cell: SP_PREPARED | hull vertex count */
     uint8_t *hc;     /* per cell, 8: hull corners, counter-clockwise */
     float *hth;      /* per cell, 8: hull vertex thickness */
     float *hva;      /* per cell, 8: hull vertex value */
+    float *hse;      /* per cell, 16: hull vertex entry and exit scalars (MS8) */
     uint8_t *hco;    /* per cell, 8: 1 = coalesced hull vertex */
 } splat;
 
@@ -33,10 +35,12 @@ static void sp_layout(void *mv, cvr__layout *l)
     m->cw = cvr__layout_cells(l, 3, sizeof *m->cw);
     m->cth = cvr__layout_cells(l, 1, sizeof *m->cth);
     m->cva = cvr__layout_cells(l, 1, sizeof *m->cva);
+    m->cse = cvr__layout_cells(l, 2, sizeof *m->cse);
     m->nh = cvr__layout_cells(l, 1, 1);
     m->hc = cvr__layout_cells(l, 8, 1);
     m->hth = cvr__layout_cells(l, 8, sizeof *m->hth);
     m->hva = cvr__layout_cells(l, 8, sizeof *m->hva);
+    m->hse = cvr__layout_cells(l, 16, sizeof *m->hse);
     m->hco = cvr__layout_cells(l, 8, 1);
 }
 
@@ -58,19 +62,23 @@ static void prepare_cell(void *mv, const cvr_camera *cam, uint32_t c)
     int k = cvr__hull2(W, reps, nr, h);
     if (k > 8) k = 8; /* the hull holds each representative at most once */
     uint8_t *hc = m->hc + 8 * c, *hco = m->hco + 8 * c;
-    float *hth = m->hth + 8 * c, *hva = m->hva + 8 * c;
+    float *hth = m->hth + 8 * c, *hva = m->hva + 8 * c, *hse = m->hse + 16 * c;
     for (int i = 0; i < k; i++) {
         int n = h[i];
         hc[i] = (uint8_t)n;
         if (size[n] > 1) {
-            double th, va;
-            cvr__cluster_depth(P, S, rep, n, &th, &va);
+            double th, va, f, b;
+            int pair[2];
+            cvr__cluster_depth(P, S, rep, n, &th, &va, pair);
+            cvr__pair_ends(W, S, pair, &f, &b);
             hth[i] = (float)th;
             hva[i] = (float)va;
+            hse[2 * i] = (float)f;
+            hse[2 * i + 1] = (float)b;
             hco[i] = 1;
         } else {
             hth[i] = 0.0f;
-            hva[i] = (float)S[n];
+            hva[i] = hse[2 * i] = hse[2 * i + 1] = (float)S[n];
             hco[i] = 0;
         }
     }
@@ -116,9 +124,11 @@ static void prepare_cell(void *mv, const cvr_camera *cam, uint32_t c)
     if (hits) {
         m->cth[c] = (float)(tmax - tmin);
         m->cva[c] = (float)(0.5 * (smin + smax));
+        m->cse[2 * c] = (float)smin; /* MS8: t grows away from the eye: t_min is the entry */
+        m->cse[2 * c + 1] = (float)smax;
     } else {
         m->cth[c] = 0.0f;
-        m->cva[c] = (float)savg;
+        m->cva[c] = m->cse[2 * c] = m->cse[2 * c + 1] = (float)savg;
     }
     m->nh[c] = (uint8_t)(SP_PREPARED | (unsigned)k);
 }
@@ -130,14 +140,15 @@ static cvr_status sp_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, cons
     return cvr__prepare_cells(mv, cam, cells, count, ((splat *)mv)->nh, prepare_cell);
 }
 
-/* S5 (MS5, as F11): the colour and alpha of a vertex of value va and thickness th at (x, y, z). */
-static cvr_vertex shade(const cvr__draw_args *a, double x, double y, double z, float th, float va)
+/* S5 (MS5, as F11): the colour and alpha of a vertex of value va and thickness th at (x, y, z);
+ * with the integral rule (MS8) of the segment from se[0] to se[1]. */
+static cvr_vertex shade(const cvr__draw_args *a, double x, double y, double z, float th, float va, const float *se)
 {
     cvr_vertex v;
     v.x = (float)x;
     v.y = (float)y;
     v.z = (float)z;
-    cvr__shade(a, (double)va, (double)th, &v);
+    cvr__shade_vertex(a, (double)va, (double)se[0], (double)se[1], (double)th, &v);
     return v;
 }
 
@@ -154,9 +165,9 @@ static cvr_status sp_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
     if (k < 3) return CVR_OK;
     const double *cw = m->cw + 3 * c;
     const uint8_t *hc = m->hc + 8 * c;
-    const float *hth = m->hth + 8 * c, *hva = m->hva + 8 * c;
+    const float *hth = m->hth + 8 * c, *hva = m->hva + 8 * c, *hse = m->hse + 16 * c, *cse = m->cse + 2 * c;
     size_t base = m->b.ct.base[c];
-    cvr_vertex ctr = shade(a, cw[0], cw[1], cw[2], m->cth[c], m->cva[c]);
+    cvr_vertex ctr = shade(a, cw[0], cw[1], cw[2], m->cth[c], m->cva[c], cse);
     cvr_vertex hv[8];
     for (int i = 0; i < k; i++) {
         size_t p = base + off[hc[i]];
@@ -164,7 +175,7 @@ static cvr_status sp_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
             /* S7: no overlap: the hull corners' own window positions (the floats every method
              * gives the raster). */
             const float *w = m->b.vp.wf + 3 * p;
-            hv[i] = shade(a, 0.0, 0.0, 0.0, hth[i], hva[i]);
+            hv[i] = shade(a, 0.0, 0.0, 0.0, hth[i], hva[i], hse + 2 * i);
             hv[i].x = w[0];
             hv[i].y = w[1];
             hv[i].z = w[2];
@@ -172,28 +183,33 @@ static cvr_status sp_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
             /* S8: overlap F: x' = cx + (1 + F)(x − cx), likewise y, in double from the double
              * window positions; z (depth) is the corner's; thickness and value are kept. */
             const double *w = m->b.vp.wd + 3 * p;
-            hv[i] = shade(a, cw[0] + grow * (w[0] - cw[0]), cw[1] + grow * (w[1] - cw[1]), w[2], hth[i], hva[i]);
+            hv[i] = shade(a, cw[0] + grow * (w[0] - cw[0]), cw[1] + grow * (w[1] - cw[1]), w[2], hth[i], hva[i],
+                          hse + 2 * i);
         }
     }
     if (a->blend != CVR_BLEND_LINEAR) {
         /* S10: multipass / exact: the same fan (one layer per cell) through method_blend.c,
          * vertex 0 the centroid with its chord and value, 1..k the hull vertices. */
         cvr_vertex bv[9];
-        double dv[9], dt[9];
+        double dv[9], dt[9], df[9], db[9];
         uint8_t pn[8], idx[24];
         bv[0] = ctr;
         dv[0] = m->cva[c];
         dt[0] = m->cth[c];
+        df[0] = cse[0];
+        db[0] = cse[1];
         for (int i = 0; i < k; i++) {
             bv[1 + i] = hv[i];
             dv[1 + i] = hva[i];
             dt[1 + i] = hth[i];
+            df[1 + i] = hse[2 * i];
+            db[1 + i] = hse[2 * i + 1];
             pn[i] = 3;
             idx[3 * i] = 0;
             idx[3 * i + 1] = (uint8_t)(1 + i);
             idx[3 * i + 2] = (uint8_t)(1 + (i + 1) % k);
         }
-        return cvr__blend_cell(ctx, a, 1 + k, bv, dv, dt, k, pn, idx, &a->primitives);
+        return cvr__blend_cell(ctx, a, 1 + k, bv, dv, df, db, dt, k, pn, idx, &a->primitives);
     }
     /* S9: the fan: triangles (centroid, hull[i], hull[i+1 mod k]) in counter-clockwise hull
      * order from the hull's smallest (x, y) vertex. */

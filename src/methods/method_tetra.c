@@ -18,7 +18,8 @@
 
 /* Per-view record of one cell (fixed size, indexed by cell). */
 typedef struct tt_cell {
-    float tv[5][5];        /* per tetrahedron in drawing order: thick vertex x, y, z_eye, d, value */
+    float tv[5][7];        /* per tetrahedron in drawing order: thick vertex x, y, z_eye, d, value
+                            * (the mean), s_front, s_back (the ends, MS8) */
     uint8_t tet[5];        /* drawing order: index into cvr_hex_to_5tets (4 = the centre) */
     uint8_t cls[5];
     uint8_t ntri[5];
@@ -109,6 +110,8 @@ static void prepare_cell(tetra *m, uint32_t c)
         rc->tv[o][2] = (float)cvr__screen_zeye(&m->sc, th->z_front);
         rc->tv[o][3] = (float)cvr__screen_chord(&m->sc, th->x, th->y, th->z_front, th->z_back);
         rc->tv[o][4] = (float)(0.5 * (th->s_front + th->s_back));
+        rc->tv[o][5] = (float)th->s_front;
+        rc->tv[o][6] = (float)th->s_back;
         rc->cls[o] = (uint8_t)tp.cls;
         rc->ntri[o] = (uint8_t)tp.n_tris;
         for (int q = 0; q < tp.n_tris; q++)
@@ -151,13 +154,15 @@ static cvr_status tt_prepare(void *mv, cvr_ctx *ctx, const cvr_camera *cam, cons
     return CVR_OK;
 }
 
-/* MS5 (I6 of method_incoherent.c): a vertex at (x, y, z) of thickness d and value s. */
-static void shade(const cvr__draw_args *a, float x, float y, float z, double d, double s, cvr_vertex *v)
+/* MS5 (I6 of method_incoherent.c): a vertex at (x, y, z) of thickness d and value s (the mean
+ * rule), or of the segment from sf to sb (the integral rule, MS8). */
+static void shade(const cvr__draw_args *a, float x, float y, float z, double d, double s, double sf, double sb,
+                  cvr_vertex *v)
 {
     v->x = x;
     v->y = y;
     v->z = z;
-    cvr__shade(a, s, d, v);
+    cvr__shade_vertex(a, s, sf, sb, d, v);
 }
 
 static int tt_ready(const void *mv, uint32_t c) { return (((const tetra *)mv)->cell[c].flags & TT_PREPARED) != 0; }
@@ -173,25 +178,27 @@ static cvr_status tt_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
     for (int n = 0; n < 8; n++) {
         size_t p = base + off[n];
         const float *w = m->b.vp.wf + 3 * p;
-        shade(a, w[0], w[1], w[2], 0.0, m->b.g->scalar[p], &v[n]);
+        shade(a, w[0], w[1], w[2], 0.0, m->b.g->scalar[p], m->b.g->scalar[p], m->b.g->scalar[p], &v[n]);
     }
     if (a->blend != CVR_BLEND_LINEAR) {
         /* T8: multipass / exact: each tetrahedron is the unit of the fit (it is the cell of the
          * tetrahedral mesh; its 3 or 4 triangles tile its projection once): corners thickness 0
          * with their scalar, the thick vertex its chord and value; method_blend.c. */
-        double dv[9], dt[9];
+        double dv[9], dt[9], df[9], db[9];
         for (int n = 0; n < 8; n++) {
-            dv[n] = m->b.g->scalar[base + off[n]];
+            dv[n] = df[n] = db[n] = m->b.g->scalar[base + off[n]];
             dt[n] = 0.0;
         }
         for (int o = 0; o < 5; o++) {
             if (!rc->ntri[o]) continue;
             const float *t = rc->tv[o];
-            shade(a, t[0], t[1], t[2], (double)t[3], (double)t[4], &v[TT_THICK]);
+            shade(a, t[0], t[1], t[2], (double)t[3], (double)t[4], (double)t[5], (double)t[6], &v[TT_THICK]);
             dv[TT_THICK] = (double)t[4];
             dt[TT_THICK] = (double)t[3];
+            df[TT_THICK] = (double)t[5];
+            db[TT_THICK] = (double)t[6];
             uint8_t pn[4] = {3, 3, 3, 3};
-            s = cvr__blend_cell(ctx, a, 9, v, dv, dt, rc->ntri[o], pn, &rc->tri[o][0][0], &a->primitives);
+            s = cvr__blend_cell(ctx, a, 9, v, dv, df, db, dt, rc->ntri[o], pn, &rc->tri[o][0][0], &a->primitives);
             if (s != CVR_OK) return s;
         }
         return CVR_OK;
@@ -199,7 +206,7 @@ static cvr_status tt_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
     for (int o = 0; o < 5; o++) {
         if (!rc->ntri[o]) continue;
         const float *t = rc->tv[o];
-        shade(a, t[0], t[1], t[2], (double)t[3], (double)t[4], &v[TT_THICK]);
+        shade(a, t[0], t[1], t[2], (double)t[3], (double)t[4], (double)t[5], (double)t[6], &v[TT_THICK]);
         for (int k = 0; k < rc->ntri[o]; k++) {
             const uint8_t *tr = rc->tri[o][k];
             if ((s = cvr__emit_triangle(a, &v[tr[0]], &v[tr[1]], &v[tr[2]])) != CVR_OK) return s;

@@ -68,6 +68,25 @@ cvr_status cvr_blend_from_name(cvr_ctx *ctx, const char *name, cvr_blend_mode *o
     return cvr__error(ctx, CVR_ERR_ARG, "blend: unknown mode '%s' (known: linear, multipass, exact)", name);
 }
 
+static const char *const vertex_colour_names[3] = {"mean", "integral", "integral-premul"};
+
+const char *cvr_vertex_colour_name(cvr_vertex_colour v)
+{
+    if ((int)v < 0 || (int)v > 2) return NULL;
+    return vertex_colour_names[v];
+}
+
+cvr_status cvr_vertex_colour_from_name(cvr_ctx *ctx, const char *name, cvr_vertex_colour *out)
+{
+    if (!name || !out) return cvr__error(ctx, CVR_ERR_ARG, "vertex colour: NULL argument");
+    for (int i = 0; i < 3; i++)
+        if (strcmp(vertex_colour_names[i], name) == 0) {
+            *out = (cvr_vertex_colour)i;
+            return CVR_OK;
+        }
+    return cvr__error(ctx, CVR_ERR_ARG, "vertex colour: unknown rule '%s' (known: mean, integral, integral-premul)", name);
+}
+
 const char *cvr_method_name(cvr_method_id m)
 {
     if ((int)m < 0 || m >= CVR_METHOD_COUNT) return NULL;
@@ -198,6 +217,19 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
         return cvr__error(r->ctx, CVR_ERR_UNSUPPORTED,
                           "renderer: blend %s needs cell thickness; depthless has none (use linear)",
                           cvr_blend_name(opts->blend));
+    if ((int)opts->vertex_colour < 0 || (int)opts->vertex_colour > 2)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: unknown vertex colour rule %d", (int)opts->vertex_colour);
+    /* MS9: the integral vertex rule needs per-vertex entry and exit data (not depthless) and
+     * per-vertex colours (not the paper's multipass fit, one colour per cell). */
+    if (opts->vertex_colour != CVR_VERTEX_MEAN && r->vt->id == CVR_METHOD_DEPTHLESS)
+        return cvr__error(r->ctx, CVR_ERR_UNSUPPORTED,
+                          "renderer: vertex colour integral needs each vertex's ray segment through its cell; "
+                          "depthless has none (use mean)");
+    if (opts->vertex_colour != CVR_VERTEX_MEAN && opts->blend == CVR_BLEND_MULTIPASS &&
+        opts->multipass_fit == CVR_MULTIPASS_PAPER)
+        return cvr__error(r->ctx, CVR_ERR_UNSUPPORTED,
+                          "renderer: vertex colour integral with the paper's multipass fit (one colour per cell) "
+                          "is not supported; use the consistent fit");
     if (!r->have_view) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: draw before a successful set_view");
     /* SC1-SC2 (src/view/scalar_check.c): no scalar, or a normalized TF over a constant scalar. */
     cvr_status vs = cvr__check_scalar_tf(r->ctx, r->grid, tf, "renderer");
@@ -224,6 +256,13 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     a.splat_overlap = opts->splat_overlap;
     a.blend = opts->blend;
     a.multipass_fit = opts->multipass_fit;
+    a.integral = (int)opts->vertex_colour; /* 0 mean, 1 integral, 2 premultiplied integral */
+    /* MS8: the integrator's view of the TF: absolute points, extinction scaled by the opacity
+     * scale over u (as the oracle's), colour by the intensity. */
+    a.seg.n = (int)cvr_tf_num_points(tf);
+    a.seg.p = cvr_tf_points_abs(tf);
+    a.seg.inv_u = opts->opacity * a.inv_u;
+    a.seg.gain = opts->intensity;
     a.select = select;
     a.raster = raster;
     a.has_u8 = cvr__raster_has_u8(raster);

@@ -105,7 +105,7 @@ void cvr__corner_clusters(const double *const W[8], int rep[8], int size[8])
 }
 
 void cvr__cluster_depth(const double *const P[8], const double S[8], const int rep[8], int r, double *thickness,
-                        double *value)
+                        double *value, int pair[2])
 {
     /* F6: a coalesced cluster: thickness = the largest 3D distance between two members (the
      * depth separation along the shared ray), value = the average of that pair's scalars (the
@@ -122,4 +122,5 @@ void cvr__cluster_depth(const double *const P[8], const double S[8], const int r
     }
     *thickness = best;
     *value = 0.5 * (S[ba] + S[bb]);
+    if (pair) pair[0] = ba, pair[1] = bb;
 }

@@ -6,10 +6,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* Scaled complementary error function e^{x^2} erfc(x), x >= 0, relative error ~1e-15. */
-double cvr__erfcx(double x);
-/* Dawson's function F(x) = e^{-x^2} ∫0^x e^{t^2} dt, x >= 0, relative error ~1e-15. */
-double cvr__dawson(double x);
+/* The special functions cvr__erfcx, cvr__dawson and the segment integral (view stage). */
+#include "view/segment_internal.h"
 
 /* ---- ray_tet.c ---------------------------------------------------------------------- */
 

@@ -84,31 +84,8 @@ static inline void xform(const ray *r, size_t p, double out[3])
     }
 }
 
-/* ---- transfer function, pre-scaled ----------------------------------------------------- */
-typedef struct tfc {
-    int n;
-    const cvr_tf_point *p;
-    double inv_u; /* opacity scale / unit distance */
-    double gain;  /* intensity */
-} tfc;
-
-/* Colour and extinction at scalar s, using interval j (T4 of transfer.c: clamped outside). */
-static void tf_at(const tfc *tf, int j, double s, double c[4])
-{
-    const cvr_tf_point *p = tf->p;
-    if (j < 0 || j >= tf->n - 1) {
-        const cvr_tf_point *q = j < 0 ? &p[0] : &p[tf->n - 1];
-        c[0] = q->r * tf->gain, c[1] = q->g * tf->gain, c[2] = q->b * tf->gain, c[3] = q->opacity * tf->inv_u;
-        return;
-    }
-    double w = (s - p[j].s) / (p[j + 1].s - p[j].s);
-    if (w < 0.0) w = 0.0;
-    if (w > 1.0) w = 1.0;
-    c[0] = (p[j].r + w * (p[j + 1].r - p[j].r)) * tf->gain;
-    c[1] = (p[j].g + w * (p[j + 1].g - p[j].g)) * tf->gain;
-    c[2] = (p[j].b + w * (p[j + 1].b - p[j].b)) * tf->gain;
-    c[3] = (p[j].opacity + w * (p[j + 1].opacity - p[j].opacity)) * tf->inv_u;
-}
+/* ---- transfer function, pre-scaled: cvr__seg_tf (view/segment_internal.h) --------------- */
+typedef cvr__seg_tf tfc;
 
 typedef struct acc {
     double rgb[3], T;
@@ -118,83 +95,18 @@ typedef struct acc {
     uint64_t pieces, tets, entries, lost;
 } acc;
 
-static void piece(acc *a, const double ca[4], const double cb[4], double len)
-{
-    double a0 = ca[3] * len, a1 = cb[3] * len;
-    if (!(a0 > 0.0) && !(a1 > 0.0)) return;
-    double w[4];
-    if (ca[3] == cb[3] && ca[0] == cb[0] && ca[1] == cb[1] && ca[2] == cb[2]) {
-        /* I5: homogeneous piece: E = C (1 - e^{-tau D}). */
-        w[2] = -expm1(-a0);
-        w[3] = exp(-a0);
-        for (int c = 0; c < 3; c++) a->rgb[c] += a->T * ca[c] * w[2];
-    } else {
-        cvr_ray_piece_weights(a0, a1, w);
-        for (int c = 0; c < 3; c++) a->rgb[c] += a->T * (ca[c] * w[0] + cb[c] * w[1]);
-    }
-    a->T *= w[3];
-    a->pieces++;
-    if (a->T < a->tmin) a->done = 1;
-}
-
-/* R2: a tet segment from (t0, s0) to (t1, s1): the scalar is linear in distance; the segment
- * is cut where it crosses a TF point's scalar, each piece integrated with the interval's own
- * linear pieces (so steps, two points at one scalar, are honoured). Non-positive lengths
- * (inverted or flat tets) contribute nothing. */
+/* R2: a tet segment from (t0, s0) to (t1, s1): the scalar is linear in distance; integrated by
+ * the shared segment integral (G1-G3 and I5 of view/segment_integral.c: cut at the TF's points,
+ * each piece in closed form; non-positive lengths contribute nothing), which the projection
+ * methods' integral vertex rule uses too. */
 static void segment(acc *a, const tfc *tf, double t0, double s0, double t1, double s1)
 {
-    double D = t1 - t0;
-    if (!(D > 0.0)) return;
-    const cvr_tf_point *p = tf->p;
-    int n = tf->n;
-    double ca[4], cb[4];
-    if (s0 == s1) {
-        int j = -1;
-        while (j + 1 < n && p[j + 1].s <= s0) j++;
-        tf_at(tf, j, s0, ca);
-        piece(a, ca, ca, D);
-        return;
-    }
-    double ds = s1 - s0;
-    if (s1 > s0) {
-        int j = -1; /* interval: p[j].s <= s < p[j+1].s */
-        while (j + 1 < n && p[j + 1].s <= s0) j++;
-        double sa = s0, fa = 0.0;
-        while (!a->done) {
-            double sb = s1, fb = 1.0;
-            if (j + 1 < n && p[j + 1].s < s1) {
-                sb = p[j + 1].s;
-                fb = (sb - s0) / ds;
-            }
-            if (fb > fa) {
-                tf_at(tf, j, sa, ca);
-                tf_at(tf, j, sb, cb);
-                piece(a, ca, cb, (fb - fa) * D);
-            }
-            if (fb >= 1.0) break;
-            sa = sb, fa = fb;
-            j++;
-        }
-    } else {
-        int j = -1; /* interval: p[j].s < s <= p[j+1].s */
-        while (j + 1 < n && p[j + 1].s < s0) j++;
-        double sa = s0, fa = 0.0;
-        while (!a->done) {
-            double sb = s1, fb = 1.0;
-            if (j >= 0 && p[j].s > s1) {
-                sb = p[j].s;
-                fb = (sb - s0) / ds;
-            }
-            if (fb > fa) {
-                tf_at(tf, j, sa, ca);
-                tf_at(tf, j, sb, cb);
-                piece(a, ca, cb, (fb - fa) * D);
-            }
-            if (fb >= 1.0) break;
-            sa = sb, fa = fb;
-            j--;
-        }
-    }
+    cvr__seg_acc g = {{a->rgb[0], a->rgb[1], a->rgb[2]}, a->T, a->tmin, a->done, a->pieces};
+    cvr__seg_integrate(&g, tf, t1 - t0, s0, s1);
+    for (int c = 0; c < 3; c++) a->rgb[c] = g.rgb[c];
+    a->T = g.T;
+    a->done = g.done;
+    a->pieces = g.pieces;
 }
 
 /* ---- walking ---------------------------------------------------------------------------- */
