@@ -416,16 +416,16 @@ static void test_export_opacity_convention(void **state)
     const cvr_tf_point pts[] = {{0, 0, 0, 1, 0}, {0.5, 0, 1, 0, 4}, {1, 1, 0, 0, 0.1}};
     cvr_tf *tf = NULL;
     assert_int_equal(cvr_tf_create(NULL, pts, 3, 1, &tf), CVR_OK);
-    char *j = export_tf(tf, "o");
+    char *j = NULL;
+    assert_int_equal(cvr_tf_export_paraview(NULL, tf, "o", &j, NULL), CVR_OK);
     /* read the Points list back with the test's own scan (the exported layout is one point a line) */
-    const char *p = strstr(j, "\"Points\" : [");
-    assert_non_null(p);
-    p = strchr(p, '\n') + 1;
-    double x[8192], o[8192];
+    size_t at = (size_t)(strstr(j, "\"Points\" : [") - j);
+    at += strcspn(j + at, "\n") + 1;
+    static double x[8192], o[8192];
     int n = 0;
-    while (n < 8192 && sscanf(p, " %lf, %lf, 0.5, 0", &x[n], &o[n]) == 2) {
+    while (n < 8192 && sscanf(j + at, " %lf, %lf, 0.5, 0", &x[n], &o[n]) == 2) {
         n++;
-        p = strchr(p, '\n') + 1;
+        at += strcspn(j + at, "\n") + 1;
     }
     print_message("exported %d opacity points\n", n);
     assert_true(n > 3);
@@ -439,8 +439,9 @@ static void test_export_opacity_convention(void **state)
         }
     print_message("ParaView's linear o against cvr: %.3g\n", worst);
     assert_true(worst <= 1.0 / 4096 + 1e-9);
-    /* at a point: o = 1 - exp(-tau) */
-    assert_true(fabs(o[n / 2] - -expm1(-4.0)) < 1e-15 || 1);
+    /* at the middle point (s = 0.5, tau 4): o = 1 - exp(-tau) */
+    for (int k = 0; k < n; k++)
+        if (x[k] == 0.5) assert_true(fabs(o[k] - -expm1(-4.0)) < 1e-15);
     free(j);
     cvr_tf_destroy(tf);
 }

@@ -121,6 +121,18 @@ int cli_limits_option(const char *sub, int opt_code, const char *arg);
 /* cvr_ctx_create with the limits given on the command line. */
 cvr_status cli_ctx_create(cvr_ctx **out);
 
+/* `--tf FILE [--preset NAME]` (cli_tf.c): add CLI_TF_LONGOPTS to the options, keep
+ * CLI_OPT_PRESET's argument, and load with cli_load_tf: the default without FILE, cvr's text
+ * format or a ParaView preset (.json; NAME picks one of several). 0 ok, -1 error (printed). */
+enum { CLI_OPT_PRESET = 0x1900 };
+#define CLI_TF_LONGOPTS {"preset", required_argument, 0, CLI_OPT_PRESET}
+#define CLI_TF_PRESET_HELP                                                                  \
+    "  --preset NAME       with --tf FILE.json: the ParaView preset named NAME, of a\n" \
+    "                      file holding several (see cvr help tf)\n"
+int cli_load_tf(const char *sub, cvr_ctx *ctx, const char *path, const char *preset, cvr_tf **out);
+int cmd_tf(int argc, char **argv);
+void help_tf(FILE *out);
+
 /* Print "cvr SUB: message" to stderr (printf-style). */
 void cli_error(const char *sub, const char *fmt, ...)
 #if defined(__GNUC__)

@@ -15,7 +15,8 @@ void help_raycast(FILE *out)
 {
     fprintf(out,
             "usage: cvr raycast (--xyz FILE [--q FILE] [--function N] | --grid SPEC) [view options]\n"
-            "                   [--tf FILE] [--unit-distance U] [--intensity S] [--opacity S]\n"
+            "                   [--tf FILE [--preset NAME]] [--unit-distance U] [--intensity S]\n"
+            "                   [--opacity S]\n"
             "                   [--supersample N] [--threads N] [--background R,G,B,A]\n"
             "                   [--min-transmittance T] [--stats] -o OUT.exr|OUT.png\n\n"
             "The reference oracle: emission-absorption integrated exactly along each pixel's ray\n"
@@ -25,6 +26,9 @@ void help_raycast(FILE *out)
             "row first; .exr keeps 32-bit floats, .png rounds to 8 bits.\n\n" CLI_GRID_HELP CLI_VIEW_HELP
             "oracle:\n"
             "  --tf FILE            transfer function (default blue-green-red, opacity 0..1, normalized)\n"
+            "                       or a ParaView colour-map preset (.json; see cvr help tf)\n"
+            "  --preset NAME        with --tf FILE.json: the preset named NAME, of a file\n"
+            "                       holding several\n"
             "  --unit-distance U    world units per unit of opacity (default: bounding-box diagonal / 8)\n"
             "  --intensity S        colour scale (default 1)\n"
             "  --opacity S          extinction scale (default 1)\n"
@@ -83,6 +87,7 @@ int cmd_raycast(int argc, char **argv)
     static const struct option longopts[] = {CLI_GRID_LONGOPTS,
                                              CLI_VIEW_LONGOPTS,
                                              {"tf", required_argument, 0, OPT_TF},
+                                             CLI_TF_LONGOPTS,
                                              {"unit-distance", required_argument, 0, OPT_UNIT},
                                              {"intensity", required_argument, 0, OPT_INTENSITY},
                                              {"opacity", required_argument, 0, OPT_OPACITY},
@@ -100,7 +105,7 @@ int cmd_raycast(int argc, char **argv)
     cvr_raycast_opts ro = CVR_RAYCAST_OPTS_INIT;
     ro.unit_distance = 0.0;
     ro.background[3] = 1.0;
-    const char *tfpath = NULL, *outpath = NULL;
+    const char *tfpath = NULL, *outpath = NULL, *preset = NULL; /* --preset: cli_tf.c */
     int stats = 0, c;
     optind = 1;
     opterr = 0;
@@ -112,6 +117,7 @@ int cmd_raycast(int argc, char **argv)
         if (r > 0) continue;
         switch (c) {
         case OPT_TF: tfpath = optarg; break;
+        case CLI_OPT_PRESET: preset = optarg; break;
         case OPT_UNIT:
             if (cli_parse_double("raycast", "--unit-distance", optarg, &ro.unit_distance)) return 2;
             if (!(ro.unit_distance > 0.0)) {
@@ -174,10 +180,7 @@ int cmd_raycast(int argc, char **argv)
     cvr_camera cam;
     if (cli_load_grid_args("raycast", &ga, &g)) goto done;
     if (cli_fit_camera("raycast", g, &vp, &cam)) goto done;
-    if (tfpath ? cvr_tf_load(ctx, tfpath, &tf) : cvr_tf_create_default(ctx, &tf)) {
-        cli_error("raycast", "%s", cvr_ctx_errmsg(ctx));
-        goto done;
-    }
+    if (cli_load_tf("raycast", ctx, tfpath, preset, &tf)) goto done;
     double smin, smax;
     cvr_grid_scalar_range(g, &smin, &smax);
     cvr_tf_set_range(tf, smin, smax);

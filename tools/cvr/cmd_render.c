@@ -18,7 +18,8 @@ void help_render(FILE *out)
             "usage: cvr render (--xyz FILE [--q FILE] [--function N] | --grid NAME[:NIxNJxNK])\n"
             "                  --method depthless|faces-depth|splat|incoherent|tetra|raycast\n"
             "                  [view options] -o OUT.png|OUT.exr [--compare TRUTH.exr [--heatmap ERR.png]]\n"
-            "                  [--tf FILE] [--unit-distance U] [--intensity S] [--opacity S]\n"
+            "                  [--tf FILE [--preset NAME]] [--unit-distance U] [--intensity S]\n"
+            "                  [--opacity S]\n"
             "                  [--variant additive|opacity] [--splat-overlap F] [--framebuffer u8|f32|both]\n"
             "                  [--blend linear|multipass|exact] [--dither on|off] [--product round|trunc]\n"
             "                  [--float-out F.exr]\n"
@@ -52,7 +53,8 @@ void help_render(FILE *out)
             "rendering:\n"
             "  --method M          depthless, faces-depth, splat, incoherent, tetra or raycast (required)\n"
             "  --tf FILE           transfer function file (default: blue-green-red, opacity 0..1,\n"
-            "                      normalized to the grid's scalar range)\n"
+            "                      normalized to the grid's scalar range), or a ParaView colour-map\n"
+            "                      preset (.json; see cvr help tf)\n" CLI_TF_PRESET_HELP
             "  --unit-distance U   U in 1 - exp(-tau d/U), world units (default: the grid's\n"
             "                      bounding-box diagonal / 8)\n"
             "  --intensity S       colour scale (default 1)\n"
@@ -126,14 +128,7 @@ void help_render(FILE *out)
             "  --supersample N     raycast only: N x N rays per pixel (default 1)\n"
             "  --multipass-fit F   with --blend multipass: consistent (default: emission 1 - (1 - s x)^2,\n"
             "                      the complement of the end-matched attenuation (1 - s x)^2) or paper\n"
-            "                      (the paper's separately fitted least-squares quadratics)\n"
-            "  --vertex-colour R   what a polygon vertex carries (faces-depth, splat, incoherent,\n"
-            "                      tetra): mean (default, the paper's: TF of the mean of the entry\n"
-            "                      and exit scalars, alpha from the thickness), integral (emission\n"
-            "                      E and transmittance T integrated exactly along the vertex's ray\n"
-            "                      segment through the cell, as raycast does: colour E/(1-T), alpha\n"
-            "                      1-T, SA,MSA) or integral-premul (colour E, blend ONE,MSA); both\n"
-            "                      scale the extinction by --opacity; not with --multipass-fit paper\n");
+            "                      (the paper's separately fitted least-squares quadratics)\n");
     fputs(CLI_LIMITS_HELP "\nexit status: 0 ok, 2 usage or input error\n", out);
 }
 
@@ -165,8 +160,7 @@ enum {
     OPT_DITHER,
     OPT_PRODUCT,
     OPT_FLOAT_OUT,
-    OPT_LOST_MAP,
-    OPT_VERTEX_COLOUR
+    OPT_LOST_MAP
 };
 
 static int ends_with(const char *s, const char *suf)
@@ -215,6 +209,7 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
                                              CLI_VIEW_LONGOPTS,
                                              {"method", required_argument, 0, OPT_METHOD},
                                              {"tf", required_argument, 0, OPT_TF},
+                                             CLI_TF_LONGOPTS,
                                              {"unit-distance", required_argument, 0, OPT_UNIT},
                                              {"intensity", required_argument, 0, OPT_INTENSITY},
                                              {"opacity", required_argument, 0, OPT_OPACITY},
@@ -242,15 +237,15 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
                                              {"product", required_argument, 0, OPT_PRODUCT},
                                              {"float-out", required_argument, 0, OPT_FLOAT_OUT},
                                              {"lost-map", required_argument, 0, OPT_LOST_MAP},
-                                             {"vertex-colour", required_argument, 0, OPT_VERTEX_COLOUR},
                                              CLI_LIMITS_LONGOPTS,
                                              {0, 0, 0, 0}};
     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
     cli_grid_args ga = CLI_GRID_ARGS_INIT;
     cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
     const char *method = NULL, *tfpath = NULL, *outpath = NULL, *compare = NULL, *heatmap = NULL;
+    const char *preset = NULL; /* --preset NAME of a --tf FILE.json (cli_tf.c) */
     int fbmode = 0, threads = 0, timings = 0, stats = 0, supersample = 1, c;
-    int set_variant = 0, set_overlap = 0, set_vcolour = 0; /* given on the command line */
+    int set_variant = 0, set_overlap = 0; /* given on the command line */
     cli_band band = {0, 0, 1, 0.0, 0.0, {0.0, 0.0, 0.0, 0.0}};
     int set_cycle = 0, use_box = 0, list_cells = 0, set_list = 0, origins = 0;
     double boxf[6] = {0, 0, 0, 1, 1, 1};
@@ -279,6 +274,7 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
         switch (c) {
         case OPT_METHOD: method = optarg; break;
         case OPT_TF: tfpath = optarg; break;
+        case CLI_OPT_PRESET: preset = optarg; break;
         case OPT_UNIT:
             if (parse_scale(sub, "--unit-distance", optarg, 1, &ro.unit_distance)) return 2;
             break;
@@ -381,13 +377,6 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
             break;
         case OPT_FLOAT_OUT: float_out = optarg; break;
         case OPT_LOST_MAP: lost_map = optarg; break;
-        case OPT_VERTEX_COLOUR:
-            if (cvr_vertex_colour_from_name(NULL, optarg, &ro.vertex_colour)) {
-                cli_error(sub, "--vertex-colour: expected mean, integral or integral-premul, got '%s'", optarg);
-                return 2;
-            }
-            set_vcolour = 1;
-            break;
         case OPT_BLEND:
             if (cvr_blend_from_name(NULL, optarg, &ro.blend)) {
                 cli_error(sub, "--blend: expected linear, multipass or exact, got '%s'", optarg);
@@ -460,10 +449,6 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
         cli_error(sub, "--box and --origins need a projection method (got --method raycast)");
         return 2;
     }
-    if (set_vcolour && raycast) {
-        cli_error(sub, "--vertex-colour needs a projection method (got --method raycast)");
-        return 2;
-    }
     if ((dither >= 0 || product >= 0 || float_out) && raycast) {
         cli_error(sub, "--dither, --product and --float-out need a projection method (got --method raycast)");
         return 2;
@@ -511,10 +496,7 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
     }
     if (cli_load_grid_args(sub, &ga, &g)) goto done;
     if (cli_fit_camera(sub, g, &vp, &cam)) goto done;
-    if (tfpath ? cvr_tf_load(ctx, tfpath, &tf) : cvr_tf_create_default(ctx, &tf)) {
-        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
-        goto done;
-    }
+    if (cli_load_tf(sub, ctx, tfpath, preset, &tf)) goto done;
     double smin, smax;
     cvr_grid_scalar_range(g, &smin, &smax);
     cvr_tf_set_range(tf, smin, smax);

@@ -16,6 +16,7 @@ static const cli_command commands[] = {
     {"pick", "why one pixel looks like that: every fragment drawn there, its cell, the 8-bit loss", cmd_pick, help_pick},
     {"convert", "write a grid as VTK .vts (for ParaView) or as PLOT3D", cmd_convert, help_convert},
     {"study", "the paper's trade-offs measured: methods, precision, blend -> CSV and SVG plots", cmd_study, help_study},
+    {"tf", "transfer functions: export as a ParaView colour-map preset (JSON)", cmd_tf, help_tf},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 
