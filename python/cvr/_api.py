@@ -383,9 +383,14 @@ def _tf(tf):
 class Camera:
     """The view: azimuth and elevation in degrees (include/cvr/view.h V1-V6), roll, zoom, image
     size (width, height), and perspective = vertical field of view in degrees (None or 0:
-    orthographic). The camera is fitted to the grid's bounding box at each render."""
+    orthographic). The camera is fitted to the grid's bounding box at each render.
 
-    def __init__(self, azimuth=30.0, elevation=20.0, size=(512, 512), perspective=None, roll=0.0, zoom=1.0):
+    eye=(x, y, z) with look_at=(x, y, z) (and up, default +z) places the eye instead (view.h V7,
+    a fly-through view, the eye anywhere, inside the grid included; perspective only, azimuth and
+    elevation unused); it needs a libcvr of 0.3 or later."""
+
+    def __init__(self, azimuth=30.0, elevation=20.0, size=(512, 512), perspective=None, roll=0.0, zoom=1.0, *,
+                 eye=None, look_at=None, up=(0.0, 0.0, 1.0)):
         try:
             w, h = size
         except (TypeError, ValueError):
@@ -396,6 +401,14 @@ class Camera:
         self.roll = cdouble(roll, "roll")
         self.zoom = cdouble(zoom, "zoom")
         self.perspective = None if perspective in (None, 0) else cdouble(perspective, "perspective")
+        if (eye is None) != (look_at is None):
+            raise ValueError("cvr.Camera: eye and look_at go together")
+        self.eye = None if eye is None else _vec3(eye, "eye")
+        self.look_at = None if look_at is None else _vec3(look_at, "look_at")
+        self.up = _vec3(up, "up")
+        if self.eye is not None and not _lib.HAVE_PLACED:
+            raise NotImplementedError("cvr.Camera: eye/look_at need a libcvr of 0.3 or later; loaded %s (%s)"
+                                      % (_lib.library_path(), lib.cvr_version_string().decode()))
 
     def _fit(self, ctx, grid_ptr):
         vp = padded(_lib.ViewParams)
@@ -403,6 +416,12 @@ class Camera:
         v.width, v.height = self.size
         v.azimuth, v.elevation, v.roll, v.zoom = self.azimuth, self.elevation, self.roll, self.zoom
         v.fov = self.perspective or 0.0
+        if _lib.HAVE_PLACED:  # CVR_VIEW_PARAMS_INIT's up is +z
+            v.up[:] = self.up
+            if self.eye is not None:
+                v.placed = 1
+                v.eye[:] = self.eye
+                v.look_at[:] = self.look_at
         lo, hi = (ctypes.c_double * 3)(), (ctypes.c_double * 3)()
         lib.cvr_grid_bounds(grid_ptr, lo, hi)
         cam = padded(_lib.Camera)
@@ -410,8 +429,19 @@ class Camera:
         return cam
 
     def __repr__(self):
-        return "cvr.Camera(azimuth=%r, elevation=%r, size=%r, perspective=%r, roll=%r, zoom=%r)" % (
-            self.azimuth, self.elevation, self.size, self.perspective, self.roll, self.zoom)
+        placed = "" if self.eye is None else ", eye=%r, look_at=%r, up=%r" % (self.eye, self.look_at, self.up)
+        return "cvr.Camera(azimuth=%r, elevation=%r, size=%r, perspective=%r, roll=%r, zoom=%r%s)" % (
+            self.azimuth, self.elevation, self.size, self.perspective, self.roll, self.zoom, placed)
+
+
+def _vec3(v, name):
+    try:
+        t = tuple(float(x) for x in v)
+    except (TypeError, ValueError):
+        raise ValueError("cvr.Camera: %s must be 3 numbers, got %r" % (name, v)) from None
+    if len(t) != 3:
+        raise ValueError("cvr.Camera: %s must be 3 numbers, got %r" % (name, v))
+    return t
 
 
 def _camera(camera):

@@ -130,9 +130,17 @@ class RasterStats(ctypes.Structure):  # cvr/raster.h
                 ("dropped", c_u64)]
 
 
-class ViewParams(ctypes.Structure):  # cvr/view.h
-    _fields_ = [("width", c_int), ("height", c_int), ("azimuth", c_double), ("elevation", c_double),
+_view_fields = [("width", c_int), ("height", c_int), ("azimuth", c_double), ("elevation", c_double),
                 ("roll", c_double), ("zoom", c_double), ("fov", c_double)]
+lib.cvr_version.restype = ctypes.c_ulong
+lib.cvr_version.argtypes = []
+HAVE_PLACED = lib.cvr_version() >= 300
+if HAVE_PLACED:  # appended in 0.3: the placed camera (view.h V7, issue 15); no function comes with it
+    _view_fields += [("placed", c_int), ("eye", c_double * 3), ("look_at", c_double * 3), ("up", c_double * 3)]
+
+
+class ViewParams(ctypes.Structure):  # cvr/view.h
+    _fields_ = _view_fields
 
 
 class Camera(ctypes.Structure):  # cvr/view.h

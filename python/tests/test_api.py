@@ -242,3 +242,18 @@ def test_plot3d_nasa():
     post = cvr.Grid.plot3d(nasa_path("postxyz.bin"), nasa_path("postq.bin"), function=153)
     assert post.dims == (38, 76, 38) and post.function == 153
     assert int((post.iblank() == -1).sum()) == 4332
+
+
+@pytest.mark.skipif(not cvr._lib.HAVE_PLACED, reason="a libcvr before 0.3 has no placed camera")
+def test_placed_camera():
+    g = cvr.Grid.synthetic("warped:5x5x5")
+    cam = cvr.Camera(size=(24, 24), perspective=50, eye=(3.0, 0.5, 0.5), look_at=(0.5, 0.5, 0.5))
+    img, _ = cvr.render(g, "tetra", camera=cam)
+    assert img.shape == (24, 24, 4) and img[..., :3].max() > 0
+    t, _ = cvr.raycast(g, camera=cam)
+    assert np.isfinite(t).all() and t[..., 3].max() > 0
+    with pytest.raises(cvr.CvrError) as e:  # V7: perspective only
+        cvr.render(g, "tetra", camera=cvr.Camera(size=(8, 8), eye=(3, 0, 0), look_at=(0, 0, 0)))
+    assert e.value.status == "CVR_ERR_ARG"
+    with pytest.raises(ValueError):
+        cvr.Camera(eye=(1, 2, 3))
