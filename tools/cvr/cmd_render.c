@@ -128,7 +128,14 @@ void help_render(FILE *out)
             "  --supersample N     raycast only: N x N rays per pixel (default 1)\n"
             "  --multipass-fit F   with --blend multipass: consistent (default: emission 1 - (1 - s x)^2,\n"
             "                      the complement of the end-matched attenuation (1 - s x)^2) or paper\n"
-            "                      (the paper's separately fitted least-squares quadratics)\n");
+            "                      (the paper's separately fitted least-squares quadratics)\n"
+            "  --vertex-colour R   what a polygon vertex carries (faces-depth, splat, incoherent,\n"
+            "                      tetra): mean (default, the paper's: TF of the mean of the entry\n"
+            "                      and exit scalars, alpha from the thickness), integral (emission\n"
+            "                      E and transmittance T integrated exactly along the vertex's ray\n"
+            "                      segment through the cell, as raycast does: colour E/(1-T), alpha\n"
+            "                      1-T, SA,MSA) or integral-premul (colour E, blend ONE,MSA); both\n"
+            "                      scale the extinction by --opacity; not with --multipass-fit paper\n");
     fputs(CLI_LIMITS_HELP "\nexit status: 0 ok, 2 usage or input error\n", out);
 }
 
@@ -160,7 +167,8 @@ enum {
     OPT_DITHER,
     OPT_PRODUCT,
     OPT_FLOAT_OUT,
-    OPT_LOST_MAP
+    OPT_LOST_MAP,
+    OPT_VERTEX_COLOUR
 };
 
 static int ends_with(const char *s, const char *suf)
@@ -237,6 +245,7 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
                                              {"product", required_argument, 0, OPT_PRODUCT},
                                              {"float-out", required_argument, 0, OPT_FLOAT_OUT},
                                              {"lost-map", required_argument, 0, OPT_LOST_MAP},
+                                             {"vertex-colour", required_argument, 0, OPT_VERTEX_COLOUR},
                                              CLI_LIMITS_LONGOPTS,
                                              {0, 0, 0, 0}};
     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
@@ -245,7 +254,7 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
     const char *method = NULL, *tfpath = NULL, *outpath = NULL, *compare = NULL, *heatmap = NULL;
     const char *preset = NULL; /* --preset NAME of a --tf FILE.json (cli_tf.c) */
     int fbmode = 0, threads = 0, timings = 0, stats = 0, supersample = 1, c;
-    int set_variant = 0, set_overlap = 0; /* given on the command line */
+    int set_variant = 0, set_overlap = 0, set_vcolour = 0; /* given on the command line */
     cli_band band = {0, 0, 1, 0.0, 0.0, {0.0, 0.0, 0.0, 0.0}};
     int set_cycle = 0, use_box = 0, list_cells = 0, set_list = 0, origins = 0;
     double boxf[6] = {0, 0, 0, 1, 1, 1};
@@ -377,6 +386,13 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
             break;
         case OPT_FLOAT_OUT: float_out = optarg; break;
         case OPT_LOST_MAP: lost_map = optarg; break;
+        case OPT_VERTEX_COLOUR:
+            if (cvr_vertex_colour_from_name(NULL, optarg, &ro.vertex_colour)) {
+                cli_error(sub, "--vertex-colour: expected mean, integral or integral-premul, got '%s'", optarg);
+                return 2;
+            }
+            set_vcolour = 1;
+            break;
         case OPT_BLEND:
             if (cvr_blend_from_name(NULL, optarg, &ro.blend)) {
                 cli_error(sub, "--blend: expected linear, multipass or exact, got '%s'", optarg);
@@ -447,6 +463,10 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
     }
     if ((use_box || origins) && raycast) {
         cli_error(sub, "--box and --origins need a projection method (got --method raycast)");
+        return 2;
+    }
+    if (set_vcolour && raycast) {
+        cli_error(sub, "--vertex-colour needs a projection method (got --method raycast)");
         return 2;
     }
     if ((dither >= 0 || product >= 0 || float_out) && raycast) {
