@@ -29,6 +29,8 @@
 #include "fuzz/fuzz_render.c"
 #include "fuzz/fuzz_scene.c"
 #include "fuzz/fuzz_tf.c"
+#include "fuzz/fuzz_vtk.c"
+#include "fuzz/fuzz_vts.c"
 
 typedef int (*fuzz_fn)(const uint8_t *data, size_t size);
 
@@ -131,6 +133,8 @@ static void test_reader(void **state)
     assert_int_equal(cvr_fuzz_render(b, 0), 0);
     assert_int_equal(cvr_fuzz_oracle(b, 0), 0);
     assert_int_equal(cvr_fuzz_arrangement(b, 0), 0);
+    assert_int_equal(cvr_fuzz_vtk(b, 0), 0);
+    assert_int_equal(cvr_fuzz_vts(b, 0), 0);
 }
 
 static void test_plot3d(void **state) { (void)state; replay("plot3d", cvr_fuzz_plot3d); }
@@ -140,13 +144,16 @@ static void test_image(void **state) { (void)state; replay("image", cvr_fuzz_ima
 static void test_render(void **state) { (void)state; replay("render", cvr_fuzz_render); }
 static void test_oracle(void **state) { (void)state; replay("oracle", cvr_fuzz_oracle); }
 static void test_arrangement(void **state) { (void)state; replay("arrangement", cvr_fuzz_arrangement); }
+static void test_vtk(void **state) { (void)state; replay("vtk", cvr_fuzz_vtk); }
+static void test_vts(void **state) { (void)state; replay("vts", cvr_fuzz_vts); }
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_reader),  cmocka_unit_test(test_plot3d), cmocka_unit_test(test_tf),
         cmocka_unit_test(test_scene),   cmocka_unit_test(test_image),  cmocka_unit_test(test_render),
-        cmocka_unit_test(test_oracle),  cmocka_unit_test(test_arrangement),
+        cmocka_unit_test(test_oracle),  cmocka_unit_test(test_arrangement), cmocka_unit_test(test_vtk),
+        cmocka_unit_test(test_vts),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -777,13 +777,57 @@ static void test_corruption(void **state)
     }
 }
 
+/* The fuzz seeds (tests/fuzz/corpus/vts/ and vtk/, fuzz_vts.c and fuzz_vtk.c): with
+ * CVR_VTK_SEEDS=DIR this writes them to DIR/vts and DIR/vtk ([selector byte] + the file; legacy
+ * files without their first line, which the harness adds). */
+static void write_seed(const char *dir, const char *name, unsigned char sel, const char *p, size_t n)
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    sb b = {0};
+    sb_put(&b, &sel, 1);
+    sb_put(&b, p, n);
+    assert_int_equal(tu_write_file(path, b.p, b.n), 0);
+    free(b.p);
+}
+
+static void test_write_seeds(void **state)
+{
+    (void)state;
+    const char *dir = getenv("CVR_VTK_SEEDS");
+    if (!dir || !*dir) skip();
+    char d[1100];
+    const gen gs[] = {{0, 0, 4, 0, 0, 0, {0, 0, 0}}, {1, 0, 8, 1, 1, 1, {1, 0, 0}}, {1, 0, 4, 0, 0, 0, {0, 0, 0}},
+                      {2, 0, 4, 1, 0, 0, {0, 2, 0}}, {2, 0, 8, 0, 1, 1, {0, 0, 0}}, {2, 1, 8, 0, 1, 1, {0, 0, 3}},
+                      {2, 1, 4, 1, 0, 0, {0, 0, 0}}};
+    snprintf(d, sizeof d, "%s/vts", dir);
+    for (size_t k = 0; k < sizeof gs / sizeof gs[0]; k++) {
+        sb f = make_vts(&gs[k]);
+        char name[64];
+        snprintf(name, sizeof name, "gen-%zu-f%d-b%d-h%d-z%d-e%d", k, gs[k].format, gs[k].app_b64, gs[k].hs, gs[k].z,
+                 gs[k].big);
+        write_seed(d, name, (unsigned char)k, f.p, f.n);
+        free(f.p);
+    }
+    snprintf(d, sizeof d, "%s/vtk", dir);
+    for (int binary = 0; binary < 2; binary++)
+        for (int f64 = 0; f64 < 2; f64++) {
+            sb f = make_vtk(binary, f64);
+            const char *nl = memchr(f.p, '\n', f.n);
+            char name[64];
+            snprintf(name, sizeof name, "gen-%s-%s", binary ? "binary" : "ascii", f64 ? "double" : "float");
+            write_seed(d, name, (unsigned char)(binary * 2 + f64), nl + 1, f.n - (size_t)(nl + 1 - f.p));
+            free(f.p);
+        }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_detect),        cmocka_unit_test(test_vts_encodings), cmocka_unit_test(test_vtk_legacy),
         cmocka_unit_test(test_array_selection), cmocka_unit_test(test_round_trip),  cmocka_unit_test(test_write_grid),
         cmocka_unit_test(test_limits),        cmocka_unit_test(test_bad_vts),       cmocka_unit_test(test_bad_vtk),
-        cmocka_unit_test(test_corruption),
+        cmocka_unit_test(test_corruption),    cmocka_unit_test(test_write_seeds),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
