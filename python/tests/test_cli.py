@@ -39,6 +39,9 @@ CASES = [  # (method, blend, extra CLI options, extra render keywords)
                               "--background", "0.1,0.2,0.3,1"],
      {"intensity": 1.5, "opacity": 0.5, "unit_distance": 0.3, "background": (0.1, 0.2, 0.3, 1)}),
 ]
+if hasattr(cvr._lib.RenderOpts, "vertex_colour"):  # 0.3: the integral vertex rule (issue 15)
+    CASES += [("incoherent", "linear", ["--vertex-colour", "integral"], {"vertex_colour": "integral"}),
+              ("tetra", "multipass", ["--vertex-colour", "integral"], {"vertex_colour": "integral"})]
 
 
 @pytest.mark.parametrize("method,blend,opts,kw", CASES)
