@@ -179,7 +179,7 @@ static void test_methods_table(void **state)
     size_t lines = 0;
     for (char *q = csv; *q; q++) lines += *q == '\n';
     assert_int_equal(lines, 25);
-    static const char head[] = "case,view,azimuth,elevation,axis_angle,method,blend,framebuffer,status,rmse,";
+    static const char head[] = "case,view,azimuth,elevation,axis_angle,method,blend,framebuffer,vertex_colour,status,rmse,";
     assert_true(!strncmp(csv, head, sizeof head - 1));
     free(csv);
     snprintf(p, sizeof p, "%s/error_vs_view_u8.svg", d);
@@ -195,6 +195,35 @@ static void test_methods_table(void **state)
     assert_non_null(svg);
     assert_true(xml_wellformed(svg, err, sizeof err));
     assert_int_equal(xml_count(svg, "g", "data-series", "incoherent exact f32"), 1);
+    free(svg);
+    for (size_t r = 0; r < 24; r++) assert_string_equal(txt(s, r, "vertex_colour"), "mean"); /* the default */
+    cvr_study_destroy(s);
+    /* issue 15: --vertex-colours adds a nesting level (rule TM3) and a column; the integral rule
+     * is refused with depthless (a row with the reason), runs with incoherent, and the series of
+     * the plots name the rule when there are several */
+    static const char *const vc_opts[] = {"grid=box:3x3x3", "azimuth=30", "elevation=20", "size=24x24",
+                                          "methods=depthless,incoherent", "blends=linear,exact",
+                                          "framebuffers=f32", "vertex-colours=mean,integral", NULL};
+    s = run_study("methods", vc_opts);
+    assert_int_equal(cvr_study_num_rows(s), 8);
+    for (size_t r = 0; r < 8; r++) {
+        const char *m = txt(s, r, "method"), *b = txt(s, r, "blend"), *v = txt(s, r, "vertex_colour");
+        assert_string_equal(v, r % 2 ? "integral" : "mean");
+        int can = !strcmp(m, "incoherent") || (!strcmp(b, "linear") && !strcmp(v, "mean"));
+        if (can) assert_string_equal(txt(s, r, "status"), "ok");
+        else assert_non_null(strstr(txt(s, r, "status"), "CVR_ERR_UNSUPPORTED"));
+    }
+    /* rows 4..7: incoherent linear mean, integral, exact mean, integral */
+    assert_true(num(s, 5, "rmse") != num(s, 4, "rmse"));
+    assert_true(num(s, 7, "rmse") != num(s, 6, "rmse"));
+    d = dirpath("methods-vc");
+    assert_int_equal(cvr_study_write(s, d), CVR_OK);
+    snprintf(p, sizeof p, "%s/error_vs_view_f32.svg", d);
+    svg = read_text(p);
+    assert_non_null(svg);
+    assert_true(xml_wellformed(svg, err, sizeof err));
+    assert_int_equal(xml_count(svg, "g", "data-series", "incoherent exact vertex_colour=integral"), 1);
+    assert_int_equal(xml_count(svg, "g", "data-series", "incoherent linear vertex_colour=mean"), 1);
     free(svg);
     cvr_study_destroy(s);
 }

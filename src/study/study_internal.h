@@ -139,6 +139,7 @@ typedef struct cvr__render_spec {
     double opacity, unit_distance; /* unit <= 0: the grid's default */
     cvr_order_method order;
     int threads;
+    cvr_vertex_colour vertex_colour; /* 0 (zeroed spec): the paper's mean rule */
 } cvr__render_spec;
 typedef struct cvr__render_out {
     cvr_image u8, f32;           /* the buffers there are (zeroed otherwise) */

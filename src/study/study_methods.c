@@ -8,7 +8,8 @@
  *   TM2 axis_angle: the angle in degrees between the viewing direction and the nearest world
  *       axis (0 = looking straight along x, y or z: the views where regular cells' faces are
  *       edge-on, the paper's "angles close to 90 degrees").
- *   TM3 Cases: view-major, then method, blend, framebuffer in the order given; one unit per view
+ *   TM3 Cases: view-major, then method, blend, framebuffer, vertex colour rule (--vertex-colours:
+ *       mean, integral, integral-premul; cvr/method.h) in the order given; one unit per view
  *       (its oracle image computed once). The compared image is the case's framebuffer (u8 or
  *       f32), against the oracle on R, G and B (metrics rule M4, channels 3).
  *   TM4 new_view_s = sort_s + structures_s + render_s: the time of a new view (Table 1). */
@@ -22,6 +23,7 @@
 #define BLEND_NAMES "linear,multipass,multipass-paper,exact"
 #define METHOD_NAMES "depthless,faces-depth,splat,incoherent,tetra"
 #define FB_NAMES "u8,f32"
+#define VC_NAMES "mean,integral,integral-premul"
 
 static const cvr__key keys[] = {
     {"grid", CVR__KEY_TEXT, "box:5x5x5", 0, 0, NULL, "synthetic grid NAME:NIxNJxNK (default box:5x5x5)"},
@@ -33,45 +35,49 @@ static const cvr__key keys[] = {
     {"blends", CVR__KEY_NAMES, "linear,multipass,exact", 0, 0, BLEND_NAMES,
      "blends: linear, multipass, multipass-paper, exact (default linear,multipass,exact)"},
     {"framebuffers", CVR__KEY_NAMES, FB_NAMES, 0, 0, FB_NAMES, "framebuffers u8, f32 (default u8,f32)"},
+    {"vertex-colours", CVR__KEY_NAMES, "mean", 0, 0, VC_NAMES,
+     "vertex colour rules: mean (the paper's), integral, integral-premul (default mean)"},
     {"opacity", CVR__KEY_DOUBLE, "1", 0, 0, NULL, "opacity scale (default 1)"},
     {"order", CVR__KEY_NAMES, "bfsdfs", 0, 0, "bfsdfs,centroid", "visibility order bfsdfs or centroid (default bfsdfs)"},
     {NULL, CVR__KEY_TEXT, NULL, 0, 0, NULL, NULL},
 };
 
 static const char *const columns[] = {"case",         "view",       "azimuth",   "elevation", "axis_angle",
-                                      "method",       "blend",      "framebuffer", "status",  "rmse",
+                                      "method",       "blend",      "framebuffer", "vertex_colour", "status", "rmse",
                                       "psnr",         "max_abs",    "ssim",      "cells_drawn", "primitives",
                                       "fragments",    "lost",       "saturated", "sort_s",    "structures_s",
                                       "render_s",     "new_view_s", NULL};
-static const char *const group[] = {"method", "blend", "framebuffer", NULL};
+static const char *const group[] = {"method", "blend", "framebuffer", "vertex_colour", NULL};
 static const char *const measures[] = {"rmse", "max_abs", "ssim", "new_view_s", NULL};
 
 typedef struct combo {
-    int method, blend, fb;
+    int method, blend, fb, vc;
 } combo;
 typedef struct plan {
     size_t nviews, ncombo;
     double opacity, unit;
     int order;
-    combo c[5 * 4 * 2];
+    combo c[5 * 4 * 2 * 3];
     double view[][2]; /* azimuth, elevation */
 } plan;
 
 static cvr_status plan_methods(cvr_study *s)
 {
-    int *ms = NULL, *bs = NULL, *fs = NULL, *ord = NULL;
+    int *ms = NULL, *bs = NULL, *fs = NULL, *vs = NULL, *ord = NULL;
     double *az = NULL, *el = NULL;
-    size_t nm, nb, nf, naz, nel, nord;
+    size_t nm, nb, nf, nvc = 0, naz, nel, nord;
     cvr_status st = cvr__study_opt_names(s, "methods", &ms, &nm);
     if (!st) st = cvr__study_opt_names(s, "blends", &bs, &nb);
     if (!st) st = cvr__study_opt_names(s, "framebuffers", &fs, &nf);
+    if (!st) st = cvr__study_opt_names(s, "vertex-colours", &vs, &nvc);
     if (!st) st = cvr__study_opt_names(s, "order", &ord, &nord);
     if (!st) st = cvr__study_opt_range(s, "azimuth", &az, &naz);
     if (!st) st = cvr__study_opt_range(s, "elevation", &el, &nel);
     long nv = cvr__study_opt_int(s, "views");
     size_t nviews = nv > 0 ? (size_t)nv : naz * nel;
-    if (!st && (nm * nb * nf > 40 || nord != 1))
-        st = cvr__error(s->ctx, CVR_ERR_ARG, "study methods: repeated methods, blends or framebuffers (or several orders)");
+    if (!st && (nm * nb * nf * nvc > 120 || nm > 5 || nb > 4 || nf > 2 || nvc > 3 || nord != 1))
+        st = cvr__error(s->ctx, CVR_ERR_ARG,
+                        "study methods: repeated methods, blends, framebuffers or vertex colours (or several orders)");
     if (!st && nviews > 10000)
         st = cvr__error(s->ctx, CVR_ERR_ARG, "study methods: %zu views (azimuths x elevations) is more than 10000", nviews);
     plan *p = NULL;
@@ -91,7 +97,8 @@ static cvr_status plan_methods(cvr_study *s)
         }
         for (size_t a = 0; a < nm; a++)
             for (size_t b = 0; b < nb; b++)
-                for (size_t f = 0; f < nf; f++) p->c[p->ncombo++] = (combo){ms[a], bs[b], fs[f]};
+                for (size_t f = 0; f < nf; f++)
+                    for (size_t v = 0; v < nvc; v++) p->c[p->ncombo++] = (combo){ms[a], bs[b], fs[f], vs[v]};
         p->opacity = cvr__study_opt_double(s, "opacity");
         p->unit = cvr__study_opt_double(s, "unit-distance");
         p->order = ord[0];
@@ -103,6 +110,7 @@ static cvr_status plan_methods(cvr_study *s)
     free(ms);
     free(bs);
     free(fs);
+    free(vs);
     free(ord);
     free(az);
     free(el);
@@ -158,6 +166,7 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
         cvr__study_text(s, c, "method", cvr_method_name((cvr_method_id)cb->method));
         cvr__study_text(s, c, "blend", blend_names[cb->blend]);
         cvr__study_text(s, c, "framebuffer", fb_names[cb->fb]);
+        cvr__study_text(s, c, "vertex_colour", cvr_vertex_colour_name((cvr_vertex_colour)cb->vc));
         if (gst) {
             cvr__study_fail(s, c, gmsg);
             continue;
@@ -168,6 +177,7 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
         sp.blend = cb->blend == 0 ? CVR_BLEND_LINEAR : cb->blend == 3 ? CVR_BLEND_EXACT : CVR_BLEND_MULTIPASS;
         sp.fit = cb->blend == 2 ? CVR_MULTIPASS_PAPER : CVR_MULTIPASS_CONSISTENT;
         sp.fb = cb->fb == 0 ? CVR_FB_U8 : CVR_FB_F32;
+        sp.vertex_colour = (cvr_vertex_colour)cb->vc;
         sp.dither = 0;
         sp.product = CVR_PRODUCT_ROUND;
         sp.opacity = p->opacity;
@@ -213,8 +223,16 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
 
 static cvr_status plots(cvr_study *s, const char *dir)
 {
-    static const char *const by_mb[] = {"method", "blend", NULL};
-    static const char *const by_mbf[] = {"method", "blend", "framebuffer", NULL};
+    static const char *const by_mb1[] = {"method", "blend", NULL};
+    static const char *const by_mbf1[] = {"method", "blend", "framebuffer", NULL};
+    static const char *const by_mbv[] = {"method", "blend", "vertex_colour", NULL};
+    static const char *const by_mbfv[] = {"method", "blend", "framebuffer", "vertex_colour", NULL};
+    /* series name the vertex colour rule only when the study has more than one */
+    int *vs = NULL;
+    size_t nvc = 0;
+    if (cvr__study_opt_names(s, "vertex-colours", &vs, &nvc)) nvc = 1;
+    free(vs);
+    const char *const *by_mb = nvc > 1 ? by_mbv : by_mb1, *const *by_mbf = nvc > 1 ? by_mbfv : by_mbf1;
     int sweep = cvr__study_opt_int(s, "views") == 0;
     const char *x = sweep ? "azimuth" : "axis_angle";
     const char *xl = sweep ? "azimuth (degrees)" : "angle between the view and the nearest axis (degrees)";
@@ -232,7 +250,8 @@ static cvr_status plots(cvr_study *s, const char *dir)
 
 const cvr__study_kind cvr__study_methods = {
     "methods",
-    "methods: each method x blend x framebuffer against the oracle (--method raycast) over a set of views;\n"
+    "methods: each method x blend x framebuffer x vertex colour rule against the oracle (--method raycast)\n"
+    "over a set of views;\n"
     "per case RGB RMSE, PSNR, max error, SSIM, cells drawn, primitives, fragments, lost and saturated\n"
     "fragments, and the sort / structures / render seconds of a new view. Plots: error_vs_view_u8.svg,\n"
     "error_vs_view_f32.svg (error against azimuth, or against the angle to the nearest axis with\n"

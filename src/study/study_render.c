@@ -38,6 +38,7 @@ cvr_status cvr__study_render(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, 
     ro.unit_distance = spec->unit_distance;
     ro.blend = spec->blend;
     ro.multipass_fit = spec->fit;
+    ro.vertex_colour = spec->vertex_colour;
     ro.order = spec->order;
     cvr_status st = cvr_fb_create(ctx, cam->width, cam->height, spec->fb, &fb);
     if (!st) st = cvr_raster_create(ctx, fb, &ra);
