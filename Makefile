@@ -146,11 +146,14 @@ $(BUILD)/bench/%: tools/bench/%.c $(BUILD)/libcvr.a
 $(BUILD)/cvr.1: $(BUILD)/cvr tools/man.sh
 	sh tools/man.sh $(BUILD)/cvr $(VERSION) > $@.tmp && mv $@.tmp $@
 
-# Tests run from the project root; CVR_BUILD tells them where the CLI is.
+# Tests run from the project root; CVR_BUILD tells them where the CLI is. Then the Python package's
+# pytest suite against this build (tools/python_test.sh; one skip line without python3-numpy and
+# python3-pytest, or for a sanitizer build).
 test: deps-ready all $(TEST_BIN) $(EX_BIN)
 	@fail=0; for t in $(TEST_BIN); do \
 	  echo "== $$t"; CVR_BUILD=$(BUILD) CC="$(CC)" CXX="$(CXX)" CVR_EXTRA_LD="$(EXTRA_LD)" $(TEST_WRAP) $$t || { echo "FAILED: $$t"; fail=1; }; \
 	done; \
+	echo "== python/tests"; CC="$(CC)" sh tools/python_test.sh $(BUILD) || { echo "FAILED: python/tests"; fail=1; }; \
 	if [ $$fail -ne 0 ]; then echo "make test: FAILURES"; exit 1; fi; echo "make test: all passed"
 
 # With CC=clang the sanitizer builds sit in their own folders (build-sanitize-clang/, ...): clang's
