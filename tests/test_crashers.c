@@ -29,6 +29,7 @@
 #include "fuzz/fuzz_render.c"
 #include "fuzz/fuzz_scene.c"
 #include "fuzz/fuzz_tf.c"
+#include "fuzz/fuzz_preset.c"
 #include "fuzz/fuzz_vtk.c"
 #include "fuzz/fuzz_vts.c"
 
@@ -133,12 +134,14 @@ static void test_reader(void **state)
     assert_int_equal(cvr_fuzz_render(b, 0), 0);
     assert_int_equal(cvr_fuzz_oracle(b, 0), 0);
     assert_int_equal(cvr_fuzz_arrangement(b, 0), 0);
+    assert_int_equal(cvr_fuzz_preset(b, 0), 0);
     assert_int_equal(cvr_fuzz_vtk(b, 0), 0);
     assert_int_equal(cvr_fuzz_vts(b, 0), 0);
 }
 
 static void test_plot3d(void **state) { (void)state; replay("plot3d", cvr_fuzz_plot3d); }
 static void test_tf(void **state) { (void)state; replay("tf", cvr_fuzz_tf); }
+static void test_preset(void **state) { (void)state; replay("preset", cvr_fuzz_preset); }
 static void test_scene(void **state) { (void)state; replay("scene", cvr_fuzz_scene); }
 static void test_image(void **state) { (void)state; replay("image", cvr_fuzz_image); }
 static void test_render(void **state) { (void)state; replay("render", cvr_fuzz_render); }
@@ -153,7 +156,7 @@ int main(void)
         cmocka_unit_test(test_reader),  cmocka_unit_test(test_plot3d), cmocka_unit_test(test_tf),
         cmocka_unit_test(test_scene),   cmocka_unit_test(test_image),  cmocka_unit_test(test_render),
         cmocka_unit_test(test_oracle),  cmocka_unit_test(test_arrangement), cmocka_unit_test(test_vtk),
-        cmocka_unit_test(test_vts),
+        cmocka_unit_test(test_vts),     cmocka_unit_test(test_preset),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

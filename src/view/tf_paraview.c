@@ -204,6 +204,21 @@ typedef struct nodes {
     size_t n, cap;
 } nodes;
 
+/* A position a fraction t from a to b, and the fraction of x between a < b, finite where the
+ * difference of two huge positions overflows (as transfer.c's T2b, T5b). */
+static double lerp_pos(double a, double b, double t)
+{
+    double d = b - a;
+    return isfinite(d) ? a + t * d : a * (1.0 - t) + b * t;
+}
+
+static double frac_of(double x, double a, double b)
+{
+    double t = (x - a) / (b - a);
+    if (!isfinite(t)) t = (x / 2 - a / 2) / (b / 2 - a / 2);
+    return t > 0.0 ? (t < 1.0 ? t : 1.0) : 0.0;
+}
+
 static int push(nodes *l, double x, const double *v, int nv)
 {
     if (l->n == l->cap) {
@@ -232,7 +247,7 @@ static void eval_nodes(const nodes *l, double x, int left, double *v, int nv)
         if (k == n) q = &p[n - 1];
         else if (k == 0 || p[k].x == x) q = &p[k]; /* a node at x: its own value, not a rounded lerp */
         else {
-            double t = (x - p[k - 1].x) / (p[k].x - p[k - 1].x);
+            double t = frac_of(x, p[k - 1].x, p[k].x);
             for (int i = 0; i < nv; i++) v[i] = p[k - 1].v[i] + t * (p[k].v[i] - p[k - 1].v[i]);
             return;
         }
@@ -242,7 +257,7 @@ static void eval_nodes(const nodes *l, double x, int left, double *v, int nv)
             for (k = 0; k + 1 < n && p[k + 1].x <= x; k++) {}
             if (k + 1 == n) q = &p[n - 1];
             else {
-                double t = (x - p[k].x) / (p[k + 1].x - p[k].x);
+                double t = frac_of(x, p[k].x, p[k + 1].x);
                 for (int i = 0; i < nv; i++) v[i] = p[k].v[i] + t * (p[k + 1].v[i] - p[k].v[i]);
                 return;
             }
@@ -346,7 +361,7 @@ static cvr_status colour_nodes(const pv_src *s, int space, const double *q, size
         for (size_t j = 1; j < n; j++) {
             double t = (double)j / (double)n, c[3];
             pv_colour(space, t, a + 1, b + 1, c);
-            r = push(out, xa + t * (xb - xa), c, 3);
+            r = push(out, lerp_pos(xa, xb, t), c, 3);
             if (r) return nomem_or_many(s, r);
         }
         /* the segment's end is pushed as the next node; ParaView's colour there is b's own */
@@ -393,7 +408,7 @@ static cvr_status opacity_part(const pv_src *s, const double *a, const double *b
     for (size_t j = 1; j < n; j++) {
         double g = f0 + (f1 - f0) * (double)j / (double)n;
         double tau = cvr__pv_tau_of_opacity(pv_opacity(g, a[1], b[1], a[2], a[3]));
-        int r = push(out, xa + g * (xb - xa), &tau, 1);
+        int r = push(out, lerp_pos(xa, xb, g), &tau, 1);
         if (r) return nomem_or_many(s, r);
     }
     return CVR_OK;
@@ -418,7 +433,7 @@ static cvr_status opacity_nodes(const pv_src *s, const double *q, size_t nq, dou
             if (st) return st;
             continue;
         }
-        double xm = xa + mid * (xb - xa);
+        double xm = lerp_pos(xa, xb, mid);
         if (sharp > 0.99) { /* ParaView's step at the midpoint: constant on both sides */
             double lo = cvr__pv_tau_of_opacity(a[1]), hi = cvr__pv_tau_of_opacity(b[1]);
             r = push(out, xm, &lo, 1);

@@ -15,7 +15,8 @@
  *       linearly and cvr tau: each segment is cut into 2, 4, ... 4096 equal pieces until the two
  *       differ by at most 1/4096 at the check points (cvr__pv_opacity_gap), the cuts written to
  *       both lists (their colour is the RGB interpolation, which ParaView's RGB space repeats
- *       exactly). So the preset reads back (PV5's tolerance is 1/2048) with the same points.
+ *       exactly). So the preset reads back (PV5's tolerance is 1/2048) with the same points; PW2b
+ *       below makes a second export of what was read the same bytes.
  *  PW3  numbers: the shortest of %.15g, %.16g, %.17g that reads back as the same double, with a
  *       '.' as the decimal point whatever LC_NUMERIC says: the bytes depend only on the function.
  *  PW4  one preset in a list: ColorSpace "RGB", Creator, Name (JSON-escaped), NanColor when the
@@ -34,7 +35,7 @@
 typedef struct sbuf {
     char *p;
     size_t n, cap;
-    int oom;
+    int oom; /* 1 out of memory, 2 a number that is not finite */
 } sbuf;
 
 static void put(sbuf *b, const char *s, size_t len)
@@ -62,6 +63,10 @@ static void puts_(sbuf *b, const char *s) { put(b, s, strlen(s)); }
 static void put_number(sbuf *b, double v)
 {
     char t[64];
+    if (!isfinite(v)) { /* never from a valid function; JSON has no such number */
+        b->oom = 2;
+        return;
+    }
     for (int prec = 15; prec <= 17; prec++) {
         snprintf(t, sizeof t, "%.*g", prec, v);
         if (strtod(t, NULL) == v) break;
@@ -89,6 +94,22 @@ static void put_string(sbuf *b, const char *s)
         }
     }
     puts_(b, "\"");
+}
+
+/* PW2b: the written o is a fixed point of reading and writing again, 1 - exp(-(-ln(1 - o))) = o
+ * in doubles (the nearest such value within 4 ulps of 1 - exp(-tau), else 1 - exp(-tau)), so that
+ * a preset cvr wrote, read back and written again, gives the same bytes. */
+static double stable_opacity(double tau)
+{
+    double o = cvr__pv_opacity_of_tau(tau), up = o, down = o;
+    if (cvr__pv_opacity_of_tau(cvr__pv_tau_of_opacity(o)) == o) return o;
+    for (int k = 0; k < 4; k++) {
+        up = nextafter(up, 2.0);
+        down = nextafter(down, -1.0);
+        if (up <= 1.0 && cvr__pv_opacity_of_tau(cvr__pv_tau_of_opacity(up)) == up) return up;
+        if (down >= 0.0 && cvr__pv_opacity_of_tau(cvr__pv_tau_of_opacity(down)) == down) return down;
+    }
+    return o;
 }
 
 typedef struct plist {
@@ -162,7 +183,8 @@ cvr_status cvr_tf_export_paraview(cvr_ctx *ctx, const cvr_tf *tf, const char *na
         }
         for (size_t j = 1; j < pieces && !bad; j++) {
             double t = (double)j / (double)pieces;
-            cvr_tf_point p = {a->s + t * (b->s - a->s), a->r + t * (b->r - a->r), a->g + t * (b->g - a->g),
+            double d = b->s - a->s;
+            cvr_tf_point p = {isfinite(d) ? a->s + t * d : a->s * (1.0 - t) + b->s * t, a->r + t * (b->r - a->r), a->g + t * (b->g - a->g),
                               a->b + t * (b->b - a->b), a->opacity + t * (b->opacity - a->opacity)};
             bad |= add(&out, p);
         }
@@ -192,7 +214,7 @@ cvr_status cvr_tf_export_paraview(cvr_ctx *ctx, const cvr_tf *tf, const char *na
         puts_(&b, "\t\t\t");
         put_number(&b, out.p[k].s);
         puts_(&b, ", ");
-        put_number(&b, cvr__pv_opacity_of_tau(out.p[k].opacity));
+        put_number(&b, stable_opacity(out.p[k].opacity));
         puts_(&b, k + 1 < out.n ? ", 0.5, 0,\n" : ", 0.5, 0\n");
     }
     puts_(&b, "\t\t],\n\t\t\"RGBPoints\" : [\n");
@@ -211,6 +233,7 @@ cvr_status cvr_tf_export_paraview(cvr_ctx *ctx, const cvr_tf *tf, const char *na
     free(out.p);
     if (b.oom) {
         free(b.p);
+        if (b.oom == 2) return cvr__error(ctx, CVR_ERR_NONFINITE, "cvr_tf_export_paraview: a value is not finite");
         return cvr__error(ctx, CVR_ERR_NOMEM, "cvr_tf_export_paraview: out of memory");
     }
     *text = b.p;
