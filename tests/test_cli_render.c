@@ -188,6 +188,18 @@ static void test_bad_options(void **state)
     expect_usage(a, NULL);
     snprintf(a, sizeof a, "--grid box:3x3x3 --method depthless extra -o %s", o);
     expect_usage(a, "extra");
+    /* issue 15: the vertex colour rule */
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method incoherent --vertex-colour median -o %s", o);
+    expect_usage(a, "expected mean, integral or integral-premul");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method raycast --vertex-colour integral -o %s", o);
+    expect_usage(a, "--vertex-colour needs a projection method");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method depthless --vertex-colour integral -o %s", o);
+    expect_usage(a, "depthless has none");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method tetra --vertex-colour integral --blend multipass "
+                          "--multipass-fit paper -o %s", o);
+    expect_usage(a, "consistent fit");
+    snprintf(a, sizeof a, "--grid box:3x3x3 --method tetra --vertex-colour integral --size 16x16 -o %s", o);
+    assert_int_equal(run(a), 0);
     /* help */
     char cmd[1024];
     snprintf(cmd, sizeof cmd, "%s help render", tu_cli());
