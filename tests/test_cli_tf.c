@@ -164,6 +164,14 @@ static void test_render_presets(void **state)
     assert_int_equal(run("tf export g.json --tf many.json --preset grey"), 0);
     assert_int_equal(run("render --grid box:5x5x5 --method incoherent --size 32x32 --tf g.json -o g2.png"), 0);
     assert_true(same_file(tmp("g.png"), tmp("g2.png")));
+    /* study's tf and preset keys */
+    assert_int_equal(run("study blend --grid box:3x3x3 --opacity 1 --blends linear --size 8x8 --tf many.json "
+                         "--preset grey -o st"),
+                     0);
+    assert_int_equal(run("study blend --grid box:3x3x3 --opacity 1 --blends linear --size 8x8 --tf many.json -o st2"), 2);
+    assert_non_null(strstr(out, "2 presets in the file"));
+    assert_int_equal(run("study blend --grid box:3x3x3 --size 8x8 --preset grey -o st3"), 2);
+    assert_non_null(strstr(out, "preset needs tf FILE.json"));
 }
 
 static void test_errors(void **state)

@@ -141,6 +141,7 @@ const char *cvr_study_key_help(const char *kind, size_t i, const char **arg)
                                                   !strcmp(key->name, "tf")))
             *arg = "FILE";
         if (key && !strcmp(key->name, "grid")) *arg = "SPEC";
+        if (key && !strcmp(key->name, "preset")) *arg = "NAME";
     }
     return key ? key->help : NULL;
 }

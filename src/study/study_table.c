@@ -16,7 +16,9 @@ const cvr__key cvr__study_common_keys[] = {
     {"xyz", CVR__KEY_TEXT, NULL, 0, 0, NULL, "a PLOT3D grid file instead of --grid"},
     {"q", CVR__KEY_TEXT, NULL, 0, 0, NULL, "its Q file (the scalar)"},
     {"function", CVR__KEY_INT, NULL, 0, 100000, NULL, "scalar function of the Q file (default 100 density)"},
-    {"tf", CVR__KEY_TEXT, NULL, 0, 0, NULL, "transfer function file (default: cvr's default, normalized)"},
+    {"tf", CVR__KEY_TEXT, NULL, 0, 0, NULL,
+     "transfer function file, cvr's text or a ParaView preset .json (default: cvr's default, normalized)"},
+    {"preset", CVR__KEY_TEXT, NULL, 0, 0, NULL, "with tf FILE.json: the ParaView preset of that name"},
     {"unit-distance", CVR__KEY_DOUBLE, NULL, 0, 0, NULL, "U of 1 - exp(-tau d/U) (default: the grid's diagonal / 8)"},
     {"size", CVR__KEY_SIZE, "128x128", 0, 0, NULL, "image size WxH (default 128x128)"},
     {"jobs", CVR__KEY_INT, "1", 1, 256, NULL, "cases run on N threads at once; results identical (default 1)"},
@@ -354,8 +356,11 @@ static cvr_status load_one(cvr_study *s, cvr__study_grid *G, const char *spec, i
         return G->error ? CVR_OK : cvr__error(s->ctx, CVR_ERR_NOMEM, "study: out of memory");
     }
     /* the transfer function, bound to this grid's range; failing it stops the study */
-    const char *tfp = cvr__study_opt(s, "tf");
-    st = tfp ? cvr_tf_load(s->ctx, tfp, &G->tf) : cvr_tf_create_default(s->ctx, &G->tf);
+    const char *tfp = cvr__study_opt(s, "tf"), *preset = cvr__study_opt(s, "preset");
+    if (preset && !tfp) return cvr__error(s->ctx, CVR_ERR_ARG, "study: preset needs tf FILE.json (a ParaView preset file)");
+    st = !tfp ? cvr_tf_create_default(s->ctx, &G->tf)
+         : preset ? cvr_tf_load_preset(s->ctx, tfp, preset, &G->tf)
+                  : cvr_tf_load(s->ctx, tfp, &G->tf);
     if (st) return st;
     double lo, hi;
     cvr_grid_scalar_range(G->g, &lo, &hi);
