@@ -30,6 +30,10 @@ for m in $methods; do
 done
 add "render --grid warped:6x5x4 --method incoherent --blend multipass --size 96x80 -o @.png"
 add "render --grid ogrid:7x17x4 --method tetra --blend exact --size 96x80 -o @.exr"
+# issue 15: the integral vertex rule (libm's erfc and exp through the segment integral)
+add "render --grid warped:6x5x4 --method incoherent --vertex-colour integral --size 96x80 -o @.png"
+add "render --grid ogrid:7x17x4 --method splat --vertex-colour integral --blend exact --size 96x80 -o @.exr"
+add "render --grid warped:6x5x4 --method faces-depth --vertex-colour integral-premul --blend multipass --size 96x80 -o @.png"
 if [ -r "$DATA/bluntfinxyz.bin" ]; then
     add "render --xyz $DATA/bluntfinxyz.bin --q $DATA/bluntfinq.bin --method faces-depth --size 256x256 -o @.png"
 fi
