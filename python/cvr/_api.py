@@ -301,14 +301,14 @@ class TransferFunction:
     no library handle: every render makes its own (rule A4)."""
 
     def __init__(self, points, normalized=True):
-        pts = np.asarray(points, dtype=np.float64)
+        pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64))  # held until the copy is made (A1)
         if pts.ndim != 2 or pts.shape[1] != 5 or pts.shape[0] < 1:
             raise ValueError("cvr.TransferFunction: points must have shape (n, 5): s, r, g, b, opacity; got %s"
                              % (pts.shape,))
-        self._set_from(lambda ctx: _lib.new_handle(ctx, "tf", lib.cvr_tf_create, ctx.ptr, _dptr(
-            np.ascontiguousarray(pts)), pts.shape[0], 1 if normalized else 0), keep=np.ascontiguousarray(pts))
+        self._set_from(lambda ctx: _lib.new_handle(ctx, "tf", lib.cvr_tf_create, ctx.ptr, _dptr(pts), pts.shape[0],
+                                                   1 if normalized else 0))
 
-    def _set_from(self, make, keep=None, limits=None):
+    def _set_from(self, make, limits=None):
         with _lib.Context(limits) as ctx:
             h = make(ctx)
             try:
@@ -319,7 +319,6 @@ class TransferFunction:
                 self._normalized = bool(lib.cvr_tf_is_normalized(h.ptr))
             finally:
                 h.destroy()
-        del keep
 
     @classmethod
     def load(cls, path, limits=None):
