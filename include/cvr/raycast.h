@@ -13,7 +13,9 @@
  *     cells need no care: tetrahedra of zero volume contribute zero length.
  *   - Rays enter through boundary faces (grid faces with no neighbour, or next to a blanked cell)
  *     and walk face to face; every entry of a nonconvex grid (ogrid) is walked and composited in
- *     order. Edge and vertex hits are decided by exact orientation predicates with one symbolic
+ *     order. A perspective eye inside the grid (a placed camera, view.h V7) is located once per
+ *     view and every ray starts there, integrated from the eye (raycast.c E1-E4); an eye in a
+ *     blanked cell or in a hole of the grid is outside the medium. Edge and vertex hits are decided by exact orientation predicates with one symbolic
  *     perturbation of the ray, so shared edges are classified alike by every face: no gaps, no
  *     double counting, never NaN.
  *   - Along each tetrahedron segment the scalar is linear; the segment is split at the transfer
@@ -98,11 +100,21 @@ cvr_status cvr_raycaster_render_f64(cvr_ctx *ctx, const cvr_raycaster *rc, const
                                     const cvr_raycast_opts *opts, double *out, size_t out_len,
                                     cvr_raycast_stats *stats);
 
-/* One ray from origin along dir (normalised here; distances are world units), entries at
- * t > 0 only; every boundary triangle is tested (no binning). rgba receives the premultiplied
+/* One ray from origin along dir (normalised here; distances are world units), integrated from
+ * the origin: an origin outside the grid's box takes the entries at t > 0; one inside walks every
+ * entry, behind it too, and integrates from t = 0 (E4), so the ray may start inside the grid;
+ * every boundary triangle is tested (no binning). rgba receives the premultiplied
  * result over opts->background. CVR_ERR_ARG for NULLs, bad options or a zero / non-finite ray. */
 cvr_status cvr_raycaster_trace(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_tf *tf, const cvr_raycast_opts *opts,
                                const double origin[3], const double dir[3], double rgba[4], cvr_raycast_stats *stats);
+
+/* Point location (E1): *cell = the cell holding p (the cell of the tetrahedron of the split that
+ * holds it, found by a walk from the grid's boundary with the exact predicates), or -1 when p lies
+ * outside the medium (outside the grid, in a hole of a nonconvex grid, or in a blanked cell). A
+ * point on a face shared by several cells gets one of them; one on the grid's boundary surface
+ * (to rounding) may be reported either way. CVR_ERR_ARG for NULLs or a non-finite
+ * p, CVR_ERR_NOMEM. Since 0.3. */
+cvr_status cvr_raycaster_locate(cvr_ctx *ctx, const cvr_raycaster *rc, const double p[3], ptrdiff_t *cell);
 
 /* Convenience: create, render, destroy. */
 cvr_status cvr_raycast_render(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,

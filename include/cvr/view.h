@@ -1,5 +1,5 @@
 /* cvr/view.h — the camera: azimuth / elevation / roll / zoom, orthographic or perspective,
- * auto-fit of a bounding box to the viewport; world → eye → window.
+ * auto-fit of a bounding box to the viewport, or a placed eye (V7); world → eye → window.
  *
  * Eye space is right-handed: the camera looks down −z_eye, +y_eye is up on screen.
  * Window coordinates: x, y in pixels with the origin at the lower left (pixel (i, j) centred
@@ -22,7 +22,15 @@
  *      multiplies the focal length (a zoom lens; the eye does not move), focal = zoom * f0.
  *   V5 window: x = cx + scale * x_eye, y = cy + scale * y_eye (orthographic) or
  *      x = cx + focal * x_eye / (-z_eye), ... (perspective); cx = width/2, cy = height/2.
- *   V6 a perspective point with z_eye >= 0 (at or behind the eye) projects to (cx, cy, z_eye). */
+ *   V6 a perspective point with z_eye >= 0 (at or behind the eye) projects to (cx, cy, z_eye).
+ *   V7 a placed camera (placed = 1; issue 15, the paper's fly-through views): eye at params->eye,
+ *      centre = params->look_at, back = (eye - look_at) / |eye - look_at|, right = up x back
+ *      normalised (up = params->up), up' = back x right; roll turns right/up' as in V3.
+ *      Perspective only (fov > 0); focal = zoom * (height/2) / tan(fov/2) as in V4 (zoom a zoom
+ *      lens, the eye stays); azimuth, elevation and the box are not used (the box is still
+ *      checked). The eye may lie anywhere, inside the grid included. CVR_ERR_ARG when fov is 0,
+ *      a vector is not finite, eye == look_at, |up| = 0 or up is parallel to the view direction
+ *      (|up x back| <= 1e-9 |up|). */
 #ifndef CVR_VIEW_H
 #define CVR_VIEW_H
 
@@ -39,22 +47,29 @@ typedef struct cvr_view_params {
     double roll;         /* degrees, rotation about the viewing axis */
     double zoom;         /* 1 = the bounding sphere fits the viewport */
     double fov;          /* 0 = orthographic; else perspective vertical field of view, degrees */
+    /* since 0.3: a placed camera (V7) instead of the fitted one (V1-V4) */
+    int placed;          /* 0 = azimuth/elevation/zoom fit the box (default); 1 = eye, look_at, up */
+    double eye[3];       /* placed: the eye (world), anywhere, inside the grid included */
+    double look_at[3];   /* placed: the point on the viewing axis, seen at the viewport centre */
+    double up[3];        /* placed: world direction shown up on screen (default +z) */
 } cvr_view_params;
-#define CVR_VIEW_PARAMS_INIT {512, 512, 30.0, 20.0, 0.0, 1.0, 0.0}
+#define CVR_VIEW_PARAMS_INIT {512, 512, 30.0, 20.0, 0.0, 1.0, 0.0, 0, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}
 
 typedef struct cvr_camera {
     int width, height;
     int perspective;           /* 0 orthographic, 1 perspective */
     double right[3], up[3], back[3]; /* eye axes in world space (back = +z_eye, toward the viewer) */
     double eye[3];             /* eye position (perspective) or a point on the near side (ortho) */
-    double center[3];          /* look-at point (bounding-box centre) */
+    double center[3];          /* look-at point (bounding-box centre; placed: look_at) */
     double scale;              /* orthographic: pixels per world unit */
     double focal;              /* perspective: pixels per unit of x_eye/(-z_eye) */
     double cx, cy;             /* window position of the viewing axis (width/2, height/2) */
 } cvr_camera;
 
-/* Build a camera that fits the box [lo, hi] (world) into the viewport as params say.
- * CVR_ERR_ARG for bad params (size < 1 or > 16384, zoom <= 0, fov outside [0, 170), non-finite). */
+/* Build a camera that fits the box [lo, hi] (world) into the viewport as params say, or, with
+ * params->placed, the placed camera of V7 (the box only checked).
+ * CVR_ERR_ARG for bad params (size < 1 or > 16384, zoom <= 0, fov outside [0, 170), non-finite,
+ * placed not 0 or 1, and the placed-camera errors of V7). */
 cvr_status cvr_camera_fit(cvr_ctx *ctx, const cvr_view_params *params, const double lo[3],
                           const double hi[3], cvr_camera *out);
 

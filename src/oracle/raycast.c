@@ -1,7 +1,8 @@
 /* raycast.c — the reference oracle's ray caster: boundary triangles binned per view, exact
  * entry tests, tet-to-tet walking through the conforming 6-tet split, TF-breakpoint splitting
  * and closed-form compositing (ray_integrate.c), threads by image rows. Ground truth for the
- * paper's methods (§3-§4); omits trilinear cells and eyes inside the grid (perspective). */
+ * paper's methods (§3-§4); a perspective eye inside the grid is located (E1) and every ray starts
+ * there (E2-E4). Omits trilinear cells. */
 #include "cvr/raycast.h"
 #include "core/ctx_internal.h"
 #include "view/view_internal.h"
@@ -93,7 +94,19 @@ typedef struct acc {
     double tpos; /* distance reached so far (R9) */
     int done;
     uint64_t pieces, tets, entries, lost;
+    double tclip;        /* E3: integration starts at this distance (-inf: wherever the walk is) */
+    struct eyeloc *loc;  /* E1: point location instead of integration (NULL when rendering) */
 } acc;
+
+/* E1: where the origin of a ray lies: the tet `tet` of cell `cell` (conforming split) whose
+ * segment along the locating ray holds t = 0; found 1 strictly inside (t_in < 0 < t_out), 2 on
+ * its boundary (t_in <= 0 <= t_out, the first such), 0 outside the medium (outside the grid or in
+ * a blanked cell: the walk never enters those). */
+typedef struct eyeloc {
+    int found;
+    int tet;
+    size_t cell;
+} eyeloc;
 
 /* R2: a tet segment from (t0, s0) to (t1, s1): the scalar is linear in distance; integrated by
  * the shared segment integral (G1-G3 and I5 of view/segment_integral.c: cut at the TF's points,
@@ -214,7 +227,24 @@ static void walk(const cvr_raycaster *rc, const ray *r, const tfc *tf, const btr
         }
         a->tpos = t_out;
         a->tets++;
-        segment(a, tf, t_in, s_in, t_out, s_out);
+        if (a->loc) { /* E1: locating, not integrating (tclip is +inf) */
+            if (t_in < 0.0 && t_out > 0.0) {
+                a->loc->found = 1, a->loc->cell = cell, a->loc->tet = t;
+                a->done = 1;
+                return;
+            }
+            if (!a->loc->found && t_in <= 0.0 && t_out >= 0.0) a->loc->found = 2, a->loc->cell = cell, a->loc->tet = t;
+        }
+        if (t_out > a->tclip) {
+            double t0 = t_in, s0 = s_in;
+            if (t0 < a->tclip) {
+                /* E3: the segment that holds the ray's origin (t = tclip) is integrated from there,
+                 * the scalar linear along it as in the tet; segments wholly before are only walked. */
+                s0 = s_in + (s_out - s_in) * ((a->tclip - t_in) / (t_out - t_in));
+                t0 = a->tclip;
+            }
+            segment(a, tf, t0, s0, t_out, s_out);
+        }
         t_in = t_out, s_in = s_out;
         cvr__tet_adj adj = rc->tb.adj[t][fout];
         if (adj.cell_face >= 0) {
@@ -266,13 +296,78 @@ static int hit_cmp(const void *pa, const void *pb)
     return a->tri < b->tri ? -1 : a->tri > b->tri;
 }
 
+/* E2: start a ray at the eye inside tet (cell, tet) of the view's point location. The ray crosses
+ * two of the tet's four faces (exact predicates, the ray's own perturbation); the one behind the
+ * eye (t < 0) is the entry face the walk starts from and the one ahead (t > 0) confirms that this
+ * ray runs through the tet at t = 0; the walk integrates from t = 0 (E3). Anything else (the eye
+ * on a face, edge or vertex as this ray sees it) returns 0: the ray takes E4's walk instead. */
+static int eye_start(const cvr_raycaster *rc, const ray *r, const tfc *tf, const eyeloc *e, acc *a)
+{
+    size_t ni1 = (size_t)(rc->ni - 1), nj1 = (size_t)(rc->nj - 1);
+    size_t ci = e->cell % ni1, cj = (e->cell / ni1) % nj1, ck = e->cell / (ni1 * nj1);
+    size_t base = ci + (size_t)rc->ni * (cj + (size_t)rc->nj * ck);
+    const uint8_t *tc = cvr__kuhn_tets[e->tet];
+    double P[4][3];
+    for (int v = 0; v < 4; v++) xform(r, base + rc->off[tc[v]], P[v]);
+    face entry;
+    int crossed = 0, fin = -1, ahead = 0;
+    for (int fs = 0; fs < 4; fs++) {
+        face f;
+        int m = 0;
+        for (int v = 0; v < 4; v++) {
+            if (v == fs) continue;
+            f.c[m] = tc[v];
+            memcpy(f.P[m], P[v], sizeof f.P[m]);
+            f.s[m] = rc->scalar[base + rc->off[tc[v]]];
+            m++;
+        }
+        int s0 = cvr__orient2(f.P[0][0], f.P[0][1], f.P[1][0], f.P[1][1], &f.e[0]);
+        if (s0 == 0) continue;
+        if (cvr__orient2(f.P[1][0], f.P[1][1], f.P[2][0], f.P[2][1], &f.e[1]) != s0) continue;
+        if (cvr__orient2(f.P[2][0], f.P[2][1], f.P[0][0], f.P[0][1], &f.e[2]) != s0) continue;
+        f.sg = s0;
+        double tf0, sf0;
+        face_point(&f, &tf0, &sf0);
+        crossed++;
+        if (tf0 < 0.0 && fin < 0) {
+            fin = fs;
+            entry = f;
+        } else if (tf0 > 0.0) {
+            ahead = 1;
+        }
+    }
+    if (crossed != 2 || fin < 0 || !ahead) return 0;
+    btri b;
+    memset(&b, 0, sizeof b);
+    b.cell = e->cell;
+    b.tet = (uint8_t)e->tet;
+    b.face = (uint8_t)fin;
+    a->tclip = 0.0;
+    walk(rc, r, tf, &b, &entry, a);
+    return 1;
+}
+
+/* How a ray gathers its boundary entries: CAST_ALL every entry (orthographic: the origin lies in
+ * front of the whole grid), CAST_POSITIVE those at t > 0 (a perspective eye outside the grid's
+ * box), CAST_ORIGIN (E4: the ray's origin inside the grid's box) the walk starts at the origin:
+ * from the located eye tet (E2), then the re-entries at t > 0 of a nonconvex grid; or, when the
+ * eye is not located strictly inside a tet (outside the medium, in a blanked cell, on a face or
+ * edge) or E2 refuses the ray, every entry is walked, behind the origin too, and integrated from
+ * t = 0 (E3) — the walk from the boundary locates the origin for that ray itself. */
+enum { CAST_ALL = 0, CAST_POSITIVE = 1, CAST_ORIGIN = 2 };
+
 /* Cast one ray: gather entering boundary hits from the candidate list (NULL = all), sort them
  * by t (then by triangle index: deterministic) and walk each in order. */
 static void cast(const cvr_raycaster *rc, const ray *r, const tfc *tf, const uint32_t *cand, size_t ncand,
-                 int positive_only, hit *hits, acc *a)
+                 int mode, const eyeloc *eye, hit *hits, acc *a)
 {
     size_t nh = 0;
     face f;
+    int positive_only = mode == CAST_POSITIVE;
+    if (mode == CAST_ORIGIN) { /* E4 */
+        if (eye && eye->found == 1 && eye_start(rc, r, tf, eye, a)) positive_only = 1;
+        else a->tclip = 0.0;
+    }
     for (size_t q = 0; q < ncand; q++) {
         size_t ti = cand ? cand[q] : q;
         if (tri_test(rc, r, &rc->bt[ti], &f) != 1) continue;
@@ -308,6 +403,52 @@ static void acc_init(acc *a, double tmin)
     a->T = 1.0;
     a->tmin = tmin;
     a->tpos = -INFINITY;
+    a->tclip = -INFINITY;
+    a->loc = NULL;
+}
+
+/* E4: p inside the grid's bounding box, grown by 1e-9 of its diagonal (outside it no ray can
+ * start in the medium). */
+static int in_box(const cvr_raycaster *rc, const double p[3])
+{
+    double lo[3], hi[3];
+    cvr_grid_bounds(rc->g, lo, hi);
+    double d2 = 0.0;
+    for (int k = 0; k < 3; k++) d2 += (hi[k] - lo[k]) * (hi[k] - lo[k]);
+    double tol = 1e-9 * sqrt(d2);
+    for (int k = 0; k < 3; k++)
+        if (!(p[k] >= lo[k] - tol && p[k] <= hi[k] + tol)) return 0;
+    return 1;
+}
+
+/* E1: point location by a walk from the boundary: the ray from p along dir is cast through every
+ * boundary entry (behind p too) with the exact predicates, nothing integrated, until the tet
+ * segment holding t = 0 is found (a nonconvex grid's later entries included; blanked cells are
+ * never entered, so a point in one is outside). */
+static cvr_status locate(cvr_ctx *ctx, const char *fn, const cvr_raycaster *rc, const double p[3], const double dir[3],
+                         eyeloc *out)
+{
+    memset(out, 0, sizeof *out);
+    double len = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+    if (!(len > 0.0) || !isfinite(len)) return CVR_OK;
+    double d[3] = {dir[0] / len, dir[1] / len, dir[2] / len};
+    ray r;
+    memset(&r, 0, sizeof r);
+    r.mode = 1;
+    r.base = rc->xyz;
+    shear_setup(&r, d);
+    memcpy(r.o, p, sizeof r.o);
+    hit *hits = malloc((rc->nbt ? rc->nbt : 1) * sizeof *hits);
+    if (!hits) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", fn);
+    tfc t;
+    memset(&t, 0, sizeof t);
+    acc a;
+    acc_init(&a, 0.0);
+    a.tclip = INFINITY;
+    a.loc = out;
+    cast(rc, &r, &t, NULL, rc->nbt, CAST_ALL, NULL, hits, &a);
+    free(hits);
+    return CVR_OK;
 }
 
 /* R7: premultiplied result over the straight background: rgb = I + T bg.rgb bg.a,
@@ -437,6 +578,24 @@ void cvr_raycaster_destroy(cvr_raycaster *rc)
 
 size_t cvr_raycaster_num_boundary_tris(const cvr_raycaster *rc) { return rc ? rc->nbt : 0; }
 
+cvr_status cvr_raycaster_locate(cvr_ctx *ctx, const cvr_raycaster *rc, const double p[3], ptrdiff_t *cell)
+{
+    static const char fn[] = "cvr_raycaster_locate";
+    if (!rc || !p || !cell) return cvr__error(ctx, CVR_ERR_ARG, "%s: NULL argument", fn);
+    *cell = -1;
+    if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: the point must be finite", fn);
+    if (!in_box(rc, p)) return CVR_OK;
+    /* E1 along a fixed direction off the grid axes (any direction gives the same cell for a
+     * point strictly inside one) */
+    const double dir[3] = {0.48, 0.6, 0.64};
+    eyeloc e;
+    cvr_status st = locate(ctx, fn, rc, p, dir, &e);
+    if (st) return st;
+    if (e.found) *cell = (ptrdiff_t)e.cell;
+    return CVR_OK;
+}
+
 /* O1: extinction and colour after scaling must stay far from overflow, so that differences and
  * sums of them along a ray are finite: |opacity·scale/u| and |colour·intensity| <= 1e150. */
 static cvr_status check_tf_scale(cvr_ctx *ctx, const char *fn, const tfc *t)
@@ -522,7 +681,8 @@ cvr_status cvr_raycaster_trace(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_
     if (!hits) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", fn);
     acc a;
     acc_init(&a, o.min_transmittance);
-    cast(rc, &r, &t, NULL, rc->nbt, 1, hits, &a);
+    /* E4: an origin inside the grid's box integrates from t = 0, every entry walked */
+    cast(rc, &r, &t, NULL, rc->nbt, in_box(rc, origin) ? CAST_ORIGIN : CAST_POSITIVE, NULL, hits, &a);
     free(hits);
     acc_finish(&a, o.background, rgba);
     if (stats) {
@@ -545,6 +705,8 @@ typedef struct job {
     size_t *tile_start; /* ntx*nty + 1 */
     uint32_t *tile_tris;
     size_t max_tile;
+    int cast_mode; /* CAST_ALL, CAST_POSITIVE or CAST_ORIGIN (E4) */
+    eyeloc eye;    /* E1: the perspective eye's tet when cast_mode is CAST_ORIGIN */
     cvr_image *img;
     double *f64; /* R11: the double image (cvr_raycaster_render_f64) instead of img's floats */
     pthread_mutex_t mu;
@@ -578,7 +740,7 @@ static void render_row(job *jb, int jw, hit *hits, cvr_raycast_stats *st)
                 acc a;
                 acc_init(&a, jb->o->min_transmittance);
                 cast(jb->rc, &r, &jb->tf, jb->tile_tris + jb->tile_start[tidx],
-                     jb->tile_start[tidx + 1] - jb->tile_start[tidx], r.mode == 1, hits, &a);
+                     jb->tile_start[tidx + 1] - jb->tile_start[tidx], jb->cast_mode, &jb->eye, hits, &a);
                 double px[4];
                 acc_finish(&a, jb->o->background, px);
                 for (int c = 0; c < 4; c++) sum[c] += px[c];
@@ -744,6 +906,14 @@ static cvr_status render_any(cvr_ctx *ctx, const char *fn, const cvr_raycaster *
                     cvr__mul_sat((uint64_t)jb.ntx * (uint64_t)jb.nty + 1, sizeof *jb.tile_start) +
                     cvr__mul_sat(rc->nbt, 4 * sizeof(int));
     if ((st = cvr__limit(ctx, CVR__LIM_VIEW_BYTES, jb.view_bytes, fn)) != CVR_OK) return st;
+    /* E1, E4: a perspective eye inside the grid's box is located once per view, by the walk along
+     * the viewing axis; then every ray starts at the eye. The other views are cast as before. */
+    jb.cast_mode = cam->perspective ? CAST_POSITIVE : CAST_ALL;
+    if (cam->perspective && in_box(rc, cam->eye)) {
+        double axis[3] = {-cam->back[0], -cam->back[1], -cam->back[2]};
+        jb.cast_mode = CAST_ORIGIN;
+        if ((st = locate(ctx, fn, rc, cam->eye, axis, &jb.eye)) != CVR_OK) return st;
+    }
     double *sheared = NULL;
     if (!cam->perspective) {
         double o0[3], d0[3];

@@ -1,5 +1,6 @@
 /* camera.c — the viewing transformation: azimuth / elevation / roll / zoom, orthographic or
- * perspective, auto-fit of a bounding box; world → eye → window and viewing rays.
+ * perspective, auto-fit of a bounding box, or a placed eye / look-at / up (V7, fly-through views);
+ * world → eye → window and viewing rays.
  * Paper: the views of section 6 (the VGX did this in its geometry engine). Rules V1-V6 are
  * stated in cvr/view.h. Omits clipping (callers test z) and off-axis projections. */
 #include "cvr/view.h"
@@ -16,6 +17,60 @@ static void cross3(const double a[3], const double b[3], double out[3])
     out[0] = a[1] * b[2] - a[2] * b[1];
     out[1] = a[2] * b[0] - a[0] * b[2];
     out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* V3: roll r turns right/up counter-clockwise about back. */
+static void apply_roll(double rl, const double right[3], const double up[3], cvr_camera *c)
+{
+    double cr = cos(rl), sr = sin(rl);
+    for (int a = 0; a < 3; a++) {
+        c->right[a] = cr * right[a] + sr * up[a];
+        c->up[a] = -sr * right[a] + cr * up[a];
+    }
+}
+
+/* V7: the placed camera (params checked by the caller except the vectors). */
+static cvr_status place(cvr_ctx *ctx, const cvr_view_params *p, cvr_camera *out)
+{
+    for (int a = 0; a < 3; a++)
+        if (!isfinite(p->eye[a]) || !isfinite(p->look_at[a]) || !isfinite(p->up[a]))
+            return cvr__error(ctx, CVR_ERR_ARG, "camera: eye, look-at and up must be finite");
+    if (!(p->fov > 0.0))
+        return cvr__error(ctx, CVR_ERR_ARG, "camera: a placed camera (eye, look-at) needs a perspective field of view "
+                                            "> 0 degrees, got %g", p->fov);
+    double back[3] = {p->eye[0] - p->look_at[0], p->eye[1] - p->look_at[1], p->eye[2] - p->look_at[2]};
+    double bl = sqrt(dot3(back, back));
+    if (!(bl > 0.0) || !isfinite(bl))
+        return cvr__error(ctx, CVR_ERR_ARG, "camera: the eye (%g, %g, %g) and the look-at point must differ", p->eye[0],
+                          p->eye[1], p->eye[2]);
+    double ul = sqrt(dot3(p->up, p->up));
+    if (!(ul > 0.0) || !isfinite(ul)) return cvr__error(ctx, CVR_ERR_ARG, "camera: the up vector must be nonzero");
+    for (int a = 0; a < 3; a++) back[a] /= bl;
+    double right[3], up[3];
+    cross3(p->up, back, right);
+    double rlen = sqrt(dot3(right, right));
+    if (!(rlen > 1e-9 * ul))
+        return cvr__error(ctx, CVR_ERR_ARG, "camera: the up vector (%g, %g, %g) is parallel to the view direction; "
+                                            "give another up",
+                          p->up[0], p->up[1], p->up[2]);
+    for (int a = 0; a < 3; a++) right[a] /= rlen;
+    cross3(back, right, up);
+    cvr_camera c;
+    memset(&c, 0, sizeof c);
+    c.width = p->width;
+    c.height = p->height;
+    c.perspective = 1;
+    apply_roll(p->roll * (PI / 180.0), right, up, &c);
+    for (int a = 0; a < 3; a++) {
+        c.back[a] = back[a];
+        c.eye[a] = p->eye[a];
+        c.center[a] = p->look_at[a];
+    }
+    c.cx = 0.5 * c.width;
+    c.cy = 0.5 * c.height;
+    c.focal = p->zoom * (0.5 * c.height / tan(0.5 * p->fov * (PI / 180.0)));
+    *out = c;
+    return CVR_OK;
 }
 
 cvr_status cvr_camera_fit(cvr_ctx *ctx, const cvr_view_params *params, const double lo[3],
@@ -39,6 +94,9 @@ cvr_status cvr_camera_fit(cvr_ctx *ctx, const cvr_view_params *params, const dou
     }
     if (p->fov > 0.0 && p->fov < 1e-6)
         return cvr__error(ctx, CVR_ERR_ARG, "camera: field of view %g degrees is too small", p->fov);
+    if (p->placed != 0 && p->placed != 1)
+        return cvr__error(ctx, CVR_ERR_ARG, "camera: placed must be 0 or 1, got %d", p->placed);
+    if (p->placed) return place(ctx, p, out);
 
     cvr_camera c;
     memset(&c, 0, sizeof c);
@@ -52,12 +110,8 @@ cvr_status cvr_camera_fit(cvr_ctx *ctx, const cvr_view_params *params, const dou
     double right[3];
     cross3(up, back, right);
     /* V3 */
-    double cr = cos(rl), sr = sin(rl);
-    for (int a = 0; a < 3; a++) {
-        c.right[a] = cr * right[a] + sr * up[a];
-        c.up[a] = -sr * right[a] + cr * up[a];
-        c.back[a] = back[a];
-    }
+    apply_roll(rl, right, up, &c);
+    for (int a = 0; a < 3; a++) c.back[a] = back[a];
     /* V4 */
     double d2 = 0.0;
     for (int a = 0; a < 3; a++) {

@@ -1,4 +1,5 @@
-/* cli_view.c — view and grid options shared by `cvr order` and `cvr render` (cli_view.h). */
+/* cli_view.c — view and grid options shared by `cvr order`, `cvr render`, `cvr raycast` and
+ * `cvr pick` (cli_view.h): the fitted camera and the placed one (V8). */
 #include "cli_view.h"
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,14 +25,83 @@ static int parse_size(const char *sub, const char *s, int *w, int *h)
     return 0;
 }
 
+/* V8: a placed camera (--eye X,Y,Z --look-at X,Y,Z [--up X,Y,Z], view.h V7) replaces the fitted
+ * one: --eye with --azimuth, --elevation or --zoom (which aim and size the fitted camera) is an
+ * error whichever comes first, as are --look-at or --up without --eye, --eye without --look-at and
+ * --eye without --perspective (no default field of view: the image's scale must be chosen).
+ * --roll applies to both. What was given is remembered per cvr_view_params (one command parses
+ * one; the CLI is single-threaded). */
+enum { GIVEN_AZ = 1, GIVEN_EL = 2, GIVEN_ZOOM = 4, GIVEN_EYE = 8, GIVEN_LOOK = 16, GIVEN_UP = 32 };
+static struct {
+    const cvr_view_params *vp;
+    unsigned given;
+} seen;
+
+static unsigned *given_of(const cvr_view_params *vp)
+{
+    if (seen.vp != vp) {
+        seen.vp = vp;
+        seen.given = 0;
+    }
+    return &seen.given;
+}
+
+static const char *fitted_names(unsigned g)
+{
+    return (g & GIVEN_AZ) ? "--azimuth" : (g & GIVEN_EL) ? "--elevation" : "--zoom";
+}
+
+static int parse_xyz(const char *sub, const char *opt, const char *s, double v[3])
+{
+    double t[3];
+    if (cli_parse_list(s, t, 3) != 3) {
+        cli_error(sub, "%s: expected X,Y,Z (three finite numbers separated by commas), got '%s'", opt, s ? s : "");
+        return -1;
+    }
+    v[0] = t[0], v[1] = t[1], v[2] = t[2];
+    return 0;
+}
+
+/* V8: a fitted-camera option after --eye */
+static int fitted_after_eye(const char *sub, const char *opt, unsigned *g, unsigned bit)
+{
+    *g |= bit;
+    if (!(*g & GIVEN_EYE)) return 0;
+    cli_error(sub, "%s conflicts with --eye: a placed camera is aimed by --look-at (and --up) and sized "
+                   "by --perspective; give one or the other", opt);
+    return -1;
+}
+
 int cli_view_option(const char *sub, int opt_code, const char *arg, cvr_view_params *vp)
 {
     double v;
+    unsigned *g = given_of(vp);
     switch (opt_code) {
-    case CLI_OPT_AZIMUTH: return cli_parse_double(sub, "--azimuth", arg, &vp->azimuth) ? -1 : 1;
-    case CLI_OPT_ELEVATION: return cli_parse_double(sub, "--elevation", arg, &vp->elevation) ? -1 : 1;
+    case CLI_OPT_AZIMUTH:
+        if (fitted_after_eye(sub, "--azimuth", g, GIVEN_AZ)) return -1;
+        return cli_parse_double(sub, "--azimuth", arg, &vp->azimuth) ? -1 : 1;
+    case CLI_OPT_ELEVATION:
+        if (fitted_after_eye(sub, "--elevation", g, GIVEN_EL)) return -1;
+        return cli_parse_double(sub, "--elevation", arg, &vp->elevation) ? -1 : 1;
     case CLI_OPT_ROLL: return cli_parse_double(sub, "--roll", arg, &vp->roll) ? -1 : 1;
+    case CLI_OPT_EYE:
+        if (*g & (GIVEN_AZ | GIVEN_EL | GIVEN_ZOOM)) {
+            cli_error(sub, "--eye conflicts with %s: a placed camera is aimed by --look-at (and --up) and sized "
+                           "by --perspective; give one or the other", fitted_names(*g));
+            return -1;
+        }
+        *g |= GIVEN_EYE;
+        if (parse_xyz(sub, "--eye", arg, vp->eye)) return -1;
+        vp->placed = 1;
+        return 1;
+    case CLI_OPT_LOOK_AT:
+        *g |= GIVEN_LOOK;
+        return parse_xyz(sub, "--look-at", arg, vp->look_at) ? -1 : 1;
+    case CLI_OPT_UP:
+        *g |= GIVEN_UP;
+        return parse_xyz(sub, "--up", arg, vp->up) ? -1 : 1;
     case CLI_OPT_ZOOM:
+        if (fitted_after_eye(sub, "--zoom", g, GIVEN_ZOOM)) return -1;
         if (cli_parse_double(sub, "--zoom", arg, &v)) return -1;
         if (!(v > 0.0)) {
             cli_error(sub, "--zoom: must be > 0, got '%s'", arg);
@@ -149,6 +219,19 @@ int cli_load_grid_args(const char *sub, const cli_grid_args *ga, cvr_grid **out)
 
 int cli_fit_camera(const char *sub, const cvr_grid *g, const cvr_view_params *vp, cvr_camera *cam)
 {
+    unsigned given = *given_of(vp);
+    if ((given & (GIVEN_LOOK | GIVEN_UP)) && !(given & GIVEN_EYE)) { /* V8 */
+        cli_error(sub, "%s needs --eye X,Y,Z (a placed camera)", (given & GIVEN_LOOK) ? "--look-at" : "--up");
+        return -1;
+    }
+    if ((given & GIVEN_EYE) && !(given & GIVEN_LOOK)) {
+        cli_error(sub, "--eye needs --look-at X,Y,Z (the point seen at the centre of the image)");
+        return -1;
+    }
+    if ((given & GIVEN_EYE) && !(vp->fov > 0.0)) {
+        cli_error(sub, "--eye needs --perspective FOV (a placed camera is a perspective camera; e.g. 60)");
+        return -1;
+    }
     cvr_ctx *ctx = NULL;
     if (cli_ctx_create(&ctx)) {
         cli_error(sub, "out of memory");

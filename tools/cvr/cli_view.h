@@ -15,8 +15,11 @@
  *   cvr_camera cam; if (cli_fit_camera("order", g, &vp, &cam)) return 2;
  * Option codes are CLI_OPT_* (>= 0x1000, so they never clash with a command's letters).
  * View options: --azimuth DEG --elevation DEG --roll DEG --zoom F --perspective FOVDEG
- * (0 = orthographic) --size WxH. Grid options: --xyz FILE [--q FILE] [--function N] or
- * --grid NAME[:NIxNJxNK] or --grid-file FILE [--array NAME]. Errors are printed as "cvr SUB: message". */
+ * (0 = orthographic) --size WxH, or a placed camera (view.h V7): --eye X,Y,Z --look-at X,Y,Z
+ * [--up X,Y,Z] with --perspective FOV (rule V8 of cli_view.c: --eye conflicts with --azimuth,
+ * --elevation and --zoom; --look-at and --up need --eye). Grid options: --xyz FILE [--q FILE]
+ * [--function N] or --grid NAME[:NIxNJxNK] or --grid-file FILE [--array NAME]. Errors are
+ * printed as "cvr SUB: message". */
 #ifndef CVR_CLI_VIEW_H
 #define CVR_CLI_VIEW_H
 #include "cli.h"
@@ -33,14 +36,19 @@ enum {
     CLI_OPT_FUNCTION,
     CLI_OPT_GRID,
     CLI_OPT_GRID_FILE,
-    CLI_OPT_ARRAY
+    CLI_OPT_ARRAY,
+    CLI_OPT_EYE,
+    CLI_OPT_LOOK_AT,
+    CLI_OPT_UP
 };
 
 /* struct option entries (needs <getopt.h> and _GNU_SOURCE before it in the including file). */
 #define CLI_VIEW_LONGOPTS                                                                                   \
     {"azimuth", required_argument, 0, CLI_OPT_AZIMUTH}, {"elevation", required_argument, 0, CLI_OPT_ELEVATION}, \
         {"roll", required_argument, 0, CLI_OPT_ROLL}, {"zoom", required_argument, 0, CLI_OPT_ZOOM},           \
-        {"perspective", required_argument, 0, CLI_OPT_PERSPECTIVE}, {"size", required_argument, 0, CLI_OPT_SIZE}
+        {"perspective", required_argument, 0, CLI_OPT_PERSPECTIVE}, {"size", required_argument, 0, CLI_OPT_SIZE}, \
+        {"eye", required_argument, 0, CLI_OPT_EYE}, {"look-at", required_argument, 0, CLI_OPT_LOOK_AT},       \
+        {"up", required_argument, 0, CLI_OPT_UP}
 #define CLI_GRID_LONGOPTS                                                                                    \
     {"xyz", required_argument, 0, CLI_OPT_XYZ}, {"q", required_argument, 0, CLI_OPT_Q},                      \
         {"function", required_argument, 0, CLI_OPT_FUNCTION}, {"grid", required_argument, 0, CLI_OPT_GRID},   \
@@ -54,7 +62,12 @@ enum {
     "  --roll DEG         camera rotation about the viewing axis (default 0)\n"                        \
     "  --zoom F           1 = the bounding sphere fits the viewport (default 1)\n"                     \
     "  --perspective FOV  perspective with vertical field of view FOV degrees (default orthographic)\n" \
-    "  --size WxH         viewport in pixels (default 512x512)\n"
+    "  --size WxH         viewport in pixels (default 512x512)\n"                                      \
+    "  --eye X,Y,Z        a placed camera, the eye at world X,Y,Z (inside the grid\n"                \
+    "                     too: a fly-through); needs --look-at and --perspective; not\n"              \
+    "                     with --azimuth, --elevation or --zoom\n"                                     \
+    "  --look-at X,Y,Z    with --eye: the point seen at the centre of the image\n"                    \
+    "  --up X,Y,Z         with --eye: the world direction shown up (default 0,0,1)\n"
 #define CLI_GRID_HELP                                                                       \
     "grid (one of):\n"                                                                      \
     "  --xyz FILE [--q FILE] [--function N]   a PLOT3D grid; scalar function N of the Q file\n" \
@@ -86,7 +99,8 @@ int cli_load_grid(const char *sub, const char *xyz, const char *q, int function,
 int cli_load_grid_args(const char *sub, const cli_grid_args *ga, cvr_grid **out);
 /* Is FILE a VTK file (legacy or XML)? 1 yes, 0 no (also when unreadable: the loader says why). */
 int cli_is_vtk_file(const char *path);
-/* Fit a camera to the grid's bounding box. Returns 0, or prints and returns -1. */
+/* Fit a camera to the grid's bounding box, or place it (--eye, V8's checks first). Returns 0, or
+ * prints and returns -1. */
 int cli_fit_camera(const char *sub, const cvr_grid *g, const cvr_view_params *vp, cvr_camera *cam);
 /* SC3: before rendering with tf (bound to g's scalar range): exit-2 message naming what to give
  * when g has no scalar (--q FILE, --function N, a synthetic grid) or a normalized tf meets a
