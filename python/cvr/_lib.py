@@ -22,7 +22,6 @@ Rules of this file (numbered so the tests can cite them):
 """
 
 import ctypes
-import ctypes.util
 import os
 import subprocess
 import threading
