@@ -134,7 +134,7 @@ static void test_arrays_and_errors(void **state)
     free(b);
     assert_int_equal(run("info --grid-file '%s'", bad), 2);
     has("bad.vts: byte ");
-    has("the header gives ");
+    has("DataArray 'Points': the data holds at most ");
     /* a PLOT3D file with --array */
     assert_int_equal(run("convert --grid box:3x3x3 -o '%s'", tmp(2, "box.xyz")), 0);
     assert_int_equal(run("info --grid-file '%s' --array x", tmp(2, "box.xyz")), 2);

@@ -605,9 +605,21 @@ static void test_bad_vts(void **state)
     char *txt = strchr(da, '>') + 1;
     while (*txt == ' ' || *txt == '\n') txt++;
     char *endt = strstr(txt, "\n");
-    memmove(txt + 3, endt, strlen(endt) + 1); /* 3 characters of base64 left */
+    memmove(endt - 1, endt, strlen(endt) + 1); /* the last base64 character cut: 71 of 72 */
     f.n = strlen(f.p);
-    expect_error(&f, "b.vts", CVR_ERR_FORMAT, "b.vts: line 6: DataArray 'density'", "truncated base64");
+    expect_error(&f, "b.vts", CVR_ERR_FORMAT, "b.vts: line 6: DataArray 'density'",
+                 "truncated base64 (an incomplete quartet at character 79)");
+    free(f.p);
+    /* far too little base64 for the extent: refused before anything is allocated */
+    f = make_vts(&gb);
+    da = strstr(f.p, "Name=\"density\"");
+    txt = strchr(da, '>') + 1;
+    while (*txt == ' ' || *txt == '\n') txt++;
+    endt = strstr(txt, "\n");
+    memmove(txt + 3, endt, strlen(endt) + 1);
+    f.n = strlen(f.p);
+    expect_error(&f, "b.vts", CVR_ERR_TRUNCATED, "b.vts: line 6: DataArray 'density': the data holds at most 18 bytes, "
+                 "the extent needs 48 (1 component(s) x 12 points x 4 bytes)", NULL);
     free(f.p);
     /* a bad base64 character */
     f = make_vts(&gb);
@@ -665,8 +677,21 @@ static void test_bad_vts(void **state)
     size_t cut = (size_t)(u - f.p) + 396 + 20; /* inside Points (offset 396; read first) */
     sb t = {0};
     sb_put(&t, f.p, cut);
-    expect_error(&t, "a.vts", CVR_ERR_TRUNCATED, "a.vts: byte ", "the data ends after");
+    expect_error(&t, "a.vts", CVR_ERR_TRUNCATED, "a.vts: byte ", "DataArray 'Points': the data holds at most 20 bytes");
     free(t.p);
+    /* compressed: the blocks the header lists are cut short */
+    {
+        gen gc = {2, 0, 8, 1, 0, 1, {0, 0, 0}};
+        sb c = make_vts(&gc);
+        char *po = strstr(strstr(c.p, "Name=\"Points\""), "offset=\"") + 8;
+        size_t off = (size_t)strtoul(po, NULL, 10);
+        char *cu = strstr(c.p, "   _") + 4;
+        sb ct = {0};
+        sb_put(&ct, c.p, (size_t)(cu - c.p) + off + 8 * 6 + 10); /* 4 blocks: 7 header words (56 bytes), then 2 */
+        expect_error(&ct, "c.vts", CVR_ERR_TRUNCATED, "c.vts: byte ", "the data ends after");
+        free(ct.p);
+        free(c.p);
+    }
     /* a header whose size disagrees with the extent */
     u[0] = 44;
     expect_error(&f, "a.vts", CVR_ERR_MISMATCH, "the header gives 44 bytes, the extent needs 48", NULL);

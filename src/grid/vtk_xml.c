@@ -354,6 +354,9 @@ static void where_text(const xda *d, const stream *s, size_t file_off, char *buf
 static cvr_status ensure(xstate *x, stream *s, size_t need, const char *where, const char *what)
 {
     if (s->have >= need) return CVR_OK;
+    if (s->b64 && need > s->srclen / 4 * 3 + 3)
+        return cvr__error(x->ctx, CVR_ERR_TRUNCATED, "%s: %s: %zu base64 characters cannot hold the %zu bytes %s needs",
+                          x->v->source, where, s->srclen, need, what);
     if (s->b64) {
         unsigned char *nb = realloc(s->buf, need ? need : 1);
         if (!nb) return cvr__error(x->ctx, CVR_ERR_NOMEM, "%s: out of memory", x->v->source);
@@ -483,12 +486,32 @@ static cvr_status decode_array(xstate *x, const unsigned char *app, size_t app_l
     } else {
         snprintf(a->where, sizeof a->where, "line %lu", d->line);
     }
+    size_t ts = cvr__vtk_type_size(d->type), expected, nvals = (size_t)d->ncomp * a->ntuples;
+    if (!cvr__mul_size(ts, nvals, &expected))
+        return cvr__error(x->ctx, CVR_ERR_DIMS, "%s: DataArray '%s' too large", x->v->source, d->name);
+    /* X2: before anything is allocated, the data present must be able to hold what the extent
+     * needs: ascii 2 characters a value (a digit and a separator), base64 3 bytes per 4
+     * characters, zlib at most 1032 bytes out per byte in */
+    size_t avail = d->format == FMT_ASCII ? d->tlen / 2 + 1
+                   : d->format == FMT_BINARY ? d->tlen / 4 * 3 + 3
+                   : !app || d->offset > app_len ? 0
+                   : x->app_base64 ? (app_len - (size_t)d->offset) / 4 * 3 + 3 : app_len - (size_t)d->offset;
+    size_t need = d->format == FMT_ASCII ? nvals : x->compressed ? expected / 1032 : expected;
+    if (need > avail && (d->format != FMT_APPENDED || (app && d->offset <= app_len))) {
+        if (d->format == FMT_ASCII)
+            return cvr__error(x->ctx, CVR_ERR_MISMATCH,
+                              "%s: %s: DataArray '%s': the text holds at most %zu values, the extent needs %zu (%d "
+                              "component(s) x %zu points)",
+                              x->v->source, a->where, d->name, avail, nvals, d->ncomp, a->ntuples);
+        return cvr__error(x->ctx, CVR_ERR_TRUNCATED,
+                          "%s: %s: DataArray '%s': the data holds at most %zu bytes, the extent needs %zu (%d component(s) "
+                          "x %zu points x %zu bytes%s)",
+                          x->v->source, a->where, d->name, avail, expected, d->ncomp, a->ntuples, ts,
+                          x->compressed ? ", even at zlib's best 1032:1" : "");
+    }
     cvr_status st = cvr__vtk_alloc_values(x->ctx, x->v, a);
     if (st) return st;
     if (d->format == FMT_ASCII) return decode_ascii(x, d, a);
-    size_t ts = cvr__vtk_type_size(d->type), expected;
-    if (!cvr__mul_size(ts, (size_t)d->ncomp * a->ntuples, &expected))
-        return cvr__error(x->ctx, CVR_ERR_DIMS, "%s: DataArray '%s' too large", x->v->source, d->name);
     stream s;
     memset(&s, 0, sizeof s);
     if (d->format == FMT_BINARY) {
