@@ -66,6 +66,7 @@ static cvr_tf *tf_points(const cvr_tf_point *p, size_t n)
 static int slab(const double lo[3], const double hi[3], const double o[3], const double d[3], double *t0, double *t1)
 {
     double a = -INFINITY, b = INFINITY;
+    *t0 = *t1 = 0.0;
     for (int k = 0; k < 3; k++) {
         if (d[k] == 0.0) {
             if (o[k] < lo[k] || o[k] > hi[k]) return 0;
