@@ -473,7 +473,27 @@ static void test_export_bytes_and_locale(void **state)
         cvr_tf_destroy(back);
         break;
     }
-    if (!tried) print_message("no decimal-comma locale installed: locale part skipped\n");
+    if (!tried) {
+        /* none installed: build one for this test (glibc's localedef into the temp dir, LOCPATH) */
+        char dir[1024], cmd[2300];
+        snprintf(dir, sizeof dir, "%s/locale", tu_tmpdir());
+        snprintf(cmd, sizeof cmd, "mkdir -p '%s' && localedef -i de_DE -f UTF-8 '%s/de_DE.UTF-8' >/dev/null 2>&1", dir,
+                 dir);
+        if (tu_run(cmd, NULL, 0) == 0 && setenv("LOCPATH", dir, 1) == 0 && setlocale(LC_NUMERIC, "de_DE.UTF-8")) {
+            char probe[32];
+            snprintf(probe, sizeof probe, "%.1f", 0.5);
+            assert_string_equal(probe, "0,5"); /* the locale is in force for printf */
+            char *jl = export_tf(tf, "bytes");
+            cvr_tf *back = parse(jl, NULL);
+            setlocale(LC_NUMERIC, "C");
+            assert_string_equal(j, jl);
+            assert_same_tf(tf, back);
+            free(jl);
+            cvr_tf_destroy(back);
+            tried = 1;
+        }
+    }
+    if (!tried) print_message("no decimal-comma locale (none installed, localedef failed): locale part skipped\n");
     free(j);
     cvr_tf_destroy(tf);
 }

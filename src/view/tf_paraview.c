@@ -236,14 +236,26 @@ static int push(nodes *l, double x, const double *v, int nv)
     return 0;
 }
 
+/* The first index whose x is >= x (lower = 1) or > x (lower = 0), by bisection: n if none. */
+static size_t bound(const node *p, size_t n, double x, int lower)
+{
+    size_t lo = 0, hi = n;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (lower ? p[mid].x < x : p[mid].x <= x) lo = mid + 1;
+        else hi = mid;
+    }
+    return lo;
+}
+
 /* The value just below x (left = 1) or at and above x (left = 0), clamped outside (PV6). */
 static void eval_nodes(const nodes *l, double x, int left, double *v, int nv)
 {
     const node *p = l->p;
-    size_t n = l->n, k;
+    size_t n = l->n;
     const node *q = NULL;
     if (left) {
-        for (k = 0; k < n && p[k].x < x; k++) {}
+        size_t k = bound(p, n, x, 1); /* the first node at or after x */
         if (k == n) q = &p[n - 1];
         else if (k == 0 || p[k].x == x) q = &p[k]; /* a node at x: its own value, not a rounded lerp */
         else {
@@ -252,15 +264,14 @@ static void eval_nodes(const nodes *l, double x, int left, double *v, int nv)
             return;
         }
     } else {
-        if (x < p[0].x) q = &p[0];
+        size_t k = bound(p, n, x, 0); /* one past the last node at or before x */
+        if (k == 0) q = &p[0];
+        else if (k == n) q = &p[n - 1];
         else {
-            for (k = 0; k + 1 < n && p[k + 1].x <= x; k++) {}
-            if (k + 1 == n) q = &p[n - 1];
-            else {
-                double t = frac_of(x, p[k].x, p[k + 1].x);
-                for (int i = 0; i < nv; i++) v[i] = p[k].v[i] + t * (p[k + 1].v[i] - p[k].v[i]);
-                return;
-            }
+            k--;
+            double t = frac_of(x, p[k].x, p[k + 1].x);
+            for (int i = 0; i < nv; i++) v[i] = p[k].v[i] + t * (p[k + 1].v[i] - p[k].v[i]);
+            return;
         }
     }
     for (int i = 0; i < nv; i++) v[i] = q->v[i];
@@ -607,7 +618,7 @@ static cvr_status read_preset(const pv_src *s, const cJSON *obj, cvr__tf_preset 
             eval_nodes(&cn, xs[i], 0, cr, 3);
             eval_nodes(&on, xs[i], 1, &tl, 1);
             eval_nodes(&on, xs[i], 0, &tr, 1);
-            int step = memcmp(cl, cr, sizeof cl) != 0 || tl != tr;
+            int step = cl[0] != cr[0] || cl[1] != cr[1] || cl[2] != cr[2] || tl != tr; /* -0 == 0 */
             if (step) {
                 cvr_tf_point p = {xs[i], cl[0], cl[1], cl[2], tl};
                 pts[np++] = p;

@@ -17,8 +17,9 @@
  *       both lists (their colour is the RGB interpolation, which ParaView's RGB space repeats
  *       exactly). So the preset reads back (PV5's tolerance is 1/2048) with the same points; PW2b
  *       below makes a second export of what was read the same bytes.
- *  PW3  numbers: the shortest of %.15g, %.16g, %.17g that reads back as the same double, with a
- *       '.' as the decimal point whatever LC_NUMERIC says: the bytes depend only on the function.
+ *  PW3  numbers: the shortest of %.15g, %.16g, %.17g that reads back as the same double (-0 as
+ *       0), with a '.' as the decimal point whatever LC_NUMERIC says: the bytes depend only on the
+ *       function.
  *  PW4  one preset in a list: ColorSpace "RGB", Creator, Name (JSON-escaped), NanColor when the
  *       function has one, Points, RGBPoints, cvrSpace; tab-indented like ParaView's own files. */
 #include "view/view_internal.h"
@@ -67,6 +68,7 @@ static void put_number(sbuf *b, double v)
         b->oom = 2;
         return;
     }
+    if (v == 0.0) v = 0.0; /* -0 is written as 0 */
     for (int prec = 15; prec <= 17; prec++) {
         snprintf(t, sizeof t, "%.*g", prec, v);
         if (strtod(t, NULL) == v) break;
