@@ -190,7 +190,7 @@ static void test_bad_options(void **state)
     expect_usage(a, "extra");
     /* issue 15: the vertex colour rule */
     snprintf(a, sizeof a, "--grid box:3x3x3 --method incoherent --vertex-colour median -o %s", o);
-    expect_usage(a, "expected mean, integral or integral-premul");
+    expect_usage(a, "expected mean, integral, integral-premul or integral-refined");
     snprintf(a, sizeof a, "--grid box:3x3x3 --method raycast --vertex-colour integral -o %s", o);
     expect_usage(a, "--vertex-colour needs a projection method");
     snprintf(a, sizeof a, "--grid box:3x3x3 --method depthless --vertex-colour integral -o %s", o);

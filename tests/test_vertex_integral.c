@@ -2,8 +2,9 @@
  * src/methods/method_shared.c, G1-G3 of src/view/segment_integral.c): the exact per-vertex
  * segment integral against the oracle's single ray through the same vertex (1e-12), a single
  * cell seen face-on against the oracle at every vertex pixel, the rule's refusals and names, and
- * the accuracy of the new rule against the paper's mean rule on issue 15's two cases (the box and
- * the blunt fin; the fin part skips when the NASA files are absent). */
+ * the accuracy of the new rule (and of its refined form, MS10) against the paper's mean rule on
+ * issue 15's two cases (the box and the blunt fin; the fin part skips when the NASA files are
+ * absent). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -151,7 +152,8 @@ static void test_face_on_cell(void **state)
     int px[5] = {(int)ceil(xmin - 0.5), (int)floor(xmax - 0.5), (int)ceil(xmin - 0.5), (int)floor(xmax - 0.5), S / 2};
     int py[5] = {(int)ceil(ymin - 0.5), (int)ceil(ymin - 0.5), (int)floor(ymax - 0.5), (int)floor(ymax - 0.5), S / 2};
     const cvr_method_id ms[3] = {CVR_METHOD_FACES_DEPTH, CVR_METHOD_SPLAT, CVR_METHOD_INCOHERENT};
-    const cvr_vertex_colour rules[3] = {CVR_VERTEX_INTEGRAL, CVR_VERTEX_INTEGRAL_PREMUL, CVR_VERTEX_MEAN};
+    const cvr_vertex_colour rules[4] = {CVR_VERTEX_INTEGRAL, CVR_VERTEX_INTEGRAL_PREMUL, CVR_VERTEX_INTEGRAL_REFINED,
+                                        CVR_VERTEX_MEAN};
     for (int m = 0; m < 3; m++)
         for (int bl = 0; bl < 2; bl++) {
             cvr_blend_mode blend = bl ? CVR_BLEND_EXACT : CVR_BLEND_LINEAR;
@@ -159,7 +161,7 @@ static void test_face_on_cell(void **state)
             cvr_renderer *r = NULL;
             assert_int_equal(cvr_renderer_create(ctx, g, ms[m], &r), CVR_OK);
             assert_int_equal(cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS), CVR_OK);
-            for (int k = 0; k < 3; k++) {
+            for (int k = 0; k < 4; k++) {
                 int fbm = blend == CVR_BLEND_EXACT ? CVR_FB_F32 : CVR_FB_BOTH;
                 cvr_fb *fb = NULL;
                 cvr_raster *ra = NULL;
@@ -220,14 +222,15 @@ static void test_names_and_refusals(void **state)
     assert_string_equal(cvr_vertex_colour_name(CVR_VERTEX_MEAN), "mean");
     assert_string_equal(cvr_vertex_colour_name(CVR_VERTEX_INTEGRAL), "integral");
     assert_string_equal(cvr_vertex_colour_name(CVR_VERTEX_INTEGRAL_PREMUL), "integral-premul");
-    assert_null(cvr_vertex_colour_name((cvr_vertex_colour)3));
+    assert_string_equal(cvr_vertex_colour_name(CVR_VERTEX_INTEGRAL_REFINED), "integral-refined");
+    assert_null(cvr_vertex_colour_name((cvr_vertex_colour)4));
     cvr_ctx *ctx = NULL;
     assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
     cvr_vertex_colour v = CVR_VERTEX_MEAN;
     assert_int_equal(cvr_vertex_colour_from_name(ctx, "integral", &v), CVR_OK);
     assert_int_equal(v, CVR_VERTEX_INTEGRAL);
     assert_int_equal(cvr_vertex_colour_from_name(ctx, "exact", &v), CVR_ERR_ARG);
-    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "mean, integral, integral-premul"));
+    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "mean, integral, integral-premul, integral-refined"));
     cvr_grid *g = NULL;
     cvr_tf *tf = NULL;
     assert_int_equal(cvr_grid_synthetic(ctx, "box:3x3x3", &g), CVR_OK);
@@ -288,8 +291,8 @@ static double rmse(const cvr_image *a, const cvr_image *b)
 }
 
 /* err[m][b][k]: method m (faces-depth, splat, incoherent, tetra), blend b (linear, exact,
- * multipass), rule k (mean, integral), f32 buffer. */
-static void accuracy(cvr_grid *g, cvr_tf *tf, double u, double az, double el, double err[4][3][2])
+ * multipass), rule k (mean, integral, integral-refined), f32 buffer. */
+static void accuracy(cvr_grid *g, cvr_tf *tf, double u, double az, double el, double err[4][3][3])
 {
     cvr_ctx *ctx = NULL;
     assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
@@ -317,12 +320,13 @@ static void accuracy(cvr_grid *g, cvr_tf *tf, double u, double az, double el, do
         assert_int_equal(cvr_renderer_create(ctx, g, ms[m], &r), CVR_OK);
         assert_int_equal(cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS), CVR_OK);
         for (int b = 0; b < 3; b++)
-            for (int k = 0; k < 2; k++) {
+            for (int k = 0; k < 3; k++) {
+                const cvr_vertex_colour rule[3] = {CVR_VERTEX_MEAN, CVR_VERTEX_INTEGRAL, CVR_VERTEX_INTEGRAL_REFINED};
                 cvr_render_opts o = CVR_RENDER_OPTS_INIT;
                 o.method = ms[m];
                 o.unit_distance = u;
                 o.blend = bs[b];
-                o.vertex_colour = k ? CVR_VERTEX_INTEGRAL : CVR_VERTEX_MEAN;
+                o.vertex_colour = rule[k];
                 cvr_fb_clear(fb, 0, 0, 0, 0);
                 assert_int_equal(cvr_renderer_draw(r, tf, &o, ra, NULL), CVR_OK);
                 cvr_image img = {0, 0, CVR_PIXEL_F32, NULL, NULL};
@@ -338,14 +342,15 @@ static void accuracy(cvr_grid *g, cvr_tf *tf, double u, double az, double el, do
     cvr_ctx_destroy(ctx);
 }
 
-static void report(const char *name, double err[4][3][2])
+static void report(const char *name, double err[4][3][3])
 {
     static const char *const mn[4] = {"faces-depth", "splat", "incoherent", "tetra"};
     static const char *const bn[3] = {"linear", "exact", "multipass"};
-    print_message("%s: RGB RMSE against the oracle (%dx%d, f32), mean -> integral\n", name, AS, AS);
+    print_message("%s: RGB RMSE against the oracle (%dx%d, f32), mean -> integral -> refined\n", name, AS, AS);
     for (int m = 0; m < 4; m++)
         for (int b = 0; b < 3; b++)
-            print_message("  %-12s %-10s %.6f -> %.6f\n", mn[m], bn[b], err[m][b][0], err[m][b][1]);
+            print_message("  %-12s %-10s %.6f -> %.6f -> %.6f\n", mn[m], bn[b], err[m][b][0], err[m][b][1],
+                          err[m][b][2]);
 }
 
 /* Issue 15's box: the integral rule beats the mean rule for every method in every blend, except
@@ -360,7 +365,7 @@ static void test_accuracy_box(void **state)
     assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
     assert_int_equal(cvr_grid_synthetic(ctx, "box:5x5x5", &g), CVR_OK);
     assert_int_equal(cvr_tf_create(ctx, box_tf, 3, 0, &tf), CVR_OK);
-    double err[4][3][2];
+    double err[4][3][3];
     accuracy(g, tf, 0.5, 30.0, 20.0, err);
     report("box:5x5x5", err);
     for (int m = 0; m < 4; m++)
@@ -374,6 +379,12 @@ static void test_accuracy_box(void **state)
         }
     /* the best projection (incoherent, exact) gains at least a quarter */
     assert_true(err[2][1][1] < 0.75 * err[2][1][0]);
+    /* refined (MS10): incoherent and tetra, whose polygons carry linear data, gain again in every
+     * blend; incoherent exact at least a factor 2.5 over the unrefined integral (issue 15's
+     * stretch: half VTK PT's 0.0024 at 256 x 256) */
+    for (int m = 2; m < 4; m++)
+        for (int b = 0; b < 3; b++) assert_true(err[m][b][2] < err[m][b][1]);
+    assert_true(err[2][1][2] < 0.4 * err[2][1][1]);
     cvr_tf_destroy(tf);
     cvr_grid_destroy(g);
     cvr_ctx_destroy(ctx);
@@ -399,12 +410,16 @@ static void test_accuracy_bluntfin(void **state)
     double smin, smax;
     cvr_grid_scalar_range(g, &smin, &smax);
     cvr_tf_set_range(tf, smin, smax);
-    double err[4][3][2];
+    double err[4][3][3];
     accuracy(g, tf, 3.0, 210.0, 30.0, err);
     report("bluntfin", err);
     for (int m = 0; m < 4; m++)
         for (int b = 0; b < 3; b++) assert_true(err[m][b][1] < 1.002 * err[m][b][0]);
     for (int b = 0; b < 3; b++) assert_true(err[2][b][1] < err[2][b][0]);
+    /* refined: incoherent and tetra gain in every blend (incoherent exact: 0.0008 at 256 x 256,
+     * below VTK PT's 0.0011) */
+    for (int m = 2; m < 4; m++)
+        for (int b = 0; b < 3; b++) assert_true(err[m][b][2] < err[m][b][1]);
     cvr_tf_destroy(tf);
     cvr_grid_destroy(g);
     cvr_ctx_destroy(ctx);

@@ -141,7 +141,8 @@ const char *cvr_blend_name(cvr_blend_mode b);
 cvr_status cvr_blend_from_name(cvr_ctx *ctx, const char *name, cvr_blend_mode *out);
 
 /* What each polygon vertex of the depth methods (faces-depth, splat, incoherent, tetra) carries
- * (issue 15; derivation at cvr__vertex_integral in src/methods/method_shared.c, rules MS8-MS9):
+ * (issue 15; derivation at cvr__vertex_integral in src/methods/method_shared.c, rules MS8-MS9;
+ * MS10 at cvr__draw_refined in src/methods/method_blend.c):
  *   mean      the paper's rule (default): colour TF rgb(mean of the entry and exit scalars) ·
  *             intensity and alpha 1 − exp(−τ(mean)·d/u) of the vertex's thickness d, blend SA, MSA.
  *   integral  emission E and transmittance T integrated exactly along the vertex's ray segment
@@ -156,13 +157,18 @@ cvr_status cvr_blend_from_name(cvr_ctx *ctx, const char *name, cvr_blend_mode *o
  *   integral-premul  the same integral sent premultiplied, colour E and alpha 1 − T with blend
  *             ONE, MSA (MS8b); it differs from integral only between vertices in the linear blend
  *             (silhouette vertices, E = 0, carry no colour: measured less accurate) and equals it
- *             in exact and multipass. */
+ *             in exact and multipass.
+ *   integral-refined  integral, with every polygon refined (rule MS10): its centroid and edge
+ *             midpoints become vertices with their own exact integrals (ends interpolated
+ *             linearly), 2m triangles for an m-gon; the same fragments, 1 + m more integrals per
+ *             polygon; the most accurate (README "Exact per-vertex segment integrals"). */
 typedef enum cvr_vertex_colour {
     CVR_VERTEX_MEAN = 0,
     CVR_VERTEX_INTEGRAL = 1,
-    CVR_VERTEX_INTEGRAL_PREMUL = 2
+    CVR_VERTEX_INTEGRAL_PREMUL = 2,
+    CVR_VERTEX_INTEGRAL_REFINED = 3
 } cvr_vertex_colour;
-/* "mean", "integral", "integral-premul"; NULL for an unknown value. */
+/* "mean", "integral", "integral-premul", "integral-refined"; NULL for an unknown value. */
 const char *cvr_vertex_colour_name(cvr_vertex_colour v);
 /* Value from a name; CVR_ERR_ARG (message lists the names) when unknown. */
 cvr_status cvr_vertex_colour_from_name(cvr_ctx *ctx, const char *name, cvr_vertex_colour *out);

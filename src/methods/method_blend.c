@@ -1,7 +1,8 @@
 /* method_blend.c — the non-linear blend modes of the projection methods (paper section 3.2):
  * multi-pass blending through the emulated 8-bit blender, values from cvr/multipass.h (the
  * consistent fit: two (SA, MSA) passes per cell; the paper's fit: three passes) and the
- * float-only exact mode (per-fragment 1 − exp(−t), raster rule R21).
+ * float-only exact mode (per-fragment 1 − exp(−t), raster rule R21), and the refined integral
+ * vertex rule (MS10, any blend).
  * Shared by faces-depth, splat, incoherent and tetra; the linear mode stays in each method.
  * Omits colour varying inside a cell in the paper's fit (one colour per cell). */
 #include "method_internal.h"
@@ -200,4 +201,81 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
     if (s == CVR_OK) s = cvr_raster_blend(ra, CVR_BF_SA, CVR_BF_ONE);
     if (s == CVR_OK) s = draw_polys(ctx, ra, ev, NULL, np, pn, idx, prims);
     return s;
+}
+
+/* MS10: CVR_VERTEX_INTEGRAL_REFINED. The integral rule is exact at the vertices; between them
+ * colour and alpha (or optical depth) are interpolated linearly, while the segment integral is
+ * not linear in the segment's ends: on issue 15's box that interpolation was what was left of
+ * the error. So each convex polygon p0..p(m-1) of a cell gains vertices where the interpolation
+ * is worst: its centroid c (the mean of its vertices) and the midpoint q_i of each edge
+ * p_i p_(i+1), each carrying window position, thickness and entry / exit scalars interpolated
+ * linearly from the polygon's vertices — what the raster would interpolate there, and exact for
+ * planar faces and a linear scalar in orthographic views — and its own exact segment integral
+ * (MS8a, MS9). The polygon is drawn as the m corner triangles (p_i, q_i, q_(i-1)) and the m
+ * triangles (c, q_i, q_(i+1)): 2m triangles for m − 2, the same fragments, so the per-fragment
+ * cost is unchanged; the per-vertex cost grows by 1 + m integrals per polygon. Midpoints are
+ * computed from the two ends in the same order for both polygons of a shared edge, so the two
+ * agree exactly and the tiling has no cracks. A polygon that would pass CVR__BLEND_MAX_VERTS
+ * vertices or the triangle buffer is drawn unrefined. */
+#define REFINE_MAX_TRIS 1024
+cvr_status cvr__draw_refined(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_vertex *pos, const double *front,
+                             const double *back, const double *thick, int np, const uint8_t *pn, const uint8_t *idx)
+{
+    if (nv < 0 || nv > CVR__BLEND_MAX_VERTS) return cvr__error(ctx, CVR_ERR_ARG, "renderer: refine: %d vertices", nv);
+    cvr_vertex V[CVR__BLEND_MAX_VERTS];
+    double F[CVR__BLEND_MAX_VERTS], B[CVR__BLEND_MAX_VERTS], D[CVR__BLEND_MAX_VERTS];
+    uint8_t tn[REFINE_MAX_TRIS], ti[3 * REFINE_MAX_TRIS];
+    memset(&V[0], 0, sizeof V[0]); /* (gcc's -Wmaybe-uninitialized cannot see the loops below fill what is read) */
+    tn[0] = ti[0] = 0;
+    for (int v = 0; v < nv; v++) {
+        V[v] = pos[v];
+        F[v] = front[v];
+        B[v] = back[v];
+        D[v] = thick[v];
+    }
+    int k = nv, t = 0, ni = 0;
+    const uint8_t *pi = idx;
+    for (int p = 0; p < np; p++) {
+        int m = pn[p];
+        if (m >= 3 && k + 1 + m <= CVR__BLEND_MAX_VERTS && t + 2 * m <= REFINE_MAX_TRIS) {
+            int c = k++, q0 = k;
+            double cx = 0.0, cy = 0.0, cz = 0.0, cf = 0.0, cb = 0.0, cd = 0.0;
+            for (int i = 0; i < m; i++) {
+                int u = pi[i], w = pi[(i + 1) % m];
+                cx += V[u].x, cy += V[u].y, cz += V[u].z, cf += F[u], cb += B[u], cd += D[u];
+                /* the ends in index order, so both polygons of an edge get the same midpoint */
+                int lo = u < w ? u : w, hi = u < w ? w : u;
+                V[k] = V[lo];
+                V[k].x = (float)(0.5 * ((double)V[lo].x + (double)V[hi].x));
+                V[k].y = (float)(0.5 * ((double)V[lo].y + (double)V[hi].y));
+                V[k].z = (float)(0.5 * ((double)V[lo].z + (double)V[hi].z));
+                F[k] = 0.5 * (F[lo] + F[hi]);
+                B[k] = 0.5 * (B[lo] + B[hi]);
+                D[k] = 0.5 * (D[lo] + D[hi]);
+                k++;
+            }
+            V[c] = V[pi[0]];
+            V[c].x = (float)(cx / m), V[c].y = (float)(cy / m), V[c].z = (float)(cz / m);
+            F[c] = cf / m, B[c] = cb / m, D[c] = cd / m;
+            for (int i = 0; i < m; i++) {
+                tn[t++] = 3;
+                ti[ni++] = pi[i], ti[ni++] = (uint8_t)(q0 + i), ti[ni++] = (uint8_t)(q0 + (i + m - 1) % m);
+                tn[t++] = 3;
+                ti[ni++] = (uint8_t)c, ti[ni++] = (uint8_t)(q0 + i), ti[ni++] = (uint8_t)(q0 + (i + 1) % m);
+            }
+        } else if (t < REFINE_MAX_TRIS && ni + m <= 3 * REFINE_MAX_TRIS) {
+            tn[t++] = (uint8_t)m;
+            for (int i = 0; i < m; i++) ti[ni++] = pi[i];
+        } else {
+            return cvr__error(ctx, CVR_ERR_ARG, "renderer: refine: cell with more than %d polygons", REFINE_MAX_TRIS);
+        }
+        pi += m;
+    }
+    if (t == 0 || k == 0) return CVR_OK;
+    if (a->blend != CVR_BLEND_LINEAR) return cvr__blend_cell(ctx, a, k, V, F, F, B, D, t, tn, ti, &a->primitives);
+    for (int v = 0; v < k; v++) cvr__shade_integral(a, F[v], B[v], D[v], &V[v]);
+    cvr_status s = cvr_raster_mesh(a->raster, k, V, t, tn, ti);
+    if (s != CVR_OK) return s;
+    for (int p = 0; p < t; p++) a->primitives += tn[p] >= 3;
+    return CVR_OK;
 }

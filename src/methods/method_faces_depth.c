@@ -161,6 +161,25 @@ static cvr_status fd_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
         v[n].y = w[1];
         v[n].z = w[2];
     }
+    if (a->integral == 3) {
+        /* MS10: the refined integral rule: the faces of F13 (front-facing) in multipass / exact,
+         * all 6 in F12's order in linear, each face refined */
+        double dt[8], df[8], db[8];
+        uint8_t pn[6], idx[24];
+        int np = 0;
+        for (int n = 0; n < 8; n++) {
+            dt[n] = (double)th[n];
+            df[n] = (double)sf[n];
+            db[n] = (double)sb[n];
+        }
+        for (int pass = a->blend != CVR_BLEND_LINEAR; pass < 2; pass++)
+            for (int f = 0; f < 6; f++) {
+                if (((mask >> f) & 1u) != (unsigned)pass) continue;
+                for (int i = 0; i < 4; i++) idx[4 * np + i] = (uint8_t)cvr__face_corner[f][i];
+                pn[np++] = 4;
+            }
+        return cvr__draw_refined(ctx, a, 8, v, df, db, dt, np, pn, idx);
+    }
     if (a->blend != CVR_BLEND_LINEAR) {
         /* F13: multipass / exact draw only the front-facing faces, in face-number order: they
          * tile the cell's projection once (a convex cell), and their corners carry the

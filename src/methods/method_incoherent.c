@@ -325,6 +325,16 @@ static cvr_status inc_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint3
         cv[v].y = V[v].y;
         cv[v].z = V[v].z;
     }
+    if (a->integral == 3) {
+        /* MS10: the integral rule with every polygon refined, any blend */
+        double dt[CVR_ARR_MAX_VERTS], df[CVR_ARR_MAX_VERTS], db[CVR_ARR_MAX_VERTS];
+        for (int v = 0; v < nv; v++) {
+            dt[v] = (double)V[v].d;
+            df[v] = (double)V[v].sf;
+            db[v] = (double)V[v].sb;
+        }
+        return cvr__draw_refined(ctx, a, nv, cv, df, db, dt, np, A->pn + R->p0, A->pi + R->i0);
+    }
     if (a->blend != CVR_BLEND_LINEAR) {
         /* I10: multipass / exact: the same polygons (they tile the projection once, I7) through
          * method_blend.c, with each vertex's chord and mean value (and its ends, MS9). */

@@ -55,7 +55,7 @@ typedef struct cvr__draw_args {
     const uint8_t *select;        /* per cell, nonzero = draw; NULL = all */
     cvr_raster *raster;
     int has_u8;                   /* the raster draws into an 8-bit buffer (multipass rule B7) */
-    int integral;                 /* MS8: 0 mean rule, 1 CVR_VERTEX_INTEGRAL, 2 CVR_VERTEX_INTEGRAL_PREMUL */
+    int integral;                 /* MS8: 0 mean rule, 1 CVR_VERTEX_INTEGRAL, 2 ..._PREMUL, 3 ..._REFINED */
     cvr__seg_tf seg;              /* MS8: the TF as the segment integral reads it */
     uint64_t primitives;          /* out: primitives queued, added to by draw_cell */
 } cvr__draw_args;
@@ -188,6 +188,13 @@ void cvr__shade_integral(const cvr__draw_args *a, double s_front, double s_back,
  * E = rgb·(1 − e^(−t)). */
 void cvr__vertex_integral_straight(const cvr__draw_args *a, double s_front, double s_back, double d, double rgb[3],
                                    double *t);
+/* MS10 (CVR_VERTEX_INTEGRAL_REFINED; method_blend.c): draw a cell's np convex polygons (pn[p] indices each into
+ * the nv vertices, concatenated in idx; nv <= CVR__BLEND_MAX_VERTS) in any blend, each refined at
+ * its centroid and edge midpoints, every vertex with its own exact segment integral (entry and
+ * exit scalars front[], back[], thickness thick[]); in a->blend through cvr__blend_cell, linear as
+ * one SA, MSA mesh. Adds the primitives to a->primitives. */
+cvr_status cvr__draw_refined(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_vertex *pos, const double *front,
+                             const double *back, const double *thick, int np, const uint8_t *pn, const uint8_t *idx);
 /* The vertex values of either rule in the linear blend: the paper's (MS5, from the mean value) or
  * MS8's (from the segment's two ends). */
 static inline void cvr__shade_vertex(const cvr__draw_args *a, double mean, double s_front, double s_back,
@@ -342,7 +349,7 @@ cvr_status cvr__renderer_tetra_cell(const cvr_renderer *r, size_t cell, cvr__tet
 
 /* ---- non-linear blend modes (method_blend.c, rules B1-B5; faces-depth, splat, incoherent,
  * tetra) ---- */
-#define CVR__BLEND_MAX_VERTS 96 /* = CVR_ARR_MAX_VERTS */
+#define CVR__BLEND_MAX_VERTS 255 /* >= CVR_ARR_MAX_VERTS; the refined polygons of MS10 (uint8_t indices) */
 /* Draw one cell (tetra: one tetrahedron) in a->blend (MULTIPASS or EXACT): nv vertices (window
  * x, y, z of pos[] read; nv <= CVR__BLEND_MAX_VERTS) with scalar value[] (the mean rule), entry and
  * exit scalars front[] and back[] (read only by the integral rule, MS9; NULL otherwise) and

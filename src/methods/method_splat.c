@@ -187,9 +187,10 @@ static cvr_status sp_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
                           hse + 2 * i);
         }
     }
-    if (a->blend != CVR_BLEND_LINEAR) {
+    if (a->blend != CVR_BLEND_LINEAR || a->integral == 3) {
         /* S10: multipass / exact: the same fan (one layer per cell) through method_blend.c,
-         * vertex 0 the centroid with its chord and value, 1..k the hull vertices. */
+         * vertex 0 the centroid with its chord and value, 1..k the hull vertices; with the
+         * refined integral rule (MS10) the fan refined, in any blend. */
         cvr_vertex bv[9];
         double dv[9], dt[9], df[9], db[9];
         uint8_t pn[8], idx[24];
@@ -209,6 +210,7 @@ static cvr_status sp_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
             idx[3 * i + 1] = (uint8_t)(1 + i);
             idx[3 * i + 2] = (uint8_t)(1 + (i + 1) % k);
         }
+        if (a->integral == 3) return cvr__draw_refined(ctx, a, 1 + k, bv, df, db, dt, k, pn, idx);
         return cvr__blend_cell(ctx, a, 1 + k, bv, dv, df, db, dt, k, pn, idx, &a->primitives);
     }
     /* S9: the fan: triangles (centroid, hull[i], hull[i+1 mod k]) in counter-clockwise hull

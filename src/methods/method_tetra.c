@@ -180,6 +180,26 @@ static cvr_status tt_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
         const float *w = m->b.vp.wf + 3 * p;
         shade(a, w[0], w[1], w[2], 0.0, m->b.g->scalar[p], m->b.g->scalar[p], m->b.g->scalar[p], &v[n]);
     }
+    if (a->integral == 3) {
+        /* MS10: the integral rule, each tetrahedron's triangles refined, any blend */
+        double dt[9], df[9], db[9];
+        for (int n = 0; n < 8; n++) {
+            df[n] = db[n] = m->b.g->scalar[base + off[n]];
+            dt[n] = 0.0;
+        }
+        for (int o = 0; o < 5; o++) {
+            if (!rc->ntri[o]) continue;
+            const float *t = rc->tv[o];
+            v[TT_THICK].x = t[0], v[TT_THICK].y = t[1], v[TT_THICK].z = t[2];
+            dt[TT_THICK] = (double)t[3];
+            df[TT_THICK] = (double)t[5];
+            db[TT_THICK] = (double)t[6];
+            uint8_t pn[4] = {3, 3, 3, 3};
+            s = cvr__draw_refined(ctx, a, 9, v, df, db, dt, rc->ntri[o], pn, &rc->tri[o][0][0]);
+            if (s != CVR_OK) return s;
+        }
+        return CVR_OK;
+    }
     if (a->blend != CVR_BLEND_LINEAR) {
         /* T8: multipass / exact: each tetrahedron is the unit of the fit (it is the cell of the
          * tetrahedral mesh; its 3 or 4 triangles tile its projection once): corners thickness 0

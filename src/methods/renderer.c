@@ -68,23 +68,23 @@ cvr_status cvr_blend_from_name(cvr_ctx *ctx, const char *name, cvr_blend_mode *o
     return cvr__error(ctx, CVR_ERR_ARG, "blend: unknown mode '%s' (known: linear, multipass, exact)", name);
 }
 
-static const char *const vertex_colour_names[3] = {"mean", "integral", "integral-premul"};
+static const char *const vertex_colour_names[4] = {"mean", "integral", "integral-premul", "integral-refined"};
 
 const char *cvr_vertex_colour_name(cvr_vertex_colour v)
 {
-    if ((int)v < 0 || (int)v > 2) return NULL;
+    if ((int)v < 0 || (int)v > 3) return NULL;
     return vertex_colour_names[v];
 }
 
 cvr_status cvr_vertex_colour_from_name(cvr_ctx *ctx, const char *name, cvr_vertex_colour *out)
 {
     if (!name || !out) return cvr__error(ctx, CVR_ERR_ARG, "vertex colour: NULL argument");
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < 4; i++)
         if (strcmp(vertex_colour_names[i], name) == 0) {
             *out = (cvr_vertex_colour)i;
             return CVR_OK;
         }
-    return cvr__error(ctx, CVR_ERR_ARG, "vertex colour: unknown rule '%s' (known: mean, integral, integral-premul)", name);
+    return cvr__error(ctx, CVR_ERR_ARG, "vertex colour: unknown rule '%s' (known: mean, integral, integral-premul, integral-refined)", name);
 }
 
 const char *cvr_method_name(cvr_method_id m)
@@ -217,7 +217,7 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
         return cvr__error(r->ctx, CVR_ERR_UNSUPPORTED,
                           "renderer: blend %s needs cell thickness; depthless has none (use linear)",
                           cvr_blend_name(opts->blend));
-    if ((int)opts->vertex_colour < 0 || (int)opts->vertex_colour > 2)
+    if ((int)opts->vertex_colour < 0 || (int)opts->vertex_colour > 3)
         return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: unknown vertex colour rule %d", (int)opts->vertex_colour);
     /* MS9: the integral vertex rule needs per-vertex entry and exit data (not depthless) and
      * per-vertex colours (not the paper's multipass fit, one colour per cell). */
@@ -256,7 +256,7 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     a.splat_overlap = opts->splat_overlap;
     a.blend = opts->blend;
     a.multipass_fit = opts->multipass_fit;
-    a.integral = (int)opts->vertex_colour; /* 0 mean, 1 integral, 2 premultiplied integral */
+    a.integral = (int)opts->vertex_colour; /* 0 mean, 1 integral, 2 premultiplied, 3 refined */
     /* MS8: the integrator's view of the TF: absolute points, extinction scaled by the opacity
      * scale over u (as the oracle's), colour by the intensity. */
     a.seg.n = (int)cvr_tf_num_points(tf);

@@ -9,7 +9,8 @@
  *       axis (0 = looking straight along x, y or z: the views where regular cells' faces are
  *       edge-on, the paper's "angles close to 90 degrees").
  *   TM3 Cases: view-major, then method, blend, framebuffer, vertex colour rule (--vertex-colours:
- *       mean, integral, integral-premul; cvr/method.h) in the order given; one unit per view
+ *       mean, integral, integral-premul, integral-refined; cvr/method.h) in the order given; one
+ *       unit per view
  *       (its oracle image computed once). The compared image is the case's framebuffer (u8 or
  *       f32), against the oracle on R, G and B (metrics rule M4, channels 3).
  *   TM4 new_view_s = sort_s + structures_s + render_s: the time of a new view (Table 1). */
@@ -23,7 +24,7 @@
 #define BLEND_NAMES "linear,multipass,multipass-paper,exact"
 #define METHOD_NAMES "depthless,faces-depth,splat,incoherent,tetra"
 #define FB_NAMES "u8,f32"
-#define VC_NAMES "mean,integral,integral-premul"
+#define VC_NAMES "mean,integral,integral-premul,integral-refined"
 
 static const cvr__key keys[] = {
     {"grid", CVR__KEY_TEXT, "box:5x5x5", 0, 0, NULL, "synthetic grid NAME:NIxNJxNK (default box:5x5x5)"},
@@ -36,7 +37,7 @@ static const cvr__key keys[] = {
      "blends: linear, multipass, multipass-paper, exact (default linear,multipass,exact)"},
     {"framebuffers", CVR__KEY_NAMES, FB_NAMES, 0, 0, FB_NAMES, "framebuffers u8, f32 (default u8,f32)"},
     {"vertex-colours", CVR__KEY_NAMES, "mean", 0, 0, VC_NAMES,
-     "vertex colour rules: mean (the paper's), integral, integral-premul (default mean)"},
+     "vertex colour rules: mean (the paper's), integral, integral-premul, integral-refined (default mean)"},
     {"opacity", CVR__KEY_DOUBLE, "1", 0, 0, NULL, "opacity scale (default 1)"},
     {"order", CVR__KEY_NAMES, "bfsdfs", 0, 0, "bfsdfs,centroid", "visibility order bfsdfs or centroid (default bfsdfs)"},
     {NULL, CVR__KEY_TEXT, NULL, 0, 0, NULL, NULL},
@@ -57,7 +58,7 @@ typedef struct plan {
     size_t nviews, ncombo;
     double opacity, unit;
     int order;
-    combo c[5 * 4 * 2 * 3];
+    combo c[5 * 4 * 2 * 4];
     double view[][2]; /* azimuth, elevation */
 } plan;
 
@@ -75,7 +76,7 @@ static cvr_status plan_methods(cvr_study *s)
     if (!st) st = cvr__study_opt_range(s, "elevation", &el, &nel);
     long nv = cvr__study_opt_int(s, "views");
     size_t nviews = nv > 0 ? (size_t)nv : naz * nel;
-    if (!st && (nm * nb * nf * nvc > 120 || nm > 5 || nb > 4 || nf > 2 || nvc > 3 || nord != 1))
+    if (!st && (nm * nb * nf * nvc > 160 || nm > 5 || nb > 4 || nf > 2 || nvc > 4 || nord != 1))
         st = cvr__error(s->ctx, CVR_ERR_ARG,
                         "study methods: repeated methods, blends, framebuffers or vertex colours (or several orders)");
     if (!st && nviews > 10000)

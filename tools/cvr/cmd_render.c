@@ -134,8 +134,10 @@ void help_render(FILE *out)
             "                      and exit scalars, alpha from the thickness), integral (emission\n"
             "                      E and transmittance T integrated exactly along the vertex's ray\n"
             "                      segment through the cell, as raycast does: colour E/(1-T), alpha\n"
-            "                      1-T, SA,MSA) or integral-premul (colour E, blend ONE,MSA); both\n"
-            "                      scale the extinction by --opacity; not with --multipass-fit paper\n");
+            "                      1-T, SA,MSA), integral-premul (colour E, blend ONE,MSA) or\n"
+            "                      integral-refined (integral, each polygon refined at its centroid\n"
+            "                      and edge midpoints: the most accurate); the integral rules scale\n"
+            "                      the extinction by --opacity; not with --multipass-fit paper\n");
     fputs(CLI_LIMITS_HELP "\nexit status: 0 ok, 2 usage or input error\n", out);
 }
 
@@ -388,7 +390,8 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
         case OPT_LOST_MAP: lost_map = optarg; break;
         case OPT_VERTEX_COLOUR:
             if (cvr_vertex_colour_from_name(NULL, optarg, &ro.vertex_colour)) {
-                cli_error(sub, "--vertex-colour: expected mean, integral or integral-premul, got '%s'", optarg);
+                cli_error(sub, "--vertex-colour: expected mean, integral, integral-premul or integral-refined, got '%s'",
+                          optarg);
                 return 2;
             }
             set_vcolour = 1;
