@@ -34,6 +34,7 @@ add "render --grid ogrid:7x17x4 --method tetra --blend exact --size 96x80 -o @.e
 add "render --grid warped:6x5x4 --method incoherent --vertex-colour integral --size 96x80 -o @.png"
 add "render --grid ogrid:7x17x4 --method splat --vertex-colour integral --blend exact --size 96x80 -o @.exr"
 add "render --grid warped:6x5x4 --method faces-depth --vertex-colour integral-premul --blend multipass --size 96x80 -o @.png"
+add "render --grid ogrid:7x17x4 --method tetra --vertex-colour integral-refined --blend exact --size 96x80 -o @.exr"
 # issue 15: fly-through views (a placed eye inside the grid: the oracle's located start, the
 # re-entries of the nonconvex ogrid, and a projection method skipping the near cells)
 add "raycast --grid ogrid:7x17x4 --eye -0.8,0.07,0.45 --look-at 1,0.2,0.5 --perspective 90 --size 48x40 -o @.exr"
