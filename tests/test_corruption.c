@@ -1,6 +1,7 @@
 /* test_corruption.c — systematic corruption of real inputs (not fuzzing: exhaustive over a fixed
  * plan). Each NASA PLOT3D file truncated at 1,000 evenly spread offsets and with every byte of
- * its header flipped (all bits, the low bit, the high bit); the transfer-function and raster
+ * its header flipped (all bits, the low bit, the high bit); the transfer-function (text, and the
+ * ParaView preset data/tf/cool-warm.json) and raster
  * examples in data/ with each line deleted in turn, and cut at every line. Every case must end in
  * a clean error (a status other than CVR_OK, a non-empty message, no output object) or a valid
  * result (a grid whose sizes agree and whose coordinates and scalars are finite; a transfer
@@ -184,6 +185,28 @@ static int tf_case(cvr_ctx *ctx, const char *text, const char *name)
     return 1;
 }
 
+/* A ParaView preset (data/tf/cool-warm.json, its first preset by name): the same promises. */
+static int preset_case(cvr_ctx *ctx, const char *text, const char *name)
+{
+    cvr_tf *tf = NULL;
+    cvr_status st = cvr_tf_parse_preset(ctx, text, strlen(text), name, "Cool to Warm", &tf);
+    if (st != CVR_OK) {
+        assert_null(tf);
+        assert_true(cvr_ctx_errmsg(ctx)[0] != '\0');
+        return 0;
+    }
+    assert_non_null(tf);
+    cvr_tf_set_range(tf, -1.0, 2.0);
+    for (int i = 0; i <= 64; i++) {
+        double rgba[4];
+        cvr_tf_eval(tf, -1.5 + 4.0 * i / 64.0, rgba);
+        for (int c = 0; c < 3; c++) assert_true(rgba[c] >= 0.0 && rgba[c] <= 1.0);
+        assert_true(isfinite(rgba[3]) && rgba[3] >= 0.0);
+    }
+    cvr_tf_destroy(tf);
+    return 1;
+}
+
 static int scene_case(cvr_ctx *ctx, const char *text, const char *name)
 {
     cvr_fb *fb = NULL;
@@ -217,6 +240,10 @@ static void test_text_examples(void **state)
         assert_true(ok >= 1); /* deleting a comment or one of several points leaves a valid TF */
     }
     int ok = 0, bad = 0;
+    text_variants("data/tf/cool-warm.json", preset_case, &ok, &bad);
+    printf("data/tf/cool-warm.json: %d variants accepted, %d refused\n", ok, bad);
+    assert_true(ok >= 1 && ok + bad >= 60);
+    ok = bad = 0;
     text_variants("data/scenes/pipeline.txt", scene_case, &ok, &bad);
     printf("data/scenes/pipeline.txt: %d variants accepted, %d refused\n", ok, bad);
     assert_true(ok >= 1 && ok + bad >= 10);
