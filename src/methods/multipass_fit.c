@@ -463,6 +463,7 @@ cvr_status cvr_mp_cell_composite(cvr_ctx *ctx, cvr_mp_mode mode, double k, doubl
     if (!out) return cvr__error(ctx, CVR_ERR_ARG, "cvr_mp_cell_composite: output is NULL");
     if (isnan(x)) return cvr__error(ctx, CVR_ERR_NONFINITE, "cvr_mp_cell_composite: x is NaN");
     cell_model m;
+    memset(&m, 0, sizeof m); /* gcc -O3 cannot see that cell_model_init sets it on CVR_OK */
     cvr_status st = cell_model_init(ctx, "cvr_mp_cell_composite", mode, k, colour, cmax, background, &m);
     if (st != CVR_OK) return st;
     *out = cell_model_eval(&m, colour, background, x);
@@ -476,6 +477,8 @@ cvr_status cvr_mp_cell_error(cvr_ctx *ctx, cvr_mp_mode mode, double k, double co
 {
     if (!out) return cvr__error(ctx, CVR_ERR_ARG, "cvr_mp_cell_error: output is NULL");
     cell_model m, ex;
+    memset(&m, 0, sizeof m);
+    memset(&ex, 0, sizeof ex);
     cvr_status st = cell_model_init(ctx, "cvr_mp_cell_error", mode, k, colour, cmax, background, &m);
     if (st != CVR_OK) return st;
     st = cell_model_init(ctx, "cvr_mp_cell_error", CVR_MP_MODE_EXACT, k, colour, cmax, background, &ex);
