@@ -10,8 +10,9 @@ Rules of this file (numbered so the tests can cite them):
   L2  Every struct mirrored here is copied field by field from include/cvr/*.h (same order, same
       C types); python/tests/test_structs.py compiles a small C program against the headers and
       checks sizeof and every field's offset. Fields appended in a later MINOR release are
-      mirrored when the library exports the function that came with them (feature tests, not
-      version numbers), and every struct handed to the library is followed by PAD zero bytes, so
+      mirrored when the library exports the function that came with them, or, where none came
+      (the placed camera of cvr_view_params), when cvr_camera_fit shows that it reads them
+      (feature tests, not version numbers), and every struct handed to the library is followed by PAD zero bytes, so
       a newer library reading or writing fields this package does not know stays inside memory
       that belongs to the struct's owner here.
   L3  Each handle (cvr_ctx, cvr_grid, cvr_tf, cvr_fb, cvr_raster, cvr_renderer, cvr_study) is
@@ -131,15 +132,26 @@ class RasterStats(ctypes.Structure):  # cvr/raster.h
 
 _view_fields = [("width", c_int), ("height", c_int), ("azimuth", c_double), ("elevation", c_double),
                 ("roll", c_double), ("zoom", c_double), ("fov", c_double)]
-lib.cvr_version.restype = ctypes.c_ulong
-lib.cvr_version.argtypes = []
-HAVE_PLACED = lib.cvr_version() >= 300
-if HAVE_PLACED:  # appended in 0.3: the placed camera (view.h V7, issue 15); no function comes with it
-    _view_fields += [("placed", c_int), ("eye", c_double * 3), ("look_at", c_double * 3), ("up", c_double * 3)]
+_placed_fields = [("placed", c_int), ("eye", c_double * 3), ("look_at", c_double * 3), ("up", c_double * 3)]
 
 
-class ViewParams(ctypes.Structure):  # cvr/view.h
-    _fields_ = _view_fields
+def _probe_placed():
+    """The placed camera (view.h V7, appended to cvr_view_params in 0.3) comes with no function
+    to test for: ask cvr_camera_fit itself. placed = 2 is refused (CVR_ERR_ARG) by a library
+    that reads the field; one that does not fits the otherwise valid orthographic view."""
+    vp_type = type("ViewParamsProbe", (ctypes.Structure,), {"_fields_": _view_fields + _placed_fields})
+    vp = padded(vp_type)
+    vp.s.width = vp.s.height = 8
+    vp.s.zoom = 1.0
+    vp.s.placed = 2
+    vp.s.up[2] = 1.0
+    lo, hi = (c_double * 3)(0, 0, 0), (c_double * 3)(1, 1, 1)
+    cam = padded(Camera)
+    f = lib.cvr_camera_fit
+    f.restype, f.argtypes = c_int, [c_void_p, c_void_p, ctypes.POINTER(c_double), ctypes.POINTER(c_double), c_void_p]
+    return f(None, ctypes.byref(vp), lo, hi, ctypes.byref(cam)) != 0
+
+
 
 
 class Camera(ctypes.Structure):  # cvr/view.h
@@ -191,13 +203,6 @@ class RaycastStats(ctypes.Structure):  # cvr/raycast.h
                 ("lost", c_u64), ("seconds", c_double)]
 
 
-MIRRORED = {  # C name -> ctypes mirror (python/tests/test_structs.py checks each)
-    "cvr_limits": Limits, "cvr_plot3d_opts": Plot3dOpts, "cvr_image": Image, "cvr_metrics": Metrics,
-    "cvr_raster_stats": RasterStats, "cvr_view_params": ViewParams, "cvr_camera": Camera, "cvr_tf_point": TfPoint,
-    "cvr_render_opts": RenderOpts, "cvr_render_timings": RenderTimings, "cvr_render_counters": RenderCounters,
-    "cvr_degenerate_report": DegenerateReport, "cvr_raycast_opts": RaycastOpts, "cvr_raycast_stats": RaycastStats,
-}
-
 _padded_types = {}
 
 
@@ -211,6 +216,20 @@ def padded(struct_type):
         _padded_types[struct_type] = t
     return t()
 
+
+HAVE_PLACED = _probe_placed()
+
+
+class ViewParams(ctypes.Structure):  # cvr/view.h
+    _fields_ = _view_fields + (_placed_fields if HAVE_PLACED else [])
+
+
+MIRRORED = {  # C name -> ctypes mirror (python/tests/test_structs.py checks each)
+    "cvr_limits": Limits, "cvr_plot3d_opts": Plot3dOpts, "cvr_image": Image, "cvr_metrics": Metrics,
+    "cvr_raster_stats": RasterStats, "cvr_view_params": ViewParams, "cvr_camera": Camera, "cvr_tf_point": TfPoint,
+    "cvr_render_opts": RenderOpts, "cvr_render_timings": RenderTimings, "cvr_render_counters": RenderCounters,
+    "cvr_degenerate_report": DegenerateReport, "cvr_raycast_opts": RaycastOpts, "cvr_raycast_stats": RaycastStats,
+}
 
 # ---- prototypes ---------------------------------------------------------------------------------
 
