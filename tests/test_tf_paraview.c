@@ -12,6 +12,7 @@
 #include <cmocka.h>
 #include <locale.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -606,6 +607,48 @@ static void test_errors(void **state)
     cvr_ctx_destroy(ctx);
 }
 
+/* PV8: presets parsed by several threads at once (valid and malformed text, each thread its own
+ * context) give what one thread gives; under ThreadSanitizer (make tsan) this also shows that
+ * cJSON's global error position is only written under the lock. */
+typedef struct preset_job {
+    int ok, bad;
+} preset_job;
+
+static void *preset_worker(void *arg)
+{
+    preset_job *j = arg;
+    static const char good[] = "[{\"Name\": \"g\", \"ColorSpace\": \"RGB\", \"RGBPoints\": [0, 0, 0, 1, 1, 1, 0, 0]}]";
+    static const char bad[] = "[{\"Name\": \"b\", \"RGBPoints\": [0, 0, 0, 1, 1, 1, 0]";
+    cvr_ctx *c = NULL;
+    if (cvr_ctx_create(&c) != CVR_OK) return NULL;
+    for (int i = 0; i < 200; i++) {
+        cvr_tf *tf = NULL;
+        if (cvr_tf_parse_preset(c, good, sizeof good - 1, "good.json", NULL, &tf) == CVR_OK) j->ok++;
+        cvr_tf_destroy(tf);
+        tf = NULL;
+        if (cvr_tf_parse_preset(c, bad, sizeof bad - 1, "bad.json", NULL, &tf) == CVR_ERR_PARSE &&
+            strstr(cvr_ctx_errmsg(c), "bad.json"))
+            j->bad++;
+        cvr_tf_destroy(tf);
+    }
+    cvr_ctx_destroy(c);
+    return NULL;
+}
+
+static void test_threads(void **state)
+{
+    (void)state;
+    pthread_t th[4];
+    preset_job jobs[4];
+    memset(jobs, 0, sizeof jobs);
+    for (int t = 0; t < 4; t++) assert_int_equal(pthread_create(&th[t], NULL, preset_worker, &jobs[t]), 0);
+    for (int t = 0; t < 4; t++) {
+        assert_int_equal(pthread_join(th[t], NULL), 0);
+        assert_int_equal(jobs[t].ok, 200);
+        assert_int_equal(jobs[t].bad, 200);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -620,6 +663,7 @@ int main(void)
         cmocka_unit_test(test_export_bytes_and_locale),
         cmocka_unit_test(test_load_files),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_threads),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

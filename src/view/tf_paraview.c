@@ -39,12 +39,15 @@
  *       points (the value just below, then at and above).
  *  PV7  every error names the file, the preset and what is wrong; a JSON syntax error gives the
  *       byte offset and line where cJSON stopped. cJSON keeps its last error position in a global
- *       (cJSON_GetErrorPtr), which cvr never reads; it is written by every parse, so presets are
- *       best loaded from one thread at a time (a write of the same values, but a data race). */
+ *       (cJSON_GetErrorPtr), which cvr never reads but every parse writes.
+ *  PV8  so that loading presets is thread-safe like the rest of the library, every cJSON parse
+ *       runs under one process-wide mutex (cjson_lock): the only state it guards is cJSON's own
+ *       global; cvr keeps none. */
 #include "view/view_internal.h"
 #include "core/ctx_internal.h"
 #include <cJSON.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -666,7 +669,10 @@ cvr_status cvr__tf_paraview_parse(cvr_ctx *ctx, const char *text, size_t len, co
     if (st) return st;
     if (memchr(text, '\0', len)) return cvr__error(ctx, CVR_ERR_PARSE, "%s: contains a NUL byte, not JSON", file);
     const char *end = NULL;
+    static pthread_mutex_t cjson_lock = PTHREAD_MUTEX_INITIALIZER; /* PV8 */
+    pthread_mutex_lock(&cjson_lock);
     cJSON *root = cJSON_ParseWithLengthOpts(text, len, &end, 0);
+    pthread_mutex_unlock(&cjson_lock);
     if (!root) {
         size_t off = end && end >= text && end <= text + len ? (size_t)(end - text) : 0, line = 1;
         for (size_t i = 0; i < off; i++) line += text[i] == '\n';
