@@ -154,6 +154,14 @@ void cvr__render_out_free(cvr__render_out *o);
 /* The oracle image (cvr_raycast_render) with the same opacity and unit distance. */
 cvr_status cvr__study_oracle(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
                              double opacity, double unit_distance, int threads, cvr_image *out);
+/* A unit's truth: the camera of the options' size at (az, el) over grid G and the oracle image
+ * with the unit's opacity. Non-OK when the unit's cases cannot run: *why (why_size bytes) then
+ * says so ("grid: ...", "oracle: STATUS: ..."), and CVR_ERR_NOMEM stops the study. */
+cvr_status cvr__study_unit_truth(cvr_study *s, cvr__study_worker *w, const cvr__study_grid *G, double az, double el,
+                                 double opacity, double unit_distance, cvr_camera *cam, cvr_image *truth, char *why,
+                                 size_t why_size);
+/* The status column of a case that failed with st: "STATUS: the context's message". */
+void cvr__study_fail_status(cvr_study *s, size_t c, cvr_ctx *ctx, cvr_status st);
 /* Camera of the options' size at (azimuth, elevation). */
 cvr_status cvr__study_camera(cvr_ctx *ctx, const cvr_grid *g, int w, int h, double az, double el, cvr_camera *cam);
 

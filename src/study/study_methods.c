@@ -128,12 +128,6 @@ static void unit_cases(const cvr_study *s, size_t u, size_t *first, size_t *coun
 static const char *const blend_names[] = {"linear", "multipass", "multipass-paper", "exact"};
 static const char *const fb_names[] = {"u8", "f32"};
 
-static void fail_status(cvr_study *s, size_t c, cvr_ctx *ctx, cvr_status st)
-{
-    char msg[CVR__MSG_MAX + 64];
-    snprintf(msg, sizeof msg, "%s: %s", cvr_status_str(st), cvr_ctx_errmsg(ctx));
-    cvr__study_fail(s, c, msg);
-}
 
 static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
 {
@@ -144,17 +138,11 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
     double back[3] = {cos(el * rad) * cos(az * rad), cos(el * rad) * sin(az * rad), sin(el * rad)};
     double mx = fmax(fabs(back[0]), fmax(fabs(back[1]), fabs(back[2])));
     double axis_angle = acos(mx > 1.0 ? 1.0 : mx) / rad; /* TM2 */
-    int width, height;
-    cvr__study_opt_size(s, &width, &height);
     cvr_camera cam;
     cvr_image truth = {0, 0, CVR_PIXEL_U8, NULL, NULL};
-    cvr_status gst = G->g ? CVR_OK : CVR_ERR_ARG;
-    char gmsg[CVR__MSG_MAX + 64] = "";
-    if (!G->g) snprintf(gmsg, sizeof gmsg, "grid: %s", G->error ? G->error : "not loaded");
-    if (!gst) gst = cvr__study_camera(w->ctx, G->g, width, height, az, el, &cam);
-    if (!gst) gst = cvr__study_oracle(w->ctx, G->g, G->tf, &cam, p->opacity, p->unit, s->threads, &truth);
+    char gmsg[CVR__MSG_MAX + 64];
+    cvr_status gst = cvr__study_unit_truth(s, w, G, az, el, p->opacity, p->unit, &cam, &truth, gmsg, sizeof gmsg);
     if (gst == CVR_ERR_NOMEM) return gst;
-    if (gst && !gmsg[0]) snprintf(gmsg, sizeof gmsg, "oracle: %s: %s", cvr_status_str(gst), cvr_ctx_errmsg(w->ctx));
     size_t first = u * p->ncombo;
     for (size_t k = 0; k < p->ncombo; k++) {
         size_t c = first + k;
@@ -192,13 +180,13 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
             return st;
         }
         if (st) {
-            fail_status(s, c, w->ctx, st);
+            cvr__study_fail_status(s, c, w->ctx, st);
             continue;
         }
         cvr_metrics m;
         st = cvr_image_metrics_channels(w->ctx, cb->fb == 0 ? &o.u8 : &o.f32, &truth, 0.0, 3, &m);
         if (st) {
-            fail_status(s, c, w->ctx, st);
+            cvr__study_fail_status(s, c, w->ctx, st);
             cvr__render_out_free(&o);
             continue;
         }

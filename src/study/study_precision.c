@@ -107,17 +107,11 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
     double opacity = p->opacity[oi];
     /* the unit's rows share the grid's unit distance: that of the grid as given (refining keeps the
      * domain, so the default is the same) */
-    int width, height;
-    cvr__study_opt_size(s, &width, &height);
     cvr_camera cam;
     cvr_image truth = {0, 0, CVR_PIXEL_U8, NULL, NULL};
-    char gmsg[CVR__MSG_MAX + 64] = "";
-    cvr_status gst = G->g ? CVR_OK : CVR_ERR_ARG;
-    if (!G->g) snprintf(gmsg, sizeof gmsg, "grid: %s", G->error ? G->error : "not loaded");
-    if (!gst) gst = cvr__study_camera(w->ctx, G->g, width, height, p->az, p->el, &cam);
-    if (!gst) gst = cvr__study_oracle(w->ctx, G->g, G->tf, &cam, opacity, p->unit, s->threads, &truth);
+    char gmsg[CVR__MSG_MAX + 64];
+    cvr_status gst = cvr__study_unit_truth(s, w, G, p->az, p->el, opacity, p->unit, &cam, &truth, gmsg, sizeof gmsg);
     if (gst == CVR_ERR_NOMEM) return gst;
-    if (gst && !gmsg[0]) snprintf(gmsg, sizeof gmsg, "oracle: %s: %s", cvr_status_str(gst), cvr_ctx_errmsg(w->ctx));
     size_t first, count;
     unit_cases(s, u, &first, &count);
     for (size_t k = 0; k < count; k++) {
@@ -159,9 +153,7 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
             return st;
         }
         if (st) {
-            char msg[CVR__MSG_MAX + 64];
-            snprintf(msg, sizeof msg, "%s: %s", cvr_status_str(st), cvr_ctx_errmsg(w->ctx));
-            cvr__study_fail(s, c, msg);
+            cvr__study_fail_status(s, c, w->ctx, st);
             cvr__render_out_free(&o);
             continue;
         }

@@ -5,6 +5,7 @@
 #include "study/study_internal.h"
 #include "cvr/raycast.h"
 #include "core/ctx_internal.h"
+#include <stdio.h>
 #include <string.h>
 
 cvr_status cvr__study_camera(cvr_ctx *ctx, const cvr_grid *g, int w, int h, double az, double el, cvr_camera *cam)
@@ -17,6 +18,30 @@ cvr_status cvr__study_camera(cvr_ctx *ctx, const cvr_grid *g, int w, int h, doub
     double lo[3], hi[3];
     cvr_grid_bounds(g, lo, hi);
     return cvr_camera_fit(ctx, &vp, lo, hi, cam);
+}
+
+cvr_status cvr__study_unit_truth(cvr_study *s, cvr__study_worker *w, const cvr__study_grid *G, double az, double el,
+                                 double opacity, double unit_distance, cvr_camera *cam, cvr_image *truth, char *why,
+                                 size_t why_size)
+{
+    int width, height;
+    cvr__study_opt_size(s, &width, &height);
+    why[0] = '\0';
+    if (!G->g) {
+        snprintf(why, why_size, "grid: %s", G->error ? G->error : "not loaded");
+        return CVR_ERR_ARG;
+    }
+    cvr_status st = cvr__study_camera(w->ctx, G->g, width, height, az, el, cam);
+    if (!st) st = cvr__study_oracle(w->ctx, G->g, G->tf, cam, opacity, unit_distance, s->threads, truth);
+    if (st) snprintf(why, why_size, "oracle: %s: %s", cvr_status_str(st), cvr_ctx_errmsg(w->ctx));
+    return st;
+}
+
+void cvr__study_fail_status(cvr_study *s, size_t c, cvr_ctx *ctx, cvr_status st)
+{
+    char msg[CVR__MSG_MAX + 64];
+    snprintf(msg, sizeof msg, "%s: %s", cvr_status_str(st), cvr_ctx_errmsg(ctx));
+    cvr__study_fail(s, c, msg);
 }
 
 void cvr__render_out_free(cvr__render_out *o)
