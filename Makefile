@@ -73,7 +73,7 @@ CVR_DATA ?= $(CURDIR)/../shared/data
 export CVR_DATA
 
 .SECONDARY:
-.PHONY: all test sanitize tsan bench demo deps deps-ready clean determinism install uninstall
+.PHONY: all test sanitize tsan bench demo deps deps-ready clean determinism install uninstall bench-peers
 all: $(BUILD)/libcvr.a $(BUILD)/libcvr.so $(BUILD)/cvr $(BUILD)/cvr.1
 
 # ---- packages (D1) ----
@@ -173,6 +173,25 @@ tsan: deps-ready
 bench: deps-ready all $(BENCH_BIN)
 	@echo "machine: $$(uname -m), $$(nproc) cores, $$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
 	@for b in $(BENCH_BIN); do echo "== $$b"; CVR_BUILD=$(BUILD) $$b || exit 1; done
+
+# Issue 16: cvr against its peers in the same run (Mesa llvmpipe through OSMesa; VTK's projected
+# tetrahedra). Only this target installs libosmesa6-dev (Debian, sudo when not root) and a venv
+# with PyPI's vtk under $(BUILD)/peers-venv; the library and `make bench` gain no dependency.
+PEERS_VENV := $(BUILD)/peers-venv
+bench-peers: all
+	@if command -v dpkg >/dev/null 2>&1 && command -v apt-get >/dev/null 2>&1 && ! dpkg -s libosmesa6-dev >/dev/null 2>&1; then \
+	  echo "installing: libosmesa6-dev"; \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq libosmesa6-dev; \
+	fi
+	@if [ ! -x $(PEERS_VENV)/bin/python ] || ! $(PEERS_VENV)/bin/python -c 'import vtk' >/dev/null 2>&1; then \
+	  echo "creating $(PEERS_VENV) (pip install vtk)"; \
+	  python3 -m venv $(PEERS_VENV) && $(PEERS_VENV)/bin/pip install -q vtk || echo "bench-peers: venv/vtk install failed (VTK part will say not measured)"; \
+	fi
+	@mkdir -p $(BUILD)/peers
+	$(CC) -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -D_POSIX_C_SOURCE=200809L -Iinclude \
+	  -o $(BUILD)/peers/bench_osmesa tools/peers/bench_osmesa.c $(BUILD)/libcvr.a -lOSMesa $(LDLIBS_ALL) $(EXTRA_LD)
+	@sh tools/peers/bench_peers.sh $(BUILD) $(PEERS_VENV)/bin/python
 
 demo: deps-ready all
 	@sh tools/demo.sh $(BUILD)
