@@ -29,3 +29,17 @@ echo "$vout" | grep '^vtk-pt' | while read -r _ name fn vs cells tets win ver; d
       'BEGIN { printf "peer pt %-8s fn %d (%d cells, VTK %d tets): VTK %s PT (%s) %.3f s | cvr %-10s %.4f s | VTK/cvr x%.1f\n", n, f, cells, tets, ver, w, v, m, c, v / c }'
   done
 done
+echo "== ray casting: VTK vtkUnstructuredGridVolumeRayCastMapper (float Bunyk, median of 3 turns) against cvr's exact oracle"
+echo "   (cvr raycast --threads 2, 512x512, time from --stats, best of 2)"
+echo "$vout" | grep '^vtk-rc' | while read -r _ name fn vs; do
+  best=""
+  for i in 1 2; do
+    s=$("$B/cvr" raycast --xyz "$D/${name}xyz.bin" --q "$D/${name}q.bin" --function "$fn" --threads 2 --size 512x512 \
+        -o "$B/peers/$name-oracle.exr" --stats 2>&1 | awk '/^rays / { for (i = 1; i < NF; i++) if ($i == "time") print $(i + 1) }')
+    [ -n "$s" ] || continue
+    best=$(awk -v a="$best" -v b="$s" 'BEGIN { if (a == "" || b < a) print b; else print a }')
+  done
+  if [ -z "$best" ]; then echo "   $name oracle: cvr raycast failed"; continue; fi
+  awk -v n="$name" -v f="$fn" -v v="$vs" -v c="$best" \
+    'BEGIN { printf "peer rc %-8s fn %d: VTK UG ray cast %.3f s | cvr oracle (exact, double) %.3f s | VTK/cvr x%.2f\n", n, f, v, c, v / c }'
+done

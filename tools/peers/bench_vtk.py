@@ -6,10 +6,11 @@ IBLANK, no byte counts: README "The NASA grids"; auto-detection on), splits it i
 transfer function like cvr's default (blue-green-red, opacity 0..1 over the scalar range,
 function 100 density, or the one named: bench_peers.sh gives the post 153, velocity
 magnitude, as tools/bench/bench_raycast.c does: its density is constant), and prints the median time of a re-render after a small camera turn
-(context creation and the first render excluded).
+(context creation and the first render excluded); then the same for
+vtkUnstructuredGridVolumeRayCastMapper (the oracle's peer), median of 3 turns.
 
 Usage: bench_vtk.py DATA_DIR NAME[:FUNCTION]...   (NAME: bluntfin, post; FUNCTION default 100)
-Prints one line per grid: "vtk-pt NAME SECONDS CELLS TETS" or "VTK: not measured: REASON".
+Prints per grid "vtk-pt NAME FN SECONDS CELLS TETS WINDOW VERSION" and "vtk-rc NAME FN SECONDS", or "VTK: not measured: REASON".
 """
 import os
 import statistics
@@ -92,6 +93,20 @@ def main():
             print("vtk-pt %s %d %.4f %d %d %s %s" % (name, fn, statistics.median(times), cells,
                                                ug.GetNumberOfCells(), win.GetClassName(),
                                                vtk.vtkVersion.GetVTKVersion()))
+            sys.stdout.flush()
+            # The oracle's peer: VTK's unstructured-grid ray caster (Bunyk, float, approximate).
+            rc = vtk.vtkUnstructuredGridVolumeRayCastMapper()
+            rc.SetInputData(ug)
+            vol.SetMapper(rc)
+            win.Render()  # builds its structures: untimed
+            times = []
+            for _ in range(3):
+                cam.Azimuth(2.0)
+                t0 = time.perf_counter()
+                win.Render()
+                t1 = time.perf_counter()
+                times.append(t1 - t0)
+            print("vtk-rc %s %d %.4f" % (name, fn, statistics.median(times)))
             sys.stdout.flush()
         except Exception as e:  # noqa: BLE001
             print("VTK: not measured: %s: %s" % (name, e))
