@@ -79,7 +79,7 @@ all: $(BUILD)/libcvr.a $(BUILD)/libcvr.so $(BUILD)/cvr $(BUILD)/cvr.1
 # ---- packages (D1) ----
 # Goals that install what is missing before building; any other goal (plain `make`, install)
 # only checks, and names the missing packages and `make deps`.
-INSTALLING_GOALS := demo test sanitize tsan bench determinism deps
+INSTALLING_GOALS := demo test sanitize tsan bench determinism deps bench-peers
 NEED_CMOCKA := $(filter test sanitize tsan,$(MAKECMDGOALS))
 
 # Install the Debian packages the build needs, only when one is missing (sudo when not root).
