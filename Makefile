@@ -279,7 +279,7 @@ fuzz fuzz-long: deps-ready
 
 # (inside the sub-make above: BUILD=build-fuzz, CC=clang, OPT with the sanitizers)
 fuzz-build: $(FUZZ_BIN) $(BUILD)/fuzz/gen_corpus
-$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/harness.h $(BUILD)/libcvr.a | deps-ready
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/harness.h tests/fuzz/fz_vtk_check.h $(BUILD)/libcvr.a | deps-ready
 	@mkdir -p $(dir $@)
 	$(CC) -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -fsanitize=fuzzer -D_POSIX_C_SOURCE=200809L \
 	  -Iinclude -o $@ $< $(BUILD)/libcvr.a $(LDLIBS_ALL) $(EXTRA_LD)
