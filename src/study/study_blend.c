@@ -17,17 +17,15 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define BLEND_NAMES "linear,multipass,multipass-paper,exact"
-#define METHOD_NAMES "depthless,faces-depth,splat,incoherent,tetra"
 
 static const cvr__key keys[] = {
     {"grid", CVR__KEY_TEXT, "box:5x5x5", 0, 0, NULL, "synthetic grid NAME:NIxNJxNK (default box:5x5x5)"},
     {"single-cell", CVR__KEY_NAMES, "on", 0, 0, "on,off", "also the single cell box:2x2x2 (default on)"},
     {"opacity", CVR__KEY_DOUBLES, "0.01,0.03,0.1,0.3,1,3,10,30,100", 0, 0, NULL,
      "opacity scales (default 0.01,0.03,0.1,0.3,1,3,10,30,100)"},
-    {"blends", CVR__KEY_NAMES, BLEND_NAMES, 0, 0, BLEND_NAMES, "blends (default linear,multipass,multipass-paper,exact)"},
+    {"blends", CVR__KEY_NAMES, CVR__STUDY_BLEND_NAMES, 0, 0, CVR__STUDY_BLEND_NAMES, "blends (default linear,multipass,multipass-paper,exact)"},
     {"framebuffers", CVR__KEY_NAMES, "f32", 0, 0, "u8,f32", "framebuffers u8, f32 (default f32)"},
-    {"method", CVR__KEY_NAMES, "incoherent", 0, 0, METHOD_NAMES, "projection method (default incoherent)"},
+    {"method", CVR__KEY_NAMES, "incoherent", 0, 0, CVR__STUDY_METHOD_NAMES, "projection method (default incoherent)"},
     {"azimuth", CVR__KEY_NUMBER, "30", 0, 0, NULL, "view azimuth in degrees (default 30)"},
     {"elevation", CVR__KEY_NUMBER, "20", 0, 0, NULL, "view elevation in degrees (default 20)"},
     {NULL, CVR__KEY_TEXT, NULL, 0, 0, NULL, NULL},
@@ -129,7 +127,6 @@ static void unit_cases(const cvr_study *s, size_t u, size_t *first, size_t *coun
     *first = u * *count;
 }
 
-static const char *const blend_names[] = {"linear", "multipass", "multipass-paper", "exact"};
 
 static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
 {
@@ -152,7 +149,7 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
         cvr__study_int(s, c, "cells", G->g ? cvr_grid_num_cells(G->g) : 0);
         cvr__study_num(s, c, "opacity", opacity);
         cvr__study_num(s, c, "k_max", opacity * p->kscale[gi]);
-        cvr__study_text(s, c, "blend", blend_names[b]);
+        cvr__study_text(s, c, "blend", cvr__study_blend_names[b]);
         cvr__study_text(s, c, "framebuffer", f ? "f32" : "u8");
         cvr__study_text(s, c, "method", cvr_method_name((cvr_method_id)p->method));
         if (gst) {
@@ -160,16 +157,8 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
             continue;
         }
         cvr__render_spec sp;
-        memset(&sp, 0, sizeof sp);
-        sp.method = (cvr_method_id)p->method;
-        sp.blend = b == 0 ? CVR_BLEND_LINEAR : b == 3 ? CVR_BLEND_EXACT : CVR_BLEND_MULTIPASS;
-        sp.fit = b == 2 ? CVR_MULTIPASS_PAPER : CVR_MULTIPASS_CONSISTENT;
+        cvr__study_spec(s, &sp, p->method, b, opacity, p->unit);
         sp.fb = f ? CVR_FB_F32 : CVR_FB_U8;
-        sp.product = CVR_PRODUCT_ROUND;
-        sp.opacity = opacity;
-        sp.unit_distance = p->unit;
-        sp.order = CVR_ORDER_BFSDFS;
-        sp.threads = s->threads;
         cvr__render_out o;
         cvr_metrics m;
         cvr_status st = cvr__study_render(w->ctx, G->g, G->tf, &cam, &sp, &o);

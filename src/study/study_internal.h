@@ -147,6 +147,17 @@ typedef struct cvr__render_out {
     cvr_render_counters counters;
     cvr_render_timings timings;
 } cvr__render_out;
+/* The blends a study names (a NAMES key's list and its indices): linear, multipass (the consistent
+ * fit), multipass-paper, exact. */
+#define CVR__STUDY_BLEND_NAMES "linear,multipass,multipass-paper,exact"
+/* The projection methods by cvr_method_id, as a NAMES key's list. */
+#define CVR__STUDY_METHOD_NAMES "depthless,faces-depth,splat,incoherent,tetra"
+extern const char *const cvr__study_blend_names[4];
+/* A case's spec with the defaults every kind shares: blend and fit from a CVR__STUDY_BLEND_NAMES
+ * index, the 8-bit framebuffer, no dither, the rounding product rule, the mean vertex rule,
+ * BFS+DFS order and the study's per-case threads; the kind sets what it varies after. */
+void cvr__study_spec(const cvr_study *s, cvr__render_spec *sp, int method, int blend, double opacity,
+                     double unit_distance);
 /* Render one case with the paper's pipeline; on error the ctx's message says why. */
 cvr_status cvr__study_render(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
                              const cvr__render_spec *spec, cvr__render_out *out);

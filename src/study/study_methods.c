@@ -21,8 +21,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define BLEND_NAMES "linear,multipass,multipass-paper,exact"
-#define METHOD_NAMES "depthless,faces-depth,splat,incoherent,tetra"
 #define FB_NAMES "u8,f32"
 #define VC_NAMES "mean,integral,integral-premul,integral-refined"
 
@@ -32,8 +30,8 @@ static const cvr__key keys[] = {
      "N views spread over the sphere (rule TM1); 0 = the --azimuth x --elevation ranges (default 0)"},
     {"azimuth", CVR__KEY_RANGE, "0:90:10", 0, 0, NULL, "azimuths in degrees, A or A0:A1:STEP (default 0:90:10)"},
     {"elevation", CVR__KEY_RANGE, "0", 0, 0, NULL, "elevations in degrees, A or A0:A1:STEP (default 0)"},
-    {"methods", CVR__KEY_NAMES, METHOD_NAMES, 0, 0, METHOD_NAMES, "methods (default all five)"},
-    {"blends", CVR__KEY_NAMES, "linear,multipass,exact", 0, 0, BLEND_NAMES,
+    {"methods", CVR__KEY_NAMES, CVR__STUDY_METHOD_NAMES, 0, 0, CVR__STUDY_METHOD_NAMES, "methods (default all five)"},
+    {"blends", CVR__KEY_NAMES, "linear,multipass,exact", 0, 0, CVR__STUDY_BLEND_NAMES,
      "blends: linear, multipass, multipass-paper, exact (default linear,multipass,exact)"},
     {"framebuffers", CVR__KEY_NAMES, FB_NAMES, 0, 0, FB_NAMES, "framebuffers u8, f32 (default u8,f32)"},
     {"vertex-colours", CVR__KEY_NAMES, "mean", 0, 0, VC_NAMES,
@@ -125,7 +123,6 @@ static void unit_cases(const cvr_study *s, size_t u, size_t *first, size_t *coun
     *count = p->ncombo;
 }
 
-static const char *const blend_names[] = {"linear", "multipass", "multipass-paper", "exact"};
 static const char *const fb_names[] = {"u8", "f32"};
 
 
@@ -153,7 +150,7 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
         cvr__study_num(s, c, "elevation", el);
         cvr__study_num(s, c, "axis_angle", axis_angle);
         cvr__study_text(s, c, "method", cvr_method_name((cvr_method_id)cb->method));
-        cvr__study_text(s, c, "blend", blend_names[cb->blend]);
+        cvr__study_text(s, c, "blend", cvr__study_blend_names[cb->blend]);
         cvr__study_text(s, c, "framebuffer", fb_names[cb->fb]);
         cvr__study_text(s, c, "vertex_colour", cvr_vertex_colour_name((cvr_vertex_colour)cb->vc));
         if (gst) {
@@ -161,18 +158,10 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
             continue;
         }
         cvr__render_spec sp;
-        memset(&sp, 0, sizeof sp);
-        sp.method = (cvr_method_id)cb->method;
-        sp.blend = cb->blend == 0 ? CVR_BLEND_LINEAR : cb->blend == 3 ? CVR_BLEND_EXACT : CVR_BLEND_MULTIPASS;
-        sp.fit = cb->blend == 2 ? CVR_MULTIPASS_PAPER : CVR_MULTIPASS_CONSISTENT;
+        cvr__study_spec(s, &sp, cb->method, cb->blend, p->opacity, p->unit);
         sp.fb = cb->fb == 0 ? CVR_FB_U8 : CVR_FB_F32;
         sp.vertex_colour = (cvr_vertex_colour)cb->vc;
-        sp.dither = 0;
-        sp.product = CVR_PRODUCT_ROUND;
-        sp.opacity = p->opacity;
-        sp.unit_distance = p->unit;
         sp.order = p->order == 1 ? CVR_ORDER_CENTROID : CVR_ORDER_BFSDFS;
-        sp.threads = s->threads;
         cvr__render_out o;
         cvr_status st = cvr__study_render(w->ctx, G->g, G->tf, &cam, &sp, &o);
         if (st == CVR_ERR_NOMEM) {

@@ -21,7 +21,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define METHOD_NAMES "depthless,faces-depth,splat,incoherent,tetra"
 
 static const cvr__key keys[] = {
     {"grid", CVR__KEY_TEXT, "box:4x4x4", 0, 0, NULL, "synthetic grid NAME:NIxNJxNK to refine (default box:4x4x4)"},
@@ -29,7 +28,7 @@ static const cvr__key keys[] = {
     {"opacity", CVR__KEY_DOUBLES, "0.25,1", 0, 0, NULL, "opacity scales (default 0.25,1)"},
     {"dither", CVR__KEY_NAMES, "off,on", 0, 0, "off,on", "dither variants off, on (default off,on)"},
     {"product", CVR__KEY_NAMES, "round,trunc", 0, 0, "round,trunc", "8-bit product rules round, trunc (default both)"},
-    {"method", CVR__KEY_NAMES, "incoherent", 0, 0, METHOD_NAMES, "projection method (default incoherent)"},
+    {"method", CVR__KEY_NAMES, "incoherent", 0, 0, CVR__STUDY_METHOD_NAMES, "projection method (default incoherent)"},
     {"azimuth", CVR__KEY_NUMBER, "30", 0, 0, NULL, "view azimuth in degrees (default 30)"},
     {"elevation", CVR__KEY_NUMBER, "20", 0, 0, NULL, "view elevation in degrees (default 20)"},
     {NULL, CVR__KEY_TEXT, NULL, 0, 0, NULL, NULL},
@@ -130,17 +129,10 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
             continue;
         }
         cvr__render_spec sp;
-        memset(&sp, 0, sizeof sp);
-        sp.method = (cvr_method_id)p->method;
-        sp.blend = CVR_BLEND_LINEAR;
-        sp.fit = CVR_MULTIPASS_CONSISTENT;
+        cvr__study_spec(s, &sp, p->method, 0, opacity, p->unit);
         sp.fb = CVR_FB_BOTH;
         sp.dither = dither;
         sp.product = product ? CVR_PRODUCT_TRUNC : CVR_PRODUCT_ROUND;
-        sp.opacity = opacity;
-        sp.unit_distance = p->unit;
-        sp.order = CVR_ORDER_BFSDFS;
-        sp.threads = s->threads;
         cvr__render_out o;
         cvr_status st = cvr__study_render(w->ctx, G->g, G->tf, &cam, &sp, &o);
         cvr_metrics m_uf, m_uo, m_fo;

@@ -44,6 +44,24 @@ void cvr__study_fail_status(cvr_study *s, size_t c, cvr_ctx *ctx, cvr_status st)
     cvr__study_fail(s, c, msg);
 }
 
+const char *const cvr__study_blend_names[4] = {"linear", "multipass", "multipass-paper", "exact"};
+
+void cvr__study_spec(const cvr_study *s, cvr__render_spec *sp, int method, int blend, double opacity,
+                     double unit_distance)
+{
+    memset(sp, 0, sizeof *sp);
+    sp->method = (cvr_method_id)method;
+    sp->blend = blend == 0 ? CVR_BLEND_LINEAR : blend == 3 ? CVR_BLEND_EXACT : CVR_BLEND_MULTIPASS;
+    sp->fit = blend == 2 ? CVR_MULTIPASS_PAPER : CVR_MULTIPASS_CONSISTENT;
+    sp->fb = CVR_FB_U8;
+    sp->product = CVR_PRODUCT_ROUND;
+    sp->vertex_colour = CVR_VERTEX_MEAN;
+    sp->opacity = opacity;
+    sp->unit_distance = unit_distance;
+    sp->order = CVR_ORDER_BFSDFS;
+    sp->threads = s->threads;
+}
+
 void cvr__render_out_free(cvr__render_out *o)
 {
     cvr_image_free(&o->u8);
