@@ -14,51 +14,13 @@
 #include <time.h>
 #include <unistd.h>
 
-#define NTRI 1000000
-#define SIZE 512
+#include "bench_stream.h"
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 static double cpu_now(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static uint64_t xs_next(uint64_t *s)
-{
-    uint64_t x = *s;
-    x ^= x << 13;
-    x ^= x >> 7;
-    x ^= x << 17;
-    return *s = x;
-}
-static float unit(uint64_t *s) { return (float)((double)(xs_next(s) >> 11) * (1.0 / 9007199254740992.0)); }
-
-/* Triangles of circumradius R px (3.92: area 20 px^2; 2.48: 8 px^2), random centre, rotation,
- * colours, alpha. */
-static void make_stream(cvr_vertex *v, double R)
-{
-    uint64_t s = 0x9E3779B97F4A7C15ull;
-    const double PI = 3.14159265358979323846;
-    for (int t = 0; t < NTRI; t++) {
-        double cx = unit(&s) * SIZE, cy = unit(&s) * SIZE, th = unit(&s) * 2 * PI;
-        for (int k = 0; k < 3; k++) {
-            cvr_vertex *p = &v[3 * t + k];
-            p->x = (float)(cx + R * cos(th + 2 * PI * k / 3));
-            p->y = (float)(cy + R * sin(th + 2 * PI * k / 3));
-            p->z = 0;
-            p->r = unit(&s);
-            p->g = unit(&s);
-            p->b = unit(&s);
-            p->a = 0.1f + 0.8f * unit(&s);
-        }
-    }
 }
 
 /* One configuration: the same raster handle draws the stream `reps` times (as a renderer

@@ -15,46 +15,9 @@
 #include <string.h>
 #include <time.h>
 
-#define NTRI 1000000
-#define SIZE 512
+#include "../bench/bench_stream.h"
+
 #define REPS 3
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static uint64_t xs_next(uint64_t *s)
-{
-    uint64_t x = *s;
-    x ^= x << 13;
-    x ^= x >> 7;
-    x ^= x << 17;
-    return *s = x;
-}
-static float unit(uint64_t *s) { return (float)((double)(xs_next(s) >> 11) * (1.0 / 9007199254740992.0)); }
-
-/* The generator of tools/bench/bench_raster.c, unchanged. */
-static void make_stream(cvr_vertex *v, double R)
-{
-    uint64_t s = 0x9E3779B97F4A7C15ull;
-    const double PI = 3.14159265358979323846;
-    for (int t = 0; t < NTRI; t++) {
-        double cx = unit(&s) * SIZE, cy = unit(&s) * SIZE, th = unit(&s) * 2 * PI;
-        for (int k = 0; k < 3; k++) {
-            cvr_vertex *p = &v[3 * t + k];
-            p->x = (float)(cx + R * cos(th + 2 * PI * k / 3));
-            p->y = (float)(cy + R * sin(th + 2 * PI * k / 3));
-            p->z = 0;
-            p->r = unit(&s);
-            p->g = unit(&s);
-            p->b = unit(&s);
-            p->a = 0.1f + 0.8f * unit(&s);
-        }
-    }
-}
 
 static int run_cvr(const cvr_vertex *v, int threads, double *secs, uint64_t *frags, uint8_t *img)
 {
