@@ -117,8 +117,6 @@ void cvr__study_text(cvr_study *s, size_t c, const char *col, const char *text);
 void cvr__study_num(cvr_study *s, size_t c, const char *col, double v);  /* T2: %.9g */
 void cvr__study_int(cvr_study *s, size_t c, const char *col, uint64_t v);
 void cvr__study_fail(cvr_study *s, size_t c, const char *status); /* status column */
-/* A column of the table as doubles (non-numbers NaN), rows in order; malloc'd. */
-double *cvr__study_column_values(const cvr_study *s, const char *col, size_t *n);
 long cvr__study_col_index(const cvr_study *s, const char *col);
 
 /* Plots: one series per distinct value of the `series` columns (joined by " "), points (xcol,

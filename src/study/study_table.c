@@ -443,19 +443,6 @@ static double to_num(const char *t)
     return *end ? NAN : v;
 }
 
-double *cvr__study_column_values(const cvr_study *s, const char *col, size_t *n)
-{
-    long ci = cvr__study_col_index(s, col);
-    *n = 0;
-    double *v = malloc((s->ncases ? s->ncases : 1) * sizeof *v);
-    if (!v) return NULL;
-    for (size_t c = 0; c < s->ncases; c++) {
-        if (!s->have[c]) continue;
-        v[(*n)++] = ci < 0 ? NAN : to_num(s->cell[c * s->ncols + (size_t)ci]);
-    }
-    return v;
-}
-
 size_t cvr_study_num_rows(const cvr_study *s)
 {
     size_t n = 0;
@@ -683,14 +670,15 @@ cvr_status cvr_study_summary(const cvr_study *s, char **out)
         }
         APPEND("%6zu", cnt);
         for (size_t k = 0; mea[k] && k < 16; k++) {
+            /* the summary's means at 6 significant digits, T2's C-locale rule otherwise */
             char nb[64];
-            fmt_num(nb, sizeof nb, sum[k] / (double)cnt);
-            char sh[16];
-            snprintf(sh, sizeof sh, "%.6s", nb);
             double v = sum[k] / (double)cnt;
-            if (isfinite(v)) snprintf(nb, sizeof nb, "%.6g", v);
-            for (char *p = nb; *p; p++)
-                if (*p == ',') *p = '.';
+            fmt_num(nb, sizeof nb, v);
+            if (isfinite(v)) {
+                snprintf(nb, sizeof nb, "%.6g", v);
+                for (char *p = nb; *p; p++)
+                    if (*p == ',') *p = '.';
+            }
             APPEND(" %14s", nb);
         }
         APPEND("\n");
