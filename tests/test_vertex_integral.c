@@ -385,6 +385,19 @@ static void test_accuracy_box(void **state)
     for (int m = 2; m < 4; m++)
         for (int b = 0; b < 3; b++) assert_true(err[m][b][2] < err[m][b][1]);
     assert_true(err[2][1][2] < 0.4 * err[2][1][1]);
+    /* refined beats mean for splat, incoherent and tetra in every blend and for faces-depth's
+     * linear blend; faces-depth's front faces in exact / multipass (F13) are the exception (their
+     * interpolated thickness across a face is not the cell's: 0.062 against 0.040), where the
+     * unrefined integral beats mean (above). So for every method and blend one of the new rules
+     * beats the paper's. */
+    for (int m = 0; m < 4; m++)
+        for (int b = 0; b < 3; b++) {
+            if (m == 0 && b > 0) continue;
+            if (!(err[m][b][2] < err[m][b][0]))
+                fail_msg("method %d blend %d: refined %.6f not below mean %.6f", m, b, err[m][b][2], err[m][b][0]);
+        }
+    for (int m = 0; m < 4; m++)
+        for (int b = 0; b < 3; b++) assert_true(fmin(err[m][b][1], err[m][b][2]) < err[m][b][0]);
     cvr_tf_destroy(tf);
     cvr_grid_destroy(g);
     cvr_ctx_destroy(ctx);
@@ -420,6 +433,13 @@ static void test_accuracy_bluntfin(void **state)
      * below VTK PT's 0.0011) */
     for (int m = 2; m < 4; m++)
         for (int b = 0; b < 3; b++) assert_true(err[m][b][2] < err[m][b][1]);
+    /* the issue's test, on the fin: the new rule refined beats the mean rule for every method and
+     * every blend (faces-depth and tetra, whose unrefined integral ties mean within 0.01 % here,
+     * by 4-28 %) */
+    for (int m = 0; m < 4; m++)
+        for (int b = 0; b < 3; b++)
+            if (!(err[m][b][2] < err[m][b][0]))
+                fail_msg("fin: method %d blend %d: refined %.6f not below mean %.6f", m, b, err[m][b][2], err[m][b][0]);
     cvr_tf_destroy(tf);
     cvr_grid_destroy(g);
     cvr_ctx_destroy(ctx);
