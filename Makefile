@@ -191,6 +191,8 @@ bench-peers: all
 	@mkdir -p $(BUILD)/peers
 	$(CC) -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -D_POSIX_C_SOURCE=200809L -Iinclude \
 	  -o $(BUILD)/peers/bench_osmesa tools/peers/bench_osmesa.c $(BUILD)/libcvr.a -lOSMesa $(LDLIBS_ALL) $(EXTRA_LD)
+	$(CC) -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -D_POSIX_C_SOURCE=200809L -Iinclude \
+	  -o $(BUILD)/peers/bench_cvr tools/peers/bench_cvr.c $(BUILD)/libcvr.a $(LDLIBS_ALL) $(EXTRA_LD)
 	@sh tools/peers/bench_peers.sh $(BUILD) $(PEERS_VENV)/bin/python
 
 demo: deps-ready all

@@ -1,32 +1,44 @@
 #!/bin/sh
 # bench_peers.sh BUILD VENV_PYTHON — issue 16's peer measurements (`make bench-peers`): cvr's
 # raster against Mesa llvmpipe through OSMesa (bench_osmesa, same process, LP_NUM_THREADS=1, 2),
-# and cvr's new view against VTK's vtkProjectedTetrahedraMapper (bench_vtk.py) on the NASA grids,
-# printed as one table with the machine.
+# cvr's views (bench_cvr: new view, transfer-function re-render, multi-pass, per method) against
+# VTK's vtkProjectedTetrahedraMapper and the exact oracle against VTK's unstructured-grid ray
+# caster (bench_vtk.py), on the NASA grids; then issue 16's goals, each with its measured ratio
+# and "met" or "NOT met". Everything is measured in this one run on this machine.
 B=${1:-build}; PY=${2:-$B/peers-venv/bin/python}
 D=${CVR_DATA:-../shared/data}
+T=$B/peers/results.txt
 model=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')
 echo "machine: $model, $(nproc) cores online, $(date -u '+%Y-%m-%d %H:%M UTC')"
+: > "$T"
 echo "== raster: cvr against Mesa llvmpipe (OSMesa), tools/bench/bench_raster.c's stream, 512x512 RGBA8, SA,MSA"
-for t in 1 2; do LP_NUM_THREADS=$t "$B/peers/bench_osmesa" $t || echo "OSMesa: not measured: bench_osmesa failed ($t threads)"; done
-echo "== projected tetrahedra: VTK vtkProjectedTetrahedraMapper (median re-render after a 2-degree turn) against cvr's new view"
-echo "   (cvr: sort + structures + render, --threads 2, 512x512, best of 3 CLI runs)"
-if [ ! -x "$PY" ]; then echo "VTK: not measured: no venv python at $PY"; exit 0; fi
-vout=$("$PY" tools/peers/bench_vtk.py "$D" bluntfin:100 post:153 2>/dev/null) || true
-[ -n "$vout" ] || vout="VTK: not measured: bench_vtk.py printed nothing"
+for t in 1 2; do
+  LP_NUM_THREADS=$t "$B/peers/bench_osmesa" $t | tee -a "$T" || echo "OSMesa: not measured: bench_osmesa failed ($t threads)"
+done
+echo "== views: cvr (tools/peers/bench_cvr.c: library timings, median of 7 turns of 2 degrees, 512x512, u8)"
+echo "   new = sort + structures + render; tf = redraw after a TF change; mp = multi-pass redraw; mpnew = multi-pass new view"
+for g in bluntfin:100 post:153; do
+  name=${g%%:*}; fn=${g#*:}
+  if [ ! -r "$D/${name}xyz.bin" ]; then echo "   $name: not measured: $D/${name}xyz.bin missing"; continue; fi
+  "$B/peers/bench_cvr" "$D/${name}xyz.bin" "$D/${name}q.bin" "$fn" "$name" | tee -a "$T" | awk '
+    /^cvr-view/ { printf "   %-8s %-11s %d thr: new %.4f s (%5.1f fps)  tf %.4f s (%5.1f fps)", $2, $3, $4, $5, 1 / $5, $6, 1 / $6;
+                  if ($7 > 0) printf "  mp %.4f s (%4.1f fps)  mpnew %.4f s (%4.1f fps)", $7, 1 / $7, $8, 1 / $8; printf "\n"; next }
+    { print "   " $0 }'
+done
+echo "== projected tetrahedra: VTK vtkProjectedTetrahedraMapper (median re-render after a 2-degree turn, context creation excluded)"
+if [ ! -x "$PY" ]; then
+  echo "VTK: not measured: no venv python at $PY"
+  vout=""
+else
+  vout=$("$PY" tools/peers/bench_vtk.py "$D" bluntfin:100 post:153 2>/dev/null) || true
+  [ -n "$vout" ] || vout="VTK: not measured: bench_vtk.py printed nothing"
+fi
 echo "$vout" | grep '^VTK: not measured' | sed 's/^/   /'
+echo "$vout" | grep '^vtk-' >> "$T"
 echo "$vout" | grep '^vtk-pt' | while read -r _ name fn vs cells tets win ver; do
-  for m in incoherent depthless; do
-    best=""
-    for i in 1 2 3; do
-      s=$("$B/cvr" render --xyz "$D/${name}xyz.bin" --q "$D/${name}q.bin" --function "$fn" --method $m --threads 2 --size 512x512 \
-          -o "$B/peers/$name-$m.png" --timings 2>&1 | awk '/^timings:/ {print $3 + $6 + $9}')
-      [ -n "$s" ] || continue
-      best=$(awk -v a="$best" -v b="$s" 'BEGIN { if (a == "" || b < a) print b; else print a }')
-    done
-    if [ -z "$best" ]; then echo "   $name $m: cvr render failed"; continue; fi
-    awk -v n="$name" -v f="$fn" -v m="$m" -v v="$vs" -v c="$best" -v cells="$cells" -v tets="$tets" -v w="$win" -v ver="$ver" \
-      'BEGIN { printf "peer pt %-8s fn %d (%d cells, VTK %d tets): VTK %s PT (%s) %.3f s | cvr %-10s %.4f s | VTK/cvr x%.1f\n", n, f, cells, tets, ver, w, v, m, c, v / c }'
+  grep "^cvr-view $name .* 2 " "$T" | while read -r _ _ m _ nv tf _ _; do
+    awk -v n="$name" -v m="$m" -v v="$vs" -v c="$nv" -v t="$tf" -v cells="$cells" -v tets="$tets" -v w="$win" -v ver="$ver" \
+      'BEGIN { printf "peer pt %-8s (%d cells, VTK %d tets): VTK %s PT (%s) %.3f s | cvr %-11s 2 thr new view %.4f s x%.1f, tf re-render %.4f s x%.1f\n", n, cells, tets, ver, w, v, m, c, v / c, t, v / t }'
   done
 done
 echo "== ray casting: VTK vtkUnstructuredGridVolumeRayCastMapper (float Bunyk, median of 3 turns) against cvr's exact oracle"
@@ -40,6 +52,31 @@ echo "$vout" | grep '^vtk-rc' | while read -r _ name fn vs; do
     best=$(awk -v a="$best" -v b="$s" 'BEGIN { if (a == "" || b < a) print b; else print a }')
   done
   if [ -z "$best" ]; then echo "   $name oracle: cvr raycast failed"; continue; fi
+  echo "cvr-oracle $name $best" >> "$T"
   awk -v n="$name" -v f="$fn" -v v="$vs" -v c="$best" \
     'BEGIN { printf "peer rc %-8s fn %d: VTK UG ray cast %.3f s | cvr oracle (exact, double) %.3f s | VTK/cvr x%.2f\n", n, f, v, c, v / c }'
 done
+echo "== issue 16's goals on this machine (2 threads unless said)"
+awk '
+  function verdict(x, goal) { return x >= goal ? "met" : "NOT met" }
+  /^peer raster/ { s = $0; sub(/^peer raster ~ */, "", s); px = s + 0; sub(/^[0-9]+ px, /, "", s); thr = s + 0; for (i = 1; i <= NF; i++) if ($i == "cvr/llvmpipe") r[px, thr] = substr($(i + 1), 2) + 0 }
+  /^cvr-view/ && $4 == 2 { nv[$2, $3] = $5; tf[$2, $3] = $6; mp[$2, $3] = $7; mpv[$2, $3] = $8; grids[$2] = 1 }
+  /^vtk-pt/ { pt[$2] = $4 }
+  /^vtk-rc/ { rc[$2] = $4 }
+  /^cvr-oracle/ { or[$2] = $3 }
+  END {
+    for (px = 20; px >= 8; px -= 12)
+      if ((px, 1) in r) printf "  raster %2d px, 1 thread, vs llvmpipe 1 thread: x%.2f (goal x4): %s\n", px, r[px, 1], verdict(r[px, 1], 4)
+    n = split("bluntfin post", gl, " ")
+    for (k = 1; k <= n; k++) {
+      g = gl[k]
+      if (!(g in grids)) { printf "  %s: not measured\n", g; continue }
+      if (g in pt) printf "  %-8s incoherent new view vs VTK PT: x%.1f (goal x20): %s\n", g, pt[g] / nv[g, "incoherent"], verdict(pt[g] / nv[g, "incoherent"], 20)
+      else printf "  %-8s incoherent new view vs VTK PT: VTK not measured\n", g
+      printf "  %-8s incoherent multi-pass render: %.1f fps (goal 10): %s; multi-pass new view %.1f fps\n", g, 1 / mp[g, "incoherent"], verdict(1 / mp[g, "incoherent"], 10), 1 / mpv[g, "incoherent"]
+      printf "  %-8s depthless new view: %.1f fps (goal 60): %s\n", g, 1 / nv[g, "depthless"], verdict(1 / nv[g, "depthless"], 60)
+      if ((g in rc) && (g in or)) printf "  %-8s oracle vs VTK UG ray cast: x%.2f faster (goal x1.5): %s\n", g, rc[g] / or[g], verdict(rc[g] / or[g], 1.5)
+      else printf "  %-8s oracle vs VTK UG ray cast: not measured\n", g
+    }
+  }' "$T"
+echo "(raw lines: $T)"
