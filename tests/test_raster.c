@@ -1097,11 +1097,12 @@ static void test_mesh_equals_polygons(void **state)
 {
     (void)state;
     const int W = 61, H = 47;
-    uint64_t h[2];
-    cvr_raster_stats st[2];
-    for (int way = 0; way < 2; way++) {
+    uint64_t h[4];
+    cvr_raster_stats st[4];
+    /* ways: 0 cvr_raster_mesh, 1 polygons, 2 prepared vertices (raster P6), 3 = 2 on 2 threads */
+    for (int way = 0; way < 4; way++) {
         rig g;
-        rig_open(&g, W, H, CVR_FB_BOTH, 1);
+        rig_open(&g, W, H, CVR_FB_BOTH, way == 3 ? 2 : 1);
         cvr_fb_clear(g.fb, 0.1f, 0.2f, 0.3f, 0.0f);
         cvr_raster_blend(g.r, CVR_BF_SA, CVR_BF_MSA);
         rng = 0x3E51ull;
@@ -1119,6 +1120,14 @@ static void test_mesh_equals_polygons(void **state)
             }
             if (way == 0) {
                 assert_int_equal(cvr_raster_mesh(g.r, nv, v, np, count, index), CVR_OK);
+            } else if (way >= 2) {
+                cvr__pvert pv[12];
+                const cvr__pvert *pp[12];
+                cvr__raster_prepare(g.r, (size_t)nv, v, pv);
+                for (int k = 0; k < nv; k++) pp[k] = &pv[nv - 1 - k];
+                uint8_t rix[36]; /* the same mesh with its vertices in reverse order */
+                for (int k = 0; k < ni; k++) rix[k] = (uint8_t)(nv - 1 - index[k]);
+                assert_int_equal(cvr__raster_mesh_prepared(g.r, nv, pp, np, count, rix), CVR_OK);
             } else {
                 const uint8_t *ix = index;
                 for (int p = 0; p < np; p++) {
@@ -1144,11 +1153,20 @@ static void test_mesh_equals_polygons(void **state)
             assert_int_equal(cvr_raster_mesh(g.r, 3, v, 0, NULL, NULL), CVR_OK);
             assert_int_equal(cvr_raster_mesh(NULL, 3, v, 0, NULL, NULL), CVR_ERR_ARG);
         }
+        if (way == 2) {
+            cvr__pvert p3[3];
+            const cvr__pvert *pp[3] = {&p3[0], &p3[1], NULL};
+            uint8_t c3 = 3, bad[3] = {0, 1, 3};
+            assert_int_equal(cvr__raster_mesh_prepared(g.r, 3, pp, 1, &c3, bad), CVR_ERR_ARG);
+            assert_int_equal(cvr__raster_mesh_prepared(g.r, 3, NULL, 1, &c3, bad), CVR_ERR_ARG);
+        }
         rig_close(&g);
     }
     assert_true(st[0].fragments > 10000 && st[0].dropped > 50);
-    assert_true(h[0] == h[1]);
-    assert_memory_equal(&st[0], &st[1], sizeof st[0]);
+    for (int way = 1; way < 4; way++) {
+        assert_true(h[0] == h[way]);
+        assert_memory_equal(&st[0], &st[way], sizeof st[0]);
+    }
 }
 
 /* A triangle whose one or two candidate pixels have no covered centre is not queued; one that

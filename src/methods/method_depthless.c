@@ -5,6 +5,7 @@
  * ONE/ONE) and with opacity (SA/MSA, back to front). Omits cell depth, by design. */
 #include "method_internal.h"
 #include "core/ctx_internal.h"
+#include "raster/raster_internal.h"
 #include <stdlib.h>
 #include <string.h>
 
@@ -12,6 +13,7 @@ typedef struct depthless {
     cvr__method_base b; /* MS1; no per-view points: they are projected while drawing */
     int additive;     /* this draw's variant */
     cvr_vertex *pv;   /* per point: window position and colour (rebuilt each draw) */
+    cvr__pvert *pp;   /* per point: pv snapped and quantised by the raster (raster P6, each draw) */
     uint8_t *front;   /* per point: in front of the near distance */
     uint8_t *drawn;   /* per cell: drawn by this draw */
 } depthless;
@@ -21,6 +23,7 @@ static void dl_layout(void *mv, cvr__layout *l)
 {
     depthless *m = mv;
     m->pv = cvr__layout_points(l, 1, sizeof *m->pv);
+    m->pp = cvr__layout_points(l, 1, sizeof *m->pp);
     m->front = cvr__layout_points(l, 1, 1);
     m->drawn = cvr__layout_cells(l, 1, 1);
 }
@@ -63,6 +66,9 @@ static cvr_status dl_begin_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
         v->b = (float)(rgba[2] * k);
         v->a = additive ? 0.0f : (float)al;
     }
+    /* D5: each point is validated, snapped and quantised once per draw for all the cells that
+     * use it (raster P6: the same vertices as cvr_raster_mesh would make of pv, cell by cell) */
+    cvr__raster_prepare(a->raster, g->npts, m->pv, m->pp);
     {
         double nearz = -cvr__camera_near(a->cam);
         for (size_t p = 0; p < g->npts; p++) m->front[p] = (uint8_t)(!a->cam->perspective || m->pv[p].z <= nearz);
@@ -119,16 +125,17 @@ static cvr_status dl_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
         }
         for (int i = 0; i < nfr; i++) order[no++] = frontf[i];
     }
-    /* the faces, in that order, as one mesh of the cell's 8 corners (each snapped once) */
-    cvr_vertex v8[8];
+    /* the faces, in that order, as one mesh of the cell's 8 corners (each snapped once: D5) */
+    const cvr__pvert *const pp = m->pp + m->b.ct.base[c];
+    const cvr__pvert *p8[8];
     uint8_t cnt[6], idx[24];
-    for (int n = 0; n < 8; n++) v8[n] = pv[off[n]];
+    for (int n = 0; n < 8; n++) p8[n] = pp + off[n];
     for (int i = 0; i < no; i++) {
         const int *fc = cvr__face_corner[order[i]];
         cnt[i] = 4;
         for (int k = 0; k < 4; k++) idx[4 * i + k] = (uint8_t)fc[k];
     }
-    cvr_status s = cvr_raster_mesh(a->raster, 8, v8, no, cnt, idx);
+    cvr_status s = cvr__raster_mesh_prepared(a->raster, 8, p8, no, cnt, idx);
     if (s != CVR_OK) return s;
     a->primitives += (uint64_t)no;
     return CVR_OK;

@@ -350,12 +350,8 @@ static ALWAYS_INLINE void vertex_colour(const cvr_vertex *v, uint8_t c8[4], floa
 }
 
 /* A validated vertex after snapping (R2) and colour quantisation (R5): polygons and quads
- * prepare each vertex once for all the triangles of their fan. */
-typedef struct pvert {
-    int32_t x, y;
-    uint8_t c[4];
-    float cf[4]; /* clamped float colour (used with a float buffer) */
-} pvert;
+ * prepare each vertex once for all the triangles of their fan (cvr__pvert, raster_internal.h). */
+typedef cvr__pvert pvert;
 
 static ALWAYS_INLINE void prepare(const cvr_raster *r, const cvr_vertex *v, pvert *p)
 {
@@ -581,21 +577,11 @@ static cvr_status polygon(cvr_raster *r, int n, const cvr_vertex *v, const float
 
 cvr_status cvr_raster_polygon(cvr_raster *r, int n, const cvr_vertex *v) { return polygon(r, n, v, NULL); }
 
-cvr_status cvr_raster_mesh(cvr_raster *r, int nv, const cvr_vertex *v, int np, const uint8_t *count,
-                           const uint8_t *index)
+/* The polygons of a mesh whose vertices are prepared (pp[k]: vertex k, its ok flag from R3). */
+static cvr_status mesh_prepared(cvr_raster *r, int nv, const pvert *const *pp, int np, const uint8_t *count,
+                                const uint8_t *index)
 {
-    cvr_status s = check(r);
-    if (s != CVR_OK) return s;
-    if (!v || (np > 0 && (!count || !index))) return cvr__error(r->ctx, CVR_ERR_ARG, "raster: NULL mesh array");
-    if (nv < 1 || nv > CVR_MESH_MAX_VERTS || np < 0)
-        return cvr__error(r->ctx, CVR_ERR_ARG, "raster: mesh of %d vertices, %d polygons (need 1..%d vertices)", nv,
-                          np, CVR_MESH_MAX_VERTS);
-    pvert pv[CVR_MESH_MAX_VERTS];
-    uint8_t ok[CVR_MESH_MAX_VERTS];
-    for (int i = 0; i < nv; i++) {
-        ok[i] = (uint8_t)vertex_ok(&v[i]);
-        if (ok[i]) prepare(r, &v[i], &pv[i]);
-    }
+    cvr_status s;
     const uint8_t *ix = index;
     for (int p = 0; p < np; p++) {
         const int n = count[p];
@@ -606,7 +592,7 @@ cvr_status cvr_raster_mesh(cvr_raster *r, int nv, const cvr_vertex *v, int np, c
         for (int k = 0; k < n; k++) {
             if (I[k] >= nv)
                 return cvr__error(r->ctx, CVR_ERR_ARG, "raster: mesh polygon %d uses vertex %d of %d", p, I[k], nv);
-            good &= ok[I[k]];
+            good &= pp[I[k]]->ok;
         }
         r->pending.primitives++;
         if (!good) { /* R3, as cvr_raster_polygon */
@@ -614,9 +600,9 @@ cvr_status cvr_raster_mesh(cvr_raster *r, int nv, const cvr_vertex *v, int np, c
             continue;
         }
         if (n > 3 && !(r->debug & CVR__DBG_REF_SETUP)) { /* R10b on the snapped vertices */
-            int64_t x0 = pv[I[0]].x, x1 = x0, y0 = pv[I[0]].y, y1 = y0;
+            int64_t x0 = pp[I[0]]->x, x1 = x0, y0 = pp[I[0]]->y, y1 = y0;
             for (int k = 1; k < n; k++) {
-                const int64_t X = pv[I[k]].x, Y = pv[I[k]].y;
+                const int64_t X = pp[I[k]]->x, Y = pp[I[k]]->y;
                 x0 = X < x0 ? X : x0;
                 x1 = X > x1 ? X : x1;
                 y0 = Y < y0 ? Y : y0;
@@ -625,11 +611,57 @@ cvr_status cvr_raster_mesh(cvr_raster *r, int nv, const cvr_vertex *v, int np, c
             if (snapped_box_empty(r, x0, x1, y0, y1)) continue;
         }
         for (int i = 1; i + 1 < n; i++) {
-            s = setup_triangle(r, &pv[I[0]], &pv[I[i]], &pv[I[i + 1]], 0);
+            s = setup_triangle(r, pp[I[0]], pp[I[i]], pp[I[i + 1]], 0);
             if (s != CVR_OK) return s;
         }
     }
     return CVR_OK;
+}
+
+static cvr_status mesh_check(cvr_raster *r, int nv, const void *v, int np, const uint8_t *count, const uint8_t *index)
+{
+    cvr_status s = check(r);
+    if (s != CVR_OK) return s;
+    if (!v || (np > 0 && (!count || !index))) return cvr__error(r->ctx, CVR_ERR_ARG, "raster: NULL mesh array");
+    if (nv < 1 || nv > CVR_MESH_MAX_VERTS || np < 0)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "raster: mesh of %d vertices, %d polygons (need 1..%d vertices)", nv,
+                          np, CVR_MESH_MAX_VERTS);
+    return CVR_OK;
+}
+
+cvr_status cvr_raster_mesh(cvr_raster *r, int nv, const cvr_vertex *v, int np, const uint8_t *count,
+                           const uint8_t *index)
+{
+    cvr_status s = mesh_check(r, nv, v, np, count, index);
+    if (s != CVR_OK) return s;
+    pvert pv[CVR_MESH_MAX_VERTS];
+    const pvert *pp[CVR_MESH_MAX_VERTS];
+    for (int i = 0; i < nv; i++) {
+        pv[i].ok = (uint8_t)vertex_ok(&v[i]);
+        if (pv[i].ok) prepare(r, &v[i], &pv[i]);
+        pp[i] = &pv[i];
+    }
+    return mesh_prepared(r, nv, pp, np, count, index);
+}
+
+/* P6: vertices prepared once (R2, R3, R5) for many meshes: the same pvert that cvr_raster_mesh
+ * makes of each, so the same triangles and bytes. */
+void cvr__raster_prepare(const cvr_raster *r, size_t n, const cvr_vertex *v, cvr__pvert *out)
+{
+    for (size_t i = 0; i < n; i++) {
+        out[i].ok = (uint8_t)vertex_ok(&v[i]);
+        if (out[i].ok) prepare(r, &v[i], &out[i]);
+    }
+}
+
+cvr_status cvr__raster_mesh_prepared(cvr_raster *r, int nv, const cvr__pvert *const *pv, int np, const uint8_t *count,
+                                     const uint8_t *index)
+{
+    cvr_status s = mesh_check(r, nv, pv, np, count, index);
+    if (s != CVR_OK) return s;
+    for (int i = 0; i < nv; i++)
+        if (!pv[i]) return cvr__error(r->ctx, CVR_ERR_ARG, "raster: NULL prepared vertex");
+    return mesh_prepared(r, nv, pv, np, count, index);
 }
 
 

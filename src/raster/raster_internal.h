@@ -87,6 +87,21 @@ void cvr__tri_planes_ref(cvr__op *op);
 /* cvr__tri_planes without its SSE2 path (R6 on SSE2): the code used where SSE2 is absent. */
 void cvr__tri_planes_scalar(cvr__op *op);
 
+/* raster.c P6: a vertex after validation (R3: ok), snapping (R2) and colour quantisation (R5);
+ * x, y, c and cf are set only when ok, cf only with a float buffer. cvr__raster_prepare makes
+ * them for the handle r (its framebuffer decides cf); cvr__raster_mesh_prepared is
+ * cvr_raster_mesh on such vertices (vertex k of the mesh is *pv[k]): the same triangles, bytes
+ * and counters as cvr_raster_mesh on the original vertices. */
+typedef struct cvr__pvert {
+    int32_t x, y;
+    uint8_t c[4];
+    uint8_t ok, pad_[3];
+    float cf[4]; /* clamped float colour (used with a float buffer) */
+} cvr__pvert;
+void cvr__raster_prepare(const cvr_raster *r, size_t n, const cvr_vertex *v, cvr__pvert *out);
+cvr_status cvr__raster_mesh_prepared(cvr_raster *r, int nv, const cvr__pvert *const *pv, int np, const uint8_t *count,
+                                     const uint8_t *index);
+
 /* Debug / test switches (cvr__raster_debug). */
 #define CVR__DBG_REF_BLEND 1u  /* never use the specialised blend fast paths */
 #define CVR__DBG_SPAN_EVAL 2u  /* evaluate colour planes per span from barycentrics always */
