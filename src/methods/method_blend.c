@@ -27,13 +27,23 @@ static cvr_status emit(cvr_raster *ra, int n, const cvr_vertex *v, const float *
     return s;
 }
 
-/* The polygons once, vertex values from vals (and depths from dep, exact mode). */
-static cvr_status draw_polys(cvr_ctx *ctx, cvr_raster *ra, const cvr_vertex *vals, const float *dep, int np,
+/* The polygons once, vertex values from vals[0..nv) (and depths from dep, exact mode). Without
+ * depths the cell goes as one indexed mesh (cvr_raster_mesh: the same fragments as a polygon
+ * after polygon, each vertex snapped once for all of them; polygons of fewer than 3 vertices are
+ * skipped and not counted, as here). */
+static cvr_status draw_polys(cvr_ctx *ctx, cvr_raster *ra, int nv, const cvr_vertex *vals, const float *dep, int np,
                              const uint8_t *pn, const uint8_t *idx, uint64_t *prims)
 {
     cvr_vertex pv[CVR__BLEND_MAX_VERTS];
     float pd[CVR__BLEND_MAX_VERTS];
     const uint8_t *pi = idx;
+    if (!dep && nv >= 1 && nv <= CVR_MESH_MAX_VERTS) {
+        uint64_t np3 = 0;
+        for (int p = 0; p < np; p++) np3 += pn[p] >= 3;
+        cvr_status s = cvr_raster_mesh(ra, nv, vals, np, pn, idx);
+        if (s == CVR_OK) *prims += np3;
+        return s;
+    }
     for (int p = 0; p < np; p++) {
         int n = pn[p];
         if (n > CVR__BLEND_MAX_VERTS)
@@ -94,7 +104,7 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
         }
         s = cvr_raster_blend(ra, CVR_BF_SA, CVR_BF_MSA);
         if (s != CVR_OK) return s;
-        return draw_polys(ctx, ra, vv, dep, np, pn, idx, prims);
+        return draw_polys(ctx, ra, nv, vv, dep, np, pn, idx, prims);
     }
     /* B2: the vertices the polygons use (the fit looks at those only). */
     uint8_t used[CVR__BLEND_MAX_VERTS];
@@ -166,11 +176,11 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
             for (int v = 0; v < nv; v++)
                 if (used[v]) vv[v].a = (float)clamp01(1.0 - (1.0 - (double)vv[v].a) * (1.0 - (double)vv[v].a));
             s = cvr_raster_blend(ra, CVR_BF_SA, CVR_BF_MSA);
-            if (s == CVR_OK) s = draw_polys(ctx, ra, vv, NULL, np, pn, idx, prims);
+            if (s == CVR_OK) s = draw_polys(ctx, ra, nv, vv, NULL, np, pn, idx, prims);
             return s;
         }
         s = cvr_raster_blend(ra, CVR_BF_SA, CVR_BF_MSA);
-        for (int pass = 0; pass < 2 && s == CVR_OK; pass++) s = draw_polys(ctx, ra, vv, NULL, np, pn, idx, prims);
+        for (int pass = 0; pass < 2 && s == CVR_OK; pass++) s = draw_polys(ctx, ra, nv, vv, NULL, np, pn, idx, prims);
         return s;
     }
     double cval = sw > 0.0 ? swv / sw : sv / nu;
@@ -197,9 +207,9 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
         ev[v].r = q[0], ev[v].g = q[1], ev[v].b = q[2], ev[v].a = q[3];
     }
     s = cvr_raster_blend(ra, CVR_BF_ZERO, CVR_BF_MSA);
-    for (int pass = 0; pass < 2 && s == CVR_OK; pass++) s = draw_polys(ctx, ra, vv, NULL, np, pn, idx, prims);
+    for (int pass = 0; pass < 2 && s == CVR_OK; pass++) s = draw_polys(ctx, ra, nv, vv, NULL, np, pn, idx, prims);
     if (s == CVR_OK) s = cvr_raster_blend(ra, CVR_BF_SA, CVR_BF_ONE);
-    if (s == CVR_OK) s = draw_polys(ctx, ra, ev, NULL, np, pn, idx, prims);
+    if (s == CVR_OK) s = draw_polys(ctx, ra, nv, ev, NULL, np, pn, idx, prims);
     return s;
 }
 
