@@ -4,6 +4,7 @@
 #   make sanitize        the whole test suite under ASan + UBSan (in build-sanitize/)
 #   make tsan            the whole test suite under ThreadSanitizer (in build-tsan/)
 #   make bench           benchmarks (tools/bench/*.c)
+#   make bench-scale     time and memory per cell up to 8 M cells (issue 16; minutes)
 #   make demo            install missing packages, build, render a real grid to out/*.png
 #   make deps            install missing Debian packages
 #   make install         PREFIX (/usr/local), DESTDIR; make uninstall removes the same files
@@ -73,13 +74,13 @@ CVR_DATA ?= $(CURDIR)/../shared/data
 export CVR_DATA
 
 .SECONDARY:
-.PHONY: all test sanitize tsan bench demo deps deps-ready clean determinism install uninstall bench-peers
+.PHONY: all test sanitize tsan bench demo deps deps-ready clean determinism install uninstall bench-peers bench-scale
 all: $(BUILD)/libcvr.a $(BUILD)/libcvr.so $(BUILD)/cvr $(BUILD)/cvr.1
 
 # ---- packages (D1) ----
 # Goals that install what is missing before building; any other goal (plain `make`, install)
 # only checks, and names the missing packages and `make deps`.
-INSTALLING_GOALS := demo test sanitize tsan bench determinism deps bench-peers
+INSTALLING_GOALS := demo test sanitize tsan bench determinism deps bench-peers bench-scale
 NEED_CMOCKA := $(filter test sanitize tsan,$(MAKECMDGOALS))
 
 # Install the Debian packages the build needs, only when one is missing (sudo when not root).
@@ -173,6 +174,12 @@ tsan: deps-ready
 bench: deps-ready all $(BENCH_BIN)
 	@echo "machine: $$(uname -m), $$(nproc) cores, $$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
 	@for b in $(BENCH_BIN); do echo "== $$b"; CVR_BUILD=$(BUILD) $$b || exit 1; done
+
+# Issue 16 (scale): new-view time and peak memory per cell from 36 k to 8 M cells (warped N^3)
+# and the NASA grids, every method and the oracle; table, CSV, log-log SVGs in $(BUILD)/bench/scale/.
+# `make bench` runs the short version (two sizes); CVR_SCALE_MAX_CELLS lowers the largest size.
+bench-scale: deps-ready all $(BUILD)/bench/bench_scale
+	@CVR_BUILD=$(BUILD) $(BUILD)/bench/bench_scale --full $(BUILD)/bench/scale
 
 # Issue 16: cvr against its peers in the same run (Mesa llvmpipe through OSMesa; VTK's projected
 # tetrahedra). Only this target installs libosmesa6-dev (Debian, sudo when not root) and a venv

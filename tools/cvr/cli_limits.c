@@ -1,11 +1,20 @@
 /* cli_limits.c — the resource limits of cvr/limits.h on the command line (cli.h): --max-pixels,
  * --max-points, --max-file-bytes, --max-primitives, --max-view-bytes, accepted by every
  * subcommand that reads input, and applied to every context the front end creates
- * (cli_ctx_create). One process runs one subcommand, so the limits it parsed are kept here. */
+ * (cli_ctx_create). One process runs one subcommand, so the limits it parsed are kept here.
+ *
+ * Issue 16 (scale): a grid too large for the machine must be a clear error before allocation,
+ * never an OOM kill. The library never asks the machine; the front end does: where an option
+ * was not given, max_points and max_view_bytes are lowered to what the physical memory can hold
+ * (max_view_bytes <= 1/4 of it, max_points <= 1/256 of it in bytes: a grid takes about 56 to
+ * 104 bytes a point), so on a small machine the library's default never lets one allocation
+ * pass what the machine has. On machines of 16 GiB and more the library's defaults are lower and
+ * stay. The options raise or lower either limit explicitly. */
 #include "cli.h"
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static cvr_limits limits; /* 0 fields: the library's defaults */
 
@@ -34,11 +43,24 @@ int cli_limits_option(const char *sub, int opt_code, const char *arg)
     }
 }
 
+/* The limits to apply: the options given, the others capped by the physical memory (above). */
+static cvr_limits effective_limits(void)
+{
+    cvr_limits l = limits;
+    long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+    if (pages <= 0 || page <= 0) return l; /* unknown: the library's defaults */
+    uint64_t phys = (uint64_t)pages * (uint64_t)page;
+    if (l.max_view_bytes == 0 && phys / 4 < CVR_LIMIT_DEFAULT_VIEW_BYTES) l.max_view_bytes = phys / 4 ? phys / 4 : 1;
+    if (l.max_points == 0 && phys / 256 < CVR_LIMIT_DEFAULT_POINTS) l.max_points = phys / 256 ? phys / 256 : 1;
+    return l;
+}
+
 cvr_status cli_ctx_create(cvr_ctx **out)
 {
     cvr_status s = cvr_ctx_create(out);
     if (s != CVR_OK) return s;
-    s = cvr_ctx_set_limits(*out, &limits);
+    cvr_limits l = effective_limits();
+    s = cvr_ctx_set_limits(*out, &l);
     if (s != CVR_OK) {
         cvr_ctx_destroy(*out);
         *out = NULL;
