@@ -355,6 +355,16 @@ static inline cvr_view_params fz_view(fz_in *f, int max_side)
     vp.zoom = fz_param(f, 0.25, 4.0);
     uint8_t p = fz_u8(f);
     vp.fov = (p & 1) ? fz_param(f, 1.0, 169.0) : 0.0;
+    /* issue 15: a placed camera (V7) one time in four, its eye anywhere in and around the small
+     * fuzzed grids (inside them included), now and then a degenerate one (fov 0, eye on look-at,
+     * up parallel to the view, non-finite values through fz_param's raw doubles) */
+    if ((p & 6) == 6) {
+        vp.placed = 1;
+        for (int k = 0; k < 3; k++) vp.eye[k] = fz_param(f, -2.0, 5.0);
+        for (int k = 0; k < 3; k++) vp.look_at[k] = (p & 16) && (p & 64) ? vp.eye[k] : fz_param(f, -2.0, 5.0);
+        if (p & 32)
+            for (int k = 0; k < 3; k++) vp.up[k] = fz_param(f, -1.0, 1.0);
+    }
     return vp;
 }
 
