@@ -45,6 +45,7 @@ typedef struct sweep {
     int nv, ne, npend, nnode, nact, npoly, nidx, nhl, nhr;
     int nclu, next_ev;
     unsigned char mask[8];       /* corners of each coalesced corner vertex */
+    unsigned char ncorn[8], corn[8][8]; /* the same corners as a list, ascending */
     int order[8];                /* corner vertices in (y, x) order: the vertex event queue */
     int nout[8], out[8][8];      /* original edges leaving each corner vertex */
     double curx, cury;           /* the last event processed */
@@ -473,8 +474,10 @@ static int do_vertex(sweep *S, int v)
 
     depth_acc d;
     acc_init(&d);
-    for (int n = 0; n < 8; n++)
-        if (S->mask[v] & (1u << n)) acc_add(&d, S->p[n][2], S->s[n]);
+    for (int i = 0; i < S->ncorn[v]; i++) { /* the corners of v, ascending (as the mask's bits) */
+        int n = S->corn[v][i];
+        acc_add(&d, S->p[n][2], S->s[n]);
+    }
     for (int i = 0; i < nsplit; i++) acc_edge(S, &d, split[i], x, y);
     if (!hull && d.zf - d.zb <= S->ztol) acc_opposite(S, &d, S->mask[v], x, y);
     set_depth(S, v, &d);
@@ -705,12 +708,14 @@ static double coalesce(sweep *S)
             S->A->vert[id[n]].x = p[n][0];
             S->A->vert[id[n]].y = p[n][1];
             S->mask[id[n]] = 0;
+            S->ncorn[id[n]] = 0;
         }
     }
     for (int n = 0; n < 8; n++) {
         int c = id[root[n]];
         S->A->corner_vertex[n] = c;
         S->mask[c] = (unsigned char)(S->mask[c] | (1u << n));
+        S->corn[c][S->ncorn[c]++] = (unsigned char)n;
     }
     S->nv = S->nclu;
     return L;
