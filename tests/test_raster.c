@@ -1006,7 +1006,9 @@ static void test_planes_equal_reference(void **state)
 {
     (void)state;
     rng = 0xC0FFEE1234ull;
-    int uncond = 0;
+    int uncond = 0, steep = 0;
+    const int avx2 = cvr__cpu_avx2();
+    print_message("AVX2 paths (R27): %s\n", avx2 ? "tested" : "not run on this machine");
     for (int n = 0; n < 200000; n++) {
         cvr__op a, b;
         memset(&a, 0, sizeof a);
@@ -1049,8 +1051,42 @@ static void test_planes_equal_reference(void **state)
         uncond += !a.conditioned;
         assert_memory_equal(&a, &b, sizeof a);
         assert_memory_equal(&c, &b, sizeof c);
+        if (avx2) { /* R27 */
+            cvr__op d = c;
+            memset(d.a0f, 0x5A, sizeof d.a0f + sizeof d.gxf + sizeof d.gyf);
+            d.conditioned = 0;
+            cvr__tri_planes_avx2(&d);
+            assert_memory_equal(&d, &b, sizeof d);
+        }
     }
     assert_true(uncond > 100);
+    /* R27's fallback: conditioned planes with a value of 2^51 or more (32.32), from slivers one
+     * sub-pixel wide (a gradient near 2^48) whose box starts some pixels away */
+    for (int n = 0; n < 64 && avx2; n++) {
+        cvr__op a, b;
+        memset(&a, 0, sizeof a);
+        const int32_t x0 = 256 * (100 + n), y0 = 256 * (50 + n);
+        a.x[0] = x0;
+        a.y[0] = y0;
+        a.x[1] = x0 + 1 + n % 3;
+        a.y[1] = y0 + 12800;
+        a.x[2] = x0;
+        a.y[2] = y0 + 25600;
+        for (int k = 0; k < 3; k++)
+            for (int c = 0; c < 4; c++) a.c[k][c] = (uint8_t)(k == 1 ? 255 - 40 * c : 7 * c);
+        a.bx0 = (uint16_t)(x0 / 256 - 4 - n % 29);
+        a.by0 = (uint16_t)(y0 / 256);
+        a.bx1 = (uint16_t)(a.bx0 + n % 5);
+        a.by1 = (uint16_t)(a.by0 + 100);
+        a.kind = CVR__OP_TRI;
+        b = a;
+        cvr__op d = a;
+        cvr__tri_planes_ref(&b);
+        cvr__tri_planes_avx2(&d);
+        assert_memory_equal(&d, &b, sizeof d);
+        steep += b.conditioned && llabs(b.a0f[0]) >= (int64_t)1 << 51;
+    }
+    if (avx2) assert_true(steep > 10);
 }
 
 /* R10b: cvr_raster_covers_none is 1 only for vertex sets whose primitives give no fragment:

@@ -70,6 +70,7 @@ struct cvr_raster {
     size_t qmax;         /* auto-flush threshold for that thread count */
     int broken;          /* sticky after an allocation failure */
     unsigned debug;
+    int avx2;            /* R27: cvr__cpu_avx2() at creation */
     int one_owner;       /* owners(r) == 1 for the current thread count (P4) */
     cvr__job *now;       /* P4: the caller's job for triangles drawn as submitted */
     cvr_trace *trace;    /* R23: the attached trace, or NULL */
@@ -122,6 +123,8 @@ cvr_status cvr_raster_create(cvr_ctx *ctx, cvr_fb *fb, cvr_raster **out)
     r->now->fb = fb;
     r->now->t = 0;
     r->now->nthreads = 1;
+    r->avx2 = cvr__cpu_avx2(); /* R27: once per handle */
+    r->now->avx2 = r->avx2;
     *out = r;
     return CVR_OK;
 }
@@ -727,7 +730,7 @@ cvr_status cvr_raster_line(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex
 static void draw_tri_planes(cvr__job *job, cvr__op *op, const float *fc)
 {
     if (job->debug & CVR__DBG_REF_SETUP) cvr__tri_planes_ref(op);
-    else cvr__tri_planes(op);
+    else cvr__tri_planes_job(job, op);
     cvr__draw_triangle(job, op, fc);
 }
 
@@ -790,6 +793,7 @@ static void draw_here(cvr_raster *r)
     job.fb = r->fb;
     job.t = 0;
     job.nthreads = 1;
+    job.avx2 = r->avx2;
     chunk c = {r->ops, r->fcol, r->n, r->cap, r->st_start, r->debug, r->trace, cvr_raster_primitive_count(r)};
     run_chunk(&job, &c);
     r->pending.fragments += job.fragments;
@@ -873,6 +877,7 @@ static int pool_start(cvr_raster *r)
         w->job.fb = r->fb;
         w->job.t = t;
         w->job.nthreads = nt;
+        w->job.avx2 = r->avx2;
         w->job.light0 = !(r->debug & CVR__DBG_POOL_ALL); /* P2: the caller draws owner 0 */
         w->r = r;
         w->done = r->published;

@@ -86,6 +86,20 @@ void cvr__tri_planes(cvr__op *op);
 void cvr__tri_planes_ref(cvr__op *op);
 /* cvr__tri_planes without its SSE2 path (R6 on SSE2): the code used where SSE2 is absent. */
 void cvr__tri_planes_scalar(cvr__op *op);
+/* R27: cvr__tri_planes with its AVX2 path first (only where cvr__cpu_avx2() is 1). */
+void cvr__tri_planes_avx2(cvr__op *op);
+
+/* R27: the AVX2 paths (planes R6 and span kernels R22 in 256-bit registers), compiled with
+ * per-function target attributes on x86-64 gcc and clang (none when CVR_NO_AVX2 is defined, as
+ * tools/determinism.sh does for one build) and chosen at run time: cvr__cpu_avx2() is 1 when
+ * they are built and this CPU and OS run AVX2. A pure function (no cached global): each raster
+ * handle asks once, at creation. */
+#if defined(__x86_64__) && defined(__SSE2__) && (defined(__GNUC__) || defined(__clang__)) && !defined(CVR_NO_AVX2)
+#define CVR__AVX2 1
+#else
+#define CVR__AVX2 0
+#endif
+int cvr__cpu_avx2(void);
 
 /* raster.c P6: a vertex after validation (R3: ok), snapping (R2) and colour quantisation (R5);
  * x, y, c and cf are set only when ok, cf only with a float buffer. cvr__raster_prepare makes
@@ -111,6 +125,7 @@ cvr_status cvr__raster_mesh_prepared(cvr_raster *r, int nv, const cvr__pvert *co
 #define CVR__DBG_POOL_ALL 32u   /* raster.c P2: the pool draws all owners, the caller only queues */
 #define CVR__DBG_SCALAR_KERNEL 64u /* the scalar fast kernels instead of the SSE2 ones (R22) */
 #define CVR__DBG_QUEUE_ALL 128u    /* raster.c P4 off: one owner queues its triangles too */
+#define CVR__DBG_NO_AVX2 256u      /* the SSE2 paths even where AVX2 runs (R27) */
 
 /* Per-thread work for one flush. */
 typedef struct cvr__job {
@@ -122,6 +137,7 @@ typedef struct cvr__job {
     int t, nthreads;
     int light0; /* R4: owner 0 (the submitting thread) owns fewer bands */
     unsigned debug;
+    int avx2;          /* R27: this CPU runs the AVX2 paths (cvr__cpu_avx2 at the handle's creation) */
     cvr__state st;
     uint64_t fragments, lost, saturated;
     cvr_trace *trace;  /* R23: attached trace, or NULL */
@@ -205,6 +221,12 @@ static inline int cvr__owns_any(const cvr__job *job, int y0, int y1)
         if (cvr__band_owner(job, b) == job->t) return 1;
     return 0;
 }
+
+/* R27: 1 when the job takes the AVX2 paths */
+static inline int cvr__job_avx2(const cvr__job *job) { return CVR__AVX2 && job->avx2 && !(job->debug & CVR__DBG_NO_AVX2); }
+
+/* raster_triangle.c: cvr__tri_planes, with the AVX2 path when the job takes it (R27) */
+void cvr__tri_planes_job(const cvr__job *job, cvr__op *op);
 
 /* raster.c: test hook. */
 void cvr__raster_debug(cvr_raster *r, unsigned flags);

@@ -196,6 +196,73 @@ static int tri_planes_sse2(cvr__op *op)
 }
 #endif
 
+#if CVR__AVX2
+#include <immintrin.h>
+#define AVX2_FN __attribute__((target("avx2")))
+/* R27 (R6 on AVX2): the operations of tri_planes_sse2 with all four channels in the four double
+ * lanes of one register, lane c = channel c (the same IEEE operations on the same operands in
+ * the same order, never contracted: the same bits; the comparisons are the same predicate).
+ * The rounding floor(a + 1/2) is _mm256_floor_pd of the same sum (exact), and the integral
+ * double f goes to int64 as bits(f + 1.5 2^52) - bits(1.5 2^52), exact for |f| < 2^51; a
+ * triangle with a larger value (a steep plane) returns 0, writing nothing, and takes
+ * tri_planes_sse2, as does one with an unconditioned channel. */
+static AVX2_FN int tri_planes_avx2(cvr__op *op)
+{
+    const int64_t X0 = op->x[0], X1 = op->x[1], X2 = op->x[2], Y0 = op->y[0], Y1 = op->y[1], Y2 = op->y[2];
+    const int64_t a2 = (X1 - X0) * (Y2 - Y0) - (Y1 - Y0) * (X2 - X0);
+    const __m256d ex1 = _mm256_set1_pd((double)(Y2 - Y0)), ex2 = _mm256_set1_pd((double)(Y0 - Y1));
+    const __m256d ey1 = _mm256_set1_pd((double)(X0 - X2)), ey2 = _mm256_set1_pd((double)(X1 - X0));
+    const __m256d s = _mm256_set1_pd(FIX_ONE * CVR__SUBPIX / (double)a2);
+    const __m256d dxp =
+        _mm256_set1_pd((double)((int64_t)op->bx0 * CVR__SUBPIX + CVR__HALF - X0) * (1.0 / CVR__SUBPIX));
+    const __m256d dyp =
+        _mm256_set1_pd((double)((int64_t)op->by0 * CVR__SUBPIX + CVR__HALF - Y0) * (1.0 / CVR__SUBPIX));
+    const __m256d w = _mm256_set1_pd((double)(op->bx1 - op->bx0)), h = _mm256_set1_pd((double)(op->by1 - op->by0));
+    const __m256d lim = _mm256_set1_pd(FIX_COND), absm = _mm256_castsi256_pd(_mm256_set1_epi64x(INT64_MAX));
+    const __m128i c0 = u8x4_epi32(op->c[0]), d1 = _mm_sub_epi32(u8x4_epi32(op->c[1]), c0);
+    const __m128i d2 = _mm_sub_epi32(u8x4_epi32(op->c[2]), c0);
+    const __m256d e1 = _mm256_cvtepi32_pd(d1), e2 = _mm256_cvtepi32_pd(d2), v0 = _mm256_cvtepi32_pd(c0);
+    const __m256d gx = _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(e1, ex1), _mm256_mul_pd(e2, ex2)), s);
+    const __m256d gy = _mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(e1, ey1), _mm256_mul_pd(e2, ey2)), s);
+    const __m256d tx = _mm256_mul_pd(gx, dxp), ty = _mm256_mul_pd(gy, dyp);
+    const __m256d a0 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(v0, _mm256_set1_pd(FIX_ONE)), tx), ty);
+    const __m256d m1 = _mm256_add_pd(
+        _mm256_add_pd(_mm256_and_pd(a0, absm), _mm256_mul_pd(_mm256_and_pd(gx, absm), w)),
+        _mm256_mul_pd(_mm256_and_pd(gy, absm), h));
+    const __m256d m2 = _mm256_add_pd(_mm256_and_pd(tx, absm), _mm256_and_pd(ty, absm));
+    const __m256d ok = _mm256_and_pd(_mm256_cmp_pd(m1, lim, _CMP_LE_OS), _mm256_cmp_pd(m2, lim, _CMP_LE_OS));
+    if (_mm256_movemask_pd(ok) != 15) return 0;
+    const __m256d half = _mm256_set1_pd(0.5), big = _mm256_set1_pd(2251799813685248.0); /* 2^51 */
+    const __m256d fa = _mm256_floor_pd(_mm256_add_pd(a0, half)), fx = _mm256_floor_pd(_mm256_add_pd(gx, half));
+    const __m256d fy = _mm256_floor_pd(_mm256_add_pd(gy, half));
+    const __m256d in = _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(_mm256_and_pd(fa, absm), big, _CMP_LT_OS),
+                                                   _mm256_cmp_pd(_mm256_and_pd(fx, absm), big, _CMP_LT_OS)),
+                                     _mm256_cmp_pd(_mm256_and_pd(fy, absm), big, _CMP_LT_OS));
+    if (_mm256_movemask_pd(in) != 15) return 0;
+    const __m256d magic = _mm256_set1_pd(6755399441055744.0); /* 1.5 2^52 */
+    const __m256i mb = _mm256_castpd_si256(magic);
+    const __m256i ia = _mm256_add_epi64(_mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(fa, magic)), mb),
+                                        _mm256_set1_epi64x(FIX_HALF));
+    const __m256i ix = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(fx, magic)), mb);
+    const __m256i iy = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(fy, magic)), mb);
+    _mm256_storeu_si256((__m256i *)(void *)op->a0f, ia);
+    _mm256_storeu_si256((__m256i *)(void *)op->gxf, ix);
+    _mm256_storeu_si256((__m256i *)(void *)op->gyf, iy);
+    op->conditioned = 1;
+    return 1;
+}
+#endif
+
+int cvr__cpu_avx2(void)
+{
+#if CVR__AVX2
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") ? 1 : 0;
+#else
+    return 0;
+#endif
+}
+
 /* The live channels' planes in scalar double arithmetic (conditioned or not). */
 static void tri_planes_scalar(cvr__op *op, const int64_t d1[4], const int64_t d2[4], unsigned live)
 {
@@ -242,6 +309,9 @@ static void tri_planes_scalar(cvr__op *op, const int64_t d1[4], const int64_t d2
  * channels' conditioning decides alone (a flat channel never fails it). */
 static void tri_planes(cvr__op *op, int simd)
 {
+#if CVR__AVX2
+    if (simd >= 2 && tri_planes_avx2(op)) return;
+#endif
 #if defined(__SSE2__) && defined(__x86_64__)
     if (simd && tri_planes_sse2(op)) return;
 #endif
@@ -263,6 +333,8 @@ static void tri_planes(cvr__op *op, int simd)
 }
 
 void cvr__tri_planes(cvr__op *op) { tri_planes(op, 1); }
+void cvr__tri_planes_avx2(cvr__op *op) { tri_planes(op, 2); }
+void cvr__tri_planes_job(const cvr__job *job, cvr__op *op) { tri_planes(op, cvr__job_avx2(job) ? 2 : 1); }
 void cvr__tri_planes_scalar(cvr__op *op) { tri_planes(op, 0); }
 
 /* R6c: a 32.32 step -> 10.22 (rounded), as a lane addend (two's complement, mod 2^64). */
