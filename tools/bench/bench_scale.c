@@ -9,7 +9,7 @@
  *   - peak memory = the high-water RSS (VmHWM, reset through /proc/self/clear_refs after the grid,
  *     framebuffer and transfer function exist) minus the RSS at that point: what the renderer (or
  *     the raycaster) allocates at creation and for its views, excluding the grid itself (given
- *     apart, as grid B/cell).
+ *     apart, as grid B/cell); "create B/cell" is the high-water mark right after creation.
  * Prints a table (the machine named), each method's growth of per-cell CPU time from the
  * smallest to the largest synthetic grid (goal <= 1.5x) and incoherent's bytes per cell (goal
  * < 400), and writes scale.csv, time_per_cell.svg and bytes_per_cell.svg (log-log, one series per
@@ -18,6 +18,9 @@
  * usage: bench_scale [--full] [OUTDIR]
  *   without --full (what `make bench` runs): the two smallest sizes and the NASA grids only;
  *   --full (`make bench-scale`): every size up to CVR_SCALE_MAX_CELLS (default 8,000,000 cells).
+ *   CVR_SCALE_ONLY=NAME (one method, or oracle) and CVR_SCALE_MIN_CELLS=N: a subset, to rerun a case.
+ *   max_view_bytes is raised to half the physical memory where that is above the default 4 GiB
+ *   (incoherent's arenas at 8 M cells ask for 4.6 GB, counted by capacity).
  *   CVR_SCALE_VIEWS: views per case up to 1 M cells (default 3; one view above). CVR_DATA: the NASA files (default ../shared/data). */
 #include "cvr.h"
 #include "study/plot_svg.h"
@@ -61,6 +64,7 @@ typedef struct result {
     double sort_s, structures_s, render_s; /* the library's own split (wall), medians */
     double load_cpu_s;                  /* renderer / raycaster creation, CPU */
     double peak_bytes, grid_bytes;
+    double inst_bytes;                  /* the part of the peak reached by creation alone */
     char err[200];
 } result;
 
@@ -147,6 +151,14 @@ static cvr_status load_grid(cvr_ctx *ctx, const grid_case *gc, cvr_grid **g)
     return cvr_plot3d_load(ctx, xyz, q, &po, g);
 }
 
+/* max_view_bytes of the benchmark: the library's default, or half the physical memory if more */
+static uint64_t bench_view_bytes(void)
+{
+    long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+    uint64_t half = pages > 0 && page > 0 ? (uint64_t)pages * (uint64_t)page / 2 : 0;
+    return half > CVR_LIMIT_DEFAULT_VIEW_BYTES ? half : CVR_LIMIT_DEFAULT_VIEW_BYTES;
+}
+
 /* The child's work: one grid, one method (or the oracle), nviews views. */
 static void run_case(const grid_case *gc, int m, int nviews, result *res)
 {
@@ -162,6 +174,10 @@ static void run_case(const grid_case *gc, int m, int nviews, result *res)
         snprintf(res->err, sizeof res->err, "no context");
         return;
     }
+    /* The default max_view_bytes (4 GiB) refuses incoherent's arenas at 8 M cells; this benchmark
+     * allows half the physical memory where that is more (printed at the start). */
+    cvr_limits lim = {0, 0, 0, 0, bench_view_bytes()};
+    cvr_ctx_set_limits(ctx, &lim);
     double rss0 = status_bytes("VmRSS");
     const char *step = "grid";
     if (load_grid(ctx, gc, &g) != CVR_OK) goto fail;
@@ -188,6 +204,7 @@ static void run_case(const grid_case *gc, int m, int nviews, result *res)
     } else if (cvr_renderer_create(ctx, g, (cvr_method_id)m, &r) != CVR_OK || cvr_renderer_set_threads(r, 1) != CVR_OK)
         goto fail;
     res->load_cpu_s = clock_s(CLOCK_PROCESS_CPUTIME_ID) - c0;
+    res->inst_bytes = status_bytes("VmHWM") - base;
     double cpu[MAXVIEWS], wall[MAXVIEWS], ts[MAXVIEWS], tb[MAXVIEWS], tr[MAXVIEWS];
     step = "view";
     for (int v = 0; v < nviews; v++) {
@@ -384,6 +401,15 @@ int main(int argc, char **argv)
            W, H, ORACLE_W, ORACLE_H, nviews, nviews > 1 ? "s" : "");
     printf("%s run: %s\n", full ? "full" : "short", full ? "every size up to CVR_SCALE_MAX_CELLS" : "two sizes (bench_scale --full for all)");
     machine();
+    printf("max_view_bytes: %.2f GiB (the library's default 4 GiB, or half the physical memory if more)\n",
+           (double)bench_view_bytes() / (1024.0 * 1024.0 * 1024.0));
+    const char *only = getenv("CVR_SCALE_ONLY");
+    double min_cells = 0;
+    e = getenv("CVR_SCALE_MIN_CELLS");
+    if (e && *e) min_cells = strtod(e, NULL);
+    if ((only && *only) || min_cells > 0)
+        printf("subset: CVR_SCALE_ONLY=%s CVR_SCALE_MIN_CELLS=%.0f (the goal lines need the full set)\n", only ? only : "",
+               min_cells);
     if (mkdir_p(outdir) != 0) {
         fprintf(stderr, "bench_scale: cannot create %s: %s\n", outdir, strerror(errno));
         return 2;
@@ -396,29 +422,32 @@ int main(int argc, char **argv)
         return 2;
     }
     fprintf(csv, "grid,cells,method,views,new_view_cpu_s,new_view_wall_s,ns_per_cell_cpu,ns_per_cell_wall,sort_s,"
-                 "structures_s,render_s,load_cpu_s,peak_bytes,bytes_per_cell,grid_bytes_per_cell\n");
+                 "structures_s,render_s,load_cpu_s,peak_bytes,bytes_per_cell,create_bytes_per_cell,grid_bytes_per_cell\n");
 
     static result res[NSIZES + 3][NCASES];
-    printf("\n%-14s %9s %-12s %10s %9s %9s %8s %8s %8s %9s %9s %8s %7s\n", "grid", "cells", "method", "new view", "ns/cell",
-           "ns/cell", "sort", "structs", "render", "load", "peak", "B/cell", "grid");
-    printf("%-14s %9s %-12s %10s %9s %9s %8s %8s %8s %9s %9s %8s %7s\n", "", "", "", "CPU s", "CPU", "wall", "wall s", "wall s", "wall s",
-           "CPU s", "MB", "", "B/cell");
+    printf("\n%-14s %9s %-12s %10s %9s %9s %8s %8s %8s %9s %9s %8s %8s %7s\n", "grid", "cells", "method", "new view", "ns/cell",
+           "ns/cell", "sort", "structs", "render", "load", "peak", "B/cell", "create", "grid");
+    printf("%-14s %9s %-12s %10s %9s %9s %8s %8s %8s %9s %9s %8s %8s %7s\n", "", "", "", "CPU s", "CPU", "wall", "wall s", "wall s", "wall s",
+           "CPU s", "MB", "", "B/cell", "B/cell");
     for (int gi = 0; gi < ng; gi++) {
         for (int m = 0; m < NCASES; m++) {
             result *r = &res[gi][m];
+            if (only && *only && strcmp(only, case_name(m)) != 0) continue;
+            if (grids[gi].synth[0] && min_cells > 0 && (double)sizes[gi] * sizes[gi] * sizes[gi] < min_cells) continue;
             run_forked(&grids[gi], m, views_for(&grids[gi], nviews), r);
             if (!r->ok) {
                 printf("%-14s %9s %-12s error: %s\n", grids[gi].label, "-", case_name(m), r->err);
-                fprintf(csv, "%s,,%s,%d,,,,,,,,,,,\n", grids[gi].label, case_name(m), views_for(&grids[gi], nviews));
+                fprintf(csv, "%s,,%s,%d,,,,,,,,,,,,\n", grids[gi].label, case_name(m), views_for(&grids[gi], nviews));
                 continue;
             }
             double c = r->cells;
-            printf("%-14s %9.0f %-12s %10.4f %9.1f %9.1f %8.4f %8.4f %8.4f %9.4f %9.1f %8.1f %7.1f\n", grids[gi].label, c,
+            printf("%-14s %9.0f %-12s %10.4f %9.1f %9.1f %8.4f %8.4f %8.4f %9.4f %9.1f %8.1f %8.1f %7.1f\n", grids[gi].label, c,
                    case_name(m), r->cpu_s, 1e9 * r->cpu_s / c, 1e9 * r->wall_s / c, r->sort_s, r->structures_s, r->render_s,
-                   r->load_cpu_s, r->peak_bytes / 1e6, r->peak_bytes / c, r->grid_bytes / c);
-            fprintf(csv, "%s,%.0f,%s,%d,%.6f,%.6f,%.3f,%.3f,%.6f,%.6f,%.6f,%.6f,%.0f,%.2f,%.2f\n", grids[gi].label, c,
+                   r->load_cpu_s, r->peak_bytes / 1e6, r->peak_bytes / c, r->inst_bytes / c, r->grid_bytes / c);
+            fprintf(csv, "%s,%.0f,%s,%d,%.6f,%.6f,%.3f,%.3f,%.6f,%.6f,%.6f,%.6f,%.0f,%.2f,%.2f,%.2f\n", grids[gi].label, c,
                     case_name(m), views_for(&grids[gi], nviews), r->cpu_s, r->wall_s, 1e9 * r->cpu_s / c, 1e9 * r->wall_s / c, r->sort_s,
-                    r->structures_s, r->render_s, r->load_cpu_s, r->peak_bytes, r->peak_bytes / c, r->grid_bytes / c);
+                    r->structures_s, r->render_s, r->load_cpu_s, r->peak_bytes, r->peak_bytes / c, r->inst_bytes / c,
+                    r->grid_bytes / c);
             fflush(csv);
         }
     }
