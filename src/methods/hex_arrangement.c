@@ -8,6 +8,8 @@
 #include "core/ctx_internal.h"
 
 #include <math.h>
+#include <stddef.h>
+#include <stdint.h>
 #include <string.h>
 
 /* A1: outward triangles of the six faces, each split along its lowest–highest corner diagonal. */
@@ -44,15 +46,17 @@ typedef struct sweep {
     double tol, ztol, area_tol;
     int nv, ne, npend, nnode, nact, npoly, nidx, nhl, nhr;
     int nclu, next_ev;
-    unsigned char mask[8];       /* corners of each coalesced corner vertex */
-    unsigned char ncorn[8], corn[8][8]; /* the same corners as a list, ascending */
-    int order[8];                /* corner vertices in (y, x) order: the vertex event queue */
-    int nout[8], out[8][8];      /* original edges leaving each corner vertex */
+    int nout[8];                 /* original edges leaving each corner vertex */
     double curx, cury;           /* the last event processed */
     int repairs;                 /* D1 order repairs so far */
     int dips;                    /* D6 outer-face slivers met */
     double sliver_tol;
     const char *why;             /* reason of a numerical failure */
+    /* build zeroes the fields above; the arrays below are written before they are read */
+    unsigned char mask[8];       /* corners of each coalesced corner vertex */
+    unsigned char ncorn[8], corn[8][8]; /* the same corners as a list, ascending */
+    int order[8];                /* corner vertices in (y, x) order: the vertex event queue */
+    int out[8][8];               /* original edges leaving each corner vertex */
 } sweep;
 
 static int fail(sweep *S, const char *why)
@@ -431,8 +435,9 @@ static int do_vertex(sweep *S, int v)
     int split[CVR_ARR_MAX_ACTIVE], nsplit = 0;
     for (int k = 0; k < S->nact; k++) {
         const cvr__arr_edge *E = &W->edge[W->active[k]];
-        side[k] = 0; /* ends at v */
-        if (E->hi != v) {
+        if (E->hi == v) {
+            side[k] = 0; /* ends at v */
+        } else {
             double lx = V[E->lo].x, ly = V[E->lo].y, hx = V[E->hi].x, hy = V[E->hi].y;
             double o = orient(lx, ly, hx, hy, x, y);
             double t = S->tol * (fabs(hx - lx) + fabs(hy - ly));
@@ -585,13 +590,15 @@ static int run_sweep(sweep *S)
         A->n_hull = n;
         /* a side that came back to a vertex (coincident corners, unchecked sweep): a spike, not a
          * simple hull; the monotone chain gives the simple one */
-        unsigned char seen[CVR_ARR_MAX_VERTS] = {0};
+        uint64_t seen[(CVR_ARR_MAX_VERTS + 63) / 64] = {0}; /* one bit per vertex */
         for (int i = 0; i < n; i++) {
-            if (seen[A->hull[i]]) {
+            const int h = A->hull[i];
+            const uint64_t bit = (uint64_t)1 << (h & 63);
+            if (seen[h >> 6] & bit) {
                 A->n_hull = chain_hull(A->vert, S->order, S->nclu, A->hull);
                 break;
             }
-            seen[A->hull[i]] = 1;
+            seen[h >> 6] |= bit;
         }
     } else {
         A->n_hull = chain_hull(A->vert, S->order, S->nclu, A->hull);
@@ -721,7 +728,7 @@ static double coalesce(sweep *S)
     return L;
 }
 
-static int add_orig_edge(sweep *S, int emap[8][8], int a, int b)
+static int add_orig_edge(sweep *S, signed char emap[8][8], int a, int b)
 {
     const cvr_proj_vertex *V = S->A->vert;
     int ca = S->A->corner_vertex[a], cb = S->A->corner_vertex[b];
@@ -731,7 +738,7 @@ static int add_orig_edge(sweep *S, int emap[8][8], int a, int b)
     if (e < 0) {
         e = new_edge(S, ca, cb);
         if (e < 0) return -1;
-        emap[ca][cb] = e;
+        emap[ca][cb] = (signed char)e; /* the original edges and diagonals: at most 18 */
         S->out[ca][S->nout[ca]++] = e;
     }
     edge_add_src(&S->W->edge[e], a, b);
@@ -751,7 +758,7 @@ static cvr_status build(const double (*p)[3], const double *s, unsigned flags,
         if (st != CVR_OK) return st;
     }
     sweep S;
-    memset(&S, 0, sizeof S);
+    memset(&S, 0, offsetof(sweep, mask));
     S.p = p;
     S.s = s;
     S.A = out;
@@ -770,7 +777,7 @@ static cvr_status build(const double (*p)[3], const double *s, unsigned flags,
         }
         return CVR_OK;
     }
-    int emap[8][8];
+    signed char emap[8][8];
     memset(emap, -1, sizeof emap);
     for (int e = 0; e < 12; e++)
         if (add_orig_edge(&S, emap, hex_edges[e][0], hex_edges[e][1]) < 0) goto numeric;
