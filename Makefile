@@ -177,7 +177,8 @@ bench: deps-ready all $(BENCH_BIN)
 
 # Issue 16 (scale): new-view time and peak memory per cell from 36 k to 8 M cells (warped N^3)
 # and the NASA grids, every method and the oracle; table, CSV, log-log SVGs in $(BUILD)/bench/scale/.
-# `make bench` runs the short version (two sizes); CVR_SCALE_MAX_CELLS lowers the largest size.
+# `make bench` runs the short version (two sizes); the default stops at 1 M cells (~4 min);
+# CVR_SCALE_MAX_CELLS=8000000 make bench-scale for the whole range (~12 min on a 2-core EPYC).
 bench-scale: deps-ready all $(BUILD)/bench/bench_scale
 	@CVR_BUILD=$(BUILD) $(BUILD)/bench/bench_scale --full $(BUILD)/bench/scale
 

@@ -17,7 +17,8 @@
  *
  * usage: bench_scale [--full] [OUTDIR]
  *   without --full (what `make bench` runs): the two smallest sizes and the NASA grids only;
- *   --full (`make bench-scale`): every size up to CVR_SCALE_MAX_CELLS (default 8,000,000 cells).
+ *   --full (`make bench-scale`): every size up to CVR_SCALE_MAX_CELLS (default 1,000,000 cells,
+ *   about 4 minutes; CVR_SCALE_MAX_CELLS=8000000 for the goal's range, about 12 minutes).
  *   CVR_SCALE_ONLY=NAME (one method, or oracle) and CVR_SCALE_MIN_CELLS=N: a subset, to rerun a case.
  *   max_view_bytes is raised to half the physical memory where that is above the default 4 GiB
  *   (incoherent's arenas at 8 M cells ask for 4.6 GB, counted by capacity).
@@ -355,7 +356,7 @@ int main(int argc, char **argv)
         snprintf(outbuf, sizeof outbuf, "%s/bench/scale", b && *b ? b : "build");
         outdir = outbuf;
     }
-    double max_cells = 8.0e6;
+    double max_cells = 1.0e6; /* the 8 M goal range is opt-in: about 12 minutes on a 2-core EPYC */
     const char *e = getenv("CVR_SCALE_MAX_CELLS");
     if (e && *e) max_cells = strtod(e, NULL);
     int nviews = 3;
@@ -468,7 +469,8 @@ int main(int argc, char **argv)
             double ratio = (b->cpu_s / b->cells) / (a->cpu_s / a->cells);
             printf("  %-12s %.2fx  %s\n", case_name(m), ratio, ratio <= 1.5 ? "met" : "NOT MET");
         }
-        if (res[last][0].cells < 7.9e6) printf("  (largest size below 8 M cells: run with --full for the goal's range)\n");
+        if (grids[last].synth[0] && sizes[last] < 200)
+            printf("  (largest size below 8 M cells: CVR_SCALE_MAX_CELLS=8000000 make bench-scale for the goal's range)\n");
     }
     printf("\nincoherent peak bytes per cell, goal < 400:\n");
     for (int gi = 0; gi < ng; gi++) {
