@@ -336,6 +336,17 @@ static int abandon(sweep *S, int q, int top)
     return 0;
 }
 
+/* Moves n ints from s to d (overlap allowed): the active edges and gaps shift by a handful of
+ * entries per event, where a library call costs more than the loop. */
+static void imove(int *d, const int *s, int n)
+{
+    if (d < s) {
+        for (int i = 0; i < n; i++) d[i] = s[i];
+    } else if (d > s) {
+        for (int i = n - 1; i >= 0; i--) d[i] = s[i];
+    }
+}
+
 /* The event at vertex v: active edges a..b end there (b = a-1: none; a is then the insertion
  * place), outs[0..nout) begin there, left to right. Updates the current boundary (Fig. 2):
  * each gap between two consecutive ending edges closes a polygon; v joins the chains of the
@@ -371,8 +382,8 @@ static int splice(sweep *S, int v, int a, int b, const int *outs, int nout)
         if (gr >= 0 && abandon(S, gr, v) < 0) return -1;
         if (gl >= 0 || gr >= 0 || (a > 0 && b + 1 < S->nact)) S->dips++;
         /* active: [0, a) (b, nact); gaps: [0, a) merged (b+1, nact] */
-        memmove(&W->active[a], &W->active[b + 1], (size_t)tail * sizeof(int));
-        memmove(&W->gap[a + 1], &W->gap[b + 2], (size_t)tail * sizeof(int));
+        imove(&W->active[a], &W->active[b + 1], tail);
+        imove(&W->gap[a + 1], &W->gap[b + 2], tail);
         W->gap[a] = merged;
         S->nact -= nin;
         return 0;
@@ -380,9 +391,9 @@ static int splice(sweep *S, int v, int a, int b, const int *outs, int nout)
     int nact2 = S->nact - nin + nout;
     if (nact2 > CVR_ARR_MAX_ACTIVE) return fail(S, "active-edge capacity exceeded");
     /* active: [0, a) outs (b, nact); gaps: [0, a] new(nout-1) [b+1, nact] */
-    memmove(&W->active[a + nout], &W->active[b + 1], (size_t)tail * sizeof(int));
-    memcpy(&W->active[a], outs, (size_t)nout * sizeof(int));
-    memmove(&W->gap[a + nout], &W->gap[b + 1], (size_t)(tail + 1) * sizeof(int));
+    imove(&W->active[a + nout], &W->active[b + 1], tail);
+    for (int j = 0; j < nout; j++) W->active[a + j] = outs[j];
+    imove(&W->gap[a + nout], &W->gap[b + 1], tail + 1);
     for (int j = 1; j < nout; j++) {
         int q = new_pend(S, v);
         if (q < 0) return -1;
