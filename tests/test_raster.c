@@ -870,12 +870,13 @@ static void test_fast_paths_equal_reference(void **state)
     (void)state;
     const int W = 190, H = 140;
     for (unsigned seed = 0; seed < 4; seed++) {
-        uint64_t h[3];
-        cvr_raster_stats st[3];
-        for (int ref = 0; ref < 3; ref++) { /* SSE2 kernels (where built), reference, scalar kernels */
+        uint64_t h[4];
+        cvr_raster_stats st[4];
+        for (int ref = 0; ref < 4; ref++) { /* fast (AVX2 where run), reference, scalar kernels, SSE2 (R27) */
+            static const unsigned dbg[4] = {0, CVR__DBG_REF_BLEND, CVR__DBG_SCALAR_KERNEL, CVR__DBG_NO_AVX2};
             rig g;
             rig_open(&g, W, H, CVR_FB_U8, 1);
-            if (ref) cvr__raster_debug(g.r, ref == 1 ? CVR__DBG_REF_BLEND : CVR__DBG_SCALAR_KERNEL);
+            if (ref) cvr__raster_debug(g.r, dbg[ref]);
             cvr_fb_clear(g.fb, 0.3f, 0.0f, 0.9f, 0.0f); /* destination alpha 0: faint layers can be lost */
             draw_scene(&g, 100 + seed, 1);
             assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
@@ -887,8 +888,10 @@ static void test_fast_paths_equal_reference(void **state)
                       (unsigned long long)st[0].lost, (unsigned long long)st[0].saturated);
         assert_true(h[0] == h[1]);
         assert_true(h[2] == h[1]);
+        assert_true(h[3] == h[1]);
         assert_memory_equal(&st[0], &st[1], sizeof st[0]);
         assert_memory_equal(&st[2], &st[1], sizeof st[0]);
+        assert_memory_equal(&st[3], &st[1], sizeof st[0]);
         assert_true(st[0].lost > 0);
     }
 }
@@ -905,12 +908,14 @@ static void test_simd_kernels_equal_scalar(void **state)
                                    {CVR_BF_SA, CVR_BF_MSA, CVR_PRODUCT_TRUNC},
                                    {CVR_BF_ONE, CVR_BF_ONE, CVR_PRODUCT_ROUND}};
     for (int m = 0; m < 3; m++) {
-        uint64_t h[3];
-        cvr_raster_stats st[3];
-        for (int ref = 0; ref < 3; ref++) {
+        uint64_t h[4];
+        cvr_raster_stats st[4];
+        for (int ref = 0; ref < 4; ref++) { /* fast, scalar kernels, reference, SSE2 without AVX2 (R27) */
+            static const unsigned dbg[4] = {0, CVR__DBG_SCALAR_KERNEL,
+                                            CVR__DBG_REF_BLEND | CVR__DBG_REF_SPAN | CVR__DBG_QUEUE_ALL, CVR__DBG_NO_AVX2};
             rig g;
             rig_open(&g, W, H, CVR_FB_U8, 1);
-            if (ref) cvr__raster_debug(g.r, ref == 1 ? CVR__DBG_SCALAR_KERNEL : CVR__DBG_REF_BLEND | CVR__DBG_REF_SPAN | CVR__DBG_QUEUE_ALL);
+            if (ref) cvr__raster_debug(g.r, dbg[ref]);
             cvr_fb_clear(g.fb, 0.5f, 0.25f, 0.75f, 0.0f);
             cvr_raster_blend(g.r, (cvr_blend_factor)modes[m][0], (cvr_blend_factor)modes[m][1]);
             cvr_raster_product_rule(g.r, (cvr_product_rule)modes[m][2]);
@@ -935,7 +940,7 @@ static void test_simd_kernels_equal_scalar(void **state)
         assert_true(st[0].fragments > 100000);
         if (m == 0) assert_true(st[0].lost > 100); /* (truncation always moves a non-zero pixel) */
         if (m == 2) assert_true(st[0].saturated > 1000);
-        for (int ref = 1; ref < 3; ref++) {
+        for (int ref = 1; ref < 4; ref++) {
             assert_true(h[0] == h[ref]);
             assert_memory_equal(&st[0], &st[ref], sizeof st[0]);
         }
@@ -976,12 +981,14 @@ static void test_fast_traversal_equals_reference(void **state)
         for (int t = 0; t < 3; t++)
             for (unsigned seed = 0; seed < 3; seed++) {
                 const int W = 97 + 31 * (int)seed, H = 83 + 17 * t;
-                uint64_t h8[3] = {0, 0, 0}, hf[3] = {0, 0, 0};
-                cvr_raster_stats st[3];
-                for (int ref = 0; ref < 3; ref++) { /* fast, reference, the non-SSE2 paths (R7c, R22) */
+                uint64_t h8[4] = {0, 0, 0, 0}, hf[4] = {0, 0, 0, 0};
+                cvr_raster_stats st[4];
+                for (int ref = 0; ref < 4; ref++) { /* fast, reference, the non-SSE2 paths (R7c, R22), SSE2 (R27) */
+                    static const unsigned dbg[4] = {0, CVR__DBG_REF_SPAN | CVR__DBG_REF_SETUP | CVR__DBG_QUEUE_ALL,
+                                                    CVR__DBG_SCALAR_KERNEL, CVR__DBG_NO_AVX2};
                     rig g;
                     rig_open(&g, W, H, modes[m], th[t]);
-                    if (ref) cvr__raster_debug(g.r, ref == 1 ? CVR__DBG_REF_SPAN | CVR__DBG_REF_SETUP | CVR__DBG_QUEUE_ALL : CVR__DBG_SCALAR_KERNEL);
+                    if (ref) cvr__raster_debug(g.r, dbg[ref]);
                     cvr_fb_clear(g.fb, 0.2f, 0.1f, 0.7f, 0.0f);
                     draw_scene(&g, 300 + seed + 7u * (unsigned)m, seed == 2);
                     assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
@@ -993,10 +1000,11 @@ static void test_fast_traversal_equals_reference(void **state)
                     rig_close(&g);
                 }
                 assert_true(st[0].fragments > 1000);
-                assert_true(h8[0] == h8[1] && h8[2] == h8[1]);
-                assert_true(hf[0] == hf[1] && hf[2] == hf[1]);
+                assert_true(h8[0] == h8[1] && h8[2] == h8[1] && h8[3] == h8[1]);
+                assert_true(hf[0] == hf[1] && hf[2] == hf[1] && hf[3] == hf[1]);
                 assert_memory_equal(&st[0], &st[1], sizeof st[0]);
                 assert_memory_equal(&st[2], &st[1], sizeof st[0]);
+                assert_memory_equal(&st[3], &st[1], sizeof st[0]);
             }
 }
 

@@ -3,14 +3,16 @@
 # the same inputs give the same bytes: a raster scene (data/scenes/pipeline.txt), renders of
 # synthetic grids with every method, and the blunt fin when the NASA files are present.
 # Also compares 1 thread against 2, and the SSE2 kernels against the portable C paths (a gcc
-# build with __SSE2__ undefined), and a study's table for --jobs 1 and 2 (timing columns cut).
+# build with __SSE2__ undefined) and the AVX2 paths taken at run time against SSE2 (a build with
+# CVR_NO_AVX2), and a study's table for --jobs 1 and 2 (timing columns cut).
 # Exit status 0 when all outputs are identical.
 set -eu
 cd "$(dirname "$0")/.."
 OUT=build-determinism/out
 rm -rf "$OUT"; mkdir -p "$OUT"
 # '+' separates options within one configuration
-configs="gcc:-O0 gcc:-O3 clang:-O0 clang:-O3 gcc:-O2+-U__SSE2__"
+# (gcc -O2 -DCVR_NO_AVX2: the SSE2 paths where the others take the AVX2 ones at run time, raster R27)
+configs="gcc:-O0 gcc:-O3 clang:-O0 clang:-O3 gcc:-O2+-U__SSE2__ gcc:-O2+-DCVR_NO_AVX2"
 for c in $configs; do
     cc=${c%%:*}; opt=${c#*:}
     make -s CC="$cc" OPT="$(echo "$opt" | tr '+' ' ')" BUILD="build-determinism/$cc$opt" build-determinism/$cc$opt/cvr >/dev/null
@@ -59,7 +61,7 @@ echo "$jobs" | while IFS= read -r job; do
             fi
         done
     done
-    echo "identical x10 (gcc/clang, -O0/-O3, SSE2/portable, 1/2 threads): $job"
+    echo "identical x12 (gcc/clang, -O0/-O3, AVX2/SSE2/portable, 1/2 threads): $job"
 done
 # A study's table: the same bytes for every build and --jobs 1/2, once the timing columns (names
 # ending in _s, rule T4 of src/study/study.c) are cut.

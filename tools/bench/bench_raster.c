@@ -1,7 +1,8 @@
 /* bench_raster.c — throughput of the emulated VGX pipeline (issue 3): 1,000,000 Gouraud-shaded
  * (SA, MSA)-blended triangles of about 20 px each into a 512 x 512 8-bit framebuffer, from a
  * fixed xorshift stream, and 1,000,000 of about 8 px (the size the methods' cell faces have);
- * 1 thread (SSE2 kernels, and the portable C kernels) and 2 threads (the caller drawing one
+ * 1 thread (the fast paths: AVX2 plane setup where the CPU runs it, raster R27; the same without
+ * AVX2; the portable C kernels) and 2 threads (the caller drawing one
  * owner's rows, or only queueing: raster.c P2), as ratios against the reference paths (blend,
  * traversal and setup) measured in the same run. Times include queueing and setup
  * (cvr_raster_triangle) and drawing (cvr_raster_flush). */
@@ -86,6 +87,7 @@ int main(void)
     struct { const char *name; int threads; unsigned debug; } cfg[] = {
         {"reference paths, 1 thread", 1, CVR__DBG_REF_BLEND | CVR__DBG_REF_SPAN | CVR__DBG_REF_SETUP},
         {"portable C, 1 thread", 1, CVR__DBG_SCALAR_KERNEL},
+        {"SSE2 (no AVX2), 1 thread", 1, CVR__DBG_NO_AVX2},
         {"fast path, 1 thread", 1, 0},
         {"fast path, 2 threads", 2, 0},
         {"2 threads, pool draws all", 2, CVR__DBG_POOL_ALL},
@@ -101,7 +103,7 @@ int main(void)
         double base = 0;
         printf("stream: %d Gouraud (SA, MSA) triangles, ~%d px each, into %dx%d RGBA8\n", NTRI, streams[st].px, SIZE,
                SIZE);
-        for (int i = 0; i < 5; i++) {
+        for (int i = 0; i < 6; i++) {
             double best = 0, q = 0, cpu = 0;
             uint64_t frags = 0, h = 0;
             if (run(v, cfg[i].threads, cfg[i].debug, 5, &best, &q, &cpu, &frags, &h) != 0) {
@@ -113,7 +115,7 @@ int main(void)
                    best, cpu, NTRI / best / 1e6, (double)frags / best / 1e6, base / best,
                    h == h0 ? "identical" : "DIFFERS");
             if (h != h0) return 1;
-            if (st == 0 && i == 2)
+            if (st == 0 && i == 3)
                 printf("  target: fast path, 1 thread, %.1f M blended fragments/s >= 100: %s\n",
                        (double)frags / best / 1e6, (double)frags / best / 1e6 >= 100.0 ? "met" : "NOT MET");
         }
