@@ -459,7 +459,7 @@ int main(int argc, char **argv)
     int last = nsynth - 1;
     if (nsynth >= 2) {
         printf("\nper-cell CPU time, %s (%.0f cells) / %s (%.0f cells), goal <= 1.5x:\n", grids[last].label,
-               res[last][0].cells, grids[0].label, res[0][0].cells);
+               (double)sizes[last] * sizes[last] * sizes[last], grids[0].label, (double)sizes[0] * sizes[0] * sizes[0]);
         for (int m = 0; m < NCASES; m++) {
             const result *a = &res[0][m], *b = &res[last][m];
             if (!a->ok || !b->ok) {
@@ -468,6 +468,14 @@ int main(int argc, char **argv)
             }
             double ratio = (b->cpu_s / b->cells) / (a->cpu_s / a->cells);
             printf("  %-12s %.2fx  %s\n", case_name(m), ratio, ratio <= 1.5 ? "met" : "NOT MET");
+        }
+        /* the same from 1 M cells, where the image's fixed per-pixel cost no longer weighs */
+        if (last > 2) {
+            printf("per-cell CPU time, %s / %s (fixed per-image costs negligible at both):\n", grids[last].label, grids[2].label);
+            for (int m = 0; m < NCASES; m++)
+                if (res[2][m].ok && res[last][m].ok)
+                    printf("  %-12s %.2fx\n", case_name(m),
+                           (res[last][m].cpu_s / res[last][m].cells) / (res[2][m].cpu_s / res[2][m].cells));
         }
         if (grids[last].synth[0] && sizes[last] < 200)
             printf("  (largest size below 8 M cells: CVR_SCALE_MAX_CELLS=8000000 make bench-scale for the goal's range)\n");
