@@ -119,6 +119,9 @@ static void acc_edge(const sweep *S, depth_acc *d, int e, double x, double y)
  * triangles not touching the vertex's corners, those over the point (all barycentric
  * coordinates >= 0; failing any, the one nearest to containing it within -1e-9, clamped) give
  * candidate depths; the one farthest from the known depth is the other surface. */
+/* The corners of each A1 triangle as a bit set (1 << a | 1 << b | 1 << c of cvr_hex_triangles). */
+static const unsigned char tri_mask[12] = {0x45, 0x51, 0x8a, 0xa2, 0x23, 0x31, 0x8c, 0xc4, 0x0b, 0x0d, 0xb0, 0xd0};
+
 static void acc_opposite(const sweep *S, depth_acc *d, unsigned mask, double x, double y)
 {
     const double (*p)[3] = S->p;
@@ -128,7 +131,7 @@ static void acc_opposite(const sweep *S, depth_acc *d, unsigned mask, double x, 
         int a = cvr_hex_triangles[t][0], b = cvr_hex_triangles[t][1], c = cvr_hex_triangles[t][2];
         /* (a triangle touching v is on v's own surface; the other triangle of v's face is not
          * skipped: a bent face can fold over its diagonal onto the opposite surface) */
-        if (mask & ((1u << a) | (1u << b) | (1u << c))) continue;
+        if (mask & tri_mask[t]) continue;
         /* quick reject: (x, y) outside the triangle's box by more than the triangle's size */
         double bx0 = dmin(p[a][0], dmin(p[b][0], p[c][0])), bx1 = dmax(p[a][0], dmax(p[b][0], p[c][0]));
         double by0 = dmin(p[a][1], dmin(p[b][1], p[c][1])), by1 = dmax(p[a][1], dmax(p[b][1], p[c][1]));
@@ -307,9 +310,12 @@ static int emit(sweep *S, int q, int top)
     cvr_hex_arrangement *A = S->A;
     int buf[CVR_ARR_MAX_IDX];
     if (q < 0) return 0; /* a sliver of the outer face (D6) */
-    int n = collect(S, q, top, buf);
+    /* collected in place when the polygon surely fits (its chains hold at most nnode vertices;
+     * a dropped polygon leaves only unused entries behind), else in buf */
+    int *dst = S->nidx + S->nnode + 2 <= CVR_ARR_MAX_IDX ? &A->poly_idx[S->nidx] : buf;
+    int n = collect(S, q, top, dst);
     if (n < 3) return 0; /* D4: a two-gon between coincident edges */
-    double a2 = area2(S, buf, n);
+    double a2 = area2(S, dst, n);
     if (a2 <= S->area_tol) {
         if (a2 < -S->area_tol) return fail(S, "a polygon came out clockwise");
         return 0; /* D4: zero-area polygon dropped */
@@ -317,7 +323,7 @@ static int emit(sweep *S, int q, int top)
     if (S->npoly >= CVR_ARR_MAX_POLYS || S->nidx + n > CVR_ARR_MAX_IDX)
         return fail(S, "polygon capacity exceeded");
     A->poly_start[S->npoly] = S->nidx;
-    memcpy(&A->poly_idx[S->nidx], buf, (size_t)n * sizeof buf[0]);
+    if (dst == buf) memcpy(&A->poly_idx[S->nidx], buf, (size_t)n * sizeof buf[0]);
     S->nidx += n;
     S->npoly++;
     A->poly_start[S->npoly] = S->nidx;
@@ -631,17 +637,21 @@ static int in_range(const double (*p)[3], const double *s)
     return 1;
 }
 
-cvr_status cvr_hex_check_assumptions(const double *xyz, cvr_ctx *ctx)
+/* The corners' bounding box (finite inputs: min/max of the 8 values per axis; of equal values
+ * +0 and -0 either may be kept, which no tolerance below can tell apart). */
+static void corner_box(const double (*p)[3], double lo[3], double hi[3])
 {
-    const double (*p)[3] = (const double (*)[3])xyz;
-    if (!p) return cvr__error(ctx, CVR_ERR_ARG, "hex arrangement: NULL corners");
-    double lo[3], hi[3];
     for (int c = 0; c < 3; c++) lo[c] = hi[c] = p[0][c];
     for (int n = 1; n < 8; n++)
         for (int c = 0; c < 3; c++) {
-            if (p[n][c] < lo[c]) lo[c] = p[n][c];
-            if (p[n][c] > hi[c]) hi[c] = p[n][c];
+            lo[c] = dmin(lo[c], p[n][c]);
+            hi[c] = dmax(hi[c], p[n][c]);
         }
+}
+
+/* D5 on corners p with their box lo, hi (corner_box). */
+static cvr_status check_box(const double (*p)[3], const double lo[3], const double hi[3], cvr_ctx *ctx)
+{
     double ext = dmax(hi[0] - lo[0], dmax(hi[1] - lo[1], hi[2] - lo[2]));
     /* D5: zero length / zero area within 2^-40 of the cell's extent. */
     double t = ext * 0x1p-40;
@@ -677,6 +687,15 @@ cvr_status cvr_hex_check_assumptions(const double *xyz, cvr_ctx *ctx)
     return CVR_OK;
 }
 
+cvr_status cvr_hex_check_assumptions(const double *xyz, cvr_ctx *ctx)
+{
+    const double (*p)[3] = (const double (*)[3])xyz;
+    if (!p) return cvr__error(ctx, CVR_ERR_ARG, "hex arrangement: NULL corners");
+    double lo[3], hi[3];
+    corner_box(p, lo, hi);
+    return check_box(p, lo, hi, ctx);
+}
+
 static void clear_out(cvr_hex_arrangement *out)
 {
     out->n_verts = out->n_polys = out->n_hull = out->n_corner_verts = 0;
@@ -685,16 +704,12 @@ static void clear_out(cvr_hex_arrangement *out)
     for (int n = 0; n < 8; n++) out->corner_vertex[n] = -1;
 }
 
-/* Coalesce projected corners (D2) into out->vert[0..nclu); returns L (0: a point). */
-static double coalesce(sweep *S)
+/* Coalesce projected corners (D2) into out->vert[0..nclu); returns L (0: a point). lo, hi: the
+ * corners' box (corner_box). */
+static double coalesce(sweep *S, const double lo[3], const double hi[3])
 {
     const double (*p)[3] = S->p;
-    double xl = p[0][0], xh = xl, yl = p[0][1], yh = yl, zl = p[0][2], zh = zl;
-    for (int n = 1; n < 8; n++) {
-        xl = dmin(xl, p[n][0]); xh = dmax(xh, p[n][0]);
-        yl = dmin(yl, p[n][1]); yh = dmax(yh, p[n][1]);
-        zl = dmin(zl, p[n][2]); zh = dmax(zh, p[n][2]);
-    }
+    const double xl = lo[0], xh = hi[0], yl = lo[1], yh = hi[1], zl = lo[2], zh = hi[2];
     double L = dmax(xh - xl, yh - yl);
     double M = dmax(dmax(fabs(xl), fabs(xh)), dmax(fabs(yl), fabs(yh)));
     /* D2: tol = 2^-36 L + 2^-42 M (M: the largest |x| or |y|, for the rounding of screen
@@ -764,8 +779,10 @@ static cvr_status build(const double (*p)[3], const double *s, unsigned flags,
     if (!in_range(p, s))
         return cvr__error(ctx, CVR_ERR_NONFINITE,
                           "hex arrangement: a corner or scalar is not finite or beyond the A3 range (2^100, 2^1000)");
+    double lo[3], hi[3];
+    corner_box(p, lo, hi);
     if (!(flags & CVR_ARR_NO_CHECKS)) {
-        cvr_status st = cvr_hex_check_assumptions(&p[0][0], ctx);
+        cvr_status st = check_box(p, lo, hi, ctx);
         if (st != CVR_OK) return st;
     }
     sweep S;
@@ -774,7 +791,7 @@ static cvr_status build(const double (*p)[3], const double *s, unsigned flags,
     S.s = s;
     S.A = out;
     S.W = &out->work;
-    double L = coalesce(&S);
+    double L = coalesce(&S, lo, hi);
     out->n_corner_verts = S.nclu;
     out->n_verts = S.nv;
     if (!(L > 0.0) || S.nclu < 3) {
