@@ -24,15 +24,17 @@
  * slicing, and drawing walks the order, so images are the same bytes for any thread count. */
 #define INC_MIN_SLICE 1024
 
-/* Per-view record of one ordered cell. */
+/* Per-view record of one ordered cell, 16 bytes (I12: the corner -> vertex map that only the
+ * test window query_vertex reads is not kept; inc_query rebuilds the cell's arrangement, the
+ * same inputs giving the same map). */
 typedef struct inc_rec {
     uint32_t v0, p0, i0; /* first vertex, polygon, polygon index in its arena */
     uint16_t np;         /* polygons */
     uint8_t nv;          /* vertices */
-    uint8_t flag;        /* INC_* */
-    uint8_t part;        /* the arena (slice) holding its data */
-    uint8_t cv[8];       /* the arrangement vertex of each corner (query_vertex) */
+    uint8_t flag;        /* INC_* in bits 0-3, the arena (slice) holding its data in bits 4-7 */
 } inc_rec;
+#define INC_PART(R) ((R)->flag >> 4)
+_Static_assert(INC_MAX_PARTS <= 16, "inc_rec keeps the slice in 4 bits");
 #define INC_NONE UINT32_MAX
 
 typedef struct inc_vert {
@@ -220,9 +222,7 @@ static cvr_status build_slice(void *mv, int part, size_t q0, size_t q1)
         w.ni += (size_t)ni;
         R->nv = (uint8_t)nv;
         R->np = (uint16_t)np;
-        for (int n = 0; n < 8; n++) R->cv[n] = (uint8_t)A->corner_vertex[n];
-        R->flag = fl;
-        R->part = (uint8_t)part;
+        R->flag = (uint8_t)(fl | (unsigned)part << 4);
     }
     *a = w;
     return ret;
@@ -317,7 +317,7 @@ static cvr_status inc_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint3
     incoherent *m = mv;
     const inc_rec *R = &m->rec[m->pos[c]];
     int np = R->np, nv = R->nv;
-    const inc_arena *A = &m->ar[R->part];
+    const inc_arena *A = &m->ar[INC_PART(R)];
     const inc_vert *V = A->v + R->v0;
     cvr_vertex cv[CVR_ARR_MAX_VERTS];
     for (int v = 0; v < nv; v++) {
@@ -363,6 +363,27 @@ static cvr_status inc_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint3
     return CVR_OK;
 }
 
+/* I12: the arrangement vertex of each corner of prepared cell c (as uint8_t, as build_slice
+ * stored it before), from the cell's arrangement rebuilt from the view's screen-space corners
+ * exactly as build_slice built it (the sweep, then its fallback). 0 when out of memory. */
+static int corner_map(const incoherent *m, uint32_t c, uint8_t cv[8])
+{
+    const size_t base = m->b.ct.base[c];
+    double xyz[24], s8[8];
+    for (int n = 0; n < 8; n++) {
+        size_t p = base + m->b.ct.corner_off[n];
+        for (int k = 0; k < 3; k++) xyz[3 * n + k] = m->b.vp.wd[3 * p + (size_t)k];
+        s8[n] = m->b.g->scalar[p];
+    }
+    cvr_hex_arrangement *A = calloc(1, sizeof *A);
+    if (!A) return 0;
+    cvr_status st = cvr_hex_arrangement_build(xyz, s8, 0u, A, NULL);
+    if (st == CVR_ERR_DEGENERATE) st = cvr_hex_arrangement_fallback(xyz, s8, 0u, A);
+    for (int n = 0; n < 8; n++) cv[n] = (uint8_t)A->corner_vertex[n];
+    free(A);
+    return st == CVR_OK;
+}
+
 /* query_vertex: corner n's arrangement vertex: its thickness and mean value; kind COALESCED
  * when another corner shares the vertex, else HULL (thickness 0) or INTERIOR. */
 static void inc_query(const void *mv, size_t cell, int corner, double *thickness, double *value, int *kind)
@@ -370,8 +391,9 @@ static void inc_query(const void *mv, size_t cell, int corner, double *thickness
     const incoherent *m = mv;
     const inc_rec *R = m->count && m->pos[cell] != INC_NONE ? &m->rec[m->pos[cell]] : NULL;
     if (R && (R->flag & INC_PREPARED) && R->np) {
-        const uint8_t *cv = R->cv;
-        const inc_vert *V = m->ar[R->part].v + R->v0 + cv[corner];
+        uint8_t cv[8];
+        if (!corner_map(m, (uint32_t)cell, cv)) return;
+        const inc_vert *V = m->ar[INC_PART(R)].v + R->v0 + cv[corner];
         int shared = 0;
         for (int n = 0; n < 8; n++) shared += n != corner && cv[n] == cv[corner];
         *thickness = V->d;
@@ -398,7 +420,7 @@ static cvr_status inc_window(const void *mv, size_t cell, void *outv)
     out->hull_fan = (fl & INC_HULL_FAN) != 0;
     out->nverts = R->nv;
     out->npolys = R->np;
-    const inc_arena *A = &m->ar[R->part];
+    const inc_arena *A = &m->ar[INC_PART(R)];
     const inc_vert *V = A->v + R->v0;
     for (int v = 0; v < out->nverts; v++) {
         out->x[v] = V[v].x;
