@@ -307,7 +307,7 @@ static void tri_planes_scalar(cvr__op *op, const int64_t d1[4], const int64_t d2
  * so the reference gets Gx = Gy = +-0 and A0 = V_0 2^32 (+ +-0) exactly, which passes both
  * conditioning tests and rounds (either way) to A0 = V_0 2^32 + 1/2, Gx = Gy = 0. The other
  * channels' conditioning decides alone (a flat channel never fails it). */
-static void tri_planes(cvr__op *op, int simd)
+static ALWAYS_INLINE void tri_planes(cvr__op *op, const int simd)
 {
 #if CVR__AVX2
     if (simd >= 2 && tri_planes_avx2(op)) return;
@@ -334,7 +334,11 @@ static void tri_planes(cvr__op *op, int simd)
 
 void cvr__tri_planes(cvr__op *op) { tri_planes(op, 1); }
 void cvr__tri_planes_avx2(cvr__op *op) { tri_planes(op, 2); }
-void cvr__tri_planes_job(const cvr__job *job, cvr__op *op) { tri_planes(op, cvr__job_avx2(job) ? 2 : 1); }
+void cvr__tri_planes_job(const cvr__job *job, cvr__op *op)
+{
+    if (cvr__job_avx2(job)) tri_planes(op, 2);
+    else tri_planes(op, 1);
+}
 void cvr__tri_planes_scalar(cvr__op *op) { tri_planes(op, 0); }
 
 /* R6c: a 32.32 step -> 10.22 (rounded), as a lane addend (two's complement, mod 2^64). */
