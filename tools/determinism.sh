@@ -82,4 +82,4 @@ for c in $configs; do
         fi
     done
 done
-echo "identical x10 (gcc/clang, -O0/-O3, SSE2/portable, --jobs 1/2): cvr study methods (timing columns excluded)"
+echo "identical x12 (gcc/clang, -O0/-O3, AVX2/SSE2/portable, --jobs 1/2): cvr study methods (timing columns excluded)"
