@@ -754,17 +754,20 @@ static double coalesce(sweep *S, const double lo[3], const double hi[3])
     return L;
 }
 
-static int add_orig_edge(sweep *S, signed char emap[8][8], int a, int b)
+/* The projected edge of corners a-b, lo before hi in the event order (rank: each corner vertex's
+ * place in S->order; distinct vertices differ in (x, y), D2, so rank order is the (y, x) order
+ * of D1). emap: the edge made so far per vertex pair, or NULL when every corner is its own vertex
+ * (8 vertices: the 12 edges and 6 diagonals are then 18 distinct pairs). */
+static int add_orig_edge(sweep *S, signed char (*emap)[8], const unsigned char *rank, int a, int b)
 {
-    const cvr_proj_vertex *V = S->A->vert;
     int ca = S->A->corner_vertex[a], cb = S->A->corner_vertex[b];
     if (ca == cb) return 0; /* D2/D3: projects to a point */
-    if (lex_less(V[cb].x, V[cb].y, V[ca].x, V[ca].y)) { int t = ca; ca = cb; cb = t; }
-    int e = emap[ca][cb];
+    if (rank[cb] < rank[ca]) { int t = ca; ca = cb; cb = t; }
+    int e = emap ? emap[ca][cb] : -1;
     if (e < 0) {
         e = new_edge(S, ca, cb);
         if (e < 0) return -1;
-        emap[ca][cb] = (signed char)e; /* the original edges and diagonals: at most 18 */
+        if (emap) emap[ca][cb] = (signed char)e; /* the original edges and diagonals: at most 18 */
         S->out[ca][S->nout[ca]++] = e;
     }
     edge_add_src(&S->W->edge[e], a, b);
@@ -805,10 +808,25 @@ static cvr_status build(const double (*p)[3], const double *s, unsigned flags,
         }
         return CVR_OK;
     }
-    signed char emap[8][8];
-    memset(emap, -1, sizeof emap);
+    /* The event queue: corner vertices by (y, x) (D1), insertion sort. */
+    for (int v = 0; v < S.nclu; v++) {
+        int j = v;
+        while (j > 0 && lex_less(out->vert[v].x, out->vert[v].y, out->vert[S.order[j - 1]].x,
+                                 out->vert[S.order[j - 1]].y)) {
+            S.order[j] = S.order[j - 1];
+            j--;
+        }
+        S.order[j] = v;
+    }
+    unsigned char rank[8];
+    for (int i = 0; i < S.nclu; i++) rank[S.order[i]] = (unsigned char)i;
+    signed char emap_store[8][8], (*emap)[8] = NULL;
+    if (S.nclu < 8) {
+        emap = emap_store;
+        memset(emap_store, -1, sizeof emap_store);
+    }
     for (int e = 0; e < 12; e++)
-        if (add_orig_edge(&S, emap, hex_edges[e][0], hex_edges[e][1]) < 0) goto numeric;
+        if (add_orig_edge(&S, emap, rank, hex_edges[e][0], hex_edges[e][1]) < 0) goto numeric;
     {
         double ext = 0.0;
         for (int n = 1; n < 8; n++)
@@ -831,18 +849,8 @@ static cvr_status build(const double (*p)[3], const double *s, unsigned flags,
                 double o3 = orient(d[0], d[1], c[0], c[1], a[0], a[1]), o4 = orient(c[0], c[1], a[0], a[1], b[0], b[1]);
                 add = !((o1 > 0 && o2 > 0 && o3 > 0 && o4 > 0) || (o1 < 0 && o2 < 0 && o3 < 0 && o4 < 0));
             }
-            if (add && add_orig_edge(&S, emap, F[0], F[3]) < 0) goto numeric;
+            if (add && add_orig_edge(&S, emap, rank, F[0], F[3]) < 0) goto numeric;
         }
-    }
-    /* The event queue: corner vertices by (y, x) (D1), insertion sort. */
-    for (int v = 0; v < S.nclu; v++) {
-        int j = v;
-        while (j > 0 && lex_less(out->vert[v].x, out->vert[v].y, out->vert[S.order[j - 1]].x,
-                                 out->vert[S.order[j - 1]].y)) {
-            S.order[j] = S.order[j - 1];
-            j--;
-        }
-        S.order[j] = v;
     }
     S.curx = -INFINITY;
     S.cury = -INFINITY;
