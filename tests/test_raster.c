@@ -1097,6 +1097,40 @@ static void test_planes_equal_reference(void **state)
     if (avx2) assert_true(steep > 10);
 }
 
+/* R4b: the owners' band bits are the bands of cvr__band_owner, every band exactly one owner's. */
+static void test_band_bits(void **state)
+{
+    (void)state;
+    static cvr__job job[9];
+    for (int n = 2; n <= 9; n++)
+        for (int light0 = 0; light0 < 2; light0++) {
+            const int nbands = CVR__FB_MAX >> CVR__BAND_SHIFT;
+            for (int t = 0; t < n; t++) {
+                memset(&job[t], 0, sizeof job[t]);
+                job[t].t = t;
+                job[t].nthreads = n;
+                job[t].light0 = light0;
+                cvr__job_bands(&job[t], nbands);
+            }
+            for (int b = 0; b < nbands; b++) {
+                int owners = 0;
+                for (int t = 0; t < n; t++) {
+                    assert_int_equal(cvr__owns_band(&job[t], b), cvr__band_owner(&job[t], b) == t);
+                    owners += cvr__owns_band(&job[t], b);
+                }
+                assert_int_equal(owners, 1);
+            }
+            for (int y0 = 0; y0 < 200; y0 += 7)
+                for (int y1 = y0; y1 < y0 + 90; y1 += 5)
+                    for (int t = 0; t < n; t++) {
+                        int any = 0;
+                        for (int j = y0; j <= y1; j++) any |= cvr__band_owner(&job[t], j >> CVR__BAND_SHIFT) == t;
+                        assert_int_equal(cvr__owns_any(&job[t], y0, y1), any);
+                        assert_int_equal(cvr__owns_row(&job[t], y1), cvr__band_owner(&job[t], y1 >> CVR__BAND_SHIFT) == t);
+                    }
+        }
+}
+
 /* R10b: cvr_raster_covers_none is 1 only for vertex sets whose primitives give no fragment:
  * random small polygons (many between pixel centres, some off the framebuffer, some crossing
  * its edges) drawn one by one, and bad input. */
@@ -1370,6 +1404,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_framebuffer),
+        cmocka_unit_test(test_band_bits),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_tiling_grids),
         cmocka_unit_test(test_tiling_on_centres),

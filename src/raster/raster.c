@@ -879,6 +879,7 @@ static int pool_start(cvr_raster *r)
         w->job.nthreads = nt;
         w->job.avx2 = r->avx2;
         w->job.light0 = !(r->debug & CVR__DBG_POOL_ALL); /* P2: the caller draws owner 0 */
+        cvr__job_bands(&w->job, (r->fb->h + (1 << CVR__BAND_SHIFT) - 1) >> CVR__BAND_SHIFT); /* R4b */
         w->r = r;
         w->done = r->published;
     }

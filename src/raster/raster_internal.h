@@ -136,6 +136,7 @@ typedef struct cvr__job {
     size_t nops;
     int t, nthreads;
     int light0; /* R4: owner 0 (the submitting thread) owns fewer bands */
+    uint64_t own[CVR__FB_MAX >> CVR__BAND_SHIFT >> 6]; /* R4b: bit b set when band b is this owner's */
     unsigned debug;
     int avx2;          /* R27: this CPU runs the AVX2 paths (cvr__cpu_avx2 at the handle's creation) */
     cvr__state st;
@@ -205,20 +206,30 @@ static inline int cvr__band_owner(const cvr__job *job, int band)
     const int s = band % (3 * n - 2);
     return s == 0 ? 0 : 1 + (s - 1) / 3;
 }
-/* 1 when thread job->t owns row j (R4). */
-static inline int cvr__owns_row(const cvr__job *job, int j)
+/* R4b: a job with several owners carries its bands as bits (cvr__job_bands, set when its owner
+ * is created), so that the drawing loops test ownership without a division: the same bands as
+ * cvr__band_owner. Band b of a framebuffer row (b < 16384 / 16) is bit b % 64 of own[b / 64]. */
+static inline void cvr__job_bands(cvr__job *job, int nbands)
 {
-    return job->nthreads == 1 || cvr__band_owner(job, j >> CVR__BAND_SHIFT) == job->t;
+    memset(job->own, 0, sizeof job->own);
+    for (int b = 0; b < nbands; b++)
+        if (cvr__band_owner(job, b) == job->t) job->own[b >> 6] |= (uint64_t)1 << (b & 63);
 }
-/* 1 when thread job->t owns a row in [y0, y1]. */
+/* 1 when thread job->t owns band b (R4) of the framebuffer */
+static inline int cvr__owns_band(const cvr__job *job, int b)
+{
+    return job->nthreads == 1 || (int)(job->own[b >> 6] >> (b & 63) & 1u);
+}
+/* 1 when thread job->t owns row j (R4). */
+static inline int cvr__owns_row(const cvr__job *job, int j) { return cvr__owns_band(job, j >> CVR__BAND_SHIFT); }
+/* 1 when thread job->t owns a row in [y0, y1] (rows of the framebuffer). */
 static inline int cvr__owns_any(const cvr__job *job, int y0, int y1)
 {
-    const int n = job->nthreads;
-    if (n == 1) return 1;
+    if (job->nthreads == 1) return 1;
     const int b0 = y0 >> CVR__BAND_SHIFT, b1 = y1 >> CVR__BAND_SHIFT;
-    if (b1 - b0 + 1 >= CVR__BAND_PERIOD(n, job->light0)) return 1; /* a whole period of bands */
+    if (b1 - b0 + 1 >= CVR__BAND_PERIOD(job->nthreads, job->light0)) return 1; /* a whole period of bands */
     for (int b = b0; b <= b1; b++)
-        if (cvr__band_owner(job, b) == job->t) return 1;
+        if (job->own[b >> 6] >> (b & 63) & 1u) return 1;
     return 0;
 }
 

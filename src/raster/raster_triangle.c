@@ -754,7 +754,7 @@ static ALWAYS_INLINE int band_run(const cvr__job *job, int jb, int last, int *be
     const int band = jb >> CVR__BAND_SHIFT;
     const int e = job->nthreads == 1 ? last : ((band + 1) << CVR__BAND_SHIFT) - 1;
     *bend = e > last ? last : e;
-    return job->nthreads == 1 || cvr__band_owner(job, band) == job->t;
+    return cvr__owns_band(job, band);
 }
 
 /* Reference traversal (R7b, CVR__DBG_REF_SPAN): the rows of the bounding box that this thread
@@ -767,7 +767,7 @@ static ALWAYS_INLINE void tri_rows_ref(cvr__job *job, const tri_setup *S, const 
         int band = jb >> CVR__BAND_SHIFT;
         int bend = ((band + 1) << CVR__BAND_SHIFT) - 1;
         if (bend > S->by1) bend = S->by1;
-        if (n == 1 || cvr__band_owner(job, band) == job->t) {
+        if (n == 1 || cvr__owns_band(job, band)) {
             int64_t dj = jb - S->by0;
             int64_t e[3] = {S->e0[0] + dj * S->ey[0], S->e0[1] + dj * S->ey[1], S->e0[2] + dj * S->ey[2]};
             uint64_t rv[4], gy[4]; /* R6 row values, as in tri_rows */
