@@ -116,7 +116,8 @@ enum {
     "  --max-points N      points of a grid (default 67108864)\n"                         \
     "  --max-file-bytes N  bytes read from one input file (default 4294967296)\n"         \
     "  --max-primitives N  primitives drawn by one raster scene (default 67108864)\n"     \
-    "  --max-view-bytes N  renderer memory per cell and view (default 4294967296)\n"
+    "  --max-view-bytes N  renderer memory per cell and view (default: a quarter of\n"    \
+    "                      the physical memory; 4294967296 where that is unknown)\n"
 int cli_limits_option(const char *sub, int opt_code, const char *arg);
 /* cvr_ctx_create with the limits given on the command line. */
 cvr_status cli_ctx_create(cvr_ctx **out);

@@ -4,12 +4,13 @@
  * (cli_ctx_create). One process runs one subcommand, so the limits it parsed are kept here.
  *
  * Issue 16 (scale): a grid too large for the machine must be a clear error before allocation,
- * never an OOM kill. The library never asks the machine; the front end does: where an option
- * was not given, max_points and max_view_bytes are lowered to what the physical memory can hold
- * (max_view_bytes <= 1/4 of it, max_points <= 1/256 of it in bytes: a grid takes about 56 to
- * 104 bytes a point), so on a small machine the library's default never lets one allocation
- * pass what the machine has. On machines of 16 GiB and more the library's defaults are lower and
- * stay. The options raise or lower either limit explicitly. */
+ * never an OOM kill, and a grid that fits must render. The library never asks the machine; the
+ * front end does: where an option was not given, max_view_bytes is a quarter of the physical
+ * memory (lower or higher than the library's 4 GiB: incoherent projection of an 8 M-cell grid
+ * asks about 4.6 GB of arena capacity, which 4 GiB refused on a 24 GiB machine) and max_points
+ * is lowered to 1/256 of it in bytes (a grid takes about 56 to 104 bytes a point), so neither
+ * lets the structures pass what the machine has. With the physical memory unknown the library's
+ * defaults apply. The options set either limit explicitly. */
 #include "cli.h"
 #include <errno.h>
 #include <stdlib.h>
@@ -50,7 +51,7 @@ static cvr_limits effective_limits(void)
     long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
     if (pages <= 0 || page <= 0) return l; /* unknown: the library's defaults */
     uint64_t phys = (uint64_t)pages * (uint64_t)page;
-    if (l.max_view_bytes == 0 && phys / 4 < CVR_LIMIT_DEFAULT_VIEW_BYTES) l.max_view_bytes = phys / 4 ? phys / 4 : 1;
+    if (l.max_view_bytes == 0) l.max_view_bytes = phys / 4 ? phys / 4 : 1;
     if (l.max_points == 0 && phys / 256 < CVR_LIMIT_DEFAULT_POINTS) l.max_points = phys / 256 ? phys / 256 : 1;
     return l;
 }
