@@ -138,7 +138,7 @@ $(BUILD)/examples/%: data/examples/%.c $(BUILD)/libcvr.a
 	@mkdir -p $(dir $@)
 	$(CC) -std=c11 $(WARN) -ffp-contract=off $(OPT) -Iinclude -o $@ $< $(BUILD)/libcvr.a $(LDLIBS_ALL) $(EXTRA_LD)
 
-$(BUILD)/bench/%: tools/bench/%.c tools/bench/bench_stream.h $(BUILD)/libcvr.a
+$(BUILD)/bench/%: tools/bench/%.c tools/bench/bench_stream.h tools/bench/bench_util.h $(BUILD)/libcvr.a
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -o $@ $< $(BUILD)/libcvr.a $(LDLIBS_ALL) $(EXTRA_LD)
 

@@ -5,6 +5,7 @@
  * thread CPU time are both reported (they differ on a loaded machine). The issue's target:
  * the blunt fin's 37,479 cells by BFS+DFS in under 5 ms. */
 #include "cvr.h"
+#include "bench_util.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,17 +21,6 @@ static double clock_ms(clockid_t id)
     return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 /* Median over views of the per-view median time of one method: wall and CPU ms. */
 static void time_method(cvr_order *o, const cvr_camera *cams, cvr_order_method m, double *wall, double *cpu)
@@ -44,11 +34,11 @@ static void time_method(cvr_order *o, const cvr_camera *cams, cvr_order_method m
             tc[r] = clock_ms(CLOCK_THREAD_CPUTIME_ID) - c0;
             tw[r] = clock_ms(CLOCK_MONOTONIC) - w0;
         }
-        pw[v] = median(tw, REPS);
-        pc[v] = median(tc, REPS);
+        pw[v] = bench_median(tw, REPS);
+        pc[v] = bench_median(tc, REPS);
     }
-    *wall = median(pw, NVIEWS);
-    *cpu = median(pc, NVIEWS);
+    *wall = bench_median(pw, NVIEWS);
+    *cpu = bench_median(pc, NVIEWS);
 }
 
 static int bench(const char *name, cvr_grid *g)

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "bench_stream.h"
+#include "bench_util.h"
 
 static double cpu_now(void)
 {
@@ -62,20 +63,8 @@ static int run(const cvr_vertex *v, int threads, unsigned debug, int reps, doubl
 /* The machine, for the record: CPU model and online cores. */
 static void print_machine(void)
 {
-    char line[256], model[256] = "unknown CPU";
-    FILE *f = fopen("/proc/cpuinfo", "r");
-    if (f) {
-        while (fgets(line, sizeof line, f))
-            if (strncmp(line, "model name", 10) == 0) {
-                const char *c = strchr(line, ':');
-                if (c) {
-                    snprintf(model, sizeof model, "%s", c + 2);
-                    model[strcspn(model, "\n")] = 0;
-                }
-                break;
-            }
-        fclose(f);
-    }
+    char model[256];
+    bench_cpu_model(model, sizeof model);
     printf("machine: %s, %ld cores online (figures vary with load: compare the ratios)\n", model,
            sysconf(_SC_NPROCESSORS_ONLN));
 }

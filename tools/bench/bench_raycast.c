@@ -5,6 +5,7 @@
  * method's new-view time (sort + structures + render, 1 thread, same view, same TF) against the
  * oracle's 1-thread time: the paper's "a few hundred times faster than the ray-caster". */
 #include "cvr.h"
+#include "bench_util.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,11 +17,6 @@
 
 static const double views[NVIEWS][2] = {{30, 20}, {-60, 35}, {120, 10}};
 
-static int cmp_d(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
 
 static cvr_grid *load(cvr_ctx *ctx, int which, char *label, size_t lsz)
 {
@@ -78,7 +74,7 @@ static double method_new_view(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf,
         cvr_raster_destroy(ra);
         cvr_fb_destroy(fb);
     }
-    qsort(secs, NVIEWS, sizeof secs[0], cmp_d);
+    qsort(secs, NVIEWS, sizeof secs[0], bench_cmp_d);
     return secs[NVIEWS / 2];
 }
 
@@ -126,7 +122,7 @@ int main(void)
                 secs[v] = st.seconds;
                 cvr_image_free(&img);
             }
-            qsort(secs, NVIEWS, sizeof secs[0], cmp_d);
+            qsort(secs, NVIEWS, sizeof secs[0], bench_cmp_d);
             double med = secs[NVIEWS / 2];
             if (th == 1) oracle1 = med;
             printf("  %d thread%s: median %.3f s (min %.3f, max %.3f), %.2f M rays/s, last view: %.0f%% rays hit, "

@@ -24,6 +24,7 @@
  *   (incoherent's arenas at 8 M cells ask for 4.6 GB, counted by capacity).
  *   CVR_SCALE_VIEWS: views per case up to 1 M cells (default 3; one view above). CVR_DATA: the NASA files (default ../shared/data). */
 #include "cvr.h"
+#include "bench_util.h"
 #include "study/plot_svg.h"
 #include <errno.h>
 #include <math.h>
@@ -103,37 +104,11 @@ static int reset_peak(void)
     return bad ? -1 : 0;
 }
 
-static int cmp_d(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_d);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 static void machine(void)
 {
-    char model[256] = "unknown CPU";
-    FILE *f = fopen("/proc/cpuinfo", "r");
-    if (f) {
-        char line[512];
-        while (fgets(line, sizeof line, f))
-            if (strncmp(line, "model name", 10) == 0) {
-                char *c = strchr(line, ':');
-                if (c) {
-                    c++;
-                    while (*c == ' ') c++;
-                    snprintf(model, sizeof model, "%s", c);
-                    model[strcspn(model, "\n")] = '\0';
-                }
-                break;
-            }
-        fclose(f);
-    }
+    char model[256];
+    bench_cpu_model(model, sizeof model);
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     double mem = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGESIZE);
     printf("machine: %s, %ld cores, %.1f GiB memory\n", model, cores, mem / (1024.0 * 1024.0 * 1024.0));
@@ -247,11 +222,11 @@ static void run_case(const grid_case *gc, int m, int nviews, result *res)
         }
     }
     res->peak_bytes = status_bytes("VmHWM") - base;
-    res->cpu_s = median(cpu, nviews);
-    res->wall_s = median(wall, nviews);
-    res->sort_s = median(ts, nviews);
-    res->structures_s = median(tb, nviews);
-    res->render_s = median(tr, nviews);
+    res->cpu_s = bench_median(cpu, nviews);
+    res->wall_s = bench_median(wall, nviews);
+    res->sort_s = bench_median(ts, nviews);
+    res->structures_s = bench_median(tb, nviews);
+    res->render_s = bench_median(tr, nviews);
     res->ok = 1;
     goto out;
 fail:

@@ -7,6 +7,7 @@
  * three passes per cell) for faces-depth and incoherent projection, with its ratio to the
  * single pass (the paper: three to four times). */
 #include "cvr.h"
+#include "bench_util.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,40 +32,15 @@ static const paper_row paper[2][NMETHODS] = {
 /* Table 1's multi-pass rendering column: [grid][faces-depth, incoherent]. */
 static const double paper_mp[2][2] = {{11.72, 12.05}, {39.76, 37.38}};
 
-static int cmp_d(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
 #define REPS 3 /* each view measured REPS times, the best kept, then the median over views */
 #define MIN(a, b) ((a) < (b) ? (a) : (b))
 
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_d);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 static void machine(void)
 {
     struct utsname u;
-    char model[256] = "unknown CPU";
-    FILE *f = fopen("/proc/cpuinfo", "r");
-    if (f) {
-        char line[512];
-        while (fgets(line, sizeof line, f))
-            if (strncmp(line, "model name", 10) == 0) {
-                char *c = strchr(line, ':');
-                if (c) {
-                    c++;
-                    while (*c == ' ') c++;
-                    snprintf(model, sizeof model, "%s", c);
-                    model[strcspn(model, "\n")] = '\0';
-                }
-                break;
-            }
-        fclose(f);
-    }
+    char model[256];
+    bench_cpu_model(model, sizeof model);
     if (uname(&u) == 0) printf("machine: %s %s, %s\n", u.sysname, u.machine, model);
     else printf("machine: %s\n", model);
 }
@@ -188,7 +164,7 @@ int main(void)
                         }
                     }
                 }
-                double ms = median(ts, NVIEWS), mb = median(tb, NVIEWS), mr = median(tr, NVIEWS), mn = median(tn, NVIEWS);
+                double ms = bench_median(ts, NVIEWS), mb = bench_median(tb, NVIEWS), mr = bench_median(tr, NVIEWS), mn = bench_median(tn, NVIEWS);
                 const paper_row *p = &paper[which][m];
                 char vgx[64], ratio[96];
                 if (p->sort < 0) {
@@ -206,13 +182,13 @@ int main(void)
                 printf("  %-12s %3d  %9.4f %9.4f %9.4f %9.4f   %-26s %s\n", cvr_method_name((cvr_method_id)m), thr,
                        ms, mb, mr, mn, vgx, ratio);
                 if (mp) {
-                    double mm = median(tm, NVIEWS), vgx_mp = paper_mp[which][m == CVR_METHOD_INCOHERENT];
+                    double mm = bench_median(tm, NVIEWS), vgx_mp = paper_mp[which][m == CVR_METHOD_INCOHERENT];
                     printf("  %-12s %3d  multi-pass render %9.4f s  multi/single %.2f   VGX %.2f s, multi/single %.2f\n",
                            cvr_method_name((cvr_method_id)m), thr, mm, mm / mr, vgx_mp, vgx_mp / p->render);
                 }
                 /* The targets, blunt fin, single-threaded. */
                 if (m == CVR_METHOD_INCOHERENT) {
-                    double mt = median(tt, NVIEWS);
+                    double mt = bench_median(tt, NVIEWS);
                     printf("  %-12s %3d  re-render after a transfer-function change %.4f s\n", "incoherent", thr, mt);
                     /* The targets, blunt fin, both cores. */
                     if (which == 0 && thr == 2 && strstr(label, "synthetic") == NULL) {

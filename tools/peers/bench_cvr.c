@@ -12,6 +12,7 @@
  * Prints "cvr-view NAME METHOD THREADS NEWVIEW TFRENDER MPRENDER MPVIEW" (seconds; -1 where a
  * method has no multi-pass), or "cvr: not measured: REASON". */
 #include "cvr.h"
+#include "../bench/bench_util.h"
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -19,17 +20,6 @@
 #define H 512
 #define TURNS 7
 
-static int cmp_d(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_d);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 static double total(const cvr_renderer *r, int with_view)
 {
@@ -137,8 +127,8 @@ int main(int argc, char **argv)
                 printf("cvr: not measured: %s: %s\n", cvr_method_name(m), cvr_ctx_errmsg(ctx));
                 break;
             }
-            printf("cvr-view %s %s %d %.5f %.5f %.5f %.5f\n", argv[4], cvr_method_name(m), thr, median(nv, TURNS),
-                   median(tfr, TURNS), mp ? median(mpr, TURNS) : -1.0, mp ? median(mpv, TURNS) : -1.0);
+            printf("cvr-view %s %s %d %.5f %.5f %.5f %.5f\n", argv[4], cvr_method_name(m), thr, bench_median(nv, TURNS),
+                   bench_median(tfr, TURNS), mp ? bench_median(mpr, TURNS) : -1.0, mp ? bench_median(mpv, TURNS) : -1.0);
             fflush(stdout);
         }
         cvr_renderer_destroy(r);
