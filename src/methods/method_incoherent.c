@@ -144,6 +144,22 @@ static cvr_status arena_reserve(incoherent *m, inc_arena *a, size_t nv, size_t n
     return CVR_OK;
 }
 
+/* The input of cell c's arrangement: its corners' window coordinates (I1) and scalars, as
+ * build_slice and corner_map both give it; 1 when all 8 corners are in front (F10). */
+static inline int cell_corners(const incoherent *m, uint32_t c, double xyz[24], double s8[8])
+{
+    const size_t base = m->b.ct.base[c];
+    const double *wd = m->b.vp.wd, *scal = m->b.g->scalar;
+    int ok = 1;
+    for (int n = 0; n < 8; n++) {
+        const size_t p = base + m->b.ct.corner_off[n];
+        ok &= m->b.vp.front[p];
+        for (int k = 0; k < 3; k++) xyz[3 * n + k] = wd[3 * p + (size_t)k];
+        s8[n] = scal[p];
+    }
+    return ok;
+}
+
 /* Structures of the cells cells[q0..q1) into arena a (offsets relative to a). I10: the loop
  * works on local copies of the arena and of the method's fields, writing the arena back at the
  * end, so two threads never write the cache lines the other reads per cell. */
@@ -151,11 +167,6 @@ static cvr_status build_slice(void *mv, int part, size_t q0, size_t q1)
 {
     incoherent *m = mv;
     const uint32_t *cells = m->order;
-    const double *scal = m->b.g->scalar, *wd = m->b.vp.wd;
-    const uint8_t *front = m->b.vp.front;
-    const uint32_t *cbase = m->b.ct.base;
-    size_t off[8];
-    for (int n = 0; n < 8; n++) off[n] = m->b.ct.corner_off[n];
     const cvr__screen sc = m->sc;
     inc_rec *rec = m->rec;
     inc_arena *a = &m->ar[part];
@@ -164,23 +175,15 @@ static cvr_status build_slice(void *mv, int part, size_t q0, size_t q1)
     cvr_status ret = CVR_OK;
     for (size_t q = q0; q < q1; q++) {
         uint32_t c = cells[q];
-        size_t base = cbase[c];
         inc_rec *R = &rec[q];
         memset(R, 0, sizeof *R);
         R->v0 = (uint32_t)w.nv;
         R->p0 = (uint32_t)w.np;
         R->i0 = (uint32_t)w.ni;
         double xyz[24], s8[8];
-        int ok = 1;
-        for (int n = 0; n < 8; n++) {
-            size_t p = base + off[n];
-            ok &= front[p];
-            for (int k = 0; k < 3; k++) xyz[3 * n + k] = wd[3 * p + (size_t)k];
-            s8[n] = scal[p];
-        }
         /* F10 (as faces-depth): perspective cells with a corner nearer than the near distance
          * are skipped: not prepared, never drawn. */
-        if (!ok) continue;
+        if (!cell_corners(m, c, xyz, s8)) continue;
         uint8_t fl = INC_PREPARED;
         cvr_status st = cvr_hex_arrangement_build(xyz, s8, 0u, A, NULL);
         if (st == CVR_ERR_DEGENERATE) {
@@ -368,13 +371,8 @@ static cvr_status inc_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint3
  * exactly as build_slice built it (the sweep, then its fallback). 0 when out of memory. */
 static int corner_map(const incoherent *m, uint32_t c, uint8_t cv[8])
 {
-    const size_t base = m->b.ct.base[c];
     double xyz[24], s8[8];
-    for (int n = 0; n < 8; n++) {
-        size_t p = base + m->b.ct.corner_off[n];
-        for (int k = 0; k < 3; k++) xyz[3 * n + k] = m->b.vp.wd[3 * p + (size_t)k];
-        s8[n] = m->b.g->scalar[p];
-    }
+    (void)cell_corners(m, c, xyz, s8); /* c is prepared: all its corners are in front */
     cvr_hex_arrangement *A = calloc(1, sizeof *A);
     if (!A) return 0;
     cvr_status st = cvr_hex_arrangement_build(xyz, s8, 0u, A, NULL);

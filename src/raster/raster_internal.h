@@ -89,7 +89,8 @@ void cvr__tri_planes_scalar(cvr__op *op);
 /* R27: cvr__tri_planes with its AVX2 path first (only where cvr__cpu_avx2() is 1). */
 void cvr__tri_planes_avx2(cvr__op *op);
 
-/* R27: the AVX2 paths (planes R6 and span kernels R22 in 256-bit registers), compiled with
+/* R27: the AVX2 path (the planes of R6 in 256-bit registers; the span kernels stay SSE2: AVX2
+ * spans measured slower on Zen 1), compiled with
  * per-function target attributes on x86-64 gcc and clang (none when CVR_NO_AVX2 is defined, as
  * tools/determinism.sh does for one build) and chosen at run time: cvr__cpu_avx2() is 1 when
  * they are built and this CPU and OS run AVX2. A pure function (no cached global): each raster

@@ -13,6 +13,7 @@
  * method has no multi-pass), or "cvr: not measured: REASON". */
 #include "cvr.h"
 #include "../bench/bench_util.h"
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -26,6 +27,26 @@ static double total(const cvr_renderer *r, int with_view)
     cvr_render_timings t;
     cvr_renderer_timings(r, &t);
     return with_view ? t.sort_s + t.structures_s + t.render_s : t.render_s;
+}
+
+/* One draw into the cleared framebuffer: at azimuth az (elevation 20) as a new view when az is
+ * not NAN (camera, set_view), else the current view redrawn; CVR_OK or the failing status. */
+static cvr_status draw(cvr_ctx *ctx, cvr_renderer *r, cvr_fb *fb, cvr_raster *ra, const double lo[3],
+                       const double hi[3], double az, const cvr_tf *tf, const cvr_render_opts *o)
+{
+    cvr_fb_clear(fb, 0, 0, 0, 0);
+    if (!isnan(az)) {
+        cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
+        vp.width = W;
+        vp.height = H;
+        vp.azimuth = az;
+        vp.elevation = 20.0;
+        cvr_camera cam;
+        cvr_status s = cvr_camera_fit(ctx, &vp, lo, hi, &cam);
+        if (s == CVR_OK) s = cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS);
+        if (s != CVR_OK) return s;
+    }
+    return cvr_renderer_draw(r, tf, o, ra, NULL);
 }
 
 int main(int argc, char **argv)
@@ -82,44 +103,18 @@ int main(int argc, char **argv)
             om.blend = CVR_BLEND_MULTIPASS;
             /* turn -1 is the untimed first view (load-time structures, first touch of memory) */
             for (int t = -1; t < TURNS && rc == 0; t++) {
-                cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
-                vp.width = W;
-                vp.height = H;
-                vp.azimuth = 30.0 + 2.0 * (t + 1);
-                vp.elevation = 20.0;
-                cvr_camera cam;
-                cvr_fb_clear(fb, 0, 0, 0, 0);
-                if (cvr_camera_fit(ctx, &vp, lo, hi, &cam) != CVR_OK ||
-                    cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS) != CVR_OK ||
-                    cvr_renderer_draw(r, tf, &o, ra, NULL) != CVR_OK) {
-                    rc = 1;
-                    break;
-                }
-                if (t < 0) continue;
+                const double az = 30.0 + 2.0 * (t + 1);
+                if (draw(ctx, r, fb, ra, lo, hi, az, tf, &o) != CVR_OK) rc = 1;
+                if (rc || t < 0) continue;
                 nv[t] = total(r, 1);
-                cvr_fb_clear(fb, 0, 0, 0, 0);
-                if (cvr_renderer_draw(r, tf2, &o, ra, NULL) != CVR_OK) {
-                    rc = 1;
-                    break;
-                }
+                if (draw(ctx, r, fb, ra, lo, hi, NAN, tf2, &o) != CVR_OK) rc = 1;
                 tfr[t] = total(r, 0);
                 mpr[t] = mpv[t] = -1.0;
-                if (mp) {
-                    cvr_fb_clear(fb, 0, 0, 0, 0);
-                    if (cvr_renderer_draw(r, tf, &om, ra, NULL) != CVR_OK) {
-                        rc = 1;
-                        break;
-                    }
+                if (mp && !rc) {
+                    if (draw(ctx, r, fb, ra, lo, hi, NAN, tf, &om) != CVR_OK) rc = 1;
                     mpr[t] = total(r, 0);
-                    /* a multi-pass new view: the next turn's view drawn multi-pass at once */
-                    vp.azimuth += 1.0;
-                    cvr_fb_clear(fb, 0, 0, 0, 0);
-                    if (cvr_camera_fit(ctx, &vp, lo, hi, &cam) != CVR_OK ||
-                        cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS) != CVR_OK ||
-                        cvr_renderer_draw(r, tf, &om, ra, NULL) != CVR_OK) {
-                        rc = 1;
-                        break;
-                    }
+                    /* a multi-pass new view: half a turn on, drawn multi-pass at once */
+                    if (!rc && draw(ctx, r, fb, ra, lo, hi, az + 1.0, tf, &om) != CVR_OK) rc = 1;
                     mpv[t] = total(r, 1);
                 }
             }

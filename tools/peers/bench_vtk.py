@@ -18,6 +18,17 @@ import sys
 import time
 
 
+def median_turns(cam, win, n):
+    """The median time of n re-renders, each after a 2-degree turn of the camera."""
+    times = []
+    for _ in range(n):
+        cam.Azimuth(2.0)
+        t0 = time.perf_counter()
+        win.Render()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
 def main():
     data = sys.argv[1]
     names = sys.argv[2:]
@@ -83,14 +94,7 @@ def main():
                 print("VTK: not measured: %s: vtkProjectedTetrahedraMapper unsupported on %s"
                       % (name, win.GetClassName()))
                 continue
-            times = []
-            for _ in range(7):
-                cam.Azimuth(2.0)
-                t0 = time.perf_counter()
-                win.Render()
-                t1 = time.perf_counter()
-                times.append(t1 - t0)
-            print("vtk-pt %s %d %.4f %d %d %s %s" % (name, fn, statistics.median(times), cells,
+            print("vtk-pt %s %d %.4f %d %d %s %s" % (name, fn, median_turns(cam, win, 7), cells,
                                                ug.GetNumberOfCells(), win.GetClassName(),
                                                vtk.vtkVersion.GetVTKVersion()))
             sys.stdout.flush()
@@ -99,14 +103,7 @@ def main():
             rc.SetInputData(ug)
             vol.SetMapper(rc)
             win.Render()  # builds its structures: untimed
-            times = []
-            for _ in range(3):
-                cam.Azimuth(2.0)
-                t0 = time.perf_counter()
-                win.Render()
-                t1 = time.perf_counter()
-                times.append(t1 - t0)
-            print("vtk-rc %s %d %.4f" % (name, fn, statistics.median(times)))
+            print("vtk-rc %s %d %.4f" % (name, fn, median_turns(cam, win, 3)))
             sys.stdout.flush()
         except Exception as e:  # noqa: BLE001
             print("VTK: not measured: %s: %s" % (name, e))
