@@ -6,6 +6,7 @@
 #include "method_internal.h"
 #include "core/ctx_internal.h"
 #include "raster/raster_internal.h"
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -141,7 +142,25 @@ static cvr_status dl_draw_cell(void *mv, cvr_ctx *ctx, cvr__draw_args *a, uint32
     return CVR_OK;
 }
 
+/* MS11: the cell's faces are quads of its 8 corners as this draw projected them (pv) */
+static int dl_rows(const void *mv, const cvr__draw_args *a, uint32_t c, double y[2])
+{
+    const depthless *m = mv;
+    (void)a;
+    const cvr_vertex *pv = m->pv + m->b.ct.base[c];
+    double lo = INFINITY, hi = -INFINITY;
+    for (int n = 0; n < 8; n++) {
+        const double v = pv[m->b.ct.corner_off[n]].y;
+        if (v != v) return 0;
+        lo = v < lo ? v : lo;
+        hi = v > hi ? v : hi;
+    }
+    y[0] = lo;
+    y[1] = hi;
+    return 1;
+}
+
 const cvr__method_vtable cvr__method_depthless = {
     CVR_METHOD_DEPTHLESS, "depthless", sizeof(depthless), CVR__VP_NONE, dl_layout, NULL, NULL,
-    dl_begin_draw, dl_ready, dl_draw_cell, NULL, NULL, NULL,
+    dl_begin_draw, dl_ready, dl_draw_cell, NULL, NULL, NULL, dl_rows,
 };

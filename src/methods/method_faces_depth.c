@@ -227,7 +227,14 @@ static void fd_query(const void *mv, size_t cell, int corner, double *thickness,
     *kind = m->kind[8 * cell + (size_t)corner];
 }
 
+/* MS11: faces of the cell's corners (and, refined, points inside them) */
+static int fd_rows(const void *mv, const cvr__draw_args *a, uint32_t c, double y[2])
+{
+    (void)a;
+    return cvr__corner_rows(&((const faces_depth *)mv)->b, c, y);
+}
+
 const cvr__method_vtable cvr__method_faces_depth = {
     CVR_METHOD_FACES_DEPTH, "faces-depth", sizeof(faces_depth), CVR__VP_FLOAT, fd_layout, NULL, fd_prepare,
-    cvr__begin_draw_sa_msa, fd_ready, fd_draw_cell, fd_query, NULL, NULL,
+    cvr__begin_draw_sa_msa, fd_ready, fd_draw_cell, fd_query, NULL, NULL, fd_rows,
 };

@@ -437,7 +437,27 @@ static cvr_status inc_window(const void *mv, size_t cell, void *outv)
     return CVR_OK;
 }
 
+/* MS11: the vertices of the cell's arrangement, as inc_draw_cell sends them (refined points lie
+ * inside its polygons) */
+static int inc_rows(const void *mv, const cvr__draw_args *a, uint32_t c, double y[2])
+{
+    const incoherent *m = mv;
+    (void)a;
+    const inc_rec *R = &m->rec[m->pos[c]];
+    const inc_vert *V = m->ar[INC_PART(R)].v + R->v0;
+    double lo = INFINITY, hi = -INFINITY;
+    for (int v = 0; v < R->nv; v++) {
+        const double t = V[v].y;
+        if (t != t) return 0;
+        lo = t < lo ? t : lo;
+        hi = t > hi ? t : hi;
+    }
+    y[0] = lo;
+    y[1] = hi;
+    return 1;
+}
+
 const cvr__method_vtable cvr__method_incoherent = {
     CVR_METHOD_INCOHERENT, "incoherent", sizeof(incoherent), CVR__VP_DOUBLE, inc_layout, inc_destroy, inc_prepare,
-    cvr__begin_draw_sa_msa, inc_ready, inc_draw_cell, inc_query, inc_window, inc_degenerate,
+    cvr__begin_draw_sa_msa, inc_ready, inc_draw_cell, inc_query, inc_window, inc_degenerate, inc_rows,
 };

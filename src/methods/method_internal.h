@@ -112,6 +112,10 @@ typedef struct cvr__method_vtable {
     void (*query_vertex)(const void *m, size_t cell, int corner, double *thickness, double *value, int *kind);
     cvr_status (*cell_window)(const void *m, size_t cell, void *out);
     void (*degenerate)(const void *m, cvr_degenerate_report *out);
+    /* MS11: the window-y extent y[0] <= y[1] of everything draw_cell would submit for the cell
+     * (a bound: the vertices it sends to the raster lie within it up to float rounding);
+     * 0 when there is none (the cell then counts as meeting every row). NULL: no parallel draw. */
+    int (*cell_rows)(const void *m, const cvr__draw_args *a, uint32_t cell, double y[2]);
 } cvr__method_vtable;
 
 /* MS1: an instance of vt for g (*out NULL on failure), and its end (accepts NULL). */
@@ -157,6 +161,19 @@ cvr_status cvr__prepare_cells(void *m, const cvr_camera *cam, const uint32_t *ce
  * the work is the same either way). status[p] gets each slice's result. */
 int cvr__slice_count(int threads, size_t count, size_t min_slice, int max_parts);
 void cvr__slice_range(size_t count, int parts, int p, size_t *q0, size_t *q1);
+
+/* MS11 (draw_parallel.c): the draw by row ranges. cvr__draw_parallel_ok: 1 when the draw may
+ * take it (a method with cell_rows, at least CVR__PAR_MIN_CELLS ordered cells, a raster with
+ * several row owners and no trace, a framebuffer of two bands or more). cvr__draw_parallel:
+ * the loop of MS4 over a->cells on that many threads, after a->raster's queue; *drawn = the
+ * cells drawn; *done = 0 when it could not start (no memory: the caller draws on one thread). */
+#define CVR__PAR_MIN_CELLS 64
+struct cvr_raster;
+int cvr__draw_parallel_ok(const cvr__method_vtable *vt, const struct cvr_raster *ra, size_t count, int fb_h);
+cvr_status cvr__draw_parallel(cvr_ctx *ctx, const cvr__method_vtable *vt, void *m, cvr__draw_args *a, int fb_h,
+                              double *row_cost, uint64_t *drawn, int *done);
+/* MS11: the window-y extent of the 8 corners of cell c in the per-view double positions (vp.wd) */
+int cvr__corner_rows(const cvr__method_base *b, uint32_t c, double y[2]);
 void cvr__run_slices(int parts, size_t count, cvr_status (*work)(void *arg, int p, size_t q0, size_t q1),
                      void *arg, cvr_status *status);
 

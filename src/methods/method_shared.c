@@ -384,3 +384,19 @@ void cvr__run_slices(int parts, size_t count, cvr_status (*work)(void *arg, int 
     }
     for (int p = 0; p < parts; p++) status[p] = job[p].st;
 }
+
+/* MS11 */
+int cvr__corner_rows(const cvr__method_base *b, uint32_t c, double y[2])
+{
+    const size_t base = b->ct.base[c];
+    double lo = INFINITY, hi = -INFINITY;
+    for (int n = 0; n < 8; n++) {
+        const double v = b->vp.wd[3 * (base + b->ct.corner_off[n]) + 1];
+        if (v != v) return 0; /* NaN: no extent */
+        lo = v < lo ? v : lo;
+        hi = v > hi ? v : hi;
+    }
+    y[0] = lo;
+    y[1] = hi;
+    return 1;
+}

@@ -267,7 +267,24 @@ static cvr_status sp_window(const void *mv, size_t cell, void *outv)
     return CVR_OK;
 }
 
+/* MS11: the splat's hull corners and centre, the corners moved away from the centre by 1 + F
+ * (S8): y' = cy + (1 + F)(y - cy) is increasing in y, so the corners' extent [lo, hi] maps to
+ * [cy + (1 + F)(lo - cy), cy + (1 + F)(hi - cy)], which holds the centre too. */
+static int sp_rows(const void *mv, const cvr__draw_args *a, uint32_t c, double y[2])
+{
+    const splat *m = mv;
+    if (!cvr__corner_rows(&m->b, c, y)) return 0;
+    const double cy = m->cw[3 * c + 1], g = 1.0 + a->splat_overlap;
+    if (cy != cy) return 0;
+    const double lo = cy + g * (y[0] - cy), hi = cy + g * (y[1] - cy);
+    y[0] = lo < y[0] ? lo : y[0];
+    y[1] = hi > y[1] ? hi : y[1];
+    y[0] = cy < y[0] ? cy : y[0];
+    y[1] = cy > y[1] ? cy : y[1];
+    return 1;
+}
+
 const cvr__method_vtable cvr__method_splat = {
     CVR_METHOD_SPLAT, "splat", sizeof(splat), CVR__VP_FLOAT, sp_layout, NULL, sp_prepare,
-    cvr__begin_draw_sa_msa, sp_ready, sp_draw_cell, sp_query, sp_window, NULL,
+    cvr__begin_draw_sa_msa, sp_ready, sp_draw_cell, sp_query, sp_window, NULL, sp_rows,
 };

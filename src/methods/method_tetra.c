@@ -302,7 +302,14 @@ static cvr_status tt_window(const void *mv, size_t cell, void *outv)
     return CVR_OK;
 }
 
+/* MS11: tetrahedra of the cell's corners (their projections and points inside them) */
+static int tt_rows(const void *mv, const cvr__draw_args *a, uint32_t c, double y[2])
+{
+    (void)a;
+    return cvr__corner_rows(&((const tetra *)mv)->b, c, y);
+}
+
 const cvr__method_vtable cvr__method_tetra = {
     CVR_METHOD_TETRA, "tetra", sizeof(tetra), CVR__VP_FLOAT, tt_layout, NULL, tt_prepare,
-    cvr__begin_draw_sa_msa, tt_ready, tt_draw_cell, tt_query, tt_window, NULL,
+    cvr__begin_draw_sa_msa, tt_ready, tt_draw_cell, tt_query, tt_window, NULL, tt_rows,
 };

@@ -40,6 +40,7 @@ struct cvr_renderer {
     int rec_on, rec_valid;
     cvr_cell_primitives *spans; /* cells that submitted primitives, in drawing order */
     size_t nspans, aspans;
+    double row_cost; /* MS11b: a row's cost against a cell's in the parallel draw's division */
 };
 
 static double now_s(void)
@@ -139,6 +140,7 @@ cvr_status cvr_renderer_create(cvr_ctx *ctx, const cvr_grid *g, cvr_method_id m,
     r->ctx = ctx;
     r->grid = g;
     r->vt = methods[m];
+    r->row_cost = 0.5; /* MS11b: the first division counts a cell as about two of its rows */
     double t0 = now_s();
     cvr_status s = cvr__method_create(ctx, r->vt, g, &r->m);
     if (s == CVR_OK) s = cvr_order_create(ctx, g, &r->order);
@@ -283,7 +285,13 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
         r->aspans = a.count;
     }
     cvr_status s = r->vt->begin_draw ? r->vt->begin_draw(r->m, r->ctx, &a) : CVR_OK;
-    for (size_t q = 0; q < a.count && s == CVR_OK; q++) {
+    /* MS11: with several raster threads the cells are shared out by screen rows (draw_parallel.c:
+     * the same bytes and counters); MS7's records need the one-thread loop's primitive numbers. */
+    int par = 0;
+    const int fb_h = cvr__raster_height(raster);
+    if (s == CVR_OK && !r->rec_on && cvr__draw_parallel_ok(r->vt, raster, a.count, fb_h))
+        s = cvr__draw_parallel(r->ctx, r->vt, r->m, &a, fb_h, &r->row_cost, &drawn, &par);
+    for (size_t q = 0; q < a.count && s == CVR_OK && !par; q++) {
         uint32_t c = a.cells[q];
         if ((select && !select[c]) || !r->vt->ready(r->m, c)) continue;
         drawn++;

@@ -74,6 +74,8 @@ struct cvr_raster {
     int one_owner;       /* owners(r) == 1 for the current thread count (P4) */
     cvr__job *now;       /* P4: the caller's job for triangles drawn as submitted */
     cvr_trace *trace;    /* R23: the attached trace, or NULL */
+    int ranged;          /* R4c: a row-range raster drawing rows rj0..rj1 only */
+    int rj0, rj1;
     cvr_raster_stats pending, last, total;
     /* P1: the pool (pool_nt owners; none started while pool_nt == 0) */
     int pool_nt;
@@ -153,6 +155,8 @@ void cvr__raster_debug(cvr_raster *r, unsigned flags)
 }
 
 int cvr__raster_has_u8(const cvr_raster *r) { return r && r->fb && r->fb->u8 != NULL; }
+int cvr__raster_traced(const cvr_raster *r) { return r && r->trace != NULL; }
+int cvr__raster_height(const cvr_raster *r) { return r && r->fb ? r->fb->h : 0; }
 
 static cvr_status check(cvr_raster *r)
 {
@@ -169,6 +173,8 @@ static int owners(const cvr_raster *r)
     int nbands = (r->fb->h + (1 << CVR__BAND_SHIFT) - 1) >> CVR__BAND_SHIFT;
     return nt < nbands ? nt : nbands;
 }
+int cvr__raster_owner_count(const cvr_raster *r) { return r && r->fb ? owners(r) : 1; }
+
 static size_t queue_limit(const cvr_raster *r)
 {
     return owners(r) == 1 ? CVR__QUEUE_ONE : CVR__CHUNK;
@@ -434,6 +440,7 @@ static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1
     int64_t box[4];
     if (!pixel_box(r, minx, maxx, miny, maxy, box)) return CVR_OK;
     const int64_t i0 = box[0], i1 = box[1], j0 = box[2], j1 = box[3];
+    if (r->ranged && (j1 < r->rj0 || j0 > r->rj1)) return CVR_OK; /* R4c: none of its rows is drawn here */
     /* R8: top-left rule. Edge k runs from vertex k+1 to vertex k+2 (counter-clockwise, y up,
      * interior on its left). It is "top-left" when it goes down (dy < 0: a left edge) or is
      * horizontal going left (dy == 0, dx < 0: a top edge). Pixel centres exactly on a
@@ -793,6 +800,13 @@ static void draw_here(cvr_raster *r)
     job.fb = r->fb;
     job.t = 0;
     job.nthreads = 1;
+    if (r->ranged) { /* R4c: the range's rows only */
+        job.t = r->now->t;
+        job.nthreads = r->now->nthreads;
+        job.ranged = 1;
+        job.rj0 = r->rj0;
+        job.rj1 = r->rj1;
+    }
     job.avx2 = r->avx2;
     chunk c = {r->ops, r->fcol, r->n, r->cap, r->st_start, r->debug, r->trace, cvr_raster_primitive_count(r)};
     run_chunk(&job, &c);
@@ -1050,4 +1064,68 @@ cvr_status cvr_raster_set_trace(cvr_raster *r, cvr_trace *t)
     finish_queue(r);
     r->trace = t;
     return CVR_OK;
+}
+
+/* R4c (raster_internal.h): a raster on parent's framebuffer drawing rows j0..j1. */
+cvr_status cvr__raster_create_range(cvr_ctx *ctx, const cvr_raster *parent, int part, int nparts, int j0, int j1,
+                                    cvr_raster **out)
+{
+    if (!out) return cvr__error(ctx, CVR_ERR_ARG, "raster: NULL output pointer");
+    *out = NULL;
+    if (!parent || nparts < 2 || part < 0 || part >= nparts || j0 < 0 || j1 < j0)
+        return cvr__error(ctx, CVR_ERR_ARG, "raster: row range %d..%d of part %d of %d", j0, j1, part, nparts);
+    cvr_raster *r = NULL;
+    cvr_status s = cvr_raster_create(ctx, parent->fb, &r);
+    if (s != CVR_OK) return s;
+    r->debug = parent->debug;
+    r->st_cur = r->st_start = parent->st_cur;
+    r->threads = 1; /* one owner, drawn as submitted (P4) */
+    r->qmax = queue_limit(r);
+    r->one_owner = 1;
+    r->ranged = 1;
+    r->rj0 = j0;
+    r->rj1 = j1 < r->fb->h - 1 ? j1 : r->fb->h - 1;
+    cvr__job *job = r->now;
+    job->t = part;
+    job->nthreads = nparts;
+    job->ranged = 1;
+    job->rj0 = r->rj0;
+    job->rj1 = r->rj1;
+    *out = r;
+    return CVR_OK;
+}
+
+void cvr__raster_counts(const cvr_raster *r, uint64_t *prims, uint64_t *dropped)
+{
+    *prims = r->pending.primitives;
+    *dropped = r->pending.dropped;
+}
+
+void cvr__raster_set_counts(cvr_raster *r, uint64_t prims, uint64_t dropped)
+{
+    r->pending.primitives = prims;
+    r->pending.dropped = dropped;
+}
+
+cvr_status cvr__raster_drain(cvr_raster *r)
+{
+    cvr_status s = check(r);
+    if (s != CVR_OK) return s;
+    finish_queue(r);
+    return CVR_OK;
+}
+
+cvr_status cvr__raster_absorb(cvr_raster *dst, cvr_raster *src, int take_state)
+{
+    cvr_status s = check(dst);
+    if (s != CVR_OK) return s;
+    if ((s = check(src)) != CVR_OK) return s;
+    finish_queue(src);
+    dst->pending.primitives += src->pending.primitives;
+    dst->pending.fragments += src->pending.fragments;
+    dst->pending.lost += src->pending.lost;
+    dst->pending.saturated += src->pending.saturated;
+    dst->pending.dropped += src->pending.dropped;
+    memset(&src->pending, 0, sizeof src->pending);
+    return take_state ? push_state(dst, src->st_cur) : CVR_OK;
 }

@@ -137,6 +137,8 @@ typedef struct cvr__job {
     size_t nops;
     int t, nthreads;
     int light0; /* R4: owner 0 (the submitting thread) owns fewer bands */
+    int ranged; /* R4c: a row-range raster's job (cvr__raster_create_range): rows rj0..rj1 */
+    int rj0, rj1;
     uint64_t own[CVR__FB_MAX >> CVR__BAND_SHIFT >> 6]; /* R4b: bit b set when band b is this owner's */
     unsigned debug;
     int avx2;          /* R27: this CPU runs the AVX2 paths (cvr__cpu_avx2 at the handle's creation) */
@@ -221,11 +223,16 @@ static inline int cvr__owns_band(const cvr__job *job, int b)
 {
     return job->nthreads == 1 || (int)(job->own[b >> 6] >> (b & 63) & 1u);
 }
-/* 1 when thread job->t owns row j (R4). */
-static inline int cvr__owns_row(const cvr__job *job, int j) { return cvr__owns_band(job, j >> CVR__BAND_SHIFT); }
+/* 1 when thread job->t owns row j (R4, R4c). */
+static inline int cvr__owns_row(const cvr__job *job, int j)
+{
+    if (job->ranged) return j >= job->rj0 && j <= job->rj1;
+    return cvr__owns_band(job, j >> CVR__BAND_SHIFT);
+}
 /* 1 when thread job->t owns a row in [y0, y1] (rows of the framebuffer). */
 static inline int cvr__owns_any(const cvr__job *job, int y0, int y1)
 {
+    if (job->ranged) return y1 >= job->rj0 && y0 <= job->rj1; /* R4c */
     if (job->nthreads == 1) return 1;
     const int b0 = y0 >> CVR__BAND_SHIFT, b1 = y1 >> CVR__BAND_SHIFT;
     if (b1 - b0 + 1 >= CVR__BAND_PERIOD(job->nthreads, job->light0)) return 1; /* a whole period of bands */
@@ -244,6 +251,31 @@ void cvr__tri_planes_job(const cvr__job *job, cvr__op *op);
 void cvr__raster_debug(cvr_raster *r, unsigned flags);
 /* raster.c: 1 when the raster draws into an 8-bit buffer (CVR_FB_U8 or CVR_FB_BOTH). */
 int cvr__raster_has_u8(const cvr_raster *r);
+
+/* R4c: row-range rasters, for a caller that divides the framebuffer's rows itself (the
+ * renderer's parallel draw, MS11). cvr__raster_create_range makes a raster on parent's
+ * framebuffer that draws only rows j0..j1, as owner `part` of `nparts` >= 2, on the calling
+ * thread as primitives are submitted (P4), with the parent's debug switches and current state;
+ * a triangle whose candidate rows miss the range is culled at setup (it would draw nothing
+ * here). Each row of such a raster is drawn by the same code as on one thread, so the range
+ * rasters of a partition of the rows, fed the same primitives in the same order, write exactly
+ * the bytes of one raster fed them all.
+ * cvr__raster_counts / cvr__raster_set_counts read and put back the submission counters
+ * (primitives, dropped) so that a caller can count a primitive on one range raster only;
+ * cvr__raster_absorb draws what src still holds and adds its counters to dst's pending ones (the
+ * next flush of dst reports them), and with take_state gives dst src's current state. cvr__raster_drain draws
+ * what r holds, counters to pending, as the next flush would, without ending the flush period. */
+cvr_status cvr__raster_create_range(cvr_ctx *ctx, const cvr_raster *parent, int part, int nparts, int j0, int j1,
+                                    cvr_raster **out);
+void cvr__raster_counts(const cvr_raster *r, uint64_t *prims, uint64_t *dropped);
+void cvr__raster_set_counts(cvr_raster *r, uint64_t prims, uint64_t dropped);
+cvr_status cvr__raster_absorb(cvr_raster *dst, cvr_raster *src, int take_state);
+cvr_status cvr__raster_drain(cvr_raster *r);
+/* the row owners the raster draws with (R4: its thread count, at most one per band), and 1 when
+ * a trace is attached (R23) */
+int cvr__raster_owner_count(const cvr_raster *r);
+int cvr__raster_traced(const cvr_raster *r);
+int cvr__raster_height(const cvr_raster *r);
 
 /* ---- blend.c: the reference blend (any factors, either product rule) ---- */
 

@@ -748,9 +748,15 @@ static ALWAYS_INLINE void tri_span(cvr__job *job, const tri_setup *S, const floa
 }
 
 /* R4: the run of rows from jb to at most last that lies in jb's band (all of them when one
- * thread owns every row): its last row in *bend, and 1 when this thread owns it. */
+ * thread owns every row): its last row in *bend, and 1 when this thread owns it. R4c: for a
+ * row-range job, the run up to the range's start, the range, or the rest past its end. */
 static ALWAYS_INLINE int band_run(const cvr__job *job, int jb, int last, int *bend)
 {
+    if (job->ranged) {
+        const int e = jb < job->rj0 ? job->rj0 - 1 : (jb <= job->rj1 ? job->rj1 : last);
+        *bend = e > last ? last : e;
+        return jb >= job->rj0 && jb <= job->rj1;
+    }
     const int band = jb >> CVR__BAND_SHIFT;
     const int e = job->nthreads == 1 ? last : ((band + 1) << CVR__BAND_SHIFT) - 1;
     *bend = e > last ? last : e;
@@ -762,12 +768,8 @@ static ALWAYS_INLINE int band_run(const cvr__job *job, int jb, int last, int *be
 static ALWAYS_INLINE void tri_rows_ref(cvr__job *job, const tri_setup *S, const float *fcol, const int kernel)
 {
     uint64_t frags = 0, lost = 0, sat = 0;
-    const int n = job->nthreads;
-    for (int jb = S->by0; jb <= S->by1;) {
-        int band = jb >> CVR__BAND_SHIFT;
-        int bend = ((band + 1) << CVR__BAND_SHIFT) - 1;
-        if (bend > S->by1) bend = S->by1;
-        if (n == 1 || cvr__owns_band(job, band)) {
+    for (int jb = S->by0, bend = 0; jb <= S->by1; jb = bend + 1) {
+        if (band_run(job, jb, S->by1, &bend)) {
             int64_t dj = jb - S->by0;
             int64_t e[3] = {S->e0[0] + dj * S->ey[0], S->e0[1] + dj * S->ey[1], S->e0[2] + dj * S->ey[2]};
             uint64_t rv[4], gy[4]; /* R6 row values, as in tri_rows */
@@ -785,7 +787,6 @@ static ALWAYS_INLINE void tri_rows_ref(cvr__job *job, const tri_setup *S, const 
                 e[2] += S->ey[2];
             }
         }
-        jb = bend + 1;
     }
     job->fragments += frags;
     job->lost += lost;
