@@ -101,6 +101,46 @@ static void extent_rows(const double y[2], int h, unsigned *lo, unsigned *hi)
     *hi = (unsigned)j1;
 }
 
+/* The drawn cells of ordered cells q0..q1, their rows, and per row the weight of the cells that
+ * start there (MS11b), into slice p's histogram. */
+typedef struct pre_job {
+    const cvr__method_vtable *vt;
+    const void *m;
+    const cvr__draw_args *a;
+    uint16_t *blo, *bhi;
+    double *wt; /* parts x h */
+    uint64_t nd[PAR_MAX];
+    double total[PAR_MAX];
+    double rc;
+    int h;
+} pre_job;
+
+static cvr_status pre_work(void *arg, int p, size_t q0, size_t q1)
+{
+    pre_job *J = arg;
+    double *wt = J->wt + (size_t)p * (size_t)J->h;
+    uint64_t nd = 0;
+    double total = 0.0;
+    for (size_t q = q0; q < q1; q++) {
+        const uint32_t c = J->a->cells[q];
+        J->blo[q] = J->bhi[q] = PAR_SKIP;
+        if ((J->a->select && !J->a->select[c]) || !J->vt->ready(J->m, c)) continue;
+        nd++;
+        double y[2] = {NAN, NAN};
+        if (!J->vt->cell_rows(J->m, J->a, c, y)) y[0] = y[1] = NAN;
+        unsigned lo, hi;
+        extent_rows(y, J->h, &lo, &hi);
+        J->blo[q] = (uint16_t)lo;
+        J->bhi[q] = (uint16_t)hi;
+        const double wc = 1.0 + J->rc * (double)(hi - lo + 1); /* MS11b: a cell's work */
+        wt[lo] += wc;
+        total += wc;
+    }
+    J->nd[p] = nd;
+    J->total[p] = total;
+    return CVR_OK;
+}
+
 int cvr__draw_parallel_ok(const cvr__method_vtable *vt, const cvr_raster *ra, size_t count, int fb_h)
 {
     return vt->cell_rows && count >= CVR__PAR_MIN_CELLS && cvr__raster_owner_count(ra) >= 2 && !cvr__raster_traced(ra) &&
@@ -116,8 +156,9 @@ cvr_status cvr__draw_parallel(cvr_ctx *ctx, const cvr__method_vtable *vt, void *
     int n = cvr__raster_owner_count(a->raster);
     if (n > PAR_MAX) n = PAR_MAX;
     const size_t count = a->count;
+    const int npre = count >= 8192 ? n : 1; /* the first pass in slices too, when it is long */
     uint16_t *blo = malloc((count ? count : 1) * 2 * sizeof *blo);
-    double *wt = calloc((size_t)nb, sizeof *wt);
+    double *wt = calloc((size_t)nb * (size_t)npre, sizeof *wt);
     uint8_t *owner = malloc((size_t)nb);
     par_worker *w = calloc((size_t)n, sizeof *w);
     cvr_status *sts = calloc((size_t)n, sizeof *sts);
@@ -126,23 +167,25 @@ cvr_status cvr__draw_parallel(cvr_ctx *ctx, const cvr__method_vtable *vt, void *
         return CVR_OK;
     }
     uint16_t *bhi = blo + (count ? count : 1);
-    /* the drawn cells, their rows, and per row the cells starting there (the partition's weight) */
+    /* the drawn cells, their rows, and per row the weight of the cells starting there */
+    pre_job J;
+    memset(&J, 0, sizeof J);
+    J.vt = vt;
+    J.m = m;
+    J.a = a;
+    J.blo = blo;
+    J.bhi = bhi;
+    J.wt = wt;
+    J.rc = rc;
+    J.h = nb;
+    cvr__run_slices(npre, count, pre_work, &J, sts);
     uint64_t nd = 0;
     double total = 0.0;
-    for (size_t q = 0; q < count; q++) {
-        const uint32_t c = a->cells[q];
-        blo[q] = bhi[q] = PAR_SKIP;
-        if ((a->select && !a->select[c]) || !vt->ready(m, c)) continue;
-        nd++;
-        double y[2] = {NAN, NAN};
-        if (!vt->cell_rows(m, a, c, y)) y[0] = y[1] = NAN;
-        unsigned lo, hi;
-        extent_rows(y, nb, &lo, &hi);
-        blo[q] = (uint16_t)lo;
-        bhi[q] = (uint16_t)hi;
-        const double wc = 1.0 + rc * (double)(hi - lo + 1); /* MS11b: a cell's work */
-        wt[lo] += wc;
-        total += wc;
+    for (int p = 0; p < npre; p++) {
+        nd += J.nd[p];
+        total += J.total[p];
+        if (p)
+            for (int j = 0; j < nb; j++) wt[j] += wt[(size_t)p * (size_t)nb + (size_t)j];
     }
     /* MS11: contiguous ranges, range k starting at the first row where the running weight
      * reaches k/n of the total (a range may be empty when the weight is lumped). MS11b: a

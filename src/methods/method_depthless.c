@@ -13,6 +13,7 @@
 typedef struct depthless {
     cvr__method_base b; /* MS1; no per-view points: they are projected while drawing */
     int additive;     /* this draw's variant */
+    const cvr__draw_args *args; /* this draw's (for the point slices) */
     cvr_vertex *pv;   /* per point: window position and colour (rebuilt each draw) */
     cvr__pvert *pp;   /* per point: pv snapped and quantised by the raster (raster P6, each draw) */
     uint8_t *front;   /* per point: in front of the near distance */
@@ -37,19 +38,16 @@ static float quad_area2(const cvr_vertex *a, const cvr_vertex *b, const cvr_vert
     return (c->x - a->x) * (d->y - b->y) - (c->y - a->y) * (d->x - b->x);
 }
 
-/* The draw's points and the cells it draws; the faces per cell in dl_draw_cell. */
-static cvr_status dl_begin_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
+/* Points q0..q1 of the draw: window position and colour, snapped and quantised, in front. */
+static cvr_status dl_points(void *mv, int part, size_t q0, size_t q1)
 {
     depthless *m = mv;
+    const cvr__draw_args *a = m->args;
     const cvr_grid *g = m->b.g;
-    (void)ctx;
-    const int additive = m->additive = a->variant == CVR_DEPTHLESS_ADDITIVE;
-    cvr_status s = additive ? cvr_raster_blend(a->raster, CVR_BF_ONE, CVR_BF_ONE)
-                            : cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
-    if (s != CVR_OK) return s;
-
-    /* Per point: window position and colour. */
-    for (size_t p = 0; p < g->npts; p++) {
+    const int additive = m->additive;
+    const double nearz = -cvr__camera_near(a->cam);
+    (void)part;
+    for (size_t p = q0; p < q1; p++) {
         double w[3], rgba[4];
         cvr_camera_project(a->cam, g->xyz + 3 * p, w);
         cvr_vertex *v = &m->pv[p];
@@ -66,14 +64,31 @@ static cvr_status dl_begin_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
         v->g = (float)(rgba[1] * k);
         v->b = (float)(rgba[2] * k);
         v->a = additive ? 0.0f : (float)al;
+        m->front[p] = (uint8_t)(!a->cam->perspective || v->z <= nearz);
     }
     /* D5: each point is validated, snapped and quantised once per draw for all the cells that
      * use it (raster P6: the same vertices as cvr_raster_mesh would make of pv, cell by cell) */
-    cvr__raster_prepare(a->raster, g->npts, m->pv, m->pp);
-    {
-        double nearz = -cvr__camera_near(a->cam);
-        for (size_t p = 0; p < g->npts; p++) m->front[p] = (uint8_t)(!a->cam->perspective || m->pv[p].z <= nearz);
-    }
+    cvr__raster_prepare(a->raster, q1 - q0, m->pv + q0, m->pp + q0);
+    return CVR_OK;
+}
+
+/* The draw's points and the cells it draws; the faces per cell in dl_draw_cell. */
+static cvr_status dl_begin_draw(void *mv, cvr_ctx *ctx, cvr__draw_args *a)
+{
+    depthless *m = mv;
+    const cvr_grid *g = m->b.g;
+    (void)ctx;
+    const int additive = m->additive = a->variant == CVR_DEPTHLESS_ADDITIVE;
+    cvr_status s = additive ? cvr_raster_blend(a->raster, CVR_BF_ONE, CVR_BF_ONE)
+                            : cvr_raster_blend(a->raster, CVR_BF_SA, CVR_BF_MSA);
+    if (s != CVR_OK) return s;
+
+    /* Per point (D1, D5), in slices on the renderer's threads (each point on its own: the same
+     * values on any thread count) */
+    m->args = a;
+    const int np = cvr__slice_count(m->b.threads, g->npts, 16384, 64);
+    cvr_status st[64];
+    cvr__run_slices(np, g->npts, dl_points, m, st);
 
     /* D2: a cell is drawn when it is in the order, selected, and (perspective) has all 8
      * corners in front of the near distance. */
