@@ -627,9 +627,53 @@ static void test_nasa(void **state)
     if (!have) skip();
 }
 
+/* O10: the face tests on 1, 2 and 3 threads give the same order, cycles included, on grids
+ * large enough for slices (with blanked cells, a selection, perspective). */
+static void test_threads(void **state)
+{
+    (void)state;
+    cvr_grid *g = make_grid("warped:26x24x20"); /* 10,925 cells: two slices of O10 */
+    int32_t *ib = NULL;
+    assert_int_equal(cvr_grid_enable_iblank(NULL, g, &ib), CVR_OK);
+    for (int k = 0; k < 20; k++) ib[5 + 26 * (7 + 24 * k)] = 0; /* a blanked column */
+    assert_int_equal(cvr_grid_finalize(NULL, g), CVR_OK);
+    const size_t nc = cvr_grid_num_cells(g);
+    uint8_t *sel = malloc(nc);
+    for (size_t c = 0; c < nc; c++) sel[c] = (uint8_t)((c * 2654435761u >> 7) % 5 != 0);
+    cvr_order *o[3] = {NULL, NULL, NULL};
+    for (int t = 0; t < 3; t++) {
+        assert_int_equal(cvr_order_create(NULL, g, &o[t]), CVR_OK);
+        cvr__order_set_threads(o[t], t + 1);
+    }
+    uint64_t s = 11;
+    for (int v = 0; v < 24; v++) {
+        cvr_view_params vp;
+        random_view(&s, v & 1, &vp);
+        cvr_camera cam;
+        fit(g, &vp, &cam);
+        size_t n[3], cyc[3];
+        const uint32_t *cells[3];
+        for (int t = 0; t < 3; t++) {
+            assert_int_equal(cvr_order_compute(o[t], &cam, CVR_ORDER_BFSDFS, (v % 3 == 2) ? sel : NULL), CVR_OK);
+            cells[t] = cvr_order_cells(o[t], &n[t]);
+            cyc[t] = cvr_order_cycles(o[t], NULL, 0);
+        }
+        assert_true(n[0] > 0);
+        for (int t = 1; t < 3; t++) {
+            assert_int_equal(n[t], n[0]);
+            assert_int_equal(cyc[t], cyc[0]);
+            assert_memory_equal(cells[t], cells[0], n[0] * sizeof *cells[0]);
+        }
+    }
+    for (int t = 0; t < 3; t++) cvr_order_destroy(o[t]);
+    free(sel);
+    cvr_grid_destroy(g);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_threads),
         cmocka_unit_test(test_direction),
         cmocka_unit_test(test_verifier_counts),
         cmocka_unit_test(test_box_views),

@@ -9,6 +9,7 @@
 #include "core/ctx_internal.h"
 #include "raster/raster_internal.h"
 #include "view/view_internal.h"
+#include "order/order_internal.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -173,6 +174,7 @@ cvr_status cvr_renderer_set_view(cvr_renderer *r, const cvr_camera *cam, cvr_ord
     r->count = 0;
     r->cam = *cam;
     double t0 = now_s();
+    cvr__order_set_threads(r->order, cvr__resolve_threads(((const cvr__method_base *)r->m)->threads)); /* O10 */
     cvr_status s = cvr_order_compute(r->order, &r->cam, order, NULL);
     if (s != CVR_OK) return s;
     r->cells = cvr_order_cells(r->order, &r->count);

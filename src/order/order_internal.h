@@ -49,4 +49,9 @@ int cvr__order_face_flip(const cvr__order_geom *gm, size_t lower, int axis);
  * point index of corner 0 of `lower`; `flip` as from cvr__order_face_flip. */
 int cvr__order_face_side(const cvr__order_geom *gm, const cvr_camera *cam, size_t base, int axis, int flip);
 
+/* O10: the face tests of each BFS+DFS order on `threads` threads (the renderer passes its own
+ * count; 1, the default, keeps them on the caller). The order does not depend on it. */
+struct cvr_order;
+void cvr__order_set_threads(struct cvr_order *o, int threads);
+
 #endif

@@ -31,6 +31,7 @@
 #include "grid/grid_internal.h"
 #include "order_internal.h"
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -61,6 +62,7 @@ struct cvr_order {
     size_t ncycles;
     size_t ncyc_cells;
     uint32_t cyc[CVR__ORDER_CYCLE_CELLS];
+    int threads;        /* O10: face tests of a view on this many threads (0, 1: the caller alone) */
 };
 
 /* ---- shared face test (order_internal.h) ---- */
@@ -462,9 +464,67 @@ static void dfs(cvr_order *o, const cvr_camera *cam, size_t start, size_t *qtail
     }
 }
 
+/* O10: with several threads, the sides of every face between two eligible cells are found
+ * before the search, in slices of cells, instead of as the search first meets them: each is the
+ * same pure function of the face and the camera (O3, O4), written once into its own slot, so
+ * the search reads the values it would have computed and the order is the same. */
+#define FACE_SLICES_MAX 64
+#define FACE_SLICE_MIN 4096
+typedef struct face_job {
+    cvr_order *o;
+    const cvr_camera *cam;
+    size_t c0, c1;
+} face_job;
+
+static void *face_slice(void *arg)
+{
+    face_job *J = arg;
+    cvr_order *o = J->o;
+    const cvr__order_geom *gm = &o->gm;
+    for (size_t c = J->c0; c < J->c1; c++) {
+        if (o->state[c] == S_SKIP) continue;
+        const size_t base = cvr__order_cell_base(gm, c);
+        for (int axis = 0; axis < 3; axis++) {
+            if (!((o->nb[c] >> (2 * axis + 1)) & 1u) || o->state[c + gm->cstride[axis]] == S_SKIP) continue;
+            o->face[3 * c + (size_t)axis] =
+                (int8_t)cvr__order_face_side(gm, J->cam, base, axis, (o->flip[c] >> axis) & 1u);
+        }
+    }
+    return NULL;
+}
+
+static void faces_in_slices(cvr_order *o, const cvr_camera *cam)
+{
+    size_t maxp = o->ncells / FACE_SLICE_MIN;
+    int np = o->threads < FACE_SLICES_MAX ? o->threads : FACE_SLICES_MAX;
+    if ((size_t)np > maxp) np = (int)maxp;
+    if (np < 2) return; /* the search computes them as it goes */
+    face_job job[FACE_SLICES_MAX];
+    pthread_t th[FACE_SLICES_MAX];
+    int started[FACE_SLICES_MAX] = {0};
+    for (int p = 0; p < np; p++) {
+        job[p].o = o;
+        job[p].cam = cam;
+        job[p].c0 = o->ncells * (size_t)p / (size_t)np;
+        job[p].c1 = o->ncells * (size_t)(p + 1) / (size_t)np;
+    }
+    for (int p = 1; p < np; p++) started[p] = pthread_create(&th[p], NULL, face_slice, &job[p]) == 0;
+    face_slice(&job[0]);
+    for (int p = 1; p < np; p++) {
+        if (started[p]) pthread_join(th[p], NULL);
+        else face_slice(&job[p]); /* no thread: the same slice here */
+    }
+}
+
+void cvr__order_set_threads(cvr_order *o, int threads)
+{
+    if (o) o->threads = threads > 0 ? threads : 1;
+}
+
 static void order_bfsdfs(cvr_order *o, const cvr_camera *cam, size_t eligible)
 {
     memset(o->face, FACE_UNKNOWN, 3 * o->ncells);
+    faces_in_slices(o, cam);
     point_keys(o, cam);
     size_t start = cell_keys(o);
     if (start == SIZE_MAX) return;
