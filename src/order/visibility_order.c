@@ -25,7 +25,10 @@
  * O9 Centroid sort: key = depth of the cell's centroid (mean of its 8 corners): z_eye (orthographic) or minus the squared distance from the eye
  *    (perspective); ascending key = farthest first; a stable LSD radix sort on the key's
  *    bits, so ties keep cell-index order and the result does not depend on the sort's
- *    internals. */
+ *    internals.
+ * O10 Threads (cvr__order_set_threads, the renderer's count): the face tests of O6 are made
+ *    for every face between two eligible cells in slices before the search, not lazily; the
+ *    same values, so the same order, cycles included. */
 #include "cvr/order.h"
 #include "core/ctx_internal.h"
 #include "grid/grid_internal.h"
