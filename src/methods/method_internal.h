@@ -183,7 +183,10 @@ static inline void cvr__shade(const cvr__draw_args *a, double value, double thic
 {
     double rgba[4];
     cvr_tf_eval(a->tf, value, rgba);
-    double al = (1.0 - exp(-rgba[3] * thickness * a->inv_u)) * a->opacity;
+    /* exp(±0) is exactly 1 (C11 F.10.3.1), so a vertex of thickness 0 (a silhouette vertex)
+     * skips the call and gets the same bits */
+    const double x = -rgba[3] * thickness * a->inv_u;
+    double al = (1.0 - (x == 0.0 ? 1.0 : exp(x))) * a->opacity;
     al = al < 0.0 ? 0.0 : (al > 1.0 ? 1.0 : al);
     v->r = (float)(rgba[0] * a->intensity);
     v->g = (float)(rgba[1] * a->intensity);
