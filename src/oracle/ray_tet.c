@@ -101,24 +101,15 @@ static void two_diff(double a, double b, double *x, double *y)
     *y = (a - av) + (bv - b);
 }
 
-/* P1: filter. det = fl(ax by) - fl(ay bx) has |error| <= 3u (|ax by| + |ay bx|), u = 2^-53,
- * so its sign is certain beyond that bound (and above the underflow range).
- * P2: otherwise the exact sign of (lh + ll) - (rh + rl) from a 4-term expansion.
- * P3: an exact zero is broken by moving the ray point from (0,0) to (eps, eps^2):
+/* P2-P3 (the filter P1 is cvr__orient2 in ray_internal.h, which calls this only when the filter
+ * cannot decide): the exact sign of (lh + ll) - (rh + rl) from a 4-term expansion; an exact zero
+ * is broken by moving the ray point from (0,0) to (eps, eps^2):
  *     det' = det + eps (ay - by) + eps^2 (bx - ax), so the sign is that of ay - by, else of
  *     bx - ax; 0 remains only for a == b (a zero-length projected edge, never crossed).
  * The predicate depends on (a, b) alone and is exactly antisymmetric, so every tet sharing an
  * edge classifies it alike: one consistent perturbed ray, no gaps, no double hits. */
-int cvr__orient2(double ax, double ay, double bx, double by, double *value)
+int cvr__orient2_exact(double ax, double ay, double bx, double by)
 {
-    double l = ax * by, r = ay * bx, det = l - r;
-    double mag = fabs(l) + fabs(r);
-    *value = det;
-    double bound = 3.3306690738754716e-16 * mag;
-    if (mag > 1e-280) {
-        if (det > bound) return 1;
-        if (-det > bound) return -1;
-    }
     double lh, ll, rh, rl;
     two_prod(ax, by, &lh, &ll);
     two_prod(ay, bx, &rh, &rl);

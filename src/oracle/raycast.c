@@ -89,11 +89,9 @@ static inline void xform(const ray *r, size_t p, double out[3])
 typedef cvr__seg_tf tfc;
 
 typedef struct acc {
-    double rgb[3], T;
-    double tmin;
-    double tpos; /* distance reached so far (R9) */
-    int done;
-    uint64_t pieces, tets, entries, lost;
+    cvr__seg_acc g; /* rgb, T, tmin, done, pieces: what the segment integral (R2) gathers */
+    double tpos;    /* distance reached so far (R9) */
+    uint64_t tets, entries, lost;
     double tclip;        /* E3: integration starts at this distance (-inf: wherever the walk is) */
     struct eyeloc *loc;  /* E1: point location instead of integration (NULL when rendering) */
 } acc;
@@ -114,12 +112,7 @@ typedef struct eyeloc {
  * methods' integral vertex rule uses too. */
 static void segment(acc *a, const tfc *tf, double t0, double s0, double t1, double s1)
 {
-    cvr__seg_acc g = {{a->rgb[0], a->rgb[1], a->rgb[2]}, a->T, a->tmin, a->done, a->pieces};
-    cvr__seg_integrate(&g, tf, t1 - t0, s0, s1);
-    for (int c = 0; c < 3; c++) a->rgb[c] = g.rgb[c];
-    a->T = g.T;
-    a->done = g.done;
-    a->pieces = g.pieces;
+    cvr__seg_integrate(&a->g, tf, t1 - t0, s0, s1);
 }
 
 /* ---- walking ---------------------------------------------------------------------------- */
@@ -172,7 +165,7 @@ static void walk(const cvr_raycaster *rc, const ray *r, const tfc *tf, const btr
     if (t_in < a->tpos) t_in = a->tpos;
     size_t guard = 6 * rc->ncells + 8;
     a->entries++;
-    while (!a->done) {
+    while (!a->g.done) {
         if (guard-- == 0) {
             a->lost++;
             return;
@@ -182,38 +175,60 @@ static void walk(const cvr_raycaster *rc, const ray *r, const tfc *tf, const btr
         double D[3];
         xform(r, gid, D);
         double sD = rc->scalar[gid];
-        double gv[3];
-        int g[3];
-        for (int i = 0; i < 3; i++) g[i] = cvr__orient2(f->P[i][0], f->P[i][1], D[0], D[1], &gv[i]);
-        int sg = f->sg, keep0, keep1;
-        double ne0, ne1, ne2;
+        int sg = f->sg, keep0;
+        double gv0 = 0.0, gv1 = 0.0, gv2 = 0.0;
         /* R5: the exit face is the one of (P0 P1 D), (P1 P2 D), (P2 P0 D) whose edges all have the
          * entry face's sign; with exact predicates exactly one qualifies (4 points in the plane:
-         * the perturbed ray point lies in exactly two of their 4 triangles, or none). */
-        if (g[1] == sg && g[0] == -sg) {
-            keep0 = 0, keep1 = 1;
-            ne0 = f->e[0], ne1 = gv[1], ne2 = -gv[0];
-        } else if (g[2] == sg && g[1] == -sg) {
-            keep0 = 1, keep1 = 2;
-            ne0 = f->e[1], ne1 = gv[2], ne2 = -gv[1];
-        } else if (g[0] == sg && g[2] == -sg) {
-            keep0 = 2, keep1 = 0;
-            ne0 = f->e[2], ne1 = gv[0], ne2 = -gv[2];
-        } else {
+         * the perturbed ray point lies in exactly two of their 4 triangles, or none). With
+         * g_i = orient(P_i, D) the three are tried in that order: (P0 P1 D) when g1 == sg and
+         * g0 == -sg, (P1 P2 D) when g2 == sg and g1 == -sg, (P2 P0 D) when g0 == sg and
+         * g2 == -sg, else the ray is lost. g2 is taken first, then only the g_i that can still
+         * decide: the dropped vertex is rarely the newest (P2), so two predicates mostly do. */
+        int g2 = cvr__orient2(f->P[2][0], f->P[2][1], D[0], D[1], &gv2), g0, g1;
+        if (g2 == sg) { /* (P2 P0 D) is out; (P1 P2 D) if g1 == -sg, else (P0 P1 D) if ... */
+            g1 = cvr__orient2(f->P[1][0], f->P[1][1], D[0], D[1], &gv1);
+            if (g1 == -sg) keep0 = 1;
+            else if (g1 == sg && cvr__orient2(f->P[0][0], f->P[0][1], D[0], D[1], &gv0) == -sg) keep0 = 0;
+            else keep0 = -1;
+        } else if (g2 == -sg) { /* (P1 P2 D) is out; (P2 P0 D) if g0 == sg, else (P0 P1 D) if ... */
+            g0 = cvr__orient2(f->P[0][0], f->P[0][1], D[0], D[1], &gv0);
+            if (g0 == sg) keep0 = 2;
+            else if (g0 == -sg && cvr__orient2(f->P[1][0], f->P[1][1], D[0], D[1], &gv1) == sg) keep0 = 0;
+            else keep0 = -1;
+        } else { /* g2 == 0: only (P0 P1 D) can qualify */
+            g0 = cvr__orient2(f->P[0][0], f->P[0][1], D[0], D[1], &gv0);
+            keep0 = g0 == -sg && cvr__orient2(f->P[1][0], f->P[1][1], D[0], D[1], &gv1) == sg ? 0 : -1;
+        }
+        if (keep0 < 0) {
             a->lost++;
             return;
         }
-        int dropped = 3 - keep0 - keep1;
+        /* The next entry face is (P_keep0, P_keep0+1, D) in that order, with edge determinants
+         * (the kept edge's, orient(P_keep0+1, D), -orient(P_keep0, D)); written in place. */
+        int dropped = (keep0 + 2) % 3;
         int fout = rc->tb.slot[t][f->c[dropped]];
-        face nf;
-        nf.c[0] = f->c[keep0], nf.c[1] = f->c[keep1], nf.c[2] = (uint8_t)apex;
-        memcpy(nf.P[0], f->P[keep0], sizeof nf.P[0]);
-        memcpy(nf.P[1], f->P[keep1], sizeof nf.P[1]);
-        memcpy(nf.P[2], D, sizeof D);
-        nf.s[0] = f->s[keep0], nf.s[1] = f->s[keep1], nf.s[2] = sD;
-        nf.e[0] = ne0, nf.e[1] = ne1, nf.e[2] = ne2;
-        nf.sg = sg;
-        *f = nf;
+        if (keep0 == 0) {
+            f->e[1] = gv1, f->e[2] = -gv0;
+        } else if (keep0 == 1) {
+            memcpy(f->P[0], f->P[1], sizeof f->P[0]);
+            memcpy(f->P[1], f->P[2], sizeof f->P[1]);
+            f->c[0] = f->c[1], f->c[1] = f->c[2];
+            f->s[0] = f->s[1], f->s[1] = f->s[2];
+            f->e[0] = f->e[1], f->e[1] = gv2, f->e[2] = -gv1;
+        } else {
+            double P2[3];
+            memcpy(P2, f->P[2], sizeof P2);
+            memcpy(f->P[1], f->P[0], sizeof f->P[1]);
+            memcpy(f->P[0], P2, sizeof f->P[0]);
+            uint8_t c2 = f->c[2];
+            f->c[1] = f->c[0], f->c[0] = c2;
+            double s2 = f->s[2];
+            f->s[1] = f->s[0], f->s[0] = s2;
+            f->e[0] = f->e[2], f->e[1] = gv0, f->e[2] = -gv2;
+        }
+        memcpy(f->P[2], D, sizeof D);
+        f->c[2] = (uint8_t)apex;
+        f->s[2] = sD;
         double t_out, s_out;
         face_point(f, &t_out, &s_out);
         /* R9: distance never runs backwards along a ray. A face (nearly) containing the ray has
@@ -230,7 +245,7 @@ static void walk(const cvr_raycaster *rc, const ray *r, const tfc *tf, const btr
         if (a->loc) { /* E1: locating, not integrating (tclip is +inf) */
             if (t_in < 0.0 && t_out > 0.0) {
                 a->loc->found = 1, a->loc->cell = cell, a->loc->tet = t;
-                a->done = 1;
+                a->g.done = 1;
                 return;
             }
             if (!a->loc->found && t_in <= 0.0 && t_out >= 0.0) a->loc->found = 2, a->loc->cell = cell, a->loc->tet = t;
@@ -390,7 +405,7 @@ static void cast(const cvr_raycaster *rc, const ray *r, const tfc *tf, const uin
             hits[j] = h;
         }
     }
-    for (size_t i = 0; i < nh && !a->done; i++) {
+    for (size_t i = 0; i < nh && !a->g.done; i++) {
         const btri *b = &rc->bt[hits[i].tri];
         tri_test(rc, r, b, &f);
         walk(rc, r, tf, b, &f, a);
@@ -400,8 +415,7 @@ static void cast(const cvr_raycaster *rc, const ray *r, const tfc *tf, const uin
 static void acc_init(acc *a, double tmin)
 {
     memset(a, 0, sizeof *a);
-    a->T = 1.0;
-    a->tmin = tmin;
+    cvr__seg_acc_init(&a->g, tmin);
     a->tpos = -INFINITY;
     a->tclip = -INFINITY;
     a->loc = NULL;
@@ -455,8 +469,8 @@ static cvr_status locate(cvr_ctx *ctx, const char *fn, const cvr_raycaster *rc, 
  * alpha = (1 - T) + T bg.a. */
 static void acc_finish(const acc *a, const double bg[4], double rgba[4])
 {
-    for (int c = 0; c < 3; c++) rgba[c] = a->rgb[c] + a->T * bg[c] * bg[3];
-    rgba[3] = (1.0 - a->T) + a->T * bg[3];
+    for (int c = 0; c < 3; c++) rgba[c] = a->g.rgb[c] + a->g.T * bg[c] * bg[3];
+    rgba[3] = (1.0 - a->g.T) + a->g.T * bg[3];
 }
 
 /* ---- creation --------------------------------------------------------------------------- */
@@ -652,7 +666,7 @@ static void stats_add(cvr_raycast_stats *s, const acc *a)
     if (a->entries) s->rays_hit++;
     s->entries += a->entries;
     s->tets += a->tets;
-    s->pieces += a->pieces;
+    s->pieces += a->g.pieces;
     s->lost += a->lost;
 }
 
