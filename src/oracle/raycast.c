@@ -283,12 +283,17 @@ typedef struct hit {
     size_t tri;
 } hit;
 
-/* Test boundary triangle b against the ray; on a hit fill f and return +1 entering, -1 leaving. */
-static int tri_test(const cvr_raycaster *rc, const ray *r, const btri *b, face *f)
+/* Test boundary triangle b against the ray; on a hit fill f and return +1 entering, -1 leaving.
+ * With entering_only a triangle the ray would leave through returns 0 as soon as the first edge's
+ * sign tells (on a hit every edge has the sign of the area, which decides R6's direction). */
+static int tri_test(const cvr_raycaster *rc, const ray *r, const btri *b, face *f, int entering_only)
 {
-    for (int i = 0; i < 3; i++) xform(r, b->pt[i], f->P[i]);
+    xform(r, b->pt[0], f->P[0]);
+    xform(r, b->pt[1], f->P[1]);
     int s0 = cvr__orient2(f->P[0][0], f->P[0][1], f->P[1][0], f->P[1][1], &f->e[0]);
     if (s0 == 0) return 0;
+    if (entering_only && (s0 > 0) == (r->Sz > 0)) return 0;
+    xform(r, b->pt[2], f->P[2]);
     int s1 = cvr__orient2(f->P[1][0], f->P[1][1], f->P[2][0], f->P[2][1], &f->e[1]);
     if (s1 != s0) return 0;
     int s2 = cvr__orient2(f->P[2][0], f->P[2][1], f->P[0][0], f->P[0][1], &f->e[2]);
@@ -385,7 +390,7 @@ static void cast(const cvr_raycaster *rc, const ray *r, const tfc *tf, const uin
     }
     for (size_t q = 0; q < ncand; q++) {
         size_t ti = cand ? cand[q] : q;
-        if (tri_test(rc, r, &rc->bt[ti], &f) != 1) continue;
+        if (tri_test(rc, r, &rc->bt[ti], &f, 1) != 1) continue;
         double t, s;
         face_point(&f, &t, &s);
         if (positive_only && !(t > 0.0)) continue;
@@ -407,7 +412,7 @@ static void cast(const cvr_raycaster *rc, const ray *r, const tfc *tf, const uin
     }
     for (size_t i = 0; i < nh && !a->g.done; i++) {
         const btri *b = &rc->bt[hits[i].tri];
-        tri_test(rc, r, b, &f);
+        tri_test(rc, r, b, &f, 0);
         walk(rc, r, tf, b, &f, a);
     }
 }

@@ -10,6 +10,7 @@
  * (trilinear) variation along the ray, which neither caller produces. */
 #include "segment_internal.h"
 #include <math.h>
+#include <string.h>
 
 #define SQRT_PI 1.77245385090551602729
 #define INV_SQRT_PI 0.56418958354775628695
@@ -121,22 +122,35 @@ static void moments(double a, double m0, double ea, int mmax, double *M)
     }
     int mf = a < (double)mmax ? (int)a : mmax;
     M[0] = m0;
-    double ia = 1.0 / a;
-    for (int m = 1; m <= mf; m++) M[m] = ((double)m * M[m - 1] - ea) * ia;
+    if (mf > 0) {
+        double ia = 1.0 / a;
+        for (int m = 1; m <= mf; m++) M[m] = ((double)m * M[m - 1] - ea) * ia;
+    }
     if (mf >= mmax) return;
+    /* here a < mmax <= 40, so top <= 86 and every 1/m of the downward steps is in inv_n */
     int top = 2 * (int)a + 8;
     if (top < mmax) top = mmax;
-    double term = inv(top + 1), sum = term;
-    for (int j = 1; j < 200; j++) {
-        term *= a * inv(top + j + 1);
+    double term = inv_n[top + 1], sum = term;
+    int j = 1, jt = 159 - top; /* 1/(top + j + 1) from inv_n while j < jt */
+    for (; j < jt; j++) {
+        term *= a * inv_n[top + j + 1];
         sum += term;
         if (term < 1e-18 * sum) break;
     }
+    if (j >= jt)
+        for (; j < 200; j++) {
+            term *= a * inv(top + j + 1);
+            sum += term;
+            if (term < 1e-18 * sum) break;
+        }
     double cur = ea * sum;
     if (top == mmax) M[top] = cur;
-    for (int m = top; m >= mf + 2; m--) {
-        cur = (a * cur + ea) * inv(m);
-        if (m - 1 <= mmax) M[m - 1] = cur;
+    /* downward to M_{mf+1}, kept from M_mmax on (the steps above mmax only lead there) */
+    int m = top;
+    for (; m >= mf + 2 && m > mmax + 1; m--) cur = (a * cur + ea) * inv_n[m];
+    for (; m >= mf + 2; m--) {
+        cur = (a * cur + ea) * inv_n[m];
+        M[m - 1] = cur;
     }
 }
 
@@ -146,12 +160,12 @@ static void moments(double a, double m0, double ea, int mmax, double *M)
 static void g12(double a, double *g1, double *g2, double *m0, double *ea)
 {
     if (a < 0.5) {
-        double u = 0.5 * a, s1 = 0.0, s2 = 0.0;
-        for (int i = 1; i < 40; i++) {
+        double u = 0.5 * a, s1 = 0.0, s2 = 0.0, di = 1.0; /* di == i, exactly */
+        for (int i = 1; i < 40; i++, di += 1.0) {
             s1 += u;
-            s2 += i * u;
-            if (fabs(u) * i < 1e-18 * s2) break;
-            u *= -a * inv(i + 2);
+            s2 += di * u;
+            if (fabs(u) * di < 1e-18 * s2) break;
+            u *= -a * inv_n[i + 2];
         }
         *g1 = s1;
         *g2 = s2;
@@ -177,7 +191,7 @@ static void g12(double a, double *g1, double *g2, double *m0, double *ea)
  *     1 - A = g1(a0) - sum_{n>=1} c_n M_2n(a0),  A - T = g2(a0) + sum_{n>=1} c_n (M_2n(a0) - e^{-a0}),
  *     cut when (|k|/2)^n/n! < 1e-18 min(1, a0 + a1) (both weights exceed ~(a0+a1)/6 or ~1/6).
  * I4: k == 0 (equal extinction): w0 = g1, w1 = g2, elementary. */
-void cvr__piece_weights(double a0, double a1, double w[4])
+static inline void piece_weights(double a0, double a1, double w[4])
 {
     if (!(a0 > 0.0)) a0 = 0.0;
     if (!(a1 > 0.0)) a1 = 0.0;
@@ -204,20 +218,19 @@ void cvr__piece_weights(double a0, double a1, double w[4])
         w1 = g2;
         if (k != 0.0) {
             double scale = a0 + a1 < 1.0 ? a0 + a1 : 1.0;
-            double hk = -0.5 * k, c = 1.0;
+            double hk = -0.5 * k, c = 1.0, cn[19]; /* cn[i] = c_i, kept for the sum below */
             int n = 0;
             while (n < 18) {
                 n++;
-                c *= hk * inv(n);
+                c *= hk * inv_n[n];
+                cn[n] = c;
                 if (fabs(c) < 1e-18 * scale) break;
             }
             double M[40];
             moments(a0, m0, ea, 2 * n, M);
-            c = 1.0;
             for (int i = 1; i <= n; i++) {
-                c *= hk * inv(i);
-                w0 -= c * M[2 * i];
-                w1 += c * (M[2 * i] - ea);
+                w0 -= cn[i] * M[2 * i];
+                w1 += cn[i] * (M[2 * i] - ea);
             }
         }
     }
@@ -229,6 +242,9 @@ void cvr__piece_weights(double a0, double a1, double w[4])
     w[3] = T;
 }
 
+/* The weights above, for cvr_ray_piece_weights; piece() below has them inline. */
+void cvr__piece_weights(double a0, double a1, double w[4]) { piece_weights(a0, a1, w); }
+
 /* ---- a whole segment (G1-G3; the oracle's R2 and I5, moved from raycast.c) ---- */
 
 void cvr__seg_acc_init(cvr__seg_acc *a, double tmin)
@@ -238,6 +254,10 @@ void cvr__seg_acc_init(cvr__seg_acc *a, double tmin)
     a->tmin = tmin;
     a->done = 0;
     a->pieces = 0;
+    a->last_tf = NULL;
+    a->last_j = 0;
+    a->last_s = 0;
+    a->last_c[0] = a->last_c[1] = a->last_c[2] = a->last_c[3] = 0.0;
 }
 
 /* G2: colour (times gain) and extinction (times inv_u) at scalar s, using interval j (T4 of
@@ -259,23 +279,45 @@ static void tf_at(const cvr__seg_tf *tf, int j, double s, double c[4])
     c[3] = (p[j].opacity + w * (p[j + 1].opacity - p[j].opacity)) * tf->inv_u;
 }
 
+/* G2b: tf_at through the accumulator's last far-end value: the same (tf, j, s) gives the same
+ * bits (tf_at is a function of them alone; the function does not change during an accumulator's
+ * life), so a segment starting where the last one ended reuses it. keep_end records one. */
+static void tf_at_cached(const cvr__seg_acc *a, const cvr__seg_tf *tf, int j, double s, double c[4])
+{
+    uint64_t bits;
+    memcpy(&bits, &s, sizeof bits);
+    if (a->last_tf == tf && a->last_j == j && a->last_s == bits) {
+        memcpy(c, a->last_c, sizeof a->last_c);
+        return;
+    }
+    tf_at(tf, j, s, c);
+}
+
+static void keep_end(cvr__seg_acc *a, const cvr__seg_tf *tf, int j, double s, const double c[4])
+{
+    a->last_tf = tf;
+    a->last_j = j;
+    memcpy(&a->last_s, &s, sizeof a->last_s);
+    memcpy(a->last_c, c, sizeof a->last_c);
+}
+
 /* G3: one piece of length len from colour/extinction ca to cb, composited behind what a holds:
  * rgb += T·E, T *= e^{-(a0+a1)/2}; done once T < tmin. */
 static void piece(cvr__seg_acc *a, const double ca[4], const double cb[4], double len)
 {
     double a0 = ca[3] * len, a1 = cb[3] * len;
     if (!(a0 > 0.0) && !(a1 > 0.0)) return;
-    double w[4];
+    double w[4], T = a->T;
     if (ca[3] == cb[3] && ca[0] == cb[0] && ca[1] == cb[1] && ca[2] == cb[2]) {
         /* I5: homogeneous piece: E = C (1 - e^{-tau D}). */
         w[2] = -expm1(-a0);
         w[3] = exp(-a0);
-        for (int c = 0; c < 3; c++) a->rgb[c] += a->T * ca[c] * w[2];
+        for (int c = 0; c < 3; c++) a->rgb[c] += T * ca[c] * w[2];
     } else {
-        cvr__piece_weights(a0, a1, w);
-        for (int c = 0; c < 3; c++) a->rgb[c] += a->T * (ca[c] * w[0] + cb[c] * w[1]);
+        piece_weights(a0, a1, w);
+        for (int c = 0; c < 3; c++) a->rgb[c] += T * (ca[c] * w[0] + cb[c] * w[1]);
     }
-    a->T *= w[3];
+    a->T = T * w[3];
     a->pieces++;
     if (a->T < a->tmin) a->done = 1;
 }
@@ -293,7 +335,8 @@ void cvr__seg_integrate(cvr__seg_acc *a, const cvr__seg_tf *tf, double D, double
     if (s0 == s1) {
         int j = -1;
         while (j + 1 < n && p[j + 1].s <= s0) j++;
-        tf_at(tf, j, s0, ca);
+        tf_at_cached(a, tf, j, s0, ca);
+        keep_end(a, tf, j, s0, ca);
         piece(a, ca, ca, D);
         return;
     }
@@ -309,8 +352,9 @@ void cvr__seg_integrate(cvr__seg_acc *a, const cvr__seg_tf *tf, double D, double
                 fb = (sb - s0) / ds;
             }
             if (fb > fa) {
-                tf_at(tf, j, sa, ca);
+                tf_at_cached(a, tf, j, sa, ca);
                 tf_at(tf, j, sb, cb);
+                if (fb >= 1.0) keep_end(a, tf, j, sb, cb);
                 piece(a, ca, cb, (fb - fa) * D);
             }
             if (fb >= 1.0) break;
@@ -328,8 +372,9 @@ void cvr__seg_integrate(cvr__seg_acc *a, const cvr__seg_tf *tf, double D, double
                 fb = (sb - s0) / ds;
             }
             if (fb > fa) {
-                tf_at(tf, j, sa, ca);
+                tf_at_cached(a, tf, j, sa, ca);
                 tf_at(tf, j, sb, cb);
+                if (fb >= 1.0) keep_end(a, tf, j, sb, cb);
                 piece(a, ca, cb, (fb - fa) * D);
             }
             if (fb >= 1.0) break;
