@@ -94,7 +94,6 @@ static size_t queue_limit(const cvr_raster *r);
 static int default_threads(void);
 static int owners(const cvr_raster *r);
 static void draw_here(cvr_raster *r);
-static void draw_tri_planes(cvr__job *job, cvr__op *op, const float *fc);
 
 cvr_status cvr_raster_create(cvr_ctx *ctx, cvr_fb *fb, cvr_raster **out)
 {
@@ -445,12 +444,9 @@ static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1
      * interior on its left). It is "top-left" when it goes down (dy < 0: a left edge) or is
      * horizontal going left (dy == 0, dx < 0: a top edge). Pixel centres exactly on a
      * top-left edge are inside; on any other edge, outside. */
-    unsigned tl = 0;
-    for (int k = 0; k < 3; k++) {
-        int a = k == 2 ? 0 : k + 1, b = k == 0 ? 2 : k - 1; /* (k + 1) % 3, (k + 2) % 3 */
-        int64_t dx = X[b] - X[a], dy = Y[b] - Y[a];
-        tl |= (unsigned)((dy < 0) | ((dy == 0) & (dx < 0))) << k;
-    }
+#define TOPLEFT(k, a, b) ((unsigned)((Y[b] - Y[a] < 0) | ((Y[b] == Y[a]) & (X[b] - X[a] < 0))) << (k))
+    const unsigned tl = TOPLEFT(0, 1, 2) | TOPLEFT(1, 2, 0) | TOPLEFT(2, 0, 1); /* a = k + 1, b = k + 2 (mod 3) */
+#undef TOPLEFT
     /* A triangle with one or two candidate pixels is tested here, and not queued when it
      * covers none (it would produce no fragments). */
     if (i1 - i0 + j1 - j0 <= 1 && !(r->debug & CVR__DBG_REF_SETUP) && !covers(X, Y, tl, i0, j0) &&
@@ -471,12 +467,17 @@ static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1
     op->kind = CVR__OP_TRI;
     op->exact = (uint8_t)(exact != 0);
     if (r->trace) op->seq = (uint32_t)(cvr_raster_primitive_count(r) - 1); /* R24: counted before setup */
-    for (int i = 0; i < 3; i++) {
-        op->x[i] = (int32_t)X[i];
-        op->y[i] = (int32_t)Y[i];
-        memcpy(op->c[i], v[i]->c, 4);
-        if (fc) memcpy(fc + 4 * i, v[i]->cf, 4 * sizeof *fc);
-    }
+#define VERTEX(i)                                                                                                      \
+    do {                                                                                                               \
+        op->x[i] = (int32_t)X[i];                                                                                      \
+        op->y[i] = (int32_t)Y[i];                                                                                      \
+        memcpy(op->c[i], v[i]->c, 4);                                                                                  \
+        if (fc) memcpy(fc + 4 * (i), v[i]->cf, 4 * sizeof *fc);                                                       \
+    } while (0)
+    VERTEX(0);
+    VERTEX(1);
+    VERTEX(2);
+#undef VERTEX
     op->bx0 = (uint16_t)i0;
     op->bx1 = (uint16_t)i1;
     op->by0 = (uint16_t)j0;
@@ -492,8 +493,8 @@ static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1
         job->debug = r->debug;
         job->st = r->st_cur;
         job->trace = r->trace;
-        job->prim = cvr_raster_primitive_count(r) - 1; /* R24 */
-        if (r->fb->u8) draw_tri_planes(job, op, fc); /* one owner: all rows are its own */
+        job->prim = r->total.primitives + r->pending.primitives - 1; /* R24: cvr_raster_primitive_count - 1 */
+        if (r->fb->u8) cvr__draw_triangle_planes(job, op, fc); /* one owner: all rows are its own */
         else cvr__draw_triangle(job, op, fc);
     }
     return CVR_OK;
@@ -733,14 +734,6 @@ cvr_status cvr_raster_line(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex
 }
 
 
-/* P3: the colour planes of a set-up triangle computed in place, then the triangle drawn. */
-static void draw_tri_planes(cvr__job *job, cvr__op *op, const float *fc)
-{
-    if (job->debug & CVR__DBG_REF_SETUP) cvr__tri_planes_ref(op);
-    else cvr__tri_planes_job(job, op);
-    cvr__draw_triangle(job, op, fc);
-}
-
 /* One owner's walk over a chunk in submission order (R4: it touches only its rows).
  * P3: the colour planes of a triangle (R6, a pure function of the queued setup) are computed
  * here, by each owner that draws some of its rows, into a private copy: that work is spread
@@ -759,7 +752,7 @@ static void run_job(cvr__job *job)
                 if (!cvr__owns_any(job, op->by0, op->by1)) break;
                 cvr__op t;
                 memcpy(&t, op, offsetof(cvr__op, a0f));
-                draw_tri_planes(job, &t, fc);
+                cvr__draw_triangle_planes(job, &t, fc);
             } else {
                 cvr__draw_triangle(job, op, fc);
             }

@@ -194,6 +194,10 @@ static inline uint8_t cvr__quant8(float c)
 
 /* raster_triangle.c */
 void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol);
+/* P3: the colour planes of a set-up triangle computed in op (R6: cvr__tri_planes_job, or
+ * cvr__tri_planes_ref under CVR__DBG_REF_SETUP), then the triangle drawn: the path of 8-bit
+ * buffers. */
+void cvr__draw_triangle_planes(cvr__job *job, cvr__op *op, const float *fcol);
 void cvr__draw_line(cvr__job *job, const cvr__op *op, const float *fcol);
 void cvr__draw_point(cvr__job *job, const cvr__op *op, const float *fcol);
 /* R4: the owner of band b (rows 16 b .. 16 b + 15) among N: b mod N; or, when owner 0 is the

@@ -416,6 +416,28 @@ static void span_walker(tri_setup *S)
     }
 }
 
+/* R7: E_ab(p) = (xb - xa)(py - ya) - (yb - ya)(px - xa), > 0 left of a->b; edge k runs from
+ * vertex a = (k + 1) mod 3 to b = (k + 2) mod 3. The biased edge functions (R8: bias 0 on a
+ * top-left edge, else -1) at the centre (px, py) of pixel (bx0, by0) and their steps per pixel. */
+static ALWAYS_INLINE void tri_edge(int64_t xa, int64_t ya, int64_t xb, int64_t yb, int64_t px, int64_t py, unsigned tl,
+                                   int64_t *e0, int64_t *ex, int64_t *ey, int64_t *bias)
+{
+    *bias = (tl & 1u) ? 0 : -1;
+    *e0 = (xb - xa) * (py - ya) - (yb - ya) * (px - xa) + *bias;
+    *ex = -(yb - ya) * CVR__SUBPIX;
+    *ey = (xb - xa) * CVR__SUBPIX;
+}
+
+static ALWAYS_INLINE void tri_edges(const cvr__op *op, int64_t e0[3], int64_t ex[3], int64_t ey[3], int64_t bias[3])
+{
+    const int64_t px = (int64_t)op->bx0 * CVR__SUBPIX + CVR__HALF, py = (int64_t)op->by0 * CVR__SUBPIX + CVR__HALF;
+    const int64_t X0 = op->x[0], X1 = op->x[1], X2 = op->x[2], Y0 = op->y[0], Y1 = op->y[1], Y2 = op->y[2];
+    const unsigned tl = op->tl;
+    tri_edge(X1, Y1, X2, Y2, px, py, tl, &e0[0], &ex[0], &ey[0], &bias[0]);
+    tri_edge(X2, Y2, X0, Y0, px, py, tl >> 1, &e0[1], &ex[1], &ey[1], &bias[1]);
+    tri_edge(X0, Y0, X1, Y1, px, py, tl >> 2, &e0[2], &ex[2], &ey[2], &bias[2]);
+}
+
 /* The box and the edge functions (R7, R8). */
 static ALWAYS_INLINE void setup_edges(const cvr__op *op, tri_setup *S)
 {
@@ -423,21 +445,7 @@ static ALWAYS_INLINE void setup_edges(const cvr__op *op, tri_setup *S)
     S->bx1 = op->bx1;
     S->by0 = op->by0;
     S->by1 = op->by1;
-    int64_t px = (int64_t)S->bx0 * CVR__SUBPIX + CVR__HALF, py = (int64_t)S->by0 * CVR__SUBPIX + CVR__HALF;
-    int64_t X[3] = {op->x[0], op->x[1], op->x[2]}, Y[3] = {op->y[0], op->y[1], op->y[2]};
-    /* R7: E_ab(p) = (xb - xa)(py - ya) - (yb - ya)(px - xa), > 0 left of a->b; edge k runs from
-     * vertex a = (k + 1) mod 3 to b = (k + 2) mod 3. */
-#define EDGE(k, a, b)                                                                                                  \
-    do {                                                                                                               \
-        S->bias[k] = (op->tl >> (k) & 1) ? 0 : -1;                                                                     \
-        S->e0[k] = (X[b] - X[a]) * (py - Y[a]) - (Y[b] - Y[a]) * (px - X[a]) + S->bias[k];                             \
-        S->ex[k] = -(Y[b] - Y[a]) * CVR__SUBPIX;                                                                       \
-        S->ey[k] = (X[b] - X[a]) * CVR__SUBPIX;                                                                        \
-    } while (0)
-    EDGE(0, 1, 2);
-    EDGE(1, 2, 0);
-    EDGE(2, 0, 1);
-#undef EDGE
+    tri_edges(op, S->e0, S->ex, S->ey, S->bias);
 }
 
 /* The colour planes' start values and steps (R6, R6c). */
@@ -622,54 +630,73 @@ static ALWAYS_INLINE int row_span(const tri_setup *S, const int64_t e[3], int *x
 }
 
 #if defined(__SSE2__) && defined(__x86_64__)
-/* The span's pixel pairs and its last odd pixel from the accumulators acc0 at its first pixel;
- * returns the counted pixels (minus, 32-bit lanes 0 and 1). */
-static ALWAYS_INLINE __m128i span_pairs(uint8_t *p, int len, __m128i acc0, const __m128i st, const __m128i st2,
-                                        const int kernel)
+/* R22's counters of a pixel pair added to cnt without a horizontal step: the SSE2 kernels keep
+ * [T0, T1, T0 & U0, T1 & U1] per pair (32-bit lanes, all-ones when true), with T: the 8-bit
+ * result equals d in all four channels, U: every lane has s == d or a == 0 (cvr__sse2_count's
+ * terms), so that the lost pixels, T and not U, number (T pixels) - (T and U pixels) =
+ * count_total(cnt). (ONE, ONE) adds cvr__sse2_count itself: lanes 0, 1 saturated, 2, 3 zero. */
+static ALWAYS_INLINE __m128i count_acc(__m128i cnt, __m128i s, __m128i d, __m128i n, const int kernel)
 {
-    const __m128i m8 = _mm_set1_epi32(0xFF), z = _mm_setzero_si128();
+    if (kernel == CVR__K_ONE_ONE) return _mm_add_epi32(cnt, cvr__sse2_count(s, d, n, kernel));
+    const __m128i z = _mm_setzero_si128();
+    const __m128i a = _mm_shufflehi_epi16(_mm_shufflelo_epi16(s, 0xFF), 0xFF);
+    const __m128i t = _mm_cmpeq_epi16(n, d);
+    const __m128i u = _mm_or_si128(_mm_cmpeq_epi16(s, d), _mm_cmpeq_epi16(a, z));
+    return _mm_add_epi32(cnt, _mm_cmpeq_epi32(_mm_packs_epi16(t, _mm_and_si128(t, u)), _mm_set1_epi32(-1)));
+}
+
+/* the pixels counted in cnt (count_acc): lanes 2 + 3 - lanes 0 + 1, each lane minus a count */
+static ALWAYS_INLINE uint64_t count_total(__m128i cnt)
+{
+    const int64_t l0 = (int32_t)_mm_cvtsi128_si32(cnt), l1 = (int32_t)_mm_cvtsi128_si32(_mm_srli_si128(cnt, 4));
+    const int64_t l2 = (int32_t)_mm_cvtsi128_si32(_mm_srli_si128(cnt, 8));
+    const int64_t l3 = (int32_t)_mm_cvtsi128_si32(_mm_srli_si128(cnt, 12));
+    return (uint64_t)(l2 + l3 - l0 - l1);
+}
+
+/* The span's pixel pairs and its last odd pixel from the accumulators acc0 at its first pixel,
+ * counters added to cnt (count_acc). R22b: the accumulators are R6c's 10.22 lanes times 4
+ * (mod 2^32), stepped by 4 st: the lane L' = 4 (L mod 2^30) + r, r < 4 fixed, so L' >> 24 is
+ * (L >> 22) & 255, the fragment value of R6d, with one shift and no mask. The two bits r are
+ * 0 (a 10.22 start shifted left, cvr__span_sse2) or bits 8-9 of the 32.32 start (the lean walks,
+ * which shift the 32.32 value right by 8 instead of 10): either gives the same values. */
+static ALWAYS_INLINE __m128i span_pairs(uint8_t *p, int len, __m128i acc0, const __m128i st, const __m128i st2,
+                                        const int kernel, __m128i cnt)
+{
+    const __m128i z = _mm_setzero_si128();
     __m128i acc1 = _mm_add_epi32(acc0, st);
-    __m128i cnt = z;
-    int k = 0;
-    for (; k + 2 <= len; k += 2, p += 8) {
-        __m128i s = _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(acc0, 22), m8),
-                                    _mm_and_si128(_mm_srli_epi32(acc1, 22), m8));
+    for (; len >= 2; len -= 2, p += 8) {
+        __m128i s = _mm_packs_epi32(_mm_srli_epi32(acc0, 24), _mm_srli_epi32(acc1, 24));
         acc0 = _mm_add_epi32(acc0, st2);
         acc1 = _mm_add_epi32(acc1, st2);
         __m128i d = _mm_unpacklo_epi8(_mm_loadl_epi64((const __m128i *)(const void *)p), z);
         __m128i n = cvr__sse2_blend(s, d, kernel);
         _mm_storel_epi64((__m128i *)(void *)p, _mm_packus_epi16(n, n));
-        cnt = _mm_add_epi32(cnt, cvr__sse2_count(s, d, n, kernel));
+        cnt = count_acc(cnt, s, d, n, kernel);
     }
-    if (k < len) { /* the last pixel; pixel 1 of the pair is s = d = 0, never counted */
-        __m128i s = _mm_packs_epi32(_mm_and_si128(_mm_srli_epi32(acc0, 22), m8), z);
+    if (len) { /* the last pixel; pixel 1 of the pair is s = d = 0, never counted */
+        __m128i s = _mm_packs_epi32(_mm_srli_epi32(acc0, 24), z);
         uint32_t u;
         memcpy(&u, p, 4);
         __m128i d = _mm_unpacklo_epi8(_mm_cvtsi32_si128((int)u), z);
         __m128i n = cvr__sse2_blend(s, d, kernel);
         u = (uint32_t)_mm_cvtsi128_si32(_mm_packus_epi16(n, n));
         memcpy(p, &u, 4);
-        cnt = _mm_add_epi32(cnt, cvr__sse2_count(s, d, n, kernel));
+        cnt = count_acc(cnt, s, d, n, kernel);
     }
     return cnt;
-}
-
-/* minus the sum of 32-bit lanes 0 and 1 */
-static ALWAYS_INLINE uint64_t count01(__m128i cnt)
-{
-    return (uint64_t)(-(int64_t)(int32_t)_mm_cvtsi128_si32(cnt)) +
-           (uint64_t)(-(int64_t)(int32_t)_mm_cvtsi128_si32(_mm_srli_si128(cnt, 4)));
 }
 
 static ALWAYS_INLINE void cvr__span_sse2(uint8_t *p, int len, uint64_t rb, uint64_t ga, const uint32_t step4[4],
                                          const int kernel, uint64_t *lost, uint64_t *sat)
 {
-    /* [R, B, 0, 0] and [G, A, 0, 0] interleaved: [R, G, B, A] */
-    __m128i acc0 = _mm_unpacklo_epi32(_mm_cvtsi64_si128((long long)rb), _mm_cvtsi64_si128((long long)ga));
+    /* [R, B, 0, 0] and [G, A, 0, 0] interleaved: [R, G, B, A], times 4 (R22b) */
+    __m128i acc0 =
+        _mm_slli_epi32(_mm_unpacklo_epi32(_mm_cvtsi64_si128((long long)rb), _mm_cvtsi64_si128((long long)ga)), 2);
     /* the true per-channel steps: the packed words' upper halves carry a borrow from the lower
      * lane when its step is negative, which the 64-bit addition gives back as a carry */
-    const __m128i st = _mm_loadu_si128((const __m128i *)(const void *)step4);
-    uint64_t c = count01(span_pairs(p, len, acc0, st, _mm_add_epi32(st, st), kernel));
+    const __m128i st = _mm_slli_epi32(_mm_loadu_si128((const __m128i *)(const void *)step4), 2);
+    uint64_t c = count_total(span_pairs(p, len, acc0, st, _mm_add_epi32(st, st), kernel, _mm_setzero_si128()));
     if (kernel == CVR__K_ONE_ONE) *sat += c;
     else *lost += c;
 }
@@ -795,21 +822,29 @@ static ALWAYS_INLINE void tri_rows_ref(cvr__job *job, const tri_setup *S, const 
 
 #if defined(__SSE2__) && defined(__x86_64__)
 /* R7d: boxes up to 4 NV pixels wide (NV = 1, 2, 4) whose biased edge functions stay below 2^31
- * in magnitude over the box (mask_ok) test their pixels four at a time in 32-bit lanes: the
+ * in magnitude over the box (mask_fits) test their pixels four at a time in 32-bit lanes: the
  * same exact integers and the same test as R7b (covered iff every biased E >= 0), so the same
  * pixels; a row's covered pixels are one run (convexity), found from the mask. Lanes beyond
  * the box are computed modulo 2^32 (SIMD adds wrap) and masked off. Rows of other owners are
- * skipped band by band (R4). */
-static int mask_ok(const tri_setup *S)
+ * skipped band by band (R4). w, h: the box's width and height in pixels. */
+static ALWAYS_INLINE int64_t abs64(int64_t v) { return v < 0 ? -v : v; }
+
+/* |e0| < 2^61, |ex| w < 2^42, |ey| (h + 1) < 2^52: no overflow */
+static ALWAYS_INLINE int edge_fits(int64_t w, int64_t h, int64_t e0, int64_t ex, int64_t ey)
 {
-    const int64_t w = S->bx1 - S->bx0 + 1, h = S->by1 - S->by0 + 1;
+    return abs64(e0) + abs64(ex) * w + abs64(ey) * (h + 1) < ((int64_t)1 << 31);
+}
+
+static ALWAYS_INLINE int mask_fits(int64_t w, int64_t h, const int64_t e0[3], const int64_t ex[3], const int64_t ey[3])
+{
     if (w > 16) return 0;
-    for (int k = 0; k < 3; k++) { /* |e0| < 2^61, |ex| w < 2^42, |ey| (h + 1) < 2^52: no overflow */
-        int64_t e0 = S->e0[k] < 0 ? -S->e0[k] : S->e0[k], ex = S->ex[k] < 0 ? -S->ex[k] : S->ex[k];
-        int64_t ey = S->ey[k] < 0 ? -S->ey[k] : S->ey[k];
-        if (e0 + ex * w + ey * (h + 1) >= ((int64_t)1 << 31)) return 0;
-    }
-    return 1;
+    return edge_fits(w, h, e0[0], ex[0], ey[0]) & edge_fits(w, h, e0[1], ex[1], ey[1]) &
+           edge_fits(w, h, e0[2], ex[2], ey[2]);
+}
+
+static ALWAYS_INLINE int mask_ok(const tri_setup *S)
+{
+    return mask_fits(S->bx1 - S->bx0 + 1, S->by1 - S->by0 + 1, S->e0, S->ex, S->ey);
 }
 
 /* R7d helpers: the per-triangle vectors (ey; [0, ex, 2ex, 3ex]; 4 ex), the edge functions of
@@ -819,25 +854,34 @@ typedef struct mask_edges {
     __m128i ey[3], ramp[3], ex4[3];
 } mask_edges;
 
-static ALWAYS_INLINE mask_edges mask_setup(const tri_setup *S)
+static ALWAYS_INLINE void mask_edge(mask_edges *M, int k, int64_t ex, int64_t ey)
 {
-    mask_edges M;
-    for (int k = 0; k < 3; k++) {
-        const __m128i x1 = _mm_set1_epi32((int)S->ex[k]); /* |ex| < 2^31 (mask_ok) */
-        M.ey[k] = _mm_set1_epi32((int)S->ey[k]);
-        M.ramp[k] = _mm_add_epi32(_mm_add_epi32(_mm_slli_si128(x1, 4), _mm_slli_si128(x1, 8)), _mm_slli_si128(x1, 12));
-        M.ex4[k] = _mm_slli_epi32(x1, 2);
-    }
-    return M;
+    const __m128i x1 = _mm_set1_epi32((int)ex); /* |ex| < 2^31 (mask_fits) */
+    M->ey[k] = _mm_set1_epi32((int)ey);
+    M->ramp[k] = _mm_add_epi32(_mm_add_epi32(_mm_slli_si128(x1, 4), _mm_slli_si128(x1, 8)), _mm_slli_si128(x1, 12));
+    M->ex4[k] = _mm_slli_epi32(x1, 2);
 }
 
-static ALWAYS_INLINE void mask_row_start(const tri_setup *S, const mask_edges *M, int64_t dj, const int NV,
-                                         __m128i e[3][4])
+static ALWAYS_INLINE void mask_setup(mask_edges *M, const int64_t ex[3], const int64_t ey[3])
 {
-    for (int k = 0; k < 3; k++) {
-        e[k][0] = _mm_add_epi32(_mm_set1_epi32((int)(S->e0[k] + dj * S->ey[k])), M->ramp[k]);
-        for (int v = 1; v < NV; v++) e[k][v] = _mm_add_epi32(e[k][v - 1], M->ex4[k]);
-    }
+    mask_edge(M, 0, ex[0], ey[0]);
+    mask_edge(M, 1, ex[1], ey[1]);
+    mask_edge(M, 2, ex[2], ey[2]);
+}
+
+static ALWAYS_INLINE void mask_edge_row(__m128i e[4], int64_t e0, int64_t ey, __m128i ramp, __m128i ex4, int64_t dj,
+                                        const int NV)
+{
+    e[0] = _mm_add_epi32(_mm_set1_epi32((int)(e0 + dj * ey)), ramp);
+    for (int v = 1; v < NV; v++) e[v] = _mm_add_epi32(e[v - 1], ex4);
+}
+
+static ALWAYS_INLINE void mask_row_start(const int64_t e0[3], const int64_t ey[3], const mask_edges *M, int64_t dj,
+                                         const int NV, __m128i e[3][4])
+{
+    mask_edge_row(e[0], e0[0], ey[0], M->ramp[0], M->ex4[0], dj, NV);
+    mask_edge_row(e[1], e0[1], ey[1], M->ramp[1], M->ex4[1], dj, NV);
+    mask_edge_row(e[2], e0[2], ey[2], M->ramp[2], M->ex4[2], dj, NV);
 }
 
 static ALWAYS_INLINE unsigned mask_row(const mask_edges *M, const int NV, __m128i e[3][4])
@@ -857,12 +901,13 @@ static ALWAYS_INLINE void tri_rows_mask(cvr__job *job, const tri_setup *S, const
     uint64_t frags = 0, lost = 0, sat = 0;
     const int w = S->bx1 - S->bx0 + 1;
     const unsigned wmask = (1u << w) - 1u; /* w <= 16 */
-    const mask_edges M = mask_setup(S);
+    mask_edges M;
+    mask_setup(&M, S->ex, S->ey);
     for (int jb = S->by0, bend = 0; jb <= S->by1; jb = bend + 1) {
         if (band_run(job, jb, S->by1, &bend)) {
             const int64_t dj = jb - S->by0;
             __m128i e[3][4];
-            mask_row_start(S, &M, dj, NV, e);
+            mask_row_start(S->e0, S->ey, &M, dj, NV, e);
             uint64_t rv[4], gy[4]; /* R6 row values, as in tri_rows */
             for (int c = 0; c < 4; c++) {
                 gy[c] = (uint64_t)S->gyf[c];
@@ -884,80 +929,113 @@ static ALWAYS_INLINE void tri_rows_mask(cvr__job *job, const tri_setup *S, const
     job->saturated += sat;
 }
 
-/* R6 in 64-bit lanes: the 10.22 start values (row value + di Gx) >> 10 per channel, row values
- * rv01 = [R, G], rv23 = [B, A] (32.32 + 256, mod 2^64), Gx = hi 2^32 + lo; returns [R, G, B, A]. */
+/* R6 in 64-bit lanes: the planes' values at the box's first pixel a01 = [R, G], a23 = [B, A]
+ * (A0 + 256 in 32.32, mod 2^64), Gx = hi 2^32 + lo and Gy per channel pair, and the span steps
+ * of R22b (the 10.22 steps times 4, per channel, and twice that). */
 typedef struct lean_planes {
-    __m128i gx01, gx01h, gx23, gx23h, gy01, gy23, st, st2;
+    __m128i a01, a23, gx01, gx01h, gx23, gx23h, gy01, gy23, st, st2;
 } lean_planes;
 
-static ALWAYS_INLINE lean_planes lean_setup(const tri_setup *S)
+static ALWAYS_INLINE lean_planes lean_setup(__m128i a01, __m128i a23, const int64_t gxf[4], const int64_t gyf[4],
+                                            __m128i step4)
 {
     lean_planes L;
-    L.gx01 = _mm_set_epi64x(S->gxf[1], S->gxf[0]);
-    L.gx23 = _mm_set_epi64x(S->gxf[3], S->gxf[2]);
+    L.a01 = a01;
+    L.a23 = a23;
+    L.gx01 = _mm_loadu_si128((const __m128i *)(const void *)gxf);
+    L.gx23 = _mm_loadu_si128((const __m128i *)(const void *)(gxf + 2));
     L.gx01h = _mm_srli_epi64(L.gx01, 32);
     L.gx23h = _mm_srli_epi64(L.gx23, 32);
-    L.gy01 = _mm_set_epi64x(S->gyf[1], S->gyf[0]);
-    L.gy23 = _mm_set_epi64x(S->gyf[3], S->gyf[2]);
-    L.st = _mm_loadu_si128((const __m128i *)(const void *)S->step4);
+    L.gy01 = _mm_loadu_si128((const __m128i *)(const void *)gyf);
+    L.gy23 = _mm_loadu_si128((const __m128i *)(const void *)(gyf + 2));
+    L.st = _mm_slli_epi32(step4, 2);
     L.st2 = _mm_add_epi32(L.st, L.st);
     return L;
 }
 
-/* the row values A0 + 256 + dj Gy of channels 2h, 2h + 1 */
-static ALWAYS_INLINE __m128i lean_row(const tri_setup *S, int64_t dj, int h)
+/* g d + r per 64-bit lane, mod 2^64, for 0 <= d < 2^32 (d in the low halves of both lanes; gh
+ * = g >> 32): lo(g) d + (hi(g) d mod 2^32) 2^32, the same integer as the scalar product */
+static ALWAYS_INLINE __m128i madd_small(__m128i r, __m128i g, __m128i gh, __m128i d)
 {
-    const uint64_t u = (uint64_t)dj;
-    return _mm_set_epi64x((long long)((uint64_t)S->a0b[2 * h + 1] + u * (uint64_t)S->gyf[2 * h + 1]),
-                          (long long)((uint64_t)S->a0b[2 * h] + u * (uint64_t)S->gyf[2 * h]));
+    return _mm_add_epi64(_mm_add_epi64(r, _mm_mul_epu32(g, d)), _mm_slli_epi64(_mm_mul_epu32(gh, d), 32));
 }
 
+/* the row values A0 + 256 + dj Gy of channels 2h, 2h + 1 (0 <= dj < 2^14) */
+static ALWAYS_INLINE __m128i lean_row(const lean_planes *L, int64_t dj, int h)
+{
+    const __m128i d = _mm_shuffle_epi32(_mm_cvtsi32_si128((int)dj), 0);
+    return h ? madd_small(L->a23, L->gy23, _mm_srli_epi64(L->gy23, 32), d)
+             : madd_small(L->a01, L->gy01, _mm_srli_epi64(L->gy01, 32), d);
+}
+
+/* the accumulators of R22b at column di of a row (row values rv01 = [R, G], rv23 = [B, A]):
+ * the 32.32 value + di Gx shifted right by 8, per channel, as [R, G, B, A] */
 static ALWAYS_INLINE __m128i lean_start(const lean_planes *L, __m128i rv01, __m128i rv23, int di)
 {
-    const __m128i d = _mm_set1_epi64x(di);
-    __m128i t01 = _mm_add_epi64(_mm_add_epi64(rv01, _mm_mul_epu32(L->gx01, d)), _mm_slli_epi64(_mm_mul_epu32(L->gx01h, d), 32));
-    __m128i t23 = _mm_add_epi64(_mm_add_epi64(rv23, _mm_mul_epu32(L->gx23, d)), _mm_slli_epi64(_mm_mul_epu32(L->gx23h, d), 32));
-    t01 = _mm_shuffle_epi32(_mm_srli_epi64(t01, 10), 0x08); /* [l0, l1, ., .] */
-    t23 = _mm_shuffle_epi32(_mm_srli_epi64(t23, 10), 0x08); /* [l2, l3, ., .] */
+    const __m128i d = _mm_shuffle_epi32(_mm_cvtsi32_si128(di), 0);
+    __m128i t01 = madd_small(rv01, L->gx01, L->gx01h, d), t23 = madd_small(rv23, L->gx23, L->gx23h, d);
+    t01 = _mm_shuffle_epi32(_mm_srli_epi64(t01, 8), 0x08); /* [l0, l1, ., .] */
+    t23 = _mm_shuffle_epi32(_mm_srli_epi64(t23, 8), 0x08); /* [l2, l3, ., .] */
+    return _mm_unpacklo_epi64(t01, t23);
+}
+
+/* lean_start with the products di Gx from a table (gi: channels 0-1, 2-3; the same integers) */
+static ALWAYS_INLINE __m128i lean_start_tab(__m128i rv01, __m128i rv23, const __m128i gi[2])
+{
+    const __m128i t01 = _mm_shuffle_epi32(_mm_srli_epi64(_mm_add_epi64(rv01, gi[0]), 8), 0x08);
+    const __m128i t23 = _mm_shuffle_epi32(_mm_srli_epi64(_mm_add_epi64(rv23, gi[1]), 8), 0x08);
     return _mm_unpacklo_epi64(t01, t23);
 }
 
 /* R7d with a fast kernel (R18) and conditioned planes: the same rows, spans, start values
- * (R6: A0 + 256 + i Gx + dj Gy in 32.32, exact mod 2^64, shifted to 10.22) and kernels, with
- * the row values and counters kept in vector registers across the rows. */
-static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const tri_setup *S, const int kernel, const int NV)
+ * (R6: A0 + 256 + i Gx + dj Gy in 32.32, exact mod 2^64, shifted to 10.22, R22b) and kernels,
+ * with the row values and counters kept in vector registers across the rows. The box and the
+ * planes are read from op, the biased edge functions (R7, R8) are given. */
+static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const cvr__op *op, const int64_t e0[3], const int64_t ex[3],
+                                        const int64_t ey[3], const lean_planes *Lp, const int kernel, const int NV)
 {
     cvr_fb *fb = job->fb;
-    const int w = S->bx1 - S->bx0 + 1;
-    const unsigned wmask = (1u << w) - 1u; /* w <= 16 */
-    const mask_edges M = mask_setup(S);
-    const lean_planes L = lean_setup(S);
+    const int bx0 = op->bx0, by0 = op->by0, by1 = op->by1;
+    const unsigned wmask = (1u << (op->bx1 - bx0 + 1)) - 1u; /* w <= 16 */
+    mask_edges M;
+    mask_setup(&M, ex, ey);
+    const lean_planes *const L = Lp;
     const size_t pitch = 4 * (size_t)fb->w;
     uint64_t frags = 0;
     __m128i cnt = _mm_setzero_si128();
-    for (int jb = S->by0, bend = 0; jb <= S->by1; jb = bend + 1) {
-        if (band_run(job, jb, S->by1, &bend)) {
-            const int64_t dj = jb - S->by0;
+    __m128i gxi[16][2]; /* i Gx of channels 0-1 and 2-3 (mod 2^64) for the 4 NV columns */
+    gxi[0][0] = gxi[0][1] = cnt;
+    for (int i = 1; i < 4 * NV; i++) {
+        gxi[i][0] = _mm_add_epi64(gxi[i - 1][0], L->gx01);
+        gxi[i][1] = _mm_add_epi64(gxi[i - 1][1], L->gx23);
+    }
+    for (int jb = by0, bend = 0; jb <= by1; jb = bend + 1) {
+        if (band_run(job, jb, by1, &bend)) {
+            const int64_t dj = jb - by0;
             __m128i e[3][4];
-            mask_row_start(S, &M, dj, NV, e);
-            __m128i rv01 = lean_row(S, dj, 0), rv23 = lean_row(S, dj, 1);
-            uint8_t *row = fb->u8 + (size_t)jb * pitch + 4 * (size_t)S->bx0;
+            mask_row_start(e0, ey, &M, dj, NV, e);
+            __m128i rv01 = L->a01, rv23 = L->a23;
+            if (dj) {
+                rv01 = lean_row(L, dj, 0);
+                rv23 = lean_row(L, dj, 1);
+            }
+            uint8_t *row = fb->u8 + (size_t)jb * pitch + 4 * (size_t)bx0;
             for (int j = jb; j <= bend; j++, row += pitch) {
                 const unsigned cov = mask_row(&M, NV, e) & wmask;
                 if (cov) {
                     const int first = ctz64(cov), len = ctz64(~(uint64_t)(cov >> first));
                     frags += (uint64_t)len;
-                    cnt = _mm_add_epi32(cnt, span_pairs(row + 4 * first, len, lean_start(&L, rv01, rv23, first), L.st,
-                                                        L.st2, kernel));
+                    cnt = span_pairs(row + 4 * first, len, lean_start_tab(rv01, rv23, gxi[first]), L->st, L->st2,
+                                     kernel, cnt);
                 }
-                rv01 = _mm_add_epi64(rv01, L.gy01);
-                rv23 = _mm_add_epi64(rv23, L.gy23);
+                rv01 = _mm_add_epi64(rv01, L->gy01);
+                rv23 = _mm_add_epi64(rv23, L->gy23);
             }
         }
     }
     job->fragments += frags;
-    if (kernel == CVR__K_ONE_ONE) job->saturated += count01(cnt);
-    else job->lost += count01(cnt);
+    if (kernel == CVR__K_ONE_ONE) job->saturated += count_total(cnt);
+    else job->lost += count_total(cnt);
 }
 #endif
 
@@ -973,7 +1051,9 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
 #if defined(__SSE2__) && defined(__x86_64__)
     /* lean: a fast kernel with conditioned planes, row values and counters in vector registers
      * (as tri_rows_fast) */
-    const lean_planes L = lean_setup(S);
+    const lean_planes L = lean_setup(_mm_loadu_si128((const __m128i *)(const void *)S->a0b),
+                                     _mm_loadu_si128((const __m128i *)(const void *)(S->a0b + 2)), S->gxf, S->gyf,
+                                     _mm_loadu_si128((const __m128i *)(const void *)S->step4));
     const size_t pitch = 4 * (size_t)job->fb->w;
     __m128i cnt = _mm_setzero_si128();
 #else
@@ -997,7 +1077,7 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
                 rv[c] = (uint64_t)S->a0b[c] + (uint64_t)dj * gy[c];
             }
 #if defined(__SSE2__) && defined(__x86_64__)
-            __m128i rv01 = lean_row(S, dj, 0), rv23 = lean_row(S, dj, 1);
+            __m128i rv01 = lean_row(&L, dj, 0), rv23 = lean_row(&L, dj, 1);
             /* only a lean walk has an 8-bit buffer to point into (a float-only framebuffer has
              * u8 == NULL, and an offset from NULL is undefined even when unused) */
             uint8_t *row = lean ? job->fb->u8 + (size_t)jb * pitch + 4 * (size_t)S->bx0 : NULL;
@@ -1017,8 +1097,8 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
                 if (lean) {
                     if (lo <= hi) {
                         frags += (uint64_t)(hi - lo + 1);
-                        cnt = _mm_add_epi32(cnt, span_pairs(row + 4 * lo, (int)(hi - lo + 1),
-                                                            lean_start(&L, rv01, rv23, (int)lo), L.st, L.st2, kernel));
+                        cnt = span_pairs(row + 4 * lo, (int)(hi - lo + 1), lean_start(&L, rv01, rv23, (int)lo), L.st,
+                                         L.st2, kernel, cnt);
                     }
                     rv01 = _mm_add_epi64(rv01, L.gy01);
                     rv23 = _mm_add_epi64(rv23, L.gy23);
@@ -1041,8 +1121,8 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
     }
 #if defined(__SSE2__) && defined(__x86_64__)
     if (lean) {
-        if (kernel == CVR__K_ONE_ONE) sat += count01(cnt);
-        else lost += count01(cnt);
+        if (kernel == CVR__K_ONE_ONE) sat += count_total(cnt);
+        else lost += count_total(cnt);
     }
 #endif
     job->fragments += frags;
@@ -1051,46 +1131,113 @@ static ALWAYS_INLINE void tri_rows(cvr__job *job, const tri_setup *S, const floa
 }
 
 
+/* R18: the specialised kernels are used only where they are bit-equal to the reference (8-bit
+ * buffer only, no dithering): (SA, MSA) with either product rule, (ONE, ONE).
+ * R23: and none while a trace is attached: every fragment then takes frag_general, which
+ * records it (the same bytes and counters: R18's kernels are bit-equal to it). */
+static ALWAYS_INLINE int tri_kernel(const cvr__job *job)
+{
+    if (job->fb->mode == CVR_FB_U8 && !job->st.dither && !(job->debug & CVR__DBG_REF_BLEND) && !job->trace) {
+        if (job->st.sf == CVR_BF_SA && job->st.df == CVR_BF_MSA)
+            return job->st.product == CVR_PRODUCT_TRUNC ? CVR__K_SA_MSA_TRUNC : CVR__K_SA_MSA_ROUND;
+        if (job->st.sf == CVR_BF_ONE && job->st.df == CVR_BF_ONE) return CVR__K_ONE_ONE;
+    }
+    return CVR__K_GENERAL;
+}
+
+#if defined(__SSE2__) && defined(__x86_64__)
+/* R6c: step22 of the four channels' Gx, as the low 32 bits that the span kernels use (step4),
+ * in SSE2 lanes. step22 clamps Gx to +-2^50 and rounds; a clamped value gives +-2^40, 0 modulo
+ * 2^32. So a lane is 0 where the high half h of Gx is >= 2^18 or < -2^18 (|Gx| >= 2^50, but for
+ * -2^50 itself, whose rounded value is also -2^40), and otherwise the low half of (Gx + 512) >> 10:
+ * bits 10..41 of Gx + 512, the same for a logical shift as for floor_shift. */
+static ALWAYS_INLINE __m128i steps22(const int64_t gxf[4])
+{
+    const __m128i g01 = _mm_loadu_si128((const __m128i *)(const void *)gxf);
+    const __m128i g23 = _mm_loadu_si128((const __m128i *)(const void *)(gxf + 2)), r = _mm_set1_epi64x(512);
+    const __m128i q = _mm_unpacklo_epi64(_mm_shuffle_epi32(_mm_srli_epi64(_mm_add_epi64(g01, r), 10), 0x08),
+                                         _mm_shuffle_epi32(_mm_srli_epi64(_mm_add_epi64(g23, r), 10), 0x08));
+    const __m128i h = _mm_unpacklo_epi64(_mm_shuffle_epi32(g01, 0x0D), _mm_shuffle_epi32(g23, 0x0D));
+    const __m128i big = _mm_or_si128(_mm_cmpgt_epi32(h, _mm_set1_epi32((1 << 18) - 1)),
+                                     _mm_cmplt_epi32(h, _mm_set1_epi32(-(1 << 18))));
+    return _mm_andnot_si128(big, q);
+}
+#endif
+
+#if defined(__SSE2__) && defined(__x86_64__)
+/* R7d's lean walk (tri_rows_fast) of a triangle with a fast kernel and conditioned planes, set up
+ * in locals: the edge functions (R7, R8), the 32-bit lane test (mask_fits) and the planes' start
+ * values and steps (R6, R6c: A0 + 256, Gx, Gy, the 10.22 steps of step22). Returns 0, drawing
+ * nothing, when the box is wider than 16 pixels or its edge functions do not fit 32-bit lanes. */
+static int draw_fast(cvr__job *job, const cvr__op *op, const int kernel)
+{
+    const int64_t w = op->bx1 - op->bx0 + 1, h = op->by1 - op->by0 + 1;
+    if (w > 16) return 0;
+    int64_t e0[3], ex[3], ey[3], bias[3];
+    tri_edges(op, e0, ex, ey, bias);
+    if (!mask_fits(w, h, e0, ex, ey)) return 0;
+    const __m128i k256 = _mm_set1_epi64x((int64_t)256 << 32); /* conditioned: no overflow (R6) */
+    const __m128i st = steps22(op->gxf);
+    const lean_planes L =
+        lean_setup(_mm_add_epi64(_mm_loadu_si128((const __m128i *)(const void *)op->a0f), k256),
+                   _mm_add_epi64(_mm_loadu_si128((const __m128i *)(const void *)(op->a0f + 2)), k256), op->gxf,
+                   op->gyf, st);
+    const int nv = w <= 4 ? 0 : (w <= 8 ? 1 : 2);
+#define FASTROWS(k)                                                                                                    \
+    case 3 * (k) + 0: tri_rows_fast(job, op, e0, ex, ey, &L, k, 1); break;                                            \
+    case 3 * (k) + 1: tri_rows_fast(job, op, e0, ex, ey, &L, k, 2); break;                                            \
+    case 3 * (k) + 2: tri_rows_fast(job, op, e0, ex, ey, &L, k, 4); break;
+    switch (3 * kernel + nv) {
+        FASTROWS(CVR__K_SA_MSA_ROUND)
+        FASTROWS(CVR__K_SA_MSA_TRUNC)
+        FASTROWS(CVR__K_ONE_ONE)
+    default: break;
+    }
+#undef FASTROWS
+    return 1;
+}
+#endif
+
+static void draw_general(cvr__job *job, const cvr__op *op, const float *fcol, const int kernel);
+
+/* Traversal, all giving the same pixels: boxes up to 16 pixels wide whose edge functions fit
+ * 32-bit lanes test four pixels at a time (R7d; with a fast kernel and conditioned planes the
+ * lean row walk, draw_fast, otherwise tri_rows_mask); without SSE2, boxes up to 4 pixels wide
+ * test their pixels (R7b: no divisions to set up); wider ones take the span walker (R7c). */
+static ALWAYS_INLINE void draw_tri(cvr__job *job, const cvr__op *op, const float *fcol)
+{
+    const int kernel = tri_kernel(job);
+#if defined(__SSE2__) && defined(__x86_64__)
+    if (!(job->debug & (CVR__DBG_REF_SPAN | CVR__DBG_SCALAR_KERNEL | CVR__DBG_SPAN_EVAL)) && kernel != CVR__K_GENERAL &&
+        op->conditioned && draw_fast(job, op, kernel))
+        return;
+#endif
+    draw_general(job, op, fcol, kernel);
+}
+
 void cvr__draw_triangle(cvr__job *job, const cvr__op *op, const float *fcol)
 {
     if (!cvr__owns_any(job, op->by0, op->by1)) return;
+    draw_tri(job, op, fcol);
+}
+
+/* P3: the colour planes (R6) of a set-up triangle computed in place (cvr__tri_planes_ref under
+ * CVR__DBG_REF_SETUP, else cvr__tri_planes_job), then the triangle drawn (8-bit buffers). */
+void cvr__draw_triangle_planes(cvr__job *job, cvr__op *op, const float *fcol)
+{
+    if (!cvr__owns_any(job, op->by0, op->by1)) return;
+    if (job->debug & CVR__DBG_REF_SETUP) cvr__tri_planes_ref(op);
+    else if (cvr__job_avx2(job)) tri_planes(op, 2);
+    else tri_planes(op, 1);
+    draw_tri(job, op, fcol);
+}
+
+/* Every traversal but the lean walk of draw_fast. */
+static void draw_general(cvr__job *job, const cvr__op *op, const float *fcol, const int kernel)
+{
     tri_setup S;
     cvr_fb *fb = job->fb;
     setup_edges(op, &S);
-    int kernel = CVR__K_GENERAL;
-    /* R18: the specialised kernels are used only where they are bit-equal to the reference
-     * (8-bit buffer only, no dithering): (SA, MSA) with either product rule, (ONE, ONE). */
-    /* R23: and none while a trace is attached: every fragment then takes frag_general, which
-     * records it (the same bytes and counters: R18's kernels are bit-equal to it). */
-    if (fb->mode == CVR_FB_U8 && !job->st.dither && !(job->debug & CVR__DBG_REF_BLEND) && !job->trace) {
-        if (job->st.sf == CVR_BF_SA && job->st.df == CVR_BF_MSA)
-            kernel = job->st.product == CVR_PRODUCT_TRUNC ? CVR__K_SA_MSA_TRUNC : CVR__K_SA_MSA_ROUND;
-        else if (job->st.sf == CVR_BF_ONE && job->st.df == CVR_BF_ONE)
-            kernel = CVR__K_ONE_ONE;
-    }
-    /* Traversal, all giving the same pixels: boxes up to 16 pixels wide whose edge functions fit
-     * 32-bit lanes test four pixels at a time (R7d; with a fast kernel and conditioned planes the
-     * lean row walk, otherwise tri_rows_mask); without SSE2, boxes up to 4 pixels wide test
-     * their pixels (R7b: no divisions to set up); wider ones take the span walker (R7c). */
-#if defined(__SSE2__) && defined(__x86_64__)
-    if (!(job->debug & (CVR__DBG_REF_SPAN | CVR__DBG_SCALAR_KERNEL | CVR__DBG_SPAN_EVAL)) && kernel != CVR__K_GENERAL &&
-        op->conditioned && mask_ok(&S)) {
-        setup_planes(op, &S);
-        const int nv = S.bx1 - S.bx0 < 4 ? 1 : (S.bx1 - S.bx0 < 8 ? 2 : 4);
-#define FASTROWS(k)                                                                                                    \
-    case 3 * (k) + 0: tri_rows_fast(job, &S, k, 1); break;                                                            \
-    case 3 * (k) + 1: tri_rows_fast(job, &S, k, 2); break;                                                            \
-    case 3 * (k) + 2: tri_rows_fast(job, &S, k, 4); break;
-        switch (3 * kernel + (nv == 1 ? 0 : (nv == 2 ? 1 : 2))) {
-            FASTROWS(CVR__K_SA_MSA_ROUND)
-            FASTROWS(CVR__K_SA_MSA_TRUNC)
-            FASTROWS(CVR__K_ONE_ONE)
-        default: break;
-        }
-#undef FASTROWS
-        return;
-    }
-#endif
     setup(op, &S, fb->f32 != NULL || (job->debug & CVR__DBG_SPAN_EVAL));
     if (job->debug & CVR__DBG_SPAN_EVAL) S.conditioned = 0;
     S.exact = op->exact && fb->f32 && fcol; /* R21 */
