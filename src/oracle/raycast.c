@@ -517,20 +517,46 @@ cvr_status cvr_raycaster_create(cvr_ctx *ctx, const cvr_grid *g, cvr_raycaster *
         }
         for (size_t c = 0; c < rc->ncells; c++) rc->blank[c] = (uint8_t)cvr_grid_cell_blanked(g, c);
     }
-    /* Boundary triangles: tet faces on a cell face with no (unblanked) neighbour. */
+    /* Boundary triangles: tet faces on a cell face with no (unblanked) neighbour (as
+     * cvr_grid_cell_neighbor tells, here from the cell's i, j, k), in cell order, then the cell
+     * faces' order, then the (t, fs) order of the tet faces lying on each cell face. */
+    int8_t on_face[6][24][2];
+    int non[6] = {0, 0, 0, 0, 0, 0};
+    for (int t = 0; t < 6; t++)
+        for (int fs = 0; fs < 4; fs++) {
+            int cf = rc->tb.adj[t][fs].cell_face;
+            if (cf < 0) continue;
+            on_face[cf][non[cf]][0] = (int8_t)t;
+            on_face[cf][non[cf]][1] = (int8_t)fs;
+            non[cf]++;
+        }
+    const int cdims[3] = {rc->ni - 1, rc->nj - 1, rc->nk - 1};
+    const size_t cstride[3] = {1, (size_t)(rc->ni - 1), (size_t)(rc->ni - 1) * (size_t)(rc->nj - 1)};
     for (int pass = 0; pass < 2; pass++) {
-        size_t nb = 0;
-        for (size_t c = 0; c < rc->ncells; c++) {
-            if (rc->blank && rc->blank[c]) continue;
-            size_t pts[8];
-            cvr_grid_cell_points(g, c, pts);
-            for (int cf = 0; cf < 6; cf++) {
-                ptrdiff_t nc = cvr_grid_cell_neighbor(g, c, cf);
-                if (nc >= 0 && !(rc->blank && rc->blank[nc])) continue;
-                for (int t = 0; t < 6; t++)
-                    for (int fs = 0; fs < 4; fs++) {
-                        if (rc->tb.adj[t][fs].cell_face != cf) continue;
-                        if (pass == 1) {
+        size_t nb = 0, c = 0;
+        int ijk[3];
+        for (ijk[2] = 0; ijk[2] < cdims[2]; ijk[2]++)
+            for (ijk[1] = 0; ijk[1] < cdims[1]; ijk[1]++)
+                for (ijk[0] = 0; ijk[0] < cdims[0]; ijk[0]++, c++) {
+                    if (rc->blank && rc->blank[c]) continue;
+                    size_t pts[8];
+                    int have_pts = 0;
+                    for (int cf = 0; cf < 6; cf++) {
+                        int ax = cf >> 1, up = cf & 1;
+                        if (up ? ijk[ax] < cdims[ax] - 1 : ijk[ax] > 0) {
+                            size_t nc = up ? c + cstride[ax] : c - cstride[ax];
+                            if (!(rc->blank && rc->blank[nc])) continue;
+                        }
+                        if (pass == 0) {
+                            nb += (size_t)non[cf];
+                            continue;
+                        }
+                        if (!have_pts) {
+                            cvr_grid_cell_points(g, c, pts);
+                            have_pts = 1;
+                        }
+                        for (int q2 = 0; q2 < non[cf]; q2++) {
+                            int t = on_face[cf][q2][0], fs = on_face[cf][q2][1];
                             btri *b = &rc->bt[nb];
                             b->cell = c;
                             b->tet = (uint8_t)t;
@@ -541,7 +567,7 @@ cvr_status cvr_raycaster_create(cvr_ctx *ctx, const cvr_grid *g, cvr_raycaster *
                             /* R4: order the vertices counter-clockwise from outside: the normal
                              * must point along the cell's outward axis (face centroid minus the
                              * opposite face's centroid). */
-                            int ax = cf >> 1, B = 1 << ax;
+                            int B = 1 << ax;
                             double ref[3] = {0, 0, 0};
                             for (int q = 0; q < 8; q++) {
                                 const double *v = rc->xyz + 3 * pts[q];
@@ -561,11 +587,10 @@ cvr_status cvr_raycaster_create(cvr_ctx *ctx, const cvr_grid *g, cvr_raycaster *
                                 b->corner[2] = tmp;
                             }
                             for (int i = 0; i < 3; i++) b->pt[i] = pts[b->corner[i]];
+                            nb++;
                         }
-                        nb++;
                     }
-            }
-        }
+                }
         if (pass == 0) {
             /* max_view_bytes: the boundary triangles and the blank flags */
             cvr_status ls = cvr__limit(ctx, CVR__LIM_VIEW_BYTES,
