@@ -249,15 +249,13 @@ void cvr__piece_weights(double a0, double a1, double w[4]) { piece_weights(a0, a
 
 void cvr__seg_acc_init(cvr__seg_acc *a, double tmin)
 {
+    memset(a, 0, sizeof *a);
     a->rgb[0] = a->rgb[1] = a->rgb[2] = 0.0;
     a->T = 1.0;
     a->tmin = tmin;
     a->done = 0;
     a->pieces = 0;
     a->last_tf = NULL;
-    a->last_j = 0;
-    a->last_s = 0;
-    a->last_c[0] = a->last_c[1] = a->last_c[2] = a->last_c[3] = 0.0;
 }
 
 /* G2: colour (times gain) and extinction (times inv_u) at scalar s, using interval j (T4 of
@@ -279,26 +277,35 @@ static void tf_at(const cvr__seg_tf *tf, int j, double s, double c[4])
     c[3] = (p[j].opacity + w * (p[j + 1].opacity - p[j].opacity)) * tf->inv_u;
 }
 
-/* G2b: tf_at through the accumulator's last far-end value: the same (tf, j, s) gives the same
- * bits (tf_at is a function of them alone; the function does not change during an accumulator's
- * life), so a segment starting where the last one ended reuses it. keep_end records one. */
-static void tf_at_cached(const cvr__seg_acc *a, const cvr__seg_tf *tf, int j, double s, double c[4])
+/* G2b: tf_at(tf, j, s) is a function of (tf, j, s) alone (the function does not change during
+ * an accumulator's life), so where a segment starts at the last one's far end (same tf, interval
+ * and scalar bits) its value is reused: the same bits. Returns the colour at s, in buf or in the
+ * accumulator's current slot. */
+static int tf_hit(const cvr__seg_acc *a, const cvr__seg_tf *tf, int j, double s)
 {
     uint64_t bits;
     memcpy(&bits, &s, sizeof bits);
-    if (a->last_tf == tf && a->last_j == j && a->last_s == bits) {
-        memcpy(c, a->last_c, sizeof a->last_c);
-        return;
-    }
-    tf_at(tf, j, s, c);
+    return a->last_tf == tf && a->last_j == j && a->last_s == bits;
 }
 
-static void keep_end(cvr__seg_acc *a, const cvr__seg_tf *tf, int j, double s, const double c[4])
+static const double *tf_start(const cvr__seg_acc *a, const cvr__seg_tf *tf, int j, double s, double buf[4])
 {
+    if (tf_hit(a, tf, j, s)) return a->last_c[a->last_i];
+    tf_at(tf, j, s, buf);
+    return buf;
+}
+
+/* G2b: the colour at a segment's far end, evaluated into the slot beside the current one (which
+ * the start may still be read from), then made the current one. */
+static const double *tf_end(cvr__seg_acc *a, const cvr__seg_tf *tf, int j, double s)
+{
+    int i = a->last_i ^ 1;
+    tf_at(tf, j, s, a->last_c[i]);
     a->last_tf = tf;
     a->last_j = j;
+    a->last_i = i;
     memcpy(&a->last_s, &s, sizeof a->last_s);
-    memcpy(a->last_c, c, sizeof a->last_c);
+    return a->last_c[i];
 }
 
 /* G3: one piece of length len from colour/extinction ca to cb, composited behind what a holds:
@@ -324,26 +331,34 @@ static void piece(cvr__seg_acc *a, const double ca[4], const double cb[4], doubl
 
 /* G1 (the oracle's R2): a segment of length D whose scalar goes linearly from s0 (entry) to s1
  * (exit) is cut where it crosses a TF point's scalar, each piece integrated with the interval's
- * own linear pieces (so steps, two points at one scalar, are honoured). Non-positive lengths
- * contribute nothing. */
+ * own linear pieces (so steps, two points at one scalar, are honoured). Rising (s1 > s0), the
+ * interval j holds p[j].s <= s < p[j+1].s and the next cut is p[j+1].s < s1; otherwise (falling,
+ * or NaN) p[j].s < s <= p[j+1].s and the next cut is p[j].s > s1. A segment with no cut is one
+ * piece, (1 - 0) D = D long, as the loop would give it. Non-positive lengths contribute
+ * nothing. */
 void cvr__seg_integrate(cvr__seg_acc *a, const cvr__seg_tf *tf, double D, double s0, double s1)
 {
     if (!(D > 0.0)) return;
     const cvr_tf_point *p = tf->p;
     int n = tf->n;
-    double ca[4], cb[4];
+    double buf[4], mid[4];
     if (s0 == s1) {
         int j = -1;
         while (j + 1 < n && p[j + 1].s <= s0) j++;
-        tf_at_cached(a, tf, j, s0, ca);
-        keep_end(a, tf, j, s0, ca);
+        const double *ca = tf_hit(a, tf, j, s0) ? a->last_c[a->last_i] : tf_end(a, tf, j, s0);
         piece(a, ca, ca, D);
         return;
     }
+    if (a->done) return;
     double ds = s1 - s0;
     if (s1 > s0) {
         int j = -1; /* interval: p[j].s <= s < p[j+1].s */
         while (j + 1 < n && p[j + 1].s <= s0) j++;
+        if (!(j + 1 < n && p[j + 1].s < s1)) { /* no cut */
+            const double *ca = tf_start(a, tf, j, s0, buf);
+            piece(a, ca, tf_end(a, tf, j, s1), D);
+            return;
+        }
         double sa = s0, fa = 0.0;
         while (!a->done) {
             double sb = s1, fb = 1.0;
@@ -352,9 +367,9 @@ void cvr__seg_integrate(cvr__seg_acc *a, const cvr__seg_tf *tf, double D, double
                 fb = (sb - s0) / ds;
             }
             if (fb > fa) {
-                tf_at_cached(a, tf, j, sa, ca);
-                tf_at(tf, j, sb, cb);
-                if (fb >= 1.0) keep_end(a, tf, j, sb, cb);
+                const double *ca = tf_start(a, tf, j, sa, buf), *cb = mid;
+                if (fb >= 1.0) cb = tf_end(a, tf, j, sb);
+                else tf_at(tf, j, sb, mid);
                 piece(a, ca, cb, (fb - fa) * D);
             }
             if (fb >= 1.0) break;
@@ -364,6 +379,11 @@ void cvr__seg_integrate(cvr__seg_acc *a, const cvr__seg_tf *tf, double D, double
     } else {
         int j = -1; /* interval: p[j].s < s <= p[j+1].s */
         while (j + 1 < n && p[j + 1].s < s0) j++;
+        if (!(j >= 0 && p[j].s > s1)) { /* no cut */
+            const double *ca = tf_start(a, tf, j, s0, buf);
+            piece(a, ca, tf_end(a, tf, j, s1), D);
+            return;
+        }
         double sa = s0, fa = 0.0;
         while (!a->done) {
             double sb = s1, fb = 1.0;
@@ -372,9 +392,9 @@ void cvr__seg_integrate(cvr__seg_acc *a, const cvr__seg_tf *tf, double D, double
                 fb = (sb - s0) / ds;
             }
             if (fb > fa) {
-                tf_at_cached(a, tf, j, sa, ca);
-                tf_at(tf, j, sb, cb);
-                if (fb >= 1.0) keep_end(a, tf, j, sb, cb);
+                const double *ca = tf_start(a, tf, j, sa, buf), *cb = mid;
+                if (fb >= 1.0) cb = tf_end(a, tf, j, sb);
+                else tf_at(tf, j, sb, mid);
                 piece(a, ca, cb, (fb - fa) * D);
             }
             if (fb >= 1.0) break;

@@ -33,13 +33,14 @@ typedef struct cvr__seg_acc {
     double rgb[3], T, tmin;
     int done;
     uint64_t pieces; /* pieces with nonzero extinction */
-    /* G2b: the colour/extinction last evaluated at a segment's far end (interval last_j, scalar
-     * bits last_s, function last_tf), reused where the next segment starts there (a walk's
-     * consecutive tets) instead of evaluated again; last_tf NULL: none. */
+    /* G2b: the colour/extinction last evaluated at a segment's far end, last_c[last_i]
+     * (interval last_j, scalar bits last_s, function last_tf), reused where the next segment
+     * starts there (a walk's consecutive tets) instead of evaluated again; last_tf NULL: none.
+     * Two slots: a segment's new far end is written beside the start it reads. */
     const cvr__seg_tf *last_tf;
-    int last_j;
+    int last_j, last_i;
     uint64_t last_s;
-    double last_c[4];
+    double last_c[2][4];
 } cvr__seg_acc;
 void cvr__seg_acc_init(cvr__seg_acc *a, double tmin);
 /* G1-G3: composite behind a the segment of length D (world units) whose scalar goes linearly
