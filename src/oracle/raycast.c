@@ -131,7 +131,7 @@ typedef struct face {
 /* R3: the point where the ray crosses the face: barycentric weights w_i = orient of the
  * opposite edge (sign-corrected, negatives from rounding clamped to 0); t and the scalar are the
  * weighted means, so a face shared by two tets gives both the same values. */
-static void face_point(const face *f, double *t, double *s)
+static inline void face_point(const face *f, double *t, double *s)
 {
     double w0 = f->sg * f->e[1], w1 = f->sg * f->e[2], w2 = f->sg * f->e[0];
     if (!(w0 > 0.0)) w0 = 0.0;
@@ -286,7 +286,7 @@ typedef struct hit {
 /* Test boundary triangle b against the ray; on a hit fill f and return +1 entering, -1 leaving.
  * With entering_only a triangle the ray would leave through returns 0 as soon as the first edge's
  * sign tells (on a hit every edge has the sign of the area, which decides R6's direction). */
-static int tri_test(const cvr_raycaster *rc, const ray *r, const btri *b, face *f, int entering_only)
+static inline int tri_test(const cvr_raycaster *rc, const ray *r, const btri *b, face *f, int entering_only)
 {
     xform(r, b->pt[0], f->P[0]);
     xform(r, b->pt[1], f->P[1]);
