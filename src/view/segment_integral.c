@@ -260,7 +260,7 @@ void cvr__seg_acc_init(cvr__seg_acc *a, double tmin)
 
 /* G2: colour (times gain) and extinction (times inv_u) at scalar s, using interval j (T4 of
  * transfer.c: clamped outside). */
-static void tf_at(const cvr__seg_tf *tf, int j, double s, double c[4])
+static inline void tf_at(const cvr__seg_tf *tf, int j, double s, double c[4])
 {
     const cvr_tf_point *p = tf->p;
     if (j < 0 || j >= tf->n - 1) {
@@ -310,7 +310,7 @@ static const double *tf_end(cvr__seg_acc *a, const cvr__seg_tf *tf, int j, doubl
 
 /* G3: one piece of length len from colour/extinction ca to cb, composited behind what a holds:
  * rgb += T·E, T *= e^{-(a0+a1)/2}; done once T < tmin. */
-static void piece(cvr__seg_acc *a, const double ca[4], const double cb[4], double len)
+static inline void piece(cvr__seg_acc *a, const double ca[4], const double cb[4], double len)
 {
     double a0 = ca[3] * len, a1 = cb[3] * len;
     if (!(a0 > 0.0) && !(a1 > 0.0)) return;
