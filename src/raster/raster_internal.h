@@ -370,13 +370,16 @@ enum { CVR__K_GENERAL = 0, CVR__K_SA_MSA_ROUND, CVR__K_SA_MSA_TRUNC, CVR__K_ONE_
  * (integer arithmetic only; tests/test_blend.c checks these two primitives exhaustively,
  * tests/test_raster.c the spans byte for byte and counter for counter, CVR__DBG_SCALAR_KERNEL). The accumulators are the same 10.22 lanes (R6c) in the
  * order R, G, B, A, one 32-bit lane per channel, stepped modulo 2^32 exactly as the packed
- * 64-bit words are; the fragment value is (lane >> 22) & 255 (R6d). In 16-bit lanes:
+ * 64-bit words are; the fragment value is (lane >> 22) & 255 (R6d), which the span loops of
+ * raster_triangle.c take as (4 lane mod 2^32) >> 24 from lanes kept times 4 (R22b). In 16-bit lanes:
  * (SA, MSA) ROUND: round(x f / 255) = (t + (t >> 8)) >> 8 = (257 t) >> 16, t = x f + 128 <= 65153
  * (R12);
  * TRUNC: (x (f + 1)) >> 8 <= 255 (R13); the two products sum to at most 255 (R14).
  * (ONE, ONE): s + d <= 510, clamped to 255 by the unsigned saturating pack (R11).
  * R16 lost: n == d in all four channels while a != 0 and s != d somewhere; a pixel counts as
- * not lost when every lane has s == d or a == 0 (a is the same in all of a pixel's lanes). */
+ * not lost when every lane has s == d or a == 0 (a is the same in all of a pixel's lanes).
+ * cvr__sse2_count gives these per pixel; the span loops add its two terms up instead and take the
+ * difference once per span or triangle (count_acc in raster_triangle.c: the same counts). */
 static inline __m128i cvr__sse2_blend(__m128i s, __m128i d, const int kernel)
 {
     if (kernel == CVR__K_ONE_ONE) return _mm_add_epi16(s, d);

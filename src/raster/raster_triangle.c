@@ -996,16 +996,17 @@ static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const cvr__op *op, const 
 {
     cvr_fb *fb = job->fb;
     const int bx0 = op->bx0, by0 = op->by0, by1 = op->by1;
-    const unsigned wmask = (1u << (op->bx1 - bx0 + 1)) - 1u; /* w <= 16 */
+    const int w = op->bx1 - bx0 + 1;
+    const unsigned wmask = (1u << w) - 1u; /* w <= 16 */
     mask_edges M;
     mask_setup(&M, ex, ey);
     const lean_planes *const L = Lp;
     const size_t pitch = 4 * (size_t)fb->w;
     uint64_t frags = 0;
     __m128i cnt = _mm_setzero_si128();
-    __m128i gxi[16][2]; /* i Gx of channels 0-1 and 2-3 (mod 2^64) for the 4 NV columns */
+    __m128i gxi[16][2]; /* i Gx of channels 0-1 and 2-3 (mod 2^64) for the box's columns */
     gxi[0][0] = gxi[0][1] = cnt;
-    for (int i = 1; i < 4 * NV; i++) {
+    for (int i = 1; i < w; i++) {
         gxi[i][0] = _mm_add_epi64(gxi[i - 1][0], L->gx01);
         gxi[i][1] = _mm_add_epi64(gxi[i - 1][1], L->gx23);
     }
@@ -1013,11 +1014,13 @@ static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const cvr__op *op, const 
         if (band_run(job, jb, by1, &bend)) {
             const int64_t dj = jb - by0;
             __m128i e[3][4];
-            mask_row_start(e0, ey, &M, dj, NV, e);
             __m128i rv01 = L->a01, rv23 = L->a23;
             if (dj) {
+                mask_row_start(e0, ey, &M, dj, NV, e);
                 rv01 = lean_row(L, dj, 0);
                 rv23 = lean_row(L, dj, 1);
+            } else { /* the box's first row (always, on one thread) */
+                mask_row_start(e0, ey, &M, 0, NV, e);
             }
             uint8_t *row = fb->u8 + (size_t)jb * pitch + 4 * (size_t)bx0;
             for (int j = jb; j <= bend; j++, row += pitch) {
