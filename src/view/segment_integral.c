@@ -160,12 +160,19 @@ static void moments(double a, double m0, double ea, int mmax, double *M)
 static void g12(double a, double *g1, double *g2, double *m0, double *ea)
 {
     if (a < 0.5) {
-        double u = 0.5 * a, s1 = 0.0, s2 = 0.0, di = 1.0; /* di == i, exactly */
-        for (int i = 1; i < 40; i++, di += 1.0) {
+        /* terms i = 1..39, two per pass (i odd, then even: only the even one can reach 40) */
+        double u = 0.5 * a, s1 = 0.0, s2 = 0.0, di = 1.0, na = -a; /* di == i, exactly */
+        for (int i = 1;; i += 2, di += 1.0) {
             s1 += u;
             s2 += di * u;
             if (fabs(u) * di < 1e-18 * s2) break;
-            u *= -a * inv_n[i + 2];
+            u *= na * inv_n[i + 2];
+            di += 1.0;
+            if (i + 1 >= 40) break;
+            s1 += u;
+            s2 += di * u;
+            if (fabs(u) * di < 1e-18 * s2) break;
+            u *= na * inv_n[i + 3];
         }
         *g1 = s1;
         *g2 = s2;
