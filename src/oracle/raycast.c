@@ -146,10 +146,13 @@ static inline void face_point(const face *f, double *t, double *s)
     *s = (w0 * f->s[0] + w1 * f->s[1] + w2 * f->s[2]) / sum;
 }
 
-/* Walk from boundary triangle b, crossed with the edge determinants in f, until the ray leaves
+/* Walk from boundary triangle b, crossed with the edge determinants in f0, until the ray leaves
  * the grid through a boundary face. */
-static void walk(const cvr_raycaster *rc, const ray *r, const tfc *tf, const btri *b, face *f, acc *a)
+static void walk(const cvr_raycaster *rc, const ray *ray0, const tfc *tf, const btri *b, const face *f0, acc *a)
 {
+    /* local copies of the ray and the face: the walk's stores through a cannot alias them */
+    const ray rl = *ray0, *r = &rl;
+    face fl = *f0, *f = &fl;
     int ijk[3];
     size_t cell = b->cell;
     ijk[0] = (int)(cell % (size_t)(rc->ni - 1));
