@@ -275,13 +275,15 @@ static inline void tf_at(const cvr__seg_tf *tf, int j, double s, double c[4])
         c[0] = q->r * tf->gain, c[1] = q->g * tf->gain, c[2] = q->b * tf->gain, c[3] = q->opacity * tf->inv_u;
         return;
     }
-    double w = (s - p[j].s) / (p[j + 1].s - p[j].s);
+    const cvr_tf_point q0 = p[j], q1 = p[j + 1]; /* read before c is written (c may alias) */
+    const double gain = tf->gain, inv_u = tf->inv_u;
+    double w = (s - q0.s) / (q1.s - q0.s);
     if (w < 0.0) w = 0.0;
     if (w > 1.0) w = 1.0;
-    c[0] = (p[j].r + w * (p[j + 1].r - p[j].r)) * tf->gain;
-    c[1] = (p[j].g + w * (p[j + 1].g - p[j].g)) * tf->gain;
-    c[2] = (p[j].b + w * (p[j + 1].b - p[j].b)) * tf->gain;
-    c[3] = (p[j].opacity + w * (p[j + 1].opacity - p[j].opacity)) * tf->inv_u;
+    c[0] = (q0.r + w * (q1.r - q0.r)) * gain;
+    c[1] = (q0.g + w * (q1.g - q0.g)) * gain;
+    c[2] = (q0.b + w * (q1.b - q0.b)) * gain;
+    c[3] = (q0.opacity + w * (q1.opacity - q0.opacity)) * inv_u;
 }
 
 /* G2b: tf_at(tf, j, s) is a function of (tf, j, s) alone (the function does not change during
