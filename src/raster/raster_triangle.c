@@ -1026,10 +1026,10 @@ static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const cvr__op *op, const 
             for (int j = jb; j <= bend; j++, row += pitch) {
                 const unsigned cov = mask_row(&M, NV, e) & wmask;
                 if (cov) {
-                    const int first = ctz64(cov), len = ctz64(~(uint64_t)(cov >> first));
-                    frags += (uint64_t)len;
-                    cnt = span_pairs(row + 4 * first, len, lean_start_tab(rv01, rv23, gxi[first]), L->st, L->st2,
-                                     kernel, cnt);
+                    const unsigned first = (unsigned)ctz64(cov), len = (unsigned)ctz64(~(uint64_t)(cov >> first));
+                    frags += len;
+                    cnt = span_pairs(row + 4 * (size_t)first, (int)len, lean_start_tab(rv01, rv23, gxi[first]), L->st,
+                                     L->st2, kernel, cnt);
                 }
                 rv01 = _mm_add_epi64(rv01, L->gy01);
                 rv23 = _mm_add_epi64(rv23, L->gy23);
