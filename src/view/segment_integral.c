@@ -288,8 +288,7 @@ static inline void tf_at(const cvr__seg_tf *tf, int j, double s, double c[4])
 
 /* G2b: tf_at(tf, j, s) is a function of (tf, j, s) alone (the function does not change during
  * an accumulator's life), so where a segment starts at the last one's far end (same tf, interval
- * and scalar bits) its value is reused: the same bits. Returns the colour at s, in buf or in the
- * accumulator's current slot. */
+ * and scalar bits) its value is reused: the same bits. tf_hit tells whether it is that point. */
 static int tf_hit(const cvr__seg_acc *a, const cvr__seg_tf *tf, int j, double s)
 {
     uint64_t bits;
@@ -297,6 +296,8 @@ static int tf_hit(const cvr__seg_acc *a, const cvr__seg_tf *tf, int j, double s)
     return a->last_tf == tf && a->last_j == j && a->last_s == bits;
 }
 
+/* The colour at a segment's (or piece's) start s: the accumulator's current slot on a hit, else
+ * evaluated into buf. */
 static const double *tf_start(const cvr__seg_acc *a, const cvr__seg_tf *tf, int j, double s, double buf[4])
 {
     if (tf_hit(a, tf, j, s)) return a->last_c[a->last_i];
