@@ -847,11 +847,11 @@ static ALWAYS_INLINE int mask_ok(const tri_setup *S)
     return mask_fits(S->bx1 - S->bx0 + 1, S->by1 - S->by0 + 1, S->e0, S->ex, S->ey);
 }
 
-/* R7d helpers: the per-triangle vectors (ey; [0, ex, 2ex, 3ex]; 4 ex), the edge functions of
+/* R7d helpers: the per-triangle vectors (ey; [0, ex, 2ex, 3ex]; 4 ex; v 4 ex), the edge functions of
  * the first four NV columns of row by0 + dj, and one row's coverage bits (bit i: column bx0 + i
  * covered), stepping the edge functions to the next row. */
 typedef struct mask_edges {
-    __m128i ey[3], ramp[3], ex4[3];
+    __m128i ey[3], ramp[3], ex4[3], exv[3][4];
 } mask_edges;
 
 static ALWAYS_INLINE void mask_edge(mask_edges *M, int k, int64_t ex, int64_t ey)
@@ -860,6 +860,9 @@ static ALWAYS_INLINE void mask_edge(mask_edges *M, int k, int64_t ex, int64_t ey
     M->ey[k] = _mm_set1_epi32((int)ey);
     M->ramp[k] = _mm_add_epi32(_mm_add_epi32(_mm_slli_si128(x1, 4), _mm_slli_si128(x1, 8)), _mm_slli_si128(x1, 12));
     M->ex4[k] = _mm_slli_epi32(x1, 2);
+    M->exv[k][1] = M->ex4[k];
+    M->exv[k][2] = _mm_add_epi32(M->ex4[k], M->ex4[k]);
+    M->exv[k][3] = _mm_add_epi32(M->exv[k][2], M->ex4[k]);
 }
 
 static ALWAYS_INLINE void mask_setup(mask_edges *M, const int64_t ex[3], const int64_t ey[3])
@@ -892,6 +895,20 @@ static ALWAYS_INLINE unsigned mask_row(const mask_edges *M, const int NV, __m128
         m |= (unsigned)_mm_movemask_ps(_mm_castsi128_ps(o)) << (4 * v);
         for (int k = 0; k < 3; k++) e[k][v] = _mm_add_epi32(e[k][v], M->ey[k]);
     }
+    return ~m;
+}
+
+/* mask_row with only the first four columns' edge functions e[k][0] kept and stepped: group v of
+ * a row is e[k][0] + v 4 ex (mod 2^32), the integers that mask_row steps (fewer live vectors) */
+static ALWAYS_INLINE unsigned mask_row1(const mask_edges *M, const int NV, __m128i e[3][4])
+{
+    unsigned m = (unsigned)_mm_movemask_ps(_mm_castsi128_ps(_mm_or_si128(_mm_or_si128(e[0][0], e[1][0]), e[2][0])));
+    for (int v = 1; v < NV; v++) {
+        const __m128i o0 = _mm_add_epi32(e[0][0], M->exv[0][v]), o1 = _mm_add_epi32(e[1][0], M->exv[1][v]);
+        const __m128i o = _mm_or_si128(_mm_or_si128(o0, o1), _mm_add_epi32(e[2][0], M->exv[2][v]));
+        m |= (unsigned)_mm_movemask_ps(_mm_castsi128_ps(o)) << (4 * v);
+    }
+    for (int k = 0; k < 3; k++) e[k][0] = _mm_add_epi32(e[k][0], M->ey[k]);
     return ~m;
 }
 
@@ -1024,7 +1041,7 @@ static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const cvr__op *op, const 
             }
             uint8_t *row = fb->u8 + (size_t)jb * pitch + 4 * (size_t)bx0;
             for (int j = jb; j <= bend; j++, row += pitch) {
-                const unsigned cov = mask_row(&M, NV, e) & wmask;
+                const unsigned cov = mask_row1(&M, NV, e) & wmask;
                 if (cov) {
                     const unsigned first = (unsigned)ctz64(cov), len = (unsigned)ctz64(~(uint64_t)(cov >> first));
                     frags += len;
