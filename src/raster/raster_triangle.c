@@ -368,52 +368,60 @@ static ALWAYS_INLINE int64_t floor_divr(int64_t a, int64_t d, int64_t *rem)
  * for T linear in the row and is stepped from row to row as an exact quotient and remainder. The
  * span is the intersection of these bounds with the bounding box: exactly the pixels that the
  * per-pixel test of R7b accepts (a convex set meets a row in one run). */
-static void span_walker(tri_setup *S)
+static ALWAYS_INLINE void span_slots(const int64_t e0k[3], const int64_t exk[3], const int64_t eyk[3], int by0, int by1,
+                                     int64_t d[4], int64_t t0[4], int64_t tstep[4], int64_t sq[4], int64_t sr[4],
+                                     int *jlop, int *jhip)
 {
     int nlo = 0, nhi = 2;
-    S->jlo = S->by0;
-    S->jhi = S->by1;
+    int jlo = by0, jhi = by1;
     for (int k = 0; k < 3; k++) {
-        int64_t ex = S->ex[k], ey = S->ey[k], e0 = S->e0[k];
+        int64_t ex = exk[k], ey = eyk[k], e0 = e0k[k];
         int s;
         if (ex > 0 && nlo < 2) {
             s = nlo++;
-            S->d[s] = ex;
-            S->t0[s] = ex - 1 - e0;
-            S->tstep[s] = -ey;
+            d[s] = ex;
+            t0[s] = ex - 1 - e0;
+            tstep[s] = -ey;
         } else if (ex < 0 && nhi < 4) {
             s = nhi++;
-            S->d[s] = -ex;
-            S->t0[s] = e0;
-            S->tstep[s] = ey;
+            d[s] = -ex;
+            t0[s] = e0;
+            tstep[s] = ey;
         } else {
             /* horizontal: rows by0 + dj with e0 + dj ey >= 0 (ey != 0: the area is not zero) */
             int64_t r;
             if (ey > 0) {
                 int64_t lo = floor_divr(ey - 1 - e0, ey, &r);
-                if (lo > S->jhi - S->by0 + 1) lo = S->jhi - S->by0 + 1;
-                if (S->by0 + lo > S->jlo) S->jlo = (int)(S->by0 + lo);
+                if (lo > jhi - by0 + 1) lo = jhi - by0 + 1;
+                if (by0 + lo > jlo) jlo = (int)(by0 + lo);
             } else if (ey < 0) {
                 int64_t hi = floor_divr(e0, -ey, &r);
-                if (hi < S->jlo - S->by0 - 1) hi = S->jlo - S->by0 - 1;
-                if (S->by0 + hi < S->jhi) S->jhi = (int)(S->by0 + hi);
+                if (hi < jlo - by0 - 1) hi = jlo - by0 - 1;
+                if (by0 + hi < jhi) jhi = (int)(by0 + hi);
             } else {
-                S->jhi = S->jlo - 1; /* cannot happen for a set-up triangle */
+                jhi = jlo - 1; /* cannot happen for a set-up triangle */
             }
             continue;
         }
-        S->sq[s] = floor_divr(S->tstep[s], S->d[s], &S->sr[s]);
+        sq[s] = floor_divr(tstep[s], d[s], &sr[s]);
     }
     for (int s = nlo; s < 2; s++) {
-        S->d[s] = 1;
-        S->t0[s] = -SLOT_FAR;
-        S->tstep[s] = S->sq[s] = S->sr[s] = 0;
+        d[s] = 1;
+        t0[s] = -SLOT_FAR;
+        tstep[s] = sq[s] = sr[s] = 0;
     }
     for (int s = nhi; s < 4; s++) {
-        S->d[s] = 1;
-        S->t0[s] = SLOT_FAR;
-        S->tstep[s] = S->sq[s] = S->sr[s] = 0;
+        d[s] = 1;
+        t0[s] = SLOT_FAR;
+        tstep[s] = sq[s] = sr[s] = 0;
     }
+    *jlop = jlo;
+    *jhip = jhi;
+}
+
+static void span_walker(tri_setup *S)
+{
+    span_slots(S->e0, S->ex, S->ey, S->by0, S->by1, S->d, S->t0, S->tstep, S->sq, S->sr, &S->jlo, &S->jhi);
 }
 
 /* R7: E_ab(p) = (xb - xa)(py - ya) - (yb - ya)(px - xa), > 0 left of a->b; edge k runs from
@@ -1185,6 +1193,94 @@ static ALWAYS_INLINE __m128i steps22(const int64_t gxf[4])
 #endif
 
 #if defined(__SSE2__) && defined(__x86_64__)
+/* R7c's span walk with a fast kernel and conditioned planes (tri_rows with lean = 1: the same
+ * rows, spans, start values and kernels), with the slots (d, sq, sr) and the running quotients and
+ * remainders in locals: nothing is reloaded across the framebuffer stores. */
+static ALWAYS_INLINE void wide_rows(cvr__job *job, const cvr__op *op, const lean_planes *L, const int64_t d[4],
+                                    const int64_t t0[4], const int64_t tstep[4], const int64_t sq[4],
+                                    const int64_t sr[4], const int jlo, const int jhi, const int kernel, const int cfg)
+{
+    const int use1 = cfg == SLOTS_LLH, use3 = cfg == SLOTS_LHH;
+    const int64_t d0 = d[0], d1 = d[1], d2 = d[2], d3 = d[3];
+    const int64_t sq0 = sq[0], sq1 = sq[1], sq2 = sq[2], sq3 = sq[3];
+    const int64_t sr0 = sr[0], sr1 = sr[1], sr2 = sr[2], sr3 = sr[3];
+    const int by0 = op->by0;
+    const int64_t wmax = op->bx1 - op->bx0;
+    const size_t pitch = 4 * (size_t)job->fb->w;
+    uint8_t *const base = job->fb->u8 + 4 * (size_t)op->bx0;
+    const __m128i gy01 = L->gy01, gy23 = L->gy23, st = L->st, st2 = L->st2;
+    uint64_t frags = 0;
+    __m128i cnt = _mm_setzero_si128();
+    for (int jb = jlo, bend = 0; jb <= jhi; jb = bend + 1) {
+        if (band_run(job, jb, jhi, &bend)) {
+            const int64_t dj = jb - by0;
+            int64_t q0, q1 = 0, q2, q3 = 0, r0, r1 = 0, r2, r3 = 0;
+            q0 = floor_divr(t0[0] + dj * tstep[0], d0, &r0);
+            q2 = floor_divr(t0[2] + dj * tstep[2], d2, &r2);
+            if (use1) q1 = floor_divr(t0[1] + dj * tstep[1], d1, &r1);
+            if (use3) q3 = floor_divr(t0[3] + dj * tstep[3], d3, &r3);
+            __m128i rv01 = lean_row(L, dj, 0), rv23 = lean_row(L, dj, 1);
+            uint8_t *row = base + (size_t)jb * pitch;
+#define WIDE_STEP(s)                                                                                                   \
+    do {                                                                                                               \
+        r##s += sr##s;                                                                                                 \
+        const int64_t c_ = r##s >= d##s;                                                                               \
+        q##s += sq##s + c_;                                                                                            \
+        r##s -= d##s & -c_;                                                                                            \
+    } while (0)
+            for (int j = jb; j <= bend; j++, row += pitch) {
+                int64_t lo = use1 && q1 > q0 ? q1 : q0, hi = use3 && q3 < q2 ? q3 : q2;
+                lo = lo > 0 ? lo : 0;
+                hi = hi < wmax ? hi : wmax;
+                if (lo <= hi) {
+                    frags += (uint64_t)(hi - lo + 1);
+                    cnt = span_pairs(row + 4 * lo, (int)(hi - lo + 1), lean_start(L, rv01, rv23, (int)lo), st, st2,
+                                     kernel, cnt);
+                }
+                rv01 = _mm_add_epi64(rv01, gy01);
+                rv23 = _mm_add_epi64(rv23, gy23);
+                WIDE_STEP(0);
+                WIDE_STEP(2);
+                if (use1) WIDE_STEP(1);
+                if (use3) WIDE_STEP(3);
+            }
+#undef WIDE_STEP
+        }
+    }
+    job->fragments += frags;
+    if (kernel == CVR__K_ONE_ONE) job->saturated += count_total(cnt);
+    else job->lost += count_total(cnt);
+}
+
+/* The span walk (R7c) of a triangle with a fast kernel and conditioned planes whose box is wider
+ * than 16 pixels or whose edge functions do not fit 32-bit lanes (and at least 5 pixels wide, as
+ * in draw_general), set up in locals from the biased edge functions e0, ex, ey (R7, R8): the
+ * slots of span_slots, the planes as in draw_fast (R6, R6c). */
+static void draw_wide(cvr__job *job, const cvr__op *op, const int kernel, const int64_t e0[3], const int64_t ex[3],
+                      const int64_t ey[3])
+{
+    int64_t d[4], t0[4], tstep[4], sq[4], sr[4];
+    int jlo, jhi;
+    span_slots(e0, ex, ey, op->by0, op->by1, d, t0, tstep, sq, sr, &jlo, &jhi);
+    const __m128i k256 = _mm_set1_epi64x((int64_t)256 << 32); /* conditioned: no overflow (R6) */
+    const lean_planes L =
+        lean_setup(_mm_add_epi64(_mm_loadu_si128((const __m128i *)(const void *)op->a0f), k256),
+                   _mm_add_epi64(_mm_loadu_si128((const __m128i *)(const void *)(op->a0f + 2)), k256), op->gxf,
+                   op->gyf, steps22(op->gxf));
+    const int cfg = d[1] != 1 ? SLOTS_LLH : (d[3] != 1 ? SLOTS_LHH : SLOTS_LH);
+#define WIDEROWS(k)                                                                                                    \
+    case 3 * (k) + SLOTS_LLH: wide_rows(job, op, &L, d, t0, tstep, sq, sr, jlo, jhi, k, SLOTS_LLH); break;          \
+    case 3 * (k) + SLOTS_LHH: wide_rows(job, op, &L, d, t0, tstep, sq, sr, jlo, jhi, k, SLOTS_LHH); break;          \
+    case 3 * (k) + SLOTS_LH: wide_rows(job, op, &L, d, t0, tstep, sq, sr, jlo, jhi, k, SLOTS_LH); break;
+    switch (3 * kernel + cfg) {
+        WIDEROWS(CVR__K_SA_MSA_ROUND)
+        WIDEROWS(CVR__K_SA_MSA_TRUNC)
+        WIDEROWS(CVR__K_ONE_ONE)
+    default: break;
+    }
+#undef WIDEROWS
+}
+
 /* R7d's lean walk (tri_rows_fast) of a triangle with a fast kernel and conditioned planes, set up
  * in locals: the edge functions (R7, R8), the 32-bit lane test (mask_fits) and the planes' start
  * values and steps (R6, R6c: A0 + 256, Gx, Gy, the 10.22 steps of step22). Returns 0, drawing
@@ -1192,10 +1288,13 @@ static ALWAYS_INLINE __m128i steps22(const int64_t gxf[4])
 static int draw_fast(cvr__job *job, const cvr__op *op, const int kernel)
 {
     const int64_t w = op->bx1 - op->bx0 + 1, h = op->by1 - op->by0 + 1;
-    if (w > 16) return 0;
     int64_t e0[3], ex[3], ey[3], bias[3];
     tri_edges(op, e0, ex, ey, bias);
-    if (!mask_fits(w, h, e0, ex, ey)) return 0;
+    if (!mask_fits(w, h, e0, ex, ey)) { /* 0 for w > 16 */
+        if (w <= 4) return 0;           /* R7b's pixel tests (draw_general) */
+        draw_wide(job, op, kernel, e0, ex, ey);
+        return 1;
+    }
     const __m128i k256 = _mm_set1_epi64x((int64_t)256 << 32); /* conditioned: no overflow (R6) */
     const __m128i st = steps22(op->gxf);
     const lean_planes L =
