@@ -1252,6 +1252,84 @@ static ALWAYS_INLINE void wide_rows(cvr__job *job, const cvr__op *op, const lean
     else job->lost += count_total(cnt);
 }
 
+/* 1 when every used slot's quotients floor(T_s(dj) / d_s), 0 <= dj <= h, and its step sq_s fit
+ * int32 with room and d_s <= 2^30 (so r + sr < 2^31): |T_s| <= |t0_s| + h |tstep_s| <= (2^31 - 2) d_s
+ * bounds |q| by 2^31 - 1. A slot is unused iff d_s = 1 (a used one has d = |ex| >= 256). */
+static ALWAYS_INLINE int slots_fit32(const int64_t d[4], const int64_t t0[4], const int64_t tstep[4], int64_t h)
+{
+    int ok = 1;
+    for (int s = 0; s < 4; s++) {
+        if (d[s] == 1) continue;
+        const int64_t a = abs64(t0[s]), b = abs64(tstep[s]);
+        ok &= d[s] <= ((int64_t)1 << 30) && a < ((int64_t)1 << 61) && b < ((int64_t)1 << 40) &&
+              a + h * b <= (((int64_t)1 << 31) - 2) * d[s];
+    }
+    return ok;
+}
+
+/* wide_rows with the four slots' quotients and remainders in 32-bit lanes [q0, q1, q2, q3]
+ * (slots_fit32: the same integers, no wrap where they are used); an unused lower slot holds
+ * INT32_MIN, an unused upper one INT32_MAX (d = 1, steps 0: constant), so that the span is
+ * [max(q0, q1, 0), min(q2, q3, wmax)] as in tri_rows. One step per row for all slots: r += sr;
+ * carry where r > d - 1; q += sq + carry; r -= d at a carry. */
+static ALWAYS_INLINE void wide_rows32(cvr__job *job, const cvr__op *op, const lean_planes *L, const int64_t d[4],
+                                      const int64_t t0[4], const int64_t tstep[4], const int64_t sq[4],
+                                      const int64_t sr[4], const int jlo, const int jhi, const int kernel)
+{
+    const __m128i d4 = _mm_set_epi32((int)d[3], (int)d[2], (int)d[1], (int)d[0]);
+    const __m128i dm1 = _mm_sub_epi32(d4, _mm_set1_epi32(1));
+    const __m128i sq4 = _mm_set_epi32((int)sq[3], (int)sq[2], (int)sq[1], (int)sq[0]);
+    const __m128i sr4 = _mm_set_epi32((int)sr[3], (int)sr[2], (int)sr[1], (int)sr[0]);
+    const int by0 = op->by0, wmax = op->bx1 - op->bx0;
+    const size_t pitch = 4 * (size_t)job->fb->w;
+    uint8_t *const base = job->fb->u8 + 4 * (size_t)op->bx0;
+    const __m128i gy01 = L->gy01, gy23 = L->gy23, st = L->st, st2 = L->st2;
+    uint64_t frags = 0;
+    __m128i cnt = _mm_setzero_si128();
+    for (int jb = jlo, bend = 0; jb <= jhi; jb = bend + 1) {
+        if (band_run(job, jb, jhi, &bend)) {
+            const int64_t dj = jb - by0;
+            int32_t q[4], r[4];
+            for (int s = 0; s < 4; s++) {
+                if (d[s] == 1) {
+                    q[s] = s < 2 ? INT32_MIN : INT32_MAX;
+                    r[s] = 0;
+                } else {
+                    int64_t rr;
+                    q[s] = (int32_t)floor_divr(t0[s] + dj * tstep[s], d[s], &rr);
+                    r[s] = (int32_t)rr;
+                }
+            }
+            __m128i q4 = _mm_set_epi32(q[3], q[2], q[1], q[0]), r4 = _mm_set_epi32(r[3], r[2], r[1], r[0]);
+            __m128i rv01 = lean_row(L, dj, 0), rv23 = lean_row(L, dj, 1);
+            uint8_t *row = base + (size_t)jb * pitch;
+            for (int j = jb; j <= bend; j++, row += pitch) {
+                /* lane 0: max(q0, q1), lane 2: min(q2, q3) */
+                const __m128i b = _mm_shuffle_epi32(q4, 0xB1);
+                const __m128i t = _mm_and_si128(_mm_xor_si128(q4, b), _mm_cmpgt_epi32(q4, b));
+                int lo = _mm_cvtsi128_si32(_mm_xor_si128(b, t));
+                int hi = _mm_cvtsi128_si32(_mm_shuffle_epi32(_mm_xor_si128(q4, t), 0x02));
+                lo = lo > 0 ? lo : 0;
+                hi = hi < wmax ? hi : wmax;
+                if (lo <= hi) {
+                    frags += (uint64_t)(hi - lo + 1);
+                    cnt = span_pairs(row + 4 * (size_t)lo, hi - lo + 1, lean_start(L, rv01, rv23, lo), st, st2, kernel,
+                                     cnt);
+                }
+                rv01 = _mm_add_epi64(rv01, gy01);
+                rv23 = _mm_add_epi64(rv23, gy23);
+                r4 = _mm_add_epi32(r4, sr4);
+                const __m128i c = _mm_cmpgt_epi32(r4, dm1);
+                q4 = _mm_sub_epi32(_mm_add_epi32(q4, sq4), c);
+                r4 = _mm_sub_epi32(r4, _mm_and_si128(c, d4));
+            }
+        }
+    }
+    job->fragments += frags;
+    if (kernel == CVR__K_ONE_ONE) job->saturated += count_total(cnt);
+    else job->lost += count_total(cnt);
+}
+
 /* The span walk (R7c) of a triangle with a fast kernel and conditioned planes whose box is wider
  * than 16 pixels or whose edge functions do not fit 32-bit lanes (and at least 5 pixels wide, as
  * in draw_general), set up in locals from the biased edge functions e0, ex, ey (R7, R8): the
@@ -1267,6 +1345,15 @@ static void draw_wide(cvr__job *job, const cvr__op *op, const int kernel, const 
         lean_setup(_mm_add_epi64(_mm_loadu_si128((const __m128i *)(const void *)op->a0f), k256),
                    _mm_add_epi64(_mm_loadu_si128((const __m128i *)(const void *)(op->a0f + 2)), k256), op->gxf,
                    op->gyf, steps22(op->gxf));
+    if (slots_fit32(d, t0, tstep, (int64_t)op->by1 - op->by0 + 1)) {
+        switch (kernel) {
+        case CVR__K_SA_MSA_ROUND: wide_rows32(job, op, &L, d, t0, tstep, sq, sr, jlo, jhi, CVR__K_SA_MSA_ROUND); break;
+        case CVR__K_SA_MSA_TRUNC: wide_rows32(job, op, &L, d, t0, tstep, sq, sr, jlo, jhi, CVR__K_SA_MSA_TRUNC); break;
+        case CVR__K_ONE_ONE: wide_rows32(job, op, &L, d, t0, tstep, sq, sr, jlo, jhi, CVR__K_ONE_ONE); break;
+        default: break;
+        }
+        return;
+    }
     const int cfg = d[1] != 1 ? SLOTS_LLH : (d[3] != 1 ? SLOTS_LHH : SLOTS_LH);
 #define WIDEROWS(k)                                                                                                    \
     case 3 * (k) + SLOTS_LLH: wide_rows(job, op, &L, d, t0, tstep, sq, sr, jlo, jhi, k, SLOTS_LLH); break;          \
@@ -1322,7 +1409,9 @@ static void draw_general(cvr__job *job, const cvr__op *op, const float *fcol, co
 /* Traversal, all giving the same pixels: boxes up to 16 pixels wide whose edge functions fit
  * 32-bit lanes test four pixels at a time (R7d; with a fast kernel and conditioned planes the
  * lean row walk, draw_fast, otherwise tri_rows_mask); without SSE2, boxes up to 4 pixels wide
- * test their pixels (R7b: no divisions to set up); wider ones take the span walker (R7c). */
+ * test their pixels (R7b: no divisions to set up); wider ones take the span walker (R7c; with a
+ * fast kernel and conditioned planes draw_wide, set up in locals, whose rows step the four slots
+ * in 32-bit lanes where slots_fit32 allows, else as tri_rows). */
 static ALWAYS_INLINE void draw_tri(cvr__job *job, const cvr__op *op, const float *fcol)
 {
     const int kernel = tri_kernel(job);
