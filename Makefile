@@ -165,11 +165,14 @@ sanitize: deps-ready
 	$(MAKE) BUILD=build-sanitize$(SAN_SUFFIX) OPT="-O1 $(SAN_FLAGS)" EXTRA_LD="$(SAN_FLAGS)" NO_UNDEFINED= test \
 	  TEST_WRAP="env ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1"
 
-# ThreadSanitizer over the whole suite (the raster pool, the per-view structure threads)
+# ThreadSanitizer over the whole suite (the raster pool, the per-view structure threads).
+# T1: CVR_TEST_THIN=8 makes the single-threaded exhaustive sweeps (test_blend's blend tables,
+# test_corruption's cuts and header flips; tests/support/testutil.h) take every 8th case: they
+# look for no race, run in full in every other build, and were 15 of TSan's 25 minutes.
 TSAN_FLAGS := -g -fsanitize=thread
 tsan: deps-ready
 	$(MAKE) BUILD=build-tsan$(SAN_SUFFIX) OPT="-O1 $(TSAN_FLAGS)" EXTRA_LD="$(TSAN_FLAGS)" NO_UNDEFINED= test \
-	  TEST_WRAP="env TSAN_OPTIONS=halt_on_error=1"
+	  TEST_WRAP="env TSAN_OPTIONS=halt_on_error=1 CVR_TEST_THIN=8"
 
 bench: deps-ready all $(BENCH_BIN)
 	@echo "machine: $$(uname -m), $$(nproc) cores, $$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"

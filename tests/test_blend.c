@@ -11,6 +11,7 @@
 #include <string.h>
 #include "cvr.h"
 #include "raster/raster_internal.h"
+#include "support/testutil.h"
 
 static uint64_t rng = 0x243F6A8885A308D3ull;
 static uint32_t next(void)
@@ -120,8 +121,9 @@ static void test_all_factor_pairs(void **state)
 static void test_sa_msa_exhaustive(void **state)
 {
     (void)state;
+    const unsigned thin = (unsigned)tu_thin(); /* T1: every source alpha unless thinned */
     for (int rule = 0; rule < 2; rule++)
-        for (unsigned a = 0; a < 256; a++)
+        for (unsigned a = 0; a < 256; a += thin)
             for (unsigned s = 0; s < 256; s++) {
                 uint8_t sv[4] = {(uint8_t)s, (uint8_t)(255 - s), (uint8_t)(s ^ 0x5A), (uint8_t)a};
                 uint64_t s4 = cvr__spread(sv);
@@ -184,12 +186,13 @@ static void test_sse2_primitives_exhaustive(void **state)
     (void)state;
     static const int kernels[3] = {CVR__K_SA_MSA_ROUND, CVR__K_SA_MSA_TRUNC, CVR__K_ONE_ONE};
     uint64_t counted = 0;
+    const unsigned thin = (unsigned)tu_thin(); /* T1: every source alpha unless thinned */
     for (int kk = 0; kk < 3; kk++) {
         const int kernel = kernels[kk];
         const int rule = kernel == CVR__K_SA_MSA_TRUNC ? CVR_PRODUCT_TRUNC : CVR_PRODUCT_ROUND;
         const int sf = kernel == CVR__K_ONE_ONE ? CVR_BF_ONE : CVR_BF_SA;
         const int df = kernel == CVR__K_ONE_ONE ? CVR_BF_ONE : CVR_BF_MSA;
-        for (unsigned a = 0; a < 256; a++)
+        for (unsigned a = 0; a < 256; a += thin)
             for (unsigned sv0 = 0; sv0 < 256; sv0++)
                 for (unsigned d0 = 0; d0 < 256; d0++) {
                     const unsigned a1 = (a * 37u + sv0) & 255u;
@@ -227,7 +230,7 @@ static void test_sse2_primitives_exhaustive(void **state)
                     if (kernel == CVR__K_ONE_ONE && a > 0) break; /* (ONE, ONE) has no alpha factor */
                 }
     }
-    assert_true(counted > 100000);
+    assert_true(counted > 100000 / thin);
 }
 #endif
 

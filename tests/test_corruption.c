@@ -6,7 +6,8 @@
  * a clean error (a status other than CVR_OK, a non-empty message, no output object) or a valid
  * result (a grid whose sizes agree and whose coordinates and scalars are finite; a transfer
  * function whose colours are in [0, 1] and opacities finite and >= 0; a framebuffer of the script's size) — never a crash,
- * which would end this program. The PLOT3D part skips when the NASA files are absent. */
+ * which would end this program. The PLOT3D part skips when the NASA files are absent; under
+ * `make tsan` (CVR_TEST_THIN=8, T1 in support/testutil.h) it takes every 8th offset and header byte. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -76,7 +77,9 @@ static void corrupt_pair(const char *xname, const char *qname)
     cvr_ctx *ctx;
     assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
     tally cut_x = {0, 0}, cut_q = {0, 0}, flip_x = {0, 0}, flip_q = {0, 0};
-    for (int i = 0; i < OFFSETS; i++) {
+    const int thin = tu_thin(); /* T1: every offset and header byte unless thinned */
+    int cuts = 0;
+    for (int i = 0; i < OFFSETS; i += thin, cuts++) {
         size_t at = (size_t)((double)xl * i / OFFSETS);
         cvr_grid *g = NULL;
         cvr_ctx_clear(ctx);
@@ -89,7 +92,7 @@ static void corrupt_pair(const char *xname, const char *qname)
         check_load(ctx, st, g, &cut_q, qname, at);
     }
     static const unsigned char masks[3] = {0xff, 0x01, 0x80};
-    for (size_t b = 0; b < HEADER_BYTES; b++)
+    for (size_t b = 0; b < HEADER_BYTES; b += (size_t)thin)
         for (int m = 0; m < 3; m++) {
             cvr_grid *g = NULL;
             x[b] ^= masks[m];
@@ -110,7 +113,7 @@ static void corrupt_pair(const char *xname, const char *qname)
     cvr_status st = cvr_plot3d_load_mem(ctx, xname, x, xl, qname, q, ql, NULL, &whole, NULL, NULL);
     check_load(ctx, st, whole, &cut_x, xname, xl);
     assert_int_equal(st, CVR_OK);
-    assert_true(cut_x.err >= OFFSETS - 2);
+    assert_true(cut_x.err >= cuts - 2);
     printf("%s + %s: XYZ cut %d ok / %d errors, Q cut %d / %d, XYZ header flips %d / %d, Q header flips %d / %d\n",
            xname, qname, cut_x.ok, cut_x.err, cut_q.ok, cut_q.err, flip_x.ok, flip_x.err, flip_q.ok, flip_q.err);
     cvr_ctx_destroy(ctx);

@@ -25,6 +25,13 @@ const char *tu_data_path(int slot, const char *name)
 
 int tu_file_exists(const char *path) { return access(path, R_OK) == 0; }
 
+int tu_thin(void)
+{
+    const char *t = getenv("CVR_TEST_THIN");
+    long n = (t && *t) ? strtol(t, NULL, 10) : 1;
+    return n < 1 ? 1 : (n > 1000 ? 1000 : (int)n);
+}
+
 const char *tu_cli(void)
 {
     static char buf[4096];

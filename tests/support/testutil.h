@@ -21,4 +21,9 @@ const char *tu_tmpdir(void);
 unsigned char *tu_read_file(const char *path, size_t *len);
 /* Write a buffer to a file; returns 0 on success. */
 int tu_write_file(const char *path, const void *data, size_t len);
+/* T1: the stride of a test's exhaustive sweeps over inputs (1 = every case): $CVR_TEST_THIN,
+ * 1..1000. `make tsan` sets 8 — ThreadSanitizer looks for races, and these sweeps are
+ * single-threaded arithmetic and parsing that run in full in every other build (ASan/UBSan
+ * included); under TSan they cost most of its time. */
+int tu_thin(void);
 #endif
