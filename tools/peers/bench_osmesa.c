@@ -2,14 +2,20 @@
  * bench`: it needs Mesa's OSMesa). Draws the primitive stream of tools/bench/bench_raster.c
  * (1,000,000 Gouraud triangles of ~20 px and of ~8 px, same xorshift seed, colours, alpha, into
  * 512 x 512 RGBA8, (SA, MSA) blending, no depth test) through OSMesa (llvmpipe; its threads set
- * by LP_NUM_THREADS) and through cvr's raster in the same process, best of N each (glFinish
- * inside the timing), and prints fragments per second of both, the ratio cvr / llvmpipe and the
+ * by LP_NUM_THREADS) and through cvr's raster in the same process, in turn, best of 5 each
+ * (glFinish inside the timing), and prints fragments per second of both, the ratio cvr / llvmpipe and the
  * mean absolute difference of the two 8-bit images (so the ratio is for equivalent work).
+ * It also prints how many CPUs each side kept busy (process CPU time over wall time): llvmpipe
+ * with LP_NUM_THREADS=1 runs vertex processing and binning on the calling thread and shading on
+ * its rasterizer thread at once, ~1.5 CPUs here, so that bench_peers.sh measures "one CPU each"
+ * too, with the whole process pinned to one CPU (taskset; the lines then say "pinned to 1 CPU").
  * Usage: bench_osmesa [threads]   (cvr's threads; set LP_NUM_THREADS to the same). */
+#define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT: is the process pinned? */
 #include "cvr.h"
 #include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <math.h>
+#include <sched.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,38 +23,58 @@
 
 #include "../bench/bench_stream.h"
 
-#define REPS 3
+#define REPS 5
 
-static int run_cvr(const cvr_vertex *v, int threads, double *secs, uint64_t *frags, uint8_t *img)
+/* Process CPU time (every thread of the process: llvmpipe's rasterizer threads included). */
+static double cpu_now(void)
 {
-    cvr_fb *fb = NULL;
-    cvr_raster *r = NULL;
-    if (cvr_fb_create(NULL, SIZE, SIZE, CVR_FB_U8, &fb) != CVR_OK) return -1;
-    if (cvr_raster_create(NULL, fb, &r) != CVR_OK) return -1;
-    cvr_raster_threads(r, threads);
-    cvr_raster_blend(r, CVR_BF_SA, CVR_BF_MSA);
-    *secs = 1e30;
-    for (int rep = 0; rep < REPS; rep++) {
-        cvr_fb_clear(fb, 0.1f, 0.2f, 0.3f, 0.0f);
-        double t0 = now();
-        for (int t = 0; t < NTRI; t++)
-            if (cvr_raster_triangle(r, &v[3 * t], &v[3 * t + 1], &v[3 * t + 2]) != CVR_OK) return -1;
-        if (cvr_raster_flush(r) != CVR_OK) return -1;
-        double t1 = now();
-        if (t1 - t0 < *secs) *secs = t1 - t0;
-    }
-    cvr_raster_stats st;
-    cvr_raster_get_stats(r, &st, NULL);
-    *frags = st.fragments;
-    memcpy(img, cvr_fb_u8(fb), (size_t)SIZE * SIZE * 4);
-    cvr_raster_destroy(r);
-    cvr_fb_destroy(fb);
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The two sides take turns, one draw each per round (GL, then cvr), best of REPS each: a drift
+ * of the machine's speed during the run (this KVM guest's moves by up to 1.5x between minutes)
+ * then weighs on both sides alike instead of on whichever ran second. */
+typedef struct { cvr_fb *fb; cvr_raster *r; } cvr_side;
+
+static int cvr_open(cvr_side *c, int threads)
+{
+    c->fb = NULL;
+    c->r = NULL;
+    if (cvr_fb_create(NULL, SIZE, SIZE, CVR_FB_U8, &c->fb) != CVR_OK) return -1;
+    if (cvr_raster_create(NULL, c->fb, &c->r) != CVR_OK) return -1;
+    cvr_raster_threads(c->r, threads);
+    cvr_raster_blend(c->r, CVR_BF_SA, CVR_BF_MSA);
     return 0;
+}
+
+/* One timed draw of the stream; the fragment count is that of this draw's flush. */
+static int cvr_draw(cvr_side *c, const cvr_vertex *v, double *secs, double *cpu, uint64_t *frags)
+{
+    cvr_raster_stats st;
+    cvr_fb_clear(c->fb, 0.1f, 0.2f, 0.3f, 0.0f);
+    double c0 = cpu_now(), t0 = now();
+    for (int t = 0; t < NTRI; t++)
+        if (cvr_raster_triangle(c->r, &v[3 * t], &v[3 * t + 1], &v[3 * t + 2]) != CVR_OK) return -1;
+    if (cvr_raster_flush(c->r) != CVR_OK) return -1;
+    *secs = now() - t0;
+    *cpu = cpu_now() - c0;
+    cvr_raster_get_stats(c->r, &st, NULL);
+    *frags = st.fragments;
+    return 0;
+}
+
+static void cvr_close(cvr_side *c, uint8_t *img)
+{
+    if (img && c->fb) memcpy(img, cvr_fb_u8(c->fb), (size_t)SIZE * SIZE * 4);
+    cvr_raster_destroy(c->r);
+    cvr_fb_destroy(c->fb);
 }
 
 /* OSMesa: window coordinates straight through (glOrtho over the pixel grid), vertex arrays over
  * cvr_vertex (x, y, z, r, g, b, a floats: stride 28 bytes). */
-static int run_gl(const cvr_vertex *v, double *secs, uint8_t *img)
+static void gl_open(const cvr_vertex *v)
 {
     glViewport(0, 0, SIZE, SIZE);
     glMatrixMode(GL_PROJECTION);
@@ -70,17 +96,42 @@ static int run_gl(const cvr_vertex *v, double *secs, uint8_t *img)
     glFinish(); /* the first draw (shader compilation) is a warm-up, untimed */
     glDrawArrays(GL_TRIANGLES, 0, 3 * NTRI);
     glFinish();
-    *secs = 1e30;
-    for (int rep = 0; rep < REPS; rep++) {
-        glClear(GL_COLOR_BUFFER_BIT);
-        glFinish();
-        double t0 = now();
-        glDrawArrays(GL_TRIANGLES, 0, 3 * NTRI);
-        glFinish();
-        double t1 = now();
-        if (t1 - t0 < *secs) *secs = t1 - t0;
+}
+
+static double gl_draw(double *cpu)
+{
+    glClear(GL_COLOR_BUFFER_BIT);
+    glFinish();
+    double c0 = cpu_now(), t0 = now();
+    glDrawArrays(GL_TRIANGLES, 0, 3 * NTRI);
+    glFinish();
+    double t1 = now();
+    *cpu = cpu_now() - c0;
+    return t1 - t0;
+}
+
+/* Both sides, REPS rounds in turn; best time of each and both final images. */
+static int run_both(const cvr_vertex *v, int threads, double *tg, double *tc, double *cg, double *cc,
+                    uint64_t *frags, uint8_t *gimg, uint8_t *cimg)
+{
+    cvr_side c;
+    if (cvr_open(&c, threads) != 0) {
+        cvr_close(&c, NULL);
+        return -1;
     }
-    glReadPixels(0, 0, SIZE, SIZE, GL_RGBA, GL_UNSIGNED_BYTE, img);
+    gl_open(v);
+    *tg = *tc = 1e30;
+    for (int rep = 0; rep < REPS; rep++) {
+        double gc = 0, tcpu = 0, g = gl_draw(&gc), t = 0;
+        if (cvr_draw(&c, v, &t, &tcpu, frags) != 0) {
+            cvr_close(&c, NULL);
+            return -1;
+        }
+        if (g < *tg) { *tg = g; *cg = gc; }
+        if (t < *tc) { *tc = t; *cc = tcpu; }
+    }
+    glReadPixels(0, 0, SIZE, SIZE, GL_RGBA, GL_UNSIGNED_BYTE, gimg);
+    cvr_close(&c, cimg);
     return glGetError() == GL_NO_ERROR ? 0 : -1;
 }
 
@@ -112,6 +163,10 @@ int main(int argc, char **argv)
     int threads = argc > 1 ? atoi(argv[1]) : 1;
     if (threads < 1) threads = 1;
     const char *lp = getenv("LP_NUM_THREADS");
+    cpu_set_t mask;
+    int cpus = sched_getaffinity(0, sizeof mask, &mask) == 0 ? CPU_COUNT(&mask) : 0;
+    char pin[80] = "";
+    if (cpus == 1) snprintf(pin, sizeof pin, ", pinned to 1 CPU (LP_NUM_THREADS=%s)", lp ? lp : "unset");
     cvr_vertex *v = malloc(sizeof *v * 3 * NTRI);
     uint8_t *gbuf = malloc((size_t)SIZE * SIZE * 4), *gimg = malloc((size_t)SIZE * SIZE * 4),
             *cimg = malloc((size_t)SIZE * SIZE * 4);
@@ -121,26 +176,26 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_osmesa: no OSMesa context\n");
         return 1;
     }
-    printf("OSMesa renderer: %s (%s), LP_NUM_THREADS=%s; cvr threads %d; best of %d\n",
+    printf("OSMesa renderer: %s (%s), LP_NUM_THREADS=%s; cvr threads %d; best of %d, the two in turn\n",
            (const char *)glGetString(GL_RENDERER), (const char *)glGetString(GL_VERSION), lp ? lp : "(unset)",
            threads, REPS);
     static const struct { double R; int px; } streams[] = {{3.92, 20}, {2.48, 8}};
     for (int st = 0; st < 2; st++) {
         make_stream(v, streams[st].R);
-        double tg = 0, tc = 0, mad = 0, mada = 0;
+        double tg = 0, tc = 0, cg = 0, cc = 0, mad = 0, mada = 0;
         uint64_t frags = 0;
         int flipped = 0;
-        if (run_gl(v, &tg, gimg) != 0 || run_cvr(v, threads, &tc, &frags, cimg) != 0) {
+        if (run_both(v, threads, &tg, &tc, &cg, &cc, &frags, gimg, cimg) != 0) {
             fprintf(stderr, "bench_osmesa: run failed\n");
             return 1;
         }
         compare(cimg, gimg, &mad, &mada, &flipped);
         /* Fragments: cvr's count for both (the same pixel-centre coverage rule). */
         double fg = (double)frags / tg / 1e6, fc = (double)frags / tc / 1e6;
-        printf("peer raster ~%2d px, %d thread%s: llvmpipe %.3f s %6.1f M frag/s | cvr %.3f s %6.1f M frag/s | "
-               "cvr/llvmpipe x%.2f | image mean |diff| RGB %.3f alpha %.3f of 255%s\n",
-               streams[st].px, threads, threads > 1 ? "s" : "", tg, fg, tc, fc, fc / fg, mad, mada,
-               flipped ? " (rows flipped)" : "");
+        printf("peer raster ~%2d px, %d thread%s%s: llvmpipe %.3f s %6.1f M frag/s | cvr %.3f s %6.1f M frag/s | "
+               "cvr/llvmpipe x%.2f | CPUs busy llvmpipe %.2f cvr %.2f | image mean |diff| RGB %.3f alpha %.3f of 255%s\n",
+               streams[st].px, threads, threads > 1 ? "s" : "", pin, tg, fg, tc, fc, fc / fg, cg / tg, cc / tc, mad,
+               mada, flipped ? " (rows flipped)" : "");
     }
     OSMesaDestroyContext(ctx);
     free(v);

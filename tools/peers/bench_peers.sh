@@ -1,6 +1,7 @@
 #!/bin/sh
 # bench_peers.sh BUILD VENV_PYTHON — issue 16's peer measurements (`make bench-peers`): cvr's
-# raster against Mesa llvmpipe through OSMesa (bench_osmesa, same process, LP_NUM_THREADS=1, 2),
+# raster against Mesa llvmpipe through OSMesa (bench_osmesa, same process, LP_NUM_THREADS=1, 2;
+# then one CPU each: the process pinned to CPU 0, LP_NUM_THREADS=0 and 1, the lower ratio),
 # cvr's views (bench_cvr: new view, transfer-function re-render, multi-pass, per method) against
 # VTK's vtkProjectedTetrahedraMapper and the exact oracle against VTK's unstructured-grid ray
 # caster (bench_vtk.py), on the NASA grids; then issue 16's goals, each with its measured ratio
@@ -15,6 +16,17 @@ echo "== raster: cvr against Mesa llvmpipe (OSMesa), tools/bench/bench_raster.c'
 for t in 1 2; do
   LP_NUM_THREADS=$t "$B/peers/bench_osmesa" $t | tee -a "$T" || echo "OSMesa: not measured: bench_osmesa failed ($t threads)"
 done
+# llvmpipe's "1 thread" (LP_NUM_THREADS=1) keeps ~1.5 CPUs busy (the calling thread does vertex
+# work and binning while its rasterizer thread shades: "CPUs busy" above), so one CPU each is
+# measured as well, the whole process pinned to CPU 0; LP_NUM_THREADS=0 (no rasterizer thread)
+# and 1 (both threads on the one CPU) are both run and the summary takes the lower ratio.
+if command -v taskset >/dev/null 2>&1; then
+  for lp in 0 1; do
+    LP_NUM_THREADS=$lp taskset -c 0 "$B/peers/bench_osmesa" 1 | tee -a "$T" || echo "OSMesa: not measured: bench_osmesa failed (pinned, LP_NUM_THREADS=$lp)"
+  done
+else
+  echo "OSMesa one CPU each: not measured (no taskset)"
+fi
 echo "== views: cvr (tools/peers/bench_cvr.c: library timings, median of 7 turns of 2 degrees, 512x512, u8)"
 echo "   new = sort + structures + render; tf = redraw after a TF change; mp = multi-pass redraw; mpnew = multi-pass new view"
 for g in bluntfin:100 post:153; do
@@ -59,6 +71,7 @@ done
 echo "== issue 16's goals on this machine (2 threads unless said)"
 awk '
   function verdict(x, goal) { return x >= goal ? "met" : "NOT met" }
+  /^peer raster .*pinned to 1 CPU/ { s = $0; sub(/^peer raster ~ */, "", s); px = s + 0; for (i = 1; i <= NF; i++) if ($i == "cvr/llvmpipe") { x = substr($(i + 1), 2) + 0; if (!(px in p1) || x < p1[px]) p1[px] = x }; next }
   /^peer raster/ { s = $0; sub(/^peer raster ~ */, "", s); px = s + 0; sub(/^[0-9]+ px, /, "", s); thr = s + 0; for (i = 1; i <= NF; i++) if ($i == "cvr/llvmpipe") r[px, thr] = substr($(i + 1), 2) + 0 }
   /^cvr-view/ && $4 == 2 { nv[$2, $3] = $5; tf[$2, $3] = $6; mp[$2, $3] = $7; mpv[$2, $3] = $8; grids[$2] = 1 }
   /^vtk-pt/ { pt[$2] = $4 }
@@ -66,7 +79,9 @@ awk '
   /^cvr-oracle/ { or[$2] = $3 }
   END {
     for (px = 20; px >= 8; px -= 12)
-      if ((px, 1) in r) printf "  raster %2d px, 1 thread, vs llvmpipe 1 thread: x%.2f (goal x4): %s\n", px, r[px, 1], verdict(r[px, 1], 4)
+      if ((px, 1) in r) printf "  raster %2d px, 1 thread, vs llvmpipe LP_NUM_THREADS=1 (~1.5 CPUs busy): x%.2f (goal x4): %s\n", px, r[px, 1], verdict(r[px, 1], 4)
+    for (px = 20; px >= 8; px -= 12)
+      if (px in p1) printf "  raster %2d px, one CPU each (pinned), vs llvmpipe (the lower ratio of LP_NUM_THREADS=0 and 1): x%.2f (goal x4): %s\n", px, p1[px], verdict(p1[px], 4)
     n = split("bluntfin post", gl, " ")
     for (k = 1; k <= n; k++) {
       g = gl[k]
