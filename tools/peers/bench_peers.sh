@@ -27,33 +27,59 @@ if command -v taskset >/dev/null 2>&1; then
 else
   echo "OSMesa one CPU each: not measured (no taskset)"
 fi
-echo "== views: cvr (tools/peers/bench_cvr.c: library timings, median of 7 turns of 2 degrees, 512x512, u8)"
+# The views and VTK take turns, two passes each (cvr, VTK, cvr, VTK), and every figure on either
+# side is the better of its two passes: the machine's speed drifts (by up to 2x over minutes
+# here), and the same treatment for both keeps the ratios fair.
+V=$B/peers/views.txt
+: > "$V"
+cvr_views() {
+  for g in bluntfin:100 post:153; do
+    name=${g%%:*}; fn=${g#*:}
+    [ -r "$D/${name}xyz.bin" ] || continue
+    "$B/peers/bench_cvr" "$D/${name}xyz.bin" "$D/${name}q.bin" "$fn" "$name" >> "$V" || echo "   $name: bench_cvr failed"
+  done
+}
+vtk_views() {
+  if [ ! -x "$PY" ]; then echo "VTK: not measured: no venv python at $PY"; return; fi
+  o=$("$PY" tools/peers/bench_vtk.py "$D" bluntfin:100 post:153 2>/dev/null) || true
+  [ -n "$o" ] && echo "$o" || echo "VTK: not measured: bench_vtk.py printed nothing"
+}
+cvr_views
+v1=$(vtk_views)
+cvr_views
+v2=$(vtk_views)
+# VTK's lines: the better (smaller time, field 4) of the two passes for each kind and grid.
+vout=$(printf '%s\n%s\n' "$v1" "$v2" | awk '
+  /^vtk-/ { k = $1 " " $2; if (!(k in best) || $4 + 0 < t[k]) { best[k] = $0; t[k] = $4 + 0 }; if (!(k in seen)) { seen[k] = 1; order[++n] = k }; next }
+  NF && !($0 in shown) { shown[$0] = 1; print }
+  END { for (i = 1; i <= n; i++) print best[order[i]] }')
+echo "$vout" | grep '^vtk-' >> "$T"
+echo "== views: cvr (tools/peers/bench_cvr.c: library timings, median of 7 turns of 2 degrees, 512x512, u8;"
+echo "   the better of two passes, in turn with VTK's)"
 echo "   new = sort + structures + render; tf = redraw after a TF change; mp = multi-pass redraw; mpnew = multi-pass new view"
-for g in bluntfin:100 post:153; do
-  name=${g%%:*}; fn=${g#*:}
-  if [ ! -r "$D/${name}xyz.bin" ]; then echo "   $name: not measured: $D/${name}xyz.bin missing"; continue; fi
-  "$B/peers/bench_cvr" "$D/${name}xyz.bin" "$D/${name}q.bin" "$fn" "$name" | tee -a "$T" | awk '
+for g in bluntfin post; do
+  [ -r "$D/${g}xyz.bin" ] || echo "   $g: not measured: $D/${g}xyz.bin missing"
+done
+awk '
+  function lo(a, b) { return (a == "" || b + 0 < a + 0) ? b : a }
+  /^cvr-view/ { k = $2 " " $3 " " $4; if (!(k in seen)) { seen[k] = 1; order[++n] = k }
+                nv[k] = lo(nv[k], $5); tf[k] = lo(tf[k], $6); mp[k] = lo(mp[k], $7); mpv[k] = lo(mpv[k], $8); next }
+  { other[++m] = $0 }
+  END { for (i = 1; i <= m; i++) if (!(other[i] in shown)) { shown[other[i]] = 1; print other[i] }
+        for (i = 1; i <= n; i++) { k = order[i]; print "cvr-view", k, nv[k], tf[k], mp[k], mpv[k] } }' "$V" | tee -a "$T" | awk '
     /^cvr-view/ { printf "   %-8s %-11s %d thr: new %.4f s (%5.1f fps)  tf %.4f s (%5.1f fps)", $2, $3, $4, $5, 1 / $5, $6, 1 / $6;
                   if ($7 > 0) printf "  mp %.4f s (%4.1f fps)  mpnew %.4f s (%4.1f fps)", $7, 1 / $7, $8, 1 / $8; printf "\n"; next }
     { print "   " $0 }'
-done
-echo "== projected tetrahedra: VTK vtkProjectedTetrahedraMapper (median re-render after a 2-degree turn, context creation excluded)"
-if [ ! -x "$PY" ]; then
-  echo "VTK: not measured: no venv python at $PY"
-  vout=""
-else
-  vout=$("$PY" tools/peers/bench_vtk.py "$D" bluntfin:100 post:153 2>/dev/null) || true
-  [ -n "$vout" ] || vout="VTK: not measured: bench_vtk.py printed nothing"
-fi
+echo "== projected tetrahedra: VTK vtkProjectedTetrahedraMapper (median re-render after a 2-degree turn, context creation excluded;"
+echo "   the better of two passes)"
 echo "$vout" | grep '^VTK: not measured' | sed 's/^/   /'
-echo "$vout" | grep '^vtk-' >> "$T"
 echo "$vout" | grep '^vtk-pt' | while read -r _ name fn vs cells tets win ver; do
   grep "^cvr-view $name .* 2 " "$T" | while read -r _ _ m _ nv tf _ _; do
     awk -v n="$name" -v m="$m" -v v="$vs" -v c="$nv" -v t="$tf" -v cells="$cells" -v tets="$tets" -v w="$win" -v ver="$ver" \
       'BEGIN { printf "peer pt %-8s (%d cells, VTK %d tets): VTK %s PT (%s) %.3f s | cvr %-11s 2 thr new view %.4f s x%.1f, tf re-render %.4f s x%.1f\n", n, cells, tets, ver, w, v, m, c, v / c, t, v / t }'
   done
 done
-echo "== ray casting: VTK vtkUnstructuredGridVolumeRayCastMapper (float Bunyk, median of 3 turns) against cvr's exact oracle"
+echo "== ray casting: VTK vtkUnstructuredGridVolumeRayCastMapper (float Bunyk, median of 3 turns, better of two passes) against cvr's exact oracle"
 echo "   (cvr raycast --threads 2, 512x512, time from --stats, best of 2)"
 echo "$vout" | grep '^vtk-rc' | while read -r _ name fn vs; do
   best=""
