@@ -168,7 +168,7 @@ sanitize: deps-ready
 # ThreadSanitizer over the whole suite (the raster pool, the per-view structure threads).
 # T1: CVR_TEST_THIN=8 makes the single-threaded exhaustive sweeps (test_blend's blend tables,
 # test_corruption's cuts and header flips; tests/support/testutil.h) take every 8th case: they
-# look for no race, run in full in every other build, and were 15 of TSan's 25 minutes.
+# look for no race, run in full in every other build, and were ~15 of TSan's ~33 minutes.
 TSAN_FLAGS := -g -fsanitize=thread
 tsan: deps-ready
 	$(MAKE) BUILD=build-tsan$(SAN_SUFFIX) OPT="-O1 $(TSAN_FLAGS)" EXTRA_LD="$(TSAN_FLAGS)" NO_UNDEFINED= test \

@@ -18,13 +18,6 @@
 #include "bench_stream.h"
 #include "bench_util.h"
 
-static double cpu_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* One configuration: the same raster handle draws the stream `reps` times (as a renderer
  * drawing frames would, so the queue's memory is reused); best time of the reps. */
 static int run(const cvr_vertex *v, int threads, unsigned debug, int reps, double *secs, double *qsecs,

@@ -1,7 +1,7 @@
 /* bench_stream.h — the primitive stream of the raster benchmark (tools/bench/bench_raster.c),
  * shared with the peer benchmark (tools/peers/bench_osmesa.c) so that cvr and Mesa draw exactly
  * the same triangles: NTRI Gouraud triangles into a SIZE x SIZE framebuffer from a fixed xorshift
- * stream (random centre, rotation, colours, alpha 0.1..0.9), and the clock both time with. */
+ * stream (random centre, rotation, colours, alpha 0.1..0.9), and the clocks both time with. */
 #ifndef CVR_BENCH_STREAM_H
 #define CVR_BENCH_STREAM_H
 #include "cvr.h"
@@ -16,6 +16,14 @@ static inline double now(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Process CPU time: every thread of the process (cvr's raster pool, llvmpipe's threads). */
+static inline double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 

@@ -25,16 +25,8 @@
 
 #define REPS 5
 
-/* Process CPU time (every thread of the process: llvmpipe's rasterizer threads included). */
-static double cpu_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* The two sides take turns, one draw each per round (GL, then cvr), best of REPS each: a drift
- * of the machine's speed during the run (this KVM guest's moves by up to 1.5x between minutes)
+ * of the machine's speed during the run (this KVM guest's moves by up to 2x over minutes)
  * then weighs on both sides alike instead of on whichever ran second. */
 typedef struct { cvr_fb *fb; cvr_raster *r; } cvr_side;
 

@@ -97,8 +97,9 @@ done
 echo "== issue 16's goals on this machine (2 threads unless said)"
 awk '
   function verdict(x, goal) { return x >= goal ? "met" : "NOT met" }
-  /^peer raster .*pinned to 1 CPU/ { s = $0; sub(/^peer raster ~ */, "", s); px = s + 0; for (i = 1; i <= NF; i++) if ($i == "cvr/llvmpipe") { x = substr($(i + 1), 2) + 0; if (!(px in p1) || x < p1[px]) p1[px] = x }; next }
-  /^peer raster/ { s = $0; sub(/^peer raster ~ */, "", s); px = s + 0; sub(/^[0-9]+ px, /, "", s); thr = s + 0; for (i = 1; i <= NF; i++) if ($i == "cvr/llvmpipe") r[px, thr] = substr($(i + 1), 2) + 0 }
+  /^peer raster/ { s = $0; sub(/^peer raster ~ */, "", s); px = s + 0; sub(/^[0-9]+ px, /, "", s); thr = s + 0
+                   for (i = 1; i <= NF; i++) if ($i == "cvr/llvmpipe") x = substr($(i + 1), 2) + 0
+                   if ($0 ~ /pinned to 1 CPU/) { if (!(px in p1) || x < p1[px]) p1[px] = x } else r[px, thr] = x }
   /^cvr-view/ && $4 == 2 { nv[$2, $3] = $5; tf[$2, $3] = $6; mp[$2, $3] = $7; mpv[$2, $3] = $8; grids[$2] = 1 }
   /^vtk-pt/ { pt[$2] = $4 }
   /^vtk-rc/ { rc[$2] = $4 }
