@@ -2,7 +2,9 @@
 #   make                 build/libcvr.a, build/libcvr.so, build/cvr, build/cvr.1 (man page)
 #   make test            install missing packages, build and run every cmocka test (tests/test_*.c)
 #   make sanitize        the whole test suite under ASan + UBSan (in build-sanitize/)
-#   make tsan            the whole test suite under ThreadSanitizer (in build-tsan/)
+#   make tsan            the whole test suite under ThreadSanitizer (in build-tsan/; TEST_SET=threaded:
+#                        the tests marked TU_STARTS_THREADS, as CI runs it)
+#   make check-all       the whole matrix: every build x every test, fuzz smoke, determinism
 #   make bench           benchmarks (tools/bench/*.c)
 #   make bench-scale     time and memory per cell up to 8 M cells (issue 16; minutes)
 #   make demo            install missing packages, build, render a real grid to out/*.png
@@ -21,9 +23,12 @@ CXX    ?= c++
 OPT    ?= -O2
 BUILD  ?= build
 DEB_PKGS := libpng-dev libopenexr-dev libcmocka-dev libexpat1-dev zlib1g-dev libcjson-dev pkg-config clang
+# The Python package's test suite (python/tests, run by `make test`) needs numpy and pytest: Debian's,
+# installed by `make test` (and `make deps`), not by `make demo` or the library's build.
+PY_PKGS  := python3 python3-numpy python3-pytest
 
-# ---- version (read from the public header, no tools needed) ----
-version_part = $(shell sed -n 's/^\#define CVR_VERSION_$1 \([0-9][0-9]*\)$$/\1/p' include/cvr/version.h)
+# ---- version (read from the public header, no tools needed; a comment may follow the number) ----
+version_part = $(shell sed -n 's/^\#define CVR_VERSION_$1  *\([0-9][0-9]*\)\($$\|[^0-9].*\)/\1/p' include/cvr/version.h)
 VER_MAJOR := $(call version_part,MAJOR)
 VER_MINOR := $(call version_part,MINOR)
 VER_PATCH := $(call version_part,PATCH)
@@ -74,14 +79,17 @@ CVR_DATA ?= $(CURDIR)/../shared/data
 export CVR_DATA
 
 .SECONDARY:
-.PHONY: all test sanitize tsan bench demo deps deps-ready clean determinism install uninstall bench-peers bench-scale
+.PHONY: all test sanitize tsan check-all bench demo deps deps-ready clean determinism install uninstall bench-peers bench-scale
 all: $(BUILD)/libcvr.a $(BUILD)/libcvr.so $(BUILD)/cvr $(BUILD)/cvr.1
 
 # ---- packages (D1) ----
 # Goals that install what is missing before building; any other goal (plain `make`, install)
 # only checks, and names the missing packages and `make deps`.
-INSTALLING_GOALS := demo test sanitize tsan bench determinism deps bench-peers bench-scale
-NEED_CMOCKA := $(filter test sanitize tsan,$(MAKECMDGOALS))
+INSTALLING_GOALS := demo test sanitize tsan bench determinism deps bench-peers bench-scale check-all
+NEED_CMOCKA := $(filter test sanitize tsan check-all,$(MAKECMDGOALS))
+# the goals whose packages include PY_PKGS (a plain `make deps` installs everything)
+PY_GOALS := test check-all deps
+DEPS_PKGS = $(DEB_PKGS) $(if $(filter $(PY_GOALS),$(MAKECMDGOALS)),$(PY_PKGS))
 
 # Install the Debian packages the build needs, only when one is missing (sudo when not root).
 deps:
@@ -89,7 +97,7 @@ deps:
 	  echo "deps: not a Debian system (no dpkg/apt-get); install libpng, OpenEXR (3.x, with OpenEXRCore), cmocka, expat, zlib, cJSON and pkg-config yourself"; \
 	  exit 0; \
 	fi; \
-	missing=""; for p in $(DEB_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	missing=""; for p in $(DEPS_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
 	if [ -n "$$missing" ]; then \
 	  echo "installing:$$missing"; \
 	  if [ "$$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi; \
@@ -99,7 +107,7 @@ deps:
 # Every compile waits for this (order-only): install when the goal says so, then check.
 deps-ready:
 ifneq ($(filter $(INSTALLING_GOALS),$(MAKECMDGOALS)),)
-	@$(MAKE) --no-print-directory deps
+	@$(MAKE) --no-print-directory deps DEPS_PKGS="$(DEPS_PKGS)"
 endif
 	@sh tools/check_deps.sh $(if $(NEED_CMOCKA),cmocka)
 
@@ -147,32 +155,67 @@ $(BUILD)/bench/%: tools/bench/%.c tools/bench/bench_stream.h tools/bench/bench_u
 $(BUILD)/cvr.1: $(BUILD)/cvr tools/man.sh
 	sh tools/man.sh $(BUILD)/cvr $(VERSION) > $@.tmp && mv $@.tmp $@
 
-# Tests run from the project root; CVR_BUILD tells them where the CLI is. Then the Python package's
-# pytest suite against this build (tools/python_test.sh; one skip line without python3-numpy and
-# python3-pytest, or for a sanitizer build).
-test: deps-ready all $(TEST_BIN) $(EX_BIN)
-	@fail=0; for t in $(TEST_BIN); do \
-	  echo "== $$t"; CVR_BUILD=$(BUILD) CC="$(CC)" CXX="$(CXX)" CVR_EXTRA_LD="$(EXTRA_LD)" $(TEST_WRAP) $$t || { echo "FAILED: $$t"; fail=1; }; \
-	done; \
+# Tests run from the project root, TEST_JOBS at a time (default: one per core), each with a TMPDIR
+# of its own that must be empty when it ends (tools/run_tests.sh; rule T2); CVR_BUILD tells them
+# where the CLI is. Then the Python package's pytest suite against this build
+# (tools/python_test.sh; one skip line without python3-numpy and python3-pytest, or for a
+# sanitizer build).
+# T3: a test that starts threads (itself, through the library, or by running the CLI, whose
+# --threads default is every core) holds the marker TU_STARTS_THREADS in its source
+# (tests/support/testutil.h). TEST_SET=threaded runs only those (CI's TSan build); in a plain
+# build (WATCH_THREADS=1, the default outside the sanitizer builds) every unmarked test runs
+# under tests/support/thread_watch.c, so a test that starts a thread without the marker fails.
+TEST_JOBS     ?= $(shell nproc 2>/dev/null || echo 1)
+TEST_SET      ?= all
+WATCH_THREADS ?= 1
+THREADED_SRC  := $(shell grep -l 'TU_STARTS_THREADS' $(TEST_SRC) 2>/dev/null)
+THREADED_BIN  := $(THREADED_SRC:tests/%.c=$(BUILD)/tests/%)
+RUN_TESTS     := $(if $(filter threaded,$(TEST_SET)),$(THREADED_BIN),$(TEST_BIN))
+WATCH_LIB     := $(if $(filter 1,$(WATCH_THREADS)),$(BUILD)/tests/libthread_watch.so)
+test: deps-ready all $(RUN_TESTS) $(EX_BIN) $(WATCH_LIB)
+	@fail=0; \
+	CC="$(CC)" CXX="$(CXX)" CVR_EXTRA_LD="$(EXTRA_LD)" TEST_WRAP="$(TEST_WRAP)" \
+	  CVR_THREAD_WATCH="$(if $(WATCH_LIB),$(CURDIR)/$(WATCH_LIB))" CVR_THREADED_TESTS="$(notdir $(THREADED_BIN))" \
+	  sh tools/run_tests.sh $(BUILD) $(TEST_JOBS) $(RUN_TESTS) || fail=1; \
 	echo "== python/tests"; CC="$(CC)" sh tools/python_test.sh $(BUILD) || { echo "FAILED: python/tests"; fail=1; }; \
 	if [ $$fail -ne 0 ]; then echo "make test: FAILURES"; exit 1; fi; echo "make test: all passed"
+
+# The LD_PRELOAD shim of T3 (a shared library of its own; never linked into a test).
+$(BUILD)/tests/libthread_watch.so: tests/support/thread_watch.c | deps-ready
+	@mkdir -p $(dir $@)
+	$(CC) -std=c11 $(WARN) -D_GNU_SOURCE -fPIC -shared -O2 -o $@ $< -ldl
 
 # With CC=clang the sanitizer builds sit in their own folders (build-sanitize-clang/, ...): clang's
 # UBSan also checks pointer arithmetic on NULL, which gcc's does not.
 SAN_SUFFIX := $(if $(findstring clang,$(CC)),-clang,)
 SAN_FLAGS := -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 sanitize: deps-ready
-	$(MAKE) BUILD=build-sanitize$(SAN_SUFFIX) OPT="-O1 $(SAN_FLAGS)" EXTRA_LD="$(SAN_FLAGS)" NO_UNDEFINED= test \
+	$(MAKE) BUILD=build-sanitize$(SAN_SUFFIX) OPT="-O1 $(SAN_FLAGS)" EXTRA_LD="$(SAN_FLAGS)" NO_UNDEFINED= WATCH_THREADS= test \
 	  TEST_WRAP="env ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1"
 
-# ThreadSanitizer over the whole suite (the raster pool, the per-view structure threads).
+# ThreadSanitizer (the raster pool, the per-view structure threads). `make tsan` runs the whole
+# suite; CI runs `make tsan TEST_SET=threaded`: only the files marked TU_STARTS_THREADS (T3) — the
+# others start no thread, so TSan has nothing to look at in them, and they run under ASan + UBSan.
 # T1: CVR_TEST_THIN=8 makes the single-threaded exhaustive sweeps (test_blend's blend tables,
 # test_corruption's cuts and header flips; tests/support/testutil.h) take every 8th case: they
 # look for no race, run in full in every other build, and were ~15 of TSan's ~33 minutes.
 TSAN_FLAGS := -g -fsanitize=thread
 tsan: deps-ready
-	$(MAKE) BUILD=build-tsan$(SAN_SUFFIX) OPT="-O1 $(TSAN_FLAGS)" EXTRA_LD="$(TSAN_FLAGS)" NO_UNDEFINED= test \
-	  TEST_WRAP="env TSAN_OPTIONS=halt_on_error=1 CVR_TEST_THIN=8"
+	$(MAKE) BUILD=build-tsan$(SAN_SUFFIX) OPT="-O1 $(TSAN_FLAGS)" EXTRA_LD="$(TSAN_FLAGS)" NO_UNDEFINED= WATCH_THREADS= \
+	  TEST_SET=$(TEST_SET) test TEST_WRAP="env TSAN_OPTIONS=halt_on_error=1 CVR_TEST_THIN=8"
+
+# The whole matrix (rule C2), for a change to src/raster/ or src/methods/ before a submission:
+# every build (gcc, clang, ASan + UBSan with gcc and with clang, TSan) with every test, the fuzz
+# smoke run and the determinism matrix. CI (.ci/run) runs the tiered set. Use make -jN check-all.
+check-all: deps-ready
+	$(MAKE) test
+	$(MAKE) CC=clang BUILD=build-clang test
+	$(MAKE) sanitize
+	$(MAKE) CC=clang sanitize
+	$(MAKE) tsan TEST_SET=all
+	$(MAKE) fuzz FUZZ_SECONDS=20 FUZZ_SEED=1
+	$(MAKE) determinism
+	@echo "make check-all: every build x every test passed"
 
 bench: deps-ready all $(BENCH_BIN)
 	@echo "machine: $$(uname -m), $$(nproc) cores, $$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
@@ -273,6 +316,7 @@ determinism: deps-ready
 #                 fails the target and its input is copied to tests/fuzz/crashers/NAME/.
 # make fuzz-long  the same, FUZZ_LONG_SECONDS (default 600) each.
 # Both write build-fuzz/fuzz-summary.txt (executions, exec/s, coverage, findings per harness).
+# FUZZ_JOBS=N runs N harnesses at a time (each still FUZZ_SECONDS; CI: one per core);
 # FUZZ_ONLY="tf scene" runs some harnesses only; FUZZ_CRASHERS=DIR puts findings elsewhere;
 # CVR_FUZZ_KNOWN="id,..." lets the checks of open findings pass (tests/fuzz/harness.h).
 # tests/test_crashers.c replays the corpora and crashers through the same harness code in
@@ -288,7 +332,7 @@ fuzz fuzz-long: deps-ready
 	@$(MAKE) --no-print-directory BUILD=build-fuzz CC="$(FUZZ_CC)" EXTRA_LD="$(FUZZ_SAN)" \
 	  OPT="-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link $(FUZZ_SAN)" fuzz-build
 	@FUZZ_CRASHERS="$(FUZZ_CRASHERS)" CVR_FUZZ_KNOWN="$(CVR_FUZZ_KNOWN)" \
-	  FUZZ_SEED="$(FUZZ_SEED)" sh tools/fuzz.sh run build-fuzz $(if $(filter fuzz-long,$@),$(FUZZ_LONG_SECONDS),$(FUZZ_SECONDS)) $(FUZZ_ONLY)
+	  FUZZ_SEED="$(FUZZ_SEED)" FUZZ_JOBS="$(FUZZ_JOBS)" sh tools/fuzz.sh run build-fuzz $(if $(filter fuzz-long,$@),$(FUZZ_LONG_SECONDS),$(FUZZ_SECONDS)) $(FUZZ_ONLY)
 
 # (inside the sub-make above: BUILD=build-fuzz, CC=clang, OPT with the sanitizers)
 fuzz-build: $(FUZZ_BIN) $(BUILD)/fuzz/gen_corpus

@@ -11,6 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cvr.h"
+#include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 static uint64_t rng = 0x9E3779B97F4A7C15ull;
 static double unit(void)

@@ -17,6 +17,7 @@
 #include "cvr.h"
 #include "oracle/ray_internal.h"
 #include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 #define PI 3.14159265358979323846
 

@@ -14,6 +14,7 @@
 #include <string.h>
 #include "cvr.h"
 #include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 static char out[65536];
 

@@ -18,6 +18,7 @@
 #include "methods/method_internal.h"
 #include "raster/raster_internal.h"
 #include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 static uint64_t xs(uint64_t *s)
 {

@@ -15,6 +15,7 @@
 #include <unistd.h>
 #include "cvr.h"
 #include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 static char dest[1024];   /* the DESTDIR of the main install */
 static char pcpath[1200]; /* PKG_CONFIG_PATH for it */

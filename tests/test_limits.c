@@ -22,6 +22,7 @@
 #include <unistd.h>
 #include "cvr.h"
 #include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 /* ---- helpers ---- */
 

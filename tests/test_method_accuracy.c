@@ -15,6 +15,7 @@
 #include "cvr.h"
 #include "cvr/raycast.h"
 #include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 #define W 64
 #define H 64

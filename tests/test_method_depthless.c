@@ -12,6 +12,8 @@
 #include <string.h>
 #include "cvr.h"
 #include "support/method_fixture.h"
+#include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 static cvr_view_params view(double az, double el, double fov) { return mf_view(61, 47, az, el, fov); }
 

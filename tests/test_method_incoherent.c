@@ -16,6 +16,8 @@
 #include "cvr.h"
 #include "methods/method_internal.h"
 #include "support/method_fixture.h"
+#include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 /* ---- helpers ---- */
 

@@ -16,6 +16,7 @@
 #include "methods/method_internal.h"
 #include "support/method_fixture.h"
 #include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 /* ---- helpers ---- */
 

@@ -19,6 +19,7 @@
 #include "cvr/method.h"
 #include "cvr/raycast.h"
 #include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 static const char *const bname[3] = {"linear", "multipass", "exact"};
 

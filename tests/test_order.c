@@ -14,6 +14,7 @@
 #include "cvr.h"
 #include "support/testutil.h"
 #include "order/order_internal.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 /* xorshift64*, fixed seed: deterministic pseudo-random views. */
 static uint64_t rng_next(uint64_t *s)

@@ -13,6 +13,7 @@
 #include <string.h>
 #include "cvr.h"
 #include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 static uint64_t fnv(const void *p, size_t n)
 {

@@ -16,6 +16,8 @@
 #include "cvr.h"
 #include "raster/raster_internal.h"
 #include "support/method_fixture.h"
+#include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 static uint64_t rng;
 static uint32_t next(void)

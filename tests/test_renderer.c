@@ -13,6 +13,7 @@
 #include "cvr.h"
 #include "methods/method_internal.h"
 #include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 static cvr_grid *synth(const char *spec)
 {

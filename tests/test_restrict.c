@@ -10,6 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cvr.h"
+#include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 static void test_box_select(void **state)
 {

@@ -17,6 +17,7 @@
 #include <string.h>
 #include "cvr.h"
 #include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define SANITIZED 1

@@ -16,6 +16,7 @@
 #include "cvr.h"
 #include "support/testutil.h"
 #include "support/xmlcheck.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 static cvr_ctx *ctx;
 

@@ -18,6 +18,7 @@
 #include <string.h>
 #include "cvr.h"
 #include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 /* ---- the reference: ParaView's colour between two RGBPoints ---- */
 

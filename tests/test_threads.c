@@ -18,6 +18,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cvr.h"
+#include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 #define NTHREADS 4
 #define ROUNDS 2 /* each worker renders everything twice, so renders overlap in many ways */

@@ -19,6 +19,7 @@
 #include "cvr/arrangement.h"
 #include "methods/method_internal.h"
 #include "support/testutil.h"
+TU_STARTS_THREADS; /* T3: make tsan runs this file (testutil.h) */
 
 /* Issue 15's box transfer function (absolute space: the box's scalar x is 0..1). */
 static const cvr_tf_point box_tf[3] = {{0, 1, 0, 0, 0.2}, {0.5, 0, 1, 0, 1}, {1, 0, 0, 1, 0.5}};

@@ -5,7 +5,8 @@
 # Also compares 1 thread against 2, and the SSE2 kernels against the portable C paths (a gcc
 # build with __SSE2__ undefined) and the AVX2 paths taken at run time against SSE2 (a build with
 # CVR_NO_AVX2), and a study's table for --jobs 1 and 2 (timing columns cut).
-# Exit status 0 when all outputs are identical.
+# Exit status 0 when all outputs are identical. DET_JOBS (default: one per core) jobs are checked
+# at a time, each over all twelve builds and thread counts (the same comparisons as one at a time).
 set -eu
 cd "$(dirname "$0")/.."
 OUT=build-determinism/out
@@ -13,9 +14,11 @@ rm -rf "$OUT"; mkdir -p "$OUT"
 # '+' separates options within one configuration
 # (gcc -O2 -DCVR_NO_AVX2: the SSE2 paths where the others take the AVX2 ones at run time, raster R27)
 configs="gcc:-O0 gcc:-O3 clang:-O0 clang:-O3 gcc:-O2+-U__SSE2__ gcc:-O2+-DCVR_NO_AVX2"
+par=${DET_JOBS:-$(nproc 2>/dev/null || echo 1)}
+case $par in '' | *[!0-9]* | 0) par=1 ;; esac
 for c in $configs; do
     cc=${c%%:*}; opt=${c#*:}
-    make -s CC="$cc" OPT="$(echo "$opt" | tr '+' ' ')" BUILD="build-determinism/$cc$opt" build-determinism/$cc$opt/cvr >/dev/null
+    make -s -j"$par" CC="$cc" OPT="$(echo "$opt" | tr '+' ' ')" BUILD="build-determinism/$cc$opt" build-determinism/$cc$opt/cvr >/dev/null
 done
 DATA=${CVR_DATA:-../shared/data}
 methods=$(build-determinism/gcc-O0/cvr help render | sed -n 's/.*--method \([a-z|-]*\).*/\1/p' | head -1 | tr '|' ' ')
@@ -44,10 +47,9 @@ add "render --grid warped:6x5x4 --method incoherent --eye 0.5,0.5,0.5 --look-at 
 if [ -r "$DATA/bluntfinxyz.bin" ]; then
     add "render --xyz $DATA/bluntfinxyz.bin --q $DATA/bluntfinq.bin --method faces-depth --size 256x256 -o @.png"
 fi
-fail=0; n=0
-echo "$jobs" | while IFS= read -r job; do
-    [ -n "$job" ] || continue
-    n=$((n + 1)); ref=""
+# check_job N JOB: the job under every build and thread count, against the first; one line
+check_job() {
+    n=$1; job=$2; ref=""
     for c in $configs; do
         for t in 1 2; do
             cc=${c%%:*}; opt=${c#*:}
@@ -55,14 +57,32 @@ echo "$jobs" | while IFS= read -r job; do
             f="$OUT/job$n-$cc$opt-t$t$ext"
             cmd=$(echo "$job" | sed "s|@\.[a-z]*|$f|")
             # shellcheck disable=SC2086
-            build-determinism/$cc$opt/cvr $cmd --threads $t >/dev/null
+            build-determinism/$cc$opt/cvr $cmd --threads $t >/dev/null || { echo "FAILED TO RUN: $cc$opt t$t ($job)"; return 1; }
             if [ -z "$ref" ]; then ref=$f; elif ! cmp -s "$ref" "$f"; then
-                echo "DIFFERENT: $f vs $ref  ($job)"; exit 1
+                echo "DIFFERENT: $f vs $ref  ($job)"; return 1
             fi
         done
     done
     echo "identical x12 (gcc/clang, -O0/-O3, AVX2/SSE2/portable, 1/2 threads): $job"
+}
+n=0; running=0
+printf '%s\n' "$jobs" > "$OUT/jobs.txt"
+while IFS= read -r job; do
+    [ -n "$job" ] || continue
+    n=$((n + 1))
+    ( check_job $n "$job" > "$OUT/job$n.log" 2>&1 || : > "$OUT/job$n.failed" ) &
+    running=$((running + 1))
+    if [ $running -ge "$par" ]; then wait; running=0; fi
+done < "$OUT/jobs.txt"
+wait
+fail=0
+i=1
+while [ $i -le $n ]; do
+    cat "$OUT/job$i.log"
+    [ ! -e "$OUT/job$i.failed" ] || fail=1
+    i=$((i + 1))
 done
+[ $fail -eq 0 ] || exit 1
 # A study's table: the same bytes for every build and --jobs 1/2, once the timing columns (names
 # ending in _s, rule T4 of src/study/study.c) are cut.
 strip_timings() {

@@ -72,14 +72,15 @@ export ASAN_OPTIONS UBSAN_OPTIONS
 stat() { sed -n "s/^stat::$1: *\([0-9][0-9]*\).*/\1/p" "$2" | tail -n 1; }
 
 printf '%-12s %7s %11s %8s %6s %7s %7s  %s\n' harness seconds executions exec/s cov ft corpus findings > "$summary.tmp"
-fail=0
-start_all=$(date +%s)
-for n in $names; do
+# one harness: its log, its findings, its summary row ($run/NAME.row); status 1 on a finding
+fuzz_one() {
+    n=$1
+    rc_one=0
     bin=$build/fuzz/fuzz_$n
     if [ ! -x "$bin" ]; then
         echo "fuzz.sh: $bin is missing (make fuzz builds every tests/fuzz/fuzz_*.c)" >&2
-        fail=1
-        continue
+        echo "$n ? ? ? ? ? ? missing" > "$run/$n.row"
+        return 1
     fi
     work=$run/$n
     mkdir -p "$work/corpus" "$work/artifacts"
@@ -108,7 +109,7 @@ for n in $names; do
         findings="$findings ${a##*/}"
     done
     if [ $rc -ne 0 ] || [ -n "$findings" ]; then
-        fail=1
+        rc_one=1
         [ -n "$findings" ] || findings=" exit-status-$rc"
         echo "fuzz_$n: FINDING:$findings (rc $rc; input copied to $crashers/$n/; log $work/log)"
         # the report's top: the sanitizer's or the harness's first lines and the top frames
@@ -117,7 +118,26 @@ for n in $names; do
             head -n 5 | sed 's/^/  /'
     fi
     printf '%-12s %7s %11s %8s %6s %7s %7s  %s\n' "$n" $((t1 - t0)) "${execs:-?}" "${rate:-?}" \
-        "${cov% *}" "${cov#* }" "$units" "${findings:- none}" >> "$summary.tmp"
+        "${cov% *}" "${cov#* }" "$units" "${findings:- none}" > "$run/$n.row"
+    return $rc_one
+}
+
+# FUZZ_JOBS harnesses at a time (default 1); each still runs SECONDS. Rows in name order.
+jobs=${FUZZ_JOBS:-1}
+case $jobs in '' | *[!0-9]* | 0) jobs=1 ;; esac
+fail=0
+start_all=$(date +%s)
+running=0
+for n in $names; do
+    ( fuzz_one "$n" ) > "$run/$n.out" 2>&1 && : > "$run/$n.ok" &
+    running=$((running + 1))
+    if [ $running -ge $jobs ]; then wait; running=0; fi
+done
+wait
+for n in $names; do
+    cat "$run/$n.out"
+    [ -f "$run/$n.ok" ] || fail=1
+    cat "$run/$n.row" >> "$summary.tmp" 2>/dev/null || { echo "$n ? ? ? ? ? ? no-row" >> "$summary.tmp"; fail=1; }
 done
 end_all=$(date +%s)
 echo "total: $((end_all - start_all)) s, $secs s per harness, $(date -u +%Y-%m-%dT%H:%M:%SZ)" >> "$summary.tmp"

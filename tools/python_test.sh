@@ -26,5 +26,11 @@ if nm -D "$lib" 2>/dev/null | grep -q '__asan_\|__tsan_\|__ubsan_\|__msan_'; the
 fi
 case "$build" in /*) abs=$build ;; *) abs=$(pwd)/$build ;; esac
 echo "python: $py -m pytest python/tests (numpy $("$py" -c 'import numpy; print(numpy.__version__)'), $lib)"
+# T2: pytest's tmp_path folders go under a folder of ours in $TMPDIR, removed after (pytest's own
+# default keeps the last three runs' folders in $TMPDIR/pytest-of-USER)
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/cvr-pytest.XXXXXX") || exit 1
 CVR_LIBRARY="$abs/libcvr.so" CVR_BUILD="$abs" PYTHONDONTWRITEBYTECODE=1 \
-    exec "$py" -m pytest -q -p no:cacheprovider python/tests
+    "$py" -m pytest -q -p no:cacheprovider --basetemp="$tmp/t" python/tests
+rc=$?
+rm -rf "$tmp"
+exit $rc

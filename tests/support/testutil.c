@@ -6,8 +6,8 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <dirent.h>
 
-char *mkdtemp(char *template);
 
 const char *tu_data_dir(void)
 {
@@ -64,14 +64,58 @@ int tu_run(const char *cmd, char *out, size_t outsz)
     return -1;
 }
 
+/* T2: the directory lives under $TMPDIR (default /tmp) and is removed with everything in it when
+ * the process that made it exits (atexit: after the last test, also when tests failed — cmocka
+ * turns a failed assertion or a caught signal into a failed test and returns from main). A child
+ * of fork() leaves it alone (the pid check), and a process killed outright (a sanitizer's report
+ * ends in _exit) is covered by tools/run_tests.sh, which gives each test binary a TMPDIR of its
+ * own and removes it after. */
+static char tmp_dir[4096];
+static pid_t tmp_owner;
+
+/* Remove path and, for a directory, everything under it (links are removed, never followed). */
+static void remove_tree(const char *path)
+{
+    struct stat st;
+    if (lstat(path, &st) != 0) return;
+    if (S_ISDIR(st.st_mode)) {
+        DIR *d = opendir(path);
+        if (d) {
+            struct dirent *e;
+            while ((e = readdir(d)) != NULL) {
+                if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..")) continue;
+                char sub[4096];
+                int n = snprintf(sub, sizeof sub, "%s/%s", path, e->d_name);
+                if (n > 0 && (size_t)n < sizeof sub) remove_tree(sub);
+            }
+            closedir(d);
+        }
+        rmdir(path);
+    } else {
+        unlink(path);
+    }
+}
+
+static void remove_tmpdir(void)
+{
+    if (tmp_dir[0] && getpid() == tmp_owner) remove_tree(tmp_dir);
+}
+
 const char *tu_tmpdir(void)
 {
-    static char dir[64];
-    if (!dir[0]) {
-        strcpy(dir, "/tmp/cvrtest.XXXXXX");
-        if (!mkdtemp(dir)) { strcpy(dir, "/tmp"); }
+    if (!tmp_dir[0]) {
+        const char *base = getenv("TMPDIR");
+        if (!base || !*base) base = "/tmp";
+        int n = snprintf(tmp_dir, sizeof tmp_dir, "%s/cvrtest.XXXXXX", base);
+        if (n < 0 || (size_t)n >= sizeof tmp_dir || !mkdtemp(tmp_dir)) {
+            /* nowhere to write: tests that need files fail on their first open, and say where */
+            snprintf(tmp_dir, sizeof tmp_dir, "%s/cvrtest-unwritable", base);
+            return tmp_dir;
+        }
+        tmp_owner = getpid();
+        atexit(remove_tmpdir);
     }
-    return dir;
+    return tmp_dir;
 }
 
 unsigned char *tu_read_file(const char *path, size_t *len)

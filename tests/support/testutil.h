@@ -15,7 +15,8 @@ const char *tu_cli(void);
 /* Run a shell command; capture up to outsz-1 bytes of stdout+stderr into out (may be NULL).
  * Returns the exit status, or 128+signal when killed by a signal, or -1 on failure. */
 int tu_run(const char *cmd, char *out, size_t outsz);
-/* A fresh temporary directory for this process (created once), e.g. /tmp/cvrtest.XXXXXX. */
+/* A fresh temporary directory for this process (created once): $TMPDIR/cvrtest.XXXXXX ($TMPDIR
+ * defaults to /tmp), removed with its contents when the process exits (T2, testutil.c). */
 const char *tu_tmpdir(void);
 /* Read a whole file into a malloc'd buffer; returns NULL on failure. */
 unsigned char *tu_read_file(const char *path, size_t *len);
@@ -26,4 +27,12 @@ int tu_write_file(const char *path, const void *data, size_t len);
  * single-threaded arithmetic and parsing that run in full in every other build (ASan/UBSan
  * included); under TSan they cost most of its time. */
 int tu_thin(void);
+/* T3: a test file that starts threads — itself, through the library (cvr_renderer_set_threads,
+ * raster or oracle threads), or by running the CLI, whose --threads default is every core —
+ * says so with this line at file scope, next to its includes:
+ *     TU_STARTS_THREADS;
+ * `make tsan` in CI (TEST_SET=threaded) runs only the files that say it; every other file runs
+ * under ASan + UBSan and in the gcc and clang builds. The gcc build's `make test` watches
+ * pthread_create (tests/support/thread_watch.c) and fails an unmarked test that starts one. */
+#define TU_STARTS_THREADS extern int tu_starts_threads_marker
 #endif
