@@ -344,3 +344,22 @@ $(BUILD)/fuzz/gen_corpus: tests/fuzz/gen_corpus.c $(BUILD)/libcvr.a | deps-ready
 	@mkdir -p $(dir $@)
 	$(CC) -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -D_POSIX_C_SOURCE=200809L \
 	  -Iinclude $(PKG_CFLAGS) -o $@ $< $(BUILD)/libcvr.a $(LDLIBS_ALL) $(EXTRA_LD)
+
+# ---- the C API reference (issue 26): make docs ----
+# Doxygen over the public headers (include/cvr.h, include/cvr/*.h) into $(BUILD)/docs/html/, with
+# docs/Doxyfile (docs/api.md is the front page; each header's top comment, its usage recipe and
+# rules, opens its page). Every public function, struct, field, enum value, macro and typedef
+# must have its sentence: Doxygen's warnings are errors (WARN_IF_UNDOCUMENTED, WARN_AS_ERROR), so
+# the target fails on the first undocumented declaration. Only this target installs doxygen
+# (Debian's package; sudo when not root), as bench-peers installs libosmesa6-dev.
+.PHONY: docs
+docs:
+	@if command -v dpkg >/dev/null 2>&1 && command -v apt-get >/dev/null 2>&1 && ! dpkg -s doxygen >/dev/null 2>&1; then \
+	  echo "installing: doxygen"; \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq doxygen; \
+	fi
+	@command -v doxygen >/dev/null 2>&1 || { echo "make docs: doxygen is not installed (Debian: doxygen)"; exit 1; }
+	@rm -rf $(BUILD)/docs/html && mkdir -p $(BUILD)/docs
+	@{ cat docs/Doxyfile; echo "OUTPUT_DIRECTORY = $(BUILD)/docs"; echo "PROJECT_NUMBER = $(VERSION)"; } | doxygen -
+	@echo "docs: $(BUILD)/docs/html/index.html (the C API reference of cvr $(VERSION))"

@@ -1,4 +1,8 @@
-/* cvr.h — umbrella header for the cvr library (Van Gelder & Wilhelms 1993, in software). */
+/** @file cvr.h
+ * @brief Umbrella header for the cvr library (Van Gelder & Wilhelms 1993, in software).
+ * @code{.unparsed}
+ * cvr.h — umbrella header for the cvr library (Van Gelder & Wilhelms 1993, in software).
+ * @endcode */
 #ifndef CVR_H
 #define CVR_H
 #include "cvr/version.h"

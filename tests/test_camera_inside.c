@@ -885,7 +885,7 @@ static double compare_rmse(const char *args)
 }
 
 /* The projection methods from inside (they skip cells with a corner nearer than the near
- * distance, README): RGB RMSE against the oracle, f32, for an inside view and an outside
+ * distance, docs/views.md): RGB RMSE against the oracle, f32, for an inside view and an outside
  * perspective view of box and warped. The near cells are missing from inside, so the inside
  * errors are larger; every method must still render and stay within sane bounds. */
 static void test_methods_inside(void **state)

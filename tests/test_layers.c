@@ -1,4 +1,4 @@
-/* test_layers.c — the library's architecture as a rule (README "Architecture"): src/ has one
+/* test_layers.c — the library's architecture as a rule (docs/architecture.md "Architecture"): src/ has one
  * folder per stage, and a stage uses only the stages below it — core < image < raster < grid <
  * view < order < methods, oracle (beside each other, neither uses the other) < explore < study. Checked
  * twice: every #include in src/ (internal headers by folder, public headers by the stage that

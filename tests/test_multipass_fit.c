@@ -648,7 +648,7 @@ static void test_consistent_never_worse_than_linear(void **state)
     assert_true(strict > 0);
 }
 
-/* Where the other fits lose to linear on a single cell (README, "Multi-pass blending"):
+/* Where the other fits lose to linear on a single cell (docs/methods.md, "Multi-pass blending"):
  * - the consistent fit drawn as three passes (before issue 14) exactly where R4 binds,
  *   max(C) > 1/2 and k > −2 ln(1 − 1/(2 max C)) (2 ln 2 = 1.386 for a saturated channel), over
  *   a background near its colour: for colour 1 at k = 2 over b >= 0.34, for k >= 10 over any
@@ -704,7 +704,7 @@ static void test_where_other_fits_lose(void **state)
     assert_false(loses(CVR_MP_MODE_PAPER, 30.0, 2.0 / 7.0, 0.17) || loses(CVR_MP_MODE_PAPER, 30.0, 2.0 / 7.0, 0.72));
     assert_true(loses(CVR_MP_MODE_PAPER, 0.3, 1.0, 0.78) && !loses(CVR_MP_MODE_PAPER, 0.3, 1.0, 0.76));
     assert_true(loses(CVR_MP_MODE_PAPER, 10.0, 1.0, 0.002));
-    /* the table README quotes (colour = max channel = 1, background 0 and 1) */
+    /* the table docs/methods.md quotes (colour = max channel = 1, background 0 and 1) */
     printf("   one cell, colour 1, rms error over x against the closed form\n"
            "   %8s | %9s %9s %9s %9s | %9s %9s %9s %9s\n", "k", "lin b=0", "cons", "3pass", "paper", "lin b=1",
            "cons", "3pass", "paper");

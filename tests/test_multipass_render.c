@@ -502,7 +502,7 @@ static void test_oracle_bluntfin(void **state)
      * up through the many optically thick cells of a pixel. The default consistent fit (emission
      * = 1 − attenuation, method.h) restores the order, asserted here for incoherent, tetra and
      * splat at 64 x 64. Faces-depth's multipass and exact draw only the front faces and are not
-     * asserted (see README). */
+     * asserted (see docs/methods.md). */
     oracle_table("bluntfin opaque", g, tf, cvr_renderer_default_unit_distance(g) * 0.5, 64, 3, 1u | 4u | 8u, 1);
     cvr_tf_destroy(tf);
     cvr_grid_destroy(g);
@@ -513,7 +513,7 @@ static void test_oracle_bluntfin(void **state)
  * grid's default unit distance, as `cvr render` draws it), TF normalized 0.0 (0.2 0.3 1.0, 2.5),
  * 0.5 (0.1 1.0 0.3, 4.0), 1.0 (1.0 0.2 0.1, 6.0): bright colours and k of a few per cell. The
  * three-pass form of the consistent fit lost to linear here (RGB RMSE 0.0795 against 0.0703,
- * README); the two-pass form must not, in f32 and in u8. */
+ * docs/methods.md); the two-pass form must not, in f32 and in u8. */
 static void test_issue14_case(void **state)
 {
     (void)state;
@@ -550,7 +550,7 @@ static void test_issue14_case(void **state)
     assert_true(e[2] < e[1]);
     assert_true(e[1] < 0.75 * e[0] && e[5] < 0.75 * e[4]); /* measured 0.70 */
     assert_true(fabs(e[0] - 0.0703) < 0.0005 && fabs(e[1] - 0.0495) < 0.0005 && fabs(e[2] - 0.0303) < 0.0005);
-    assert_true(e[3] > e[0]); /* the paper's fit loses to linear here (README) */
+    assert_true(e[3] > e[0]); /* the paper's fit loses to linear here (docs/methods.md) */
     cvr_image_free(&ref);
     cvr_renderer_destroy(r);
     cvr_tf_destroy(tf);

@@ -1,4 +1,4 @@
-/* test_threads.c — the README's promise "no mutable global state: state lives in handles, so
+/* test_threads.c — the manual's promise "no mutable global state: state lives in handles, so
  * embedding is thread-safe": 4 threads at once, each with its own context, render every method
  * (8-bit, float and both framebuffers; linear, exact and multipass blending; orthographic and
  * perspective) and the oracle, with the library's own raster pool and structure threads mixed in

@@ -1,4 +1,8 @@
-/* cvr/arrangement.h — the projection of one hexahedral cell as an arrangement of convex
+/** @file cvr/arrangement.h
+ * @brief The projection of one hexahedral cell as an arrangement of convex polygons (paper section
+ * 2.4, "Incoherent Projection", Figure 2), computed by the paper's sweep line.
+ * @code{.unparsed}
+ * cvr/arrangement.h — the projection of one hexahedral cell as an arrangement of convex
  * polygons (paper section 2.4, "Incoherent Projection", Figure 2), computed by the paper's
  * sweep line. Pure geometry: inputs are already in screen space; no grid, camera or raster.
  *
@@ -56,7 +60,7 @@
  *      A violating cell gives CVR_ERR_DEGENERATE with a message naming the edges/faces; so does
  *      a numerical inconsistency of the sweep (e.g. a non-convex cell). Callers then use
  *      cvr_hex_arrangement_fallback(), which always produces output.
- */
+ * @endcode */
 #ifndef CVR_ARRANGEMENT_H
 #define CVR_ARRANGEMENT_H
 
@@ -66,23 +70,29 @@
 extern "C" {
 #endif
 
-/* A projected vertex with depth and entry/exit scalars (shared with cvr/tet_projection.h). */
+/** A projected vertex with depth and entry/exit scalars (shared with cvr/tet_projection.h). */
 typedef struct cvr_proj_vertex {
-    double x, y;
-    double z_front, z_back;  /* z_front >= z_back; thickness = z_front - z_back */
-    double s_front, s_back;  /* scalar at the front (entry) and back (exit) surface */
+    /** @{ */
+    double x, y;             /**< screen position */
+    /** @} */
+    /** @{ */
+    double z_front, z_back;  /**< z_front >= z_back; thickness = z_front - z_back */
+    /** @} */
+    /** @{ */
+    double s_front, s_back;  /**< scalar at the front (entry) and back (exit) surface */
+    /** @} */
 } cvr_proj_vertex;
 
-/* Capacities (see the derivation above). */
+/** Capacities (see the derivation above). */
 #define CVR_ARR_MAX_VERTS 96
-#define CVR_ARR_MAX_EDGES 320
-#define CVR_ARR_MAX_POLYS 256
-#define CVR_ARR_MAX_IDX 768
-#define CVR_ARR_MAX_ACTIVE 64
+#define CVR_ARR_MAX_EDGES 320   /**< capacity: arrangement edges */
+#define CVR_ARR_MAX_POLYS 256   /**< capacity: polygons */
+#define CVR_ARR_MAX_IDX 768     /**< capacity: polygon vertex indices, all polygons together */
+#define CVR_ARR_MAX_ACTIVE 64   /**< capacity: edges crossing the sweep line at once */
 
-/* Flags for cvr_hex_arrangement_build / _fallback. */
-#define CVR_ARR_DIAGONALS 1u   /* add the A1 diagonal of each non-planar face as an edge */
-#define CVR_ARR_NO_CHECKS 2u   /* skip the D5 assumption checks (the fallback's first try) */
+/** Flags for cvr_hex_arrangement_build / _fallback. */
+#define CVR_ARR_DIAGONALS 1u   /**< add the A1 diagonal of each non-planar face as an edge */
+#define CVR_ARR_NO_CHECKS 2u   /**< skip the D5 assumption checks (the fallback's first try) */
 
 /* Private sweep workspace (inside the caller-owned struct so that a call never allocates). */
 typedef struct cvr__arr_edge {
@@ -102,20 +112,28 @@ typedef struct cvr__arr_work {
     int hull_l[CVR_ARR_MAX_VERTS], hull_r[CVR_ARR_MAX_VERTS];
 } cvr__arr_work;
 
-/* The arrangement of one cell. Vertices 0..n_corner_verts-1 are (coalesced) corners, the rest
+/** The arrangement of one cell. Vertices 0..n_corner_verts-1 are (coalesced) corners, the rest
  * intersection vertices (or, from the fallback, the centroid). */
 typedef struct cvr_hex_arrangement {
     int n_verts, n_polys, n_hull, n_corner_verts;
-    int used_fallback;                  /* 1 after the hull-fan fallback, else 0 */
-    int corner_vertex[8];               /* arrangement vertex of each corner */
-    cvr_proj_vertex vert[CVR_ARR_MAX_VERTS];
-    int poly_start[CVR_ARR_MAX_POLYS + 1]; /* polygon p: poly_idx[poly_start[p] .. poly_start[p+1]) */
-    int poly_idx[CVR_ARR_MAX_IDX];      /* vertex ids, counterclockwise */
-    int hull[CVR_ARR_MAX_VERTS];        /* convex hull, counterclockwise (sweep by-product) */
-    cvr__arr_work work;
+    int used_fallback;                  /**< 1 after the hull-fan fallback, else 0 */
+    int corner_vertex[8];               /**< arrangement vertex of each corner */
+    cvr_proj_vertex vert[CVR_ARR_MAX_VERTS]; /**< the vertices, n_verts of them */
+    int poly_start[CVR_ARR_MAX_POLYS + 1]; /**< polygon p: poly_idx[poly_start[p] .. poly_start[p+1]) */
+    int poly_idx[CVR_ARR_MAX_IDX];      /**< vertex ids, counterclockwise */
+    int hull[CVR_ARR_MAX_VERTS];        /**< convex hull, counterclockwise (sweep by-product) */
+    cvr__arr_work work;                 /**< the sweep's workspace (private) */
 } cvr_hex_arrangement;
+/** @var cvr_hex_arrangement::n_verts
+ * Vertices in vert. */
+/** @var cvr_hex_arrangement::n_polys
+ * Polygons (poly_start has n_polys + 1 entries). */
+/** @var cvr_hex_arrangement::n_hull
+ * Vertices of the convex hull in hull. */
+/** @var cvr_hex_arrangement::n_corner_verts
+ * The first n_corner_verts vertices are the (coalesced) corners. */
 
-/* Sweep-line arrangement of one hexahedron (section 2.4). flags: CVR_ARR_DIAGONALS,
+/** Sweep-line arrangement of one hexahedron (section 2.4). flags: CVR_ARR_DIAGONALS,
  * CVR_ARR_NO_CHECKS. Returns CVR_OK; CVR_ERR_ARG (NULL pointer); CVR_ERR_NONFINITE (a coordinate or
  * scalar not finite, or, rule A3, a coordinate beyond +-2^100 or a scalar beyond +-2^1000, where
  * the sweep's products would overflow);
@@ -125,11 +143,11 @@ typedef struct cvr_hex_arrangement {
 cvr_status cvr_hex_arrangement_build(const double *xyz, const double *s, unsigned flags,
                                      cvr_hex_arrangement *out, cvr_ctx *ctx);
 
-/* The paper's assumptions (D5) alone: CVR_OK or CVR_ERR_DEGENERATE with a message naming the
+/** The paper's assumptions (D5) alone: CVR_OK or CVR_ERR_DEGENERATE with a message naming the
  * zero-length edges (corner pairs) or zero-area faces that are adjacent. */
 cvr_status cvr_hex_check_assumptions(const double *xyz, cvr_ctx *ctx);
 
-/* Fallback for cells that build rejects: (1) the same sweep without the D5 checks (exact when it
+/** Fallback for cells that build rejects: (1) the same sweep without the D5 checks (exact when it
  * succeeds: D2/D3 do not need the assumptions); if that fails too, (2) the convex hull of the
  * projected corners fanned around the centroid of the hull, each vertex's depths found by
  * intersecting its view ray with the 12 A1 triangles (approximate: thickness is not linear over
@@ -139,7 +157,7 @@ cvr_status cvr_hex_check_assumptions(const double *xyz, cvr_ctx *ctx);
 cvr_status cvr_hex_arrangement_fallback(const double *xyz, const double *s, unsigned flags,
                                         cvr_hex_arrangement *out);
 
-/* The 12 A1 boundary triangles (corner numbers), outward-facing when corner order is
+/** The 12 A1 boundary triangles (corner numbers), outward-facing when corner order is
  * right-handed (x = bit 0, y = bit 1, z = bit 2 increasing). */
 extern const unsigned char cvr_hex_triangles[12][3];
 

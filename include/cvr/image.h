@@ -1,4 +1,8 @@
-/* cvr/image.h — in-memory RGBA images, PNG (libpng) and OpenEXR (OpenEXRCore) files,
+/** @file cvr/image.h
+ * @brief In-memory RGBA images, PNG (libpng) and OpenEXR (OpenEXRCore) files, and conversions
+ * between 8-bit and float pixels.
+ * @code{.unparsed}
+ * cvr/image.h — in-memory RGBA images, PNG (libpng) and OpenEXR (OpenEXRCore) files,
  * and conversions between 8-bit and float pixels. Metrics, SSIM and heatmaps: cvr/metrics.h.
  * Images are stored top row first (as files are); 4 channels RGBA, interleaved, no row padding.
  *
@@ -27,7 +31,7 @@
  *                    table and each chunk leader before OpenEXR parses the data.
  *   L1  Limits:      width, height <= CVR_IMAGE_MAX_DIM and width*height <= CVR_IMAGE_MAX_PIXELS,
  *                    else CVR_ERR_DIMS (checked before any pixel allocation when reading).
- */
+ * @endcode */
 #ifndef CVR_IMAGE_H
 #define CVR_IMAGE_H
 
@@ -39,48 +43,60 @@
 extern "C" {
 #endif
 
+/** The type of an image's channels. */
 typedef enum cvr_pixel_type {
-    CVR_PIXEL_U8 = 0,  /* 8-bit per channel; value v means v/255 */
-    CVR_PIXEL_F32 = 1  /* 32-bit float per channel */
+    CVR_PIXEL_U8 = 0,  /**< 8-bit per channel; value v means v/255 */
+    CVR_PIXEL_F32 = 1  /**< 32-bit float per channel */
 } cvr_pixel_type;
 
+/** An RGBA image, top row first, 4 interleaved channels, no row padding; exactly one of u8 and
+ * f32 holds the pixels. */
 typedef struct cvr_image {
-    int width, height;
-    cvr_pixel_type type;
-    uint8_t *u8;   /* width*height*4 bytes when type == CVR_PIXEL_U8, else NULL */
-    float *f32;    /* width*height*4 floats when type == CVR_PIXEL_F32, else NULL */
+    /** @{ */
+    int width, height;   /**< size in pixels */
+    /** @} */
+    cvr_pixel_type type; /**< which of u8 and f32 holds the pixels */
+    uint8_t *u8;   /**< width*height*4 bytes when type == CVR_PIXEL_U8, else NULL */
+    float *f32;    /**< width*height*4 floats when type == CVR_PIXEL_F32, else NULL */
 } cvr_image;
 
-#define CVR_IMAGE_MAX_DIM 65535
-#define CVR_IMAGE_MAX_PIXELS ((size_t)1 << 27)
+#define CVR_IMAGE_MAX_DIM 65535                /**< largest width or height (rule L1) */
+#define CVR_IMAGE_MAX_PIXELS ((size_t)1 << 27) /**< largest width * height (rule L1) */
 
-/* Allocate a zeroed image (frees nothing; call cvr_image_free on it later). */
+/** Allocate a zeroed image (frees nothing; call cvr_image_free on it later). */
 cvr_status cvr_image_alloc(cvr_ctx *ctx, cvr_image *img, int width, int height, cvr_pixel_type type);
+/** Free an image's pixels and zero it; accepts NULL and zeroed images. */
 void cvr_image_free(cvr_image *img); /* accepts NULL and zeroed images */
 
-/* Convert (or copy, when the type is the same) `in` into a newly allocated `out` of `type`,
+/** Convert (or copy, when the type is the same) `in` into a newly allocated `out` of `type`,
  * by rules I1 / I2. `out` must not alias `in`; on failure `out` is zeroed. */
 cvr_status cvr_image_convert(cvr_ctx *ctx, const cvr_image *in, cvr_pixel_type type, cvr_image *out);
 
-/* Channel c (0..3 = R,G,B,A) of pixel (x, y) (y = 0 is the top row) as a double in file units:
+/** Channel c (0..3 = R,G,B,A) of pixel (x, y) (y = 0 is the top row) as a double in file units:
  * u8 v gives v/255.0, f32 gives the float. No bounds check beyond the caller's. */
 double cvr_image_value(const cvr_image *img, int x, int y, int c);
 
-/* Half-float conversions (rule I3). */
+/** A float as an IEEE 754 half (binary16) by rule I3: round to nearest, ties to even. */
 uint16_t cvr_half_from_float(float f);
+/** A half as a float (exact; rule I3). */
 float cvr_half_to_float(uint16_t h);
 
-/* Write by extension (case-insensitive): ".png" -> 8-bit RGBA PNG (f32 by rule I1),
+/** Write by extension (case-insensitive): ".png" -> 8-bit RGBA PNG (f32 by rule I1),
  * ".exr" -> FLOAT RGBA EXR (u8 by rule I2). Other extensions -> CVR_ERR_ARG. */
 cvr_status cvr_image_write(cvr_ctx *ctx, const char *path, const cvr_image *img);
+/** Write a PNG by rule P3: channels 4 (RGBA) or 3 (RGB, alpha dropped). */
 cvr_status cvr_image_write_png(cvr_ctx *ctx, const char *path, const cvr_image *img, int channels /*3 or 4*/);
+/** Write an EXR by rule E1: half 0 for FLOAT channels, 1 for HALF. */
 cvr_status cvr_image_write_exr(cvr_ctx *ctx, const char *path, const cvr_image *img, int half /*0 float, 1 half*/);
 
-/* Encode into a malloc'd buffer (*out, *size; release with free()). Same rules as the writers. */
+/** Encode a PNG into a malloc'd buffer (*out, *size; release with free()); the rules of
+ * cvr_image_write_png. */
 cvr_status cvr_image_encode_png(cvr_ctx *ctx, const cvr_image *img, int channels, unsigned char **out, size_t *size);
+/** Encode an EXR into a malloc'd buffer (*out, *size; release with free()); the rules of
+ * cvr_image_write_exr. */
 cvr_status cvr_image_encode_exr(cvr_ctx *ctx, const cvr_image *img, int half, unsigned char **out, size_t *size);
 
-/* Read a PNG (-> u8 RGBA, rules P1, P2) or an EXR (-> f32 RGBA, rule E2), chosen by the magic
+/** Read a PNG (-> u8 RGBA, rules P1, P2) or an EXR (-> f32 RGBA, rule E2), chosen by the magic
  * bytes. `out` is overwritten (not freed first); on failure it is zeroed.
  * Errors: CVR_ERR_IO (cannot open/read), CVR_ERR_FORMAT (neither PNG nor EXR magic, bad layout),
  * CVR_ERR_TRUNCATED (the data ends early), CVR_ERR_LIB (libpng/OpenEXR rejected the data, e.g.
@@ -88,7 +104,7 @@ cvr_status cvr_image_encode_exr(cvr_ctx *ctx, const cvr_image *img, int half, un
  * (the file or buffer over max_file_bytes, the header's width x height over max_pixels, checked
  * before decoding; cvr/limits.h). cvr_image_alloc checks max_pixels too. */
 cvr_status cvr_image_read(cvr_ctx *ctx, const char *path, cvr_image *out);
-/* The same from memory; `name` (may be NULL) is used in error messages. */
+/** The same from memory; `name` (may be NULL) is used in error messages. */
 cvr_status cvr_image_read_mem(cvr_ctx *ctx, const void *data, size_t size, const char *name, cvr_image *out);
 
 #ifdef __cplusplus

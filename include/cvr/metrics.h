@@ -1,4 +1,9 @@
-/* cvr/metrics.h — comparing two images of the same size (u8 or f32, mixed allowed):
+/** @file cvr/metrics.h
+ * @brief Comparing two images of the same size (u8 or f32, mixed allowed): RMSE, PSNR, max / mean
+ * absolute error, threshold counts per channel and overall, SSIM on luminance, and an error
+ * heatmap.
+ * @code{.unparsed}
+ * cvr/metrics.h — comparing two images of the same size (u8 or f32, mixed allowed):
  * RMSE, PSNR, max / mean absolute error, threshold counts per channel and overall, SSIM on
  * luminance, and an error heatmap. Rules (numbered as in src/image/metrics.c, src/image/heatmap.c):
  *   M1  Values compare in [0,1] units as doubles: f32 v is (double)v; u8 v is v/255.0 when both
@@ -32,7 +37,7 @@
  *       but take no part in index 4. cvr_image_metrics is channels = 4. A must still be finite.
  *   H2  cvr_image_heatmap_channels: as H1 with e = max over the compared channels (3: R,G,B;
  *       4: R,G,B,A; else CVR_ERR_ARG). cvr_image_heatmap is channels = 4.
- */
+ * @endcode */
 #ifndef CVR_METRICS_H
 #define CVR_METRICS_H
 #include "cvr/status.h"
@@ -43,36 +48,48 @@
 extern "C" {
 #endif
 
+/** The metrics of two images (rules M1-M3, S1): index 0..3 is R, G, B, A and index 4 the overall
+ * value (all four channels, or the compared ones: M4). */
 typedef struct cvr_metrics {
-    int width, height;
+    /** @{ */
+    int width, height; /**< the size of both images */
+    /** @} */
     double rmse[5], psnr[5], max_abs[5], mean_abs[5];
-    uint64_t over_count[5];
-    double over_fraction[5];
-    double threshold;
-    double ssim;
+    uint64_t over_count[5];   /**< pixels whose channel (index 4: any compared channel) differs by more than threshold (M3) */
+    double over_fraction[5];  /**< over_count / pixels */
+    double threshold;         /**< the threshold t of M3, as given */
+    double ssim;              /**< mean SSIM on Rec. 709 luminance (S1) */
 } cvr_metrics;
+/** @var cvr_metrics::rmse
+ * Root mean square difference, sqrt(sum d^2 / N) (M2). */
+/** @var cvr_metrics::psnr
+ * Peak signal-to-noise ratio in dB with peak 1, 10 log10(1 / mse); +inf when identical (M2). */
+/** @var cvr_metrics::max_abs
+ * Largest absolute difference (M2). */
+/** @var cvr_metrics::mean_abs
+ * Mean absolute difference, sum |d| / N (M2). */
 
-/* All metrics of rules M1-M3 and S1 between a and b. threshold must be finite and >= 0. */
+/** All metrics of rules M1-M3 and S1 between a and b. threshold must be finite and >= 0. */
 cvr_status cvr_image_metrics(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double threshold, cvr_metrics *out);
 
-/* As cvr_image_metrics, with index 4 ("overall") over exactly `channels` channels (rule M4):
+/** As cvr_image_metrics, with index 4 ("overall") over exactly `channels` channels (rule M4):
  * 3 = R,G,B (A still reported at index 3, not in overall), 4 = R,G,B,A. */
 cvr_status cvr_image_metrics_channels(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double threshold,
                                       int channels, cvr_metrics *out);
 
-/* Mean SSIM on luminance (rule S1) into *out. */
+/** Mean SSIM on luminance (rule S1) into *out. */
 cvr_status cvr_image_ssim(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double *out);
 
-/* Error heatmap (rule H1) into a newly allocated u8 image *out_u8; *used_max (may be NULL)
+/** Error heatmap (rule H1) into a newly allocated u8 image *out_u8; *used_max (may be NULL)
  * receives the scale maximum actually used. */
 cvr_status cvr_image_heatmap(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double scale_max,
                              cvr_image *out_u8, double *used_max);
 
-/* As cvr_image_heatmap, with the per-pixel error over the compared channels only (rule H2). */
+/** As cvr_image_heatmap, with the per-pixel error over the compared channels only (rule H2). */
 cvr_status cvr_image_heatmap_channels(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double scale_max,
                                       int channels, cvr_image *out_u8, double *used_max);
 
-/* The heatmap colour of t in [0,1] (rule H1), as 8-bit RGB into rgb[3]; t is clamped. */
+/** The heatmap colour of t in [0,1] (rule H1), as 8-bit RGB into rgb[3]; t is clamped. */
 void cvr_heatmap_colour(double t, uint8_t rgb[3]);
 
 #ifdef __cplusplus

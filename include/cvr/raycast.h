@@ -1,4 +1,8 @@
-/* cvr/raycast.h — the reference oracle: exact ray integration through a curvilinear grid in
+/** @file cvr/raycast.h
+ * @brief The reference oracle: exact ray integration through a curvilinear grid in double
+ * precision, the ground truth the paper's projection methods are measured against.
+ * @code{.unparsed}
+ * cvr/raycast.h — the reference oracle: exact ray integration through a curvilinear grid in
  * double precision, the ground truth the paper's projection methods are measured against.
  *
  * Model (what "exact" means here):
@@ -28,7 +32,8 @@
  *     (the neglected light is at most that fraction).
  *   - Output: a CVR_PIXEL_F32 cvr_image, top row first, PREMULTIPLIED RGBA already composited
  *     over the background: rgb = I + T bg.rgb bg.a, a = (1 - T) + T bg.a (T = transmittance).
- * Results are bit-identical for any thread count (rows are independent; no shared sums). */
+ * Results are bit-identical for any thread count (rows are independent; no shared sums).
+ * @endcode */
 #ifndef CVR_RAYCAST_H
 #define CVR_RAYCAST_H
 
@@ -44,43 +49,49 @@
 extern "C" {
 #endif
 
+/** Options of the oracle; start from CVR_RAYCAST_OPTS_INIT. */
 typedef struct cvr_raycast_opts {
-    double unit_distance;     /* u: tau = opacity / u per world unit; <= 0: the grid's default,
+    double unit_distance;     /**< u: tau = opacity / u per world unit; <= 0: the grid's default,
                                * bounding-box diagonal / 8 (as cvr_renderer_default_unit_distance) */
-    int supersample;          /* 1..16: n x n rays per pixel, box filter */
-    int threads;              /* 0 = all online cores, else 1..256 (rows are shared out) */
-    double background[4];     /* straight (not premultiplied) RGBA, each in [0, 1] */
-    double min_transmittance; /* in [0, 1): stop a ray below this transmittance; 0 = never */
-    /* Optional progress hook, called after each finished image row (serialised, from a worker
+    int supersample;          /**< 1..16: n x n rays per pixel, box filter */
+    int threads;              /**< 0 = all online cores, else 1..256 (rows are shared out) */
+    double background[4];     /**< straight (not premultiplied) RGBA, each in [0, 1] */
+    double min_transmittance; /**< in [0, 1): stop a ray below this transmittance; 0 = never */
+    /** Optional progress hook, called after each finished image row (serialised, from a worker
      * thread): rows_done of rows_total. The library itself never prints. */
     void (*progress)(void *user, int rows_done, int rows_total);
-    void *progress_user;
-    double intensity; /* >= 0: scale of the TF colour (render's intensity), not clamped */
-    double opacity;   /* >= 0: scale of the TF extinction (render's opacity) */
+    void *progress_user;      /**< passed to progress as `user` */
+    double intensity; /**< >= 0: scale of the TF colour (render's intensity), not clamped */
+    double opacity;   /**< >= 0: scale of the TF extinction (render's opacity) */
 } cvr_raycast_opts;
+/** Unit distance 1, one ray per pixel, all cores, a transparent black background, rays stopped
+ * below 1e-12 transmittance, no progress hook, intensity and opacity 1. */
 #define CVR_RAYCAST_OPTS_INIT {1.0, 1, 0, {0.0, 0.0, 0.0, 0.0}, 1e-12, NULL, NULL, 1.0, 1.0}
 
+/** What a render or a trace did. */
 typedef struct cvr_raycast_stats {
-    uint64_t rays;     /* rays cast */
-    uint64_t rays_hit; /* rays that entered the grid at least once */
-    uint64_t entries;  /* boundary entries walked (more than rays_hit in nonconvex grids) */
-    uint64_t tets;     /* tetrahedron segments walked */
-    uint64_t pieces;   /* integrated pieces with nonzero extinction */
-    uint64_t lost;     /* walks that ended without reaching a boundary face (expected 0) */
-    double seconds;    /* wall time of the render (0 for single traces) */
+    uint64_t rays;     /**< rays cast */
+    uint64_t rays_hit; /**< rays that entered the grid at least once */
+    uint64_t entries;  /**< boundary entries walked (more than rays_hit in nonconvex grids) */
+    uint64_t tets;     /**< tetrahedron segments walked */
+    uint64_t pieces;   /**< integrated pieces with nonzero extinction */
+    uint64_t lost;     /**< walks that ended without reaching a boundary face (expected 0) */
+    double seconds;    /**< wall time of the render (0 for single traces) */
 } cvr_raycast_stats;
 
-/* A ray caster bound to a finalized grid (which must outlive it): the boundary triangles and
+/** A ray caster bound to a finalized grid (which must outlive it): the boundary triangles and
  * split tables. Errors: CVR_ERR_ARG (NULL), CVR_ERR_NOMEM, CVR_ERR_UNSUPPORTED (a coordinate
  * beyond 1e100 in magnitude, outside the range of the exact predicates), CVR_ERR_LIMIT (the
  * boundary triangles over max_view_bytes, cvr/limits.h). */
 typedef struct cvr_raycaster cvr_raycaster;
+/** The ray caster of g into *out (the errors are listed at cvr_raycaster). */
 cvr_status cvr_raycaster_create(cvr_ctx *ctx, const cvr_grid *g, cvr_raycaster **out);
+/** Free a ray caster; accepts NULL. */
 void cvr_raycaster_destroy(cvr_raycaster *rc); /* accepts NULL */
-/* Number of boundary triangles (2 per boundary quad of an unblanked cell). */
+/** Number of boundary triangles (2 per boundary quad of an unblanked cell). */
 size_t cvr_raycaster_num_boundary_tris(const cvr_raycaster *rc);
 
-/* Render the view into *out (allocated here as CVR_PIXEL_F32, cam->width x cam->height; free
+/** Render the view into *out (allocated here as CVR_PIXEL_F32, cam->width x cam->height; free
  * with cvr_image_free). A normalized tf must be bound with cvr_tf_set_range first. opts NULL =
  * CVR_RAYCAST_OPTS_INIT; stats may be NULL. Errors: CVR_ERR_ARG (NULL, bad option: unit
  * distance not finite, supersample outside 1..16, threads outside 0..256, background,
@@ -90,7 +101,7 @@ size_t cvr_raycaster_num_boundary_tris(const cvr_raycaster *rc);
 cvr_status cvr_raycaster_render(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_tf *tf, const cvr_camera *cam,
                                 const cvr_raycast_opts *opts, cvr_image *out, cvr_raycast_stats *stats);
 
-/* The same render in double precision, the oracle's own numbers before they are stored as float
+/** The same render in double precision, the oracle's own numbers before they are stored as float
  * (rule R11 of src/oracle/raycast.c): into the caller's out[0 .. out_len) of doubles, which must
  * hold cam->width * cam->height * 4 (RGBA interleaved, top row first, premultiplied as above).
  * Each value rounded to float is exactly the value cvr_raycaster_render stores. Errors as
@@ -100,7 +111,7 @@ cvr_status cvr_raycaster_render_f64(cvr_ctx *ctx, const cvr_raycaster *rc, const
                                     const cvr_raycast_opts *opts, double *out, size_t out_len,
                                     cvr_raycast_stats *stats);
 
-/* One ray from origin along dir (normalised here; distances are world units), integrated from
+/** One ray from origin along dir (normalised here; distances are world units), integrated from
  * the origin: an origin outside the grid's box takes the entries at t > 0; one inside walks every
  * entry, behind it too, and integrates from t = 0 (E4), so the ray may start inside the grid;
  * every boundary triangle is tested (no binning). rgba receives the premultiplied
@@ -108,7 +119,7 @@ cvr_status cvr_raycaster_render_f64(cvr_ctx *ctx, const cvr_raycaster *rc, const
 cvr_status cvr_raycaster_trace(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_tf *tf, const cvr_raycast_opts *opts,
                                const double origin[3], const double dir[3], double rgba[4], cvr_raycast_stats *stats);
 
-/* Point location (E1): *cell = the cell holding p (the cell of the tetrahedron of the split that
+/** Point location (E1): *cell = the cell holding p (the cell of the tetrahedron of the split that
  * holds it, found by a walk from the grid's boundary with the exact predicates), or -1 when p lies
  * outside the medium (outside the grid, in a hole of a nonconvex grid, or in a blanked cell). A
  * point on a face shared by several cells gets one of them; one on the grid's boundary surface
@@ -116,14 +127,14 @@ cvr_status cvr_raycaster_trace(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_
  * p, CVR_ERR_NOMEM. Since 0.3. */
 cvr_status cvr_raycaster_locate(cvr_ctx *ctx, const cvr_raycaster *rc, const double p[3], ptrdiff_t *cell);
 
-/* Convenience: create, render, destroy. */
+/** Convenience: create, render, destroy. */
 cvr_status cvr_raycast_render(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
                               const cvr_raycast_opts *opts, cvr_image *out, cvr_raycast_stats *stats);
-/* Convenience: create, render in double precision (cvr_raycaster_render_f64), destroy. */
+/** Convenience: create, render in double precision (cvr_raycaster_render_f64), destroy. */
 cvr_status cvr_raycast_render_f64(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
                                   const cvr_raycast_opts *opts, double *out, size_t out_len, cvr_raycast_stats *stats);
 
-/* The closed-form piece integral (ray_integrate.c). For a piece of length D whose extinction
+/** The closed-form piece integral (ray_integrate.c). For a piece of length D whose extinction
  * goes linearly from tau0 to tau1 and colour from C0 to C1, with a0 = tau0 D, a1 = tau1 D
  * (optical depths, >= 0): emitted light E = C0 w[0] + C1 w[1], opacity w[2] = 1 - exp(-(a0+a1)/2),
  * transmittance w[3] = exp(-(a0+a1)/2); w[0] + w[1] = w[2] up to rounding. */

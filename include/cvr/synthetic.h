@@ -1,4 +1,8 @@
-/* cvr/synthetic.h — synthetic curvilinear grids with known answers, built in code and
+/** @file cvr/synthetic.h
+ * @brief Synthetic curvilinear grids with known answers, built in code and selected by name with
+ * an optional size: "NAME" or "NAME:NIxNJxNK".
+ * @code{.unparsed}
+ * cvr/synthetic.h — synthetic curvilinear grids with known answers, built in code and
  * selected by name with an optional size: "NAME" or "NAME:NIxNJxNK". Each has an analytic
  * scalar field, evaluated exactly at every point, and cvr_synthetic_volume gives the exact
  * volume of the cells as built (planar-faced cells) where one is known.
@@ -49,7 +53,7 @@
  *              +k corners moved to the centre of its +k face: four zero-length edges meeting at
  *              corners). Counts: zero-edge cells 7, zero-face cells 4, violating cells 2.
  *              scalar "x". Each dimension >= 4. Default 9x9x9.
- */
+ * @endcode */
 #ifndef CVR_SYNTHETIC_H
 #define CVR_SYNTHETIC_H
 #include "cvr/status.h"
@@ -59,21 +63,21 @@
 extern "C" {
 #endif
 
-/* Build the synthetic grid named by spec ("box", "ogrid:9x33x5", ...), finalized, with its
+/** Build the synthetic grid named by spec ("box", "ogrid:9x33x5", ...), finalized, with its
  * source set to the spec. Errors: CVR_ERR_ARG for an unknown name or malformed size (the
  * message lists the names), CVR_ERR_DIMS for sizes below a generator's minimum or too large,
  * CVR_ERR_LIMIT for more points than the context's max_points (cvr/limits.h). */
 cvr_status cvr_grid_synthetic(cvr_ctx *ctx, const char *spec, cvr_grid **out);
 
-/* Space-separated list of the generator names: "box warped ogrid graded degenerate degenerate-bad". */
+/** Space-separated list of the generator names: "box warped ogrid graded degenerate degenerate-bad". */
 const char *cvr_synthetic_names(void);
 
-/* The analytic scalar of generator `name` at world point (x, y, z) (for the degenerate grids
+/** The analytic scalar of generator `name` at world point (x, y, z) (for the degenerate grids
  * and the box the value at the built point). Returns 0 and sets *value on success, -1 for
  * an unknown name. */
 int cvr_synthetic_scalar(const char *name, double x, double y, double z, double *value);
 
-/* Exact volume of the grid spec as built (see above), or a negative number when no closed
+/** Exact volume of the grid spec as built (see above), or a negative number when no closed
  * form is given (degenerate, degenerate-bad) or the spec is invalid. */
 double cvr_synthetic_volume(const char *spec);
 

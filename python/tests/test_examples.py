@@ -1,5 +1,5 @@
-"""README's Python examples (python/examples/): they run, print what README shows, and README
-holds them verbatim (so the two cannot drift)."""
+"""README's Python examples (python/examples/): they run, print what README shows, and README and
+the Python chapter of the manual (docs/python.md) hold them verbatim (so they cannot drift)."""
 import os
 import re
 import shutil
@@ -20,11 +20,16 @@ def _env():
     return env
 
 
+# The documents that show the examples: the front page and the manual's Python chapter.
+HOLDERS = ("README.md", os.path.join("docs", "python.md"))
+
+
 def test_readme_holds_the_examples():
-    readme = open(os.path.join(REPO, "README.md"), encoding="utf-8").read()
-    for name in ("bluntfin.py", "test_golden.py"):
-        text = open(os.path.join(EXAMPLES, name), encoding="utf-8").read().rstrip("\n")
-        assert "```python\n" + text + "\n```" in readme, name
+    for holder in HOLDERS:
+        readme = open(os.path.join(REPO, holder), encoding="utf-8").read()
+        for name in ("bluntfin.py", "test_golden.py"):
+            text = open(os.path.join(EXAMPLES, name), encoding="utf-8").read().rstrip("\n")
+            assert "```python\n" + text + "\n```" in readme, (holder, name)
     lines = open(os.path.join(EXAMPLES, "bluntfin.py")).read().rstrip("\n").split("\n")
     assert len(lines) <= 10
 
@@ -39,8 +44,9 @@ def test_bluntfin_example():
     m = re.match(r"blunt fin, incoherent vs oracle: rgb rmse (\d\.\d{6}), psnr ([\d.]+) dB \(37479 cells, ", p.stdout)
     assert m, p.stdout
     assert 0.0 < float(m.group(1)) < 0.01
-    readme = open(os.path.join(REPO, "README.md"), encoding="utf-8").read()
-    assert "rgb rmse %s, psnr %s dB" % (m.group(1), m.group(2)) in readme  # README shows this run's numbers
+    for holder in HOLDERS:  # README and docs/python.md show this run's numbers
+        readme = open(os.path.join(REPO, holder), encoding="utf-8").read()
+        assert "rgb rmse %s, psnr %s dB" % (m.group(1), m.group(2)) in readme, holder
 
 
 def _pytest(args, cwd):

@@ -128,7 +128,7 @@
  *    each pass (float: ~1e-7; 8-bit: each pass to 1/255 under raster rules R1–R22).
  *    The paper's fit (CVR_MULTIPASS_PAPER) keeps its three passes and R4: its emission is not
  *    the complement of its attenuation, so it has no such form; where R4 binds it can lose to
- *    linear (README, Multi-pass blending, gives the regime).
+ *    linear (docs/methods.md, Multi-pass blending, gives the regime).
  * ============================================================================================ */
 #include "cvr/multipass.h"
 #include "core/ctx_internal.h"

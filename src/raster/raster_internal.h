@@ -1,7 +1,7 @@
 /* raster_internal.h — private structures of the emulated SGI VGX pipeline (issue 3), shared by
  * framebuffer.c, raster.c, raster_triangle.c and blend.c: the framebuffer layout, the compact
  * primitive queue (triangles stored after setup), per-thread jobs and the 8-bit blend kernels.
- * Rules R1..R20 are numbered at their code; README and raster.h summarise them. */
+ * Rules R1..R20 are numbered at their code; docs/pipeline.md and raster.h summarise them. */
 #ifndef CVR_RASTER_INTERNAL_H
 #define CVR_RASTER_INTERNAL_H
 

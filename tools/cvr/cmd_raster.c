@@ -11,8 +11,9 @@ void help_raster(FILE *out)
     fprintf(out,
             "usage: cvr raster FILE -o OUT.png|OUT.exr [--framebuffer u8|f32|both] [--threads N] [--stats]\n"
             "\n"
-            "Draws the primitives of FILE (one command per line; see README: size, clear, blend,\n"
-            "dither, product, tri, quad, poly, point, line) through the emulated SGI VGX pipeline.\n"
+            "Draws the primitives of FILE (one command per line: size, clear, blend, dither,\n"
+            "product, tri, quad, poly, point, line; docs/pipeline.md) through the emulated SGI VGX\n"
+            "pipeline.\n"
             "  -o, --output PATH     image to write; .png = 8-bit RGBA, .exr = float RGBA\n"
             "  --framebuffer MODE    u8 (default), f32 or both. A .png gets the 8-bit buffer (from\n"
             "                        f32: round(v*255)); an .exr the float buffer (from u8: v/255)\n"

@@ -1,7 +1,7 @@
 """bench_vtk.py -- issue 16's peer measurement for the projection methods (`make bench-peers`).
 
 Reads a NASA PLOT3D grid with vtkMultiBlockPLOT3DReader (binary, one grid, big-endian, no
-IBLANK, no byte counts: README "The NASA grids"; auto-detection on), splits it into tetrahedra
+IBLANK, no byte counts: docs/getting-started.md "The NASA grids"; auto-detection on), splits it into tetrahedra
 (vtkDataSetTriangleFilter), renders 512 x 512 offscreen with vtkProjectedTetrahedraMapper and a
 transfer function like cvr's default (blue-green-red, opacity 0..1 over the scalar range,
 function 100 density, or the one named: bench_peers.sh gives the post 153, velocity
