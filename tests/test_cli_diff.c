@@ -131,6 +131,12 @@ static void test_json(void **state)
     assert_true(out[0] == '{');
     assert_non_null(strstr(out, "\"within_threshold\": false"));
     assert_non_null(strstr(out, "\"overall\": {"));
+    /* D2: "overall" at the top level, before and outside "channels" (R, G, B, A only) */
+    const char *ov = strstr(out, "\"overall\": {"), *ch = strstr(out, "\"channels\": {");
+    assert_non_null(ch);
+    assert_true(ov < ch);
+    assert_null(strstr(ch, "\"overall\""));
+    assert_non_null(strstr(ch, "\"A\": {\"rmse\": "));
     assert_non_null(strstr(out, "\"B\": {\"rmse\": "));
     assert_non_null(strstr(out, "\"max_abs\": 0.0039215686274509803"));
     assert_non_null(strstr(out, "\"over_count\": 1"));

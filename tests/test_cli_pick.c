@@ -296,11 +296,20 @@ static void test_lost_map(void **state)
     assert_true(red >= 1);
     assert_true(black >= 1);
     cvr_image_free(&im);
-    /* an f32-only render loses nothing */
-    snprintf(args, sizeof args, "render --grid box:3x3x3 --method splat --size 32x32 --framebuffer f32 --lost-map %s -o %s",
-             m1, tmp("lost.exr"));
-    assert_int_equal(run(args), 0);
-    assert_non_null(strstr(out, "0 lost in all"));
+    /* L2 (issue 27): an f32 render counts the same loss as a u8 one (the map draws both buffers) */
+    unsigned long long t8 = 0, t32 = 0;
+    for (int f = 0; f < 2; f++) {
+        char mp[1100], op[1100];
+        snprintf(mp, sizeof mp, "%s", tmp("lost_f.png"));
+        snprintf(op, sizeof op, "%s", tmp(f ? "lost.exr" : "lost8.png"));
+        snprintf(args, sizeof args, "render --grid box:3x3x3 --method splat --size 32x32 --framebuffer %s --lost-map %s -o %s",
+                 f ? "f32" : "u8", mp, op);
+        if (run(args) != 0) fail_msg("%s: %s", args, out);
+        const char *lm = strstr(out, "lost-fragment map: ");
+        assert_non_null(lm);
+        *(f ? &t32 : &t8) = strtoull(lm + 19, NULL, 10);
+    }
+    assert_int_equal(t8, t32);
 }
 
 static void test_errors(void **state)

@@ -118,6 +118,13 @@ static void test_errors(void **state)
     assert_non_null(strstr(out, "--views"));
     assert_int_equal(run("methods --colour red -o x"), 2);
     assert_non_null(strstr(out, "no option --colour"));
+    /* issue 27: an option of another kind, or one the case set cannot use, is refused */
+    assert_int_equal(run("precision --views 8 -o x"), 2);
+    assert_non_null(strstr(out, "no option --views"));
+    assert_int_equal(run("blend --methods incoherent -o x"), 2);
+    assert_non_null(strstr(out, "no option --methods"));
+    assert_int_equal(run("methods --grid box:3x3x3 --views 2 --azimuth 0:10:5 -o x"), 2);
+    assert_non_null(strstr(out, "--azimuth and --elevation apply with --views 0 only"));
     assert_int_equal(run("methods --grid box:3x3x3"), 2);
     assert_non_null(strstr(out, "-o DIR is required"));
     assert_int_equal(run("methods stray -o x"), 2);

@@ -14,6 +14,7 @@
 #include "cvr/status.h"
 #include "cvr/grid.h"
 #include "cvr/view.h"
+#include "cvr/transfer.h"
 #include <stddef.h>
 #include <stdint.h>
 
@@ -47,10 +48,48 @@ const uint32_t *cvr_order_cells(const cvr_order *o, size_t *count);
 size_t cvr_order_cycles(const cvr_order *o, uint32_t *cells, size_t max);
 
 /** Count shared faces (between two ordered cells) whose occluding cell is drawn before the
- * occluded one (back-to-front violated). Works for any order of the grid's cells. */
+ * occluded one (back-to-front violated). Works for any order of the grid's cells. It uses the
+ * order's own face test (src/order/order_internal.h), so a BFS+DFS order without cycles passes
+ * it by construction; cvr_order_verify_rays is the independent check. */
 cvr_status cvr_order_verify(cvr_ctx *ctx, const cvr_grid *g, const cvr_camera *cam,
                             const uint32_t *cells, size_t count, size_t *violations,
                             size_t *faces_checked);
+
+/** Options of cvr_order_verify_rays: the optics that turn a crossing into a layer's alpha and
+ * colour (as a render's unit_distance, opacity and intensity). */
+typedef struct cvr_order_ray_opts {
+    double unit_distance; /**< u > 0: alpha = 1 - exp(-opacity tau d / u), world units */
+    double opacity;       /**< >= 0: scale of the TF extinction */
+    double intensity;     /**< >= 0: scale of the TF colour */
+} cvr_order_ray_opts;
+
+/** What cvr_order_verify_rays found. */
+typedef struct cvr_order_ray_report {
+    uint64_t rays;             /**< pixel-centre rays cast (width x height) */
+    uint64_t crossings;        /**< (ray, cell) crossings found */
+    uint64_t pairs_checked;    /**< pairs of cells met on one ray, counted once per ray */
+    uint64_t violations;       /**< of those, pairs whose nearer cell is drawn first */
+    uint64_t pixels_affected;  /**< rays with at least one violation */
+    double max_change;         /**< the largest, over pixels and R, G, B, of the sum over a pixel's
+                                * violations of |a_A a_B (c_A - c_B)|, with each cell's values on the
+                                * ray (the mean of its entry and exit scalars) */
+    double max_change_bound;   /**< the same with the largest alpha and widest colour difference
+                                * over each cell's corner-scalar range: a bound on any method's change */
+    uint32_t example_cells[2]; /**< one violated pair (nearer, farther), UINT32_MAX when none */
+    int example_pixel[2];      /**< its pixel x, y (window: y from the bottom), -1 when none */
+} cvr_order_ray_report;
+
+/** Check an order against the cells each pixel's ray crosses, sharing no code with the order
+ * (rules OR1-OR5 in src/order/order_rays.c): the rays through the camera's pixel centres, each
+ * cell split into the six tetrahedra the oracle integrates and intersected with the ray; every
+ * pair of cells met on one ray whose nearer cell comes first in `cells` (back to front) is a
+ * violation, and the change it can make to that pixel is reported. Cells not in `cells` and
+ * blanked cells are not drawn and not checked. tf must be bound to a range (cvr_tf_set_range).
+ * CVR_ERR_ARG for NULLs, bad options, a camera size outside 1..16384, or an order with a cell
+ * outside the grid or repeated; CVR_ERR_STATE for a grid not finalized; CVR_ERR_NOMEM. Since 0.3. */
+cvr_status cvr_order_verify_rays(cvr_ctx *ctx, const cvr_grid *g, const cvr_camera *cam, const cvr_tf *tf,
+                                 const cvr_order_ray_opts *opts, const uint32_t *cells, size_t count,
+                                 cvr_order_ray_report *rep);
 
 #ifdef __cplusplus
 }

@@ -77,6 +77,12 @@ static cvr_status plan_methods(cvr_study *s)
     if (!st && (nm * nb * nf * nvc > 160 || nm > 5 || nb > 4 || nf > 2 || nvc > 4 || nord != 1))
         st = cvr__error(s->ctx, CVR_ERR_ARG,
                         "study methods: repeated methods, blends, framebuffers or vertex colours (or several orders)");
+    /* TM1b (issue 27): --views N picks the views itself; a sweep given beside it is refused, not ignored */
+    if (!st && nv > 0 && (cvr__study_opt_set(s, "azimuth") || cvr__study_opt_set(s, "elevation")))
+        st = cvr__error(s->ctx, CVR_ERR_ARG,
+                        "study methods: --views %ld spreads its own views over the sphere; --azimuth and --elevation "
+                        "apply with --views 0 only",
+                        nv);
     if (!st && nviews > 10000)
         st = cvr__error(s->ctx, CVR_ERR_ARG, "study methods: %zu views (azimuths x elevations) is more than 10000", nviews);
     plan *p = NULL;
@@ -187,7 +193,9 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
         cvr__study_int(s, c, "cells_drawn", o.counters.cells_drawn);
         cvr__study_int(s, c, "primitives", o.stats.primitives);
         cvr__study_int(s, c, "fragments", o.stats.fragments);
-        cvr__study_int(s, c, "lost", o.stats.lost);
+        /* TM5 (issue 27): lost (R16) needs both buffers; a case draws into one, so it is not
+         * counted here (nan) — cvr study precision counts it */
+        cvr__study_num(s, c, "lost", NAN);
         cvr__study_int(s, c, "saturated", o.stats.saturated);
         cvr__study_num(s, c, "sort_s", o.timings.sort_s);
         cvr__study_num(s, c, "structures_s", o.timings.structures_s);
@@ -230,8 +238,9 @@ const cvr__study_kind cvr__study_methods = {
     "methods",
     "methods: each method x blend x framebuffer x vertex colour rule against the oracle (--method raycast)\n"
     "over a set of views;\n"
-    "per case RGB RMSE, PSNR, max error, SSIM, cells drawn, primitives, fragments, lost and saturated\n"
-    "fragments, and the sort / structures / render seconds of a new view. Plots: error_vs_view_u8.svg,\n"
+    "per case RGB RMSE, PSNR, max error, SSIM, cells drawn, primitives, fragments, saturated fragments\n"
+    "(lost is nan: it needs both buffers, see precision), and the sort / structures / render seconds of\n"
+    "a new view. Plots: error_vs_view_u8.svg,\n"
     "error_vs_view_f32.svg (error against azimuth, or against the angle to the nearest axis with\n"
     "--views), frontier.svg (error against the time of a new view).\n",
     keys,

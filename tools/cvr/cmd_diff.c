@@ -59,6 +59,22 @@ static const char *const chan_names[5] = {"R", "G", "B", "A", "overall"};
 static const char *chan_set(int channels) { return channels == 3 ? "rgb" : "rgba"; }
 static const char *chan_list(int channels) { return channels == 3 ? "R, G, B" : "R, G, B, A"; }
 
+/* One metrics row as a JSON object: channel k of m (4 = overall). */
+static void json_row(FILE *f, const cvr_metrics *m, int k)
+{
+    fputs("{\"rmse\": ", f);
+    json_num(f, m->rmse[k]);
+    fputs(", \"psnr\": ", f);
+    json_num(f, m->psnr[k]);
+    fputs(", \"max_abs\": ", f);
+    json_num(f, m->max_abs[k]);
+    fputs(", \"mean_abs\": ", f);
+    json_num(f, m->mean_abs[k]);
+    fprintf(f, ", \"over_count\": %llu, \"over_fraction\": ", (unsigned long long)m->over_count[k]);
+    json_num(f, m->over_fraction[k]);
+    fputc('}', f);
+}
+
 static void print_json(FILE *f, const char *pa, const char *pb, const cvr_metrics *m, int channels, int within,
                        const char *heatmap, double heat_max)
 {
@@ -71,19 +87,14 @@ static void print_json(FILE *f, const char *pa, const char *pb, const cvr_metric
     /* D1: "compared" names the channels that "overall", the verdict and the heatmap cover. */
     fprintf(f, ", \"compared\": \"%s\", \"compared_channels\": [%s]", chan_set(channels),
             channels == 3 ? "\"R\", \"G\", \"B\"" : "\"R\", \"G\", \"B\", \"A\"");
+    /* D2 (issue 27): "overall" (over the compared channels) at the top level, beside
+     * "channels", the per-channel list R, G, B, A. */
+    fputs(", \"overall\": ", f);
+    json_row(f, m, 4);
     fputs(", \"channels\": {", f);
-    for (int c = 0; c < 5; c++) {
-        fprintf(f, "%s\"%s\": {\"rmse\": ", c ? ", " : "", chan_names[c]);
-        json_num(f, m->rmse[c]);
-        fputs(", \"psnr\": ", f);
-        json_num(f, m->psnr[c]);
-        fputs(", \"max_abs\": ", f);
-        json_num(f, m->max_abs[c]);
-        fputs(", \"mean_abs\": ", f);
-        json_num(f, m->mean_abs[c]);
-        fprintf(f, ", \"over_count\": %llu, \"over_fraction\": ", (unsigned long long)m->over_count[c]);
-        json_num(f, m->over_fraction[c]);
-        fputc('}', f);
+    for (int c = 0; c < 4; c++) {
+        fprintf(f, "%s\"%s\": ", c ? ", " : "", chan_names[c]);
+        json_row(f, m, c);
     }
     fputs("}, \"ssim\": ", f);
     json_num(f, m->ssim);

@@ -116,7 +116,12 @@ void help_render(FILE *out)
             "  --timings           print 'timings: sort S s  structures S s  render S s' (Table 1:\n"
             "                      visibility sort, making data structures, single-pass rendering;\n"
             "                      wall-clock seconds)\n"
-            "  --stats             print the pipeline's primitive, fragment and precision counters\n"
+            "  --stats             print the pipeline's primitive, fragment and precision counters;\n"
+            "                      lost (fragments that left the 8-bit pixel unchanged while the\n"
+            "                      float one changed) needs both buffers, so --stats and --lost-map\n"
+            "                      draw into u8 and f32 whatever --framebuffer says (the image\n"
+            "                      written is the same bytes; saturated is then the 8-bit count);\n"
+            "                      with --blend multipass --framebuffer f32 lost is n/a\n"
             "  --lost-map F.png    write where precision goes: per pixel the number n of fragments the\n"
             "                      8-bit blend lost (as --stats' lost), colour = heatmap (black, blue,\n"
             "                      green, yellow, red) of log(1 + n) / log(1 + max); the total and max\n"
@@ -211,6 +216,89 @@ static int parse_scale(const char *sub, const char *opt, const char *arg, int st
     return 0;
 }
 
+/* O3: where each option acts (issue 27: every option either acts or is refused, exit 2 with a
+ * message). An option given with a method, blend or framebuffer outside its row is refused by
+ * check_applies. Options without a row act with every method, blend and framebuffer (grid,
+ * view, transfer function, --intensity, --opacity, --background, --threads, --timings,
+ * --compare, the limits) or are checked by their own rule below or in the library (--variant,
+ * --splat-overlap, --vertex-colour, --band-cycle, --list-cells, --heatmap, --float-out). tests/test_cli_render_options.c runs
+ * every option of `cvr help render` against every method x blend x framebuffer and checks that
+ * each is refused or changes the output. */
+enum { AM_DL = 1, AM_FD = 2, AM_SP = 4, AM_IN = 8, AM_TE = 16, AM_RC = 32 };
+enum { AM_PROJ = AM_DL | AM_FD | AM_SP | AM_IN | AM_TE, AM_DEPTH = AM_FD | AM_SP | AM_IN | AM_TE, AM_ALL = 63 };
+enum { AB_LIN = 1, AB_MP = 2, AB_EX = 4, AB_ANY = 7 };
+enum { AF_U8 = 1, AF_F32 = 2, AF_BOTH = 4, AF_ANY = 7, AF_HAS8 = AF_U8 | AF_BOTH };
+typedef struct opt_rule {
+    const char *name;               /* the long option, without -- */
+    unsigned methods, blends, fbs;  /* AM_*, AB_* (projection methods only), AF_* */
+    const char *why;                /* said when refused */
+} opt_rule;
+static const opt_rule opt_rules[] = {
+    {"supersample", AM_RC, AB_ANY, AF_ANY, "it sets the oracle's rays per pixel"},
+    {"unit-distance", AM_DEPTH | AM_RC, AB_ANY, AF_ANY, "depthless projection has no thickness"},
+    {"blend", AM_PROJ, AB_ANY, AF_ANY, "the oracle integrates exactly; it has no blend"},
+    {"framebuffer", AM_PROJ, AB_ANY, AF_ANY, "the oracle writes a float image; it has no framebuffer"},
+    {"order", AM_PROJ, AB_ANY, AF_ANY, "the oracle walks rays; it draws no cells in order"},
+    {"stats", AM_PROJ, AB_ANY, AF_ANY, "the oracle draws no primitives or fragments"},
+    {"multipass-fit", AM_DEPTH, AB_MP, AF_ANY, "it picks the quadratics of --blend multipass"},
+    {"dither", AM_PROJ, AB_ANY, AF_HAS8, "the ordered dither acts on the 8-bit buffer only"},
+    {"product", AM_PROJ, AB_ANY, AF_HAS8, "the product rule is the 8-bit blender's"},
+    {"lost-map", AM_PROJ, AB_ANY, AF_ANY, "the oracle draws no fragments"},
+    {"box", AM_PROJ, AB_ANY, AF_ANY, "the oracle draws every cell"},
+    {"origins", AM_PROJ, AB_ANY, AF_ANY, "the oracle draws no points"},
+    {"band", AM_PROJ, AB_ANY, AF_ANY, "the oracle draws every cell"},
+};
+
+static void mask_names(char *buf, size_t n, unsigned mask, const char *const *names, int count)
+{
+    size_t used = 0;
+    buf[0] = 0;
+    for (int i = 0, k = 0; i < count; i++)
+        if (mask & (1u << i)) {
+            int w = snprintf(buf + used, n - used, "%s%s", k++ ? ", " : "", names[i]);
+            if (w < 0 || (size_t)w >= n - used) return;
+            used += (size_t)w;
+        }
+}
+
+/* O3: refuse the first given option whose row excludes the method, blend or framebuffer.
+ * method_bit: AM_*; blend: cvr_blend_mode; fb: CVR_FB_*; fb_given: --framebuffer was given. */
+static int check_applies(const char *sub, const char *const *given, int ngiven, unsigned method_bit,
+                         const char *method, cvr_blend_mode blend, int fb, int fb_given)
+{
+    static const char *const mnames[] = {"depthless", "faces-depth", "splat", "incoherent", "tetra", "raycast"};
+    static const char *const bnames[] = {"linear", "multipass", "exact"};
+    static const char *const fnames[] = {"u8", "f32", "both"};
+    const unsigned bbit = blend == CVR_BLEND_MULTIPASS ? AB_MP : blend == CVR_BLEND_EXACT ? AB_EX : AB_LIN;
+    const unsigned fbit = fb == CVR_FB_U8 ? AF_U8 : fb == CVR_FB_F32 ? AF_F32 : AF_BOTH;
+    char list[128];
+    for (int g = 0; g < ngiven; g++)
+        for (size_t k = 0; k < sizeof opt_rules / sizeof opt_rules[0]; k++) {
+            const opt_rule *ru = &opt_rules[k];
+            if (strcmp(ru->name, given[g]) != 0) continue;
+            if (!(ru->methods & method_bit)) {
+                mask_names(list, sizeof list, ru->methods, mnames, 6);
+                cli_error(sub, "--%s applies to --method %s only (got --method %s: %s)", ru->name, list, method, ru->why);
+                return -1;
+            }
+            if (method_bit == AM_RC) continue;
+            if (!(ru->blends & bbit)) {
+                mask_names(list, sizeof list, ru->blends, bnames, 3);
+                cli_error(sub, "--%s needs --blend %s (got --blend %s: %s)", ru->name, list, bnames[bbit == AB_LIN ? 0 : bbit == AB_MP ? 1 : 2],
+                          ru->why);
+                return -1;
+            }
+            if (!(ru->fbs & fbit)) {
+                mask_names(list, sizeof list, ru->fbs, fnames, 3);
+                cli_error(sub, "--%s needs --framebuffer %s (got %s%s: %s)", ru->name, list,
+                          fnames[fbit == AF_U8 ? 0 : fbit == AF_F32 ? 1 : 2], fb_given ? "" : ", the default for the output",
+                          ru->why);
+                return -1;
+            }
+        }
+    return 0;
+}
+
 int cmd_render(int argc, char **argv) { return cli_render_run("render", argc, argv, NULL); }
 
 int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook *hook)
@@ -276,7 +364,11 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
     }
     optind = 1;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, "o:", allopts, NULL)) != -1) {
+    const char *given[64]; /* O3: the long options given, by name */
+    int ngiven = 0, li = -1;
+    while ((c = getopt_long(argc, argv, "o:", allopts, &li)) != -1) {
+        if (li >= 0 && c != '?' && ngiven < (int)(sizeof given / sizeof given[0])) given[ngiven++] = allopts[li].name;
+        li = -1;
         int r = cli_view_option(sub, c, optarg, &vp);
         if (!r) r = cli_grid_option(sub, c, optarg, &ga);
         if (!r) r = cli_limits_option(sub, c, optarg);
@@ -499,6 +591,38 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
         return 2;
     }
 
+    {
+        static const char *const mnames[] = {"depthless", "faces-depth", "splat", "incoherent", "tetra", "raycast"};
+        unsigned mbit = 0;
+        for (int k = 0; k < 6; k++)
+            if (!strcmp(method, mnames[k])) mbit = 1u << k;
+        int fb_given = 0;
+        for (int k = 0; k < ngiven; k++) fb_given |= !strcmp(given[k], "framebuffer") || !strcmp(given[k], "float-out");
+        if (mbit && check_applies(sub, given, ngiven, mbit, method, ro.blend, fbmode, fb_given)) return 2;
+        /* O3: under depthless's additive variant (ONE, ONE) both product rules are exact */
+        if (mbit == AM_DL && product >= 0 && ro.variant == CVR_DEPTHLESS_ADDITIVE) {
+            cli_error(sub, "--product has no effect with --method depthless --variant additive (blend ONE,ONE: both "
+                           "product rules are exact); use --variant opacity");
+            return 2;
+        }
+    }
+    /* L2: one lost count (issue 27). The lost counter (R16) compares the 8-bit pixel with the
+     * float one, so --stats and --lost-map draw into both buffers whatever --framebuffer says:
+     * the buffer asked for gets the same bytes as without its twin (tests/test_cli_render_options.c),
+     * except multipass into f32 alone, whose thin cells an 8-bit buffer would draw in one pass
+     * (B7): there the count is not made (--stats says so, --lost-map is refused). */
+    int fb_draw = fbmode, lost_na = 0;
+    if ((stats || lost_map) && !raycast && fbmode != CVR_FB_BOTH) {
+        if (fbmode == CVR_FB_F32 && ro.blend == CVR_BLEND_MULTIPASS) {
+            if (lost_map) {
+                cli_error(sub, "--lost-map with --blend multipass needs --framebuffer u8 or both (an 8-bit buffer "
+                               "changes which cells multipass draws in one pass, rule B7)");
+                return 2;
+            }
+            lost_na = 1;
+        } else fb_draw = CVR_FB_BOTH;
+    }
+
     cvr_ctx *ctx = NULL;
     if (cli_ctx_create(&ctx)) {
         cli_error(sub, "out of memory");
@@ -537,7 +661,7 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
         rc = 0;
         goto done;
     }
-    if (cvr_fb_create(ctx, vp.width, vp.height, (cvr_fb_mode)fbmode, &fb) || cvr_raster_create(ctx, fb, &ra) ||
+    if (cvr_fb_create(ctx, vp.width, vp.height, (cvr_fb_mode)fb_draw, &fb) || cvr_raster_create(ctx, fb, &ra) ||
         cvr_raster_threads(ra, threads) || (dither >= 0 && cvr_raster_dither(ra, dither)) ||
         (product >= 0 && cvr_raster_product_rule(ra, (cvr_product_rule)product)) ||
         cvr_renderer_create(ctx, g, ro.method, &r) ||
@@ -586,8 +710,8 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
     }
     /* O1: .png from the u8 buffer, .exr from the f32 buffer, else from the buffer there is. */
     cvr_pixel_type which = is_png ? CVR_PIXEL_U8 : CVR_PIXEL_F32;
-    if (which == CVR_PIXEL_U8 && !cvr_fb_u8(fb)) which = CVR_PIXEL_F32;
-    if (which == CVR_PIXEL_F32 && !cvr_fb_f32(fb)) which = CVR_PIXEL_U8;
+    if (which == CVR_PIXEL_U8 && fbmode == CVR_FB_F32) which = CVR_PIXEL_F32; /* the buffer asked for (L2) */
+    if (which == CVR_PIXEL_F32 && fbmode == CVR_FB_U8) which = CVR_PIXEL_U8;
     cvr_status st = cvr_fb_to_image(ctx, fb, which, &img);
     if (st == CVR_OK) st = is_png ? cvr_image_write_png(ctx, outpath, &img, 3) : cvr_image_write_exr(ctx, outpath, &img, 0);
     if (st == CVR_OK && float_out) { /* O2: the f32 buffer of the same primitives */
@@ -619,8 +743,15 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
         cvr_renderer_order(r, NULL, &cycles);
         printf("cells: drawn %llu  skipped %llu  cycles %zu\n", (unsigned long long)cn.cells_drawn,
                (unsigned long long)cn.cells_skipped, cycles);
-        printf("stats: primitives %llu  fragments %llu  lost %llu  saturated %llu\n", (unsigned long long)last.primitives,
-               (unsigned long long)last.fragments, (unsigned long long)last.lost, (unsigned long long)last.saturated);
+        if (lost_na) /* L2 */
+            printf("stats: primitives %llu  fragments %llu  lost n/a (needs an 8-bit buffer: --framebuffer both)  "
+                   "saturated %llu\n",
+                   (unsigned long long)last.primitives, (unsigned long long)last.fragments,
+                   (unsigned long long)last.saturated);
+        else
+            printf("stats: primitives %llu  fragments %llu  lost %llu  saturated %llu\n",
+                   (unsigned long long)last.primitives, (unsigned long long)last.fragments,
+                   (unsigned long long)last.lost, (unsigned long long)last.saturated);
         cvr_degenerate_report dr;
         if (cvr_renderer_degenerate(r, &dr) == CVR_OK) {
             printf("arrangement: polygons %llu  vertices %llu  degenerate cells %llu (hull fan %llu)",
