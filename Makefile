@@ -22,7 +22,7 @@ CC     ?= cc
 CXX    ?= c++
 OPT    ?= -O2
 BUILD  ?= build
-DEB_PKGS := libpng-dev libopenexr-dev libcmocka-dev libexpat1-dev zlib1g-dev libcjson-dev pkg-config clang
+DEB_PKGS := libpng-dev libopenexr-dev libcmocka-dev libexpat1-dev zlib1g-dev libcjson-dev liblz4-dev liblzma-dev pkg-config clang
 # The Python package's test suite (python/tests, run by `make test`) needs numpy and pytest: Debian's,
 # installed by `make test` (and `make deps`), not by `make demo` or the library's build.
 PY_PKGS  := python3 python3-numpy python3-pytest
@@ -51,9 +51,10 @@ CMOCKA_LIBS   = $(call lazy,CMOCKA_LIBS,pkg-config --libs cmocka 2>/dev/null)
 EXPAT_CFLAGS  = $(call lazy,EXPAT_CFLAGS,pkg-config --cflags expat 2>/dev/null)
 EXPAT_LIBS    = $(call lazy,EXPAT_LIBS,pkg-config --libs expat 2>/dev/null)
 # The library itself (issue 17): expat parses VTK XML (.vts), zlib inflates/deflates its
-# vtkZLibDataCompressor blocks, cJSON reads ParaView colour-map presets. Lazy like the rest (D1).
-LIBDEP_CFLAGS = $(call lazy,LIBDEP_CFLAGS,pkg-config --cflags expat zlib libcjson 2>/dev/null)
-LIBDEP_LIBS   = $(call lazy,LIBDEP_LIBS,pkg-config --libs expat zlib libcjson 2>/dev/null)
+# vtkZLibDataCompressor blocks, cJSON reads ParaView colour-map presets; issue 28: liblz4 and
+# liblzma decode vtkLZ4DataCompressor and vtkLZMADataCompressor blocks. Lazy like the rest (D1).
+LIBDEP_CFLAGS = $(call lazy,LIBDEP_CFLAGS,pkg-config --cflags expat zlib libcjson liblz4 liblzma 2>/dev/null)
+LIBDEP_LIBS   = $(call lazy,LIBDEP_LIBS,pkg-config --libs expat zlib libcjson liblz4 liblzma 2>/dev/null)
 
 WARN   := -Wall -Wextra -Wpedantic -Werror
 CFLAGS_ALL = -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -fPIC \
@@ -363,3 +364,23 @@ docs:
 	@rm -rf $(BUILD)/docs/html && mkdir -p $(BUILD)/docs
 	@{ cat docs/Doxyfile; echo "OUTPUT_DIRECTORY = $(BUILD)/docs"; echo "PROJECT_NUMBER = $(VERSION)"; } | doxygen -
 	@echo "docs: $(BUILD)/docs/html/index.html (the C API reference of cvr $(VERSION))"
+
+# ---- cvr against VTK itself (issue 28): make xcheck ----
+# VTK's own writers (PyPI's vtk in a venv under $(BUILD)/xcheck-venv, created once and kept, as
+# bench-peers keeps its own) write the NASA files through vtkMultiBlockPLOT3DReader in every XML
+# data mode x compressor x header type x byte order and in legacy ASCII and BINARY, blanked grids
+# (BlankPoint, BlankCell) and ParaView's presets are compared with vtkColorTransferFunction;
+# tests/xcheck/xcheck.py says what each check is. The library gains no dependency. When the venv
+# cannot be made (PyPI unreachable) the target fails loudly: CI must not pass without the check.
+XCHECK_VENV := $(BUILD)/xcheck-venv
+.PHONY: xcheck
+xcheck: all
+	@if [ ! -x $(XCHECK_VENV)/bin/python ] || ! $(XCHECK_VENV)/bin/python -c 'import vtk, numpy' >/dev/null 2>&1; then \
+	  echo "creating $(XCHECK_VENV) (pip install vtk numpy)"; \
+	  rm -rf $(XCHECK_VENV); \
+	  python3 -m venv $(XCHECK_VENV) && $(XCHECK_VENV)/bin/pip install -q vtk numpy || \
+	  { echo "make xcheck: FAILED: could not install VTK from PyPI into $(XCHECK_VENV) (network?)"; exit 1; }; \
+	fi
+	@rm -rf $(BUILD)/xcheck-work
+	$(XCHECK_VENV)/bin/python tests/xcheck/xcheck.py $(BUILD) $(BUILD)/xcheck-work
+	@rm -rf $(BUILD)/xcheck-work

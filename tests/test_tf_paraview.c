@@ -324,6 +324,44 @@ static void test_several_presets(void **state)
     cvr_ctx_destroy(ctx);
 }
 
+/* PV9: trailing commas, as ParaView's current ColorMaps.json has them; PV10: a repeated name */
+static void test_trailing_commas_and_repeats(void **state)
+{
+    (void)state;
+    static const char T[] = "[\n {\"Name\": \"a\", \"ColorSpace\": \"RGB\", \"RGBPoints\": [0, 1, 0, 0, 1, 1, 0, 0,],},\n"
+                            " {\"Name\": \"a\", \"RGBPoints\": [0, 0, 1, 0, 1, 0, 1, 0], \"Note\": \"x,]\"},\n]\n";
+    cvr_tf *tf = parse(T, "a");
+    double v[4];
+    cvr_tf_eval(tf, 0.5, v);
+    assert_true(v[0] == 1 && v[1] == 0);
+    cvr_tf_destroy(tf);
+    tf = parse(T, "a#2"); /* the second 'a' */
+    cvr_tf_eval(tf, 0.5, v);
+    assert_true(v[0] == 0 && v[1] == 1);
+    cvr_tf_destroy(tf);
+    cvr_ctx *ctx = NULL;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    assert_int_equal(cvr_tf_parse_preset(ctx, T, strlen(T), "t.json", "a#3", &tf), CVR_ERR_ARG);
+    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "no preset named 'a#3'"));
+    /* still not JSON: a comma with nothing before it, two commas */
+    static const char B1[] = "[,]", B2[] = "[{\"Name\": \"a\", \"RGBPoints\": [0, 1, 0, 0,,]}]";
+    assert_int_equal(cvr_tf_parse_preset(ctx, B1, strlen(B1), "b.json", NULL, &tf), CVR_ERR_PARSE);
+    assert_int_equal(cvr_tf_parse_preset(ctx, B2, strlen(B2), "b.json", NULL, &tf), CVR_ERR_PARSE);
+    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "b.json: byte "));
+    /* ParaView's own files: 6.0's (Blues twice) and the current one (a trailing comma) */
+    char *list = NULL;
+    assert_int_equal(cvr_tf_list_presets(ctx, "tests/data/paraview-master-ColorMaps.json", &list), CVR_OK);
+    assert_non_null(strstr(list, "Cool to Warm\tDiverging\tread\n"));
+    free(list);
+    assert_int_equal(cvr_tf_list_presets(ctx, "tests/data/paraview-6.0.1-ColorMaps.json", &list), CVR_OK);
+    assert_non_null(strstr(list, "\nBlues\tLab\tread\n"));
+    assert_non_null(strstr(list, "\nBlues#2\t"));
+    free(list);
+    assert_int_equal(cvr_tf_load_preset(ctx, "tests/data/paraview-master-ColorMaps.json", "Viridis", &tf), CVR_OK);
+    cvr_tf_destroy(tf);
+    cvr_ctx_destroy(ctx);
+}
+
 /* The same function: every point and 2000 samples within 1e-12 (opacity relative). */
 static void assert_same_tf(const cvr_tf *a, const cvr_tf *b)
 {
@@ -574,7 +612,7 @@ static void test_errors(void **state)
         {"[]", "bad.json: an empty list, no preset", CVR_ERR_PARSE},
         {"[1]", "bad.json: entry 0 of the list is not a preset object", CVR_ERR_PARSE},
         {"\"text\"", "bad.json: not a ParaView colour-map preset", CVR_ERR_PARSE},
-        {"[{\"Name\": \"a\",\n \"RGBPoints\": [0, 0, 0, 0,]}]", "bad.json: byte 41 (line 2): not valid JSON", CVR_ERR_PARSE},
+        {"[{\"Name\": \"a\",\n \"RGBPoints\": [0, 0, 0, 0,,]}]", "bad.json: byte 41 (line 2): not valid JSON", CVR_ERR_PARSE},
         {"[{\"Name\": \"a\", \"RGBPoints\": [0, 0, 0", "bad.json: byte", CVR_ERR_PARSE},
         {"[{\"Name\": \"a\", \"RGBPoints\": [0, 0, 0, 0]}] x", "byte 43 (line 1): text after the JSON value", CVR_ERR_PARSE},
         {"", "bad.json: byte 0 (line 1): not valid JSON", CVR_ERR_PARSE},
@@ -659,6 +697,7 @@ int main(void)
         cmocka_unit_test(test_diverging_accuracy),
         cmocka_unit_test(test_opacity_midpoint_sharpness),
         cmocka_unit_test(test_several_presets),
+        cmocka_unit_test(test_trailing_commas_and_repeats),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_export_opacity_convention),
         cmocka_unit_test(test_export_bytes_and_locale),

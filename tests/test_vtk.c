@@ -17,6 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <zlib.h>
+#include <lz4.h>
+#include <lzma.h>
 #include "cvr.h"
 #include "support/testutil.h"
 
@@ -101,7 +103,7 @@ typedef struct gen {
     int format;   /* 0 ascii, 1 binary, 2 appended */
     int app_b64;  /* appended: base64 */
     int hs;       /* 4 or 8 */
-    int z;        /* zlib */
+    int z;        /* 0 none, 1 zlib, 2 LZ4, 3 LZMA */
     int big;      /* BigEndian */
     int f64;      /* Float64 points and density */
     int origin[3];
@@ -124,7 +126,16 @@ static void payload(sb *out, const gen *g, const unsigned char *raw, size_t n, i
             size_t len = b + 1 == nb ? n - b * bs : bs;
             unsigned char z[256];
             uLongf zl = sizeof z;
-            assert_int_equal(compress2(z, &zl, raw + b * bs, (uLong)len, 9), Z_OK);
+            if (g->z == 1) assert_int_equal(compress2(z, &zl, raw + b * bs, (uLong)len, 9), Z_OK);
+            else if (g->z == 2) { /* vtkLZ4DataCompressor: one LZ4 block each */
+                int r = LZ4_compress_default((const char *)raw + b * bs, (char *)z, (int)len, (int)sizeof z);
+                assert_true(r > 0);
+                zl = (uLongf)r;
+            } else { /* vtkLZMADataCompressor: one .xz stream each */
+                size_t pos = 0;
+                assert_int_equal(lzma_easy_buffer_encode(2, LZMA_CHECK_CRC32, NULL, raw + b * bs, len, z, &pos, sizeof z), LZMA_OK);
+                zl = (uLongf)pos;
+            }
             put_word(&h, zl, g->hs, g->big);
             sb_put(&d, z, zl);
         }
@@ -179,7 +190,8 @@ static sb make_vts(const gen *g)
     sb x = {0}, app = {0};
     sb_printf(&x, "<?xml version=\"1.0\"?>\n<VTKFile type=\"StructuredGrid\" version=\"%s\" byte_order=\"%s\"%s%s>\n",
               g->hs == 8 ? "1.0" : "0.1", g->big ? "BigEndian" : "LittleEndian", g->hs == 8 ? " header_type=\"UInt64\"" : "",
-              g->z ? " compressor=\"vtkZLibDataCompressor\"" : "");
+              g->z == 1 ? " compressor=\"vtkZLibDataCompressor\"" : g->z == 2 ? " compressor=\"vtkLZ4DataCompressor\""
+              : g->z == 3 ? " compressor=\"vtkLZMADataCompressor\"" : "");
     sb_printf(&x, "  <StructuredGrid WholeExtent=\"%d %d %d %d %d %d\">\n    <Piece Extent=\"%d %d %d %d %d %d\">\n", e[0],
               e[1], e[2], e[3], e[4], e[5], e[0], e[1], e[2], e[3], e[4], e[5]);
     sb_printf(&x, "      <PointData Scalars=\"density\" Vectors=\"Velocity\">\n");
@@ -311,7 +323,7 @@ static void test_vts_encodings(void **state)
     for (int format = 0; format < 3; format++)
         for (int app_b64 = 0; app_b64 < (format == 2 ? 2 : 1); app_b64++)
             for (int hs = 4; hs <= 8; hs += 4)
-                for (int z = 0; z < (format == 0 ? 1 : 2); z++)
+                for (int z = 0; z < (format == 0 ? 1 : 4); z++)
                     for (int big = 0; big < 2; big++)
                         for (int f64 = 0; f64 < 2; f64++) {
                             gen g = {format, app_b64, hs, z, big, f64, {format, -2 * big, 5 * z}};
@@ -335,7 +347,7 @@ static void test_vts_encodings(void **state)
                             free(f.p);
                             n++;
                         }
-    assert_int_equal(n, 8 + 16 + 32);
+    assert_int_equal(n, 8 + 32 + 64); /* every compressor: none, zlib, LZ4, LZMA */
 }
 
 static void test_vtk_legacy(void **state)
@@ -433,7 +445,7 @@ static void test_round_trip(void **state)
                     cvr_vtk_array_info ai;
                     assert_int_equal(cvr_vtk_array(v[r], a, &ai), CVR_OK);
                     arr[a] = (cvr_vts_array){ai.name, ai.components, ai.type == CVR_VTK_FLOAT32 ? CVR_VTK_AUTO : ai.type,
-                                             ai.values};
+                                             ai.values, 0};
                 }
                 cvr_vts_write_opts o = CVR_VTS_WRITE_OPTS_INIT;
                 int e[6];
@@ -519,7 +531,7 @@ static void test_write_grid(void **state)
     /* integer types must hold the values */
     double bad[2 * 9 * 5 * 3];
     for (size_t p = 0; p < np; p++) bad[p] = p == 4 ? 300.0 : 1.0;
-    cvr_vts_array a = {"u8", 1, CVR_VTK_UINT8, bad};
+    cvr_vts_array a = {"u8", 1, CVR_VTK_UINT8, bad, 0};
     o.arrays = &a;
     o.narrays = 1;
     assert_int_equal(cvr_vts_write(ctx, path, g, &o), CVR_ERR_ARG);
@@ -704,8 +716,9 @@ static void test_bad_vts(void **state)
     e = edited(&f, "type=\"StructuredGrid\"", "type=\"UnstructuredGrid\"");
     expect_error(&e, "x.vts", CVR_ERR_FORMAT, "x.vts: line 2: VTKFile type 'UnstructuredGrid'", NULL);
     free(e.p);
-    e = edited(&f, "<VTKFile ", "<VTKFile compressor=\"vtkLZ4DataCompressor\" ");
-    expect_error(&e, "x.vts", CVR_ERR_FORMAT, "compressor 'vtkLZ4DataCompressor' is not supported", NULL);
+    e = edited(&f, "<VTKFile ", "<VTKFile compressor=\"vtkZstdDataCompressor\" ");
+    expect_error(&e, "x.vts", CVR_ERR_FORMAT, "compressor 'vtkZstdDataCompressor' is not supported",
+                 "(vtkZLibDataCompressor, vtkLZ4DataCompressor, vtkLZMADataCompressor are)");
     free(e.p);
     e = edited(&f, "type=\"Int32\"", "type=\"Bit\"");
     expect_error(&e, "x.vts", CVR_ERR_FORMAT, "x.vts: line 20: DataArray 'IBLANK': type 'Bit'", NULL);
@@ -754,6 +767,265 @@ static void test_bad_vtk(void **state)
     expect_error(&e, "t.vtk", CVR_ERR_NONFINITE, "t.vtk: byte 101: point 0 (i,j,k = 0,0,0) has a non-finite x coordinate", NULL);
     free(e.p);
     free(f.p);
+}
+
+/* ---- issue 28: what VTK's own writers write ---- */
+
+static cvr_vtk *read_ok(const sb *f, const char *name)
+{
+    cvr_ctx *ctx = NULL;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    cvr_vtk *v = NULL;
+    cvr_status st = cvr_vtk_read_mem(ctx, name, f->p, f->n, &v);
+    if (st) fprintf(stderr, "%s: %s\n", name, cvr_ctx_errmsg(ctx));
+    assert_int_equal(st, CVR_OK);
+    cvr_ctx_destroy(ctx);
+    return v;
+}
+
+static cvr_grid *grid_ok(const cvr_vtk *v)
+{
+    cvr_ctx *ctx = NULL;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    cvr_grid *g = NULL;
+    assert_int_equal(cvr_vtk_to_grid(ctx, v, NULL, &g), CVR_OK);
+    cvr_ctx_destroy(ctx);
+    return g;
+}
+
+/* A1: ascii Float32 values are stored as floats (VTK's istream >> float), so an ascii file and a
+ * binary one of the same data hold the same bits; integers must be integers of their type. */
+static void test_ascii_declared_type(void **state)
+{
+    (void)state;
+    gen ga = {0, 0, 4, 0, 0, 0, {0, 0, 0}};
+    sb f = make_vts(&ga);
+    sb e = edited(&f, "2.75", "0.1");
+    cvr_vtk *v = read_ok(&e, "a.vts");
+    cvr_vtk_array_info a;
+    assert_int_equal(cvr_vtk_array(v, 0, &a), CVR_OK);
+    assert_true(a.values[9] == (double)0.1f);
+    assert_true(a.values[9] != 0.1);
+    cvr_vtk_destroy(v);
+    free(e.p);
+    /* Float64 keeps the double */
+    gen g64 = {0, 0, 4, 0, 0, 1, {0, 0, 0}};
+    sb f64 = make_vts(&g64);
+    e = edited(&f64, "2.75", "0.1");
+    v = read_ok(&e, "a.vts");
+    assert_int_equal(cvr_vtk_array(v, 0, &a), CVR_OK);
+    assert_true(a.values[9] == 0.1);
+    cvr_vtk_destroy(v);
+    free(e.p);
+    free(f64.p);
+    /* an Int32 value that is not an integer */
+    e = edited(&f, "0\n          1 ", "0\n          1.5 ");
+    expect_error(&e, "i.vts", CVR_ERR_FORMAT, "DataArray 'IBLANK': value 6 is '1.5', not a Int32", NULL);
+    free(e.p);
+    free(f.p);
+    /* legacy ASCII: the same */
+    sb l = make_vtk(0, 0);
+    e = edited(&l, "2.75", "0.1");
+    v = read_ok(&e, "a.vtk");
+    assert_int_equal(cvr_vtk_array(v, 0, &a), CVR_OK);
+    assert_string_equal(a.name, "density");
+    assert_true(a.values[9] == (double)0.1f);
+    cvr_vtk_destroy(v);
+    free(e.p);
+    free(l.p);
+}
+
+/* L4: METADATA (INFORMATION) after an array inside a FIELD, as vtkDataWriter writes it */
+static void test_legacy_field_metadata(void **state)
+{
+    (void)state;
+    for (int binary = 0; binary < 2; binary++) {
+        sb f = make_vtk(binary, 0);
+        sb e = edited(&f, "vtkGhostType 1 12 unsigned_char",
+                      "METADATA\nINFORMATION 1\nNAME L2_NORM_RANGE LOCATION vtkDataArray\nDATA 2 0 22.45\n\n"
+                      "vtkGhostType 1 12 unsigned_char");
+        cvr_vtk *v = read_ok(&e, "m.vtk");
+        check_grid_values(v, 0, 1);
+        /* cell data are kept: CELL_DATA 2 (cellvalue) */
+        assert_int_equal(cvr_vtk_num_arrays_at(v, CVR_VTK_CELL_DATA), 1);
+        cvr_vtk_array_info a;
+        size_t nt = 0;
+        assert_int_equal(cvr_vtk_array_at(v, CVR_VTK_CELL_DATA, 0, &a, &nt), CVR_OK);
+        assert_string_equal(a.name, "cellvalue");
+        assert_int_equal(nt, 2);
+        assert_true(a.values[0] == 7.0 && a.values[1] == 8.0);
+        cvr_vtk_destroy(v);
+        free(e.p);
+        /* CELL_DATA with a count that is not the grid's cells */
+        e = edited(&f, "CELL_DATA 2", "CELL_DATA 3");
+        expect_error(&e, "c.vtk", CVR_ERR_MISMATCH, "CELL_DATA 3, the grid has 2 cells", NULL);
+        free(e.p);
+        free(f.p);
+    }
+}
+
+/* K1: IBlank (vtkMultiBlockPLOT3DReader's name) and cell vtkGhostType HIDDENCELL */
+static void test_blanking_as_vtk(void **state)
+{
+    (void)state;
+    gen ga = {0, 0, 4, 0, 0, 0, {0, 0, 0}};
+    sb f = make_vts(&ga);
+    sb e = edited(&f, "Name=\"IBLANK\"", "Name=\"IBlank\"");
+    cvr_vtk *v = read_ok(&e, "ib.vts");
+    cvr_vtk_array_info a;
+    assert_int_equal(cvr_vtk_array(v, 2, &a), CVR_OK);
+    assert_int_equal(a.blanking, 1);
+    cvr_grid *g = grid_ok(v);
+    assert_string_equal(cvr_grid_scalar_name(g), "density"); /* not IBlank */
+    assert_non_null(cvr_grid_iblank(g));
+    for (int p = 0; p < NP; p++) assert_int_equal(cvr_grid_iblank(g)[p], iblank(p));
+    assert_int_equal(cvr_grid_cell_blanked(g, 1), 1); /* point 5 is a corner of cell 1 only */
+    assert_int_equal(cvr_grid_cell_blanked(g, 0), 0);
+    assert_null(cvr_grid_cell_hidden(g));
+    cvr_grid_destroy(g);
+    cvr_vtk_destroy(v);
+    free(e.p);
+    /* a hidden cell: cell 0 by HIDDENCELL (32), cell 1 by its point */
+    static const char cell_c[] = "<DataArray type=\"Float32\" Name=\"c\" format=\"ascii\">1 2</DataArray>";
+    e = edited(&f, cell_c, "<DataArray type=\"UInt8\" Name=\"vtkGhostType\" format=\"ascii\">32 0</DataArray>");
+    v = read_ok(&e, "hc.vts");
+    size_t nt = 0;
+    assert_int_equal(cvr_vtk_array_at(v, CVR_VTK_CELL_DATA, 0, &a, &nt), CVR_OK);
+    assert_int_equal(a.blanking, 1);
+    g = grid_ok(v);
+    assert_non_null(cvr_grid_cell_hidden(g));
+    assert_int_equal(cvr_grid_cell_blanked(g, 0), 1);
+    assert_int_equal(cvr_grid_cell_blanked(g, 1), 1);
+    /* the writer keeps the hidden cell (W4): read back, cell 0 is still hidden */
+    char path[1024];
+    snprintf(path, sizeof path, "%s/hc.vts", tu_tmpdir());
+    cvr_ctx *ctx = NULL;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    assert_int_equal(cvr_vts_write(ctx, path, g, NULL), CVR_OK);
+    cvr_vtk *w = NULL;
+    assert_int_equal(cvr_vtk_read(ctx, path, &w), CVR_OK);
+    assert_int_equal(cvr_vtk_num_arrays_at(w, CVR_VTK_CELL_DATA), 1);
+    assert_int_equal(cvr_vtk_array_at(w, CVR_VTK_CELL_DATA, 0, &a, &nt), CVR_OK);
+    assert_string_equal(a.name, "vtkGhostType");
+    assert_int_equal(a.type, CVR_VTK_UINT8);
+    assert_true(a.values[0] == 32.0 && a.values[1] == 0.0);
+    cvr_grid *g2 = grid_ok(w);
+    assert_int_equal(cvr_grid_cell_blanked(g2, 0), 1);
+    cvr_grid_destroy(g2);
+    cvr_vtk_destroy(w);
+    remove(path);
+    cvr_ctx_destroy(ctx);
+    cvr_grid_destroy(g);
+    cvr_vtk_destroy(v);
+    free(e.p);
+    /* no hidden bit: no mask, cell 0 drawn */
+    e = edited(&f, cell_c, "<DataArray type=\"UInt8\" Name=\"vtkGhostType\" format=\"ascii\">1 0</DataArray>");
+    v = read_ok(&e, "hc.vts");
+    g = grid_ok(v);
+    assert_null(cvr_grid_cell_hidden(g));
+    assert_int_equal(cvr_grid_cell_blanked(g, 0), 0);
+    cvr_grid_destroy(g);
+    cvr_vtk_destroy(v);
+    free(e.p);
+    /* point vtkGhostType and IBLANK together: a point hidden by either is a hole */
+    e = edited(&f, "</PointData>", "<DataArray type=\"UInt8\" Name=\"vtkGhostType\" format=\"ascii\">2 0 0 0 0 0 0 0 0 0 0 0</DataArray></PointData>");
+    v = read_ok(&e, "pg.vts");
+    g = grid_ok(v);
+    assert_int_equal(cvr_grid_iblank(g)[0], 0);
+    assert_int_equal(cvr_grid_iblank(g)[5], 0);
+    assert_int_equal(cvr_grid_cell_blanked(g, 0), 1);
+    cvr_grid_destroy(g);
+    cvr_vtk_destroy(v);
+    free(e.p);
+    free(f.p);
+}
+
+/* X6: pieces of one extent merged; FieldData kept */
+static void test_pieces(void **state)
+{
+    (void)state;
+    /* the test grid (3 x 2 x 2) as two pieces along i, sharing the plane i = 1 */
+    sb x = {0};
+    sb_printf(&x, "<?xml version=\"1.0\"?>\n<VTKFile type=\"StructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+                  "  <StructuredGrid WholeExtent=\"0 2 0 1 0 1\">\n    <FieldData>\n"
+                  "      <DataArray type=\"Float32\" Name=\"Properties\" NumberOfTuples=\"3\" format=\"ascii\">1 2.5 1000</DataArray>\n"
+                  "      <Array type=\"String\" Name=\"note\" NumberOfTuples=\"1\" format=\"ascii\">104 105 0</Array>\n"
+                  "    </FieldData>\n");
+    for (int piece = 0; piece < 2; piece++) {
+        int i0 = piece, i1 = piece + 1;
+        sb_printf(&x, "    <Piece Extent=\"%d %d 0 1 0 1\">\n      <PointData>\n        <DataArray type=\"Float64\" Name=\"density\" format=\"ascii\">", i0, i1);
+        for (int k = 0; k < NK; k++)
+            for (int j = 0; j < NJ; j++)
+                for (int i = i0; i <= i1; i++) sb_printf(&x, "%.17g ", density(i + NI * (j + NJ * k)));
+        sb_printf(&x, "</DataArray>\n      </PointData>\n      <CellData>\n        <DataArray type=\"Int32\" Name=\"cid\" format=\"ascii\">%d</DataArray>\n"
+                      "      </CellData>\n      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">", 10 + piece);
+        for (int k = 0; k < NK; k++)
+            for (int j = 0; j < NJ; j++)
+                for (int i = i0; i <= i1; i++) {
+                    double xyz[3];
+                    point_of(i + NI * (j + NJ * k), xyz);
+                    sb_printf(&x, "%.17g %.17g %.17g ", xyz[0], xyz[1], xyz[2]);
+                }
+        sb_printf(&x, "</DataArray>\n      </Points>\n    </Piece>\n");
+    }
+    sb_printf(&x, "  </StructuredGrid>\n</VTKFile>\n");
+    cvr_vtk *v = read_ok(&x, "two.vts");
+    assert_int_equal(cvr_vtk_num_pieces(v), 2);
+    int ni, nj, nk;
+    cvr_vtk_dims(v, &ni, &nj, &nk);
+    assert_int_equal(ni, NI);
+    assert_int_equal(nj, NJ);
+    assert_int_equal(nk, NK);
+    for (int p = 0; p < NP; p++) {
+        double want[3];
+        point_of(p, want);
+        for (int c = 0; c < 3; c++) assert_true(cvr_vtk_points(v)[3 * p + c] == want[c]);
+    }
+    cvr_vtk_array_info a;
+    size_t nt = 0;
+    assert_int_equal(cvr_vtk_array(v, 0, &a), CVR_OK);
+    for (int p = 0; p < NP; p++) assert_true(a.values[p] == density(p));
+    assert_int_equal(cvr_vtk_array_at(v, CVR_VTK_CELL_DATA, 0, &a, &nt), CVR_OK);
+    assert_int_equal(nt, 2);
+    assert_true(a.values[0] == 10.0 && a.values[1] == 11.0);
+    assert_int_equal(cvr_vtk_num_arrays_at(v, CVR_VTK_FIELD_DATA), 1); /* the String array is dropped */
+    assert_int_equal(cvr_vtk_array_at(v, CVR_VTK_FIELD_DATA, 0, &a, &nt), CVR_OK);
+    assert_string_equal(a.name, "Properties");
+    assert_int_equal(nt, 3);
+    assert_true(a.values[1] == 2.5);
+    cvr_vtk_destroy(v);
+    /* a gap: the second piece moved off by one */
+    sb e = edited(&x, "<Piece Extent=\"1 2 0 1 0 1\">", "<Piece Extent=\"1 2 0 1 1 2\">");
+    expect_error(&e, "gap.vts", CVR_ERR_MISMATCH, "is not inside the whole extent", NULL);
+    free(e.p);
+    e = edited(&x, "WholeExtent=\"0 2 0 1 0 1\"", "WholeExtent=\"0 3 0 1 0 1\"");
+    expect_error(&e, "gap.vts", CVR_ERR_MISMATCH, "the pieces do not cover the whole extent: point (3, 0, 0) is in none", NULL);
+    free(e.p);
+    e = edited(&x, "Name=\"cid\"", "Name=\"other\"");
+    expect_error(&e, "gap.vts", CVR_ERR_MISMATCH, "piece 1: cell array 0 is 'cid'", NULL);
+    free(e.p);
+    /* the extent message says what it found (issue 28, item 7) */
+    e = edited(&x, "WholeExtent=\"0 2 0 1 0 1\"", "WholeExtent=\"0 2000000000 0 1 0 1\"");
+    expect_error(&e, "big.vts", CVR_ERR_FORMAT, "expected 6 integers: integer 2 (2000000000) is outside [-1000000000, 1000000000]", NULL);
+    free(e.p);
+    free(x.p);
+}
+
+/* E2 (src/grid/plot3d.c): a VTK file given as PLOT3D says to use --grid-file */
+static void test_plot3d_sees_vtk(void **state)
+{
+    (void)state;
+    static const char vtm[] = "<?xml version=\"1.0\"?>\n<VTKFile type=\"vtkMultiBlockDataSet\" version=\"1.0\">\n";
+    static const char leg[] = "# vtk DataFile Version 5.1\nx\nASCII\n";
+    cvr_ctx *ctx = NULL;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    cvr_grid *g = NULL;
+    assert_int_equal(cvr_plot3d_load_mem(ctx, "two.vtm", vtm, sizeof vtm - 1, NULL, NULL, 0, NULL, &g, NULL, NULL), CVR_ERR_FORMAT);
+    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "two.vtm: byte 0: this is a VTK XML file, not PLOT3D: load it with --grid-file"));
+    assert_int_equal(cvr_plot3d_load_mem(ctx, "l.vtk", leg, sizeof leg - 1, NULL, NULL, 0, NULL, &g, NULL, NULL), CVR_ERR_FORMAT);
+    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "this is a legacy VTK file"));
+    assert_null(g);
+    cvr_ctx_destroy(ctx);
 }
 
 /* Every prefix and, at a stride, every byte set to a few values: an error or a grid, never a crash
@@ -853,6 +1125,8 @@ int main(void)
         cmocka_unit_test(test_array_selection), cmocka_unit_test(test_round_trip),  cmocka_unit_test(test_write_grid),
         cmocka_unit_test(test_limits),        cmocka_unit_test(test_bad_vts),       cmocka_unit_test(test_bad_vtk),
         cmocka_unit_test(test_corruption),    cmocka_unit_test(test_write_seeds),
+        cmocka_unit_test(test_ascii_declared_type), cmocka_unit_test(test_legacy_field_metadata),
+        cmocka_unit_test(test_blanking_as_vtk), cmocka_unit_test(test_pieces), cmocka_unit_test(test_plot3d_sees_vtk),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

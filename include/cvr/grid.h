@@ -83,7 +83,14 @@ ptrdiff_t cvr_grid_cell_neighbor(const cvr_grid *g, size_t cell, int face);
 /** The 4 corner numbers (0..7) of face f, counter-clockwise seen from outside the cell
  * for a right-handed (positive-volume) cell. */
 void cvr_grid_face_corners(int face, int corners[4]);
-/** 1 when a cell touches an IBLANK-0 point (a hole: not drawn), else 0. */
+/** Allocate the grid's hidden-cell mask (one byte per cell, all 0) if absent and return it for
+ * writing: a cell set to 1 is blanked (not drawn) whatever its corners' IBLANK, as VTK's
+ * HIDDENCELL ghost flag (vtkStructuredGrid::BlankCell). Call cvr_grid_finalize after changing it. */
+cvr_status cvr_grid_enable_cell_hidden(cvr_ctx *ctx, cvr_grid *g, uint8_t **out);
+/** The hidden-cell mask (one byte per cell, 1 = hidden), or NULL when the grid has none. */
+const uint8_t *cvr_grid_cell_hidden(const cvr_grid *g);
+/** 1 when a cell touches an IBLANK-0 point or is hidden (cvr_grid_enable_cell_hidden): a hole,
+ * not drawn; else 0. */
 int cvr_grid_cell_blanked(const cvr_grid *g, size_t cell);
 /** Scalar min and max over a cell's 8 corners. */
 void cvr_grid_cell_range(const cvr_grid *g, size_t cell, double *smin, double *smax);

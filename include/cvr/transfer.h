@@ -66,6 +66,11 @@ void cvr_tf_eval(const cvr_tf *tf, double s, double rgba[4]);
  * extinction tau = -ln(1 - o) per cvr's unit distance. The result is normalized (ParaView's
  * "rescale to data range"), or absolute for a preset with "cvrSpace": "absolute". */
 cvr_status cvr_tf_load_preset(cvr_ctx *ctx, const char *path, const char *preset, cvr_tf **out);
+/** Every preset of a ParaView preset file, one line each: the name that selects it (a repeated
+ * name is NAME#2, NAME#3, ... after its first; rule PV10 of src/view/tf_paraview.c), a tab, its
+ * ColorSpace, a tab, and "read" or "refused: " with the reason. *list is a NUL-terminated malloc'd
+ * string, freed with free(). Trailing commas are accepted as ParaView accepts them (PV9). */
+cvr_status cvr_tf_list_presets(cvr_ctx *ctx, const char *path, char **list);
 /** cvr_tf_load_preset from len bytes of text; name is used in messages. */
 cvr_status cvr_tf_parse_preset(cvr_ctx *ctx, const char *text, size_t len, const char *name, const char *preset,
                                cvr_tf **out);

@@ -102,6 +102,21 @@ int cvr_vtk_num_arrays(const cvr_vtk *v);
 /** Array `index` (0-based, file order) into *out; CVR_ERR_ARG for an index out of range. */
 cvr_status cvr_vtk_array(const cvr_vtk *v, int index, cvr_vtk_array_info *out);
 
+/** What an array is attached to: points, cells or the whole data set (VTK's field data). */
+typedef enum cvr_vtk_assoc {
+    CVR_VTK_POINT_DATA = 0, /**< one tuple per point (legacy POINT_DATA, XML PointData) */
+    CVR_VTK_CELL_DATA = 1,  /**< one tuple per cell, in cell order (legacy CELL_DATA, XML CellData) */
+    CVR_VTK_FIELD_DATA = 2  /**< any number of tuples (legacy FIELD outside POINT_DATA and CELL_DATA, XML FieldData) */
+} cvr_vtk_assoc;
+/** The number of arrays attached to `assoc` (numeric arrays only: string arrays are dropped). */
+int cvr_vtk_num_arrays_at(const cvr_vtk *v, cvr_vtk_assoc assoc);
+/** Array `index` (0-based, file order) of `assoc` into *out, its number of tuples into *tuples
+ * (may be NULL); CVR_ERR_ARG for an index out of range. A cell array's `blanking` is 1 for
+ * vtkGhostType (HIDDENCELL hides a cell). */
+cvr_status cvr_vtk_array_at(const cvr_vtk *v, cvr_vtk_assoc assoc, int index, cvr_vtk_array_info *out, size_t *tuples);
+/** The number of XML Piece elements merged into the one extent (1 for a legacy file). */
+int cvr_vtk_num_pieces(const cvr_vtk *v);
+
 /** A grid of v with `array` (syntax above; NULL or "" = the default) as its active scalar, named
  * as the array ("NAME:magnitude" for a magnitude), IBLANK from the blanking arrays, source =
  * the file's name; finalized. */
@@ -116,7 +131,8 @@ typedef struct cvr_vts_array {
     const char *name;  /**< its name in the file */
     int components;    /**< 1..9 */
     cvr_vtk_type type; /**< CVR_VTK_AUTO or a type; integer types must hold the values exactly */
-    const double *values; /**< components * points values, tuple by tuple, in point order */
+    const double *values; /**< components * tuples values, tuple by tuple (point or cell order) */
+    size_t tuples;     /**< field arrays only: the number of tuples (point and cell arrays have one per point, per cell) */
 } cvr_vts_array;
 
 /** Options of cvr_vts_write; start from CVR_VTS_WRITE_OPTS_INIT. */
@@ -126,15 +142,22 @@ typedef struct cvr_vts_write_opts {
     int extent_origin[3];        /**< the extent starts here (i0, j0, k0) */
     const cvr_vts_array *arrays; /**< NULL: the grid's scalar, its IBLANK and vtkGhostType (below) */
     int narrays;                 /**< the number of arrays */
+    const cvr_vts_array *cell_arrays; /**< NULL: a cell vtkGhostType when the grid has hidden cells (below) */
+    int ncell_arrays;            /**< the number of cell arrays */
+    const cvr_vts_array *field_arrays; /**< field data arrays (each with its `tuples`), or NULL */
+    int nfield_arrays;           /**< the number of field arrays */
 } cvr_vts_write_opts;
 /** Uncompressed, points type auto, extent from 0, the grid's own arrays. */
-#define CVR_VTS_WRITE_OPTS_INIT {0, CVR_VTK_AUTO, {0, 0, 0}, NULL, 0}
+#define CVR_VTS_WRITE_OPTS_INIT {0, CVR_VTK_AUTO, {0, 0, 0}, NULL, 0, NULL, 0, NULL, 0}
 
 /** Write g as a .vts file, appended raw data, little-endian, header_type UInt64 (rule W1 in
  * src/grid/vtk_write.c). Without opts->arrays: the active scalar (named as the grid's, type
  * auto) and, when g has IBLANK, "IBLANK" (Int32, the values as they are) and "vtkGhostType"
  * (UInt8, HIDDENPOINT where IBLANK is 0, so ParaView blanks the same points). Values that do not
- * fit an integer type, non-finite values, or a bad option are CVR_ERR_ARG; write errors CVR_ERR_IO. */
+ * fit an integer type, non-finite values, or a bad option are CVR_ERR_ARG; write errors CVR_ERR_IO.
+ * Without opts->cell_arrays, a grid with hidden cells (cvr_grid_cell_hidden) gets a cell array
+ * "vtkGhostType" (UInt8, HIDDENCELL = 32 where hidden), so VTK hides the same cells; field arrays
+ * are written in the FieldData element with their NumberOfTuples. */
 cvr_status cvr_vts_write(cvr_ctx *ctx, const char *path, const cvr_grid *g, const cvr_vts_write_opts *opts);
 
 #ifdef __cplusplus

@@ -56,6 +56,7 @@ void cvr_grid_destroy(cvr_grid *g)
     free(g->scalar);
     free(g->iblank);
     free(g->cell_blank);
+    free(g->cell_hidden);
     free(g->cell_min);
     free(g->cell_max);
     free(g->q);
@@ -105,6 +106,19 @@ cvr_status cvr_grid_enable_iblank(cvr_ctx *ctx, cvr_grid *g, int32_t **out)
     return CVR_OK;
 }
 
+cvr_status cvr_grid_enable_cell_hidden(cvr_ctx *ctx, cvr_grid *g, uint8_t **out)
+{
+    if (!g) return cvr__error(ctx, CVR_ERR_ARG, "cvr_grid_enable_cell_hidden: grid is NULL");
+    if (!g->cell_hidden) {
+        g->cell_hidden = calloc(g->ncells, 1);
+        if (!g->cell_hidden) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory for hidden cells", src_name(g));
+    }
+    if (out) *out = g->cell_hidden;
+    return CVR_OK;
+}
+
+const uint8_t *cvr_grid_cell_hidden(const cvr_grid *g) { return g->cell_hidden; }
+
 cvr_status cvr_grid_finalize(cvr_ctx *ctx, cvr_grid *g)
 {
     if (!g) return cvr__error(ctx, CVR_ERR_ARG, "cvr_grid_finalize: grid is NULL");
@@ -142,7 +156,7 @@ cvr_status cvr_grid_finalize(cvr_ctx *ctx, cvr_grid *g)
             for (int i = 0; i < ni - 1; i++, c++) {
                 size_t p0 = (size_t)i + sj * (size_t)j + sk * (size_t)k;
                 double mn = g->scalar[p0], mx = mn;
-                int blank = 0;
+                int blank = g->cell_hidden && g->cell_hidden[c];
                 for (int n = 0; n < 8; n++) {
                     double v = g->scalar[p0 + off[n]];
                     if (v < mn) mn = v;

@@ -16,7 +16,8 @@ struct cvr_grid {
     double *xyz;          /* 3*npts: x,y,z per point */
     double *scalar;       /* npts */
     int32_t *iblank;      /* npts or NULL */
-    uint8_t *cell_blank;  /* ncells: 1 when a corner has IBLANK 0 */
+    uint8_t *cell_blank;  /* ncells: 1 when a corner has IBLANK 0 or the cell is hidden */
+    uint8_t *cell_hidden; /* ncells or NULL: 1 for a cell hidden by its file (VTK HIDDENCELL) */
     double *cell_min;     /* ncells: scalar min over the 8 corners */
     double *cell_max;     /* ncells: scalar max over the 8 corners */
     double smin, smax;    /* scalar range over unblanked cells (0,0 when none) */

@@ -563,6 +563,20 @@ cvr_status cvr_plot3d_load_mem(cvr_ctx *ctx, const char *xyz_name, const void *x
     if ((st = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)xyz_len, bx.name)) != CVR_OK) return st;
     if ((qbuf || q_name) && (st = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)q_len, q_name ? q_name : "q")) != CVR_OK)
         return st;
+    /* E2: a VTK file (XML: .vts, .vtm, .pvts; legacy "# vtk DataFile") is not PLOT3D, which has no
+     * magic of its own: say so instead of reporting absurd dimensions */
+    {
+        const unsigned char *h = xyz;
+        size_t i = xyz_len >= 3 && h[0] == 0xEF && h[1] == 0xBB && h[2] == 0xBF ? 3 : 0;
+        while (i < xyz_len && (h[i] == ' ' || h[i] == '\t' || h[i] == '\r' || h[i] == '\n')) i++;
+        static const char *const magic[] = {"<?xml", "<VTKFile", "# vtk DataFile"};
+        for (int m = 0; m < 3; m++) {
+            size_t ml = strlen(magic[m]);
+            if (xyz_len - i >= ml && !memcmp(h + i, magic[m], ml))
+                return cvr__error(ctx, CVR_ERR_FORMAT, "%s: byte %zu: this is a %s file, not PLOT3D: load it with --grid-file "
+                                  "(cvr_vtk_load)", bx.name, i, m < 2 ? "VTK XML" : "legacy VTK");
+        }
+    }
     detect *d = malloc(sizeof *d);
     if (!d) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", bx.name);
     if ((st = run_detect(ctx, &bx, o, 0, d)) != CVR_OK) {

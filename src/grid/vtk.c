@@ -83,12 +83,9 @@ cvr_status cvr_vtk_read(cvr_ctx *ctx, const char *path, cvr_vtk **out)
     return s;
 }
 
-void cvr_vtk_destroy(cvr_vtk *v)
-{
-    if (!v) return;
-    cvr__vtk_clear(v);
-    free(v);
-}
+/* cvr_vtk_destroy is in vtk_array.c, beside cvr__vtk_clear: the piece merge of vtk_xml.c frees
+ * its pieces with it, and a call from vtk_xml.c back into this file would be a cycle of calls
+ * within the grid stage (tests/test_layers.c). */
 
 cvr_vtk_format cvr_vtk_file_format(const cvr_vtk *v) { return v->format; }
 void cvr_vtk_extent(const cvr_vtk *v, int extent[6]) { memcpy(extent, v->ext, sizeof v->ext); }
@@ -102,27 +99,64 @@ const double *cvr_vtk_points(const cvr_vtk *v) { return v->points.v; }
 cvr_vtk_type cvr_vtk_points_type(const cvr_vtk *v) { return v->points.type; }
 int cvr_vtk_num_arrays(const cvr_vtk *v) { return v->narrays; }
 
-/* K1: the blanking arrays, in order of precedence. */
-static const char *const blank_names[3] = {"IBLANK", "vtkGhostType", "vtkValidPointMask"};
+/* K1: the blanking point arrays: "IBLANK" (PLOT3D's, as cvr and VisIt name it) and "IBlank"
+ * (vtkMultiBlockPLOT3DReader's) are the grid's IBLANK as they are (IBLANK first when a file has
+ * both); "vtkGhostType" sets IBLANK 0 where its HIDDENPOINT bit (2) is set
+ * (vtkStructuredGrid::BlankPoint), "vtkValidPointMask" where it is 0 — a point hidden by any of
+ * them is a hole. The cell array "vtkGhostType" hides each cell whose HIDDENCELL bit (32) is set
+ * (vtkStructuredGrid::BlankCell): cvr_grid_enable_cell_hidden, so a hidden cell is not drawn,
+ * as VTK's IsCellVisible (a cell is visible when it is not hidden and no corner is). */
+static const char *const blank_names[4] = {"IBLANK", "IBlank", "vtkGhostType", "vtkValidPointMask"};
+#define GHOST_HIDDENPOINT 2u
+#define GHOST_HIDDENCELL 32u
 
 static int blank_rank(const char *name)
 {
-    for (int r = 0; r < 3; r++)
+    for (int r = 0; r < 4; r++)
         if (!strcmp(name, blank_names[r])) return r;
     return -1;
 }
 
-cvr_status cvr_vtk_array(const cvr_vtk *v, int index, cvr_vtk_array_info *out)
+static const cvr__vtk_array *list_of(const cvr_vtk *v, cvr_vtk_assoc assoc, int *n)
 {
-    if (!v || !out || index < 0 || index >= v->narrays)
-        return cvr__error(NULL, CVR_ERR_ARG, "cvr_vtk_array: index %d out of range", index);
-    const cvr__vtk_array *a = &v->arrays[index];
+    switch (assoc) {
+    case CVR_VTK_POINT_DATA: *n = v->narrays; return v->arrays;
+    case CVR_VTK_CELL_DATA: *n = v->ncarrays; return v->carrays;
+    case CVR_VTK_FIELD_DATA: *n = v->nfarrays; return v->farrays;
+    default: *n = 0; return NULL;
+    }
+}
+
+int cvr_vtk_num_arrays_at(const cvr_vtk *v, cvr_vtk_assoc assoc)
+{
+    int n = 0;
+    if (v) list_of(v, assoc, &n);
+    return n;
+}
+
+int cvr_vtk_num_pieces(const cvr_vtk *v) { return v->pieces > 0 ? v->pieces : 1; }
+
+cvr_status cvr_vtk_array_at(const cvr_vtk *v, cvr_vtk_assoc assoc, int index, cvr_vtk_array_info *out, size_t *tuples)
+{
+    int n = 0;
+    const cvr__vtk_array *list = v ? list_of(v, assoc, &n) : NULL;
+    if (!v || !out || index < 0 || index >= n)
+        return cvr__error(NULL, CVR_ERR_ARG, "cvr_vtk_array_at: index %d out of range", index);
+    const cvr__vtk_array *a = &list[index];
     out->name = a->name;
     out->components = a->ncomp;
     out->type = a->type;
-    out->blanking = a->ncomp == 1 && blank_rank(a->name) >= 0;
+    out->blanking = a->ncomp == 1 && (assoc == CVR_VTK_POINT_DATA   ? blank_rank(a->name) >= 0
+                                      : assoc == CVR_VTK_CELL_DATA ? !strcmp(a->name, "vtkGhostType")
+                                                                   : 0);
     out->values = a->v;
+    if (tuples) *tuples = a->ntuples;
     return CVR_OK;
+}
+
+cvr_status cvr_vtk_array(const cvr_vtk *v, int index, cvr_vtk_array_info *out)
+{
+    return cvr_vtk_array_at(v, CVR_VTK_POINT_DATA, index, out, NULL);
 }
 
 /* The list of selectable names for a message: "density, Momentum:magnitude|0|1|2, ..." */
@@ -216,29 +250,46 @@ cvr_status cvr_vtk_to_grid(cvr_ctx *ctx, const cvr_vtk *v, const char *array, cv
         }
     }
     cvr_grid_set_scalar_name(g, scalar_name);
-    /* K1: IBLANK from the blanking array of highest precedence */
-    const cvr__vtk_array *blank = NULL;
-    int rank = 3;
+    /* K1 */
+    const cvr__vtk_array *ibarr = NULL;
+    int any_blank = 0;
     for (int a = 0; a < v->narrays; a++) {
         int r = v->arrays[a].ncomp == 1 ? blank_rank(v->arrays[a].name) : -1;
-        if (r >= 0 && r < rank) blank = &v->arrays[a], rank = r;
+        if (r >= 0) any_blank = 1;
+        if (r == 0 || (r == 1 && !ibarr)) ibarr = &v->arrays[a];
     }
-    if (blank) {
+    if (any_blank) {
         int32_t *ib = NULL;
         s = cvr_grid_enable_iblank(ctx, g, &ib);
-        for (size_t p = 0; s == CVR_OK && p < v->npts; p++) {
-            double x = blank->v[p];
-            if (rank == 0) {
+        if (s == CVR_OK && ibarr) {
+            for (size_t p = 0; p < v->npts; p++) {
+                double x = ibarr->v[p];
                 if (!(x >= -2147483648.0 && x <= 2147483647.0) || x != floor(x)) {
-                    s = cvr__error(ctx, CVR_ERR_FORMAT, "%s: %s: IBLANK of point %zu is %.17g, not an int32", v->source,
-                                   blank->where, p, x);
+                    s = cvr__error(ctx, CVR_ERR_FORMAT, "%s: %s: %s of point %zu is %.17g, not an int32", v->source,
+                                   ibarr->where, ibarr->name, p, x);
                     break;
                 }
                 ib[p] = (int32_t)x;
-            } else if (rank == 1) {
-                ib[p] = (x >= 0.0 && x < 256.0 && ((unsigned)x & 2u)) ? 0 : 1; /* HIDDENPOINT */
-            } else {
-                ib[p] = x == 0.0 ? 0 : 1;
+            }
+        }
+        for (int a = 0; s == CVR_OK && a < v->narrays; a++) {
+            const cvr__vtk_array *b = &v->arrays[a];
+            int r = b->ncomp == 1 ? blank_rank(b->name) : -1;
+            for (size_t p = 0; (r == 2 || r == 3) && p < v->npts; p++) {
+                double x = b->v[p];
+                if (r == 2 ? (x >= 0.0 && x < 256.0 && ((unsigned)x & GHOST_HIDDENPOINT)) : x == 0.0) ib[p] = 0;
+            }
+        }
+    }
+    for (int a = 0; s == CVR_OK && a < v->ncarrays; a++) {
+        const cvr__vtk_array *b = &v->carrays[a];
+        if (b->ncomp != 1 || strcmp(b->name, "vtkGhostType") || b->ntuples != v->ncells) continue;
+        uint8_t *hid = NULL;
+        for (size_t c = 0; s == CVR_OK && c < v->ncells; c++) {
+            double x = b->v[c];
+            if (x >= 0.0 && x < 256.0 && ((unsigned)x & GHOST_HIDDENCELL)) {
+                if (!hid) s = cvr_grid_enable_cell_hidden(ctx, g, &hid);
+                if (s == CVR_OK) hid[c] = 1;
             }
         }
     }

@@ -2,6 +2,7 @@
  * the extent, the array list. */
 #include "vtk_internal.h"
 #include "core/ctx_internal.h"
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -71,24 +72,52 @@ cvr_status cvr__vtk_set_extent(cvr_ctx *ctx, cvr_vtk *v, const int ext[6], const
     if (s != CVR_OK) return s;
     memcpy(v->ext, ext, sizeof v->ext);
     v->npts = n;
+    v->ncells = (size_t)(v->dims[0] - 1) * (size_t)(v->dims[1] - 1) * (size_t)(v->dims[2] - 1);
     return CVR_OK;
 }
 
-cvr__vtk_array *cvr__vtk_add_array(cvr_ctx *ctx, cvr_vtk *v)
+cvr__vtk_array *cvr__vtk_add_array_at(cvr_ctx *ctx, cvr_vtk *v, cvr_vtk_assoc assoc)
 {
-    if (v->narrays == v->cap) {
-        int nc = v->cap ? 2 * v->cap : 8;
-        cvr__vtk_array *na = nc < 65536 ? realloc(v->arrays, (size_t)nc * sizeof *na) : NULL;
+    cvr__vtk_array **list = assoc == CVR_VTK_CELL_DATA ? &v->carrays : assoc == CVR_VTK_FIELD_DATA ? &v->farrays : &v->arrays;
+    int *n = assoc == CVR_VTK_CELL_DATA ? &v->ncarrays : assoc == CVR_VTK_FIELD_DATA ? &v->nfarrays : &v->narrays;
+    int *cap = assoc == CVR_VTK_CELL_DATA ? &v->ccap : assoc == CVR_VTK_FIELD_DATA ? &v->fcap : &v->cap;
+    if (*n == *cap) {
+        int nc = *cap ? 2 * *cap : 8;
+        cvr__vtk_array *na = nc < 65536 ? realloc(*list, (size_t)nc * sizeof *na) : NULL;
         if (!na) {
             cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory for the array list", v->source);
             return NULL;
         }
-        v->arrays = na;
-        v->cap = nc;
+        *list = na;
+        *cap = nc;
     }
-    cvr__vtk_array *a = &v->arrays[v->narrays++];
+    cvr__vtk_array *a = &(*list)[(*n)++];
     memset(a, 0, sizeof *a);
     return a;
+}
+
+cvr__vtk_array *cvr__vtk_add_array(cvr_ctx *ctx, cvr_vtk *v) { return cvr__vtk_add_array_at(ctx, v, CVR_VTK_POINT_DATA); }
+
+/* A1: VTK reads text values into the array's own type (istream >> float for Float32, >> int for
+ * Int32, ...), so an ascii file and a binary file of the same data hold the same bits. Float32
+ * text is parsed with strtof by the readers (one rounding, as VTK's); integers must be integers
+ * within the type's range (64-bit ones beyond 2^53 round to the nearest double). */
+int cvr__vtk_store_text_value(double x, cvr_vtk_type t, double *out)
+{
+    static const double lo[] = {0, -128.0, 0, -32768.0, 0, -2147483648.0, 0, -9223372036854775808.0, 0};
+    static const double hi[] = {0, 127.0, 255.0, 32767.0, 65535.0, 2147483647.0, 4294967295.0,
+                                9223372036854775807.0, 18446744073709551615.0};
+    if (t == CVR_VTK_FLOAT32) {
+        *out = (double)(float)x;
+        return 0;
+    }
+    if (t == CVR_VTK_FLOAT64 || (int)t <= 0 || (int)t > CVR_VTK_FLOAT64) {
+        *out = x;
+        return 0;
+    }
+    if (!(x >= lo[t] && x <= hi[t]) || x != floor(x)) return -1;
+    *out = x;
+    return 0;
 }
 
 cvr_status cvr__vtk_alloc_values(cvr_ctx *ctx, const cvr_vtk *v, cvr__vtk_array *a)
@@ -107,8 +136,19 @@ void cvr__vtk_clear(cvr_vtk *v)
 {
     free(v->points.v);
     for (int a = 0; a < v->narrays; a++) free(v->arrays[a].v);
+    for (int a = 0; a < v->ncarrays; a++) free(v->carrays[a].v);
+    for (int a = 0; a < v->nfarrays; a++) free(v->farrays[a].v);
     free(v->arrays);
+    free(v->carrays);
+    free(v->farrays);
     v->points.v = NULL;
-    v->arrays = NULL;
-    v->narrays = v->cap = 0;
+    v->arrays = v->carrays = v->farrays = NULL;
+    v->narrays = v->cap = v->ncarrays = v->ccap = v->nfarrays = v->fcap = 0;
+}
+
+void cvr_vtk_destroy(cvr_vtk *v)
+{
+    if (!v) return;
+    cvr__vtk_clear(v);
+    free(v);
 }

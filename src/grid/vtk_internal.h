@@ -23,10 +23,15 @@ struct cvr_vtk {
     char source[512];
     int ext[6];
     int dims[3];
-    size_t npts;
+    size_t npts, ncells;
     cvr__vtk_array points;
-    cvr__vtk_array *arrays;
+    cvr__vtk_array *arrays; /* point data */
     int narrays, cap;
+    cvr__vtk_array *carrays; /* cell data (ncells tuples each) */
+    int ncarrays, ccap;
+    cvr__vtk_array *farrays; /* field data (any number of tuples) */
+    int nfarrays, fcap;
+    int pieces;              /* XML: the <Piece> elements merged (1 for legacy files) */
 };
 
 /* Bytes of one value of type t (0 for CVR_VTK_AUTO or out of range). */
@@ -40,6 +45,12 @@ double cvr__vtk_decode(const unsigned char *p, cvr_vtk_type t, int big_endian);
 cvr_status cvr__vtk_set_extent(cvr_ctx *ctx, cvr_vtk *v, const int ext[6], const char *where);
 /* A new array at the end of v->arrays (zeroed, values not allocated); NULL on no memory (reported). */
 cvr__vtk_array *cvr__vtk_add_array(cvr_ctx *ctx, cvr_vtk *v);
+/* The same for point, cell or field data. */
+cvr__vtk_array *cvr__vtk_add_array_at(cvr_ctx *ctx, cvr_vtk *v, cvr_vtk_assoc assoc);
+/* Value x read from text, as the declared type stores it (rule A1 in vtk_array.c): Float32
+ * through float (the caller parses Float32 text with strtof), integers must be integers in the
+ * type's range. 0 ok, -1 when x does not fit the type. */
+int cvr__vtk_store_text_value(double x, cvr_vtk_type t, double *out);
 /* Allocate a->v for ncomp * ntuples values (overflow and limit checked; the sizes must already
  * have been checked against the file). */
 cvr_status cvr__vtk_alloc_values(cvr_ctx *ctx, const cvr_vtk *v, cvr__vtk_array *a);
@@ -50,5 +61,9 @@ void cvr__vtk_clear(cvr_vtk *v);
  * destroys v. data[len] need not be NUL. */
 cvr_status cvr__vtk_legacy_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *data, size_t len);
 cvr_status cvr__vtk_xml_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *data, size_t len);
+/* X6 (vtk_xml.c): the pieces parts[0..nparts) (NULL entries: empty pieces) merged into v (its
+ * lists empty) over the extent whole; `where` names whole in messages. */
+cvr_status cvr__vtk_merge_into(cvr_ctx *ctx, cvr_vtk *v, cvr_vtk *const *parts, int nparts, const int whole[6],
+                               const char *where);
 
 #endif

@@ -10,8 +10,10 @@
  * L2: BINARY data is big-endian and starts after the end of the line that announced it; ASCII
  *     data are numbers separated by white space. COLOR_SCALARS are unsigned chars in binary
  *     (read as c / 255) and floats in ASCII; a LOOKUP_TABLE's colours likewise.
- * L3: point arrays must have N = the points of DIMENSIONS; cell data and field data outside
- *     POINT_DATA are read and dropped. Before any array is allocated its size is checked against
+ * L3: point arrays must have N = the points of DIMENSIONS, cell arrays (CELL_DATA N) N = the
+ *     cells; both are kept, and a FIELD outside POINT_DATA and CELL_DATA is the data set's field
+ *     data (kept, any tuples). ASCII values are stored as their declared type (A1, vtk_array.c).
+ *     Before any array is allocated its size is checked against
  *     the bytes left in the file, so a header cannot ask for more memory than the file could fill.
  * Types: bit is refused; char, unsigned_char, short, unsigned_short, int, unsigned_int, long and
  * unsigned_long (8 bytes, as VTK writes them on LP64 systems), vtktypeint64, vtktypeuint64,
@@ -157,22 +159,26 @@ static cvr_status read_values(lx *l, cvr__vtk_array *a, cvr_vtk_type t, int colo
             return cvr__error(l->ctx, CVR_ERR_TRUNCATED, "%s: byte %zu: '%s' ends after %zu of %zu values", l->v->source,
                               at, a->name, k, count);
         char *end;
-        double x = strtod(buf, &end);
-        if (*end)
+        /* A1 (vtk_array.c): a float is read as a float, as VTK's reader does */
+        double x = t == CVR_VTK_FLOAT32 ? (double)strtof(buf, &end) : strtod(buf, &end);
+        if (*end || end == buf)
             return cvr__error(l->ctx, CVR_ERR_FORMAT, "%s: byte %zu: '%s' value %zu is not a number ('%s')", l->v->source, at,
                               a->name, k, buf);
-        a->v[k] = x;
+        if (cvr__vtk_store_text_value(x, colours ? CVR_VTK_FLOAT32 : t, &a->v[k]))
+            return cvr__error(l->ctx, CVR_ERR_FORMAT, "%s: byte %zu: '%s' value %zu is '%s', not a %s", l->v->source, at,
+                              a->name, k, buf, cvr_vtk_type_name(t));
     }
     return CVR_OK;
 }
 
-/* One array: name, components, tuples, type; kept in v->arrays when keep, else dropped. */
-static cvr_status read_array(lx *l, const char *name, int ncomp, size_t ntuples, cvr_vtk_type t, int colours, int keep)
+/* One array: name, components, tuples, type; kept in the list of `assoc` when keep, else dropped. */
+static cvr_status read_array(lx *l, const char *name, int ncomp, size_t ntuples, cvr_vtk_type t, int colours, int keep,
+                             cvr_vtk_assoc assoc)
 {
     cvr__vtk_array tmp, *a = &tmp;
     memset(&tmp, 0, sizeof tmp);
     if (keep) {
-        a = cvr__vtk_add_array(l->ctx, l->v);
+        a = cvr__vtk_add_array_at(l->ctx, l->v, assoc);
         if (!a) return CVR_ERR_NOMEM;
     }
     snprintf(a->name, sizeof a->name, "%s", name);
@@ -182,6 +188,37 @@ static cvr_status read_array(lx *l, const char *name, int ncomp, size_t ntuples,
     cvr_status s = read_values(l, a, t, colours);
     if (!keep) free(tmp.v);
     return s;
+}
+
+/* L4: METADATA (COMPONENT_NAMES, INFORMATION; vtkDataWriter writes it after an array that has
+ * component names or information keys, also between the arrays of a FIELD) is skipped up to the
+ * next empty line. */
+static void skip_metadata(lx *l)
+{
+    skip_line(l);
+    while (l->pos < l->n) {
+        size_t e = l->pos;
+        while (e < l->n && l->d[e] != '\n' && is_space(l->d[e])) e++;
+        int empty = e >= l->n || l->d[e] == '\n';
+        skip_line(l);
+        if (empty) break;
+    }
+}
+
+/* Is the next token METADATA (any case)? Then skip the block (L4). */
+static void maybe_metadata(lx *l)
+{
+    size_t i = l->pos;
+    while (i < l->n && is_space(l->d[i])) i++;
+    static const char kw[] = "METADATA";
+    size_t k = 0;
+    for (; k < sizeof kw - 1 && i + k < l->n; k++) {
+        unsigned char c = l->d[i + k];
+        if ((c >= 'a' && c <= 'z' ? c - 'a' + 'A' : c) != (unsigned char)kw[k]) return;
+    }
+    if (k < sizeof kw - 1 || (i + k < l->n && !is_space(l->d[i + k]))) return;
+    l->pos = i + k;
+    skip_metadata(l);
 }
 
 cvr_status cvr__vtk_legacy_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *data, size_t len)
@@ -238,6 +275,9 @@ cvr_status cvr__vtk_legacy_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *
             if (is_point && (!have_dims || n != v->npts))
                 return cvr__error(ctx, CVR_ERR_MISMATCH, "%s: byte %zu: POINT_DATA %zu, the grid has %zu points", v->source,
                                   here, n, v->npts);
+            if (!is_point && (!have_dims || n != v->ncells))
+                return cvr__error(ctx, CVR_ERR_MISMATCH, "%s: byte %zu: CELL_DATA %zu, the grid has %zu cells", v->source,
+                                  here, n, v->ncells);
             section = is_point ? 1 : 2;
             cell_tuples = n;
         } else if (ieq(t, "SCALARS") || ieq(t, "VECTORS") || ieq(t, "NORMALS") || ieq(t, "TENSORS") ||
@@ -275,13 +315,14 @@ cvr_status cvr__vtk_legacy_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *
                 }
             }
             size_t nt = section == 1 ? v->npts : cell_tuples;
-            if ((s = read_array(&l, name, (int)nc, nt, ty, colours, section == 1))) return s;
+            if ((s = read_array(&l, name, (int)nc, nt, ty, colours, 1, section == 1 ? CVR_VTK_POINT_DATA : CVR_VTK_CELL_DATA)))
+                return s;
         } else if (ieq(t, "LOOKUP_TABLE")) {
             size_t size;
             if ((s = expect_token(&l, name, sizeof name, "a lookup table name", NULL)) ||
                 (s = expect_count(&l, "LOOKUP_TABLE size", 0, SIZE_MAX / 16, &size)))
                 return s;
-            if ((s = read_array(&l, name, 4, size, CVR_VTK_FLOAT32, 1, 0))) return s;
+            if ((s = read_array(&l, name, 4, size, CVR_VTK_FLOAT32, 1, 0, CVR_VTK_FIELD_DATA))) return s;
         } else if (ieq(t, "FIELD")) {
             size_t narr;
             if ((s = expect_token(&l, name, sizeof name, "a field name", NULL)) ||
@@ -298,18 +339,15 @@ cvr_status cvr__vtk_legacy_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *
                 if (section == 1 && nt != v->npts)
                     return cvr__error(ctx, CVR_ERR_MISMATCH, "%s: byte %zu: FIELD array '%s' has %zu tuples, the grid %zu points",
                                       v->source, here, name, nt, v->npts);
-                if ((s = read_array(&l, name, (int)nc, nt, ty, 0, section == 1))) return s;
+                if (section == 2 && nt != v->ncells)
+                    return cvr__error(ctx, CVR_ERR_MISMATCH, "%s: byte %zu: FIELD array '%s' has %zu tuples, the grid %zu cells",
+                                      v->source, here, name, nt, v->ncells);
+                cvr_vtk_assoc as = section == 1 ? CVR_VTK_POINT_DATA : section == 2 ? CVR_VTK_CELL_DATA : CVR_VTK_FIELD_DATA;
+                if ((s = read_array(&l, name, (int)nc, nt, ty, 0, 1, as))) return s;
+                maybe_metadata(&l); /* L4 */
             }
         } else if (ieq(t, "METADATA")) {
-            /* skipped up to the next empty line */
-            skip_line(&l);
-            while (l.pos < l.n) {
-                size_t e = l.pos;
-                while (e < l.n && l.d[e] != '\n' && is_space(l.d[e])) e++;
-                int empty = e >= l.n || l.d[e] == '\n';
-                skip_line(&l);
-                if (empty) break;
-            }
+            skip_metadata(&l); /* L4 */
         } else {
             return cvr__error(ctx, CVR_ERR_FORMAT, "%s: byte %zu: unknown keyword '%s'", v->source, at, t);
         }

@@ -8,7 +8,10 @@
  * W2: CVR_VTK_AUTO is Float32 when every value converts to float32 and back unchanged, else
  *     Float64 — so a file read from Float32 data is written as Float32 again and a round trip
  *     keeps every bit; integer types must hold every value exactly.
- * W3: names are XML-escaped (& < > " '), so any name read back is the name written. */
+ * W3: names are XML-escaped (& < > " '), so any name read back is the name written.
+ * W4: cell arrays go to <CellData> (one tuple per cell), field arrays to <FieldData> before the
+ *     piece (NumberOfTuples each), all appended like the rest; without cell arrays given, hidden
+ *     cells are written as a cell vtkGhostType with HIDDENCELL (32), VTK's vtkStructuredGrid::BlankCell. */
 #include "vtk_internal.h"
 #include "core/ctx_internal.h"
 #include <zlib.h>
@@ -154,7 +157,7 @@ static cvr_status put_block(cvr_ctx *ctx, wbuf *app, const unsigned char *raw, s
 }
 
 static cvr_status add_array(cvr_ctx *ctx, wbuf *xml, wbuf *app, const char *name, int ncomp, cvr_vtk_type type,
-                            const double *v, size_t npts, int compress, const char *path, const char *indent)
+                            const double *v, size_t npts, int compress, const char *path, const char *indent, int field)
 {
     size_t n = (size_t)ncomp * npts, ts = cvr__vtk_type_size(type), bad = 0;
     size_t nbytes = n * ts; /* n <= 9 * 2^28, ts <= 8 */
@@ -171,6 +174,10 @@ static cvr_status add_array(cvr_ctx *ctx, wbuf *xml, wbuf *app, const char *name
     snprintf(head, sizeof head, "<DataArray type=\"%s\" Name=\"", cvr_vtk_type_name(type));
     puts_(xml, head);
     put_escaped(xml, name);
+    if (field) {
+        snprintf(head, sizeof head, "\" NumberOfTuples=\"%zu", npts);
+        puts_(xml, head);
+    }
     snprintf(head, sizeof head, "\" NumberOfComponents=\"%d\" format=\"appended\" offset=\"%zu\"/>\n", ncomp, off);
     puts_(xml, head);
     cvr_status s = put_block(ctx, app, raw, n * ts, compress, path);
@@ -190,6 +197,16 @@ cvr_status cvr_vts_write(cvr_ctx *ctx, const char *path, const cvr_grid *g, cons
         if (!o.arrays[k].name || !o.arrays[k].values || o.arrays[k].components < 1 || o.arrays[k].components > 9 ||
             (int)o.arrays[k].type < 0 || o.arrays[k].type > CVR_VTK_FLOAT64)
             return cvr__error(ctx, CVR_ERR_ARG, "%s: array %d: bad name, values, components or type", path, k);
+    for (int set = 0; set < 2; set++) {
+        const cvr_vts_array *l = set ? o.field_arrays : o.cell_arrays;
+        int n = set ? o.nfield_arrays : o.ncell_arrays;
+        if (n < 0 || (n > 0 && !l)) return cvr__error(ctx, CVR_ERR_ARG, "%s: bad %s array list", path, set ? "field" : "cell");
+        for (int k = 0; k < n; k++)
+            if (!l[k].name || (!l[k].values && (!set || l[k].tuples)) || l[k].components < 1 || l[k].components > 64 ||
+                (int)l[k].type < 0 || l[k].type > CVR_VTK_FLOAT64 || (set && l[k].tuples > (size_t)CVR_GRID_MAX_POINTS))
+                return cvr__error(ctx, CVR_ERR_ARG, "%s: %s array %d: bad name, values, components, type or tuples", path,
+                                  set ? "field" : "cell", k);
+    }
     int ni, nj, nk;
     cvr_grid_dims(g, &ni, &nj, &nk);
     size_t npts = cvr_grid_num_points(g);
@@ -229,8 +246,8 @@ cvr_status cvr_vts_write(cvr_ctx *ctx, const char *path, const cvr_grid *g, cons
                 iblank_d[p] = ib[p];
                 ghost[p] = ib[p] == 0 ? 2.0 : 0.0; /* HIDDENPOINT */
             }
-            def[ndef++] = (cvr_vts_array){"IBLANK", 1, CVR_VTK_INT32, iblank_d};
-            def[ndef++] = (cvr_vts_array){"vtkGhostType", 1, CVR_VTK_UINT8, ghost};
+            def[ndef++] = (cvr_vts_array){"IBLANK", 1, CVR_VTK_INT32, iblank_d, 0};
+            def[ndef++] = (cvr_vts_array){"vtkGhostType", 1, CVR_VTK_UINT8, ghost, 0};
         }
         arrays = def;
         narrays = ndef;
@@ -248,13 +265,45 @@ cvr_status cvr_vts_write(cvr_ctx *ctx, const char *path, const cvr_grid *g, cons
     for (int k = 0; s == CVR_OK && k < narrays; k++) {
         const cvr_vts_array *a = &arrays[k];
         cvr_vtk_type t = pick_type(a->type, a->values, (size_t)a->components * npts);
-        s = add_array(ctx, &xml, &app, a->name, a->components, t, a->values, npts, o.compress, path, "        ");
+        s = add_array(ctx, &xml, &app, a->name, a->components, t, a->values, npts, o.compress, path, "        ", 0);
     }
-    puts_(&xml, "      </PointData>\n      <CellData>\n      </CellData>\n      <Points>\n");
+    /* W4: cell arrays, or the hidden cells as vtkGhostType */
+    const size_t ncells = cvr_grid_num_cells(g);
+    double *cghost = NULL;
+    const cvr_vts_array *carr = o.cell_arrays;
+    int ncarr = o.ncell_arrays;
+    cvr_vts_array cdef;
+    const uint8_t *hid = cvr_grid_cell_hidden(g);
+    if (!carr && hid) {
+        cghost = malloc((ncells ? ncells : 1) * sizeof *cghost);
+        if (!cghost) s = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", path);
+        for (size_t c = 0; cghost && c < ncells; c++) cghost[c] = hid[c] ? 32.0 : 0.0; /* HIDDENCELL */
+        cdef = (cvr_vts_array){"vtkGhostType", 1, CVR_VTK_UINT8, cghost, 0};
+        carr = &cdef;
+        ncarr = 1;
+    }
+    puts_(&xml, "      </PointData>\n      <CellData>\n");
+    for (int k = 0; s == CVR_OK && k < ncarr; k++) {
+        const cvr_vts_array *a = &carr[k];
+        cvr_vtk_type t = pick_type(a->type, a->values, (size_t)a->components * ncells);
+        s = add_array(ctx, &xml, &app, a->name, a->components, t, a->values, ncells, o.compress, path, "        ", 0);
+    }
+    free(cghost);
+    puts_(&xml, "      </CellData>\n      <Points>\n");
     if (s == CVR_OK) {
         const double *xyz = cvr_grid_xyz_const(g);
         s = add_array(ctx, &xml, &app, "Points", 3, pick_type(o.points_type, xyz, 3 * npts), xyz, npts, o.compress, path,
-                      "        ");
+                      "        ", 0);
+    }
+    wbuf fxml = {0};
+    if (o.nfield_arrays > 0) {
+        puts_(&fxml, "    <FieldData>\n");
+        for (int k = 0; s == CVR_OK && k < o.nfield_arrays; k++) {
+            const cvr_vts_array *a = &o.field_arrays[k];
+            cvr_vtk_type t = pick_type(a->type, a->values, (size_t)a->components * a->tuples);
+            s = add_array(ctx, &fxml, &app, a->name, a->components, t, a->values, a->tuples, o.compress, path, "      ", 1);
+        }
+        puts_(&fxml, "    </FieldData>\n");
     }
     puts_(&xml, "      </Points>\n    </Piece>\n  </StructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _");
     free(iblank_d);
@@ -265,13 +314,16 @@ cvr_status cvr_vts_write(cvr_ctx *ctx, const char *path, const cvr_grid *g, cons
                  "header_type=\"UInt64\"%s>\n",
                  o.compress ? " compressor=\"vtkZLibDataCompressor\"" : "");
         puts_(&body, line);
-        snprintf(line, sizeof line, "  <StructuredGrid WholeExtent=\"%d %d %d %d %d %d\">\n    <Piece Extent=\"%d %d %d %d %d %d\">\n",
-                 ext[0], ext[1], ext[2], ext[3], ext[4], ext[5], ext[0], ext[1], ext[2], ext[3], ext[4], ext[5]);
+        snprintf(line, sizeof line, "  <StructuredGrid WholeExtent=\"%d %d %d %d %d %d\">\n", ext[0], ext[1], ext[2], ext[3],
+                 ext[4], ext[5]);
+        puts_(&body, line);
+        put(&body, fxml.p, fxml.n);
+        snprintf(line, sizeof line, "    <Piece Extent=\"%d %d %d %d %d %d\">\n", ext[0], ext[1], ext[2], ext[3], ext[4], ext[5]);
         puts_(&body, line);
         put(&body, xml.p, xml.n);
         put(&body, app.p, app.n);
         puts_(&body, "\n  </AppendedData>\n</VTKFile>\n");
-        if (xml.oom || app.oom || body.oom) s = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", path);
+        if (xml.oom || app.oom || body.oom || fxml.oom) s = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", path);
     }
     if (s == CVR_OK) {
         FILE *f = fopen(path, "wb");
@@ -283,6 +335,7 @@ cvr_status cvr_vts_write(cvr_ctx *ctx, const char *path, const cvr_grid *g, cons
         }
     }
     free(xml.p);
+    free(fxml.p);
     free(app.p);
     free(body.p);
     return s;

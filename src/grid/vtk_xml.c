@@ -16,12 +16,18 @@
  *     header bytes followed by the data bytes.
  * X4: base64 (RFC 4648 alphabet), white space skipped; a character outside the alphabet or an
  *     incomplete last quartet is CVR_ERR_FORMAT ("truncated base64").
- * X5: ascii data are numbers separated by white space (strtod), exactly components x points.
- * Omits: several pieces, compressors other than zlib (LZ4, LZMA), the Bit type, cell data
- * (skipped), field data (skipped). */
+ * X5: ascii data are numbers separated by white space, exactly components x tuples, each stored
+ *     as its declared type (A1 in vtk_array.c: Float32 through strtof, as VTK).
+ * X2 also covers vtkLZ4DataCompressor (each block one raw LZ4 block, liblz4) and
+ *     vtkLZMADataCompressor (each block one .xz stream, liblzma): the same header, the same checks.
+ * X6 (below): several <Piece> elements merged into one extent. PointData, CellData (one tuple a
+ *     cell) and FieldData (NumberOfTuples) arrays are kept; String field arrays are dropped.
+ * Omits: the Bit type, .pvts (a PStructuredGrid listing piece files), .vtm. */
 #include "vtk_internal.h"
 #include "core/ctx_internal.h"
 #include <expat.h>
+#include <lz4.h>
+#include <lzma.h>
 #include <zlib.h>
 #include <errno.h>
 #include <stdarg.h>
@@ -29,11 +35,16 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum { SEC_NONE, SEC_POINTS, SEC_POINTDATA, SEC_OTHER };
+enum { SEC_NONE, SEC_POINTS, SEC_POINTDATA, SEC_CELLDATA, SEC_FIELDDATA, SEC_OTHER };
+enum { CZ_NONE, CZ_ZLIB, CZ_LZ4, CZ_LZMA };
+#define MAX_PIECES 4096
 enum { FMT_ASCII, FMT_BINARY, FMT_APPENDED };
 
 typedef struct xda {
     int section;
+    int piece;        /* index of its <Piece>; -1 for FieldData */
+    size_t ntuples;   /* FieldData: NumberOfTuples; else set from the piece's extent */
+    int skip;         /* a String array of FieldData: dropped */
     char name[CVR__VTK_NAME_MAX];
     cvr_vtk_type type;
     int ncomp;
@@ -53,8 +64,10 @@ typedef struct xstate {
     int depth, section, section_depth;
     int seen_vtkfile, seen_grid, pieces, seen_appended;
     int big_endian, header_size, compressed, app_base64;
-    int whole[6], has_whole, piece[6];
-    unsigned long piece_line;
+    int whole[6], has_whole;
+    int (*piece)[6];          /* the extent of each <Piece> */
+    unsigned long *piece_line;
+    int piece_cap;
     xda *arrays;
     int narrays, cap;
     xda *cur; /* the DataArray whose text is being collected */
@@ -86,18 +99,32 @@ static const char *attr(const XML_Char **a, const char *name)
     return NULL;
 }
 
-static int parse_ints(const char *s, int *out, int n)
+/* n integers in [-1e9, 1e9]; 0, or -1 with why[] saying what was found instead. */
+static int parse_ints(const char *s, int *out, int n, char *why, size_t wcap)
 {
     for (int k = 0; k < n; k++) {
         char *end;
         errno = 0;
-        long v = strtol(s, &end, 10);
-        if (end == s || errno || v < -1000000000L || v > 1000000000L) return -1;
+        long long v = strtoll(s, &end, 10);
+        if (end == s) {
+            snprintf(why, wcap, "%d integer(s) found, 6 expected", k);
+            return -1;
+        }
+        while (*s == ' ' || *s == '\t' || *s == '\n' || *s == '\r') s++;
+        if (errno || v < -1000000000LL || v > 1000000000LL) {
+            snprintf(why, wcap, "integer %d (%.*s) is outside [-1000000000, 1000000000]", k + 1,
+                     (int)(end - s > 40 ? 40 : end - s), s);
+            return -1;
+        }
         out[k] = (int)v;
         s = end;
     }
     while (*s == ' ' || *s == '\t' || *s == '\n' || *s == '\r') s++;
-    return *s ? -1 : 0;
+    if (*s) {
+        snprintf(why, wcap, "text after the %d integers ('%.20s')", n, s);
+        return -1;
+    }
+    return 0;
 }
 
 static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **a)
@@ -123,9 +150,12 @@ static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **a)
             fail(x, CVR_ERR_FORMAT, "header_type '%s': expected UInt32 or UInt64", ht);
             return;
         }
-        if (cz && !strcmp(cz, "vtkZLibDataCompressor")) x->compressed = 1;
+        if (cz && !strcmp(cz, "vtkZLibDataCompressor")) x->compressed = CZ_ZLIB;
+        else if (cz && !strcmp(cz, "vtkLZ4DataCompressor")) x->compressed = CZ_LZ4;
+        else if (cz && !strcmp(cz, "vtkLZMADataCompressor")) x->compressed = CZ_LZMA;
         else if (cz && *cz) {
-            fail(x, CVR_ERR_FORMAT, "compressor '%s' is not supported (only vtkZLibDataCompressor)", cz);
+            fail(x, CVR_ERR_FORMAT,
+                 "compressor '%s' is not supported (vtkZLibDataCompressor, vtkLZ4DataCompressor, vtkLZMADataCompressor are)", cz);
             return;
         }
         return;
@@ -137,33 +167,57 @@ static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **a)
     if (!strcmp(el, "StructuredGrid")) {
         const char *we = attr(a, "WholeExtent");
         x->seen_grid = 1;
+        char why[96];
         if (we) {
-            if (parse_ints(we, x->whole, 6)) {
-                fail(x, CVR_ERR_FORMAT, "WholeExtent '%s': expected 6 integers", we);
+            if (parse_ints(we, x->whole, 6, why, sizeof why)) {
+                fail(x, CVR_ERR_FORMAT, "WholeExtent '%.80s': expected 6 integers: %s", we, why);
                 return;
             }
             x->has_whole = 1;
         }
     } else if (!strcmp(el, "Piece")) {
         const char *e = attr(a, "Extent");
-        if (++x->pieces > 1) {
-            fail(x, CVR_ERR_FORMAT, "a second <Piece>: files of several pieces are not read (merge them first)");
+        char why[96];
+        if (x->pieces >= MAX_PIECES) {
+            fail(x, CVR_ERR_LIMIT, "more than %d <Piece> elements", MAX_PIECES);
             return;
         }
-        if (!e || parse_ints(e, x->piece, 6)) {
-            fail(x, CVR_ERR_FORMAT, "Piece Extent '%s': expected 6 integers", e ? e : "(none)");
+        if (x->pieces == x->piece_cap) {
+            int nc = x->piece_cap ? 2 * x->piece_cap : 4;
+            int(*np)[6] = realloc(x->piece, (size_t)nc * sizeof *np);
+            if (np) x->piece = np;
+            unsigned long *nl = np ? realloc(x->piece_line, (size_t)nc * sizeof *nl) : NULL;
+            if (nl) x->piece_line = nl;
+            if (!np || !nl) {
+                fail(x, CVR_ERR_NOMEM, "out of memory");
+                return;
+            }
+            x->piece_cap = nc;
+        }
+        if (!e) {
+            fail(x, CVR_ERR_FORMAT, "a <Piece> without an Extent");
             return;
         }
-        x->piece_line = xline(x);
+        if (parse_ints(e, x->piece[x->pieces], 6, why, sizeof why)) {
+            fail(x, CVR_ERR_FORMAT, "Piece Extent '%.80s': expected 6 integers: %s", e, why);
+            return;
+        }
+        x->piece_line[x->pieces] = xline(x);
+        x->pieces++;
     } else if (!strcmp(el, "Points") || !strcmp(el, "PointData") || !strcmp(el, "CellData") ||
                !strcmp(el, "FieldData")) {
         if (x->section == SEC_NONE) {
-            x->section = !strcmp(el, "Points") ? SEC_POINTS : !strcmp(el, "PointData") ? SEC_POINTDATA : SEC_OTHER;
+            x->section = !strcmp(el, "Points") ? SEC_POINTS : !strcmp(el, "PointData") ? SEC_POINTDATA
+                         : !strcmp(el, "CellData") ? SEC_CELLDATA : SEC_FIELDDATA;
             x->section_depth = x->depth;
         }
-    } else if (!strcmp(el, "DataArray")) {
-        if (x->section != SEC_POINTS && x->section != SEC_POINTDATA) return; /* cell or field data: skipped */
+    } else if (!strcmp(el, "DataArray") || !strcmp(el, "Array")) {
+        if (x->section == SEC_NONE || x->section == SEC_OTHER) return;
         if (x->depth != x->section_depth + 1) return;
+        if (x->section != SEC_FIELDDATA && x->pieces == 0) {
+            fail(x, CVR_ERR_FORMAT, "<%s> outside a <Piece>", el);
+            return;
+        }
         if (x->narrays == x->cap) {
             int nc = x->cap ? 2 * x->cap : 8;
             xda *na = nc < 65536 ? realloc(x->arrays, (size_t)nc * sizeof *na) : NULL;
@@ -177,6 +231,7 @@ static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **a)
         xda *d = &x->arrays[x->narrays++];
         memset(d, 0, sizeof *d);
         d->section = x->section;
+        d->piece = x->section == SEC_FIELDDATA ? -1 : x->pieces - 1;
         d->line = xline(x);
         d->depth = x->depth;
         const char *name = attr(a, "Name"), *type = attr(a, "type"), *nc = attr(a, "NumberOfComponents"),
@@ -187,6 +242,10 @@ static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **a)
             return;
         }
         d->type = type ? cvr__vtk_type_from_name(type) : CVR_VTK_AUTO;
+        if (d->type == CVR_VTK_AUTO && x->section == SEC_FIELDDATA && type && !strcmp(type, "String")) {
+            d->skip = 1; /* string field data (ParaView's own notes): not numeric, dropped */
+            return;
+        }
         if (d->type == CVR_VTK_AUTO) {
             fail(x, CVR_ERR_FORMAT, "DataArray '%s': type '%s' is not one of Int8..UInt64, Float32, Float64", d->name,
                  type ? type : "(none)");
@@ -202,6 +261,18 @@ static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **a)
                 return;
             }
             d->ncomp = (int)c;
+        }
+        if (x->section == SEC_FIELDDATA) {
+            const char *nt = attr(a, "NumberOfTuples");
+            char *end;
+            errno = 0;
+            unsigned long long t = nt ? strtoull(nt, &end, 10) : 0;
+            if (!nt || end == nt || *end || errno || nt[0] == '-' || t > (unsigned long long)CVR_GRID_MAX_POINTS) {
+                fail(x, CVR_ERR_FORMAT, "FieldData array '%s': NumberOfTuples '%s' is not 0..%zu", d->name,
+                     nt ? nt : "(none)", (size_t)CVR_GRID_MAX_POINTS);
+                return;
+            }
+            d->ntuples = (size_t)t;
         }
         if (!fmt || !strcmp(fmt, "ascii")) d->format = FMT_ASCII;
         else if (!strcmp(fmt, "binary")) d->format = FMT_BINARY;
@@ -237,7 +308,7 @@ static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **a)
 static void XMLCALL on_end(void *ud, const XML_Char *el)
 {
     xstate *x = ud;
-    if (x->cur && x->depth == x->cur->depth && !strcmp(el, "DataArray")) x->cur = NULL;
+    if (x->cur && x->depth == x->cur->depth && (!strcmp(el, "DataArray") || !strcmp(el, "Array"))) x->cur = NULL;
     if (x->section != SEC_NONE && x->depth == x->section_depth) x->section = SEC_NONE;
     x->depth--;
 }
@@ -391,8 +462,8 @@ static cvr_status decode_binary(xstate *x, xda *d, stream *s, size_t file_off, s
         uint64_t n = read_word(s->p, hs, big);
         if (n != (uint64_t)expected)
             return cvr__error(x->ctx, CVR_ERR_MISMATCH,
-                              "%s: %s: the header gives %llu bytes, the extent needs %zu (%d component(s) x %zu points x %zu bytes)",
-                              x->v->source, where, (unsigned long long)n, expected, d->ncomp, x->v->npts,
+                              "%s: %s: the header gives %llu bytes, the extent needs %zu (%d component(s) x %zu tuples x %zu bytes)",
+                              x->v->source, where, (unsigned long long)n, expected, d->ncomp, d->ntuples,
                               cvr__vtk_type_size(d->type));
         if ((st = ensure(x, s, (size_t)hs + expected, where, "the header"))) return st;
         unsigned char *o = malloc(expected ? expected : 1);
@@ -411,9 +482,9 @@ static cvr_status decode_binary(xstate *x, xda *d, stream *s, size_t file_off, s
     if (!ok || total != (uint64_t)expected)
         return cvr__error(x->ctx, CVR_ERR_MISMATCH,
                           "%s: %s: the compression header (%llu blocks of %llu bytes, last %llu) does not give the %zu bytes "
-                          "the extent needs (%d component(s) x %zu points)",
+                          "the extent needs (%d component(s) x %zu tuples)",
                           x->v->source, where, (unsigned long long)nb, (unsigned long long)bs, (unsigned long long)last, expected,
-                          d->ncomp, x->v->npts);
+                          d->ncomp, d->ntuples);
     size_t hdr = (size_t)(3 + nb) * (size_t)hs;
     if ((st = ensure(x, s, hdr, where, "the compression header"))) return st;
     size_t sum = hdr;
@@ -431,14 +502,33 @@ static cvr_status decode_binary(xstate *x, xda *d, stream *s, size_t file_off, s
     for (uint64_t b = 0; b < nb; b++) {
         size_t c = (size_t)read_word(s->p + (3 + b) * (size_t)hs, hs, big);
         size_t want = (size_t)(b + 1 == nb ? last : bs);
-        uLongf dl = (uLongf)want;
-        int zr = uncompress(o + (size_t)b * (size_t)bs, &dl, s->p + in, (uLong)c);
-        if (zr != Z_OK || dl != (uLongf)want) {
+        const char *why = NULL;
+        unsigned char *dst = o + (size_t)b * (size_t)bs;
+        if (x->compressed == CZ_ZLIB) {
+            uLongf dl = (uLongf)want;
+            int zr = uncompress(dst, &dl, s->p + in, (uLong)c);
+            if (zr != Z_OK || dl != (uLongf)want)
+                why = zr == Z_OK ? "it inflates to fewer" : zr == Z_BUF_ERROR ? "it is cut short or inflates to more" : "corrupt data";
+        } else if (x->compressed == CZ_LZ4) {
+            /* vtkLZ4DataCompressor: each block one LZ4 block (LZ4_compress_default), no frame */
+            int got = c <= (size_t)LZ4_MAX_INPUT_SIZE && want <= (size_t)0x7fffffff
+                          ? LZ4_decompress_safe((const char *)s->p + in, (char *)dst, (int)c, (int)want) : -1;
+            if (got != (int)want) why = got < 0 ? "corrupt data or it decodes to more" : "it decodes to fewer";
+        } else {
+            /* vtkLZMADataCompressor: each block one .xz stream (lzma_easy_buffer_encode) */
+            size_t in_pos = 0, out_pos = 0;
+            uint64_t memlimit = UINT64_MAX;
+            lzma_ret lr = lzma_stream_buffer_decode(&memlimit, 0, NULL, s->p + in, &in_pos, c, dst, &out_pos, want);
+            if (lr != LZMA_OK || out_pos != want || in_pos != c)
+                why = lr == LZMA_BUF_ERROR ? "it is cut short or decodes to more" : lr == LZMA_OK ? "it decodes to fewer" : "corrupt data";
+        }
+        if (why) {
             free(o);
+            static const char *const cz_name[] = {"", "zlib", "LZ4", "LZMA"};
             return cvr__error(x->ctx, CVR_ERR_FORMAT,
-                              "%s: %s: zlib block %llu of %llu (%zu compressed bytes) does not inflate to its stated %zu bytes (%s)",
-                              x->v->source, where, (unsigned long long)b, (unsigned long long)nb, c, want,
-                              zr == Z_OK ? "it inflates to fewer" : zr == Z_BUF_ERROR ? "it is cut short or inflates to more" : "corrupt data");
+                              "%s: %s: %s block %llu of %llu (%zu compressed bytes) does not %s to its stated %zu bytes (%s)",
+                              x->v->source, where, cz_name[x->compressed], (unsigned long long)b, (unsigned long long)nb, c,
+                              x->compressed == CZ_ZLIB ? "inflate" : "decode", want, why);
         }
         in += c;
     }
@@ -448,27 +538,32 @@ static cvr_status decode_binary(xstate *x, xda *d, stream *s, size_t file_off, s
 
 static cvr_status decode_ascii(xstate *x, xda *d, cvr__vtk_array *a)
 {
-    size_t want = (size_t)d->ncomp * x->v->npts, n = 0;
+    size_t want = (size_t)d->ncomp * d->ntuples, n = 0;
     const char *p = d->text ? d->text : "";
     for (;;) {
         while (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r') p++;
         if (!*p) break;
         char *end;
-        double val = strtod(p, &end);
+        /* A1 (vtk_array.c): Float32 text read as a float, as VTK does */
+        double val = d->type == CVR_VTK_FLOAT32 ? (double)strtof(p, &end) : strtod(p, &end);
         if (end == p) {
             int w = 0;
             while (w < 20 && p[w] && p[w] != ' ' && p[w] != '\t' && p[w] != '\n' && p[w] != '\r') w++;
             return cvr__error(x->ctx, CVR_ERR_FORMAT, "%s: line %lu: DataArray '%s': value %zu is not a number ('%.*s')",
                               x->v->source, d->line, d->name, n, w, p);
         }
-        if (n < want) a->v[n] = val;
+        if (n < want && cvr__vtk_store_text_value(val, d->type, &a->v[n]))
+            return cvr__error(x->ctx, CVR_ERR_FORMAT, "%s: line %lu: DataArray '%s': value %zu is '%.*s', not a %s",
+                              x->v->source, d->line, d->name, n, (int)(end - p > 40 ? 40 : end - p), p,
+                              cvr_vtk_type_name(d->type));
         n++;
         p = end;
     }
     if (n != want)
         return cvr__error(x->ctx, CVR_ERR_MISMATCH,
-                          "%s: line %lu: DataArray '%s': %zu values, the extent needs %zu (%d component(s) x %zu points)",
-                          x->v->source, d->line, d->name, n, want, d->ncomp, x->v->npts);
+                          "%s: line %lu: DataArray '%s': %zu values, the extent needs %zu (%d component(s) x %zu %s)",
+                          x->v->source, d->line, d->name, n, want, d->ncomp, d->ntuples,
+                          d->section == SEC_CELLDATA ? "cells" : d->section == SEC_FIELDDATA ? "tuples" : "points");
     return CVR_OK;
 }
 
@@ -478,7 +573,7 @@ static cvr_status decode_array(xstate *x, const unsigned char *app, size_t app_l
     snprintf(a->name, sizeof a->name, "%s", d->name);
     a->ncomp = d->ncomp;
     a->type = d->type;
-    a->ntuples = x->v->npts;
+    a->ntuples = d->ntuples;
     size_t file_off = 0;
     if (d->format == FMT_APPENDED) {
         file_off = app_file_off + (size_t)(d->offset < app_len ? d->offset : app_len);
@@ -496,7 +591,12 @@ static cvr_status decode_array(xstate *x, const unsigned char *app, size_t app_l
                    : d->format == FMT_BINARY ? d->tlen / 4 * 3 + 3
                    : !app || d->offset > app_len ? 0
                    : x->app_base64 ? (app_len - (size_t)d->offset) / 4 * 3 + 3 : app_len - (size_t)d->offset;
-    size_t need = d->format == FMT_ASCII ? nvals : x->compressed ? expected / 1032 : expected;
+    /* the best ratios: zlib 1032:1, LZ4 255:1; LZMA's is not bounded usefully (only the stated
+     * sizes, already checked against the extent, bound what is allocated) */
+    size_t need = d->format == FMT_ASCII ? nvals
+                  : x->compressed == CZ_ZLIB ? expected / 1032
+                  : x->compressed == CZ_LZ4 ? expected / 255
+                  : x->compressed == CZ_LZMA ? 0 : expected;
     if (need > avail && (d->format != FMT_APPENDED || (app && d->offset <= app_len))) {
         if (d->format == FMT_ASCII)
             return cvr__error(x->ctx, CVR_ERR_MISMATCH,
@@ -507,7 +607,7 @@ static cvr_status decode_array(xstate *x, const unsigned char *app, size_t app_l
                           "%s: %s: DataArray '%s': the data holds at most %zu bytes, the extent needs %zu (%d component(s) "
                           "x %zu points x %zu bytes%s)",
                           x->v->source, a->where, d->name, avail, expected, d->ncomp, a->ntuples, ts,
-                          x->compressed ? ", even at zlib's best 1032:1" : "");
+                          x->compressed == CZ_ZLIB ? ", even at zlib's best 1032:1" : x->compressed == CZ_LZ4 ? ", even at LZ4's best 255:1" : "");
     }
     cvr_status st = cvr__vtk_alloc_values(x->ctx, x->v, a);
     if (st) return st;
@@ -539,6 +639,223 @@ static cvr_status decode_array(xstate *x, const unsigned char *app, size_t app_l
     for (size_t k = 0; k < nv; k++) a->v[k] = cvr__vtk_decode(bytes + k * ts, d->type, x->big_endian);
     free(bytes);
     return CVR_OK;
+}
+
+/* The Points and the point and cell arrays of piece `piece` into dst, whose extent (dims, npts,
+ * ncells) is the piece's. */
+static cvr_status decode_piece(xstate *x, const unsigned char *app, size_t app_len, size_t app_off, int piece, cvr_vtk *dst)
+{
+    cvr_status st = CVR_OK;
+    int npoints = 0;
+    /* the Points first, then the arrays in file order */
+    for (int pass = 0; pass < 2; pass++)
+    for (int k = 0; st == CVR_OK && k < x->narrays; k++) {
+        xda *d = &x->arrays[k];
+        if (d->piece != piece || d->section == SEC_FIELDDATA || (d->section == SEC_POINTS) != (pass == 0)) continue;
+        d->ntuples = d->section == SEC_CELLDATA ? dst->ncells : dst->npts;
+        if (d->section == SEC_POINTS) {
+            if (++npoints > 1 || d->ncomp != 3)
+                st = cvr__error(x->ctx, CVR_ERR_FORMAT, "%s: line %lu: <Points> needs one DataArray of 3 components",
+                                x->v->source, d->line);
+            else st = decode_array(x, app, app_len, app_off, d, &dst->points);
+        } else {
+            cvr__vtk_array *a = cvr__vtk_add_array_at(x->ctx, dst, d->section == SEC_CELLDATA ? CVR_VTK_CELL_DATA : CVR_VTK_POINT_DATA);
+            st = a ? decode_array(x, app, app_len, app_off, d, a) : CVR_ERR_NOMEM;
+        }
+    }
+    if (st == CVR_OK && npoints == 0) {
+        if (x->pieces > 1)
+            st = cvr__error(x->ctx, CVR_ERR_FORMAT, "%s: line %lu: <Piece> %d has no <Points> DataArray", x->v->source,
+                            x->piece_line[piece], piece);
+        else st = cvr__error(x->ctx, CVR_ERR_FORMAT, "%s: no <Points> DataArray", x->v->source);
+    }
+    return st;
+}
+
+/* X6: several <Piece> elements are pieces of one extent (as VTK's XML writers split a grid, and
+ * as a .pvts lists them): the whole extent is WholeExtent (else the pieces' bounding box); each
+ * piece's points and cells go to their place in it (pieces share their boundary points; the
+ * later piece's values are kept there), every point and cell must be covered by a piece, and
+ * every non-empty piece must hold the same arrays (names, components, types) in the same order.
+ * Empty pieces (an extent with i1 < i0 on an axis) are skipped. */
+cvr_status cvr__vtk_merge_into(cvr_ctx *ctx, cvr_vtk *v, cvr_vtk *const *parts, int nparts, const int whole[6],
+                               const char *where)
+{
+    cvr_status st = cvr__vtk_set_extent(ctx, v, whole, where);
+    if (st) return st;
+    const cvr_vtk *first = NULL;
+    for (int p = 0; p < nparts; p++)
+        if (parts[p]) {
+            first = parts[p];
+            break;
+        }
+    if (!first) return cvr__error(ctx, CVR_ERR_FORMAT, "%s: every piece is empty", v->source);
+    unsigned char *pcov = calloc(v->npts ? v->npts : 1, 1), *ccov = calloc(v->ncells ? v->ncells : 1, 1);
+    if (!pcov || !ccov) {
+        free(pcov);
+        free(ccov);
+        return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", v->source);
+    }
+    /* the array lists, shaped by the first piece */
+    v->points = first->points;
+    v->points.v = NULL;
+    v->points.ntuples = v->npts;
+    for (int as = 0; as < 2 && st == CVR_OK; as++) {
+        int n = as ? first->ncarrays : first->narrays;
+        for (int k = 0; k < n && st == CVR_OK; k++) {
+            cvr__vtk_array *a = cvr__vtk_add_array_at(ctx, v, as ? CVR_VTK_CELL_DATA : CVR_VTK_POINT_DATA);
+            if (!a) {
+                st = CVR_ERR_NOMEM;
+                break;
+            }
+            *a = as ? first->carrays[k] : first->arrays[k];
+            a->v = NULL;
+            a->ntuples = as ? v->ncells : v->npts;
+            st = cvr__vtk_alloc_values(ctx, v, a);
+        }
+    }
+    if (st == CVR_OK) st = cvr__vtk_alloc_values(ctx, v, &v->points);
+    for (int p = 0; p < nparts && st == CVR_OK; p++) {
+        const cvr_vtk *q = parts[p];
+        if (!q) continue;
+        int off[3];
+        for (int ax = 0; ax < 3 && st == CVR_OK; ax++) {
+            off[ax] = q->ext[2 * ax] - v->ext[2 * ax];
+            if (q->ext[2 * ax] < v->ext[2 * ax] || q->ext[2 * ax + 1] > v->ext[2 * ax + 1])
+                st = cvr__error(ctx, CVR_ERR_MISMATCH, "%s: piece %d: extent %d %d %d %d %d %d is not inside the whole extent %d %d %d %d %d %d",
+                                v->source, p, q->ext[0], q->ext[1], q->ext[2], q->ext[3], q->ext[4], q->ext[5], v->ext[0],
+                                v->ext[1], v->ext[2], v->ext[3], v->ext[4], v->ext[5]);
+        }
+        if (st == CVR_OK && (q->narrays != first->narrays || q->ncarrays != first->ncarrays))
+            st = cvr__error(ctx, CVR_ERR_MISMATCH, "%s: piece %d has %d point and %d cell arrays, piece 0 %d and %d", v->source,
+                            p, q->narrays, q->ncarrays, first->narrays, first->ncarrays);
+        for (int as = 0; as < 2 && st == CVR_OK; as++) {
+            int n = as ? q->ncarrays : q->narrays;
+            for (int k = 0; k < n && st == CVR_OK; k++) {
+                const cvr__vtk_array *a = as ? &q->carrays[k] : &q->arrays[k], *b = as ? &first->carrays[k] : &first->arrays[k];
+                if (strcmp(a->name, b->name) || a->ncomp != b->ncomp || a->type != b->type)
+                    st = cvr__error(ctx, CVR_ERR_MISMATCH, "%s: piece %d: %s array %d is '%s' (%s, %d component(s)), the first piece's '%s' (%s, %d)",
+                                    v->source, p, as ? "cell" : "point", k, a->name, cvr_vtk_type_name(a->type), a->ncomp, b->name,
+                                    cvr_vtk_type_name(b->type), b->ncomp);
+            }
+        }
+        if (st != CVR_OK) break;
+        /* points: (i, j, k) of the piece is point off + (i, j, k) of the whole */
+        const size_t ni = (size_t)v->dims[0], nj = (size_t)v->dims[1];
+        for (int k = 0; k < q->dims[2]; k++)
+            for (int j = 0; j < q->dims[1]; j++)
+                for (int i = 0; i < q->dims[0]; i++) {
+                    size_t src = (size_t)i + (size_t)q->dims[0] * ((size_t)j + (size_t)q->dims[1] * (size_t)k);
+                    size_t dst = (size_t)(i + off[0]) + ni * ((size_t)(j + off[1]) + nj * (size_t)(k + off[2]));
+                    memcpy(v->points.v + 3 * dst, q->points.v + 3 * src, 3 * sizeof(double));
+                    for (int a = 0; a < q->narrays; a++) {
+                        size_t c = (size_t)q->arrays[a].ncomp;
+                        memcpy(v->arrays[a].v + c * dst, q->arrays[a].v + c * src, c * sizeof(double));
+                    }
+                    pcov[dst] = 1;
+                }
+        const size_t ci = ni - 1, cj = nj - 1;
+        for (int k = 0; k + 1 < q->dims[2]; k++)
+            for (int j = 0; j + 1 < q->dims[1]; j++)
+                for (int i = 0; i + 1 < q->dims[0]; i++) {
+                    size_t src = (size_t)i + (size_t)(q->dims[0] - 1) * ((size_t)j + (size_t)(q->dims[1] - 1) * (size_t)k);
+                    size_t dst = (size_t)(i + off[0]) + ci * ((size_t)(j + off[1]) + cj * (size_t)(k + off[2]));
+                    for (int a = 0; a < q->ncarrays; a++) {
+                        size_t c = (size_t)q->carrays[a].ncomp;
+                        memcpy(v->carrays[a].v + c * dst, q->carrays[a].v + c * src, c * sizeof(double));
+                    }
+                    ccov[dst] = 1;
+                }
+    }
+    for (size_t p = 0; st == CVR_OK && p < v->npts; p++)
+        if (!pcov[p]) {
+            size_t ni = (size_t)v->dims[0], nj = (size_t)v->dims[1];
+            st = cvr__error(ctx, CVR_ERR_MISMATCH, "%s: the pieces do not cover the whole extent: point (%d, %d, %d) is in none",
+                            v->source, v->ext[0] + (int)(p % ni), v->ext[2] + (int)(p / ni % nj), v->ext[4] + (int)(p / (ni * nj)));
+        }
+    for (size_t c = 0; st == CVR_OK && c < v->ncells; c++)
+        if (!ccov[c]) {
+            size_t ci = (size_t)v->dims[0] - 1, cj = (size_t)v->dims[1] - 1;
+            st = cvr__error(ctx, CVR_ERR_MISMATCH, "%s: the pieces do not cover the whole extent: cell (%d, %d, %d) is in none",
+                            v->source, v->ext[0] + (int)(c % ci), v->ext[2] + (int)(c / ci % cj), v->ext[4] + (int)(c / (ci * cj)));
+        }
+    free(pcov);
+    free(ccov);
+    return st;
+}
+
+/* A piece's own extent in a scratch cvr_vtk: 1 or more points per axis (a piece may be one
+ * layer thick); 0 when the piece is empty. */
+static int piece_extent(cvr_vtk *q, const int e[6])
+{
+    size_t n = 1;
+    for (int a = 0; a < 3; a++) {
+        long long d = (long long)e[2 * a + 1] - e[2 * a] + 1;
+        if (d < 1) return 0;
+        q->dims[a] = (int)d;
+        n *= (size_t)d;
+    }
+    memcpy(q->ext, e, sizeof q->ext);
+    q->npts = n;
+    q->ncells = (size_t)(q->dims[0] > 1 ? q->dims[0] - 1 : 0) * (size_t)(q->dims[1] > 1 ? q->dims[1] - 1 : 0) *
+                (size_t)(q->dims[2] > 1 ? q->dims[2] - 1 : 0);
+    return 1;
+}
+
+static cvr_status merge_pieces(xstate *x, const unsigned char *app, size_t app_len, size_t app_off)
+{
+    cvr_vtk *v = x->v;
+    int whole[6];
+    if (x->has_whole) memcpy(whole, x->whole, sizeof whole);
+    else {
+        for (int p = 0; p < x->pieces; p++)
+            for (int a = 0; a < 3; a++) {
+                if (!p || x->piece[p][2 * a] < whole[2 * a]) whole[2 * a] = x->piece[p][2 * a];
+                if (!p || x->piece[p][2 * a + 1] > whole[2 * a + 1]) whole[2 * a + 1] = x->piece[p][2 * a + 1];
+            }
+    }
+    /* each piece's extent against the whole one first: nothing is decoded for a bad file */
+    size_t sum = 0;
+    for (int p = 0; p < x->pieces; p++) {
+        size_t n = 1;
+        int empty = 0;
+        for (int a = 0; a < 3; a++) {
+            long long d = (long long)x->piece[p][2 * a + 1] - x->piece[p][2 * a] + 1;
+            if (d < 1) empty = 1;
+            else if (x->piece[p][2 * a] < whole[2 * a] || x->piece[p][2 * a + 1] > whole[2 * a + 1])
+                return cvr__error(x->ctx, CVR_ERR_MISMATCH, "%s: line %lu: Piece Extent %d %d %d %d %d %d is not inside the whole extent %d %d %d %d %d %d",
+                                  v->source, x->piece_line[p], x->piece[p][0], x->piece[p][1], x->piece[p][2], x->piece[p][3],
+                                  x->piece[p][4], x->piece[p][5], whole[0], whole[1], whole[2], whole[3], whole[4], whole[5]);
+            else n *= (size_t)d;
+        }
+        if (!empty) sum += n;
+        if (sum > 8 * (size_t)CVR_GRID_MAX_POINTS)
+            return cvr__error(x->ctx, CVR_ERR_DIMS, "%s: the pieces hold more than %zu points together", v->source,
+                              8 * (size_t)CVR_GRID_MAX_POINTS);
+    }
+    cvr_vtk **parts = calloc((size_t)x->pieces, sizeof *parts);
+    if (!parts) return cvr__error(x->ctx, CVR_ERR_NOMEM, "%s: out of memory", v->source);
+    cvr_status st = CVR_OK;
+    for (int p = 0; p < x->pieces && st == CVR_OK; p++) {
+        cvr_vtk *q = calloc(1, sizeof *q);
+        if (!q) {
+            st = cvr__error(x->ctx, CVR_ERR_NOMEM, "%s: out of memory", v->source);
+            break;
+        }
+        memcpy(q->source, v->source, sizeof q->source);
+        if (!piece_extent(q, x->piece[p])) {
+            free(q);
+            continue;
+        }
+        parts[p] = q;
+        st = decode_piece(x, app, app_len, app_off, p, q);
+    }
+    char where[64];
+    snprintf(where, sizeof where, "line %lu: WholeExtent", x->piece_line[0]);
+    if (st == CVR_OK) st = cvr__vtk_merge_into(x->ctx, v, parts, x->pieces, whole, where);
+    for (int p = 0; p < x->pieces; p++) cvr_vtk_destroy(parts[p]);
+    free(parts);
+    return st;
 }
 
 static const unsigned char *find_str(const unsigned char *s, size_t n, const char *pat)
@@ -593,27 +910,25 @@ cvr_status cvr__vtk_xml_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *dat
     x.parser = NULL;
     cvr_status st = x.st;
     if (st == CVR_OK && !x.seen_grid) st = cvr__error(ctx, CVR_ERR_FORMAT, "%s: no <StructuredGrid> element", v->source);
-    if (st == CVR_OK && x.pieces != 1) st = cvr__error(ctx, CVR_ERR_FORMAT, "%s: no <Piece> element", v->source);
-    if (st == CVR_OK) {
+    if (st == CVR_OK && x.pieces < 1) st = cvr__error(ctx, CVR_ERR_FORMAT, "%s: no <Piece> element", v->source);
+    const size_t app_len = app ? len - app_off : 0;
+    v->pieces = x.pieces;
+    if (st == CVR_OK && x.pieces == 1) {
         char where[64];
-        snprintf(where, sizeof where, "line %lu: Piece Extent", x.piece_line);
-        st = cvr__vtk_set_extent(ctx, v, x.piece, where);
+        snprintf(where, sizeof where, "line %lu: Piece Extent", x.piece_line[0]);
+        st = cvr__vtk_set_extent(ctx, v, x.piece[0], where);
+        if (st == CVR_OK) st = decode_piece(&x, app, app_len, app_off, 0, v);
+    } else if (st == CVR_OK) {
+        st = merge_pieces(&x, app, app_len, app_off);
     }
-    int npoints = 0;
     for (int k = 0; st == CVR_OK && k < x.narrays; k++) {
-        if (x.arrays[k].section != SEC_POINTS) continue;
-        if (++npoints > 1 || x.arrays[k].ncomp != 3)
-            st = cvr__error(ctx, CVR_ERR_FORMAT, "%s: line %lu: <Points> needs one DataArray of 3 components", v->source,
-                            x.arrays[k].line);
-        else st = decode_array(&x, app, app ? len - app_off : 0, app_off, &x.arrays[k], &v->points);
-    }
-    if (st == CVR_OK && npoints == 0) st = cvr__error(ctx, CVR_ERR_FORMAT, "%s: no <Points> DataArray", v->source);
-    for (int k = 0; st == CVR_OK && k < x.narrays; k++) {
-        if (x.arrays[k].section != SEC_POINTDATA) continue;
-        cvr__vtk_array *a = cvr__vtk_add_array(ctx, v);
-        st = a ? decode_array(&x, app, app ? len - app_off : 0, app_off, &x.arrays[k], a) : CVR_ERR_NOMEM;
+        if (x.arrays[k].section != SEC_FIELDDATA || x.arrays[k].skip) continue;
+        cvr__vtk_array *fa = cvr__vtk_add_array_at(ctx, v, CVR_VTK_FIELD_DATA);
+        st = fa ? decode_array(&x, app, app_len, app_off, &x.arrays[k], fa) : CVR_ERR_NOMEM;
     }
     for (int k = 0; k < x.narrays; k++) free(x.arrays[k].text);
     free(x.arrays);
+    free(x.piece);
+    free(x.piece_line);
     return st;
 }

@@ -512,7 +512,7 @@ cvr_status cvr_raycaster_create(cvr_ctx *ctx, const cvr_grid *g, cvr_raycaster *
     for (int n = 0; n < 8; n++)
         rc->off[n] = (size_t)(n & 1) + (size_t)rc->ni * ((size_t)((n >> 1) & 1) + (size_t)rc->nj * (size_t)((n >> 2) & 1));
     cvr__tet_tables_init(&rc->tb);
-    if (cvr_grid_iblank(g)) {
+    if (cvr_grid_iblank(g) || cvr_grid_cell_hidden(g)) {
         rc->blank = malloc(rc->ncells);
         if (!rc->blank) {
             free(rc);

@@ -42,7 +42,17 @@
  *       (cJSON_GetErrorPtr), which cvr never reads but every parse writes.
  *  PV8  so that loading presets is thread-safe like the rest of the library, every cJSON parse
  *       runs under one process-wide mutex (cjson_lock): the only state it guards is cJSON's own
- *       global; cvr keeps none. */
+ *       global; cvr keeps none.
+ *  PV9  trailing commas: ParaView's own ColorMaps.json ends in "},\n]" (since September 2025)
+ *       and ParaView reads it (jsoncpp allows them); cJSON does not. Before cJSON parses the
+ *       text, a pre-pass replaces by a space each comma that is outside a string, follows a
+ *       value (the previous non-blank byte is not '[', '{', ',' or ':') and is followed by
+ *       white space and ']' or '}'. It only tracks strings (a '"' opens one, a backslash escapes
+ *       the next byte inside one, a '"' closes it); cJSON still parses everything else, and
+ *       byte offsets in messages are unchanged.
+ *  PV10 a name repeated in a file (ParaView 6.0's "Blues" appears twice) is picked by NAME for
+ *       the first, NAME#2, NAME#3 ... for the later ones (a preset actually named "NAME#2"
+ *       wins); cvr_tf_list_presets lists each with its selectable name. */
 #include "view/view_internal.h"
 #include "core/ctx_internal.h"
 #include <cJSON.h>
@@ -660,31 +670,101 @@ int cvr__tf_is_preset(const char *path, const char *text, size_t len)
     return 0;
 }
 
+/* PV9: trailing commas to spaces, in a copy (malloc'd, NUL-terminated). */
+static char *strip_trailing_commas(const char *text, size_t len)
+{
+    char *t = malloc(len + 1);
+    if (!t) return NULL;
+    memcpy(t, text, len);
+    t[len] = '\0';
+    int in_str = 0;
+    char prev = 0; /* the previous non-blank byte outside strings ('"' after a string) */
+    for (size_t i = 0; i < len; i++) {
+        char c = t[i];
+        if (in_str) {
+            if (c == '\\') i++;
+            else if (c == '"') in_str = 0, prev = '"';
+            continue;
+        }
+        if (c == '"') {
+            in_str = 1;
+            continue;
+        }
+        if (c == ' ' || c == '\t' || c == '\r' || c == '\n') continue;
+        if (c == ',' && prev && prev != '[' && prev != '{' && prev != ',' && prev != ':') {
+            size_t j = i + 1;
+            while (j < len && (t[j] == ' ' || t[j] == '\t' || t[j] == '\r' || t[j] == '\n')) j++;
+            if (j < len && (t[j] == ']' || t[j] == '}')) {
+                t[i] = ' ';
+                continue;
+            }
+        }
+        prev = c;
+    }
+    return t;
+}
+
+/* The text parsed by cJSON (PV7-PV9) into *root; trailing non-blank bytes are an error. */
+static cvr_status parse_root(cvr_ctx *ctx, const char *text, size_t len, const char *file, cJSON **root)
+{
+    *root = NULL;
+    cvr_status st = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)len, file);
+    if (st) return st;
+    if (memchr(text, '\0', len)) return cvr__error(ctx, CVR_ERR_PARSE, "%s: contains a NUL byte, not JSON", file);
+    char *t = strip_trailing_commas(text, len);
+    if (!t) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", file);
+    const char *end = NULL;
+    static pthread_mutex_t cjson_lock = PTHREAD_MUTEX_INITIALIZER; /* PV8 */
+    pthread_mutex_lock(&cjson_lock);
+    cJSON *r = cJSON_ParseWithLengthOpts(t, len, &end, 0);
+    pthread_mutex_unlock(&cjson_lock);
+    if (!r) {
+        size_t off = end && end >= t && end <= t + len ? (size_t)(end - t) : 0, line = 1;
+        for (size_t i = 0; i < off; i++) line += text[i] == '\n';
+        free(t);
+        return cvr__error(ctx, CVR_ERR_PARSE, "%s: byte %zu (line %zu): not valid JSON", file, off, line);
+    }
+    /* trailing non-blank bytes after the value are an error too */
+    for (const char *p = end; p && p < t + len && !st; p++)
+        if (*p != ' ' && *p != '\t' && *p != '\r' && *p != '\n') {
+            size_t off = (size_t)(p - t), line = 1;
+            for (size_t i = 0; i < off; i++) line += text[i] == '\n';
+            st = cvr__error(ctx, CVR_ERR_PARSE, "%s: byte %zu (line %zu): text after the JSON value", file, off, line);
+        }
+    free(t);
+    if (st) {
+        cJSON_Delete(r);
+        return st;
+    }
+    *root = r;
+    return CVR_OK;
+}
+
+/* PV10: "NAME#K" (K >= 2) splits into NAME and K; else K = 0. */
+static int name_and_rank(const char *preset, char *base, size_t cap)
+{
+    const char *h = strrchr(preset, '#');
+    snprintf(base, cap, "%s", preset);
+    if (!h || !h[1] || h == preset) return 0;
+    int k = 0;
+    for (const char *q = h + 1; *q; q++) {
+        if (*q < '0' || *q > '9' || k > 100000) return 0;
+        k = 10 * k + (*q - '0');
+    }
+    if (k < 2) return 0;
+    size_t n = (size_t)(h - preset);
+    if (n < cap) base[n] = '\0';
+    return k;
+}
+
 cvr_status cvr__tf_paraview_parse(cvr_ctx *ctx, const char *text, size_t len, const char *file, const char *preset,
                                   cvr__tf_preset *out)
 {
     memset(out, 0, sizeof *out);
     if (!file) file = "preset";
-    cvr_status st = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)len, file);
+    cJSON *root = NULL;
+    cvr_status st = parse_root(ctx, text, len, file, &root);
     if (st) return st;
-    if (memchr(text, '\0', len)) return cvr__error(ctx, CVR_ERR_PARSE, "%s: contains a NUL byte, not JSON", file);
-    const char *end = NULL;
-    static pthread_mutex_t cjson_lock = PTHREAD_MUTEX_INITIALIZER; /* PV8 */
-    pthread_mutex_lock(&cjson_lock);
-    cJSON *root = cJSON_ParseWithLengthOpts(text, len, &end, 0);
-    pthread_mutex_unlock(&cjson_lock);
-    if (!root) {
-        size_t off = end && end >= text && end <= text + len ? (size_t)(end - text) : 0, line = 1;
-        for (size_t i = 0; i < off; i++) line += text[i] == '\n';
-        return cvr__error(ctx, CVR_ERR_PARSE, "%s: byte %zu (line %zu): not valid JSON", file, off, line);
-    }
-    /* trailing non-blank bytes after the value are an error too */
-    for (const char *p = end; p && p < text + len && !st; p++)
-        if (*p != ' ' && *p != '\t' && *p != '\r' && *p != '\n') {
-            size_t off = (size_t)(p - text), line = 1;
-            for (size_t i = 0; i < off; i++) line += text[i] == '\n';
-            st = cvr__error(ctx, CVR_ERR_PARSE, "%s: byte %zu (line %zu): text after the JSON value", file, off, line);
-        }
     const cJSON *list = root, *one = NULL;
     int count = 0;
     if (!st && cJSON_IsObject(root)) {
@@ -694,6 +774,9 @@ cvr_status cvr__tf_paraview_parse(cvr_ctx *ctx, const char *text, size_t len, co
         st = cvr__error(ctx, CVR_ERR_PARSE, "%s: not a ParaView colour-map preset (a list of objects with Name, RGBPoints)",
                         file);
     }
+    char base[256];
+    int rank = preset ? name_and_rank(preset, base, sizeof base) : 0, seen = 0;
+    const cJSON *ranked = NULL;
     if (!st && !one) {
         const cJSON *e;
         int idx = 0;
@@ -707,11 +790,13 @@ cvr_status cvr__tf_paraview_parse(cvr_ctx *ctx, const char *text, size_t len, co
             const cJSON *nm = cJSON_GetObjectItemCaseSensitive(e, "Name");
             if (preset) {
                 if (cJSON_IsString(nm) && !strcmp(nm->valuestring, preset) && !one) one = e;
+                if (rank && cJSON_IsString(nm) && !strcmp(nm->valuestring, base) && ++seen == rank) ranked = e;
             } else if (!one) {
                 one = e;
             }
         }
         count = idx;
+        if (!one && ranked) one = ranked; /* PV10 */
         if (!st && count == 0) st = cvr__error(ctx, CVR_ERR_PARSE, "%s: an empty list, no preset", file);
     }
     if (!st && preset && !one) {
@@ -726,7 +811,8 @@ cvr_status cvr__tf_paraview_parse(cvr_ctx *ctx, const char *text, size_t len, co
             int k = snprintf(names + w, sizeof names - w, "%s'%.60s'", w ? ", " : "", nm->valuestring);
             w = k < 0 ? w : (w + (size_t)k < sizeof names ? w + (size_t)k : sizeof names - 1);
         }
-        st = cvr__error(ctx, CVR_ERR_ARG, "%s: no preset named '%.100s' (%d in the file: %s)", file, preset, count, names);
+        st = cvr__error(ctx, CVR_ERR_ARG, "%s: no preset named '%.100s' (%d in the file: %s); cvr tf list FILE lists them all",
+                        file, preset, count, names);
     }
     if (!st && !preset && count > 1) {
         st = cvr__error(ctx, CVR_ERR_ARG, "%s: %d presets in the file; pick one by name (--preset NAME, cvr_tf_load_preset)",
@@ -736,10 +822,76 @@ cvr_status cvr__tf_paraview_parse(cvr_ctx *ctx, const char *text, size_t len, co
         const cJSON *nm = cJSON_GetObjectItemCaseSensitive(one, "Name");
         char pname[128];
         snprintf(pname, sizeof pname, "%.100s", cJSON_IsString(nm) ? nm->valuestring : "(no Name)");
+        if (one == ranked && preset) snprintf(pname, sizeof pname, "%.100s", preset);
         pv_src s = {ctx, file, pname};
         if (nm && !cJSON_IsString(nm)) st = cvr__error(ctx, CVR_ERR_PARSE, "%s: a preset's Name is not a string", file);
         else st = read_preset(&s, one, out);
     }
     cJSON_Delete(root);
     return st;
+}
+
+/* PV10: one line per preset, "NAME<TAB>COLORSPACE<TAB>read" or "...<TAB>refused: REASON". */
+cvr_status cvr__tf_paraview_list(cvr_ctx *ctx, const char *text, size_t len, const char *file, char **out)
+{
+    *out = NULL;
+    if (!file) file = "preset";
+    cJSON *root = NULL;
+    cvr_status st = parse_root(ctx, text, len, file, &root);
+    if (st) return st;
+    size_t cap = 4096, n = 0;
+    char *buf = malloc(cap);
+    if (!buf) {
+        cJSON_Delete(root);
+        return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", file);
+    }
+    buf[0] = '\0';
+    const cJSON *e;
+    int idx = 0;
+    cvr_ctx *quiet = NULL;
+    if (cvr_ctx_create(&quiet) != CVR_OK) quiet = NULL;
+    const cJSON *only = cJSON_IsObject(root) ? root : NULL;
+    for (e = only ? only : (cJSON_IsArray(root) ? root->child : NULL); e && !st; e = only ? NULL : e->next, idx++) {
+        if (!cJSON_IsObject(e)) continue;
+        const cJSON *nm = cJSON_GetObjectItemCaseSensitive(e, "Name"), *cs = cJSON_GetObjectItemCaseSensitive(e, "ColorSpace");
+        const char *name = cJSON_IsString(nm) ? nm->valuestring : "(no Name)";
+        int rank = 1;
+        for (const cJSON *f = only ? NULL : root->child; f && f != e; f = f->next) {
+            const cJSON *fn = cJSON_GetObjectItemCaseSensitive(f, "Name");
+            if (cJSON_IsString(fn) && !strcmp(fn->valuestring, name)) rank++;
+        }
+        char sel[160];
+        if (rank > 1) snprintf(sel, sizeof sel, "%.100s#%d", name, rank);
+        else snprintf(sel, sizeof sel, "%.100s", name);
+        cvr__tf_preset pr;
+        memset(&pr, 0, sizeof pr);
+        pv_src src = {quiet, file, sel};
+        cvr_status r = read_preset(&src, e, &pr);
+        free(pr.pts);
+        char line[1024];
+        const char *msg = r == CVR_OK ? "read" : quiet ? cvr_ctx_errmsg(quiet) : "refused";
+        int k = snprintf(line, sizeof line, "%s\t%.40s\t%s%s\n", sel, cJSON_IsString(cs) ? cs->valuestring : "RGB",
+                         r == CVR_OK ? "" : "refused: ", msg);
+        size_t m = k < 0 ? 0 : (size_t)k < sizeof line ? (size_t)k : sizeof line - 1;
+        if (n + m + 1 > cap) {
+            while (n + m + 1 > cap) cap *= 2;
+            char *nb = realloc(buf, cap);
+            if (!nb) {
+                st = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", file);
+                break;
+            }
+            buf = nb;
+        }
+        memcpy(buf + n, line, m);
+        n += m;
+        buf[n] = '\0';
+    }
+    cvr_ctx_destroy(quiet);
+    cJSON_Delete(root);
+    if (st) {
+        free(buf);
+        return st;
+    }
+    *out = buf;
+    return CVR_OK;
 }

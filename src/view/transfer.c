@@ -288,6 +288,19 @@ static cvr_status load(cvr_ctx *ctx, const char *path, int preset_mode, const ch
 
 cvr_status cvr_tf_load(cvr_ctx *ctx, const char *path, cvr_tf **out) { return load(ctx, path, 0, NULL, out); }
 
+cvr_status cvr_tf_list_presets(cvr_ctx *ctx, const char *path, char **list)
+{
+    if (!list) return cvr__error(ctx, CVR_ERR_ARG, "cvr_tf_list_presets: NULL output");
+    *list = NULL;
+    if (!path) return cvr__error(ctx, CVR_ERR_ARG, "cvr_tf_list_presets: NULL path");
+    unsigned char *data;
+    size_t len;
+    cvr_status st = cvr__read_file(ctx, path, (size_t)64 << 20, "a preset file", &data, &len);
+    if (!st) st = cvr__tf_paraview_list(ctx, (const char *)data, len, path, list);
+    free(data);
+    return st;
+}
+
 cvr_status cvr_tf_load_preset(cvr_ctx *ctx, const char *path, const char *preset, cvr_tf **out)
 {
     return load(ctx, path, 1, preset, out);

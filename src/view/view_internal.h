@@ -19,6 +19,9 @@ typedef struct cvr__tf_preset {
 } cvr__tf_preset;
 cvr_status cvr__tf_paraview_parse(cvr_ctx *ctx, const char *text, size_t len, const char *file, const char *preset,
                                   cvr__tf_preset *out);
+/* PV10 (tf_paraview.c): every preset of a file, one line each (name to select it, colour
+ * space, "read" or "refused: ..."), malloc'd in *out. */
+cvr_status cvr__tf_paraview_list(cvr_ctx *ctx, const char *text, size_t len, const char *file, char **out);
 /* PV1: 1 when path ends in ".json" or the text's first non-blank byte is '[' or '{'. */
 int cvr__tf_is_preset(const char *path, const char *text, size_t len);
 /* PV5: ParaView's opacity per unit distance o and cvr's extinction tau: tau = -ln(1 - o),

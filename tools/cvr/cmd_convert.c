@@ -1,10 +1,13 @@
 /* cmd_convert.c — `cvr convert`: write any grid cvr can load (PLOT3D with its function,
  * synthetic grids with their analytic scalar, VTK .vtk/.vts with every point array) as a VTK
  * .vts file (appended raw, optionally zlib) for ParaView, or as PLOT3D for the reverse trip.
- * C1: a VTK input keeps all its point arrays (file order, their types; Float32 data stay Float32
- *     when every value is one, rule W2 of src/grid/vtk_write.c), its points' type and its extent's
- *     origin, so .vts -> cvr -> .vts keeps every coordinate and value bit for bit. Other inputs
- *     write the active scalar and IBLANK (as IBLANK and vtkGhostType).
+ * C1: a VTK input keeps all its point, cell and field arrays (file order, their types; Float32
+ *     data stay Float32 when every value is one, rule W2 of src/grid/vtk_write.c), its points'
+ *     type and its extent's origin, so .vts -> cvr -> .vts keeps every coordinate, value and
+ *     blanking array bit for bit. Other inputs write the active scalar and IBLANK (as IBLANK and
+ *     vtkGhostType), hidden cells as a cell vtkGhostType.
+ * C3: a PLOT3D function is named as VTK's vtkMultiBlockPLOT3DReader names it (Density,
+ *     VelocityMagnitude, ...), so the array is the one ParaView shows for the same file.
  * C2: PLOT3D output is little-endian, no record markers, single grid, 8-byte reals (4 with
  *     --real-size 4), IBLANK when the grid has one; a Q file (--q-out) needs a grid with Q. */
 #define _GNU_SOURCE
@@ -20,8 +23,10 @@ void help_convert(FILE *out)
             "usage: cvr convert GRID -o OUT.vts [--compress]\n"
             "       cvr convert GRID -o OUT.xyz --format plot3d [--q-out OUT.q] [--real-size 4|8]\n\n"
             "Write a grid as VTK XML (.vts: appended raw data, ParaView opens it) or as PLOT3D.\n"
-            "A VTK input keeps every point array, its types and its extent, bit for bit;\n"
-            "other grids write their scalar and IBLANK (also as vtkGhostType).\n\n"
+            "A VTK input keeps every point, cell and field array, its types and its extent,\n"
+            "bit for bit; other grids write their scalar (a PLOT3D function named as VTK's\n"
+            "PLOT3D reader names it: Density, VelocityMagnitude, ...) and IBLANK (also as\n"
+            "vtkGhostType; hidden cells as a cell vtkGhostType).\n\n"
             "  -o FILE               the file to write\n"
             "  --format vts|plot3d   the output format (default: vts for a .vts name, plot3d\n"
             "                        for .xyz, .x, .bin, .p3d)\n"
@@ -29,6 +34,21 @@ void help_convert(FILE *out)
             "  --q-out FILE          plot3d: also write the Q file (a PLOT3D input with --q)\n"
             "  --real-size N         plot3d: 4 or 8 bytes per real (default 8)\n\n" CLI_GRID_HELP
             CLI_LIMITS_HELP "Exit status: 0 ok, 2 usage or input error.\n");
+}
+
+/* C3: vtkMultiBlockPLOT3DReader's array names, by function number */
+static const char *vtk_function_name(int f)
+{
+    static const struct {
+        int n;
+        const char *name;
+    } names[] = {{100, "Density"},         {110, "Pressure"},       {111, "PressureCoefficient"},
+                 {112, "MachNumber"},      {113, "SoundSpeed"},     {120, "Temperature"},
+                 {130, "Enthalpy"},        {140, "InternalEnergy"}, {144, "KineticEnergy"},
+                 {153, "VelocityMagnitude"}, {163, "StagnationEnergy"}, {170, "Entropy"}};
+    for (size_t k = 0; k < sizeof names / sizeof names[0]; k++)
+        if (names[k].n == f) return names[k].name;
+    return NULL;
 }
 
 static int ends_with(const char *s, const char *suf)
@@ -122,7 +142,7 @@ int cmd_convert(int argc, char **argv)
     }
     cvr_status st = CVR_OK;
     cvr_vtk *vtk = NULL;
-    cvr_vts_array *arrays = NULL;
+    cvr_vts_array *arrays = NULL, *carrays = NULL, *farrays = NULL;
     if (fmt == 0) {
         cvr_vts_write_opts o = CVR_VTS_WRITE_OPTS_INIT;
         o.compress = compress;
@@ -147,7 +167,27 @@ int cmd_convert(int argc, char **argv)
                 o.narrays = n;
                 /* an empty list would mean "the grid's arrays": a file without arrays writes none */
                 if (n == 0) o.narrays = 0, o.arrays = arrays;
+                int nc = cvr_vtk_num_arrays_at(vtk, CVR_VTK_CELL_DATA), nf = cvr_vtk_num_arrays_at(vtk, CVR_VTK_FIELD_DATA);
+                carrays = calloc((size_t)(nc > 0 ? nc : 1), sizeof *carrays);
+                farrays = calloc((size_t)(nf > 0 ? nf : 1), sizeof *farrays);
+                if (!carrays || !farrays) st = CVR_ERR_NOMEM;
+                for (int set = 0; st == CVR_OK && set < 2; set++) {
+                    cvr_vts_array *l = set ? farrays : carrays;
+                    for (int a = 0; a < (set ? nf : nc); a++) {
+                        cvr_vtk_array_info ai;
+                        size_t tuples = 0;
+                        cvr_vtk_array_at(vtk, set ? CVR_VTK_FIELD_DATA : CVR_VTK_CELL_DATA, a, &ai, &tuples);
+                        l[a] = (cvr_vts_array){ai.name, ai.components, ai.type == CVR_VTK_FLOAT32 ? CVR_VTK_AUTO : ai.type,
+                                               ai.values, tuples};
+                    }
+                }
+                o.cell_arrays = carrays; /* an empty list: the file's cells carry nothing */
+                o.ncell_arrays = nc;
+                o.field_arrays = farrays;
+                o.nfield_arrays = nf;
             }
+        } else if (vtk_function_name(cvr_grid_function(g))) { /* C3 */
+            cvr_grid_set_scalar_name(g, vtk_function_name(cvr_grid_function(g)));
         }
         if (st == CVR_OK) st = cvr_vts_write(ctx, outpath, g, &o);
     } else {
@@ -182,6 +222,8 @@ int cmd_convert(int argc, char **argv)
                compress ? ", zlib" : "");
     }
     free(arrays);
+    free(carrays);
+    free(farrays);
     cvr_vtk_destroy(vtk);
     cvr_grid_destroy(g);
     cvr_ctx_destroy(ctx);

@@ -14,13 +14,18 @@
 void help_tf(FILE *out)
 {
     fprintf(out,
-            "usage: cvr tf export FILE.json [--tf FILE [--preset NAME]]\n"
+            "usage: cvr tf list FILE.json\n"
+            "       cvr tf export FILE.json [--tf FILE [--preset NAME]]\n"
             "           [--band C,W[,R,G,B,A]] [--opacity S] [--name NAME]\n"
             "           [--unit-distance U]\n"
             "           [--xyz FILE [--q FILE] [--function N] | --grid NAME[:NIxNJxNK]\n"
             "            | --grid-file FILE [--array NAME]]\n"
             "\n"
-            "Writes the transfer function cvr render would use as a ParaView colour-map\n"
+            "list: one line per preset of the file: the name that selects it (--preset;\n"
+            "a repeated name is NAME#2, NAME#3, ...), its ColorSpace, and 'read' or\n"
+            "'refused:' with the reason.\n"
+            "\n"
+            "export: writes the transfer function cvr render would use as a ParaView colour-map\n"
             "preset (JSON: ColorSpace RGB, RGBPoints, Points, NanColor), for ParaView's\n"
             "colour map editor (Choose Preset, Import). A normalized function (the default,\n"
             "'space normalized') is written over 0..1, which ParaView rescales to the data\n"
@@ -66,8 +71,26 @@ int cmd_tf(int argc, char **argv)
         help_tf(stdout);
         return 0;
     }
+    if (!strcmp(argv[1], "list")) { /* PV10: every preset of a file, with the name that selects it */
+        if (argc != 3) {
+            cli_error("tf", "list: give one preset file (cvr tf list FILE.json)");
+            return 2;
+        }
+        cvr_ctx *ctx = NULL;
+        char *list = NULL;
+        if (cli_ctx_create(&ctx)) {
+            cli_error("tf", "out of memory");
+            return 2;
+        }
+        cvr_status st = cvr_tf_list_presets(ctx, argv[2], &list);
+        if (st) cli_error("tf", "%s", cvr_ctx_errmsg(ctx));
+        else fputs(list, stdout);
+        free(list);
+        cvr_ctx_destroy(ctx);
+        return st ? 2 : 0;
+    }
     if (strcmp(argv[1], "export")) {
-        cli_error("tf", "unknown action '%s' (cvr tf export FILE.json; see cvr help tf)", argv[1]);
+        cli_error("tf", "unknown action '%s' (cvr tf export FILE.json, cvr tf list FILE.json; see cvr help tf)", argv[1]);
         return 2;
     }
     static const struct option longopts[] = {{"tf", required_argument, 0, OPT_TF},

@@ -1,0 +1,290 @@
+#!/usr/bin/env python3
+"""xcheck.py — cvr against VTK itself (issue 28), run by `make xcheck` in the VTK venv.
+
+usage: xcheck.py BUILD_DIR WORK_DIR            (CVR_DATA: the NASA files; optional)
+
+VTK (PyPI's vtk, never a dependency of the library) writes the files; cvr (BUILD_DIR/cvr) reads
+them. Checks, each line printed as PASS/FAIL/XFAIL with its reason:
+  X1  the NASA blunt fin and LOx post through vtkMultiBlockPLOT3DReader, written by
+      vtkXMLStructuredGridWriter in every data mode (ascii, binary, appended raw, appended
+      base64) x compressor (none, zlib, LZ4, LZMA) x header type (UInt32, UInt64) x byte order,
+      and by vtkStructuredGridWriter in ASCII and BINARY: cvr loads each and renders it
+      byte-identical to the PLOT3D load (`cvr render --method incoherent`). The legacy ASCII
+      writer keeps 6 significant digits (VTK reading it back differs from its binary twin
+      too), so that file is compared with what VTK reads from it instead (X2).
+  X2  `cvr convert --grid-file F -o F.cvr.vts`: VTK reads the result back to the same points and
+      the same point, cell and field arrays, bit for bit, as VTK reads F.
+  X3  grids blanked through vtkStructuredGrid::BlankPoint and BlankCell (point and cell
+      vtkGhostType), written XML and legacy: cvr's blanked cells are VTK's invisible cells
+      (IsCellVisible), and a VTK -> cvr -> VTK round trip keeps them.
+  X4  every preset of ParaView's presets files (tests/data/), as cvr reads it (`cvr tf export`:
+      the piecewise-linear function cvr renders with), against vtkColorTransferFunction at 2,000
+      scalar values: within 1/512 per channel, or refused by cvr with its reason.
+Exit status 0 when nothing FAILs (XFAIL lines are known gaps, named as such), 1 otherwise.
+"""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import vtk
+from vtk.util.numpy_support import vtk_to_numpy
+
+BUILD, WORK = sys.argv[1], sys.argv[2]
+CVR = os.path.join(BUILD, "cvr")
+DATA = os.environ.get("CVR_DATA", "")
+os.makedirs(WORK, exist_ok=True)
+results = {"PASS": 0, "FAIL": 0, "XFAIL": 0}
+
+
+def report(status, what, why=""):
+    results[status] += 1
+    if status != "PASS" or os.environ.get("XCHECK_VERBOSE"):
+        print(f"{status}: {what}{': ' + why if why else ''}", flush=True)
+
+
+def cvr(*args):
+    p = subprocess.run([CVR, *args], capture_output=True, text=True, env=dict(os.environ, CVR_THREADS="1"))
+    return p.returncode, p.stdout + p.stderr
+
+
+def render(out, *grid_args):
+    rc, msg = cvr("render", "--method", "incoherent", "--size", "64x64", "--threads", "1", *grid_args, "-o", out)
+    return rc, msg
+
+
+def read_vtk(path):
+    r = vtk.vtkXMLStructuredGridReader() if path.endswith(".vts") else vtk.vtkStructuredGridReader()
+    r.SetFileName(path)
+    r.Update()
+    return r.GetOutput()
+
+
+def arrays_of(data):
+    out = {}
+    for i in range(data.GetNumberOfArrays()):
+        a = data.GetAbstractArray(i)
+        if isinstance(a, vtk.vtkDataArray):
+            out[a.GetName()] = vtk_to_numpy(a)
+    return out
+
+
+def same_data(a, b):
+    """'' when a and b hold the same points and arrays bit for bit, else what differs."""
+    pa, pb = vtk_to_numpy(a.GetPoints().GetData()), vtk_to_numpy(b.GetPoints().GetData())
+    if pa.dtype != pb.dtype or not np.array_equal(pa, pb):
+        return f"points differ ({pa.dtype} vs {pb.dtype})"
+    for kind, da, db in (("point", a.GetPointData(), b.GetPointData()), ("cell", a.GetCellData(), b.GetCellData()),
+                         ("field", a.GetFieldData(), b.GetFieldData())):
+        xa, xb = arrays_of(da), arrays_of(db)
+        if set(xa) != set(xb):
+            return f"{kind} arrays {sorted(xa)} vs {sorted(xb)}"
+        for n in xa:
+            if xa[n].dtype != xb[n].dtype or xa[n].shape != xb[n].shape or not np.array_equal(xa[n], xb[n]):
+                return f"{kind} array {n} differs ({xa[n].dtype}{xa[n].shape} vs {xb[n].dtype}{xb[n].shape})"
+    return ""
+
+
+def round_trip(path, what):
+    out = path + ".cvr.vts"
+    rc, msg = cvr("convert", "--grid-file", path, "-o", out)
+    if rc:
+        report("FAIL", f"X2 {what}", "cvr convert: " + msg.strip())
+        return
+    why = same_data(read_vtk(path), read_vtk(out))
+    report("FAIL" if why else "PASS", f"X2 {what}: VTK reads back cvr convert's file", why)
+    os.remove(out)
+
+
+# ---- X1, X2: the NASA files through VTK's PLOT3D reader and every writer mode ----
+def nasa(name, xyz, q, function, array):
+    if not DATA or not os.path.exists(os.path.join(DATA, xyz)):
+        report("FAIL", f"X1 {name}", f"no NASA data ({DATA or 'CVR_DATA unset'})")
+        return
+    r = vtk.vtkMultiBlockPLOT3DReader()
+    r.SetXYZFileName(os.path.join(DATA, xyz))
+    r.SetQFileName(os.path.join(DATA, q))
+    r.AutoDetectFormatOn()
+    r.SetScalarFunctionNumber(function)
+    r.Update()
+    grid = r.GetOutput().GetBlock(0)
+    ref = os.path.join(WORK, f"{name}_plot3d.png")
+    rc, msg = render(ref, "--xyz", os.path.join(DATA, xyz), "--q", os.path.join(DATA, q), "--function", str(function))
+    if rc:
+        report("FAIL", f"X1 {name}: PLOT3D render", msg.strip())
+        return
+    with open(ref, "rb") as f:
+        want = f.read()
+    modes = [("ascii", None), ("binary", None), ("appended", False), ("appended", True)]
+    comps = ["None", "ZLib", "LZ4", "LZMA"]
+    for mode, b64 in modes:
+        for comp in (comps if mode != "ascii" else ["None"]):
+            for header in ("UInt32", "UInt64"):
+                for big in (False, True):
+                    tag = f"{name} {mode}{'-base64' if b64 else ''} {comp} {header} {'BE' if big else 'LE'}"
+                    path = os.path.join(WORK, tag.replace(" ", "_") + ".vts")
+                    w = vtk.vtkXMLStructuredGridWriter()
+                    w.SetInputData(grid)
+                    w.SetFileName(path)
+                    {"ascii": w.SetDataModeToAscii, "binary": w.SetDataModeToBinary,
+                     "appended": w.SetDataModeToAppended}[mode]()
+                    if b64 is not None:
+                        w.SetEncodeAppendedData(b64)
+                    getattr(w, f"SetCompressorTypeTo{comp}")()
+                    getattr(w, f"SetHeaderTypeTo{header}")()
+                    w.SetByteOrderToBigEndian() if big else w.SetByteOrderToLittleEndian()
+                    w.Write()
+                    png = path + ".png"
+                    rc, msg = render(png, "--grid-file", path, "--array", array)
+                    if rc:
+                        report("FAIL", f"X1 {tag}", msg.strip())
+                    else:
+                        with open(png, "rb") as f:
+                            same = f.read() == want
+                        report("PASS" if same else "FAIL", f"X1 {tag}: render = PLOT3D render", "" if same else "PNG bytes differ")
+                        os.remove(png)
+                    if mode == "appended" and comp == "ZLib" and header == "UInt64" and not big and not b64:
+                        round_trip(path, tag)
+                    os.remove(path)
+    for ftype in ("ASCII", "BINARY"):
+        tag = f"{name} legacy {ftype}"
+        path = os.path.join(WORK, tag.replace(" ", "_") + ".vtk")
+        w = vtk.vtkStructuredGridWriter()
+        w.SetInputData(grid)
+        w.SetFileName(path)
+        w.SetFileTypeToASCII() if ftype == "ASCII" else w.SetFileTypeToBinary()
+        w.Write()
+        if ftype == "BINARY":
+            png = path + ".png"
+            rc, msg = render(png, "--grid-file", path, "--array", array)
+            with open(png, "rb") as f:
+                same = rc == 0 and f.read() == want
+            report("PASS" if same else "FAIL", f"X1 {tag}: render = PLOT3D render", "" if same else msg.strip() or "PNG bytes differ")
+            os.remove(png)
+        else:
+            # 6 significant digits: lossy in VTK too; what cvr reads must be what VTK reads (X2)
+            report("PASS", f"X1 {tag}: not compared with the PLOT3D render (VTK's legacy ASCII keeps 6 digits)")
+        round_trip(path, tag)
+        os.remove(path)
+    os.remove(ref)
+
+
+# ---- X3: blanking through BlankPoint / BlankCell ----
+def blanked():
+    n = (7, 6, 5)
+    g = vtk.vtkStructuredGrid()
+    g.SetDimensions(*n)
+    pts = vtk.vtkPoints()
+    pts.SetDataTypeToFloat()
+    s = vtk.vtkFloatArray()
+    s.SetName("s")
+    for k in range(n[2]):
+        for j in range(n[1]):
+            for i in range(n[0]):
+                pts.InsertNextPoint(i + 0.1 * j, j + 0.05 * k * k, k + 0.02 * i)
+                s.InsertNextValue(i * 0.25 + j * j * 0.125 + k)
+    g.SetPoints(pts)
+    g.GetPointData().AddArray(s)
+    for p in (3, 40, 41, 100):
+        g.BlankPoint(p)
+    for c in (0, 7, 33, 50, 51, 119):
+        g.BlankCell(c)
+    hidden = sum(1 for c in range(g.GetNumberOfCells()) if not g.IsCellVisible(c))
+    for tag, writer in (("vts appended", vtk.vtkXMLStructuredGridWriter), ("vts ascii", vtk.vtkXMLStructuredGridWriter),
+                        ("legacy binary", vtk.vtkStructuredGridWriter), ("legacy ascii", vtk.vtkStructuredGridWriter)):
+        path = os.path.join(WORK, "blank_" + tag.replace(" ", "_") + (".vts" if "vts" in tag else ".vtk"))
+        w = writer()
+        w.SetInputData(g)
+        w.SetFileName(path)
+        if "ascii" in tag:
+            w.SetDataModeToAscii() if "vts" in tag else w.SetFileTypeToASCII()
+        elif "legacy" in tag:
+            w.SetFileTypeToBinary()
+        w.Write()
+        rc, msg = cvr("info", "--grid-file", path, "--array", "s", "--json")
+        got = json.loads(msg)["blanked_cells"] if rc == 0 else msg.strip()
+        report("PASS" if got == hidden else "FAIL", f"X3 blanked grid {tag}: cvr's blanked cells = VTK's invisible cells ({hidden})",
+               "" if got == hidden else f"cvr: {got}")
+        out = path + ".cvr.vts"
+        rc, msg = cvr("convert", "--grid-file", path, "-o", out)
+        back = read_vtk(out) if rc == 0 else None
+        vis = back is not None and all(back.IsCellVisible(c) == g.IsCellVisible(c) for c in range(g.GetNumberOfCells()))
+        report("PASS" if vis else "FAIL", f"X3 blanked grid {tag}: VTK -> cvr -> VTK keeps every cell's visibility",
+               "" if vis else msg.strip())
+        for f in (path, out):
+            if os.path.exists(f):
+                os.remove(f)
+
+
+# ---- X4: presets against vtkColorTransferFunction ----
+def vtk_ctf(p):
+    ctf = vtk.vtkColorTransferFunction()
+    cs = p.get("ColorSpace", "RGB")
+    {"RGB": ctf.SetColorSpaceToRGB, "Lab": ctf.SetColorSpaceToLab, "Diverging": ctf.SetColorSpaceToDiverging,
+     "HSV": ctf.SetColorSpaceToHSV, "Lab/CIEDE2000": ctf.SetColorSpaceToLabCIEDE2000,
+     "Step": ctf.SetColorSpaceToStep}.get(cs, ctf.SetColorSpaceToRGB)()
+    if "HSVWrap" in p:
+        ctf.SetHSVWrap(int(p["HSVWrap"]))
+    ctf.AllowDuplicateScalarsOn()
+    q = p["RGBPoints"]
+    for k in range(0, len(q), 4):
+        ctf.AddRGBPoint(q[k], q[k + 1], q[k + 2], q[k + 3])
+    return ctf, q[0], q[-4]
+
+
+def presets(path, label, known_gaps):
+    with open(path) as f:
+        text = f.read()
+    rc, listing = cvr("tf", "list", path)
+    if rc:
+        report("FAIL", f"X4 {label}", listing.strip())
+        return
+    lines = [l.split("\t") for l in listing.splitlines()]
+    # the file itself, trailing commas allowed (PV9); same order as cvr's list
+    import re
+    entries = json.loads(re.sub(r",(\s*[\]}])", r"\1", text))
+    if len(entries) != len(lines):
+        report("FAIL", f"X4 {label}", f"cvr lists {len(lines)} presets, the file has {len(entries)}")
+        return
+    for (sel, cs, status), p in zip(lines, entries):
+        what = f"X4 {label} '{sel}' ({cs})"
+        if status != "read":
+            report("XFAIL", what, status.split(": ", 1)[-1][:160])
+            continue
+        out = os.path.join(WORK, "preset.json")
+        rc, msg = cvr("tf", "export", out, "--tf", path, "--preset", sel)
+        if rc:
+            report("FAIL", what, msg.strip())
+            continue
+        with open(out) as f:
+            e = json.load(f)[0]["RGBPoints"]
+        os.remove(out)
+        ctf, x0, x1 = vtk_ctf(p)
+        xs = np.linspace(x0, x1, 2000) if x1 > x0 else np.full(2000, x0)
+        t = (xs - x0) / (x1 - x0) if x1 > x0 else np.zeros(2000)
+        ex = np.array(e[0::4])
+        mine = np.stack([np.interp(t, ex, np.array(e[c::4])) for c in (1, 2, 3)], axis=1)
+        ref = np.array([ctf.GetColor(x) for x in xs])
+        err = float(np.max(np.abs(mine - ref)))
+        if err <= 1 / 512:
+            report("PASS", what, f"max error {err:.5f}")
+        elif sel in known_gaps:
+            report("XFAIL", what, f"max error {err:.4f} > 1/512: {known_gaps[sel]}")
+        else:
+            report("FAIL", what, f"max error {err:.4f} > 1/512 at x = {xs[int(np.argmax(np.max(np.abs(mine - ref), axis=1)))]:.4f}")
+
+
+print(f"xcheck: VTK {vtk.vtkVersion.GetVTKVersion()}, cvr {CVR}", flush=True)
+nasa("bluntfin", "bluntfinxyz.bin", "bluntfinq.bin", 100, "Density")
+nasa("post", "postxyz.bin", "postq.bin", 153, "VelocityMagnitude")
+blanked()
+root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data")
+# Issue 28 item 4 (not done yet): cvr's Diverging interpolation takes the long way round where the
+# hue crosses +-pi; VTK 9.7 takes the short way. Listed here by name until it is fixed.
+GAP = "Diverging hue across +-pi: cvr takes the long way, VTK 9.7 the short (issue 28 item 4, open)"
+known = {"Viridis (matplotlib)": GAP}
+presets(os.path.join(root, "paraview-6.0.1-ColorMaps.json"), "ParaView 6.0.1", known)
+presets(os.path.join(root, "paraview-master-ColorMaps.json"), "ParaView master", known)
+print(f"xcheck: {results['PASS']} passed, {results['XFAIL']} known gaps (XFAIL), {results['FAIL']} failed", flush=True)
+sys.exit(1 if results["FAIL"] else 0)
