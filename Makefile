@@ -169,7 +169,7 @@ $(BUILD)/cvr.1: $(BUILD)/cvr tools/man.sh
 TEST_JOBS     ?= $(shell nproc 2>/dev/null || echo 1)
 TEST_SET      ?= all
 WATCH_THREADS ?= 1
-THREADED_SRC  := $(shell grep -l 'TU_STARTS_THREADS' $(TEST_SRC) 2>/dev/null)
+THREADED_SRC  := $(shell grep -l 'TU_STARTS_THREADS' $(TEST_SRC) /dev/null 2>/dev/null)
 THREADED_BIN  := $(THREADED_SRC:tests/%.c=$(BUILD)/tests/%)
 RUN_TESTS     := $(if $(filter threaded,$(TEST_SET)),$(THREADED_BIN),$(TEST_BIN))
 WATCH_LIB     := $(if $(filter 1,$(WATCH_THREADS)),$(BUILD)/tests/libthread_watch.so)

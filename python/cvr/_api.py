@@ -23,10 +23,16 @@ import math
 import os
 import threading
 
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+PathLike = Union[str, bytes, "os.PathLike[str]", "os.PathLike[bytes]"]
 
 from . import _lib
-from ._lib import CvrError, lib, padded, cint, cstr, cpath, cdouble
+from ._result import RenderResult
+from ._lib import CvrError, CvrValueError, CvrTypeError, lib, padded, cint, cstr, cpath, cdouble
 
 __all__ = ["Grid", "TransferFunction", "Camera", "render", "raycast", "diff", "raster", "study",
            "read_image", "write_image", "study_kinds", "study_keys"]
@@ -41,7 +47,7 @@ _PRODUCTS = {"round": 0, "trunc": 1}
 
 def _choice(value, table, name):
     if value not in table:
-        raise ValueError("cvr: %s must be one of %s, got %r" % (name, ", ".join(sorted(table)), value))
+        raise CvrValueError("cvr: %s must be one of %s, got %r" % (name, ", ".join(sorted(table)), value))
     return table[value]
 
 
@@ -59,37 +65,65 @@ class Grid:
 
     def __init__(self, handle):
         if not isinstance(handle, _lib.Handle):
-            raise TypeError("cvr.Grid: use Grid.from_arrays, Grid.plot3d or Grid.synthetic")
+            raise CvrTypeError("cvr.Grid: use Grid.from_arrays, Grid.plot3d or Grid.synthetic")
         self._h = handle
         self._users = 0
         self._lock = threading.Lock()
 
     # -- construction
     @classmethod
-    def from_arrays(cls, xyz, scalar, iblank=None, *, order, name="scalar", source="numpy arrays", limits=None):
+    def from_arrays(cls, xyz: Any, scalar: "ArrayLike", iblank: "Optional[ArrayLike]" = None, *, order: str,
+                    name: str = "scalar", source: str = "numpy arrays",
+                    limits: Optional[Dict[str, int]] = None) -> "Grid":
         """A grid from numpy arrays (copied, rule A1).
 
-        order="ijk": xyz has shape (ni, nj, nk, 3) and xyz[i, j, k] is point (i, j, k)
-                     (numpy.meshgrid(..., indexing="ij") order); scalar and iblank (ni, nj, nk).
-        order="kji": xyz has shape (nk, nj, ni, 3), the memory order of PLOT3D and VTK files
-                     (i fastest); scalar and iblank (nk, nj, ni).
-        There is no default: a cube of points reads either way, so the caller says which.
-        iblank: None (no IBLANK) or integers per point (0 = hole, cells touching it are not
-        drawn). Each of ni, nj, nk must be >= 2. Non-finite coordinates or scalars raise
-        CvrError CVR_ERR_NONFINITE."""
+        Parameters
+        ----------
+        xyz : array_like, shape (n0, n1, n2, 3), or a tuple (x, y, z) of three (n0, n1, n2) arrays
+            The points' coordinates, real numbers; a tuple of three arrays is x, y and z apart
+            (as numpy.meshgrid gives them).
+        scalar : array_like, shape (n0, n1, n2)
+            The scalar per point: real numbers or booleans (0 / 1).
+        iblank : array_like or None, default None
+            None (no IBLANK) or integers or booleans per point, shape (n0, n1, n2): 0 (False) is a
+            hole, and the cells touching it are not drawn.
+        order : {"ijk", "kji"}
+            "ijk": (n0, n1, n2) = (ni, nj, nk), ``xyz[i, j, k]`` is point (i, j, k) (the order of
+            ``numpy.meshgrid(..., indexing="ij")``); "kji": (nk, nj, ni), the memory order of PLOT3D
+            and VTK files (i fastest). No default: a cube of points reads either way.
+        name : str, default "scalar"
+            The scalar's name.
+        source : str, default "numpy arrays"
+            What messages call the grid.
+        limits : dict or None
+            The library's limits (``max_points``, ...).
+
+        Each of ni, nj, nk must be >= 2. Checked when made, as a render would check (rule G1 of
+        this package): non-finite coordinates or scalars are CVR_ERR_NONFINITE, coordinates beyond
+        1e100 in magnitude (the exact oracle's range, cvr/raycast.h) CVR_ERR_UNSUPPORTED, both
+        :class:`cvr.CvrValueError`.
+        """
         if order not in ("ijk", "kji"):
-            raise ValueError("cvr.Grid.from_arrays: order must be 'ijk' or 'kji', got %r" % (order,))
+            raise CvrValueError("cvr.Grid.from_arrays: order must be 'ijk' or 'kji', got %r" % (order,))
+        if isinstance(xyz, tuple) and len(xyz) == 3 and all(np.ndim(c) == 3 for c in xyz):
+            parts = [np.asarray(c) for c in xyz]
+            if not parts[0].shape == parts[1].shape == parts[2].shape:
+                raise CvrValueError("cvr.Grid.from_arrays: x, y, z must have one shape, got %s"
+                                    % ", ".join(str(c.shape) for c in parts))
+            xyz = np.stack(parts, axis=-1)
         xyz = np.asarray(xyz)
         if xyz.ndim != 4 or xyz.shape[3] != 3:
-            raise ValueError("cvr.Grid.from_arrays: xyz must have shape (n0, n1, n2, 3), got %s" % (xyz.shape,))
+            raise CvrValueError("cvr.Grid.from_arrays: xyz must have shape (n0, n1, n2, 3), got %s" % (xyz.shape,))
         if not (np.issubdtype(xyz.dtype, np.floating) or np.issubdtype(xyz.dtype, np.integer)):
-            raise TypeError("cvr.Grid.from_arrays: xyz must be real numbers, got dtype %s" % xyz.dtype)
+            raise CvrTypeError("cvr.Grid.from_arrays: xyz must be real numbers, got dtype %s" % xyz.dtype)
         shape = xyz.shape[:3]
         scalar = np.asarray(scalar)
+        if scalar.dtype == np.bool_:
+            scalar = scalar.astype(np.uint8)
         if scalar.shape != shape:
-            raise ValueError("cvr.Grid.from_arrays: scalar must have shape %s (as xyz), got %s" % (shape, scalar.shape))
+            raise CvrValueError("cvr.Grid.from_arrays: scalar must have shape %s (as xyz), got %s" % (shape, scalar.shape))
         if not (np.issubdtype(scalar.dtype, np.floating) or np.issubdtype(scalar.dtype, np.integer)):
-            raise TypeError("cvr.Grid.from_arrays: scalar must be real numbers, got dtype %s" % scalar.dtype)
+            raise CvrTypeError("cvr.Grid.from_arrays: scalar must be real numbers, got dtype %s" % scalar.dtype)
         if order == "ijk":
             ni, nj, nk = shape
             pts = np.ascontiguousarray(xyz.transpose(2, 1, 0, 3), dtype=np.float64)
@@ -102,14 +136,19 @@ class Grid:
         if iblank is not None:
             iblank = np.asarray(iblank)
             if iblank.shape != shape:
-                raise ValueError("cvr.Grid.from_arrays: iblank must have shape %s (as xyz), got %s" % (shape, iblank.shape))
+                raise CvrValueError("cvr.Grid.from_arrays: iblank must have shape %s (as xyz), got %s" % (shape, iblank.shape))
             if not (np.issubdtype(iblank.dtype, np.integer) or iblank.dtype == np.bool_):
-                raise TypeError("cvr.Grid.from_arrays: iblank must be integers, got dtype %s" % iblank.dtype)
+                raise CvrTypeError("cvr.Grid.from_arrays: iblank must be integers, got dtype %s" % iblank.dtype)
             if iblank.size and (iblank.min() < -2 ** 31 or iblank.max() > 2 ** 31 - 1):
-                raise ValueError("cvr.Grid.from_arrays: iblank values must fit int32")
+                raise CvrValueError("cvr.Grid.from_arrays: iblank values must fit int32")
             ib = np.ascontiguousarray(iblank.transpose(2, 1, 0) if order == "ijk" else iblank, dtype=np.int32)
         for n, what in ((ni, "ni"), (nj, "nj"), (nk, "nk")):
             cint(n, what)
+        big = np.isfinite(pts) & (np.abs(pts) > 1e100)  # G1: the oracle's range (raycast.c); NaN, inf: the library's check
+        if big.any():
+            at = int(np.argmax(big.reshape(-1)) // 3)
+            raise CvrValueError("CVR_ERR_UNSUPPORTED", None, "%s: point %d has coordinate %g, beyond the 1e100 the "
+                                "exact ray predicates allow" % (source, at, pts.reshape(-1)[np.argmax(big.reshape(-1))]))
         bname, bsource = cstr(name, "name"), cstr(source, "source")
         with _lib.Context(limits) as ctx:
             h = _lib.new_handle(ctx, "grid", lib.cvr_grid_create, ctx.ptr, ni, nj, nk)
@@ -117,7 +156,7 @@ class Grid:
                 g = h.ptr
                 n = lib.cvr_grid_num_points(g)
                 if n != ni * nj * nk:  # cannot happen; never copy past the library's arrays
-                    raise CvrError("CVR_ERR_DIMS", 6, "grid of %d points for %dx%dx%d" % (n, ni, nj, nk))
+                    raise CvrValueError("CVR_ERR_DIMS", 6, "grid of %d points for %dx%dx%d" % (n, ni, nj, nk))
                 ctypes.memmove(lib.cvr_grid_xyz(g), pts.ctypes.data, pts.nbytes)
                 ctypes.memmove(lib.cvr_grid_scalar(g), sc.ctypes.data, sc.nbytes)
                 if ib is not None:
@@ -133,13 +172,43 @@ class Grid:
         return cls(h)
 
     @classmethod
-    def plot3d(cls, xyz_path, q_path=None, function=100, *, gamma=1.4, gas_r=1.0, block=0, byte_order=None,
-               real_size=None, record_markers=None, iblank=None, multi_grid=None, limits=None):
-        """A grid from PLOT3D files (cvr_plot3d_load): the scalar is Q function `function`
-        (100 density, 110 pressure, ..., 153 velocity magnitude; see cvr help info) when a Q
-        file is given. Layout detection is automatic; byte_order ("big"/"little"), real_size
-        (4/8), record_markers, iblank and multi_grid (True/False) override it, None = detect.
-        Bad files raise CvrError (CVR_ERR_IO, _TRUNCATED, _FORMAT, _DIMS, _NONFINITE, ...)."""
+    def plot3d(cls, xyz_path: "PathLike", q_path: "Optional[PathLike]" = None, function: int = 100, *,
+               gamma: float = 1.4, gas_r: float = 1.0, block: int = 0, byte_order: Optional[str] = None,
+               real_size: Optional[int] = None, record_markers: Optional[bool] = None,
+               iblank: Optional[bool] = None, multi_grid: Optional[bool] = None,
+               limits: Optional[Dict[str, int]] = None) -> "Grid":
+        """A grid from PLOT3D files (cvr_plot3d_load).
+
+        Parameters
+        ----------
+        xyz_path : str or os.PathLike
+            The XYZ (grid) file.
+        q_path : str, os.PathLike or None, default None
+            The Q (solution) file; None: no scalar.
+        function : int, default 100
+            The Q function made the scalar: 100 density, 110 pressure, 111 pressure coefficient,
+            112 Mach number, 113 sound speed, 120 temperature, 130 enthalpy, 140 internal energy,
+            144 kinetic energy, 153 velocity magnitude (``cvr help info``).
+        gamma, gas_r : float, default 1.4, 1.0
+            The ratio of specific heats and the gas constant of the derived functions.
+        block : int, default 0
+            The block of a multi-grid file.
+        byte_order : {None, "big", "little"}, default None
+            None: detected.
+        real_size : {None, 4, 8}, default None
+            Bytes per real; None: detected.
+        record_markers, iblank, multi_grid : bool or None, default None
+            Fortran record markers, an IBLANK array, a multi-grid file; None: detected.
+        limits : dict or None
+            The library's limits.
+
+        Raises
+        ------
+        CvrFileNotFoundError
+            A file that is not there (also ``FileNotFoundError``).
+        CvrValueError
+            A bad file: CVR_ERR_TRUNCATED, _FORMAT, _DIMS, _NONFINITE, _MISMATCH, ...
+        """
         o = padded(_lib.Plot3dOpts)
         s = o.s
         auto = -1
@@ -159,23 +228,167 @@ class Grid:
         x = cpath(xyz_path, "xyz_path")
         q = None if q_path is None else cpath(q_path, "q_path")
         with _lib.Context(limits) as ctx:
+            ctx.inputs = (x, q)
             h = _lib.new_handle(ctx, "grid", lib.cvr_plot3d_load, ctx.ptr, x, q, ctypes.byref(o))
         return cls(h)
 
     @classmethod
-    def synthetic(cls, spec, limits=None):
-        """A built-in synthetic grid, "NAME" or "NAME:NIxNJxNK" (box, warped, ogrid, graded,
-        degenerate, degenerate-bad; include/cvr/synthetic.h gives the formulas)."""
+    def load(cls, path: "PathLike", array: Union[str, int, None] = None, *, q_path: "Optional[PathLike]" = None,
+             limits: Optional[Dict[str, int]] = None, **plot3d_options: Any) -> "Grid":
+        """A grid from a file, its format told by the content: a VTK structured grid (legacy
+        ``.vtk`` or XML ``.vts``, through cvr_vtk_load) or a PLOT3D XYZ file.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file (VTK), or the PLOT3D XYZ file.
+        array : str, int or None, default None
+            VTK: the point array to render, "NAME", "NAME:magnitude" or "NAME:C" (cvr/vtk.h; None:
+            the first 1-component array that is not a blanking array). PLOT3D: the Q function, a
+            number (100 density, ...) or its name ("density"); None: 100.
+        q_path : str, os.PathLike or None, default None
+            PLOT3D: the Q file (None: no scalar).
+        limits : dict or None
+            The library's limits.
+        **plot3d_options
+            PLOT3D: the keywords of :meth:`plot3d` (byte_order, real_size, ...).
+
+        Blanking comes along: VTK's IBLANK, vtkGhostType or vtkValidPointMask (rule K1 of
+        src/grid/vtk.c), PLOT3D's IBLANK.
+        """
+        b = cpath(path)
+        try:
+            with open(b, "rb") as f:
+                head = f.read(64)
+        except FileNotFoundError:
+            raise _lib.CvrFileNotFoundError("CVR_ERR_IO", None, "%s: cannot open: No such file or directory"
+                                            % os.fsdecode(b), os.fsdecode(b)) from None
+        except OSError as e:
+            raise _lib.CvrOSError("CVR_ERR_IO", None, "%s: cannot open: %s" % (os.fsdecode(b), e.strerror),
+                                  os.fsdecode(b)) from None
+        is_vtk = hasattr(lib, "cvr_vtk_detect") and lib.cvr_vtk_detect(head, len(head)) != 0
+        if is_vtk:
+            if q_path is not None or plot3d_options:
+                raise CvrValueError("cvr.Grid.load: %s is a VTK file; q_path and PLOT3D options do not apply"
+                                    % os.fsdecode(b))
+            ab = None if array is None else cstr(str(array), "array")
+            with _lib.Context(limits) as ctx:
+                ctx.inputs = (b,)
+                h = _lib.new_handle(ctx, "grid", lib.cvr_vtk_load, ctx.ptr, b, ab)
+            return cls(h)
+        function = 100
+        if isinstance(array, str):
+            names = {lib.cvr_q_function_name(i).decode(): i for i in range(100, 200) if lib.cvr_q_function_name(i)}
+            if array not in names:
+                raise CvrValueError("cvr.Grid.load: %r is not a PLOT3D Q function; known: %s"
+                                    % (array, ", ".join(sorted(names))))
+            function = names[array]
+        elif array is not None:
+            function = cint(array, "array")
+        return cls.plot3d(path, q_path, function, limits=limits, **plot3d_options)
+
+    @classmethod
+    def synthetic(cls, spec: str, limits: Optional[Dict[str, int]] = None) -> "Grid":
+        """A built-in synthetic grid.
+
+        Parameters
+        ----------
+        spec : str
+            "NAME" or "NAME:NIxNJxNK": box, warped, ogrid, graded, degenerate, degenerate-bad
+            (include/cvr/synthetic.h gives the formulas).
+        limits : dict or None
+            The library's limits.
+        """
         b = cstr(spec, "spec")
         with _lib.Context(limits) as ctx:
             h = _lib.new_handle(ctx, "grid", lib.cvr_grid_synthetic, ctx.ptr, b)
         return cls(h)
 
+    @classmethod
+    def from_pyvista(cls, grid: Any, array: Optional[str] = None, *,
+                     limits: Optional[Dict[str, int]] = None) -> "Grid":
+        """A grid from a ``pyvista.StructuredGrid`` (PyVista is optional; this needs it only as the
+        object passed), copied.
+
+        Parameters
+        ----------
+        grid : pyvista.StructuredGrid
+            Its points (VTK order, i fastest) and dimensions.
+        array : str or None, default None
+            The point array to render; None: the active scalars, else the first 1-component point
+            array that is not a blanking array (IBLANK, vtkGhostType, vtkValidPointMask).
+        limits : dict or None
+            The library's limits.
+
+        Blanking as cvr_vtk_load reads it (rule K1 of src/grid/vtk.c): an "IBLANK" point array as
+        it is, else vtkGhostType's HIDDENPOINT bit (2; ``grid.hide_points``) gives IBLANK 0, else
+        vtkValidPointMask 0 gives IBLANK 0.
+        """
+        dims = tuple(int(d) for d in getattr(grid, "dimensions", ()))
+        if len(dims) != 3 or not hasattr(grid, "points") or not hasattr(grid, "point_data"):
+            raise CvrTypeError("cvr.Grid.from_pyvista: expected a pyvista.StructuredGrid, got %r" % type(grid).__name__)
+        ni, nj, nk = dims
+        pts = np.asarray(grid.points, dtype=np.float64).reshape(nk, nj, ni, 3)
+        pd = grid.point_data
+        blanking = ("IBLANK", "vtkGhostType", "vtkValidPointMask")
+        if array is None:
+            active = getattr(grid, "active_scalars_name", None)
+            if active and active in pd and active not in blanking and np.ndim(pd[active]) == 1:
+                array = active
+            else:
+                array = next((k for k in pd.keys() if k not in blanking and np.ndim(pd[k]) == 1), None)
+        if array is None:
+            scalar, name = np.zeros((nk, nj, ni)), "none"
+        else:
+            if array not in pd:
+                raise CvrValueError("cvr.Grid.from_pyvista: no point array %r (there are: %s)"
+                                    % (array, ", ".join(pd.keys()) or "none"))
+            v = np.asarray(pd[array])
+            if v.ndim != 1:
+                raise CvrValueError("cvr.Grid.from_pyvista: point array %r has %d components; pick one "
+                                    "(grid.point_data[%r][:, c]) or its magnitude first" % (array, v.shape[1], array))
+            scalar, name = v.reshape(nk, nj, ni), array
+        ib = None
+        if "IBLANK" in pd:
+            ib = np.asarray(pd["IBLANK"]).reshape(nk, nj, ni)
+        elif "vtkGhostType" in pd:
+            ib = ((np.asarray(pd["vtkGhostType"]).astype(np.int64) & 2) == 0).astype(np.int32).reshape(nk, nj, ni)
+        elif "vtkValidPointMask" in pd:
+            ib = (np.asarray(pd["vtkValidPointMask"]) != 0).astype(np.int32).reshape(nk, nj, ni)
+        return cls.from_arrays(pts, scalar, ib, order="kji", name=name, source="pyvista.StructuredGrid",
+                               limits=limits)
+
+    def to_pyvista(self) -> Any:
+        """A ``pyvista.StructuredGrid`` of this grid (needs PyVista: pip install pyvista).
+
+        Its point data: the scalar under the grid's scalar name (active), and where the grid has
+        IBLANK, "IBLANK" (int32, as it is) and "vtkGhostType" (uint8, HIDDENPOINT where IBLANK is
+        0: ParaView and PyVista blank the same points), as cvr_vts_write writes a .vts.
+        """
+        try:
+            import pyvista
+        except ImportError:
+            raise ImportError("cvr.Grid.to_pyvista needs PyVista: pip install pyvista") from None
+        ni, nj, nk = self.dims
+        xyz = self.xyz("kji").reshape(-1, 3)
+        sg = pyvista.StructuredGrid()
+        sg.points = xyz
+        sg.dimensions = (ni, nj, nk)
+        name = self.scalar_name or "scalar"
+        sg.point_data[name] = self.scalar("kji").reshape(-1)
+        ib = self.iblank("kji")
+        if ib is not None:
+            flat = ib.reshape(-1).astype(np.int32)
+            sg.point_data["IBLANK"] = flat
+            sg.point_data["vtkGhostType"] = np.where(flat == 0, 2, 0).astype(np.uint8)
+        sg.set_active_scalars(name)
+        return sg
+
     # -- lifetime
     def _acquire(self):
         with self._lock:
             if self._h.ptr is None:
-                raise ValueError("cvr.Grid: the grid is closed")
+                raise CvrValueError("cvr.Grid: the grid is closed")
             self._users += 1
             return self._h.ptr
 
@@ -183,65 +396,69 @@ class Grid:
         with self._lock:
             self._users -= 1
 
-    def close(self):
+    def close(self) -> None:
         """Free the library's grid now (also done when the object is collected)."""
         with self._lock:
             if self._users:
                 raise RuntimeError("cvr.Grid.close: the grid is in use by a render in another thread")
             self._h.destroy()
 
-    def __enter__(self):
+    def __enter__(self) -> "Grid":
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: Any) -> None:
         self.close()
 
     @property
     def _ptr(self):
         if self._h.ptr is None:
-            raise ValueError("cvr.Grid: the grid is closed")
+            raise CvrValueError("cvr.Grid: the grid is closed")
         return self._h.ptr
 
     # -- what it is
     @property
-    def dims(self):
+    def dims(self) -> Tuple[int, int, int]:
         """(ni, nj, nk)."""
         a, b, c = ctypes.c_int(), ctypes.c_int(), ctypes.c_int()
         lib.cvr_grid_dims(self._ptr, ctypes.byref(a), ctypes.byref(b), ctypes.byref(c))
         return a.value, b.value, c.value
 
     @property
-    def num_points(self):
+    def num_points(self) -> int:
+        """ni * nj * nk."""
         return lib.cvr_grid_num_points(self._ptr)
 
     @property
-    def num_cells(self):
+    def num_cells(self) -> int:
+        """(ni - 1) * (nj - 1) * (nk - 1)."""
         return lib.cvr_grid_num_cells(self._ptr)
 
     @property
-    def bounds(self):
+    def bounds(self) -> Tuple[Tuple[float, float, float], Tuple[float, float, float]]:
         """((xmin, ymin, zmin), (xmax, ymax, zmax)) over all points."""
         lo, hi = (ctypes.c_double * 3)(), (ctypes.c_double * 3)()
         lib.cvr_grid_bounds(self._ptr, lo, hi)
         return tuple(lo), tuple(hi)
 
     @property
-    def scalar_range(self):
+    def scalar_range(self) -> Tuple[float, float]:
         """(min, max) of the scalar over the points of unblanked cells."""
         a, b = ctypes.c_double(), ctypes.c_double()
         lib.cvr_grid_scalar_range(self._ptr, ctypes.byref(a), ctypes.byref(b))
         return a.value, b.value
 
     @property
-    def scalar_name(self):
+    def scalar_name(self) -> str:
+        """The scalar's name ("density", a VTK array's name, ...)."""
         return lib.cvr_grid_scalar_name(self._ptr).decode("utf-8", "replace")
 
     @property
-    def source(self):
+    def source(self) -> str:
+        """Where the grid came from (a file name, "numpy arrays", a synthetic spec)."""
         return lib.cvr_grid_source(self._ptr).decode("utf-8", "replace")
 
     @property
-    def function(self):
+    def function(self) -> int:
         """The PLOT3D function number of the scalar (0 when not derived from Q)."""
         return lib.cvr_grid_function(self._ptr)
 
@@ -251,23 +468,23 @@ class Grid:
             return (ni, nj, nk)
         if order == "kji":
             return (nk, nj, ni)
-        raise ValueError("cvr.Grid: order must be 'ijk' or 'kji', got %r" % (order,))
+        raise CvrValueError("cvr.Grid: order must be 'ijk' or 'kji', got %r" % (order,))
 
-    def xyz(self, order="ijk"):
+    def xyz(self, order: str = "ijk") -> "NDArray[np.float64]":
         """A copy of the coordinates, shape (ni, nj, nk, 3) for "ijk", (nk, nj, ni, 3) for "kji"."""
         ni, nj, nk = self.dims
         self._shape(order)
         a = np.ctypeslib.as_array(lib.cvr_grid_xyz_const(self._ptr), shape=(nk, nj, ni, 3)).copy()
         return np.ascontiguousarray(a.transpose(2, 1, 0, 3)) if order == "ijk" else a
 
-    def scalar(self, order="ijk"):
+    def scalar(self, order: str = "ijk") -> "NDArray[np.float64]":
         """A copy of the active scalar, shape (ni, nj, nk) or (nk, nj, ni)."""
         ni, nj, nk = self.dims
         self._shape(order)
         a = np.ctypeslib.as_array(lib.cvr_grid_scalar_const(self._ptr), shape=(nk, nj, ni)).copy()
         return np.ascontiguousarray(a.transpose(2, 1, 0)) if order == "ijk" else a
 
-    def iblank(self, order="ijk"):
+    def iblank(self, order: str = "ijk") -> "Optional[NDArray[np.int32]]":
         """A copy of IBLANK (int32), or None when the grid has none."""
         ni, nj, nk = self.dims
         self._shape(order)
@@ -277,7 +494,7 @@ class Grid:
         a = np.ctypeslib.as_array(p, shape=(nk, nj, ni)).copy()
         return np.ascontiguousarray(a.transpose(2, 1, 0)) if order == "ijk" else a
 
-    def default_unit_distance(self):
+    def default_unit_distance(self) -> float:
         """The grid's default unit distance: its bounding-box diagonal / 8."""
         return lib.cvr_renderer_default_unit_distance(self._ptr)
 
@@ -289,22 +506,44 @@ class Grid:
 
 def _grid(g):
     if not isinstance(g, Grid):
-        raise TypeError("cvr: expected a cvr.Grid, got %r" % type(g).__name__)
+        raise CvrTypeError("cvr: expected a cvr.Grid, got %r" % type(g).__name__)
     return g
 
 
 # ---- transfer functions --------------------------------------------------------------------------
 
 class TransferFunction:
-    """A piecewise-linear transfer function: points (s, r, g, b, opacity), sorted by s; in
-    normalized space s in [0, 1] is mapped onto the grid's scalar range at each render. Holds
-    no library handle: every render makes its own (rule A4)."""
+    """A piecewise-linear transfer function: points (s, r, g, b, opacity), sorted by s.
 
-    def __init__(self, points, normalized=True):
+    Parameters
+    ----------
+    points : array_like, shape (n, 5)
+        Rows s, r, g, b, opacity (n >= 1): colours in [0, 1], opacity >= 0 the extinction per unit
+        distance (cvr/transfer.h); all finite.
+    normalized : bool, default True
+        True: s in [0, 1], mapped onto the grid's scalar range at each render (then every s
+        must lie in [0, 1]); False: s are absolute scalar values.
+
+    Checked when made (rule T8 of this package): a value the library or a render would refuse
+    raises :class:`cvr.CvrValueError` at once. Files and text go through separate constructors,
+    never guessed: :meth:`load` (a path), :meth:`parse` (text), :meth:`from_colormap` (a colour
+    map), :meth:`default`. Holds no library handle: every render makes its own (rule A4).
+    """
+
+    def __init__(self, points: "ArrayLike", normalized: bool = True) -> None:
         pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64))  # held until the copy is made (A1)
         if pts.ndim != 2 or pts.shape[1] != 5 or pts.shape[0] < 1:
-            raise ValueError("cvr.TransferFunction: points must have shape (n, 5): s, r, g, b, opacity; got %s"
-                             % (pts.shape,))
+            raise CvrValueError("cvr.TransferFunction: points must have shape (n, 5): s, r, g, b, opacity; got %s"
+                                % (pts.shape,))
+        if not np.isfinite(pts).all():
+            raise CvrValueError("CVR_ERR_ARG", None, "cvr.TransferFunction: points must be finite")
+        if ((pts[:, 1:4] < 0) | (pts[:, 1:4] > 1)).any():
+            raise CvrValueError("CVR_ERR_ARG", None, "cvr.TransferFunction: r, g, b must be in [0, 1]")
+        if (pts[:, 4] < 0).any():
+            raise CvrValueError("CVR_ERR_ARG", None, "cvr.TransferFunction: opacity must be >= 0")
+        if normalized and ((pts[:, 0] < 0) | (pts[:, 0] > 1)).any():
+            raise CvrValueError("CVR_ERR_ARG", None, "cvr.TransferFunction: a normalized function's s must be in [0, 1] (got %g .. %g); "
+                                "pass normalized=False for absolute scalar values" % (pts[:, 0].min(), pts[:, 0].max()))
         self._set_from(lambda ctx: _lib.new_handle(ctx, "tf", lib.cvr_tf_create, ctx.ptr, _dptr(pts), pts.shape[0],
                                                    1 if normalized else 0))
 
@@ -321,36 +560,134 @@ class TransferFunction:
                 h.destroy()
 
     @classmethod
-    def load(cls, path, limits=None):
-        """Read a transfer function file (the format of `cvr render --tf`)."""
+    def load(cls, path: "PathLike", preset: Optional[str] = None, *,
+             limits: Optional[Dict[str, int]] = None) -> "TransferFunction":
+        """Read a transfer function file: cvr's text format (docs/formats.md, ``cvr render --tf``) or
+        a ParaView colour-map preset file (JSON, told by a ``.json`` name or a first ``[``/``{``).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file.
+        preset : str or None, default None
+            The Name of the preset to take from a ParaView file of several; None: the file's only one.
+        limits : dict or None
+            The library's limits (``max_file_bytes``, ...), docs/reliability.md.
+
+        Raises
+        ------
+        CvrFileNotFoundError
+            The file is not there (also ``FileNotFoundError``).
+        CvrValueError
+            A parse error (the message names the line), or a preset that is not in the file (the
+            message lists those that are).
+        """
         b = cpath(path)
+        if preset is not None and not hasattr(lib, "cvr_tf_load_preset"):
+            raise NotImplementedError("cvr.TransferFunction.load: preset= needs a libcvr with cvr_tf_load_preset")
+        pb = None if preset is None else cstr(preset, "preset")
         tf = cls.__new__(cls)
-        tf._set_from(lambda ctx: _lib.new_handle(ctx, "tf", lib.cvr_tf_load, ctx.ptr, b), limits=limits)
+
+        def make(ctx: Any) -> Any:
+            ctx.inputs = (b,)
+            if pb is None:
+                return _lib.new_handle(ctx, "tf", lib.cvr_tf_load, ctx.ptr, b)
+            return _lib.new_handle(ctx, "tf", lib.cvr_tf_load_preset, ctx.ptr, b, pb)
+
+        tf._set_from(make, limits=limits)
         return tf
 
     @classmethod
-    def parse(cls, text, name=None, limits=None):
-        """Parse the text of a transfer function file; `name` appears in messages."""
+    def parse(cls, text: Union[str, bytes], name: Optional[str] = None, *, preset: Optional[str] = None,
+              limits: Optional[Dict[str, int]] = None) -> "TransferFunction":
+        """Parse the text of a transfer function file (cvr's format, or a ParaView preset's JSON when
+        the text starts with ``[`` or ``{``).
+
+        Parameters
+        ----------
+        text : str or bytes
+            The file's contents.
+        name : str or None, default None
+            The name messages give it (default "transfer function").
+        preset : str or None, default None
+            JSON: the preset's Name, where the text holds several.
+        limits : dict or None
+            The library's limits.
+        """
         t = cstr(text, "text")
         n = cstr(name if name is not None else "transfer function", "name")
+        pb = None if preset is None else cstr(preset, "preset")
         tf = cls.__new__(cls)
-        tf._set_from(lambda ctx: _lib.new_handle(ctx, "tf", lib.cvr_tf_parse, ctx.ptr, t, n), limits=limits)
+        if t.lstrip()[:1] in (b"[", b"{") and hasattr(lib, "cvr_tf_parse_preset"):
+            tf._set_from(lambda ctx: _lib.new_handle(ctx, "tf", lib.cvr_tf_parse_preset, ctx.ptr, t, len(t), n, pb),
+                         limits=limits)
+        else:
+            if pb is not None:
+                raise CvrValueError("cvr.TransferFunction.parse: preset= applies to a ParaView preset's JSON text")
+            tf._set_from(lambda ctx: _lib.new_handle(ctx, "tf", lib.cvr_tf_parse, ctx.ptr, t, n), limits=limits)
         return tf
 
     @classmethod
-    def default(cls):
+    def from_colormap(cls, cmap: Any, opacity: Union[float, "ArrayLike", Callable[[Any], Any], None] = None, *,
+                      n: int = 256) -> "TransferFunction":
+        """A normalized transfer function from a matplotlib colour map.
+
+        Parameters
+        ----------
+        cmap : str or matplotlib.colors.Colormap
+            A colour map or its name in matplotlib's registry ("viridis"); matplotlib is needed only
+            for a name or a Colormap (it is optional). An (m, 3) or (m, 4) array of RGB(A) in
+            [0, 1] is taken as the colours of a ListedColormap, without matplotlib.
+        opacity : float, array_like, callable or None, default None
+            The extinction per unit distance at each point: a number (constant), m values spread
+            evenly over [0, 1] (interpolated), a function of s in [0, 1] (numpy in and out), or
+            None: rising linearly 0 .. 1 as cvr's default function.
+        n : int, default 256
+            Points sampled from a continuous colour map (a listed one gives its own colours).
+
+        For a ParaView preset by name use ``TransferFunction.load(path, preset=NAME)`` (the presets
+        ParaView exports are a file; cvr carries cool-warm in data/tf/cool-warm.json).
+        """
+        n = cint(n, "n", 2, 1 << 16)
+        if isinstance(cmap, (str, bytes)) or hasattr(cmap, "N") and callable(cmap):
+            colours = _colormap_colours(cmap, n)
+        else:
+            colours = np.asarray(cmap, dtype=np.float64)
+            if colours.ndim != 2 or colours.shape[1] not in (3, 4) or colours.shape[0] < 2:
+                raise CvrValueError("cvr.TransferFunction.from_colormap: colours must have shape (m, 3) or (m, 4), "
+                                    "m >= 2; got %s" % (colours.shape,))
+        s = np.linspace(0.0, 1.0, colours.shape[0])
+        if opacity is None:
+            op = s.copy()
+        elif callable(opacity):
+            op = np.broadcast_to(np.asarray(opacity(s), dtype=np.float64), s.shape)
+        else:
+            o = np.asarray(opacity, dtype=np.float64)
+            if o.ndim == 0:
+                op = np.full(s.shape, float(o))
+            elif o.ndim == 1 and o.size >= 2:
+                op = np.interp(s, np.linspace(0.0, 1.0, o.size), o)
+            else:
+                raise CvrValueError("cvr.TransferFunction.from_colormap: opacity must be a number, >= 2 values or "
+                                    "a function of s; got shape %s" % (o.shape,))
+        pts = np.column_stack([s, colours[:, :3], op])
+        return cls(pts, normalized=True)
+
+    @classmethod
+    def default(cls) -> "TransferFunction":
         """cvr's default: blue, green, red with opacity rising 0 .. 1, normalized."""
         tf = cls.__new__(cls)
         tf._set_from(lambda ctx: _lib.new_handle(ctx, "tf", lib.cvr_tf_create_default, ctx.ptr))
         return tf
 
     @property
-    def points(self):
+    def points(self) -> "NDArray[np.float64]":
         """A copy of the points, shape (n, 5): s, r, g, b, opacity, sorted by s."""
         return self._points.copy()
 
     @property
-    def normalized(self):
+    def normalized(self) -> bool:
+        """True when s in [0, 1] is mapped onto the grid's scalar range at each render."""
         return self._normalized
 
     def _make(self, ctx, grid_ptr):
@@ -367,79 +704,196 @@ class TransferFunction:
                                                          "normalized" if self._normalized else "absolute")
 
 
-def _tf(tf):
+def _colormap_colours(cmap: Any, n: int) -> "NDArray[np.float64]":
+    if isinstance(cmap, bytes):
+        cmap = cmap.decode()
+    if isinstance(cmap, str):
+        try:
+            import matplotlib
+        except ImportError:
+            raise CvrValueError("cvr: colour map %r: a colour map by name needs matplotlib (pip install matplotlib); "
+                                "for a file use TransferFunction.load(path), for a ParaView preset "
+                                "TransferFunction.load(path, preset=NAME)" % cmap) from None
+        try:
+            cmap = matplotlib.colormaps[cmap]
+        except KeyError:
+            raise CvrValueError("cvr: no matplotlib colour map named %r (for a file use TransferFunction.load(path) "
+                                "or a pathlib.Path)" % cmap) from None
+    listed = getattr(cmap, "colors", None)
+    if listed is not None and len(listed) >= 2 and np.ndim(listed) == 2:
+        return np.asarray(listed, dtype=np.float64)[:, :3]
+    return np.asarray(cmap(np.linspace(0.0, 1.0, n)), dtype=np.float64)[:, :3]
+
+
+def _tf(tf: Any) -> TransferFunction:
+    """tf= of render and raycast (rule T9 of this package: never guessed): None (the default), a
+    TransferFunction, an (n, 5) array of points, a colour map name or matplotlib Colormap
+    (from_colormap), or an os.PathLike (a file: load). A str is a colour map name, never a path."""
     if tf is None:
         return TransferFunction.default()
     if isinstance(tf, TransferFunction):
         return tf
-    if isinstance(tf, (str, bytes, os.PathLike)):
+    if isinstance(tf, os.PathLike):
         return TransferFunction.load(tf)
+    if isinstance(tf, str) or (hasattr(tf, "N") and callable(tf)):
+        return TransferFunction.from_colormap(tf)
+    if isinstance(tf, bytes):
+        raise CvrTypeError("cvr: tf must be a TransferFunction, points, a colour map name or a pathlib.Path; got bytes")
     return TransferFunction(tf)
 
 
 # ---- cameras -------------------------------------------------------------------------------------
 
 class Camera:
-    """The view: azimuth and elevation in degrees (include/cvr/view.h V1-V6), roll, zoom, image
-    size (width, height), and perspective = vertical field of view in degrees (None or 0:
-    orthographic). The camera is fitted to the grid's bounding box at each render.
+    """The view, fitted to the grid's bounding box at each render (include/cvr/view.h V1-V7).
 
-    eye=(x, y, z) with look_at=(x, y, z) (and up, default +z) places the eye instead (view.h V7,
-    a fly-through view, the eye anywhere, inside the grid included; perspective only, azimuth and
-    elevation unused); it needs a libcvr of 0.3 or later."""
+    Parameters
+    ----------
+    azimuth, elevation : float, default 30, 20
+        Degrees; the viewer on +x at (0, 0), elevation up towards +z (V1).
+    size : (int, int), default (512, 512)
+        Image (width, height), each 1 .. 16384.
+    perspective : float or None, default None
+        Vertical field of view in degrees, in (0, 170); None or 0: orthographic.
+    roll : float, default 0
+        Degrees about the view direction.
+    zoom : float, default 1
+        > 0; 2 shows half the width.
+    eye, look_at : (float, float, float) or None, default None
+        Place the eye instead of fitting the view (V7, a fly-through view; the eye may be inside
+        the grid): both or neither, and a perspective; azimuth and elevation are then unused.
+    up : (float, float, float), default (0, 0, 1)
+        The up vector of a placed eye; not parallel to look_at - eye.
 
-    def __init__(self, azimuth=30.0, elevation=20.0, size=(512, 512), perspective=None, roll=0.0, zoom=1.0, *,
-                 eye=None, look_at=None, up=(0.0, 0.0, 1.0)):
-        try:
-            w, h = size
-        except (TypeError, ValueError):
-            raise ValueError("cvr.Camera: size must be (width, height), got %r" % (size,)) from None
-        self.size = (cint(w, "width", 1, 16384), cint(h, "height", 1, 16384))
-        self.azimuth = cdouble(azimuth, "azimuth")
-        self.elevation = cdouble(elevation, "elevation")
-        self.roll = cdouble(roll, "roll")
-        self.zoom = cdouble(zoom, "zoom")
-        self.perspective = None if perspective in (None, 0) else cdouble(perspective, "perspective")
-        if (eye is None) != (look_at is None):
-            raise ValueError("cvr.Camera: eye and look_at go together")
-        self.eye = None if eye is None else _vec3(eye, "eye")
-        self.look_at = None if look_at is None else _vec3(look_at, "look_at")
-        self.up = _vec3(up, "up")
-        if self.eye is not None and not _lib.HAVE_PLACED:
-            raise NotImplementedError("cvr.Camera: eye/look_at need a libcvr of 0.3 or later; loaded %s (%s)"
-                                      % (_lib.library_path(), lib.cvr_version_string().decode()))
+    Every value is checked when the camera is made and when an attribute is assigned, by the
+    library's own cvr_camera_fit (the checks a render would make), so a camera that exists renders;
+    a refused value raises :class:`cvr.CvrValueError` (or :class:`cvr.CvrTypeError` for a
+    value that is not a number) and leaves the camera as it was.
+    """
 
-    def _fit(self, ctx, grid_ptr):
+    _FIELDS = ("size", "azimuth", "elevation", "roll", "zoom", "perspective", "eye", "look_at", "up")
+
+    def __init__(self, azimuth: float = 30.0, elevation: float = 20.0, size: Tuple[int, int] = (512, 512),
+                 perspective: Optional[float] = None, roll: float = 0.0, zoom: float = 1.0, *,
+                 eye: Optional[Sequence[float]] = None, look_at: Optional[Sequence[float]] = None,
+                 up: Sequence[float] = (0.0, 0.0, 1.0)) -> None:
+        values = {"size": size, "azimuth": azimuth, "elevation": elevation, "roll": roll, "zoom": zoom,
+                  "perspective": perspective, "eye": eye, "look_at": look_at, "up": up}
+        state = {k: _camera_value(k, v) for k, v in values.items()}
+        _camera_check(state)
+        object.__setattr__(self, "_state", state)
+
+    def __getattr__(self, name: str) -> Any:
+        st = self.__dict__.get("_state")
+        if st is not None and name in st:
+            return st[name]
+        raise AttributeError("cvr.Camera has no attribute %r" % name)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name not in Camera._FIELDS:
+            raise AttributeError("cvr.Camera has no attribute %r (it has: %s)" % (name, ", ".join(Camera._FIELDS)))
+        state = dict(self._state)
+        state[name] = _camera_value(name, value)
+        _camera_check(state)  # refused: the camera stays as it was
+        object.__setattr__(self, "_state", state)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Camera) and self._state == other._state
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __reduce__(self) -> Any:
+        return (_camera_from_state, (dict(self._state),))
+
+    def _params(self) -> Any:
         vp = padded(_lib.ViewParams)
         v = vp.s
-        v.width, v.height = self.size
-        v.azimuth, v.elevation, v.roll, v.zoom = self.azimuth, self.elevation, self.roll, self.zoom
-        v.fov = self.perspective or 0.0
+        st = self._state
+        v.width, v.height = st["size"]
+        v.azimuth, v.elevation, v.roll, v.zoom = st["azimuth"], st["elevation"], st["roll"], st["zoom"]
+        v.fov = st["perspective"] or 0.0
         if _lib.HAVE_PLACED:  # CVR_VIEW_PARAMS_INIT's up is +z
-            v.up[:] = self.up
-            if self.eye is not None:
+            v.up[:] = st["up"]
+            if st["eye"] is not None:
                 v.placed = 1
-                v.eye[:] = self.eye
-                v.look_at[:] = self.look_at
+                v.eye[:] = st["eye"]
+                v.look_at[:] = st["look_at"]
+        return vp
+
+    def _fit(self, ctx: Any, grid_ptr: Any) -> Any:
+        vp = self._params()
         lo, hi = (ctypes.c_double * 3)(), (ctypes.c_double * 3)()
         lib.cvr_grid_bounds(grid_ptr, lo, hi)
         cam = padded(_lib.Camera)
         ctx.check(lib.cvr_camera_fit(ctx.ptr, ctypes.byref(vp), lo, hi, ctypes.byref(cam)))
         return cam
 
-    def __repr__(self):
-        placed = "" if self.eye is None else ", eye=%r, look_at=%r, up=%r" % (self.eye, self.look_at, self.up)
+    def __repr__(self) -> str:
+        st = self._state
+        placed = "" if st["eye"] is None else ", eye=%r, look_at=%r, up=%r" % (st["eye"], st["look_at"], st["up"])
         return "cvr.Camera(azimuth=%r, elevation=%r, size=%r, perspective=%r, roll=%r, zoom=%r%s)" % (
-            self.azimuth, self.elevation, self.size, self.perspective, self.roll, self.zoom, placed)
+            st["azimuth"], st["elevation"], st["size"], st["perspective"], st["roll"], st["zoom"], placed)
 
 
-def _vec3(v, name):
+def _camera_from_state(state: Dict[str, Any]) -> Camera:
+    cam = Camera.__new__(Camera)
+    _camera_check(state)
+    object.__setattr__(cam, "_state", state)
+    return cam
+
+
+_camera_from_state.__module__ = "cvr._api"
+
+
+def _camera_value(name: str, v: Any) -> Any:
+    """One camera value, converted and checked for its type (the ranges: _camera_check)."""
+    if name == "size":
+        try:
+            w, h = v
+        except (TypeError, ValueError):
+            raise CvrValueError("cvr.Camera: size must be (width, height), got %r" % (v,)) from None
+        return (cint(w, "width", 1, 16384), cint(h, "height", 1, 16384))
+    if name == "perspective":
+        return None if v is None or (not isinstance(v, str) and v == 0) else cdouble(v, "perspective")
+    if name in ("eye", "look_at"):
+        return None if v is None else _vec3(v, name)
+    if name == "up":
+        return _vec3(v, "up")
+    if isinstance(v, bool):
+        raise CvrTypeError("cvr.Camera: %s must be a number, got %r" % (name, v))
+    return cdouble(v, name)
+
+
+def _camera_check(st: Dict[str, Any]) -> None:
+    """Rule V8 of this package: a camera is checked by cvr_camera_fit on the unit box, the calls a
+    render makes (the library's ranges: viewport, finite angles, zoom > 0, field of view in
+    [0, 170), a placed eye's perspective, up and distinct look-at)."""
+    if (st["eye"] is None) != (st["look_at"] is None):
+        raise CvrValueError("cvr.Camera: eye and look_at go together")
+    if st["eye"] is not None and not _lib.HAVE_PLACED:
+        raise NotImplementedError("cvr.Camera: eye/look_at need a libcvr of 0.3 or later; loaded %s (%s)"
+                                  % (_lib.library_path(), lib.cvr_version_string().decode()))
+    cam = Camera.__new__(Camera)
+    object.__setattr__(cam, "_state", st)
+    vp = cam._params()
+    lo, hi = (ctypes.c_double * 3)(0, 0, 0), (ctypes.c_double * 3)(1, 1, 1)
+    out = padded(_lib.Camera)
+    with _lib.Context() as ctx:
+        code = lib.cvr_camera_fit(ctx.ptr, ctypes.byref(vp), lo, hi, ctypes.byref(out))
+        if code:
+            e = ctx.error(code)
+            raise CvrValueError(e.status, e.code, "cvr.Camera: " + e.message) from None
+
+
+def _vec3(v: Any, name: str) -> Tuple[float, float, float]:
+    if isinstance(v, (str, bytes)):
+        raise CvrTypeError("cvr.Camera: %s must be 3 numbers, got %r" % (name, v))
     try:
         t = tuple(float(x) for x in v)
     except (TypeError, ValueError):
-        raise ValueError("cvr.Camera: %s must be 3 numbers, got %r" % (name, v)) from None
+        raise CvrValueError("cvr.Camera: %s must be 3 numbers, got %r" % (name, v)) from None
     if len(t) != 3:
-        raise ValueError("cvr.Camera: %s must be 3 numbers, got %r" % (name, v))
+        raise CvrValueError("cvr.Camera: %s must be 3 numbers, got %r" % (name, v))
     return t
 
 
@@ -447,7 +901,7 @@ def _camera(camera):
     if camera is None:
         return Camera()
     if not isinstance(camera, Camera):
-        raise TypeError("cvr: camera must be a cvr.Camera, got %r" % type(camera).__name__)
+        raise CvrTypeError("cvr: camera must be a cvr.Camera, got %r" % type(camera).__name__)
     return camera
 
 
@@ -455,16 +909,16 @@ def _background(bg):
     try:
         vals = [float(x) for x in bg]
     except (TypeError, ValueError):
-        raise ValueError("cvr: background must be (r, g, b, a), got %r" % (bg,)) from None
+        raise CvrValueError("cvr: background must be (r, g, b, a), got %r" % (bg,)) from None
     if len(vals) != 4 or not all(0.0 <= x <= 1.0 for x in vals):
-        raise ValueError("cvr: background must be 4 values in [0, 1], got %r" % (bg,))
+        raise CvrValueError("cvr: background must be 4 values in [0, 1], got %r" % (bg,))
     return vals
 
 
 def _scale(v, name, positive=False):
     v = cdouble(v, name)
     if not math.isfinite(v) or (v <= 0.0 if positive else v < 0.0):
-        raise ValueError("cvr: %s must be finite and %s 0, got %r" % (name, ">" if positive else ">=", v))
+        raise CvrValueError("cvr: %s must be finite and %s 0, got %r" % (name, ">" if positive else ">=", v))
     return v
 
 
@@ -483,20 +937,74 @@ def _image_out(ctx, fb, which):
 
 # ---- render --------------------------------------------------------------------------------------
 
-def render(grid, method="incoherent", tf=None, camera=None, framebuffer=None, blend="linear", threads=0, *,
-           intensity=1.0, opacity=1.0, unit_distance=None, variant=None, splat_overlap=None, order="bfsdfs",
-           background=(0.0, 0.0, 0.0, 1.0), dither=None, product=None, multipass_fit="consistent",
-           vertex_colour=None, select=None, limits=None):
-    """Render `grid` with one of the paper's projection methods through the emulated VGX
-    pipeline, exactly as `cvr render` does (rule A5).
+def render(grid: Grid, method: str = "incoherent", tf: Any = None, camera: Optional[Camera] = None,
+           framebuffer: Optional[str] = None, blend: str = "linear", threads: int = 0, *,
+           intensity: float = 1.0, opacity: float = 1.0, unit_distance: Optional[float] = None,
+           variant: Optional[str] = None, splat_overlap: Optional[float] = None, order: str = "bfsdfs",
+           background: Sequence[float] = (0.0, 0.0, 0.0, 1.0), dither: Optional[bool] = None,
+           product: Optional[str] = None, multipass_fit: str = "consistent", vertex_colour: Optional[str] = None,
+           select: "Optional[ArrayLike]" = None, limits: Optional[Dict[str, int]] = None) -> RenderResult:
+    """Render a grid with one of the paper's projection methods through the emulated VGX pipeline,
+    exactly as ``cvr render`` does (rule A5: the same bytes).
 
-    method: depthless, faces-depth, splat, incoherent, tetra. framebuffer: "u8" (the VGX's 8
-    bits), "f32" (the float shadow buffer) or "both"; None = "f32" for blend="exact", else "u8".
-    blend: linear, multipass or exact. threads: 0 = all cores; the image is the same for any.
-    tf: a TransferFunction, a path to a TF file, an (n, 5) array, or None (the default).
-    select: optional per-cell booleans (num_cells), only those cells are drawn.
-    Returns (image, stats): image (H, W, 4), row 0 at the top, uint8 or float32 — for "both"
-    a tuple (u8_image, f32_image); stats a dict of counters and timings (seconds)."""
+    Parameters
+    ----------
+    grid : Grid
+        The grid.
+    method : {"incoherent", "tetra", "faces-depth", "splat", "depthless"}, default "incoherent"
+        The paper's method (§2).
+    tf : TransferFunction, array_like, str, os.PathLike or None, default None
+        A TransferFunction; (n, 5) points (normalized); a matplotlib colour map name ("viridis")
+        or Colormap; a pathlib.Path of a TF file; None: cvr's default. A str is never a path.
+    camera : Camera or None, default None
+        The view; None: ``Camera()``.
+    framebuffer : {None, "u8", "f32", "both"}, default None
+        "u8" the VGX's 8 bits, "f32" the float shadow buffer, "both"; None: "f32" for
+        blend="exact", else "u8".
+    blend : {"linear", "multipass", "exact"}, default "linear"
+        The blend of each primitive (docs/pipeline.md).
+    threads : int, default 0
+        Raster threads, 0: every core; the image is the same for any.
+    intensity, opacity : float, default 1.0
+        Scales of colour and opacity, >= 0.
+    unit_distance : float or None, default None
+        The transfer function's unit distance, > 0; None: the grid's default (diagonal / 8).
+    variant : {None, "additive", "opacity"}, default None
+        method="depthless" only.
+    splat_overlap : float or None, default None
+        method="splat" only: the splat's size relative to the cell.
+    order : {"bfsdfs", "centroid"}, default "bfsdfs"
+        The visibility order.
+    background : (float, float, float, float), default (0, 0, 0, 1)
+        RGBA in [0, 1].
+    dither : bool or None, default None
+        The VGX's dither of the 8-bit buffer; None: the pipeline's default.
+    product : {None, "round", "trunc"}, default None
+        The 8-bit product rule; None: the pipeline's default.
+    multipass_fit : {"consistent", "paper"}, default "consistent"
+        The multipass blend's fit.
+    vertex_colour : str or None, default None
+        The vertex colour rule ("mean", "integral", ...); None: the library's default.
+    select : array_like of bool or None, default None
+        One entry per cell; only those cells are drawn.
+    limits : dict or None
+        The library's limits ({"max_pixels": ..., ...}, docs/reliability.md).
+
+    Returns
+    -------
+    RenderResult
+        ``.rgb`` the (H, W, 3) uint8 image the CLI writes to its PNG (also what ``numpy.asarray``,
+        ``plt.imshow`` and ``PIL.Image.fromarray`` take from it); ``.rgba`` the raw framebuffer
+        (H, W, 4), row 0 at the top, uint8 or float32; ``.u8`` and ``.f32`` each buffer;
+        ``.stats`` the pipeline's counters and Table 1's timings (seconds).
+
+    Raises
+    ------
+    CvrValueError, CvrTypeError
+        A refused argument (also ``ValueError`` / ``TypeError``).
+    CvrError
+        A failed render (CVR_ERR_CYCLE, _DEGENERATE, ...).
+    """
     grid = _grid(grid)
     tf = _tf(tf)
     camera = _camera(camera)
@@ -511,14 +1019,14 @@ def render(grid, method="incoherent", tf=None, camera=None, framebuffer=None, bl
     o.opacity = _scale(opacity, "opacity")
     o.unit_distance = 0.0 if unit_distance is None else _scale(unit_distance, "unit_distance", positive=True)
     if variant is not None and method != "depthless":
-        raise ValueError("cvr.render: variant applies to method='depthless' only (got %r)" % (method,))
+        raise CvrValueError("cvr.render: variant applies to method='depthless' only (got %r)" % (method,))
     o.variant = _choice(variant or "additive", _VARIANTS, "variant")
     o.order = _choice(order, _ORDERS, "order")
     bg = _background(background)
     for c in range(4):
         o.background[c] = bg[c]
     if splat_overlap is not None and method != "splat":
-        raise ValueError("cvr.render: splat_overlap applies to method='splat' only (got %r)" % (method,))
+        raise CvrValueError("cvr.render: splat_overlap applies to method='splat' only (got %r)" % (method,))
     o.splat_overlap = 0.0 if splat_overlap is None else cdouble(splat_overlap, "splat_overlap")
     o.multipass_fit = _choice(multipass_fit, _FITS, "multipass_fit")
     b = cstr(blend, "blend")
@@ -538,7 +1046,7 @@ def render(grid, method="incoherent", tf=None, camera=None, framebuffer=None, bl
         if select is not None:
             sel = np.ascontiguousarray(np.asarray(select), dtype=np.uint8)
             if sel.shape != (lib.cvr_grid_num_cells(gp),):
-                raise ValueError("cvr.render: select must have one entry per cell (%d), got shape %s"
+                raise CvrValueError("cvr.render: select must have one entry per cell (%d), got shape %s"
                                  % (lib.cvr_grid_num_cells(gp), sel.shape))
         with _lib.Context(limits) as ctx:
             mid, bid = ctypes.c_int(), ctypes.c_int()
@@ -579,8 +1087,7 @@ def render(grid, method="incoherent", tf=None, camera=None, framebuffer=None, bl
                     hd.destroy()
     finally:
         grid._release()
-    image = (u8, f32) if fbmode == 3 else (u8 if u8 is not None else f32)
-    return image, stats
+    return RenderResult(u8 if u8 is not None else f32, stats, u8=u8, f32=f32)
 
 
 def _render_stats(r, ra, method, blend, framebuffer, w, h):
@@ -614,14 +1121,43 @@ def _render_stats(r, ra, method, blend, framebuffer, w, h):
 
 # ---- the oracle ------------------------------------------------------------------------------------
 
-def raycast(grid, tf=None, camera=None, *, unit_distance=None, supersample=1, threads=0,
-            background=(0.0, 0.0, 0.0, 1.0), min_transmittance=1e-12, intensity=1.0, opacity=1.0, limits=None):
-    """The exact oracle (exact emission-absorption ray integration in double precision,
-    include/cvr/raycast.h), as `cvr render --method raycast` computes it.
+def raycast(grid: Grid, tf: Any = None, camera: Optional[Camera] = None, *, unit_distance: Optional[float] = None,
+            supersample: int = 1, threads: int = 0, background: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
+            min_transmittance: float = 1e-12, intensity: float = 1.0, opacity: float = 1.0,
+            limits: Optional[Dict[str, int]] = None) -> RenderResult:
+    """The exact oracle: emission-absorption ray integration in double precision
+    (include/cvr/raycast.h), as ``cvr render --method raycast`` computes it.
 
-    Returns (image, stats): image (H, W, 4) premultiplied RGBA over the background, row 0 at
-    the top, float64 when the library has cvr_raycast_render_f64, else float32; stats a dict
-    (rays, rays_hit, entries, tets, pieces, lost, seconds, dtype)."""
+    Parameters
+    ----------
+    grid : Grid
+        The grid.
+    tf : TransferFunction, array_like, str, os.PathLike or None, default None
+        As :func:`render`.
+    camera : Camera or None, default None
+        The view; None: ``Camera()``.
+    unit_distance : float or None, default None
+        > 0; None: the grid's default.
+    supersample : int, default 1
+        Rays per pixel side, 1 .. 16.
+    threads : int, default 0
+        0: every core; the image is the same for any.
+    background : (float, float, float, float), default (0, 0, 0, 1)
+        RGBA in [0, 1] (passed through float32, as cvr render).
+    min_transmittance : float, default 1e-12
+        A ray stops below this transmittance.
+    intensity, opacity : float, default 1.0
+        Scales, >= 0.
+    limits : dict or None
+        The library's limits.
+
+    Returns
+    -------
+    RenderResult
+        ``.rgb`` as the CLI's PNG; ``.rgba`` (and ``.f32``) the (H, W, 4) image premultiplied over
+        the background, row 0 at the top, float64 (float32 from a library without
+        cvr_raycast_render_f64); ``.stats``: rays, rays_hit, entries, tets, pieces, lost, seconds.
+    """
     grid = _grid(grid)
     tf = _tf(tf)
     camera = _camera(camera)
@@ -665,7 +1201,8 @@ def raycast(grid, tf=None, camera=None, *, unit_distance=None, supersample=1, th
          for f, _ in _lib.RaycastStats._fields_}
     s["dtype"] = str(out.dtype)
     s["width"], s["height"] = w, h
-    return out, s
+    s["method"] = "raycast"
+    return RenderResult(out, s, f32=out)
 
 
 # ---- images and metrics --------------------------------------------------------------------------
@@ -676,16 +1213,16 @@ class _InImage:
     def __init__(self, a, name):
         arr = np.asarray(a)
         if arr.ndim != 3 or arr.shape[2] not in (3, 4):
-            raise ValueError("cvr: %s must have shape (H, W, 4) or (H, W, 3), got %s" % (name, arr.shape))
+            raise CvrValueError("cvr: %s must have shape (H, W, 4) or (H, W, 3), got %s" % (name, arr.shape))
         if arr.shape[0] < 1 or arr.shape[1] < 1 or arr.shape[0] > 65535 or arr.shape[1] > 65535:
-            raise ValueError("cvr: %s: width and height must be in 1 .. 65535, got %s" % (name, arr.shape[:2]))
+            raise CvrValueError("cvr: %s: width and height must be in 1 .. 65535, got %s" % (name, arr.shape[:2]))
         if arr.dtype == np.uint8:
             t, one = _PIXEL_U8, 255
         elif arr.dtype in (np.float32, np.float64, np.float16):
             t, one = _PIXEL_F32, 1.0
             arr = arr.astype(np.float32)
         else:
-            raise TypeError("cvr: %s must be uint8 or floating point, got dtype %s" % (name, arr.dtype))
+            raise CvrTypeError("cvr: %s must be uint8 or floating point, got dtype %s" % (name, arr.dtype))
         if arr.shape[2] == 3:
             full = np.empty(arr.shape[:2] + (4,), dtype=arr.dtype)
             full[..., :3] = arr
@@ -706,11 +1243,12 @@ class _InImage:
         return ctypes.byref(self.img)
 
 
-def read_image(path, limits=None):
+def read_image(path: "PathLike", limits: Optional[Dict[str, int]] = None) -> "NDArray[Any]":
     """Read a PNG (-> uint8 RGBA) or an EXR (-> float32 RGBA), (H, W, 4), row 0 at the top."""
     p = cpath(path)
     img = padded(_lib.Image)
     with _lib.Context(limits) as ctx:
+        ctx.inputs = (p,)
         ctx.check(lib.cvr_image_read(ctx.ptr, p, ctypes.byref(img)))
     try:
         s = img.s
@@ -721,15 +1259,37 @@ def read_image(path, limits=None):
         lib.cvr_image_free(ctypes.byref(img))
 
 
-def write_image(path, image, channels=4, half=False):
-    """Write (H, W, 4) (or 3) uint8 or float to .png (8-bit, `channels` 3 or 4; floats rounded by
-    rule I1) or .exr (float RGBA, half=True for HALF), by the library's writers."""
-    im = _InImage(image, "image")
+def write_image(path: "PathLike", image: Any, channels: Optional[int] = None, half: bool = False) -> None:
+    """Write an image file by the library's writers, as the CLI writes its output.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        ``.png`` (8-bit), ``.exr`` (float RGBA); another extension is the library's choice.
+    image : RenderResult or numpy.ndarray
+        A result of render/raycast/raster (rule O1 of the CLI: a PNG from its 8-bit buffer when it
+        has one, an EXR from its float buffer when it has one), or an (H, W, 4) or (H, W, 3)
+        array, uint8 or floating point (floats rounded to 8 bits by rule I1 for a PNG).
+    channels : {None, 3, 4}, default None
+        PNG channels. None: what the CLI writes: 3 (RGB) as ``cvr render -o out.png``, or for a
+        raster result 4, as ``cvr raster``; 4 keeps the alpha.
+    half : bool, default False
+        EXR: HALF (16-bit float) channels instead of FLOAT.
+    """
     p = cpath(path)
     ext = os.path.splitext(os.fsdecode(p))[1].lower()
+    if isinstance(image, RenderResult):
+        if channels is None:
+            channels = image.png_channels
+        if ext == ".exr":
+            image = image.f32 if image.f32 is not None else image.rgba
+        else:
+            image = image.u8 if image.u8 is not None else image.rgba
+    im = _InImage(image, "image")
     with _lib.Context() as ctx:
         if ext == ".png":
-            ctx.check(lib.cvr_image_write_png(ctx.ptr, p, im.ref, _choice(channels, {3: 3, 4: 4}, "channels")))
+            n = 3 if channels is None else _choice(channels, {3: 3, 4: 4}, "channels")
+            ctx.check(lib.cvr_image_write_png(ctx.ptr, p, im.ref, n))
         elif ext == ".exr":
             ctx.check(lib.cvr_image_write_exr(ctx.ptr, p, im.ref, 1 if half else 0))
         else:
@@ -737,12 +1297,14 @@ def write_image(path, image, channels=4, half=False):
 
 
 def _as_image(x, name):
+    if isinstance(x, RenderResult):
+        return _InImage(x.rgba, name)
     if isinstance(x, (str, bytes, os.PathLike)):
         return _InImage(read_image(x), name)
     return _InImage(x, name)
 
 
-def diff(a, b, channels="rgb", threshold=0.0):
+def diff(a: Any, b: Any, channels: str = "rgb", threshold: float = 0.0) -> Dict[str, Any]:
     """Image metrics between a and b (arrays (H, W, 4|3) uint8 or float, or paths to PNG/EXR
     files), by the library's cvr_image_metrics_channels (include/cvr/metrics.h M1-M4, S1):
     channels "rgb" (alpha left out of the overall figures, as cvr diff and the studies) or
@@ -773,7 +1335,8 @@ def diff(a, b, channels="rgb", threshold=0.0):
 
 # ---- raster scenes -------------------------------------------------------------------------------
 
-def raster(scene, framebuffer="u8", threads=0, name=None, limits=None):
+def raster(scene: Union[str, bytes], framebuffer: str = "u8", threads: int = 0, name: Optional[str] = None,
+           limits: Optional[Dict[str, int]] = None) -> RenderResult:
     """Run a `cvr raster` scene (its text: size, clear, blend, tri, quad, poly, point, line,
     ...) through the emulated pipeline. Returns (image, stats) as render does."""
     text = cstr(scene, "scene")
@@ -792,18 +1355,17 @@ def raster(scene, framebuffer="u8", threads=0, name=None, limits=None):
             fb.destroy()
     stats = {f: int(getattr(st.s, f)) for f, _ in _lib.RasterStats._fields_}
     stats["framebuffer"] = framebuffer
-    image = (u8, f32) if fbmode == 3 else (u8 if u8 is not None else f32)
-    return image, stats
+    return RenderResult(u8 if u8 is not None else f32, stats, u8=u8, f32=f32, png_channels=4)
 
 
 # ---- studies ---------------------------------------------------------------------------------------
 
-def study_kinds():
+def study_kinds() -> List[str]:
     """The study kinds the library has."""
     return [k for k in ("methods", "precision", "blend") if _lib.HAVE_STUDY and lib.cvr_study_help(k.encode())]
 
 
-def study_keys(kind):
+def study_keys(kind: str) -> List[str]:
     """The option keys of a study kind (its own, then those every kind has)."""
     _need_study()
     k = cstr(kind, "kind")
@@ -848,7 +1410,8 @@ def _cell(text):
         return text
 
 
-def study(kind, *, output=None, frame=None, limits=None, **options):
+def study(kind: str, *, output: "Optional[PathLike]" = None, frame: Optional[bool] = None,
+          limits: Optional[Dict[str, int]] = None, **options: Any) -> Any:
     """Run a study (include/cvr/study.h: "methods", "precision", "blend") and return its rows,
     one dict per case in case order (columns as in results.csv; numbers as int or float, text
     as str, empty as None) — or a pandas DataFrame when frame is True, or when frame is None and

@@ -3,10 +3,12 @@ errors and handle bookkeeping. Nothing here is compiled; every call goes through
 which releases the GIL for the duration of each foreign call.
 
 Rules of this file (numbered so the tests can cite them):
-  L1  The library is found, in order: $CVR_LIBRARY (a path to the .so, used as given); the
-      repository's build/libcvr.so when this package sits in a checkout of cvr (python/cvr/ next
-      to include/cvr.h); `pkg-config --variable=libdir cvr` (an installed cvr, libcvr.so.MAJOR
-      there); the dynamic loader's own search for libcvr.so.0.
+  L1  The library is found, in order: $CVR_LIBRARY when set (a path to the .so, used as given and
+      alone: an explicit choice, as `make test` makes it); the package's own copy, cvr/libcvr.so
+      (put there by `pip install`: setup.py, rules B1-B5); the repository's build/libcvr.so when
+      this package sits in a checkout of cvr (python/cvr/ next to include/cvr.h); `pkg-config
+      --variable=libdir cvr` (an installed cvr, libcvr.so.MAJOR there); the dynamic loader's own
+      search for libcvr.so.0. The ImportError names every place tried and why each failed.
   L2  Every struct mirrored here is copied field by field from include/cvr/*.h (same order, same
       C types); python/tests/test_structs.py compiles a small C program against the headers and
       checks sizeof and every field's offset. Fields appended in a later MINOR release are
@@ -23,52 +25,69 @@ Rules of this file (numbered so the tests can cite them):
 """
 
 import ctypes
+import errno
 import os
 import subprocess
 import threading
 
-__all__ = ["lib", "library_path", "CvrError", "live_handles"]
+__all__ = ["lib", "library_path", "CvrError", "CvrValueError", "CvrTypeError", "CvrMemoryError", "CvrOSError",
+           "CvrFileNotFoundError", "live_handles"]
 
 PAD = 256  # L2: zero bytes after every struct given to the library
 
 
 # ---- L1: finding the library ------------------------------------------------------------------
 
-def _candidates():
+def _candidates(tried):
+    """L1: (path, how) in order; places that cannot hold a library are noted in `tried`."""
     env = os.environ.get("CVR_LIBRARY")
     if env:
-        yield env, "CVR_LIBRARY"
+        yield env, "$CVR_LIBRARY"
         return
     here = os.path.dirname(os.path.abspath(__file__))
+    own = os.path.join(here, "libcvr.so")
+    if os.path.exists(own):
+        yield own, "inside the package"
+    else:
+        tried.append("%s (inside the package): not there (the package was not installed by pip install, "
+                     "or from a checkout)" % own)
     repo = os.path.dirname(os.path.dirname(here))
     if os.path.isfile(os.path.join(repo, "include", "cvr.h")):
         so = os.path.join(repo, "build", "libcvr.so")
         if os.path.exists(so):
-            yield so, "the repository's build/"
+            yield so, "the checkout's build/"
+        else:
+            tried.append("%s (the checkout's build/): not built (make)" % so)
     try:
         out = subprocess.run(["pkg-config", "--variable=libdir", "cvr"], capture_output=True, text=True,
-                             timeout=10)
+                             timeout=10, stdin=subprocess.DEVNULL)
         libdir = out.stdout.strip() if out.returncode == 0 else ""
-    except (OSError, subprocess.SubprocessError):
-        libdir = ""
+        why = "no cvr.pc (make install)" if not libdir else ""
+    except (OSError, subprocess.SubprocessError) as e:
+        libdir, why = "", "pkg-config did not run (%s)" % e
     if libdir:
         for name in ("libcvr.so.0", "libcvr.so"):
             p = os.path.join(libdir, name)
             if os.path.exists(p):
                 yield p, "pkg-config"
                 break
+        else:
+            tried.append("%s (pkg-config cvr): no libcvr.so.0 there" % libdir)
+    else:
+        tried.append("pkg-config --variable=libdir cvr: " + why)
     yield "libcvr.so.0", "the dynamic loader"
 
 
 def _load():
     tried = []
-    for path, how in _candidates():
+    for path, how in _candidates(tried):
         try:
             return ctypes.CDLL(path), path
         except OSError as e:
             tried.append("%s (%s): %s" % (path, how, e))
-    raise ImportError("cvr: cannot load libcvr.so; tried " + "; ".join(tried) +
-                      ". Build it (make) or set CVR_LIBRARY=/path/to/libcvr.so")
+    raise ImportError("cvr: cannot load libcvr.so; tried, in order:\n  " + "\n  ".join(tried) +
+                      "\nInstall the package with pip install ./python (it builds the library into the "
+                      "package), or build it (make) and set CVR_LIBRARY=/path/to/libcvr.so")
 
 
 lib, _path = _load()
@@ -81,15 +100,120 @@ def library_path():
 
 # ---- errors -----------------------------------------------------------------------------------
 
-class CvrError(Exception):
-    """A cvr call failed. `status` is the library's status name ("CVR_ERR_TRUNCATED"), `code`
-    its number, `message` the library's message (file, offset, what was expected)."""
+# E1  Every error this package raises for a failed call or a refused argument is a CvrError, and
+#     also the built-in exception a Python user catches for it: FileNotFoundError (an input file
+#     that is not there), OSError (other I/O), ValueError (bad arguments and bad file contents:
+#     CVR_ERR_ARG, _DIMS, _NONFINITE, _MISMATCH, _PARSE, _FORMAT, _TRUNCATED, _LIMIT,
+#     _UNSUPPORTED), TypeError (an argument of the wrong type), MemoryError (CVR_ERR_NOMEM); the
+#     rest (CVR_ERR_CYCLE, _DEGENERATE, _LIB, _STATE) are CvrError alone.
+# E2  Errors pickle (to the same class and fields: a failure in a worker process of
+#     ProcessPoolExecutor or multiprocessing.Pool is raised as itself in the parent) and are named
+#     by their public name, cvr.CvrError, cvr.CvrValueError, ..., in tracebacks.
 
-    def __init__(self, status, code, message):
+STATUS_CODES = {"CVR_OK": 0, "CVR_ERR_ARG": 1, "CVR_ERR_NOMEM": 2, "CVR_ERR_IO": 3, "CVR_ERR_TRUNCATED": 4,
+                "CVR_ERR_FORMAT": 5, "CVR_ERR_DIMS": 6, "CVR_ERR_NONFINITE": 7, "CVR_ERR_MISMATCH": 8,
+                "CVR_ERR_UNSUPPORTED": 9, "CVR_ERR_PARSE": 10, "CVR_ERR_CYCLE": 11, "CVR_ERR_DEGENERATE": 12,
+                "CVR_ERR_LIB": 13, "CVR_ERR_STATE": 14, "CVR_ERR_LIMIT": 15}  # cvr/status.h
+
+
+class CvrError(Exception):
+    """A cvr call failed, or an argument was refused before the call.
+
+    Attributes
+    ----------
+    status : str
+        The library's status name, ``"CVR_ERR_TRUNCATED"`` (``"CVR_ERR_ARG"`` for an argument
+        refused in Python).
+    code : int
+        Its number (cvr/status.h).
+    message : str
+        The library's message: file, offset, what was expected.
+    filename : str or None
+        The file concerned, where one is known.
+
+    Built as ``CvrError(message)`` (an argument error) or ``CvrError(status, code, message,
+    filename=None)``. The subclasses are also the built-in exceptions (rule E1); all pickle (E2).
+    """
+
+    def __init__(self, status, code=None, message=None, filename=None):
+        if code is None and message is None:  # CvrError("cvr: width must be ...")
+            status, message, text = "CVR_ERR_ARG", status, status
+        else:
+            message = message or ""
+            text = "%s: %s" % (status, message) if message else status
         self.status = status
-        self.code = code
+        self.code = STATUS_CODES.get(status, -1) if code is None else code
         self.message = message
-        super().__init__("%s: %s" % (status, message) if message else status)
+        self._text = text
+        self._init_builtin(text, filename)
+        if not isinstance(self, OSError):
+            self.filename = filename
+
+    def _init_builtin(self, text, filename):
+        Exception.__init__(self, text)
+
+    def __str__(self):
+        return self._text
+
+    def __reduce__(self):  # E2
+        return (type(self), (self.status, self.code, self.message, self.filename), self.__dict__.copy())
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+
+
+class CvrValueError(CvrError, ValueError):
+    """A bad argument or bad file contents (CVR_ERR_ARG, _DIMS, _NONFINITE, _MISMATCH, _PARSE,
+    _FORMAT, _TRUNCATED, _LIMIT, _UNSUPPORTED): a :class:`CvrError` and a ``ValueError``."""
+
+
+class CvrTypeError(CvrError, TypeError):
+    """An argument of the wrong type: a :class:`CvrError` and a ``TypeError``."""
+
+
+class CvrMemoryError(CvrError, MemoryError):
+    """CVR_ERR_NOMEM: a :class:`CvrError` and a ``MemoryError``."""
+
+
+class CvrOSError(CvrError, OSError):
+    """CVR_ERR_IO: a file could not be opened, read or written; a :class:`CvrError` and an
+    ``OSError`` (``.errno`` where known, ``.filename``)."""
+
+    def _init_builtin(self, text, filename):
+        eno = errno.ENOENT if isinstance(self, FileNotFoundError) else None
+        if filename is None:
+            OSError.__init__(self, eno, text)
+        else:
+            OSError.__init__(self, eno, text, filename)
+
+    def __str__(self):
+        return self._text
+
+
+class CvrFileNotFoundError(CvrOSError, FileNotFoundError):
+    """An input file that is not there: a :class:`CvrOSError` and a ``FileNotFoundError``."""
+
+
+_VALUE_STATUSES = {"CVR_ERR_ARG", "CVR_ERR_DIMS", "CVR_ERR_NONFINITE", "CVR_ERR_MISMATCH", "CVR_ERR_PARSE",
+                   "CVR_ERR_FORMAT", "CVR_ERR_TRUNCATED", "CVR_ERR_LIMIT", "CVR_ERR_UNSUPPORTED"}
+
+for _c in (CvrError, CvrValueError, CvrTypeError, CvrMemoryError, CvrOSError, CvrFileNotFoundError):
+    _c.__module__ = "cvr"  # E2: the public name in tracebacks and pickles
+
+
+def error_for(status, code, message, inputs=()):
+    """E1: the exception for a failed library call; `inputs` are the paths the call reads."""
+    if status == "CVR_ERR_IO":
+        for p in inputs:
+            if p is not None and not os.path.exists(p):
+                return CvrFileNotFoundError(status, code, message, os.fsdecode(p))
+        named = [os.fsdecode(p) for p in inputs if p is not None and os.fsdecode(p) in message]
+        return CvrOSError(status, code, message, named[0] if named else None)
+    if status == "CVR_ERR_NOMEM":
+        return CvrMemoryError(status, code, message)
+    if status in _VALUE_STATUSES:
+        return CvrValueError(status, code, message)
+    return CvrError(status, code, message)
 
 
 # ---- L2: mirrored structs -------------------------------------------------------------------
@@ -312,6 +436,10 @@ _proto("cvr_tf_create_default", st, c_void_p, pp)
 _proto("cvr_tf_create", st, c_void_p, c_void_p, c_size_t, c_int, pp)
 _proto("cvr_tf_parse", st, c_void_p, c_char_p, c_char_p, pp)
 _proto("cvr_tf_load", st, c_void_p, c_char_p, pp)
+_proto("cvr_tf_load_preset", st, c_void_p, c_char_p, c_char_p, pp, optional=True)
+_proto("cvr_tf_parse_preset", st, c_void_p, c_char_p, c_size_t, c_char_p, c_char_p, pp, optional=True)
+_proto("cvr_vtk_load", st, c_void_p, c_char_p, c_char_p, pp, optional=True)
+_proto("cvr_vtk_detect", c_int, c_void_p, c_size_t, optional=True)
 _proto("cvr_tf_destroy", None, c_void_p)
 _proto("cvr_tf_set_range", None, c_void_p, c_double, c_double)
 _proto("cvr_tf_is_normalized", c_int, c_void_p)
@@ -412,6 +540,7 @@ class Context:
             raise MemoryError("cvr: cannot create a context")
         self.h = Handle("ctx", p.value)
         self.ptr = p.value
+        self.inputs = ()  # E1: the paths the calls of this context read
         if limits:
             set_limits(self, limits)
 
@@ -427,7 +556,7 @@ class Context:
 
     def error(self, code):
         msg = lib.cvr_ctx_errmsg(self.ptr)
-        return CvrError(status_name(code), code, msg.decode("utf-8", "replace") if msg else "")
+        return error_for(status_name(code), code, msg.decode("utf-8", "replace") if msg else "", self.inputs)
 
     def check(self, code):
         if code != 0:
@@ -441,10 +570,10 @@ def set_limits(ctx, limits):
     lim = padded(Limits)
     for k, v in dict(limits).items():
         if k not in LIMIT_NAMES:
-            raise ValueError("cvr: unknown limit %r (known: %s)" % (k, ", ".join(LIMIT_NAMES)))
+            raise CvrValueError("cvr: unknown limit %r (known: %s)" % (k, ", ".join(LIMIT_NAMES)))
         v = int(v)
         if not 0 <= v < 2 ** 64:
-            raise ValueError("cvr: limit %s must be in 0 .. 2^64-1, got %d" % (k, v))
+            raise CvrValueError("cvr: limit %s must be in 0 .. 2^64-1, got %d" % (k, v))
         setattr(lim.s, k, v)
     ctx.check(lib.cvr_ctx_set_limits(ctx.ptr, ctypes.byref(lim)))
 
@@ -454,7 +583,7 @@ def new_handle(ctx, kind, fn, *args):
     out = c_void_p()
     ctx.check(fn(*args, ctypes.byref(out)))
     if not out:
-        raise CvrError("CVR_ERR_NOMEM", 2, "no handle returned")
+        raise CvrMemoryError("CVR_ERR_NOMEM", 2, "no handle returned")
     return Handle(kind, out.value)
 
 
@@ -464,11 +593,11 @@ def cint(value, name, lo=-2 ** 31, hi=2 ** 31 - 1):
     try:
         v = int(value)
     except (TypeError, ValueError):
-        raise TypeError("cvr: %s must be an integer, got %r" % (name, value)) from None
+        raise CvrTypeError("cvr: %s must be an integer, got %r" % (name, value)) from None
     if isinstance(value, float) and value != v:
-        raise ValueError("cvr: %s must be a whole number, got %r" % (name, value))
+        raise CvrValueError("cvr: %s must be a whole number, got %r" % (name, value))
     if not lo <= v <= hi:
-        raise ValueError("cvr: %s must be in %d .. %d, got %d" % (name, lo, hi, v))
+        raise CvrValueError("cvr: %s must be in %d .. %d, got %d" % (name, lo, hi, v))
     return v
 
 
@@ -478,9 +607,9 @@ def cstr(value, name):
     elif isinstance(value, str):
         b = value.encode("utf-8")
     else:
-        raise TypeError("cvr: %s must be a string, got %r" % (name, type(value).__name__))
+        raise CvrTypeError("cvr: %s must be a string, got %r" % (name, type(value).__name__))
     if b"\0" in b:
-        raise ValueError("cvr: %s must not contain NUL characters" % name)
+        raise CvrValueError("cvr: %s must not contain NUL characters" % name)
     return b
 
 
@@ -488,14 +617,16 @@ def cpath(value, name="path"):
     try:
         b = os.fsencode(value)
     except TypeError:
-        raise TypeError("cvr: %s must be a path, got %r" % (name, type(value).__name__)) from None
+        raise CvrTypeError("cvr: %s must be a path, got %r" % (name, type(value).__name__)) from None
     if b"\0" in b:
-        raise ValueError("cvr: %s must not contain NUL characters" % name)
+        raise CvrValueError("cvr: %s must not contain NUL characters" % name)
     return b
 
 
 def cdouble(value, name):
+    if isinstance(value, (str, bytes)):
+        raise CvrTypeError("cvr: %s must be a number, got %r" % (name, value))
     try:
         return float(value)
     except (TypeError, ValueError):
-        raise TypeError("cvr: %s must be a number, got %r" % (name, value)) from None
+        raise CvrTypeError("cvr: %s must be a number, got %r" % (name, value)) from None

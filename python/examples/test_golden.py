@@ -10,11 +10,11 @@ CAMERA = cvr.Camera(azimuth=30, elevation=20, size=(128, 96))      # cvr's defau
 TOLERANCE = 0.005                                                  # RGB RMSE; measured 0.0027
 
 
-def test_incoherent_against_the_oracle():
+def test_incoherent_against_the_oracle() -> None:
     grid = cvr.Grid.synthetic("ogrid:9x17x5")
     if not os.path.exists(GOLDEN):                                 # the first run writes the golden
-        cvr.write_image(GOLDEN, cvr.raycast(grid, camera=CAMERA)[0])
+        cvr.write_image(GOLDEN, cvr.raycast(grid, camera=CAMERA))  # the oracle's floats
         pytest.skip("golden image written: " + GOLDEN)
-    image, _ = cvr.render(grid, "incoherent", camera=CAMERA, framebuffer="f32")
+    image = cvr.render(grid, "incoherent", camera=CAMERA, framebuffer="f32")
     m = cvr.diff(image, GOLDEN, channels="rgb")                    # alpha is not coverage: left out
     assert m["rmse"] <= TOLERANCE, m

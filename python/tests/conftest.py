@@ -1,6 +1,7 @@
 """pytest set-up for python/tests: import the package from this checkout (python/), find the CLI
 and the NASA data. The library comes from $CVR_LIBRARY when set (make test sets it to its own
-build), else the package's own search (cvr/_lib.py, rule L1)."""
+build), else the package's own search (cvr/_lib.py, rule L1). CVR_TEST_INSTALLED=1
+(tools/python_wheel_check.sh) tests the installed package instead of python/cvr."""
 import os
 import sys
 
@@ -9,10 +10,19 @@ import pytest
 HERE = os.path.dirname(os.path.abspath(__file__))
 PYDIR = os.path.dirname(HERE)
 REPO = os.path.dirname(PYDIR)
-if PYDIR not in sys.path:
+INSTALLED = os.environ.get("CVR_TEST_INSTALLED") == "1"
+if not INSTALLED and PYDIR not in sys.path:
     sys.path.insert(0, PYDIR)
 
 import cvr  # noqa: E402
+
+
+def raw(result):
+    """(image, stats) of a render, raycast or raster result as the 0.3 API returned them: the raw
+    framebuffer (a tuple (u8, f32) for framebuffer="both") and the stats."""
+    if result.u8 is not None and result.f32 is not None and result.stats.get("framebuffer") == "both":
+        return (result.u8, result.f32), result.stats
+    return result.rgba, result.stats
 
 
 def data_dir():

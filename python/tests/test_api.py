@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import cvr
+from conftest import raw
 
 
 def unit_box_arrays(n=2, order="ijk"):
@@ -39,8 +40,8 @@ def test_from_arrays_orders_agree_with_synthetic():
     # the two orders are the same points: ijk[i, j, k] == kji[k, j, i]
     assert np.array_equal(s.xyz("ijk").transpose(2, 1, 0, 3), s.xyz("kji"))
     cam = cvr.Camera(size=(24, 20))
-    img_a, _ = cvr.render(a, "incoherent", camera=cam)
-    img_s, _ = cvr.render(s, "incoherent", camera=cam)
+    img_a, _ = raw(cvr.render(a, "incoherent", camera=cam))
+    img_s, _ = raw(cvr.render(s, "incoherent", camera=cam))
     assert np.array_equal(img_a, img_s)
 
 
@@ -66,8 +67,8 @@ def test_iblank_holes():
     assert np.array_equal(g.iblank(), ib)
     ib[1, 1, 1] = 0  # 8 cells touch this point
     h = cvr.Grid.from_arrays(xyz, s, ib, order="ijk")
-    _, st_full = cvr.render(g, "faces-depth", camera=cvr.Camera(size=(16, 16)))
-    _, st_hole = cvr.render(h, "faces-depth", camera=cvr.Camera(size=(16, 16)))
+    _, st_full = raw(cvr.render(g, "faces-depth", camera=cvr.Camera(size=(16, 16))))
+    _, st_hole = raw(cvr.render(h, "faces-depth", camera=cvr.Camera(size=(16, 16))))
     assert st_full["cells_ordered"] == 27 and st_hole["cells_ordered"] == 19
     assert cvr.Grid.synthetic("box:3x3x3").iblank() is None
 
@@ -85,8 +86,8 @@ def test_oracle_closed_form_box():
     u, op = 0.7, 1.5
     tf = cvr.TransferFunction([[0.0, 0.2, 0.9, 0.5, op], [1.0, 0.8, 0.1, 0.5, op]], normalized=False)
     bg = (0.1, 0.2, 0.3, 1.0)
-    img, st = cvr.raycast(g, tf, cvr.Camera(size=(16, 16), **FACE_ON), unit_distance=u, background=bg,
-                          min_transmittance=0.0)
+    img, st = raw(cvr.raycast(g, tf, cvr.Camera(size=(16, 16), **FACE_ON), unit_distance=u, background=bg,
+                          min_transmittance=0.0))
     assert img.dtype == np.float64 and img.shape == (16, 16, 4)
     assert st["rays"] == 256 and st["lost"] == 0
     tau = op / u
@@ -108,8 +109,8 @@ def test_methods_closed_form_box_exact_blend(method):
     g = cvr.Grid.synthetic("box:2x2x2")
     tf = cvr.TransferFunction([[0.0, 0.8, 0.4, 0.2, 1.5], [1.0, 0.8, 0.4, 0.2, 1.5]], normalized=False)
     bg = (0.1, 0.2, 0.3, 1.0)
-    img, st = cvr.render(g, method, tf, cvr.Camera(size=(16, 16), **FACE_ON), blend="exact", unit_distance=0.7,
-                         background=bg)
+    img, st = raw(cvr.render(g, method, tf, cvr.Camera(size=(16, 16), **FACE_ON), blend="exact", unit_distance=0.7,
+                         background=bg))
     assert img.dtype == np.float32 and st["framebuffer"] == "f32"
     T = math.exp(-1.5 / 0.7)
     want = np.array([0.8 * (1 - T) + T * 0.1, 0.4 * (1 - T) + T * 0.2, 0.2 * (1 - T) + T * 0.3])
@@ -119,22 +120,22 @@ def test_methods_closed_form_box_exact_blend(method):
 def test_render_shapes_framebuffers_and_stats():
     g = cvr.Grid.synthetic("warped:6x6x6")
     cam = cvr.Camera(azimuth=40, elevation=25, size=(40, 30))
-    u8, st = cvr.render(g, "incoherent", camera=cam)
+    u8, st = raw(cvr.render(g, "incoherent", camera=cam))
     assert u8.dtype == np.uint8 and u8.shape == (30, 40, 4) and u8.flags.owndata
     for k in ("primitives", "fragments", "lost", "saturated", "dropped", "cells_drawn", "sort_s", "structures_s",
               "render_s", "polygons", "degenerate_cells"):
         assert k in st
     assert st["cells_drawn"] == 125 and st["fragments"] > 0
-    f32, _ = cvr.render(g, "incoherent", camera=cam, framebuffer="f32")
+    f32, _ = raw(cvr.render(g, "incoherent", camera=cam, framebuffer="f32"))
     assert f32.dtype == np.float32 and f32.shape == (30, 40, 4)
-    (b8, b32), st2 = cvr.render(g, "incoherent", camera=cam, framebuffer="both")
+    (b8, b32), st2 = raw(cvr.render(g, "incoherent", camera=cam, framebuffer="both"))
     assert np.array_equal(b8, u8) and np.array_equal(b32, f32)
     assert st2["primitives"] == st["primitives"]
     # row 0 is the top: a grid seen from above with elevation 90 and its bright (high x) side on
     # the right; the u8 and f32 buffers agree within 8-bit rounding
     assert np.max(np.abs(b8[..., :3] / 255.0 - b32[..., :3])) < 0.05
     for method in cvr.METHODS:
-        img, s = cvr.render(g, method, camera=cam, threads=1)
+        img, s = raw(cvr.render(g, method, camera=cam, threads=1))
         assert img.shape == (30, 40, 4) and s["method"] == method
 
 
@@ -147,10 +148,10 @@ def test_row_zero_is_top():
     tf = cvr.TransferFunction([[0, 1, 1, 1, 5], [0.5, 1, 1, 1, 5], [0.5, 0, 0, 0, 0], [1, 0, 0, 0, 0]],
                               normalized=False)
     cam = cvr.Camera(size=(32, 32), **FACE_ON)
-    img, _ = cvr.raycast(cube, tf, cam, background=(0, 0, 0, 0))
+    img, _ = raw(cvr.raycast(cube, tf, cam, background=(0, 0, 0, 0)))
     alpha = img[..., 3]
     assert alpha[-8:].max() > 0.1 and alpha[:8].max() == 0.0
-    u8, _ = cvr.render(cube, "incoherent", tf, cam, background=(0, 0, 0, 0))
+    u8, _ = raw(cvr.render(cube, "incoherent", tf, cam, background=(0, 0, 0, 0)))
     assert u8[-8:, :, :3].max() > 0 and u8[:8, :, :3].max() == 0
 
 
@@ -167,9 +168,9 @@ def test_transfer_functions(tmp_path):
     xyz, x = unit_box_arrays(3)
     g = cvr.Grid.from_arrays(xyz, 2 * x - 0.5, order="ijk")  # scalar -0.5 .. 1.5
     cam = cvr.Camera(size=(16, 16))
-    a, _ = cvr.render(g, "tetra", t, cam)
-    b, _ = cvr.render(g, "tetra", str(p), cam)  # a path works too
-    c, _ = cvr.render(g, "tetra", t.points, cam)  # and points, normalized by default: differs here
+    a, _ = raw(cvr.render(g, "tetra", t, cam))
+    b, _ = raw(cvr.render(g, "tetra", p, cam))  # a pathlib.Path works too (a str is a colour map name)
+    c, _ = raw(cvr.render(g, "tetra", t.points, cam))  # and points, normalized by default: differs here
     assert np.array_equal(a, b)
     assert not np.array_equal(a, c)
 
@@ -179,17 +180,17 @@ def test_camera():
     assert c.size == (512, 512) and c.azimuth == 30.0 and c.elevation == 20.0 and c.perspective is None
     g = cvr.Grid.synthetic("warped:5x5x5")
     cam = cvr.Camera(azimuth=10, elevation=60, size=(20, 10), perspective=30)
-    img, _ = cvr.render(g, "splat", camera=cam)
+    img, _ = raw(cvr.render(g, "splat", camera=cam))
     assert img.shape == (10, 20, 4)
-    ortho, _ = cvr.render(g, "splat", camera=cvr.Camera(azimuth=10, elevation=60, size=(20, 10)))
+    ortho, _ = raw(cvr.render(g, "splat", camera=cvr.Camera(azimuth=10, elevation=60, size=(20, 10))))
     assert not np.array_equal(img, ortho)
 
 
 def test_diff():
     g = cvr.Grid.synthetic("ogrid:9x17x5")
     cam = cvr.Camera(size=(48, 48))
-    f32, _ = cvr.render(g, "incoherent", camera=cam, framebuffer="f32")
-    truth, _ = cvr.raycast(g, camera=cam)
+    f32, _ = raw(cvr.render(g, "incoherent", camera=cam, framebuffer="f32"))
+    truth, _ = raw(cvr.raycast(g, camera=cam))
     m = cvr.diff(f32, truth)
     assert 0.0 < m["rmse"] < 0.05 and m["channels"] == "rgb" and m["width"] == 48
     assert set(m["per_channel"]) == {"r", "g", "b", "a"}
@@ -199,7 +200,7 @@ def test_diff():
     pc = m["per_channel"]
     assert abs(m["rmse"] - math.sqrt(sum(pc[c]["rmse"] ** 2 for c in "rgb") / 3)) < 1e-12
     # u8 against its own float conversion is exact (M1), and (H, W, 3) takes alpha 1
-    u8, _ = cvr.render(g, "incoherent", camera=cam)
+    u8, _ = raw(cvr.render(g, "incoherent", camera=cam))
     assert cvr.diff(u8, (u8 / np.float32(255)).astype(np.float32))["max_abs"] == 0.0
     assert cvr.diff(u8[..., :3], u8)["rmse"] == 0.0
     t = cvr.diff(u8, u8 // 2, threshold=1 / 255)
@@ -209,11 +210,14 @@ def test_diff():
 def test_images_round_trip(tmp_path):
     g = cvr.Grid.synthetic("warped:5x5x5")
     cam = cvr.Camera(size=(20, 12))
-    u8, _ = cvr.render(g, "tetra", camera=cam)
-    f32, _ = cvr.render(g, "tetra", camera=cam, framebuffer="f32")
-    cvr.write_image(tmp_path / "a.png", u8)
+    u8, _ = raw(cvr.render(g, "tetra", camera=cam))
+    f32, _ = raw(cvr.render(g, "tetra", camera=cam, framebuffer="f32"))
+    cvr.write_image(tmp_path / "a.png", u8, channels=4)
     cvr.write_image(tmp_path / "a.exr", f32)
     assert np.array_equal(cvr.read_image(tmp_path / "a.png"), u8)
+    cvr.write_image(tmp_path / "rgb.png", u8)  # the default: RGB, as cvr render writes
+    back = cvr.read_image(tmp_path / "rgb.png")
+    assert np.array_equal(back[..., :3], u8[..., :3]) and (back[..., 3] == 255).all()
     back = cvr.read_image(tmp_path / "a.exr")
     assert back.dtype == np.float32 and np.array_equal(back, f32)
     cvr.write_image(tmp_path / "b.png", u8, channels=3)
@@ -224,17 +228,17 @@ def test_images_round_trip(tmp_path):
 def test_raster_scene(repo):
     import os
     text = open(os.path.join(repo, "data", "scenes", "pipeline.txt")).read()
-    img, st = cvr.raster(text)
+    img, st = raw(cvr.raster(text))
     assert img.shape == (23, 37, 4) and img.dtype == np.uint8
     assert st["primitives"] == 7 and st["fragments"] > 0
-    (a, b), _ = cvr.raster(text, framebuffer="both", threads=2)
+    (a, b), _ = raw(cvr.raster(text, framebuffer="both", threads=2))
     assert np.array_equal(a, img) and b.dtype == np.float32
-    tri, st = cvr.raster("size 4 4\ntri 0 0 1 0 0 1  4 0 1 0 0 1  0 4 1 0 0 1\n")
+    tri, st = raw(cvr.raster("size 4 4\ntri 0 0 1 0 0 1  4 0 1 0 0 1  0 4 1 0 0 1\n"))
     assert tri[-1, 0, 0] == 255 and tri[0, 3, 0] == 0  # bottom-left covered; row 0 is the top
 
 
 def test_plot3d_nasa():
-    from conftest import nasa_path
+    from conftest import nasa_path, raw
     fin = cvr.Grid.plot3d(nasa_path("bluntfinxyz.bin"), nasa_path("bluntfinq.bin"))
     assert fin.dims == (40, 32, 32) and fin.num_cells == 37479 and fin.scalar_name == "density"
     lo, hi = fin.scalar_range
@@ -248,12 +252,12 @@ def test_plot3d_nasa():
 def test_placed_camera():
     g = cvr.Grid.synthetic("warped:5x5x5")
     cam = cvr.Camera(size=(24, 24), perspective=50, eye=(3.0, 0.5, 0.5), look_at=(0.5, 0.5, 0.5))
-    img, _ = cvr.render(g, "tetra", camera=cam)
+    img, _ = raw(cvr.render(g, "tetra", camera=cam))
     assert img.shape == (24, 24, 4) and img[..., :3].max() > 0
-    t, _ = cvr.raycast(g, camera=cam)
+    t, _ = raw(cvr.raycast(g, camera=cam))
     assert np.isfinite(t).all() and t[..., 3].max() > 0
     with pytest.raises(cvr.CvrError) as e:  # V7: perspective only
-        cvr.render(g, "tetra", camera=cvr.Camera(size=(8, 8), eye=(3, 0, 0), look_at=(0, 0, 0)))
+        raw(cvr.render(g, "tetra", camera=cvr.Camera(size=(8, 8), eye=(3, 0, 0), look_at=(0, 0, 0))))
     assert e.value.status == "CVR_ERR_ARG"
     with pytest.raises(ValueError):
         cvr.Camera(eye=(1, 2, 3))

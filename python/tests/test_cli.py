@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import cvr
-from conftest import REPO, nasa_path
+from conftest import REPO, nasa_path, raw
 
 
 def run(cli, *args):
@@ -50,7 +50,7 @@ def test_png_bytes_equal(cli, tmp_path, method, blend, opts, kw):
     run(cli, "render", "--grid", "warped:7x7x7", "--method", method, "--blend", blend, *cli_view(), *opts,
         "--threads", "2", "-o", out)
     grid = cvr.Grid.synthetic("warped:7x7x7")
-    img, st = cvr.render(grid, method, camera=cvr.Camera(size=SIZE, **VIEW), blend=blend, threads=2, **kw)
+    img, st = raw(cvr.render(grid, method, camera=cvr.Camera(size=SIZE, **VIEW), blend=blend, threads=2, **kw))
     assert img.dtype == np.uint8
     mine = tmp_path / "py.png"
     cvr.write_image(mine, img, channels=3)  # the CLI writes RGB PNGs from the u8 buffer
@@ -63,16 +63,16 @@ def test_exr_float_equal(cli, tmp_path, method, blend):
     out = tmp_path / "cli.exr"
     run(cli, "render", "--grid", "ogrid:7x13x4", "--method", method, "--blend", blend, *cli_view(),
         "--framebuffer", "f32", "-o", out)
-    img, _ = cvr.render(cvr.Grid.synthetic("ogrid:7x13x4"), method, camera=cvr.Camera(size=SIZE, **VIEW),
-                        blend=blend, framebuffer="f32")
+    img, _ = raw(cvr.render(cvr.Grid.synthetic("ogrid:7x13x4"), method, camera=cvr.Camera(size=SIZE, **VIEW),
+                        blend=blend, framebuffer="f32"))
     assert np.array_equal(cvr.read_image(out), img)
 
 
 def test_float_out_both(cli, tmp_path):
     png, exr = tmp_path / "a.png", tmp_path / "a.exr"
     run(cli, "render", "--grid", "graded:6x6x6", "--method", "splat", *cli_view(), "-o", png, "--float-out", exr)
-    (u8, f32), _ = cvr.render(cvr.Grid.synthetic("graded:6x6x6"), "splat", camera=cvr.Camera(size=SIZE, **VIEW),
-                              framebuffer="both")
+    (u8, f32), _ = raw(cvr.render(cvr.Grid.synthetic("graded:6x6x6"), "splat", camera=cvr.Camera(size=SIZE, **VIEW),
+                              framebuffer="both"))
     assert np.array_equal(cvr.read_image(png)[..., :3], u8[..., :3])
     assert np.array_equal(cvr.read_image(exr), f32)
 
@@ -81,8 +81,8 @@ def test_oracle_equal(cli, tmp_path):
     out = tmp_path / "t.exr"
     run(cli, "render", "--grid", "warped:6x6x6", "--method", "raycast", *cli_view(), "--supersample", "2",
         "--background", "0.2,0.1,0,0.5", "-o", out)
-    t, st = cvr.raycast(cvr.Grid.synthetic("warped:6x6x6"), camera=cvr.Camera(size=SIZE, **VIEW), supersample=2,
-                        background=(0.2, 0.1, 0, 0.5))
+    t, st = raw(cvr.raycast(cvr.Grid.synthetic("warped:6x6x6"), camera=cvr.Camera(size=SIZE, **VIEW), supersample=2,
+                        background=(0.2, 0.1, 0, 0.5)))
     assert st["rays"] == SIZE[0] * SIZE[1] * 4
     cli_img = cvr.read_image(out)
     if t.dtype == np.float64:  # R11: the doubles round to exactly the CLI's floats
@@ -96,8 +96,8 @@ def test_tf_file_equal(cli, tmp_path):
     tfp = os.path.join(REPO, "data", "tf", "shock.txt")
     out = tmp_path / "s.png"
     run(cli, "render", "--grid", "warped:6x6x6", "--method", "incoherent", "--tf", tfp, *cli_view(), "-o", out)
-    img, _ = cvr.render(cvr.Grid.synthetic("warped:6x6x6"), "incoherent", cvr.TransferFunction.load(tfp),
-                        cvr.Camera(size=SIZE, **VIEW))
+    img, _ = raw(cvr.render(cvr.Grid.synthetic("warped:6x6x6"), "incoherent", cvr.TransferFunction.load(tfp),
+                        cvr.Camera(size=SIZE, **VIEW)))
     assert np.array_equal(cvr.read_image(out)[..., :3], img[..., :3])
 
 
@@ -105,9 +105,9 @@ def test_raster_equal(cli, tmp_path):
     scene = os.path.join(REPO, "data", "scenes", "pipeline.txt")
     out = tmp_path / "r.png"
     run(cli, "raster", scene, "-o", out)
-    img, _ = cvr.raster(open(scene).read())
+    img, _ = raw(cvr.raster(open(scene).read()))
     mine = tmp_path / "m.png"
-    cvr.write_image(mine, img)  # cvr raster writes RGBA
+    cvr.write_image(mine, cvr.raster(open(scene).read()))  # a raster result: RGBA, as cvr raster writes
     assert mine.read_bytes() == out.read_bytes()
 
 
@@ -117,8 +117,8 @@ def test_bluntfin_equal(cli, tmp_path):
     run(cli, "render", "--xyz", xyz, "--q", q, "--method", "incoherent", "--size", "96x96", "--azimuth", "210",
         "--elevation", "30", "--unit-distance", "0.4", "-o", out)
     fin = cvr.Grid.plot3d(xyz, q)
-    img, _ = cvr.render(fin, "incoherent", camera=cvr.Camera(azimuth=210, elevation=30, size=(96, 96)),
-                        unit_distance=0.4)
+    img, _ = raw(cvr.render(fin, "incoherent", camera=cvr.Camera(azimuth=210, elevation=30, size=(96, 96)),
+                        unit_distance=0.4))
     mine = tmp_path / "py.png"
     cvr.write_image(mine, img, channels=3)
     assert mine.read_bytes() == out.read_bytes()

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import cvr
-from conftest import REPO, nasa_path
+from conftest import REPO, nasa_path, raw
 
 
 def status_of(fn, *a, **k):
@@ -88,7 +88,7 @@ def test_bad_files(tmp_path):
     # images
     (tmp_path / "x.png").write_bytes(b"not an image at all")
     assert status_of(cvr.read_image, tmp_path / "x.png").status == "CVR_ERR_FORMAT"
-    u8, _ = cvr.render(cvr.Grid.synthetic("box:3x3x3"), "tetra", camera=cvr.Camera(size=(9, 7)))
+    u8, _ = raw(cvr.render(cvr.Grid.synthetic("box:3x3x3"), "tetra", camera=cvr.Camera(size=(9, 7))))
     cvr.write_image(tmp_path / "ok.png", u8)
     png = (tmp_path / "ok.png").read_bytes()
     (tmp_path / "cut.png").write_bytes(png[:40])
@@ -114,8 +114,8 @@ def test_bad_arguments():
                      limits={"max_pixels": 100}).status == "CVR_ERR_LIMIT"
     assert status_of(cvr.raycast, g, camera=cvr.Camera(size=(64, 64)),
                      limits={"max_pixels": 100}).status == "CVR_ERR_LIMIT"
-    assert status_of(cvr.render, g, "tetra", camera=cvr.Camera(size=(8, 8), perspective=175)).status == \
-        "CVR_ERR_ARG"
+    # checked when the camera is made, by the library's cvr_camera_fit (issue 29)
+    assert status_of(cvr.Camera, size=(8, 8), perspective=175).status == "CVR_ERR_ARG"
     assert status_of(cvr.raycast, g, camera=cam, min_transmittance=1.5).status == "CVR_ERR_ARG"
     # a constant scalar under a normalized TF (SC2) and a grid without a scalar (SC1)
     xyz = g.xyz()
@@ -166,31 +166,31 @@ def test_python_side_checks():
     with pytest.raises(ValueError):
         cvr.Camera(size=10)
     with pytest.raises(ValueError):
-        cvr.render(g, "tetra", threads=2 ** 32)
+        raw(cvr.render(g, "tetra", threads=2 ** 32))
     with pytest.raises(ValueError):
-        cvr.render(g, "tetra", threads=-1)
+        raw(cvr.render(g, "tetra", threads=-1))
     with pytest.raises(ValueError):
-        cvr.render(g, "tetra", framebuffer="u16")
+        raw(cvr.render(g, "tetra", framebuffer="u16"))
     with pytest.raises(ValueError):
-        cvr.render(g, "tetra", background=(0, 0, 0))
+        raw(cvr.render(g, "tetra", background=(0, 0, 0)))
     with pytest.raises(ValueError):
-        cvr.render(g, "tetra", background=(0, 0, 0, 2))
+        raw(cvr.render(g, "tetra", background=(0, 0, 0, 2)))
     with pytest.raises(ValueError):
-        cvr.render(g, "tetra", opacity=-1)
+        raw(cvr.render(g, "tetra", opacity=-1))
     with pytest.raises(ValueError):
-        cvr.render(g, "tetra", intensity=float("nan"))
+        raw(cvr.render(g, "tetra", intensity=float("nan")))
     with pytest.raises(ValueError):
-        cvr.render(g, "tetra", variant="opacity")  # depthless only, as cvr render says
+        raw(cvr.render(g, "tetra", variant="opacity"))  # depthless only, as cvr render says
     with pytest.raises(ValueError):
-        cvr.render(g, "tetra", select=np.ones(3))
+        raw(cvr.render(g, "tetra", select=np.ones(3)))
     with pytest.raises(ValueError):
-        cvr.render(g, "tet\0ra")
+        raw(cvr.render(g, "tet\0ra"))
     with pytest.raises(ValueError):
         cvr.Grid.synthetic("box\0:3x3x3")
     with pytest.raises(ValueError):
         cvr.Grid.plot3d("a\0b")
     with pytest.raises(TypeError):
-        cvr.render("not a grid")
+        raw(cvr.render("not a grid"))
     with pytest.raises(TypeError):
         cvr.diff(np.zeros((2, 2, 4), np.int64), np.zeros((2, 2, 4), np.int64))
     with pytest.raises(ValueError):
@@ -205,7 +205,7 @@ def test_python_side_checks():
     h.close()
     h.close()  # twice is fine
     with pytest.raises(ValueError):
-        cvr.render(h, "tetra")
+        raw(cvr.render(h, "tetra"))
     with pytest.raises(ValueError):
         h.dims
     assert "closed" in repr(h)
@@ -215,10 +215,10 @@ def test_select_cells():
     g = cvr.Grid.synthetic("box:3x3x3")
     cam = cvr.Camera(size=(16, 16))
     sel = np.zeros(g.num_cells, dtype=bool)
-    _, st = cvr.render(g, "tetra", camera=cam, select=sel)
+    _, st = raw(cvr.render(g, "tetra", camera=cam, select=sel))
     assert st["cells_drawn"] == 0 and st["fragments"] == 0
     sel[:3] = True
-    _, st = cvr.render(g, "tetra", camera=cam, select=sel)
+    _, st = raw(cvr.render(g, "tetra", camera=cam, select=sel))
     assert st["cells_drawn"] == 3
 
 
@@ -282,7 +282,7 @@ def test_fuzz_corpora_text():
             r = _ok_or_cvr_error(cvr.raster, d, framebuffer="both", threads=1,
                                  limits={"max_pixels": 1 << 16, "max_primitives": 1000})
             if r is not None:
-                (a, b), _ = r
+                (a, b), _ = raw(r)
                 assert a.shape == b.shape
 
 

@@ -8,14 +8,15 @@ import sys
 
 import pytest
 
-from conftest import PYDIR, REPO, nasa_path
+from conftest import INSTALLED, PYDIR, REPO, nasa_path
 
 EXAMPLES = os.path.join(PYDIR, "examples")
 
 
 def _env():
     env = dict(os.environ)
-    env["PYTHONPATH"] = PYDIR + os.pathsep + env.get("PYTHONPATH", "")
+    if not INSTALLED:  # the package of this checkout; installed: the venv's own
+        env["PYTHONPATH"] = PYDIR + os.pathsep + env.get("PYTHONPATH", "")
     env["PYTHONDONTWRITEBYTECODE"] = "1"
     return env
 

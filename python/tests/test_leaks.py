@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import cvr
+from conftest import raw
 
 
 class _Mallinfo2(ctypes.Structure):
@@ -32,12 +33,12 @@ def _c_heap():
 def _work(i, grid, cam, tf):
     method = cvr.METHODS[i % len(cvr.METHODS)]
     fb = ("u8", "f32", "both")[i % 3]
-    img, st = cvr.render(grid, method, tf, cam, framebuffer=fb, threads=1)
+    img, st = raw(cvr.render(grid, method, tf, cam, framebuffer=fb, threads=1))
     if i % 10 == 0:
-        cvr.raycast(grid, tf, cam, threads=1)
+        raw(cvr.raycast(grid, tf, cam, threads=1))
     if i % 25 == 0:
         cvr.diff(img[0] if isinstance(img, tuple) else img, img[0] if isinstance(img, tuple) else img)
-        cvr.raster("size 8 8\ntri 0 0 1 0 0 1  8 0 0 1 0 1  0 8 0 0 1 1\n", threads=1)
+        raw(cvr.raster("size 8 8\ntri 0 0 1 0 0 1  8 0 0 1 0 1  0 8 0 0 1 1\n", threads=1))
     return st["fragments"]
 
 
@@ -78,9 +79,9 @@ def test_no_leaks_on_errors(tmp_path):
     heap0 = _c_heap()
     for i in range(300):
         for call in (lambda: cvr.Grid.plot3d(bad), lambda: cvr.TransferFunction.load(tmp_path / "bad.tf"),
-                     lambda: cvr.render(grid, "tetra", camera=cvr.Camera(size=(64, 64)), limits={"max_pixels": 10}),
-                     lambda: cvr.render(grid, "tetra", blend="exact", framebuffer="u8", camera=cvr.Camera(size=(4, 4))),
-                     lambda: cvr.raster("size 4 4\nbogus\n"),
+                     lambda: raw(cvr.render(grid, "tetra", camera=cvr.Camera(size=(64, 64)), limits={"max_pixels": 10})),
+                     lambda: raw(cvr.render(grid, "tetra", blend="exact", framebuffer="u8", camera=cvr.Camera(size=(4, 4)))),
+                     lambda: raw(cvr.raster("size 4 4\nbogus\n")),
                      lambda: cvr.Grid.synthetic("box:9x9x9", limits={"max_points": 8})):
             with pytest.raises(cvr.CvrError):
                 call()

@@ -14,7 +14,7 @@ import pytest
 
 import cvr
 from cvr import _lib, _api
-from conftest import REPO
+from conftest import REPO, raw
 
 ENUMS = {  # C constant -> the value the package uses
     "CVR_FB_U8": _api._FB["u8"], "CVR_FB_F32": _api._FB["f32"], "CVR_FB_BOTH": _api._FB["both"],
@@ -119,9 +119,9 @@ def test_round_trips():
     m = cvr.diff(a, a, threshold=0.125)
     assert (m["width"], m["height"], m["threshold"], m["ssim"], m["over_count"]) == (5, 3, 0.125, 1.0, 0)
     # cvr_raycast_opts / stats: supersample and threads in, rays out
-    _, st = cvr.raycast(g, camera=cvr.Camera(size=(7, 5)), supersample=3, threads=2)
+    _, st = raw(cvr.raycast(g, camera=cvr.Camera(size=(7, 5)), supersample=3, threads=2))
     assert st["rays"] == 7 * 5 * 9 and st["rays_hit"] > 0 and st["seconds"] > 0 and st["lost"] == 0
     # cvr_render_counters / timings
-    _, st = cvr.render(cvr.Grid.synthetic("box:3x3x3"), "incoherent", camera=cvr.Camera(size=(9, 9)))
+    _, st = raw(cvr.render(cvr.Grid.synthetic("box:3x3x3"), "incoherent", camera=cvr.Camera(size=(9, 9))))
     assert st["cells_drawn"] == 8 and st["cells_skipped"] == 0 and st["render_s"] >= 0
     assert st["polygons"] > 0 and st["degenerate_list"] == []

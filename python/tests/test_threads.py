@@ -7,13 +7,14 @@ import time
 import numpy as np
 
 import cvr
+from conftest import raw
 
 
 def jobs(grid, cam, tf):
-    return [lambda: cvr.render(grid, "incoherent", tf, cam, threads=1)[0],
-            lambda: cvr.render(grid, "tetra", tf, cam, framebuffer="f32", blend="exact", threads=1)[0],
-            lambda: cvr.render(grid, "faces-depth", tf, cam, blend="multipass", threads=2)[0],
-            lambda: cvr.raycast(grid, tf, cam, threads=1)[0]]
+    return [lambda: raw(cvr.render(grid, "incoherent", tf, cam, threads=1))[0],
+            lambda: raw(cvr.render(grid, "tetra", tf, cam, framebuffer="f32", blend="exact", threads=1))[0],
+            lambda: raw(cvr.render(grid, "faces-depth", tf, cam, blend="multipass", threads=2))[0],
+            lambda: raw(cvr.raycast(grid, tf, cam, threads=1))[0]]
 
 
 def run_in_threads(work):
@@ -67,7 +68,7 @@ def test_gil_released_during_render():
     g = cvr.Grid.synthetic("warped:17x17x17")
     cam = cvr.Camera(size=(160, 160))
     t0 = time.monotonic()
-    cvr.raycast(g, camera=cam, threads=1)
+    raw(cvr.raycast(g, camera=cam, threads=1))
     once = time.monotonic() - t0
     size = 160 if once > 0.25 else 320  # make the call long enough to see
     cam = cvr.Camera(size=(size, size))
@@ -75,7 +76,7 @@ def test_gil_released_during_render():
 
     def worker():
         span["start"] = time.monotonic()
-        cvr.raycast(g, camera=cam, threads=1)
+        raw(cvr.raycast(g, camera=cam, threads=1))
         span["end"] = time.monotonic()
 
     t = threading.Thread(target=worker)
