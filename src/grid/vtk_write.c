@@ -47,7 +47,7 @@ static void put(wbuf *b, const void *s, size_t n)
         b->p = np;
         b->cap = nc;
     }
-    memcpy(b->p + b->n, s, n);
+    if (n) memcpy(b->p + b->n, s, n); /* n == 0 may come with s == NULL (an empty array) */
     b->n += n;
 }
 
