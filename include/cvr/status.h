@@ -53,6 +53,18 @@ cvr_status cvr_ctx_last_status(const cvr_ctx *ctx);
 /** Forget the last message and status (the limits stay). */
 void cvr_ctx_clear(cvr_ctx *ctx);
 
+/** Remove the temporary files of the writes in progress on ctx, for a program's SIGINT/SIGTERM
+ * handler. Every file the library writes (images, heatmaps, grids, transfer functions) goes to a
+ * temporary file in the destination's folder and is renamed over the final name only when it is
+ * complete and on the disk, so an existing file is never left damaged; this call removes those
+ * temporaries, leaving the destinations as they were before the write began.
+ *
+ * Async-signal-safe: it only reads the context and calls unlink(). The rule for callers: keep
+ * the contexts in use where the handler can reach them (e.g. a static array of the program), take
+ * a context out of it before cvr_ctx_destroy, and after this call do not use ctx again — end the
+ * process (_exit, or re-raise the signal with its default action). Accepts NULL. */
+void cvr_ctx_abandon_writes(cvr_ctx *ctx);
+
 #ifdef __cplusplus
 }
 #endif

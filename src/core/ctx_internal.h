@@ -3,14 +3,27 @@
 #define CVR_CTX_INTERNAL_H
 #include "cvr/status.h"
 #include "cvr/limits.h"
+#include <locale.h>
+#include <stdatomic.h>
 #include <stddef.h>
 #include <stdint.h>
 
 #define CVR__MSG_MAX 1024
+/* W2 (file_write.c): the temporary files a context's writers have open, so that a signal
+ * handler can remove them (cvr_ctx_abandon_writes). A slot's path is complete before `live` is
+ * set and `live` is cleared before the path changes; the handler reads only slots that are live. */
+#define CVR__TMP_SLOTS 8
+#define CVR__TMP_PATH 4096
+typedef struct cvr__tmp_slot {
+    atomic_int live;
+    char path[CVR__TMP_PATH];
+} cvr__tmp_slot;
 struct cvr_ctx {
     cvr_status last;
     char msg[CVR__MSG_MAX];
     cvr_limits limits; /* never 0: cvr_ctx_create and cvr_ctx_set_limits fill the defaults */
+    unsigned tmp_counter;            /* W1: the next temporary name's number */
+    cvr__tmp_slot tmp[CVR__TMP_SLOTS];
 };
 
 /* The limits of cvr/limits.h by field. */
@@ -36,6 +49,14 @@ cvr_status cvr__limit_fd(cvr_ctx *ctx, int fd, const char *path);
  * cannot open: ...", "PATH: read error"), CVR_ERR_NOMEM, CVR_ERR_LIMIT; then *data is NULL. */
 cvr_status cvr__read_file(cvr_ctx *ctx, const char *path, size_t format_max, const char *format_what,
                           unsigned char **data, size_t *len);
+/* C1 (locale_c.c): the calling thread in the "C" locale between enter and leave, so strtod and
+ * printf read and write '.' whatever the host's LC_NUMERIC. Pair every enter with a leave. */
+typedef struct cvr__c_locale {
+    locale_t c, old;
+} cvr__c_locale;
+void cvr__c_locale_enter(cvr__c_locale *l);
+void cvr__c_locale_leave(cvr__c_locale *l);
+
 /* a * b saturated at UINT64_MAX, for the `asked` of a limit */
 uint64_t cvr__mul_sat(uint64_t a, uint64_t b);
 

@@ -27,6 +27,7 @@ cvr_status cvr_ctx_create(cvr_ctx **out)
     if (!*out) return CVR_ERR_NOMEM;
     cvr_limits d = CVR_LIMITS_INIT;
     (*out)->limits = d;
+    for (int i = 0; i < CVR__TMP_SLOTS; i++) atomic_init(&(*out)->tmp[i].live, 0);
     return CVR_OK;
 }
 
@@ -98,9 +99,12 @@ cvr_status cvr__error(cvr_ctx *ctx, cvr_status code, const char *fmt, ...)
 {
     if (ctx) {
         va_list ap;
+        cvr__c_locale cl; /* C1: numbers in messages with '.', whatever the host's locale */
+        cvr__c_locale_enter(&cl);
         va_start(ap, fmt);
         vsnprintf(ctx->msg, sizeof ctx->msg, fmt, ap);
         va_end(ap);
+        cvr__c_locale_leave(&cl);
         ctx->last = code;
     }
     return code;

@@ -5,6 +5,7 @@
  * integers and record markers, function (.f) files, the OVERFLOW Q variant. */
 #include "grid_internal.h"
 #include "core/ctx_internal.h"
+#include "core/file_write.h"
 #include "cvr/plot3d.h"
 #include <errno.h>
 #include <math.h>
@@ -768,7 +769,7 @@ cvr_status cvr_grid_load_scalar_raw(cvr_ctx *ctx, cvr_grid *g, const char *path,
 /* ---- writer ---- */
 
 typedef struct wbuf {
-    FILE *f;
+    cvr__wfile *wf; /* the safe writer (core/file_write.c) */
     int big;
     int err;
 } wbuf;
@@ -781,7 +782,7 @@ static void put_u32(wbuf *w, uint32_t u)
     else
         b[3] = (unsigned char)(u >> 24), b[2] = (unsigned char)(u >> 16), b[1] = (unsigned char)(u >> 8),
         b[0] = (unsigned char)u;
-    if (fwrite(b, 1, 4, w->f) != 4) w->err = 1;
+    if (!w->err && cvr__wfile_put(w->wf, b, 4) != 0) w->err = 1;
 }
 
 static void put_i32(wbuf *w, int32_t v)
@@ -828,12 +829,13 @@ static void put_header(wbuf *w, const cvr_grid *const *grids, int ngrids, const 
     if (l->record_markers) put_u32(w, dl);
 }
 
+/* One file of the pair into the closed temporary *wf (cvr__wfile_commit makes it the file). */
 static cvr_status write_one(cvr_ctx *ctx, const char *path, const cvr_grid *const *grids, int ngrids,
-                            const cvr_plot3d_layout *l, int is_q)
+                            const cvr_plot3d_layout *l, int is_q, cvr__wfile *wf)
 {
-    FILE *f = fopen(path, "wb");
-    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot create: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
-    wbuf w = {f, l->big_endian != 0, 0};
+    cvr_status st = cvr__wfile_open(ctx, path, wf);
+    if (st != CVR_OK) return st;
+    wbuf w = {wf, l->big_endian != 0, 0};
     const int rs = l->real_size;
     put_header(&w, grids, ngrids, l);
     for (int gi = 0; gi < ngrids && !w.err; gi++) {
@@ -855,9 +857,7 @@ static cvr_status write_one(cvr_ctx *ctx, const char *path, const cvr_grid *cons
             if (l->record_markers) put_u32(&w, rl);
         }
     }
-    if (fclose(f) != 0) w.err = 1;
-    if (w.err) return cvr__error(ctx, CVR_ERR_IO, "%s: write failed", path);
-    return CVR_OK;
+    return cvr__wfile_close(ctx, wf); /* names the errno text of a failed write */
 }
 
 cvr_status cvr_plot3d_write(cvr_ctx *ctx, const char *xyz_path, const char *q_path, const cvr_grid *const *grids,
@@ -877,7 +877,23 @@ cvr_status cvr_plot3d_write(cvr_ctx *ctx, const char *xyz_path, const char *q_pa
         if (q_path && !grids[g]->q)
             return cvr__error(ctx, CVR_ERR_STATE, "cvr_plot3d_write: grid %d has no Q data for %s", g, q_path);
     }
-    cvr_status st = write_one(ctx, xyz_path, grids, ngrids, layout, 0);
-    if (!st && q_path) st = write_one(ctx, q_path, grids, ngrids, layout, 1);
+    /* Both files are complete on the disk before either replaces an existing one, so a failed
+     * write leaves the old pair as it was (a rename itself failing between the two is the one
+     * case that leaves a new XYZ beside an old Q). */
+    cvr__wfile wx, wq;
+    cvr_status st = write_one(ctx, xyz_path, grids, ngrids, layout, 0, &wx);
+    if (st) return st;
+    if (q_path) {
+        st = write_one(ctx, q_path, grids, ngrids, layout, 1, &wq);
+        if (st) {
+            cvr__wfile_abort(ctx, &wx);
+            return st;
+        }
+    }
+    st = cvr__wfile_commit(ctx, &wx);
+    if (q_path) {
+        if (st) cvr__wfile_abort(ctx, &wq);
+        else st = cvr__wfile_commit(ctx, &wq);
+    }
     return st;
 }

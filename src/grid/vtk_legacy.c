@@ -221,7 +221,7 @@ static void maybe_metadata(lx *l)
     skip_metadata(l);
 }
 
-cvr_status cvr__vtk_legacy_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *data, size_t len)
+static cvr_status legacy_parse_c(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *data, size_t len)
 {
     lx l = {ctx, v, data, len, 0, 0};
     char t[CVR__VTK_NAME_MAX], name[CVR__VTK_NAME_MAX];
@@ -354,4 +354,13 @@ cvr_status cvr__vtk_legacy_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *
     }
     if (!v->points.v) return cvr__error(ctx, CVR_ERR_FORMAT, "%s: byte %zu: no POINTS in the file", v->source, l.n);
     return CVR_OK;
+}
+
+cvr_status cvr__vtk_legacy_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *data, size_t len)
+{
+    cvr__c_locale cl; /* C1 of core/locale_c.c: numbers with '.' whatever the host's LC_NUMERIC */
+    cvr__c_locale_enter(&cl);
+    cvr_status s = legacy_parse_c(ctx, v, data, len);
+    cvr__c_locale_leave(&cl);
+    return s;
 }

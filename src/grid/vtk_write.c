@@ -14,6 +14,7 @@
  *     cells are written as a cell vtkGhostType with HIDDENCELL (32), VTK's vtkStructuredGrid::BlankCell. */
 #include "vtk_internal.h"
 #include "core/ctx_internal.h"
+#include "core/file_write.h"
 #include <zlib.h>
 #include <errno.h>
 #include <math.h>
@@ -325,15 +326,7 @@ cvr_status cvr_vts_write(cvr_ctx *ctx, const char *path, const cvr_grid *g, cons
         puts_(&body, "\n  </AppendedData>\n</VTKFile>\n");
         if (xml.oom || app.oom || body.oom || fxml.oom) s = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", path);
     }
-    if (s == CVR_OK) {
-        FILE *f = fopen(path, "wb");
-        if (!f) s = cvr__error(ctx, CVR_ERR_IO, "%s: cannot create: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
-        else {
-            int bad = fwrite(body.p, 1, body.n, f) != body.n;
-            bad |= fclose(f) != 0;
-            if (bad) s = cvr__error(ctx, CVR_ERR_IO, "%s: write error", path);
-        }
-    }
+    if (s == CVR_OK) s = cvr__write_file(ctx, path, body.p, body.n);
     free(xml.p);
     free(fxml.p);
     free(app.p);

@@ -4,6 +4,7 @@
  * the image stage calls back. */
 #include "cvr/image.h"
 #include "core/ctx_internal.h"
+#include "core/file_write.h"
 #include "image_internal.h"
 #include <errno.h>
 #include <stdio.h>
@@ -28,22 +29,11 @@ static int ext_is(const char *e, const char *want)
     return *e == '\0' && *want == '\0';
 }
 
+/* Every image file goes through the safe writer (core/file_write.c): an existing file survives
+ * a failed write byte for byte; a device or a pipe is written directly. */
 static cvr_status write_file(cvr_ctx *ctx, const char *path, const cvr__buf *b)
 {
-    FILE *f = fopen(path, "wb");
-    if (!f) return cvr__error(ctx, CVR_ERR_IO, "%s: cannot open for writing: %s", path, cvr__strerror(errno, (char[128]){0}, 128));
-    size_t w = fwrite(b->data, 1, b->len, f);
-    int err = (w != b->len) ? errno : 0;
-    struct stat sb;
-    int regular = fstat(fileno(f), &sb) == 0 && S_ISREG(sb.st_mode);
-    if (fclose(f) != 0 && !err) err = errno ? errno : EIO;
-    if (w != b->len || err) {
-        /* a truncated image is not left behind; devices and pipes are not touched */
-        if (regular) remove(path);
-        return cvr__error(ctx, CVR_ERR_IO, "%s: write failed after %zu of %zu bytes: %s", path, w, b->len,
-                          cvr__strerror(err ? err : EIO, (char[128]){0}, 128));
-    }
-    return CVR_OK;
+    return cvr__write_file(ctx, path, b->data, b->len);
 }
 
 static cvr_status encode_check(cvr_ctx *ctx, const cvr_image *img, unsigned char **out, size_t *size)

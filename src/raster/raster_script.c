@@ -281,8 +281,8 @@ static cvr_status tokenize(script *sc, const char *p, const char *end)
 /* S4: with a trace, the script's raster has it attached from its creation, so its primitive
  * numbers (R24) are the script's primitive commands counted from 0 in file order (each command
  * submits exactly one primitive, S3); it is detached before the raster is destroyed. */
-cvr_status cvr_raster_script_run_traced(cvr_ctx *ctx, const char *text, const char *source_name, cvr_fb_mode mode,
-                                        int threads, cvr_trace *trace, cvr_fb **out_fb, cvr_raster_stats *stats)
+static cvr_status run_traced_c(cvr_ctx *ctx, const char *text, const char *source_name, cvr_fb_mode mode,
+                               int threads, cvr_trace *trace, cvr_fb **out_fb, cvr_raster_stats *stats)
 {
     if (out_fb) *out_fb = NULL;
     if (stats) memset(stats, 0, sizeof *stats);
@@ -323,6 +323,16 @@ cvr_status cvr_raster_script_run_traced(cvr_ctx *ctx, const char *text, const ch
     }
     *out_fb = sc.fb;
     return CVR_OK;
+}
+
+cvr_status cvr_raster_script_run_traced(cvr_ctx *ctx, const char *text, const char *source_name, cvr_fb_mode mode,
+                                        int threads, cvr_trace *trace, cvr_fb **out_fb, cvr_raster_stats *stats)
+{
+    cvr__c_locale cl; /* C1 of core/locale_c.c: numbers with '.' whatever the host's LC_NUMERIC */
+    cvr__c_locale_enter(&cl);
+    cvr_status s = run_traced_c(ctx, text, source_name, mode, threads, trace, out_fb, stats);
+    cvr__c_locale_leave(&cl);
+    return s;
 }
 
 cvr_status cvr_raster_script_run(cvr_ctx *ctx, const char *text, const char *source_name, cvr_fb_mode mode,

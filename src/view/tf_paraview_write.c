@@ -24,6 +24,7 @@
  *       function has one, Points, RGBPoints, cvrSpace; tab-indented like ParaView's own files. */
 #include "view/view_internal.h"
 #include "core/ctx_internal.h"
+#include "core/file_write.h"
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -141,7 +142,7 @@ static cvr_tf_point at(const cvr_tf *tf, double s)
     return p;
 }
 
-cvr_status cvr_tf_export_paraview(cvr_ctx *ctx, const cvr_tf *tf, const char *name, char **text, size_t *len)
+static cvr_status export_paraview_c(cvr_ctx *ctx, const cvr_tf *tf, const char *name, char **text, size_t *len)
 {
     if (!text) return cvr__error(ctx, CVR_ERR_ARG, "cvr_tf_export_paraview: NULL output");
     *text = NULL;
@@ -243,6 +244,15 @@ cvr_status cvr_tf_export_paraview(cvr_ctx *ctx, const cvr_tf *tf, const char *na
     return CVR_OK;
 }
 
+cvr_status cvr_tf_export_paraview(cvr_ctx *ctx, const cvr_tf *tf, const char *name, char **text, size_t *len)
+{
+    cvr__c_locale cl; /* C1 of core/locale_c.c: numbers with '.' whatever the host's LC_NUMERIC */
+    cvr__c_locale_enter(&cl);
+    cvr_status s = export_paraview_c(ctx, tf, name, text, len);
+    cvr__c_locale_leave(&cl);
+    return s;
+}
+
 cvr_status cvr_tf_write_paraview(cvr_ctx *ctx, const cvr_tf *tf, const char *name, const char *path)
 {
     if (!path) return cvr__error(ctx, CVR_ERR_ARG, "cvr_tf_write_paraview: NULL path");
@@ -250,15 +260,7 @@ cvr_status cvr_tf_write_paraview(cvr_ctx *ctx, const cvr_tf *tf, const char *nam
     size_t len;
     cvr_status st = cvr_tf_export_paraview(ctx, tf, name, &text, &len);
     if (st) return st;
-    FILE *f = fopen(path, "wb");
-    if (!f) {
-        char eb[128];
-        st = cvr__error(ctx, CVR_ERR_IO, "%s: cannot open for writing: %s", path, cvr__strerror(errno, eb, sizeof eb));
-    } else {
-        int bad = fwrite(text, 1, len, f) != len;
-        if (fclose(f) != 0) bad = 1;
-        if (bad) st = cvr__error(ctx, CVR_ERR_IO, "%s: write error", path);
-    }
+    st = cvr__write_file(ctx, path, text, len);
     free(text);
     return st;
 }

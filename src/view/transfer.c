@@ -166,7 +166,7 @@ static int parse_number(const char *tok, size_t len, double *out)
     return 1;
 }
 
-cvr_status cvr_tf_parse(cvr_ctx *ctx, const char *text, const char *name, cvr_tf **out)
+static cvr_status tf_parse_text(cvr_ctx *ctx, const char *text, const char *name, cvr_tf **out)
 {
     if (!out) return cvr__error(ctx, CVR_ERR_ARG, "transfer function: NULL output");
     *out = NULL;
@@ -248,6 +248,17 @@ cvr_status cvr_tf_parse(cvr_ctx *ctx, const char *text, const char *name, cvr_tf
     if (!st && n == 0) st = cvr__error(ctx, CVR_ERR_PARSE, "%s: no control points (need 'scalar r g b opacity' lines; %d lines read)", name, line);
     if (!st) st = cvr_tf_create(ctx, pts, n, normalized, out);
     free(pts);
+    return st;
+}
+
+/* C1 (src/core/locale_c.c): the text's numbers are read with strtod in the "C" locale, whatever
+ * LC_NUMERIC the host program set, so "0.5" is one half under a decimal-comma locale too. */
+cvr_status cvr_tf_parse(cvr_ctx *ctx, const char *text, const char *name, cvr_tf **out)
+{
+    cvr__c_locale cl;
+    cvr__c_locale_enter(&cl);
+    cvr_status st = tf_parse_text(ctx, text, name, out);
+    cvr__c_locale_leave(&cl);
     return st;
 }
 

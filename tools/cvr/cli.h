@@ -134,6 +134,23 @@ int cli_load_tf(const char *sub, cvr_ctx *ctx, const char *path, const char *pre
 int cmd_tf(int argc, char **argv);
 void help_tf(FILE *out);
 
+/* Files (cli_files.c). F1: refuse, before anything is written, an output that is the same file
+ * (device and inode) as an input or as another output; `opt` names the option in the message
+ * ("-o", "--q"); NULL paths and "-" are skipped. 0 ok, -1 printed (exit status 2). */
+typedef struct cli_path {
+    const char *opt;
+    const char *path;
+} cli_path;
+int cli_check_same_files(const char *sub, const cli_path *inputs, int nin, const cli_path *outputs, int nout);
+/* F2: SIGINT/SIGTERM/SIGHUP remove the temporaries of the writes in flight on every tracked
+ * context (cvr_ctx_abandon_writes). Create contexts with cli_ctx_create_tracked; destroy them
+ * with cli_ctx_destroy (also fine for an untracked one), never cvr_ctx_destroy. */
+void cli_install_signals(void);
+void cli_ctx_track(cvr_ctx *ctx);
+/* cli_ctx_create, then cli_ctx_track. */
+cvr_status cli_ctx_create_tracked(cvr_ctx **out);
+void cli_ctx_destroy(cvr_ctx *ctx);
+
 /* Print "cvr SUB: message" to stderr (printf-style). */
 void cli_error(const char *sub, const char *fmt, ...)
 #if defined(__GNUC__)

@@ -152,7 +152,7 @@ int cli_load_grid(const char *sub, const char *xyz, const char *q, int function,
         return -1;
     }
     cvr_ctx *ctx = NULL;
-    if (cli_ctx_create(&ctx)) {
+    if (cli_ctx_create_tracked(&ctx)) {
         cli_error(sub, "out of memory");
         return -1;
     }
@@ -165,7 +165,7 @@ int cli_load_grid(const char *sub, const char *xyz, const char *q, int function,
         st = cvr_plot3d_load(ctx, xyz, q, &o, out);
     }
     if (st) cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
-    cvr_ctx_destroy(ctx);
+    cli_ctx_destroy(ctx);
     return st ? -1 : 0;
 }
 
@@ -207,13 +207,13 @@ int cli_load_grid_args(const char *sub, const cli_grid_args *ga, cvr_grid **out)
         return -1;
     }
     cvr_ctx *ctx = NULL;
-    if (cli_ctx_create(&ctx)) {
+    if (cli_ctx_create_tracked(&ctx)) {
         cli_error(sub, "out of memory");
         return -1;
     }
     cvr_status st = cvr_vtk_load(ctx, ga->grid_file, ga->array, out);
     if (st) cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
-    cvr_ctx_destroy(ctx);
+    cli_ctx_destroy(ctx);
     return st ? -1 : 0;
 }
 
@@ -233,7 +233,7 @@ int cli_fit_camera(const char *sub, const cvr_grid *g, const cvr_view_params *vp
         return -1;
     }
     cvr_ctx *ctx = NULL;
-    if (cli_ctx_create(&ctx)) {
+    if (cli_ctx_create_tracked(&ctx)) {
         cli_error(sub, "out of memory");
         return -1;
     }
@@ -241,7 +241,7 @@ int cli_fit_camera(const char *sub, const cvr_grid *g, const cvr_view_params *vp
     cvr_grid_bounds(g, lo, hi);
     cvr_status st = cvr_camera_fit(ctx, vp, lo, hi, cam);
     if (st) cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
-    cvr_ctx_destroy(ctx);
+    cli_ctx_destroy(ctx);
     return st ? -1 : 0;
 }
 

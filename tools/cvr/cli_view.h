@@ -84,6 +84,8 @@ typedef struct cli_grid_args {
     const char *grid_file, *array; /* --grid-file FILE (VTK or PLOT3D, by content), --array NAME */
 } cli_grid_args;
 #define CLI_GRID_ARGS_INIT {NULL, NULL, NULL, -1, NULL, NULL}
+/* The input files of the grid options, as cli_path entries for cli_check_same_files (F1). */
+#define CLI_GRID_INPUTS(ga) {"--xyz", (ga).xyz}, {"--q", (ga).q}, {"--grid-file", (ga).grid_file}
 
 /* Handle a view option: 1 handled, 0 not a view option, -1 bad value (printed). */
 int cli_view_option(const char *sub, int opt_code, const char *arg, cvr_view_params *vp);

@@ -131,11 +131,15 @@ int cmd_convert(int argc, char **argv)
         cli_error(sub, "--compress applies to --format vts only");
         return 2;
     }
+    { /* F1 of cli_files.c: an output that is an input (or the other output) is refused */
+        const cli_path in[] = {CLI_GRID_INPUTS(ga)}, out[] = {{"-o", outpath}, {"--q-out", qout}};
+        if (cli_check_same_files(sub, in, 3, out, 2)) return 2;
+    }
     int is_vtk = ga.grid_file && cli_is_vtk_file(ga.grid_file);
     cvr_grid *g = NULL;
     if (cli_load_grid_args(sub, &ga, &g)) return 2;
     cvr_ctx *ctx = NULL;
-    if (cli_ctx_create(&ctx)) {
+    if (cli_ctx_create_tracked(&ctx)) {
         cvr_grid_destroy(g);
         cli_error(sub, "out of memory");
         return 2;
@@ -211,7 +215,7 @@ int cmd_convert(int argc, char **argv)
         free(arrays);
         cvr_vtk_destroy(vtk);
         cvr_grid_destroy(g);
-        cvr_ctx_destroy(ctx);
+        cli_ctx_destroy(ctx);
         return st ? 2 : 0;
     }
     if (st != CVR_OK) cli_error(sub, "%s", st == CVR_ERR_NOMEM && !arrays ? "out of memory" : cvr_ctx_errmsg(ctx));
@@ -226,6 +230,6 @@ int cmd_convert(int argc, char **argv)
     free(farrays);
     cvr_vtk_destroy(vtk);
     cvr_grid_destroy(g);
-    cvr_ctx_destroy(ctx);
+    cli_ctx_destroy(ctx);
     return st ? 2 : 0;
 }

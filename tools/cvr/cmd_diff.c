@@ -184,8 +184,12 @@ int cmd_diff(int argc, char **argv)
         return 2;
     }
     const char *pa = argv[optind], *pb = argv[optind + 1];
+    { /* F1 of cli_files.c: the heatmap may not overwrite an image compared */
+        const cli_path in[] = {{"the first image", pa}, {"the second image", pb}}, out[] = {{"--heatmap", heatmap}};
+        if (cli_check_same_files("diff", in, 2, out, 1)) return 2;
+    }
     cvr_ctx *ctx = NULL;
-    if (cli_ctx_create(&ctx) != CVR_OK) { cli_error("diff", "out of memory"); return 2; }
+    if (cli_ctx_create_tracked(&ctx) != CVR_OK) { cli_error("diff", "out of memory"); return 2; }
     cvr_image a = {0}, b = {0}, heat = {0};
     cvr_metrics m;
     int rc = 2;
@@ -214,6 +218,6 @@ done:
     cvr_image_free(&a);
     cvr_image_free(&b);
     cvr_image_free(&heat);
-    cvr_ctx_destroy(ctx);
+    cli_ctx_destroy(ctx);
     return rc;
 }

@@ -181,7 +181,7 @@ int cmd_info(int argc, char **argv)
     }
 
     cvr_ctx *ctx = NULL;
-    if (cli_ctx_create(&ctx) != CVR_OK) {
+    if (cli_ctx_create_tracked(&ctx) != CVR_OK) {
         cli_error("info", "out of memory");
         return 2;
     }
@@ -197,7 +197,7 @@ int cmd_info(int argc, char **argv)
     if (st != CVR_OK) {
         cli_error("info", "%s (%s)", cvr_ctx_errmsg(ctx), cvr_status_str(st));
         cvr_vtk_destroy(vtk);
-        cvr_ctx_destroy(ctx);
+        cli_ctx_destroy(ctx);
         return 2;
     }
 
@@ -238,7 +238,7 @@ int cmd_info(int argc, char **argv)
             free(counts);
             cvr_grid_destroy(g);
             cvr_vtk_destroy(vtk);
-            cvr_ctx_destroy(ctx);
+            cli_ctx_destroy(ctx);
             cli_error("info", "out of memory");
             return 2;
         }
@@ -341,6 +341,6 @@ int cmd_info(int argc, char **argv)
     free(counts);
     cvr_vtk_destroy(vtk);
     cvr_grid_destroy(g);
-    cvr_ctx_destroy(ctx);
+    cli_ctx_destroy(ctx);
     return 0;
 }

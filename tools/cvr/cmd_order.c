@@ -167,7 +167,7 @@ int cmd_order(int argc, char **argv)
     cvr_order *o = NULL;
     cvr_tf *tf = NULL;
     int rc = 2;
-    if (cli_ctx_create(&ctx)) {
+    if (cli_ctx_create_tracked(&ctx)) {
         cli_error("order", "out of memory");
         goto done;
     }
@@ -265,7 +265,7 @@ int cmd_order(int argc, char **argv)
 done:
     cvr_tf_destroy(tf);
     cvr_order_destroy(o);
-    cvr_ctx_destroy(ctx);
+    cli_ctx_destroy(ctx);
     cvr_grid_destroy(g);
     return rc;
 }

@@ -378,7 +378,7 @@ static int run_scene(pick *pk, int argc, char **argv)
         return 2;
     }
     cvr_ctx *ctx = NULL;
-    if (cli_ctx_create(&ctx)) {
+    if (cli_ctx_create_tracked(&ctx)) {
         cli_error("pick", "out of memory");
         return 2;
     }
@@ -408,7 +408,7 @@ done:
     free(text);
     cvr_fb_destroy(fb);
     cvr_trace_destroy(t);
-    cvr_ctx_destroy(ctx);
+    cli_ctx_destroy(ctx);
     return rc;
 }
 

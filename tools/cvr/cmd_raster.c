@@ -87,9 +87,13 @@ int cmd_raster(int argc, char **argv)
     int png = ends_with(out, ".png") || ends_with(out, ".PNG"), exr = ends_with(out, ".exr") || ends_with(out, ".EXR");
     if (!png && !exr) { cli_error("raster", "%s: output must end in .png or .exr", out); return 2; }
     const char *in = argv[optind];
+    { /* F1 of cli_files.c */
+        const cli_path ins[] = {{"the scene", in}}, outs[] = {{"-o", out}};
+        if (cli_check_same_files("raster", ins, 1, outs, 1)) return 2;
+    }
 
     cvr_ctx *ctx = NULL;
-    if (cli_ctx_create(&ctx) != CVR_OK) { cli_error("raster", "out of memory"); return 2; }
+    if (cli_ctx_create_tracked(&ctx) != CVR_OK) { cli_error("raster", "out of memory"); return 2; }
     cvr_fb *fb = NULL;
     cvr_raster_stats st;
     cvr_status s;
@@ -140,6 +144,6 @@ int cmd_raster(int argc, char **argv)
     }
     cvr_image_free(&img);
     cvr_fb_destroy(fb);
-    cvr_ctx_destroy(ctx);
+    cli_ctx_destroy(ctx);
     return rc;
 }

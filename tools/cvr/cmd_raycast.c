@@ -168,8 +168,12 @@ int cmd_raycast(int argc, char **argv)
         cli_error("raycast", "-o %s: the output must end in .exr or .png", outpath);
         return 2;
     }
+    { /* F1 of cli_files.c */
+        const cli_path in[] = {{"--tf", tfpath}, CLI_GRID_INPUTS(ga)}, out[] = {{"-o", outpath}};
+        if (cli_check_same_files("raycast", in, 4, out, 1)) return 2;
+    }
     cvr_ctx *ctx = NULL;
-    if (cli_ctx_create(&ctx)) {
+    if (cli_ctx_create_tracked(&ctx)) {
         cli_error("raycast", "out of memory");
         return 2;
     }
@@ -207,6 +211,6 @@ done:
     cvr_image_free(&img);
     cvr_tf_destroy(tf);
     cvr_grid_destroy(g);
-    cvr_ctx_destroy(ctx);
+    cli_ctx_destroy(ctx);
     return rc;
 }

@@ -623,8 +623,15 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
         } else fb_draw = CVR_FB_BOTH;
     }
 
+    { /* F1 of cli_files.c: no output may be an input (the truth of --compare above all) or
+       * another output */
+        const cli_path in[] = {CLI_GRID_INPUTS(ga), {"--tf", tfpath}, {"--compare", compare}};
+        const cli_path out[] = {{"-o", outpath}, {"--heatmap", heatmap}, {"--float-out", float_out},
+                                {"--lost-map", lost_map}};
+        if (cli_check_same_files(sub, in, 5, out, 4)) return 2;
+    }
     cvr_ctx *ctx = NULL;
-    if (cli_ctx_create(&ctx)) {
+    if (cli_ctx_create_tracked(&ctx)) {
         cli_error(sub, "out of memory");
         return 2;
     }
@@ -780,7 +787,7 @@ done:
     cvr_fb_destroy(fb);
     cvr_tf_destroy(tf);
     cvr_grid_destroy(g);
-    cvr_ctx_destroy(ctx);
+    cli_ctx_destroy(ctx);
     return rc;
 }
 

@@ -78,7 +78,7 @@ int cmd_tf(int argc, char **argv)
         }
         cvr_ctx *ctx = NULL;
         char *list = NULL;
-        if (cli_ctx_create(&ctx)) {
+        if (cli_ctx_create_tracked(&ctx)) {
             cli_error("tf", "out of memory");
             return 2;
         }
@@ -86,7 +86,7 @@ int cmd_tf(int argc, char **argv)
         if (st) cli_error("tf", "%s", cvr_ctx_errmsg(ctx));
         else fputs(list, stdout);
         free(list);
-        cvr_ctx_destroy(ctx);
+        cli_ctx_destroy(ctx);
         return st ? 2 : 0;
     }
     if (strcmp(argv[1], "export")) {
@@ -156,8 +156,12 @@ int cmd_tf(int argc, char **argv)
         cli_error("tf", "export: no output file (cvr tf export FILE.json)");
         return 2;
     }
+    { /* F1 of cli_files.c: the preset file written may not be one read (--tf, the grid) */
+        const cli_path in[] = {{"--tf", tfpath}, CLI_GRID_INPUTS(ga)}, out[] = {{"the output", outpath}};
+        if (cli_check_same_files("tf", in, 4, out, 1)) return 2;
+    }
     cvr_ctx *ctx = NULL;
-    if (cli_ctx_create(&ctx)) {
+    if (cli_ctx_create_tracked(&ctx)) {
         cli_error("tf", "out of memory");
         return 2;
     }
@@ -233,6 +237,6 @@ done:
     cvr_tf_destroy(tf);
     cvr_tf_destroy(t2);
     cvr_grid_destroy(g);
-    cvr_ctx_destroy(ctx);
+    cli_ctx_destroy(ctx);
     return rc;
 }

@@ -106,6 +106,7 @@ int main(int argc, char **argv)
     }
     const cli_command *c = find(a);
     if (!c) { cli_error(NULL, "unknown command '%s' (try cvr --help)", a); return 2; }
+    cli_install_signals(); /* F2 of cli_files.c: no temporary outlives SIGINT or SIGTERM */
     int rc = c->run(argc - 1, argv + 1);
     /* Output that could not be written (a full disk, a closed pipe) is an error too. */
     if (fflush(stdout) != 0 || ferror(stdout)) {

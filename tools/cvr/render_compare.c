@@ -26,7 +26,7 @@ int cli_render_raycast(const char *sub, const cvr_grid *g, const cvr_tf *tf, con
                        double *seconds)
 {
     cvr_ctx *ctx = NULL;
-    if (cli_ctx_create(&ctx)) {
+    if (cli_ctx_create_tracked(&ctx)) {
         cli_error(sub, "out of memory");
         return -1;
     }
@@ -49,14 +49,14 @@ int cli_render_raycast(const char *sub, const cvr_grid *g, const cvr_tf *tf, con
         rc = -1;
     }
     if (seconds) *seconds = now_s() - t0;
-    cvr_ctx_destroy(ctx);
+    cli_ctx_destroy(ctx);
     return rc;
 }
 
 int cli_render_compare(const char *sub, const cvr_image *img, const char *truth_path, const char *heatmap_path)
 {
     cvr_ctx *ctx = NULL;
-    if (cli_ctx_create(&ctx)) {
+    if (cli_ctx_create_tracked(&ctx)) {
         cli_error(sub, "out of memory");
         return -1;
     }
@@ -95,6 +95,6 @@ done:
     cvr_image_free(&heat);
     cvr_image_free(&t32);
     cvr_image_free(&a32);
-    cvr_ctx_destroy(ctx);
+    cli_ctx_destroy(ctx);
     return rc;
 }
