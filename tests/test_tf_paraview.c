@@ -94,8 +94,14 @@ static void ref_diverging(double s, const double a[3], const double b[3], double
             break;
         }
     }
+    /* the hue as VTK 9.7 moves it: h_a + s * d, d = h_b - h_a reduced to within pi (a difference
+     * below -pi gains 2 pi; one above pi becomes 2 pi - d, VTK's own sign) */
+    double d = mb[2] - ma[2];
+    if (d > pi) d = 2 * pi - d;
+    else if (d < -pi) d += 2 * pi;
     double m[3], l[3];
-    for (int i = 0; i < 3; i++) m[i] = (1 - s) * ma[i] + s * mb[i];
+    for (int i = 0; i < 2; i++) m[i] = (1 - s) * ma[i] + s * mb[i];
+    m[2] = ma[2] + s * d;
     l[0] = m[0] * cos(m[1]);
     l[1] = m[0] * sin(m[1]) * cos(m[2]);
     l[2] = m[0] * sin(m[1]) * sin(m[2]);
@@ -154,7 +160,9 @@ static double colour_error(const cvr_tf *tf, int space, const double *c, int n)
     for (int k = 0; k + 1 < n; k++) {
         const double *a = &c[4 * k], *b = &c[4 * k + 4];
         for (int j = 0; j <= 4096; j++) {
-            double s = j / 4096.0, ref[3], v[4];
+            /* at a node itself VTK may draw the end of the segment below it where cvr draws the
+             * node's own colour (PV4a): the last sample is just below the node */
+            double s = j < 4096 ? j / 4096.0 : 1 - 0x1p-30, ref[3], v[4];
             ref_colour(space, s, a + 1, b + 1, ref);
             cvr_tf_eval(tf, a[0] + s * (b[0] - a[0]), v);
             for (int i = 0; i < 3; i++) worst = fmax(worst, fabs(v[i] - ref[i]));
@@ -259,6 +267,144 @@ static void test_diverging_accuracy(void **state)
     check_colour_space(0, "RGB", green_white, 3);
 }
 
+/* Issue 28 item 4: where the hue crosses +-pi VTK 9.7 goes the short way round (ParaView 6.0's
+ * "Viridis (matplotlib)" was 0.68 off at x = 0.547, a magenta band). The two colours of that
+ * segment, against vtkColorTransferFunction's own values (VTK 9.7.2, printed with %.17g). */
+static void test_diverging_short_hue(void **state)
+{
+    (void)state;
+    const double seg[] = {0, 0.119512, 0.607464, 0.540218, 1, 0.119423, 0.611141, 0.538982};
+    check_colour_space(2, "Diverging", seg, 2);
+    cvr_tf *tf = parse("[{\"Name\": \"v\", \"ColorSpace\": \"Diverging\", \"RGBPoints\": [0, 0.119512, 0.607464, "
+                       "0.540218, 1, 0.119423, 0.611141, 0.538982]}]",
+                       NULL);
+    static const double vtk[4][4] = {
+        {0.25, 0.1140290859052569, 0.60846296107244335, 0.54198525243181472},
+        {0.5, 0.10821222822319868, 0.60944993669188341, 0.54375367056434265},
+        {0.9, 0.098162589583583482, 0.61102426646955421, 0.54659534701439672},
+        {0.999999, 0.095484352782598897, 0.61141691096430839, 0.54730810504942606},
+    };
+    for (int k = 0; k < 4; k++) {
+        double v[4];
+        cvr_tf_eval(tf, vtk[k][0], v);
+        for (int i = 0; i < 3; i++) assert_true(fabs(v[i] - vtk[k][1 + i]) <= 1.0 / 512);
+    }
+    /* VTK's path ends short of the last colour's hue; at the node itself cvr draws the node's own colour */
+    double v[4];
+    cvr_tf_eval(tf, 1.0, v);
+    assert_true(v[0] == 0.119423 && v[1] == 0.611141 && v[2] == 0.538982);
+    cvr_tf_destroy(tf);
+}
+
+/* HSV (PV4c): ParaView's lookup tables have HSVWrap off, so blue -> red goes through cyan, green
+ * and yellow ("Blue to Red Rainbow"); "HSVWrap": 1 goes the short way, through magenta. Values
+ * from vtkColorTransferFunction (VTK 9.7.2) with SetHSVWrap(0) and (1). */
+static void test_hsv(void **state)
+{
+    (void)state;
+    static const double nowrap[3][4] = {{0.25, 0, 1, 1}, {0.5, 0, 1, 0}, {0.75, 1, 1, 0}};
+    static const double wrap[3][4] = {{0.25, 0.5, 0, 1}, {0.5, 1, 0, 1}, {0.75, 1, 0, 0.5}};
+    const char *j[2] = {"[{\"Name\": \"r\", \"ColorSpace\": \"HSV\", \"RGBPoints\": [0, 0, 0, 1, 1, 1, 0, 0]}]",
+                        "[{\"Name\": \"r\", \"ColorSpace\": \"HSV\", \"HSVWrap\": 1, \"RGBPoints\": [0, 0, 0, 1, 1, 1, 0, 0]}]"};
+    for (int w = 0; w < 2; w++) {
+        cvr_tf *tf = parse(j[w], NULL);
+        for (int k = 0; k < 3; k++) {
+            const double *r = w ? wrap[k] : nowrap[k];
+            double v[4];
+            cvr_tf_eval(tf, r[0], v);
+            for (int i = 0; i < 3; i++) assert_true(fabs(v[i] - r[1 + i]) <= 1e-12);
+        }
+        /* every channel is piecewise linear in the hue: within 1/512 of the reference everywhere */
+        for (int k = 0; k <= 4000; k++) {
+            double x = k / 4000.0, h = w ? 2.0 / 3.0 + x / 3.0 : 2.0 / 3.0 * (1 - x), v[4], ref[3];
+            double f = fmod(6 * h, 6.0);
+            ref[0] = fmin(1, fmax(0, fabs(f - 3) - 1));
+            ref[1] = fmin(1, fmax(0, 2 - fabs(f - 2)));
+            ref[2] = fmin(1, fmax(0, 2 - fabs(f - 4)));
+            cvr_tf_eval(tf, x, v);
+            for (int i = 0; i < 3; i++) assert_true(fabs(v[i] - ref[i]) <= 1.0 / 512);
+        }
+        cvr_tf_destroy(tf);
+    }
+    cvr_ctx *ctx = NULL;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    cvr_tf *tf = NULL;
+    const char *bad = "[{\"Name\": \"r\", \"ColorSpace\": \"HSV\", \"HSVWrap\": 2, \"RGBPoints\": [0, 0, 0, 1]}]";
+    assert_int_equal(cvr_tf_parse_preset(ctx, bad, strlen(bad), "h.json", NULL, &tf), CVR_ERR_PARSE);
+    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "h.json: preset 'r': HSVWrap must be 0, 1, true or false"));
+    cvr_ctx_destroy(ctx);
+}
+
+/* Step (PV4b): each segment in its upper node's colour, as vtkColorTransferFunction's Step space
+ * (red at 0, green on (0, 0.5], blue on (0.5, 1]); cvr's step is at the node (there, the next
+ * colour: a single scalar value differs from VTK). */
+static void test_step(void **state)
+{
+    (void)state;
+    cvr_tf *tf = parse("[{\"Name\": \"s\", \"ColorSpace\": \"Step\", \"RGBPoints\": [0, 1, 0, 0, 5, 0, 1, 0, 10, 0, 0, 1]}]",
+                       NULL);
+    static const double want[6][4] = {{-1, 1, 0, 0}, {0.25, 0, 1, 0}, {0.4999999, 0, 1, 0},
+                                      {0.5000001, 0, 0, 1}, {0.75, 0, 0, 1}, {1, 0, 0, 1}};
+    for (int k = 0; k < 6; k++) {
+        double v[4];
+        cvr_tf_eval(tf, want[k][0], v);
+        for (int i = 0; i < 3; i++) assert_true(v[i] == want[k][1 + i]);
+    }
+    cvr_tf_destroy(tf);
+}
+
+/* IndexedColors with Annotations (PV11): absolute; annotated value k takes colour k modulo the
+ * colours' count; between two values the nearer one's colour; outside, the nearest's. */
+static void test_indexed(void **state)
+{
+    (void)state;
+    cvr_tf *tf = parse("[{\"Name\": \"cat\", \"IndexedColors\": [1, 0, 0, 0, 1, 0],"
+                       " \"Annotations\": [4, \"four\", 0, \"zero\", 1, \"one\"]}]",
+                       NULL);
+    assert_int_equal(cvr_tf_is_normalized(tf), 0);
+    cvr_tf_set_range(tf, 100, 200); /* absolute: the range does not move it */
+    static const double want[8][4] = {{-5, 0, 1, 0}, {0, 0, 1, 0}, {0.49, 0, 1, 0}, {0.5, 1, 0, 0},
+                                      {1, 1, 0, 0},  {2.49, 1, 0, 0}, {2.5, 1, 0, 0}, {4, 1, 0, 0}};
+    /* 4 is annotation 0 (red), 0 annotation 1 (green), 1 annotation 2 (red again, 2 colours) */
+    for (int k = 0; k < 8; k++) {
+        double v[4];
+        cvr_tf_eval(tf, want[k][0], v);
+        for (int i = 0; i < 3; i++) assert_true(v[i] == want[k][1 + i]);
+    }
+    cvr_tf_destroy(tf);
+    static const struct {
+        const char *json, *want;
+        cvr_status st;
+    } cases[] = {
+        {"[{\"Name\": \"c\", \"IndexedColors\": [1, 0, 0]}]",
+         "i.json: preset 'c': a categorical colour map (IndexedColors) without Annotations: ParaView colours only the "
+         "values annotated",
+         CVR_ERR_UNSUPPORTED},
+        {"[{\"Name\": \"c\", \"IndexedColors\": [1, 0, 0], \"Annotations\": [\"Xx\", \"a\"]}]",
+         "preset 'c': annotated value 0 is not a finite number", CVR_ERR_UNSUPPORTED},
+        {"[{\"Name\": \"c\", \"IndexedColors\": [1, 0, 0], \"Annotations\": [1, \"a\", 1, \"b\"]}]",
+         "preset 'c': the value 1 is annotated twice", CVR_ERR_PARSE},
+        {"[{\"Name\": \"c\", \"IndexedColors\": [1, 0], \"Annotations\": [1, \"a\"]}]",
+         "IndexedColors has 2 numbers, not a positive multiple of 3", CVR_ERR_PARSE},
+        {"[{\"Name\": \"c\", \"IndexedColors\": [1, 0, 2], \"Annotations\": [1, \"a\"]}]",
+         "IndexedColors colour 0: 2 not in [0, 1]", CVR_ERR_PARSE},
+        {"[{\"Name\": \"c\", \"IndexedColors\": [1, 0, 0], \"Annotations\": [1]}]",
+         "preset 'c': Annotations is not a list of value, label pairs", CVR_ERR_PARSE},
+    };
+    cvr_ctx *ctx = NULL;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        tf = NULL;
+        cvr_status st = cvr_tf_parse_preset(ctx, cases[i].json, strlen(cases[i].json), "i.json", NULL, &tf);
+        if (st != cases[i].st || !strstr(cvr_ctx_errmsg(ctx), cases[i].want))
+            print_message("case %zu: %s '%s'\n", i, cvr_status_str(st), cvr_ctx_errmsg(ctx));
+        assert_int_equal(st, cases[i].st);
+        assert_non_null(strstr(cvr_ctx_errmsg(ctx), cases[i].want));
+        assert_null(tf);
+    }
+    cvr_ctx_destroy(ctx);
+}
+
 static void test_opacity_midpoint_sharpness(void **state)
 {
     (void)state;
@@ -292,7 +438,7 @@ static const char *MANY = "[\n"
                           " {\"Name\": \"first\", \"ColorSpace\": \"RGB\", \"RGBPoints\": [0, 1, 0, 0, 1, 1, 0, 0]},\n"
                           " {\"Name\": \"second\", \"ColorSpace\": \"RGB\", \"RGBPoints\": [0, 0, 1, 0, 1, 0, 1, 0],\n"
                           "  \"NanColor\": [1, 1, 0]},\n"
-                          " {\"Name\": \"third\", \"ColorSpace\": \"HSV\", \"RGBPoints\": [0, 0, 0, 1, 1, 0, 0, 1]}\n"
+                          " {\"Name\": \"third\", \"ColorSpace\": \"Lab/CIEDE2000\", \"RGBPoints\": [0, 0, 0, 1, 1, 0, 0, 1]}\n"
                           "]\n";
 
 static void test_several_presets(void **state)
@@ -320,7 +466,7 @@ static void test_several_presets(void **state)
     assert_non_null(strstr(cvr_ctx_errmsg(ctx), "no preset named 'fourth'"));
     assert_non_null(strstr(cvr_ctx_errmsg(ctx), "'first', 'second', 'third'"));
     assert_int_equal(cvr_tf_parse_preset(ctx, MANY, strlen(MANY), "many.json", "third", &tf), CVR_ERR_UNSUPPORTED);
-    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "preset 'third': ColorSpace 'HSV' is not supported"));
+    assert_non_null(strstr(cvr_ctx_errmsg(ctx), "preset 'third': ColorSpace 'Lab/CIEDE2000' is not supported"));
     cvr_ctx_destroy(ctx);
 }
 
@@ -695,6 +841,10 @@ int main(void)
         cmocka_unit_test(test_no_points_default_ramp),
         cmocka_unit_test(test_lab_accuracy),
         cmocka_unit_test(test_diverging_accuracy),
+        cmocka_unit_test(test_diverging_short_hue),
+        cmocka_unit_test(test_hsv),
+        cmocka_unit_test(test_step),
+        cmocka_unit_test(test_indexed),
         cmocka_unit_test(test_opacity_midpoint_sharpness),
         cmocka_unit_test(test_several_presets),
         cmocka_unit_test(test_trailing_commas_and_repeats),

@@ -61,8 +61,10 @@ void cvr_tf_eval(const cvr_tf *tf, double s, double rgba[4]);
  * src/view/tf_paraview.c, docs/formats.md "ParaView colour maps"). cvr_tf_load reads a file whose name
  * ends in .json, or whose first non-blank byte is '[' or '{', as a preset file that must hold
  * one preset; these pick one of several by its Name (preset NULL: the file's only one). RGB,
- * Lab and Diverging colour spaces (the latter two as piecewise-linear RGB within 1/512 of
- * ParaView's colours); opacity o per ParaView's scalar opacity unit distance becomes the
+ * Step, HSV, Lab and Diverging colour spaces (HSV, Lab and Diverging as piecewise-linear RGB
+ * within 1/512 of ParaView's colours) and categorical presets with Annotations (rule PV11:
+ * absolute, each annotated value its colour, between two the nearer one's); Lab/CIEDE2000 is
+ * refused; opacity o per ParaView's scalar opacity unit distance becomes the
  * extinction tau = -ln(1 - o) per cvr's unit distance. The result is normalized (ParaView's
  * "rescale to data range"), or absolute for a preset with "cvrSpace": "absolute". */
 cvr_status cvr_tf_load_preset(cvr_ctx *ctx, const char *path, const char *preset, cvr_tf **out);

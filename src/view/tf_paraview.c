@@ -23,8 +23,22 @@
  *       n = 1, 2, 4, ... 4096 equal pieces (Diverging from 2, so its white midpoint is a node)
  *       until, at 15 check points inside every piece, each channel of the linear interpolation
  *       is within 1/2048 of ParaView's colour (the promise is 1/512; tests/test_tf_paraview.c
- *       checks it against its own implementation). HSV, Step, Lab/CIEDE2000 and categorical
- *       (IndexedColors) presets are refused with a message.
+ *       checks it against its own implementation; make xcheck against vtkColorTransferFunction).
+ *  PV4a Diverging hue as VTK 9.7: h1 + s * d with d = h2 - h1 reduced to [-pi, pi] the way VTK
+ *       does (below -pi: + 2 pi, the short way; above pi: 2 pi - d, VTK's sign kept). Where
+ *       |h2 - h1| <= pi this is the (1 - s) h1 + s h2 cvr always used, kept bit for bit. Where it
+ *       leaves VTK's colour at s = 1 more than the tolerance off b's own (the path ends short of
+ *       b's hue: ParaView 6.0's "Viridis (matplotlib)"), the segment ends at VTK's colour and
+ *       steps to b's at b (VTK draws its s = 1 colour at b itself: one scalar value differs).
+ *  PV4b Step (VTK_CTF_STEP): each segment (x_k, x_k+1] in x_k+1's colour, x <= x_0 in x_0's: a
+ *       step at each node; at a node itself cvr draws the next colour (T3), VTK the node's own.
+ *  PV4c HSV: vtkMath's RGB <-> HSV, hue, saturation and value linear; HSVWrap (the short way
+ *       round the hue circle) only when the preset has "HSVWrap": 1 or true, since ParaView's
+ *       lookup tables have it off (vtkColorTransferFunction's own default is on): ParaView's
+ *       "Blue to Red Rainbow" goes blue, cyan, green, yellow, red. Converted as PV4.
+ *       Lab/CIEDE2000 is refused with the reason (VTK searches a shortest path through a grid of
+ *       the RGB cube by CIEDE2000 distance, vtkCIEDE2000; cvr does not reproduce it), as are
+ *       colour spaces ParaView does not have ("CIELAB").
  *  PV5  opacity: ParaView's Points are an opacity o per "scalar opacity unit distance" U_pv
  *       (vtkVolumeProperty's ScalarOpacityUnitDistance): over a thickness d the opacity is
  *       1 - (1 - o)^(d / U_pv). cvr's is 1 - exp(-tau d / U). With U = U_pv the two agree
@@ -52,7 +66,15 @@
  *       byte offsets in messages are unchanged.
  *  PV10 a name repeated in a file (ParaView 6.0's "Blues" appears twice) is picked by NAME for
  *       the first, NAME#2, NAME#3 ... for the later ones (a preset actually named "NAME#2"
- *       wins); cvr_tf_list_presets lists each with its selectable name. */
+ *       wins); cvr_tf_list_presets lists each with its selectable name.
+ *  PV11 categorical presets (IndexedColors, no RGBPoints) with Annotations (value, label pairs,
+ *       values JSON numbers, none twice): an absolute function in which annotated value k has
+ *       IndexedColors' colour k modulo their count (vtkColorTransferFunction's indexed lookup);
+ *       between two annotated values the nearer one's colour (a step at the midpoint, the upper
+ *       colour at it), outside them the nearest's. VTK draws values that are not annotated in the
+ *       NanColor; cvr interpolates scalars inside cells, so it draws each region in the category
+ *       nearest to it. Without Annotations (ParaView's Brewer and other categorical presets: the
+ *       user annotates values from the data) the preset is refused with the reason. */
 #include "view/view_internal.h"
 #include "core/ctx_internal.h"
 #include <cJSON.h>
@@ -119,11 +141,20 @@ static void msh_to_lab(const double msh[3], double lab[3])
 
 static const double PV_PI = 3.14159265358979323846;
 
-static double angle_diff(double a1, double a2)
+/* a1 - a2 reduced to [-pi, pi] as VTK 9.7's vtkColorTransferFunction does it (PV4a): a negative
+ * difference below -pi gains 2 pi (the short way round); a positive one above pi becomes
+ * 2 pi - d, the short way's length but positive (VTK's quirk, kept: cvr matches what ParaView
+ * draws). */
+static double angle_diff_signed(double a1, double a2)
 {
-    double d = fabs(a1 - a2);
-    while (d >= 2.0 * PV_PI) d -= 2.0 * PV_PI;
-    if (d > PV_PI) d = 2.0 * PV_PI - d;
+    double d = a1 - a2;
+    if (d >= 0.0) {
+        while (d >= 2.0 * PV_PI) d -= 2.0 * PV_PI;
+        if (d > PV_PI) d = 2.0 * PV_PI - d;
+    } else {
+        while (d <= -2.0 * PV_PI) d += 2.0 * PV_PI;
+        if (d < -PV_PI) d = d + 2.0 * PV_PI;
+    }
     return d;
 }
 
@@ -134,13 +165,66 @@ static double adjust_hue(const double msh[3], double unsat_m)
     return msh[2] > -0.3 * PV_PI ? msh[2] + spin : msh[2] - spin;
 }
 
-enum { CS_RGB, CS_LAB, CS_DIVERGING };
+enum { CS_RGB, CS_LAB, CS_DIVERGING, CS_HSV, CS_HSV_WRAP, CS_STEP };
+
+/* vtkMath::RGBToHSV / HSVToRGB (hue in [0, 1]) */
+static void rgb_to_hsv(const double c[3], double hsv[3])
+{
+    double mx = c[0], mn = c[0];
+    if (c[1] > mx) mx = c[1];
+    else if (c[1] < mn) mn = c[1];
+    if (c[2] > mx) mx = c[2];
+    else if (c[2] < mn) mn = c[2];
+    hsv[2] = mx;
+    hsv[1] = mx > 0.0 ? (mx - mn) / mx : 0.0;
+    double h = 0.0;
+    if (hsv[1] > 0.0) {
+        if (c[0] == mx) h = (1.0 / 6.0) * (c[1] - c[2]) / (mx - mn);
+        else if (c[1] == mx) h = 1.0 / 3.0 + (1.0 / 6.0) * (c[2] - c[0]) / (mx - mn);
+        else h = 2.0 / 3.0 + (1.0 / 6.0) * (c[0] - c[1]) / (mx - mn);
+        if (h < 0.0) h += 1.0;
+    }
+    hsv[0] = h;
+}
+
+static void hsv_to_rgb(const double hsv[3], double c[3])
+{
+    double h = hsv[0], r, g, b;
+    if (h > 1.0 / 6.0 && h <= 1.0 / 3.0) g = 1.0, r = (1.0 / 3.0 - h) / (1.0 / 6.0), b = 0.0;
+    else if (h > 1.0 / 3.0 && h <= 0.5) g = 1.0, b = (h - 1.0 / 3.0) / (1.0 / 6.0), r = 0.0;
+    else if (h > 0.5 && h <= 2.0 / 3.0) b = 1.0, g = (2.0 / 3.0 - h) / (1.0 / 6.0), r = 0.0;
+    else if (h > 2.0 / 3.0 && h <= 5.0 / 6.0) b = 1.0, r = (h - 2.0 / 3.0) / (1.0 / 6.0), g = 0.0;
+    else if (h > 5.0 / 6.0 && h <= 1.0) r = 1.0, b = (1.0 - h) / (1.0 / 6.0), g = 0.0;
+    else r = 1.0, g = h / (1.0 / 6.0), b = 0.0;
+    double sat = hsv[1], v = hsv[2];
+    c[0] = (sat * r + (1.0 - sat)) * v;
+    c[1] = (sat * g + (1.0 - sat)) * v;
+    c[2] = (sat * b + (1.0 - sat)) * v;
+    for (int i = 0; i < 3; i++) c[i] = c[i] < 0.0 ? 0.0 : (c[i] > 1.0 ? 1.0 : c[i]);
+}
 
 /* ParaView's colour at fraction s of the segment from c1 to c2. */
 static void pv_colour(int space, double s, const double c1[3], const double c2[3], double out[3])
 {
     if (space == CS_RGB) {
         for (int i = 0; i < 3; i++) out[i] = (1.0 - s) * c1[i] + s * c2[i];
+        return;
+    }
+    if (space == CS_STEP) { /* PV4b: the segment's upper colour throughout */
+        for (int i = 0; i < 3; i++) out[i] = c2[i];
+        return;
+    }
+    if (space == CS_HSV || space == CS_HSV_WRAP) { /* PV4c */
+        double h1[3], h2[3], h[3];
+        rgb_to_hsv(c1, h1);
+        rgb_to_hsv(c2, h2);
+        if (space == CS_HSV_WRAP && (h1[0] - h2[0] > 0.5 || h2[0] - h1[0] > 0.5)) {
+            if (h1[0] > h2[0]) h1[0] -= 1.0;
+            else h2[0] -= 1.0;
+        }
+        for (int i = 0; i < 3; i++) h[i] = (1.0 - s) * h1[i] + s * h2[i];
+        if (h[0] < 0.0) h[0] += 1.0;
+        hsv_to_rgb(h, out);
         return;
     }
     double l1[3], l2[3], l[3];
@@ -154,7 +238,7 @@ static void pv_colour(int space, double s, const double c1[3], const double c2[3
     double m1[3], m2[3], m[3];
     lab_to_msh(l1, m1);
     lab_to_msh(l2, m2);
-    if (m1[1] > 0.05 && m2[1] > 0.05 && angle_diff(m1[2], m2[2]) > 0.33 * PV_PI) {
+    if (m1[1] > 0.05 && m2[1] > 0.05 && fabs(angle_diff_signed(m1[2], m2[2])) > 0.33 * PV_PI) {
         double mid = m1[0] > m2[0] ? m1[0] : m2[0];
         if (mid < 88.0) mid = 88.0;
         if (s < 0.5) {
@@ -167,7 +251,11 @@ static void pv_colour(int space, double s, const double c1[3], const double c2[3
     }
     if (m1[1] < 0.05 && m2[1] > 0.05) m1[2] = adjust_hue(m2, m1[0]);
     else if (m2[1] < 0.05 && m1[1] > 0.05) m2[2] = adjust_hue(m1, m2[0]);
-    for (int i = 0; i < 3; i++) m[i] = (1.0 - s) * m1[i] + s * m2[i];
+    for (int i = 0; i < 2; i++) m[i] = (1.0 - s) * m1[i] + s * m2[i];
+    /* PV4a: VTK's h1 + s * diff(h2, h1); where |h2 - h1| <= pi that is the same hue as the
+     * (1 - s) h1 + s h2 cvr always used, kept bit for bit so those maps render as before */
+    double dh = m2[2] - m1[2];
+    m[2] = fabs(dh) <= PV_PI ? (1.0 - s) * m1[2] + s * m2[2] : m1[2] + s * angle_diff_signed(m2[2], m1[2]);
     msh_to_lab(m, l);
     lab_to_rgb(l, out);
 }
@@ -363,6 +451,11 @@ static cvr_status colour_nodes(const pv_src *s, int space, const double *q, size
         if (k + 1 == nq || space == CS_RGB) continue;
         const double *b = &q[4 * (k + 1)];
         double xb = (b[0] - x0) * scale;
+        if (space == CS_STEP) { /* PV4b: b's colour from just above a to b */
+            r = push(out, xa, b + 1, 3);
+            if (r) return nomem_or_many(s, r);
+            continue;
+        }
         if (!(xb > xa)) continue; /* a step */
         size_t n = space == CS_DIVERGING ? 2 : 1;
         for (; n < PV_MAX_PIECES; n *= 2) {
@@ -388,7 +481,20 @@ static cvr_status colour_nodes(const pv_src *s, int space, const double *q, size
             r = push(out, lerp_pos(xa, xb, t), c, 3);
             if (r) return nomem_or_many(s, r);
         }
-        /* the segment's end is pushed as the next node; ParaView's colour there is b's own */
+        /* the segment's end is pushed as the next node; ParaView's colour there is b's own,
+         * except where VTK's hue difference (PV4a) leaves the Diverging path short of b's hue:
+         * then the segment ends at VTK's colour for s = 1 and steps to b's own colour at b (VTK
+         * draws that colour at b itself, b's own just above it). Only where the two differ by more
+         * than the tolerance: an unsaturated end's spun hue leaves VTK up to ~1e-4 off b's colour
+         * there too ("Cool to Warm"'s grey midpoint), which cvr always drew as b's own. */
+        if (space == CS_DIVERGING) {
+            double end[3];
+            pv_colour(space, 1.0, a + 1, b + 1, end);
+            if (fabs(end[0] - b[1]) > PV_TOL || fabs(end[1] - b[2]) > PV_TOL || fabs(end[2] - b[3]) > PV_TOL) {
+                r = push(out, xb, end, 3);
+                if (r) return nomem_or_many(s, r);
+            }
+        }
     }
     return CVR_OK;
 }
@@ -493,11 +599,113 @@ static cvr_status colour_space_of(const pv_src *s, const cJSON *obj, int *space)
     if (!strcmp(v, "RGB")) *space = CS_RGB;
     else if (!strcmp(v, "Lab")) *space = CS_LAB;
     else if (!strcmp(v, "Diverging")) *space = CS_DIVERGING;
+    else if (!strcmp(v, "Step")) *space = CS_STEP;
+    else if (!strcmp(v, "HSV")) *space = CS_HSV;
+    else if (!strcmp(v, "Lab/CIEDE2000"))
+        return cvr__error(s->ctx, CVR_ERR_UNSUPPORTED,
+                          "%s: preset '%s': ColorSpace 'Lab/CIEDE2000' is not supported: VTK draws each segment along "
+                          "the shortest path it searches through a grid of the RGB cube by CIEDE2000 colour distance "
+                          "(vtkCIEDE2000), which cvr does not reproduce; re-export it from ParaView as Lab or RGB",
+                          s->file, s->preset);
     else
         return cvr__error(s->ctx, CVR_ERR_UNSUPPORTED,
-                          "%s: preset '%s': ColorSpace '%.40s' is not supported (RGB, Lab and Diverging are; "
-                          "re-export it from ParaView in one of those)",
+                          "%s: preset '%.80s': ColorSpace '%.40s' is not one of ParaView's (RGB, HSV, Lab, Diverging, "
+                          "Step, Lab/CIEDE2000); re-export it from ParaView in one of those",
                           s->file, s->preset, v);
+    if (*space == CS_HSV) { /* PV4c: ParaView's lookup tables have HSVWrap off unless the preset sets it */
+        const cJSON *w = cJSON_GetObjectItemCaseSensitive(obj, "HSVWrap");
+        if (w && !cJSON_IsBool(w) && !(cJSON_IsNumber(w) && (w->valuedouble == 0.0 || w->valuedouble == 1.0)))
+            return cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': HSVWrap must be 0, 1, true or false", s->file,
+                              s->preset);
+        if (w && (cJSON_IsTrue(w) || (cJSON_IsNumber(w) && w->valuedouble == 1.0))) *space = CS_HSV_WRAP;
+    }
+    return CVR_OK;
+}
+
+/* PV11: a categorical preset (IndexedColors with Annotations) as quadruples x r g b, sorted,
+ * absolute: annotated value k (the k-th value of Annotations' value, label pairs) takes
+ * IndexedColors' colour k modulo their count, as vtkColorTransferFunction's indexed lookup;
+ * between two annotated values the nearer one's colour (a step at the midpoint, the upper
+ * colour at it), outside them the nearest's. VTK draws a value that is not annotated in the
+ * NanColor; cvr, interpolating scalars inside cells, draws each region in the category it is
+ * nearest to instead. */
+static cvr_status indexed_points(const pv_src *s, const cJSON *obj, double **out, size_t *nout)
+{
+    *out = NULL;
+    *nout = 0;
+    const cJSON *ann = cJSON_GetObjectItemCaseSensitive(obj, "Annotations");
+    if (!ann)
+        return cvr__error(s->ctx, CVR_ERR_UNSUPPORTED,
+                          "%s: preset '%s': a categorical colour map (IndexedColors) without Annotations: ParaView "
+                          "colours only the values annotated in the colour map editor (from the data), so the preset "
+                          "names no values for cvr to colour; add Annotations (value, label pairs) to the preset",
+                          s->file, s->preset);
+    double *col = NULL;
+    size_t ncol = 0;
+    cvr_status st = get_numbers(s, cJSON_GetObjectItemCaseSensitive(obj, "IndexedColors"), "IndexedColors", &col, &ncol);
+    if (st) return st;
+    if (ncol == 0 || ncol % 3) {
+        free(col);
+        return cvr__error(s->ctx, CVR_ERR_PARSE,
+                          "%s: preset '%s': IndexedColors has %zu numbers, not a positive multiple of 3 (r, g, b per "
+                          "colour)",
+                          s->file, s->preset, ncol);
+    }
+    if (!cJSON_IsArray(ann) || cJSON_GetArraySize(ann) == 0 || cJSON_GetArraySize(ann) % 2) {
+        free(col);
+        return cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': Annotations is not a list of value, label pairs",
+                          s->file, s->preset);
+    }
+    size_t m = (size_t)cJSON_GetArraySize(ann) / 2;
+    double *v = malloc(m * 4 * sizeof *v), *tmp = malloc(m * 12 * sizeof *tmp); /* tmp: 3 m - 2 quadruples */
+    if (!v || !tmp) {
+        free(col);
+        free(v);
+        free(tmp);
+        return cvr__error(s->ctx, CVR_ERR_NOMEM, "%s: out of memory", s->file);
+    }
+    size_t k = 0;
+    for (const cJSON *e = ann->child; e && !st; e = e->next ? e->next->next : NULL, k++) {
+        if (!cJSON_IsNumber(e) || !isfinite(e->valuedouble)) {
+            st = cvr__error(s->ctx, CVR_ERR_UNSUPPORTED,
+                            "%s: preset '%s': annotated value %zu is not a finite number (cvr colours numeric scalars)",
+                            s->file, s->preset, k);
+            break;
+        }
+        const double *c = &col[3 * (k % (ncol / 3))];
+        for (int i = 0; i < 3 && !st; i++)
+            if (!(c[i] >= 0.0 && c[i] <= 1.0))
+                st = cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': IndexedColors colour %zu: %.17g not in [0, 1]",
+                                s->file, s->preset, k % (ncol / 3), c[i]);
+        double q[4] = {e->valuedouble, c[0], c[1], c[2]};
+        memcpy(&v[4 * k], q, sizeof q);
+    }
+    free(col);
+    if (!st) sort_quads(v, m, tmp);
+    for (size_t i = 1; !st && i < m; i++)
+        if (v[4 * i] == v[4 * (i - 1)])
+            st = cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': the value %.17g is annotated twice", s->file,
+                            s->preset, v[4 * i]);
+    if (st) {
+        free(v);
+        free(tmp);
+        return st;
+    }
+    /* each value, then the steps at the midpoints: v0, mid01 (c0), mid01 (c1), v1, ... */
+    size_t n = 0;
+    for (size_t i = 0; i < m; i++) {
+        if (i > 0) {
+            double mid = lerp_pos(v[4 * (i - 1)], v[4 * i], 0.5);
+            double lo[4] = {mid, v[4 * (i - 1) + 1], v[4 * (i - 1) + 2], v[4 * (i - 1) + 3]};
+            double hi[4] = {mid, v[4 * i + 1], v[4 * i + 2], v[4 * i + 3]};
+            memcpy(&tmp[4 * n++], lo, sizeof lo);
+            memcpy(&tmp[4 * n++], hi, sizeof hi);
+        }
+        memcpy(&tmp[4 * n++], &v[4 * i], 4 * sizeof *v);
+    }
+    free(v);
+    *out = tmp;
+    *nout = 4 * n;
     return CVR_OK;
 }
 
@@ -508,14 +716,8 @@ static cvr_status read_preset(const pv_src *s, const cJSON *obj, cvr__tf_preset 
     cvr_status st = colour_space_of(s, obj, &space);
     if (st) return st;
     const cJSON *rgbp = cJSON_GetObjectItemCaseSensitive(obj, "RGBPoints");
-    if (!rgbp) {
-        if (cJSON_GetObjectItemCaseSensitive(obj, "IndexedColors"))
-            return cvr__error(s->ctx, CVR_ERR_UNSUPPORTED,
-                              "%s: preset '%s': a categorical colour map (IndexedColors) is not supported; cvr needs "
-                              "RGBPoints",
-                              s->file, s->preset);
-        return cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': no RGBPoints", s->file, s->preset);
-    }
+    int indexed = !rgbp && cJSON_GetObjectItemCaseSensitive(obj, "IndexedColors");
+    if (!rgbp && !indexed) return cvr__error(s->ctx, CVR_ERR_PARSE, "%s: preset '%s': no RGBPoints", s->file, s->preset);
     const cJSON *sp = cJSON_GetObjectItemCaseSensitive(obj, "cvrSpace");
     int absolute = 0;
     if (sp) {
@@ -548,7 +750,13 @@ static cvr_status read_preset(const pv_src *s, const cJSON *obj, cvr__tf_preset 
     nodes cn = {NULL, 0, 0}, on = {NULL, 0, 0};
     double *xs = NULL;
     cvr_tf_point *pts = NULL;
-    st = get_numbers(s, rgbp, "RGBPoints", &c, &nc);
+    if (indexed) { /* PV11 */
+        st = indexed_points(s, obj, &c, &nc);
+        space = CS_RGB;
+        absolute = 1;
+    } else {
+        st = get_numbers(s, rgbp, "RGBPoints", &c, &nc);
+    }
     if (!st && (nc == 0 || nc % 4))
         st = cvr__error(s->ctx, CVR_ERR_PARSE,
                         "%s: preset '%s': RGBPoints has %zu numbers, not a positive multiple of 4 (x, r, g, b per point)",

@@ -8,7 +8,7 @@
  * otherwise CVR_ERR_ARG with a message naming `what` (the calling function) and the remedy. */
 cvr_status cvr__check_scalar_tf(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const char *what);
 
-/* ParaView colour-map presets (tf_paraview.c, rules PV1-PV7): the control points of one preset
+/* ParaView colour-map presets (tf_paraview.c, rules PV1-PV11): the control points of one preset
  * of a JSON text (preset NULL: the file's only one), for cvr_tf_create; pts is malloc'd (free it). */
 typedef struct cvr__tf_preset {
     cvr_tf_point *pts;

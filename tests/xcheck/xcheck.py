@@ -224,13 +224,40 @@ def vtk_ctf(p):
     {"RGB": ctf.SetColorSpaceToRGB, "Lab": ctf.SetColorSpaceToLab, "Diverging": ctf.SetColorSpaceToDiverging,
      "HSV": ctf.SetColorSpaceToHSV, "Lab/CIEDE2000": ctf.SetColorSpaceToLabCIEDE2000,
      "Step": ctf.SetColorSpaceToStep}.get(cs, ctf.SetColorSpaceToRGB)()
-    if "HSVWrap" in p:
-        ctf.SetHSVWrap(int(p["HSVWrap"]))
+    # ParaView's lookup tables have HSVWrap off (vtkColorTransferFunction's default is on): a
+    # preset sets it only when it carries the key
+    ctf.SetHSVWrap(int(p.get("HSVWrap", 0)))
     ctf.AllowDuplicateScalarsOn()
+    if "RGBPoints" not in p:  # categorical: the indexed colours as nodes, the annotations looked up
+        c = p["IndexedColors"]
+        for k in range(0, len(c), 3):
+            ctf.AddRGBPoint(k // 3, c[k], c[k + 1], c[k + 2])
+        a = p.get("Annotations", [])
+        for k in range(0, len(a), 2):
+            ctf.SetAnnotation(vtk.vtkVariant(float(a[k])), str(a[k + 1]))
+        ctf.IndexedLookupOn()
+        vals = sorted(float(v) for v in a[0::2])
+        return ctf, vals[0], vals[-1]
     q = p["RGBPoints"]
     for k in range(0, len(q), 4):
         ctf.AddRGBPoint(q[k], q[k + 1], q[k + 2], q[k + 3])
     return ctf, q[0], q[-4]
+
+
+def cvr_eval(ex, ey, t, left):
+    """cvr_tf_eval's colour of the exported points at t: linear between points, clamped outside; at
+    a step (points with equal x) the later point's colour at and above it, or (left) the earlier
+    one's at the step's own position (rule T3)."""
+    j = np.searchsorted(ex, t, side="left" if left else "right") - (0 if left else 1)
+    if left:  # the first point at or after t; the value just below t
+        j = np.clip(j, 1, len(ex) - 1)
+        lo, hi = j - 1, j
+    else:
+        j = np.clip(j, 0, len(ex) - 2) if len(ex) > 1 else np.zeros_like(j)
+        lo, hi = j, np.minimum(j + 1, len(ex) - 1)
+    w = np.where(ex[hi] > ex[lo], (t - ex[lo]) / np.where(ex[hi] > ex[lo], ex[hi] - ex[lo], 1.0), 1.0)
+    w = np.clip(w, 0.0, 1.0)
+    return ey[lo] + w * (ey[hi] - ey[lo])
 
 
 def presets(path, label, known_gaps):
@@ -262,10 +289,27 @@ def presets(path, label, known_gaps):
         os.remove(out)
         ctf, x0, x1 = vtk_ctf(p)
         xs = np.linspace(x0, x1, 2000) if x1 > x0 else np.full(2000, x0)
-        t = (xs - x0) / (x1 - x0) if x1 > x0 else np.zeros(2000)
         ex = np.array(e[0::4])
-        mine = np.stack([np.interp(t, ex, np.array(e[c::4])) for c in (1, 2, 3)], axis=1)
-        ref = np.array([ctf.GetColor(x) for x in xs])
+        if "RGBPoints" not in p:
+            # categorical (PV11): absolute; each annotated value its colour (VTK's indexed lookup),
+            # and between them cvr draws the nearer annotated value's colour where VTK draws
+            # NanColor: the 2,000 values are compared with VTK's colour of the nearest annotated one
+            vals = np.array(sorted(float(v) for v in p["Annotations"][0::2]))
+            xs = np.concatenate([vals, xs])
+            near = vals[np.clip(np.searchsorted(vals, xs), 0, len(vals) - 1)]
+            below = vals[np.clip(np.searchsorted(vals, xs) - 1, 0, len(vals) - 1)]
+            near = np.where(np.abs(xs - below) < np.abs(near - xs), below, near)
+            ref = np.array([ctf.GetColor(x) for x in near])
+            t = xs
+        else:
+            t = (xs - x0) / (x1 - x0) if x1 > x0 else np.zeros(2000)
+            ref = np.array([ctf.GetColor(x) for x in xs])
+        # at a preset node's own position VTK draws the segment below it (Step: that node's own
+        # colour, where cvr's step gives the next one at and above it): compared there with cvr's
+        # value just below (a single scalar value, rule PV4b)
+        at_node = np.isin(xs, np.array(p.get("RGBPoints", [np.nan])[0::4]))
+        mine = np.stack([np.where(at_node, cvr_eval(ex, np.array(e[c::4]), t, True),
+                                  cvr_eval(ex, np.array(e[c::4]), t, False)) for c in (1, 2, 3)], axis=1)
         err = float(np.max(np.abs(mine - ref)))
         if err <= 1 / 512:
             report("PASS", what, f"max error {err:.5f}")
@@ -276,15 +320,20 @@ def presets(path, label, known_gaps):
 
 
 print(f"xcheck: VTK {vtk.vtkVersion.GetVTKVersion()}, cvr {CVR}", flush=True)
-nasa("bluntfin", "bluntfinxyz.bin", "bluntfinq.bin", 100, "Density")
-nasa("post", "postxyz.bin", "postq.bin", 153, "VelocityMagnitude")
-blanked()
+# XCHECK_ONLY=X4 (or X1,X3, ...): run only those groups (a quick rerun while working; CI runs all)
+ONLY = set(filter(None, os.environ.get("XCHECK_ONLY", "").split(",")))
+if not ONLY or "X1" in ONLY or "X2" in ONLY:
+    nasa("bluntfin", "bluntfinxyz.bin", "bluntfinq.bin", 100, "Density")
+    nasa("post", "postxyz.bin", "postq.bin", 153, "VelocityMagnitude")
+if not ONLY or "X3" in ONLY:
+    blanked()
 root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data")
-# Issue 28 item 4 (not done yet): cvr's Diverging interpolation takes the long way round where the
-# hue crosses +-pi; VTK 9.7 takes the short way. Listed here by name until it is fixed.
-GAP = "Diverging hue across +-pi: cvr takes the long way, VTK 9.7 the short (issue 28 item 4, open)"
-known = {"Viridis (matplotlib)": GAP}
-presets(os.path.join(root, "paraview-6.0.1-ColorMaps.json"), "ParaView 6.0.1", known)
-presets(os.path.join(root, "paraview-master-ColorMaps.json"), "ParaView master", known)
+# Presets cvr reads but knows to differ from VTK by more than 1/512, by name with the reason. Empty:
+# the Diverging hue across +-pi (ParaView 6.0's "Viridis (matplotlib)", issue 28 item 4) now goes
+# VTK 9.7's way (rule PV4a of src/view/tf_paraview.c).
+known = {}
+if not ONLY or "X4" in ONLY:
+    presets(os.path.join(root, "paraview-6.0.1-ColorMaps.json"), "ParaView 6.0.1", known)
+    presets(os.path.join(root, "paraview-master-ColorMaps.json"), "ParaView master", known)
 print(f"xcheck: {results['PASS']} passed, {results['XFAIL']} known gaps (XFAIL), {results['FAIL']} failed", flush=True)
 sys.exit(1 if results["FAIL"] else 0)
