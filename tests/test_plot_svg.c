@@ -352,11 +352,17 @@ static void test_caption_and_many_series(void **state)
     char *doc = plot(&p, s, 12);
     assert_int_equal(xml_count(doc, "svg", "width", "400"), 1);
     assert_int_equal(xml_count(doc, "text", "class", "caption"), 3);
+    /* the legend of 12 entries makes the canvas taller (P1); the caption stays inside it */
+    char hb[32];
+    assert_int_equal(xml_attr(doc, "svg", NULL, NULL, 0, "height", hb, sizeof hb), 1);
+    assert_true(atoi(hb) >= 300);
     for (int i = 0; i < 3; i++) {
         char t[512];
         assert_int_equal(xml_attr(doc, "text", "class", "caption", i, "y", t, sizeof t), 1);
-        assert_true(strtod(t, NULL) < 300);
+        assert_true(strtod(t, NULL) < atoi(hb));
     }
+    /* P2: the shared word "method" is the legend's heading, each entry its number */
+    assert_int_equal(xml_count(doc, "text", "class", "legend-heading"), 1);
     assert_non_null(strstr(doc, "\xe2\x80\xa6</text>")); /* the last line ellipsised */
     for (int i = 0; i < 12; i++) assert_int_equal(xml_count(doc, "g", "data-series", names[i]), 1);
     /* the palette cycles after 8; the marker shape moves on, so series 0 and 8 differ */
@@ -560,6 +566,254 @@ static void test_xmlcheck(void **state)
     assert_int_equal(xml_text("<r/>", "t", 0, v, sizeof v), 0);
 }
 
+
+/* ---- readability (rule P1, P2 of plot_svg.c): what a reader sees is whole ---- */
+
+#define RD_MAX_TEXTS 4096
+#define RD_CW 0.6       /* the check's glyph width estimate, em per code point (the writer's is larger) */
+#define RD_CW_BOLD 0.66
+
+static size_t rd_cps(const char *t)
+{
+    size_t n = 0;
+    for (const unsigned char *p = (const unsigned char *)t; *p; p++) n += (*p & 0xC0) != 0x80;
+    return n;
+}
+
+/* dst (cap bytes) += s and a space, truncated. */
+static void rd_append(char *dst, size_t cap, const char *s)
+{
+    size_t l = strlen(dst), n = strlen(s);
+    if (l + 1 >= cap) return;
+    if (n > cap - l - 2) n = cap - l - 2;
+    memcpy(dst + l, s, n);
+    dst[l + n] = ' ';
+    dst[l + n + 1] = '\0';
+}
+
+/* The references a title or an axis label measures against (title and axis must agree). */
+static unsigned rd_refs(const char *t)
+{
+    static const char *const words[] = {"oracle", "exact integral", "closed form", "float", "f32", NULL};
+    static const unsigned bit[] = {1, 2, 2, 4, 4};
+    unsigned m = 0;
+    for (int i = 0; words[i]; i++)
+        if (strstr(t, words[i])) m |= bit[i];
+    return m;
+}
+
+/* Problems a reader would see in doc, each printed with `what`: cut text (an ellipsis, text
+ * beyond the canvas or its legend box by the estimated glyph widths), two legend entries that
+ * read the same, a title and a y-axis label naming different references. Returns how many. */
+static int readability_problems(const char *doc, const char *what)
+{
+    static xml_text_item it[RD_MAX_TEXTS];
+    int n = xml_text_items(doc, it, RD_MAX_TEXTS);
+    if (n < 0 || n > RD_MAX_TEXTS) {
+        fprintf(stderr, "%s: %d text items\n", what, n);
+        return 1;
+    }
+    char b[64];
+    double W = 0, H = 0, lx = 0, ly = 0, lw = 0, lh = 0;
+    if (xml_attr(doc, "svg", NULL, NULL, 0, "width", b, sizeof b) == 1) W = strtod(b, NULL);
+    if (xml_attr(doc, "svg", NULL, NULL, 0, "height", b, sizeof b) == 1) H = strtod(b, NULL);
+    int have_legend = xml_attr(doc, "rect", "class", "legend-box", 0, "x", b, sizeof b) == 1;
+    if (have_legend) {
+        lx = strtod(b, NULL);
+        xml_attr(doc, "rect", "class", "legend-box", 0, "y", b, sizeof b);
+        ly = strtod(b, NULL);
+        xml_attr(doc, "rect", "class", "legend-box", 0, "width", b, sizeof b);
+        lw = strtod(b, NULL);
+        xml_attr(doc, "rect", "class", "legend-box", 0, "height", b, sizeof b);
+        lh = strtod(b, NULL);
+    }
+    int bad = 0;
+    static char entry[512][1024];
+    int nentries = 0;
+    char title[1024] = "", ylab[1024] = "";
+    for (int i = 0; i < n; i++) {
+        const xml_text_item *t = &it[i];
+        if (strstr(t->text, "\xe2\x80\xa6")) {
+            fprintf(stderr, "%s: cut text (ellipsis): '%s'\n", what, t->text);
+            bad++;
+        }
+        double len = (t->bold ? RD_CW_BOLD : RD_CW) * t->font_size * (double)rd_cps(t->text);
+        double x0, x1, y0, y1;
+        if (t->rotated == 1) { /* translate(tx,ty) rotate(-90): the text runs upwards */
+            double a0 = t->anchor == 0 ? 0 : t->anchor == 1 ? -len / 2 : -len;
+            x0 = t->tx + t->y - 0.8 * t->font_size;
+            x1 = t->tx + t->y + 0.25 * t->font_size;
+            y0 = t->ty - t->x - a0 - len;
+            y1 = t->ty - t->x - a0;
+        } else {
+            x0 = t->x - (t->anchor == 0 ? 0 : t->anchor == 1 ? len / 2 : len);
+            x1 = x0 + len;
+            y0 = t->y - 0.8 * t->font_size;
+            y1 = t->y + 0.25 * t->font_size;
+        }
+        if (t->rotated == -1 || x0 < -0.01 || x1 > W + 0.01 || y0 < -0.01 || y1 > H + 0.01) {
+            fprintf(stderr, "%s: text beyond the canvas %gx%g: '%s' at [%g,%g]x[%g,%g]\n", what, W, H, t->text, x0, x1,
+                    y0, y1);
+            bad++;
+        }
+        if (t->in_legend && have_legend &&
+            (x0 < lx - 0.01 || x1 > lx + lw + 0.01 || y0 < ly - 0.01 || y1 > ly + lh + 0.01)) {
+            fprintf(stderr, "%s: legend text beyond its box: '%s'\n", what, t->text);
+            bad++;
+        }
+        if (t->legend_entry >= 0 && t->legend_entry < 512) {
+            if (t->legend_entry >= nentries) {
+                for (int k = nentries; k <= t->legend_entry; k++) entry[k][0] = '\0';
+                nentries = t->legend_entry + 1;
+            }
+            rd_append(entry[t->legend_entry], sizeof entry[0], t->text);
+        }
+        if (!strcmp(t->cls, "title")) rd_append(title, sizeof title, t->text);
+        if (!strcmp(t->cls, "axis-label") && t->rotated == 1) rd_append(ylab, sizeof ylab, t->text);
+    }
+    for (int i = 0; i < nentries; i++)
+        for (int j = 0; j < i; j++)
+            if (!strcmp(entry[i], entry[j])) {
+                fprintf(stderr, "%s: two legend entries read '%s'\n", what, entry[i]);
+                bad++;
+            }
+    unsigned rt = rd_refs(title), ry = rd_refs(ylab);
+    if (rt && ry && rt != ry) {
+        fprintf(stderr, "%s: the title '%s' and the axis '%s' name different references\n", what, title, ylab);
+        bad++;
+    }
+    return bad;
+}
+
+/* The check fails where it should: an ellipsis, text past the right edge, two entries that
+ * read the same, a title and an axis that disagree. */
+static void test_readability_check_fails(void **state)
+{
+    (void)state;
+    static const char *const badv[] = {
+        "<svg width='100' height='100' font-size='10'><text x='5' y='20'>cut\xe2\x80\xa6</text></svg>",
+        "<svg width='100' height='100' font-size='10'><text x='60' y='20'>far too long a text</text></svg>",
+        "<svg width='100' height='100' font-size='10'><text x='5' y='4'>high</text></svg>",
+        "<svg width='100' height='100' font-size='10'><g transform='translate(5,5) rotate(-90)'>"
+        "<text transform='translate(9,50) rotate(-90)' x='0' y='0' text-anchor='middle'>a rotated label much too long</text></g></svg>",
+        "<svg width='300' height='100' font-size='10'><g class='legend'><rect class='legend-box' x='0' y='0' width='300' "
+        "height='90'/><g class='legend-entry'><text x='5' y='20'>a b</text></g><g class='legend-entry'><text x='5' "
+        "y='40'>a b</text></g></g></svg>",
+        "<svg width='300' height='100' font-size='10'><g class='legend'><rect class='legend-box' x='0' y='0' width='30' "
+        "height='90'/><g class='legend-entry'><text x='5' y='20'>longer than the box</text></g></g></svg>",
+        "<svg width='300' height='100' font-size='10'><text class='title' x='5' y='20'>error against the exact "
+        "integral</text><text class='axis-label' transform='translate(20,50) rotate(-90)' x='0' y='0' "
+        "text-anchor='middle'>RMSE against the oracle</text></svg>",
+    };
+    for (size_t i = 0; i < sizeof badv / sizeof badv[0]; i++) {
+        if (readability_problems(badv[i], "negative case") < 1) fail_msg("case %zu passed the check", i);
+    }
+    assert_int_equal(readability_problems("<svg width='300' height='100' font-size='10'><g class='legend'><rect "
+                                          "class='legend-box' x='0' y='0' width='300' height='90'/><g "
+                                          "class='legend-entry'><text x='5' y='20'>a b</text></g><g "
+                                          "class='legend-entry'><text x='5' y='40'>a c</text></g></g></svg>",
+                                          "positive case"),
+                 0);
+}
+
+/* The writer keeps long names, labels and titles whole (P1) and shortens the legend by the words
+ * every entry shares (P2); names that read the same after that are numbered. */
+static void test_long_text_fits(void **state)
+{
+    (void)state;
+    double x[2] = {1, 2}, y[2] = {1, 3};
+    cvr__plot_series s[4] = {{"bluntfinxyz.bin multipass-paper u8", 2, x, y},
+                             {"bluntfinxyz.bin multipass-paper f32", 2, x, y},
+                             {"box:2x2x2 multipass-paper u8", 2, x, y},
+                             {"opacity=0.25 dither=off product=round and a very long tail", 2, x, y}};
+    cvr__plot p = {"a title that is long enough that it cannot be set in one line at sixteen pixels, bold",
+                   "an x label that is long enough to need a smaller font and even two lines: k = tau * d_max",
+                   "a y label that runs on and on, RGB RMSE against the oracle for every case",
+                   "cvr study blend -o out", 1, 1, 400, 300, 0};
+    for (size_t ns = 1; ns <= 4; ns++) {
+        char *doc = plot(&p, s, ns);
+        if (readability_problems(doc, "long texts")) fail_msg("%zu series:\n%s", ns, doc);
+        free(doc);
+    }
+    /* every name shares "multipass-paper": the heading */
+    char *doc = plot(&p, s, 3);
+    char t[256];
+    assert_int_equal(xml_text(doc, "text", 0, t, sizeof t), 1);
+    assert_int_equal(xml_count(doc, "text", "class", "legend-heading"), 1);
+    assert_int_equal(xml_attr(doc, "g", "class", "legend-entry", 0, "data-legend", t, sizeof t), 1);
+    assert_string_equal(t, "bluntfinxyz.bin multipass-paper u8"); /* the data keeps the whole name */
+    free(doc);
+    /* two equal names are told apart */
+    cvr__plot_series d[2] = {{"same", 2, x, y}, {"same", 2, x, y}};
+    doc = plot(&p, d, 2);
+    assert_int_equal(readability_problems(doc, "equal names"), 0);
+    assert_non_null(strstr(doc, "same (2)"));
+    free(doc);
+}
+
+/* Every plot each study writes reads (P1, P2, title and axis agree). */
+static void run_study_plots(const char *kind, const char *const *opts, const char *const *files)
+{
+    cvr_ctx *ctx = NULL;
+    assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
+    cvr_study *st = NULL;
+    assert_int_equal(cvr_study_create(ctx, kind, &st), CVR_OK);
+    for (size_t i = 0; opts[i]; i++) {
+        char key[64];
+        const char *eq = strchr(opts[i], '=');
+        snprintf(key, sizeof key, "%.*s", (int)(eq - opts[i]), opts[i]);
+        if (cvr_study_set(st, key, eq + 1) != CVR_OK) fail_msg("%s: %s", opts[i], cvr_ctx_errmsg(ctx));
+    }
+    char dir[1200];
+    snprintf(dir, sizeof dir, "%s/study-%s", tu_tmpdir(), kind);
+    if (cvr_study_run(st, NULL, NULL) != CVR_OK || cvr_study_write(st, dir) != CVR_OK)
+        fail_msg("study %s: %s", kind, cvr_ctx_errmsg(ctx));
+    int bad = 0;
+    for (size_t i = 0; files[i]; i++) {
+        char path[1400];
+        snprintf(path, sizeof path, "%s/%s", dir, files[i]);
+        size_t len;
+        char *doc = (char *)tu_read_file(path, &len);
+        if (!doc) fail_msg("%s: not written", path);
+        doc[len] = '\0';
+        bad += readability_problems(doc, files[i]);
+        free(doc);
+        remove(path);
+    }
+    static const char *const other[] = {"results.csv", "study.txt", NULL};
+    for (size_t i = 0; other[i]; i++) {
+        char path[1400];
+        snprintf(path, sizeof path, "%s/%s", dir, other[i]);
+        remove(path);
+    }
+    remove(dir);
+    cvr_study_destroy(st);
+    cvr_ctx_destroy(ctx);
+    assert_int_equal(bad, 0);
+}
+
+static void test_study_plots_read(void **state)
+{
+    (void)state;
+    static const char *const m_opts[] = {"grid=box:3x3x3", "azimuth=0:90:45", "size=16x16", "threads=1", "jobs=1",
+                                         "methods=depthless,faces-depth,splat,incoherent,tetra",
+                                         "blends=linear,multipass,multipass-paper,exact", "framebuffers=u8,f32",
+                                         "command=cvr study methods --grid box:3x3x3 --azimuth 0:90:45 --size 16x16 -o m",
+                                         NULL};
+    static const char *const m_files[] = {"error_vs_view_u8.svg", "error_vs_view_f32.svg", "frontier.svg", NULL};
+    run_study_plots("methods", m_opts, m_files);
+    static const char *const p_opts[] = {"refine=1,2", "size=16x16", "threads=1", "jobs=1",
+                                         "command=cvr study precision --refine 1,2 --size 16x16 -o p", NULL};
+    static const char *const p_files[] = {"lost_fraction.svg", "u8_error.svg", NULL};
+    run_study_plots("precision", p_opts, p_files);
+    static const char *const b_opts[] = {"grid=box:3x3x3", "size=16x16", "threads=1", "jobs=1",
+                                         "framebuffers=u8,f32",
+                                         "command=cvr study blend --grid box:3x3x3 --framebuffers u8,f32 --size 16x16 -o b",
+                                         NULL};
+    static const char *const b_files[] = {"blend_error.svg", NULL};
+    run_study_plots("blend", b_opts, b_files);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -574,6 +828,9 @@ int main(void)
         cmocka_unit_test(test_deterministic),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_random_data),
+        cmocka_unit_test(test_readability_check_fails),
+        cmocka_unit_test(test_long_text_fits),
+        cmocka_unit_test(test_study_plots_read),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -169,6 +169,29 @@ static void test_methods_table(void **state)
     assert_int_equal(cvr_study_summary(s, &sum), CVR_OK);
     assert_non_null(strstr(sum, "incoherent"));
     assert_non_null(strstr(sum, "15 ok"));
+    /* S1: each series' spread, min/median/max of its rows: incoherent linear u8 over 3 views */
+    assert_non_null(strstr(sum, "min/median/max"));
+    {
+        double v[3];
+        size_t nv = 0;
+        for (size_t r = 0; r < 24; r++)
+            if (!strcmp(txt(s, r, "method"), "incoherent") && !strcmp(txt(s, r, "blend"), "linear") &&
+                !strcmp(txt(s, r, "framebuffer"), "u8") && nv < 3)
+                v[nv++] = num(s, r, "rmse");
+        assert_int_equal(nv, 3);
+        for (int i = 0; i < 3; i++)
+            for (int j = i + 1; j < 3; j++)
+                if (v[j] < v[i]) { double t = v[i]; v[i] = v[j]; v[j] = t; }
+        char want[128];
+        snprintf(want, sizeof want, "%.4g/%.4g/%.4g", v[0], v[1], v[2]);
+        const char *line = strstr(sum, "\nincoherent       linear           u8");
+        assert_non_null(line);
+        const char *eol = strchr(line + 1, '\n');
+        assert_non_null(eol);
+        char l[512];
+        snprintf(l, sizeof l, "%.*s", (int)(eol - line), line);
+        if (!strstr(l, want)) fail_msg("summary line '%s' lacks '%s'", l, want);
+    }
     free(sum);
     /* files: CSV, study.txt, plots that parse and name the series */
     const char *d = dirpath("methods1");
@@ -183,6 +206,12 @@ static void test_methods_table(void **state)
     static const char head[] = "case,view,azimuth,elevation,axis_angle,method,blend,framebuffer,vertex_colour,status,rmse,";
     assert_true(!strncmp(csv, head, sizeof head - 1));
     free(csv);
+    snprintf(p, sizeof p, "%s/study.txt", d); /* T5: the summary after the command line */
+    char *txtf = read_text(p);
+    assert_non_null(txtf);
+    assert_non_null(strstr(txtf, "\nsummary study methods: 24 rows"));
+    assert_non_null(strstr(txtf, "min/median/max"));
+    free(txtf);
     snprintf(p, sizeof p, "%s/error_vs_view_u8.svg", d);
     char *svg = read_text(p), err[256];
     assert_non_null(svg);

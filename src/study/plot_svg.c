@@ -413,15 +413,37 @@ static void put_marker(sbuf *b, int m, double x, double y)
 
 /* ---- layout ---- */
 
+/* ---- text that fits (rule P1) ----
+ * P1 No drawn text is cut. A text's width is estimated as CW (CW_BOLD for bold) em per code
+ *    point; a title, axis label or legend entry that is wider than its room is first set in a
+ *    smaller font (down to a floor), then wrapped at spaces (a word longer than a line is broken),
+ *    then set smaller still until it fits its most lines. Margins grow with the lines; a legend
+ *    that does not fit the height makes the canvas taller. Only the caption (the command line)
+ *    is ellipsised after 3 lines.
+ * P2 Legend entries are shortened by what they share: when every name has the same number of
+ *    space-separated words and some word is the same in all of them, those words become the
+ *    legend's heading and each entry shows only what differs. Two entries that read the same
+ *    get " (2)", " (3)"... */
+#define CW 0.62      /* em per code point, regular (sans-serif digits and lower case are ~0.55) */
+#define CW_BOLD 0.68
+#define LEGEND_FS 11.0
+#define LEGEND_MIN_FS 8.0
+
 typedef struct layout {
     int w, h;
     double px0, px1, py0, py1;      /* plot area: x from px0 to px1, y from py0 (top) to py1 */
-    double lx, ly, lw, lh, row;     /* legend box and its row height */
-    size_t legend_chars;
+    double lx, ly, lw, lh;          /* legend box */
+    double lfs, lline;              /* legend font size and line height */
+    char **leg;                     /* per series: its legend text, lines split by '\n' */
+    char *head;                     /* the legend's heading (P2), NULL when none */
+    char *title, *xlab, *ylab;      /* wrapped texts ('\n' between lines), NULL when none */
+    double title_fs, xlab_fs, ylab_fs;
+    int title_lines, xlab_lines, ylab_lines;
     int cap_lines;
     size_t cap_start[3], cap_len[3]; /* caption lines: byte ranges of p->caption */
     int cap_cut;                     /* the last line is ellipsised */
     size_t cap_chars;                /* code points per line */
+    int nomem;
 } layout;
 
 static int is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
@@ -459,39 +481,321 @@ static void wrap_caption(layout *L, const char *c)
     }
 }
 
-static void make_layout(layout *L, const cvr__plot *p, const cvr__plot_series *s, size_t ns)
+/* s with runs of white space as one space, trimmed; malloc'd (NULL without memory). */
+static char *squeeze(const char *s)
 {
+    size_t n = strlen(s);
+    char *o = malloc(n + 1), *w = o;
+    if (!o) return NULL;
+    for (const char *r = s; *r; r++) {
+        if (is_space(*r)) {
+            if (w > o && w[-1] != ' ') *w++ = ' ';
+        } else {
+            *w++ = *r;
+        }
+    }
+    if (w > o && w[-1] == ' ') w--;
+    *w = '\0';
+    return o;
+}
+
+/* s wrapped into lines of at most cap code points (P1): a copy with '\n' between lines, breaking
+ * at the last space that fits, else inside the word. *lines: how many; *widest: the longest
+ * line's code points. NULL without memory. */
+static char *wrap_text(const char *s, size_t cap, int *lines, size_t *widest)
+{
+    char *t = squeeze(s);
+    if (!t) return NULL;
+    size_t n = strlen(t);
+    char *o = malloc(2 * n + 2), *w = o;
+    if (!o) { free(t); return NULL; }
+    if (cap < 1) cap = 1;
+    *lines = 0;
+    *widest = 0;
+    size_t i = 0;
+    while (i < n || *lines == 0) {
+        size_t j = i, k = 0, brk = 0, kbrk = 0;
+        unsigned cp;
+        while (j < n && k < cap) {
+            if (t[j] == ' ' && j > i) { brk = j; kbrk = k; }
+            j += utf8_next((const unsigned char *)t + j, n - j, &cp);
+            k++;
+        }
+        size_t end = j, kk = k;
+        if (j < n && t[j] != ' ' && brk > i) { end = brk; kk = kbrk; }
+        if (*lines) *w++ = '\n';
+        memcpy(w, t + i, end - i);
+        w += end - i;
+        (*lines)++;
+        if (kk > *widest) *widest = kk;
+        i = end;
+        while (i < n && t[i] == ' ') i++;
+        if (i >= n) break;
+    }
+    *w = '\0';
+    free(t);
+    return o;
+}
+
+/* Fit s into avail pixels (P1): *fs from fs_max down to fs_min on one line, else wrapped at
+ * fs_min into at most max_lines lines, else smaller. Returns the wrapped copy (NULL without
+ * memory), *lines its lines. */
+static char *fit_text(const char *s, double avail, double fs_max, double fs_min, double cw, int max_lines,
+                      double *fs, int *lines)
+{
+    char *t = squeeze(s);
+    if (!t) return NULL;
+    size_t n = utf8_count(t, strlen(t)), widest;
+    free(t);
+    if (avail < 10) avail = 10;
+    if (n == 0 || avail / (cw * (double)n) >= fs_max) {
+        *fs = fs_max;
+        return wrap_text(s, n + 1, lines, &widest);
+    }
+    double f = avail / (cw * (double)n);
+    if (f >= fs_min) {
+        *fs = f;
+        return wrap_text(s, n + 1, lines, &widest);
+    }
+    for (f = fs_min;; f *= 0.9) {
+        size_t cap = (size_t)(avail / (cw * f));
+        char *o = wrap_text(s, cap, lines, &widest);
+        if (!o || *lines <= max_lines || f < 2) {
+            *fs = f;
+            return o;
+        }
+        free(o);
+    }
+}
+
+/* The number of '\n'-separated lines of s and its widest line in code points. */
+static int text_lines(const char *s, size_t *widest)
+{
+    int n = 1;
+    size_t k = 0;
+    *widest = 0;
+    for (const char *r = s; *r;) {
+        if (*r == '\n') {
+            n++;
+            k = 0;
+            r++;
+            continue;
+        }
+        unsigned cp;
+        r += utf8_next((const unsigned char *)r, strlen(r), &cp);
+        if (++k > *widest) *widest = k;
+    }
+    return n;
+}
+
+/* The legend texts (P2): shortened names into L->leg, the shared words into L->head. */
+static void legend_names(layout *L, const cvr__plot_series *s, size_t ns, char **names)
+{
+    char tmp[32];
+    for (size_t i = 0; i < ns; i++) {
+        if (s[i].name) names[i] = squeeze(s[i].name);
+        else {
+            snprintf(tmp, sizeof tmp, "series %zu", i + 1);
+            names[i] = squeeze(tmp);
+        }
+        if (!names[i]) { L->nomem = 1; return; }
+    }
+    L->head = NULL;
+    if (ns < 2) return;
+    /* words of the first name; the same count in all, and which are shared */
+    size_t nw = 1;
+    for (const char *r = names[0]; *r; r++) nw += *r == ' ';
+    for (size_t i = 1; i < ns; i++) {
+        size_t k = 1;
+        for (const char *r = names[i]; *r; r++) k += *r == ' ';
+        if (k != nw || !names[i][0]) return;
+    }
+    if (nw < 2 || nw > 64 || !names[0][0]) return;
+    const char *ws[64];
+    size_t wl[64];
+    int shared[64];
+    {
+        const char *r = names[0];
+        for (size_t k = 0; k < nw; k++) {
+            ws[k] = r;
+            wl[k] = strcspn(r, " ");
+            r += wl[k] + (r[wl[k]] == ' ');
+            shared[k] = 1;
+        }
+    }
+    for (size_t i = 1; i < ns; i++) {
+        const char *r = names[i];
+        for (size_t k = 0; k < nw; k++) {
+            size_t l = strcspn(r, " ");
+            if (l != wl[k] || memcmp(r, ws[k], l)) shared[k] = 0;
+            r += l + (r[l] == ' ');
+        }
+    }
+    size_t nshared = 0;
+    for (size_t k = 0; k < nw; k++) nshared += (size_t)shared[k];
+    if (nshared == 0 || nshared == nw) return;
+    size_t hl = 0;
+    for (size_t k = 0; k < nw; k++) hl += shared[k] ? wl[k] + 1 : 0;
+    L->head = malloc(hl + 1);
+    if (!L->head) { L->nomem = 1; return; }
+    char *w = L->head;
+    for (size_t k = 0; k < nw; k++)
+        if (shared[k]) {
+            if (w > L->head) *w++ = ' ';
+            memcpy(w, ws[k], wl[k]);
+            w += wl[k];
+        }
+    *w = '\0';
+    for (size_t i = 0; i < ns; i++) { /* keep the words that differ, in place */
+        char *r = names[i], *o = names[i];
+        for (size_t k = 0; k < nw; k++) {
+            size_t l = strcspn(r, " ");
+            if (!shared[k]) {
+                if (o > names[i]) *o++ = ' ';
+                memmove(o, r, l);
+                o += l;
+            }
+            r += l + (r[l] == ' ');
+        }
+        *o = '\0';
+    }
+}
+
+/* Two entries that read the same get " (2)", " (3)", ... (P2). */
+static void legend_unique(layout *L, char **names, size_t ns)
+{
+    for (size_t i = 1; i < ns; i++) {
+        size_t same = 1;
+        for (size_t j = 0; j < i; j++) same += !strcmp(names[i], names[j]);
+        if (same == 1) continue;
+        size_t n = strlen(names[i]);
+        char *q = malloc(n + 32);
+        if (!q) { L->nomem = 1; return; }
+        snprintf(q, n + 32, "%s (%zu)", names[i], same);
+        free(names[i]);
+        names[i] = q;
+        i--; /* check the new text again */
+    }
+}
+
+static void free_layout(layout *L, size_t ns)
+{
+    for (size_t i = 0; L->leg && i < ns; i++) free(L->leg[i]);
+    free(L->leg);
+    free(L->head);
+    free(L->title);
+    free(L->xlab);
+    free(L->ylab);
+}
+
+/* The widest tick label of an axis, in code points. */
+static size_t widest_tick(const axis *a)
+{
+    size_t m = 0;
+    for (int i = 0; i < a->nt; i++)
+        if (strlen(a->tl[i]) > m) m = strlen(a->tl[i]);
+    return m;
+}
+
+static void make_layout(layout *L, const cvr__plot *p, const cvr__plot_series *s, size_t ns, const axis *ay)
+{
+    memset(L, 0, sizeof *L);
     L->w = p->width ? p->width : DEFAULT_W;
     L->h = p->height ? p->height : DEFAULT_H;
     L->cap_chars = (size_t)((L->w - 20) / 6);
     wrap_caption(L, p->caption);
-    double top = (p->title && p->title[0]) ? 44 : 20;
-    double bottom = L->h - 48 - (L->cap_lines ? 6 + 12.0 * L->cap_lines : 0);
+    double capband = L->cap_lines ? 6 + 12.0 * L->cap_lines : 0;
+    double top = 20;
+    if (p->title && p->title[0]) {
+        L->title = fit_text(p->title, L->w - 20, 16, 11, CW_BOLD, 3, &L->title_fs, &L->title_lines);
+        if (!L->title) { L->nomem = 1; return; }
+        top = 26 + L->title_fs * 1.2 * (L->title_lines - 1) + 18;
+    }
+    /* left: the y label's lines, then the tick labels */
     double left = 78;
+    if (p->ylabel && p->ylabel[0]) {
+        double room = L->h - top - 48 - capband - 28;
+        L->ylab = fit_text(p->ylabel, room, 13, 9, CW, 3, &L->ylab_fs, &L->ylab_lines);
+        if (!L->ylab) { L->nomem = 1; return; }
+    }
+    double ticks_w = CW * 11 * (double)widest_tick(ay);
+    double need_left = (L->ylab ? 8 + L->ylab_fs * (1.25 + 1.2 * (L->ylab_lines - 1)) : 8) + 6 + ticks_w + 9;
+    if (need_left > left) left = need_left;
     double right = L->w - 20;
-    L->legend_chars = 0;
+    /* the legend, right of the plot area (P1, P2): its width now, its height below */
+    char **names = NULL, *head_raw = NULL;
+    int total = 0;
     if (ns > 0) {
-        size_t maxc = 6;
-        for (size_t i = 0; i < ns; i++) {
-            size_t c = s[i].name ? utf8_count(s[i].name, strlen(s[i].name)) : 9;
-            if (c > maxc) maxc = c;
+        names = calloc(ns, sizeof *names);
+        L->leg = calloc(ns, sizeof *L->leg);
+        if (!names || !L->leg) {
+            free(names);
+            L->nomem = 1;
+            return;
         }
-        double capd = (L->w / 3.0 - 44) / 6.2; /* the legend takes at most a third of the width */
-        size_t cap = capd < 4 ? 4 : (size_t)capd;
-        if (maxc > cap) maxc = cap;
-        L->legend_chars = maxc;
-        L->lw = 44 + 6.2 * (double)maxc;
+        legend_names(L, s, ns, names);
+        if (!L->nomem) legend_unique(L, names, ns);
+        head_raw = L->head;
+        L->head = NULL;
+    }
+    double avail_h = 0;
+    for (int pass = 0; ns > 0 && pass < 2 && !L->nomem; pass++) {
+        double maxw = pass == 0 ? L->w / 3.0 : L->w / 2.0; /* the legend's widest box */
+        size_t cap = (size_t)((maxw - 44) / (CW * LEGEND_FS));
+        if (cap < 4) cap = 4;
+        size_t widest = 0, wd;
+        int nl;
+        total = 0;
+        for (size_t i = 0; i < ns; i++) {
+            free(L->leg[i]);
+            L->leg[i] = wrap_text(names[i], cap, &nl, &wd);
+            if (!L->leg[i]) { L->nomem = 1; break; }
+            total += nl;
+            if (wd > widest) widest = wd;
+        }
+        if (L->nomem) break;
+        free(L->head);
+        L->head = NULL;
+        if (head_raw) {
+            L->head = wrap_text(head_raw, cap + 4, &nl, &wd); /* the heading starts 28 px further left */
+            if (!L->head) { L->nomem = 1; break; }
+            total += nl;
+            if (wd > widest + 4) widest = wd - 4;
+        }
+        L->lfs = LEGEND_FS;
+        L->lline = LEGEND_FS * 1.3;
+        L->lw = 44 + CW * LEGEND_FS * (double)widest;
+        L->lh = 8 + L->lline * total + 2.0 * (double)ns;
+        avail_h = L->h - 48 - capband - top - 12;
+        if (L->lh <= avail_h) break;
+    }
+    for (size_t i = 0; names && i < ns; i++) free(names[i]);
+    free(names);
+    free(head_raw);
+    if (L->nomem) return;
+    if (ns > 0) {
         L->lx = L->w - 10 - L->lw;
-        right = L->lx - 14;
-        double avail = bottom - top - 12;
-        L->row = 16;
-        if (L->row * (double)ns > avail) L->row = avail / (double)ns;
-        if (L->row < 4) L->row = 4;
-        L->lh = 8 + L->row * (double)ns;
         L->ly = top;
+        right = L->lx - 14;
     }
     if (right < left + 40) right = left + 40;
-    if (bottom < top + 40) bottom = top + 40;
+    /* the x label in the plot's width; its extra lines take from the bottom */
+    double xextra = 0;
+    if (p->xlabel && p->xlabel[0]) {
+        L->xlab = fit_text(p->xlabel, right - left, 13, 9, CW, 3, &L->xlab_fs, &L->xlab_lines);
+        if (!L->xlab) { L->nomem = 1; return; }
+        xextra = L->xlab_fs * 1.2 * (L->xlab_lines - 1);
+    }
+    double bottom = L->h - 48 - xextra - capband;
+    if (ns > 0 && L->lh > bottom - top - 12) { /* a taller canvas holds the legend (P1) */
+        double grow = L->lh - (bottom - top - 12);
+        L->h += (int)ceil(grow);
+        bottom += ceil(grow);
+    }
+    if (bottom < top + 40) {
+        L->h += (int)ceil(top + 40 - bottom);
+        bottom = top + 40;
+    }
     L->px0 = left;
     L->px1 = right;
     L->py0 = top;
@@ -499,6 +803,19 @@ static void make_layout(layout *L, const cvr__plot *p, const cvr__plot_series *s
 }
 
 /* ---- the document ---- */
+
+/* The lines of t ('\n'-separated, from fit_text or wrap_text) as put_text_n pieces: line k of n. */
+static void put_line(sbuf *b, const char *t, int k)
+{
+    const char *r = t;
+    for (int i = 0; i < k && r; i++) {
+        r = strchr(r, '\n');
+        if (r) r++;
+    }
+    if (!r) return;
+    size_t n = strcspn(r, "\n");
+    put_text_n(b, r, n, 0);
+}
 
 static double xpix(const layout *L, const axis *a, double v) { return L->px0 + axis_frac(a, v) * (L->px1 - L->px0); }
 static double ypix(const layout *L, const axis *a, double v) { return L->py1 - axis_frac(a, v) * (L->py1 - L->py0); }
@@ -541,7 +858,7 @@ static void put_grid(sbuf *b, const layout *L, const axis *a, int is_y)
 
 static void put_axis(sbuf *b, const layout *L, const axis *a, int is_y, const char *label)
 {
-    char t[32];
+    char tb[32];
     sb_put(b, is_y ? "<g class=\"y-axis\"" : "<g class=\"x-axis\"");
     sb_put(b, a->log ? " data-scale=\"log\">\n" : " data-scale=\"linear\">\n");
     for (int i = 0; i < a->nm; i++) {
@@ -584,20 +901,27 @@ static void put_axis(sbuf *b, const layout *L, const axis *a, int is_y, const ch
         sb_put(b, a->tl[i]);
         sb_put(b, "</text>\n");
     }
-    if (label && label[0]) {
-        sb_put(b, "<text class=\"axis-label\" font-size=\"13\" stroke=\"none\" text-anchor=\"middle\"");
+    const char *t = is_y ? L->ylab : L->xlab;
+    int nl = is_y ? L->ylab_lines : L->xlab_lines;
+    double fs = is_y ? L->ylab_fs : L->xlab_fs;
+    (void)label;
+    for (int k = 0; t && k < nl; k++) { /* P1: set to fit, wrapped, never cut */
+        sb_put(b, "<text class=\"axis-label\"");
+        put_attr_num(b, "font-size", fs);
+        sb_put(b, " stroke=\"none\" text-anchor=\"middle\"");
         if (is_y) {
             double cy = (L->py0 + L->py1) / 2;
-            sb_put(b, " transform=\"translate(18,");
-            sb_put(b, fmt_px(t, cy));
+            sb_put(b, " transform=\"translate(");
+            sb_put(b, fmt_px(tb, 8 + fs + 1.2 * fs * k));
+            sb_put(b, ",");
+            sb_put(b, fmt_px(tb, cy));
             sb_put(b, ") rotate(-90)\" x=\"0\" y=\"0\">");
-            put_text(b, label, (size_t)((L->py1 - L->py0) / 7));
         } else {
             put_attr_num(b, "x", (L->px0 + L->px1) / 2);
-            put_attr_num(b, "y", L->py1 + 38);
+            put_attr_num(b, "y", L->py1 + 25 + fs + 1.2 * fs * k);
             sb_put(b, ">");
-            put_text(b, label, (size_t)((L->px1 - L->px0) / 7));
         }
+        put_line(b, t, k);
         sb_put(b, "</text>\n");
     }
     sb_put(b, "</g>\n");
@@ -654,11 +978,25 @@ static void put_legend(sbuf *b, const layout *L, const cvr__plot *p, const cvr__
     put_attr_num(b, "x", L->lx); put_attr_num(b, "y", L->ly);
     put_attr_num(b, "width", L->lw); put_attr_num(b, "height", L->lh);
     sb_put(b, "/>\n");
-    double fs = L->row < 13 ? L->row - 1 : 11;
-    if (fs < 3) fs = 3;
+    double fs = L->lfs, y0 = L->ly + 4;
+    size_t widest;
+    if (L->head) { /* P2: what every entry shares */
+        int nl = text_lines(L->head, &widest);
+        for (int k = 0; k < nl; k++) {
+            sb_put(b, "<text class=\"legend-heading\" font-style=\"italic\"");
+            put_attr_num(b, "x", L->lx + 8);
+            put_attr_num(b, "y", y0 + L->lline * (k + 0.5) + fs * 0.36);
+            put_attr_num(b, "font-size", fs);
+            sb_put(b, ">");
+            put_line(b, L->head, k);
+            sb_put(b, "</text>\n");
+        }
+        y0 += L->lline * nl;
+    }
     for (size_t i = 0; i < ns; i++) {
         const char *c = palette[colour_of(i)];
-        double y = L->ly + 4 + L->row * ((double)i + 0.5);
+        int nl = text_lines(L->leg[i], &widest);
+        double y = y0 + L->lline * 0.5;
         sb_put(b, "<g class=\"legend-entry\" data-legend=\"");
         put_series_name(b, &s[i], i, 0);
         sb_put(b, "\">");
@@ -674,13 +1012,18 @@ static void put_legend(sbuf *b, const layout *L, const cvr__plot *p, const cvr__
         put_marker_style(b, marker_of(i), c);
         sb_put(b, ">");
         put_marker(b, marker_of(i), L->lx + 18, y);
-        sb_put(b, "</g><text");
-        put_attr_num(b, "x", L->lx + 36);
-        put_attr_num(b, "y", y + fs * 0.36);
-        put_attr_num(b, "font-size", fs);
-        sb_put(b, ">");
-        put_series_name(b, &s[i], i, L->legend_chars);
-        sb_put(b, "</text></g>\n");
+        sb_put(b, "</g>");
+        for (int k = 0; k < nl; k++) {
+            sb_put(b, "<text");
+            put_attr_num(b, "x", L->lx + 36);
+            put_attr_num(b, "y", y + L->lline * k + fs * 0.36);
+            put_attr_num(b, "font-size", fs);
+            sb_put(b, ">");
+            put_line(b, L->leg[i], k);
+            sb_put(b, "</text>");
+        }
+        sb_put(b, "</g>\n");
+        y0 += L->lline * nl + 2;
     }
     sb_put(b, "</g>\n");
 }
@@ -732,7 +1075,13 @@ static void build(sbuf *b, const cvr__plot *p, const cvr__plot_series *s, size_t
     if (ay->log) log_ticks(ay, lo, hi, have); else linear_ticks(ay, lo, hi, have);
 
     layout L;
-    make_layout(&L, p, s, ns);
+    make_layout(&L, p, s, ns, ay);
+    if (L.nomem) {
+        free_layout(&L, ns);
+        free(ax);
+        b->nomem = 1;
+        return;
+    }
     sb_put(b, "<?xml version=\"1.0\" encoding=\"UTF-8\" standalone=\"no\"?>\n"
               "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"");
     put_int(b, L.w);
@@ -753,11 +1102,13 @@ static void build(sbuf *b, const cvr__plot *p, const cvr__plot_series *s, size_t
     sb_put(b, "\" height=\"");
     put_int(b, L.h);
     sb_put(b, "\" fill=\"#ffffff\"/>\n");
-    if (p->title && p->title[0]) {
-        sb_put(b, "<text class=\"title\" font-size=\"16\" font-weight=\"bold\" text-anchor=\"middle\"");
+    for (int k = 0; L.title && k < L.title_lines; k++) { /* P1 */
+        sb_put(b, "<text class=\"title\" font-weight=\"bold\" text-anchor=\"middle\"");
+        put_attr_num(b, "font-size", L.title_fs);
         put_attr_num(b, "x", L.w / 2.0);
-        sb_put(b, " y=\"26\">");
-        put_text(b, p->title, (size_t)((L.w - 20) / 9));
+        put_attr_num(b, "y", 26 + 1.2 * L.title_fs * k);
+        sb_put(b, ">");
+        put_line(b, L.title, k);
         sb_put(b, "</text>\n");
     }
     sb_put(b, "<g class=\"grid\" stroke=\"#e5e5e5\">\n");
@@ -787,6 +1138,7 @@ static void build(sbuf *b, const cvr__plot *p, const cvr__plot_series *s, size_t
         sb_put(b, "</text>\n");
     }
     sb_put(b, "</svg>\n");
+    free_layout(&L, ns);
     free(ax);
 }
 

@@ -26,9 +26,12 @@
  *          <circle>/<rect>/<path>, each with class="marker" </g>
  *     </g>                                              (one such <g> per series, in order)
  *     <text class="no-data">no data</text>              only when no point is drawable
- *     <g class="legend"> <rect class="legend-box"/>, per series
- *        <g class="legend-entry" data-legend="NAME"> swatch line, marker, <text>NAME</text> </g>
- *     </g>
+ *     <g class="legend"> <rect class="legend-box"/>, <text class="legend-heading"> lines with the
+ *        words every name shares (when some are), then per series
+ *        <g class="legend-entry" data-legend="NAME"> swatch line, marker, one <text> per line of
+ *        what differs </g>
+ *     </g>                          (plot_svg.c P1, P2: no text is cut; a tall legend makes the
+ *                                    canvas taller than asked; the caption alone is ellipsised)
  *     <text class="caption">CAPTION</text>              one or more lines, ellipsised to fit
  *   </svg>
  * All text is escaped (& < > " '). A point is drawable when x and y are finite (and > 0 on a

@@ -16,8 +16,9 @@
  *      space. Timing columns end in "_s" and are the only ones that vary between runs.
  *   T5 study.txt: "cvr-study 1", "kind K", "cases N", "shard K/N", then "option KEY=VALUE"
  *      for every key that defines the cases (all but jobs, threads, shard and command) in key
- *      order, then "command TEXT". Shards of one study have the same lines but shard and
- *      command.
+ *      order, then "command TEXT", then the summary table (S1, study_table.c), each line after
+ *      "summary ". Shards of one study have the same "option" lines; merge reads only the lines
+ *      named here before "summary" and ignores the rest.
  *   T6 Merge: every directory's study.txt must agree (T5), the shards must be distinct and
  *      the rows must cover every case exactly once with the same header; the merged table is
  *      written as an unsharded run (shard 1/1), the command line "cvr study merge ...". */
@@ -310,6 +311,18 @@ static cvr_status write_text(cvr_study *s, const char *path, int csv)
             if (defining_key(s->keyv[i]->name) && s->val[i]) fprintf(f, "option %s=%s\n", s->keyv[i]->name, s->val[i]);
         const char *cmd = cvr__study_opt(s, "command");
         fprintf(f, "command %s\n", cmd ? cmd : "");
+        char *sum = NULL; /* S1: the summary table, each line after "summary " */
+        if (cvr_study_summary(s, &sum) != CVR_OK) {
+            fclose(f);
+            remove(tmp);
+            return CVR_ERR_NOMEM; /* the summary set the context's message */
+        }
+        for (char *line = sum; *line;) {
+            size_t n = strcspn(line, "\n");
+            fprintf(f, "summary %.*s\n", (int)n, line);
+            line += n + (line[n] == '\n');
+        }
+        free(sum);
     }
     int bad = ferror(f);
     if (fclose(f) || bad || rename(tmp, path)) {

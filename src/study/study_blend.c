@@ -188,7 +188,7 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
 static cvr_status plots(cvr_study *s, const char *dir)
 {
     static const char *const series[] = {"grid", "blend", "framebuffer", NULL};
-    return cvr__study_plot(s, dir, "blend_error.svg", "blending against the exact integral as cells thicken", "k_max",
+    return cvr__study_plot(s, dir, "blend_error.svg", "blending error against the oracle as cells thicken", "k_max",
                            "k = tau * d_max (optical thickness of the thickest cell)", "rmse", "RGB RMSE against the oracle",
                            series, 1, 1, 0, 1, NULL, NULL);
 }

@@ -589,13 +589,41 @@ done:
 
 /* ---- summary ---- */
 
+/* S1 The summary gives each series (the rows of the ok cases that share the kind's `group`
+ *    columns, in first-appearance order) its row count and, per measure, the spread over those
+ *    rows as "min/median/max" at 4 significant digits (the median of an even count is the mean of
+ *    the middle two; non-finite values are left out, "nan" when none is finite). The numbers are
+ *    formatted in the C style whatever the locale, so the text is as deterministic as the
+ *    columns it summarises (timing columns, ending in _s, vary from run to run). */
+
+static int dbl_cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* "%.4g" with '.' whatever the locale */
+static void fmt4(char *nb, size_t n, double v)
+{
+    snprintf(nb, n, "%.4g", v);
+    for (char *p = nb; *p; p++)
+        if (*p == ',') *p = '.';
+}
+
 cvr_status cvr_study_summary(const cvr_study *s, char **out)
 {
     if (!s || !out) return cvr__error(s ? s->ctx : NULL, CVR_ERR_ARG, "cvr_study_summary: NULL argument");
     *out = NULL;
     size_t cap = 4096, len = 0;
     char *buf = malloc(cap);
-    if (!buf) return cvr__error(s->ctx, CVR_ERR_NOMEM, "study: out of memory");
+    double *vals = malloc((s->ncases + 1) * sizeof *vals);
+    size_t *first = malloc((s->ncases + 1) * sizeof *first);
+    if (!buf || !vals || !first) {
+        free(buf);
+        free(vals);
+        free(first);
+        return cvr__error(s->ctx, CVR_ERR_NOMEM, "study: out of memory");
+    }
     buf[0] = '\0';
 #define APPEND(...)                                                                       \
     do {                                                                                  \
@@ -605,6 +633,8 @@ cvr_status cvr_study_summary(const cvr_study *s, char **out)
             char *nb_ = realloc(buf, cap);                                                \
             if (!nb_) {                                                                   \
                 free(buf);                                                                \
+                free(vals);                                                               \
+                free(first);                                                              \
                 return cvr__error(s->ctx, CVR_ERR_NOMEM, "study: out of memory");         \
             }                                                                             \
             buf = nb_;                                                                    \
@@ -618,18 +648,13 @@ cvr_status cvr_study_summary(const cvr_study *s, char **out)
     for (size_t c = 0; c < s->ncases; c++)
         if (s->have && s->have[c] && si >= 0 && s->cell[c * s->ncols + si] && !strcmp(s->cell[c * s->ncols + si], "ok"))
             ok++;
-    APPEND(" (%zu ok, %zu with a reason in 'status'); means over the ok rows:\n", ok, rows - ok);
+    APPEND(" (%zu ok, %zu with a reason in 'status'); min/median/max over the ok rows of each series:\n", ok, rows - ok);
     for (size_t k = 0; grp[k]; k++) APPEND("%-16s ", grp[k]);
     APPEND("%6s", "rows");
-    for (size_t k = 0; mea[k]; k++) APPEND(" %14s", mea[k]);
+    for (size_t k = 0; mea[k]; k++) APPEND(" %29s", mea[k]);
     APPEND("\n");
     /* groups in first-appearance order */
     size_t ng = 0;
-    size_t *first = malloc((s->ncases + 1) * sizeof *first);
-    if (!first) {
-        free(buf);
-        return cvr__error(s->ctx, CVR_ERR_NOMEM, "study: out of memory");
-    }
     for (size_t c = 0; c < s->ncases; c++) {
         if (!s->have || !s->have[c]) continue;
         char **row = &s->cell[c * s->ncols];
@@ -651,41 +676,47 @@ cvr_status cvr_study_summary(const cvr_study *s, char **out)
             APPEND("%-16s ", gi >= 0 && row[gi] ? row[gi] : "");
         }
         size_t cnt = 0;
-        double sum[16] = {0};
-        for (size_t d = c; d < s->ncases; d++) {
-            if (!s->have[d]) continue;
-            char **r2 = &s->cell[d * s->ncols];
-            if (si >= 0 && (!r2[si] || strcmp(r2[si], "ok"))) continue;
-            int same = 1;
-            for (size_t k = 0; grp[k] && same; k++) {
-                long gi = cvr__study_col_index(s, grp[k]);
-                same = gi < 0 || !strcmp(row[gi] ? row[gi] : "", r2[gi] ? r2[gi] : "");
+        for (size_t k = 0; mea[k] || k == 0; k++) {
+            size_t nv = 0;
+            cnt = 0;
+            long mi = mea[k] ? cvr__study_col_index(s, mea[k]) : -1;
+            for (size_t d = c; d < s->ncases; d++) {
+                if (!s->have[d]) continue;
+                char **r2 = &s->cell[d * s->ncols];
+                if (si >= 0 && (!r2[si] || strcmp(r2[si], "ok"))) continue;
+                int same = 1;
+                for (size_t q = 0; grp[q] && same; q++) {
+                    long gi = cvr__study_col_index(s, grp[q]);
+                    same = gi < 0 || !strcmp(row[gi] ? row[gi] : "", r2[gi] ? r2[gi] : "");
+                }
+                if (!same) continue;
+                cnt++;
+                double v = mi >= 0 ? to_num(r2[mi]) : NAN;
+                if (isfinite(v)) vals[nv++] = v;
             }
-            if (!same) continue;
-            cnt++;
-            for (size_t k = 0; mea[k] && k < 16; k++) {
-                long mi = cvr__study_col_index(s, mea[k]);
-                sum[k] += mi >= 0 ? to_num(r2[mi]) : NAN;
+            if (k == 0) APPEND("%6zu", cnt);
+            if (!mea[k]) break;
+            char cell[96];
+            if (nv == 0) {
+                snprintf(cell, sizeof cell, "nan");
+            } else if (nv == 1) { /* one row: its value */
+                fmt4(cell, sizeof cell, vals[0]);
+            } else {
+                qsort(vals, nv, sizeof *vals, dbl_cmp);
+                double med = nv % 2 ? vals[nv / 2] : vals[nv / 2 - 1] / 2 + vals[nv / 2] / 2;
+                char a[32], m[32], z[32];
+                fmt4(a, sizeof a, vals[0]);
+                fmt4(m, sizeof m, med);
+                fmt4(z, sizeof z, vals[nv - 1]);
+                snprintf(cell, sizeof cell, "%s/%s/%s", a, m, z);
             }
-        }
-        APPEND("%6zu", cnt);
-        for (size_t k = 0; mea[k] && k < 16; k++) {
-            /* the summary's means at 6 significant digits, T2's C-locale rule otherwise */
-            char nb[64];
-            double v = sum[k] / (double)cnt;
-            fmt_num(nb, sizeof nb, v);
-            if (isfinite(v)) {
-                snprintf(nb, sizeof nb, "%.6g", v);
-                for (char *p = nb; *p; p++)
-                    if (*p == ',') *p = '.';
-            }
-            APPEND(" %14s", nb);
+            APPEND(" %29s", cell);
         }
         APPEND("\n");
     }
     free(first);
+    free(vals);
 #undef APPEND
     *out = buf;
     return CVR_OK;
 }
-

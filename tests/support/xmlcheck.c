@@ -2,6 +2,7 @@
 #include "support/xmlcheck.h"
 #include <expat.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define XC_DEPTH 256
@@ -198,4 +199,106 @@ int xml_text(const char *doc, const char *element, int n, char *out, size_t outl
     x.outlen = outlen;
     if (!run(doc, &x, 1, NULL, 0)) return -1;
     return x.found == 1;
+}
+
+/* ---- xml_text_items ---- */
+
+typedef struct xi_frame {
+    double font_size;
+    int anchor, bold, monospace, legend_entry, in_legend;
+} xi_frame;
+
+typedef struct xi {
+    xml_text_item *items;
+    int max, count;
+    int depth;
+    xi_frame st[XC_DEPTH];
+    int entries;       /* legend entries seen */
+    int text_depth;    /* depth of the <text> being collected, 0 none */
+    size_t used;
+} xi;
+
+static void XMLCALL xi_start(void *ud, const XML_Char *name, const XML_Char **atts)
+{
+    xi *x = ud;
+    xi_frame f = x->depth > 0 ? x->st[x->depth - 1 < XC_DEPTH ? x->depth - 1 : XC_DEPTH - 1]
+                              : (xi_frame){16, 0, 0, 0, -1, 0};
+    const char *v;
+    if ((v = attr_of(atts, "font-size"))) f.font_size = strtod(v, NULL);
+    if ((v = attr_of(atts, "text-anchor"))) f.anchor = !strcmp(v, "middle") ? 1 : !strcmp(v, "end") ? 2 : 0;
+    if ((v = attr_of(atts, "font-weight"))) f.bold = !strcmp(v, "bold");
+    if ((v = attr_of(atts, "font-family"))) f.monospace = !strcmp(v, "monospace");
+    const char *cls = attr_of(atts, "class");
+    if (cls && !strcmp(name, "g") && !strcmp(cls, "legend")) f.in_legend = 1;
+    if (cls && !strcmp(name, "g") && !strcmp(cls, "legend-entry")) f.legend_entry = x->entries++;
+    if (x->depth < XC_DEPTH) x->st[x->depth] = f;
+    x->depth++;
+    if (!strcmp(name, "text") && x->text_depth == 0) {
+        if (x->count < x->max) {
+            xml_text_item *it = &x->items[x->count];
+            memset(it, 0, sizeof *it);
+            snprintf(it->cls, sizeof it->cls, "%s", cls ? cls : "");
+            if ((v = attr_of(atts, "x"))) it->x = strtod(v, NULL);
+            if ((v = attr_of(atts, "y"))) it->y = strtod(v, NULL);
+            it->font_size = f.font_size;
+            it->anchor = f.anchor;
+            it->bold = f.bold;
+            it->monospace = f.monospace;
+            it->legend_entry = f.legend_entry;
+            it->in_legend = f.in_legend;
+            if ((v = attr_of(atts, "transform"))) {
+                it->rotated = sscanf(v, "translate(%lf,%lf) rotate(-90)", &it->tx, &it->ty) == 2 &&
+                                      strstr(v, "rotate(-90)")
+                                  ? 1
+                                  : -1;
+            }
+        }
+        x->text_depth = x->depth;
+        x->used = 0;
+    }
+}
+
+static void XMLCALL xi_end(void *ud, const XML_Char *name)
+{
+    (void)name;
+    xi *x = ud;
+    if (x->text_depth == x->depth) {
+        x->text_depth = 0;
+        x->count++;
+    }
+    x->depth--;
+}
+
+static void XMLCALL xi_chars(void *ud, const XML_Char *s, int len)
+{
+    xi *x = ud;
+    if (!x->text_depth || x->count >= x->max) return;
+    xml_text_item *it = &x->items[x->count];
+    size_t n = (size_t)len, room = sizeof it->text - 1 - x->used;
+    if (n > room) n = room;
+    memcpy(it->text + x->used, s, n);
+    x->used += n;
+    it->text[x->used] = '\0';
+}
+
+int xml_text_items(const char *doc, xml_text_item *items, int max)
+{
+    if (!doc) return -1;
+    XML_Parser p = XML_ParserCreate(NULL);
+    if (!p) return -1;
+    xi *x = calloc(1, sizeof *x);
+    if (!x) {
+        XML_ParserFree(p);
+        return -1;
+    }
+    x->items = items;
+    x->max = items ? max : 0;
+    XML_SetUserData(p, x);
+    XML_SetElementHandler(p, xi_start, xi_end);
+    XML_SetCharacterDataHandler(p, xi_chars);
+    int ok = XML_Parse(p, doc, (int)strlen(doc), 1) != XML_STATUS_ERROR;
+    int n = x->count;
+    XML_ParserFree(p);
+    free(x);
+    return ok ? n : -1;
 }
