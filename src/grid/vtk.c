@@ -49,6 +49,19 @@ cvr_status cvr_vtk_read_mem(cvr_ctx *ctx, const char *name, const void *data, si
         s = cvr__error(ctx, CVR_ERR_FORMAT,
                        "%s: byte 0: not a VTK file (neither '# vtk DataFile' nor '<?xml' / '<VTKFile')", name);
     if (s == CVR_OK && !v->points.v) s = cvr__error(ctx, CVR_ERR_FORMAT, "%s: no points in the file", name);
+    /* a parser's promise, checked before anything relies on it: the points and every point and
+     * cell array hold one tuple per point or cell of the extent */
+    if (s == CVR_OK && (v->points.ncomp != 3 || v->points.ntuples != v->npts))
+        s = cvr__error(ctx, CVR_ERR_MISMATCH, "%s: %zu points of %d components for an extent of %zu points", name,
+                       v->points.ntuples, v->points.ncomp, v->npts);
+    for (int a = 0; s == CVR_OK && a < v->narrays; a++)
+        if (v->arrays[a].ntuples != v->npts)
+            s = cvr__error(ctx, CVR_ERR_MISMATCH, "%s: point array '%s' has %zu tuples for %zu points", name,
+                           v->arrays[a].name, v->arrays[a].ntuples, v->npts);
+    for (int a = 0; s == CVR_OK && a < v->ncarrays; a++)
+        if (v->carrays[a].ntuples != v->ncells)
+            s = cvr__error(ctx, CVR_ERR_MISMATCH, "%s: cell array '%s' has %zu tuples for %zu cells", name,
+                           v->carrays[a].name, v->carrays[a].ntuples, v->ncells);
     /* every coordinate finite, named by point and by where the points start */
     for (size_t p = 0; s == CVR_OK && p < v->npts; p++) {
         for (int c = 0; c < 3; c++) {

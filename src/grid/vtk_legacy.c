@@ -246,6 +246,11 @@ static cvr_status legacy_parse_c(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *
         } else if (ieq(t, "DIMENSIONS")) {
             size_t d[3];
             size_t here = at;
+            /* L5: one DIMENSIONS per file — a second one would change the point count under the
+             * POINTS and arrays already read (a fuzzer's finding: tests/fuzz/crashers/vtk/) */
+            if (have_dims)
+                return cvr__error(ctx, CVR_ERR_FORMAT, "%s: byte %zu: a second DIMENSIONS (one data set per file)",
+                                  v->source, here);
             for (int k = 0; k < 3; k++)
                 if ((s = expect_count(&l, "DIMENSIONS", 0, 1u << 30, &d[k]))) return s;
             int ext[6] = {0, (int)d[0] - 1, 0, (int)d[1] - 1, 0, (int)d[2] - 1};
