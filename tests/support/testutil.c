@@ -130,6 +130,7 @@ unsigned char *tu_read_file(const char *path, size_t *len)
     if (!buf) { fclose(f); return NULL; }
     if (fread(buf, 1, (size_t)sz, f) != (size_t)sz) { free(buf); fclose(f); return NULL; }
     fclose(f);
+    buf[sz] = 0; /* also a C string, for the tests that read a text file whole */
     if (len) *len = (size_t)sz;
     return buf;
 }

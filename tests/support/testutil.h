@@ -18,7 +18,8 @@ int tu_run(const char *cmd, char *out, size_t outsz);
 /* A fresh temporary directory for this process (created once): $TMPDIR/cvrtest.XXXXXX ($TMPDIR
  * defaults to /tmp), removed with its contents when the process exits (T2, testutil.c). */
 const char *tu_tmpdir(void);
-/* Read a whole file into a malloc'd buffer; returns NULL on failure. */
+/* Read a whole file into a malloc'd buffer with a NUL after the bytes (*len excludes it);
+ * returns NULL on failure. */
 unsigned char *tu_read_file(const char *path, size_t *len);
 /* Write a buffer to a file; returns 0 on success. */
 int tu_write_file(const char *path, const void *data, size_t len);
