@@ -833,7 +833,11 @@ static cvr_status merge_pieces(xstate *x, const unsigned char *app, size_t app_l
             return cvr__error(x->ctx, CVR_ERR_DIMS, "%s: the pieces hold more than %zu points together", v->source,
                               8 * (size_t)CVR_GRID_MAX_POINTS);
     }
-    cvr_vtk **parts = calloc((size_t)x->pieces, sizeof *parts);
+    /* 2..MAX_PIECES here (the caller merges only several pieces); said again for the compiler,
+     * whose range for an int cast to size_t otherwise includes the negative values */
+    if (x->pieces < 2 || x->pieces > MAX_PIECES)
+        return cvr__error(x->ctx, CVR_ERR_STATE, "%s: %d pieces to merge", v->source, x->pieces);
+    cvr_vtk **parts = calloc((size_t)(unsigned)x->pieces, sizeof *parts);
     if (!parts) return cvr__error(x->ctx, CVR_ERR_NOMEM, "%s: out of memory", v->source);
     cvr_status st = CVR_OK;
     for (int p = 0; p < x->pieces && st == CVR_OK; p++) {
