@@ -393,8 +393,8 @@ static void test_selection(void **state)
 }
 
 /* m pinwheels side by side along i (period 3 cells): each is 2x2 cells around a central
- * edge collapsed to one point, so the four shared faces are planar triangles (no twisted face
- * for O4 to set aside), leaning so that A occludes B, B occludes C, C occludes D and D
+ * edge collapsed to one point, so the four shared faces are planar triangles (not twisted:
+ * each is seen from one side only, O4), leaning so that A occludes B, B occludes C, C occludes D and D
  * occludes A seen from above: a genuine cycle of "immediately occludes" in every pinwheel. */
 static cvr_grid *pinwheels(int m, double t)
 {

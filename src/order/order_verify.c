@@ -4,8 +4,8 @@
  * Omits occlusion between cells that share no face (gaps in nonconvex grids).
  *
  * Rules: OV1 a face is checked when both cells are unblanked and both are in the order;
- * OV2 it is violated when the occluding cell (O4 side) comes first; faces with side 0 are
- * checked and never violated. */
+ * OV2 it is violated when the occluding cell (O4 side) comes first; faces with side 0
+ * (edge-on) are checked and never violated. */
 #include "cvr/order.h"
 #include "core/ctx_internal.h"
 #include "grid/grid_internal.h"

@@ -11,9 +11,10 @@
  * O6 From cell c, an unmarked neighbour that c immediately occludes (side < 0, "downhill":
  *    it lies behind c) is searched depth-first at once; an unmarked neighbour that occludes c
  *    (side > 0, "uphill") is appended to the FIFO, and so is one across a face that
- *    constrains nothing (side 0), so that the DFS path holds only real occlusion edges and
- *    a cycle report (O7) is a real cycle. Faces are tried in order 0..5. A cell is numbered
- *    after all its downhill neighbours, so increasing numbers run back to front.
+ *    constrains nothing (side 0: edge-on, O4), so that the DFS path holds only occlusion
+ *    edges and a cycle report (O7) is a cycle of the relation. Faces are tried in order
+ *    0..5. A cell is numbered after all its downhill neighbours, so increasing numbers run
+ *    back to front.
  *    The depth-first search is iterative (an explicit stack of cell, next face, corner point).
  * O7 Cycle: a neighbour that is marked but not yet numbered (on the DFS stack) and that c
  *    occludes (side < 0): the paper's "Error - Cycle in Order". It is counted, the pair
@@ -149,47 +150,19 @@ int cvr__order_face_side(const cvr__order_geom *gm, const cvr_camera *cam, size_
     const double *q[4];
     face_points(gm, base, axis, q);
     const double *p00 = q[0], *p10 = q[1], *p11 = q[2], *p01 = q[3];
-    double d1[3], d2[3], ua[3], va[3], vb[3];
+    double d1[3], d2[3], t[3];
     sub3(p11, p00, d1);
     sub3(p01, p10, d2);
-    sub3(p10, p00, ua);
-    sub3(p01, p00, va);
-    sub3(p11, p10, vb);
-    double fc, f[4];
-    if (!cam->perspective) { /* O3, orthographic: the affine form */
-        const double *bk = cam->back;
-        double w[3];
-        sub3(vb, va, w);
-        fc = triple(d1, d2, bk);
-        double f00 = triple(ua, va, bk), A = triple(ua, w, bk), B = triple(w, va, bk);
-        f[0] = f00;
-        f[1] = f00 + A;
-        f[2] = f00 + B;
-        f[3] = f[1] + B;
-    } else { /* O3, perspective: each normal at its own point */
+    double fc;
+    if (!cam->perspective) { /* O3, orthographic */
+        fc = triple(d1, d2, cam->back);
+    } else { /* O3, perspective: toward the eye from the face centroid */
         const double *e = cam->eye;
-        double ub[3], t[3];
-        sub3(p11, p01, ub);
         for (int a = 0; a < 3; a++) t[a] = e[a] - 0.25 * (((p00[a] + p10[a]) + p11[a]) + p01[a]);
         fc = triple(d1, d2, t);
-        sub3(e, p00, t);
-        f[0] = triple(ua, va, t);
-        sub3(e, p10, t);
-        f[1] = triple(ua, vb, t);
-        sub3(e, p01, t);
-        f[2] = triple(ub, va, t);
-        sub3(e, p11, t);
-        f[3] = triple(ub, vb, t);
     }
-    if (flip) {
-        fc = -fc;
-        for (int t = 0; t < 4; t++) f[t] = -f[t];
-    }
-    int pos = f[0] > 0.0 || f[1] > 0.0 || f[2] > 0.0 || f[3] > 0.0;
-    int neg = f[0] < 0.0 || f[1] < 0.0 || f[2] < 0.0 || f[3] < 0.0;
-    if (fc > 0.0 && !neg) return 1; /* O4 */
-    if (fc < 0.0 && !pos) return -1;
-    return 0;
+    if (flip) fc = -fc;
+    return fc > 0.0 ? 1 : fc < 0.0 ? -1 : 0; /* O4: the sign of the face's vector area */
 }
 
 /* ---- handle ---- */
