@@ -8,6 +8,8 @@
 #   make bench           benchmarks (tools/bench/*.c)
 #   make bench-scale     time and memory per cell up to 8 M cells (issue 16; minutes)
 #   make demo            install missing packages, build, render a real grid to out/*.png
+#   make test-browser    `cvr explore` in headless Chromium (installs chromium, chromium-driver,
+#                        python3-selenium; tests/browser/test_explore.py; not part of make test)
 #   make deps            install missing Debian packages
 #   make install         PREFIX (/usr/local), DESTDIR; make uninstall removes the same files
 # Variables: CC (gcc, clang), OPT (default -O2), BUILD (default build), THREADS.
@@ -26,6 +28,11 @@ DEB_PKGS := libpng-dev libopenexr-dev libcmocka-dev libexpat1-dev zlib1g-dev lib
 # The Python package's test suite (python/tests, run by `make test`) needs numpy and pytest: Debian's,
 # installed by `make test` (and `make deps`), not by `make demo` or the library's build.
 PY_PKGS  := python3 python3-numpy python3-pytest
+# The command-line tool's own packages (never the library's: libcvr does not link them):
+# libmicrohttpd serves `cvr explore`'s page (tools/cvr/cmd_explore.c, issue 30).
+CLI_PKGS := libmicrohttpd-dev
+# `make test-browser` (tests/browser): headless Chromium driven by Debian's selenium.
+BROWSER_PKGS := chromium chromium-driver python3-selenium
 
 # ---- version (read from the public header, no tools needed; a comment may follow the number) ----
 version_part = $(shell sed -n 's/^\#define CVR_VERSION_$1  *\([0-9][0-9]*\)\($$\|[^0-9].*\)/\1/p' include/cvr/version.h)
@@ -55,6 +62,9 @@ EXPAT_LIBS    = $(call lazy,EXPAT_LIBS,pkg-config --libs expat 2>/dev/null)
 # liblzma decode vtkLZ4DataCompressor and vtkLZMADataCompressor blocks. Lazy like the rest (D1).
 LIBDEP_CFLAGS = $(call lazy,LIBDEP_CFLAGS,pkg-config --cflags expat zlib libcjson liblz4 liblzma 2>/dev/null)
 LIBDEP_LIBS   = $(call lazy,LIBDEP_LIBS,pkg-config --libs expat zlib libcjson liblz4 liblzma 2>/dev/null)
+# The CLI only (CLI_PKGS): libmicrohttpd for `cvr explore`; its flags reach cmd_explore.o and build/cvr only.
+MHD_CFLAGS    = $(call lazy,MHD_CFLAGS,pkg-config --cflags libmicrohttpd 2>/dev/null)
+MHD_LIBS      = $(call lazy,MHD_LIBS,pkg-config --libs libmicrohttpd 2>/dev/null || echo -lmicrohttpd)
 
 WARN   := -Wall -Wextra -Wpedantic -Werror
 CFLAGS_ALL = -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -fPIC \
@@ -71,6 +81,8 @@ PUB_HDR   := $(wildcard include/cvr/*.h)
 
 LIB_OBJ   := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
 CLI_OBJ   := $(CLI_SRC:%.c=$(BUILD)/obj/%.o)
+EXPLORE_ASSETS := tools/cvr/explore/index.html
+EXPLORE_OBJ    := $(BUILD)/obj/gen/explore_assets.o
 TSUP_OBJ  := $(TSUP_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_BIN  := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 BENCH_BIN := $(BENCH_SRC:tools/bench/%.c=$(BUILD)/bench/%)
@@ -80,17 +92,19 @@ CVR_DATA ?= $(CURDIR)/../shared/data
 export CVR_DATA
 
 .SECONDARY:
+.PHONY: test-browser
 .PHONY: all test sanitize tsan check-all bench demo deps deps-ready clean determinism install uninstall bench-peers bench-scale
 all: $(BUILD)/libcvr.a $(BUILD)/libcvr.so $(BUILD)/cvr $(BUILD)/cvr.1
 
 # ---- packages (D1) ----
 # Goals that install what is missing before building; any other goal (plain `make`, install)
 # only checks, and names the missing packages and `make deps`.
-INSTALLING_GOALS := demo test sanitize tsan bench determinism deps bench-peers bench-scale check-all
+INSTALLING_GOALS := demo test sanitize tsan bench determinism deps bench-peers bench-scale check-all test-browser
 NEED_CMOCKA := $(filter test sanitize tsan check-all,$(MAKECMDGOALS))
 # the goals whose packages include PY_PKGS (a plain `make deps` installs everything)
 PY_GOALS := test check-all deps
-DEPS_PKGS = $(DEB_PKGS) $(if $(filter $(PY_GOALS),$(MAKECMDGOALS)),$(PY_PKGS))
+DEPS_PKGS = $(DEB_PKGS) $(CLI_PKGS) $(if $(filter $(PY_GOALS),$(MAKECMDGOALS)),$(PY_PKGS)) \
+            $(if $(filter test-browser,$(MAKECMDGOALS)),$(BROWSER_PKGS))
 
 # Install the Debian packages the build needs, only when one is missing (sudo when not root).
 deps:
@@ -134,8 +148,18 @@ $(BUILD)/libcvr.so: $(LIB_OBJ) tools/libcvr.map
 	$(CC) -shared $(OPT) -Wl,-soname,$(SONAME) -Wl,--version-script=tools/libcvr.map $(NO_UNDEFINED) \
 	  -o $@ $(LIB_OBJ) $(LDLIBS_ALL) $(EXTRA_LD)
 
-$(BUILD)/cvr: $(CLI_OBJ) $(BUILD)/libcvr.a
-	$(CC) $(OPT) -o $@ $(CLI_OBJ) $(BUILD)/libcvr.a $(LDLIBS_ALL) $(EXTRA_LD)
+$(BUILD)/cvr: $(CLI_OBJ) $(EXPLORE_OBJ) $(BUILD)/libcvr.a
+	$(CC) $(OPT) -o $@ $(CLI_OBJ) $(EXPLORE_OBJ) $(BUILD)/libcvr.a $(MHD_LIBS) $(LDLIBS_ALL) $(EXTRA_LD)
+
+# `cvr explore` (issue 30): libmicrohttpd's flags for its one object; its page
+# (tools/cvr/explore/index.html) compiled in as a C array by tools/embed_asset.sh (od and awk).
+$(BUILD)/obj/tools/cvr/cmd_explore.o: CFLAGS_ALL += $(MHD_CFLAGS)
+$(BUILD)/gen/explore_assets.c: $(EXPLORE_ASSETS) tools/embed_asset.sh
+	@mkdir -p $(dir $@)
+	sh tools/embed_asset.sh cvr_explore_index_html $(EXPLORE_ASSETS) > $@.tmp && mv $@.tmp $@
+$(EXPLORE_OBJ): $(BUILD)/gen/explore_assets.c | deps-ready
+	@mkdir -p $(dir $@)
+	$(CC) -std=c11 $(WARN) $(OPT) -fPIC -c $< -o $@
 
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(TSUP_OBJ) $(BUILD)/libcvr.a
 	@mkdir -p $(dir $@)
@@ -180,6 +204,12 @@ test: deps-ready all $(RUN_TESTS) $(EX_BIN) $(WATCH_LIB)
 	  sh tools/run_tests.sh $(BUILD) $(TEST_JOBS) $(RUN_TESTS) || fail=1; \
 	echo "== python/tests"; CC="$(CC)" sh tools/python_test.sh $(BUILD) || { echo "FAILED: python/tests"; fail=1; }; \
 	if [ $$fail -ne 0 ]; then echo "make test: FAILURES"; exit 1; fi; echo "make test: all passed"
+
+# `cvr explore` in a real browser (issue 30): tests/browser/test_explore.py drives headless Chromium
+# with Debian's python3-selenium (so /usr/bin/python3, not a python3 first on PATH) against this
+# build's cvr; under a minute. Installs BROWSER_PKGS first (INSTALLING_GOALS).
+test-browser: deps-ready all
+	CVR_BUILD=$(BUILD) timeout 300 /usr/bin/python3 tests/browser/test_explore.py
 
 # The LD_PRELOAD shim of T3 (a shared library of its own; never linked into a test).
 $(BUILD)/tests/libthread_watch.so: tests/support/thread_watch.c | deps-ready
@@ -259,6 +289,7 @@ BINDIR     ?= $(PREFIX)/bin
 INCLUDEDIR ?= $(PREFIX)/include
 LIBDIR     ?= $(PREFIX)/lib
 MANDIR     ?= $(PREFIX)/share/man
+BASHCOMPDIR ?= $(PREFIX)/share/bash-completion/completions
 PCDIR      ?= $(LIBDIR)/pkgconfig
 INSTALL    ?= install
 # The .pc file is written at install time (from tools/cvr.pc.in) so that it holds the PREFIX
@@ -274,7 +305,7 @@ space := $(subst ,, )
 # D4: every installed path, so that uninstall removes exactly these even after a failed install.
 INST_FILES = $(BINDIR)/cvr $(INCLUDEDIR)/cvr.h $(PUB_HDR:include/%=$(INCLUDEDIR)/%) \
              $(LIBDIR)/libcvr.a $(LIBDIR)/libcvr.so.$(VERSION) $(LIBDIR)/$(SONAME) $(LIBDIR)/libcvr.so \
-             $(PCDIR)/cvr.pc $(MANDIR)/man1/cvr.1
+             $(PCDIR)/cvr.pc $(MANDIR)/man1/cvr.1 $(BASHCOMPDIR)/cvr
 # D5: the prefix is written into cvr.pc, which cannot hold a space; refuse one with a message.
 check-prefix = @case "$(PREFIX)$(BINDIR)$(INCLUDEDIR)$(LIBDIR)$(MANDIR)$(PCDIR)" in \
 	  *' '*|*'	'*) echo "install: PREFIX and the install directories must not contain spaces (cvr.pc cannot hold them): '$(PREFIX)'" >&2; exit 1;; esac
@@ -282,7 +313,7 @@ check-prefix = @case "$(PREFIX)$(BINDIR)$(INCLUDEDIR)$(LIBDIR)$(MANDIR)$(PCDIR)"
 install: all
 	$(check-prefix)
 	$(INSTALL) -d "$(DESTDIR)$(BINDIR)" "$(DESTDIR)$(INCLUDEDIR)/cvr" "$(DESTDIR)$(LIBDIR)" \
-	  "$(DESTDIR)$(PCDIR)" "$(DESTDIR)$(MANDIR)/man1"
+	  "$(DESTDIR)$(PCDIR)" "$(DESTDIR)$(MANDIR)/man1" "$(DESTDIR)$(BASHCOMPDIR)"
 	$(INSTALL) -m 755 $(BUILD)/cvr "$(DESTDIR)$(BINDIR)/cvr"
 	$(INSTALL) -m 644 include/cvr.h "$(DESTDIR)$(INCLUDEDIR)/cvr.h"
 	$(INSTALL) -m 644 $(PUB_HDR) "$(DESTDIR)$(INCLUDEDIR)/cvr/"
@@ -294,6 +325,8 @@ install: all
 	    -e 's|@INCLUDEDIR@|$(call under_prefix,$(INCLUDEDIR))|g' -e 's|@VERSION@|$(VERSION)|g' \
 	    tools/cvr.pc.in > "$(DESTDIR)$(PCDIR)/cvr.pc"
 	$(INSTALL) -m 644 $(BUILD)/cvr.1 "$(DESTDIR)$(MANDIR)/man1/cvr.1"
+	$(BUILD)/cvr --completion bash > "$(DESTDIR)$(BASHCOMPDIR)/cvr.tmp" && \
+	  mv "$(DESTDIR)$(BASHCOMPDIR)/cvr.tmp" "$(DESTDIR)$(BASHCOMPDIR)/cvr" && chmod 644 "$(DESTDIR)$(BASHCOMPDIR)/cvr"
 
 uninstall:
 	$(check-prefix)

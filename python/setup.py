@@ -16,6 +16,11 @@ Rules of this file:
   B4  The wheel is a platform wheel tagged py3-none-PLATFORM: the library is C, the Python is
       pure (ctypes), so one wheel serves every CPython 3.8+ of that platform.
   B5  The version is the C library's (include/cvr/version.h, CVR_VERSION_STRING).
+  B6  The package carries ParaView 6.0.1's presets file, tests/data/paraview-6.0.1-ColorMaps.json,
+      as cvr/data/paraview-ColorMaps.json, with its licence notice, tests/data/PARAVIEW-LICENSE.txt,
+      as cvr/data/PARAVIEW-LICENSE.txt (TransferFunction.from_colormap("paraview:NAME"), rule T10
+      of cvr/_api.py); the sdist carries both under csrc/tests/data/ (B3). An editable install
+      copies neither: the package runs from the checkout, which has them.
 """
 import os
 import re
@@ -33,6 +38,9 @@ except ImportError:  # setuptools < 70.1
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 C_FILES = ("Makefile", "include", "src", os.path.join("tools", "libcvr.map"), os.path.join("tools", "check_deps.sh"))
+# B6: (file of the C tree, its name in the package's cvr/data/)
+DATA_FILES = ((os.path.join("tests", "data", "paraview-6.0.1-ColorMaps.json"), "paraview-ColorMaps.json"),
+              (os.path.join("tests", "data", "PARAVIEW-LICENSE.txt"), "PARAVIEW-LICENSE.txt"))
 
 
 def c_tree():
@@ -83,9 +91,15 @@ class build_cvr(Command):
         os.makedirs(dest_dir, exist_ok=True)
         shutil.copyfile(os.path.join(out, "libcvr.so"), os.path.join(dest_dir, "libcvr.so"))
         os.chmod(os.path.join(dest_dir, "libcvr.so"), 0o755)
+        if not self.editable_mode:  # B6
+            data = os.path.join(dest_dir, "data")
+            os.makedirs(data, exist_ok=True)
+            for f, name in DATA_FILES:
+                shutil.copyfile(os.path.join(src, f), os.path.join(data, name))
 
     def get_outputs(self):
-        return [os.path.join(self.build_lib, "cvr", "libcvr.so")]
+        data = [] if self.editable_mode else [os.path.join(self.build_lib, "cvr", "data", n) for _, n in DATA_FILES]
+        return [os.path.join(self.build_lib, "cvr", "libcvr.so")] + data
 
     def get_output_mapping(self):
         return {}
@@ -104,7 +118,7 @@ class sdist_with_c(sdist):
     def make_release_tree(self, base_dir, files):
         super().make_release_tree(base_dir, files)
         src = c_tree()
-        for f in C_FILES:
+        for f in C_FILES + tuple(f for f, _ in DATA_FILES):
             a, b = os.path.join(src, f), os.path.join(base_dir, "csrc", f)
             os.makedirs(os.path.dirname(b), exist_ok=True)
             if os.path.isdir(a):

@@ -160,7 +160,7 @@ static void test_nasa(void **state)
     assert_int_equal(run("convert --xyz '%s' --q '%s' -o '%s' --compress", xyz, q, vz), 0);
     assert_int_equal(run("info --grid-file '%s'", vz), 0);
     has("format: VTK XML StructuredGrid (.vts), points Float32\n");
-    has("arrays: Density (Float32, 1 component)\n");
+    has("arrays: Density (Float32, 1 component), Momentum (Float32, 3 components), StagnationEnergy (Float32, 1 component)\n");
     has("scalar: Density 0.1926 .. 4.9775\n");
     const char *args = "--method incoherent --size 96x96 --azimuth 210 --elevation 30";
     assert_int_equal(run("render --xyz '%s' --q '%s' %s -o '%s'", xyz, q, args, tmp(2, "p3d.png")), 0);
@@ -172,8 +172,9 @@ static void test_nasa(void **state)
     const char *px = tu_data_path(2, "postxyz.bin"), *pq = tu_data_path(3, "postq.bin");
     assert_int_equal(run("convert --xyz '%s' --q '%s' --function 153 -o '%s'", px, pq, v), 0);
     assert_int_equal(run("info --grid-file '%s'", v), 0);
-    has("arrays: VelocityMagnitude (Float64, 1 component), IBLANK (Int32, 1 component, blanking), "
-        "vtkGhostType (UInt8, 1 component, blanking)\n");
+    has("arrays: VelocityMagnitude (Float64, 1 component), IBlank (Int32, 1 component, blanking), "
+        "Density (Float32, 1 component), Momentum (Float32, 3 components), StagnationEnergy (Float32, 1 component), "
+        "vtkGhostType (UInt8, 1 component, blanking)\n"); /* W5 of vtk_write.c: as vtkMultiBlockPLOT3DReader */
     has("iblank: -1: 4332, 1: 105412\n");
     has("scalar: VelocityMagnitude 0 .. 1.3914\n");
 }

@@ -353,7 +353,7 @@ static void test_errors(void **state)
     assert_non_null(strstr(out, ":2:"));
     snprintf(args, sizeof args, "pick 4 0 --scene %s --method incoherent", sc);
     assert_int_equal(run(args), 2);
-    assert_non_null(strstr(out, "does not apply with --scene"));
+    assert_non_null(strstr(out, "unknown option '--method'"));
     snprintf(args, sizeof args, "render %s --lost-map x.exr -o %s", g, tmp("e.png"));
     assert_int_equal(run(args), 2);
     assert_non_null(strstr(out, "--lost-map F.png"));

@@ -117,22 +117,22 @@ static void test_errors(void **state)
     assert_int_equal(run("methods --views many -o x"), 2);
     assert_non_null(strstr(out, "--views"));
     assert_int_equal(run("methods --colour red -o x"), 2);
-    assert_non_null(strstr(out, "no option --colour"));
+    assert_non_null(strstr(out, "unknown option '--colour'"));
     /* issue 27: an option of another kind, or one the case set cannot use, is refused */
     assert_int_equal(run("precision --views 8 -o x"), 2);
-    assert_non_null(strstr(out, "no option --views"));
+    assert_non_null(strstr(out, "unknown option '--views'"));
     assert_int_equal(run("blend --methods incoherent -o x"), 2);
-    assert_non_null(strstr(out, "no option --methods"));
+    assert_non_null(strstr(out, "unknown option '--methods'"));
     assert_int_equal(run("methods --grid box:3x3x3 --views 2 --azimuth 0:10:5 -o x"), 2);
     assert_non_null(strstr(out, "--azimuth and --elevation apply with --views 0 only"));
     assert_int_equal(run("methods --grid box:3x3x3"), 2);
     assert_non_null(strstr(out, "-o DIR is required"));
     assert_int_equal(run("methods stray -o x"), 2);
     assert_int_equal(run("methods --views"), 2);
-    assert_non_null(strstr(out, "needs a value"));
+    assert_non_null(strstr(out, "missing argument for --views"));
     /* a case over the context's limits is a row with the reason, and the others still run */
     char args[2048], f[1200];
-    snprintf(args, sizeof args, "precision --max-pixels 100 --size 64x64 --refine 1 --opacity 1 -o '%s'", p("lim"));
+    snprintf(args, sizeof args, "precision --max-pixels 100 --size 64x64 --refine 1 --opacity 1 --extinction none -o '%s'", p("lim"));
     assert_int_equal(run(args), 0);
     assert_non_null(strstr(out, "(0 ok, 4 with a reason"));
     snprintf(f, sizeof f, "%s/results.csv", p("lim"));

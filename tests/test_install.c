@@ -68,7 +68,7 @@ static void test_tree(void **state)
     char p[2048], link[256];
     const char *files[] = {"usr/bin/cvr", "usr/include/cvr.h", "usr/include/cvr/status.h", "usr/include/cvr/version.h",
                            "usr/include/cvr/method.h", "usr/lib/libcvr.a", "usr/lib/pkgconfig/cvr.pc",
-                           "usr/share/man/man1/cvr.1"};
+                           "usr/share/man/man1/cvr.1", "usr/share/bash-completion/completions/cvr"};
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
         snprintf(p, sizeof p, "%s/%s", dest, files[i]);
         if (!tu_file_exists(p)) fprintf(stderr, "not installed: %s\n", p);

@@ -3,7 +3,9 @@
  * decimal-comma locale (de_DE, built with localedef under the test's temp folder; skipped where
  * localedef is missing) still gets: a raster scene with "0.5" parsed and drawn exactly as in the
  * C locale, a ParaView preset written byte for byte as in the C locale, legacy VTK ASCII numbers
- * read with their fractions. Not covered yet: cvr's TF text (src/view/transfer.c, not switched). */
+ * read with their fractions, an ascii XML .vts read to the same bits and a .vts written byte for
+ * byte as in the C locale (rule X8 of src/grid/vtk_xml.c). Not covered yet: cvr's TF text
+ * (src/view/transfer.c, not switched). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -43,6 +45,53 @@ static char *scene_text(void)
     return (char *)t;
 }
 
+/* XML VTK (rule X8 of src/grid/vtk_xml.c): an ascii .vts's numbers, and cvr_vts_write's bytes */
+static const char VTS[] =
+    "<?xml version=\"1.0\"?>\n<VTKFile type=\"StructuredGrid\" version=\"1.0\">\n"
+    "<StructuredGrid WholeExtent=\"0 1 0 1 0 1\">\n"
+    "<FieldData><DataArray type=\"Float64\" Name=\"t\" NumberOfTuples=\"1\" format=\"ascii\">2.75</DataArray></FieldData>\n"
+    "<Piece Extent=\"0 1 0 1 0 1\">\n<PointData>\n"
+    "<DataArray type=\"Float32\" Name=\"s\" format=\"ascii\">0.5 1.25 2.5 3.75 0.125 1.5 2.0625 3.5</DataArray>\n"
+    "<DataArray type=\"Float64\" Name=\"d\" format=\"ascii\">1e-1 0.2 0.3 0.4 0.5 0.6 0.7 0.8</DataArray>\n"
+    "</PointData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n"
+    "0 0 0 1.5 0 0 0 1.25 0 1.5 1.25 0 0 0 0.75 1.5 0 0.75 0 1.25 0.75 1.5 1.25 0.75\n"
+    "</DataArray>\n</Points>\n</Piece>\n</StructuredGrid>\n</VTKFile>\n";
+
+/* everything the file holds, as doubles, in one buffer (8 + 8 + 24 + 1 values) */
+static void xml_vtk_read_all(cvr_ctx *ctx, double out[41])
+{
+    cvr_vtk *v = NULL;
+    cvr_status st = cvr_vtk_read_mem(ctx, "l.vts", VTS, sizeof VTS - 1, &v);
+    if (st) fprintf(stderr, "%s\n", cvr_ctx_errmsg(ctx));
+    assert_int_equal(st, CVR_OK);
+    cvr_vtk_array_info a;
+    assert_int_equal(cvr_vtk_array(v, 0, &a), CVR_OK);
+    memcpy(out, a.values, 8 * sizeof(double));
+    assert_int_equal(cvr_vtk_array(v, 1, &a), CVR_OK);
+    memcpy(out + 8, a.values, 8 * sizeof(double));
+    memcpy(out + 16, cvr_vtk_points(v), 24 * sizeof(double));
+    assert_int_equal(cvr_vtk_array_at(v, CVR_VTK_FIELD_DATA, 0, &a, NULL), CVR_OK);
+    out[40] = a.values[0];
+    cvr_vtk_destroy(v);
+}
+
+static unsigned char *xml_vtk_write_bytes(cvr_ctx *ctx, size_t *len)
+{
+    cvr_grid *g = NULL;
+    assert_int_equal(cvr_grid_synthetic(ctx, "ogrid:5x9x3", &g), CVR_OK);
+    char path[700];
+    snprintf(path, sizeof path, "%s/w.vts", tu_tmpdir());
+    cvr_vts_write_opts o = CVR_VTS_WRITE_OPTS_INIT;
+    o.compress = 1;
+    o.extent_origin[1] = -3;
+    assert_int_equal(cvr_vts_write(ctx, path, g, &o), CVR_OK);
+    unsigned char *b = tu_read_file(path, len);
+    assert_non_null(b);
+    remove(path);
+    cvr_grid_destroy(g);
+    return b;
+}
+
 static void test_decimal_comma_host(void **state)
 {
     (void)state;
@@ -63,7 +112,13 @@ static void test_decimal_comma_host(void **state)
                               "POINTS 8 float\n0 0 0\n1.5 0 0\n0 1.25 0\n1.5 1.25 0\n"
                               "0 0 0.75\n1.5 0 0.75\n0 1.25 0.75\n1.5 1.25 0.75\n";
     cvr_vtk *v = NULL;
+    double xml_c[41], xml_de[41];
+    xml_vtk_read_all(ctx, xml_c);
+    assert_true(xml_c[1] == 1.25 && xml_c[5] == 1.5 && xml_c[8] == 0.1 && xml_c[19] == 1.5 && xml_c[40] == 2.75);
+    size_t wlen_c = 0, wlen_de = 0;
+    unsigned char *w_c = xml_vtk_write_bytes(ctx, &wlen_c);
     if (!german_host()) {
+        free(w_c);
         cvr_fb_destroy(fb_c);
         cvr_tf_destroy(tf);
         free(json_c);
@@ -93,6 +148,14 @@ static void test_decimal_comma_host(void **state)
     cvr_tf_eval(tt, 1.0, rgba);
     assert_true(rgba[1] == 0.5 && rgba[2] == 0.25 && rgba[3] == 0.75);
     cvr_tf_destroy(tt);
+    /* XML VTK: an ascii .vts reads to the same bits, cvr_vts_write writes the same bytes */
+    xml_vtk_read_all(ctx, xml_de);
+    assert_memory_equal(xml_c, xml_de, sizeof xml_c);
+    unsigned char *w_de = xml_vtk_write_bytes(ctx, &wlen_de);
+    assert_int_equal(wlen_c, wlen_de);
+    assert_memory_equal(w_c, w_de, wlen_c);
+    free(w_c);
+    free(w_de);
     /* the host's own printf still has its commas: only the library's calls were switched */
     char probe[16];
     snprintf(probe, sizeof probe, "%.1f", 1.5);

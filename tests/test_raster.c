@@ -692,7 +692,7 @@ static void test_lost_counter(void **state)
         }
         cvr_raster_flush(g.r);
         cvr_raster_stats last, total;
-        cvr_raster_get_stats(g.r, &last, &total);
+        cvr__raster_stats_raw(g.r, &last, &total);
         assert_int_equal(last.fragments, 1000);
         assert_int_equal(px(&g, 3, 3)[0], 128);
         assert_int_equal(px(&g, 3, 3)[3], 0);
@@ -784,7 +784,7 @@ static void test_thread_invariance(void **state)
             draw_scene(&g, 6, 0); /* a second draw on top */
             assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
             cvr_raster_stats tot;
-            cvr_raster_get_stats(g.r, NULL, &tot);
+            cvr__raster_stats_raw(g.r, NULL, &tot);
             uint64_t a = fnv(cvr_fb_u8(g.fb), (size_t)W * H * 4);
             uint64_t b = m ? fnv(cvr_fb_f32(g.fb), (size_t)W * H * 16) : 0;
             if (k == 0) {
@@ -838,7 +838,7 @@ static void test_pool_flushes(void **state)
             cvr_fb_clear(g.fb, 0.1f, 0.2f, 0.3f, 0.4f);
             pool_sequence(&g, cf[k].t2);
             cvr_raster_stats tot;
-            cvr_raster_get_stats(g.r, NULL, &tot);
+            cvr__raster_stats_raw(g.r, NULL, &tot);
             uint64_t a = fnv(cvr_fb_u8(g.fb), (size_t)W * H * 4);
             uint64_t b = m ? fnv(cvr_fb_f32(g.fb), (size_t)W * H * 16) : 0;
             if (k == 0) {
@@ -882,7 +882,7 @@ static void test_fast_paths_equal_reference(void **state)
             cvr_fb_clear(g.fb, 0.3f, 0.0f, 0.9f, 0.0f); /* destination alpha 0: faint layers can be lost */
             draw_scene(&g, 100 + seed, 1);
             assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
-            cvr_raster_get_stats(g.r, &st[ref], NULL);
+            cvr__raster_stats_raw(g.r, &st[ref], NULL);
             h[ref] = fnv(cvr_fb_u8(g.fb), (size_t)W * H * 4);
             rig_close(&g);
         }
@@ -934,7 +934,7 @@ static void test_simd_kernels_equal_scalar(void **state)
                 tri(&g, v[0], v[1], v[2]);
             }
             assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
-            cvr_raster_get_stats(g.r, &st[ref], NULL);
+            cvr__raster_stats_raw(g.r, &st[ref], NULL);
             h[ref] = fnv(cvr_fb_u8(g.fb), (size_t)W * H * 4);
             rig_close(&g);
         }

@@ -183,7 +183,7 @@ static void test_lost_flags(void **state)
         }
         assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
         cvr_raster_stats last;
-        cvr_raster_get_stats(g.r, &last, NULL);
+        cvr__raster_stats_raw(g.r, &last, NULL);
         assert_int_equal(last.lost, 872);
         assert_int_equal(map_sum(g.t), 872);
         int w, h;
@@ -286,7 +286,7 @@ static void render(cvr_fb_mode mode, int threads, int trace, int px, int py, out
     draw_scene(g.r, 4, mode != CVR_FB_U8); /* a second flush on top */
     assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
     memset(o, 0, sizeof *o);
-    cvr_raster_get_stats(g.r, NULL, &o->st);
+    cvr__raster_stats_raw(g.r, NULL, &o->st);
     const size_t n = (size_t)W * H * 4;
     if (cvr_fb_u8(g.fb)) {
         o->u8 = malloc(n);

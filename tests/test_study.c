@@ -357,7 +357,7 @@ static void test_jobs_and_shards(void **state)
 static void test_precision(void **state)
 {
     (void)state;
-    static const char *const opts[] = {"grid=box:3x3x3", "refine=1,4", "opacity=1", "size=64x64", NULL};
+    static const char *const opts[] = {"grid=box:3x3x3", "refine=1,4", "opacity=1", "extinction=none", "size=64x64", NULL};
     cvr_study *s = run_study("precision", opts);
     /* 2 refinements x 1 opacity x dither off,on x product round,trunc */
     assert_int_equal(cvr_study_num_rows(s), 8);
@@ -384,11 +384,11 @@ static void test_precision(void **state)
     char *svg = read_text(p);
     assert_non_null(svg);
     assert_true(xml_wellformed(svg, err, sizeof err));
-    assert_int_equal(xml_count(svg, "g", "data-series", "opacity=1 dither=off product=round"), 1);
+    assert_int_equal(xml_count(svg, "g", "data-series", "opacity_tf=ramp opacity=1 dither=off product=round"), 1);
     free(svg);
     cvr_study_destroy(s);
     /* refining a grid given without dimensions: rows with the reason */
-    static const char *const bad[] = {"grid=box", "refine=2", "opacity=1", "size=16x16", "dither=off", "product=round", NULL};
+    static const char *const bad[] = {"grid=box", "refine=2", "opacity=1", "extinction=none", "size=16x16", "dither=off", "product=round", NULL};
     s = run_study("precision", bad);
     assert_int_equal(cvr_study_num_rows(s), 1);
     assert_non_null(strstr(txt(s, 0, "status"), "NAME:NIxNJxNK"));

@@ -5,8 +5,8 @@
 # pkg-config answers for the libraries; without a working pkg-config every one counts as missing.
 # the library: libpng, OpenEXR, expat (VTK XML), zlib (its compressed blocks), cJSON (ParaView
 # colour-map presets), liblz4 and liblzma (VTK's LZ4 and LZMA compressed blocks); the tests also
-# need cmocka
-mods="libpng:libpng-dev OpenEXR:libopenexr-dev expat:libexpat1-dev zlib:zlib1g-dev libcjson:libcjson-dev liblz4:liblz4-dev liblzma:liblzma-dev"
+# need cmocka; the command-line tool alone links libmicrohttpd (`cvr explore`'s server)
+mods="libpng:libpng-dev OpenEXR:libopenexr-dev expat:libexpat1-dev zlib:zlib1g-dev libcjson:libcjson-dev liblz4:liblz4-dev liblzma:liblzma-dev libmicrohttpd:libmicrohttpd-dev"
 [ "${1:-}" = cmocka ] && mods="$mods cmocka:libcmocka-dev"
 missing=""
 if ! pkg-config --version >/dev/null 2>&1; then

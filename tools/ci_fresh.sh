@@ -61,6 +61,7 @@ if [ "$what" = all ] || [ "$what" = demo ]; then
     (cd "$t/c1" && make demo) > "$t/demo.log" 2>&1 || { tail -40 "$t/demo.log"; fail "make demo"; }
     grep -q "apt-get install" "$t/apt.log" || fail "make demo did not install the packages"
     grep -q "libopenexr-dev" "$t/apt.log" || fail "make demo did not install libopenexr-dev"
+    grep -q "libmicrohttpd-dev" "$t/apt.log" || fail "make demo did not install libmicrohttpd-dev (the CLI's)"
     ls "$t/c1/out/"*.png >/dev/null 2>&1 || fail "make demo wrote no PNG"
     grep "^demo:" "$t/demo.log" | sed 's/^/  | /'
 fi

@@ -7,7 +7,8 @@
 #       a folder outside the clone; README's Python examples, cut out of README.md verbatim, run
 #       there; the clone deleted, cvr imported and a render made again.
 #   W2  python/tests against the installed package (CVR_TEST_INSTALLED=1), with the PyPI-only
-#       peers installed: pyvista, matplotlib, pillow, mypy (mypy --strict on the examples).
+#       peers installed: pyvista, matplotlib, pillow, mypy (mypy --strict on the examples and on
+#       python/tests/typing_user.py, a user's script over the whole public API).
 #   W3  `python -m build python/`: an sdist holding the C sources (csrc/) and, built from that
 #       sdist, a py3-none-PLATFORM wheel holding cvr/libcvr.so; `auditwheel show`, `auditwheel
 #       repair`; the repaired wheel in a fresh venv, imported and rendering with the system's
@@ -70,10 +71,15 @@ assert r.rgb.shape == (32, 32, 3) and r.rgba.shape == (32, 32, 4); print("after 
 say "W2: python/tests against the installed package (pyvista, matplotlib, pillow, mypy from PyPI)"
 git clone -q "$root" "$work/clone"
 "$v/pip" install -q pyvista matplotlib pillow mypy
+# the suite's output to a file: through a pipe to tail, its exit status would be tail's
+rc=0
 (cd "$work/clone" && CVR_TEST_INSTALLED=1 MPLBACKEND=Agg "$v/python" -m pytest -q -p no:cacheprovider \
-    --basetemp="$work/pytest" python/tests | tail -3)
-say "W2: mypy --strict python/examples"
-(cd "$work/clone/python/examples" && "$v/mypy" --strict --no-incremental --cache-dir=/dev/null bluntfin.py test_golden.py)
+    --basetemp="$work/pytest" python/tests) >"$work/w2.log" 2>&1 || rc=$?
+if [ "$rc" != 0 ]; then cat "$work/w2.log"; echo "W2: python/tests failed (exit $rc)"; exit 1; fi
+tail -1 "$work/w2.log"
+say "W2: mypy --strict python/examples and python/tests/typing_user.py (a script over the whole public API)"
+(cd "$work/clone/python/examples" && "$v/mypy" --strict --no-incremental --cache-dir=/dev/null bluntfin.py test_golden.py \
+    ../tests/typing_user.py)
 
 # ---- W3 ----
 say "W3: python -m build python/; auditwheel show / repair"
@@ -82,9 +88,16 @@ say "W3: python -m build python/; auditwheel show / repair"
 sdist=$(ls "$work/dist"/cvr-*.tar.gz)
 wheel=$(ls "$work/dist"/cvr-*.whl)
 echo "sdist: $(basename "$sdist"), wheel: $(basename "$wheel")"
-tar tzf "$sdist" | grep -q '/csrc/src/grid/grid.c$' || { echo "the sdist holds no C sources"; exit 1; }
+tar tzf "$sdist" > "$work/sdist.list"  # listed to files: grep -q on a pipe cuts the lister short
+grep '/csrc/src/grid/grid.c$' "$work/sdist.list" >/dev/null || { echo "the sdist holds no C sources"; exit 1; }
 case "$(basename "$wheel")" in *-py3-none-linux_*.whl) ;; *) echo "not a py3-none-PLATFORM wheel"; exit 1 ;; esac
-"$v/python" -m zipfile -l "$wheel" | grep -q 'cvr/libcvr.so' || { echo "the wheel holds no cvr/libcvr.so"; exit 1; }
+"$v/python" -m zipfile -l "$wheel" > "$work/wheel.list"
+grep 'cvr/libcvr.so' "$work/wheel.list" >/dev/null || { echo "the wheel holds no cvr/libcvr.so"; exit 1; }
+# setup.py B6: ParaView's presets file and its licence notice, in the sdist and in the wheel
+grep '/csrc/tests/data/PARAVIEW-LICENSE.txt$' "$work/sdist.list" >/dev/null || { echo "the sdist holds no ParaView licence"; exit 1; }
+for f in cvr/data/paraview-ColorMaps.json cvr/data/PARAVIEW-LICENSE.txt; do
+    grep "$f" "$work/wheel.list" >/dev/null || { echo "the wheel holds no $f"; exit 1; }
+done
 "$v/auditwheel" show "$wheel"
 PATH="$v:$PATH" "$v/auditwheel" repair -w "$work/wheelhouse" "$wheel" >"$work/repair.log" 2>&1 || { cat "$work/repair.log"; exit 1; }
 fixed=$(ls "$work/wheelhouse"/cvr-*.whl)
@@ -115,7 +128,8 @@ done < "$work/linked"
 echo "hidden:$hide"
 cat > "$work/check.py" <<'EOF'
 import sys, cvr
-r = cvr.render(cvr.Grid.synthetic("warped:5x5x5"), "tetra", camera=cvr.Camera(size=(24, 24)))
+r = cvr.render(cvr.Grid.synthetic("warped:5x5x5"), "tetra", camera=cvr.Camera(size=(24, 24)),
+               tf="paraview:Cool to Warm")  # the presets file the wheel carries (setup.py B6)
 assert r.rgb.shape == (24, 24, 3)
 maps = open("/proc/self/maps").read()
 for real in sys.argv[1:]:

@@ -1,11 +1,12 @@
 /** @file cvr/metrics.h
  * @brief Comparing two images of the same size (u8 or f32, mixed allowed): RMSE, PSNR, max / mean
- * absolute error, threshold counts per channel and overall, SSIM on luminance, and an error
- * heatmap.
+ * absolute error, threshold counts per channel and overall, SSIM on luminance, the blotchiness
+ * of the error (cvr_image_blotch) and an error heatmap.
  * @code{.unparsed}
  * cvr/metrics.h — comparing two images of the same size (u8 or f32, mixed allowed):
  * RMSE, PSNR, max / mean absolute error, threshold counts per channel and overall, SSIM on
- * luminance, and an error heatmap. Rules (numbered as in src/image/metrics.c, src/image/heatmap.c):
+ * luminance, the error's blotchiness, and an error heatmap. Rules (numbered as in
+ * src/image/metrics.c, src/image/heatmap.c, src/image/blotch.c):
  *   M1  Values compare in [0,1] units as doubles: f32 v is (double)v; u8 v is v/255.0 when both
  *       images are u8, and (double)((float)v / 255.0f) (rule I2) when the other image is f32, so
  *       a u8 image equals its float EXR exactly. Two u8 samples differ by |ua - ub| / 255.0, so
@@ -37,6 +38,22 @@
  *       but take no part in index 4. cvr_image_metrics is channels = 4. A must still be finite.
  *   H2  cvr_image_heatmap_channels: as H1 with e = max over the compared channels (3: R,G,B;
  *       4: R,G,B,A; else CVR_ERR_ARG). cvr_image_heatmap is channels = 4.
+ *   BL1 cvr_image_blotch (src/image/blotch.c): the signed error d_c(p) = a_c(p) - b_c(p) in M1's
+ *       units, per compared channel c (3: R,G,B; 4: R,G,B,A; else CVR_ERR_ARG); float samples
+ *       must be finite (CVR_ERR_NONFINITE), sizes equal (CVR_ERR_MISMATCH).
+ *   BL2 Its low-pass L_c = d_c blurred by the separable Gaussian of sigma pixels (sigma in
+ *       [CVR_BLOTCH_SIGMA_MIN, CVR_BLOTCH_SIGMA_MAX], else CVR_ERR_ARG), taps exp(-k^2/(2 sigma^2))
+ *       for |k| <= r = ceil(3 sigma), divided by their sum; rows then columns, in double.
+ *   BL3 Only interior pixels count, those whose whole (2r+1)^2 window lies in the image, so no
+ *       border rule enters (an error that is constant or linear across the image has L = d and
+ *       scores 0 up to rounding). No interior pixel (w or h <= 2r): every measure is 0, pixels 0.
+ *   BL4 hf_rms = sqrt(sum (d - L)^2 / N), err_rms = sqrt(sum d^2 / N), N = interior pixels x
+ *       channels, sums in row-major order channel after channel; hf_fraction = hf_rms / err_rms
+ *       (0 when err_rms is 0): the share of the error that is spots and edges finer than sigma.
+ *   BL5 local_sd = sqrt(mean over the interior of the variance of d in the (2r+1)^2 box centred
+ *       on the pixel), variance = box mean of d^2 - (box mean of d)^2, negative rounding taken as
+ *       0. 0 for a constant error; it also counts smooth gradients (a ramp of slope s per pixel
+ *       along one axis gives s * sqrt(((2r+1)^2 - 1) / 12)), which hf_rms does not.
  * @endcode */
 #ifndef CVR_METRICS_H
 #define CVR_METRICS_H
@@ -88,6 +105,28 @@ cvr_status cvr_image_heatmap(cvr_ctx *ctx, const cvr_image *a, const cvr_image *
 /** As cvr_image_heatmap, with the per-pixel error over the compared channels only (rule H2). */
 cvr_status cvr_image_heatmap_channels(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, double scale_max,
                                       int channels, cvr_image *out_u8, double *used_max);
+
+/** Blotchiness of the error between two images (rules BL1-BL5; issue 27): how much of the signed
+ * error a - b lies in spots and edges finer than sigma pixels rather than in a smooth field. */
+typedef struct cvr_blotch {
+    double hf_rms;      /**< RMS of the error minus its Gaussian low-pass over the interior (BL4) */
+    double err_rms;     /**< RMS of the error over the same interior samples (BL4) */
+    double hf_fraction; /**< hf_rms / err_rms, 0 when err_rms is 0 (BL4) */
+    double local_sd;    /**< RMS of the error's local standard deviation over (2r+1)^2 boxes (BL5) */
+    double sigma;       /**< the Gaussian's sigma in pixels, as given (BL2) */
+    int radius;         /**< r = ceil(3 sigma): the window is (2r+1)^2 pixels (BL2) */
+    uint64_t pixels;    /**< interior pixels measured (BL3) */
+} cvr_blotch;
+/** The sigma `cvr diff` and `cvr study methods` use (the SSIM window's, S1). */
+#define CVR_BLOTCH_SIGMA 1.5
+/** Bounds of sigma (pixels). */
+#define CVR_BLOTCH_SIGMA_MIN 0.5
+#define CVR_BLOTCH_SIGMA_MAX 32.0
+
+/** The blotchiness of the error between a and b over `channels` channels (3 = R,G,B, 4 = R,G,B,A)
+ * with a Gaussian of sigma pixels (rules BL1-BL5) into *out. */
+cvr_status cvr_image_blotch(cvr_ctx *ctx, const cvr_image *a, const cvr_image *b, int channels, double sigma,
+                            cvr_blotch *out);
 
 /** The heatmap colour of t in [0,1] (rule H1), as 8-bit RGB into rgb[3]; t is clamped. */
 void cvr_heatmap_colour(double t, uint8_t rgb[3]);

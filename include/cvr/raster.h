@@ -89,11 +89,18 @@ const float *cvr_fb_f32(const cvr_fb *fb);
 /** Copy a buffer out as a top-row-first image (allocates img). */
 cvr_status cvr_fb_to_image(cvr_ctx *ctx, const cvr_fb *fb, cvr_pixel_type which, cvr_image *img);
 
+/** R16b: the value of cvr_raster_stats.lost from a raster whose framebuffer is not CVR_FB_BOTH.
+ * A lost fragment is one that left the 8-bit pixel unchanged while the float one changed (R16):
+ * counting it needs both buffers, so a raster with only one does not count it and says so with
+ * this value (it never reports a smaller count as the loss, nor 0). */
+#define CVR_RASTER_NOT_COUNTED UINT64_MAX
+
 /** Precision accounting. */
 typedef struct cvr_raster_stats {
     uint64_t primitives;   /**< primitives submitted */
     uint64_t fragments;    /**< fragments generated (pixels covered) */
-    uint64_t lost;         /**< fragments that left the 8-bit pixel unchanged while the float one changed */
+    uint64_t lost;         /**< fragments that left the 8-bit pixel unchanged while the float one changed;
+                                CVR_RASTER_NOT_COUNTED without both buffers (R16b) */
     uint64_t saturated;    /**< fragments where the 8-bit blend clamped at 255 */
     uint64_t dropped;      /**< primitives dropped: a non-finite value or |x|,|y| > 2^20 */
 } cvr_raster_stats;
@@ -164,7 +171,8 @@ cvr_status cvr_raster_line(cvr_raster *r, const cvr_vertex *v0, const cvr_vertex
  * clear the framebuffer only after cvr_raster_flush has returned. */
 cvr_status cvr_raster_flush(cvr_raster *r);
 
-/** Counters of the last flush and totals since creation. */
+/** Counters of the last flush and totals since creation. lost is CVR_RASTER_NOT_COUNTED in both
+ * unless the framebuffer is CVR_FB_BOTH (R16b). */
 void cvr_raster_get_stats(const cvr_raster *r, cvr_raster_stats *last, cvr_raster_stats *total);
 
 /** R24: primitives submitted since creation, flushed or not: the number the next primitive will

@@ -16,11 +16,17 @@
  *              angle per method (error_vs_view_u8.svg, error_vs_view_f32.svg) and error against
  *              the time of a new view (frontier.svg).
  *   precision  how the 8-bit pipeline loses what small cells contribute: a grid refined by
- *              factors (synthetic grids) at opacity scales, dither on/off and both product
- *              rules; per case the mean projected cell area in pixels, fragments, lost
- *              fragments and their fraction, saturated fragments and the RMSE of u8 against
- *              f32, u8 and f32 against the oracle. Plots: lost_fraction.svg and
- *              u8_error.svg against the projected cell area (log-log).
+ *              factors (synthetic grids) with its transfer function at opacity scales and a
+ *              constant extinction beside it (key "extinction", default 0.015, "none" for
+ *              none; column opacity_tf), dither on/off and both product rules; per case the
+ *              mean projected cell area in pixels, fragments, lost fragments and their
+ *              fraction, saturated fragments, the RMSE of u8 against f32, u8 and f32 against
+ *              the oracle, the light (8-bit steps) the u8 image lost and gained against f32
+ *              and its fractions, the mean fragment contribution, and the signed u8 - f32 and
+ *              u8 - oracle error per channel with min/median/max over the covered pixels
+ *              (src/study/study_precision.c rules TP4-TP9). Plots: lost_fraction.svg,
+ *              u8_error.svg, light_lost.svg, light_gained.svg, signed_error.svg against the
+ *              projected cell area, light_vs_contribution.svg against the contribution.
  *   blend      linear, multipass (consistent and paper fits) and exact against the oracle as
  *              optical thickness grows: a single cell (box:2x2x2) and the given grid over
  *              opacity scales in decades; plot error against k = tau * d_max (blend_error.svg).

@@ -16,7 +16,10 @@
  *                     a blanking array; none at all gives scalar 0 named "none")
  *   "NAME:magnitude"  the Euclidean length of each tuple of a vector array
  *   "NAME:C"          component C (0-based) of a vector array
- * Blanking (rule K1 in src/grid/vtk.c): an Int array "IBLANK" is the grid's IBLANK as it is;
+ * A .pvts (PStructuredGrid) is read by cvr_vtk_read only: its piece files, relative to its folder,
+ * are merged into one extent (rule P1 in src/grid/vtk.c).
+ * Blanking (rule K1 in src/grid/vtk.c): an Int array "IBLANK" (or "IBlank", VTK's PLOT3D
+ * reader's name) is the grid's IBLANK as it is;
  * else "vtkGhostType" (point ghost flags) gives IBLANK 0 where the HIDDENPOINT bit (2) is set;
  * else "vtkValidPointMask" gives IBLANK 0 where it is 0.
  * Point (i,j,k) of the extent is grid point i + ni*(j + nj*k) — VTK's order, also PLOT3D's.
@@ -137,7 +140,7 @@ typedef struct cvr_vts_array {
 
 /** Options of cvr_vts_write; start from CVR_VTS_WRITE_OPTS_INIT. */
 typedef struct cvr_vts_write_opts {
-    int compress;                /**< 1: vtkZLibDataCompressor (zlib level 6, 32768-byte blocks) */
+    int compress;                /**< 0 none; 1 vtkZLibDataCompressor (zlib level 6), 2 vtkLZ4DataCompressor, 3 vtkLZMADataCompressor (preset 6); 32768-byte blocks */
     cvr_vtk_type points_type;    /**< CVR_VTK_AUTO, CVR_VTK_FLOAT32 or CVR_VTK_FLOAT64 */
     int extent_origin[3];        /**< the extent starts here (i0, j0, k0) */
     const cvr_vts_array *arrays; /**< NULL: the grid's scalar, its IBLANK and vtkGhostType (below) */
@@ -153,7 +156,9 @@ typedef struct cvr_vts_write_opts {
 /** Write g as a .vts file, appended raw data, little-endian, header_type UInt64 (rule W1 in
  * src/grid/vtk_write.c). Without opts->arrays: the active scalar (named as the grid's, type
  * auto) and, when g has IBLANK, "IBLANK" (Int32, the values as they are) and "vtkGhostType"
- * (UInt8, HIDDENPOINT where IBLANK is 0, so ParaView blanks the same points). Values that do not
+ * (UInt8, HIDDENPOINT where IBLANK is 0, so ParaView blanks the same points); a grid with PLOT3D
+ * Q data writes them as vtkMultiBlockPLOT3DReader does (W5): the IBLANK as "IBlank", and
+ * "Density", "Momentum" (3 components) and "StagnationEnergy" after the scalar. Values that do not
  * fit an integer type, non-finite values, or a bad option are CVR_ERR_ARG; write errors CVR_ERR_IO.
  * Without opts->cell_arrays, a grid with hidden cells (cvr_grid_cell_hidden) gets a cell array
  * "vtkGhostType" (UInt8, HIDDENCELL = 32 where hidden), so VTK hides the same cells; field arrays

@@ -60,10 +60,19 @@ def _dptr(arr):
 class Grid:
     """A finalized curvilinear grid held by the library (read-only once built, rule A4).
 
-    Build one with Grid.from_arrays, Grid.plot3d or Grid.synthetic. Point (i, j, k) is the
-    library's point i + ni*(j + nj*k) (include/cvr/grid.h)."""
+    Build one with :meth:`from_arrays`, :meth:`load`, :meth:`plot3d`, :meth:`synthetic` or
+    :meth:`from_pyvista`; ``cvr.Grid(...)`` itself is not for users. Point (i, j, k) is the
+    library's point i + ni*(j + nj*k) (include/cvr/grid.h). ``close()`` (or ``with``) frees the
+    library's grid at once; otherwise it goes with the object.
 
-    def __init__(self, handle):
+    Parameters
+    ----------
+    handle : cvr._lib.Handle
+        The library's grid, owned from then on (the constructors pass it; anything else is a
+        :class:`cvr.CvrTypeError`).
+    """
+
+    def __init__(self, handle: Any) -> None:
         if not isinstance(handle, _lib.Handle):
             raise CvrTypeError("cvr.Grid: use Grid.from_arrays, Grid.plot3d or Grid.synthetic")
         self._h = handle
@@ -95,9 +104,11 @@ class Grid:
             The scalar's name.
         source : str, default "numpy arrays"
             What messages call the grid.
-        limits : dict or None
+        limits : dict or None, default None
             The library's limits (``max_points``, ...).
 
+        Notes
+        -----
         Each of ni, nj, nk must be >= 2. Checked when made, as a render would check (rule G1 of
         this package): non-finite coordinates or scalars are CVR_ERR_NONFINITE, coordinates beyond
         1e100 in magnitude (the exact oracle's range, cvr/raycast.h) CVR_ERR_UNSUPPORTED, both
@@ -199,7 +210,7 @@ class Grid:
             Bytes per real; None: detected.
         record_markers, iblank, multi_grid : bool or None, default None
             Fortran record markers, an IBLANK array, a multi-grid file; None: detected.
-        limits : dict or None
+        limits : dict or None, default None
             The library's limits.
 
         Raises
@@ -248,11 +259,13 @@ class Grid:
             number (100 density, ...) or its name ("density"); None: 100.
         q_path : str, os.PathLike or None, default None
             PLOT3D: the Q file (None: no scalar).
-        limits : dict or None
+        limits : dict or None, default None
             The library's limits.
         **plot3d_options
             PLOT3D: the keywords of :meth:`plot3d` (byte_order, real_size, ...).
 
+        Notes
+        -----
         Blanking comes along: VTK's IBLANK, vtkGhostType or vtkValidPointMask (rule K1 of
         src/grid/vtk.c), PLOT3D's IBLANK.
         """
@@ -296,7 +309,7 @@ class Grid:
         spec : str
             "NAME" or "NAME:NIxNJxNK": box, warped, ogrid, graded, degenerate, degenerate-bad
             (include/cvr/synthetic.h gives the formulas).
-        limits : dict or None
+        limits : dict or None, default None
             The library's limits.
         """
         b = cstr(spec, "spec")
@@ -317,9 +330,11 @@ class Grid:
         array : str or None, default None
             The point array to render; None: the active scalars, else the first 1-component point
             array that is not a blanking array (IBLANK, vtkGhostType, vtkValidPointMask).
-        limits : dict or None
+        limits : dict or None, default None
             The library's limits.
 
+        Notes
+        -----
         Blanking as cvr_vtk_load reads it (rule K1 of src/grid/vtk.c): an "IBLANK" point array as
         it is, else vtkGhostType's HIDDENPOINT bit (2; ``grid.hide_points``) gives IBLANK 0, else
         vtkValidPointMask 0 gives IBLANK 0.
@@ -471,21 +486,41 @@ class Grid:
         raise CvrValueError("cvr.Grid: order must be 'ijk' or 'kji', got %r" % (order,))
 
     def xyz(self, order: str = "ijk") -> "NDArray[np.float64]":
-        """A copy of the coordinates, shape (ni, nj, nk, 3) for "ijk", (nk, nj, ni, 3) for "kji"."""
+        """A copy of the coordinates, float64.
+
+        Parameters
+        ----------
+        order : {"ijk", "kji"}, default "ijk"
+            "ijk": shape (ni, nj, nk, 3), ``xyz[i, j, k]`` is point (i, j, k); "kji": shape
+            (nk, nj, ni, 3), the memory order of PLOT3D and VTK (i fastest). As
+            :meth:`from_arrays` takes them.
+        """
         ni, nj, nk = self.dims
         self._shape(order)
         a = np.ctypeslib.as_array(lib.cvr_grid_xyz_const(self._ptr), shape=(nk, nj, ni, 3)).copy()
         return np.ascontiguousarray(a.transpose(2, 1, 0, 3)) if order == "ijk" else a
 
     def scalar(self, order: str = "ijk") -> "NDArray[np.float64]":
-        """A copy of the active scalar, shape (ni, nj, nk) or (nk, nj, ni)."""
+        """A copy of the active scalar, float64.
+
+        Parameters
+        ----------
+        order : {"ijk", "kji"}, default "ijk"
+            "ijk": shape (ni, nj, nk); "kji": shape (nk, nj, ni) (i fastest).
+        """
         ni, nj, nk = self.dims
         self._shape(order)
         a = np.ctypeslib.as_array(lib.cvr_grid_scalar_const(self._ptr), shape=(nk, nj, ni)).copy()
         return np.ascontiguousarray(a.transpose(2, 1, 0)) if order == "ijk" else a
 
     def iblank(self, order: str = "ijk") -> "Optional[NDArray[np.int32]]":
-        """A copy of IBLANK (int32), or None when the grid has none."""
+        """A copy of IBLANK (int32; 0 a hole), or None when the grid has none.
+
+        Parameters
+        ----------
+        order : {"ijk", "kji"}, default "ijk"
+            "ijk": shape (ni, nj, nk); "kji": shape (nk, nj, ni) (i fastest).
+        """
         ni, nj, nk = self.dims
         self._shape(order)
         p = lib.cvr_grid_iblank(self._ptr)
@@ -524,6 +559,8 @@ class TransferFunction:
         True: s in [0, 1], mapped onto the grid's scalar range at each render (then every s
         must lie in [0, 1]); False: s are absolute scalar values.
 
+    Notes
+    -----
     Checked when made (rule T8 of this package): a value the library or a render would refuse
     raises :class:`cvr.CvrValueError` at once. Files and text go through separate constructors,
     never guessed: :meth:`load` (a path), :meth:`parse` (text), :meth:`from_colormap` (a colour
@@ -571,7 +608,7 @@ class TransferFunction:
             The file.
         preset : str or None, default None
             The Name of the preset to take from a ParaView file of several; None: the file's only one.
-        limits : dict or None
+        limits : dict or None, default None
             The library's limits (``max_file_bytes``, ...), docs/reliability.md.
 
         Raises
@@ -611,7 +648,7 @@ class TransferFunction:
             The name messages give it (default "transfer function").
         preset : str or None, default None
             JSON: the preset's Name, where the text holds several.
-        limits : dict or None
+        limits : dict or None, default None
             The library's limits.
         """
         t = cstr(text, "text")
@@ -629,26 +666,60 @@ class TransferFunction:
 
     @classmethod
     def from_colormap(cls, cmap: Any, opacity: Union[float, "ArrayLike", Callable[[Any], Any], None] = None, *,
-                      n: int = 256) -> "TransferFunction":
-        """A normalized transfer function from a matplotlib colour map.
+                      n: int = 256, presets: "Optional[PathLike]" = None,
+                      limits: Optional[Dict[str, int]] = None) -> "TransferFunction":
+        """A normalized transfer function from a colour map: matplotlib's, a ParaView preset's, or
+        an array of colours.
 
         Parameters
         ----------
-        cmap : str or matplotlib.colors.Colormap
-            A colour map or its name in matplotlib's registry ("viridis"); matplotlib is needed only
-            for a name or a Colormap (it is optional). An (m, 3) or (m, 4) array of RGB(A) in
+        cmap : str, matplotlib.colors.Colormap or array_like
+            Which colour map (rule T10 of this package: told by the form, never guessed):
+            ``"paraview:NAME"`` is the ParaView preset of that Name ("paraview:Cool to Warm",
+            "paraview:Viridis (matplotlib)"), read by the library (cvr_tf_parse_preset, the rules
+            of docs/formats.md "ParaView colour maps") from the presets file that ships in the
+            package (ParaView 6.0.1's ``ColorMaps.json``, its licence beside it:
+            ``cvr/data/PARAVIEW-LICENSE.txt``) or from ``presets``; any other str is the name of
+            a colour map in matplotlib's registry ("viridis"), as is a Colormap (matplotlib is
+            needed only for these two and is optional); an (m, 3) or (m, 4) array of RGB(A) in
             [0, 1] is taken as the colours of a ListedColormap, without matplotlib.
         opacity : float, array_like, callable or None, default None
-            The extinction per unit distance at each point: a number (constant), m values spread
-            evenly over [0, 1] (interpolated), a function of s in [0, 1] (numpy in and out), or
-            None: rising linearly 0 .. 1 as cvr's default function.
+            The extinction per unit distance: a number (constant), m values spread evenly over
+            [0, 1] (interpolated), a function of s in [0, 1] (numpy in and out), or None: rising
+            linearly 0 .. 1 as cvr's default function, and for a ParaView preset the preset's own
+            opacity (its ``Points``, else that same ramp: rule PV5 of src/view/tf_paraview.c).
+            Given for a ParaView preset, it replaces the preset's opacity at the preset's points
+            and at its own positions (an array's m, a function's n), the colours there
+            interpolated linearly between the preset's points; refused for an absolute preset
+            (a categorical one), whose s is not in [0, 1].
         n : int, default 256
-            Points sampled from a continuous colour map (a listed one gives its own colours).
+            Points sampled from a continuous matplotlib colour map (a listed one gives its own
+            colours), and positions at which a function ``opacity`` is sampled for a ParaView
+            preset; 2 .. 65536.
+        presets : str, os.PathLike or None, default None
+            A ParaView presets file (JSON, as ParaView exports it) to take ``"paraview:NAME"`` from
+            instead of the package's own; given, ``cmap`` must be a ParaView preset name (with or
+            without the ``paraview:`` prefix).
+        limits : dict or None, default None
+            The library's limits while the presets file is read (``max_file_bytes``, ...).
 
-        For a ParaView preset by name use ``TransferFunction.load(path, preset=NAME)`` (the presets
-        ParaView exports are a file; cvr carries cool-warm in data/tf/cool-warm.json).
+        Raises
+        ------
+        CvrValueError
+            No such colour map or preset (the library's message lists the presets of the file),
+            a refused preset (Lab/CIEDE2000, categorical without Annotations), a bad opacity.
+        CvrFileNotFoundError
+            ``presets`` is not there, or the package holds no presets file (a checkout without
+            tests/data, an install without its data).
         """
         n = cint(n, "n", 2, 1 << 16)
+        name = cmap.decode() if isinstance(cmap, bytes) else cmap
+        if presets is not None or (isinstance(name, str) and name.startswith(_PARAVIEW_PREFIX)):
+            if not isinstance(name, str):
+                raise CvrTypeError("cvr.TransferFunction.from_colormap: with presets= the colour map must be a "
+                                   "ParaView preset's name, got %r" % type(cmap).__name__)
+            return cls._from_paraview(name[len(_PARAVIEW_PREFIX):] if name.startswith(_PARAVIEW_PREFIX) else name,
+                                      opacity, n, presets, limits)
         if isinstance(cmap, (str, bytes)) or hasattr(cmap, "N") and callable(cmap):
             colours = _colormap_colours(cmap, n)
         else:
@@ -657,21 +728,49 @@ class TransferFunction:
                 raise CvrValueError("cvr.TransferFunction.from_colormap: colours must have shape (m, 3) or (m, 4), "
                                     "m >= 2; got %s" % (colours.shape,))
         s = np.linspace(0.0, 1.0, colours.shape[0])
-        if opacity is None:
-            op = s.copy()
-        elif callable(opacity):
-            op = np.broadcast_to(np.asarray(opacity(s), dtype=np.float64), s.shape)
-        else:
-            o = np.asarray(opacity, dtype=np.float64)
-            if o.ndim == 0:
-                op = np.full(s.shape, float(o))
-            elif o.ndim == 1 and o.size >= 2:
-                op = np.interp(s, np.linspace(0.0, 1.0, o.size), o)
-            else:
-                raise CvrValueError("cvr.TransferFunction.from_colormap: opacity must be a number, >= 2 values or "
-                                    "a function of s; got shape %s" % (o.shape,))
+        op = s.copy() if opacity is None else _opacity_at(opacity, s)
         pts = np.column_stack([s, colours[:, :3], op])
         return cls(pts, normalized=True)
+
+    @classmethod
+    def _from_paraview(cls, name: str, opacity: Any, n: int, presets: Any, limits: Any) -> "TransferFunction":
+        """T10: a ParaView preset by Name from the package's presets file or ``presets``."""
+        path = _paraview_presets_file(presets)
+        nb = cstr(name, "preset")
+        tf = cls.__new__(cls)
+
+        def make(ctx: Any) -> Any:
+            ctx.inputs = (path,)
+            return _lib.new_handle(ctx, "tf", lib.cvr_tf_load_preset, ctx.ptr, path, nb)
+
+        tf._set_from(make, limits=limits)
+        if opacity is None:
+            return tf
+        if not tf._normalized:
+            raise CvrValueError("cvr.TransferFunction.from_colormap: opacity= applies to a normalized preset; "
+                                "ParaView preset %r is absolute (categorical): its s is not in [0, 1]" % name)
+        pts = tf._points
+        sk = pts[:, 0]
+        o = np.asarray(opacity, dtype=np.float64) if not callable(opacity) else None
+        if callable(opacity):
+            extra = np.linspace(0.0, 1.0, n)
+        elif o is not None and o.ndim == 1 and o.size >= 2:
+            extra = np.linspace(0.0, 1.0, o.size)
+        else:
+            extra = np.empty(0)
+        extra = extra[~np.isin(extra, sk)]
+        # colours at the new positions: linear between the two points around each (no new position
+        # equals a point's s, so a step of two points at one s is never split)
+        i = np.clip(np.searchsorted(sk, extra, side="right") - 1, 0, len(sk) - 1)
+        j = np.minimum(i + 1, len(sk) - 1)
+        span = sk[j] - sk[i]
+        u = np.where(span > 0, (extra - sk[i]) / np.where(span > 0, span, 1.0), 0.0)[:, None]
+        rgb = pts[i, 1:4] * (1.0 - u) + pts[j, 1:4] * u
+        s = np.concatenate([sk, extra])
+        colours = np.concatenate([pts[:, 1:4], np.clip(rgb, 0.0, 1.0)])
+        keep = np.argsort(s, kind="stable")
+        s, colours = s[keep], colours[keep]
+        return cls(np.column_stack([s, colours, _opacity_at(opacity, s)]), normalized=True)
 
     @classmethod
     def default(cls) -> "TransferFunction":
@@ -704,6 +803,45 @@ class TransferFunction:
                                                          "normalized" if self._normalized else "absolute")
 
 
+_PARAVIEW_PREFIX = "paraview:"
+_PARAVIEW_PACKAGE = ("data", "paraview-ColorMaps.json")             # put there by setup.py (B6)
+_PARAVIEW_CHECKOUT = ("tests", "data", "paraview-6.0.1-ColorMaps.json")
+
+
+def _paraview_presets_file(presets: Any) -> bytes:
+    """T10: the ParaView presets file: ``presets`` when given; else the package's own copy,
+    cvr/data/paraview-ColorMaps.json (ParaView 6.0.1's ColorMaps.json, copied in by setup.py, rule
+    B6, with PARAVIEW-LICENSE.txt); else, for the package run from a checkout, the checkout's
+    tests/data/paraview-6.0.1-ColorMaps.json (the same file)."""
+    if presets is not None:
+        return cpath(presets, "presets")
+    here = os.path.dirname(os.path.abspath(__file__))
+    own = os.path.join(here, *_PARAVIEW_PACKAGE)
+    if os.path.isfile(own):
+        return os.fsencode(own)
+    repo = os.path.dirname(os.path.dirname(here))
+    co = os.path.join(repo, *_PARAVIEW_CHECKOUT)
+    if os.path.isfile(os.path.join(repo, "include", "cvr.h")) and os.path.isfile(co):
+        return os.fsencode(co)
+    raise _lib.CvrFileNotFoundError("CVR_ERR_IO", None, "%s: cannot open: No such file or directory (the package's "
+                                    "ParaView presets; reinstall with pip install ./python, or pass presets=PATH)"
+                                    % own, own)
+
+
+def _opacity_at(opacity: Any, s: "NDArray[np.float64]") -> "NDArray[np.float64]":
+    """from_colormap's opacity at positions s in [0, 1]: a number, values spread evenly over [0, 1]
+    (linear between them), or a function of s."""
+    if callable(opacity):
+        return np.array(np.broadcast_to(np.asarray(opacity(s), dtype=np.float64), s.shape))
+    o = np.asarray(opacity, dtype=np.float64)
+    if o.ndim == 0:
+        return np.full(s.shape, float(o))
+    if o.ndim == 1 and o.size >= 2:
+        return np.interp(s, np.linspace(0.0, 1.0, o.size), o)
+    raise CvrValueError("cvr.TransferFunction.from_colormap: opacity must be a number, >= 2 values or "
+                        "a function of s; got shape %s" % (o.shape,))
+
+
 def _colormap_colours(cmap: Any, n: int) -> "NDArray[np.float64]":
     if isinstance(cmap, bytes):
         cmap = cmap.decode()
@@ -712,13 +850,13 @@ def _colormap_colours(cmap: Any, n: int) -> "NDArray[np.float64]":
             import matplotlib
         except ImportError:
             raise CvrValueError("cvr: colour map %r: a colour map by name needs matplotlib (pip install matplotlib); "
-                                "for a file use TransferFunction.load(path), for a ParaView preset "
-                                "TransferFunction.load(path, preset=NAME)" % cmap) from None
+                                "for a ParaView preset by name \"paraview:NAME\", for a file "
+                                "TransferFunction.load(path)" % cmap) from None
         try:
             cmap = matplotlib.colormaps[cmap]
         except KeyError:
-            raise CvrValueError("cvr: no matplotlib colour map named %r (for a file use TransferFunction.load(path) "
-                                "or a pathlib.Path)" % cmap) from None
+            raise CvrValueError("cvr: no matplotlib colour map named %r (a ParaView preset is \"paraview:NAME\"; "
+                                "for a file use TransferFunction.load(path) or a pathlib.Path)" % cmap) from None
     listed = getattr(cmap, "colors", None)
     if listed is not None and len(listed) >= 2 and np.ndim(listed) == 2:
         return np.asarray(listed, dtype=np.float64)[:, :3]
@@ -727,8 +865,9 @@ def _colormap_colours(cmap: Any, n: int) -> "NDArray[np.float64]":
 
 def _tf(tf: Any) -> TransferFunction:
     """tf= of render and raycast (rule T9 of this package: never guessed): None (the default), a
-    TransferFunction, an (n, 5) array of points, a colour map name or matplotlib Colormap
-    (from_colormap), or an os.PathLike (a file: load). A str is a colour map name, never a path."""
+    TransferFunction, an (n, 5) array of points, a colour map name ("viridis", "paraview:Jet") or
+    matplotlib Colormap (from_colormap), or an os.PathLike (a file: load). A str is a colour map
+    name, never a path."""
     if tf is None:
         return TransferFunction.default()
     if isinstance(tf, TransferFunction):
@@ -765,6 +904,8 @@ class Camera:
     up : (float, float, float), default (0, 0, 1)
         The up vector of a placed eye; not parallel to look_at - eye.
 
+    Notes
+    -----
     Every value is checked when the camera is made and when an attribute is assigned, by the
     library's own cvr_camera_fit (the checks a render would make), so a camera that exists renders;
     a refused value raises :class:`cvr.CvrValueError` (or :class:`cvr.CvrTypeError` for a
@@ -954,8 +1095,10 @@ def render(grid: Grid, method: str = "incoherent", tf: Any = None, camera: Optio
     method : {"incoherent", "tetra", "faces-depth", "splat", "depthless"}, default "incoherent"
         The paper's method (§2).
     tf : TransferFunction, array_like, str, os.PathLike or None, default None
-        A TransferFunction; (n, 5) points (normalized); a matplotlib colour map name ("viridis")
-        or Colormap; a pathlib.Path of a TF file; None: cvr's default. A str is never a path.
+        A TransferFunction; (n, 5) points (normalized); a colour map name as
+        :meth:`TransferFunction.from_colormap` takes it, matplotlib's ("viridis") or a ParaView
+        preset's ("paraview:Cool to Warm"), or a matplotlib Colormap; a pathlib.Path of a TF
+        file; None: cvr's default. A str is never a path.
     camera : Camera or None, default None
         The view; None: ``Camera()``.
     framebuffer : {None, "u8", "f32", "both"}, default None
@@ -987,7 +1130,7 @@ def render(grid: Grid, method: str = "incoherent", tf: Any = None, camera: Optio
         The vertex colour rule ("mean", "integral", ...); None: the library's default.
     select : array_like of bool or None, default None
         One entry per cell; only those cells are drawn.
-    limits : dict or None
+    limits : dict or None, default None
         The library's limits ({"max_pixels": ..., ...}, docs/reliability.md).
 
     Returns
@@ -1102,6 +1245,10 @@ def _render_stats(r, ra, method, blend, framebuffer, w, h):
     s = {"method": method, "blend": blend, "framebuffer": framebuffer, "width": w, "height": h}
     for f, _ in _lib.RasterStats._fields_:
         s[f] = int(getattr(total.s, f))
+    # R16b (include/cvr/raster.h): the lost count needs both buffers; CVR_RASTER_NOT_COUNTED
+    # (UINT64_MAX) otherwise, shown here as None, never as a number
+    if s.get("lost") == 2**64 - 1:
+        s["lost"] = None
     s["cells_drawn"] = int(cn.s.cells_drawn)
     s["cells_skipped"] = int(cn.s.cells_skipped)
     s["cells_ordered"] = int(count.value)
@@ -1148,7 +1295,7 @@ def raycast(grid: Grid, tf: Any = None, camera: Optional[Camera] = None, *, unit
         A ray stops below this transmittance.
     intensity, opacity : float, default 1.0
         Scales, >= 0.
-    limits : dict or None
+    limits : dict or None, default None
         The library's limits.
 
     Returns
@@ -1244,7 +1391,28 @@ class _InImage:
 
 
 def read_image(path: "PathLike", limits: Optional[Dict[str, int]] = None) -> "NDArray[Any]":
-    """Read a PNG (-> uint8 RGBA) or an EXR (-> float32 RGBA), (H, W, 4), row 0 at the top."""
+    """Read an image file by the library's readers: a PNG (-> uint8 RGBA) or an EXR (-> float32
+    RGBA), (H, W, 4), row 0 at the top (an RGB or grey file is given alpha 1).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file, told by its content.
+    limits : dict or None, default None
+        The library's limits (``max_pixels``, ``max_file_bytes``, ...), docs/reliability.md.
+
+    Returns
+    -------
+    numpy.ndarray
+        (H, W, 4), uint8 or float32, owning its memory.
+
+    Raises
+    ------
+    CvrFileNotFoundError
+        The file is not there (also ``FileNotFoundError``).
+    CvrValueError
+        A file that is not a PNG or EXR, truncated or over the limits.
+    """
     p = cpath(path)
     img = padded(_lib.Image)
     with _lib.Context(limits) as ctx:
@@ -1305,14 +1473,28 @@ def _as_image(x, name):
 
 
 def diff(a: Any, b: Any, channels: str = "rgb", threshold: float = 0.0) -> Dict[str, Any]:
-    """Image metrics between a and b (arrays (H, W, 4|3) uint8 or float, or paths to PNG/EXR
-    files), by the library's cvr_image_metrics_channels (include/cvr/metrics.h M1-M4, S1):
-    channels "rgb" (alpha left out of the overall figures, as cvr diff and the studies) or
-    "rgba". float64 arrays are compared as float32 (the library's image type).
+    """Image metrics between two images, as ``cvr diff`` computes them (the library's
+    cvr_image_metrics_channels, include/cvr/metrics.h M1-M4, S1).
 
-    Returns a dict: rmse, psnr, max_abs, mean_abs, over_count, over_fraction (overall, over the
-    compared channels), ssim, threshold, channels, width, height, and per_channel: {"r": {...},
-    "g", "b", "a"} with the same six figures for each channel."""
+    Parameters
+    ----------
+    a, b : RenderResult, numpy.ndarray, str or os.PathLike
+        The images: a result (its raw framebuffer ``.rgba``), an (H, W, 4) or (H, W, 3) array,
+        uint8 (0 .. 255 read as 0 .. 1) or floating point (float64 compared as float32, the
+        library's image type), or the path of a PNG or EXR file. The same width and height.
+    channels : {"rgb", "rgba"}, default "rgb"
+        The channels of the overall figures: "rgb" leaves alpha out, as ``cvr diff`` and the
+        studies do (alpha is not coverage, docs/oracle.md); "rgba" takes all four.
+    threshold : float, default 0
+        ``over_count`` and ``over_fraction`` count the values whose absolute difference is over it.
+
+    Returns
+    -------
+    dict
+        rmse, psnr, max_abs, mean_abs, over_count, over_fraction (overall, over the compared
+        channels), ssim, threshold, channels, width, height, and per_channel: {"r": {...}, "g",
+        "b", "a"} with the same six figures for each channel.
+    """
     n = _choice(channels, {"rgb": 3, "rgba": 4}, "channels")
     t = cdouble(threshold, "threshold")
     ia, ib = _as_image(a, "a"), _as_image(b, "b")
@@ -1337,8 +1519,29 @@ def diff(a: Any, b: Any, channels: str = "rgb", threshold: float = 0.0) -> Dict[
 
 def raster(scene: Union[str, bytes], framebuffer: str = "u8", threads: int = 0, name: Optional[str] = None,
            limits: Optional[Dict[str, int]] = None) -> RenderResult:
-    """Run a `cvr raster` scene (its text: size, clear, blend, tri, quad, poly, point, line,
-    ...) through the emulated pipeline. Returns (image, stats) as render does."""
+    """Run a ``cvr raster`` scene through the emulated VGX pipeline, as ``cvr raster`` does.
+
+    Parameters
+    ----------
+    scene : str or bytes
+        The scene's text: size, clear, blend, tri, quad, poly, point, line, ... (docs/pipeline.md,
+        ``cvr help raster``).
+    framebuffer : {"u8", "f32", "both"}, default "u8"
+        The 8-bit buffer, the float one, or both.
+    threads : int, default 0
+        Raster threads, 0 .. 256 (0: every core); the image is the same for any.
+    name : str or None, default None
+        What messages call the scene (None: the library's default).
+    limits : dict or None, default None
+        The library's limits (``max_pixels``, ``max_primitives``, ...).
+
+    Returns
+    -------
+    RenderResult
+        ``.rgb`` as the CLI's PNG, ``.rgba`` the framebuffer (the 8-bit one unless
+        framebuffer="f32"), ``.u8`` / ``.f32``, ``.stats``: primitives, fragments, lost,
+        saturated, dropped, framebuffer. ``write_image`` writes its PNG in RGBA, as ``cvr raster``.
+    """
     text = cstr(scene, "scene")
     nm = None if name is None else cstr(name, "name")
     fbmode = _choice(framebuffer, _FB, "framebuffer")
@@ -1366,7 +1569,14 @@ def study_kinds() -> List[str]:
 
 
 def study_keys(kind: str) -> List[str]:
-    """The option keys of a study kind (its own, then those every kind has)."""
+    """The option keys of a study kind (its own, then those every kind has), as ``cvr help study``
+    lists them ("-" in them; :func:`study` takes them with "_").
+
+    Parameters
+    ----------
+    kind : str
+        A study kind (:func:`study_kinds`: "methods", "precision", "blend").
+    """
     _need_study()
     k = cstr(kind, "kind")
     keys, i = [], 0
@@ -1412,15 +1622,32 @@ def _cell(text):
 
 def study(kind: str, *, output: "Optional[PathLike]" = None, frame: Optional[bool] = None,
           limits: Optional[Dict[str, int]] = None, **options: Any) -> Any:
-    """Run a study (include/cvr/study.h: "methods", "precision", "blend") and return its rows,
-    one dict per case in case order (columns as in results.csv; numbers as int or float, text
-    as str, empty as None) — or a pandas DataFrame when frame is True, or when frame is None and
-    pandas can be imported (pandas is never required).
+    """Run a study (include/cvr/study.h) as ``cvr study`` does, and return its rows.
 
-    options are the study's keys (cvr help study; study_keys(kind)) with "-" written "_":
-    grid="box:5x5x5", views=6, methods=["incoherent", "tetra"], size=(64, 64), jobs=2, ...;
-    lists become comma-separated, booleans on/off. output=DIR also writes results.csv, study.txt
-    and the SVG plots there (cvr_study_write)."""
+    Parameters
+    ----------
+    kind : str
+        "methods", "precision" or "blend" (:func:`study_kinds`).
+    output : str, os.PathLike or None, default None
+        A folder to write results.csv, study.txt and the SVG plots into (cvr_study_write); None:
+        nothing written.
+    frame : bool or None, default None
+        True: a pandas DataFrame; False: a list of dicts; None: a DataFrame when pandas can be
+        imported, else the list (pandas is never required).
+    limits : dict or None, default None
+        The library's limits.
+    **options
+        The study's keys (``cvr help study``; :func:`study_keys`) with "-" written "_":
+        ``grid="box:5x5x5", views=6, methods=["incoherent", "tetra"], size=(64, 64), jobs=2``;
+        lists become comma-separated, booleans on/off, a (w, h) size "WxH". A key the kind does
+        not have is refused (:class:`cvr.CvrValueError`).
+
+    Returns
+    -------
+    list of dict or pandas.DataFrame
+        One row per case in case order, columns as in results.csv: numbers as int or float, text
+        as str, empty as None.
+    """
     _need_study()
     k = cstr(kind, "kind")
     settings = [(cstr(key.replace("_", "-"), "option"), cstr(_study_value(key, v), key))

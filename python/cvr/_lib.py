@@ -29,6 +29,7 @@ import errno
 import os
 import subprocess
 import threading
+from typing import Dict
 
 __all__ = ["lib", "library_path", "CvrError", "CvrValueError", "CvrTypeError", "CvrMemoryError", "CvrOSError",
            "CvrFileNotFoundError", "live_handles"]
@@ -93,8 +94,8 @@ def _load():
 lib, _path = _load()
 
 
-def library_path():
-    """The path of the libcvr.so this package loaded."""
+def library_path() -> str:
+    """The path of the libcvr.so this package loaded (rule L1 says where it looks)."""
     return _path
 
 
@@ -131,8 +132,24 @@ class CvrError(Exception):
     filename : str or None
         The file concerned, where one is known.
 
+    Parameters
+    ----------
+    status : str
+        The status name (``"CVR_ERR_PARSE"``); alone, with code and message None, it is the
+        message of an argument error instead, and the status is ``"CVR_ERR_ARG"``.
+    code : int or None, default None
+        The status number; None: the number of ``status`` (cvr/status.h), -1 for a name that is
+        not one.
+    message : str or None, default None
+        The library's message; str(error) is ``"STATUS: message"``.
+    filename : str or None, default None
+        The file concerned (an ``OSError``'s ``filename`` for :class:`CvrOSError`).
+
+    Notes
+    -----
     Built as ``CvrError(message)`` (an argument error) or ``CvrError(status, code, message,
-    filename=None)``. The subclasses are also the built-in exceptions (rule E1); all pickle (E2).
+    filename=None)``; the subclasses take the same parameters. The subclasses are also the
+    built-in exceptions (rule E1); all pickle (E2).
     """
 
     def __init__(self, status, code=None, message=None, filename=None):
@@ -496,8 +513,9 @@ def _count(kind, delta):
         _live[kind] = _live.get(kind, 0) + delta
 
 
-def live_handles():
-    """Library handles created by this package and not yet destroyed, by kind (L3)."""
+def live_handles() -> Dict[str, int]:
+    """Library handles created by this package and not yet destroyed, by kind (rule L3):
+    ``{"grid": 2}``; kinds with none are left out, so ``{}`` when every handle is freed."""
     with _live_lock:
         return {k: v for k, v in _live.items() if v}
 

@@ -47,10 +47,26 @@ def png_bytes(rgb: "np.ndarray[Any, Any]") -> bytes:
 
 
 class RenderResult:
-    """The result of :func:`cvr.render`, :func:`cvr.raycast` and :func:`cvr.raster`.
+    """The result of :func:`cvr.render`, :func:`cvr.raycast` and :func:`cvr.raster` (those calls
+    make it; a user seldom does).
 
     It behaves as the CLI's PNG: ``numpy.asarray(result)``, ``plt.imshow(result)`` and
     ``PIL.Image.fromarray(result)`` give :attr:`rgb`, and a notebook shows it (``_repr_png_``).
+
+    Parameters
+    ----------
+    rgba : numpy.ndarray
+        The raw framebuffer, (H, W, 4), row 0 at the top: becomes :attr:`rgba`.
+    stats : dict
+        The call's counters and timings: becomes :attr:`stats`.
+    u8 : numpy.ndarray or None, default None
+        The 8-bit framebuffer, (H, W, 4) uint8, where the call kept one; :attr:`rgb` is taken
+        from it when given, else from ``rgba``.
+    f32 : numpy.ndarray or None, default None
+        The float framebuffer, (H, W, 4) float32 (float64 for the oracle), where kept.
+    png_channels : int, default 3
+        The channels :func:`cvr.write_image` writes to a PNG of it by default: 3, or 4 for a
+        raster result (as ``cvr raster``).
 
     Attributes
     ----------
@@ -83,6 +99,8 @@ class RenderResult:
 
     @property
     def rgb(self) -> "np.ndarray[Any, np.dtype[np.uint8]]":
+        """(H, W, 3) uint8, read-only, row 0 at the top: the image the CLI writes to its PNG (rule R1:
+        the 8-bit buffer's RGB, or the float image's rounded by u = floor(clamp(v, 0, 1) * 255 + 0.5))."""
         if self._rgb is None:
             self._rgb = to_rgb8(self.u8 if self.u8 is not None else self.rgba)
             self._rgb.setflags(write=False)
@@ -95,10 +113,12 @@ class RenderResult:
 
     @property
     def width(self) -> int:
+        """W, the image's width in pixels."""
         return int(self.rgba.shape[1])
 
     @property
     def height(self) -> int:
+        """H, the image's height in pixels."""
         return int(self.rgba.shape[0])
 
     def __array__(self, dtype: Any = None, copy: Optional[bool] = None) -> "np.ndarray[Any, Any]":
@@ -123,7 +143,15 @@ class RenderResult:
 
     def save(self, path: Any, **kwargs: Any) -> None:
         """Write the image as the CLI does: :func:`cvr.write_image` (``.png`` RGB from the 8-bit
-        buffer, ``.exr`` RGBA floats from the float buffer)."""
+        buffer, ``.exr`` RGBA floats from the float buffer).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file; its extension picks the format (``.png``, ``.exr``).
+        **kwargs
+            The keywords of :func:`cvr.write_image`: ``channels`` (None, 3 or 4), ``half`` (bool).
+        """
         from ._api import write_image
         write_image(path, self, **kwargs)
 

@@ -332,5 +332,6 @@ def test_mypy_strict_on_the_examples():
         pytest.skip("mypy runs on the installed package (tools/python_wheel_check.sh)")
     ex = os.path.join(PYDIR, "examples")
     out, err, rc = api.run(["--strict", "--no-incremental", "--cache-dir", os.devnull,
-                            os.path.join(ex, "bluntfin.py"), os.path.join(ex, "test_golden.py")])
+                            os.path.join(ex, "bluntfin.py"), os.path.join(ex, "test_golden.py"),
+                            os.path.join(PYDIR, "tests", "typing_user.py")])  # the whole public API
     assert rc == 0, out + err

@@ -58,7 +58,7 @@ def test_blend_and_precision_kinds():
     rows = cvr.study("blend", frame=False, grid="box:3x3x3", single_cell=False, opacity=[0.1, 1],
                      blends=["linear", "exact"], size=(12, 12), threads=1)
     assert len(rows) == 2 * 2
-    rows = cvr.study("precision", frame=False, grid="box:3x3x3", refine=[1, 2], opacity=1, dither="off",
+    rows = cvr.study("precision", frame=False, grid="box:3x3x3", refine=[1, 2], opacity=1, extinction="none", dither="off",
                      product="round", size=(12, 12), threads=1)
     assert len(rows) == 2
 

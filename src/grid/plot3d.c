@@ -190,6 +190,20 @@ static int grid_records(size_t n, int rs, int ib, int is_q, size_t sizes[2][5], 
     return 1;
 }
 
+/* Q1 (issue 33): bytes after a Q layout's data are padding only when there are fewer than
+ * Q_PAD_MAX of them and every one is zero (bluntfinq.bin ends in 484 zero bytes, to a 512-byte
+ * block). Anything else does not fit the grid's Q layout: a float64 XYZ file given as Q fits the
+ * float32 Q layout of its own header with 4n - 16 bytes of coordinates left over, and was read as
+ * a density of +-3.7e19. */
+#define Q_PAD_MAX 4096
+static int q_padding(const unsigned char *p, size_t n)
+{
+    if (n >= Q_PAD_MAX) return 0;
+    for (size_t i = 0; i < n; i++)
+        if (p[i]) return 0;
+    return 1;
+}
+
 /* Walk the layout; with stop_grid >= 0 return in *grid_off the offset of that grid's first record. */
 static void walk(const rbuf *b, const hdr *h, int rs, int ib, int is_q, int stop_grid, size_t *grid_off,
                  plan_info *pi)
@@ -239,7 +253,7 @@ static void walk(const rbuf *b, const hdr *h, int rs, int ib, int is_q, int stop
         }
     }
     pi->end = off;
-    pi->kind = off == len ? P_FULL : (is_q ? P_PAD : P_BAD);
+    pi->kind = off == len ? P_FULL : (is_q && q_padding(b->p + off, len - off) ? P_PAD : P_BAD);
     if (pi->kind == P_BAD) pi->what = "trailing bytes", pi->at = off;
 }
 
@@ -342,8 +356,8 @@ static cvr_status no_layout_error(cvr_ctx *ctx, const rbuf *b, const detect *d, 
                 continue;
             describe(lay, sizeof lay, c->big, c->markers, c->multi, c->rs, c->ib, is_q);
             if (pass == 1)
-                return cvr__error(ctx, CVR_ERR_FORMAT, "%s: bad %s at byte %zu: expected record length %zu (layout %s)",
-                                  b->name, c->pi.what, c->pi.at, c->pi.need, lay);
+                return cvr__error(ctx, CVR_ERR_FORMAT, "%s: bad %s at byte %zu: expected record length %zu, found %lu (layout %s)",
+                                  b->name, c->pi.what, c->pi.at, c->pi.need, (unsigned long)get_u32(b->p + c->pi.at, c->big), lay);
             return cvr__error(ctx, CVR_ERR_TRUNCATED,
                               "%s: truncated at byte %zu: grid %d %s needs %zu bytes at offset %zu, %zu left (layout %s)",
                               b->name, b->len, c->pi.grid + 1, c->pi.what, c->pi.need, c->pi.at, b->len - c->pi.at,
@@ -376,6 +390,44 @@ static cvr_status no_layout_error(cvr_ctx *ctx, const rbuf *b, const detect *d, 
         return cvr__error(ctx, CVR_ERR_TRUNCATED, "%s: truncated at byte %zu: the header is incomplete", b->name,
                           b->len);
     return cvr__error(ctx, CVR_ERR_FORMAT, "%s: not a PLOT3D file of any layout the options allow", b->name);
+}
+
+/* Q1: no Q candidate loaded. Unless a layout with record markers failed on a marker or a
+ * truncation (no_layout_error's strongest evidence), a Q header read in the XYZ file's layout
+ * gives the sizes its grids need: the error names the file's size and those sizes. */
+static cvr_status q_fit_error(cvr_ctx *ctx, const rbuf *b, const detect *d, const cvr_plot3d_opts *o,
+                              const cvr_plot3d_layout *xl)
+{
+    for (int i = 0; i < d->nc; i++)
+        if (d->c[i].markers && (d->c[i].pi.kind == P_TRUNC ||
+                                (d->c[i].pi.kind == P_BAD && strcmp(d->c[i].pi.what, "trailing bytes"))))
+            return no_layout_error(ctx, b, d, 1);
+    hdr h;
+    if (b->len < 12) return no_layout_error(ctx, b, d, 1);
+    if (parse_header(b, xl->big_endian, xl->record_markers, xl->multi_grid, &h) != H_OK) {
+        hdr_free(&h);
+        return no_layout_error(ctx, b, d, 1);
+    }
+    uint64_t need[2] = {h.end, h.end}; /* float32, float64 */
+    for (int g = 0; g < h.ngrids; g++)
+        for (int r = 0; r < 2; r++)
+            need[r] += (h.markers ? 16u : 0u) + (uint64_t)(4 << r) * (4u + 5u * (uint64_t)grid_points(h.dims[g]));
+    char lay[160], sizes[96];
+    snprintf(lay, sizeof lay, "%s, %s, %s", order_name(h.big), h.markers ? "record markers" : "no record markers",
+             h.multi ? "multi-grid" : "single grid");
+    if (o->real_size)
+        snprintf(sizes, sizeof sizes, "float%d needs %llu bytes", o->real_size * 8,
+                 (unsigned long long)need[o->real_size == 8]);
+    else
+        snprintf(sizes, sizeof sizes, "float32 needs %llu bytes, float64 %llu", (unsigned long long)need[0],
+                 (unsigned long long)need[1]);
+    cvr_status st = cvr__error(ctx, CVR_ERR_FORMAT,
+                               "%s: %zu bytes do not fit the Q layout of its header's %d grid(s), first %d x %d x %d "
+                               "(%s): %s, then at most %d zero bytes of padding (is it a Q file?)",
+                               b->name, b->len, h.ngrids, h.dims[0][0], h.dims[0][1], h.dims[0][2], lay, sizes,
+                               Q_PAD_MAX - 1);
+    hdr_free(&h);
+    return st;
 }
 
 /* ---- loading one candidate ---- */
@@ -634,7 +686,7 @@ cvr_status cvr_plot3d_load_mem(cvr_ctx *ctx, const char *xyz_name, const void *x
             }
         }
         if (!done) {
-            st = fe.st ? replay(ctx, &fe) : no_layout_error(ctx, &bq, d, 1);
+            st = fe.st ? replay(ctx, &fe) : q_fit_error(ctx, &bq, d, o, &xl);
             detect_free(d);
             goto fail;
         }

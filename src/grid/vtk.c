@@ -31,11 +31,70 @@ static void copy_name(char *dst, size_t cap, const char *s)
     dst[n] = '\0';
 }
 
+static cvr_status read_mem(cvr_ctx *ctx, const char *name, const void *data, size_t len, int depth, cvr_vtk **out);
+
+/* P1: a .pvts (listed by vtk_xml.c, rule X7) read from the file `name`: each piece file, found
+ * relative to the .pvts's folder, is read as a .vts (depth 1: a piece cannot itself be a .pvts),
+ * must hold the extent the .pvts gives it and is merged into v over the WholeExtent (X6 of
+ * vtk_xml.c: every point and cell covered, the same point and cell arrays in every piece). Empty
+ * pieces (an extent with i1 < i0) are not loaded. The .pvts's own FieldData is the grid's. */
+static cvr_status load_pvts(cvr_ctx *ctx, cvr_vtk *v, const char *name)
+{
+    const cvr__vtk_pvts *l = v->pvts;
+    size_t dlen = 0;
+    const char *slash = strrchr(name, '/');
+    if (slash) dlen = (size_t)(slash - name) + 1;
+    cvr_vtk **parts = calloc((size_t)(unsigned)(l->npieces > 0 ? l->npieces : 1), sizeof *parts);
+    if (!parts) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", name);
+    cvr_status s = CVR_OK;
+    for (int p = 0; p < l->npieces && s == CVR_OK; p++) {
+        const int *e = l->ext[p];
+        if (e[1] < e[0] || e[3] < e[2] || e[5] < e[4]) continue;
+        size_t slen = strlen(l->src[p]);
+        char *path = malloc(dlen + slen + 1);
+        if (!path) {
+            s = cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", name);
+            break;
+        }
+        memcpy(path, name, dlen);
+        memcpy(path + dlen, l->src[p], slen + 1);
+        unsigned char *data = NULL;
+        size_t len = 0;
+        s = cvr__read_file(ctx, path, 0, NULL, &data, &len);
+        if (s != CVR_OK) {
+            char inner[400];
+            snprintf(inner, sizeof inner, "%s", cvr_ctx_errmsg(ctx));
+            s = cvr__error(ctx, s, "%s: line %lu: piece %d '%s' cannot be read: %s", name, l->line[p], p, l->src[p], inner);
+        } else {
+            s = read_mem(ctx, path, data, len, 1, &parts[p]);
+        }
+        free(data);
+        if (s == CVR_OK && memcmp(parts[p]->ext, e, sizeof parts[p]->ext))
+            s = cvr__error(ctx, CVR_ERR_MISMATCH, "%s: line %lu: piece %d '%s' holds the extent %d %d %d %d %d %d, the .pvts gives it %d %d %d %d %d %d",
+                           name, l->line[p], p, l->src[p], parts[p]->ext[0], parts[p]->ext[1], parts[p]->ext[2], parts[p]->ext[3],
+                           parts[p]->ext[4], parts[p]->ext[5], e[0], e[1], e[2], e[3], e[4], e[5]);
+        free(path);
+    }
+    if (s == CVR_OK) s = cvr__vtk_merge_into(ctx, v, parts, l->npieces, l->whole, "WholeExtent");
+    for (int p = 0; p < l->npieces; p++) cvr_vtk_destroy(parts[p]);
+    free(parts);
+    return s;
+}
+
 cvr_status cvr_vtk_read_mem(cvr_ctx *ctx, const char *name, const void *data, size_t len, cvr_vtk **out)
 {
     if (!out) return cvr__error(ctx, CVR_ERR_ARG, "cvr_vtk_read_mem: out is NULL");
     *out = NULL;
     if (!data && len) return cvr__error(ctx, CVR_ERR_ARG, "cvr_vtk_read_mem: data is NULL");
+    /* depth 1: a .pvts in memory has no folder to find its pieces in (P1) */
+    return read_mem(ctx, name, data, len, 1, out);
+}
+
+/* depth 0: from cvr_vtk_read (a .pvts may load its pieces from name's folder); 1: from memory or
+ * a piece of a .pvts (a .pvts is refused) */
+static cvr_status read_mem(cvr_ctx *ctx, const char *name, const void *data, size_t len, int depth, cvr_vtk **out)
+{
+    *out = NULL;
     if (!name) name = "vtk";
     cvr_status s = cvr__limit(ctx, CVR__LIM_FILE_BYTES, (uint64_t)len, name);
     if (s != CVR_OK) return s;
@@ -48,6 +107,11 @@ cvr_status cvr_vtk_read_mem(cvr_ctx *ctx, const char *name, const void *data, si
     else
         s = cvr__error(ctx, CVR_ERR_FORMAT,
                        "%s: byte 0: not a VTK file (neither '# vtk DataFile' nor '<?xml' / '<VTKFile')", name);
+    if (s == CVR_OK && v->pvts && depth > 0)
+        s = cvr__error(ctx, CVR_ERR_FORMAT, "%s: a .pvts (PStructuredGrid) lists piece files: it is read from a file "
+                       "(cvr_vtk_read, --grid-file), not from memory or as a piece of another .pvts", name);
+    else if (s == CVR_OK && v->pvts)
+        s = load_pvts(ctx, v, name);
     if (s == CVR_OK && !v->points.v) s = cvr__error(ctx, CVR_ERR_FORMAT, "%s: no points in the file", name);
     /* a parser's promise, checked before anything relies on it: the points and every point and
      * cell array hold one tuple per point or cell of the extent */
@@ -91,7 +155,7 @@ cvr_status cvr_vtk_read(cvr_ctx *ctx, const char *path, cvr_vtk **out)
     size_t len = 0;
     cvr_status s = cvr__read_file(ctx, path, 0, NULL, &data, &len);
     if (s != CVR_OK) return s;
-    s = cvr_vtk_read_mem(ctx, path, data, len, out);
+    s = read_mem(ctx, path, data, len, 0, out);
     free(data);
     return s;
 }

@@ -132,8 +132,20 @@ cvr_status cvr__vtk_alloc_values(cvr_ctx *ctx, const cvr_vtk *v, cvr__vtk_array 
     return CVR_OK;
 }
 
+void cvr__vtk_pvts_free(cvr__vtk_pvts *p)
+{
+    if (!p) return;
+    for (int k = 0; p->src && k < p->npieces; k++) free(p->src[k]);
+    free(p->src);
+    free(p->ext);
+    free(p->line);
+    free(p);
+}
+
 void cvr__vtk_clear(cvr_vtk *v)
 {
+    cvr__vtk_pvts_free(v->pvts);
+    v->pvts = NULL;
     free(v->points.v);
     for (int a = 0; a < v->narrays; a++) free(v->arrays[a].v);
     for (int a = 0; a < v->ncarrays; a++) free(v->carrays[a].v);

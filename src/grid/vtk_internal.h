@@ -9,6 +9,17 @@
 #define CVR__VTK_NAME_MAX 256
 #define CVR__VTK_WHERE_MAX 48
 
+/* A .pvts (PStructuredGrid) as its XML lists it (vtk_xml.c, rule X7): the whole extent and, per
+ * <Piece>, its extent, its Source (a path relative to the .pvts's folder, checked: not absolute,
+ * no '..') and the line it is on. vtk.c loads and merges the pieces. */
+typedef struct cvr__vtk_pvts {
+    int whole[6];
+    int npieces;
+    int (*ext)[6];
+    char **src;
+    unsigned long *line;
+} cvr__vtk_pvts;
+
 typedef struct cvr__vtk_array {
     char name[CVR__VTK_NAME_MAX];
     int ncomp;
@@ -32,6 +43,7 @@ struct cvr_vtk {
     cvr__vtk_array *farrays; /* field data (any number of tuples) */
     int nfarrays, fcap;
     int pieces;              /* XML: the <Piece> elements merged (1 for legacy files) */
+    cvr__vtk_pvts *pvts;     /* a .pvts read by cvr__vtk_xml_parse: its pieces, still to load (vtk.c) */
 };
 
 /* Bytes of one value of type t (0 for CVR_VTK_AUTO or out of range). */
@@ -61,6 +73,8 @@ void cvr__vtk_clear(cvr_vtk *v);
  * destroys v. data[len] need not be NUL. */
 cvr_status cvr__vtk_legacy_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *data, size_t len);
 cvr_status cvr__vtk_xml_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *data, size_t len);
+/* Free a .pvts listing (accepts NULL). */
+void cvr__vtk_pvts_free(cvr__vtk_pvts *p);
 /* X6 (vtk_xml.c): the pieces parts[0..nparts) (NULL entries: empty pieces) merged into v (its
  * lists empty) over the extent whole; `where` names whole in messages. */
 cvr_status cvr__vtk_merge_into(cvr_ctx *ctx, cvr_vtk *v, cvr_vtk *const *parts, int nparts, const int whole[6],

@@ -5,17 +5,30 @@
  *     are listed: point arrays, then Points); each block is [UInt64 bytes][data], or with
  *     compress vtkZLibDataCompressor's [nblocks][32768][last block size, 0 when full][compressed
  *     sizes][zlib streams] (compress2, level 6: the same bytes for the same input and zlib).
+ *     compress 2: vtkLZ4DataCompressor, the same header, each block one raw LZ4 block
+ *     (LZ4_compress_default, as VTK); 3: vtkLZMADataCompressor, each block one .xz stream
+ *     (lzma_easy_buffer_encode, preset 6, CRC64 check: cvr's choice; any preset reads). Each is
+ *     deterministic for the same input and library version.
  * W2: CVR_VTK_AUTO is Float32 when every value converts to float32 and back unchanged, else
  *     Float64 — so a file read from Float32 data is written as Float32 again and a round trip
  *     keeps every bit; integer types must hold every value exactly.
  * W3: names are XML-escaped (& < > " '), so any name read back is the name written.
  * W4: cell arrays go to <CellData> (one tuple per cell), field arrays to <FieldData> before the
  *     piece (NumberOfTuples each), all appended like the rest; without cell arrays given, hidden
- *     cells are written as a cell vtkGhostType with HIDDENCELL (32), VTK's vtkStructuredGrid::BlankCell. */
+ *     cells are written as a cell vtkGhostType with HIDDENCELL (32), VTK's vtkStructuredGrid::BlankCell.
+ * W5: the default arrays (no opts->arrays) of a grid with PLOT3D Q data are named and shaped as
+ *     VTK's vtkMultiBlockPLOT3DReader makes them, so ParaView shows the same arrays for the .vts as
+ *     for the PLOT3D files: the scalar first (cvr's default when the file is read back), then
+ *     "IBlank" (Int32, the IBLANK values as they are), "Density" (rho), "Momentum" (rho u, rho v,
+ *     rho w: 3 components), "StagnationEnergy" (e0) — a Q array is left out when the scalar has
+ *     its name (function 100 named "Density") — and vtkGhostType. A grid without Q names its
+ *     IBLANK "IBLANK" (PLOT3D's and VisIt's name); the reader takes either (K1 of vtk.c). */
 #include "vtk_internal.h"
 #include "core/ctx_internal.h"
 #include "core/file_write.h"
 #include <zlib.h>
+#include <lz4.h>
+#include <lzma.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -139,15 +152,29 @@ static cvr_status put_block(cvr_ctx *ctx, wbuf *app, const unsigned char *raw, s
     put_u64(app, (uint64_t)(n % bs));
     size_t sizes_at = app->n;
     for (size_t b = 0; b < nb; b++) put_u64(app, 0);
-    uLong cap = compressBound((uLong)bs);
+    size_t cap = compress == 1 ? (size_t)compressBound((uLong)bs)
+                 : compress == 2 ? (size_t)LZ4_compressBound((int)bs) : lzma_stream_buffer_bound(bs);
     unsigned char *z = malloc(cap);
     if (!z) return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", path);
     for (size_t b = 0; b < nb; b++) {
         size_t len = b + 1 == nb ? n - b * bs : bs;
-        uLongf zl = cap;
-        if (compress2(z, &zl, raw + b * bs, (uLong)len, 6) != Z_OK) {
+        size_t zl = 0;
+        int ok;
+        if (compress == 1) {
+            uLongf l = (uLongf)cap;
+            ok = compress2(z, &l, raw + b * bs, (uLong)len, 6) == Z_OK;
+            zl = (size_t)l;
+        } else if (compress == 2) {
+            int l = LZ4_compress_default((const char *)raw + b * bs, (char *)z, (int)len, (int)cap);
+            ok = l > 0;
+            zl = ok ? (size_t)l : 0;
+        } else {
+            ok = lzma_easy_buffer_encode(6, LZMA_CHECK_CRC64, NULL, raw + b * bs, len, z, &zl, cap) == LZMA_OK;
+        }
+        if (!ok) {
             free(z);
-            return cvr__error(ctx, CVR_ERR_NOMEM, "%s: zlib could not compress block %zu", path, b);
+            static const char *const names[] = {"", "zlib", "LZ4", "LZMA"};
+            return cvr__error(ctx, CVR_ERR_NOMEM, "%s: %s could not compress block %zu", path, names[compress], b);
         }
         if (!app->oom)
             for (int k = 0; k < 8; k++) app->p[sizes_at + 8 * b + (size_t)k] = (unsigned char)((uint64_t)zl >> (8 * k));
@@ -191,6 +218,8 @@ cvr_status cvr_vts_write(cvr_ctx *ctx, const char *path, const cvr_grid *g, cons
     cvr_vts_write_opts o = CVR_VTS_WRITE_OPTS_INIT;
     if (opts) o = *opts;
     if (!path || !g) return cvr__error(ctx, CVR_ERR_ARG, "cvr_vts_write: NULL path or grid");
+    if (o.compress < 0 || o.compress > 3)
+        return cvr__error(ctx, CVR_ERR_ARG, "%s: compress %d: expected 0 (none), 1 (zlib), 2 (LZ4) or 3 (LZMA)", path, o.compress);
     if (o.points_type != CVR_VTK_AUTO && o.points_type != CVR_VTK_FLOAT32 && o.points_type != CVR_VTK_FLOAT64)
         return cvr__error(ctx, CVR_ERR_ARG, "%s: points must be Float32 or Float64", path);
     if (o.narrays < 0 || (o.narrays > 0 && !o.arrays)) return cvr__error(ctx, CVR_ERR_ARG, "%s: bad array list", path);
@@ -219,10 +248,11 @@ cvr_status cvr_vts_write(cvr_ctx *ctx, const char *path, const cvr_grid *g, cons
         ext[2 * a] = o.extent_origin[a];
         ext[2 * a + 1] = o.extent_origin[a] + d - 1;
     }
-    /* the default arrays: the scalar, IBLANK and vtkGhostType */
-    cvr_vts_array def[3];
+    /* the default arrays: the scalar, IBLANK (IBlank), the Q arrays (W5) and vtkGhostType */
+    cvr_vts_array def[6];
     int ndef = 0;
-    double *iblank_d = NULL, *ghost = NULL;
+    double *iblank_d = NULL, *ghost = NULL, *mom = NULL;
+    const int has_q = cvr_grid_has_q(g);
     const cvr_vts_array *arrays = o.arrays;
     int narrays = o.narrays;
     if (!o.arrays) {
@@ -247,9 +277,24 @@ cvr_status cvr_vts_write(cvr_ctx *ctx, const char *path, const cvr_grid *g, cons
                 iblank_d[p] = ib[p];
                 ghost[p] = ib[p] == 0 ? 2.0 : 0.0; /* HIDDENPOINT */
             }
-            def[ndef++] = (cvr_vts_array){"IBLANK", 1, CVR_VTK_INT32, iblank_d, 0};
-            def[ndef++] = (cvr_vts_array){"vtkGhostType", 1, CVR_VTK_UINT8, ghost, 0};
+            def[ndef++] = (cvr_vts_array){has_q ? "IBlank" : "IBLANK", 1, CVR_VTK_INT32, iblank_d, 0};
         }
+        if (has_q) { /* W5 */
+            const char *scalar = ndef > 0 && def[0].values == cvr_grid_scalar_const(g) ? def[0].name : "";
+            mom = malloc(3 * npts * sizeof *mom);
+            if (!mom) {
+                free(iblank_d);
+                free(ghost);
+                return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory", path);
+            }
+            const double *mu = cvr_grid_q(g, 1), *mv = cvr_grid_q(g, 2), *mw = cvr_grid_q(g, 3);
+            for (size_t p = 0; p < npts; p++) mom[3 * p] = mu[p], mom[3 * p + 1] = mv[p], mom[3 * p + 2] = mw[p];
+            if (strcmp(scalar, "Density")) def[ndef++] = (cvr_vts_array){"Density", 1, CVR_VTK_AUTO, cvr_grid_q(g, 0), 0};
+            if (strcmp(scalar, "Momentum")) def[ndef++] = (cvr_vts_array){"Momentum", 3, CVR_VTK_AUTO, mom, 0};
+            if (strcmp(scalar, "StagnationEnergy"))
+                def[ndef++] = (cvr_vts_array){"StagnationEnergy", 1, CVR_VTK_AUTO, cvr_grid_q(g, 4), 0};
+        }
+        if (ghost) def[ndef++] = (cvr_vts_array){"vtkGhostType", 1, CVR_VTK_UINT8, ghost, 0};
         arrays = def;
         narrays = ndef;
     }
@@ -309,11 +354,15 @@ cvr_status cvr_vts_write(cvr_ctx *ctx, const char *path, const cvr_grid *g, cons
     puts_(&xml, "      </Points>\n    </Piece>\n  </StructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _");
     free(iblank_d);
     free(ghost);
+    free(mom);
     if (s == CVR_OK) {
         snprintf(line, sizeof line,
                  "<?xml version=\"1.0\"?>\n<VTKFile type=\"StructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
                  "header_type=\"UInt64\"%s>\n",
-                 o.compress ? " compressor=\"vtkZLibDataCompressor\"" : "");
+                 o.compress == 1   ? " compressor=\"vtkZLibDataCompressor\""
+                 : o.compress == 2 ? " compressor=\"vtkLZ4DataCompressor\""
+                 : o.compress == 3 ? " compressor=\"vtkLZMADataCompressor\""
+                                   : "");
         puts_(&body, line);
         snprintf(line, sizeof line, "  <StructuredGrid WholeExtent=\"%d %d %d %d %d %d\">\n", ext[0], ext[1], ext[2], ext[3],
                  ext[4], ext[5]);

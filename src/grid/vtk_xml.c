@@ -22,7 +22,14 @@
  *     vtkLZMADataCompressor (each block one .xz stream, liblzma): the same header, the same checks.
  * X6 (below): several <Piece> elements merged into one extent. PointData, CellData (one tuple a
  *     cell) and FieldData (NumberOfTuples) arrays are kept; String field arrays are dropped.
- * Omits: the Bit type, .pvts (a PStructuredGrid listing piece files), .vtm. */
+ * X7: a .pvts (VTKFile type PStructuredGrid): its WholeExtent and each <Piece Extent Source>
+ *     are listed in v->pvts (its own FieldData decoded as above; PPointData, PCellData and PPoints
+ *     declare what the pieces hold and are not needed to read them); vtk.c loads the pieces and
+ *     merges them (X6). A Source must be a relative path that stays in the .pvts's folder: not
+ *     empty, not absolute, no '..' component, no backslash; at most MAX_PIECES pieces.
+ * X8: numbers in the XML (ascii data, attributes) are read in the "C" locale (C1 of
+ *     core/locale_c.c), whatever the host's LC_NUMERIC.
+ * Omits: the Bit type, .vtm. */
 #include "vtk_internal.h"
 #include "core/ctx_internal.h"
 #include <expat.h>
@@ -62,11 +69,12 @@ typedef struct xstate {
     XML_Parser parser;
     cvr_status st;
     int depth, section, section_depth;
-    int seen_vtkfile, seen_grid, pieces, seen_appended;
+    int seen_vtkfile, seen_grid, pieces, seen_appended, pvts;
     int big_endian, header_size, compressed, app_base64;
     int whole[6], has_whole;
     int (*piece)[6];          /* the extent of each <Piece> */
     unsigned long *piece_line;
+    char **piece_src;         /* X7: each <Piece>'s Source (a .pvts) */
     int piece_cap;
     xda *arrays;
     int narrays, cap;
@@ -127,6 +135,23 @@ static int parse_ints(const char *s, int *out, int n, char *why, size_t wcap)
     return 0;
 }
 
+/* X7: why a piece path may not be used (NULL when it may): it must stay in the .pvts's folder. */
+static const char *piece_path_problem(const char *s)
+{
+    if (!*s) return "is empty";
+    if (s[0] == '/') return "is absolute: a piece must be a path relative to the .pvts's folder";
+    if (strchr(s, '\\')) return "holds a backslash: a piece must be a '/'-separated relative path";
+    if (strlen(s) > 1024) return "is longer than 1024 characters";
+    for (const char *c = s; *c;) {
+        const char *e = strchr(c, '/');
+        size_t n = e ? (size_t)(e - c) : strlen(c);
+        if (n == 2 && c[0] == '.' && c[1] == '.') return "leaves the .pvts's folder ('..'): a piece must stay inside it";
+        c += n;
+        while (*c == '/') c++;
+    }
+    return NULL;
+}
+
 static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **a)
 {
     xstate *x = ud;
@@ -136,8 +161,10 @@ static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **a)
         const char *t = attr(a, "type"), *bo = attr(a, "byte_order"), *ht = attr(a, "header_type"),
                    *cz = attr(a, "compressor");
         x->seen_vtkfile = 1;
-        if (!t || strcmp(t, "StructuredGrid")) {
-            fail(x, CVR_ERR_FORMAT, "VTKFile type '%s': only StructuredGrid (.vts) is read", t ? t : "(none)");
+        if (t && !strcmp(t, "PStructuredGrid")) x->pvts = 1;
+        else if (!t || strcmp(t, "StructuredGrid")) {
+            fail(x, CVR_ERR_FORMAT, "VTKFile type '%s': only StructuredGrid (.vts) and PStructuredGrid (.pvts) are read",
+                 t ? t : "(none)");
             return;
         }
         if (bo && !strcmp(bo, "BigEndian")) x->big_endian = 1;
@@ -164,7 +191,7 @@ static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **a)
         fail(x, CVR_ERR_FORMAT, "element <%s> before <VTKFile>", el);
         return;
     }
-    if (!strcmp(el, "StructuredGrid")) {
+    if (!strcmp(el, x->pvts ? "PStructuredGrid" : "StructuredGrid")) {
         const char *we = attr(a, "WholeExtent");
         x->seen_grid = 1;
         char why[96];
@@ -188,7 +215,9 @@ static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **a)
             if (np) x->piece = np;
             unsigned long *nl = np ? realloc(x->piece_line, (size_t)nc * sizeof *nl) : NULL;
             if (nl) x->piece_line = nl;
-            if (!np || !nl) {
+            char **ns = nl ? realloc(x->piece_src, (size_t)nc * sizeof *ns) : NULL;
+            if (ns) x->piece_src = ns;
+            if (!np || !nl || !ns) {
                 fail(x, CVR_ERR_NOMEM, "out of memory");
                 return;
             }
@@ -203,6 +232,26 @@ static void XMLCALL on_start(void *ud, const XML_Char *el, const XML_Char **a)
             return;
         }
         x->piece_line[x->pieces] = xline(x);
+        x->piece_src[x->pieces] = NULL;
+        if (x->pvts) { /* X7 */
+            const char *src = attr(a, "Source");
+            if (!src) {
+                fail(x, CVR_ERR_FORMAT, "a .pvts <Piece> without a Source (the piece file)");
+                return;
+            }
+            const char *why = piece_path_problem(src);
+            if (why) {
+                fail(x, CVR_ERR_FORMAT, "Piece Source '%.200s' %s", src, why);
+                return;
+            }
+            size_t n = strlen(src);
+            x->piece_src[x->pieces] = malloc(n + 1);
+            if (!x->piece_src[x->pieces]) {
+                fail(x, CVR_ERR_NOMEM, "out of memory");
+                return;
+            }
+            memcpy(x->piece_src[x->pieces], src, n + 1);
+        }
         x->pieces++;
     } else if (!strcmp(el, "Points") || !strcmp(el, "PointData") || !strcmp(el, "CellData") ||
                !strcmp(el, "FieldData")) {
@@ -726,16 +775,32 @@ cvr_status cvr__vtk_merge_into(cvr_ctx *ctx, cvr_vtk *v, cvr_vtk *const *parts, 
                                 v->source, p, q->ext[0], q->ext[1], q->ext[2], q->ext[3], q->ext[4], q->ext[5], v->ext[0],
                                 v->ext[1], v->ext[2], v->ext[3], v->ext[4], v->ext[5]);
         }
-        if (st == CVR_OK && (q->narrays != first->narrays || q->ncarrays != first->ncarrays))
-            st = cvr__error(ctx, CVR_ERR_MISMATCH, "%s: piece %d has %d point and %d cell arrays, piece 0 %d and %d", v->source,
-                            p, q->narrays, q->ncarrays, first->narrays, first->ncarrays);
+        /* a piece read from its own file (a .pvts) is named by it */
+        char pname[600] = "";
+        if (strcmp(q->source, v->source)) snprintf(pname, sizeof pname, " (%.500s)", q->source);
         for (int as = 0; as < 2 && st == CVR_OK; as++) {
-            int n = as ? q->ncarrays : q->narrays;
+            int n = as ? q->ncarrays : q->narrays, n0 = as ? first->ncarrays : first->narrays;
+            const cvr__vtk_array *qa = as ? q->carrays : q->arrays, *fa = as ? first->carrays : first->arrays;
+            /* an array one piece has and the other lacks, by name */
+            for (int side = 0; side < 2 && st == CVR_OK && n != n0; side++) {
+                const cvr__vtk_array *la = side ? fa : qa, *lb = side ? qa : fa;
+                for (int k = 0; k < (side ? n0 : n) && st == CVR_OK; k++) {
+                    int found = 0;
+                    for (int m = 0; m < (side ? n : n0) && !found; m++) found = !strcmp(la[k].name, lb[m].name);
+                    if (!found)
+                        st = cvr__error(ctx, CVR_ERR_MISMATCH, "%s: piece %d%s %s %s array '%s' (%d %s arrays; the first piece %d)",
+                                        v->source, p, pname, side ? "lacks the first piece's" : "has a", as ? "cell" : "point",
+                                        la[k].name, n, as ? "cell" : "point", n0);
+                }
+            }
+            if (st == CVR_OK && n != n0) /* the same names, one of them twice */
+                st = cvr__error(ctx, CVR_ERR_MISMATCH, "%s: piece %d%s has %d %s arrays, the first piece %d", v->source, p, pname, n,
+                                as ? "cell" : "point", n0);
             for (int k = 0; k < n && st == CVR_OK; k++) {
-                const cvr__vtk_array *a = as ? &q->carrays[k] : &q->arrays[k], *b = as ? &first->carrays[k] : &first->arrays[k];
+                const cvr__vtk_array *a = &qa[k], *b = &fa[k];
                 if (strcmp(a->name, b->name) || a->ncomp != b->ncomp || a->type != b->type)
-                    st = cvr__error(ctx, CVR_ERR_MISMATCH, "%s: piece %d: %s array %d is '%s' (%s, %d component(s)), the first piece's '%s' (%s, %d)",
-                                    v->source, p, as ? "cell" : "point", k, a->name, cvr_vtk_type_name(a->type), a->ncomp, b->name,
+                    st = cvr__error(ctx, CVR_ERR_MISMATCH, "%s: piece %d%s: %s array %d is '%s' (%s, %d component(s)), the first piece's '%s' (%s, %d)",
+                                    v->source, p, pname, as ? "cell" : "point", k, a->name, cvr_vtk_type_name(a->type), a->ncomp, b->name,
                                     cvr_vtk_type_name(b->type), b->ncomp);
             }
         }
@@ -862,6 +927,62 @@ static cvr_status merge_pieces(xstate *x, const unsigned char *app, size_t app_l
     return st;
 }
 
+/* X7: the .pvts's pieces into v->pvts (the Sources move there), each extent checked against the
+ * whole one and the pieces' points together bounded, as merge_pieces does; nothing is loaded. */
+static cvr_status list_pvts(xstate *x)
+{
+    cvr_vtk *v = x->v;
+    int whole[6];
+    if (x->has_whole) memcpy(whole, x->whole, sizeof whole);
+    else
+        for (int p = 0; p < x->pieces; p++)
+            for (int a = 0; a < 3; a++) {
+                if (!p || x->piece[p][2 * a] < whole[2 * a]) whole[2 * a] = x->piece[p][2 * a];
+                if (!p || x->piece[p][2 * a + 1] > whole[2 * a + 1]) whole[2 * a + 1] = x->piece[p][2 * a + 1];
+            }
+    size_t sum = 0;
+    for (int p = 0; p < x->pieces; p++) {
+        size_t n = 1;
+        int empty = 0;
+        for (int a = 0; a < 3; a++) {
+            long long d = (long long)x->piece[p][2 * a + 1] - x->piece[p][2 * a] + 1;
+            if (d < 1) empty = 1;
+            else if (x->piece[p][2 * a] < whole[2 * a] || x->piece[p][2 * a + 1] > whole[2 * a + 1])
+                return cvr__error(x->ctx, CVR_ERR_MISMATCH, "%s: line %lu: Piece Extent %d %d %d %d %d %d ('%s') is not inside the whole extent %d %d %d %d %d %d",
+                                  v->source, x->piece_line[p], x->piece[p][0], x->piece[p][1], x->piece[p][2], x->piece[p][3],
+                                  x->piece[p][4], x->piece[p][5], x->piece_src[p], whole[0], whole[1], whole[2], whole[3],
+                                  whole[4], whole[5]);
+            else n *= (size_t)d;
+        }
+        if (!empty) sum += n;
+        if (sum > 8 * (size_t)CVR_GRID_MAX_POINTS)
+            return cvr__error(x->ctx, CVR_ERR_DIMS, "%s: the pieces hold more than %zu points together", v->source,
+                              8 * (size_t)CVR_GRID_MAX_POINTS);
+    }
+    if (x->pieces < 1 || x->pieces > MAX_PIECES)
+        return cvr__error(x->ctx, CVR_ERR_STATE, "%s: %d pieces to list", v->source, x->pieces);
+    cvr__vtk_pvts *l = calloc(1, sizeof *l);
+    if (l) {
+        l->ext = calloc((size_t)(unsigned)x->pieces, sizeof *l->ext);
+        l->src = calloc((size_t)(unsigned)x->pieces, sizeof *l->src);
+        l->line = calloc((size_t)(unsigned)x->pieces, sizeof *l->line);
+    }
+    if (!l || !l->ext || !l->src || !l->line) {
+        cvr__vtk_pvts_free(l);
+        return cvr__error(x->ctx, CVR_ERR_NOMEM, "%s: out of memory", v->source);
+    }
+    memcpy(l->whole, whole, sizeof whole);
+    l->npieces = x->pieces;
+    for (int p = 0; p < x->pieces; p++) {
+        memcpy(l->ext[p], x->piece[p], sizeof l->ext[p]);
+        l->src[p] = x->piece_src[p];
+        x->piece_src[p] = NULL;
+        l->line[p] = x->piece_line[p];
+    }
+    v->pvts = l;
+    return CVR_OK;
+}
+
 static const unsigned char *find_str(const unsigned char *s, size_t n, const char *pat)
 {
     size_t m = strlen(pat);
@@ -899,6 +1020,8 @@ cvr_status cvr__vtk_xml_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *dat
     XML_SetUserData(x.parser, &x);
     XML_SetElementHandler(x.parser, on_start, on_end);
     XML_SetCharacterDataHandler(x.parser, on_text);
+    cvr__c_locale cl; /* X8 (C1 of core/locale_c.c): numbers with '.' whatever the host's LC_NUMERIC */
+    cvr__c_locale_enter(&cl);
     static const char closing[] = "</AppendedData></VTKFile>";
     int ok = 1;
     for (size_t done = 0; ok && done < xml_len;) {
@@ -913,11 +1036,14 @@ cvr_status cvr__vtk_xml_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *dat
     XML_ParserFree(x.parser);
     x.parser = NULL;
     cvr_status st = x.st;
-    if (st == CVR_OK && !x.seen_grid) st = cvr__error(ctx, CVR_ERR_FORMAT, "%s: no <StructuredGrid> element", v->source);
+    if (st == CVR_OK && !x.seen_grid)
+        st = cvr__error(ctx, CVR_ERR_FORMAT, "%s: no <%s> element", v->source, x.pvts ? "PStructuredGrid" : "StructuredGrid");
     if (st == CVR_OK && x.pieces < 1) st = cvr__error(ctx, CVR_ERR_FORMAT, "%s: no <Piece> element", v->source);
     const size_t app_len = app ? len - app_off : 0;
     v->pieces = x.pieces;
-    if (st == CVR_OK && x.pieces == 1) {
+    if (st == CVR_OK && x.pvts) {
+        st = list_pvts(&x);
+    } else if (st == CVR_OK && x.pieces == 1) {
         char where[64];
         snprintf(where, sizeof where, "line %lu: Piece Extent", x.piece_line[0]);
         st = cvr__vtk_set_extent(ctx, v, x.piece[0], where);
@@ -930,9 +1056,12 @@ cvr_status cvr__vtk_xml_parse(cvr_ctx *ctx, cvr_vtk *v, const unsigned char *dat
         cvr__vtk_array *fa = cvr__vtk_add_array_at(ctx, v, CVR_VTK_FIELD_DATA);
         st = fa ? decode_array(&x, app, app_len, app_off, &x.arrays[k], fa) : CVR_ERR_NOMEM;
     }
+    cvr__c_locale_leave(&cl);
     for (int k = 0; k < x.narrays; k++) free(x.arrays[k].text);
+    for (int p = 0; x.piece_src && p < x.pieces; p++) free(x.piece_src[p]);
     free(x.arrays);
     free(x.piece);
     free(x.piece_line);
+    free(x.piece_src);
     return st;
 }

@@ -10,6 +10,7 @@
 #include "raster/raster_internal.h"
 #include "view/view_internal.h"
 #include "order/order_internal.h"
+#include "renderer_hooks.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -42,6 +43,7 @@ struct cvr_renderer {
     cvr_cell_primitives *spans; /* cells that submitted primitives, in drawing order */
     size_t nspans, aspans;
     double row_cost; /* MS11b: a row's cost against a cell's in the parallel draw's division */
+    int b7_off;      /* H7 (renderer_hooks.h): rule B7 switched off for measurements */
 };
 
 static double now_s(void)
@@ -235,6 +237,12 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
                           "renderer: vertex colour integral with the paper's multipass fit (one colour per cell) "
                           "is not supported; use the consistent fit");
     if (!r->have_view) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: draw before a successful set_view");
+    /* H7: B7 off applies to consistent multipass into an 8-bit buffer only; anything else is refused */
+    if (r->b7_off && !(opts->blend == CVR_BLEND_MULTIPASS && opts->multipass_fit == CVR_MULTIPASS_CONSISTENT &&
+                       cvr__raster_has_u8(raster)))
+        return cvr__error(r->ctx, CVR_ERR_ARG,
+                          "renderer: rule B7 is switched off (cvr__renderer_set_b7), which applies only to blend "
+                          "multipass with the consistent fit into an 8-bit buffer");
     /* SC1-SC2 (src/view/scalar_check.c): no scalar, or a normalized TF over a constant scalar. */
     cvr_status vs = cvr__check_scalar_tf(r->ctx, r->grid, tf, "renderer");
     if (vs != CVR_OK) return vs;
@@ -269,7 +277,7 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     a.seg.gain = opts->intensity;
     a.select = select;
     a.raster = raster;
-    a.has_u8 = cvr__raster_has_u8(raster);
+    a.has_u8 = cvr__raster_has_u8(raster) && !r->b7_off; /* B7 sees the 8-bit buffer unless H7 turned it off */
     double t0 = now_s();
     /* MS4: the loop over the ordered cells is the same for every method: a cell is drawn when it
      * is selected and the method has it ready (prepared, in front, with something to draw); the
@@ -328,6 +336,15 @@ void cvr_renderer_counters(const cvr_renderer *r, cvr_render_counters *c)
     if (!c) return;
     if (!r) { memset(c, 0, sizeof *c); return; }
     *c = r->c;
+}
+
+/* H7 (renderer_hooks.h): rule B7 on or off for the following draws. */
+cvr_status cvr__renderer_set_b7(cvr_renderer *r, int on)
+{
+    if (!r) return CVR_ERR_ARG;
+    if (on != 0 && on != 1) return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: rule B7 switch must be 0 or 1, got %d", on);
+    r->b7_off = !on;
+    return CVR_OK;
 }
 
 const uint32_t *cvr_renderer_order(const cvr_renderer *r, size_t *count, size_t *cycles)

@@ -1031,11 +1031,25 @@ cvr_status cvr_raster_flush(cvr_raster *r)
     return CVR_OK;
 }
 
-void cvr_raster_get_stats(const cvr_raster *r, cvr_raster_stats *last, cvr_raster_stats *total)
+void cvr__raster_stats_raw(const cvr_raster *r, cvr_raster_stats *last, cvr_raster_stats *total)
 {
     static const cvr_raster_stats zero;
     if (last) *last = r ? r->last : zero;
     if (total) *total = r ? r->total : zero;
+}
+
+/* R16b: lost needs both buffers. With the 8-bit buffer alone the fragment path can only see
+ * blends that rounded back though the exact blend of the same 8-bit inputs changed the pixel
+ * (it misses every fragment whose colour or alpha rounded to 0 first: on the combustor 100
+ * against 109,817 with both buffers, issue 27); with the float buffer alone there is no 8-bit
+ * pixel to lose. Either way the raster reports CVR_RASTER_NOT_COUNTED rather than that number;
+ * the counting itself, and so every byte drawn, is unchanged. */
+void cvr_raster_get_stats(const cvr_raster *r, cvr_raster_stats *last, cvr_raster_stats *total)
+{
+    cvr__raster_stats_raw(r, last, total);
+    if (r && r->fb && r->fb->u8 && r->fb->f32) return;
+    if (last) last->lost = CVR_RASTER_NOT_COUNTED;
+    if (total) total->lost = CVR_RASTER_NOT_COUNTED;
 }
 
 uint64_t cvr_raster_primitive_count(const cvr_raster *r)

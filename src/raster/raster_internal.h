@@ -253,6 +253,9 @@ void cvr__tri_planes_job(const cvr__job *job, cvr__op *op);
 
 /* raster.c: test hook. */
 void cvr__raster_debug(cvr_raster *r, unsigned flags);
+/* raster.c: cvr_raster_get_stats without R16b, for the tests of the single-buffer fragment paths:
+ * lost as the fragment path counted it (with the 8-bit buffer alone, the smaller quantity). */
+void cvr__raster_stats_raw(const cvr_raster *r, cvr_raster_stats *last, cvr_raster_stats *total);
 /* raster.c: 1 when the raster draws into an 8-bit buffer (CVR_FB_U8 or CVR_FB_BOTH). */
 int cvr__raster_has_u8(const cvr_raster *r);
 

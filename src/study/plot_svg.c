@@ -1,7 +1,8 @@
 /* plot_svg.c — the studies' SVG 1.1 plot writer (plot_svg.h documents the document structure).
- * Everything is computed from the arguments: numbers go through snprintf in the "C" style and
- * are then repaired (the decimal separator of whatever locale the host set becomes '.'), so the
- * bytes do not depend on the locale, the clock or the machine's libm beyond log10/pow/floor. */
+ * Everything is computed from the arguments: numbers go through snprintf with the calling thread
+ * in the C locale (rule C1, core/locale_c.c; fix_decimal still turns any other separator into
+ * '.' should the switch fail for want of memory), so the bytes do not depend on the locale, the
+ * clock or the machine's libm beyond log10/pow/floor. */
 #include "plot_svg.h"
 #include "core/ctx_internal.h"
 #include <errno.h>
@@ -1149,7 +1150,10 @@ cvr_status cvr__plot_svg_string(cvr_ctx *ctx, const cvr__plot *p, const cvr__plo
     cvr_status st = check_args(ctx, p, s, ns);
     if (st != CVR_OK) return st;
     sbuf b = {0};
+    cvr__c_locale loc; /* C1 (core/locale_c.c): snprintf writes '.' under any LC_NUMERIC */
+    cvr__c_locale_enter(&loc);
     build(&b, p, s, ns);
+    cvr__c_locale_leave(&loc);
     if (b.nomem) {
         free(b.p);
         return cvr__error(ctx, CVR_ERR_NOMEM, "plot: out of memory");

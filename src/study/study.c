@@ -1,13 +1,15 @@
 /* study.c — the study driver (cvr/study.h): option keys, cases and units, the worker threads and
- * shards, the table of rows, results.csv and study.txt, merging shards, the summary.
+ * shards, the table of rows, results.csv and study.txt, the output folder (F1-F3: a marker, a
+ * lock, study.txt last), merging shards (T6, T7: never over a shard), the summary.
  * Rules:
  *   T1 Cases are numbered 0..ncases-1 by the kind's plan in a fixed nesting order; a unit is a
  *      contiguous range of cases that share work (one oracle image). Shard K/N runs the cases
  *      with index i % N == K - 1; a unit runs when any of its cases is wanted, and fills only
  *      the wanted rows.
  *   T2 Numbers are written as %.9g in the C locale ('.' decimal point whatever the host's
- *      locale: a ',' written by a host locale is turned back into '.'); integers as %llu;
- *      non-finite numbers as "nan", "inf", "-inf".
+ *      locale: rule C1 of core/locale_c.c, in study_table.c, which also reads option values,
+ *      the summary's and the plots' numbers that way); integers as %llu; non-finite numbers as
+ *      "nan", "inf", "-inf".
  *   T3 jobs threads take units in increasing order from a shared counter; each unit writes
  *      only its own rows and uses its own context, so the table is the same for any jobs
  *      value. Progress is reported per case done, serialised by a mutex.
@@ -23,6 +25,7 @@
  *      the rows must cover every case exactly once with the same header; the merged table is
  *      written as an unsharded run (shard 1/1), the command line "cvr study merge ...". */
 #define _POSIX_C_SOURCE 200809L
+#define _DEFAULT_SOURCE /* flock (F2): on Linux, the BSDs and macOS */
 #include "study/study_internal.h"
 #include "study/plot_svg.h"
 #include "core/ctx_internal.h"
@@ -32,7 +35,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <dirent.h>
+#include <fcntl.h>
+#include <unistd.h>
+#include "core/file_write.h"
 
 static const cvr__study_kind *const kinds[] = {&cvr__study_methods, &cvr__study_precision, &cvr__study_blend};
 #define NKINDS (sizeof kinds / sizeof kinds[0])
@@ -281,16 +289,13 @@ static int defining_key(const char *name)
     return strcmp(name, "jobs") && strcmp(name, "threads") && strcmp(name, "shard") && strcmp(name, "command");
 }
 
-static cvr_status write_text(cvr_study *s, const char *path, int csv)
+/* T4 / T5: results.csv or study.txt as text in a malloc'd buffer (*out, *len). */
+static cvr_status make_text(cvr_study *s, int csv, char **out, size_t *len)
 {
-    char tmp[4200];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
-        return cvr__error(s->ctx, CVR_ERR_ARG, "study: path too long: %s", path);
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        char eb[128];
-        return cvr__error(s->ctx, CVR_ERR_IO, "%s: cannot write: %s", path, cvr__strerror(errno, eb, sizeof eb));
-    }
+    *out = NULL;
+    *len = 0;
+    FILE *f = open_memstream(out, len);
+    if (!f) return cvr__error(s->ctx, CVR_ERR_NOMEM, "study: out of memory");
     if (csv) { /* T4 */
         for (size_t i = 0; i < s->ncols; i++) {
             if (i) fputc(',', f);
@@ -314,7 +319,8 @@ static cvr_status write_text(cvr_study *s, const char *path, int csv)
         char *sum = NULL; /* S1: the summary table, each line after "summary " */
         if (cvr_study_summary(s, &sum) != CVR_OK) {
             fclose(f);
-            remove(tmp);
+            free(*out);
+            *out = NULL;
             return CVR_ERR_NOMEM; /* the summary set the context's message */
         }
         for (char *line = sum; *line;) {
@@ -325,31 +331,222 @@ static cvr_status write_text(cvr_study *s, const char *path, int csv)
         free(sum);
     }
     int bad = ferror(f);
-    if (fclose(f) || bad || rename(tmp, path)) {
-        char eb[128];
-        remove(tmp);
-        return cvr__error(s->ctx, CVR_ERR_IO, "%s: write error: %s", path, cvr__strerror(errno, eb, sizeof eb));
+    if (fclose(f) || bad || !*out) {
+        free(*out);
+        *out = NULL;
+        return cvr__error(s->ctx, CVR_ERR_NOMEM, "study: out of memory");
     }
     return CVR_OK;
+}
+
+/* ---- the study folder ----
+ * F1 A study writes only into a folder it may own: one that does not exist (it is created, its
+ *    parent must exist), an empty one, or one holding the marker MARKER (".cvr-study") that a
+ *    study made there before. Anything else (a user's folder with files, a marker that is not
+ *    one) is refused before anything is written, CVR_ERR_IO "DIR: ...".
+ * F2 The marker is the folder's lock: the writer holds flock(LOCK_EX | LOCK_NB) on it for the
+ *    whole write (an open file description lock, so two threads of one process exclude each
+ *    other too). A second study into a locked folder is refused ("another study is writing
+ *    into DIR") and writes nothing. A folder without a marker gets one by O_CREAT | O_EXCL (of two
+ *    studies racing for an empty folder, one creates it and both then race for the lock). The
+ *    marker is never renamed or removed, so every study locks the same file; it is rewritten in
+ *    place: "cvr-study-folder 1", then "file NAME" for each file of the last write.
+ * F3 Under the lock, in this order: study.txt is removed (a folder without it is not a complete
+ *    study); results.csv and the plots are written, each through the safe writer (a unique
+ *    temporary in the folder, fsync, rename: core/file_write.c W1-W4); the files the marker lists
+ *    from an earlier write that this one did not write are removed (only plain names the marker
+ *    lists: never a user's file); the marker lists this write's files; study.txt is written
+ *    last. A write that fails leaves no study.txt and a marker listing both writes' files. */
+#define MARKER CVR__STUDY_MARKER
+#define MARKER_MAGIC "cvr-study-folder 1\n"
+
+static cvr_status folder_error(cvr_ctx *ctx, const char *dir, const char *what, int err)
+{
+    char eb[128];
+    return cvr__error(ctx, CVR_ERR_IO, "%s: %s: %s", dir, what, cvr__strerror(err, eb, sizeof eb));
+}
+
+/* 1 when the folder has no entry but ., .. and the marker (one another study created since this
+ * one looked for it: F2's race, settled by O_EXCL then the lock), 0 when it has one, -1 (errno)
+ * when unreadable. */
+static int folder_empty(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d) return -1;
+    int empty = 1;
+    struct dirent *e;
+    while (empty && (e = readdir(d)))
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..") && strcmp(e->d_name, MARKER)) empty = 0;
+    closedir(d);
+    return empty;
+}
+
+/* F1, F2: the locked marker of dir in *fd; its text (the earlier write's list) in *old. */
+static cvr_status folder_lock(cvr_ctx *ctx, const char *dir, const char *mpath, int *fd, char **old)
+{
+    *fd = -1;
+    *old = NULL;
+    if (mkdir(dir, 0777) && errno != EEXIST) return folder_error(ctx, dir, "cannot create the directory", errno);
+    struct stat sb;
+    if (stat(dir, &sb)) return folder_error(ctx, dir, "cannot read the directory", errno);
+    if (!S_ISDIR(sb.st_mode)) return cvr__error(ctx, CVR_ERR_IO, "%s: not a directory (a study writes a folder)", dir);
+    int m = -1;
+    for (int attempt = 0; m < 0 && attempt < 10; attempt++) {
+        m = open(mpath, O_RDWR | O_CLOEXEC | O_NOFOLLOW);
+        if (m >= 0 || errno != ENOENT) break;
+        int e = folder_empty(dir);
+        if (e < 0) return folder_error(ctx, dir, "cannot read the directory", errno);
+        if (!e)
+            return cvr__error(ctx, CVR_ERR_IO,
+                              "%s: the folder is not empty and no study wrote it (no %s): a study writes only into a "
+                              "new or empty folder or one it made before; nothing was written",
+                              dir, MARKER);
+        m = open(mpath, O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0666);
+        if (m < 0 && errno != EEXIST) break; /* EEXIST: another study made it just now; open that */
+    }
+    if (m < 0) return folder_error(ctx, mpath, "cannot open the study folder's marker", errno);
+    if (fstat(m, &sb) || !S_ISREG(sb.st_mode)) {
+        close(m);
+        return cvr__error(ctx, CVR_ERR_IO, "%s: not a study folder's marker (not a regular file)", mpath);
+    }
+    if (flock(m, LOCK_EX | LOCK_NB)) {
+        int e = errno;
+        close(m);
+        if (e == EWOULDBLOCK || e == EAGAIN)
+            return cvr__error(ctx, CVR_ERR_IO,
+                              "%s: another study is writing into this folder (it holds the lock on %s); nothing was "
+                              "written",
+                              dir, MARKER);
+        return folder_error(ctx, mpath, "cannot lock the study folder", e);
+    }
+    /* the earlier write's list (at most 64 KiB: a marker lists a few dozen names) */
+    size_t cap = 65536, n = 0;
+    char *t = malloc(cap + 1);
+    if (!t) {
+        close(m);
+        return cvr__error(ctx, CVR_ERR_NOMEM, "study: out of memory");
+    }
+    for (;;) {
+        ssize_t r = pread(m, t + n, cap - n, (off_t)n);
+        if (r < 0 && errno == EINTR) continue;
+        if (r < 0) {
+            int e = errno;
+            free(t);
+            close(m);
+            return folder_error(ctx, mpath, "cannot read", e);
+        }
+        if (r == 0 || (n += (size_t)r) == cap) break;
+    }
+    t[n] = '\0';
+    if (n && strncmp(t, MARKER_MAGIC, strlen(MARKER_MAGIC))) {
+        free(t);
+        close(m);
+        return cvr__error(ctx, CVR_ERR_IO, "%s: not a study folder's marker (it does not start with '%.18s'); nothing "
+                          "was written", mpath, MARKER_MAGIC);
+    }
+    *fd = m;
+    *old = t;
+    return CVR_OK;
+}
+
+/* F2: the marker rewritten in place with this write's files and, with keep_old, the earlier
+ * list's too (a failed write). Best effort after a failure; its own failure is an error. */
+static cvr_status marker_rewrite(cvr_study *s, int fd, const char *mpath, const char *old, int keep_old)
+{
+    char *t = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&t, &len);
+    if (!f) return cvr__error(s->ctx, CVR_ERR_NOMEM, "study: out of memory");
+    fputs(MARKER_MAGIC, f);
+    for (size_t i = 0; i < s->nouts; i++) fprintf(f, "file %s\n", s->outs[i]);
+    for (const char *p = keep_old ? old : NULL; p && *p;) {
+        const char *nl = strchr(p, '\n');
+        size_t ll = nl ? (size_t)(nl - p) : strlen(p);
+        char name[64];
+        if (ll > 5 && ll - 5 < sizeof name && !strncmp(p, "file ", 5)) {
+            memcpy(name, p + 5, ll - 5);
+            name[ll - 5] = '\0';
+            if (cvr__study_plain_name(name) && !cvr__study_written(s, name)) fprintf(f, "file %s\n", name);
+        }
+        p = nl ? nl + 1 : NULL;
+    }
+    int bad = ferror(f);
+    if (fclose(f) || bad || !t) {
+        free(t);
+        return cvr__error(s->ctx, CVR_ERR_NOMEM, "study: out of memory");
+    }
+    int err = 0;
+    if (ftruncate(fd, 0)) err = errno;
+    for (size_t off = 0; !err && off < len;) {
+        ssize_t w = pwrite(fd, t + off, len - off, (off_t)off);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) err = w < 0 ? errno : EIO;
+        else off += (size_t)w;
+    }
+    if (!err && fsync(fd) && errno != EINVAL) err = errno;
+    free(t);
+    return err ? folder_error(s->ctx, mpath, "cannot write the study folder's marker", err) : CVR_OK;
+}
+
+static cvr_status put_text(cvr_study *s, const char *dir, const char *name, int csv)
+{
+    char *t = NULL;
+    size_t len = 0;
+    cvr_status st = make_text(s, csv, &t, &len);
+    if (st == CVR_OK) st = cvr__study_put_file(s, dir, name, t, len);
+    free(t);
+    return st;
 }
 
 cvr_status cvr_study_write(cvr_study *s, const char *dir)
 {
     if (!s || !dir) return cvr__error(s ? s->ctx : NULL, CVR_ERR_ARG, "cvr_study_write: NULL argument");
     if (!s->have) return cvr__error(s->ctx, CVR_ERR_STATE, "study %s: nothing run yet", s->kind->name);
-    if (mkdir(dir, 0777) && errno != EEXIST) {
-        char eb[128];
-        return cvr__error(s->ctx, CVR_ERR_IO, "%s: cannot create the directory: %s", dir, cvr__strerror(errno, eb, sizeof eb));
-    }
-    char path[4096];
-    if (snprintf(path, sizeof path, "%s/results.csv", dir) >= (int)sizeof path)
+    if (!*dir) return cvr__error(s->ctx, CVR_ERR_ARG, "study: empty output directory name");
+    char mpath[4096], path[4096];
+    if (snprintf(mpath, sizeof mpath, "%s/%s", dir, MARKER) >= (int)sizeof mpath ||
+        snprintf(path, sizeof path, "%s/study.txt", dir) >= (int)sizeof path)
         return cvr__error(s->ctx, CVR_ERR_ARG, "study: directory name too long");
-    cvr_status st = write_text(s, path, 1);
+    int fd;
+    char *old;
+    cvr_status st = folder_lock(s->ctx, dir, mpath, &fd, &old);
     if (st) return st;
-    snprintf(path, sizeof path, "%s/study.txt", dir);
-    st = write_text(s, path, 0);
-    if (st) return st;
-    return s->kind->plots(s, dir);
+    s->nouts = 0;
+    /* F3: not complete from here until study.txt is written again */
+    if (unlink(path) && errno != ENOENT) st = folder_error(s->ctx, path, "cannot remove the earlier study.txt", errno);
+    if (!st) st = put_text(s, dir, "results.csv", 1);
+    if (!st) st = s->kind->plots(s, dir);
+    if (!st) { /* the earlier write's files this one did not write */
+        for (const char *p = old; *p && !st;) {
+            const char *nl = strchr(p, '\n');
+            size_t ll = nl ? (size_t)(nl - p) : strlen(p);
+            char name[64], stale[4200];
+            if (ll > 5 && ll - 5 < sizeof name && !strncmp(p, "file ", 5)) {
+                memcpy(name, p + 5, ll - 5);
+                name[ll - 5] = '\0';
+                if (cvr__study_plain_name(name) && !cvr__study_written(s, name) && strcmp(name, "study.txt")) {
+                    snprintf(stale, sizeof stale, "%s/%s", dir, name);
+                    if (unlink(stale) && errno != ENOENT)
+                        st = folder_error(s->ctx, stale, "cannot remove an earlier study's file", errno);
+                }
+            }
+            p = nl ? nl + 1 : p + ll;
+        }
+    }
+    if (!st) { /* study.txt listed before it is written, then written last */
+        if (!cvr__study_written(s, "study.txt") && s->nouts < CVR__STUDY_MAX_OUTS) snprintf(s->outs[s->nouts++], 64, "study.txt");
+        st = marker_rewrite(s, fd, mpath, old, 0);
+    }
+    if (!st) st = put_text(s, dir, "study.txt", 0);
+    if (st) {
+        char keep[CVR__MSG_MAX];
+        snprintf(keep, sizeof keep, "%s", cvr_ctx_errmsg(s->ctx));
+        (void)marker_rewrite(s, fd, mpath, old, 1); /* best effort: the next write removes them */
+        cvr__error(s->ctx, st, "%s", keep);
+    }
+    free(old);
+    close(fd); /* releases the lock (F2) */
+    return st;
 }
 
 /* ---- merge (T6) ---- */
@@ -463,9 +660,58 @@ static cvr_status read_manifest(cvr_ctx *ctx, const char *dir, manifest *m)
     return CVR_OK;
 }
 
+/* T7 The merge's output may be none of its shards, nor a folder inside one (a merge over a
+ *    shard would destroy it). Compared by device and inode, so links and "./" spellings are
+ *    caught: the output (or, when it does not exist yet, its deepest existing ancestor) and every
+ *    folder above it, up to the root (where ".." is the folder itself), against each shard. */
+static cvr_status merge_output_check(cvr_ctx *ctx, const char *const *dirs, size_t n, const char *outdir)
+{
+    char p[4096];
+    if (snprintf(p, sizeof p, "%s", outdir) >= (int)sizeof p - 4 || !*p)
+        return cvr__error(ctx, CVR_ERR_ARG, "study merge: bad output directory name '%s'", outdir);
+    struct stat sb;
+    while (stat(p, &sb)) { /* not there yet: its parent */
+        char *slash = strrchr(p, '/');
+        while (slash && slash > p && slash[1] == '\0') { /* "a/b/": drop the trailing slash */
+            *slash = '\0';
+            slash = strrchr(p, '/');
+        }
+        if (!slash) {
+            snprintf(p, sizeof p, ".");
+        } else if (slash == p) {
+            p[1] = '\0';
+        } else {
+            *slash = '\0';
+        }
+        if (!strcmp(p, ".") && stat(p, &sb)) return CVR_OK; /* no folder to compare */
+    }
+    for (int depth = 0; depth < 256; depth++) {
+        for (size_t i = 0; i < n; i++) {
+            struct stat db;
+            if (!stat(dirs[i], &db) && db.st_dev == sb.st_dev && db.st_ino == sb.st_ino)
+                return cvr__error(ctx, CVR_ERR_ARG,
+                                  depth == 0 && !strcmp(p, outdir)
+                                      ? "study merge: the output %s is the shard %s: a merge may not write over its "
+                                        "input; nothing was written"
+                                      : "study merge: the output %s is inside the shard %s: a merge may not write "
+                                        "into its input; nothing was written",
+                                  outdir, dirs[i]);
+        }
+        size_t len = strlen(p);
+        if (len + 4 >= sizeof p) break;
+        memcpy(p + len, "/..", 4);
+        struct stat up;
+        if (stat(p, &up) || (up.st_dev == sb.st_dev && up.st_ino == sb.st_ino)) break; /* the root */
+        sb = up;
+    }
+    return CVR_OK;
+}
+
 cvr_status cvr_study_merge(cvr_ctx *ctx, const char *const *dirs, size_t n, const char *outdir)
 {
     if (!dirs || !n || !outdir) return cvr__error(ctx, CVR_ERR_ARG, "study merge: give the shard directories and an output");
+    cvr_status st0 = merge_output_check(ctx, dirs, n, outdir);
+    if (st0) return st0;
     manifest *ms = calloc(n, sizeof *ms);
     cvr_study *s = NULL;
     char *text = NULL;

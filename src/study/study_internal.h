@@ -70,6 +70,7 @@ typedef struct cvr__study_grid {
 } cvr__study_grid;
 
 #define CVR__STUDY_MAX_KEYS 40
+#define CVR__STUDY_MAX_OUTS 32
 struct cvr_study {
     cvr_ctx *ctx;
     const cvr__study_kind *kind;
@@ -87,6 +88,9 @@ struct cvr_study {
     cvr__study_grid *grids;
     size_t ngrids;
     void *plan_data;     /* the kind's plan: one block without pointers (freed with free()) */
+    /* F3 (study.c): the names cvr_study_write wrote into the folder, for its marker */
+    char outs[CVR__STUDY_MAX_OUTS][64];
+    size_t nouts;
 };
 
 /* Options (study_table.c) */
@@ -118,6 +122,15 @@ void cvr__study_num(cvr_study *s, size_t c, const char *col, double v);  /* T2: 
 void cvr__study_int(cvr_study *s, size_t c, const char *col, uint64_t v);
 void cvr__study_fail(cvr_study *s, size_t c, const char *status); /* status column */
 long cvr__study_col_index(const cvr_study *s, const char *col);
+
+/* Output files (study_output.c, F3): data[len] as dir/name through the safe writer
+ * (core/file_write.h), the name kept in s->outs for the folder's marker. name is a plain file
+ * name: no '/', not "." or "..", not the marker, under 64 bytes (cvr__study_plain_name);
+ * cvr__study_written says whether this write already listed it. */
+#define CVR__STUDY_MARKER ".cvr-study"
+cvr_status cvr__study_put_file(cvr_study *s, const char *dir, const char *name, const void *data, size_t len);
+int cvr__study_plain_name(const char *name);
+int cvr__study_written(const cvr_study *s, const char *name);
 
 /* Plots: one series per distinct value of the `series` columns (joined by " "), points (xcol,
  * ycol) of the rows whose status is "ok", sorted by x when sort_x; written to dir/file. */

@@ -13,7 +13,12 @@
  *       unit per view
  *       (its oracle image computed once). The compared image is the case's framebuffer (u8 or
  *       f32), against the oracle on R, G and B (metrics rule M4, channels 3).
- *   TM4 new_view_s = sort_s + structures_s + render_s: the time of a new view (Table 1). */
+ *   TM4 new_view_s = sort_s + structures_s + render_s: the time of a new view (Table 1).
+ *   TM6 blotch, blotch_fraction, error_local_sd (issue 27): cvr_image_blotch (rules BL1-BL5 of
+ *       cvr/metrics.h) of the compared image against the oracle on R, G and B with sigma
+ *       CVR_BLOTCH_SIGMA: the RMS of the error minus its Gaussian low-pass (spots and edges finer
+ *       than 1.5 px), that as a share of the error's RMS, and the RMS local standard deviation
+ *       of the error over 11 x 11 boxes; the image's border (5 px) is left out. */
 #include "study/study_internal.h"
 #include "core/ctx_internal.h"
 #include <math.h>
@@ -43,11 +48,12 @@ static const cvr__key keys[] = {
 
 static const char *const columns[] = {"case",         "view",       "azimuth",   "elevation", "axis_angle",
                                       "method",       "blend",      "framebuffer", "vertex_colour", "status", "rmse",
-                                      "psnr",         "max_abs",    "ssim",      "cells_drawn", "primitives",
+                                      "psnr",         "max_abs",    "ssim",      "blotch",    "blotch_fraction",
+                                      "error_local_sd", "cells_drawn", "primitives",
                                       "fragments",    "lost",       "saturated", "sort_s",    "structures_s",
                                       "render_s",     "new_view_s", NULL};
 static const char *const group[] = {"method", "blend", "framebuffer", "vertex_colour", NULL};
-static const char *const measures[] = {"rmse", "max_abs", "ssim", "new_view_s", NULL};
+static const char *const measures[] = {"rmse", "max_abs", "ssim", "blotch", "blotch_fraction", "new_view_s", NULL};
 
 typedef struct combo {
     int method, blend, fb, vc;
@@ -180,6 +186,8 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
         }
         cvr_metrics m;
         st = cvr_image_metrics_channels(w->ctx, cb->fb == 0 ? &o.u8 : &o.f32, &truth, 0.0, 3, &m);
+        cvr_blotch bl; /* TM6 */
+        if (!st) st = cvr_image_blotch(w->ctx, cb->fb == 0 ? &o.u8 : &o.f32, &truth, 3, CVR_BLOTCH_SIGMA, &bl);
         if (st) {
             cvr__study_fail_status(s, c, w->ctx, st);
             cvr__render_out_free(&o);
@@ -190,6 +198,9 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
         cvr__study_num(s, c, "psnr", m.psnr[4]);
         cvr__study_num(s, c, "max_abs", m.max_abs[4]);
         cvr__study_num(s, c, "ssim", m.ssim);
+        cvr__study_num(s, c, "blotch", bl.hf_rms);
+        cvr__study_num(s, c, "blotch_fraction", bl.hf_fraction);
+        cvr__study_num(s, c, "error_local_sd", bl.local_sd);
         cvr__study_int(s, c, "cells_drawn", o.counters.cells_drawn);
         cvr__study_int(s, c, "primitives", o.stats.primitives);
         cvr__study_int(s, c, "fragments", o.stats.fragments);
@@ -238,7 +249,8 @@ const cvr__study_kind cvr__study_methods = {
     "methods",
     "methods: each method x blend x framebuffer x vertex colour rule against the oracle (--method raycast)\n"
     "over a set of views;\n"
-    "per case RGB RMSE, PSNR, max error, SSIM, cells drawn, primitives, fragments, saturated fragments\n"
+    "per case RGB RMSE, PSNR, max error, SSIM, blotchiness of the error (blotch: RMS of the error\n"
+    "minus its 1.5 px Gaussian blur; blotch_fraction: that over the RMS; error_local_sd), cells drawn, primitives, fragments, saturated fragments\n"
     "(lost is nan: it needs both buffers, see precision), and the sort / structures / render seconds of\n"
     "a new view. Plots: error_vs_view_u8.svg,\n"
     "error_vs_view_f32.svg (error against azimuth, or against the angle to the nearest axis with\n"

@@ -56,11 +56,17 @@ static int parse_long(const char *t, long *out)
     return 0;
 }
 
+/* C1 (core/locale_c.c): strtod in the C locale, so "0.5" is one half under any LC_NUMERIC */
 static int parse_num(const char *t, double *out)
 {
     char *end;
+    cvr__c_locale loc;
+    cvr__c_locale_enter(&loc);
     errno = 0;
     double v = strtod(t, &end);
+    int e = errno;
+    cvr__c_locale_leave(&loc);
+    errno = e;
     if (end == t || *end || errno || !isfinite(v)) return -1;
     *out = v;
     return 0;
@@ -407,15 +413,16 @@ void cvr__study_text(cvr_study *s, size_t c, const char *col, const char *text)
     s->have[c] = 1;
 }
 
-/* T2 */
+/* T2: %.9g in the C locale (C1, core/locale_c.c), whatever thread calls it */
 static void fmt_num(char *buf, size_t n, double v)
 {
     if (isnan(v)) snprintf(buf, n, "nan");
     else if (isinf(v)) snprintf(buf, n, v > 0 ? "inf" : "-inf");
     else {
+        cvr__c_locale loc;
+        cvr__c_locale_enter(&loc);
         snprintf(buf, n, "%.9g", v);
-        for (char *p = buf; *p; p++)
-            if (*p == ',') *p = '.'; /* a host locale's decimal comma */
+        cvr__c_locale_leave(&loc);
     }
 }
 
@@ -435,6 +442,7 @@ void cvr__study_int(cvr_study *s, size_t c, const char *col, uint64_t v)
 
 void cvr__study_fail(cvr_study *s, size_t c, const char *status) { cvr__study_text(s, c, "status", status); }
 
+/* A table value as a number; its callers (summary, cvr__study_plot) run in the C locale (C1). */
 static double to_num(const char *t)
 {
     if (!t || !*t) return NAN;
@@ -486,9 +494,26 @@ static int pt_cmp(const void *a, const void *b)
     return p->order < q->order ? -1 : p->order > q->order;
 }
 
+static cvr_status plot(cvr_study *s, const char *dir, const char *file, const char *title, const char *xcol,
+                       const char *xlabel, const char *ycol, const char *ylabel, const char *const *series, int xlog,
+                       int ylog, int markers_only, int sort_x, const char *only_col, const char *only_val);
+
+/* The plot in the C locale (C1): to_num reads the table's '.' numbers under any LC_NUMERIC. */
 cvr_status cvr__study_plot(cvr_study *s, const char *dir, const char *file, const char *title, const char *xcol,
                            const char *xlabel, const char *ycol, const char *ylabel, const char *const *series,
                            int xlog, int ylog, int markers_only, int sort_x, const char *only_col, const char *only_val)
+{
+    cvr__c_locale loc;
+    cvr__c_locale_enter(&loc);
+    cvr_status st = plot(s, dir, file, title, xcol, xlabel, ycol, ylabel, series, xlog, ylog, markers_only, sort_x,
+                         only_col, only_val);
+    cvr__c_locale_leave(&loc);
+    return st;
+}
+
+static cvr_status plot(cvr_study *s, const char *dir, const char *file, const char *title, const char *xcol,
+                       const char *xlabel, const char *ycol, const char *ylabel, const char *const *series, int xlog,
+                       int ylog, int markers_only, int sort_x, const char *only_col, const char *only_val)
 {
     long xi = cvr__study_col_index(s, xcol), yi = cvr__study_col_index(s, ycol), si = cvr__study_col_index(s, "status");
     long oi = only_col ? cvr__study_col_index(s, only_col) : -1;
@@ -569,11 +594,10 @@ cvr_status cvr__study_plot(cvr_study *s, const char *dir, const char *file, cons
         p.xlog = xlog;
         p.ylog = ylog;
         p.markers_only = markers_only;
-        char path[4096];
-        if (snprintf(path, sizeof path, "%s/%s", dir, file) >= (int)sizeof path)
-            st = cvr__error(s->ctx, CVR_ERR_ARG, "study: directory name too long");
-        else
-            st = cvr__plot_svg_write(s->ctx, path, &p, ser, nser);
+        char *doc = NULL; /* F3: written into the study folder by the study's safe writer */
+        st = cvr__plot_svg_string(s->ctx, &p, ser, nser, &doc);
+        if (st == CVR_OK) st = cvr__study_put_file(s, dir, file, doc, strlen(doc));
+        free(doc);
         free(xs);
         free(ys);
         free(ser);
@@ -602,17 +626,26 @@ static int dbl_cmp(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-/* "%.4g" with '.' whatever the locale */
-static void fmt4(char *nb, size_t n, double v)
-{
-    snprintf(nb, n, "%.4g", v);
-    for (char *p = nb; *p; p++)
-        if (*p == ',') *p = '.';
-}
+/* "%.4g" with '.' whatever the host's locale: called only inside summary(), which
+ * cvr_study_summary runs in the C locale (C1) */
+static void fmt4(char *nb, size_t n, double v) { snprintf(nb, n, "%.4g", v); }
 
+static cvr_status summary(const cvr_study *s, char **out);
+
+/* S1 in the C locale (C1, core/locale_c.c): the numbers it reads back from the table (strtod)
+ * and writes (%.4g) do not follow the host's LC_NUMERIC. */
 cvr_status cvr_study_summary(const cvr_study *s, char **out)
 {
     if (!s || !out) return cvr__error(s ? s->ctx : NULL, CVR_ERR_ARG, "cvr_study_summary: NULL argument");
+    cvr__c_locale loc;
+    cvr__c_locale_enter(&loc);
+    cvr_status st = summary(s, out);
+    cvr__c_locale_leave(&loc);
+    return st;
+}
+
+static cvr_status summary(const cvr_study *s, char **out)
+{
     *out = NULL;
     size_t cap = 4096, len = 0;
     char *buf = malloc(cap);

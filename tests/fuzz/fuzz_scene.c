@@ -56,7 +56,9 @@ int cvr_fuzz_scene(const uint8_t *data, size_t size)
             for (size_t i = 0; i < 4 * n; i++) FZ_CHECK(f32[i] >= 0.0f && f32[i] <= 1.0f, "float pixel outside [0, 1]");
         FZ_LIMIT(stats.primitives <= FZ_MAX_PRIMITIVES, "primitives beyond the primitive limit");
         FZ_CHECK(stats.dropped <= stats.primitives, "more primitives dropped than submitted");
-        FZ_CHECK(stats.lost <= stats.fragments && stats.saturated <= stats.fragments, "fragment counters");
+        FZ_CHECK((stats.lost == CVR_RASTER_NOT_COUNTED) == (mode != CVR_FB_BOTH), "lost counted without both buffers (R16b)");
+        FZ_CHECK((mode != CVR_FB_BOTH || stats.lost <= stats.fragments) && stats.saturated <= stats.fragments,
+                 "fragment counters");
         if (n <= 4096) {
             if (u8) fz_scene_image(ctx, fb, CVR_PIXEL_U8, w, h);
             if (f32) fz_scene_image(ctx, fb, CVR_PIXEL_F32, w, h);

@@ -20,6 +20,16 @@ them. Checks, each line printed as PASS/FAIL/XFAIL with its reason:
   X4  every preset of ParaView's presets files (tests/data/), as cvr reads it (`cvr tf export`:
       the piecewise-linear function cvr renders with), against vtkColorTransferFunction at 2,000
       scalar values: within 1/512 per channel, or refused by cvr with its reason.
+  X5  .pvts: the NASA files (through vtkMultiBlockPLOT3DReader, then a .vts read back by
+      vtkXMLStructuredGridReader so the pipeline can stream extents) written by
+      vtkXMLPStructuredGridWriter as 4 pieces (appended zlib, binary, ascii; GhostLevel 0 and 1):
+      cvr renders each byte-identical to the PLOT3D load; pieces written by StartPiece/EndPiece
+      0..1 only (VTK lists just those) are refused as not tiling the WholeExtent, and a piece
+      file removed is refused by name.
+  X6  `cvr convert --xyz --q --function N` read by VTK: the point arrays vtkMultiBlockPLOT3DReader
+      makes (IBlank, Density, Momentum, StagnationEnergy and the function's name) are there, the
+      Q arrays and IBlank bit for bit as VTK's PLOT3D reader has them, the function within 1e-6
+      (VTK computes it in float, cvr in double).
 Exit status 0 when nothing FAILs (XFAIL lines are known gaps, named as such), 1 otherwise.
 """
 import json
@@ -168,6 +178,99 @@ def nasa(name, xyz, q, function, array):
         round_trip(path, tag)
         os.remove(path)
     os.remove(ref)
+
+
+# ---- X5: .pvts from vtkXMLPStructuredGridWriter ----
+def plot3d_grid(xyz, q, function):
+    r = vtk.vtkMultiBlockPLOT3DReader()
+    r.SetXYZFileName(os.path.join(DATA, xyz))
+    r.SetQFileName(os.path.join(DATA, q))
+    r.AutoDetectFormatOn()
+    r.SetScalarFunctionNumber(function)
+    r.Update()
+    return r.GetOutput().GetBlock(0)
+
+
+def pvts(name, xyz, q, function, array):
+    if not DATA or not os.path.exists(os.path.join(DATA, xyz)):
+        report("FAIL", f"X5 {name}", f"no NASA data ({DATA or 'CVR_DATA unset'})")
+        return
+    ref = os.path.join(WORK, f"{name}_plot3d5.png")
+    rc, msg = render(ref, "--xyz", os.path.join(DATA, xyz), "--q", os.path.join(DATA, q), "--function", str(function))
+    if rc:
+        report("FAIL", f"X5 {name}: PLOT3D render", msg.strip())
+        return
+    with open(ref, "rb") as f:
+        want = f.read()
+    one = os.path.join(WORK, f"{name}_one.vts")
+    w = vtk.vtkXMLStructuredGridWriter()
+    w.SetInputData(plot3d_grid(xyz, q, function))
+    w.SetFileName(one)
+    w.Write()
+    for mode, ghost, first, last in (("appended", 0, 0, 3), ("binary", 0, 0, 3), ("ascii", 0, 0, 3),
+                                     ("appended", 1, 0, 3), ("appended", 0, 0, 1)):
+        tag = f"{name} .pvts 4 pieces {mode} GhostLevel {ghost}" + (f" pieces {first}..{last} only" if last < 3 else "")
+        d = os.path.join(WORK, tag.replace(" ", "_").replace(".", ""))
+        os.makedirs(d, exist_ok=True)
+        path = os.path.join(d, f"{name}.pvts")
+        rd = vtk.vtkXMLStructuredGridReader()
+        rd.SetFileName(one)
+        pw = vtk.vtkXMLPStructuredGridWriter()
+        pw.SetInputConnection(rd.GetOutputPort())
+        pw.SetFileName(path)
+        pw.SetNumberOfPieces(4)
+        pw.SetStartPiece(first)
+        pw.SetEndPiece(last)
+        pw.SetGhostLevel(ghost)
+        {"ascii": pw.SetDataModeToAscii, "binary": pw.SetDataModeToBinary, "appended": pw.SetDataModeToAppended}[mode]()
+        pw.Write()
+        png = path + ".png"
+        rc, msg = render(png, "--grid-file", path, "--array", array)
+        if last < 3:  # VTK lists only the pieces it wrote: they do not tile the WholeExtent
+            ok = rc == 2 and "the pieces do not cover the whole extent" in msg
+            report("PASS" if ok else "FAIL", f"X5 {tag}: refused (the pieces do not tile the WholeExtent)",
+                   "" if ok else msg.strip())
+        elif rc:
+            report("FAIL", f"X5 {tag}", msg.strip())
+        else:
+            with open(png, "rb") as f:
+                same = f.read() == want
+            report("PASS" if same else "FAIL", f"X5 {tag}: render = PLOT3D render", "" if same else "PNG bytes differ")
+            if mode == "binary":  # a piece file gone: refused, naming it
+                os.remove(os.path.join(d, f"{name}_2.vts"))
+                rc, msg = render(png, "--grid-file", path, "--array", array)
+                ok = rc == 2 and f"piece 2 '{name}_2.vts' cannot be read" in msg
+                report("PASS" if ok else "FAIL", f"X5 {tag}, piece 2 removed: refused, naming it", "" if ok else msg.strip())
+        subprocess.run(["rm", "-rf", d])
+    os.remove(one)
+    os.remove(ref)
+
+
+# ---- X6: cvr convert's arrays named as vtkMultiBlockPLOT3DReader names them ----
+def plot3d_names(name, xyz, q, function):
+    if not DATA or not os.path.exists(os.path.join(DATA, xyz)):
+        report("FAIL", f"X6 {name}", f"no NASA data ({DATA or 'CVR_DATA unset'})")
+        return
+    out = os.path.join(WORK, f"{name}_names.vts")
+    rc, msg = cvr("convert", "--xyz", os.path.join(DATA, xyz), "--q", os.path.join(DATA, q), "--function", str(function),
+                  "-o", out)
+    if rc:
+        report("FAIL", f"X6 {name}: cvr convert", msg.strip())
+        return
+    theirs, mine = arrays_of(plot3d_grid(xyz, q, function).GetPointData()), arrays_of(read_vtk(out).GetPointData())
+    os.remove(out)
+    missing = sorted(set(theirs) - set(mine))
+    report("FAIL" if missing else "PASS", f"X6 {name}: VTK reads cvr convert's file with the PLOT3D reader's arrays {sorted(theirs)}",
+           f"missing {missing} (cvr wrote {sorted(mine)})" if missing else "")
+    for n in sorted(set(theirs) & set(mine)):
+        a, b = theirs[n], mine[n]
+        if n in ("IBlank", "Density", "Momentum", "StagnationEnergy"):
+            same = a.shape == b.shape and np.array_equal(a.astype(np.float64), b.astype(np.float64))
+            why = "" if same else f"differs ({a.dtype}{a.shape} vs {b.dtype}{b.shape})"
+        else:
+            err = float(np.max(np.abs(a.astype(np.float64) - b.astype(np.float64)) / np.maximum(np.abs(a.astype(np.float64)), 1e-30)))
+            same, why = err <= 1e-6, f"relative error {err:.3g}"
+        report("PASS" if same else "FAIL", f"X6 {name}: array {n} as VTK's PLOT3D reader has it", why)
 
 
 # ---- X3: blanking through BlankPoint / BlankCell ----
@@ -327,6 +430,12 @@ if not ONLY or "X1" in ONLY or "X2" in ONLY:
     nasa("post", "postxyz.bin", "postq.bin", 153, "VelocityMagnitude")
 if not ONLY or "X3" in ONLY:
     blanked()
+if not ONLY or "X5" in ONLY:
+    pvts("bluntfin", "bluntfinxyz.bin", "bluntfinq.bin", 100, "Density")
+    pvts("post", "postxyz.bin", "postq.bin", 153, "VelocityMagnitude")
+if not ONLY or "X6" in ONLY:
+    plot3d_names("bluntfin", "bluntfinxyz.bin", "bluntfinq.bin", 100)
+    plot3d_names("post", "postxyz.bin", "postq.bin", 153)
 root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data")
 # Presets cvr reads but knows to differ from VTK by more than 1/512, by name with the reason. Empty:
 # the Diverging hue across +-pi (ParaView 6.0's "Viridis (matplotlib)", issue 28 item 4) now goes

@@ -3,11 +3,17 @@
  * (Shirley-Tuchman, no row in the paper; Williams reports about 15 s for a blunt-fin-sized grid): visibility sort, making data structures, single-pass rendering, on the blunt fin
  * (density) and LOx post (velocity magnitude) at 512 × 512, median over several views (each the
  * best of 3), with 1 and 2 raster threads, beside the paper's SGI VGX seconds. Synthetic grids of the same cell counts
- * stand in when the NASA files are absent. The multi-pass column (section 3.2, --blend multipass:
- * three passes per cell) for faces-depth and incoherent projection, with its ratio to the
- * single pass (the paper: three to four times). */
+ * stand in when the NASA files are absent. The multi-pass rows (section 3.2, --blend multipass)
+ * for faces-depth and incoherent projection, each as render seconds, primitives and the ratio to
+ * the single pass (the paper: three to four times), in three forms: cvr's default, the consistent
+ * fit with rule B7 (two (SA, MSA) passes per cell, but ONE linear pass for a cell whose largest
+ * vertex beta is below 0.125 in the 8-bit buffer: most thin cells, so about the primitives of
+ * linear); the same fit with B7 switched off (the internal hook cvr__renderer_set_b7, rule H7 of
+ * src/methods/renderer_hooks.h: two passes for every cell); and the paper's fit
+ * (--multipass-fit paper: three passes per cell, two (ZERO, MSA) and one (SA, ONE)). */
 #include "cvr.h"
 #include "bench_util.h"
+#include "methods/renderer_hooks.h" /* H7: B7 off (a static link reaches the internal hook) */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -112,10 +118,11 @@ int main(void)
             for (int thr = 1; thr <= 2; thr++) {
                 cvr_raster_threads(ra, thr);
                 cvr_renderer_set_threads(r, thr); /* incoherent, tetra: per-view structure threads */
-                double ts[NVIEWS], tb[NVIEWS], tr[NVIEWS], tn[NVIEWS], tt[NVIEWS], tm[NVIEWS];
+                double ts[NVIEWS], tb[NVIEWS], tr[NVIEWS], tn[NVIEWS], tt[NVIEWS], tm[3][NVIEWS];
+                uint64_t prim1 = 0, primm[3] = {0, 0, 0}; /* primitives of the first view: single pass, MP1-MP3 */
                 const int mp = m == CVR_METHOD_FACES_DEPTH || m == CVR_METHOD_INCOHERENT;
                 for (int v = 0; v < NVIEWS; v++) {
-                    ts[v] = tb[v] = tr[v] = tn[v] = tt[v] = tm[v] = 1e30;
+                    ts[v] = tb[v] = tr[v] = tn[v] = tt[v] = tm[0][v] = tm[1][v] = tm[2][v] = 1e30;
                     for (int rep = 0; rep < REPS; rep++) { /* best of REPS per view (a noisy machine) */
                         cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
                         vp.width = W;
@@ -139,17 +146,33 @@ int main(void)
                         tb[v] = MIN(tb[v], t.structures_s);
                         tr[v] = MIN(tr[v], t.render_s);
                         tn[v] = MIN(tn[v], t.sort_s + t.structures_s + t.render_s);
-                        /* the multi-pass column: the same view redrawn with three passes per cell */
-                        if (mp) {
+                        if (v == 0) {
+                            cvr_render_counters rc;
+                            cvr_renderer_counters(r, &rc);
+                            prim1 = rc.primitives;
+                        }
+                        /* the multi-pass rows: the same view redrawn as MP1 the consistent fit
+                         * with rule B7 (the default), MP2 the same with B7 off (hook H7), MP3 the
+                         * paper's fit (three passes per cell) */
+                        for (int k = 0; k < 3 && mp; k++) {
                             cvr_render_opts om = o;
                             om.blend = CVR_BLEND_MULTIPASS;
+                            om.multipass_fit = k == 2 ? CVR_MULTIPASS_PAPER : CVR_MULTIPASS_CONSISTENT;
                             cvr_fb_clear(fb, 0, 0, 0, 1);
-                            if (cvr_renderer_draw(r, tf, &om, ra, NULL) != CVR_OK) {
+                            cvr_status ds = cvr__renderer_set_b7(r, k != 1);
+                            if (ds == CVR_OK) ds = cvr_renderer_draw(r, tf, &om, ra, NULL);
+                            cvr_status bs = cvr__renderer_set_b7(r, 1);
+                            if (ds != CVR_OK || bs != CVR_OK) {
                                 printf("error: %s\n", cvr_ctx_errmsg(ctx));
                                 return 2;
                             }
                             cvr_renderer_timings(r, &t);
-                            tm[v] = MIN(tm[v], t.render_s);
+                            tm[k][v] = MIN(tm[k][v], t.render_s);
+                            if (v == 0) {
+                                cvr_render_counters rc;
+                                cvr_renderer_counters(r, &rc);
+                                primm[k] = rc.primitives;
+                            }
                         }
                         /* a transfer-function change: redraw without a new view (incoherent row) */
                         if (m == CVR_METHOD_INCOHERENT) {
@@ -182,9 +205,18 @@ int main(void)
                 printf("  %-12s %3d  %9.4f %9.4f %9.4f %9.4f   %-26s %s\n", cvr_method_name((cvr_method_id)m), thr,
                        ms, mb, mr, mn, vgx, ratio);
                 if (mp) {
-                    double mm = bench_median(tm, NVIEWS), vgx_mp = paper_mp[which][m == CVR_METHOD_INCOHERENT];
-                    printf("  %-12s %3d  multi-pass render %9.4f s  multi/single %.2f   VGX %.2f s, multi/single %.2f\n",
-                           cvr_method_name((cvr_method_id)m), thr, mm, mm / mr, vgx_mp, vgx_mp / p->render);
+                    static const char *const mp_name[3] = {"consistent, B7 (default)", "consistent, B7 off",
+                                                           "paper's fit"};
+                    const double vgx_mp = paper_mp[which][m == CVR_METHOD_INCOHERENT];
+                    printf("  %-12s %3d  multi-pass (VGX %.2f s, multi/single %.2f); primitives: single pass %llu\n",
+                           cvr_method_name((cvr_method_id)m), thr, vgx_mp, vgx_mp / p->render,
+                           (unsigned long long)prim1);
+                    for (int k = 0; k < 3; k++) {
+                        double mm = bench_median(tm[k], NVIEWS);
+                        printf("  %-12s %3d    %-26s render %9.4f s  multi/single %.2f  primitives %llu (x%.2f)\n", "",
+                               thr, mp_name[k], mm, mm / mr, (unsigned long long)primm[k],
+                               prim1 ? (double)primm[k] / (double)prim1 : 0.0);
+                    }
                 }
                 /* The targets, blunt fin, single-threaded. */
                 if (m == CVR_METHOD_INCOHERENT) {

@@ -133,6 +133,8 @@ enum { CLI_OPT_PRESET = 0x1900 };
 int cli_load_tf(const char *sub, cvr_ctx *ctx, const char *path, const char *preset, cvr_tf **out);
 int cmd_tf(int argc, char **argv);
 void help_tf(FILE *out);
+int cmd_explore(int argc, char **argv); /* cmd_explore.c: the local web page (issue 30) */
+void help_explore(FILE *out);
 
 /* Files (cli_files.c). F1: refuse, before anything is written, an output that is the same file
  * (device and inode) as an input or as another output; `opt` names the option in the message
@@ -150,6 +152,38 @@ void cli_ctx_track(cvr_ctx *ctx);
 /* cli_ctx_create, then cli_ctx_track. */
 cvr_status cli_ctx_create_tracked(cvr_ctx **out);
 void cli_ctx_destroy(cvr_ctx *ctx);
+
+/* One option parser for every subcommand (cli_opts.c, rules O1-O6 there): getopt_long with
+ * -h as --help, --version everywhere, long options spelled in full (no abbreviations), "--"
+ * ending the options, "-" for standard input or output as a file option's argument, and one
+ * message for each mistake ("unknown option", "missing argument for --size", "option '--json'
+ * takes no argument") already printed when it returns CLI_OPT_BAD. Call it exactly where
+ * getopt_long was called (optind = 1 first); a switch's default hands the code to cli_unhandled,
+ * which prints the version for CLI_OPT_VERSION (exit status 0) and returns 2 otherwise. */
+enum { CLI_OPT_BAD = '?', CLI_OPT_VERSION = 0x1a00 };
+int cli_getopt(const char *sub, int argc, char **argv, const char *shortopts, const struct option *longopts,
+               int *longindex);
+int cli_unhandled(const char *sub, int code);
+/* The help of subcommand `name` (main.c's table) to out; 0, or -1 for no such command. */
+int cli_help(const char *name, FILE *out);
+/* F3 (cli_files.c): "-" as a file. cli_stdin_path: the path to read instead of standard input
+ * (one option may read it; the bytes are copied there, at most max_file_bytes, by
+ * cli_stdio_begin); cli_stdout_path: the path to write instead of standard output (one output
+ * may be it; ext is the format's suffix, e.g. ".png"; refused for binary data on a terminal).
+ * Both NULL on an error (printed). cli_stdio_begin (run by cli_getopt when the options end, and
+ * again by a subcommand that takes "-" as a positional argument): read standard input now and,
+ * with an output on standard output, send everything else the subcommand prints to stderr.
+ * 0 ok, -1 printed. cli_stdio_finish (main.c, after the subcommand): with exit status rc == 0
+ * the output is copied to standard output; the temporaries are removed; returns rc, or 2 when
+ * the copy failed. */
+const char *cli_stdin_path(const char *sub, const char *opt);
+const char *cli_stdout_path(const char *sub, const char *opt, const char *ext);
+int cli_stdio_begin(const char *sub);
+int cli_stdio_finish(const char *sub, int rc);
+/* The bytes one input file may have (--max-file-bytes, else the library's default). */
+uint64_t cli_max_file_bytes(void);
+/* `cvr --completion bash` (cli_opts.c): the bash completion script, from the commands' help. */
+int cli_print_completion(FILE *out, const cli_command *cmds, size_t n);
 
 /* Print "cvr SUB: message" to stderr (printf-style). */
 void cli_error(const char *sub, const char *fmt, ...)

@@ -68,3 +68,8 @@ cvr_status cli_ctx_create(cvr_ctx **out)
     }
     return s;
 }
+
+uint64_t cli_max_file_bytes(void)
+{
+    return limits.max_file_bytes ? limits.max_file_bytes : CVR_LIMIT_DEFAULT_FILE_BYTES;
+}

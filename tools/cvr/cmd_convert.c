@@ -75,7 +75,7 @@ int cmd_convert(int argc, char **argv)
     optind = 1;
     opterr = 0;
     int c;
-    while ((c = getopt_long(argc, argv, "o:", longopts, NULL)) != -1) {
+    while ((c = cli_getopt(sub, argc, argv, "o:", longopts, NULL)) != -1) {
         int r = cli_grid_option(sub, c, optarg, &ga);
         if (!r) r = cli_limits_option(sub, c, optarg);
         if (r < 0) return 2;
@@ -100,9 +100,7 @@ int cmd_convert(int argc, char **argv)
             }
             break;
         case 'h': help_convert(stdout); return 0;
-        default:
-            cli_error(sub, "unknown or incomplete option '%s' (see cvr help convert)", argv[optind - 1]);
-            return 2;
+        default: return cli_unhandled(sub, c);
         }
     }
     if (optind < argc) {

@@ -3,6 +3,9 @@
  * error is <= the threshold (default 0: identical), 1 when above, 2 on usage or input errors.
  * D1: --channels rgb|rgba (default rgba) picks the channels the overall row, the verdict, the
  * heatmap and JSON's "identical" cover (rule M4 of cvr/metrics.h); the A row is always shown.
+ * D3 (issue 27): after the metrics, the error's blotchiness (cvr_image_blotch, rules BL1-BL5 of
+ *    cvr/metrics.h, sigma CVR_BLOTCH_SIGMA, the compared channels): text line "blotch: ...",
+ *    JSON object "blotch"; n/a (JSON null) when the image has no interior (11 x 11 or smaller).
  * Used to check golden images of the emulated VGX pipeline (paper sec. 5). */
 #define _GNU_SOURCE
 #include "cli.h"
@@ -20,7 +23,10 @@ void help_diff(FILE *out)
             "[0,1]: an 8-bit value v counts as v/255. Prints RMSE, PSNR (peak 1), maximum and mean\n"
             "absolute error per channel (R, G, B, A) and overall over the compared channels, the\n"
             "count and fraction of pixels differing by more than T, and SSIM on Rec. 709 luminance\n"
-            "(11x11 Gaussian, sigma 1.5).\n\n"
+            "(11x11 Gaussian, sigma 1.5), and how blotchy the error is: the RMS of the\n"
+            "signed error minus its Gaussian blur (sigma 1.5 px: spots and edges), that as\n"
+            "a share of the error's RMS, and the RMS local standard deviation of the error\n"
+            "over 11x11 boxes, over the compared channels, leaving out a 5-pixel border.\n\n"
             "  --threshold T     allowed absolute error in [0,1] units (default 0: identical)\n"
             "  --channels SET    rgb or rgba (default rgba): the channels the overall row, the\n"
             "                    pass rule and the heatmap cover. rgba by default so that a pass\n"
@@ -76,7 +82,7 @@ static void json_row(FILE *f, const cvr_metrics *m, int k)
 }
 
 static void print_json(FILE *f, const char *pa, const char *pb, const cvr_metrics *m, int channels, int within,
-                       const char *heatmap, double heat_max)
+                       const char *heatmap, double heat_max, const cvr_blotch *bl)
 {
     fputs("{\"a\": ", f);
     json_str(f, pa);
@@ -104,6 +110,17 @@ static void print_json(FILE *f, const char *pa, const char *pb, const cvr_metric
         json_str(f, heatmap);
         fputs(", \"heatmap_max\": ", f);
         json_num(f, heat_max);
+    }
+    fputs(", \"blotch\": ", f); /* D3 */
+    if (bl->pixels == 0) fputs("null", f);
+    else {
+        fputs("{\"rms\": ", f);
+        json_num(f, bl->hf_rms);
+        fputs(", \"fraction\": ", f);
+        json_num(f, bl->hf_fraction);
+        fputs(", \"local_sd\": ", f);
+        json_num(f, bl->local_sd);
+        fprintf(f, ", \"sigma\": %g, \"pixels\": %llu}", bl->sigma, (unsigned long long)bl->pixels);
     }
     fprintf(f, ", \"within_threshold\": %s}\n", within ? "true" : "false");
 }
@@ -153,7 +170,7 @@ int cmd_diff(int argc, char **argv)
     int channels = 4; /* D1: default rgba — a pass means every stored channel agrees (see help) */
     optind = 1;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, "t:jh", opts, NULL)) != -1) {
+    while ((c = cli_getopt("diff", argc, argv, "t:jh", opts, NULL)) != -1) {
         int r = cli_limits_option("diff", c, optarg);
         if (r < 0) return 2;
         if (r > 0) continue;
@@ -174,9 +191,7 @@ int cmd_diff(int argc, char **argv)
             else { cli_error("diff", "--channels must be rgb or rgba, got '%s'", optarg); return 2; }
             break;
         case 'h': help_diff(stdout); return 0;
-        default:
-            cli_error("diff", "unknown or incomplete option '%s' (try cvr help diff)", argv[optind - 1]);
-            return 2;
+        default: return cli_unhandled("diff", c);
         }
     }
     if (argc - optind != 2) {
@@ -184,6 +199,10 @@ int cmd_diff(int argc, char **argv)
         return 2;
     }
     const char *pa = argv[optind], *pb = argv[optind + 1];
+    const char *ra = pa, *rb = pb; /* the files read: "-" is standard input (O5 of cli_opts.c) */
+    if (!strcmp(pa, "-")) ra = cli_stdin_path("diff", "the first image");
+    if (ra && !strcmp(pb, "-")) rb = cli_stdin_path("diff", "the second image");
+    if (!ra || !rb || cli_stdio_begin("diff")) return 2;
     { /* F1 of cli_files.c: the heatmap may not overwrite an image compared */
         const cli_path in[] = {{"the first image", pa}, {"the second image", pb}}, out[] = {{"--heatmap", heatmap}};
         if (cli_check_same_files("diff", in, 2, out, 1)) return 2;
@@ -192,13 +211,18 @@ int cmd_diff(int argc, char **argv)
     if (cli_ctx_create_tracked(&ctx) != CVR_OK) { cli_error("diff", "out of memory"); return 2; }
     cvr_image a = {0}, b = {0}, heat = {0};
     cvr_metrics m;
+    cvr_blotch bl;
     int rc = 2;
     double used = 0.0;
-    if (cvr_image_read(ctx, pa, &a) != CVR_OK || cvr_image_read(ctx, pb, &b) != CVR_OK) {
+    if (cvr_image_read(ctx, ra, &a) != CVR_OK || cvr_image_read(ctx, rb, &b) != CVR_OK) {
         cli_error("diff", "%s", cvr_ctx_errmsg(ctx));
         goto done;
     }
     if (cvr_image_metrics_channels(ctx, &a, &b, threshold, channels, &m) != CVR_OK) {
+        cli_error("diff", "%s vs %s: %s", pa, pb, cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    if (cvr_image_blotch(ctx, &a, &b, channels, CVR_BLOTCH_SIGMA, &bl) != CVR_OK) { /* D3 */
         cli_error("diff", "%s vs %s: %s", pa, pb, cvr_ctx_errmsg(ctx));
         goto done;
     }
@@ -211,8 +235,17 @@ int cmd_diff(int argc, char **argv)
     }
     /* D1: the pass rule: overall max absolute error over the compared channels ([0,1] units) <= threshold. */
     int within = m.max_abs[4] <= threshold;
-    if (json) print_json(stdout, pa, pb, &m, channels, within, heatmap, used);
-    else cli_print_metrics(stdout, pa, pb, &m, channels, within, heatmap, used);
+    if (json) print_json(stdout, pa, pb, &m, channels, within, heatmap, used, &bl);
+    else {
+        cli_print_metrics(stdout, pa, pb, &m, channels, within, heatmap, used);
+        if (bl.pixels == 0) /* D3 */
+            printf("blotch: n/a (no pixel %d from the border: the image is too small)\n", bl.radius);
+        else
+            printf("blotch: %.8g (error minus its %g px Gaussian blur, RMS over %s; %.4g of the error's RMS "
+                   "%.8g), local sd %.8g (%dx%d boxes)\n",
+                   bl.hf_rms, bl.sigma, chan_list(channels), bl.hf_fraction, bl.err_rms, bl.local_sd,
+                   2 * bl.radius + 1, 2 * bl.radius + 1);
+    }
     rc = within ? 0 : 1;
 done:
     cvr_image_free(&a);

@@ -99,7 +99,7 @@ int cmd_info(int argc, char **argv)
     optind = 1;
     opterr = 0;
     int c;
-    while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+    while ((c = cli_getopt("info", argc, argv, "", longopts, NULL)) != -1) {
         int r = cli_limits_option("info", c, optarg);
         if (r < 0) return 2;
         if (r > 0) continue;
@@ -148,9 +148,7 @@ int cmd_info(int argc, char **argv)
             if (parse_yesno("--multi-grid", optarg, &o.multi_grid)) return 2;
             break;
         case 'h': help_info(stdout); return 0;
-        default:
-            cli_error("info", "unknown or incomplete option '%s' (see cvr help info)", argv[optind - 1]);
-            return 2;
+        default: return cli_unhandled("info", c);
         }
     }
     if (optind < argc) {

@@ -74,9 +74,11 @@ int cmd_order(int argc, char **argv)
         cli_error("order", "out of memory");
         return 2;
     }
-    int ac = 0;
+    int ac = 0, ended = 0; /* ended: past "--", where no word is an option (O4 of cli_opts.c) */
     for (int k = 0; k < argc; k++) {
         av[ac++] = argv[k];
+        ended |= !strcmp(argv[k], "--");
+        if (ended) continue;
         if (!strcmp(argv[k], "--verify") && k + 1 < argc && (!strcmp(argv[k + 1], "faces") || !strcmp(argv[k + 1], "rays"))) {
             verify = !strcmp(argv[k + 1], "rays") ? 2 : 1;
             k++;
@@ -87,7 +89,7 @@ int cmd_order(int argc, char **argv)
     argv = av;
     optind = 1;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+    while ((c = cli_getopt("order", argc, argv, "", longopts, NULL)) != -1) {
         int r = cli_view_option("order", c, optarg, &vp);
         if (!r) r = cli_grid_option("order", c, optarg, &ga);
         if (!r) r = cli_limits_option("order", c, optarg);
@@ -141,9 +143,8 @@ int cmd_order(int argc, char **argv)
             free(av);
             return 0;
         default:
-            cli_error("order", "unknown or incomplete option '%s' (see cvr help order)", argv[optind - 1]);
             free(av);
-            return 2;
+            return cli_unhandled("order", c);
         }
     }
     if (optind < argc) {

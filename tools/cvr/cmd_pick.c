@@ -348,7 +348,7 @@ static int run_scene(pick *pk, int argc, char **argv)
     int threads = 0, c;
     optind = 1;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+    while ((c = cli_getopt("pick", argc, argv, "", opts, NULL)) != -1) {
         int r = cli_limits_option("pick", c, optarg);
         if (!r) r = grid_option(pk, c, optarg);
         if (r < 0) return 2;
@@ -369,6 +369,7 @@ static int run_scene(pick *pk, int argc, char **argv)
             break;
         case OPT_HELP: help_pick(stdout); return 0;
         default:
+            if (c == CLI_OPT_BAD || c == CLI_OPT_VERSION) return cli_unhandled("pick", c);
             cli_error("pick", "option '%s' does not apply with --scene (see cvr help pick)", argv[optind - 1]);
             return 2;
         }
@@ -440,10 +441,11 @@ int cmd_pick(int argc, char **argv)
         return 2;
     }
     rest[0] = argv[0];
-    int scene = 0;
+    int scene = 0, ended = 0; /* ended: past "--" (O4 of cli_opts.c) */
     for (int i = 3; i < argc; i++) {
         rest[i - 2] = argv[i];
-        scene |= !strcmp(argv[i], "--scene") || !strncmp(argv[i], "--scene=", 8);
+        ended |= !strcmp(argv[i], "--");
+        scene |= !ended && (!strcmp(argv[i], "--scene") || !strncmp(argv[i], "--scene=", 8));
     }
     rest[argc - 2] = NULL;
     int rc;

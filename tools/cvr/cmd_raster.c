@@ -62,7 +62,7 @@ int cmd_raster(int argc, char **argv)
     cvr_fb_mode mode = CVR_FB_U8;
     int threads = 0, stats = 0, c;
     optind = 1;
-    while ((c = getopt_long(argc, argv, "o:h", opts, NULL)) != -1) {
+    while ((c = cli_getopt("raster", argc, argv, "o:h", opts, NULL)) != -1) {
         int r = cli_limits_option("raster", c, optarg);
         if (r < 0) return 2;
         if (r > 0) continue;
@@ -79,7 +79,7 @@ int cmd_raster(int argc, char **argv)
             break;
         case 's': stats = 1; break;
         case 'h': help_raster(stdout); return 0;
-        default: help_raster(stderr); return 2;
+        default: return cli_unhandled("raster", c);
         }
     }
     if (optind != argc - 1) { cli_error("raster", "expected one input FILE (try cvr help raster)"); return 2; }
@@ -138,8 +138,10 @@ int cmd_raster(int argc, char **argv)
         cli_error("raster", "%s", cvr_ctx_errmsg(ctx)[0] ? cvr_ctx_errmsg(ctx) : cvr_status_str(s));
         rc = 2;
     } else if (stats) {
-        printf("primitives %llu\nfragments %llu\nlost %llu\nsaturated %llu\ndropped %llu\n",
-               (unsigned long long)st.primitives, (unsigned long long)st.fragments, (unsigned long long)st.lost,
+        char lost[64] = "n/a (needs both buffers: --framebuffer both)"; /* R16b */
+        if (st.lost != CVR_RASTER_NOT_COUNTED) snprintf(lost, sizeof lost, "%llu", (unsigned long long)st.lost);
+        printf("primitives %llu\nfragments %llu\nlost %s\nsaturated %llu\ndropped %llu\n",
+               (unsigned long long)st.primitives, (unsigned long long)st.fragments, lost,
                (unsigned long long)st.saturated, (unsigned long long)st.dropped);
     }
     cvr_image_free(&img);

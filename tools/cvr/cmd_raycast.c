@@ -109,7 +109,7 @@ int cmd_raycast(int argc, char **argv)
     int stats = 0, c;
     optind = 1;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, "o:h", longopts, NULL)) != -1) {
+    while ((c = cli_getopt("raycast", argc, argv, "o:h", longopts, NULL)) != -1) {
         int r = cli_view_option("raycast", c, optarg, &vp);
         if (!r) r = cli_grid_option("raycast", c, optarg, &ga);
         if (!r) r = cli_limits_option("raycast", c, optarg);
@@ -150,9 +150,7 @@ int cmd_raycast(int argc, char **argv)
         case 'o': outpath = optarg; break;
         case 'h':
         case OPT_HELP: help_raycast(stdout); return 0;
-        default:
-            cli_error("raycast", "unknown or incomplete option '%s' (try cvr help raycast)", argv[optind - 1]);
-            return 2;
+        default: return cli_unhandled("raycast", c);
         }
     }
     if (optind < argc) {

@@ -366,7 +366,7 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
     opterr = 0;
     const char *given[64]; /* O3: the long options given, by name */
     int ngiven = 0, li = -1;
-    while ((c = getopt_long(argc, argv, "o:", allopts, &li)) != -1) {
+    while ((c = cli_getopt(sub, argc, argv, "o:", allopts, &li)) != -1) {
         if (li >= 0 && c != '?' && ngiven < (int)(sizeof given / sizeof given[0])) given[ngiven++] = allopts[li].name;
         li = -1;
         int r = cli_view_option(sub, c, optarg, &vp);
@@ -430,7 +430,7 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
         case 'o': outpath = optarg; break;
         case OPT_TIMINGS: timings = 1; break;
         case OPT_STATS: stats = 1; break;
-        case OPT_HELP: help_render(stdout); return 0;
+        case OPT_HELP: cli_help(sub, stdout); return 0;
         case OPT_COMPARE: compare = optarg; break;
         case OPT_MPFIT:
             if (!strcmp(optarg, "consistent")) ro.multipass_fit = CVR_MULTIPASS_CONSISTENT;
@@ -498,8 +498,7 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
             int h = hook && hook->option ? hook->option(hook->user, c, optarg) : 0;
             if (h < 0) return 2;
             if (h > 0) break;
-            cli_error(sub, "unknown or incomplete option '%s' (see cvr help %s)", argv[optind - 1], sub);
-            return 2;
+            return cli_unhandled(sub, c);
         }
         }
     }
@@ -750,7 +749,7 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
         cvr_renderer_order(r, NULL, &cycles);
         printf("cells: drawn %llu  skipped %llu  cycles %zu\n", (unsigned long long)cn.cells_drawn,
                (unsigned long long)cn.cells_skipped, cycles);
-        if (lost_na) /* L2 */
+        if (lost_na || last.lost == CVR_RASTER_NOT_COUNTED) /* L2; R16b */
             printf("stats: primitives %llu  fragments %llu  lost n/a (needs an 8-bit buffer: --framebuffer both)  "
                    "saturated %llu\n",
                    (unsigned long long)last.primitives, (unsigned long long)last.fragments,

@@ -117,23 +117,40 @@ static int merge_main(int argc, char **argv)
         cli_error("study", "out of memory");
         return 2;
     }
+    int ended = 0; /* past "--": every word a shard directory (O4 of cli_opts.c) */
     for (int i = 2; i < argc; i++) {
-        if (!strcmp(argv[i], "-o") || !strcmp(argv[i], "--output")) {
+        if (ended) {
+            dirs[n++] = argv[i];
+        } else if (!strcmp(argv[i], "--")) {
+            ended = 1;
+        } else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            help_study(stdout);
+            free(dirs);
+            return 0;
+        } else if (!strcmp(argv[i], "--version")) {
+            free(dirs);
+            return cli_unhandled("study merge", CLI_OPT_VERSION);
+        } else if (!strcmp(argv[i], "-o") || !strcmp(argv[i], "--output")) {
             if (i + 1 >= argc) {
-                cli_error("study", "merge: -o needs a directory");
+                cli_error("study merge", "missing argument for %s (see cvr help study)", argv[i]);
                 free(dirs);
                 return 2;
             }
             outdir = argv[++i];
         } else if (!strncmp(argv[i], "--output=", 9)) {
             outdir = argv[i] + 9;
-        } else if (argv[i][0] == '-') {
-            cli_error("study", "merge: unknown option '%s' (try cvr help study)", argv[i]);
+        } else if (argv[i][0] == '-' && argv[i][1]) {
+            cli_error("study merge", "unknown option '%s' (see cvr help study)", argv[i]);
             free(dirs);
             return 2;
         } else {
             dirs[n++] = argv[i];
         }
+    }
+    if (outdir && !strcmp(outdir, "-")) {
+        cli_error("study merge", "-o -: a study is a folder, not standard output (give -o DIR)");
+        free(dirs);
+        return 2;
     }
     if (!outdir || !n) {
         cli_error("study", "merge: give the shard directories and -o DIR");
@@ -183,16 +200,21 @@ int cmd_study(int argc, char **argv)
                 {"max-file-bytes", CLI_OPT_MAX_FILE_BYTES},
                 {"max-primitives", CLI_OPT_MAX_PRIMITIVES},
                 {"max-view-bytes", CLI_OPT_MAX_VIEW_BYTES}};
-    for (int i = 2; i < argc; i++) {
+    for (int i = 2; i < argc && strcmp(argv[i], "--"); i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             help_study(stdout);
             return 0;
         }
+        if (!strcmp(argv[i], "--version")) return cli_unhandled("study", CLI_OPT_VERSION);
         for (size_t l = 0; l < sizeof lims / sizeof lims[0]; l++) {
             size_t n = strlen(lims[l].name);
             const char *a = argv[i];
             if (strncmp(a, "--", 2) || strncmp(a + 2, lims[l].name, n) || (a[2 + n] && a[2 + n] != '=')) continue;
             const char *v = a[2 + n] == '=' ? a + 3 + n : i + 1 < argc ? argv[i + 1] : NULL;
+            if (!v) {
+                cli_error("study", "missing argument for --%s (see cvr help study)", lims[l].name);
+                return 2;
+            }
             if (cli_limits_option("study", lims[l].code, v) < 0) return 2;
         }
     }
@@ -223,9 +245,16 @@ int cmd_study(int argc, char **argv)
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i], *val = NULL;
         char key[128];
+        if (!strcmp(a, "--")) { /* O4 of cli_opts.c: the options end; a study takes no other word */
+            if (i + 1 < argc) {
+                cli_error("study", "unexpected argument '%s' (see cvr help study)", argv[i + 1]);
+                goto done;
+            }
+            break;
+        }
         if (!strcmp(a, "-o")) {
             if (i + 1 >= argc) {
-                cli_error("study", "-o needs a directory");
+                cli_error("study", "missing argument for -o (see cvr help study)");
                 goto done;
             }
             outdir = argv[++i];
@@ -239,17 +268,32 @@ int cmd_study(int argc, char **argv)
         size_t kl = eq ? (size_t)(eq - a - 2) : strlen(a + 2);
         memcpy(key, a + 2, kl);
         key[kl] = '\0';
+        int known = !strcmp(key, "output"); /* O3 of cli_opts.c: an unknown option is named as one */
+        for (size_t l = 0; l < sizeof lims / sizeof lims[0]; l++) known |= !strcmp(key, lims[l].name);
+        for (size_t k = 0; !known && cvr_study_key(kind, k); k++) known = !strcmp(key, cvr_study_key(kind, k));
+        if (!known) {
+            cli_error("study", "unknown option '--%s' (see cvr help study)", key);
+            goto done;
+        }
         if (eq) val = eq + 1;
         else if (i + 1 < argc) val = argv[++i];
         else {
-            cli_error("study", "--%s needs a value", key);
+            cli_error("study", "missing argument for --%s (see cvr help study)", key);
             goto done;
         }
         if (!strcmp(key, "output")) {
             outdir = val;
             continue;
         }
-        if (!strncmp(key, "max-", 4)) continue; /* applied in the first pass */
+        int lim = 0; /* a limit: applied in the first pass */
+        for (size_t l = 0; l < sizeof lims / sizeof lims[0]; l++) lim |= !strcmp(key, lims[l].name);
+        if (lim) continue;
+        if (!strcmp(val, "-") && (!strcmp(key, "xyz") || !strcmp(key, "q") || !strcmp(key, "grid-file") ||
+                                  !strcmp(key, "tf"))) { /* O5 of cli_opts.c: standard input */
+            char opt[160];
+            snprintf(opt, sizeof opt, "--%s", key);
+            if (!(val = cli_stdin_path("study", opt)) || cli_stdio_begin("study")) goto done;
+        }
         if (cvr_study_set(s, key, val)) {
             cli_error("study", "%s", cvr_ctx_errmsg(ctx));
             goto done;
@@ -257,6 +301,10 @@ int cmd_study(int argc, char **argv)
     }
     if (!outdir) {
         cli_error("study", "-o DIR is required");
+        goto done;
+    }
+    if (!strcmp(outdir, "-")) {
+        cli_error("study", "-o -: a study is a folder, not standard output (give -o DIR)");
         goto done;
     }
     progress_state ps;

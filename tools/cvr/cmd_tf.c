@@ -72,12 +72,28 @@ int cmd_tf(int argc, char **argv)
         return 0;
     }
     if (!strcmp(argv[1], "list")) { /* PV10: every preset of a file, with the name that selects it */
+        if (argc == 3 && (!strcmp(argv[2], "--help") || !strcmp(argv[2], "-h"))) {
+            help_tf(stdout);
+            return 0;
+        }
+        if (argc == 4 && !strcmp(argv[2], "--")) { /* O4 of cli_opts.c: "--" ends the options */
+            argv[2] = argv[3];
+            argc = 3;
+        } else if (argc == 3 && argv[2][0] == '-' && argv[2][1]) {
+            cli_error("tf", "list: unknown option '%s' (cvr tf list FILE.json; see cvr help tf)", argv[2]);
+            return 2;
+        }
         if (argc != 3) {
             cli_error("tf", "list: give one preset file (cvr tf list FILE.json)");
             return 2;
         }
         cvr_ctx *ctx = NULL;
         char *list = NULL;
+        if (!strcmp(argv[2], "-")) { /* O5: standard input */
+            const char *p = cli_stdin_path("tf", "list");
+            if (!p || cli_stdio_begin("tf")) return 2;
+            argv[2] = (char *)p;
+        }
         if (cli_ctx_create_tracked(&ctx)) {
             cli_error("tf", "out of memory");
             return 2;
@@ -113,7 +129,7 @@ int cmd_tf(int argc, char **argv)
     /* argv[1] is "export": options and the one file name after it, in any order */
     argc -= 1;
     argv += 1;
-    while ((c = getopt_long(argc, argv, "-", longopts, NULL)) != -1) {
+    while ((c = cli_getopt("tf", argc, argv, "-", longopts, NULL)) != -1) {
         int r = cli_grid_option("tf", c, optarg, &ga);
         if (!r) r = cli_limits_option("tf", c, optarg);
         if (r < 0) return 2;
@@ -147,10 +163,19 @@ int cmd_tf(int argc, char **argv)
             }
             break;
         case OPT_HELP: help_tf(stdout); return 0;
-        default:
-            cli_error("tf", "unknown or incomplete option '%s' (see cvr help tf)", argv[optind - 1]);
+        default: return cli_unhandled("tf", c);
+        }
+    }
+    for (; optind < argc; optind++) { /* after "--" (O4 of cli_opts.c) */
+        if (outpath) {
+            cli_error("tf", "export: one output file, got '%s' and '%s'", outpath, argv[optind]);
             return 2;
         }
+        outpath = argv[optind];
+    }
+    if (outpath && !strcmp(outpath, "-")) { /* O5: standard output */
+        outpath = cli_stdout_path("tf", "export", ".json");
+        if (!outpath || cli_stdio_begin("tf")) return 2;
     }
     if (!outpath) {
         cli_error("tf", "export: no output file (cvr tf export FILE.json)");

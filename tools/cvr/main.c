@@ -1,4 +1,8 @@
-/* main.c — the cvr command-line front end: dispatches subcommands, --help, --version. */
+/* main.c — the cvr command-line front end: dispatches subcommands, --help, --version,
+ * --completion bash. A new subcommand is one line in `commands` (its name, summary, run and help
+ * functions): `cvr help NAME`, -h/--help/--version, the man page and the bash completion follow
+ * from it, and tests/test_cli_conventions.c checks it with the others (its option loop calls
+ * cli_getopt, cli_opts.c). */
 #include "cli.h"
 #include <errno.h>
 #include <math.h>
@@ -17,17 +21,35 @@ static const cli_command commands[] = {
     {"convert", "write a grid as VTK .vts (for ParaView) or as PLOT3D", cmd_convert, help_convert},
     {"study", "the paper's trade-offs measured: methods, precision, blend -> CSV and SVG plots", cmd_study, help_study},
     {"tf", "transfer functions: export as a ParaView colour-map preset (JSON)", cmd_tf, help_tf},
+    {"explore", "a local web page: orbit, band and box sliders, pick, the oracle beside the render", cmd_explore, help_explore},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 
+/* One "cvr SUB: " prefix (issue 33): a library message that names the same subcommand first
+ * ("study: ...", "study merge: ...") has that name dropped. */
 void cli_error(const char *sub, const char *fmt, ...)
 {
+    char msg[4096];
     va_list ap;
-    fprintf(stderr, "cvr %s: ", sub ? sub : "");
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    fputc('\n', stderr);
+    const char *m = msg;
+    if (sub && *sub) {
+        size_t first = strcspn(sub, " "), n = strlen(sub);
+        for (int again = 1; again;) {
+            again = 0;
+            if (!strncmp(m, sub, n) && !strncmp(m + n, ": ", 2)) m += n + 2, again = 1;
+            else if (!strncmp(m, sub, first) && !strncmp(m + first, ": ", 2)) m += first + 2, again = 1;
+            else if (!strncmp(m, sub, first) && m[first] == ' ') { /* "study methods: " */
+                size_t w = strcspn(m + first + 1, " :");
+                if (w && w < 24 && !strncmp(m + first + 1 + w, ": ", 2)) m += first + 1 + w + 2, again = 1;
+            }
+        }
+        fprintf(stderr, "cvr %s: %s\n", sub, m);
+    } else {
+        fprintf(stderr, "cvr: %s\n", m);
+    }
 }
 
 int cli_parse_int(const char *sub, const char *opt, const char *s, int lo, int hi, int *out)
@@ -77,11 +99,23 @@ int cli_parse_list(const char *s, double *v, int max)
 
 static void usage(FILE *out)
 {
-    fprintf(out, "usage: cvr [--help] [--version] COMMAND [OPTIONS]\n\n"
+    fprintf(out, "usage: cvr [--help] [--version] [--completion bash] COMMAND [OPTIONS]\n\n"
                  "Direct volume rendering of curvilinear grids after Van Gelder & Wilhelms (1993),\n"
                  "on an emulated SGI VGX pipeline.\n\ncommands:\n");
     for (size_t i = 0; i < NCOMMANDS; i++) fprintf(out, "  %-8s %s\n", commands[i].name, commands[i].summary);
-    fprintf(out, "  help     show help for a command: cvr help COMMAND\n");
+    fprintf(out, "  help     show help for a command: cvr help COMMAND\n\n"
+                 "Every command takes -h or --help (and cvr help COMMAND), --version, and \"--\" to end\n"
+                 "its options. Long options are spelled in full. A file option given \"-\" reads\n"
+                 "standard input (--xyz, --q, --grid-file, --tf, --compare) or writes standard\n"
+                 "output (-o, --heatmap, --float-out, --lost-map, --q-out): cvr render ... -o - |\n"
+                 "display. cvr --completion bash prints a bash completion script.\n");
+}
+
+static void help_help(FILE *out)
+{
+    fprintf(out, "usage: cvr help [COMMAND]\n\n"
+                 "Prints the help of COMMAND (the same as cvr COMMAND --help), or without one the\n"
+                 "list of commands (cvr --help).\n");
 }
 
 static const cli_command *find(const char *name)
@@ -91,23 +125,38 @@ static const cli_command *find(const char *name)
     return NULL;
 }
 
+int cli_help(const char *name, FILE *out)
+{
+    const cli_command *c = find(name);
+    if (!c) return -1;
+    c->help(out);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) { usage(stderr); return 2; }
     const char *a = argv[1];
     if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(stdout); return 0; }
     if (!strcmp(a, "--version") || !strcmp(a, "-V")) { printf("cvr %s\n", cvr_version_string()); return 0; }
+    if (!strcmp(a, "--completion")) {
+        if (argc != 3 || strcmp(argv[2], "bash")) { cli_error(NULL, "--completion: expected bash"); return 2; }
+        return cli_print_completion(stdout, commands, NCOMMANDS) ? 2 : 0;
+    }
     if (!strcmp(a, "help")) {
         if (argc < 3) { usage(stdout); return 0; }
-        const cli_command *c = find(argv[2]);
-        if (!c) { cli_error("help", "unknown command '%s'", argv[2]); return 2; }
-        c->help(stdout);
+        if (argc > 3) { cli_error("help", "one command at a time (cvr help COMMAND)"); return 2; }
+        if (!strcmp(argv[2], "help") || !strcmp(argv[2], "-h") || !strcmp(argv[2], "--help")) {
+            help_help(stdout);
+            return 0;
+        }
+        if (cli_help(argv[2], stdout)) { cli_error("help", "unknown command '%s' (try cvr --help)", argv[2]); return 2; }
         return 0;
     }
     const cli_command *c = find(a);
     if (!c) { cli_error(NULL, "unknown command '%s' (try cvr --help)", a); return 2; }
     cli_install_signals(); /* F2 of cli_files.c: no temporary outlives SIGINT or SIGTERM */
-    int rc = c->run(argc - 1, argv + 1);
+    int rc = cli_stdio_finish(a, c->run(argc - 1, argv + 1)); /* F3: an output on stdout */
     /* Output that could not be written (a full disk, a closed pipe) is an error too. */
     if (fflush(stdout) != 0 || ferror(stdout)) {
         cli_error(a, "cannot write the output to stdout");

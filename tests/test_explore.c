@@ -1,0 +1,403 @@
+/* test_explore.c — `cvr explore` end to end (issue 30): starts the server on a synthetic grid and a
+ * free port, talks HTTP to it over a plain socket, and checks that /api/render.png gives the bytes
+ * of `cvr render` for the same options, /api/pick and /api/info the JSON of `cvr pick` and
+ * `cvr info`, /api/oracle the metrics of `cvr diff`; that a request without the token, with a
+ * foreign Host or Origin is 403, a bad option 400 with the CLI's message as JSON, a grid option
+ * or a file from the query refused, that a newer render makes a running older one 409, and that
+ * malformed and random requests get a 4xx (or a closed connection) and leave it serving. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <arpa/inet.h>
+#include <errno.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+#include "support/testutil.h"
+
+TU_STARTS_THREADS; /* the server's threads, and cvr render's (--threads 0: every core) */
+
+static pid_t server_pid;
+static int port;
+static char token[64];
+static char host[64];
+
+static char url_file[1024];
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(url_file, sizeof url_file, "%s/explore.out", tu_tmpdir());
+    server_pid = fork();
+    if (server_pid < 0) return -1;
+    if (server_pid == 0) {
+        if (!freopen(url_file, "w", stdout)) _exit(127);
+        execl(tu_cli(), tu_cli(), "explore", "--grid", "box:5x5x5", "--port", "0", (char *)NULL);
+        _exit(127);
+    }
+    /* the URL line, within 30 s */
+    for (int tries = 0; tries < 3000; tries++) {
+        size_t n = 0;
+        char *t = (char *)tu_read_file(url_file, &n);
+        const char *u = t ? strstr(t, "http://127.0.0.1:") : NULL;
+        int found = u && sscanf(u, "http://127.0.0.1:%d/?token=%63[0-9a-f]", &port, token) == 2 && strlen(token) == 32;
+        free(t);
+        if (found) {
+            snprintf(host, sizeof host, "127.0.0.1:%d", port);
+            return 0;
+        }
+        if (waitpid(server_pid, NULL, WNOHANG) == server_pid) return -1; /* it ended */
+        struct timespec ts = {0, 10 * 1000 * 1000};
+        nanosleep(&ts, NULL);
+    }
+    return -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    int st = 0;
+    kill(server_pid, SIGTERM);
+    waitpid(server_pid, &st, 0);
+    remove(url_file);
+    /* an interrupt is the server's normal end: exit status 0 */
+    return WIFEXITED(st) && WEXITSTATUS(st) == 0 ? 0 : -1;
+}
+
+typedef struct resp {
+    int status;
+    unsigned char *body;
+    size_t len;
+    char head[4096];
+} resp;
+
+/* GET path with the headers given (each "Name: value\r\n"; Host added unless given) over HTTP/1.0 */
+static void get(const char *path, const char *headers, resp *r)
+{
+    memset(r, 0, sizeof *r);
+    int s = socket(AF_INET, SOCK_STREAM, 0);
+    assert_true(s >= 0);
+    struct timeval tv = {60, 0};
+    setsockopt(s, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    struct sockaddr_in a;
+    memset(&a, 0, sizeof a);
+    a.sin_family = AF_INET;
+    a.sin_port = htons((uint16_t)port);
+    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+    assert_int_equal(connect(s, (struct sockaddr *)&a, sizeof a), 0);
+    char req[16384];
+    int n = snprintf(req, sizeof req, "GET %s HTTP/1.0\r\n%s%s%s%s\r\n", path, headers ? headers : "",
+                     headers && strstr(headers, "Host:") ? "" : "Host: ", headers && strstr(headers, "Host:") ? "" : host,
+                     headers && strstr(headers, "Host:") ? "" : "\r\n");
+    assert_true(n > 0 && (size_t)n < sizeof req);
+    assert_int_equal(send(s, req, (size_t)n, 0), n);
+    size_t cap = 1 << 16, len = 0;
+    unsigned char *buf = malloc(cap);
+    assert_non_null(buf);
+    for (;;) {
+        if (len == cap) {
+            cap *= 2;
+            buf = realloc(buf, cap);
+            assert_non_null(buf);
+        }
+        ssize_t k = recv(s, buf + len, cap - len, 0);
+        if (k <= 0) break;
+        len += (size_t)k;
+    }
+    close(s);
+    unsigned char *sep = NULL;
+    for (size_t i = 0; i + 3 < len; i++)
+        if (!memcmp(buf + i, "\r\n\r\n", 4)) { sep = buf + i; break; }
+    assert_non_null(sep);
+    size_t hl = (size_t)(sep - buf);
+    memcpy(r->head, buf, hl < sizeof r->head - 1 ? hl : sizeof r->head - 1);
+    assert_int_equal(sscanf(r->head, "HTTP/1.%*d %d", &r->status), 1);
+    r->len = len - hl - 4;
+    r->body = malloc(r->len + 1);
+    assert_non_null(r->body);
+    memcpy(r->body, sep + 4, r->len);
+    r->body[r->len] = 0;
+    free(buf);
+}
+
+static void api(const char *endpoint, const char *q, resp *r)
+{
+    char path[8192];
+    snprintf(path, sizeof path, "%s?token=%s%s%s", endpoint, token, q && *q ? "&" : "", q ? q : "");
+    get(path, NULL, r);
+}
+
+/* the bytes `cvr ARGS` writes to path (the command's status must be 0 or 1) */
+static unsigned char *cli_file(const char *args, const char *path, size_t *len)
+{
+    char cmd[8192], out[4096];
+    snprintf(cmd, sizeof cmd, "%s %s", tu_cli(), args);
+    int rc = tu_run(cmd, out, sizeof out);
+    if (rc != 0 && rc != 1) fail_msg("%s: status %d: %s", cmd, rc, out);
+    unsigned char *b = tu_read_file(path, len);
+    assert_non_null(b);
+    remove(path);
+    return b;
+}
+
+static void same_png(const char *q, const char *opts)
+{
+    resp r;
+    api("/api/render.png", q, &r);
+    if (r.status != 200) fail_msg("%s: status %d: %s", q, r.status, (const char *)r.body);
+    assert_non_null(strstr(r.head, "Content-Type: image/png"));
+    char args[4096], png[1024];
+    snprintf(png, sizeof png, "%s/cli.png", tu_tmpdir());
+    snprintf(args, sizeof args, "render --grid box:5x5x5 %s -o '%s' >/dev/null", opts, png);
+    size_t n = 0;
+    unsigned char *b = cli_file(args, png, &n);
+    assert_int_equal(r.len, n);
+    assert_memory_equal(r.body, b, n);
+    free(b);
+    free(r.body);
+}
+
+static void test_render_bytes(void **state)
+{
+    (void)state;
+    same_png("method=incoherent&size=48x40&azimuth=40", "--method incoherent --size 48x40 --azimuth 40");
+    same_png("method=faces-depth&size=32x32&band=0.4,0.2&box=0,0,0,0.7,1,1&origins",
+             "--method faces-depth --size 32x32 --band 0.4,0.2 --box 0,0,0,0.7,1,1 --origins");
+    same_png("method=tetra&size=40x40&framebuffer=f32&blend=exact&elevation=-30",
+             "--method tetra --size 40x40 --framebuffer f32 --blend exact --elevation -30");
+}
+
+static void test_json_endpoints(void **state)
+{
+    (void)state;
+    char path[1024], args[4096];
+    snprintf(path, sizeof path, "%s/out.json", tu_tmpdir());
+    resp r;
+    size_t n = 0;
+    unsigned char *b;
+    api("/api/pick", "x=20&y=17&method=incoherent&size=40x40", &r);
+    assert_int_equal(r.status, 200);
+    snprintf(args, sizeof args, "pick 20 17 --grid box:5x5x5 --method incoherent --size 40x40 --json > '%s'", path);
+    b = cli_file(args, path, &n);
+    assert_int_equal(r.len, n);
+    assert_memory_equal(r.body, b, n);
+    assert_non_null(strstr((const char *)r.body, "\"records\""));
+    free(b);
+    free(r.body);
+    api("/api/info", "", &r);
+    assert_int_equal(r.status, 200);
+    snprintf(args, sizeof args, "info --grid box:5x5x5 --json > '%s'", path);
+    b = cli_file(args, path, &n);
+    assert_int_equal(r.len, n);
+    assert_memory_equal(r.body, b, n);
+    free(b);
+    free(r.body);
+    /* the oracle: cvr diff's metrics of the render against cvr render --method raycast */
+    api("/api/oracle", "method=incoherent&size=32x32&azimuth=50", &r);
+    assert_int_equal(r.status, 200);
+    char png[1024], exr[1024];
+    snprintf(png, sizeof png, "%s/r.png", tu_tmpdir());
+    snprintf(exr, sizeof exr, "%s/t.exr", tu_tmpdir());
+    char cmd[8192];
+    snprintf(cmd, sizeof cmd, "%s render --grid box:5x5x5 --method incoherent --size 32x32 --azimuth 50 -o '%s' && "
+             "%s render --grid box:5x5x5 --method raycast --size 32x32 --azimuth 50 -o '%s'", tu_cli(), png, tu_cli(), exr);
+    assert_int_equal(tu_run(cmd, NULL, 0), 0);
+    snprintf(args, sizeof args, "diff '%s' '%s' --channels rgb --json > '%s'", png, exr, path);
+    b = cli_file(args, path, &n);
+    remove(png);
+    remove(exr);
+    const char *o1 = strstr((const char *)r.body, "\"overall\""), *o2 = strstr((const char *)b, "\"overall\"");
+    assert_non_null(o1);
+    assert_non_null(o2);
+    assert_string_equal(o1, o2); /* everything after the file names */
+    free(b);
+    free(r.body);
+}
+
+static void test_security(void **state)
+{
+    (void)state;
+    resp r;
+    get("/api/info", NULL, &r); /* no token */
+    assert_int_equal(r.status, 403);
+    free(r.body);
+    get("/api/info?token=0123456789abcdef0123456789abcdef", NULL, &r);
+    assert_int_equal(r.status, 403);
+    free(r.body);
+    char path[256], hdr[256];
+    snprintf(path, sizeof path, "/api/info?token=%s", token);
+    get(path, "Host: evil.example:80\r\n", &r); /* DNS rebinding */
+    assert_int_equal(r.status, 403);
+    free(r.body);
+    get(path, "Origin: http://evil.example\r\n", &r);
+    assert_int_equal(r.status, 403);
+    assert_null(strstr(r.head, "Access-Control-Allow"));
+    free(r.body);
+    snprintf(hdr, sizeof hdr, "Origin: http://%s\r\n", host); /* its own origin is fine */
+    get(path, hdr, &r);
+    assert_int_equal(r.status, 200);
+    free(r.body);
+    snprintf(hdr, sizeof hdr, "Host: localhost:%d\r\n", port);
+    get(path, hdr, &r);
+    assert_int_equal(r.status, 200);
+    free(r.body);
+    /* the page sets the cookie; the cookie alone is then enough */
+    snprintf(path, sizeof path, "/?token=%s", token);
+    get(path, NULL, &r);
+    assert_int_equal(r.status, 200);
+    assert_non_null(strstr(r.head, "Set-Cookie: cvr_explore_"));
+    assert_non_null(strstr((const char *)r.body, "<html"));
+    free(r.body);
+    snprintf(hdr, sizeof hdr, "Cookie: cvr_explore_%d=%s\r\n", port, token);
+    get("/api/info", hdr, &r);
+    assert_int_equal(r.status, 200);
+    free(r.body);
+    /* no file system: a path is a 404, never a file */
+    api("/../../etc/passwd", "", &r);
+    assert_int_equal(r.status, 404);
+    free(r.body);
+}
+
+static void test_bad_requests(void **state)
+{
+    (void)state;
+    resp r;
+    api("/api/render.png", "method=bogus", &r);
+    assert_int_equal(r.status, 400);
+    assert_non_null(strstr((const char *)r.body, "{\"error\": \"cvr render: --method"));
+    free(r.body);
+    api("/api/render.png", "method=incoherent&size=0x5", &r);
+    assert_int_equal(r.status, 400);
+    assert_non_null(strstr((const char *)r.body, "\"error\": \"cvr render: "));
+    free(r.body);
+    api("/api/render.png", "method=incoherent&grid=box:9x9x9", &r);
+    assert_int_equal(r.status, 400);
+    assert_non_null(strstr((const char *)r.body, "grid options come from the cvr explore command line only"));
+    free(r.body);
+    api("/api/render.png", "method=incoherent&tf=/etc/passwd", &r);
+    assert_int_equal(r.status, 400);
+    free(r.body);
+    api("/api/render.png", "method=incoherent&max-pixels=999999999", &r);
+    assert_int_equal(r.status, 400);
+    free(r.body);
+    api("/api/pick", "method=incoherent", &r);
+    assert_int_equal(r.status, 400);
+    free(r.body);
+}
+
+/* one render at a time, latest wins: a slow render is answered 409 once a newer one arrives */
+static void test_latest_wins(void **state)
+{
+    (void)state;
+    int s = socket(AF_INET, SOCK_STREAM, 0);
+    assert_true(s >= 0);
+    struct sockaddr_in a;
+    memset(&a, 0, sizeof a);
+    a.sin_family = AF_INET;
+    a.sin_port = htons((uint16_t)port);
+    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+    assert_int_equal(connect(s, (struct sockaddr *)&a, sizeof a), 0);
+    char req[1024];
+    int n = snprintf(req, sizeof req,
+                     "GET /api/render.png?token=%s&method=incoherent&vertex-colour=integral-refined&size=2048x2048 "
+                     "HTTP/1.0\r\nHost: %s\r\n\r\n", token, host);
+    assert_int_equal(send(s, req, (size_t)n, 0), n);
+    struct timespec ts = {0, 50 * 1000 * 1000};
+    nanosleep(&ts, NULL);
+    resp r;
+    api("/api/render.png", "method=depthless&size=16x16", &r);
+    assert_int_equal(r.status, 200);
+    free(r.body);
+    char buf[512];
+    ssize_t k = recv(s, buf, sizeof buf - 1, 0);
+    close(s);
+    assert_true(k > 12);
+    buf[k] = 0;
+    if (!strstr(buf, " 409 ")) fail_msg("the older render was not superseded: %s", buf);
+}
+
+/* raw bytes to the server; the status of its answer (0: none, the connection closed) */
+static int raw(const unsigned char *req, size_t n)
+{
+    int s = socket(AF_INET, SOCK_STREAM, 0);
+    assert_true(s >= 0);
+    struct timeval tv = {20, 0};
+    setsockopt(s, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    struct sockaddr_in a;
+    memset(&a, 0, sizeof a);
+    a.sin_family = AF_INET;
+    a.sin_port = htons((uint16_t)port);
+    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+    assert_int_equal(connect(s, (struct sockaddr *)&a, sizeof a), 0);
+    (void)!send(s, req, n, MSG_NOSIGNAL);
+    shutdown(s, SHUT_WR);
+    char buf[64] = {0};
+    ssize_t k = recv(s, buf, sizeof buf - 1, 0);
+    close(s);
+    int st = 0;
+    if (k > 12) sscanf(buf, "HTTP/1.%*d %d", &st);
+    return st;
+}
+
+/* malformed and random requests: each answered 4xx or dropped, and the server still serves */
+static void test_malformed(void **state)
+{
+    (void)state;
+    char req[20000];
+    int n;
+    static const char *const bad[] = {
+        "GET /api/render.png?token=%s&method=%%zz HTTP/1.0\r\nHost: %s\r\n\r\n",
+        "GET /api/render.png?token=%s&=x&&& HTTP/1.0\r\nHost: %s\r\n\r\n",
+        "GET /api/render.png?token=%s&method=incoherent&size=99999x99999 HTTP/1.0\r\nHost: %s\r\n\r\n",
+        "GET /api/render.png?token=%s&method HTTP/1.0\r\nHost: %s\r\n\r\n",
+        "GET /api/pick?token=%s&x=-5&y=1&method=incoherent HTTP/1.0\r\nHost: %s\r\n\r\n",
+        "GET /api/render.png?token=%s&method=incoherent&azimuth=1e999 HTTP/1.0\r\nHost: %s\r\n\r\n",
+        "GET http://evil/?token=%s HTTP/1.1\r\nHost: %s\r\n\r\n",
+        "GARBAGE %s %s\r\n\r\n",
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        n = snprintf(req, sizeof req, bad[i], token, host);
+        int st = raw((const unsigned char *)req, (size_t)n);
+        if (st != 0 && (st < 400 || st > 499)) fail_msg("request %zu answered %d", i, st);
+    }
+    n = snprintf(req, sizeof req, "GET /api/info?token=%s HTTP/1.0\r\nHost: %s\r\nX-Long: ", token, host);
+    memset(req + n, 'a', sizeof req - (size_t)n - 5);
+    memcpy(req + sizeof req - 5, "\r\n\r\n", 4);
+    int st = raw((const unsigned char *)req, sizeof req - 1); /* headers over the 16 KiB bound */
+    assert_true(st == 0 || (st >= 400 && st <= 499));
+    uint32_t x = 12345;
+    const int count = 200 / tu_thin() + 1;
+    for (int i = 0; i < count; i++) { /* random bytes after a plausible start */
+        n = snprintf(req, sizeof req, "GET /api/render.png?token=%s&", token);
+        int len = n + (int)(i * 37 % 600);
+        for (int k = n; k < len; k++) {
+            x = x * 1664525u + 1013904223u; /* LCG: the same requests every run */
+            req[k] = (char)(x >> 24);
+        }
+        st = raw((const unsigned char *)req, (size_t)len);
+        if (st != 0 && (st < 400 || st > 499)) fail_msg("random request %d answered %d", i, st);
+    }
+    resp r;
+    api("/api/render.png", "method=depthless&size=8x8", &r);
+    assert_int_equal(r.status, 200);
+    free(r.body);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_render_bytes), cmocka_unit_test(test_json_endpoints), cmocka_unit_test(test_security),
+        cmocka_unit_test(test_bad_requests), cmocka_unit_test(test_latest_wins), cmocka_unit_test(test_malformed),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
