@@ -27,4 +27,5 @@
 #include "cvr/arrangement.h"
 #include "cvr/tet_projection.h"
 #include "cvr/study.h"
+#include "cvr/multiblock.h"
 #endif

@@ -202,6 +202,8 @@ static void test_standard_streams(void **state)
     assert_int_equal(run("render %s -o f.png", g), 0);
     assert_int_equal(run("render %s --stats -o - > s.png", g), 0);
     has("stats:"); /* what render prints went to stderr */
+    has("wrote: standard output (64x48, incoherent, u8 buffer)"); /* not the private copy's name (F3) */
+    assert_null(strstr(out, "cvr-stdio"));
     same_bytes("f.png", "s.png");
     size_t len;
     unsigned char *png = file("s.png", &len);
@@ -240,16 +242,24 @@ static void test_standard_streams(void **state)
     /* convert, tf export to stdout: the file's bytes */
     assert_int_equal(run("convert --grid ogrid:9x17x5 -o c.vts"), 0);
     assert_int_equal(run("convert --grid ogrid:9x17x5 -o - > d.vts"), 0);
+    has("wrote: standard output (VTK XML");
     same_bytes("c.vts", "d.vts");
     assert_int_equal(run("tf export t.json"), 0);
     assert_int_equal(run("tf export - > u.json"), 0);
+    has("wrote: standard output (ParaView preset");
+    assert_null(strstr(out, "cvr-stdio"));
     same_bytes("t.json", "u.json");
+    assert_int_equal(run("render %s --lost-map - -o w.png > m.png", g), 0);
+    has("wrote: w.png (64x48");
+    has("wrote: standard output (64x48, lost-fragment map:");
+    assert_int_equal(run("render %s --float-out - -o x.png > x.exr", g), 0);
+    has("wrote: standard output (64x48, incoherent, f32 buffer)");
     assert_int_equal(run("tf list - < t.json"), 0);
     has("cvr");
     assert_int_equal(run("render %s --tf - -o v.png < t.json", g), 0);
     same_bytes("f.png", "v.png");
     const char *made[] = {"f.png", "s.png", "bad.png", "g.x", "a.txt", "b.txt", "c.vts", "d.vts",
-                          "t.json", "u.json", "v.png"};
+                          "t.json", "u.json", "v.png", "w.png", "m.png", "x.png", "x.exr"};
     for (size_t k = 0; k < sizeof made / sizeof made[0]; k++) rm(made[k]);
     /* the copies of standard input and output are gone, after successes and failures alike */
     char sp[4096];
@@ -269,7 +279,10 @@ static void test_completion(void **state)
     assert_int_equal(run("--completion bash > cvr.bash"), 0);
     const char *cases[][2] = {{"cvr ren", "render"},       {"cvr render --si", "--size"},
                               {"cvr help ord", "order"},   {"cvr study methods --xy", "--xyz"},
-                              {"cvr diff --heatmap-m", "--heatmap-max"}, {"cvr tf export --pre", "--preset"}};
+                              {"cvr diff --heatmap-m", "--heatmap-max"}, {"cvr tf export --pre", "--preset"},
+                              /* O6b: pick takes render's options, less those it refuses */
+                              {"cvr pick 3 3 --si", "--size"},  {"cvr pick 3 3 --max-r", "--max-records"},
+                              {"cvr pick 3 3 --stat", ""},      {"cvr pick 3 3 --band-c", ""}};
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         char script[1024];
         snprintf(script, sizeof script,

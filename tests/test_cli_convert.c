@@ -69,7 +69,7 @@ static void test_synthetic_round_trip(void **state)
     assert_int_equal(run("info --grid-file '%s' --json", v1), 0);
     has("\"arrays\": [{\"name\": \"x\", \"type\": \"Float64\", \"components\": 1, \"blanking\": false}]");
     /* C1: the second trip gives the same bytes (zlib too) */
-    assert_int_equal(run("convert --grid-file '%s' -o '%s' --compress", v1, v2), 0);
+    assert_int_equal(run("convert --grid-file '%s' -o '%s' --compress zlib", v1, v2), 0);
     has(", zlib)");
     assert_int_equal(run("convert --grid-file '%s' -o '%s'", v2, v3), 0);
     assert_true(same_file(v1, v3));
@@ -144,7 +144,7 @@ static void test_arrays_and_errors(void **state)
     has("is not a VTK file (read as PLOT3D XYZ");
     /* help */
     assert_int_equal(run("help convert"), 0);
-    has("  --compress ");
+    has("  --compress NAME ");
     assert_int_equal(run("help render"), 0);
     has("  --grid-file FILE [--array NAME]");
 }
@@ -157,7 +157,7 @@ static void test_nasa(void **state)
     const char *xyz = tu_data_path(0, "bluntfinxyz.bin"), *q = tu_data_path(1, "bluntfinq.bin");
     const char *v = tmp(0, "fin.vts"), *vz = tmp(1, "finz.vts");
     assert_int_equal(run("convert --xyz '%s' --q '%s' -o '%s'", xyz, q, v), 0);
-    assert_int_equal(run("convert --xyz '%s' --q '%s' -o '%s' --compress", xyz, q, vz), 0);
+    assert_int_equal(run("convert --xyz '%s' --q '%s' -o '%s' --compress zlib", xyz, q, vz), 0);
     assert_int_equal(run("info --grid-file '%s'", vz), 0);
     has("format: VTK XML StructuredGrid (.vts), points Float32\n");
     has("arrays: Density (Float32, 1 component), Momentum (Float32, 3 components), StagnationEnergy (Float32, 1 component)\n");

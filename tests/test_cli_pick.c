@@ -157,7 +157,16 @@ static void test_scene_lost_flags(void **state)
     for (int k = 0; k < 200; k++) fprintf(f, "tri 1 1 1 1 1 0.00392156862745098  2 1 1 1 1 0.00392156862745098  1.5 2 1 1 1 0.00392156862745098\n");
     fclose(f);
     char args[2048];
+    /* one buffer: the loss is not counted (R16b; the trace's R25b, R26b), never a smaller number */
     snprintf(args, sizeof args, "pick 1 2 --scene %s --json", sc);
+    assert_int_equal(run(args), 0);
+    assert_non_null(strstr(out, "\"fragments\":200,\"listed\":200,\"truncated\":false,\"lost\":null"));
+    assert_non_null(strstr(out, "\"lost\":null,\"saturated\":false}"));
+    assert_null(strstr(out, "\"lost\":true"));
+    snprintf(args, sizeof args, "pick 1 2 --scene %s", sc);
+    assert_int_equal(run(args), 0);
+    assert_non_null(strstr(out, "lost n/a (needs both buffers: --framebuffer both)"));
+    snprintf(args, sizeof args, "pick 1 2 --scene %s --framebuffer both --json", sc);
     assert_int_equal(run(args), 0);
     assert_non_null(strstr(out, "\"fragments\":200,\"listed\":200,\"truncated\":false,\"lost\":72"));
     const char *r128 = strstr(out, "\"index\":128,");

@@ -32,6 +32,7 @@
 #include "fuzz/fuzz_preset.c"
 #include "fuzz/fuzz_vtk.c"
 #include "fuzz/fuzz_vts.c"
+#include "fuzz/fuzz_explore_request.c"
 
 typedef int (*fuzz_fn)(const uint8_t *data, size_t size);
 
@@ -137,6 +138,7 @@ static void test_reader(void **state)
     assert_int_equal(cvr_fuzz_preset(b, 0), 0);
     assert_int_equal(cvr_fuzz_vtk(b, 0), 0);
     assert_int_equal(cvr_fuzz_vts(b, 0), 0);
+    assert_int_equal(cvr_fuzz_explore_request(b, 0), 0);
 }
 
 static void test_plot3d(void **state) { (void)state; replay("plot3d", cvr_fuzz_plot3d); }
@@ -149,6 +151,7 @@ static void test_oracle(void **state) { (void)state; replay("oracle", cvr_fuzz_o
 static void test_arrangement(void **state) { (void)state; replay("arrangement", cvr_fuzz_arrangement); }
 static void test_vtk(void **state) { (void)state; replay("vtk", cvr_fuzz_vtk); }
 static void test_vts(void **state) { (void)state; replay("vts", cvr_fuzz_vts); }
+static void test_explore_request(void **state) { (void)state; replay("explore_request", cvr_fuzz_explore_request); }
 
 int main(void)
 {
@@ -156,7 +159,7 @@ int main(void)
         cmocka_unit_test(test_reader),  cmocka_unit_test(test_plot3d), cmocka_unit_test(test_tf),
         cmocka_unit_test(test_scene),   cmocka_unit_test(test_image),  cmocka_unit_test(test_render),
         cmocka_unit_test(test_oracle),  cmocka_unit_test(test_arrangement), cmocka_unit_test(test_vtk),
-        cmocka_unit_test(test_vts),     cmocka_unit_test(test_preset),
+        cmocka_unit_test(test_vts),     cmocka_unit_test(test_preset), cmocka_unit_test(test_explore_request),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

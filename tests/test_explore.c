@@ -175,6 +175,12 @@ static void test_render_bytes(void **state)
              "--method faces-depth --size 32x32 --band 0.4,0.2 --box 0,0,0,0.7,1,1 --origins");
     same_png("method=tetra&size=40x40&framebuffer=f32&blend=exact&elevation=-30",
              "--method tetra --size 40x40 --framebuffer f32 --blend exact --elevation -30");
+    /* the held renderers (S2): another view, then the first one again, a band's colour, the oracle */
+    same_png("method=incoherent&size=48x40&azimuth=70", "--method incoherent --size 48x40 --azimuth 70");
+    same_png("method=incoherent&size=48x40&azimuth=40&band=0.5,0.3,1,0,0,0.8",
+             "--method incoherent --size 48x40 --azimuth 40 --band 0.5,0.3,1,0,0,0.8");
+    same_png("method=incoherent&size=48x40&azimuth=40", "--method incoherent --size 48x40 --azimuth 40");
+    same_png("method=raycast&size=24x24", "--method raycast --size 24x24");
 }
 
 static void test_json_endpoints(void **state)
@@ -295,35 +301,65 @@ static void test_bad_requests(void **state)
     free(r.body);
 }
 
-/* one render at a time, latest wins: a slow render is answered 409 once a newer one arrives */
-static void test_latest_wins(void **state)
+/* open a connection and send GET path (not waiting for the answer) */
+static int send_get(const char *path)
 {
-    (void)state;
     int s = socket(AF_INET, SOCK_STREAM, 0);
     assert_true(s >= 0);
+    struct timeval tv = {60, 0};
+    setsockopt(s, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
     struct sockaddr_in a;
     memset(&a, 0, sizeof a);
     a.sin_family = AF_INET;
     a.sin_port = htons((uint16_t)port);
     inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
     assert_int_equal(connect(s, (struct sockaddr *)&a, sizeof a), 0);
-    char req[1024];
-    int n = snprintf(req, sizeof req,
-                     "GET /api/render.png?token=%s&method=incoherent&vertex-colour=integral-refined&size=2048x2048 "
-                     "HTTP/1.0\r\nHost: %s\r\n\r\n", token, host);
+    char req[2048];
+    int n = snprintf(req, sizeof req, "GET %s HTTP/1.0\r\nHost: %s\r\n\r\n", path, host);
     assert_int_equal(send(s, req, (size_t)n, 0), n);
-    struct timespec ts = {0, 50 * 1000 * 1000};
+    return s;
+}
+
+/* the status line's code of the answer on s (closes s) */
+static int answer_status(int s)
+{
+    char buf[512];
+    ssize_t k = recv(s, buf, sizeof buf - 1, 0);
+    close(s);
+    int st = 0;
+    if (k > 12) {
+        buf[k] = 0;
+        sscanf(buf, "HTTP/1.%*d %d", &st);
+    }
+    return st;
+}
+
+static void sleep_ms(long ms)
+{
+    struct timespec ts = {ms / 1000, (ms % 1000) * 1000 * 1000};
     nanosleep(&ts, NULL);
+}
+
+/* one render at a time, latest wins (E4, E7): while a slow render A runs, B waits; C, newer,
+ * makes B obsolete (409) before it starts; A and C are answered with images */
+static void test_latest_wins(void **state)
+{
+    (void)state;
+    char pa[512], pb[512];
+    snprintf(pa, sizeof pa, "/api/render.png?token=%s&method=incoherent&vertex-colour=integral-refined&size=2048x2048",
+             token);
+    snprintf(pb, sizeof pb, "/api/render.png?token=%s&method=depthless&size=16x16&azimuth=10", token);
+    int a = send_get(pa);
+    sleep_ms(100);
+    int b = send_get(pb);
+    sleep_ms(100);
     resp r;
     api("/api/render.png", "method=depthless&size=16x16", &r);
     assert_int_equal(r.status, 200);
     free(r.body);
-    char buf[512];
-    ssize_t k = recv(s, buf, sizeof buf - 1, 0);
-    close(s);
-    assert_true(k > 12);
-    buf[k] = 0;
-    if (!strstr(buf, " 409 ")) fail_msg("the older render was not superseded: %s", buf);
+    int sb = answer_status(b), sa = answer_status(a);
+    if (sb != 409) fail_msg("the waiting render was answered %d, not 409 (superseded)", sb);
+    assert_int_equal(sa, 200);
 }
 
 /* raw bytes to the server; the status of its answer (0: none, the connection closed) */
@@ -376,8 +412,14 @@ static void test_malformed(void **state)
     int st = raw((const unsigned char *)req, sizeof req - 1); /* headers over the 16 KiB bound */
     assert_true(st == 0 || (st >= 400 && st <= 499));
     uint32_t x = 12345;
-    const int count = 200 / tu_thin() + 1;
-    for (int i = 0; i < count; i++) { /* random bytes after a plausible start */
+    /* the soak: a few thousand random requests (thinned under the sanitizers), at most 3 s */
+    const int count = 2000 / tu_thin() + 1;
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    int sent = 0;
+    for (int i = 0; i < count; i++, sent++) { /* random bytes after a plausible start */
+        clock_gettime(CLOCK_MONOTONIC, &t1);
+        if ((double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec) > 3.0) break;
         n = snprintf(req, sizeof req, "GET /api/render.png?token=%s&", token);
         int len = n + (int)(i * 37 % 600);
         for (int k = n; k < len; k++) {
@@ -387,10 +429,13 @@ static void test_malformed(void **state)
         st = raw((const unsigned char *)req, (size_t)len);
         if (st != 0 && (st < 400 || st > 499)) fail_msg("random request %d answered %d", i, st);
     }
+    print_message("soak: %d random requests\n", sent);
+    assert_true(sent >= count / 10); /* the bound is time, not a server that stopped answering */
     resp r;
     api("/api/render.png", "method=depthless&size=8x8", &r);
     assert_int_equal(r.status, 200);
     free(r.body);
+    same_png("method=splat&size=24x24", "--method splat --size 24x24"); /* and still the CLI's bytes */
 }
 
 int main(void)

@@ -30,7 +30,7 @@ static const char *const public_home[][2] = {
     {"raster.h", "raster"},   {"raster_script.h", "raster"}, {"grid.h", "grid"},        {"plot3d.h", "grid"},
     {"synthetic.h", "grid"},  {"vtk.h", "grid"},          {"view.h", "view"},         {"transfer.h", "view"},       {"order.h", "order"},
     {"method.h", "methods"},  {"multipass.h", "methods"}, {"arrangement.h", "methods"}, {"tet_projection.h", "methods"},
-    {"raycast.h", "oracle"},  {"band.h", "explore"},      {"restrict.h", "explore"},
+    {"raycast.h", "oracle"},  {"band.h", "explore"},      {"multiblock.h", "grid"},      {"restrict.h", "explore"},
     {"study.h", "study"},
 };
 

@@ -1,7 +1,7 @@
 /* test_raster_trace.c — precision tracing of the emulated VGX pipeline (src/raster/raster_trace.c,
  * R23-R26): the fragments of one pixel listed exactly and in drawing order on hand-built
  * primitives, the lost flags on a case known to lose, the lost-fragment map against the lost
- * counter, image bytes and counters identical with the trace on and off for every blend the
+ * counter, neither made without both buffers (R25b, R26b), image bytes and counters identical with the trace on and off for every blend the
  * methods use (and points, lines, meshes, dithering, exact alpha) in every framebuffer mode,
  * the same map and records for 1 and 2 threads, truncation, scripts, errors; and the renderer's
  * cell record (MS7) that names the cell of each primitive. */
@@ -163,15 +163,17 @@ static void test_fragments_listed_in_order(void **state)
 }
 
 /* The 8-bit case of test_raster.c's lost counter: white at alpha 1/255 over black, 1000 tiny
- * triangles on pixel (3, 3). The first 128 layers add 1 each, the other 872 are lost: the probe
- * says which, the map holds 872 there and nothing elsewhere. */
+ * triangles on pixel (3, 3). The first 128 layers add 1 each, the other 872 are lost: with both
+ * buffers the probe says which, the map holds 872 there and nothing elsewhere. With one buffer
+ * (R16b) the raster does not count the loss, and neither does the trace: no map (R25b), every
+ * flag CVR_TRACE_LOST_NOT_COUNTED (R26b), the same pixel values. */
 static void test_lost_flags(void **state)
 {
     (void)state;
     for (int t = 1; t <= 2; t++) {
         cvr_trace_opts to = probe_at(3, 3, 1);
         rig g;
-        rig_open(&g, 8, 40, CVR_FB_U8, t, &to);
+        rig_open(&g, 8, 40, CVR_FB_BOTH, t, &to);
         cvr_raster_blend(g.r, CVR_BF_SA, CVR_BF_MSA);
         const double a = 1.0 / 255;
         for (int k = 0; k < 1000; k++) {
@@ -185,6 +187,8 @@ static void test_lost_flags(void **state)
         cvr_raster_stats last;
         cvr__raster_stats_raw(g.r, &last, NULL);
         assert_int_equal(last.lost, 872);
+        cvr_raster_get_stats(g.r, &last, NULL);
+        assert_int_equal(last.lost, 872); /* both buffers: counted (R16b) */
         assert_int_equal(map_sum(g.t), 872);
         int w, h;
         const uint32_t *m = cvr_trace_lost_map(g.t, &w, &h);
@@ -202,8 +206,66 @@ static void test_lost_flags(void **state)
             assert_int_equal(pr.frag[k].after8[0], k < 128 ? k + 1 : 128);
         }
         static const uint8_t z8[4] = {0, 0, 0, 0};
-        check_chain(&g, &pr, z8, NULL);
+        static const float zf[4] = {0, 0, 0, 0};
+        check_chain(&g, &pr, z8, zf);
         rig_close(&g);
+    }
+    static const cvr_fb_mode one[2] = {CVR_FB_U8, CVR_FB_F32};
+    for (int m = 0; m < 2; m++) {
+        cvr_trace_opts to = probe_at(3, 3, 1);
+        rig g;
+        rig_open(&g, 8, 8, one[m], 2, &to);
+        cvr_raster_blend(g.r, CVR_BF_SA, CVR_BF_MSA);
+        const double a = 1.0 / 255;
+        for (int k = 0; k < 1000; k++) {
+            cvr_vertex v[3] = {V(3.0, 3.0, 1, 1, 1, a), V(4.0, 3.0, 1, 1, 1, a), V(3.5, 4.0, 1, 1, 1, a)};
+            assert_int_equal(cvr_raster_triangle(g.r, &v[0], &v[1], &v[2]), CVR_OK);
+        }
+        assert_int_equal(cvr_raster_flush(g.r), CVR_OK);
+        cvr_raster_stats last, total;
+        cvr_raster_get_stats(g.r, &last, &total);
+        assert_true(last.lost == CVR_RASTER_NOT_COUNTED && total.lost == CVR_RASTER_NOT_COUNTED);
+        int w = 0, h = 0;
+        assert_null(cvr_trace_lost_map(g.t, &w, &h)); /* R25b: not kept */
+        assert_int_equal(w, 8);
+        assert_int_equal(h, 8);
+        cvr_trace_probe pr;
+        assert_int_equal(cvr_trace_get_probe(g.t, &pr), CVR_OK);
+        assert_int_equal(pr.fragments, 1000);
+        for (int k = 0; k < 1000; k++) assert_int_equal(pr.frag[k].lost, CVR_TRACE_LOST_NOT_COUNTED); /* R26b */
+        if (one[m] == CVR_FB_U8) assert_int_equal(pr.frag[999].after8[0], 128); /* the same pixel as with both */
+        else assert_true(pr.frag[999].afterf[0] > 0.97f);
+        rig_close(&g);
+    }
+    /* R25b: a map made with both buffers is dropped when the trace is attached to a raster
+     * without them (it would go on counting less), and stays dropped */
+    {
+        cvr_trace_opts to = probe_at(3, 3, 1);
+        rig g, u;
+        rig_open(&g, 8, 8, CVR_FB_BOTH, 1, &to);
+        rig_open(&u, 8, 8, CVR_FB_U8, 1, NULL);
+        cvr_raster_blend(g.r, CVR_BF_SA, CVR_BF_MSA);
+        cvr_vertex v[3] = {V(3.0, 3.0, 1, 1, 1, 0.5), V(4.0, 3.0, 1, 1, 1, 0.5), V(3.5, 4.0, 1, 1, 1, 0.5)};
+        assert_int_equal(cvr_raster_triangle(g.r, &v[0], &v[1], &v[2]), CVR_OK);
+        assert_int_equal(cvr_raster_set_trace(g.r, NULL), CVR_OK);
+        assert_non_null(cvr_trace_lost_map(g.t, NULL, NULL));
+        assert_int_equal(cvr_raster_set_trace(u.r, g.t), CVR_OK);
+        assert_null(cvr_trace_lost_map(g.t, NULL, NULL));
+        assert_int_equal(cvr_raster_triangle(u.r, &v[0], &v[1], &v[2]), CVR_OK);
+        assert_int_equal(cvr_raster_set_trace(u.r, NULL), CVR_OK);
+        assert_int_equal(cvr_raster_set_trace(g.r, g.t), CVR_OK);
+        assert_null(cvr_trace_lost_map(g.t, NULL, NULL));
+        assert_int_equal(cvr_raster_set_trace(g.r, NULL), CVR_OK);
+        cvr_trace_probe pr;
+        assert_int_equal(cvr_trace_get_probe(g.t, &pr), CVR_OK);
+        assert_int_equal(pr.fragments, 2);
+        assert_int_equal(pr.frag[0].lost, 0);
+        assert_int_equal(pr.frag[1].lost, CVR_TRACE_LOST_NOT_COUNTED);
+        cvr_trace *t = g.t;
+        g.t = NULL;
+        rig_close(&u);
+        rig_close(&g);
+        cvr_trace_destroy(t);
     }
 }
 
@@ -296,10 +358,14 @@ static void render(cvr_fb_mode mode, int threads, int trace, int px, int py, out
         o->f32 = malloc(n * sizeof(float));
         memcpy(o->f32, cvr_fb_f32(g.fb), n * sizeof(float));
     }
-    if (trace) {
+    if (trace && mode == CVR_FB_BOTH) {
         assert_int_equal(map_sum(g.t), o->st.lost);
         o->map = malloc((size_t)W * H * 4);
         memcpy(o->map, cvr_trace_lost_map(g.t, NULL, NULL), (size_t)W * H * 4);
+    } else if (trace) {
+        assert_null(cvr_trace_lost_map(g.t, NULL, NULL)); /* R25b */
+    }
+    if (trace) {
         assert_int_equal(cvr_trace_get_probe(g.t, &o->pr), CVR_OK);
         o->rec = malloc(o->pr.kept * sizeof *o->rec + 1);
         memcpy(o->rec, o->pr.frag, o->pr.kept * sizeof *o->rec);
@@ -325,10 +391,10 @@ static void test_trace_changes_nothing(void **state)
     for (int m = 0; m < 3; m++) {
         outcome off, pre, on1, on2;
         render(modes[m], 1, 0, 0, 0, &off);
-        /* probe the pixel that lost most (or, in f32, any pixel: it loses nothing) */
+        /* probe the pixel that lost most (with one buffer no map is kept, R25b: a fixed pixel) */
         render(modes[m], 1, 1, 40, 30, &pre);
         size_t best = 30 * 97 + 40;
-        for (size_t i = 0; i < (size_t)97 * 75; i++)
+        for (size_t i = 0; pre.map && i < (size_t)97 * 75; i++)
             if (pre.map[i] > pre.map[best]) best = i;
         render(modes[m], 1, 1, (int)(best % 97), (int)(best / 97), &on1);
         render(modes[m], 2, 1, (int)(best % 97), (int)(best / 97), &on2);
@@ -346,12 +412,16 @@ static void test_trace_changes_nothing(void **state)
             assert_memory_equal(off.f32, on1.f32, n * sizeof(float));
             assert_memory_equal(off.f32, on2.f32, n * sizeof(float));
         }
-        assert_memory_equal(on1.map, on2.map, n);
         assert_true(on1.pr.fragments >= 10);
-        uint64_t lost = 0;
-        for (size_t k = 0; k < on1.pr.kept; k++) lost += on1.rec[k].lost;
-        assert_int_equal(lost, on1.map[best]);
-        if (modes[m] != CVR_FB_F32) assert_true(lost > 0);
+        if (modes[m] == CVR_FB_BOTH) {
+            assert_memory_equal(on1.map, on2.map, n);
+            uint64_t lost = 0;
+            for (size_t k = 0; k < on1.pr.kept; k++) lost += on1.rec[k].lost;
+            assert_int_equal(lost, on1.map[best]);
+            assert_true(lost > 0);
+        } else {
+            for (size_t k = 0; k < on1.pr.kept; k++) assert_int_equal(on1.rec[k].lost, CVR_TRACE_LOST_NOT_COUNTED);
+        }
         assert_int_equal(on1.pr.fragments, on2.pr.fragments);
         assert_int_equal(on1.pr.kept, on2.pr.kept);
         assert_memory_equal(on1.rec, on2.rec, on1.pr.kept * sizeof *on1.rec);
@@ -463,6 +533,8 @@ static void test_script(void **state)
     assert_int_equal(pr.frag[2].primitive, 3);
     assert_int_equal(pr.frag[2].before8[0], 0); /* after the clear */
     assert_int_equal(pr.frag[2].after8[0], 255);
+    assert_int_equal(pr.frag[0].lost, CVR_TRACE_LOST_NOT_COUNTED); /* u8 only (R26b) */
+    assert_null(cvr_trace_lost_map(t, NULL, NULL));                /* R25b */
     cvr_fb_destroy(fb);
     cvr_trace_destroy(t);
     /* a probe outside the script's framebuffer names the line */
@@ -507,6 +579,7 @@ static void test_errors(void **state)
     assert_int_equal(cvr_trace_create(ctx, &m, &t), CVR_OK);
     assert_null(cvr_trace_lost_map(t, NULL, NULL));
     assert_int_equal(cvr_raster_set_trace(r, t), CVR_OK);
+    assert_null(cvr_trace_lost_map(t, NULL, NULL)); /* R25b: an 8-bit-only raster keeps no map */
     assert_int_equal(cvr_trace_get_probe(t, &pr), CVR_ERR_STATE); /* no probe */
     assert_int_equal(cvr_trace_get_probe(t, NULL), CVR_ERR_ARG);
     cvr_raster *r2;

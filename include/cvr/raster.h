@@ -189,7 +189,9 @@ uint64_t cvr_raster_primitive_count(const cvr_raster *r);
  * general blend of R11-R16, which the fast kernels of R18/R22 are bit-equal to), so the image
  * bytes and the counters are the same as without a trace, for any thread count; only slower.
  * Each pixel is written by one thread (R4), so the map and the records are the same for any
- * thread count. */
+ * thread count. Like the stats' lost counter (R16b), the lost-fragment map and the probe's lost
+ * flags need both buffers: with one the map is not kept (R25b) and each flag reads
+ * CVR_TRACE_LOST_NOT_COUNTED (R26b), never a smaller count. */
 /** A precision trace (opaque): a lost-fragment map and/or a one-pixel probe. */
 typedef struct cvr_trace cvr_trace;
 
@@ -208,13 +210,17 @@ typedef struct cvr_trace_opts {
 #define CVR_TRACE_DEFAULT_RECORDS 65536                /**< probe records kept when probe_cap is 0 */
 #define CVR_TRACE_MAX_RECORDS ((size_t)1 << 24)        /**< the largest probe_cap */
 
+/** R26b: cvr_trace_frag.lost from a raster whose framebuffer is not CVR_FB_BOTH: the loss is not
+ * counted there (R16b), so the flag says neither lost (1) nor kept (0). */
+#define CVR_TRACE_LOST_NOT_COUNTED 2
+
 /** One fragment of the probed pixel (R26). Without an 8-bit buffer its u8 fields are 0, without
  * a float buffer its float fields. */
 typedef struct cvr_trace_frag {
     uint64_t primitive;        /**< R24: the primitive's number (cvr_raster_primitive_count before it) */
     uint8_t src_factor;        /**< source blend factor in force (cvr_blend_factor) */
     uint8_t dst_factor;        /**< destination blend factor in force */
-    uint8_t lost;              /**< R16: counted as lost */
+    uint8_t lost;              /**< R16: 1 lost, 0 not; CVR_TRACE_LOST_NOT_COUNTED without both buffers (R26b) */
     uint8_t saturated;         /**< counted as saturated (an 8-bit channel, or float-only a sum > 1) */
     uint8_t src8[4];           /**< the 8-bit fragment RGBA as blended (dithered when on, R17) */
     uint8_t before8[4];        /**< the 8-bit pixel before the fragment */
@@ -246,13 +252,15 @@ void cvr_trace_destroy(cvr_trace *t); /* accepts NULL */
 /** Attach t (NULL: detach). Everything queued before is drawn first, so the trace sees exactly
  * the primitives submitted while it is attached; it stays attached across flushes and keeps
  * what it recorded across detach and attach (one raster at a time; t must outlive the
- * attachment). The first attachment allocates the map (4 bytes per pixel); CVR_ERR_DIMS when
+ * attachment). The first attachment allocates the map (4 bytes per pixel; only with both
+ * buffers, R25b: an attachment without them drops it); CVR_ERR_DIMS when
  * the framebuffer's size differs from the trace's, CVR_ERR_ARG when the probed pixel is outside
  * it, CVR_ERR_NOMEM. */
 cvr_status cvr_raster_set_trace(cvr_raster *r, cvr_trace *t);
 /** R25: the map, width x height counts, bottom row first like the framebuffer (each count
- * saturates at UINT32_MAX); NULL without lost_map or before the first attachment. Read it
- * after cvr_raster_flush. */
+ * saturates at UINT32_MAX); NULL without lost_map, before the first attachment, or (R25b) once
+ * the trace was attached to a raster without both buffers (CVR_FB_BOTH), where no fragment's loss
+ * is counted (R16b). Read it after cvr_raster_flush. */
 const uint32_t *cvr_trace_lost_map(const cvr_trace *t, int *width, int *height);
 /** The probe; CVR_ERR_ARG for NULL, CVR_ERR_STATE when the trace has no probe or was never
  * attached. Read it after cvr_raster_flush. */

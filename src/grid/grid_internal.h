@@ -1,6 +1,7 @@
 /* grid_internal.h — the private layout of cvr_grid, for modules that walk many cells per
  * frame and want to read fields without a call per access. Read-only for everyone except
- * grid.c, plot3d.c, synthetic.c and q_functions.c. Fields are valid after cvr_grid_finalize. */
+ * grid.c, plot3d.c, synthetic.c, q_functions.c and multiblock.c (cvr_grid_extract). Fields are
+ * valid after cvr_grid_finalize. */
 #ifndef CVR_GRID_INTERNAL_H
 #define CVR_GRID_INTERNAL_H
 #include "cvr/grid.h"

@@ -7,6 +7,7 @@
 #include "core/ctx_internal.h"
 #include "core/file_write.h"
 #include "cvr/plot3d.h"
+#include "cvr/multiblock.h"
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -948,4 +949,83 @@ cvr_status cvr_plot3d_write(cvr_ctx *ctx, const char *xyz_path, const char *q_pa
         else st = cvr__wfile_commit(ctx, &wq);
     }
     return st;
+}
+
+/* ---- every grid of a multi-grid file (issue 31) ----
+ * M1: both files are read once; grid 0 is loaded with the options as given (detection as for
+ * one grid), then the layouts detected for it are pinned for grids 1 .. n-1 (each load then walks
+ * one layout), so every block is read exactly as `--block B` reads it. Each block's source is
+ * "XYZ (block B)" (0-based, as --block); errors of a block's Q (count, dimensions, values) name
+ * the grid as cvr_plot3d_load does (1-based "grid N") and are prefixed with the block. */
+cvr_status cvr_multiblock_load_plot3d(cvr_ctx *ctx, const char *xyz_path, const char *q_path,
+                                      const cvr_plot3d_opts *opts, cvr_multiblock **out,
+                                      cvr_plot3d_layout *xyz_layout, cvr_plot3d_layout *q_layout)
+{
+    if (!out) return cvr__error(ctx, CVR_ERR_ARG, "cvr_multiblock_load_plot3d: out is NULL");
+    *out = NULL;
+    if (!xyz_path) return cvr__error(ctx, CVR_ERR_ARG, "cvr_multiblock_load_plot3d: XYZ path is NULL");
+    const cvr_plot3d_opts defaults = CVR_PLOT3D_OPTS_INIT;
+    cvr_plot3d_opts o = opts ? *opts : defaults;
+    o.block = 0;
+    unsigned char *xb = NULL, *qb = NULL;
+    size_t xn = 0, qn = 0;
+    cvr_status st = read_file(ctx, xyz_path, &xb, &xn);
+    if (st) return st;
+    if (q_path && (st = read_file(ctx, q_path, &qb, &qn)) != CVR_OK) {
+        free(xb);
+        return st;
+    }
+    cvr_multiblock *mb = NULL;
+    cvr_plot3d_layout xl, ql;
+    memset(&xl, 0, sizeof xl);
+    memset(&ql, 0, sizeof ql);
+    cvr_grid *g = NULL;
+    if ((st = cvr_multiblock_create(ctx, &mb)) != CVR_OK) goto done;
+    if ((st = cvr_plot3d_load_mem(ctx, xyz_path, xb, xn, q_path, qb, qn, &o, &g, &xl, &ql)) != CVR_OK) goto done;
+    if (xl.ngrids > CVR_MULTIBLOCK_MAX_BLOCKS) {
+        cvr_grid_destroy(g);
+        st = cvr__error(ctx, CVR_ERR_LIMIT, "%s: %d grids, more than the %d blocks a multi-block grid holds", xyz_path,
+                        xl.ngrids, CVR_MULTIBLOCK_MAX_BLOCKS);
+        goto done;
+    }
+    /* M1: the layouts of grid 0 pinned (the Q file's own real size and markers may differ) */
+    cvr_plot3d_opts ox = o;
+    ox.big_endian = xl.big_endian, ox.real_size = xl.real_size, ox.record_markers = xl.record_markers;
+    ox.iblank = xl.iblank, ox.multi_grid = xl.multi_grid;
+    for (int b = 0; b < xl.ngrids; b++) {
+        if (b > 0) {
+            ox.block = b;
+            /* the Q file is detected again only when its layout differs from the XYZ file's */
+            const cvr_plot3d_opts *use = &ox;
+            cvr_plot3d_opts oq = o;
+            if (q_path && (ql.big_endian != xl.big_endian || ql.real_size != xl.real_size ||
+                           ql.record_markers != xl.record_markers || ql.multi_grid != xl.multi_grid)) {
+                oq.block = b;
+                use = &oq;
+            }
+            if ((st = cvr_plot3d_load_mem(ctx, xyz_path, xb, xn, q_path, qb, qn, use, &g, NULL, NULL)) != CVR_OK) {
+                char msg[CVR__MSG_MAX];
+                snprintf(msg, sizeof msg, "%s", cvr_ctx_errmsg(ctx));
+                st = cvr__error(ctx, st, "block %d of %d: %s", b, xl.ngrids, msg);
+                goto done;
+            }
+        }
+        char src[CVR__GRID_SOURCE_MAX];
+        snprintf(src, sizeof src, "%.480s (block %d)", xyz_path, b);
+        cvr_grid_set_source(g, src);
+        st = cvr_multiblock_add(ctx, mb, g);
+        g = NULL;
+        if (st) goto done;
+    }
+done:
+    free(xb);
+    free(qb);
+    if (st) {
+        cvr_multiblock_destroy(mb);
+        return st;
+    }
+    if (xyz_layout) *xyz_layout = xl;
+    if (q_layout) *q_layout = ql;
+    *out = mb;
+    return CVR_OK;
 }

@@ -7,6 +7,7 @@
 #include "core/ctx_internal.h"
 #include "view/view_internal.h"
 #include "ray_internal.h"
+#include "ray_segments.h"
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
@@ -94,6 +95,7 @@ typedef struct acc {
     uint64_t tets, entries, lost;
     double tclip;        /* E3: integration starts at this distance (-inf: wherever the walk is) */
     struct eyeloc *loc;  /* E1: point location instead of integration (NULL when rendering) */
+    cvr__seg_sink *sink; /* M2: segments collected instead of integrated (NULL: integrate) */
 } acc;
 
 /* E1: where the origin of a ray lies: the tet `tet` of cell `cell` (conforming split) whose
@@ -112,6 +114,21 @@ typedef struct eyeloc {
  * methods' integral vertex rule uses too. */
 static void segment(acc *a, const tfc *tf, double t0, double s0, double t1, double s1)
 {
+    if (a->sink) { /* M2 (ray_segments.h): collected for the multi-block oracle */
+        cvr__seg_sink *k = a->sink;
+        if (k->n == k->cap) {
+            size_t nc = k->cap ? 2 * k->cap : 64;
+            cvr__ray_seg *nv = realloc(k->v, nc * sizeof *nv);
+            if (!nv) {
+                k->nomem = 1;
+                return;
+            }
+            k->v = nv, k->cap = nc;
+        }
+        k->v[k->n].t0 = t0, k->v[k->n].s0 = s0, k->v[k->n].t1 = t1, k->v[k->n].s1 = s1;
+        k->n++;
+        return;
+    }
     cvr__seg_integrate(&a->g, tf, t1 - t0, s0, s1);
 }
 
@@ -427,6 +444,7 @@ static void acc_init(acc *a, double tmin)
     a->tpos = -INFINITY;
     a->tclip = -INFINITY;
     a->loc = NULL;
+    a->sink = NULL;
 }
 
 /* E4: p inside the grid's bounding box, grown by 1e-9 of its diagonal (outside it no ray can
@@ -683,6 +701,13 @@ static cvr_status check_opts(cvr_ctx *ctx, const char *fn, const cvr_raycast_opt
     return CVR_OK;
 }
 
+/* M2: the oracle's option and transfer-function checks, for the multi-block oracle */
+cvr_status cvr__raycast_check_opts(cvr_ctx *ctx, const char *fn, const cvr_raycast_opts *o)
+{
+    return check_opts(ctx, fn, o);
+}
+cvr_status cvr__raycast_check_tf(cvr_ctx *ctx, const char *fn, const cvr__seg_tf *t) { return check_tf_scale(ctx, fn, t); }
+
 /* R10: unit distance <= 0 means the grid's bounding-box diagonal / 8 (1 for an empty box). */
 static double unit_distance(const cvr_raycaster *rc, double u)
 {
@@ -738,6 +763,38 @@ cvr_status cvr_raycaster_trace(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_
     }
     return CVR_OK;
 }
+
+/* ---- M2: the walk as a segment source (ray_segments.h, the multi-block oracle) ----------------
+ * The ray is set up as cvr_raycaster_trace sets it up (world points, the shear per ray) and cast
+ * in the mode given, without a located eye (CAST_ORIGIN walks every entry from t = 0); the
+ * segments the walk would integrate (after E3's clipping) are appended to the sink. */
+size_t cvr__raycaster_scratch_bytes(size_t ncand) { return (ncand ? ncand : 1) * sizeof(hit); }
+
+void cvr__raycaster_segments(const cvr_raycaster *rc, const double o[3], const double d[3], int mode,
+                             const uint32_t *cand, size_t ncand, void *scratch, cvr__seg_sink *sink,
+                             cvr__walk_counts *wc)
+{
+    ray r;
+    memset(&r, 0, sizeof r);
+    r.mode = 1;
+    r.base = rc->xyz;
+    shear_setup(&r, d);
+    memcpy(r.o, o, sizeof r.o);
+    tfc t;
+    memset(&t, 0, sizeof t);
+    acc a;
+    acc_init(&a, 0.0);
+    a.sink = sink;
+    cast(rc, &r, &t, cand, cand ? ncand : rc->nbt, mode, NULL, scratch, &a);
+    wc->entries += a.entries, wc->tets += a.tets, wc->lost += a.lost;
+}
+
+void cvr__raycaster_tri_points(const cvr_raycaster *rc, size_t t, size_t pts[3])
+{
+    for (int i = 0; i < 3; i++) pts[i] = rc->bt[t].pt[i];
+}
+
+const cvr_grid *cvr__raycaster_grid(const cvr_raycaster *rc) { return rc->g; }
 
 /* ---- rendering: per-view binning and threads ---------------------------------------------- */
 #define TILE 8

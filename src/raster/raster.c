@@ -1065,7 +1065,7 @@ cvr_status cvr_raster_set_trace(cvr_raster *r, cvr_trace *t)
     cvr_status s = check(r);
     if (s != CVR_OK) return s;
     if (t) {
-        s = cvr__trace_bind(t, r->ctx, r->fb->w, r->fb->h);
+        s = cvr__trace_bind(t, r->ctx, r->fb->w, r->fb->h, r->fb->u8 && r->fb->f32); /* R25b */
         if (s != CVR_OK) return s;
     }
     finish_queue(r);

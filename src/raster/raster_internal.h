@@ -162,8 +162,9 @@ struct cvr_trace {
     uint64_t seen;      /* fragments that reached the probed pixel */
     int nomem;
 };
-/* Size the trace for a w x h framebuffer at its first attachment (checks the size after). */
-cvr_status cvr__trace_bind(cvr_trace *t, cvr_ctx *ctx, int w, int h);
+/* Size the trace for a w x h framebuffer at its first attachment (checks the size after); both:
+ * the framebuffer has both buffers (R25b: else no lost map is kept). */
+cvr_status cvr__trace_bind(cvr_trace *t, cvr_ctx *ctx, int w, int h, int both);
 /* R24: the full number of a queued command's primitive from its low 32 bits, given the count
  * of primitives submitted when the command was handed over (seq_end > the number). */
 static inline uint64_t cvr__seq_full(uint64_t seq_end, uint32_t seq)

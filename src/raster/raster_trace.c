@@ -2,7 +2,8 @@
  * "small cells may contribute well under 1/256"): a per-pixel map of the fragments the 8-bit
  * blend lost (R16) and a probe recording every fragment of one pixel, for `cvr render
  * --lost-map` and `cvr pick`. The records are written by frag_general (raster_triangle.c), the
- * reference fragment path every fragment takes while a trace is attached (R23).
+ * reference fragment path every fragment takes while a trace is attached (R23). Like the stats'
+ * counter (R16b), the lost map and the probe's lost flags need both buffers (R25b, R26b).
  * Omits: tracing several pixels at once, depth or coverage of the fragments. */
 #include "raster_internal.h"
 #include "core/ctx_internal.h"
@@ -39,19 +40,26 @@ void cvr_trace_destroy(cvr_trace *t)
 }
 
 /* R26: the probed pixel is resolved at the first attachment: window row y = probe_y, or
- * h - 1 - probe_y when it counts from the top (the row cvr_fb_to_image writes first). */
-cvr_status cvr__trace_bind(cvr_trace *t, cvr_ctx *ctx, int w, int h)
+ * h - 1 - probe_y when it counts from the top (the row cvr_fb_to_image writes first).
+ * R25b: a lost count needs both buffers (R16b), so the map is kept only while every raster the
+ * trace is attached to has both: attached to one without, the map is never made or is dropped
+ * (cvr_trace_lost_map reads NULL from then on; a part-counted map would be a wrong number). */
+cvr_status cvr__trace_bind(cvr_trace *t, cvr_ctx *ctx, int w, int h, int both)
 {
     if (t->w) {
         if (t->w != w || t->h != h)
             return cvr__error(ctx, CVR_ERR_DIMS, "trace: made for a %dx%d framebuffer, attached to a %dx%d one", t->w,
                               t->h, w, h);
+        if (!both) { /* R25b */
+            free(t->map);
+            t->map = NULL;
+        }
         return CVR_OK;
     }
     if (t->opts.probe && (t->opts.probe_x >= w || t->opts.probe_y >= h))
         return cvr__error(ctx, CVR_ERR_ARG, "trace: pixel (%d, %d) is outside the %dx%d framebuffer (x 0..%d, y 0..%d)",
                           t->opts.probe_x, t->opts.probe_y, w, h, w - 1, h - 1);
-    if (t->opts.lost_map) {
+    if (t->opts.lost_map && both) { /* R25b */
         t->map = calloc((size_t)w * (size_t)h, sizeof *t->map);
         if (!t->map) return cvr__error(ctx, CVR_ERR_NOMEM, "trace: out of memory for a %dx%d lost-fragment map", w, h);
     }
@@ -96,7 +104,8 @@ void cvr__trace_fragment(const cvr__job *job, size_t pix, const uint8_t s8[4], c
     f->primitive = job->prim;
     f->src_factor = job->st.sf;
     f->dst_factor = job->st.df;
-    f->lost = (uint8_t)(lost != 0);
+    /* R26b: the lost flag only where the count is made (R16b: both buffers), else "not counted" */
+    f->lost = fb->u8 && fb->f32 ? (uint8_t)(lost != 0) : (uint8_t)CVR_TRACE_LOST_NOT_COUNTED;
     f->saturated = (uint8_t)(sat != 0);
     if (fb->u8) {
         memcpy(f->src8, s8, 4);

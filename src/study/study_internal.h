@@ -151,6 +151,7 @@ typedef struct cvr__render_spec {
     cvr_order_method order;
     int threads;
     cvr_vertex_colour vertex_colour; /* 0 (zeroed spec): the paper's mean rule */
+    int b7_off;                      /* 1: rule B7 off (hook H7, renderer_hooks.h); 0 (zeroed spec): on */
 } cvr__render_spec;
 typedef struct cvr__render_out {
     cvr_image u8, f32;           /* the buffers there are (zeroed otherwise) */

@@ -1,9 +1,11 @@
 /* study_render.c — one case of a study: a render through the emulated VGX pipeline with the
- * case's method, blend, framebuffer, dither and product rule, and the oracle image beside it.
+ * case's method, blend, framebuffer, dither and product rule (and rule B7 off where a case asks,
+ * hook H7), and the oracle image beside it.
  * The same calls as `cvr render` and `cvr render --method raycast`, so a study row is what
  * those commands give for the same options. */
 #include "study/study_internal.h"
 #include "cvr/raycast.h"
+#include "methods/renderer_hooks.h" /* H7: rule B7 off for `cvr study blend --b7 off` */
 #include "core/ctx_internal.h"
 #include <stdio.h>
 #include <string.h>
@@ -90,6 +92,7 @@ cvr_status cvr__study_render(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, 
     if (!st) st = cvr_raster_product_rule(ra, spec->product);
     if (!st) st = cvr_renderer_create(ctx, g, spec->method, &r);
     if (!st) st = cvr_renderer_set_threads(r, spec->threads);
+    if (!st && spec->b7_off) st = cvr__renderer_set_b7(r, 0); /* H7: every multipass cell two passes */
     if (!st) {
         cvr_fb_clear(fb, ro.background[0], ro.background[1], ro.background[2], ro.background[3]);
         st = cvr_renderer_set_view(r, cam, spec->order);

@@ -345,7 +345,17 @@ static cvr_status load_one(cvr_study *s, cvr__study_grid *G, const char *spec, i
         }
         cvr_plot3d_opts o = CVR_PLOT3D_OPTS_INIT;
         if (cvr__study_opt(s, "function")) o.function = (int)cvr__study_opt_int(s, "function");
-        st = cvr_plot3d_load(s->ctx, xyz, cvr__study_opt(s, "q"), &o, &G->g);
+        cvr_plot3d_layout lay;
+        st = cvr_plot3d_load_ex(s->ctx, xyz, cvr__study_opt(s, "q"), &o, &G->g, &lay, NULL);
+        if (st == CVR_OK && lay.ngrids > 1) { /* never the first block silently (issue 31) */
+            cvr_grid_destroy(G->g);
+            G->g = NULL;
+            char m[sizeof label + 160];
+            snprintf(m, sizeof m, "%s holds %d grids: a study reads single-grid PLOT3D files only (multi-block "
+                     "input is not supported by cvr study yet)", label, lay.ngrids);
+            G->error = cvr__study_dup(m);
+            return G->error ? CVR_OK : cvr__error(s->ctx, CVR_ERR_NOMEM, "study: out of memory");
+        }
     } else {
         if (refine_spec(spec, r, label, sizeof label)) {
             snprintf(label, sizeof label, "%s x%d", spec, r);

@@ -12,11 +12,14 @@ them. Checks, each line printed as PASS/FAIL/XFAIL with its reason:
       byte-identical to the PLOT3D load (`cvr render --method incoherent`). The legacy ASCII
       writer keeps 6 significant digits (VTK reading it back differs from its binary twin
       too), so that file is compared with what VTK reads from it instead (X2).
-  X2  `cvr convert --grid-file F -o F.cvr.vts`: VTK reads the result back to the same points and
-      the same point, cell and field arrays, bit for bit, as VTK reads F.
+  X2  `cvr convert --grid-file F -o F.cvr.vts --compress C` for each compressor cvr writes (none,
+      zlib, lz4, lzma; cvr writes one header type, UInt64, and one byte order, little): VTK
+      reads the result back to the same points and the same point, cell and field arrays, bit
+      for bit, and the same blanking (IsPointVisible, IsCellVisible of every point and cell), as
+      VTK reads F.
   X3  grids blanked through vtkStructuredGrid::BlankPoint and BlankCell (point and cell
       vtkGhostType), written XML and legacy: cvr's blanked cells are VTK's invisible cells
-      (IsCellVisible), and a VTK -> cvr -> VTK round trip keeps them.
+      (IsCellVisible), and a VTK -> cvr -> VTK round trip keeps them, with each compressor.
   X4  every preset of ParaView's presets files (tests/data/), as cvr reads it (`cvr tf export`:
       the piecewise-linear function cvr renders with), against vtkColorTransferFunction at 2,000
       scalar values: within 1/512 per channel, or refused by cvr with its reason.
@@ -25,11 +28,13 @@ them. Checks, each line printed as PASS/FAIL/XFAIL with its reason:
       vtkXMLPStructuredGridWriter as 4 pieces (appended zlib, binary, ascii; GhostLevel 0 and 1):
       cvr renders each byte-identical to the PLOT3D load; pieces written by StartPiece/EndPiece
       0..1 only (VTK lists just those) are refused as not tiling the WholeExtent, and a piece
-      file removed is refused by name.
+      file removed is refused by name; `cvr info --json` says "VTK XML PStructuredGrid (.pvts)"
+      and "pieces": 4.
   X6  `cvr convert --xyz --q --function N` read by VTK: the point arrays vtkMultiBlockPLOT3DReader
       makes (IBlank, Density, Momentum, StagnationEnergy and the function's name) are there, the
       Q arrays and IBlank bit for bit as VTK's PLOT3D reader has them, the function within 1e-6
-      (VTK computes it in float, cvr in double).
+      (VTK computes it in float, cvr in double); with each compressor `cvr convert` writes, the
+      same blanking as VTK's PLOT3D reader (IsPointVisible, IsCellVisible).
 Exit status 0 when nothing FAILs (XFAIL lines are known gaps, named as such), 1 otherwise.
 """
 import json
@@ -96,15 +101,40 @@ def same_data(a, b):
     return ""
 
 
+# the compressors `cvr convert --compress` offers (VTK's vtkZLib/LZ4/LZMADataCompressor)
+COMPRESSORS = ("none", "zlib", "lz4", "lzma")
+
+
+def visibility(data):
+    """each point's and each cell's visibility as VTK decides it (IsPointVisible, IsCellVisible)"""
+    return (np.array([data.IsPointVisible(p) for p in range(data.GetNumberOfPoints())], dtype=bool),
+            np.array([data.IsCellVisible(c) for c in range(data.GetNumberOfCells())], dtype=bool))
+
+
+def same_blanking(a, b):
+    """'' when VTK sees the same points and cells of a and b hidden, else what differs"""
+    (pa, ca), (pb, cb) = visibility(a), visibility(b)
+    if pa.shape != pb.shape or ca.shape != cb.shape:
+        return f"{pa.size} points, {ca.size} cells vs {pb.size}, {cb.size}"
+    if not np.array_equal(pa, pb) or not np.array_equal(ca, cb):
+        return (f"hidden points {int((~pa).sum())} vs {int((~pb).sum())} ({int((pa != pb).sum())} differ), "
+                f"hidden cells {int((~ca).sum())} vs {int((~cb).sum())} ({int((ca != cb).sum())} differ)")
+    return ""
+
+
 def round_trip(path, what):
-    out = path + ".cvr.vts"
-    rc, msg = cvr("convert", "--grid-file", path, "-o", out)
-    if rc:
-        report("FAIL", f"X2 {what}", "cvr convert: " + msg.strip())
-        return
-    why = same_data(read_vtk(path), read_vtk(out))
-    report("FAIL" if why else "PASS", f"X2 {what}: VTK reads back cvr convert's file", why)
-    os.remove(out)
+    theirs = read_vtk(path)
+    for comp in COMPRESSORS:
+        out = path + f".cvr-{comp}.vts"
+        rc, msg = cvr("convert", "--grid-file", path, "-o", out, "--compress", comp)
+        if rc:
+            report("FAIL", f"X2 {what} --compress {comp}", "cvr convert: " + msg.strip())
+            continue
+        mine = read_vtk(out)
+        why = same_data(theirs, mine) or same_blanking(theirs, mine)
+        report("FAIL" if why else "PASS", f"X2 {what}: VTK reads back cvr convert --compress {comp}'s file "
+               "(same bits, same blanking)", why)
+        os.remove(out)
 
 
 # ---- X1, X2: the NASA files through VTK's PLOT3D reader and every writer mode ----
@@ -236,6 +266,11 @@ def pvts(name, xyz, q, function, array):
             with open(png, "rb") as f:
                 same = f.read() == want
             report("PASS" if same else "FAIL", f"X5 {tag}: render = PLOT3D render", "" if same else "PNG bytes differ")
+            rc, msg = cvr("info", "--grid-file", path, "--array", array, "--json")
+            got = (lambda j: (j.get("format"), j.get("pieces")))(json.loads(msg)) if rc == 0 else msg.strip()
+            want_info = ("VTK XML PStructuredGrid (.pvts)", 4)
+            report("PASS" if got == want_info else "FAIL", f"X5 {tag}: cvr info says {want_info[0]}, pieces: 4",
+                   "" if got == want_info else f"cvr info: {got}")
             if mode == "binary":  # a piece file gone: refused, naming it
                 os.remove(os.path.join(d, f"{name}_2.vts"))
                 rc, msg = render(png, "--grid-file", path, "--array", array)
@@ -251,26 +286,33 @@ def plot3d_names(name, xyz, q, function):
     if not DATA or not os.path.exists(os.path.join(DATA, xyz)):
         report("FAIL", f"X6 {name}", f"no NASA data ({DATA or 'CVR_DATA unset'})")
         return
-    out = os.path.join(WORK, f"{name}_names.vts")
-    rc, msg = cvr("convert", "--xyz", os.path.join(DATA, xyz), "--q", os.path.join(DATA, q), "--function", str(function),
-                  "-o", out)
-    if rc:
-        report("FAIL", f"X6 {name}: cvr convert", msg.strip())
-        return
-    theirs, mine = arrays_of(plot3d_grid(xyz, q, function).GetPointData()), arrays_of(read_vtk(out).GetPointData())
-    os.remove(out)
-    missing = sorted(set(theirs) - set(mine))
-    report("FAIL" if missing else "PASS", f"X6 {name}: VTK reads cvr convert's file with the PLOT3D reader's arrays {sorted(theirs)}",
-           f"missing {missing} (cvr wrote {sorted(mine)})" if missing else "")
-    for n in sorted(set(theirs) & set(mine)):
-        a, b = theirs[n], mine[n]
-        if n in ("IBlank", "Density", "Momentum", "StagnationEnergy"):
-            same = a.shape == b.shape and np.array_equal(a.astype(np.float64), b.astype(np.float64))
-            why = "" if same else f"differs ({a.dtype}{a.shape} vs {b.dtype}{b.shape})"
-        else:
-            err = float(np.max(np.abs(a.astype(np.float64) - b.astype(np.float64)) / np.maximum(np.abs(a.astype(np.float64)), 1e-30)))
-            same, why = err <= 1e-6, f"relative error {err:.3g}"
-        report("PASS" if same else "FAIL", f"X6 {name}: array {n} as VTK's PLOT3D reader has it", why)
+    grid = plot3d_grid(xyz, q, function)
+    theirs = arrays_of(grid.GetPointData())
+    for comp in COMPRESSORS:
+        out = os.path.join(WORK, f"{name}_names_{comp}.vts")
+        rc, msg = cvr("convert", "--xyz", os.path.join(DATA, xyz), "--q", os.path.join(DATA, q), "--function",
+                      str(function), "-o", out, "--compress", comp)
+        if rc:
+            report("FAIL", f"X6 {name} --compress {comp}: cvr convert", msg.strip())
+            continue
+        back = read_vtk(out)
+        mine = arrays_of(back.GetPointData())
+        os.remove(out)
+        what = f"X6 {name} --compress {comp}"
+        missing = sorted(set(theirs) - set(mine))
+        report("FAIL" if missing else "PASS", f"{what}: VTK reads cvr convert's file with the PLOT3D reader's arrays {sorted(theirs)}",
+               f"missing {missing} (cvr wrote {sorted(mine)})" if missing else "")
+        for n in sorted(set(theirs) & set(mine)):
+            a, b = theirs[n], mine[n]
+            if n in ("IBlank", "Density", "Momentum", "StagnationEnergy"):
+                same = a.shape == b.shape and np.array_equal(a.astype(np.float64), b.astype(np.float64))
+                why = "" if same else f"differs ({a.dtype}{a.shape} vs {b.dtype}{b.shape})"
+            else:
+                err = float(np.max(np.abs(a.astype(np.float64) - b.astype(np.float64)) / np.maximum(np.abs(a.astype(np.float64)), 1e-30)))
+                same, why = err <= 1e-6, f"relative error {err:.3g}"
+            report("PASS" if same else "FAIL", f"{what}: array {n} as VTK's PLOT3D reader has it", why)
+        why = same_blanking(grid, back)
+        report("FAIL" if why else "PASS", f"{what}: the same blanking as VTK's PLOT3D reader", why)
 
 
 # ---- X3: blanking through BlankPoint / BlankCell ----
@@ -309,15 +351,15 @@ def blanked():
         got = json.loads(msg)["blanked_cells"] if rc == 0 else msg.strip()
         report("PASS" if got == hidden else "FAIL", f"X3 blanked grid {tag}: cvr's blanked cells = VTK's invisible cells ({hidden})",
                "" if got == hidden else f"cvr: {got}")
-        out = path + ".cvr.vts"
-        rc, msg = cvr("convert", "--grid-file", path, "-o", out)
-        back = read_vtk(out) if rc == 0 else None
-        vis = back is not None and all(back.IsCellVisible(c) == g.IsCellVisible(c) for c in range(g.GetNumberOfCells()))
-        report("PASS" if vis else "FAIL", f"X3 blanked grid {tag}: VTK -> cvr -> VTK keeps every cell's visibility",
-               "" if vis else msg.strip())
-        for f in (path, out):
-            if os.path.exists(f):
-                os.remove(f)
+        for comp in COMPRESSORS:
+            out = path + f".cvr-{comp}.vts"
+            rc, msg = cvr("convert", "--grid-file", path, "-o", out, "--compress", comp)
+            why = same_blanking(g, read_vtk(out)) if rc == 0 else msg.strip()
+            report("FAIL" if why else "PASS",
+                   f"X3 blanked grid {tag}: VTK -> cvr (--compress {comp}) -> VTK keeps every point's and cell's visibility", why)
+            if os.path.exists(out):
+                os.remove(out)
+        os.remove(path)
 
 
 # ---- X4: presets against vtkColorTransferFunction ----

@@ -54,6 +54,22 @@ typedef struct cli_render_hook {
     void *user;
 } cli_render_hook;
 int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook *hook);
+/* `cvr explore`'s in-process renders (issue 30): a grid loaded once and the renderers, views and
+ * band index kept between calls. cli_render_session_create takes g (destroyed with the session,
+ * also on failure); 0 ok, -1 printed. cli_render_session_png runs `cvr render` over argv (argv[0]
+ * the subcommand's name, then options) exactly as cli_render_run does with that grid, but the
+ * image (-o is refused: no file is written) goes into *out (malloc'd; free()) as the bytes the
+ * PNG file would have (the EXR's with exr = 1, --method raycast only), and nothing is printed:
+ * grid, limit, file and printing options are refused (the caller's own rules say which first).
+ * Returns the exit status (0, or 2 with the message through cli_error). Not re-entrant (getopt's
+ * globals, the caches): the caller runs one call at a time. */
+typedef struct cli_render_session cli_render_session;
+int cli_render_session_create(const char *sub, cvr_grid *g, cli_render_session **out);
+void cli_render_session_destroy(cli_render_session *s);
+int cli_render_session_png(cli_render_session *s, int argc, char **argv, int exr, unsigned char **out, size_t *len);
+/* cvr explore: while buf is set (per thread), cli_error appends its messages there ("; " between
+ * them) instead of printing them; NULL ends it (main.c). */
+void cli_error_capture(char *buf, size_t cap);
 /* R25 / L1: write a lost-fragment map as a PNG (heatmap colours, log scale; see cmd_render.c);
  * *total and *max receive the sum and the largest count. 0 ok, -1 error (printed). */
 int cli_write_lost_map(const char *sub, cvr_ctx *ctx, const cvr_trace *t, const char *path, uint64_t *total,
@@ -81,12 +97,19 @@ typedef struct cli_band {
     int on, has_colour, frames;
     double centre, half_width, rgba[4];
 } cli_band;
+/* cvr explore's band (held: NULL for cvr render): the index kept by the caller, and the one
+ * frame's PNG into *png, *png_len with nothing printed. */
+typedef struct cli_band_held {
+    const cvr_band_index *index;
+    unsigned char **png;
+    size_t *png_len;
+} cli_band_held;
 int cli_parse_band(const char *sub, const char *arg, cli_band *b);
 /* mask: NULL, or a cell selection the band's is intersected with (--box); origins: draw the
  * drawn cells' origins as points (--origins, camera cam). */
 int cli_render_band(const char *sub, cvr_ctx *ctx, const cvr_grid *g, cvr_renderer *r, cvr_raster *ra, cvr_fb *fb,
                     const cvr_tf *tf, const cvr_render_opts *ro, const cli_band *b, const char *outpath, int is_png,
-                    int timings, const uint8_t *mask, int origins, const cvr_camera *cam);
+                    int timings, const uint8_t *mask, int origins, const cvr_camera *cam, const cli_band_held *held);
 /* `--box FX0,FY0,FZ0,FX1,FY1,FZ1 [--list-cells N]` (render_restrict.c): parse the box (fractions of
  * the bounding box); select its cells (select[ncells]), print the count and up to `list` cells. */
 int cli_parse_box(const char *sub, const char *arg, double f[6]);
@@ -179,6 +202,9 @@ int cli_help(const char *name, FILE *out);
 const char *cli_stdin_path(const char *sub, const char *opt);
 const char *cli_stdout_path(const char *sub, const char *opt, const char *ext);
 int cli_stdio_begin(const char *sub);
+/* F3: the name to print for a path ("wrote: ..."): "standard output" for the path
+ * cli_stdout_path gave, "standard input" for cli_stdin_path's, else path itself. */
+const char *cli_shown_path(const char *path);
 int cli_stdio_finish(const char *sub, int rc);
 /* The bytes one input file may have (--max-file-bytes, else the library's default). */
 uint64_t cli_max_file_bytes(void);

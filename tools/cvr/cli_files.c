@@ -187,6 +187,13 @@ const char *cli_stdout_path(const char *sub, const char *opt, const char *ext)
     return out_path;
 }
 
+const char *cli_shown_path(const char *path)
+{
+    if (path && out_opt && !strcmp(path, out_path)) return "standard output";
+    if (path && in_opt && !strcmp(path, in_path)) return "standard input";
+    return path;
+}
+
 /* Copy fd `from` to fd `to`; at most max bytes (0: any). 0 ok, -1 read or write error (errno),
  * 1 more than max. */
 static int copy_fd(int from, int to, uint64_t max)

@@ -12,7 +12,10 @@
  *     standard input, -o/--output, --heatmap, --float-out, --lost-map, --q-out write standard
  *     output (F3 of cli_files.c); --scene - and raster's FILE - read it their own way.
  *  O6 the completion script's words are the options each `cvr help CMD` names (tokens starting
- *     "--"), so a subcommand in main.c's table with a help function completes with no more work. */
+ *     "--"), so a subcommand in main.c's table with a help function completes with no more work.
+ *  O6b a help whose usage takes GRID-AND-RENDER-OPTIONS (cvr pick) completes every option of
+ *     `cvr help render` too, less those its help names after "every option of cvr render ...
+ *     except" (up to the first ';' or '('). */
 #include "cli.h"
 #include <getopt.h>
 #include <stdlib.h>
@@ -185,6 +188,76 @@ static char *help_options(const cli_command *c)
     return words;
 }
 
+/* O6b: c's words (help_options), with render's added where c's usage takes render's options. */
+static char *command_options(const cli_command *c, const cli_command *cmds, size_t n)
+{
+    char *words = help_options(c);
+    if (!words || !strcmp(c->name, "render")) return words;
+    char *text = NULL;
+    size_t tlen = 0;
+    FILE *f = open_memstream(&text, &tlen);
+    if (!f) {
+        free(words);
+        return NULL;
+    }
+    c->help(f);
+    fclose(f);
+    const char *every = strstr(text, "every option of cvr render");
+    const cli_command *render = NULL;
+    for (size_t i = 0; i < n; i++)
+        if (!strcmp(cmds[i].name, "render")) render = &cmds[i];
+    if (!strstr(text, "GRID-AND-RENDER-OPTIONS") || !every || !render) {
+        free(text);
+        return words;
+    }
+    /* the options not taken: the "--word"s after "except", newlines read as spaces */
+    char *no = NULL, *more = NULL, *all = NULL;
+    size_t nlen = 0, alen = 0;
+    const char *ex = strstr(every, "except ");
+    size_t exlen = ex ? strcspn(ex, ";(") : 0;
+    char *seg = malloc(exlen + 1);
+    FILE *w = seg ? open_memstream(&no, &nlen) : NULL;
+    if (!w) {
+        free(seg);
+        free(text);
+        free(words);
+        return NULL;
+    }
+    for (size_t i = 0; i < exlen; i++) seg[i] = ex[i] == '\n' ? ' ' : ex[i];
+    seg[exlen] = '\0';
+    fputc(' ', w);
+    add_tokens(w, &no, seg, exlen);
+    fclose(w);
+    free(seg);
+    free(text);
+    more = help_options(render);
+    FILE *a = more && no ? open_memstream(&all, &alen) : NULL;
+    if (!a) {
+        free(no);
+        free(more);
+        free(words);
+        return NULL;
+    }
+    fputs(words, a);
+    for (char *t = strtok(more, " "); t; t = strtok(NULL, " ")) {
+        fflush(a); /* all holds what was written */
+        char have[96]; /* already c's own, or not taken */
+        snprintf(have, sizeof have, " %s", t);
+        size_t hl = strlen(have);
+        int dup = 0;
+        for (const char *q = all; q && (q = strstr(q, have)); q++)
+            if (q[hl] == ' ' || q[hl] == '\0') dup = 1;
+        for (const char *q = no; !dup && (q = strstr(q, have)); q++)
+            if (q[hl] == ' ' || q[hl] == '\0') dup = 1;
+        if (!dup) fprintf(a, " %s", t);
+    }
+    fclose(a);
+    free(no);
+    free(more);
+    free(words);
+    return all;
+}
+
 int cli_print_completion(FILE *out, const cli_command *cmds, size_t n)
 {
     fprintf(out, "# bash completion for cvr %s, written by `cvr --completion bash` from `cvr help`\n"
@@ -205,7 +278,7 @@ int cli_print_completion(FILE *out, const cli_command *cmds, size_t n)
                  "        return ;;\n"
                  "    --completion) COMPREPLY=($(compgen -W \"bash\" -- \"$cur\")); return ;;\n");
     for (size_t i = 0; i < n; i++) {
-        char *w = help_options(&cmds[i]);
+        char *w = command_options(&cmds[i], cmds, n);
         if (!w) return -1;
         fprintf(out, "    %s) opts=\"%s\" ;;\n", cmds[i].name, w);
         free(w);

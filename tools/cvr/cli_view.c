@@ -157,14 +157,24 @@ int cli_load_grid(const char *sub, const char *xyz, const char *q, int function,
         return -1;
     }
     cvr_status st;
+    cvr_plot3d_layout xl;
+    memset(&xl, 0, sizeof xl);
     if (gridspec) {
         st = cvr_grid_synthetic(ctx, gridspec, out);
     } else {
         cvr_plot3d_opts o = CVR_PLOT3D_OPTS_INIT;
         if (function >= 0) o.function = function;
-        st = cvr_plot3d_load(ctx, xyz, q, &o, out);
+        st = cvr_plot3d_load_ex(ctx, xyz, q, &o, out, &xl, NULL);
     }
     if (st) cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+    if (!st && xl.ngrids > 1) { /* MB7: never one block of several, silently */
+        cli_error(sub, "%s is a PLOT3D multi-grid file of %d grids: `cvr %s` does not read multi-block input yet "
+                       "(`cvr info` lists the blocks, `cvr raycast` renders them all)",
+                  xyz, xl.ngrids, sub);
+        cvr_grid_destroy(*out);
+        *out = NULL;
+        st = CVR_ERR_UNSUPPORTED;
+    }
     cli_ctx_destroy(ctx);
     return st ? -1 : 0;
 }
@@ -206,6 +216,12 @@ int cli_load_grid_args(const char *sub, const cli_grid_args *ga, cvr_grid **out)
                   ga->grid_file);
         return -1;
     }
+    if (cli_is_vtm_file(ga->grid_file)) { /* MB7 */
+        cli_error(sub, "%s is a VTK multi-block file (.vtm): `cvr %s` does not read multi-block input yet (`cvr "
+                       "info` lists the blocks, `cvr raycast` renders them all)",
+                  ga->grid_file, sub);
+        return -1;
+    }
     cvr_ctx *ctx = NULL;
     if (cli_ctx_create_tracked(&ctx)) {
         cli_error(sub, "out of memory");
@@ -217,7 +233,61 @@ int cli_load_grid_args(const char *sub, const cli_grid_args *ga, cvr_grid **out)
     return st ? -1 : 0;
 }
 
+int cli_is_vtm_file(const char *path)
+{
+    unsigned char head[1024];
+    FILE *f = fopen(path, "rb");
+    if (!f) return 0;
+    size_t n = fread(head, 1, sizeof head, f);
+    fclose(f);
+    return cvr_vtm_detect(head, n);
+}
+
+/* MB7: every block of a PLOT3D multi-grid file or a .vtm (cvr raycast, cvr info); a file of one
+ * grid, a synthetic grid and a single VTK file load as cli_load_grid_args loads them. */
+int cli_load_grid_or_blocks(const char *sub, const cli_grid_args *ga, cvr_grid **g, cvr_multiblock **mb)
+{
+    *g = NULL;
+    *mb = NULL;
+    const char *xyz = ga->grid_file ? ga->grid_file : ga->xyz;
+    int vtm = ga->grid_file && !ga->xyz && !ga->grid && cli_is_vtm_file(ga->grid_file);
+    int plot3d = xyz && !ga->grid && !(ga->grid_file && ga->xyz) && !ga->array && !vtm &&
+                 !(ga->grid_file && cli_is_vtk_file(ga->grid_file)) && !(ga->function >= 0 && !ga->q);
+    if (!vtm && !plot3d) return cli_load_grid_args(sub, ga, g);
+    if (vtm && (ga->q || ga->function >= 0)) {
+        cli_error(sub, "--q and --function apply to PLOT3D files; %s is a VTK multi-block file: pick its array "
+                       "with --array NAME", ga->grid_file);
+        return -1;
+    }
+    cvr_ctx *ctx = NULL;
+    if (cli_ctx_create_tracked(&ctx)) {
+        cli_error(sub, "out of memory");
+        return -1;
+    }
+    cvr_plot3d_opts o = CVR_PLOT3D_OPTS_INIT;
+    if (ga->function >= 0) o.function = ga->function;
+    cvr_status st = vtm ? cvr_multiblock_load_vtm(ctx, ga->grid_file, ga->array, mb)
+                        : cvr_multiblock_load_plot3d(ctx, xyz, ga->q, &o, mb, NULL, NULL);
+    if (st) cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+    cli_ctx_destroy(ctx);
+    if (st) return -1;
+    if (!vtm && cvr_multiblock_num_blocks(*mb) == 1) { /* one grid: read as it always was */
+        cvr_multiblock_destroy(*mb);
+        *mb = NULL;
+        return cli_load_grid_args(sub, ga, g);
+    }
+    return 0;
+}
+
 int cli_fit_camera(const char *sub, const cvr_grid *g, const cvr_view_params *vp, cvr_camera *cam)
+{
+    double lo[3], hi[3];
+    cvr_grid_bounds(g, lo, hi);
+    return cli_fit_camera_box(sub, lo, hi, vp, cam);
+}
+
+int cli_fit_camera_box(const char *sub, const double lo[3], const double hi[3], const cvr_view_params *vp,
+                       cvr_camera *cam)
 {
     unsigned given = *given_of(vp);
     if ((given & (GIVEN_LOOK | GIVEN_UP)) && !(given & GIVEN_EYE)) { /* V8 */
@@ -237,8 +307,6 @@ int cli_fit_camera(const char *sub, const cvr_grid *g, const cvr_view_params *vp
         cli_error(sub, "out of memory");
         return -1;
     }
-    double lo[3], hi[3];
-    cvr_grid_bounds(g, lo, hi);
     cvr_status st = cvr_camera_fit(ctx, vp, lo, hi, cam);
     if (st) cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
     cli_ctx_destroy(ctx);

@@ -101,6 +101,15 @@ int cli_load_grid(const char *sub, const char *xyz, const char *q, int function,
 int cli_load_grid_args(const char *sub, const cli_grid_args *ga, cvr_grid **out);
 /* Is FILE a VTK file (legacy or XML)? 1 yes, 0 no (also when unreadable: the loader says why). */
 int cli_is_vtk_file(const char *path);
+/* Is FILE a VTK .vtm (vtkMultiBlockDataSet)? 1 yes, 0 no (also when unreadable). */
+int cli_is_vtm_file(const char *path);
+/* MB7: as cli_load_grid_args, but a PLOT3D multi-grid file (every grid, with its Q file) or a
+ * .vtm loads into *mb (and *g stays NULL); anything else into *g. cli_load_grid_args refuses
+ * multi-block input (not yet supported by the subcommands that use it). 0, or -1 printed. */
+int cli_load_grid_or_blocks(const char *sub, const cli_grid_args *ga, cvr_grid **g, cvr_multiblock **mb);
+/* cli_fit_camera for a bounding box (a multi-block grid's). */
+int cli_fit_camera_box(const char *sub, const double lo[3], const double hi[3], const cvr_view_params *vp,
+                       cvr_camera *cam);
 /* Fit a camera to the grid's bounding box, or place it (--eye, V8's checks first). Returns 0, or
  * prints and returns -1. */
 int cli_fit_camera(const char *sub, const cvr_grid *g, const cvr_view_params *vp, cvr_camera *cam);

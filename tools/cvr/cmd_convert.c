@@ -1,6 +1,7 @@
 /* cmd_convert.c — `cvr convert`: write any grid cvr can load (PLOT3D with its function,
  * synthetic grids with their analytic scalar, VTK .vtk/.vts with every point array) as a VTK
- * .vts file (appended raw, optionally zlib) for ParaView, or as PLOT3D for the reverse trip.
+ * .vts file (appended raw; --compress none, zlib, lz4 or lzma) for ParaView, or as PLOT3D for the
+ * reverse trip.
  * C1: a VTK input keeps all its point, cell and field arrays (file order, their types; Float32
  *     data stay Float32 when every value is one, rule W2 of src/grid/vtk_write.c), its points'
  *     type and its extent's origin, so .vts -> cvr -> .vts keeps every coordinate, value and
@@ -9,7 +10,10 @@
  * C3: a PLOT3D function is named as VTK's vtkMultiBlockPLOT3DReader names it (Density,
  *     VelocityMagnitude, ...), so the array is the one ParaView shows for the same file.
  * C2: PLOT3D output is little-endian, no record markers, single grid, 8-byte reals (4 with
- *     --real-size 4), IBLANK when the grid has one; a Q file (--q-out) needs a grid with Q. */
+ *     --real-size 4), IBLANK when the grid has one; a Q file (--q-out) needs a grid with Q.
+ * C4: --compress NAME picks the .vts compressor by VTK's name for it (none, zlib, lz4, lzma:
+ *     cvr_vts_write's compress 0..3); without it the file is uncompressed. Given with PLOT3D
+ *     output it is refused, even as "none" (an option that does not apply is refused). */
 #define _GNU_SOURCE
 #include "cli.h"
 #include "cli_view.h"
@@ -20,7 +24,7 @@
 void help_convert(FILE *out)
 {
     fprintf(out,
-            "usage: cvr convert GRID -o OUT.vts [--compress]\n"
+            "usage: cvr convert GRID -o OUT.vts [--compress none|zlib|lz4|lzma]\n"
             "       cvr convert GRID -o OUT.xyz --format plot3d [--q-out OUT.q] [--real-size 4|8]\n\n"
             "Write a grid as VTK XML (.vts: appended raw data, ParaView opens it) or as PLOT3D.\n"
             "A VTK input keeps every point, cell and field array, its types and its extent,\n"
@@ -30,7 +34,9 @@ void help_convert(FILE *out)
             "  -o FILE               the file to write\n"
             "  --format vts|plot3d   the output format (default: vts for a .vts name, plot3d\n"
             "                        for .xyz, .x, .bin, .p3d)\n"
-            "  --compress            vts: zlib-compressed blocks (vtkZLibDataCompressor)\n"
+            "  --compress NAME       vts: none (default), zlib, lz4 or lzma: 32 KiB blocks as\n"
+            "                        vtkZLibDataCompressor (level 6), vtkLZ4DataCompressor,\n"
+            "                        vtkLZMADataCompressor (preset 6) write them\n"
             "  --q-out FILE          plot3d: also write the Q file (a PLOT3D input with --q)\n"
             "  --real-size N         plot3d: 4 or 8 bytes per real (default 8)\n\n" CLI_GRID_HELP
             CLI_LIMITS_HELP "Exit status: 0 ok, 2 usage or input error.\n");
@@ -63,14 +69,15 @@ int cmd_convert(int argc, char **argv)
         CLI_GRID_LONGOPTS,
         CLI_LIMITS_LONGOPTS,
         {"format", required_argument, 0, 'F'},
-        {"compress", no_argument, 0, 'z'},
+        {"compress", required_argument, 0, 'z'},
         {"q-out", required_argument, 0, 'Q'},
         {"real-size", required_argument, 0, 'S'},
         {"help", no_argument, 0, 'h'},
         {0, 0, 0, 0},
     };
     const char *sub = "convert", *outpath = NULL, *qout = NULL;
-    int fmt = -1, compress = 0, real_size = 8; /* fmt: 0 vts, 1 plot3d */
+    int fmt = -1, compress = 0, compress_given = 0, real_size = 8; /* fmt: 0 vts, 1 plot3d */
+    static const char *const compressors[] = {"none", "zlib", "lz4", "lzma"}; /* C4: cvr_vts_write's 0..3 */
     cli_grid_args ga = CLI_GRID_ARGS_INIT;
     optind = 1;
     opterr = 0;
@@ -82,7 +89,16 @@ int cmd_convert(int argc, char **argv)
         if (r > 0) continue;
         switch (c) {
         case 'o': outpath = optarg; break;
-        case 'z': compress = 1; break;
+        case 'z': /* C4 */
+            compress = -1;
+            for (int k = 0; k < 4; k++)
+                if (!strcmp(optarg, compressors[k])) compress = k;
+            if (compress < 0) {
+                cli_error(sub, "--compress: expected none, zlib, lz4 or lzma, got '%s'", optarg);
+                return 2;
+            }
+            compress_given = 1;
+            break;
         case 'Q': qout = optarg; break;
         case 'S':
             if (cli_parse_int(sub, "--real-size", optarg, 4, 8, &real_size)) return 2;
@@ -125,8 +141,8 @@ int cmd_convert(int argc, char **argv)
         cli_error(sub, "--q-out applies to --format plot3d only");
         return 2;
     }
-    if (fmt == 1 && compress) {
-        cli_error(sub, "--compress applies to --format vts only");
+    if (fmt == 1 && compress_given) { /* C4 */
+        cli_error(sub, "--compress applies to --format vts only (PLOT3D files are not compressed)");
         return 2;
     }
     { /* F1 of cli_files.c: an output that is an input (or the other output) is refused */
@@ -208,7 +224,7 @@ int cmd_convert(int argc, char **argv)
             st = cvr_plot3d_write(ctx, outpath, qout, gs, 1, &l);
         }
         if (st != CVR_OK && st != CVR_ERR_STATE) cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
-        else if (st == CVR_OK) printf("wrote: %s%s%s (PLOT3D, float%d%s)\n", outpath, qout ? " and " : "", qout ? qout : "",
+        else if (st == CVR_OK) printf("wrote: %s%s%s (PLOT3D, float%d%s)\n", cli_shown_path(outpath), qout ? " and " : "", qout ? cli_shown_path(qout) : "",
                                       real_size * 8, l.iblank ? ", IBLANK" : "");
         free(arrays);
         cvr_vtk_destroy(vtk);
@@ -220,8 +236,8 @@ int cmd_convert(int argc, char **argv)
     else {
         int ni, nj, nk;
         cvr_grid_dims(g, &ni, &nj, &nk);
-        printf("wrote: %s (VTK XML StructuredGrid, %d x %d x %d points%s)\n", outpath, ni, nj, nk,
-               compress ? ", zlib" : "");
+        printf("wrote: %s (VTK XML StructuredGrid, %d x %d x %d points%s%s)\n", cli_shown_path(outpath), ni, nj, nk,
+               compress ? ", " : "", compress ? compressors[compress] : "");
     }
     free(arrays);
     free(carrays);

@@ -146,7 +146,7 @@ void cli_print_metrics(FILE *f, const char *pa, const char *pb, const cvr_metric
     fprintf(f, "ssim: %.10f\n", m->ssim);
     fprintf(f, "threshold: %g; %llu pixels (%.6g) have a compared channel (%s) differing by more\n", m->threshold,
             (unsigned long long)m->over_count[4], m->over_fraction[4], chan_list(channels));
-    if (heatmap) fprintf(f, "heatmap: %s (scale max %.8g)\n", heatmap, heat_max);
+    if (heatmap) fprintf(f, "heatmap: %s (scale max %.8g)\n", cli_shown_path(heatmap), heat_max);
     if (within >= 0) /* within < 0: no verdict (cvr render --compare) */
         fprintf(f, "result: %s (max abs error over %s %.8g %s threshold %g)\n", within ? "PASS" : "FAIL",
                 chan_list(channels), m->max_abs[4], within ? "<=" : ">", m->threshold);

@@ -1,16 +1,20 @@
-/* cmd_explore.c — `cvr explore GRID-OPTIONS [--port N] [--listen ADDR] [--open]` (issue 30, first
- * slice): a local web page for the paper's interactive exploration (§4's band, §5's box, picking,
- * the oracle beside the render), served by libmicrohttpd. Every image and JSON answer is made by
- * this same binary run as `cvr render`, `cvr pick`, `cvr info` or `cvr diff` with the grid options
- * of the command line and the request's options: the bytes are those of the CLI by construction,
- * its option parsing and messages included. Security: loopback only unless --listen, a random
- * token on every request (query or cookie), Host and Origin checked, no CORS, built-in assets only,
- * bounded requests, and per endpoint the latest request wins (an older running one is killed and
- * answered 409). Omits: holding the grid in memory between requests, the transfer-function editor,
- * the heatmap beside the oracle. */
+/* cmd_explore.c — `cvr explore GRID-OPTIONS [--port N] [--listen ADDR] [--open] [--verbose]`
+ * (issue 30): a local web page for the paper's interactive exploration (§4's band, §5's box,
+ * picking, the oracle beside the render with its error heatmap), served by libmicrohttpd.
+ * Images are rendered in this process, by `cvr render`'s own code (cli_render_session_png of
+ * cmd_render.c) on the grid loaded once at start, with the renderers, their views and the band
+ * index kept between requests: the bytes are those `cvr render` writes for the same options.
+ * `cvr pick`, `cvr info`, `cvr diff` and `--list-cells` still run as this binary in a
+ * subprocess (their output is printed text; not on the paths that must be fast). Security:
+ * loopback only unless --listen, a random token on every request (query or cookie), Host and
+ * Origin checked, no CORS, built-in assets only, bounded requests (explore_request.c, which a
+ * fuzz harness drives), and per endpoint the latest request wins: a request still waiting when
+ * a newer one of its endpoint arrives is answered 409 (a subprocess is killed; an in-process
+ * render that has started runs to its end: renders take tens of milliseconds). */
 #define _GNU_SOURCE
 #include "cli_view.h"
 #include "explore_assets.h"
+#include "explore_request.h"
 #include <arpa/inet.h>
 #include <dirent.h>
 #include <errno.h>
@@ -30,6 +34,7 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 extern char **environ;
@@ -50,7 +55,8 @@ void help_explore(FILE *out)
             "  --listen ADDR      listen on this one address (IPv4 or IPv6, not a wildcard)\n"
             "                     instead of 127.0.0.1 and ::1: everyone who can reach it\n"
             "                     and has the token can use the page\n"
-            "  --open             open the URL with xdg-open\n\n"
+            "  --open             open the URL with xdg-open\n"
+            "  --verbose          print each request's server-side time to stderr\n\n"
             "The HTTP API (GET only; every request needs the token, ?token=T or the page's\n"
             "cookie): /api/render.png?OPTS, the PNG cvr render writes for OPTS (its long\n"
             "options as query parameters: method=incoherent&azimuth=40&origins);\n"
@@ -63,9 +69,9 @@ void help_explore(FILE *out)
             "\nexit status: 0 after an interrupt, 2 usage or input error\n");
 }
 
-enum { OPT_PORT = 0x5000, OPT_LISTEN, OPT_OPEN };
-enum { MAX_FWD = 24, MAX_QUERY = 48, MAX_KEY = 32, MAX_VALUE = 512, MAX_HOSTS = 4, TOKEN_HEX = 32 };
-enum { SLOT_RENDER, SLOT_PICK, SLOT_ORACLE, SLOT_ORACLE_PNG, SLOT_INFO, NSLOTS };
+enum { OPT_PORT = 0x5000, OPT_LISTEN, OPT_OPEN, OPT_VERBOSE };
+enum { SLOT_RENDER, SLOT_PICK, SLOT_ORACLE, SLOT_ORACLE_PNG, SLOT_INFO, SLOT_CELLS, NSLOTS };
+enum { MAX_FWD = EX_MAX_FWD };
 
 /* E4: per endpoint, the latest request wins. gen counts the requests; pid is the child running for
  * the newest one (0: none). A new request bumps gen and kills that child; the older request sees
@@ -81,27 +87,22 @@ typedef struct server {
     char exe[4096];
     char *fwd[MAX_FWD]; /* the grid and limit options of the command line, as --name=value */
     int nfwd;
-    char token[TOKEN_HEX + 1];
+    ex_guard guard;     /* the token and the Host values accepted (E1, E2) */
     char cookie_name[32];
-    char hosts[MAX_HOSTS][80]; /* E2: the Host values accepted */
-    int nhosts;
     const char *tmp;
+    int verbose;        /* --verbose: each request's server-side time to stderr */
     slot slots[NSLOTS];
+    /* E7: the in-process renders: one at a time (getopt's globals, the session's caches) */
+    pthread_mutex_t render_mu;
+    cli_render_session *session;
+    /* the heatmap of the latest /api/oracle, served by /api/heatmap.png?id=N */
+    pthread_mutex_t heat_mu;
+    unsigned long heat_id;
+    unsigned char *heat;
+    size_t heat_len;
 } server;
 
 /* ---- small helpers ---- */
-
-static void json_escape(char *dst, size_t n, const char *s)
-{
-    size_t k = 0;
-    for (const unsigned char *p = (const unsigned char *)s; *p && k + 7 < n; p++) {
-        if (*p == '"' || *p == '\\') { dst[k++] = '\\'; dst[k++] = (char)*p; }
-        else if (*p == '\n') { dst[k++] = '\\'; dst[k++] = 'n'; }
-        else if (*p < 0x20) k += (size_t)snprintf(dst + k, n - k, "\\u%04x", *p);
-        else dst[k++] = (char)*p;
-    }
-    dst[k] = 0;
-}
 
 static unsigned char *read_all(const char *path, size_t *len)
 {
@@ -215,12 +216,14 @@ typedef struct reply {
     unsigned char *body; /* malloc'd */
     size_t len;
     int set_cookie;
+    const char *extra_name; /* one more header, or NULL */
+    char extra_value[64];
 } reply;
 
 static void reply_json_error(reply *r, unsigned code, const char *msg)
 {
     char esc[4096];
-    json_escape(esc, sizeof esc, msg);
+    ex_json_escape(esc, sizeof esc, msg);
     size_t n = strlen(esc) + 16;
     r->body = malloc(n);
     if (r->body) r->len = (size_t)snprintf((char *)r->body, n, "{\"error\": \"%s\"}", esc);
@@ -254,137 +257,25 @@ static void reply_file(reply *r, const char *path, const char *type)
     r->type = type;
 }
 
-/* ---- the request's options ---- */
-
-typedef struct query {
-    int n, bad;
-    char key[MAX_QUERY][MAX_KEY + 1];
-    char *val[MAX_QUERY]; /* NULL: given without '=' */
-    char why[256];
-} query;
+/* ---- the request's options (explore_request.c) ---- */
 
 static enum MHD_Result collect(void *cls, enum MHD_ValueKind kind, const char *key, const char *value)
 {
     (void)kind;
-    query *q = cls;
-    if (q->bad) return MHD_NO;
-    if (q->n == MAX_QUERY) { q->bad = 1; snprintf(q->why, sizeof q->why, "more than %d query parameters", MAX_QUERY); return MHD_NO; }
-    size_t kl = strlen(key);
-    if (kl == 0 || kl > MAX_KEY) { q->bad = 1; snprintf(q->why, sizeof q->why, "a query parameter name is empty or longer than %d", MAX_KEY); return MHD_NO; }
-    for (size_t i = 0; i < kl; i++)
-        if (!((key[i] >= 'a' && key[i] <= 'z') || (key[i] >= '0' && key[i] <= '9') || key[i] == '-')) {
-            q->bad = 1;
-            snprintf(q->why, sizeof q->why, "query parameter names are cvr render's long options (a-z, 0-9, -)");
-            return MHD_NO;
-        }
-    if (value && strlen(value) > MAX_VALUE) { q->bad = 1; snprintf(q->why, sizeof q->why, "%s: value longer than %d", key, MAX_VALUE); return MHD_NO; }
-    memcpy(q->key[q->n], key, kl + 1);
-    q->val[q->n] = value ? strdup(value) : NULL;
-    if (value && !q->val[q->n]) { q->bad = 1; snprintf(q->why, sizeof q->why, "out of memory"); return MHD_NO; }
-    q->n++;
-    return MHD_YES;
+    return ex_query_add(cls, key, value) ? MHD_NO : MHD_YES;
 }
 
-static void query_free(query *q)
+static double now_s(void)
 {
-    for (int i = 0; i < q->n; i++) free(q->val[i]);
-}
-
-/* E3: what a request may not set. Grid (and limits) come from the command line only; no path
- * from a request reaches the file system; what prints instead of drawing is not an image. */
-static const char *refused_why(const char *k)
-{
-    static const char *const grid[] = {"xyz", "q", "function", "grid", "grid-file", "array"};
-    static const char *const files[] = {"o", "output", "tf", "preset", "float-out", "lost-map", "compare", "heatmap"};
-    static const char *const prints[] = {"help", "stats", "timings", "band-cycle", "list-cells", "json"};
-    for (size_t i = 0; i < sizeof grid / sizeof grid[0]; i++)
-        if (!strcmp(k, grid[i])) return "grid options come from the cvr explore command line only";
-    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++)
-        if (!strcmp(k, files[i])) return "a request names no file (the grid and its files are the command line's)";
-    for (size_t i = 0; i < sizeof prints / sizeof prints[0]; i++)
-        if (!strcmp(k, prints[i])) return "it prints text rather than an image";
-    if (!strncmp(k, "max-", 4)) return "limits come from the cvr explore command line only";
-    return NULL;
-}
-
-/* the options of cvr render without an argument */
-static int is_flag(const char *k) { return !strcmp(k, "origins"); }
-
-/* the keys the oracle keeps (the rest describe the projection) */
-static int oracle_key(const char *k)
-{
-    static const char *const keep[] = {"azimuth", "elevation", "roll",    "zoom",      "perspective", "size",
-                                       "eye",     "look-at",   "up",      "intensity", "opacity",     "background",
-                                       "threads", "unit-distance"};
-    for (size_t i = 0; i < sizeof keep / sizeof keep[0]; i++)
-        if (!strcmp(k, keep[i])) return 1;
-    return 0;
-}
-
-typedef struct argvb {
-    char *v[MAX_FWD + MAX_QUERY + 16];
-    char *own[MAX_QUERY + 8]; /* what to free */
-    int n, nown;
-} argvb;
-
-static void av_add(argvb *a, char *s) { if (a->n < (int)(sizeof a->v / sizeof a->v[0]) - 1) a->v[a->n++] = s; a->v[a->n] = NULL; }
-static void av_own(argvb *a, char *s) { av_add(a, s); if (s && a->nown < (int)(sizeof a->own / sizeof a->own[0])) a->own[a->nown++] = s; }
-static void av_free(argvb *a) { for (int i = 0; i < a->nown; i++) free(a->own[i]); a->n = a->nown = 0; }
-
-/* E3: argv = exe SUB [head...] GRID-AND-LIMITS q's options as --key=value (--key for a flag).
- * mode 0: every option but the refused; 1: the oracle's; 2: as 0 with x and y taken out.
- * -1 with the message in why. */
-static int build_argv(server *sv, argvb *a, const char *sub, const query *q, int mode, char *why, size_t nwhy)
-{
-    a->n = a->nown = 0;
-    av_add(a, sv->exe);
-    av_add(a, (char *)sub);
-    if (mode == 2) {
-        const char *x = NULL, *y = NULL;
-        for (int i = 0; i < q->n; i++) {
-            if (!strcmp(q->key[i], "x")) x = q->val[i];
-            if (!strcmp(q->key[i], "y")) y = q->val[i];
-        }
-        if (!x || !y || !*x || !*y || *x == '-' || *y == '-') {
-            snprintf(why, nwhy, "/api/pick needs x=X&y=Y (the pixel, from the top left)");
-            return -1;
-        }
-        av_own(a, strdup(x));
-        av_own(a, strdup(y));
-    }
-    for (int i = 0; i < sv->nfwd; i++) av_add(a, sv->fwd[i]);
-    for (int i = 0; i < q->n; i++) {
-        const char *k = q->key[i];
-        if (!strcmp(k, "token") || !strcmp(k, "_")) continue; /* the server's own */
-        if (mode == 2 && (!strcmp(k, "x") || !strcmp(k, "y"))) continue;
-        const char *w = refused_why(k);
-        if (w) { snprintf(why, nwhy, "%s: not accepted from a request (%s)", k, w); return -1; }
-        if (mode == 1 && !oracle_key(k)) continue;
-        char *s;
-        if (is_flag(k)) {
-            if (q->val[i] && *q->val[i] && strcmp(q->val[i], "1") != 0) {
-                snprintf(why, nwhy, "%s: a flag takes no value but 1", k);
-                return -1;
-            }
-            size_t n = strlen(k) + 3;
-            s = malloc(n);
-            if (s) snprintf(s, n, "--%s", k);
-        } else {
-            if (!q->val[i]) { snprintf(why, nwhy, "%s: needs a value (%s=...)", k, k); return -1; }
-            size_t n = strlen(k) + strlen(q->val[i]) + 4;
-            s = malloc(n);
-            if (s) snprintf(s, n, "--%s=%s", k, q->val[i]);
-        }
-        if (!s) { snprintf(why, nwhy, "out of memory"); return -1; }
-        av_own(a, s);
-    }
-    return 0;
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* ---- the endpoints ---- */
 
 /* run one CLI command into dir/OUT (stdout to dir/stdout); r filled on failure. RUN_* */
-static int run_cli(server *sv, int si, unsigned long gen, argvb *a, const char *dir, const char *stdout_name, reply *r)
+static int run_cli(server *sv, int si, unsigned long gen, ex_argv *a, const char *dir, const char *stdout_name, reply *r)
 {
     char outp[4352], errp[4352];
     snprintf(outp, sizeof outp, "%s/%s", dir, stdout_name);
@@ -396,83 +287,161 @@ static int run_cli(server *sv, int si, unsigned long gen, argvb *a, const char *
     return rc;
 }
 
-static void api_render(server *sv, const query *q, int oracle_png, reply *r)
+/* E7: one in-process render of `cvr render` options (argv from ex_build_argv with exe NULL) under
+ * the render lock; a request whose slot has a newer one by the time it holds the lock is 409
+ * (latest wins: dragging never builds a queue). exr: the oracle's EXR. RUN_* with r filled on
+ * failure; *out, *len the image on RUN_OK. */
+static int render_in_process(server *sv, int si, unsigned long gen, ex_argv *a, int exr, unsigned char **out,
+                             size_t *len, reply *r)
 {
-    argvb a;
-    char why[512], dir[4096], png[4352];
-    if (build_argv(sv, &a, "render", q, oracle_png ? 1 : 0, why, sizeof why)) {
-        av_free(&a);
-        reply_json_error(r, 400, why);
-        return;
+    char msg[4096];
+    pthread_mutex_lock(&sv->render_mu);
+    pthread_mutex_lock(&sv->slots[si].mu);
+    int stale = sv->slots[si].gen != gen;
+    pthread_mutex_unlock(&sv->slots[si].mu);
+    if (stale) {
+        pthread_mutex_unlock(&sv->render_mu);
+        reply_json_error(r, 409, "superseded by a newer request");
+        return RUN_SUPERSEDED;
     }
-    if (scratch_make(sv, dir, sizeof dir)) { av_free(&a); reply_json_error(r, 500, "cannot make a scratch folder"); return; }
-    snprintf(png, sizeof png, "%s/image.png", dir);
-    if (oracle_png) av_add(&a, "--method=raycast");
-    av_add(&a, "-o");
-    av_add(&a, png);
-    const int si = oracle_png ? SLOT_ORACLE_PNG : SLOT_RENDER;
-    unsigned long gen = slot_begin(sv, si);
-    if (run_cli(sv, si, gen, &a, dir, "stdout", r) == RUN_OK)
-        reply_file(r, png, "image/png");
-    av_free(&a);
-    scratch_remove(dir);
+    cli_error_capture(msg, sizeof msg);
+    int rc = cli_render_session_png(sv->session, a->n, a->v, exr, out, len);
+    cli_error_capture(NULL, 0);
+    pthread_mutex_unlock(&sv->render_mu);
+    if (rc != 0) {
+        reply_json_error(r, 400, msg[0] ? msg : "cvr render failed");
+        return RUN_FAILED;
+    }
+    return RUN_OK;
 }
 
-static void api_oracle(server *sv, const query *q, reply *r)
+static void api_render(server *sv, const ex_query *q, int oracle_png, reply *r)
 {
-    argvb a, b;
-    char why[512], dir[4096], png[4352], exr[4352];
-    if (build_argv(sv, &a, "render", q, 0, why, sizeof why) || build_argv(sv, &b, "render", q, 1, why, sizeof why)) {
-        av_free(&a);
-        av_free(&b);
+    ex_argv a;
+    char why[512];
+    if (ex_build_argv(&a, NULL, "render", NULL, 0, q, oracle_png ? EX_ARGS_ORACLE : EX_ARGS_ALL, why, sizeof why)) {
+        ex_argv_free(&a);
         reply_json_error(r, 400, why);
         return;
     }
+    if (oracle_png) ex_argv_add(&a, "--method=raycast");
+    const int si = oracle_png ? SLOT_ORACLE_PNG : SLOT_RENDER;
+    unsigned long gen = slot_begin(sv, si);
+    unsigned char *png = NULL;
+    size_t len = 0;
+    if (render_in_process(sv, si, gen, &a, 0, &png, &len, r) == RUN_OK) {
+        r->body = png;
+        r->len = len;
+        r->code = 200;
+        r->type = "image/png";
+    }
+    ex_argv_free(&a);
+}
+
+static int write_file(const char *path, const unsigned char *b, size_t n)
+{
+    FILE *f = fopen(path, "wb");
+    if (!f) return -1;
+    int ok = fwrite(b, 1, n, f) == n;
+    return fclose(f) == 0 && ok ? 0 : -1;
+}
+
+/* The render and the oracle in-process into a scratch folder, then `cvr diff --json` of the two
+ * (a subprocess: its JSON is cmd_diff's), with --heatmap kept for /api/heatmap.png. */
+static void api_oracle(server *sv, const ex_query *q, reply *r)
+{
+    ex_argv a, b;
+    char why[512], dir[4096], png[4352], exr[4352], heat[4352];
+    int okb = 0;
+    if (ex_build_argv(&a, NULL, "render", NULL, 0, q, EX_ARGS_ALL, why, sizeof why) ||
+        !(okb = 1) || ex_build_argv(&b, NULL, "render", NULL, 0, q, EX_ARGS_ORACLE, why, sizeof why)) {
+        ex_argv_free(&a);
+        if (okb) ex_argv_free(&b);
+        reply_json_error(r, 400, why);
+        return;
+    }
+    ex_argv_add(&b, "--method=raycast");
     if (scratch_make(sv, dir, sizeof dir)) {
-        av_free(&a);
-        av_free(&b);
+        ex_argv_free(&a);
+        ex_argv_free(&b);
         reply_json_error(r, 500, "cannot make a scratch folder");
         return;
     }
     snprintf(png, sizeof png, "%s/render.png", dir);
     snprintf(exr, sizeof exr, "%s/truth.exr", dir);
-    av_add(&a, "-o");
-    av_add(&a, png);
-    av_add(&b, "--method=raycast");
-    av_add(&b, "-o");
-    av_add(&b, exr);
+    snprintf(heat, sizeof heat, "%s/heatmap.png", dir);
     unsigned long gen = slot_begin(sv, SLOT_ORACLE);
-    if (run_cli(sv, SLOT_ORACLE, gen, &a, dir, "stdout", r) == RUN_OK &&
-        run_cli(sv, SLOT_ORACLE, gen, &b, dir, "stdout", r) == RUN_OK) {
-        /* `cvr diff` exits 1 when the images differ (threshold 0): a result, not an error */
-        argvb d = {.n = 0};
-        av_add(&d, sv->exe);
-        av_add(&d, "diff");
-        av_add(&d, png);
-        av_add(&d, exr);
-        av_add(&d, "--channels");
-        av_add(&d, "rgb");
-        av_add(&d, "--json");
-        char outp[4352], errp[4352];
-        snprintf(outp, sizeof outp, "%s/diff.json", dir);
-        snprintf(errp, sizeof errp, "%s/stderr", dir);
-        int status = 0, rc = run_child(sv, SLOT_ORACLE, gen, d.v, outp, errp, &status);
-        if (rc == RUN_SUPERSEDED) reply_json_error(r, 409, "superseded by a newer request");
-        else if (rc == RUN_ERROR) reply_json_error(r, 500, "cannot start the cvr command");
-        else if (status == 0 || status == 1) reply_file(r, outp, "application/json");
-        else reply_cli_error(r, errp, status);
+    unsigned char *ib = NULL, *tb = NULL;
+    size_t il = 0, tl = 0;
+    if (render_in_process(sv, SLOT_ORACLE, gen, &a, 0, &ib, &il, r) == RUN_OK &&
+        render_in_process(sv, SLOT_ORACLE, gen, &b, 1, &tb, &tl, r) == RUN_OK) {
+        if (write_file(png, ib, il) || write_file(exr, tb, tl)) reply_json_error(r, 500, "cannot write the scratch images");
+        else {
+            /* `cvr diff` exits 1 when the images differ (threshold 0): a result, not an error */
+            ex_argv d = {.n = 0, .nown = 0};
+            const char *dv[] = {sv->exe, "diff", png, exr, "--channels", "rgb", "--json"};
+            for (size_t i = 0; i < sizeof dv / sizeof dv[0]; i++) ex_argv_add(&d, dv[i]);
+            char outp[4352], errp[4352];
+            snprintf(outp, sizeof outp, "%s/diff.json", dir);
+            snprintf(errp, sizeof errp, "%s/stderr", dir);
+            int status = 0, rc = run_child(sv, SLOT_ORACLE, gen, d.v, outp, errp, &status);
+            if (rc == RUN_SUPERSEDED) reply_json_error(r, 409, "superseded by a newer request");
+            else if (rc == RUN_ERROR) reply_json_error(r, 500, "cannot start the cvr command");
+            else if (status == 0 || status == 1) {
+                reply_file(r, outp, "application/json");
+                /* the heatmap by a second `cvr diff` (with --heatmap its JSON would name the file) */
+                ex_argv_add(&d, "--heatmap");
+                ex_argv_add(&d, heat);
+                rc = run_child(sv, SLOT_ORACLE, gen, d.v, outp, errp, &status);
+                size_t hl = 0;
+                unsigned char *hb = read_all(heat, &hl);
+                pthread_mutex_lock(&sv->heat_mu);
+                free(sv->heat);
+                sv->heat = hb;
+                sv->heat_len = hb ? hl : 0;
+                sv->heat_id = gen;
+                pthread_mutex_unlock(&sv->heat_mu);
+                if (r->code == 200) { /* the heatmap's id, for /api/heatmap.png?id=N */
+                    char hdr[64];
+                    snprintf(hdr, sizeof hdr, "%lu", gen);
+                    snprintf(r->extra_value, sizeof r->extra_value, "%s", hdr);
+                    r->extra_name = "X-Cvr-Heatmap-Id";
+                }
+            } else reply_cli_error(r, errp, status);
+        }
     }
-    av_free(&a);
-    av_free(&b);
+    free(ib);
+    free(tb);
+    ex_argv_free(&a);
+    ex_argv_free(&b);
     scratch_remove(dir);
 }
 
-static void api_json(server *sv, const query *q, int pick, reply *r)
+/* the heatmap of the latest /api/oracle (cvr diff --heatmap), while its id is the latest */
+static void api_heatmap(server *sv, const ex_query *q, reply *r)
 {
-    argvb a;
-    char why[512], dir[4096], outp[4352];
-    query empty = {.n = 0};
-    if (!pick) {
+    const char *id = ex_query_get(q, "id", NULL);
+    char *end = NULL;
+    unsigned long want = id ? strtoul(id, &end, 10) : 0;
+    pthread_mutex_lock(&sv->heat_mu);
+    if (!id || !*id || *end || want != sv->heat_id || !sv->heat) reply_json_error(r, 409, "no heatmap of that id (superseded, or none made)");
+    else if ((r->body = malloc(sv->heat_len)) != NULL) {
+        memcpy(r->body, sv->heat, sv->heat_len);
+        r->len = sv->heat_len;
+        r->code = 200;
+        r->type = "image/png";
+    } else reply_json_error(r, 500, "out of memory");
+    pthread_mutex_unlock(&sv->heat_mu);
+}
+
+/* pick (cvr pick --json), info (cvr info --json), cells (cvr render --box B --list-cells N: its
+ * printed lines as a JSON array of strings) as subprocesses */
+static void api_json(server *sv, const ex_query *q, ex_endpoint e, reply *r)
+{
+    ex_argv a;
+    char why[512], dir[4096], outp[4352], img[4352], list[32];
+    ex_query empty = {.n = 0};
+    if (e == EX_INFO) {
         for (int i = 0; i < q->n; i++)
             if (strcmp(q->key[i], "token") != 0 && strcmp(q->key[i], "_") != 0) {
                 reply_json_error(r, 400, "/api/info takes no options");
@@ -480,18 +449,64 @@ static void api_json(server *sv, const query *q, int pick, reply *r)
             }
         q = &empty;
     }
-    if (build_argv(sv, &a, pick ? "pick" : "info", q, pick ? 2 : 0, why, sizeof why)) {
-        av_free(&a);
+    int pick = e == EX_PICK, cells = e == EX_CELLS;
+    int lc = 200;
+    const char *lv = ex_query_get(q, "list", NULL);
+    if (cells && lv && cli_parse_int("explore", "list", lv, 0, 10000, &lc)) lc = 200;
+    if (ex_build_argv(&a, sv->exe, pick ? "pick" : cells ? "render" : "info", sv->fwd, sv->nfwd, q,
+                      pick ? EX_ARGS_PICK : EX_ARGS_ALL, why, sizeof why)) {
+        ex_argv_free(&a);
         reply_json_error(r, 400, why);
         return;
     }
-    if (scratch_make(sv, dir, sizeof dir)) { av_free(&a); reply_json_error(r, 500, "cannot make a scratch folder"); return; }
-    av_add(&a, "--json");
-    snprintf(outp, sizeof outp, "%s/out.json", dir);
-    int si = pick ? SLOT_PICK : SLOT_INFO;
+    if (cells && !ex_query_get(q, "box", NULL)) {
+        ex_argv_free(&a);
+        reply_json_error(r, 400, "/api/cells needs box=FX0,FY0,FZ0,FX1,FY1,FZ1");
+        return;
+    }
+    if (scratch_make(sv, dir, sizeof dir)) { ex_argv_free(&a); reply_json_error(r, 500, "cannot make a scratch folder"); return; }
+    snprintf(outp, sizeof outp, "%s/out.txt", dir);
+    snprintf(img, sizeof img, "%s/cells.png", dir);
+    snprintf(list, sizeof list, "--list-cells=%d", lc);
+    if (cells) {
+        ex_argv_add(&a, list);
+        ex_argv_add(&a, "-o");
+        ex_argv_add(&a, img);
+    } else ex_argv_add(&a, "--json");
+    int si = pick ? SLOT_PICK : cells ? SLOT_CELLS : SLOT_INFO;
     unsigned long gen = slot_begin(sv, si);
-    if (run_cli(sv, si, gen, &a, dir, "out.json", r) == RUN_OK) reply_file(r, outp, "application/json");
-    av_free(&a);
+    if (run_cli(sv, si, gen, &a, dir, "out.txt", r) == RUN_OK) {
+        if (!cells) reply_file(r, outp, "application/json");
+        else { /* the lines "restrict: ..." and "cell I J K ..." (and "(N more)") */
+            size_t n = 0;
+            unsigned char *t = read_all(outp, &n);
+            size_t cap = 2 * n + 64;
+            char *j = t ? malloc(cap) : NULL;
+            if (!j) reply_json_error(r, 500, "cannot read the command's output");
+            else {
+                size_t k = (size_t)snprintf(j, cap, "{\"lines\": [");
+                int first = 1;
+                for (char *line = (char *)t; line < (char *)t + n;) {
+                    char *nl = memchr(line, '\n', (size_t)((char *)t + n - line));
+                    if (nl) *nl = 0;
+                    if (strncmp(line, "wrote:", 6) != 0 && *line) {
+                        char esc[1024];
+                        ex_json_escape(esc, sizeof esc, line);
+                        if (k + strlen(esc) + 8 < cap) k += (size_t)snprintf(j + k, cap - k, "%s\"%s\"", first ? "" : ", ", esc);
+                        first = 0;
+                    }
+                    line = nl ? nl + 1 : (char *)t + n;
+                }
+                snprintf(j + k, cap - k, "]}");
+                r->body = (unsigned char *)j;
+                r->len = strlen(j);
+                r->code = 200;
+                r->type = "application/json";
+            }
+            free(t);
+        }
+    }
+    ex_argv_free(&a);
     scratch_remove(dir);
 }
 
@@ -504,7 +519,7 @@ static void api_session(server *sv, reply *r)
     size_t k = (size_t)snprintf(b, cap, "{\"grid_args\": [");
     for (int i = 0; i < sv->nfwd; i++) {
         char esc[8192];
-        json_escape(esc, sizeof esc, sv->fwd[i]);
+        ex_json_escape(esc, sizeof esc, sv->fwd[i]);
         k += (size_t)snprintf(b + k, cap - k, "%s\"%s\"", i ? ", " : "", esc);
     }
     snprintf(b + k, cap - k, "]}");
@@ -516,30 +531,6 @@ static void api_session(server *sv, reply *r)
 
 /* ---- the HTTP layer ---- */
 
-/* E1: constant time, so the token cannot be guessed a character at a time */
-static int token_ok(const server *sv, const char *t)
-{
-    if (!t || strlen(t) != TOKEN_HEX) return 0;
-    unsigned char d = 0;
-    for (int i = 0; i < TOKEN_HEX; i++) d |= (unsigned char)(t[i] ^ sv->token[i]);
-    return d == 0;
-}
-
-static int host_ok(const server *sv, const char *host)
-{
-    if (!host) return 0;
-    for (int i = 0; i < sv->nhosts; i++)
-        if (!strcasecmp(host, sv->hosts[i])) return 1;
-    return 0;
-}
-
-static int origin_ok(const server *sv, const char *origin)
-{
-    if (!origin) return 1; /* same-origin GETs carry none */
-    if (strncasecmp(origin, "http://", 7) != 0) return 0;
-    return host_ok(sv, origin + 7);
-}
-
 static enum MHD_Result send_reply(struct MHD_Connection *c, server *sv, reply *r)
 {
     struct MHD_Response *resp =
@@ -550,9 +541,10 @@ static enum MHD_Result send_reply(struct MHD_Connection *c, server *sv, reply *r
     MHD_add_response_header(resp, "X-Content-Type-Options", "nosniff");
     MHD_add_response_header(resp, "Referrer-Policy", "no-referrer");
     MHD_add_response_header(resp, "X-Frame-Options", "DENY");
+    if (r->extra_name) MHD_add_response_header(resp, r->extra_name, r->extra_value);
     if (r->set_cookie) {
         char ck[160];
-        snprintf(ck, sizeof ck, "%s=%s; Path=/; HttpOnly; SameSite=Strict", sv->cookie_name, sv->token);
+        snprintf(ck, sizeof ck, "%s=%s; Path=/; HttpOnly; SameSite=Strict", sv->cookie_name, sv->guard.token);
         MHD_add_response_header(resp, "Set-Cookie", ck);
         MHD_add_response_header(resp, "Content-Security-Policy",
                                 "default-src 'none'; img-src 'self' blob:; style-src 'unsafe-inline'; "
@@ -570,7 +562,7 @@ static enum MHD_Result handle(void *cls, struct MHD_Connection *c, const char *u
     (void)upload_data;
     server *sv = cls;
     static const int first = 1; /* a constant marker: the first call of a request */
-    reply r = {0, NULL, NULL, 0, 0};
+    reply r = {0, NULL, NULL, 0, 0, NULL, {0}};
     /* E5: GET only, no request bodies: refused on the first call, before a body is read */
     if (strcmp(method, "GET") != 0 && strcmp(method, "HEAD") != 0) {
         reply_json_error(&r, 405, "only GET");
@@ -587,26 +579,23 @@ static enum MHD_Result handle(void *cls, struct MHD_Connection *c, const char *u
         *con_cls = (void *)&first;
         return MHD_YES;
     }
-    /* E2: DNS rebinding and cross-origin requests */
-    if (!host_ok(sv, MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Host"))) {
-        reply_json_error(&r, 403, "Host is not this server's address");
+    const double t0 = now_s();
+    char why[256];
+    /* E1, E2 (explore_request.c) */
+    int g = ex_guard_check(&sv->guard, MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Host"),
+                           MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Origin"),
+                           MHD_lookup_connection_value(c, MHD_GET_ARGUMENT_KIND, "token"),
+                           MHD_lookup_connection_value(c, MHD_COOKIE_KIND, sv->cookie_name), why, sizeof why);
+    if (g) {
+        reply_json_error(&r, (unsigned)g, why);
         return send_reply(c, sv, &r);
     }
-    if (!origin_ok(sv, MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Origin"))) {
-        reply_json_error(&r, 403, "cross-origin requests are refused");
-        return send_reply(c, sv, &r);
-    }
-    /* E1: the token, in the query or the cookie */
-    const char *qt = MHD_lookup_connection_value(c, MHD_GET_ARGUMENT_KIND, "token");
-    const char *ct = MHD_lookup_connection_value(c, MHD_COOKIE_KIND, sv->cookie_name);
-    if (!token_ok(sv, qt) && !token_ok(sv, ct)) {
-        reply_json_error(&r, 403, "missing or wrong token (use the URL cvr explore printed)");
-        return send_reply(c, sv, &r);
-    }
-    query q = {.n = 0};
+    ex_query q = {.n = 0};
     MHD_get_connection_values(c, MHD_GET_ARGUMENT_KIND, collect, &q);
+    ex_endpoint e = ex_endpoint_of(url);
     if (q.bad) reply_json_error(&r, 400, q.why);
-    else if (!strcmp(url, "/") || !strcmp(url, "/index.html")) {
+    else switch (e) {
+    case EX_PAGE:
         r.body = malloc(cvr_explore_index_html_len ? cvr_explore_index_html_len : 1);
         if (r.body) {
             memcpy(r.body, cvr_explore_index_html, cvr_explore_index_html_len);
@@ -615,14 +604,20 @@ static enum MHD_Result handle(void *cls, struct MHD_Connection *c, const char *u
         r.code = 200;
         r.type = "text/html; charset=utf-8";
         r.set_cookie = 1;
-    } else if (!strcmp(url, "/api/render.png")) api_render(sv, &q, 0, &r);
-    else if (!strcmp(url, "/api/oracle.png")) api_render(sv, &q, 1, &r);
-    else if (!strcmp(url, "/api/oracle")) api_oracle(sv, &q, &r);
-    else if (!strcmp(url, "/api/pick")) api_json(sv, &q, 1, &r);
-    else if (!strcmp(url, "/api/info")) api_json(sv, &q, 0, &r);
-    else if (!strcmp(url, "/api/session")) api_session(sv, &r);
-    else reply_json_error(&r, 404, "no such page (the server has only its own)");
-    query_free(&q);
+        break;
+    case EX_RENDER: api_render(sv, &q, 0, &r); break;
+    case EX_ORACLE_PNG: api_render(sv, &q, 1, &r); break;
+    case EX_ORACLE: api_oracle(sv, &q, &r); break;
+    case EX_HEATMAP: api_heatmap(sv, &q, &r); break;
+    case EX_PICK:
+    case EX_INFO:
+    case EX_CELLS: api_json(sv, &q, e, &r); break;
+    case EX_SESSION: api_session(sv, &r); break;
+    case EX_NONE: reply_json_error(&r, 404, "no such page (the server has only its own)"); break;
+    }
+    ex_query_free(&q);
+    /* --verbose: the server-side time of the request, from its headers to its answer's bytes */
+    if (sv->verbose) fprintf(stderr, "cvr explore: %s %u %.1f ms\n", url, r.code, 1e3 * (now_s() - t0));
     return send_reply(c, sv, &r);
 }
 
@@ -683,6 +678,7 @@ int cmd_explore(int argc, char **argv)
                                              {"port", required_argument, 0, OPT_PORT},
                                              {"listen", required_argument, 0, OPT_LISTEN},
                                              {"open", no_argument, 0, OPT_OPEN},
+                                             {"verbose", no_argument, 0, OPT_VERBOSE},
                                              {"help", no_argument, 0, 'h'},
                                              {0, 0, 0, 0}};
     const char *sub = "explore";
@@ -693,6 +689,8 @@ int cmd_explore(int argc, char **argv)
     struct MHD_Daemon *d4 = NULL, *d6 = NULL;
     if (!sv) { cli_error(sub, "out of memory"); return 2; }
     for (int i = 0; i < NSLOTS; i++) pthread_mutex_init(&sv->slots[i].mu, NULL);
+    pthread_mutex_init(&sv->render_mu, NULL);
+    pthread_mutex_init(&sv->heat_mu, NULL);
     optind = 1;
     opterr = 0;
     while ((c = cli_getopt(sub, argc, argv, "", longopts, NULL)) != -1) {
@@ -716,6 +714,7 @@ int cmd_explore(int argc, char **argv)
             break;
         case OPT_LISTEN: listen_addr = optarg; break;
         case OPT_OPEN: open_it = 1; break;
+        case OPT_VERBOSE: sv->verbose = 1; break;
         case 'h': help_explore(stdout); rc = 0; goto out;
         default: rc = cli_unhandled(sub, c); goto out;
         }
@@ -732,17 +731,16 @@ int cmd_explore(int argc, char **argv)
             goto out;
         }
     }
-    { /* the grid is loaded once here so that a bad one is an error now, not on every request */
+    { /* the grid is loaded once, here (a bad one is an error now), and held for every render (E7) */
         cvr_grid *g = NULL;
-        if (cli_load_grid_args(sub, &ga, &g)) goto out;
-        cvr_grid_destroy(g);
+        if (cli_load_grid_args(sub, &ga, &g) || cli_render_session_create(sub, g, &sv->session)) goto out;
     }
     ssize_t n = readlink("/proc/self/exe", sv->exe, sizeof sv->exe - 1);
     if (n <= 0 || (size_t)n >= sizeof sv->exe - 1) { cli_error(sub, "cannot find the cvr binary (/proc/self/exe)"); goto out; }
     sv->exe[n] = 0;
-    unsigned char rnd[TOKEN_HEX / 2];
+    unsigned char rnd[EX_TOKEN_HEX / 2];
     if (getrandom(rnd, sizeof rnd, 0) != (ssize_t)sizeof rnd) { cli_error(sub, "cannot read random bytes for the token"); goto out; }
-    for (int i = 0; i < TOKEN_HEX / 2; i++) snprintf(sv->token + 2 * i, 3, "%02x", rnd[i]);
+    for (int i = 0; i < EX_TOKEN_HEX / 2; i++) snprintf(sv->guard.token + 2 * i, 3, "%02x", rnd[i]);
     sv->tmp = getenv("TMPDIR");
     if (!sv->tmp || !*sv->tmp) sv->tmp = "/tmp";
 
@@ -758,16 +756,16 @@ int cmd_explore(int argc, char **argv)
     if (listen_addr) {
         fd4 = listen_on(fam, listen_addr, (unsigned)port, &p);
         if (fd4 < 0) { cli_error(sub, "cannot listen on %s port %d: %s", listen_addr, port, strerror(errno)); goto out; }
-        snprintf(sv->hosts[sv->nhosts++], sizeof sv->hosts[0], fam == AF_INET6 ? "[%s]:%u" : "%s:%u", listen_addr, p);
+        snprintf(sv->guard.hosts[sv->guard.nhosts++], sizeof sv->guard.hosts[0], fam == AF_INET6 ? "[%s]:%u" : "%s:%u", listen_addr, p);
     } else {
         fam = AF_INET;
         fd4 = listen_on(AF_INET, "127.0.0.1", (unsigned)port, &p);
         if (fd4 < 0) { cli_error(sub, "cannot listen on 127.0.0.1 port %d: %s", port, strerror(errno)); goto out; }
         fd6 = listen_on(AF_INET6, "::1", p, &p6); /* the same port on ::1, where the machine has IPv6 */
-        snprintf(sv->hosts[sv->nhosts++], sizeof sv->hosts[0], "127.0.0.1:%u", p);
-        snprintf(sv->hosts[sv->nhosts++], sizeof sv->hosts[0], "[::1]:%u", p);
+        snprintf(sv->guard.hosts[sv->guard.nhosts++], sizeof sv->guard.hosts[0], "127.0.0.1:%u", p);
+        snprintf(sv->guard.hosts[sv->guard.nhosts++], sizeof sv->guard.hosts[0], "[::1]:%u", p);
     }
-    snprintf(sv->hosts[sv->nhosts++], sizeof sv->hosts[0], "localhost:%u", p);
+    snprintf(sv->guard.hosts[sv->guard.nhosts++], sizeof sv->guard.hosts[0], "localhost:%u", p);
     snprintf(sv->cookie_name, sizeof sv->cookie_name, "cvr_explore_%u", p);
     d4 = start(sv, fd4, fam);
     if (!d4) {
@@ -778,7 +776,7 @@ int cmd_explore(int argc, char **argv)
     }
     if (fd6 >= 0 && !(d6 = start(sv, fd6, AF_INET6))) close(fd6);
     char url[256];
-    snprintf(url, sizeof url, "http://%s/?token=%s", sv->hosts[0], sv->token);
+    snprintf(url, sizeof url, "http://%s/?token=%s", sv->guard.hosts[0], sv->guard.token);
     if (listen_addr)
         printf("cvr explore: listening on %s port %u: anyone who can reach that address and has the token can use "
                "the page and read its images\n", listen_addr, p);
@@ -814,6 +812,10 @@ out:
     if (d4) MHD_stop_daemon(d4);
     for (int i = 0; i < sv->nfwd; i++) free(sv->fwd[i]);
     for (int i = 0; i < NSLOTS; i++) pthread_mutex_destroy(&sv->slots[i].mu);
+    cli_render_session_destroy(sv->session);
+    free(sv->heat);
+    pthread_mutex_destroy(&sv->render_mu);
+    pthread_mutex_destroy(&sv->heat_mu);
     free(sv);
     return rc;
 }

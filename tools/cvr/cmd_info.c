@@ -4,6 +4,7 @@
 #define _GNU_SOURCE
 #include "cli.h"
 #include "cli_view.h"
+#include "cli_multiblock.h"
 #include <getopt.h>
 #include <math.h>
 #include <stdlib.h>
@@ -17,7 +18,7 @@ void help_info(FILE *out)
             "                [--record-markers yes|no] [--iblank yes|no] [--multi-grid yes|no] [--json]\n"
             "       cvr info --grid NAME[:NIxNJxNK] [--json]\n"
             "       cvr info --grid-file FILE [--array NAME] [--json]\n\n"
-            "  --grid-file FILE  a grid file, format told by its content: VTK .vtk or .vts\n"
+            "  --grid-file FILE  a grid file, format told by its content: VTK .vtk, .vts or .pvts\n"
             "                    (every point array is listed), else PLOT3D XYZ (--q, ...)\n"
             "  --array NAME      the VTK point array to describe: NAME, NAME:magnitude or\n"
             "                    NAME:0..2 (default the first scalar array)\n\n"
@@ -25,14 +26,45 @@ void help_info(FILE *out)
             "  %s\n"
             "Scalar functions (with --q; default 100): %s\n\n"
             "Text output, one line each (ranges with 5 significant digits, --json gives full precision):\n"
-            "  source, layout (files only), VTK files: format, extent, arrays (name, type,\n"
+            "  source, layout (files only), VTK files: format, pieces (.pvts and .vts of\n"
+            "  several pieces), extent, arrays (name, type,\n"
             "  components), dimensions: NI x NJ x NK, points, cells,\n"
             "  bounds: x LO .. HI, y LO .. HI, z LO .. HI, iblank: none | VALUE: COUNT, ...,\n"
             "  blanked cells, scalar: NAME MIN .. MAX, cell volume: min V max V ratio R,\n"
             "  nonpositive-volume cells, degenerate cells: zero-edge N, zero-face N, violating N\n"
+            "Multi-block input (a PLOT3D multi-grid file without --block, or a .vtm with\n"
+            "  --grid-file): blocks, points, cells, bounds, scalar, one line per block (dimensions,\n"
+            "  cells, bounds, IBLANK counts, blanked cells), the interfaces found (block a face F <->\n"
+            "  block b face G, matched points, full or partial) and overlapping bounding boxes\n"
             CLI_LIMITS_HELP
             "Exit status: 0 ok, 2 usage or input error.\n",
             cvr_synthetic_names(), cvr_q_function_list());
+}
+
+/* I1: a .pvts is told from a .vts by its VTKFile element's type, "PStructuredGrid" (the library
+ * reads both as XML: cvr_vtk_file_format says CVR_VTK_XML for each): the VTKFile start tag is
+ * looked for in the file's first 64 KiB (VTK writes it on line 2). Its `pieces` line is
+ * cvr_vtk_num_pieces, the <Piece> elements the .pvts lists (a .vts of several pieces prints
+ * them too; every VTK file has "pieces" in --json, 1 for a legacy file). */
+static int is_pvts_file(const char *path)
+{
+    enum { HEAD = 65536 };
+    char *head = malloc(HEAD + 1);
+    FILE *f = head ? fopen(path, "rb") : NULL;
+    if (!f) {
+        free(head);
+        return 0;
+    }
+    size_t n = fread(head, 1, HEAD, f);
+    fclose(f);
+    head[n] = 0;
+    for (size_t k = 0; k < n; k++) /* NUL bytes (appended raw data) end no search early */
+        if (!head[k]) head[k] = ' ';
+    const char *t = strstr(head, "<VTKFile"), *end = t ? strchr(t, '>') : NULL;
+    const char *p = end ? strstr(t, "PStructuredGrid") : NULL;
+    int yes = p && p < end && (p[-1] == '"' || p[-1] == '\'') && p[15] == p[-1];
+    free(head);
+    return yes;
 }
 
 static int parse_yesno(const char *opt, const char *s, int *out)
@@ -94,7 +126,7 @@ int cmd_info(int argc, char **argv)
         CLI_LIMITS_LONGOPTS,                         {0, 0, 0, 0},
     };
     const char *xyz = NULL, *qf = NULL, *spec = NULL, *gfile = NULL, *array = NULL;
-    int json = 0, function_set = 0;
+    int json = 0, function_set = 0, block_set = 0; /* block_set: MB8 */
     cvr_plot3d_opts o = CVR_PLOT3D_OPTS_INIT;
     optind = 1;
     opterr = 0;
@@ -122,6 +154,7 @@ int cmd_info(int argc, char **argv)
             break;
         case 'b':
             if (cli_parse_int("info", "--block", optarg, 0, 65535, &o.block)) return 2;
+            block_set = 1;
             break;
         case 'E':
             if (!strcmp(optarg, "big")) o.big_endian = 1;
@@ -187,6 +220,27 @@ int cmd_info(int argc, char **argv)
     cvr_plot3d_layout xl, ql;
     memset(&xl, 0, sizeof xl);
     memset(&ql, 0, sizeof ql);
+    { /* MB8 (issue 31): a .vtm, or a PLOT3D file of several grids without --block, lists its blocks */
+        int vtm = is_vtk && cli_is_vtm_file(gfile), multi = 0;
+        if (!vtm && !spec && !is_vtk && !block_set) { /* one XYZ read tells the grid count */
+            cvr_plot3d_opts op = o;
+            if (cvr_plot3d_load_ex(ctx, xyz, NULL, &op, &g, &xl, NULL) == CVR_OK) multi = xl.ngrids > 1;
+            cvr_grid_destroy(g);
+            g = NULL;
+            memset(&xl, 0, sizeof xl);
+        }
+        if (vtm || multi) {
+            cvr_multiblock *mb = NULL;
+            cvr_status ms = vtm ? cvr_multiblock_load_vtm(ctx, gfile, array, &mb)
+                                : cvr_multiblock_load_plot3d(ctx, xyz, qf, &o, &mb, &xl, &ql);
+            int rc = 2;
+            if (ms != CVR_OK) cli_error("info", "%s (%s)", cvr_ctx_errmsg(ctx), cvr_status_str(ms));
+            else rc = cli_info_multiblock(ctx, vtm ? gfile : xyz, mb, vtm ? NULL : &xl, vtm || !qf ? NULL : &ql, json);
+            cvr_multiblock_destroy(mb);
+            cli_ctx_destroy(ctx);
+            return rc;
+        }
+    }
     cvr_vtk *vtk = NULL;
     cvr_status st = spec     ? cvr_grid_synthetic(ctx, spec, &g)
                     : is_vtk ? cvr_vtk_read(ctx, gfile, &vtk)
@@ -253,6 +307,9 @@ int cmd_info(int argc, char **argv)
     if (vtk) cvr_vtk_extent(vtk, ext);
     const char *vfmt = vtk && cvr_vtk_file_format(vtk) == CVR_VTK_XML ? "VTK XML StructuredGrid (.vts)"
                                                                          : "VTK legacy STRUCTURED_GRID (.vtk)";
+    int pvts = vtk && cvr_vtk_file_format(vtk) == CVR_VTK_XML && is_pvts_file(gfile), /* I1 */
+        npieces = vtk ? cvr_vtk_num_pieces(vtk) : 0;
+    if (pvts) vfmt = "VTK XML PStructuredGrid (.pvts)";
 
     if (json) {
         printf("{\n  \"source\": ");
@@ -261,6 +318,7 @@ int cmd_info(int argc, char **argv)
         if (vtk) {
             printf("  \"format\": ");
             json_string(vfmt);
+            printf(",\n  \"pieces\": %d", npieces); /* I1 */
             printf(",\n  \"extent\": [%d, %d, %d, %d, %d, %d],\n  \"points_type\": \"%s\",\n  \"arrays\": [", ext[0],
                    ext[1], ext[2], ext[3], ext[4], ext[5], cvr_vtk_type_name(cvr_vtk_points_type(vtk)));
             for (int a = 0; a < narr; a++) {
@@ -304,8 +362,9 @@ int cmd_info(int argc, char **argv)
         char lay[200];
         printf("source: %s\n", src);
         if (vtk) {
-            printf("format: %s, points %s\nextent: %d %d %d %d %d %d\narrays: %s", vfmt,
-                   cvr_vtk_type_name(cvr_vtk_points_type(vtk)), ext[0], ext[1], ext[2], ext[3], ext[4], ext[5],
+            printf("format: %s, points %s\n", vfmt, cvr_vtk_type_name(cvr_vtk_points_type(vtk)));
+            if (pvts || npieces > 1) printf("pieces: %d\n", npieces); /* I1 */
+            printf("extent: %d %d %d %d %d %d\narrays: %s", ext[0], ext[1], ext[2], ext[3], ext[4], ext[5],
                    narr ? "" : "none");
             for (int a = 0; a < narr; a++) {
                 cvr_vtk_array_info ai;

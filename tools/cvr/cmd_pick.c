@@ -25,14 +25,16 @@ void help_pick(FILE *out)
             "blend factors, the fragment's RGBA as the blender saw it (u8, dithered when on, and\n"
             "f32), the pixel after it (u8 and f32), and whether the 8-bit blend lost it (the pixel\n"
             "stayed the same in all four 8-bit channels while the exact blend changed it: the lost\n"
-            "counter of --stats). Then the distinct cells in drawing order and the final pixel.\n"
+            "counter of --stats; it needs both buffers, so without --framebuffer both the count and\n"
+            "each fragment's flag read n/a, in JSON null). Then the distinct cells in drawing order\n"
+            "and the final pixel.\n"
             "X is the column from the left, Y the row from the top, as in the written PNG (both\n"
             "from 0). Tracing routes every fragment through the reference blend path: the same\n"
             "image and counters as cvr render, only slower.\n\n"
             "Grid renders take every option of cvr render (see cvr help render: grid, view,\n"
             "--method, --tf, --preset, --blend, --framebuffer, --dither, --product, --threads,\n"
-            "--origins, --lost-map ...) except --method raycast, --band, --band-cycle, --box,\n"
-            "--list-cells, --compare, --heatmap, --timings and --stats; -o is optional.\n\n"
+            "--origins, --lost-map ...) except --band, --band-cycle, --box, --list-cells, --compare,\n"
+            "--heatmap, --timings and --stats (and --method raycast); -o is optional.\n\n"
             "pick:\n"
             "  --scene FILE        pick in a cvr raster scene instead of a grid render ('-' for\n"
             "                      standard input); its primitives are named by line\n"
@@ -116,7 +118,9 @@ static void print_pick(const pick *pk, const cvr_fb *fb, const cvr_trace *t, con
     if (cvr_trace_get_probe(t, &pr) != CVR_OK) return;
     const uint32_t *map = cvr_trace_lost_map(t, NULL, NULL);
     const size_t pix = (size_t)pr.y * (size_t)w + (size_t)pr.x;
-    const uint64_t lost = map ? map[pix] : 0;
+    const uint64_t lost = map ? map[pix] : 0; /* no map without both buffers (R25b): not counted */
+    char lostn[32];
+    snprintf(lostn, sizeof lostn, "%llu", (unsigned long long)lost);
     const uint8_t *u8 = cvr_fb_u8(fb) ? cvr_fb_u8(fb) + 4 * pix : NULL;
     const float *f32 = cvr_fb_f32(fb) ? cvr_fb_f32(fb) + 4 * pix : NULL;
     const char *fbname = u8 && f32 ? "both" : (u8 ? "u8" : "f32");
@@ -161,10 +165,10 @@ static void print_pick(const pick *pk, const cvr_fb *fb, const cvr_trace *t, con
     if (pk->json) {
         printf("{\"pixel\":{\"x\":%d,\"y\":%d,\"window_y\":%d},\"width\":%d,\"height\":%d,\"framebuffer\":\"%s\",", pk->x,
                pk->y, pr.y, w, h, fbname);
-        printf("\"source\":\"%s\",\"fragments\":%llu,\"listed\":%zu,\"truncated\":%s,\"lost\":%llu,"
+        printf("\"source\":\"%s\",\"fragments\":%llu,\"listed\":%zu,\"truncated\":%s,\"lost\":%s,"
                "\"saturated_listed\":%llu,\"before\":",
                ren ? "grid" : "scene", (unsigned long long)pr.fragments, pr.kept, truncated ? "true" : "false",
-               (unsigned long long)lost, (unsigned long long)sat);
+               map ? lostn : "null", (unsigned long long)sat);
         put_pair(b8, bf, 1);
         if (ren) {
             printf(",\"render\":\"%s\",\"cells\":[", what);
@@ -194,7 +198,8 @@ static void print_pick(const pick *pk, const cvr_fb *fb, const cvr_trace *t, con
             put_pair(u8 ? f->src8 : NULL, f32 ? f->srcf : NULL, 1);
             printf(",\"after\":");
             put_pair(u8 ? f->after8 : NULL, f32 ? f->afterf : NULL, 1);
-            printf(",\"lost\":%s,\"saturated\":%s}", f->lost ? "true" : "false", f->saturated ? "true" : "false");
+            printf(",\"lost\":%s,\"saturated\":%s}", f->lost == CVR_TRACE_LOST_NOT_COUNTED ? "null" : f->lost ? "true" : "false",
+                   f->saturated ? "true" : "false");
         }
         printf("],\"final\":");
         put_pair(u8, f32, 1);
@@ -202,10 +207,10 @@ static void print_pick(const pick *pk, const cvr_fb *fb, const cvr_trace *t, con
     } else {
         printf("pixel %d %d (x from the left, y from the top; window row %d) of %dx%d, framebuffer %s, %s\n", pk->x, pk->y,
                pr.y, w, h, fbname, what);
-        printf("fragments %llu (%zu listed%s), lost %llu, saturated %llu of the listed\n",
+        printf("fragments %llu (%zu listed%s), lost %s, saturated %llu of the listed\n",
                (unsigned long long)pr.fragments, pr.kept,
                truncated ? (pr.nomem ? ", out of memory for more" : ", --max-records reached") : "",
-               (unsigned long long)lost, (unsigned long long)sat);
+               map ? lostn : "n/a (needs both buffers: --framebuffer both)", (unsigned long long)sat);
         printf("before:  ");
         put_pair(b8, bf, 0);
         printf("\n");
@@ -226,7 +231,8 @@ static void print_pick(const pick *pk, const cvr_fb *fb, const cvr_trace *t, con
             put_pair(u8 ? f->src8 : NULL, f32 ? f->srcf : NULL, 0);
             printf(" | ");
             put_pair(u8 ? f->after8 : NULL, f32 ? f->afterf : NULL, 0);
-            printf(" | %s %s\n", f->lost ? "lost" : "-", f->saturated ? "sat" : "-");
+            printf(" | %s %s\n", f->lost == CVR_TRACE_LOST_NOT_COUNTED ? "n/a" : f->lost ? "lost" : "-",
+                   f->saturated ? "sat" : "-");
         }
         if (ren) {
             printf("cells (drawing order):");

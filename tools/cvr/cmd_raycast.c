@@ -23,7 +23,9 @@ void help_raycast(FILE *out)
             "(I = ∫ C tau exp(-∫ tau) ds, C and tau from the TF of the scalar; tau = opacity/U per\n"
             "world unit) through the grid split into 6 tetrahedra per cell (scalar linear in each),\n"
             "in double precision, composited over the background. Output: premultiplied RGBA, top\n"
-            "row first; .exr keeps 32-bit floats, .png rounds to 8 bits.\n\n" CLI_GRID_HELP CLI_VIEW_HELP
+            "row first; .exr keeps 32-bit floats, .png rounds to 8 bits. A PLOT3D multi-grid file\n"
+            "(every grid, with its Q file) or a VTK .vtm (--grid-file) is rendered as all its blocks:\n"
+            "each ray's segments in every block composited in depth order (docs/formats.md).\n\n" CLI_GRID_HELP CLI_VIEW_HELP
             "oracle:\n"
             "  --tf FILE            transfer function (default blue-green-red, opacity 0..1, normalized)\n"
             "                       or a ParaView colour-map preset (.json; see cvr help tf)\n"
@@ -180,18 +182,29 @@ int cmd_raycast(int argc, char **argv)
     cvr_tf *tf = NULL;
     cvr_image img = {0, 0, CVR_PIXEL_F32, NULL, NULL};
     cvr_camera cam;
-    if (cli_load_grid_args("raycast", &ga, &g)) goto done;
-    if (cli_fit_camera("raycast", g, &vp, &cam)) goto done;
-    if (cli_load_tf("raycast", ctx, tfpath, preset, &tf)) goto done;
+    cvr_multiblock *mb = NULL; /* MB7: every block of a multi-grid PLOT3D file or a .vtm */
+    if (cli_load_grid_or_blocks("raycast", &ga, &g, &mb)) goto done;
     double smin, smax;
-    cvr_grid_scalar_range(g, &smin, &smax);
+    if (mb) {
+        double lo[3], hi[3];
+        cvr_multiblock_bounds(mb, lo, hi);
+        if (cli_fit_camera_box("raycast", lo, hi, &vp, &cam)) goto done;
+    } else if (cli_fit_camera("raycast", g, &vp, &cam)) {
+        goto done;
+    }
+    if (cli_load_tf("raycast", ctx, tfpath, preset, &tf)) goto done;
+    if (mb) cvr_multiblock_scalar_range(mb, &smin, &smax);
+    else cvr_grid_scalar_range(g, &smin, &smax);
     cvr_tf_set_range(tf, smin, smax);
-    if (cli_check_scalar("raycast", g, tf)) goto done; /* SC3 */
+    for (int b = 0; mb && b < cvr_multiblock_num_blocks(mb); b++) /* SC3 for each block */
+        if (cli_check_scalar("raycast", cvr_multiblock_block(mb, b), tf)) goto done;
+    if (!mb && cli_check_scalar("raycast", g, tf)) goto done; /* SC3 */
     progress_state ps = {now_s(), 0, isatty(2)};
     ro.progress = on_progress;
     ro.progress_user = &ps;
     cvr_raycast_stats st;
-    if (cvr_raycast_render(ctx, g, tf, &cam, &ro, &img, &st)) {
+    if (mb ? cvr_multiblock_raycast_render(ctx, mb, tf, &cam, &ro, &img, &st)
+           : cvr_raycast_render(ctx, g, tf, &cam, &ro, &img, &st)) {
         cli_error("raycast", "%s", cvr_ctx_errmsg(ctx));
         goto done;
     }
@@ -208,6 +221,7 @@ int cmd_raycast(int argc, char **argv)
 done:
     cvr_image_free(&img);
     cvr_tf_destroy(tf);
+    cvr_multiblock_destroy(mb);
     cvr_grid_destroy(g);
     cli_ctx_destroy(ctx);
     return rc;

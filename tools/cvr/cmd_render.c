@@ -299,9 +299,117 @@ static int check_applies(const char *sub, const char *const *given, int ngiven, 
     return 0;
 }
 
-int cmd_render(int argc, char **argv) { return cli_render_run("render", argc, argv, NULL); }
+/* ---- S1-S4: the session of cvr explore (cli.h) ----
+ * S1 one grid, loaded once; one context (the command line's limits, cli_ctx_create) for it all.
+ * S2 up to SESS_RENDERERS renderers, one per method, the least recently used replaced; each keeps
+ *    the camera and order of its last set_view, and a request with the same (every field equal)
+ *    draws without a new set_view: the sort and per-view structures are a pure function of grid,
+ *    camera and order (the library's determinism rule), so the bytes are those of a fresh run.
+ * S3 the band index (§4) made at the first --band and kept: it depends on the grid only.
+ * S4 framebuffer, raster and transfer function are made per request, as cvr render makes them. */
+enum { SESS_RENDERERS = 2 };
+typedef struct sess_renderer {
+    cvr_renderer *r;
+    cvr_method_id method;
+    int have_view;
+    cvr_camera cam;
+    cvr_order_method order;
+    unsigned long used;
+} sess_renderer;
+struct cli_render_session {
+    cvr_ctx *ctx;
+    cvr_grid *grid;
+    cvr_band_index *band;
+    sess_renderer rs[SESS_RENDERERS];
+    unsigned long tick;
+    /* one call's output */
+    int exr;
+    unsigned char *out;
+    size_t len;
+};
+
+int cli_render_session_create(const char *sub, cvr_grid *g, cli_render_session **out)
+{
+    *out = NULL;
+    cli_render_session *s = calloc(1, sizeof *s);
+    if (!s || cli_ctx_create(&s->ctx) != CVR_OK) {
+        cli_error(sub, "out of memory");
+        free(s);
+        cvr_grid_destroy(g);
+        return -1;
+    }
+    s->grid = g;
+    *out = s;
+    return 0;
+}
+
+void cli_render_session_destroy(cli_render_session *s)
+{
+    if (!s) return;
+    for (int i = 0; i < SESS_RENDERERS; i++) cvr_renderer_destroy(s->rs[i].r);
+    cvr_band_index_destroy(s->band);
+    cvr_grid_destroy(s->grid);
+    cvr_ctx_destroy(s->ctx);
+    free(s->out);
+    free(s);
+}
+
+static int cam_equal(const cvr_camera *a, const cvr_camera *b)
+{
+    int eq = a->width == b->width && a->height == b->height && a->perspective == b->perspective &&
+             a->scale == b->scale && a->focal == b->focal && a->cx == b->cx && a->cy == b->cy;
+    for (int k = 0; k < 3; k++)
+        eq &= a->right[k] == b->right[k] && a->up[k] == b->up[k] && a->back[k] == b->back[k] && a->eye[k] == b->eye[k] &&
+              a->center[k] == b->center[k];
+    return eq;
+}
+
+/* S2: the session's renderer of method m (made when there is none); NULL on an error (ctx's message) */
+static sess_renderer *sess_renderer_get(cli_render_session *s, cvr_method_id m)
+{
+    sess_renderer *lru = &s->rs[0];
+    for (int i = 0; i < SESS_RENDERERS; i++) {
+        if (s->rs[i].r && s->rs[i].method == m) {
+            s->rs[i].used = ++s->tick;
+            return &s->rs[i];
+        }
+        if (!s->rs[i].r || (lru->r && s->rs[i].used < lru->used)) lru = &s->rs[i];
+    }
+    cvr_renderer_destroy(lru->r);
+    memset(lru, 0, sizeof *lru);
+    if (cvr_renderer_create(s->ctx, s->grid, m, &lru->r)) return NULL;
+    lru->method = m;
+    lru->used = ++s->tick;
+    return lru;
+}
+
+static int render_run(const char *sub, int argc, char **argv, const cli_render_hook *hook, cli_render_session *sess);
+
+int cli_render_session_png(cli_render_session *s, int argc, char **argv, int exr, unsigned char **out, size_t *len)
+{
+    s->exr = exr;
+    free(s->out);
+    s->out = NULL;
+    s->len = 0;
+    int rc = render_run("render", argc, argv, NULL, s);
+    if (rc == 0 && !s->out) {
+        cli_error("render", "no image was made");
+        rc = 2;
+    }
+    *out = rc == 0 ? s->out : NULL;
+    *len = rc == 0 ? s->len : 0;
+    if (rc == 0) s->out = NULL;
+    return rc;
+}
+
+int cmd_render(int argc, char **argv) { return render_run("render", argc, argv, NULL, NULL); }
 
 int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook *hook)
+{
+    return render_run(sub, argc, argv, hook, NULL);
+}
+
+static int render_run(const char *sub, int argc, char **argv, const cli_render_hook *hook, cli_render_session *sess)
 {
     static const struct option longopts[] = {CLI_GRID_LONGOPTS,
                                              CLI_VIEW_LONGOPTS,
@@ -362,18 +470,25 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
         allopts[NOPTS + k] = hook->longopts[k];
         allopts[NOPTS + k + 1] = longopts[NOPTS];
     }
-    optind = 1;
+    optind = sess ? 0 : 1; /* S5: 0 makes glibc's getopt start afresh (no state of an earlier argv) */
     opterr = 0;
     const char *given[64]; /* O3: the long options given, by name */
     int ngiven = 0, li = -1;
     while ((c = cli_getopt(sub, argc, argv, "o:", allopts, &li)) != -1) {
         if (li >= 0 && c != '?' && ngiven < (int)(sizeof given / sizeof given[0])) given[ngiven++] = allopts[li].name;
         li = -1;
-        int r = cli_view_option(sub, c, optarg, &vp);
-        if (!r) r = cli_grid_option(sub, c, optarg, &ga);
-        if (!r) r = cli_limits_option(sub, c, optarg);
+        int r = cli_view_option(sub, c, optarg, &vp), grid_opt = 0;
+        if (!r) grid_opt = r = cli_grid_option(sub, c, optarg, &ga);
+        if (!r && !sess) r = cli_limits_option(sub, c, optarg);
         if (r < 0) return 2;
-        if (r > 0) continue;
+        if (r > 0 && !(sess && grid_opt)) continue;
+        /* S5: a session's grid and limits are the command line's; it writes and prints nothing */
+        if (sess && (grid_opt || c == OPT_TF || c == CLI_OPT_PRESET || c == 'o' || c == OPT_TIMINGS || c == OPT_STATS ||
+                     c == OPT_HELP || c == OPT_COMPARE || c == OPT_HEATMAP || c == OPT_BAND_CYCLE || c == OPT_LIST_CELLS ||
+                     c == OPT_FLOAT_OUT || c == OPT_LOST_MAP || (c >= CLI_OPT_MAX_PIXELS && c <= CLI_OPT_MAX_VIEW_BYTES))) {
+            cli_error(sub, "this option names a file, a grid or a limit, or prints: not for an in-process render");
+            return 2;
+        }
         switch (c) {
         case OPT_METHOD: method = optarg; break;
         case OPT_TF: tfpath = optarg; break;
@@ -510,11 +625,13 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
         cli_error(sub, "--method depthless|faces-depth|splat|incoherent|tetra|raycast is required");
         return 2;
     }
-    if (!outpath && !hook) {
+    if (!outpath && !hook && !sess) {
         cli_error(sub, "-o OUT.png|OUT.exr is required");
         return 2;
     }
-    int is_png = !outpath || ends_with(outpath, ".png"), is_exr = outpath && ends_with(outpath, ".exr");
+    /* a session's image is the PNG (or, with exr, the EXR) the file would hold */
+    int is_png = sess ? !sess->exr : !outpath || ends_with(outpath, ".png");
+    int is_exr = sess ? sess->exr : outpath && ends_with(outpath, ".exr");
     if (!is_png && !is_exr) {
         cli_error(sub, "-o %s: the output must end in .png or .exr", outpath);
         return 2;
@@ -629,8 +746,12 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
                                 {"--lost-map", lost_map}};
         if (cli_check_same_files(sub, in, 5, out, 4)) return 2;
     }
-    cvr_ctx *ctx = NULL;
-    if (cli_ctx_create_tracked(&ctx)) {
+    if (sess && sess->exr && strcmp(method, "raycast") != 0) {
+        cli_error(sub, "an in-process EXR is the oracle's (--method raycast) only");
+        return 2;
+    }
+    cvr_ctx *ctx = sess ? sess->ctx : NULL;
+    if (!sess && cli_ctx_create_tracked(&ctx)) {
         cli_error(sub, "out of memory");
         return 2;
     }
@@ -647,7 +768,8 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
         cli_error(sub, "--method: %s", cvr_ctx_errmsg(ctx));
         goto done;
     }
-    if (cli_load_grid_args(sub, &ga, &g)) goto done;
+    if (sess) g = sess->grid; /* S1 */
+    else if (cli_load_grid_args(sub, &ga, &g)) goto done;
     if (cli_fit_camera(sub, g, &vp, &cam)) goto done;
     if (cli_load_tf(sub, ctx, tfpath, preset, &tf)) goto done;
     double smin, smax;
@@ -657,28 +779,54 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
     if (raycast) { /* the oracle: no pipeline, a float image (render_compare.c) */
         double secs = 0.0;
         if (cli_render_raycast(sub, g, tf, &cam, &ro, threads, supersample, &img, &secs)) goto done;
+        if (sess) { /* the bytes cvr_image_write gives the file: RGBA PNG, float EXR */
+            if (sess->exr ? cvr_image_encode_exr(ctx, &img, 0, &sess->out, &sess->len)
+                          : cvr_image_encode_png(ctx, &img, 4, &sess->out, &sess->len)) {
+                cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+                goto done;
+            }
+            rc = 0;
+            goto done;
+        }
         if (cvr_image_write(ctx, outpath, &img)) {
             cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
             goto done;
         }
         if (timings) printf("timings: raycast %.4f s\n", secs);
         if (compare && cli_render_compare(sub, &img, compare, heatmap)) goto done;
-        printf("wrote: %s (%dx%d, raycast, f32 image)\n", outpath, vp.width, vp.height);
+        printf("wrote: %s (%dx%d, raycast, f32 image)\n", cli_shown_path(outpath), vp.width, vp.height);
         rc = 0;
         goto done;
     }
     if (cvr_fb_create(ctx, vp.width, vp.height, (cvr_fb_mode)fb_draw, &fb) || cvr_raster_create(ctx, fb, &ra) ||
         cvr_raster_threads(ra, threads) || (dither >= 0 && cvr_raster_dither(ra, dither)) ||
-        (product >= 0 && cvr_raster_product_rule(ra, (cvr_product_rule)product)) ||
-        cvr_renderer_create(ctx, g, ro.method, &r) ||
-        cvr_renderer_set_threads(r, threads)) {
+        (product >= 0 && cvr_raster_product_rule(ra, (cvr_product_rule)product))) {
+        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    sess_renderer *held = NULL; /* S2 */
+    if (sess) {
+        held = sess_renderer_get(sess, ro.method);
+        if (held) r = held->r;
+    } else if (cvr_renderer_create(ctx, g, ro.method, &r) != CVR_OK) r = NULL;
+    if (!r || cvr_renderer_set_threads(r, threads)) {
         cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
         goto done;
     }
     cvr_fb_clear(fb, ro.background[0], ro.background[1], ro.background[2], ro.background[3]);
-    if (cvr_renderer_set_view(r, &cam, ro.order)) {
-        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
-        goto done;
+    if (held && held->have_view && held->order == ro.order && cam_equal(&held->cam, &cam)) {
+        /* S2: the view this renderer already has */
+    } else {
+        if (held) held->have_view = 0;
+        if (cvr_renderer_set_view(r, &cam, ro.order)) {
+            cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+            goto done;
+        }
+        if (held) {
+            held->have_view = 1;
+            held->cam = cam;
+            held->order = ro.order;
+        }
     }
     if (use_box) { /* §5: restriction to the cells whose origins lie in the box */
         sel = malloc(cvr_grid_num_cells(g));
@@ -686,10 +834,17 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
             cli_error(sub, "out of memory");
             goto done;
         }
-        if (cli_restrict(sub, ctx, g, boxf, list_cells, sel)) goto done;
+        if (cli_restrict(sub, ctx, g, boxf, sess ? -1 : list_cells, sel)) goto done;
     }
+    if (band.on && sess) { /* S3, and the frame into memory */
+        if (!sess->band && cvr_band_index_create(ctx, g, &sess->band)) {
+            cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+            goto done;
+        }
+    }
+    const cli_band_held held_band = {sess ? sess->band : NULL, sess ? &sess->out : NULL, sess ? &sess->len : NULL};
     if (band.on) { /* §4: the banded transfer function through the min/max cell index */
-        rc = cli_render_band(sub, ctx, g, r, ra, fb, tf, &ro, &band, outpath, is_png, timings, sel, origins, &cam);
+        rc = cli_render_band(sub, ctx, g, r, ra, fb, tf, &ro, &band, outpath, is_png, timings, sel, origins, &cam, sess ? &held_band : NULL);
         goto done;
     }
     /* R23: the lost-fragment map (--lost-map) and a hook's probe trace the draw (and --origins) */
@@ -719,6 +874,12 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
     if (which == CVR_PIXEL_U8 && fbmode == CVR_FB_F32) which = CVR_PIXEL_F32; /* the buffer asked for (L2) */
     if (which == CVR_PIXEL_F32 && fbmode == CVR_FB_U8) which = CVR_PIXEL_U8;
     cvr_status st = cvr_fb_to_image(ctx, fb, which, &img);
+    if (st == CVR_OK && sess) { /* the PNG's bytes into memory, nothing printed */
+        st = cvr_image_encode_png(ctx, &img, 3, &sess->out, &sess->len);
+        if (st) cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+        else rc = 0;
+        goto done;
+    }
     if (st == CVR_OK) st = is_png ? cvr_image_write_png(ctx, outpath, &img, 3) : cvr_image_write_exr(ctx, outpath, &img, 0);
     if (st == CVR_OK && float_out) { /* O2: the f32 buffer of the same primitives */
         cvr_image fimg = {0, 0, CVR_PIXEL_U8, NULL, NULL};
@@ -768,25 +929,25 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
         }
     }
     if (compare && cli_render_compare(sub, &img, compare, heatmap)) goto done;
-    printf("wrote: %s (%dx%d, %s, %s buffer)\n", outpath, vp.width, vp.height, cvr_method_name(ro.method),
+    printf("wrote: %s (%dx%d, %s, %s buffer)\n", cli_shown_path(outpath), vp.width, vp.height, cvr_method_name(ro.method),
            which == CVR_PIXEL_U8 ? "u8" : "f32");
-    if (float_out) printf("wrote: %s (%dx%d, %s, f32 buffer)\n", float_out, vp.width, vp.height, cvr_method_name(ro.method));
+    if (float_out) printf("wrote: %s (%dx%d, %s, f32 buffer)\n", cli_shown_path(float_out), vp.width, vp.height, cvr_method_name(ro.method));
     if (lost_map) /* L1 */
         printf("wrote: %s (%dx%d, lost-fragment map: %llu lost in all, at most %lu at one pixel; colour = heatmap of "
                "log(1 + n) / log(1 + %lu))\n",
-               lost_map, vp.width, vp.height, (unsigned long long)lost_total, (unsigned long)lost_max,
+               cli_shown_path(lost_map), vp.width, vp.height, (unsigned long long)lost_total, (unsigned long)lost_max,
                (unsigned long)(lost_max ? lost_max : 1));
     rc = 0;
 done:
     free(sel);
     cvr_image_free(&img);
-    cvr_renderer_destroy(r);
+    if (!sess) cvr_renderer_destroy(r); /* a session keeps its renderers, grid and context (S1, S2) */
     cvr_raster_destroy(ra);
     cvr_trace_destroy(trace);
     cvr_fb_destroy(fb);
     cvr_tf_destroy(tf);
-    cvr_grid_destroy(g);
-    cli_ctx_destroy(ctx);
+    if (!sess) cvr_grid_destroy(g);
+    if (!sess) cli_ctx_destroy(ctx);
     return rc;
 }
 

@@ -248,7 +248,7 @@ int cmd_tf(int argc, char **argv)
         cli_error("tf", "%s", cvr_ctx_errmsg(ctx));
         goto done;
     }
-    printf("wrote: %s (ParaView preset '%s', %s)\n", outpath, name,
+    printf("wrote: %s (ParaView preset '%s', %s)\n", cli_shown_path(outpath), name,
            cvr_tf_is_normalized(tf) ? "normalized: ParaView rescales it to the data range"
                                     : "absolute: load it with 'use preset range'");
     /* X1: the one setting a preset cannot carry */

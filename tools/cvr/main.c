@@ -25,6 +25,17 @@ static const cli_command commands[] = {
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 
+/* cvr explore's in-process renders (cli.h): a thread's messages into its buffer while one is set
+ * (thread-local, so one request's messages never reach another's answer). */
+static _Thread_local char *err_sink;
+static _Thread_local size_t err_sink_cap;
+void cli_error_capture(char *buf, size_t cap)
+{
+    err_sink = buf && cap ? buf : NULL;
+    err_sink_cap = cap;
+    if (err_sink) err_sink[0] = 0;
+}
+
 /* One "cvr SUB: " prefix (issue 33): a library message that names the same subcommand first
  * ("study: ...", "study merge: ...") has that name dropped. */
 void cli_error(const char *sub, const char *fmt, ...)
@@ -46,7 +57,10 @@ void cli_error(const char *sub, const char *fmt, ...)
                 if (w && w < 24 && !strncmp(m + first + 1 + w, ": ", 2)) m += first + 1 + w + 2, again = 1;
             }
         }
-        fprintf(stderr, "cvr %s: %s\n", sub, m);
+        if (err_sink) {
+            size_t k = strlen(err_sink);
+            snprintf(err_sink + k, err_sink_cap - k, "%scvr %s: %s", k ? "; " : "", sub, m);
+        } else fprintf(stderr, "cvr %s: %s\n", sub, m);
     } else {
         fprintf(stderr, "cvr: %s\n", m);
     }

@@ -53,7 +53,7 @@ static void frame_path(const char *out, int k, int frames, char *buf, size_t n)
 
 int cli_render_band(const char *sub, cvr_ctx *ctx, const cvr_grid *g, cvr_renderer *r, cvr_raster *ra, cvr_fb *fb,
                     const cvr_tf *tf, const cvr_render_opts *ro, const cli_band *b, const char *outpath, int is_png,
-                    int timings, const uint8_t *mask, int origins, const cvr_camera *cam)
+                    int timings, const uint8_t *mask, int origins, const cvr_camera *cam, const cli_band_held *held)
 {
     int rc = 2;
     cvr_band_index *idx = NULL;
@@ -63,12 +63,14 @@ int cli_render_band(const char *sub, cvr_ctx *ctx, const cvr_grid *g, cvr_render
     uint8_t *sel = malloc(nc ? nc : 1);
     char path[4096];
     double t0 = now_s();
-    if (!sel || cvr_band_index_create(ctx, g, &idx)) {
+    const cvr_band_index *ix = held ? held->index : NULL; /* one held by the caller (cvr explore), else made here */
+    if (!sel || (!ix && cvr_band_index_create(ctx, g, &idx))) {
         cli_error(sub, "%s", sel ? cvr_ctx_errmsg(ctx) : "out of memory");
         goto done;
     }
+    if (!ix) ix = idx;
     const double t_index = now_s() - t0;
-    if (timings) printf("band index: %zu cells in 256 x 256 buckets, %.4f s\n", nc, t_index);
+    if (timings && !held) printf("band index: %zu cells in 256 x 256 buckets, %.4f s\n", nc, t_index);
     double smin, smax;
     cvr_grid_scalar_range(g, &smin, &smax);
     const double span = smax > smin ? smax - smin : 1.0;
@@ -86,7 +88,7 @@ int cli_render_band(const char *sub, cvr_ctx *ctx, const cvr_grid *g, cvr_render
         size_t count = 0;
         t0 = now_s();
         if (cvr_tf_create_band(ctx, ca, wa, rgba, rgba[3], &btf) ||
-            cvr_band_index_select(ctx, idx, ca - wa, ca + wa, sel, &count)) {
+            cvr_band_index_select(ctx, ix, ca - wa, ca + wa, sel, &count)) {
             cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
             goto done;
         }
@@ -104,9 +106,17 @@ int cli_render_band(const char *sub, cvr_ctx *ctx, const cvr_grid *g, cvr_render
         cvr_pixel_type which = is_png ? CVR_PIXEL_U8 : CVR_PIXEL_F32;
         if (which == CVR_PIXEL_U8 && !cvr_fb_u8(fb)) which = CVR_PIXEL_F32;
         if (which == CVR_PIXEL_F32 && !cvr_fb_f32(fb)) which = CVR_PIXEL_U8;
-        frame_path(outpath, k, b->frames, path, sizeof path);
         cvr_image_free(&img);
         cvr_status st = cvr_fb_to_image(ctx, fb, which, &img);
+        if (held) { /* cvr explore: the one frame's PNG into memory (the bytes the file would have), silently */
+            if (st == CVR_OK) st = cvr_image_encode_png(ctx, &img, 3, held->png, held->png_len);
+            if (st) {
+                cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+                goto done;
+            }
+            break;
+        }
+        frame_path(outpath, k, b->frames, path, sizeof path);
         if (st == CVR_OK) st = is_png ? cvr_image_write_png(ctx, path, &img, 3) : cvr_image_write_exr(ctx, path, &img, 0);
         if (st) {
             cli_error(sub, "%s", cvr_ctx_errmsg(ctx));

@@ -31,6 +31,7 @@ int cli_restrict(const char *sub, cvr_ctx *ctx, const cvr_grid *g, const double 
         cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
         return -1;
     }
+    if (list < 0) return 0; /* the selection only, nothing printed (cvr explore) */
     const size_t nc = cvr_grid_num_cells(g);
     printf("restrict: box [%g, %g] x [%g, %g] x [%g, %g]: %zu of %zu cells\n", a[0], b[0], a[1], b[1], a[2], b[2], count,
            nc);

@@ -1,0 +1,153 @@
+/* test_multiblock_cli.c — the command line on multi-block input (issue 31, MB7-MB8): `cvr info`
+ * lists the blocks, interfaces and overlapping boxes of a PLOT3D multi-grid file (no --block) and
+ * of a .vtm, --block B still describes one grid; `cvr raycast` renders every block, the image
+ * equal to the single grid's; render, order and convert refuse multi-block input (exit 2) instead
+ * of taking one block. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include "cvr.h"
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include "support/testutil.h"
+TU_STARTS_THREADS; /* the CLI's --threads default (testutil.h T3) */
+
+static char out[16384];
+static char p_mb[600], p_mq[600], p_one[600], p_oq[600], p_vtm[600], p_a[600], p_b[600];
+
+static int cli(const char *args)
+{
+    /* run in the temporary folder (the files are named as the .vtm names them); the CLI's path
+     * made absolute first */
+    char cwd[1024], cmd[4096];
+    assert_non_null(getcwd(cwd, sizeof cwd));
+    snprintf(cmd, sizeof cmd, "cd '%s' && '%s%s%s' %s 2>&1", tu_tmpdir(), tu_cli()[0] == '/' ? "" : cwd,
+             tu_cli()[0] == '/' ? "" : "/", tu_cli(), args);
+    return tu_run(cmd, out, sizeof out);
+}
+
+/* warped:9x9x9 with Q (density = the scalar + 1), whole and split along i at 3 */
+static int setup(void **state)
+{
+    (void)state;
+    const char *d = tu_tmpdir();
+    snprintf(p_mb, sizeof p_mb, "%s/mb.xyz", d);
+    snprintf(p_mq, sizeof p_mq, "%s/mb.q", d);
+    snprintf(p_one, sizeof p_one, "%s/one.xyz", d);
+    snprintf(p_oq, sizeof p_oq, "%s/one.q", d);
+    snprintf(p_vtm, sizeof p_vtm, "%s/mb.vtm", d);
+    snprintf(p_a, sizeof p_a, "%s/a.vts", d);
+    snprintf(p_b, sizeof p_b, "%s/b.vts", d);
+    cvr_grid *g = NULL, *a = NULL, *b = NULL;
+    if (cvr_grid_synthetic(NULL, "warped:9x9x9", &g)) return -1;
+    size_t n = cvr_grid_num_points(g);
+    double *q = calloc(5 * n, sizeof *q);
+    const double *s = cvr_grid_scalar_const(g);
+    for (size_t p = 0; p < n; p++) q[p] = s[p] + 1.0, q[4 * n + p] = 2.5;
+    int bad = cvr_grid_set_q(NULL, g, q, NULL) || cvr_grid_select_function(NULL, g, 100, 1.4, 1.0);
+    free(q);
+    const int lo0[3] = {0, 0, 0}, hi0[3] = {3, 8, 8}, lo1[3] = {3, 0, 0}, hi1[3] = {8, 8, 8};
+    bad = bad || cvr_grid_extract(NULL, g, lo0, hi0, &a) || cvr_grid_extract(NULL, g, lo1, hi1, &b);
+    const cvr_grid *two[2] = {a, b}, *one[1] = {g};
+    cvr_plot3d_layout l = {0, 8, 0, 0, 1, 0, 0, 0};
+    bad = bad || cvr_plot3d_write(NULL, p_mb, p_mq, two, 2, &l);
+    l.multi_grid = 0;
+    bad = bad || cvr_plot3d_write(NULL, p_one, p_oq, one, 1, &l);
+    bad = bad || cvr_vts_write(NULL, p_a, a, NULL) || cvr_vts_write(NULL, p_b, b, NULL);
+    const char *vtm = "<?xml version=\"1.0\"?>\n<VTKFile type=\"vtkMultiBlockDataSet\" version=\"1.0\">\n"
+                      "<vtkMultiBlockDataSet>\n<DataSet index=\"0\" file=\"a.vts\"/>\n"
+                      "<DataSet index=\"1\" file=\"b.vts\"/>\n</vtkMultiBlockDataSet>\n</VTKFile>\n";
+    bad = bad || tu_write_file(p_vtm, vtm, strlen(vtm));
+    cvr_grid_destroy(a);
+    cvr_grid_destroy(b);
+    cvr_grid_destroy(g);
+    return bad ? -1 : 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    const char *const f[] = {p_mb, p_mq, p_one, p_oq, p_vtm, p_a, p_b};
+    for (size_t i = 0; i < sizeof f / sizeof f[0]; i++) unlink(f[i]);
+    static const char *const made[] = {"m.exr", "s.exr", "v.exr", "w.exr", "r.png", "x.vts"};
+    for (size_t i = 0; i < sizeof made / sizeof made[0]; i++) {
+        char p[700];
+        snprintf(p, sizeof p, "%s/%s", tu_tmpdir(), made[i]);
+        unlink(p);
+    }
+    return 0;
+}
+
+static void test_info(void **state)
+{
+    (void)state;
+    assert_int_equal(cli("info --xyz mb.xyz --q mb.q"), 0);
+    assert_non_null(strstr(out, "blocks: 2\n"));
+    assert_non_null(strstr(out, "cells: 512\n"));
+    assert_non_null(strstr(out, "block 0: 4 x 9 x 9, 192 cells"));
+    assert_non_null(strstr(out, "block 1: 6 x 9 x 9, 320 cells"));
+    assert_non_null(strstr(out, "interface: block 0 face +i <-> block 1 face -i, 81 of 81 points match (full)"));
+    assert_non_null(strstr(out, "scalar: density 1 .. 2\n"));
+    assert_int_equal(cli("info --grid-file mb.vtm --json"), 0);
+    assert_non_null(strstr(out, "\"blocks\": 2"));
+    assert_non_null(strstr(out, "\"face_a\": \"+i\", \"block_b\": 1, \"face_b\": \"-i\""));
+    assert_non_null(strstr(out, "\"full\": true"));
+    /* --block B: one grid, as before */
+    assert_int_equal(cli("info --xyz mb.xyz --q mb.q --block 1"), 0);
+    assert_non_null(strstr(out, "2 grid(s), block 1\n"));
+    assert_non_null(strstr(out, "dimensions: 6 x 9 x 9\n"));
+    assert_null(strstr(out, "blocks:"));
+    /* a single-grid file: no block list */
+    assert_int_equal(cli("info --xyz one.xyz --q one.q"), 0);
+    assert_non_null(strstr(out, "1 grid(s), block 0\n"));
+    assert_null(strstr(out, "blocks:"));
+}
+
+static void test_raycast_and_refusals(void **state)
+{
+    (void)state;
+    assert_int_equal(cli("raycast --xyz mb.xyz --q mb.q --size 40x32 --threads 2 -o m.exr"), 0);
+    assert_int_equal(cli("raycast --xyz one.xyz --q one.q --size 40x32 --threads 2 -o s.exr"), 0);
+    assert_int_equal(cli("raycast --grid-file mb.vtm --size 40x32 --threads 1 -o v.exr"), 0);
+    assert_int_equal(cli("diff m.exr s.exr --threshold 1e-6"), 0);
+    assert_int_equal(cli("diff v.exr s.exr --threshold 1e-6"), 0);
+    /* the comparison can fail: another view differs */
+    assert_int_equal(cli("raycast --xyz one.xyz --q one.q --size 40x32 --azimuth 80 -o w.exr"), 0);
+    assert_int_equal(cli("diff m.exr w.exr --threshold 1e-6"), 1);
+    assert_int_equal(cli("render --method incoherent --xyz mb.xyz --q mb.q --size 16x16 -o r.png"), 2);
+    assert_non_null(strstr(out, "multi-grid file of 2 grids: `cvr render` does not read multi-block input yet"));
+    assert_int_equal(cli("render --method incoherent --grid-file mb.vtm --size 16x16 -o r.png"), 2);
+    assert_non_null(strstr(out, "`cvr render` does not read multi-block input yet"));
+    assert_int_equal(cli("order --xyz mb.xyz --q mb.q"), 2);
+    assert_non_null(strstr(out, "`cvr order` does not read multi-block input yet"));
+    assert_int_equal(cli("convert --xyz mb.xyz --q mb.q -o x.vts"), 2);
+    assert_non_null(strstr(out, "`cvr convert` does not read multi-block input yet"));
+    /* a study never takes the first block silently: its rows carry the reason */
+    (void)cli("study methods --xyz mb.xyz --q mb.q --views 1 --size 16x16 --methods depthless --blends linear "
+              "--framebuffers u8 --threads 1 --jobs 1 -o st");
+    assert_non_null(strstr(out, "0 ok, 1 with a reason"));
+    char csv[700];
+    snprintf(csv, sizeof csv, "%s/st/results.csv", tu_tmpdir());
+    size_t len = 0;
+    char *text = (char *)tu_read_file(csv, &len);
+    assert_non_null(text);
+    assert_non_null(strstr(text, "holds 2 grids: a study reads single-grid PLOT3D files only"));
+    free(text);
+    char p[700];
+    snprintf(p, sizeof p, "%s/r.png", tu_tmpdir());
+    assert_false(tu_file_exists(p));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_info),
+        cmocka_unit_test(test_raycast_and_refusals),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
