@@ -62,9 +62,11 @@ EXPAT_LIBS    = $(call lazy,EXPAT_LIBS,pkg-config --libs expat 2>/dev/null)
 # liblzma decode vtkLZ4DataCompressor and vtkLZMADataCompressor blocks. Lazy like the rest (D1).
 LIBDEP_CFLAGS = $(call lazy,LIBDEP_CFLAGS,pkg-config --cflags expat zlib libcjson liblz4 liblzma 2>/dev/null)
 LIBDEP_LIBS   = $(call lazy,LIBDEP_LIBS,pkg-config --libs expat zlib libcjson liblz4 liblzma 2>/dev/null)
-# The CLI only (CLI_PKGS): libmicrohttpd for `cvr explore`; its flags reach cmd_explore.o and build/cvr only.
+# The CLI only (CLI_PKGS): libmicrohttpd for `cvr explore`; its header flags reach cmd_explore.o only.
 MHD_CFLAGS    = $(call lazy,MHD_CFLAGS,pkg-config --cflags libmicrohttpd 2>/dev/null)
-MHD_LIBS      = $(call lazy,MHD_LIBS,pkg-config --libs libmicrohttpd 2>/dev/null || echo -lmicrohttpd)
+# X1 (tools/cvr/cmd_explore.c): not linked; opened with dlopen by `cvr explore` under its soname,
+# read here from the library the build compiles against (so no other subcommand loads it).
+MHD_SONAME    = $(call lazy,MHD_SONAME,objdump -p "`pkg-config --variable=libdir libmicrohttpd 2>/dev/null`/libmicrohttpd.so" 2>/dev/null | sed -n 's/^ *SONAME *//p')
 
 WARN   := -Wall -Wextra -Wpedantic -Werror
 CFLAGS_ALL = -std=c11 $(WARN) -ffp-contract=off -fno-fast-math $(OPT) -fPIC \
@@ -149,11 +151,11 @@ $(BUILD)/libcvr.so: $(LIB_OBJ) tools/libcvr.map
 	  -o $@ $(LIB_OBJ) $(LDLIBS_ALL) $(EXTRA_LD)
 
 $(BUILD)/cvr: $(CLI_OBJ) $(EXPLORE_OBJ) $(BUILD)/libcvr.a
-	$(CC) $(OPT) -o $@ $(CLI_OBJ) $(EXPLORE_OBJ) $(BUILD)/libcvr.a $(MHD_LIBS) $(LDLIBS_ALL) $(EXTRA_LD)
+	$(CC) $(OPT) -o $@ $(CLI_OBJ) $(EXPLORE_OBJ) $(BUILD)/libcvr.a $(LDLIBS_ALL) -ldl $(EXTRA_LD)
 
 # `cvr explore` (issue 30): libmicrohttpd's flags for its one object; its page
 # (tools/cvr/explore/index.html) compiled in as a C array by tools/embed_asset.sh (od and awk).
-$(BUILD)/obj/tools/cvr/cmd_explore.o: CFLAGS_ALL += $(MHD_CFLAGS)
+$(BUILD)/obj/tools/cvr/cmd_explore.o: CFLAGS_ALL += $(MHD_CFLAGS) -DCVR_MHD_SONAME='"$(or $(MHD_SONAME),libmicrohttpd.so.12)"'
 $(BUILD)/gen/explore_assets.c: $(EXPLORE_ASSETS) tools/embed_asset.sh
 	@mkdir -p $(dir $@)
 	sh tools/embed_asset.sh cvr_explore_index_html $(EXPLORE_ASSETS) > $@.tmp && mv $@.tmp $@

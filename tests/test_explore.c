@@ -4,7 +4,10 @@
  * `cvr info`, /api/oracle the metrics of `cvr diff`; that a request without the token, with a
  * foreign Host or Origin is 403, a bad option 400 with the CLI's message as JSON, a grid option
  * or a file from the query refused, that a newer render makes a running older one 409, and that
- * malformed and random requests get a 4xx (or a closed connection) and leave it serving. */
+ * malformed and random requests get a 4xx (or a closed connection) and leave it serving. The
+ * transfer function of a request (tf= inline text, preset= of --presets) gives the bytes of
+ * `printf TEXT | cvr render --tf -` and `cvr render --tf FILE --preset NAME`; /api/histogram,
+ * /api/presets, /api/heatmap.png and /api/cells answer what the page draws. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -42,7 +45,8 @@ static int setup(void **state)
     if (server_pid < 0) return -1;
     if (server_pid == 0) {
         if (!freopen(url_file, "w", stdout)) _exit(127);
-        execl(tu_cli(), tu_cli(), "explore", "--grid", "box:5x5x5", "--port", "0", (char *)NULL);
+        execl(tu_cli(), tu_cli(), "explore", "--grid", "box:5x5x5", "--presets", "data/tf/cool-warm.json", "--port", "0",
+              (char *)NULL);
         _exit(127);
     }
     /* the URL line, within 30 s */
@@ -290,14 +294,152 @@ static void test_bad_requests(void **state)
     assert_int_equal(r.status, 400);
     assert_non_null(strstr((const char *)r.body, "grid options come from the cvr explore command line only"));
     free(r.body);
-    api("/api/render.png", "method=incoherent&tf=/etc/passwd", &r);
+    api("/api/render.png", "method=incoherent&tf=/etc/passwd", &r); /* TF text, never a path */
     assert_int_equal(r.status, 400);
+    assert_non_null(strstr((const char *)r.body, "\"error\": \"cvr render: tf=:1: "));
     free(r.body);
     api("/api/render.png", "method=incoherent&max-pixels=999999999", &r);
     assert_int_equal(r.status, 400);
     free(r.body);
     api("/api/pick", "method=incoherent", &r);
     assert_int_equal(r.status, 400);
+    free(r.body);
+}
+
+/* the bytes of `printf '%s' TF | cvr SUBARGS` writing path */
+static unsigned char *cli_stdin_tf(const char *tf, const char *subargs, const char *path, size_t *len)
+{
+    char cmd[8192];
+    snprintf(cmd, sizeof cmd, "printf '%s' | %s %s", tf, tu_cli(), subargs);
+    int rc = tu_run(cmd, NULL, 0);
+    if (rc != 0) fail_msg("%s: status %d", cmd, rc);
+    unsigned char *b = tu_read_file(path, len);
+    assert_non_null(b);
+    remove(path);
+    return b;
+}
+
+/* T1: a request's transfer function, inline (tf=) or a preset of --presets (preset=) */
+static void test_transfer_functions(void **state)
+{
+    (void)state;
+    /* TF is printf's format (\n newlines); Q the same text percent-encoded */
+    static const char TF[] = "space normalized\\n0 0 0.2 1 0\\n0.45 0.1 0.9 0.3 0.8\\n1 1 0.4 0 2.5\\n";
+    static const char Q[] = "space%20normalized%0A0%200%200.2%201%200%0A0.45%200.1%200.9%200.3%200.8%0A1%201%200.4%200%202.5%0A";
+    char q[2048], args[4096], png[1024];
+    snprintf(png, sizeof png, "%s/tf.png", tu_tmpdir());
+    resp r;
+    size_t n = 0;
+    unsigned char *b;
+    snprintf(q, sizeof q, "method=incoherent&size=40x40&azimuth=20&tf=%s", Q);
+    api("/api/render.png", q, &r);
+    if (r.status != 200) fail_msg("tf=: status %d: %s", r.status, (const char *)r.body);
+    snprintf(args, sizeof args, "render --grid box:5x5x5 --method incoherent --size 40x40 --azimuth 20 --tf - -o '%s' >/dev/null", png);
+    b = cli_stdin_tf(TF, args, png, &n);
+    assert_int_equal(r.len, n);
+    assert_memory_equal(r.body, b, n);
+    free(b);
+    free(r.body);
+    /* the oracle keeps the TF */
+    snprintf(q, sizeof q, "method=incoherent&size=24x24&tf=%s", Q);
+    api("/api/oracle.png", q, &r);
+    assert_int_equal(r.status, 200);
+    snprintf(args, sizeof args, "render --grid box:5x5x5 --method raycast --size 24x24 --tf - -o '%s' >/dev/null", png);
+    b = cli_stdin_tf(TF, args, png, &n);
+    assert_int_equal(r.len, n);
+    assert_memory_equal(r.body, b, n);
+    free(b);
+    free(r.body);
+    /* and cvr pick (a subprocess: the TF goes through its scratch folder) */
+    snprintf(q, sizeof q, "x=20&y=20&method=incoherent&size=40x40&tf=%s", Q);
+    api("/api/pick", q, &r);
+    assert_int_equal(r.status, 200);
+    char js[1024];
+    snprintf(js, sizeof js, "%s/pick.json", tu_tmpdir());
+    snprintf(args, sizeof args, "pick 20 20 --grid box:5x5x5 --method incoherent --size 40x40 --tf - --json > '%s'", js);
+    b = cli_stdin_tf(TF, args, js, &n);
+    assert_int_equal(r.len, n);
+    assert_memory_equal(r.body, b, n);
+    free(b);
+    free(r.body);
+    /* a preset of --presets, and the same image from the file */
+    same_png("method=incoherent&size=40x40&preset=Black-Body%20Radiation",
+             "--method incoherent --size 40x40 --tf data/tf/cool-warm.json --preset 'Black-Body Radiation'");
+    api("/api/presets", "", &r);
+    assert_int_equal(r.status, 200);
+    assert_string_equal((const char *)r.body,
+                        "{\"file\": \"data/tf/cool-warm.json\", \"presets\": [\"Cool to Warm\", \"Black-Body Radiation\"]}");
+    free(r.body);
+    /* refused: a malformed TF, a preset's JSON inline, an unknown preset, both at once */
+    static const struct { const char *q, *msg; } bad[] = {
+        {"method=incoherent&tf=0%201%202", "tf=:1: expected 5 numbers"},
+        {"method=incoherent&tf=%5B%7B%7D%5D", "tf=: expected cvr's transfer-function text"},
+        {"method=incoherent&preset=nope", "no preset named 'nope'"},
+        {"method=incoherent&preset=Cool%20to%20Warm&tf=0%200%200%200%200", "two transfer functions"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        api("/api/render.png", bad[i].q, &r);
+        assert_int_equal(r.status, 400);
+        if (!strstr((const char *)r.body, bad[i].msg)) fail_msg("%s: %s", bad[i].q, (const char *)r.body);
+        free(r.body);
+    }
+    /* H1: the histogram of box:5x5x5's scalar (x = i/4: 25 points at each of 0, 1/4, 1/2, 3/4, 1) */
+    api("/api/histogram", "", &r);
+    assert_int_equal(r.status, 200);
+    assert_non_null(strstr((const char *)r.body, "{\"scalar\": \"x\", \"min\": 0, \"max\": 1, \"points\": 125, \"bins\": [25, 0,"));
+    int bins = 0, sum = 0;
+    for (const char *p = strchr((const char *)r.body, '[') + 1; *p && *p != ']'; bins++) {
+        char *end;
+        sum += (int)strtol(p, &end, 10);
+        p = end + strspn(end, ", ");
+    }
+    assert_int_equal(bins, 64);
+    assert_int_equal(sum, 125);
+    free(r.body);
+}
+
+/* the heatmap of the latest /api/oracle (its header's id) is cvr diff --heatmap's; /api/cells the
+ * lines of cvr render --box --list-cells */
+static void test_heatmap_cells(void **state)
+{
+    (void)state;
+    resp r, h;
+    api("/api/oracle", "method=incoherent&size=32x32&azimuth=60", &r);
+    assert_int_equal(r.status, 200);
+    const char *id = strstr(r.head, "X-Cvr-Heatmap-Id: ");
+    assert_non_null(id);
+    char q[128];
+    snprintf(q, sizeof q, "id=%lu", strtoul(id + 18, NULL, 10));
+    api("/api/heatmap.png", q, &h);
+    assert_int_equal(h.status, 200);
+    char png[1024], exr[1024], hp[1024], cmd[8192];
+    snprintf(png, sizeof png, "%s/r.png", tu_tmpdir());
+    snprintf(exr, sizeof exr, "%s/t.exr", tu_tmpdir());
+    snprintf(hp, sizeof hp, "%s/h.png", tu_tmpdir());
+    snprintf(cmd, sizeof cmd, "%s render --grid box:5x5x5 --method incoherent --size 32x32 --azimuth 60 -o '%s' && "
+             "%s render --grid box:5x5x5 --method raycast --size 32x32 --azimuth 60 -o '%s' && "
+             "{ %s diff '%s' '%s' --channels rgb --heatmap '%s' >/dev/null; test $? -le 1; }",
+             tu_cli(), png, tu_cli(), exr, tu_cli(), png, exr, hp);
+    assert_int_equal(tu_run(cmd, NULL, 0), 0);
+    remove(png);
+    remove(exr);
+    size_t n = 0;
+    unsigned char *b = tu_read_file(hp, &n);
+    assert_non_null(b);
+    remove(hp);
+    assert_int_equal(h.len, n);
+    assert_memory_equal(h.body, b, n);
+    free(b);
+    free(h.body);
+    free(r.body);
+    api("/api/heatmap.png", "id=999999", &h); /* not the latest */
+    assert_int_equal(h.status, 409);
+    free(h.body);
+    api("/api/cells", "box=0,0,0,0.5,1,1&list=3&method=incoherent&size=16x16", &r);
+    assert_int_equal(r.status, 200);
+    assert_non_null(strstr((const char *)r.body, "{\"lines\": [\"restrict: "));
+    assert_non_null(strstr((const char *)r.body, "\"cell 0 0 0"));
+    assert_non_null(strstr((const char *)r.body, " more)\"]}"));
     free(r.body);
 }
 
@@ -442,7 +584,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_render_bytes), cmocka_unit_test(test_json_endpoints), cmocka_unit_test(test_security),
-        cmocka_unit_test(test_bad_requests), cmocka_unit_test(test_latest_wins), cmocka_unit_test(test_malformed),
+        cmocka_unit_test(test_bad_requests), cmocka_unit_test(test_transfer_functions),
+        cmocka_unit_test(test_heatmap_cells), cmocka_unit_test(test_latest_wins), cmocka_unit_test(test_malformed),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -1,8 +1,9 @@
 /* test_multiblock_cli.c — the command line on multi-block input (issue 31, MB7-MB8): `cvr info`
  * lists the blocks, interfaces and overlapping boxes of a PLOT3D multi-grid file (no --block) and
  * of a .vtm, --block B still describes one grid; `cvr raycast` renders every block, the image
- * equal to the single grid's; render, order and convert refuse multi-block input (exit 2) instead
- * of taking one block. */
+ * equal to the single grid's; `cvr render` draws every block (MB8: the one grid's bytes for a
+ * plane cut), refusing the options that need one grid's cells; order and convert refuse
+ * multi-block input (exit 2) instead of taking one block. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -10,6 +11,7 @@
 #include <cmocka.h>
 
 #include "cvr.h"
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -74,7 +76,8 @@ static int teardown(void **state)
     (void)state;
     const char *const f[] = {p_mb, p_mq, p_one, p_oq, p_vtm, p_a, p_b};
     for (size_t i = 0; i < sizeof f / sizeof f[0]; i++) unlink(f[i]);
-    static const char *const made[] = {"m.exr", "s.exr", "v.exr", "w.exr", "r.png", "x.vts"};
+    static const char *const made[] = {"m.exr", "s.exr", "v.exr", "w.exr", "r.png", "x.vts", "o.png", "v.png",
+                                       "rm.exr", "rv.exr", "f.exr", "g.exr"};
     for (size_t i = 0; i < sizeof made / sizeof made[0]; i++) {
         char p[700];
         snprintf(p, sizeof p, "%s/%s", tu_tmpdir(), made[i]);
@@ -119,10 +122,11 @@ static void test_raycast_and_refusals(void **state)
     /* the comparison can fail: another view differs */
     assert_int_equal(cli("raycast --xyz one.xyz --q one.q --size 40x32 --azimuth 80 -o w.exr"), 0);
     assert_int_equal(cli("diff m.exr w.exr --threshold 1e-6"), 1);
-    assert_int_equal(cli("render --method incoherent --xyz mb.xyz --q mb.q --size 16x16 -o r.png"), 2);
-    assert_non_null(strstr(out, "multi-grid file of 2 grids: `cvr render` does not read multi-block input yet"));
-    assert_int_equal(cli("render --method incoherent --grid-file mb.vtm --size 16x16 -o r.png"), 2);
-    assert_non_null(strstr(out, "`cvr render` does not read multi-block input yet"));
+    /* render's options that need one grid's cells refuse multi-block input (MB8 of cmd_render.c) */
+    assert_int_equal(cli("render --method incoherent --xyz mb.xyz --q mb.q --size 16x16 --box 0,0,0,1,1,1 -o r.png"), 2);
+    assert_non_null(strstr(out, "do not read multi-block input yet (2 blocks)"));
+    assert_int_equal(cli("render --method incoherent --grid-file mb.vtm --size 16x16 --stats -o r.png"), 2);
+    assert_non_null(strstr(out, "do not read multi-block input yet (2 blocks)"));
     assert_int_equal(cli("order --xyz mb.xyz --q mb.q"), 2);
     assert_non_null(strstr(out, "`cvr order` does not read multi-block input yet"));
     assert_int_equal(cli("convert --xyz mb.xyz --q mb.q -o x.vts"), 2);
@@ -143,11 +147,59 @@ static void test_raycast_and_refusals(void **state)
     assert_false(tu_file_exists(p));
 }
 
+/* MB8: `cvr render` over every block: the two-block PLOT3D file and the .vtm of the same blocks
+ * give the one grid's PNG bytes (a cut the view's depth order crosses as a plane: the blocks are
+ * drawn back to front, src/methods/renderer_multiblock.c); the oracle's EXR is the one grid's
+ * (to 1e-6); --compare and --float-out act. */
+static bool same_files(const char *a, const char *b)
+{
+    char pa[700], pb[700];
+    snprintf(pa, sizeof pa, "%s/%s", tu_tmpdir(), a);
+    snprintf(pb, sizeof pb, "%s/%s", tu_tmpdir(), b);
+    size_t la = 0, lb = 0;
+    unsigned char *x = tu_read_file(pa, &la), *y = tu_read_file(pb, &lb);
+    assert_non_null(x);
+    assert_non_null(y);
+    bool same = la == lb && memcmp(x, y, la) == 0;
+    free(x);
+    free(y);
+    return same;
+}
+
+static void test_render(void **state)
+{
+    (void)state;
+    assert_int_equal(cli("render --method incoherent --xyz one.xyz --q one.q --size 40x32 -o o.png"), 0);
+    assert_int_equal(cli("render --method incoherent --xyz mb.xyz --q mb.q --size 40x32 --threads 2 -o r.png"), 0);
+    assert_non_null(strstr(out, "wrote: r.png (40x32, incoherent, 2 blocks, u8 buffer)"));
+    assert_true(same_files("o.png", "r.png"));
+    assert_int_equal(cli("render --method incoherent --grid-file mb.vtm --size 40x32 --threads 1 -o v.png"), 0);
+    assert_true(same_files("o.png", "v.png"));
+    /* the comparison can fail: another view */
+    assert_int_equal(cli("render --method incoherent --xyz mb.xyz --q mb.q --size 40x32 --azimuth 80 -o v.png"), 0);
+    assert_false(same_files("o.png", "v.png"));
+    /* every method and blend goes through; exact into f32 with --float-out's twin refused as for one grid */
+    assert_int_equal(cli("render --method tetra --blend multipass --xyz mb.xyz --q mb.q --size 40x32 -o v.png"), 0);
+    assert_int_equal(cli("render --method faces-depth --blend exact --grid-file mb.vtm --size 40x32 -o f.exr"), 0);
+    assert_int_equal(cli("render --method faces-depth --blend exact --xyz one.xyz --q one.q --size 40x32 -o g.exr"), 0);
+    assert_int_equal(cli("diff f.exr g.exr --threshold 0"), 0);
+    assert_int_equal(cli("render --method depthless --blend exact --grid-file mb.vtm --size 40x32 -o f.exr"), 2);
+    /* the oracle through render, against raycast's single grid; --compare acts */
+    assert_int_equal(cli("raycast --xyz one.xyz --q one.q --size 40x32 -o rv.exr"), 0);
+    assert_int_equal(cli("render --method raycast --xyz mb.xyz --q mb.q --size 40x32 -o rm.exr"), 0);
+    assert_non_null(strstr(out, "raycast, 2 blocks, f32 image"));
+    assert_int_equal(cli("diff rm.exr rv.exr --threshold 1e-6"), 0);
+    assert_int_equal(cli("render --method splat --framebuffer f32 --xyz mb.xyz --q mb.q --size 40x32 -o f.exr "
+                         "--compare rv.exr"), 0);
+    assert_non_null(strstr(out, "rmse"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_info),
         cmocka_unit_test(test_raycast_and_refusals),
+        cmocka_unit_test(test_render),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

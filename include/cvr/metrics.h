@@ -119,8 +119,9 @@ typedef struct cvr_blotch {
 } cvr_blotch;
 /** The sigma `cvr diff` and `cvr study methods` use (the SSIM window's, S1). */
 #define CVR_BLOTCH_SIGMA 1.5
-/** Bounds of sigma (pixels). */
+/** The smallest sigma cvr_image_blotch takes (pixels). */
 #define CVR_BLOTCH_SIGMA_MIN 0.5
+/** The largest sigma cvr_image_blotch takes (pixels). */
 #define CVR_BLOTCH_SIGMA_MAX 32.0
 
 /** The blotchiness of the error between a and b over `channels` channels (3 = R,G,B, 4 = R,G,B,A)

@@ -1,7 +1,8 @@
 /** @file cvr/multiblock.h
  * @brief Multi-block curvilinear grids (issue 31): N blocks (each a cvr_grid) and what joins
  * them — point-matched interfaces found between block faces, blanking, overlapping boxes — loaded
- * from a PLOT3D multi-grid file or a VTK `.vtm`, and the exact oracle across all blocks.
+ * from a PLOT3D multi-grid file or a VTK `.vtm`, the exact oracle across all blocks, and the
+ * projection methods over all blocks.
  * @code{.unparsed}
  * cvr/multiblock.h — multi-block grids (rules MB1-MB6 in src/grid/multiblock.c, MV1-MV4 in
  * src/grid/vtm.c, MR1-MR4 in src/oracle/raycast_multiblock.c).
@@ -16,6 +17,9 @@
  *   segments in order of their entry distance: blocks that abut give one grid's image (to
  *   rounding); overlapping (overset) blocks are composited segment by segment in entry order,
  *   each with its own scalar — overlapping media both count (see MR3).
+ *   The projection methods (MBO1-MBO5 in src/methods/renderer_multiblock.c) draw the blocks
+ *   back to front (a separating axis-aligned plane decides a pair, else the depth of the box
+ *   centres), each block's cells in its own visibility order.
  * @endcode */
 #ifndef CVR_MULTIBLOCK_H
 #define CVR_MULTIBLOCK_H
@@ -26,6 +30,7 @@
 #include "cvr/transfer.h"
 #include "cvr/view.h"
 #include "cvr/raycast.h"
+#include "cvr/method.h"
 #include <stddef.h>
 
 #ifdef __cplusplus
@@ -59,8 +64,10 @@ size_t cvr_multiblock_num_cells(const cvr_multiblock *mb);
 
 /** A point-matched interface between two block faces (MB2-MB4). */
 typedef struct cvr_mb_interface {
-    int block_a, face_a;  /**< the first block and its face (0..5) */
-    int block_b, face_b;  /**< the second (block_b >= block_a) */
+    int block_a;          /**< the first block */
+    int face_a;           /**< its face (0..5) */
+    int block_b;          /**< the second block (block_b >= block_a) */
+    int face_b;           /**< its face (0..5) */
     int orientation;      /**< 0..7: bit 0 swaps face b's axes, bit 1 reverses its first, bit 2 its second */
     size_t points;        /**< points of the face */
     size_t matched;       /**< of them, those that coincide (== points: full) */
@@ -110,6 +117,40 @@ cvr_status cvr_multiblock_raycast_render_f64(cvr_ctx *ctx, const cvr_multiblock 
 cvr_status cvr_multiblock_raycast_render(cvr_ctx *ctx, const cvr_multiblock *mb, const cvr_tf *tf,
                                          const cvr_camera *cam, const cvr_raycast_opts *opts, cvr_image *out,
                                          cvr_raycast_stats *stats);
+
+/** The most block numbers a cvr_mb_draw_info lists. */
+#define CVR_MB_DRAW_LISTED 64
+/** What cvr_renderer_draw_multiblock did. */
+typedef struct cvr_mb_draw_info {
+    int blocks;                 /**< blocks drawn */
+    int order[CVR_MB_DRAW_LISTED]; /**< the first blocks in drawing order (back to front) */
+    size_t cycles_broken;       /**< MBO4: times the block order had to break a cycle */
+    uint64_t cells_drawn;       /**< cells drawn, summed over the blocks */
+    uint64_t cells_skipped;     /**< cells skipped (blanked, hidden, outside a selection), summed */
+    uint64_t primitives;        /**< primitives sent to the raster, summed */
+    size_t cycles;              /**< the blocks' visibility orders' cycles, summed */
+    double sort_s;              /**< seconds in the blocks' visibility sorts, summed */
+    double structures_s;        /**< seconds building per-view structures, summed */
+    double render_s;            /**< seconds drawing, summed */
+} cvr_mb_draw_info;
+
+/** A projection method over every block (src/methods/renderer_multiblock.c, rules MBO1-MBO5):
+ * the blocks back to front — a block whose bounding box lies across an axis-aligned plane from
+ * another's is drawn before it when the eye is on the other's side; blocks no plane separates
+ * (boxes overlapping along every axis) by the depth of their box centres, farthest first — each
+ * block's cells in its own visibility order `opts->order` (BFS+DFS by default), all into raster
+ * (each block flushed before the next). Each block gets a renderer of its own for the draw
+ * (made, set to the view, drawn, freed: memory is the largest block's). A default unit distance
+ * (opts->unit_distance <= 0) is the whole grid's (cvr_multiblock_bounds' diagonal / 8). threads
+ * as cvr_renderer_set_threads. info (may be NULL) gets the order and the summed counters.
+ * Errors are cvr_renderer_create/set_view/draw's, the message prefixed "block B of N: ";
+ * CVR_ERR_ARG for NULL arguments or no blocks. What it gets wrong: blocks that interleave in
+ * depth (one block's cells both in front of and behind another's, as curved or overset blocks
+ * can) are drawn one whole block after the other; and depthless draws a face shared by two
+ * blocks twice (once per block: each block owns its boundary faces, D3). */
+cvr_status cvr_renderer_draw_multiblock(cvr_ctx *ctx, const cvr_multiblock *mb, cvr_method_id method,
+                                        const cvr_tf *tf, const cvr_render_opts *opts, const cvr_camera *cam,
+                                        int threads, cvr_raster *raster, cvr_mb_draw_info *info);
 
 #ifdef __cplusplus
 }

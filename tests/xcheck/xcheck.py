@@ -35,6 +35,13 @@ them. Checks, each line printed as PASS/FAIL/XFAIL with its reason:
       Q arrays and IBlank bit for bit as VTK's PLOT3D reader has them, the function within 1e-6
       (VTK computes it in float, cvr in double); with each compressor `cvr convert` writes, the
       same blanking as VTK's PLOT3D reader (IsPointVisible, IsCellVisible).
+  X7  .vtm: the NASA blunt fin (through vtkMultiBlockPLOT3DReader) cut by vtkExtractGrid into 3
+      point-matched blocks along k (points 0..10, 10..20, 20..31: neighbours share the cut
+      plane) and written by vtkXMLMultiBlockDataWriter (a .vtm and a folder of .vts): `cvr info`
+      lists 3 blocks and 2 full interfaces; `cvr raycast` and `cvr render --method raycast` of
+      the .vtm equal the single grid's oracle (RMSE <= 1e-12); `cvr render --method incoherent`
+      of the .vtm gives the PLOT3D render's PNG bytes (a cut across depth: the blocks back to
+      front, src/methods/renderer_multiblock.c).
 Exit status 0 when nothing FAILs (XFAIL lines are known gaps, named as such), 1 otherwise.
 """
 import json
@@ -464,6 +471,70 @@ def presets(path, label, known_gaps):
             report("FAIL", what, f"max error {err:.4f} > 1/512 at x = {xs[int(np.argmax(np.max(np.abs(mine - ref), axis=1)))]:.4f}")
 
 
+# ---- X7: .vtm from vtkXMLMultiBlockDataWriter (issue 31) ----
+def vtm(name, xyz, q, function, array):
+    if not DATA or not os.path.exists(os.path.join(DATA, xyz)):
+        report("FAIL", f"X7 {name}", f"no NASA data ({DATA or 'CVR_DATA unset'})")
+        return
+    d = os.path.join(WORK, f"{name}_vtm")
+    os.makedirs(d, exist_ok=True)
+    grid = plot3d_grid(xyz, q, function)
+    dims = [0, 0, 0]
+    grid.GetDimensions(dims)
+    nk = dims[2]
+    cuts = [0, nk // 3, 2 * nk // 3, nk - 1]
+    mb = vtk.vtkMultiBlockDataSet()
+    for b in range(3):
+        ex = vtk.vtkExtractGrid()
+        ex.SetInputData(grid)
+        ex.SetVOI(0, dims[0] - 1, 0, dims[1] - 1, cuts[b], cuts[b + 1])
+        ex.Update()
+        block = vtk.vtkStructuredGrid()
+        block.DeepCopy(ex.GetOutput())
+        mb.SetBlock(b, block)
+    path = os.path.join(d, f"{name}.vtm")
+    w = vtk.vtkXMLMultiBlockDataWriter()
+    w.SetInputData(mb)
+    w.SetFileName(path)
+    w.Write()
+    plot3d = ["--xyz", os.path.join(DATA, xyz), "--q", os.path.join(DATA, q), "--function", str(function)]
+    blocks = ["--grid-file", path, "--array", array]
+    rc, msg = cvr("info", *blocks, "--json")
+    got = None
+    if rc == 0:
+        j = json.loads(msg)
+        got = (j.get("blocks"), sum(1 for i in j.get("interfaces", []) if i.get("full")))
+    report("PASS" if got == (3, 2) else "FAIL", f"X7 {name} .vtm of 3 blocks: cvr info lists 3 blocks, 2 full interfaces",
+           "" if got == (3, 2) else f"cvr info: {got if got else msg.strip()}")
+    truth = os.path.join(d, "truth.exr")
+    rc, msg = cvr("raycast", *plot3d, "--size", "64x64", "--threads", "1", "-o", truth)
+    if rc:
+        report("FAIL", f"X7 {name}: PLOT3D raycast", msg.strip())
+        return
+    for sub in (["raycast"], ["render", "--method", "raycast"]):
+        exr = os.path.join(d, "blocks.exr")
+        rc, msg = cvr(*sub, *blocks, "--size", "64x64", "--threads", "1", "-o", exr)
+        what = f"X7 {name} .vtm: cvr {' '.join(sub)} = the single grid's oracle (RMSE <= 1e-12)"
+        if rc:
+            report("FAIL", what, msg.strip())
+            continue
+        rc, msg = cvr("diff", exr, truth, "--json")
+        rmse = json.loads(msg)["overall"]["rmse"] if rc in (0, 1) else None
+        ok = rmse is not None and rmse <= 1e-12
+        report("PASS" if ok else "FAIL", what, f"rmse {rmse}" if rmse is not None else msg.strip())
+    ref, png = os.path.join(d, "plot3d.png"), os.path.join(d, "blocks.png")
+    rc1, msg1 = render(ref, *plot3d)
+    rc2, msg2 = render(png, *blocks)
+    what = f"X7 {name} .vtm: cvr render --method incoherent = PLOT3D render (PNG bytes)"
+    if rc1 or rc2:
+        report("FAIL", what, (msg1 + msg2).strip())
+    else:
+        with open(ref, "rb") as f, open(png, "rb") as g:
+            same = f.read() == g.read()
+        report("PASS" if same else "FAIL", what, "" if same else "PNG bytes differ")
+    subprocess.run(["rm", "-rf", d])
+
+
 print(f"xcheck: VTK {vtk.vtkVersion.GetVTKVersion()}, cvr {CVR}", flush=True)
 # XCHECK_ONLY=X4 (or X1,X3, ...): run only those groups (a quick rerun while working; CI runs all)
 ONLY = set(filter(None, os.environ.get("XCHECK_ONLY", "").split(",")))
@@ -475,6 +546,8 @@ if not ONLY or "X3" in ONLY:
 if not ONLY or "X5" in ONLY:
     pvts("bluntfin", "bluntfinxyz.bin", "bluntfinq.bin", 100, "Density")
     pvts("post", "postxyz.bin", "postq.bin", 153, "VelocityMagnitude")
+if not ONLY or "X7" in ONLY:
+    vtm("bluntfin", "bluntfinxyz.bin", "bluntfinq.bin", 100, "Density")
 if not ONLY or "X6" in ONLY:
     plot3d_names("bluntfin", "bluntfinxyz.bin", "bluntfinq.bin", 100)
     plot3d_names("post", "postxyz.bin", "postq.bin", 153)

@@ -67,6 +67,11 @@ typedef struct cli_render_session cli_render_session;
 int cli_render_session_create(const char *sub, cvr_grid *g, cli_render_session **out);
 void cli_render_session_destroy(cli_render_session *s);
 int cli_render_session_png(cli_render_session *s, int argc, char **argv, int exr, unsigned char **out, size_t *len);
+/* The transfer function of the session's following calls, from memory instead of --tf: text of len
+ * bytes in cvr's TF text format (preset NULL; cvr_tf_parse) or a ParaView preset file's text with
+ * preset the Name to pick (cvr_tf_parse_preset); name is used in messages. Borrowed, not copied:
+ * valid until the next set_tf; text NULL: the default (or --tf) again. */
+void cli_render_session_set_tf(cli_render_session *s, const char *text, size_t len, const char *name, const char *preset);
 /* cvr explore: while buf is set (per thread), cli_error appends its messages there ("; " between
  * them) instead of printing them; NULL ends it (main.c). */
 void cli_error_capture(char *buf, size_t cap);

@@ -10,7 +10,12 @@
  * Origin checked, no CORS, built-in assets only, bounded requests (explore_request.c, which a
  * fuzz harness drives), and per endpoint the latest request wins: a request still waiting when
  * a newer one of its endpoint arrives is answered 409 (a subprocess is killed; an in-process
- * render that has started runs to its end: renders take tens of milliseconds). */
+ * render that has started runs to its end: renders take tens of milliseconds).
+ * X1: libmicrohttpd (and the TLS libraries it links) is opened with dlopen when `cvr explore`
+ * starts, never linked into `cvr`: every other subcommand starts without loading it (linked,
+ * it doubled the start of every cvr command: `cvr --version` 2.4 -> 5.8 ms, 10 more shared
+ * libraries). CVR_MHD_SONAME is the soname of the libmicrohttpd the build compiled against
+ * (the Makefile reads it from the library); the functions are typed from its header. */
 #define _GNU_SOURCE
 #include "cli_view.h"
 #include "explore_assets.h"
@@ -21,6 +26,7 @@
 #include <fcntl.h>
 #include <getopt.h>
 #include <microhttpd.h>
+#include <dlfcn.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <pthread.h>
@@ -37,6 +43,50 @@
 #include <time.h>
 #include <unistd.h>
 
+#ifndef CVR_MHD_SONAME
+#define CVR_MHD_SONAME "libmicrohttpd.so.12"
+#endif
+/* X1: the libmicrohttpd functions this server calls, filled by mhd_open (read-only after it) */
+static struct {
+    __typeof__(&MHD_start_daemon) start_daemon;
+    __typeof__(&MHD_stop_daemon) stop_daemon;
+    __typeof__(&MHD_create_response_from_buffer) create_response_from_buffer;
+    __typeof__(&MHD_destroy_response) destroy_response;
+    __typeof__(&MHD_add_response_header) add_response_header;
+    __typeof__(&MHD_queue_response) queue_response;
+    __typeof__(&MHD_lookup_connection_value) lookup_connection_value;
+    __typeof__(&MHD_get_connection_values) get_connection_values;
+} mhd;
+
+static int mhd_open(const char *sub)
+{
+    void *h = dlopen(CVR_MHD_SONAME, RTLD_NOW | RTLD_LOCAL);
+    if (!h) {
+        cli_error(sub, "cannot load %s (%s): cvr explore needs libmicrohttpd (Debian: libmicrohttpd12)", CVR_MHD_SONAME,
+                  dlerror());
+        return -1;
+    }
+    struct { const char *name; void *slot; } t[] = {
+        {"MHD_start_daemon", &mhd.start_daemon},
+        {"MHD_stop_daemon", &mhd.stop_daemon},
+        {"MHD_create_response_from_buffer", &mhd.create_response_from_buffer},
+        {"MHD_destroy_response", &mhd.destroy_response},
+        {"MHD_add_response_header", &mhd.add_response_header},
+        {"MHD_queue_response", &mhd.queue_response},
+        {"MHD_lookup_connection_value", &mhd.lookup_connection_value},
+        {"MHD_get_connection_values", &mhd.get_connection_values},
+    };
+    for (size_t i = 0; i < sizeof t / sizeof t[0]; i++) {
+        void *f = dlsym(h, t[i].name);
+        if (!f) {
+            cli_error(sub, "%s lacks %s: cvr explore needs libmicrohttpd 0.9.71 or later", CVR_MHD_SONAME, t[i].name);
+            return -1;
+        }
+        memcpy(t[i].slot, &f, sizeof f); /* POSIX: a dlsym result converts to a function pointer */
+    }
+    return 0;
+}
+
 extern char **environ;
 
 void help_explore(FILE *out)
@@ -44,7 +94,7 @@ void help_explore(FILE *out)
     fprintf(out,
             "usage: cvr explore (--xyz FILE [--q FILE] [--function N] | --grid NAME[:NIxNJxNK] |\n"
             "                    --grid-file FILE [--array NAME]) [--port N] [--listen ADDR] [--open]\n"
-            "                   [limits]\n\n"
+            "                   [--presets FILE.json] [--verbose] [limits]\n\n"
             "Serves a local web page to explore the grid as the paper's users did: orbit\n"
             "and zoom; the method, blend, framebuffer and vertex colour; the band of section\n"
             "4 (centre, width, play); the box of section 5; a click for cvr pick's rows; the\n"
@@ -56,20 +106,25 @@ void help_explore(FILE *out)
             "                     instead of 127.0.0.1 and ::1: everyone who can reach it\n"
             "                     and has the token can use the page\n"
             "  --open             open the URL with xdg-open\n"
-            "  --verbose          print each request's server-side time to stderr\n\n"
+            "  --verbose          print each request's server-side time to stderr\n"
+            "  --presets FILE     a ParaView presets file (.json): the page lists its presets\n"
+            "                     and renders with preset=NAME (cvr render --tf FILE --preset NAME)\n\n"
             "The HTTP API (GET only; every request needs the token, ?token=T or the page's\n"
             "cookie): /api/render.png?OPTS, the PNG cvr render writes for OPTS (its long\n"
             "options as query parameters: method=incoherent&azimuth=40&origins);\n"
             "/api/pick?x=X&y=Y&OPTS, the JSON of cvr pick; /api/info, the JSON of cvr info;\n"
             "/api/oracle?OPTS, the metrics of cvr diff (RGB) of the render against the oracle\n"
             "of the same view; /api/oracle.png?OPTS, the oracle's image; /api/session, the\n"
-            "grid options. Errors: 400 with {\"error\": \"<the CLI's message>\"}; 403 without\n"
-            "the token or with a foreign Host or Origin; 409 for a request superseded by a\n"
-            "newer one. See docs/explore.md.\n\n" CLI_LIMITS_HELP
+            "grid options; /api/histogram, the active scalar's histogram; /api/presets, the\n"
+            "presets of --presets. tf=TEXT (cvr's TF text) or preset=NAME on a render gives\n"
+            "its transfer function. Errors: 400 with {\"error\": \"<the CLI's message>\"};\n"
+            "403 without the token or with a foreign Host or Origin; 409 for a request\n"
+            "superseded by a newer one. See docs/explore.md.\n\n" CLI_LIMITS_HELP
             "\nexit status: 0 after an interrupt, 2 usage or input error\n");
 }
 
-enum { OPT_PORT = 0x5000, OPT_LISTEN, OPT_OPEN, OPT_VERBOSE };
+enum { OPT_PORT = 0x5000, OPT_LISTEN, OPT_OPEN, OPT_VERBOSE, OPT_PRESETS };
+enum { HIST_BINS = 64 };
 enum { SLOT_RENDER, SLOT_PICK, SLOT_ORACLE, SLOT_ORACLE_PNG, SLOT_INFO, SLOT_CELLS, NSLOTS };
 enum { MAX_FWD = EX_MAX_FWD };
 
@@ -100,7 +155,21 @@ typedef struct server {
     unsigned long heat_id;
     unsigned char *heat;
     size_t heat_len;
+    /* --presets FILE: its text (read once at start), the names it holds, as JSON for /api/presets */
+    const char *presets_path;
+    char *presets_text;
+    size_t presets_len;
+    char *presets_json;
+    /* /api/histogram: the active scalar's histogram, made once at start (H1) */
+    char *hist_json;
 } server;
+
+/* The transfer function of a request: tf= inline TF text, or preset= a Name of --presets FILE;
+ * text NULL: neither (the default). */
+typedef struct tf_sel {
+    const char *text, *name, *preset;
+    size_t len;
+} tf_sel;
 
 /* ---- small helpers ---- */
 
@@ -291,8 +360,8 @@ static int run_cli(server *sv, int si, unsigned long gen, ex_argv *a, const char
  * the render lock; a request whose slot has a newer one by the time it holds the lock is 409
  * (latest wins: dragging never builds a queue). exr: the oracle's EXR. RUN_* with r filled on
  * failure; *out, *len the image on RUN_OK. */
-static int render_in_process(server *sv, int si, unsigned long gen, ex_argv *a, int exr, unsigned char **out,
-                             size_t *len, reply *r)
+static int render_in_process(server *sv, int si, unsigned long gen, ex_argv *a, const tf_sel *t, int exr,
+                             unsigned char **out, size_t *len, reply *r)
 {
     char msg[4096];
     pthread_mutex_lock(&sv->render_mu);
@@ -305,7 +374,9 @@ static int render_in_process(server *sv, int si, unsigned long gen, ex_argv *a, 
         return RUN_SUPERSEDED;
     }
     cli_error_capture(msg, sizeof msg);
+    cli_render_session_set_tf(sv->session, t->text, t->len, t->name, t->preset);
     int rc = cli_render_session_png(sv->session, a->n, a->v, exr, out, len);
+    cli_render_session_set_tf(sv->session, NULL, 0, NULL, NULL);
     cli_error_capture(NULL, 0);
     pthread_mutex_unlock(&sv->render_mu);
     if (rc != 0) {
@@ -315,10 +386,44 @@ static int render_in_process(server *sv, int si, unsigned long gen, ex_argv *a, 
     return RUN_OK;
 }
 
+/* T1: tf= and preset= of a request. tf= is cvr's TF text format (include/cvr/transfer.h, parsed by
+ * cvr_tf_parse when the render runs: a malformed one is the render's 400 naming "tf="); a ParaView
+ * preset's JSON is refused there (its file is given with --presets); preset= must be a Name that
+ * --presets FILE listed. Both, or preset= without --presets: 400. 0, or -1 with r filled. */
+static int tf_of(const server *sv, const ex_query *q, tf_sel *t, reply *r)
+{
+    int has_tf = 0, has_preset = 0;
+    const char *tf = ex_query_get(q, "tf", &has_tf), *pr = ex_query_get(q, "preset", &has_preset);
+    memset(t, 0, sizeof *t);
+    if (has_tf && has_preset) { reply_json_error(r, 400, "tf= and preset= are two transfer functions: give one"); return -1; }
+    if (has_tf) {
+        const char *p = tf ? tf : "";
+        while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n') p++;
+        if (!*p || *p == '[' || *p == '{') {
+            reply_json_error(r, 400, "tf=: expected cvr's transfer-function text (lines 'S R G B A'; a ParaView "
+                                     "preset comes from cvr explore --presets FILE and preset=NAME)");
+            return -1;
+        }
+        t->text = tf;
+        t->len = strlen(tf);
+        t->name = "tf=";
+    } else if (has_preset) {
+        if (!sv->presets_text) { reply_json_error(r, 400, "preset=: no presets (start cvr explore with --presets FILE.json)"); return -1; }
+        if (!pr || !*pr) { reply_json_error(r, 400, "preset=: needs a preset's name"); return -1; }
+        t->text = sv->presets_text;
+        t->len = sv->presets_len;
+        t->name = sv->presets_path;
+        t->preset = pr;
+    }
+    return 0;
+}
+
 static void api_render(server *sv, const ex_query *q, int oracle_png, reply *r)
 {
     ex_argv a;
     char why[512];
+    tf_sel t;
+    if (tf_of(sv, q, &t, r)) return;
     if (ex_build_argv(&a, NULL, "render", NULL, 0, q, oracle_png ? EX_ARGS_ORACLE : EX_ARGS_ALL, why, sizeof why)) {
         ex_argv_free(&a);
         reply_json_error(r, 400, why);
@@ -329,7 +434,7 @@ static void api_render(server *sv, const ex_query *q, int oracle_png, reply *r)
     unsigned long gen = slot_begin(sv, si);
     unsigned char *png = NULL;
     size_t len = 0;
-    if (render_in_process(sv, si, gen, &a, 0, &png, &len, r) == RUN_OK) {
+    if (render_in_process(sv, si, gen, &a, &t, 0, &png, &len, r) == RUN_OK) {
         r->body = png;
         r->len = len;
         r->code = 200;
@@ -353,6 +458,8 @@ static void api_oracle(server *sv, const ex_query *q, reply *r)
     ex_argv a, b;
     char why[512], dir[4096], png[4352], exr[4352], heat[4352];
     int okb = 0;
+    tf_sel t;
+    if (tf_of(sv, q, &t, r)) return;
     if (ex_build_argv(&a, NULL, "render", NULL, 0, q, EX_ARGS_ALL, why, sizeof why) ||
         !(okb = 1) || ex_build_argv(&b, NULL, "render", NULL, 0, q, EX_ARGS_ORACLE, why, sizeof why)) {
         ex_argv_free(&a);
@@ -373,8 +480,8 @@ static void api_oracle(server *sv, const ex_query *q, reply *r)
     unsigned long gen = slot_begin(sv, SLOT_ORACLE);
     unsigned char *ib = NULL, *tb = NULL;
     size_t il = 0, tl = 0;
-    if (render_in_process(sv, SLOT_ORACLE, gen, &a, 0, &ib, &il, r) == RUN_OK &&
-        render_in_process(sv, SLOT_ORACLE, gen, &b, 1, &tb, &tl, r) == RUN_OK) {
+    if (render_in_process(sv, SLOT_ORACLE, gen, &a, &t, 0, &ib, &il, r) == RUN_OK &&
+        render_in_process(sv, SLOT_ORACLE, gen, &b, &t, 1, &tb, &tl, r) == RUN_OK) {
         if (write_file(png, ib, il) || write_file(exr, tb, tl)) reply_json_error(r, 500, "cannot write the scratch images");
         else {
             /* `cvr diff` exits 1 when the images differ (threshold 0): a result, not an error */
@@ -439,8 +546,9 @@ static void api_heatmap(server *sv, const ex_query *q, reply *r)
 static void api_json(server *sv, const ex_query *q, ex_endpoint e, reply *r)
 {
     ex_argv a;
-    char why[512], dir[4096], outp[4352], img[4352], list[32];
+    char why[512], dir[4096], outp[4352], img[4352], list[32], tfp[4352], tfarg[4400], prarg[600];
     ex_query empty = {.n = 0};
+    tf_sel t;
     if (e == EX_INFO) {
         for (int i = 0; i < q->n; i++)
             if (strcmp(q->key[i], "token") != 0 && strcmp(q->key[i], "_") != 0) {
@@ -451,6 +559,7 @@ static void api_json(server *sv, const ex_query *q, ex_endpoint e, reply *r)
     }
     int pick = e == EX_PICK, cells = e == EX_CELLS;
     int lc = 200;
+    if (tf_of(sv, q, &t, r)) return;
     const char *lv = ex_query_get(q, "list", NULL);
     if (cells && lv && cli_parse_int("explore", "list", lv, 0, 10000, &lc)) lc = 200;
     if (ex_build_argv(&a, sv->exe, pick ? "pick" : cells ? "render" : "info", sv->fwd, sv->nfwd, q,
@@ -468,6 +577,21 @@ static void api_json(server *sv, const ex_query *q, ex_endpoint e, reply *r)
     snprintf(outp, sizeof outp, "%s/out.txt", dir);
     snprintf(img, sizeof img, "%s/cells.png", dir);
     snprintf(list, sizeof list, "--list-cells=%d", lc);
+    if (pick && t.text) { /* T1: cvr pick reads the request's TF from the scratch folder, or the presets file */
+        snprintf(tfp, sizeof tfp, "%s/tf.txt", dir);
+        if (!t.preset && write_file(tfp, (const unsigned char *)t.text, t.len)) {
+            ex_argv_free(&a);
+            scratch_remove(dir);
+            reply_json_error(r, 500, "cannot write the scratch transfer function");
+            return;
+        }
+        snprintf(tfarg, sizeof tfarg, "--tf=%s", t.preset ? t.name : tfp);
+        ex_argv_add(&a, tfarg);
+        if (t.preset) {
+            snprintf(prarg, sizeof prarg, "--preset=%s", t.preset);
+            ex_argv_add(&a, prarg);
+        }
+    }
     if (cells) {
         ex_argv_add(&a, list);
         ex_argv_add(&a, "-o");
@@ -529,29 +653,107 @@ static void api_session(server *sv, reply *r)
     r->type = "application/json";
 }
 
+/* /api/histogram, /api/presets: JSON made once at start */
+static void api_static(const char *json, reply *r)
+{
+    size_t n = json ? strlen(json) : 0;
+    if (!json || !(r->body = malloc(n + 1))) { reply_json_error(r, 500, "out of memory"); return; }
+    memcpy(r->body, json, n);
+    r->len = n;
+    r->code = 200;
+    r->type = "application/json";
+}
+
+/* H1: HIST_BINS bins of equal width over [min, max] of the active scalar, every point counted once:
+ * bin = floor((s - min) / (max - min) * HIST_BINS), computed in double and clamped to the last
+ * bin (s = max falls in it); a constant scalar puts every point in bin 0. NULL on no memory. */
+static char *histogram_json(const cvr_grid *g)
+{
+    size_t counts[HIST_BINS] = {0}, np = cvr_grid_num_points(g);
+    const double *v = cvr_grid_scalar_const(g);
+    double lo, hi;
+    cvr_grid_scalar_range(g, &lo, &hi);
+    for (size_t i = 0; v && i < np; i++) {
+        double f = hi > lo ? (v[i] - lo) / (hi - lo) * (double)HIST_BINS : 0.0;
+        int b = f >= 0.0 ? (f < (double)HIST_BINS ? (int)f : HIST_BINS - 1) : 0; /* (int) truncates: floor for f >= 0 */
+        counts[b]++;
+    }
+    char name[256];
+    ex_json_escape(name, sizeof name, cvr_grid_scalar_name(g));
+    size_t cap = 512 + 24 * HIST_BINS;
+    char *j = malloc(cap);
+    if (!j) return NULL;
+    /* %.17g: the doubles exactly, as the page's JavaScript numbers read them back */
+    size_t k = (size_t)snprintf(j, cap, "{\"scalar\": \"%s\", \"min\": %.17g, \"max\": %.17g, \"points\": %zu, \"bins\": [", name,
+                                lo, hi, np);
+    for (int b = 0; b < HIST_BINS; b++) k += (size_t)snprintf(j + k, cap - k, "%s%zu", b ? ", " : "", counts[b]);
+    snprintf(j + k, cap - k, "]}");
+    return j;
+}
+
+/* --presets FILE: its text and {"file": F, "presets": [names]} (the names cvr_tf_list_presets gives
+ * that it can read; each selects one with preset=NAME). 0, or -1 printed. */
+static int load_presets(const char *sub, server *sv, const char *path)
+{
+    cvr_ctx *ctx = NULL;
+    char *list = NULL;
+    if (cli_ctx_create(&ctx) != CVR_OK) { cli_error(sub, "out of memory"); return -1; }
+    if (cvr_tf_list_presets(ctx, path, &list)) {
+        cli_error(sub, "--presets: %s", cvr_ctx_errmsg(ctx));
+        cvr_ctx_destroy(ctx);
+        return -1;
+    }
+    cvr_ctx_destroy(ctx);
+    size_t n = 0;
+    sv->presets_text = (char *)read_all(path, &n);
+    size_t cap = 2 * strlen(list) + 2 * strlen(path) + 64;
+    sv->presets_json = malloc(cap);
+    if (!sv->presets_text || !sv->presets_json) { free(list); cli_error(sub, "--presets: cannot read '%s'", path); return -1; }
+    sv->presets_len = n;
+    sv->presets_path = path;
+    char esc[8192];
+    ex_json_escape(esc, sizeof esc, path);
+    size_t k = (size_t)snprintf(sv->presets_json, cap, "{\"file\": \"%s\", \"presets\": [", esc);
+    int first = 1;
+    for (char *line = list; line && *line;) { /* PV10: NAME<TAB>COLORSPACE<TAB>read|refused: ... */
+        char *nl = strchr(line, '\n'), *tab = strchr(line, '\t');
+        if (nl) *nl = 0;
+        if (tab && strstr(tab, "\tread")) {
+            *tab = 0;
+            ex_json_escape(esc, sizeof esc, line);
+            k += (size_t)snprintf(sv->presets_json + k, cap - k, "%s\"%s\"", first ? "" : ", ", esc);
+            first = 0;
+        }
+        line = nl ? nl + 1 : NULL;
+    }
+    snprintf(sv->presets_json + k, cap - k, "]}");
+    free(list);
+    return 0;
+}
+
 /* ---- the HTTP layer ---- */
 
 static enum MHD_Result send_reply(struct MHD_Connection *c, server *sv, reply *r)
 {
     struct MHD_Response *resp =
-        MHD_create_response_from_buffer(r->len, r->body ? r->body : (void *)"", r->body ? MHD_RESPMEM_MUST_FREE : MHD_RESPMEM_PERSISTENT);
+        mhd.create_response_from_buffer(r->len, r->body ? r->body : (void *)"", r->body ? MHD_RESPMEM_MUST_FREE : MHD_RESPMEM_PERSISTENT);
     if (!resp) { free(r->body); return MHD_NO; }
-    MHD_add_response_header(resp, "Content-Type", r->type ? r->type : "application/json");
-    MHD_add_response_header(resp, "Cache-Control", "no-store");
-    MHD_add_response_header(resp, "X-Content-Type-Options", "nosniff");
-    MHD_add_response_header(resp, "Referrer-Policy", "no-referrer");
-    MHD_add_response_header(resp, "X-Frame-Options", "DENY");
-    if (r->extra_name) MHD_add_response_header(resp, r->extra_name, r->extra_value);
+    mhd.add_response_header(resp, "Content-Type", r->type ? r->type : "application/json");
+    mhd.add_response_header(resp, "Cache-Control", "no-store");
+    mhd.add_response_header(resp, "X-Content-Type-Options", "nosniff");
+    mhd.add_response_header(resp, "Referrer-Policy", "no-referrer");
+    mhd.add_response_header(resp, "X-Frame-Options", "DENY");
+    if (r->extra_name) mhd.add_response_header(resp, r->extra_name, r->extra_value);
     if (r->set_cookie) {
         char ck[160];
         snprintf(ck, sizeof ck, "%s=%s; Path=/; HttpOnly; SameSite=Strict", sv->cookie_name, sv->guard.token);
-        MHD_add_response_header(resp, "Set-Cookie", ck);
-        MHD_add_response_header(resp, "Content-Security-Policy",
+        mhd.add_response_header(resp, "Set-Cookie", ck);
+        mhd.add_response_header(resp, "Content-Security-Policy",
                                 "default-src 'none'; img-src 'self' blob:; style-src 'unsafe-inline'; "
                                 "script-src 'unsafe-inline'; connect-src 'self'; base-uri 'none'; form-action 'none'");
     }
-    enum MHD_Result ret = MHD_queue_response(c, r->code, resp);
-    MHD_destroy_response(resp);
+    enum MHD_Result ret = mhd.queue_response(c, r->code, resp);
+    mhd.destroy_response(resp);
     return ret;
 }
 
@@ -568,9 +770,9 @@ static enum MHD_Result handle(void *cls, struct MHD_Connection *c, const char *u
         reply_json_error(&r, 405, "only GET");
         return send_reply(c, sv, &r);
     }
-    const char *clen = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Content-Length");
+    const char *clen = mhd.lookup_connection_value(c, MHD_HEADER_KIND, "Content-Length");
     if (*upload_data_size != 0 || (clen && strcmp(clen, "0") != 0) ||
-        MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Transfer-Encoding")) {
+        mhd.lookup_connection_value(c, MHD_HEADER_KIND, "Transfer-Encoding")) {
         *upload_data_size = 0;
         reply_json_error(&r, 413, "request bodies are not accepted");
         return send_reply(c, sv, &r);
@@ -582,16 +784,16 @@ static enum MHD_Result handle(void *cls, struct MHD_Connection *c, const char *u
     const double t0 = now_s();
     char why[256];
     /* E1, E2 (explore_request.c) */
-    int g = ex_guard_check(&sv->guard, MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Host"),
-                           MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Origin"),
-                           MHD_lookup_connection_value(c, MHD_GET_ARGUMENT_KIND, "token"),
-                           MHD_lookup_connection_value(c, MHD_COOKIE_KIND, sv->cookie_name), why, sizeof why);
+    int g = ex_guard_check(&sv->guard, mhd.lookup_connection_value(c, MHD_HEADER_KIND, "Host"),
+                           mhd.lookup_connection_value(c, MHD_HEADER_KIND, "Origin"),
+                           mhd.lookup_connection_value(c, MHD_GET_ARGUMENT_KIND, "token"),
+                           mhd.lookup_connection_value(c, MHD_COOKIE_KIND, sv->cookie_name), why, sizeof why);
     if (g) {
         reply_json_error(&r, (unsigned)g, why);
         return send_reply(c, sv, &r);
     }
     ex_query q = {.n = 0};
-    MHD_get_connection_values(c, MHD_GET_ARGUMENT_KIND, collect, &q);
+    mhd.get_connection_values(c, MHD_GET_ARGUMENT_KIND, collect, &q);
     ex_endpoint e = ex_endpoint_of(url);
     if (q.bad) reply_json_error(&r, 400, q.why);
     else switch (e) {
@@ -613,6 +815,11 @@ static enum MHD_Result handle(void *cls, struct MHD_Connection *c, const char *u
     case EX_INFO:
     case EX_CELLS: api_json(sv, &q, e, &r); break;
     case EX_SESSION: api_session(sv, &r); break;
+    case EX_HISTOGRAM:
+    case EX_PRESETS:
+        api_static(e == EX_HISTOGRAM ? sv->hist_json : sv->presets_json ? sv->presets_json : "{\"file\": null, \"presets\": []}",
+                   &r);
+        break;
     case EX_NONE: reply_json_error(&r, 404, "no such page (the server has only its own)"); break;
     }
     ex_query_free(&q);
@@ -666,7 +873,7 @@ static struct MHD_Daemon *start(server *sv, int fd, int family)
     unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_THREAD_PER_CONNECTION | (family == AF_INET6 ? MHD_USE_IPv6 : 0);
     /* E5: bounded requests: 16 KiB per connection for the request line and headers, 32
      * connections, 60 s idle */
-    return MHD_start_daemon(flags, 0, NULL, NULL, handle, sv, MHD_OPTION_LISTEN_SOCKET, (MHD_socket)fd,
+    return mhd.start_daemon(flags, 0, NULL, NULL, handle, sv, MHD_OPTION_LISTEN_SOCKET, (MHD_socket)fd,
                             MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)16384, MHD_OPTION_CONNECTION_LIMIT,
                             (unsigned)32, MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)60, MHD_OPTION_END);
 }
@@ -679,13 +886,14 @@ int cmd_explore(int argc, char **argv)
                                              {"listen", required_argument, 0, OPT_LISTEN},
                                              {"open", no_argument, 0, OPT_OPEN},
                                              {"verbose", no_argument, 0, OPT_VERBOSE},
+                                             {"presets", required_argument, 0, OPT_PRESETS},
                                              {"help", no_argument, 0, 'h'},
                                              {0, 0, 0, 0}};
     const char *sub = "explore";
     cli_grid_args ga = CLI_GRID_ARGS_INIT;
     server *sv = calloc(1, sizeof *sv);
     int port = 0, open_it = 0, c, rc = 2;
-    const char *listen_addr = NULL;
+    const char *listen_addr = NULL, *presets = NULL;
     struct MHD_Daemon *d4 = NULL, *d6 = NULL;
     if (!sv) { cli_error(sub, "out of memory"); return 2; }
     for (int i = 0; i < NSLOTS; i++) pthread_mutex_init(&sv->slots[i].mu, NULL);
@@ -715,6 +923,7 @@ int cmd_explore(int argc, char **argv)
         case OPT_LISTEN: listen_addr = optarg; break;
         case OPT_OPEN: open_it = 1; break;
         case OPT_VERBOSE: sv->verbose = 1; break;
+        case OPT_PRESETS: presets = optarg; break;
         case 'h': help_explore(stdout); rc = 0; goto out;
         default: rc = cli_unhandled(sub, c); goto out;
         }
@@ -733,7 +942,12 @@ int cmd_explore(int argc, char **argv)
     }
     { /* the grid is loaded once, here (a bad one is an error now), and held for every render (E7) */
         cvr_grid *g = NULL;
-        if (cli_load_grid_args(sub, &ga, &g) || cli_render_session_create(sub, g, &sv->session)) goto out;
+        if (cli_load_grid_args(sub, &ga, &g)) goto out;
+        if (!(sv->hist_json = histogram_json(g))) { cvr_grid_destroy(g); cli_error(sub, "out of memory"); goto out; }
+        if (cli_render_session_create(sub, g, &sv->session)) goto out;
+    }
+    if (presets && load_presets(sub, sv, presets)) goto out;
+    {
     }
     ssize_t n = readlink("/proc/self/exe", sv->exe, sizeof sv->exe - 1);
     if (n <= 0 || (size_t)n >= sizeof sv->exe - 1) { cli_error(sub, "cannot find the cvr binary (/proc/self/exe)"); goto out; }
@@ -753,6 +967,7 @@ int cmd_explore(int argc, char **argv)
     pthread_sigmask(SIG_BLOCK, &stop, NULL);
     unsigned p = 0, p6 = 0;
     int fd4 = -1, fd6 = -1;
+    if (mhd_open(sub)) goto out;
     if (listen_addr) {
         fd4 = listen_on(fam, listen_addr, (unsigned)port, &p);
         if (fd4 < 0) { cli_error(sub, "cannot listen on %s port %d: %s", listen_addr, port, strerror(errno)); goto out; }
@@ -808,12 +1023,15 @@ int cmd_explore(int argc, char **argv)
     for (int i = 0; i < NSLOTS; i++) slot_begin(sv, i); /* no render outlives the server */
     rc = 0;
 out:
-    if (d6) MHD_stop_daemon(d6);
-    if (d4) MHD_stop_daemon(d4);
+    if (d6) mhd.stop_daemon(d6);
+    if (d4) mhd.stop_daemon(d4);
     for (int i = 0; i < sv->nfwd; i++) free(sv->fwd[i]);
     for (int i = 0; i < NSLOTS; i++) pthread_mutex_destroy(&sv->slots[i].mu);
     cli_render_session_destroy(sv->session);
     free(sv->heat);
+    free(sv->presets_text);
+    free(sv->presets_json);
+    free(sv->hist_json);
     pthread_mutex_destroy(&sv->render_mu);
     pthread_mutex_destroy(&sv->heat_mu);
     free(sv);

@@ -216,6 +216,97 @@ static int parse_scale(const char *sub, const char *opt, const char *arg, int st
     return 0;
 }
 
+/* MB8: `cvr render` over every block of a multi-block input (issue 31): the oracle across the
+ * blocks (cvr_multiblock_raycast_render) or a projection method drawn block by block into one
+ * framebuffer (cvr_renderer_draw_multiblock: blocks back to front by MBO1-MBO4, cells by each
+ * block's own order). The camera fits the bounds of every block, the transfer function spans the
+ * scalar range of every block, the default unit distance is the whole grid's. What a single grid
+ * writes (-o, --float-out, --compare, --timings) is written the same way. */
+static int render_multiblock(const char *sub, cvr_ctx *ctx, const cvr_multiblock *mb, const cvr_view_params *vp,
+                             const char *tfpath, const char *preset, const cvr_render_opts *ro, int raycast,
+                             int threads, int supersample, int fb_draw, int fbmode, int dither, int product,
+                             const char *outpath, int is_png, const char *float_out, const char *compare,
+                             const char *heatmap, int timings)
+{
+    int rc = 2;
+    cvr_tf *tf = NULL;
+    cvr_fb *fb = NULL;
+    cvr_raster *ra = NULL;
+    cvr_image img = {0, 0, CVR_PIXEL_U8, NULL, NULL};
+    cvr_camera cam;
+    double lo[3], hi[3], smin, smax;
+    cvr_multiblock_bounds(mb, lo, hi);
+    if (cli_fit_camera_box(sub, lo, hi, vp, &cam)) goto done;
+    if (cli_load_tf(sub, ctx, tfpath, preset, &tf)) goto done;
+    cvr_multiblock_scalar_range(mb, &smin, &smax);
+    cvr_tf_set_range(tf, smin, smax);
+    for (int b = 0; b < cvr_multiblock_num_blocks(mb); b++) /* SC3 for each block */
+        if (cli_check_scalar(sub, cvr_multiblock_block(mb, b), tf)) goto done;
+    const int nb = cvr_multiblock_num_blocks(mb);
+    if (raycast) {
+        cvr_raycast_opts o = CVR_RAYCAST_OPTS_INIT;
+        o.unit_distance = ro->unit_distance; /* <= 0: the whole grid's default */
+        o.intensity = ro->intensity;
+        o.opacity = ro->opacity;
+        o.threads = threads;
+        o.supersample = supersample;
+        for (int c = 0; c < 4; c++) o.background[c] = ro->background[c];
+        cvr_raycast_stats st;
+        if (cvr_multiblock_raycast_render(ctx, mb, tf, &cam, &o, &img, &st) || cvr_image_write(ctx, outpath, &img)) {
+            cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+            goto done;
+        }
+        if (timings) printf("timings: raycast %.4f s\n", st.seconds);
+        if (compare && cli_render_compare(sub, &img, compare, heatmap)) goto done;
+        printf("wrote: %s (%dx%d, raycast, %d blocks, f32 image)\n", cli_shown_path(outpath), vp->width, vp->height, nb);
+        rc = 0;
+        goto done;
+    }
+    if (cvr_fb_create(ctx, vp->width, vp->height, (cvr_fb_mode)fb_draw, &fb) || cvr_raster_create(ctx, fb, &ra) ||
+        cvr_raster_threads(ra, threads) || (dither >= 0 && cvr_raster_dither(ra, dither)) ||
+        (product >= 0 && cvr_raster_product_rule(ra, (cvr_product_rule)product))) {
+        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    cvr_fb_clear(fb, ro->background[0], ro->background[1], ro->background[2], ro->background[3]);
+    cvr_mb_draw_info info;
+    if (cvr_renderer_draw_multiblock(ctx, mb, ro->method, tf, ro, &cam, threads, ra, &info)) {
+        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    /* O1 */
+    cvr_pixel_type which = is_png ? CVR_PIXEL_U8 : CVR_PIXEL_F32;
+    if (which == CVR_PIXEL_U8 && fbmode == CVR_FB_F32) which = CVR_PIXEL_F32;
+    if (which == CVR_PIXEL_F32 && fbmode == CVR_FB_U8) which = CVR_PIXEL_U8;
+    cvr_status st = cvr_fb_to_image(ctx, fb, which, &img);
+    if (st == CVR_OK) st = is_png ? cvr_image_write_png(ctx, outpath, &img, 3) : cvr_image_write_exr(ctx, outpath, &img, 0);
+    if (st == CVR_OK && float_out) { /* O2 */
+        cvr_image fimg = {0, 0, CVR_PIXEL_U8, NULL, NULL};
+        st = cvr_fb_to_image(ctx, fb, CVR_PIXEL_F32, &fimg);
+        if (st == CVR_OK) st = cvr_image_write_exr(ctx, float_out, &fimg, 0);
+        cvr_image_free(&fimg);
+    }
+    if (st) {
+        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    if (timings) /* summed over the blocks */
+        printf("timings: sort %.4f s  structures %.4f s  render %.4f s\n", info.sort_s, info.structures_s, info.render_s);
+    if (compare && cli_render_compare(sub, &img, compare, heatmap)) goto done;
+    printf("wrote: %s (%dx%d, %s, %d blocks, %s buffer)\n", cli_shown_path(outpath), vp->width, vp->height,
+           cvr_method_name(ro->method), nb, which == CVR_PIXEL_U8 ? "u8" : "f32");
+    if (float_out)
+        printf("wrote: %s (%dx%d, %s, %d blocks, f32 buffer)\n", cli_shown_path(float_out), vp->width, vp->height,
+               cvr_method_name(ro->method), nb);
+    rc = 0;
+done:
+    cvr_image_free(&img);
+    cvr_raster_destroy(ra);
+    cvr_fb_destroy(fb);
+    cvr_tf_destroy(tf);
+    return rc;
+}
+
 /* O3: where each option acts (issue 27: every option either acts or is refused, exit 2 with a
  * message). An option given with a method, blend or framebuffer outside its row is refused by
  * check_applies. Options without a row act with every method, blend and framebuffer (grid,
@@ -326,7 +417,18 @@ struct cli_render_session {
     int exr;
     unsigned char *out;
     size_t len;
+    /* S6: the next call's transfer function from memory (cli_render_session_set_tf), or none */
+    const char *tf_text, *tf_name, *tf_preset;
+    size_t tf_len;
 };
+
+void cli_render_session_set_tf(cli_render_session *s, const char *text, size_t len, const char *name, const char *preset)
+{
+    s->tf_text = text;
+    s->tf_len = len;
+    s->tf_name = name;
+    s->tf_preset = preset;
+}
 
 int cli_render_session_create(const char *sub, cvr_grid *g, cli_render_session **out)
 {
@@ -757,6 +859,7 @@ static int render_run(const char *sub, int argc, char **argv, const cli_render_h
     }
     int rc = 2;
     cvr_grid *g = NULL;
+    cvr_multiblock *mb = NULL; /* MB8 */
     cvr_tf *tf = NULL;
     cvr_fb *fb = NULL;
     cvr_raster *ra = NULL;
@@ -769,9 +872,24 @@ static int render_run(const char *sub, int argc, char **argv, const cli_render_h
         goto done;
     }
     if (sess) g = sess->grid; /* S1 */
-    else if (cli_load_grid_args(sub, &ga, &g)) goto done;
+    else if (hook ? cli_load_grid_args(sub, &ga, &g) : cli_load_grid_or_blocks(sub, &ga, &g, &mb)) goto done;
+    if (mb) { /* MB8: every block (render_multiblock); what needs one grid's cells is refused */
+        if (band.on || set_cycle || use_box || set_list || origins || lost_map || stats)
+            cli_error(sub, "--band, --band-cycle, --box, --list-cells, --origins, --lost-map and --stats do not read "
+                           "multi-block input yet (%d blocks)", cvr_multiblock_num_blocks(mb));
+        else
+            rc = render_multiblock(sub, ctx, mb, &vp, tfpath, preset, &ro, raycast, threads, supersample, fb_draw,
+                                   fbmode, dither, product, outpath, is_png, float_out, compare, heatmap, timings);
+        goto done;
+    }
     if (cli_fit_camera(sub, g, &vp, &cam)) goto done;
-    if (cli_load_tf(sub, ctx, tfpath, preset, &tf)) goto done;
+    if (sess && sess->tf_text) { /* S6: as cli_load_tf parses the same text read from a file */
+        if (sess->tf_preset ? cvr_tf_parse_preset(ctx, sess->tf_text, sess->tf_len, sess->tf_name, sess->tf_preset, &tf)
+                            : cvr_tf_parse(ctx, sess->tf_text, sess->tf_name, &tf)) {
+            cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+            goto done;
+        }
+    } else if (cli_load_tf(sub, ctx, tfpath, preset, &tf)) goto done;
     double smin, smax;
     cvr_grid_scalar_range(g, &smin, &smax);
     cvr_tf_set_range(tf, smin, smax);
@@ -947,6 +1065,7 @@ done:
     cvr_fb_destroy(fb);
     cvr_tf_destroy(tf);
     if (!sess) cvr_grid_destroy(g);
+    cvr_multiblock_destroy(mb);
     if (!sess) cli_ctx_destroy(ctx);
     return rc;
 }

@@ -20,6 +20,8 @@ ex_endpoint ex_endpoint_of(const char *url)
         {"/api/info", EX_INFO},
         {"/api/session", EX_SESSION},
         {"/api/cells", EX_CELLS},
+        {"/api/histogram", EX_HISTOGRAM},
+        {"/api/presets", EX_PRESETS},
     };
     if (!url) return EX_NONE;
     for (size_t i = 0; i < sizeof table / sizeof table[0]; i++)
@@ -126,7 +128,7 @@ const char *ex_query_get(const ex_query *q, const char *key, int *present)
 static const char *refused_why(const char *k)
 {
     static const char *const grid[] = {"xyz", "q", "function", "grid", "grid-file", "array"};
-    static const char *const files[] = {"o", "output", "tf", "preset", "float-out", "lost-map", "compare", "heatmap"};
+    static const char *const files[] = {"o", "output", "float-out", "lost-map", "compare", "heatmap"};
     static const char *const prints[] = {"help", "stats", "timings", "band-cycle", "list-cells", "json", "version"};
     for (size_t i = 0; i < sizeof grid / sizeof grid[0]; i++)
         if (!strcmp(k, grid[i])) return "grid options come from the cvr explore command line only";
@@ -138,8 +140,12 @@ static const char *refused_why(const char *k)
     return NULL;
 }
 
-/* the server's own parameters, never passed on */
-static int own_key(const char *k) { return !strcmp(k, "token") || !strcmp(k, "_") || !strcmp(k, "list"); }
+/* the server's own parameters, never passed on: tf= (inline TF text) and preset= (a preset of the
+ * command line's --presets file) are given to the renders from memory by the server, not as --tf */
+static int own_key(const char *k)
+{
+    return !strcmp(k, "token") || !strcmp(k, "_") || !strcmp(k, "list") || !strcmp(k, "tf") || !strcmp(k, "preset");
+}
 
 /* the options of cvr render without an argument */
 static int is_flag(const char *k) { return !strcmp(k, "origins"); }

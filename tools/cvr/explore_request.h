@@ -10,7 +10,8 @@ enum { EX_MAX_QUERY = 48, EX_MAX_KEY = 32, EX_MAX_VALUE = 512, EX_MAX_HOSTS = 4,
        EX_MAX_FWD = 24 };
 
 typedef enum ex_endpoint {
-    EX_NONE, EX_PAGE, EX_RENDER, EX_ORACLE_PNG, EX_ORACLE, EX_HEATMAP, EX_PICK, EX_INFO, EX_SESSION, EX_CELLS
+    EX_NONE, EX_PAGE, EX_RENDER, EX_ORACLE_PNG, EX_ORACLE, EX_HEATMAP, EX_PICK, EX_INFO, EX_SESSION, EX_HISTOGRAM,
+    EX_PRESETS, EX_CELLS /* the last (the fuzz harness checks the range) */
 } ex_endpoint;
 
 /* E1, E2: what a request must match. */
