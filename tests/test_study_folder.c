@@ -205,8 +205,19 @@ static void test_merge_output_not_a_shard(void **state)
 }
 
 /* Many studies into one folder at once: blend and methods alternating (so a later study has
- * stale plots of an earlier kind to remove), their case counts differing. */
+ * stale plots of an earlier kind to remove), their case counts differing. The issue's 200 in
+ * plain builds; 50 under the sanitizers (100 took 7.9 s under ASan: the lock, not the memory
+ * checks, is what this exercises). */
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define NPROC 50
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define NPROC 50
+#endif
+#endif
+#ifndef NPROC
+#define NPROC 200
+#endif
 static void test_concurrent_studies(void **state)
 {
     (void)state;
