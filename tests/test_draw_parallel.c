@@ -249,7 +249,9 @@ static void run_case(const dcase *c, cvr_method_id m)
     drawn one = draw_with(r, tf, &o, c->w, c->h, c->mode, 1, sel, c->pre, 1, 0);
     assert_int_equal(one.s, CVR_OK);
     assert_true(one.st.fragments > 0);
+    /* 2, 3 and 5 threads; T1: under make tsan (CVR_TEST_THIN) 2 and 5 only */
     for (int t = 2; t <= 5; t += (t == 3 ? 2 : 1)) {
+        if (t == 3 && tu_thin() > 1) continue;
         drawn par = draw_with(r, tf, &o, c->w, c->h, c->mode, t, sel, c->pre, t == 2 ? 3 : 1, 0);
         /* with 2 threads three draws in a row: the row division moves in between (MS11b) */
         same(&one, &par, c->w, c->h);
@@ -339,7 +341,10 @@ static void test_nasa(void **state)
     cvr_tf_set_range(tf, smin, smax);
     cvr_grid_bounds(g, lo, hi);
     cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
-    vp.width = vp.height = 384;
+    /* T1: the benchmark's 384 x 384; 192 x 192 under make tsan (CVR_TEST_THIN): the same rows
+     * split between the threads, a quarter of the fragments */
+    const int sz = tu_thin() > 1 ? 192 : 384;
+    vp.width = vp.height = sz;
     vp.azimuth = 32;
     cvr_camera cam;
     assert_int_equal(cvr_camera_fit(NULL, &vp, lo, hi, &cam), CVR_OK);
@@ -349,9 +354,9 @@ static void test_nasa(void **state)
         assert_int_equal(cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS), CVR_OK);
         cvr_render_opts o = CVR_RENDER_OPTS_INIT;
         if (m == CVR_METHOD_INCOHERENT || m == CVR_METHOD_FACES_DEPTH) o.blend = CVR_BLEND_MULTIPASS;
-        drawn one = draw_with(r, tf, &o, 384, 384, CVR_FB_U8, 1, NULL, 0, 1, 0);
-        drawn two = draw_with(r, tf, &o, 384, 384, CVR_FB_U8, 2, NULL, 0, 1, 0);
-        same(&one, &two, 384, 384);
+        drawn one = draw_with(r, tf, &o, sz, sz, CVR_FB_U8, 1, NULL, 0, 1, 0);
+        drawn two = draw_with(r, tf, &o, sz, sz, CVR_FB_U8, 2, NULL, 0, 1, 0);
+        same(&one, &two, sz, sz);
         drawn_free(&one);
         drawn_free(&two);
         cvr_renderer_destroy(r);

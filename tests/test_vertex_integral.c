@@ -412,6 +412,9 @@ static void test_accuracy_bluntfin(void **state)
     (void)state;
     const char *xyz = tu_data_path(0, "bluntfinxyz.bin"), *q = tu_data_path(1, "bluntfinq.bin");
     if (!tu_file_exists(xyz) || !tu_file_exists(q)) skip();
+    /* T1: a one-thread accuracy check (accuracy(): ro.threads = 1, one raster thread): under
+     * make tsan (CVR_TEST_THIN) it has no race to find, and every other build runs it whole */
+    if (tu_thin() > 1) skip();
     cvr_ctx *ctx = NULL;
     cvr_grid *g = NULL;
     cvr_tf *tf = NULL;
