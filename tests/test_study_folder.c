@@ -97,7 +97,7 @@ static void test_user_folder_refused(void **state)
     snprintf(f, sizeof f, "%s/results.csv", d);
     assert_int_equal(tu_write_file(f, "my own numbers\n", 15), 0);
     assert_int_equal(run("blend " TINY " -o '%s'", d), 2);
-    assert_non_null(strstr(out, "not empty and no study wrote it"));
+    assert_non_null(strstr(out, "no study wrote it"));
     char *t = slurp(f);
     assert_string_equal(t, "my own numbers\n"); /* byte-identical, and nothing added */
     free(t);

@@ -369,14 +369,17 @@ static cvr_status folder_error(cvr_ctx *ctx, const char *dir, const char *what, 
 /* 1 when the folder has no entry but ., .. and the marker (one another study created since this
  * one looked for it: F2's race, settled by O_EXCL then the lock), 0 when it has one, -1 (errno)
  * when unreadable. */
-static int folder_empty(const char *dir)
+static int folder_empty(const char *dir, char *first, size_t cap)
 {
     DIR *d = opendir(dir);
     if (!d) return -1;
     int empty = 1;
     struct dirent *e;
     while (empty && (e = readdir(d)))
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..") && strcmp(e->d_name, MARKER)) empty = 0;
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..") && strcmp(e->d_name, MARKER)) {
+            empty = 0;
+            snprintf(first, cap, "%s", e->d_name);
+        }
     closedir(d);
     return empty;
 }
@@ -394,13 +397,19 @@ static cvr_status folder_lock(cvr_ctx *ctx, const char *dir, const char *mpath, 
     for (int attempt = 0; m < 0 && attempt < 10; attempt++) {
         m = open(mpath, O_RDWR | O_CLOEXEC | O_NOFOLLOW);
         if (m >= 0 || errno != ENOENT) break;
-        int e = folder_empty(dir);
+        char first[300] = "";
+        int e = folder_empty(dir, first, sizeof first);
         if (e < 0) return folder_error(ctx, dir, "cannot read the directory", errno);
-        if (!e)
+        if (!e) {
+            /* F1: a study makes the marker before any other file, so files without a marker may
+             * be those of a study that made it after our open above: look once more */
+            m = open(mpath, O_RDWR | O_CLOEXEC | O_NOFOLLOW);
+            if (m >= 0 || errno != ENOENT) break;
             return cvr__error(ctx, CVR_ERR_IO,
-                              "%s: the folder is not empty and no study wrote it (no %s): a study writes only into a "
-                              "new or empty folder or one it made before; nothing was written",
-                              dir, MARKER);
+                              "%s: the folder is not empty (it holds '%s') and no study wrote it (no %s): a study "
+                              "writes only into a new or empty folder or one it made before; nothing was written",
+                              dir, first, MARKER);
+        }
         m = open(mpath, O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0666);
         if (m < 0 && errno != EEXIST) break; /* EEXIST: another study made it just now; open that */
     }
