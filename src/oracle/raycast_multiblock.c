@@ -27,6 +27,7 @@
 #include "cvr/multiblock.h"
 #include "cvr/raycast.h"
 #include "core/ctx_internal.h"
+#include "view/view_internal.h"
 #include "ray_segments.h"
 #include <math.h>
 #include <pthread.h>
@@ -273,9 +274,9 @@ static cvr_status render_mb(cvr_ctx *ctx, const char *fn, const cvr_multiblock *
     cvr_multiblock_scalar_range(m, &smin, &smax);
     size_t ntf = cvr_tf_num_points(tf);
     const cvr_tf_point *tp = cvr_tf_points_abs(tf);
-    if (smin == smax && cvr_tf_is_normalized(tf) && ntf >= 2 && tp && tp[0].s == tp[ntf - 1].s) /* MR4: SC2 */
-        return cvr__error(ctx, CVR_ERR_ARG, "%s: the normalized transfer function is bound to a scalar range of zero "
-                          "width (%.17g): bind it to a range of nonzero width (cvr_tf_set_range)", fn, tp[0].s);
+    /* MR4: SC2 over the blocks' union range */
+    if ((st = cvr__check_tf_range(ctx, tf, smin, smax, cvr_grid_scalar_name(cvr_multiblock_block(m, 0)), fn)) != CVR_OK)
+        return st;
     if (cam->width < 1 || cam->height < 1 || cam->width > 16384 || cam->height > 16384)
         return cvr__error(ctx, CVR_ERR_ARG, "%s: camera size %dx%d outside 1..16384", fn, cam->width, cam->height);
     if ((st = cvr__limit(ctx, CVR__LIM_PIXELS, (uint64_t)cam->width * (uint64_t)cam->height, fn)) != CVR_OK) return st;

@@ -18,6 +18,22 @@
 #include "core/ctx_internal.h"
 #include <string.h>
 
+cvr_status cvr__check_tf_range(cvr_ctx *ctx, const cvr_tf *tf, double smin, double smax, const char *scalar,
+                               const char *what)
+{
+    size_t n = cvr_tf_num_points(tf);
+    const cvr_tf_point *p = cvr_tf_points_abs(tf);
+    if (smin == smax && cvr_tf_is_normalized(tf) && n >= 2 && p && p[0].s == p[n - 1].s) { /* SC2 (sorted) */
+        return cvr__error(ctx, CVR_ERR_ARG,
+                          "%s: the normalized transfer function is bound to a scalar range of zero width (%.17g; "
+                          "the grid's scalar '%s' spans %.17g .. %.17g): it would map every value to one colour; "
+                          "use a scalar that varies, bind the function to a range of nonzero width "
+                          "(cvr_tf_set_range), or use an absolute transfer function",
+                          what, p[0].s, scalar, smin, smax);
+    }
+    return CVR_OK;
+}
+
 cvr_status cvr__check_scalar_tf(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const char *what)
 {
     if (!g || !tf) return cvr__error(ctx, CVR_ERR_ARG, "%s: NULL grid or transfer function", what);
@@ -26,17 +42,7 @@ cvr_status cvr__check_scalar_tf(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *t
                           "%s: the grid has no scalar field (a PLOT3D XYZ file read without a Q file): read it "
                           "with its Q file, or set a scalar with cvr_grid_set_scalar, before rendering",
                           what);
-    size_t n = cvr_tf_num_points(tf);
-    const cvr_tf_point *p = cvr_tf_points_abs(tf);
     double smin = 0.0, smax = 0.0;
     cvr_grid_scalar_range(g, &smin, &smax);
-    if (smin == smax && cvr_tf_is_normalized(tf) && n >= 2 && p && p[0].s == p[n - 1].s) { /* SC2 (sorted) */
-        return cvr__error(ctx, CVR_ERR_ARG,
-                          "%s: the normalized transfer function is bound to a scalar range of zero width (%.17g; "
-                          "the grid's scalar '%s' spans %.17g .. %.17g): it would map every value to one colour; "
-                          "use a scalar that varies, bind the function to a range of nonzero width "
-                          "(cvr_tf_set_range), or use an absolute transfer function",
-                          what, p[0].s, cvr_grid_scalar_name(g), smin, smax);
-    }
-    return CVR_OK;
+    return cvr__check_tf_range(ctx, tf, smin, smax, cvr_grid_scalar_name(g), what);
 }

@@ -7,6 +7,9 @@
 /* Rules SC1-SC2 (scalar_check.c): CVR_OK when g's scalar and tf together give a meaningful image;
  * otherwise CVR_ERR_ARG with a message naming `what` (the calling function) and the remedy. */
 cvr_status cvr__check_scalar_tf(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const char *what);
+/* SC2 alone, for a scalar range [smin, smax] (a multi-block grid's union, MR4) named scalar. */
+cvr_status cvr__check_tf_range(cvr_ctx *ctx, const cvr_tf *tf, double smin, double smax, const char *scalar,
+                               const char *what);
 
 /* ParaView colour-map presets (tf_paraview.c, rules PV1-PV11): the control points of one preset
  * of a JSON text (preset NULL: the file's only one), for cvr_tf_create; pts is malloc'd (free it). */
