@@ -7,6 +7,7 @@
 #   make check-all       the whole matrix: every build x every test, fuzz smoke, determinism
 #   make bench           benchmarks (tools/bench/*.c)
 #   make bench-scale     time and memory per cell up to 8 M cells (issue 16; minutes)
+#   make bench-explore   `cvr explore`'s latencies on the blunt fin against issue 30's goals (~30 s)
 #   make demo            install missing packages, build, render a real grid to out/*.png
 #   make test-browser    `cvr explore` in headless Chromium (installs chromium, chromium-driver,
 #                        python3-selenium; tests/browser/test_explore.py; not part of make test)
@@ -95,7 +96,7 @@ export CVR_DATA
 
 .SECONDARY:
 .PHONY: test-browser
-.PHONY: all test sanitize tsan check-all bench demo deps deps-ready clean determinism install uninstall bench-peers bench-scale
+.PHONY: all test sanitize tsan check-all bench demo deps deps-ready clean determinism install uninstall bench-peers bench-scale bench-explore
 all: $(BUILD)/libcvr.a $(BUILD)/libcvr.so $(BUILD)/cvr $(BUILD)/cvr.1
 
 # ---- packages (D1) ----
@@ -260,6 +261,13 @@ bench: deps-ready all $(BENCH_BIN)
 # CVR_SCALE_MAX_CELLS=8000000 make bench-scale for the whole range (~12 min on a 2-core EPYC).
 bench-scale: deps-ready all $(BUILD)/bench/bench_scale
 	@CVR_BUILD=$(BUILD) $(BUILD)/bench/bench_scale --full $(BUILD)/bench/scale
+
+# Issue 30 (speed): `cvr explore` on the blunt fin at 512x512, server side (X-Cvr-Time-Ms) and in
+# headless Chromium (the browser rows need chromium, chromium-driver, python3-selenium: `make
+# test-browser` installs them; without them they say "not measured"), against the issue's goals
+# and `cvr render --timings`; /usr/bin/python3 for Debian's selenium; bounded (110 s). Not in CI.
+bench-explore: all
+	CVR_BUILD=$(BUILD) timeout 150 /usr/bin/python3 tools/bench/bench_explore.py
 
 # Issue 16: cvr against its peers in the same run (Mesa llvmpipe through OSMesa; VTK's projected
 # tetrahedra). Only this target installs libosmesa6-dev (Debian, sudo when not root) and a venv

@@ -119,7 +119,7 @@ static void test_arrays_and_errors(void **state)
     assert_int_equal(run("order --grid box --array x"), 2);
     has("--array applies to --grid-file VTK files only");
     assert_int_equal(run("convert --grid box -o '%s'", tmp(2, "box.what")), 2);
-    has("give --format vts or --format plot3d");
+    has("give --format vts, vtm or plot3d");
     assert_int_equal(run("convert --grid box -o '%s' --q-out q", tmp(2, "box.vts")), 2);
     has("--q-out applies to --format plot3d only");
     assert_int_equal(run("convert --grid box -o '%s' --q-out '%s'", tmp(2, "box.xyz"), tmp(3, "box.q")), 2);

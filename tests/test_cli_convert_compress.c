@@ -162,9 +162,9 @@ static void test_refusals(void **state)
     /* an option that does not apply is refused, even when it would change nothing */
     for (int c = 0; c < 4; c++) {
         assert_int_equal(run("convert --grid box:3x3x3 -o '%s' --compress %s", x, comp[c]), 2);
-        has("cvr convert: --compress applies to --format vts only");
+        has("cvr convert: --compress applies to --format vts and vtm only");
         assert_int_equal(run("convert --grid box:3x3x3 -o '%s' --format plot3d --compress %s", v, comp[c]), 2);
-        has("--compress applies to --format vts only");
+        has("--compress applies to --format vts and vtm only");
     }
     assert_false(tu_file_exists(v));
     assert_false(tu_file_exists(x));

@@ -7,7 +7,8 @@
  * malformed and random requests get a 4xx (or a closed connection) and leave it serving. The
  * transfer function of a request (tf= inline text, preset= of --presets) gives the bytes of
  * `printf TEXT | cvr render --tf -` and `cvr render --tf FILE --preset NAME`; /api/histogram,
- * /api/presets, /api/heatmap.png and /api/cells answer what the page draws. */
+ * /api/presets, /api/heatmap.png and /api/cells answer what the page draws. A multi-block input
+ * (a PLOT3D multi-grid pair) gives cvr render's bytes over every block and its refusals (M1). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -26,6 +27,7 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+#include "cvr.h"
 #include "support/testutil.h"
 
 TU_STARTS_THREADS; /* the server's threads, and cvr render's (--threads 0: every core) */
@@ -37,16 +39,23 @@ static char host[64];
 
 static char url_file[1024];
 
-static int setup(void **state)
+/* start `cvr explore ARGS... --port 0` (argv NULL-terminated, after "explore") and read its URL:
+ * server_pid, port, token, host. 0, or -1 */
+static int start_server(const char *const *args)
 {
-    (void)state;
     snprintf(url_file, sizeof url_file, "%s/explore.out", tu_tmpdir());
+    remove(url_file);
     server_pid = fork();
     if (server_pid < 0) return -1;
     if (server_pid == 0) {
         if (!freopen(url_file, "w", stdout)) _exit(127);
-        execl(tu_cli(), tu_cli(), "explore", "--grid", "box:5x5x5", "--presets", "data/tf/cool-warm.json", "--port", "0",
-              (char *)NULL);
+        const char *argv[24] = {tu_cli(), "explore"};
+        int n = 2;
+        while (args[n - 2] && n < 21) { argv[n] = args[n - 2]; n++; }
+        argv[n++] = "--port";
+        argv[n++] = "0";
+        argv[n] = NULL;
+        execv(tu_cli(), (char *const *)argv);
         _exit(127);
     }
     /* the URL line, within 30 s */
@@ -67,15 +76,27 @@ static int setup(void **state)
     return -1;
 }
 
-static int teardown(void **state)
+/* SIGTERM to the server; an interrupt is its normal end: exit status 0. 0, or -1 */
+static int stop_server(void)
 {
-    (void)state;
     int st = 0;
     kill(server_pid, SIGTERM);
     waitpid(server_pid, &st, 0);
     remove(url_file);
-    /* an interrupt is the server's normal end: exit status 0 */
     return WIFEXITED(st) && WEXITSTATUS(st) == 0 ? 0 : -1;
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    static const char *const args[] = {"--grid", "box:5x5x5", "--presets", "data/tf/cool-warm.json", NULL};
+    return start_server(args);
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    return stop_server();
 }
 
 typedef struct resp {
@@ -154,15 +175,23 @@ static unsigned char *cli_file(const char *args, const char *path, size_t *len)
     return b;
 }
 
+/* the grid options of the server running (box:5x5x5, or the multi-block files of test_multiblock) */
+static char grid_opts[2400] = "--grid box:5x5x5";
+
 static void same_png(const char *q, const char *opts)
 {
     resp r;
     api("/api/render.png", q, &r);
     if (r.status != 200) fail_msg("%s: status %d: %s", q, r.status, (const char *)r.body);
     assert_non_null(strstr(r.head, "Content-Type: image/png"));
+    double ms = -1.0; /* W2: the server-side time of every answer */
+    const char *t = strstr(r.head, "X-Cvr-Time-Ms: ");
+    assert_non_null(t);
+    assert_int_equal(sscanf(t, "X-Cvr-Time-Ms: %lf", &ms), 1);
+    assert_true(ms >= 0.0 && ms < 60000.0);
     char args[4096], png[1024];
     snprintf(png, sizeof png, "%s/cli.png", tu_tmpdir());
-    snprintf(args, sizeof args, "render --grid box:5x5x5 %s -o '%s' >/dev/null", opts, png);
+    snprintf(args, sizeof args, "render %s %s -o '%s' >/dev/null", grid_opts, opts, png);
     size_t n = 0;
     unsigned char *b = cli_file(args, png, &n);
     assert_int_equal(r.len, n);
@@ -580,12 +609,139 @@ static void test_malformed(void **state)
     same_png("method=splat&size=24x24", "--method splat --size 24x24"); /* and still the CLI's bytes */
 }
 
+/* M1: a multi-block input. warped:9x9x9 with Q (density = the scalar + 1), split along i at 3 and
+ * written as a PLOT3D multi-grid XYZ + Q pair (as tests/test_multiblock_cli.c makes it); a second
+ * server on it: /api/render.png and /api/oracle.png give cvr render's bytes over every block,
+ * /api/oracle cvr diff's metrics, /api/info cvr info's block list, /api/session the block count
+ * (and no refusal); the band (its slider and play: frames of other centres), the box and the cell
+ * origins give cvr render's bytes over every block (MB9 of cmd_render.c), /api/cells its lines
+ * with each cell's block, a pick cvr pick's rows with the blocks. The first server is started
+ * again after it. */
+static void test_multiblock(void **state)
+{
+    (void)state;
+    char xyz[1024], qf[1024], path[1024], args[4096], cmd[8192];
+    snprintf(xyz, sizeof xyz, "%s/mb.xyz", tu_tmpdir());
+    snprintf(qf, sizeof qf, "%s/mb.q", tu_tmpdir());
+    snprintf(path, sizeof path, "%s/out.json", tu_tmpdir());
+    cvr_grid *g = NULL, *a = NULL, *b = NULL;
+    assert_int_equal(cvr_grid_synthetic(NULL, "warped:9x9x9", &g), CVR_OK);
+    size_t np = cvr_grid_num_points(g);
+    double *q = calloc(5 * np, sizeof *q);
+    assert_non_null(q);
+    const double *sc = cvr_grid_scalar_const(g);
+    for (size_t p = 0; p < np; p++) q[p] = sc[p] + 1.0, q[4 * np + p] = 2.5;
+    int bad = cvr_grid_set_q(NULL, g, q, NULL) || cvr_grid_select_function(NULL, g, 100, 1.4, 1.0);
+    free(q);
+    const int lo0[3] = {0, 0, 0}, hi0[3] = {3, 8, 8}, lo1[3] = {3, 0, 0}, hi1[3] = {8, 8, 8};
+    bad = bad || cvr_grid_extract(NULL, g, lo0, hi0, &a) || cvr_grid_extract(NULL, g, lo1, hi1, &b);
+    const cvr_grid *two[2] = {a, b};
+    cvr_plot3d_layout l = {0, 8, 0, 0, 1, 0, 0, 0};
+    bad = bad || cvr_plot3d_write(NULL, xyz, qf, two, 2, &l);
+    cvr_grid_destroy(a);
+    cvr_grid_destroy(b);
+    cvr_grid_destroy(g);
+    assert_false(bad);
+    assert_int_equal(stop_server(), 0);
+    const char *const mbargs[] = {"--xyz", xyz, "--q", qf, NULL};
+    assert_int_equal(start_server(mbargs), 0);
+    snprintf(grid_opts, sizeof grid_opts, "--xyz '%s' --q '%s'", xyz, qf);
+    /* every block, the bytes of cvr render (MB8) */
+    same_png("method=incoherent&size=40x32&azimuth=40", "--method incoherent --size 40x32 --azimuth 40");
+    same_png("method=depthless&size=32x32&framebuffer=f32&elevation=-20", "--method depthless --size 32x32 --framebuffer f32 --elevation -20");
+    same_png("method=raycast&size=24x24", "--method raycast --size 24x24");
+    resp r;
+    size_t n = 0;
+    unsigned char *cb;
+    char png[1024], exr[1024];
+    snprintf(png, sizeof png, "%s/r.png", tu_tmpdir());
+    snprintf(exr, sizeof exr, "%s/t.exr", tu_tmpdir());
+    api("/api/oracle.png", "method=incoherent&size=24x24&azimuth=20", &r);
+    assert_int_equal(r.status, 200);
+    snprintf(args, sizeof args, "render %s --method raycast --size 24x24 --azimuth 20 -o '%s' >/dev/null", grid_opts, png);
+    cb = cli_file(args, png, &n);
+    assert_int_equal(r.len, n);
+    assert_memory_equal(r.body, cb, n);
+    free(cb);
+    free(r.body);
+    /* the oracle's metrics: cvr diff of the render against cvr render --method raycast */
+    api("/api/oracle", "method=splat&size=24x24&azimuth=20", &r);
+    assert_int_equal(r.status, 200);
+    snprintf(cmd, sizeof cmd, "%s render %s --method splat --size 24x24 --azimuth 20 -o '%s' >/dev/null && "
+             "%s render %s --method raycast --size 24x24 --azimuth 20 -o '%s' >/dev/null", tu_cli(), grid_opts, png, tu_cli(),
+             grid_opts, exr);
+    assert_int_equal(tu_run(cmd, NULL, 0), 0);
+    snprintf(args, sizeof args, "diff '%s' '%s' --channels rgb --json > '%s'", png, exr, path);
+    cb = cli_file(args, path, &n);
+    remove(png);
+    remove(exr);
+    const char *o1 = strstr((const char *)r.body, "\"overall\""), *o2 = strstr((const char *)cb, "\"overall\"");
+    assert_non_null(o1);
+    assert_non_null(o2);
+    assert_string_equal(o1, o2);
+    free(cb);
+    free(r.body);
+    /* /api/info: cvr info's JSON, the blocks listed */
+    api("/api/info", "", &r);
+    assert_int_equal(r.status, 200);
+    snprintf(args, sizeof args, "info %s --json > '%s'", grid_opts, path);
+    cb = cli_file(args, path, &n);
+    assert_int_equal(r.len, n);
+    assert_memory_equal(r.body, cb, n);
+    assert_non_null(strstr((const char *)r.body, "\"blocks\": 2"));
+    free(cb);
+    free(r.body);
+    /* §4 and §5 over every block (MB9): the band as its slider and play button send it (frames
+     * of other centres: each one cvr render's bytes, and they differ), the box, the origins */
+    same_png("method=incoherent&size=24x24&band=0.4,0.2", "--method incoherent --size 24x24 --band 0.4,0.2");
+    same_png("method=incoherent&size=24x24&band=0.6,0.2", "--method incoherent --size 24x24 --band 0.6,0.2");
+    {
+        resp b1, b2;
+        api("/api/render.png", "method=splat&size=24x24&band=0.3,0.1", &b1);
+        api("/api/render.png", "method=splat&size=24x24&band=0.5,0.1", &b2);
+        assert_int_equal(b1.status, 200);
+        assert_int_equal(b2.status, 200);
+        assert_false(b1.len == b2.len && memcmp(b1.body, b2.body, b1.len) == 0); /* the band moved */
+        free(b1.body);
+        free(b2.body);
+    }
+    same_png("method=faces-depth&size=24x24&band=0.4,0.2&box=0,0,0,0.6,1,1&origins",
+             "--method faces-depth --size 24x24 --band 0.4,0.2 --box 0,0,0,0.6,1,1 --origins");
+    same_png("method=incoherent&size=24x24&box=0.5,0,0,1,1,1", "--method incoherent --size 24x24 --box 0.5,0,0,1,1,1");
+    api("/api/cells", "box=0.7,0,0,1,1,1&list=2&method=incoherent&size=16x16", &r); /* the inverse map, with blocks */
+    assert_int_equal(r.status, 200);
+    assert_non_null(strstr((const char *)r.body, "(2 blocks)"));
+    assert_non_null(strstr((const char *)r.body, "\"block 1 cell "));
+    free(r.body);
+    api("/api/session", "", &r); /* nothing refused: no reason to disable the page's controls */
+    assert_int_equal(r.status, 200);
+    assert_non_null(strstr((const char *)r.body, "\"blocks\": 2"));
+    assert_non_null(strstr((const char *)r.body, "\"cells_refused\": null"));
+    free(r.body);
+    api("/api/histogram", "", &r); /* every block's points: 4x9x9 + 6x9x9 */
+    assert_int_equal(r.status, 200);
+    assert_non_null(strstr((const char *)r.body, "\"points\": 810"));
+    free(r.body);
+    /* a pick: cvr pick's rows, each cell with its block */
+    api("/api/pick", "x=8&y=8&method=incoherent&size=16x16", &r);
+    assert_int_equal(r.status, 200);
+    assert_non_null(strstr((const char *)r.body, "\"block_cells\":[\"0:"));
+    free(r.body);
+    assert_int_equal(stop_server(), 0);
+    unlink(xyz);
+    unlink(qf);
+    snprintf(grid_opts, sizeof grid_opts, "--grid box:5x5x5");
+    static const char *const args0[] = {"--grid", "box:5x5x5", "--presets", "data/tf/cool-warm.json", NULL};
+    assert_int_equal(start_server(args0), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_render_bytes), cmocka_unit_test(test_json_endpoints), cmocka_unit_test(test_security),
         cmocka_unit_test(test_bad_requests), cmocka_unit_test(test_transfer_functions),
         cmocka_unit_test(test_heatmap_cells), cmocka_unit_test(test_latest_wins), cmocka_unit_test(test_malformed),
+        cmocka_unit_test(test_multiblock),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -227,9 +227,10 @@ static void test_blanked_split(void **state)
     cvr_grid_destroy(g);
 }
 
-/* MR3, the overset rule: two coincident copies of a block both count (the optical depth
- * doubles: alpha 1 - (1 - a)^2 under a constant transfer function), and blanking the copy
- * (IBLANK 0 everywhere) counts the overlap once. */
+/* MR3, the overset rule (finer cell wins, ties to the lower block; more in
+ * tests/test_multiblock_overset.c): two coincident copies of a block count once (alpha
+ * 1 - exp(-tau), not 1 - exp(-2 tau) as the first slice's rule gave), as does blanking the copy
+ * (IBLANK 0 everywhere). */
 static void test_overset_rule(void **state)
 {
     (void)state;
@@ -267,12 +268,13 @@ static void test_overset_rule(void **state)
     }
     /* the centre pixel crosses the cube along x: one unit of depth, tau 0.7 */
     size_t c = 4 * (size_t)(4 * 8 + 4);
-    double a1 = 1.0 - exp(-0.7), a2 = 1.0 - exp(-1.4);
-    print_message("overset: alpha one %.15g (%.15g), two copies %.15g (%.15g), copy blanked %.15g\n", one[c + 3], a1,
-                  two[c + 3], a2, blank[c + 3]);
+    double a1 = 1.0 - exp(-0.7), a2 = 1.0 - exp(-1.4); /* a2: both counted (not the rule) */
+    print_message("overset: alpha one %.15g (%.15g), two copies %.15g (%.15g; both counted %.15g), copy blanked %.15g\n",
+                  one[c + 3], a1, two[c + 3], a1, a2, blank[c + 3]);
     assert_true(fabs(one[c + 3] - a1) < 1e-12);
-    assert_true(fabs(two[c + 3] - a2) < 1e-12);
-    assert_true(fabs(two[c + 0] - 0.2 * a2) < 1e-12);
+    assert_true(fabs(two[c + 3] - a1) < 1e-12);
+    assert_true(fabs(two[c + 0] - 0.2 * a1) < 1e-12);
+    for (int k = 0; k < 256; k++) assert_true(fabs(two[k] - one[k]) < 1e-15);
     for (int k = 0; k < 256; k++) assert_true(fabs(blank[k] - one[k]) < 1e-15);
     cvr_tf_destroy(tf);
     cvr_grid_destroy(g);

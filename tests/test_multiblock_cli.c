@@ -2,8 +2,9 @@
  * lists the blocks, interfaces and overlapping boxes of a PLOT3D multi-grid file (no --block) and
  * of a .vtm, --block B still describes one grid; `cvr raycast` renders every block, the image
  * equal to the single grid's; `cvr render` draws every block (MB8: the one grid's bytes for a
- * plane cut), refusing the options that need one grid's cells; order and convert refuse
- * multi-block input (exit 2) instead of taking one block. */
+ * plane cut), its --box and --stats refused with the oracle as for one grid; order and study read every block,
+ * and convert refuses a .vts of several blocks (the rest of convert:
+ * tests/test_multiblock_convert_cli.c). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -122,26 +123,21 @@ static void test_raycast_and_refusals(void **state)
     /* the comparison can fail: another view differs */
     assert_int_equal(cli("raycast --xyz one.xyz --q one.q --size 40x32 --azimuth 80 -o w.exr"), 0);
     assert_int_equal(cli("diff m.exr w.exr --threshold 1e-6"), 1);
-    /* render's options that need one grid's cells refuse multi-block input (MB8 of cmd_render.c) */
-    assert_int_equal(cli("render --method incoherent --xyz mb.xyz --q mb.q --size 16x16 --box 0,0,0,1,1,1 -o r.png"), 2);
-    assert_non_null(strstr(out, "do not read multi-block input yet (2 blocks)"));
-    assert_int_equal(cli("render --method incoherent --grid-file mb.vtm --size 16x16 --stats -o r.png"), 2);
-    assert_non_null(strstr(out, "do not read multi-block input yet (2 blocks)"));
-    assert_int_equal(cli("order --xyz mb.xyz --q mb.q"), 2);
-    assert_non_null(strstr(out, "`cvr order` does not read multi-block input yet"));
+    /* render's --box, --band, --stats ... act on multi-block input (MB9 of cmd_render.c,
+     * tests/test_multiblock_render_options.c); with the oracle they are refused as for one grid */
+    assert_int_equal(cli("render --method raycast --xyz mb.xyz --q mb.q --size 16x16 --box 0,0,0,1,1,1 -o r.png"), 2);
+    assert_non_null(strstr(out, "--box and --origins need a projection method"));
+    assert_int_equal(cli("render --method raycast --grid-file mb.vtm --size 16x16 --stats -o r.png"), 2);
+    assert_non_null(strstr(out, "--stats applies to --method"));
+    /* cvr order reads every block now (one order across blocks; tests/test_multiblock_order_cli.c) */
+    assert_int_equal(cli("order --xyz mb.xyz --q mb.q"), 0);
+    assert_non_null(strstr(out, "blocks"));
     assert_int_equal(cli("convert --xyz mb.xyz --q mb.q -o x.vts"), 2);
-    assert_non_null(strstr(out, "`cvr convert` does not read multi-block input yet"));
-    /* a study never takes the first block silently: its rows carry the reason */
-    (void)cli("study methods --xyz mb.xyz --q mb.q --views 1 --size 16x16 --methods depthless --blends linear "
-              "--framebuffers u8 --threads 1 --jobs 1 -o st");
-    assert_non_null(strstr(out, "0 ok, 1 with a reason"));
-    char csv[700];
-    snprintf(csv, sizeof csv, "%s/st/results.csv", tu_tmpdir());
-    size_t len = 0;
-    char *text = (char *)tu_read_file(csv, &len);
-    assert_non_null(text);
-    assert_non_null(strstr(text, "holds 2 grids: a study reads single-grid PLOT3D files only"));
-    free(text);
+    assert_non_null(strstr(out, "the input holds 2 blocks and a .vts one")); /* C5: a .vtm or --block B */
+    /* a study reads every block (TG1 of src/study/study_render.c; tests/test_multiblock_study.c) */
+    assert_int_equal(cli("study methods --xyz mb.xyz --q mb.q --views 1 --size 16x16 --methods depthless --blends linear "
+                         "--framebuffers u8 --threads 1 --jobs 1 -o st"), 0);
+    assert_non_null(strstr(out, "1 ok, 0 with a reason"));
     char p[700];
     snprintf(p, sizeof p, "%s/r.png", tu_tmpdir());
     assert_false(tu_file_exists(p));

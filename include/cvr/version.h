@@ -17,11 +17,11 @@ extern "C" {
 /** Major version: a change may break the interface, and changes the soname. */
 #define CVR_VERSION_MAJOR 0
 /** Minor version: a change only adds. */
-#define CVR_VERSION_MINOR 5
+#define CVR_VERSION_MINOR 6
 /** Patch version: a change only fixes. */
 #define CVR_VERSION_PATCH 0
 /** The version as "MAJOR.MINOR.PATCH". */
-#define CVR_VERSION_STRING "0.5.0"
+#define CVR_VERSION_STRING "0.6.0"
 /** One number, MAJOR * 10000 + MINOR * 100 + PATCH, for `#if` tests. */
 #define CVR_VERSION_NUMBER (CVR_VERSION_MAJOR * 10000 + CVR_VERSION_MINOR * 100 + CVR_VERSION_PATCH)
 

@@ -16,14 +16,14 @@ also FileNotFoundError / OSError / ValueError / TypeError as fits (rule E1), and
 from ._lib import (CvrError, CvrValueError, CvrTypeError, CvrMemoryError, CvrOSError, CvrFileNotFoundError,
                    library_path, live_handles, lib as _clib)
 from ._result import RenderResult
-from ._api import (Grid, TransferFunction, Camera, render, raycast, diff, raster, study, read_image, write_image,
+from ._api import (Grid, Interface, TransferFunction, Camera, render, raycast, diff, raster, study, read_image, write_image,
                    study_kinds, study_keys)
 
 __version__: str = _clib.cvr_version_string().decode()
 """The version of the loaded libcvr (include/cvr/version.h): the package is versioned with it."""
 
 __all__ = ["CvrError", "CvrValueError", "CvrTypeError", "CvrMemoryError", "CvrOSError", "CvrFileNotFoundError",
-           "RenderResult", "Grid", "TransferFunction", "Camera", "render", "raycast", "diff", "raster", "study",
+           "RenderResult", "Grid", "Interface", "TransferFunction", "Camera", "render", "raycast", "diff", "raster", "study",
            "read_image", "write_image", "study_kinds", "study_keys", "library_path", "library_version",
            "live_handles", "METHODS", "BLENDS", "FRAMEBUFFERS", "__version__"]
 

@@ -16,6 +16,14 @@ Rules (cited by the tests):
       releases the GIL during each library call, so renders in threads run in parallel.
   A5  A render does exactly what `cvr render` does for the same options (tools/cvr/cmd_render.c),
       in the same order, so its image is byte-identical to the CLI's output.
+  A6  A multi-block grid (issue 31; include/cvr/multiblock.h) is a Grid too: a PLOT3D multi-grid
+      file or a VTK .vtm loads every block unless block= picks one (never one block of several,
+      silently: the CLI's MB7), and render/raycast draw every block as `cvr render` does a
+      multi-block input (MB8 of tools/cvr/cmd_render.c: the camera fits the bounds of every
+      block, the transfer function spans the scalar range of every block, the default unit
+      distance is the whole grid's). What needs one grid's cells or arrays (select=, dims, xyz(),
+      scalar(), iblank(), to_pyvista()) is refused with a CvrValueError that names it and says
+      to use grid.blocks[b]; grid.blocks[b] is a view of block b, owned by the multi-block grid.
 """
 
 import ctypes
@@ -23,7 +31,7 @@ import math
 import os
 import threading
 
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -34,7 +42,7 @@ from . import _lib
 from ._result import RenderResult
 from ._lib import CvrError, CvrValueError, CvrTypeError, lib, padded, cint, cstr, cpath, cdouble
 
-__all__ = ["Grid", "TransferFunction", "Camera", "render", "raycast", "diff", "raster", "study",
+__all__ = ["Grid", "Interface", "TransferFunction", "Camera", "render", "raycast", "diff", "raster", "study",
            "read_image", "write_image", "study_kinds", "study_keys"]
 
 _FB = {"u8": 1, "f32": 2, "both": 3}
@@ -55,21 +63,99 @@ def _dptr(arr):
     return arr.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
 
 
+def _handle_at(ctx: Any, kind: str, call: Callable[[Any], int]) -> Any:
+    """call(&out) for a library call whose out-parameter is not its last, *out wrapped as a Handle
+    of `kind` (raising on failure), as _lib.new_handle does for the others."""
+    out = ctypes.c_void_p()
+    ctx.check(call(ctypes.byref(out)))
+    if not out:
+        raise _lib.CvrMemoryError("CVR_ERR_NOMEM", 2, "no handle returned")
+    return _lib.Handle(kind, out.value)
+
+
+def _need_multiblock(what: str) -> None:
+    if not _lib.HAVE_MULTIBLOCK:
+        raise NotImplementedError("%s needs a libcvr with cvr_multiblock_create (include/cvr/multiblock.h); "
+                                  "loaded: %s" % (what, _lib.library_path()))
+
+
+class _InterfaceFields(NamedTuple):
+    block_a: int
+    face_a: str
+    block_b: int
+    face_b: str
+    orientation: int
+    points: int
+    matched: int
+
+
+class Interface(_InterfaceFields):
+    """A point-matched interface between two block faces of a multi-block grid
+    (cvr_mb_interface, rules MB2-MB4 of src/grid/multiblock.c), as :attr:`Grid.interfaces`
+    lists them.
+
+    Parameters
+    ----------
+    block_a : int
+        The first block (0-based).
+    face_a : str
+        Its face: "-i" (i = 0), "+i" (i = ni - 1), "-j", "+j", "-k" or "+k".
+    block_b : int
+        The second block, >= block_a (equal for a block joined to itself, as an O-grid's seam).
+    face_b : str
+        Its face.
+    orientation : int
+        0 .. 7: bit 0 swaps face b's axes, bit 1 reverses its first, bit 2 its second.
+    points : int
+        The points of the face.
+    matched : int
+        Of them, those that coincide (within 1e-6 x the smallest nonzero edge of face a).
+
+    Notes
+    -----
+    ``full`` is True when every point matches (``matched == points``); a partial interface is
+    one the library's check (``cvr info``) reports. A named tuple: it unpacks, compares and
+    ``_asdict()`` as one.
+    """
+
+    __slots__ = ()
+
+    def __init__(self, block_a: int, face_a: str, block_b: int, face_b: str, orientation: int, points: int,
+                 matched: int) -> None:
+        super().__init__()  # the values are the tuple's (_InterfaceFields.__new__)
+
+    @property
+    def full(self) -> bool:
+        """True when every point of the face coincides (matched == points)."""
+        return self.matched == self.points
+
+
 # ---- grids ---------------------------------------------------------------------------------------
 
 class Grid:
     """A finalized curvilinear grid held by the library (read-only once built, rule A4).
 
-    Build one with :meth:`from_arrays`, :meth:`load`, :meth:`plot3d`, :meth:`synthetic` or
-    :meth:`from_pyvista`; ``cvr.Grid(...)`` itself is not for users. Point (i, j, k) is the
-    library's point i + ni*(j + nj*k) (include/cvr/grid.h). ``close()`` (or ``with``) frees the
-    library's grid at once; otherwise it goes with the object.
+    Build one with :meth:`from_arrays`, :meth:`load`, :meth:`plot3d`, :meth:`synthetic`,
+    :meth:`from_pyvista` or :meth:`from_blocks`; ``cvr.Grid(...)`` itself is not for users. Point
+    (i, j, k) is the library's point i + ni*(j + nj*k) (include/cvr/grid.h). ``close()`` (or
+    ``with``) frees the library's grid at once; otherwise it goes with the object.
 
     Parameters
     ----------
     handle : cvr._lib.Handle
-        The library's grid, owned from then on (the constructors pass it; anything else is a
-        :class:`cvr.CvrTypeError`).
+        The library's grid or multi-block grid, owned from then on (the constructors pass it;
+        anything else is a :class:`cvr.CvrTypeError`).
+
+    Notes
+    -----
+    A grid may hold several blocks (rule A6 of this package): a PLOT3D multi-grid file, a VTK
+    ``.vtm`` or :meth:`from_blocks` give one grid of every block, which :func:`cvr.render` and
+    :func:`cvr.raycast` draw whole. :attr:`num_blocks` counts them (1 for a grid of one block),
+    :attr:`blocks` gives each as a Grid of its own, :attr:`interfaces` the point-matched faces
+    between them. :attr:`bounds`, :attr:`scalar_range`, :attr:`num_cells` and :attr:`num_points`
+    cover every block; what is one block's (:attr:`dims`, :meth:`xyz`, :meth:`scalar`,
+    :meth:`iblank`, :meth:`to_pyvista`) is refused on a grid of several blocks with a
+    :class:`cvr.CvrValueError` naming it: take ``grid.blocks[b]``.
     """
 
     def __init__(self, handle: Any) -> None:
@@ -78,6 +164,16 @@ class Grid:
         self._h = handle
         self._users = 0
         self._lock = threading.Lock()
+        self._parent: Optional["Grid"] = None  # a block view: the multi-block grid that owns the block
+        self._index = 0
+        self._mb_source = ""
+        self._ifaces: "Optional[List[Interface]]" = None
+
+    @classmethod
+    def _multi(cls, h: Any, source: str) -> "Grid":
+        g = cls(h)
+        g._mb_source = source
+        return g
 
     # -- construction
     @classmethod
@@ -184,7 +280,7 @@ class Grid:
 
     @classmethod
     def plot3d(cls, xyz_path: "PathLike", q_path: "Optional[PathLike]" = None, function: int = 100, *,
-               gamma: float = 1.4, gas_r: float = 1.0, block: int = 0, byte_order: Optional[str] = None,
+               gamma: float = 1.4, gas_r: float = 1.0, block: Optional[int] = None, byte_order: Optional[str] = None,
                real_size: Optional[int] = None, record_markers: Optional[bool] = None,
                iblank: Optional[bool] = None, multi_grid: Optional[bool] = None,
                limits: Optional[Dict[str, int]] = None) -> "Grid":
@@ -202,8 +298,10 @@ class Grid:
             144 kinetic energy, 153 velocity magnitude (``cvr help info``).
         gamma, gas_r : float, default 1.4, 1.0
             The ratio of specific heats and the gas constant of the derived functions.
-        block : int, default 0
-            The block of a multi-grid file.
+        block : int or None, default None
+            The block (0-based) of a multi-grid file to read alone; None: every block of a
+            multi-grid file (a grid of :attr:`num_blocks` blocks, rule A6), the grid of a
+            single-grid file.
         byte_order : {None, "big", "little"}, default None
             None: detected.
         real_size : {None, 4, 8}, default None
@@ -232,7 +330,7 @@ class Grid:
         s.record_markers = tri(record_markers, "record_markers")
         s.iblank = tri(iblank, "iblank")
         s.multi_grid = tri(multi_grid, "multi_grid")
-        s.block = cint(block, "block", 0)
+        s.block = 0 if block is None else cint(block, "block", 0)
         s.function = cint(function, "function", 0)
         s.gamma = cdouble(gamma, "gamma")
         s.gas_r = cdouble(gas_r, "gas_r")
@@ -240,14 +338,28 @@ class Grid:
         q = None if q_path is None else cpath(q_path, "q_path")
         with _lib.Context(limits) as ctx:
             ctx.inputs = (x, q)
-            h = _lib.new_handle(ctx, "grid", lib.cvr_plot3d_load, ctx.ptr, x, q, ctypes.byref(o))
-        return cls(h)
+            if block is not None or not _lib.HAVE_MULTIBLOCK:
+                h = _lib.new_handle(ctx, "grid", lib.cvr_plot3d_load, ctx.ptr, x, q, ctypes.byref(o))
+                return cls(h)
+            # A6: block 0 first, as a single-grid file always read; a file of several grids is
+            # then read whole (block 0 twice: the price of a single-grid file read unchanged)
+            lay = padded(_lib.Plot3dLayout)
+            h = _handle_at(ctx, "grid", lambda out: lib.cvr_plot3d_load_ex(ctx.ptr, x, q, ctypes.byref(o), out,
+                                                                            ctypes.byref(lay), None))
+            if lay.s.ngrids <= 1:
+                return cls(h)
+            h.destroy()
+            m = _handle_at(ctx, "multiblock", lambda out: lib.cvr_multiblock_load_plot3d(ctx.ptr, x, q, ctypes.byref(o),
+                                                                                          out, None, None))
+        return cls._multi(m, os.fsdecode(x))
 
     @classmethod
     def load(cls, path: "PathLike", array: Union[str, int, None] = None, *, q_path: "Optional[PathLike]" = None,
              limits: Optional[Dict[str, int]] = None, **plot3d_options: Any) -> "Grid":
         """A grid from a file, its format told by the content: a VTK structured grid (legacy
-        ``.vtk`` or XML ``.vts``, through cvr_vtk_load) or a PLOT3D XYZ file.
+        ``.vtk`` or XML ``.vts``, through cvr_vtk_load), a VTK multi-block file (``.vtm`` of
+        ``.vts`` / ``.pvts`` blocks, every block: cvr_multiblock_load_vtm, rule A6) or a PLOT3D
+        XYZ file (every block of a multi-grid file unless ``block=`` picks one).
 
         Parameters
         ----------
@@ -255,14 +367,14 @@ class Grid:
             The file (VTK), or the PLOT3D XYZ file.
         array : str, int or None, default None
             VTK: the point array to render, "NAME", "NAME:magnitude" or "NAME:C" (cvr/vtk.h; None:
-            the first 1-component array that is not a blanking array). PLOT3D: the Q function, a
+            the first 1-component array that is not a blanking array; a .vtm: in every block). PLOT3D: the Q function, a
             number (100 density, ...) or its name ("density"); None: 100.
         q_path : str, os.PathLike or None, default None
             PLOT3D: the Q file (None: no scalar).
         limits : dict or None, default None
             The library's limits.
         **plot3d_options
-            PLOT3D: the keywords of :meth:`plot3d` (byte_order, real_size, ...).
+            PLOT3D: the keywords of :meth:`plot3d` (byte_order, real_size, block, ...).
 
         Notes
         -----
@@ -272,14 +384,24 @@ class Grid:
         b = cpath(path)
         try:
             with open(b, "rb") as f:
-                head = f.read(64)
+                head = f.read(1024)
         except FileNotFoundError:
             raise _lib.CvrFileNotFoundError("CVR_ERR_IO", None, "%s: cannot open: No such file or directory"
                                             % os.fsdecode(b), os.fsdecode(b)) from None
         except OSError as e:
             raise _lib.CvrOSError("CVR_ERR_IO", None, "%s: cannot open: %s" % (os.fsdecode(b), e.strerror),
                                   os.fsdecode(b)) from None
-        is_vtk = hasattr(lib, "cvr_vtk_detect") and lib.cvr_vtk_detect(head, len(head)) != 0
+        is_vtm = _lib.HAVE_MULTIBLOCK and lib.cvr_vtm_detect(head, len(head)) != 0
+        is_vtk = is_vtm or (hasattr(lib, "cvr_vtk_detect") and lib.cvr_vtk_detect(head, len(head)) != 0)
+        if is_vtm:  # A6: every block of a vtkMultiBlockDataSet (cvr_multiblock_load_vtm, MV1-MV4)
+            if q_path is not None or plot3d_options:
+                raise CvrValueError("cvr.Grid.load: %s is a VTK multi-block file (.vtm); q_path and PLOT3D options "
+                                    "do not apply" % os.fsdecode(b))
+            ab = None if array is None else cstr(str(array), "array")
+            with _lib.Context(limits) as ctx:
+                ctx.inputs = (b,)
+                m = _lib.new_handle(ctx, "multiblock", lib.cvr_multiblock_load_vtm, ctx.ptr, b, ab)
+            return cls._multi(m, os.fsdecode(b))
         if is_vtk:
             if q_path is not None or plot3d_options:
                 raise CvrValueError("cvr.Grid.load: %s is a VTK file; q_path and PLOT3D options do not apply"
@@ -316,6 +438,56 @@ class Grid:
         with _lib.Context(limits) as ctx:
             h = _lib.new_handle(ctx, "grid", lib.cvr_grid_synthetic, ctx.ptr, b)
         return cls(h)
+
+    @classmethod
+    def from_blocks(cls, blocks: Sequence["Grid"], *, source: str = "blocks",
+                    limits: Optional[Dict[str, int]] = None) -> "Grid":
+        """A multi-block grid of copies of the given grids, block b the b-th (rule A6).
+
+        Parameters
+        ----------
+        blocks : sequence of Grid
+            The blocks, at least one (at most 4096, CVR_MULTIBLOCK_MAX_BLOCKS); each copied whole
+            (cvr_grid_extract of its full range: points, scalar, IBLANK, hidden cells, Q), so the
+            grids stay the caller's and may be closed. A grid of several blocks gives each.
+        source : str, default "blocks"
+            What :attr:`source` and ``repr`` call the grid.
+        limits : dict or None, default None
+            The library's limits while copying (``max_points``, ...).
+
+        Notes
+        -----
+        Blocks that share a face point for point (within 1e-6 of the face's smallest edge) render
+        as the one grid they were cut from (docs/python.md, "Multi-block grids").
+        """
+        _need_multiblock("cvr.Grid.from_blocks")
+        if isinstance(blocks, Grid):
+            raise CvrTypeError("cvr.Grid.from_blocks: blocks must be a sequence of cvr.Grid, got one Grid")
+        items = []
+        for g in blocks:
+            if not isinstance(g, Grid):
+                raise CvrTypeError("cvr.Grid.from_blocks: every block must be a cvr.Grid, got %r" % type(g).__name__)
+            items.extend(g.blocks)
+        if not items:
+            raise CvrValueError("cvr.Grid.from_blocks: no blocks")
+        src = cstr(source, "source").decode("utf-8")
+        with _lib.Context(limits) as ctx:
+            m = _lib.new_handle(ctx, "multiblock", lib.cvr_multiblock_create, ctx.ptr)
+            try:
+                for g in items:
+                    gp = g._acquire()
+                    try:
+                        ni, nj, nk = g.dims
+                        lo, hi = (ctypes.c_int * 3)(0, 0, 0), (ctypes.c_int * 3)(ni - 1, nj - 1, nk - 1)
+                        out = ctypes.c_void_p()
+                        ctx.check(lib.cvr_grid_extract(ctx.ptr, gp, lo, hi, ctypes.byref(out)))
+                    finally:
+                        g._release()
+                    ctx.check(lib.cvr_multiblock_add(ctx.ptr, m.ptr, out))  # owns the copy, also on failure
+            except BaseException:
+                m.destroy()
+                raise
+        return cls._multi(m, src)
 
     @classmethod
     def from_pyvista(cls, grid: Any, array: Optional[str] = None, *,
@@ -380,6 +552,7 @@ class Grid:
         IBLANK, "IBLANK" (int32, as it is) and "vtkGhostType" (uint8, HIDDENPOINT where IBLANK is
         0: ParaView and PyVista blank the same points), as cvr_vts_write writes a .vts.
         """
+        self._one("to_pyvista")
         try:
             import pyvista
         except ImportError:
@@ -401,6 +574,10 @@ class Grid:
 
     # -- lifetime
     def _acquire(self):
+        """The library's pointer (a cvr_grid, or a cvr_multiblock: _is_multi), counted in use."""
+        if self._parent is not None:  # a block view: the multi-block grid is what is in use
+            mp = self._parent._acquire()
+            return lib.cvr_multiblock_block(mp, self._index)
         with self._lock:
             if self._h.ptr is None:
                 raise CvrValueError("cvr.Grid: the grid is closed")
@@ -408,11 +585,17 @@ class Grid:
             return self._h.ptr
 
     def _release(self):
+        if self._parent is not None:
+            self._parent._release()
+            return
         with self._lock:
             self._users -= 1
 
     def close(self) -> None:
-        """Free the library's grid now (also done when the object is collected)."""
+        """Free the library's grid now (also done when the object is collected); a block of
+        :attr:`blocks` frees nothing (its multi-block grid owns it)."""
+        if self._parent is not None:
+            return
         with self._lock:
             if self._users:
                 raise RuntimeError("cvr.Grid.close: the grid is in use by a render in another thread")
@@ -425,57 +608,152 @@ class Grid:
         self.close()
 
     @property
+    def _is_multi(self) -> bool:
+        return self._parent is None and self._h.kind == "multiblock"
+
+    @property
     def _ptr(self):
+        """The library's pointer: a cvr_grid, or for a grid of several blocks its cvr_multiblock."""
+        if self._parent is not None:
+            return lib.cvr_multiblock_block(self._parent._ptr, self._index)
         if self._h.ptr is None:
             raise CvrValueError("cvr.Grid: the grid is closed")
         return self._h.ptr
 
+    def _one(self, what: str) -> Any:
+        """A6: the cvr_grid of a one-block grid; for several blocks, the refusal naming `what`."""
+        p = self._ptr
+        if self._is_multi:
+            raise CvrValueError("cvr.Grid.%s: the grid is multi-block (%d blocks, %s) and %s is one block's; use "
+                                "grid.blocks[b].%s" % (what, self.num_blocks, self._mb_source, what, what))
+        return p
+
+    def _block_ptrs(self) -> List[Any]:
+        p = self._ptr
+        if not self._is_multi:
+            return [p]
+        return [lib.cvr_multiblock_block(p, b) for b in range(lib.cvr_multiblock_num_blocks(p))]
+
     # -- what it is
     @property
+    def num_blocks(self) -> int:
+        """The blocks of the grid: several for a multi-block grid (rule A6), else 1."""
+        p = self._ptr
+        return lib.cvr_multiblock_num_blocks(p) if self._is_multi else 1
+
+    @property
+    def blocks(self) -> Tuple["Grid", ...]:
+        """Each block as a Grid, block b the b-th: ``(self,)`` for a grid of one block; for a
+        multi-block grid views owned by it (read-only, valid while it is open; ``close()`` on a
+        view frees nothing)."""
+        p = self._ptr
+        if not self._is_multi:
+            return (self,)
+        views = []
+        for b in range(lib.cvr_multiblock_num_blocks(p)):
+            v = Grid.__new__(Grid)
+            v._h, v._users, v._lock = self._h, 0, threading.Lock()
+            v._parent, v._index, v._mb_source, v._ifaces = self, b, "", None
+            views.append(v)
+        return tuple(views)
+
+    @property
+    def interfaces(self) -> List[Interface]:
+        """The point-matched interfaces between block faces (a block joined to itself, as an
+        O-grid's seam, included), in order of (block_a, face_a, block_b, face_b), as
+        :class:`cvr.Interface` records (cvr_multiblock_find_interfaces; found once, on first use).
+        A grid of one block lists its own seams."""
+        _need_multiblock("cvr.Grid.interfaces")
+        if self._parent is not None:
+            return self._parent._iface_of_block(self._index)
+        with self._lock:
+            if self._ifaces is not None:
+                return list(self._ifaces)
+        p = self._acquire()
+        try:
+            with _lib.Context() as ctx:
+                if self._is_multi:
+                    with self._lock:  # the one mutation of a multi-block grid; draws do not read it
+                        ctx.check(lib.cvr_multiblock_find_interfaces(ctx.ptr, p))
+                        found = _interfaces_of(p)
+                else:  # a one-block multi-block grid of a copy of this grid
+                    m = _lib.new_handle(ctx, "multiblock", lib.cvr_multiblock_create, ctx.ptr)
+                    try:
+                        ni, nj, nk = self.dims
+                        lo, hi = (ctypes.c_int * 3)(0, 0, 0), (ctypes.c_int * 3)(ni - 1, nj - 1, nk - 1)
+                        out = ctypes.c_void_p()
+                        ctx.check(lib.cvr_grid_extract(ctx.ptr, p, lo, hi, ctypes.byref(out)))
+                        ctx.check(lib.cvr_multiblock_add(ctx.ptr, m.ptr, out))
+                        ctx.check(lib.cvr_multiblock_find_interfaces(ctx.ptr, m.ptr))
+                        found = _interfaces_of(m.ptr)
+                    finally:
+                        m.destroy()
+        finally:
+            self._release()
+        with self._lock:
+            self._ifaces = found
+        return list(found)
+
+    def _iface_of_block(self, b: int) -> List[Interface]:
+        """A block view's interfaces: those of its multi-block grid joining it to itself, renumbered
+        block 0 (as the block alone has them)."""
+        return [f._replace(block_a=0, block_b=0) for f in self.interfaces if f.block_a == b and f.block_b == b]
+
+    @property
     def dims(self) -> Tuple[int, int, int]:
-        """(ni, nj, nk)."""
+        """(ni, nj, nk); one block's (refused for several blocks: ``grid.blocks[b].dims``)."""
         a, b, c = ctypes.c_int(), ctypes.c_int(), ctypes.c_int()
-        lib.cvr_grid_dims(self._ptr, ctypes.byref(a), ctypes.byref(b), ctypes.byref(c))
+        lib.cvr_grid_dims(self._one("dims"), ctypes.byref(a), ctypes.byref(b), ctypes.byref(c))
         return a.value, b.value, c.value
 
     @property
     def num_points(self) -> int:
-        """ni * nj * nk."""
-        return lib.cvr_grid_num_points(self._ptr)
+        """ni * nj * nk, summed over the blocks."""
+        return sum(lib.cvr_grid_num_points(g) for g in self._block_ptrs())
 
     @property
     def num_cells(self) -> int:
-        """(ni - 1) * (nj - 1) * (nk - 1)."""
-        return lib.cvr_grid_num_cells(self._ptr)
+        """(ni - 1) * (nj - 1) * (nk - 1), summed over the blocks."""
+        p = self._ptr
+        return lib.cvr_multiblock_num_cells(p) if self._is_multi else lib.cvr_grid_num_cells(p)
 
     @property
     def bounds(self) -> Tuple[Tuple[float, float, float], Tuple[float, float, float]]:
-        """((xmin, ymin, zmin), (xmax, ymax, zmax)) over all points."""
+        """((xmin, ymin, zmin), (xmax, ymax, zmax)) over all points (of every block)."""
         lo, hi = (ctypes.c_double * 3)(), (ctypes.c_double * 3)()
-        lib.cvr_grid_bounds(self._ptr, lo, hi)
+        p = self._ptr
+        (lib.cvr_multiblock_bounds if self._is_multi else lib.cvr_grid_bounds)(p, lo, hi)
         return tuple(lo), tuple(hi)
 
     @property
     def scalar_range(self) -> Tuple[float, float]:
-        """(min, max) of the scalar over the points of unblanked cells."""
+        """(min, max) of the scalar over the points of unblanked cells (of every block)."""
         a, b = ctypes.c_double(), ctypes.c_double()
-        lib.cvr_grid_scalar_range(self._ptr, ctypes.byref(a), ctypes.byref(b))
+        p = self._ptr
+        (lib.cvr_multiblock_scalar_range if self._is_multi else lib.cvr_grid_scalar_range)(p, ctypes.byref(a),
+                                                                                            ctypes.byref(b))
         return a.value, b.value
 
     @property
     def scalar_name(self) -> str:
-        """The scalar's name ("density", a VTK array's name, ...)."""
-        return lib.cvr_grid_scalar_name(self._ptr).decode("utf-8", "replace")
+        """The scalar's name ("density", a VTK array's name, ...); a multi-block grid's: its
+        first block's."""
+        return lib.cvr_grid_scalar_name(self._block_ptrs()[0]).decode("utf-8", "replace")
 
     @property
     def source(self) -> str:
-        """Where the grid came from (a file name, "numpy arrays", a synthetic spec)."""
-        return lib.cvr_grid_source(self._ptr).decode("utf-8", "replace")
+        """Where the grid came from (a file name, "numpy arrays", a synthetic spec; a block of a
+        PLOT3D multi-grid file "FILE (block b)")."""
+        p = self._ptr
+        if self._is_multi:
+            return self._mb_source
+        return lib.cvr_grid_source(p).decode("utf-8", "replace")
 
     @property
     def function(self) -> int:
-        """The PLOT3D function number of the scalar (0 when not derived from Q)."""
-        return lib.cvr_grid_function(self._ptr)
+        """The PLOT3D function number of the scalar (0 when not derived from Q); a multi-block
+        grid's: its first block's."""
+        return lib.cvr_grid_function(self._block_ptrs()[0])
 
     def _shape(self, order):
         ni, nj, nk = self.dims
@@ -495,9 +773,10 @@ class Grid:
             (nk, nj, ni, 3), the memory order of PLOT3D and VTK (i fastest). As
             :meth:`from_arrays` takes them.
         """
+        self._one("xyz")
         ni, nj, nk = self.dims
         self._shape(order)
-        a = np.ctypeslib.as_array(lib.cvr_grid_xyz_const(self._ptr), shape=(nk, nj, ni, 3)).copy()
+        a = np.ctypeslib.as_array(lib.cvr_grid_xyz_const(self._one("xyz")), shape=(nk, nj, ni, 3)).copy()
         return np.ascontiguousarray(a.transpose(2, 1, 0, 3)) if order == "ijk" else a
 
     def scalar(self, order: str = "ijk") -> "NDArray[np.float64]":
@@ -508,9 +787,10 @@ class Grid:
         order : {"ijk", "kji"}, default "ijk"
             "ijk": shape (ni, nj, nk); "kji": shape (nk, nj, ni) (i fastest).
         """
+        self._one("scalar")
         ni, nj, nk = self.dims
         self._shape(order)
-        a = np.ctypeslib.as_array(lib.cvr_grid_scalar_const(self._ptr), shape=(nk, nj, ni)).copy()
+        a = np.ctypeslib.as_array(lib.cvr_grid_scalar_const(self._one("scalar")), shape=(nk, nj, ni)).copy()
         return np.ascontiguousarray(a.transpose(2, 1, 0)) if order == "ijk" else a
 
     def iblank(self, order: str = "ijk") -> "Optional[NDArray[np.int32]]":
@@ -521,22 +801,46 @@ class Grid:
         order : {"ijk", "kji"}, default "ijk"
             "ijk": shape (ni, nj, nk); "kji": shape (nk, nj, ni) (i fastest).
         """
+        self._one("iblank")
         ni, nj, nk = self.dims
         self._shape(order)
-        p = lib.cvr_grid_iblank(self._ptr)
+        p = lib.cvr_grid_iblank(self._one("iblank"))
         if not p:
             return None
         a = np.ctypeslib.as_array(p, shape=(nk, nj, ni)).copy()
         return np.ascontiguousarray(a.transpose(2, 1, 0)) if order == "ijk" else a
 
     def default_unit_distance(self) -> float:
-        """The grid's default unit distance: its bounding-box diagonal / 8."""
-        return lib.cvr_renderer_default_unit_distance(self._ptr)
+        """The grid's default unit distance: its bounding-box diagonal / 8 (of every block)."""
+        p = self._ptr
+        if not self._is_multi:
+            return lib.cvr_renderer_default_unit_distance(p)
+        lo, hi = self.bounds  # MBO5 of src/methods/renderer_multiblock.c, the same operations in order
+        d2 = 0.0
+        for a in range(3):
+            d2 += (hi[a] - lo[a]) * (hi[a] - lo[a])
+        d = math.sqrt(d2) / 8.0
+        return d if d > 0.0 and math.isfinite(d) else 1.0
 
     def __repr__(self):
-        if self._h.ptr is None:
+        if self._parent is None and self._h.ptr is None:
             return "<cvr.Grid closed>"
+        if self._is_multi:
+            return "<cvr.Grid %s, %d blocks, %d cells, scalar %r>" % (self.source, self.num_blocks, self.num_cells,
+                                                                      self.scalar_name)
         return "<cvr.Grid %s %dx%dx%d, scalar %r>" % ((self.source,) + self.dims + (self.scalar_name,))
+
+
+def _interfaces_of(mp: Any) -> List[Interface]:
+    out = []
+    rec = padded(_lib.MbInterface)
+    for i in range(lib.cvr_multiblock_num_interfaces(mp)):
+        if lib.cvr_multiblock_interface(mp, i, ctypes.byref(rec)) != 0:
+            break
+        f = rec.s
+        out.append(Interface(int(f.block_a), lib.cvr_mb_face_name(f.face_a).decode(), int(f.block_b),
+                             lib.cvr_mb_face_name(f.face_b).decode(), int(f.orientation), int(f.points), int(f.matched)))
+    return out
 
 
 def _grid(g):
@@ -789,12 +1093,14 @@ class TransferFunction:
         """True when s in [0, 1] is mapped onto the grid's scalar range at each render."""
         return self._normalized
 
-    def _make(self, ctx, grid_ptr):
-        """A fresh library handle bound to the grid's scalar range (as cvr render binds it)."""
+    def _make(self, ctx, grid_ptr, multi=False):
+        """A fresh library handle bound to the grid's scalar range (as cvr render binds it; a
+        multi-block grid's: every block's, MB8)."""
         h = _lib.new_handle(ctx, "tf", lib.cvr_tf_create, ctx.ptr, _dptr(self._points), self._points.shape[0],
                             1 if self._normalized else 0)
         a, b = ctypes.c_double(), ctypes.c_double()
-        lib.cvr_grid_scalar_range(grid_ptr, ctypes.byref(a), ctypes.byref(b))
+        (lib.cvr_multiblock_scalar_range if multi else lib.cvr_grid_scalar_range)(grid_ptr, ctypes.byref(a),
+                                                                                  ctypes.byref(b))
         lib.cvr_tf_set_range(h.ptr, a.value, b.value)
         return h
 
@@ -961,10 +1267,10 @@ class Camera:
                 v.look_at[:] = st["look_at"]
         return vp
 
-    def _fit(self, ctx: Any, grid_ptr: Any) -> Any:
+    def _fit(self, ctx: Any, grid_ptr: Any, multi: bool = False) -> Any:
         vp = self._params()
         lo, hi = (ctypes.c_double * 3)(), (ctypes.c_double * 3)()
-        lib.cvr_grid_bounds(grid_ptr, lo, hi)
+        (lib.cvr_multiblock_bounds if multi else lib.cvr_grid_bounds)(grid_ptr, lo, hi)  # MB8: every block
         cam = padded(_lib.Camera)
         ctx.check(lib.cvr_camera_fit(ctx.ptr, ctypes.byref(vp), lo, hi, ctypes.byref(cam)))
         return cam
@@ -1091,7 +1397,8 @@ def render(grid: Grid, method: str = "incoherent", tf: Any = None, camera: Optio
     Parameters
     ----------
     grid : Grid
-        The grid.
+        The grid; of several blocks, every block, drawn back to front (rule A6:
+        cvr_renderer_draw_multiblock, MBO5-MBO7: one order across blocks).
     method : {"incoherent", "tetra", "faces-depth", "splat", "depthless"}, default "incoherent"
         The paper's method (§2).
     tf : TransferFunction, array_like, str, os.PathLike or None, default None
@@ -1129,7 +1436,7 @@ def render(grid: Grid, method: str = "incoherent", tf: Any = None, camera: Optio
     vertex_colour : str or None, default None
         The vertex colour rule ("mean", "integral", ...); None: the library's default.
     select : array_like of bool or None, default None
-        One entry per cell; only those cells are drawn.
+        One entry per cell; only those cells are drawn. Refused for a multi-block grid.
     limits : dict or None, default None
         The library's limits ({"max_pixels": ..., ...}, docs/reliability.md).
 
@@ -1139,7 +1446,10 @@ def render(grid: Grid, method: str = "incoherent", tf: Any = None, camera: Optio
         ``.rgb`` the (H, W, 3) uint8 image the CLI writes to its PNG (also what ``numpy.asarray``,
         ``plt.imshow`` and ``PIL.Image.fromarray`` take from it); ``.rgba`` the raw framebuffer
         (H, W, 4), row 0 at the top, uint8 or float32; ``.u8`` and ``.f32`` each buffer;
-        ``.stats`` the pipeline's counters and Table 1's timings (seconds).
+        ``.stats`` the pipeline's counters and Table 1's timings (seconds); for a multi-block
+        grid the raster's counters and the sums over the blocks (cvr_mb_draw_info: ``blocks``,
+        ``block_order``, ``cycles_broken``, ``cells_drawn``, ``cells_skipped``, ``cycles``,
+        ``runs``, ``components``, ``sort_s``, ``structures_s``, ``render_s``).
 
     Raises
     ------
@@ -1184,6 +1494,11 @@ def render(grid: Grid, method: str = "incoherent", tf: Any = None, camera: Optio
                                       "(0.3 or later); loaded: %s" % _lib.library_path())
         vc = cstr(vertex_colour, "vertex_colour")
     sel = None
+    multi = grid._is_multi
+    if multi and select is not None:  # A6, as `cvr render` refuses --box, --list-cells, ... (MB8)
+        raise CvrValueError("cvr.render: select does not apply to a multi-block grid (%d blocks): it selects one "
+                            "grid's cells; render grid.blocks[b] with select=, or Grid.from_blocks of the "
+                            "blocks wanted" % grid.num_blocks)
     gp = grid._acquire()
     try:
         if select is not None:
@@ -1202,8 +1517,8 @@ def render(grid: Grid, method: str = "incoherent", tf: Any = None, camera: Optio
                 o.vertex_colour = vid.value
             handles = []
             try:
-                cam = camera._fit(ctx, gp)
-                th = tf._make(ctx, gp)
+                cam = camera._fit(ctx, gp, multi)
+                th = tf._make(ctx, gp, multi)
                 handles.append(th)
                 w, h = camera.size
                 fb = _lib.new_handle(ctx, "fb", lib.cvr_fb_create, ctx.ptr, w, h, fbmode)
@@ -1215,6 +1530,15 @@ def render(grid: Grid, method: str = "incoherent", tf: Any = None, camera: Optio
                     ctx.check(lib.cvr_raster_dither(ra.ptr, dither))
                 if product is not None:
                     ctx.check(lib.cvr_raster_product_rule(ra.ptr, product))
+                if multi:  # MB8: every block, back to front, each in its own visibility order
+                    lib.cvr_fb_clear(fb.ptr, o.background[0], o.background[1], o.background[2], o.background[3])
+                    info = padded(_lib.MbDrawInfo)
+                    ctx.check(lib.cvr_renderer_draw_multiblock(ctx.ptr, gp, o.method, th.ptr, ctypes.byref(ro),
+                                                               ctypes.byref(cam), threads, ra.ptr, ctypes.byref(info)))
+                    u8 = _image_out(ctx, fb.ptr, _PIXEL_U8) if fbmode & 1 else None
+                    f32 = _image_out(ctx, fb.ptr, _PIXEL_F32) if fbmode & 2 else None
+                    stats = _mb_render_stats(info.s, ra.ptr, method, blend, framebuffer, w, h)
+                    return RenderResult(u8 if u8 is not None else f32, stats, u8=u8, f32=f32)
                 r = _lib.new_handle(ctx, "renderer", lib.cvr_renderer_create, ctx.ptr, gp, o.method)
                 handles.append(r)
                 ctx.check(lib.cvr_renderer_set_threads(r.ptr, threads))
@@ -1231,6 +1555,33 @@ def render(grid: Grid, method: str = "incoherent", tf: Any = None, camera: Optio
     finally:
         grid._release()
     return RenderResult(u8 if u8 is not None else f32, stats, u8=u8, f32=f32)
+
+
+def _raster_totals(ra, s):
+    last, total = padded(_lib.RasterStats), padded(_lib.RasterStats)
+    lib.cvr_raster_get_stats(ra, ctypes.byref(last), ctypes.byref(total))
+    for f, _ in _lib.RasterStats._fields_:
+        s[f] = int(getattr(total.s, f))
+    if s.get("lost") == 2**64 - 1:  # R16b, as _render_stats
+        s["lost"] = None
+
+
+def _mb_render_stats(info, ra, method, blend, framebuffer, w, h):
+    """A multi-block render's stats: the raster's, and cvr_mb_draw_info's sums over the blocks;
+    what is one renderer's (cells_ordered, load_s, the degenerate report) is left out."""
+    s = {"method": method, "blend": blend, "framebuffer": framebuffer, "width": w, "height": h}
+    _raster_totals(ra, s)
+    s["blocks"] = int(info.blocks)
+    s["block_order"] = [int(info.order[i]) for i in range(min(int(info.blocks), _lib.MB_DRAW_LISTED))]
+    s["cycles_broken"] = int(info.cycles_broken)
+    s["cells_drawn"] = int(info.cells_drawn)
+    s["cells_skipped"] = int(info.cells_skipped)
+    s["cycles"] = int(info.cycles)
+    s["runs"] = int(info.runs)
+    s["components"] = int(info.components)
+    for f in ("sort_s", "structures_s", "render_s"):
+        s[f] = float(getattr(info, f))
+    return s
 
 
 def _render_stats(r, ra, method, blend, framebuffer, w, h):
@@ -1278,7 +1629,8 @@ def raycast(grid: Grid, tf: Any = None, camera: Optional[Camera] = None, *, unit
     Parameters
     ----------
     grid : Grid
-        The grid.
+        The grid; of several blocks, every block (rule A6: cvr_multiblock_raycast_render, each
+        ray's segments of every block composited in entry order, overset overlaps by the finest cell, MR1-MR5).
     tf : TransferFunction, array_like, str, os.PathLike or None, default None
         As :func:`render`.
     camera : Camera or None, default None
@@ -1303,7 +1655,8 @@ def raycast(grid: Grid, tf: Any = None, camera: Optional[Camera] = None, *, unit
     RenderResult
         ``.rgb`` as the CLI's PNG; ``.rgba`` (and ``.f32``) the (H, W, 4) image premultiplied over
         the background, row 0 at the top, float64 (float32 from a library without
-        cvr_raycast_render_f64); ``.stats``: rays, rays_hit, entries, tets, pieces, lost, seconds.
+        cvr_raycast_render_f64); ``.stats``: rays, rays_hit, entries, tets, pieces, lost, seconds
+        (and ``blocks`` for a multi-block grid).
     """
     grid = _grid(grid)
     tf = _tf(tf)
@@ -1319,23 +1672,27 @@ def raycast(grid: Grid, tf: Any = None, camera: Optional[Camera] = None, *, unit
     o.intensity = _scale(intensity, "intensity")
     o.opacity = _scale(opacity, "opacity")
     u = None if unit_distance is None else _scale(unit_distance, "unit_distance", positive=True)
+    multi = grid._is_multi
     gp = grid._acquire()
     try:
-        o.unit_distance = u if u is not None else lib.cvr_renderer_default_unit_distance(gp)
+        # a multi-block grid's default (0 here) is the library's: the whole grid's diagonal / 8 (MB8)
+        o.unit_distance = u if u is not None else (0.0 if multi else lib.cvr_renderer_default_unit_distance(gp))
+        f64 = lib.cvr_multiblock_raycast_render_f64 if multi else lib.cvr_raycast_render_f64 if _lib.HAVE_F64 else None
+        f32 = lib.cvr_multiblock_raycast_render if multi else lib.cvr_raycast_render
         with _lib.Context(limits) as ctx:
-            cam = camera._fit(ctx, gp)
-            th = tf._make(ctx, gp)
+            cam = camera._fit(ctx, gp, multi)
+            th = tf._make(ctx, gp, multi)
             try:
                 w, h = camera.size
                 stats = padded(_lib.RaycastStats)
-                if _lib.HAVE_F64:
+                if f64 is not None:
                     out = np.empty((h, w, 4), dtype=np.float64)
-                    ctx.check(lib.cvr_raycast_render_f64(ctx.ptr, gp, th.ptr, ctypes.byref(cam), ctypes.byref(ro),
-                                                         out.ctypes.data, out.size, ctypes.byref(stats)))
+                    ctx.check(f64(ctx.ptr, gp, th.ptr, ctypes.byref(cam), ctypes.byref(ro), out.ctypes.data, out.size,
+                                  ctypes.byref(stats)))
                 else:
                     img = padded(_lib.Image)
-                    ctx.check(lib.cvr_raycast_render(ctx.ptr, gp, th.ptr, ctypes.byref(cam), ctypes.byref(ro),
-                                                     ctypes.byref(img), ctypes.byref(stats)))
+                    ctx.check(f32(ctx.ptr, gp, th.ptr, ctypes.byref(cam), ctypes.byref(ro), ctypes.byref(img),
+                                  ctypes.byref(stats)))
                     try:
                         out = np.ctypeslib.as_array(img.s.f32, shape=(h, w, 4)).copy()
                     finally:
@@ -1349,6 +1706,8 @@ def raycast(grid: Grid, tf: Any = None, camera: Optional[Camera] = None, *, unit
     s["dtype"] = str(out.dtype)
     s["width"], s["height"] = w, h
     s["method"] = "raycast"
+    if multi:
+        s["blocks"] = grid.num_blocks
     return RenderResult(out, s, f32=out)
 
 

@@ -17,7 +17,7 @@ Rules of this file (numbered so the tests can cite them):
       (feature tests, not version numbers), and every struct handed to the library is followed by PAD zero bytes, so
       a newer library reading or writing fields this package does not know stays inside memory
       that belongs to the struct's owner here.
-  L3  Each handle (cvr_ctx, cvr_grid, cvr_tf, cvr_fb, cvr_raster, cvr_renderer, cvr_study) is
+  L3  Each handle (cvr_ctx, cvr_grid, cvr_multiblock, cvr_tf, cvr_fb, cvr_raster, cvr_renderer, cvr_study) is
       counted when created and when destroyed (live_handles()); the leak test checks the count
       returns to its start.
   L4  Integers passed to int parameters are range-checked in Python first (ctypes would wrap
@@ -365,12 +365,35 @@ class ViewParams(ctypes.Structure):  # cvr/view.h
     _fields_ = _view_fields + (_placed_fields if HAVE_PLACED else [])
 
 
+class Plot3dLayout(ctypes.Structure):  # cvr/plot3d.h
+    _fields_ = [("big_endian", c_int), ("real_size", c_int), ("record_markers", c_int), ("iblank", c_int),
+                ("multi_grid", c_int), ("ngrids", c_int), ("data_bytes", c_size_t), ("file_bytes", c_size_t)]
+
+
+class MbInterface(ctypes.Structure):  # cvr/multiblock.h
+    _fields_ = [("block_a", c_int), ("face_a", c_int), ("block_b", c_int), ("face_b", c_int),
+                ("orientation", c_int), ("points", c_size_t), ("matched", c_size_t)]
+
+
+MB_DRAW_LISTED = 64  # CVR_MB_DRAW_LISTED
+
+
+class MbDrawInfo(ctypes.Structure):  # cvr/multiblock.h
+    _fields_ = [("blocks", c_int), ("order", c_int * MB_DRAW_LISTED), ("cycles_broken", c_size_t),
+                ("cells_drawn", c_u64), ("cells_skipped", c_u64), ("primitives", c_u64), ("cycles", c_size_t),
+                ("sort_s", c_double), ("structures_s", c_double), ("render_s", c_double), ("runs", c_size_t),
+                ("components", c_size_t), ("tet_nonconforming", c_size_t)]
+
+
 MIRRORED = {  # C name -> ctypes mirror (python/tests/test_structs.py checks each)
     "cvr_limits": Limits, "cvr_plot3d_opts": Plot3dOpts, "cvr_image": Image, "cvr_metrics": Metrics,
     "cvr_raster_stats": RasterStats, "cvr_view_params": ViewParams, "cvr_camera": Camera, "cvr_tf_point": TfPoint,
     "cvr_render_opts": RenderOpts, "cvr_render_timings": RenderTimings, "cvr_render_counters": RenderCounters,
     "cvr_degenerate_report": DegenerateReport, "cvr_raycast_opts": RaycastOpts, "cvr_raycast_stats": RaycastStats,
 }
+if _has("cvr_multiblock_create"):  # multi-block grids (issue 31)
+    MIRRORED.update({"cvr_plot3d_layout": Plot3dLayout, "cvr_mb_interface": MbInterface,
+                     "cvr_mb_draw_info": MbDrawInfo})
 
 # ---- prototypes ---------------------------------------------------------------------------------
 
@@ -498,6 +521,33 @@ if HAVE_STUDY:
     _proto("cvr_study_help", c_char_p, c_char_p)
     _proto("cvr_study_key", c_char_p, c_char_p, c_size_t)
 
+_proto("cvr_plot3d_load_ex", st, c_void_p, c_char_p, c_char_p, c_void_p, pp, c_void_p, c_void_p, optional=True)
+_proto("cvr_vts_write", st, c_void_p, c_char_p, c_void_p, c_void_p, optional=True)
+_proto("cvr_multiblock_create", st, c_void_p, pp, optional=True)
+HAVE_MULTIBLOCK = _has("cvr_multiblock_create") and _has("cvr_plot3d_load_ex")
+if HAVE_MULTIBLOCK:  # cvr/multiblock.h (issue 31)
+    _proto("cvr_multiblock_destroy", None, c_void_p)
+    _proto("cvr_multiblock_add", st, c_void_p, c_void_p, c_void_p)
+    _proto("cvr_multiblock_num_blocks", c_int, c_void_p)
+    _proto("cvr_multiblock_block", c_void_p, c_void_p, c_int)
+    _proto("cvr_multiblock_bounds", None, c_void_p, P(c_double), P(c_double))
+    _proto("cvr_multiblock_scalar_range", None, c_void_p, P(c_double), P(c_double))
+    _proto("cvr_multiblock_num_cells", c_size_t, c_void_p)
+    _proto("cvr_multiblock_find_interfaces", st, c_void_p, c_void_p)
+    _proto("cvr_multiblock_num_interfaces", c_size_t, c_void_p)
+    _proto("cvr_multiblock_interface", st, c_void_p, c_size_t, c_void_p)
+    _proto("cvr_mb_face_name", c_char_p, c_int)
+    _proto("cvr_grid_extract", st, c_void_p, c_void_p, P(c_int), P(c_int), pp)
+    _proto("cvr_multiblock_load_plot3d", st, c_void_p, c_char_p, c_char_p, c_void_p, pp, c_void_p, c_void_p)
+    _proto("cvr_multiblock_load_vtm", st, c_void_p, c_char_p, c_char_p, pp)
+    _proto("cvr_vtm_detect", c_int, c_void_p, c_size_t)
+    _proto("cvr_multiblock_raycast_render", st, c_void_p, c_void_p, c_void_p, c_void_p, c_void_p, c_void_p, c_void_p)
+    _proto("cvr_multiblock_raycast_render_f64", st, c_void_p, c_void_p, c_void_p, c_void_p, c_void_p, c_void_p,
+           c_size_t, c_void_p)
+    _proto("cvr_renderer_draw_multiblock", st, c_void_p, c_void_p, c_int, c_void_p, c_void_p, c_void_p, c_int,
+           c_void_p, c_void_p)
+
+
 def status_name(code):
     return lib.cvr_status_str(code).decode()
 
@@ -524,6 +574,8 @@ _destroyers = {"ctx": lib.cvr_ctx_destroy, "grid": lib.cvr_grid_destroy, "tf": l
                "fb": lib.cvr_fb_destroy, "raster": lib.cvr_raster_destroy, "renderer": lib.cvr_renderer_destroy}
 if HAVE_STUDY:
     _destroyers["study"] = lib.cvr_study_destroy
+if HAVE_MULTIBLOCK:
+    _destroyers["multiblock"] = lib.cvr_multiblock_destroy
 
 
 class Handle:

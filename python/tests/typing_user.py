@@ -56,3 +56,20 @@ def use_everything(data: pathlib.Path) -> None:
         print(b.default_unit_distance(), b.num_points, b.scalar_name, b.source, b.function)
         sg = b.to_pyvista()
         print(cvr.Grid.from_pyvista(sg, array=None).dims)
+
+
+def use_multiblock(data: pathlib.Path) -> None:
+    """Multi-block grids (issue 31): every block of a PLOT3D multi-grid file or a .vtm, one Grid."""
+    mb = cvr.Grid.plot3d(data / "multixyz.bin", data / "multiq.bin")
+    one = cvr.Grid.plot3d(data / "multixyz.bin", data / "multiq.bin", block=1)
+    vtm = cvr.Grid.load(data / "all.vtm", "density")
+    made = cvr.Grid.from_blocks([one, cvr.Grid.synthetic("box")], source="two blocks", limits={"max_points": 1 << 20})
+    n: int = mb.num_blocks + mb.num_cells + mb.num_points + len(made.blocks)
+    dims = [b.dims for b in mb.blocks]
+    faces: List[cvr.Interface] = vtm.interfaces
+    full: bool = all(f.full and f.points == f.matched for f in faces)
+    first: str = faces[0].face_a if faces else "-i"
+    r = cvr.render(mb, "incoherent", camera=cvr.Camera(size=(16, 16)), framebuffer="both")
+    order: List[int] = r.stats["block_order"]
+    t = cvr.raycast(vtm, tf="viridis")
+    print(n, dims, full, first, order, t.stats["blocks"], mb.bounds, mb.scalar_range, mb.default_unit_distance())

@@ -248,6 +248,7 @@ cvr_status cvr_multiblock_find_interfaces(cvr_ctx *ctx, cvr_multiblock *mb)
     return CVR_OK;
 }
 
+int cvr_multiblock_interfaces_found(const cvr_multiblock *mb) { return mb && mb->have_ifaces; }
 size_t cvr_multiblock_num_interfaces(const cvr_multiblock *mb) { return mb && mb->have_ifaces ? mb->nif : 0; }
 
 cvr_status cvr_multiblock_interface(const cvr_multiblock *mb, size_t i, cvr_mb_interface *out)

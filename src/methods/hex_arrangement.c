@@ -12,6 +12,15 @@
 #include <stdint.h>
 #include <string.h>
 
+/* Small steps of the sweep, called a few times per event: inlined (issue 32: the calls cost
+ * about as much as their bodies). Inlining changes no arithmetic (no contraction, no excess
+ * precision: the same IEEE operations in the same order). */
+#if defined(__GNUC__) || defined(__clang__)
+#define ARR_INLINE __attribute__((always_inline)) inline
+#else
+#define ARR_INLINE inline
+#endif
+
 /* A1: outward triangles of the six faces, each split along its lowest–highest corner diagonal. */
 const unsigned char cvr_hex_triangles[12][3] = {
     {0, 6, 2}, {0, 4, 6},   /* -i, diagonal 0-6 */
@@ -109,7 +118,7 @@ static void acc_segment(const sweep *S, depth_acc *d, int a, int b, double x, do
     acc_add(d, pa[2] + t * (pb[2] - pa[2]), S->s[a] + t * (S->s[b] - S->s[a]));
 }
 
-static void acc_edge(const sweep *S, depth_acc *d, int e, double x, double y)
+static ARR_INLINE void acc_edge(const sweep *S, depth_acc *d, int e, double x, double y)
 {
     const cvr__arr_edge *E = &S->W->edge[e];
     for (int i = 0; i < E->nsrc; i++) acc_segment(S, d, E->src[i][0], E->src[i][1], x, y);
@@ -174,7 +183,7 @@ static void set_depth(sweep *S, int v, const depth_acc *d)
     V->s_back = d->sb;
 }
 
-static int new_edge(sweep *S, int lo, int hi)
+static ARR_INLINE int new_edge(sweep *S, int lo, int hi)
 {
     if (S->ne >= CVR_ARR_MAX_EDGES) return fail(S, "edge capacity exceeded");
     int e = S->ne++;
@@ -204,8 +213,8 @@ static void edge_copy_src(cvr__arr_edge *dst, const cvr__arr_edge *src)
  * d3 = orient(c,d,a), d4 = orient(c,d,b). R1: each coordinate is interpolated along the edge
  * with the smaller extent in it, from that edge's nearer end (a nearly horizontal edge gives
  * y to within its own tiny rise, so the event order of the crossing is right). */
-static void cross_point(double ax, double ay, double bx, double by, double cx, double cy, double dx,
-                        double dy, double d1, double d2, double d3, double d4, double *px, double *py)
+static ARR_INLINE void cross_point(double ax, double ay, double bx, double by, double cx, double cy, double dx,
+                                   double dy, double d1, double d2, double d3, double d4, double *px, double *py)
 {
     double t = d3 / (d3 - d4), t1 = d4 / (d4 - d3); /* on a-b from a, and from b */
     double u = d1 / (d1 - d2), u1 = d2 / (d2 - d1); /* on c-d from c, and from d */
@@ -243,7 +252,7 @@ static void compute_cross(sweep *S, int e1, int e2)
     W->xy[e1] = y;
 }
 
-static int new_pend(sweep *S, int bottom)
+static ARR_INLINE int new_pend(sweep *S, int bottom)
 {
     if (S->npend >= CVR_ARR_MAX_POLYS + 2) return fail(S, "polygon capacity exceeded");
     int q = S->npend++;
@@ -252,7 +261,7 @@ static int new_pend(sweep *S, int bottom)
     return q;
 }
 
-static int new_node(sweep *S, int v, int next)
+static ARR_INLINE int new_node(sweep *S, int v, int next)
 {
     if (S->nnode >= CVR_ARR_MAX_IDX) return fail(S, "chain capacity exceeded");
     int n = S->nnode++;
@@ -262,7 +271,7 @@ static int new_node(sweep *S, int v, int next)
 }
 
 /* Current boundary: v joins the right chain (ascending) of the pending polygon q. */
-static int right_append(sweep *S, int q, int v)
+static ARR_INLINE int right_append(sweep *S, int q, int v)
 {
     cvr__arr_work *W = S->W;
     int n = new_node(S, v, -1);
@@ -274,7 +283,7 @@ static int right_append(sweep *S, int q, int v)
 }
 
 /* ... or its left chain (kept newest first, i.e. descending: the counterclockwise order). */
-static int left_append(sweep *S, int q, int v)
+static ARR_INLINE int left_append(sweep *S, int q, int v)
 {
     int n = new_node(S, v, S->W->pend_l[q]);
     if (n < 0) return -1;
@@ -284,7 +293,7 @@ static int left_append(sweep *S, int q, int v)
 
 /* The pending polygon q closed at its top vertex, counterclockwise: bottom, right chain up,
  * top, left chain down. Returns the vertex count. */
-static int collect(const sweep *S, int q, int top, int *buf)
+static ARR_INLINE int collect(const sweep *S, int q, int top, int *buf)
 {
     const cvr__arr_work *W = S->W;
     int n = 0;
@@ -295,7 +304,7 @@ static int collect(const sweep *S, int q, int top, int *buf)
     return n;
 }
 
-static double area2(const sweep *S, const int *buf, int n)
+static ARR_INLINE double area2(const sweep *S, const int *buf, int n)
 {
     const cvr_proj_vertex *V = S->A->vert;
     double a2 = 0.0, x0 = V[buf[0]].x, y0 = V[buf[0]].y;
@@ -305,7 +314,7 @@ static double area2(const sweep *S, const int *buf, int n)
 }
 
 /* Splice the counterclockwise polygon q, closed at its top vertex, out of the boundary. */
-static int emit(sweep *S, int q, int top)
+static ARR_INLINE int emit(sweep *S, int q, int top)
 {
     cvr_hex_arrangement *A = S->A;
     int buf[CVR_ARR_MAX_IDX];
@@ -344,7 +353,7 @@ static int abandon(sweep *S, int q, int top)
 
 /* Moves n ints from s to d (overlap allowed): the active edges and gaps shift by a handful of
  * entries per event, where a library call costs more than the loop. */
-static void imove(int *d, const int *s, int n)
+static ARR_INLINE void imove(int *d, const int *s, int n)
 {
     if (d < s) {
         for (int i = 0; i < n; i++) d[i] = s[i];
@@ -358,7 +367,7 @@ static void imove(int *d, const int *s, int n)
  * each gap between two consecutive ending edges closes a polygon; v joins the chains of the
  * gaps on either side; new gaps open between consecutive beginning edges. Gaps of the outer
  * face are -1 (normally only the two ends; D6 slivers elsewhere). */
-static int splice(sweep *S, int v, int a, int b, const int *outs, int nout)
+static ARR_INLINE int splice(sweep *S, int v, int a, int b, const int *outs, int nout)
 {
     cvr__arr_work *W = S->W;
     int nin = b - a + 1;
@@ -639,7 +648,7 @@ static int in_range(const double (*p)[3], const double *s)
 
 /* The corners' bounding box (finite inputs: min/max of the 8 values per axis; of equal values
  * +0 and -0 either may be kept, which no tolerance below can tell apart). */
-static void corner_box(const double (*p)[3], double lo[3], double hi[3])
+static ARR_INLINE void corner_box(const double (*p)[3], double lo[3], double hi[3])
 {
     for (int c = 0; c < 3; c++) lo[c] = hi[c] = p[0][c];
     for (int n = 1; n < 8; n++)
@@ -758,7 +767,7 @@ static double coalesce(sweep *S, const double lo[3], const double hi[3])
  * place in S->order; distinct vertices differ in (x, y), D2, so rank order is the (y, x) order
  * of D1). emap: the edge made so far per vertex pair, or NULL when every corner is its own vertex
  * (8 vertices: the 12 edges and 6 diagonals are then 18 distinct pairs). */
-static int add_orig_edge(sweep *S, signed char (*emap)[8], const unsigned char *rank, int a, int b)
+static ARR_INLINE int add_orig_edge(sweep *S, signed char (*emap)[8], const unsigned char *rank, int a, int b)
 {
     int ca = S->A->corner_vertex[a], cb = S->A->corner_vertex[b];
     if (ca == cb) return 0; /* D2/D3: projects to a point */

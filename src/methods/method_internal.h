@@ -53,6 +53,7 @@ typedef struct cvr__draw_args {
     cvr_blend_mode blend;         /* validated; EXACT only with a float buffer */
     cvr_multipass_fit multipass_fit; /* validated */
     const uint8_t *select;        /* per cell, nonzero = draw; NULL = all */
+    const uint8_t *skip_faces;    /* H10: per cell, bit f = face f not to draw (depthless D7); NULL = none */
     cvr_raster *raster;
     int has_u8;                   /* the raster draws into an 8-bit buffer (multipass rule B7) */
     int integral;                 /* MS8: 0 mean rule, 1 CVR_VERTEX_INTEGRAL, 2 ..._PREMUL, 3 ..._REFINED */

@@ -7,6 +7,7 @@
 #include "method_internal.h"
 #include "core/ctx_internal.h"
 #include "cvr/tet_projection.h"
+#include "renderer_hooks.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,7 +34,11 @@ typedef struct tetra {
     tt_cell *cell;   /* per cell */
     cvr__screen sc;
     const cvr_camera *cam;
+    int parity;      /* H12 (renderer_hooks.h): the split's parity offset, 0 or 1 (default 0) */
 } tetra;
+
+/* H12: the parity offset of the split (renderer.c checks the method and the value). */
+void cvr__tetra_set_parity(void *mv, int p) { ((tetra *)mv)->parity = p & 1; }
 
 /* MS1: the per-cell records */
 static void tt_layout(void *mv, cvr__layout *l)
@@ -52,8 +57,9 @@ static void prepare_cell(tetra *m, uint32_t c)
     size_t ci = (size_t)(g->ni - 1), cj = (size_t)(g->nj - 1);
     size_t i = c % ci, j = (c / ci) % cj, k = c / (ci * cj);
     int T[5][4];
-    /* T2 (tet_projection.c): parity (i+j+k)&1 alternates the split, so neighbours conform. */
-    cvr_hex_to_5tets((int)((i + j + k) & 1u), T);
+    /* T2 (tet_projection.c): parity (i+j+k)&1 alternates the split, so neighbours conform; plus
+     * the block's offset (H12, 0 for a grid of its own; MBO10 of mb_parity.c across blocks). */
+    cvr_hex_to_5tets((int)((i + j + k + (size_t)m->parity) & 1u), T);
 
     /* T4: visibility order of the tetrahedra. The cells come in a visibility order (back to
      * front) and every tetrahedron lies in its cell, so tetrahedra of different cells are

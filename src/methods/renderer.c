@@ -44,6 +44,12 @@ struct cvr_renderer {
     size_t nspans, aspans;
     double row_cost; /* MS11b: a row's cost against a cell's in the parallel draw's division */
     int b7_off;      /* H7 (renderer_hooks.h): rule B7 switched off for measurements */
+    /* H8 (renderer_hooks.h): a draw in runs — its arguments, cells drawn and given, start time */
+    int run_on;
+    cvr__draw_args run_a;
+    uint64_t run_drawn;
+    size_t run_count;
+    double run_t0;
 };
 
 static double now_s(void)
@@ -130,7 +136,20 @@ double cvr_renderer_default_unit_distance(const cvr_grid *g)
 
 /* ---- the handle ---- */
 
+static cvr_status renderer_create(cvr_ctx *ctx, const cvr_grid *g, cvr_method_id m, int own_order, cvr_renderer **out);
+
 cvr_status cvr_renderer_create(cvr_ctx *ctx, const cvr_grid *g, cvr_method_id m, cvr_renderer **out)
+{
+    return renderer_create(ctx, g, m, 1, out);
+}
+
+/* H8b (renderer_hooks.h): a renderer without an order of its own (made on a first set_view). */
+cvr_status cvr__renderer_create_orderless(cvr_ctx *ctx, const cvr_grid *g, cvr_method_id m, cvr_renderer **out)
+{
+    return renderer_create(ctx, g, m, 0, out);
+}
+
+static cvr_status renderer_create(cvr_ctx *ctx, const cvr_grid *g, cvr_method_id m, int own_order, cvr_renderer **out)
 {
     if (!out) return cvr__error(ctx, CVR_ERR_ARG, "renderer: NULL output");
     *out = NULL;
@@ -146,7 +165,7 @@ cvr_status cvr_renderer_create(cvr_ctx *ctx, const cvr_grid *g, cvr_method_id m,
     r->row_cost = 0.5; /* MS11b: the first division counts a cell as about two of its rows */
     double t0 = now_s();
     cvr_status s = cvr__method_create(ctx, r->vt, g, &r->m);
-    if (s == CVR_OK) s = cvr_order_create(ctx, g, &r->order);
+    if (s == CVR_OK && own_order) s = cvr_order_create(ctx, g, &r->order);
     if (s != CVR_OK) {
         cvr_renderer_destroy(r);
         return s;
@@ -167,31 +186,42 @@ void cvr_renderer_destroy(cvr_renderer *r)
 
 cvr_method_id cvr_renderer_method(const cvr_renderer *r) { return r ? r->vt->id : CVR_METHOD_COUNT; }
 
+static cvr_status view_structures(cvr_renderer *r, double sort_s);
+
 cvr_status cvr_renderer_set_view(cvr_renderer *r, const cvr_camera *cam, cvr_order_method order)
 {
     if (!r) return CVR_ERR_ARG;
     if (!cam) return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: NULL camera");
+    if (r->run_on) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: a draw in runs (H8) is still open");
     r->have_view = 0;
     r->cells = NULL;
     r->count = 0;
     r->cam = *cam;
     double t0 = now_s();
+    cvr_status os = r->order ? CVR_OK : cvr_order_create(r->ctx, r->grid, &r->order); /* H8b */
+    if (os != CVR_OK) return os;
     cvr__order_set_threads(r->order, cvr__resolve_threads(((const cvr__method_base *)r->m)->threads)); /* O10 */
     cvr_status s = cvr_order_compute(r->order, &r->cam, order, NULL);
     if (s != CVR_OK) return s;
     r->cells = cvr_order_cells(r->order, &r->count);
     r->cycles = cvr_order_cycles(r->order, NULL, 0);
+    return view_structures(r, now_s() - t0);
+}
+
+/* MS2 after the order (r->cells, r->count set): the base projects the grid's points, then the
+ * method builds its per-view structures; sort_s the order's time. */
+static cvr_status view_structures(cvr_renderer *r, double sort_s)
+{
     double t1 = now_s();
-    /* MS2: the base projects the grid's points, then the method builds its per-view structures */
     int built = r->vt->prepare_view != NULL;
     if (built) {
         cvr__method_base *b = r->m;
         cvr__project_points(&r->cam, r->grid->xyz, r->grid->npts, b->vp.wd, b->vp.wf, b->vp.front);
-        s = r->vt->prepare_view(r->m, r->ctx, &r->cam, r->cells, r->count);
+        cvr_status s = r->vt->prepare_view(r->m, r->ctx, &r->cam, r->cells, r->count);
         if (s != CVR_OK) return s;
     }
     double t2 = now_s();
-    r->t.sort_s = t1 - t0;
+    r->t.sort_s = sort_s;
     r->t.structures_s = built ? t2 - t1 : 0.0;
     if (built) r->c.structure_builds++;
     r->c.views++;
@@ -199,10 +229,37 @@ cvr_status cvr_renderer_set_view(cvr_renderer *r, const cvr_camera *cam, cvr_ord
     return CVR_OK;
 }
 
-cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render_opts *opts,
-                             cvr_raster *raster, const uint8_t *select)
+/* H8b (renderer_hooks.h): the view with the caller's cells as the order (kept, not copied). */
+cvr_status cvr__renderer_set_view_cells(cvr_renderer *r, const cvr_camera *cam, const uint32_t *cells, size_t count)
 {
     if (!r) return CVR_ERR_ARG;
+    if (!cam) return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: NULL camera");
+    if (count && !cells) return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: NULL cell list of %zu cells", count);
+    if (r->run_on) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: a draw in runs (H8) is still open");
+    r->have_view = 0;
+    r->cells = NULL;
+    r->count = 0;
+    r->cycles = 0;
+    if (count > r->grid->ncells)
+        return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: %zu cells given as the order of a grid of %zu cells", count,
+                          r->grid->ncells);
+    for (size_t q = 0; q < count; q++)
+        if (cells[q] >= r->grid->ncells)
+            return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: cell %u of the given order is outside the grid's %zu cells",
+                              (unsigned)cells[q], r->grid->ncells);
+    r->cam = *cam;
+    r->cells = cells;
+    r->count = count;
+    return view_structures(r, 0.0);
+}
+
+/* A draw's checks and arguments (a->cells: r's own order), shared by cvr_renderer_draw and H8's
+ * draw in runs (renderer_hooks.h). */
+static cvr_status draw_setup(cvr_renderer *r, const cvr_tf *tf, const cvr_render_opts *opts, cvr_raster *raster,
+                             const uint8_t *select, cvr__draw_args *out)
+{
+    if (!r) return CVR_ERR_ARG;
+    if (r->run_on) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: a draw in runs (H8) is still open");
     if (!tf || !opts || !raster) return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: NULL transfer function, options or raster");
     /* Scales are bounded by 1e30 so that vertex values (floats, max 3.4e38) stay finite. */
     if (!(opts->intensity >= 0.0 && opts->intensity <= 1e30))
@@ -278,6 +335,60 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     a.select = select;
     a.raster = raster;
     a.has_u8 = cvr__raster_has_u8(raster) && !r->b7_off; /* B7 sees the 8-bit buffer unless H7 turned it off */
+    *out = a;
+    return CVR_OK;
+}
+
+/* MS4 and MS11 over cells[0 .. count) with the arguments a (begin_draw done); *drawn gets the
+ * cells drawn added. */
+/* H8d: a run of a draw in runs takes MS11's parallel path only from this many cells: each call of
+ * it starts its threads and divides the rows anew, which for the short runs of an order across
+ * blocks (the blunt fin split 2 x 2 x 2: 1,687 runs of 22 cells on average) cost 2.6-4.5x the
+ * one-thread draw (issue 31); the bytes are the same either way (MS11). */
+#define RUN_PAR_MIN_CELLS 4096
+
+static cvr_status draw_loop(cvr_renderer *r, cvr__draw_args *a, const uint32_t *cells, size_t count, uint64_t *drawn,
+                            size_t par_min)
+{
+    cvr_raster *raster = a->raster;
+    const uint8_t *select = a->select;
+    const uint32_t *own = a->cells;
+    const size_t own_count = a->count;
+    a->cells = cells;
+    a->count = count;
+    cvr_status s = CVR_OK;
+    /* MS11: with several raster threads the cells are shared out by screen rows (draw_parallel.c:
+     * the same bytes and counters); MS7's records need the one-thread loop's primitive numbers. */
+    int par = 0;
+    const int fb_h = cvr__raster_height(raster);
+    if (!r->rec_on && count >= par_min && cvr__draw_parallel_ok(r->vt, raster, count, fb_h)) {
+        uint64_t pd = 0; /* MS11 sets its count: added, as a draw in runs (H8) sums its runs' */
+        s = cvr__draw_parallel(r->ctx, r->vt, r->m, a, fb_h, &r->row_cost, &pd, &par);
+        *drawn += pd;
+    }
+    for (size_t q = 0; q < count && s == CVR_OK && !par; q++) {
+        uint32_t c = cells[q];
+        if ((select && !select[c]) || !r->vt->ready(r->m, c)) continue;
+        (*drawn)++;
+        const uint64_t first = r->rec_on ? cvr_raster_primitive_count(raster) : 0;
+        s = r->vt->draw_cell(r->m, r->ctx, a, c);
+        if (r->rec_on) { /* MS7: the raster's numbers (R24) of the cell's primitives, if any */
+            const uint64_t end = cvr_raster_primitive_count(raster);
+            if (end > first && r->nspans < r->aspans) /* at most one span per cell: never full */
+                r->spans[r->nspans++] = (cvr_cell_primitives){c, (uint64_t)q, first, end - first};
+        }
+    }
+    a->cells = own;
+    a->count = own_count;
+    return s;
+}
+
+cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render_opts *opts,
+                             cvr_raster *raster, const uint8_t *select)
+{
+    cvr__draw_args a;
+    cvr_status vs = draw_setup(r, tf, opts, raster, select, &a);
+    if (vs != CVR_OK) return vs;
     double t0 = now_s();
     /* MS4: the loop over the ordered cells is the same for every method: a cell is drawn when it
      * is selected and the method has it ready (prepared, in front, with something to draw); the
@@ -295,23 +406,7 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
         r->aspans = a.count;
     }
     cvr_status s = r->vt->begin_draw ? r->vt->begin_draw(r->m, r->ctx, &a) : CVR_OK;
-    /* MS11: with several raster threads the cells are shared out by screen rows (draw_parallel.c:
-     * the same bytes and counters); MS7's records need the one-thread loop's primitive numbers. */
-    int par = 0;
-    const int fb_h = cvr__raster_height(raster);
-    if (s == CVR_OK && !r->rec_on && cvr__draw_parallel_ok(r->vt, raster, a.count, fb_h))
-        s = cvr__draw_parallel(r->ctx, r->vt, r->m, &a, fb_h, &r->row_cost, &drawn, &par);
-    for (size_t q = 0; q < a.count && s == CVR_OK && !par; q++) {
-        uint32_t c = a.cells[q];
-        if ((select && !select[c]) || !r->vt->ready(r->m, c)) continue;
-        drawn++;
-        const uint64_t first = r->rec_on ? cvr_raster_primitive_count(raster) : 0;
-        s = r->vt->draw_cell(r->m, r->ctx, &a, c);
-        if (r->rec_on) { /* MS7: the raster's numbers (R24) of the cell's primitives, if any */
-            const uint64_t end = cvr_raster_primitive_count(raster);
-            if (end > first) r->spans[r->nspans++] = (cvr_cell_primitives){c, (uint64_t)q, first, end - first};
-        }
-    }
+    if (s == CVR_OK) s = draw_loop(r, &a, a.cells, a.count, &drawn, 0);
     r->rec_valid = r->rec_on && s == CVR_OK;
     if (s == CVR_OK && opts->blend == CVR_BLEND_EXACT) s = cvr_raster_exact_alpha(raster, 0, 1.0f);
     if (s == CVR_OK) s = cvr_raster_flush(raster);
@@ -319,6 +414,75 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     r->c.cells_drawn = drawn;
     r->c.cells_skipped = a.count - drawn; /* the ordered cells a method left out */
     r->c.primitives = a.primitives;
+    if (s != CVR_OK) return s;
+    r->c.draws++;
+    return CVR_OK;
+}
+
+/* H8 (renderer_hooks.h): a draw in runs of given cells. */
+cvr_status cvr__renderer_run_begin(cvr_renderer *r, const cvr_tf *tf, const cvr_render_opts *opts, cvr_raster *raster)
+{
+    return cvr__renderer_run_begin_select(r, tf, opts, raster, NULL);
+}
+
+/* H8c: the same with cvr_renderer_draw's per-cell selection for the whole draw in runs. */
+cvr_status cvr__renderer_run_begin_select(cvr_renderer *r, const cvr_tf *tf, const cvr_render_opts *opts,
+                                          cvr_raster *raster, const uint8_t *select)
+{
+    if (!r) return CVR_ERR_ARG;
+    cvr__draw_args a;
+    cvr_status s = draw_setup(r, tf, opts, raster, select, &a);
+    if (s != CVR_OK) return s;
+    r->run_t0 = now_s();
+    r->rec_valid = 0;
+    r->nspans = 0;
+    /* MS7 in runs: one span per cell of the grid at most (each cell is in one run of the order),
+     * a span's position its place in its run; valid after run_end */
+    if (r->rec_on && r->aspans < r->grid->ncells) {
+        free(r->spans);
+        r->aspans = 0;
+        r->spans = malloc((r->grid->ncells ? r->grid->ncells : 1) * sizeof *r->spans);
+        if (!r->spans)
+            return cvr__error(r->ctx, CVR_ERR_NOMEM, "renderer: out of memory for the cell record of %zu cells",
+                              r->grid->ncells);
+        r->aspans = r->grid->ncells;
+    }
+    s = r->vt->begin_draw ? r->vt->begin_draw(r->m, r->ctx, &a) : CVR_OK;
+    if (s != CVR_OK) return s;
+    r->run_a = a;
+    r->run_drawn = 0;
+    r->run_count = 0;
+    r->run_on = 1;
+    return CVR_OK;
+}
+
+cvr_status cvr__renderer_run_cells(cvr_renderer *r, const uint32_t *cells, size_t count)
+{
+    if (!r) return CVR_ERR_ARG;
+    if (!r->run_on) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: cells drawn outside a draw in runs (H8)");
+    if (count && !cells) return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: NULL cell list of %zu cells", count);
+    for (size_t q = 0; q < count; q++)
+        if (cells[q] >= r->grid->ncells)
+            return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: cell %u of the cell list is outside the grid's %zu cells",
+                              (unsigned)cells[q], r->grid->ncells);
+    r->run_count += count;
+    return draw_loop(r, &r->run_a, cells, count, &r->run_drawn, RUN_PAR_MIN_CELLS); /* H8d */
+}
+
+cvr_status cvr__renderer_run_end(cvr_renderer *r)
+{
+    if (!r) return CVR_ERR_ARG;
+    if (!r->run_on) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: no draw in runs (H8) to end");
+    r->run_on = 0;
+    cvr__draw_args *a = &r->run_a;
+    cvr_status s = CVR_OK;
+    if (a->blend == CVR_BLEND_EXACT) s = cvr_raster_exact_alpha(a->raster, 0, 1.0f);
+    if (s == CVR_OK) s = cvr_raster_flush(a->raster);
+    r->t.render_s = now_s() - r->run_t0;
+    r->c.cells_drawn = r->run_drawn;
+    r->c.cells_skipped = r->run_count - r->run_drawn;
+    r->c.primitives = a->primitives;
+    r->rec_valid = r->rec_on && s == CVR_OK; /* MS7 */
     if (s != CVR_OK) return s;
     r->c.draws++;
     return CVR_OK;
@@ -338,12 +502,45 @@ void cvr_renderer_counters(const cvr_renderer *r, cvr_render_counters *c)
     *c = r->c;
 }
 
+/* H10 (renderer_hooks.h): during a draw in runs, whether cell c is drawn, and depthless's faces
+ * not to draw (D7). */
+int cvr__renderer_run_ready(const cvr_renderer *r, uint32_t c)
+{
+    if (!r || !r->run_on || c >= r->grid->ncells) return 0;
+    if (r->run_a.select && !r->run_a.select[c]) return 0;
+    return r->vt->ready(r->m, c) != 0;
+}
+
+cvr_status cvr__renderer_run_skip_faces(cvr_renderer *r, const uint8_t *skip)
+{
+    if (!r) return CVR_ERR_ARG;
+    if (!r->run_on) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: faces skipped outside a draw in runs (H10)");
+    if (skip && r->vt->id != CVR_METHOD_DEPTHLESS)
+        return cvr__error(r->ctx, CVR_ERR_UNSUPPORTED, "renderer: faces to skip apply to depthless only, not %s",
+                          r->vt->name);
+    r->run_a.skip_faces = skip;
+    return CVR_OK;
+}
+
 /* H7 (renderer_hooks.h): rule B7 on or off for the following draws. */
 cvr_status cvr__renderer_set_b7(cvr_renderer *r, int on)
 {
     if (!r) return CVR_ERR_ARG;
     if (on != 0 && on != 1) return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: rule B7 switch must be 0 or 1, got %d", on);
     r->b7_off = !on;
+    return CVR_OK;
+}
+
+/* H12 (renderer_hooks.h): tetra's split parity offset, from the next set_view on. */
+cvr_status cvr__renderer_set_tet_parity(cvr_renderer *r, int p)
+{
+    if (!r) return CVR_ERR_ARG;
+    if (p != 0 && p != 1) return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: tetra parity offset must be 0 or 1, got %d", p);
+    if (r->vt->id != CVR_METHOD_TETRA)
+        return cvr__error(r->ctx, CVR_ERR_UNSUPPORTED, "renderer: a parity offset is tetra's, not %s's", r->vt->name);
+    if (r->run_on) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: parity offset set during a draw in runs");
+    cvr__tetra_set_parity(r->m, p);
+    r->have_view = 0; /* the per-view cells were split by the old parity */
     return CVR_OK;
 }
 

@@ -9,9 +9,11 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* One tet segment: distance t0 .. t1 along the ray (t0 <= t1), scalar s0 .. s1 linear between. */
+/* One tet segment: distance t0 .. t1 along the ray (t0 <= t1), scalar s0 .. s1 linear between,
+ * in cell `cell` of the block (the overset rule MR3 compares the cells' volumes). */
 typedef struct cvr__ray_seg {
     double t0, s0, t1, s1;
+    size_t cell;
 } cvr__ray_seg;
 
 /* A growing list of segments; nomem is set (and segments dropped) when it cannot grow. */

@@ -112,7 +112,7 @@ typedef struct eyeloc {
  * the shared segment integral (G1-G3 and I5 of view/segment_integral.c: cut at the TF's points,
  * each piece in closed form; non-positive lengths contribute nothing), which the projection
  * methods' integral vertex rule uses too. */
-static void segment(acc *a, const tfc *tf, double t0, double s0, double t1, double s1)
+static void segment(acc *a, const tfc *tf, double t0, double s0, double t1, double s1, size_t cell)
 {
     if (a->sink) { /* M2 (ray_segments.h): collected for the multi-block oracle */
         cvr__seg_sink *k = a->sink;
@@ -125,7 +125,7 @@ static void segment(acc *a, const tfc *tf, double t0, double s0, double t1, doub
             }
             k->v = nv, k->cap = nc;
         }
-        k->v[k->n].t0 = t0, k->v[k->n].s0 = s0, k->v[k->n].t1 = t1, k->v[k->n].s1 = s1;
+        k->v[k->n].t0 = t0, k->v[k->n].s0 = s0, k->v[k->n].t1 = t1, k->v[k->n].s1 = s1, k->v[k->n].cell = cell;
         k->n++;
         return;
     }
@@ -150,7 +150,9 @@ typedef struct face {
  * weighted means, so a face shared by two tets gives both the same values. */
 static inline void face_point(const face *f, double *t, double *s)
 {
-    double w0 = f->sg * f->e[1], w1 = f->sg * f->e[2], w2 = f->sg * f->e[0];
+    /* sg is +1 or -1 (never 0 on a crossed face): sg * e is e or -e exactly, signed zeros too */
+    double w0 = f->e[1], w1 = f->e[2], w2 = f->e[0];
+    if (f->sg < 0) w0 = -w0, w1 = -w1, w2 = -w2;
     if (!(w0 > 0.0)) w0 = 0.0;
     if (!(w1 > 0.0)) w1 = 0.0;
     if (!(w2 > 0.0)) w2 = 0.0;
@@ -278,7 +280,7 @@ static void walk(const cvr_raycaster *rc, const ray *ray0, const tfc *tf, const 
                 s0 = s_in + (s_out - s_in) * ((a->tclip - t_in) / (t_out - t_in));
                 t0 = a->tclip;
             }
-            segment(a, tf, t0, s0, t_out, s_out);
+            segment(a, tf, t0, s0, t_out, s_out, cell);
         }
         t_in = t_out, s_in = s_out;
         cvr__tet_adj adj = rc->tb.adj[t][fout];
@@ -397,9 +399,18 @@ static int eye_start(const cvr_raycaster *rc, const ray *r, const tfc *tf, const
 enum { CAST_ALL = 0, CAST_POSITIVE = 1, CAST_ORIGIN = 2 };
 
 /* Cast one ray: gather entering boundary hits from the candidate list (NULL = all), sort them
- * by t (then by triangle index: deterministic) and walk each in order. */
-static void cast(const cvr_raycaster *rc, const ray *r, const tfc *tf, const uint32_t *cand, size_t ncand,
-                 int mode, const eyeloc *eye, hit *hits, acc *a)
+ * by t (then by triangle index: deterministic) and walk each in order.
+ * R12: cbox (orthographic views only, the ray in mode 0; NULL otherwise) holds for candidate q
+ * the box cbox[4q .. 4q+3] = min x, max x, min y, max y of the triangle's three pre-sheared points
+ * (rule R1: base). The walk's points are P = fl(base - o), and fl(b - o) has the sign of b - o
+ * exactly (a difference of doubles is 0 only when they are equal, gradual underflow), so when
+ * o.x < min x every P.x is > 0 (o.x > max x: every P.x < 0; the same in y). A hit is a triangle
+ * of nonzero area holding the perturbed ray point (eps, eps^2) (P1-P3) for every small eps > 0,
+ * so min P.x <= eps and max P.x >= eps, min P.y <= eps^2 and max P.y >= eps^2: neither all P.x
+ * (P.y) > 0 nor all < 0. So a boxed-out triangle is never a hit, and skipping it before tri_test
+ * changes no hit, no order and no count: the same bytes. */
+static void cast(const cvr_raycaster *rc, const ray *r, const tfc *tf, const uint32_t *cand, const double *cbox,
+                 size_t ncand, int mode, const eyeloc *eye, hit *hits, acc *a)
 {
     size_t nh = 0;
     face f;
@@ -408,7 +419,12 @@ static void cast(const cvr_raycaster *rc, const ray *r, const tfc *tf, const uin
         if (eye && eye->found == 1 && eye_start(rc, r, tf, eye, a)) positive_only = 1;
         else a->tclip = 0.0;
     }
+    const double ox = r->o[0], oy = r->o[1];
     for (size_t q = 0; q < ncand; q++) {
+        if (cbox) {
+            const double *bb = cbox + 4 * q;
+            if (ox < bb[0] || ox > bb[1] || oy < bb[2] || oy > bb[3]) continue; /* R12 */
+        }
         size_t ti = cand ? cand[q] : q;
         if (tri_test(rc, r, &rc->bt[ti], &f, 1) != 1) continue;
         double t, s;
@@ -486,7 +502,7 @@ static cvr_status locate(cvr_ctx *ctx, const char *fn, const cvr_raycaster *rc, 
     acc_init(&a, 0.0);
     a.tclip = INFINITY;
     a.loc = out;
-    cast(rc, &r, &t, NULL, rc->nbt, CAST_ALL, NULL, hits, &a);
+    cast(rc, &r, &t, NULL, NULL, rc->nbt, CAST_ALL, NULL, hits, &a);
     free(hits);
     return CVR_OK;
 }
@@ -754,7 +770,7 @@ cvr_status cvr_raycaster_trace(cvr_ctx *ctx, const cvr_raycaster *rc, const cvr_
     acc a;
     acc_init(&a, o.min_transmittance);
     /* E4: an origin inside the grid's box integrates from t = 0, every entry walked */
-    cast(rc, &r, &t, NULL, rc->nbt, in_box(rc, origin) ? CAST_ORIGIN : CAST_POSITIVE, NULL, hits, &a);
+    cast(rc, &r, &t, NULL, NULL, rc->nbt, in_box(rc, origin) ? CAST_ORIGIN : CAST_POSITIVE, NULL, hits, &a);
     free(hits);
     acc_finish(&a, o.background, rgba);
     if (stats) {
@@ -785,7 +801,7 @@ void cvr__raycaster_segments(const cvr_raycaster *rc, const double o[3], const d
     acc a;
     acc_init(&a, 0.0);
     a.sink = sink;
-    cast(rc, &r, &t, cand, cand ? ncand : rc->nbt, mode, NULL, scratch, &a);
+    cast(rc, &r, &t, cand, NULL, cand ? ncand : rc->nbt, mode, NULL, scratch, &a);
     wc->entries += a.entries, wc->tets += a.tets, wc->lost += a.lost;
 }
 
@@ -808,6 +824,7 @@ typedef struct job {
     int ntx, nty;
     size_t *tile_start; /* ntx*nty + 1 */
     uint32_t *tile_tris;
+    double *tile_box; /* R12: orthographic: 4 doubles per tile_tris entry, its triangle's sheared box */
     size_t max_tile;
     int cast_mode; /* CAST_ALL, CAST_POSITIVE or CAST_ORIGIN (E4) */
     eyeloc eye;    /* E1: the perspective eye's tet when cast_mode is CAST_ORIGIN */
@@ -844,6 +861,7 @@ static void render_row(job *jb, int jw, hit *hits, cvr_raycast_stats *st)
                 acc a;
                 acc_init(&a, jb->o->min_transmittance);
                 cast(jb->rc, &r, &jb->tf, jb->tile_tris + jb->tile_start[tidx],
+                     jb->tile_box ? jb->tile_box + 4 * jb->tile_start[tidx] : NULL,
                      jb->tile_start[tidx + 1] - jb->tile_start[tidx], jb->cast_mode, &jb->eye, hits, &a);
                 double px[4];
                 acc_finish(&a, jb->o->background, px);
@@ -940,8 +958,10 @@ static cvr_status bin_tris(cvr_ctx *ctx, job *jb)
         if (jb->tile_start[t + 1] > jb->max_tile) jb->max_tile = jb->tile_start[t + 1];
         jb->tile_start[t + 1] += jb->tile_start[t];
     }
+    int boxed = jb->view.mode == 0; /* R12: orthographic: the sheared boxes beside the lists */
     cvr_status ls = cvr__limit(ctx, CVR__LIM_VIEW_BYTES,
                                jb->view_bytes + cvr__mul_sat(jb->tile_start[nt], sizeof *jb->tile_tris) +
+                                   (boxed ? cvr__mul_sat(jb->tile_start[nt], 4 * sizeof(double)) : 0) +
                                    cvr__mul_sat(nt, sizeof(size_t)),
                                "cvr_raycaster_render");
     if (ls != CVR_OK) {
@@ -949,8 +969,9 @@ static cvr_status bin_tris(cvr_ctx *ctx, job *jb)
         return ls;
     }
     jb->tile_tris = malloc((jb->tile_start[nt] ? jb->tile_start[nt] : 1) * sizeof *jb->tile_tris);
+    if (boxed) jb->tile_box = malloc((jb->tile_start[nt] ? jb->tile_start[nt] : 1) * 4 * sizeof *jb->tile_box);
     size_t *fill = malloc(nt * sizeof *fill);
-    if (!jb->tile_tris || !fill) {
+    if (!jb->tile_tris || !fill || (boxed && !jb->tile_box)) {
         free(box);
         free(fill);
         return cvr__error(ctx, CVR_ERR_NOMEM, "cvr_raycaster_render: out of memory for tile lists");
@@ -958,8 +979,22 @@ static cvr_status bin_tris(cvr_ctx *ctx, job *jb)
     memcpy(fill, jb->tile_start, nt * sizeof *fill);
     for (size_t b = 0; b < rc->nbt; b++) {
         const int *bx = box + 4 * b;
+        double bb[4] = {0, 0, 0, 0};
+        if (boxed && bx[0] <= bx[2] && bx[1] <= bx[3]) { /* R12: min x, max x, min y, max y, sheared */
+            const double *v = jb->view.base + 3 * rc->bt[b].pt[0];
+            bb[0] = bb[1] = v[0], bb[2] = bb[3] = v[1];
+            for (int i = 1; i < 3; i++) {
+                v = jb->view.base + 3 * rc->bt[b].pt[i];
+                bb[0] = fmin(bb[0], v[0]), bb[1] = fmax(bb[1], v[0]);
+                bb[2] = fmin(bb[2], v[1]), bb[3] = fmax(bb[3], v[1]);
+            }
+        }
         for (int ty = bx[1]; ty <= bx[3]; ty++)
-            for (int tx = bx[0]; tx <= bx[2]; tx++) jb->tile_tris[fill[(size_t)ty * jb->ntx + tx]++] = (uint32_t)b;
+            for (int tx = bx[0]; tx <= bx[2]; tx++) {
+                size_t k = fill[(size_t)ty * jb->ntx + tx]++;
+                jb->tile_tris[k] = (uint32_t)b;
+                if (boxed) memcpy(jb->tile_box + 4 * k, bb, sizeof bb);
+            }
     }
     free(fill);
     free(box);
@@ -1038,6 +1073,7 @@ static cvr_status render_any(cvr_ctx *ctx, const char *fn, const cvr_raycaster *
         free(sheared);
         free(jb.tile_start);
         free(jb.tile_tris);
+        free(jb.tile_box);
         return st;
     }
     int nth = o.threads;
@@ -1050,6 +1086,7 @@ static cvr_status render_any(cvr_ctx *ctx, const char *fn, const cvr_raycaster *
         free(sheared);
         free(jb.tile_start);
         free(jb.tile_tris);
+        free(jb.tile_box);
         if (out) cvr_image_free(out);
         return cvr__error(ctx, CVR_ERR_NOMEM, "%s: cannot create a mutex", fn);
     }
@@ -1065,6 +1102,7 @@ static cvr_status render_any(cvr_ctx *ctx, const char *fn, const cvr_raycaster *
     free(sheared);
     free(jb.tile_start);
     free(jb.tile_tris);
+    free(jb.tile_box);
     if (jb.nomem || jb.rows_done != cam->height) {
         if (out) cvr_image_free(out);
         return cvr__error(ctx, CVR_ERR_NOMEM, "%s: out of memory in a worker thread", fn);

@@ -27,11 +27,17 @@
  *       1 - exp(-opacity tau(s) d / u) and colour intensity C(s) at s, the mean of the entry and
  *       exit scalars — the values incoherent projection gives the ray), and as a bound, with the
  *       largest alpha and the widest colour difference the transfer function takes over each
- *       cell's corner-scalar range (a method's layer lies within it). */
+ *       cell's corner-scalar range (a method's layer lies within it).
+ *   OR6 Several blocks (cvr_multiblock_verify_rays, issue 31): the crossings of every block's
+ *       cells in one list, each cell named by its global id (block b's cell c is c plus the cells
+ *       of blocks 0 .. b-1), then OR4-OR5 over that list: a ray leaving one block and entering
+ *       another, or crossing two that overlap, pairs the cells of both. Counted here from the
+ *       blocks' sizes, not taken from the multi-block order. */
 #include "cvr/order.h"
 #include "core/ctx_internal.h"
 #include "grid/grid_internal.h"
 #include "cvr/transfer.h"
+#include "cvr/multiblock.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -116,48 +122,25 @@ static int cmp_crossing(const void *pa, const void *pb)
     return a->cell < b->cell ? -1 : a->cell > b->cell;
 }
 
-cvr_status cvr_order_verify_rays(cvr_ctx *ctx, const cvr_grid *g, const cvr_camera *cam, const cvr_tf *tf,
-                                 const cvr_order_ray_opts *opts, const uint32_t *cells, size_t count,
-                                 cvr_order_ray_report *rep)
+/* A growing list of crossings. */
+typedef struct xlist {
+    crossing *xs;
+    size_t n, cap;
+} xlist;
+
+/* OR1-OR3, OR5's per-cell values: append to L the crossings of g's cells drawn by the order
+ * (pos[base + c] != UINT32_MAX) and not blanked, each named base + c (OR6: the global id). */
+static cvr_status gather(cvr_ctx *ctx, const cvr_grid *g, const cvr_camera *cam, const cvr_tf *tf,
+                         const cvr_order_ray_opts *opts, const uint32_t *pos, size_t base, xlist *L)
 {
-    if (rep) memset(rep, 0, sizeof *rep);
-    if (!g || !cam || !tf || !opts || !rep || (!cells && count > 0))
-        return cvr__error(ctx, CVR_ERR_ARG, "order verify rays: NULL argument");
-    rep->example_cells[0] = rep->example_cells[1] = UINT32_MAX;
-    rep->example_pixel[0] = rep->example_pixel[1] = -1;
-    if (!g->finalized || !g->cell_blank) return cvr__error(ctx, CVR_ERR_STATE, "order verify rays: grid is not finalized");
-    if (!(opts->unit_distance > 0.0) || !(opts->opacity >= 0.0) || !(opts->intensity >= 0.0) ||
-        !isfinite(opts->unit_distance) || !isfinite(opts->opacity) || !isfinite(opts->intensity))
-        return cvr__error(ctx, CVR_ERR_ARG, "order verify rays: unit distance must be > 0, opacity and intensity >= 0");
     const int w = cam->width, h = cam->height;
-    if (w < 1 || h < 1 || w > 16384 || h > 16384)
-        return cvr__error(ctx, CVR_ERR_ARG, "order verify rays: camera size %dx%d outside 1..16384", w, h);
-    size_t nc = g->ncells;
-    if (count > nc) return cvr__error(ctx, CVR_ERR_ARG, "order verify rays: %zu cells in an order of a %zu-cell grid", count, nc);
-    uint32_t *pos = malloc((nc ? nc : 1) * sizeof *pos);
-    crossing *xs = NULL;
-    size_t nx = 0, cap = 0;
-    cvr_status st = CVR_OK;
-    if (!pos) {
-        st = cvr__error(ctx, CVR_ERR_NOMEM, "order verify rays: out of memory");
-        goto done;
-    }
-    for (size_t c = 0; c < nc; c++) pos[c] = UINT32_MAX;
-    for (size_t t = 0; t < count; t++) {
-        if (cells[t] >= nc || pos[cells[t]] != UINT32_MAX) {
-            st = cvr__error(ctx, CVR_ERR_ARG, "order verify rays: entry %zu (cell %u) is outside the grid or repeated", t,
-                            (unsigned)cells[t]);
-            goto done;
-        }
-        pos[cells[t]] = (uint32_t)t;
-    }
     const int ni = g->ni, nj = g->nj, mi = ni - 1, mj = nj - 1, mk = g->nk - 1;
     const double k_ext = opts->opacity / opts->unit_distance;
     for (int k = 0; k < mk; k++)
         for (int j = 0; j < mj; j++)
             for (int i = 0; i < mi; i++) {
                 size_t c = (size_t)i + (size_t)mi * ((size_t)j + (size_t)mj * (size_t)k);
-                if (pos[c] == UINT32_MAX || g->cell_blank[c]) continue;
+                if (pos[base + c] == UINT32_MAX || g->cell_blank[c]) continue;
                 double P[8][3], S[8];
                 double xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY, yhi = -INFINITY;
                 int behind = 0;
@@ -211,19 +194,16 @@ cvr_status cvr_order_verify_rays(cvr_ctx *ctx, const cvr_grid *g, const cvr_came
                             }
                         }
                         if (!(len > 0.0)) continue;
-                        if (nx == cap) {
-                            size_t nc2 = cap ? 2 * cap : 4096;
-                            crossing *nx2 = realloc(xs, nc2 * sizeof *xs);
-                            if (!nx2) {
-                                st = cvr__error(ctx, CVR_ERR_NOMEM, "order verify rays: out of memory");
-                                goto done;
-                            }
-                            xs = nx2;
-                            cap = nc2;
+                        if (L->n == L->cap) {
+                            size_t nc2 = L->cap ? 2 * L->cap : 4096;
+                            crossing *nx2 = realloc(L->xs, nc2 * sizeof *L->xs);
+                            if (!nx2) return cvr__error(ctx, CVR_ERR_NOMEM, "order verify rays: out of memory");
+                            L->xs = nx2;
+                            L->cap = nc2;
                         }
-                        crossing *X = &xs[nx++];
+                        crossing *X = &L->xs[L->n++];
                         X->pix = (uint32_t)((size_t)y * (size_t)w + (size_t)x);
-                        X->cell = (uint32_t)c;
+                        X->cell = (uint32_t)(base + c);
                         X->t0 = tin;
                         double q[4]; /* OR5: the values at the mean of the entry and exit scalars */
                         cvr_tf_eval(tf, 0.5 * (sin_ + sout), q);
@@ -236,7 +216,14 @@ cvr_status cvr_order_verify_rays(cvr_ctx *ctx, const cvr_grid *g, const cvr_came
                         }
                     }
             }
-    rep->rays = (uint64_t)w * (uint64_t)h;
+    return CVR_OK;
+}
+
+/* OR4, OR5: sort the crossings by pixel, entry and cell, and check every pair on each ray. */
+static void check_pairs(xlist *L, const uint32_t *pos, int w, cvr_order_ray_report *rep)
+{
+    crossing *xs = L->xs;
+    const size_t nx = L->n;
     rep->crossings = nx;
     if (nx) qsort(xs, nx, sizeof *xs, cmp_crossing);
     for (size_t b = 0; b < nx;) { /* OR4 */
@@ -268,8 +255,111 @@ cvr_status cvr_order_verify_rays(cvr_ctx *ctx, const cvr_grid *g, const cvr_came
         }
         b = e;
     }
-done:
-    free(xs);
+}
+
+/* The checks both entry points make first: arguments, options, camera size. */
+static cvr_status check_args(cvr_ctx *ctx, const void *grid, const cvr_camera *cam, const cvr_tf *tf,
+                             const cvr_order_ray_opts *opts, const uint32_t *cells, size_t count,
+                             cvr_order_ray_report *rep)
+{
+    if (rep) memset(rep, 0, sizeof *rep);
+    if (!grid || !cam || !tf || !opts || !rep || (!cells && count > 0))
+        return cvr__error(ctx, CVR_ERR_ARG, "order verify rays: NULL argument");
+    rep->example_cells[0] = rep->example_cells[1] = UINT32_MAX;
+    rep->example_pixel[0] = rep->example_pixel[1] = -1;
+    return CVR_OK;
+}
+
+static cvr_status check_optics(cvr_ctx *ctx, const cvr_camera *cam, const cvr_order_ray_opts *opts)
+{
+    if (!(opts->unit_distance > 0.0) || !(opts->opacity >= 0.0) || !(opts->intensity >= 0.0) ||
+        !isfinite(opts->unit_distance) || !isfinite(opts->opacity) || !isfinite(opts->intensity))
+        return cvr__error(ctx, CVR_ERR_ARG, "order verify rays: unit distance must be > 0, opacity and intensity >= 0");
+    const int w = cam->width, h = cam->height;
+    if (w < 1 || h < 1 || w > 16384 || h > 16384)
+        return cvr__error(ctx, CVR_ERR_ARG, "order verify rays: camera size %dx%d outside 1..16384", w, h);
+    return CVR_OK;
+}
+
+/* Each cell's position in the order (UINT32_MAX: not drawn) over nc cells into *out. */
+static cvr_status positions(cvr_ctx *ctx, const uint32_t *cells, size_t count, size_t nc, const char *what,
+                            uint32_t **out)
+{
+    *out = NULL;
+    if (count > nc) return cvr__error(ctx, CVR_ERR_ARG, "order verify rays: %zu cells in an order of a %zu-cell %s", count, nc, what);
+    uint32_t *pos = malloc((nc ? nc : 1) * sizeof *pos);
+    if (!pos) return cvr__error(ctx, CVR_ERR_NOMEM, "order verify rays: out of memory");
+    for (size_t c = 0; c < nc; c++) pos[c] = UINT32_MAX;
+    for (size_t t = 0; t < count; t++) {
+        if (cells[t] >= nc || pos[cells[t]] != UINT32_MAX) {
+            free(pos);
+            return cvr__error(ctx, CVR_ERR_ARG, "order verify rays: entry %zu (cell %u) is outside the %s or repeated", t,
+                              (unsigned)cells[t], what);
+        }
+        pos[cells[t]] = (uint32_t)t;
+    }
+    *out = pos;
+    return CVR_OK;
+}
+
+cvr_status cvr_order_verify_rays(cvr_ctx *ctx, const cvr_grid *g, const cvr_camera *cam, const cvr_tf *tf,
+                                 const cvr_order_ray_opts *opts, const uint32_t *cells, size_t count,
+                                 cvr_order_ray_report *rep)
+{
+    cvr_status st = check_args(ctx, g, cam, tf, opts, cells, count, rep);
+    if (st) return st;
+    if (!g->finalized || !g->cell_blank) return cvr__error(ctx, CVR_ERR_STATE, "order verify rays: grid is not finalized");
+    if ((st = check_optics(ctx, cam, opts))) return st;
+    uint32_t *pos = NULL;
+    if ((st = positions(ctx, cells, count, g->ncells, "grid", &pos))) return st;
+    xlist L = {NULL, 0, 0};
+    st = gather(ctx, g, cam, tf, opts, pos, 0, &L);
+    if (!st) {
+        rep->rays = (uint64_t)cam->width * (uint64_t)cam->height;
+        check_pairs(&L, pos, cam->width, rep);
+    }
+    free(L.xs);
+    free(pos);
+    return st;
+}
+
+/* OR6: every block's crossings in one list, the cells named by global id (the blocks' cells
+ * numbered one after the other in block order: block b's local cell c is the sum of the cells
+ * of blocks 0 .. b-1, plus c), then OR4-OR5 over the list: a ray that leaves one block and
+ * enters another, or crosses two that overlap, has its cells of both blocks paired. */
+cvr_status cvr_multiblock_verify_rays(cvr_ctx *ctx, const cvr_multiblock *mb, const cvr_camera *cam,
+                                      const cvr_tf *tf, const cvr_order_ray_opts *opts, const uint32_t *cells,
+                                      size_t count, cvr_order_ray_report *rep)
+{
+    cvr_status st = check_args(ctx, mb, cam, tf, opts, cells, count, rep);
+    if (st) return st;
+    const int nb = cvr_multiblock_num_blocks(mb);
+    if (nb < 1) return cvr__error(ctx, CVR_ERR_ARG, "order verify rays: the multi-block grid has no blocks");
+    size_t total = 0;
+    for (int b = 0; b < nb; b++) {
+        const cvr_grid *g = cvr_multiblock_block(mb, b);
+        if (!g || !g->finalized || !g->cell_blank)
+            return cvr__error(ctx, CVR_ERR_STATE, "order verify rays: block %d of %d is not finalized", b, nb);
+        if (g->ncells >= (size_t)UINT32_MAX - total)
+            return cvr__error(ctx, CVR_ERR_LIMIT, "order verify rays: more than %u cells over the blocks (block %d of %d)",
+                              (unsigned)(UINT32_MAX - 1), b, nb);
+        total += g->ncells;
+    }
+    if ((st = check_optics(ctx, cam, opts))) return st;
+    uint32_t *pos = NULL;
+    if ((st = positions(ctx, cells, count, total, "multi-block grid", &pos))) return st;
+    xlist L = {NULL, 0, 0};
+    size_t base = 0;
+    for (int b = 0; b < nb && !st; b++) {
+        const cvr_grid *g = cvr_multiblock_block(mb, b);
+        st = gather(ctx, g, cam, tf, opts, pos, base, &L);
+        base += g->ncells;
+    }
+    if (!st) {
+        rep->rays = (uint64_t)cam->width * (uint64_t)cam->height;
+        check_pairs(&L, pos, cam->width, rep);
+    }
+    free(L.xs);
     free(pos);
     return st;
 }

@@ -675,6 +675,34 @@ cvr_status cvr__raster_mesh_prepared(cvr_raster *r, int nv, const cvr__pvert *co
     return mesh_prepared(r, nv, pv, np, count, index);
 }
 
+/* P7: a whole prepared mesh culled at once. Every polygon of the mesh lies in the box of its
+ * vertices, so when that box (snapped, R2) holds no pixel centre of the framebuffer (R7, R10b)
+ * or, in a row-range raster, none of the range's rows (R4c), no polygon of it has a fragment:
+ * mesh_prepared would count each of its np polygons (all vertices ok, R3: none dropped) and
+ * set up nothing (R10b skips a polygon whose own, smaller box is empty; setup_triangle returns
+ * before queueing a triangle whose box or rows are empty). Here the same counts, no work. Not
+ * under the reference setup (CVR__DBG_REF_SETUP sets up every triangle); 0 (nothing counted)
+ * when it does not apply, and the caller submits the mesh. */
+int cvr__raster_mesh_culled(cvr_raster *r, int nv, const cvr__pvert *const *pv, int np)
+{
+    if (!r || r->broken || nv < 1 || np < 0 || (r->debug & CVR__DBG_REF_SETUP)) return 0;
+    int64_t x0 = pv[0]->x, x1 = x0, y0 = pv[0]->y, y1 = y0;
+    int ok = pv[0]->ok;
+    for (int k = 1; k < nv; k++) {
+        const int64_t X = pv[k]->x, Y = pv[k]->y;
+        ok &= pv[k]->ok;
+        x0 = X < x0 ? X : x0;
+        x1 = X > x1 ? X : x1;
+        y0 = Y < y0 ? Y : y0;
+        y1 = Y > y1 ? Y : y1;
+    }
+    if (!ok) return 0; /* x, y unset: the caller's mesh counts the drops (R3) */
+    int64_t b[4];
+    if (pixel_box(r, x0, x1, y0, y1, b) && !(r->ranged && (b[3] < r->rj0 || b[2] > r->rj1))) return 0;
+    r->pending.primitives += (uint64_t)np;
+    return 1;
+}
+
 
 
 cvr_status cvr_raster_polygon_depth(cvr_raster *r, int n, const cvr_vertex *v, const float *depth)

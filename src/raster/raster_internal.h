@@ -116,6 +116,10 @@ typedef struct cvr__pvert {
 void cvr__raster_prepare(const cvr_raster *r, size_t n, const cvr_vertex *v, cvr__pvert *out);
 cvr_status cvr__raster_mesh_prepared(cvr_raster *r, int nv, const cvr__pvert *const *pv, int np, const uint8_t *count,
                                      const uint8_t *index);
+/* P7: 1 when the box of the nv prepared vertices (all ok) holds no pixel centre the raster draws
+ * (R10b, R4c), with the np polygons of a mesh on them counted as cvr__raster_mesh_prepared
+ * would count them (np polygons of 3 or more vertices); else 0, nothing counted. */
+int cvr__raster_mesh_culled(cvr_raster *r, int nv, const cvr__pvert *const *pv, int np);
 
 /* Debug / test switches (cvr__raster_debug). */
 #define CVR__DBG_REF_BLEND 1u  /* never use the specialised blend fast paths */

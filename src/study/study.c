@@ -89,6 +89,7 @@ void cvr_study_destroy(cvr_study *s)
         free(s->grids[i].label);
         free(s->grids[i].error);
         cvr_grid_destroy(s->grids[i].g);
+        cvr_multiblock_destroy(s->grids[i].mb);
         cvr_tf_destroy(s->grids[i].tf);
     }
     free(s->grids);

@@ -54,25 +54,14 @@ typedef struct plan {
     double kscale[8]; /* per grid: tau_max * d_max / u (TB2) */
 } plan;
 
-/* TB2 for grid G */
-static double k_scale(const cvr__study_grid *G, double unit)
+/* The longest corner-to-corner distance of a cell of g, squared (TB2's d_max^2). */
+static double dmax2_of(const cvr_grid *g)
 {
-    if (!G->g) return NAN;
-    double lo, hi, tmax = 0.0, rgba[4];
-    cvr_grid_scalar_range(G->g, &lo, &hi);
-    size_t n = cvr_tf_num_points(G->tf);
-    const cvr_tf_point *pts = cvr_tf_points_abs(G->tf);
-    for (size_t i = 0; i < n; i++)
-        if (pts[i].s >= lo && pts[i].s <= hi && pts[i].opacity > tmax) tmax = pts[i].opacity;
-    cvr_tf_eval(G->tf, lo, rgba);
-    tmax = fmax(tmax, rgba[3]);
-    cvr_tf_eval(G->tf, hi, rgba);
-    tmax = fmax(tmax, rgba[3]);
-    const double *xyz = cvr_grid_xyz_const(G->g);
+    const double *xyz = cvr_grid_xyz_const(g);
     double dmax = 0.0;
-    for (size_t c = 0, nc = cvr_grid_num_cells(G->g); c < nc; c++) {
+    for (size_t c = 0, nc = cvr_grid_num_cells(g); c < nc; c++) {
         size_t pt[8];
-        cvr_grid_cell_points(G->g, c, pt);
+        cvr_grid_cell_points(g, c, pt);
         for (int a = 0; a < 8; a++)
             for (int b = a + 1; b < 8; b++) {
                 double d = 0.0;
@@ -83,7 +72,29 @@ static double k_scale(const cvr__study_grid *G, double unit)
                 if (d > dmax) dmax = d;
             }
     }
-    double u = unit > 0 ? unit : cvr_renderer_default_unit_distance(G->g);
+    return dmax;
+}
+
+/* TB2 for grid G (multi-block: the range, cells and unit distance of every block, TG1) */
+static double k_scale(const cvr__study_grid *G, double unit)
+{
+    if (!cvr__study_grid_loaded(G)) return NAN;
+    double lo, hi, tmax = 0.0, rgba[4];
+    cvr__study_grid_range(G, &lo, &hi);
+    size_t n = cvr_tf_num_points(G->tf);
+    const cvr_tf_point *pts = cvr_tf_points_abs(G->tf);
+    for (size_t i = 0; i < n; i++)
+        if (pts[i].s >= lo && pts[i].s <= hi && pts[i].opacity > tmax) tmax = pts[i].opacity;
+    cvr_tf_eval(G->tf, lo, rgba);
+    tmax = fmax(tmax, rgba[3]);
+    cvr_tf_eval(G->tf, hi, rgba);
+    tmax = fmax(tmax, rgba[3]);
+    double dmax = 0.0;
+    if (G->mb)
+        for (int b = 0; b < cvr_multiblock_num_blocks(G->mb); b++) dmax = fmax(dmax, dmax2_of(cvr_multiblock_block(G->mb, b)));
+    else
+        dmax = dmax2_of(G->g);
+    double u = unit > 0 ? unit : cvr__study_grid_unit(G);
     return tmax * sqrt(dmax) / u;
 }
 
@@ -161,7 +172,7 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
         const size_t bf = k / p->nb7;
         int b = p->blend[bf / p->nf], f = p->fb[bf % p->nf], b7off = p->b7[k % p->nb7];
         cvr__study_text(s, c, "grid", G->label);
-        cvr__study_int(s, c, "cells", G->g ? cvr_grid_num_cells(G->g) : 0);
+        cvr__study_int(s, c, "cells", cvr__study_grid_cells(G));
         cvr__study_num(s, c, "opacity", opacity);
         cvr__study_num(s, c, "k_max", opacity * p->kscale[gi]);
         cvr__study_text(s, c, "blend", cvr__study_blend_names[b]);
@@ -183,7 +194,7 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
         sp.b7_off = b7off;
         cvr__render_out o;
         cvr_metrics m;
-        cvr_status st = cvr__study_render(w->ctx, G->g, G->tf, &cam, &sp, &o);
+        cvr_status st = cvr__study_render(w->ctx, G, G->tf, &cam, &sp, &o);
         if (!st) st = cvr_image_metrics_channels(w->ctx, f ? &o.f32 : &o.u8, &truth, 0.0, 3, &m);
         if (st == CVR_ERR_NOMEM) {
             cvr__render_out_free(&o);

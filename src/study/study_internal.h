@@ -10,6 +10,8 @@
 #include "cvr/raster.h"
 #include "cvr/transfer.h"
 #include "cvr/view.h"
+#include "cvr/multiblock.h"
+#include <pthread.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -60,14 +62,23 @@ typedef struct cvr__study_kind {
     const char *const *measures;     /* summary: the columns averaged per series */
 } cvr__study_kind;
 
-/* A loaded grid with its own transfer function bound to its scalar range. */
+/* A loaded grid with its own transfer function bound to its scalar range: one grid (g) or, for a
+ * PLOT3D multi-grid file, every block of it (mb, g NULL; rule TG1 of study_render.c). */
 typedef struct cvr__study_grid {
     char *label;   /* the spec as given or refined ("box:9x9x9"), or the XYZ file name */
     int refine;    /* 1 as given */
-    cvr_grid *g;   /* NULL when it could not be loaded: *error says why */
+    cvr_grid *g;   /* NULL when it could not be loaded (*error says why) or for multi-block input */
+    cvr_multiblock *mb; /* TG1: every block of a multi-grid file (interfaces found at load), else NULL */
     cvr_tf *tf;
     char *error;
 } cvr__study_grid;
+/* TG1: the grid's cells (every block's), bounds, scalar range and default unit distance (the
+ * bounding-box diagonal / 8 of the whole grid); 0 / zeros / 1 when nothing is loaded. */
+size_t cvr__study_grid_cells(const cvr__study_grid *G);
+void cvr__study_grid_bounds(const cvr__study_grid *G, double lo[3], double hi[3]);
+void cvr__study_grid_range(const cvr__study_grid *G, double *lo, double *hi);
+double cvr__study_grid_unit(const cvr__study_grid *G);
+int cvr__study_grid_loaded(const cvr__study_grid *G); /* g or mb there */
 
 #define CVR__STUDY_MAX_KEYS 40
 #define CVR__STUDY_MAX_OUTS 32
@@ -170,12 +181,14 @@ extern const char *const cvr__study_blend_names[4];
  * BFS+DFS order and the study's per-case threads; the kind sets what it varies after. */
 void cvr__study_spec(const cvr_study *s, cvr__render_spec *sp, int method, int blend, double opacity,
                      double unit_distance);
-/* Render one case with the paper's pipeline; on error the ctx's message says why. */
-cvr_status cvr__study_render(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
+/* Render one case of grid G (one grid or every block, TG1) with the paper's pipeline and tf; on
+ * error the ctx's message says why. */
+cvr_status cvr__study_render(cvr_ctx *ctx, const cvr__study_grid *G, const cvr_tf *tf, const cvr_camera *cam,
                              const cvr__render_spec *spec, cvr__render_out *out);
 void cvr__render_out_free(cvr__render_out *o);
-/* The oracle image (cvr_raycast_render) with the same opacity and unit distance. */
-cvr_status cvr__study_oracle(cvr_ctx *ctx, const cvr_grid *g, const cvr_tf *tf, const cvr_camera *cam,
+/* The oracle image (cvr_raycast_render, or cvr_multiblock_raycast_render over every block) with
+ * the same opacity and unit distance. */
+cvr_status cvr__study_oracle(cvr_ctx *ctx, const cvr__study_grid *G, const cvr_tf *tf, const cvr_camera *cam,
                              double opacity, double unit_distance, int threads, cvr_image *out);
 /* A unit's truth: the camera of the options' size at (az, el) over grid G and the oracle image
  * with the unit's opacity. Non-OK when the unit's cases cannot run: *why (why_size bytes) then
@@ -186,7 +199,8 @@ cvr_status cvr__study_unit_truth(cvr_study *s, cvr__study_worker *w, const cvr__
 /* The status column of a case that failed with st: "STATUS: the context's message". */
 void cvr__study_fail_status(cvr_study *s, size_t c, cvr_ctx *ctx, cvr_status st);
 /* Camera of the options' size at (azimuth, elevation). */
-cvr_status cvr__study_camera(cvr_ctx *ctx, const cvr_grid *g, int w, int h, double az, double el, cvr_camera *cam);
+cvr_status cvr__study_camera(cvr_ctx *ctx, const cvr__study_grid *G, int w, int h, double az, double el,
+                             cvr_camera *cam);
 
 extern const cvr__study_kind cvr__study_methods;
 extern const cvr__study_kind cvr__study_precision;

@@ -175,7 +175,7 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
         sp.vertex_colour = (cvr_vertex_colour)cb->vc;
         sp.order = p->order == 1 ? CVR_ORDER_CENTROID : CVR_ORDER_BFSDFS;
         cvr__render_out o;
-        cvr_status st = cvr__study_render(w->ctx, G->g, G->tf, &cam, &sp, &o);
+        cvr_status st = cvr__study_render(w->ctx, G, G->tf, &cam, &sp, &o);
         if (st == CVR_ERR_NOMEM) {
             cvr_image_free(&truth);
             return st;

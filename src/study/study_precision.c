@@ -230,7 +230,7 @@ cvr_status cvr__precision_light_of(cvr_ctx *ctx, const cvr_image *a, const cvr_i
 }
 
 /* TP9: the constant-extinction function, bound to the grid's scalar range */
-static cvr_status constant_tf(cvr_ctx *ctx, const cvr_grid *g, cvr_tf **out)
+static cvr_status constant_tf(cvr_ctx *ctx, const cvr__study_grid *G, cvr_tf **out)
 {
     static const cvr_tf_point pts[3] = {
         {0.0, 0.0, 0.0, 1.0, 1.0},
@@ -240,7 +240,7 @@ static cvr_status constant_tf(cvr_ctx *ctx, const cvr_grid *g, cvr_tf **out)
     cvr_status st = cvr_tf_create(ctx, pts, 3, 1, out);
     if (!st) {
         double lo, hi;
-        cvr_grid_scalar_range(g, &lo, &hi);
+        cvr__study_grid_range(G, &lo, &hi); /* every block's (TG1 of study_render.c) */
         cvr_tf_set_range(*out, lo, hi);
     }
     return st;
@@ -273,8 +273,8 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
     cvr_image truth = {0, 0, CVR_PIXEL_U8, NULL, NULL};
     char gmsg[CVR__MSG_MAX + 64];
     cvr_status gst = CVR_OK;
-    if (constant && G->g) {
-        gst = constant_tf(w->ctx, G->g, &ctf);
+    if (constant && cvr__study_grid_loaded(G)) {
+        gst = constant_tf(w->ctx, G, &ctf);
         if (gst == CVR_ERR_NOMEM) return gst;
         if (gst) snprintf(gmsg, sizeof gmsg, "transfer function: %s: %s", cvr_status_str(gst), cvr_ctx_errmsg(w->ctx));
         CG = *G;
@@ -295,7 +295,7 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
         int dither = p->dither[k / p->np], product = p->product[k % p->np];
         cvr__study_text(s, c, "grid", G->label);
         cvr__study_int(s, c, "refine", (uint64_t)G->refine);
-        cvr__study_int(s, c, "cells", G->g ? cvr_grid_num_cells(G->g) : 0);
+        cvr__study_int(s, c, "cells", cvr__study_grid_cells(G));
         cvr__study_text(s, c, "opacity_tf", constant ? "constant" : p->tf_file ? "file" : "ramp");
         cvr__study_num(s, c, "opacity", opacity);
         cvr__study_text(s, c, "method", cvr_method_name((cvr_method_id)p->method));
@@ -311,7 +311,7 @@ static cvr_status run_unit(cvr_study *s, cvr__study_worker *w, size_t u)
         sp.dither = dither;
         sp.product = product ? CVR_PRODUCT_TRUNC : CVR_PRODUCT_ROUND;
         cvr__render_out o;
-        cvr_status st = cvr__study_render(w->ctx, G->g, G->tf, &cam, &sp, &o);
+        cvr_status st = cvr__study_render(w->ctx, G, G->tf, &cam, &sp, &o);
         cvr_metrics m_uf, m_uo, m_fo;
         cvr__precision_light l_uf, l_uo, l_fo;
         if (!st) st = cvr_image_metrics_channels(w->ctx, &o.u8, &o.f32, 0.0, 3, &m_uf);

@@ -13,7 +13,7 @@
 
 /* Keys every kind has. */
 const cvr__key cvr__study_common_keys[] = {
-    {"xyz", CVR__KEY_TEXT, NULL, 0, 0, NULL, "a PLOT3D grid file instead of --grid"},
+    {"xyz", CVR__KEY_TEXT, NULL, 0, 0, NULL, "a PLOT3D grid file instead of --grid (a multi-grid file: every block)"},
     {"q", CVR__KEY_TEXT, NULL, 0, 0, NULL, "its Q file (the scalar)"},
     {"function", CVR__KEY_INT, NULL, 0, 100000, NULL, "scalar function of the Q file (default 100 density)"},
     {"tf", CVR__KEY_TEXT, NULL, 0, 0, NULL,
@@ -347,14 +347,21 @@ static cvr_status load_one(cvr_study *s, cvr__study_grid *G, const char *spec, i
         if (cvr__study_opt(s, "function")) o.function = (int)cvr__study_opt_int(s, "function");
         cvr_plot3d_layout lay;
         st = cvr_plot3d_load_ex(s->ctx, xyz, cvr__study_opt(s, "q"), &o, &G->g, &lay, NULL);
-        if (st == CVR_OK && lay.ngrids > 1) { /* never the first block silently (issue 31) */
+        if (st == CVR_OK && lay.ngrids > 1) { /* TG1 (study_render.c): every block, never the first alone */
             cvr_grid_destroy(G->g);
             G->g = NULL;
-            char m[sizeof label + 160];
-            snprintf(m, sizeof m, "%s holds %d grids: a study reads single-grid PLOT3D files only (multi-block "
-                     "input is not supported by cvr study yet)", label, lay.ngrids);
-            G->error = cvr__study_dup(m);
-            return G->error ? CVR_OK : cvr__error(s->ctx, CVR_ERR_NOMEM, "study: out of memory");
+            st = cvr_multiblock_load_plot3d(s->ctx, xyz, cvr__study_opt(s, "q"), &o, &G->mb, NULL, NULL);
+            /* TG2: the interfaces found now, before any worker draws */
+            if (!st) st = cvr_multiblock_find_interfaces(s->ctx, G->mb);
+            if (st) {
+                cvr_multiblock_destroy(G->mb);
+                G->mb = NULL;
+            } else {
+                char lb[sizeof label + 32]; /* the label names the blocks: "mb.xyz (3 blocks)" */
+                snprintf(lb, sizeof lb, "%s (%d blocks)", label, cvr_multiblock_num_blocks(G->mb));
+                free(G->label);
+                if (!(G->label = cvr__study_dup(lb))) return cvr__error(s->ctx, CVR_ERR_NOMEM, "study: out of memory");
+            }
         }
     } else {
         if (refine_spec(spec, r, label, sizeof label)) {
@@ -379,9 +386,45 @@ static cvr_status load_one(cvr_study *s, cvr__study_grid *G, const char *spec, i
                   : cvr_tf_load(s->ctx, tfp, &G->tf);
     if (st) return st;
     double lo, hi;
-    cvr_grid_scalar_range(G->g, &lo, &hi);
+    cvr__study_grid_range(G, &lo, &hi); /* TG1: every block's */
     cvr_tf_set_range(G->tf, lo, hi);
     return CVR_OK;
+}
+
+/* ---- what a study grid is: one grid or every block (TG1 of study_render.c) ---- */
+
+int cvr__study_grid_loaded(const cvr__study_grid *G) { return G->g || G->mb; }
+
+size_t cvr__study_grid_cells(const cvr__study_grid *G)
+{
+    return G->mb ? cvr_multiblock_num_cells(G->mb) : G->g ? cvr_grid_num_cells(G->g) : 0;
+}
+
+void cvr__study_grid_bounds(const cvr__study_grid *G, double lo[3], double hi[3])
+{
+    if (G->mb) cvr_multiblock_bounds(G->mb, lo, hi);
+    else if (G->g) cvr_grid_bounds(G->g, lo, hi);
+    else
+        for (int a = 0; a < 3; a++) lo[a] = hi[a] = 0.0;
+}
+
+void cvr__study_grid_range(const cvr__study_grid *G, double *lo, double *hi)
+{
+    *lo = *hi = 0.0;
+    if (G->mb) cvr_multiblock_scalar_range(G->mb, lo, hi);
+    else if (G->g) cvr_grid_scalar_range(G->g, lo, hi);
+}
+
+/* TG1 (study_render.c): the whole grid's diagonal / 8, computed as cvr_renderer_default_unit_distance (one grid)
+ * and MBO5 of src/methods/renderer_multiblock.c (every block) compute it: the same double */
+double cvr__study_grid_unit(const cvr__study_grid *G)
+{
+    if (!G->mb) return cvr_renderer_default_unit_distance(G->g);
+    double lo[3], hi[3], d2 = 0.0;
+    cvr_multiblock_bounds(G->mb, lo, hi);
+    for (int a = 0; a < 3; a++) d2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);
+    double d = sqrt(d2) / 8.0;
+    return (d > 0.0 && isfinite(d)) ? d : 1.0;
 }
 
 cvr_status cvr__study_load_grids(cvr_study *s, const int *refine, size_t nrefine, int add_single_cell)

@@ -12,7 +12,7 @@
 double cvr__erfcx(double x);
 /* S2: Dawson's function F(x) = e^{-x^2} ∫0^x e^{t^2} dt, x >= 0, relative error ~1e-15. */
 double cvr__dawson(double x);
-/* I1-I4: the closed-form piece weights (what cvr_ray_piece_weights of cvr/raycast.h returns):
+/* I1-I4, I6: the piece weights (what cvr_ray_piece_weights of cvr/raycast.h returns):
  * for a piece whose optical depth density goes linearly from a0 to a1 (>= 0), emitted light
  * E = C0 w[0] + C1 w[1], opacity w[2] = 1 - exp(-(a0+a1)/2), transmittance w[3]. */
 void cvr__piece_weights(double a0, double a1, double w[4]);

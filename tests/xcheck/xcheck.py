@@ -42,6 +42,14 @@ them. Checks, each line printed as PASS/FAIL/XFAIL with its reason:
       the .vtm equal the single grid's oracle (RMSE <= 1e-12); `cvr render --method incoherent`
       of the .vtm gives the PLOT3D render's PNG bytes (a cut across depth: the blocks back to
       front, src/methods/renderer_multiblock.c).
+  X8  cvr writing multi-block files (issue 31, C5 of tools/cvr/cmd_convert.c): the blunt fin's 3
+      k-blocks (as X7 cuts them) written as a PLOT3D multi-grid XYZ + Q (float32, little-endian,
+      no record markers); `cvr convert` of it to PLOT3D again (--real-size 4) gives the same
+      bytes, and vtkMultiBlockPLOT3DReader reads cvr's files as 3 blocks whose points and
+      Density, Momentum, StagnationEnergy equal those written, bit for bit; `cvr convert` to a
+      .vtm (--compress none, zlib, lz4, lzma) is read by vtkXMLMultiBlockDataReader as 3 blocks
+      with the same points and arrays, bit for bit, as VTK's PLOT3D reader has them; and X7's
+      VTK-written .vtm converted by cvr to .vtm keeps each block's points and its Density.
 Exit status 0 when nothing FAILs (XFAIL lines are known gaps, named as such), 1 otherwise.
 """
 import json
@@ -535,6 +543,147 @@ def vtm(name, xyz, q, function, array):
     subprocess.run(["rm", "-rf", d])
 
 
+# ---- X8: cvr's .vtm and PLOT3D multi-grid files read by VTK (issue 31) ----
+def k_blocks(grid, n=3):
+    """the grid cut along k into n point-matched blocks (X7's cuts)"""
+    dims = [0, 0, 0]
+    grid.GetDimensions(dims)
+    cuts = [0] + [(b + 1) * dims[2] // n for b in range(n - 1)] + [dims[2] - 1]
+    out = []
+    for b in range(n):
+        ex = vtk.vtkExtractGrid()
+        ex.SetInputData(grid)
+        ex.SetVOI(0, dims[0] - 1, 0, dims[1] - 1, cuts[b], cuts[b + 1])
+        ex.Update()
+        block = vtk.vtkStructuredGrid()
+        block.DeepCopy(ex.GetOutput())
+        out.append(block)
+    return out
+
+
+def write_plot3d_multi(xyz_path, q_path, blocks):
+    """PLOT3D multi-grid, little-endian, no record markers, float32, no IBLANK"""
+    le_i, le_f = np.dtype("<i4"), np.dtype("<f4")
+    dims = []
+    for b in blocks:
+        d = [0, 0, 0]
+        b.GetDimensions(d)
+        dims.append(d)
+    head = np.array([len(blocks)] + [v for d in dims for v in d], dtype=le_i).tobytes()
+    with open(xyz_path, "wb") as f:
+        f.write(head)
+        for b in blocks:
+            pts = vtk_to_numpy(b.GetPoints().GetData()).astype(le_f)
+            f.write(np.ascontiguousarray(pts.T).tobytes())
+    with open(q_path, "wb") as f:
+        f.write(head)
+        for b in blocks:
+            pd = b.GetPointData()
+            f.write(np.array([0.5, 5.0, 1e6, 0.0], dtype=le_f).tobytes())  # Mach, alpha, Re, time
+            rho = vtk_to_numpy(pd.GetArray("Density")).astype(le_f)
+            mom = vtk_to_numpy(pd.GetArray("Momentum")).astype(le_f)
+            e0 = vtk_to_numpy(pd.GetArray("StagnationEnergy")).astype(le_f)
+            f.write(rho.tobytes() + np.ascontiguousarray(mom.T).tobytes() + e0.tobytes())
+
+
+def same_block(mine, theirs, names):
+    """'' when the points and the named point arrays are equal bit for bit (as float32), else what differs"""
+    pa, pb = vtk_to_numpy(mine.GetPoints().GetData()), vtk_to_numpy(theirs.GetPoints().GetData())
+    if pa.shape != pb.shape or not np.array_equal(pa.astype(np.float32), pb.astype(np.float32)):
+        return f"points differ ({pa.dtype}{pa.shape} vs {pb.dtype}{pb.shape})"
+    for n in names:
+        a, b = mine.GetPointData().GetArray(n), theirs.GetPointData().GetArray(n)
+        if a is None or b is None:
+            return f"array {n} missing ({'cvr' if a is None else 'VTK'})"
+        xa, xb = vtk_to_numpy(a), vtk_to_numpy(b)
+        if xa.shape != xb.shape or not np.array_equal(xa.astype(np.float32), xb.astype(np.float32)):
+            return f"array {n} differs ({xa.dtype}{xa.shape} vs {xb.dtype}{xb.shape})"
+    return ""
+
+
+def multiblock_blocks(out):
+    it = out.NewIterator()
+    it.InitTraversal()
+    blocks = []
+    while not it.IsDoneWithTraversal():
+        blocks.append(it.GetCurrentDataObject())
+        it.GoToNextItem()
+    return blocks
+
+
+def cvr_writes_multiblock(name, xyz, q, function):
+    if not DATA or not os.path.exists(os.path.join(DATA, xyz)):
+        report("FAIL", f"X8 {name}", f"no NASA data ({DATA or 'CVR_DATA unset'})")
+        return
+    d = os.path.join(WORK, f"{name}_mbwrite")
+    os.makedirs(d, exist_ok=True)
+    blocks = k_blocks(plot3d_grid(xyz, q, function))
+    mx, mq = os.path.join(d, "mb.xyz"), os.path.join(d, "mb.q")
+    write_plot3d_multi(mx, mq, blocks)
+    q_arrays = ("Density", "Momentum", "StagnationEnergy")
+    # PLOT3D -> cvr -> PLOT3D: the same bytes; VTK's PLOT3D reader reads cvr's files
+    cx, cq = os.path.join(d, "cvr.xyz"), os.path.join(d, "cvr.q")
+    rc, msg = cvr("convert", "--xyz", mx, "--q", mq, "-o", cx, "--q-out", cq, "--real-size", "4")
+    what = f"X8 {name}: cvr convert of a 3-grid PLOT3D file to PLOT3D (float32) = its bytes"
+    if rc:
+        report("FAIL", what, msg.strip())
+    else:
+        with open(mx, "rb") as f, open(cx, "rb") as g, open(mq, "rb") as h, open(cq, "rb") as k:
+            same = f.read() == g.read() and h.read() == k.read()
+        report("PASS" if same else "FAIL", what, "" if same else "bytes differ")
+        r = vtk.vtkMultiBlockPLOT3DReader()
+        r.SetXYZFileName(cx)
+        r.SetQFileName(cq)
+        r.AutoDetectFormatOn()
+        r.Update()
+        got = multiblock_blocks(r.GetOutput())
+        why = f"{len(got)} blocks" if len(got) != 3 else ""
+        for b in range(min(3, len(got))):
+            why = why or same_block(got[b], blocks[b], q_arrays)
+        report("FAIL" if why else "PASS", f"X8 {name}: vtkMultiBlockPLOT3DReader reads cvr's multi-grid XYZ + Q "
+               "as the 3 blocks written (points, Q arrays bit for bit)", why)
+    # PLOT3D -> cvr -> .vtm, each compressor: vtkXMLMultiBlockDataReader
+    for comp in COMPRESSORS:
+        path = os.path.join(d, f"cvr_{comp}.vtm")
+        rc, msg = cvr("convert", "--xyz", mx, "--q", mq, "--function", str(function), "-o", path, "--compress", comp)
+        what = f"X8 {name}: vtkXMLMultiBlockDataReader reads cvr's .vtm (--compress {comp}) as the 3 blocks"
+        if rc:
+            report("FAIL", what, msg.strip())
+            continue
+        r = vtk.vtkXMLMultiBlockDataReader()
+        r.SetFileName(path)
+        r.Update()
+        got = multiblock_blocks(r.GetOutput())
+        why = f"{len(got)} blocks" if len(got) != 3 else ""
+        for b in range(min(3, len(got))):
+            why = why or same_block(got[b], blocks[b], q_arrays)
+        report("FAIL" if why else "PASS", what, why)
+    # X7's VTK-written .vtm -> cvr -> .vtm
+    mbs = vtk.vtkMultiBlockDataSet()
+    for b, blk in enumerate(blocks):
+        mbs.SetBlock(b, blk)
+    theirs = os.path.join(d, "vtk.vtm")
+    w = vtk.vtkXMLMultiBlockDataWriter()
+    w.SetInputData(mbs)
+    w.SetFileName(theirs)
+    w.Write()
+    mine = os.path.join(d, "again.vtm")
+    rc, msg = cvr("convert", "--grid-file", theirs, "--array", "Density", "-o", mine)
+    what = f"X8 {name}: VTK's .vtm -> cvr convert -> .vtm keeps each block's points and Density"
+    if rc:
+        report("FAIL", what, msg.strip())
+    else:
+        r = vtk.vtkXMLMultiBlockDataReader()
+        r.SetFileName(mine)
+        r.Update()
+        got = multiblock_blocks(r.GetOutput())
+        why = f"{len(got)} blocks" if len(got) != 3 else ""
+        for b in range(min(3, len(got))):
+            why = why or same_block(got[b], blocks[b], ("Density",))
+        report("FAIL" if why else "PASS", what, why)
+    subprocess.run(["rm", "-rf", d])
+
+
 print(f"xcheck: VTK {vtk.vtkVersion.GetVTKVersion()}, cvr {CVR}", flush=True)
 # XCHECK_ONLY=X4 (or X1,X3, ...): run only those groups (a quick rerun while working; CI runs all)
 ONLY = set(filter(None, os.environ.get("XCHECK_ONLY", "").split(",")))
@@ -548,6 +697,8 @@ if not ONLY or "X5" in ONLY:
     pvts("post", "postxyz.bin", "postq.bin", 153, "VelocityMagnitude")
 if not ONLY or "X7" in ONLY:
     vtm("bluntfin", "bluntfinxyz.bin", "bluntfinq.bin", 100, "Density")
+if not ONLY or "X8" in ONLY:
+    cvr_writes_multiblock("bluntfin", "bluntfinxyz.bin", "bluntfinq.bin", 100)
 if not ONLY or "X6" in ONLY:
     plot3d_names("bluntfin", "bluntfinxyz.bin", "bluntfinq.bin", 100)
     plot3d_names("post", "postxyz.bin", "postq.bin", 153)

@@ -45,6 +45,8 @@ typedef struct cli_render_done {
     const cvr_trace *trace;
     cvr_method_id method;
     cvr_blend_mode blend;
+    const cvr_multiblock *mb;     /* a multi-block input (grid and renderer NULL then; MB8) */
+    const cvr_mb_cells *mb_cells; /* with mb: which block and cell drew each primitive (MC1-MC3) */
 } cli_render_done;
 typedef struct cli_render_hook {
     const struct option *longopts;                       /* extra options, a zero entry last */
@@ -65,6 +67,8 @@ int cli_render_run(const char *sub, int argc, char **argv, const cli_render_hook
  * globals, the caches): the caller runs one call at a time. */
 typedef struct cli_render_session cli_render_session;
 int cli_render_session_create(const char *sub, cvr_grid *g, cli_render_session **out);
+/* The same over the blocks of a multi-block input (taken, as g; cvr render's MB8 path, S7). */
+int cli_render_session_create_blocks(const char *sub, cvr_multiblock *mb, cli_render_session **out);
 void cli_render_session_destroy(cli_render_session *s);
 int cli_render_session_png(cli_render_session *s, int argc, char **argv, int exr, unsigned char **out, size_t *len);
 /* The transfer function of the session's following calls, from memory instead of --tf: text of len

@@ -2,8 +2,9 @@
  * (issue 30): a local web page for the paper's interactive exploration (§4's band, §5's box,
  * picking, the oracle beside the render with its error heatmap), served by libmicrohttpd.
  * Images are rendered in this process, by `cvr render`'s own code (cli_render_session_png of
- * cmd_render.c) on the grid loaded once at start, with the renderers, their views and the band
- * index kept between requests: the bytes are those `cvr render` writes for the same options.
+ * cmd_render.c) on the grid loaded once at start (or every block of a multi-block input, M1),
+ * with the renderers (warm from start, W1), their views and the band index kept between
+ * requests: the bytes are those `cvr render` writes for the same options.
  * `cvr pick`, `cvr info`, `cvr diff` and `--list-cells` still run as this binary in a
  * subprocess (their output is printed text; not on the paths that must be fast). Security:
  * loopback only unless --listen, a random token on every request (query or cookie), Host and
@@ -99,7 +100,9 @@ void help_explore(FILE *out)
             "and zoom; the method, blend, framebuffer and vertex colour; the band of section\n"
             "4 (centre, width, play); the box of section 5; a click for cvr pick's rows; the\n"
             "oracle beside the render with its RMSE; and the cvr render line of every image.\n"
-            "Prints the page's URL (with a random token) and serves until interrupted.\n\n" CLI_GRID_HELP
+            "Prints the page's URL (with a random token) and serves until interrupted.\n"
+            "A PLOT3D multi-grid file or a .vtm is drawn over every block as cvr render draws\n"
+            "it: the band, the box (of every block's bounding box), cell origins and pick too.\n\n" CLI_GRID_HELP
             "server:\n"
             "  --port N           TCP port, 0 = any free one (default 0); the URL says which\n"
             "  --listen ADDR      listen on this one address (IPv4 or IPv6, not a wildcard)\n"
@@ -162,6 +165,11 @@ typedef struct server {
     char *presets_json;
     /* /api/histogram: the active scalar's histogram, made once at start (H1) */
     char *hist_json;
+    /* M1: a multi-block input: its block count (0: one grid) and, should cvr render refuse the
+     * band on it (the warm-up's message; empty when it draws it, MB9), that refusal, for
+     * /api/session */
+    int blocks;
+    char cells_refused[1024];
 } server;
 
 /* The transfer function of a request: tf= inline TF text, or preset= a Name of --presets FILE;
@@ -287,6 +295,7 @@ typedef struct reply {
     int set_cookie;
     const char *extra_name; /* one more header, or NULL */
     char extra_value[64];
+    char time_ms[32]; /* X-Cvr-Time-Ms (W2), or empty */
 } reply;
 
 static void reply_json_error(reply *r, unsigned code, const char *msg)
@@ -636,7 +645,7 @@ static void api_json(server *sv, const ex_query *q, ex_endpoint e, reply *r)
 
 static void api_session(server *sv, reply *r)
 {
-    size_t cap = 256;
+    size_t cap = 256 + 2200;
     for (int i = 0; i < sv->nfwd; i++) cap += 2 * strlen(sv->fwd[i]) + 16;
     char *b = malloc(cap);
     if (!b) { reply_json_error(r, 500, "out of memory"); return; }
@@ -646,7 +655,13 @@ static void api_session(server *sv, reply *r)
         ex_json_escape(esc, sizeof esc, sv->fwd[i]);
         k += (size_t)snprintf(b + k, cap - k, "%s\"%s\"", i ? ", " : "", esc);
     }
-    snprintf(b + k, cap - k, "]}");
+    /* M1: the blocks (0: one grid) and, where cvr render refused the band on the blocks, its
+     * message (the page then disables the band and box controls and shows it), else null */
+    char esc[2100];
+    const int refused = sv->blocks && sv->cells_refused[0];
+    ex_json_escape(esc, sizeof esc, sv->cells_refused);
+    snprintf(b + k, cap - k, "], \"blocks\": %d, \"cells_refused\": %s%s%s}", sv->blocks, refused ? "\"" : "",
+             refused ? esc : "null", refused ? "\"" : "");
     r->body = (unsigned char *)b;
     r->len = strlen(b);
     r->code = 200;
@@ -667,19 +682,24 @@ static void api_static(const char *json, reply *r)
 /* H1: HIST_BINS bins of equal width over [min, max] of the active scalar, every point counted once:
  * bin = floor((s - min) / (max - min) * HIST_BINS), computed in double and clamped to the last
  * bin (s = max falls in it); a constant scalar puts every point in bin 0. NULL on no memory. */
-static char *histogram_json(const cvr_grid *g)
+/* H1 over n grids (M1: every block of a multi-block input, over the range of them all, as cvr
+ * render's transfer function spans it: cvr_multiblock_scalar_range); points counted once a block */
+static char *histogram_json(const cvr_grid *const *gs, int n, double lo, double hi)
 {
-    size_t counts[HIST_BINS] = {0}, np = cvr_grid_num_points(g);
-    const double *v = cvr_grid_scalar_const(g);
-    double lo, hi;
-    cvr_grid_scalar_range(g, &lo, &hi);
-    for (size_t i = 0; v && i < np; i++) {
-        double f = hi > lo ? (v[i] - lo) / (hi - lo) * (double)HIST_BINS : 0.0;
-        int b = f >= 0.0 ? (f < (double)HIST_BINS ? (int)f : HIST_BINS - 1) : 0; /* (int) truncates: floor for f >= 0 */
-        counts[b]++;
+    size_t counts[HIST_BINS] = {0}, np = 0;
+    for (int k = 0; k < n; k++) {
+        const cvr_grid *g = gs[k];
+        const double *v = cvr_grid_scalar_const(g);
+        size_t m = cvr_grid_num_points(g);
+        np += m;
+        for (size_t i = 0; v && i < m; i++) {
+            double f = hi > lo ? (v[i] - lo) / (hi - lo) * (double)HIST_BINS : 0.0;
+            int b = f >= 0.0 ? (f < (double)HIST_BINS ? (int)f : HIST_BINS - 1) : 0; /* (int) truncates: floor for f >= 0 */
+            counts[b]++;
+        }
     }
     char name[256];
-    ex_json_escape(name, sizeof name, cvr_grid_scalar_name(g));
+    ex_json_escape(name, sizeof name, cvr_grid_scalar_name(gs[0]));
     size_t cap = 512 + 24 * HIST_BINS;
     char *j = malloc(cap);
     if (!j) return NULL;
@@ -731,6 +751,40 @@ static int load_presets(const char *sub, server *sv, const char *path)
     return 0;
 }
 
+/* W1: warm renderers. Before the URL is printed, the session makes the renderer of the page's
+ * preview (depthless) and of its first method (incoherent, with the band index of §4) by one tiny
+ * render each (16x16, thrown away), so that neither the first preview nor the first band move pays
+ * for a construction; cmd_render.c keeps one renderer per method (S2), so none is made twice.
+ * The renderers and the band index are pure functions of the grid (and a view is set afresh for
+ * the next camera): later bytes are unchanged. A failure here is not reported: the request that
+ * needs the renderer gets the same error, with the CLI's message. On a multi-block input (M1) no
+ * renderer is kept (S7 of cmd_render.c), only each block's band index (MB9); should the band be
+ * refused there, that message is kept as the page's reason for the controls it disables. */
+static void warm_up(server *sv)
+{
+    static char *const dl[] = {"render", "--method=depthless", "--size=16x16", NULL};
+    static char *const inc[] = {"render", "--method=incoherent", "--size=16x16", "--band=0.5,0.1", NULL};
+    char *const *runs[] = {dl, inc};
+    char msg[1024];
+    const double t0 = now_s();
+    for (size_t i = 0; i < sizeof runs / sizeof runs[0]; i++) {
+        char *argv[8];
+        int n = 0;
+        while (runs[i][n]) { argv[n] = runs[i][n]; n++; }
+        argv[n] = NULL;
+        unsigned char *out = NULL;
+        size_t len = 0;
+        cli_error_capture(msg, sizeof msg);
+        int rc = cli_render_session_png(sv->session, n, argv, 0, &out, &len);
+        cli_error_capture(NULL, 0);
+        free(out);
+        /* M1: a band refused on a multi-block input: that message is the page's reason */
+        if (rc && sv->blocks && runs[i] == inc) snprintf(sv->cells_refused, sizeof sv->cells_refused, "%s", msg);
+        if (sv->verbose) fprintf(stderr, "cvr explore: warm-up %s %s\n", argv[1], rc ? msg : "made");
+    }
+    if (sv->verbose) fprintf(stderr, "cvr explore: warm-up %.1f ms\n", 1e3 * (now_s() - t0));
+}
+
 /* ---- the HTTP layer ---- */
 
 static enum MHD_Result send_reply(struct MHD_Connection *c, server *sv, reply *r)
@@ -744,6 +798,7 @@ static enum MHD_Result send_reply(struct MHD_Connection *c, server *sv, reply *r
     mhd.add_response_header(resp, "Referrer-Policy", "no-referrer");
     mhd.add_response_header(resp, "X-Frame-Options", "DENY");
     if (r->extra_name) mhd.add_response_header(resp, r->extra_name, r->extra_value);
+    if (r->time_ms[0]) mhd.add_response_header(resp, "X-Cvr-Time-Ms", r->time_ms);
     if (r->set_cookie) {
         char ck[160];
         snprintf(ck, sizeof ck, "%s=%s; Path=/; HttpOnly; SameSite=Strict", sv->cookie_name, sv->guard.token);
@@ -764,7 +819,7 @@ static enum MHD_Result handle(void *cls, struct MHD_Connection *c, const char *u
     (void)upload_data;
     server *sv = cls;
     static const int first = 1; /* a constant marker: the first call of a request */
-    reply r = {0, NULL, NULL, 0, 0, NULL, {0}};
+    reply r = {0, NULL, NULL, 0, 0, NULL, {0}, {0}};
     /* E5: GET only, no request bodies: refused on the first call, before a body is read */
     if (strcmp(method, "GET") != 0 && strcmp(method, "HEAD") != 0) {
         reply_json_error(&r, 405, "only GET");
@@ -823,8 +878,13 @@ static enum MHD_Result handle(void *cls, struct MHD_Connection *c, const char *u
     case EX_NONE: reply_json_error(&r, 404, "no such page (the server has only its own)"); break;
     }
     ex_query_free(&q);
-    /* --verbose: the server-side time of the request, from its headers to its answer's bytes */
-    if (sv->verbose) fprintf(stderr, "cvr explore: %s %u %.1f ms\n", url, r.code, 1e3 * (now_s() - t0));
+    /* W2: the server-side time of the request, from its headers to its answer's bytes (the
+     * response not yet sent), in the header X-Cvr-Time-Ms of every request past the guard and, with
+     * --verbose, on stderr; milliseconds to one decimal (printf's %.1f: the nearest, ties as the C
+     * library rounds the binary value) */
+    const double ms = 1e3 * (now_s() - t0);
+    snprintf(r.time_ms, sizeof r.time_ms, "%.1f", ms);
+    if (sv->verbose) fprintf(stderr, "cvr explore: %s %u %.1f ms\n", url, r.code, ms);
     return send_reply(c, sv, &r);
 }
 
@@ -942,13 +1002,29 @@ int cmd_explore(int argc, char **argv)
     }
     { /* the grid is loaded once, here (a bad one is an error now), and held for every render (E7) */
         cvr_grid *g = NULL;
-        if (cli_load_grid_args(sub, &ga, &g)) goto out;
-        if (!(sv->hist_json = histogram_json(g))) { cvr_grid_destroy(g); cli_error(sub, "out of memory"); goto out; }
-        if (cli_render_session_create(sub, g, &sv->session)) goto out;
+        cvr_multiblock *mb = NULL; /* M1: a PLOT3D multi-grid file or a .vtm: every block */
+        if (cli_load_grid_or_blocks(sub, &ga, &g, &mb)) goto out;
+        if (mb) {
+            const int nb = cvr_multiblock_num_blocks(mb);
+            const cvr_grid **gs = malloc((size_t)nb * sizeof *gs);
+            double lo, hi;
+            cvr_multiblock_scalar_range(mb, &lo, &hi);
+            for (int b = 0; gs && b < nb; b++) gs[b] = cvr_multiblock_block(mb, b);
+            sv->hist_json = gs ? histogram_json(gs, nb, lo, hi) : NULL;
+            free(gs);
+            if (!sv->hist_json) { cvr_multiblock_destroy(mb); cli_error(sub, "out of memory"); goto out; }
+            sv->blocks = nb;
+            if (cli_render_session_create_blocks(sub, mb, &sv->session)) goto out;
+        } else {
+            double lo, hi;
+            cvr_grid_scalar_range(g, &lo, &hi);
+            const cvr_grid *one[1] = {g};
+            if (!(sv->hist_json = histogram_json(one, 1, lo, hi))) { cvr_grid_destroy(g); cli_error(sub, "out of memory"); goto out; }
+            if (cli_render_session_create(sub, g, &sv->session)) goto out;
+        }
+        warm_up(sv);
     }
     if (presets && load_presets(sub, sv, presets)) goto out;
-    {
-    }
     ssize_t n = readlink("/proc/self/exe", sv->exe, sizeof sv->exe - 1);
     if (n <= 0 || (size_t)n >= sizeof sv->exe - 1) { cli_error(sub, "cannot find the cvr binary (/proc/self/exe)"); goto out; }
     sv->exe[n] = 0;

@@ -1,10 +1,14 @@
 /* cmd_order.c — `cvr order`: the visibility order of a grid's cells for one view (paper
  * section 3.1), BFS+DFS or the centroid sort, its time, cycles, and with --verify faces the
  * violations over every shared face (the order's own test), with --verify rays those on the
- * pixel-centre rays (an independent check, src/order/order_rays.c). */
+ * pixel-centre rays (an independent check, src/order/order_rays.c). A multi-block input (a
+ * PLOT3D multi-grid file, a .vtm; issue 31) is ordered as one: the union order over every block
+ * (cvr_mb_order), checked by rays through every block (cvr_multiblock_verify_rays), cells named
+ * block:cell; --block B orders block B alone. */
 #define _GNU_SOURCE
 #include "cli_view.h"
 #include <getopt.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,14 +17,23 @@
 void help_order(FILE *out)
 {
     fprintf(out,
-            "usage: cvr order (--xyz FILE [--q FILE] [--function N] | --grid NAME[:NIxNJxNK])\n"
+            "usage: cvr order (--xyz FILE [--q FILE] [--function N] | --grid NAME[:NIxNJxNK] |\n"
+            "                  --grid-file FILE [--array NAME]) [--block B]\n"
             "                 [view options] [--order bfsdfs|centroid] [--verify [faces|rays]] [--json]\n"
             "                 [--tf FILE [--preset NAME]] [--unit-distance U] [--opacity S] [--intensity S]\n\n"
             "Orders the grid's unblanked cells back to front for the view: bfsdfs is the paper's\n"
             "breadth-first + depth-first topological sort of the 'immediately occludes' relation\n"
             "(section 3.1), centroid a cell-centre depth sort (VTK's baseline). Prints the number of\n"
             "cells, the time of the sort in milliseconds and the cycles found (bfsdfs), and with\n"
-            "--verify the violations it finds.\n\n" CLI_GRID_HELP CLI_VIEW_HELP
+            "--verify the violations it finds.\n\n"
+            "Multi-block input (a PLOT3D multi-grid file, a VTK .vtm): every block is ordered as\n"
+            "one grid, the union order across the blocks' point-matched interfaces (issue 31);\n"
+            "the camera fits the bounds of every block; cells are named block:cell (0-based block,\n"
+            "the block's own cell index); --verify rays traces every block and checks the pairs of\n"
+            "cells of different blocks too; --verify faces checks the faces inside each block (not\n"
+            "those across interfaces: --verify rays does).\n"
+            "  --block B        order block B (0-based) of a multi-block input alone\n\n");
+    fprintf(out, CLI_GRID_HELP CLI_VIEW_HELP
             "other:\n"
             "  --order M        bfsdfs (default) or centroid\n"
             "  --verify faces   (or --verify alone) every shared face whose occluding cell is drawn\n"
@@ -46,6 +59,171 @@ static double now_ms(void)
     return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
 }
 
+/* Global cell id -> block b and its cell (global id = cvr_multiblock_cell_offset(b) + cell). */
+static void block_cell(const cvr_multiblock *mb, uint32_t id, int *b, size_t *cell)
+{
+    int nb = cvr_multiblock_num_blocks(mb), lo = 0, hi = nb - 1;
+    while (lo < hi) { /* the last block whose offset is <= id */
+        int mid = lo + (hi - lo + 1) / 2;
+        if (cvr_multiblock_cell_offset(mb, mid) <= id) lo = mid;
+        else hi = mid - 1;
+    }
+    *b = lo;
+    *cell = id - cvr_multiblock_cell_offset(mb, lo);
+}
+
+static void print_json_string(const char *s)
+{
+    putchar('"');
+    for (const char *p = s; *p; p++) {
+        if (*p == '"' || *p == '\\') putchar('\\');
+        if ((unsigned char)*p >= 0x20) putchar(*p);
+    }
+    putchar('"');
+}
+
+/* OC4: `cvr order` over every block of a multi-block input (issue 31): the union order
+ * (cvr_mb_order: BFS+DFS across the point-matched interfaces, or the centroid sort over all
+ * cells); --verify faces: cvr_order_verify on each block with the block's cells in their union
+ * order (faces inside blocks; not across interfaces); --verify rays: cvr_multiblock_verify_rays
+ * (every block's crossings on each ray, pairs across blocks included). The camera fits the
+ * bounds of every block, the TF spans the scalar range of every block, the default unit distance
+ * is the whole grid's (the bounds' diagonal / 8, as cvr_renderer_draw_multiblock's). */
+static int order_blocks(const cli_grid_args *ga, cvr_multiblock *mb, const cvr_view_params *vp,
+                        cvr_order_method method, int verify, const char *tfpath, const char *preset, double unit,
+                        double opacity, double intensity, int json)
+{
+    const int nb = cvr_multiblock_num_blocks(mb);
+    double lo[3], hi[3];
+    cvr_multiblock_bounds(mb, lo, hi);
+    cvr_camera cam;
+    if (cli_fit_camera_box("order", lo, hi, vp, &cam)) return 2;
+    cvr_ctx *ctx = NULL;
+    cvr_mb_order *o = NULL;
+    cvr_tf *tf = NULL;
+    uint32_t *sub = NULL;
+    int rc = 2;
+    if (cli_ctx_create_tracked(&ctx)) {
+        cli_error("order", "out of memory");
+        goto done;
+    }
+    if (cvr_mb_order_create(ctx, mb, &o)) {
+        cli_error("order", "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    double t0 = now_ms();
+    if (cvr_mb_order_compute(o, &cam, method)) {
+        cli_error("order", "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    double ms = now_ms() - t0;
+    size_t n = 0, viol = 0, faces = 0;
+    const uint32_t *cells = cvr_mb_order_cells(o, &n);
+    size_t ncyc = cvr_mb_order_cycles(o), total = cvr_multiblock_num_cells(mb);
+    if (verify == 1) { /* each block's cells, in the union order's order, against its faces */
+        sub = malloc((n ? n : 1) * sizeof *sub);
+        if (!sub) {
+            cli_error("order", "out of memory");
+            goto done;
+        }
+        for (int b = 0; b < nb; b++) {
+            size_t off = cvr_multiblock_cell_offset(mb, b), nbc = cvr_grid_num_cells(cvr_multiblock_block(mb, b)), m = 0;
+            size_t v = 0, f = 0;
+            for (size_t t = 0; t < n; t++)
+                if (cells[t] >= off && cells[t] - off < nbc) sub[m++] = (uint32_t)(cells[t] - off);
+            if (cvr_order_verify(ctx, cvr_multiblock_block(mb, b), &cam, sub, m, &v, &f)) {
+                cli_error("order", "block %d of %d: %s", b, nb, cvr_ctx_errmsg(ctx));
+                goto done;
+            }
+            viol += v;
+            faces += f;
+        }
+    }
+    cvr_order_ray_report rr;
+    memset(&rr, 0, sizeof rr);
+    if (verify == 2) { /* OC2 over every block */
+        double smin, smax, d2 = 0.0;
+        for (int a = 0; a < 3; a++) d2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);
+        double ud = sqrt(d2) / 8.0;
+        cvr_order_ray_opts ropt = {unit > 0.0 ? unit : (ud > 0.0 && isfinite(ud) ? ud : 1.0), opacity, intensity};
+        if (cli_load_tf("order", ctx, tfpath, preset, &tf)) goto done;
+        cvr_multiblock_scalar_range(mb, &smin, &smax);
+        cvr_tf_set_range(tf, smin, smax);
+        if (cvr_multiblock_verify_rays(ctx, mb, &cam, tf, &ropt, cells, n, &rr)) {
+            cli_error("order", "%s", cvr_ctx_errmsg(ctx));
+            goto done;
+        }
+        viol = (size_t)rr.violations;
+    }
+    const char *mname = method == CVR_ORDER_BFSDFS ? "bfsdfs" : "centroid";
+    const char *src = ga->xyz ? ga->xyz : ga->grid_file;
+    int eb[2] = {-1, -1};
+    size_t ec[2] = {0, 0};
+    if (verify == 2 && rr.violations)
+        for (int k = 0; k < 2; k++) block_cell(mb, rr.example_cells[k], &eb[k], &ec[k]);
+    if (json) {
+        printf("{\"grid\": ");
+        print_json_string(src);
+        printf(", \"blocks\": %d, \"block_dims\": [", nb);
+        for (int b = 0; b < nb; b++) {
+            int ni, nj, nk;
+            cvr_grid_dims(cvr_multiblock_block(mb, b), &ni, &nj, &nk);
+            printf("%s[%d, %d, %d]", b ? ", " : "", ni, nj, nk);
+        }
+        printf("], \"grid_cells\": %zu, \"order\": \"%s\", \"projection\": \"%s\", \"cells\": %zu, \"time_ms\": %.3f, "
+               "\"cycles\": %zu",
+               total, mname, cam.perspective ? "perspective" : "orthographic", n, ms, ncyc);
+        if (verify == 1)
+            printf(", \"verify\": \"faces\", \"faces_checked\": %zu, \"violations\": %zu", faces, viol);
+        if (verify == 2) {
+            printf(", \"verify\": \"rays\", \"rays\": %llu, \"crossings\": %llu, \"pairs_checked\": %llu, "
+                   "\"violations\": %llu, \"pixels_affected\": %llu, \"max_change\": %.9g, \"max_change_bound\": %.9g",
+                   (unsigned long long)rr.rays, (unsigned long long)rr.crossings, (unsigned long long)rr.pairs_checked,
+                   (unsigned long long)rr.violations, (unsigned long long)rr.pixels_affected, rr.max_change,
+                   rr.max_change_bound);
+            if (rr.violations)
+                printf(", \"example\": {\"nearer\": \"%d:%zu\", \"farther\": \"%d:%zu\", \"pixel\": [%d, %d]}", eb[0],
+                       ec[0], eb[1], ec[1], rr.example_pixel[0], rr.example_pixel[1]);
+        }
+        printf("}\n");
+    } else {
+        printf("grid: %s (%d blocks, %zu cells)\n", src, nb, total);
+        printf("order: %s, %s, union of the blocks\n", mname, cam.perspective ? "perspective" : "orthographic");
+        printf("cells: %zu\n", n);
+        printf("time_ms: %.3f\n", ms);
+        printf("cycles: %zu\n", ncyc);
+        if (verify == 1) {
+            printf("verify: faces inside each block (the order's own face test; faces across interfaces are not "
+                   "checked: --verify rays)\n");
+            printf("faces_checked: %zu\n", faces);
+            printf("violations: %zu\n", viol);
+        }
+        if (verify == 2) {
+            printf("verify: rays (pixel-centre rays, %dx%d, through every block, cells cut into tetrahedra; no code "
+                   "shared with the order)\n",
+                   cam.width, cam.height);
+            printf("rays: %llu\ncrossings: %llu\npairs_checked: %llu\nviolations: %llu\npixels_affected: %llu\n",
+                   (unsigned long long)rr.rays, (unsigned long long)rr.crossings, (unsigned long long)rr.pairs_checked,
+                   (unsigned long long)rr.violations, (unsigned long long)rr.pixels_affected);
+            printf("max_change: %.6g (largest sum over one pixel's violations of |a_A a_B (c_A - c_B)|, the cells' values on "
+                   "the ray)\n",
+                   rr.max_change);
+            printf("max_change_bound: %.6g (the same over each cell's scalar range: a bound for any method)\n",
+                   rr.max_change_bound);
+            if (rr.violations)
+                printf("example: cell %d:%zu (nearer) drawn before cell %d:%zu at pixel %d,%d (block:cell; window, y up)\n",
+                       eb[0], ec[0], eb[1], ec[1], rr.example_pixel[0], rr.example_pixel[1]);
+        }
+    }
+    rc = (verify && viol > 0) ? 1 : 0;
+done:
+    free(sub);
+    cvr_tf_destroy(tf);
+    cvr_mb_order_destroy(o);
+    cli_ctx_destroy(ctx);
+    return rc;
+}
+
 int cmd_order(int argc, char **argv)
 {
     static const struct option longopts[] = {CLI_GRID_LONGOPTS,
@@ -58,6 +236,7 @@ int cmd_order(int argc, char **argv)
                                              {"opacity", required_argument, 0, 'a'},
                                              {"intensity", required_argument, 0, 'i'},
                                              {"json", no_argument, 0, 'j'},
+                                             {"block", required_argument, 0, 'b'},
                                              {"help", no_argument, 0, 'h'},
                                              CLI_LIMITS_LONGOPTS,
                                              {0, 0, 0, 0}};
@@ -67,7 +246,7 @@ int cmd_order(int argc, char **argv)
     int verify = 0, json = 0, c; /* verify: 0 none, 1 faces, 2 rays */
     const char *tfpath = NULL, *preset = NULL;
     double unit = 0.0, opacity = 1.0, intensity = 1.0;
-    int set_optics = 0;
+    int set_optics = 0, block = -1;
     /* OC1: `--verify faces|rays` as two words: the word is taken here (getopt would move it) */
     char **av = malloc(((size_t)argc + 1) * sizeof *av);
     if (!av) {
@@ -138,6 +317,12 @@ int cmd_order(int argc, char **argv)
             break;
         }
         case 'j': json = 1; break;
+        case 'b':
+            if (cli_parse_int("order", "--block", optarg, 0, CVR_MULTIBLOCK_MAX_BLOCKS - 1, &block)) {
+                free(av);
+                return 2;
+            }
+            break;
         case 'h':
             help_order(stdout);
             free(av);
@@ -157,11 +342,35 @@ int cmd_order(int argc, char **argv)
         cli_error("order", "--tf, --preset, --unit-distance, --opacity and --intensity apply with --verify rays only");
         return 2;
     }
-    cvr_grid *g = NULL;
-    if (cli_load_grid_args("order", &ga, &g)) return 2;
+    cvr_grid *owned = NULL;
+    cvr_multiblock *mb = NULL;
+    if (cli_load_grid_or_blocks("order", &ga, &owned, &mb)) return 2;
+    const cvr_grid *g = owned;
+    if (mb && block < 0) {
+        int r = order_blocks(&ga, mb, &vp, method, verify, tfpath, preset, unit, opacity, intensity, json);
+        cvr_multiblock_destroy(mb);
+        return r;
+    }
+    if (block >= 0) { /* OC3: one block of a multi-block input; a single grid is its own block 0 */
+        int nb = mb ? cvr_multiblock_num_blocks(mb) : 1;
+        if (!mb && (ga.grid || (ga.grid_file && cli_is_vtk_file(ga.grid_file)))) {
+            cli_error("order", "--block applies to PLOT3D files and .vtm multi-block files, not to %s",
+                      ga.grid ? "--grid" : "a single VTK file");
+            cvr_grid_destroy(owned);
+            return 2;
+        }
+        if (block >= nb) {
+            cli_error("order", "--block %d: the input has %d block%s (0..%d)", block, nb, nb == 1 ? "" : "s", nb - 1);
+            cvr_grid_destroy(owned);
+            cvr_multiblock_destroy(mb);
+            return 2;
+        }
+        if (mb) g = cvr_multiblock_block(mb, block);
+    }
     cvr_camera cam;
     if (cli_fit_camera("order", g, &vp, &cam)) {
-        cvr_grid_destroy(g);
+        cvr_grid_destroy(owned);
+        cvr_multiblock_destroy(mb);
         return 2;
     }
     cvr_ctx *ctx = NULL;
@@ -209,14 +418,16 @@ int cmd_order(int argc, char **argv)
     cvr_grid_dims(g, &ni, &nj, &nk);
     size_t nc = cvr_grid_num_cells(g);
     const char *mname = method == CVR_ORDER_BFSDFS ? "bfsdfs" : "centroid";
-    const char *src = ga.grid ? ga.grid : ga.xyz;
+    const char *src = ga.grid ? ga.grid : ga.xyz ? ga.xyz : ga.grid_file;
     if (json) {
         printf("{\"grid\": \"");
         for (const char *p = src; *p; p++) {
             if (*p == '"' || *p == '\\') putchar('\\');
             if ((unsigned char)*p >= 0x20) putchar(*p);
         }
-        printf("\", \"dims\": [%d, %d, %d], \"grid_cells\": %zu, \"order\": \"%s\", \"projection\": \"%s\", "
+        printf("\"");
+        if (mb) printf(", \"block\": %d, \"blocks\": %d", block, cvr_multiblock_num_blocks(mb));
+        printf(", \"dims\": [%d, %d, %d], \"grid_cells\": %zu, \"order\": \"%s\", \"projection\": \"%s\", "
                "\"cells\": %zu, \"time_ms\": %.3f, \"cycles\": %zu, \"cycle_cells\": [",
                ni, nj, nk, nc, mname, cam.perspective ? "perspective" : "orthographic", n, ms, ncyc);
         for (size_t t = 0; t < shown; t++) printf("%s%u", t ? ", " : "", (unsigned)cyc[t]);
@@ -231,6 +442,7 @@ int cmd_order(int argc, char **argv)
         printf("}\n");
     } else {
         printf("grid: %s (%dx%dx%d points, %zu cells)\n", src, ni, nj, nk, nc);
+        if (mb) printf("block: %d of %d\n", block, cvr_multiblock_num_blocks(mb));
         printf("order: %s, %s\n", mname, cam.perspective ? "perspective" : "orthographic");
         printf("cells: %zu\n", n);
         printf("time_ms: %.3f\n", ms);
@@ -267,6 +479,7 @@ done:
     cvr_tf_destroy(tf);
     cvr_order_destroy(o);
     cli_ctx_destroy(ctx);
-    cvr_grid_destroy(g);
+    cvr_grid_destroy(owned);
+    cvr_multiblock_destroy(mb);
     return rc;
 }

@@ -4,6 +4,14 @@
  * fragments that reached it in drawing order (raster trace R23-R26), each with the cell that drew
  * it (renderer MS7) or the scene line, its colour and alpha as the blender saw them, the pixel
  * after it in u8 and f32, and whether the 8-bit blend lost it; --json for scripts.
+ * K4: a multi-block input (issue 31: a PLOT3D multi-grid file, a .vtm) is drawn over every block
+ *     as cvr render draws it (MB8 of cmd_render.c: one order across the blocks, each run of one
+ *     block's cells by that block's renderer), the record of which block and cell drew each
+ *     primitive kept (MC1-MC3 of src/methods/mb_cells.c); a fragment's cell is named B:C (block
+ *     B's cell C) with its global id (cvr_multiblock_cell_offset(mb, B) + C) and its place in
+ *     the order across the blocks; the distinct cells are listed as B:C. In JSON a record has
+ *     "block", "cell" (the block's), "global_cell", and the list "cells" holds the global ids,
+ *     "block_cells" the B:C names.
  * Omits: several pixels per run, depth along the ray. */
 #define _GNU_SOURCE
 #include "cli.h"
@@ -28,6 +36,8 @@ void help_pick(FILE *out)
             "counter of --stats; it needs both buffers, so without --framebuffer both the count and\n"
             "each fragment's flag read n/a, in JSON null). Then the distinct cells in drawing order\n"
             "and the final pixel.\n"
+            "A multi-block input (a PLOT3D multi-grid file, a .vtm) is drawn over every block as\n"
+            "cvr render draws it; each cell is named B:C (block B's cell C) with its global id.\n"
             "X is the column from the left, Y the row from the top, as in the written PNG (both\n"
             "from 0). Tracing routes every fragment through the reference blend path: the same\n"
             "image and counters as cvr render, only slower.\n\n"
@@ -102,15 +112,17 @@ static void put_pair(const uint8_t *u, const float *f, int json)
 
 /* Where a fragment's primitive came from: a cell of the last draw (MS7) or a scene line. */
 typedef struct origin {
-    int kind; /* 0 none (e.g. --origins markers), 1 cell, 2 scene line */
+    int kind; /* 0 none (e.g. --origins markers), 1 cell, 2 scene line, 3 a block's cell (K4) */
     cvr_cell_primitives cell;
+    int block;       /* K4 */
+    uint64_t global; /* K4: cvr_multiblock_cell_offset + cell */
     uint64_t layer;
     long line;
     const char *cmd;
 } origin;
 
 static void print_pick(const pick *pk, const cvr_fb *fb, const cvr_trace *t, const cvr_renderer *ren,
-                       const char *what)
+                       const cvr_mb_cells *mbc, const char *what)
 {
     int w, h;
     cvr_fb_size(fb, &w, &h);
@@ -130,11 +142,16 @@ static void print_pick(const pick *pk, const cvr_fb *fb, const cvr_trace *t, con
     /* the first record's "before" is the pixel as cleared (nothing reached it: the final value) */
     const uint8_t *b8 = u8 ? (pr.kept ? pr.frag[0].before8 : u8) : NULL;
     const float *bf = f32 ? (pr.kept ? pr.frag[0].beforef : f32) : NULL;
-    /* K3: the cells, distinct, in the order of their first fragment here */
-    uint32_t *cells = ren ? malloc((pr.kept ? pr.kept : 1) * sizeof *cells) : NULL;
-    uint64_t *layer = ren ? calloc(pr.kept ? pr.kept : 1, sizeof *layer) : NULL;
+    /* K3: the cells, distinct, in the order of their first fragment here (K4: global ids) */
+    const int grid = ren || mbc;
+    uint64_t *cells = grid ? malloc((pr.kept ? pr.kept : 1) * sizeof *cells) : NULL;
+    uint64_t *layer = grid ? calloc(pr.kept ? pr.kept : 1, sizeof *layer) : NULL;
+    int *cblock = grid ? malloc((pr.kept ? pr.kept : 1) * sizeof *cblock) : NULL;
+    uint32_t *clocal = grid ? malloc((pr.kept ? pr.kept : 1) * sizeof *clocal) : NULL;
     size_t ncells = 0;
-    if (ren && (!cells || !layer)) {
+    if (grid && (!cells || !layer || !cblock || !clocal)) {
+        free(cblock);
+        free(clocal);
         free(cells);
         free(layer);
         cli_error("pick", "out of memory");
@@ -142,6 +159,8 @@ static void print_pick(const pick *pk, const cvr_fb *fb, const cvr_trace *t, con
     }
     origin *org = calloc(pr.kept ? pr.kept : 1, sizeof *org);
     if (!org) {
+        free(cblock);
+        free(clocal);
         free(cells);
         free(layer);
         cli_error("pick", "out of memory");
@@ -150,16 +169,26 @@ static void print_pick(const pick *pk, const cvr_fb *fb, const cvr_trace *t, con
     for (size_t k = 0; k < pr.kept; k++) {
         origin *o = &org[k];
         const uint64_t p = pr.frag[k].primitive;
+        cvr_mb_cell mc;
         if (ren && cvr_renderer_cell_of_primitive(ren, p, &o->cell)) {
             o->kind = 1;
-            size_t c = 0;
-            while (c < ncells && cells[c] != o->cell.cell) c++; /* K3: quadratic only in this pixel's cells */
-            if (c == ncells) cells[ncells++] = o->cell.cell;
-            o->layer = ++layer[c];
-        } else if (!ren && p < pk->nprims) {
+            o->global = o->cell.cell;
+            o->block = 0;
+        } else if (mbc && cvr_mb_cells_of_primitive(mbc, p, &mc)) { /* K4 */
+            o->kind = 3;
+            o->cell = (cvr_cell_primitives){mc.cell, mc.position, mc.first, mc.count};
+            o->block = mc.block;
+            o->global = mc.global;
+        } else if (!grid && p < pk->nprims) {
             o->kind = 2;
             o->line = pk->line[p];
             o->cmd = pk->cmd[p];
+        }
+        if (o->kind == 1 || o->kind == 3) {
+            size_t c = 0;
+            while (c < ncells && cells[c] != o->global) c++; /* K3: quadratic only in this pixel's cells */
+            if (c == ncells) cells[ncells] = o->global, cblock[ncells] = o->block, clocal[ncells] = o->cell.cell, ncells++;
+            o->layer = ++layer[c];
         }
     }
     if (pk->json) {
@@ -167,13 +196,18 @@ static void print_pick(const pick *pk, const cvr_fb *fb, const cvr_trace *t, con
                pk->y, pr.y, w, h, fbname);
         printf("\"source\":\"%s\",\"fragments\":%llu,\"listed\":%zu,\"truncated\":%s,\"lost\":%s,"
                "\"saturated_listed\":%llu,\"before\":",
-               ren ? "grid" : "scene", (unsigned long long)pr.fragments, pr.kept, truncated ? "true" : "false",
+               grid ? "grid" : "scene", (unsigned long long)pr.fragments, pr.kept, truncated ? "true" : "false",
                map ? lostn : "null", (unsigned long long)sat);
         put_pair(b8, bf, 1);
-        if (ren) {
+        if (grid) {
             printf(",\"render\":\"%s\",\"cells\":[", what);
-            for (size_t c = 0; c < ncells; c++) printf("%s%u", c ? "," : "", (unsigned)cells[c]);
+            for (size_t c = 0; c < ncells; c++) printf("%s%llu", c ? "," : "", (unsigned long long)cells[c]);
             printf("]");
+            if (mbc) { /* K4 */
+                printf(",\"block_cells\":[");
+                for (size_t c = 0; c < ncells; c++) printf("%s\"%d:%u\"", c ? "," : "", cblock[c], (unsigned)clocal[c]);
+                printf("]");
+            }
         } else {
             printf(",\"scene\":\"");
             for (const char *q = what; *q; q++) { /* a JSON string */
@@ -192,6 +226,10 @@ static void print_pick(const pick *pk, const cvr_fb *fb, const cvr_trace *t, con
             if (o->kind == 1)
                 printf("\"cell\":%u,\"order\":%llu,\"layer\":%llu,", (unsigned)o->cell.cell,
                        (unsigned long long)o->cell.position, (unsigned long long)o->layer);
+            else if (o->kind == 3) /* K4 */
+                printf("\"block\":%d,\"cell\":%u,\"global_cell\":%llu,\"order\":%llu,\"layer\":%llu,", o->block,
+                       (unsigned)o->cell.cell, (unsigned long long)o->global, (unsigned long long)o->cell.position,
+                       (unsigned long long)o->layer);
             else if (o->kind == 2) printf("\"line\":%ld,\"command\":\"%s\",", o->line, o->cmd);
             else printf("\"cell\":null,");
             printf("\"blend\":[\"%s\",\"%s\"],\"source\":", factor_name(f->src_factor), factor_name(f->dst_factor));
@@ -215,28 +253,35 @@ static void print_pick(const pick *pk, const cvr_fb *fb, const cvr_trace *t, con
         put_pair(b8, bf, 0);
         printf("\n");
         if (pr.kept)
-            printf("%6s %10s  %-24s %-9s  %s\n", "#", "primitive", ren ? "cell (order, layer)" : "line command", "blend",
+            printf("%6s %10s  %-*s %-9s  %s\n", "#", "primitive", mbc ? 34 : 24,
+                   mbc ? "block:cell [global] (order, layer)" : ren ? "cell (order, layer)" : "line command", "blend",
                    "source | after | lost sat");
         for (size_t k = 0; k < pr.kept; k++) {
             const cvr_trace_frag *f = &pr.frag[k];
             const origin *o = &org[k];
-            char where[64], bl[16];
-            if (o->kind == 1)
+            char where[96], bl[16];
+            if (o->kind == 3) /* K4 */
+                snprintf(where, sizeof where, "%d:%u [%llu] (%llu, %llu)", o->block, (unsigned)o->cell.cell,
+                         (unsigned long long)o->global, (unsigned long long)o->cell.position,
+                         (unsigned long long)o->layer);
+            else if (o->kind == 1)
                 snprintf(where, sizeof where, "%u (%llu, %llu)", (unsigned)o->cell.cell,
                          (unsigned long long)o->cell.position, (unsigned long long)o->layer);
             else if (o->kind == 2) snprintf(where, sizeof where, "%ld %s", o->line, o->cmd);
             else snprintf(where, sizeof where, "-");
             snprintf(bl, sizeof bl, "%s,%s", factor_name(f->src_factor), factor_name(f->dst_factor));
-            printf("%6zu %10llu  %-24s %-9s  ", k + 1, (unsigned long long)f->primitive, where, bl);
+            printf("%6zu %10llu  %-*s %-9s  ", k + 1, (unsigned long long)f->primitive, mbc ? 34 : 24, where, bl);
             put_pair(u8 ? f->src8 : NULL, f32 ? f->srcf : NULL, 0);
             printf(" | ");
             put_pair(u8 ? f->after8 : NULL, f32 ? f->afterf : NULL, 0);
             printf(" | %s %s\n", f->lost == CVR_TRACE_LOST_NOT_COUNTED ? "n/a" : f->lost ? "lost" : "-",
                    f->saturated ? "sat" : "-");
         }
-        if (ren) {
+        if (grid) {
             printf("cells (drawing order):");
-            for (size_t c = 0; c < ncells; c++) printf(" %u", (unsigned)cells[c]);
+            for (size_t c = 0; c < ncells; c++)
+                if (mbc) printf(" %d:%u", cblock[c], (unsigned)clocal[c]); /* K4 */
+                else printf(" %llu", (unsigned long long)cells[c]);
             printf("%s\n", ncells ? "" : " none");
         }
         printf("final:   ");
@@ -246,14 +291,19 @@ static void print_pick(const pick *pk, const cvr_fb *fb, const cvr_trace *t, con
     free(org);
     free(cells);
     free(layer);
+    free(cblock);
+    free(clocal);
 }
 
 static int grid_after(void *user, const cli_render_done *d)
 {
     const pick *pk = user;
     char what[128];
-    snprintf(what, sizeof what, "%s, blend %s", cvr_method_name(d->method), cvr_blend_name(d->blend));
-    print_pick(pk, d->fb, d->trace, d->renderer, what);
+    if (d->mb) /* K4 */
+        snprintf(what, sizeof what, "%s, blend %s, %d blocks", cvr_method_name(d->method), cvr_blend_name(d->blend),
+                 cvr_multiblock_num_blocks(d->mb));
+    else snprintf(what, sizeof what, "%s, blend %s", cvr_method_name(d->method), cvr_blend_name(d->blend));
+    print_pick(pk, d->fb, d->trace, d->renderer, d->mb ? d->mb_cells : NULL, what);
     return 0;
 }
 
@@ -409,7 +459,7 @@ static int run_scene(pick *pk, int argc, char **argv)
         cli_error("pick", "out of memory");
         goto done;
     }
-    print_pick(pk, fb, t, NULL, pk->scene);
+    print_pick(pk, fb, t, NULL, NULL, pk->scene);
     rc = 0;
 done:
     free(text);

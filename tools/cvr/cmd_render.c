@@ -5,6 +5,7 @@
  * precision counters. Omits multi-pass blending (§3.2) and banding/box selection (§4, §5). */
 #define _GNU_SOURCE
 #include "cli_view.h"
+#include "cli_mb_render.h"
 #include <getopt.h>
 #include <math.h>
 #include <stdio.h>
@@ -73,7 +74,9 @@ void help_render(FILE *out)
             "                      written as OUT-000.png ... (1 <= N <= 1000)\n"
             "  --box F6            section 5: draw only the cells whose origin (grid point i,j,k of\n"
             "                      cell i,j,k) lies in the box FX0,FY0,FZ0,FX1,FY1,FZ1, given as\n"
-            "                      fractions of the grid's bounding box; with --band, the cells of both\n"
+            "                      fractions of the grid's bounding box (of every block's on multi-\n"
+            "                      block input: cells listed with their block); with --band, the\n"
+            "                      cells of both\n"
             "  --list-cells N      with --box: print up to N of its cells (computational indices,\n"
             "                      origin, value, range): the inverse map\n"
             "  --origins           draw the drawn cells' origins as points over the image\n"
@@ -217,27 +220,56 @@ static int parse_scale(const char *sub, const char *opt, const char *arg, int st
 }
 
 /* MB8: `cvr render` over every block of a multi-block input (issue 31): the oracle across the
- * blocks (cvr_multiblock_raycast_render) or a projection method drawn block by block into one
- * framebuffer (cvr_renderer_draw_multiblock: blocks back to front by MBO1-MBO4, cells by each
- * block's own order). The camera fits the bounds of every block, the transfer function spans the
+ * blocks (cvr_multiblock_raycast_render) or a projection method drawn into one framebuffer
+ * (cvr_renderer_draw_multiblock: the cells in one order across blocks, MBV1-MBV6, each run of one
+ * block's cells drawn by that block's renderer, MBO5-MBO7). The camera fits the bounds of every block, the transfer function spans the
  * scalar range of every block, the default unit distance is the whole grid's. What a single grid
- * writes (-o, --float-out, --compare, --timings) is written the same way. */
+ * writes (-o, --float-out, --compare, --timings) is written the same way.
+ * MB9 (§4, §5 and the counters over every block): --box is fractions of the bounding box of every
+ * block (the box the camera fits), each block's cells with their origin in it selected and
+ * listed with their block (--list-cells); --band's transfer function spans every block's range,
+ * each block's cells chosen by its own band index (B1-B2: a superset of the cells the band
+ * reaches; B3 makes the image the same as with every cell); both drawn by
+ * cvr_renderer_draw_multiblock_select; --origins draws each block's selected origins after the
+ * volume; --stats prints the raster's counters of the whole draw (taken before --origins' points;
+ * lost counted as for one grid, L2: both buffers), the draw's cells and cycles summed over the
+ * blocks and a "blocks:" line (runs, components, seconds); --lost-map is one map of the whole
+ * draw. A point-matched split so gives the one grid's bytes where the order is the same
+ * (tests/test_multiblock_render_options.c). */
+typedef struct mb_extra {
+    const cli_band *band; /* band->on: §4 */
+    int use_box;          /* §5: boxf, listing list_cells (-1: silent) */
+    const double *boxf;
+    int list_cells, origins, stats, lost_na;
+    const char *lost_map;
+} mb_extra;
+static int sess_load_tf(const char *sub, cvr_ctx *ctx, const cli_render_session *sess, const char *tfpath,
+                        const char *preset, cvr_tf **tf);
+static int sess_encode(const char *sub, cvr_ctx *ctx, cli_render_session *sess, const cvr_image *img, int channels);
+static int sess_mb_bands(const char *sub, cvr_ctx *ctx, cli_render_session *sess, cvr_band_index *const **index,
+                         cli_band_held *held);
+
 static int render_multiblock(const char *sub, cvr_ctx *ctx, const cvr_multiblock *mb, const cvr_view_params *vp,
                              const char *tfpath, const char *preset, const cvr_render_opts *ro, int raycast,
                              int threads, int supersample, int fb_draw, int fbmode, int dither, int product,
                              const char *outpath, int is_png, const char *float_out, const char *compare,
-                             const char *heatmap, int timings)
+                             const char *heatmap, int timings, cli_render_session *sess, const cli_render_hook *hook,
+                             const mb_extra *x)
 {
     int rc = 2;
+    uint8_t *sel = NULL;        /* MB9: --box's cells, every block's at its cell offset */
+    const uint8_t **bsel = NULL; /* and per block */
     cvr_tf *tf = NULL;
     cvr_fb *fb = NULL;
     cvr_raster *ra = NULL;
+    cvr_trace *trace = NULL;    /* a hook's probe (cvr pick) */
+    cvr_mb_cells *cells = NULL; /* and which block and cell drew each primitive (MC1-MC3) */
     cvr_image img = {0, 0, CVR_PIXEL_U8, NULL, NULL};
     cvr_camera cam;
     double lo[3], hi[3], smin, smax;
     cvr_multiblock_bounds(mb, lo, hi);
     if (cli_fit_camera_box(sub, lo, hi, vp, &cam)) goto done;
-    if (cli_load_tf(sub, ctx, tfpath, preset, &tf)) goto done;
+    if (sess_load_tf(sub, ctx, sess, tfpath, preset, &tf)) goto done; /* S6 in a session, else --tf */
     cvr_multiblock_scalar_range(mb, &smin, &smax);
     cvr_tf_set_range(tf, smin, smax);
     for (int b = 0; b < cvr_multiblock_num_blocks(mb); b++) /* SC3 for each block */
@@ -252,7 +284,15 @@ static int render_multiblock(const char *sub, cvr_ctx *ctx, const cvr_multiblock
         o.supersample = supersample;
         for (int c = 0; c < 4; c++) o.background[c] = ro->background[c];
         cvr_raycast_stats st;
-        if (cvr_multiblock_raycast_render(ctx, mb, tf, &cam, &o, &img, &st) || cvr_image_write(ctx, outpath, &img)) {
+        if (cvr_multiblock_raycast_render(ctx, mb, tf, &cam, &o, &img, &st)) {
+            cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+            goto done;
+        }
+        if (sess) { /* S7: the bytes cvr_image_write gives the file (RGBA PNG, float EXR), in memory */
+            rc = sess_encode(sub, ctx, sess, &img, 4) ? 2 : 0;
+            goto done;
+        }
+        if (cvr_image_write(ctx, outpath, &img)) {
             cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
             goto done;
         }
@@ -269,9 +309,55 @@ static int render_multiblock(const char *sub, cvr_ctx *ctx, const cvr_multiblock
         goto done;
     }
     cvr_fb_clear(fb, ro->background[0], ro->background[1], ro->background[2], ro->background[3]);
+    if (x->use_box) { /* MB9: §5 over every block */
+        const size_t nc = cvr_multiblock_num_cells(mb);
+        sel = malloc(nc ? nc : 1);
+        bsel = malloc((size_t)nb * sizeof *bsel);
+        if (!sel || !bsel) {
+            cli_error(sub, "out of memory");
+            goto done;
+        }
+        for (int b = 0; b < nb; b++) bsel[b] = sel + cvr_multiblock_cell_offset(mb, b);
+        if (cli_restrict_blocks(sub, ctx, mb, x->boxf, sess ? -1 : x->list_cells, sel)) goto done;
+    }
+    if (x->band->on) { /* MB9: §4 over every block, an index per block (a session keeps them, S3) */
+        cli_band_held held = {NULL, NULL, NULL};
+        cvr_band_index *const *index = NULL;
+        if (sess && sess_mb_bands(sub, ctx, sess, &index, &held)) goto done;
+        rc = cli_render_band_blocks(sub, ctx, mb, ra, fb, tf, ro, threads, x->band, outpath, is_png, timings, sel,
+                                    x->origins, &cam, index, sess ? &held : NULL);
+        goto done;
+    }
     cvr_mb_draw_info info;
-    if (cvr_renderer_draw_multiblock(ctx, mb, ro->method, tf, ro, &cam, threads, ra, &info)) {
+    /* R23: a hook's probe (cvr pick) and --lost-map trace the draw */
+    if ((hook && hook->probe) || x->lost_map) {
+        cvr_trace_opts to = CVR_TRACE_OPTS_INIT;
+        if (hook && hook->probe) to = *hook->probe;
+        to.lost_map = to.lost_map || x->lost_map != NULL;
+        if (cvr_trace_create(ctx, &to, &trace) || cvr_raster_set_trace(ra, trace)) {
+            cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+            goto done;
+        }
+    }
+    if (hook && hook->probe) { /* cvr pick: the probe traces the draw, every block's cells recorded */
+        if (cvr_mb_cells_create(ctx, &cells) ||
+            cvr_renderer_draw_multiblock_recorded(ctx, mb, ro->method, tf, ro, &cam, threads, ra, &info, cells)) {
+            cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+            goto done;
+        }
+    } else if (cvr_renderer_draw_multiblock_select(ctx, mb, ro->method, tf, ro, &cam, threads, ra, bsel, &info)) {
         cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+        goto done;
+    }
+    cvr_raster_stats last, drawn; /* MB9: the whole draw's counters, before --origins' points */
+    cvr_raster_get_stats(ra, &last, &drawn);
+    if (x->origins && cli_draw_origins_blocks(sub, ctx, mb, &cam, tf, sel, ra)) goto done;
+    uint64_t lost_total = 0;
+    uint32_t lost_max = 0;
+    if (x->lost_map && cli_write_lost_map(sub, ctx, trace, x->lost_map, &lost_total, &lost_max)) goto done;
+    if (hook && !outpath) { /* cvr pick without an image */
+        cli_render_done d = {ctx, NULL, fb, ra, NULL, trace, ro->method, ro->blend, mb, cells};
+        rc = hook->after(hook->user, &d);
         goto done;
     }
     /* O1 */
@@ -279,6 +365,10 @@ static int render_multiblock(const char *sub, cvr_ctx *ctx, const cvr_multiblock
     if (which == CVR_PIXEL_U8 && fbmode == CVR_FB_F32) which = CVR_PIXEL_F32;
     if (which == CVR_PIXEL_F32 && fbmode == CVR_FB_U8) which = CVR_PIXEL_U8;
     cvr_status st = cvr_fb_to_image(ctx, fb, which, &img);
+    if (st == CVR_OK && sess) { /* S7: the PNG's bytes in memory (a session's EXR is the oracle's only) */
+        rc = sess_encode(sub, ctx, sess, &img, 3) ? 2 : 0;
+        goto done;
+    }
     if (st == CVR_OK) st = is_png ? cvr_image_write_png(ctx, outpath, &img, 3) : cvr_image_write_exr(ctx, outpath, &img, 0);
     if (st == CVR_OK && float_out) { /* O2 */
         cvr_image fimg = {0, 0, CVR_PIXEL_U8, NULL, NULL};
@@ -290,18 +380,49 @@ static int render_multiblock(const char *sub, cvr_ctx *ctx, const cvr_multiblock
         cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
         goto done;
     }
+    if (hook) {
+        cli_render_done d = {ctx, NULL, fb, ra, NULL, trace, ro->method, ro->blend, mb, cells};
+        rc = hook->after(hook->user, &d);
+        goto done;
+    }
     if (timings) /* summed over the blocks */
         printf("timings: sort %.4f s  structures %.4f s  render %.4f s\n", info.sort_s, info.structures_s, info.render_s);
+    if (x->stats) { /* MB9: one grid's lines (the arrangement's is per renderer: not printed), then the blocks' */
+        printf("cells: drawn %llu  skipped %llu  cycles %zu\n", (unsigned long long)info.cells_drawn,
+               (unsigned long long)info.cells_skipped, info.cycles);
+        if (x->lost_na || drawn.lost == CVR_RASTER_NOT_COUNTED) /* L2; R16b */
+            printf("stats: primitives %llu  fragments %llu  lost n/a (needs an 8-bit buffer: --framebuffer both)  "
+                   "saturated %llu\n",
+                   (unsigned long long)drawn.primitives, (unsigned long long)drawn.fragments,
+                   (unsigned long long)drawn.saturated);
+        else
+            printf("stats: primitives %llu  fragments %llu  lost %llu  saturated %llu\n",
+                   (unsigned long long)drawn.primitives, (unsigned long long)drawn.fragments,
+                   (unsigned long long)drawn.lost, (unsigned long long)drawn.saturated);
+        printf("blocks: %d  runs %zu  components %zu  sort %.4f s  structures %.4f s  render %.4f s", info.blocks,
+               info.runs, info.components, info.sort_s, info.structures_s, info.render_s);
+        if (ro->method == CVR_METHOD_TETRA) printf("  tet_nonconforming %zu", info.tet_nonconforming); /* MBO10 */
+        printf("\n");
+    }
     if (compare && cli_render_compare(sub, &img, compare, heatmap)) goto done;
     printf("wrote: %s (%dx%d, %s, %d blocks, %s buffer)\n", cli_shown_path(outpath), vp->width, vp->height,
            cvr_method_name(ro->method), nb, which == CVR_PIXEL_U8 ? "u8" : "f32");
     if (float_out)
         printf("wrote: %s (%dx%d, %s, %d blocks, f32 buffer)\n", cli_shown_path(float_out), vp->width, vp->height,
                cvr_method_name(ro->method), nb);
+    if (x->lost_map) /* L1 */
+        printf("wrote: %s (%dx%d, lost-fragment map: %llu lost in all, at most %lu at one pixel; colour = heatmap of "
+               "log(1 + n) / log(1 + %lu))\n",
+               cli_shown_path(x->lost_map), vp->width, vp->height, (unsigned long long)lost_total,
+               (unsigned long)lost_max, (unsigned long)(lost_max ? lost_max : 1));
     rc = 0;
 done:
+    free(sel);
+    free(bsel);
     cvr_image_free(&img);
     cvr_raster_destroy(ra);
+    cvr_trace_destroy(trace);
+    cvr_mb_cells_destroy(cells);
     cvr_fb_destroy(fb);
     cvr_tf_destroy(tf);
     return rc;
@@ -392,27 +513,36 @@ static int check_applies(const char *sub, const char *const *given, int ngiven, 
 
 /* ---- S1-S4: the session of cvr explore (cli.h) ----
  * S1 one grid, loaded once; one context (the command line's limits, cli_ctx_create) for it all.
- * S2 up to SESS_RENDERERS renderers, one per method, the least recently used replaced; each keeps
+ * S2 one renderer per method (SESS_RENDERERS = CVR_METHOD_COUNT), made at its first use (cvr
+ *    explore makes the preview's and the page's first method's at start) and kept: none is
+ *    replaced, so a method change or the preview after it never pays for a construction (with
+ *    two kept, the least recently used replaced, the first depthless preview after a method
+ *    change cost a new renderer: 54 ms against 26-30 ms on the blunt fin). Each keeps
  *    the camera and order of its last set_view, and a request with the same (every field equal)
  *    draws without a new set_view: the sort and per-view structures are a pure function of grid,
  *    camera and order (the library's determinism rule), so the bytes are those of a fresh run.
  * S3 the band index (§4) made at the first --band and kept: it depends on the grid only.
- * S4 framebuffer, raster and transfer function are made per request, as cvr render makes them. */
-enum { SESS_RENDERERS = 2 };
+ * S4 framebuffer, raster and transfer function are made per request, as cvr render makes them.
+ * S7 a multi-block input (cli_render_session_create_blocks): every call runs cvr render's MB8
+ *    path (render_multiblock) on the blocks held, with the same refusals and messages; it keeps no
+ *    renderer between calls (cvr_renderer_draw_multiblock makes each block's per draw), only
+ *    the band index of each block (S3, MB9), and its image goes into memory as the file's bytes
+ *    (sess_encode). */
+enum { SESS_RENDERERS = CVR_METHOD_COUNT };
 typedef struct sess_renderer {
     cvr_renderer *r;
     cvr_method_id method;
     int have_view;
     cvr_camera cam;
     cvr_order_method order;
-    unsigned long used;
 } sess_renderer;
 struct cli_render_session {
     cvr_ctx *ctx;
     cvr_grid *grid;
+    cvr_multiblock *mb; /* S7: the blocks of a multi-block input (grid NULL then) */
     cvr_band_index *band;
-    sess_renderer rs[SESS_RENDERERS];
-    unsigned long tick;
+    cvr_band_index **bands; /* S3 with S7: one index per block, made at the first --band (MB9) */
+    sess_renderer rs[SESS_RENDERERS]; /* S2: rs[m] is method m's */
     /* one call's output */
     int exr;
     unsigned char *out;
@@ -445,9 +575,81 @@ int cli_render_session_create(const char *sub, cvr_grid *g, cli_render_session *
     return 0;
 }
 
+int cli_render_session_create_blocks(const char *sub, cvr_multiblock *mb, cli_render_session **out)
+{
+    *out = NULL;
+    cli_render_session *s = calloc(1, sizeof *s);
+    if (!s || cli_ctx_create(&s->ctx) != CVR_OK) {
+        cli_error(sub, "out of memory");
+        free(s);
+        cvr_multiblock_destroy(mb);
+        return -1;
+    }
+    s->mb = mb;
+    *out = s;
+    return 0;
+}
+
+/* S6: the transfer function of a call: the session's text from memory, else cli_load_tf's --tf */
+static int sess_load_tf(const char *sub, cvr_ctx *ctx, const cli_render_session *sess, const char *tfpath,
+                        const char *preset, cvr_tf **tf)
+{
+    if (sess && sess->tf_text) {
+        if (sess->tf_preset ? cvr_tf_parse_preset(ctx, sess->tf_text, sess->tf_len, sess->tf_name, sess->tf_preset, tf)
+                            : cvr_tf_parse(ctx, sess->tf_text, sess->tf_name, tf)) {
+            cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+            return -1;
+        }
+        return 0;
+    }
+    return cli_load_tf(sub, ctx, tfpath, preset, tf);
+}
+
+/* S3 with S7 (MB9): the session's band index of every block (made at the first --band) into
+ * *index, and where the frame's PNG goes into *held. 0, or -1 printed. */
+static int sess_mb_bands(const char *sub, cvr_ctx *ctx, cli_render_session *sess, cvr_band_index *const **index,
+                         cli_band_held *held)
+{
+    const int nb = cvr_multiblock_num_blocks(sess->mb);
+    if (!sess->bands) {
+        if (!(sess->bands = calloc((size_t)nb, sizeof *sess->bands))) {
+            cli_error(sub, "out of memory");
+            return -1;
+        }
+        for (int b = 0; b < nb; b++)
+            if (cvr_band_index_create(ctx, cvr_multiblock_block(sess->mb, b), &sess->bands[b])) {
+                cli_error(sub, "block %d of %d: %s", b, nb, cvr_ctx_errmsg(ctx));
+                for (int k = 0; k < b; k++) cvr_band_index_destroy(sess->bands[k]);
+                free(sess->bands);
+                sess->bands = NULL;
+                return -1;
+            }
+    }
+    *index = sess->bands;
+    held->index = NULL;
+    held->png = &sess->out;
+    held->png_len = &sess->len;
+    return 0;
+}
+
+/* S7: a call's image into memory as the bytes its file would hold: the EXR (sess->exr) or the PNG
+ * of channels 3 or 4, as cvr_image_write_png / cvr_image_write give them. 0, or -1 printed. */
+static int sess_encode(const char *sub, cvr_ctx *ctx, cli_render_session *sess, const cvr_image *img, int channels)
+{
+    if (sess->exr ? cvr_image_encode_exr(ctx, img, 0, &sess->out, &sess->len)
+                  : cvr_image_encode_png(ctx, img, channels, &sess->out, &sess->len)) {
+        cli_error(sub, "%s", cvr_ctx_errmsg(ctx));
+        return -1;
+    }
+    return 0;
+}
+
 void cli_render_session_destroy(cli_render_session *s)
 {
     if (!s) return;
+    for (int b = 0; s->bands && b < cvr_multiblock_num_blocks(s->mb); b++) cvr_band_index_destroy(s->bands[b]);
+    free(s->bands);
+    cvr_multiblock_destroy(s->mb);
     for (int i = 0; i < SESS_RENDERERS; i++) cvr_renderer_destroy(s->rs[i].r);
     cvr_band_index_destroy(s->band);
     cvr_grid_destroy(s->grid);
@@ -469,20 +671,19 @@ static int cam_equal(const cvr_camera *a, const cvr_camera *b)
 /* S2: the session's renderer of method m (made when there is none); NULL on an error (ctx's message) */
 static sess_renderer *sess_renderer_get(cli_render_session *s, cvr_method_id m)
 {
-    sess_renderer *lru = &s->rs[0];
-    for (int i = 0; i < SESS_RENDERERS; i++) {
-        if (s->rs[i].r && s->rs[i].method == m) {
-            s->rs[i].used = ++s->tick;
-            return &s->rs[i];
-        }
-        if (!s->rs[i].r || (lru->r && s->rs[i].used < lru->used)) lru = &s->rs[i];
+    if ((int)m < 0 || (int)m >= (int)SESS_RENDERERS) { /* cvr_method_from_name gave it: not reached; the library's message */
+        cvr_renderer *none = NULL;
+        cvr_renderer_create(s->ctx, s->grid, m, &none);
+        cvr_renderer_destroy(none);
+        return NULL;
     }
-    cvr_renderer_destroy(lru->r);
-    memset(lru, 0, sizeof *lru);
-    if (cvr_renderer_create(s->ctx, s->grid, m, &lru->r)) return NULL;
-    lru->method = m;
-    lru->used = ++s->tick;
-    return lru;
+    sess_renderer *h = &s->rs[m]; /* S2: slot m holds method m's renderer, once made */
+    if (!h->r) {
+        memset(h, 0, sizeof *h);
+        if (cvr_renderer_create(s->ctx, s->grid, m, &h->r)) return NULL;
+        h->method = m;
+    }
+    return h;
 }
 
 static int render_run(const char *sub, int argc, char **argv, const cli_render_hook *hook, cli_render_session *sess);
@@ -790,6 +991,11 @@ static int render_run(const char *sub, int argc, char **argv, const cli_render_h
         cli_error(sub, "--float-out is not available with --band (each frame is one file)");
         return 2;
     }
+    if (stats && band.on) { /* the band path prints its frames, not the raster's counters: refused, never ignored */
+        cli_error(sub, "--stats is not available with --band (a band's frames are drawn through the min/max "
+                       "cell index, whose draws keep no counters to print)");
+        return 2;
+    }
     if (lost_map && (!ends_with(lost_map, ".png") || raycast || band.on)) {
         cli_error(sub, "--lost-map F.png needs a .png name, a projection method and no --band (got %s, --method %s)",
                   lost_map, method);
@@ -871,15 +1077,14 @@ static int render_run(const char *sub, int argc, char **argv, const cli_render_h
         cli_error(sub, "--method: %s", cvr_ctx_errmsg(ctx));
         goto done;
     }
-    if (sess) g = sess->grid; /* S1 */
-    else if (hook ? cli_load_grid_args(sub, &ga, &g) : cli_load_grid_or_blocks(sub, &ga, &g, &mb)) goto done;
-    if (mb) { /* MB8: every block (render_multiblock); what needs one grid's cells is refused */
-        if (band.on || set_cycle || use_box || set_list || origins || lost_map || stats)
-            cli_error(sub, "--band, --band-cycle, --box, --list-cells, --origins, --lost-map and --stats do not read "
-                           "multi-block input yet (%d blocks)", cvr_multiblock_num_blocks(mb));
-        else
-            rc = render_multiblock(sub, ctx, mb, &vp, tfpath, preset, &ro, raycast, threads, supersample, fb_draw,
-                                   fbmode, dither, product, outpath, is_png, float_out, compare, heatmap, timings);
+    if (sess) { /* S1, S7 */
+        g = sess->grid;
+        mb = sess->mb;
+    } else if (cli_load_grid_or_blocks(sub, &ga, &g, &mb)) goto done; /* MB8; cvr pick too */
+    if (mb) { /* MB8: every block (render_multiblock); MB9: --band, --box, --origins, --stats, --lost-map */
+        const mb_extra x = {&band, use_box, boxf, list_cells, origins, stats, lost_na, lost_map};
+        rc = render_multiblock(sub, ctx, mb, &vp, tfpath, preset, &ro, raycast, threads, supersample, fb_draw, fbmode,
+                               dither, product, outpath, is_png, float_out, compare, heatmap, timings, sess, hook, &x);
         goto done;
     }
     if (cli_fit_camera(sub, g, &vp, &cam)) goto done;
@@ -983,7 +1188,7 @@ static int render_run(const char *sub, int argc, char **argv, const cli_render_h
     uint32_t lost_max = 0;
     if (lost_map && cli_write_lost_map(sub, ctx, trace, lost_map, &lost_total, &lost_max)) goto done;
     if (hook && !outpath) { /* cvr pick without an image */
-        cli_render_done d = {ctx, g, fb, ra, r, trace, ro.method, ro.blend};
+        cli_render_done d = {ctx, g, fb, ra, r, trace, ro.method, ro.blend, NULL, NULL};
         rc = hook->after(hook->user, &d);
         goto done;
     }
@@ -1010,7 +1215,7 @@ static int render_run(const char *sub, int argc, char **argv, const cli_render_h
         goto done;
     }
     if (hook) {
-        cli_render_done d = {ctx, g, fb, ra, r, trace, ro.method, ro.blend};
+        cli_render_done d = {ctx, g, fb, ra, r, trace, ro.method, ro.blend, NULL, NULL};
         rc = hook->after(hook->user, &d);
         goto done;
     }
@@ -1065,7 +1270,7 @@ done:
     cvr_fb_destroy(fb);
     cvr_tf_destroy(tf);
     if (!sess) cvr_grid_destroy(g);
-    cvr_multiblock_destroy(mb);
+    if (!sess) cvr_multiblock_destroy(mb); /* a session's blocks are kept (S7) */
     if (!sess) cli_ctx_destroy(ctx);
     return rc;
 }

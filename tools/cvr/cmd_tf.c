@@ -2,7 +2,10 @@
  * --preset NAME, --band C,W[,R,G,B,A], --opacity S) written as a ParaView colour-map preset
  * (cvr_tf_write_paraview, rules PW1-PW4 of src/view/tf_paraview_write.c), so ParaView can load
  * the same colours and opacities beside a cvr render. With a grid it also prints the unit
- * distance ParaView must be given (rule X1 below). */
+ * distance ParaView must be given (rule X1 below) and the grid's scalar range.
+ *   X2 A multi-block grid (a PLOT3D multi-grid file, a .vtm) gives the range and default unit
+ *      distance of every block together, as `cvr render` draws it (MB8 of cmd_render.c): the
+ *      scalar range over every block's unblanked cells, the diagonal of the union's bounds / 8. */
 #define _GNU_SOURCE
 #include "cli_view.h"
 #include <getopt.h>
@@ -55,7 +58,8 @@ void help_tf(FILE *out)
             "                      and --blend exact do)\n"
             "  --name NAME         the preset's Name (default: cvr)\n"
             "  --unit-distance U   the unit distance to report (default: the grid's\n"
-            "                      bounding-box diagonal / 8, as cvr render)\n" CLI_GRID_HELP CLI_LIMITS_HELP
+            "                      bounding-box diagonal / 8, as cvr render; of every\n"
+            "                      block of a multi-block grid)\n" CLI_GRID_HELP CLI_LIMITS_HELP
             "\nexit status: 0 ok, 2 usage or input error\n");
 }
 
@@ -193,6 +197,9 @@ int cmd_tf(int argc, char **argv)
     int rc = 2;
     cvr_tf *tf = NULL, *t2 = NULL;
     cvr_grid *g = NULL;
+    cvr_multiblock *mb = NULL;
+    int nblocks = 0; /* X2: the blocks of a multi-block grid (0: one grid) */
+    double smin = 0.0, smax = 0.0;
     if (cli_load_tf("tf", ctx, tfpath, preset, &tf)) goto done;
     if (band.on) {
         /* the band of cvr render --band, in the TF's 0..1 space (B3 with C and W as fractions) */
@@ -241,8 +248,19 @@ int cmd_tf(int argc, char **argv)
         t2 = NULL;
     }
     if (ga.xyz || ga.grid || ga.grid_file) {
-        if (cli_load_grid_args("tf", &ga, &g)) goto done;
-        if (!(unit > 0.0)) unit = cvr_renderer_default_unit_distance(g);
+        if (cli_load_grid_or_blocks("tf", &ga, &g, &mb)) goto done;
+        if (mb) { /* X2: the union's range and unit distance, as cvr render draws every block (MB8) */
+            double lo[3], hi[3], d2 = 0.0;
+            nblocks = cvr_multiblock_num_blocks(mb);
+            cvr_multiblock_scalar_range(mb, &smin, &smax);
+            cvr_multiblock_bounds(mb, lo, hi);
+            for (int a = 0; a < 3; a++) d2 += (hi[a] - lo[a]) * (hi[a] - lo[a]);
+            double d = sqrt(d2) / 8.0; /* MBO5 of src/methods/renderer_multiblock.c: the same double */
+            if (!(unit > 0.0)) unit = (d > 0.0 && isfinite(d)) ? d : 1.0;
+        } else {
+            cvr_grid_scalar_range(g, &smin, &smax);
+            if (!(unit > 0.0)) unit = cvr_renderer_default_unit_distance(g);
+        }
     }
     if (cvr_tf_write_paraview(ctx, tf, name, outpath)) {
         cli_error("tf", "%s", cvr_ctx_errmsg(ctx));
@@ -251,6 +269,13 @@ int cmd_tf(int argc, char **argv)
     printf("wrote: %s (ParaView preset '%s', %s)\n", cli_shown_path(outpath), name,
            cvr_tf_is_normalized(tf) ? "normalized: ParaView rescales it to the data range"
                                     : "absolute: load it with 'use preset range'");
+    if (ga.xyz || ga.grid || ga.grid_file) /* X2 */
+    {
+        char where[64] = "";
+        if (nblocks) snprintf(where, sizeof where, " over its %d blocks", nblocks);
+        printf("grid: scalar %.9g .. %.9g%s (the data range ParaView rescales a normalized preset to)\n", smin, smax,
+               where);
+    }
     /* X1: the one setting a preset cannot carry */
     if (unit > 0.0)
         printf("paraview: set Scalar Opacity Unit Distance to %.9g (cvr's --unit-distance)\n", unit);
@@ -262,6 +287,7 @@ done:
     cvr_tf_destroy(tf);
     cvr_tf_destroy(t2);
     cvr_grid_destroy(g);
+    cvr_multiblock_destroy(mb);
     cli_ctx_destroy(ctx);
     return rc;
 }
