@@ -206,6 +206,31 @@ static void test_bluntfin_split(void **state)
     cvr_grid_destroy(g);
 }
 
+/* The LOx post (IBLANK; closed around j) cut along j into 3 uneven blocks: the single grid's
+ * oracle to 1e-12 (issue 31 names the blunt fin, the post and the O-grid). */
+static void test_post_split(void **state)
+{
+    (void)state;
+    const char *xyz = tu_data_path(0, "postxyz.bin"), *q = tu_data_path(1, "postq.bin");
+    if (!tu_file_exists(xyz) || !tu_file_exists(q)) {
+        print_message("post not found: skipped\n");
+        skip();
+    }
+    cvr_grid *g = NULL;
+    cvr_plot3d_opts po = CVR_PLOT3D_OPTS_INIT;
+    po.function = 153; /* the post's density is constant: function 153 as bench_peers.sh renders it */
+    assert_int_equal(cvr_plot3d_load(NULL, xyz, q, &po, &g), CVR_OK);
+    static const int cj[2] = {25, 51};
+    cvr_multiblock *mb = split(g, 1, cj, 2);
+    cvr_raycast_stats s;
+    const view v = {20, 20, 120.0, 35.0, 0.0, 0, {0, 0, 0}, {0, 0, 0}};
+    double e = oracle_rmse(g, mb, &v, 2, &s);
+    print_message("post split along j into 3: rmse %.3g\n", e);
+    assert_true(e <= 1e-12);
+    cvr_multiblock_destroy(mb);
+    cvr_grid_destroy(g);
+}
+
 /* Holes across an interface: IBLANK 0 points on and beside a cut blank the same cells in both
  * blocks as in the one grid (MB5), so the images agree. */
 static void test_blanked_split(void **state)
@@ -532,7 +557,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_box_split_i_j_k),     cmocka_unit_test(test_ogrid_and_eye_inside),
-        cmocka_unit_test(test_bluntfin_split),      cmocka_unit_test(test_half_matched_interface),
+        cmocka_unit_test(test_bluntfin_split), cmocka_unit_test(test_post_split),      cmocka_unit_test(test_half_matched_interface),
         cmocka_unit_test(test_plot3d_multigrid),    cmocka_unit_test(test_vtm),
         cmocka_unit_test(test_threads_and_errors), cmocka_unit_test(test_blanked_split),
         cmocka_unit_test(test_overset_rule),

@@ -395,10 +395,10 @@ static void test_tetra_odd_cut(void **state)
  * conforms) in sectors cut at the odd j = 7 and 15: the bytes of the O-grid as one block (its
  * seam joined), nothing counted. ogrid 9x24x5 (23 cells around): its seam joins j = 0 to j = 23,
  * whose points differ in parity, so no offset conforms there: one interface counted as one block
- * (a face joined to itself, the crack at the seam) and as three sectors; but there the BFS
- * reaches sector 2 from sector 0 through the seam (block 0's -j interface comes first in the
- * list), so the crack moves to the cut j = 15 between sectors 1 and 2: other bytes than the one
- * block's (f32 RMSE 0.00187; incoherent, without a split, the same bytes). Box 9x8x9 cut at
+ * (a face joined to itself, the crack at the seam) and as three sectors; the sectors are joined
+ * through their cuts first (the interfaces taken by block gap, MBO10), so the crack stays at the
+ * seam, as in the one block: the same bytes (before the gap order the BFS reached sector 2
+ * through the seam and moved the crack to j = 15: f32 RMSE 0.00187). Box 9x8x9 cut at
  * i = 3 with block 1's points reversed along i (+i against +i) or j (+i against -i, the first
  * face axis reversed: MB2's orientation bit 1), each over an odd number of cells: the same
  * tetrahedra as the one grid and (measured) the same bytes, though the mirrored cells list their
@@ -424,8 +424,7 @@ static void test_tetra_ogrid_mirrored(void **state)
         print_message("  sectors against one block: tetra u8 %s, f32 rmse %.3g (lit %.3g)\n",
                       c.same_u8 ? "identical" : "differs", c.f32_rmse, c.lit);
         assert_true(c.lit > 0.01);
-        if (t) assert_true(!c.same_u8 && c.f32_rmse > 0.0 && c.f32_rmse <= 0.005); /* measured 0.00187 */
-        else assert_true(c.same_u8 && c.f32_rmse == 0.0);
+        assert_true(c.same_u8 && c.f32_rmse == 0.0);
         cvr_multiblock_destroy(one);
         cvr_multiblock_destroy(mb);
         cvr_grid_destroy(g);
@@ -725,6 +724,32 @@ static void test_bluntfin_split(void **state)
     cvr_grid_destroy(g);
 }
 
+/* The LOx post (its own seam along j; IBLANK) cut along j at uneven 25 and 51 and along i at 13:
+ * every mode gives the one grid's bytes (issue 31 names the blunt fin, the post and the O-grid). */
+static void test_post_split(void **state)
+{
+    (void)state;
+    const char *xyz = tu_data_path(0, "postxyz.bin"), *q = tu_data_path(1, "postq.bin");
+    if (!tu_file_exists(xyz) || !tu_file_exists(q)) {
+        print_message("post not found: skipped\n");
+        skip();
+    }
+    cvr_grid *g = NULL;
+    cvr_plot3d_opts po = CVR_PLOT3D_OPTS_INIT;
+    po.function = 153; /* the post's density is constant: function 153 as bench_peers.sh renders it */
+    assert_int_equal(cvr_plot3d_load(NULL, xyz, q, &po, &g), CVR_OK);
+    cvr_camera cam;
+    camera(g, 40, 40, 120.0, 35.0, 0.0, &cam);
+    static const int cj[2] = {25, 51}, ci[1] = {13};
+    cvr_multiblock *mb = split(g, 1, cj, 2);
+    run_modes("post along j", g, mb, &cam, 2, 1, 0.0);
+    cvr_multiblock_destroy(mb);
+    mb = split(g, 0, ci, 1);
+    run_modes("post along i", g, mb, &cam, 1, 1, 0.0);
+    cvr_multiblock_destroy(mb);
+    cvr_grid_destroy(g);
+}
+
 /* Depthless (both variants) of g against g cut along axis ax at cuts[0 .. ncut) (MBO8: each face
  * of a full interface drawn once, by its one-grid owner), on 1 and 2 threads: the one grid's u8
  * bytes, f32 RMSE 0, and the same cells and primitives (the faces counted once). Returns the
@@ -987,7 +1012,7 @@ int main(void)
         cmocka_unit_test(test_ogrid_sectors),  cmocka_unit_test(test_order_against_oracle),
         cmocka_unit_test(test_against_oracle),
         cmocka_unit_test(test_bad_arguments),  cmocka_unit_test(test_run_hooks),
-        cmocka_unit_test(test_bluntfin_split), cmocka_unit_test(test_depthless_once),
+        cmocka_unit_test(test_bluntfin_split), cmocka_unit_test(test_post_split), cmocka_unit_test(test_depthless_once),
         cmocka_unit_test(test_depthless_hidden), cmocka_unit_test(test_depthless_mirrored),
         cmocka_unit_test(test_skip_faces_hook),
     };

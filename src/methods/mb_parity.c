@@ -9,15 +9,18 @@
  *      faces map lattice to lattice (MB2), so the class difference is constant over the face and
  *      point (0, 0) of face F decides: at (i_a, j_a, k_a) in block a and, through the
  *      orientation (MB2's map), at (i_b, j_b, k_b) in block b, the interface needs
- *      p_b = p_a + (i_a + j_a + k_a) + (i_b + j_b + k_b) mod 2. The p are assigned by a BFS over
- *      the blocks joined by full interfaces (both blocks with cells; every full interface in
- *      cvr_multiblock_find_interfaces' list, faces joined to themselves too): block 0, then
- *      each further unassigned block in number order, starts a component with p = 0; a block
- *      taken from the queue assigns, through its interfaces in list order, every unassigned
- *      block across them and queues it. Then every full interface is checked; those whose
- *      constraint fails (a cycle of interfaces with an odd sum, a block joined to itself, as an
- *      O-grid's seam with an odd number of cells around) are counted nonconforming and keep the
- *      first assignment: the two sides' diagonals cross there, a crack the tetra image shows as
+ *      p_b = p_a + (i_a + j_a + k_a) + (i_b + j_b + k_b) mod 2. The p are assigned over the
+ *      blocks joined by full interfaces (both blocks with cells; every full interface in
+ *      cvr_multiblock_find_interfaces' list, faces joined to themselves too) as a spanning forest:
+ *      the interfaces taken in order of their gap block_b - block_a (then list order), each one
+ *      that joins two components fixing their relative parity (a union-find that keeps each
+ *      block's parity relative to its component's root); the lowest-numbered block of each
+ *      component gets p = 0. Blocks numbered in the order a grid was cut (each after the one it
+ *      abuts) are thus joined through their cuts before a seam that closes the ring. Then every
+ *      full interface is checked; those whose constraint fails (a cycle of interfaces with an odd
+ *      sum, a block joined to itself, as an O-grid's seam with an odd number of cells around:
+ *      the LOx post's 75) are counted nonconforming and keep the spanning forest's assignment:
+ *      the two sides' diagonals cross there, a crack the tetra image shows as
  *      the two decompositions' difference. A grid split at any indices into point-matched blocks
  *      gets p_b = (i0 + j0 + k0) mod 2 of block b's origin (i0, j0, k0) in the grid, relative to
  *      block 0's: with block 0 at the grid's origin, every cell is split as in the one grid. */
@@ -56,6 +59,41 @@ static int usable(const cvr_multiblock *mb, const cvr_mb_interface *it)
            cvr_multiblock_block(mb, it->block_b)->ncells > 0;
 }
 
+/* Union-find with parities: up[b] the parent, rel[b] b's parity relative to its parent. */
+static int find_root(int *up, uint8_t *rel, int b, uint8_t *p)
+{
+    uint8_t acc = 0;
+    int r = b;
+    while (up[r] != r) {
+        acc ^= rel[r];
+        r = up[r];
+    }
+    /* path compression: each block on the path points at the root with its whole relation */
+    uint8_t left = acc;
+    while (up[b] != b) {
+        const int next = up[b];
+        const uint8_t here = rel[b];
+        up[b] = r;
+        rel[b] = left;
+        left ^= here;
+        b = next;
+    }
+    *p = acc;
+    return r;
+}
+
+typedef struct gap_key {
+    int gap;
+    size_t i;
+} gap_key;
+
+static int by_gap(const void *x, const void *y)
+{
+    const gap_key *a = x, *b = y;
+    if (a->gap != b->gap) return a->gap < b->gap ? -1 : 1;
+    return a->i < b->i ? -1 : a->i > b->i;
+}
+
 cvr_status cvr__mb_tet_parity(cvr_ctx *ctx, const cvr_multiblock *mb, uint8_t *parity, size_t *nonconforming)
 {
     const int nb = cvr_multiblock_num_blocks(mb);
@@ -63,38 +101,49 @@ cvr_status cvr__mb_tet_parity(cvr_ctx *ctx, const cvr_multiblock *mb, uint8_t *p
     *nonconforming = 0;
     for (int b = 0; b < nb; b++) parity[b] = 0;
     if (nb < 1) return CVR_OK;
-    uint8_t *set = calloc((size_t)nb, 1);
-    int *queue = malloc((size_t)nb * sizeof *queue);
-    if (!set || !queue) {
-        free(set);
-        free(queue);
+    int *up = malloc((size_t)nb * sizeof *up);
+    uint8_t *rel = calloc((size_t)nb, 1);
+    gap_key *keys = malloc((nif ? nif : 1) * sizeof *keys);
+    if (!up || !rel || !keys) {
+        free(up);
+        free(rel);
+        free(keys);
         return cvr__error(ctx, CVR_ERR_NOMEM, "multi-block tetra: out of memory for the parities of %d blocks", nb);
     }
-    for (int s0 = 0; s0 < nb; s0++) {
-        if (set[s0]) continue;
-        int head = 0, tail = 0;
-        set[s0] = 1; /* a component's first block: p = 0 */
-        queue[tail++] = s0;
-        while (head < tail) {
-            const int a = queue[head++];
-            for (size_t i = 0; i < nif; i++) {
-                cvr_mb_interface it;
-                if (cvr_multiblock_interface(mb, i, &it) != CVR_OK || !usable(mb, &it)) continue;
-                if (it.block_a != a && it.block_b != a) continue;
-                const int o = it.block_a == a ? it.block_b : it.block_a;
-                if (set[o]) continue;
-                parity[o] = (uint8_t)((parity[a] ^ needed(mb, &it)) & 1);
-                set[o] = 1;
-                queue[tail++] = o;
-            }
-        }
+    for (int b = 0; b < nb; b++) up[b] = b;
+    size_t nk = 0;
+    for (size_t i = 0; i < nif; i++) {
+        cvr_mb_interface it;
+        if (cvr_multiblock_interface(mb, i, &it) != CVR_OK || !usable(mb, &it)) continue;
+        keys[nk].gap = it.block_b - it.block_a;
+        keys[nk++].i = i;
+    }
+    qsort(keys, nk, sizeof *keys, by_gap);
+    for (size_t k = 0; k < nk; k++) {
+        cvr_mb_interface it;
+        (void)cvr_multiblock_interface(mb, keys[k].i, &it);
+        uint8_t pa, pb;
+        const int ra = find_root(up, rel, it.block_a, &pa), rb = find_root(up, rel, it.block_b, &pb);
+        if (ra == rb) continue; /* already joined: checked below */
+        /* p_b = p_a ^ needed, with p_x = p_root(x) ^ rel(x): the relation of rb below ra */
+        const int lo = ra < rb ? ra : rb, hi = ra < rb ? rb : ra;
+        up[hi] = lo;
+        rel[hi] = (uint8_t)((pa ^ pb ^ needed(mb, &it)) & 1);
+    }
+    /* each component's lowest-numbered block gets p = 0: the root is its lowest block (a union
+     * always hangs the higher root below the lower), and p_b = relation of b to its root */
+    for (int b = 0; b < nb; b++) {
+        uint8_t pb;
+        (void)find_root(up, rel, b, &pb);
+        parity[b] = pb;
     }
     for (size_t i = 0; i < nif; i++) {
         cvr_mb_interface it;
         if (cvr_multiblock_interface(mb, i, &it) != CVR_OK || !usable(mb, &it)) continue;
         if ((parity[it.block_a] ^ parity[it.block_b]) != needed(mb, &it)) (*nonconforming)++;
     }
-    free(set);
-    free(queue);
+    free(up);
+    free(rel);
+    free(keys);
     return CVR_OK;
 }
