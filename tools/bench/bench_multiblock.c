@@ -20,7 +20,7 @@
  *     renderer or oracle allocates (the grid excluded; the blocks' grids are as large as the one
  *     grid's plus the shared planes, given apart).
  * Prints, per method and the oracle: one grid, 8 blocks, the ratio, goal <= 1.10, MET / NOT MET.
- * usage: bench_multiblock [VIEWS] (default 3, at most 7); CVR_DATA: the NASA files (default
+ * usage: bench_multiblock [VIEWS] (default 5, at most 7); CVR_DATA: the NASA files (default
  * ../shared/data); CVR_MB_ONLY=NAME: one method (or oracle); CVR_MB_ROUNDS=N: N rounds instead of
  * 3 (the oracle 5), e.g. 1 under callgrind. Always exits 0 on a measurement
  * (a goal not met is a figure, not a failure); 1 when a case fails. */
@@ -41,7 +41,8 @@
 #define H 512
 #define ORACLE_W 256
 #define ORACLE_H 256
-#define ROUNDS 3        /* one grid, 8 blocks, one grid, ...: each case's figure is its best round */
+#define ROUNDS 5        /* one grid, 8 blocks, one grid, ...: each case's figure is its best round (3 left
+                        * the 30 ms depthless case at 1.05-1.60 from run to run on an idle machine) */
 #define ORACLE_ROUNDS 5 /* the oracle's cases are short: more rounds against the machine's noise */
 #define MAXVIEWS 7
 #define ORACLE CVR_METHOD_COUNT
@@ -289,7 +290,7 @@ static void run_forked(int m, int kase, int nviews, result *res)
 
 int main(int argc, char **argv)
 {
-    int nviews = argc > 1 ? atoi(argv[1]) : 3;
+    int nviews = argc > 1 ? atoi(argv[1]) : 5;
     if (nviews < 1 || nviews > MAXVIEWS) {
         fprintf(stderr, "bench_multiblock: VIEWS must be 1..%d\n", MAXVIEWS);
         return 2;

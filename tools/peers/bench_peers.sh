@@ -94,7 +94,7 @@ echo "$vout" | grep '^vtk-rc' | while read -r _ name fn vs; do
   awk -v n="$name" -v f="$fn" -v v="$vs" -v c="$best" \
     'BEGIN { printf "peer rc %-8s fn %d: VTK UG ray cast %.3f s | cvr oracle (exact, double) %.3f s | VTK/cvr x%.2f\n", n, f, v, c, v / c }'
 done
-echo "== issue 16's goals on this machine (2 threads unless said)"
+echo "== issues 16 and 32's goals on this machine (2 threads unless said)"
 awk '
   function verdict(x, goal) { return x >= goal ? "met" : "NOT met" }
   /^peer raster/ { s = $0; sub(/^peer raster ~ */, "", s); px = s + 0; sub(/^[0-9]+ px, /, "", s); thr = s + 0
@@ -117,7 +117,8 @@ awk '
       else printf "  %-8s incoherent new view vs VTK PT: VTK not measured\n", g
       printf "  %-8s incoherent multi-pass render: %.1f fps (goal 10): %s; multi-pass new view %.1f fps\n", g, 1 / mp[g, "incoherent"], verdict(1 / mp[g, "incoherent"], 10), 1 / mpv[g, "incoherent"]
       printf "  %-8s depthless new view: %.1f fps (goal 60): %s\n", g, 1 / nv[g, "depthless"], verdict(1 / nv[g, "depthless"], 60)
-      if ((g in rc) && (g in or)) printf "  %-8s oracle vs VTK UG ray cast: x%.2f faster (goal x1.5): %s\n", g, rc[g] / or[g], verdict(rc[g] / or[g], 1.5)
+      if (g == "bluntfin") printf "  %-8s incoherent TF re-render: %.1f fps (goal 60, issue 32): %s\n", g, 1 / tf[g, "incoherent"], verdict(1 / tf[g, "incoherent"], 60)
+      if ((g in rc) && (g in or)) printf "  %-8s oracle vs VTK UG ray cast: x%.2f faster (goal x2, issue 32; x1.5 issue 16): %s\n", g, rc[g] / or[g], verdict(rc[g] / or[g], 2)
       else printf "  %-8s oracle vs VTK UG ray cast: not measured\n", g
     }
   }' "$T"
