@@ -274,8 +274,11 @@ static const dcase cases[] = {
 static void test_methods(void **state)
 {
     (void)state;
+    /* T1: every case x method; under make tsan (CVR_TEST_THIN) half of them, each method in two of
+     * the four cases */
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
-        for (int m = 0; m < CVR_METHOD_COUNT; m++) run_case(&cases[i], (cvr_method_id)m);
+        for (int m = 0; m < CVR_METHOD_COUNT; m++)
+            if (tu_thin() == 1 || (i + (size_t)m) % 2 == 0) run_case(&cases[i], (cvr_method_id)m);
 }
 
 /* A framebuffer of fewer than two bands, and a grid of fewer than CVR__PAR_MIN_CELLS cells, draw
@@ -348,7 +351,9 @@ static void test_nasa(void **state)
     vp.azimuth = 32;
     cvr_camera cam;
     assert_int_equal(cvr_camera_fit(NULL, &vp, lo, hi, &cam), CVR_OK);
-    for (int m = 0; m < CVR_METHOD_COUNT; m++) {
+    /* T1: every method; under make tsan (CVR_TEST_THIN) faces-depth and incoherent (test_methods has
+     * every method's threads on synthetic grids) */
+    for (int m = tu_thin() > 1; m < CVR_METHOD_COUNT; m += tu_thin() > 1 ? 2 : 1) {
         cvr_renderer *r = NULL;
         assert_int_equal(cvr_renderer_create(NULL, g, (cvr_method_id)m, &r), CVR_OK);
         assert_int_equal(cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS), CVR_OK);

@@ -187,6 +187,9 @@ static void test_warped(void **state)
 static void test_bluntfin(void **state)
 {
     (void)state;
+    /* T1: an accuracy table; under make tsan (CVR_TEST_THIN) skipped (as test_multipass_render's):
+     * its oracle's and renderers' threads are the ones test_box and test_warped start */
+    if (tu_thin() > 1) skip();
     double err[NV][NM];
     const size_t idx[] = {0, 4, 7, 10, 12}; /* 0/0, 88/-3, 30/20, 120/50, 30/20 perspective */
     const size_t nv = sizeof idx / sizeof idx[0];

@@ -744,9 +744,11 @@ static void test_post_split(void **state)
     cvr_multiblock *mb = split(g, 1, cj, 2);
     run_modes("post along j", g, mb, &cam, 2, 1, 0.0);
     cvr_multiblock_destroy(mb);
-    mb = split(g, 0, ci, 1);
-    run_modes("post along i", g, mb, &cam, 1, 1, 0.0);
-    cvr_multiblock_destroy(mb);
+    if (tu_thin() == 1) { /* T1: under make tsan (CVR_TEST_THIN) the cut along j only */
+        mb = split(g, 0, ci, 1);
+        run_modes("post along i", g, mb, &cam, 1, 1, 0.0);
+        cvr_multiblock_destroy(mb);
+    }
     cvr_grid_destroy(g);
 }
 

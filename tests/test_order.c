@@ -579,7 +579,9 @@ static void nasa_views(const char *name, cvr_grid *g)
     static const double views[][3] = {{30, 20, 0}, {0, 90, 0}, {135, -30, 0}, {250, 45, 0}, {80, 5, 30}};
     size_t tot[2] = {0, 0}, totcyc = 0;
     for (int persp = 0; persp < 2; persp++)
-        for (size_t v = 0; v < sizeof views / sizeof views[0]; v++) {
+        /* T1: every view; under make tsan (CVR_TEST_THIN) every other one (the order's threads are
+         * the same for each view; test_threads covers them) */
+        for (size_t v = 0; v < sizeof views / sizeof views[0]; v += tu_thin() > 1 ? 2 : 1) {
             cvr_view_params vp = CVR_VIEW_PARAMS_INIT;
             vp.azimuth = views[v][0];
             vp.elevation = views[v][1];

@@ -831,7 +831,9 @@ static void test_pool_flushes(void **state)
         cvr_raster_stats s0;
         static const struct { int t, t2; unsigned dbg; } cf[] = {
             {1, 1, 0}, {2, 2, 0}, {2, 3, CVR__DBG_POOL_ALL}, {3, 1, 0}, {4, 2, 0}, {1, 4, CVR__DBG_POOL_ALL}};
-        for (int k = 0; k < 6; k++) {
+        /* T1: six configurations; under make tsan (CVR_TEST_THIN) the reference, 2 -> 3 threads with
+         * every chunk pooled and 1 -> 4 (0, 2, 5) */
+        for (int k = 0; k < 6; k += tu_thin() > 1 ? (k == 0 ? 2 : 3) : 1) {
             rig g;
             rig_open(&g, W, H, mode, cf[k].t);
             cvr__raster_debug(g.r, cf[k].dbg);

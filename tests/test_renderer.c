@@ -268,6 +268,9 @@ static void test_bluntfin(void **state)
 static void test_post(void **state)
 {
     (void)state;
+    /* T1: under make tsan (CVR_TEST_THIN) the blunt fin only: the same methods and threads on a
+     * grid of 37 k cells instead of 103 k; every other build runs the post too */
+    if (tu_thin() > 1) skip();
     nasa("postxyz.bin", "postq.bin", 153, 1.0, 1.0);
 }
 
