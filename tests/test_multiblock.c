@@ -18,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include "support/mb_split.h"
 #include "support/testutil.h"
 TU_STARTS_THREADS; /* the oracle's threads (testutil.h T3) */
 
@@ -26,28 +27,6 @@ static cvr_grid *synth(const char *spec)
     cvr_grid *g = NULL;
     assert_int_equal(cvr_grid_synthetic(NULL, spec, &g), CVR_OK);
     return g;
-}
-
-/* Split g along axis ax at the point indices cuts[0 .. ncut) (neighbouring blocks share the
- * plane of points at each cut: point-matched). */
-static cvr_multiblock *split(const cvr_grid *g, int ax, const int *cuts, int ncut)
-{
-    int n[3];
-    cvr_grid_dims(g, &n[0], &n[1], &n[2]);
-    cvr_multiblock *mb = NULL;
-    assert_int_equal(cvr_multiblock_create(NULL, &mb), CVR_OK);
-    int start = 0;
-    for (int c = 0; c <= ncut; c++) {
-        int lo[3] = {0, 0, 0}, hi[3] = {n[0] - 1, n[1] - 1, n[2] - 1};
-        lo[ax] = start;
-        hi[ax] = c < ncut ? cuts[c] : n[ax] - 1;
-        cvr_grid *b = NULL;
-        assert_int_equal(cvr_grid_extract(NULL, g, lo, hi, &b), CVR_OK);
-        assert_int_equal(cvr_multiblock_add(NULL, mb, b), CVR_OK);
-        start = hi[ax];
-    }
-    assert_int_equal(cvr_multiblock_num_blocks(mb), ncut + 1);
-    return mb;
 }
 
 typedef struct view {
@@ -125,7 +104,7 @@ static void test_box_split_i_j_k(void **state)
     const int *cuts[3] = {ci, cj, ck};
     const int ncut[3] = {2, 1, 3};
     for (int ax = 0; ax < 3; ax++) {
-        cvr_multiblock *mb = split(g, ax, cuts[ax], ncut[ax]);
+        cvr_multiblock *mb = tu_mb_split(g, ax, cuts[ax], ncut[ax], 0);
         cvr_raycast_stats s;
         double e0 = oracle_rmse(g, mb, &ortho, 1, &s);
         double e1 = oracle_rmse(g, mb, &persp, 2, &s);
@@ -157,7 +136,7 @@ static void test_ogrid_and_eye_inside(void **state)
     (void)state;
     cvr_grid *g = synth("ogrid:9x17x5");
     static const int cj[2] = {6, 11}, ci[1] = {3};
-    cvr_multiblock *mb = split(g, 1, cj, 2);
+    cvr_multiblock *mb = tu_mb_split(g, 1, cj, 2, 0);
     cvr_raycast_stats s;
     double e0 = oracle_rmse(g, mb, &ortho, 1, &s);
     /* a fly-through: the eye inside the annulus (block 0 or 1), looking across the hole */
@@ -177,7 +156,7 @@ static void test_ogrid_and_eye_inside(void **state)
     assert_int_equal(it.face_b, 3);
     assert_int_equal(it.matched, 45);
     cvr_multiblock_destroy(mb);
-    mb = split(g, 0, ci, 1);
+    mb = tu_mb_split(g, 0, ci, 1, 0);
     double e2 = oracle_rmse(g, mb, &persp, 1, &s);
     print_message("ogrid split along i into 2: rmse perspective %.3g\n", e2);
     assert_true(e2 <= 1e-12);
@@ -196,7 +175,7 @@ static void test_bluntfin_split(void **state)
     cvr_grid *g = NULL;
     assert_int_equal(cvr_plot3d_load(NULL, xyz, q, NULL, &g), CVR_OK);
     static const int ck[2] = {9, 20};
-    cvr_multiblock *mb = split(g, 2, ck, 2);
+    cvr_multiblock *mb = tu_mb_split(g, 2, ck, 2, 0);
     cvr_raycast_stats s;
     const view v = {20, 20, 210.0, 30.0, 0.0, 0, {0, 0, 0}, {0, 0, 0}};
     double e = oracle_rmse(g, mb, &v, 2, &s);
@@ -221,7 +200,7 @@ static void test_post_split(void **state)
     po.function = 153; /* the post's density is constant: function 153 as bench_peers.sh renders it */
     assert_int_equal(cvr_plot3d_load(NULL, xyz, q, &po, &g), CVR_OK);
     static const int cj[2] = {25, 51};
-    cvr_multiblock *mb = split(g, 1, cj, 2);
+    cvr_multiblock *mb = tu_mb_split(g, 1, cj, 2, 0);
     cvr_raycast_stats s;
     const view v = {20, 20, 120.0, 35.0, 0.0, 0, {0, 0, 0}, {0, 0, 0}};
     double e = oracle_rmse(g, mb, &v, 2, &s);
@@ -243,7 +222,7 @@ static void test_blanked_split(void **state)
     ib[6 + 9 * (2 + 9 * 5)] = 0;
     assert_int_equal(cvr_grid_finalize(NULL, g), CVR_OK);
     static const int ci[1] = {4};
-    cvr_multiblock *mb = split(g, 0, ci, 1);
+    cvr_multiblock *mb = tu_mb_split(g, 0, ci, 1, 0);
     cvr_raycast_stats s;
     double e = oracle_rmse(g, mb, &ortho, 1, &s);
     print_message("blanked warped 9x9x9 split along i: rmse %.3g\n", e);
@@ -348,15 +327,8 @@ static void test_half_matched_interface(void **state)
 /* A grid with Q data whose density is the synthetic scalar + 1 (momentum 0, e0 2.5). */
 static cvr_grid *with_q(const char *spec)
 {
-    cvr_grid *g = synth(spec);
-    size_t n = cvr_grid_num_points(g);
-    double *q = calloc(5 * n, sizeof *q);
-    assert_non_null(q);
-    const double *s = cvr_grid_scalar_const(g);
-    for (size_t p = 0; p < n; p++) q[p] = s[p] + 1.0, q[4 * n + p] = 2.5;
-    assert_int_equal(cvr_grid_set_q(NULL, g, q, NULL), CVR_OK);
-    assert_int_equal(cvr_grid_select_function(NULL, g, 100, CVR_GAMMA_DEFAULT, CVR_GAS_R_DEFAULT), CVR_OK);
-    free(q);
+    cvr_grid *g = tu_mb_synth_q(spec);
+    assert_non_null(g);
     return g;
 }
 
@@ -369,7 +341,7 @@ static void test_plot3d_multigrid(void **state)
     snprintf(q2, sizeof q2, "%s/mb2.q", tu_tmpdir());
     cvr_grid *g = with_q("warped:9x9x9");
     static const int ci[2] = {2, 6};
-    cvr_multiblock *parts = split(g, 0, ci, 2);
+    cvr_multiblock *parts = tu_mb_split(g, 0, ci, 2, 0);
     const cvr_grid *gs[3] = {cvr_multiblock_block(parts, 0), cvr_multiblock_block(parts, 1),
                              cvr_multiblock_block(parts, 2)};
     cvr_plot3d_layout lay = {1, 8, 1, 1, 1, 0, 0, 0};
@@ -437,7 +409,7 @@ static void test_vtm(void **state)
     assert_int_equal(tu_run(cmd, NULL, 0), 0);
     cvr_grid *g = synth("ogrid:9x17x5");
     static const int cj[2] = {5, 12};
-    cvr_multiblock *parts = split(g, 1, cj, 2);
+    cvr_multiblock *parts = tu_mb_split(g, 1, cj, 2, 0);
     for (int b = 0; b < 3; b++) {
         snprintf(path, sizeof path, "%s/b_%d.vts", sub, b);
         assert_int_equal(cvr_vts_write(NULL, path, cvr_multiblock_block(parts, b), NULL), CVR_OK);
@@ -517,7 +489,7 @@ static void test_threads_and_errors(void **state)
     (void)state;
     cvr_grid *g = synth("graded:7x6x5");
     static const int ck[1] = {2};
-    cvr_multiblock *mb = split(g, 2, ck, 1);
+    cvr_multiblock *mb = tu_mb_split(g, 2, ck, 1, 0);
     cvr_tf *tf = NULL;
     assert_int_equal(cvr_tf_create_default(NULL, &tf), CVR_OK);
     double smin, smax;

@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include "support/mb_split.h"
 #include "support/testutil.h"
 TU_STARTS_THREADS; /* the CLI's --threads default (testutil.h T3) */
 
@@ -25,13 +26,8 @@ static char p_mb[600], p_mq[600], p_one[600], p_oq[600], p_vtm[600], p_a[600], p
 
 static int cli(const char *args)
 {
-    /* run in the temporary folder (the files are named as the .vtm names them); the CLI's path
-     * made absolute first */
-    char cwd[1024], cmd[4096];
-    assert_non_null(getcwd(cwd, sizeof cwd));
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s%s%s' %s 2>&1", tu_tmpdir(), tu_cli()[0] == '/' ? "" : cwd,
-             tu_cli()[0] == '/' ? "" : "/", tu_cli(), args);
-    return tu_run(cmd, out, sizeof out);
+    /* run in the temporary folder (the files are named as the .vtm names them) */
+    return tu_cli_run(args, out, sizeof out);
 }
 
 /* warped:9x9x9 with Q (density = the scalar + 1), whole and split along i at 3 */
@@ -46,14 +42,9 @@ static int setup(void **state)
     snprintf(p_vtm, sizeof p_vtm, "%s/mb.vtm", d);
     snprintf(p_a, sizeof p_a, "%s/a.vts", d);
     snprintf(p_b, sizeof p_b, "%s/b.vts", d);
-    cvr_grid *g = NULL, *a = NULL, *b = NULL;
-    if (cvr_grid_synthetic(NULL, "warped:9x9x9", &g)) return -1;
-    size_t n = cvr_grid_num_points(g);
-    double *q = calloc(5 * n, sizeof *q);
-    const double *s = cvr_grid_scalar_const(g);
-    for (size_t p = 0; p < n; p++) q[p] = s[p] + 1.0, q[4 * n + p] = 2.5;
-    int bad = cvr_grid_set_q(NULL, g, q, NULL) || cvr_grid_select_function(NULL, g, 100, 1.4, 1.0);
-    free(q);
+    cvr_grid *g = tu_mb_synth_q("warped:9x9x9"), *a = NULL, *b = NULL;
+    if (!g) return -1;
+    int bad = 0;
     const int lo0[3] = {0, 0, 0}, hi0[3] = {3, 8, 8}, lo1[3] = {3, 0, 0}, hi1[3] = {8, 8, 8};
     bad = bad || cvr_grid_extract(NULL, g, lo0, hi0, &a) || cvr_grid_extract(NULL, g, lo1, hi1, &b);
     const cvr_grid *two[2] = {a, b}, *one[1] = {g};

@@ -22,11 +22,7 @@ static char out[16384];
 
 static int cli(const char *args)
 {
-    char cwd[1024], cmd[4096];
-    assert_non_null(getcwd(cwd, sizeof cwd));
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s%s%s' %s 2>&1", tu_tmpdir(), tu_cli()[0] == '/' ? "" : cwd,
-             tu_cli()[0] == '/' ? "" : "/", tu_cli(), args);
-    return tu_run(cmd, out, sizeof out);
+    return tu_cli_run(args, out, sizeof out);
 }
 
 static void path_of(char *p, size_t cap, const char *name) { snprintf(p, cap, "%s/%s", tu_tmpdir(), name); }

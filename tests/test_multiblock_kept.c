@@ -14,6 +14,7 @@
 #include "cvr.h"
 #include <stdlib.h>
 #include <string.h>
+#include "support/mb_split.h"
 #include "support/testutil.h"
 #include "methods/renderer_hooks.h" /* H8b, H11 */
 TU_STARTS_THREADS; /* the raster's and the renderers' threads (testutil.h T3) */
@@ -26,27 +27,6 @@ static cvr_grid *synth(const char *spec)
     cvr_grid *g = NULL;
     assert_int_equal(cvr_grid_synthetic(NULL, spec, &g), CVR_OK);
     return g;
-}
-
-/* g split 2 x 2 x 2 at the middle point of each axis (point-matched, as the benchmark's) */
-static cvr_multiblock *split8(const cvr_grid *g)
-{
-    int n[3];
-    cvr_grid_dims(g, &n[0], &n[1], &n[2]);
-    cvr_multiblock *mb = NULL;
-    assert_int_equal(cvr_multiblock_create(NULL, &mb), CVR_OK);
-    for (int b = 0; b < 8; b++) {
-        int lo[3], hi[3];
-        for (int a = 0; a < 3; a++) {
-            const int mid = (n[a] - 1) / 2, up = (b >> a) & 1;
-            lo[a] = up ? mid : 0;
-            hi[a] = up ? n[a] - 1 : mid;
-        }
-        cvr_grid *blk = NULL;
-        assert_int_equal(cvr_grid_extract(NULL, g, lo, hi, &blk), CVR_OK);
-        assert_int_equal(cvr_multiblock_add(NULL, mb, blk), CVR_OK);
-    }
-    return mb;
 }
 
 static void camera(const cvr_grid *g, double az, double el, double fov, cvr_camera *cam)
@@ -93,7 +73,7 @@ static void test_kept_views(void **state)
 {
     (void)state;
     cvr_grid *g = synth("warped:9x8x7");
-    cvr_multiblock *mb = split8(g);
+    cvr_multiblock *mb = tu_mb_split8(g);
     cvr_tf *tf = tf_for(g);
     cvr_ctx *ctx = NULL;
     assert_int_equal(cvr_ctx_create(&ctx), CVR_OK);
@@ -205,7 +185,7 @@ static void test_orderless_and_misuse(void **state)
     assert_int_equal(cvr__renderer_set_view_cells(r1, NULL, cells, 0), CVR_ERR_ARG);
     free(cells);
     /* H11 misuse */
-    cvr_multiblock *mb = split8(g), *empty = NULL;
+    cvr_multiblock *mb = tu_mb_split8(g), *empty = NULL;
     assert_int_equal(cvr_multiblock_create(NULL, &empty), CVR_OK);
     cvr__mb_renderer *mr = NULL;
     assert_int_equal(cvr__mb_renderer_create(ctx, NULL, ro.method, 1, &mr), CVR_ERR_ARG);
@@ -246,7 +226,7 @@ static void test_long_run_parallel(void **state)
 {
     (void)state;
     cvr_grid *g = synth("warped:20x20x14");
-    cvr_multiblock *one = NULL, *eight = split8(g);
+    cvr_multiblock *one = NULL, *eight = tu_mb_split8(g);
     cvr_grid *copy = synth("warped:20x20x14");
     assert_int_equal(cvr_multiblock_create(NULL, &one), CVR_OK);
     assert_int_equal(cvr_multiblock_add(NULL, one, copy), CVR_OK);

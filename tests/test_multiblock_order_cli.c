@@ -15,6 +15,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 #include "cvr.h"
+#include "support/mb_split.h"
 #include "support/testutil.h"
 
 static char out[16384];
@@ -38,16 +39,8 @@ static double field(const char *key)
 static void write_split(const char *spec, const int *cuts, int ncut, const char *xyz, const char *q, const char *one,
                         const char *oneq)
 {
-    cvr_grid *g = NULL;
-    assert_int_equal(cvr_grid_synthetic(NULL, spec, &g), CVR_OK);
-    size_t n = cvr_grid_num_points(g);
-    double *qv = calloc(5 * n, sizeof *qv);
-    assert_non_null(qv);
-    const double *s = cvr_grid_scalar_const(g);
-    for (size_t p = 0; p < n; p++) qv[p] = s[p] + 1.0, qv[4 * n + p] = 2.5;
-    assert_int_equal(cvr_grid_set_q(NULL, g, qv, NULL), CVR_OK);
-    assert_int_equal(cvr_grid_select_function(NULL, g, 100, CVR_GAMMA_DEFAULT, CVR_GAS_R_DEFAULT), CVR_OK);
-    free(qv);
+    cvr_grid *g = tu_mb_synth_q(spec);
+    assert_non_null(g);
     int d[3];
     cvr_grid_dims(g, &d[0], &d[1], &d[2]);
     cvr_grid *parts[8];

@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cvr.h"
+#include "support/mb_split.h"
 #include "support/testutil.h"
 
 static const cvr_order_ray_opts optics = {0.25, 1.0, 1.0};
@@ -25,24 +26,6 @@ static cvr_grid *synth(const char *spec)
     cvr_grid *g = NULL;
     assert_int_equal(cvr_grid_synthetic(NULL, spec, &g), CVR_OK);
     return g;
-}
-
-/* g split along i at the point indices cuts[0 .. ncut) (neighbours share the plane of points). */
-static cvr_multiblock *split_i(const cvr_grid *g, const int *cuts, int ncut)
-{
-    int n[3];
-    cvr_grid_dims(g, &n[0], &n[1], &n[2]);
-    cvr_multiblock *mb = NULL;
-    assert_int_equal(cvr_multiblock_create(NULL, &mb), CVR_OK);
-    int start = 0;
-    for (int c = 0; c <= ncut; c++) {
-        int lo[3] = {start, 0, 0}, hi[3] = {c < ncut ? cuts[c] : n[0] - 1, n[1] - 1, n[2] - 1};
-        cvr_grid *b = NULL;
-        assert_int_equal(cvr_grid_extract(NULL, g, lo, hi, &b), CVR_OK);
-        assert_int_equal(cvr_multiblock_add(NULL, mb, b), CVR_OK);
-        start = hi[0];
-    }
-    return mb;
 }
 
 /* The global id (block order, cells one block after another) of cell c of the unsplit g. */
@@ -85,7 +68,7 @@ static cvr_tf *tf_for(double smin, double smax)
 static void same_as_single(const char *spec, const int *cuts, int ncut, double az, double el)
 {
     cvr_grid *g = synth(spec);
-    cvr_multiblock *mb = split_i(g, cuts, ncut);
+    cvr_multiblock *mb = tu_mb_split(g, 0, cuts, ncut, 0);
     double lo[3], hi[3], smin, smax;
     cvr_grid_bounds(g, lo, hi);
     cvr_grid_scalar_range(g, &smin, &smax);
@@ -138,7 +121,7 @@ static void test_swap_across_interface(void **state)
     (void)state;
     static const int cuts[] = {3};
     cvr_grid *g = synth("box:6x3x3");
-    cvr_multiblock *mb = split_i(g, cuts, 1);
+    cvr_multiblock *mb = tu_mb_split(g, 0, cuts, 1, 0);
     double lo[3], hi[3], smin, smax;
     cvr_grid_bounds(g, lo, hi);
     cvr_grid_scalar_range(g, &smin, &smax);
@@ -263,7 +246,7 @@ static void test_union_against_block_by_block(void **state)
     (void)state;
     static const int cuts[] = {4};
     cvr_grid *g = synth("ogrid:9x17x5");
-    cvr_multiblock *mb = split_i(g, cuts, 1);
+    cvr_multiblock *mb = tu_mb_split(g, 0, cuts, 1, 0);
     double lo[3], hi[3], smin, smax;
     cvr_multiblock_bounds(mb, lo, hi);
     cvr_multiblock_scalar_range(mb, &smin, &smax);
@@ -325,7 +308,7 @@ static void test_errors(void **state)
     (void)state;
     static const int cuts[] = {2};
     cvr_grid *g = synth("box:4x3x3");
-    cvr_multiblock *mb = split_i(g, cuts, 1), *empty = NULL;
+    cvr_multiblock *mb = tu_mb_split(g, 0, cuts, 1, 0), *empty = NULL;
     assert_int_equal(cvr_multiblock_create(NULL, &empty), CVR_OK);
     double lo[3], hi[3];
     cvr_grid_bounds(g, lo, hi);

@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include "support/mb_split.h"
 #include "support/testutil.h"
 TU_STARTS_THREADS; /* the CLI's --threads default (testutil.h T3) */
 
@@ -23,11 +24,7 @@ static char out[65536];
 
 static int cli(const char *args)
 {
-    char cwd[1024], cmd[4096];
-    assert_non_null(getcwd(cwd, sizeof cwd));
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s%s%s' %s 2>&1", tu_tmpdir(), tu_cli()[0] == '/' ? "" : cwd,
-             tu_cli()[0] == '/' ? "" : "/", tu_cli(), args);
-    return tu_run(cmd, out, sizeof out);
+    return tu_cli_run(args, out, sizeof out);
 }
 
 static void path_of(char *p, size_t cap, const char *name) { snprintf(p, cap, "%s/%s", tu_tmpdir(), name); }
@@ -41,15 +38,9 @@ static int setup(void **state)
     path_of(p[1], sizeof p[1], "mb.q");
     path_of(p[2], sizeof p[2], "one.xyz");
     path_of(p[3], sizeof p[3], "one.q");
-    cvr_grid *g = NULL, *a = NULL, *b = NULL;
-    if (cvr_grid_synthetic(NULL, "warped:9x9x9", &g)) return -1;
-    size_t n = cvr_grid_num_points(g);
-    double *q = calloc(5 * n, sizeof *q);
-    if (!q) return -1;
-    const double *s = cvr_grid_scalar_const(g);
-    for (size_t k = 0; k < n; k++) q[k] = s[k] + 1.0, q[4 * n + k] = 2.5;
-    int bad = cvr_grid_set_q(NULL, g, q, NULL) || cvr_grid_select_function(NULL, g, 100, 1.4, 1.0);
-    free(q);
+    cvr_grid *g = tu_mb_synth_q("warped:9x9x9"), *a = NULL, *b = NULL;
+    if (!g) return -1;
+    int bad = 0;
     const int lo0[3] = {0, 0, 0}, hi0[3] = {3, 8, 8}, lo1[3] = {3, 0, 0}, hi1[3] = {8, 8, 8};
     bad = bad || cvr_grid_extract(NULL, g, lo0, hi0, &a) || cvr_grid_extract(NULL, g, lo1, hi1, &b);
     const cvr_grid *two[2] = {a, b}, *one[1] = {g};

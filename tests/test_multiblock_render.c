@@ -20,6 +20,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "support/mb_split.h"
 #include "support/testutil.h"
 #include "methods/renderer_hooks.h" /* H9: the block-by-block drawing, measured against */
 TU_STARTS_THREADS; /* the raster's and the oracle's threads (testutil.h T3) */
@@ -31,28 +32,10 @@ static cvr_grid *synth(const char *spec)
     return g;
 }
 
-/* Split g along axis ax at the point indices cuts[0 .. ncut) (neighbouring blocks share the
- * plane of points at each cut: point-matched), as tests/test_multiblock.c does. */
-static cvr_multiblock *split_order(const cvr_grid *g, int ax, const int *cuts, int ncut, int reversed)
-{
-    int n[3];
-    cvr_grid_dims(g, &n[0], &n[1], &n[2]);
-    cvr_multiblock *mb = NULL;
-    assert_int_equal(cvr_multiblock_create(NULL, &mb), CVR_OK);
-    for (int k = 0; k <= ncut; k++) {
-        const int c = reversed ? ncut - k : k; /* reversed: the blocks added last first */
-        int lo[3] = {0, 0, 0}, hi[3] = {n[0] - 1, n[1] - 1, n[2] - 1};
-        lo[ax] = c ? cuts[c - 1] : 0;
-        hi[ax] = c < ncut ? cuts[c] : n[ax] - 1;
-        cvr_grid *b = NULL;
-        assert_int_equal(cvr_grid_extract(NULL, g, lo, hi, &b), CVR_OK);
-        assert_int_equal(cvr_multiblock_add(NULL, mb, b), CVR_OK);
-    }
-    return mb;
-}
+/* tests/support/mb_split.h's split, the blocks in grid order */
 static cvr_multiblock *split(const cvr_grid *g, int ax, const int *cuts, int ncut)
 {
-    return split_order(g, ax, cuts, ncut, 0);
+    return tu_mb_split(g, ax, cuts, ncut, 0);
 }
 
 static void camera(const cvr_grid *g, int w, int h, double az, double el, double fov, cvr_camera *cam)
@@ -221,7 +204,7 @@ static void test_box_split(void **state)
     cvr_camera cam;
     camera(g, 40, 36, 30.0, 20.0, 0.0, &cam);
     for (int ax = 0; ax < 3; ax++) {
-        cvr_multiblock *mb = split_order(g, ax, cuts[ax], ncut[ax], ax == 1);
+        cvr_multiblock *mb = tu_mb_split(g, ax, cuts[ax], ncut[ax], ax == 1);
         char what[64];
         snprintf(what, sizeof what, "box 9x9x9 along %c%s", "ijk"[ax], ax == 1 ? " (blocks added front first)" : "");
         run_modes(what, g, mb, &cam, 1 + ax % 2, 1, 0.0);
@@ -243,7 +226,7 @@ static void test_block_order(void **state)
         for (int el = -1; el <= 1; el += 2) {
             /* elevation +60: the eye above (+z), the block of smallest k (lowest) is farthest */
             camera(g, 24, 24, 30.0, 60.0 * el, 0.0, &cam);
-            cvr_multiblock *mb = split_order(g, 2, ck, 3, rev);
+            cvr_multiblock *mb = tu_mb_split(g, 2, ck, 3, rev);
             cvr_tf *tf = tf_for(g);
             cvr_image a8 = {0, 0, CVR_PIXEL_U8, NULL, NULL}, af = a8;
             cvr_render_opts ro = CVR_RENDER_OPTS_INIT;
@@ -330,7 +313,7 @@ static void test_tetra_odd_cut(void **state)
     cvr_camera cam;
     camera(g, 40, 36, 30.0, 20.0, 0.0, &cam);
     for (int ax = 0; ax < 3; ax++) {
-        cvr_multiblock *mb = split_order(g, ax, cuts[ax], ncut[ax], ax == 2);
+        cvr_multiblock *mb = tu_mb_split(g, ax, cuts[ax], ncut[ax], ax == 2);
         char what[80];
         snprintf(what, sizeof what, "box 9x9x9 cut along %c at odd indices%s", "ijk"[ax],
                  ax == 2 ? " (blocks added front first)" : "");

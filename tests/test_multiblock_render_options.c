@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include "support/mb_split.h"
 #include "support/testutil.h"
 TU_STARTS_THREADS; /* the CLI's --threads default (testutil.h T3) */
 
@@ -24,15 +25,12 @@ static char out[16384];
 
 static int cli(const char *fmt, ...)
 {
-    char args[2048], cmd[4096], cwd[1024];
+    char args[2048];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(args, sizeof args, fmt, ap);
     va_end(ap);
-    assert_non_null(getcwd(cwd, sizeof cwd));
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s%s%s' %s 2>&1", tu_tmpdir(), tu_cli()[0] == '/' ? "" : cwd,
-             tu_cli()[0] == '/' ? "" : "/", tu_cli(), args);
-    return tu_run(cmd, out, sizeof out);
+    return tu_cli_run(args, out, sizeof out);
 }
 
 static const char *const files[] = {"one.xyz", "one.q", "mb.xyz", "mb.q", "mj.xyz", "mj.q"};
@@ -46,15 +44,9 @@ static int setup(void **state)
     (void)state;
     char p[6][700];
     for (int k = 0; k < 6; k++) tmp(p[k], sizeof p[k], files[k]);
-    cvr_grid *g = NULL, *a = NULL, *b = NULL, *j[3] = {NULL, NULL, NULL};
-    if (cvr_grid_synthetic(NULL, "warped:9x9x9", &g)) return -1;
-    size_t n = cvr_grid_num_points(g);
-    double *q = calloc(5 * n, sizeof *q);
-    if (!q) return -1;
-    const double *s = cvr_grid_scalar_const(g);
-    for (size_t i = 0; i < n; i++) q[i] = s[i] + 1.0, q[4 * n + i] = 2.5;
-    int bad = cvr_grid_set_q(NULL, g, q, NULL) || cvr_grid_select_function(NULL, g, 100, 1.4, 1.0);
-    free(q);
+    cvr_grid *g = tu_mb_synth_q("warped:9x9x9"), *a = NULL, *b = NULL, *j[3] = {NULL, NULL, NULL};
+    if (!g) return -1;
+    int bad = 0;
     const int lo0[3] = {0, 0, 0}, hi0[3] = {3, 8, 8}, lo1[3] = {3, 0, 0}, hi1[3] = {8, 8, 8};
     bad = bad || cvr_grid_extract(NULL, g, lo0, hi0, &a) || cvr_grid_extract(NULL, g, lo1, hi1, &b);
     const int jl[3][3] = {{0, 0, 0}, {0, 2, 0}, {0, 5, 0}}, jh[3][3] = {{8, 2, 8}, {8, 5, 8}, {8, 8, 8}};

@@ -20,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include "support/mb_split.h"
 #include "support/testutil.h"
 TU_STARTS_THREADS; /* the studies' jobs and threads, and the CLI (testutil.h T3) */
 
@@ -40,14 +41,8 @@ static int setup(void **state)
     snprintf(p_tq, sizeof p_tq, "%s/apart.q", d);
     cvr_grid *g = NULL, *b[3] = {NULL, NULL, NULL};
     if (cvr_ctx_create(&ctx)) return -1;
-    if (cvr_grid_synthetic(NULL, "warped:9x9x9", &g)) return -1;
-    size_t n = cvr_grid_num_points(g);
-    double *q = calloc(5 * n, sizeof *q);
-    if (!q) return -1;
-    const double *s = cvr_grid_scalar_const(g);
-    for (size_t p = 0; p < n; p++) q[p] = s[p] + 1.0, q[4 * n + p] = 2.5;
-    int bad = cvr_grid_set_q(NULL, g, q, NULL) || cvr_grid_select_function(NULL, g, 100, 1.4, 1.0);
-    free(q);
+    if (!(g = tu_mb_synth_q("warped:9x9x9"))) return -1;
+    int bad = 0;
     const int cut[4] = {0, 3, 5, 8};
     for (int k = 0; k < 3 && !bad; k++) {
         const int lo[3] = {cut[k], 0, 0}, hi[3] = {cut[k + 1], 8, 8};
@@ -176,7 +171,13 @@ static void test_methods(void **state)
              * src/methods/mb_faces.c; tetra: each block's split parity offset to conform, MBO10 of
              * src/methods/mb_parity.c): every counter and every error column; the oracle to rounding */
             static const char *const same[] = {"cells_drawn", "primitives", "fragments", "saturated", NULL};
-            for (size_t k = 0; same[k]; k++) assert_string_equal(val(a, r, same[k]), val(b, r, same[k]));
+            /* MS12 (src/methods/renderer.c): depthless additive into the 8-bit buffer alone is drawn
+             * unordered (clamped adds commute: the same bytes), and the saturated count follows the
+             * draw order, which differs between the one grid and the blocks */
+            const int unordered = !strcmp(m, "depthless") && !strcmp(val(a, r, "framebuffer"), "u8");
+            for (size_t k = 0; same[k]; k++)
+                if (!(unordered && !strcmp(same[k], "saturated")))
+                    assert_string_equal(val(a, r, same[k]), val(b, r, same[k]));
             static const char *const err[] = {"rmse", "max_abs", "ssim", "blotch", "error_local_sd", NULL};
             for (size_t k = 0; err[k]; k++)
                 if (fabs(num(a, r, err[k]) - num(b, r, err[k])) > 1e-12)
@@ -336,11 +337,7 @@ static void test_precision(void **state)
 static char out[16384];
 static int cli(const char *args)
 {
-    char cwd[1024], cmd[4096];
-    assert_non_null(getcwd(cwd, sizeof cwd));
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s%s%s' %s 2>&1", tu_tmpdir(), tu_cli()[0] == '/' ? "" : cwd,
-             tu_cli()[0] == '/' ? "" : "/", tu_cli(), args);
-    return tu_run(cmd, out, sizeof out);
+    return tu_cli_run(args, out, sizeof out);
 }
 
 /* X2: tf export over every block: the one grid's range and unit distance, the blocks named;

@@ -49,6 +49,7 @@ static void rig_open(rig *g, int w, int h, cvr_fb_mode mode, int threads, const 
     assert_int_equal(cvr_fb_create(g->ctx, w, h, mode, &g->fb), CVR_OK);
     assert_int_equal(cvr_raster_create(g->ctx, g->fb, &g->r), CVR_OK);
     assert_int_equal(cvr_raster_threads(g->r, threads), CVR_OK);
+    cvr__raster_count_lost(g->r, 1); /* R16c: the fast walks count lost for cvr__raster_stats_raw */
     if (to) {
         assert_int_equal(cvr_trace_create(g->ctx, to, &g->t), CVR_OK);
         assert_int_equal(cvr_raster_set_trace(g->r, g->t), CVR_OK);

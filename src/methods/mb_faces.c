@@ -19,68 +19,9 @@
 #include "renderer_hooks.h"
 #include "core/ctx_internal.h"
 #include "grid/grid_internal.h"
+#include "order/mb_face_map.h"
 #include <stddef.h>
 #include <stdlib.h>
-
-/* MBV2's face axes: the lower of the two other axes first. */
-static void face_axes(int f, int *a0, int *a1)
-{
-    int ax = f >> 1;
-    *a0 = ax == 0 ? 1 : 0;
-    *a1 = ax == 2 ? 1 : 2;
-}
-
-/* Local index of the cell of g next to face f at face-cell position (u, v) (MBV2). */
-static ptrdiff_t face_cell(const cvr_grid *g, int f, ptrdiff_t u, ptrdiff_t v)
-{
-    const ptrdiff_t m[3] = {g->ni - 1, g->nj - 1, g->nk - 1};
-    int a0, a1, ax = f >> 1;
-    face_axes(f, &a0, &a1);
-    ptrdiff_t c[3];
-    c[ax] = (f & 1) ? m[ax] - 1 : 0;
-    c[a0] = u;
-    c[a1] = v;
-    return c[0] + m[0] * (c[1] + m[1] * c[2]);
-}
-
-/* MBV2's map of face position (u, v), forward (F to G, dir 0) or back (G to F, dir 1); nx, ny:
- * G's point counts along its two face axes. */
-static void map_pos(int o, int dir, ptrdiff_t nx, ptrdiff_t ny, ptrdiff_t u, ptrdiff_t v, ptrdiff_t *x, ptrdiff_t *y)
-{
-    if (dir == 0) {
-        ptrdiff_t a = u, b = v;
-        if (o & 1) a = v, b = u;
-        if (o & 2) a = nx - 2 - a;
-        if (o & 4) b = ny - 2 - b;
-        *x = a, *y = b;
-    } else {
-        ptrdiff_t a = (o & 2) ? nx - 2 - u : u, b = (o & 4) ? ny - 2 - v : v;
-        if (o & 1) *x = b, *y = a;
-        else *x = a, *y = b;
-    }
-}
-
-/* The affine map of `from`'s face ff cells to `to`'s face tf cells (t = t00 + u du + v dv); 0
- * when a corner cell of the face would land outside `to` (MBV2's check). */
-static int face_map(const cvr_grid *from, int ff, const cvr_grid *to, int tf, int o, int dir, ptrdiff_t nx,
-                    ptrdiff_t ny, ptrdiff_t *t00, ptrdiff_t *du, ptrdiff_t *dv)
-{
-    ptrdiff_t x, y;
-    map_pos(o, dir, nx, ny, 0, 0, &x, &y);
-    *t00 = face_cell(to, tf, x, y);
-    map_pos(o, dir, nx, ny, 1, 0, &x, &y);
-    *du = face_cell(to, tf, x, y) - *t00;
-    map_pos(o, dir, nx, ny, 0, 1, &x, &y);
-    *dv = face_cell(to, tf, x, y) - *t00;
-    int a0, a1;
-    face_axes(ff, &a0, &a1);
-    const ptrdiff_t m[3] = {from->ni - 1, from->nj - 1, from->nk - 1};
-    for (int c = 0; c < 4; c++) {
-        ptrdiff_t t = *t00 + ((c & 1) ? m[a0] - 1 : 0) * *du + ((c & 2) ? m[a1] - 1 : 0) * *dv;
-        if (t < 0 || (size_t)t >= to->ncells) return 0;
-    }
-    return 1;
-}
 
 cvr_status cvr__mb_shared_faces(cvr_ctx *ctx, const cvr_multiblock *mb, cvr_renderer *const *r, uint8_t **masks)
 {
@@ -106,12 +47,9 @@ cvr_status cvr__mb_shared_faces(cvr_ctx *ctx, const cvr_multiblock *mb, cvr_rend
         if (it.block_a == it.block_b && it.face_a == it.face_b) continue;
         const cvr_grid *A = cvr_multiblock_block(mb, it.block_a), *B = cvr_multiblock_block(mb, it.block_b);
         if (A->ncells == 0 || B->ncells == 0) continue;
-        const int n[3] = {B->ni, B->nj, B->nk};
-        int g0, g1;
-        face_axes(it.face_b, &g0, &g1);
         ptrdiff_t t00, du, dv, r00, rdu, rdv;
-        if (!face_map(A, it.face_a, B, it.face_b, it.orientation, 0, n[g0], n[g1], &t00, &du, &dv)) continue;
-        if (!face_map(B, it.face_b, A, it.face_a, it.orientation, 1, n[g0], n[g1], &r00, &rdu, &rdv)) continue;
+        if (!cvr__mb_face_map(A, B, &it, 0, &t00, &du, &dv)) continue;
+        if (!cvr__mb_face_map(A, B, &it, 1, &r00, &rdu, &rdv)) continue;
         *ua = *ub = 1;
         if (!skip && !(skip = calloc(off[nb] ? off[nb] : 1, 1))) {
             s = cvr__error(ctx, CVR_ERR_NOMEM, "multi-block depthless: out of memory for the faces of %zu cells",
@@ -121,10 +59,11 @@ cvr_status cvr__mb_shared_faces(cvr_ctx *ctx, const cvr_multiblock *mb, cvr_rend
         const int x_owns = !(it.face_a & 1) || (it.face_b & 1); /* MBO8: the - face's side, else a's */
         const ptrdiff_t m[3] = {A->ni - 1, A->nj - 1, A->nk - 1};
         int a0, a1;
-        face_axes(it.face_a, &a0, &a1);
+        cvr__mb_face_axes(it.face_a, &a0, &a1);
         for (ptrdiff_t v = 0; v < m[a1]; v++)
             for (ptrdiff_t u = 0; u < m[a0]; u++) {
-                const uint32_t x = (uint32_t)face_cell(A, it.face_a, u, v), y = (uint32_t)(t00 + u * du + v * dv);
+                const uint32_t x = (uint32_t)cvr__mb_face_cell(A, it.face_a, u, v);
+                const uint32_t y = (uint32_t)(t00 + u * du + v * dv);
                 if (x_owns) {
                     if (cvr__renderer_run_ready(r[it.block_a], x))
                         skip[off[it.block_b] + y] |= (uint8_t)(1u << it.face_b);

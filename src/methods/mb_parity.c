@@ -27,29 +27,28 @@
 #include "mb_parity.h"
 #include "core/ctx_internal.h"
 #include "grid/grid_internal.h"
+#include "order/mb_face_map.h"
+#include <stddef.h>
 #include <stdlib.h>
 
-/* The index sum i + j + k, mod 2, of point (u, v) of face f of g (u along the lower of f's two
- * other axes, MB2's face view). */
-static int face_point_class(const cvr_grid *g, int f, int u, int v)
+/* The index sum i + j + k, mod 2, of point (u, v) of face f of g (MB2's face view). */
+static int face_point_class(const cvr_grid *g, int f, ptrdiff_t u, ptrdiff_t v)
 {
-    const int n[3] = {g->ni, g->nj, g->nk};
-    int ax = f >> 1, a0 = ax == 0 ? 1 : 0, a1 = ax == 2 ? 1 : 2, c[3];
-    c[ax] = (f & 1) ? n[ax] - 1 : 0;
-    c[a0] = u;
-    c[a1] = v;
-    return (c[0] + c[1] + c[2]) & 1;
+    const ptrdiff_t n[3] = {g->ni, g->nj, g->nk};
+    ptrdiff_t c[3];
+    cvr__mb_face_ijk(f, n, u, v, c);
+    return (int)((c[0] + c[1] + c[2]) & 1);
 }
 
 /* MBO10: the class difference the interface needs, (sum_a + sum_b) mod 2 at F's point (0, 0). */
 static int needed(const cvr_multiblock *mb, const cvr_mb_interface *it)
 {
     const cvr_grid *A = cvr_multiblock_block(mb, it->block_a), *B = cvr_multiblock_block(mb, it->block_b);
-    const int nb[3] = {B->ni, B->nj, B->nk}, axb = it->face_b >> 1;
-    const int b0 = axb == 0 ? 1 : 0, b1 = axb == 2 ? 1 : 2;
-    /* MB2's map of F's point (u, v) = (0, 0) onto G: swapped with bit 0 (still (0, 0)), the first
-     * reversed with bit 1 (n - 1 - 0), the second with bit 2; n: G's point counts along its axes */
-    const int x = (it->orientation & 2) ? nb[b0] - 1 : 0, y = (it->orientation & 4) ? nb[b1] - 1 : 0;
+    const ptrdiff_t nb[3] = {B->ni, B->nj, B->nk};
+    int b0, b1;
+    cvr__mb_face_axes(it->face_b, &b0, &b1);
+    ptrdiff_t x, y; /* MB2's map of F's point (0, 0) onto G, in G's point counts */
+    cvr__mb_face_pos(it->orientation, 0, nb[b0], nb[b1], 0, 0, &x, &y);
     return face_point_class(A, it->face_a, 0, 0) ^ face_point_class(B, it->face_b, x, y);
 }
 

@@ -8,6 +8,7 @@
 #include "method_internal.h"
 #include "core/ctx_internal.h"
 #include "cvr/multipass.h"
+#include "raster/raster_internal.h"
 #include <math.h>
 #include <string.h>
 
@@ -223,69 +224,162 @@ cvr_status cvr__blend_cell(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_ve
  * planar faces and a linear scalar in orthographic views — and its own exact segment integral
  * (MS8a, MS9). The polygon is drawn as the m corner triangles (p_i, q_i, q_(i-1)) and the m
  * triangles (c, q_i, q_(i+1)): 2m triangles for m − 2, the same fragments, so the per-fragment
- * cost is unchanged; the per-vertex cost grows by 1 + m integrals per polygon. Midpoints are
- * computed from the two ends in the same order for both polygons of a shared edge, so the two
- * agree exactly and the tiling has no cracks. A polygon that would pass CVR__BLEND_MAX_VERTS
- * vertices or the triangle buffer is drawn unrefined. */
+ * cost is unchanged; the per-vertex cost grows by 1 + m integrals per polygon (less the shared
+ * midpoints, MS10a). Midpoints are computed from the two ends in the same order for both
+ * polygons of a shared edge, so the two agree exactly and the tiling has no cracks. A polygon
+ * that would pass CVR__BLEND_MAX_VERTS vertices (counting every polygon's centroid and m
+ * midpoints, shared or not: kv below) or the triangle buffer is drawn unrefined.
+ * MS10a (issue 32): each distinct vertex is made and integrated once. Every vertex of the
+ * refinement is a function of its inputs alone — an input vertex of itself, an edge midpoint of
+ * its two ends taken in index order (the copy of the lower end with position, entry, exit and
+ * thickness halfway), a centroid of its polygon — so the midpoint of an edge shared by two
+ * polygons of the cell is made once and both use it (before, it was made twice, with the same
+ * bits), and an input vertex no polygon uses (tetra passes its 9 vertices to each of a cell's
+ * tetrahedra, which use 4) is neither shaded nor sent. The raster gets the same triangles in the
+ * same order with the same vertex values (a mesh reads its vertices through the indices only),
+ * so the same fragments and bytes; vertices are numbered in order of first use. Linear, exact
+ * and the consistent multipass fit shade each vertex by itself, so only the vertex set matters
+ * (the paper's fit, whose cell value sums over the vertices, is refused with the integral rule). */
 #define REFINE_MAX_TRIS 1024
+/* MS10b (linear blend; issue 32): a refined polygon's 2m triangles lie in the box of its m input
+ * vertices (a midpoint or centroid is a mean rounded once to float, never outside its ends'
+ * range, and the raster's snap is monotone), so where that box holds no pixel centre the raster
+ * draws (P7, cvr__raster_mesh_culled, the raster's own rule) none of them has a fragment: P7
+ * counts them as the mesh would (primitives; R3: none dropped) and the polygon is neither refined
+ * nor sent, and a vertex that only such polygons use is not shaded. P7 needs every vertex ok
+ * (R3): positions are P7's test on the input vertices (the refined ones lie between them);
+ * colours are clamped to [0, 1] by cvr__shade_integral, so finite unless NaN, which the integral
+ * of finite entry, exit and thickness values (here: below 1e300 in magnitude, so that no mean
+ * overflows) does not give; a cell with any other value is sent whole, as before. The same
+ * fragments, bytes and counters. */
+static int refine_finite(double x) { return x > -1e300 && x < 1e300; }
+
 cvr_status cvr__draw_refined(cvr_ctx *ctx, cvr__draw_args *a, int nv, const cvr_vertex *pos, const double *front,
                              const double *back, const double *thick, int np, const uint8_t *pn, const uint8_t *idx)
 {
     if (nv < 0 || nv > CVR__BLEND_MAX_VERTS) return cvr__error(ctx, CVR_ERR_ARG, "renderer: refine: %d vertices", nv);
+    const int linear = a->blend == CVR_BLEND_LINEAR;
+    int cull = linear;
+    /* kv, tv, niv: vertices, polygons and indices as MS10 counts them without MS10a/b (every
+     * polygon refined in full), which decide whether a polygon is refined (rf), so the same ones
+     * are; prims: the primitives the cell sends so (2m a refined polygon, 1 another of 3 or
+     * more vertices) */
+    uint8_t rf[REFINE_MAX_TRIS], used[CVR__BLEND_MAX_VERTS];
+    int kv = nv, tv = 0, niv = 0;
+    uint64_t prims = 0;
+    memset(used, 0, (size_t)nv);
+    const uint8_t *pi = idx;
+    for (int p = 0; p < np; p++) {
+        const int m = pn[p];
+        for (int i = 0; i < m; i++) {
+            const int u = pi[i];
+            if (u >= nv) return cvr__error(ctx, CVR_ERR_ARG, "renderer: refine: vertex index %d of %d", u, nv);
+            if (cull && !used[u]) cull = refine_finite(front[u]) && refine_finite(back[u]) && refine_finite(thick[u]);
+            used[u] = 1;
+        }
+        const int refine = m >= 3 && kv + 1 + m <= CVR__BLEND_MAX_VERTS && tv + 2 * m <= REFINE_MAX_TRIS;
+        if (!refine && !(tv < REFINE_MAX_TRIS && niv + m <= 3 * REFINE_MAX_TRIS))
+            return cvr__error(ctx, CVR_ERR_ARG, "renderer: refine: cell with more than %d polygons", REFINE_MAX_TRIS);
+        rf[p] = (uint8_t)refine;
+        if (refine) kv += 1 + m, tv += 2 * m, niv += 6 * m, prims += (uint64_t)(2 * m);
+        else tv++, niv += m, prims += m >= 3;
+        pi += m;
+    }
+    cvr__pvert pv[CVR__BLEND_MAX_VERTS]; /* MS10b: the used input vertices as the raster snaps them */
+    uint8_t slot[CVR__BLEND_MAX_VERTS];
+    if (cull) {
+        cvr_vertex in[CVR__BLEND_MAX_VERTS];
+        const cvr__pvert *pp[CVR__BLEND_MAX_VERTS];
+        int nu = 0;
+        memset(&in[0], 0, sizeof in[0]); /* (as V below, for gcc's -Wmaybe-uninitialized) */
+        for (int u = 0; u < nv; u++) { /* the used ones only: pv[slot[u]] */
+            if (!used[u]) continue;
+            slot[u] = (uint8_t)nu;
+            in[nu] = pos[u];
+            in[nu].r = in[nu].g = in[nu].b = in[nu].a = 0.0f;
+            nu++;
+        }
+        cvr__raster_prepare(a->raster, (size_t)nu, in, pv);
+        for (int i = 0; i < nu; i++) pp[i] = &pv[i];
+        /* MS10b, the whole cell at once (its polygons lie in the box of the vertices they use) */
+        if (cvr__raster_mesh_culled(a->raster, nu, pp, (int)prims)) {
+            a->primitives += prims;
+            return CVR_OK;
+        }
+    }
     cvr_vertex V[CVR__BLEND_MAX_VERTS];
     double F[CVR__BLEND_MAX_VERTS], B[CVR__BLEND_MAX_VERTS], D[CVR__BLEND_MAX_VERTS];
     uint8_t tn[REFINE_MAX_TRIS], ti[3 * REFINE_MAX_TRIS];
+    /* MS10a: map[u] is the output vertex of input vertex u (-1: not yet made); the midpoints
+     * made so far, per lower end lo: a list from ehead[lo] through enext (-1 ends it), each
+     * with its upper end ehi and output vertex eout */
+    int16_t map[CVR__BLEND_MAX_VERTS], ehead[CVR__BLEND_MAX_VERTS], enext[CVR__BLEND_MAX_VERTS];
+    uint8_t ehi[CVR__BLEND_MAX_VERTS], eout[CVR__BLEND_MAX_VERTS];
+    int ne = 0;
     memset(&V[0], 0, sizeof V[0]); /* (gcc's -Wmaybe-uninitialized cannot see the loops below fill what is read) */
     tn[0] = ti[0] = 0;
-    for (int v = 0; v < nv; v++) {
-        V[v] = pos[v];
-        F[v] = front[v];
-        B[v] = back[v];
-        D[v] = thick[v];
-    }
-    int k = nv, t = 0, ni = 0;
-    const uint8_t *pi = idx;
-    for (int p = 0; p < np; p++) {
-        int m = pn[p];
-        if (m >= 3 && k + 1 + m <= CVR__BLEND_MAX_VERTS && t + 2 * m <= REFINE_MAX_TRIS) {
-            int c = k++, q0 = k;
-            double cx = 0.0, cy = 0.0, cz = 0.0, cf = 0.0, cb = 0.0, cd = 0.0;
-            for (int i = 0; i < m; i++) {
-                int u = pi[i], w = pi[(i + 1) % m];
-                cx += V[u].x, cy += V[u].y, cz += V[u].z, cf += F[u], cb += B[u], cd += D[u];
-                /* the ends in index order, so both polygons of an edge get the same midpoint */
-                int lo = u < w ? u : w, hi = u < w ? w : u;
-                V[k] = V[lo];
-                V[k].x = (float)(0.5 * ((double)V[lo].x + (double)V[hi].x));
-                V[k].y = (float)(0.5 * ((double)V[lo].y + (double)V[hi].y));
-                V[k].z = (float)(0.5 * ((double)V[lo].z + (double)V[hi].z));
-                F[k] = 0.5 * (F[lo] + F[hi]);
-                B[k] = 0.5 * (B[lo] + B[hi]);
-                D[k] = 0.5 * (D[lo] + D[hi]);
+    for (int v = 0; v < nv; v++) map[v] = ehead[v] = -1;
+    int k = 0, t = 0, ni = 0; /* what is made and sent */
+    pi = idx;
+    for (int p = 0; p < np; p++, pi += pn[p - 1]) {
+        const int m = pn[p];
+        const int refine = rf[p];
+        if (refine && cull) {
+            const cvr__pvert *pp[CVR__BLEND_MAX_VERTS];
+            for (int i = 0; i < m; i++) pp[i] = &pv[slot[pi[i]]];
+            if (cvr__raster_mesh_culled(a->raster, m, pp, 2 * m)) continue; /* MS10b */
+        }
+        for (int i = 0; i < m; i++) {
+            const int u = pi[i];
+            if (map[u] < 0) {
+                map[u] = (int16_t)k;
+                V[k] = pos[u], F[k] = front[u], B[k] = back[u], D[k] = thick[u];
                 k++;
             }
-            V[c] = V[pi[0]];
-            V[c].x = (float)(cx / m), V[c].y = (float)(cy / m), V[c].z = (float)(cz / m);
-            F[c] = cf / m, B[c] = cb / m, D[c] = cd / m;
-            for (int i = 0; i < m; i++) {
-                tn[t++] = 3;
-                ti[ni++] = pi[i], ti[ni++] = (uint8_t)(q0 + i), ti[ni++] = (uint8_t)(q0 + (i + m - 1) % m);
-                tn[t++] = 3;
-                ti[ni++] = (uint8_t)c, ti[ni++] = (uint8_t)(q0 + i), ti[ni++] = (uint8_t)(q0 + (i + 1) % m);
-            }
-        } else if (t < REFINE_MAX_TRIS && ni + m <= 3 * REFINE_MAX_TRIS) {
-            tn[t++] = (uint8_t)m;
-            for (int i = 0; i < m; i++) ti[ni++] = pi[i];
-        } else {
-            return cvr__error(ctx, CVR_ERR_ARG, "renderer: refine: cell with more than %d polygons", REFINE_MAX_TRIS);
         }
-        pi += m;
+        if (!refine) {
+            tn[t++] = (uint8_t)m;
+            for (int i = 0; i < m; i++) ti[ni++] = (uint8_t)map[pi[i]];
+            continue;
+        }
+        const int c = k++;
+        uint8_t q[CVR__BLEND_MAX_VERTS];
+        double cx = 0.0, cy = 0.0, cz = 0.0, cf = 0.0, cb = 0.0, cd = 0.0;
+        for (int i = 0; i < m; i++) {
+            const int u = pi[i], w = pi[i + 1 == m ? 0 : i + 1];
+            cx += pos[u].x, cy += pos[u].y, cz += pos[u].z, cf += front[u], cb += back[u], cd += thick[u];
+            /* the ends in index order, so both polygons of an edge get the same midpoint */
+            const int lo = u < w ? u : w, hi = u < w ? w : u;
+            int e = ehead[lo];
+            while (e >= 0 && ehi[e] != hi) e = enext[e];
+            if (e >= 0) { /* MS10a: made already, by a polygon before */
+                q[i] = eout[e];
+                continue;
+            }
+            V[k] = pos[lo];
+            V[k].x = (float)(0.5 * ((double)pos[lo].x + (double)pos[hi].x));
+            V[k].y = (float)(0.5 * ((double)pos[lo].y + (double)pos[hi].y));
+            V[k].z = (float)(0.5 * ((double)pos[lo].z + (double)pos[hi].z));
+            F[k] = 0.5 * (front[lo] + front[hi]);
+            B[k] = 0.5 * (back[lo] + back[hi]);
+            D[k] = 0.5 * (thick[lo] + thick[hi]);
+            ehi[ne] = (uint8_t)hi, eout[ne] = (uint8_t)k, enext[ne] = ehead[lo], ehead[lo] = (int16_t)ne;
+            ne++;
+            q[i] = (uint8_t)k++;
+        }
+        V[c] = pos[pi[0]];
+        V[c].x = (float)(cx / m), V[c].y = (float)(cy / m), V[c].z = (float)(cz / m);
+        F[c] = cf / m, B[c] = cb / m, D[c] = cd / m;
+        for (int i = 0; i < m; i++) {
+            tn[t++] = 3;
+            ti[ni++] = (uint8_t)map[pi[i]], ti[ni++] = q[i], ti[ni++] = q[i == 0 ? m - 1 : i - 1];
+            tn[t++] = 3;
+            ti[ni++] = (uint8_t)c, ti[ni++] = q[i], ti[ni++] = q[i + 1 == m ? 0 : i + 1];
+        }
     }
+    if (!linear) return t == 0 || k == 0 ? CVR_OK : cvr__blend_cell(ctx, a, k, V, F, F, B, D, t, tn, ti, &a->primitives);
+    a->primitives += prims;
     if (t == 0 || k == 0) return CVR_OK;
-    if (a->blend != CVR_BLEND_LINEAR) return cvr__blend_cell(ctx, a, k, V, F, F, B, D, t, tn, ti, &a->primitives);
     for (int v = 0; v < k; v++) cvr__shade_integral(a, F[v], B[v], D[v], &V[v]);
-    cvr_status s = cvr_raster_mesh(a->raster, k, V, t, tn, ti);
-    if (s != CVR_OK) return s;
-    for (int p = 0; p < t; p++) a->primitives += tn[p] >= 3;
-    return CVR_OK;
+    return cvr_raster_mesh(a->raster, k, V, t, tn, ti);
 }

@@ -4,7 +4,9 @@
  * projected while drawing, as the VGX's geometry engine did. Variants: additive (zero opacity,
  * ONE/ONE) and with opacity (SA/MSA, back to front). Omits cell depth, by design. Over a
  * multi-block grid a face shared by two blocks is drawn by one of them (D7, set by the
- * multi-block draw: src/methods/mb_faces.c). */
+ * multi-block draw: src/methods/mb_faces.c). D8: the additive variant's adds commute in an
+ * 8-bit-only framebuffer, so the renderer draws such a draw's cells in index order without the
+ * visibility sort (renderer.c, MS12); nothing here depends on the order of the cells. */
 #include "method_internal.h"
 #include "core/ctx_internal.h"
 #include "raster/raster_internal.h"

@@ -258,7 +258,8 @@ cvr_status cvr__begin_draw_sa_msa(void *m, cvr_ctx *ctx, cvr__draw_args *a)
  * against the mean rule's 0.0106; tetra 0.0104, 0.0146, 0.0114 — hence MS8a is the default form.
  * The opacity scale multiplies the extinction (the oracle's convention; the mean rule's linear
  * mode scales alpha instead — equal at scale 1). Zero thickness gives E = 0, α = 0. */
-void cvr__vertex_integral(const cvr__draw_args *a, double s_front, double s_back, double d, double rgb[3], double *T)
+static inline void vertex_integral(const cvr__draw_args *a, double s_front, double s_back, double d, double rgb[3],
+                                   double *T)
 {
     cvr__seg_acc g;
     cvr__seg_acc_init(&g, 0.0);
@@ -267,18 +268,29 @@ void cvr__vertex_integral(const cvr__draw_args *a, double s_front, double s_back
     *T = g.T;
 }
 
+void cvr__vertex_integral(const cvr__draw_args *a, double s_front, double s_back, double d, double rgb[3], double *T)
+{
+    vertex_integral(a, s_front, s_back, d, rgb, T);
+}
+
+static inline void vertex_integral_straight(const cvr__draw_args *a, double s_front, double s_back, double d,
+                                            double rgb[3], double *t);
+
 static double clamp01(double x) { return x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x); }
 
 void cvr__shade_integral(const cvr__draw_args *a, double s_front, double s_back, double d, cvr_vertex *v)
 {
     double e[3], T;
     if (a->integral == 2) { /* MS8b: premultiplied: E, 1 − T for ONE, MSA */
-        cvr__vertex_integral(a, s_front, s_back, d, e, &T);
+        vertex_integral(a, s_front, s_back, d, e, &T);
         v->a = (float)clamp01(1.0 - T);
     } else { /* MS8a: straight: E/(1 − T), 1 − T for SA, MSA (MS9's colour) */
         double t;
-        cvr__vertex_integral_straight(a, s_front, s_back, d, e, &t);
-        v->a = (float)clamp01(-expm1(-t));
+        vertex_integral_straight(a, s_front, s_back, d, e, &t);
+        /* MS9b: expm1(±0) is ±0 exactly (C11 F.10.3.3), so t = ±0 (no extinction on the
+         * segment) skips the call with the same bits */
+        const double x = -t;
+        v->a = (float)clamp01(-(x == 0.0 ? x : expm1(x)));
     }
     v->r = (float)clamp01(e[0]);
     v->g = (float)clamp01(e[1]);
@@ -296,11 +308,11 @@ void cvr__shade_integral(const cvr__draw_args *a, double s_front, double s_back,
  * (times the intensity), so silhouette vertices carry the colour they have under the mean rule.
  * Multipass (the consistent fit) uses the same C̄ and t: its two (SA, MSA) passes of alpha
  * β = 1 − e^(−t/2) = 1 − √T leave C̄·(1 − (1 − β)²) = E at the vertex as well. */
-void cvr__vertex_integral_straight(const cvr__draw_args *a, double s_front, double s_back, double d, double rgb[3],
-                                   double *t)
+static inline void vertex_integral_straight(const cvr__draw_args *a, double s_front, double s_back, double d,
+                                            double rgb[3], double *t)
 {
     double e[3], T;
-    cvr__vertex_integral(a, s_front, s_back, d, e, &T);
+    vertex_integral(a, s_front, s_back, d, e, &T);
     double al = 1.0 - T;
     if (al > 0.0) {
         for (int c = 0; c < 3; c++) rgb[c] = e[c] / al;
@@ -309,9 +321,17 @@ void cvr__vertex_integral_straight(const cvr__draw_args *a, double s_front, doub
         cvr_tf_eval(a->tf, s_front, q);
         for (int c = 0; c < 3; c++) rgb[c] = q[c] * a->intensity;
     }
-    *t = T > 0.0 ? -log(T) : 745.0;
+    /* MS9b: log(1) is +0 exactly (C11 F.10.3.7), so T = 1 (nothing absorbed: d = 0, or no
+     * extinction) skips the call with the same bits, −0 */
+    *t = T > 0.0 ? (T == 1.0 ? -0.0 : -log(T)) : 745.0;
     if (!(*t >= 0.0)) *t = 0.0;
     if (*t > 745.0) *t = 745.0;
+}
+
+void cvr__vertex_integral_straight(const cvr__draw_args *a, double s_front, double s_back, double d, double rgb[3],
+                                   double *t)
+{
+    vertex_integral_straight(a, s_front, s_back, d, rgb, t);
 }
 
 /* ---- per-view loops (MS2, MS3) ---- */

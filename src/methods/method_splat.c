@@ -148,7 +148,9 @@ static cvr_vertex shade(const cvr__draw_args *a, double x, double y, double z, f
     v.x = (float)x;
     v.y = (float)y;
     v.z = (float)z;
-    cvr__shade_vertex(a, (double)va, (double)se[0], (double)se[1], (double)th, &v);
+    /* MS10c: the refined rule (MS10) integrates the vertices it draws itself: no colour here */
+    if (a->integral == 3) v.r = v.g = v.b = v.a = 0.0f;
+    else cvr__shade_vertex(a, (double)va, (double)se[0], (double)se[1], (double)th, &v);
     return v;
 }
 

@@ -168,7 +168,9 @@ static void shade(const cvr__draw_args *a, float x, float y, float z, double d, 
     v->x = x;
     v->y = y;
     v->z = z;
-    cvr__shade_vertex(a, s, sf, sb, d, v);
+    /* MS10c: the refined rule (MS10) integrates the vertices it draws itself: no colour here */
+    if (a->integral == 3) v->r = v->g = v->b = v->a = 0.0f;
+    else cvr__shade_vertex(a, s, sf, sb, d, v);
 }
 
 static int tt_ready(const void *mv, uint32_t c) { return (((const tetra *)mv)->cell[c].flags & TT_PREPARED) != 0; }

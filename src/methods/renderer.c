@@ -50,6 +50,12 @@ struct cvr_renderer {
     uint64_t run_drawn;
     size_t run_count;
     double run_t0;
+    /* MS12: a view whose visibility order is not computed yet (depthless), its order method, and
+     * the non-blank cells in index order (the unordered draw's list, made on first use) */
+    int order_deferred;
+    cvr_order_method order_method;
+    uint32_t *index_cells;
+    size_t index_count;
 };
 
 static double now_s(void)
@@ -180,6 +186,7 @@ void cvr_renderer_destroy(cvr_renderer *r)
     if (!r) return;
     cvr__method_destroy(r->vt, r->m);
     cvr_order_destroy(r->order);
+    free(r->index_cells);
     free(r->spans);
     free(r);
 }
@@ -200,12 +207,74 @@ cvr_status cvr_renderer_set_view(cvr_renderer *r, const cvr_camera *cam, cvr_ord
     double t0 = now_s();
     cvr_status os = r->order ? CVR_OK : cvr_order_create(r->ctx, r->grid, &r->order); /* H8b */
     if (os != CVR_OK) return os;
+    r->order_deferred = 0;
+    /* MS12: depthless has no per-view structures, and its additive draw into an 8-bit-only
+     * framebuffer does not need the order (see unordered_ok): the sort waits for a draw or a
+     * cvr_renderer_order that needs it. An unknown order method is refused here all the same. */
+    if (r->vt->id == CVR_METHOD_DEPTHLESS && (order == CVR_ORDER_BFSDFS || order == CVR_ORDER_CENTROID)) {
+        r->order_deferred = 1;
+        r->order_method = order;
+        r->cycles = 0;
+        return view_structures(r, 0.0);
+    }
     cvr__order_set_threads(r->order, cvr__resolve_threads(((const cvr__method_base *)r->m)->threads)); /* O10 */
     cvr_status s = cvr_order_compute(r->order, &r->cam, order, NULL);
     if (s != CVR_OK) return s;
     r->cells = cvr_order_cells(r->order, &r->count);
     r->cycles = cvr_order_cycles(r->order, NULL, 0);
     return view_structures(r, now_s() - t0);
+}
+
+/* MS12: the deferred order of the current view, computed now (its time counted as the sort's). */
+static cvr_status order_now(cvr_renderer *r)
+{
+    if (!r->order_deferred || !r->have_view) return CVR_OK;
+    const double t0 = now_s();
+    cvr__order_set_threads(r->order, cvr__resolve_threads(((const cvr__method_base *)r->m)->threads)); /* O10 */
+    cvr_status s = cvr_order_compute(r->order, &r->cam, r->order_method, NULL);
+    if (s != CVR_OK) return s;
+    r->order_deferred = 0;
+    r->cells = cvr_order_cells(r->order, &r->count);
+    r->cycles = cvr_order_cycles(r->order, NULL, 0);
+    r->t.sort_s += now_s() - t0;
+    return CVR_OK;
+}
+
+/* MS12: a draw may go in cell-index order when it only adds clamped 8-bit values: the depthless
+ * additive variant (ONE/ONE, alpha 0, R11: out = min(255, s + d) since P(s, 255) = s under either
+ * product rule) into a framebuffer with the 8-bit buffer alone. Clamped addition of non-negative
+ * integers commutes (min(255, min(255, d + a) + b) = min(255, d + a + b)), and each fragment's
+ * 8-bit colour depends on its triangle and pixel alone, so every pixel gets the same bytes in
+ * any cell order. Not with a float buffer (float sums depend on their order), a trace (R23
+ * records fragments in order), MS7's record (positions in the visibility order) or a raster that
+ * counts lost fragments (both buffers: cvr_raster_get_stats says NOT_COUNTED otherwise). The
+ * "saturated" counter counts fragments whose sum was clamped, which depends on the order: it
+ * may differ from the ordered draw's (docs/methods.md, "Depthless's draw"). */
+static int unordered_ok(const cvr_renderer *r, const cvr_render_opts *opts, const cvr_raster *raster)
+{
+    if (r->vt->id != CVR_METHOD_DEPTHLESS || opts->variant != CVR_DEPTHLESS_ADDITIVE || r->rec_on) return 0;
+    if (!cvr__raster_has_u8(raster) || cvr__raster_traced(raster)) return 0;
+    cvr_raster_stats last;
+    cvr_raster_get_stats(raster, &last, NULL);
+    return last.lost == CVR_RASTER_NOT_COUNTED; /* R16b: not counted = not both buffers */
+}
+
+/* MS12: the grid's non-blank cells in index order (the cells an order holds without a selection:
+ * cvr_order_compute skips blanked ones), made once; NULL when out of memory. */
+static const uint32_t *index_order(cvr_renderer *r, size_t *count)
+{
+    if (!r->index_cells) {
+        const size_t n = r->grid->ncells;
+        uint32_t *c = malloc((n ? n : 1) * sizeof *c);
+        if (!c) return NULL;
+        size_t k = 0;
+        for (size_t q = 0; q < n; q++)
+            if (!r->grid->cell_blank[q]) c[k++] = (uint32_t)q;
+        r->index_cells = c;
+        r->index_count = k;
+    }
+    *count = r->index_count;
+    return r->index_cells;
 }
 
 /* MS2 after the order (r->cells, r->count set): the base projects the grid's points, then the
@@ -237,6 +306,7 @@ cvr_status cvr__renderer_set_view_cells(cvr_renderer *r, const cvr_camera *cam, 
     if (count && !cells) return cvr__error(r->ctx, CVR_ERR_ARG, "renderer: NULL cell list of %zu cells", count);
     if (r->run_on) return cvr__error(r->ctx, CVR_ERR_STATE, "renderer: a draw in runs (H8) is still open");
     r->have_view = 0;
+    r->order_deferred = 0; /* MS12: the caller's cells are the order */
     r->cells = NULL;
     r->count = 0;
     r->cycles = 0;
@@ -390,6 +460,18 @@ cvr_status cvr_renderer_draw(cvr_renderer *r, const cvr_tf *tf, const cvr_render
     cvr_status vs = draw_setup(r, tf, opts, raster, select, &a);
     if (vs != CVR_OK) return vs;
     double t0 = now_s();
+    if (r->order_deferred) { /* MS12: index order where the order cannot show, else the order now */
+        const uint32_t *ic = unordered_ok(r, opts, raster) ? index_order(r, &a.count) : NULL;
+        if (ic) {
+            a.cells = ic;
+        } else {
+            vs = order_now(r);
+            if (vs != CVR_OK) return vs;
+            a.cells = r->cells;
+            a.count = r->count;
+            t0 = now_s();
+        }
+    }
     /* MS4: the loop over the ordered cells is the same for every method: a cell is drawn when it
      * is selected and the method has it ready (prepared, in front, with something to draw); the
      * method emits its primitives and counts them. */
@@ -430,8 +512,10 @@ cvr_status cvr__renderer_run_begin_select(cvr_renderer *r, const cvr_tf *tf, con
                                           cvr_raster *raster, const uint8_t *select)
 {
     if (!r) return CVR_ERR_ARG;
+    cvr_status s = order_now(r); /* MS12: begin_draw may read the order (depthless D2) */
+    if (s != CVR_OK) return s;
     cvr__draw_args a;
-    cvr_status s = draw_setup(r, tf, opts, raster, select, &a);
+    s = draw_setup(r, tf, opts, raster, select, &a);
     if (s != CVR_OK) return s;
     r->run_t0 = now_s();
     r->rec_valid = 0;
@@ -546,6 +630,10 @@ cvr_status cvr__renderer_set_tet_parity(cvr_renderer *r, int p)
 
 const uint32_t *cvr_renderer_order(const cvr_renderer *r, size_t *count, size_t *cycles)
 {
+    /* MS12: a deferred order is computed on this first call (the renderer is the caller's own
+     * allocation, never a const object; like every call on a renderer, not concurrent with
+     * another). Its arguments were checked by set_view, so it cannot fail but for NULL. */
+    if (r && r->have_view && r->order_deferred) (void)order_now((cvr_renderer *)r);
     if (count) *count = (r && r->have_view) ? r->count : 0;
     if (cycles) *cycles = (r && r->have_view) ? r->cycles : 0;
     return (r && r->have_view) ? r->cells : NULL;

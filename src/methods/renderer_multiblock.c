@@ -482,8 +482,8 @@ cvr_status cvr__renderer_draw_multiblock_blocks(cvr_ctx *ctx, const cvr_multiblo
             cvr_render_timings t;
             size_t cycles = 0;
             cvr_renderer_counters(r, &c);
+            cvr_renderer_order(r, NULL, &cycles); /* before the timings: it may sort now (MS12) */
             cvr_renderer_timings(r, &t);
-            cvr_renderer_order(r, NULL, &cycles);
             info->cells_drawn += c.cells_drawn;
             info->cells_skipped += c.cells_skipped;
             info->primitives += c.primitives;

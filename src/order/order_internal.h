@@ -31,6 +31,8 @@
 #define CVR_ORDER_INTERNAL_H
 #include "cvr/view.h"
 #include <stddef.h>
+#include <stdint.h>
+#include <string.h>
 
 /* Geometry of a grid as the order code needs it. */
 typedef struct cvr__order_geom {
@@ -50,6 +52,48 @@ int cvr__order_face_flip(const cvr__order_geom *gm, size_t lower, int axis);
 /* O3, O4: +1 upper occludes lower, -1 lower occludes upper, 0 no constraint (edge-on).
  * `base` is the point index of corner 0 of `lower`; `flip` as from cvr__order_face_flip. */
 int cvr__order_face_side(const cvr__order_geom *gm, const cvr_camera *cam, size_t base, int axis, int flip);
+
+/* The arithmetic of O1-O3, one copy for the order in one grid (visibility_order.c) and across
+ * blocks (order_multiblock.c: MBV3, MBV7), so their flips and facings are the same bits. */
+
+/* O2: the sum of a cell's 8 corner points (its centroid times 8), corners in c = i + 2j + 4k
+ * order. `base` is the point index of corner 0. (A function, not inline: inlined into the
+ * callers' loops it costs more instructions, callgrind.) */
+void cvr__order_cell_sum(const cvr__order_geom *gm, size_t base, double s[3]);
+
+static inline void cvr__order_sub3(const double *a, const double *b, double out[3])
+{
+    out[0] = a[0] - b[0];
+    out[1] = a[1] - b[1];
+    out[2] = a[2] - b[2];
+}
+
+/* (a x b) . c */
+static inline double cvr__order_triple(const double a[3], const double b[3], const double c[3])
+{
+    return (a[1] * b[2] - a[2] * b[1]) * c[0] + (a[2] * b[0] - a[0] * b[2]) * c[1] + (a[0] * b[1] - a[1] * b[0]) * c[2];
+}
+
+/* O9: the stable radix sort of the order in one grid and across blocks (visibility_order.c). */
+
+/* Map a double to a uint64 whose unsigned order is the numeric order (-0 taken as +0). */
+static inline uint64_t cvr__order_key_bits(double d)
+{
+    d = d + 0.0; /* -0.0 + 0.0 == +0.0 */
+    uint64_t u;
+    memcpy(&u, &d, sizeof u);
+    return (u >> 63) ? ~u : (u | ((uint64_t)1 << 63));
+}
+
+/* Sort rk[0..n) ascending, carrying ri along; stable (8 passes of 8 bits, a pass whose digit is
+ * the same for all skipped). Result in rk / ri; rk2 / ri2 (n each) are scratch. */
+void cvr__order_radix_sort(uint64_t *rk, uint32_t *ri, uint64_t *rk2, uint32_t *ri2, size_t n);
+
+/* O9: the centroid keys of gm's cells (cell-index order) whose state[c] is not `skip`, appended
+ * to rk / ri (ri: id0 + c); returns how many. The centroid sort in one grid and across blocks
+ * (visibility_order.c). */
+size_t cvr__order_centroid_keys(const cvr__order_geom *gm, const cvr_camera *cam, const uint8_t *state, uint8_t skip,
+                                size_t id0, uint64_t *rk, uint32_t *ri);
 
 /* O10: the face tests of each BFS+DFS order on `threads` threads (the renderer passes its own
  * count; 1, the default, keeps them on the caller). The order does not depend on it. */

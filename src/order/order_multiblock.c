@@ -42,15 +42,20 @@
  *      it), so the order is the union order inside a component and a component order between
  *      them: cells of interleaving components (overset, gaps between curved blocks) can be out
  *      of order, and cvr_order_verify_rays measures how many.
- * MBV6 Centroid sort: O9 over all cells of all blocks, ties in global-id order.
+ * MBV6 Centroid sort: O9 over all cells of all blocks, ties in global-id order (the one grid's
+ *      key code, cvr__order_centroid_keys, block by block).
  * MBV7 The O2 flips of the faces within each block are cvr__order_face_flip's, computed with
  *      each cell's corner sum made once (two k-slabs of sums kept) instead of twice per face:
  *      the same arithmetic, the same bits, a sixth of the work (issue 31's benchmark: the order
- *      is made per multi-block draw). */
+ *      is made per multi-block draw); the sums, differences and triple products are
+ *      order_internal.h's, one copy with visibility_order.c. A block face's cells and an
+ *      interface's orientation map (MBV2) are mb_face_map.h's, shared with the methods'
+ *      multi-block code (mb_faces.c, mb_parity.c). */
 #include "cvr/multiblock.h"
 #include "cvr/order.h"
 #include "core/ctx_internal.h"
 #include "grid/grid_internal.h"
+#include "mb_face_map.h"
 #include "order_internal.h"
 #include <math.h>
 #include <stddef.h>
@@ -113,29 +118,6 @@ struct cvr_mb_order {
 
 /* ---- geometry ---- */
 
-static void cell_sum(const cvr__order_geom *gm, size_t base, double s[3])
-{
-    const double *x = gm->xyz;
-    s[0] = s[1] = s[2] = 0.0;
-    for (int c = 0; c < 8; c++) {
-        size_t p = base + ((c & 1) ? gm->stride[0] : 0) + ((c & 2) ? gm->stride[1] : 0) + ((c & 4) ? gm->stride[2] : 0);
-        for (int a = 0; a < 3; a++) s[a] += x[3 * p + a];
-    }
-}
-
-static inline void sub3(const double *a, const double *b, double out[3])
-{
-    out[0] = a[0] - b[0];
-    out[1] = a[1] - b[1];
-    out[2] = a[2] - b[2];
-}
-
-/* (a x b) . c, as visibility_order.c computes it */
-static inline double triple(const double a[3], const double b[3], const double c[3])
-{
-    return (a[1] * b[2] - a[2] * b[1]) * c[0] + (a[2] * b[0] - a[0] * b[2]) * c[1] + (a[0] * b[1] - a[1] * b[0]) * c[2];
-}
-
 /* MBV3: +1 when cell cb of block B (across face fa of cell ca of block A) occludes ca, -1 when ca
  * occludes it, 0 no constraint: O1-O4 on face fa's corners from A's points. */
 static int cross_side(const mb_block *A, size_t ca, int fa, const mb_block *B, size_t cb, const cvr_camera *cam)
@@ -149,31 +131,31 @@ static int cross_side(const mb_block *A, size_t ca, int fa, const mb_block *B, s
     const double *x = gm->xyz;
     const double *p00 = x + 3 * p, *p10 = x + 3 * (p + su), *p11 = x + 3 * (p + su + sv), *p01 = x + 3 * (p + sv);
     double d1[3], d2[3], sa[3], sb[3], d[3], t[3];
-    sub3(p11, p00, d1);
-    sub3(p01, p10, d2);
-    cell_sum(gm, base, sa);
-    cell_sum(&B->gm, cvr__order_cell_base(&B->gm, cb), sb);
-    sub3(sb, sa, d);
-    const int flip = triple(d1, d2, d) < 0.0; /* O2: n must point from ca to cb */
+    cvr__order_sub3(p11, p00, d1);
+    cvr__order_sub3(p01, p10, d2);
+    cvr__order_cell_sum(gm, base, sa);
+    cvr__order_cell_sum(&B->gm, cvr__order_cell_base(&B->gm, cb), sb);
+    cvr__order_sub3(sb, sa, d);
+    const int flip = cvr__order_triple(d1, d2, d) < 0.0; /* O2: n must point from ca to cb */
     double fc;
     if (!cam->perspective) {
-        fc = triple(d1, d2, cam->back); /* O3 */
+        fc = cvr__order_triple(d1, d2, cam->back); /* O3 */
     } else {
         const double *e = cam->eye;
         for (int a = 0; a < 3; a++) t[a] = e[a] - 0.25 * (((p00[a] + p10[a]) + p11[a]) + p01[a]);
-        fc = triple(d1, d2, t);
+        fc = cvr__order_triple(d1, d2, t);
     }
     if (flip) fc = -fc;
     return fc > 0.0 ? 1 : fc < 0.0 ? -1 : 0; /* O4 */
 }
 
-/* MBV7: the corner sums (cell_sum) of the cells of k-slab k, 3 per cell in i-fastest order. */
+/* MBV7: the corner sums (cvr__order_cell_sum) of the cells of k-slab k, 3 per cell in i-fastest order. */
 static void slab_sums(const cvr__order_geom *gm, int k, double *out)
 {
     const int mi = gm->ni - 1, mj = gm->nj - 1;
     for (int j = 0; j < mj; j++)
         for (int i = 0; i < mi; i++, out += 3)
-            cell_sum(gm, (size_t)i + gm->stride[1] * (size_t)j + gm->stride[2] * (size_t)k, out);
+            cvr__order_cell_sum(gm, (size_t)i + gm->stride[1] * (size_t)j + gm->stride[2] * (size_t)k, out);
 }
 
 /* MBV7: O2 for the +axis face of the cell with corner 0 at point `base`, its corner sum sa and
@@ -186,74 +168,23 @@ static int face_flip_sums(const cvr__order_geom *gm, size_t base, int axis, cons
     const size_t b = base + gm->stride[axis];
     const double *x = gm->xyz;
     double d1[3], d2[3], d[3];
-    sub3(x + 3 * (b + su + sv), x + 3 * b, d1);
-    sub3(x + 3 * (b + sv), x + 3 * (b + su), d2);
-    sub3(sb, sa, d);
-    return triple(d1, d2, d) < 0.0;
+    cvr__order_sub3(x + 3 * (b + su + sv), x + 3 * b, d1);
+    cvr__order_sub3(x + 3 * (b + sv), x + 3 * (b + su), d2);
+    cvr__order_sub3(sb, sa, d);
+    return cvr__order_triple(d1, d2, d) < 0.0;
 }
 
-/* The two in-face axes of face f (MB2's: the lower of the other two axes first). */
-static void face_axes(int f, int *a0, int *a1)
+/* MBV2: the link of interface it's side `from` (dir 0: block_a's face_a, to block_b's face_b; dir 1
+ * back, as cvr__mb_face_map's dir) to the other side; 0 when a face cell would map outside the
+ * other block's cells (cannot happen for matched faces of blocks with cells; never trusted). */
+static int set_link(mb_block *from, const cvr_mb_interface *it, const cvr_grid *A, const cvr_grid *B, int dir,
+                    int eval_here)
 {
-    int ax = f >> 1;
-    *a0 = ax == 0 ? 1 : 0;
-    *a1 = ax == 2 ? 1 : 2;
-}
-
-/* Local index of the cell of g next to face f at face-cell position (u, v) (may be outside the
- * face for the linear map's differences; only in-range positions are used). */
-static ptrdiff_t face_cell(const cvr_grid *g, int f, ptrdiff_t u, ptrdiff_t v)
-{
-    const ptrdiff_t m[3] = {g->ni - 1, g->nj - 1, g->nk - 1};
-    int a0, a1, ax = f >> 1;
-    face_axes(f, &a0, &a1);
-    ptrdiff_t c[3];
-    c[ax] = (f & 1) ? m[ax] - 1 : 0;
-    c[a0] = u;
-    c[a1] = v;
-    return c[0] + m[0] * (c[1] + m[1] * c[2]);
-}
-
-/* MBV2: the neighbour's face position, forward (F to G, dir 0) or back (G to F, dir 1).
- * nx, ny: G's point counts along its first and second face axes. */
-static void map_pos(int o, int dir, ptrdiff_t nx, ptrdiff_t ny, ptrdiff_t u, ptrdiff_t v, ptrdiff_t *x, ptrdiff_t *y)
-{
-    if (dir == 0) {
-        ptrdiff_t a = u, b = v;
-        if (o & 1) a = v, b = u;
-        if (o & 2) a = nx - 2 - a;
-        if (o & 4) b = ny - 2 - b;
-        *x = a, *y = b;
-    } else {
-        ptrdiff_t a = (o & 2) ? nx - 2 - u : u, b = (o & 4) ? ny - 2 - v : v;
-        if (o & 1) *x = b, *y = a;
-        else *x = a, *y = b;
-    }
-}
-
-/* MBV2: the link of face ff of `from` to face tf of `to` (block tb); 0 when a face cell would map
- * outside `to`'s cells (cannot happen for matched faces of blocks with cells; never trusted). */
-static int set_link(mb_block *from, int ff, const mb_block *to, int tb, int tf, int o, int dir, ptrdiff_t nx,
-                    ptrdiff_t ny, int eval_here)
-{
-    mb_link *L = &from->link[ff];
-    ptrdiff_t x, y;
-    map_pos(o, dir, nx, ny, 0, 0, &x, &y);
-    ptrdiff_t t00 = face_cell(to->g, tf, x, y);
-    map_pos(o, dir, nx, ny, 1, 0, &x, &y);
-    ptrdiff_t t10 = face_cell(to->g, tf, x, y);
-    map_pos(o, dir, nx, ny, 0, 1, &x, &y);
-    ptrdiff_t t01 = face_cell(to->g, tf, x, y);
-    const ptrdiff_t du = t10 - t00, dv = t01 - t00;
-    int a0, a1;
-    face_axes(ff, &a0, &a1);
-    const ptrdiff_t m[3] = {from->g->ni - 1, from->g->nj - 1, from->g->nk - 1};
-    for (int c = 0; c < 4; c++) { /* the face's corner cells land in `to` (the map is affine) */
-        ptrdiff_t t = t00 + ((c & 1) ? m[a0] - 1 : 0) * du + ((c & 2) ? m[a1] - 1 : 0) * dv;
-        if (t < 0 || (size_t)t >= to->g->ncells) return 0;
-    }
-    L->to = tb;
-    L->to_face = tf;
+    mb_link *L = &from->link[dir ? it->face_b : it->face_a];
+    ptrdiff_t t00, du, dv;
+    if (!cvr__mb_face_map(A, B, it, dir, &t00, &du, &dv)) return 0;
+    L->to = dir ? it->block_a : it->block_b;
+    L->to_face = dir ? it->face_a : it->face_b;
     L->eval_here = eval_here;
     L->tbase = t00;
     L->du = du;
@@ -430,12 +361,9 @@ cvr_status cvr_mb_order_create(cvr_ctx *ctx, cvr_multiblock *mb, cvr_mb_order **
         if (A->link[it.face_a].to >= 0 || B->link[it.face_b].to >= 0) continue;
         if (it.block_a == it.block_b && it.face_a == it.face_b) continue;
         if (A->g->ncells == 0 || B->g->ncells == 0) continue;
-        const int n[3] = {B->g->ni, B->g->nj, B->g->nk};
-        int g0, g1;
-        face_axes(it.face_b, &g0, &g1);
         const int a_evals = (it.face_a & 1) || !(it.face_b & 1); /* MBV3 */
-        if (!set_link(A, it.face_a, B, it.block_b, it.face_b, it.orientation, 0, n[g0], n[g1], a_evals)) continue;
-        if (!set_link(B, it.face_b, A, it.block_a, it.face_a, it.orientation, 1, n[g0], n[g1], !a_evals)) {
+        if (!set_link(A, &it, A->g, B->g, 0, a_evals)) continue;
+        if (!set_link(B, &it, A->g, B->g, 1, !a_evals)) {
             A->link[it.face_a].to = -1;
             continue;
         }
@@ -492,46 +420,6 @@ const uint32_t *cvr_mb_order_cells(const cvr_mb_order *o, size_t *count)
 size_t cvr_mb_order_cycles(const cvr_mb_order *o) { return o ? o->ncycles : 0; }
 
 size_t cvr_mb_order_components(const cvr_mb_order *o) { return o ? (size_t)o->ncomp : 0; }
-
-/* ---- stable radix sort (O9), as visibility_order.c ---- */
-
-static uint64_t key_bits(double d)
-{
-    d = d + 0.0; /* -0.0 + 0.0 == +0.0 */
-    uint64_t u;
-    memcpy(&u, &d, sizeof u);
-    return (u >> 63) ? ~u : (u | ((uint64_t)1 << 63));
-}
-
-static void radix_sort(cvr_mb_order *o, size_t n)
-{
-    uint64_t *k = o->rk, *k2 = o->rk2;
-    uint32_t *v = o->ri, *v2 = o->ri2;
-    size_t cnt[256];
-    for (int pass = 0; pass < 8; pass++) {
-        int sh = 8 * pass;
-        memset(cnt, 0, sizeof cnt);
-        for (size_t i = 0; i < n; i++) cnt[(k[i] >> sh) & 255u]++;
-        if (n == 0 || cnt[(k[0] >> sh) & 255u] == n) continue;
-        size_t sum = 0;
-        for (int b = 0; b < 256; b++) {
-            size_t t = cnt[b];
-            cnt[b] = sum;
-            sum += t;
-        }
-        for (size_t i = 0; i < n; i++) {
-            size_t d = cnt[(k[i] >> sh) & 255u]++;
-            k2[d] = k[i];
-            v2[d] = v[i];
-        }
-        uint64_t *tk = k; k = k2; k2 = tk;
-        uint32_t *tv = v; v = v2; v2 = tv;
-    }
-    if (k != o->rk) {
-        memcpy(o->rk, k, n * sizeof *k);
-        memcpy(o->ri, v, n * sizeof *v);
-    }
-}
 
 /* The block of global cell g (binary search over the offsets). */
 static int block_of(const cvr_mb_order *o, size_t g)
@@ -713,7 +601,7 @@ static void dfs(cvr_mb_order *o, const cvr_camera *cam, size_t start, int sb, si
                 const size_t m0 = gm->cstride[1], m1 = (size_t)(gm->nj - 1);
                 const size_t cc[3] = {c % m0, (c / m0) % m1, (c / m0) / m1};
                 int a0, a1;
-                face_axes(f, &a0, &a1);
+                cvr__mb_face_axes(f, &a0, &a1);
                 const ptrdiff_t t = L->tbase + (ptrdiff_t)cc[a0] * L->du + (ptrdiff_t)cc[a1] * L->dv;
                 nbi = L->to;
                 n = N->off + (size_t)t;
@@ -784,14 +672,15 @@ static void order_bfsdfs(cvr_mb_order *o, const cvr_camera *cam)
             if (!sorted) {
                 for (size_t c = 0; c < o->ncells; c++)
                     if (o->state[c] == S_NEW) {
-                        o->rk[nsorted] = key_bits(-o->ckey[c]);
+                        o->rk[nsorted] = cvr__order_key_bits(-o->ckey[c]);
                         o->ri[nsorted++] = (uint32_t)c;
                     }
-                radix_sort(o, nsorted);
+                cvr__order_radix_sort(o->rk, o->ri, o->rk2, o->ri2, nsorted);
                 if (o->ncomp > 1) {
                     for (size_t i = 0; i < nsorted; i++)
                         o->rk[i] = (uint64_t)o->comp_rank[o->b[block_of(o, o->ri[i])].comp];
-                    radix_sort(o, nsorted); /* stable: the key order kept within a component */
+                    /* stable: the key order kept within a component */
+                    cvr__order_radix_sort(o->rk, o->ri, o->rk2, o->ri2, nsorted);
                 }
                 sorted = 1;
             }
@@ -809,26 +698,12 @@ static void order_bfsdfs(cvr_mb_order *o, const cvr_camera *cam)
 /* MBV6: O9 over every block. */
 static void order_centroid(cvr_mb_order *o, const cvr_camera *cam)
 {
-    const double *e = cam->eye, *bk = cam->back;
     size_t n = 0;
     for (int b = 0; b < o->nb; b++) {
-        const cvr__order_geom *gm = &o->b[b].gm;
-        size_t c = o->b[b].off;
-        for (int k = 0; k < gm->nk - 1; k++)
-            for (int j = 0; j < gm->nj - 1; j++)
-                for (int i = 0; i < gm->ni - 1; i++, c++) {
-                    if (o->state[c] == S_SKIP) continue;
-                    size_t pb = (size_t)i + gm->stride[1] * (size_t)j + gm->stride[2] * (size_t)k;
-                    double s[3];
-                    cell_sum(gm, pb, s);
-                    double d[3] = {0.125 * s[0] - e[0], 0.125 * s[1] - e[1], 0.125 * s[2] - e[2]};
-                    double key = cam->perspective ? -(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) /* O9 */
-                                                  : d[0] * bk[0] + d[1] * bk[1] + d[2] * bk[2];
-                    o->rk[n] = key_bits(key);
-                    o->ri[n++] = (uint32_t)c;
-                }
+        const size_t off = o->b[b].off;
+        n += cvr__order_centroid_keys(&o->b[b].gm, cam, o->state + off, S_SKIP, off, o->rk + n, o->ri + n);
     }
-    radix_sort(o, n);
+    cvr__order_radix_sort(o->rk, o->ri, o->rk2, o->ri2, n);
     memcpy(o->out, o->ri, n * sizeof *o->out);
     o->count = n;
 }

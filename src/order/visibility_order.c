@@ -95,7 +95,7 @@ size_t cvr__order_cell_base(const cvr__order_geom *gm, size_t cell)
     return ci + gm->stride[1] * cj + gm->stride[2] * ck;
 }
 
-static void cell_sum(const cvr__order_geom *gm, size_t base, double s[3])
+void cvr__order_cell_sum(const cvr__order_geom *gm, size_t base, double s[3])
 {
     const double *x = gm->xyz;
     s[0] = s[1] = s[2] = 0.0;
@@ -103,19 +103,6 @@ static void cell_sum(const cvr__order_geom *gm, size_t base, double s[3])
         size_t p = base + ((c & 1) ? gm->stride[0] : 0) + ((c & 2) ? gm->stride[1] : 0) + ((c & 4) ? gm->stride[2] : 0);
         for (int a = 0; a < 3; a++) s[a] += x[3 * p + a];
     }
-}
-
-static inline void sub3(const double *a, const double *b, double out[3])
-{
-    out[0] = a[0] - b[0];
-    out[1] = a[1] - b[1];
-    out[2] = a[2] - b[2];
-}
-
-/* (a x b) . c */
-static inline double triple(const double a[3], const double b[3], const double c[3])
-{
-    return (a[1] * b[2] - a[2] * b[1]) * c[0] + (a[2] * b[0] - a[0] * b[2]) * c[1] + (a[0] * b[1] - a[1] * b[0]) * c[2];
 }
 
 /* The corner points of the +axis face of the cell with corner 0 at `base` (O1 order). */
@@ -137,12 +124,12 @@ int cvr__order_face_flip(const cvr__order_geom *gm, size_t lower, int axis)
     const double *q[4];
     face_points(gm, base, axis, q);
     double d1[3], d2[3], sa[3], sb[3], d[3];
-    sub3(q[2], q[0], d1);
-    sub3(q[3], q[1], d2);
-    cell_sum(gm, base, sa);
-    cell_sum(gm, base + gm->stride[axis], sb);
-    sub3(sb, sa, d);
-    return triple(d1, d2, d) < 0.0; /* O2 */
+    cvr__order_sub3(q[2], q[0], d1);
+    cvr__order_sub3(q[3], q[1], d2);
+    cvr__order_cell_sum(gm, base, sa);
+    cvr__order_cell_sum(gm, base + gm->stride[axis], sb);
+    cvr__order_sub3(sb, sa, d);
+    return cvr__order_triple(d1, d2, d) < 0.0; /* O2 */
 }
 
 int cvr__order_face_side(const cvr__order_geom *gm, const cvr_camera *cam, size_t base, int axis, int flip)
@@ -151,15 +138,15 @@ int cvr__order_face_side(const cvr__order_geom *gm, const cvr_camera *cam, size_
     face_points(gm, base, axis, q);
     const double *p00 = q[0], *p10 = q[1], *p11 = q[2], *p01 = q[3];
     double d1[3], d2[3], t[3];
-    sub3(p11, p00, d1);
-    sub3(p01, p10, d2);
+    cvr__order_sub3(p11, p00, d1);
+    cvr__order_sub3(p01, p10, d2);
     double fc;
     if (!cam->perspective) { /* O3, orthographic */
-        fc = triple(d1, d2, cam->back);
+        fc = cvr__order_triple(d1, d2, cam->back);
     } else { /* O3, perspective: toward the eye from the face centroid */
         const double *e = cam->eye;
         for (int a = 0; a < 3; a++) t[a] = e[a] - 0.25 * (((p00[a] + p10[a]) + p11[a]) + p01[a]);
-        fc = triple(d1, d2, t);
+        fc = cvr__order_triple(d1, d2, t);
     }
     if (flip) fc = -fc;
     return fc > 0.0 ? 1 : fc < 0.0 ? -1 : 0; /* O4: the sign of the face's vector area */
@@ -269,20 +256,10 @@ size_t cvr_order_cycles(const cvr_order *o, uint32_t *cells, size_t max)
 
 /* ---- stable radix sort (O9) ---- */
 
-/* Map a double to a uint64 whose unsigned order is the numeric order (-0 taken as +0). */
-static uint64_t key_bits(double d)
+void cvr__order_radix_sort(uint64_t *rk, uint32_t *ri, uint64_t *rk2, uint32_t *ri2, size_t n)
 {
-    d = d + 0.0; /* -0.0 + 0.0 == +0.0 */
-    uint64_t u;
-    memcpy(&u, &d, sizeof u);
-    return (u >> 63) ? ~u : (u | ((uint64_t)1 << 63));
-}
-
-/* Sort rk[0..n) ascending, carrying ri along; stable. Result in o->rk / o->ri. */
-static void radix_sort(cvr_order *o, size_t n)
-{
-    uint64_t *k = o->rk, *k2 = o->rk2;
-    uint32_t *v = o->ri, *v2 = o->ri2;
+    uint64_t *k = rk, *k2 = rk2;
+    uint32_t *v = ri, *v2 = ri2;
     size_t cnt[256];
     for (int pass = 0; pass < 8; pass++) {
         int sh = 8 * pass;
@@ -303,9 +280,9 @@ static void radix_sort(cvr_order *o, size_t n)
         uint64_t *tk = k; k = k2; k2 = tk;
         uint32_t *tv = v; v = v2; v2 = tv;
     }
-    if (k != o->rk) {
-        memcpy(o->rk, k, n * sizeof *k);
-        memcpy(o->ri, v, n * sizeof *v);
+    if (k != rk) {
+        memcpy(rk, k, n * sizeof *k);
+        memcpy(ri, v, n * sizeof *v);
     }
 }
 
@@ -520,10 +497,10 @@ static void order_bfsdfs(cvr_order *o, const cvr_camera *cam, size_t eligible)
         if (!sorted) {
             for (size_t c = 0; c < o->ncells; c++)
                 if (o->state[c] == S_NEW) {
-                    o->rk[nsorted] = key_bits(-o->ckey[c]);
+                    o->rk[nsorted] = cvr__order_key_bits(-o->ckey[c]);
                     o->ri[nsorted++] = (uint32_t)c;
                 }
-            radix_sort(o, nsorted);
+            cvr__order_radix_sort(o->rk, o->ri, o->rk2, o->ri2, nsorted);
             sorted = 1;
         }
         while (cursor < nsorted && o->state[o->ri[cursor]] != S_NEW) cursor++;
@@ -534,25 +511,34 @@ static void order_bfsdfs(cvr_order *o, const cvr_camera *cam, size_t eligible)
     }
 }
 
+size_t cvr__order_centroid_keys(const cvr__order_geom *gm, const cvr_camera *cam, const uint8_t *state, uint8_t skip,
+                                size_t id0, uint64_t *rk, uint32_t *ri)
+{
+    /* the loop's invariants in locals: the stores to rk (uint64_t) may alias size_t fields */
+    const double e[3] = {cam->eye[0], cam->eye[1], cam->eye[2]}, bk[3] = {cam->back[0], cam->back[1], cam->back[2]};
+    const int persp = cam->perspective, mi = gm->ni - 1, mj = gm->nj - 1, mk = gm->nk - 1;
+    const size_t s1 = gm->stride[1], s2 = gm->stride[2];
+    size_t n = 0, c = 0;
+    for (int k = 0; k < mk; k++)
+        for (int j = 0; j < mj; j++)
+            for (int i = 0; i < mi; i++, c++) {
+                if (state[c] == skip) continue;
+                size_t b = (size_t)i + s1 * (size_t)j + s2 * (size_t)k;
+                double s[3];
+                cvr__order_cell_sum(gm, b, s);
+                double d[3] = {0.125 * s[0] - e[0], 0.125 * s[1] - e[1], 0.125 * s[2] - e[2]};
+                double key = persp ? -(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) /* O9 */
+                                   : d[0] * bk[0] + d[1] * bk[1] + d[2] * bk[2];
+                rk[n] = cvr__order_key_bits(key);
+                ri[n++] = (uint32_t)(id0 + c);
+            }
+    return n;
+}
+
 static void order_centroid(cvr_order *o, const cvr_camera *cam)
 {
-    const cvr__order_geom *gm = &o->gm;
-    const double *e = cam->eye, *bk = cam->back;
-    size_t n = 0, c = 0;
-    for (int k = 0; k < gm->nk - 1; k++)
-        for (int j = 0; j < gm->nj - 1; j++)
-            for (int i = 0; i < gm->ni - 1; i++, c++) {
-                if (o->state[c] == S_SKIP) continue;
-                size_t b = (size_t)i + gm->stride[1] * (size_t)j + gm->stride[2] * (size_t)k;
-                double s[3];
-                cell_sum(gm, b, s);
-                double d[3] = {0.125 * s[0] - e[0], 0.125 * s[1] - e[1], 0.125 * s[2] - e[2]};
-                double key = cam->perspective ? -(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) /* O9 */
-                                              : d[0] * bk[0] + d[1] * bk[1] + d[2] * bk[2];
-                o->rk[n] = key_bits(key);
-                o->ri[n++] = (uint32_t)c;
-            }
-    radix_sort(o, n);
+    size_t n = cvr__order_centroid_keys(&o->gm, cam, o->state, S_SKIP, 0, o->rk, o->ri);
+    cvr__order_radix_sort(o->rk, o->ri, o->rk2, o->ri2, n);
     memcpy(o->out, o->ri, n * sizeof *o->out);
     o->count = n;
 }

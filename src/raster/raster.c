@@ -150,7 +150,12 @@ void cvr_raster_destroy(cvr_raster *r)
 
 void cvr__raster_debug(cvr_raster *r, unsigned flags)
 {
-    if (r) r->debug = flags;
+    if (r) r->debug = flags | (r->debug & CVR__DBG_RAW_LOST); /* R16c's switch is cvr__raster_count_lost's */
+}
+
+void cvr__raster_count_lost(cvr_raster *r, int on)
+{
+    if (r) r->debug = on ? r->debug | CVR__DBG_RAW_LOST : r->debug & ~CVR__DBG_RAW_LOST;
 }
 
 int cvr__raster_has_u8(const cvr_raster *r) { return r && r->fb && r->fb->u8 != NULL; }
@@ -443,8 +448,10 @@ static cvr_status setup_triangle(cvr_raster *r, const pvert *p0, const pvert *p1
     /* R8: top-left rule. Edge k runs from vertex k+1 to vertex k+2 (counter-clockwise, y up,
      * interior on its left). It is "top-left" when it goes down (dy < 0: a left edge) or is
      * horizontal going left (dy == 0, dx < 0: a top edge). Pixel centres exactly on a
-     * top-left edge are inside; on any other edge, outside. */
-#define TOPLEFT(k, a, b) ((unsigned)((Y[b] - Y[a] < 0) | ((Y[b] == Y[a]) & (X[b] - X[a] < 0))) << (k))
+     * top-left edge are inside; on any other edge, outside.
+     * R8b: dy < 0, or dy == 0 and dx < 0, is the sign of dy 2^32 + dx, as |dx| < 2^30 (R3:
+     * |X| <= 2^28) and |dy| 2^32 < 2^62: one sign bit per edge instead of three comparisons. */
+#define TOPLEFT(k, a, b) ((unsigned)((uint64_t)((Y[b] - Y[a]) * ((int64_t)1 << 32) + (X[b] - X[a])) >> 63) << (k))
     const unsigned tl = TOPLEFT(0, 1, 2) | TOPLEFT(1, 2, 0) | TOPLEFT(2, 0, 1); /* a = k + 1, b = k + 2 (mod 3) */
 #undef TOPLEFT
     /* A triangle with one or two candidate pixels is tested here, and not queued when it

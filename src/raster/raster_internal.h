@@ -131,6 +131,7 @@ int cvr__raster_mesh_culled(cvr_raster *r, int nv, const cvr__pvert *const *pv, 
 #define CVR__DBG_SCALAR_KERNEL 64u /* the scalar fast kernels instead of the SSE2 ones (R22) */
 #define CVR__DBG_QUEUE_ALL 128u    /* raster.c P4 off: one owner queues its triangles too */
 #define CVR__DBG_NO_AVX2 256u      /* the SSE2 paths even where AVX2 runs (R27) */
+#define CVR__DBG_RAW_LOST 512u     /* R16c: the lean fast walks count lost too (cvr__raster_count_lost) */
 
 /* Per-thread work for one flush. */
 typedef struct cvr__job {
@@ -259,8 +260,14 @@ void cvr__tri_planes_job(const cvr__job *job, cvr__op *op);
 /* raster.c: test hook. */
 void cvr__raster_debug(cvr_raster *r, unsigned flags);
 /* raster.c: cvr_raster_get_stats without R16b, for the tests of the single-buffer fragment paths:
- * lost as the fragment path counted it (with the 8-bit buffer alone, the smaller quantity). */
+ * lost as the fragment path counted it (with the 8-bit buffer alone, the smaller quantity; the
+ * lean fast walks count it only after cvr__raster_count_lost, R16c). */
 void cvr__raster_stats_raw(const cvr_raster *r, cvr_raster_stats *last, cvr_raster_stats *total);
+/* raster.c: R16c's test hook: on = 1 makes the lean fast walks of a raster with the 8-bit buffer
+ * alone count lost fragments (raster_triangle.c), which they skip by default since R16b never
+ * reports them; the switch (CVR__DBG_RAW_LOST) is kept by cvr__raster_debug and passed on to
+ * row-range rasters. Tests that read lost through cvr__raster_stats_raw set it first. */
+void cvr__raster_count_lost(cvr_raster *r, int on);
 /* raster.c: 1 when the raster draws into an 8-bit buffer (CVR_FB_U8 or CVR_FB_BOTH). */
 int cvr__raster_has_u8(const cvr_raster *r);
 

@@ -638,6 +638,15 @@ static ALWAYS_INLINE int row_span(const tri_setup *S, const int64_t e[3], int *x
 }
 
 #if defined(__SSE2__) && defined(__x86_64__)
+/* R16c: the lean walks (draw_fast, draw_wide: an 8-bit buffer alone, R18) do not count lost
+ * fragments, which a raster with one buffer never reports (R16b), unless the test hook
+ * cvr__raster_count_lost asked for them (CVR__DBG_RAW_LOST: cvr__raster_stats_raw then reads
+ * what every other path counts). Such a walk runs its (SA, MSA) kernel as kernel | K_QUIET:
+ * the same blend (kernel & K_BLEND), the same bytes, no count_acc. (ONE, ONE) counts its
+ * saturated fragments always (reported with any buffer). */
+#define K_QUIET 4
+#define K_BLEND 3
+
 /* R22's counters of a pixel pair added to cnt without a horizontal step: the SSE2 kernels keep
  * [T0, T1, T0 & U0, T1 & U1] per pair (32-bit lanes, all-ones when true), with T: the 8-bit
  * result equals d in all four channels, U: every lane has s == d or a == 0 (cvr__sse2_count's
@@ -678,19 +687,19 @@ static ALWAYS_INLINE __m128i span_pairs(uint8_t *p, int len, __m128i acc0, const
         acc0 = _mm_add_epi32(acc0, st2);
         acc1 = _mm_add_epi32(acc1, st2);
         __m128i d = _mm_unpacklo_epi8(_mm_loadl_epi64((const __m128i *)(const void *)p), z);
-        __m128i n = cvr__sse2_blend(s, d, kernel);
+        __m128i n = cvr__sse2_blend(s, d, kernel & K_BLEND);
         _mm_storel_epi64((__m128i *)(void *)p, _mm_packus_epi16(n, n));
-        cnt = count_acc(cnt, s, d, n, kernel);
+        if (!(kernel & K_QUIET)) cnt = count_acc(cnt, s, d, n, kernel);
     }
     if (len) { /* the last pixel; pixel 1 of the pair is s = d = 0, never counted */
         __m128i s = _mm_packs_epi32(_mm_srli_epi32(acc0, 24), z);
         uint32_t u;
         memcpy(&u, p, 4);
         __m128i d = _mm_unpacklo_epi8(_mm_cvtsi32_si128((int)u), z);
-        __m128i n = cvr__sse2_blend(s, d, kernel);
+        __m128i n = cvr__sse2_blend(s, d, kernel & K_BLEND);
         u = (uint32_t)_mm_cvtsi128_si32(_mm_packus_epi16(n, n));
         memcpy(p, &u, 4);
-        cnt = count_acc(cnt, s, d, n, kernel);
+        if (!(kernel & K_QUIET)) cnt = count_acc(cnt, s, d, n, kernel);
     }
     return cnt;
 }
@@ -1063,7 +1072,7 @@ static ALWAYS_INLINE void tri_rows_fast(cvr__job *job, const cvr__op *op, const 
     }
     job->fragments += frags;
     if (kernel == CVR__K_ONE_ONE) job->saturated += count_total(cnt);
-    else job->lost += count_total(cnt);
+    else if (!(kernel & K_QUIET)) job->lost += count_total(cnt);
 }
 #endif
 
@@ -1249,7 +1258,7 @@ static ALWAYS_INLINE void wide_rows(cvr__job *job, const cvr__op *op, const lean
     }
     job->fragments += frags;
     if (kernel == CVR__K_ONE_ONE) job->saturated += count_total(cnt);
-    else job->lost += count_total(cnt);
+    else if (!(kernel & K_QUIET)) job->lost += count_total(cnt);
 }
 
 /* 1 when every used slot's quotients floor(T_s(dj) / d_s), 0 <= dj <= h, and its step sq_s fit
@@ -1327,7 +1336,7 @@ static ALWAYS_INLINE void wide_rows32(cvr__job *job, const cvr__op *op, const le
     }
     job->fragments += frags;
     if (kernel == CVR__K_ONE_ONE) job->saturated += count_total(cnt);
-    else job->lost += count_total(cnt);
+    else if (!(kernel & K_QUIET)) job->lost += count_total(cnt);
 }
 
 /* The span walk (R7c) of a triangle with a fast kernel and conditioned planes whose box is wider
@@ -1350,6 +1359,12 @@ static void draw_wide(cvr__job *job, const cvr__op *op, const int kernel, const 
         case CVR__K_SA_MSA_ROUND: wide_rows32(job, op, &L, d, t0, tstep, sq, sr, jlo, jhi, CVR__K_SA_MSA_ROUND); break;
         case CVR__K_SA_MSA_TRUNC: wide_rows32(job, op, &L, d, t0, tstep, sq, sr, jlo, jhi, CVR__K_SA_MSA_TRUNC); break;
         case CVR__K_ONE_ONE: wide_rows32(job, op, &L, d, t0, tstep, sq, sr, jlo, jhi, CVR__K_ONE_ONE); break;
+        case CVR__K_SA_MSA_ROUND | K_QUIET:
+            wide_rows32(job, op, &L, d, t0, tstep, sq, sr, jlo, jhi, CVR__K_SA_MSA_ROUND | K_QUIET);
+            break;
+        case CVR__K_SA_MSA_TRUNC | K_QUIET:
+            wide_rows32(job, op, &L, d, t0, tstep, sq, sr, jlo, jhi, CVR__K_SA_MSA_TRUNC | K_QUIET);
+            break;
         default: break;
         }
         return;
@@ -1363,6 +1378,8 @@ static void draw_wide(cvr__job *job, const cvr__op *op, const int kernel, const 
         WIDEROWS(CVR__K_SA_MSA_ROUND)
         WIDEROWS(CVR__K_SA_MSA_TRUNC)
         WIDEROWS(CVR__K_ONE_ONE)
+        WIDEROWS(CVR__K_SA_MSA_ROUND | K_QUIET)
+        WIDEROWS(CVR__K_SA_MSA_TRUNC | K_QUIET)
     default: break;
     }
 #undef WIDEROWS
@@ -1372,12 +1389,21 @@ static void draw_wide(cvr__job *job, const cvr__op *op, const int kernel, const 
  * in locals: the edge functions (R7, R8), the 32-bit lane test (mask_fits) and the planes' start
  * values and steps (R6, R6c: A0 + 256, Gx, Gy, the 10.22 steps of step22). Returns 0, drawing
  * nothing, when the box is wider than 16 pixels or its edge functions do not fit 32-bit lanes. */
-static int draw_fast(cvr__job *job, const cvr__op *op, const int kernel)
+static int draw_fast(cvr__job *job, const cvr__op *op, const int kernel0)
 {
+    /* R16c: lost counted only on request */
+    const int kernel = kernel0 != CVR__K_ONE_ONE && !(job->debug & CVR__DBG_RAW_LOST) ? kernel0 | K_QUIET : kernel0;
     const int64_t w = op->bx1 - op->bx0 + 1, h = op->by1 - op->by0 + 1;
     int64_t e0[3], ex[3], ey[3], bias[3];
     tri_edges(op, e0, ex, ey, bias);
-    if (!mask_fits(w, h, e0, ex, ey)) { /* 0 for w > 16 */
+    /* R7e: mask_fits without its sums for a box at most 16 pixels wide whose vertices are less
+     * than 2^14 sub-pixel units (64 px) apart in x and in y (every |ex_k|, |ey_k| < 2^22: they
+     * are 256 times the vertices' differences). The box's pixel centres lie in the vertices'
+     * bounding box (R7: setup_triangle), so for each edge |e0| <= 2 (2^14)^2 + 1 = 2^29 + 1,
+     * |ex| w < 2^22 16 = 2^26 and |ey| (h + 1) < 2^22 (2^14 / 256 + 2) = 2^28 + 2^23, whose sum
+     * is below 2^31: mask_fits would say 1. The same decision, so the same path and bytes. */
+    const int64_t ext = abs64(ex[0]) | abs64(ex[1]) | abs64(ex[2]) | abs64(ey[0]) | abs64(ey[1]) | abs64(ey[2]);
+    if (!(w <= 16 && ext < ((int64_t)1 << 22)) && !mask_fits(w, h, e0, ex, ey)) { /* 0 for w > 16 */
         if (w <= 4) return 0;           /* R7b's pixel tests (draw_general) */
         draw_wide(job, op, kernel, e0, ex, ey);
         return 1;
@@ -1397,6 +1423,8 @@ static int draw_fast(cvr__job *job, const cvr__op *op, const int kernel)
         FASTROWS(CVR__K_SA_MSA_ROUND)
         FASTROWS(CVR__K_SA_MSA_TRUNC)
         FASTROWS(CVR__K_ONE_ONE)
+        FASTROWS(CVR__K_SA_MSA_ROUND | K_QUIET)
+        FASTROWS(CVR__K_SA_MSA_TRUNC | K_QUIET)
     default: break;
     }
 #undef FASTROWS

@@ -378,15 +378,19 @@ void cvr__piece_weights(double a0, double a1, double w[4]) { piece_weights(a0, a
 
 /* ---- a whole segment (G1-G3; the oracle's R2 and I5, moved from raycast.c) ---- */
 
+/* G0: every field set one by one (no memset of the whole record: a vertex integral of the
+ * projection methods starts one per vertex); last_c is read only after tf_end has written the
+ * slot it returns (tf_hit needs last_tf, NULL here). */
 void cvr__seg_acc_init(cvr__seg_acc *a, double tmin)
 {
-    memset(a, 0, sizeof *a);
     a->rgb[0] = a->rgb[1] = a->rgb[2] = 0.0;
     a->T = 1.0;
     a->tmin = tmin;
     a->done = 0;
     a->pieces = 0;
     a->last_tf = NULL;
+    a->last_j = a->last_i = 0;
+    a->last_s = 0;
 }
 
 /* G2: colour (times gain) and extinction (times inv_u) at scalar s, using interval j (T4 of

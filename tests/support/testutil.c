@@ -64,6 +64,15 @@ int tu_run(const char *cmd, char *out, size_t outsz)
     return -1;
 }
 
+int tu_cli_run(const char *args, char *out, size_t outsz)
+{
+    char cwd[1024], cmd[4096];
+    if (!getcwd(cwd, sizeof cwd)) return -1;
+    snprintf(cmd, sizeof cmd, "cd '%s' && '%s%s%s' %s 2>&1", tu_tmpdir(), tu_cli()[0] == '/' ? "" : cwd,
+             tu_cli()[0] == '/' ? "" : "/", tu_cli(), args);
+    return tu_run(cmd, out, outsz);
+}
+
 /* T2: the directory lives under $TMPDIR (default /tmp) and is removed with everything in it when
  * the process that made it exits (atexit: after the last test, also when tests failed — cmocka
  * turns a failed assertion or a caught signal into a failed test and returns from main). A child

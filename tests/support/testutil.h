@@ -15,6 +15,10 @@ const char *tu_cli(void);
 /* Run a shell command; capture up to outsz-1 bytes of stdout+stderr into out (may be NULL).
  * Returns the exit status, or 128+signal when killed by a signal, or -1 on failure. */
 int tu_run(const char *cmd, char *out, size_t outsz);
+/* Run the CLI as `cvr ARGS` in tu_tmpdir() (files named relative to it; the CLI's path made
+ * absolute first), its stdout+stderr into out as tu_run's; the exit status as tu_run's, -1 when
+ * the working directory is unknown. */
+int tu_cli_run(const char *args, char *out, size_t outsz);
 /* A fresh temporary directory for this process (created once): $TMPDIR/cvrtest.XXXXXX ($TMPDIR
  * defaults to /tmp), removed with its contents when the process exits (T2, testutil.c). */
 const char *tu_tmpdir(void);

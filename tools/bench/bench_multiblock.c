@@ -59,40 +59,6 @@ typedef struct result {
     char err[240];
 } result;
 
-static double clock_s(clockid_t id)
-{
-    struct timespec ts;
-    clock_gettime(id, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* a "Vm...:" line of /proc/self/status in bytes, or -1 */
-static double status_bytes(const char *key)
-{
-    FILE *f = fopen("/proc/self/status", "r");
-    if (!f) return -1;
-    char line[256];
-    double v = -1;
-    size_t kl = strlen(key);
-    while (fgets(line, sizeof line, f))
-        if (strncmp(line, key, kl) == 0 && line[kl] == ':') {
-            v = 1024.0 * strtod(line + kl + 1, NULL);
-            break;
-        }
-    fclose(f);
-    return v;
-}
-
-/* reset VmHWM to the current RSS (Linux >= 4.0); 0 on success */
-static int reset_peak(void)
-{
-    FILE *f = fopen("/proc/self/clear_refs", "w");
-    if (!f) return -1;
-    int bad = fputs("5", f) < 0;
-    bad |= fclose(f) != 0;
-    return bad ? -1 : 0;
-}
-
 static char grid_label[128];
 
 static cvr_status load_grid(cvr_ctx *ctx, cvr_grid **g)
@@ -149,7 +115,7 @@ static void run_case(int m, int kase, int nviews, result *res)
         return;
     }
     const char *step = "grid";
-    double rss0 = status_bytes("VmRSS");
+    double rss0 = bench_status_bytes("VmRSS");
     if (load_grid(ctx, &g) != CVR_OK) goto fail;
     res->cells = (double)cvr_grid_num_cells(g);
     double lo[3], hi[3], smin, smax;
@@ -161,18 +127,18 @@ static void run_case(int m, int kase, int nviews, result *res)
         cvr_grid_destroy(g);
         g = NULL;
     }
-    res->grid_bytes = status_bytes("VmRSS") - rss0;
+    res->grid_bytes = bench_status_bytes("VmRSS") - rss0;
     step = "setup";
     if (cvr_tf_create_default(ctx, &tf) != CVR_OK) goto fail;
     cvr_tf_set_range(tf, smin, smax);
     if (m != ORACLE && (cvr_fb_create(ctx, W, H, CVR_FB_U8, &fb) != CVR_OK || cvr_raster_create(ctx, fb, &ra) != CVR_OK ||
                         cvr_raster_threads(ra, 1) != CVR_OK))
         goto fail;
-    if (reset_peak() != 0) {
+    if (bench_reset_peak() != 0) {
         snprintf(res->err, sizeof res->err, "cannot reset VmHWM (/proc/self/clear_refs): %s", strerror(errno));
         goto out;
     }
-    double base = status_bytes("VmRSS");
+    double base = bench_status_bytes("VmRSS");
     step = "renderer";
     if (m != ORACLE && kept && !multi &&
         (cvr_renderer_create(ctx, g, (cvr_method_id)m, &r) != CVR_OK || cvr_renderer_set_threads(r, 1) != CVR_OK))
@@ -187,7 +153,7 @@ static void run_case(int m, int kase, int nviews, result *res)
         vp.elevation = views[v][1];
         cvr_camera cam;
         if (cvr_camera_fit(ctx, &vp, lo, hi, &cam) != CVR_OK) goto fail;
-        double w0 = clock_s(CLOCK_PROCESS_CPUTIME_ID);
+        double w0 = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID);
         cvr_status s;
         if (m == ORACLE) {
             cvr_raycast_opts o = CVR_RAYCAST_OPTS_INIT;
@@ -217,10 +183,10 @@ static void run_case(int m, int kase, int nviews, result *res)
                 if (kase == ONE_PER_CALL) cvr_renderer_destroy(r), r = NULL;
             }
         }
-        wall[v] = clock_s(CLOCK_PROCESS_CPUTIME_ID) - w0;
+        wall[v] = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID) - w0;
         if (s != CVR_OK) goto fail;
     }
-    res->peak_bytes = status_bytes("VmHWM") - base;
+    res->peak_bytes = bench_status_bytes("VmHWM") - base;
     res->wall_s = bench_median(wall, nviews);
     res->ok = 1;
     goto out;
@@ -237,55 +203,32 @@ out:
     cvr_ctx_destroy(ctx);
 }
 
-/* run_case in a child; its result (and the grid's label) through a pipe; a child that dies is
+/* run_case in a child (bench_forked); its result and the grid's label back; a child that dies is
  * an error row */
+typedef struct mb_job {
+    int m, kase, nviews;
+} mb_job;
+
+typedef struct mb_job_out {
+    result r;
+    char label[sizeof grid_label];
+} mb_job_out;
+
+static void run_job(void *arg, void *out)
+{
+    const mb_job *j = arg;
+    mb_job_out *o = out;
+    run_case(j->m, j->kase, j->nviews, &o->r);
+    memcpy(o->label, grid_label, sizeof o->label);
+}
+
 static void run_forked(int m, int kase, int nviews, result *res)
 {
-    int fd[2];
-    memset(res, 0, sizeof *res);
-    fflush(stdout);
-    if (pipe(fd) != 0) {
-        snprintf(res->err, sizeof res->err, "pipe: %s", strerror(errno));
-        return;
-    }
-    pid_t pid = fork();
-    if (pid < 0) {
-        snprintf(res->err, sizeof res->err, "fork: %s", strerror(errno));
-        close(fd[0]);
-        close(fd[1]);
-        return;
-    }
-    if (pid == 0) {
-        close(fd[0]);
-        result r;
-        run_case(m, kase, nviews, &r);
-        ssize_t k = write(fd[1], &r, sizeof r);
-        ssize_t k2 = write(fd[1], grid_label, sizeof grid_label);
-        _exit(k == (ssize_t)sizeof r && k2 == (ssize_t)sizeof grid_label ? 0 : 1);
-    }
-    close(fd[1]);
-    size_t got = 0;
-    char *p = (char *)res;
-    while (got < sizeof *res) {
-        ssize_t k = read(fd[0], p + got, sizeof *res - got);
-        if (k <= 0) break;
-        got += (size_t)k;
-    }
-    char label[sizeof grid_label];
-    size_t gl = 0;
-    while (gl < sizeof label) {
-        ssize_t k = read(fd[0], label + gl, sizeof label - gl);
-        if (k <= 0) break;
-        gl += (size_t)k;
-    }
-    if (gl == sizeof label) memcpy(grid_label, label, sizeof label);
-    close(fd[0]);
-    int status = 0;
-    waitpid(pid, &status, 0);
-    if (got != sizeof *res) {
-        memset(res, 0, sizeof *res);
-        snprintf(res->err, sizeof res->err, "the case's process died (status %d)", status);
-    }
+    mb_job j = {m, kase, nviews};
+    mb_job_out o;
+    if (bench_forked(run_job, &j, &o, sizeof o, o.r.err, sizeof o.r.err) == 0)
+        memcpy(grid_label, o.label, sizeof grid_label);
+    *res = o.r;
 }
 
 int main(int argc, char **argv)

@@ -70,41 +70,6 @@ typedef struct result {
     char err[200];
 } result;
 
-static double clock_s(clockid_t id)
-{
-    struct timespec ts;
-    clock_gettime(id, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* a "Vm...:" line of /proc/self/status in bytes, or -1 */
-static double status_bytes(const char *key)
-{
-    FILE *f = fopen("/proc/self/status", "r");
-    if (!f) return -1;
-    char line[256];
-    double v = -1;
-    size_t kl = strlen(key);
-    while (fgets(line, sizeof line, f))
-        if (strncmp(line, key, kl) == 0 && line[kl] == ':') {
-            v = 1024.0 * strtod(line + kl + 1, NULL);
-            break;
-        }
-    fclose(f);
-    return v;
-}
-
-/* reset VmHWM to the current RSS (Linux >= 4.0); 0 on success */
-static int reset_peak(void)
-{
-    FILE *f = fopen("/proc/self/clear_refs", "w");
-    if (!f) return -1;
-    int bad = fputs("5", f) < 0;
-    bad |= fclose(f) != 0;
-    return bad ? -1 : 0;
-}
-
-
 static void machine(void)
 {
     char model[256];
@@ -154,11 +119,11 @@ static void run_case(const grid_case *gc, int m, int nviews, result *res)
      * allows half the physical memory where that is more (printed at the start). */
     cvr_limits lim = {0, 0, 0, 0, bench_view_bytes()};
     cvr_ctx_set_limits(ctx, &lim);
-    double rss0 = status_bytes("VmRSS");
+    double rss0 = bench_status_bytes("VmRSS");
     const char *step = "grid";
     if (load_grid(ctx, gc, &g) != CVR_OK) goto fail;
     res->cells = (double)cvr_grid_num_cells(g);
-    res->grid_bytes = status_bytes("VmRSS") - rss0;
+    res->grid_bytes = bench_status_bytes("VmRSS") - rss0;
     double lo[3], hi[3], smin, smax;
     cvr_grid_bounds(g, lo, hi);
     cvr_grid_scalar_range(g, &smin, &smax);
@@ -168,19 +133,19 @@ static void run_case(const grid_case *gc, int m, int nviews, result *res)
     if (m != ORACLE && (cvr_fb_create(ctx, W, H, CVR_FB_U8, &fb) != CVR_OK || cvr_raster_create(ctx, fb, &ra) != CVR_OK ||
                         cvr_raster_threads(ra, 1) != CVR_OK))
         goto fail;
-    if (reset_peak() != 0) {
+    if (bench_reset_peak() != 0) {
         snprintf(res->err, sizeof res->err, "cannot reset VmHWM (/proc/self/clear_refs): %s", strerror(errno));
         goto out;
     }
-    double base = status_bytes("VmRSS");
-    double c0 = clock_s(CLOCK_PROCESS_CPUTIME_ID);
+    double base = bench_status_bytes("VmRSS");
+    double c0 = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID);
     step = m == ORACLE ? "raycaster" : "renderer";
     if (m == ORACLE) {
         if (cvr_raycaster_create(ctx, g, &rc) != CVR_OK) goto fail;
     } else if (cvr_renderer_create(ctx, g, (cvr_method_id)m, &r) != CVR_OK || cvr_renderer_set_threads(r, 1) != CVR_OK)
         goto fail;
-    res->load_cpu_s = clock_s(CLOCK_PROCESS_CPUTIME_ID) - c0;
-    res->inst_bytes = status_bytes("VmHWM") - base;
+    res->load_cpu_s = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID) - c0;
+    res->inst_bytes = bench_status_bytes("VmHWM") - base;
     double cpu[MAXVIEWS], wall[MAXVIEWS], ts[MAXVIEWS], tb[MAXVIEWS], tr[MAXVIEWS];
     step = "view";
     for (int v = 0; v < nviews; v++) {
@@ -197,10 +162,10 @@ static void run_case(const grid_case *gc, int m, int nviews, result *res)
             o.unit_distance = 0.0;
             cvr_image img = {0};
             cvr_raycast_stats st;
-            double w0 = clock_s(CLOCK_MONOTONIC), p0 = clock_s(CLOCK_PROCESS_CPUTIME_ID);
+            double w0 = bench_clock_s(CLOCK_MONOTONIC), p0 = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID);
             cvr_status s = cvr_raycaster_render(ctx, rc, tf, &cam, &o, &img, &st);
-            cpu[v] = clock_s(CLOCK_PROCESS_CPUTIME_ID) - p0;
-            wall[v] = clock_s(CLOCK_MONOTONIC) - w0;
+            cpu[v] = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID) - p0;
+            wall[v] = bench_clock_s(CLOCK_MONOTONIC) - w0;
             cvr_image_free(&img);
             if (s != CVR_OK) goto fail;
             ts[v] = tb[v] = 0.0;
@@ -209,11 +174,11 @@ static void run_case(const grid_case *gc, int m, int nviews, result *res)
             cvr_render_opts o = CVR_RENDER_OPTS_INIT;
             o.method = (cvr_method_id)m;
             cvr_fb_clear(fb, 0, 0, 0, 1);
-            double w0 = clock_s(CLOCK_MONOTONIC), p0 = clock_s(CLOCK_PROCESS_CPUTIME_ID);
+            double w0 = bench_clock_s(CLOCK_MONOTONIC), p0 = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID);
             if (cvr_renderer_set_view(r, &cam, CVR_ORDER_BFSDFS) != CVR_OK || cvr_renderer_draw(r, tf, &o, ra, NULL) != CVR_OK)
                 goto fail;
-            cpu[v] = clock_s(CLOCK_PROCESS_CPUTIME_ID) - p0;
-            wall[v] = clock_s(CLOCK_MONOTONIC) - w0;
+            cpu[v] = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID) - p0;
+            wall[v] = bench_clock_s(CLOCK_MONOTONIC) - w0;
             cvr_render_timings t;
             cvr_renderer_timings(r, &t);
             ts[v] = t.sort_s;
@@ -221,7 +186,7 @@ static void run_case(const grid_case *gc, int m, int nviews, result *res)
             tr[v] = t.render_s;
         }
     }
-    res->peak_bytes = status_bytes("VmHWM") - base;
+    res->peak_bytes = bench_status_bytes("VmHWM") - base;
     res->cpu_s = bench_median(cpu, nviews);
     res->wall_s = bench_median(wall, nviews);
     res->sort_s = bench_median(ts, nviews);
@@ -241,53 +206,22 @@ out:
     cvr_ctx_destroy(ctx);
 }
 
-/* run_case in a child; its result through a pipe; a child that dies is an error row */
+/* run_case in a child (bench_forked); a child that dies is an error row */
+typedef struct scale_job {
+    const grid_case *gc;
+    int m, nviews;
+} scale_job;
+
+static void run_job(void *arg, void *out)
+{
+    const scale_job *j = arg;
+    run_case(j->gc, j->m, j->nviews, out);
+}
+
 static void run_forked(const grid_case *gc, int m, int nviews, result *res)
 {
-    int fd[2];
-    memset(res, 0, sizeof *res);
-    fflush(stdout);
-    if (pipe(fd) != 0) {
-        snprintf(res->err, sizeof res->err, "pipe: %s", strerror(errno));
-        return;
-    }
-    pid_t pid = fork();
-    if (pid < 0) {
-        snprintf(res->err, sizeof res->err, "fork: %s", strerror(errno));
-        close(fd[0]);
-        close(fd[1]);
-        return;
-    }
-    if (pid == 0) {
-        close(fd[0]);
-        result r;
-        run_case(gc, m, nviews, &r);
-        const char *p = (const char *)&r;
-        size_t left = sizeof r;
-        while (left) {
-            ssize_t k = write(fd[1], p, left);
-            if (k <= 0) break;
-            p += k, left -= (size_t)k;
-        }
-        _exit(0);
-    }
-    close(fd[1]);
-    char *p = (char *)res;
-    size_t got = 0;
-    while (got < sizeof *res) {
-        ssize_t k = read(fd[0], p + got, sizeof *res - got);
-        if (k <= 0) break;
-        got += (size_t)k;
-    }
-    close(fd[0]);
-    int st = 0;
-    while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
-    }
-    if (got != sizeof *res) {
-        memset(res, 0, sizeof *res);
-        if (WIFSIGNALED(st)) snprintf(res->err, sizeof res->err, "child killed by signal %d", WTERMSIG(st));
-        else snprintf(res->err, sizeof res->err, "child exited (status %d) without a result", WEXITSTATUS(st));
-    }
+    scale_job j = {gc, m, nviews};
+    bench_forked(run_job, &j, res, sizeof *res, res->err, sizeof res->err);
 }
 
 /* the views of a case: nviews up to 1 M cells, one above (CPU seconds per view are then long

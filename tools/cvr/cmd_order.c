@@ -82,6 +82,51 @@ static void print_json_string(const char *s)
     putchar('"');
 }
 
+/* The context and the order for the view: over every block of mb into *mo when mb is given,
+ * else of g alone into *o; *ms the sort's time. 2 (message printed) on an error; *ctx and the
+ * order are the caller's to destroy either way. */
+static int make_order(cvr_ctx **ctx, const cvr_grid *g, cvr_multiblock *mb, const cvr_camera *cam,
+                      cvr_order_method method, cvr_order **o, cvr_mb_order **mo, double *ms)
+{
+    if (cli_ctx_create_tracked(ctx)) {
+        cli_error("order", "out of memory");
+        return 2;
+    }
+    cvr_status s = mb ? cvr_mb_order_create(*ctx, mb, mo) : cvr_order_create(*ctx, g, o);
+    if (s == CVR_OK) {
+        double t0 = now_ms();
+        s = mb ? cvr_mb_order_compute(*mo, cam, method) : cvr_order_compute(*o, cam, method, NULL);
+        *ms = now_ms() - t0;
+    }
+    if (s != CVR_OK) {
+        cli_error("order", "%s", cvr_ctx_errmsg(*ctx));
+        return 2;
+    }
+    return 0;
+}
+
+/* --verify rays' figures (OC2), the same for one grid and for blocks: JSON fields (after the
+ * object's others) or text lines (after the "verify:" line). */
+static void print_ray_report(const cvr_order_ray_report *rr, int json)
+{
+    if (json) {
+        printf(", \"verify\": \"rays\", \"rays\": %llu, \"crossings\": %llu, \"pairs_checked\": %llu, "
+               "\"violations\": %llu, \"pixels_affected\": %llu, \"max_change\": %.9g, \"max_change_bound\": %.9g",
+               (unsigned long long)rr->rays, (unsigned long long)rr->crossings, (unsigned long long)rr->pairs_checked,
+               (unsigned long long)rr->violations, (unsigned long long)rr->pixels_affected, rr->max_change,
+               rr->max_change_bound);
+        return;
+    }
+    printf("rays: %llu\ncrossings: %llu\npairs_checked: %llu\nviolations: %llu\npixels_affected: %llu\n",
+           (unsigned long long)rr->rays, (unsigned long long)rr->crossings, (unsigned long long)rr->pairs_checked,
+           (unsigned long long)rr->violations, (unsigned long long)rr->pixels_affected);
+    printf("max_change: %.6g (largest sum over one pixel's violations of |a_A a_B (c_A - c_B)|, the cells' values on "
+           "the ray)\n",
+           rr->max_change);
+    printf("max_change_bound: %.6g (the same over each cell's scalar range: a bound for any method)\n",
+           rr->max_change_bound);
+}
+
 /* OC4: `cvr order` over every block of a multi-block input (issue 31): the union order
  * (cvr_mb_order: BFS+DFS across the point-matched interfaces, or the centroid sort over all
  * cells); --verify faces: cvr_order_verify on each block with the block's cells in their union
@@ -103,20 +148,8 @@ static int order_blocks(const cli_grid_args *ga, cvr_multiblock *mb, const cvr_v
     cvr_tf *tf = NULL;
     uint32_t *sub = NULL;
     int rc = 2;
-    if (cli_ctx_create_tracked(&ctx)) {
-        cli_error("order", "out of memory");
-        goto done;
-    }
-    if (cvr_mb_order_create(ctx, mb, &o)) {
-        cli_error("order", "%s", cvr_ctx_errmsg(ctx));
-        goto done;
-    }
-    double t0 = now_ms();
-    if (cvr_mb_order_compute(o, &cam, method)) {
-        cli_error("order", "%s", cvr_ctx_errmsg(ctx));
-        goto done;
-    }
-    double ms = now_ms() - t0;
+    double ms = 0.0;
+    if (make_order(&ctx, NULL, mb, &cam, method, NULL, &o, &ms)) goto done;
     size_t n = 0, viol = 0, faces = 0;
     const uint32_t *cells = cvr_mb_order_cells(o, &n);
     size_t ncyc = cvr_mb_order_cycles(o), total = cvr_multiblock_num_cells(mb);
@@ -176,11 +209,7 @@ static int order_blocks(const cli_grid_args *ga, cvr_multiblock *mb, const cvr_v
         if (verify == 1)
             printf(", \"verify\": \"faces\", \"faces_checked\": %zu, \"violations\": %zu", faces, viol);
         if (verify == 2) {
-            printf(", \"verify\": \"rays\", \"rays\": %llu, \"crossings\": %llu, \"pairs_checked\": %llu, "
-                   "\"violations\": %llu, \"pixels_affected\": %llu, \"max_change\": %.9g, \"max_change_bound\": %.9g",
-                   (unsigned long long)rr.rays, (unsigned long long)rr.crossings, (unsigned long long)rr.pairs_checked,
-                   (unsigned long long)rr.violations, (unsigned long long)rr.pixels_affected, rr.max_change,
-                   rr.max_change_bound);
+            print_ray_report(&rr, 1);
             if (rr.violations)
                 printf(", \"example\": {\"nearer\": \"%d:%zu\", \"farther\": \"%d:%zu\", \"pixel\": [%d, %d]}", eb[0],
                        ec[0], eb[1], ec[1], rr.example_pixel[0], rr.example_pixel[1]);
@@ -202,14 +231,7 @@ static int order_blocks(const cli_grid_args *ga, cvr_multiblock *mb, const cvr_v
             printf("verify: rays (pixel-centre rays, %dx%d, through every block, cells cut into tetrahedra; no code "
                    "shared with the order)\n",
                    cam.width, cam.height);
-            printf("rays: %llu\ncrossings: %llu\npairs_checked: %llu\nviolations: %llu\npixels_affected: %llu\n",
-                   (unsigned long long)rr.rays, (unsigned long long)rr.crossings, (unsigned long long)rr.pairs_checked,
-                   (unsigned long long)rr.violations, (unsigned long long)rr.pixels_affected);
-            printf("max_change: %.6g (largest sum over one pixel's violations of |a_A a_B (c_A - c_B)|, the cells' values on "
-                   "the ray)\n",
-                   rr.max_change);
-            printf("max_change_bound: %.6g (the same over each cell's scalar range: a bound for any method)\n",
-                   rr.max_change_bound);
+            print_ray_report(&rr, 0);
             if (rr.violations)
                 printf("example: cell %d:%zu (nearer) drawn before cell %d:%zu at pixel %d,%d (block:cell; window, y up)\n",
                        eb[0], ec[0], eb[1], ec[1], rr.example_pixel[0], rr.example_pixel[1]);
@@ -377,20 +399,8 @@ int cmd_order(int argc, char **argv)
     cvr_order *o = NULL;
     cvr_tf *tf = NULL;
     int rc = 2;
-    if (cli_ctx_create_tracked(&ctx)) {
-        cli_error("order", "out of memory");
-        goto done;
-    }
-    if (cvr_order_create(ctx, g, &o)) {
-        cli_error("order", "%s", cvr_ctx_errmsg(ctx));
-        goto done;
-    }
-    double t0 = now_ms();
-    if (cvr_order_compute(o, &cam, method, NULL)) {
-        cli_error("order", "%s", cvr_ctx_errmsg(ctx));
-        goto done;
-    }
-    double ms = now_ms() - t0;
+    double ms = 0.0;
+    if (make_order(&ctx, g, NULL, &cam, method, &o, NULL, &ms)) goto done;
     size_t n, viol = 0, faces = 0;
     const uint32_t *cells = cvr_order_cells(o, &n);
     uint32_t cyc[16];
@@ -420,12 +430,8 @@ int cmd_order(int argc, char **argv)
     const char *mname = method == CVR_ORDER_BFSDFS ? "bfsdfs" : "centroid";
     const char *src = ga.grid ? ga.grid : ga.xyz ? ga.xyz : ga.grid_file;
     if (json) {
-        printf("{\"grid\": \"");
-        for (const char *p = src; *p; p++) {
-            if (*p == '"' || *p == '\\') putchar('\\');
-            if ((unsigned char)*p >= 0x20) putchar(*p);
-        }
-        printf("\"");
+        printf("{\"grid\": ");
+        print_json_string(src);
         if (mb) printf(", \"block\": %d, \"blocks\": %d", block, cvr_multiblock_num_blocks(mb));
         printf(", \"dims\": [%d, %d, %d], \"grid_cells\": %zu, \"order\": \"%s\", \"projection\": \"%s\", "
                "\"cells\": %zu, \"time_ms\": %.3f, \"cycles\": %zu, \"cycle_cells\": [",
@@ -434,11 +440,7 @@ int cmd_order(int argc, char **argv)
         printf("]");
         if (verify == 1) printf(", \"verify\": \"faces\", \"faces_checked\": %zu, \"violations\": %zu", faces, viol);
         if (verify == 2)
-            printf(", \"verify\": \"rays\", \"rays\": %llu, \"crossings\": %llu, \"pairs_checked\": %llu, "
-                   "\"violations\": %llu, \"pixels_affected\": %llu, \"max_change\": %.9g, \"max_change_bound\": %.9g",
-                   (unsigned long long)rr.rays, (unsigned long long)rr.crossings, (unsigned long long)rr.pairs_checked,
-                   (unsigned long long)rr.violations, (unsigned long long)rr.pixels_affected, rr.max_change,
-                   rr.max_change_bound);
+            print_ray_report(&rr, 1);
         printf("}\n");
     } else {
         printf("grid: %s (%dx%dx%d points, %zu cells)\n", src, ni, nj, nk, nc);
@@ -460,14 +462,7 @@ int cmd_order(int argc, char **argv)
         if (verify == 2) {
             printf("verify: rays (pixel-centre rays, %dx%d, cells cut into tetrahedra; no code shared with the order)\n",
                    cam.width, cam.height);
-            printf("rays: %llu\ncrossings: %llu\npairs_checked: %llu\nviolations: %llu\npixels_affected: %llu\n",
-                   (unsigned long long)rr.rays, (unsigned long long)rr.crossings, (unsigned long long)rr.pairs_checked,
-                   (unsigned long long)rr.violations, (unsigned long long)rr.pixels_affected);
-            printf("max_change: %.6g (largest sum over one pixel's violations of |a_A a_B (c_A - c_B)|, the cells' values on "
-                   "the ray)\n",
-                   rr.max_change);
-            printf("max_change_bound: %.6g (the same over each cell's scalar range: a bound for any method)\n",
-                   rr.max_change_bound);
+            print_ray_report(&rr, 0);
             if (rr.violations)
                 printf("example: cell %u (nearer) drawn before cell %u at pixel %d,%d (window, y up)\n",
                        (unsigned)rr.example_cells[0], (unsigned)rr.example_cells[1], rr.example_pixel[0],
