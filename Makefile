@@ -223,9 +223,11 @@ $(BUILD)/tests/libthread_watch.so: tests/support/thread_watch.c | deps-ready
 # UBSan also checks pointer arithmetic on NULL, which gcc's does not.
 SAN_SUFFIX := $(if $(findstring clang,$(CC)),-clang,)
 SAN_FLAGS := -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+# T1b: CVR_TEST_THIN_RUNS=3: the sweeps that run the CLI once per case take one case in 3 (each
+# run is a process paying ASan's start-up and leak check; tests/support/testutil.h).
 sanitize: deps-ready
 	$(MAKE) BUILD=build-sanitize$(SAN_SUFFIX) OPT="-O1 $(SAN_FLAGS)" EXTRA_LD="$(SAN_FLAGS)" NO_UNDEFINED= WATCH_THREADS= test \
-	  TEST_WRAP="env ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1"
+	  TEST_WRAP="env ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 CVR_TEST_THIN_RUNS=3"
 
 # ThreadSanitizer (the raster pool, the per-view structure threads). `make tsan` runs the whole
 # suite; CI runs `make tsan TEST_SET=threaded`: only the files marked TU_STARTS_THREADS (T3) — the

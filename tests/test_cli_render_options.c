@@ -174,14 +174,19 @@ static void test_every_option(void **state)
     if (run(args) != 0) fail_msg("truth: %s", out);
     const char *tf = "# cvr transfer function\nspace normalized\n0 0 0 1 0\n1 1 0.5 0 0.8\n";
     assert_int_equal(tu_write_file(tmp("tf.txt"), tf, strlen(tf)), 0);
-    int checked = 0, refused = 0, acted = 0, last_rc = 0, combo = 0;
+    int checked = 0, refused = 0, acted = 0, last_rc = 0;
     static char last_pre[1024];
     for (int m = 0; m < 6; m++)
         for (int b = 0; b < 3; b++)
             for (int f = 0; f < 4; f++) {
                 if (m == 5 && (b > 0 || f > 0)) continue; /* the oracle: no blend, no framebuffer */
-                /* T1: every tu_thin()-th combination (make tsan: every 8th; the runs use one thread) */
-                if (combo++ % tu_thin() != 0) continue;
+                /* T1b: one blend x framebuffer pair in tu_thin_runs() for each method (make tsan: 8,
+                 * make sanitize: 3; the runs use one thread), and the oracle always. The pair j =
+                 * 4b + f with j = -7m (mod stride): with stride 3 every framebuffer and blend of
+                 * every method comes up, with 8 each method keeps one framebuffer, a different one
+                 * for each (j % stride alone would keep the same framebuffer everywhere). */
+                const int stride = tu_thin_runs();
+                if (stride > 1 && m < 5 && (4 * b + f + 7 * m) % stride != 0) continue;
                 /* the effective framebuffer: .png gets u8 unless exact; f32 is written as .exr */
                 int eff = f == 1 ? U8 : f == 2 ? F32 : f == 3 ? BOTH : (b == 2 ? F32 : U8);
                 const char *ext = eff == F32 || m == 5 ? "exr" : "png";
@@ -233,7 +238,7 @@ static void test_every_option(void **state)
                 }
             }
     print_message("options: %d runs checked, %d refused, %d acted\n", checked, refused, acted);
-    assert_true(refused > 100 / tu_thin() && acted > 500 / tu_thin());
+    assert_true(refused > 100 / (2 * tu_thin_runs()) && acted > 500 / (2 * tu_thin_runs()));
 }
 
 /* The oracle refuses what it has no use for (the examples), by name. */

@@ -32,6 +32,14 @@ int tu_thin(void)
     return n < 1 ? 1 : (n > 1000 ? 1000 : (int)n);
 }
 
+int tu_thin_runs(void)
+{
+    const char *t = getenv("CVR_TEST_THIN_RUNS");
+    if (!t || !*t) return tu_thin();
+    long n = strtol(t, NULL, 10);
+    return n < 1 ? 1 : (n > 1000 ? 1000 : (int)n);
+}
+
 const char *tu_cli(void)
 {
     static char buf[4096];

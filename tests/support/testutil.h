@@ -32,6 +32,10 @@ int tu_write_file(const char *path, const void *data, size_t len);
  * single-threaded arithmetic and parsing that run in full in every other build (ASan/UBSan
  * included); under TSan they cost most of its time. */
 int tu_thin(void);
+/* T1b: the stride of sweeps that run the CLI once per case: $CVR_TEST_THIN_RUNS (1..1000), else
+ * tu_thin(). `make sanitize` sets 3: each run is a process that pays ASan's start-up and leak
+ * check (test_cli_render_options: ~2,400 runs, 70 s of CI's ASan step); gcc and clang run all. */
+int tu_thin_runs(void);
 /* T3: a test file that starts threads — itself, through the library (cvr_renderer_set_threads,
  * raster or oracle threads), or by running the CLI, whose --threads default is every core —
  * says so with this line at file scope, next to its includes:
