@@ -13,6 +13,7 @@
 #include <string.h>
 #include "cvr.h"
 #include "raster/raster_internal.h"
+#include "support/method_fixture.h"
 #include "support/testutil.h"
 
 TU_STARTS_THREADS;
@@ -84,45 +85,16 @@ static void test_mesh_culled(void **state)
     cvr_fb_destroy(fb);
 }
 
-typedef struct drawn {
-    uint8_t *u8;
-    float *f32;
-    cvr_raster_stats st;
-    cvr_render_counters rc;
-} drawn;
+typedef mf_drawn drawn;
 
+/* One depthless draw of variant v (mf_draw_copy: a fresh framebuffer, the copies) */
 static drawn draw(cvr_renderer *r, const cvr_tf *tf, cvr_depthless_variant v, int w, int h, cvr_fb_mode mode,
                   int threads, unsigned debug)
 {
-    drawn d;
-    memset(&d, 0, sizeof d);
-    cvr_fb *fb = NULL;
-    cvr_raster *ra = NULL;
-    assert_int_equal(cvr_fb_create(NULL, w, h, mode, &fb), CVR_OK);
-    assert_int_equal(cvr_raster_create(NULL, fb, &ra), CVR_OK);
-    assert_int_equal(cvr_raster_threads(ra, threads), CVR_OK);
-    cvr__raster_debug(ra, debug);
-    cvr_fb_clear(fb, 0.05f, 0.1f, 0.0f, 0.0f);
     cvr_render_opts o = CVR_RENDER_OPTS_INIT;
     o.method = CVR_METHOD_DEPTHLESS;
     o.variant = v;
-    assert_int_equal(cvr_renderer_draw(r, tf, &o, ra, NULL), CVR_OK);
-    cvr_raster_get_stats(ra, &d.st, NULL);
-    cvr_renderer_counters(r, &d.rc);
-    const size_t n = (size_t)w * (size_t)h * 4;
-    if (cvr_fb_u8(fb)) {
-        d.u8 = malloc(n);
-        assert_non_null(d.u8);
-        memcpy(d.u8, cvr_fb_u8(fb), n);
-    }
-    if (cvr_fb_f32(fb)) {
-        d.f32 = malloc(n * sizeof(float));
-        assert_non_null(d.f32);
-        memcpy(d.f32, cvr_fb_f32(fb), n * sizeof(float));
-    }
-    cvr_raster_destroy(ra);
-    cvr_fb_destroy(fb);
-    return d;
+    return mf_draw_copy(r, tf, &o, w, h, mode, threads, debug);
 }
 
 /* D6: sub-pixel cells (a 33 x 65 x 9 O-grid in 40 x 30 pixels), drawn with the cull and with the
@@ -167,7 +139,7 @@ static void test_depthless_same(void **state)
                 assert_int_equal(a.st.dropped, b.st.dropped);
                 assert_int_equal(a.rc.primitives, b.rc.primitives);
                 assert_int_equal(a.rc.cells_drawn, b.rc.cells_drawn);
-                free(a.u8), free(a.f32), free(b.u8), free(b.f32);
+                mf_drawn_free(&a), mf_drawn_free(&b);
             }
     cvr_renderer_destroy(r);
     cvr_tf_destroy(tf);

@@ -14,49 +14,21 @@
 #include <string.h>
 #include "cvr.h"
 #include "raster/raster_internal.h"
+#include "support/method_fixture.h"
 #include "support/testutil.h"
 
 TU_STARTS_THREADS;
 
-typedef struct drawn {
-    uint8_t *u8;
-    float *f32;
-    cvr_raster_stats st;
-    cvr_render_counters rc;
-} drawn;
+typedef mf_drawn drawn;
 
+/* One draw of method m with vertex rule vc (mf_draw_copy: a fresh framebuffer, the copies) */
 static drawn draw(cvr_renderer *r, const cvr_tf *tf, cvr_method_id m, cvr_vertex_colour vc, int w, int h,
                   cvr_fb_mode mode, int threads, unsigned debug)
 {
-    drawn d;
-    memset(&d, 0, sizeof d);
-    cvr_fb *fb = NULL;
-    cvr_raster *ra = NULL;
-    assert_int_equal(cvr_fb_create(NULL, w, h, mode, &fb), CVR_OK);
-    assert_int_equal(cvr_raster_create(NULL, fb, &ra), CVR_OK);
-    assert_int_equal(cvr_raster_threads(ra, threads), CVR_OK);
-    cvr__raster_debug(ra, debug);
-    cvr_fb_clear(fb, 0.05f, 0.1f, 0.0f, 0.0f);
     cvr_render_opts o = CVR_RENDER_OPTS_INIT;
     o.method = m;
     o.vertex_colour = vc;
-    assert_int_equal(cvr_renderer_draw(r, tf, &o, ra, NULL), CVR_OK);
-    cvr_raster_get_stats(ra, &d.st, NULL);
-    cvr_renderer_counters(r, &d.rc);
-    const size_t n = (size_t)w * (size_t)h * 4;
-    if (cvr_fb_u8(fb)) {
-        d.u8 = malloc(n);
-        assert_non_null(d.u8);
-        memcpy(d.u8, cvr_fb_u8(fb), n);
-    }
-    if (cvr_fb_f32(fb)) {
-        d.f32 = malloc(n * sizeof(float));
-        assert_non_null(d.f32);
-        memcpy(d.f32, cvr_fb_f32(fb), n * sizeof(float));
-    }
-    cvr_raster_destroy(ra);
-    cvr_fb_destroy(fb);
-    return d;
+    return mf_draw_copy(r, tf, &o, w, h, mode, threads, debug);
 }
 
 /* An O-grid of 32 x 16 x 4 cells in 28 x 22 pixels: most cells and polygons hold no pixel
@@ -105,7 +77,7 @@ static void test_refined_same(void **state)
                 assert_int_equal(a.st.dropped, b.st.dropped);
                 assert_int_equal(a.rc.primitives, b.rc.primitives);
                 assert_int_equal(a.rc.cells_drawn, b.rc.cells_drawn);
-                free(a.u8), free(a.f32), free(b.u8), free(b.f32), free(c.u8), free(c.f32);
+                mf_drawn_free(&a), mf_drawn_free(&b), mf_drawn_free(&c);
             }
         cvr_renderer_destroy(r);
     }

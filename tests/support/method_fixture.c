@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "method_fixture.h"
+#include "raster/raster_internal.h"
 #include "testutil.h"
 
 cvr_view_params mf_view(int width, int height, double az, double el, double fov)
@@ -246,4 +247,43 @@ cvr_grid *mf_nasa_grid(int k, const char **name)
     cvr_grid *g = NULL;
     assert_int_equal(cvr_plot3d_load(NULL, xyz, q, &po, &g), CVR_OK);
     return g;
+}
+
+mf_drawn mf_draw_copy(cvr_renderer *r, const cvr_tf *tf, const cvr_render_opts *o, int w, int h, cvr_fb_mode mode,
+                      int raster_threads, unsigned debug)
+{
+    mf_drawn d;
+    memset(&d, 0, sizeof d);
+    cvr_fb *fb = NULL;
+    cvr_raster *ra = NULL;
+    assert_int_equal(cvr_fb_create(NULL, w, h, mode, &fb), CVR_OK);
+    assert_int_equal(cvr_raster_create(NULL, fb, &ra), CVR_OK);
+    assert_int_equal(cvr_raster_threads(ra, raster_threads), CVR_OK);
+    cvr__raster_debug(ra, debug);
+    cvr_fb_clear(fb, 0.05f, 0.1f, 0.0f, 0.0f);
+    assert_int_equal(cvr_renderer_draw(r, tf, o, ra, NULL), CVR_OK);
+    cvr_raster_get_stats(ra, &d.st, NULL);
+    cvr_renderer_counters(r, &d.rc);
+    const size_t n = (size_t)w * (size_t)h * 4;
+    if (cvr_fb_u8(fb)) {
+        d.u8 = malloc(n);
+        assert_non_null(d.u8);
+        memcpy(d.u8, cvr_fb_u8(fb), n);
+    }
+    if (cvr_fb_f32(fb)) {
+        d.f32 = malloc(n * sizeof(float));
+        assert_non_null(d.f32);
+        memcpy(d.f32, cvr_fb_f32(fb), n * sizeof(float));
+    }
+    cvr_raster_destroy(ra);
+    cvr_fb_destroy(fb);
+    return d;
+}
+
+void mf_drawn_free(mf_drawn *d)
+{
+    free(d->u8);
+    free(d->f32);
+    d->u8 = NULL;
+    d->f32 = NULL;
 }

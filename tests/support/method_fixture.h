@@ -37,6 +37,21 @@ void mf_scene_open(mf_scene *s, cvr_grid *g, const cvr_view_params *vp, cvr_fb_m
 uint64_t mf_scene_draw(mf_scene *s, const cvr_tf *tf, const cvr_render_opts *o, const uint8_t *sel, uint64_t *frags);
 void mf_scene_close(mf_scene *s);
 
+/* One draw's copy: the framebuffer's bytes (each NULL where the mode has no such buffer), the
+ * raster's last stats and the renderer's counters; free with mf_drawn_free. */
+typedef struct mf_drawn {
+    uint8_t *u8;
+    float *f32;
+    cvr_raster_stats st;
+    cvr_render_counters rc;
+} mf_drawn;
+/* Draws r with tf and o into a fresh w x h framebuffer of the mode (cleared to 0.05, 0.1, 0, 0)
+ * through a raster of raster_threads with the debug flags (cvr__raster_debug: e.g.
+ * CVR__DBG_REF_SETUP, the reference setup), and returns the copies. */
+mf_drawn mf_draw_copy(cvr_renderer *r, const cvr_tf *tf, const cvr_render_opts *o, int w, int h, cvr_fb_mode mode,
+                      int raster_threads, unsigned debug);
+void mf_drawn_free(mf_drawn *d);
+
 /* FNV-1a/64 of n bytes. */
 uint64_t mf_fnv(const uint8_t *p, size_t n);
 /* FNV-1a/64 of the 8-bit RGBA framebuffer (bottom row first); of the float one without it. */
